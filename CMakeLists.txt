@@ -1,0 +1,55 @@
+cmake_minimum_required(VERSION 3.20)
+project(osao VERSION 0.1.0 LANGUAGES C CXX)
+
+option(OSAO_BUILD_TESTS "Build the tests" ON)
+option(OSAO_BUILD_BENCH "Build the benchmarks" ON)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_CXX_VISIBILITY_PRESET hidden)
+set(CMAKE_VISIBILITY_INLINES_HIDDEN ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+include(GNUInstallDirs)
+include(GenerateExportHeader)
+
+set(OpenGL_GL_PREFERENCE GLVND)
+find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
+find_package(glm REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(OpenImageIO REQUIRED)
+# Debian's OpenImageIO config lists /usr/include/opencv4 even when OpenCV's headers are not
+# installed; osao uses no OpenCV, so drop include paths that do not exist.
+get_target_property(_oiio_includes OpenImageIO::OpenImageIO INTERFACE_INCLUDE_DIRECTORIES)
+list(FILTER _oiio_includes EXCLUDE REGEX "opencv")
+set_target_properties(OpenImageIO::OpenImageIO PROPERTIES
+  INTERFACE_INCLUDE_DIRECTORIES "${_oiio_includes}")
+find_package(MPI REQUIRED COMPONENTS C)
+
+include(cmake/EmbedShaders.cmake)
+add_subdirectory(render)
+add_subdirectory(adaptor)
+
+if(OSAO_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(OSAO_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+# Installed package: find_package(osao) gives osao::osao.
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/osaoConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/osaoConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/osao)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/osaoConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(EXPORT osaoTargets NAMESPACE osao:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/osao)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/osaoConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/osaoConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/osao)

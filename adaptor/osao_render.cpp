@@ -1,0 +1,122 @@
+// osao-render: renders particle files (LAMMPS text dumps, XYZ) offline, one image per frame,
+// with the same keywords as an input deck.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "image_io.h"
+#include "particle_file.h"
+#include "settings.h"
+#include "sphere_renderer.h"
+
+namespace {
+
+const char* const kUsage =
+    "usage: osao-render FILE... [keyword value...]\n"
+    "  Renders every frame of LAMMPS text dumps (dump atom / dump custom) and XYZ files.\n"
+    "  Keywords (as in an osao deck; see docs/deck.md):\n"
+    "    output PATTERN        image files, '*' becomes the step (default: FILE.*.png)\n"
+    "    size W H              image size in pixels (default 512 512)\n"
+    "    view THETA PHI        camera direction in degrees, as dump image (default 60 30)\n"
+    "    zoom Z | up X Y Z | center s CX CY CZ | projection ortho|persp [FOV]\n"
+    "    camera X Y Z look_at X Y Z up X Y Z fov DEG|ortho WIDTH\n"
+    "    color TYPE COLOR | radius TYPE R | diameter TYPE D | background COLOR\n"
+    "    box yes|no [DIAM] | boxcolor COLOR | depth yes|no (Z channel in .exr)\n";
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
+
+bool is_keyword(const std::string& word) {
+  for (const auto& k : osao::setting_keywords())
+    if (k == word) return true;
+  return false;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> files, tokens;
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i];
+    if (a == "-h" || a == "--help") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+    if (tokens.empty() && !is_keyword(a))
+      files.push_back(a);
+    else
+      tokens.push_back(a);
+  }
+  if (files.empty()) {
+    std::fputs(kUsage, stderr);
+    return 2;
+  }
+  osao::Settings settings;
+  try {
+    osao::apply_settings(tokens, settings);
+  } catch (const osao::SettingsError& e) {
+    std::fprintf(stderr, "osao-render: %s\n", e.what());
+    return 2;
+  }
+
+  try {
+    osao::SphereRenderer renderer;
+    std::fprintf(stderr, "osao-render: OpenGL renderer %s (%s)\n",
+                 renderer.context().renderer().c_str(), renderer.context().platform().c_str());
+    settings.style.read_depth = settings.depth_channel;
+    std::vector<osao::Sphere> spheres;
+    osao::ParticleFrame frame;
+    for (const auto& file : files) {
+      std::string pattern = settings.output;
+      if (pattern.empty()) pattern = std::filesystem::path(file).stem().string() + ".*.png";
+      auto dir = std::filesystem::path(pattern).parent_path();
+      if (!dir.empty()) std::filesystem::create_directories(dir);
+      osao::ParticleFileReader reader(file);
+      while (reader.next(frame)) {
+        osao::ParticleView view;
+        view.count = frame.count();
+        view.real = osao::Real::f64;
+        view.x = frame.position.data();
+        view.y = frame.position.data() + 1;
+        view.z = frame.position.data() + 2;
+        view.position_stride = 3 * sizeof(double);
+        view.type = frame.type.data();
+        if (!frame.radius.empty()) {
+          view.radius = frame.radius.data();
+          view.radius_stride = sizeof(double);
+        }
+        auto t0 = Clock::now();
+        osao::Bounds bounds = osao::pack_spheres(view, settings.appearance, spheres);
+        double pack_ms = ms_since(t0);
+        // Framing as `dump image`: the simulation box; for XYZ, the particles' bounds.
+        osao::Box framing = frame.box;
+        if (!frame.has_box && !bounds.empty()) framing.lo = bounds.lo, framing.hi = bounds.hi;
+        osao::Camera camera =
+            osao::make_camera(settings.view, framing, settings.width, settings.height);
+        osao::FrameImage image =
+            renderer.render(spheres.data(), spheres.size(), bounds, camera, settings.style,
+                            frame.has_box ? &frame.box : nullptr);
+        auto t1 = Clock::now();
+        std::string name = osao::output_name(pattern, frame.step);
+        osao::ImageWriteOptions options;
+        options.depth_channel = settings.depth_channel;
+        osao::write_image(name, image, options);
+        const auto& t = renderer.times();
+        std::printf(
+            "step %lld: %zu particles, ms pack %.1f upload %.1f draw %.1f read %.1f "
+            "write %.1f -> %s\n",
+            (long long)frame.step, spheres.size(), pack_ms, t.upload, t.draw, t.read_back,
+            ms_since(t1), name.c_str());
+        std::fflush(stdout);
+      }
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "osao-render: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

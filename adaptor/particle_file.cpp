@@ -1,0 +1,628 @@
+// Readers for LAMMPS text dumps and (extended) XYZ files; see particle_file.h.
+#include "particle_file.h"
+
+#include <algorithm>
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <limits>
+#include <string_view>
+#include <system_error>
+
+namespace osao {
+namespace {
+
+constexpr int64_t kMaxCount = std::numeric_limits<int32_t>::max();
+// Vectors are reserved up to this many particles from the count line; beyond it they grow as
+// lines arrive, so a corrupt count cannot make us allocate gigabytes before the file runs out.
+constexpr size_t kMaxReserve = size_t{1} << 22;
+
+bool is_space(char c) {
+  return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
+}
+
+std::string_view trim(std::string_view s) {
+  size_t b = 0, e = s.size();
+  while (b < e && is_space(s[b])) ++b;
+  while (e > b && is_space(s[e - 1])) --e;
+  return s.substr(b, e - b);
+}
+
+// Splits `s` on blanks into `out` (cleared first; capacity is kept, so no allocation per line).
+void split(std::string_view s, std::vector<std::string_view>& out) {
+  out.clear();
+  size_t i = 0, n = s.size();
+  while (true) {
+    while (i < n && is_space(s[i])) ++i;
+    if (i >= n) break;
+    size_t b = i;
+    while (i < n && !is_space(s[i])) ++i;
+    out.push_back(s.substr(b, i - b));
+  }
+}
+
+// The offending text for a message, cut to about 40 characters.
+std::string quoted(std::string_view s) {
+  s = trim(s);
+  std::string q = "'";
+  if (s.size() > 40) {
+    q.append(s.substr(0, 40));
+    q += "...";
+  } else {
+    q.append(s);
+  }
+  q += "'";
+  return q;
+}
+
+bool parse_int(std::string_view s, int64_t& v) {
+  if (!s.empty() && s[0] == '+') s.remove_prefix(1);
+  if (s.empty()) return false;
+  auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+  return r.ec == std::errc() && r.ptr == s.data() + s.size();
+}
+
+// Any finite number, inf or nan (a later stage filters non-finite positions).
+bool parse_double(std::string_view s, double& v) {
+  if (!s.empty() && s[0] == '+') s.remove_prefix(1);
+  if (s.empty() || s[0] == '+') return false;
+  auto r = std::from_chars(s.data(), s.data() + s.size(), v, std::chars_format::general);
+  return r.ec == std::errc() && r.ptr == s.data() + s.size();
+}
+
+bool is_integer_line(std::string_view line) {
+  int64_t v;
+  return parse_int(trim(line), v);
+}
+
+// "ITEM: NUMBER OF ATOMS" and the like, whatever the spacing.
+bool is_item(const std::vector<std::string_view>& tok, std::initializer_list<std::string_view> w) {
+  if (tok.size() < w.size() + 1 || tok[0] != "ITEM:") return false;
+  size_t i = 1;
+  for (std::string_view x : w) {
+    if (tok[i++] != x) return false;
+  }
+  return true;
+}
+
+bool starts_with(std::string_view s, std::string_view p) {
+  return s.size() >= p.size() && s.substr(0, p.size()) == p;
+}
+
+bool iequals(std::string_view a, std::string_view b) {
+  if (a.size() != b.size()) return false;
+  for (size_t i = 0; i < a.size(); ++i) {
+    char x = a[i], y = b[i];
+    if (x >= 'A' && x <= 'Z') x = char(x - 'A' + 'a');
+    if (y >= 'A' && y <= 'Z') y = char(y - 'A' + 'a');
+    if (x != y) return false;
+  }
+  return true;
+}
+
+std::string join(const std::vector<std::string>& v, size_t max_chars = 60) {
+  std::string s;
+  for (const auto& x : v) {
+    if (!s.empty()) s += ' ';
+    s += x;
+  }
+  if (s.size() > max_chars) s = s.substr(0, max_chars) + "...";
+  return s;
+}
+
+enum class Column { ignore, id, type, px, py, pz, radius, diameter };
+
+void bounds_of_positions(ParticleFrame& f) {
+  Box b;
+  bool any = false;
+  const size_t n = f.count();
+  for (size_t i = 0; i < n; ++i) {
+    const double* p = &f.position[3 * i];
+    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) continue;
+    for (int a = 0; a < 3; ++a) {
+      if (!any || p[a] < b.lo[a]) b.lo[a] = p[a];
+      if (!any || p[a] > b.hi[a]) b.hi[a] = p[a];
+    }
+    any = true;
+  }
+  f.box = b;
+}
+
+void clear_frame(ParticleFrame& f) {
+  f.step = 0;
+  f.position.clear();
+  f.type.clear();
+  f.radius.clear();
+  f.box = Box{};
+  f.has_box = false;
+}
+
+}  // namespace
+
+ParticleFormat detect_particle_format(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ParseError(path + ": cannot open file");
+  std::string line;
+  int64_t number = 0;
+  // Reads at most 4 KiB of a line, so a binary file without newlines is not slurped whole.
+  auto get_line = [&]() {
+    line.clear();
+    int c;
+    bool got = false;
+    while ((c = in.get()) != EOF) {
+      got = true;
+      if (c == '\n') break;
+      if (line.size() < 4096) line.push_back(char(c));
+    }
+    if (got) ++number;
+    return got;
+  };
+  while (get_line()) {
+    std::string_view s = line;
+    if (number == 1 && starts_with(s, "\xEF\xBB\xBF")) s.remove_prefix(3);
+    s = trim(s);
+    if (s.empty()) continue;
+    std::vector<std::string_view> tok;
+    split(s, tok);
+    if (is_item(tok, {"TIMESTEP"}) || is_item(tok, {"UNITS"}) || is_item(tok, {"TIME"})) {
+      return ParticleFormat::lammps_dump;
+    }
+    if (is_integer_line(s)) return ParticleFormat::xyz;
+    throw ParseError(path + ":" + std::to_string(number) +
+                     ": expected 'ITEM: TIMESTEP' (LAMMPS dump) or an atom count (XYZ), got " +
+                     quoted(s));
+  }
+  throw ParseError(path + ":" + std::to_string(std::max<int64_t>(number, 1)) +
+                   ": no frames (the file is empty)");
+}
+
+ParticleFileReader::ParticleFileReader(const std::string& path) : path_(path) {
+  format_ = detect_particle_format(path);
+  in_.open(path, std::ios::binary);
+  if (!in_) throw ParseError(path + ": cannot open file");
+}
+
+bool ParticleFileReader::read_line(std::string& line) {
+  if (!std::getline(in_, line)) {
+    line.clear();
+    return false;
+  }
+  ++line_number_;
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  if (line_number_ == 1 && starts_with(line, "\xEF\xBB\xBF")) line.erase(0, 3);
+  return true;
+}
+
+void ParticleFileReader::fail(const std::string& what) const {
+  throw ParseError(path_ + ":" + std::to_string(line_number_) + ": " + what);
+}
+
+bool ParticleFileReader::next(ParticleFrame& frame) {
+  bool got = format_ == ParticleFormat::lammps_dump ? next_dump(frame) : next_xyz(frame);
+  if (!got && frame_index_ == 0) fail("no frames in the file");
+  if (got) ++frame_index_;
+  return got;
+}
+
+bool ParticleFileReader::next_dump(ParticleFrame& frame) {
+  std::string line;
+  std::vector<std::string_view> tok;
+  tok.reserve(32);
+
+  // Skips blank lines; at the end of the file says what was expected.
+  auto need_line = [&](const std::string& expected) {
+    do {
+      if (!read_line(line)) fail(expected + ", got end of file");
+    } while (trim(line).empty());
+    split(line, tok);
+  };
+
+  // ITEM: TIMESTEP (after optional ITEM: UNITS / ITEM: TIME of dump_modify units/time yes).
+  do {
+    if (!read_line(line)) return false;
+  } while (trim(line).empty());
+  clear_frame(frame);
+  split(line, tok);
+  while (is_item(tok, {"UNITS"}) || is_item(tok, {"TIME"})) {
+    std::string item(trim(line));
+    need_line("expected a value after '" + item + "'");
+    need_line("expected 'ITEM: TIMESTEP'");
+  }
+  if (!is_item(tok, {"TIMESTEP"}) || tok.size() != 2) {
+    std::string what = "expected 'ITEM: TIMESTEP'";
+    if (frame_index_ > 0) what += " (is the atom count of the previous frame wrong?)";
+    fail(what + ", got " + quoted(line));
+  }
+  need_line("expected a timestep after 'ITEM: TIMESTEP'");
+  if (tok.size() != 1 || !parse_int(tok[0], frame.step)) {
+    fail("expected a timestep (an integer), got " + quoted(line));
+  }
+
+  // ITEM: NUMBER OF ATOMS
+  need_line("expected 'ITEM: NUMBER OF ATOMS'");
+  if (!is_item(tok, {"NUMBER", "OF", "ATOMS"}) || tok.size() != 4) {
+    fail("expected 'ITEM: NUMBER OF ATOMS', got " + quoted(line));
+  }
+  need_line("expected an atom count after 'ITEM: NUMBER OF ATOMS'");
+  int64_t count = -1;
+  if (tok.size() != 1 || !parse_int(tok[0], count)) {
+    fail("expected an atom count, got " + quoted(line));
+  }
+  if (count < 0 || count > kMaxCount) {
+    fail("expected an atom count between 0 and 2147483647, got " + quoted(line));
+  }
+
+  // ITEM: BOX BOUNDS [xy xz yz] [pp pp pp]
+  need_line("expected 'ITEM: BOX BOUNDS'");
+  if (!is_item(tok, {"BOX", "BOUNDS"})) fail("expected 'ITEM: BOX BOUNDS', got " + quoted(line));
+  bool triclinic = false;
+  size_t t = 3;
+  if (t < tok.size() && tok[t] == "abc") {
+    fail(
+        "expected an orthogonal or restricted triclinic box (general triclinic 'abc origin' "
+        "boxes are not supported), got " +
+        quoted(line));
+  }
+  if (t < tok.size() && tok[t] == "xy") {
+    if (tok.size() < t + 3 || tok[t + 1] != "xz" || tok[t + 2] != "yz") {
+      fail("expected 'xy xz yz' after 'ITEM: BOX BOUNDS', got " + quoted(line));
+    }
+    triclinic = true;
+    t += 3;
+  }
+  if (t < tok.size()) {
+    if (tok.size() != t + 3) {
+      fail("expected 3 boundary flags (like 'pp pp pp') in 'ITEM: BOX BOUNDS', got " +
+           quoted(line));
+    }
+    for (int a = 0; a < 3; ++a) {
+      std::string_view f = tok[t + a];
+      bool ok = f.size() == 2;
+      for (char c : f) ok = ok && (c == 'p' || c == 'f' || c == 's' || c == 'm');
+      if (!ok) fail("expected a boundary flag (pp, ff, fs, sm, ...), got " + quoted(f));
+      frame.box.periodic[a] = f[0] == 'p';
+    }
+  }
+  std::array<double, 3> tilt{0, 0, 0};  // xy xz yz
+  const size_t per_line = triclinic ? 3 : 2;
+  static const char* const bound_names[2][3] = {
+      {"xlo xhi", "ylo yhi", "zlo zhi"},
+      {"xlo_bound xhi_bound xy", "ylo_bound yhi_bound xz", "zlo zhi yz"}};
+  for (int a = 0; a < 3; ++a) {
+    const std::string expected = std::string("expected ") + (triclinic ? "3" : "2") + " numbers (" +
+                                 bound_names[triclinic][a] + ")";
+    need_line(expected);
+    double v[3];
+    if (tok.size() != per_line) fail(expected + ", got " + quoted(line));
+    for (size_t k = 0; k < per_line; ++k) {
+      if (!parse_double(tok[k], v[k])) fail(expected + ", got " + quoted(tok[k]));
+    }
+    frame.box.lo[a] = v[0];
+    frame.box.hi[a] = v[1];
+    if (triclinic) tilt[a] = v[2];
+  }
+  frame.has_box = true;
+  // The cell itself, from the bounding box (LAMMPS dump doc).
+  std::array<double, 3> lo = frame.box.lo, hi = frame.box.hi;
+  if (triclinic) {
+    const double xy = tilt[0], xz = tilt[1], yz = tilt[2];
+    lo[0] -= std::min({0.0, xy, xz, xy + xz});
+    hi[0] -= std::max({0.0, xy, xz, xy + xz});
+    lo[1] -= std::min(0.0, yz);
+    hi[1] -= std::max(0.0, yz);
+  }
+  const double lx = hi[0] - lo[0], ly = hi[1] - lo[1], lz = hi[2] - lo[2];
+
+  // ITEM: ATOMS <columns>
+  need_line("expected 'ITEM: ATOMS'");
+  if (!is_item(tok, {"ATOMS"})) fail("expected 'ITEM: ATOMS', got " + quoted(line));
+  const int64_t atoms_line = line_number_;
+  std::vector<std::string> names;
+  for (size_t k = 2; k < tok.size(); ++k) names.emplace_back(tok[k]);
+  const bool old_style = names.empty();  // old `dump atom`: id type xs ys zs [ix iy iz]
+  if (old_style) names = {"id", "type", "xs", "ys", "zs"};
+
+  std::vector<Column> role(names.size(), Column::ignore);
+  auto find = [&](const char* n) -> int {
+    for (size_t k = 0; k < names.size(); ++k) {
+      if (names[k] == n) return int(k);
+    }
+    return -1;
+  };
+  static const char* const families[4][3] = {
+      {"x", "y", "z"}, {"xu", "yu", "zu"}, {"xs", "ys", "zs"}, {"xsu", "ysu", "zsu"}};
+  int family = -1;
+  for (int f = 0; f < 4 && family < 0; ++f) {
+    if (find(families[f][0]) >= 0 && find(families[f][1]) >= 0 && find(families[f][2]) >= 0) {
+      family = f;
+    }
+  }
+  if (family < 0) {
+    // Name what is missing from the family that came closest.
+    int best = 0, best_n = -1;
+    for (int f = 0; f < 4; ++f) {
+      int n = 0;
+      for (int a = 0; a < 3; ++a) n += find(families[f][a]) >= 0;
+      if (n > best_n) best = f, best_n = n;
+    }
+    std::string missing;
+    for (int a = 0; a < 3; ++a) {
+      if (find(families[best][a]) < 0)
+        missing += std::string(missing.empty() ? "" : " ") + families[best][a];
+    }
+    fail("expected position columns x y z (or xu yu zu, xs ys zs, xsu ysu zsu), missing " +
+         missing + ", got " + quoted(line));
+  }
+  const bool scaled = family >= 2;
+  for (int a = 0; a < 3; ++a) {
+    role[find(families[family][a])] = Column(int(Column::px) + a);
+  }
+  int k;
+  if ((k = find("id")) >= 0) role[k] = Column::id;
+  if ((k = find("type")) >= 0) role[k] = Column::type;
+  bool has_radius = false;
+  if ((k = find("radius")) >= 0) {
+    role[k] = Column::radius;
+    has_radius = true;
+  } else if ((k = find("diameter")) >= 0) {
+    role[k] = Column::diameter;
+    has_radius = true;
+  }
+
+  const size_t n = size_t(count);
+  const size_t reserve = std::min(n, kMaxReserve);
+  frame.position.reserve(3 * reserve);
+  frame.type.reserve(reserve);
+  if (has_radius) frame.radius.reserve(reserve);
+  size_t ncols = names.size();
+  std::string expected_cols = std::to_string(ncols) + " columns (" + join(names) + ")";
+
+  for (size_t i = 0; i < n; ++i) {
+    if (!read_line(line)) {
+      fail("expected " + std::to_string(n) + " atom lines after line " +
+           std::to_string(atoms_line) + ", file ends at line " + std::to_string(line_number_));
+    }
+    split(line, tok);
+    if (old_style && i == 0 && tok.size() == 8) {
+      names = {"id", "type", "xs", "ys", "zs", "ix", "iy", "iz"};
+      role.resize(8, Column::ignore);
+      ncols = 8;
+      expected_cols = "8 columns (" + join(names) + ")";
+    }
+    if (tok.size() != ncols || tok[0] == "ITEM:") {
+      if (!tok.empty() && tok[0] == "ITEM:") {
+        fail("expected " + std::to_string(n) + " atom lines after line " +
+             std::to_string(atoms_line) + " (NUMBER OF ATOMS), got " + quoted(line) + " after " +
+             std::to_string(i));
+      }
+      fail("expected " + expected_cols + ", got " + std::to_string(tok.size()));
+    }
+    double p[3] = {0, 0, 0};
+    int64_t type = 1;
+    double r = 0;
+    for (size_t c = 0; c < ncols; ++c) {
+      switch (role[c]) {
+        case Column::ignore:
+          break;
+        case Column::id: {
+          int64_t id;
+          if (!parse_int(tok[c], id)) fail("expected an integer atom id, got " + quoted(tok[c]));
+          break;
+        }
+        case Column::type:
+          if (!parse_int(tok[c], type) || type < 1 || type > kMaxCount) {
+            fail("expected an atom type (an integer >= 1), got " + quoted(tok[c]));
+          }
+          break;
+        case Column::px:
+        case Column::py:
+        case Column::pz: {
+          int a = int(role[c]) - int(Column::px);
+          if (!parse_double(tok[c], p[a])) {
+            fail("expected a number for " + names[c] + ", got " + quoted(tok[c]));
+          }
+          break;
+        }
+        case Column::radius:
+        case Column::diameter:
+          if (!parse_double(tok[c], r)) {
+            fail("expected a number for " + names[c] + ", got " + quoted(tok[c]));
+          }
+          if (role[c] == Column::diameter) r *= 0.5;
+          break;
+      }
+    }
+    if (scaled) {
+      const double xs = p[0], ys = p[1], zs = p[2];
+      p[0] = lo[0] + xs * lx + ys * tilt[0] + zs * tilt[1];
+      p[1] = lo[1] + ys * ly + zs * tilt[2];
+      p[2] = lo[2] + zs * lz;
+    }
+    frame.position.insert(frame.position.end(), p, p + 3);
+    frame.type.push_back(int32_t(type));
+    if (has_radius) frame.radius.push_back(r);
+  }
+  return true;
+}
+
+namespace {
+
+// Reads key=value pairs of an extended XYZ comment line (values may be "quoted").
+// Calls `on(key, value)` for each.
+template <typename F>
+void for_each_key_value(std::string_view s, F on) {
+  size_t i = 0, n = s.size();
+  while (i < n) {
+    while (i < n && is_space(s[i])) ++i;
+    size_t kb = i;
+    while (i < n && !is_space(s[i]) && s[i] != '=') ++i;
+    std::string_view key = s.substr(kb, i - kb);
+    size_t j = i;
+    while (j < n && is_space(s[j])) ++j;
+    if (j < n && s[j] == '=') {
+      ++j;
+      while (j < n && is_space(s[j])) ++j;
+      std::string_view value;
+      if (j < n && (s[j] == '"' || s[j] == '\'')) {
+        char q = s[j++];
+        size_t vb = j;
+        while (j < n && s[j] != q) ++j;
+        value = s.substr(vb, j - vb);
+        if (j < n) ++j;
+      } else {
+        size_t vb = j;
+        while (j < n && !is_space(s[j])) ++j;
+        value = s.substr(vb, j - vb);
+      }
+      i = j;
+      if (!key.empty()) on(key, value);
+    } else if (key.empty()) {
+      ++i;  // a stray character
+    }
+  }
+}
+
+bool parse_bool(std::string_view s, bool& v) {
+  if (iequals(s, "t") || iequals(s, "true") || s == "1") return v = true, true;
+  if (iequals(s, "f") || iequals(s, "false") || s == "0") return v = false, true;
+  return false;
+}
+
+}  // namespace
+
+bool ParticleFileReader::next_xyz(ParticleFrame& frame) {
+  std::string line;
+  std::vector<std::string_view> tok;
+  tok.reserve(16);
+
+  do {
+    if (!read_line(line)) return false;
+  } while (trim(line).empty());
+  clear_frame(frame);
+  frame.step = frame_index_;
+  int64_t count = -1;
+  if (!parse_int(trim(line), count)) {
+    std::string what = "expected an atom count";
+    if (frame_index_ > 0) what += " (is the atom count of the previous frame wrong?)";
+    fail(what + ", got " + quoted(line));
+  }
+  if (count < 0 || count > kMaxCount) {
+    fail("expected an atom count between 0 and 2147483647, got " + quoted(line));
+  }
+  const int64_t count_line = line_number_;
+  const size_t n = size_t(count);
+
+  if (!read_line(line)) {
+    fail("expected a comment line after the atom count at line " + std::to_string(count_line) +
+         ", file ends at line " + std::to_string(line_number_));
+  }
+  // Extended XYZ: Lattice="ax ay az bx by bz cx cy cz" pbc="T T T".
+  bool has_lattice = false, has_pbc = false;
+  std::array<double, 9> lattice{};
+  std::array<bool, 3> pbc{false, false, false};
+  for_each_key_value(line, [&](std::string_view key, std::string_view value) {
+    if (iequals(key, "lattice")) {
+      split(value, tok);
+      if (tok.size() != 9) fail("expected 9 numbers in Lattice=\"...\", got " + quoted(value));
+      for (int k = 0; k < 9; ++k) {
+        if (!parse_double(tok[k], lattice[k]) || !std::isfinite(lattice[k])) {
+          fail("expected 9 numbers in Lattice=\"...\", got " + quoted(tok[k]));
+        }
+      }
+      has_lattice = true;
+    } else if (iequals(key, "pbc")) {
+      split(value, tok);
+      if (tok.size() != 3) fail("expected 3 flags in pbc=\"T T T\", got " + quoted(value));
+      for (int k = 0; k < 3; ++k) {
+        if (!parse_bool(tok[k], pbc[k])) {
+          fail("expected T or F in pbc=\"...\", got " + quoted(tok[k]));
+        }
+      }
+      has_pbc = true;
+    }
+  });
+
+  const size_t reserve = std::min(n, kMaxReserve);
+  frame.position.reserve(3 * reserve);
+  frame.type.reserve(reserve);
+  int last_element = -1;  // index into xyz_elements_ of the previous line's name
+  for (size_t i = 0; i < n; ++i) {
+    if (!read_line(line)) {
+      fail("expected " + std::to_string(n) + " atom lines after line " +
+           std::to_string(count_line + 1) + ", file ends at line " + std::to_string(line_number_));
+    }
+    split(line, tok);
+    if (tok.size() < 4) {
+      if (tok.size() == 1 && is_integer_line(tok[0])) {
+        fail("expected " + std::to_string(n) + " atom lines after line " +
+             std::to_string(count_line + 1) + " (atom count at line " + std::to_string(count_line) +
+             "), got " + quoted(line) + " after " + std::to_string(i));
+      }
+      fail("expected at least 4 columns (name x y z), got " + std::to_string(tok.size()));
+    }
+    std::string_view name = tok[0];
+    int64_t type;
+    const bool numeric =
+        (name[0] >= '0' && name[0] <= '9') ||
+        ((name[0] == '-' || name[0] == '+') && name.size() > 1 && name[1] >= '0' && name[1] <= '9');
+    if (numeric) {
+      if (!parse_int(name, type) || type < 1 || type > kMaxCount) {
+        fail("expected an element name or an atom type (an integer >= 1), got " + quoted(name));
+      }
+    } else {
+      int e = -1;
+      if (last_element >= 0 && xyz_elements_[last_element] == name) {
+        e = last_element;
+      } else {
+        for (size_t k = 0; k < xyz_elements_.size(); ++k) {
+          if (xyz_elements_[k] == name) {
+            e = int(k);
+            break;
+          }
+        }
+        if (e < 0) {
+          if (xyz_elements_.size() >= size_t(kMaxCount)) fail("too many element names");
+          xyz_elements_.emplace_back(name);
+          e = int(xyz_elements_.size() - 1);
+        }
+      }
+      last_element = e;
+      type = e + 1;
+    }
+    double p[3];
+    for (int a = 0; a < 3; ++a) {
+      if (!parse_double(tok[1 + a], p[a])) {
+        fail(std::string("expected a number for ") + "xyz"[a] + ", got " + quoted(tok[1 + a]));
+      }
+    }
+    frame.position.insert(frame.position.end(), p, p + 3);
+    frame.type.push_back(int32_t(type));
+  }
+
+  if (has_lattice) {
+    // Bounding box of the cell spanned by a, b, c from the origin (the cell itself when
+    // the lattice is diagonal).
+    Box b;
+    for (int a = 0; a < 3; ++a) {
+      double lo = 0, hi = 0;
+      for (int corner = 1; corner < 8; ++corner) {
+        double v = 0;
+        for (int vec = 0; vec < 3; ++vec) {
+          if (corner & (1 << vec)) v += lattice[3 * vec + a];
+        }
+        lo = std::min(lo, v);
+        hi = std::max(hi, v);
+      }
+      b.lo[a] = lo;
+      b.hi[a] = hi;
+    }
+    if (has_pbc) b.periodic = pbc;
+    frame.box = b;
+    frame.has_box = true;
+  } else {
+    bounds_of_positions(frame);
+  }
+  return true;
+}
+
+}  // namespace osao

@@ -1,0 +1,63 @@
+// Readers for particle files that osao-render draws: LAMMPS text dumps (`dump atom`,
+// `dump custom`) and XYZ files. Every malformed input raises ParseError whose message names the
+// file, the line and what was expected there.
+#pragma once
+
+#include <cstdint>
+#include <fstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "scene.h"
+
+namespace osao {
+
+struct ParseError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// One timestep of a particle file. Positions are unscaled, unwrapped as the file gives them
+// (scaled xs ys zs columns are converted with the frame's box, triclinic tilts included).
+struct ParticleFrame {
+  int64_t step = 0;              // TIMESTEP of a dump; frame index (0, 1, ...) for XYZ
+  std::vector<double> position;  // 3 per particle, x y z
+  std::vector<int32_t> type;     // 1 per particle, LAMMPS atom type (>= 1)
+  std::vector<double> radius;    // empty, or 1 per particle (from a radius or diameter column)
+  Box box;                       // the dump's box; for XYZ the particle bounds, not periodic
+  bool has_box = false;          // true for dumps (and extended XYZ with a Lattice)
+
+  size_t count() const { return type.size(); }
+};
+
+enum class ParticleFormat { lammps_dump, xyz };
+
+// Guesses the format from the first non-empty line ("ITEM: TIMESTEP" means a LAMMPS dump;
+// an integer alone on a line means XYZ). Throws ParseError if neither fits.
+ParticleFormat detect_particle_format(const std::string& path);
+
+// Reads a file frame by frame; a file may hold many timesteps.
+class ParticleFileReader {
+ public:
+  // Opens the file (ParseError if it cannot be opened) and detects its format.
+  explicit ParticleFileReader(const std::string& path);
+  // Reads the next frame into `frame`. Returns false at a clean end of file; throws ParseError
+  // on malformed or truncated input.
+  bool next(ParticleFrame& frame);
+  ParticleFormat format() const { return format_; }
+
+ private:
+  bool next_dump(ParticleFrame& frame);
+  bool next_xyz(ParticleFrame& frame);
+  bool read_line(std::string& line);                      // false at end of file; counts lines
+  [[noreturn]] void fail(const std::string& what) const;  // "path:line: what"
+
+  std::string path_;
+  std::ifstream in_;
+  ParticleFormat format_;
+  int64_t line_number_ = 0;
+  int64_t frame_index_ = 0;
+  std::vector<std::string> xyz_elements_;  // XYZ element names, in order of first appearance
+};
+
+}  // namespace osao

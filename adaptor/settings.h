@@ -1,0 +1,45 @@
+// The keyword vocabulary shared by input decks, the LAMMPS fix line and osao-render's
+// command line: `keyword value...`, each setting with a default that gives a good picture.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "camera.h"
+#include "particles.h"
+#include "sphere_renderer.h"
+
+namespace osao {
+
+struct SettingsError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct Settings {
+  int width = 512, height = 512;  // `size`, as `dump image`
+  ViewSettings view;
+  RenderStyle style;
+  Appearance appearance;
+  std::string output;          // `output`: file pattern, `*` becomes the zero-padded step
+  bool depth_channel = false;  // `depth yes`: Z channel in EXR output
+};
+
+// Largest image edge accepted, so a typo cannot ask for gigabytes.
+constexpr int kMaxImageSize = 16384;
+
+// Applies `keyword value...` tokens in order. Throws SettingsError naming the keyword and value
+// that are wrong, with the nearest valid keyword when the keyword is unknown.
+void apply_settings(const std::vector<std::string>& tokens, Settings& settings);
+
+// Every keyword apply_settings knows.
+const std::vector<std::string>& setting_keywords();
+
+// The known word closest to `word` by edit distance, or "" if none is close.
+std::string nearest_word(const std::string& word, const std::vector<std::string>& known);
+
+// The output file name for `step`: `*` replaced by the step, zero-padded to 9 digits (as LAMMPS
+// `dump image` pads with `dump_modify pad`). A pattern without `*` is refused at parse time.
+std::string output_name(const std::string& pattern, long long step);
+
+}  // namespace osao

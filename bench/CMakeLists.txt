@@ -1,0 +1,3 @@
+add_executable(render_bench render_bench.cpp)
+target_include_directories(render_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(render_bench PRIVATE osao_render)

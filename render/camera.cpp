@@ -1,0 +1,114 @@
+#include "camera.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+namespace osao {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+
+glm::dvec3 vec(const std::array<double, 3>& a) {
+  return {a[0], a[1], a[2]};
+}
+
+// Right and screen-up from the direction towards the camera, as `dump image` builds them.
+void orient(Camera& cam, glm::dvec3 up) {
+  if (glm::length(up) == 0) throw std::invalid_argument("up vector is zero");
+  up = glm::normalize(up);
+  cam.right = glm::cross(up, cam.back);
+  if (glm::length(cam.right) == 0) throw std::invalid_argument("up vector is parallel to view");
+  cam.right = glm::normalize(cam.right);
+  cam.up = glm::normalize(glm::cross(cam.back, cam.right));
+}
+
+}  // namespace
+
+Camera make_camera(const ViewSettings& view, const Box& framing, int width, int height) {
+  Camera cam;
+  cam.width = width;
+  cam.height = height;
+  cam.projection = view.projection;
+  if (view.explicit_camera) {
+    glm::dvec3 to_eye = vec(view.position) - vec(view.look_at);
+    double d = glm::length(to_eye);
+    if (d == 0) throw std::invalid_argument("camera position equals its look-at point");
+    cam.back = to_eye / d;
+    orient(cam, vec(view.up));
+    cam.center = vec(view.look_at);
+    if (view.ortho_width > 0) {
+      cam.projection = Projection::orthographic;
+      cam.pixel_size = view.ortho_width / width;
+      cam.distance = 0;
+    } else {
+      cam.projection = Projection::perspective;
+      cam.pixel_size = 2 * d * std::tan(0.5 * view.fov * kDeg) / height;
+      cam.distance = d;
+    }
+    return cam;
+  }
+
+  // `dump image`: the camera direction is (sin t cos p, sin t sin p, cos t); if it is parallel
+  // to up, theta is nudged by 1e-6 rad.
+  constexpr double kEpsilon = 1e-6;
+  double theta = view.theta * kDeg, phi = view.phi * kDeg;
+  glm::dvec3 up = glm::length(vec(view.up)) > 0 ? glm::normalize(vec(view.up)) : vec(view.up);
+  auto direction = [&](double t) {
+    return glm::dvec3(std::sin(t) * std::cos(phi), std::sin(t) * std::sin(phi), std::cos(t));
+  };
+  cam.back = direction(theta);
+  if (std::abs(glm::dot(up, cam.back)) > 1 - kEpsilon) {
+    if (theta == 0)
+      cam.back = direction(kEpsilon);
+    else if (theta == kPi)
+      cam.back = direction(theta - kEpsilon);
+    else
+      cam.back = direction(theta + kEpsilon);
+  }
+  orient(cam, vec(view.up));
+
+  auto extent = framing.extent();
+  double longest = std::max({extent[0], extent[1], extent[2]});
+  if (!(longest > 0)) longest = 1;  // a single particle: any scale frames it
+  double image_height = 2 * longest / view.zoom;
+  cam.pixel_size = image_height / height;
+  for (int a = 0; a < 3; ++a) cam.center[a] = framing.lo[a] + view.center[a] * extent[a];
+  if (cam.projection == Projection::perspective) {
+    // The plane through the centre is framed exactly as in the orthographic image.
+    cam.distance = 0.5 * image_height / std::tan(0.5 * view.fov * kDeg);
+  } else {
+    cam.distance = 0;
+  }
+  return cam;
+}
+
+glm::mat4 Camera::view_matrix() const {
+  glm::dmat4 m(1.0);
+  glm::dvec3 e = eye();
+  for (int i = 0; i < 3; ++i) {
+    m[i][0] = right[i];
+    m[i][1] = up[i];
+    m[i][2] = back[i];
+  }
+  m[3][0] = -glm::dot(right, e);
+  m[3][1] = -glm::dot(up, e);
+  m[3][2] = -glm::dot(back, e);
+  return glm::mat4(m);
+}
+
+glm::mat4 Camera::projection_matrix(double near, double far) const {
+  // Window x of pixel ix's centre is ix + 0.5; it must look at (ix - floor(W/2)) * pixel_size.
+  double left = -(width / 2 + 0.5) * pixel_size, bottom = -(height / 2 + 0.5) * pixel_size;
+  double right_edge = left + width * pixel_size, top = bottom + height * pixel_size;
+  if (projection == Projection::orthographic)
+    return glm::mat4(glm::ortho(left, right_edge, bottom, top, near, far));
+  double s = near / distance;  // the frame above is in the centre plane, at `distance`
+  return glm::mat4(glm::frustum(left * s, right_edge * s, bottom * s, top * s, near, far));
+}
+
+}  // namespace osao

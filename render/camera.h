@@ -1,0 +1,56 @@
+// The camera, with the meaning LAMMPS `dump image` gives to view, zoom, up and center, so that
+// the same atoms land on the same pixels; plus perspective and an explicit camera.
+#pragma once
+
+#include <array>
+
+#include <glm/glm.hpp>
+
+#include "osao_export.h"
+#include "scene.h"
+
+namespace osao {
+
+enum class Projection { orthographic, perspective };
+
+struct ViewSettings {
+  double theta = 60, phi = 30;                  // `view`: degrees; camera direction from centre
+  double zoom = 1;                              // `zoom`
+  std::array<double, 3> up{0, 0, 1};            // `up`
+  std::array<double, 3> center{0.5, 0.5, 0.5};  // `center s cx cy cz`: fraction of the box
+  Projection projection = Projection::orthographic;  // `projection ortho|persp`
+  double fov = 30;                                   // `projection persp`: vertical field, degrees
+
+  // `camera`: an explicit camera instead of view/zoom/center.
+  bool explicit_camera = false;
+  std::array<double, 3> position{0, 0, 1}, look_at{0, 0, 0};
+  double ortho_width = 0;  // > 0: orthographic with this image width in world units
+};
+
+// World units are the simulation's; view space has the camera looking down -z, x right, y up.
+struct OSAO_EXPORT Camera {
+  int width = 0, height = 0;  // pixels
+  Projection projection = Projection::orthographic;
+  glm::dvec3 center{0};  // the point at the middle of the image (pixel floor(W/2), floor(H/2))
+  glm::dvec3 right{1, 0, 0}, up{0, 1, 0}, back{0, 0, 1};  // back points towards the camera
+  double pixel_size = 1;  // world units per pixel in the plane through `center`
+  double distance = 1;    // perspective: eye to centre; orthographic: 0
+
+  glm::dvec3 eye() const { return center + back * distance; }
+  // World to view space (the view origin is the eye; for orthographic, the centre).
+  glm::dvec3 to_view(const glm::dvec3& p) const {
+    glm::dvec3 d = p - eye();
+    return {glm::dot(d, right), glm::dot(d, up), glm::dot(d, back)};
+  }
+  glm::mat4 view_matrix() const;
+  // GL projection whose pixel centres sample the points LAMMPS samples: pixel ix looks at
+  // (ix - floor(W/2)) * pixel_size from the centre. [near, far]: view distances to keep.
+  glm::mat4 projection_matrix(double near, double far) const;
+};
+
+// The camera for `view` and an image of width x height. `framing` is the box whose longest edge
+// sets the scale (image height = 2 max(Lx, Ly, Lz) / zoom, as in `dump image`) and whose
+// fractions `center` refers to: the simulation box, or else the particle bounds.
+OSAO_EXPORT Camera make_camera(const ViewSettings& view, const Box& framing, int width, int height);
+
+}  // namespace osao

@@ -1,0 +1,134 @@
+#include "egl_context.h"
+
+#include <EGL/egl.h>
+#include <EGL/eglext.h>
+
+#include <stdexcept>
+#include <vector>
+
+#include "gl.h"
+
+namespace osao {
+
+namespace {
+
+const char* egl_error_name(EGLint e) {
+  switch (e) {
+    case EGL_NOT_INITIALIZED:
+      return "EGL_NOT_INITIALIZED";
+    case EGL_BAD_ALLOC:
+      return "EGL_BAD_ALLOC";
+    case EGL_BAD_ATTRIBUTE:
+      return "EGL_BAD_ATTRIBUTE";
+    case EGL_BAD_CONFIG:
+      return "EGL_BAD_CONFIG";
+    case EGL_BAD_DISPLAY:
+      return "EGL_BAD_DISPLAY";
+    case EGL_BAD_MATCH:
+      return "EGL_BAD_MATCH";
+    case EGL_BAD_PARAMETER:
+      return "EGL_BAD_PARAMETER";
+    default:
+      return "EGL error";
+  }
+}
+
+const char* const kInstallHint =
+    "Headless OpenGL needs an EGL driver: on Debian install libegl1 libegl-mesa0 "
+    "libgl1-mesa-dri (Mesa, CPU or GPU) or the NVIDIA driver's EGL library "
+    "(libnvidia-egl), and check that EGL_PLATFORM, __EGL_VENDOR_LIBRARY_FILENAMES or "
+    "LIBGL_ALWAYS_SOFTWARE do not point to something that is not installed.";
+
+// The device platform (EGL_EXT_platform_device) gives GPUs without a display server; Mesa's
+// surfaceless platform is the fallback when no device can be enumerated.
+EGLDisplay open_display(int device_index, std::string& platform) {
+  auto query_devices =
+      reinterpret_cast<PFNEGLQUERYDEVICESEXTPROC>(eglGetProcAddress("eglQueryDevicesEXT"));
+  auto get_platform_display = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(
+      eglGetProcAddress("eglGetPlatformDisplayEXT"));
+  if (!get_platform_display) return EGL_NO_DISPLAY;
+  if (query_devices) {
+    EGLint count = 0;
+    if (query_devices(0, nullptr, &count) && count > 0) {
+      std::vector<EGLDeviceEXT> devices(count);
+      query_devices(count, devices.data(), &count);
+      int index = ((device_index % count) + count) % count;
+      EGLDisplay d = get_platform_display(EGL_PLATFORM_DEVICE_EXT, devices[index], nullptr);
+      if (d != EGL_NO_DISPLAY && eglInitialize(d, nullptr, nullptr)) {
+        platform = "EGL device " + std::to_string(index) + " of " + std::to_string(count);
+        return d;
+      }
+    }
+  }
+  EGLDisplay d = get_platform_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
+  if (d != EGL_NO_DISPLAY && eglInitialize(d, nullptr, nullptr)) {
+    platform = "EGL surfaceless";
+    return d;
+  }
+  return EGL_NO_DISPLAY;
+}
+
+}  // namespace
+
+EglContext::EglContext(int device_index) {
+  EGLDisplay display = open_display(device_index, platform_);
+  if (display == EGL_NO_DISPLAY)
+    throw std::runtime_error(std::string("osao: no EGL display could be opened (") +
+                             egl_error_name(eglGetError()) + "). " + kInstallHint);
+  display_ = display;
+  if (!eglBindAPI(EGL_OPENGL_API)) {
+    eglTerminate(display);
+    throw std::runtime_error("osao: the EGL driver offers no desktop OpenGL. " +
+                             std::string(kInstallHint));
+  }
+  const EGLint config_attribs[] = {EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_RENDERABLE_TYPE,
+                                   EGL_OPENGL_BIT, EGL_NONE};
+  EGLConfig config = nullptr;
+  EGLint n = 0;
+  if (!eglChooseConfig(display, config_attribs, &config, 1, &n) || n < 1) {
+    eglTerminate(display);
+    throw std::runtime_error("osao: the EGL driver has no OpenGL configuration. " +
+                             std::string(kInstallHint));
+  }
+  const EGLint context_attribs[] = {EGL_CONTEXT_MAJOR_VERSION,
+                                    4,
+                                    EGL_CONTEXT_MINOR_VERSION,
+                                    5,
+                                    EGL_CONTEXT_OPENGL_PROFILE_MASK,
+                                    EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
+                                    EGL_NONE};
+  EGLContext context = eglCreateContext(display, config, EGL_NO_CONTEXT, context_attribs);
+  if (context == EGL_NO_CONTEXT) {
+    EGLint e = eglGetError();
+    eglTerminate(display);
+    throw std::runtime_error(std::string("osao: no OpenGL 4.5 core context (") + egl_error_name(e) +
+                             "); osao needs Mesa 20 or newer (llvmpipe or a GPU driver) or an "
+                             "NVIDIA driver. " +
+                             kInstallHint);
+  }
+  context_ = context;
+  make_current();
+  const char* r = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+  renderer_ = r ? r : "unknown";
+}
+
+EglContext::~EglContext() {
+  auto display = static_cast<EGLDisplay>(display_);
+  eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+  eglDestroyContext(display, static_cast<EGLContext>(context_));
+  eglTerminate(display);
+}
+
+void EglContext::make_current() {
+  if (!eglMakeCurrent(static_cast<EGLDisplay>(display_), EGL_NO_SURFACE, EGL_NO_SURFACE,
+                      static_cast<EGLContext>(context_)))
+    throw std::runtime_error(std::string("osao: eglMakeCurrent failed (") +
+                             egl_error_name(eglGetError()) + ")");
+}
+
+bool EglContext::is_software() const {
+  return renderer_.find("llvmpipe") != std::string::npos ||
+         renderer_.find("softpipe") != std::string::npos;
+}
+
+}  // namespace osao

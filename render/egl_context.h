@@ -1,0 +1,33 @@
+// A headless OpenGL 4.5 core context through EGL: no window, no display server.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "osao_export.h"
+
+namespace osao {
+
+class OSAO_EXPORT EglContext {
+ public:
+  // Picks EGL device `device_index` (modulo the number of devices) on the device platform and
+  // falls back to Mesa's surfaceless platform. Throws std::runtime_error with a message that
+  // names what is missing (packages, drivers) when no GL 4.5 core context can be had.
+  explicit EglContext(int device_index = 0);
+  ~EglContext();
+  EglContext(const EglContext&) = delete;
+  EglContext& operator=(const EglContext&) = delete;
+
+  void make_current();
+  const std::string& renderer() const { return renderer_; }  // GL_RENDERER, e.g. "llvmpipe ..."
+  const std::string& platform() const { return platform_; }  // "device 0 of 2" or "surfaceless"
+  bool is_software() const;  // llvmpipe / softpipe: the CPU rasterizes
+
+ private:
+  void* display_ = nullptr;
+  void* context_ = nullptr;
+  std::string renderer_;
+  std::string platform_;
+};
+
+}  // namespace osao

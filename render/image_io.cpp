@@ -1,0 +1,100 @@
+#include "image_io.h"
+
+#include <OpenImageIO/imageio.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <stdexcept>
+
+namespace osao {
+
+namespace {
+
+std::string extension_of(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
+}
+
+}  // namespace
+
+bool image_format_supported(const std::string& path) {
+  auto out = OIIO::ImageOutput::create(path);
+  return bool(out);
+}
+
+void write_image(const std::string& path, const FrameImage& image,
+                 const ImageWriteOptions& options) {
+  auto out = OIIO::ImageOutput::create(path);
+  if (!out)
+    throw std::runtime_error("cannot write '" + path + "': no image format for the extension '" +
+                             extension_of(path) + "' (use .png, .jpg, .tif or .exr)");
+  const std::string ext = extension_of(path);
+  const bool is_float = ext == ".exr";
+  const bool has_alpha = ext != ".jpg" && ext != ".jpeg";
+  const int w = image.width, h = image.height;
+  const size_t n = size_t(w) * h;
+
+  std::vector<std::string> names = {"R", "G", "B"};
+  if (has_alpha) names.push_back("A");
+  bool with_depth = is_float && options.depth_channel && image.depth.size() == n;
+  bool with_ambient = is_float && options.ambient_channel && image.ambient.size() == n;
+  if (with_depth) names.push_back("Z");
+  if (with_ambient) names.push_back("AO");
+  const int nc = int(names.size());
+
+  OIIO::ImageSpec spec(w, h, nc, is_float ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8);
+  spec.channelnames = names;
+  spec.alpha_channel = has_alpha ? 3 : -1;
+  if (with_depth) spec.z_channel = has_alpha ? 4 : 3;
+  // Fast zlib levels: a frame must be written in a few milliseconds, not tens.
+  spec.attribute("png:compressionLevel", 1);
+  spec.attribute("png:filter", 8);  // PNG_FILTER_NONE
+  spec.attribute("compression", is_float ? "zip" : "");
+  spec.attribute("Software", "osao");
+
+  std::vector<uint8_t> bytes;
+  std::vector<float> floats;
+  const void* pixels = nullptr;
+  if (is_float) {
+    floats.resize(n * nc);
+    for (size_t i = 0; i < n; ++i) {
+      float* p = &floats[i * nc];
+      for (int c = 0; c < 4; ++c) p[c] = image.rgba[i * 4 + c] / 255.0f;
+      int c = 4;
+      if (with_depth) p[c++] = image.depth[i];
+      if (with_ambient) p[c++] = image.ambient[i];
+    }
+    pixels = floats.data();
+  } else if (has_alpha) {
+    pixels = image.rgba.data();
+  } else {
+    bytes.resize(n * 3);
+    for (size_t i = 0; i < n; ++i) std::memcpy(&bytes[i * 3], &image.rgba[i * 4], 3);
+    pixels = bytes.data();
+  }
+
+  namespace fs = std::filesystem;
+  fs::path target(path);
+  fs::path temp = target.parent_path() / ("." + target.stem().string() + ".tmp" +
+                                          std::to_string(getpid()) + target.extension().string());
+  auto fail = [&](const std::string& why) {
+    std::error_code ec;
+    fs::remove(temp, ec);
+    throw std::runtime_error("cannot write '" + path + "': " + why);
+  };
+  if (!out->open(temp.string(), spec)) fail(out->geterror());
+  if (!out->write_image(is_float ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8, pixels)) {
+    std::string e = out->geterror();
+    out->close();
+    fail(e);
+  }
+  if (!out->close()) fail(out->geterror());
+  out.reset();
+  if (std::rename(temp.c_str(), target.c_str()) != 0) fail(std::strerror(errno));
+}
+
+}  // namespace osao

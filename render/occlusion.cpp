@@ -1,0 +1,128 @@
+#include "occlusion.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace osao {
+
+void OcclusionCuller::cull(const Sphere* spheres, size_t count, const Camera& camera,
+                           std::vector<Sphere>& visible) {
+  const int W = camera.width, H = camera.height;
+  const double inv_pixel = 1.0 / camera.pixel_size;
+  const glm::dvec3 right = camera.right * inv_pixel, up = camera.up * inv_pixel;
+  const glm::dvec3 origin = camera.center;
+  const double cx = W / 2, cy = H / 2;
+
+  // View coordinates in pixels (x right, y up, centre pixel at floor(W/2), floor(H/2)) and the
+  // depth in pixels along the view direction; spheres wholly outside the image are dropped.
+  view_.resize(count * 4);
+  float dmin = std::numeric_limits<float>::max(), dmax = -dmin, rmax = 0;
+#pragma omp parallel for reduction(min : dmin) reduction(max : dmax, rmax)
+  for (size_t i = 0; i < count; ++i) {
+    const Sphere& s = spheres[i];
+    glm::dvec3 d(s.x - origin.x, s.y - origin.y, s.z - origin.z);
+    float px = float(glm::dot(d, right) + cx), py = float(glm::dot(d, up) + cy);
+    float depth = float(-glm::dot(d, camera.back) * inv_pixel);
+    float r = float(s.radius * inv_pixel);
+    float* v = &view_[4 * i];
+    v[0] = px, v[1] = py, v[2] = depth, v[3] = r;
+    if (px + r < -1 || px - r > W || py + r < -1 || py - r > H) {
+      v[3] = -1;  // off screen
+      continue;
+    }
+    dmin = std::min(dmin, depth - r);
+    dmax = std::max(dmax, depth - r);
+    rmax = std::max(rmax, r);
+  }
+
+  // Front to back by the nearest point (depth - r), in buckets about a radius deep: a counting
+  // sort, so the order costs two passes, not a comparison sort.
+  const size_t nbuckets = std::clamp<size_t>(size_t((dmax - dmin) / std::max(rmax, 0.5f)) + 1, 1,
+                                             std::max<size_t>(count, 1));
+  const double scale = dmax > dmin ? (nbuckets - 1) / double(dmax - dmin) : 0;
+  std::vector<uint32_t> start(nbuckets + 1, 0);
+  bucket_.resize(count);
+  for (size_t i = 0; i < count; ++i) {
+    const float* v = &view_[4 * i];
+    if (v[3] < 0) {
+      bucket_[i] = uint32_t(-1);
+      continue;
+    }
+    uint32_t b = uint32_t((v[2] - v[3] - dmin) * scale);
+    bucket_[i] = b;
+    ++start[b + 1];
+  }
+  for (size_t b = 0; b < nbuckets; ++b) start[b + 1] += start[b];
+  const size_t on_screen = start[nbuckets];
+  order_.resize(on_screen);
+  for (size_t i = 0; i < count; ++i)
+    if (bucket_[i] != uint32_t(-1)) order_[start[bucket_[i]]++] = uint32_t(i);
+
+  depth_.assign(size_t(W) * H, std::numeric_limits<float>::infinity());
+  // Each thread owns a band of rows, so the depth buffer needs no locks; a sphere is visible if
+  // either band sees it.
+  const int nthreads = std::min(2, omp_get_max_threads());
+  for (int t = 0; t < nthreads; ++t) shown_[t].assign(count, 0);
+#pragma omp parallel num_threads(nthreads)
+  {
+    const int t = omp_get_thread_num();
+    const int row_lo = H * t / nthreads, row_hi = H * (t + 1) / nthreads;
+    uint8_t* shown = shown_[t].data();
+    float* depth = depth_.data();
+    for (size_t k = 0; k < on_screen; ++k) {
+      const uint32_t i = order_[k];
+      const float* v = &view_[4 * i];
+      const float px = v[0], py = v[1], d = v[2], r = v[3];
+      int y0 = std::max(row_lo, int(std::ceil(py - r))), y1 = std::min(row_hi - 1, int(py + r));
+      if (y0 > y1) continue;
+      int x0 = std::max(0, int(std::ceil(px - r))), x1 = std::min(W - 1, int(px + r));
+      if (x0 > x1) continue;
+      // Shrinking the disc by a hair keeps the CPU's coverage inside the GPU's, whose float
+      // arithmetic differs in the last bits; near-ties in depth are kept visible for the same
+      // reason.
+      const float r2 = r * r * (1 - 1e-5f);
+      const float near = d - r;
+      bool vis = false;
+      for (int y = y0; y <= y1 && !vis; ++y) {
+        const float dy = y - py;
+        const float* row = depth + size_t(y) * W;
+        for (int x = x0; x <= x1; ++x) {
+          const float dx = x - px;
+          if (dx * dx + dy * dy <= r2 && row[x] > near - 1e-3f) {
+            vis = true;
+            break;
+          }
+        }
+      }
+      if (!vis) continue;
+      // The sphere's front surface at each covered pixel centre becomes the nearest depth.
+      bool front = false;
+      for (int y = y0; y <= y1; ++y) {
+        const float dy = y - py;
+        float* row = depth + size_t(y) * W;
+        for (int x = x0; x <= x1; ++x) {
+          const float dx = x - px;
+          const float q = dx * dx + dy * dy;
+          if (q > r2) continue;
+          const float z = d - std::sqrt(r2 - q);
+          if (z < row[x] + 1e-3f) {
+            front = true;
+            if (z < row[x]) row[x] = z;
+          }
+        }
+      }
+      if (front) shown[i] = 1;
+    }
+  }
+  visible.clear();
+  for (size_t i = 0; i < count; ++i) {
+    bool s = shown_[0][i];
+    for (int t = 1; t < nthreads; ++t) s = s || shown_[t][i];
+    if (s) visible.push_back(spheres[i]);
+  }
+}
+
+}  // namespace osao

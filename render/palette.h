@@ -1,0 +1,25 @@
+// Colours: names users know from LAMMPS `dump image`, and the default colour of each atom type.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "osao_export.h"
+
+namespace osao {
+
+using Rgb = std::array<float, 3>;
+
+// "red", "yellow", ..., or "#rrggbb". Empty if the name is unknown.
+OSAO_EXPORT std::optional<Rgb> parse_color(const std::string& name);
+
+// The colour names parse_color knows, for error messages ("did you mean ...").
+OSAO_EXPORT const std::vector<std::string>& color_names();
+
+// Type 1 red, 2 green, 3 blue, 4 yellow as in `dump image`, then further distinct colours,
+// repeating after ten types.
+OSAO_EXPORT Rgb default_type_color(int type);
+
+}  // namespace osao

@@ -1,0 +1,45 @@
+// The simulation's particle arrays as the renderer reads them, without copying: pointers, byte
+// strides and element types; and the one pass that packs them into the GPU's sphere buffer.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "frame.h"
+#include "osao_export.h"
+#include "palette.h"
+
+namespace osao {
+
+enum class Real { f64, f32 };
+
+// Borrowed arrays of `count` particles. Positions: x, y and z each at their own pointer and
+// byte stride (AoS like LAMMPS x[i][3]: y = x + 8 bytes, z = x + 16, stride 24). Optional arrays
+// are null when absent.
+struct ParticleView {
+  size_t count = 0;
+  Real real = Real::f64;  // element type of positions and radii
+  const void* x = nullptr;
+  const void* y = nullptr;
+  const void* z = nullptr;
+  size_t position_stride = 0;
+  const int32_t* type = nullptr;  // 1-based types; absent: every particle is type 1
+  size_t type_stride = sizeof(int32_t);
+  const void* radius = nullptr;  // per-particle radius; absent: by type
+  size_t radius_stride = 0;
+};
+
+// How types look: colour and radius per type (index 0 unused), with defaults beyond the tables.
+struct Appearance {
+  std::vector<Rgb> type_color;     // empty entries fall back to default_type_color
+  std::vector<float> type_radius;  // <= 0: default_radius
+  float default_radius = 0.5f;     // `dump image`'s default diameter is 1
+};
+
+// Packs the particles into `spheres` (resized to fit) and returns their bounds. Particles with a
+// non-finite coordinate or radius are left out. One OpenMP pass; the arrays are read once.
+OSAO_EXPORT Bounds pack_spheres(const ParticleView& particles, const Appearance& appearance,
+                                std::vector<Sphere>& spheres);
+
+}  // namespace osao

@@ -1,0 +1,274 @@
+#include "sphere_renderer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+namespace osao {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
+
+// A light direction in view space from `dump image`'s angles (theta up, phi around).
+glm::vec3 light_direction(double theta_deg, double phi_deg) {
+  double t = theta_deg * M_PI / 180, p = phi_deg * M_PI / 180;
+  return glm::vec3(std::cos(t) * std::sin(p), std::sin(t), std::cos(t) * std::cos(p));
+}
+
+// The largest finite limits GL can represent are far beyond MD boxes; this keeps the depth range
+// non-degenerate for one particle or a flat layer.
+constexpr double kMinDepthRange = 1e-3;
+
+}  // namespace
+
+SphereRenderer::SphereRenderer(int device_index)
+    : context_(std::make_unique<EglContext>(device_index)), culling_(context_->is_software()) {
+  sphere_program_ = Program({{GL_VERTEX_SHADER, {"sphere.vert"}},
+                             {GL_FRAGMENT_SHADER, {"lighting.glsl", "sphere.frag"}}});
+  box_program_ = Program(
+      {{GL_VERTEX_SHADER, {"box.vert"}}, {GL_FRAGMENT_SHADER, {"lighting.glsl", "box.frag"}}});
+
+  sphere_vao_ = make_vertex_array();
+  sphere_buffer_ = make_buffer();
+  GLuint vao = sphere_vao_.get();
+  glVertexArrayAttribFormat(vao, 0, 4, GL_FLOAT, GL_FALSE, offsetof(Sphere, x));
+  glVertexArrayAttribIFormat(vao, 1, 1, GL_UNSIGNED_INT, offsetof(Sphere, rgba));
+  for (GLuint a : {0u, 1u}) {
+    glVertexArrayAttribBinding(vao, a, 0);
+    glEnableVertexArrayAttrib(vao, a);
+  }
+
+  box_vao_ = make_vertex_array();
+  box_buffer_ = make_buffer();
+  vao = box_vao_.get();
+  glVertexArrayAttribFormat(vao, 0, 4, GL_FLOAT, GL_FALSE, 0);
+  glVertexArrayAttribFormat(vao, 1, 2, GL_FLOAT, GL_FALSE, 4 * sizeof(float));
+  for (GLuint a : {0u, 1u}) {
+    glVertexArrayAttribBinding(vao, a, 0);
+    glEnableVertexArrayAttrib(vao, a);
+  }
+  glVertexArrayVertexBuffer(vao, 0, box_buffer_.get(), 0, 6 * sizeof(float));
+  glNamedBufferData(box_buffer_.get(), 12 * 6 * 6 * sizeof(float), nullptr, GL_DYNAMIC_DRAW);
+  check_gl("SphereRenderer setup");
+}
+
+SphereRenderer::~SphereRenderer() {
+  // GL names must go while the context is current, before the context itself.
+  context_->make_current();
+  sphere_program_ = Program();
+  box_program_ = Program();
+  sphere_vao_.reset();
+  box_vao_.reset();
+  sphere_buffer_.reset();
+  box_buffer_.reset();
+  framebuffer_.reset();
+  color_.reset();
+  depth_.reset();
+}
+
+void SphereRenderer::resize(int width, int height) {
+  if (width == width_ && height == height_) return;
+  GLint max_size = 0;
+  glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &max_size);
+  if (width < 1 || height < 1 || width > max_size || height > max_size)
+    throw std::invalid_argument("image size " + std::to_string(width) + "x" +
+                                std::to_string(height) + " is outside 1.." +
+                                std::to_string(max_size) + " for this GL driver");
+  framebuffer_ = make_framebuffer();
+  color_ = make_texture(GL_TEXTURE_2D);
+  depth_ = make_texture(GL_TEXTURE_2D);
+  glTextureStorage2D(color_.get(), 1, GL_RGBA8, width, height);
+  glTextureStorage2D(depth_.get(), 1, GL_DEPTH_COMPONENT32F, width, height);
+  glNamedFramebufferTexture(framebuffer_.get(), GL_COLOR_ATTACHMENT0, color_.get(), 0);
+  glNamedFramebufferTexture(framebuffer_.get(), GL_DEPTH_ATTACHMENT, depth_.get(), 0);
+  if (glCheckNamedFramebufferStatus(framebuffer_.get(), GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+    throw std::runtime_error("osao: the offscreen framebuffer is incomplete");
+  width_ = width;
+  height_ = height;
+  check_gl("framebuffer setup");
+}
+
+void SphereRenderer::set_lighting(Program& p, float ambient) {
+  // `dump image`'s lights, in view space: key 0.9 at (30, -45), fill 0.45 at (0, 30),
+  // back 0.9 at (15, 180).
+  glm::vec3 key = light_direction(30, -45);
+  glm::vec3 half = glm::normalize(key + glm::vec3(0, 0, 1));
+  glProgramUniform3fv(p.get(), p.uniform("key_dir"), 1, &key[0]);
+  glm::vec3 fill = light_direction(0, 30), back = light_direction(15, 180);
+  glProgramUniform3fv(p.get(), p.uniform("fill_dir"), 1, &fill[0]);
+  glProgramUniform3fv(p.get(), p.uniform("back_dir"), 1, &back[0]);
+  glProgramUniform3fv(p.get(), p.uniform("key_half"), 1, &half[0]);
+  glProgramUniform3f(p.get(), p.uniform("light_strength"), 0.9f, 0.45f, 0.9f);
+  glProgramUniform1f(p.get(), p.uniform("ambient"), ambient);
+}
+
+FrameImage SphereRenderer::render(const Sphere* spheres, size_t count, const Bounds& bounds,
+                                  const Camera& camera, const RenderStyle& style, const Box* box) {
+  context_->make_current();
+  resize(camera.width, camera.height);
+
+  // Depth range: the view distances of the bounds' corners (and of the box, when drawn).
+  double near = std::numeric_limits<double>::max(), far = -near;
+  auto extend = [&](const std::array<double, 3>& lo, const std::array<double, 3>& hi, double pad) {
+    for (int c = 0; c < 8; ++c) {
+      glm::dvec3 p(c & 1 ? hi[0] : lo[0], c & 2 ? hi[1] : lo[1], c & 4 ? hi[2] : lo[2]);
+      double d = -camera.to_view(p).z;
+      near = std::min(near, d - pad);
+      far = std::max(far, d + pad);
+    }
+  };
+  if (!bounds.empty()) extend(bounds.lo, bounds.hi, 0);
+  bool with_box = box && style.box_outline && !box->empty();
+  double box_radius = 0;
+  if (with_box) {
+    auto e = box->extent();
+    double shortest = std::numeric_limits<double>::max();
+    for (double v : e)
+      if (v > 0) shortest = std::min(shortest, v);
+    box_radius = 0.5 * style.box_diameter * shortest;
+    extend(box->lo, box->hi, box_radius);
+  }
+  if (near > far) near = -1, far = 1;
+  double pad = std::max(kMinDepthRange, 1e-3 * (far - near));
+  near -= pad;
+  far += pad;
+  if (camera.projection == Projection::perspective) near = std::max(near, 1e-4 * camera.distance);
+  if (far <= near) far = near + kMinDepthRange;
+  glm::mat4 projection = camera.projection_matrix(near, far);
+  glm::mat4 view = camera.view_matrix();
+
+  auto tc = Clock::now();
+  if (culling_ && camera.projection == Projection::orthographic) {
+    culler_.cull(spheres, count, camera, visible_);
+    spheres = visible_.data();
+    count = visible_.size();
+  }
+  times_.cull = ms_since(tc);
+  times_.drawn = count;
+
+  auto t0 = Clock::now();
+  size_t bytes = count * sizeof(Sphere);
+  if (bytes > sphere_capacity_) {
+    sphere_capacity_ = std::max(bytes, sphere_capacity_ * 3 / 2);
+    glNamedBufferData(sphere_buffer_.get(), sphere_capacity_, nullptr, GL_STREAM_DRAW);
+    glVertexArrayVertexBuffer(sphere_vao_.get(), 0, sphere_buffer_.get(), 0, sizeof(Sphere));
+  }
+  if (bytes) glNamedBufferSubData(sphere_buffer_.get(), 0, bytes, spheres);
+  check_gl("sphere upload");
+  glFinish();
+  times_.upload = ms_since(t0);
+
+  auto t1 = Clock::now();
+  glBindFramebuffer(GL_FRAMEBUFFER, framebuffer_.get());
+  glViewport(0, 0, width_, height_);
+  glClearColor(style.background[0], style.background[1], style.background[2], 1);
+  glClearDepth(1.0);
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  glDisable(GL_BLEND);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+
+  Program& sp = sphere_program_;
+  sp.use();
+  set_lighting(sp, style.ambient);
+  bool perspective = camera.projection == Projection::perspective;
+  glUniformMatrix4fv(sp.uniform("view"), 1, GL_FALSE, &view[0][0]);
+  glUniformMatrix4fv(sp.uniform("projection"), 1, GL_FALSE, &projection[0][0]);
+  glUniform1i(sp.uniform("perspective"), perspective);
+  // Window position (x + 0.5 at pixel x's centre) to view-space xy in the centre plane.
+  float scale = float(camera.pixel_size);
+  glUniform2f(sp.uniform("pixel_to_view_scale"), scale, scale);
+  glUniform2f(sp.uniform("pixel_to_view_offset"), -float((width_ / 2 + 0.5) * camera.pixel_size),
+              -float((height_ / 2 + 0.5) * camera.pixel_size));
+  glUniform1f(sp.uniform("center_plane"), float(camera.distance));
+  // Perspective: pixels per unit tangent; orthographic: pixels per world unit.
+  glUniform1f(sp.uniform("focal_pixels"),
+              float(perspective ? camera.distance / camera.pixel_size : 1 / camera.pixel_size));
+  glEnable(GL_PROGRAM_POINT_SIZE);
+  glBindVertexArray(sphere_vao_.get());
+  if (count) glDrawArrays(GL_POINTS, 0, GLsizei(count));
+  if (with_box) draw_box(*box, float(box_radius), camera, style, projection);
+  check_gl("sphere draw");
+  glFinish();
+  times_.draw = ms_since(t1);
+
+  auto t2 = Clock::now();
+  FrameImage image;
+  image.width = width_;
+  image.height = height_;
+  std::vector<uint8_t> rows(size_t(width_) * height_ * 4);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(0, 0, width_, height_, GL_RGBA, GL_UNSIGNED_BYTE, rows.data());
+  // GL's first row is the bottom one; images are stored top row first.
+  image.rgba.resize(rows.size());
+  size_t stride = size_t(width_) * 4;
+  for (int y = 0; y < height_; ++y)
+    std::memcpy(&image.rgba[size_t(y) * stride], &rows[size_t(height_ - 1 - y) * stride], stride);
+  if (style.read_depth) {
+    std::vector<float> d(size_t(width_) * height_);
+    glReadPixels(0, 0, width_, height_, GL_DEPTH_COMPONENT, GL_FLOAT, d.data());
+    image.depth.resize(d.size());
+    for (int y = 0; y < height_; ++y) {
+      const float* src = &d[size_t(height_ - 1 - y) * width_];
+      float* dst = &image.depth[size_t(y) * width_];
+      for (int x = 0; x < width_; ++x) {
+        double w = src[x];
+        double dist;
+        if (w >= 1.0)
+          dist = std::numeric_limits<double>::infinity();
+        else if (perspective)
+          dist = 2 * far * near / ((far + near) - (2 * w - 1) * (far - near));
+        else
+          dist = near + w * (far - near);
+        dst[x] = float(dist);
+      }
+    }
+  }
+  check_gl("read back");
+  times_.read_back = ms_since(t2);
+  return image;
+}
+
+void SphereRenderer::draw_box(const Box& box, float radius, const Camera& camera,
+                              const RenderStyle& style, const glm::mat4& projection) {
+  static const int edges[12][2] = {{0, 1}, {2, 3}, {4, 5}, {6, 7}, {0, 2}, {1, 3},
+                                   {4, 6}, {5, 7}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
+  std::vector<float> vertices;
+  vertices.reserve(12 * 6 * 6);
+  for (const auto& edge : edges) {
+    glm::dvec3 end[2];
+    for (int k = 0; k < 2; ++k) {
+      int c = edge[k];
+      end[k] =
+          camera.to_view(glm::dvec3(c & 1 ? box.hi[0] : box.lo[0], c & 2 ? box.hi[1] : box.lo[1],
+                                    c & 4 ? box.hi[2] : box.lo[2]));
+    }
+    glm::dvec2 along(end[1].x - end[0].x, end[1].y - end[0].y);
+    glm::dvec2 side =
+        glm::length(along) > 0 ? glm::normalize(glm::dvec2(-along.y, along.x)) : glm::dvec2(1, 0);
+    auto push = [&](const glm::dvec3& p, double s) {
+      for (float v : {float(p.x + s * radius * side.x), float(p.y + s * radius * side.y),
+                      float(p.z), float(s), float(side.x), float(side.y)})
+        vertices.push_back(v);
+    };
+    push(end[0], -1), push(end[0], 1), push(end[1], 1);
+    push(end[0], -1), push(end[1], 1), push(end[1], -1);
+  }
+  glNamedBufferSubData(box_buffer_.get(), 0, vertices.size() * sizeof(float), vertices.data());
+  Program& bp = box_program_;
+  bp.use();
+  set_lighting(bp, style.ambient);
+  glUniformMatrix4fv(bp.uniform("projection"), 1, GL_FALSE, &projection[0][0]);
+  glUniform1f(bp.uniform("box_radius"), radius);
+  glUniform3fv(bp.uniform("box_color"), 1, style.box_color.data());
+  glBindVertexArray(box_vao_.get());
+  glDrawArrays(GL_TRIANGLES, 0, GLsizei(vertices.size() / 6));
+}
+
+}  // namespace osao

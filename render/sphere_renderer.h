@@ -1,0 +1,72 @@
+// Draws spheres as ray-cast impostors into an offscreen framebuffer and reads the picture back.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "camera.h"
+#include "egl_context.h"
+#include "frame.h"
+#include "gl.h"
+#include "occlusion.h"
+#include "osao_export.h"
+#include "scene.h"
+
+namespace osao {
+
+struct RenderStyle {
+  std::array<float, 3> background{0, 0, 0};
+  bool box_outline = false;                 // `box yes|no`
+  double box_diameter = 0.02;               // fraction of the shortest box edge
+  std::array<float, 3> box_color{1, 1, 0};  // yellow, as in `dump image`
+  float ambient = 0;                        // light that reaches every point
+  bool read_depth = false;                  // fill FrameImage::depth
+};
+
+// Milliseconds spent in each stage of the last frame.
+struct StageTimes {
+  double cull = 0, upload = 0, draw = 0, read_back = 0;
+  size_t drawn = 0;  // spheres sent to the GPU after culling
+};
+
+class OSAO_EXPORT SphereRenderer {
+ public:
+  explicit SphereRenderer(int device_index = 0);
+  ~SphereRenderer();
+
+  // Draws `count` spheres (bounds: their bounding box, centres grown by radii) and, when
+  // `box` is given and style.box_outline is set, the box's edges.
+  FrameImage render(const Sphere* spheres, size_t count, const Bounds& bounds, const Camera& camera,
+                    const RenderStyle& style, const Box* box = nullptr);
+
+  const StageTimes& times() const { return times_; }
+  // Occlusion culling on the CPU (orthographic views): on by default for software rasterizers,
+  // where it pays; off for GPUs, which draw hidden spheres faster than the CPU finds them.
+  void set_culling(bool on) { culling_ = on; }
+  bool culling() const { return culling_; }
+  const EglContext& context() const { return *context_; }
+
+ private:
+  void resize(int width, int height);
+  void draw_box(const Box& box, float radius, const Camera& camera, const RenderStyle& style,
+                const glm::mat4& projection);
+  void set_lighting(Program& program, float ambient);
+
+  std::unique_ptr<EglContext> context_;
+  bool culling_ = false;
+  OcclusionCuller culler_;
+  std::vector<Sphere> visible_;
+  Program sphere_program_;
+  Program box_program_;
+  GlVertexArray sphere_vao_, box_vao_;
+  GlBuffer sphere_buffer_, box_buffer_;
+  size_t sphere_capacity_ = 0;  // bytes
+  GlFramebuffer framebuffer_;
+  GlTexture color_, depth_;
+  int width_ = 0, height_ = 0;
+  StageTimes times_;
+};
+
+}  // namespace osao

@@ -1,0 +1,498 @@
+// Tests for the LAMMPS dump / XYZ readers (adaptor/particle_file.h).
+#include "particle_file.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+namespace fs = std::filesystem;
+using osao::ParseError;
+using osao::ParticleFileReader;
+using osao::ParticleFormat;
+using osao::ParticleFrame;
+
+namespace {
+
+// A temporary directory per test binary run, removed at exit.
+class TempDir {
+ public:
+  TempDir() {
+    auto stamp = std::chrono::steady_clock::now().time_since_epoch().count();
+    dir_ = fs::temp_directory_path() / ("osao_pf_test_" + std::to_string(stamp));
+    fs::create_directories(dir_);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+  // Writes `text` verbatim (binary, so CRLF survives) and returns the path.
+  std::string write(const std::string& name, const std::string& text) {
+    static std::atomic<int> counter{0};
+    fs::path p = dir_ / (std::to_string(counter++) + "_" + name);
+    std::ofstream out(p, std::ios::binary);
+    out << text;
+    return p.string();
+  }
+
+ private:
+  fs::path dir_;
+};
+
+TempDir& temp() {
+  static TempDir t;
+  return t;
+}
+
+std::vector<ParticleFrame> read_all(const std::string& path) {
+  ParticleFileReader r(path);
+  std::vector<ParticleFrame> frames;
+  ParticleFrame f;
+  while (r.next(f)) frames.push_back(f);
+  return frames;
+}
+
+// Reading the whole file must throw a ParseError "<path>:<line>: ..." containing `what`.
+void expect_parse_error(const std::string& name, const std::string& text, int line,
+                        const std::string& what) {
+  std::string path = temp().write(name, text);
+  try {
+    read_all(path);
+    ADD_FAILURE() << "no ParseError for " << name;
+  } catch (const ParseError& e) {
+    std::string msg = e.what();
+    std::string prefix = path + ":" + std::to_string(line) + ": ";
+    EXPECT_EQ(msg.substr(0, prefix.size()), prefix) << msg;
+    EXPECT_NE(msg.find(what), std::string::npos) << msg;
+  }
+}
+
+std::string dump_header(
+    int64_t step, int count, const std::string& columns,
+    const std::string& bounds = "ITEM: BOX BOUNDS pp pp pp\n0 10\n0 10\n0 10\n") {
+  return "ITEM: TIMESTEP\n" + std::to_string(step) + "\nITEM: NUMBER OF ATOMS\n" +
+         std::to_string(count) + "\n" + bounds + "ITEM: ATOMS " + columns + "\n";
+}
+
+void expect_pos(const ParticleFrame& f, size_t i, double x, double y, double z) {
+  ASSERT_LT(i, f.count());
+  EXPECT_NEAR(f.position[3 * i + 0], x, 1e-12) << "atom " << i;
+  EXPECT_NEAR(f.position[3 * i + 1], y, 1e-12) << "atom " << i;
+  EXPECT_NEAR(f.position[3 * i + 2], z, 1e-12) << "atom " << i;
+}
+
+}  // namespace
+
+TEST(ParticleFormat, Detects) {
+  EXPECT_EQ(
+      osao::detect_particle_format(temp().write("a.dump", dump_header(0, 0, "id type x y z"))),
+      ParticleFormat::lammps_dump);
+  EXPECT_EQ(osao::detect_particle_format(temp().write("a.xyz", "\n  1 \ncomment\nH 0 0 0\n")),
+            ParticleFormat::xyz);
+  EXPECT_EQ(osao::detect_particle_format(temp().write("u.dump", "ITEM: UNITS\nlj\n")),
+            ParticleFormat::lammps_dump);
+  EXPECT_THROW(osao::detect_particle_format(temp().write("g.txt", "hello world\n")), ParseError);
+  EXPECT_THROW(osao::detect_particle_format(temp().write("e.txt", "")), ParseError);
+  EXPECT_THROW(
+      osao::detect_particle_format((fs::temp_directory_path() / "osao_no_such_file").string()),
+      ParseError);
+  ParticleFileReader r(temp().write("b.xyz", "1\n\nC 1 2 3\n"));
+  EXPECT_EQ(r.format(), ParticleFormat::xyz);
+}
+
+TEST(LammpsDump, DumpAtomScaled) {
+  std::string text =
+      dump_header(100, 3, "id type xs ys zs", "ITEM: BOX BOUNDS pp pp pp\n0 10\n-5 5\n2 4\n") +
+      "1 1 0 0 0\n"
+      "2 2 0.5 0.25 0.75\n"
+      "3 1 1 1 1\n";
+  auto frames = read_all(temp().write("melt.dump", text));
+  ASSERT_EQ(frames.size(), 1u);
+  const auto& f = frames[0];
+  EXPECT_EQ(f.step, 100);
+  ASSERT_EQ(f.count(), 3u);
+  EXPECT_EQ(f.type, (std::vector<int32_t>{1, 2, 1}));
+  EXPECT_TRUE(f.radius.empty());
+  expect_pos(f, 0, 0, -5, 2);
+  expect_pos(f, 1, 5, -2.5, 3.5);
+  expect_pos(f, 2, 10, 5, 4);
+  EXPECT_TRUE(f.has_box);
+  EXPECT_EQ(f.box.lo, (std::array<double, 3>{0, -5, 2}));
+  EXPECT_EQ(f.box.hi, (std::array<double, 3>{10, 5, 4}));
+  EXPECT_EQ(f.box.periodic, (std::array<bool, 3>{true, true, true}));
+}
+
+TEST(LammpsDump, DumpAtomWithImageFlags) {
+  std::string text = dump_header(0, 1, "id type xs ys zs ix iy iz") + "7 3 0.1 0.2 0.3 1 -1 0\n";
+  auto frames = read_all(temp().write("img.dump", text));
+  ASSERT_EQ(frames.size(), 1u);
+  EXPECT_EQ(frames[0].type[0], 3);
+  expect_pos(frames[0], 0, 1, 2, 3);
+}
+
+TEST(LammpsDump, CustomXYZPreferredOverScaledAndIgnoresOthers) {
+  std::string text = dump_header(5, 2, "id type vx xs x y ys z zs c_pe[1] element") +
+                     "1 2 0.1 0.9 1.5 2.5 0.9 3.5 0.9 -7.25 Cu\n"
+                     "2 1 0.1 0.9 -1 -2 0.9 -3 0.9 1e3 Ni\n";
+  auto frames = read_all(temp().write("c.dump", text));
+  ASSERT_EQ(frames.size(), 1u);
+  expect_pos(frames[0], 0, 1.5, 2.5, 3.5);
+  expect_pos(frames[0], 1, -1, -2, -3);
+  EXPECT_EQ(frames[0].type, (std::vector<int32_t>{2, 1}));
+}
+
+TEST(LammpsDump, CustomUnwrappedWithRadiusNoType) {
+  std::string text = dump_header(1, 2, "xs ys zs radius zu id yu xu") +
+                     "0 0 0 0.5 3 1 2 1\n"
+                     "0 0 0 0.25 30 2 20 10\n";
+  auto frames = read_all(temp().write("u.dump", text));
+  ASSERT_EQ(frames.size(), 1u);
+  expect_pos(frames[0], 0, 1, 2, 3);
+  expect_pos(frames[0], 1, 10, 20, 30);
+  EXPECT_EQ(frames[0].type, (std::vector<int32_t>{1, 1}));  // no type column
+  EXPECT_EQ(frames[0].radius, (std::vector<double>{0.5, 0.25}));
+}
+
+TEST(LammpsDump, DiameterGivesHalfRadius) {
+  std::string text = dump_header(1, 2, "id type x y z diameter") +
+                     "1 1 0 0 0 1.0\n"
+                     "2 1 1 1 1 3.0\n";
+  auto frames = read_all(temp().write("d.dump", text));
+  ASSERT_EQ(frames.size(), 1u);
+  EXPECT_EQ(frames[0].radius, (std::vector<double>{0.5, 1.5}));
+}
+
+TEST(LammpsDump, ScaledUnwrappedXsu) {
+  std::string text = dump_header(1, 1, "id type xsu ysu zsu") + "1 1 1.5 -0.5 2\n";
+  auto frames = read_all(temp().write("su.dump", text));
+  ASSERT_EQ(frames.size(), 1u);
+  expect_pos(frames[0], 0, 15, -5, 20);
+}
+
+TEST(LammpsDump, SeveralTimestepsAndCleanEof) {
+  std::string text;
+  for (int s = 0; s < 3; ++s) {
+    text += dump_header(s * 1000, s + 1, "id type x y z");
+    for (int i = 0; i <= s; ++i)
+      text += std::to_string(i + 1) + " 1 " + std::to_string(s) + " 0 0\n";
+  }
+  text += "\n";  // trailing blank line is still a clean end
+  ParticleFileReader r(temp().write("multi.dump", text));
+  EXPECT_EQ(r.format(), ParticleFormat::lammps_dump);
+  ParticleFrame f;
+  for (int s = 0; s < 3; ++s) {
+    ASSERT_TRUE(r.next(f));
+    EXPECT_EQ(f.step, s * 1000);
+    ASSERT_EQ(f.count(), size_t(s + 1));
+    EXPECT_EQ(f.position.size(), 3u * (s + 1));
+    EXPECT_DOUBLE_EQ(f.position[0], s);
+  }
+  EXPECT_FALSE(r.next(f));
+  EXPECT_FALSE(r.next(f));
+}
+
+TEST(LammpsDump, CrlfLineEndings) {
+  std::string text = dump_header(42, 2, "id type x y z") + "1 1 1 2 3\n2 2 4 5 6\n";
+  std::string crlf;
+  for (char c : text) {
+    if (c == '\n') crlf += '\r';
+    crlf += c;
+  }
+  auto frames = read_all(temp().write("crlf.dump", crlf));
+  ASSERT_EQ(frames.size(), 1u);
+  EXPECT_EQ(frames[0].step, 42);
+  expect_pos(frames[0], 1, 4, 5, 6);
+  EXPECT_EQ(frames[0].type[1], 2);
+}
+
+TEST(LammpsDump, PeriodicFlags) {
+  auto frames = read_all(temp().write(
+      "flags.dump",
+      dump_header(0, 1, "id type x y z", "ITEM: BOX BOUNDS pp fs pm\n0 1\n0 1\n0 1\n") +
+          "1 1 0 0 0\n"));
+  ASSERT_EQ(frames.size(), 1u);
+  EXPECT_EQ(frames[0].box.periodic, (std::array<bool, 3>{true, false, true}));
+
+  frames = read_all(temp().write(
+      "ff.dump", dump_header(0, 1, "id type x y z", "ITEM: BOX BOUNDS ff ff ff\n0 1\n0 1\n0 1\n") +
+                     "1 1 0 0 0\n"));
+  EXPECT_EQ(frames[0].box.periodic, (std::array<bool, 3>{false, false, false}));
+}
+
+TEST(LammpsDump, OldStyleNoFlagsNoColumnNames) {
+  std::string text = dump_header(3, 2, "", "ITEM: BOX BOUNDS\n0 2\n0 4\n0 8\n");
+  text.replace(text.find("ITEM: ATOMS "), 12, "ITEM: ATOMS");
+  text += "1 1 0.5 0.5 0.5\n2 2 1 1 1\n";
+  auto frames = read_all(temp().write("old.dump", text));
+  ASSERT_EQ(frames.size(), 1u);
+  EXPECT_EQ(frames[0].box.periodic, (std::array<bool, 3>{false, false, false}));
+  expect_pos(frames[0], 0, 1, 2, 4);
+  expect_pos(frames[0], 1, 2, 4, 8);
+}
+
+TEST(LammpsDump, UnitsAndTimeItems) {
+  std::string text = "ITEM: UNITS\nlj\nITEM: TIME\n0.005\n" + dump_header(7, 1, "id type x y z") +
+                     "1 1 1 1 1\n" + "ITEM: TIME\n0.01\n" + dump_header(8, 1, "id type x y z") +
+                     "1 1 2 2 2\n";
+  auto frames = read_all(temp().write("units.dump", text));
+  ASSERT_EQ(frames.size(), 2u);
+  EXPECT_EQ(frames[0].step, 7);
+  EXPECT_EQ(frames[1].step, 8);
+  expect_pos(frames[1], 0, 2, 2, 2);
+}
+
+TEST(LammpsDump, TriclinicScaledConversion) {
+  // Cell: lo 0 0 0, lx 10 ly 8 lz 6, xy 2 xz -1 yz 1.5.
+  // Bounds: xlo_bound = 0 + min(0,2,-1,1) = -1, xhi_bound = 10 + max(0,2,-1,1) = 12,
+  //         ylo_bound = 0 + min(0,1.5) = 0,   yhi_bound = 8 + 1.5 = 9.5.
+  std::string bounds = "ITEM: BOX BOUNDS xy xz yz pp pp ff\n-1 12 2\n0 9.5 -1\n0 6 1.5\n";
+  std::string text = dump_header(0, 3, "id type xs ys zs", bounds) +
+                     "1 1 0.5 0.5 0.5\n"
+                     "2 1 1 1 1\n"
+                     "3 1 0 1 0\n";
+  auto frames = read_all(temp().write("tri.dump", text));
+  ASSERT_EQ(frames.size(), 1u);
+  const auto& f = frames[0];
+  expect_pos(f, 0, 0 + 5 + 0.5 * 2 + 0.5 * -1, 4 + 0.5 * 1.5, 3);
+  expect_pos(f, 1, 10 + 2 - 1, 8 + 1.5, 6);
+  expect_pos(f, 2, 2, 8, 0);
+  EXPECT_EQ(f.box.lo, (std::array<double, 3>{-1, 0, 0}));
+  EXPECT_EQ(f.box.hi, (std::array<double, 3>{12, 9.5, 6}));
+  EXPECT_EQ(f.box.periodic, (std::array<bool, 3>{true, true, false}));
+
+  // Unscaled positions in a triclinic dump are taken as they are.
+  auto g = read_all(
+      temp().write("tri_xyz.dump", dump_header(0, 1, "id type x y z", bounds) + "1 1 11 9 5\n"));
+  expect_pos(g[0], 0, 11, 9, 5);
+}
+
+TEST(LammpsDump, NanAndInfAreNumbers) {
+  std::string text = dump_header(0, 2, "id type x y z") + "1 1 nan 0 0\n2 1 inf -inf 1e-3\n";
+  auto frames = read_all(temp().write("nan.dump", text));
+  ASSERT_EQ(frames.size(), 1u);
+  EXPECT_TRUE(std::isnan(frames[0].position[0]));
+  EXPECT_TRUE(std::isinf(frames[0].position[3]));
+  EXPECT_TRUE(std::isinf(frames[0].position[4]));
+}
+
+TEST(LammpsDump, ZeroAtoms) {
+  auto frames = read_all(temp().write("zero.dump", dump_header(9, 0, "id type x y z")));
+  ASSERT_EQ(frames.size(), 1u);
+  EXPECT_EQ(frames[0].count(), 0u);
+  EXPECT_EQ(frames[0].step, 9);
+}
+
+// Line numbers below: a dump_header occupies lines 1-9 (ATOMS is line 9), atoms start at 10.
+
+TEST(LammpsDumpErrors, TruncatedFile) {
+  std::string text = dump_header(0, 100, "id type x y z");
+  for (int i = 0; i < 48; ++i) text += "1 1 0 0 0\n";  // lines 10..57
+  expect_parse_error("trunc.dump", text, 57,
+                     "expected 100 atom lines after line 9, file ends at line 57");
+  expect_parse_error("trunc_hdr.dump", "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n", 3,
+                     "expected an atom count after 'ITEM: NUMBER OF ATOMS', got end of file");
+}
+
+TEST(LammpsDumpErrors, WrongColumnCount) {
+  std::string text = dump_header(0, 3, "id type xs ys zs") + "1 1 0 0 0\n2 1 0 0 0\n3 1 0 0\n";
+  expect_parse_error("melt.dump", text, 12, "expected 5 columns (id type xs ys zs), got 4");
+}
+
+TEST(LammpsDumpErrors, CountLargerThanAtomLines) {
+  // Frame 1 says 3 atoms but has 2; the next frame's header shows up at line 12.
+  std::string text = dump_header(0, 3, "id type x y z") + "1 1 0 0 0\n2 1 0 0 0\n" +
+                     dump_header(1, 2, "id type x y z") + "1 1 0 0 0\n2 1 0 0 0\n";
+  expect_parse_error("fewer.dump", text, 12, "expected 3 atom lines after line 9");
+}
+
+TEST(LammpsDumpErrors, CountLargerThanAtomLinesWithFourColumns) {
+  // "ITEM: NUMBER OF ATOMS" has as many words as this dump has columns.
+  std::string text = dump_header(0, 3, "type x y z") + "1 0 0 0\n2 0 0 0\n" +
+                     dump_header(1, 2, "type x y z") + "1 0 0 0\n2 0 0 0\n";
+  text.replace(text.find("ITEM: TIMESTEP\n1\n"), 17, "");
+  expect_parse_error("fewer4.dump", text, 12, "expected 3 atom lines after line 9");
+}
+
+TEST(LammpsDumpErrors, CountSmallerThanAtomLines) {
+  std::string text = dump_header(0, 1, "id type x y z") + "1 1 0 0 0\n2 1 0 0 0\n";
+  expect_parse_error("more.dump", text, 11, "expected 'ITEM: TIMESTEP'");
+}
+
+TEST(LammpsDumpErrors, NonNumericField) {
+  std::string text = dump_header(0, 2, "id type x y z") + "1 1 0 0 0\n2 1 0 abc 0\n";
+  expect_parse_error("nn.dump", text, 11, "expected a number for y, got 'abc'");
+  text = dump_header(0, 1, "id type x y z") + "1 1 0 0 1.5x\n";
+  expect_parse_error("nn2.dump", text, 10, "got '1.5x'");
+  text = dump_header(0, 1, "id type x y z") + "1 one 0 0 0\n";
+  expect_parse_error("nt.dump", text, 10, "expected an atom type (an integer >= 1), got 'one'");
+  text = dump_header(0, 1, "id type x y z") + "1 0 0 0 0\n";
+  expect_parse_error("t0.dump", text, 10, "expected an atom type (an integer >= 1), got '0'");
+  text = dump_header(0, 1, "id type x y z") + "1.5 1 0 0 0\n";
+  expect_parse_error("id.dump", text, 10, "expected an integer atom id, got '1.5'");
+  text = dump_header(0, 1, "id type x y z", "ITEM: BOX BOUNDS pp pp pp\n0 10\n0 ten\n0 10\n");
+  expect_parse_error("box.dump", text, 7, "expected 2 numbers (ylo yhi), got 'ten'");
+  expect_parse_error("step.dump", "ITEM: TIMESTEP\n12a\n", 2,
+                     "expected a timestep (an integer), got '12a'");
+}
+
+TEST(LammpsDumpErrors, LongOffendingTextIsTruncated) {
+  std::string junk(200, 'q');
+  std::string text = dump_header(0, 1, "id type x y z") + "1 1 0 0 " + junk + "\n";
+  std::string path = temp().write("long.dump", text);
+  try {
+    read_all(path);
+    FAIL();
+  } catch (const ParseError& e) {
+    std::string msg = e.what();
+    EXPECT_LT(msg.size(), path.size() + 120) << msg;
+    EXPECT_NE(msg.find("qqqq..."), std::string::npos) << msg;
+  }
+}
+
+TEST(LammpsDumpErrors, MissingPositionColumns) {
+  std::string text = dump_header(0, 1, "id type x y vx") + "1 1 0 0 0\n";
+  expect_parse_error("nopos.dump", text, 9, "missing z");
+  text = dump_header(0, 1, "id type xs zs") + "1 1 0 0\n";
+  expect_parse_error("nopos2.dump", text, 9, "missing ys");
+}
+
+TEST(LammpsDumpErrors, BadCountsAndMissingItems) {
+  expect_parse_error("neg.dump", "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n-5\n", 4,
+                     "expected an atom count between 0 and 2147483647, got '-5'");
+  expect_parse_error("big.dump", "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n3000000000\n", 4,
+                     "got '3000000000'");
+  expect_parse_error("nocount.dump", "ITEM: TIMESTEP\n0\nITEM: BOX BOUNDS pp pp pp\n", 3,
+                     "expected 'ITEM: NUMBER OF ATOMS', got 'ITEM: BOX BOUNDS pp pp pp'");
+  std::string text = dump_header(0, 1, "id type x y z");
+  text.replace(text.find("ITEM: BOX BOUNDS pp pp pp\n"), 26, "");
+  expect_parse_error("nobox.dump", text, 5, "expected 'ITEM: BOX BOUNDS', got '0 10'");
+  text = dump_header(0, 1, "id type x y z");
+  text.erase(text.find("ITEM: ATOMS"));
+  text += "1 1 0 0 0\n";
+  expect_parse_error("noatoms.dump", text, 9, "expected 'ITEM: ATOMS', got '1 1 0 0 0'");
+  expect_parse_error("flags.dump",
+                     dump_header(0, 0, "id type x y z", "ITEM: BOX BOUNDS pp xx pp\n"), 5,
+                     "expected a boundary flag");
+}
+
+TEST(ParticleFileErrors, EmptyFile) {
+  expect_parse_error("empty.dump", "", 1, "no frames");
+  expect_parse_error("blank.xyz", "\n\n  \n", 3, "no frames");
+}
+
+TEST(Xyz, SingleFrameElements) {
+  std::string text =
+      "3\nwater molecule\n"
+      "O 0.0 0.0 0.0\n"
+      "H 0.757 0.586 0.0 extra columns\n"
+      "H -0.757 0.586 0.0\n";
+  ParticleFileReader r(temp().write("water.xyz", text));
+  EXPECT_EQ(r.format(), ParticleFormat::xyz);
+  ParticleFrame f;
+  ASSERT_TRUE(r.next(f));
+  EXPECT_EQ(f.step, 0);
+  EXPECT_EQ(f.type, (std::vector<int32_t>{1, 2, 2}));
+  expect_pos(f, 1, 0.757, 0.586, 0);
+  EXPECT_FALSE(f.has_box);
+  EXPECT_TRUE(f.radius.empty());
+  EXPECT_EQ(f.box.lo, (std::array<double, 3>{-0.757, 0, 0}));
+  EXPECT_EQ(f.box.hi, (std::array<double, 3>{0.757, 0.586, 0}));
+  EXPECT_EQ(f.box.periodic, (std::array<bool, 3>{false, false, false}));
+  EXPECT_FALSE(r.next(f));
+}
+
+TEST(Xyz, MultiFrameElementsKeepOrderAcrossFrames) {
+  std::string text =
+      "2\nframe 0\nAr 0 0 0\nKr 1 1 1\n"
+      "3\nframe 1\nXe 5 5 5\nKr 2 2 2\nAr nan 0 0\n";
+  auto frames = read_all(temp().write("multi.xyz", text));
+  ASSERT_EQ(frames.size(), 2u);
+  EXPECT_EQ(frames[0].step, 0);
+  EXPECT_EQ(frames[1].step, 1);
+  EXPECT_EQ(frames[0].type, (std::vector<int32_t>{1, 2}));
+  EXPECT_EQ(frames[1].type, (std::vector<int32_t>{3, 2, 1}));
+  EXPECT_TRUE(std::isnan(frames[1].position[6]));
+  // Bounds skip the non-finite particle.
+  EXPECT_EQ(frames[1].box.lo, (std::array<double, 3>{2, 2, 2}));
+  EXPECT_EQ(frames[1].box.hi, (std::array<double, 3>{5, 5, 5}));
+}
+
+TEST(Xyz, NumericTypesAndCrlf) {
+  std::string text = "2\r\n\r\n3 1 2 3\r\n1 4 5 6\r\n2\r\nsecond\r\n2 0 0 0\r\n1 1 1 1\r\n";
+  auto frames = read_all(temp().write("num.xyz", text));
+  ASSERT_EQ(frames.size(), 2u);
+  EXPECT_EQ(frames[0].type, (std::vector<int32_t>{3, 1}));
+  EXPECT_EQ(frames[1].type, (std::vector<int32_t>{2, 1}));
+  expect_pos(frames[0], 1, 4, 5, 6);
+}
+
+TEST(Xyz, ExtendedLattice) {
+  std::string text =
+      "2\nLattice=\"10.0 0.0 0.0 0.0 12.0 0.0 0.0 0.0 14.0\" Properties=species:S:1:pos:R:3 "
+      "pbc=\"T F T\" time=1.5\n"
+      "Si 1 2 3\nSi 4 5 6\n"
+      "1\nlattice=\"2 0 0 0 3 0 0 0 4\"\nSi 1 1 1\n";
+  auto frames = read_all(temp().write("ext.xyz", text));
+  ASSERT_EQ(frames.size(), 2u);
+  EXPECT_TRUE(frames[0].has_box);
+  EXPECT_EQ(frames[0].box.lo, (std::array<double, 3>{0, 0, 0}));
+  EXPECT_EQ(frames[0].box.hi, (std::array<double, 3>{10, 12, 14}));
+  EXPECT_EQ(frames[0].box.periodic, (std::array<bool, 3>{true, false, true}));
+  EXPECT_TRUE(frames[1].has_box);
+  EXPECT_EQ(frames[1].box.hi, (std::array<double, 3>{2, 3, 4}));
+  EXPECT_EQ(frames[1].box.periodic, (std::array<bool, 3>{false, false, false}));  // no pbc key
+}
+
+TEST(XyzErrors, BadCount) {
+  expect_parse_error("x.xyz", "1\nc\nH 0 0 0\nabc\n", 4, "expected an atom count");
+  expect_parse_error("x2.xyz", "1\nc\nH 0 0 0\nabc\n", 4, "got 'abc'");
+  expect_parse_error("neg.xyz", "1\nc\nH 0 0 0\n-1\n", 4, "got '-1'");
+}
+
+TEST(XyzErrors, TruncatedAndCountMismatch) {
+  expect_parse_error("t.xyz", "5\ncomment\nH 0 0 0\nH 1 1 1\n", 4,
+                     "expected 5 atom lines after line 2, file ends at line 4");
+  expect_parse_error("nocomment.xyz", "5\n", 1, "expected a comment line");
+  // Count says 3, frame has 2, the next count line turns up as atom 3.
+  expect_parse_error("fewer.xyz", "3\nc\nH 0 0 0\nH 1 1 1\n2\nc\nH 0 0 0\nH 1 1 1\n", 5,
+                     "expected 3 atom lines after line 2");
+  // Count says 1, frame has 2: the second atom line sits where a count should be.
+  expect_parse_error("more.xyz", "1\nc\nH 0 0 0\nH 1 1 1\n", 4,
+                     "expected an atom count (is the atom count of the previous frame wrong?), "
+                     "got 'H 1 1 1'");
+}
+
+TEST(XyzErrors, BadFields) {
+  expect_parse_error("cols.xyz", "2\nc\nH 0 0 0\nH 1 1\n", 4,
+                     "expected at least 4 columns (name x y z), got 3");
+  expect_parse_error("num.xyz", "1\nc\nH 0 zz 0\n", 3, "expected a number for y, got 'zz'");
+  expect_parse_error("type0.xyz", "1\nc\n0 0 0 0\n", 3, "got '0'");
+  expect_parse_error("lat.xyz", "1\nLattice=\"1 0 0 0 1 0 0 0\"\nH 0 0 0\n", 2,
+                     "expected 9 numbers in Lattice");
+}
+
+TEST(Performance, LargeDumpReadsQuickly) {
+  const int n = 200000;
+  std::string text = dump_header(0, n, "id type x y z vx vy vz");
+  text.reserve(size_t(n) * 60);
+  char buf[128];
+  for (int i = 0; i < n; ++i) {
+    snprintf(buf, sizeof buf, "%d %d %.6f %.6f %.6f 0.1 -0.2 0.3\n", i + 1, i % 3 + 1, i * 1e-4,
+             1.0 + i * 1e-5, 2.5);
+    text += buf;
+  }
+  std::string path = temp().write("big.dump", text);
+  auto t0 = std::chrono::steady_clock::now();
+  auto frames = read_all(path);
+  double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_EQ(frames.size(), 1u);
+  ASSERT_EQ(frames[0].count(), size_t(n));
+  EXPECT_EQ(frames[0].type[n - 1], (n - 1) % 3 + 1);
+  EXPECT_NEAR(frames[0].position[3 * (n - 1)], (n - 1) * 1e-4, 1e-6);
+  EXPECT_LT(s, 2.0);  // 10x the expected time even at -O0
+}
