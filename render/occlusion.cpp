@@ -8,6 +8,12 @@
 
 namespace osao {
 
+namespace {
+// Pixels (in screen distance and in depth) by which the CPU's tests lean towards keeping a
+// sphere; far above float rounding of either side, far below what changes a picture.
+constexpr float kSlack = 0.01f;
+}  // namespace
+
 void OcclusionCuller::cull(const Sphere* spheres, size_t count, const Camera& camera,
                            std::vector<Sphere>& visible) {
   const int W = camera.width, H = camera.height;
@@ -76,45 +82,59 @@ void OcclusionCuller::cull(const Sphere* spheres, size_t count, const Camera& ca
       const uint32_t i = order_[k];
       const float* v = &view_[4 * i];
       const float px = v[0], py = v[1], d = v[2], r = v[3];
-      int y0 = std::max(row_lo, int(std::ceil(py - r))), y1 = std::min(row_hi - 1, int(py + r));
+      const float reach = r + kSlack;
+      int y0 = std::max(row_lo, int(std::ceil(py - reach)));
+      int y1 = std::min(row_hi - 1, int(std::floor(py + reach)));
       if (y0 > y1) continue;
-      int x0 = std::max(0, int(std::ceil(px - r))), x1 = std::min(W - 1, int(px + r));
+      int x0 = std::max(0, int(std::ceil(px - reach)));
+      int x1 = std::min(W - 1, int(std::floor(px + reach)));
       if (x0 > x1) continue;
-      // Shrinking the disc by a hair keeps the CPU's coverage inside the GPU's, whose float
-      // arithmetic differs in the last bits; near-ties in depth are kept visible for the same
-      // reason.
-      const float r2 = r * r * (1 - 1e-5f);
-      const float near = d - r;
+      // The GPU's float arithmetic differs from ours in the last bits, so both tests lean to
+      // "visible": a sphere is tested over a disc a hair larger than its own and at its nearest
+      // possible depth, and it hides others only over a disc a hair smaller, at a depth a hair
+      // farther.
+      const float r_out = r + kSlack, r_in = std::max(r - kSlack, 0.0f);
+      const float out2 = r_out * r_out, in2 = r_in * r_in;
+      const float near = d - r_out;
       bool vis = false;
       for (int y = y0; y <= y1 && !vis; ++y) {
         const float dy = y - py;
         const float* row = depth + size_t(y) * W;
         for (int x = x0; x <= x1; ++x) {
           const float dx = x - px;
-          if (dx * dx + dy * dy <= r2 && row[x] > near - 1e-3f) {
+          if (dx * dx + dy * dy <= out2 && row[x] > near - kSlack) {
             vis = true;
             break;
           }
         }
       }
       if (!vis) continue;
-      // The sphere's front surface at each covered pixel centre becomes the nearest depth.
+      // The exact test: is its front surface nearer than what is there, at some pixel?
       bool front = false;
+      for (int y = y0; y <= y1 && !front; ++y) {
+        const float dy = y - py;
+        const float* row = depth + size_t(y) * W;
+        for (int x = x0; x <= x1; ++x) {
+          const float dx = x - px;
+          const float q = dx * dx + dy * dy;
+          if (q <= out2 && d - std::sqrt(out2 - q) < row[x] + kSlack) {
+            front = true;
+            break;
+          }
+        }
+      }
+      if (!front) continue;
+      shown[i] = 1;
+      // Only drawn spheres may hide others.
       for (int y = y0; y <= y1; ++y) {
         const float dy = y - py;
         float* row = depth + size_t(y) * W;
         for (int x = x0; x <= x1; ++x) {
           const float dx = x - px;
           const float q = dx * dx + dy * dy;
-          if (q > r2) continue;
-          const float z = d - std::sqrt(r2 - q);
-          if (z < row[x] + 1e-3f) {
-            front = true;
-            if (z < row[x]) row[x] = z;
-          }
+          if (q <= in2) row[x] = std::min(row[x], d - std::sqrt(in2 - q) + kSlack);
         }
       }
-      if (front) shown[i] = 1;
     }
   }
   visible.clear();

@@ -34,19 +34,13 @@ SphereRenderer::SphereRenderer(int device_index)
   box_program_ = Program(
       {{GL_VERTEX_SHADER, {"box.vert"}}, {GL_FRAGMENT_SHADER, {"lighting.glsl", "box.frag"}}});
 
-  sphere_vao_ = make_vertex_array();
+  static_assert(sizeof(Sphere) == 5 * sizeof(float), "sphere.vert reads five words per sphere");
+  sphere_vao_ = make_vertex_array();  // no attributes: the vertex shader pulls from a buffer
   sphere_buffer_ = make_buffer();
-  GLuint vao = sphere_vao_.get();
-  glVertexArrayAttribFormat(vao, 0, 4, GL_FLOAT, GL_FALSE, offsetof(Sphere, x));
-  glVertexArrayAttribIFormat(vao, 1, 1, GL_UNSIGNED_INT, offsetof(Sphere, rgba));
-  for (GLuint a : {0u, 1u}) {
-    glVertexArrayAttribBinding(vao, a, 0);
-    glEnableVertexArrayAttrib(vao, a);
-  }
 
   box_vao_ = make_vertex_array();
   box_buffer_ = make_buffer();
-  vao = box_vao_.get();
+  GLuint vao = box_vao_.get();
   glVertexArrayAttribFormat(vao, 0, 4, GL_FLOAT, GL_FALSE, 0);
   glVertexArrayAttribFormat(vao, 1, 2, GL_FLOAT, GL_FALSE, 4 * sizeof(float));
   for (GLuint a : {0u, 1u}) {
@@ -157,7 +151,6 @@ FrameImage SphereRenderer::render(const Sphere* spheres, size_t count, const Bou
   if (bytes > sphere_capacity_) {
     sphere_capacity_ = std::max(bytes, sphere_capacity_ * 3 / 2);
     glNamedBufferData(sphere_buffer_.get(), sphere_capacity_, nullptr, GL_STREAM_DRAW);
-    glVertexArrayVertexBuffer(sphere_vao_.get(), 0, sphere_buffer_.get(), 0, sizeof(Sphere));
   }
   if (bytes) glNamedBufferSubData(sphere_buffer_.get(), 0, bytes, spheres);
   check_gl("sphere upload");
@@ -187,12 +180,9 @@ FrameImage SphereRenderer::render(const Sphere* spheres, size_t count, const Bou
   glUniform2f(sp.uniform("pixel_to_view_offset"), -float((width_ / 2 + 0.5) * camera.pixel_size),
               -float((height_ / 2 + 0.5) * camera.pixel_size));
   glUniform1f(sp.uniform("center_plane"), float(camera.distance));
-  // Perspective: pixels per unit tangent; orthographic: pixels per world unit.
-  glUniform1f(sp.uniform("focal_pixels"),
-              float(perspective ? camera.distance / camera.pixel_size : 1 / camera.pixel_size));
-  glEnable(GL_PROGRAM_POINT_SIZE);
   glBindVertexArray(sphere_vao_.get());
-  if (count) glDrawArrays(GL_POINTS, 0, GLsizei(count));
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, sphere_buffer_.get());
+  if (count) glDrawArrays(GL_TRIANGLES, 0, GLsizei(6 * count));
   if (with_box) draw_box(*box, float(box_radius), camera, style, projection);
   check_gl("sphere draw");
   glFinish();

@@ -1,35 +1,41 @@
-// One point sprite per sphere, sized to cover the sphere's projection.
-layout(location = 0) in vec4 sphere;  // centre xyz, radius w (world units)
-layout(location = 1) in uint rgba;    // packed colour
+// One camera-facing quad (two triangles, six vertices) per sphere, just covering its silhouette.
+// Spheres are pulled from a buffer by gl_VertexID: five words each, as struct Sphere packs them.
+layout(std430, binding = 0) readonly buffer Spheres { float spheres[]; };
 
 uniform mat4 view;
 uniform mat4 projection;
-uniform float focal_pixels;  // perspective: pixels per unit of tan(angle); ortho: pixels per unit
 uniform bool perspective;
 
 flat out vec3 center_view;
 flat out float radius;
 flat out uint color;
 
+const vec2 corners[6] = vec2[](vec2(-1, -1), vec2(1, -1), vec2(1, 1), vec2(-1, -1), vec2(1, 1),
+                               vec2(-1, 1));
+
 void main() {
-  vec4 c = view * vec4(sphere.xyz, 1.0);
-  center_view = c.xyz;
-  radius = sphere.w;
-  color = rgba;
-  gl_Position = projection * c;
-  float r_pixels;
+  int i = gl_VertexID / 6;
+  vec3 center = vec3(spheres[5 * i], spheres[5 * i + 1], spheres[5 * i + 2]);
+  radius = spheres[5 * i + 3];
+  color = floatBitsToUint(spheres[5 * i + 4]);
+  center_view = (view * vec4(center, 1.0)).xyz;
+  vec2 corner = corners[gl_VertexID % 6];
+  vec3 p;
   if (perspective) {
-    // The far side of the silhouette lies at most tan(a + b) - tan(a) from the projected centre,
-    // a the centre's angle off the axis and b the sphere's angular radius.
-    float d = length(c.xyz);
-    float z = max(-c.z, 1e-6);
-    float b = asin(min(radius / d, 0.999));
-    float a = acos(clamp(z / d, -1.0, 1.0));
-    r_pixels = focal_pixels * (tan(min(a + b, 1.5)) - tan(a));
-    if (radius >= d || -c.z <= radius) r_pixels = 4096.0;  // the eye is inside or at the sphere
+    // A quad through the centre, facing the eye, circumscribing the tangent cone's circle.
+    float d = length(center_view);
+    if (d <= radius * 1.0001) {  // the eye is inside the sphere: draw nothing
+      gl_Position = vec4(2.0, 2.0, 2.0, 1.0);
+      return;
+    }
+    vec3 axis = center_view / d;
+    vec3 u = normalize(abs(axis.y) < 0.99 ? cross(axis, vec3(0, 1, 0)) : cross(axis, vec3(1, 0, 0)));
+    vec3 v = cross(u, axis);
+    float half_size = radius * d / sqrt(d * d - radius * radius);
+    p = center_view + 1.01 * half_size * (corner.x * u + corner.y * v);
   } else {
-    r_pixels = focal_pixels * radius;
+    // A hair larger than the disc, so pixel centres on the rim are never lost to edge rules.
+    p = center_view + vec3(1.01 * radius * corner, 0.0);
   }
-  // One pixel of margin on each side: pixel centres, not sprite edges, decide coverage.
-  gl_PointSize = 2.0 * r_pixels + 2.0;
+  gl_Position = projection * vec4(p, 1.0);
 }

@@ -1,0 +1,332 @@
+#include "ao_reference.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace osao {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kOffset = 1e-4;  // secondary rays start this far out along the normal
+constexpr int kChunk = 16;        // candidates tested per step of the occlusion loop
+
+uint64_t splitmix(uint64_t& state) {
+  uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+double uniform(uint64_t& state) {
+  return double(splitmix(state) >> 11) * 0x1.0p-53;
+}
+
+bool usable(const Sphere& s) {
+  return std::isfinite(s.x) && std::isfinite(s.y) && std::isfinite(s.z) &&
+         std::isfinite(s.radius) && s.radius > 0;
+}
+
+// Sphere centres sorted into a uniform grid of cubic cells (compressed rows).
+struct Grid {
+  double lo[3] = {0, 0, 0};
+  double cell = 1;
+  long dims[3] = {1, 1, 1};
+  std::vector<size_t> start;  // dims product + 1
+  std::vector<double> x, y, z, r;
+
+  void build(const std::vector<Sphere>& spheres, double cell_size) {
+    double hi[3];
+    for (int a = 0; a < 3; ++a) lo[a] = std::numeric_limits<double>::max(), hi[a] = -lo[a];
+    size_t n = 0;
+    for (const Sphere& s : spheres) {
+      if (!usable(s)) continue;
+      const double p[3] = {s.x, s.y, s.z};
+      for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], p[a]), hi[a] = std::max(hi[a], p[a]);
+      ++n;
+    }
+    if (n == 0) {
+      start.assign(2, 0);
+      return;
+    }
+    // Keep the number of cells in proportion to the spheres (sparse scenes get bigger cells).
+    cell = cell_size;
+    const double limit = 8.0 * double(n) + 4096;
+    for (;;) {
+      double cells = 1;
+      for (int a = 0; a < 3; ++a) {
+        dims[a] = long((hi[a] - lo[a]) / cell) + 1;
+        cells *= double(dims[a]);
+      }
+      if (cells <= limit) break;
+      cell *= 1.25;
+    }
+    const size_t cells = size_t(dims[0]) * size_t(dims[1]) * size_t(dims[2]);
+    start.assign(cells + 1, 0);
+    std::vector<size_t> where(spheres.size(), cells);
+    for (size_t i = 0; i < spheres.size(); ++i) {
+      const Sphere& s = spheres[i];
+      if (!usable(s)) continue;
+      where[i] = index(cell_of(s.x, 0), cell_of(s.y, 1), cell_of(s.z, 2));
+      ++start[where[i] + 1];
+    }
+    for (size_t c = 0; c < cells; ++c) start[c + 1] += start[c];
+    x.resize(n), y.resize(n), z.resize(n), r.resize(n);
+    std::vector<size_t> fill(start.begin(), start.end() - 1);
+    for (size_t i = 0; i < spheres.size(); ++i) {
+      if (where[i] == cells) continue;
+      size_t k = fill[where[i]]++;
+      x[k] = spheres[i].x, y[k] = spheres[i].y, z[k] = spheres[i].z, r[k] = spheres[i].radius;
+    }
+  }
+  long cell_of(double v, int a) const {
+    long c = long(std::floor((v - lo[a]) / cell));
+    return std::min(std::max(c, 0L), dims[a] - 1);
+  }
+  size_t index(long i, long j, long k) const {
+    return (size_t(k) * size_t(dims[1]) + size_t(j)) * size_t(dims[0]) + size_t(i);
+  }
+  bool empty() const { return x.empty(); }
+};
+
+// Spheres binned by the screen tiles their discs overlap, each tile's list sorted front first.
+struct ScreenBins {
+  struct Entry {
+    float u, v, d, r;  // centre along right, up and back from the camera centre; radius
+  };
+  int tile = 1, tiles_x = 1, tiles_y = 1;
+  std::vector<size_t> start;
+  std::vector<Entry> entries;
+  std::vector<uint32_t> sphere;  // the sphere each entry came from
+
+  void build(const std::vector<Sphere>& spheres, const Camera& cam, double max_radius) {
+    const double ps = cam.pixel_size;
+    const int W = cam.width, H = cam.height;
+    tile = std::max(1, int(std::ceil(2 * max_radius / ps)));
+    tiles_x = (W + tile - 1) / tile;
+    tiles_y = (H + tile - 1) / tile;
+    const size_t tiles = size_t(tiles_x) * size_t(tiles_y);
+    start.assign(tiles + 1, 0);
+    // Pixel ix looks at (ix - W/2) * ps along right; row jb from the bottom at (jb - H/2) * ps.
+    auto footprint = [&](const Sphere& s, int range[4], Entry& e) {
+      glm::dvec3 c = glm::dvec3(s.x, s.y, s.z) - cam.center;
+      e = {float(glm::dot(c, cam.right)), float(glm::dot(c, cam.up)), float(glm::dot(c, cam.back)),
+           s.radius};
+      double px = glm::dot(c, cam.right) / ps + W / 2, py = glm::dot(c, cam.up) / ps + H / 2;
+      double rp = s.radius / ps;
+      double x0 = std::max(std::ceil(px - rp), 0.0), x1 = std::min(std::floor(px + rp), W - 1.0);
+      double y0 = std::max(std::ceil(py - rp), 0.0), y1 = std::min(std::floor(py + rp), H - 1.0);
+      if (!(x0 <= x1 && y0 <= y1)) return false;
+      range[0] = int(x0) / tile, range[1] = int(x1) / tile;
+      range[2] = int(y0) / tile, range[3] = int(y1) / tile;
+      return true;
+    };
+    int range[4];
+    Entry e;
+    for (const Sphere& s : spheres) {
+      if (!usable(s) || !footprint(s, range, e)) continue;
+      for (int ty = range[2]; ty <= range[3]; ++ty)
+        for (int tx = range[0]; tx <= range[1]; ++tx) ++start[size_t(ty) * tiles_x + tx + 1];
+    }
+    for (size_t t = 0; t < tiles; ++t) start[t + 1] += start[t];
+    entries.resize(start[tiles]);
+    sphere.resize(start[tiles]);
+    std::vector<size_t> fill(start.begin(), start.end() - 1);
+    for (size_t i = 0; i < spheres.size(); ++i) {
+      if (!usable(spheres[i]) || !footprint(spheres[i], range, e)) continue;
+      for (int ty = range[2]; ty <= range[3]; ++ty)
+        for (int tx = range[0]; tx <= range[1]; ++tx) {
+          size_t k = fill[size_t(ty) * tiles_x + tx]++;
+          entries[k] = e;
+          sphere[k] = uint32_t(i);
+        }
+    }
+    // Front first: by the depth of the sphere's nearest point, towards the camera first.
+    std::vector<size_t> order;
+#pragma omp parallel for schedule(dynamic) private(order)
+    for (long t = 0; t < long(tiles); ++t) {
+      size_t b = start[t], n = start[t + 1] - b;
+      order.resize(n);
+      for (size_t k = 0; k < n; ++k) order[k] = b + k;
+      std::sort(order.begin(), order.end(), [&](size_t p, size_t q) {
+        float fp = entries[p].d + entries[p].r, fq = entries[q].d + entries[q].r;
+        return fp > fq || (fp == fq && sphere[p] < sphere[q]);
+      });
+      std::vector<Entry> e2(n);
+      std::vector<uint32_t> s2(n);
+      for (size_t k = 0; k < n; ++k) e2[k] = entries[order[k]], s2[k] = sphere[order[k]];
+      std::copy(e2.begin(), e2.end(), entries.begin() + b);
+      std::copy(s2.begin(), s2.end(), sphere.begin() + b);
+    }
+  }
+};
+
+// The spheres near one hit point, relative to the ray origin, padded to whole chunks.
+struct Candidates {
+  std::vector<float> x, y, z, c;  // centre - origin; |centre - origin|^2 - radius^2
+  size_t n = 0;
+  void clear() { n = 0; }
+  void add(float dx, float dy, float dz, float c2) {
+    if (n == x.size()) {
+      size_t m = std::max<size_t>(2 * n, 256);
+      x.resize(m), y.resize(m), z.resize(m), c.resize(m);
+    }
+    x[n] = dx, y[n] = dy, z[n] = dz, c[n] = c2;
+    ++n;
+  }
+  void pad() {
+    while (n % kChunk) add(0, 0, 0, 1);  // b = 0: never a hit
+  }
+};
+
+}  // namespace
+
+ReferenceAO reference_ambient(const std::vector<Sphere>& spheres, const Camera& camera, int samples,
+                              double max_distance, uint32_t seed) {
+  if (camera.projection != Projection::orthographic)
+    throw std::invalid_argument("reference_ambient: only orthographic cameras");
+  if (samples < 1) throw std::invalid_argument("reference_ambient: samples must be >= 1");
+  if (!(max_distance >= 0) || !std::isfinite(max_distance))
+    throw std::invalid_argument("reference_ambient: max_distance must be finite and >= 0");
+  if (camera.width <= 0 || camera.height <= 0 || !(camera.pixel_size > 0))
+    throw std::invalid_argument("reference_ambient: empty camera");
+  auto begin = std::chrono::steady_clock::now();
+
+  const int W = camera.width, H = camera.height;
+  const size_t pixels = size_t(W) * size_t(H);
+  ReferenceAO out;
+  out.ambient.assign(pixels, std::numeric_limits<float>::quiet_NaN());
+  out.depth.assign(pixels, std::numeric_limits<float>::infinity());
+
+  double max_radius = 0;
+  for (const Sphere& s : spheres)
+    if (usable(s)) max_radius = std::max(max_radius, double(s.radius));
+  if (max_radius > 0) {
+    const double reach = max_distance + max_radius;  // centres farther than this cannot occlude
+    Grid grid;
+    grid.build(spheres, std::max(2 * max_radius, reach / 3));
+    ScreenBins bins;
+    bins.build(spheres, camera, max_radius);
+    const double ps = camera.pixel_size;
+    const float maxd = float(max_distance);
+
+    Candidates cand;
+#pragma omp parallel for schedule(dynamic, 64) private(cand)
+    for (long p = 0; p < long(pixels); ++p) {
+      const int ix = int(p % W), iy = int(p / W);
+      const double u = (ix - W / 2) * ps, v = ((H - 1 - iy) - H / 2) * ps;
+      // Primary visibility: the largest height along `back` of a sphere surface on the ray.
+      const size_t t = size_t((H - 1 - iy) / bins.tile) * bins.tiles_x + size_t(ix / bins.tile);
+      double best = -std::numeric_limits<double>::infinity();
+      long hit = -1;
+      for (size_t k = bins.start[t]; k < bins.start[t + 1]; ++k) {
+        const ScreenBins::Entry& e = bins.entries[k];
+        if (double(e.d) + e.r <= best) break;
+        const Sphere& s = spheres[bins.sphere[k]];
+        glm::dvec3 c = glm::dvec3(s.x, s.y, s.z) - camera.center;
+        double du = glm::dot(c, camera.right) - u, dv = glm::dot(c, camera.up) - v;
+        double l2 = double(s.radius) * s.radius - du * du - dv * dv;
+        if (l2 < 0) continue;
+        double h = glm::dot(c, camera.back) + std::sqrt(l2);
+        if (h > best) best = h, hit = long(bins.sphere[k]);
+      }
+      if (hit < 0) continue;
+      out.depth[p] = float(-best);
+
+      const Sphere& s = spheres[size_t(hit)];
+      const glm::dvec3 x = camera.center + camera.right * u + camera.up * v + camera.back * best;
+      glm::dvec3 n = x - glm::dvec3(s.x, s.y, s.z);
+      n = glm::length(n) > 0 ? glm::normalize(n) : camera.back;
+      const glm::dvec3 o = x + n * kOffset;
+
+      // Every sphere that may be hit within max_distance on the side the normal faces.
+      cand.clear();
+      long lo[3], hi[3];
+      for (int a = 0; a < 3; ++a) {
+        lo[a] = grid.cell_of(o[a] - reach, a);
+        hi[a] = grid.cell_of(o[a] + reach, a);
+      }
+      for (long k = lo[2]; k <= hi[2]; ++k)
+        for (long j = lo[1]; j <= hi[1]; ++j)
+          for (size_t q = grid.start[grid.index(lo[0], j, k)];
+               q < grid.start[grid.index(hi[0], j, k) + 1]; ++q) {
+            double dx = grid.x[q] - o.x, dy = grid.y[q] - o.y, dz = grid.z[q] - o.z;
+            double r = grid.r[q], d2 = dx * dx + dy * dy + dz * dz;
+            if (d2 > (max_distance + r) * (max_distance + r)) continue;
+            if (d2 < r * r) continue;                           // contains the origin
+            if (dx * n.x + dy * n.y + dz * n.z < -r) continue;  // wholly behind the tangent plane
+            cand.add(float(dx), float(dy), float(dz), float(d2 - r * r));
+          }
+      cand.pad();
+
+      // Cosine-weighted directions: stratified in cos^2, golden-ratio steps in azimuth, with a
+      // per-pixel random jitter and rotation.
+      uint64_t state = (uint64_t(seed) << 32) ^ (uint64_t(p) * 0xD1B54A32D192ED03ull);
+      splitmix(state);
+      const double rotation = uniform(state);
+      const double sign = std::copysign(1.0, n.z), a = -1.0 / (sign + n.z), b = n.x * n.y * a;
+      const glm::dvec3 tx(1 + sign * n.x * n.x * a, sign * b, -sign * n.x);
+      const glm::dvec3 ty(b, sign + n.y * n.y * a, -n.y);
+      int occluded = 0;
+      for (int i = 0; i < samples; ++i) {
+        double u1 = (i + uniform(state)) / samples;
+        double u2 = rotation + i * 0.6180339887498949;
+        u2 -= std::floor(u2);
+        double sin_t = std::sqrt(u1), cos_t = std::sqrt(std::max(0.0, 1 - u1));
+        double phi = 2 * kPi * u2;
+        glm::dvec3 d = tx * (sin_t * std::cos(phi)) + ty * (sin_t * std::sin(phi)) + n * cos_t;
+        const float ddx = float(d.x), ddy = float(d.y), ddz = float(d.z);
+        bool blocked = false;
+        for (size_t j0 = 0; j0 < cand.n && !blocked; j0 += kChunk) {
+          int any = 0;
+          for (size_t j = j0; j < j0 + kChunk; ++j) {
+            float bb = cand.x[j] * ddx + cand.y[j] * ddy + cand.z[j] * ddz;
+            float disc = bb * bb - cand.c[j];
+            float far = bb - maxd;
+            any |= int(bb > 0) & int(disc >= 0) & (int(far <= 0) | int(disc >= far * far));
+          }
+          blocked = any != 0;
+        }
+        occluded += blocked;
+      }
+      out.ambient[p] = float(1.0 - double(occluded) / samples);
+    }
+  }
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  return out;
+}
+
+namespace {
+
+template <class F>
+void both_finite(const std::vector<float>& a, const std::vector<float>& b, F f) {
+  if (a.size() != b.size()) throw std::invalid_argument("images differ in size");
+  for (size_t i = 0; i < a.size(); ++i)
+    if (std::isfinite(a[i]) && std::isfinite(b[i])) f(double(a[i]), double(b[i]));
+}
+
+}  // namespace
+
+double pearson(const std::vector<float>& a, const std::vector<float>& b) {
+  double n = 0, sa = 0, sb = 0;
+  both_finite(a, b, [&](double x, double y) { n += 1, sa += x, sb += y; });
+  if (n == 0) return std::numeric_limits<double>::quiet_NaN();
+  const double ma = sa / n, mb = sb / n;
+  double saa = 0, sbb = 0, sab = 0;
+  both_finite(a, b, [&](double x, double y) {
+    saa += (x - ma) * (x - ma), sbb += (y - mb) * (y - mb), sab += (x - ma) * (y - mb);
+  });
+  if (!(saa > 0 && sbb > 0)) return std::numeric_limits<double>::quiet_NaN();
+  return sab / std::sqrt(saa * sbb);
+}
+
+double mean_abs_error(const std::vector<float>& a, const std::vector<float>& b) {
+  double n = 0, s = 0;
+  both_finite(a, b, [&](double x, double y) { n += 1, s += std::abs(x - y); });
+  return n > 0 ? s / n : std::numeric_limits<double>::quiet_NaN();
+}
+
+}  // namespace osao

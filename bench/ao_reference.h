@@ -1,0 +1,33 @@
+// Brute-force ambient occlusion by ray casting on the CPU: the ground truth that the renderer's
+// object-space ambient occlusion is measured against.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "camera.h"
+#include "frame.h"
+
+namespace osao {
+
+struct ReferenceAO {
+  // Per pixel, rows from the top of the picture down as in FrameImage.
+  std::vector<float> ambient;  // 1 - occluded fraction of the hemisphere; NaN where nothing is hit
+  std::vector<float> depth;    // as FrameImage::depth: +infinity where nothing is hit
+  double seconds = 0;          // wall time of the whole computation
+};
+
+// For each pixel of an orthographic `camera`, finds the nearest sphere on the pixel's ray and
+// casts `samples` cosine-weighted rays over the hemisphere around the normal there; a ray that
+// hits any sphere within `max_distance` is occluded. Deterministic for a given `seed`. Throws
+// std::invalid_argument for a perspective camera or samples < 1. OpenMP over pixels.
+ReferenceAO reference_ambient(const std::vector<Sphere>& spheres, const Camera& camera, int samples,
+                              double max_distance, uint32_t seed = 1);
+
+// Pearson correlation and mean absolute difference over the pixels where both values are finite
+// (NaN when there are none, or for pearson when either has no variance). Throws
+// std::invalid_argument when the sizes differ.
+double pearson(const std::vector<float>& a, const std::vector<float>& b);
+double mean_abs_error(const std::vector<float>& a, const std::vector<float>& b);
+
+}  // namespace osao

@@ -1,0 +1,93 @@
+// The camera follows LAMMPS `dump image`: direction, screen axes, scale and centre.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "camera.h"
+
+namespace osao {
+namespace {
+
+constexpr double kDeg = M_PI / 180;
+
+TEST(Camera, ViewAnglesAndScaleAreThoseOfDumpImage) {
+  Box box;
+  box.lo = {0, 0, 0};
+  box.hi = {10, 20, 5};
+  ViewSettings v;  // view 60 30, up 0 0 1, zoom 1
+  v.zoom = 2;
+  Camera c = make_camera(v, box, 640, 480);
+  EXPECT_NEAR(c.back.x, std::sin(60 * kDeg) * std::cos(30 * kDeg), 1e-12);
+  EXPECT_NEAR(c.back.y, std::sin(60 * kDeg) * std::sin(30 * kDeg), 1e-12);
+  EXPECT_NEAR(c.back.z, std::cos(60 * kDeg), 1e-12);
+  glm::dvec3 right = glm::normalize(glm::cross(glm::dvec3(0, 0, 1), c.back));
+  EXPECT_NEAR(glm::length(c.right - right), 0, 1e-12);
+  EXPECT_NEAR(glm::length(c.up - glm::cross(c.back, c.right)), 0, 1e-12);
+  // Image height spans 2 max(L) / zoom.
+  EXPECT_NEAR(c.pixel_size * 480, 2 * 20 / 2.0, 1e-12);
+  EXPECT_NEAR(glm::length(c.center - glm::dvec3(5, 10, 2.5)), 0, 1e-12);
+}
+
+TEST(Camera, CenterIsAFractionOfTheBox) {
+  Box box;
+  box.lo = {-2, 0, 0};
+  box.hi = {2, 8, 4};
+  ViewSettings v;
+  v.center = {0.25, 1.0, 0};
+  Camera c = make_camera(v, box, 100, 100);
+  EXPECT_NEAR(glm::length(c.center - glm::dvec3(-1, 8, 0)), 0, 1e-12);
+}
+
+TEST(Camera, UpParallelToViewIsNudgedNotRefused) {
+  Box box;
+  box.hi = {1, 1, 1};
+  ViewSettings v;
+  v.theta = 0, v.phi = 0;  // looking straight down the up axis
+  Camera c = make_camera(v, box, 64, 64);
+  EXPECT_NEAR(glm::length(c.right), 1, 1e-9);
+  EXPECT_NEAR(glm::dot(c.right, c.back), 0, 1e-9);
+  EXPECT_GT(c.back.z, 0.999999);
+}
+
+TEST(Camera, ExplicitCameraGivesPositionLookAtAndWidth) {
+  ViewSettings v;
+  v.explicit_camera = true;
+  v.position = {0, -10, 0};
+  v.look_at = {0, 0, 0};
+  v.up = {0, 0, 1};
+  v.ortho_width = 8;
+  Camera c = make_camera(v, Box{}, 400, 200);
+  EXPECT_EQ(c.projection, Projection::orthographic);
+  EXPECT_NEAR(c.pixel_size, 8.0 / 400, 1e-15);
+  EXPECT_NEAR(glm::length(c.back - glm::dvec3(0, -1, 0)), 0, 1e-12);
+  v.ortho_width = 0;
+  v.fov = 90;
+  Camera p = make_camera(v, Box{}, 400, 200);
+  EXPECT_EQ(p.projection, Projection::perspective);
+  EXPECT_NEAR(p.distance, 10, 1e-12);
+  EXPECT_NEAR(p.pixel_size * 200, 2 * 10 * std::tan(45 * kDeg), 1e-9);
+  v.position = v.look_at;
+  EXPECT_THROW(make_camera(v, Box{}, 10, 10), std::invalid_argument);
+}
+
+TEST(Camera, PixelCentresSampleWhereDumpImageSamples) {
+  // Pixel ix looks at (ix - floor(W/2)) * w from the centre, also for odd sizes.
+  ViewSettings v;
+  v.explicit_camera = true;
+  v.position = {0, 0, 5};
+  v.look_at = {0, 0, 0};
+  v.up = {0, 1, 0};
+  v.ortho_width = 7;
+  Camera c = make_camera(v, Box{}, 7, 5);  // one unit per pixel
+  glm::mat4 m = c.projection_matrix(-10, 10) * c.view_matrix();
+  for (int ix = 0; ix < 7; ++ix) {
+    glm::vec4 clip = m * glm::vec4(float(ix - 7 / 2), float(1 - 5 / 2), 0, 1);
+    double window_x = (clip.x / clip.w * 0.5 + 0.5) * 7,
+           window_y = (clip.y / clip.w * 0.5 + 0.5) * 5;
+    EXPECT_NEAR(window_x, ix + 0.5, 1e-5);
+    EXPECT_NEAR(window_y, 1.5, 1e-5);
+  }
+}
+
+}  // namespace
+}  // namespace osao

@@ -1,0 +1,104 @@
+// Image files: formats, channels, and atomic writes that leave no partial or temporary file.
+#include <OpenImageIO/imageio.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "image_io.h"
+#include "test_util.h"
+
+namespace osao {
+namespace {
+
+namespace fs = std::filesystem;
+
+FrameImage gradient(int w, int h) {
+  FrameImage im;
+  im.width = w, im.height = h;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      for (uint8_t v : {uint8_t(x), uint8_t(y), uint8_t(x + y), uint8_t(255)}) im.rgba.push_back(v);
+      im.depth.push_back(float(x) * 0.5f);
+      im.ambient.push_back(float(y) / h);
+    }
+  return im;
+}
+
+fs::path fresh_dir(const std::string& name) {
+  fs::path d = test::output_path(name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+int entries(const fs::path& d) {
+  return int(std::distance(fs::directory_iterator(d), fs::directory_iterator()));
+}
+
+TEST(ImageIo, PngRoundTripsExactly) {
+  fs::path d = fresh_dir("io_png");
+  FrameImage im = gradient(37, 21);
+  write_image((d / "a.png").string(), im);
+  auto in = OIIO::ImageInput::open((d / "a.png").string());
+  ASSERT_TRUE(in);
+  const auto& spec = in->spec();
+  ASSERT_EQ(spec.width, 37);
+  ASSERT_EQ(spec.height, 21);
+  std::vector<uint8_t> px(size_t(37) * 21 * spec.nchannels);
+  ASSERT_TRUE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT8, px.data()));
+  for (size_t i = 0; i < size_t(37) * 21; ++i)
+    for (int c = 0; c < 3; ++c) ASSERT_EQ(px[i * spec.nchannels + c], im.rgba[i * 4 + c]);
+  EXPECT_EQ(entries(d), 1);  // no temporary file left behind
+}
+
+TEST(ImageIo, ExrCarriesDepthAndAmbientChannels) {
+  fs::path d = fresh_dir("io_exr");
+  FrameImage im = gradient(16, 8);
+  ImageWriteOptions o;
+  o.depth_channel = o.ambient_channel = true;
+  write_image((d / "a.exr").string(), im, o);
+  auto in = OIIO::ImageInput::open((d / "a.exr").string());
+  ASSERT_TRUE(in);
+  const auto& spec = in->spec();
+  std::vector<std::string> names(spec.channelnames.begin(), spec.channelnames.end());
+  // OpenEXR stores channels sorted by name.
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(names, (std::vector<std::string>{"A", "AO", "B", "G", "R", "Z"}));
+  std::vector<float> px(size_t(16) * 8 * spec.nchannels);
+  ASSERT_TRUE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, px.data()));
+  int z = spec.channelindex("Z"), ao = spec.channelindex("AO");
+  ASSERT_GE(z, 0);
+  ASSERT_GE(ao, 0);
+  EXPECT_FLOAT_EQ(px[size_t(3 * 16 + 5) * spec.nchannels + z], 2.5f);
+  EXPECT_FLOAT_EQ(px[size_t(3 * 16 + 5) * spec.nchannels + ao], 3.0f / 8);
+}
+
+TEST(ImageIo, JpegAndTiffAreWritten) {
+  fs::path d = fresh_dir("io_other");
+  FrameImage im = gradient(20, 10);
+  write_image((d / "a.jpg").string(), im);
+  write_image((d / "a.tif").string(), im);
+  EXPECT_GT(fs::file_size(d / "a.jpg"), 100u);
+  EXPECT_GT(fs::file_size(d / "a.tif"), 100u);
+}
+
+TEST(ImageIo, FailuresSayWhyAndLeaveNothing) {
+  fs::path d = fresh_dir("io_fail");
+  FrameImage im = gradient(8, 8);
+  try {
+    write_image((d / "missing_dir" / "a.png").string(), im);
+    FAIL() << "no error for a missing directory";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("missing_dir/a.png"), std::string::npos) << e.what();
+  }
+  try {
+    write_image((d / "a.nosuchformat").string(), im);
+    FAIL() << "no error for an unknown extension";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(".png"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(entries(d), 0);
+}
+
+}  // namespace
+}  // namespace osao

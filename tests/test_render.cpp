@@ -1,0 +1,262 @@
+// Properties of rendered pictures: coverage, depth order, analytic depth, colours, framing,
+// and that occlusion culling leaves the picture as it was.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+
+#include "camera.h"
+#include "image_io.h"
+#include "particles.h"
+#include "scenes.h"
+#include "test_util.h"
+
+namespace osao {
+namespace {
+
+using test::is_background;
+using test::pixel;
+using test::renderer;
+
+// Looking down -z at the origin, orthographic, `width` world units across.
+Camera top_camera(int w, int h, double width) {
+  ViewSettings v;
+  v.explicit_camera = true;
+  v.position = {0, 0, 10};
+  v.look_at = {0, 0, 0};
+  v.up = {0, 1, 0};
+  v.ortho_width = width;
+  return make_camera(v, Box{}, w, h);
+}
+
+Bounds bounds_of(const std::vector<Sphere>& s) {
+  Bounds b;
+  for (const auto& p : s) b.add(p.x, p.y, p.z, p.radius);
+  return b;
+}
+
+FrameImage draw(const std::vector<Sphere>& s, const Camera& cam,
+                RenderStyle style = test::marker_style()) {
+  style.read_depth = true;
+  return renderer().render(s.data(), s.size(), bounds_of(s), cam, style);
+}
+
+// View-space offset of pixel (x, row) from the image centre, in pixels, as dump image samples.
+double dx_of(const Camera& c, int x) {
+  return x - c.width / 2;
+}
+double dy_of(const Camera& c, int row) {
+  return (c.height - 1 - row) - c.height / 2;
+}
+
+TEST(Render, SingleSphereCoversExactlyItsDisc) {
+  Camera cam = top_camera(200, 150, 20.0);  // 10 pixels per unit
+  const double r = 2.03;                    // 20.3 pixels: no pixel centre lies on the rim
+  FrameImage im = draw({{0, 0, 0, float(r), pack_rgba(1, 1, 1)}}, cam);
+  int wrong = 0, covered = 0;
+  for (int row = 0; row < cam.height; ++row)
+    for (int x = 0; x < cam.width; ++x) {
+      double d2 = std::pow(dx_of(cam, x), 2) + std::pow(dy_of(cam, row), 2);
+      bool inside = d2 <= std::pow(r / cam.pixel_size, 2);
+      covered += inside;
+      if (inside == is_background(im, x, row)) {
+        ++wrong;
+        ADD_FAILURE() << "pixel " << x << "," << row << (inside ? " not covered" : " covered")
+                      << ", squared distance " << d2;
+      }
+    }
+  EXPECT_GT(covered, 1250);  // pi * 20.3^2 = 1294
+  EXPECT_EQ(wrong, 0);
+}
+
+TEST(Render, NearerSphereWinsWhateverTheOrder) {
+  Camera cam = top_camera(100, 100, 10.0);
+  Sphere red{0, 0, 0, 1.5f, pack_rgba(1, 0, 0)}, blue{0.5f, 0, 1.0f, 1.5f, pack_rgba(0, 0, 1)};
+  for (auto order : {std::vector<Sphere>{red, blue}, std::vector<Sphere>{blue, red}}) {
+    FrameImage im = draw(order, cam);
+    // (The key light's white highlight adds to every channel: compare channels, not levels.)
+    const uint8_t* p = pixel(im, 50, 49);  // the image centre: both spheres cover it
+    EXPECT_GT(p[2], p[0] + 100);
+    const uint8_t* q = pixel(im, 50 - 14, 49);  // x = -1.4: only the red sphere reaches
+    EXPECT_GT(q[0], q[2] + 100);
+  }
+}
+
+TEST(Render, DepthIsTheAnalyticDepthOfIntersectingSpheres) {
+  Camera cam = top_camera(160, 120, 16.0);
+  // Radii off the 0.1-unit pixel grid, so no pixel centre lies exactly on a rim.
+  std::vector<Sphere> s = {{-1, 0, 0, 2.03f, pack_rgba(1, 0, 0)},
+                           {1, 0, 0.5f, 2.03f, pack_rgba(0, 1, 0)}};
+  FrameImage im = draw(s, cam);
+  int checked = 0;
+  double worst = 0;
+  for (int row = 0; row < cam.height; ++row)
+    for (int x = 0; x < cam.width; ++x) {
+      double px = dx_of(cam, x) * cam.pixel_size, py = dy_of(cam, row) * cam.pixel_size;
+      double best = INFINITY;
+      for (const auto& p : s) {
+        double q = (px - p.x) * (px - p.x) + (py - p.y) * (py - p.y);
+        if (q <= p.radius * p.radius)
+          best = std::min(best, -(p.z + std::sqrt(p.radius * p.radius - q)));
+      }
+      float d = im.depth[size_t(row) * cam.width + x];
+      if (std::isinf(best)) {
+        EXPECT_TRUE(std::isinf(d)) << x << "," << row;
+        continue;
+      }
+      worst = std::max(worst, double(std::abs(best - d)));
+      ++checked;
+    }
+  EXPECT_GT(checked, 2000);  // the union of two discs of 20.3 pixels, 20 pixels apart
+  // A 32-bit float depth buffer over a depth range of ~5 units resolves ~1e-6 units.
+  EXPECT_LT(worst, 1e-4);
+  // Both spheres are visible, cut along their intersection.
+  EXPECT_GT(pixel(im, 80 - 25, 60)[0], 100);
+  EXPECT_GT(pixel(im, 80 + 25, 60)[1], 100);
+}
+
+TEST(Render, PerspectiveDepthAndShrinkingWithDistance) {
+  ViewSettings v;
+  v.explicit_camera = true;
+  v.position = {0, 0, 20};
+  v.look_at = {0, 0, 0};
+  v.up = {0, 1, 0};
+  v.fov = 30;
+  Camera cam = make_camera(v, Box{}, 200, 200);
+  std::vector<Sphere> near = {{0, 0, 0, 1, pack_rgba(1, 1, 1)}};
+  std::vector<Sphere> far = {{0, 0, -10, 1, pack_rgba(1, 1, 1)}};
+  FrameImage a = draw(near, cam), b = draw(far, cam);
+  auto count = [](const FrameImage& im) {
+    int n = 0;
+    for (int row = 0; row < im.height; ++row)
+      for (int x = 0; x < im.width; ++x) n += !is_background(im, x, row);
+    return n;
+  };
+  EXPECT_GT(count(a), 1.8 * count(b));  // (30/20)^2 = 2.25 times the area
+  // Along the axis the hit is at distance 20 - 1 from the eye.
+  EXPECT_NEAR(a.depth[100 * 200 + 100], 19.0, 2e-3);
+}
+
+TEST(Render, TypeColoursComeOutAsSet) {
+  std::vector<double> x = {-3, 0, 3, 0, 0, 0, 0, 0, 0};
+  std::vector<int32_t> type = {1, 2, 3};
+  ParticleView view;
+  view.count = 3;
+  // x holds x0 x1 x2 then y then z: three separate arrays with stride 8.
+  view.x = &x[0], view.y = &x[3], view.z = &x[6];
+  view.position_stride = sizeof(double);
+  view.type = type.data();
+  Appearance look;
+  look.type_color = {{-1, -1, -1}, {1, 0, 0}, {1, 1, 1}, {0, 0.5f, 1}};
+  look.default_radius = 1.0f;
+  std::vector<Sphere> s;
+  pack_spheres(view, look, s);
+  Camera cam = top_camera(100, 100, 10.0);
+  FrameImage im = draw(s, cam);
+  // Facing the camera (n = 0 0 1), dump image's lights give diffuse 0.9 cos30 cos45 + 0.45
+  // cos30 and a key highlight 0.9 * (n . h)^16.
+  double key_z = std::cos(M_PI / 6) * std::cos(M_PI / 4), fill_z = std::cos(M_PI / 6);
+  double hx = -std::cos(M_PI / 6) * std::sin(M_PI / 4), hy = 0.5, hz = key_z + 1;
+  double h = hz / std::sqrt(hx * hx + hy * hy + hz * hz);
+  double diffuse = 0.9 * key_z + 0.45 * fill_z, spec = 0.9 * std::pow(h, 16);
+  const int xs[3] = {20, 50, 80};
+  for (int i = 0; i < 3; ++i) {
+    const Rgb& c = look.type_color[i + 1];
+    const uint8_t* p = pixel(im, xs[i], 49);  // row 49 looks at y = 0
+    // GL rounds to the nearest of 256 levels.
+    for (int k = 0; k < 3; ++k)
+      EXPECT_NEAR(p[k], 255 * std::min(1.0, c[k] * diffuse + spec), 1.0) << "type " << i + 1;
+  }
+}
+
+TEST(Render, AutoFramingKeepsEveryParticleInside) {
+  std::mt19937 rng(7);
+  Box box;
+  box.hi = {30, 10, 20};
+  std::vector<Sphere> s;
+  std::uniform_real_distribution<float> u(0, 1);
+  for (int i = 0; i < 3000; ++i)
+    s.push_back({30 * u(rng), 10 * u(rng), 20 * u(rng), 0.5f, pack_rgba(1, 1, 1)});
+  for (auto [w, h] : {std::pair{512, 512}, std::pair{1280, 720}, std::pair{640, 600}})
+    for (auto [theta, phi] : {std::pair{60.0, 30.0}, std::pair{0.0, 0.0}, std::pair{90.0, 0.0},
+                              std::pair{90.0, 90.0}, std::pair{135.0, -120.0}}) {
+      ViewSettings v;
+      v.theta = theta, v.phi = phi;
+      Camera cam = make_camera(v, box, w, h);
+      FrameImage im = draw(s, cam);
+      int on_edge = 0;
+      for (int x = 0; x < w; ++x)
+        on_edge += !is_background(im, x, 0) + !is_background(im, x, h - 1);
+      for (int row = 0; row < h; ++row)
+        on_edge += !is_background(im, 0, row) + !is_background(im, w - 1, row);
+      EXPECT_EQ(on_edge, 0) << w << "x" << h << " view " << theta << " " << phi;
+      for (const auto& p : s) {
+        glm::dvec3 q = cam.to_view({p.x, p.y, p.z});
+        double px = q.x / cam.pixel_size + w / 2, py = q.y / cam.pixel_size + h / 2;
+        ASSERT_TRUE(px > 0 && px < w - 1 && py > 0 && py < h - 1);
+      }
+    }
+}
+
+TEST(Render, OcclusionCullingLeavesThePictureUnchanged) {
+  for (const auto& scene : {scenes::fcc_block(40000), scenes::random_gas(40000)}) {
+    ParticleView view;
+    view.count = scene.count();
+    view.x = &scene.position[0], view.y = &scene.position[1], view.z = &scene.position[2];
+    view.position_stride = 24;
+    view.type = scene.type.data();
+    std::vector<Sphere> s;
+    Bounds b = pack_spheres(view, Appearance{}, s);
+    ViewSettings v;
+    v.zoom = 1.7;
+    Camera cam = make_camera(v, scene.box, 640, 360);
+    RenderStyle style;
+    SphereRenderer& r = renderer();
+    bool was = r.culling();
+    r.set_culling(false);
+    FrameImage all = r.render(s.data(), s.size(), b, cam, style);
+    r.set_culling(true);
+    FrameImage culled = r.render(s.data(), s.size(), b, cam, style);
+    size_t drawn = r.times().drawn;
+    r.set_culling(was);
+    EXPECT_LT(drawn, s.size() / 2);
+    int differ = 0;
+    for (size_t i = 0; i < all.rgba.size(); i += 4)
+      differ += std::memcmp(&all.rgba[i], &culled.rgba[i], 3) != 0;
+    EXPECT_EQ(differ, 0) << "of " << all.rgba.size() / 4 << " pixels; drew " << drawn << " of "
+                         << s.size();
+  }
+}
+
+TEST(Render, BoxOutlineIsDrawnWhenAsked) {
+  Box box;
+  box.hi = {10, 10, 10};
+  std::vector<Sphere> s = {{5, 5, 5, 1, pack_rgba(1, 0, 0)}};
+  Camera cam = make_camera(ViewSettings{}, box, 300, 300);
+  RenderStyle style = test::marker_style();
+  style.box_outline = true;
+  FrameImage with = renderer().render(s.data(), 1, bounds_of(s), cam, style, &box);
+  style.box_outline = false;
+  FrameImage without = renderer().render(s.data(), 1, bounds_of(s), cam, style, &box);
+  auto yellow = [](const FrameImage& im) {
+    int n = 0;
+    for (size_t i = 0; i < im.rgba.size(); i += 4)
+      n += im.rgba[i] > 80 && im.rgba[i + 1] > 80 && im.rgba[i + 2] < 40;
+    return n;
+  };
+  EXPECT_GT(yellow(with), 300);
+  EXPECT_EQ(yellow(without), 0);
+}
+
+TEST(Render, EmptyFrameIsBackground) {
+  Camera cam = top_camera(64, 48, 10.0);
+  RenderStyle style;
+  style.background = {0.2f, 0.4f, 0.6f};
+  FrameImage im = renderer().render(nullptr, 0, Bounds{}, cam, style);
+  for (int row = 0; row < 48; ++row)
+    for (int x = 0; x < 64; ++x) ASSERT_TRUE(is_background(im, x, row, style));
+}
+
+}  // namespace
+}  // namespace osao

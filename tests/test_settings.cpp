@@ -1,0 +1,100 @@
+// The keyword vocabulary: values, ranges, aliases and messages that say what to do.
+#include <gtest/gtest.h>
+
+#include "settings.h"
+
+namespace osao {
+namespace {
+
+Settings parse(const std::vector<std::string>& tokens) {
+  Settings s;
+  apply_settings(tokens, s);
+  return s;
+}
+
+std::string error_of(const std::vector<std::string>& tokens) {
+  try {
+    parse(tokens);
+  } catch (const SettingsError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Settings, DefaultsAreThoseOfDumpImage) {
+  Settings s;
+  EXPECT_EQ(s.width, 512);
+  EXPECT_EQ(s.height, 512);
+  EXPECT_EQ(s.view.theta, 60);
+  EXPECT_EQ(s.view.phi, 30);
+  EXPECT_EQ(s.view.zoom, 1);
+  EXPECT_EQ(s.view.projection, Projection::orthographic);
+}
+
+TEST(Settings, KeywordsSetTheirValues) {
+  Settings s = parse(
+      {"size",  "1280",   "720", "view",   "80",         "-30",   "zoom", "1.5",    "up",
+       "0",     "1",      "0",   "center", "s",          "0.5",   "0.25", "0.5",    "background",
+       "white", "box",    "yes", "0.01",   "projection", "persp", "40",   "color",  "2*3",
+       "blue",  "radius", "1",   "0.7",    "adiam",      "3",     "1.0",  "output", "f/img.*.png"});
+  EXPECT_EQ(s.width, 1280);
+  EXPECT_EQ(s.height, 720);
+  EXPECT_EQ(s.view.theta, 80);
+  EXPECT_EQ(s.view.phi, -30);
+  EXPECT_EQ(s.view.zoom, 1.5);
+  EXPECT_EQ(s.view.up[1], 1);
+  EXPECT_EQ(s.view.center[1], 0.25);
+  EXPECT_EQ(s.style.background[0], 1);
+  EXPECT_TRUE(s.style.box_outline);
+  EXPECT_EQ(s.style.box_diameter, 0.01);
+  EXPECT_EQ(s.view.projection, Projection::perspective);
+  EXPECT_EQ(s.view.fov, 40);
+  ASSERT_GE(s.appearance.type_color.size(), 4u);
+  EXPECT_EQ(s.appearance.type_color[2][2], 1);
+  EXPECT_EQ(s.appearance.type_color[3][2], 1);
+  EXPECT_LT(s.appearance.type_color[1][0], 0);  // type 1 keeps its default
+  EXPECT_FLOAT_EQ(s.appearance.type_radius[1], 0.7f);
+  EXPECT_FLOAT_EQ(s.appearance.type_radius[3], 0.5f);  // adiam is a diameter
+  EXPECT_EQ(s.output, "f/img.*.png");
+}
+
+TEST(Settings, ExplicitCamera) {
+  Settings s = parse(
+      {"camera", "1", "2", "3", "look_at", "0", "0", "0", "up", "0", "0", "1", "ortho", "25"});
+  EXPECT_TRUE(s.view.explicit_camera);
+  EXPECT_EQ(s.view.position[2], 3);
+  EXPECT_EQ(s.view.ortho_width, 25);
+  EXPECT_NE(error_of({"camera", "1", "2", "3", "lookat"}).find("expected 'look_at'"),
+            std::string::npos);
+}
+
+TEST(Settings, UnknownKeywordSuggestsTheNearestOne) {
+  EXPECT_EQ(error_of({"zom", "2"}), "unknown keyword 'zom'; did you mean 'zoom'?");
+  EXPECT_NE(error_of({"backgrund", "red"}).find("did you mean 'background'"), std::string::npos);
+  EXPECT_EQ(error_of({"qqqqqqqq"}), "unknown keyword 'qqqqqqqq'");
+}
+
+TEST(Settings, ValuesAreRangeChecked) {
+  EXPECT_NE(error_of({"size", "100000", "100000"}).find("outside 1..16384"), std::string::npos);
+  EXPECT_NE(error_of({"size", "640"}).find("needs the height"), std::string::npos);
+  EXPECT_NE(error_of({"zoom", "abc"}).find("must be a number, got 'abc'"), std::string::npos);
+  EXPECT_NE(error_of({"zoom", "0"}).find("outside"), std::string::npos);
+  EXPECT_NE(error_of({"zoom", "nan"}).find("must be a number"), std::string::npos);
+  EXPECT_NE(error_of({"up", "0", "0", "0"}).find("must not be zero"), std::string::npos);
+  EXPECT_NE(error_of({"box", "maybe"}).find("yes or no"), std::string::npos);
+  EXPECT_NE(error_of({"color", "1", "redd"}).find("did you mean 'red'"), std::string::npos);
+  EXPECT_NE(error_of({"color", "0", "red"}).find("atom type '0'"), std::string::npos);
+  EXPECT_NE(error_of({"projection", "fisheye"}).find("ortho or persp"), std::string::npos);
+}
+
+TEST(Settings, OutputPatternNeedsOneStarAndAKnownFormat) {
+  EXPECT_NE(error_of({"output", "img.png"}).find("exactly one '*'"), std::string::npos);
+  EXPECT_NE(error_of({"output", "a*b*.png"}).find("exactly one '*'"), std::string::npos);
+  EXPECT_NE(error_of({"output", "img.*.xyz123"}).find("no image format"), std::string::npos);
+  EXPECT_EQ(output_name("run/img.*.png", 4200), "run/img.000004200.png");
+  // A printf directive in the pattern is text, never a format string.
+  EXPECT_EQ(output_name("%n%s.*.png", 1), "%n%s.000000001.png");
+}
+
+}  // namespace
+}  // namespace osao

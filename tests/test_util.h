@@ -1,0 +1,44 @@
+// Shared pieces of the tests: one renderer per process, and small image helpers.
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "frame.h"
+#include "sphere_renderer.h"
+
+namespace osao::test {
+
+// GL context creation and shader compilation cost a fraction of a second: do them once.
+inline SphereRenderer& renderer() {
+  static std::unique_ptr<SphereRenderer> r = std::make_unique<SphereRenderer>();
+  return *r;
+}
+
+inline const uint8_t* pixel(const FrameImage& im, int x, int row) {
+  return &im.rgba[(size_t(row) * im.width + x) * 4];
+}
+
+// A background that no lit sphere can have: spheres facing away from every light are black, and
+// the highlight is white, so pure blue marks "no sphere" unambiguously for non-blue spheres.
+inline RenderStyle marker_style() {
+  RenderStyle s;
+  s.background = {0, 0, 1};
+  return s;
+}
+
+inline bool is_background(const FrameImage& im, int x, int row,
+                          const RenderStyle& style = marker_style()) {
+  const uint8_t* p = pixel(im, x, row);
+  for (int c = 0; c < 3; ++c)
+    if (p[c] != uint8_t(style.background[c] * 255 + 0.5f)) return false;
+  return true;
+}
+
+inline std::string output_path(const std::string& name) {
+  std::filesystem::create_directories(OSAO_TEST_OUTPUT);
+  return std::string(OSAO_TEST_OUTPUT) + "/" + name;
+}
+
+}  // namespace osao::test
