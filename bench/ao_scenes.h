@@ -108,7 +108,7 @@ inline Scene protein_globule() {
   using namespace ao_detail;
   const uint64_t seed = 11;
   const double nn = 1.05, a = nn * std::sqrt(2.0), jitter = 0.075;  // min distance 0.9
-  const double radius = 13.05, pit_radius = 3, channel_radius = 2.5;
+  const double radius = 12.95, pit_radius = 3, channel_radius = 2.5;
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1, 1);
   auto random_direction = [&] {
@@ -251,10 +251,10 @@ inline Scene droplet_slab() {
   using namespace ao_detail;
   const uint64_t seed = 37;
   const double density = 0.8, a = std::cbrt(4 / density), jitter = 0.15;
-  const int nx = 60, nz = 60;
+  const int nx = 64, nz = 64;
   const double lx = nx * a, lz = nz * a, ly = 8 * lx, y0 = ly / 2;
   const size_t target = 2000000;
-  const double vapour_density = 0.003;
+  const double vapour_density = 0.0015;
   // Slab half-thicknesses from smooth periodic fields; it is perforated where `g` is low and
   // thins towards the holes' rims.
   auto wave = [&](double x, double z, int kx, int kz, double phase) {
@@ -264,7 +264,7 @@ inline Scene droplet_slab() {
     return 0.5 * wave(x, z, 1, 2, 0.3) + 0.3 * wave(x, z, 3, -1, 1.7) +
            0.2 * wave(x, z, 2, 3, 4.1) + 0.2 * wave(x, z, -4, 1, 2.2);
   };
-  const double h0 = 50, hole = -0.45;
+  const double h0 = 105, hole = -0.45;
   auto half_thickness = [&](double x, double z, int side) {
     double gv = g(x, z);
     if (gv < hole) return -1.0;
@@ -305,9 +305,10 @@ inline Scene droplet_slab() {
   std::uniform_real_distribution<double> u(0, 1);
   const size_t vapour_estimate = size_t(vapour_density * lx * lz * (ly - 2 * slab_reach));
   for (int attempt = 0; attempt < 200000 && s.count() + vapour_estimate < target; ++attempt) {
-    double r = 2.5 + 11 * u(rng) * u(rng);
+    // Mostly small, a few large; more of them close to the slab.
+    double r = 3 + 15 * u(rng) * u(rng);
     double side = u(rng) < 0.5 ? -1 : 1;
-    double gap = (ly / 2 - slab_reach - 2 * r - 2) * u(rng);
+    double gap = (ly / 2 - slab_reach - 2 * r - 2) * std::pow(u(rng), 1.5);
     Drop d{lx * u(rng), y0 + side * (slab_reach + r + 1 + gap), lz * u(rng), r};
     bool clear = true;
     for (const Drop& e : drops) {
