@@ -8,8 +8,8 @@
 
 #include "image_io.h"
 #include "particle_file.h"
+#include "pipeline.h"
 #include "settings.h"
-#include "sphere_renderer.h"
 
 namespace {
 
@@ -23,7 +23,9 @@ const char* const kUsage =
     "    zoom Z | up X Y Z | center s CX CY CZ | projection ortho|persp [FOV]\n"
     "    camera X Y Z look_at X Y Z up X Y Z fov DEG|ortho WIDTH\n"
     "    color TYPE COLOR | radius TYPE R | diameter TYPE D | background COLOR\n"
-    "    box yes|no [DIAM] | boxcolor COLOR | depth yes|no (Z channel in .exr)\n";
+    "    box yes|no [DIAM] | boxcolor COLOR | depth yes|no (Z channel in .exr)\n"
+    "    ao fragment|vertex|off | strength S | offset VOXELS | volume auto|NX NY NZ\n"
+    "    volume_gen cpu|gpu | shade lit|color|ao | ao_channel yes|no (AO channel in .exr)\n";
 
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t) {
@@ -64,11 +66,10 @@ int main(int argc, char** argv) {
   }
 
   try {
-    osao::SphereRenderer renderer;
-    std::fprintf(stderr, "osao-render: OpenGL renderer %s (%s)\n",
-                 renderer.context().renderer().c_str(), renderer.context().platform().c_str());
-    settings.style.read_depth = settings.depth_channel;
-    std::vector<osao::Sphere> spheres;
+    osao::FramePipeline pipeline(settings);
+    const auto& context = pipeline.renderer().context();
+    std::fprintf(stderr, "osao-render: OpenGL renderer %s (%s)\n", context.renderer().c_str(),
+                 context.platform().c_str());
     osao::ParticleFrame frame;
     for (const auto& file : files) {
       std::string pattern = settings.output;
@@ -89,28 +90,19 @@ int main(int argc, char** argv) {
           view.radius = frame.radius.data();
           view.radius_stride = sizeof(double);
         }
-        auto t0 = Clock::now();
-        osao::Bounds bounds = osao::pack_spheres(view, settings.appearance, spheres);
-        double pack_ms = ms_since(t0);
-        // Framing as `dump image`: the simulation box; for XYZ, the particles' bounds.
-        osao::Box framing = frame.box;
-        if (!frame.has_box && !bounds.empty()) framing.lo = bounds.lo, framing.hi = bounds.hi;
-        osao::Camera camera =
-            osao::make_camera(settings.view, framing, settings.width, settings.height);
-        osao::FrameImage image =
-            renderer.render(spheres.data(), spheres.size(), bounds, camera, settings.style,
-                            frame.has_box ? &frame.box : nullptr);
+        osao::FrameImage image = pipeline.render(view, frame.has_box ? &frame.box : nullptr);
         auto t1 = Clock::now();
         std::string name = osao::output_name(pattern, frame.step);
         osao::ImageWriteOptions options;
         options.depth_channel = settings.depth_channel;
+        options.ambient_channel = settings.ambient_channel;
         osao::write_image(name, image, options);
-        const auto& t = renderer.times();
+        const auto& t = pipeline.times();
         std::printf(
-            "step %lld: %zu particles, ms pack %.1f upload %.1f draw %.1f read %.1f "
-            "write %.1f -> %s\n",
-            (long long)frame.step, spheres.size(), pack_ms, t.upload, t.draw, t.read_back,
-            ms_since(t1), name.c_str());
+            "step %lld: %zu particles, ms pack %.1f volume %.1f cull %.1f draw %.1f "
+            "read %.1f write %.1f -> %s\n",
+            (long long)frame.step, frame.count(), t.pack, t.gpu.volume, t.gpu.cull,
+            t.gpu.upload + t.gpu.draw, t.gpu.read_back, ms_since(t1), name.c_str());
         std::fflush(stdout);
       }
     }

@@ -217,6 +217,58 @@ const std::map<std::string, Handler>& handlers() {
          s.output = p;
        }},
       {"depth", [](Cursor& c, Settings& s) { s.depth_channel = c.yes_no(); }},
+      {"ao_channel", [](Cursor& c, Settings& s) { s.ambient_channel = c.yes_no(); }},
+      {"ao",
+       [](Cursor& c, Settings& s) {
+         std::string m = c.word("fragment, vertex or off");
+         if (m == "fragment")
+           s.style.ao = AoMode::fragment;
+         else if (m == "vertex")
+           s.style.ao = AoMode::vertex;
+         else if (m == "off")
+           s.style.ao = AoMode::off;
+         else
+           throw SettingsError("keyword 'ao' takes fragment, vertex or off, got '" + m + "'");
+       }},
+      {"strength",
+       [](Cursor& c, Settings& s) {
+         s.style.ao_strength = float(c.number("the occlusion strength", 0, 100));
+       }},
+      {"offset",
+       [](Cursor& c, Settings& s) {
+         s.style.ao_offset = float(c.number("the fetch offset in voxel edges", 0, 10));
+       }},
+      {"volume",
+       [](Cursor& c, Settings& s) {
+         if (c.has_value() && c.peek() == "auto") {
+           c.word("auto");
+           s.volume_cells = {0, 0, 0};
+           return;
+         }
+         for (int& n : s.volume_cells) n = c.integer("auto, or voxels per axis nx ny nz", 1, 1024);
+       }},
+      {"volume_gen",
+       [](Cursor& c, Settings& s) {
+         std::string g = c.word("cpu or gpu");
+         if (g == "cpu")
+           s.volume_gen = VolumeGenerator::cpu;
+         else if (g == "gpu")
+           s.volume_gen = VolumeGenerator::gpu;
+         else
+           throw SettingsError("keyword 'volume_gen' takes cpu or gpu, got '" + g + "'");
+       }},
+      {"shade",
+       [](Cursor& c, Settings& s) {
+         std::string m = c.word("lit, color or ao");
+         if (m == "lit")
+           s.style.shade = ShadeMode::lit;
+         else if (m == "color")
+           s.style.shade = ShadeMode::color;
+         else if (m == "ao")
+           s.style.shade = ShadeMode::ao;
+         else
+           throw SettingsError("keyword 'shade' takes lit, color or ao, got '" + m + "'");
+       }},
   };
   return h;
 }

@@ -2,6 +2,7 @@
 // command line: `keyword value...`, each setting with a default that gives a good picture.
 #pragma once
 
+#include <array>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -16,13 +17,18 @@ struct SettingsError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+enum class VolumeGenerator { cpu, gpu };  // `volume_gen`
+
 struct Settings {
   int width = 512, height = 512;  // `size`, as `dump image`
   ViewSettings view;
   RenderStyle style;
   Appearance appearance;
-  std::string output;          // `output`: file pattern, `*` becomes the zero-padded step
-  bool depth_channel = false;  // `depth yes`: Z channel in EXR output
+  std::string output;            // `output`: file pattern, `*` becomes the zero-padded step
+  bool depth_channel = false;    // `depth yes`: Z channel in EXR output
+  bool ambient_channel = false;  // `ao_channel yes`: the ambient factor as an EXR channel
+  std::array<int, 3> volume_cells{0, 0, 0};           // `volume nx ny nz`; zeros: `volume auto`
+  VolumeGenerator volume_gen = VolumeGenerator::cpu;  // `volume_gen cpu|gpu`
 };
 
 // Largest image edge accepted, so a typo cannot ask for gigabytes.

@@ -224,7 +224,7 @@ ReferenceAO reference_ambient(const std::vector<Sphere>& spheres, const Camera& 
       long hit = -1;
       for (size_t k = bins.start[t]; k < bins.start[t + 1]; ++k) {
         const ScreenBins::Entry& e = bins.entries[k];
-        if (double(e.d) + e.r <= best) break;
+        if (double(e.d) + e.r + 1e-3 <= best) break;  // slack for the entries' float rounding
         const Sphere& s = spheres[bins.sphere[k]];
         glm::dvec3 c = glm::dvec3(s.x, s.y, s.z) - camera.center;
         double du = glm::dot(c, camera.right) - u, dv = glm::dot(c, camera.up) - v;

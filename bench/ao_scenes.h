@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <random>
+#include <unordered_set>
 #include <vector>
 
 #include "scenes.h"
@@ -338,8 +339,12 @@ inline Scene droplet_slab() {
           }
   }
 
-  // Vapour: uniform in the vacuum, clear of the slab and the droplets.
-  std::uniform_real_distribution<double> ux(0, lx), uy(0, ly), uz(0, lz);
+  // Vapour: random free sites of the same lattice in the vacuum, clear of the slab and the
+  // droplets (so no two particles come closer than the liquid's minimum distance).
+  const int64_t ny = int64_t(ly / a);
+  std::uniform_int_distribution<int64_t> ui(0, nx - 1), uj(0, ny - 1), uk(0, nz - 1);
+  std::uniform_int_distribution<int> ub(0, 3);
+  std::unordered_set<uint64_t> taken;
   const int cells = 16;  // droplets binned in x-z columns to test vapour against
   std::vector<std::vector<int>> column(cells * cells);
   for (int n = 0; n < int(drops.size()); ++n) {
@@ -354,7 +359,10 @@ inline Scene droplet_slab() {
         column[((c % cells + cells) % cells) * cells + (e % cells + cells) % cells].push_back(n);
   }
   while (s.count() < target) {
-    double x = ux(rng), y = uy(rng), z = uz(rng);
+    int64_t i = ui(rng), j = uj(rng), k = uk(rng);
+    int b = ub(rng);
+    auto p = fcc_site(i, j, k, b, a, jitter, seed);
+    double x = wrap(p[0], lx), y = p[1], z = wrap(p[2], lz);
     if (std::abs(y - y0) < slab_reach + 1 || y < 0.5 || y > ly - 0.5) continue;
     bool clear = true;
     int c = std::min(cells - 1, int(x / lx * cells)), e = std::min(cells - 1, int(z / lz * cells));
@@ -368,7 +376,8 @@ inline Scene droplet_slab() {
         break;
       }
     }
-    if (clear) push(s, x, y, z, 3);
+    if (clear && taken.insert(((uint64_t(j) * nx + i) * nz + k) * 4 + b).second)
+      push(s, x, y, z, 3);
   }
   s.box.lo = {0, 0, 0};
   s.box.hi = {lx, ly, lz};

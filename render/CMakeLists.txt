@@ -3,12 +3,16 @@ set(OSAO_SHADERS
   ${PROJECT_SOURCE_DIR}/shaders/sphere.vert
   ${PROJECT_SOURCE_DIR}/shaders/sphere.frag
   ${PROJECT_SOURCE_DIR}/shaders/box.vert
-  ${PROJECT_SOURCE_DIR}/shaders/box.frag)
+  ${PROJECT_SOURCE_DIR}/shaders/box.frag
+  ${PROJECT_SOURCE_DIR}/shaders/ambient.glsl
+  ${PROJECT_SOURCE_DIR}/shaders/splat.comp
+  ${PROJECT_SOURCE_DIR}/shaders/resolve.comp)
 osao_embed_shaders(${CMAKE_CURRENT_BINARY_DIR}/shaders.cpp ${OSAO_SHADERS})
 
 # The renderer's objects go into libosao (installed) and straight into the tests and tools.
 add_library(osao_render OBJECT
   camera.cpp
+  density_volume.cpp
   egl_context.cpp
   gl.cpp
   image_io.cpp
@@ -39,6 +43,6 @@ install(TARGETS osao EXPORT osaoTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(FILES scene.h frame.h camera.h egl_context.h gl.h sphere_renderer.h image_io.h palette.h
-  particles.h occlusion.h
+  particles.h occlusion.h density_volume.h
   ${PROJECT_BINARY_DIR}/include/osao_export.h
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/osao)

@@ -14,18 +14,49 @@ inline double load(const void* base, size_t stride, size_t i) {
   return double(*reinterpret_cast<const T*>(static_cast<const char*>(base) + i * stride));
 }
 
-template <typename T>
+// Voxel index along one axis: wrapped where periodic, clamped into the domain elsewhere (the
+// border voxels stay empty).
+inline int voxel_index(double u, int n, bool periodic) {
+  int i = int(std::floor(u));
+  if (periodic) {
+    if (i < 0 || i >= n) i = ((i % n) + n) % n;
+    return i;
+  }
+  return std::clamp(i, 0, n - 1) + 1;
+}
+
+template <typename T, bool kSplat>
 Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
-            const std::vector<float>& radius, std::vector<Sphere>& out) {
+            const std::vector<float>& radius, std::vector<Sphere>& out, DensityVolume* volume,
+            float g, SplatScratch& scratch) {
   const int32_t ntypes = int32_t(color.size());
-  int nthreads = omp_get_max_threads();
+  const int nthreads = std::max(1, std::min<int>(omp_get_max_threads(), int(p.count / 4096) + 1));
   std::vector<Bounds> bounds(nthreads);
   std::vector<size_t> kept(nthreads + 1, 0);
   out.resize(p.count);
+
+  VolumeGrid grid;
+  std::array<int, 3> dims{};
+  double inv_voxel[3] = {0, 0, 0}, sphere_to_density = 0;
+  if (kSplat) {
+    grid = volume->grid;
+    dims = grid.dims();
+    for (int a = 0; a < 3; ++a) inv_voxel[a] = 1 / grid.voxel[a];
+    sphere_to_density = 4.0 / 3.0 * M_PI * g / grid.voxel_volume();
+    volume->density.resize(grid.size());
+    scratch.partial.resize(nthreads);
+    for (int t = 1; t < nthreads; ++t) scratch.partial[t].resize(grid.size());
+  }
 #pragma omp parallel num_threads(nthreads)
   {
-    int t = omp_get_thread_num();
-    size_t begin = p.count * t / nthreads, end = p.count * (t + 1) / nthreads;
+    const int t = omp_get_thread_num();
+    const size_t begin = p.count * t / nthreads, end = p.count * (t + 1) / nthreads;
+    // Thread 0 splats straight into the result; the others into their own grids.
+    float* local = nullptr;
+    if (kSplat) {
+      local = t == 0 ? volume->density.data() : scratch.partial[t].data();
+      std::fill(local, local + grid.size(), 0.0f);
+    }
     // Each thread packs its own contiguous range, then shifts it down over skipped particles.
     size_t w = begin;
     Bounds b;
@@ -42,6 +73,13 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
         continue;
       out[w++] = Sphere{float(x), float(y), float(z), float(r), color[slot]};
       b.add(x, y, z, r);
+      if (kSplat) {
+        int ix = voxel_index((x - grid.lo[0]) * inv_voxel[0], grid.cells[0], grid.periodic[0]);
+        int iy = voxel_index((y - grid.lo[1]) * inv_voxel[1], grid.cells[1], grid.periodic[1]);
+        int iz = voxel_index((z - grid.lo[2]) * inv_voxel[2], grid.cells[2], grid.periodic[2]);
+        local[ix + size_t(dims[0]) * (iy + size_t(dims[1]) * iz)] +=
+            float(r * r * r * sphere_to_density);
+      }
     }
     bounds[t] = b;
     kept[t + 1] = w - begin;
@@ -51,6 +89,13 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
     size_t dst = kept[t];
     if (dst != begin)
       for (size_t k = 0; k < w - begin; ++k) out[dst + k] = out[begin + k];
+    if (kSplat && nthreads > 1) {
+      // The sum over threads, in thread order, each thread summing its share of the voxels.
+      float* sum = volume->density.data();
+#pragma omp for schedule(static)
+      for (size_t v = 0; v < grid.size(); ++v)
+        for (int k = 1; k < nthreads; ++k) sum[v] += scratch.partial[k][v];
+    }
   }
   out.resize(kept[nthreads]);
   Bounds all;
@@ -60,7 +105,8 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
 
 }  // namespace
 
-Bounds pack_spheres(const ParticleView& p, const Appearance& a, std::vector<Sphere>& spheres) {
+Bounds pack_spheres(const ParticleView& p, const Appearance& a, std::vector<Sphere>& spheres,
+                    DensityVolume* volume, float g, SplatScratch* scratch) {
   // Lookup tables by type; slot 0 serves types outside the tables.
   size_t ntypes = std::max(a.type_color.size(), a.type_radius.size());
   // Every type up to 1000 gets its palette colour; types beyond (or below 1) get grey.
@@ -77,8 +123,14 @@ Bounds pack_spheres(const ParticleView& p, const Appearance& a, std::vector<Sphe
   Rgb fallback = {0.7f, 0.7f, 0.7f};  // types beyond the table
   color[0] = pack_rgba(fallback[0], fallback[1], fallback[2]);
   radius[0] = a.default_radius;
-  return p.real == Real::f64 ? pack<double>(p, color, radius, spheres)
-                             : pack<float>(p, color, radius, spheres);
+  SplatScratch own;
+  SplatScratch& s = scratch ? *scratch : own;
+  if (volume) {
+    return p.real == Real::f64 ? pack<double, true>(p, color, radius, spheres, volume, g, s)
+                               : pack<float, true>(p, color, radius, spheres, volume, g, s);
+  }
+  return p.real == Real::f64 ? pack<double, false>(p, color, radius, spheres, volume, g, s)
+                             : pack<float, false>(p, color, radius, spheres, volume, g, s);
 }
 
 }  // namespace osao

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "density_volume.h"
 #include "frame.h"
 #include "osao_export.h"
 #include "palette.h"
@@ -37,9 +38,18 @@ struct Appearance {
   float default_radius = 0.5f;     // `dump image`'s default diameter is 1
 };
 
+// Per-thread partial volumes of pack_spheres, kept between frames so that no frame allocates.
+struct SplatScratch {
+  std::vector<std::vector<float>> partial;
+};
+
 // Packs the particles into `spheres` (resized to fit) and returns their bounds. Particles with a
-// non-finite coordinate or radius are left out. One OpenMP pass; the arrays are read once.
+// non-finite coordinate or radius are left out. With `volume` (its grid set), the same pass
+// splats each particle's sphere volume (4/3 pi r^3), times `g`, over the voxel volume, into the
+// voxel of its centre: wrapped on periodic axes, clamped into the domain on the others. One
+// OpenMP pass, each thread into its own grid, then a parallel sum: the arrays are read once.
 OSAO_EXPORT Bounds pack_spheres(const ParticleView& particles, const Appearance& appearance,
-                                std::vector<Sphere>& spheres);
+                                std::vector<Sphere>& spheres, DensityVolume* volume = nullptr,
+                                float g = 1, SplatScratch* scratch = nullptr);
 
 }  // namespace osao

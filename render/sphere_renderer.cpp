@@ -29,8 +29,16 @@ constexpr double kMinDepthRange = 1e-3;
 
 SphereRenderer::SphereRenderer(int device_index)
     : context_(std::make_unique<EglContext>(device_index)), culling_(context_->is_software()) {
-  sphere_program_ = Program({{GL_VERTEX_SHADER, {"sphere.vert"}},
-                             {GL_FRAGMENT_SHADER, {"lighting.glsl", "sphere.frag"}}});
+  const char* ao_defines[3] = {"AO_OFF", "AO_FRAGMENT", "AO_VERTEX"};
+  for (int m = 0; m < 3; ++m)
+    sphere_programs_[m] =
+        Program({{GL_VERTEX_SHADER, {"ambient.glsl", "sphere.vert"}},
+                 {GL_FRAGMENT_SHADER, {"lighting.glsl", "ambient.glsl", "sphere.frag"}}},
+                {ao_defines[m]});
+  splat_program_ = Program({{GL_COMPUTE_SHADER, {"splat.comp"}}});
+  resolve_program_ = Program({{GL_COMPUTE_SHADER, {"resolve.comp"}}});
+  splat_spheres_ = make_buffer();
+  splat_sums_ = make_buffer();
   box_program_ = Program(
       {{GL_VERTEX_SHADER, {"box.vert"}}, {GL_FRAGMENT_SHADER, {"lighting.glsl", "box.frag"}}});
 
@@ -55,7 +63,13 @@ SphereRenderer::SphereRenderer(int device_index)
 SphereRenderer::~SphereRenderer() {
   // GL names must go while the context is current, before the context itself.
   context_->make_current();
-  sphere_program_ = Program();
+  for (auto& p : sphere_programs_) p = Program();
+  splat_program_ = Program();
+  resolve_program_ = Program();
+  splat_spheres_.reset();
+  splat_sums_.reset();
+  volume_.reset();
+  ambient_.reset();
   box_program_ = Program();
   sphere_vao_.reset();
   box_vao_.reset();
@@ -76,10 +90,13 @@ void SphereRenderer::resize(int width, int height) {
                                 std::to_string(max_size) + " for this GL driver");
   framebuffer_ = make_framebuffer();
   color_ = make_texture(GL_TEXTURE_2D);
+  ambient_ = make_texture(GL_TEXTURE_2D);
   depth_ = make_texture(GL_TEXTURE_2D);
   glTextureStorage2D(color_.get(), 1, GL_RGBA8, width, height);
+  glTextureStorage2D(ambient_.get(), 1, GL_R32F, width, height);
   glTextureStorage2D(depth_.get(), 1, GL_DEPTH_COMPONENT32F, width, height);
   glNamedFramebufferTexture(framebuffer_.get(), GL_COLOR_ATTACHMENT0, color_.get(), 0);
+  glNamedFramebufferTexture(framebuffer_.get(), GL_COLOR_ATTACHMENT1, ambient_.get(), 0);
   glNamedFramebufferTexture(framebuffer_.get(), GL_DEPTH_ATTACHMENT, depth_.get(), 0);
   if (glCheckNamedFramebufferStatus(framebuffer_.get(), GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
     throw std::runtime_error("osao: the offscreen framebuffer is incomplete");
@@ -165,9 +182,18 @@ FrameImage SphereRenderer::render(const Sphere* spheres, size_t count, const Bou
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
   glDisable(GL_BLEND);
+  // The ambient-factor attachment is written only when it is read back: llvmpipe pays per
+  // attachment and fragment.
+  const GLenum both[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+  glNamedFramebufferDrawBuffers(framebuffer_.get(), style.read_ambient ? 2 : 1, both);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  if (style.read_ambient) {
+    const float no_sphere = std::numeric_limits<float>::quiet_NaN();
+    glClearNamedFramebufferfv(framebuffer_.get(), GL_COLOR, 1, &no_sphere);
+  }
 
-  Program& sp = sphere_program_;
+  const AoMode ao = has_volume_ ? style.ao : AoMode::off;
+  Program& sp = sphere_programs_[int(ao)];
   sp.use();
   set_lighting(sp, style.ambient);
   bool perspective = camera.projection == Projection::perspective;
@@ -180,6 +206,25 @@ FrameImage SphereRenderer::render(const Sphere* spheres, size_t count, const Bou
   glUniform2f(sp.uniform("pixel_to_view_offset"), -float((width_ / 2 + 0.5) * camera.pixel_size),
               -float((height_ / 2 + 0.5) * camera.pixel_size));
   glUniform1f(sp.uniform("center_plane"), float(camera.distance));
+  glm::mat4 view_to_world = glm::inverse(view);
+  glUniformMatrix4fv(sp.uniform("view_to_world"), 1, GL_FALSE, &view_to_world[0][0]);
+  glUniform1i(sp.uniform("shade"), int(style.shade));
+  if (ao != AoMode::off) {
+    const VolumeGrid& g = volume_grid_;
+    auto dims = g.dims();
+    float scale[3], offset[3];
+    for (int a = 0; a < 3; ++a) {
+      scale[a] = float(1 / (g.voxel[a] * dims[a]));
+      offset[a] = float((g.border[a] - g.lo[a] / g.voxel[a]) / dims[a]);
+    }
+    glUniform3fv(sp.uniform("density_scale"), 1, scale);
+    glUniform3fv(sp.uniform("density_offset"), 1, offset);
+    glUniform1f(sp.uniform("ao_strength"), style.ao_strength);
+    double edge = std::cbrt(g.voxel_volume());
+    glUniform1f(sp.uniform("ao_offset"), float(style.ao_offset * edge));
+    glBindTextureUnit(0, volume_.get());
+    glUniform1i(sp.uniform("density"), 0);
+  }
   glBindVertexArray(sphere_vao_.get());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, sphere_buffer_.get());
   if (count) glDrawArrays(GL_TRIANGLES, 0, GLsizei(6 * count));
@@ -200,6 +245,15 @@ FrameImage SphereRenderer::render(const Sphere* spheres, size_t count, const Bou
   size_t stride = size_t(width_) * 4;
   for (int y = 0; y < height_; ++y)
     std::memcpy(&image.rgba[size_t(y) * stride], &rows[size_t(height_ - 1 - y) * stride], stride);
+  if (style.read_ambient) {
+    std::vector<float> a(size_t(width_) * height_);
+    glGetTextureImage(ambient_.get(), 0, GL_RED, GL_FLOAT, GLsizei(a.size() * sizeof(float)),
+                      a.data());
+    image.ambient.resize(a.size());
+    for (int y = 0; y < height_; ++y)
+      std::memcpy(&image.ambient[size_t(y) * width_], &a[size_t(height_ - 1 - y) * width_],
+                  width_ * sizeof(float));
+  }
   if (style.read_depth) {
     std::vector<float> d(size_t(width_) * height_);
     glReadPixels(0, 0, width_, height_, GL_DEPTH_COMPONENT, GL_FLOAT, d.data());
@@ -223,6 +277,91 @@ FrameImage SphereRenderer::render(const Sphere* spheres, size_t count, const Bou
   check_gl("read back");
   times_.read_back = ms_since(t2);
   return image;
+}
+
+void SphereRenderer::allocate_volume(const VolumeGrid& grid) {
+  auto dims = grid.dims();
+  auto old = volume_grid_.dims();
+  if (!volume_ || dims != old) {
+    volume_ = make_texture(GL_TEXTURE_3D);
+    glTextureStorage3D(volume_.get(), 1, GL_R32F, dims[0], dims[1], dims[2]);
+    glTextureParameteri(volume_.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTextureParameteri(volume_.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  }
+  // Periodic axes repeat, so a particle at a face is occluded by its neighbours across it.
+  const GLenum wrap[3] = {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R};
+  for (int a = 0; a < 3; ++a)
+    glTextureParameteri(volume_.get(), wrap[a], grid.periodic[a] ? GL_REPEAT : GL_CLAMP_TO_EDGE);
+  volume_grid_ = grid;
+  has_volume_ = true;
+}
+
+void SphereRenderer::set_volume(const DensityVolume& volume) {
+  context_->make_current();
+  auto t = Clock::now();
+  allocate_volume(volume.grid);
+  auto d = volume.grid.dims();
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  glTextureSubImage3D(volume_.get(), 0, 0, 0, 0, d[0], d[1], d[2], GL_RED, GL_FLOAT,
+                      volume.density.data());
+  check_gl("volume upload");
+  times_.volume = ms_since(t);
+}
+
+// Fixed-point units per unit of density: resolves 1e-6 of a voxel's volume, and a voxel may
+// hold up to 4096 times its volume (far beyond any packing, for g up to ~5000).
+constexpr float kFixedScale = 1 << 20;
+
+void SphereRenderer::build_volume(const Sphere* spheres, size_t count, const VolumeGrid& grid,
+                                  float g) {
+  context_->make_current();
+  auto t = Clock::now();
+  allocate_volume(grid);
+  size_t bytes = std::max<size_t>(count * sizeof(Sphere), sizeof(Sphere));
+  glNamedBufferData(splat_spheres_.get(), bytes, nullptr, GL_STREAM_DRAW);
+  if (count) glNamedBufferSubData(splat_spheres_.get(), 0, count * sizeof(Sphere), spheres);
+  glNamedBufferData(splat_sums_.get(), grid.size() * sizeof(uint32_t), nullptr, GL_STREAM_DRAW);
+  const uint32_t zero = 0;
+  glClearNamedBufferData(splat_sums_.get(), GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, splat_spheres_.get());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, splat_sums_.get());
+
+  auto dims = grid.dims();
+  Program& sp = splat_program_;
+  sp.use();
+  glUniform1ui(sp.uniform("count"), GLuint(count));
+  glUniform3i(sp.uniform("cells"), grid.cells[0], grid.cells[1], grid.cells[2]);
+  glUniform3i(sp.uniform("border"), grid.border[0], grid.border[1], grid.border[2]);
+  glUniform3i(sp.uniform("periodic"), grid.periodic[0], grid.periodic[1], grid.periodic[2]);
+  glUniform3f(sp.uniform("lo"), float(grid.lo[0]), float(grid.lo[1]), float(grid.lo[2]));
+  glUniform3f(sp.uniform("inv_voxel"), float(1 / grid.voxel[0]), float(1 / grid.voxel[1]),
+              float(1 / grid.voxel[2]));
+  glUniform1f(sp.uniform("sphere_to_density"), float(4.0 / 3.0 * M_PI * g / grid.voxel_volume()));
+  glUniform1f(sp.uniform("fixed_scale"), kFixedScale);
+  // One invocation per sphere, in rows of at most 65535 groups of 256.
+  if (count) glDispatchCompute(GLuint((count + 255) / 256), 1, 1);
+  glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+
+  Program& rp = resolve_program_;
+  rp.use();
+  glUniform3i(rp.uniform("dims"), dims[0], dims[1], dims[2]);
+  glUniform1f(rp.uniform("fixed_scale"), kFixedScale);
+  glBindImageTexture(0, volume_.get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_R32F);
+  glDispatchCompute(GLuint((dims[0] + 3) / 4), GLuint((dims[1] + 3) / 4),
+                    GLuint((dims[2] + 3) / 4));
+  glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT);
+  check_gl("GPU volume");
+  glFinish();
+  times_.volume = ms_since(t);
+}
+
+std::vector<float> SphereRenderer::read_volume() {
+  context_->make_current();
+  std::vector<float> v(has_volume_ ? volume_grid_.size() : 0);
+  if (!v.empty())
+    glGetTextureImage(volume_.get(), 0, GL_RED, GL_FLOAT, GLsizei(v.size() * sizeof(float)),
+                      v.data());
+  return v;
 }
 
 void SphereRenderer::draw_box(const Box& box, float radius, const Camera& camera,

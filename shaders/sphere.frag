@@ -1,15 +1,22 @@
-// Ray-cast sphere impostor: the exact hit of the pixel's ray, its depth and its normal.
+// Ray-cast sphere impostor: the exact hit of the pixel's ray, its depth, normal and shading.
 flat in vec3 center_view;
 flat in float radius;
 flat in uint color;
+#ifdef AO_VERTEX
+flat in vec3 ambient_plus;
+flat in vec3 ambient_minus;
+#endif
 
 uniform mat4 projection;
 uniform bool perspective;
 uniform vec2 pixel_to_view_scale;   // view-space xy of a window position, in the centre plane
 uniform vec2 pixel_to_view_offset;
 uniform float center_plane;         // perspective: distance of that plane; ortho: unused
+uniform mat4 view_to_world;
+uniform int shade;                  // 0 lit, 1 colour, 2 ambient factor as grey
 
 layout(location = 0) out vec4 frag_color;
+layout(location = 1) out float frag_ambient;
 
 void main() {
   vec2 p = gl_FragCoord.xy * pixel_to_view_scale + pixel_to_view_offset;
@@ -29,6 +36,24 @@ void main() {
   vec3 n = (hit - center_view) / radius;
   vec4 clip = projection * vec4(hit, 1.0);
   gl_FragDepth = 0.5 * (clip.z / clip.w) + 0.5;
+
+  float ambient = 1.0;
+#if defined(AO_FRAGMENT)
+  // One fetch, a little outside the surface along the normal.
+  vec3 world_hit = (view_to_world * vec4(hit, 1.0)).xyz;
+  vec3 world_n = mat3(view_to_world) * n;
+  ambient = ambient_at(world_hit + world_n * ao_offset);
+#elif defined(AO_VERTEX)
+  // The six per-sphere fetches, weighted by the squared normal on the side it points to.
+  vec3 world_n = mat3(view_to_world) * n;
+  vec3 w = world_n * world_n;
+  vec3 side = mix(ambient_minus, ambient_plus, step(0.0, world_n));
+  ambient = dot(w, side);
+#endif
   vec3 base = unpackUnorm4x8(color).rgb;
-  frag_color = vec4(clamp(local_lighting(base, n), 0.0, 1.0), 1.0);
+  vec3 c = shade == 0 ? local_lighting(base, n) * ambient
+         : shade == 1 ? base * ambient
+                      : vec3(ambient);
+  frag_color = vec4(clamp(c, 0.0, 1.0), 1.0);
+  frag_ambient = ambient;
 }

@@ -9,6 +9,11 @@ uniform bool perspective;
 flat out vec3 center_view;
 flat out float radius;
 flat out uint color;
+#ifdef AO_VERTEX
+// Ambient factors fetched at c +- (r + d) along each world axis.
+flat out vec3 ambient_plus;
+flat out vec3 ambient_minus;
+#endif
 
 const vec2 corners[6] = vec2[](vec2(-1, -1), vec2(1, -1), vec2(1, 1), vec2(-1, -1), vec2(1, 1),
                                vec2(-1, 1));
@@ -19,6 +24,15 @@ void main() {
   radius = spheres[5 * i + 3];
   color = floatBitsToUint(spheres[5 * i + 4]);
   center_view = (view * vec4(center, 1.0)).xyz;
+#ifdef AO_VERTEX
+  float reach = radius + ao_offset;
+  for (int a = 0; a < 3; ++a) {
+    vec3 axis = vec3(0.0);
+    axis[a] = reach;
+    ambient_plus[a] = ambient_at(center + axis);
+    ambient_minus[a] = ambient_at(center - axis);
+  }
+#endif
   vec2 corner = corners[gl_VertexID % 6];
   vec3 p;
   if (perspective) {
