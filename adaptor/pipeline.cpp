@@ -62,7 +62,7 @@ FrameImage FramePipeline::render(const ParticleView& particles, const Box* box) 
   auto t0 = Clock::now();
   if (cpu_volume && (box || !bounds.empty())) {
     volume_.grid =
-        make_volume_grid(domain, typical_radius(particles, s.appearance), s.volume_cells);
+        make_volume_grid(domain, typical_radius(particles, s.appearance), s.volume_cells, s.splat);
     bounds = pack_spheres(particles, s.appearance, spheres_, &volume_, 1, &scratch_);
   } else {
     bounds = pack_spheres(particles, s.appearance, spheres_);
@@ -74,7 +74,7 @@ FrameImage FramePipeline::render(const ParticleView& particles, const Box* box) 
     renderer_.set_volume(volume_);
   } else if (ao && !bounds.empty()) {
     VolumeGrid grid =
-        make_volume_grid(domain, typical_radius(particles, s.appearance), s.volume_cells);
+        make_volume_grid(domain, typical_radius(particles, s.appearance), s.volume_cells, s.splat);
     renderer_.build_volume(spheres_.data(), spheres_.size(), grid);
   }
 

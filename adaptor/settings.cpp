@@ -210,7 +210,8 @@ const std::map<std::string, Handler>& handlers() {
          std::string p = c.word("a file pattern like frames/img.*.png");
          if (std::count(p.begin(), p.end(), '*') != 1)
            throw SettingsError("keyword 'output': the pattern '" + p +
-                               "' needs exactly one '*', which becomes the step number");
+                               "' needs exactly one '*', which becomes the step number (on a command line, "
+                               "quote the pattern so that the shell does not expand the '*')");
          if (!image_format_supported(p))
            throw SettingsError("keyword 'output': no image format for '" + p +
                                "'; end it in .png, .jpg, .tif or .exr");
@@ -256,6 +257,13 @@ const std::map<std::string, Handler>& handlers() {
            s.volume_gen = VolumeGenerator::gpu;
          else
            throw SettingsError("keyword 'volume_gen' takes cpu or gpu, got '" + g + "'");
+       }},
+      {"splat",
+       [](Cursor& c, Settings& s) {
+         std::string m = c.word("voxel or trilinear");
+         if (m == "voxel") s.splat = Splat::voxel;
+         else if (m == "trilinear") s.splat = Splat::trilinear;
+         else throw SettingsError("keyword 'splat' takes voxel or trilinear, got '" + m + "'");
        }},
       {"shade",
        [](Cursor& c, Settings& s) {

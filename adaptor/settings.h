@@ -29,6 +29,7 @@ struct Settings {
   bool ambient_channel = false;  // `ao_channel yes`: the ambient factor as an EXR channel
   std::array<int, 3> volume_cells{0, 0, 0};           // `volume nx ny nz`; zeros: `volume auto`
   VolumeGenerator volume_gen = VolumeGenerator::cpu;  // `volume_gen cpu|gpu`
+  Splat splat = Splat::trilinear;                     // `splat voxel|trilinear`
 };
 
 // Largest image edge accepted, so a typo cannot ask for gigabytes.

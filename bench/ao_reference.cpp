@@ -185,7 +185,9 @@ struct Candidates {
 }  // namespace
 
 ReferenceAO reference_ambient(const std::vector<Sphere>& spheres, const Camera& camera, int samples,
-                              double max_distance, uint32_t seed) {
+                              double max_distance, uint32_t seed,
+                              const std::vector<Sphere>* occluders) {
+  const std::vector<Sphere>& blockers = occluders ? *occluders : spheres;
   if (camera.projection != Projection::orthographic)
     throw std::invalid_argument("reference_ambient: only orthographic cameras");
   if (samples < 1) throw std::invalid_argument("reference_ambient: samples must be >= 1");
@@ -202,12 +204,12 @@ ReferenceAO reference_ambient(const std::vector<Sphere>& spheres, const Camera& 
   out.depth.assign(pixels, std::numeric_limits<float>::infinity());
 
   double max_radius = 0;
-  for (const Sphere& s : spheres)
+  for (const Sphere& s : blockers)
     if (usable(s)) max_radius = std::max(max_radius, double(s.radius));
   if (max_radius > 0) {
     const double reach = max_distance + max_radius;  // centres farther than this cannot occlude
     Grid grid;
-    grid.build(spheres, std::max(2 * max_radius, reach / 3));
+    grid.build(blockers, std::max(2 * max_radius, reach / 3));
     ScreenBins bins;
     bins.build(spheres, camera, max_radius);
     const double ps = camera.pixel_size;
@@ -327,6 +329,33 @@ double mean_abs_error(const std::vector<float>& a, const std::vector<float>& b) 
   double n = 0, s = 0;
   both_finite(a, b, [&](double x, double y) { n += 1, s += std::abs(x - y); });
   return n > 0 ? s / n : std::numeric_limits<double>::quiet_NaN();
+}
+
+std::vector<Sphere> with_periodic_images(const std::vector<Sphere>& spheres, const Box& box,
+                                         double reach) {
+  std::vector<Sphere> out = spheres;
+  // One axis at a time: images made for x are imaged again across y and z, covering edges and
+  // corners.
+  for (int a = 0; a < 3; ++a) {
+    if (!box.periodic[a]) continue;
+    const double lo = box.lo[a], hi = box.hi[a], len = hi - lo;
+    if (!(len > 0)) continue;
+    const size_t n = out.size();
+    for (size_t i = 0; i < n; ++i) {
+      Sphere s = out[i];
+      float* c = a == 0 ? &s.x : a == 1 ? &s.y : &s.z;
+      const double v = *c;
+      if (v - lo < reach) {
+        *c = float(v + len);
+        out.push_back(s);
+      }
+      if (hi - v < reach) {
+        *c = float(v - len);
+        out.push_back(s);
+      }
+    }
+  }
+  return out;
 }
 
 }  // namespace osao

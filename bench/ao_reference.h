@@ -21,8 +21,16 @@ struct ReferenceAO {
 // casts `samples` cosine-weighted rays over the hemisphere around the normal there; a ray that
 // hits any sphere within `max_distance` is occluded. Deterministic for a given `seed`. Throws
 // std::invalid_argument for a perspective camera or samples < 1. OpenMP over pixels.
+// `occluders`, when given, are what the hemisphere rays can hit (e.g. the spheres plus their
+// periodic images); `spheres` are what the camera sees.
 ReferenceAO reference_ambient(const std::vector<Sphere>& spheres, const Camera& camera, int samples,
-                              double max_distance, uint32_t seed = 1);
+                              double max_distance, uint32_t seed = 1,
+                              const std::vector<Sphere>* occluders = nullptr);
+
+// The spheres plus their periodic images across each periodic face of `box`, for those within
+// `reach` of the face (and the images of images across edges and corners).
+std::vector<Sphere> with_periodic_images(const std::vector<Sphere>& spheres, const Box& box,
+                                         double reach);
 
 // Pearson correlation and mean absolute difference over the pixels where both values are finite
 // (NaN when there are none, or for pearson when either has no variance). Throws

@@ -12,6 +12,13 @@
 
 namespace osao {
 
+// How a particle's volume goes into the grid. `voxel`: all of it into the voxel of its centre, as
+// Grottel et al. do. `trilinear` (cloud-in-cell): shared among the 8 voxels around it with
+// trilinear weights, which removes the aliasing between a crystal lattice and the voxel grid
+// (moire on crystal faces) and correlates markedly better with ray-traced occlusion (see
+// bench/RESULTS.md); the default.
+enum class Splat { voxel, trilinear };
+
 // Where the voxels lie. Periodic axes tile the box exactly (the texture repeats there);
 // non-periodic axes get one empty voxel on each side, so clamped look-ups outside read zero.
 struct VolumeGrid {
@@ -20,6 +27,7 @@ struct VolumeGrid {
   std::array<double, 3> lo{0, 0, 0};     // domain's lower corner
   std::array<double, 3> voxel{1, 1, 1};  // voxel edge per axis
   std::array<bool, 3> periodic{false, false, false};
+  Splat splat = Splat::trilinear;
 
   std::array<int, 3> dims() const {
     return {cells[0] + 2 * border[0], cells[1] + 2 * border[1], cells[2] + 2 * border[2]};
@@ -32,15 +40,16 @@ struct VolumeGrid {
 };
 
 // Voxel edge in particle diameters for the automatic resolution.
-constexpr double kAutoVoxelDiameters = 2.0;
+constexpr double kAutoVoxelDiameters = 1.5;
 // The automatic resolution keeps the longest axis within these.
 constexpr int kAutoMinCells = 8, kAutoMaxCells = 128;
 
 // The grid over `domain`. `requested` voxels per axis, or {0, 0, 0} for the automatic choice: a
-// voxel edge of kAutoVoxelDiameters mean particle diameters, the longest axis kept between 8 and
-// 128 voxels, the other axes in proportion (cubic voxels where possible).
+// voxel edge of kAutoVoxelDiameters mean particle diameters on every axis, at most 128 voxels per
+// axis (an axis that would need more gets longer voxels), and at least 8 on the longest axis.
 OSAO_EXPORT VolumeGrid make_volume_grid(const Box& domain, double mean_radius,
-                                        std::array<int, 3> requested = {0, 0, 0});
+                                        std::array<int, 3> requested = {0, 0, 0},
+                                        Splat splat = Splat::trilinear);
 
 struct DensityVolume {
   VolumeGrid grid;

@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <optional>
 #include <cmath>
 
 namespace osao {
@@ -25,6 +26,55 @@ inline int voxel_index(double u, int n, bool periodic) {
   return std::clamp(i, 0, n - 1) + 1;
 }
 
+// Adds particles to one thread's grid.
+struct Splatter {
+  VolumeGrid grid;
+  std::array<int, 3> dims;
+  double inv_voxel[3];
+  double sphere_to_density;  // 4/3 pi g / voxel volume
+
+  Splatter(const VolumeGrid& g, float factor) : grid(g), dims(g.dims()) {
+    for (int a = 0; a < 3; ++a) inv_voxel[a] = 1 / g.voxel[a];
+    sphere_to_density = 4.0 / 3.0 * M_PI * factor / g.voxel_volume();
+  }
+
+  size_t at(int x, int y, int z) const { return x + size_t(dims[0]) * (y + size_t(dims[1]) * z); }
+
+  void add(float* grid_data, double x, double y, double z, double r) const {
+    const double p[3] = {x, y, z};
+    const float mass = float(r * r * r * sphere_to_density);
+    if (grid.splat == Splat::voxel) {
+      int i[3];
+      for (int a = 0; a < 3; ++a)
+        i[a] = voxel_index((p[a] - grid.lo[a]) * inv_voxel[a], grid.cells[a], grid.periodic[a]);
+      grid_data[at(i[0], i[1], i[2])] += mass;
+      return;
+    }
+    // Cloud-in-cell: the 8 voxel centres around the particle. On non-periodic axes the weight
+    // may fall on a border voxel, which then holds the density just outside the domain.
+    int lo[3], hi[3];
+    float w[3];
+    for (int a = 0; a < 3; ++a) {
+      double u = (p[a] - grid.lo[a]) * inv_voxel[a] - 0.5, f = std::floor(u);
+      w[a] = float(u - f);
+      int k = int(f), n = grid.cells[a];
+      if (grid.periodic[a]) {
+        lo[a] = k < 0 || k >= n ? ((k % n) + n) % n : k;
+        hi[a] = lo[a] + 1 == n ? 0 : lo[a] + 1;
+      } else {
+        lo[a] = std::clamp(k, -1, n) + 1;
+        hi[a] = std::clamp(k + 1, -1, n) + 1;
+      }
+    }
+    for (int c = 0; c < 8; ++c) {
+      float wx = c & 1 ? w[0] : 1 - w[0], wy = c & 2 ? w[1] : 1 - w[1];
+      float wz = c & 4 ? w[2] : 1 - w[2];
+      grid_data[at(c & 1 ? hi[0] : lo[0], c & 2 ? hi[1] : lo[1], c & 4 ? hi[2] : lo[2])] +=
+          mass * wx * wy * wz;
+    }
+  }
+};
+
 template <typename T, bool kSplat>
 Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
             const std::vector<float>& radius, std::vector<Sphere>& out, DensityVolume* volume,
@@ -35,17 +85,14 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
   std::vector<size_t> kept(nthreads + 1, 0);
   out.resize(p.count);
 
-  VolumeGrid grid;
-  std::array<int, 3> dims{};
-  double inv_voxel[3] = {0, 0, 0}, sphere_to_density = 0;
+  size_t voxels = 0;
+  std::optional<Splatter> splat;
   if (kSplat) {
-    grid = volume->grid;
-    dims = grid.dims();
-    for (int a = 0; a < 3; ++a) inv_voxel[a] = 1 / grid.voxel[a];
-    sphere_to_density = 4.0 / 3.0 * M_PI * g / grid.voxel_volume();
-    volume->density.resize(grid.size());
+    splat.emplace(volume->grid, g);
+    voxels = volume->grid.size();
+    volume->density.resize(voxels);
     scratch.partial.resize(nthreads);
-    for (int t = 1; t < nthreads; ++t) scratch.partial[t].resize(grid.size());
+    for (int t = 1; t < nthreads; ++t) scratch.partial[t].resize(voxels);
   }
 #pragma omp parallel num_threads(nthreads)
   {
@@ -55,7 +102,7 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
     float* local = nullptr;
     if (kSplat) {
       local = t == 0 ? volume->density.data() : scratch.partial[t].data();
-      std::fill(local, local + grid.size(), 0.0f);
+      std::fill(local, local + voxels, 0.0f);
     }
     // Each thread packs its own contiguous range, then shifts it down over skipped particles.
     size_t w = begin;
@@ -73,13 +120,7 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
         continue;
       out[w++] = Sphere{float(x), float(y), float(z), float(r), color[slot]};
       b.add(x, y, z, r);
-      if (kSplat) {
-        int ix = voxel_index((x - grid.lo[0]) * inv_voxel[0], grid.cells[0], grid.periodic[0]);
-        int iy = voxel_index((y - grid.lo[1]) * inv_voxel[1], grid.cells[1], grid.periodic[1]);
-        int iz = voxel_index((z - grid.lo[2]) * inv_voxel[2], grid.cells[2], grid.periodic[2]);
-        local[ix + size_t(dims[0]) * (iy + size_t(dims[1]) * iz)] +=
-            float(r * r * r * sphere_to_density);
-      }
+      if (kSplat) splat->add(local, x, y, z, r);
     }
     bounds[t] = b;
     kept[t + 1] = w - begin;
@@ -93,7 +134,7 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
       // The sum over threads, in thread order, each thread summing its share of the voxels.
       float* sum = volume->density.data();
 #pragma omp for schedule(static)
-      for (size_t v = 0; v < grid.size(); ++v)
+      for (size_t v = 0; v < voxels; ++v)
         for (int k = 1; k < nthreads; ++k) sum[v] += scratch.partial[k][v];
     }
   }

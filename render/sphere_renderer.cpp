@@ -338,6 +338,7 @@ void SphereRenderer::build_volume(const Sphere* spheres, size_t count, const Vol
               float(1 / grid.voxel[2]));
   glUniform1f(sp.uniform("sphere_to_density"), float(4.0 / 3.0 * M_PI * g / grid.voxel_volume()));
   glUniform1f(sp.uniform("fixed_scale"), kFixedScale);
+  glUniform1i(sp.uniform("trilinear"), grid.splat == Splat::trilinear);
   // One invocation per sphere, in rows of at most 65535 groups of 256.
   if (count) glDispatchCompute(GLuint((count + 255) / 256), 1, 1);
   glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);

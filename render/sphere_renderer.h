@@ -30,7 +30,10 @@ struct RenderStyle {
   bool read_ambient = false;                // fill FrameImage::ambient
   AoMode ao = AoMode::fragment;             // needs a volume (set_volume or build_volume)
   ShadeMode shade = ShadeMode::lit;
-  float ao_strength = 1;   // `strength`: ambient = 1 - clamp(s * density)
+  // `strength`: ambient = 1 - clamp(s * density). At 1 a bulk liquid (density ~0.4) keeps
+  // ~0.6 of its light and a crystal (~0.7) ~0.3; 2 matches ray-traced occlusion within four
+  // diameters in level too, but turns periodic boxes, whose faces are bulk, nearly black.
+  float ao_strength = 1;
   float ao_offset = 0.5f;  // `offset`: fetch distance in voxel edges
 };
 

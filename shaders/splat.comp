@@ -1,5 +1,6 @@
-// The density volume on the GPU: each sphere adds its volume to the voxel of its centre, in
-// fixed point (core GL has no float atomics), summed with integer atomics.
+// The density volume on the GPU: each sphere adds its volume to the voxel of its centre, or
+// shares it among the 8 voxels around it (trilinear), in fixed point: core GL has no float
+// atomics, so sums are integer atomics. Mirrors Splatter in render/particles.cpp.
 layout(local_size_x = 256) in;
 layout(std430, binding = 0) readonly buffer Spheres { float spheres[]; };
 layout(std430, binding = 1) buffer Sums { uint sums[]; };
@@ -12,6 +13,7 @@ uniform vec3 lo;
 uniform vec3 inv_voxel;
 uniform float sphere_to_density;  // 4/3 pi g / voxel volume
 uniform float fixed_scale;        // fixed-point units per unit of density
+uniform bool trilinear;
 
 int voxel_index(float u, int n, int wrap) {
   int i = int(floor(u));
@@ -19,15 +21,41 @@ int voxel_index(float u, int n, int wrap) {
   return clamp(i, 0, n - 1) + 1;
 }
 
+void add(ivec3 v, float mass) {
+  ivec3 dims = cells + 2 * border;
+  atomicAdd(sums[v.x + dims.x * (v.y + dims.y * v.z)], uint(mass * fixed_scale + 0.5));
+}
+
 void main() {
   uint i = gl_GlobalInvocationID.x;
   if (i >= count) return;
   vec3 c = vec3(spheres[5 * i], spheres[5 * i + 1], spheres[5 * i + 2]);
   float r = spheres[5 * i + 3];
+  float mass = r * r * r * sphere_to_density;
   vec3 u = (c - lo) * inv_voxel;
-  ivec3 dims = cells + 2 * border;
-  int x = voxel_index(u.x, cells.x, periodic.x);
-  int y = voxel_index(u.y, cells.y, periodic.y);
-  int z = voxel_index(u.z, cells.z, periodic.z);
-  atomicAdd(sums[x + dims.x * (y + dims.y * z)], uint(r * r * r * sphere_to_density * fixed_scale + 0.5));
+  if (!trilinear) {
+    add(ivec3(voxel_index(u.x, cells.x, periodic.x), voxel_index(u.y, cells.y, periodic.y),
+              voxel_index(u.z, cells.z, periodic.z)),
+        mass);
+    return;
+  }
+  u -= 0.5;
+  vec3 f = floor(u);
+  vec3 w = u - f;
+  ivec3 k = ivec3(f), v0, v1;
+  for (int a = 0; a < 3; ++a) {
+    int n = cells[a];
+    if (periodic[a] != 0) {
+      v0[a] = ((k[a] % n) + n) % n;
+      v1[a] = (v0[a] + 1) % n;
+    } else {
+      v0[a] = clamp(k[a], -1, n) + 1;
+      v1[a] = clamp(k[a] + 1, -1, n) + 1;
+    }
+  }
+  for (int corner = 0; corner < 8; ++corner) {
+    bvec3 high = bvec3((corner & 1) != 0, (corner & 2) != 0, (corner & 4) != 0);
+    vec3 weight = mix(1.0 - w, w, vec3(high));
+    add(mix(v0, v1, high), mass * weight.x * weight.y * weight.z);
+  }
 }
