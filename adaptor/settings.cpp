@@ -209,9 +209,10 @@ const std::map<std::string, Handler>& handlers() {
        [](Cursor& c, Settings& s) {
          std::string p = c.word("a file pattern like frames/img.*.png");
          if (std::count(p.begin(), p.end(), '*') != 1)
-           throw SettingsError("keyword 'output': the pattern '" + p +
-                               "' needs exactly one '*', which becomes the step number (on a command line, "
-                               "quote the pattern so that the shell does not expand the '*')");
+           throw SettingsError(
+               "keyword 'output': the pattern '" + p +
+               "' needs exactly one '*', which becomes the step number (on a command line, "
+               "quote the pattern so that the shell does not expand the '*')");
          if (!image_format_supported(p))
            throw SettingsError("keyword 'output': no image format for '" + p +
                                "'; end it in .png, .jpg, .tif or .exr");
@@ -261,9 +262,12 @@ const std::map<std::string, Handler>& handlers() {
       {"splat",
        [](Cursor& c, Settings& s) {
          std::string m = c.word("voxel or trilinear");
-         if (m == "voxel") s.splat = Splat::voxel;
-         else if (m == "trilinear") s.splat = Splat::trilinear;
-         else throw SettingsError("keyword 'splat' takes voxel or trilinear, got '" + m + "'");
+         if (m == "voxel")
+           s.splat = Splat::voxel;
+         else if (m == "trilinear")
+           s.splat = Splat::trilinear;
+         else
+           throw SettingsError("keyword 'splat' takes voxel or trilinear, got '" + m + "'");
        }},
       {"shade",
        [](Cursor& c, Settings& s) {

@@ -65,14 +65,22 @@ int main(int argc, char** argv) {
   std::vector<std::string> only;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
-    if (a == "--size" && i + 2 < argc) width = std::atoi(argv[++i]), height = std::atoi(argv[++i]);
-    else if (a == "--samples" && i + 1 < argc) samples = std::atoi(argv[++i]);
-    else if (a == "--max-distance" && i + 1 < argc) max_distance = std::atof(argv[++i]);
-    else if (a == "--out" && i + 1 < argc) out = argv[++i];
-    else if (a == "--strength" && i + 1 < argc) strength = float(std::atof(argv[++i]));
-    else if (a == "--offset" && i + 1 < argc) offset = float(std::atof(argv[++i]));
-    else if (a == "--zoom" && i + 1 < argc) zoom = std::atof(argv[++i]);
-    else only.push_back(a);
+    if (a == "--size" && i + 2 < argc)
+      width = std::atoi(argv[++i]), height = std::atoi(argv[++i]);
+    else if (a == "--samples" && i + 1 < argc)
+      samples = std::atoi(argv[++i]);
+    else if (a == "--max-distance" && i + 1 < argc)
+      max_distance = std::atof(argv[++i]);
+    else if (a == "--out" && i + 1 < argc)
+      out = argv[++i];
+    else if (a == "--strength" && i + 1 < argc)
+      strength = float(std::atof(argv[++i]));
+    else if (a == "--offset" && i + 1 < argc)
+      offset = float(std::atof(argv[++i]));
+    else if (a == "--zoom" && i + 1 < argc)
+      zoom = std::atof(argv[++i]);
+    else
+      only.push_back(a);
   }
   std::filesystem::create_directories(out);
   const NamedScene scenes[] = {

@@ -1,5 +1,7 @@
-// Milliseconds per stage of a frame (pack, upload, draw, read back, write) for random and lattice
-// particles at 1280x720. Usage: render_bench [N...] [--frames K] [--out DIR]
+// Milliseconds per stage of a whole frame (pack with the volume splat, volume upload, cull,
+// upload, draw, read back, write) for random and lattice particles at 1280x720, with ambient
+// occlusion off and on, measured side by side.
+// Usage: render_bench [N...] [--frames K] [--out DIR] [--ao off|fragment|vertex|all]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -8,11 +10,9 @@
 #include <string>
 #include <vector>
 
-#include "camera.h"
 #include "image_io.h"
-#include "particles.h"
+#include "pipeline.h"
 #include "scenes.h"
-#include "sphere_renderer.h"
 
 using Clock = std::chrono::steady_clock;
 static double ms_since(Clock::time_point t) {
@@ -26,64 +26,77 @@ static double median(std::vector<double> v) {
 int main(int argc, char** argv) {
   std::vector<size_t> sizes;
   int frames = 5;
-  std::string out = "/tmp/osao-bench";
+  std::string out = "/tmp/osao-bench", ao = "all";
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--frames" && i + 1 < argc)
       frames = std::atoi(argv[++i]);
     else if (a == "--out" && i + 1 < argc)
       out = argv[++i];
+    else if (a == "--ao" && i + 1 < argc)
+      ao = argv[++i];
     else
       sizes.push_back(std::strtoull(argv[i], nullptr, 10));
   }
   if (sizes.empty()) sizes = {10000, 100000, 1000000, 2000000};
   std::filesystem::create_directories(out);
+  std::vector<osao::AoMode> modes;
+  if (ao == "off" || ao == "all") modes.push_back(osao::AoMode::off);
+  if (ao == "fragment" || ao == "all") modes.push_back(osao::AoMode::fragment);
+  if (ao == "vertex" || ao == "all") modes.push_back(osao::AoMode::vertex);
+  const char* mode_name[] = {"off", "fragment", "vertex"};
 
-  osao::SphereRenderer renderer;
-  std::printf("renderer: %s (%s)\n", renderer.context().renderer().c_str(),
-              renderer.context().platform().c_str());
-  std::printf("%-8s %9s %8s %7s %7s %7s %7s %7s %7s %8s\n", "scene", "particles", "drawn", "pack",
-              "cull", "upload", "draw", "read", "write", "total ms");
-  osao::Appearance appearance;
-  osao::RenderStyle style;
+  osao::Settings settings;
+  settings.width = 1280, settings.height = 720;
+  settings.view.zoom = 1.7;  // the box fills the view
+  std::vector<osao::FramePipeline*> pipelines;
+  for (auto m : modes) {
+    settings.style.ao = m;
+    pipelines.push_back(new osao::FramePipeline(settings));
+  }
+  const auto& context = pipelines[0]->renderer().context();
+  std::printf("renderer: %s (%s), 1280x720, median of %d frames\n", context.renderer().c_str(),
+              context.platform().c_str(), frames);
+  std::printf("%-7s %9s %-8s %8s %6s %6s %6s %6s %6s %6s %6s %8s\n", "scene", "particles", "ao",
+              "drawn", "pack", "volume", "cull", "upload", "draw", "read", "write", "total ms");
   for (size_t n : sizes) {
     for (const char* kind : {"random", "fcc"}) {
       osao::scenes::Scene scene =
           std::string(kind) == "fcc" ? osao::scenes::fcc_block(n) : osao::scenes::random_gas(n);
       osao::ParticleView view;
       view.count = scene.count();
-      view.x = scene.position.data();
-      view.y = scene.position.data() + 1;
-      view.z = scene.position.data() + 2;
+      view.x = &scene.position[0], view.y = &scene.position[1], view.z = &scene.position[2];
       view.position_stride = 24;
       view.type = scene.type.data();
-      std::vector<osao::Sphere> spheres;
-      // The box fills the view: zoom 1.8 frames a cube's projection to the image height.
-      osao::ViewSettings vs;
-      vs.zoom = 1.8;
-      osao::Camera camera = osao::make_camera(vs, scene.box, 1280, 720);
-      std::vector<double> pack, cull, upload, draw, read, write, total;
-      for (int f = 0; f < frames + 1; ++f) {
-        auto t0 = Clock::now();
-        osao::Bounds bounds = osao::pack_spheres(view, appearance, spheres);
-        double p = ms_since(t0);
-        osao::FrameImage image =
-            renderer.render(spheres.data(), spheres.size(), bounds, camera, style);
-        auto t1 = Clock::now();
-        std::string name = out + "/" + kind + "_" + std::to_string(n) + ".png";
-        osao::write_image(name, image);
-        double w = ms_since(t1);
-        if (f == 0) continue;  // warm-up: shader compilation, buffer allocation
-        const auto& t = renderer.times();
-        pack.push_back(p), cull.push_back(t.cull), upload.push_back(t.upload);
-        draw.push_back(t.draw);
-        read.push_back(t.read_back), write.push_back(w), total.push_back(ms_since(t0));
+      for (size_t m = 0; m < modes.size(); ++m) {
+        osao::FramePipeline& pipeline = *pipelines[m];
+        std::vector<double> st[8];
+        size_t drawn = 0;
+        // Frames of the AO modes interleave with the others only across scenes; each mode's
+        // frames run back to back after one warm-up frame (shader JIT, buffer growth).
+        for (int f = 0; f < frames + 1; ++f) {
+          auto t0 = Clock::now();
+          osao::FrameImage image = pipeline.render(view, &scene.box);
+          auto t1 = Clock::now();
+          osao::write_image(
+              out + "/" + kind + "_" + std::to_string(n) + "_" + mode_name[int(modes[m])] + ".png",
+              image);
+          double w = ms_since(t1), total = ms_since(t0);
+          if (f == 0) continue;
+          const auto& t = pipeline.times();
+          double v[8] = {t.pack,     t.gpu.volume,    t.gpu.cull, t.gpu.upload,
+                         t.gpu.draw, t.gpu.read_back, w,          total};
+          for (int k = 0; k < 8; ++k) st[k].push_back(v[k]);
+          drawn = t.gpu.drawn;
+        }
+        std::printf("%-7s %9zu %-8s %8zu %6.1f %6.1f %6.1f %6.1f %6.1f %6.1f %6.1f %8.1f\n", kind,
+                    scene.count(), mode_name[int(modes[m])], drawn, median(st[0]), median(st[1]),
+                    median(st[2]), median(st[3]), median(st[4]), median(st[5]), median(st[6]),
+                    median(st[7]));
+        std::fflush(stdout);
       }
-      std::printf("%-8s %9zu %8zu %7.1f %7.1f %7.1f %7.1f %7.1f %7.1f %8.1f\n", kind, scene.count(),
-                  renderer.times().drawn, median(pack), median(cull), median(upload), median(draw),
-                  median(read), median(write), median(total));
-      std::fflush(stdout);
     }
   }
+  for (auto* p : pipelines) delete p;
   return 0;
 }

@@ -24,8 +24,8 @@ VolumeGrid make_volume_grid(const Box& domain, double mean_radius, std::array<in
     g.border[a] = g.periodic[a] ? 0 : 1;
     // Each axis at the target edge, capped at kAutoMaxCells: an elongated box keeps fine voxels
     // across and coarser ones along its length, rather than coarse ones everywhere.
-    g.cells[a] = automatic ? std::clamp(int(std::lround(len / edge)), 1, kAutoMaxCells)
-                           : requested[a];
+    g.cells[a] =
+        automatic ? std::clamp(int(std::lround(len / edge)), 1, kAutoMaxCells) : requested[a];
     // A flat domain (a 2-D run, a single layer) still gets a voxel as thick as the others.
     g.voxel[a] = len > 0 ? len / g.cells[a] : edge;
     g.lo[a] = len > 0 ? domain.lo[a] : domain.lo[a] - 0.5 * g.voxel[a];

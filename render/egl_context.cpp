@@ -3,6 +3,8 @@
 #include <EGL/egl.h>
 #include <EGL/eglext.h>
 
+#include <map>
+#include <mutex>
 #include <stdexcept>
 #include <vector>
 
@@ -68,6 +70,24 @@ EGLDisplay open_display(int device_index, std::string& platform) {
   return EGL_NO_DISPLAY;
 }
 
+// EGL hands out one display per device, shared by every context on it, and eglTerminate ends
+// them all: count our users of each display and terminate it with the last one.
+std::mutex display_mutex;
+std::map<EGLDisplay, int> display_users;
+
+void retain(EGLDisplay d) {
+  std::lock_guard<std::mutex> lock(display_mutex);
+  ++display_users[d];
+}
+
+void release(EGLDisplay d) {
+  std::lock_guard<std::mutex> lock(display_mutex);
+  if (--display_users[d] == 0) {
+    display_users.erase(d);
+    eglTerminate(d);
+  }
+}
+
 }  // namespace
 
 EglContext::EglContext(int device_index) {
@@ -76,8 +96,9 @@ EglContext::EglContext(int device_index) {
     throw std::runtime_error(std::string("osao: no EGL display could be opened (") +
                              egl_error_name(eglGetError()) + "). " + kInstallHint);
   display_ = display;
+  retain(display);
   if (!eglBindAPI(EGL_OPENGL_API)) {
-    eglTerminate(display);
+    release(display);
     throw std::runtime_error("osao: the EGL driver offers no desktop OpenGL. " +
                              std::string(kInstallHint));
   }
@@ -86,7 +107,7 @@ EglContext::EglContext(int device_index) {
   EGLConfig config = nullptr;
   EGLint n = 0;
   if (!eglChooseConfig(display, config_attribs, &config, 1, &n) || n < 1) {
-    eglTerminate(display);
+    release(display);
     throw std::runtime_error("osao: the EGL driver has no OpenGL configuration. " +
                              std::string(kInstallHint));
   }
@@ -100,7 +121,7 @@ EglContext::EglContext(int device_index) {
   EGLContext context = eglCreateContext(display, config, EGL_NO_CONTEXT, context_attribs);
   if (context == EGL_NO_CONTEXT) {
     EGLint e = eglGetError();
-    eglTerminate(display);
+    release(display);
     throw std::runtime_error(std::string("osao: no OpenGL 4.5 core context (") + egl_error_name(e) +
                              "); osao needs Mesa 20 or newer (llvmpipe or a GPU driver) or an "
                              "NVIDIA driver. " +
@@ -116,7 +137,7 @@ EglContext::~EglContext() {
   auto display = static_cast<EGLDisplay>(display_);
   eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
   eglDestroyContext(display, static_cast<EGLContext>(context_));
-  eglTerminate(display);
+  release(display);
 }
 
 void EglContext::make_current() {

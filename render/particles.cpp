@@ -3,8 +3,8 @@
 #include <omp.h>
 
 #include <algorithm>
-#include <optional>
 #include <cmath>
+#include <optional>
 
 namespace osao {
 
@@ -15,62 +15,76 @@ inline double load(const void* base, size_t stride, size_t i) {
   return double(*reinterpret_cast<const T*>(static_cast<const char*>(base) + i * stride));
 }
 
-// Voxel index along one axis: wrapped where periodic, clamped into the domain elsewhere (the
-// border voxels stay empty).
-inline int voxel_index(double u, int n, bool periodic) {
-  int i = int(std::floor(u));
-  if (periodic) {
-    if (i < 0 || i >= n) i = ((i % n) + n) % n;
-    return i;
-  }
-  return std::clamp(i, 0, n - 1) + 1;
+// floor() for voxel coordinates, without the libm call. Far-off coordinates are first clamped
+// (converting a float beyond int's range is undefined) or, on periodic axes, wrapped.
+inline int floor_int(float u) {
+  u = std::clamp(u, -1e9f, 1e9f);
+  int i = int(u);
+  return i - (u < float(i));
 }
 
-// Adds particles to one thread's grid.
+// Adds particles to one thread's grid. Single precision: a voxel index needs no more.
 struct Splatter {
-  VolumeGrid grid;
-  std::array<int, 3> dims;
-  double inv_voxel[3];
+  Splat mode;
+  int dims[3], cells[3];
+  bool periodic[3];
+  float lo[3], inv_voxel[3];
   double sphere_to_density;  // 4/3 pi g / voxel volume
 
-  Splatter(const VolumeGrid& g, float factor) : grid(g), dims(g.dims()) {
-    for (int a = 0; a < 3; ++a) inv_voxel[a] = 1 / g.voxel[a];
+  Splatter(const VolumeGrid& g, float factor) : mode(g.splat) {
+    auto d = g.dims();
+    for (int a = 0; a < 3; ++a) {
+      dims[a] = d[a], cells[a] = g.cells[a], periodic[a] = g.periodic[a];
+      lo[a] = float(g.lo[a]);
+      inv_voxel[a] = float(1 / g.voxel[a]);
+    }
     sphere_to_density = 4.0 / 3.0 * M_PI * factor / g.voxel_volume();
   }
 
-  size_t at(int x, int y, int z) const { return x + size_t(dims[0]) * (y + size_t(dims[1]) * z); }
+  // The voxel along axis `a` of voxel coordinate `i`: wrapped where periodic, clamped into the
+  // domain (inside the empty border) elsewhere.
+  int voxel(int i, int a) const {
+    const int n = cells[a];
+    if (periodic[a]) return unsigned(i) < unsigned(n) ? i : ((i % n) + n) % n;
+    return std::clamp(i, 0, n - 1) + 1;
+  }
 
-  void add(float* grid_data, double x, double y, double z, double r) const {
-    const double p[3] = {x, y, z};
-    const float mass = float(r * r * r * sphere_to_density);
-    if (grid.splat == Splat::voxel) {
-      int i[3];
-      for (int a = 0; a < 3; ++a)
-        i[a] = voxel_index((p[a] - grid.lo[a]) * inv_voxel[a], grid.cells[a], grid.periodic[a]);
-      grid_data[at(i[0], i[1], i[2])] += mass;
+  void add(float* grid, double x, double y, double z, float mass) const {
+    float u[3] = {(float(x) - lo[0]) * inv_voxel[0], (float(y) - lo[1]) * inv_voxel[1],
+                  (float(z) - lo[2]) * inv_voxel[2]};
+    for (int a = 0; a < 3; ++a)
+      if (periodic[a] && !(u[a] >= -1 && u[a] < cells[a] + 1))
+        u[a] -= cells[a] * std::floor(u[a] / cells[a]);
+    const size_t sy = size_t(dims[0]), sz = sy * dims[1];
+    if (mode == Splat::voxel) {
+      grid[voxel(floor_int(u[0]), 0) + sy * voxel(floor_int(u[1]), 1) +
+           sz * voxel(floor_int(u[2]), 2)] += mass;
       return;
     }
     // Cloud-in-cell: the 8 voxel centres around the particle. On non-periodic axes the weight
     // may fall on a border voxel, which then holds the density just outside the domain.
-    int lo[3], hi[3];
+    size_t lo_at[3], hi_at[3];
     float w[3];
+    const size_t stride[3] = {1, sy, sz};
     for (int a = 0; a < 3; ++a) {
-      double u = (p[a] - grid.lo[a]) * inv_voxel[a] - 0.5, f = std::floor(u);
-      w[a] = float(u - f);
-      int k = int(f), n = grid.cells[a];
-      if (grid.periodic[a]) {
-        lo[a] = k < 0 || k >= n ? ((k % n) + n) % n : k;
-        hi[a] = lo[a] + 1 == n ? 0 : lo[a] + 1;
+      const float v = u[a] - 0.5f;
+      const int k = floor_int(v);
+      w[a] = v - float(k);
+      int l, h;
+      if (periodic[a]) {
+        l = voxel(k, a);
+        h = l + 1 == cells[a] ? 0 : l + 1;
       } else {
-        lo[a] = std::clamp(k, -1, n) + 1;
-        hi[a] = std::clamp(k + 1, -1, n) + 1;
+        l = std::clamp(k, -1, cells[a]) + 1;
+        h = std::clamp(k + 1, -1, cells[a]) + 1;
       }
+      lo_at[a] = l * stride[a], hi_at[a] = h * stride[a];
     }
+    const float wx[2] = {1 - w[0], w[0]}, wy[2] = {1 - w[1], w[1]}, wz[2] = {1 - w[2], w[2]};
     for (int c = 0; c < 8; ++c) {
-      float wx = c & 1 ? w[0] : 1 - w[0], wy = c & 2 ? w[1] : 1 - w[1];
-      float wz = c & 4 ? w[2] : 1 - w[2];
-      grid_data[at(c & 1 ? hi[0] : lo[0], c & 2 ? hi[1] : lo[1], c & 4 ? hi[2] : lo[2])] +=
-          mass * wx * wy * wz;
+      const size_t at = (c & 1 ? hi_at[0] : lo_at[0]) + (c & 2 ? hi_at[1] : lo_at[1]) +
+                        (c & 4 ? hi_at[2] : lo_at[2]);
+      grid[at] += mass * wx[c & 1] * wy[(c >> 1) & 1] * wz[c >> 2];
     }
   }
 };
@@ -115,12 +129,11 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
                             : 1;
       int32_t slot = type >= 1 && type < ntypes ? type : 0;
       double r = p.radius ? load<T>(p.radius, p.radius_stride, i) : radius[slot];
-      if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z) || !std::isfinite(r) ||
-          !(r > 0))
-        continue;
+      // One test for all four: a sum is finite only if every term is (short of overflow).
+      if (!std::isfinite(x + y + z + r) || !(r > 0)) continue;
       out[w++] = Sphere{float(x), float(y), float(z), float(r), color[slot]};
       b.add(x, y, z, r);
-      if (kSplat) splat->add(local, x, y, z, r);
+      if (kSplat) splat->add(local, x, y, z, float(r * r * r * splat->sphere_to_density));
     }
     bounds[t] = b;
     kept[t + 1] = w - begin;

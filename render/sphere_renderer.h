@@ -58,6 +58,8 @@ class OSAO_EXPORT SphereRenderer {
   void set_volume(const DensityVolume& volume);
   // ...or one built on the GPU from `count` spheres (compute shader, fixed-point atomics).
   void build_volume(const Sphere* spheres, size_t count, const VolumeGrid& grid, float g = 1);
+  // No volume: the following frames have no ambient occlusion until a volume is set again.
+  void drop_volume() { has_volume_ = false; }
   // The current volume as the GPU holds it (for tests).
   std::vector<float> read_volume();
 

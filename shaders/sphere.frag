@@ -48,7 +48,9 @@ void main() {
   vec3 world_n = mat3(view_to_world) * n;
   vec3 w = world_n * world_n;
   vec3 side = mix(ambient_minus, ambient_plus, step(0.0, world_n));
-  ambient = dot(w, side);
+  // Blend the occlusion, not the factor, so no occlusion gives exactly 1; normalize because
+  // |n|^2 is 1 only to float rounding.
+  ambient = 1.0 - clamp(dot(w, 1.0 - side) / (w.x + w.y + w.z), 0.0, 1.0);
 #endif
   vec3 base = unpackUnorm4x8(color).rgb;
   vec3 c = shade == 0 ? local_lighting(base, n) * ambient

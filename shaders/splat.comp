@@ -15,9 +15,18 @@ uniform float sphere_to_density;  // 4/3 pi g / voxel volume
 uniform float fixed_scale;        // fixed-point units per unit of density
 uniform bool trilinear;
 
+// Wraps i into 0..n-1; GLSL leaves % undefined for negative operands.
+int wrap_index(int i, int n) { return i < 0 ? n - 1 - (-i - 1) % n : i % n; }
+
+// Coordinates are clamped (or wrapped) before conversion: int() of a huge float is undefined.
+float prepare(float u, int n, int wrap) {
+  if (wrap != 0 && !(u >= -1.0 && u < float(n + 1))) u -= float(n) * floor(u / float(n));
+  return clamp(u, -1e9, 1e9);
+}
+
 int voxel_index(float u, int n, int wrap) {
   int i = int(floor(u));
-  if (wrap != 0) return ((i % n) + n) % n;
+  if (wrap != 0) return wrap_index(i, n);
   return clamp(i, 0, n - 1) + 1;
 }
 
@@ -33,6 +42,7 @@ void main() {
   float r = spheres[5 * i + 3];
   float mass = r * r * r * sphere_to_density;
   vec3 u = (c - lo) * inv_voxel;
+  for (int a = 0; a < 3; ++a) u[a] = prepare(u[a], cells[a], periodic[a]);
   if (!trilinear) {
     add(ivec3(voxel_index(u.x, cells.x, periodic.x), voxel_index(u.y, cells.y, periodic.y),
               voxel_index(u.z, cells.z, periodic.z)),
@@ -46,8 +56,8 @@ void main() {
   for (int a = 0; a < 3; ++a) {
     int n = cells[a];
     if (periodic[a] != 0) {
-      v0[a] = ((k[a] % n) + n) % n;
-      v1[a] = (v0[a] + 1) % n;
+      v0[a] = wrap_index(k[a], n);
+      v1[a] = v0[a] + 1 == n ? 0 : v0[a] + 1;
     } else {
       v0[a] = clamp(k[a], -1, n) + 1;
       v1[a] = clamp(k[a] + 1, -1, n) + 1;

@@ -1,0 +1,97 @@
+// The volume pass: pack the sphere buffer and splat the density volume in one OpenMP pass, for
+// 2,000,000 particles with double positions at stride 24 bytes, against the machine's measured
+// memory read bandwidth. Usage: volume_bench [N] [--repeat K]
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "density_volume.h"
+#include "particles.h"
+#include "scenes.h"
+
+using Clock = std::chrono::steady_clock;
+
+static double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+template <typename F>
+static double time_ms(int repeat, F&& f) {
+  std::vector<double> t;
+  for (int i = 0; i < repeat + 1; ++i) {
+    auto t0 = Clock::now();
+    f();
+    if (i) t.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+  }
+  return median(t);
+}
+
+int main(int argc, char** argv) {
+  size_t n = 2000000;
+  int repeat = 15;
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i];
+    if (a == "--repeat" && i + 1 < argc)
+      repeat = std::atoi(argv[++i]);
+    else
+      n = std::strtoull(argv[i], nullptr, 10);
+  }
+  std::printf("threads: %d\n", omp_get_max_threads());
+
+  // Read bandwidth: an OpenMP sum over as many bytes as the positions take.
+  std::vector<double> big(3 * n, 1.0);
+  double sink = 0;
+  double read_ms = time_ms(repeat, [&] {
+    double s = 0;
+#pragma omp parallel for reduction(+ : s)
+    for (size_t i = 0; i < big.size(); ++i) s += big[i];
+    sink += s;
+  });
+  const double bytes = 24.0 * n;
+  const double bandwidth = bytes / (read_ms * 1e-3);
+  std::printf("memory read: %.0f MB in %.2f ms = %.1f GB/s\n", bytes / 1e6, read_ms,
+              bandwidth / 1e9);
+
+  std::printf("%-8s %-10s %-9s %10s %10s %12s %9s\n", "scene", "pass", "volume", "ms", "Mpart/s",
+              "read GB/s", "of bw");
+  for (const char* kind : {"fcc", "random"}) {
+    osao::scenes::Scene scene =
+        std::string(kind) == "fcc" ? osao::scenes::fcc_block(n) : osao::scenes::random_gas(n);
+    osao::ParticleView view;
+    view.count = scene.count();
+    view.x = &scene.position[0], view.y = &scene.position[1], view.z = &scene.position[2];
+    view.position_stride = 24;
+    view.type = scene.type.data();
+    osao::Appearance look;
+    std::vector<osao::Sphere> spheres;
+    osao::SplatScratch scratch;
+    osao::DensityVolume volume;
+    struct Pass {
+      const char* name;
+      bool splat;
+      osao::Splat mode;
+    };
+    for (const Pass& pass :
+         {Pass{"pack", false, osao::Splat::voxel}, Pass{"pack+voxel", true, osao::Splat::voxel},
+          Pass{"pack+trilin", true, osao::Splat::trilinear}}) {
+      volume.grid = osao::make_volume_grid(scene.box, 0.5, {0, 0, 0}, pass.mode);
+      double ms = time_ms(repeat, [&] {
+        osao::pack_spheres(view, look, spheres, pass.splat ? &volume : nullptr, 1, &scratch);
+      });
+      auto d = volume.grid.dims();
+      std::string dims = pass.splat ? std::to_string(d[0]) + "x" + std::to_string(d[1]) + "x" +
+                                          std::to_string(d[2])
+                                    : "-";
+      double rate = bytes / (ms * 1e-3);
+      std::printf("%-8s %-10s %-9s %10.2f %10.0f %12.1f %8.0f%%\n", kind, pass.name, dims.c_str(),
+                  ms, scene.count() / (ms * 1e3), rate / 1e9, 100 * rate / bandwidth);
+    }
+  }
+  return sink == 0 ? 1 : 0;
+}
