@@ -26,9 +26,10 @@ inline Scene fcc_block(size_t n) {
   while (4.0 * (cells + 1) * (cells + 1) * (cells + 1) <= double(n)) ++cells;
   const double basis[4][3] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
   s.position.reserve(size_t(4) * cells * cells * cells * 3);
-  for (int i = 0; i < cells; ++i)
+  // x fastest, z slowest: the order of LAMMPS create_atoms (and, roughly, of its spatial sort).
+  for (int k = 0; k < cells; ++k)
     for (int j = 0; j < cells; ++j)
-      for (int k = 0; k < cells; ++k)
+      for (int i = 0; i < cells; ++i)
         for (const auto& b : basis) {
           s.position.push_back((i + b[0]) * a);
           s.position.push_back((j + b[1]) * a);

@@ -25,12 +25,13 @@ inline int floor_int(float u) {
 
 // Adds particles to one thread's grid. Single precision: a voxel index needs no more.
 struct Splatter {
-  Splat mode;
-  int dims[3], cells[3];
-  bool periodic[3];
-  float lo[3], inv_voxel[3];
-  double sphere_to_density;  // 4/3 pi g / voxel volume
+  Splat mode = Splat::voxel;
+  int dims[3] = {1, 1, 1}, cells[3] = {1, 1, 1};
+  bool periodic[3] = {false, false, false};
+  float lo[3] = {0, 0, 0}, inv_voxel[3] = {1, 1, 1};
+  double sphere_to_density = 0;  // 4/3 pi g / voxel volume
 
+  Splatter() = default;
   Splatter(const VolumeGrid& g, float factor) : mode(g.splat) {
     auto d = g.dims();
     for (int a = 0; a < 3; ++a) {
@@ -49,42 +50,55 @@ struct Splatter {
     return std::clamp(i, 0, n - 1) + 1;
   }
 
-  void add(float* grid, double x, double y, double z, float mass) const {
-    float u[3] = {(float(x) - lo[0]) * inv_voxel[0], (float(y) - lo[1]) * inv_voxel[1],
-                  (float(z) - lo[2]) * inv_voxel[2]};
-    for (int a = 0; a < 3; ++a)
-      if (periodic[a] && !(u[a] >= -1 && u[a] < cells[a] + 1))
-        u[a] -= cells[a] * std::floor(u[a] / cells[a]);
-    const size_t sy = size_t(dims[0]), sz = sy * dims[1];
+  // Voxel coordinate along axis a, wrapped into [0, n) where periodic (far-off values too).
+  float coordinate(double p, int a) const {
+    float u = (float(p) - lo[a]) * inv_voxel[a];
+    if (periodic[a] && !(u >= -1 && u < cells[a] + 1)) u -= cells[a] * std::floor(u / cells[a]);
+    return u;
+  }
+
+  // The index of voxel coordinate i along axis a, times the axis stride.
+  size_t slot(int i, int a, size_t stride) const {
+    return size_t(periodic[a] ? voxel(i, a) : std::clamp(i, -1, cells[a]) + 1) * stride;
+  }
+
+  inline __attribute__((always_inline)) void add(float* __restrict grid, double x, double y,
+                                                 double z, float mass) const {
+    const float u[3] = {coordinate(x, 0), coordinate(y, 1), coordinate(z, 2)};
+    const size_t stride[3] = {1, size_t(dims[0]), size_t(dims[0]) * dims[1]};
     if (mode == Splat::voxel) {
-      grid[voxel(floor_int(u[0]), 0) + sy * voxel(floor_int(u[1]), 1) +
-           sz * voxel(floor_int(u[2]), 2)] += mass;
+      size_t at = 0;
+      for (int a = 0; a < 3; ++a) {
+        const int i = floor_int(u[a]);
+        // Inside the domain (the common case) the index needs no wrap or clamp.
+        at += unsigned(i) < unsigned(cells[a]) ? size_t(i + !periodic[a]) * stride[a]
+                                               : size_t(voxel(i, a)) * stride[a];
+      }
+      grid[at] += mass;
       return;
     }
     // Cloud-in-cell: the 8 voxel centres around the particle. On non-periodic axes the weight
     // may fall on a border voxel, which then holds the density just outside the domain.
     size_t lo_at[3], hi_at[3];
     float w[3];
-    const size_t stride[3] = {1, sy, sz};
     for (int a = 0; a < 3; ++a) {
       const float v = u[a] - 0.5f;
       const int k = floor_int(v);
       w[a] = v - float(k);
-      int l, h;
-      if (periodic[a]) {
-        l = voxel(k, a);
-        h = l + 1 == cells[a] ? 0 : l + 1;
+      if (unsigned(k) < unsigned(cells[a] - 1)) {  // both neighbours inside: no wrap, no clamp
+        lo_at[a] = size_t(k + !periodic[a]) * stride[a];
+        hi_at[a] = lo_at[a] + stride[a];
       } else {
-        l = std::clamp(k, -1, cells[a]) + 1;
-        h = std::clamp(k + 1, -1, cells[a]) + 1;
+        lo_at[a] = slot(k, a, stride[a]);
+        hi_at[a] = slot(k + 1, a, stride[a]);
       }
-      lo_at[a] = l * stride[a], hi_at[a] = h * stride[a];
     }
-    const float wx[2] = {1 - w[0], w[0]}, wy[2] = {1 - w[1], w[1]}, wz[2] = {1 - w[2], w[2]};
-    for (int c = 0; c < 8; ++c) {
-      const size_t at = (c & 1 ? hi_at[0] : lo_at[0]) + (c & 2 ? hi_at[1] : lo_at[1]) +
-                        (c & 4 ? hi_at[2] : lo_at[2]);
-      grid[at] += mass * wx[c & 1] * wy[(c >> 1) & 1] * wz[c >> 2];
+    const float wx0 = 1 - w[0], wx1 = w[0];
+    for (int c = 0; c < 4; ++c) {
+      const size_t row = (c & 1 ? hi_at[1] : lo_at[1]) + (c & 2 ? hi_at[2] : lo_at[2]);
+      const float m = mass * (c & 1 ? w[1] : 1 - w[1]) * (c & 2 ? w[2] : 1 - w[2]);
+      grid[row + lo_at[0]] += m * wx0;
+      grid[row + hi_at[0]] += m * wx1;
     }
   }
 };
@@ -111,6 +125,8 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
 #pragma omp parallel num_threads(nthreads)
   {
     const int t = omp_get_thread_num();
+    // A private copy: stores into the grid cannot alias it, so its fields stay in registers.
+    const Splatter splatter = kSplat ? *splat : Splatter();
     const size_t begin = p.count * t / nthreads, end = p.count * (t + 1) / nthreads;
     // Thread 0 splats straight into the result; the others into their own grids.
     float* local = nullptr;
@@ -133,7 +149,7 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
       if (!std::isfinite(x + y + z + r) || !(r > 0)) continue;
       out[w++] = Sphere{float(x), float(y), float(z), float(r), color[slot]};
       b.add(x, y, z, r);
-      if (kSplat) splat->add(local, x, y, z, float(r * r * r * splat->sphere_to_density));
+      if (kSplat) splatter.add(local, x, y, z, float(r * r * r * splatter.sphere_to_density));
     }
     bounds[t] = b;
     kept[t + 1] = w - begin;

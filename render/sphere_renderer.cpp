@@ -219,6 +219,13 @@ FrameImage SphereRenderer::render(const Sphere* spheres, size_t count, const Bou
     }
     glUniform3fv(sp.uniform("density_scale"), 1, scale);
     glUniform3fv(sp.uniform("density_offset"), 1, offset);
+    glm::mat4 world_to_texture(1.0f);
+    for (int a = 0; a < 3; ++a) {
+      world_to_texture[a][a] = scale[a];
+      world_to_texture[3][a] = offset[a];
+    }
+    glm::mat4 view_to_texture = world_to_texture * view_to_world;
+    glUniformMatrix4fv(sp.uniform("view_to_texture"), 1, GL_FALSE, &view_to_texture[0][0]);
     glUniform1f(sp.uniform("ao_strength"), style.ao_strength);
     double edge = std::cbrt(g.voxel_volume());
     glUniform1f(sp.uniform("ao_offset"), float(style.ao_offset * edge));

@@ -39,10 +39,9 @@ void main() {
 
   float ambient = 1.0;
 #if defined(AO_FRAGMENT)
-  // One fetch, a little outside the surface along the normal.
-  vec3 world_hit = (view_to_world * vec4(hit, 1.0)).xyz;
-  vec3 world_n = mat3(view_to_world) * n;
-  ambient = ambient_at(world_hit + world_n * ao_offset);
+  // One fetch, a little outside the surface along the normal (lengths are the same in view and
+  // world space, so the offset is taken in view space).
+  ambient = ambient_of((view_to_texture * vec4(hit + n * ao_offset, 1.0)).xyz);
 #elif defined(AO_VERTEX)
   // The six per-sphere fetches, weighted by the squared normal on the side it points to.
   vec3 world_n = mat3(view_to_world) * n;
