@@ -90,7 +90,7 @@ int main(int argc, char** argv) {
           view.radius = frame.radius.data();
           view.radius_stride = sizeof(double);
         }
-        osao::FrameImage image = pipeline.render(view, frame.has_box ? &frame.box : nullptr);
+        const osao::FrameImage& image = pipeline.render(view, frame.has_box ? &frame.box : nullptr);
         auto t1 = Clock::now();
         std::string name = osao::output_name(pattern, frame.step);
         osao::ImageWriteOptions options;

@@ -45,7 +45,7 @@ FramePipeline::FramePipeline(const Settings& settings, int device_index)
   settings_.style.read_ambient = settings_.ambient_channel;
 }
 
-FrameImage FramePipeline::render(const ParticleView& particles, const Box* box) {
+const FrameImage& FramePipeline::render(const ParticleView& particles, const Box* box) {
   const Settings& s = settings_;
   const bool ao = s.style.ao != AoMode::off;
   const bool cpu_volume = ao && s.volume_gen == VolumeGenerator::cpu;
@@ -83,7 +83,8 @@ FrameImage FramePipeline::render(const ParticleView& particles, const Box* box) 
   Camera camera = make_camera(s.view, framing, s.width, s.height);
   RenderStyle style = s.style;
   if (bounds.empty()) style.ao = AoMode::off;
-  FrameImage image = renderer_.render(spheres_.data(), spheres_.size(), bounds, camera, style, box);
+  const FrameImage& image =
+      renderer_.render(spheres_.data(), spheres_.size(), bounds, camera, style, box);
   times_.gpu = renderer_.times();
   return image;
 }

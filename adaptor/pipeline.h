@@ -22,7 +22,8 @@ class FramePipeline {
 
   // Renders this frame's particles. `box`: the simulation box, if there is one (framing,
   // volume domain, periodic wrap, outline); else the particles' bounds frame the picture.
-  FrameImage render(const ParticleView& particles, const Box* box);
+  // The picture stays valid until the next call.
+  const FrameImage& render(const ParticleView& particles, const Box* box);
 
   const FrameTimes& times() const { return times_; }
   SphereRenderer& renderer() { return renderer_; }

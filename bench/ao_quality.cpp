@@ -118,7 +118,7 @@ int main(int argc, char** argv) {
       osao::FramePipeline pipeline(settings);
       pipeline.render(view, &scene.box);  // warm-up: shader compilation
       auto t = Clock::now();
-      osao::FrameImage im = pipeline.render(view, &scene.box);
+      const osao::FrameImage& im = pipeline.render(view, &scene.box);
       ms[m] = std::chrono::duration<double, std::milli>(Clock::now() - t).count();
       ambient[m] = im.ambient;
       pictures.push_back(grey(im.ambient, width, height));

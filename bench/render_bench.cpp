@@ -76,7 +76,7 @@ int main(int argc, char** argv) {
         // frames run back to back after one warm-up frame (shader JIT, buffer growth).
         for (int f = 0; f < frames + 1; ++f) {
           auto t0 = Clock::now();
-          osao::FrameImage image = pipeline.render(view, &scene.box);
+          const osao::FrameImage& image = pipeline.render(view, &scene.box);
           auto t1 = Clock::now();
           osao::write_image(
               out + "/" + kind + "_" + std::to_string(n) + "_" + mode_name[int(modes[m])] + ".png",

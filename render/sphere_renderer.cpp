@@ -119,8 +119,9 @@ void SphereRenderer::set_lighting(Program& p, float ambient) {
   glProgramUniform1f(p.get(), p.uniform("ambient"), ambient);
 }
 
-FrameImage SphereRenderer::render(const Sphere* spheres, size_t count, const Bounds& bounds,
-                                  const Camera& camera, const RenderStyle& style, const Box* box) {
+const FrameImage& SphereRenderer::render(const Sphere* spheres, size_t count, const Bounds& bounds,
+                                         const Camera& camera, const RenderStyle& style,
+                                         const Box* box) {
   context_->make_current();
   resize(camera.width, camera.height);
 
@@ -240,33 +241,39 @@ FrameImage SphereRenderer::render(const Sphere* spheres, size_t count, const Bou
   glFinish();
   times_.draw = ms_since(t1);
 
+  // Read back into buffers kept from frame to frame: fresh multi-megabyte allocations are
+  // mapped anew by malloc and page-faulted in, which cost ~18 ms a frame here.
   auto t2 = Clock::now();
-  FrameImage image;
+  FrameImage& image = image_;
   image.width = width_;
   image.height = height_;
-  std::vector<uint8_t> rows(size_t(width_) * height_ * 4);
+  const size_t pixels = size_t(width_) * height_;
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  glReadPixels(0, 0, width_, height_, GL_RGBA, GL_UNSIGNED_BYTE, rows.data());
+  staging_bytes_.resize(pixels * 4);
+  glReadPixels(0, 0, width_, height_, GL_RGBA, GL_UNSIGNED_BYTE, staging_bytes_.data());
   // GL's first row is the bottom one; images are stored top row first.
-  image.rgba.resize(rows.size());
-  size_t stride = size_t(width_) * 4;
+  image.rgba.resize(pixels * 4);
+  const size_t stride = size_t(width_) * 4;
   for (int y = 0; y < height_; ++y)
-    std::memcpy(&image.rgba[size_t(y) * stride], &rows[size_t(height_ - 1 - y) * stride], stride);
+    std::memcpy(&image.rgba[size_t(y) * stride], &staging_bytes_[size_t(height_ - 1 - y) * stride],
+                stride);
+  image.ambient.clear();
   if (style.read_ambient) {
-    std::vector<float> a(size_t(width_) * height_);
-    glGetTextureImage(ambient_.get(), 0, GL_RED, GL_FLOAT, GLsizei(a.size() * sizeof(float)),
-                      a.data());
-    image.ambient.resize(a.size());
+    staging_floats_.resize(pixels);
+    glGetTextureImage(ambient_.get(), 0, GL_RED, GL_FLOAT, GLsizei(pixels * sizeof(float)),
+                      staging_floats_.data());
+    image.ambient.resize(pixels);
     for (int y = 0; y < height_; ++y)
-      std::memcpy(&image.ambient[size_t(y) * width_], &a[size_t(height_ - 1 - y) * width_],
-                  width_ * sizeof(float));
+      std::memcpy(&image.ambient[size_t(y) * width_],
+                  &staging_floats_[size_t(height_ - 1 - y) * width_], width_ * sizeof(float));
   }
+  image.depth.clear();
   if (style.read_depth) {
-    std::vector<float> d(size_t(width_) * height_);
-    glReadPixels(0, 0, width_, height_, GL_DEPTH_COMPONENT, GL_FLOAT, d.data());
-    image.depth.resize(d.size());
+    staging_floats_.resize(pixels);
+    glReadPixels(0, 0, width_, height_, GL_DEPTH_COMPONENT, GL_FLOAT, staging_floats_.data());
+    image.depth.resize(pixels);
     for (int y = 0; y < height_; ++y) {
-      const float* src = &d[size_t(height_ - 1 - y) * width_];
+      const float* src = &staging_floats_[size_t(height_ - 1 - y) * width_];
       float* dst = &image.depth[size_t(y) * width_];
       for (int x = 0; x < width_; ++x) {
         double w = src[x];

@@ -51,8 +51,10 @@ class OSAO_EXPORT SphereRenderer {
 
   // Draws `count` spheres (bounds: their bounding box, centres grown by radii) and, when
   // `box` is given and style.box_outline is set, the box's edges.
-  FrameImage render(const Sphere* spheres, size_t count, const Bounds& bounds, const Camera& camera,
-                    const RenderStyle& style, const Box* box = nullptr);
+  // The picture stays valid until the next call.
+  const FrameImage& render(const Sphere* spheres, size_t count, const Bounds& bounds,
+                           const Camera& camera, const RenderStyle& style,
+                           const Box* box = nullptr);
 
   // The density volume that shades the following frames: a CPU-built one, uploaded...
   void set_volume(const DensityVolume& volume);
@@ -95,6 +97,9 @@ class OSAO_EXPORT SphereRenderer {
   GlTexture color_, ambient_, depth_;
   int width_ = 0, height_ = 0;
   StageTimes times_;
+  FrameImage image_;
+  std::vector<uint8_t> staging_bytes_;
+  std::vector<float> staging_floats_;
 };
 
 }  // namespace osao
