@@ -1,6 +1,7 @@
 // Ambient-occlusion quality: osao's per-pixel ambient factor (fragment and vertex modes) against
 // a brute-force Monte Carlo reference for the same spheres, camera and pixels.
-// Usage: ao_quality [--size W H] [--samples N] [--max-distance D] [--out DIR] [scene...]
+// Usage: ao_quality [--size W H] [--samples N] [--max-distance D] [--strength S] [--offset O]
+//                   [--zoom Z] [--splat-voxel] [--out DIR] [scene...]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -61,6 +62,7 @@ int main(int argc, char** argv) {
   double max_distance = 4;
   float strength = 1, offset = 0.5f;
   double zoom = 0;  // 0: each scene's own
+  osao::Splat splat = osao::Splat::trilinear;
   std::string out = "/tmp/osao-ao-quality";
   std::vector<std::string> only;
   for (int i = 1; i < argc; ++i) {
@@ -109,6 +111,7 @@ int main(int argc, char** argv) {
     settings.ambient_channel = true;
     settings.style.ao_strength = strength;
     settings.style.ao_offset = offset;
+    settings.splat = splat;
     std::vector<osao::FrameImage> pictures;
     std::vector<float> ambient[2];
     double ms[2] = {0, 0};

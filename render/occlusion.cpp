@@ -12,6 +12,7 @@ namespace {
 // Pixels (in screen distance and in depth) by which the CPU's tests lean towards keeping a
 // sphere; far above float rounding of either side, far below what changes a picture.
 constexpr float kSlack = 0.01f;
+constexpr int kTile = 8;
 }  // namespace
 
 void OcclusionCuller::cull(const Sphere* spheres, size_t count, const Camera& camera,
@@ -66,21 +67,32 @@ void OcclusionCuller::cull(const Sphere* spheres, size_t count, const Camera& ca
   order_.resize(on_screen);
   for (size_t i = 0; i < count; ++i)
     if (bucket_[i] != uint32_t(-1)) order_[start[bucket_[i]]++] = uint32_t(i);
+  // The view data in that order, gathered once, so the two threads below stream through it.
+  sorted_.resize(on_screen * 4);
+#pragma omp parallel for
+  for (size_t k = 0; k < on_screen; ++k)
+    std::copy_n(&view_[4 * size_t(order_[k])], 4, &sorted_[4 * k]);
 
   depth_.assign(size_t(W) * H, std::numeric_limits<float>::infinity());
-  // Each thread owns a band of rows, so the depth buffer needs no locks; a sphere is visible if
-  // either band sees it.
+  // Per tile of kTile x kTile pixels, the farthest depth in it: a sphere whose nearest point is
+  // behind that over all its tiles is hidden without looking at single pixels, which is the
+  // fate of most spheres in dense data.
+  const int TW = (W + kTile - 1) / kTile, TH = (H + kTile - 1) / kTile;
+  tile_far_.assign(size_t(TW) * TH, std::numeric_limits<float>::infinity());
+  // Each thread owns a band of whole tile rows, so the buffers need no locks; a sphere is
+  // visible if either band sees it.
   const int nthreads = std::min(2, omp_get_max_threads());
   for (int t = 0; t < nthreads; ++t) shown_[t].assign(count, 0);
 #pragma omp parallel num_threads(nthreads)
   {
     const int t = omp_get_thread_num();
-    const int row_lo = H * t / nthreads, row_hi = H * (t + 1) / nthreads;
+    const int row_lo = std::min(H, TH * t / nthreads * kTile);
+    const int row_hi = std::min(H, TH * (t + 1) / nthreads * kTile);
     uint8_t* shown = shown_[t].data();
     float* depth = depth_.data();
+    float* tile_far = tile_far_.data();
     for (size_t k = 0; k < on_screen; ++k) {
-      const uint32_t i = order_[k];
-      const float* v = &view_[4 * i];
+      const float* v = &sorted_[4 * k];
       const float px = v[0], py = v[1], d = v[2], r = v[3];
       const float reach = r + kSlack;
       int y0 = std::max(row_lo, int(std::ceil(py - reach)));
@@ -97,6 +109,14 @@ void OcclusionCuller::cull(const Sphere* spheres, size_t count, const Camera& ca
       const float out2 = r_out * r_out, in2 = r_in * r_in;
       const float near = d - r_out;
       bool vis = false;
+      for (int ty = y0 / kTile; ty <= y1 / kTile && !vis; ++ty)
+        for (int tx = x0 / kTile; tx <= x1 / kTile; ++tx)
+          if (tile_far[size_t(ty) * TW + tx] > near - kSlack) {
+            vis = true;
+            break;
+          }
+      if (!vis) continue;
+      vis = false;
       for (int y = y0; y <= y1 && !vis; ++y) {
         const float dy = y - py;
         const float* row = depth + size_t(y) * W;
@@ -124,7 +144,7 @@ void OcclusionCuller::cull(const Sphere* spheres, size_t count, const Camera& ca
         }
       }
       if (!front) continue;
-      shown[i] = 1;
+      shown[order_[k]] = 1;
       // Only drawn spheres may hide others.
       for (int y = y0; y <= y1; ++y) {
         const float dy = y - py;
@@ -135,6 +155,19 @@ void OcclusionCuller::cull(const Sphere* spheres, size_t count, const Camera& ca
           if (q <= in2) row[x] = std::min(row[x], d - std::sqrt(in2 - q) + kSlack);
         }
       }
+      for (int ty = y0 / kTile; ty <= y1 / kTile; ++ty)
+        for (int tx = x0 / kTile; tx <= x1 / kTile; ++tx) {
+          float far = 0;
+          bool first = true;
+          for (int y = ty * kTile; y < std::min(H, (ty + 1) * kTile); ++y) {
+            const float* row = depth + size_t(y) * W;
+            for (int x = tx * kTile; x < std::min(W, (tx + 1) * kTile); ++x) {
+              far = first ? row[x] : std::max(far, row[x]);
+              first = false;
+            }
+          }
+          tile_far[size_t(ty) * TW + tx] = far;
+        }
     }
   }
   visible.clear();

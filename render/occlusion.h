@@ -21,9 +21,11 @@ class OcclusionCuller {
 
  private:
   std::vector<float> depth_;       // nearest depth so far, per pixel
+  std::vector<float> tile_far_;    // per tile of pixels: the farthest of their depths
   std::vector<uint32_t> order_;    // sphere indices, front to back
   std::vector<uint32_t> bucket_;   // per sphere: its depth bucket
-  std::vector<float> view_;        // per sphere: pixel x, pixel y, depth
+  std::vector<float> view_;        // per sphere: pixel x, pixel y, depth, radius
+  std::vector<float> sorted_;      // the same, front to back
   std::vector<uint8_t> shown_[2];  // per thread: sphere shows a pixel in that thread's rows
 };
 
