@@ -81,6 +81,8 @@ int main(int argc, char** argv) {
       offset = float(std::atof(argv[++i]));
     else if (a == "--zoom" && i + 1 < argc)
       zoom = std::atof(argv[++i]);
+    else if (a == "--splat-voxel")
+      splat = osao::Splat::voxel;
     else
       only.push_back(a);
   }

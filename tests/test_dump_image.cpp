@@ -3,6 +3,7 @@
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <random>
@@ -117,10 +118,12 @@ TEST(DumpImage, SilhouettesMatchLammps) {
                  (a ? " lammps)" : " osao)");
     }
     write_image(dir + "/osao_" + c.name + ".png", ours);
+    std::printf("%s %dx%d: %d of %d covered pixels differ from dump image\n", c.name, w, h, differ,
+                covered);
     // LAMMPS tests coverage in double precision, we in float: pixels whose centre lies within
-    // a float's rounding of a rim can fall either way; that is a few pixels per image.
+    // a float's rounding of a rim can fall either way (measured: none, in all four cases).
     EXPECT_GT(covered, w * h / 20) << c.name;
-    EXPECT_LE(differ, 10) << c.name << ": " << differ << " of " << covered
+    EXPECT_LE(differ, 4) << c.name << ": " << differ << " of " << covered
                           << " covered pixels differ:" << where << "; see " << dir;
   }
 }
