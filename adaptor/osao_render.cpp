@@ -48,12 +48,17 @@ int main(int argc, char** argv) {
       std::fputs(kUsage, stdout);
       return 0;
     }
-    if (tokens.empty() && !is_keyword(a))
+    // Leading arguments that name files are the inputs; the keywords follow.
+    if (tokens.empty() && !is_keyword(a) && std::filesystem::is_regular_file(a))
       files.push_back(a);
     else
       tokens.push_back(a);
   }
   if (files.empty()) {
+    if (!tokens.empty() && !is_keyword(tokens[0])) {
+      std::fprintf(stderr, "osao-render: '%s' is not a readable file\n", tokens[0].c_str());
+      return 2;
+    }
     std::fputs(kUsage, stderr);
     return 2;
   }

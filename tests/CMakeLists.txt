@@ -13,7 +13,7 @@ function(osao_test name label)
 endfunction()
 
 osao_test(unit_tests unit test_particle_file.cpp test_settings.cpp test_camera.cpp test_volume.cpp)
-osao_test(gl_tests gl test_render.cpp test_image_io.cpp test_ambient.cpp)
+osao_test(gl_tests gl test_render.cpp test_image_io.cpp test_tool.cpp test_ambient.cpp)
 
 find_program(OSAO_LMP lmp)
 if(OSAO_LMP)

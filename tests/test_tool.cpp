@@ -1,0 +1,113 @@
+// osao-render as a user runs it: files in, images out, and clear messages when something is
+// wrong, never a crash.
+#include <OpenImageIO/imageio.h>
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "test_util.h"
+
+namespace osao {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ToolRun {
+  int status;
+  std::string output;  // stdout and stderr
+};
+
+ToolRun run_tool(const std::string& env, const std::string& args) {
+  std::string log = test::output_path("tool.log");
+  std::string command = env + " " OSAO_RENDER_TOOL " " + args + " > " + log + " 2>&1 </dev/null";
+  int rc = std::system(command.c_str());
+  std::ifstream in(log);
+  std::stringstream text;
+  text << in.rdbuf();
+  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, text.str()};
+}
+
+fs::path fresh_dir(const std::string& name) {
+  fs::path d = test::output_path(name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+void write_dump(const fs::path& path, int frames) {
+  std::ofstream f(path);
+  for (int s = 0; s < frames; ++s) {
+    f << "ITEM: TIMESTEP\n" << s * 100 << "\nITEM: NUMBER OF ATOMS\n27\n";
+    f << "ITEM: BOX BOUNDS pp pp ff\n0 3\n0 3\n0 3\nITEM: ATOMS id type x y z\n";
+    for (int i = 0; i < 27; ++i)
+      f << i + 1 << " " << 1 + i % 2 << " " << 0.5 + i % 3 << " " << 0.5 + (i / 3) % 3 << " "
+        << 0.5 + i / 9 + 0.01 * s << "\n";
+  }
+}
+
+TEST(Tool, RendersEveryFrameOfADump) {
+  fs::path d = fresh_dir("tool_frames");
+  write_dump(d / "a.dump", 3);
+  ToolRun r = run_tool("", (d / "a.dump").string() + " size 96 64 ao vertex output '" +
+                               (d / "out" / "img.*.png").string() + "'");
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const char* name : {"img.000000000.png", "img.000000100.png", "img.000000200.png"}) {
+    auto in = OIIO::ImageInput::open((d / "out" / name).string());
+    ASSERT_TRUE(in) << name << "\n" << r.output;
+    EXPECT_EQ(in->spec().width, 96);
+    EXPECT_EQ(in->spec().height, 64);
+  }
+  EXPECT_NE(r.output.find("step 200: 27 particles"), std::string::npos) << r.output;
+}
+
+TEST(Tool, ExrCarriesTheAmbientAndDepthChannels) {
+  fs::path d = fresh_dir("tool_exr");
+  write_dump(d / "a.dump", 1);
+  ToolRun r =
+      run_tool("", (d / "a.dump").string() + " size 64 64 ao_channel yes depth yes output '" +
+                       (d / "f.*.exr").string() + "'");
+  ASSERT_EQ(r.status, 0) << r.output;
+  auto in = OIIO::ImageInput::open((d / "f.000000000.exr").string());
+  ASSERT_TRUE(in);
+  EXPECT_GE(in->spec().channelindex("AO"), 0);
+  EXPECT_GE(in->spec().channelindex("Z"), 0);
+}
+
+TEST(Tool, MalformedFileNamesFileAndLine) {
+  fs::path d = fresh_dir("tool_bad");
+  {
+    std::ofstream f(d / "bad.dump");
+    f << "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS pp pp pp\n0 1\n0 1\n0 1\n"
+         "ITEM: ATOMS id type x y z\n1 1 0.5 0.5\n";
+  }
+  ToolRun r =
+      run_tool("", (d / "bad.dump").string() + " output '" + (d / "x.*.png").string() + "'");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("bad.dump:10:"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(d / "x.000000000.png"));
+}
+
+TEST(Tool, BadKeywordIsRefusedBeforeRendering) {
+  fs::path d = fresh_dir("tool_keyword");
+  write_dump(d / "a.dump", 1);
+  ToolRun r = run_tool("", (d / "a.dump").string() + " zom 2");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("did you mean 'zoom'"), std::string::npos) << r.output;
+}
+
+TEST(Tool, MissingEglDriverIsAClearErrorNotACrash) {
+  fs::path d = fresh_dir("tool_egl");
+  write_dump(d / "a.dump", 1);
+  // glvnd finds no vendor library: no EGL display can be opened.
+  ToolRun r = run_tool("__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent/vendor.json",
+                       (d / "a.dump").string() + " output '" + (d / "x.*.png").string() + "'");
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("libegl-mesa0"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(d / "x.000000000.png"));
+}
+
+}  // namespace
+}  // namespace osao
