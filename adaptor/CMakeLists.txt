@@ -1,8 +1,40 @@
-# Input side: particle files and the keyword vocabulary (no GL here).
-add_library(osao_input STATIC particle_file.cpp pipeline.cpp settings.cpp)
-target_include_directories(osao_input PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(osao_input PUBLIC osao_render)
+# What a simulation links: the C API, decks, the frame pipeline, particle files (no GL here).
+add_library(osao_adaptor OBJECT api.cpp deck.cpp particle_file.cpp pipeline.cpp settings.cpp)
+target_include_directories(osao_adaptor PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(osao_adaptor PUBLIC osao_render MPI::MPI_C)
+# The C API only: keep the deprecated MPI C++ bindings out of C++ translation units.
+target_compile_definitions(osao_adaptor PUBLIC OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
+
+# libosao: the renderer and the adaptor. Only the C API (OSAO_API) and the classes marked
+# OSAO_EXPORT are visible.
+add_library(osao SHARED $<TARGET_OBJECTS:osao_render> $<TARGET_OBJECTS:osao_adaptor>)
+add_library(osao::osao ALIAS osao)
+generate_export_header(osao EXPORT_FILE_NAME ${PROJECT_BINARY_DIR}/include/osao_export.h)
+target_link_libraries(osao
+  PUBLIC glm::glm OpenGL::OpenGL
+  PRIVATE OpenMP::OpenMP_CXX OpenGL::EGL OpenImageIO::OpenImageIO MPI::MPI_C)
+target_include_directories(osao PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/render>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+set_target_properties(osao PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+install(TARGETS osao EXPORT osaoTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/osao DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+set(OSAO_RENDER_HEADERS scene.h frame.h camera.h egl_context.h gl.h sphere_renderer.h image_io.h
+  palette.h particles.h occlusion.h density_volume.h)
+list(TRANSFORM OSAO_RENDER_HEADERS PREPEND ${PROJECT_SOURCE_DIR}/render/)
+install(FILES ${OSAO_RENDER_HEADERS} ${PROJECT_BINARY_DIR}/include/osao_export.h
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/osao)
 
 add_executable(osao-render osao_render.cpp)
-target_link_libraries(osao-render PRIVATE osao_input)
+target_link_libraries(osao-render PRIVATE osao_adaptor osao_render)
 install(TARGETS osao-render RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fortran/CMakeLists.txt)
+  add_subdirectory(fortran)
+endif()

@@ -13,19 +13,34 @@ namespace osao {
 
 namespace {
 
-// Reads values after a keyword, with range checks that name the keyword.
+// Reads values after a keyword, with range checks; every error names the keyword, the value and
+// where it was written.
 class Cursor {
  public:
-  Cursor(const std::vector<std::string>& t) : tokens_(t) {}
-  bool done() const { return i_ >= tokens_.size(); }
-  const std::string& next_keyword() { return keyword_ = tokens_[i_++]; }
-  bool has_value() const { return i_ < tokens_.size(); }
-  const std::string& peek() const { return tokens_[i_]; }
+  explicit Cursor(const std::vector<Token>& t) : tokens_(t) {}
+  // Skips line ends between settings; true if a keyword follows.
+  bool next_setting() {
+    while (i_ < tokens_.size() && tokens_[i_].text == "\n") ++i_;
+    return i_ < tokens_.size();
+  }
+  const std::string& next_keyword() {
+    last_ = i_;
+    return keyword_ = tokens_[i_++].text;
+  }
+  // A value follows on this line.
+  bool has_value() const { return i_ < tokens_.size() && tokens_[i_].text != "\n"; }
+  const std::string& peek() const { return tokens_[i_].text; }
+
+  [[noreturn]] void fail(const std::string& message, const std::string& hint = "") const {
+    const std::string& where = tokens_[last_].where;
+    throw SettingsError(message + (where.empty() ? "" : " at " + where) +
+                        (hint.empty() ? "" : "; did you mean '" + hint + "'?"));
+  }
 
   std::string word(const char* what) {
-    if (i_ >= tokens_.size())
-      throw SettingsError("keyword '" + keyword_ + "' needs " + what + " after it");
-    return tokens_[i_++];
+    if (!has_value()) fail("keyword '" + keyword_ + "' needs " + what + " after it");
+    last_ = i_;
+    return tokens_[i_++].text;
   }
   double number(const char* what, double lo, double hi) {
     std::string w = word(what);
@@ -33,39 +48,41 @@ class Cursor {
     errno = 0;
     double v = std::strtod(w.c_str(), &end);
     if (w.empty() || *end != '\0' || errno == ERANGE || !std::isfinite(v))
-      throw SettingsError("keyword '" + keyword_ + "': " + what + " must be a number, got '" + w +
-                          "'");
+      fail("keyword '" + keyword_ + "': " + what + " must be a number, got '" + w + "'");
     if (v < lo || v > hi)
-      throw SettingsError("keyword '" + keyword_ + "': " + what + " " + w + " is outside [" +
-                          trim(lo) + ", " + trim(hi) + "]");
+      fail("keyword '" + keyword_ + "': " + what + " " + w + " is outside [" + trim(lo) + ", " +
+           trim(hi) + "]");
     return v;
   }
-  int integer(const char* what, int lo, int hi) {
+  long long integer(const char* what, long long lo, long long hi) {
     std::string w = word(what);
     char* end = nullptr;
     errno = 0;
-    long v = std::strtol(w.c_str(), &end, 10);
+    long long v = std::strtoll(w.c_str(), &end, 10);
     if (w.empty() || *end != '\0' || errno == ERANGE)
-      throw SettingsError("keyword '" + keyword_ + "': " + what + " must be an integer, got '" + w +
-                          "'");
+      fail("keyword '" + keyword_ + "': " + what + " must be an integer, got '" + w + "'");
     if (v < lo || v > hi)
-      throw SettingsError("keyword '" + keyword_ + "': " + what + " " + w + " is outside " +
-                          std::to_string(lo) + ".." + std::to_string(hi));
-    return int(v);
+      fail("keyword '" + keyword_ + "': " + what + " " + w + " is outside " + std::to_string(lo) +
+           ".." + std::to_string(hi));
+    return v;
   }
-  bool yes_no() {
-    std::string w = word("yes or no");
-    if (w == "yes") return true;
-    if (w == "no") return false;
-    throw SettingsError("keyword '" + keyword_ + "' takes yes or no, got '" + w + "'");
+  // One of `choices`.
+  std::string choice(const std::vector<std::string>& choices) {
+    std::string list;
+    for (size_t k = 0; k < choices.size(); ++k)
+      list += (k ? k + 1 == choices.size() ? " or " : ", " : "") + choices[k];
+    std::string w = word(list.c_str());
+    for (const auto& c : choices)
+      if (w == c) return w;
+    fail("keyword '" + keyword_ + "' takes " + list + ", got '" + w + "'",
+         nearest_word(w, choices));
   }
+  bool yes_no() { return choice({"yes", "no"}) == "yes"; }
   Rgb color() {
     std::string w = word("a colour");
     if (auto c = parse_color(w)) return *c;
-    std::string hint = nearest_word(w, color_names());
-    throw SettingsError("keyword '" + keyword_ + "': unknown colour '" + w + "'" +
-                        (hint.empty() ? "" : "; did you mean '" + hint + "'?") +
-                        " (names like red, or #rrggbb)");
+    fail("keyword '" + keyword_ + "': unknown colour '" + w + "' (names like red, or #rrggbb)",
+         nearest_word(w, color_names()));
   }
   // A type or a range of types, as LAMMPS writes them: 2, *, 2*, *3, 2*4.
   std::pair<int, int> type_range(int max_types) {
@@ -76,8 +93,8 @@ class Cursor {
       char* end = nullptr;
       long v = std::strtol(s.c_str(), &end, 10);
       if (*end != '\0' || v < 1 || v > max_types)
-        throw SettingsError("keyword '" + keyword_ + "': atom type '" + w + "' must be 1.." +
-                            std::to_string(max_types) + " or a range like 2*4");
+        fail("keyword '" + keyword_ + "': atom type '" + w + "' must be 1.." +
+             std::to_string(max_types) + " or a range like 2*4");
       return int(v);
     };
     if (star == std::string::npos) {
@@ -87,6 +104,7 @@ class Cursor {
     return {parse(w.substr(0, star), 1), parse(w.substr(star + 1), max_types)};
   }
   const std::string& keyword() const { return keyword_; }
+  const std::string& where() const { return tokens_[last_].where; }
 
  private:
   static std::string trim(double v) {
@@ -95,8 +113,8 @@ class Cursor {
     if (!s.empty() && s.back() == '.') s.pop_back();
     return s;
   }
-  const std::vector<std::string>& tokens_;
-  size_t i_ = 0;
+  const std::vector<Token>& tokens_;
+  size_t i_ = 0, last_ = 0;
   std::string keyword_;
 };
 
@@ -130,13 +148,13 @@ const std::map<std::string, Handler>& handlers() {
        [](Cursor& c, Settings& s) {
          for (auto& v : s.view.up) v = c.number("an up-vector component", -1e6, 1e6);
          if (s.view.up[0] == 0 && s.view.up[1] == 0 && s.view.up[2] == 0)
-           throw SettingsError("keyword 'up': the up vector must not be zero");
+           c.fail("keyword 'up': the up vector must not be zero");
        }},
       {"center",
        [](Cursor& c, Settings& s) {
          std::string flag = c.word("s or d, then three box fractions");
          if (flag != "s" && flag != "d")
-           throw SettingsError("keyword 'center' takes s or d, then cx cy cz, got '" + flag + "'");
+           c.fail("keyword 'center' takes s or d, then cx cy cz, got '" + flag + "'");
          for (auto& v : s.view.center) v = c.number("a box fraction", -10, 10);
        }},
       {"projection",
@@ -149,7 +167,7 @@ const std::map<std::string, Handler>& handlers() {
            if (c.has_value() && std::isdigit(static_cast<unsigned char>(c.peek()[0])))
              s.view.fov = c.number("the field of view (degrees)", 1, 170);
          } else {
-           throw SettingsError("keyword 'projection' takes ortho or persp, got '" + p + "'");
+           c.fail("keyword 'projection' takes ortho or persp, got '" + p + "'");
          }
        }},
       {"camera",
@@ -162,8 +180,8 @@ const std::map<std::string, Handler>& handlers() {
          auto expect = [&](const char* word) {
            std::string w = c.word(word);
            if (w != word)
-             throw SettingsError(std::string("keyword 'camera': expected '") + word + "', got '" +
-                                 w + "' (camera X Y Z look_at X Y Z up X Y Z fov DEG|ortho W)");
+             c.fail(std::string("keyword 'camera': expected '") + word + "', got '" + w +
+                    "' (camera X Y Z look_at X Y Z up X Y Z fov DEG|ortho W)");
          };
          expect("look_at");
          triple(s.view.look_at, "a look-at coordinate");
@@ -176,7 +194,7 @@ const std::map<std::string, Handler>& handlers() {
          } else if (kind == "ortho") {
            s.view.ortho_width = c.number("the image width in world units", 1e-12, 1e12);
          } else {
-           throw SettingsError("keyword 'camera': expected fov or ortho, got '" + kind + "'");
+           c.fail("keyword 'camera': expected fov or ortho, got '" + kind + "'");
          }
          s.view.explicit_camera = true;
        }},
@@ -209,16 +227,42 @@ const std::map<std::string, Handler>& handlers() {
        [](Cursor& c, Settings& s) {
          std::string p = c.word("a file pattern like frames/img.*.png");
          if (std::count(p.begin(), p.end(), '*') != 1)
-           throw SettingsError(
-               "keyword 'output': the pattern '" + p +
-               "' needs exactly one '*', which becomes the step number (on a command line, "
-               "quote the pattern so that the shell does not expand the '*')");
-         if (!image_format_supported(p))
-           throw SettingsError("keyword 'output': no image format for '" + p +
-                               "'; end it in .png, .jpg, .tif or .exr");
+           c.fail("keyword 'output': the pattern '" + p +
+                  "' needs exactly one '*', which becomes the step number (on a command line, "
+                  "quote the pattern so that the shell does not expand the '*')");
          s.output = p;
+         s.output_where = c.where();
        }},
       {"depth", [](Cursor& c, Settings& s) { s.depth_channel = c.yes_no(); }},
+      {"every",
+       [](Cursor& c, Settings& s) {
+         s.every = c.integer("the interval in steps", 1, 1000000000000LL);
+       }},
+      {"format",
+       [](Cursor& c, Settings& s) {
+         s.format = c.choice({"png", "jpg", "tif", "exr"});
+       }},
+      {"on_error",
+       [](Cursor& c, Settings& s) {
+         s.on_error =
+             c.choice({"warn", "abort"}) == "warn" ? ErrorPolicy::warn : ErrorPolicy::abort;
+       }},
+      {"max_failures",
+       [](Cursor& c, Settings& s) {
+         s.max_failures = int(c.integer("the number of consecutive failed frames", 1, 1000000));
+       }},
+      {"log", [](Cursor& c, Settings& s) { s.log = c.word("screen, none or a file name"); }},
+      {"color_by",
+       [](Cursor& c, Settings& s) {
+         c.choice({"scalar"});
+         std::string map = c.choice(colormap_names());
+         double lo = c.number("the scalar at the low end of the map", -1e300, 1e300);
+         double hi = c.number("the scalar at the high end of the map", -1e300, 1e300);
+         if (!(hi > lo)) c.fail("keyword 'color_by': the range must have max > min");
+         s.appearance.color_by_scalar = true;
+         s.appearance.colormap = *parse_colormap(map);
+         s.appearance.scalar_min = lo, s.appearance.scalar_max = hi;
+       }},
       {"ao_channel", [](Cursor& c, Settings& s) { s.ambient_channel = c.yes_no(); }},
       {"ao",
        [](Cursor& c, Settings& s) {
@@ -230,7 +274,7 @@ const std::map<std::string, Handler>& handlers() {
          else if (m == "off")
            s.style.ao = AoMode::off;
          else
-           throw SettingsError("keyword 'ao' takes fragment, vertex or off, got '" + m + "'");
+           c.fail("keyword 'ao' takes fragment, vertex or off, got '" + m + "'");
        }},
       {"strength",
        [](Cursor& c, Settings& s) {
@@ -257,7 +301,7 @@ const std::map<std::string, Handler>& handlers() {
          else if (g == "gpu")
            s.volume_gen = VolumeGenerator::gpu;
          else
-           throw SettingsError("keyword 'volume_gen' takes cpu or gpu, got '" + g + "'");
+           c.fail("keyword 'volume_gen' takes cpu or gpu, got '" + g + "'");
        }},
       {"splat",
        [](Cursor& c, Settings& s) {
@@ -267,7 +311,7 @@ const std::map<std::string, Handler>& handlers() {
          else if (m == "trilinear")
            s.splat = Splat::trilinear;
          else
-           throw SettingsError("keyword 'splat' takes voxel or trilinear, got '" + m + "'");
+           c.fail("keyword 'splat' takes voxel or trilinear, got '" + m + "'");
        }},
       {"shade",
        [](Cursor& c, Settings& s) {
@@ -279,7 +323,7 @@ const std::map<std::string, Handler>& handlers() {
          else if (m == "ao")
            s.style.shade = ShadeMode::ao;
          else
-           throw SettingsError("keyword 'shade' takes lit, color or ao, got '" + m + "'");
+           c.fail("keyword 'shade' takes lit, color or ao, got '" + m + "'");
        }},
   };
   return h;
@@ -325,19 +369,40 @@ std::string nearest_word(const std::string& word, const std::vector<std::string>
   return best;
 }
 
-void apply_settings(const std::vector<std::string>& tokens, Settings& s) {
+void apply_settings(const std::vector<Token>& tokens, Settings& s) {
   Cursor c(tokens);
-  while (!c.done()) {
+  while (c.next_setting()) {
     std::string keyword = c.next_keyword();
     if (auto a = aliases().find(keyword); a != aliases().end()) keyword = a->second;
     auto h = handlers().find(keyword);
-    if (h == handlers().end()) {
-      std::string hint = nearest_word(keyword, setting_keywords());
-      throw SettingsError("unknown keyword '" + keyword + "'" +
-                          (hint.empty() ? "" : "; did you mean '" + hint + "'?"));
-    }
+    if (h == handlers().end())
+      c.fail("unknown keyword '" + keyword + "'", nearest_word(keyword, setting_keywords()));
     h->second(c, s);
   }
+  // Checked once all keywords are in: `format` may come after `output`.
+  std::string pattern = output_pattern(s);
+  if (!pattern.empty() && !image_format_supported(output_name(pattern, 0)))
+    throw SettingsError("keyword 'output': no image format for '" + pattern + "'" +
+                        (s.output_where.empty() ? "" : " at " + s.output_where) +
+                        "; end it in .png, .jpg, .tif or .exr, or add `format png`");
+}
+
+void apply_settings(const std::vector<std::string>& words, Settings& s) {
+  std::vector<Token> tokens;
+  for (const auto& w : words) tokens.push_back({w, ""});
+  apply_settings(tokens, s);
+}
+
+std::string output_pattern(const Settings& s) {
+  if (s.format.empty() || s.output.empty()) return s.output;
+  std::string p = s.output;
+  auto slash = p.find_last_of('/');
+  auto dot = p.find_last_of('.');
+  // The extension is what follows the last dot of the file name, if that is not the '*' part.
+  if (dot != std::string::npos && (slash == std::string::npos || dot > slash) &&
+      p.find('*', dot) == std::string::npos)
+    p.erase(dot);
+  return p + "." + s.format;
 }
 
 std::string output_name(const std::string& pattern, long long step) {

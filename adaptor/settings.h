@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "camera.h"
+#include "deck.h"
 #include "particles.h"
 #include "sphere_renderer.h"
 
@@ -18,6 +19,7 @@ struct SettingsError : std::runtime_error {
 };
 
 enum class VolumeGenerator { cpu, gpu };  // `volume_gen`
+enum class ErrorPolicy { warn, abort };   // `on_error`
 
 struct Settings {
   int width = 512, height = 512;  // `size`, as `dump image`
@@ -25,19 +27,28 @@ struct Settings {
   RenderStyle style;
   Appearance appearance;
   std::string output;            // `output`: file pattern, `*` becomes the zero-padded step
+  std::string output_where;      // where `output` was written, for later messages
   bool depth_channel = false;    // `depth yes`: Z channel in EXR output
   bool ambient_channel = false;  // `ao_channel yes`: the ambient factor as an EXR channel
   std::array<int, 3> volume_cells{0, 0, 0};           // `volume nx ny nz`; zeros: `volume auto`
   VolumeGenerator volume_gen = VolumeGenerator::cpu;  // `volume_gen cpu|gpu`
   Splat splat = Splat::trilinear;                     // `splat voxel|trilinear`
+  long long every = 100;  // `every N`: render steps that are multiples of N
+  std::string format;     // `format png|jpg|tif|exr`: replaces the output's extension
+  ErrorPolicy on_error = ErrorPolicy::warn;
+  int max_failures = 5;        // `max_failures N`: consecutive failed frames switch off
+  std::string log = "screen";  // `log screen|none|FILE`: where progress lines go
 };
 
 // Largest image edge accepted, so a typo cannot ask for gigabytes.
 constexpr int kMaxImageSize = 16384;
 
 // Applies `keyword value...` tokens in order. Throws SettingsError naming the keyword and value
-// that are wrong, with the nearest valid keyword when the keyword is unknown.
-void apply_settings(const std::vector<std::string>& tokens, Settings& settings);
+// that are wrong and where they were written, with the nearest valid keyword when the keyword
+// is unknown: "unknown keyword 'zom' at run.deck:7:1; did you mean 'zoom'?".
+void apply_settings(const std::vector<Token>& tokens, Settings& settings);
+// The same for words without a place (messages then name none).
+void apply_settings(const std::vector<std::string>& words, Settings& settings);
 
 // Every keyword apply_settings knows.
 const std::vector<std::string>& setting_keywords();
@@ -48,5 +59,8 @@ std::string nearest_word(const std::string& word, const std::vector<std::string>
 // The output file name for `step`: `*` replaced by the step, zero-padded to 9 digits (as LAMMPS
 // `dump image` pads with `dump_modify pad`). A pattern without `*` is refused at parse time.
 std::string output_name(const std::string& pattern, long long step);
+
+// The output pattern with `format` applied (its extension replaced), or "" if none was set.
+std::string output_pattern(const Settings& settings);
 
 }  // namespace osao

@@ -1,10 +1,10 @@
 add_executable(render_bench render_bench.cpp)
 target_include_directories(render_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(render_bench PRIVATE osao_input)
+target_link_libraries(render_bench PRIVATE osao_adaptor osao_render)
 
 add_executable(ao_quality ao_quality.cpp ao_reference.cpp)
 target_include_directories(ao_quality PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ao_quality PRIVATE osao_input)
+target_link_libraries(ao_quality PRIVATE osao_adaptor osao_render)
 
 add_executable(volume_bench volume_bench.cpp)
 target_include_directories(volume_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

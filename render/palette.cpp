@@ -71,4 +71,69 @@ Rgb default_type_color(int type) {
   return to_rgb(c.r, c.g, c.b);
 }
 
+namespace {
+
+struct ControlPoint {
+  float t, r, g, b;
+};
+
+// Control points sampled from the published maps (matplotlib's viridis and plasma, Moreland's
+// coolwarm); linear interpolation between them is within a few 1/255 of the full tables.
+const std::vector<ControlPoint>& control_points(Colormap map) {
+  static const std::vector<ControlPoint> viridis = {
+      {0.000f, 0.267f, 0.005f, 0.329f}, {0.125f, 0.283f, 0.141f, 0.458f},
+      {0.250f, 0.254f, 0.265f, 0.530f}, {0.375f, 0.207f, 0.372f, 0.553f},
+      {0.500f, 0.164f, 0.471f, 0.558f}, {0.625f, 0.128f, 0.567f, 0.551f},
+      {0.750f, 0.135f, 0.659f, 0.518f}, {0.875f, 0.267f, 0.749f, 0.441f},
+      {0.900f, 0.478f, 0.821f, 0.318f}, {0.950f, 0.741f, 0.873f, 0.150f},
+      {1.000f, 0.993f, 0.906f, 0.144f}};
+  static const std::vector<ControlPoint> plasma = {
+      {0.000f, 0.050f, 0.030f, 0.528f},  {0.125f, 0.255f, 0.014f, 0.615f},
+      {0.250f, 0.417f, 0.001f, 0.658f},  {0.375f, 0.562f, 0.051f, 0.642f},
+      {0.500f, 0.692f, 0.165f, 0.565f},  {0.625f, 0.798f, 0.280f, 0.470f},
+      {0.750f, 0.881f, 0.393f, 0.383f},  {0.875f, 0.949f, 0.526f, 0.286f},
+      {0.9375f, 0.988f, 0.652f, 0.211f}, {1.000f, 0.940f, 0.975f, 0.131f}};
+  static const std::vector<ControlPoint> coolwarm = {{0.00f, 0.230f, 0.299f, 0.754f},
+                                                     {0.25f, 0.552f, 0.690f, 0.996f},
+                                                     {0.50f, 0.865f, 0.865f, 0.865f},
+                                                     {0.75f, 0.956f, 0.604f, 0.486f},
+                                                     {1.00f, 0.706f, 0.016f, 0.150f}};
+  static const std::vector<ControlPoint> grey = {{0, 0, 0, 0}, {1, 1, 1, 1}};
+  switch (map) {
+    case Colormap::viridis:
+      return viridis;
+    case Colormap::plasma:
+      return plasma;
+    case Colormap::coolwarm:
+      return coolwarm;
+    default:
+      return grey;
+  }
+}
+
+}  // namespace
+
+std::optional<Colormap> parse_colormap(const std::string& name) {
+  if (name == "viridis") return Colormap::viridis;
+  if (name == "plasma") return Colormap::plasma;
+  if (name == "coolwarm") return Colormap::coolwarm;
+  if (name == "grey" || name == "gray") return Colormap::grey;
+  return std::nullopt;
+}
+
+const std::vector<std::string>& colormap_names() {
+  static const std::vector<std::string> names = {"viridis", "plasma", "coolwarm", "grey"};
+  return names;
+}
+
+Rgb colormap_color(Colormap map, float t) {
+  const auto& p = control_points(map);
+  t = std::clamp(t, 0.0f, 1.0f);
+  size_t k = 1;
+  while (k + 1 < p.size() && p[k].t < t) ++k;
+  float f = (t - p[k - 1].t) / (p[k].t - p[k - 1].t);
+  return {p[k - 1].r + f * (p[k].r - p[k - 1].r), p[k - 1].g + f * (p[k].g - p[k - 1].g),
+          p[k - 1].b + f * (p[k].b - p[k - 1].b)};
+}
+
 }  // namespace osao

@@ -22,4 +22,13 @@ OSAO_EXPORT const std::vector<std::string>& color_names();
 // repeating after ten types.
 OSAO_EXPORT Rgb default_type_color(int type);
 
+// Colour maps for `color_by scalar`: perceptually ordered viridis and plasma, the diverging
+// coolwarm (Moreland), and grey.
+enum class Colormap { viridis, plasma, coolwarm, grey };
+
+OSAO_EXPORT std::optional<Colormap> parse_colormap(const std::string& name);
+OSAO_EXPORT const std::vector<std::string>& colormap_names();
+// The colour at t in [0, 1] (clamped), interpolated between the map's control points.
+OSAO_EXPORT Rgb colormap_color(Colormap map, float t);
+
 }  // namespace osao

@@ -103,10 +103,20 @@ struct Splatter {
   }
 };
 
+// Colour from the scalar: a 256-entry table over [min, max].
+struct ScalarColors {
+  std::vector<uint32_t> table;
+  double min = 0, scale = 0;
+  uint32_t of(double v) const {
+    int k = std::isfinite(v) ? int(std::clamp((v - min) * scale, 0.0, 255.0)) : 0;
+    return table[k];
+  }
+};
+
 template <typename T, bool kSplat>
 Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
-            const std::vector<float>& radius, std::vector<Sphere>& out, DensityVolume* volume,
-            float g, SplatScratch& scratch) {
+            const std::vector<float>& radius, const ScalarColors* by_scalar,
+            std::vector<Sphere>& out, DensityVolume* volume, float g, SplatScratch& scratch) {
   const int32_t ntypes = int32_t(color.size());
   const int nthreads = std::max(1, std::min<int>(omp_get_max_threads(), int(p.count / 4096) + 1));
   std::vector<Bounds> bounds(nthreads);
@@ -147,7 +157,10 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
       double r = p.radius ? load<T>(p.radius, p.radius_stride, i) : radius[slot];
       // One test for all four: a sum is finite only if every term is (short of overflow).
       if (!std::isfinite(x + y + z + r) || !(r > 0)) continue;
-      out[w++] = Sphere{float(x), float(y), float(z), float(r), color[slot]};
+      if (p.mask && !p.mask[i * p.mask_stride]) continue;
+      const uint32_t rgba =
+          by_scalar ? by_scalar->of(load<T>(p.scalar, p.scalar_stride, i)) : color[slot];
+      out[w++] = Sphere{float(x), float(y), float(z), float(r), rgba};
       b.add(x, y, z, r);
       if (kSplat) splatter.add(local, x, y, z, float(r * r * r * splatter.sphere_to_density));
     }
@@ -193,14 +206,27 @@ Bounds pack_spheres(const ParticleView& p, const Appearance& a, std::vector<Sphe
   Rgb fallback = {0.7f, 0.7f, 0.7f};  // types beyond the table
   color[0] = pack_rgba(fallback[0], fallback[1], fallback[2]);
   radius[0] = a.default_radius;
+  ScalarColors scalar_colors;
+  const ScalarColors* by_scalar = nullptr;
+  if (a.color_by_scalar && p.scalar) {
+    for (int k = 0; k < 256; ++k) {
+      Rgb c = colormap_color(a.colormap, k / 255.0f);
+      scalar_colors.table.push_back(pack_rgba(c[0], c[1], c[2]));
+    }
+    scalar_colors.min = a.scalar_min;
+    scalar_colors.scale = 256 / (a.scalar_max - a.scalar_min);
+    by_scalar = &scalar_colors;
+  }
   SplatScratch own;
   SplatScratch& s = scratch ? *scratch : own;
   if (volume) {
-    return p.real == Real::f64 ? pack<double, true>(p, color, radius, spheres, volume, g, s)
-                               : pack<float, true>(p, color, radius, spheres, volume, g, s);
+    return p.real == Real::f64
+               ? pack<double, true>(p, color, radius, by_scalar, spheres, volume, g, s)
+               : pack<float, true>(p, color, radius, by_scalar, spheres, volume, g, s);
   }
-  return p.real == Real::f64 ? pack<double, false>(p, color, radius, spheres, volume, g, s)
-                             : pack<float, false>(p, color, radius, spheres, volume, g, s);
+  return p.real == Real::f64
+             ? pack<double, false>(p, color, radius, by_scalar, spheres, volume, g, s)
+             : pack<float, false>(p, color, radius, by_scalar, spheres, volume, g, s);
 }
 
 }  // namespace osao

@@ -29,6 +29,10 @@ struct ParticleView {
   size_t type_stride = sizeof(int32_t);
   const void* radius = nullptr;  // per-particle radius; absent: by type
   size_t radius_stride = 0;
+  const void* scalar = nullptr;  // the value Appearance::color_by_scalar maps to colour
+  size_t scalar_stride = 0;
+  const uint8_t* mask = nullptr;  // non-zero: draw; absent: draw all
+  size_t mask_stride = 1;
 };
 
 // How types look: colour and radius per type (index 0 unused), with defaults beyond the tables.
@@ -36,6 +40,9 @@ struct Appearance {
   std::vector<Rgb> type_color;     // empty entries fall back to default_type_color
   std::vector<float> type_radius;  // <= 0: default_radius
   float default_radius = 0.5f;     // `dump image`'s default diameter is 1
+  bool color_by_scalar = false;    // `color_by scalar MAP MIN MAX`: colour from the scalar
+  Colormap colormap = Colormap::viridis;
+  double scalar_min = 0, scalar_max = 1;
 };
 
 // Per-thread partial volumes of pack_spheres, kept between frames so that no frame allocates.

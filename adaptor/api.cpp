@@ -1,0 +1,400 @@
+// The C API (include/osao/osao.h): a context per simulation, the schedule, the image stream
+// (atomic frames, a JSON-lines manifest, progress lines) and the failure policy.
+#include <mpi.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <string>
+
+#include "deck.h"
+#include "image_io.h"
+#include "osao/osao.h"
+#include "pipeline.h"
+#include "settings.h"
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double seconds_since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+// The message of a failed osao_initialize, per thread (there is no context to hold it).
+thread_local std::string initialize_error;
+
+// An error with the status it maps to at the C boundary.
+struct Failure {
+  osao_status status;
+  std::string message;
+};
+
+std::string json_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '"' || c == '\\')
+      out += '\\', out += c;
+    else if (static_cast<unsigned char>(c) < 32) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      out += buf;
+    } else
+      out += c;
+  }
+  return out;
+}
+
+}  // namespace
+
+struct osao_context {
+  osao::Settings settings;
+  std::string pattern;  // the output pattern with `format` applied
+  std::unique_ptr<osao::FramePipeline> pipeline;
+  bool use_mpi = false;
+  MPI_Comm comm = MPI_COMM_NULL;
+  int rank = 0;
+
+  bool enabled = true;  // false once rendering has switched itself off
+  int consecutive_failures = 0;
+  long long frames = 0, failures = 0;
+  double seconds_inside = 0;  // wall time spent in rendered osao_execute calls
+  Clock::time_point started = Clock::now();
+
+  std::ofstream manifest;
+  std::string manifest_path;
+  FILE* log = nullptr;  // progress lines; null for `log none`
+  bool own_log = false;
+
+  std::string last_error;
+  osao_error_callback callback = nullptr;
+  void* user_data = nullptr;
+
+  // Records an error: last_error, the callback, and one line in the log on rank 0.
+  void report(osao_status status, const std::string& message) {
+    last_error = message;
+    if (callback) callback(status, message.c_str(), user_data);
+    if (rank == 0) {
+      FILE* out = log ? log : stderr;
+      std::fprintf(out, "osao: %s\n", message.c_str());
+      std::fflush(out);
+    }
+  }
+
+  ~osao_context() {
+    if (own_log && log) std::fclose(log);
+  }
+};
+
+namespace {
+
+// Rank 0 reads the deck; every rank gets the same text, so all parse alike and agree on errors.
+std::string deck_text_for_all(osao_context& c, const char* deck_file, const char* deck_text,
+                              std::string& source) {
+  std::string text;
+  int failed = 0;
+  std::string why;
+  source = deck_file ? deck_file : "deck text";
+  if (c.rank == 0) {
+    if (deck_file) {
+      std::ifstream in(deck_file, std::ios::binary);
+      if (!in) {
+        failed = 1;
+        why =
+            std::string("cannot read the deck '") + deck_file + "': no such file or no permission";
+      } else {
+        std::ostringstream all;
+        all << in.rdbuf();
+        text = all.str();
+      }
+    } else {
+      text = deck_text;
+    }
+  }
+  if (c.use_mpi) {
+    unsigned long long n = text.size();
+    MPI_Bcast(&failed, 1, MPI_INT, 0, c.comm);
+    MPI_Bcast(&n, 1, MPI_UNSIGNED_LONG_LONG, 0, c.comm);
+    text.resize(n);
+    if (n) MPI_Bcast(text.data(), int(n), MPI_CHAR, 0, c.comm);
+  }
+  if (failed) throw Failure{OSAO_ERROR_DECK, why.empty() ? "cannot read the deck" : why};
+  return text;
+}
+
+// The output directory exists and takes files: found out now, not at the first frame.
+void check_output_directory(const fs::path& dir) {
+  std::error_code ec;
+  if (!dir.empty()) fs::create_directories(dir, ec);
+  if (ec)
+    throw Failure{OSAO_ERROR_IO,
+                  "cannot create the output directory '" + dir.string() + "': " + ec.message()};
+  fs::path probe = (dir.empty() ? fs::path(".") : dir) / (".osao-write-test");
+  std::ofstream f(probe);
+  bool ok = bool(f << "x");
+  f.close();
+  fs::remove(probe, ec);
+  if (!ok)
+    throw Failure{OSAO_ERROR_IO, "the output directory '" + dir.string() +
+                                     "' is not writable; choose another `output`"};
+}
+
+void initialize(osao_context& c, const char* deck_file, const char* deck_text, int fortran_comm) {
+  if (fortran_comm != OSAO_NO_MPI) {
+    int initialized = 0;
+    MPI_Initialized(&initialized);
+    if (!initialized)
+      throw Failure{OSAO_ERROR_MPI,
+                    "MPI is not initialized: call MPI_Init before osao_initialize, or pass "
+                    "OSAO_NO_MPI"};
+    c.use_mpi = true;
+    c.comm = MPI_Comm_f2c(fortran_comm);
+    int size = 1;
+    if (MPI_Comm_rank(c.comm, &c.rank) != MPI_SUCCESS ||
+        MPI_Comm_size(c.comm, &size) != MPI_SUCCESS)
+      throw Failure{OSAO_ERROR_MPI, "the communicator passed to osao_initialize is not valid"};
+    if (size > 1)
+      throw Failure{OSAO_ERROR_MPI,
+                    "this osao renders on one MPI rank; the run has " + std::to_string(size) +
+                        " (the global volume and image compositing across ranks are not built "
+                        "yet): run on one rank or give osao a communicator of one rank"};
+  }
+  std::string source;
+  std::string text = deck_text_for_all(c, deck_file, deck_text, source);
+  try {
+    osao::apply_settings(osao::tokenize_deck(text, source), c.settings);
+  } catch (const std::exception& e) {
+    throw Failure{OSAO_ERROR_DECK, e.what()};
+  }
+  osao::Settings& s = c.settings;
+  if (s.output.empty()) s.output = "frames/osao.*.png";
+  c.pattern = osao::output_pattern(s);
+  if (s.log == "none") {
+    c.log = nullptr;
+  } else if (s.log == "screen") {
+    c.log = stdout;
+  } else if (c.rank == 0) {
+    c.log = std::fopen(s.log.c_str(), "a");
+    if (!c.log) throw Failure{OSAO_ERROR_IO, "cannot open the log file '" + s.log + "'"};
+    c.own_log = true;
+  }
+  fs::path dir = fs::path(c.pattern).parent_path();
+  if (c.rank == 0) {
+    check_output_directory(dir);
+    c.manifest_path = ((dir.empty() ? fs::path(".") : dir) / "manifest.jsonl").string();
+    c.manifest.open(c.manifest_path, std::ios::app);
+    if (!c.manifest)
+      throw Failure{OSAO_ERROR_IO, "cannot write the manifest '" + c.manifest_path + "'"};
+  }
+  try {
+    c.pipeline = std::make_unique<osao::FramePipeline>(s);
+  } catch (const std::exception& e) {
+    throw Failure{OSAO_ERROR_GL, e.what()};
+  }
+  if (c.rank == 0 && c.log) {
+    const auto& ctx = c.pipeline->renderer().context();
+    std::fprintf(c.log, "osao: rendering every %lld steps to %s (%s, %s)\n", s.every,
+                 c.pattern.c_str(), ctx.renderer().c_str(), ctx.platform().c_str());
+    std::fflush(c.log);
+  }
+}
+
+osao::ParticleView view_of(const osao_particles& p, const osao::Settings& s) {
+  osao::ParticleView v;
+  v.count = p.count;
+  v.real = p.real == OSAO_FLOAT32 ? osao::Real::f32 : osao::Real::f64;
+  const size_t element = v.real == osao::Real::f32 ? 4 : 8;
+  if (p.real != OSAO_FLOAT64 && p.real != OSAO_FLOAT32)
+    throw Failure{OSAO_ERROR_ARGUMENT, "osao_particles.real must be OSAO_FLOAT64 or OSAO_FLOAT32"};
+  if (p.count > 0) {
+    if (!p.x || !p.y || !p.z)
+      throw Failure{OSAO_ERROR_ARGUMENT,
+                    "osao_particles: x, y and z must not be NULL when count > 0"};
+    if (p.position_stride < element)
+      throw Failure{OSAO_ERROR_ARGUMENT,
+                    "osao_particles.position_stride (" + std::to_string(p.position_stride) +
+                        " bytes) is smaller than one coordinate; AoS x[i][3] of doubles is 24"};
+    if ((p.radius && p.radius_stride < element) || (p.scalar && p.scalar_stride < element) ||
+        (p.type && p.type_stride < sizeof(int32_t)) || (p.mask && p.mask_stride < 1))
+      throw Failure{OSAO_ERROR_ARGUMENT,
+                    "osao_particles: a stride is smaller than its element (radius, scalar, type "
+                    "or mask)"};
+  }
+  if (s.appearance.color_by_scalar && !p.scalar && p.count > 0)
+    throw Failure{OSAO_ERROR_ARGUMENT,
+                  "the deck says `color_by scalar` but osao_particles.scalar is NULL"};
+  v.x = p.x, v.y = p.y, v.z = p.z;
+  v.position_stride = p.position_stride;
+  v.type = p.type, v.type_stride = p.type_stride;
+  v.radius = p.radius, v.radius_stride = p.radius_stride;
+  v.scalar = p.scalar, v.scalar_stride = p.scalar_stride;
+  v.mask = p.mask, v.mask_stride = p.mask_stride;
+  return v;
+}
+
+osao::Box box_of(const osao_box& b) {
+  osao::Box box;
+  for (int a = 0; a < 3; ++a) {
+    if (!std::isfinite(b.lo[a]) || !std::isfinite(b.hi[a]) || !(b.hi[a] >= b.lo[a]))
+      throw Failure{OSAO_ERROR_ARGUMENT,
+                    "osao_box: axis " + std::to_string(a) + " has lo " + std::to_string(b.lo[a]) +
+                        " and hi " + std::to_string(b.hi[a]) + "; hi must be >= lo, both finite"};
+    box.lo[a] = b.lo[a], box.hi[a] = b.hi[a], box.periodic[a] = b.periodic[a] != 0;
+  }
+  return box;
+}
+
+// One rendered frame: picture, file, manifest line, progress line. Throws Failure.
+void render_frame(osao_context& c, int64_t step, double time, const osao_particles& particles,
+                  const osao_box* box) {
+  osao::ParticleView view = view_of(particles, c.settings);
+  osao::Box simulation_box;
+  if (box) simulation_box = box_of(*box);
+  const osao::FrameImage* image = nullptr;
+  try {
+    image = &c.pipeline->render(view, box ? &simulation_box : nullptr);
+  } catch (const std::exception& e) {
+    throw Failure{OSAO_ERROR_GL, std::string("step ") + std::to_string(step) + ": " + e.what()};
+  }
+  const auto& t = c.pipeline->times();
+  double volume_ms = t.pack + t.gpu.volume;
+  double draw_ms = t.gpu.cull + t.gpu.upload + t.gpu.draw + t.gpu.read_back;
+  double composite_ms = 0;  // one rank: nothing to composite
+  if (c.rank != 0) return;
+  std::string name = osao::output_name(c.pattern, step);
+  auto t0 = Clock::now();
+  try {
+    osao::ImageWriteOptions options;
+    options.depth_channel = c.settings.depth_channel;
+    options.ambient_channel = c.settings.ambient_channel;
+    osao::write_image(name, *image, options);
+  } catch (const std::exception& e) {
+    throw Failure{OSAO_ERROR_IO, std::string("step ") + std::to_string(step) + ": " + e.what()};
+  }
+  double write_ms = seconds_since(t0) * 1e3;
+  char line[512];
+  std::snprintf(line, sizeof line,
+                "{\"step\":%lld,\"time\":%.9g,\"file\":\"%s\",\"particles\":%zu,\"ms\":"
+                "{\"volume\":%.2f,\"draw\":%.2f,\"composite\":%.2f,\"write\":%.2f}}",
+                (long long)step, time, json_escape(fs::path(name).filename().string()).c_str(),
+                particles.count, volume_ms, draw_ms, composite_ms, write_ms);
+  c.manifest << line << '\n' << std::flush;
+  if (!c.manifest) {
+    c.manifest.clear();
+    throw Failure{OSAO_ERROR_IO,
+                  "step " + std::to_string(step) + ": cannot append to " + c.manifest_path};
+  }
+  if (c.log) {
+    std::fprintf(c.log,
+                 "osao: step %lld: %zu particles, ms volume %.1f draw %.1f composite %.1f write "
+                 "%.1f -> %s\n",
+                 (long long)step, particles.count, volume_ms, draw_ms, composite_ms, write_ms,
+                 name.c_str());
+    std::fflush(c.log);
+  }
+}
+
+}  // namespace
+
+extern "C" {
+
+osao_status osao_initialize(const char* deck_file, const char* deck_text, int fortran_comm,
+                            osao_context** context) {
+  if (context) *context = nullptr;
+  initialize_error.clear();
+  if (!context || (!deck_file && !deck_text) || (deck_file && deck_text)) {
+    initialize_error =
+        "osao_initialize: give a deck file or deck text (exactly one), and a place for the "
+        "context";
+    return OSAO_ERROR_ARGUMENT;
+  }
+  auto c = std::make_unique<osao_context>();
+  try {
+    initialize(*c, deck_file, deck_text, fortran_comm);
+  } catch (const Failure& f) {
+    // Without a GL context the simulation may still run on, if the deck allows it.
+    if (f.status == OSAO_ERROR_GL && c->settings.on_error == osao::ErrorPolicy::warn) {
+      c->enabled = false;
+      c->report(f.status, f.message + " -- the simulation goes on without images (on_error warn)");
+      initialize_error = c->last_error;
+      *context = c.release();
+      return OSAO_OK;
+    }
+    initialize_error = f.message;
+    if (c->rank == 0) std::fprintf(stderr, "osao: %s\n", f.message.c_str());
+    return f.status;
+  } catch (const std::exception& e) {
+    initialize_error = std::string("internal error: ") + e.what();
+    return OSAO_ERROR_INTERNAL;
+  }
+  *context = c.release();
+  return OSAO_OK;
+}
+
+osao_status osao_execute(osao_context* c, int64_t step, double time,
+                         const osao_particles* particles, const osao_box* box) {
+  if (!c) return OSAO_ERROR_ARGUMENT;
+  // The schedule first: a step that is not rendered costs this comparison and nothing else.
+  if (!c->enabled || step % c->settings.every != 0) return OSAO_SKIPPED;
+  auto t0 = Clock::now();
+  osao_status status = OSAO_OK;
+  try {
+    if (!particles) throw Failure{OSAO_ERROR_ARGUMENT, "osao_execute: particles is NULL"};
+    render_frame(*c, step, time, *particles, box);
+    ++c->frames;
+    c->consecutive_failures = 0;
+  } catch (const Failure& f) {
+    status = f.status;
+    ++c->failures;
+    c->report(f.status, f.message);
+  } catch (const std::exception& e) {
+    status = OSAO_ERROR_INTERNAL;
+    ++c->failures;
+    c->report(status, std::string("internal error: ") + e.what());
+  }
+  c->seconds_inside += seconds_since(t0);
+  if (status == OSAO_OK) return OSAO_OK;
+  if (c->settings.on_error == osao::ErrorPolicy::abort) return status;
+  // warn: the frame is skipped and the simulation goes on; a run of failures switches off.
+  if (++c->consecutive_failures >= c->settings.max_failures) {
+    c->enabled = false;
+    c->report(status, "rendering switched off after " + std::to_string(c->consecutive_failures) +
+                          " failed frames in a row (max_failures); the simulation goes on");
+  }
+  return OSAO_OK;
+}
+
+osao_status osao_finalize(osao_context* c) {
+  if (!c) return OSAO_OK;
+  if (c->rank == 0 && c->log) {
+    double wall = seconds_since(c->started);
+    std::fprintf(c->log,
+                 "osao: %lld frames written, %lld failed; %.2f s in osao, %.1f %% of %.1f s since "
+                 "osao_initialize\n",
+                 c->frames, c->failures, c->seconds_inside,
+                 wall > 0 ? 100 * c->seconds_inside / wall : 0.0, wall);
+    std::fflush(c->log);
+  }
+  delete c;
+  return OSAO_OK;
+}
+
+const char* osao_last_error(const osao_context* c) {
+  return c ? c->last_error.c_str() : initialize_error.c_str();
+}
+
+osao_status osao_set_error_callback(osao_context* c, osao_error_callback callback,
+                                    void* user_data) {
+  if (!c) return OSAO_ERROR_ARGUMENT;
+  c->callback = callback;
+  c->user_data = user_data;
+  return OSAO_OK;
+}
+
+}  // extern "C"

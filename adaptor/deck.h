@@ -1,0 +1,34 @@
+// Input decks: `keyword value...` lines, `#` comments, `&` at the end of a line continues it,
+// `${NAME}` is replaced from the environment, "double quotes" keep spaces in one value. Every
+// token remembers where it came from, so errors can say file, line and column.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace osao {
+
+struct Token {
+  std::string text;
+  std::string where;  // "run.deck:7:12", or "argument 3" on a command line
+};
+
+struct DeckError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Longest deck line accepted, and the deepest ${} expansion: hostile input cannot exhaust memory.
+constexpr size_t kMaxDeckBytes = 1 << 20;
+
+// Splits deck text into tokens; `source` names it in messages ("run.deck", "deck text").
+// Throws DeckError ("run.deck:3:9: environment variable SCRATCH is not set").
+std::vector<Token> tokenize_deck(const std::string& text, const std::string& source);
+
+// Reads a deck file (DeckError if it cannot be read) and tokenizes it.
+std::vector<Token> read_deck(const std::string& path);
+
+// Command-line words as tokens ("argument N").
+std::vector<Token> argument_tokens(const std::vector<std::string>& words, int first_index);
+
+}  // namespace osao

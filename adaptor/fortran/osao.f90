@@ -1,0 +1,341 @@
+! osao for Fortran simulation codes: ISO_C_BINDING interfaces to the C API in osao.h, and
+! wrappers that take Fortran strings and x(3,n) position arrays.
+!
+!   use osao
+!   type(osao_context) :: ctx
+!   if (osao_initialize(ctx, deck_file='render.deck', comm=MPI_COMM_WORLD) /= OSAO_OK) &
+!     print *, osao_last_error()
+!   each step: status = osao_execute(ctx, step, time, x, types=itype, box=box)
+!   at the end: status = osao_finalize(ctx)
+!
+! Arrays given to osao_particles_xyz / osao_execute must have the TARGET attribute (or be
+! pointers): osao keeps their addresses until the execute call returns, never longer.
+module osao
+  use, intrinsic :: iso_c_binding
+  implicit none
+  private
+
+  ! Status values (enum osao_status).
+  integer(c_int), parameter, public :: OSAO_OK = 0              ! done
+  integer(c_int), parameter, public :: OSAO_SKIPPED = 1         ! not a step the deck renders
+  integer(c_int), parameter, public :: OSAO_ERROR_DECK = 2      ! the deck is wrong
+  integer(c_int), parameter, public :: OSAO_ERROR_ARGUMENT = 3  ! bad pointer, particles, box, step
+  integer(c_int), parameter, public :: OSAO_ERROR_GL = 4        ! no EGL / OpenGL 4.5, GL failure
+  integer(c_int), parameter, public :: OSAO_ERROR_IO = 5        ! an output cannot be written
+  integer(c_int), parameter, public :: OSAO_ERROR_MPI = 6       ! an MPI call failed
+  integer(c_int), parameter, public :: OSAO_ERROR_INTERNAL = 7  ! a bug in osao
+  ! Element types (enum osao_real).
+  integer(c_int), parameter, public :: OSAO_FLOAT64 = 0  ! real(c_double)
+  integer(c_int), parameter, public :: OSAO_FLOAT32 = 1  ! real(c_float)
+  ! Pass as comm when the code does not use MPI.
+  integer(c_int), parameter, public :: OSAO_NO_MPI = -1
+
+  ! struct osao_particles, field for field (strides in bytes; unused arrays c_null_ptr).
+  type, bind(c), public :: osao_particles
+    integer(c_size_t) :: count = 0                  ! particles on this rank
+    integer(c_int) :: real = OSAO_FLOAT64           ! element type of x, y, z, radius, scalar
+    type(c_ptr) :: x = c_null_ptr                   ! first x coordinate
+    type(c_ptr) :: y = c_null_ptr                   ! first y coordinate
+    type(c_ptr) :: z = c_null_ptr                   ! first z coordinate
+    integer(c_size_t) :: position_stride = 0        ! bytes between particles' coordinates
+    type(c_ptr) :: type = c_null_ptr                ! int32 1-based types; null: all type 1
+    integer(c_size_t) :: type_stride = 0            ! bytes between types
+    type(c_ptr) :: radius = c_null_ptr              ! per-particle radii; null: deck `radius`
+    integer(c_size_t) :: radius_stride = 0          ! bytes between radii
+    type(c_ptr) :: scalar = c_null_ptr              ! values for `color_by scalar`
+    integer(c_size_t) :: scalar_stride = 0          ! bytes between scalars
+    type(c_ptr) :: mask = c_null_ptr                ! uint8, non-zero: draw; null: draw all
+    integer(c_size_t) :: mask_stride = 0            ! bytes between mask bytes
+  end type osao_particles
+
+  ! struct osao_box: an orthogonal box (a triclinic cell's bounding box).
+  type, bind(c), public :: osao_box
+    real(c_double) :: lo(3) = 0                     ! lower corner
+    real(c_double) :: hi(3) = 0                     ! upper corner
+    integer(c_int) :: periodic(3) = 1               ! non-zero on periodic axes
+  end type osao_box
+
+  ! An osao session (osao_context*); c_null_ptr until osao_initialize succeeds.
+  type, public :: osao_context
+    type(c_ptr) :: ptr = c_null_ptr                 ! the C handle
+  end type osao_context
+
+  ! The C functions themselves, for callers that build their own arguments.
+  interface
+    ! osao_initialize(deck_file, deck_text, fortran_comm, &context)
+    function osao_initialize_c(deck_file, deck_text, fortran_comm, context) &
+        bind(c, name='osao_initialize') result(status)
+      import :: c_ptr, c_int
+      type(c_ptr), value :: deck_file               ! NUL-terminated path or c_null_ptr
+      type(c_ptr), value :: deck_text               ! NUL-terminated deck text or c_null_ptr
+      integer(c_int), value :: fortran_comm         ! the MPI communicator handle or OSAO_NO_MPI
+      type(c_ptr), intent(out) :: context           ! receives the context (null on failure)
+      integer(c_int) :: status
+    end function osao_initialize_c
+
+    ! osao_execute(context, step, time, &particles, box)
+    function osao_execute_c(context, step, time, particles, box) &
+        bind(c, name='osao_execute') result(status)
+      import :: c_ptr, c_int, c_int64_t, c_double, osao_particles
+      type(c_ptr), value :: context                 ! from osao_initialize
+      integer(c_int64_t), value :: step             ! the time step number
+      real(c_double), value :: time                 ! the simulated time
+      type(osao_particles), intent(in) :: particles ! this rank's particles
+      type(c_ptr), value :: box                     ! c_loc of an osao_box, or c_null_ptr
+      integer(c_int) :: status
+    end function osao_execute_c
+
+    ! osao_finalize(context)
+    function osao_finalize_c(context) bind(c, name='osao_finalize') result(status)
+      import :: c_ptr, c_int
+      type(c_ptr), value :: context                 ! may be c_null_ptr
+      integer(c_int) :: status
+    end function osao_finalize_c
+
+    ! osao_last_error(context): a C string owned by osao
+    function osao_last_error_c(context) bind(c, name='osao_last_error') result(message)
+      import :: c_ptr
+      type(c_ptr), value :: context                 ! c_null_ptr: the last failed initialize
+      type(c_ptr) :: message
+    end function osao_last_error_c
+
+    ! strlen from the C library, to measure osao_last_error's string
+    function c_strlen(s) bind(c, name='strlen') result(n)
+      import :: c_ptr, c_size_t
+      type(c_ptr), value :: s
+      integer(c_size_t) :: n
+    end function c_strlen
+  end interface
+  public :: osao_initialize_c, osao_execute_c, osao_finalize_c, osao_last_error_c
+
+  ! osao_execute with an osao_particles or an x(3,n) array, and a default or 64-bit step.
+  interface osao_execute
+    module procedure execute_particles_i8, execute_particles_i4, execute_xyz_i8, execute_xyz_i4
+  end interface osao_execute
+
+  public :: osao_initialize, osao_execute, osao_finalize, osao_last_error
+  public :: osao_particles_xyz, osao_make_box, osao_status_name
+
+contains
+
+  ! A Fortran string as a NUL-terminated C char array.
+  pure function c_string(s) result(c)
+    character(len=*), intent(in) :: s
+    character(kind=c_char) :: c(len(s) + 1)
+    integer :: i
+    do i = 1, len(s)
+      c(i) = s(i:i)
+    end do
+    c(len(s) + 1) = c_null_char
+  end function c_string
+
+  ! Reads a deck file (deck_file) or deck text (deck_text; lines split by new_line('a')).
+  ! comm: the MPI communicator (INTEGER handle), default OSAO_NO_MPI. Collective.
+  function osao_initialize(context, deck_file, deck_text, comm) result(status)
+    type(osao_context), intent(out) :: context     ! the new session
+    character(len=*), intent(in), optional :: deck_file  ! path of the deck
+    character(len=*), intent(in), optional :: deck_text  ! the deck itself
+    integer, intent(in), optional :: comm          ! MPI communicator, or OSAO_NO_MPI
+    integer(c_int) :: status
+    character(kind=c_char), allocatable, target :: file_c(:), text_c(:)
+    type(c_ptr) :: file_p, text_p
+    integer(c_int) :: fcomm
+    file_p = c_null_ptr
+    text_p = c_null_ptr
+    fcomm = OSAO_NO_MPI
+    if (present(deck_file)) then
+      allocate (file_c(len(deck_file) + 1))
+      file_c = c_string(deck_file)
+      file_p = c_loc(file_c)
+    end if
+    if (present(deck_text)) then
+      allocate (text_c(len(deck_text) + 1))
+      text_c = c_string(deck_text)
+      text_p = c_loc(text_c)
+    end if
+    if (present(comm)) fcomm = int(comm, c_int)
+    status = osao_initialize_c(file_p, text_p, fcomm, context%ptr)
+  end function osao_initialize
+
+  ! Describes x(3,n) positions (and optional per-particle arrays) in place: no copy.
+  ! The arrays must be TARGETs that live until the osao_execute call that uses them returns.
+  ! Sections work (their strides are measured); a wrong shape or a reversed section leaves x
+  ! null, so that osao_execute refuses the description with OSAO_ERROR_ARGUMENT.
+  function osao_particles_xyz(x, types, radius, scalar, mask) result(p)
+    real(c_double), intent(in), target :: x(:, :)                 ! x(1:3, i): particle i
+    integer(c_int32_t), intent(in), target, optional :: types(:)  ! 1-based atom types
+    real(c_double), intent(in), target, optional :: radius(:)     ! per-particle radii
+    real(c_double), intent(in), target, optional :: scalar(:)     ! `color_by scalar` values
+    integer(c_int8_t), intent(in), target, optional :: mask(:)    ! non-zero: draw
+    type(osao_particles) :: p
+    integer :: n
+    logical :: ok
+    n = size(x, 2)
+    p%real = OSAO_FLOAT64
+    p%count = int(n, c_size_t)
+    if (n == 0) return                             ! no particles on this rank
+    ok = size(x, 1) == 3
+    if (ok) then
+      p%position_stride = byte_stride(c_loc(x(1, 1)), c_loc(x(1, min(2, n))), 24, ok)
+    end if
+    if (present(types)) then
+      ok = ok .and. size(types) >= n
+      if (ok) then
+        p%type = c_loc(types(1))
+        p%type_stride = byte_stride(c_loc(types(1)), c_loc(types(min(2, n))), 4, ok)
+      end if
+    end if
+    if (present(radius)) then
+      ok = ok .and. size(radius) >= n
+      if (ok) then
+        p%radius = c_loc(radius(1))
+        p%radius_stride = byte_stride(c_loc(radius(1)), c_loc(radius(min(2, n))), 8, ok)
+      end if
+    end if
+    if (present(scalar)) then
+      ok = ok .and. size(scalar) >= n
+      if (ok) then
+        p%scalar = c_loc(scalar(1))
+        p%scalar_stride = byte_stride(c_loc(scalar(1)), c_loc(scalar(min(2, n))), 8, ok)
+      end if
+    end if
+    if (present(mask)) then
+      ok = ok .and. size(mask) >= n
+      if (ok) then
+        p%mask = c_loc(mask(1))
+        p%mask_stride = byte_stride(c_loc(mask(1)), c_loc(mask(min(2, n))), 1, ok)
+      end if
+    end if
+    if (ok) then                                   ! AoS: y and z follow x in each column
+      p%x = c_loc(x(1, 1))
+      p%y = c_loc(x(2, 1))
+      p%z = c_loc(x(3, 1))
+    end if
+  end function osao_particles_xyz
+
+  ! Bytes from one element to the next (packed arrays: `packed`; sections: their stride).
+  function byte_stride(first, second, packed, ok) result(stride)
+    type(c_ptr), intent(in) :: first, second       ! elements 1 and 2 (the same if only one)
+    integer, intent(in) :: packed                  ! the stride of a contiguous array
+    logical, intent(inout) :: ok                   ! becomes .false. for a reversed section
+    integer(c_size_t) :: stride
+    integer(c_intptr_t) :: a, b
+    a = transfer(first, a)
+    b = transfer(second, b)
+    stride = int(packed, c_size_t)                 ! one element: any stride reads it
+    if (b > a) stride = int(b - a, c_size_t)
+    if (b < a) ok = .false.
+  end function byte_stride
+
+  ! A box from its corners; periodic: per axis, default .true. on every axis.
+  function osao_make_box(lo, hi, periodic) result(box)
+    real(c_double), intent(in) :: lo(3), hi(3)     ! lower and upper corners
+    logical, intent(in), optional :: periodic(3)   ! periodic axes
+    type(osao_box) :: box
+    box%lo = lo
+    box%hi = hi
+    box%periodic = 1
+    if (present(periodic)) box%periodic = merge(1_c_int, 0_c_int, periodic)
+  end function osao_make_box
+
+  ! Renders `step` if the deck asks for it; OSAO_SKIPPED otherwise. Collective on rendered steps.
+  function execute_particles_i8(context, step, time, particles, box) result(status)
+    type(osao_context), intent(in) :: context
+    integer(c_int64_t), intent(in) :: step
+    real(c_double), intent(in) :: time
+    type(osao_particles), intent(in) :: particles
+    type(osao_box), intent(in), target, optional :: box  ! absent: the particles frame the image
+    integer(c_int) :: status
+    if (present(box)) then
+      status = osao_execute_c(context%ptr, step, time, particles, c_loc(box))
+    else
+      status = osao_execute_c(context%ptr, step, time, particles, c_null_ptr)
+    end if
+  end function execute_particles_i8
+
+  ! The same with a default-integer step.
+  function execute_particles_i4(context, step, time, particles, box) result(status)
+    type(osao_context), intent(in) :: context
+    integer, intent(in) :: step
+    real(c_double), intent(in) :: time
+    type(osao_particles), intent(in) :: particles
+    type(osao_box), intent(in), target, optional :: box
+    integer(c_int) :: status
+    status = execute_particles_i8(context, int(step, c_int64_t), time, particles, box)
+  end function execute_particles_i4
+
+  ! Renders x(3,n) positions (with optional types) if the deck asks for this step.
+  function execute_xyz_i8(context, step, time, x, types, box) result(status)
+    type(osao_context), intent(in) :: context
+    integer(c_int64_t), intent(in) :: step
+    real(c_double), intent(in) :: time
+    real(c_double), intent(in), target :: x(:, :)
+    integer(c_int32_t), intent(in), target, optional :: types(:)
+    type(osao_box), intent(in), target, optional :: box
+    integer(c_int) :: status
+    status = execute_particles_i8(context, step, time, osao_particles_xyz(x, types), box)
+  end function execute_xyz_i8
+
+  ! The same with a default-integer step.
+  function execute_xyz_i4(context, step, time, x, types, box) result(status)
+    type(osao_context), intent(in) :: context
+    integer, intent(in) :: step
+    real(c_double), intent(in) :: time
+    real(c_double), intent(in), target :: x(:, :)
+    integer(c_int32_t), intent(in), target, optional :: types(:)
+    type(osao_box), intent(in), target, optional :: box
+    integer(c_int) :: status
+    status = execute_particles_i8(context, int(step, c_int64_t), time, &
+                                  osao_particles_xyz(x, types), box)
+  end function execute_xyz_i4
+
+  ! Prints the summary and frees the session; context%ptr becomes c_null_ptr. Collective.
+  function osao_finalize(context) result(status)
+    type(osao_context), intent(inout) :: context
+    integer(c_int) :: status
+    status = osao_finalize_c(context%ptr)
+    context%ptr = c_null_ptr
+  end function osao_finalize
+
+  ! The last error's message ("" if none); context absent: the last failed osao_initialize.
+  function osao_last_error(context) result(message)
+    type(osao_context), intent(in), optional :: context
+    character(len=:), allocatable :: message
+    type(c_ptr) :: cstr
+    character(kind=c_char), pointer :: chars(:)
+    integer :: i, n
+    if (present(context)) then
+      cstr = osao_last_error_c(context%ptr)
+    else
+      cstr = osao_last_error_c(c_null_ptr)
+    end if
+    if (.not. c_associated(cstr)) then
+      message = ''
+      return
+    end if
+    n = int(c_strlen(cstr))
+    call c_f_pointer(cstr, chars, [n])
+    allocate (character(len=n) :: message)
+    do i = 1, n
+      message(i:i) = chars(i)
+    end do
+  end function osao_last_error
+
+  ! The status's name ('OSAO_ERROR_DECK'), for messages.
+  function osao_status_name(status) result(name)
+    integer(c_int), intent(in) :: status
+    character(len=:), allocatable :: name
+    select case (status)
+    case (OSAO_OK); name = 'OSAO_OK'
+    case (OSAO_SKIPPED); name = 'OSAO_SKIPPED'
+    case (OSAO_ERROR_DECK); name = 'OSAO_ERROR_DECK'
+    case (OSAO_ERROR_ARGUMENT); name = 'OSAO_ERROR_ARGUMENT'
+    case (OSAO_ERROR_GL); name = 'OSAO_ERROR_GL'
+    case (OSAO_ERROR_IO); name = 'OSAO_ERROR_IO'
+    case (OSAO_ERROR_MPI); name = 'OSAO_ERROR_MPI'
+    case (OSAO_ERROR_INTERNAL); name = 'OSAO_ERROR_INTERNAL'
+    case default; name = 'unknown osao status'
+    end select
+  end function osao_status_name
+
+end module osao

@@ -1,0 +1,100 @@
+/* osao: in-situ imaging for molecular dynamics. The C API: the only header a simulation needs.
+ *
+ *   osao_context* ctx;
+ *   if (osao_initialize("render.deck", NULL, OSAO_NO_MPI, &ctx) != OSAO_OK) ...osao_last_error(NULL)
+ *   each step: osao_execute(ctx, step, time, &particles, &box);   (OSAO_SKIPPED: not a frame)
+ *   at the end: osao_finalize(ctx);
+ *
+ * Every call returns a status. Pointers in osao_particles are read during osao_execute only and
+ * never kept. With the deck's default `on_error warn`, a frame that fails is reported, skipped
+ * and execute returns OSAO_OK: the simulation goes on. */
+#ifndef OSAO_H
+#define OSAO_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#if defined(_WIN32)
+#define OSAO_API
+#else
+#define OSAO_API __attribute__((visibility("default")))
+#endif
+
+typedef enum osao_status {
+  OSAO_OK = 0,             /* done (a frame was rendered, or failed and was skipped by policy) */
+  OSAO_SKIPPED = 1,        /* not a step the deck renders, or rendering is off: nothing read */
+  OSAO_ERROR_DECK = 2,     /* the deck is wrong: osao_last_error says where and what */
+  OSAO_ERROR_ARGUMENT = 3, /* a null pointer, a bad particle description, box or step */
+  OSAO_ERROR_GL = 4,       /* no EGL display or OpenGL 4.5 context, or a GL failure */
+  OSAO_ERROR_IO = 5,       /* an image, the manifest or the output directory cannot be written */
+  OSAO_ERROR_MPI = 6,      /* an MPI call failed, or another rank reported an error */
+  OSAO_ERROR_INTERNAL = 7  /* a bug in osao: please report the message */
+} osao_status;
+
+/* Element type of positions, radii and scalars. */
+typedef enum osao_real { OSAO_FLOAT64 = 0, OSAO_FLOAT32 = 1 } osao_real;
+
+/* This rank's particles, described in place (no copy). Strides are in bytes. AoS like LAMMPS
+ * x[i][3]: x = &x[0][0], y = x + 1, z = x + 2, position_stride = 24. Optional arrays are NULL. */
+typedef struct osao_particles {
+  size_t count;
+  osao_real real;
+  const void* x;
+  const void* y;
+  const void* z;
+  size_t position_stride;
+  const int32_t* type; /* 1-based atom types; NULL: all type 1 */
+  size_t type_stride;
+  const void* radius; /* per-particle radius; NULL: by type (deck `radius`) */
+  size_t radius_stride;
+  const void* scalar; /* the value `color_by scalar` maps to colour */
+  size_t scalar_stride;
+  const uint8_t* mask; /* non-zero: draw this particle; NULL: draw all */
+  size_t mask_stride;
+} osao_particles;
+
+/* The simulation box (orthogonal; a triclinic cell's bounding box). */
+typedef struct osao_box {
+  double lo[3];
+  double hi[3];
+  int periodic[3]; /* non-zero on periodic axes */
+} osao_box;
+
+typedef struct osao_context osao_context;
+
+/* Pass as `fortran_comm` when the caller does not use MPI. */
+#define OSAO_NO_MPI (-1)
+
+/* Reads the deck (a file path, or else deck text; one of them non-NULL), checks every setting,
+ * creates the output directory and the GL context. `fortran_comm`: the communicator as MPI_Fint
+ * (MPI_Comm_c2f(comm); Fortran: the INTEGER handle), or OSAO_NO_MPI. Collective. On failure
+ * *context is NULL and osao_last_error(NULL) says why. */
+OSAO_API osao_status osao_initialize(const char* deck_file, const char* deck_text,
+                                     int fortran_comm, osao_context** context);
+
+/* Renders `step` if the deck asks for it (`every`), else returns OSAO_SKIPPED at once.
+ * Collective on rendered steps. `box` may be NULL (the particles' bounds frame the picture). */
+OSAO_API osao_status osao_execute(osao_context* context, int64_t step, double time,
+                                  const osao_particles* particles, const osao_box* box);
+
+/* Prints the summary, closes the stream and frees everything. Collective. NULL is allowed. */
+OSAO_API osao_status osao_finalize(osao_context* context);
+
+/* The last error's message ("" if none); context NULL: the last failed osao_initialize of this
+ * thread. Valid until the next call on that context. */
+OSAO_API const char* osao_last_error(const osao_context* context);
+
+/* Called with every error and warning as it happens (also those that `on_error warn` skips). */
+typedef void (*osao_error_callback)(osao_status status, const char* message, void* user_data);
+OSAO_API osao_status osao_set_error_callback(osao_context* context, osao_error_callback callback,
+                                             void* user_data);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* OSAO_H */
