@@ -30,6 +30,11 @@ set_target_properties(OpenImageIO::OpenImageIO PROPERTIES
   INTERFACE_INCLUDE_DIRECTORIES "${_oiio_includes}")
 find_package(MPI REQUIRED COMPONENTS C)
 
+# Before the subdirectories, so that tests added in adaptor/ and examples/ register too.
+if(OSAO_BUILD_TESTS)
+  enable_testing()
+endif()
+
 include(cmake/EmbedShaders.cmake)
 add_subdirectory(render)
 add_subdirectory(adaptor)
@@ -38,7 +43,6 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/examples/CMakeLists.txt)
 endif()
 
 if(OSAO_BUILD_TESTS)
-  enable_testing()
   add_subdirectory(tests)
 endif()
 if(OSAO_BUILD_BENCH)

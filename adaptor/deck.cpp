@@ -38,7 +38,7 @@ std::vector<Token> tokenize_deck(const std::string& text, const std::string& sou
       throw DeckError(where(line, column) + ": a control character (byte " +
                       std::to_string(static_cast<unsigned char>(c)) +
                       ") in the deck; is this a text file?");
-    if (quoted) {
+    if (quoted && c != '$') {  // ${NAME} is replaced inside quotes too
       if (c == '"') {
         quoted = false;
       } else if (c == '\n') {

@@ -266,15 +266,10 @@ const std::map<std::string, Handler>& handlers() {
       {"ao_channel", [](Cursor& c, Settings& s) { s.ambient_channel = c.yes_no(); }},
       {"ao",
        [](Cursor& c, Settings& s) {
-         std::string m = c.word("fragment, vertex or off");
-         if (m == "fragment")
-           s.style.ao = AoMode::fragment;
-         else if (m == "vertex")
-           s.style.ao = AoMode::vertex;
-         else if (m == "off")
-           s.style.ao = AoMode::off;
-         else
-           c.fail("keyword 'ao' takes fragment, vertex or off, got '" + m + "'");
+         std::string m = c.choice({"fragment", "vertex", "off"});
+         s.style.ao = m == "fragment" ? AoMode::fragment
+                      : m == "vertex" ? AoMode::vertex
+                                      : AoMode::off;
        }},
       {"strength",
        [](Cursor& c, Settings& s) {
@@ -295,35 +290,19 @@ const std::map<std::string, Handler>& handlers() {
        }},
       {"volume_gen",
        [](Cursor& c, Settings& s) {
-         std::string g = c.word("cpu or gpu");
-         if (g == "cpu")
-           s.volume_gen = VolumeGenerator::cpu;
-         else if (g == "gpu")
-           s.volume_gen = VolumeGenerator::gpu;
-         else
-           c.fail("keyword 'volume_gen' takes cpu or gpu, got '" + g + "'");
+         s.volume_gen =
+             c.choice({"cpu", "gpu"}) == "cpu" ? VolumeGenerator::cpu : VolumeGenerator::gpu;
        }},
       {"splat",
        [](Cursor& c, Settings& s) {
-         std::string m = c.word("voxel or trilinear");
-         if (m == "voxel")
-           s.splat = Splat::voxel;
-         else if (m == "trilinear")
-           s.splat = Splat::trilinear;
-         else
-           c.fail("keyword 'splat' takes voxel or trilinear, got '" + m + "'");
+         s.splat = c.choice({"trilinear", "voxel"}) == "voxel" ? Splat::voxel : Splat::trilinear;
        }},
       {"shade",
        [](Cursor& c, Settings& s) {
-         std::string m = c.word("lit, color or ao");
-         if (m == "lit")
-           s.style.shade = ShadeMode::lit;
-         else if (m == "color")
-           s.style.shade = ShadeMode::color;
-         else if (m == "ao")
-           s.style.shade = ShadeMode::ao;
-         else
-           c.fail("keyword 'shade' takes lit, color or ao, got '" + m + "'");
+         std::string m = c.choice({"lit", "color", "ao"});
+         s.style.shade = m == "lit"     ? ShadeMode::lit
+                         : m == "color" ? ShadeMode::color
+                                        : ShadeMode::ao;
        }},
   };
   return h;

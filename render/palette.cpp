@@ -40,6 +40,7 @@ Rgb to_rgb(unsigned char r, unsigned char g, unsigned char b) {
 std::optional<Rgb> parse_color(const std::string& text) {
   std::string name = text;
   for (char& c : name) c = char(std::tolower(static_cast<unsigned char>(c)));
+  if (name.size() == 8 && name[0] == '0' && name[1] == 'x') name = "#" + name.substr(2);
   if (name.size() == 7 && name[0] == '#' &&
       std::all_of(name.begin() + 1, name.end(), [](char c) { return std::isxdigit(c); })) {
     unsigned long v = std::stoul(name.substr(1), nullptr, 16);

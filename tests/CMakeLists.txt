@@ -12,8 +12,14 @@ function(osao_test name label)
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-osao_test(unit_tests unit test_particle_file.cpp test_settings.cpp test_camera.cpp test_volume.cpp)
+osao_test(unit_tests unit test_particle_file.cpp test_settings.cpp test_camera.cpp test_deck.cpp test_volume.cpp)
 osao_test(gl_tests gl test_render.cpp test_image_io.cpp test_tool.cpp test_ambient.cpp)
+
+osao_test(adaptor_tests adaptor test_api.cpp)
+# The header-only C++ wrapper, linked as a simulation links it: libosao only.
+add_executable(cpp_wrapper_tests test_cpp_wrapper.cpp)
+target_link_libraries(cpp_wrapper_tests PRIVATE osao::osao GTest::gtest GTest::gtest_main)
+gtest_discover_tests(cpp_wrapper_tests PROPERTIES LABELS adaptor DISCOVERY_TIMEOUT 60)
 
 find_program(OSAO_LMP lmp)
 if(OSAO_LMP)

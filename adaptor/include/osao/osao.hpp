@@ -1,6 +1,6 @@
 // osao for C++ simulation codes: a header-only C++17 wrapper over the C API in osao.h.
 //
-//   auto ctx = osao::sim::Context::from_file("render.deck");            // throws osao::sim::Error
+//   auto ctx = osao::sim::Context::from_file("render.deck");  // throws osao::sim::Error
 //   each step: ctx.execute(step, time, osao::sim::Particles::aos(&x[0][0], n).types(type), &box);
 //   the destructor finalizes (or call ctx.finalize() to see its errors).
 //
@@ -214,7 +214,7 @@ class Box {
   // From corners and periodic flags (default: periodic on every axis, as LAMMPS `boundary p p p`).
   Box(const std::array<double, 3>& lo, const std::array<double, 3>& hi,
       const std::array<bool, 3>& periodic = {true, true, true}) {
-    for (int a = 0; a < 3; ++a) {
+    for (std::size_t a = 0; a < 3; ++a) {
       c_.lo[a] = lo[a];
       c_.hi[a] = hi[a];
       c_.periodic[a] = periodic[a] ? 1 : 0;

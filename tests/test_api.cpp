@@ -1,0 +1,288 @@
+// The C API as a simulation uses it: schedule, zero-copy particle descriptions, the image
+// stream and its manifest, and the failure policy.
+#include <OpenImageIO/imageio.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "osao/osao.h"
+#include "test_util.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path fresh_dir(const std::string& name) {
+  fs::path d = osao::test::output_path(name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+struct Lattice {
+  std::vector<double> xyz;  // AoS, stride 24
+  std::vector<int32_t> type;
+  osao_box box{{0, 0, 0}, {6, 6, 6}, {1, 1, 0}};
+  explicit Lattice(double shift = 0) {
+    for (int k = 0; k < 6; ++k)
+      for (int j = 0; j < 6; ++j)
+        for (int i = 0; i < 6; ++i) {
+          for (double v : {0.5 + i + shift, 0.5 + j, 0.5 + k}) xyz.push_back(v);
+          type.push_back(1 + (i + j + k) % 2);
+        }
+  }
+  osao_particles view() const {
+    osao_particles p{};
+    p.count = type.size();
+    p.real = OSAO_FLOAT64;
+    p.x = xyz.data(), p.y = xyz.data() + 1, p.z = xyz.data() + 2;
+    p.position_stride = 24;
+    p.type = type.data(), p.type_stride = 4;
+    return p;
+  }
+};
+
+osao_context* start(const std::string& deck) {
+  osao_context* c = nullptr;
+  osao_status s = osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c);
+  EXPECT_EQ(s, OSAO_OK) << osao_last_error(nullptr);
+  return c;
+}
+
+std::vector<uint8_t> pixels(const fs::path& file) {
+  auto in = OIIO::ImageInput::open(file.string());
+  if (!in) return {};
+  const auto& spec = in->spec();
+  std::vector<uint8_t> px(size_t(spec.width) * spec.height * spec.nchannels);
+  in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT8, px.data());
+  return px;
+}
+
+std::vector<std::string> manifest_files(const fs::path& dir) {
+  std::vector<std::string> files;
+  std::ifstream in(dir / "manifest.jsonl");
+  std::string line;
+  while (std::getline(in, line)) {
+    auto a = line.find("\"file\":\"") + 8;
+    files.push_back(line.substr(a, line.find('"', a) - a));
+  }
+  return files;
+}
+
+std::string deck_for(const fs::path& dir, const std::string& extra = "") {
+  return "size 96 64 log none\noutput " + (dir / "f.*.png").string() + "\n" + extra;
+}
+
+TEST(Api, EveryRendersExactlyTheScheduledStepsAndTheManifestListsThem) {
+  fs::path d = fresh_dir("api_every");
+  osao_context* c = start(deck_for(d, "every 3\n"));
+  ASSERT_TRUE(c);
+  Lattice atoms;
+  osao_particles p = atoms.view();
+  std::vector<std::string> expected;
+  for (int64_t step = 0; step <= 10; ++step) {
+    osao_status s = osao_execute(c, step, 0.005 * step, &p, &atoms.box);
+    EXPECT_EQ(s, step % 3 == 0 ? OSAO_OK : OSAO_SKIPPED) << step;
+    if (step % 3 == 0) expected.push_back("f.00000000" + std::to_string(step) + ".png");
+  }
+  // Skipped steps do not look at the particles at all.
+  EXPECT_EQ(osao_execute(c, 11, 0, nullptr, nullptr), OSAO_SKIPPED);
+  EXPECT_EQ(osao_finalize(c), OSAO_OK);
+  std::vector<std::string> present;
+  for (const auto& e : fs::directory_iterator(d))
+    if (e.path().extension() == ".png") present.push_back(e.path().filename().string());
+  std::sort(present.begin(), present.end());
+  EXPECT_EQ(present, expected);
+  EXPECT_EQ(manifest_files(d), expected);
+  std::ifstream in(d / "manifest.jsonl");
+  std::string first;
+  std::getline(in, first);
+  EXPECT_NE(first.find("\"step\":0,"), std::string::npos) << first;
+  EXPECT_NE(first.find("\"particles\":216"), std::string::npos) << first;
+  EXPECT_NE(first.find("\"ms\":{\"volume\":"), std::string::npos) << first;
+}
+
+TEST(Api, FloatDoubleAosAndSoaGiveTheSameImage) {
+  fs::path d = fresh_dir("api_layouts");
+  Lattice atoms;
+  const size_t n = atoms.type.size();
+  std::vector<float> xf(n), yf(n), zf(n);
+  std::vector<double> xd(n), yd(n), zd(n);
+  std::vector<float> aos_f(3 * n);
+  for (size_t i = 0; i < n; ++i) {
+    xd[i] = xf[i] = float(atoms.xyz[3 * i]);
+    yd[i] = yf[i] = float(atoms.xyz[3 * i + 1]);
+    zd[i] = zf[i] = float(atoms.xyz[3 * i + 2]);
+    for (int a = 0; a < 3; ++a) aos_f[3 * i + a] = float(atoms.xyz[3 * i + a]);
+  }
+  osao_context* c = start(deck_for(d, "every 1\n"));
+  ASSERT_TRUE(c);
+  osao_particles p = atoms.view();
+  ASSERT_EQ(osao_execute(c, 0, 0, &p, &atoms.box), OSAO_OK);  // double AoS
+  p.real = OSAO_FLOAT32;
+  p.x = aos_f.data(), p.y = aos_f.data() + 1, p.z = aos_f.data() + 2, p.position_stride = 12;
+  ASSERT_EQ(osao_execute(c, 1, 0, &p, &atoms.box), OSAO_OK);  // float AoS
+  p.x = xf.data(), p.y = yf.data(), p.z = zf.data(), p.position_stride = 4;
+  ASSERT_EQ(osao_execute(c, 2, 0, &p, &atoms.box), OSAO_OK);  // float SoA
+  p.real = OSAO_FLOAT64;
+  p.x = xd.data(), p.y = yd.data(), p.z = zd.data(), p.position_stride = 8;
+  ASSERT_EQ(osao_execute(c, 3, 0, &p, &atoms.box), OSAO_OK);  // double SoA
+  osao_finalize(c);
+  // The lattice is exact in float: every layout gives the very same pixels.
+  auto reference = pixels(d / "f.000000000.png");
+  ASSERT_FALSE(reference.empty());
+  for (const char* f : {"f.000000001.png", "f.000000002.png", "f.000000003.png"})
+    EXPECT_EQ(pixels(d / f), reference) << f;
+}
+
+TEST(Api, NoCopyOfTheParticlesOutlivesExecute) {
+  fs::path d = fresh_dir("api_nocopy");
+  osao_context* c = start(deck_for(d, "every 1\n"));
+  ASSERT_TRUE(c);
+  {
+    // Frame 0 from arrays that are freed (and their memory reused) right after the call.
+    auto first = std::make_unique<Lattice>(0.0);
+    osao_particles p = first->view();
+    ASSERT_EQ(osao_execute(c, 0, 0, &p, &first->box), OSAO_OK);
+    std::fill(first->xyz.begin(), first->xyz.end(), std::nan(""));
+  }
+  Lattice moved(0.3);
+  osao_particles p = moved.view();
+  ASSERT_EQ(osao_execute(c, 1, 0, &p, &moved.box), OSAO_OK);
+  osao_finalize(c);
+  // Frame 1 is exactly what a fresh context makes of the moved lattice alone.
+  fs::path e = fresh_dir("api_nocopy_fresh");
+  osao_context* fresh = start(deck_for(e, "every 1\n"));
+  ASSERT_EQ(osao_execute(fresh, 1, 0, &p, &moved.box), OSAO_OK);
+  osao_finalize(fresh);
+  EXPECT_EQ(pixels(d / "f.000000001.png"), pixels(e / "f.000000001.png"));
+  EXPECT_NE(pixels(d / "f.000000001.png"), pixels(d / "f.000000000.png"));
+}
+
+TEST(Api, MaskAndScalarColouring) {
+  fs::path d = fresh_dir("api_mask");
+  osao_context* c = start(deck_for(d, "every 1\ncolor_by scalar coolwarm 0 1\n"));
+  ASSERT_TRUE(c);
+  Lattice atoms;
+  osao_particles p = atoms.view();
+  EXPECT_EQ(osao_execute(c, 0, 0, &p, &atoms.box), OSAO_OK);  // warn: skipped, reported
+  EXPECT_NE(std::string(osao_last_error(c)).find("osao_particles.scalar is NULL"),
+            std::string::npos);
+  std::vector<double> scalar(atoms.type.size());
+  for (size_t i = 0; i < scalar.size(); ++i) scalar[i] = double(i) / scalar.size();
+  std::vector<uint8_t> none(atoms.type.size(), 0);
+  p.scalar = scalar.data(), p.scalar_stride = 8;
+  ASSERT_EQ(osao_execute(c, 1, 0, &p, &atoms.box), OSAO_OK);
+  p.mask = none.data(), p.mask_stride = 1;
+  ASSERT_EQ(osao_execute(c, 2, 0, &p, &atoms.box), OSAO_OK);
+  osao_finalize(c);
+  auto coloured = pixels(d / "f.000000001.png"), masked = pixels(d / "f.000000002.png");
+  ASSERT_FALSE(coloured.empty());
+  int lit = 0;
+  for (size_t i = 0; i < masked.size(); i += 4) lit += masked[i] || masked[i + 1] || masked[i + 2];
+  EXPECT_EQ(lit, 0);  // every particle masked out: background only
+  EXPECT_FALSE(fs::exists(d / "f.000000000.png"));
+}
+
+TEST(Api, DeckErrorsAreReportedAtInitialize) {
+  osao_context* c = reinterpret_cast<osao_context*>(1);
+  EXPECT_EQ(osao_initialize(nullptr, "size 64 64\nzom 2\n", OSAO_NO_MPI, &c), OSAO_ERROR_DECK);
+  EXPECT_EQ(c, nullptr);
+  EXPECT_EQ(std::string(osao_last_error(nullptr)),
+            "unknown keyword 'zom' at deck text:2:1; did you mean 'zoom'?");
+  EXPECT_EQ(osao_initialize("/nonexistent/run.deck", nullptr, OSAO_NO_MPI, &c), OSAO_ERROR_DECK);
+  EXPECT_NE(std::string(osao_last_error(nullptr)).find("/nonexistent/run.deck"), std::string::npos);
+  EXPECT_EQ(osao_initialize(nullptr, nullptr, OSAO_NO_MPI, &c), OSAO_ERROR_ARGUMENT);
+  // A deck file names itself and its line in messages.
+  fs::path d = fresh_dir("api_deckfile");
+  std::ofstream(d / "run.deck") << "# render settings\nsize 64 64\nview 60 30 zoom abc\n";
+  EXPECT_EQ(osao_initialize((d / "run.deck").c_str(), nullptr, OSAO_NO_MPI, &c), OSAO_ERROR_DECK);
+  EXPECT_NE(std::string(osao_last_error(nullptr)).find("run.deck:3:17"), std::string::npos)
+      << osao_last_error(nullptr);
+}
+
+TEST(Api, UnwritableOutputIsAnErrorAtInitialize) {
+  fs::path d = fresh_dir("api_unwritable");
+  std::ofstream(d / "blocker") << "a file where a directory should be";
+  osao_context* c = nullptr;
+  std::string deck = "output " + (d / "blocker" / "f.*.png").string() + "\n";
+  EXPECT_EQ(osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c), OSAO_ERROR_IO);
+  EXPECT_NE(std::string(osao_last_error(nullptr)).find("cannot create the output directory"),
+            std::string::npos)
+      << osao_last_error(nullptr);
+}
+
+struct Reported {
+  int calls = 0;
+  std::string last;
+};
+
+void on_error(osao_status, const char* message, void* user) {
+  auto* r = static_cast<Reported*>(user);
+  ++r->calls;
+  r->last = message;
+}
+
+TEST(Api, FailedFramesAreSkippedUnderWarnAndReturnedUnderAbort) {
+  for (const char* policy : {"warn", "abort"}) {
+    fs::path d = fresh_dir(std::string("api_policy_") + policy);
+    fs::path out = d / "out";
+    osao_context* c = start("size 64 64 log none every 1 max_failures 2 on_error " +
+                            std::string(policy) + "\noutput " + (out / "f.*.png").string() + "\n");
+    ASSERT_TRUE(c);
+    Reported reported;
+    osao_set_error_callback(c, on_error, &reported);
+    Lattice atoms;
+    osao_particles p = atoms.view();
+    ASSERT_EQ(osao_execute(c, 0, 0, &p, &atoms.box), OSAO_OK);
+    // The output directory vanishes and a file takes its place: frames cannot be written.
+    fs::remove_all(out);
+    std::ofstream(out) << "not a directory";
+    osao_status s = osao_execute(c, 1, 0, &p, &atoms.box);
+    if (std::string(policy) == "abort") {
+      EXPECT_EQ(s, OSAO_ERROR_IO);
+    } else {
+      EXPECT_EQ(s, OSAO_OK);
+      EXPECT_EQ(osao_execute(c, 2, 0, &p, &atoms.box), OSAO_OK);
+      // Two failures in a row (max_failures 2): rendering is off, the run goes on.
+      EXPECT_EQ(osao_execute(c, 3, 0, &p, &atoms.box), OSAO_SKIPPED);
+      EXPECT_NE(reported.last.find("rendering switched off"), std::string::npos) << reported.last;
+    }
+    EXPECT_GE(reported.calls, 1);
+    EXPECT_NE(std::string(osao_last_error(c))
+                  .find(std::string(policy) == "abort" ? "step 1: cannot write" : "switched off"),
+              std::string::npos)
+        << osao_last_error(c);
+    osao_finalize(c);
+    // No temporary or partial file is left where the frame was to go.
+    for (const auto& e : fs::directory_iterator(d)) EXPECT_NE(e.path().extension(), ".png");
+  }
+}
+
+TEST(Api, BadArgumentsAreRefusedNotCrashed) {
+  fs::path d = fresh_dir("api_args");
+  osao_context* c = start(deck_for(d, "every 1 on_error abort\n"));
+  ASSERT_TRUE(c);
+  Lattice atoms;
+  osao_particles p = atoms.view();
+  p.x = nullptr;
+  EXPECT_EQ(osao_execute(c, 0, 0, &p, &atoms.box), OSAO_ERROR_ARGUMENT);
+  p = atoms.view();
+  p.position_stride = 2;
+  EXPECT_EQ(osao_execute(c, 1, 0, &p, &atoms.box), OSAO_ERROR_ARGUMENT);
+  p = atoms.view();
+  osao_box bad = atoms.box;
+  bad.hi[1] = -1;
+  EXPECT_EQ(osao_execute(c, 2, 0, &p, &bad), OSAO_ERROR_ARGUMENT);
+  EXPECT_NE(std::string(osao_last_error(c)).find("axis 1"), std::string::npos);
+  EXPECT_EQ(osao_execute(nullptr, 0, 0, &p, &atoms.box), OSAO_ERROR_ARGUMENT);
+  EXPECT_EQ(osao_finalize(c), OSAO_OK);
+  EXPECT_EQ(osao_finalize(nullptr), OSAO_OK);
+}
+
+}  // namespace

@@ -1,0 +1,216 @@
+// The header-only C++ wrapper osao.hpp: rendered flags, files, deck errors as exceptions, moves.
+#include <osao/osao.hpp>
+
+#include <gtest/gtest.h>
+#include <stdlib.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// A fresh directory under the system temp dir, removed after each test.
+class CppWrapper : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string pattern = (fs::temp_directory_path() / "osao_cpp_wrapper_XXXXXX").string();
+    ASSERT_NE(mkdtemp(pattern.data()), nullptr);
+    dir_ = pattern;
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+  // Deck text rendering every second step into dir_/w.*.png at 64 x 48.
+  std::string deck() const {
+    return "every 2\noutput " + (dir_ / "w.*.png").string() + "\nsize 64 48\n";
+  }
+  // The file osao writes for `step` (the step zero-padded to 9 digits).
+  fs::path frame(int step) const {
+    std::string digits = std::to_string(step);
+    return dir_ / ("w." + std::string(9 - digits.size(), '0') + digits + ".png");
+  }
+
+  fs::path dir_;
+};
+
+// 27 atoms on a 3 x 3 x 3 lattice of spacing 1.5, as LAMMPS x[i][3], with types 1..3.
+struct Lattice {
+  std::vector<double> xyz;
+  std::vector<int32_t> type;
+  Lattice() {
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        for (int k = 0; k < 3; ++k) {
+          xyz.insert(xyz.end(), {1.5 * i + 0.75, 1.5 * j + 0.75, 1.5 * k + 0.75});
+          type.push_back(1 + (i + j + k) % 3);
+        }
+  }
+  size_t count() const { return type.size(); }
+};
+
+TEST_F(CppWrapper, RendersEverySecondStep) {
+  Lattice lat;
+  osao::sim::Box box({0, 0, 0}, {4.5, 4.5, 4.5});
+  auto ctx = osao::sim::Context::from_text(deck());
+  ASSERT_TRUE(ctx);
+  for (int step = 0; step <= 4; ++step) {
+    auto particles = osao::sim::Particles::aos(lat.xyz.data(), lat.count()).types(lat.type.data());
+    bool rendered = ctx.execute(step, 0.01 * step, particles, box);
+    EXPECT_EQ(rendered, step % 2 == 0) << "step " << step;
+  }
+  ctx.finalize();
+  EXPECT_FALSE(ctx);
+  for (int step = 0; step <= 4; ++step)
+    EXPECT_EQ(fs::exists(frame(step)), step % 2 == 0) << frame(step);
+}
+
+TEST_F(CppWrapper, SoaFloatsWithoutBox) {
+  std::vector<float> x{0, 1, 2, 3}, y{0, 1, 0, 1}, z{0, 0, 1, 1};
+  auto ctx = osao::sim::Context::from_text(deck());
+  EXPECT_TRUE(
+      ctx.execute(6, 0.0, osao::sim::Particles::soa(x.data(), y.data(), z.data(), x.size())));
+  EXPECT_FALSE(
+      ctx.execute(7, 0.0, osao::sim::Particles::soa(x.data(), y.data(), z.data(), x.size())));
+  ctx.finalize();
+  EXPECT_TRUE(fs::exists(frame(6)));
+}
+
+TEST_F(CppWrapper, InvalidDeckThrowsDeckError) {
+  try {
+    osao::sim::Context::from_text(deck() + "zom 2\n");
+    FAIL() << "an unknown keyword was accepted";
+  } catch (const osao::sim::Error& e) {
+    EXPECT_EQ(e.status(), OSAO_ERROR_DECK);
+    EXPECT_NE(std::string(e.what()).find("zom"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(CppWrapper, MissingDeckFileThrows) {
+  EXPECT_THROW(osao::sim::Context::from_file((dir_ / "no_such.deck").string()), osao::sim::Error);
+}
+
+TEST_F(CppWrapper, MoveTransfersOwnership) {
+  Lattice lat;
+  auto particles = osao::sim::Particles::aos(lat.xyz.data(), lat.count());
+  auto a = osao::sim::Context::from_text(deck());
+  osao_context* handle = a.get();
+  osao::sim::Context b(std::move(a));
+  EXPECT_FALSE(a);
+  EXPECT_EQ(b.get(), handle);
+  EXPECT_TRUE(b.execute(0, 0.0, particles));
+  try {
+    a.execute(2, 0.0, particles);
+    FAIL() << "a moved-from context executed";
+  } catch (const osao::sim::Error& e) {
+    EXPECT_EQ(e.status(), OSAO_ERROR_ARGUMENT);
+  }
+  osao::sim::Context c(nullptr);
+  c = std::move(b);  // move assignment
+  EXPECT_FALSE(b);
+  EXPECT_EQ(c.get(), handle);
+  EXPECT_TRUE(c.execute(2, 0.0, particles));
+  std::vector<osao::sim::Context> contexts;
+  contexts.push_back(std::move(c));  // destroyed (finalized) at the end of the test
+  EXPECT_FALSE(contexts[0].execute(3, 0.0, particles));
+  EXPECT_TRUE(fs::exists(frame(0)));
+  EXPECT_TRUE(fs::exists(frame(2)));
+}
+
+// Five particles without positions: a bad particle description on a rendered step.
+osao::sim::Particles no_positions() {
+  return osao::sim::Particles::aos(static_cast<const double*>(nullptr), 5);
+}
+
+TEST_F(CppWrapper, FailedFrameWithOnErrorWarnGoesOn) {
+  auto ctx = osao::sim::Context::from_text(deck());
+  std::vector<osao_status> seen;
+  ctx.on_error([&](osao_status s, const char*) { seen.push_back(s); });
+  EXPECT_TRUE(ctx.execute(0, 0.0, no_positions()));  // reported, skipped, no exception
+  ASSERT_FALSE(seen.empty());
+  EXPECT_EQ(seen.back(), OSAO_ERROR_ARGUMENT);
+  EXPECT_FALSE(ctx.message().empty());
+  ctx.on_error(nullptr);  // removing the handler is allowed
+  EXPECT_TRUE(ctx.execute(2, 0.0, no_positions()));
+  EXPECT_EQ(seen.size(), 1u);
+}
+
+TEST_F(CppWrapper, FailedFrameWithOnErrorAbortThrows) {
+  auto ctx = osao::sim::Context::from_text(deck() + "on_error abort\n");
+  try {
+    ctx.execute(0, 0.0, no_positions());
+    FAIL() << "particles without positions were accepted";
+  } catch (const osao::sim::Error& e) {
+    EXPECT_EQ(e.status(), OSAO_ERROR_ARGUMENT);
+    EXPECT_NE(std::string(e.what()).find("NULL"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(ctx.execute(1, 0.0, no_positions()));  // still usable: not a frame, skipped
+}
+
+// The builder only describes the arrays: pointers and strides as the C API documents them.
+TEST(CppWrapperParticles, DescribesArraysInPlace) {
+  double x[4][3] = {};
+  int32_t t[4] = {1, 2, 1, 2};
+  double r[4] = {0.5, 0.6, 0.7, 0.8};
+  uint8_t m[4] = {1, 0, 1, 1};
+  auto p = osao::sim::Particles::aos(&x[0][0], 4).types(t).radii(r).mask(m);
+  const osao_particles& c = p.c();
+  EXPECT_EQ(c.count, 4u);
+  EXPECT_EQ(c.real, OSAO_FLOAT64);
+  EXPECT_EQ(c.x, &x[0][0]);
+  EXPECT_EQ(c.y, &x[0][1]);
+  EXPECT_EQ(c.z, &x[0][2]);
+  EXPECT_EQ(c.position_stride, 24u);
+  EXPECT_EQ(c.type, t);
+  EXPECT_EQ(c.type_stride, sizeof(int32_t));
+  EXPECT_EQ(c.radius, r);
+  EXPECT_EQ(c.mask, m);
+  EXPECT_EQ(c.scalar, nullptr);
+
+  float fx[2] = {0, 1}, fy[2] = {0, 1}, fz[2] = {0, 1}, fs_[2] = {3, 4};
+  auto q = osao::sim::Particles::soa(fx, fy, fz, 2).scalars(fs_);
+  EXPECT_EQ(q.c().real, OSAO_FLOAT32);
+  EXPECT_EQ(q.c().position_stride, sizeof(float));
+  EXPECT_EQ(q.c().scalar, fs_);
+  EXPECT_THROW(q.radii(r), osao::sim::Error);                   // double radii, float positions
+  EXPECT_THROW(p.types(osao::sim::Strided<int32_t>::of(t, 3)),  // too few for 4 particles
+               osao::sim::Error);
+
+  struct Atom {
+    double pos[3];
+    int32_t type;
+  } atoms[3] = {};
+  auto s = osao::sim::Particles::strided(
+               osao::sim::Strided<double>::of(&atoms[0].pos[0], 3, sizeof(Atom)),
+               osao::sim::Strided<double>::of(&atoms[0].pos[1], 3, sizeof(Atom)),
+               osao::sim::Strided<double>::of(&atoms[0].pos[2], 3, sizeof(Atom)))
+               .types(osao::sim::Strided<int32_t>::of(&atoms[0].type, 3, sizeof(Atom)));
+  EXPECT_EQ(s.c().position_stride, sizeof(Atom));
+  EXPECT_EQ(s.c().type_stride, sizeof(Atom));
+  osao::sim::Strided<double> view =
+      osao::sim::Strided<double>::of(&atoms[0].pos[1], 3, sizeof(Atom));
+  atoms[2].pos[1] = 7;
+  EXPECT_EQ(view[2], 7);
+  EXPECT_EQ(view.size(), 3u);
+}
+
+TEST(CppWrapperBox, MirrorsTheCStruct) {
+  double lo[3] = {-1, -2, -3}, hi[3] = {1, 2, 3};
+  osao::sim::Box b(lo, hi, {true, false, true});
+  EXPECT_EQ(b.c().lo[1], -2);
+  EXPECT_EQ(b.c().hi[2], 3);
+  EXPECT_EQ(b.c().periodic[0], 1);
+  EXPECT_EQ(b.c().periodic[1], 0);
+}
+
+TEST(CppWrapperError, CarriesStatusAndMessage) {
+  osao::sim::Error e(OSAO_ERROR_IO, "cannot write");
+  EXPECT_EQ(e.status(), OSAO_ERROR_IO);
+  EXPECT_STREQ(e.what(), "cannot write");
+  EXPECT_STREQ(osao::sim::status_name(OSAO_ERROR_DECK), "OSAO_ERROR_DECK");
+}
+
+}  // namespace

@@ -1,0 +1,184 @@
+// Decks: comments, continuations, ${} substitution, quotes, and errors that say file, line,
+// column and what to do.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <map>
+#include <random>
+
+#include "deck.h"
+#include "settings.h"
+
+namespace osao {
+namespace {
+
+std::string deck_error(const std::string& text, const std::string& source = "run.deck") {
+  try {
+    Settings s;
+    apply_settings(tokenize_deck(text, source), s);
+  } catch (const DeckError& e) {
+    return e.what();
+  } catch (const SettingsError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+Settings parse_deck(const std::string& text) {
+  Settings s;
+  apply_settings(tokenize_deck(text, "test.deck"), s);
+  return s;
+}
+
+TEST(Deck, CommentsContinuationsQuotesAndEnvironment) {
+  setenv("OSAO_TEST_DIR", "/tmp/osao deck", 1);
+  Settings s = parse_deck(
+      "# a comment line\n"
+      "size 640 &   # continued\n"
+      "     480\n"
+      "zoom 2.5 view 70 10   # two settings on one line\n"
+      "output \"${OSAO_TEST_DIR}/run.*.png\"\n"
+      "\n"
+      "every 50\n");
+  EXPECT_EQ(s.width, 640);
+  EXPECT_EQ(s.height, 480);
+  EXPECT_EQ(s.view.zoom, 2.5);
+  EXPECT_EQ(s.view.theta, 70);
+  EXPECT_EQ(s.output, "/tmp/osao deck/run.*.png");
+  EXPECT_EQ(s.every, 50);
+}
+
+TEST(Deck, TokensKnowTheirLineAndColumn) {
+  auto t = tokenize_deck("size 1 2\n  zoom 3\n", "a.deck");
+  ASSERT_GE(t.size(), 6u);
+  EXPECT_EQ(t[0].where, "a.deck:1:1");
+  EXPECT_EQ(t[2].where, "a.deck:1:8");
+  EXPECT_EQ(t[4].text, "zoom");
+  EXPECT_EQ(t[4].where, "a.deck:2:3");
+}
+
+TEST(Deck, ErrorsSayWhereAndWhat) {
+  EXPECT_EQ(deck_error("size 64 64\n\n# x\n\n\n\nzom 2\n"),
+            "unknown keyword 'zom' at run.deck:7:1; did you mean 'zoom'?");
+  EXPECT_EQ(deck_error("zoom abc\n"),
+            "keyword 'zoom': the zoom factor must be a number, got "
+            "'abc' at run.deck:1:6");
+  EXPECT_EQ(deck_error("size 640\nzoom 2\n"),
+            "keyword 'size' needs the height in pixels after it at run.deck:1:6");
+  EXPECT_EQ(deck_error("size 100000 100000\n"),
+            "keyword 'size': the width in pixels 100000 is outside 1..16384 at run.deck:1:6");
+  EXPECT_EQ(deck_error("ao fragmnt\n"),
+            "keyword 'ao' takes fragment, vertex or off, got 'fragmnt' at run.deck:1:4; did you "
+            "mean 'fragment'?");
+  EXPECT_EQ(deck_error("color_by scalar virdis 0 1\n"),
+            "keyword 'color_by' takes viridis, plasma, coolwarm or grey, got 'virdis' at "
+            "run.deck:1:17; did you mean 'viridis'?");
+  EXPECT_EQ(deck_error("color_by scalar viridis 1 1\n"),
+            "keyword 'color_by': the range must have max > min at run.deck:1:27");
+  EXPECT_EQ(deck_error("every 0\n"),
+            "keyword 'every': the interval in steps 0 is outside 1..1000000000000 at "
+            "run.deck:1:7");
+  EXPECT_NE(deck_error("output frames/img.png\n").find("exactly one '*'"), std::string::npos);
+  EXPECT_EQ(deck_error("output frames/img.*\n"),
+            "keyword 'output': no image format for 'frames/img.*' at run.deck:1:8; end it in "
+            ".png, .jpg, .tif or .exr, or add `format png`");
+  unsetenv("OSAO_NOT_SET_ANYWHERE");
+  EXPECT_EQ(deck_error("output ${OSAO_NOT_SET_ANYWHERE}/a.*.png\n"),
+            "run.deck:1:8: environment variable OSAO_NOT_SET_ANYWHERE is not set; export it or "
+            "write the value itself");
+  EXPECT_EQ(deck_error("zoom 2 & view 1 2\n"),
+            "run.deck:1:8: '&' continues a line only at its end; put it last on the line");
+  EXPECT_EQ(deck_error("zoom 2 &"),
+            "run.deck:1:8: the deck ends after '&', which continues a line");
+  EXPECT_EQ(deck_error("output \"a.*.png\nzoom 2\n"),
+            "run.deck:1:8: a quote that is not closed on its line");
+  EXPECT_EQ(deck_error("zoom 2\x01\n"),
+            "run.deck:1:7: a control character (byte 1) in the deck; is this a text file?");
+  EXPECT_NE(deck_error(std::string(kMaxDeckBytes + 1, 'a')).find("at most 1048576"),
+            std::string::npos);
+}
+
+TEST(Deck, FormatReplacesTheExtension) {
+  Settings s = parse_deck("output run/img.*.png\nformat exr\n");
+  EXPECT_EQ(output_pattern(s), "run/img.*.exr");
+  s = parse_deck("format jpg output run/img.*\n");
+  EXPECT_EQ(output_pattern(s), "run/img.*.jpg");
+}
+
+// Every keyword the parser knows, with values, so that none is left untested.
+TEST(Deck, EveryKeywordParses) {
+  const std::map<std::string, std::string> samples = {
+      {"size", "320 200"},
+      {"view", "60 30"},
+      {"zoom", "1.5"},
+      {"up", "0 1 0"},
+      {"center", "s 0.5 0.5 0.5"},
+      {"projection", "persp 40"},
+      {"camera", "1 2 3 look_at 0 0 0 up 0 0 1 fov 30"},
+      {"background", "white"},
+      {"bgcolor", "black"},
+      {"color", "1 red"},
+      {"acolor", "2*3 \"#00ff00\""},
+      {"radius", "1 0.6"},
+      {"diameter", "2 1.2"},
+      {"adiam", "* 1.0"},
+      {"box", "yes 0.01"},
+      {"boxcolor", "gold"},
+      {"output", "x/y.*.png"},
+      {"depth", "no"},
+      {"ao_channel", "no"},
+      {"ao", "vertex"},
+      {"strength", "1.5"},
+      {"offset", "0.4"},
+      {"volume", "16 16 16"},
+      {"volume_gen", "gpu"},
+      {"splat", "voxel"},
+      {"shade", "color"},
+      {"every", "10"},
+      {"format", "png"},
+      {"on_error", "abort"},
+      {"max_failures", "3"},
+      {"log", "none"},
+      {"color_by", "scalar plasma -1 1"}};
+  for (const auto& k : setting_keywords()) {
+    auto it = samples.find(k);
+    ASSERT_NE(it, samples.end()) << "no sample values for keyword '" << k << "': add one";
+    EXPECT_NO_THROW(parse_deck(k + " " + it->second + "\n")) << k;
+  }
+  // In a deck '#' starts a comment: hex colours are quoted, or written 0xrrggbb.
+  EXPECT_EQ(parse_deck("color 1 0x0000ff\n").appearance.type_color[1][2], 1.0f);
+  Settings s = parse_deck("color_by scalar plasma -1 1\n");
+  EXPECT_TRUE(s.appearance.color_by_scalar);
+  EXPECT_EQ(s.appearance.colormap, Colormap::plasma);
+  EXPECT_EQ(s.appearance.scalar_min, -1);
+  EXPECT_EQ(parse_deck("on_error abort").on_error, ErrorPolicy::abort);
+}
+
+// Garbage never crashes the parser: it is a deck error or a settings error, nothing else.
+TEST(Deck, RandomGarbageIsRejectedCleanly) {
+  std::mt19937 rng(12345);
+  const std::vector<std::string> words = {
+      "size", "zoom", "view",   "&",       "#",     "${", "}",  "\"",      "*",      "1e999",
+      "-0",   "nan",  "output", "a.*.png", "color", "2*", "\n", "${HOME}", "camera", "look_at"};
+  for (int round = 0; round < 3000; ++round) {
+    std::string text;
+    int n = rng() % 20;
+    for (int k = 0; k < n; ++k) {
+      if (rng() % 4 == 0) {
+        text += char(rng() % 256);
+      } else {
+        text += words[rng() % words.size()];
+        text += rng() % 3 ? " " : "";
+      }
+    }
+    try {
+      Settings s;
+      apply_settings(tokenize_deck(text, "fuzz"), s);
+    } catch (const DeckError&) {
+    } catch (const SettingsError&) {
+    }
+  }
+}
+
+}  // namespace
+}  // namespace osao
