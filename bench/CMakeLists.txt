@@ -13,3 +13,6 @@ target_link_libraries(volume_bench PRIVATE osao_render)
 add_executable(write_scene write_scene.cpp)
 target_include_directories(write_scene PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(write_scene PRIVATE osao_render)
+
+add_executable(api_bench api_bench.cpp)
+target_link_libraries(api_bench PRIVATE osao::osao)
