@@ -100,11 +100,7 @@ int main(int argc, char** argv) {
   for (const auto& sc : scenes) {
     if (!only.empty() && std::find(only.begin(), only.end(), sc.name) == only.end()) continue;
     osao::scenes::Scene scene = sc.make();
-    osao::ParticleView view;
-    view.count = scene.count();
-    view.x = &scene.position[0], view.y = &scene.position[1], view.z = &scene.position[2];
-    view.position_stride = 24;
-    view.type = scene.type.data();
+    osao::ParticleView view = scene.view();
 
     osao::Settings settings;
     settings.width = width, settings.height = height;

@@ -6,6 +6,7 @@
 #include <random>
 #include <vector>
 
+#include "particles.h"
 #include "scene.h"
 
 namespace osao::scenes {
@@ -15,6 +16,15 @@ struct Scene {
   std::vector<int32_t> type;
   Box box;
   size_t count() const { return type.size(); }
+  // The scene's arrays as a simulation hands them over: x[i][3] of doubles, and types.
+  ParticleView view() const {
+    ParticleView v;
+    v.count = count();
+    v.x = &position[0], v.y = &position[1], v.z = &position[2];
+    v.position_stride = 24;
+    v.type = type.data();
+    return v;
+  }
 };
 
 // An fcc lattice of LJ density 0.8442 (lattice constant 1.6796) with about `n` atoms in a cube

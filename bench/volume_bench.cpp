@@ -63,11 +63,7 @@ int main(int argc, char** argv) {
   for (const char* kind : {"fcc", "random"}) {
     osao::scenes::Scene scene =
         std::string(kind) == "fcc" ? osao::scenes::fcc_block(n) : osao::scenes::random_gas(n);
-    osao::ParticleView view;
-    view.count = scene.count();
-    view.x = &scene.position[0], view.y = &scene.position[1], view.z = &scene.position[2];
-    view.position_stride = 24;
-    view.type = scene.type.data();
+    osao::ParticleView view = scene.view();
     osao::Appearance look;
     std::vector<osao::Sphere> spheres;
     osao::SplatScratch scratch;

@@ -201,11 +201,7 @@ TEST(Render, AutoFramingKeepsEveryParticleInside) {
 
 TEST(Render, OcclusionCullingLeavesThePictureUnchanged) {
   for (const auto& scene : {scenes::fcc_block(40000), scenes::random_gas(40000)}) {
-    ParticleView view;
-    view.count = scene.count();
-    view.x = &scene.position[0], view.y = &scene.position[1], view.z = &scene.position[2];
-    view.position_stride = 24;
-    view.type = scene.type.data();
+    ParticleView view = scene.view();
     std::vector<Sphere> s;
     Bounds b = pack_spheres(view, Appearance{}, s);
     ViewSettings v;
