@@ -15,6 +15,7 @@
 #include "deck.h"
 #include "image_io.h"
 #include "osao/osao.h"
+#include "parallel.h"
 #include "pipeline.h"
 #include "settings.h"
 
@@ -57,9 +58,11 @@ struct osao_context {
   osao::Settings settings;
   std::string pattern;  // the output pattern with `format` applied
   std::unique_ptr<osao::FramePipeline> pipeline;
+  std::unique_ptr<osao::MpiCollectives> mpi;  // more than one rank
   bool use_mpi = false;
   MPI_Comm comm = MPI_COMM_NULL;
   int rank = 0;
+  size_t global_count = 0;  // particles of the last frame, over all ranks
 
   bool enabled = true;  // false once rendering has switched itself off
   int consecutive_failures = 0;
@@ -159,11 +162,7 @@ void initialize(osao_context& c, const char* deck_file, const char* deck_text, i
     if (MPI_Comm_rank(c.comm, &c.rank) != MPI_SUCCESS ||
         MPI_Comm_size(c.comm, &size) != MPI_SUCCESS)
       throw Failure{OSAO_ERROR_MPI, "the communicator passed to osao_initialize is not valid"};
-    if (size > 1)
-      throw Failure{OSAO_ERROR_MPI,
-                    "this osao renders on one MPI rank; the run has " + std::to_string(size) +
-                        " (the global volume and image compositing across ranks are not built "
-                        "yet): run on one rank or give osao a communicator of one rank"};
+    if (size > 1) c.mpi = std::make_unique<osao::MpiCollectives>(c.comm);
   }
   std::string source;
   std::string text = deck_text_for_all(c, deck_file, deck_text, source);
@@ -185,18 +184,32 @@ void initialize(osao_context& c, const char* deck_file, const char* deck_text, i
     c.own_log = true;
   }
   fs::path dir = fs::path(c.pattern).parent_path();
+  osao_status io = OSAO_OK;
+  std::string io_why;
   if (c.rank == 0) {
-    check_output_directory(dir);
-    c.manifest_path = ((dir.empty() ? fs::path(".") : dir) / "manifest.jsonl").string();
-    c.manifest.open(c.manifest_path, std::ios::app);
-    if (!c.manifest)
-      throw Failure{OSAO_ERROR_IO, "cannot write the manifest '" + c.manifest_path + "'"};
+    try {
+      check_output_directory(dir);
+      c.manifest_path = ((dir.empty() ? fs::path(".") : dir) / "manifest.jsonl").string();
+      c.manifest.open(c.manifest_path, std::ios::app);
+      if (!c.manifest)
+        throw Failure{OSAO_ERROR_IO, "cannot write the manifest '" + c.manifest_path + "'"};
+    } catch (const Failure& f) {
+      io = f.status, io_why = f.message;
+    }
   }
+  if (c.mpi ? !c.mpi->agree(io == OSAO_OK, io, io_why) : io != OSAO_OK) throw Failure{io, io_why};
+  // One GPU per rank of a node (EGL device local rank mod device count).
+  osao_status status = OSAO_OK;
+  std::string why;
   try {
-    c.pipeline = std::make_unique<osao::FramePipeline>(s);
+    c.pipeline =
+        std::make_unique<osao::FramePipeline>(s, c.mpi ? osao::node_local_rank(c.comm) : 0);
   } catch (const std::exception& e) {
-    throw Failure{OSAO_ERROR_GL, e.what()};
+    status = OSAO_ERROR_GL;
+    why = e.what();
   }
+  if (c.mpi ? !c.mpi->agree(status == OSAO_OK, status, why) : status != OSAO_OK)
+    throw Failure{status, why};
   if (c.rank == 0 && c.log) {
     const auto& ctx = c.pipeline->renderer().context();
     std::fprintf(c.log, "osao: rendering every %lld steps to %s (%s, %s)\n", s.every,
@@ -253,37 +266,77 @@ osao::Box box_of(const osao_box& b) {
 // One rendered frame: picture, file, manifest line, progress line. Throws Failure.
 void render_frame(osao_context& c, int64_t step, double time, const osao_particles& particles,
                   const osao_box* box) {
-  osao::ParticleView view = view_of(particles, c.settings);
+  const std::string at = "step " + std::to_string(step) + ": ";
+  // Under MPI every stage ends in an agreement, so a rank that fails never leaves the others
+  // waiting in a collective; all of them return the failing rank's status and message.
+  osao_status status = OSAO_OK;
+  std::string why;
+  auto settle = [&] {
+    bool ok = status == OSAO_OK;
+    if (c.mpi ? !c.mpi->agree(ok, status, why) : !ok) throw Failure{status, at + why};
+  };
+  osao::ParticleView view;
   osao::Box simulation_box;
-  if (box) simulation_box = box_of(*box);
-  const osao::FrameImage* image = nullptr;
   try {
-    image = &c.pipeline->render(view, box ? &simulation_box : nullptr);
-  } catch (const std::exception& e) {
-    throw Failure{OSAO_ERROR_GL, std::string("step ") + std::to_string(step) + ": " + e.what()};
+    view = view_of(particles, c.settings);
+    if (box) simulation_box = box_of(*box);
+  } catch (const Failure& f) {
+    status = f.status, why = f.message;
   }
+  settle();
+  unsigned long long count = particles.count;
+  if (c.mpi)
+    MPI_Reduce(c.rank == 0 ? MPI_IN_PLACE : &count, &count, 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, 0,
+               c.comm);
+  c.global_count = count;
+  osao::FrameImage* image = nullptr;
+  try {
+    // The pipeline's image is reused frame to frame; compositing overwrites it on rank 0.
+    image = const_cast<osao::FrameImage*>(
+        &c.pipeline->render(view, box ? &simulation_box : nullptr, c.mpi.get()));
+  } catch (const osao::OtherRankFailed&) {
+    // the failing rank brings the message to the agreement
+  } catch (const std::exception& e) {
+    status = OSAO_ERROR_GL, why = e.what();
+  }
+  if (!image && status == OSAO_OK && c.mpi) {
+    // Another rank failed inside the pipeline: agree on its message.
+    osao_status s = OSAO_OK;
+    std::string w;
+    c.mpi->agree(true, s, w);
+    throw Failure{s == OSAO_OK ? OSAO_ERROR_MPI : s, at + w};
+  }
+  settle();
   const auto& t = c.pipeline->times();
   double volume_ms = t.pack + t.gpu.volume;
   double draw_ms = t.gpu.cull + t.gpu.upload + t.gpu.draw + t.gpu.read_back;
-  double composite_ms = 0;  // one rank: nothing to composite
-  if (c.rank != 0) return;
+  double composite_ms = 0;
+  if (c.mpi) {
+    c.mpi->composite(*image, c.settings.ambient_channel);
+    composite_ms = c.mpi->composite_ms;
+  }
   std::string name = osao::output_name(c.pattern, step);
   auto t0 = Clock::now();
-  try {
-    osao::ImageWriteOptions options;
-    options.depth_channel = c.settings.depth_channel;
-    options.ambient_channel = c.settings.ambient_channel;
-    osao::write_image(name, *image, options);
-  } catch (const std::exception& e) {
-    throw Failure{OSAO_ERROR_IO, std::string("step ") + std::to_string(step) + ": " + e.what()};
+  if (c.rank == 0) {
+    try {
+      osao::ImageWriteOptions options;
+      options.depth_channel = c.settings.depth_channel;
+      options.ambient_channel = c.settings.ambient_channel;
+      osao::write_image(name, *image, options);
+    } catch (const std::exception& e) {
+      status = OSAO_ERROR_IO, why = e.what();
+    }
   }
+  settle();
+  if (c.rank != 0) return;
   double write_ms = seconds_since(t0) * 1e3;
+  size_t frame_particles = c.global_count;
   char line[512];
   std::snprintf(line, sizeof line,
                 "{\"step\":%lld,\"time\":%.9g,\"file\":\"%s\",\"particles\":%zu,\"ms\":"
                 "{\"volume\":%.2f,\"draw\":%.2f,\"composite\":%.2f,\"write\":%.2f}}",
                 (long long)step, time, json_escape(fs::path(name).filename().string()).c_str(),
-                particles.count, volume_ms, draw_ms, composite_ms, write_ms);
+                frame_particles, volume_ms, draw_ms, composite_ms, write_ms);
   c.manifest << line << '\n' << std::flush;
   if (!c.manifest) {
     c.manifest.clear();
@@ -294,7 +347,7 @@ void render_frame(osao_context& c, int64_t step, double time, const osao_particl
     std::fprintf(c.log,
                  "osao: step %lld: %zu particles, ms volume %.1f draw %.1f composite %.1f write "
                  "%.1f -> %s\n",
-                 (long long)step, particles.count, volume_ms, draw_ms, composite_ms, write_ms,
+                 (long long)step, frame_particles, volume_ms, draw_ms, composite_ms, write_ms,
                  name.c_str());
     std::fflush(c.log);
   }

@@ -13,15 +13,14 @@ double ms_since(Clock::time_point t) {
 }
 }  // namespace
 
-double typical_radius(const ParticleView& p, const Appearance& a) {
+void radius_sample(const ParticleView& p, const Appearance& a, double out[2]) {
   auto type_radius = [&](int32_t t) {
     return t >= 0 && size_t(t) < a.type_radius.size() && a.type_radius[t] > 0 ? a.type_radius[t]
                                                                               : a.default_radius;
   };
-  if (p.count == 0) return a.default_radius;
+  out[0] = out[1] = 0;
+  if (p.count == 0) return;
   const size_t samples = std::min<size_t>(p.count, 1024), step = p.count / samples;
-  double sum = 0;
-  size_t n = 0;
   for (size_t k = 0; k < samples; ++k) {
     size_t i = k * step;
     double r;
@@ -34,9 +33,8 @@ double typical_radius(const ParticleView& p, const Appearance& a) {
                                    reinterpret_cast<const char*>(p.type) + i * p.type_stride)
                              : 1);
     }
-    if (std::isfinite(r) && r > 0) sum += r, ++n;
+    if (std::isfinite(r) && r > 0) out[0] += r, out[1] += 1;
   }
-  return n ? sum / n : a.default_radius;
 }
 
 FramePipeline::FramePipeline(const Settings& settings, int device_index)
@@ -45,46 +43,86 @@ FramePipeline::FramePipeline(const Settings& settings, int device_index)
   settings_.style.read_ambient = settings_.ambient_channel;
 }
 
-const FrameImage& FramePipeline::render(const ParticleView& particles, const Box* box) {
+const FrameImage& FramePipeline::render(const ParticleView& particles, const Box* box,
+                                        Collectives* collectives) {
   const Settings& s = settings_;
   const bool ao = s.style.ao != AoMode::off;
   const bool cpu_volume = ao && s.volume_gen == VolumeGenerator::cpu;
+  // Work of this rank that may fail runs guarded; the failure is rethrown after the next
+  // collective, which every rank reaches.
+  std::exception_ptr failure;
+  auto guarded = [&](auto&& work) {
+    if (failure) return;
+    try {
+      work();
+    } catch (...) {
+      failure = std::current_exception();
+    }
+  };
+  auto agreed = [&](bool all_ok) {
+    if (failure) std::rethrow_exception(failure);
+    if (!all_ok) throw OtherRankFailed();
+  };
 
-  // The volume's domain is the box; without one, the particles' bounds, which a first pass finds.
-  Box domain;
-  Bounds bounds;
-  if (box) {
-    domain = *box;
-  } else if (cpu_volume) {
-    bounds = pack_spheres(particles, s.appearance, spheres_);
-    domain.lo = bounds.lo, domain.hi = bounds.hi;
-  }
   auto t0 = Clock::now();
-  if (cpu_volume && (box || !bounds.empty())) {
-    volume_.grid =
-        make_volume_grid(domain, typical_radius(particles, s.appearance), s.volume_cells, s.splat);
-    bounds = pack_spheres(particles, s.appearance, spheres_, &volume_, 1, &scratch_);
-  } else {
-    bounds = pack_spheres(particles, s.appearance, spheres_);
-    if (!box) domain.lo = bounds.lo, domain.hi = bounds.hi;
+  // First pass: this rank's spheres and bounds (and, with AO on the CPU and a box, the volume in
+  // the same pass: the box is the domain, known before the bounds).
+  const bool splat_now = cpu_volume && box && !collectives;
+  double radius[2] = {0, 0};
+  Bounds bounds;
+  guarded([&] {
+    radius_sample(particles, s.appearance, radius);
+    if (splat_now) {
+      volume_.grid = make_volume_grid(*box, radius[1] > 0 ? radius[0] / radius[1] : 0.5,
+                                      s.volume_cells, s.splat);
+      bounds = pack_spheres(particles, s.appearance, spheres_, &volume_, 1, &scratch_);
+    } else {
+      bounds = pack_spheres(particles, s.appearance, spheres_);
+    }
+  });
+  Bounds global = bounds;
+  agreed(collectives ? collectives->reduce_bounds(!failure, global, radius) : true);
+
+  // The volume's domain is the box; without one, the (global) particle bounds.
+  Box domain;
+  if (box)
+    domain = *box;
+  else if (!global.empty())
+    domain.lo = global.lo, domain.hi = global.hi;
+  const double mean_radius = radius[1] > 0 ? radius[0] / radius[1] : s.appearance.default_radius;
+  const bool have_volume = ao && !global.empty();
+  if (have_volume && cpu_volume && !splat_now) {
+    guarded([&] {
+      volume_.grid = make_volume_grid(domain, mean_radius, s.volume_cells, s.splat);
+      pack_spheres(particles, s.appearance, spheres_, &volume_, 1, &scratch_);
+    });
+    if (collectives) agreed(collectives->reduce_volume(!failure, volume_.density));
   }
+  agreed(true);
   times_.pack = ms_since(t0);
 
-  if (cpu_volume && !bounds.empty()) {
+  if (have_volume && cpu_volume) {
     renderer_.set_volume(volume_);
-  } else if (ao && !bounds.empty()) {
-    VolumeGrid grid =
-        make_volume_grid(domain, typical_radius(particles, s.appearance), s.volume_cells, s.splat);
+  } else if (have_volume) {
+    VolumeGrid grid = make_volume_grid(domain, mean_radius, s.volume_cells, s.splat);
     renderer_.build_volume(spheres_.data(), spheres_.size(), grid);
+    if (collectives) {
+      // Each GPU holds its own rank's volume: sum them, then shade with the global one.
+      volume_.grid = grid;
+      volume_.density = renderer_.read_volume();
+      agreed(collectives->reduce_volume(true, volume_.density));
+      renderer_.set_volume(volume_);
+    }
   }
 
   Box framing = domain;
-  if (!box && !bounds.empty()) framing.lo = bounds.lo, framing.hi = bounds.hi;
+  if (!box && !global.empty()) framing.lo = global.lo, framing.hi = global.hi;
   Camera camera = make_camera(s.view, framing, s.width, s.height);
   RenderStyle style = s.style;
-  if (bounds.empty()) style.ao = AoMode::off;
+  if (!have_volume) style.ao = AoMode::off;
+  if (collectives) style.read_depth = true;  // compositing needs it
   const FrameImage& image =
-      renderer_.render(spheres_.data(), spheres_.size(), bounds, camera, style, box);
+      renderer_.render(spheres_.data(), spheres_.size(), global, camera, style, box);
   times_.gpu = renderer_.times();
   return image;
 }

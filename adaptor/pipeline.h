@@ -3,6 +3,7 @@
 // in-situ adaptor, so both make the same picture from the same settings.
 #pragma once
 
+#include <stdexcept>
 #include <vector>
 
 #include "particles.h"
@@ -16,14 +17,36 @@ struct FrameTimes {
   StageTimes gpu;   // volume upload or build, cull, upload, draw, read back
 };
 
+// What the ranks of a parallel run agree on within a frame (implemented with MPI by the
+// adaptor; absent for one process). Each call also tells whether this rank's part so far
+// succeeded, and returns whether every rank's did, so that no rank is left waiting in a
+// collective for one that failed.
+class Collectives {
+ public:
+  virtual ~Collectives() = default;
+  // The union of the bounds, and sums of `radius` {sum of radii, count}.
+  virtual bool reduce_bounds(bool ok, Bounds& bounds, double radius[2]) = 0;
+  // The sum of every rank's density volume, in place.
+  virtual bool reduce_volume(bool ok, std::vector<float>& density) = 0;
+};
+
+// Thrown on every rank when another rank failed in a frame.
+struct OtherRankFailed : std::runtime_error {
+  OtherRankFailed() : std::runtime_error("another MPI rank failed this frame (it reports why)") {}
+};
+
 class FramePipeline {
  public:
   explicit FramePipeline(const Settings& settings, int device_index = 0);
 
   // Renders this frame's particles. `box`: the simulation box, if there is one (framing,
   // volume domain, periodic wrap, outline); else the particles' bounds frame the picture.
-  // The picture stays valid until the next call.
-  const FrameImage& render(const ParticleView& particles, const Box* box);
+  // With `collectives`, the bounds and the volume are global (every rank's particles), so all
+  // ranks use the same camera and depth range and shade with the same occlusion; the picture
+  // holds this rank's particles only, with depth, ready for compositing. The picture stays
+  // valid until the next call.
+  const FrameImage& render(const ParticleView& particles, const Box* box,
+                           Collectives* collectives = nullptr);
 
   const FrameTimes& times() const { return times_; }
   SphereRenderer& renderer() { return renderer_; }
@@ -38,8 +61,8 @@ class FramePipeline {
   FrameTimes times_;
 };
 
-// A radius typical of the particles (the mean over an even sample), for the automatic volume
-// resolution.
-double typical_radius(const ParticleView& particles, const Appearance& appearance);
+// Radii of an even sample of the particles, {sum, count}: their mean sets the automatic volume
+// resolution (summed over ranks in parallel runs, so that all pick the same grid).
+void radius_sample(const ParticleView& particles, const Appearance& appearance, double out[2]);
 
 }  // namespace osao

@@ -38,3 +38,38 @@ add_test(NAME package_consumer
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 set_tests_properties(package_consumer PROPERTIES LABELS unit)
+
+# MPI: the picture and the volume from 2, 3 and 4 ranks equal those from one rank.
+find_program(OSAO_MPIEXEC NAMES mpiexec mpirun)
+if(OSAO_MPIEXEC)
+  add_executable(mpi_render mpi_render.cpp)
+  target_link_libraries(mpi_render PRIVATE osao_adaptor osao_render MPI::MPI_C)
+  add_executable(mpi_compare mpi_compare.cpp)
+  target_link_libraries(mpi_compare PRIVATE OpenImageIO::OpenImageIO)
+  set(OSAO_MPI_OUT ${CMAKE_CURRENT_BINARY_DIR}/output/mpi)
+  # Open MPI refuses root and more ranks than cores unless told.
+  set(OSAO_MPI_FLAGS --allow-run-as-root --oversubscribe)
+  set(cases "1 slabs" "2 slabs" "3 slabs" "4 slabs" "4 empty" "4 one")
+  foreach(case ${cases})
+    separate_arguments(parts UNIX_COMMAND "${case}")
+    list(GET parts 0 ranks)
+    list(GET parts 1 mode)
+    add_test(NAME mpi_render_${ranks}_${mode}
+      COMMAND ${OSAO_MPIEXEC} ${OSAO_MPI_FLAGS} -n ${ranks} $<TARGET_FILE:mpi_render>
+        ${OSAO_MPI_OUT}/${ranks}_${mode} ${mode})
+    set_tests_properties(mpi_render_${ranks}_${mode} PROPERTIES LABELS mpi TIMEOUT 120
+      FIXTURES_SETUP mpi_${ranks}_${mode})
+    if(NOT ranks EQUAL 1)
+      # Tolerance: the reduced volume equals the serial one to float rounding (a few ulps),
+      # which can move an 8-bit colour by one unit where a value sits on a rounding edge
+      # (measured: no pixel differs at all).
+      add_test(NAME mpi_image_${ranks}_${mode}
+        COMMAND mpi_compare ${OSAO_MPI_OUT}/1_slabs/f.000000000.png
+          ${OSAO_MPI_OUT}/${ranks}_${mode}/f.000000000.png 1 5)
+      set_tests_properties(mpi_image_${ranks}_${mode} PROPERTIES LABELS mpi
+        FIXTURES_REQUIRED "mpi_1_slabs;mpi_${ranks}_${mode}")
+    endif()
+  endforeach()
+else()
+  message(WARNING "mpiexec not found (Debian package openmpi-bin): the MPI tests are not built")
+endif()

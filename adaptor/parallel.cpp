@@ -1,0 +1,143 @@
+#include "parallel.h"
+
+#include <chrono>
+#include <climits>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+namespace osao {
+
+namespace {
+
+double ms_since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+}
+
+// One pixel as it travels: depth first, so the operator can compare it.
+struct Fragment {
+  float depth;    // +infinity: background
+  uint32_t rgba;  // packed as the picture stores it
+  float ambient;  // only sent when the ambient channel is written
+};
+
+// Nearer wins; equal depths fall to the smaller colour: commutative and associative.
+inline bool nearer(float da, uint32_t ca, float db, uint32_t cb) {
+  return da < db || (da == db && ca < cb);
+}
+
+void closest_short(void* in, void* inout, int* len, MPI_Datatype*) {
+  auto* a = static_cast<const Fragment*>(in);  // 8-byte fragments: depth, colour
+  auto* b = static_cast<Fragment*>(inout);
+  const size_t stride = 8;
+  for (int i = 0; i < *len; ++i) {
+    auto* pa = reinterpret_cast<const unsigned char*>(a) + i * stride;
+    auto* pb = reinterpret_cast<unsigned char*>(b) + i * stride;
+    float da, db;
+    uint32_t ca, cb;
+    std::memcpy(&da, pa, 4), std::memcpy(&ca, pa + 4, 4);
+    std::memcpy(&db, pb, 4), std::memcpy(&cb, pb + 4, 4);
+    if (nearer(da, ca, db, cb)) std::memcpy(pb, pa, stride);
+  }
+}
+
+void closest_long(void* in, void* inout, int* len, MPI_Datatype*) {
+  auto* a = static_cast<const Fragment*>(in);
+  auto* b = static_cast<Fragment*>(inout);
+  for (int i = 0; i < *len; ++i)
+    if (nearer(a[i].depth, a[i].rgba, b[i].depth, b[i].rgba)) b[i] = a[i];
+}
+
+}  // namespace
+
+MpiCollectives::MpiCollectives(MPI_Comm comm) : comm_(comm) {
+  MPI_Comm_rank(comm_, &rank);
+  MPI_Comm_size(comm_, &size);
+}
+
+bool MpiCollectives::reduce_bounds(bool ok, Bounds& b, double radius[2]) {
+  // One MAX reduction: the failure flag, -lo (for the minimum) and hi.
+  double m[7] = {ok ? 0.0 : 1.0, -b.lo[0], -b.lo[1], -b.lo[2], b.hi[0], b.hi[1], b.hi[2]};
+  MPI_Allreduce(MPI_IN_PLACE, m, 7, MPI_DOUBLE, MPI_MAX, comm_);
+  MPI_Allreduce(MPI_IN_PLACE, radius, 2, MPI_DOUBLE, MPI_SUM, comm_);
+  for (int a = 0; a < 3; ++a) b.lo[a] = -m[1 + a], b.hi[a] = m[4 + a];
+  return m[0] == 0;
+}
+
+bool MpiCollectives::reduce_volume(bool ok, std::vector<float>& density) {
+  auto t = std::chrono::steady_clock::now();
+  int failed = ok ? 0 : 1;
+  MPI_Allreduce(MPI_IN_PLACE, &failed, 1, MPI_INT, MPI_MAX, comm_);
+  if (failed) return false;
+  // Every rank built the same grid from the same global bounds and radius: same size.
+  MPI_Allreduce(MPI_IN_PLACE, density.data(), int(density.size()), MPI_FLOAT, MPI_SUM, comm_);
+  volume_ms = ms_since(t);
+  return true;
+}
+
+bool MpiCollectives::agree(bool ok, osao_status& status, std::string& message) {
+  int first = ok ? INT_MAX : rank;
+  MPI_Allreduce(MPI_IN_PLACE, &first, 1, MPI_INT, MPI_MIN, comm_);
+  if (first == INT_MAX) return true;
+  int s = int(status);
+  unsigned long long n = message.size();
+  MPI_Bcast(&s, 1, MPI_INT, first, comm_);
+  MPI_Bcast(&n, 1, MPI_UNSIGNED_LONG_LONG, first, comm_);
+  message.resize(n);
+  if (n) MPI_Bcast(message.data(), int(n), MPI_CHAR, first, comm_);
+  status = osao_status(s);
+  if (first != rank && rank == 0) message = "rank " + std::to_string(first) + ": " + message;
+  return false;
+}
+
+void MpiCollectives::composite(FrameImage& image, bool ambient) {
+  auto t = std::chrono::steady_clock::now();
+  const size_t pixels = size_t(image.width) * image.height;
+  const size_t bytes = ambient ? sizeof(Fragment) : 8;
+  const size_t per_rank = (pixels + size - 1) / size;  // the last piece is padded
+  send_.assign(per_rank * size * bytes, 0);
+  const float background = std::numeric_limits<float>::infinity();
+  for (size_t i = 0; i < per_rank * size; ++i) {
+    unsigned char* p = &send_[i * bytes];
+    float d = i < pixels ? image.depth[i] : background;
+    uint32_t c = 0;
+    if (i < pixels) std::memcpy(&c, &image.rgba[4 * i], 4);
+    std::memcpy(p, &d, 4), std::memcpy(p + 4, &c, 4);
+    if (ambient) {
+      float a = i < pixels ? image.ambient[i] : 0.0f;
+      std::memcpy(p + 8, &a, 4);
+    }
+  }
+  MPI_Datatype type;
+  MPI_Type_contiguous(int(bytes), MPI_BYTE, &type);
+  MPI_Type_commit(&type);
+  MPI_Op op;
+  MPI_Op_create(ambient ? closest_long : closest_short, /*commute=*/1, &op);
+  piece_.resize(per_rank * bytes);
+  MPI_Reduce_scatter_block(send_.data(), piece_.data(), int(per_rank), type, op, comm_);
+  if (rank == 0) gathered_.resize(per_rank * size * bytes);
+  MPI_Gather(piece_.data(), int(per_rank), type, gathered_.data(), int(per_rank), type, 0, comm_);
+  MPI_Op_free(&op);
+  MPI_Type_free(&type);
+  if (rank == 0) {
+    for (size_t i = 0; i < pixels; ++i) {
+      const unsigned char* p = &gathered_[i * bytes];
+      std::memcpy(&image.depth[i], p, 4);
+      std::memcpy(&image.rgba[4 * i], p + 4, 4);
+      if (ambient) std::memcpy(&image.ambient[i], p + 8, 4);
+    }
+  }
+  composite_ms = ms_since(t);
+}
+
+int node_local_rank(MPI_Comm comm) {
+  MPI_Comm node;
+  int local = 0;
+  if (MPI_Comm_split_type(comm, MPI_COMM_TYPE_SHARED, 0, MPI_INFO_NULL, &node) == MPI_SUCCESS) {
+    MPI_Comm_rank(node, &local);
+    MPI_Comm_free(&node);
+  }
+  return local;
+}
+
+}  // namespace osao

@@ -1,0 +1,45 @@
+// MPI for a frame: the global bounds and density volume (Collectives), agreement on failures,
+// and sort-last depth compositing of the ranks' pictures onto rank 0.
+#pragma once
+
+#include <mpi.h>
+
+#include <string>
+#include <vector>
+
+#include "frame.h"
+#include "osao/osao.h"
+#include "pipeline.h"
+
+namespace osao {
+
+class MpiCollectives : public Collectives {
+ public:
+  explicit MpiCollectives(MPI_Comm comm);
+  bool reduce_bounds(bool ok, Bounds& bounds, double radius[2]) override;
+  bool reduce_volume(bool ok, std::vector<float>& density) override;
+
+  // Every rank says whether its part succeeded; if one did not, every rank gets the status and
+  // message of the lowest failing rank and false. One allreduce when all is well.
+  bool agree(bool ok, osao_status& status, std::string& message);
+
+  // Depth compositing: every rank holds a picture of its own particles with depth (and the
+  // ambient factor when `ambient`); afterwards rank 0 holds the picture of all, the nearest
+  // fragment winning at each pixel (ties: the smaller packed colour, so the result does not
+  // depend on the number or order of ranks). MPI_Reduce_scatter_block with a commutative
+  // operator, then one gather of the pieces: each rank sends about one picture in total.
+  void composite(FrameImage& image, bool ambient);
+
+  // Milliseconds of the last reductions.
+  double volume_ms = 0, composite_ms = 0;
+  int rank = 0, size = 1;
+
+ private:
+  MPI_Comm comm_;
+  std::vector<unsigned char> send_, piece_, gathered_;
+};
+
+// The rank's index among the ranks on its node (to pick one GPU each).
+int node_local_rank(MPI_Comm comm);
+
+}  // namespace osao

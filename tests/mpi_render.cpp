@@ -1,0 +1,140 @@
+// Run under mpiexec: renders one frame of a fixed scene whose particles are split over the
+// ranks, through the C API (rank 0 writes OUT/f.000000000.png), and checks on rank 0 that the
+// reduced density volume equals the volume of all particles computed alone.
+// Usage: mpi_render OUT slabs|empty|one
+//   slabs: rank r holds the particles of the r-th slab in x (boundary particles included)
+//   empty: the same, but rank 1's slab goes to rank 0, so rank 1 holds none
+//   one:   every particle on the last rank
+#include <mpi.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "osao/osao.h"
+#include "parallel.h"
+#include "particles.h"
+#include "pipeline.h"
+
+namespace {
+
+struct Scene {
+  std::vector<double> xyz;
+  std::vector<int32_t> type;
+  osao_box box{{0, 0, 0}, {24, 16, 12}, {1, 1, 0}};
+};
+
+// A dense random liquid with a cavity, plus particles exactly on the slab boundaries of every
+// rank count from 1 to 4, and particles straddling the periodic faces.
+Scene make_scene() {
+  Scene s;
+  std::mt19937_64 rng(2024);
+  std::uniform_real_distribution<double> u(0, 1);
+  while (s.type.size() < 3000) {
+    double x = 24 * u(rng), y = 16 * u(rng), z = 1 + 10 * u(rng);
+    if ((x - 12) * (x - 12) + (y - 8) * (y - 8) + (z - 6) * (z - 6) < 16) continue;
+    for (double v : {x, y, z}) s.xyz.push_back(v);
+    s.type.push_back(1 + int(s.type.size() % 3));
+  }
+  for (double x : {0.0, 6.0, 8.0, 12.0, 16.0, 18.0, 23.999})
+    for (int k = 0; k < 12; ++k) {
+      for (double v : {x, 1.0 + k * 1.2, 11.5}) s.xyz.push_back(v);
+      s.type.push_back(4);
+    }
+  return s;
+}
+
+int owner(double x, int size, const std::string& mode) {
+  if (mode == "one") return size - 1;
+  int r = std::min(size - 1, int(x / 24.0 * size));
+  if (mode == "empty" && size > 1 && r == 1) r = 0;
+  return r;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  MPI_Init(&argc, &argv);
+  int rank = 0, size = 1;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  if (argc < 3) {
+    if (rank == 0) std::fprintf(stderr, "usage: mpi_render OUT slabs|empty|one\n");
+    MPI_Abort(MPI_COMM_WORLD, 2);
+  }
+  std::string out = argv[1], mode = argv[2];
+  Scene all = make_scene();
+  Scene mine;
+  mine.box = all.box;
+  for (size_t i = 0; i < all.type.size(); ++i)
+    if (owner(all.xyz[3 * i], size, mode) == rank) {
+      for (int a = 0; a < 3; ++a) mine.xyz.push_back(all.xyz[3 * i + a]);
+      mine.type.push_back(all.type[i]);
+    }
+  osao_particles p{};
+  p.count = mine.type.size();
+  p.real = OSAO_FLOAT64;
+  p.x = mine.xyz.data(), p.y = mine.xyz.data() + 1, p.z = mine.xyz.data() + 2;
+  p.position_stride = 24;
+  p.type = mine.type.data(), p.type_stride = 4;
+
+  const std::string deck =
+      "every 1 size 320 240 view 70 20 zoom 1.6 box yes log none\n"
+      "ao fragment output " +
+      out + "/f.*.png\n";
+  osao_context* c = nullptr;
+  int failed = 0;
+  if (osao_initialize(nullptr, deck.c_str(), MPI_Comm_c2f(MPI_COMM_WORLD), &c) != OSAO_OK) {
+    std::fprintf(stderr, "rank %d: %s\n", rank, osao_last_error(nullptr));
+    failed = 1;
+  } else if (osao_execute(c, 0, 0.0, &p, &all.box) != OSAO_OK) {
+    failed = 1;
+  }
+  osao_finalize(c);
+
+  // The reduced volume against the volume of all particles on one rank.
+  osao::Settings settings;
+  osao::apply_settings(std::vector<std::string>{"ao", "fragment"}, settings);
+  osao::FramePipeline pipeline(settings);
+  osao::MpiCollectives collectives(MPI_COMM_WORLD);
+  osao::Box box;
+  for (int a = 0; a < 3; ++a)
+    box.lo[a] = all.box.lo[a], box.hi[a] = all.box.hi[a], box.periodic[a] = all.box.periodic[a];
+  osao::ParticleView view;
+  view.count = mine.type.size();
+  view.x = mine.xyz.data(), view.y = mine.xyz.data() + 1, view.z = mine.xyz.data() + 2;
+  view.position_stride = 24;
+  view.type = mine.type.data();
+  pipeline.render(view, &box, &collectives);
+  if (rank == 0) {
+    osao::FramePipeline alone(settings);
+    osao::ParticleView every = view;
+    every.count = all.type.size();
+    every.x = all.xyz.data(), every.y = all.xyz.data() + 1, every.z = all.xyz.data() + 2;
+    every.type = all.type.data();
+    alone.render(every, &box);
+    const auto& a = alone.volume().density;
+    const auto& b = pipeline.volume().density;
+    double worst = 0, total = 0;
+    if (a.size() != b.size()) {
+      std::fprintf(stderr, "volume sizes differ: %zu and %zu\n", a.size(), b.size());
+      failed = 1;
+    } else {
+      for (size_t v = 0; v < a.size(); ++v) {
+        worst = std::max(worst, double(std::abs(a[v] - b[v])));
+        total += a[v];
+      }
+      // Float sums of the same terms in another order: a few ulps of the largest voxel.
+      double largest = *std::max_element(a.begin(), a.end());
+      std::printf("%d ranks (%s): volume %zu voxels, max |difference| %.3g (largest voxel %.3g)\n",
+                  size, mode.c_str(), a.size(), worst, largest);
+      if (worst > 1e-5 * largest) failed = 1;
+    }
+  }
+  MPI_Allreduce(MPI_IN_PLACE, &failed, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+  MPI_Finalize();
+  return failed;
+}
