@@ -16,3 +16,6 @@ target_link_libraries(write_scene PRIVATE osao_render)
 
 add_executable(api_bench api_bench.cpp)
 target_link_libraries(api_bench PRIVATE osao::osao)
+
+add_executable(composite_bench composite_bench.cpp)
+target_link_libraries(composite_bench PRIVATE osao_adaptor osao_render MPI::MPI_C)
