@@ -34,7 +34,9 @@ void write_image(const std::string& path, const FrameImage& image,
                              extension_of(path) + "' (use .png, .jpg, .tif or .exr)");
   const std::string ext = extension_of(path);
   const bool is_float = ext == ".exr";
-  const bool has_alpha = ext != ".jpg" && ext != ".jpeg";
+  // Frames are opaque (the background is drawn): integer formats get RGB, a quarter less to
+  // compress; EXR keeps RGBA with its float channels.
+  const bool has_alpha = is_float;
   const int w = image.width, h = image.height;
   const size_t n = size_t(w) * h;
 
