@@ -11,6 +11,7 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "deck.h"
 #include "image_io.h"
@@ -97,38 +98,39 @@ struct osao_context {
 
 namespace {
 
-// Rank 0 reads the deck; every rank gets the same text, so all parse alike and agree on errors.
-std::string deck_text_for_all(osao_context& c, const char* deck_file, const char* deck_text,
-                              std::string& source) {
-  std::string text;
+// Rank 0 reads and tokenizes the deck (expanding ${NAME} from its own environment, which other
+// nodes may not share) and sends the tokens to every rank: all then parse the very same words
+// and agree on every setting and error.
+std::vector<osao::Token> deck_tokens_for_all(osao_context& c, const char* deck_file,
+                                             const char* deck_text) {
+  const std::string source = deck_file ? deck_file : "deck text";
+  std::string packed, why;
   int failed = 0;
-  std::string why;
-  source = deck_file ? deck_file : "deck text";
   if (c.rank == 0) {
-    if (deck_file) {
-      std::ifstream in(deck_file, std::ios::binary);
-      if (!in) {
-        failed = 1;
-        why =
-            std::string("cannot read the deck '") + deck_file + "': no such file or no permission";
-      } else {
-        std::ostringstream all;
-        all << in.rdbuf();
-        text = all.str();
-      }
-    } else {
-      text = deck_text;
+    try {
+      std::vector<osao::Token> tokens =
+          deck_file ? osao::read_deck(deck_file) : osao::tokenize_deck(deck_text, source);
+      // Tokens hold no control characters but the line end "\n": 0x1f and 0x1e separate.
+      for (const auto& t : tokens) packed += t.text + '\x1f' + t.where + '\x1e';
+    } catch (const std::exception& e) {
+      failed = 1, why = e.what();
     }
   }
   if (c.use_mpi) {
-    unsigned long long n = text.size();
+    unsigned long long n = packed.size();
     MPI_Bcast(&failed, 1, MPI_INT, 0, c.comm);
     MPI_Bcast(&n, 1, MPI_UNSIGNED_LONG_LONG, 0, c.comm);
-    text.resize(n);
-    if (n) MPI_Bcast(text.data(), int(n), MPI_CHAR, 0, c.comm);
+    packed.resize(n);
+    if (n) MPI_Bcast(packed.data(), int(n), MPI_CHAR, 0, c.comm);
   }
-  if (failed) throw Failure{OSAO_ERROR_DECK, why.empty() ? "cannot read the deck" : why};
-  return text;
+  if (failed) throw Failure{OSAO_ERROR_DECK, why.empty() ? "the deck could not be read" : why};
+  std::vector<osao::Token> tokens;
+  for (size_t at = 0; at < packed.size();) {
+    size_t unit = packed.find('\x1f', at), record = packed.find('\x1e', unit);
+    tokens.push_back({packed.substr(at, unit - at), packed.substr(unit + 1, record - unit - 1)});
+    at = record + 1;
+  }
+  return tokens;
 }
 
 // The output directory exists and takes files: found out now, not at the first frame.
@@ -164,10 +166,9 @@ void initialize(osao_context& c, const char* deck_file, const char* deck_text, i
       throw Failure{OSAO_ERROR_MPI, "the communicator passed to osao_initialize is not valid"};
     if (size > 1) c.mpi = std::make_unique<osao::MpiCollectives>(c.comm);
   }
-  std::string source;
-  std::string text = deck_text_for_all(c, deck_file, deck_text, source);
+  std::vector<osao::Token> tokens = deck_tokens_for_all(c, deck_file, deck_text);
   try {
-    osao::apply_settings(osao::tokenize_deck(text, source), c.settings);
+    osao::apply_settings(tokens, c.settings);
   } catch (const std::exception& e) {
     throw Failure{OSAO_ERROR_DECK, e.what()};
   }
@@ -178,16 +179,17 @@ void initialize(osao_context& c, const char* deck_file, const char* deck_text, i
     c.log = nullptr;
   } else if (s.log == "screen") {
     c.log = stdout;
-  } else if (c.rank == 0) {
-    c.log = std::fopen(s.log.c_str(), "a");
-    if (!c.log) throw Failure{OSAO_ERROR_IO, "cannot open the log file '" + s.log + "'"};
-    c.own_log = true;
   }
   fs::path dir = fs::path(c.pattern).parent_path();
   osao_status io = OSAO_OK;
   std::string io_why;
   if (c.rank == 0) {
     try {
+      if (s.log != "none" && s.log != "screen") {
+        c.log = std::fopen(s.log.c_str(), "a");
+        if (!c.log) throw Failure{OSAO_ERROR_IO, "cannot open the log file '" + s.log + "'"};
+        c.own_log = true;
+      }
       check_output_directory(dir);
       c.manifest_path = ((dir.empty() ? fs::path(".") : dir) / "manifest.jsonl").string();
       c.manifest.open(c.manifest_path, std::ios::app);
@@ -264,8 +266,10 @@ osao::Box box_of(const osao_box& b) {
 }
 
 // One rendered frame: picture, file, manifest line, progress line. Throws Failure.
-void render_frame(osao_context& c, int64_t step, double time, const osao_particles& particles,
+void render_frame(osao_context& c, int64_t step, double time, const osao_particles* given,
                   const osao_box* box) {
+  static const osao_particles none{};
+  const osao_particles& particles = given ? *given : none;
   const std::string at = "step " + std::to_string(step) + ": ";
   // Under MPI every stage ends in an agreement, so a rank that fails never leaves the others
   // waiting in a collective; all of them return the failing rank's status and message.
@@ -278,6 +282,7 @@ void render_frame(osao_context& c, int64_t step, double time, const osao_particl
   osao::ParticleView view;
   osao::Box simulation_box;
   try {
+    if (!given) throw Failure{OSAO_ERROR_ARGUMENT, "osao_execute: particles is NULL"};
     view = view_of(particles, c.settings);
     if (box) simulation_box = box_of(*box);
   } catch (const Failure& f) {
@@ -323,6 +328,19 @@ void render_frame(osao_context& c, int64_t step, double time, const osao_particl
       options.depth_channel = c.settings.depth_channel;
       options.ambient_channel = c.settings.ambient_channel;
       osao::write_image(name, *image, options);
+      // The manifest line, after the rename: a listed frame is always there.
+      std::ostringstream line;
+      line.precision(9);
+      line << "{\"step\":" << step << ",\"time\":" << time << ",\"file\":\""
+           << json_escape(fs::path(name).filename().string())
+           << "\",\"particles\":" << c.global_count << ",\"ms\":{\"volume\":" << volume_ms
+           << ",\"draw\":" << draw_ms << ",\"composite\":" << composite_ms
+           << ",\"write\":" << seconds_since(t0) * 1e3 << "}}";
+      c.manifest << line.str() << '\n' << std::flush;
+      if (!c.manifest) {
+        c.manifest.clear();
+        throw std::runtime_error("cannot append to " + c.manifest_path);
+      }
     } catch (const std::exception& e) {
       status = OSAO_ERROR_IO, why = e.what();
     }
@@ -331,18 +349,6 @@ void render_frame(osao_context& c, int64_t step, double time, const osao_particl
   if (c.rank != 0) return;
   double write_ms = seconds_since(t0) * 1e3;
   size_t frame_particles = c.global_count;
-  char line[512];
-  std::snprintf(line, sizeof line,
-                "{\"step\":%lld,\"time\":%.9g,\"file\":\"%s\",\"particles\":%zu,\"ms\":"
-                "{\"volume\":%.2f,\"draw\":%.2f,\"composite\":%.2f,\"write\":%.2f}}",
-                (long long)step, time, json_escape(fs::path(name).filename().string()).c_str(),
-                frame_particles, volume_ms, draw_ms, composite_ms, write_ms);
-  c.manifest << line << '\n' << std::flush;
-  if (!c.manifest) {
-    c.manifest.clear();
-    throw Failure{OSAO_ERROR_IO,
-                  "step " + std::to_string(step) + ": cannot append to " + c.manifest_path};
-  }
   if (c.log) {
     std::fprintf(c.log,
                  "osao: step %lld: %zu particles, ms volume %.1f draw %.1f composite %.1f write "
@@ -398,8 +404,7 @@ osao_status osao_execute(osao_context* c, int64_t step, double time,
   auto t0 = Clock::now();
   osao_status status = OSAO_OK;
   try {
-    if (!particles) throw Failure{OSAO_ERROR_ARGUMENT, "osao_execute: particles is NULL"};
-    render_frame(*c, step, time, *particles, box);
+    render_frame(*c, step, time, particles, box);
     ++c->frames;
     c->consecutive_failures = 0;
   } catch (const Failure& f) {

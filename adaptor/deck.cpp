@@ -1,6 +1,7 @@
 #include "deck.h"
 
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -25,6 +26,7 @@ std::vector<Token> tokenize_deck(const std::string& text, const std::string& sou
     return source + ":" + std::to_string(l) + ":" + std::to_string(c);
   };
   std::string current;
+  size_t expanded = 0;  // bytes added by ${} so far: bounded like the deck itself
   int token_line = 0, token_column = 0;
   bool in_token = false, quoted = false;
   auto finish = [&]() {
@@ -99,6 +101,10 @@ std::vector<Token> tokenize_deck(const std::string& text, const std::string& sou
                         " is not set; export it or write the value itself");
       // The value is taken literally: no further ${} inside it, so no nesting or loops.
       current += value;
+      expanded += std::strlen(value);
+      if (expanded > kMaxDeckBytes)
+        throw DeckError(where(line, column) + ": ${} values add up to more than " +
+                        std::to_string(kMaxDeckBytes) + " bytes");
       column += int(j + 1 - i);
       i = j + 1;
       continue;

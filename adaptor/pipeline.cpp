@@ -105,14 +105,16 @@ const FrameImage& FramePipeline::render(const ParticleView& particles, const Box
     renderer_.set_volume(volume_);
   } else if (have_volume) {
     VolumeGrid grid = make_volume_grid(domain, mean_radius, s.volume_cells, s.splat);
-    renderer_.build_volume(spheres_.data(), spheres_.size(), grid);
+    guarded([&] {
+      renderer_.build_volume(spheres_.data(), spheres_.size(), grid);
+      if (collectives) volume_.grid = grid, volume_.density = renderer_.read_volume();
+    });
     if (collectives) {
       // Each GPU holds its own rank's volume: sum them, then shade with the global one.
-      volume_.grid = grid;
-      volume_.density = renderer_.read_volume();
-      agreed(collectives->reduce_volume(true, volume_.density));
+      agreed(collectives->reduce_volume(!failure, volume_.density));
       renderer_.set_volume(volume_);
     }
+    agreed(true);
   }
 
   Box framing = domain;

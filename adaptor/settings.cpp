@@ -385,7 +385,9 @@ std::string output_pattern(const Settings& s) {
 }
 
 std::string output_name(const std::string& pattern, long long step) {
-  std::string digits = std::to_string(step < 0 ? -step : step);
+  // The magnitude without negating (which overflows for the most negative step).
+  std::string digits = std::to_string(step < 0 ? 0ull - static_cast<unsigned long long>(step)
+                                               : static_cast<unsigned long long>(step));
   if (digits.size() < 9) digits.insert(0, 9 - digits.size(), '0');
   if (step < 0) digits.insert(0, 1, '-');
   std::string name = pattern;

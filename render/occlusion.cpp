@@ -45,6 +45,10 @@ void OcclusionCuller::cull(const Sphere* spheres, size_t count, const Camera& ca
     rmax = std::max(rmax, r);
   }
 
+  if (!(dmax >= dmin)) {  // nothing on screen
+    visible.clear();
+    return;
+  }
   // Front to back by the nearest point (depth - r), in buckets about a radius deep: a counting
   // sort, so the order costs two passes, not a comparison sort.
   const size_t nbuckets = std::clamp<size_t>(size_t((dmax - dmin) / std::max(rmax, 0.5f)) + 1, 1,
@@ -95,11 +99,12 @@ void OcclusionCuller::cull(const Sphere* spheres, size_t count, const Camera& ca
       const float* v = &sorted_[4 * k];
       const float px = v[0], py = v[1], d = v[2], r = v[3];
       const float reach = r + kSlack;
-      int y0 = std::max(row_lo, int(std::ceil(py - reach)));
-      int y1 = std::min(row_hi - 1, int(std::floor(py + reach)));
+      // Clamped in float first: a huge sphere's extent is beyond int range.
+      int y0 = int(std::max(float(row_lo), std::ceil(py - reach)));
+      int y1 = int(std::min(float(row_hi - 1), std::floor(py + reach)));
       if (y0 > y1) continue;
-      int x0 = std::max(0, int(std::ceil(px - reach)));
-      int x1 = std::min(W - 1, int(std::floor(px + reach)));
+      int x0 = int(std::max(0.0f, std::ceil(px - reach)));
+      int x1 = int(std::min(float(W - 1), std::floor(px + reach)));
       if (x0 > x1) continue;
       // The GPU's float arithmetic differs from ours in the last bits, so both tests lean to
       // "visible": a sphere is tested over a disc a hair larger than its own and at its nearest

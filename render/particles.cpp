@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <optional>
 
 namespace osao {
@@ -108,8 +109,8 @@ struct ScalarColors {
   std::vector<uint32_t> table;
   double min = 0, scale = 0;
   uint32_t of(double v) const {
-    int k = std::isfinite(v) ? int(std::clamp((v - min) * scale, 0.0, 255.0)) : 0;
-    return table[k];
+    const double t = (v - min) * scale;  // NaN for a NaN scalar: the low end
+    return table[t > 0 ? int(std::min(t, 255.0)) : 0];
   }
 };
 
@@ -132,19 +133,23 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
     scratch.partial.resize(nthreads);
     for (int t = 1; t < nthreads; ++t) scratch.partial[t].resize(voxels);
   }
+  // The team may be smaller than asked for (OMP_DYNAMIC, a call from inside a parallel region):
+  // ranges follow the team that runs.
+  int team = 1;
 #pragma omp parallel num_threads(nthreads)
   {
     const int t = omp_get_thread_num();
+#pragma omp single
+    team = omp_get_num_threads();
     // A private copy: stores into the grid cannot alias it, so its fields stay in registers.
     const Splatter splatter = kSplat ? *splat : Splatter();
-    const size_t begin = p.count * t / nthreads, end = p.count * (t + 1) / nthreads;
+    const size_t begin = p.count * t / team, end = p.count * (t + 1) / team;
     // Thread 0 splats straight into the result; the others into their own grids.
     float* local = nullptr;
     if (kSplat) {
       local = t == 0 ? volume->density.data() : scratch.partial[t].data();
       std::fill(local, local + voxels, 0.0f);
     }
-    // Each thread packs its own contiguous range, then shifts it down over skipped particles.
     size_t w = begin;
     Bounds b;
     for (size_t i = begin; i < end; ++i) {
@@ -155,8 +160,10 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
                             : 1;
       int32_t slot = type >= 1 && type < ntypes ? type : 0;
       double r = p.radius ? load<T>(p.radius, p.radius_stride, i) : radius[slot];
-      // One test for all four: a sum is finite only if every term is (short of overflow).
-      if (!std::isfinite(x + y + z + r) || !(r > 0)) continue;
+      // Finite and within float range (the GPU and the splat work in float).
+      constexpr double kMax = 1e30;
+      if (!(std::abs(x) < kMax && std::abs(y) < kMax && std::abs(z) < kMax && r > 0 && r < kMax))
+        continue;
       if (p.mask && !p.mask[i * p.mask_stride]) continue;
       const uint32_t rgba =
           by_scalar ? by_scalar->of(load<T>(p.scalar, p.scalar_stride, i)) : color[slot];
@@ -167,20 +174,23 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
     bounds[t] = b;
     kept[t + 1] = w - begin;
 #pragma omp barrier
-#pragma omp single
-    for (int k = 0; k < nthreads; ++k) kept[k + 1] += kept[k];
-    size_t dst = kept[t];
-    if (dst != begin)
-      for (size_t k = 0; k < w - begin; ++k) out[dst + k] = out[begin + k];
-    if (kSplat && nthreads > 1) {
+    if (kSplat && team > 1) {
       // The sum over threads, in thread order, each thread summing its share of the voxels.
       float* sum = volume->density.data();
 #pragma omp for schedule(static)
       for (size_t v = 0; v < voxels; ++v)
-        for (int k = 1; k < nthreads; ++k) sum[v] += scratch.partial[k][v];
+        for (int k = 1; k < team; ++k) sum[v] += scratch.partial[k][v];
     }
   }
-  out.resize(kept[nthreads]);
+  // Close the gaps left by skipped particles, range by range in order: no range's destination
+  // reaches past its own start, so nothing is overwritten before it is moved.
+  size_t packed = 0;
+  for (int k = 0; k < team; ++k) {
+    const size_t begin = p.count * k / team, n = kept[k + 1];
+    if (packed != begin) std::memmove(&out[packed], &out[begin], n * sizeof(Sphere));
+    packed += n;
+  }
+  out.resize(packed);
   Bounds all;
   for (const auto& b : bounds) all.add(b);
   return all;
@@ -214,7 +224,7 @@ Bounds pack_spheres(const ParticleView& p, const Appearance& a, std::vector<Sphe
       scalar_colors.table.push_back(pack_rgba(c[0], c[1], c[2]));
     }
     scalar_colors.min = a.scalar_min;
-    scalar_colors.scale = 256 / (a.scalar_max - a.scalar_min);
+    scalar_colors.scale = std::min(256 / (a.scalar_max - a.scalar_min), 1e300);
     by_scalar = &scalar_colors;
   }
   SplatScratch own;

@@ -2,6 +2,7 @@
 // volume, the voxel each particle lands in, periodic wrap and clamping, the automatic resolution,
 // and what is left out.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <cmath>
 #include <limits>
@@ -319,6 +320,40 @@ TEST(Volume, NonFiniteAndEmptyParticlesAreSkipped) {
   EXPECT_EQ(hit[1], voxel(volume.grid, 8, 8, 8));
   // Float accumulation of two terms: 1e-6 relative.
   EXPECT_NEAR(total_volume(volume) / (kSphere * (0.125 + 0.015625)), 1.0, 1e-6);
+}
+
+}  // namespace
+}  // namespace osao
+
+namespace osao {
+namespace {
+
+// Skipped particles leave gaps that the pass closes range by range: with more threads than
+// cores and skips early in the array, every kept particle must stay, once, in order.
+TEST(Pack, KeepsEveryParticleInOrderWhateverTheThreads) {
+  const size_t n = 300000;
+  std::vector<double> x(3 * n);
+  std::vector<uint8_t> mask(n, 1);
+  for (size_t i = 0; i < n; ++i) x[3 * i] = double(i + 1), x[3 * i + 1] = x[3 * i + 2] = 0;
+  for (size_t i = 0; i < n; i += 7) mask[i] = 0;
+  x[3 * 5] = std::nan("");  // a non-finite one too
+  ParticleView v;
+  v.count = n;
+  v.x = &x[0], v.y = &x[1], v.z = &x[2];
+  v.position_stride = 24;
+  v.mask = mask.data();
+  const int before = omp_get_max_threads();
+  for (int threads : {1, 2, 3, 8}) {
+    omp_set_num_threads(threads);
+    std::vector<Sphere> s;
+    pack_spheres(v, Appearance{}, s);
+    std::vector<float> expected;
+    for (size_t i = 0; i < n; ++i)
+      if (mask[i] && i != 5) expected.push_back(float(i + 1));
+    ASSERT_EQ(s.size(), expected.size()) << threads << " threads";
+    for (size_t k = 0; k < s.size(); ++k) ASSERT_EQ(s[k].x, expected[k]) << threads << " threads";
+  }
+  omp_set_num_threads(before);
 }
 
 }  // namespace
