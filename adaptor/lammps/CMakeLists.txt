@@ -1,0 +1,125 @@
+# fix osao and osao-lammps: a drop-in `lmp` with the osao fix style (Debian's liblammps-dev).
+find_package(LAMMPS QUIET)
+if(NOT LAMMPS_FOUND)
+  message(STATUS "LAMMPS not found (Debian package liblammps-dev): fix osao and osao-lammps "
+                 "are not built")
+  return()
+endif()
+find_package(MPI REQUIRED COMPONENTS CXX)
+
+# Debian's LAMMPS headers include fmt/format.h, which Debian does not ship: shim/ declares
+# the few names they use. First on the include path, for the LAMMPS targets only.
+add_library(osao_lammps_fix OBJECT fix_osao.cpp)
+target_include_directories(osao_lammps_fix BEFORE PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/shim)
+target_include_directories(osao_lammps_fix PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(osao_lammps_fix PUBLIC LAMMPS::lammps osao::osao MPI::MPI_CXX)
+
+add_executable(osao-lammps osao_lammps.cpp)
+target_link_libraries(osao-lammps PRIVATE osao_lammps_fix)
+# Run from the build tree and from the install tree without LD_LIBRARY_PATH.
+set_target_properties(osao-lammps PROPERTIES
+  INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+install(TARGETS osao-lammps RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+get_target_property(_lammps_includes LAMMPS::lammps INTERFACE_INCLUDE_DIRECTORIES)
+find_file(OSAO_LAMMPS_PLUGIN_H plugin.h PATHS ${_lammps_includes} NO_DEFAULT_PATH)
+if(NOT OSAO_LAMMPS_PLUGIN_H)
+  message(STATUS "This LAMMPS has no plugin.h (no PLUGIN package): the osao plugin is not "
+                 "built; use osao-lammps")
+endif()
+
+
+# Tests (label lammps): stock decks from lammps-examples, each with one added fix line and a
+# shortened run, on 1 and 2 ranks; the 2-rank frame must equal the 1-rank frame.
+set(OSAO_LAMMPS_EXAMPLES /usr/share/lammps/examples CACHE PATH
+  "The stock LAMMPS decks (Debian package lammps-examples)")
+find_program(OSAO_LAMMPS_MPIEXEC NAMES mpiexec mpirun)
+if(OSAO_BUILD_TESTS)
+  set(_t ${PROJECT_SOURCE_DIR}/tests/lammps)
+  add_executable(lammps_image_check ${_t}/lammps_image_check.cpp)
+  target_link_libraries(lammps_image_check PRIVATE OpenImageIO::OpenImageIO)
+  set(_out ${CMAKE_CURRENT_BINARY_DIR}/test-output)
+  set(_launch2 "${OSAO_LAMMPS_MPIEXEC}|--allow-run-as-root|--oversubscribe|-n|2")
+
+  # name, deck, fix line, run length, frames (|-list), the frame the ranks must agree on
+  function(osao_lammps_stock name deck fix run frames same)
+    if(NOT EXISTS ${OSAO_LAMMPS_EXAMPLES}/${deck})
+      message(STATUS "lammps test ${name}: ${OSAO_LAMMPS_EXAMPLES}/${deck} not found "
+                     "(Debian package lammps-examples): not added")
+      return()
+    endif()
+    set(ranks 1)
+    if(OSAO_LAMMPS_MPIEXEC)
+      list(APPEND ranks 2)
+    endif()
+    foreach(n IN LISTS ranks)
+      set(launch "")
+      if(n GREATER 1)
+        set(launch "-DLAUNCH=${_launch2}")
+      endif()
+      add_test(NAME lammps_${name}_${n}
+        COMMAND ${CMAKE_COMMAND} -DLMP=$<TARGET_FILE:osao-lammps>
+          -DDECK=${OSAO_LAMMPS_EXAMPLES}/${deck} -DOUT=${_out}/${name}_${n} "-DFIX=${fix}"
+          -DRUN=${run} "-DFRAMES=${frames}" -DCHECK=$<TARGET_FILE:lammps_image_check>
+          ${launch} -P ${_t}/run_stock.cmake)
+      set_tests_properties(lammps_${name}_${n} PROPERTIES LABELS lammps TIMEOUT 300
+        FIXTURES_SETUP lammps_${name}_${n})
+    endforeach()
+    if(OSAO_LAMMPS_MPIEXEC)
+      add_test(NAME lammps_${name}_2_equals_1
+        COMMAND lammps_image_check same ${_out}/${name}_1/${same} ${_out}/${name}_2/${same} 1 5)
+      set_tests_properties(lammps_${name}_2_equals_1 PROPERTIES LABELS lammps
+        FIXTURES_REQUIRED "lammps_${name}_1;lammps_${name}_2")
+    endif()
+  endfunction()
+
+  osao_lammps_stock(melt melt/in.melt
+    "fix viz all osao 25 @OUT@/frames/melt.*.png size 320 240" 50
+    "frames/melt.000000000.png|frames/melt.000000025.png|frames/melt.000000050.png"
+    frames/melt.000000050.png)
+  # 2-D (dimension 2, shrink-wrapped x and y, 5 atom types); dump image's zoom and adiam.
+  # Its `velocity ... create` (no `loop geom`) gives other velocities on 2 ranks, so the
+  # trajectories part: the ranks must agree on the initial frame.
+  osao_lammps_stock(crack crack/in.crack
+    "fix viz all osao 50 @OUT@/frames/crack.*.png size 400 200 zoom 1.6 adiam * 1.5" 100
+    "frames/crack.000000000.png|frames/crack.000000050.png|frames/crack.000000100.png"
+    frames/crack.000000000.png)
+  # Only the atoms of a group (crack's `boundary`: the top and bottom rows).
+  osao_lammps_stock(crack_group crack/in.crack
+    "fix viz boundary osao 50 @OUT@/frames/crack.*.png size 400 200 zoom 1.6 adiam * 1.5" 50
+    "frames/crack.000000000.png|frames/crack.000000050.png" frames/crack.000000000.png)
+  # atom style sphere (per-atom radius), particles poured in during the run, two runs.
+  osao_lammps_stock(pour pour/in.pour
+    "fix viz all osao 100 @OUT@/frames/pour.*.png size 300 300" 200
+    "frames/pour.000000100.png|frames/pour.000000200.png|frames/pour.000000400.png"
+    frames/pour.000000400.png)
+
+  if(EXISTS ${OSAO_LAMMPS_EXAMPLES}/melt/in.melt)
+    add_test(NAME lammps_deck_error
+      COMMAND ${CMAKE_COMMAND} -DLMP=$<TARGET_FILE:osao-lammps>
+        -DDECK=${OSAO_LAMMPS_EXAMPLES}/melt/in.melt -DOUT=${_out}/deck_error
+        "-DFIX=fix viz all osao 25 @OUT@/frames/melt.*.png size 320 240 zom 2"
+        "-DEXPECT=fix osao: unknown keyword 'zom' at the fix line. did you mean 'zoom'"
+        -P ${_t}/run_error.cmake)
+    add_test(NAME lammps_output_not_writable
+      COMMAND ${CMAKE_COMMAND} -DLMP=$<TARGET_FILE:osao-lammps>
+        -DDECK=${OSAO_LAMMPS_EXAMPLES}/melt/in.melt -DOUT=${_out}/not_writable
+        "-DFIX=fix viz all osao 25 @OUT@/not_a_directory/frames/melt.*.png"
+        "-DEXPECT=fix osao: cannot create the output directory"
+        -P ${_t}/run_error.cmake)
+    set_tests_properties(lammps_deck_error lammps_output_not_writable PROPERTIES
+      LABELS lammps TIMEOUT 120)
+  endif()
+endif()
+
+# The headline example, small and short, on 2 ranks: it runs and renders.
+if(OSAO_BUILD_TESTS AND OSAO_LAMMPS_MPIEXEC)
+  add_test(NAME lammps_argon_slab
+    COMMAND ${OSAO_LAMMPS_MPIEXEC} --allow-run-as-root --oversubscribe -n 2
+      $<TARGET_FILE:osao-lammps> -in ${PROJECT_SOURCE_DIR}/examples/lammps/in.argon_slab
+      -var steps 100 -var every 50 -var out ${CMAKE_CURRENT_BINARY_DIR}/test-output/argon
+      -log none)
+  set_tests_properties(lammps_argon_slab PROPERTIES LABELS lammps TIMEOUT 300
+    PASS_REGULAR_EXPRESSION "fix osao: step 100, [0-9.]+ ms"
+    FAIL_REGULAR_EXPRESSION "ERROR|WARNING: fix osao")
+endif()

@@ -1,0 +1,342 @@
+/* fix osao: see fix_osao.h. The deck text the fix hands to osao_initialize is
+ *
+ *   line 1: every N
+ *   line 2: output PATTERN
+ *   line 3: the fix's own defaults (log none; for 2-D runs view 0 0 up 0 1 0, as dump image)
+ *   then:   the text of `deck FILE`, if given
+ *   last:   the other fix-line arguments, joined by spaces (quoted where needed)
+ *
+ * so the fix line overrides the deck file, which overrides the fix's defaults. Deck error
+ * positions are translated back to "the fix line" or to FILE:LINE:COLUMN. */
+#include "fix_osao.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "domain.h"
+#include "error.h"
+#include "group.h"
+#include "update.h"
+#include "utils.h"
+
+#include <osao/osao.h>
+
+#include <mpi.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+
+namespace {
+
+// Wraps a LAMMPS argument for the deck grammar: values with blanks, quotes or '#' in quotes.
+std::string deck_word(const std::string &arg)
+{
+  bool plain = !arg.empty();
+  for (char ch : arg)
+    if (ch == ' ' || ch == '\t' || ch == '#' || ch == '"' || ch == '\'' || ch == '&') plain = false;
+  if (plain) return arg;
+  std::string quoted = "\"";
+  for (char ch : arg)
+    if (ch != '"') quoted += ch;    // the deck grammar has no escapes; a '"' cannot be kept
+  return quoted + "\"";
+}
+
+// A light reading of deck text (words, quotes, '#' comments, '&' continuations): enough to
+// find the last value of a few keywords. osao itself checks everything.
+std::vector<std::string> deck_words(const std::string &text)
+{
+  std::vector<std::string> words;
+  std::string word;
+  bool in_word = false, quoted = false;
+  for (size_t i = 0; i < text.size(); ++i) {
+    char ch = text[i];
+    if (quoted) {
+      if (ch == '"') quoted = false;
+      else word += ch;
+      continue;
+    }
+    if (ch == '"') {
+      quoted = in_word = true;
+    } else if (ch == '#') {
+      while (i < text.size() && text[i] != '\n') ++i;
+      if (in_word) words.push_back(word), word.clear(), in_word = false;
+    } else if (ch == ' ' || ch == '\t' || ch == '\n' || ch == '\r') {
+      if (in_word) words.push_back(word), word.clear(), in_word = false;
+    } else {
+      word += ch, in_word = true;
+    }
+  }
+  if (in_word) words.push_back(word);
+  words.erase(std::remove(words.begin(), words.end(), std::string("&")), words.end());
+  return words;
+}
+
+// The file name osao writes for `step` (as osao's output_pattern and output_name).
+std::string frame_name(std::string pattern, const std::string &format, bigint step)
+{
+  if (!format.empty()) {
+    auto slash = pattern.find_last_of('/');
+    auto dot = pattern.find_last_of('.');
+    if (dot != std::string::npos && (slash == std::string::npos || dot > slash) &&
+        pattern.find('*', dot) == std::string::npos)
+      pattern.erase(dot);
+    pattern += "." + format;
+  }
+  std::string digits = std::to_string(step < 0 ? -step : step);
+  if (digits.size() < 9) digits.insert(0, 9 - digits.size(), '0');
+  if (step < 0) digits.insert(0, 1, '-');
+  auto star = pattern.find('*');
+  if (star != std::string::npos) pattern.replace(star, 1, digits);
+  return pattern;
+}
+
+// "... at deck text:L:C ..." -> the place the user wrote it.
+std::string place_errors(const std::string &message, const std::string &deck_file,
+                         int file_first_line, int file_lines, int fix_line)
+{
+  static const std::regex where("deck text:([0-9]+):([0-9]+)");
+  std::string out;
+  auto begin = std::sregex_iterator(message.begin(), message.end(), where);
+  size_t last = 0;
+  for (auto it = begin; it != std::sregex_iterator(); ++it) {
+    const std::smatch &m = *it;
+    out += message.substr(last, m.position(0) - last);
+    int line = std::stoi(m[1].str());
+    if (line == 1) out += "the fix's N argument";
+    else if (line == 2) out += "the fix's PATTERN argument";
+    else if (!deck_file.empty() && line >= file_first_line && line < file_first_line + file_lines)
+      out += deck_file + ":" + std::to_string(line - file_first_line + 1) + ":" + m[2].str();
+    else if (line >= fix_line) out += "the fix line";
+    else out += m.str();
+    last = m.position(0) + m.length(0);
+  }
+  return out + message.substr(last);
+}
+
+void warning_callback(osao_status, const char *message, void *user)
+{
+  static_cast<FixOSAO *>(user)->osao_warning(message ? message : "");
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0)
+{
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}    // namespace
+
+/* ---------------------------------------------------------------------- */
+
+FixOSAO::FixOSAO(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
+{
+  const std::string usage = "; usage: fix ID group osao N PATTERN keyword value ...";
+  if (narg < 5) error->all(FLERR, std::string("Illegal fix osao command: too few arguments") + usage);
+  nevery = utils::inumeric(FLERR, arg[3], false, lmp);
+  if (nevery <= 0)
+    error->all(FLERR, std::string("Illegal fix osao command: N must be a positive integer, not ") +
+                          arg[3] + usage);
+  pattern = arg[4];
+  check_box();
+
+  // The deck text: see the top of this file.
+  std::string deck_file, defaults = "log none";
+  if (domain->dimension == 2) defaults += " view 0 0 up 0 1 0";
+  std::string rest;
+  for (int i = 5; i < narg; ++i) {
+    if (std::string(arg[i]) == "deck") {
+      if (i + 1 >= narg) error->all(FLERR, std::string("fix osao: 'deck' needs a file name") + usage);
+      if (!deck_file.empty()) error->all(FLERR, std::string("fix osao: give 'deck' once"));
+      deck_file = arg[++i];
+      continue;
+    }
+    rest += (rest.empty() ? "" : " ") + deck_word(arg[i]);
+  }
+  std::string file_text;
+  int file_lines = 0;
+  if (!deck_file.empty()) {
+    int ok = 1;
+    if (comm->me == 0) {
+      std::ifstream in(deck_file, std::ios::binary);
+      if (!in) ok = 0;
+      std::ostringstream all;
+      all << in.rdbuf();
+      file_text = all.str();
+    }
+    MPI_Bcast(&ok, 1, MPI_INT, 0, world);
+    if (!ok)
+      error->all(FLERR, std::string("fix osao: cannot read the deck file '") + deck_file + "'");
+    unsigned long long n = file_text.size();
+    MPI_Bcast(&n, 1, MPI_UNSIGNED_LONG_LONG, 0, world);
+    file_text.resize(n);
+    if (n) MPI_Bcast(&file_text[0], int(n), MPI_CHAR, 0, world);
+    if (!file_text.empty() && file_text.back() != '\n') file_text += '\n';
+    file_lines = int(std::count(file_text.begin(), file_text.end(), '\n'));
+  }
+  const std::string text = "every " + std::string(arg[3]) + "\noutput " + deck_word(pattern) +
+      "\n" + defaults + "\n" + file_text + rest + "\n";
+  const int file_first_line = 4, fix_line = 4 + file_lines;
+
+  // What the fix itself needs to know of the settings: the last of each keyword wins.
+  std::string format, log = "none";
+  auto words = deck_words(text);
+  for (size_t i = 0; i + 1 < words.size(); ++i) {
+    if (words[i] == "format") format = words[i + 1];
+    if (words[i] == "log") log = words[i + 1];
+    if (words[i] == "output") pattern = words[i + 1];
+    if (words[i] == "color_by")
+      error->all(FLERR, std::string("fix osao: color_by needs a per-atom scalar, which fix osao "
+                                    "does not provide yet; colour by type (color TYPE COLOR)"));
+  }
+  pattern_format = format;
+  own_log = log == "none";
+
+  osao_status status = osao_initialize(nullptr, text.c_str(), MPI_Comm_c2f(world), &context);
+  if (status != OSAO_OK || !context) {
+    context = nullptr;
+    error->all(FLERR, "fix osao: " +
+                          place_errors(osao_last_error(nullptr), deck_file, file_first_line,
+                                       file_lines, fix_line));
+  }
+  // on_error warn and no GL: osao returned a context with rendering off, and the reason.
+  const std::string off = osao_last_error(context);
+  if (!off.empty() && comm->me == 0) error->warning(FLERR, "fix osao: " + off);
+  osao_set_error_callback(context, warning_callback, this);
+
+  if (comm->me == 0 && own_log)
+    utils::logmesg(lmp, "fix osao: rendering group " + std::string(group->names[igroup]) +
+                            " every " + std::to_string(nevery) + " steps to " + pattern + "\n");
+}
+
+/* ---------------------------------------------------------------------- */
+
+FixOSAO::~FixOSAO()
+{
+  osao_finalize(context);
+}
+
+/* ---------------------------------------------------------------------- */
+
+int FixOSAO::setmask()
+{
+  return END_OF_STEP;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixOSAO::init()
+{
+  check_box();
+}
+
+void FixOSAO::check_box() const
+{
+  if (domain->triclinic)
+    error->all(FLERR, std::string("fix osao: triclinic boxes are not supported; draw an "
+                                  "orthogonal box, or use dump image for this run"));
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixOSAO::setup(int)
+{
+  // A picture of the initial state (run 0 included), when the step is one that is rendered.
+  if (update->ntimestep % nevery == 0) render();
+}
+
+void FixOSAO::end_of_step()
+{
+  render();
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixOSAO::render()
+{
+  const bigint step = update->ntimestep;
+  if (!context || step == last_rendered) return;
+  last_rendered = step;
+
+  const int nlocal = atom->nlocal;
+  osao_particles p{};
+  p.count = size_t(nlocal);
+  p.real = OSAO_FLOAT64;
+  double *x = nlocal > 0 ? &atom->x[0][0] : nullptr;
+  p.x = x;
+  p.y = x ? x + 1 : nullptr;
+  p.z = x ? x + 2 : nullptr;
+  p.position_stride = 3 * sizeof(double);
+  static_assert(sizeof(int) == sizeof(int32_t), "LAMMPS atom types are int32");
+  p.type = reinterpret_cast<const int32_t *>(atom->type);
+  p.type_stride = sizeof(int);
+  if (atom->radius_flag && atom->radius) {
+    p.radius = atom->radius;
+    p.radius_stride = sizeof(double);
+  }
+  if (igroup != 0) {    // group "all" draws every owned atom: no mask
+    group_mask.resize(size_t(nlocal));
+    const int *mask = atom->mask;
+    for (int i = 0; i < nlocal; ++i) group_mask[i] = (mask[i] & groupbit) ? 1 : 0;
+    p.mask = group_mask.data();
+    p.mask_stride = 1;
+  }
+  osao_box box{};
+  for (int a = 0; a < 3; ++a) {
+    box.lo[a] = domain->boxlo[a];
+    box.hi[a] = domain->boxhi[a];
+    box.periodic[a] = domain->periodicity[a];
+  }
+  if (domain->dimension == 2) {
+    // A 2-D run: the atoms lie in z = 0 and LAMMPS's z extent (periodic, a fraction of an
+    // atom thick) means nothing. A flat box gives osao a flat density volume, one voxel as
+    // thick as it is wide; a thin periodic slab would wrap the neighbours into each voxel.
+    box.lo[2] = box.hi[2] = 0.5 * (domain->boxlo[2] + domain->boxhi[2]);
+    box.periodic[2] = 0;
+  }
+  const double time = update->atime + double(step - update->atimestep) * update->dt;
+
+  frame_failed = false;
+  const auto t0 = std::chrono::steady_clock::now();
+  const osao_status status = osao_execute(context, step, time, &p, &box);
+  const double dt = seconds_since(t0);
+  if (status == OSAO_SKIPPED) return;
+  seconds += dt;
+  if (status != OSAO_OK)    // only with `on_error abort`
+    error->all(FLERR, "fix osao: step " + std::to_string(step) + ": " + osao_last_error(context));
+  if (frame_failed) {
+    ++failures;
+    return;
+  }
+  ++frames;
+  if (comm->me == 0 && own_log) {
+    char ms[32];
+    std::snprintf(ms, sizeof ms, "%.1f", dt * 1e3);
+    utils::logmesg(lmp, "fix osao: step " + std::to_string(step) + ", " + ms + " ms -> " +
+                            frame_name(pattern, pattern_format, step) + "\n");
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixOSAO::post_run()
+{
+  if (comm->me != 0 || !own_log) return;
+  char line[256];
+  std::snprintf(line, sizeof line,
+                "fix osao: %lld frames written, %lld failed, %.2f s in osao so far\n", frames,
+                failures, seconds);
+  utils::logmesg(lmp, std::string(line));
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixOSAO::osao_warning(const std::string &message)
+{
+  frame_failed = true;
+  if (comm->me == 0) error->warning(FLERR, "fix osao: " + message);
+}

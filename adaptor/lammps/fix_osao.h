@@ -1,0 +1,63 @@
+/* fix osao: in-situ images of a LAMMPS run, rendered by osao.
+ *
+ *   fix ID group-ID osao N PATTERN keyword value ...
+ *
+ *   N        render every N steps (and at setup, when the step is a multiple of N)
+ *   PATTERN  image files, e.g. frames/melt.*.png ('*' becomes the step, 9 digits)
+ *   keyword value ...  the osao deck keywords, spelled as in docs/deck.md
+ *            (size 1280 720 view 60 -30 zoom 1.5 color 1 steelblue adiam 1 1.2 ao fragment ...)
+ *            deck FILE reads more keywords from a deck file (fix-line keywords win)
+ *
+ * Only atoms in the group are drawn. Triclinic boxes are refused. */
+#ifdef FIX_CLASS
+// clang-format off
+FixStyle(osao,FixOSAO);
+// clang-format on
+#else
+
+#ifndef LMP_FIX_OSAO_H
+#define LMP_FIX_OSAO_H
+
+#include "fix.h"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+struct osao_context;
+
+namespace LAMMPS_NS {
+
+class FixOSAO : public Fix {
+ public:
+  FixOSAO(class LAMMPS *, int, char **);
+  ~FixOSAO() override;
+  int setmask() override;
+  void init() override;
+  void setup(int) override;
+  void end_of_step() override;
+  void post_run() override;
+
+  // For osao's error callback: records a warning from osao (rank 0 prints it to LAMMPS).
+  void osao_warning(const std::string &message);
+
+ private:
+  void render();
+  void check_box() const;
+
+  osao_context *context = nullptr;
+  std::vector<std::uint8_t> group_mask;    // per owned atom: 1 = in the group; reused
+  std::string pattern;                     // the output pattern (the last `output`)
+  std::string pattern_format;              // the last `format`, if any
+  bool own_log = true;                     // the fix prints osao's progress lines to LAMMPS
+  bigint last_rendered = -1;               // a step rendered at the end of one run and at
+                                           // the setup of the next is rendered once
+  bool frame_failed = false;               // set by the error callback during a frame
+  long long frames = 0, failures = 0;
+  double seconds = 0;                      // wall time in osao_execute on rendered steps
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
+#endif

@@ -1,0 +1,38 @@
+cmake_minimum_required(VERSION 3.20)
+# Runs a stock deck with a bad `fix ... osao` line before its first `run`: LAMMPS must stop at
+# that line (before the run sets up) with an ERROR that matches EXPECT.
+#   cmake -DLMP=... -DDECK=... -DOUT=... -DFIX=... -DEXPECT=regex -P run_error.cmake
+# @OUT@ in FIX becomes OUT; OUT/not_a_directory is a plain file, for an output that cannot be
+# created.
+file(REMOVE_RECURSE ${OUT})
+file(MAKE_DIRECTORY ${OUT})
+file(WRITE ${OUT}/not_a_directory "a file, not a directory\n")
+file(STRINGS ${DECK} lines)
+string(REPLACE "@OUT@" "${OUT}" fix_line "${FIX}")
+set(deck "")
+set(inserted FALSE)
+foreach(line IN LISTS lines)
+  if(NOT inserted AND line MATCHES "^[ \t]*run[ \t]")
+    string(APPEND deck "${fix_line}\n")
+    set(inserted TRUE)
+  endif()
+  string(APPEND deck "${line}\n")
+endforeach()
+get_filename_component(name ${DECK} NAME)
+file(WRITE ${OUT}/${name} "${deck}")
+execute_process(COMMAND ${LMP} -in ${name} -log log.lammps WORKING_DIRECTORY ${OUT}
+  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(rc EQUAL 0)
+  message(FATAL_ERROR "the bad fix line was accepted:\n${out}")
+endif()
+if(NOT out MATCHES "ERROR: ${EXPECT}")
+  message(FATAL_ERROR "expected an ERROR matching '${EXPECT}', got:\n${out}\n${err}")
+endif()
+if(out MATCHES "Setting up Verlet run")
+  message(FATAL_ERROR "the error came after the run had started, not at the fix line:\n${out}")
+endif()
+file(READ ${OUT}/log.lammps log)
+if(NOT log MATCHES "ERROR: ${EXPECT}")
+  message(FATAL_ERROR "log.lammps lacks the ERROR:\n${log}")
+endif()
+message(STATUS "stopped as expected: ${out}")
