@@ -27,7 +27,7 @@ install(TARGETS osao EXPORT osaoTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/osao DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 set(OSAO_RENDER_HEADERS scene.h frame.h camera.h egl_context.h gl.h sphere_renderer.h image_io.h
-  palette.h particles.h occlusion.h density_volume.h)
+  palette.h particles.h occlusion.h density_volume.h threads.h)
 list(TRANSFORM OSAO_RENDER_HEADERS PREPEND ${PROJECT_SOURCE_DIR}/render/)
 install(FILES ${OSAO_RENDER_HEADERS} ${PROJECT_BINARY_DIR}/include/osao_export.h
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/osao)

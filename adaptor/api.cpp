@@ -11,6 +11,7 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "deck.h"
@@ -19,6 +20,7 @@
 #include "parallel.h"
 #include "pipeline.h"
 #include "settings.h"
+#include "threads.h"
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
@@ -200,6 +202,14 @@ void initialize(osao_context& c, const char* deck_file, const char* deck_text, i
     }
   }
   if (c.mpi ? !c.mpi->agree(io == OSAO_OK, io, io_why) : io != OSAO_OK) throw Failure{io, io_why};
+  // Ranks on one node share its cores: osao's loops and llvmpipe's rasterizer threads take
+  // their share (LP_NUM_THREADS only if the user has not set it).
+  if (c.mpi) {
+    int local = osao::node_ranks(c.comm);
+    int share = std::max(1, int(std::thread::hardware_concurrency()) / std::max(1, local));
+    osao::set_thread_budget(share);
+    setenv("LP_NUM_THREADS", std::to_string(share).c_str(), 0);
+  }
   // One GPU per rank of a node (EGL device local rank mod device count).
   osao_status status = OSAO_OK;
   std::string why;

@@ -39,7 +39,8 @@ class MpiCollectives : public Collectives {
   std::vector<unsigned char> send_, piece_, gathered_;
 };
 
-// The rank's index among the ranks on its node (to pick one GPU each).
+// The rank's index among the ranks on its node (to pick one GPU each), and their number.
 int node_local_rank(MPI_Comm comm);
+int node_ranks(MPI_Comm comm);
 
 }  // namespace osao

@@ -20,6 +20,7 @@ add_library(osao_render OBJECT
   palette.cpp
   particles.cpp
   sphere_renderer.cpp
+  threads.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/shaders.cpp)
 target_compile_definitions(osao_render PRIVATE osao_EXPORTS)
 # The export header generated for libosao (adaptor/CMakeLists.txt), used by these headers.

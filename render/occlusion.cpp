@@ -1,5 +1,7 @@
 #include "occlusion.h"
 
+#include "threads.h"
+
 #include <omp.h>
 
 #include <algorithm>
@@ -27,7 +29,9 @@ void OcclusionCuller::cull(const Sphere* spheres, size_t count, const Camera& ca
   // depth in pixels along the view direction; spheres wholly outside the image are dropped.
   view_.resize(count * 4);
   float dmin = std::numeric_limits<float>::max(), dmax = -dmin, rmax = 0;
-#pragma omp parallel for reduction(min : dmin) reduction(max : dmax, rmax)
+#pragma omp parallel for num_threads(thread_budget()) reduction(min                   \
+                                                                : dmin) reduction(max \
+                                                                                  : dmax, rmax)
   for (size_t i = 0; i < count; ++i) {
     const Sphere& s = spheres[i];
     glm::dvec3 d(s.x - origin.x, s.y - origin.y, s.z - origin.z);
@@ -73,7 +77,7 @@ void OcclusionCuller::cull(const Sphere* spheres, size_t count, const Camera& ca
     if (bucket_[i] != uint32_t(-1)) order_[start[bucket_[i]]++] = uint32_t(i);
   // The view data in that order, gathered once, so the two threads below stream through it.
   sorted_.resize(on_screen * 4);
-#pragma omp parallel for
+#pragma omp parallel for num_threads(thread_budget())
   for (size_t k = 0; k < on_screen; ++k)
     std::copy_n(&view_[4 * size_t(order_[k])], 4, &sorted_[4 * k]);
 
@@ -85,13 +89,14 @@ void OcclusionCuller::cull(const Sphere* spheres, size_t count, const Camera& ca
   tile_far_.assign(size_t(TW) * TH, std::numeric_limits<float>::infinity());
   // Each thread owns a band of whole tile rows, so the buffers need no locks; a sphere is
   // visible if either band sees it.
-  const int nthreads = std::min(2, omp_get_max_threads());
+  const int nthreads = std::min(2, thread_budget());
   for (int t = 0; t < nthreads; ++t) shown_[t].assign(count, 0);
 #pragma omp parallel num_threads(nthreads)
   {
-    const int t = omp_get_thread_num();
-    const int row_lo = std::min(H, TH * t / nthreads * kTile);
-    const int row_hi = std::min(H, TH * (t + 1) / nthreads * kTile);
+    // Bands follow the team that runs, which may be smaller than asked for.
+    const int t = omp_get_thread_num(), team = omp_get_num_threads();
+    const int row_lo = std::min(H, TH * t / team * kTile);
+    const int row_hi = std::min(H, TH * (t + 1) / team * kTile);
     uint8_t* shown = shown_[t].data();
     float* depth = depth_.data();
     float* tile_far = tile_far_.data();

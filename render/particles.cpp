@@ -1,5 +1,7 @@
 #include "particles.h"
 
+#include "threads.h"
+
 #include <omp.h>
 
 #include <algorithm>
@@ -119,7 +121,7 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
             const std::vector<float>& radius, const ScalarColors* by_scalar,
             std::vector<Sphere>& out, DensityVolume* volume, float g, SplatScratch& scratch) {
   const int32_t ntypes = int32_t(color.size());
-  const int nthreads = std::max(1, std::min<int>(omp_get_max_threads(), int(p.count / 4096) + 1));
+  const int nthreads = std::max(1, std::min<int>(thread_budget(), int(p.count / 4096) + 1));
   std::vector<Bounds> bounds(nthreads);
   std::vector<size_t> kept(nthreads + 1, 0);
   out.resize(p.count);
