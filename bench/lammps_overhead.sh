@@ -25,7 +25,7 @@ for ranks in ${RANKS:-1 2}; do
     # LAMMPS's timing breakdown: fixes run in Modify, dumps in Output (average over ranks).
     modify=$(echo "$out" | awk -F'|' '/^Modify/ {gsub(/ /,"",$3); print $3}' | tail -1)
     output=$(echo "$out" | awk -F'|' '/^Output/ {gsub(/ /,"",$3); print $3}' | tail -1)
-    fix=$(echo "$out" | grep -o 'fix osao: [0-9]* frames written.*' | tail -1)
+    fix=$(echo "$out" | grep -o 'fix osao: [0-9]* frames written.*' | tail -1 || true)
     printf "%-6s %-8s %10s %10s %10s %s\n" "$ranks" "$variant" "$loop" "$modify" "$output" "$fix"
   done
 done
