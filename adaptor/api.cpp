@@ -311,6 +311,8 @@ void render_frame(osao_context& c, int64_t step, double time, const osao_particl
         &c.pipeline->render(view, box ? &simulation_box : nullptr, c.mpi.get()));
   } catch (const osao::OtherRankFailed&) {
     // the failing rank brings the message to the agreement
+  } catch (const std::invalid_argument& e) {
+    status = OSAO_ERROR_ARGUMENT, why = e.what();
   } catch (const std::exception& e) {
     status = OSAO_ERROR_GL, why = e.what();
   }

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <stdexcept>
 
 namespace osao {
 
@@ -55,12 +56,21 @@ MpiCollectives::MpiCollectives(MPI_Comm comm) : comm_(comm) {
   MPI_Comm_size(comm_, &size);
 }
 
-bool MpiCollectives::reduce_bounds(bool ok, Bounds& b, double radius[2]) {
-  // One MAX reduction: the failure flag, -lo (for the minimum) and hi.
-  double m[7] = {ok ? 0.0 : 1.0, -b.lo[0], -b.lo[1], -b.lo[2], b.hi[0], b.hi[1], b.hi[2]};
-  MPI_Allreduce(MPI_IN_PLACE, m, 7, MPI_DOUBLE, MPI_MAX, comm_);
+bool MpiCollectives::reduce_bounds(bool ok, Bounds& b, double radius[2], const Box* box) {
+  // One MAX reduction: the failure flag, -lo (for the minimum) and hi of the bounds, and the box
+  // with and without its sign, whose maximum and minimum must agree.
+  double m[21] = {ok ? 0.0 : 1.0, -b.lo[0], -b.lo[1], -b.lo[2], b.hi[0], b.hi[1], b.hi[2]};
+  double given[7] = {box ? 1.0 : 0.0};
+  for (int a = 0; a < 3 && box; ++a) given[1 + a] = box->lo[a], given[4 + a] = box->hi[a];
+  for (int k = 0; k < 7; ++k) m[7 + k] = given[k], m[14 + k] = -given[k];
+  MPI_Allreduce(MPI_IN_PLACE, m, 21, MPI_DOUBLE, MPI_MAX, comm_);
   MPI_Allreduce(MPI_IN_PLACE, radius, 2, MPI_DOUBLE, MPI_SUM, comm_);
   for (int a = 0; a < 3; ++a) b.lo[a] = -m[1 + a], b.hi[a] = m[4 + a];
+  for (int k = 0; k < 7; ++k)
+    if (m[7 + k] != -m[14 + k])
+      throw std::invalid_argument(
+          "the MPI ranks passed different boxes to osao_execute: pass the whole simulation "
+          "box on every rank (in LAMMPS: domain->boxlo and boxhi, not sublo and subhi)");
   return m[0] == 0;
 }
 

@@ -81,7 +81,7 @@ const FrameImage& FramePipeline::render(const ParticleView& particles, const Box
     }
   });
   Bounds global = bounds;
-  agreed(collectives ? collectives->reduce_bounds(!failure, global, radius) : true);
+  agreed(collectives ? collectives->reduce_bounds(!failure, global, radius, box) : true);
 
   // The volume's domain is the box; without one, the (global) particle bounds.
   Box domain;

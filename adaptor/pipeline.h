@@ -24,8 +24,9 @@ struct FrameTimes {
 class Collectives {
  public:
   virtual ~Collectives() = default;
-  // The union of the bounds, and sums of `radius` {sum of radii, count}.
-  virtual bool reduce_bounds(bool ok, Bounds& bounds, double radius[2]) = 0;
+  // The union of the bounds, and sums of `radius` {sum of radii, count}. Every rank must pass
+  // the same `box` (or none): std::invalid_argument on every rank if they differ.
+  virtual bool reduce_bounds(bool ok, Bounds& bounds, double radius[2], const Box* box) = 0;
   // The sum of every rank's density volume, in place.
   virtual bool reduce_volume(bool ok, std::vector<float>& density) = 0;
 };

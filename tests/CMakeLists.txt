@@ -49,7 +49,7 @@ if(OSAO_MPIEXEC)
   set(OSAO_MPI_OUT ${CMAKE_CURRENT_BINARY_DIR}/output/mpi)
   # Open MPI refuses root and more ranks than cores unless told.
   set(OSAO_MPI_FLAGS --allow-run-as-root --oversubscribe)
-  set(cases "1 slabs" "2 slabs" "3 slabs" "4 slabs" "4 empty" "4 one")
+  set(cases "1 slabs" "2 slabs" "3 slabs" "4 slabs" "4 empty" "4 one" "3 subbox")
   foreach(case ${cases})
     separate_arguments(parts UNIX_COMMAND "${case}")
     list(GET parts 0 ranks)
@@ -59,7 +59,7 @@ if(OSAO_MPIEXEC)
         ${OSAO_MPI_OUT}/${ranks}_${mode} ${mode})
     set_tests_properties(mpi_render_${ranks}_${mode} PROPERTIES LABELS mpi TIMEOUT 120
       FIXTURES_SETUP mpi_${ranks}_${mode})
-    if(NOT ranks EQUAL 1)
+    if(NOT ranks EQUAL 1 AND NOT mode STREQUAL "subbox")
       # Tolerance: the reduced volume equals the serial one to float rounding (a few ulps),
       # which can move an 8-bit colour by one unit where a value sits on a rounding edge
       # (measured: no pixel differs at all).

@@ -5,6 +5,8 @@
 //   slabs: rank r holds the particles of the r-th slab in x (boundary particles included)
 //   empty: the same, but rank 1's slab goes to rank 0, so rank 1 holds none
 //   one:   every particle on the last rank
+//   subbox: slabs, but each rank passes its own slab as the box (a caller's mistake): every
+//           rank must get OSAO_ERROR_ARGUMENT, and none may hang
 #include <mpi.h>
 
 #include <algorithm>
@@ -87,6 +89,26 @@ int main(int argc, char** argv) {
       out + "/f.*.png\n";
   osao_context* c = nullptr;
   int failed = 0;
+  if (mode == "subbox") {
+    osao_box own = all.box;
+    own.lo[0] = 24.0 * rank / size, own.hi[0] = 24.0 * (rank + 1) / size;
+    std::string abort_deck = deck + "on_error abort\n";
+    if (osao_initialize(nullptr, abort_deck.c_str(), MPI_Comm_c2f(MPI_COMM_WORLD), &c) != OSAO_OK)
+      failed = 1;
+    osao_status s = osao_execute(c, 0, 0.0, &p, &own);
+    if (size > 1 &&
+        (s != OSAO_ERROR_ARGUMENT ||
+         std::string(osao_last_error(c)).find("different boxes") == std::string::npos)) {
+      std::fprintf(stderr, "rank %d: expected the different-boxes error, got %d: %s\n", rank,
+                   int(s), osao_last_error(c));
+      failed = 1;
+    }
+    osao_finalize(c);
+    MPI_Allreduce(MPI_IN_PLACE, &failed, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+    if (rank == 0 && !failed) std::printf("%d ranks (subbox): refused on every rank\n", size);
+    MPI_Finalize();
+    return failed;
+  }
   if (osao_initialize(nullptr, deck.c_str(), MPI_Comm_c2f(MPI_COMM_WORLD), &c) != OSAO_OK) {
     std::fprintf(stderr, "rank %d: %s\n", rank, osao_last_error(nullptr));
     failed = 1;
