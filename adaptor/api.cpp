@@ -204,9 +204,9 @@ void initialize(osao_context& c, const char* deck_file, const char* deck_text, i
   if (c.mpi ? !c.mpi->agree(io == OSAO_OK, io, io_why) : io != OSAO_OK) throw Failure{io, io_why};
   // Ranks on one node share its cores: osao's loops and llvmpipe's rasterizer threads take
   // their share (LP_NUM_THREADS only if the user has not set it).
+  auto [node_rank, node_size] = c.mpi ? osao::node_rank_and_size(c.comm) : std::pair{0, 1};
   if (c.mpi) {
-    int local = osao::node_ranks(c.comm);
-    int share = std::max(1, int(std::thread::hardware_concurrency()) / std::max(1, local));
+    int share = std::max(1, int(std::thread::hardware_concurrency()) / std::max(1, node_size));
     osao::set_thread_budget(share);
     setenv("LP_NUM_THREADS", std::to_string(share).c_str(), 0);
   }
@@ -214,8 +214,7 @@ void initialize(osao_context& c, const char* deck_file, const char* deck_text, i
   osao_status status = OSAO_OK;
   std::string why;
   try {
-    c.pipeline =
-        std::make_unique<osao::FramePipeline>(s, c.mpi ? osao::node_local_rank(c.comm) : 0);
+    c.pipeline = std::make_unique<osao::FramePipeline>(s, node_rank);
   } catch (const std::exception& e) {
     status = OSAO_ERROR_GL;
     why = e.what();

@@ -140,24 +140,15 @@ void MpiCollectives::composite(FrameImage& image, bool ambient) {
   composite_ms = ms_since(t);
 }
 
-int node_local_rank(MPI_Comm comm) {
+std::pair<int, int> node_rank_and_size(MPI_Comm comm) {
   MPI_Comm node;
-  int local = 0;
+  int local = 0, n = 1;
   if (MPI_Comm_split_type(comm, MPI_COMM_TYPE_SHARED, 0, MPI_INFO_NULL, &node) == MPI_SUCCESS) {
     MPI_Comm_rank(node, &local);
-    MPI_Comm_free(&node);
-  }
-  return local;
-}
-
-int node_ranks(MPI_Comm comm) {
-  MPI_Comm node;
-  int n = 1;
-  if (MPI_Comm_split_type(comm, MPI_COMM_TYPE_SHARED, 0, MPI_INFO_NULL, &node) == MPI_SUCCESS) {
     MPI_Comm_size(node, &n);
     MPI_Comm_free(&node);
   }
-  return n;
+  return {local, n};
 }
 
 }  // namespace osao

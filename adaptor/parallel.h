@@ -5,6 +5,7 @@
 #include <mpi.h>
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "frame.h"
@@ -40,7 +41,6 @@ class MpiCollectives : public Collectives {
 };
 
 // The rank's index among the ranks on its node (to pick one GPU each), and their number.
-int node_local_rank(MPI_Comm comm);
-int node_ranks(MPI_Comm comm);
+std::pair<int, int> node_rank_and_size(MPI_Comm comm);
 
 }  // namespace osao

@@ -1,4 +1,8 @@
 find_package(GTest REQUIRED)
+
+# Compares and checks frames written by the MPI and LAMMPS tests.
+add_executable(image_check image_check.cpp)
+target_link_libraries(image_check PRIVATE OpenImageIO::OpenImageIO)
 include(GoogleTest)
 
 # One executable per label, so `ctest -L gl` runs the GL tests in one process (one context).
@@ -44,8 +48,6 @@ find_program(OSAO_MPIEXEC NAMES mpiexec mpirun)
 if(OSAO_MPIEXEC)
   add_executable(mpi_render mpi_render.cpp)
   target_link_libraries(mpi_render PRIVATE osao_adaptor osao_render MPI::MPI_C)
-  add_executable(mpi_compare mpi_compare.cpp)
-  target_link_libraries(mpi_compare PRIVATE OpenImageIO::OpenImageIO)
   set(OSAO_MPI_OUT ${CMAKE_CURRENT_BINARY_DIR}/output/mpi)
   # Open MPI refuses root and more ranks than cores unless told.
   set(OSAO_MPI_FLAGS --allow-run-as-root --oversubscribe)
@@ -64,7 +66,7 @@ if(OSAO_MPIEXEC)
       # which can move an 8-bit colour by one unit where a value sits on a rounding edge
       # (measured: no pixel differs at all).
       add_test(NAME mpi_image_${ranks}_${mode}
-        COMMAND mpi_compare ${OSAO_MPI_OUT}/1_slabs/f.000000000.png
+        COMMAND image_check same ${OSAO_MPI_OUT}/1_slabs/f.000000000.png
           ${OSAO_MPI_OUT}/${ranks}_${mode}/f.000000000.png 1 5)
       set_tests_properties(mpi_image_${ranks}_${mode} PROPERTIES LABELS mpi
         FIXTURES_REQUIRED "mpi_1_slabs;mpi_${ranks}_${mode}")

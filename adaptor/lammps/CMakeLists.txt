@@ -36,8 +36,6 @@ set(OSAO_LAMMPS_EXAMPLES /usr/share/lammps/examples CACHE PATH
 find_program(OSAO_LAMMPS_MPIEXEC NAMES mpiexec mpirun)
 if(OSAO_BUILD_TESTS)
   set(_t ${PROJECT_SOURCE_DIR}/tests/lammps)
-  add_executable(lammps_image_check ${_t}/lammps_image_check.cpp)
-  target_link_libraries(lammps_image_check PRIVATE OpenImageIO::OpenImageIO)
   set(_out ${CMAKE_CURRENT_BINARY_DIR}/test-output)
   set(_launch2 "${OSAO_LAMMPS_MPIEXEC}|--allow-run-as-root|--oversubscribe|-n|2")
 
@@ -60,14 +58,14 @@ if(OSAO_BUILD_TESTS)
       add_test(NAME lammps_${name}_${n}
         COMMAND ${CMAKE_COMMAND} -DLMP=$<TARGET_FILE:osao-lammps>
           -DDECK=${OSAO_LAMMPS_EXAMPLES}/${deck} -DOUT=${_out}/${name}_${n} "-DFIX=${fix}"
-          -DRUN=${run} "-DFRAMES=${frames}" -DCHECK=$<TARGET_FILE:lammps_image_check>
+          -DRUN=${run} "-DFRAMES=${frames}" -DCHECK=$<TARGET_FILE:image_check>
           ${launch} -P ${_t}/run_stock.cmake)
       set_tests_properties(lammps_${name}_${n} PROPERTIES LABELS lammps TIMEOUT 300
         FIXTURES_SETUP lammps_${name}_${n})
     endforeach()
     if(OSAO_LAMMPS_MPIEXEC)
       add_test(NAME lammps_${name}_2_equals_1
-        COMMAND lammps_image_check same ${_out}/${name}_1/${same} ${_out}/${name}_2/${same} 1 5)
+        COMMAND image_check same ${_out}/${name}_1/${same} ${_out}/${name}_2/${same} 1 5)
       set_tests_properties(lammps_${name}_2_equals_1 PROPERTIES LABELS lammps
         FIXTURES_REQUIRED "lammps_${name}_1;lammps_${name}_2")
     endif()

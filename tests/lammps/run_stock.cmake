@@ -4,7 +4,7 @@ cmake_minimum_required(VERSION 3.20)
 #   LMP      osao-lammps                     DECK   the stock input deck (left untouched)
 #   OUT      a fresh directory for the run   FIX    the fix line; @OUT@ becomes OUT
 #   RUN      the run length for every `run`  FRAMES the image files expected in OUT ('|'-list)
-#   CHECK    lammps_image_check              LAUNCH optional: mpiexec and its arguments ('|'-list)
+#   CHECK    image_check              LAUNCH optional: mpiexec and its arguments ('|'-list)
 # The fix line goes before the first `run`; everything else of the deck is kept as it is.
 # Lists are separated by '|' (a ';' would split the add_test argument).
 foreach(v LMP DECK OUT FIX RUN FRAMES CHECK)

@@ -1,7 +1,7 @@
-// Checks the frames of the LAMMPS tests.
-//   lammps_image_check nonblank FILE...   each image has at least 0.5 % of its pixels lit
+// Checks frames of the tests (LAMMPS, MPI).
+//   image_check nonblank FILE...   each image has at least 0.5 % of its pixels lit
 //                                         and is not one colour
-//   lammps_image_check same A B TOL MAX   at most MAX pixels differ by more than TOL (0..255)
+//   image_check same A B TOL MAX   at most MAX pixels differ by more than TOL (0..255)
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
@@ -16,7 +16,7 @@ namespace {
 bool read(const char* path, std::vector<unsigned char>& px, int& w, int& h) {
   auto in = OIIO::ImageInput::open(path);
   if (!in) {
-    std::fprintf(stderr, "lammps_image_check: cannot read %s\n", path);
+    std::fprintf(stderr, "image_check: cannot read %s\n", path);
     return false;
   }
   w = in->spec().width, h = in->spec().height;
@@ -68,7 +68,6 @@ int main(int argc, char** argv) {
                 argv[3], differ, tolerance, worst);
     return differ > max_pixels ? 1 : 0;
   }
-  std::fprintf(stderr,
-               "usage: lammps_image_check nonblank FILE... | same A B TOLERANCE MAX_PIXELS\n");
+  std::fprintf(stderr, "usage: image_check nonblank FILE... | same A B TOLERANCE MAX_PIXELS\n");
   return 2;
 }
