@@ -79,6 +79,7 @@ struct osao_context {
   bool own_log = false;
 
   std::string last_error;
+  std::string last_frame;  // rank 0: the file of the last frame written
   osao_error_callback callback = nullptr;
   void* user_data = nullptr;
 
@@ -333,12 +334,14 @@ void render_frame(osao_context& c, int64_t step, double time, const osao_particl
   }
   std::string name = osao::output_name(c.pattern, step);
   auto t0 = Clock::now();
+  double write_ms = 0;
   if (c.rank == 0) {
     try {
       osao::ImageWriteOptions options;
       options.depth_channel = c.settings.depth_channel;
       options.ambient_channel = c.settings.ambient_channel;
       osao::write_image(name, *image, options);
+      write_ms = seconds_since(t0) * 1e3;
       // The manifest line, after the rename: a listed frame is always there.
       std::ostringstream line;
       line.precision(9);
@@ -346,26 +349,25 @@ void render_frame(osao_context& c, int64_t step, double time, const osao_particl
            << json_escape(fs::path(name).filename().string())
            << "\",\"particles\":" << c.global_count << ",\"ms\":{\"volume\":" << volume_ms
            << ",\"draw\":" << draw_ms << ",\"composite\":" << composite_ms
-           << ",\"write\":" << seconds_since(t0) * 1e3 << "}}";
+           << ",\"write\":" << write_ms << "}}";
       c.manifest << line.str() << '\n' << std::flush;
       if (!c.manifest) {
         c.manifest.clear();
         throw std::runtime_error("cannot append to " + c.manifest_path);
       }
+      c.last_frame = name;
     } catch (const std::exception& e) {
       status = OSAO_ERROR_IO, why = e.what();
     }
   }
   settle();
   if (c.rank != 0) return;
-  double write_ms = seconds_since(t0) * 1e3;
-  size_t frame_particles = c.global_count;
   if (c.log) {
     std::fprintf(c.log,
                  "osao: step %lld: %zu particles, ms volume %.1f draw %.1f composite %.1f write "
                  "%.1f -> %s\n",
-                 (long long)step, frame_particles, volume_ms, draw_ms, composite_ms, write_ms,
-                 name.c_str());
+                 (long long)step, (size_t)c.global_count, volume_ms, draw_ms, composite_ms,
+                 write_ms, name.c_str());
     std::fflush(c.log);
   }
 }
@@ -452,6 +454,10 @@ osao_status osao_finalize(osao_context* c) {
   }
   delete c;
   return OSAO_OK;
+}
+
+const char* osao_last_frame(const osao_context* c) {
+  return c ? c->last_frame.c_str() : "";
 }
 
 const char* osao_last_error(const osao_context* c) {

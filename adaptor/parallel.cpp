@@ -6,6 +6,7 @@
 #include <cstring>
 #include <limits>
 #include <stdexcept>
+#include <type_traits>
 
 namespace osao {
 
@@ -15,38 +16,30 @@ double ms_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
 }
 
-// One pixel as it travels: depth first, so the operator can compare it.
+// One pixel as it travels: depth first, so the operator can compare it; the ambient factor only
+// when that channel is written.
 struct Fragment {
   float depth;    // +infinity: background
   uint32_t rgba;  // packed as the picture stores it
-  float ambient;  // only sent when the ambient channel is written
+};
+struct FragmentWithAmbient : Fragment {
+  float ambient;
 };
 
 // Nearer wins; equal depths fall to the smaller colour: commutative and associative.
-inline bool nearer(float da, uint32_t ca, float db, uint32_t cb) {
-  return da < db || (da == db && ca < cb);
-}
-
-void closest_short(void* in, void* inout, int* len, MPI_Datatype*) {
-  auto* a = static_cast<const Fragment*>(in);  // 8-byte fragments: depth, colour
-  auto* b = static_cast<Fragment*>(inout);
-  const size_t stride = 8;
-  for (int i = 0; i < *len; ++i) {
-    auto* pa = reinterpret_cast<const unsigned char*>(a) + i * stride;
-    auto* pb = reinterpret_cast<unsigned char*>(b) + i * stride;
-    float da, db;
-    uint32_t ca, cb;
-    std::memcpy(&da, pa, 4), std::memcpy(&ca, pa + 4, 4);
-    std::memcpy(&db, pb, 4), std::memcpy(&cb, pb + 4, 4);
-    if (nearer(da, ca, db, cb)) std::memcpy(pb, pa, stride);
-  }
-}
-
-void closest_long(void* in, void* inout, int* len, MPI_Datatype*) {
-  auto* a = static_cast<const Fragment*>(in);
-  auto* b = static_cast<Fragment*>(inout);
+template <typename F>
+void closest(void* in, void* inout, int* len, MPI_Datatype*) {
+  auto* a = static_cast<const F*>(in);
+  auto* b = static_cast<F*>(inout);
   for (int i = 0; i < *len; ++i)
-    if (nearer(a[i].depth, a[i].rgba, b[i].depth, b[i].rgba)) b[i] = a[i];
+    if (a[i].depth < b[i].depth || (a[i].depth == b[i].depth && a[i].rgba < b[i].rgba)) b[i] = a[i];
+}
+
+// A byte buffer kept between frames, viewed as records.
+template <typename F>
+F* records(std::vector<unsigned char>& bytes, size_t n) {
+  bytes.resize(n * sizeof(F));
+  return reinterpret_cast<F*>(bytes.data());
 }
 
 }  // namespace
@@ -101,42 +94,43 @@ bool MpiCollectives::agree(bool ok, osao_status& status, std::string& message) {
 }
 
 void MpiCollectives::composite(FrameImage& image, bool ambient) {
+  if (ambient)
+    composite_as<FragmentWithAmbient>(image);
+  else
+    composite_as<Fragment>(image);
+}
+
+template <typename F>
+void MpiCollectives::composite_as(FrameImage& image) {
+  constexpr bool kAmbient = std::is_same_v<F, FragmentWithAmbient>;
   auto t = std::chrono::steady_clock::now();
   const size_t pixels = size_t(image.width) * image.height;
-  const size_t bytes = ambient ? sizeof(Fragment) : 8;
   const size_t per_rank = (pixels + size - 1) / size;  // the last piece is padded
-  send_.assign(per_rank * size * bytes, 0);
-  const float background = std::numeric_limits<float>::infinity();
+  F* send = records<F>(send_, per_rank * size);
+  F* piece = records<F>(piece_, per_rank);
+  F* all = rank == 0 ? records<F>(gathered_, per_rank * size) : nullptr;
   for (size_t i = 0; i < per_rank * size; ++i) {
-    unsigned char* p = &send_[i * bytes];
-    float d = i < pixels ? image.depth[i] : background;
-    uint32_t c = 0;
-    if (i < pixels) std::memcpy(&c, &image.rgba[4 * i], 4);
-    std::memcpy(p, &d, 4), std::memcpy(p + 4, &c, 4);
-    if (ambient) {
-      float a = i < pixels ? image.ambient[i] : 0.0f;
-      std::memcpy(p + 8, &a, 4);
-    }
+    F& f = send[i];
+    f.depth = i < pixels ? image.depth[i] : std::numeric_limits<float>::infinity();
+    f.rgba = 0;
+    if (i < pixels) std::memcpy(&f.rgba, &image.rgba[4 * i], 4);
+    if constexpr (kAmbient) f.ambient = i < pixels ? image.ambient[i] : 0.0f;
   }
   MPI_Datatype type;
-  MPI_Type_contiguous(int(bytes), MPI_BYTE, &type);
+  MPI_Type_contiguous(int(sizeof(F)), MPI_BYTE, &type);
   MPI_Type_commit(&type);
   MPI_Op op;
-  MPI_Op_create(ambient ? closest_long : closest_short, /*commute=*/1, &op);
-  piece_.resize(per_rank * bytes);
-  MPI_Reduce_scatter_block(send_.data(), piece_.data(), int(per_rank), type, op, comm_);
-  if (rank == 0) gathered_.resize(per_rank * size * bytes);
-  MPI_Gather(piece_.data(), int(per_rank), type, gathered_.data(), int(per_rank), type, 0, comm_);
+  MPI_Op_create(closest<F>, /*commute=*/1, &op);
+  MPI_Reduce_scatter_block(send, piece, int(per_rank), type, op, comm_);
+  MPI_Gather(piece, int(per_rank), type, all, int(per_rank), type, 0, comm_);
   MPI_Op_free(&op);
   MPI_Type_free(&type);
-  if (rank == 0) {
+  if (rank == 0)
     for (size_t i = 0; i < pixels; ++i) {
-      const unsigned char* p = &gathered_[i * bytes];
-      std::memcpy(&image.depth[i], p, 4);
-      std::memcpy(&image.rgba[4 * i], p + 4, 4);
-      if (ambient) std::memcpy(&image.ambient[i], p + 8, 4);
+      image.depth[i] = all[i].depth;
+      std::memcpy(&image.rgba[4 * i], &all[i].rgba, 4);
+      if constexpr (kAmbient) image.ambient[i] = all[i].ambient;
     }
-  }
   composite_ms = ms_since(t);
 }
 

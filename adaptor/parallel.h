@@ -36,6 +36,8 @@ class MpiCollectives : public Collectives {
   int rank = 0, size = 1;
 
  private:
+  template <typename Fragment>
+  void composite_as(FrameImage& image);
   MPI_Comm comm_;
   std::vector<unsigned char> send_, piece_, gathered_;
 };

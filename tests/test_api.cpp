@@ -17,13 +17,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path fresh_dir(const std::string& name) {
-  fs::path d = osao::test::output_path(name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
 struct Lattice {
   std::vector<double> xyz;  // AoS, stride 24
   std::vector<int32_t> type;
@@ -79,7 +72,7 @@ std::string deck_for(const fs::path& dir, const std::string& extra = "") {
 }
 
 TEST(Api, EveryRendersExactlyTheScheduledStepsAndTheManifestListsThem) {
-  fs::path d = fresh_dir("api_every");
+  fs::path d = osao::test::fresh_dir("api_every");
   osao_context* c = start(deck_for(d, "every 3\n"));
   ASSERT_TRUE(c);
   Lattice atoms;
@@ -108,7 +101,7 @@ TEST(Api, EveryRendersExactlyTheScheduledStepsAndTheManifestListsThem) {
 }
 
 TEST(Api, FloatDoubleAosAndSoaGiveTheSameImage) {
-  fs::path d = fresh_dir("api_layouts");
+  fs::path d = osao::test::fresh_dir("api_layouts");
   Lattice atoms;
   const size_t n = atoms.type.size();
   std::vector<float> xf(n), yf(n), zf(n);
@@ -141,7 +134,7 @@ TEST(Api, FloatDoubleAosAndSoaGiveTheSameImage) {
 }
 
 TEST(Api, NoCopyOfTheParticlesOutlivesExecute) {
-  fs::path d = fresh_dir("api_nocopy");
+  fs::path d = osao::test::fresh_dir("api_nocopy");
   osao_context* c = start(deck_for(d, "every 1\n"));
   ASSERT_TRUE(c);
   {
@@ -156,7 +149,7 @@ TEST(Api, NoCopyOfTheParticlesOutlivesExecute) {
   ASSERT_EQ(osao_execute(c, 1, 0, &p, &moved.box), OSAO_OK);
   osao_finalize(c);
   // Frame 1 is exactly what a fresh context makes of the moved lattice alone.
-  fs::path e = fresh_dir("api_nocopy_fresh");
+  fs::path e = osao::test::fresh_dir("api_nocopy_fresh");
   osao_context* fresh = start(deck_for(e, "every 1\n"));
   ASSERT_EQ(osao_execute(fresh, 1, 0, &p, &moved.box), OSAO_OK);
   osao_finalize(fresh);
@@ -165,7 +158,7 @@ TEST(Api, NoCopyOfTheParticlesOutlivesExecute) {
 }
 
 TEST(Api, MaskAndScalarColouring) {
-  fs::path d = fresh_dir("api_mask");
+  fs::path d = osao::test::fresh_dir("api_mask");
   osao_context* c = start(deck_for(d, "every 1\ncolor_by scalar coolwarm 0 1\n"));
   ASSERT_TRUE(c);
   Lattice atoms;
@@ -199,7 +192,7 @@ TEST(Api, DeckErrorsAreReportedAtInitialize) {
   EXPECT_NE(std::string(osao_last_error(nullptr)).find("/nonexistent/run.deck"), std::string::npos);
   EXPECT_EQ(osao_initialize(nullptr, nullptr, OSAO_NO_MPI, &c), OSAO_ERROR_ARGUMENT);
   // A deck file names itself and its line in messages.
-  fs::path d = fresh_dir("api_deckfile");
+  fs::path d = osao::test::fresh_dir("api_deckfile");
   std::ofstream(d / "run.deck") << "# render settings\nsize 64 64\nview 60 30 zoom abc\n";
   EXPECT_EQ(osao_initialize((d / "run.deck").c_str(), nullptr, OSAO_NO_MPI, &c), OSAO_ERROR_DECK);
   EXPECT_NE(std::string(osao_last_error(nullptr)).find("run.deck:3:17"), std::string::npos)
@@ -207,7 +200,7 @@ TEST(Api, DeckErrorsAreReportedAtInitialize) {
 }
 
 TEST(Api, UnwritableOutputIsAnErrorAtInitialize) {
-  fs::path d = fresh_dir("api_unwritable");
+  fs::path d = osao::test::fresh_dir("api_unwritable");
   std::ofstream(d / "blocker") << "a file where a directory should be";
   osao_context* c = nullptr;
   std::string deck = "output " + (d / "blocker" / "f.*.png").string() + "\n";
@@ -230,7 +223,7 @@ void on_error(osao_status, const char* message, void* user) {
 
 TEST(Api, FailedFramesAreSkippedUnderWarnAndReturnedUnderAbort) {
   for (const char* policy : {"warn", "abort"}) {
-    fs::path d = fresh_dir(std::string("api_policy_") + policy);
+    fs::path d = osao::test::fresh_dir(std::string("api_policy_") + policy);
     fs::path out = d / "out";
     osao_context* c = start("size 64 64 log none every 1 max_failures 2 on_error " +
                             std::string(policy) + "\noutput " + (out / "f.*.png").string() + "\n");
@@ -265,7 +258,7 @@ TEST(Api, FailedFramesAreSkippedUnderWarnAndReturnedUnderAbort) {
 }
 
 TEST(Api, BadArgumentsAreRefusedNotCrashed) {
-  fs::path d = fresh_dir("api_args");
+  fs::path d = osao::test::fresh_dir("api_args");
   osao_context* c = start(deck_for(d, "every 1 on_error abort\n"));
   ASSERT_TRUE(c);
   Lattice atoms;

@@ -124,7 +124,7 @@ TEST(DumpImage, SilhouettesMatchLammps) {
     // a float's rounding of a rim can fall either way (measured: none, in all four cases).
     EXPECT_GT(covered, w * h / 20) << c.name;
     EXPECT_LE(differ, 4) << c.name << ": " << differ << " of " << covered
-                          << " covered pixels differ:" << where << "; see " << dir;
+                         << " covered pixels differ:" << where << "; see " << dir;
   }
 }
 

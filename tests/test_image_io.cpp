@@ -24,19 +24,12 @@ FrameImage gradient(int w, int h) {
   return im;
 }
 
-fs::path fresh_dir(const std::string& name) {
-  fs::path d = test::output_path(name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
 int entries(const fs::path& d) {
   return int(std::distance(fs::directory_iterator(d), fs::directory_iterator()));
 }
 
 TEST(ImageIo, PngRoundTripsExactly) {
-  fs::path d = fresh_dir("io_png");
+  fs::path d = test::fresh_dir("io_png");
   FrameImage im = gradient(37, 21);
   write_image((d / "a.png").string(), im);
   auto in = OIIO::ImageInput::open((d / "a.png").string());
@@ -52,7 +45,7 @@ TEST(ImageIo, PngRoundTripsExactly) {
 }
 
 TEST(ImageIo, ExrCarriesDepthAndAmbientChannels) {
-  fs::path d = fresh_dir("io_exr");
+  fs::path d = test::fresh_dir("io_exr");
   FrameImage im = gradient(16, 8);
   ImageWriteOptions o;
   o.depth_channel = o.ambient_channel = true;
@@ -74,7 +67,7 @@ TEST(ImageIo, ExrCarriesDepthAndAmbientChannels) {
 }
 
 TEST(ImageIo, JpegAndTiffAreWritten) {
-  fs::path d = fresh_dir("io_other");
+  fs::path d = test::fresh_dir("io_other");
   FrameImage im = gradient(20, 10);
   write_image((d / "a.jpg").string(), im);
   write_image((d / "a.tif").string(), im);
@@ -83,7 +76,7 @@ TEST(ImageIo, JpegAndTiffAreWritten) {
 }
 
 TEST(ImageIo, FailuresSayWhyAndLeaveNothing) {
-  fs::path d = fresh_dir("io_fail");
+  fs::path d = test::fresh_dir("io_fail");
   FrameImage im = gradient(8, 8);
   try {
     write_image((d / "missing_dir" / "a.png").string(), im);

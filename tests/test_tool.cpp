@@ -30,13 +30,6 @@ ToolRun run_tool(const std::string& env, const std::string& args) {
   return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, text.str()};
 }
 
-fs::path fresh_dir(const std::string& name) {
-  fs::path d = test::output_path(name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
 void write_dump(const fs::path& path, int frames) {
   std::ofstream f(path);
   for (int s = 0; s < frames; ++s) {
@@ -49,7 +42,7 @@ void write_dump(const fs::path& path, int frames) {
 }
 
 TEST(Tool, RendersEveryFrameOfADump) {
-  fs::path d = fresh_dir("tool_frames");
+  fs::path d = test::fresh_dir("tool_frames");
   write_dump(d / "a.dump", 3);
   ToolRun r = run_tool("", (d / "a.dump").string() + " size 96 64 ao vertex output '" +
                                (d / "out" / "img.*.png").string() + "'");
@@ -64,7 +57,7 @@ TEST(Tool, RendersEveryFrameOfADump) {
 }
 
 TEST(Tool, ExrCarriesTheAmbientAndDepthChannels) {
-  fs::path d = fresh_dir("tool_exr");
+  fs::path d = test::fresh_dir("tool_exr");
   write_dump(d / "a.dump", 1);
   ToolRun r =
       run_tool("", (d / "a.dump").string() + " size 64 64 ao_channel yes depth yes output '" +
@@ -77,7 +70,7 @@ TEST(Tool, ExrCarriesTheAmbientAndDepthChannels) {
 }
 
 TEST(Tool, MalformedFileNamesFileAndLine) {
-  fs::path d = fresh_dir("tool_bad");
+  fs::path d = test::fresh_dir("tool_bad");
   {
     std::ofstream f(d / "bad.dump");
     f << "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS pp pp pp\n0 1\n0 1\n0 1\n"
@@ -91,7 +84,7 @@ TEST(Tool, MalformedFileNamesFileAndLine) {
 }
 
 TEST(Tool, BadKeywordIsRefusedBeforeRendering) {
-  fs::path d = fresh_dir("tool_keyword");
+  fs::path d = test::fresh_dir("tool_keyword");
   write_dump(d / "a.dump", 1);
   ToolRun r = run_tool("", (d / "a.dump").string() + " zom 2");
   EXPECT_EQ(r.status, 2);
@@ -99,7 +92,7 @@ TEST(Tool, BadKeywordIsRefusedBeforeRendering) {
 }
 
 TEST(Tool, MissingEglDriverIsAClearErrorNotACrash) {
-  fs::path d = fresh_dir("tool_egl");
+  fs::path d = test::fresh_dir("tool_egl");
   write_dump(d / "a.dump", 1);
   // glvnd finds no vendor library: no EGL display can be opened.
   ToolRun r = run_tool("__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent/vendor.json",

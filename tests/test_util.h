@@ -41,4 +41,12 @@ inline std::string output_path(const std::string& name) {
   return std::string(OSAO_TEST_OUTPUT) + "/" + name;
 }
 
+// An empty directory of that name under the test output.
+inline std::filesystem::path fresh_dir(const std::string& name) {
+  std::filesystem::path d = output_path(name);
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
 }  // namespace osao::test

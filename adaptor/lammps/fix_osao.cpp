@@ -77,25 +77,6 @@ std::vector<std::string> deck_words(const std::string &text)
   return words;
 }
 
-// The file name osao writes for `step` (as osao's output_pattern and output_name).
-std::string frame_name(std::string pattern, const std::string &format, bigint step)
-{
-  if (!format.empty()) {
-    auto slash = pattern.find_last_of('/');
-    auto dot = pattern.find_last_of('.');
-    if (dot != std::string::npos && (slash == std::string::npos || dot > slash) &&
-        pattern.find('*', dot) == std::string::npos)
-      pattern.erase(dot);
-    pattern += "." + format;
-  }
-  std::string digits = std::to_string(step < 0 ? -step : step);
-  if (digits.size() < 9) digits.insert(0, 9 - digits.size(), '0');
-  if (step < 0) digits.insert(0, 1, '-');
-  auto star = pattern.find('*');
-  if (star != std::string::npos) pattern.replace(star, 1, digits);
-  return pattern;
-}
-
 // "... at deck text:L:C ..." -> the place the user wrote it.
 std::string place_errors(const std::string &message, const std::string &deck_file,
                          int file_first_line, int file_lines, int fix_line)
@@ -183,17 +164,15 @@ FixOSAO::FixOSAO(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
   const int file_first_line = 4, fix_line = 4 + file_lines;
 
   // What the fix itself needs to know of the settings: the last of each keyword wins.
-  std::string format, log = "none";
+  std::string log = "none";
   auto words = deck_words(text);
   for (size_t i = 0; i + 1 < words.size(); ++i) {
-    if (words[i] == "format") format = words[i + 1];
     if (words[i] == "log") log = words[i + 1];
     if (words[i] == "output") pattern = words[i + 1];
     if (words[i] == "color_by")
       error->all(FLERR, std::string("fix osao: color_by needs a per-atom scalar, which fix osao "
                                     "does not provide yet; colour by type (color TYPE COLOR)"));
   }
-  pattern_format = format;
   own_log = log == "none";
 
   osao_status status = osao_initialize(nullptr, text.c_str(), MPI_Comm_c2f(world), &context);
@@ -317,7 +296,7 @@ void FixOSAO::render()
     char ms[32];
     std::snprintf(ms, sizeof ms, "%.1f", dt * 1e3);
     utils::logmesg(lmp, "fix osao: step " + std::to_string(step) + ", " + ms + " ms -> " +
-                            frame_name(pattern, pattern_format, step) + "\n");
+                            osao_last_frame(context) + "\n");
   }
 }
 

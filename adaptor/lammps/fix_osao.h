@@ -48,7 +48,6 @@ class FixOSAO : public Fix {
   osao_context *context = nullptr;
   std::vector<std::uint8_t> group_mask;    // per owned atom: 1 = in the group; reused
   std::string pattern;                     // the output pattern (the last `output`)
-  std::string pattern_format;              // the last `format`, if any
   bool own_log = true;                     // the fix prints osao's progress lines to LAMMPS
   bigint last_rendered = -1;               // a step rendered at the end of one run and at
                                            // the setup of the next is rendered once

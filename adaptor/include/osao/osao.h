@@ -1,9 +1,9 @@
 /* osao: in-situ imaging for molecular dynamics. The C API: the only header a simulation needs.
  *
  *   osao_context* ctx;
- *   if (osao_initialize("render.deck", NULL, OSAO_NO_MPI, &ctx) != OSAO_OK) ...osao_last_error(NULL)
- *   each step: osao_execute(ctx, step, time, &particles, &box);   (OSAO_SKIPPED: not a frame)
- *   at the end: osao_finalize(ctx);
+ *   if (osao_initialize("render.deck", NULL, OSAO_NO_MPI, &ctx) != OSAO_OK)
+ * ...osao_last_error(NULL) each step: osao_execute(ctx, step, time, &particles, &box);
+ * (OSAO_SKIPPED: not a frame) at the end: osao_finalize(ctx);
  *
  * Every call returns a status. Pointers in osao_particles are read during osao_execute only and
  * never kept. With the deck's default `on_error warn`, a frame that fails is reported, skipped
@@ -73,8 +73,8 @@ typedef struct osao_context osao_context;
  * creates the output directory and the GL context. `fortran_comm`: the communicator as MPI_Fint
  * (MPI_Comm_c2f(comm); Fortran: the INTEGER handle), or OSAO_NO_MPI. Collective. On failure
  * *context is NULL and osao_last_error(NULL) says why. */
-OSAO_API osao_status osao_initialize(const char* deck_file, const char* deck_text,
-                                     int fortran_comm, osao_context** context);
+OSAO_API osao_status osao_initialize(const char* deck_file, const char* deck_text, int fortran_comm,
+                                     osao_context** context);
 
 /* Renders `step` if the deck asks for it (`every`), else returns OSAO_SKIPPED at once.
  * Collective on rendered steps. `box` may be NULL (the particles' bounds frame the picture). */
@@ -87,6 +87,10 @@ OSAO_API osao_status osao_finalize(osao_context* context);
 /* The last error's message ("" if none); context NULL: the last failed osao_initialize of this
  * thread. Valid until the next call on that context. */
 OSAO_API const char* osao_last_error(const osao_context* context);
+
+/* The file the last rendered frame was written to ("" if none yet, and on ranks other than 0,
+ * which write nothing). Valid until the next call on that context. */
+OSAO_API const char* osao_last_frame(const osao_context* context);
 
 /* Called with every error and warning as it happens (also those that `on_error warn` skips). */
 typedef void (*osao_error_callback)(osao_status status, const char* message, void* user_data);
