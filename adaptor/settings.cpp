@@ -254,7 +254,9 @@ const std::map<std::string, Handler>& handlers() {
       {"log", [](Cursor& c, Settings& s) { s.log = c.word("screen, none or a file name"); }},
       {"color_by",
        [](Cursor& c, Settings& s) {
-         c.choice({"scalar"});
+         // The C API takes any name (the values are osao_particles.scalar); fix osao reads
+         // it as a LAMMPS per-atom quantity (vx, c_ID, v_name...).
+         s.color_by = c.word("the name of the per-particle value, e.g. scalar");
          std::string map = c.choice(colormap_names());
          double lo = c.number("the scalar at the low end of the map", -1e300, 1e300);
          double hi = c.number("the scalar at the high end of the map", -1e300, 1e300);

@@ -34,6 +34,7 @@ struct Settings {
   VolumeGenerator volume_gen = VolumeGenerator::cpu;  // `volume_gen cpu|gpu`
   Splat splat = Splat::trilinear;                     // `splat voxel|trilinear`
   long long every = 100;  // `every N`: render steps that are multiples of N
+  std::string color_by;   // `color_by NAME MAP MIN MAX`: the value's name; "" when off
   std::string format;     // `format png|jpg|tif|exr`: replaces the output's extension
   ErrorPolicy on_error = ErrorPolicy::warn;
   int max_failures = 5;        // `max_failures N`: consecutive failed frames switch off

@@ -21,13 +21,32 @@ set_target_properties(osao-lammps PROPERTIES
   INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 install(TARGETS osao-lammps RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
+# osaoplugin.so, for a LAMMPS with the PLUGIN package (`plugin load osaoplugin.so`). It holds
+# the fix and links libosao, not LAMMPS: the LAMMPS that loads it provides those symbols.
+set_target_properties(osao_lammps_fix PROPERTIES POSITION_INDEPENDENT_CODE ON)
+function(osao_lammps_plugin target plugin_header_dir)
+  add_library(${target} MODULE osao_plugin.cpp $<TARGET_OBJECTS:osao_lammps_fix>)
+  target_include_directories(${target} BEFORE PRIVATE ${plugin_header_dir}
+    ${CMAKE_CURRENT_SOURCE_DIR}/shim ${CMAKE_CURRENT_SOURCE_DIR}
+    $<TARGET_PROPERTY:LAMMPS::lammps,INTERFACE_INCLUDE_DIRECTORIES>)
+  target_compile_definitions(${target} PRIVATE
+    $<TARGET_PROPERTY:LAMMPS::lammps,INTERFACE_COMPILE_DEFINITIONS>)
+  target_link_libraries(${target} PRIVATE osao::osao MPI::MPI_CXX)
+  # lammpsplugin_init is what LAMMPS looks up: visible, unlike the rest of osao.
+  set_target_properties(${target} PROPERTIES PREFIX "" OUTPUT_NAME osaoplugin
+    CXX_VISIBILITY_PRESET default
+    INSTALL_RPATH "$ORIGIN/..")
+endfunction()
 get_target_property(_lammps_includes LAMMPS::lammps INTERFACE_INCLUDE_DIRECTORIES)
-find_file(OSAO_LAMMPS_PLUGIN_H plugin.h PATHS ${_lammps_includes} NO_DEFAULT_PATH)
-if(NOT OSAO_LAMMPS_PLUGIN_H)
-  message(STATUS "This LAMMPS has no plugin.h (no PLUGIN package): the osao plugin is not "
-                 "built; use osao-lammps")
+find_path(OSAO_LAMMPS_PLUGIN_INCLUDE lammpsplugin.h PATHS ${_lammps_includes} NO_DEFAULT_PATH)
+if(OSAO_LAMMPS_PLUGIN_INCLUDE)
+  osao_lammps_plugin(osaoplugin ${OSAO_LAMMPS_PLUGIN_INCLUDE})
+  install(TARGETS osaoplugin LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/osao)
+  message(STATUS "osaoplugin.so: built for `plugin load` (${OSAO_LAMMPS_PLUGIN_INCLUDE})")
+else()
+  message(STATUS "This LAMMPS has no lammpsplugin.h (no PLUGIN package): osaoplugin.so is not "
+                 "installed; use osao-lammps")
 endif()
-
 
 # Tests (label lammps): stock decks from lammps-examples, each with one added fix line and a
 # shortened run, on 1 and 2 ranks; the 2-rank frame must equal the 1-rank frame.
@@ -92,7 +111,30 @@ if(OSAO_BUILD_TESTS)
     "frames/pour.000000100.png|frames/pour.000000200.png|frames/pour.000000400.png"
     frames/pour.000000400.png)
 
+  # Colour by a per-atom compute, refreshed on the rendered steps (pe/atom tallies only on
+  # steps it was told of in advance).
+  osao_lammps_stock(melt_pe melt/in.melt
+    "compute pe all pe/atom|fix viz all osao 25 @OUT@/frames/pe.*.png size 320 240 color_by c_pe coolwarm -7 -5"
+    50 "frames/pe.000000000.png|frames/pe.000000025.png|frames/pe.000000050.png"
+    frames/pe.000000050.png)
+
   if(EXISTS ${OSAO_LAMMPS_EXAMPLES}/melt/in.melt)
+    foreach(case "c_nope|no compute 'nope'" "q|this atom style has no charge"
+                 "c_pe[2]|compute pe has a per-atom vector, not columns. no column 2"
+                 "speed|not a per-atom quantity; use x y z")
+      string(REPLACE "|" ";" parts "${case}")
+      list(GET parts 0 quantity)
+      list(GET parts 1 expect)
+      string(MAKE_C_IDENTIFIER "${quantity}" id)
+      string(REPLACE "[" "\\[" quantity_re "${quantity}")    # EXPECT is a regex
+      string(REPLACE "]" "\\]" quantity_re "${quantity_re}")
+      add_test(NAME lammps_color_by_error_${id}
+        COMMAND ${CMAKE_COMMAND} -DLMP=$<TARGET_FILE:osao-lammps>
+          -DDECK=${OSAO_LAMMPS_EXAMPLES}/melt/in.melt -DOUT=${_out}/color_by_${id}
+          "-DFIX=compute pe all pe/atom|fix viz all osao 25 @OUT@/f.*.png color_by ${quantity} grey 0 1"
+          "-DEXPECT=fix osao: color_by ${quantity_re}: ${expect}" -P ${_t}/run_error.cmake)
+      set_tests_properties(lammps_color_by_error_${id} PROPERTIES LABELS lammps TIMEOUT 120)
+    endforeach()
     add_test(NAME lammps_deck_error
       COMMAND ${CMAKE_COMMAND} -DLMP=$<TARGET_FILE:osao-lammps>
         -DDECK=${OSAO_LAMMPS_EXAMPLES}/melt/in.melt -DOUT=${_out}/deck_error
@@ -108,6 +150,28 @@ if(OSAO_BUILD_TESTS)
     set_tests_properties(lammps_deck_error lammps_output_not_writable PROPERTIES
       LABELS lammps TIMEOUT 120)
   endif()
+endif()
+
+# The plugin, loaded as the PLUGIN package loads it, by a LAMMPS that has no osao linked in.
+# Built against the LAMMPS header where there is one, else against the documented interface.
+if(OSAO_BUILD_TESTS AND EXISTS ${OSAO_LAMMPS_EXAMPLES}/melt/in.melt)
+  set(_plugin_dir ${PROJECT_SOURCE_DIR}/tests/lammps/plugin)
+  if(OSAO_LAMMPS_PLUGIN_INCLUDE)
+    set(_plugin_dir ${OSAO_LAMMPS_PLUGIN_INCLUDE})
+  else()
+    osao_lammps_plugin(osaoplugin ${_plugin_dir})
+  endif()
+  add_executable(plugin_host ${PROJECT_SOURCE_DIR}/tests/lammps/plugin/plugin_host.cpp)
+  target_include_directories(plugin_host BEFORE PRIVATE ${_plugin_dir}
+    ${CMAKE_CURRENT_SOURCE_DIR}/shim)
+  target_link_libraries(plugin_host PRIVATE LAMMPS::lammps MPI::MPI_CXX ${CMAKE_DL_LIBS})
+  add_test(NAME lammps_plugin
+    COMMAND ${CMAKE_COMMAND} "-DLMP=$<TARGET_FILE:plugin_host>|$<TARGET_FILE:osaoplugin>"
+      -DDECK=${OSAO_LAMMPS_EXAMPLES}/melt/in.melt -DOUT=${_out}/plugin
+      "-DFIX=fix viz all osao 25 @OUT@/frames/melt.*.png size 320 240" -DRUN=25
+      "-DFRAMES=frames/melt.000000000.png|frames/melt.000000025.png"
+      -DCHECK=$<TARGET_FILE:image_check> -P ${_t}/run_stock.cmake)
+  set_tests_properties(lammps_plugin PROPERTIES LABELS lammps TIMEOUT 300)
 endif()
 
 # The headline example, small and short, on 2 ranks: it runs and renders.

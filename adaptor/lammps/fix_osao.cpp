@@ -12,11 +12,15 @@
 
 #include "atom.h"
 #include "comm.h"
+#include "compute.h"
 #include "domain.h"
 #include "error.h"
 #include "group.h"
+#include "input.h"
+#include "modify.h"
 #include "update.h"
 #include "utils.h"
+#include "variable.h"
 
 #include <osao/osao.h>
 
@@ -117,7 +121,8 @@ double seconds_since(std::chrono::steady_clock::time_point t0)
 FixOSAO::FixOSAO(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
 {
   const std::string usage = "; usage: fix ID group osao N PATTERN keyword value ...";
-  if (narg < 5) error->all(FLERR, std::string("Illegal fix osao command: too few arguments") + usage);
+  if (narg < 5)
+    error->all(FLERR, std::string("Illegal fix osao command: too few arguments") + usage);
   nevery = utils::inumeric(FLERR, arg[3], false, lmp);
   if (nevery <= 0)
     error->all(FLERR, std::string("Illegal fix osao command: N must be a positive integer, not ") +
@@ -131,7 +136,8 @@ FixOSAO::FixOSAO(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
   std::string rest;
   for (int i = 5; i < narg; ++i) {
     if (std::string(arg[i]) == "deck") {
-      if (i + 1 >= narg) error->all(FLERR, std::string("fix osao: 'deck' needs a file name") + usage);
+      if (i + 1 >= narg)
+        error->all(FLERR, std::string("fix osao: 'deck' needs a file name") + usage);
       if (!deck_file.empty()) error->all(FLERR, std::string("fix osao: give 'deck' once"));
       deck_file = arg[++i];
       continue;
@@ -160,7 +166,7 @@ FixOSAO::FixOSAO(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
     file_lines = int(std::count(file_text.begin(), file_text.end(), '\n'));
   }
   const std::string text = "every " + std::string(arg[3]) + "\noutput " + deck_word(pattern) +
-      "\n" + defaults + "\n" + file_text + rest + "\n";
+                           "\n" + defaults + "\n" + file_text + rest + "\n";
   const int file_first_line = 4, fix_line = 4 + file_lines;
 
   // What the fix itself needs to know of the settings: the last of each keyword wins.
@@ -169,18 +175,16 @@ FixOSAO::FixOSAO(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
   for (size_t i = 0; i + 1 < words.size(); ++i) {
     if (words[i] == "log") log = words[i + 1];
     if (words[i] == "output") pattern = words[i + 1];
-    if (words[i] == "color_by")
-      error->all(FLERR, std::string("fix osao: color_by needs a per-atom scalar, which fix osao "
-                                    "does not provide yet; colour by type (color TYPE COLOR)"));
+    if (words[i] == "color_by") scalar_name = words[i + 1];
   }
   own_log = log == "none";
+  resolve_scalar();
 
   osao_status status = osao_initialize(nullptr, text.c_str(), MPI_Comm_c2f(world), &context);
   if (status != OSAO_OK || !context) {
     context = nullptr;
-    error->all(FLERR, "fix osao: " +
-                          place_errors(osao_last_error(nullptr), deck_file, file_first_line,
-                                       file_lines, fix_line));
+    error->all(FLERR, "fix osao: " + place_errors(osao_last_error(nullptr), deck_file,
+                                                  file_first_line, file_lines, fix_line));
   }
   // on_error warn and no GL: osao returned a context with rendering off, and the reason.
   const std::string off = osao_last_error(context);
@@ -211,6 +215,7 @@ int FixOSAO::setmask()
 void FixOSAO::init()
 {
   check_box();
+  resolve_scalar();
 }
 
 void FixOSAO::check_box() const
@@ -226,6 +231,131 @@ void FixOSAO::setup(int)
 {
   // A picture of the initial state (run 0 included), when the step is one that is rendered.
   if (update->ntimestep % nevery == 0) render();
+  // Computes such as pe/atom only tally on steps they were told of in advance.
+  if (source == Source::compute || source == Source::variable)
+    modify->addstep_compute(next_render_step());
+}
+
+bigint FixOSAO::next_render_step() const
+{
+  return (update->ntimestep / nevery + 1) * nevery;
+}
+
+/* ----------------------------------------------------------------------
+   color_by: which LAMMPS per-atom quantity. Called at the fix line (names and atom
+   attributes) and at init (computes, fixes and variables can be defined after the fix).
+------------------------------------------------------------------------- */
+
+void FixOSAO::resolve_scalar()
+{
+  if (scalar_name.empty()) return;
+  const std::string &q = scalar_name;
+  const std::string what = "fix osao: color_by " + q + ": ";
+  static const std::regex reference("([cfv])_([^\\[]+)(\\[([0-9]+)\\])?");
+  std::smatch m;
+  if (!std::regex_match(q, m, reference)) {
+    static const std::vector<std::string> attributes = {
+        "x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz", "q", "mass", "radius", "id", "type"};
+    if (std::find(attributes.begin(), attributes.end(), q) == attributes.end())
+      error->all(FLERR, what + "not a per-atom quantity; use x y z vx vy vz fx fy fz q mass "
+                               "radius id type, c_ID, c_ID[N], f_ID, f_ID[N] or v_NAME");
+    if (q == "q" && !atom->q_flag) error->all(FLERR, what + "this atom style has no charge");
+    if (q == "radius" && !atom->radius_flag)
+      error->all(FLERR, what + "this atom style has no per-atom radius");
+    source = Source::atom;
+    return;
+  }
+  scalar_id = m[2].str();
+  scalar_column = m[4].matched ? std::stoi(m[4].str()) : 0;
+  const char kind = m[1].str()[0];
+  if (kind == 'v') {
+    source = Source::variable;
+    if (m[3].matched) error->all(FLERR, what + "a variable takes no [N]");
+    scalar_index = input->variable->find(scalar_id.c_str());
+    if (scalar_index < 0)
+      error->all(FLERR, what + "no variable '" + scalar_id + "' (define it before the run)");
+    if (!input->variable->atomstyle(scalar_index))
+      error->all(FLERR, what + "variable '" + scalar_id + "' is not atom-style");
+    return;
+  }
+  source = kind == 'c' ? Source::compute : Source::fix;
+  const std::string noun = kind == 'c' ? "compute" : "fix";
+  scalar_index = kind == 'c' ? modify->find_compute(scalar_id) : modify->find_fix(scalar_id);
+  if (scalar_index < 0)
+    error->all(FLERR, what + "no " + noun + " '" + scalar_id + "' (define it before the run)");
+  int peratom = 0, columns = 0;
+  if (kind == 'c') {
+    const Compute *c = modify->compute[scalar_index];
+    peratom = c->peratom_flag, columns = c->size_peratom_cols;
+  } else {
+    const Fix *f = modify->fix[scalar_index];
+    peratom = f->peratom_flag, columns = f->size_peratom_cols;
+    if (peratom && nevery % f->peratom_freq != 0)
+      error->all(FLERR, what + "fix " + scalar_id + " has per-atom values every " +
+                            std::to_string(f->peratom_freq) +
+                            " steps; render at a multiple of that");
+  }
+  if (!peratom) error->all(FLERR, what + noun + " " + scalar_id + " has no per-atom values");
+  if (scalar_column == 0 && columns > 0)
+    error->all(FLERR, what + noun + " " + scalar_id + " has " + std::to_string(columns) +
+                          " per-atom columns; pick one with [N]");
+  if (scalar_column > 0 && (columns == 0 || scalar_column > columns))
+    error->all(FLERR, what + noun + " " + scalar_id + " has " +
+                          (columns ? std::to_string(columns) + " per-atom columns"
+                                   : std::string("a per-atom vector, not columns")) +
+                          "; no column " + std::to_string(scalar_column));
+}
+
+// The current values of the color_by quantity for the owned atoms (stride in bytes), or
+// nullptr when there is none.
+const double *FixOSAO::scalar_values(size_t &stride)
+{
+  const int nlocal = atom->nlocal;
+  stride = sizeof(double);
+  if (source == Source::none || nlocal == 0) return nullptr;
+  const std::string &q = scalar_name;
+  if (source == Source::atom) {
+    // Positions, velocities and forces: one component of the xyz rows, zero-copy.
+    const size_t vec3 = 3 * sizeof(double);
+    if (q == "x" || q == "y" || q == "z") return stride = vec3, &atom->x[0][q[0] - 'x'];
+    if (q == "vx" || q == "vy" || q == "vz") return stride = vec3, &atom->v[0][q[1] - 'x'];
+    if (q == "fx" || q == "fy" || q == "fz") return stride = vec3, &atom->f[0][q[1] - 'x'];
+    if (q == "q") return atom->q;
+    if (q == "radius") return atom->radius;
+    if (q == "mass" && atom->rmass_flag) return atom->rmass;
+    scalar_copy.resize(size_t(nlocal));
+    for (int i = 0; i < nlocal; ++i)
+      scalar_copy[i] = q == "mass" ? atom->mass[atom->type[i]]
+                       : q == "id" ? double(atom->tag[i])
+                                   : double(atom->type[i]);
+    return scalar_copy.data();
+  }
+  if (source == Source::variable) {
+    modify->clearstep_compute();
+    scalar_copy.resize(size_t(nlocal));
+    input->variable->compute_atom(scalar_index, igroup, scalar_copy.data(), 1, 0);
+    modify->addstep_compute(next_render_step());
+    return scalar_copy.data();
+  }
+  double *vector = nullptr, **array = nullptr;
+  int columns = 0;
+  if (source == Source::compute) {
+    modify->clearstep_compute();
+    Compute *c = modify->compute[scalar_index];
+    if (!(c->invoked_flag & Compute::INVOKED_PERATOM)) {
+      c->compute_peratom();
+      c->invoked_flag |= Compute::INVOKED_PERATOM;
+    }
+    modify->addstep_compute(next_render_step());
+    vector = c->vector_atom, array = c->array_atom, columns = c->size_peratom_cols;
+  } else {
+    const Fix *f = modify->fix[scalar_index];
+    vector = f->vector_atom, array = f->array_atom, columns = f->size_peratom_cols;
+  }
+  if (scalar_column == 0) return vector;
+  // LAMMPS allocates per-atom arrays as one block, rows after each other.
+  stride = size_t(columns) * sizeof(double);
+  return array ? &array[0][scalar_column - 1] : nullptr;
 }
 
 void FixOSAO::end_of_step()
@@ -257,6 +387,7 @@ void FixOSAO::render()
     p.radius = atom->radius;
     p.radius_stride = sizeof(double);
   }
+  p.scalar = scalar_values(p.scalar_stride);
   if (igroup != 0) {    // group "all" draws every owned atom: no mask
     group_mask.resize(size_t(nlocal));
     const int *mask = atom->mask;

@@ -8,6 +8,10 @@
  *            (size 1280 720 view 60 -30 zoom 1.5 color 1 steelblue adiam 1 1.2 ao fragment ...)
  *            deck FILE reads more keywords from a deck file (fix-line keywords win)
  *
+ *   color_by Q MAP MIN MAX  colours atoms by the per-atom quantity Q: x y z vx vy vz fx fy fz
+ *            q mass radius id type, c_ID or c_ID[N] (a per-atom compute), f_ID or f_ID[N]
+ *            (a per-atom fix), v_NAME (an atom-style variable)
+ *
  * Only atoms in the group are drawn. Triclinic boxes are refused. */
 #ifdef FIX_CLASS
 // clang-format off
@@ -29,7 +33,7 @@ struct osao_context;
 namespace LAMMPS_NS {
 
 class FixOSAO : public Fix {
- public:
+public:
   FixOSAO(class LAMMPS *, int, char **);
   ~FixOSAO() override;
   int setmask() override;
@@ -41,19 +45,27 @@ class FixOSAO : public Fix {
   // For osao's error callback: records a warning from osao (rank 0 prints it to LAMMPS).
   void osao_warning(const std::string &message);
 
- private:
+private:
   void render();
   void check_box() const;
+  void resolve_scalar();
+  const double *scalar_values(size_t &stride);
+  bigint next_render_step() const;
 
   osao_context *context = nullptr;
-  std::vector<std::uint8_t> group_mask;    // per owned atom: 1 = in the group; reused
-  std::string pattern;                     // the output pattern (the last `output`)
-  bool own_log = true;                     // the fix prints osao's progress lines to LAMMPS
-  bigint last_rendered = -1;               // a step rendered at the end of one run and at
-                                           // the setup of the next is rendered once
-  bool frame_failed = false;               // set by the error callback during a frame
+  // The `color_by` quantity: its name, what it is, which compute/fix/variable, which column.
+  enum class Source { none, atom, compute, fix, variable } source = Source::none;
+  std::string scalar_name, scalar_id;
+  int scalar_index = -1, scalar_column = 0;    // column: 0 = a vector, N = column N (1-based)
+  std::vector<double> scalar_copy;             // values that LAMMPS does not store as doubles
+  std::vector<std::uint8_t> group_mask;        // per owned atom: 1 = in the group; reused
+  std::string pattern;                         // the output pattern (the last `output`)
+  bool own_log = true;                         // the fix prints osao's progress lines to LAMMPS
+  bigint last_rendered = -1;                   // a step rendered at the end of one run and at
+                                               // the setup of the next is rendered once
+  bool frame_failed = false;                   // set by the error callback during a frame
   long long frames = 0, failures = 0;
-  double seconds = 0;                      // wall time in osao_execute on rendered steps
+  double seconds = 0;    // wall time in osao_execute on rendered steps
 };
 
 }    // namespace LAMMPS_NS

@@ -2,7 +2,7 @@ cmake_minimum_required(VERSION 3.20)
 # Runs a stock LAMMPS deck with one added `fix ... osao` line and a shortened run, then checks
 # the frames. cmake -D... -P run_stock.cmake, with
 #   LMP      osao-lammps                     DECK   the stock input deck (left untouched)
-#   OUT      a fresh directory for the run   FIX    the fix line; @OUT@ becomes OUT
+#   OUT      a fresh directory for the run   FIX    the fix line; @OUT@ becomes OUT, | a new line
 #   RUN      the run length for every `run`  FRAMES the image files expected in OUT ('|'-list)
 #   CHECK    image_check              LAUNCH optional: mpiexec and its arguments ('|'-list)
 # The fix line goes before the first `run`; everything else of the deck is kept as it is.
@@ -13,6 +13,7 @@ foreach(v LMP DECK OUT FIX RUN FRAMES CHECK)
   endif()
 endforeach()
 string(REPLACE "|" ";" FRAMES "${FRAMES}")
+string(REPLACE "|" ";" LMP "${LMP}")    # the program and arguments before LAMMPS's own
 if(DEFINED LAUNCH)
   string(REPLACE "|" ";" LAUNCH "${LAUNCH}")
 endif()
@@ -20,6 +21,7 @@ file(REMOVE_RECURSE ${OUT})
 file(MAKE_DIRECTORY ${OUT})
 file(STRINGS ${DECK} lines)
 string(REPLACE "@OUT@" "${OUT}" fix_line "${FIX}")
+string(REPLACE "|" "\n" fix_line "${fix_line}")    # more lines (a compute the fix uses)
 set(deck "")
 set(inserted FALSE)
 foreach(line IN LISTS lines)
