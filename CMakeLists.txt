@@ -35,7 +35,7 @@ if(OSAO_BUILD_TESTS)
   enable_testing()
 endif()
 
-include(cmake/EmbedShaders.cmake)
+include(cmake/EmbedFiles.cmake)
 add_subdirectory(render)
 add_subdirectory(adaptor)
 add_subdirectory(adaptor/lammps)

@@ -1,6 +1,9 @@
 # What a simulation links: the C API, decks, the frame pipeline, particle files (no GL here).
-add_library(osao_adaptor OBJECT api.cpp deck.cpp parallel.cpp particle_file.cpp pipeline.cpp
-  settings.cpp)
+# The viewer page goes into the library, which writes it next to the frames.
+osao_embed_files(${CMAKE_CURRENT_BINARY_DIR}/viewer_page.cpp viewer_file
+  ${PROJECT_SOURCE_DIR}/viewer/viewer.html)
+add_library(osao_adaptor OBJECT api.cpp deck.cpp movie.cpp parallel.cpp particle_file.cpp
+  pipeline.cpp settings.cpp viewer.cpp ${CMAKE_CURRENT_BINARY_DIR}/viewer_page.cpp)
 target_include_directories(osao_adaptor PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

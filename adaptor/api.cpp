@@ -16,11 +16,13 @@
 
 #include "deck.h"
 #include "image_io.h"
+#include "movie.h"
 #include "osao/osao.h"
 #include "parallel.h"
 #include "pipeline.h"
 #include "settings.h"
 #include "threads.h"
+#include "viewer.h"
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
@@ -59,7 +61,10 @@ std::string json_escape(const std::string& s) {
 
 struct osao_context {
   osao::Settings settings;
-  std::string pattern;  // the output pattern with `format` applied
+  std::string pattern;                 // the output pattern with `format` applied
+  std::vector<osao::NamedView> views;  // the cameras of each frame (`views`)
+  std::unique_ptr<osao::Movie> movie;  // rank 0, with `movie`
+  size_t movie_view = 0;               // which of `views` the movie shows
   std::unique_ptr<osao::FramePipeline> pipeline;
   std::unique_ptr<osao::MpiCollectives> mpi;  // more than one rank
   bool use_mpi = false;
@@ -176,8 +181,11 @@ void initialize(osao_context& c, const char* deck_file, const char* deck_text, i
     throw Failure{OSAO_ERROR_DECK, e.what()};
   }
   osao::Settings& s = c.settings;
-  if (s.output.empty()) s.output = "frames/osao.*.png";
+  if (s.output.empty() && s.write_images) s.output = "frames/osao.*.png";
   c.pattern = osao::output_pattern(s);
+  c.views = osao::frame_views(s);
+  for (size_t k = 0; k < c.views.size(); ++k)
+    if (c.views[k].name == s.movie_view) c.movie_view = k;
   if (s.log == "none") {
     c.log = nullptr;
   } else if (s.log == "screen") {
@@ -193,13 +201,22 @@ void initialize(osao_context& c, const char* deck_file, const char* deck_text, i
         if (!c.log) throw Failure{OSAO_ERROR_IO, "cannot open the log file '" + s.log + "'"};
         c.own_log = true;
       }
-      check_output_directory(dir);
-      c.manifest_path = ((dir.empty() ? fs::path(".") : dir) / "manifest.jsonl").string();
-      c.manifest.open(c.manifest_path, std::ios::app);
-      if (!c.manifest)
-        throw Failure{OSAO_ERROR_IO, "cannot write the manifest '" + c.manifest_path + "'"};
+      if (s.write_images) {
+        check_output_directory(dir);
+        c.manifest_path = ((dir.empty() ? fs::path(".") : dir) / "manifest.jsonl").string();
+        c.manifest.open(c.manifest_path, std::ios::app);
+        if (!c.manifest)
+          throw Failure{OSAO_ERROR_IO, "cannot write the manifest '" + c.manifest_path + "'"};
+        osao::write_viewer(dir.empty() ? fs::path(".") : dir);
+      }
+      if (!s.movie.empty()) {
+        check_output_directory(fs::path(s.movie).parent_path());
+        c.movie = std::make_unique<osao::Movie>(s.movie, s.movie_fps, s.width, s.height);
+      }
     } catch (const Failure& f) {
       io = f.status, io_why = f.message;
+    } catch (const std::exception& e) {
+      io = OSAO_ERROR_IO, io_why = e.what();
     }
   }
   if (c.mpi ? !c.mpi->agree(io == OSAO_OK, io, io_why) : io != OSAO_OK) throw Failure{io, io_why};
@@ -224,8 +241,11 @@ void initialize(osao_context& c, const char* deck_file, const char* deck_text, i
     throw Failure{status, why};
   if (c.rank == 0 && c.log) {
     const auto& ctx = c.pipeline->renderer().context();
-    std::fprintf(c.log, "osao: rendering every %lld steps to %s (%s, %s)\n", s.every,
-                 c.pattern.c_str(), ctx.renderer().c_str(), ctx.platform().c_str());
+    std::string to = s.write_images ? c.pattern : "";
+    if (c.views.size() > 1) to += " (" + std::to_string(c.views.size()) + " views)";
+    if (c.movie) to += std::string(s.write_images ? " and " : "") + "the movie " + s.movie;
+    std::fprintf(c.log, "osao: rendering every %lld steps to %s (%s, %s)\n", s.every, to.c_str(),
+                 ctx.renderer().c_str(), ctx.platform().c_str());
     std::fflush(c.log);
   }
 }
@@ -275,7 +295,32 @@ osao::Box box_of(const osao_box& b) {
   return box;
 }
 
-// One rendered frame: picture, file, manifest line, progress line. Throws Failure.
+// Writes one image file; returns the milliseconds it took.
+double write_frame(const osao_context& c, const std::string& name, const osao::FrameImage& image) {
+  auto t0 = Clock::now();
+  osao::ImageWriteOptions options;
+  options.depth_channel = c.settings.depth_channel;
+  options.ambient_channel = c.settings.ambient_channel;
+  osao::write_image(name, image, options);
+  return seconds_since(t0) * 1e3;
+}
+
+// Rank 0: the movie's next frame. An ffmpeg that dies is reported once and the image files go
+// on; with `output none` nothing is left to write, so every frame from then on fails (and
+// max_failures ends it).
+void add_movie_frame(osao_context& c, const osao::FrameImage& image, const std::string& at) {
+  if (c.movie->alive()) {
+    if (c.movie->add(image)) return;
+    if (c.settings.write_images) {
+      c.report(OSAO_ERROR_IO, at + c.movie->error() + "; the movie stops, the image files go on");
+      return;
+    }
+  }
+  if (!c.settings.write_images) throw std::runtime_error(c.movie->error());
+}
+
+// One rendered frame: for each view a picture, a file, a manifest line and a progress line.
+// Throws Failure.
 void render_frame(osao_context& c, int64_t step, double time, const osao_particles* given,
                   const osao_box* box) {
   static const osao_particles none{};
@@ -304,11 +349,10 @@ void render_frame(osao_context& c, int64_t step, double time, const osao_particl
     MPI_Reduce(c.rank == 0 ? MPI_IN_PLACE : &count, &count, 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, 0,
                c.comm);
   c.global_count = count;
-  osao::FrameImage* image = nullptr;
+  bool prepared = false;
   try {
-    // The pipeline's image is reused frame to frame; compositing overwrites it on rank 0.
-    image = const_cast<osao::FrameImage*>(
-        &c.pipeline->render(view, box ? &simulation_box : nullptr, c.mpi.get()));
+    c.pipeline->prepare(view, box ? &simulation_box : nullptr, c.mpi.get());
+    prepared = true;
   } catch (const osao::OtherRankFailed&) {
     // the failing rank brings the message to the agreement
   } catch (const std::invalid_argument& e) {
@@ -316,7 +360,7 @@ void render_frame(osao_context& c, int64_t step, double time, const osao_particl
   } catch (const std::exception& e) {
     status = OSAO_ERROR_GL, why = e.what();
   }
-  if (!image && status == OSAO_OK && c.mpi) {
+  if (!prepared && status == OSAO_OK && c.mpi) {
     // Another rank failed inside the pipeline: agree on its message.
     osao_status s = OSAO_OK;
     std::string w;
@@ -324,50 +368,59 @@ void render_frame(osao_context& c, int64_t step, double time, const osao_particl
     throw Failure{s == OSAO_OK ? OSAO_ERROR_MPI : s, at + w};
   }
   settle();
+  // The volume does not depend on the camera: it is paid once, in the first view's line.
   const auto& t = c.pipeline->times();
   double volume_ms = t.pack + t.gpu.volume;
-  double draw_ms = t.gpu.cull + t.gpu.upload + t.gpu.draw + t.gpu.read_back;
-  double composite_ms = 0;
-  if (c.mpi) {
-    c.mpi->composite(*image, c.settings.ambient_channel);
-    composite_ms = c.mpi->composite_ms;
-  }
-  std::string name = osao::output_name(c.pattern, step);
-  auto t0 = Clock::now();
-  double write_ms = 0;
-  if (c.rank == 0) {
+  for (size_t k = 0; k < c.views.size(); ++k, volume_ms = 0) {
+    const osao::NamedView& camera = c.views[k];
+    osao::FrameImage* image = nullptr;
     try {
-      osao::ImageWriteOptions options;
-      options.depth_channel = c.settings.depth_channel;
-      options.ambient_channel = c.settings.ambient_channel;
-      osao::write_image(name, *image, options);
-      write_ms = seconds_since(t0) * 1e3;
-      // The manifest line, after the rename: a listed frame is always there.
-      std::ostringstream line;
-      line.precision(9);
-      line << "{\"step\":" << step << ",\"time\":" << time << ",\"file\":\""
-           << json_escape(fs::path(name).filename().string())
-           << "\",\"particles\":" << c.global_count << ",\"ms\":{\"volume\":" << volume_ms
-           << ",\"draw\":" << draw_ms << ",\"composite\":" << composite_ms
-           << ",\"write\":" << write_ms << "}}";
-      c.manifest << line.str() << '\n' << std::flush;
-      if (!c.manifest) {
-        c.manifest.clear();
-        throw std::runtime_error("cannot append to " + c.manifest_path);
-      }
-      c.last_frame = name;
+      // The pipeline's image is reused view to view; compositing overwrites it on rank 0.
+      image = const_cast<osao::FrameImage*>(&c.pipeline->draw(camera.view));
     } catch (const std::exception& e) {
-      status = OSAO_ERROR_IO, why = e.what();
+      status = OSAO_ERROR_GL, why = e.what();
     }
-  }
-  settle();
-  if (c.rank != 0) return;
-  if (c.log) {
+    settle();
+    double draw_ms = t.gpu.cull + t.gpu.upload + t.gpu.draw + t.gpu.read_back;
+    double composite_ms = 0;
+    if (c.mpi) {
+      c.mpi->composite(*image, c.settings.ambient_channel);
+      composite_ms = c.mpi->composite_ms;
+    }
+    std::string name = osao::output_name(c.pattern, step, camera.name);
+    double write_ms = 0;
+    if (c.rank == 0) {
+      try {
+        if (c.settings.write_images) {
+          write_ms = write_frame(c, name, *image);
+          // The manifest line, after the rename: a listed frame is always there.
+          std::ostringstream line;
+          line.precision(9);
+          line << "{\"step\":" << step << ",\"time\":" << time;
+          if (!camera.name.empty()) line << ",\"view\":\"" << camera.name << '"';
+          line << ",\"file\":\"" << json_escape(fs::path(name).filename().string())
+               << "\",\"particles\":" << c.global_count << ",\"ms\":{\"volume\":" << volume_ms
+               << ",\"draw\":" << draw_ms << ",\"composite\":" << composite_ms
+               << ",\"write\":" << write_ms << "}}";
+          c.manifest << line.str() << '\n' << std::flush;
+          if (!c.manifest) {
+            c.manifest.clear();
+            throw std::runtime_error("cannot append to " + c.manifest_path);
+          }
+          c.last_frame = name;
+        }
+        if (c.movie && k == c.movie_view) add_movie_frame(c, *image, at);
+      } catch (const std::exception& e) {
+        status = OSAO_ERROR_IO, why = e.what();
+      }
+    }
+    settle();
+    if (c.rank != 0 || !c.log) continue;
     std::fprintf(c.log,
                  "osao: step %lld: %zu particles, ms volume %.1f draw %.1f composite %.1f write "
                  "%.1f -> %s\n",
                  (long long)step, (size_t)c.global_count, volume_ms, draw_ms, composite_ms,
-                 write_ms, name.c_str());
+                 write_ms, c.settings.write_images ? name.c_str() : c.settings.movie.c_str());
     std::fflush(c.log);
   }
 }
@@ -443,6 +496,11 @@ osao_status osao_execute(osao_context* c, int64_t step, double time,
 
 osao_status osao_finalize(osao_context* c) {
   if (!c) return OSAO_OK;
+  osao_status status = OSAO_OK;
+  if (c->movie && c->movie->alive() && !c->movie->finish()) {
+    status = OSAO_ERROR_IO;
+    c->report(status, c->movie->error());
+  }
   if (c->rank == 0 && c->log) {
     double wall = seconds_since(c->started);
     std::fprintf(c->log,
@@ -453,7 +511,7 @@ osao_status osao_finalize(osao_context* c) {
     std::fflush(c->log);
   }
   delete c;
-  return OSAO_OK;
+  return status;
 }
 
 const char* osao_last_frame(const osao_context* c) {

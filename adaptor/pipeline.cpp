@@ -45,6 +45,12 @@ FramePipeline::FramePipeline(const Settings& settings, int device_index)
 
 const FrameImage& FramePipeline::render(const ParticleView& particles, const Box* box,
                                         Collectives* collectives) {
+  prepare(particles, box, collectives);
+  return draw(settings_.view);
+}
+
+void FramePipeline::prepare(const ParticleView& particles, const Box* box,
+                            Collectives* collectives) {
   const Settings& s = settings_;
   const bool ao = s.style.ao != AoMode::off;
   const bool cpu_volume = ao && s.volume_gen == VolumeGenerator::cpu;
@@ -117,15 +123,26 @@ const FrameImage& FramePipeline::render(const ParticleView& particles, const Box
     agreed(true);
   }
 
-  Box framing = domain;
-  if (!box && !global.empty()) framing.lo = global.lo, framing.hi = global.hi;
-  Camera camera = make_camera(s.view, framing, s.width, s.height);
-  RenderStyle style = s.style;
-  if (!have_volume) style.ao = AoMode::off;
-  if (collectives) style.read_depth = true;  // compositing needs it
-  const FrameImage& image =
-      renderer_.render(spheres_.data(), spheres_.size(), global, camera, style, box);
+  framing_ = domain;
+  if (!box && !global.empty()) framing_.lo = global.lo, framing_.hi = global.hi;
+  global_ = global;
+  has_box_ = box != nullptr;
+  if (box) box_ = *box;
+  have_volume_ = have_volume;
+  parallel_ = collectives != nullptr;
+  times_.gpu.volume = have_volume ? renderer_.times().volume : 0;
+}
+
+const FrameImage& FramePipeline::draw(const ViewSettings& view) {
+  Camera camera = make_camera(view, framing_, settings_.width, settings_.height);
+  RenderStyle style = settings_.style;
+  if (!have_volume_) style.ao = AoMode::off;
+  if (parallel_) style.read_depth = true;  // compositing needs it
+  const FrameImage& image = renderer_.render(spheres_.data(), spheres_.size(), global_, camera,
+                                             style, has_box_ ? &box_ : nullptr);
+  const double volume_ms = times_.gpu.volume;
   times_.gpu = renderer_.times();
+  times_.gpu.volume = volume_ms;
   return image;
 }
 

@@ -14,7 +14,7 @@ namespace osao {
 
 struct FrameTimes {
   double pack = 0;  // pack pass, with the CPU volume splat when it is on
-  StageTimes gpu;   // volume upload or build, cull, upload, draw, read back
+  StageTimes gpu;   // volume upload or build (of prepare), cull, upload, draw, read back (of draw)
 };
 
 // What the ranks of a parallel run agree on within a frame (implemented with MPI by the
@@ -45,9 +45,15 @@ class FramePipeline {
   // With `collectives`, the bounds and the volume are global (every rank's particles), so all
   // ranks use the same camera and depth range and shade with the same occlusion; the picture
   // holds this rank's particles only, with depth, ready for compositing. The picture stays
-  // valid until the next call.
+  // valid until the next call. The same as prepare, then draw from the settings' view.
   const FrameImage& render(const ParticleView& particles, const Box* box,
                            Collectives* collectives = nullptr);
+
+  // The part of a frame that does not depend on the camera: packing, bounds and the density
+  // volume. `box` is copied; the particles are not read after the call.
+  void prepare(const ParticleView& particles, const Box* box, Collectives* collectives = nullptr);
+  // Draws the prepared frame from `view` (any number of times per prepare: one per view).
+  const FrameImage& draw(const ViewSettings& view);
 
   const FrameTimes& times() const { return times_; }
   SphereRenderer& renderer() { return renderer_; }
@@ -60,6 +66,12 @@ class FramePipeline {
   DensityVolume volume_;
   SplatScratch scratch_;
   FrameTimes times_;
+  // What prepare leaves for draw.
+  Bounds global_;  // every rank's spheres
+  Box framing_;    // what the camera frames: the box, or the global bounds
+  bool has_box_ = false;
+  Box box_;
+  bool have_volume_ = false, parallel_ = false;
 };
 
 // Radii of an even sample of the particles, {sum, count}: their mean sets the automatic volume

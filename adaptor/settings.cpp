@@ -1,11 +1,14 @@
 #include "settings.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <functional>
 #include <map>
+
+#include <glm/glm.hpp>
 
 #include "image_io.h"
 
@@ -127,6 +130,20 @@ void set_types(std::vector<T>& table, std::pair<int, int> range, const T& value,
   for (int t = range.first; t <= range.second; ++t) table[t] = value;
 }
 
+bool is_setting_keyword(const std::string& word) {
+  const auto& k = setting_keywords();
+  return std::find(k.begin(), k.end(), word) != k.end();
+}
+
+// View names become part of file names: a letter, then letters, digits, '_' or '-'.
+bool valid_view_name(const std::string& name) {
+  if (name.empty() || name.size() > 32 || !std::isalpha(static_cast<unsigned char>(name[0])))
+    return false;
+  for (char ch : name)
+    if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '_' && ch != '-') return false;
+  return true;
+}
+
 using Handler = std::function<void(Cursor&, Settings&)>;
 
 const std::map<std::string, Handler>& handlers() {
@@ -225,13 +242,57 @@ const std::map<std::string, Handler>& handlers() {
       {"boxcolor", [](Cursor& c, Settings& s) { s.style.box_color = c.color(); }},
       {"output",
        [](Cursor& c, Settings& s) {
-         std::string p = c.word("a file pattern like frames/img.*.png");
+         std::string p = c.word("a file pattern like frames/img.*.png, or none");
+         s.write_images = p != "none";
+         s.output_where = c.where();
+         if (!s.write_images) {
+           s.output.clear();
+           return;
+         }
          if (std::count(p.begin(), p.end(), '*') != 1)
            c.fail("keyword 'output': the pattern '" + p +
                   "' needs exactly one '*', which becomes the step number (on a command line, "
                   "quote the pattern so that the shell does not expand the '*')");
          s.output = p;
-         s.output_where = c.where();
+       }},
+      {"views",
+       [](Cursor& c, Settings& s) {
+         // The list ends at the line end or at the next keyword, so that it also reads on a
+         // LAMMPS fix line: views front 90 0 top 0 0 size 512 512.
+         s.views.clear();
+         while (c.has_value() && !is_setting_keyword(c.peek())) {
+           ViewSpec v;
+           std::string w = c.word("a view name or orbit");
+           if (w == "orbit") {
+             v.orbit = int(c.integer("the number of views in the orbit", 2, 360));
+           } else {
+             if (!valid_view_name(w) || is_setting_keyword(w))
+               c.fail("keyword 'views': '" + w +
+                      "' is not a view name (a letter, then letters, digits, '_' or '-', at most "
+                      "32, not a keyword): write views NAME THETA PHI ... or views orbit K");
+             v.name = w;
+             v.theta = c.number("theta (degrees)", -360, 360);
+             v.phi = c.number("phi (degrees)", -360, 360);
+           }
+           s.views.push_back(v);
+         }
+         if (s.views.empty())
+           c.fail(
+               "keyword 'views' needs NAME THETA PHI or orbit K after it (views front 90 0 "
+               "top 0 0, or views orbit 12)");
+       }},
+      {"movie",
+       [](Cursor& c, Settings& s) {
+         // movie FILE fps N [view NAME]
+         s.movie = c.word("a movie file like run.mp4");
+         if (c.word("fps N") != "fps")
+           c.fail("keyword 'movie': write movie FILE fps N [view NAME]");
+         s.movie_fps = int(c.integer("the frame rate (frames per second)", 1, 1000));
+         s.movie_view.clear();
+         if (c.has_value() && c.peek() == "view") {
+           c.word("view");
+           s.movie_view = c.word("the name of a view in `views`");
+         }
        }},
       {"depth", [](Cursor& c, Settings& s) { s.depth_channel = c.yes_no(); }},
       {"every",
@@ -358,7 +419,27 @@ void apply_settings(const std::vector<Token>& tokens, Settings& s) {
       c.fail("unknown keyword '" + keyword + "'", nearest_word(keyword, setting_keywords()));
     h->second(c, s);
   }
-  // Checked once all keywords are in: `format` may come after `output`.
+  // Checked once all keywords are in: `format` may come after `output`, `up` after `views`.
+  if (!s.views.empty() && s.view.explicit_camera)
+    throw SettingsError(
+        "keyword 'views' turns the camera of view/zoom/center and cannot be used with `camera`; "
+        "remove one of them");
+  std::vector<NamedView> views = frame_views(s);
+  for (size_t i = 0; i < views.size(); ++i)
+    for (size_t j = 0; j < i; ++j)
+      if (views[i].name == views[j].name)
+        throw SettingsError("keyword 'views': two views are named '" + views[i].name +
+                            "'; give each its own name");
+  if (!s.movie_view.empty() && std::none_of(views.begin(), views.end(), [&](const NamedView& v) {
+        return v.name == s.movie_view;
+      }))
+    throw SettingsError("keyword 'movie': there is no view named '" + s.movie_view +
+                        "' in `views`");
+  if (!s.write_images && s.movie.empty())
+    throw SettingsError(
+        "`output none` writes no images: add `movie FILE fps N`, or give `output` "
+        "a file pattern" +
+        (s.output_where.empty() ? "" : " (at " + s.output_where + ")"));
   std::string pattern = output_pattern(s);
   if (!pattern.empty() && !image_format_supported(output_name(pattern, 0)))
     throw SettingsError("keyword 'output': no image format for '" + pattern + "'" +
@@ -384,7 +465,38 @@ std::string output_pattern(const Settings& s) {
   return p + "." + s.format;
 }
 
-std::string output_name(const std::string& pattern, long long step) {
+std::vector<NamedView> frame_views(const Settings& s) {
+  if (s.views.empty()) return {{"", s.view}};
+  constexpr double kDeg = 3.14159265358979323846 / 180;
+  std::vector<NamedView> out;
+  for (const ViewSpec& v : s.views) {
+    NamedView named{v.name, s.view};
+    if (v.orbit == 0) {
+      named.view.theta = v.theta, named.view.phi = v.phi;
+      out.push_back(named);
+      continue;
+    }
+    // The `view` direction (as make_camera builds it) turned about `up` (Rodrigues' formula).
+    const double t = s.view.theta * kDeg, p = s.view.phi * kDeg;
+    const glm::dvec3 d(std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t));
+    const glm::dvec3 up = glm::normalize(glm::dvec3(s.view.up[0], s.view.up[1], s.view.up[2]));
+    const std::string last = std::to_string(v.orbit - 1);
+    for (int k = 0; k < v.orbit; ++k) {
+      const double a = 2 * 3.14159265358979323846 * k / v.orbit;
+      glm::dvec3 r = d * std::cos(a) + glm::cross(up, d) * std::sin(a) +
+                     up * glm::dot(up, d) * (1 - std::cos(a));
+      named.view.theta = std::acos(std::clamp(r.z, -1.0, 1.0)) / kDeg;
+      named.view.phi = std::atan2(r.y, r.x) / kDeg;
+      std::string index = std::to_string(k);
+      index.insert(0, std::max<size_t>(2, last.size()) - index.size(), '0');
+      named.name = "orbit" + index;
+      out.push_back(named);
+    }
+  }
+  return out;
+}
+
+std::string output_name(const std::string& pattern, long long step, const std::string& view) {
   // The magnitude without negating (which overflows for the most negative step).
   std::string digits = std::to_string(step < 0 ? 0ull - static_cast<unsigned long long>(step)
                                                : static_cast<unsigned long long>(step));
@@ -392,7 +504,7 @@ std::string output_name(const std::string& pattern, long long step) {
   if (step < 0) digits.insert(0, 1, '-');
   std::string name = pattern;
   auto star = name.find('*');
-  if (star != std::string::npos) name.replace(star, 1, digits);
+  if (star != std::string::npos) name.replace(star, 1, view.empty() ? digits : view + "." + digits);
   return name;
 }
 

@@ -21,13 +21,32 @@ struct SettingsError : std::runtime_error {
 enum class VolumeGenerator { cpu, gpu };  // `volume_gen`
 enum class ErrorPolicy { warn, abort };   // `on_error`
 
+// One item of `views`: a named camera direction, or (orbit > 0) an orbit of that many views.
+struct ViewSpec {
+  std::string name;
+  double theta = 0, phi = 0;
+  int orbit = 0;
+};
+
+// A camera the frame is drawn from; `name` is empty for the single view of a deck without
+// `views`.
+struct NamedView {
+  std::string name;
+  ViewSettings view;
+};
+
 struct Settings {
   int width = 512, height = 512;  // `size`, as `dump image`
   ViewSettings view;
   RenderStyle style;
   Appearance appearance;
-  std::string output;            // `output`: file pattern, `*` becomes the zero-padded step
-  std::string output_where;      // where `output` was written, for later messages
+  std::string output;           // `output`: file pattern, `*` becomes the zero-padded step
+  std::string output_where;     // where `output` was written, for later messages
+  bool write_images = true;     // false for `output none` (a movie only)
+  std::vector<ViewSpec> views;  // `views`: empty draws the one camera of view/zoom/center
+  std::string movie;            // `movie FILE fps N [view NAME]`: frames piped to ffmpeg
+  int movie_fps = 24;
+  std::string movie_view;        // the view the movie shows; empty: the first
   bool depth_channel = false;    // `depth yes`: Z channel in EXR output
   bool ambient_channel = false;  // `ao_channel yes`: the ambient factor as an EXR channel
   std::array<int, 3> volume_cells{0, 0, 0};           // `volume nx ny nz`; zeros: `volume auto`
@@ -58,7 +77,13 @@ std::string nearest_word(const std::string& word, const std::vector<std::string>
 
 // The output file name for `step`: `*` replaced by the step, zero-padded to 9 digits (as LAMMPS
 // `dump image` pads with `dump_modify pad`). A pattern without `*` is refused at parse time.
-std::string output_name(const std::string& pattern, long long step);
+// A named view goes before the step: frames/melt.*.png -> frames/melt.front.000000100.png.
+std::string output_name(const std::string& pattern, long long step, const std::string& view = "");
+
+// The cameras of every frame, in the order of `views`: an orbit of K views turns the `view`
+// direction about the `up` axis in steps of 360/K degrees and names them orbit00, orbit01, ...
+// Without `views`, the one unnamed camera of view/zoom/center.
+std::vector<NamedView> frame_views(const Settings& settings);
 
 // The output pattern with `format` applied (its extension replaced), or "" if none was set.
 std::string output_pattern(const Settings& settings);

@@ -19,3 +19,7 @@ target_link_libraries(api_bench PRIVATE osao::osao)
 
 add_executable(composite_bench composite_bench.cpp)
 target_link_libraries(composite_bench PRIVATE osao_adaptor osao_render MPI::MPI_C)
+
+add_executable(views_bench views_bench.cpp)
+target_include_directories(views_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(views_bench PRIVATE osao_adaptor osao_render)

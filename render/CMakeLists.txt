@@ -7,7 +7,7 @@ set(OSAO_SHADERS
   ${PROJECT_SOURCE_DIR}/shaders/ambient.glsl
   ${PROJECT_SOURCE_DIR}/shaders/splat.comp
   ${PROJECT_SOURCE_DIR}/shaders/resolve.comp)
-osao_embed_shaders(${CMAKE_CURRENT_BINARY_DIR}/shaders.cpp ${OSAO_SHADERS})
+osao_embed_files(${CMAKE_CURRENT_BINARY_DIR}/shaders.cpp shader_source ${OSAO_SHADERS})
 
 # The renderer's objects go into libosao (installed) and straight into the tests and tools.
 add_library(osao_render OBJECT

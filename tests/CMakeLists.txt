@@ -19,7 +19,7 @@ endfunction()
 osao_test(unit_tests unit test_particle_file.cpp test_settings.cpp test_camera.cpp test_deck.cpp test_volume.cpp)
 osao_test(gl_tests gl test_render.cpp test_image_io.cpp test_tool.cpp test_ambient.cpp)
 
-osao_test(adaptor_tests adaptor test_api.cpp)
+osao_test(adaptor_tests adaptor test_api.cpp test_stream.cpp)
 # The header-only C++ wrapper, linked as a simulation links it: libosao only.
 add_executable(cpp_wrapper_tests test_cpp_wrapper.cpp)
 target_link_libraries(cpp_wrapper_tests PRIVATE osao::osao GTest::gtest GTest::gtest_main)
@@ -74,4 +74,31 @@ if(OSAO_MPIEXEC)
   endforeach()
 else()
   message(WARNING "mpiexec not found (Debian package openmpi-bin): the MPI tests are not built")
+endif()
+
+# The viewer page in a real browser: Debian's chromium driven by playwright-core from npm (no
+# browser download), which a fixture installs into the build tree from package-lock.json.
+add_executable(viewer_stream viewer_stream.cpp)
+target_link_libraries(viewer_stream PRIVATE osao::osao)
+find_program(OSAO_NODE node)
+find_program(OSAO_NPM npm)
+find_program(OSAO_CHROMIUM chromium)
+find_package(Python3 COMPONENTS Interpreter)
+if(OSAO_NODE AND OSAO_NPM AND OSAO_CHROMIUM AND Python3_Interpreter_FOUND)
+  set(OSAO_VIEWER_NODE ${CMAKE_CURRENT_BINARY_DIR}/viewer-node)
+  configure_file(viewer/package.json ${OSAO_VIEWER_NODE}/package.json COPYONLY)
+  configure_file(viewer/package-lock.json ${OSAO_VIEWER_NODE}/package-lock.json COPYONLY)
+  add_test(NAME viewer_npm_ci COMMAND ${OSAO_NPM} ci --no-audit --no-fund
+    WORKING_DIRECTORY ${OSAO_VIEWER_NODE})
+  set_tests_properties(viewer_npm_ci PROPERTIES LABELS viewer FIXTURES_SETUP viewer_node)
+  add_test(NAME viewer_browser
+    COMMAND ${OSAO_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/viewer/viewer_test.mjs
+      --modules ${OSAO_VIEWER_NODE} --stream $<TARGET_FILE:viewer_stream>
+      --out ${CMAKE_CURRENT_BINARY_DIR}/output/viewer
+      --python ${Python3_EXECUTABLE} --chromium ${OSAO_CHROMIUM})
+  set_tests_properties(viewer_browser PROPERTIES LABELS viewer TIMEOUT 180
+    FIXTURES_REQUIRED viewer_node)
+else()
+  message(WARNING "node, npm, chromium or python3 not found (scripts/setup installs them): the "
+    "viewer's browser test is not built")
 endif()

@@ -139,7 +139,9 @@ TEST(Deck, EveryKeywordParses) {
       {"on_error", "abort"},
       {"max_failures", "3"},
       {"log", "none"},
-      {"color_by", "scalar plasma -1 1"}};
+      {"color_by", "scalar plasma -1 1"},
+      {"views", "front 90 0 orbit 4"},
+      {"movie", "run.mp4 fps 24"}};
   for (const auto& k : setting_keywords()) {
     auto it = samples.find(k);
     ASSERT_NE(it, samples.end()) << "no sample values for keyword '" << k << "': add one";

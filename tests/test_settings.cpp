@@ -1,6 +1,8 @@
 // The keyword vocabulary: values, ranges, aliases and messages that say what to do.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "settings.h"
 
 namespace osao {
@@ -94,6 +96,82 @@ TEST(Settings, OutputPatternNeedsOneStarAndAKnownFormat) {
   EXPECT_EQ(output_name("run/img.*.png", 4200), "run/img.000004200.png");
   // A printf directive in the pattern is text, never a format string.
   EXPECT_EQ(output_name("%n%s.*.png", 1), "%n%s.000000001.png");
+}
+
+TEST(Settings, ViewsNameCamerasAndEndAtTheNextKeyword) {
+  // As on a LAMMPS fix line: the list stops at `size`.
+  Settings s = parse({"views", "front", "90", "0", "top", "0", "0", "size", "64", "32"});
+  ASSERT_EQ(s.views.size(), 2u);
+  EXPECT_EQ(s.width, 64);
+  std::vector<NamedView> v = frame_views(s);
+  ASSERT_EQ(v.size(), 2u);
+  EXPECT_EQ(v[0].name, "front");
+  EXPECT_EQ(v[0].view.theta, 90);
+  EXPECT_EQ(v[0].view.phi, 0);
+  EXPECT_EQ(v[1].name, "top");
+  EXPECT_EQ(v[1].view.theta, 0);
+  // Each view keeps the other camera settings.
+  EXPECT_EQ(v[1].view.zoom, s.view.zoom);
+  EXPECT_EQ(output_name("f/melt.*.png", 100, "front"), "f/melt.front.000000100.png");
+  EXPECT_EQ(output_name("f/*.png", 100, "top"), "f/top.000000100.png");
+  // Without `views`, the one unnamed camera of `view`.
+  std::vector<NamedView> one = frame_views(parse({"view", "10", "20"}));
+  ASSERT_EQ(one.size(), 1u);
+  EXPECT_EQ(one[0].name, "");
+  EXPECT_EQ(one[0].view.theta, 10);
+}
+
+TEST(Settings, AnOrbitTurnsTheViewAboutUp) {
+  std::vector<NamedView> v = frame_views(parse({"view", "90", "0", "views", "orbit", "4"}));
+  ASSERT_EQ(v.size(), 4u);
+  EXPECT_EQ(v[0].name, "orbit00");
+  EXPECT_EQ(v[3].name, "orbit03");
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_NEAR(v[k].view.theta, 90, 1e-9);
+    EXPECT_NEAR(std::remainder(v[k].view.phi - 90 * k, 360), 0, 1e-9) << k;
+  }
+  // About y, from the direction +z: the camera runs through +x, -z, -x (theta 90, 180, 90).
+  std::vector<NamedView> y =
+      frame_views(parse({"up", "0", "1", "0", "view", "0", "0", "views", "orbit", "4"}));
+  EXPECT_NEAR(y[1].view.theta, 90, 1e-9);
+  EXPECT_NEAR(y[1].view.phi, 0, 1e-9);
+  EXPECT_NEAR(y[2].view.theta, 180, 1e-9);
+  EXPECT_NEAR(std::abs(y[3].view.phi), 180, 1e-9);
+  // Twelve views are named orbit00..orbit11; 120 views orbit000..orbit119.
+  EXPECT_EQ(frame_views(parse({"views", "orbit", "12"}))[11].name, "orbit11");
+  EXPECT_EQ(frame_views(parse({"views", "orbit", "120"}))[7].name, "orbit007");
+}
+
+TEST(Settings, BadViewsSayWhatToWrite) {
+  EXPECT_NE(error_of({"views"}).find("needs NAME THETA PHI or orbit K"), std::string::npos);
+  EXPECT_NE(error_of({"views", "front", "90"}).find("needs phi"), std::string::npos);
+  EXPECT_NE(error_of({"views", "front", "90", "x"}).find("must be a number, got 'x'"),
+            std::string::npos);
+  EXPECT_NE(error_of({"views", "a.b", "0", "0"}).find("'a.b' is not a view name"),
+            std::string::npos);
+  EXPECT_NE(error_of({"views", "9a", "0", "0"}).find("not a view name"), std::string::npos);
+  EXPECT_NE(error_of({"views", "orbit", "1"}).find("outside 2..360"), std::string::npos);
+  EXPECT_NE(error_of({"views", "a", "0", "0", "a", "90", "0"}).find("two views are named 'a'"),
+            std::string::npos);
+  EXPECT_NE(error_of({"camera", "0", "0", "9", "look_at", "0", "0", "0", "up", "0", "1", "0", "fov",
+                      "30", "views", "orbit", "4"})
+                .find("cannot be used with `camera`"),
+            std::string::npos);
+}
+
+TEST(Settings, MovieAndOutputNone) {
+  Settings s = parse({"movie", "run.mp4", "fps", "12", "output", "none"});
+  EXPECT_EQ(s.movie, "run.mp4");
+  EXPECT_EQ(s.movie_fps, 12);
+  EXPECT_FALSE(s.write_images);
+  s = parse({"views", "a", "0", "0", "b", "90", "0", "movie", "m.mp4", "fps", "24", "view", "b"});
+  EXPECT_EQ(s.movie_view, "b");
+  EXPECT_TRUE(s.write_images);
+  EXPECT_NE(error_of({"movie", "m.mp4", "24"}).find("movie FILE fps N"), std::string::npos);
+  EXPECT_NE(error_of({"movie", "m.mp4", "fps", "0"}).find("outside 1..1000"), std::string::npos);
+  EXPECT_NE(error_of({"movie", "m.mp4", "fps", "24", "view", "side"}).find("no view named 'side'"),
+            std::string::npos);
+  EXPECT_NE(error_of({"output", "none"}).find("add `movie FILE fps N`"), std::string::npos);
 }
 
 }  // namespace

@@ -81,7 +81,8 @@ OSAO_API osao_status osao_initialize(const char* deck_file, const char* deck_tex
 OSAO_API osao_status osao_execute(osao_context* context, int64_t step, double time,
                                   const osao_particles* particles, const osao_box* box);
 
-/* Prints the summary, closes the stream and frees everything. Collective. NULL is allowed. */
+/* Prints the summary, closes the stream (and ends the movie) and frees everything. Collective.
+ * NULL is allowed. OSAO_ERROR_IO if ffmpeg failed to finish the movie (the log says why). */
 OSAO_API osao_status osao_finalize(osao_context* context);
 
 /* The last error's message ("" if none); context NULL: the last failed osao_initialize of this

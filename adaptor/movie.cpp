@@ -1,0 +1,146 @@
+#include "movie.h"
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+extern char** environ;
+
+namespace osao {
+
+namespace {
+
+// The ffmpeg a shell would run, or "".
+std::string find_on_path(const std::string& program) {
+  const char* path = std::getenv("PATH");
+  std::stringstream dirs(path ? path : "");
+  std::string dir;
+  while (std::getline(dirs, dir, ':')) {
+    std::string candidate = (dir.empty() ? "." : dir) + "/" + program;
+    if (access(candidate.c_str(), X_OK) == 0) return candidate;
+  }
+  return "";
+}
+
+// The last lines of ffmpeg's stderr.
+std::string tail(const std::string& file) {
+  std::ifstream in(file);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  while (!text.empty() && (text.back() == '\n' || text.back() == '\r')) text.pop_back();
+  if (text.size() > 600) text = "..." + text.substr(text.size() - 600);
+  for (char& ch : text)
+    if (ch == '\n' || ch == '\r') ch = ' ';
+  return text;
+}
+
+bool h264_container(const std::string& file) {
+  std::string ext = std::filesystem::path(file).extension().string();
+  return ext == ".mp4" || ext == ".mov" || ext == ".m4v" || ext == ".mkv";
+}
+
+}  // namespace
+
+Movie::Movie(const std::string& file, int fps, int width, int height)
+    : file_(file), log_(file + ".ffmpeg.log"), width_(width), height_(height) {
+  const std::string ffmpeg = find_on_path("ffmpeg");
+  if (ffmpeg.empty())
+    throw std::runtime_error("`movie " + file +
+                             "` needs ffmpeg, which is not on PATH: install the Debian package "
+                             "ffmpeg (apt-get install ffmpeg)");
+  const std::string size = std::to_string(width) + "x" + std::to_string(height);
+  const std::string rate = std::to_string(fps);
+  std::vector<std::string> args = {ffmpeg, "-nostdin", "-hide_banner", "-loglevel", "error", "-y",
+                                   "-f",   "rawvideo", "-pix_fmt",     "rgb24",     "-s",    size,
+                                   "-r",   rate,       "-i",           "pipe:0"};
+  if (h264_container(file)) {
+    // Players expect 4:2:0 H.264, which needs even sizes: pad odd ones by a pixel.
+    for (const char* a : {"-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-pix_fmt", "yuv420p"})
+      args.push_back(a);
+  }
+  args.push_back(file);
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+
+  // A socket pair rather than a pipe: send() with MSG_NOSIGNAL reports a dead ffmpeg as EPIPE
+  // instead of raising SIGPIPE, which would end the simulation.
+  int fds[2];
+  if (socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, fds) != 0)
+    throw std::runtime_error(std::string("movie: cannot make a pipe for ffmpeg: ") +
+                             std::strerror(errno));
+  shutdown(fds[0], SHUT_RD);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, fds[1], 0);
+  posix_spawn_file_actions_addopen(&actions, 2, log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  int rc = posix_spawn(&pid_, ffmpeg.c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  close(fds[1]);
+  if (rc != 0) {
+    close(fds[0]);
+    pid_ = -1;
+    throw std::runtime_error("movie: cannot start " + ffmpeg + ": " + std::strerror(rc));
+  }
+  pipe_ = fds[0];
+}
+
+Movie::~Movie() {
+  if (!reaped_) reap("at the end");
+}
+
+bool Movie::add(const FrameImage& image) {
+  if (!alive()) return false;
+  rgb_.resize(size_t(width_) * height_ * 3);
+  for (size_t p = 0, n = size_t(width_) * height_; p < n; ++p)
+    for (int ch = 0; ch < 3; ++ch) rgb_[3 * p + ch] = image.rgba[4 * p + ch];
+  for (size_t sent = 0; sent < rgb_.size();) {
+    ssize_t n = send(pipe_, rgb_.data() + sent, rgb_.size() - sent, MSG_NOSIGNAL);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      reap("while taking frames");
+      if (error_.empty()) error_ = "movie " + file_ + ": ffmpeg stopped taking frames";
+      return false;
+    }
+    sent += size_t(n);
+  }
+  return true;
+}
+
+bool Movie::finish() {
+  if (!reaped_) reap("at the end");
+  return error_.empty();
+}
+
+void Movie::reap(const char* when) {
+  reaped_ = true;
+  if (pipe_ >= 0) close(pipe_), pipe_ = -1;
+  if (pid_ <= 0) return;
+  int status = 0;
+  while (waitpid(pid_, &status, 0) < 0 && errno == EINTR) continue;
+  std::string how;
+  if (WIFSIGNALED(status))
+    how = "was killed by signal " + std::to_string(WTERMSIG(status));
+  else if (WIFEXITED(status) && WEXITSTATUS(status) != 0)
+    how = "exited with status " + std::to_string(WEXITSTATUS(status));
+  if (how.empty()) {
+    std::error_code ec;
+    std::filesystem::remove(log_, ec);
+    return;
+  }
+  std::string said = tail(log_);
+  error_ = "movie " + file_ + ": ffmpeg " + how + " " + when + (said.empty() ? "" : ": " + said) +
+           " (ffmpeg's messages: " + log_ + ")";
+}
+
+}  // namespace osao

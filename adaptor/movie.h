@@ -1,0 +1,46 @@
+// A movie made as the run goes: frames piped as raw RGB to Debian's ffmpeg, which encodes them.
+#pragma once
+
+#include <sys/types.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "frame.h"
+
+namespace osao {
+
+class Movie {
+ public:
+  // Starts ffmpeg writing `file` at `fps` from width x height frames. Throws std::runtime_error
+  // when ffmpeg is not on PATH (naming the Debian package) or cannot be started.
+  Movie(const std::string& file, int fps, int width, int height);
+  ~Movie();
+  Movie(const Movie&) = delete;
+  Movie& operator=(const Movie&) = delete;
+
+  // Sends one frame. False once ffmpeg has gone: error() then says how it ended, with the end
+  // of what it wrote to stderr. Never raises SIGPIPE.
+  bool add(const FrameImage& image);
+  // Ends the stream and waits for ffmpeg; false (and error()) if it failed.
+  bool finish();
+
+  bool alive() const { return pid_ > 0 && !reaped_ && error_.empty(); }
+  const std::string& error() const { return error_; }
+  pid_t pid() const { return pid_; }
+
+ private:
+  // Closes the pipe, waits for ffmpeg and records in error_ how it failed, if it did.
+  void reap(const char* when);
+
+  std::string file_, log_;  // log_: ffmpeg's stderr, kept next to the movie when it fails
+  int width_, height_;
+  int pipe_ = -1;
+  pid_t pid_ = -1;
+  bool reaped_ = false;
+  std::string error_;
+  std::vector<uint8_t> rgb_;
+};
+
+}  // namespace osao

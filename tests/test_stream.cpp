@@ -1,0 +1,300 @@
+// The image stream seen from several cameras per step (`views`), the movie piped to ffmpeg
+// (`movie`) and what happens when ffmpeg is missing, fails or dies mid-run.
+#include <OpenImageIO/imageio.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "osao/osao.h"
+#include "test_util.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// Three arms of particles: a long one along x, one up z from its start and one along y from its
+// end, so that every side view of them, and the view from behind, is a different picture.
+struct Ell {
+  std::vector<double> xyz;
+  std::vector<int32_t> type;
+  osao_box box{{-1, -1, -1}, {11, 5, 7}, {0, 0, 0}};
+  Ell() {
+    for (int i = 0; i < 10; ++i) xyz.insert(xyz.end(), {double(i), 0, 0}), type.push_back(1);
+    for (int k = 1; k < 6; ++k) xyz.insert(xyz.end(), {0, 0, double(k)}), type.push_back(2);
+    for (int j = 1; j < 4; ++j) xyz.insert(xyz.end(), {9, double(j), 0}), type.push_back(3);
+  }
+  osao_particles view() const {
+    osao_particles p{};
+    p.count = type.size();
+    p.real = OSAO_FLOAT64;
+    p.x = xyz.data(), p.y = xyz.data() + 1, p.z = xyz.data() + 2;
+    p.position_stride = 24;
+    p.type = type.data(), p.type_stride = 4;
+    return p;
+  }
+};
+
+struct Reported {
+  int calls = 0;
+  std::string all;
+};
+
+void on_error(osao_status, const char* message, void* user) {
+  auto* r = static_cast<Reported*>(user);
+  ++r->calls;
+  r->all += std::string(message) + "\n";
+}
+
+// Renders steps 0..steps-1 with `deck`; returns osao_finalize's status.
+osao_status run(const std::string& deck, int steps, Reported* reported = nullptr) {
+  osao_context* c = nullptr;
+  EXPECT_EQ(osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c), OSAO_OK)
+      << osao_last_error(nullptr);
+  if (!c) return OSAO_ERROR_ARGUMENT;
+  if (reported) osao_set_error_callback(c, on_error, reported);
+  Ell ell;
+  osao_particles p = ell.view();
+  for (int step = 0; step < steps; ++step)
+    EXPECT_EQ(osao_execute(c, step, 0.1 * step, &p, &ell.box), OSAO_OK) << osao_last_error(c);
+  return osao_finalize(c);
+}
+
+std::string deck_in(const fs::path& dir, const std::string& extra) {
+  return "size 96 64 log none every 1 box yes zoom 2\noutput " + (dir / "f.*.png").string() + "\n" +
+         extra + "\n";
+}
+
+std::vector<uint8_t> pixels(const fs::path& file, int* width = nullptr, int* height = nullptr) {
+  auto in = OIIO::ImageInput::open(file.string());
+  if (!in) return {};
+  const auto& spec = in->spec();
+  if (width) *width = spec.width;
+  if (height) *height = spec.height;
+  std::vector<uint8_t> px(size_t(spec.width) * spec.height * 3);
+  in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, px.data());
+  return px;
+}
+
+// Pixels whose channels differ by more than `tolerance`.
+size_t differing(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b, int tolerance) {
+  size_t n = 0;
+  for (size_t p = 0; p + 2 < a.size() && p + 2 < b.size(); p += 3)
+    for (int ch = 0; ch < 3; ++ch)
+      if (std::abs(int(a[p + ch]) - int(b[p + ch])) > tolerance) {
+        ++n;
+        break;
+      }
+  return n;
+}
+
+std::vector<std::string> lines_of(const fs::path& file) {
+  std::ifstream in(file);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+std::string output_of(const std::string& command) {
+  std::string out;
+  FILE* p = popen(command.c_str(), "r");
+  if (!p) return out;
+  char buf[256];
+  while (size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+  pclose(p);
+  return out;
+}
+
+TEST(Views, EachViewIsItsOwnFileAndManifestLineAndEqualsThatSingleView) {
+  fs::path d = osao::test::fresh_dir("views_named");
+  ASSERT_EQ(run(deck_in(d, "views front 90 0 top 0 0 side 90 90"), 2), OSAO_OK);
+  std::vector<std::string> lines = lines_of(d / "manifest.jsonl");
+  ASSERT_EQ(lines.size(), 6u);
+  const char* names[] = {"front", "top", "side"};
+  for (int step = 0; step < 2; ++step)
+    for (int v = 0; v < 3; ++v) {
+      const std::string& line = lines[3 * step + v];
+      std::string file = "f." + std::string(names[v]) + ".00000000" + std::to_string(step) + ".png";
+      EXPECT_NE(line.find("\"view\":\"" + std::string(names[v]) + "\""), std::string::npos) << line;
+      EXPECT_NE(line.find("\"file\":\"" + file + "\""), std::string::npos) << line;
+      EXPECT_TRUE(fs::exists(d / file)) << file;
+      // The volume is built once per step: later views do not pay for it.
+      if (v > 0) EXPECT_NE(line.find("\"volume\":0,"), std::string::npos) << line;
+    }
+  EXPECT_EQ(lines[0].find("\"volume\":0,"), std::string::npos) << lines[0];
+  // The page that plays the stream lies next to it.
+  EXPECT_TRUE(fs::exists(d / "viewer.html"));
+
+  // Each view is the picture a run with only that `view` makes.
+  const char* directions[] = {"90 0", "0 0", "90 90"};
+  std::vector<uint8_t> first;
+  for (int v = 0; v < 3; ++v) {
+    fs::path single = osao::test::fresh_dir(std::string("views_single_") + names[v]);
+    ASSERT_EQ(run(deck_in(single, std::string("view ") + directions[v]), 1), OSAO_OK);
+    std::vector<uint8_t> one = pixels(single / "f.000000000.png");
+    std::vector<uint8_t> many = pixels(d / ("f." + std::string(names[v]) + ".000000000.png"));
+    ASSERT_FALSE(one.empty());
+    EXPECT_EQ(differing(one, many, 0), 0u) << names[v];
+    if (v == 0)
+      first = many;
+    else
+      EXPECT_GT(differing(first, many, 8), 100u) << "view " << names[v] << " looks like front";
+  }
+}
+
+TEST(Views, AnOrbitTurnsAboutUp) {
+  fs::path d = osao::test::fresh_dir("views_orbit");
+  ASSERT_EQ(run(deck_in(d, "view 90 0 views orbit 4"), 1), OSAO_OK);
+  ASSERT_EQ(lines_of(d / "manifest.jsonl").size(), 4u);
+  // orbit01 is the view a quarter turn on (phi 90); orbit02 looks from the other side.
+  fs::path quarter = osao::test::fresh_dir("views_orbit_quarter");
+  ASSERT_EQ(run(deck_in(quarter, "view 90 90"), 1), OSAO_OK);
+  std::vector<uint8_t> a = pixels(d / "f.orbit01.000000000.png");
+  std::vector<uint8_t> b = pixels(quarter / "f.000000000.png");
+  ASSERT_FALSE(a.empty());
+  // The orbit's angles come from a rotation, so they may differ in the last bits.
+  EXPECT_EQ(differing(a, b, 2), 0u);
+  EXPECT_GT(
+      differing(pixels(d / "f.orbit00.000000000.png"), pixels(d / "f.orbit02.000000000.png"), 8),
+      100u);
+}
+
+bool have_ffmpeg() {
+  return std::system("ffmpeg -version >/dev/null 2>&1") == 0;
+}
+
+TEST(Movie, EveryFrameGoesIntoTheMovie) {
+  if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg (Debian package ffmpeg) is not installed";
+  fs::path d = osao::test::fresh_dir("movie_frames");
+  fs::path movie = d / "run.mp4";
+  ASSERT_EQ(run(deck_in(d, "movie " + movie.string() + " fps 10"), 5), OSAO_OK);
+  // ffprobe counts the frames by decoding them.
+  std::string probe = output_of(
+      "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+      "stream=width,height,nb_read_frames -of csv=p=0 " +
+      movie.string());
+  EXPECT_EQ(probe, "96,64,5\n");
+  EXPECT_FALSE(fs::exists(d / "run.mp4.ffmpeg.log"));  // kept only when ffmpeg fails
+  // The movie's first frame is the first image, up to the loss of H.264 at 4:2:0 (which blurs
+  // the colour of edges a pixel or two wide: a tenth of this small picture).
+  fs::path first = d / "first.png";
+  output_of("ffmpeg -v error -y -i " + movie.string() + " -frames:v 1 " + first.string());
+  std::vector<uint8_t> decoded = pixels(first), image = pixels(d / "f.000000000.png");
+  ASSERT_EQ(decoded.size(), image.size());
+  double sum = 0;
+  for (size_t i = 0; i < image.size(); ++i) sum += std::abs(int(decoded[i]) - int(image[i]));
+  EXPECT_LT(sum / image.size(), 4.0);
+  EXPECT_LT(differing(decoded, image, 60), image.size() / 3 / 10);
+}
+
+TEST(Movie, OutputNoneWritesTheMovieOnly) {
+  if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg (Debian package ffmpeg) is not installed";
+  fs::path d = osao::test::fresh_dir("movie_only");
+  fs::path movie = d / "sub" / "only.mp4";
+  ASSERT_EQ(run("size 96 64 log none every 1\noutput none\nviews a 90 0 b 0 0\nmovie " +
+                    movie.string() + " fps 24 view b\n",
+                3),
+            OSAO_OK);
+  EXPECT_TRUE(fs::exists(movie));
+  for (const auto& e : fs::recursive_directory_iterator(d))
+    EXPECT_TRUE(e.is_directory() || e.path() == movie) << e.path();
+  EXPECT_EQ(output_of("ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+                      "stream=nb_read_frames -of csv=p=0 " +
+                      movie.string()),
+            "3\n");
+}
+
+TEST(Movie, MissingFfmpegIsAnErrorAtInitializeNamingThePackage) {
+  fs::path d = osao::test::fresh_dir("movie_missing");
+  const std::string path = std::getenv("PATH");
+  setenv("PATH", (d / "empty").c_str(), 1);
+  osao_context* c = nullptr;
+  std::string deck = deck_in(d, "movie " + (d / "m.mp4").string() + " fps 24");
+  osao_status s = osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c);
+  setenv("PATH", path.c_str(), 1);
+  EXPECT_EQ(s, OSAO_ERROR_IO);
+  EXPECT_EQ(c, nullptr);
+  EXPECT_NE(std::string(osao_last_error(nullptr)).find("install the Debian package ffmpeg"),
+            std::string::npos)
+      << osao_last_error(nullptr);
+}
+
+TEST(Movie, FfmpegsOwnErrorIsReported) {
+  if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg (Debian package ffmpeg) is not installed";
+  fs::path d = osao::test::fresh_dir("movie_ffmpeg_error");
+  // No container has this extension: ffmpeg refuses it and says so on stderr.
+  Reported reported;
+  osao_status s =
+      run(deck_in(d, "movie " + (d / "m.nosuchformat").string() + " fps 24"), 3, &reported);
+  EXPECT_EQ(reported.calls, 1) << reported.all;
+  EXPECT_NE(reported.all.find("ffmpeg exited with status"), std::string::npos) << reported.all;
+  EXPECT_NE(reported.all.find("output format"), std::string::npos) << reported.all;
+  // Found at a frame or, if ffmpeg was still starting then, at osao_finalize.
+  EXPECT_TRUE(s == OSAO_OK || s == OSAO_ERROR_IO);
+  // The image files are all there.
+  for (int step = 0; step < 3; ++step)
+    EXPECT_TRUE(fs::exists(d / ("f.00000000" + std::to_string(step) + ".png")));
+}
+
+// The ffmpeg processes this process started.
+std::vector<pid_t> ffmpeg_children() {
+  std::vector<pid_t> out;
+  for (const auto& task : fs::directory_iterator("/proc/self/task")) {
+    std::ifstream in(task.path() / "children");
+    for (pid_t pid; in >> pid;) {
+      std::ifstream comm("/proc/" + std::to_string(pid) + "/comm");
+      std::string name;
+      comm >> name;
+      if (name == "ffmpeg") out.push_back(pid);
+    }
+  }
+  return out;
+}
+
+TEST(Movie, AnFfmpegKilledMidRunIsReportedOnceAndTheImagesGoOn) {
+  if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg (Debian package ffmpeg) is not installed";
+  // A write to a dead ffmpeg must not raise SIGPIPE, whose default ends the process.
+  signal(SIGPIPE, SIG_DFL);
+  fs::path d = osao::test::fresh_dir("movie_killed");
+  osao_context* c = nullptr;
+  std::string deck = deck_in(d, "movie " + (d / "m.mp4").string() + " fps 24");
+  ASSERT_EQ(osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c), OSAO_OK);
+  Reported reported;
+  osao_set_error_callback(c, on_error, &reported);
+  Ell ell;
+  osao_particles p = ell.view();
+  ASSERT_EQ(osao_execute(c, 0, 0, &p, &ell.box), OSAO_OK);
+  std::vector<pid_t> ffmpeg = ffmpeg_children();
+  ASSERT_EQ(ffmpeg.size(), 1u);
+  kill(ffmpeg[0], SIGKILL);
+  // Until the kernel has closed its end of the pipe (the process is a zombie, osao reaps it).
+  for (int i = 0; i < 200; ++i) {
+    std::ifstream stat("/proc/" + std::to_string(ffmpeg[0]) + "/stat");
+    std::string pid, comm, state;
+    stat >> pid >> comm >> state;
+    if (state == "Z") break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  for (int step = 1; step < 6; ++step)
+    EXPECT_EQ(osao_execute(c, step, 0, &p, &ell.box), OSAO_OK) << osao_last_error(c);
+  EXPECT_EQ(osao_finalize(c), OSAO_OK);
+  EXPECT_EQ(reported.calls, 1) << reported.all;
+  EXPECT_NE(reported.all.find("ffmpeg was killed by signal 9"), std::string::npos) << reported.all;
+  EXPECT_NE(reported.all.find("the image files go on"), std::string::npos) << reported.all;
+  EXPECT_EQ(lines_of(d / "manifest.jsonl").size(), 6u);
+  for (int step = 0; step < 6; ++step)
+    EXPECT_TRUE(fs::exists(d / ("f.00000000" + std::to_string(step) + ".png"))) << step;
+  EXPECT_TRUE(ffmpeg_children().empty());  // reaped, not left a zombie
+}
+
+}  // namespace

@@ -1,0 +1,182 @@
+// The viewer page in a real browser (Debian's chromium, driven by playwright-core): a stream
+// written by the library (viewer_stream, the C API) and served by the documented one-line
+// command; the page shows the newest frame, the slider and the arrow keys move through the
+// frames, frames appended while the page is open appear, a broken manifest line is reported
+// while the other frames play, and the views of an orbit switch by button and by dragging.
+// Screenshots go to OUT. Usage:
+//   node viewer_test.mjs --modules NODE_MODULES_PARENT --stream VIEWER_STREAM --out OUT
+//                        [--python python3] [--chromium /usr/bin/chromium]
+import { spawn, execFileSync } from "node:child_process";
+import { createRequire } from "node:module";
+import fs from "node:fs";
+import http from "node:http";
+import path from "node:path";
+
+const args = Object.fromEntries(
+  process.argv.slice(2).reduce((pairs, a, i, all) => (a.startsWith("--") ? [...pairs, [a.slice(2), all[i + 1]]] : pairs), []));
+const require = createRequire(path.join(path.resolve(args.modules), "package.json"));
+const { chromium } = require("playwright-core");
+const out = path.resolve(args.out);
+const site = path.join(out, "site");
+const python = args.python || "python3";
+let failures = 0;
+
+function check(ok, what) {
+  console.log((ok ? "ok   " : "FAIL ") + what);
+  if (!ok) failures++;
+}
+
+function writeStream(first, last) {
+  execFileSync(args.stream, [site, String(first), String(last), "views", "orbit", "6"], { stdio: "inherit" });
+}
+
+// GET with the path sent exactly as written (no normalisation by the client).
+function rawGet(port, rawPath) {
+  return new Promise((resolve, reject) => {
+    const req = http.request({ host: "127.0.0.1", port, path: rawPath, method: "GET" }, (res) => {
+      let body = "";
+      res.on("data", (d) => (body += d));
+      res.on("end", () => resolve({ status: res.statusCode, body }));
+    });
+    req.on("error", reject);
+    req.end();
+  });
+}
+
+// The documented command: python3 -m http.server --bind 127.0.0.1 --directory DIR (port 0
+// picks a free port; the server prints the one it took).
+function serve() {
+  const server = spawn(python, ["-u", "-m", "http.server", "0", "--bind", "127.0.0.1", "--directory", site],
+                       { stdio: ["ignore", "pipe", "pipe"] });
+  return new Promise((resolve, reject) => {
+    let seen = "";
+    const timer = setTimeout(() => reject(new Error("http.server did not start: " + seen)), 10000);
+    server.stdout.on("data", (d) => {
+      seen += d;
+      const m = /port (\d+)/.exec(seen);
+      if (m) { clearTimeout(timer); resolve({ server, port: Number(m[1]) }); }
+    });
+    server.stderr.on("data", () => {});  // request log
+    server.on("exit", (code) => reject(new Error("http.server exited with " + code + ": " + seen)));
+  });
+}
+
+async function main() {
+  fs.rmSync(out, { recursive: true, force: true });
+  fs.mkdirSync(site, { recursive: true });
+  fs.writeFileSync(path.join(out, "secret.txt"), "outside the served directory");
+  writeStream(0, 4);
+  check(fs.existsSync(path.join(site, "viewer.html")), "the library wrote viewer.html next to the frames");
+
+  const { server, port } = await serve();
+  // A new, empty profile (playwright passes it as --user-data-dir).
+  const browser = await chromium.launchPersistentContext(fs.mkdtempSync(path.join(out, "profile-")), {
+    executablePath: args.chromium || "/usr/bin/chromium",
+    args: ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+           "--disable-background-networking", "--disable-component-update", "--disable-sync"],
+    viewport: { width: 900, height: 700 },
+  });
+  try {
+    // The server keeps to its directory: '..' in any spelling does not leave it.
+    for (const p of ["/../secret.txt", "/%2e%2e/secret.txt", "/..%2fsecret.txt", "/a/../../secret.txt"]) {
+      const r = await rawGet(port, p);
+      check(r.status === 404 && !r.body.includes("outside the served"), "GET " + p + " -> " + r.status);
+    }
+
+    const page = await browser.newPage();
+    const pageErrors = [];
+    page.on("pageerror", (e) => pageErrors.push(e.message));
+    await page.goto(`http://127.0.0.1:${port}/viewer.html?poll=200`);
+    const body = page.locator("body");
+    const frame = page.locator("#frame");
+    const shot = (name) => page.screenshot({ path: path.join(out, name + ".png") });
+    const loaded = () => page.waitForFunction(() => {
+      const img = document.getElementById("frame");
+      return img.complete && img.naturalWidth > 0 && img.getAttribute("src") === encodeURIComponent(
+        document.getElementById("info").textContent.split(/\s+/).pop());
+    });
+
+    // The newest frame, in the first view.
+    await page.waitForSelector("body[data-frames='5']");
+    await loaded();
+    check(await body.getAttribute("data-step") === "4", "the newest frame (step 4) shows first");
+    check((await frame.getAttribute("src")) === "melt.orbit00.000000004.png", "the first view's file");
+    check((await frame.evaluate((img) => img.naturalWidth)) === 320, "the frame image decoded (320 px wide)");
+    check((await page.locator("#times").textContent()).includes("volume"), "stage timings are shown");
+    check((await page.locator("#views button").count()) === 6, "one button per view of the orbit");
+    await shot("1-newest");
+    const newest = await frame.screenshot();
+
+    // The slider and the arrow keys move through the frames.
+    await page.locator("#slider").fill("1");
+    await page.waitForSelector("body[data-step='1']");
+    check(true, "the slider moves to step 1");
+    await loaded();
+    check(!(await frame.screenshot()).equals(newest), "step 1 looks different from step 4");
+    await shot("2-slider-step1");
+    await page.locator("#stage").click();
+    await page.keyboard.press("ArrowLeft");
+    await page.waitForSelector("body[data-step='0']");
+    await page.keyboard.press("ArrowRight");
+    await page.keyboard.press("ArrowRight");
+    await page.waitForSelector("body[data-step='2']");
+    check(await page.locator("#slider").inputValue() === "2", "arrow keys step and the slider follows");
+
+    // Views: a button, then a drag sideways through the orbit.
+    await page.locator("#views button", { hasText: "orbit02" }).click();
+    await page.waitForSelector("body[data-view='orbit02']");
+    await loaded();
+    check((await frame.getAttribute("src")) === "melt.orbit02.000000002.png", "the view button shows that view's file");
+    const orbit02 = await frame.screenshot();
+    await shot("3-view-orbit02");
+    const boxOf = await frame.boundingBox();
+    const y = boxOf.y + boxOf.height / 2;
+    await page.mouse.move(boxOf.x + boxOf.width * 0.2, y);
+    await page.mouse.down();
+    // One sixth of the picture's width turns one view of six: two sixths to the left, two on.
+    await page.mouse.move(boxOf.x + boxOf.width * 0.2 - boxOf.width / 3, y, { steps: 8 });
+    await page.mouse.move(boxOf.x + boxOf.width * 0.2 - boxOf.width / 3 - 1, y);
+    await page.mouse.up();
+    await page.waitForSelector("body[data-view='orbit04']");
+    await loaded();
+    check(!(await frame.screenshot()).equals(orbit02), "dragging turned to orbit04, a different picture");
+    await shot("4-dragged-orbit04");
+
+    // Frames appended while the page is open, after a broken manifest line: the newest is
+    // followed, the broken line is reported, and every good frame still plays.
+    await page.keyboard.press("End");
+    await page.waitForSelector("body[data-step='4']");
+    fs.appendFileSync(path.join(site, "manifest.jsonl"), '{"step": 5, "file": broken\n');
+    writeStream(5, 6);
+    await page.waitForSelector("body[data-step='6']", { timeout: 15000 });
+    await loaded();
+    check(await body.getAttribute("data-frames") === "7", "appended steps 5 and 6 appeared (7 steps)");
+    check(await body.getAttribute("data-view") === "orbit04", "the chosen view is kept while following");
+    const errors = await page.locator("#errors").textContent();
+    check(/manifest\.jsonl line 31: not JSON/.test(errors), "the broken line is reported on the page: " +
+          JSON.stringify(errors.split("\n")[1] || errors));
+    await shot("5-appended-and-broken-line");
+
+    // Play from the first frame at 20 frames/s: it runs through to the newest and stops there.
+    await page.keyboard.press("Home");
+    await page.waitForSelector("body[data-step='0']");
+    await page.locator("#rate").fill("20");
+    await page.locator("#play").click();
+    await page.waitForSelector("body[data-step='6']", { timeout: 15000 });
+    check(true, "playing runs through every good frame to the newest");
+    await page.locator("#play").click();
+    await shot("6-played-to-end");
+    check(pageErrors.length === 0, "no script errors on the page " + JSON.stringify(pageErrors));
+  } finally {
+    await browser.close();
+    server.kill();
+  }
+}
+
+main().then(() => {
+  console.log(failures ? failures + " check(s) failed" : "all checks passed");
+  process.exit(failures ? 1 : 0);
+}, (e) => {
+  console.error(e);
+  process.exit(1);
+});
