@@ -92,6 +92,12 @@ if(OSAO_BUILD_TESTS)
     "frames/pour.000000100.png|frames/pour.000000200.png|frames/pour.000000400.png"
     frames/pour.000000400.png)
 
+  # Several views per step and a movie, from the fix line; on 2 ranks every view is composited.
+  osao_lammps_stock(melt_views melt/in.melt
+    "fix viz all osao 25 @OUT@/frames/melt.*.png size 320 240 views side 90 0 orbit 4 movie @OUT@/melt.mp4 fps 10"
+    50 "frames/melt.side.000000000.png|frames/melt.orbit03.000000050.png"
+    frames/melt.orbit01.000000050.png)
+
   if(EXISTS ${OSAO_LAMMPS_EXAMPLES}/melt/in.melt)
     add_test(NAME lammps_deck_error
       COMMAND ${CMAKE_COMMAND} -DLMP=$<TARGET_FILE:osao-lammps>
