@@ -26,8 +26,8 @@ function check(ok, what) {
   if (!ok) failures++;
 }
 
-function writeStream(first, last) {
-  execFileSync(args.stream, [site, String(first), String(last), "views", "orbit", "6"], { stdio: "inherit" });
+function writeStream(first, last, dir = site, views = ["views", "orbit", "6"]) {
+  execFileSync(args.stream, [dir, String(first), String(last), ...views], { stdio: "inherit" });
 }
 
 // GET with the path sent exactly as written (no normalisation by the client).
@@ -66,6 +66,7 @@ async function main() {
   fs.mkdirSync(site, { recursive: true });
   fs.writeFileSync(path.join(out, "secret.txt"), "outside the served directory");
   writeStream(0, 4);
+  writeStream(0, 2, path.join(site, "plain"), []);  // one camera, no `views`
   check(fs.existsSync(path.join(site, "viewer.html")), "the library wrote viewer.html next to the frames");
 
   const { server, port } = await serve();
@@ -166,6 +167,15 @@ async function main() {
     check(true, "playing runs through every good frame to the newest");
     await page.locator("#play").click();
     await shot("6-played-to-end");
+
+    // A stream without `views`: no view buttons, the newest frame shows.
+    await page.goto(`http://127.0.0.1:${port}/plain/viewer.html?poll=200`);
+    await page.waitForSelector("body[data-frames='3']");
+    await loaded();
+    check(await body.getAttribute("data-step") === "2" && (await frame.getAttribute("src")) === "melt.000000002.png",
+          "a stream without views shows its newest frame");
+    check((await page.locator("#views button").count()) === 0, "and no view buttons");
+    await shot("7-plain-stream");
     check(pageErrors.length === 0, "no script errors on the page " + JSON.stringify(pageErrors));
   } finally {
     await browser.close();
