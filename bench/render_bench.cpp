@@ -2,8 +2,6 @@
 // upload, draw, read back, write) for random and lattice particles at 1280x720, with ambient
 // occlusion off and on, measured side by side.
 // Usage: render_bench [N...] [--frames K] [--out DIR] [--ao off|fragment|vertex|all]
-#include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -13,15 +11,11 @@
 #include "image_io.h"
 #include "pipeline.h"
 #include "scenes.h"
+#include "timing.h"
 
-using Clock = std::chrono::steady_clock;
-static double ms_since(Clock::time_point t) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
-}
-static double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0 : v[v.size() / 2];
-}
+using osao::bench::Clock;
+using osao::bench::median;
+using osao::bench::ms_since;
 
 int main(int argc, char** argv) {
   std::vector<size_t> sizes;

@@ -3,8 +3,6 @@
 // back and image write. Orbit of K views about z from view 60 30, 1280x720, fragment AO,
 // medians over frames measured side by side.
 // Usage: views_bench [N...] [--views K] [--frames F] [--out DIR]
-#include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -14,15 +12,11 @@
 #include "image_io.h"
 #include "pipeline.h"
 #include "scenes.h"
+#include "timing.h"
 
-using Clock = std::chrono::steady_clock;
-static double ms_since(Clock::time_point t) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
-}
-static double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0 : v[v.size() / 2];
-}
+using osao::bench::Clock;
+using osao::bench::median;
+using osao::bench::ms_since;
 
 int main(int argc, char** argv) {
   std::vector<size_t> sizes;

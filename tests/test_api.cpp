@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "api_util.h"
 #include "osao/osao.h"
 #include "test_util.h"
 
@@ -17,26 +18,18 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Lattice {
-  std::vector<double> xyz;  // AoS, stride 24
-  std::vector<int32_t> type;
-  osao_box box{{0, 0, 0}, {6, 6, 6}, {1, 1, 0}};
+using osao::test::on_error;
+using osao::test::Reported;
+
+struct Lattice : osao::test::Atoms {
   explicit Lattice(double shift = 0) {
+    box = {{0, 0, 0}, {6, 6, 6}, {1, 1, 0}};
     for (int k = 0; k < 6; ++k)
       for (int j = 0; j < 6; ++j)
         for (int i = 0; i < 6; ++i) {
           for (double v : {0.5 + i + shift, 0.5 + j, 0.5 + k}) xyz.push_back(v);
           type.push_back(1 + (i + j + k) % 2);
         }
-  }
-  osao_particles view() const {
-    osao_particles p{};
-    p.count = type.size();
-    p.real = OSAO_FLOAT64;
-    p.x = xyz.data(), p.y = xyz.data() + 1, p.z = xyz.data() + 2;
-    p.position_stride = 24;
-    p.type = type.data(), p.type_stride = 4;
-    return p;
   }
 };
 
@@ -208,17 +201,6 @@ TEST(Api, UnwritableOutputIsAnErrorAtInitialize) {
   EXPECT_NE(std::string(osao_last_error(nullptr)).find("cannot create the output directory"),
             std::string::npos)
       << osao_last_error(nullptr);
-}
-
-struct Reported {
-  int calls = 0;
-  std::string last;
-};
-
-void on_error(osao_status, const char* message, void* user) {
-  auto* r = static_cast<Reported*>(user);
-  ++r->calls;
-  r->last = message;
 }
 
 TEST(Api, FailedFramesAreSkippedUnderWarnAndReturnedUnderAbort) {

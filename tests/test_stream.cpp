@@ -16,6 +16,7 @@
 #include <thread>
 #include <vector>
 
+#include "api_util.h"
 #include "osao/osao.h"
 #include "test_util.h"
 
@@ -23,38 +24,19 @@ namespace {
 
 namespace fs = std::filesystem;
 
+using osao::test::on_error;
+using osao::test::Reported;
+
 // Three arms of particles: a long one along x, one up z from its start and one along y from its
 // end, so that every side view of them, and the view from behind, is a different picture.
-struct Ell {
-  std::vector<double> xyz;
-  std::vector<int32_t> type;
-  osao_box box{{-1, -1, -1}, {11, 5, 7}, {0, 0, 0}};
+struct Ell : osao::test::Atoms {
   Ell() {
+    box = {{-1, -1, -1}, {11, 5, 7}, {0, 0, 0}};
     for (int i = 0; i < 10; ++i) xyz.insert(xyz.end(), {double(i), 0, 0}), type.push_back(1);
     for (int k = 1; k < 6; ++k) xyz.insert(xyz.end(), {0, 0, double(k)}), type.push_back(2);
     for (int j = 1; j < 4; ++j) xyz.insert(xyz.end(), {9, double(j), 0}), type.push_back(3);
   }
-  osao_particles view() const {
-    osao_particles p{};
-    p.count = type.size();
-    p.real = OSAO_FLOAT64;
-    p.x = xyz.data(), p.y = xyz.data() + 1, p.z = xyz.data() + 2;
-    p.position_stride = 24;
-    p.type = type.data(), p.type_stride = 4;
-    return p;
-  }
 };
-
-struct Reported {
-  int calls = 0;
-  std::string all;
-};
-
-void on_error(osao_status, const char* message, void* user) {
-  auto* r = static_cast<Reported*>(user);
-  ++r->calls;
-  r->all += std::string(message) + "\n";
-}
 
 // Renders steps 0..steps-1 with `deck`; returns osao_finalize's status.
 osao_status run(const std::string& deck, int steps, Reported* reported = nullptr) {
