@@ -3,10 +3,13 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "image_io.h"
+#include "movie.h"
 #include "particle_file.h"
 #include "pipeline.h"
 #include "settings.h"
@@ -25,7 +28,9 @@ const char* const kUsage =
     "    color TYPE COLOR | radius TYPE R | diameter TYPE D | background COLOR\n"
     "    box yes|no [DIAM] | boxcolor COLOR | depth yes|no (Z channel in .exr)\n"
     "    ao fragment|vertex|off | strength S | offset VOXELS | volume auto|NX NY NZ\n"
-    "    volume_gen cpu|gpu | shade lit|color|ao | ao_channel yes|no (AO channel in .exr)\n";
+    "    volume_gen cpu|gpu | shade lit|color|ao | ao_channel yes|no (AO channel in .exr)\n"
+    "    views NAME THETA PHI ... | views orbit K   several cameras, one file each\n"
+    "    movie FILE fps N [view NAME]   also encode the frames with ffmpeg (output none: only)\n";
 
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t) {
@@ -75,6 +80,17 @@ int main(int argc, char** argv) {
     const auto& context = pipeline.renderer().context();
     std::fprintf(stderr, "osao-render: OpenGL renderer %s (%s)\n", context.renderer().c_str(),
                  context.platform().c_str());
+    const std::vector<osao::NamedView> cameras = osao::frame_views(settings);
+    size_t movie_view = 0;
+    for (size_t k = 0; k < cameras.size(); ++k)
+      if (cameras[k].name == settings.movie_view) movie_view = k;
+    std::unique_ptr<osao::Movie> movie;
+    if (!settings.movie.empty()) {
+      auto dir = std::filesystem::path(settings.movie).parent_path();
+      if (!dir.empty()) std::filesystem::create_directories(dir);
+      movie = std::make_unique<osao::Movie>(settings.movie, settings.movie_fps, settings.width,
+                                            settings.height);
+    }
     osao::ParticleFrame frame;
     for (const auto& file : files) {
       std::string pattern = settings.output;
@@ -95,22 +111,30 @@ int main(int argc, char** argv) {
           view.radius = frame.radius.data();
           view.radius_stride = sizeof(double);
         }
-        const osao::FrameImage& image = pipeline.render(view, frame.has_box ? &frame.box : nullptr);
-        auto t1 = Clock::now();
-        std::string name = osao::output_name(pattern, frame.step);
-        osao::ImageWriteOptions options;
-        options.depth_channel = settings.depth_channel;
-        options.ambient_channel = settings.ambient_channel;
-        osao::write_image(name, image, options);
-        const auto& t = pipeline.times();
-        std::printf(
-            "step %lld: %zu particles, ms pack %.1f volume %.1f cull %.1f draw %.1f "
-            "read %.1f write %.1f -> %s\n",
-            (long long)frame.step, frame.count(), t.pack, t.gpu.volume, t.gpu.cull,
-            t.gpu.upload + t.gpu.draw, t.gpu.read_back, ms_since(t1), name.c_str());
-        std::fflush(stdout);
+        pipeline.prepare(view, frame.has_box ? &frame.box : nullptr);
+        for (size_t k = 0; k < cameras.size(); ++k) {
+          const osao::NamedView& camera = cameras[k];
+          const osao::FrameImage& image = pipeline.draw(camera.view);
+          if (movie && k == movie_view && !movie->add(image))
+            throw std::runtime_error(movie->error());
+          if (!settings.write_images) continue;
+          auto t1 = Clock::now();
+          std::string name = osao::output_name(pattern, frame.step, camera.name);
+          osao::ImageWriteOptions options;
+          options.depth_channel = settings.depth_channel;
+          options.ambient_channel = settings.ambient_channel;
+          osao::write_image(name, image, options);
+          const auto& t = pipeline.times();
+          std::printf(
+              "step %lld: %zu particles, ms pack %.1f volume %.1f cull %.1f draw %.1f "
+              "read %.1f write %.1f -> %s\n",
+              (long long)frame.step, frame.count(), t.pack, t.gpu.volume, t.gpu.cull,
+              t.gpu.upload + t.gpu.draw, t.gpu.read_back, ms_since(t1), name.c_str());
+          std::fflush(stdout);
+        }
       }
     }
+    if (movie && !movie->finish()) throw std::runtime_error(movie->error());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "osao-render: %s\n", e.what());
     return 1;

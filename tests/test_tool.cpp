@@ -56,6 +56,22 @@ TEST(Tool, RendersEveryFrameOfADump) {
   EXPECT_NE(r.output.find("step 200: 27 particles"), std::string::npos) << r.output;
 }
 
+TEST(Tool, ViewsAndAMovieFromADump) {
+  fs::path d = test::fresh_dir("tool_views");
+  write_dump(d / "a.dump", 3);
+  const bool ffmpeg = std::system("ffmpeg -version >/dev/null 2>&1") == 0;
+  ToolRun r = run_tool("", (d / "a.dump").string() + " size 96 64 views top 0 0 orbit 3 output '" +
+                               (d / "img.*.png").string() + "'" +
+                               (ffmpeg ? " movie " + (d / "m.mp4").string() + " fps 5" : ""));
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const char* view : {"top", "orbit00", "orbit01", "orbit02"})
+    for (const char* step : {"000000000", "000000200"})
+      EXPECT_TRUE(fs::exists(d / (std::string("img.") + view + "." + step + ".png")))
+          << view << " " << step << "\n"
+          << r.output;
+  if (ffmpeg) EXPECT_GT(fs::file_size(d / "m.mp4"), 0u);
+}
+
 TEST(Tool, ExrCarriesTheAmbientAndDepthChannels) {
   fs::path d = test::fresh_dir("tool_exr");
   write_dump(d / "a.dump", 1);
