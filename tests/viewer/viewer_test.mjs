@@ -149,10 +149,11 @@ async function main() {
     await page.waitForSelector("body[data-step='4']");
     fs.appendFileSync(path.join(site, "manifest.jsonl"), '{"step": 5, "file": broken\n');
     writeStream(5, 6);
-    await page.waitForSelector("body[data-step='6']", { timeout: 15000 });
+    // (A poll may catch step 6 before its view orbit04 is written; the page then shows another
+    // view of step 6 until orbit04 comes.)
+    await page.waitForSelector("body[data-step='6'][data-view='orbit04']", { timeout: 15000 });
     await loaded();
-    check(await body.getAttribute("data-frames") === "7", "appended steps 5 and 6 appeared (7 steps)");
-    check(await body.getAttribute("data-view") === "orbit04", "the chosen view is kept while following");
+    check(await body.getAttribute("data-frames") === "7", "appended steps 5 and 6 appeared (7 steps), in the chosen view");
     const errors = await page.locator("#errors").textContent();
     check(/manifest\.jsonl line 31: not JSON/.test(errors), "the broken line is reported on the page: " +
           JSON.stringify(errors.split("\n")[1] || errors));
