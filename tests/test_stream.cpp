@@ -228,17 +228,15 @@ TEST(Movie, FfmpegsOwnErrorIsReported) {
     EXPECT_TRUE(fs::exists(d / ("f.00000000" + std::to_string(step) + ".png")));
 }
 
-// The ffmpeg processes this process started.
+// The ffmpeg processes this process started: /proc/PID/stat is "PID (COMM) STATE PPID ...".
 std::vector<pid_t> ffmpeg_children() {
   std::vector<pid_t> out;
-  for (const auto& task : fs::directory_iterator("/proc/self/task")) {
-    std::ifstream in(task.path() / "children");
-    for (pid_t pid; in >> pid;) {
-      std::ifstream comm("/proc/" + std::to_string(pid) + "/comm");
-      std::string name;
-      comm >> name;
-      if (name == "ffmpeg") out.push_back(pid);
-    }
+  for (const auto& entry : fs::directory_iterator("/proc")) {
+    std::ifstream stat(entry.path() / "stat");
+    std::string pid, comm, state;
+    pid_t parent = 0;
+    if (stat >> pid >> comm >> state >> parent && comm == "(ffmpeg)" && parent == getpid())
+      out.push_back(std::stoi(pid));
   }
   return out;
 }
