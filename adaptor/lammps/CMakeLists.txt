@@ -118,6 +118,12 @@ if(OSAO_BUILD_TESTS)
     50 "frames/pe.000000000.png|frames/pe.000000025.png|frames/pe.000000050.png"
     frames/pe.000000050.png)
 
+  # Several views per step and a movie, from the fix line; on 2 ranks every view is composited.
+  osao_lammps_stock(melt_views melt/in.melt
+    "fix viz all osao 25 @OUT@/frames/melt.*.png size 320 240 views side 90 0 orbit 4 movie @OUT@/melt.mp4 fps 10"
+    50 "frames/melt.side.000000000.png|frames/melt.orbit03.000000050.png"
+    frames/melt.orbit01.000000050.png)
+
   if(EXISTS ${OSAO_LAMMPS_EXAMPLES}/melt/in.melt)
     foreach(case "c_nope|no compute 'nope'" "q|this atom style has no charge"
                  "c_pe[2]|compute pe has a per-atom vector, not columns. no column 2"
