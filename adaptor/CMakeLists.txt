@@ -1,6 +1,6 @@
 # What a simulation links: the C API, decks, the frame pipeline, particle files (no GL here).
-add_library(osao_adaptor OBJECT api.cpp deck.cpp parallel.cpp particle_file.cpp pipeline.cpp
-  settings.cpp)
+add_library(osao_adaptor OBJECT api.cpp deck.cpp output_dir.cpp parallel.cpp particle_file.cpp
+  pipeline.cpp settings.cpp)
 target_include_directories(osao_adaptor PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

@@ -5,9 +5,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -17,6 +17,7 @@
 #include "deck.h"
 #include "image_io.h"
 #include "osao/osao.h"
+#include "output_dir.h"
 #include "parallel.h"
 #include "pipeline.h"
 #include "settings.h"
@@ -38,6 +39,7 @@ thread_local std::string initialize_error;
 struct Failure {
   osao_status status;
   std::string message;
+  bool rendered = true;  // false: skipped before rendering (counts not toward max_failures)
 };
 
 std::string json_escape(const std::string& s) {
@@ -68,12 +70,15 @@ struct osao_context {
   size_t global_count = 0;  // particles of the last frame, over all ranks
 
   bool enabled = true;  // false once rendering has switched itself off
+  // After a frame could not be written, frames are skipped without rendering until a probe
+  // file of a frame's size can be written (every rank knows; rank 0 probes).
+  bool output_blocked = false;
+  size_t frame_bytes = 0;  // rank 0: the largest frame file written so far
   int consecutive_failures = 0;
   long long frames = 0, failures = 0;
   double seconds_inside = 0;  // wall time spent in rendered osao_execute calls
   Clock::time_point started = Clock::now();
 
-  std::ofstream manifest;
   std::string manifest_path;
   FILE* log = nullptr;  // progress lines; null for `log none`
   bool own_log = false;
@@ -136,23 +141,6 @@ std::vector<osao::Token> deck_tokens_for_all(osao_context& c, const char* deck_f
   return tokens;
 }
 
-// The output directory exists and takes files: found out now, not at the first frame.
-void check_output_directory(const fs::path& dir) {
-  std::error_code ec;
-  if (!dir.empty()) fs::create_directories(dir, ec);
-  if (ec)
-    throw Failure{OSAO_ERROR_IO,
-                  "cannot create the output directory '" + dir.string() + "': " + ec.message()};
-  fs::path probe = (dir.empty() ? fs::path(".") : dir) / (".osao-write-test");
-  std::ofstream f(probe);
-  bool ok = bool(f << "x");
-  f.close();
-  fs::remove(probe, ec);
-  if (!ok)
-    throw Failure{OSAO_ERROR_IO, "the output directory '" + dir.string() +
-                                     "' is not writable; choose another `output`"};
-}
-
 void initialize(osao_context& c, const char* deck_file, const char* deck_text, int fortran_comm) {
   if (fortran_comm != OSAO_NO_MPI) {
     int initialized = 0;
@@ -193,13 +181,14 @@ void initialize(osao_context& c, const char* deck_file, const char* deck_text, i
         if (!c.log) throw Failure{OSAO_ERROR_IO, "cannot open the log file '" + s.log + "'"};
         c.own_log = true;
       }
-      check_output_directory(dir);
+      // The output directory exists and takes files: found out now, not at the first frame.
+      osao::prepare_output_directory(dir);
       c.manifest_path = ((dir.empty() ? fs::path(".") : dir) / "manifest.jsonl").string();
-      c.manifest.open(c.manifest_path, std::ios::app);
-      if (!c.manifest)
-        throw Failure{OSAO_ERROR_IO, "cannot write the manifest '" + c.manifest_path + "'"};
+      osao::append_line(c.manifest_path, "");  // creates it if need be
     } catch (const Failure& f) {
       io = f.status, io_why = f.message;
+    } catch (const std::exception& e) {
+      io = OSAO_ERROR_IO, io_why = e.what();
     }
   }
   if (c.mpi ? !c.mpi->agree(io == OSAO_OK, io, io_why) : io != OSAO_OK) throw Failure{io, io_why};
@@ -211,11 +200,23 @@ void initialize(osao_context& c, const char* deck_file, const char* deck_text, i
     osao::set_thread_budget(share);
     setenv("LP_NUM_THREADS", std::to_string(share).c_str(), 0);
   }
+  // Tests only (docs/reliability.md): OSAO_TEST_FAIL=RANK:STAGE makes that rank fail at STAGE
+  // (context: no EGL driver; volume, draw: see FramePipeline::test_failure), to show that a
+  // failure on one rank reaches every rank.
+  std::string injected;
+  if (const char* fail = std::getenv("OSAO_TEST_FAIL")) {
+    char stage[16] = "";
+    int rank = -1;
+    if (std::sscanf(fail, "%d:%15s", &rank, stage) == 2 && rank == c.rank) injected = stage;
+  }
+  if (injected == "context")
+    setenv("__EGL_VENDOR_LIBRARY_FILENAMES", "/nonexistent/OSAO_TEST_FAIL.json", 1);
   // One GPU per rank of a node (EGL device local rank mod device count).
   osao_status status = OSAO_OK;
   std::string why;
   try {
     c.pipeline = std::make_unique<osao::FramePipeline>(s, node_rank);
+    c.pipeline->test_failure = injected;
   } catch (const std::exception& e) {
     status = OSAO_ERROR_GL;
     why = e.what();
@@ -299,6 +300,28 @@ void render_frame(osao_context& c, int64_t step, double time, const osao_particl
     status = f.status, why = f.message;
   }
   settle();
+  // While the output directory cannot take a frame, a cheap probe stands in for the costly
+  // rendering; frames resume as soon as it succeeds (space freed, directory back or writable).
+  if (c.output_blocked) {
+    const fs::path dir = fs::path(c.pattern).parent_path();
+    const size_t need =
+        c.frame_bytes ? c.frame_bytes : size_t(c.settings.width) * c.settings.height * 4;
+    if (c.rank == 0) why = osao::output_refuses(dir, need);
+    status = why.empty() ? OSAO_OK : OSAO_ERROR_IO;
+    bool ok = status == OSAO_OK;
+    if (c.mpi ? !c.mpi->agree(ok, status, why) : !ok)
+      throw Failure{status,
+                    at + "frame skipped, not rendered: the output directory '" + dir.string() +
+                        "' cannot take a frame of " + std::to_string(need) + " bytes (" + why +
+                        "); frames resume when it can",
+                    /*rendered=*/false};
+    c.output_blocked = false;
+    if (c.rank == 0 && c.log) {
+      std::fprintf(c.log, "osao: %sthe output directory takes frames again; rendering resumes\n",
+                   at.c_str());
+      std::fflush(c.log);
+    }
+  }
   unsigned long long count = particles.count;
   if (c.mpi)
     MPI_Reduce(c.rank == 0 ? MPI_IN_PLACE : &count, &count, 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, 0,
@@ -340,7 +363,7 @@ void render_frame(osao_context& c, int64_t step, double time, const osao_particl
       osao::ImageWriteOptions options;
       options.depth_channel = c.settings.depth_channel;
       options.ambient_channel = c.settings.ambient_channel;
-      osao::write_image(name, *image, options);
+      const size_t bytes = osao::write_image(name, *image, options);
       write_ms = seconds_since(t0) * 1e3;
       // The manifest line, after the rename: a listed frame is always there.
       std::ostringstream line;
@@ -349,18 +372,28 @@ void render_frame(osao_context& c, int64_t step, double time, const osao_particl
            << json_escape(fs::path(name).filename().string())
            << "\",\"particles\":" << c.global_count << ",\"ms\":{\"volume\":" << volume_ms
            << ",\"draw\":" << draw_ms << ",\"composite\":" << composite_ms
-           << ",\"write\":" << write_ms << "}}";
-      c.manifest << line.str() << '\n' << std::flush;
-      if (!c.manifest) {
-        c.manifest.clear();
-        throw std::runtime_error("cannot append to " + c.manifest_path);
+           << ",\"write\":" << write_ms << "}}\n";
+      try {
+        osao::append_line(c.manifest_path, line.str());
+      } catch (...) {
+        // A frame the manifest does not list is not kept: files and manifest always agree.
+        std::error_code ec;
+        fs::remove(name, ec);
+        throw;
       }
+      c.frame_bytes = std::max(c.frame_bytes, bytes);
       c.last_frame = name;
     } catch (const std::exception& e) {
       status = OSAO_ERROR_IO, why = e.what();
     }
   }
-  settle();
+  bool written = status == OSAO_OK;
+  if (c.mpi ? !c.mpi->agree(written, status, why) : !written) {
+    c.output_blocked = true;
+    throw Failure{status, at + why +
+                              "; the frame is skipped, and so are the next ones, without "
+                              "rendering, until the output directory takes a frame again"};
+  }
   if (c.rank != 0) return;
   if (c.log) {
     std::fprintf(c.log,
@@ -416,12 +449,14 @@ osao_status osao_execute(osao_context* c, int64_t step, double time,
   if (!c->enabled || step % c->settings.every != 0) return OSAO_SKIPPED;
   auto t0 = Clock::now();
   osao_status status = OSAO_OK;
+  bool rendered = true;
   try {
     render_frame(*c, step, time, particles, box);
     ++c->frames;
     c->consecutive_failures = 0;
   } catch (const Failure& f) {
     status = f.status;
+    rendered = f.rendered;
     ++c->failures;
     c->report(f.status, f.message);
   } catch (const std::exception& e) {
@@ -432,8 +467,9 @@ osao_status osao_execute(osao_context* c, int64_t step, double time,
   c->seconds_inside += seconds_since(t0);
   if (status == OSAO_OK) return OSAO_OK;
   if (c->settings.on_error == osao::ErrorPolicy::abort) return status;
-  // warn: the frame is skipped and the simulation goes on; a run of failures switches off.
-  if (++c->consecutive_failures >= c->settings.max_failures) {
+  // warn: the frame is skipped and the simulation goes on; a run of failed renderings switches
+  // off (frames skipped unrendered while the output is blocked cost nothing and do not count).
+  if (rendered && ++c->consecutive_failures >= c->settings.max_failures) {
     c->enabled = false;
     c->report(status, "rendering switched off after " + std::to_string(c->consecutive_failures) +
                           " failed frames in a row (max_failures); the simulation goes on");

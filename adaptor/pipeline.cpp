@@ -59,6 +59,11 @@ const FrameImage& FramePipeline::render(const ParticleView& particles, const Box
       failure = std::current_exception();
     }
   };
+  auto injected = [&](const char* stage) {
+    if (test_failure == stage)
+      throw std::runtime_error("OSAO_TEST_FAIL: a failure injected at the " + test_failure +
+                               " stage (tests only)");
+  };
   auto agreed = [&](bool all_ok) {
     if (failure) std::rethrow_exception(failure);
     if (!all_ok) throw OtherRankFailed();
@@ -93,6 +98,7 @@ const FrameImage& FramePipeline::render(const ParticleView& particles, const Box
   const bool have_volume = ao && !global.empty();
   if (have_volume && cpu_volume && !splat_now) {
     guarded([&] {
+      injected("volume");
       volume_.grid = make_volume_grid(domain, mean_radius, s.volume_cells, s.splat);
       pack_spheres(particles, s.appearance, spheres_, &volume_, 1, &scratch_);
     });
@@ -106,6 +112,7 @@ const FrameImage& FramePipeline::render(const ParticleView& particles, const Box
   } else if (have_volume) {
     VolumeGrid grid = make_volume_grid(domain, mean_radius, s.volume_cells, s.splat);
     guarded([&] {
+      injected("volume");
       renderer_.build_volume(spheres_.data(), spheres_.size(), grid);
       if (collectives) volume_.grid = grid, volume_.density = renderer_.read_volume();
     });
@@ -123,6 +130,7 @@ const FrameImage& FramePipeline::render(const ParticleView& particles, const Box
   RenderStyle style = s.style;
   if (!have_volume) style.ao = AoMode::off;
   if (collectives) style.read_depth = true;  // compositing needs it
+  injected("draw");
   const FrameImage& image =
       renderer_.render(spheres_.data(), spheres_.size(), global, camera, style, box);
   times_.gpu = renderer_.times();

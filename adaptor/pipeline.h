@@ -4,6 +4,7 @@
 #pragma once
 
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "particles.h"
@@ -50,6 +51,10 @@ class FramePipeline {
                            Collectives* collectives = nullptr);
 
   const FrameTimes& times() const { return times_; }
+
+  // Tests only (OSAO_TEST_FAIL, read by osao_initialize): "volume" makes this rank fail just
+  // before the density-volume reduction, "draw" fail as a GL error in the draw would.
+  std::string test_failure;
   SphereRenderer& renderer() { return renderer_; }
   const DensityVolume& volume() const { return volume_; }
 

@@ -88,18 +88,36 @@ void release(EGLDisplay d) {
   }
 }
 
+// What the driver offers instead, when it has no 4.5 core context: its default context's
+// GL_VERSION and GL_RENDERER, e.g. "OpenGL 3.3 (Core Profile) Mesa 22.3.6 on llvmpipe".
+std::string offered_instead(EGLDisplay display, EGLConfig config) {
+  EGLContext context = eglCreateContext(display, config, EGL_NO_CONTEXT, nullptr);
+  if (context == EGL_NO_CONTEXT) return "no OpenGL context at all";
+  std::string offered = "an unknown OpenGL version";
+  if (eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, context)) {
+    auto text = [](GLenum name) {
+      const char* t = reinterpret_cast<const char*>(glGetString(name));
+      return std::string(t ? t : "?");
+    };
+    offered = "OpenGL " + text(GL_VERSION) + " on " + text(GL_RENDERER);
+    eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+  }
+  eglDestroyContext(display, context);
+  return offered;
+}
+
 }  // namespace
 
 EglContext::EglContext(int device_index) {
   EGLDisplay display = open_display(device_index, platform_);
   if (display == EGL_NO_DISPLAY)
-    throw std::runtime_error(std::string("osao: no EGL display could be opened (") +
+    throw std::runtime_error(std::string("no EGL display could be opened (") +
                              egl_error_name(eglGetError()) + "). " + kInstallHint);
   display_ = display;
   retain(display);
   if (!eglBindAPI(EGL_OPENGL_API)) {
     release(display);
-    throw std::runtime_error("osao: the EGL driver offers no desktop OpenGL. " +
+    throw std::runtime_error("the EGL driver offers no desktop OpenGL. " +
                              std::string(kInstallHint));
   }
   const EGLint config_attribs[] = {EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_RENDERABLE_TYPE,
@@ -108,7 +126,7 @@ EglContext::EglContext(int device_index) {
   EGLint n = 0;
   if (!eglChooseConfig(display, config_attribs, &config, 1, &n) || n < 1) {
     release(display);
-    throw std::runtime_error("osao: the EGL driver has no OpenGL configuration. " +
+    throw std::runtime_error("the EGL driver has no OpenGL configuration. " +
                              std::string(kInstallHint));
   }
   const EGLint context_attribs[] = {EGL_CONTEXT_MAJOR_VERSION,
@@ -120,12 +138,14 @@ EglContext::EglContext(int device_index) {
                                     EGL_NONE};
   EGLContext context = eglCreateContext(display, config, EGL_NO_CONTEXT, context_attribs);
   if (context == EGL_NO_CONTEXT) {
-    EGLint e = eglGetError();
+    std::string e = egl_error_name(eglGetError());
+    std::string offered = offered_instead(display, config);
     release(display);
-    throw std::runtime_error(std::string("osao: no OpenGL 4.5 core context (") + egl_error_name(e) +
-                             "); osao needs Mesa 20 or newer (llvmpipe or a GPU driver) or an "
-                             "NVIDIA driver. " +
-                             kInstallHint);
+    throw std::runtime_error("no OpenGL 4.5 core context (" + e + "): the driver offers " +
+                             offered +
+                             ". osao needs OpenGL 4.5: Mesa 20 or newer (llvmpipe or a GPU "
+                             "driver) or an NVIDIA driver; check that MESA_GL_VERSION_OVERRIDE "
+                             "does not ask for an older version");
   }
   context_ = context;
   make_current();
@@ -143,7 +163,7 @@ EglContext::~EglContext() {
 void EglContext::make_current() {
   if (!eglMakeCurrent(static_cast<EGLDisplay>(display_), EGL_NO_SURFACE, EGL_NO_SURFACE,
                       static_cast<EGLContext>(context_)))
-    throw std::runtime_error(std::string("osao: eglMakeCurrent failed (") +
+    throw std::runtime_error(std::string("eglMakeCurrent failed (") +
                              egl_error_name(eglGetError()) + ")");
 }
 

@@ -83,7 +83,7 @@ GLuint compile(const ShaderStage& stage, const std::vector<std::string>& defines
     std::string log(n > 0 ? n : 1, '\0');
     glGetShaderInfoLog(shader, n, nullptr, log.data());
     glDeleteShader(shader);
-    throw std::runtime_error("osao: shader " + file + " does not compile:\n" + log);
+    throw std::runtime_error("shader " + file + " does not compile:\n" + log);
   }
   return shader;
 }
@@ -109,7 +109,7 @@ Program::Program(const std::vector<ShaderStage>& stages, const std::vector<std::
     glGetProgramiv(program_.get(), GL_INFO_LOG_LENGTH, &n);
     std::string log(n > 0 ? n : 1, '\0');
     glGetProgramInfoLog(program_.get(), n, nullptr, log.data());
-    throw std::runtime_error("osao: shader program does not link:\n" + log);
+    throw std::runtime_error("shader program does not link:\n" + log);
   }
 }
 

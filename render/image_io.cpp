@@ -1,6 +1,8 @@
 #include "image_io.h"
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -19,6 +21,33 @@ std::string extension_of(const std::string& path) {
   return ext;
 }
 
+// The file under a temporary name in the same directory, every write checked, then renamed into
+// place; on failure nothing is left.
+void write_file_atomically(const std::string& path, const void* bytes, size_t size) {
+  namespace fs = std::filesystem;
+  fs::path target(path);
+  fs::path temp = target.parent_path() / ("." + target.stem().string() + ".tmp" +
+                                          std::to_string(getpid()) + target.extension().string());
+  int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  auto fail = [&](int error) {
+    if (fd >= 0) ::close(fd);
+    ::unlink(temp.c_str());
+    throw std::runtime_error("cannot write '" + path + "': " + std::strerror(error));
+  };
+  if (fd < 0) fail(errno);
+  for (size_t done = 0; done < size;) {
+    ssize_t n = ::write(fd, static_cast<const char*>(bytes) + done, size - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) fail(n < 0 ? errno : ENOSPC);
+    done += size_t(n);
+  }
+  // Network file systems may report a full disk or quota only here.
+  int closed = ::close(fd);
+  fd = -1;
+  if (closed != 0) fail(errno);
+  if (std::rename(temp.c_str(), target.c_str()) != 0) fail(errno);
+}
+
 }  // namespace
 
 bool image_format_supported(const std::string& path) {
@@ -26,8 +55,8 @@ bool image_format_supported(const std::string& path) {
   return bool(out);
 }
 
-void write_image(const std::string& path, const FrameImage& image,
-                 const ImageWriteOptions& options) {
+size_t write_image(const std::string& path, const FrameImage& image,
+                   const ImageWriteOptions& options) {
   auto out = OIIO::ImageOutput::create(path);
   if (!out)
     throw std::runtime_error("cannot write '" + path + "': no image format for the extension '" +
@@ -79,24 +108,25 @@ void write_image(const std::string& path, const FrameImage& image,
     pixels = bytes.data();
   }
 
-  namespace fs = std::filesystem;
-  fs::path target(path);
-  fs::path temp = target.parent_path() / ("." + target.stem().string() + ".tmp" +
-                                          std::to_string(getpid()) + target.extension().string());
-  auto fail = [&](const std::string& why) {
-    std::error_code ec;
-    fs::remove(temp, ec);
-    throw std::runtime_error("cannot write '" + path + "': " + why);
-  };
-  if (!out->open(temp.string(), spec)) fail(out->geterror());
-  if (!out->write_image(is_float ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8, pixels)) {
+  // OpenImageIO's writers do not all check their file writes (a PNG cut short by a full disk
+  // closes without an error): encode in memory, then write the bytes here, checking every call.
+  thread_local std::vector<unsigned char> encoded;  // kept between frames: no page faults
+  encoded.clear();
+  OIIO::Filesystem::IOVecOutput memory(encoded);
+  auto oiio_error = [&] {
     std::string e = out->geterror();
+    return "cannot encode '" + path + "': " + (e.empty() ? std::string("unknown error") : e);
+  };
+  if (!out->set_ioproxy(&memory) || !out->open(path, spec)) throw std::runtime_error(oiio_error());
+  if (!out->write_image(is_float ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8, pixels)) {
+    std::string e = oiio_error();
     out->close();
-    fail(e);
+    throw std::runtime_error(e);
   }
-  if (!out->close()) fail(out->geterror());
+  if (!out->close()) throw std::runtime_error(oiio_error());
   out.reset();
-  if (std::rename(temp.c_str(), target.c_str()) != 0) fail(std::strerror(errno));
+  write_file_atomically(path, encoded.data(), encoded.size());
+  return encoded.size();
 }
 
 }  // namespace osao

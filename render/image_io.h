@@ -15,10 +15,12 @@ struct ImageWriteOptions {
 
 // Writes `image` to `path`; the format comes from the extension (png, jpg, tif, exr, ...).
 // Integer formats get 8-bit RGBA (RGB for JPEG), EXR gets half-free 32-bit float channels. The
-// file is written under a temporary name in the same directory and renamed into place; on any
-// failure the temporary file is removed and std::runtime_error says what went wrong.
-OSAO_EXPORT void write_image(const std::string& path, const FrameImage& image,
-                             const ImageWriteOptions& options = {});
+// file is written under a temporary name in the same directory and renamed into place; every write
+// is checked (a full disk, a quota, a vanished or read-only directory); on any failure the
+// temporary file is removed and std::runtime_error names the file and the OS error. Returns
+// the file's size in bytes.
+OSAO_EXPORT size_t write_image(const std::string& path, const FrameImage& image,
+                               const ImageWriteOptions& options = {});
 
 // True if OpenImageIO can write files with this name's extension.
 OSAO_EXPORT bool image_format_supported(const std::string& path);

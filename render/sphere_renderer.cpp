@@ -99,7 +99,7 @@ void SphereRenderer::resize(int width, int height) {
   glNamedFramebufferTexture(framebuffer_.get(), GL_COLOR_ATTACHMENT1, ambient_.get(), 0);
   glNamedFramebufferTexture(framebuffer_.get(), GL_DEPTH_ATTACHMENT, depth_.get(), 0);
   if (glCheckNamedFramebufferStatus(framebuffer_.get(), GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-    throw std::runtime_error("osao: the offscreen framebuffer is incomplete");
+    throw std::runtime_error("the offscreen framebuffer is incomplete");
   width_ = width;
   height_ = height;
   check_gl("framebuffer setup");

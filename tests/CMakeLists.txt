@@ -19,7 +19,11 @@ endfunction()
 osao_test(unit_tests unit test_particle_file.cpp test_settings.cpp test_camera.cpp test_deck.cpp test_volume.cpp)
 osao_test(gl_tests gl test_render.cpp test_image_io.cpp test_tool.cpp test_ambient.cpp)
 
-osao_test(adaptor_tests adaptor test_api.cpp)
+osao_test(adaptor_tests adaptor test_api.cpp test_faults.cpp)
+if(TARGET md_argon)
+  # The faults tests run the MD example as a simulation a user runs.
+  target_compile_definitions(adaptor_tests PRIVATE OSAO_MD_ARGON="$<TARGET_FILE:md_argon>")
+endif()
 # The header-only C++ wrapper, linked as a simulation links it: libosao only.
 add_executable(cpp_wrapper_tests test_cpp_wrapper.cpp)
 target_link_libraries(cpp_wrapper_tests PRIVATE osao::osao GTest::gtest GTest::gtest_main)
@@ -51,7 +55,8 @@ if(OSAO_MPIEXEC)
   set(OSAO_MPI_OUT ${CMAKE_CURRENT_BINARY_DIR}/output/mpi)
   # Open MPI refuses root and more ranks than cores unless told.
   set(OSAO_MPI_FLAGS --allow-run-as-root --oversubscribe)
-  set(cases "1 slabs" "2 slabs" "3 slabs" "4 slabs" "4 empty" "4 one" "3 subbox")
+  set(cases "1 slabs" "2 slabs" "3 slabs" "4 slabs" "4 empty" "4 one" "3 subbox"
+    "4 fail-context" "4 fail-volume" "4 fail-draw")
   foreach(case ${cases})
     separate_arguments(parts UNIX_COMMAND "${case}")
     list(GET parts 0 ranks)
@@ -61,7 +66,7 @@ if(OSAO_MPIEXEC)
         ${OSAO_MPI_OUT}/${ranks}_${mode} ${mode})
     set_tests_properties(mpi_render_${ranks}_${mode} PROPERTIES LABELS mpi TIMEOUT 120
       FIXTURES_SETUP mpi_${ranks}_${mode})
-    if(NOT ranks EQUAL 1 AND NOT mode STREQUAL "subbox")
+    if(NOT ranks EQUAL 1 AND mode MATCHES "^(slabs|empty|one)$")
       # Tolerance: the reduced volume equals the serial one to float rounding (a few ulps),
       # which can move an 8-bit colour by one unit where a value sits on a rounding edge
       # (measured: no pixel differs at all).

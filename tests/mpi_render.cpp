@@ -7,6 +7,9 @@
 //   one:   every particle on the last rank
 //   subbox: slabs, but each rank passes its own slab as the box (a caller's mistake): every
 //           rank must get OSAO_ERROR_ARGUMENT, and none may hang
+//   fail-context, fail-volume, fail-draw: slabs, with rank 2 failing at that stage
+//           (OSAO_TEST_FAIL): under `on_error abort` every rank must get the error and rank 2's
+//           message, under `warn` every rank must go on and switch rendering off together
 #include <mpi.h>
 
 #include <algorithm>
@@ -58,6 +61,62 @@ int owner(double x, int size, const std::string& mode) {
 
 }  // namespace
 
+// Rank 2 fails at `stage`; checks on every rank what each policy makes of it. Returns 1 if wrong.
+int check_injected_failure(const std::string& stage, const std::string& deck, osao_particles& p,
+                           const osao_box& box, int rank) {
+  setenv("OSAO_TEST_FAIL", ("2:" + stage).c_str(), 1);
+  const std::string expected = stage == "context" ? "no EGL display" : "OSAO_TEST_FAIL";
+  int failed = 0;
+  auto expect = [&](bool ok, const std::string& what, const char* message) {
+    if (ok) return;
+    std::fprintf(stderr, "rank %d, fail-%s: %s; message: %s\n", rank, stage.c_str(), what.c_str(),
+                 message);
+    failed = 1;
+  };
+  auto names = [&](const char* message) {
+    std::string m = message;
+    return m.find(expected) != std::string::npos &&
+           (rank != 0 || m.find("rank 2: ") != std::string::npos);
+  };
+  for (const char* policy : {"abort", "warn"}) {
+    const std::string with_policy = deck + "on_error " + policy + " max_failures 2\n";
+    osao_context* c = nullptr;
+    osao_status s = osao_initialize(nullptr, with_policy.c_str(), MPI_Comm_c2f(MPI_COMM_WORLD), &c);
+    const bool abort = std::string(policy) == "abort";
+    if (stage == "context") {
+      if (abort) {
+        expect(s == OSAO_ERROR_GL && !c, "initialize did not fail with OSAO_ERROR_GL",
+               osao_last_error(nullptr));
+        expect(names(osao_last_error(nullptr)), "not rank 2's message", osao_last_error(nullptr));
+      } else {
+        expect(s == OSAO_OK && c, "initialize failed under warn", osao_last_error(nullptr));
+        expect(names(osao_last_error(c)), "not rank 2's message", osao_last_error(c));
+        expect(osao_execute(c, 0, 0.0, &p, &box) == OSAO_SKIPPED, "rendering is not off",
+               osao_last_error(c));
+      }
+    } else {
+      expect(s == OSAO_OK, "initialize failed", osao_last_error(nullptr));
+      if (abort) {
+        expect(osao_execute(c, 0, 0.0, &p, &box) == OSAO_ERROR_GL, "execute did not fail",
+               osao_last_error(c));
+        expect(names(osao_last_error(c)), "not rank 2's message", osao_last_error(c));
+      } else {
+        // Two failed frames in a row (max_failures 2) switch rendering off on every rank.
+        for (int step = 0; step < 2; ++step) {
+          expect(osao_execute(c, step, 0.0, &p, &box) == OSAO_OK, "a failed frame was not skipped",
+                 osao_last_error(c));
+          if (step == 0)
+            expect(names(osao_last_error(c)), "not rank 2's message", osao_last_error(c));
+        }
+        expect(osao_execute(c, 2, 0.0, &p, &box) == OSAO_SKIPPED, "rendering is not off",
+               osao_last_error(c));
+      }
+    }
+    osao_finalize(c);
+  }
+  return failed;
+}
+
 int main(int argc, char** argv) {
   MPI_Init(&argc, &argv);
   int rank = 0, size = 1;
@@ -89,6 +148,15 @@ int main(int argc, char** argv) {
       out + "/f.*.png\n";
   osao_context* c = nullptr;
   int failed = 0;
+  if (mode.rfind("fail-", 0) == 0) {
+    failed = check_injected_failure(mode.substr(5), deck, p, all.box, rank);
+    MPI_Allreduce(MPI_IN_PLACE, &failed, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+    if (rank == 0 && !failed)
+      std::printf("%d ranks (%s): every rank got rank 2's failure, under abort and warn\n", size,
+                  mode.c_str());
+    MPI_Finalize();
+    return failed;
+  }
   if (mode == "subbox") {
     osao_box own = all.box;
     own.lo[0] = 24.0 * rank / size, own.hi[0] = 24.0 * (rank + 1) / size;

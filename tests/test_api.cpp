@@ -10,62 +10,17 @@
 #include <string>
 #include <vector>
 
+#include "api_test_util.h"
 #include "osao/osao.h"
 #include "test_util.h"
 
 namespace {
 
 namespace fs = std::filesystem;
-
-struct Lattice {
-  std::vector<double> xyz;  // AoS, stride 24
-  std::vector<int32_t> type;
-  osao_box box{{0, 0, 0}, {6, 6, 6}, {1, 1, 0}};
-  explicit Lattice(double shift = 0) {
-    for (int k = 0; k < 6; ++k)
-      for (int j = 0; j < 6; ++j)
-        for (int i = 0; i < 6; ++i) {
-          for (double v : {0.5 + i + shift, 0.5 + j, 0.5 + k}) xyz.push_back(v);
-          type.push_back(1 + (i + j + k) % 2);
-        }
-  }
-  osao_particles view() const {
-    osao_particles p{};
-    p.count = type.size();
-    p.real = OSAO_FLOAT64;
-    p.x = xyz.data(), p.y = xyz.data() + 1, p.z = xyz.data() + 2;
-    p.position_stride = 24;
-    p.type = type.data(), p.type_stride = 4;
-    return p;
-  }
-};
-
-osao_context* start(const std::string& deck) {
-  osao_context* c = nullptr;
-  osao_status s = osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c);
-  EXPECT_EQ(s, OSAO_OK) << osao_last_error(nullptr);
-  return c;
-}
-
-std::vector<uint8_t> pixels(const fs::path& file) {
-  auto in = OIIO::ImageInput::open(file.string());
-  if (!in) return {};
-  const auto& spec = in->spec();
-  std::vector<uint8_t> px(size_t(spec.width) * spec.height * spec.nchannels);
-  in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT8, px.data());
-  return px;
-}
-
-std::vector<std::string> manifest_files(const fs::path& dir) {
-  std::vector<std::string> files;
-  std::ifstream in(dir / "manifest.jsonl");
-  std::string line;
-  while (std::getline(in, line)) {
-    auto a = line.find("\"file\":\"") + 8;
-    files.push_back(line.substr(a, line.find('"', a) - a));
-  }
-  return files;
-}
+using osao::test::Lattice;
+using osao::test::manifest_files;
+using osao::test::pixels;
+using osao::test::start;
 
 std::string deck_for(const fs::path& dir, const std::string& extra = "") {
   return "size 96 64 log none\noutput " + (dir / "f.*.png").string() + "\n" + extra;
@@ -224,35 +179,31 @@ void on_error(osao_status, const char* message, void* user) {
 TEST(Api, FailedFramesAreSkippedUnderWarnAndReturnedUnderAbort) {
   for (const char* policy : {"warn", "abort"}) {
     fs::path d = osao::test::fresh_dir(std::string("api_policy_") + policy);
-    fs::path out = d / "out";
-    osao_context* c = start("size 64 64 log none every 1 max_failures 2 on_error " +
-                            std::string(policy) + "\noutput " + (out / "f.*.png").string() + "\n");
+    // `color_by scalar` without scalars: every frame fails in the rendering stage.
+    osao_context* c =
+        start(deck_for(d, "every 1 max_failures 2 color_by scalar coolwarm 0 1 on_error " +
+                              std::string(policy) + "\n"));
     ASSERT_TRUE(c);
     Reported reported;
     osao_set_error_callback(c, on_error, &reported);
     Lattice atoms;
     osao_particles p = atoms.view();
-    ASSERT_EQ(osao_execute(c, 0, 0, &p, &atoms.box), OSAO_OK);
-    // The output directory vanishes and a file takes its place: frames cannot be written.
-    fs::remove_all(out);
-    std::ofstream(out) << "not a directory";
-    osao_status s = osao_execute(c, 1, 0, &p, &atoms.box);
+    osao_status s = osao_execute(c, 0, 0, &p, &atoms.box);
     if (std::string(policy) == "abort") {
-      EXPECT_EQ(s, OSAO_ERROR_IO);
+      EXPECT_EQ(s, OSAO_ERROR_ARGUMENT);
+      EXPECT_NE(std::string(osao_last_error(c)).find("step 0: the deck says `color_by scalar`"),
+                std::string::npos)
+          << osao_last_error(c);
     } else {
       EXPECT_EQ(s, OSAO_OK);
-      EXPECT_EQ(osao_execute(c, 2, 0, &p, &atoms.box), OSAO_OK);
+      EXPECT_EQ(osao_execute(c, 1, 0, &p, &atoms.box), OSAO_OK);
       // Two failures in a row (max_failures 2): rendering is off, the run goes on.
-      EXPECT_EQ(osao_execute(c, 3, 0, &p, &atoms.box), OSAO_SKIPPED);
+      EXPECT_EQ(osao_execute(c, 2, 0, &p, &atoms.box), OSAO_SKIPPED);
       EXPECT_NE(reported.last.find("rendering switched off"), std::string::npos) << reported.last;
+      EXPECT_EQ(reported.calls, 3);
     }
     EXPECT_GE(reported.calls, 1);
-    EXPECT_NE(std::string(osao_last_error(c))
-                  .find(std::string(policy) == "abort" ? "step 1: cannot write" : "switched off"),
-              std::string::npos)
-        << osao_last_error(c);
     osao_finalize(c);
-    // No temporary or partial file is left where the frame was to go.
     for (const auto& e : fs::directory_iterator(d)) EXPECT_NE(e.path().extension(), ".png");
   }
 }

@@ -1,0 +1,75 @@
+// Shared pieces of the C API tests: a small lattice as a simulation holds it, a context, and
+// what a frame's files hold.
+#pragma once
+
+#include <OpenImageIO/imageio.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "osao/osao.h"
+
+namespace osao::test {
+
+namespace fs = std::filesystem;
+
+// 216 atoms of two types on a cubic lattice in a 6^3 box.
+struct Lattice {
+  std::vector<double> xyz;  // AoS, stride 24
+  std::vector<int32_t> type;
+  osao_box box{{0, 0, 0}, {6, 6, 6}, {1, 1, 0}};
+  explicit Lattice(double shift = 0) {
+    for (int k = 0; k < 6; ++k)
+      for (int j = 0; j < 6; ++j)
+        for (int i = 0; i < 6; ++i) {
+          for (double v : {0.5 + i + shift, 0.5 + j, 0.5 + k}) xyz.push_back(v);
+          type.push_back(1 + (i + j + k) % 2);
+        }
+  }
+  osao_particles view() const {
+    osao_particles p{};
+    p.count = type.size();
+    p.real = OSAO_FLOAT64;
+    p.x = xyz.data(), p.y = xyz.data() + 1, p.z = xyz.data() + 2;
+    p.position_stride = 24;
+    p.type = type.data(), p.type_stride = 4;
+    return p;
+  }
+};
+
+// A context for `deck`, without MPI; a failure fails the test.
+inline osao_context* start(const std::string& deck) {
+  osao_context* c = nullptr;
+  osao_status s = osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c);
+  EXPECT_EQ(s, OSAO_OK) << osao_last_error(nullptr);
+  return c;
+}
+
+// The pixels of an image file (empty if it cannot be read).
+inline std::vector<uint8_t> pixels(const fs::path& file) {
+  auto in = OIIO::ImageInput::open(file.string());
+  if (!in) return {};
+  const auto& spec = in->spec();
+  std::vector<uint8_t> px(size_t(spec.width) * spec.height * spec.nchannels);
+  in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT8, px.data());
+  return px;
+}
+
+// The files the manifest lists, in order.
+inline std::vector<std::string> manifest_files(const fs::path& dir) {
+  std::vector<std::string> files;
+  std::ifstream in(dir / "manifest.jsonl");
+  std::string line;
+  while (std::getline(in, line)) {
+    auto a = line.find("\"file\":\"");
+    if (a == std::string::npos) continue;
+    a += 8;
+    files.push_back(line.substr(a, line.find('"', a) - a));
+  }
+  return files;
+}
+
+}  // namespace osao::test

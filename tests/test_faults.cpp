@@ -1,0 +1,296 @@
+// Faults a long run meets: the disk fills up, the output directory turns read-only or vanishes,
+// there is no EGL driver or no OpenGL 4.5. A frame that cannot be written is reported and
+// skipped, nothing half-written stays, the simulation goes on, and frames resume when the output
+// takes them again. The file-system faults are real: a small tmpfs that the test mounts.
+#include <gtest/gtest.h>
+#include <sys/mount.h>
+#include <sys/statvfs.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "api_test_util.h"
+#include "osao/osao.h"
+#include "test_util.h"
+
+namespace osao::test {
+namespace {
+
+// A tmpfs of `bytes` mounted for the test's lifetime at OSAO_TEST_OUTPUT/name.
+struct SmallDisk {
+  fs::path dir;
+  std::string refused;  // why mounting failed, if it did
+  std::string size;
+  SmallDisk(const std::string& name, size_t bytes)
+      : dir(output_path(name)), size("size=" + std::to_string(bytes)) {
+    umount2(dir.c_str(), MNT_DETACH);  // left mounted by a run that crashed
+    fresh_dir(name);
+    if (mount("tmpfs", dir.c_str(), "tmpfs", 0, size.c_str()) != 0) refused = std::strerror(errno);
+  }
+  ~SmallDisk() {
+    if (refused.empty()) umount2(dir.c_str(), MNT_DETACH);
+  }
+  void remount(unsigned long flags) {
+    ASSERT_EQ(mount(nullptr, dir.c_str(), nullptr, MS_REMOUNT | flags, size.c_str()), 0)
+        << std::strerror(errno);
+  }
+};
+
+#define SKIP_UNLESS_MOUNTED(disk)                            \
+  if (!(disk).refused.empty())                               \
+  GTEST_SKIP() << "cannot mount a tmpfs (" << (disk).refused \
+               << "): the full-disk and read-only tests need root or CAP_SYS_ADMIN, as CI has"
+
+// Fills the file system of `file` with `file`, leaving `leave` bytes (whole pages) free.
+void fill(const fs::path& file, size_t leave = 0) {
+  struct statvfs v {};
+  ASSERT_EQ(statvfs(file.parent_path().c_str(), &v), 0);
+  size_t free = size_t(v.f_bavail) * v.f_frsize;
+  ASSERT_GE(free, leave);
+  std::ofstream out(file, std::ios::binary);
+  std::vector<char> zeros(4096);
+  for (size_t left = free - leave; left > 0 && out;) {
+    size_t n = std::min(left, zeros.size());
+    out.write(zeros.data(), std::streamsize(n));
+    left -= n;
+  }
+  if (leave == 0)
+    while (out.write(zeros.data(), 1)) out.flush();  // to the last byte
+}
+
+std::vector<std::string> listing(const fs::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+std::string text_of(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A simulation loop in miniature: one context, the lattice, every message osao reports.
+struct Simulation {
+  Lattice atoms;
+  osao_particles particles = atoms.view();
+  osao_context* context = nullptr;
+  std::vector<std::string> messages;
+  fs::path log;
+
+  Simulation(const fs::path& out, const std::string& name) : log(output_path(name + ".log")) {
+    fs::remove(log);
+    context = start("size 96 64 every 1 max_failures 2 log " + log.string() + "\noutput " +
+                    (out / "f.*.png").string() + "\n");
+    osao_set_error_callback(
+        context,
+        [](osao_status, const char* m, void* self) {
+          static_cast<Simulation*>(self)->messages.push_back(m);
+        },
+        this);
+  }
+  ~Simulation() { osao_finalize(context); }
+  // One step the deck renders; under `on_error warn` it must always return OSAO_OK.
+  void step(int64_t s) {
+    EXPECT_EQ(osao_execute(context, s, 0.0, &particles, &atoms.box), OSAO_OK);
+  }
+  std::string last() const { return messages.empty() ? "" : messages.back(); }
+};
+
+std::string frame(int step) {
+  char name[32];
+  std::snprintf(name, sizeof name, "f.%09d.png", step);
+  return name;
+}
+
+TEST(Faults, FullDiskSkipsFramesUnrenderedUntilSpaceReturns) {
+  SmallDisk disk("faults_full", 512 * 1024);
+  SKIP_UNLESS_MOUNTED(disk);
+  Simulation run(disk.dir, "faults_full");
+  ASSERT_TRUE(run.context);
+  run.step(0);
+  fill(disk.dir / "filler");
+  run.step(1);
+  EXPECT_NE(run.last().find("step 1: cannot write '" + (disk.dir / frame(1)).string() +
+                            "': No space left on device"),
+            std::string::npos)
+      << run.last();
+  // More full-disk frames than max_failures: each is reported and skipped without rendering,
+  // and rendering stays on.
+  for (int s = 2; s <= 4; ++s) {
+    run.step(s);
+    EXPECT_NE(run.last().find("step " + std::to_string(s) + ": frame skipped, not rendered"),
+              std::string::npos)
+        << run.last();
+    EXPECT_NE(run.last().find("No space left on device"), std::string::npos) << run.last();
+  }
+  EXPECT_EQ(run.messages.size(), 4u);
+  // No temporary, probe or partial file; the manifest lists the frame that was written.
+  EXPECT_EQ(listing(disk.dir), (std::vector<std::string>{frame(0), "filler", "manifest.jsonl"}));
+  EXPECT_EQ(manifest_files(disk.dir), std::vector<std::string>{frame(0)});
+
+  fs::remove(disk.dir / "filler");  // space returns
+  run.step(5);
+  EXPECT_EQ(run.messages.size(), 4u) << run.last();
+  EXPECT_EQ(std::string(osao_last_frame(run.context)), (disk.dir / frame(5)).string());
+  EXPECT_EQ(manifest_files(disk.dir), (std::vector<std::string>{frame(0), frame(5)}));
+  EXPECT_EQ(listing(disk.dir), (std::vector<std::string>{frame(0), frame(5), "manifest.jsonl"}));
+  // The same atoms: the frame after the fault is whole and equals the one before.
+  EXPECT_FALSE(pixels(disk.dir / frame(0)).empty());
+  EXPECT_EQ(pixels(disk.dir / frame(5)), pixels(disk.dir / frame(0)));
+  osao_finalize(run.context);
+  run.context = nullptr;
+  std::string log = text_of(run.log);
+  EXPECT_NE(log.find("step 5: the output directory takes frames again"), std::string::npos) << log;
+  EXPECT_NE(log.find("2 frames written, 4 failed"), std::string::npos) << log;
+}
+
+TEST(Faults, ManifestLineCutByAFullDiskIsTakenBackWithItsFrame) {
+  SmallDisk disk("faults_manifest", 512 * 1024);
+  SKIP_UNLESS_MOUNTED(disk);
+  Simulation run(disk.dir, "faults_manifest");
+  ASSERT_TRUE(run.context);
+  run.step(0);
+  // The manifest ends 20 bytes before a page boundary, and the disk has room for the frame
+  // only: its manifest line (over 100 bytes) is cut short by the full disk.
+  const fs::path manifest = disk.dir / "manifest.jsonl";
+  size_t size = fs::file_size(manifest), pad = 4096 - 20 - size % 4096;
+  ASSERT_GT(pad, 12u);
+  std::ofstream(manifest, std::ios::app) << "{\"pad\":\"" << std::string(pad - 11, 'x') << "\"}\n";
+  ASSERT_EQ(fs::file_size(manifest) % 4096, 4096u - 20);
+  const std::string before = text_of(manifest);
+  const size_t frame_pages = (fs::file_size(disk.dir / frame(0)) + 4095) / 4096;
+  fill(disk.dir / "filler", frame_pages * 4096);
+  run.step(1);
+  EXPECT_NE(run.last().find("step 1: cannot append to '" + manifest.string() +
+                            "': No space left on device"),
+            std::string::npos)
+      << run.last();
+  EXPECT_EQ(text_of(manifest), before);  // not a byte of the cut line stays
+  EXPECT_EQ(listing(disk.dir), (std::vector<std::string>{frame(0), "filler", "manifest.jsonl"}));
+  fs::remove(disk.dir / "filler");
+  run.step(2);
+  EXPECT_EQ(manifest_files(disk.dir), (std::vector<std::string>{frame(0), frame(2)}));
+  EXPECT_EQ(text_of(manifest).substr(0, before.size()), before);
+}
+
+TEST(Faults, ReadOnlyOutputSkipsFramesUntilWritableAgain) {
+  SmallDisk disk("faults_readonly", 512 * 1024);
+  SKIP_UNLESS_MOUNTED(disk);
+  Simulation run(disk.dir, "faults_readonly");
+  ASSERT_TRUE(run.context);
+  run.step(0);
+  disk.remount(MS_RDONLY);  // root ignores permissions: only a read-only mount stops it
+  run.step(1);
+  EXPECT_NE(run.last().find("step 1: cannot write '" + (disk.dir / frame(1)).string() +
+                            "': Read-only file system"),
+            std::string::npos)
+      << run.last();
+  run.step(2);
+  EXPECT_NE(run.last().find("frame skipped, not rendered"), std::string::npos) << run.last();
+  EXPECT_NE(run.last().find("Read-only file system"), std::string::npos) << run.last();
+  disk.remount(0);
+  run.step(3);
+  EXPECT_EQ(run.messages.size(), 2u) << run.last();
+  EXPECT_EQ(manifest_files(disk.dir), (std::vector<std::string>{frame(0), frame(3)}));
+  EXPECT_EQ(listing(disk.dir), (std::vector<std::string>{frame(0), frame(3), "manifest.jsonl"}));
+}
+
+TEST(Faults, VanishedOutputDirectoryIsNotRecreatedAndFramesResumeWhenItIsBack) {
+  const fs::path out = fresh_dir("faults_vanish") / "frames";
+  Simulation run(out, "faults_vanish");
+  ASSERT_TRUE(run.context);
+  run.step(0);
+  fs::remove_all(out);
+  run.step(1);
+  EXPECT_NE(run.last().find("step 1: cannot write '" + (out / frame(1)).string() +
+                            "': No such file or directory"),
+            std::string::npos)
+      << run.last();
+  run.step(2);
+  EXPECT_NE(run.last().find("frame skipped, not rendered"), std::string::npos) << run.last();
+  // A vanished mount point must not be filled on the file system below it: osao waits.
+  EXPECT_FALSE(fs::exists(out));
+  fs::create_directories(out);
+  run.step(3);
+  EXPECT_EQ(run.messages.size(), 2u) << run.last();
+  EXPECT_EQ(manifest_files(out), std::vector<std::string>{frame(3)});
+  EXPECT_EQ(listing(out), (std::vector<std::string>{frame(3), "manifest.jsonl"}));
+}
+
+#ifdef OSAO_MD_ARGON
+// The MD example run with `env`, its output (stdout and stderr) and exit status.
+struct MdRun {
+  int status;
+  std::string output;
+};
+
+MdRun run_md(const std::string& env, const fs::path& out, const std::string& deck = "") {
+  std::string log = output_path("faults_md.log");
+  std::string command = env + " " OSAO_MD_ARGON " --atoms 4000 --steps 20 --every 5 --output '" +
+                        (out / "a.*.png").string() + "'" +
+                        (deck.empty() ? "" : " --deck '" + deck + "'") + " > " + log +
+                        " 2>&1 </dev/null";
+  int rc = std::system(command.c_str());
+  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, text_of(log)};
+}
+
+size_t count(const std::string& text, const std::string& what) {
+  size_t n = 0;
+  for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+size_t images(const fs::path& dir) {
+  size_t n = 0;
+  if (fs::exists(dir))
+    for (const auto& e : fs::directory_iterator(dir)) n += e.path().extension() == ".png";
+  return n;
+}
+
+TEST(Faults, WithoutEglOrOpenGl45TheSimulationRunsOnWithoutImagesSayingSoOnce) {
+  struct Case {
+    const char* env;
+    const char* missing;
+  };
+  for (Case c : {Case{"__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent/vendor.json",
+                      "no EGL display could be opened"},
+                 Case{"MESA_GL_VERSION_OVERRIDE=3.3", "the driver offers OpenGL 3.3"}}) {
+    fs::path d = fresh_dir("faults_no_gl");
+    MdRun r = run_md(c.env, d);
+    EXPECT_EQ(r.status, 0) << c.env << "\n" << r.output;
+    EXPECT_EQ(count(r.output, c.missing), 1u) << r.output;
+    EXPECT_EQ(count(r.output, "the simulation goes on without images"), 1u) << r.output;
+    EXPECT_NE(r.output.find("md_argon: 20 steps of"), std::string::npos) << r.output;
+    EXPECT_EQ(images(d), 0u);
+    // Under `on_error abort` the run stops at initialize, with the same message.
+    fs::path deck = d / "abort.deck";
+    std::ofstream(deck) << "on_error abort\n";
+    r = run_md(c.env, d, deck.string());
+    EXPECT_EQ(r.status, 1) << r.output;
+    EXPECT_NE(r.output.find("osao_initialize failed (status 4): "), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(c.missing), std::string::npos) << r.output;
+  }
+}
+
+TEST(Faults, EglPlatformOfTheEnvironmentDoesNotMatter) {
+  // osao names its EGL platform (device, else surfaceless): one that is not there in
+  // EGL_PLATFORM changes nothing.
+  fs::path d = fresh_dir("faults_egl_platform");
+  MdRun r = run_md("EGL_PLATFORM=wayland", d);
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(images(d), 5u) << r.output;  // steps 0, 5, 10, 15, 20
+}
+#endif
+
+}  // namespace
+}  // namespace osao::test
