@@ -19,3 +19,13 @@ target_link_libraries(api_bench PRIVATE osao::osao)
 
 add_executable(composite_bench composite_bench.cpp)
 target_link_libraries(composite_bench PRIVATE osao_adaptor osao_render MPI::MPI_C)
+
+add_executable(load_bench load_bench.cpp)
+target_link_libraries(load_bench PRIVATE osao::osao OpenGL::OpenGL MPI::MPI_C)
+target_compile_definitions(load_bench PRIVATE OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
+if(OSAO_BUILD_TESTS)
+  # A small run of it as a test: no descriptor or GL object may leak over 20 frames.
+  add_test(NAME load_no_leaks COMMAND load_bench 20000 20 --size 320 240 --check
+    --out ${CMAKE_CURRENT_BINARY_DIR}/load-frames)
+  set_tests_properties(load_no_leaks PROPERTIES LABELS adaptor TIMEOUT 120)
+endif()

@@ -10,11 +10,14 @@
 //   fail-context, fail-volume, fail-draw: slabs, with rank 2 failing at that stage
 //           (OSAO_TEST_FAIL): under `on_error abort` every rank must get the error and rank 2's
 //           message, under `warn` every rank must go on and switch rendering off together
+//   vanish: rank 0's output directory vanishes after frame 0 and is back before frame 3:
+//           every rank skips frames 1 and 2 and no rank waits; frame 3 is written
 #include <mpi.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <random>
 #include <string>
 #include <vector>
@@ -117,6 +120,37 @@ int check_injected_failure(const std::string& stage, const std::string& deck, os
   return failed;
 }
 
+// The output directory `out` vanishes after frame 0 and is back before frame 3. Returns 1 if wrong.
+int check_vanished_output(const std::string& out, const std::string& deck, osao_particles& p,
+                          const osao_box& box, int rank) {
+  osao_context* c = nullptr;
+  if (osao_initialize(nullptr, deck.c_str(), MPI_Comm_c2f(MPI_COMM_WORLD), &c) != OSAO_OK) {
+    std::fprintf(stderr, "rank %d: %s\n", rank, osao_last_error(nullptr));
+    return 1;
+  }
+  int failed = 0;
+  for (int step = 0; step < 4; ++step) {
+    if (rank == 0 && step == 1) std::filesystem::remove_all(out);
+    if (rank == 0 && step == 3) std::filesystem::create_directories(out);
+    osao_status s = osao_execute(c, step, 0.0, &p, &box);
+    const std::string m = osao_last_error(c);
+    const char* expected = step == 1   ? "No such file or directory"
+                           : step == 2 ? "frame skipped, not rendered"
+                                       : nullptr;
+    if (s != OSAO_OK || (expected && m.find(expected) == std::string::npos)) {
+      std::fprintf(stderr, "rank %d, step %d: status %d, message: %s\n", rank, step, int(s),
+                   m.c_str());
+      failed = 1;
+    }
+  }
+  osao_finalize(c);
+  if (rank == 0 && !std::filesystem::exists(out + "/f.000000003.png")) {
+    std::fprintf(stderr, "frame 3 was not written after the directory came back\n");
+    failed = 1;
+  }
+  return failed;
+}
+
 int main(int argc, char** argv) {
   MPI_Init(&argc, &argv);
   int rank = 0, size = 1;
@@ -148,12 +182,12 @@ int main(int argc, char** argv) {
       out + "/f.*.png\n";
   osao_context* c = nullptr;
   int failed = 0;
-  if (mode.rfind("fail-", 0) == 0) {
-    failed = check_injected_failure(mode.substr(5), deck, p, all.box, rank);
+  if (mode.rfind("fail-", 0) == 0 || mode == "vanish") {
+    failed = mode == "vanish" ? check_vanished_output(out, deck, p, all.box, rank)
+                              : check_injected_failure(mode.substr(5), deck, p, all.box, rank);
     MPI_Allreduce(MPI_IN_PLACE, &failed, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
     if (rank == 0 && !failed)
-      std::printf("%d ranks (%s): every rank got rank 2's failure, under abort and warn\n", size,
-                  mode.c_str());
+      std::printf("%d ranks (%s): every rank saw the failure and went on\n", size, mode.c_str());
     MPI_Finalize();
     return failed;
   }
