@@ -1,6 +1,7 @@
 // Load: a big frame stream through the C API, as a simulation drives it, watching what a long
 // run must not accumulate: resident memory (VmRSS each frame, VmHWM), open file descriptors and
-// GL objects (counted after the first frame and after the last), and the time per frame.
+// GL objects (counted after the first frame and after the last), and the time per frame (wall
+// and CPU).
 // Usage (under mpiexec for several ranks; PARTICLES is per rank):
 //   load_bench PARTICLES FRAMES [--size W H] [--out DIR] [--check]
 // --check: exit 1 if descriptors or GL objects grew between the first and the last frame (a
@@ -9,6 +10,7 @@
 #include <GL/glcorearb.h>
 #include <dirent.h>
 #include <mpi.h>
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <chrono>
@@ -51,6 +53,15 @@ long gl_objects(unsigned range = 1 << 16) {
          glIsVertexArray(name) + glIsProgram(name) + glIsShader(name) + glIsQuery(name) +
          glIsSampler(name) + glIsProgramPipeline(name);
   return n;
+}
+
+// CPU seconds of the whole process (every thread: osao's and the rasterizer's), which a shared
+// machine disturbs much less than wall time.
+double cpu_seconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
 double seconds_since(std::chrono::steady_clock::time_point t) {
@@ -117,19 +128,23 @@ int main(int argc, char** argv) {
   if (rank == 0)
     std::printf(
         "load_bench: %d rank(s) x %lld particles, %dx%d, %d frames; VmRSS %ld MB after "
-        "initialize\n%6s %9s %9s %5s\n",
+        "initialize\n%6s %9s %9s %9s %5s\n",
         size, per_rank, width, height, frames, status_kb("VmRSS:") / 1024, "frame", "seconds",
-        "VmRSS MB", "fds");
+        "cpu s", "VmRSS MB", "fds");
   long fds_first = 0, gl_first = 0, rss_first = 0, rss_last = 0, rss_min = 1L << 40, rss_max = 0;
   double total = 0, first_seconds = 0;
+  std::vector<double> cpu(frames);
   for (int f = 0; f < frames; ++f) {
     MPI_Barrier(MPI_COMM_WORLD);
     auto t0 = std::chrono::steady_clock::now();
+    const double c0 = cpu_seconds();
     if (osao_execute(c, f, 0.0, &p, &box) != OSAO_OK) {
       std::fprintf(stderr, "load_bench: rank %d: %s\n", rank, osao_last_error(c));
       MPI_Abort(MPI_COMM_WORLD, 1);
     }
     double seconds = seconds_since(t0);
+    cpu[f] = cpu_seconds() - c0;
+    MPI_Allreduce(MPI_IN_PLACE, &cpu[f], 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
     MPI_Allreduce(MPI_IN_PLACE, &seconds, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
     long rss = status_kb("VmRSS:");
     MPI_Allreduce(MPI_IN_PLACE, &rss, 1, MPI_LONG, MPI_MAX, MPI_COMM_WORLD);  // largest rank
@@ -141,7 +156,8 @@ int main(int argc, char** argv) {
       rss_min = std::min(rss_min, rss), rss_max = std::max(rss_max, rss);
     }
     rss_last = rss;
-    if (rank == 0) std::printf("%6d %9.3f %9.1f %5d\n", f, seconds, rss / 1024.0, fds);
+    if (rank == 0)
+      std::printf("%6d %9.3f %9.3f %9.1f %5d\n", f, seconds, cpu[f], rss / 1024.0, fds);
   }
   long fds_last = open_descriptors(), gl_last = gl_objects();
   long hwm = status_kb("VmHWM:");
@@ -154,6 +170,16 @@ int main(int argc, char** argv) {
         "0 %.1f MB, frames 1-%d between %.1f and %.1f MB, last %.1f MB; VmHWM %.1f MB\n",
         first_seconds, frames > 1 ? total / (frames - 1) : 0.0, rss_first / 1024.0, frames - 1,
         rss_min / 1024.0, rss_max / 1024.0, rss_last / 1024.0, hwm / 1024.0);
+    // CPU time a frame early (after the first frame) and late: a growing cost shows here.
+    const int window = std::max(1, (frames - 1) / 10);
+    double early = 0, late = 0;
+    for (int f = 1; f <= window && f < frames; ++f) early += cpu[f];
+    for (int f = frames - window; f < frames; ++f) late += cpu[f];
+    if (frames > 2 * window)
+      std::printf(
+          "load_bench: CPU s a frame (slowest rank), frames 1-%d %.4f, last %d %.4f "
+          "(ratio %.3f)\n",
+          window, early / window, window, late / window, late / early);
     std::printf("load_bench: rank 0 open descriptors %ld -> %ld, GL objects %ld -> %ld%s\n",
                 fds_first, fds_last, gl_first, gl_last, grew ? " (GREW)" : "");
   }

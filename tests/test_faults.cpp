@@ -12,6 +12,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -42,11 +43,6 @@ struct SmallDisk {
         << std::strerror(errno);
   }
 };
-
-#define SKIP_UNLESS_MOUNTED(disk)                            \
-  if (!(disk).refused.empty())                               \
-  GTEST_SKIP() << "cannot mount a tmpfs (" << (disk).refused \
-               << "): the full-disk and read-only tests need root or CAP_SYS_ADMIN, as CI has"
 
 // Fills the file system of `file` with `file`, leaving `leave` bytes (whole pages) free.
 void fill(const fs::path& file, size_t leave = 0) {
@@ -112,97 +108,100 @@ std::string frame(int step) {
   return name;
 }
 
-TEST(Faults, FullDiskSkipsFramesUnrenderedUntilSpaceReturns) {
-  SmallDisk disk("faults_full", 512 * 1024);
-  SKIP_UNLESS_MOUNTED(disk);
-  Simulation run(disk.dir, "faults_full");
-  ASSERT_TRUE(run.context);
-  run.step(0);
-  fill(disk.dir / "filler");
-  run.step(1);
-  EXPECT_NE(run.last().find("step 1: cannot write '" + (disk.dir / frame(1)).string() +
-                            "': No space left on device"),
+// A 512 KiB tmpfs named after the test, and a run writing to it whose frame 0 is written.
+class FaultsOnSmallDisk : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const std::string name =
+        std::string("faults_") + ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    disk = std::make_unique<SmallDisk>(name, 512 * 1024);
+    if (!disk->refused.empty())
+      GTEST_SKIP() << "cannot mount a tmpfs (" << disk->refused
+                   << "): the full-disk and read-only tests need root or CAP_SYS_ADMIN, as CI has";
+    run = std::make_unique<Simulation>(disk->dir, name);
+    ASSERT_TRUE(run->context);
+    run->step(0);
+  }
+  std::unique_ptr<SmallDisk> disk;  // first: unmounted after the run has ended
+  std::unique_ptr<Simulation> run;
+};
+
+TEST_F(FaultsOnSmallDisk, FullDiskSkipsFramesUnrenderedUntilSpaceReturns) {
+  fill(disk->dir / "filler");
+  run->step(1);
+  EXPECT_NE(run->last().find("step 1: cannot write '" + (disk->dir / frame(1)).string() +
+                             "': No space left on device"),
             std::string::npos)
-      << run.last();
+      << run->last();
   // More full-disk frames than max_failures: each is reported and skipped without rendering,
   // and rendering stays on.
   for (int s = 2; s <= 4; ++s) {
-    run.step(s);
-    EXPECT_NE(run.last().find("step " + std::to_string(s) + ": frame skipped, not rendered"),
+    run->step(s);
+    EXPECT_NE(run->last().find("step " + std::to_string(s) + ": frame skipped, not rendered"),
               std::string::npos)
-        << run.last();
-    EXPECT_NE(run.last().find("No space left on device"), std::string::npos) << run.last();
+        << run->last();
+    EXPECT_NE(run->last().find("No space left on device"), std::string::npos) << run->last();
   }
-  EXPECT_EQ(run.messages.size(), 4u);
+  EXPECT_EQ(run->messages.size(), 4u);
   // No temporary, probe or partial file; the manifest lists the frame that was written.
-  EXPECT_EQ(listing(disk.dir), (std::vector<std::string>{frame(0), "filler", "manifest.jsonl"}));
-  EXPECT_EQ(manifest_files(disk.dir), std::vector<std::string>{frame(0)});
+  EXPECT_EQ(listing(disk->dir), (std::vector<std::string>{frame(0), "filler", "manifest.jsonl"}));
+  EXPECT_EQ(manifest_files(disk->dir), std::vector<std::string>{frame(0)});
 
-  fs::remove(disk.dir / "filler");  // space returns
-  run.step(5);
-  EXPECT_EQ(run.messages.size(), 4u) << run.last();
-  EXPECT_EQ(std::string(osao_last_frame(run.context)), (disk.dir / frame(5)).string());
-  EXPECT_EQ(manifest_files(disk.dir), (std::vector<std::string>{frame(0), frame(5)}));
-  EXPECT_EQ(listing(disk.dir), (std::vector<std::string>{frame(0), frame(5), "manifest.jsonl"}));
+  fs::remove(disk->dir / "filler");  // space returns
+  run->step(5);
+  EXPECT_EQ(run->messages.size(), 4u) << run->last();
+  EXPECT_EQ(std::string(osao_last_frame(run->context)), (disk->dir / frame(5)).string());
+  EXPECT_EQ(manifest_files(disk->dir), (std::vector<std::string>{frame(0), frame(5)}));
+  EXPECT_EQ(listing(disk->dir), (std::vector<std::string>{frame(0), frame(5), "manifest.jsonl"}));
   // The same atoms: the frame after the fault is whole and equals the one before.
-  EXPECT_FALSE(pixels(disk.dir / frame(0)).empty());
-  EXPECT_EQ(pixels(disk.dir / frame(5)), pixels(disk.dir / frame(0)));
-  osao_finalize(run.context);
-  run.context = nullptr;
-  std::string log = text_of(run.log);
+  EXPECT_FALSE(pixels(disk->dir / frame(0)).empty());
+  EXPECT_EQ(pixels(disk->dir / frame(5)), pixels(disk->dir / frame(0)));
+  const fs::path log_file = run->log;
+  run.reset();  // osao_finalize: the summary line
+  std::string log = text_of(log_file);
   EXPECT_NE(log.find("step 5: the output directory takes frames again"), std::string::npos) << log;
   EXPECT_NE(log.find("2 frames written, 4 failed"), std::string::npos) << log;
 }
 
-TEST(Faults, ManifestLineCutByAFullDiskIsTakenBackWithItsFrame) {
-  SmallDisk disk("faults_manifest", 512 * 1024);
-  SKIP_UNLESS_MOUNTED(disk);
-  Simulation run(disk.dir, "faults_manifest");
-  ASSERT_TRUE(run.context);
-  run.step(0);
+TEST_F(FaultsOnSmallDisk, ManifestLineCutByAFullDiskIsTakenBackWithItsFrame) {
   // The manifest ends 20 bytes before a page boundary, and the disk has room for the frame
-  // only: its manifest line (over 100 bytes) is cut short by the full disk.
-  const fs::path manifest = disk.dir / "manifest.jsonl";
+  // only: its manifest line (over 100 bytes) is cut short by the full disk->
+  const fs::path manifest = disk->dir / "manifest.jsonl";
   size_t size = fs::file_size(manifest), pad = 4096 - 20 - size % 4096;
   ASSERT_GT(pad, 12u);
   std::ofstream(manifest, std::ios::app) << "{\"pad\":\"" << std::string(pad - 11, 'x') << "\"}\n";
   ASSERT_EQ(fs::file_size(manifest) % 4096, 4096u - 20);
   const std::string before = text_of(manifest);
-  const size_t frame_pages = (fs::file_size(disk.dir / frame(0)) + 4095) / 4096;
-  fill(disk.dir / "filler", frame_pages * 4096);
-  run.step(1);
-  EXPECT_NE(run.last().find("step 1: cannot append to '" + manifest.string() +
-                            "': No space left on device"),
+  const size_t frame_pages = (fs::file_size(disk->dir / frame(0)) + 4095) / 4096;
+  fill(disk->dir / "filler", frame_pages * 4096);
+  run->step(1);
+  EXPECT_NE(run->last().find("step 1: cannot append to '" + manifest.string() +
+                             "': No space left on device"),
             std::string::npos)
-      << run.last();
+      << run->last();
   EXPECT_EQ(text_of(manifest), before);  // not a byte of the cut line stays
-  EXPECT_EQ(listing(disk.dir), (std::vector<std::string>{frame(0), "filler", "manifest.jsonl"}));
-  fs::remove(disk.dir / "filler");
-  run.step(2);
-  EXPECT_EQ(manifest_files(disk.dir), (std::vector<std::string>{frame(0), frame(2)}));
+  EXPECT_EQ(listing(disk->dir), (std::vector<std::string>{frame(0), "filler", "manifest.jsonl"}));
+  fs::remove(disk->dir / "filler");
+  run->step(2);
+  EXPECT_EQ(manifest_files(disk->dir), (std::vector<std::string>{frame(0), frame(2)}));
   EXPECT_EQ(text_of(manifest).substr(0, before.size()), before);
 }
 
-TEST(Faults, ReadOnlyOutputSkipsFramesUntilWritableAgain) {
-  SmallDisk disk("faults_readonly", 512 * 1024);
-  SKIP_UNLESS_MOUNTED(disk);
-  Simulation run(disk.dir, "faults_readonly");
-  ASSERT_TRUE(run.context);
-  run.step(0);
-  disk.remount(MS_RDONLY);  // root ignores permissions: only a read-only mount stops it
-  run.step(1);
-  EXPECT_NE(run.last().find("step 1: cannot write '" + (disk.dir / frame(1)).string() +
-                            "': Read-only file system"),
+TEST_F(FaultsOnSmallDisk, ReadOnlyOutputSkipsFramesUntilWritableAgain) {
+  disk->remount(MS_RDONLY);  // root ignores permissions: only a read-only mount stops it
+  run->step(1);
+  EXPECT_NE(run->last().find("step 1: cannot write '" + (disk->dir / frame(1)).string() +
+                             "': Read-only file system"),
             std::string::npos)
-      << run.last();
-  run.step(2);
-  EXPECT_NE(run.last().find("frame skipped, not rendered"), std::string::npos) << run.last();
-  EXPECT_NE(run.last().find("Read-only file system"), std::string::npos) << run.last();
-  disk.remount(0);
-  run.step(3);
-  EXPECT_EQ(run.messages.size(), 2u) << run.last();
-  EXPECT_EQ(manifest_files(disk.dir), (std::vector<std::string>{frame(0), frame(3)}));
-  EXPECT_EQ(listing(disk.dir), (std::vector<std::string>{frame(0), frame(3), "manifest.jsonl"}));
+      << run->last();
+  run->step(2);
+  EXPECT_NE(run->last().find("frame skipped, not rendered"), std::string::npos) << run->last();
+  EXPECT_NE(run->last().find("Read-only file system"), std::string::npos) << run->last();
+  disk->remount(0);
+  run->step(3);
+  EXPECT_EQ(run->messages.size(), 2u) << run->last();
+  EXPECT_EQ(manifest_files(disk->dir), (std::vector<std::string>{frame(0), frame(3)}));
+  EXPECT_EQ(listing(disk->dir), (std::vector<std::string>{frame(0), frame(3), "manifest.jsonl"}));
 }
 
 TEST(Faults, VanishedOutputDirectoryIsNotRecreatedAndFramesResumeWhenItIsBack) {
