@@ -303,18 +303,20 @@ void render_frame(osao_context& c, int64_t step, double time, const osao_particl
   // While the output directory cannot take a frame, a cheap probe stands in for the costly
   // rendering; frames resume as soon as it succeeds (space freed, directory back or writable).
   if (c.output_blocked) {
-    const fs::path dir = fs::path(c.pattern).parent_path();
-    const size_t need =
-        c.frame_bytes ? c.frame_bytes : size_t(c.settings.width) * c.settings.height * 4;
-    if (c.rank == 0) why = osao::output_refuses(dir, need);
+    if (c.rank == 0) {
+      const fs::path dir = fs::path(c.pattern).parent_path();
+      const size_t need =
+          c.frame_bytes ? c.frame_bytes : size_t(c.settings.width) * c.settings.height * 4;
+      why = osao::output_refuses(dir, need);
+      if (!why.empty())
+        why = "frame skipped, not rendered: the output directory '" + dir.string() +
+              "' cannot take a frame of " + std::to_string(need) + " bytes (" + why +
+              "); frames resume when it can";
+    }
     status = why.empty() ? OSAO_OK : OSAO_ERROR_IO;
     bool ok = status == OSAO_OK;
     if (c.mpi ? !c.mpi->agree(ok, status, why) : !ok)
-      throw Failure{status,
-                    at + "frame skipped, not rendered: the output directory '" + dir.string() +
-                        "' cannot take a frame of " + std::to_string(need) + " bytes (" + why +
-                        "); frames resume when it can",
-                    /*rendered=*/false};
+      throw Failure{status, at + why, /*rendered=*/false};
     c.output_blocked = false;
     if (c.rank == 0 && c.log) {
       std::fprintf(c.log, "osao: %sthe output directory takes frames again; rendering resumes\n",
