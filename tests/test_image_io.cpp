@@ -70,9 +70,18 @@ TEST(ImageIo, JpegAndTiffAreWritten) {
   fs::path d = test::fresh_dir("io_other");
   FrameImage im = gradient(20, 10);
   write_image((d / "a.jpg").string(), im);
-  write_image((d / "a.tif").string(), im);
+  // The size returned is the file's (frames are encoded in memory, then written).
+  const size_t bytes = write_image((d / "a.tif").string(), im);
+  EXPECT_EQ(bytes, fs::file_size(d / "a.tif"));
   EXPECT_GT(fs::file_size(d / "a.jpg"), 100u);
-  EXPECT_GT(fs::file_size(d / "a.tif"), 100u);
+  // TIFF seeks back while it writes: the file read back holds the very pixels.
+  auto in = OIIO::ImageInput::open((d / "a.tif").string());
+  ASSERT_TRUE(in);
+  ASSERT_EQ(in->spec().nchannels, 3);
+  std::vector<uint8_t> px(20 * 10 * 3);
+  ASSERT_TRUE(in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, px.data()));
+  for (size_t i = 0; i < 200; ++i)
+    for (int c = 0; c < 3; ++c) ASSERT_EQ(px[3 * i + c], im.rgba[4 * i + c]) << i;
 }
 
 TEST(ImageIo, FailuresSayWhyAndLeaveNothing) {
