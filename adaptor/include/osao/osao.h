@@ -72,12 +72,17 @@ typedef struct osao_context osao_context;
 /* Reads the deck (a file path, or else deck text; one of them non-NULL), checks every setting,
  * creates the output directory and the GL context. `fortran_comm`: the communicator as MPI_Fint
  * (MPI_Comm_c2f(comm); Fortran: the INTEGER handle), or OSAO_NO_MPI. Collective. On failure
- * *context is NULL and osao_last_error(NULL) says why. */
+ * *context is NULL and osao_last_error(NULL) says why. With `on_error warn`, no EGL driver or
+ * OpenGL 4.5 context is not a failure: the context has rendering off (every step is
+ * OSAO_SKIPPED), and osao_last_error(context) says what is missing. */
 OSAO_API osao_status osao_initialize(const char* deck_file, const char* deck_text, int fortran_comm,
                                      osao_context** context);
 
 /* Renders `step` if the deck asks for it (`every`), else returns OSAO_SKIPPED at once.
- * Collective on rendered steps. `box` may be NULL (the particles' bounds frame the picture). */
+ * Collective on rendered steps. `box` may be NULL (the particles' bounds frame the picture).
+ * A frame that cannot be written (full disk, read-only or vanished directory) is reported and
+ * skipped; later frames are skipped without rendering, each reported, until the output
+ * directory takes a frame again. */
 OSAO_API osao_status osao_execute(osao_context* context, int64_t step, double time,
                                   const osao_particles* particles, const osao_box* box);
 
