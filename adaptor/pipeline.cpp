@@ -43,8 +43,8 @@ FramePipeline::FramePipeline(const Settings& settings, int device_index)
   settings_.style.read_ambient = settings_.ambient_channel;
 }
 
-const FrameImage& FramePipeline::render(const ParticleView& particles, const Box* box,
-                                        Collectives* collectives) {
+FramePipeline::Prepared FramePipeline::prepare(const ParticleView& particles, const Box* box,
+                                               Collectives* collectives) {
   const Settings& s = settings_;
   const bool ao = s.style.ao != AoMode::off;
   const bool cpu_volume = ao && s.volume_gen == VolumeGenerator::cpu;
@@ -116,7 +116,20 @@ const FrameImage& FramePipeline::render(const ParticleView& particles, const Box
     }
     agreed(true);
   }
+  return {global, domain, have_volume};
+}
 
+void FramePipeline::build_volume(const ParticleView& particles, const Box* box,
+                                 Collectives* collectives) {
+  const bool built = prepare(particles, box, collectives).have_volume;
+  times_.gpu = StageTimes();
+  times_.gpu.volume = built ? renderer_.times().volume : 0;
+}
+
+const FrameImage& FramePipeline::render(const ParticleView& particles, const Box* box,
+                                        Collectives* collectives) {
+  const Settings& s = settings_;
+  const auto [global, domain, have_volume] = prepare(particles, box, collectives);
   Box framing = domain;
   if (!box && !global.empty()) framing.lo = global.lo, framing.hi = global.hi;
   Camera camera = make_camera(s.view, framing, s.width, s.height);

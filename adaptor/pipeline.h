@@ -48,12 +48,24 @@ class FramePipeline {
   // valid until the next call.
   const FrameImage& render(const ParticleView& particles, const Box* box,
                            Collectives* collectives = nullptr);
+  // What render does before it draws: packs the spheres and builds the density volume (on the
+  // CPU or the GPU, as `volume_gen` says) and hands it to the renderer; nothing is drawn. For
+  // measuring the volume's cost alone (bench/table10's "volume only").
+  void build_volume(const ParticleView& particles, const Box* box,
+                    Collectives* collectives = nullptr);
 
   const FrameTimes& times() const { return times_; }
   SphereRenderer& renderer() { return renderer_; }
   const DensityVolume& volume() const { return volume_; }
 
  private:
+  struct Prepared {
+    Bounds global;  // the particles' bounds (every rank's, with collectives)
+    Box domain;     // the volume's domain: the box, or else the global bounds
+    bool have_volume = false;
+  };
+  Prepared prepare(const ParticleView& particles, const Box* box, Collectives* collectives);
+
   Settings settings_;
   SphereRenderer renderer_;
   std::vector<Sphere> spheres_;

@@ -19,3 +19,36 @@ target_link_libraries(api_bench PRIVATE osao::osao)
 
 add_executable(composite_bench composite_bench.cpp)
 target_link_libraries(composite_bench PRIVATE osao_adaptor osao_render MPI::MPI_C)
+
+add_executable(table10 table10.cpp)
+target_include_directories(table10 PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(table10 PRIVATE osao_adaptor osao_render)
+
+# Benchmarks are programs, not tests: CI runs each once at a tiny size (label bench) so that
+# they keep building and running. Their numbers mean nothing at these sizes.
+if(OSAO_BUILD_TESTS)
+  set(bench_out ${CMAKE_CURRENT_BINARY_DIR}/tiny)
+  function(osao_bench_run name)
+    add_test(NAME bench_${name} COMMAND ${ARGN})
+    set_tests_properties(bench_${name} PROPERTIES LABELS bench TIMEOUT 120)
+  endfunction()
+  osao_bench_run(table10 table10 --tiny)
+  osao_bench_run(render render_bench 2000 --frames 1 --out ${bench_out}/render)
+  osao_bench_run(volume volume_bench 20000 --repeat 1)
+  osao_bench_run(ao_quality ao_quality --size 64 36 --samples 4 --out ${bench_out}/ao protein nial)
+  osao_bench_run(write_scene write_scene laser 20000 ${bench_out}/laser.dump)
+  osao_bench_run(api api_bench 1000)
+  # gpu.sh's flow on whatever renderer this machine has, with this build.
+  osao_bench_run(gpu_script ${CMAKE_COMMAND} -E env BUILD=${PROJECT_BINARY_DIR} OUT=${bench_out}/gpu
+    ${CMAKE_CURRENT_SOURCE_DIR}/gpu.sh --allow-any --tiny)
+  if(OSAO_MPIEXEC)
+    osao_bench_run(composite ${OSAO_MPIEXEC} --allow-run-as-root --oversubscribe -n 2
+      $<TARGET_FILE:composite_bench> 1)
+  endif()
+  if(OSAO_LMP)
+    osao_bench_run(dump_image ${CMAKE_COMMAND} -E env BUILD=${PROJECT_BINARY_DIR}
+      WORK=${bench_out}/dump_image ${CMAKE_CURRENT_SOURCE_DIR}/dump_image_compare.sh --tiny)
+    osao_bench_run(lammps_overhead ${CMAKE_COMMAND} -E env RANKS=1 BUILD=${PROJECT_BINARY_DIR}
+      ${CMAKE_CURRENT_SOURCE_DIR}/lammps_overhead.sh 0.2 20)
+  endif()
+endif()

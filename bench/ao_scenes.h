@@ -8,6 +8,8 @@
 #include <cmath>
 #include <cstdint>
 #include <random>
+#include <stdexcept>
+#include <string>
 #include <unordered_set>
 #include <vector>
 
@@ -382,6 +384,176 @@ inline Scene droplet_slab() {
   s.box.lo = {0, 0, 0};
   s.box.hi = {lx, ly, lz};
   s.box.periodic = {true, false, true};
+  return s;
+}
+
+namespace ao_detail {
+
+// Spheres binned in cubic cells (periodic in y and z, as the plume box is), for the overlap
+// tests of the plume's clusters and vapour.
+class SphereBins {
+ public:
+  SphereBins(double cell, const Box& box) : cell_(cell), box_(box) {
+    for (int a = 0; a < 3; ++a) n_[a] = std::max(1, int(std::ceil(box.extent()[a] / cell)));
+    bins_.resize(size_t(n_[0]) * n_[1] * n_[2]);
+  }
+  // True if a sphere at p of radius r, grown by `gap`, is clear of every sphere added.
+  bool clear(const std::array<double, 3>& p, double r, double gap) const {
+    bool ok = true;
+    visit(p, r + gap + max_r_, [&](int bin) {
+      for (int n : bins_[bin]) {
+        const auto& q = spheres_[n];
+        double d2 = 0;
+        for (int a = 0; a < 3; ++a) {
+          double d = std::abs(p[a] - q[a]);
+          if (a > 0) d = std::min(d, box_.extent()[a] - d);
+          d2 += d * d;
+        }
+        double m = r + q[3] + gap;
+        if (d2 < m * m) ok = false;
+      }
+    });
+    return ok;
+  }
+  void add(const std::array<double, 3>& p, double r) {
+    max_r_ = std::max(max_r_, r);
+    int index = int(spheres_.size());
+    spheres_.push_back({p[0], p[1], p[2], r});
+    std::array<int, 3> c;
+    for (int a = 0; a < 3; ++a) c[a] = cell_of(p[a], a);
+    bins_[(size_t(c[0]) * n_[1] + c[1]) * n_[2] + c[2]].push_back(index);
+  }
+
+ private:
+  int cell_of(double v, int a) const {
+    int c = int(std::floor((v - box_.lo[a]) / cell_));
+    if (a == 0) return std::min(n_[0] - 1, std::max(0, c));
+    return ((c % n_[a]) + n_[a]) % n_[a];
+  }
+  template <typename F>
+  void visit(const std::array<double, 3>& p, double reach, F&& f) const {
+    int lo[3], hi[3];
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = int(std::floor((p[a] - reach - box_.lo[a]) / cell_));
+      hi[a] = int(std::floor((p[a] + reach - box_.lo[a]) / cell_));
+      if (a == 0)
+        lo[a] = std::max(0, lo[a]), hi[a] = std::min(n_[0] - 1, hi[a]);
+      else if (hi[a] - lo[a] >= n_[a])
+        lo[a] = 0, hi[a] = n_[a] - 1;
+    }
+    for (int i = lo[0]; i <= hi[0]; ++i)
+      for (int j = lo[1]; j <= hi[1]; ++j)
+        for (int k = lo[2]; k <= hi[2]; ++k)
+          f(int((size_t(i) * n_[1] + ((j % n_[1]) + n_[1]) % n_[1]) * n_[2] +
+                ((k % n_[2]) + n_[2]) % n_[2]));
+  }
+  double cell_, max_r_ = 0;
+  Box box_;
+  int n_[3];
+  std::vector<std::vector<int>> bins_;
+  std::vector<std::array<double, 4>> spheres_;
+};
+
+}  // namespace ao_detail
+
+// A laser-ablation-like scene of exactly `n` atoms: an fcc metal slab (x from 0 to its
+// surface, periodic in y and z) whose hot spot was blown out, leaving a crater lined with
+// molten metal, and above it a plume of clusters, large near the surface and smaller and more
+// spread out further away, in a thinning vapour. The box is `length` times as long in x (the
+// plume's axis) as across. About 75 % of the atoms are in the slab, 15 % in clusters.
+// Types: 1 solid metal, 2 molten metal around the crater, 3 clusters, 4 vapour. n >= 10,000.
+inline Scene laser_plume(size_t n, double length) {
+  using namespace ao_detail;
+  if (n < 10000)  // a smaller plume has no room for its vapour between the clusters
+    throw std::invalid_argument("laser_plume: " + std::to_string(n) +
+                                " atoms are too few; it makes 10,000 or more");
+  const uint64_t seed = 53;
+  const double density = 0.85, a = std::cbrt(4 / density), jitter = 0.08;
+  // The slab is 0.45 box widths thick and holds 75 % of the atoms.
+  const double width_guess = std::cbrt(0.75 * double(n) / (0.45 * density));
+  const int cells = std::max(4, int(std::lround(width_guess / a)));
+  const double w = cells * a, surface = 0.45 * w, lx = length * w;
+  const double crater = 0.22 * w;  // radius of the crater's hemisphere, centred on the surface
+  const std::array<double, 3> spot{surface, w / 2, w / 2};
+  Scene s;
+  s.box.lo = {0, 0, 0};
+  s.box.hi = {lx, w, w};
+  s.box.periodic = {false, true, true};
+  s.position.reserve(3 * n);
+  s.type.reserve(n);
+  auto distance_to_spot = [&](double x, double y, double z) {
+    double dx = x - spot[0], dy = std::abs(y - spot[1]), dz = std::abs(z - spot[2]);
+    return std::sqrt(dx * dx + dy * dy + dz * dz);
+  };
+  const int layers = int(surface / a);
+  for (int64_t k = 0; k < cells && s.count() < n; ++k)
+    for (int64_t j = 0; j < cells; ++j)
+      for (int64_t i = 0; i < layers; ++i)
+        for (int b = 0; b < 4; ++b) {
+          auto p = fcc_site(i, j, k, b, a, jitter, seed);
+          double r = distance_to_spot(p[0], p[1], p[2]);
+          if (p[0] > surface || r < crater) continue;
+          bool molten = r < crater + 0.08 * w;
+          if (molten) {  // the melt is disordered: a larger jitter, fixed by the site
+            auto d = ball_jitter(site_key(i, j, k, b, seed + 1), 0.2);
+            for (int c = 0; c < 3; ++c) p[c] += d[c];
+          }
+          if (s.count() < n) push(s, p[0], p[1], p[2], molten ? 2 : 1);
+        }
+
+  // Clusters: in a cone from the crater, their size falling with the distance travelled.
+  const double plume = lx - surface - 2;
+  const size_t cluster_target = std::min(n, s.count() + size_t(0.15 * double(n)));
+  const double max_radius = std::max(2.0, 0.07 * w);
+  SphereBins bins(2 * max_radius + 2, s.box);
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (int attempt = 0; attempt < 1000000 && s.count() < cluster_target; ++attempt) {
+    double t = std::pow(u(rng), 1.6);  // more of them near the surface
+    double r = 1.5 + (max_radius - 1.5) * (1 - 0.6 * t) * std::pow(u(rng), 1.5);
+    double spread = crater * (0.7 + 3 * t), phi = 2 * kPi * u(rng),
+           rho = spread * std::sqrt(u(rng));
+    std::array<double, 3> c{surface + r + 1.5 + (plume - 2 * r - 1.5) * t,
+                            spot[1] + rho * std::cos(phi), spot[2] + rho * std::sin(phi)};
+    if (c[0] + r > lx - 1 || !bins.clear(c, r, 1.0)) continue;
+    bins.add(c, r);
+    int64_t i0 = int64_t(std::floor((c[0] - r) / a)) - 1, i1 = int64_t(std::ceil((c[0] + r) / a));
+    int64_t j0 = int64_t(std::floor((c[1] - r) / a)) - 1, j1 = int64_t(std::ceil((c[1] + r) / a));
+    int64_t k0 = int64_t(std::floor((c[2] - r) / a)) - 1, k1 = int64_t(std::ceil((c[2] + r) / a));
+    for (int64_t i = i0; i <= i1; ++i)
+      for (int64_t j = j0; j <= j1; ++j)
+        for (int64_t k = k0; k <= k1; ++k)
+          for (int b = 0; b < 4 && s.count() < n; ++b) {
+            auto p = fcc_site(i, j, k, b, a, jitter, seed + 2);
+            double dx = p[0] - c[0], dy = p[1] - c[1], dz = p[2] - c[2];
+            if (dx * dx + dy * dy + dz * dz > r * r) continue;
+            push(s, p[0], std::fmod(p[1] + w, w), std::fmod(p[2] + w, w), 3);
+          }
+  }
+
+  // Vapour until the count is reached: sites of a coarse lattice (no two atoms closer than
+  // the liquid's spacing) drawn around the plume's axis, thinning with the height, clear of the
+  // clusters.
+  const double va = 1.05;
+  const int64_t vx = int64_t(plume / va), vyz = int64_t(w / va);
+  std::normal_distribution<double> normal;
+  std::unordered_set<uint64_t> taken;
+  for (size_t attempt = 0; s.count() < n; ++attempt) {
+    if (attempt > 1000 * n)
+      throw std::runtime_error("laser_plume: no room for the vapour of " + std::to_string(n) +
+                               " atoms");
+    // The plume widens with the height, and with the attempts where the sites near the axis
+    // are taken (a few per cent by the end for large scenes, more for small ones).
+    double t = std::pow(u(rng), 2.5);
+    double sigma = 0.35 * crater * (1 + 2.5 * t) * (1 + double(attempt) / (20.0 * double(n)));
+    int64_t i = std::min(vx - 1, int64_t(t * vx));
+    int64_t j = int64_t(std::floor((spot[1] + sigma * normal(rng)) / va));
+    int64_t k = int64_t(std::floor((spot[2] + sigma * normal(rng)) / va));
+    j = ((j % vyz) + vyz) % vyz, k = ((k % vyz) + vyz) % vyz;
+    std::array<double, 3> p{surface + 1.5 + (i + 0.5) * va, (j + 0.5) * va, (k + 0.5) * va};
+    if (!bins.clear(p, 0.5, 0.5)) continue;
+    if (taken.insert((uint64_t(i) * vyz + j) * vyz + k).second) push(s, p[0], p[1], p[2], 4);
+  }
   return s;
 }
 

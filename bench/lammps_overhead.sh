@@ -2,12 +2,12 @@
 # In-situ overhead in LAMMPS: the argon slab (examples/lammps/in.argon_slab) at ~475,000 atoms,
 # 200 steps, a frame every 100 steps at 1280x720, on 1 and 2 ranks: without images, with
 # `fix osao`, and with `dump image ... ssao yes` at the same size and cadence. Prints LAMMPS's
-# loop time of each run. Usage: bench/lammps_overhead.sh [scale] [steps]
+# loop time of each run. Usage: bench/lammps_overhead.sh [scale] [steps] (BUILD: the build dir)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scale=${1:-2.5}
 steps=${2:-200}
-lmp=build/adaptor/lammps/osao-lammps
+lmp=${BUILD:-build}/adaptor/lammps/osao-lammps
 work=$(mktemp -d /tmp/osao-lammps-bench.XXXX)
 deck=examples/lammps/in.argon_slab
 # The fix line and its continuation, replaced per variant.

@@ -1,8 +1,9 @@
 // Writes a generated scene as a LAMMPS text dump (id type x y z), so that osao-render, LAMMPS
 // (`rerun`, `read_dump`) and other tools can be given the very same atoms.
-// Usage: write_scene fcc|random|protein|nial|capsid|droplets [N] FILE
+// Usage: write_scene fcc|random|protein|nial|capsid|droplets|laser|laser_long [N] FILE
 #include <cstdio>
 #include <cstdlib>
+#include <stdexcept>
 #include <string>
 
 #include "ao_scenes.h"
@@ -10,20 +11,37 @@
 
 int main(int argc, char** argv) {
   if (argc < 3) {
-    std::fprintf(stderr, "usage: write_scene fcc|random|protein|nial|capsid|droplets [N] FILE\n");
+    std::fprintf(
+        stderr,
+        "usage: write_scene fcc|random|protein|nial|capsid|droplets|laser|laser_long [N] FILE\n");
     return 2;
   }
   std::string kind = argv[1], file = argv[argc - 1];
   size_t n = argc > 3 ? std::strtoull(argv[2], nullptr, 10) : 500000;
   osao::scenes::Scene s;
-  if (kind == "fcc") s = osao::scenes::fcc_block(n);
-  else if (kind == "random") s = osao::scenes::random_gas(n);
-  else if (kind == "protein") s = osao::scenes::protein_globule();
-  else if (kind == "nial") s = osao::scenes::nial_slab_with_void();
-  else if (kind == "capsid") s = osao::scenes::capsid_shell();
-  else if (kind == "droplets") s = osao::scenes::droplet_slab();
-  else {
-    std::fprintf(stderr, "write_scene: unknown scene '%s'\n", kind.c_str());
+  try {
+    if (kind == "fcc")
+      s = osao::scenes::fcc_block(n);
+    else if (kind == "random")
+      s = osao::scenes::random_gas(n);
+    else if (kind == "protein")
+      s = osao::scenes::protein_globule();
+    else if (kind == "nial")
+      s = osao::scenes::nial_slab_with_void();
+    else if (kind == "capsid")
+      s = osao::scenes::capsid_shell();
+    else if (kind == "droplets")
+      s = osao::scenes::droplet_slab();
+    else if (kind == "laser")
+      s = osao::scenes::laser_plume(n, 1);
+    else if (kind == "laser_long")
+      s = osao::scenes::laser_plume(n, 4);
+    else {
+      std::fprintf(stderr, "write_scene: unknown scene '%s'\n", kind.c_str());
+      return 2;
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "write_scene: %s\n", e.what());
     return 2;
   }
   FILE* f = std::fopen(file.c_str(), "w");
