@@ -476,7 +476,7 @@ inline Scene laser_plume(size_t n, double length) {
   const double crater = 0.22 * w;  // radius of the crater's hemisphere, centred on the surface
   const std::array<double, 3> spot{surface, w / 2, w / 2};
   Scene s;
-  s.box.lo = {0, 0, 0};
+  s.box.lo = {-1, 0, 0};  // room below the slab's jittered first layer
   s.box.hi = {lx, w, w};
   s.box.periodic = {false, true, true};
   s.position.reserve(3 * n);

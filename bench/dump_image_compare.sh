@@ -9,7 +9,8 @@
 # breakdown for rerun, only a loop time that includes parsing the file.
 #
 # Usage: bench/dump_image_compare.sh [--tiny] [--picture]
-#   SIZES="32000 500000 2000000" IMAGES="1280x720 1920x1080" CORES="1 2" (environment)
+#   SIZES="32000 500000 2000000" IMAGES="1280x720 1920x1080" CORES="1 2" (environment;
+#   SIZES= with --picture makes the picture alone)
 #   --tiny: 2,000 atoms at 320x180 on 1 core, 2 frames (CI's run).
 #   --picture: also the two pictures of one case, the laser plume of 560,000 atoms at
 #   1280x720, side by side in docs/images/dump_image_vs_osao.png.
@@ -18,7 +19,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${BUILD:-build}
-sizes=${SIZES:-32000 500000 2000000}
+sizes=${SIZES-32000 500000 2000000}
 images=${IMAGES:-1280x720 1920x1080}
 cores=${CORES:-1 2}
 picture=no
@@ -51,12 +52,15 @@ make_dump() {  # kind atoms frames file
 # Seconds per frame of `dump image` by LAMMPS's Output timer (average over ranks) over the
 # `frames` steps of the run (the frame of the set-up, step 0, is outside the timer).
 lammps_frame() {  # ranks width height ssao(yes|no) dump frames outdir
-  local ssao="" deck="$work/in.rerun"
+  local ssao="" deck="$work/in.rerun" boundary
   [ "$4" = yes ] && ssao="ssao yes 4321 0.6"
+  # The dump's boundaries (ITEM: BOX BOUNDS ff pp pp -> f p p): read_dump sets only the bounds.
+  boundary=$(sed -n 5p "$5" | awk '{ print substr($4, 1, 1), substr($5, 1, 1), substr($6, 1, 1) }')
   mkdir -p "$7"
   cat >"$deck" <<EOF
 units lj
 atom_style atomic
+boundary $boundary
 atom_modify map array
 region box block 0 1 0 1 0 1
 create_box 4 box
@@ -120,12 +124,13 @@ if [ $picture = yes ]; then
   # One case where occlusion shows structure: a plume of clusters over a cratered slab.
   dump="$work/laser.dump"
   make_dump laser 560000 1 "$dump"
-  view="view 65 25 zoom 1.3"
+  view="view 80 70 zoom 1.3"
   lammps_frame 2 1280 720 yes "$dump" 1 "$work/pic_lmp" >/dev/null
   osao_frame 2 1280 720 "$dump" "$work/pic_osao" >/dev/null || true  # one frame: no timing
   out=docs/images/dump_image_vs_osao.png
-  oiiotool "$work/pic_lmp/img.000000000.png" --ch R,G,B "$work/pic_osao/f.000000000.png" \
-    --ch R,G,B --mosaic 2x1 --resize 1280x360 -o "$out"
+  # The part of each picture that holds the atoms, at full resolution.
+  oiiotool "$work/pic_lmp/img.000000000.png" --ch R,G,B --cut 640x600+320+60 \
+    "$work/pic_osao/f.000000000.png" --ch R,G,B --cut 640x600+320+60 --mosaic 2x1 -o "$out"
   echo "picture: $out (left dump image ssao, right osao fragment AO)"
 fi
 echo "frames: $work"

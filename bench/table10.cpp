@@ -9,9 +9,10 @@
 // adaptor (pack, volume, cull, upload, draw, read back); no file is written.
 //
 // Usage: table10 [--frames K] [--warmup K] [--size W H] [--only NAME,...] [--device I]
-//                [--tiny] [--renderer]
+//                [--out DIR] [--tiny] [--renderer]
 //   --tiny: the small data sets and the laser plumes at 20,000 atoms, one frame, 320x180
-//   (CI's run). --renderer: print GL_RENDERER of EGL device I and exit.
+//   (CI's run). --renderer: print GL_RENDERER of EGL device I and exit. --out: write each data
+//   set's last fragment-AO frame (CPU volume) there as NAME.png, to see what was measured.
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -21,12 +22,14 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <string>
 #include <vector>
 
 #include "ao_scenes.h"
+#include "image_io.h"
 #include "pipeline.h"
 #include "scenes.h"
 
@@ -52,61 +55,41 @@ struct DataSet {
 
 const std::vector<DataSet>& data_sets() {
   using namespace osao::scenes;
+  // clang-format off
   static const std::vector<DataSet> sets = {
-      {"protein",
-       "protein (1AF6-like)",
-       10000,
-       {8, 8, 8},
-       60,
-       30,
+      {"protein", "protein (1AF6-like)", 10000, {8, 8, 8}, 60, 30,
        [](size_t) { return protein_globule(); }},
-      {"nial", "NiAl", 36500, {32, 32, 32}, 60, 30, [](size_t) { return nial_slab_with_void(); }},
-      {"capsid",
-       "virus capsid (CCMV-like)",
-       220000,
-       {18, 18, 18},
-       60,
-       30,
+      {"nial", "NiAl", 36500, {32, 32, 32}, 60, 30,
+       [](size_t) { return nial_slab_with_void(); }},
+      {"capsid", "virus capsid (CCMV-like)", 220000, {18, 18, 18}, 60, 30,
        [](size_t) { return capsid_shell(); }},
-      {"laser_cross",
-       "laser cross",
-       560000,
-       {16, 16, 16},
-       70,
-       60,
+      {"laser_cross", "laser cross", 560000, {16, 16, 16}, 80, 70,
        [](size_t n) { return laser_plume(n, 1); }},
-      {"argon",
-       "argon slab (Exp2mill)",
-       2000000,
-       {16, 128, 16},
-       75,
-       15,
+      {"argon", "argon slab (Exp2mill)", 2000000, {16, 128, 16}, 75, 15,
        [](size_t) { return droplet_slab(); }},
-      {"laser_big",
-       "laser big",
-       11800000,
-       {128, 32, 32},
-       75,
-       75,
+      {"laser_big", "laser big", 11800000, {128, 32, 32}, 80, 70,
        [](size_t n) { return laser_plume(n, 4); }},
   };
+  // clang-format on
   return sets;
 }
 
-// The largest zoom at which the box's corners all fall inside the picture.
-double fit_zoom(const osao::ViewSettings& view, const osao::Box& box, int width, int height) {
+// The largest zoom at which every particle (radius 0.5) falls inside the picture, the view
+// centred on the box as `dump image` centres it.
+double fit_zoom(const osao::ViewSettings& view, const osao::scenes::Scene& scene, int width,
+                int height) {
   osao::ViewSettings unit = view;
   unit.zoom = 1;
-  osao::Camera c = osao::make_camera(unit, box, width, height);
+  osao::Camera c = osao::make_camera(unit, scene.box, width, height);
+  const glm::dvec3 middle = c.to_view(c.center);
   double x = 0, y = 0;
-  for (int k = 0; k < 8; ++k) {
-    glm::dvec3 p(k & 1 ? box.hi[0] : box.lo[0], k & 2 ? box.hi[1] : box.lo[1],
-                 k & 4 ? box.hi[2] : box.lo[2]);
-    glm::dvec3 v = c.to_view(p) - c.to_view(c.center);
-    x = std::max(x, std::abs(v.x)), y = std::max(y, std::abs(v.y));
+  for (size_t i = 0; i < scene.count(); ++i) {
+    const double* p = &scene.position[3 * i];
+    glm::dvec3 v = c.to_view(glm::dvec3(p[0], p[1], p[2])) - middle;
+    x = std::max(x, std::abs(v.x) + 0.5), y = std::max(y, std::abs(v.y) + 0.5);
   }
   // At zoom 1 the picture spans pixel_size * (width, height); zoom z shrinks that by z.
-  return std::min(0.5 * width * c.pixel_size / x, 0.5 * height * c.pixel_size / y) * 0.98;
+  return std::min(0.5 * width * c.pixel_size / x, 0.5 * height * c.pixel_size / y);
 }
 
 // Peak resident memory of this process so far, in bytes (VmHWM).
@@ -122,6 +105,7 @@ struct Options {
   int frames = 5, warmup = 1, width = 1280, height = 720, device = 0;
   bool tiny = false;
   std::vector<std::string> only;
+  std::string out;
 };
 
 enum class Mode { off, vertex, fragment, volume_only };
@@ -149,7 +133,7 @@ int run_data_set(const DataSet& set, const Options& o) {
   osao::Settings settings;
   settings.width = o.width, settings.height = o.height;
   settings.view.theta = set.theta, settings.view.phi = set.phi;
-  settings.view.zoom = fit_zoom(settings.view, scene.box, o.width, o.height);
+  settings.view.zoom = fit_zoom(settings.view, scene, o.width, o.height);
   settings.volume_cells = set.volume;
   std::string renderer;
 
@@ -189,6 +173,10 @@ int run_data_set(const DataSet& set, const Options& o) {
                      pt.gpu.upload, pt.gpu.draw,   pt.gpu.read_back};
       total.push_back(ms);
       for (int k = 0; k < 6; ++k) st[k].push_back(v[k]);
+    }
+    if (!o.out.empty() && col.mode == Mode::fragment && col.gen == osao::VolumeGenerator::cpu) {
+      std::filesystem::create_directories(o.out);
+      osao::write_image(o.out + "/" + set.name + ".png", pipeline.render(view, &scene.box));
     }
     double ms = median(total);
     char cell[64];
@@ -247,6 +235,8 @@ int main(int argc, char** argv) {
     else if (a == "--size")
       o.width = std::atoi(value("a width").c_str()),
       o.height = std::atoi(value("a height").c_str());
+    else if (a == "--out")
+      o.out = value("a directory");
     else if (a == "--device")
       o.device = std::atoi(value("an EGL device index").c_str());
     else if (a == "--tiny")
@@ -263,10 +253,11 @@ int main(int argc, char** argv) {
         o.only.push_back(list.substr(p, q - p));
       }
     } else {
-      std::fprintf(stderr,
-                   "table10: unknown argument '%s'\nusage: table10 [--frames K] [--warmup K] "
-                   "[--size W H] [--only NAME,...] [--device I] [--tiny] [--renderer]\n",
-                   a.c_str());
+      std::fprintf(
+          stderr,
+          "table10: unknown argument '%s'\nusage: table10 [--frames K] [--warmup K] "
+          "[--size W H] [--only NAME,...] [--device I] [--out DIR] [--tiny] [--renderer]\n",
+          a.c_str());
       return 2;
     }
   }

@@ -11,6 +11,7 @@
 #include "camera.h"
 #include "density_volume.h"
 #include "particles.h"
+#include "pipeline.h"
 #include "scenes.h"
 #include "test_util.h"
 
@@ -501,6 +502,35 @@ TEST_F(Ambient, PeriodicFaceMatchesTheMiddlePlane) {
   EXPECT_NEAR(mean[0], 1 - rho, 0.05);
   // Measured closed 0.76: the faces look out into the empty border.
   EXPECT_GT(mean[2], mean[0] + 0.15);
+}
+
+// FramePipeline::build_volume (the "volume only" of bench/table10) builds the volume render
+// would shade with, at the requested resolution, on the CPU and on the GPU alike, and draws
+// nothing.
+TEST(FramePipelineVolume, BuildsTheVolumeWithoutDrawing) {
+  scenes::Scene scene = scenes::fcc_block(4000);
+  const ParticleView view = scene.view();
+  Settings settings;
+  settings.volume_cells = {8, 6, 5};
+  FramePipeline cpu(settings);
+  cpu.build_volume(view, &scene.box);
+  EXPECT_EQ(cpu.volume().grid.dims(), (std::array<int, 3>{8, 6, 5}));  // periodic: no border
+  const std::vector<float> uploaded = cpu.renderer().read_volume();
+  ASSERT_EQ(uploaded, cpu.volume().density);
+  double total = 0;
+  for (float d : uploaded) total += d * cpu.volume().grid.voxel_volume();
+  EXPECT_NEAR(total, kSphere * 0.125 * scene.count(), 1e-3 * total);  // every sphere counted
+  EXPECT_EQ(cpu.times().gpu.draw, 0);
+  EXPECT_EQ(cpu.times().gpu.drawn, 0u);
+
+  settings.volume_gen = VolumeGenerator::gpu;
+  FramePipeline gpu(settings);
+  gpu.build_volume(view, &scene.box);
+  const std::vector<float> built = gpu.renderer().read_volume();
+  ASSERT_EQ(built.size(), uploaded.size());
+  for (size_t v = 0; v < built.size(); ++v)
+    ASSERT_NEAR(built[v], uploaded[v], 1e-4 * std::max(1.0f, uploaded[v])) << "voxel " << v;
+  EXPECT_EQ(gpu.times().gpu.drawn, 0u);
 }
 
 }  // namespace
