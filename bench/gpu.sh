@@ -26,7 +26,7 @@ fail() { echo "gpu.sh: $*" >&2; exit 1; }
 if [ -n "${BUILD:-}" ]; then
   build=$BUILD
 else
-  build=build-gpu
+  build="build-gpu"
   for tool in cmake ninja c++; do
     command -v $tool >/dev/null || fail "$tool not found; scripts/setup installs the build tools and libraries"
   done
@@ -50,7 +50,7 @@ for ((d = 0; d < 16; ++d)); do
   [ -z "$renderer" ] && renderer=$line
   # "(EGL device D of N)": stop after the last device; other platforms have one.
   count=$(echo "$line" | sed -n 's/.*EGL device [0-9]* of \([0-9]*\)).*/\1/p')
-  [ -n "$count" ] && [ $((d + 1)) -lt "$count" ] || break
+  if [ -z "$count" ] || [ $((d + 1)) -ge "$count" ]; then break; fi
 done
 if [ -z "$device" ]; then
   [ $allow_any = yes ] ||
@@ -63,16 +63,16 @@ out_dir=${OUT:-bench}
 mkdir -p "$out_dir"
 result=$out_dir/table10_gpu.md log=$out_dir/table10_gpu.log
 card=$(nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv,noheader 2>/dev/null | head -1 || true)
-cmd="$table10 ${table_args[*]} --device $device"
+cmd=("$table10" "${table_args[@]}" --device "$device")
 {
   echo "## table10 on $(hostname): ${card:-no nvidia-smi}"
   echo
   echo "- Date: $(date -u '+%Y-%m-%d %H:%M UTC'); CPU: $(nproc) cores, $(sed -n 's/^model name\s*: //p' /proc/cpuinfo | head -1)"
   echo "- OpenGL: $renderer; load before: $(uptime | sed 's/.*load average: //')"
-  echo "- Command: \`bench/gpu.sh $*\` = \`$cmd\`"
+  echo "- Command: \`bench/gpu.sh $*\` = \`${cmd[*]}\`"
   echo
 } >"$result"
 # The whole script must fit in the device time (under 10 minutes): the table gets 8.
-timeout 480 $cmd >>"$result" 2>"$log" || { cat "$log" >&2; fail "table10 failed or ran past 8 minutes (log: $log)"; }
+timeout 480 "${cmd[@]}" >>"$result" 2>"$log" || { cat "$log" >&2; fail "table10 failed or ran past 8 minutes (log: $log)"; }
 cat "$result"
 echo "gpu.sh: results in $result, stage times in $log"
