@@ -191,9 +191,11 @@ int run_data_set(const DataSet& set, const Options& o) {
                  "%s %s %s: %.1f ms = %.3g fps (pack %.1f volume %.1f cull %.1f upload %.1f "
                  "draw %.1f read %.1f)\n",
                  set.name, mode_name(col.mode),
-                 col.gen == osao::VolumeGenerator::cpu ? "cpu" : "gpu", ms, 1000 / ms,
-                 median(st[0]), median(st[1]), median(st[2]), median(st[3]), median(st[4]),
-                 median(st[5]));
+                 col.mode == Mode::off                   ? ""
+                 : col.gen == osao::VolumeGenerator::cpu ? "cpu"
+                                                         : "gpu",
+                 ms, 1000 / ms, median(st[0]), median(st[1]), median(st[2]), median(st[3]),
+                 median(st[4]), median(st[5]));
   }
   double peak = peak_rss();
   char cell[96];
