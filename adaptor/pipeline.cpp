@@ -132,6 +132,7 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
   if (box) box_ = *box;
   have_volume_ = have_volume;
   parallel_ = collectives != nullptr;
+  times_.gpu = StageTimes();  // nothing drawn yet
   times_.gpu.volume = have_volume ? renderer_.times().volume : 0;
 }
 

@@ -49,9 +49,10 @@ class FramePipeline {
   // valid until the next call. The same as prepare, then draw from the settings' view.
   const FrameImage& render(const ParticleView& particles, const Box* box,
                            Collectives* collectives = nullptr);
-
   // The part of a frame that does not depend on the camera: packing, bounds and the density
-  // volume. `box` is copied; the particles are not read after the call.
+  // volume (on the CPU or the GPU, as `volume_gen` says), handed to the renderer; nothing is
+  // drawn (bench/table10's "volume only" is this alone). `box` is copied; the particles are not
+  // read after the call.
   void prepare(const ParticleView& particles, const Box* box, Collectives* collectives = nullptr);
   // Draws the prepared frame from `view` (any number of times per prepare: one per view).
   const FrameImage& draw(const ViewSettings& view);
