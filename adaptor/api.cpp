@@ -83,9 +83,15 @@ struct osao_context {
   osao_error_callback callback = nullptr;
   void* user_data = nullptr;
 
+  bool unknown_types_said = false;  // the warning about types beyond the colour table, once
+
   // Records an error: last_error, the callback, and one line in the log on rank 0.
   void report(osao_status status, const std::string& message) {
     last_error = message;
+    say(status, message);
+  }
+  // A warning: the frame was written all the same. The callback (with OSAO_OK) and the log.
+  void say(osao_status status, const std::string& message) {
     if (callback) callback(status, message.c_str(), user_data);
     if (rank == 0) {
       FILE* out = log ? log : stderr;
@@ -345,9 +351,12 @@ void render_frame(osao_context& c, int64_t step, double time, const osao_particl
       // The manifest line, after the rename: a listed frame is always there.
       std::ostringstream line;
       line.precision(9);
+      const osao::PackCounts& n = c.pipeline->counts();  // global: summed over the ranks
       line << "{\"step\":" << step << ",\"time\":" << time << ",\"file\":\""
            << json_escape(fs::path(name).filename().string())
-           << "\",\"particles\":" << c.global_count << ",\"ms\":{\"volume\":" << volume_ms
+           << "\",\"particles\":" << c.global_count << ",\"skipped\":{\"nonfinite\":" << n.nonfinite
+           << ",\"radius\":" << n.radius << ",\"outside\":" << n.outside
+           << "},\"unknown_type\":" << n.unknown_type << ",\"ms\":{\"volume\":" << volume_ms
            << ",\"draw\":" << draw_ms << ",\"composite\":" << composite_ms
            << ",\"write\":" << write_ms << "}}";
       c.manifest << line.str() << '\n' << std::flush;
@@ -361,6 +370,11 @@ void render_frame(osao_context& c, int64_t step, double time, const osao_particl
     }
   }
   settle();
+  // Every rank holds the global counts: each calls its callback, rank 0 writes the line.
+  const osao::PackCounts& n = c.pipeline->counts();
+  std::string left_out = osao::left_out_message(n, !c.unknown_types_said);
+  c.unknown_types_said |= n.unknown_type > 0;
+  if (!left_out.empty()) c.say(OSAO_OK, at + left_out);
   if (c.rank != 0) return;
   if (c.log) {
     std::fprintf(c.log,

@@ -76,6 +76,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "osao-render: OpenGL renderer %s (%s)\n", context.renderer().c_str(),
                  context.platform().c_str());
     osao::ParticleFrame frame;
+    bool unknown_types_said = false;
     for (const auto& file : files) {
       std::string pattern = settings.output;
       if (pattern.empty()) pattern = std::filesystem::path(file).stem().string() + ".*.png";
@@ -102,6 +103,12 @@ int main(int argc, char** argv) {
         options.depth_channel = settings.depth_channel;
         options.ambient_channel = settings.ambient_channel;
         osao::write_image(name, image, options);
+        const auto& n = pipeline.counts();
+        std::string left_out = osao::left_out_message(n, !unknown_types_said);
+        unknown_types_said |= n.unknown_type > 0;
+        if (!left_out.empty())
+          std::fprintf(stderr, "osao-render: %s step %lld: %s\n", file.c_str(),
+                       (long long)frame.step, left_out.c_str());
         const auto& t = pipeline.times();
         std::printf(
             "step %lld: %zu particles, ms pack %.1f volume %.1f cull %.1f draw %.1f "

@@ -49,7 +49,8 @@ MpiCollectives::MpiCollectives(MPI_Comm comm) : comm_(comm) {
   MPI_Comm_size(comm_, &size);
 }
 
-bool MpiCollectives::reduce_bounds(bool ok, Bounds& b, double radius[2], const Box* box) {
+bool MpiCollectives::reduce_bounds(bool ok, Bounds& b, double radius[2], PackCounts& counts,
+                                   const Box* box) {
   // One MAX reduction: the failure flag, -lo (for the minimum) and hi of the bounds, and the box
   // with and without its sign, whose maximum and minimum must agree.
   double m[21] = {ok ? 0.0 : 1.0, -b.lo[0], -b.lo[1], -b.lo[2], b.hi[0], b.hi[1], b.hi[2]};
@@ -57,7 +58,18 @@ bool MpiCollectives::reduce_bounds(bool ok, Bounds& b, double radius[2], const B
   for (int a = 0; a < 3 && box; ++a) given[1 + a] = box->lo[a], given[4 + a] = box->hi[a];
   for (int k = 0; k < 7; ++k) m[7 + k] = given[k], m[14 + k] = -given[k];
   MPI_Allreduce(MPI_IN_PLACE, m, 21, MPI_DOUBLE, MPI_MAX, comm_);
-  MPI_Allreduce(MPI_IN_PLACE, radius, 2, MPI_DOUBLE, MPI_SUM, comm_);
+  // One SUM reduction: the radius sample and the particles left out (doubles are exact for
+  // counts below 2^53).
+  double sums[6] = {radius[0],
+                    radius[1],
+                    double(counts.nonfinite),
+                    double(counts.radius),
+                    double(counts.outside),
+                    double(counts.unknown_type)};
+  MPI_Allreduce(MPI_IN_PLACE, sums, 6, MPI_DOUBLE, MPI_SUM, comm_);
+  radius[0] = sums[0], radius[1] = sums[1];
+  counts.nonfinite = size_t(sums[2]), counts.radius = size_t(sums[3]);
+  counts.outside = size_t(sums[4]), counts.unknown_type = size_t(sums[5]);
   for (int a = 0; a < 3; ++a) b.lo[a] = -m[1 + a], b.hi[a] = m[4 + a];
   for (int k = 0; k < 7; ++k)
     if (m[7 + k] != -m[14 + k])

@@ -17,7 +17,8 @@ namespace osao {
 class MpiCollectives : public Collectives {
  public:
   explicit MpiCollectives(MPI_Comm comm);
-  bool reduce_bounds(bool ok, Bounds& bounds, double radius[2], const Box* box) override;
+  bool reduce_bounds(bool ok, Bounds& bounds, double radius[2], PackCounts& counts,
+                     const Box* box) override;
   bool reduce_volume(bool ok, std::vector<float>& density) override;
 
   // Every rank says whether its part succeeded; if one did not, every rank gets the status and

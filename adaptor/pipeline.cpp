@@ -13,7 +13,7 @@ double ms_since(Clock::time_point t) {
 }
 }  // namespace
 
-void radius_sample(const ParticleView& p, const Appearance& a, double out[2]) {
+void radius_sample(const ParticleView& p, const Appearance& a, double max_radius, double out[2]) {
   auto type_radius = [&](int32_t t) {
     return t >= 0 && size_t(t) < a.type_radius.size() && a.type_radius[t] > 0 ? a.type_radius[t]
                                                                               : a.default_radius;
@@ -33,8 +33,24 @@ void radius_sample(const ParticleView& p, const Appearance& a, double out[2]) {
                                    reinterpret_cast<const char*>(p.type) + i * p.type_stride)
                              : 1);
     }
-    if (std::isfinite(r) && r > 0) out[0] += r, out[1] += 1;
+    if (r > 0 && r <= max_radius) out[0] += r, out[1] += 1;
   }
+}
+
+std::string left_out_message(const PackCounts& n, bool unknown_types) {
+  std::string m;
+  auto add = [&](size_t count, const char* why) {
+    if (count) m += (m.empty() ? "" : ", ") + std::to_string(count) + " " + why;
+  };
+  add(n.nonfinite, "with a NaN, infinite or huge (>= 1e30) coordinate");
+  add(n.radius, "with a radius that is not positive, not finite or larger than the box");
+  add(n.outside, "beyond a non-periodic box side by more than the box's longest edge");
+  if (!m.empty()) m = "skipped " + std::to_string(n.skipped()) + " particles: " + m;
+  if (n.unknown_type && unknown_types)
+    m += (m.empty() ? "" : "; ") + std::to_string(n.unknown_type) +
+         " particles have a type outside 1..1000 and are drawn grey with the default radius "
+         "(said once per run)";
+  return m;
 }
 
 FramePipeline::FramePipeline(const Settings& settings, int device_index)
@@ -71,17 +87,18 @@ const FrameImage& FramePipeline::render(const ParticleView& particles, const Box
   double radius[2] = {0, 0};
   Bounds bounds;
   guarded([&] {
-    radius_sample(particles, s.appearance, radius);
+    radius_sample(particles, s.appearance, largest_radius(box), radius);
     if (splat_now) {
       volume_.grid = make_volume_grid(*box, radius[1] > 0 ? radius[0] / radius[1] : 0.5,
                                       s.volume_cells, s.splat);
-      bounds = pack_spheres(particles, s.appearance, spheres_, &volume_, 1, &scratch_);
+      bounds =
+          pack_spheres(particles, s.appearance, spheres_, &volume_, 1, &scratch_, box, &counts_);
     } else {
-      bounds = pack_spheres(particles, s.appearance, spheres_);
+      bounds = pack_spheres(particles, s.appearance, spheres_, nullptr, 1, nullptr, box, &counts_);
     }
   });
   Bounds global = bounds;
-  agreed(collectives ? collectives->reduce_bounds(!failure, global, radius, box) : true);
+  agreed(collectives ? collectives->reduce_bounds(!failure, global, radius, counts_, box) : true);
 
   // The volume's domain is the box; without one, the (global) particle bounds.
   Box domain;
@@ -94,7 +111,7 @@ const FrameImage& FramePipeline::render(const ParticleView& particles, const Box
   if (have_volume && cpu_volume && !splat_now) {
     guarded([&] {
       volume_.grid = make_volume_grid(domain, mean_radius, s.volume_cells, s.splat);
-      pack_spheres(particles, s.appearance, spheres_, &volume_, 1, &scratch_);
+      pack_spheres(particles, s.appearance, spheres_, &volume_, 1, &scratch_, box);
     });
     if (collectives) agreed(collectives->reduce_volume(!failure, volume_.density));
   }

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "particles.h"
@@ -24,9 +25,11 @@ struct FrameTimes {
 class Collectives {
  public:
   virtual ~Collectives() = default;
-  // The union of the bounds, and sums of `radius` {sum of radii, count}. Every rank must pass
-  // the same `box` (or none): std::invalid_argument on every rank if they differ.
-  virtual bool reduce_bounds(bool ok, Bounds& bounds, double radius[2], const Box* box) = 0;
+  // The union of the bounds, and sums of `radius` {sum of radii, count} and of the particles
+  // left out (`counts`). Every rank must pass the same `box` (or none): std::invalid_argument on
+  // every rank if they differ.
+  virtual bool reduce_bounds(bool ok, Bounds& bounds, double radius[2], PackCounts& counts,
+                             const Box* box) = 0;
   // The sum of every rank's density volume, in place.
   virtual bool reduce_volume(bool ok, std::vector<float>& density) = 0;
 };
@@ -50,6 +53,8 @@ class FramePipeline {
                            Collectives* collectives = nullptr);
 
   const FrameTimes& times() const { return times_; }
+  // What the last frame left out or drew grey, over all ranks with `collectives`.
+  const PackCounts& counts() const { return counts_; }
   SphereRenderer& renderer() { return renderer_; }
   const DensityVolume& volume() const { return volume_; }
 
@@ -60,10 +65,17 @@ class FramePipeline {
   DensityVolume volume_;
   SplatScratch scratch_;
   FrameTimes times_;
+  PackCounts counts_;
 };
 
+// The warning for a frame's left-out particles ("" if none); with `unknown_types`, also the one
+// for types beyond the colour table (which callers give once per run).
+std::string left_out_message(const PackCounts& counts, bool unknown_types);
+
 // Radii of an even sample of the particles, {sum, count}: their mean sets the automatic volume
-// resolution (summed over ranks in parallel runs, so that all pick the same grid).
-void radius_sample(const ParticleView& particles, const Appearance& appearance, double out[2]);
+// resolution (summed over ranks in parallel runs, so that all pick the same grid). Radii that
+// pack_spheres leaves out (not positive, or above `max_radius`) are not counted.
+void radius_sample(const ParticleView& particles, const Appearance& appearance, double max_radius,
+                   double out[2]);
 
 }  // namespace osao

@@ -106,6 +106,38 @@ struct Splatter {
   }
 };
 
+// Where particles may be, given the box: wrapped on periodic axes, skipped beyond the others by
+// more than the longest edge (slightly outside is common between LAMMPS reneighborings).
+struct Placement {
+  bool box = false;
+  double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0}, edge[3] = {0, 0, 0};
+  bool periodic[3] = {false, false, false};
+  double margin = 0;
+  double max_radius;
+
+  explicit Placement(const Box* b) : max_radius(largest_radius(b)) {
+    if (!b || b->empty()) return;
+    box = true;
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = b->lo[a], hi[a] = b->hi[a], edge[a] = b->hi[a] - b->lo[a];
+      periodic[a] = b->periodic[a] && edge[a] > 0;
+      margin = std::max(margin, edge[a]);
+    }
+  }
+
+  // Wraps v into the box on a periodic axis; false if it lies too far beyond a fixed one.
+  bool place(double& v, int a) const {
+    if (v >= lo[a] && v < hi[a]) return true;
+    if (periodic[a]) {
+      double d = std::fmod(v - lo[a], edge[a]);  // exact, even far from the box
+      if (d < 0) d += edge[a];
+      v = lo[a] + d;
+      return true;
+    }
+    return v >= lo[a] - margin && v <= hi[a] + margin;
+  }
+};
+
 // Colour from the scalar: a 256-entry table over [min, max].
 struct ScalarColors {
   std::vector<uint32_t> table;
@@ -119,10 +151,12 @@ struct ScalarColors {
 template <typename T, bool kSplat>
 Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
             const std::vector<float>& radius, const ScalarColors* by_scalar,
-            std::vector<Sphere>& out, DensityVolume* volume, float g, SplatScratch& scratch) {
+            std::vector<Sphere>& out, DensityVolume* volume, float g, SplatScratch& scratch,
+            const Placement& placement, PackCounts& counts) {
   const int32_t ntypes = int32_t(color.size());
   const int nthreads = std::max(1, std::min<int>(thread_budget(), int(p.count / 4096) + 1));
   std::vector<Bounds> bounds(nthreads);
+  std::vector<PackCounts> left_out(nthreads);
   std::vector<size_t> kept(nthreads + 1, 0);
   out.resize(p.count);
 
@@ -145,6 +179,7 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
     team = omp_get_num_threads();
     // A private copy: stores into the grid cannot alias it, so its fields stay in registers.
     const Splatter splatter = kSplat ? *splat : Splatter();
+    const Placement place = placement;
     const size_t begin = p.count * t / team, end = p.count * (t + 1) / team;
     // Thread 0 splats straight into the result; the others into their own grids.
     float* local = nullptr;
@@ -154,7 +189,9 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
     }
     size_t w = begin;
     Bounds b;
+    PackCounts n;
     for (size_t i = begin; i < end; ++i) {
+      if (p.mask && !p.mask[i * p.mask_stride]) continue;
       double x = load<T>(p.x, p.position_stride, i), y = load<T>(p.y, p.position_stride, i),
              z = load<T>(p.z, p.position_stride, i);
       int32_t type = p.type ? *reinterpret_cast<const int32_t*>(
@@ -164,16 +201,29 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
       double r = p.radius ? load<T>(p.radius, p.radius_stride, i) : radius[slot];
       // Finite and within float range (the GPU and the splat work in float).
       constexpr double kMax = 1e30;
-      if (!(std::abs(x) < kMax && std::abs(y) < kMax && std::abs(z) < kMax && r > 0 && r < kMax))
+      if (!(std::abs(x) < kMax && std::abs(y) < kMax && std::abs(z) < kMax)) {
+        ++n.nonfinite;
         continue;
-      if (p.mask && !p.mask[i * p.mask_stride]) continue;
+      }
+      if (!(r > 0 && r <= place.max_radius)) {  // NaN fails too
+        ++n.radius;
+        continue;
+      }
+      if (place.box && !(place.place(x, 0) && place.place(y, 1) && place.place(z, 2))) {
+        ++n.outside;
+        continue;
+      }
+      n.unknown_type += slot == 0 && p.type;
       const uint32_t rgba =
           by_scalar ? by_scalar->of(load<T>(p.scalar, p.scalar_stride, i)) : color[slot];
       out[w++] = Sphere{float(x), float(y), float(z), float(r), rgba};
       b.add(x, y, z, r);
-      if (kSplat) splatter.add(local, x, y, z, float(r * r * r * splatter.sphere_to_density));
+      // Clamped: converting a double beyond float range is undefined.
+      if (kSplat)
+        splatter.add(local, x, y, z, float(std::min(r * r * r * splatter.sphere_to_density, 1e38)));
     }
     bounds[t] = b;
+    left_out[t] = n;
     kept[t + 1] = w - begin;
 #pragma omp barrier
     if (kSplat && team > 1) {
@@ -195,13 +245,25 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
   out.resize(packed);
   Bounds all;
   for (const auto& b : bounds) all.add(b);
+  for (const auto& n : left_out) {
+    counts.nonfinite += n.nonfinite, counts.radius += n.radius, counts.outside += n.outside;
+    counts.unknown_type += n.unknown_type;
+  }
   return all;
 }
 
 }  // namespace
 
+double largest_radius(const Box* box) {
+  // A sphere larger than the whole box is a unit or column mistake; 1e30 keeps floats finite.
+  if (!box || box->empty()) return 1e30;
+  auto e = box->extent();
+  return std::max({e[0], e[1], e[2]});
+}
+
 Bounds pack_spheres(const ParticleView& p, const Appearance& a, std::vector<Sphere>& spheres,
-                    DensityVolume* volume, float g, SplatScratch* scratch) {
+                    DensityVolume* volume, float g, SplatScratch* scratch, const Box* box,
+                    PackCounts* counts) {
   // Lookup tables by type; slot 0 serves types outside the tables.
   size_t ntypes = std::max(a.type_color.size(), a.type_radius.size());
   // Every type up to 1000 gets its palette colour; types beyond (or below 1) get grey.
@@ -231,14 +293,18 @@ Bounds pack_spheres(const ParticleView& p, const Appearance& a, std::vector<Sphe
   }
   SplatScratch own;
   SplatScratch& s = scratch ? *scratch : own;
+  const Placement place(box);
+  PackCounts n;
+  PackCounts& c = counts ? *counts : n;
+  c = PackCounts{};
   if (volume) {
     return p.real == Real::f64
-               ? pack<double, true>(p, color, radius, by_scalar, spheres, volume, g, s)
-               : pack<float, true>(p, color, radius, by_scalar, spheres, volume, g, s);
+               ? pack<double, true>(p, color, radius, by_scalar, spheres, volume, g, s, place, c)
+               : pack<float, true>(p, color, radius, by_scalar, spheres, volume, g, s, place, c);
   }
   return p.real == Real::f64
-             ? pack<double, false>(p, color, radius, by_scalar, spheres, volume, g, s)
-             : pack<float, false>(p, color, radius, by_scalar, spheres, volume, g, s);
+             ? pack<double, false>(p, color, radius, by_scalar, spheres, volume, g, s, place, c)
+             : pack<float, false>(p, color, radius, by_scalar, spheres, volume, g, s, place, c);
 }
 
 }  // namespace osao

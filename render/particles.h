@@ -50,13 +50,30 @@ struct SplatScratch {
   std::vector<std::vector<float>> partial;
 };
 
+// What pack_spheres left out or drew differently, by reason (docs/reliability.md).
+struct PackCounts {
+  size_t nonfinite = 0;     // a coordinate NaN, infinite or beyond float range: skipped
+  size_t radius = 0;        // radius <= 0, non-finite, or larger than the box: skipped
+  size_t outside = 0;       // beyond a non-periodic box axis by more than a box edge: skipped
+  size_t unknown_type = 0;  // type outside the colour table: drawn grey, default radius
+  size_t skipped() const { return nonfinite + radius + outside; }
+};
+
+// The largest radius pack_spheres draws: the box's longest edge, or the float range without one.
+OSAO_EXPORT double largest_radius(const Box* box);
+
 // Packs the particles into `spheres` (resized to fit) and returns their bounds. Particles with a
-// non-finite coordinate or radius are left out. With `volume` (its grid set), the same pass
+// non-finite coordinate or a radius that is not positive and finite are left out. With `box`,
+// positions on periodic axes are wrapped into it; particles beyond a non-periodic axis by more
+// than the box's longest edge, and radii above that edge, are left out too (a fixed boundary has
+// lost them; drawing them would stretch the depth range over the rest). `counts`, if given,
+// receives what was left out and why. With `volume` (its grid set), the same pass
 // splats each particle's sphere volume (4/3 pi r^3), times `g`, over the voxel volume, into the
 // voxel of its centre: wrapped on periodic axes, clamped into the domain on the others. One
 // OpenMP pass, each thread into its own grid, then a parallel sum: the arrays are read once.
 OSAO_EXPORT Bounds pack_spheres(const ParticleView& particles, const Appearance& appearance,
                                 std::vector<Sphere>& spheres, DensityVolume* volume = nullptr,
-                                float g = 1, SplatScratch* scratch = nullptr);
+                                float g = 1, SplatScratch* scratch = nullptr,
+                                const Box* box = nullptr, PackCounts* counts = nullptr);
 
 }  // namespace osao

@@ -19,7 +19,7 @@ endfunction()
 osao_test(unit_tests unit test_particle_file.cpp test_settings.cpp test_camera.cpp test_deck.cpp test_volume.cpp)
 osao_test(gl_tests gl test_render.cpp test_image_io.cpp test_tool.cpp test_ambient.cpp)
 
-osao_test(adaptor_tests adaptor test_api.cpp)
+osao_test(adaptor_tests adaptor test_api.cpp test_bad_particles.cpp)
 # The header-only C++ wrapper, linked as a simulation links it: libosao only.
 add_executable(cpp_wrapper_tests test_cpp_wrapper.cpp)
 target_link_libraries(cpp_wrapper_tests PRIVATE osao::osao GTest::gtest GTest::gtest_main)
@@ -51,7 +51,7 @@ if(OSAO_MPIEXEC)
   set(OSAO_MPI_OUT ${CMAKE_CURRENT_BINARY_DIR}/output/mpi)
   # Open MPI refuses root and more ranks than cores unless told.
   set(OSAO_MPI_FLAGS --allow-run-as-root --oversubscribe)
-  set(cases "1 slabs" "2 slabs" "3 slabs" "4 slabs" "4 empty" "4 one" "3 subbox")
+  set(cases "1 slabs" "2 slabs" "3 slabs" "4 slabs" "4 empty" "4 one" "3 subbox" "3 bad")
   foreach(case ${cases})
     separate_arguments(parts UNIX_COMMAND "${case}")
     list(GET parts 0 ranks)

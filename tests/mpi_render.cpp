@@ -5,6 +5,9 @@
 //   slabs: rank r holds the particles of the r-th slab in x (boundary particles included)
 //   empty: the same, but rank 1's slab goes to rank 0, so rank 1 holds none
 //   one:   every particle on the last rank
+//   bad:   slabs, and each rank adds a particle with a NaN coordinate and one far beyond the
+//          non-periodic z side: the picture is that of slabs, and the manifest counts one of
+//          each per rank (summed over the ranks)
 //   subbox: slabs, but each rank passes its own slab as the box (a caller's mistake): every
 //           rank must get OSAO_ERROR_ARGUMENT, and none may hang
 #include <mpi.h>
@@ -12,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <random>
 #include <string>
 #include <vector>
@@ -76,6 +80,10 @@ int main(int argc, char** argv) {
       for (int a = 0; a < 3; ++a) mine.xyz.push_back(all.xyz[3 * i + a]);
       mine.type.push_back(all.type[i]);
     }
+  if (mode == "bad") {
+    for (double v : {std::nan(""), 1.0, 1.0, 1.0, 1.0, 1000.0}) mine.xyz.push_back(v);
+    mine.type.insert(mine.type.end(), {1, 1});
+  }
   osao_particles p{};
   p.count = mine.type.size();
   p.real = OSAO_FLOAT64;
@@ -116,6 +124,18 @@ int main(int argc, char** argv) {
     failed = 1;
   }
   osao_finalize(c);
+  if (mode == "bad" && rank == 0) {
+    std::ifstream manifest(out + "/manifest.jsonl");
+    std::string line, last;
+    while (std::getline(manifest, line)) last = line;
+    const std::string n = std::to_string(size);
+    const std::string expected =
+        "\"skipped\":{\"nonfinite\":" + n + ",\"radius\":0,\"outside\":" + n + "}";
+    if (last.find(expected) == std::string::npos) {
+      std::fprintf(stderr, "manifest line without %s: %s\n", expected.c_str(), last.c_str());
+      failed = 1;
+    }
+  }
 
   // The reduced volume against the volume of all particles on one rank.
   osao::Settings settings;
@@ -131,6 +151,12 @@ int main(int argc, char** argv) {
   view.position_stride = 24;
   view.type = mine.type.data();
   pipeline.render(view, &box, &collectives);
+  const osao::PackCounts& n = pipeline.counts();
+  if (mode == "bad" && (n.nonfinite != size_t(size) || n.outside != size_t(size))) {
+    std::fprintf(stderr, "rank %d: counts %zu non-finite, %zu outside; expected %d each\n", rank,
+                 n.nonfinite, n.outside, size);
+    failed = 1;
+  }
   if (rank == 0) {
     osao::FramePipeline alone(settings);
     osao::ParticleView every = view;

@@ -1,6 +1,5 @@
 // The C API as a simulation uses it: schedule, zero-copy particle descriptions, the image
 // stream and its manifest, and the failure policy.
-#include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -16,6 +15,7 @@
 namespace {
 
 namespace fs = std::filesystem;
+using osao::test::pixels;
 
 struct Lattice {
   std::vector<double> xyz;  // AoS, stride 24
@@ -45,15 +45,6 @@ osao_context* start(const std::string& deck) {
   osao_status s = osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c);
   EXPECT_EQ(s, OSAO_OK) << osao_last_error(nullptr);
   return c;
-}
-
-std::vector<uint8_t> pixels(const fs::path& file) {
-  auto in = OIIO::ImageInput::open(file.string());
-  if (!in) return {};
-  const auto& spec = in->spec();
-  std::vector<uint8_t> px(size_t(spec.width) * spec.height * spec.nchannels);
-  in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT8, px.data());
-  return px;
 }
 
 std::vector<std::string> manifest_files(const fs::path& dir) {

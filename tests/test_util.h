@@ -1,9 +1,12 @@
 // Shared pieces of the tests: one renderer per process, and small image helpers.
 #pragma once
 
+#include <OpenImageIO/imageio.h>
+
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "frame.h"
 #include "sphere_renderer.h"
@@ -47,6 +50,16 @@ inline std::filesystem::path fresh_dir(const std::string& name) {
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
   return d;
+}
+
+// The 8-bit pixels of an image file (empty if it cannot be read).
+inline std::vector<uint8_t> pixels(const std::filesystem::path& file) {
+  auto in = OIIO::ImageInput::open(file.string());
+  if (!in) return {};
+  const auto& spec = in->spec();
+  std::vector<uint8_t> px(size_t(spec.width) * spec.height * spec.nchannels);
+  in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT8, px.data());
+  return px;
 }
 
 }  // namespace osao::test

@@ -100,9 +100,10 @@ std::string place_errors(const std::string &message, const std::string &deck_fil
   return out + message.substr(last);
 }
 
-void warning_callback(osao_status, const char *message, void *user)
+void warning_callback(osao_status status, const char *message, void *user)
 {
-  static_cast<FixOSAO *>(user)->osao_warning(message ? message : "");
+  // OSAO_OK: a warning about a frame that was written (particles left out), not a failure.
+  static_cast<FixOSAO *>(user)->osao_warning(message ? message : "", status != OSAO_OK);
 }
 
 double seconds_since(std::chrono::steady_clock::time_point t0)
@@ -314,8 +315,8 @@ void FixOSAO::post_run()
 
 /* ---------------------------------------------------------------------- */
 
-void FixOSAO::osao_warning(const std::string &message)
+void FixOSAO::osao_warning(const std::string &message, bool failed)
 {
-  frame_failed = true;
+  if (failed) frame_failed = true;
   if (comm->me == 0) error->warning(FLERR, "fix osao: " + message);
 }

@@ -38,8 +38,9 @@ class FixOSAO : public Fix {
   void end_of_step() override;
   void post_run() override;
 
-  // For osao's error callback: records a warning from osao (rank 0 prints it to LAMMPS).
-  void osao_warning(const std::string &message);
+  // For osao's error callback: records a warning from osao (rank 0 prints it to LAMMPS);
+  // `failed`: the frame was not written.
+  void osao_warning(const std::string &message, bool failed);
 
  private:
   void render();

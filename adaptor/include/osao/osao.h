@@ -92,7 +92,8 @@ OSAO_API const char* osao_last_error(const osao_context* context);
  * which write nothing). Valid until the next call on that context. */
 OSAO_API const char* osao_last_frame(const osao_context* context);
 
-/* Called with every error and warning as it happens (also those that `on_error warn` skips). */
+/* Called with every error and warning as it happens (also those that `on_error warn` skips).
+ * A warning about a frame that was written all the same (particles left out) has OSAO_OK. */
 typedef void (*osao_error_callback)(osao_status status, const char* message, void* user_data);
 OSAO_API osao_status osao_set_error_callback(osao_context* context, osao_error_callback callback,
                                              void* user_data);

@@ -1,0 +1,186 @@
+// Bad particle data through the C API: what is left out is counted, said once per frame (log
+// line and callback) and listed in the manifest, and the frame is still written, showing the
+// rest exactly as if the bad particles had not been there.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "osao/osao.h"
+#include "test_util.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using osao::test::pixels;
+
+// 6 x 6 x 6 particles in a box periodic in x and y, fixed in z, with per-particle radii.
+struct Crystal {
+  std::vector<double> xyz, radius;
+  std::vector<int32_t> type;
+  std::vector<uint8_t> mask;
+  osao_box box{{0, 0, 0}, {6, 6, 6}, {1, 1, 0}};
+  Crystal() {
+    for (int k = 0; k < 6; ++k)
+      for (int j = 0; j < 6; ++j)
+        for (int i = 0; i < 6; ++i) {
+          for (double v : {0.5 + i, 0.5 + j, 0.5 + k}) xyz.push_back(v);
+          type.push_back(1 + (i + j + k) % 2);
+          radius.push_back(0.45);
+        }
+    mask.assign(type.size(), 1);
+  }
+  osao_particles view() const {
+    osao_particles p{};
+    p.count = type.size();
+    p.real = OSAO_FLOAT64;
+    p.x = xyz.data(), p.y = xyz.data() + 1, p.z = xyz.data() + 2;
+    p.position_stride = 24;
+    p.type = type.data(), p.type_stride = 4;
+    p.radius = radius.data(), p.radius_stride = 8;
+    p.mask = mask.data(), p.mask_stride = 1;
+    return p;
+  }
+};
+
+struct Said {
+  std::vector<std::string> messages;
+  std::vector<osao_status> statuses;
+};
+
+void collect(osao_status status, const char* message, void* user) {
+  auto* s = static_cast<Said*>(user);
+  s->messages.push_back(message);
+  s->statuses.push_back(status);
+}
+
+osao_context* start(const fs::path& dir, Said& said) {
+  osao_context* c = nullptr;
+  std::string deck =
+      "size 96 64 log none every 1 view 60 30\noutput " + (dir / "f.*.png").string() + "\n";
+  EXPECT_EQ(osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c), OSAO_OK)
+      << osao_last_error(nullptr);
+  if (c) osao_set_error_callback(c, collect, &said);
+  return c;
+}
+
+std::vector<std::string> manifest_lines(const fs::path& dir) {
+  std::vector<std::string> lines;
+  std::ifstream in(dir / "manifest.jsonl");
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+TEST(BadParticles, SkippedCountedReportedAndTheRestDrawnAsWithoutThem) {
+  const double nan = std::nan(""), inf = HUGE_VAL;
+  Crystal bad;
+  // Each entry: particle index and what is wrong with it.
+  const std::vector<size_t> nonfinite = {3, 40, 77, 101}, radius = {5, 50, 90, 120, 150},
+                            outside = {7, 60};
+  bad.xyz[3 * 3 + 0] = nan;
+  bad.xyz[3 * 40 + 1] = inf;
+  bad.xyz[3 * 77 + 2] = -inf;
+  bad.xyz[3 * 101 + 0] = 1e31;  // beyond float range
+  bad.radius[5] = 0;
+  bad.radius[50] = -1;
+  bad.radius[90] = nan;
+  bad.radius[120] = inf;
+  bad.radius[150] = 7;       // larger than the whole box (longest edge 6)
+  bad.xyz[3 * 7 + 2] = 13;   // beyond the fixed z side by more than a box edge
+  bad.xyz[3 * 60 + 2] = -7;  // and below
+  // Not bad: slightly beyond the fixed side (as between LAMMPS reneighborings), and far beyond
+  // a periodic side: drawn, the latter wrapped back to where it was.
+  Crystal clean;
+  bad.xyz[3 * 200 + 2] = clean.xyz[3 * 200 + 2] = 6.3;
+  bad.xyz[3 * 30 + 0] += 6.0 * 1000;
+  bad.xyz[3 * 31 + 1] -= 6.0 * 77;
+  // The reference: the clean crystal with the bad particles masked out (masking is not counted).
+  for (const auto* list : {&nonfinite, &radius, &outside})
+    for (size_t i : *list) clean.mask[i] = 0;
+
+  fs::path d = osao::test::fresh_dir("bad_particles"), e = osao::test::fresh_dir("bad_clean");
+  Said said, quiet;
+  osao_context* c = start(d, said);
+  osao_context* reference = start(e, quiet);
+  ASSERT_TRUE(c && reference);
+  osao_particles p = bad.view(), q = clean.view();
+  EXPECT_EQ(osao_execute(c, 0, 0, &p, &bad.box), OSAO_OK);
+  EXPECT_EQ(osao_execute(c, 1, 0, &p, &bad.box), OSAO_OK);
+  EXPECT_EQ(osao_execute(reference, 0, 0, &q, &clean.box), OSAO_OK);
+  osao_finalize(c);
+  osao_finalize(reference);
+
+  // Once per frame, as a warning (OSAO_OK: the frame was written).
+  ASSERT_EQ(said.messages.size(), 2u);
+  EXPECT_EQ(said.statuses[0], OSAO_OK);
+  EXPECT_EQ(said.messages[0],
+            "step 0: skipped 11 particles: 4 with a NaN, infinite or huge (>= 1e30) coordinate, 5 "
+            "with a radius that is not positive, not finite or larger than the box, 2 beyond a "
+            "non-periodic box side by more than the box's longest edge");
+  EXPECT_EQ(said.messages[1].substr(0, 28), "step 1: skipped 11 particles");
+  EXPECT_TRUE(quiet.messages.empty());
+  auto lines = manifest_lines(d);
+  ASSERT_EQ(lines.size(), 2u);
+  EXPECT_NE(lines[0].find("\"particles\":216,\"skipped\":{\"nonfinite\":4,\"radius\":5,"
+                          "\"outside\":2},\"unknown_type\":0"),
+            std::string::npos)
+      << lines[0];
+  auto drawn = pixels(d / "f.000000000.png");
+  ASSERT_FALSE(drawn.empty());
+  EXPECT_EQ(drawn, pixels(e / "f.000000000.png"));
+}
+
+TEST(BadParticles, TypesBeyondTheColourTableAreGreyAndSaidOncePerRun) {
+  Crystal crystal;
+  crystal.type[0] = 5000;
+  crystal.type[1] = 0;
+  crystal.type[2] = -3;
+  fs::path d = osao::test::fresh_dir("bad_types");
+  Said said;
+  osao_context* c = start(d, said);
+  ASSERT_TRUE(c);
+  osao_particles p = crystal.view();
+  for (int step = 0; step < 3; ++step)
+    EXPECT_EQ(osao_execute(c, step, 0, &p, &crystal.box), OSAO_OK);
+  osao_finalize(c);
+  ASSERT_EQ(said.messages.size(), 1u);
+  EXPECT_EQ(said.messages[0],
+            "step 0: 3 particles have a type outside 1..1000 and are drawn grey with the default "
+            "radius (said once per run)");
+  auto lines = manifest_lines(d);
+  ASSERT_EQ(lines.size(), 3u);
+  for (const auto& line : lines) EXPECT_NE(line.find("\"unknown_type\":3"), std::string::npos);
+}
+
+TEST(BadParticles, NoParticlesGiveAnEmptyFrameNotAnError) {
+  fs::path d = osao::test::fresh_dir("bad_empty");
+  Said said;
+  osao_context* c = start(d, said);
+  ASSERT_TRUE(c);
+  osao_particles none{};
+  none.real = OSAO_FLOAT64;
+  Crystal crystal;
+  EXPECT_EQ(osao_execute(c, 0, 0, &none, &crystal.box), OSAO_OK);
+  EXPECT_EQ(osao_execute(c, 1, 0, &none, nullptr), OSAO_OK);  // no box and no particles
+  // Every particle left out: also an empty frame, with the count.
+  std::fill(crystal.radius.begin(), crystal.radius.end(), 0.0);
+  osao_particles p = crystal.view();
+  EXPECT_EQ(osao_execute(c, 2, 0, &p, nullptr), OSAO_OK);
+  osao_finalize(c);
+  ASSERT_EQ(said.messages.size(), 1u) << said.messages[0];
+  EXPECT_NE(said.messages[0].find("step 2: skipped 216 particles"), std::string::npos);
+  auto lines = manifest_lines(d);
+  ASSERT_EQ(lines.size(), 3u);
+  EXPECT_NE(lines[0].find("\"particles\":0,"), std::string::npos);
+  // Background only: the default background is black and no box outline is drawn.
+  for (const char* f : {"f.000000000.png", "f.000000001.png", "f.000000002.png"}) {
+    auto px = pixels(d / f);
+    ASSERT_FALSE(px.empty()) << f;
+    for (size_t i = 0; i < px.size(); i += 4) ASSERT_EQ(px[i] + px[i + 1] + px[i + 2], 0) << f;
+  }
+}
+
+}  // namespace
