@@ -3,6 +3,10 @@ project(osao VERSION 0.1.0 LANGUAGES C CXX)
 
 option(OSAO_BUILD_TESTS "Build the tests" ON)
 option(OSAO_BUILD_BENCH "Build the benchmarks" ON)
+# Checked builds (scripts/check): AddressSanitizer (with leak checks) and
+# UndefinedBehaviorSanitizer on everything; with OSAO_FUZZ, coverage for the libFuzzer targets.
+option(OSAO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(OSAO_FUZZ "Build the libFuzzer targets in tests/fuzz (clang)" OFF)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -12,6 +16,16 @@ set(CMAKE_CXX_VISIBILITY_PRESET hidden)
 set(CMAKE_VISIBILITY_INLINES_HIDDEN ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+if(OSAO_SANITIZE)
+  set(_sanitize -fsanitize=address,undefined -fno-sanitize-recover=undefined
+    -fno-omit-frame-pointer)
+  add_compile_options("$<$<COMPILE_LANGUAGE:C,CXX>:${_sanitize}>")
+  add_link_options("$<$<LINK_LANGUAGE:C,CXX>:-fsanitize=address,undefined>")
+endif()
+if(OSAO_FUZZ)
+  add_compile_options("$<$<COMPILE_LANGUAGE:CXX>:-fsanitize=fuzzer-no-link>")
 endif()
 
 include(GNUInstallDirs)
@@ -45,6 +59,9 @@ endif()
 
 if(OSAO_BUILD_TESTS)
   add_subdirectory(tests)
+endif()
+if(OSAO_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 if(OSAO_BUILD_BENCH)
   add_subdirectory(bench)

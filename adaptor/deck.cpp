@@ -29,7 +29,13 @@ std::vector<Token> tokenize_deck(const std::string& text, const std::string& sou
   size_t expanded = 0;  // bytes added by ${} so far: bounded like the deck itself
   int token_line = 0, token_column = 0;
   bool in_token = false, quoted = false;
+  // A byte-order mark, as some editors write at the start: not part of the first keyword.
+  if (text.compare(0, 3, "\xEF\xBB\xBF") == 0) i = 3;
   auto finish = [&]() {
+    if (current.size() > kMaxWordBytes)
+      throw DeckError(
+          where(token_line, token_column) + ": a word of " + std::to_string(current.size()) +
+          " bytes; values and file names are at most " + std::to_string(kMaxWordBytes) + " bytes");
     if (in_token) tokens.push_back({current, where(token_line, token_column)});
     current.clear();
     in_token = false;

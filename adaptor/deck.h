@@ -18,8 +18,10 @@ struct DeckError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Longest deck line accepted, and the deepest ${} expansion: hostile input cannot exhaust memory.
+// Longest deck accepted, and the most ${} expansion adds: hostile input cannot exhaust memory.
 constexpr size_t kMaxDeckBytes = 1 << 20;
+// Longest word (a value, a file name: PATH_MAX), so that messages quoting it stay readable.
+constexpr size_t kMaxWordBytes = 4096;
 
 // Splits deck text into tokens; `source` names it in messages ("run.deck", "deck text").
 // Throws DeckError ("run.deck:3:9: environment variable SCRATCH is not set").

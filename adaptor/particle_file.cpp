@@ -296,7 +296,9 @@ bool ParticleFileReader::next_dump(ParticleFrame& frame) {
     if (tok.size() != per_line) fail(expected + ", got " + quoted(line));
     for (size_t k = 0; k < per_line; ++k) {
       if (!parse_double(tok[k], v[k])) fail(expected + ", got " + quoted(tok[k]));
+      if (!std::isfinite(v[k])) fail(expected + ", finite, got " + quoted(tok[k]));
     }
+    if (v[1] < v[0]) fail(expected + " with hi >= lo, got " + quoted(line));
     frame.box.lo[a] = v[0];
     frame.box.hi[a] = v[1];
     if (triclinic) tilt[a] = v[2];

@@ -230,6 +230,9 @@ const std::map<std::string, Handler>& handlers() {
            c.fail("keyword 'output': the pattern '" + p +
                   "' needs exactly one '*', which becomes the step number (on a command line, "
                   "quote the pattern so that the shell does not expand the '*')");
+         if (p.find('/', p.find('*')) != std::string::npos)
+           c.fail("keyword 'output': the '*' of '" + p +
+                  "' is in a directory name; put it in the file name, like frames/img.*.png");
          s.output = p;
          s.output_where = c.where();
        }},
@@ -331,6 +334,8 @@ std::string nearest_word(const std::string& word, const std::vector<std::string>
   std::string best;
   size_t best_d = std::max<size_t>(2, word.size() / 3) + 1;
   for (const auto& k : known) {
+    // The distance is at least the difference in length: long garbage is not compared.
+    if (std::max(word.size(), k.size()) - std::min(word.size(), k.size()) >= best_d) continue;
     // Levenshtein distance, one row at a time.
     std::vector<size_t> row(k.size() + 1);
     for (size_t j = 0; j <= k.size(); ++j) row[j] = j;

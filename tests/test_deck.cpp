@@ -3,8 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <random>
+#include <sstream>
 
 #include "deck.h"
 #include "settings.h"
@@ -178,6 +181,56 @@ TEST(Deck, RandomGarbageIsRejectedCleanly) {
     } catch (const SettingsError&) {
     }
   }
+}
+
+// Each file of tests/decks/hostile starts with "# expect: MESSAGE": the whole error it must give.
+TEST(Deck, HostileDecksGetTheirMessage) {
+  int decks = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(OSAO_HOSTILE_DECKS)) {
+    std::ifstream in(entry.path(), std::ios::binary);
+    std::stringstream text;
+    text << in.rdbuf();
+    const std::string deck = text.str(), tag = "# expect: ";
+    ASSERT_EQ(deck.compare(0, tag.size(), tag), 0) << entry.path() << " has no expect line";
+    const std::string expected = deck.substr(tag.size(), deck.find('\n') - tag.size());
+    EXPECT_EQ(deck_error(deck, entry.path().filename().string()), expected) << entry.path();
+    ++decks;
+  }
+  EXPECT_GE(decks, 25);
+}
+
+// The hostile decks too big to keep in the repository.
+TEST(Deck, HugeDecksAreRefusedQuickly) {
+  // A 1 MB line: one word, refused by its length (not compared with every keyword).
+  EXPECT_EQ(deck_error(std::string(kMaxDeckBytes - 1, 'z') + "\n"),
+            "run.deck:1:1: a word of 1048575 bytes; values and file names are at most 4096 bytes");
+  EXPECT_EQ(deck_error("output \"" + std::string(5000, 'd') + "/a.*.png\"\n"),
+            "run.deck:1:8: a word of 5008 bytes; values and file names are at most 4096 bytes");
+  EXPECT_EQ(deck_error(std::string(kMaxDeckBytes + 1, '\n')),
+            "run.deck: the deck is 1048577 bytes; at most 1048576 are accepted");
+  // 100 000 settings on 100 000 lines: accepted, the last one wins.
+  std::string many;
+  for (int k = 0; k < 100000; ++k) many += "zoom " + std::to_string(1 + k % 7) + "\n";
+  EXPECT_EQ(parse_deck(many).view.zoom, 1 + 99999 % 7);
+  // ${} values are bounded in total, as the deck is.
+  setenv("OSAO_TEST_4000", std::string(4000, 'v').c_str(), 1);
+  std::string expansions;
+  for (int k = 0; k < 300; ++k) expansions += "log ${OSAO_TEST_4000}\n";
+  EXPECT_EQ(deck_error(expansions), "run.deck:263:5: ${} values add up to more than 1048576 bytes");
+  // A value holding ${NAME} is taken literally: no nesting, no loop.
+  setenv("OSAO_TEST_SELF", "${OSAO_TEST_SELF}", 1);
+  EXPECT_EQ(tokenize_deck("log ${OSAO_TEST_SELF}", "a.deck")[1].text, "${OSAO_TEST_SELF}");
+  std::string deep;
+  for (int k = 0; k < 100000; ++k) deep += "${";
+  EXPECT_EQ(deck_error("log " + deep + "\n"),
+            "run.deck:1:5: '${' must be followed by a variable name and '}', like ${HOME}");
+}
+
+TEST(Deck, ByteOrderMarkAndOutputPathsAreTakenAsWritten) {
+  EXPECT_EQ(parse_deck("\xEF\xBB\xBFsize 64 48\n").height, 48);
+  // `..` is a path like any other; `%n` is not a format (nothing is printf-ed with it).
+  Settings s = parse_deck("output ../frames/%n%s.*.png\n");
+  EXPECT_EQ(output_name(output_pattern(s), 7), "../frames/%n%s.000000007.png");
 }
 
 }  // namespace

@@ -380,6 +380,21 @@ TEST(LammpsDumpErrors, BadCountsAndMissingItems) {
                      "expected a boundary flag");
 }
 
+TEST(LammpsDumpErrors, BoxBoundsMustBeFiniteAndOrdered) {
+  expect_parse_error(
+      "nanbox.dump",
+      dump_header(0, 0, "id type x y z", "ITEM: BOX BOUNDS pp pp pp\n0 10\nnan 10\n0 10\n"), 7,
+      "expected 2 numbers (ylo yhi), finite, got 'nan'");
+  expect_parse_error(
+      "infbox.dump",
+      dump_header(0, 0, "id type x y z", "ITEM: BOX BOUNDS pp pp pp\n0 10\n0 10\n-inf 10\n"), 8,
+      "expected 2 numbers (zlo zhi), finite, got '-inf'");
+  expect_parse_error(
+      "backwards.dump",
+      dump_header(0, 0, "id type x y z", "ITEM: BOX BOUNDS pp pp pp\n10 0\n0 10\n0 10\n"), 6,
+      "expected 2 numbers (xlo xhi) with hi >= lo, got '10 0'");
+}
+
 TEST(ParticleFileErrors, EmptyFile) {
   expect_parse_error("empty.dump", "", 1, "no frames");
   expect_parse_error("blank.xyz", "\n\n  \n", 3, "no frames");

@@ -56,6 +56,32 @@ TEST(Tool, RendersEveryFrameOfADump) {
   EXPECT_NE(r.output.find("step 200: 27 particles"), std::string::npos) << r.output;
 }
 
+TEST(Tool, BadParticlesAreSkippedAndSaidPerFrame) {
+  fs::path d = test::fresh_dir("tool_bad_particles");
+  {
+    std::ofstream f(d / "bad.dump");
+    for (int s = 0; s < 2; ++s) {
+      f << "ITEM: TIMESTEP\n" << s << "\nITEM: NUMBER OF ATOMS\n4\n";
+      f << "ITEM: BOX BOUNDS pp pp ff\n0 3\n0 3\n0 3\nITEM: ATOMS id type x y z radius\n";
+      f << "1 1 1 1 1 0.5\n2 1 nan 1 1 0.5\n3 2000 2 2 2 -1\n4 2000 2 1 2 0.5\n";
+    }
+  }
+  ToolRun r = run_tool(
+      "", (d / "bad.dump").string() + " size 64 64 output '" + (d / "f.*.png").string() + "'");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(d / "f.000000001.png"));
+  const std::string said = (d / "bad.dump").string() +
+                           " step 1: skipped 2 particles: 1 with a NaN, infinite or huge (>= "
+                           "1e30) coordinate, 1 with a radius that is not positive";
+  EXPECT_NE(r.output.find(said), std::string::npos) << r.output;
+  // The unknown type: once, at step 0.
+  EXPECT_NE(r.output.find("step 0: skipped 2 particles"), std::string::npos) << r.output;
+  const std::string unknown = "1 particles have a type outside 1..1000";
+  size_t first = r.output.find(unknown);
+  EXPECT_NE(first, std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("type outside", first + unknown.size()), std::string::npos) << r.output;
+}
+
 TEST(Tool, ExrCarriesTheAmbientAndDepthChannels) {
   fs::path d = test::fresh_dir("tool_exr");
   write_dump(d / "a.dump", 1);

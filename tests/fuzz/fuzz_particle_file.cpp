@@ -1,0 +1,50 @@
+// libFuzzer target: bytes as a particle file (LAMMPS dump or XYZ) through the reader, then every
+// frame read through the pack pass with its box (wrap, skip, splat). Any outcome but a
+// ParseError (a crash, a hang, another exception, undefined behaviour under the sanitizers) is a
+// bug.
+#include <unistd.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "particle_file.h"
+#include "particles.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  // The reader takes a path: one scratch file per process, rewritten for each input.
+  static const std::string path = "/tmp/osao-fuzz-" + std::to_string(getpid()) + ".dump";
+  FILE* f = std::fopen(path.c_str(), "wb");
+  if (!f) return 0;
+  std::fwrite(data, 1, size, f);
+  std::fclose(f);
+  try {
+    osao::ParticleFileReader reader(path);
+    osao::ParticleFrame frame;
+    std::vector<osao::Sphere> spheres;
+    osao::DensityVolume volume;
+    while (reader.next(frame)) {
+      osao::ParticleView view;
+      view.count = frame.count();
+      view.x = frame.position.data();
+      view.y = frame.position.data() + 1;
+      view.z = frame.position.data() + 2;
+      view.position_stride = 3 * sizeof(double);
+      view.type = frame.type.data();
+      if (!frame.radius.empty()) view.radius = frame.radius.data(), view.radius_stride = 8;
+      const osao::Box* box = frame.has_box ? &frame.box : nullptr;
+      osao::PackCounts counts;
+      osao::Bounds bounds =
+          osao::pack_spheres(view, osao::Appearance{}, spheres, nullptr, 1, nullptr, box, &counts);
+      // The volume over the box (or the bounds), as the frame pipeline builds it.
+      osao::Box domain = box ? *box : osao::Box{};
+      if (!box && !bounds.empty()) domain.lo = bounds.lo, domain.hi = bounds.hi;
+      volume.grid = osao::make_volume_grid(domain, 0.5);
+      osao::pack_spheres(view, osao::Appearance{}, spheres, &volume, 1, nullptr, box);
+    }
+  } catch (const osao::ParseError&) {
+  }
+  return 0;
+}
