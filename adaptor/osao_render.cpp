@@ -84,18 +84,7 @@ int main(int argc, char** argv) {
       if (!dir.empty()) std::filesystem::create_directories(dir);
       osao::ParticleFileReader reader(file);
       while (reader.next(frame)) {
-        osao::ParticleView view;
-        view.count = frame.count();
-        view.real = osao::Real::f64;
-        view.x = frame.position.data();
-        view.y = frame.position.data() + 1;
-        view.z = frame.position.data() + 2;
-        view.position_stride = 3 * sizeof(double);
-        view.type = frame.type.data();
-        if (!frame.radius.empty()) {
-          view.radius = frame.radius.data();
-          view.radius_stride = sizeof(double);
-        }
+        const osao::ParticleView view = osao::particle_view(frame);
         const osao::FrameImage& image = pipeline.render(view, frame.has_box ? &frame.box : nullptr);
         auto t1 = Clock::now();
         std::string name = osao::output_name(pattern, frame.step);

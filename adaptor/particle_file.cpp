@@ -139,6 +139,20 @@ void clear_frame(ParticleFrame& f) {
 
 }  // namespace
 
+ParticleView particle_view(const ParticleFrame& frame) {
+  ParticleView view;
+  view.count = frame.count();
+  view.real = Real::f64;
+  view.position_stride = 3 * sizeof(double);
+  if (view.count == 0) return view;
+  view.x = frame.position.data();
+  view.y = frame.position.data() + 1;
+  view.z = frame.position.data() + 2;
+  view.type = frame.type.data();
+  if (!frame.radius.empty()) view.radius = frame.radius.data(), view.radius_stride = sizeof(double);
+  return view;
+}
+
 ParticleFormat detect_particle_format(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ParseError(path + ": cannot open file");

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "particles.h"
 #include "scene.h"
 
 namespace osao {
@@ -29,6 +30,9 @@ struct ParticleFrame {
 
   size_t count() const { return type.size(); }
 };
+
+// The frame's arrays as the renderer reads them (no pointer into an empty frame).
+ParticleView particle_view(const ParticleFrame& frame);
 
 enum class ParticleFormat { lammps_dump, xyz };
 

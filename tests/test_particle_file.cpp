@@ -285,6 +285,12 @@ TEST(LammpsDump, ZeroAtoms) {
   ASSERT_EQ(frames.size(), 1u);
   EXPECT_EQ(frames[0].count(), 0u);
   EXPECT_EQ(frames[0].step, 9);
+  // An empty frame for the renderer: no pointer into the empty arrays (found by the fuzzer).
+  osao::ParticleView view = osao::particle_view(frames[0]);
+  EXPECT_EQ(view.count, 0u);
+  EXPECT_EQ(view.y, nullptr);
+  std::vector<osao::Sphere> spheres;
+  EXPECT_TRUE(osao::pack_spheres(view, osao::Appearance{}, spheres).empty());
 }
 
 // Line numbers below: a dump_header occupies lines 1-9 (ATOMS is line 9), atoms start at 10.

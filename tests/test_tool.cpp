@@ -21,7 +21,10 @@ struct ToolRun {
 };
 
 ToolRun run_tool(const std::string& env, const std::string& args) {
-  std::string log = test::output_path("tool.log");
+  // One log per test: ctest -j runs them side by side.
+  std::string log =
+      test::output_path(std::string("tool.") +
+                        ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".log");
   std::string command = env + " " OSAO_RENDER_TOOL " " + args + " > " + log + " 2>&1 </dev/null";
   int rc = std::system(command.c_str());
   std::ifstream in(log);
@@ -65,11 +68,15 @@ TEST(Tool, BadParticlesAreSkippedAndSaidPerFrame) {
       f << "ITEM: BOX BOUNDS pp pp ff\n0 3\n0 3\n0 3\nITEM: ATOMS id type x y z radius\n";
       f << "1 1 1 1 1 0.5\n2 1 nan 1 1 0.5\n3 2000 2 2 2 -1\n4 2000 2 1 2 0.5\n";
     }
+    // And a frame without particles: an empty picture.
+    f << "ITEM: TIMESTEP\n2\nITEM: NUMBER OF ATOMS\n0\nITEM: BOX BOUNDS pp pp ff\n0 3\n0 3\n0 "
+         "3\nITEM: ATOMS id type x y z radius\n";
   }
   ToolRun r = run_tool(
       "", (d / "bad.dump").string() + " size 64 64 output '" + (d / "f.*.png").string() + "'");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_TRUE(fs::exists(d / "f.000000001.png"));
+  EXPECT_TRUE(fs::exists(d / "f.000000002.png"));
   const std::string said = (d / "bad.dump").string() +
                            " step 1: skipped 2 particles: 1 with a NaN, infinite or huge (>= "
                            "1e30) coordinate, 1 with a radius that is not positive";

@@ -26,14 +26,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     std::vector<osao::Sphere> spheres;
     osao::DensityVolume volume;
     while (reader.next(frame)) {
-      osao::ParticleView view;
-      view.count = frame.count();
-      view.x = frame.position.data();
-      view.y = frame.position.data() + 1;
-      view.z = frame.position.data() + 2;
-      view.position_stride = 3 * sizeof(double);
-      view.type = frame.type.data();
-      if (!frame.radius.empty()) view.radius = frame.radius.data(), view.radius_stride = 8;
+      const osao::ParticleView view = osao::particle_view(frame);
       const osao::Box* box = frame.has_box ? &frame.box : nullptr;
       osao::PackCounts counts;
       osao::Bounds bounds =
