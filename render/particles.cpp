@@ -256,9 +256,10 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
 
 double largest_radius(const Box* box) {
   // A sphere larger than the whole box is a unit or column mistake; 1e30 keeps floats finite.
-  if (!box || box->empty()) return 1e30;
+  constexpr double kFloatRange = 1e30;
+  if (!box || box->empty()) return kFloatRange;
   auto e = box->extent();
-  return std::max({e[0], e[1], e[2]});
+  return std::min(std::max({e[0], e[1], e[2]}), kFloatRange);
 }
 
 Bounds pack_spheres(const ParticleView& p, const Appearance& a, std::vector<Sphere>& spheres,

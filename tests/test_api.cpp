@@ -29,15 +29,7 @@ struct Lattice {
           type.push_back(1 + (i + j + k) % 2);
         }
   }
-  osao_particles view() const {
-    osao_particles p{};
-    p.count = type.size();
-    p.real = OSAO_FLOAT64;
-    p.x = xyz.data(), p.y = xyz.data() + 1, p.z = xyz.data() + 2;
-    p.position_stride = 24;
-    p.type = type.data(), p.type_stride = 4;
-    return p;
-  }
+  osao_particles view() const { return osao::test::particles_of(xyz, type); }
 };
 
 osao_context* start(const std::string& deck) {

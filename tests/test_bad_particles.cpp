@@ -34,12 +34,7 @@ struct Crystal {
     mask.assign(type.size(), 1);
   }
   osao_particles view() const {
-    osao_particles p{};
-    p.count = type.size();
-    p.real = OSAO_FLOAT64;
-    p.x = xyz.data(), p.y = xyz.data() + 1, p.z = xyz.data() + 2;
-    p.position_stride = 24;
-    p.type = type.data(), p.type_stride = 4;
+    osao_particles p = osao::test::particles_of(xyz, type);
     p.radius = radius.data(), p.radius_stride = 8;
     p.mask = mask.data(), p.mask_stride = 1;
     return p;

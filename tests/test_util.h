@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "frame.h"
+#include "osao/osao.h"
 #include "sphere_renderer.h"
 
 namespace osao::test {
@@ -50,6 +51,18 @@ inline std::filesystem::path fresh_dir(const std::string& name) {
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
   return d;
+}
+
+// Particles for osao_execute: AoS positions x[i][3] (stride 24) and their types.
+inline osao_particles particles_of(const std::vector<double>& xyz,
+                                   const std::vector<int32_t>& type) {
+  osao_particles p{};
+  p.count = type.size();
+  p.real = OSAO_FLOAT64;
+  p.x = xyz.data(), p.y = xyz.data() + 1, p.z = xyz.data() + 2;
+  p.position_stride = 24;
+  p.type = type.data(), p.type_stride = 4;
+  return p;
 }
 
 // The 8-bit pixels of an image file (empty if it cannot be read).
