@@ -90,7 +90,8 @@ struct osao_context {
     last_error = message;
     say(status, message);
   }
-  // A warning: the frame was written all the same. The callback (with OSAO_OK) and the log.
+  // The callback with `status`, and one line in the log on rank 0; warnings about a frame that
+  // was written all the same come with OSAO_OK and leave last_error alone.
   void say(osao_status status, const std::string& message) {
     if (callback) callback(status, message.c_str(), user_data);
     if (rank == 0) {
