@@ -31,10 +31,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       osao::PackCounts counts;
       osao::Bounds bounds =
           osao::pack_spheres(view, osao::Appearance{}, spheres, nullptr, 1, nullptr, box, &counts);
-      // The volume over the box (or the bounds), as the frame pipeline builds it.
+      // The volume over the box (or the bounds), as the frame pipeline builds it; few voxels, so
+      // that the time goes to the reader.
       osao::Box domain = box ? *box : osao::Box{};
       if (!box && !bounds.empty()) domain.lo = bounds.lo, domain.hi = bounds.hi;
-      volume.grid = osao::make_volume_grid(domain, 0.5);
+      volume.grid = osao::make_volume_grid(domain, 0.5, {12, 12, 12});
       osao::pack_spheres(view, osao::Appearance{}, spheres, &volume, 1, nullptr, box);
     }
   } catch (const osao::ParseError&) {
