@@ -93,9 +93,16 @@ struct osao_context {
   osao_error_callback callback = nullptr;
   void* user_data = nullptr;
 
+  bool unknown_types_said = false;  // the warning about types beyond the colour table, once
+
   // Records an error: last_error, the callback, and one line in the log on rank 0.
   void report(osao_status status, const std::string& message) {
     last_error = message;
+    say(status, message);
+  }
+  // The callback with `status`, and one line in the log on rank 0; warnings about a frame that
+  // was written all the same come with OSAO_OK and leave last_error alone.
+  void say(osao_status status, const std::string& message) {
     if (callback) callback(status, message.c_str(), user_data);
     if (rank == 0) {
       FILE* out = log ? log : stderr;
@@ -272,7 +279,7 @@ osao::ParticleView view_of(const osao_particles& p, const osao::Settings& s) {
   }
   if (s.appearance.color_by_scalar && !p.scalar && p.count > 0)
     throw Failure{OSAO_ERROR_ARGUMENT,
-                  "the deck says `color_by scalar` but osao_particles.scalar is NULL"};
+                  "the deck says `color_by " + s.color_by + "` but osao_particles.scalar is NULL"};
   v.x = p.x, v.y = p.y, v.z = p.z;
   v.position_stride = p.position_stride;
   v.type = p.type, v.type_stride = p.type_stride;
@@ -403,6 +410,11 @@ void render_frame(osao_context& c, int64_t step, double time, const osao_particl
     throw Failure{s == OSAO_OK ? OSAO_ERROR_MPI : s, at + w};
   }
   settle();
+  // Every rank holds the global counts: each calls its callback, rank 0 writes the line.
+  const osao::PackCounts& n = c.pipeline->counts();
+  std::string left_out = osao::left_out_message(n, !c.unknown_types_said);
+  c.unknown_types_said |= n.unknown_type > 0;
+  if (!left_out.empty()) c.say(OSAO_OK, at + left_out);
   // The volume does not depend on the camera: it is paid once, in the first view's line.
   const auto& t = c.pipeline->times();
   double volume_ms = t.pack + t.gpu.volume;
@@ -435,10 +447,13 @@ void render_frame(osao_context& c, int64_t step, double time, const osao_particl
           line.precision(9);
           line << "{\"step\":" << step << ",\"time\":" << time;
           if (!camera.name.empty()) line << ",\"view\":\"" << camera.name << '"';
+          const osao::PackCounts& n = c.pipeline->counts();  // global: summed over the ranks
           line << ",\"file\":\"" << json_escape(fs::path(name).filename().string())
-               << "\",\"particles\":" << c.global_count << ",\"ms\":{\"volume\":" << volume_ms
-               << ",\"draw\":" << draw_ms << ",\"composite\":" << composite_ms
-               << ",\"write\":" << write_ms << "}}\n";
+               << "\",\"particles\":" << c.global_count
+               << ",\"skipped\":{\"nonfinite\":" << n.nonfinite << ",\"radius\":" << n.radius
+               << ",\"outside\":" << n.outside << "},\"unknown_type\":" << n.unknown_type
+               << ",\"ms\":{\"volume\":" << volume_ms << ",\"draw\":" << draw_ms
+               << ",\"composite\":" << composite_ms << ",\"write\":" << write_ms << "}}\n";
           try {
             osao::append_line(c.manifest_path, line.str());
           } catch (...) {

@@ -92,6 +92,7 @@ int main(int argc, char** argv) {
                                             settings.height);
     }
     osao::ParticleFrame frame;
+    bool unknown_types_said = false;
     for (const auto& file : files) {
       std::string pattern = settings.output;
       if (pattern.empty()) pattern = std::filesystem::path(file).stem().string() + ".*.png";
@@ -99,19 +100,14 @@ int main(int argc, char** argv) {
       if (!dir.empty()) std::filesystem::create_directories(dir);
       osao::ParticleFileReader reader(file);
       while (reader.next(frame)) {
-        osao::ParticleView view;
-        view.count = frame.count();
-        view.real = osao::Real::f64;
-        view.x = frame.position.data();
-        view.y = frame.position.data() + 1;
-        view.z = frame.position.data() + 2;
-        view.position_stride = 3 * sizeof(double);
-        view.type = frame.type.data();
-        if (!frame.radius.empty()) {
-          view.radius = frame.radius.data();
-          view.radius_stride = sizeof(double);
-        }
+        const osao::ParticleView view = osao::particle_view(frame);
         pipeline.prepare(view, frame.has_box ? &frame.box : nullptr);
+        const auto& n = pipeline.counts();
+        std::string left_out = osao::left_out_message(n, !unknown_types_said);
+        unknown_types_said |= n.unknown_type > 0;
+        if (!left_out.empty())
+          std::fprintf(stderr, "osao-render: %s step %lld: %s\n", file.c_str(),
+                       (long long)frame.step, left_out.c_str());
         for (size_t k = 0; k < cameras.size(); ++k) {
           const osao::NamedView& camera = cameras[k];
           const osao::FrameImage& image = pipeline.draw(camera.view);

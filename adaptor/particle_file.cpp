@@ -139,6 +139,20 @@ void clear_frame(ParticleFrame& f) {
 
 }  // namespace
 
+ParticleView particle_view(const ParticleFrame& frame) {
+  ParticleView view;
+  view.count = frame.count();
+  view.real = Real::f64;
+  view.position_stride = 3 * sizeof(double);
+  if (view.count == 0) return view;
+  view.x = frame.position.data();
+  view.y = frame.position.data() + 1;
+  view.z = frame.position.data() + 2;
+  view.type = frame.type.data();
+  if (!frame.radius.empty()) view.radius = frame.radius.data(), view.radius_stride = sizeof(double);
+  return view;
+}
+
 ParticleFormat detect_particle_format(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ParseError(path + ": cannot open file");
@@ -296,7 +310,9 @@ bool ParticleFileReader::next_dump(ParticleFrame& frame) {
     if (tok.size() != per_line) fail(expected + ", got " + quoted(line));
     for (size_t k = 0; k < per_line; ++k) {
       if (!parse_double(tok[k], v[k])) fail(expected + ", got " + quoted(tok[k]));
+      if (!std::isfinite(v[k])) fail(expected + ", finite, got " + quoted(tok[k]));
     }
+    if (v[1] < v[0]) fail(expected + " with hi >= lo, got " + quoted(line));
     frame.box.lo[a] = v[0];
     frame.box.hi[a] = v[1];
     if (triclinic) tilt[a] = v[2];

@@ -17,9 +17,11 @@ function(osao_test name label)
 endfunction()
 
 osao_test(unit_tests unit test_particle_file.cpp test_settings.cpp test_camera.cpp test_deck.cpp test_volume.cpp)
+target_compile_definitions(unit_tests PRIVATE OSAO_HOSTILE_DECKS="${CMAKE_CURRENT_SOURCE_DIR}/decks/hostile")
 osao_test(gl_tests gl test_render.cpp test_image_io.cpp test_tool.cpp test_ambient.cpp)
 
-osao_test(adaptor_tests adaptor test_api.cpp test_faults.cpp test_stream.cpp)
+osao_test(adaptor_tests adaptor test_api.cpp test_bad_particles.cpp test_faults.cpp
+  test_stream.cpp)
 if(TARGET md_argon)
   # The faults tests run the MD example as a simulation a user runs.
   target_compile_definitions(adaptor_tests PRIVATE OSAO_MD_ARGON="$<TARGET_FILE:md_argon>")
@@ -56,7 +58,7 @@ if(OSAO_MPIEXEC)
   # Open MPI refuses root and more ranks than cores unless told.
   set(OSAO_MPI_FLAGS --allow-run-as-root --oversubscribe)
   set(cases "1 slabs" "2 slabs" "3 slabs" "4 slabs" "4 empty" "4 one" "3 subbox"
-    "4 fail-context" "4 fail-volume" "4 fail-draw" "3 vanish")
+    "4 fail-context" "4 fail-volume" "4 fail-draw" "3 vanish" "3 bad")
   foreach(case ${cases})
     separate_arguments(parts UNIX_COMMAND "${case}")
     list(GET parts 0 ranks)

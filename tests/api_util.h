@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "osao/osao.h"
+#include "test_util.h"  // pixels, particles_of
 
 namespace osao::test {
 
@@ -65,16 +66,6 @@ inline osao_context* start(const std::string& deck) {
   osao_status s = osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c);
   EXPECT_EQ(s, OSAO_OK) << osao_last_error(nullptr);
   return c;
-}
-
-// The pixels of an image file (empty if it cannot be read).
-inline std::vector<uint8_t> pixels(const std::filesystem::path& file) {
-  auto in = OIIO::ImageInput::open(file.string());
-  if (!in) return {};
-  const auto& spec = in->spec();
-  std::vector<uint8_t> px(size_t(spec.width) * spec.height * spec.nchannels);
-  in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT8, px.data());
-  return px;
 }
 
 // The files the manifest lists, in order.

@@ -1,6 +1,5 @@
 // The C API as a simulation uses it: schedule, zero-copy particle descriptions, the image
 // stream and its manifest, and the failure policy.
-#include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -17,6 +16,7 @@
 namespace {
 
 namespace fs = std::filesystem;
+using osao::test::pixels;
 
 using osao::test::Lattice;
 using osao::test::manifest_files;

@@ -285,6 +285,12 @@ TEST(LammpsDump, ZeroAtoms) {
   ASSERT_EQ(frames.size(), 1u);
   EXPECT_EQ(frames[0].count(), 0u);
   EXPECT_EQ(frames[0].step, 9);
+  // An empty frame for the renderer: no pointer into the empty arrays (found by the fuzzer).
+  osao::ParticleView view = osao::particle_view(frames[0]);
+  EXPECT_EQ(view.count, 0u);
+  EXPECT_EQ(view.y, nullptr);
+  std::vector<osao::Sphere> spheres;
+  EXPECT_TRUE(osao::pack_spheres(view, osao::Appearance{}, spheres).empty());
 }
 
 // Line numbers below: a dump_header occupies lines 1-9 (ATOMS is line 9), atoms start at 10.
@@ -378,6 +384,21 @@ TEST(LammpsDumpErrors, BadCountsAndMissingItems) {
   expect_parse_error("flags.dump",
                      dump_header(0, 0, "id type x y z", "ITEM: BOX BOUNDS pp xx pp\n"), 5,
                      "expected a boundary flag");
+}
+
+TEST(LammpsDumpErrors, BoxBoundsMustBeFiniteAndOrdered) {
+  expect_parse_error(
+      "nanbox.dump",
+      dump_header(0, 0, "id type x y z", "ITEM: BOX BOUNDS pp pp pp\n0 10\nnan 10\n0 10\n"), 7,
+      "expected 2 numbers (ylo yhi), finite, got 'nan'");
+  expect_parse_error(
+      "infbox.dump",
+      dump_header(0, 0, "id type x y z", "ITEM: BOX BOUNDS pp pp pp\n0 10\n0 10\n-inf 10\n"), 8,
+      "expected 2 numbers (zlo zhi), finite, got '-inf'");
+  expect_parse_error(
+      "backwards.dump",
+      dump_header(0, 0, "id type x y z", "ITEM: BOX BOUNDS pp pp pp\n10 0\n0 10\n0 10\n"), 6,
+      "expected 2 numbers (xlo xhi) with hi >= lo, got '10 0'");
 }
 
 TEST(ParticleFileErrors, EmptyFile) {
