@@ -30,7 +30,9 @@ const char* const kUsage =
     "    ao fragment|vertex|off | strength S | offset VOXELS | volume auto|NX NY NZ\n"
     "    volume_gen cpu|gpu | shade lit|color|ao | ao_channel yes|no (AO channel in .exr)\n"
     "    views NAME THETA PHI ... | views orbit K   several cameras, one file each\n"
-    "    movie FILE fps N [view NAME]   also encode the frames with ffmpeg (output none: only)\n";
+    "    movie FILE fps N [view NAME]   also encode the frames with ffmpeg (output none: only)\n"
+    "    color_by COLUMN MAP MIN MAX     colour by a dump column (c_pe, vx, ...): viridis,\n"
+    "                          plasma, coolwarm or grey from MIN to MAX\n";
 
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t) {
@@ -98,7 +100,7 @@ int main(int argc, char** argv) {
       if (pattern.empty()) pattern = std::filesystem::path(file).stem().string() + ".*.png";
       auto dir = std::filesystem::path(pattern).parent_path();
       if (!dir.empty()) std::filesystem::create_directories(dir);
-      osao::ParticleFileReader reader(file);
+      osao::ParticleFileReader reader(file, settings.color_by);
       while (reader.next(frame)) {
         const osao::ParticleView view = osao::particle_view(frame);
         pipeline.prepare(view, frame.has_box ? &frame.box : nullptr);

@@ -133,6 +133,7 @@ void clear_frame(ParticleFrame& f) {
   f.position.clear();
   f.type.clear();
   f.radius.clear();
+  f.scalar.clear();
   f.box = Box{};
   f.has_box = false;
 }
@@ -150,6 +151,7 @@ ParticleView particle_view(const ParticleFrame& frame) {
   view.z = frame.position.data() + 2;
   view.type = frame.type.data();
   if (!frame.radius.empty()) view.radius = frame.radius.data(), view.radius_stride = sizeof(double);
+  if (!frame.scalar.empty()) view.scalar = frame.scalar.data(), view.scalar_stride = sizeof(double);
   return view;
 }
 
@@ -190,8 +192,12 @@ ParticleFormat detect_particle_format(const std::string& path) {
                    ": no frames (the file is empty)");
 }
 
-ParticleFileReader::ParticleFileReader(const std::string& path) : path_(path) {
+ParticleFileReader::ParticleFileReader(const std::string& path, const std::string& scalar_column)
+    : path_(path), scalar_column_(scalar_column) {
   format_ = detect_particle_format(path);
+  if (format_ == ParticleFormat::xyz && !scalar_column_.empty())
+    throw ParseError(path + ": `color_by " + scalar_column_ +
+                     "` reads a column of a LAMMPS dump; XYZ files have none to colour by");
   in_.open(path, std::ios::binary);
   if (!in_) throw ParseError(path + ": cannot open file");
 }
@@ -385,11 +391,18 @@ bool ParticleFileReader::next_dump(ParticleFrame& frame) {
     has_radius = true;
   }
 
+  // The `color_by` column: any column, positions and types included.
+  const int scalar_at = scalar_column_.empty() ? -1 : find(scalar_column_.c_str());
+  if (!scalar_column_.empty() && scalar_at < 0)
+    fail("`color_by " + scalar_column_ + "` needs a column '" + scalar_column_ +
+         "', and this dump has " + join(names) + "; dump it, or colour by one of those");
+
   const size_t n = size_t(count);
   const size_t reserve = std::min(n, kMaxReserve);
   frame.position.reserve(3 * reserve);
   frame.type.reserve(reserve);
   if (has_radius) frame.radius.reserve(reserve);
+  if (scalar_at >= 0) frame.scalar.reserve(reserve);
   size_t ncols = names.size();
   std::string expected_cols = std::to_string(ncols) + " columns (" + join(names) + ")";
 
@@ -447,6 +460,13 @@ bool ParticleFileReader::next_dump(ParticleFrame& frame) {
           if (role[c] == Column::diameter) r *= 0.5;
           break;
       }
+    }
+    if (scalar_at >= 0) {
+      double v;
+      if (!parse_double(tok[scalar_at], v))
+        fail("expected a number for " + names[scalar_at] + " (color_by), got " +
+             quoted(tok[scalar_at]));
+      frame.scalar.push_back(v);
     }
     if (scaled) {
       const double xs = p[0], ys = p[1], zs = p[2];

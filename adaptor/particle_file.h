@@ -25,6 +25,7 @@ struct ParticleFrame {
   std::vector<double> position;  // 3 per particle, x y z
   std::vector<int32_t> type;     // 1 per particle, LAMMPS atom type (>= 1)
   std::vector<double> radius;    // empty, or 1 per particle (from a radius or diameter column)
+  std::vector<double> scalar;    // empty, or 1 per particle: the reader's scalar column
   Box box;                       // the dump's box; for XYZ the particle bounds, not periodic
   bool has_box = false;          // true for dumps (and extended XYZ with a Lattice)
 
@@ -44,7 +45,9 @@ ParticleFormat detect_particle_format(const std::string& path);
 class ParticleFileReader {
  public:
   // Opens the file (ParseError if it cannot be opened) and detects its format.
-  explicit ParticleFileReader(const std::string& path);
+  // `scalar_column`: a dump column to read into ParticleFrame::scalar (`color_by NAME`); a dump
+  // without it, and XYZ files, raise ParseError.
+  explicit ParticleFileReader(const std::string& path, const std::string& scalar_column = "");
   // Reads the next frame into `frame`. Returns false at a clean end of file; throws ParseError
   // on malformed or truncated input.
   bool next(ParticleFrame& frame);
@@ -57,6 +60,7 @@ class ParticleFileReader {
   [[noreturn]] void fail(const std::string& what) const;  // "path:line: what"
 
   std::string path_;
+  std::string scalar_column_;
   std::ifstream in_;
   ParticleFormat format_;
   int64_t line_number_ = 0;

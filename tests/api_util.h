@@ -23,15 +23,7 @@ struct Atoms {
   std::vector<double> xyz;
   std::vector<int32_t> type;
   osao_box box{};
-  osao_particles view() const {
-    osao_particles p{};
-    p.count = type.size();
-    p.real = OSAO_FLOAT64;
-    p.x = xyz.data(), p.y = xyz.data() + 1, p.z = xyz.data() + 2;
-    p.position_stride = 24;
-    p.type = type.data(), p.type_stride = 4;
-    return p;
-  }
+  osao_particles view() const { return particles_of(xyz, type); }
 };
 
 // What osao reported through the error callback (osao_set_error_callback(c, on_error, &r)).

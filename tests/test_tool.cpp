@@ -3,6 +3,7 @@
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -149,6 +150,45 @@ TEST(Tool, MissingEglDriverIsAClearErrorNotACrash) {
   EXPECT_EQ(r.status, 1) << r.output;
   EXPECT_NE(r.output.find("libegl-mesa0"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(d / "x.000000000.png"));
+}
+
+// color_by COLUMN reads that column of the dump: by x, grey from 0.5 to 2.5, seen from above
+// with x to the right, the spheres go from black on the left to white on the right.
+TEST(Tool, ColorByADumpColumn) {
+  fs::path d = test::fresh_dir("tool_color_by");
+  write_dump(d / "a.dump", 1);
+  ToolRun r = run_tool("", (d / "a.dump").string() +
+                               " size 90 90 view 0 0 up 0 1 0 box no ao off background blue "
+                               "shade color color_by x grey 0.5 2.5 output '" +
+                               (d / "f.*.png").string() + "'");
+  ASSERT_EQ(r.status, 0) << r.output;
+  auto px = test::pixels(d / "f.000000000.png");
+  ASSERT_EQ(px.size(), 90u * 90u * 3u);
+  // The mean red of the sphere pixels (not the blue background) in each third of their span.
+  int lo = 90, hi = -1;
+  auto sphere = [&](int i) { return px[i * 3 + 2] != 255 || px[i * 3] != 0; };
+  for (int i = 0; i < 90 * 90; ++i)
+    if (sphere(i)) lo = std::min(lo, i % 90), hi = std::max(hi, i % 90);
+  ASSERT_LT(lo, hi) << "no spheres drawn";
+  double sum[3] = {0, 0, 0}, n[3] = {0, 0, 0};
+  for (int i = 0; i < 90 * 90; ++i) {
+    if (!sphere(i)) continue;
+    int third = std::min(2, 3 * (i % 90 - lo) / (hi - lo + 1));
+    sum[third] += px[i * 3], n[third] += 1;
+  }
+  for (int k = 0; k < 3; ++k) ASSERT_GT(n[k], 0) << k;
+  EXPECT_LT(sum[0] / n[0], 60);
+  EXPECT_GT(sum[1] / n[1], sum[0] / n[0] + 50);
+  EXPECT_GT(sum[2] / n[2], sum[1] / n[1] + 50);
+
+  ToolRun missing = run_tool("", (d / "a.dump").string() + " color_by c_pe viridis 0 1 output '" +
+                                     (d / "g.*.png").string() + "'");
+  EXPECT_NE(missing.status, 0);
+  EXPECT_NE(
+      missing.output.find("`color_by c_pe` needs a column 'c_pe', and this dump has id type x "
+                          "y z; dump it, or colour by one of those"),
+      std::string::npos)
+      << missing.output;
 }
 
 }  // namespace
