@@ -102,7 +102,7 @@ double peak_rss() {
 }
 
 struct Options {
-  int frames = 5, warmup = 1, width = 1280, height = 720, device = 0;
+  int frames = 5, warmup = 3, width = 1280, height = 720, device = 0;
   bool tiny = false;
   std::vector<std::string> only;
   std::string out;
@@ -117,11 +117,15 @@ const char* mode_name(Mode m) {
 // One data set: every mode and generator, one table row on stdout, stage times on stderr.
 int run_data_set(const DataSet& set, const Options& o) {
   // The memory of a process with a GL context and nothing drawn, to tell what the particles
-  // cost from what the driver costs.
+  // cost from what the driver costs. Measured in a process of its own: on llvmpipe a context
+  // made and destroyed here first made the next one's draws 2.4x slower (capsid, no AO: 130
+  // against 53 ms a frame).
   double base = 0;
-  {
-    osao::SphereRenderer r(o.device);
-    base = peak_rss();
+  const std::string gl_only = "'" + std::filesystem::read_symlink("/proc/self/exe").string() + "'" +
+                              " --run gl-only --device " + std::to_string(o.device);
+  if (FILE* p = popen(gl_only.c_str(), "r")) {
+    if (std::fscanf(p, "%lf", &base) != 1) base = 0;
+    pclose(p);
   }
   const size_t n = o.tiny && set.count > 100000 ? 20000 : set.count;
   auto t0 = Clock::now();
@@ -269,6 +273,11 @@ int main(int argc, char** argv) {
   }
   try {
     if (renderer_only) return print_renderer(o.device);
+    if (run == "gl-only") {  // see run_data_set
+      { osao::SphereRenderer r(o.device); }
+      std::printf("%.0f\n", peak_rss());
+      return 0;
+    }
     for (const auto& set : data_sets())
       if (run == set.name) return run_data_set(set, o);
   } catch (const std::exception& e) {
