@@ -12,6 +12,10 @@
 
 #include <mpi.h>
 
+#include <unistd.h>
+
+#include <cstdlib>
+
 using namespace LAMMPS_NS;
 
 namespace {
@@ -23,6 +27,12 @@ Fix *create_fix_osao(LAMMPS *lmp, int narg, char **arg)
 
 int main(int argc, char **argv)
 {
+  // Transparent huge pages for malloc'd memory (glibc reads the tunable at start-up only):
+  // llvmpipe draws 2-3x faster with them (bench/RESULTS.md). Unless the user set their own.
+  if (!std::getenv("GLIBC_TUNABLES")) {
+    setenv("GLIBC_TUNABLES", "glibc.malloc.hugetlb=1", 1);
+    execv("/proc/self/exe", argv);    // returns only if it failed: go on without
+  }
   MPI_Init(&argc, &argv);
   MPI_Comm comm = MPI_COMM_WORLD;
   auto *lammps = new LAMMPS(argc, argv, comm);
