@@ -8,8 +8,6 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -17,6 +15,7 @@
 #include <vector>
 
 #include "deck.h"
+#include "huge_pages.h"
 #include "image_io.h"
 #include "movie.h"
 #include "osao/osao.h"
@@ -155,19 +154,6 @@ std::vector<osao::Token> deck_tokens_for_all(osao_context& c, const char* deck_f
   return tokens;
 }
 
-// Whether malloc'd memory may get transparent huge pages: the kernel gives them to all memory
-// (mode `always`), or glibc asks for them (GLIBC_TUNABLES glibc.malloc.hugetlb, mode `madvise`).
-// llvmpipe's render targets are malloc'd; on 4 KiB pages it drew 2-3x slower (bench/RESULTS.md).
-bool huge_pages_for_malloc() {
-  std::ifstream f("/sys/kernel/mm/transparent_hugepage/enabled");
-  std::string mode((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  if (mode.find("[always]") != std::string::npos) return true;
-  if (mode.find("[madvise]") == std::string::npos) return true;  // none to be had: no hint
-  const char* tunables = std::getenv("GLIBC_TUNABLES");
-  return tunables && std::strstr(tunables, "glibc.malloc.hugetlb=") &&
-         !std::strstr(tunables, "glibc.malloc.hugetlb=0");
-}
-
 void initialize(osao_context& c, const char* deck_file, const char* deck_text, int fortran_comm) {
   if (fortran_comm != OSAO_NO_MPI) {
     int initialized = 0;
@@ -267,7 +253,7 @@ void initialize(osao_context& c, const char* deck_file, const char* deck_text, i
     if (c.movie) to += std::string(s.write_images ? " and " : "") + "the movie " + s.movie;
     std::fprintf(c.log, "osao: rendering every %lld steps to %s (%s, %s)\n", s.every, to.c_str(),
                  ctx.renderer().c_str(), ctx.platform().c_str());
-    if (ctx.renderer().find("llvmpipe") != std::string::npos && !huge_pages_for_malloc())
+    if (ctx.renderer().find("llvmpipe") != std::string::npos && !osao::huge_pages_for_malloc())
       std::fprintf(c.log,
                    "osao: hint: on llvmpipe frames draw 2-3x faster with transparent huge pages "
                    "for malloc'd memory: export GLIBC_TUNABLES=glibc.malloc.hugetlb=1 before "

@@ -1,16 +1,14 @@
 // osao-render: renders particle files (LAMMPS text dumps, XYZ) offline, one image per frame,
 // with the same keywords as an input deck.
-#include <unistd.h>
-
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "huge_pages.h"
 #include "image_io.h"
 #include "movie.h"
 #include "particle_file.h"
@@ -51,15 +49,9 @@ bool is_keyword(const std::string& word) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  // With transparent huge pages for malloc'd memory (off unless asked for when the kernel's
-  // mode is `madvise`, Debian's default), llvmpipe draws and reads back 2-3x faster: 500,000
-  // atoms at 1280x720, draw 66 -> 26 ms, write 21 -> 14 ms (bench/RESULTS.md). glibc reads the
-  // tunable at start-up only, so the tool starts itself again with it, unless the user set
-  // GLIBC_TUNABLES themselves.
-  if (!std::getenv("GLIBC_TUNABLES")) {
-    setenv("GLIBC_TUNABLES", "glibc.malloc.hugetlb=1", 1);
-    execv("/proc/self/exe", argv);  // returns only if it failed: go on without
-  }
+  // llvmpipe draws 2-3x faster on huge pages (render/huge_pages.h): 500,000 atoms at 1280x720,
+  // draw 66 -> 26 ms, write 21 -> 14 ms.
+  osao::restart_with_huge_pages(argv);
   std::vector<std::string> files, tokens;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];

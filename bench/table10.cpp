@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "ao_scenes.h"
+#include "huge_pages.h"
 #include "image_io.h"
 #include "pipeline.h"
 #include "scenes.h"
@@ -219,6 +220,8 @@ int print_renderer(int device) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // As osao-render and osao-lammps run (render/huge_pages.h): llvmpipe's speed depends on it.
+  osao::restart_with_huge_pages(argv);
   Options o;
   std::string run;
   bool renderer_only = false;

@@ -15,6 +15,7 @@ add_library(osao_render OBJECT
   density_volume.cpp
   egl_context.cpp
   gl.cpp
+  huge_pages.cpp
   image_io.cpp
   occlusion.cpp
   palette.cpp

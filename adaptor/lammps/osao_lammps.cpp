@@ -6,15 +6,12 @@
  * with one line more): Debian's LAMMPS has no PLUGIN package, so the style is registered in
  * the style map before the input is read. */
 #include "fix_osao.h"
+#include "huge_pages.h"
 #include "input.h"
 #include "lammps.h"
 #include "modify.h"
 
 #include <mpi.h>
-
-#include <unistd.h>
-
-#include <cstdlib>
 
 using namespace LAMMPS_NS;
 
@@ -27,12 +24,9 @@ Fix *create_fix_osao(LAMMPS *lmp, int narg, char **arg)
 
 int main(int argc, char **argv)
 {
-  // Transparent huge pages for malloc'd memory (glibc reads the tunable at start-up only):
-  // llvmpipe draws 2-3x faster with them (bench/RESULTS.md). Unless the user set their own.
-  if (!std::getenv("GLIBC_TUNABLES")) {
-    setenv("GLIBC_TUNABLES", "glibc.malloc.hugetlb=1", 1);
-    execv("/proc/self/exe", argv);    // returns only if it failed: go on without
-  }
+  // Huge pages for malloc'd memory (render/huge_pages.h): llvmpipe draws 2-3x faster, and
+  // LAMMPS's own loop ran 14 % faster (bench/RESULTS.md). Before MPI_Init: the program restarts.
+  osao::restart_with_huge_pages(argv);
   MPI_Init(&argc, &argv);
   MPI_Comm comm = MPI_COMM_WORLD;
   auto *lammps = new LAMMPS(argc, argv, comm);
