@@ -25,7 +25,7 @@ Fix *create_fix_osao(LAMMPS *lmp, int narg, char **arg)
 int main(int argc, char **argv)
 {
   // Huge pages for malloc'd memory (render/huge_pages.h): llvmpipe draws 2-3x faster, and
-  // LAMMPS's own loop ran 14 % faster (bench/RESULTS.md). Before MPI_Init: the program restarts.
+  // LAMMPS's own loop ran 14 % faster at 31,104 atoms (bench/RESULTS.md). Before MPI_Init.
   osao::restart_with_huge_pages(argv);
   MPI_Init(&argc, &argv);
   MPI_Comm comm = MPI_COMM_WORLD;
