@@ -477,16 +477,20 @@ void render_frame(osao_context& c, int64_t step, double time, const osao_particl
         status = OSAO_ERROR_IO, why = e.what();
       }
     }
-    // An image that cannot be written blocks the output on every rank (rank 0 says so).
-    int blocked = image_failed;
-    if (c.mpi) MPI_Bcast(&blocked, 1, MPI_INT, 0, c.comm);
-    if (blocked) {
-      c.output_blocked = true;
-      why +=
-          "; the frame is skipped, and so are the next ones, without rendering, until the "
-          "output directory takes a frame again";
+    bool ok = status == OSAO_OK;
+    if (c.mpi ? !c.mpi->agree(ok, status, why) : !ok) {
+      // Every rank is here: an image that rank 0 could not write blocks the output on all of
+      // them (one broadcast, on the failure path only).
+      int blocked = image_failed;
+      if (c.mpi) MPI_Bcast(&blocked, 1, MPI_INT, 0, c.comm);
+      if (blocked) {
+        c.output_blocked = true;
+        why +=
+            "; the frame is skipped, and so are the next ones, without rendering, until the "
+            "output directory takes a frame again";
+      }
+      throw Failure{status, at + why};
     }
-    settle();
     if (c.rank != 0 || !c.log) continue;
     std::fprintf(c.log,
                  "osao: step %lld: %zu particles, ms volume %.1f draw %.1f composite %.1f write "

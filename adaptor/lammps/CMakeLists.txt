@@ -125,6 +125,14 @@ if(OSAO_BUILD_TESTS)
     frames/melt.orbit01.000000050.png)
 
   if(EXISTS ${OSAO_LAMMPS_EXAMPLES}/melt/in.melt)
+    # melt with a bad fix line: LAMMPS must stop there with an ERROR matching `expect`.
+    function(osao_lammps_error name fix expect)
+      add_test(NAME lammps_${name}
+        COMMAND ${CMAKE_COMMAND} -DLMP=$<TARGET_FILE:osao-lammps>
+          -DDECK=${OSAO_LAMMPS_EXAMPLES}/melt/in.melt -DOUT=${_out}/${name} "-DFIX=${fix}"
+          "-DEXPECT=${expect}" -P ${_t}/run_error.cmake)
+      set_tests_properties(lammps_${name} PROPERTIES LABELS lammps TIMEOUT 120)
+    endfunction()
     foreach(case "c_nope|no compute 'nope'" "q|this atom style has no charge"
                  "c_pe[2]|compute pe has a per-atom vector, not columns. no column 2"
                  "speed|not a per-atom quantity; use x y z")
@@ -134,27 +142,16 @@ if(OSAO_BUILD_TESTS)
       string(MAKE_C_IDENTIFIER "${quantity}" id)
       string(REPLACE "[" "\\[" quantity_re "${quantity}")    # EXPECT is a regex
       string(REPLACE "]" "\\]" quantity_re "${quantity_re}")
-      add_test(NAME lammps_color_by_error_${id}
-        COMMAND ${CMAKE_COMMAND} -DLMP=$<TARGET_FILE:osao-lammps>
-          -DDECK=${OSAO_LAMMPS_EXAMPLES}/melt/in.melt -DOUT=${_out}/color_by_${id}
-          "-DFIX=compute pe all pe/atom|fix viz all osao 25 @OUT@/f.*.png color_by ${quantity} grey 0 1"
-          "-DEXPECT=fix osao: color_by ${quantity_re}: ${expect}" -P ${_t}/run_error.cmake)
-      set_tests_properties(lammps_color_by_error_${id} PROPERTIES LABELS lammps TIMEOUT 120)
+      osao_lammps_error(color_by_error_${id}
+        "compute pe all pe/atom|fix viz all osao 25 @OUT@/f.*.png color_by ${quantity} grey 0 1"
+        "fix osao: color_by ${quantity_re}: ${expect}")
     endforeach()
-    add_test(NAME lammps_deck_error
-      COMMAND ${CMAKE_COMMAND} -DLMP=$<TARGET_FILE:osao-lammps>
-        -DDECK=${OSAO_LAMMPS_EXAMPLES}/melt/in.melt -DOUT=${_out}/deck_error
-        "-DFIX=fix viz all osao 25 @OUT@/frames/melt.*.png size 320 240 zom 2"
-        "-DEXPECT=fix osao: unknown keyword 'zom' at the fix line. did you mean 'zoom'"
-        -P ${_t}/run_error.cmake)
-    add_test(NAME lammps_output_not_writable
-      COMMAND ${CMAKE_COMMAND} -DLMP=$<TARGET_FILE:osao-lammps>
-        -DDECK=${OSAO_LAMMPS_EXAMPLES}/melt/in.melt -DOUT=${_out}/not_writable
-        "-DFIX=fix viz all osao 25 @OUT@/not_a_directory/frames/melt.*.png"
-        "-DEXPECT=fix osao: cannot create the output directory"
-        -P ${_t}/run_error.cmake)
-    set_tests_properties(lammps_deck_error lammps_output_not_writable PROPERTIES
-      LABELS lammps TIMEOUT 120)
+    osao_lammps_error(deck_error
+      "fix viz all osao 25 @OUT@/frames/melt.*.png size 320 240 zom 2"
+      "fix osao: unknown keyword 'zom' at the fix line. did you mean 'zoom'")
+    osao_lammps_error(output_not_writable
+      "fix viz all osao 25 @OUT@/not_a_directory/frames/melt.*.png"
+      "fix osao: cannot create the output directory")
   endif()
 endif()
 
