@@ -13,6 +13,21 @@ double ms_since(Clock::time_point t) {
 }
 }  // namespace
 
+Box volume_domain(const Box* box, const Bounds& bounds, double mean_radius, bool periodic) {
+  Box d;
+  if (box && periodic) return *box;  // `ao_periodic yes`: the box, wrapped on its periodic axes
+  if (box) {
+    // Everything drawn: the box and the particles a little outside it, not wrapped.
+    d.lo = box->lo, d.hi = box->hi;
+    const double margin = kAutoVoxelDiameters * 2 * mean_radius;
+    for (int a = 0; a < 3; ++a)
+      if (d.hi[a] > d.lo[a]) d.lo[a] -= margin, d.hi[a] += margin;
+  } else if (!bounds.empty()) {
+    d.lo = bounds.lo, d.hi = bounds.hi;
+  }
+  return d;
+}
+
 void radius_sample(const ParticleView& p, const Appearance& a, double max_radius, double out[2]) {
   auto type_radius = [&](int32_t t) {
     return t >= 0 && size_t(t) < a.type_radius.size() && a.type_radius[t] > 0 ? a.type_radius[t]
@@ -87,16 +102,18 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
   };
 
   auto t0 = Clock::now();
+  const int levels = uses_cones(s.style.ao) ? s.style.cone_levels : 1;
   // First pass: this rank's spheres and bounds (and, with AO on the CPU and a box, the volume in
-  // the same pass: the box is the domain, known before the bounds).
+  // the same pass: the domain follows from the box, known before the bounds).
   const bool splat_now = cpu_volume && box && !collectives;
   double radius[2] = {0, 0};
   Bounds bounds;
   guarded([&] {
     radius_sample(particles, s.appearance, largest_radius(box), radius);
     if (splat_now) {
-      volume_.grid = make_volume_grid(*box, radius[1] > 0 ? radius[0] / radius[1] : 0.5,
-                                      s.volume_cells, s.splat);
+      const double r = radius[1] > 0 ? radius[0] / radius[1] : s.appearance.default_radius;
+      volume_.grid = make_volume_grid(volume_domain(box, Bounds(), r, s.ao_periodic), r,
+                                      s.volume_cells, s.splat, levels);
       bounds =
           pack_spheres(particles, s.appearance, spheres_, &volume_, 1, &scratch_, box, &counts_);
     } else {
@@ -106,29 +123,25 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
   Bounds global = bounds;
   agreed(collectives ? collectives->reduce_bounds(!failure, global, radius, counts_, box) : true);
 
-  // The volume's domain is the box; without one, the (global) particle bounds.
-  Box domain;
-  if (box)
-    domain = *box;
-  else if (!global.empty())
-    domain.lo = global.lo, domain.hi = global.hi;
   const double mean_radius = radius[1] > 0 ? radius[0] / radius[1] : s.appearance.default_radius;
+  const Box domain = volume_domain(box, global, mean_radius, s.ao_periodic);
   const bool have_volume = ao && !global.empty();
   if (have_volume && cpu_volume && !splat_now) {
     guarded([&] {
       injected("volume");
-      volume_.grid = make_volume_grid(domain, mean_radius, s.volume_cells, s.splat);
+      volume_.grid = make_volume_grid(domain, mean_radius, s.volume_cells, s.splat, levels);
       pack_spheres(particles, s.appearance, spheres_, &volume_, 1, &scratch_, box);
     });
     if (collectives) agreed(collectives->reduce_volume(!failure, volume_.density));
   }
   agreed(true);
+  if (have_volume && cpu_volume) build_mip_pyramid(volume_);
   times_.pack = ms_since(t0);
 
   if (have_volume && cpu_volume) {
     renderer_.set_volume(volume_);
   } else if (have_volume) {
-    VolumeGrid grid = make_volume_grid(domain, mean_radius, s.volume_cells, s.splat);
+    VolumeGrid grid = make_volume_grid(domain, mean_radius, s.volume_cells, s.splat, levels);
     guarded([&] {
       injected("volume");
       renderer_.build_volume(spheres_.data(), spheres_.size(), grid);
@@ -137,13 +150,17 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
     if (collectives) {
       // Each GPU holds its own rank's volume: sum them, then shade with the global one.
       agreed(collectives->reduce_volume(!failure, volume_.density));
+      build_mip_pyramid(volume_);
       renderer_.set_volume(volume_);
     }
     agreed(true);
   }
 
-  framing_ = domain;
-  if (!box && !global.empty()) framing_.lo = global.lo, framing_.hi = global.hi;
+  mean_radius_ = mean_radius;
+  if (box)
+    framing_ = *box;
+  else if (!global.empty())
+    framing_.lo = global.lo, framing_.hi = global.hi;
   global_ = global;
   has_box_ = box != nullptr;
   if (box) box_ = *box;
@@ -162,6 +179,7 @@ void FramePipeline::injected(const char* stage) const {
 const FrameImage& FramePipeline::draw(const ViewSettings& view) {
   Camera camera = make_camera(view, framing_, settings_.width, settings_.height);
   RenderStyle style = settings_.style;
+  style.mean_radius = float(mean_radius_);
   if (!have_volume_) style.ao = AoMode::off;
   if (parallel_) style.read_depth = true;  // compositing needs it
   injected("draw");

@@ -84,12 +84,19 @@ class FramePipeline {
   bool has_box_ = false;
   Box box_;
   bool have_volume_ = false, parallel_ = false;
+  double mean_radius_ = 0.5;
   PackCounts counts_;
 };
 
 // The warning for a frame's left-out particles ("" if none); with `unknown_types`, also the one
 // for types beyond the colour table (which callers give once per run).
 std::string left_out_message(const PackCounts& counts, bool unknown_types);
+
+// The region the density volume covers. By default what is drawn: the box grown by one automatic
+// voxel edge on every side (particles a little outside it are drawn where they are), never
+// wrapped, so a periodic box's faces are lit like any surface; without a box, the particles'
+// `bounds`. With `periodic` (`ao_periodic yes`), the box itself, wrapped on its periodic axes.
+Box volume_domain(const Box* box, const Bounds& bounds, double mean_radius, bool periodic);
 
 // Radii of an even sample of the particles, {sum, count}: their mean sets the automatic volume
 // resolution (summed over ranks in parallel runs, so that all pick the same grid). Radii that

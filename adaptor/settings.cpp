@@ -332,10 +332,36 @@ const std::map<std::string, Handler>& handlers() {
       {"ao_channel", [](Cursor& c, Settings& s) { s.ambient_channel = c.yes_no(); }},
       {"ao",
        [](Cursor& c, Settings& s) {
-         std::string m = c.choice({"fragment", "vertex", "off"});
-         s.style.ao = m == "fragment" ? AoMode::fragment
-                      : m == "vertex" ? AoMode::vertex
-                                      : AoMode::off;
+         std::string m =
+             c.choice({"vertex_cones", "fragment_cones", "fragment", "vertex", "off"});
+         s.style.ao = m == "vertex_cones"     ? AoMode::vertex_cones
+                      : m == "fragment_cones" ? AoMode::fragment_cones
+                      : m == "fragment"       ? AoMode::fragment
+                      : m == "vertex"         ? AoMode::vertex
+                                              : AoMode::off;
+       }},
+      {"ao_periodic", [](Cursor& c, Settings& s) { s.ao_periodic = c.yes_no(); }},
+      {"cone_levels",
+       [](Cursor& c, Settings& s) {
+         s.style.cone_levels = c.integer("the mip levels a cone steps through", 1, kMaxLevels);
+       }},
+      {"cone_start",
+       [](Cursor& c, Settings& s) {
+         s.style.cone_start = float(c.number("the first cone sample's distance in voxel edges",
+                                             0, 10));
+       }},
+      {"cones",
+       [](Cursor& c, Settings& s) {
+         s.style.cone_count = c.integer("the tilted cones around the normal", 0, 16);
+       }},
+      {"cone_tilt",
+       [](Cursor& c, Settings& s) {
+         s.style.cone_tilt = float(c.number("the tilted cones' angle from the normal in degrees",
+                                            0, 89));
+       }},
+      {"cone_weight",
+       [](Cursor& c, Settings& s) {
+         s.style.cone_tilt_weight = float(c.number("the weight of each tilted cone", 0, 100));
        }},
       {"strength",
        [](Cursor& c, Settings& s) {

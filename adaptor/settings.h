@@ -52,6 +52,7 @@ struct Settings {
   std::array<int, 3> volume_cells{0, 0, 0};           // `volume nx ny nz`; zeros: `volume auto`
   VolumeGenerator volume_gen = VolumeGenerator::cpu;  // `volume_gen cpu|gpu`
   Splat splat = Splat::trilinear;                     // `splat voxel|trilinear`
+  bool ao_periodic = false;  // `ao_periodic yes`: the volume wraps on the box's periodic axes
   long long every = 100;  // `every N`: render steps that are multiples of N
   std::string color_by;   // `color_by NAME MAP MIN MAX`: the value's name; "" when off
   std::string format;     // `format png|jpg|tif|exr`: replaces the output's extension

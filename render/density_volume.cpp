@@ -1,12 +1,28 @@
 #include "density_volume.h"
 
+#include "threads.h"
+
 #include <algorithm>
 #include <cmath>
 
 namespace osao {
 
+namespace {
+
+// The smallest count >= n that halves `halvings` times into whole voxels, or, when n is smaller
+// than 2^halvings, the power of two >= n (that axis stops at one voxel on a coarser level).
+int round_for_pyramid(int n, int halvings) {
+  const int step = 1 << halvings;
+  if (n >= step) return (n + step - 1) / step * step;
+  int p = 1;
+  while (p < n) p *= 2;
+  return p;
+}
+
+}  // namespace
+
 VolumeGrid make_volume_grid(const Box& domain, double mean_radius, std::array<int, 3> requested,
-                            Splat splat) {
+                            Splat splat, int levels) {
   VolumeGrid g;
   g.splat = splat;
   auto extent = domain.extent();
@@ -30,7 +46,50 @@ VolumeGrid make_volume_grid(const Box& domain, double mean_radius, std::array<in
     g.voxel[a] = len > 0 ? len / g.cells[a] : edge;
     g.lo[a] = len > 0 ? domain.lo[a] : domain.lo[a] - 0.5 * g.voxel[a];
   }
+  if (levels > 1) {
+    int longest_dims = 1;
+    for (int a = 0; a < 3; ++a) longest_dims = std::max(longest_dims, g.cells[a] + 2 * g.border[a]);
+    g.levels = 1;
+    while (g.levels < std::min(levels, kMaxLevels) && (longest_dims >> g.levels) >= 1) ++g.levels;
+    const int halvings = g.levels - 1;
+    for (int a = 0; a < 3; ++a) {
+      if (g.periodic[a]) {
+        // A periodic axis must tile the box: more voxels, each a little smaller.
+        g.cells[a] = round_for_pyramid(g.cells[a], halvings);
+        g.voxel[a] = (domain.hi[a] - domain.lo[a]) / g.cells[a];
+      } else {
+        const int n = g.cells[a] + 2 * g.border[a];
+        g.pad[a] = round_for_pyramid(n, halvings) - n;
+      }
+    }
+  }
   return g;
+}
+
+void build_mip_pyramid(DensityVolume& v) {
+  const VolumeGrid& g = v.grid;
+  v.mips.resize(std::max(0, g.levels - 1));
+  for (int l = 1; l < g.levels; ++l) {
+    const std::vector<float>& child = v.level(l - 1);
+    const auto cd = g.level_dims(l - 1), pd = g.level_dims(l);
+    std::vector<float>& parent = v.mips[l - 1];
+    parent.resize(g.size(l));
+    // Children per axis: 2 where the axis halves, 1 where it is already one voxel.
+    const int k[3] = {cd[0] / pd[0], cd[1] / pd[1], cd[2] / pd[2]};
+    const float weight = 1.0f / float(k[0] * k[1] * k[2]);
+#pragma omp parallel for schedule(static) num_threads(thread_budget())
+    for (int z = 0; z < pd[2]; ++z)
+      for (int y = 0; y < pd[1]; ++y)
+        for (int x = 0; x < pd[0]; ++x) {
+          float sum = 0;
+          for (int dz = 0; dz < k[2]; ++dz)
+            for (int dy = 0; dy < k[1]; ++dy)
+              for (int dx = 0; dx < k[0]; ++dx)
+                sum += child[(size_t(k[2] * z + dz) * cd[1] + size_t(k[1] * y + dy)) * cd[0] +
+                             size_t(k[0] * x + dx)];
+          parent[(size_t(z) * pd[1] + y) * pd[0] + x] = sum * weight;
+        }
+  }
 }
 
 }  // namespace osao

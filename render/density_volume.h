@@ -3,6 +3,7 @@
 // volume, times a factor g. It depends on the particles only, not on the view.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <vector>
@@ -20,20 +21,27 @@ namespace osao {
 enum class Splat { voxel, trilinear };
 
 // Where the voxels lie. Periodic axes tile the box exactly (the texture repeats there);
-// non-periodic axes get one empty voxel on each side, so clamped look-ups outside read zero.
+// non-periodic axes get one empty voxel on each side, so clamped look-ups outside read zero, and
+// as many more empty voxels at the high end (`pad`) as the mip pyramid needs.
 struct VolumeGrid {
   std::array<int, 3> cells{1, 1, 1};     // voxels over the domain
   std::array<int, 3> border{0, 0, 0};    // 1 on non-periodic axes
+  std::array<int, 3> pad{0, 0, 0};       // extra empty voxels after the high border
   std::array<double, 3> lo{0, 0, 0};     // domain's lower corner
   std::array<double, 3> voxel{1, 1, 1};  // voxel edge per axis
   std::array<bool, 3> periodic{false, false, false};
   Splat splat = Splat::trilinear;
+  int levels = 1;  // mip levels: level l averages 2^l voxels per axis (fewer on short axes)
 
-  std::array<int, 3> dims() const {
-    return {cells[0] + 2 * border[0], cells[1] + 2 * border[1], cells[2] + 2 * border[2]};
+  std::array<int, 3> dims() const { return level_dims(0); }
+  // Voxels per axis of level l: halved per level, never below 1 (as GL sizes mip levels).
+  std::array<int, 3> level_dims(int l) const {
+    std::array<int, 3> d;
+    for (int a = 0; a < 3; ++a) d[a] = std::max(1, (cells[a] + 2 * border[a] + pad[a]) >> l);
+    return d;
   }
-  size_t size() const {
-    auto d = dims();
+  size_t size(int l = 0) const {
+    auto d = level_dims(l);
     return size_t(d[0]) * d[1] * d[2];
   }
   double voxel_volume() const { return voxel[0] * voxel[1] * voxel[2]; }
@@ -44,16 +52,29 @@ constexpr double kAutoVoxelDiameters = 1.5;
 // The automatic resolution keeps the longest axis within these.
 constexpr int kAutoMinCells = 8, kAutoMaxCells = 128;
 
+// Most mip levels a grid gets (level 6 voxels are 64 level-0 voxels wide: ~100 diameters).
+constexpr int kMaxLevels = 7;
+
 // The grid over `domain`. `requested` voxels per axis, or {0, 0, 0} for the automatic choice: a
 // voxel edge of kAutoVoxelDiameters mean particle diameters on every axis, at most 128 voxels per
 // axis (an axis that would need more gets longer voxels), and at least 8 on the longest axis.
+// Axes wrap where the domain is periodic. `levels` > 1 asks for a mip pyramid: as many levels
+// as the longest axis can halve, at most `levels`; the voxel counts are then rounded up so that
+// every level averages whole voxels (periodic axes get more, smaller voxels; the others empty
+// padding).
 OSAO_EXPORT VolumeGrid make_volume_grid(const Box& domain, double mean_radius,
                                         std::array<int, 3> requested = {0, 0, 0},
-                                        Splat splat = Splat::trilinear);
+                                        Splat splat = Splat::trilinear, int levels = 1);
 
 struct DensityVolume {
   VolumeGrid grid;
-  std::vector<float> density;  // x fastest, dims() as laid out in the texture
+  std::vector<float> density;            // level 0: x fastest, dims() as laid out in the texture
+  std::vector<std::vector<float>> mips;  // levels 1 .. grid.levels - 1
+  const std::vector<float>& level(int l) const { return l == 0 ? density : mips[l - 1]; }
 };
+
+// Fills volume.mips from volume.density: each voxel of level l + 1 is the mean of its children
+// in level l (2 per axis, 1 on an axis already down to one voxel). OpenMP over the voxels.
+OSAO_EXPORT void build_mip_pyramid(DensityVolume& volume);
 
 }  // namespace osao

@@ -106,8 +106,10 @@ struct Splatter {
   }
 };
 
-// Where particles may be, given the box: wrapped on periodic axes, skipped beyond the others by
-// more than the longest edge (slightly outside is common between LAMMPS reneighborings).
+// Where particles may be, given the box. They are drawn where the simulation has them: a little
+// outside is common between LAMMPS reneighborings, and an atom just below a periodic face belongs
+// below it, not on the far side. Beyond a side by more than the longest edge, a particle on a
+// periodic axis is wrapped back (unwrapped coordinates of a dump), one on a fixed axis is skipped.
 struct Placement {
   bool box = false;
   double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0}, edge[3] = {0, 0, 0};
@@ -125,16 +127,16 @@ struct Placement {
     }
   }
 
-  // Wraps v into the box on a periodic axis; false if it lies too far beyond a fixed one.
+  // False if v lies too far beyond a fixed side; wraps it when too far beyond a periodic one.
   bool place(double& v, int a) const {
-    if (v >= lo[a] && v < hi[a]) return true;
+    if (v >= lo[a] - margin && v <= hi[a] + margin) return true;
     if (periodic[a]) {
       double d = std::fmod(v - lo[a], edge[a]);  // exact, even far from the box
       if (d < 0) d += edge[a];
       v = lo[a] + d;
       return true;
     }
-    return v >= lo[a] - margin && v <= hi[a] + margin;
+    return false;
   }
 };
 

@@ -64,13 +64,14 @@ OSAO_EXPORT double largest_radius(const Box* box);
 
 // Packs the particles into `spheres` (resized to fit) and returns their bounds. Particles with a
 // non-finite coordinate or a radius that is not positive and finite are left out. With `box`,
-// positions on periodic axes are wrapped into it; particles beyond a non-periodic axis by more
-// than the box's longest edge, and radii above that edge, are left out too (a fixed boundary has
-// lost them; drawing them would stretch the depth range over the rest). `counts`, if given,
-// receives what was left out and why. With `volume` (its grid set), the same pass
-// splats each particle's sphere volume (4/3 pi r^3), times `g`, over the voxel volume, into the
-// voxel of its centre: wrapped on periodic axes, clamped into the domain on the others. One
-// OpenMP pass, each thread into its own grid, then a parallel sum: the arrays are read once.
+// particles are drawn where they are, also a little outside the box; beyond a side by more than
+// the box's longest edge they are wrapped back on periodic axes and left out on the others (a
+// fixed boundary has lost them; drawing them would stretch the depth range over the rest); radii
+// above that edge are left out too. `counts`, if given, receives what was left out and why. With
+// `volume` (its grid set), the same pass splats each particle's sphere volume (4/3 pi r^3), times
+// `g`, over the voxel volume, into the grid: wrapped on the grid's periodic axes, clamped into
+// its domain on the others. One OpenMP pass, each thread into its own grid, then a parallel sum:
+// the arrays are read once.
 OSAO_EXPORT Bounds pack_spheres(const ParticleView& particles, const Appearance& appearance,
                                 std::vector<Sphere>& spheres, DensityVolume* volume = nullptr,
                                 float g = 1, SplatScratch* scratch = nullptr,

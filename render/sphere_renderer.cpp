@@ -25,18 +25,26 @@ glm::vec3 light_direction(double theta_deg, double phi_deg) {
 // non-degenerate for one particle or a flat layer.
 constexpr double kMinDepthRange = 1e-3;
 
+// Work groups per compute dispatch row (GL guarantees at least 65535).
+constexpr size_t kMaxGroups = 65535;
+
 }  // namespace
 
 SphereRenderer::SphereRenderer(int device_index)
     : context_(std::make_unique<EglContext>(device_index)), culling_(context_->is_software()) {
-  const char* ao_defines[3] = {"AO_OFF", "AO_FRAGMENT", "AO_VERTEX"};
-  for (int m = 0; m < 3; ++m)
+  const char* ao_defines[kAoModes] = {"AO_OFF", "AO_FRAGMENT", "AO_VERTEX", "AO_FRAGMENT_CONES",
+                                      "AO_VERTEX_CONES"};
+  for (int m = 0; m < kAoModes; ++m)
     sphere_programs_[m] =
         Program({{GL_VERTEX_SHADER, {"ambient.glsl", "sphere.vert"}},
                  {GL_FRAGMENT_SHADER, {"lighting.glsl", "ambient.glsl", "sphere.frag"}}},
                 {ao_defines[m]});
   splat_program_ = Program({{GL_COMPUTE_SHADER, {"splat.comp"}}});
   resolve_program_ = Program({{GL_COMPUTE_SHADER, {"resolve.comp"}}});
+  downsample_program_ = Program({{GL_COMPUTE_SHADER, {"downsample.comp"}}});
+  sphere_ao_program_ =
+      Program({{GL_COMPUTE_SHADER, {"ambient.glsl", "sphere_ao.comp"}}}, {"AO_VERTEX_CONES"});
+  sphere_ambient_ = make_buffer();
   splat_spheres_ = make_buffer();
   splat_sums_ = make_buffer();
   box_program_ = Program(
@@ -66,6 +74,9 @@ SphereRenderer::~SphereRenderer() {
   for (auto& p : sphere_programs_) p = Program();
   splat_program_ = Program();
   resolve_program_ = Program();
+  downsample_program_ = Program();
+  sphere_ao_program_ = Program();
+  sphere_ambient_.reset();
   splat_spheres_.reset();
   splat_sums_.reset();
   volume_.reset();
@@ -175,7 +186,14 @@ const FrameImage& SphereRenderer::render(const Sphere* spheres, size_t count, co
   glFinish();
   times_.upload = ms_since(t0);
 
+  const AoMode ao = has_volume_ ? style.ao : AoMode::off;
   auto t1 = Clock::now();
+  if (ao == AoMode::vertex_cones && count) {
+    sphere_ambient(style, count);
+    glFinish();
+  }
+  times_.ambient = ms_since(t1);
+
   glBindFramebuffer(GL_FRAMEBUFFER, framebuffer_.get());
   glViewport(0, 0, width_, height_);
   glClearColor(style.background[0], style.background[1], style.background[2], 1);
@@ -193,7 +211,6 @@ const FrameImage& SphereRenderer::render(const Sphere* spheres, size_t count, co
     glClearNamedFramebufferfv(framebuffer_.get(), GL_COLOR, 1, &no_sphere);
   }
 
-  const AoMode ao = has_volume_ ? style.ao : AoMode::off;
   Program& sp = sphere_programs_[int(ao)];
   sp.use();
   set_lighting(sp, style.ambient);
@@ -211,27 +228,10 @@ const FrameImage& SphereRenderer::render(const Sphere* spheres, size_t count, co
   glUniformMatrix4fv(sp.uniform("view_to_world"), 1, GL_FALSE, &view_to_world[0][0]);
   glUniform1i(sp.uniform("shade"), int(style.shade));
   if (ao != AoMode::off) {
-    const VolumeGrid& g = volume_grid_;
-    auto dims = g.dims();
-    float scale[3], offset[3];
-    for (int a = 0; a < 3; ++a) {
-      scale[a] = float(1 / (g.voxel[a] * dims[a]));
-      offset[a] = float((g.border[a] - g.lo[a] / g.voxel[a]) / dims[a]);
-    }
-    glUniform3fv(sp.uniform("density_scale"), 1, scale);
-    glUniform3fv(sp.uniform("density_offset"), 1, offset);
-    glm::mat4 world_to_texture(1.0f);
-    for (int a = 0; a < 3; ++a) {
-      world_to_texture[a][a] = scale[a];
-      world_to_texture[3][a] = offset[a];
-    }
-    glm::mat4 view_to_texture = world_to_texture * view_to_world;
+    set_volume_uniforms(sp, style);
+    glm::mat4 view_to_texture = world_to_texture() * view_to_world;
     glUniformMatrix4fv(sp.uniform("view_to_texture"), 1, GL_FALSE, &view_to_texture[0][0]);
-    glUniform1f(sp.uniform("ao_strength"), style.ao_strength);
-    double edge = std::cbrt(g.voxel_volume());
-    glUniform1f(sp.uniform("ao_offset"), float(style.ao_offset * edge));
-    glBindTextureUnit(0, volume_.get());
-    glUniform1i(sp.uniform("density"), 0);
+    if (uses_cones(ao)) set_cone_uniforms(sp, style);
   }
   glBindVertexArray(sphere_vao_.get());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, sphere_buffer_.get());
@@ -293,19 +293,91 @@ const FrameImage& SphereRenderer::render(const Sphere* spheres, size_t count, co
   return image;
 }
 
+glm::mat4 SphereRenderer::world_to_texture() const {
+  const VolumeGrid& g = volume_grid_;
+  auto dims = g.dims();
+  glm::mat4 m(1.0f);
+  for (int a = 0; a < 3; ++a) {
+    m[a][a] = float(1 / (g.voxel[a] * dims[a]));
+    m[3][a] = float((g.border[a] - g.lo[a] / g.voxel[a]) / dims[a]);
+  }
+  return m;
+}
+
+void SphereRenderer::set_volume_uniforms(Program& p, const RenderStyle& style) {
+  glm::mat4 m = world_to_texture();
+  const float scale[3] = {m[0][0], m[1][1], m[2][2]}, offset[3] = {m[3][0], m[3][1], m[3][2]};
+  const GLuint id = p.get();
+  glProgramUniform3fv(id, p.uniform("density_scale"), 1, scale);
+  glProgramUniform3fv(id, p.uniform("density_offset"), 1, offset);
+  glProgramUniform1f(id, p.uniform("ao_strength"), style.ao_strength);
+  const double edge = std::cbrt(volume_grid_.voxel_volume());
+  glProgramUniform1f(id, p.uniform("ao_offset"), float(style.ao_offset * edge));
+  glBindTextureUnit(0, volume_.get());
+  glProgramUniform1i(id, p.uniform("density"), 0);
+}
+
+void SphereRenderer::set_cone_uniforms(Program& p, const RenderStyle& style) {
+  const VolumeGrid& g = volume_grid_;
+  const GLuint id = p.get();
+  const double edge = std::cbrt(g.voxel_volume());
+  glProgramUniform1i(id, p.uniform("cone_levels"), std::clamp(style.cone_levels, 1, g.levels));
+  glProgramUniform1f(id, p.uniform("cone_start"), float(style.cone_start * edge));
+  glProgramUniform1f(id, p.uniform("cone_attenuation"),
+                     float(style.ao_strength * 0.75 / std::max(style.mean_radius, 1e-6f)));
+  glProgramUniform1f(id, p.uniform("sphere_to_density"),
+                     float(4.0 / 3.0 * M_PI / g.voxel_volume()));
+  glProgramUniform3i(id, p.uniform("density_periodic"), g.periodic[0], g.periodic[1],
+                     g.periodic[2]);
+  glProgramUniform1i(id, p.uniform("splat_trilinear"), g.splat == Splat::trilinear);
+  glProgramUniform1i(id, p.uniform("cone_count"), style.cone_count);
+  glProgramUniform1f(id, p.uniform("cone_tilt"), float(style.cone_tilt * M_PI / 180));
+  glProgramUniform1f(id, p.uniform("cone_tilt_weight"), style.cone_tilt_weight);
+}
+
+// vertex_cones: the six axis factors of every sphere to be drawn, before the draw reads them.
+void SphereRenderer::sphere_ambient(const RenderStyle& style, size_t count) {
+  const size_t bytes = std::max<size_t>(count, 1) * 2 * sizeof(uint32_t);
+  if (bytes > sphere_ambient_capacity_) {
+    sphere_ambient_capacity_ = std::max(bytes, sphere_ambient_capacity_ * 3 / 2);
+    glNamedBufferData(sphere_ambient_.get(), sphere_ambient_capacity_, nullptr, GL_STREAM_DRAW);
+  }
+  Program& p = sphere_ao_program_;
+  set_volume_uniforms(p, style);
+  set_cone_uniforms(p, style);
+  glProgramUniform1ui(p.get(), p.uniform("count"), GLuint(count));
+  p.use();
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, sphere_buffer_.get());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, sphere_ambient_.get());
+  for (size_t first = 0; first < count; first += kMaxGroups * 64) {
+    // Rows of at most kMaxGroups groups; the shader's index is offset by the row's first sphere.
+    const size_t n = std::min(count - first, kMaxGroups * 64);
+    glProgramUniform1ui(p.get(), p.uniform("first"), GLuint(first));
+    glDispatchCompute(GLuint((n + 63) / 64), 1, 1);
+  }
+  glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+}
+
 void SphereRenderer::allocate_volume(const VolumeGrid& grid) {
   auto dims = grid.dims();
   auto old = volume_grid_.dims();
-  if (!volume_ || dims != old) {
+  if (!volume_ || dims != old || grid.levels != volume_grid_.levels) {
     volume_ = make_texture(GL_TEXTURE_3D);
-    glTextureStorage3D(volume_.get(), 1, GL_R32F, dims[0], dims[1], dims[2]);
-    glTextureParameteri(volume_.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTextureStorage3D(volume_.get(), grid.levels, GL_R32F, dims[0], dims[1], dims[2]);
+    glTextureParameteri(volume_.get(), GL_TEXTURE_MIN_FILTER,
+                        grid.levels > 1 ? GL_LINEAR_MIPMAP_NEAREST : GL_LINEAR);
     glTextureParameteri(volume_.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTextureParameteri(volume_.get(), GL_TEXTURE_MAX_LEVEL, grid.levels - 1);
   }
   // Periodic axes repeat, so a particle at a face is occluded by its neighbours across it.
+  // Elsewhere the volume ends in empty voxels; with a pyramid, coarse levels hold density up to
+  // their edge, so reads beyond it must be zero (the border colour), not the edge voxel.
   const GLenum wrap[3] = {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R};
+  const GLenum outside = grid.levels > 1 ? GL_CLAMP_TO_BORDER : GL_CLAMP_TO_EDGE;
+  const float zero[4] = {0, 0, 0, 0};
+  glTextureParameterfv(volume_.get(), GL_TEXTURE_BORDER_COLOR, zero);
   for (int a = 0; a < 3; ++a)
-    glTextureParameteri(volume_.get(), wrap[a], grid.periodic[a] ? GL_REPEAT : GL_CLAMP_TO_EDGE);
+    glTextureParameteri(volume_.get(), wrap[a], grid.periodic[a] ? GL_REPEAT : outside);
   volume_grid_ = grid;
   has_volume_ = true;
 }
@@ -314,12 +386,27 @@ void SphereRenderer::set_volume(const DensityVolume& volume) {
   context_->make_current();
   auto t = Clock::now();
   allocate_volume(volume.grid);
-  auto d = volume.grid.dims();
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-  glTextureSubImage3D(volume_.get(), 0, 0, 0, 0, d[0], d[1], d[2], GL_RED, GL_FLOAT,
-                      volume.density.data());
+  for (int l = 0; l < volume.grid.levels; ++l) {
+    auto d = volume.grid.level_dims(l);
+    glTextureSubImage3D(volume_.get(), l, 0, 0, 0, d[0], d[1], d[2], GL_RED, GL_FLOAT,
+                        volume.level(l).data());
+  }
   check_gl("volume upload");
   times_.volume = ms_since(t);
+}
+
+// The pyramid of a GPU-built volume, level by level, as build_mip_pyramid does on the CPU.
+void SphereRenderer::build_mips() {
+  Program& p = downsample_program_;
+  p.use();
+  for (int l = 1; l < volume_grid_.levels; ++l) {
+    auto d = volume_grid_.level_dims(l);
+    glBindImageTexture(0, volume_.get(), l - 1, GL_TRUE, 0, GL_READ_ONLY, GL_R32F);
+    glBindImageTexture(1, volume_.get(), l, GL_TRUE, 0, GL_WRITE_ONLY, GL_R32F);
+    glDispatchCompute(GLuint((d[0] + 3) / 4), GLuint((d[1] + 3) / 4), GLuint((d[2] + 3) / 4));
+    glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+  }
 }
 
 // Fixed-point units per unit of density: resolves 1e-6 of a voxel's volume, and a voxel may
@@ -364,17 +451,20 @@ void SphereRenderer::build_volume(const Sphere* spheres, size_t count, const Vol
   glBindImageTexture(0, volume_.get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_R32F);
   glDispatchCompute(GLuint((dims[0] + 3) / 4), GLuint((dims[1] + 3) / 4),
                     GLuint((dims[2] + 3) / 4));
+  glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+  build_mips();
   glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT);
   check_gl("GPU volume");
   glFinish();
   times_.volume = ms_since(t);
 }
 
-std::vector<float> SphereRenderer::read_volume() {
+std::vector<float> SphereRenderer::read_volume(int level) {
   context_->make_current();
-  std::vector<float> v(has_volume_ ? volume_grid_.size() : 0);
+  const bool exists = has_volume_ && level >= 0 && level < volume_grid_.levels;
+  std::vector<float> v(exists ? volume_grid_.size(level) : 0);
   if (!v.empty())
-    glGetTextureImage(volume_.get(), 0, GL_RED, GL_FLOAT, GLsizei(v.size() * sizeof(float)),
+    glGetTextureImage(volume_.get(), level, GL_RED, GL_FLOAT, GLsizei(v.size() * sizeof(float)),
                       v.data());
   return v;
 }

@@ -17,7 +17,11 @@
 
 namespace osao {
 
-enum class AoMode { off, fragment, vertex };  // `ao`
+// `ao`: the paper's one fetch per fragment or six per sphere, or multi-scale cones through the
+// volume's mip pyramid per fragment or per sphere (six axis directions).
+enum class AoMode { off, fragment, vertex, fragment_cones, vertex_cones };
+constexpr int kAoModes = 5;
+inline bool uses_cones(AoMode m) { return m == AoMode::fragment_cones || m == AoMode::vertex_cones; }
 enum class ShadeMode { lit, color, ao };      // `shade`: lit x AO, colour x AO, AO as grey
 
 struct RenderStyle {
@@ -28,19 +32,28 @@ struct RenderStyle {
   float ambient = 0;                        // light that reaches every point
   bool read_depth = false;                  // fill FrameImage::depth
   bool read_ambient = false;                // fill FrameImage::ambient
-  AoMode ao = AoMode::fragment;             // needs a volume (set_volume or build_volume)
+  AoMode ao = AoMode::vertex_cones;         // needs a volume (set_volume or build_volume)
   ShadeMode shade = ShadeMode::lit;
   // `strength`: ambient = 1 - clamp(s * density). At 1 a bulk liquid (density ~0.4) keeps
   // ~0.6 of its light and a crystal (~0.7) ~0.3; 2 matches ray-traced occlusion within four
   // diameters in level too, but turns periodic boxes, whose faces are bulk, nearly black.
   float ao_strength = 1;
   float ao_offset = 0.5f;  // `offset`: fetch distance in voxel edges
+  // Cone modes (docs/deck.md). `strength` scales the attenuation 3 rho / (4 r) of a random
+  // packing of spheres of the mean radius r.
+  float mean_radius = 0.5f;      // set per frame from the particles
+  int cone_levels = 6;           // `cone_levels`: mip levels each cone steps through
+  float cone_start = 0.5f;       // `cone_start`: first sample's distance, in voxel edges
+  int cone_count = 4;            // `cones`: tilted cones around the normal
+  float cone_tilt = 45;          // `cone_tilt`: their angle from the normal, degrees
+  float cone_tilt_weight = 1;    // `cone_weight`: each one's weight against the normal's
 };
 
 // Milliseconds spent in each stage of the last frame.
 struct StageTimes {
   double volume = 0;  // GPU volume build, or upload of a CPU-built volume
   double cull = 0, upload = 0, draw = 0, read_back = 0;
+  double ambient = 0;  // vertex_cones: the per-sphere cone pass before the draw (part of draw)
   size_t drawn = 0;  // spheres sent to the GPU after culling
 };
 
@@ -62,8 +75,8 @@ class OSAO_EXPORT SphereRenderer {
   void build_volume(const Sphere* spheres, size_t count, const VolumeGrid& grid, float g = 1);
   // No volume: the following frames have no ambient occlusion until a volume is set again.
   void drop_volume() { has_volume_ = false; }
-  // The current volume as the GPU holds it (for tests).
-  std::vector<float> read_volume();
+  // The current volume's mip level as the GPU holds it (for tests).
+  std::vector<float> read_volume(int level = 0);
 
   const StageTimes& times() const { return times_; }
   // Occlusion culling on the CPU (orthographic views): on by default for software rasterizers,
@@ -83,8 +96,16 @@ class OSAO_EXPORT SphereRenderer {
   bool culling_ = false;
   OcclusionCuller culler_;
   std::vector<Sphere> visible_;
-  Program sphere_programs_[3];  // by AoMode
-  Program splat_program_, resolve_program_;
+  glm::mat4 world_to_texture() const;
+  void set_volume_uniforms(Program& program, const RenderStyle& style);
+  void set_cone_uniforms(Program& program, const RenderStyle& style);
+  void sphere_ambient(const RenderStyle& style, size_t count);
+  void build_mips();
+
+  Program sphere_programs_[kAoModes];  // by AoMode
+  Program splat_program_, resolve_program_, downsample_program_, sphere_ao_program_;
+  GlBuffer sphere_ambient_;  // vertex_cones: six unorm8 factors per sphere
+  size_t sphere_ambient_capacity_ = 0;
   GlBuffer splat_spheres_, splat_sums_;
   GlTexture volume_;
   VolumeGrid volume_grid_;

@@ -1,5 +1,5 @@
-// Object-space ambient occlusion: the ambient factor from the density volume, a 3D texture with
-// trilinear filtering (repeating on periodic axes, clamped onto an empty border elsewhere).
+// Object-space ambient occlusion from the density volume: a 3D texture with trilinear filtering
+// and a mip pyramid (repeating on periodic axes, reading zero outside the volume elsewhere).
 uniform sampler3D density;
 uniform vec3 density_scale;   // world position to texture coordinate: p * scale + offset
 uniform vec3 density_offset;
@@ -7,9 +7,89 @@ uniform mat4 view_to_texture; // the same from view space, for the fragment shad
 uniform float ao_strength;
 uniform float ao_offset;      // world units from the surface (fragment) or the rim (vertex)
 
+// The paper's factor: one fetch of level 0.
 float ambient_of(vec3 texture_coordinate) {
   float rho = textureLod(density, texture_coordinate, 0.0).r;
   return 1.0 - clamp(ao_strength * rho, 0.0, 1.0);
 }
 
 float ambient_at(vec3 world) { return ambient_of(world * density_scale + density_offset); }
+
+#if defined(AO_FRAGMENT_CONES) || defined(AO_VERTEX_CONES)
+// Multi-scale occlusion: cones from the surface, each sampling level l at distance
+// cone_start * 2^l, where a level-l voxel is as wide as a cone of about 45 degrees. A sample of
+// density rho (the volume fraction of spheres) stands for a path of its distance's length; a
+// path L through spheres of radius r at volume fraction rho lets light through with probability
+// exp(-3 rho L / (4 r)) (random packing), so the cone's visibility is exp(-attenuation * sum).
+uniform int cone_levels;
+uniform float cone_start;        // world distance of the first (level 0) sample from the surface
+uniform float cone_attenuation;  // strength * 3 / (4 mean radius)
+uniform float sphere_to_density; // a sphere's density is r^3 times this (its splat's mass)
+uniform bvec3 density_periodic;
+uniform bool splat_trilinear;
+
+// Along one axis: the share of a particle splatted at level-0 texel coordinate c in a trilinear
+// sample of level l at level-0 texel coordinate q, so that a sphere does not occlude itself.
+// n0 and nl are the axis's texel counts on levels 0 and l.
+float own_share(float c, float q, int n0, int nl, bool wrap) {
+  float f = float(n0 / nl);  // level-0 texels per level-l texel
+  float k = splat_trilinear ? floor(c - 0.5) : floor(c);
+  float wk = splat_trilinear ? c - 0.5 - k : 0.0;
+  float s = q / f - 0.5;
+  float j = floor(s), wj = s - j;
+  float share = 0.0;
+  for (int a = 0; a < 2; ++a) {
+    float parent = floor((k + float(a)) / f);
+    float wa = a == 0 ? 1.0 - wk : wk;
+    for (int b = 0; b < 2; ++b) {
+      float texel = j + float(b);
+      float d = wrap ? mod(parent - texel, float(nl)) : parent - texel;
+      if (d == 0.0) share += wa * (b == 0 ? 1.0 - wj : wj);
+    }
+  }
+  return share / f;
+}
+
+// Visibility along one cone from `start` (world, on the surface) in direction `dir`; `own` is
+// the sphere's centre in level-0 texel coordinates, `own_mass` its splatted density.
+float cone_visibility(vec3 start, vec3 dir, vec3 own, float own_mass) {
+  ivec3 n0 = textureSize(density, 0);
+  float depth = 0.0;  // sum of density times path length
+  float t = cone_start;
+  for (int l = 0; l < cone_levels; ++l) {
+    vec3 tc = (start + dir * t) * density_scale + density_offset;
+    float rho = textureLod(density, tc, float(l)).r;
+    ivec3 nl = textureSize(density, l);
+    vec3 q = tc * vec3(n0);
+    rho -= own_mass * own_share(own.x, q.x, n0.x, nl.x, density_periodic.x) *
+           own_share(own.y, q.y, n0.y, nl.y, density_periodic.y) *
+           own_share(own.z, q.z, n0.z, nl.z, density_periodic.z);
+    depth += max(rho, 0.0) * t;
+    t *= 2.0;
+  }
+  return exp(-cone_attenuation * depth);
+}
+
+uniform int cone_count;         // tilted cones around the normal
+uniform float cone_tilt;        // their angle from the normal, radians
+uniform float cone_tilt_weight; // the weight of each, against 1 for the normal's cone
+
+// Ambient factor at a point of the sphere (centre, radius, world) with outward normal n: the
+// normal's cone and cone_count cones tilted about it, weighted.
+float cone_ambient(vec3 center, float radius, vec3 n) {
+  vec3 own = (center * density_scale + density_offset) * vec3(textureSize(density, 0));
+  float mass = radius * radius * radius * sphere_to_density;
+  vec3 start = center + n * radius;
+  float sum = cone_visibility(start, n, own, mass), weight = 1.0;
+  vec3 t1 = normalize(abs(n.x) < 0.9 ? cross(n, vec3(1, 0, 0)) : cross(n, vec3(0, 1, 0)));
+  vec3 t2 = cross(n, t1);
+  float c = cos(cone_tilt), s = sin(cone_tilt);
+  for (int i = 0; i < cone_count; ++i) {
+    float phi = 6.28318530718 * float(i) / float(cone_count);
+    vec3 d = c * n + s * (cos(phi) * t1 + sin(phi) * t2);
+    sum += cone_tilt_weight * cone_visibility(center + d * radius, d, own, mass);
+    weight += cone_tilt_weight;
+  }
+  return sum / weight;
+}
+#endif

@@ -2,7 +2,7 @@
 flat in vec3 center_view;
 flat in float radius;
 flat in uint color;
-#ifdef AO_VERTEX
+#if defined(AO_VERTEX) || defined(AO_VERTEX_CONES)
 flat in vec3 ambient_plus;
 flat in vec3 ambient_minus;
 #endif
@@ -42,7 +42,11 @@ void main() {
   // One fetch, a little outside the surface along the normal (lengths are the same in view and
   // world space, so the offset is taken in view space).
   ambient = ambient_of((view_to_texture * vec4(hit + n * ao_offset, 1.0)).xyz);
-#elif defined(AO_VERTEX)
+#elif defined(AO_FRAGMENT_CONES)
+  vec3 world_n = mat3(view_to_world) * n;
+  vec3 world_center = (view_to_world * vec4(center_view, 1.0)).xyz;
+  ambient = cone_ambient(world_center, radius, normalize(world_n));
+#elif defined(AO_VERTEX) || defined(AO_VERTEX_CONES)
   // The six per-sphere fetches, weighted by the squared normal on the side it points to.
   vec3 world_n = mat3(view_to_world) * n;
   vec3 w = world_n * world_n;

@@ -9,10 +9,14 @@ uniform bool perspective;
 flat out vec3 center_view;
 flat out float radius;
 flat out uint color;
-#ifdef AO_VERTEX
-// Ambient factors fetched at c +- (r + d) along each world axis.
+#if defined(AO_VERTEX) || defined(AO_VERTEX_CONES)
+// Ambient factors for normals along each world axis: fetched at c +- (r + d) (the paper's), or
+// computed per sphere by sphere_ao.comp.
 flat out vec3 ambient_plus;
 flat out vec3 ambient_minus;
+#endif
+#ifdef AO_VERTEX_CONES
+layout(std430, binding = 2) readonly buffer SphereAmbient { uint sphere_ambient[]; };
 #endif
 
 const vec2 corners[6] = vec2[](vec2(-1, -1), vec2(1, -1), vec2(1, 1), vec2(-1, -1), vec2(1, 1),
@@ -32,6 +36,9 @@ void main() {
     ambient_plus[a] = ambient_at(center + axis);
     ambient_minus[a] = ambient_at(center - axis);
   }
+#elif defined(AO_VERTEX_CONES)
+  ambient_plus = unpackUnorm4x8(sphere_ambient[2 * i]).xyz;
+  ambient_minus = unpackUnorm4x8(sphere_ambient[2 * i + 1]).xyz;
 #endif
   vec2 corner = corners[gl_VertexID % 6];
   vec3 p;

@@ -512,6 +512,8 @@ TEST(FramePipelineVolume, BuildsTheVolumeWithoutDrawing) {
   const ParticleView view = scene.view();
   Settings settings;
   settings.volume_cells = {8, 6, 5};
+  settings.ao_periodic = true;  // the volume over the box, wrapped, with no pyramid
+  settings.style.ao = AoMode::fragment;
   FramePipeline cpu(settings);
   cpu.prepare(view, &scene.box);
   EXPECT_EQ(cpu.volume().grid.dims(), (std::array<int, 3>{8, 6, 5}));  // periodic: no border
