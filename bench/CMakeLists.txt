@@ -6,6 +6,10 @@ add_executable(ao_quality ao_quality.cpp ao_reference.cpp)
 target_include_directories(ao_quality PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ao_quality PRIVATE osao_adaptor osao_render)
 
+add_executable(ao_suite ao_suite.cpp ao_reference.cpp)
+target_include_directories(ao_suite PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ao_suite PRIVATE osao_adaptor osao_render)
+
 add_executable(volume_bench volume_bench.cpp)
 target_include_directories(volume_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(volume_bench PRIVATE osao_render)
@@ -48,6 +52,8 @@ if(OSAO_BUILD_TESTS)
   osao_bench_run(render render_bench 2000 --frames 1 --out ${bench_out}/render)
   osao_bench_run(volume volume_bench 20000 --repeat 1)
   osao_bench_run(ao_quality ao_quality --size 64 36 --samples 4 --out ${bench_out}/ao protein nial)
+  osao_bench_run(ao_suite_generated ao_suite --only-generated --samples 4 --size 64 36
+    --cache ${bench_out}/ao_suite_cache protein)
   osao_bench_run(write_scene write_scene laser 20000 ${bench_out}/laser.dump)
   osao_bench_run(api api_bench 1000)
   osao_bench_run(views views_bench 2000 --views 2 --frames 1 --out ${bench_out}/views)
@@ -61,6 +67,10 @@ if(OSAO_BUILD_TESTS)
   if(OSAO_LMP)
     osao_bench_run(dump_image ${CMAKE_COMMAND} -E env BUILD=${PROJECT_BINARY_DIR}
       WORK=${bench_out}/dump_image ${CMAKE_CURRENT_SOURCE_DIR}/dump_image_compare.sh --tiny)
+    # A real deck end to end: bench/ao_suite.sh runs the indent deck (420 atoms), the scorer
+    # reads its dump and dump image pair.
+    osao_bench_run(ao_suite ${CMAKE_CURRENT_SOURCE_DIR}/ao_suite/tiny.sh
+      $<TARGET_FILE:ao_suite> ${bench_out}/ao_suite)
     osao_bench_run(lammps_overhead ${CMAKE_COMMAND} -E env RANKS=1 BUILD=${PROJECT_BINARY_DIR}
       ${CMAKE_CURRENT_SOURCE_DIR}/lammps_overhead.sh 0.2 20)
   endif()

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <string>
 
 namespace osao {
 
@@ -182,122 +183,301 @@ struct Candidates {
   }
 };
 
+// Spheres listed in every cell of a uniform grid that their bounding boxes overlap, so that a ray
+// of unbounded length needs only the cells it passes (3-D DDA, Amanatides and Woo). Any hit
+// ends the walk, wherever along the ray it lies.
+class CoverGrid {
+ public:
+  void build(const std::vector<Sphere>& spheres) {
+    double hi[3], volume_sum = 0;
+    size_t n = 0;
+    for (int a = 0; a < 3; ++a) lo_[a] = std::numeric_limits<double>::max(), hi[a] = -lo_[a];
+    for (const Sphere& s : spheres) {
+      if (!usable(s)) continue;
+      const double p[3] = {s.x, s.y, s.z};
+      for (int a = 0; a < 3; ++a)
+        lo_[a] = std::min(lo_[a], p[a] - s.radius), hi[a] = std::max(hi[a], p[a] + s.radius);
+      volume_sum += double(s.radius) * s.radius * s.radius;
+      ++n;
+    }
+    if (n == 0) return;
+    // Cells about a diameter wide (the cube root of the mean r^3), fewer where that would mean
+    // more than four cells per sphere (sparse scenes).
+    cell_ = 2 * std::cbrt(volume_sum / double(n));
+    for (;;) {
+      double cells = 1;
+      for (int a = 0; a < 3; ++a) {
+        dims_[a] = long((hi[a] - lo_[a]) / cell_) + 1;
+        cells *= double(dims_[a]);
+      }
+      if (cells <= 4.0 * double(n) + 4096) break;
+      cell_ *= 1.2;
+    }
+    fill(spheres);
+  }
+
+  bool any_hit(const glm::dvec3& o, const glm::dvec3& d) const {
+    if (items_.empty()) return false;
+    long c[3], step[3];
+    double t_max[3], t_delta[3];
+    for (int a = 0; a < 3; ++a) {
+      const double g = (o[a] - lo_[a]) / cell_;
+      c[a] = std::min(std::max(long(std::floor(g)), 0L), dims_[a] - 1);
+      if (d[a] > 0) {
+        step[a] = 1, t_delta[a] = cell_ / d[a];
+        t_max[a] = (double(c[a] + 1) - g) * cell_ / d[a];
+      } else if (d[a] < 0) {
+        step[a] = -1, t_delta[a] = -cell_ / d[a];
+        t_max[a] = (g - double(c[a])) * cell_ / -d[a];
+      } else {
+        step[a] = 0, t_delta[a] = t_max[a] = std::numeric_limits<double>::infinity();
+      }
+    }
+    for (;;) {
+      const size_t k = (size_t(c[2]) * size_t(dims_[1]) + size_t(c[1])) * size_t(dims_[0]) + c[0];
+      for (uint32_t q = start_[k]; q < start_[k + 1]; ++q) {
+        const Item& s = items_[q];
+        const double ox = s.x - o.x, oy = s.y - o.y, oz = s.z - o.z;
+        const double b = ox * d.x + oy * d.y + oz * d.z;
+        if (b <= 0) continue;  // behind the origin (the sphere the ray leaves among them)
+        const double c2 = ox * ox + oy * oy + oz * oz - double(s.r) * s.r;
+        if (c2 > 0 && b * b >= c2) return true;  // c2 <= 0: contains the origin, skipped
+      }
+      const int a = t_max[0] < t_max[1] ? (t_max[0] < t_max[2] ? 0 : 2)
+                                        : (t_max[1] < t_max[2] ? 1 : 2);
+      c[a] += step[a];
+      if (c[a] < 0 || c[a] >= dims_[a]) return false;
+      t_max[a] += t_delta[a];
+    }
+  }
+
+ private:
+  struct Item {
+    float x, y, z, r;
+  };
+  template <class F>
+  void for_cells(const Sphere& s, F f) const {
+    long a0[3], a1[3];
+    const double p[3] = {s.x, s.y, s.z};
+    for (int a = 0; a < 3; ++a) {
+      a0[a] = std::max(0L, long(std::floor((p[a] - s.radius - lo_[a]) / cell_)));
+      a1[a] = std::min(dims_[a] - 1, long(std::floor((p[a] + s.radius - lo_[a]) / cell_)));
+    }
+    for (long k = a0[2]; k <= a1[2]; ++k)
+      for (long j = a0[1]; j <= a1[1]; ++j)
+        for (long i = a0[0]; i <= a1[0]; ++i)
+          f((size_t(k) * size_t(dims_[1]) + size_t(j)) * size_t(dims_[0]) + size_t(i));
+  }
+  void fill(const std::vector<Sphere>& spheres) {
+    const size_t cells = size_t(dims_[0]) * size_t(dims_[1]) * size_t(dims_[2]);
+    start_.assign(cells + 1, 0);
+    for (const Sphere& s : spheres)
+      if (usable(s)) for_cells(s, [&](size_t k) { ++start_[k + 1]; });
+    for (size_t k = 0; k < cells; ++k) start_[k + 1] += start_[k];
+    if (start_[cells] > std::numeric_limits<uint32_t>::max() / 2)
+      throw std::length_error("reference_sky: too many sphere-cell pairs for the grid");
+    items_.resize(start_[cells]);
+    std::vector<uint32_t> at(start_.begin(), start_.end() - 1);
+    for (const Sphere& s : spheres)
+      if (usable(s)) for_cells(s, [&](size_t k) { items_[at[k]++] = {s.x, s.y, s.z, s.radius}; });
+  }
+
+  double lo_[3] = {0, 0, 0}, cell_ = 1;
+  long dims_[3] = {1, 1, 1};
+  std::vector<uint32_t> start_;
+  std::vector<Item> items_;
+};
+
+
+// The visible sphere surface at pixel p (rows from the top): false where nothing is hit.
+bool visible_point(const ScreenBins& bins, const std::vector<Sphere>& spheres,
+                   const Camera& camera, long p, double& depth, glm::dvec3& origin,
+                   glm::dvec3& normal) {
+  const int W = camera.width, H = camera.height, ix = int(p % W), iy = int(p / W);
+  const double ps = camera.pixel_size;
+  const double u = (ix - W / 2) * ps, v = ((H - 1 - iy) - H / 2) * ps;
+  // Primary visibility: the largest height along `back` of a sphere surface on the ray.
+  const size_t t = size_t((H - 1 - iy) / bins.tile) * bins.tiles_x + size_t(ix / bins.tile);
+  double best = -std::numeric_limits<double>::infinity();
+  long hit = -1;
+  for (size_t k = bins.start[t]; k < bins.start[t + 1]; ++k) {
+    const ScreenBins::Entry& e = bins.entries[k];
+    if (double(e.d) + e.r + 1e-3 <= best) break;  // slack for the entries' float rounding
+    const Sphere& s = spheres[bins.sphere[k]];
+    glm::dvec3 c = glm::dvec3(s.x, s.y, s.z) - camera.center;
+    double du = glm::dot(c, camera.right) - u, dv = glm::dot(c, camera.up) - v;
+    double l2 = double(s.radius) * s.radius - du * du - dv * dv;
+    if (l2 < 0) continue;
+    double h = glm::dot(c, camera.back) + std::sqrt(l2);
+    if (h > best) best = h, hit = long(bins.sphere[k]);
+  }
+  if (hit < 0) return false;
+  depth = -best;
+  const Sphere& s = spheres[size_t(hit)];
+  const glm::dvec3 x = camera.center + camera.right * u + camera.up * v + camera.back * best;
+  normal = x - glm::dvec3(s.x, s.y, s.z);
+  normal = glm::length(normal) > 0 ? glm::normalize(normal) : camera.back;
+  origin = x + normal * kOffset;
+  return true;
+}
+
+// Cosine-weighted directions around a normal: stratified in cos^2, golden-ratio steps in
+// azimuth, with a per-pixel random jitter and rotation.
+class Hemisphere {
+ public:
+  Hemisphere(const glm::dvec3& n, uint32_t seed, long pixel, int samples)
+      : n_(n), samples_(samples) {
+    state_ = (uint64_t(seed) << 32) ^ (uint64_t(pixel) * 0xD1B54A32D192ED03ull);
+    splitmix(state_);
+    rotation_ = uniform(state_);
+    const double sign = std::copysign(1.0, n.z), a = -1.0 / (sign + n.z), b = n.x * n.y * a;
+    tx_ = glm::dvec3(1 + sign * n.x * n.x * a, sign * b, -sign * n.x);
+    ty_ = glm::dvec3(b, sign + n.y * n.y * a, -n.y);
+  }
+  glm::dvec3 direction(int i) {
+    double u1 = (i + uniform(state_)) / samples_;
+    double u2 = rotation_ + i * 0.6180339887498949;
+    u2 -= std::floor(u2);
+    double sin_t = std::sqrt(u1), cos_t = std::sqrt(std::max(0.0, 1 - u1));
+    double phi = 2 * kPi * u2;
+    return tx_ * (sin_t * std::cos(phi)) + ty_ * (sin_t * std::sin(phi)) + n_ * cos_t;
+  }
+
+ private:
+  glm::dvec3 n_, tx_, ty_;
+  uint64_t state_;
+  double rotation_;
+  int samples_;
+};
+
+// Every sphere that may be hit within max_distance from o on the side the normal n faces.
+void gather_candidates(const Grid& grid, const glm::dvec3& o, const glm::dvec3& n,
+                       double max_distance, double reach, Candidates& cand) {
+  cand.clear();
+  long lo[3], hi[3];
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = grid.cell_of(o[a] - reach, a);
+    hi[a] = grid.cell_of(o[a] + reach, a);
+  }
+  for (long k = lo[2]; k <= hi[2]; ++k)
+    for (long j = lo[1]; j <= hi[1]; ++j)
+      for (size_t q = grid.start[grid.index(lo[0], j, k)];
+           q < grid.start[grid.index(hi[0], j, k) + 1]; ++q) {
+        double dx = grid.x[q] - o.x, dy = grid.y[q] - o.y, dz = grid.z[q] - o.z;
+        double r = grid.r[q], d2 = dx * dx + dy * dy + dz * dz;
+        if (d2 > (max_distance + r) * (max_distance + r)) continue;
+        if (d2 < r * r) continue;                           // contains the origin
+        if (dx * n.x + dy * n.y + dz * n.z < -r) continue;  // wholly behind the tangent plane
+        cand.add(float(dx), float(dy), float(dz), float(d2 - r * r));
+      }
+  cand.pad();
+}
+
+// True if the ray o + t d (0 < t <= maxd) hits a candidate.
+bool candidates_block(const Candidates& cand, const glm::dvec3& d, float maxd) {
+  const float ddx = float(d.x), ddy = float(d.y), ddz = float(d.z);
+  for (size_t j0 = 0; j0 < cand.n; j0 += kChunk) {
+    int any = 0;
+    for (size_t j = j0; j < j0 + kChunk; ++j) {
+      float bb = cand.x[j] * ddx + cand.y[j] * ddy + cand.z[j] * ddz;
+      float disc = bb * bb - cand.c[j];
+      float far = bb - maxd;
+      any |= int(bb > 0) & int(disc >= 0) & (int(far <= 0) | int(disc >= far * far));
+    }
+    if (any) return true;
+  }
+  return false;
+}
+
+ReferenceAO empty_reference(const Camera& camera) {
+  const size_t pixels = size_t(camera.width) * size_t(camera.height);
+  ReferenceAO out;
+  out.ambient.assign(pixels, std::numeric_limits<float>::quiet_NaN());
+  out.depth.assign(pixels, std::numeric_limits<float>::infinity());
+  return out;
+}
+
+void check_camera(const Camera& camera, int samples, const char* who) {
+  if (camera.projection != Projection::orthographic)
+    throw std::invalid_argument(std::string(who) + ": only orthographic cameras");
+  if (samples < 1) throw std::invalid_argument(std::string(who) + ": samples must be >= 1");
+  if (camera.width <= 0 || camera.height <= 0 || !(camera.pixel_size > 0))
+    throw std::invalid_argument(std::string(who) + ": empty camera");
+}
+
+double largest_radius_of(const std::vector<Sphere>& spheres) {
+  double r = 0;
+  for (const Sphere& s : spheres)
+    if (usable(s)) r = std::max(r, double(s.radius));
+  return r;
+}
+
+double seconds_since(std::chrono::steady_clock::time_point begin) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+}
+
 }  // namespace
 
 ReferenceAO reference_ambient(const std::vector<Sphere>& spheres, const Camera& camera, int samples,
                               double max_distance, uint32_t seed,
                               const std::vector<Sphere>* occluders) {
   const std::vector<Sphere>& blockers = occluders ? *occluders : spheres;
-  if (camera.projection != Projection::orthographic)
-    throw std::invalid_argument("reference_ambient: only orthographic cameras");
-  if (samples < 1) throw std::invalid_argument("reference_ambient: samples must be >= 1");
+  check_camera(camera, samples, "reference_ambient");
   if (!(max_distance >= 0) || !std::isfinite(max_distance))
     throw std::invalid_argument("reference_ambient: max_distance must be finite and >= 0");
-  if (camera.width <= 0 || camera.height <= 0 || !(camera.pixel_size > 0))
-    throw std::invalid_argument("reference_ambient: empty camera");
   auto begin = std::chrono::steady_clock::now();
-
-  const int W = camera.width, H = camera.height;
-  const size_t pixels = size_t(W) * size_t(H);
-  ReferenceAO out;
-  out.ambient.assign(pixels, std::numeric_limits<float>::quiet_NaN());
-  out.depth.assign(pixels, std::numeric_limits<float>::infinity());
-
-  double max_radius = 0;
-  for (const Sphere& s : blockers)
-    if (usable(s)) max_radius = std::max(max_radius, double(s.radius));
+  ReferenceAO out = empty_reference(camera);
+  const double max_radius = largest_radius_of(blockers);
   if (max_radius > 0) {
     const double reach = max_distance + max_radius;  // centres farther than this cannot occlude
     Grid grid;
     grid.build(blockers, std::max(2 * max_radius, reach / 3));
     ScreenBins bins;
     bins.build(spheres, camera, max_radius);
-    const double ps = camera.pixel_size;
     const float maxd = float(max_distance);
-
     Candidates cand;
 #pragma omp parallel for schedule(dynamic, 64) private(cand)
-    for (long p = 0; p < long(pixels); ++p) {
-      const int ix = int(p % W), iy = int(p / W);
-      const double u = (ix - W / 2) * ps, v = ((H - 1 - iy) - H / 2) * ps;
-      // Primary visibility: the largest height along `back` of a sphere surface on the ray.
-      const size_t t = size_t((H - 1 - iy) / bins.tile) * bins.tiles_x + size_t(ix / bins.tile);
-      double best = -std::numeric_limits<double>::infinity();
-      long hit = -1;
-      for (size_t k = bins.start[t]; k < bins.start[t + 1]; ++k) {
-        const ScreenBins::Entry& e = bins.entries[k];
-        if (double(e.d) + e.r + 1e-3 <= best) break;  // slack for the entries' float rounding
-        const Sphere& s = spheres[bins.sphere[k]];
-        glm::dvec3 c = glm::dvec3(s.x, s.y, s.z) - camera.center;
-        double du = glm::dot(c, camera.right) - u, dv = glm::dot(c, camera.up) - v;
-        double l2 = double(s.radius) * s.radius - du * du - dv * dv;
-        if (l2 < 0) continue;
-        double h = glm::dot(c, camera.back) + std::sqrt(l2);
-        if (h > best) best = h, hit = long(bins.sphere[k]);
-      }
-      if (hit < 0) continue;
-      out.depth[p] = float(-best);
-
-      const Sphere& s = spheres[size_t(hit)];
-      const glm::dvec3 x = camera.center + camera.right * u + camera.up * v + camera.back * best;
-      glm::dvec3 n = x - glm::dvec3(s.x, s.y, s.z);
-      n = glm::length(n) > 0 ? glm::normalize(n) : camera.back;
-      const glm::dvec3 o = x + n * kOffset;
-
-      // Every sphere that may be hit within max_distance on the side the normal faces.
-      cand.clear();
-      long lo[3], hi[3];
-      for (int a = 0; a < 3; ++a) {
-        lo[a] = grid.cell_of(o[a] - reach, a);
-        hi[a] = grid.cell_of(o[a] + reach, a);
-      }
-      for (long k = lo[2]; k <= hi[2]; ++k)
-        for (long j = lo[1]; j <= hi[1]; ++j)
-          for (size_t q = grid.start[grid.index(lo[0], j, k)];
-               q < grid.start[grid.index(hi[0], j, k) + 1]; ++q) {
-            double dx = grid.x[q] - o.x, dy = grid.y[q] - o.y, dz = grid.z[q] - o.z;
-            double r = grid.r[q], d2 = dx * dx + dy * dy + dz * dz;
-            if (d2 > (max_distance + r) * (max_distance + r)) continue;
-            if (d2 < r * r) continue;                           // contains the origin
-            if (dx * n.x + dy * n.y + dz * n.z < -r) continue;  // wholly behind the tangent plane
-            cand.add(float(dx), float(dy), float(dz), float(d2 - r * r));
-          }
-      cand.pad();
-
-      // Cosine-weighted directions: stratified in cos^2, golden-ratio steps in azimuth, with a
-      // per-pixel random jitter and rotation.
-      uint64_t state = (uint64_t(seed) << 32) ^ (uint64_t(p) * 0xD1B54A32D192ED03ull);
-      splitmix(state);
-      const double rotation = uniform(state);
-      const double sign = std::copysign(1.0, n.z), a = -1.0 / (sign + n.z), b = n.x * n.y * a;
-      const glm::dvec3 tx(1 + sign * n.x * n.x * a, sign * b, -sign * n.x);
-      const glm::dvec3 ty(b, sign + n.y * n.y * a, -n.y);
+    for (long p = 0; p < long(out.ambient.size()); ++p) {
+      double depth;
+      glm::dvec3 o, n;
+      if (!visible_point(bins, spheres, camera, p, depth, o, n)) continue;
+      out.depth[p] = float(depth);
+      gather_candidates(grid, o, n, max_distance, reach, cand);
+      Hemisphere sky(n, seed, p, samples);
       int occluded = 0;
-      for (int i = 0; i < samples; ++i) {
-        double u1 = (i + uniform(state)) / samples;
-        double u2 = rotation + i * 0.6180339887498949;
-        u2 -= std::floor(u2);
-        double sin_t = std::sqrt(u1), cos_t = std::sqrt(std::max(0.0, 1 - u1));
-        double phi = 2 * kPi * u2;
-        glm::dvec3 d = tx * (sin_t * std::cos(phi)) + ty * (sin_t * std::sin(phi)) + n * cos_t;
-        const float ddx = float(d.x), ddy = float(d.y), ddz = float(d.z);
-        bool blocked = false;
-        for (size_t j0 = 0; j0 < cand.n && !blocked; j0 += kChunk) {
-          int any = 0;
-          for (size_t j = j0; j < j0 + kChunk; ++j) {
-            float bb = cand.x[j] * ddx + cand.y[j] * ddy + cand.z[j] * ddz;
-            float disc = bb * bb - cand.c[j];
-            float far = bb - maxd;
-            any |= int(bb > 0) & int(disc >= 0) & (int(far <= 0) | int(disc >= far * far));
-          }
-          blocked = any != 0;
-        }
-        occluded += blocked;
-      }
+      for (int i = 0; i < samples; ++i) occluded += candidates_block(cand, sky.direction(i), maxd);
       out.ambient[p] = float(1.0 - double(occluded) / samples);
     }
   }
-  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  out.seconds = seconds_since(begin);
+  return out;
+}
+
+ReferenceAO reference_sky(const std::vector<Sphere>& spheres, const Camera& camera, int samples,
+                          uint32_t seed, const std::vector<Sphere>* occluders) {
+  const std::vector<Sphere>& blockers = occluders ? *occluders : spheres;
+  check_camera(camera, samples, "reference_sky");
+  auto begin = std::chrono::steady_clock::now();
+  ReferenceAO out = empty_reference(camera);
+  const double max_radius = largest_radius_of(blockers);
+  if (max_radius > 0) {
+    CoverGrid grid;
+    grid.build(blockers);
+    ScreenBins bins;
+    bins.build(spheres, camera, largest_radius_of(spheres));
+#pragma omp parallel for schedule(dynamic, 64)
+    for (long p = 0; p < long(out.ambient.size()); ++p) {
+      double depth;
+      glm::dvec3 o, n;
+      if (!visible_point(bins, spheres, camera, p, depth, o, n)) continue;
+      out.depth[p] = float(depth);
+      Hemisphere sky(n, seed, p, samples);
+      int occluded = 0;
+      for (int i = 0; i < samples; ++i) occluded += grid.any_hit(o, sky.direction(i));
+      out.ambient[p] = float(1.0 - double(occluded) / samples);
+    }
+  }
+  out.seconds = seconds_since(begin);
   return out;
 }
 

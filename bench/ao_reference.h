@@ -27,6 +27,14 @@ ReferenceAO reference_ambient(const std::vector<Sphere>& spheres, const Camera& 
                               double max_distance, uint32_t seed = 1,
                               const std::vector<Sphere>* occluders = nullptr);
 
+// The sky visibility of the spheres as drawn: for each pixel's visible point, `samples`
+// cosine-weighted rays over the hemisphere around the normal, and a ray that hits any sphere
+// anywhere is occluded (no distance limit; a uniform grid walked cell by cell along each ray).
+// The same pixels, sampler and seed handling as reference_ambient. `occluders`, when given, are
+// what the rays can hit (e.g. with periodic images); by default the drawn spheres alone.
+ReferenceAO reference_sky(const std::vector<Sphere>& spheres, const Camera& camera, int samples,
+                          uint32_t seed = 1, const std::vector<Sphere>* occluders = nullptr);
+
 // The spheres plus their periodic images across each periodic face of `box`, for those within
 // `reach` of the face (and the images of images across edges and corners).
 std::vector<Sphere> with_periodic_images(const std::vector<Sphere>& spheres, const Box& box,

@@ -1,0 +1,475 @@
+// Ambient-occlusion quality on real LAMMPS scenes: osao's ambient factor in each AO mode, and
+// LAMMPS `dump image ... ssao yes`'s, scored per pixel against the unbounded ray-traced sky
+// visibility of the same spheres (bench/ao_reference's reference_sky), on the same pixels.
+// The scenes come from bench/ao_suite.sh (a LAMMPS dump and an ssao on/off pair of `dump image`
+// pictures per deck), plus the generated scenes of bench/ao_scenes.h. References are cached.
+//
+// Usage: ao_suite [--data DIR] [--cache DIR] [--samples N] [--size W H] [--mode "NAME=WORDS"]...
+//                 [--nonperiodic] [--pictures DIR] [--no-generated] [--only-generated] [SCENE...]
+// See docs/benchmarks.md ("AO suite").
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "ao_reference.h"
+#include "ao_scenes.h"
+#include "image_io.h"
+#include "particle_file.h"
+#include "pipeline.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+struct Mode {
+  std::string name;
+  std::vector<std::string> words;  // osao settings on top of the defaults
+};
+
+struct Options {
+  std::string data, cache, pictures;
+  int samples = 256;
+  int width = 0, height = 0;  // 0: the scene's own size
+  std::vector<Mode> modes;
+  bool nonperiodic = false, generated = true, real = true;
+  std::vector<std::string> only;
+};
+
+// One scene: particles, box, camera words, and LAMMPS's ssao factor when there is one.
+struct Scene {
+  std::string name;
+  osao::ParticleFrame frame;
+  std::vector<std::string> camera;  // osao settings words: size, view, zoom
+  std::vector<float> ssao;          // LAMMPS's ambient factor per pixel (rows from the top)
+  int ssao_width = 0, ssao_height = 0;
+};
+
+[[noreturn]] void usage(const std::string& why) {
+  std::fprintf(stderr,
+               "ao_suite: %s\nusage: ao_suite [--data DIR] [--cache DIR] [--samples N] "
+               "[--size W H] [--mode \"NAME=keyword value ...\"]... [--nonperiodic] "
+               "[--pictures DIR] [--no-generated] [--only-generated] [SCENE...]\n",
+               why.c_str());
+  std::exit(2);
+}
+
+std::vector<std::string> split_words(const std::string& s) {
+  std::istringstream in(s);
+  std::vector<std::string> w;
+  for (std::string t; in >> t;) w.push_back(t);
+  return w;
+}
+
+int positive(const char* flag, const char* v) {
+  char* end = nullptr;
+  long n = std::strtol(v, &end, 10);
+  if (!end || *end || n < 1 || n > 1 << 20)
+    usage(std::string(flag) + " takes a positive integer, got '" + v + "'");
+  return int(n);
+}
+
+Options parse(int argc, char** argv) {
+  Options o;
+  if (const char* d = std::getenv("OSAO_AO_SUITE_DATA")) o.data = d;
+  auto value = [&](int& i) -> const char* {
+    if (i + 1 >= argc) usage(std::string(argv[i]) + " needs a value");
+    return argv[++i];
+  };
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i];
+    if (a == "--data") {
+      o.data = value(i);
+    } else if (a == "--cache") {
+      o.cache = value(i);
+    } else if (a == "--pictures") {
+      o.pictures = value(i);
+    } else if (a == "--samples") {
+      o.samples = positive("--samples", value(i));
+    } else if (a == "--size") {
+      o.width = positive("--size", value(i));
+      o.height = positive("--size", value(i));
+    } else if (a == "--mode") {
+      std::string m = value(i);
+      size_t eq = m.find('=');
+      if (eq == 0 || eq == std::string::npos)
+        usage("--mode takes NAME=keyword value ..., got '" + m + "'");
+      o.modes.push_back({m.substr(0, eq), split_words(m.substr(eq + 1))});
+    } else if (a == "--nonperiodic") {
+      o.nonperiodic = true;
+    } else if (a == "--no-generated") {
+      o.generated = false;
+    } else if (a == "--only-generated") {
+      o.real = false;
+    } else if (!a.empty() && a[0] == '-') {
+      usage("unknown option '" + a + "'");
+    } else {
+      o.only.push_back(a);
+    }
+  }
+  if (o.modes.empty()) o.modes = {{"fragment", {"ao", "fragment"}}, {"vertex", {"ao", "vertex"}}};
+  if (o.cache.empty()) o.cache = o.data.empty() ? "/tmp/osao-ao-suite-cache" : o.data + "/cache";
+  return o;
+}
+
+// scene.txt: "key value..." lines; the camera line holds osao/dump-image words.
+std::map<std::string, std::string> read_scene_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot open " + path + " (run bench/ao_suite.sh DIR first)");
+  std::map<std::string, std::string> kv;
+  for (std::string line; std::getline(in, line);) {
+    size_t sp = line.find(' ');
+    if (sp != std::string::npos) kv[line.substr(0, sp)] = line.substr(sp + 1);
+  }
+  return kv;
+}
+
+std::vector<uint8_t> read_rgb(const std::string& path, int& w, int& h) {
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) throw std::runtime_error("cannot read " + path + ": " + OIIO::geterror());
+  const OIIO::ImageSpec& spec = in->spec();
+  w = spec.width, h = spec.height;
+  std::vector<uint8_t> px(size_t(w) * h * 3);
+  if (!in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, px.data()))
+    throw std::runtime_error("cannot read " + path + ": " + in->geterror());
+  return px;
+}
+
+// LAMMPS's ambient factor (1 - ao) from `dump image` pictures of white atoms with and without
+// `ssao yes`. Without ssao a pixel is floor(255 min(1, L)) (L: diffuse + specular light); with
+// it, the same plus an ambient 0.5 (floor(255 min(1, 0.5 + L))), times (1 - ao), floored again.
+// So 1 - ao = (on + 0.5) / min(255, off + 128): exact to about 1/255 where the lit value
+// saturates, to 1/128 elsewhere. NaN on the background (black in both).
+std::vector<float> ssao_factor(const std::string& dir, int& w, int& h) {
+  int w2 = 0, h2 = 0;
+  std::vector<uint8_t> on = read_rgb(dir + "/ssao.png", w, h);
+  std::vector<uint8_t> off = read_rgb(dir + "/plain.png", w2, h2);
+  if (w != w2 || h != h2) throw std::runtime_error(dir + ": ssao.png and plain.png differ in size");
+  std::vector<float> f(size_t(w) * h, kNaN);
+  for (size_t i = 0; i < f.size(); ++i) {
+    double a = 0, b = 0;
+    for (int c = 0; c < 3; ++c) a += on[3 * i + c], b += off[3 * i + c];
+    a /= 3, b /= 3;
+    if (a == 0 && b == 0) continue;
+    f[i] = float(std::min(1.0, (a + 0.5) / std::min(255.0, b + 128)));
+  }
+  return f;
+}
+
+Scene load_real(const std::string& data, const std::string& name) {
+  const std::string dir = data + "/" + name;
+  auto kv = read_scene_file(dir + "/scene.txt");
+  Scene s;
+  s.name = name;
+  osao::ParticleFileReader reader(dir + "/atoms.dump");
+  if (!reader.next(s.frame)) throw std::runtime_error(dir + "/atoms.dump holds no frame");
+  s.camera = split_words(kv["camera"]);
+  s.ssao = ssao_factor(dir, s.ssao_width, s.ssao_height);
+  return s;
+}
+
+Scene load_generated(const std::string& name) {
+  using namespace osao::scenes;
+  struct Gen {
+    const char* name;
+    osao::scenes::Scene (*make)();
+    const char* zoom;
+  };
+  static const Gen gens[] = {{"protein", protein_globule, "1.3"},
+                             {"nial", nial_slab_with_void, "1.3"},
+                             {"capsid", capsid_shell, "1.3"},
+                             {"droplets", droplet_slab, "6.0"}};
+  for (const Gen& g : gens) {
+    if (name != g.name) continue;
+    osao::scenes::Scene gen = g.make();
+    Scene s;
+    s.name = std::string("gen:") + g.name;
+    s.frame.position = gen.position;
+    s.frame.type = gen.type;
+    s.frame.box = gen.box;
+    s.frame.has_box = true;
+    s.camera = {"size", "640", "360", "view", "60", "30", "zoom", g.zoom};
+    return s;
+  }
+  throw std::runtime_error("no generated scene '" + name + "'");
+}
+
+const std::vector<std::string> kGenerated = {"protein", "nial", "capsid", "droplets"};
+
+// The scenes to score: every directory of `data` with a scene.txt, then the generated ones.
+std::vector<std::string> scene_names(const Options& o) {
+  std::vector<std::string> names;
+  if (o.real && !o.data.empty()) {
+    if (!fs::is_directory(o.data))
+      throw std::runtime_error("--data " + o.data +
+                               " is not a directory (make it with bench/ao_suite.sh DIR)");
+    for (const auto& e : fs::directory_iterator(o.data))
+      if (fs::exists(e.path() / "scene.txt")) names.push_back(e.path().filename().string());
+    std::sort(names.begin(), names.end());
+  }
+  if (o.generated)
+    for (const auto& g : kGenerated) names.push_back("gen:" + g);
+  if (o.only.empty()) return names;
+  std::vector<std::string> picked;
+  for (const auto& w : o.only) {
+    auto it = std::find_if(names.begin(), names.end(),
+                           [&](const std::string& n) { return n == w || n == "gen:" + w; });
+    if (it == names.end()) throw std::runtime_error("no scene '" + w + "' in " + o.data);
+    picked.push_back(*it);
+  }
+  return picked;
+}
+
+osao::Settings settings_for(const Scene& s, const Options& o, const Mode* mode) {
+  osao::Settings st;
+  osao::apply_settings(s.camera, st);
+  if (o.width > 0) st.width = o.width, st.height = o.height;
+  if (mode) osao::apply_settings(mode->words, st);
+  st.style.shade = osao::ShadeMode::ao;
+  st.style.box_outline = false;
+  st.ambient_channel = true;
+  st.log = "none";
+  return st;
+}
+
+uint64_t fnv(const void* p, size_t n, uint64_t h) {
+  const auto* b = static_cast<const unsigned char*>(p);
+  for (size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 0x100000001B3ull;
+  return h;
+}
+
+// The reference for one seed, from the cache when a file for the same spheres, camera, samples
+// and seed is there.
+osao::ReferenceAO reference(const Scene& s, const std::vector<osao::Sphere>& spheres,
+                            const osao::Camera& cam, const Options& o, uint32_t seed) {
+  uint64_t h = fnv(spheres.data(), spheres.size() * sizeof(osao::Sphere), 0xCBF29CE484222325ull);
+  h = fnv(&cam.center, sizeof(cam.center), h);
+  h = fnv(&cam.right, sizeof(cam.right), h);
+  h = fnv(&cam.up, sizeof(cam.up), h);
+  h = fnv(&cam.pixel_size, sizeof(cam.pixel_size), h);
+  char key[256];
+  std::string base = s.name;
+  std::replace(base.begin(), base.end(), ':', '_');
+  std::snprintf(key, sizeof key, "%s_%dx%d_s%d_seed%u_%016llx.f32", base.c_str(), cam.width,
+                cam.height, o.samples, seed, (unsigned long long)h);
+  const fs::path file = fs::path(o.cache) / key;
+  const size_t n = size_t(cam.width) * cam.height;
+  osao::ReferenceAO ref;
+  std::ifstream in(file, std::ios::binary);
+  if (in) {
+    ref.ambient.resize(n);
+    in.read(reinterpret_cast<char*>(&ref.seconds), sizeof ref.seconds);
+    in.read(reinterpret_cast<char*>(ref.ambient.data()), std::streamsize(n * sizeof(float)));
+    if (in) return ref;
+  }
+  ref = osao::reference_sky(spheres, cam, o.samples, seed);
+  fs::create_directories(o.cache);
+  const fs::path tmp = file.string() + ".tmp";
+  std::ofstream out(tmp, std::ios::binary);
+  out.write(reinterpret_cast<const char*>(&ref.seconds), sizeof ref.seconds);
+  out.write(reinterpret_cast<const char*>(ref.ambient.data()), std::streamsize(n * sizeof(float)));
+  out.close();
+  if (!out) throw std::runtime_error("cannot write the reference cache " + tmp.string());
+  fs::rename(tmp, file);
+  return ref;
+}
+
+osao::FrameImage grey(const std::vector<float>& ambient, int w, int h) {
+  osao::FrameImage im;
+  im.width = w, im.height = h;
+  im.rgba.assign(size_t(w) * h * 4, 255);
+  for (size_t i = 0; i < ambient.size(); ++i) {
+    float a = ambient[i];
+    uint8_t v = std::isfinite(a) ? uint8_t(std::lround(255 * std::clamp(a, 0.0f, 1.0f))) : 0;
+    im.rgba[4 * i] = im.rgba[4 * i + 1] = im.rgba[4 * i + 2] = v;
+  }
+  return im;
+}
+
+osao::FrameImage beside(const std::vector<osao::FrameImage>& parts) {
+  osao::FrameImage out;
+  out.height = parts[0].height;
+  for (const auto& p : parts) out.width += p.width + 4;  // a 4-pixel gap after each
+  out.rgba.assign(size_t(out.width) * out.height * 4, 96);
+  int x0 = 0;
+  for (const auto& p : parts) {
+    for (int y = 0; y < p.height; ++y)
+      std::copy_n(&p.rgba[size_t(y) * p.width * 4], p.width * 4,
+                  &out.rgba[(size_t(y) * out.width + x0) * 4]);
+    x0 += p.width + 4;
+  }
+  return out;
+}
+
+struct Score {
+  double r = NAN, err = NAN, ms = NAN;
+};
+
+struct Row {
+  std::string name;
+  size_t particles = 0;
+  double ref_s = 0, noise_r = NAN, noise_err = NAN;
+  std::vector<Score> modes;
+  Score ssao;
+};
+
+// osao's ambient factor for one mode, and its frame time (after a warm-up frame).
+std::vector<float> render_mode(const Scene& s, const Options& o, const Mode& m, double& ms) {
+  osao::Settings st = settings_for(s, o, &m);
+  osao::ParticleView view = osao::particle_view(s.frame);
+  osao::Box box = s.frame.box;
+  if (o.nonperiodic) box.periodic = {false, false, false};
+  osao::FramePipeline pipeline(st);
+  pipeline.render(view, &box);  // warm-up: shader compilation
+  auto t = Clock::now();
+  const osao::FrameImage& im = pipeline.render(view, &box);
+  ms = std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+  return im.ambient;
+}
+
+Row score_scene(const Scene& s, const Options& o) {
+  osao::Settings st = settings_for(s, o, nullptr);
+  std::vector<osao::Sphere> spheres;
+  osao::pack_spheres(osao::particle_view(s.frame), st.appearance, spheres, nullptr, 1, nullptr,
+                     &s.frame.box);
+  osao::Camera cam = osao::make_camera(st.view, s.frame.box, st.width, st.height);
+  osao::ReferenceAO ref = reference(s, spheres, cam, o, 1);
+  osao::ReferenceAO ref2 = reference(s, spheres, cam, o, 2);
+  Row row;
+  row.name = s.name;
+  row.particles = spheres.size();
+  row.ref_s = ref.seconds;
+  row.noise_r = osao::pearson(ref.ambient, ref2.ambient);
+  row.noise_err = osao::mean_abs_error(ref.ambient, ref2.ambient);
+  std::vector<osao::FrameImage> pictures{grey(ref.ambient, cam.width, cam.height)};
+  for (const Mode& m : o.modes) {
+    Score sc;
+    std::vector<float> a = render_mode(s, o, m, sc.ms);
+    sc.r = osao::pearson(a, ref.ambient);
+    sc.err = osao::mean_abs_error(a, ref.ambient);
+    row.modes.push_back(sc);
+    pictures.push_back(grey(a, cam.width, cam.height));
+  }
+  if (!s.ssao.empty() && s.ssao_width == cam.width && s.ssao_height == cam.height) {
+    row.ssao.r = osao::pearson(s.ssao, ref.ambient);
+    row.ssao.err = osao::mean_abs_error(s.ssao, ref.ambient);
+    pictures.push_back(grey(s.ssao, cam.width, cam.height));
+  }
+  if (!o.pictures.empty()) {
+    std::string base = s.name;
+    std::replace(base.begin(), base.end(), ':', '_');
+    osao::write_image(o.pictures + "/" + base + ".png", beside(pictures));
+  }
+  return row;
+}
+
+std::string cell(double v, const char* fmt) {
+  if (!std::isfinite(v)) return "-";
+  char b[32];
+  std::snprintf(b, sizeof b, fmt, v);
+  return b;
+}
+
+void print_header(const Options& o) {
+  std::printf("| scene | particles |");
+  for (const Mode& m : o.modes) std::printf(" %s r | %s err |", m.name.c_str(), m.name.c_str());
+  std::printf(" ssao r | ssao err |");
+  for (const Mode& m : o.modes) std::printf(" %s ms |", m.name.c_str());
+  std::printf(" ref s | ref noise r | ref noise err |\n|---|---|");
+  for (size_t i = 0; i < 3 * o.modes.size() + 5; ++i) std::printf("---|");
+  std::printf("\n");
+}
+
+void print_row(const Row& r) {
+  std::printf("| %s | %zu |", r.name.c_str(), r.particles);
+  for (const Score& s : r.modes)
+    std::printf(" %s | %s |", cell(s.r, "%.3f").c_str(), cell(s.err, "%.3f").c_str());
+  std::printf(" %s | %s |", cell(r.ssao.r, "%.3f").c_str(), cell(r.ssao.err, "%.3f").c_str());
+  for (const Score& s : r.modes) std::printf(" %s |", cell(s.ms, "%.0f").c_str());
+  std::printf(" %s | %s | %s |\n", cell(r.ref_s, "%.1f").c_str(), cell(r.noise_r, "%.3f").c_str(),
+              cell(r.noise_err, "%.3f").c_str());
+  std::fflush(stdout);
+}
+
+double median(std::vector<double> v) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+// Medians and minima of r over the scenes, per mode and for ssao.
+void print_summary(const std::vector<Row>& rows, const Options& o) {
+  for (int kind = 0; kind < 2; ++kind) {
+    std::printf("| %s r | |", kind == 0 ? "median" : "minimum");
+    auto stat = [&](std::vector<double> v) {
+      if (kind == 0) return median(v);
+      double m = NAN;
+      for (double x : v)
+        if (std::isfinite(x) && !(m <= x)) m = x;
+      return m;
+    };
+    for (size_t m = 0; m < o.modes.size(); ++m) {
+      std::vector<double> v;
+      for (const Row& r : rows) v.push_back(r.modes[m].r);
+      std::printf(" %s | |", cell(stat(v), "%.3f").c_str());
+    }
+    std::vector<double> v;
+    for (const Row& r : rows) v.push_back(r.ssao.r);
+    std::printf(" %s | |\n", cell(stat(v), "%.3f").c_str());
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o = parse(argc, argv);
+  try {
+    std::vector<std::string> names = scene_names(o);
+    if (names.empty()) usage("no scenes (give --data DIR made by bench/ao_suite.sh)");
+    for (const Mode& m : o.modes) {  // a bad mode fails before any reference is computed
+      osao::Settings check;
+      try {
+        osao::apply_settings(m.words, check);
+      } catch (const osao::SettingsError& e) {
+        throw std::runtime_error("--mode " + m.name + ": " + e.what());
+      }
+    }
+    if (!o.pictures.empty()) fs::create_directories(o.pictures);
+    std::printf("reference: %d cosine-weighted rays per pixel, unbounded, no periodic images; "
+                "osao box %s\n",
+                o.samples, o.nonperiodic ? "marked non-periodic" : "as dumped");
+    for (const Mode& m : o.modes) {
+      std::printf("mode %s:", m.name.c_str());
+      for (const auto& w : m.words) std::printf(" %s", w.c_str());
+      std::printf("\n");
+    }
+    print_header(o);
+    std::vector<Row> rows;
+    for (const std::string& n : names) {
+      Scene s = n.rfind("gen:", 0) == 0 ? load_generated(n.substr(4)) : load_real(o.data, n);
+      rows.push_back(score_scene(s, o));
+      print_row(rows.back());
+    }
+    print_summary(rows, o);
+    if (!o.pictures.empty())
+      std::printf("pictures (reference | each mode | ssao) in %s\n", o.pictures.c_str());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ao_suite: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
