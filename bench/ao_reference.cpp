@@ -243,8 +243,8 @@ class CoverGrid {
         const double c2 = ox * ox + oy * oy + oz * oz - double(s.r) * s.r;
         if (c2 > 0 && b * b >= c2) return true;  // c2 <= 0: contains the origin, skipped
       }
-      const int a = t_max[0] < t_max[1] ? (t_max[0] < t_max[2] ? 0 : 2)
-                                        : (t_max[1] < t_max[2] ? 1 : 2);
+      const int a =
+          t_max[0] < t_max[1] ? (t_max[0] < t_max[2] ? 0 : 2) : (t_max[1] < t_max[2] ? 1 : 2);
       c[a] += step[a];
       if (c[a] < 0 || c[a] >= dims_[a]) return false;
       t_max[a] += t_delta[a];
@@ -288,11 +288,9 @@ class CoverGrid {
   std::vector<Item> items_;
 };
 
-
 // The visible sphere surface at pixel p (rows from the top): false where nothing is hit.
-bool visible_point(const ScreenBins& bins, const std::vector<Sphere>& spheres,
-                   const Camera& camera, long p, double& depth, glm::dvec3& origin,
-                   glm::dvec3& normal) {
+bool visible_point(const ScreenBins& bins, const std::vector<Sphere>& spheres, const Camera& camera,
+                   long p, double& depth, glm::dvec3& origin, glm::dvec3& normal) {
   const int W = camera.width, H = camera.height, ix = int(p % W), iy = int(p / W);
   const double ps = camera.pixel_size;
   const double u = (ix - W / 2) * ps, v = ((H - 1 - iy) - H / 2) * ps;

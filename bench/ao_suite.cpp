@@ -314,6 +314,20 @@ osao::FrameImage beside(const std::vector<osao::FrameImage>& parts) {
   return out;
 }
 
+// Warns when a picture covers other pixels than the reference does (more than 2 % of the
+// reference's): a camera that does not match, such as a 2-D deck without `up 0 1 0`.
+void check_coverage(const std::vector<float>& a, const std::vector<float>& ref,
+                    const std::string& what) {
+  size_t differ = 0, covered = 0;
+  for (size_t i = 0; i < ref.size(); ++i) {
+    covered += std::isfinite(ref[i]);
+    differ += std::isfinite(ref[i]) != std::isfinite(a[i]);
+  }
+  if (double(differ) > 0.02 * double(covered))
+    std::fprintf(stderr, "ao_suite: warning: %s covers %zu pixels other than the reference's %zu\n",
+                 what.c_str(), differ, covered);
+}
+
 struct Score {
   double r = NAN, err = NAN, ms = NAN;
 };
@@ -358,12 +372,14 @@ Row score_scene(const Scene& s, const Options& o) {
   for (const Mode& m : o.modes) {
     Score sc;
     std::vector<float> a = render_mode(s, o, m, sc.ms);
+    check_coverage(a, ref.ambient, s.name + " mode " + m.name);
     sc.r = osao::pearson(a, ref.ambient);
     sc.err = osao::mean_abs_error(a, ref.ambient);
     row.modes.push_back(sc);
     pictures.push_back(grey(a, cam.width, cam.height));
   }
   if (!s.ssao.empty() && s.ssao_width == cam.width && s.ssao_height == cam.height) {
+    check_coverage(s.ssao, ref.ambient, s.name + " dump image");
     row.ssao.r = osao::pearson(s.ssao, ref.ambient);
     row.ssao.err = osao::mean_abs_error(s.ssao, ref.ambient);
     pictures.push_back(grey(s.ssao, cam.width, cam.height));
@@ -449,9 +465,10 @@ int main(int argc, char** argv) {
       }
     }
     if (!o.pictures.empty()) fs::create_directories(o.pictures);
-    std::printf("reference: %d cosine-weighted rays per pixel, unbounded, no periodic images; "
-                "osao box %s\n",
-                o.samples, o.nonperiodic ? "marked non-periodic" : "as dumped");
+    std::printf(
+        "reference: %d cosine-weighted rays per pixel, unbounded, no periodic images; "
+        "osao box %s\n",
+        o.samples, o.nonperiodic ? "marked non-periodic" : "as dumped");
     for (const Mode& m : o.modes) {
       std::printf("mode %s:", m.name.c_str());
       for (const auto& w : m.words) std::printf(" %s", w.c_str());

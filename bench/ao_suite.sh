@@ -7,7 +7,8 @@
 # Usage: bench/ao_suite.sh OUTDIR [SCENE...]
 #   SCENE: names of bench/ao_suite/*.scene (default: all). Each .scene file sets
 #   deck (under the examples), edits (sed script shortening runs), before (deck lines run after
-#   the deck, before the dumps), view, zoom, columns (extra dump columns: diameter).
+#   the deck, before the dumps), view, up (2-D decks: 0 1 0, dump image's 2-D default), zoom,
+#   columns (extra dump columns: diameter).
 #   SIZE="640 480" (environment) sets the picture size; LAMMPS_EXAMPLES the decks' root.
 # One core per deck (OMP_NUM_THREADS=1), SCENES in parallel up to JOBS (default 2).
 set -euo pipefail
@@ -30,7 +31,7 @@ done
 
 # Runs one scene's deck and writes OUTDIR/NAME/{atoms.dump,ssao.png,plain.png,scene.txt,log.lammps}.
 run_scene() {  # name
-  local name=$1 deck="" edits="" before="" view="60 30" zoom=1 columns=""
+  local name=$1 deck="" edits="" before="" view="60 30" up="0 0 1" zoom=1 columns=""
   # shellcheck disable=SC1090
   source "$here/ao_suite/$name.scene"
   local dir="$out/$name" work
@@ -39,12 +40,15 @@ run_scene() {  # name
   rm -f "$dir"/atoms.dump "$dir"/ssao.png "$dir"/plain.png "$dir"/scene.txt
   cp -r "$examples/$(dirname "$deck")"/. "$work"/
   sed -e "${edits:-}" "$examples/$deck" >"$work/in.suite"
-  local image="image 1 DIR/NAME.*.png type ${columns:-type} size $size view $view zoom $zoom box no 0.0"
+  local image="image 1 DIR/NAME.*.png type ${columns:-type} size $size view $view up $up zoom $zoom box no 0.0"
   image=${image//DIR/$dir}
   cat >>"$work/in.suite" <<EOF
 
 # --- added by bench/ao_suite.sh: dump the last step
 $before
+# dump image sets its camera from the box at init, before the run's set-up shrink-wraps the box
+# again; a run 0 first makes the two boxes the same on shrink-wrapped (s, m) boundaries
+run 0
 dump ao_atoms all custom 1 $dir/atoms.dump id type x y z $columns
 dump_modify ao_atoms sort id format float %.9g
 dump ao_ssao all ${image//NAME/ssao} ssao yes 4321 0.6
@@ -72,7 +76,7 @@ atoms $atoms
 dimension $dims
 lmp_seconds $((SECONDS - t0))
 diameter ${columns:-type 1.0}
-camera size $size view $view zoom $zoom
+camera size $size view $view up $up zoom $zoom
 EOF
   rm -rf "$work"
   echo "$name: $atoms atoms at step $step, $((SECONDS - t0)) s"
