@@ -19,9 +19,11 @@ Box volume_domain(const Box* box, const Bounds& bounds, double mean_radius, bool
   if (box) {
     // Everything drawn: the box and the particles a little outside it, not wrapped.
     d.lo = box->lo, d.hi = box->hi;
+    // A thin axis (the z of a 2-D run) keeps its extent: a margin would smear the layer's
+    // density over voxels reaching above and below it, which then occlude its top.
     const double margin = kAutoVoxelDiameters * 2 * mean_radius;
     for (int a = 0; a < 3; ++a)
-      if (d.hi[a] > d.lo[a]) d.lo[a] -= margin, d.hi[a] += margin;
+      if (d.hi[a] - d.lo[a] > 2 * margin) d.lo[a] -= margin, d.hi[a] += margin;
   } else if (!bounds.empty()) {
     d.lo = bounds.lo, d.hi = bounds.hi;
   }

@@ -350,6 +350,11 @@ const std::map<std::string, Handler>& handlers() {
          s.style.cone_start = float(c.number("the first cone sample's distance in voxel edges",
                                              0, 10));
        }},
+      {"cone_spread",
+       [](Cursor& c, Settings& s) {
+         s.style.cone_spread = float(
+             c.number("the distance from which a cone reads level 0, in voxel edges", 0.1, 10));
+       }},
       {"cones",
        [](Cursor& c, Settings& s) {
          s.style.cone_count = c.integer("the tilted cones around the normal", 0, 16);

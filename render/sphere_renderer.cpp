@@ -323,6 +323,7 @@ void SphereRenderer::set_cone_uniforms(Program& p, const RenderStyle& style) {
   const double edge = std::cbrt(g.voxel_volume());
   glProgramUniform1i(id, p.uniform("cone_levels"), std::clamp(style.cone_levels, 1, g.levels));
   glProgramUniform1f(id, p.uniform("cone_start"), float(style.cone_start * edge));
+  glProgramUniform1f(id, p.uniform("cone_spread"), float(style.cone_spread * edge));
   glProgramUniform1f(id, p.uniform("cone_attenuation"),
                      float(style.ao_strength * 0.75 / std::max(style.mean_radius, 1e-6f)));
   glProgramUniform1f(id, p.uniform("sphere_to_density"),

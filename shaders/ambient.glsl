@@ -16,13 +16,16 @@ float ambient_of(vec3 texture_coordinate) {
 float ambient_at(vec3 world) { return ambient_of(world * density_scale + density_offset); }
 
 #if defined(AO_FRAGMENT_CONES) || defined(AO_VERTEX_CONES)
-// Multi-scale occlusion: cones from the surface, each sampling level l at distance
-// cone_start * 2^l, where a level-l voxel is as wide as a cone of about 45 degrees. A sample of
-// density rho (the volume fraction of spheres) stands for a path of its distance's length; a
-// path L through spheres of radius r at volume fraction rho lets light through with probability
+// Multi-scale occlusion: cones from the surface, sampled at distances cone_start * 2^k. A sample
+// reads the coarsest level whose voxels, seen from that distance, do not reach back to the
+// surface it starts from (a level-l voxel is sampled no nearer than cone_spread * 2^l), so a flat
+// face does not occlude itself through coarse voxels that straddle it. A sample of density rho
+// (the volume fraction of spheres) stands for a path of its distance's length; a path L through
+// spheres of radius r at volume fraction rho lets light through with probability
 // exp(-3 rho L / (4 r)) (random packing), so the cone's visibility is exp(-attenuation * sum).
 uniform int cone_levels;
-uniform float cone_start;        // world distance of the first (level 0) sample from the surface
+uniform float cone_start;        // world distance of the first sample from the surface
+uniform float cone_spread;       // world distance from which level 0 is read; 2^l of it, level l
 uniform float cone_attenuation;  // strength * 3 / (4 mean radius)
 uniform float sphere_to_density; // a sphere's density is r^3 times this (its splat's mass)
 uniform bvec3 density_periodic;
@@ -56,7 +59,9 @@ float cone_visibility(vec3 start, vec3 dir, vec3 own, float own_mass) {
   ivec3 n0 = textureSize(density, 0);
   float depth = 0.0;  // sum of density times path length
   float t = cone_start;
-  for (int l = 0; l < cone_levels; ++l) {
+  for (int k = 0; k < 24; ++k, t *= 2.0) {
+    int l = t < 2.0 * cone_spread ? 0 : int(log2(t / cone_spread));
+    if (l >= cone_levels) break;
     vec3 tc = (start + dir * t) * density_scale + density_offset;
     float rho = textureLod(density, tc, float(l)).r;
     ivec3 nl = textureSize(density, l);
@@ -65,7 +70,6 @@ float cone_visibility(vec3 start, vec3 dir, vec3 own, float own_mass) {
            own_share(own.y, q.y, n0.y, nl.y, density_periodic.y) *
            own_share(own.z, q.z, n0.z, nl.z, density_periodic.z);
     depth += max(rho, 0.0) * t;
-    t *= 2.0;
   }
   return exp(-cone_attenuation * depth);
 }
