@@ -13,17 +13,25 @@ double ms_since(Clock::time_point t) {
 }
 }  // namespace
 
-Box volume_domain(const Box* box, const Bounds& bounds, double mean_radius, bool periodic) {
+Box volume_domain(const Box* box, const Bounds& bounds, double mean_radius, bool periodic,
+                  double voxel_diameters) {
   Box d;
   if (box && periodic) return *box;  // `ao_periodic yes`: the box, wrapped on its periodic axes
   if (box) {
     // Everything drawn: the box and the particles a little outside it, not wrapped.
     d.lo = box->lo, d.hi = box->hi;
-    // A thin axis (the z of a 2-D run) keeps its extent: a margin would smear the layer's
-    // density over voxels reaching above and below it, which then occlude its top.
-    const double margin = kAutoVoxelDiameters * 2 * mean_radius;
-    for (int a = 0; a < 3; ++a)
-      if (d.hi[a] - d.lo[a] > 2 * margin) d.lo[a] -= margin, d.hi[a] += margin;
+    const double margin = voxel_diameters * 2 * mean_radius, diameter = 2 * mean_radius;
+    for (int a = 0; a < 3; ++a) {
+      if (d.hi[a] - d.lo[a] > 2 * margin) {
+        d.lo[a] -= margin, d.hi[a] += margin;
+      } else {
+        // A thin axis (the z of a 2-D run): one diameter on each side of its middle, so the
+        // layer's density stays within its spheres' thickness instead of being smeared over (or
+        // packed into) voxels that reach above and below it and occlude its top.
+        const double mid = 0.5 * (d.lo[a] + d.hi[a]);
+        d.lo[a] = mid - diameter, d.hi[a] = mid + diameter;
+      }
+    }
   } else if (!bounds.empty()) {
     d.lo = bounds.lo, d.hi = bounds.hi;
   }
@@ -114,8 +122,9 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
     radius_sample(particles, s.appearance, largest_radius(box), radius);
     if (splat_now) {
       const double r = radius[1] > 0 ? radius[0] / radius[1] : s.appearance.default_radius;
-      volume_.grid = make_volume_grid(volume_domain(box, Bounds(), r, s.ao_periodic), r,
-                                      s.volume_cells, s.splat, levels);
+      volume_.grid = make_volume_grid(volume_domain(box, Bounds(), r, s.ao_periodic, s.voxel_diameters), r,
+                                      s.volume_cells, s.splat, levels,
+                                      s.voxel_diameters);
       bounds =
           pack_spheres(particles, s.appearance, spheres_, &volume_, 1, &scratch_, box, &counts_);
     } else {
@@ -126,12 +135,13 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
   agreed(collectives ? collectives->reduce_bounds(!failure, global, radius, counts_, box) : true);
 
   const double mean_radius = radius[1] > 0 ? radius[0] / radius[1] : s.appearance.default_radius;
-  const Box domain = volume_domain(box, global, mean_radius, s.ao_periodic);
+  const Box domain = volume_domain(box, global, mean_radius, s.ao_periodic, s.voxel_diameters);
   const bool have_volume = ao && !global.empty();
   if (have_volume && cpu_volume && !splat_now) {
     guarded([&] {
       injected("volume");
-      volume_.grid = make_volume_grid(domain, mean_radius, s.volume_cells, s.splat, levels);
+      volume_.grid = make_volume_grid(domain, mean_radius, s.volume_cells, s.splat, levels,
+                                      s.voxel_diameters);
       pack_spheres(particles, s.appearance, spheres_, &volume_, 1, &scratch_, box);
     });
     if (collectives) agreed(collectives->reduce_volume(!failure, volume_.density));
@@ -143,7 +153,8 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
   if (have_volume && cpu_volume) {
     renderer_.set_volume(volume_);
   } else if (have_volume) {
-    VolumeGrid grid = make_volume_grid(domain, mean_radius, s.volume_cells, s.splat, levels);
+    VolumeGrid grid = make_volume_grid(domain, mean_radius, s.volume_cells, s.splat, levels,
+                                      s.voxel_diameters);
     guarded([&] {
       injected("volume");
       renderer_.build_volume(spheres_.data(), spheres_.size(), grid);

@@ -93,10 +93,13 @@ class FramePipeline {
 std::string left_out_message(const PackCounts& counts, bool unknown_types);
 
 // The region the density volume covers. By default what is drawn: the box grown by one automatic
-// voxel edge on every side (particles a little outside it are drawn where they are), never
-// wrapped, so a periodic box's faces are lit like any surface; without a box, the particles'
-// `bounds`. With `periodic` (`ao_periodic yes`), the box itself, wrapped on its periodic axes.
-Box volume_domain(const Box* box, const Bounds& bounds, double mean_radius, bool periodic);
+// voxel edge (`voxel_diameters` mean diameters) on every side (particles a little outside it are
+// drawn where they are), never wrapped, so a periodic box's faces are lit like any surface; a
+// thin axis (2-D runs) spans one diameter on each side of its middle; without a box, the
+// particles' `bounds`. With `periodic` (`ao_periodic yes`), the box itself, wrapped on its
+// periodic axes.
+Box volume_domain(const Box* box, const Bounds& bounds, double mean_radius, bool periodic,
+                  double voxel_diameters);
 
 // Radii of an even sample of the particles, {sum, count}: their mean sets the automatic volume
 // resolution (summed over ranks in parallel runs, so that all pick the same grid). Radii that

@@ -385,6 +385,11 @@ const std::map<std::string, Handler>& handlers() {
          }
          for (int& n : s.volume_cells) n = c.integer("auto, or voxels per axis nx ny nz", 1, 1024);
        }},
+      {"voxel",
+       [](Cursor& c, Settings& s) {
+         s.voxel_diameters = c.number("the automatic voxel edge in mean particle diameters", 0.25,
+                                      16);
+       }},
       {"volume_gen",
        [](Cursor& c, Settings& s) {
          s.volume_gen =

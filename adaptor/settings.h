@@ -50,6 +50,7 @@ struct Settings {
   bool depth_channel = false;    // `depth yes`: Z channel in EXR output
   bool ambient_channel = false;  // `ao_channel yes`: the ambient factor as an EXR channel
   std::array<int, 3> volume_cells{0, 0, 0};           // `volume nx ny nz`; zeros: `volume auto`
+  double voxel_diameters = kAutoVoxelDiameters;       // `voxel D`: automatic edge, diameters
   VolumeGenerator volume_gen = VolumeGenerator::cpu;  // `volume_gen cpu|gpu`
   Splat splat = Splat::trilinear;                     // `splat voxel|trilinear`
   bool ao_periodic = false;  // `ao_periodic yes`: the volume wraps on the box's periodic axes

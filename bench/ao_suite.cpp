@@ -375,6 +375,16 @@ Row score_scene(const Scene& s, const Options& o) {
     check_coverage(a, ref.ambient, s.name + " mode " + m.name);
     sc.r = osao::pearson(a, ref.ambient);
     sc.err = osao::mean_abs_error(a, ref.ambient);
+    if (std::getenv("AO_SUITE_BIAS")) {  // lead's tuning aid: means and slope of osao on ref
+      double n = 0, sa = 0, sr = 0, sar = 0, srr = 0;
+      for (size_t i = 0; i < a.size(); ++i)
+        if (std::isfinite(a[i]) && std::isfinite(ref.ambient[i]))
+          n += 1, sa += a[i], sr += ref.ambient[i], sar += a[i] * ref.ambient[i],
+              srr += ref.ambient[i] * ref.ambient[i];
+      std::fprintf(stderr, "%s %s: mean ref %.3f osao %.3f slope %.3f\n", s.name.c_str(),
+                   m.name.c_str(), sr / n, sa / n,
+                   (sar / n - sa / n * sr / n) / (srr / n - sr / n * sr / n));
+    }
     row.modes.push_back(sc);
     pictures.push_back(grey(a, cam.width, cam.height));
   }

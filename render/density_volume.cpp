@@ -22,14 +22,14 @@ int round_for_pyramid(int n, int halvings) {
 }  // namespace
 
 VolumeGrid make_volume_grid(const Box& domain, double mean_radius, std::array<int, 3> requested,
-                            Splat splat, int levels) {
+                            Splat splat, int levels, double voxel_diameters) {
   VolumeGrid g;
   g.splat = splat;
   auto extent = domain.extent();
   double longest = std::max({extent[0], extent[1], extent[2]});
   if (!(longest > 0)) longest = std::max(4 * mean_radius, 1e-6);
   bool automatic = requested[0] <= 0 || requested[1] <= 0 || requested[2] <= 0;
-  double edge = kAutoVoxelDiameters * 2 * mean_radius;
+  double edge = voxel_diameters * 2 * mean_radius;
   if (automatic) {
     // Too small a domain gets finer voxels, so the longest axis still has kAutoMinCells.
     if (longest / edge < kAutoMinCells) edge = longest / kAutoMinCells;

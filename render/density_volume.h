@@ -56,7 +56,7 @@ constexpr int kAutoMinCells = 8, kAutoMaxCells = 128;
 constexpr int kMaxLevels = 7;
 
 // The grid over `domain`. `requested` voxels per axis, or {0, 0, 0} for the automatic choice: a
-// voxel edge of kAutoVoxelDiameters mean particle diameters on every axis, at most 128 voxels per
+// voxel edge of `voxel_diameters` mean particle diameters on every axis, at most 128 voxels per
 // axis (an axis that would need more gets longer voxels), and at least 8 on the longest axis.
 // Axes wrap where the domain is periodic. `levels` > 1 asks for a mip pyramid: as many levels
 // as the longest axis can halve, at most `levels`; the voxel counts are then rounded up so that
@@ -64,7 +64,8 @@ constexpr int kMaxLevels = 7;
 // padding).
 OSAO_EXPORT VolumeGrid make_volume_grid(const Box& domain, double mean_radius,
                                         std::array<int, 3> requested = {0, 0, 0},
-                                        Splat splat = Splat::trilinear, int levels = 1);
+                                        Splat splat = Splat::trilinear, int levels = 1,
+                                        double voxel_diameters = kAutoVoxelDiameters);
 
 struct DensityVolume {
   VolumeGrid grid;

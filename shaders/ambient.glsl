@@ -53,14 +53,16 @@ float own_share(float c, float q, int n0, int nl, bool wrap) {
   return share / f;
 }
 
-// Visibility along one cone from `start` (world, on the surface) in direction `dir`; `own` is
-// the sphere's centre in level-0 texel coordinates, `own_mass` its splatted density.
-float cone_visibility(vec3 start, vec3 dir, vec3 own, float own_mass) {
+// Visibility along one cone from `start` (world, on the surface) in direction `dir`, which rises
+// from the surface by `rise` (the cosine to the normal; levels follow the height above it);
+// `own` is the sphere's centre in level-0 texel coordinates, `own_mass` its splatted density.
+float cone_visibility(vec3 start, vec3 dir, float rise, vec3 own, float own_mass) {
   ivec3 n0 = textureSize(density, 0);
   float depth = 0.0;  // sum of density times path length
   float t = cone_start;
   for (int k = 0; k < 24; ++k, t *= 2.0) {
-    int l = t < 2.0 * cone_spread ? 0 : int(log2(t / cone_spread));
+    float height = t * rise;
+    int l = height < 2.0 * cone_spread ? 0 : int(log2(height / cone_spread));
     if (l >= cone_levels) break;
     vec3 tc = (start + dir * t) * density_scale + density_offset;
     float rho = textureLod(density, tc, float(l)).r;
@@ -84,14 +86,14 @@ float cone_ambient(vec3 center, float radius, vec3 n) {
   vec3 own = (center * density_scale + density_offset) * vec3(textureSize(density, 0));
   float mass = radius * radius * radius * sphere_to_density;
   vec3 start = center + n * radius;
-  float sum = cone_visibility(start, n, own, mass), weight = 1.0;
+  float sum = cone_visibility(start, n, 1.0, own, mass), weight = 1.0;
   vec3 t1 = normalize(abs(n.x) < 0.9 ? cross(n, vec3(1, 0, 0)) : cross(n, vec3(0, 1, 0)));
   vec3 t2 = cross(n, t1);
   float c = cos(cone_tilt), s = sin(cone_tilt);
   for (int i = 0; i < cone_count; ++i) {
     float phi = 6.28318530718 * float(i) / float(cone_count);
     vec3 d = c * n + s * (cos(phi) * t1 + sin(phi) * t2);
-    sum += cone_tilt_weight * cone_visibility(center + d * radius, d, own, mass);
+    sum += cone_tilt_weight * cone_visibility(center + d * radius, d, c, own, mass);
     weight += cone_tilt_weight;
   }
   return sum / weight;
