@@ -52,6 +52,7 @@ if(OSAO_BUILD_TESTS)
   osao_bench_run(render render_bench 2000 --frames 1 --out ${bench_out}/render)
   osao_bench_run(volume volume_bench 20000 --repeat 1)
   osao_bench_run(ao_quality ao_quality --size 64 36 --samples 4 --out ${bench_out}/ao protein nial)
+  osao_bench_run(ao_suite_reference ao_suite --self-test)
   osao_bench_run(ao_suite_generated ao_suite --only-generated --samples 4 --size 64 36
     --cache ${bench_out}/ao_suite_cache protein)
   osao_bench_run(write_scene write_scene laser 20000 ${bench_out}/laser.dump)

@@ -5,8 +5,10 @@
 // pictures per deck), plus the generated scenes of bench/ao_scenes.h. References are cached.
 //
 // Usage: ao_suite [--data DIR] [--cache DIR] [--samples N] [--size W H] [--mode "NAME=WORDS"]...
-//                 [--nonperiodic] [--pictures DIR] [--no-generated] [--only-generated] [SCENE...]
-// See docs/benchmarks.md ("AO suite").
+//                 [--nonperiodic] [--reference-images D] [--pictures DIR] [--no-generated]
+//                 [--only-generated] [SCENE...]
+//        ao_suite --self-test   (the reference against an exact case)
+// See docs/benchmarks.md ("AO quality on real LAMMPS decks").
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
@@ -43,6 +45,7 @@ struct Mode {
 struct Options {
   std::string data, cache, pictures;
   int samples = 256;
+  double image_reach = 0;     // > 0: the reference adds periodic images within this of each face
   int width = 0, height = 0;  // 0: the scene's own size
   std::vector<Mode> modes;
   bool nonperiodic = false, generated = true, real = true;
@@ -59,11 +62,12 @@ struct Scene {
 };
 
 [[noreturn]] void usage(const std::string& why) {
-  std::fprintf(stderr,
-               "ao_suite: %s\nusage: ao_suite [--data DIR] [--cache DIR] [--samples N] "
-               "[--size W H] [--mode \"NAME=keyword value ...\"]... [--nonperiodic] "
-               "[--pictures DIR] [--no-generated] [--only-generated] [SCENE...]\n",
-               why.c_str());
+  std::fprintf(
+      stderr,
+      "ao_suite: %s\nusage: ao_suite [--data DIR] [--cache DIR] [--samples N] "
+      "[--size W H] [--mode \"NAME=keyword value ...\"]... [--nonperiodic] [--reference-images D] "
+      "[--pictures DIR] [--no-generated] [--only-generated] [SCENE...]\n",
+      why.c_str());
   std::exit(2);
 }
 
@@ -108,6 +112,12 @@ Options parse(int argc, char** argv) {
       if (eq == 0 || eq == std::string::npos)
         usage("--mode takes NAME=keyword value ..., got '" + m + "'");
       o.modes.push_back({m.substr(0, eq), split_words(m.substr(eq + 1))});
+    } else if (a == "--reference-images") {
+      const char* v = value(i);
+      char* end = nullptr;
+      o.image_reach = std::strtod(v, &end);
+      if (!end || *end || !(o.image_reach > 0) || !std::isfinite(o.image_reach))
+        usage(std::string("--reference-images takes a positive distance, got '") + v + "'");
     } else if (a == "--nonperiodic") {
       o.nonperiodic = true;
     } else if (a == "--no-generated") {
@@ -263,8 +273,11 @@ osao::ReferenceAO reference(const Scene& s, const std::vector<osao::Sphere>& sph
   char key[256];
   std::string base = s.name;
   std::replace(base.begin(), base.end(), ':', '_');
-  std::snprintf(key, sizeof key, "%s_%dx%d_s%d_seed%u_%016llx.f32", base.c_str(), cam.width,
-                cam.height, o.samples, seed, (unsigned long long)h);
+  // Periodic images (--reference-images) are in the name only when asked for.
+  char image_tag[48] = "";
+  if (o.image_reach > 0) std::snprintf(image_tag, sizeof image_tag, "_img%g", o.image_reach);
+  std::snprintf(key, sizeof key, "%s_%dx%d_s%d_seed%u%s_%016llx.f32", base.c_str(), cam.width,
+                cam.height, o.samples, seed, image_tag, (unsigned long long)h);
   const fs::path file = fs::path(o.cache) / key;
   const size_t n = size_t(cam.width) * cam.height;
   osao::ReferenceAO ref;
@@ -275,7 +288,9 @@ osao::ReferenceAO reference(const Scene& s, const std::vector<osao::Sphere>& sph
     in.read(reinterpret_cast<char*>(ref.ambient.data()), std::streamsize(n * sizeof(float)));
     if (in) return ref;
   }
-  ref = osao::reference_sky(spheres, cam, o.samples, seed);
+  std::vector<osao::Sphere> images;
+  if (o.image_reach > 0) images = osao::with_periodic_images(spheres, s.frame.box, o.image_reach);
+  ref = osao::reference_sky(spheres, cam, o.samples, seed, o.image_reach > 0 ? &images : nullptr);
   fs::create_directories(o.cache);
   const fs::path tmp = file.string() + ".tmp";
   std::ofstream out(tmp, std::ios::binary);
@@ -449,9 +464,37 @@ void print_summary(const std::vector<Row>& rows, const Options& o) {
   }
 }
 
+// The reference against a case with an exact answer: a point on a plane (the top of a huge
+// sphere) under a sphere of radius R centred at height h on its normal sees the sky less the
+// cosine-weighted part the sphere covers, (R / h)^2. With h = 12, R = 3 the occluder is far
+// beyond the 4-unit cut-off of reference_ambient: 1 - 1/16 here, 1 there.
+int self_test() {
+  const double R = 3, h = 12, big = 1e4;
+  std::vector<osao::Sphere> spheres = {{0, 0, float(-big), float(big), 0},
+                                       {0, 0, float(h), float(R), 0}};
+  osao::ViewSettings view;  // view 60 30: the sight line to the point passes beside the sphere
+  osao::Box framing;
+  framing.lo = {-10, -10, -10}, framing.hi = {10, 10, 10};
+  osao::Camera cam = osao::make_camera(view, framing, 33, 33);
+  const glm::dvec3 d = glm::dvec3(0) - cam.center;
+  const int ix = int(std::lround(glm::dot(d, cam.right) / cam.pixel_size)) + cam.width / 2;
+  const int iy = int(std::lround(glm::dot(d, cam.up) / cam.pixel_size)) + cam.height / 2;
+  const size_t p = size_t(cam.height - 1 - iy) * cam.width + size_t(ix);
+  const double expected = 1 - (R / h) * (R / h);
+  const double got = osao::reference_sky(spheres, cam, 4096, 1).ambient[p];
+  const double bounded = osao::reference_ambient(spheres, cam, 4096, 4, 1).ambient[p];
+  std::printf(
+      "self-test: sky visibility under a sphere %.0f away: %.4f (exact %.4f); with the "
+      "4-unit cut-off %.4f\n",
+      h - R, got, expected, bounded);
+  // 4096 stratified rays: the estimate's standard deviation is below 0.004.
+  return std::abs(got - expected) < 0.015 && bounded == 1 ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc == 2 && std::string(argv[1]) == "--self-test") return self_test();
   Options o = parse(argc, argv);
   try {
     std::vector<std::string> names = scene_names(o);
