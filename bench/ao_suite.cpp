@@ -4,7 +4,8 @@
 // The scenes come from bench/ao_suite.sh (a LAMMPS dump and an ssao on/off pair of `dump image`
 // pictures per deck), plus the generated scenes of bench/ao_scenes.h. References are cached.
 //
-// Usage: ao_suite [--data DIR] [--cache DIR] [--samples N] [--size W H] [--mode "NAME=WORDS"]...
+// Usage: ao_suite [--data DIR] [--cache DIR] [--samples N] [--size W H] [--frames N]
+//                 [--mode "NAME=WORDS"]...
 //                 [--nonperiodic] [--reference-images D] [--pictures DIR] [--no-generated]
 //                 [--only-generated] [SCENE...]
 //        ao_suite --self-test   (the reference against an exact case)
@@ -47,6 +48,7 @@ struct Options {
   int samples = 256;
   double image_reach = 0;     // > 0: the reference adds periodic images within this of each face
   int width = 0, height = 0;  // 0: the scene's own size
+  int frames = 1;             // timed frames per mode (the median is reported)
   std::vector<Mode> modes;
   bool nonperiodic = false, generated = true, real = true;
   std::vector<std::string> only;
@@ -62,12 +64,12 @@ struct Scene {
 };
 
 [[noreturn]] void usage(const std::string& why) {
-  std::fprintf(
-      stderr,
-      "ao_suite: %s\nusage: ao_suite [--data DIR] [--cache DIR] [--samples N] "
-      "[--size W H] [--mode \"NAME=keyword value ...\"]... [--nonperiodic] [--reference-images D] "
-      "[--pictures DIR] [--no-generated] [--only-generated] [SCENE...]\n",
-      why.c_str());
+  std::fprintf(stderr,
+               "ao_suite: %s\nusage: ao_suite [--data DIR] [--cache DIR] [--samples N] "
+               "[--size W H] [--frames N] [--mode \"NAME=keyword value ...\"]... [--nonperiodic] "
+               "[--reference-images D] "
+               "[--pictures DIR] [--no-generated] [--only-generated] [SCENE...]\n",
+               why.c_str());
   std::exit(2);
 }
 
@@ -103,6 +105,8 @@ Options parse(int argc, char** argv) {
       o.pictures = value(i);
     } else if (a == "--samples") {
       o.samples = positive("--samples", value(i));
+    } else if (a == "--frames") {
+      o.frames = positive("--frames", value(i));
     } else if (a == "--size") {
       o.width = positive("--size", value(i));
       o.height = positive("--size", value(i));
@@ -355,18 +359,26 @@ struct Row {
   Score ssao;
 };
 
-// osao's ambient factor for one mode, and its frame time (after a warm-up frame).
+double median(std::vector<double> v);
+
+// osao's ambient factor for one mode, and its frame time: the median of `frames` frames after
+// a warm-up frame (shader compilation).
 std::vector<float> render_mode(const Scene& s, const Options& o, const Mode& m, double& ms) {
   osao::Settings st = settings_for(s, o, &m);
   osao::ParticleView view = osao::particle_view(s.frame);
   osao::Box box = s.frame.box;
   if (o.nonperiodic) box.periodic = {false, false, false};
   osao::FramePipeline pipeline(st);
-  pipeline.render(view, &box);  // warm-up: shader compilation
-  auto t = Clock::now();
-  const osao::FrameImage& im = pipeline.render(view, &box);
-  ms = std::chrono::duration<double, std::milli>(Clock::now() - t).count();
-  return im.ambient;
+  pipeline.render(view, &box);
+  std::vector<double> times;
+  const osao::FrameImage* im = nullptr;
+  for (int f = 0; f < o.frames; ++f) {
+    auto t = Clock::now();
+    im = &pipeline.render(view, &box);
+    times.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t).count());
+  }
+  ms = median(times);
+  return im->ambient;
 }
 
 Row score_scene(const Scene& s, const Options& o) {
