@@ -480,7 +480,7 @@ void print_summary(const std::vector<Row>& rows, const Options& o) {
 // sphere) under a sphere of radius R centred at height h on its normal sees the sky less the
 // cosine-weighted part the sphere covers, (R / h)^2. With h = 12, R = 3 the occluder is far
 // beyond the 4-unit cut-off of reference_ambient: 1 - 1/16 here, 1 there.
-int self_test() {
+bool exact_case() {
   const double R = 3, h = 12, big = 1e4;
   std::vector<osao::Sphere> spheres = {{0, 0, float(-big), float(big), 0},
                                        {0, 0, float(h), float(R), 0}};
@@ -500,7 +500,44 @@ int self_test() {
       "4-unit cut-off %.4f\n",
       h - R, got, expected, bounded);
   // 4096 stratified rays: the estimate's standard deviation is below 0.004.
-  return std::abs(got - expected) < 0.015 && bounded == 1 ? 0 : 1;
+  return std::abs(got - expected) < 0.015 && bounded == 1;
+}
+
+// The grid walk against brute force: on a random clump of overlapping spheres of two sizes,
+// reference_sky must give what reference_ambient gives with a cut-off longer than the clump
+// (the same rays, every sphere tested), up to float rounding at grazing rays.
+bool walk_matches_brute_force() {
+  std::vector<osao::Sphere> spheres;
+  uint64_t state = 7;
+  auto next = [&] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return double(state >> 11) * 0x1.0p-53;
+  };
+  for (int i = 0; i < 600; ++i)
+    spheres.push_back(
+        {float(12 * next()), float(12 * next()), float(12 * next()), float(i % 10 ? 0.5 : 1.5), 0});
+  osao::ViewSettings view;
+  osao::Box framing;
+  framing.hi = {12, 12, 12};
+  osao::Camera cam = osao::make_camera(view, framing, 64, 48);
+  osao::ReferenceAO sky = osao::reference_sky(spheres, cam, 32, 3);
+  osao::ReferenceAO brute = osao::reference_ambient(spheres, cam, 32, 100, 3);
+  size_t differ = 0, pixels = 0;
+  for (size_t i = 0; i < sky.ambient.size(); ++i) {
+    if (std::isfinite(sky.ambient[i]) != std::isfinite(brute.ambient[i])) return false;
+    pixels += std::isfinite(sky.ambient[i]);
+    differ += std::isfinite(sky.ambient[i]) && sky.ambient[i] != brute.ambient[i];
+  }
+  std::printf(
+      "self-test: grid walk against brute force on %zu pixels: %zu differ, mean |diff| "
+      "%.5f\n",
+      pixels, differ, osao::mean_abs_error(sky.ambient, brute.ambient));
+  return pixels > 500 && osao::mean_abs_error(sky.ambient, brute.ambient) < 0.002;
+}
+
+int self_test() {
+  bool exact = exact_case(), walk = walk_matches_brute_force();
+  return exact && walk ? 0 : 1;
 }
 
 }  // namespace
