@@ -7,7 +7,8 @@
 # Usage: bench/ao_suite.sh OUTDIR [SCENE...]
 #   SCENE: names of bench/ao_suite/*.scene (default: all). Each .scene file sets
 #   deck (under the examples), edits (sed script shortening runs), before (deck lines run after
-#   the deck, before the dumps), view, up (2-D decks: 0 1 0, dump image's 2-D default), zoom,
+#   the deck, before the dumps), view, up (2-D decks: 0 1 0, dump image's 2-D default), center,
+#   zoom,
 #   columns (extra dump columns: diameter).
 #   SIZE="640 480" (environment) sets the picture size; LAMMPS_EXAMPLES the decks' root.
 # One core per deck (OMP_NUM_THREADS=1), SCENES in parallel up to JOBS (default 2).
@@ -31,7 +32,7 @@ done
 
 # Runs one scene's deck and writes OUTDIR/NAME/{atoms.dump,ssao.png,plain.png,scene.txt,log.lammps}.
 run_scene() {  # name
-  local name=$1 deck="" edits="" before="" view="60 30" up="0 0 1" zoom=1 columns=""
+  local name=$1 deck="" edits="" before="" view="60 30" up="0 0 1" center="s 0.5 0.5 0.5" zoom=1 columns=""
   # shellcheck disable=SC1090
   source "$here/ao_suite/$name.scene"
   local dir="$out/$name" work
@@ -40,7 +41,7 @@ run_scene() {  # name
   rm -f "$dir"/atoms.dump "$dir"/ssao.png "$dir"/plain.png "$dir"/scene.txt
   cp -r "$examples/$(dirname "$deck")"/. "$work"/
   sed -e "${edits:-}" "$examples/$deck" >"$work/in.suite"
-  local image="image 1 DIR/NAME.*.png type ${columns:-type} size $size view $view up $up zoom $zoom box no 0.0"
+  local image="image 1 DIR/NAME.*.png type ${columns:-type} size $size view $view up $up center $center zoom $zoom box no 0.0"
   image=${image//DIR/$dir}
   cat >>"$work/in.suite" <<EOF
 
@@ -76,7 +77,7 @@ atoms $atoms
 dimension $dims
 lmp_seconds $((SECONDS - t0))
 diameter ${columns:-type 1.0}
-camera size $size view $view up $up zoom $zoom
+camera size $size view $view up $up center $center zoom $zoom
 EOF
   rm -rf "$work"
   echo "$name: $atoms atoms at step $step, $((SECONDS - t0)) s"
