@@ -14,7 +14,12 @@
 # One core per deck (OMP_NUM_THREADS=1), SCENES in parallel up to JOBS (default 2).
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
-[ $# -ge 1 ] || { echo "usage: bench/ao_suite.sh OUTDIR [SCENE...] (scenes: $(cd "$here/ao_suite" && ls *.scene | sed 's/\.scene$//' | tr '\n' ' '))" >&2; exit 2; }
+if [ $# -lt 1 ]; then
+  names=""
+  for f in "$here"/ao_suite/*.scene; do names+=" $(basename "$f" .scene)"; done
+  echo "usage: bench/ao_suite.sh OUTDIR [SCENE...] (scenes:$names)" >&2
+  exit 2
+fi
 out=$(mkdir -p "$1" && cd "$1" && pwd)
 shift
 examples=${LAMMPS_EXAMPLES:-/usr/share/lammps/examples}
