@@ -454,26 +454,49 @@ double median(std::vector<double> v) {
   return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
 }
 
-// Medians and minima of r over the scenes, per mode and for ssao.
+double lowest(const std::vector<double>& v, double sign) {  // sign -1: the highest
+  double m = NAN;
+  for (double x : v)
+    if (std::isfinite(x) && !(sign * m <= sign * x)) m = x;
+  return m;
+}
+
+// Over the scenes, per mode and for ssao: the median r and error, the worst (lowest r, highest
+// error), and on how many scenes with LAMMPS pictures a mode's r is above ssao's and its error
+// at most ssao's (issue 13's targets).
 void print_summary(const std::vector<Row>& rows, const Options& o) {
-  for (int kind = 0; kind < 2; ++kind) {
-    std::printf("| %s r | |", kind == 0 ? "median" : "minimum");
-    auto stat = [&](std::vector<double> v) {
-      if (kind == 0) return median(v);
-      double m = NAN;
-      for (double x : v)
-        if (std::isfinite(x) && !(m <= x)) m = x;
-      return m;
-    };
-    for (size_t m = 0; m < o.modes.size(); ++m) {
-      std::vector<double> v;
-      for (const Row& r : rows) v.push_back(r.modes[m].r);
-      std::printf(" %s | |", cell(stat(v), "%.3f").c_str());
-    }
+  auto column = [&](auto get) {
     std::vector<double> v;
-    for (const Row& r : rows) v.push_back(r.ssao.r);
-    std::printf(" %s | |\n", cell(stat(v), "%.3f").c_str());
+    for (const Row& r : rows) v.push_back(get(r));
+    return v;
+  };
+  std::vector<std::vector<double>> r, e;
+  for (size_t m = 0; m < o.modes.size(); ++m) {
+    r.push_back(column([&](const Row& x) { return x.modes[m].r; }));
+    e.push_back(column([&](const Row& x) { return x.modes[m].err; }));
   }
+  r.push_back(column([](const Row& x) { return x.ssao.r; }));
+  e.push_back(column([](const Row& x) { return x.ssao.err; }));
+  std::printf("| **median** | |");
+  for (size_t m = 0; m < r.size(); ++m)
+    std::printf(" %s | %s |", cell(median(r[m]), "%.3f").c_str(),
+                cell(median(e[m]), "%.3f").c_str());
+  std::printf("\n| **worst** | |");
+  for (size_t m = 0; m < r.size(); ++m)
+    std::printf(" %s | %s |", cell(lowest(r[m], 1), "%.3f").c_str(),
+                cell(lowest(e[m], -1), "%.3f").c_str());
+  std::printf("\n| **vs ssao** (scenes) | |");
+  for (size_t m = 0; m + 1 < r.size(); ++m) {
+    int above = 0, level = 0, n = 0;
+    for (size_t i = 0; i < rows.size(); ++i) {
+      if (!std::isfinite(rows[i].ssao.r)) continue;
+      ++n;
+      above += r[m][i] > rows[i].ssao.r;
+      level += e[m][i] <= rows[i].ssao.err;
+    }
+    std::printf(" r above: %d/%d | err at most: %d/%d |", above, n, level, n);
+  }
+  std::printf(" | |\n");
 }
 
 // The reference against a case with an exact answer: a point on a plane (the top of a huge
