@@ -4,9 +4,12 @@
 // The scenes come from bench/ao_suite.sh (a LAMMPS dump and an ssao on/off pair of `dump image`
 // pictures per deck), plus the generated scenes of bench/ao_scenes.h. References are cached.
 //
-// Usage: ao_suite [--data DIR] [--cache DIR] [--samples N] [--size W H] [--mode "NAME=WORDS"]...
-//                 [--nonperiodic] [--pictures DIR] [--no-generated] [--only-generated] [SCENE...]
-// See docs/benchmarks.md ("AO suite").
+// Usage: ao_suite [--data DIR] [--cache DIR] [--samples N] [--size W H] [--frames N]
+//                 [--mode "NAME=WORDS"]...
+//                 [--nonperiodic] [--reference-images D] [--pictures DIR] [--no-generated]
+//                 [--only-generated] [SCENE...]
+//        ao_suite --self-test   (the reference against an exact case)
+// See docs/benchmarks.md ("AO quality on real LAMMPS decks").
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
@@ -43,7 +46,9 @@ struct Mode {
 struct Options {
   std::string data, cache, pictures;
   int samples = 256;
+  double image_reach = 0;     // > 0: the reference adds periodic images within this of each face
   int width = 0, height = 0;  // 0: the scene's own size
+  int frames = 1;             // timed frames per mode (the median is reported)
   std::vector<Mode> modes;
   bool nonperiodic = false, generated = true, real = true;
   std::vector<std::string> only;
@@ -61,7 +66,8 @@ struct Scene {
 [[noreturn]] void usage(const std::string& why) {
   std::fprintf(stderr,
                "ao_suite: %s\nusage: ao_suite [--data DIR] [--cache DIR] [--samples N] "
-               "[--size W H] [--mode \"NAME=keyword value ...\"]... [--nonperiodic] "
+               "[--size W H] [--frames N] [--mode \"NAME=keyword value ...\"]... [--nonperiodic] "
+               "[--reference-images D] "
                "[--pictures DIR] [--no-generated] [--only-generated] [SCENE...]\n",
                why.c_str());
   std::exit(2);
@@ -99,6 +105,8 @@ Options parse(int argc, char** argv) {
       o.pictures = value(i);
     } else if (a == "--samples") {
       o.samples = positive("--samples", value(i));
+    } else if (a == "--frames") {
+      o.frames = positive("--frames", value(i));
     } else if (a == "--size") {
       o.width = positive("--size", value(i));
       o.height = positive("--size", value(i));
@@ -108,6 +116,12 @@ Options parse(int argc, char** argv) {
       if (eq == 0 || eq == std::string::npos)
         usage("--mode takes NAME=keyword value ..., got '" + m + "'");
       o.modes.push_back({m.substr(0, eq), split_words(m.substr(eq + 1))});
+    } else if (a == "--reference-images") {
+      const char* v = value(i);
+      char* end = nullptr;
+      o.image_reach = std::strtod(v, &end);
+      if (!end || *end || !(o.image_reach > 0) || !std::isfinite(o.image_reach))
+        usage(std::string("--reference-images takes a positive distance, got '") + v + "'");
     } else if (a == "--nonperiodic") {
       o.nonperiodic = true;
     } else if (a == "--no-generated") {
@@ -263,8 +277,11 @@ osao::ReferenceAO reference(const Scene& s, const std::vector<osao::Sphere>& sph
   char key[256];
   std::string base = s.name;
   std::replace(base.begin(), base.end(), ':', '_');
-  std::snprintf(key, sizeof key, "%s_%dx%d_s%d_seed%u_%016llx.f32", base.c_str(), cam.width,
-                cam.height, o.samples, seed, (unsigned long long)h);
+  // Periodic images (--reference-images) are in the name only when asked for.
+  char image_tag[48] = "";
+  if (o.image_reach > 0) std::snprintf(image_tag, sizeof image_tag, "_img%g", o.image_reach);
+  std::snprintf(key, sizeof key, "%s_%dx%d_s%d_seed%u%s_%016llx.f32", base.c_str(), cam.width,
+                cam.height, o.samples, seed, image_tag, (unsigned long long)h);
   const fs::path file = fs::path(o.cache) / key;
   const size_t n = size_t(cam.width) * cam.height;
   osao::ReferenceAO ref;
@@ -275,7 +292,9 @@ osao::ReferenceAO reference(const Scene& s, const std::vector<osao::Sphere>& sph
     in.read(reinterpret_cast<char*>(ref.ambient.data()), std::streamsize(n * sizeof(float)));
     if (in) return ref;
   }
-  ref = osao::reference_sky(spheres, cam, o.samples, seed);
+  std::vector<osao::Sphere> images;
+  if (o.image_reach > 0) images = osao::with_periodic_images(spheres, s.frame.box, o.image_reach);
+  ref = osao::reference_sky(spheres, cam, o.samples, seed, o.image_reach > 0 ? &images : nullptr);
   fs::create_directories(o.cache);
   const fs::path tmp = file.string() + ".tmp";
   std::ofstream out(tmp, std::ios::binary);
@@ -340,18 +359,26 @@ struct Row {
   Score ssao;
 };
 
-// osao's ambient factor for one mode, and its frame time (after a warm-up frame).
+double median(std::vector<double> v);
+
+// osao's ambient factor for one mode, and its frame time: the median of `frames` frames after
+// a warm-up frame (shader compilation).
 std::vector<float> render_mode(const Scene& s, const Options& o, const Mode& m, double& ms) {
   osao::Settings st = settings_for(s, o, &m);
   osao::ParticleView view = osao::particle_view(s.frame);
   osao::Box box = s.frame.box;
   if (o.nonperiodic) box.periodic = {false, false, false};
   osao::FramePipeline pipeline(st);
-  pipeline.render(view, &box);  // warm-up: shader compilation
-  auto t = Clock::now();
-  const osao::FrameImage& im = pipeline.render(view, &box);
-  ms = std::chrono::duration<double, std::milli>(Clock::now() - t).count();
-  return im.ambient;
+  pipeline.render(view, &box);
+  std::vector<double> times;
+  const osao::FrameImage* im = nullptr;
+  for (int f = 0; f < o.frames; ++f) {
+    auto t = Clock::now();
+    im = &pipeline.render(view, &box);
+    times.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t).count());
+  }
+  ms = median(times);
+  return im->ambient;
 }
 
 Row score_scene(const Scene& s, const Options& o) {
@@ -437,31 +464,119 @@ double median(std::vector<double> v) {
   return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
 }
 
-// Medians and minima of r over the scenes, per mode and for ssao.
+double lowest(const std::vector<double>& v, double sign) {  // sign -1: the highest
+  double m = NAN;
+  for (double x : v)
+    if (std::isfinite(x) && !(sign * m <= sign * x)) m = x;
+  return m;
+}
+
+// Over the scenes, per mode and for ssao: the median r and error, the worst (lowest r, highest
+// error), and on how many scenes with LAMMPS pictures a mode's r is above ssao's and its error
+// at most ssao's (issue 13's targets).
 void print_summary(const std::vector<Row>& rows, const Options& o) {
-  for (int kind = 0; kind < 2; ++kind) {
-    std::printf("| %s r | |", kind == 0 ? "median" : "minimum");
-    auto stat = [&](std::vector<double> v) {
-      if (kind == 0) return median(v);
-      double m = NAN;
-      for (double x : v)
-        if (std::isfinite(x) && !(m <= x)) m = x;
-      return m;
-    };
-    for (size_t m = 0; m < o.modes.size(); ++m) {
-      std::vector<double> v;
-      for (const Row& r : rows) v.push_back(r.modes[m].r);
-      std::printf(" %s | |", cell(stat(v), "%.3f").c_str());
-    }
+  auto column = [&](auto get) {
     std::vector<double> v;
-    for (const Row& r : rows) v.push_back(r.ssao.r);
-    std::printf(" %s | |\n", cell(stat(v), "%.3f").c_str());
+    for (const Row& r : rows) v.push_back(get(r));
+    return v;
+  };
+  std::vector<std::vector<double>> r, e;
+  for (size_t m = 0; m < o.modes.size(); ++m) {
+    r.push_back(column([&](const Row& x) { return x.modes[m].r; }));
+    e.push_back(column([&](const Row& x) { return x.modes[m].err; }));
   }
+  r.push_back(column([](const Row& x) { return x.ssao.r; }));
+  e.push_back(column([](const Row& x) { return x.ssao.err; }));
+  std::printf("| **median** | |");
+  for (size_t m = 0; m < r.size(); ++m)
+    std::printf(" %s | %s |", cell(median(r[m]), "%.3f").c_str(),
+                cell(median(e[m]), "%.3f").c_str());
+  std::printf("\n| **worst** | |");
+  for (size_t m = 0; m < r.size(); ++m)
+    std::printf(" %s | %s |", cell(lowest(r[m], 1), "%.3f").c_str(),
+                cell(lowest(e[m], -1), "%.3f").c_str());
+  std::printf("\n| **vs ssao** (scenes) | |");
+  for (size_t m = 0; m + 1 < r.size(); ++m) {
+    int above = 0, level = 0, n = 0;
+    for (size_t i = 0; i < rows.size(); ++i) {
+      if (!std::isfinite(rows[i].ssao.r)) continue;
+      ++n;
+      above += r[m][i] > rows[i].ssao.r;
+      level += e[m][i] <= rows[i].ssao.err;
+    }
+    std::printf(" r above: %d/%d | err at most: %d/%d |", above, n, level, n);
+  }
+  std::printf(" | |\n");
+}
+
+// The reference against a case with an exact answer: a point on a plane (the top of a huge
+// sphere) under a sphere of radius R centred at height h on its normal sees the sky less the
+// cosine-weighted part the sphere covers, (R / h)^2. With h = 12, R = 3 the occluder is far
+// beyond the 4-unit cut-off of reference_ambient: 1 - 1/16 here, 1 there.
+bool exact_case() {
+  const double R = 3, h = 12, big = 1e4;
+  std::vector<osao::Sphere> spheres = {{0, 0, float(-big), float(big), 0},
+                                       {0, 0, float(h), float(R), 0}};
+  osao::ViewSettings view;  // view 60 30: the sight line to the point passes beside the sphere
+  osao::Box framing;
+  framing.lo = {-10, -10, -10}, framing.hi = {10, 10, 10};
+  osao::Camera cam = osao::make_camera(view, framing, 33, 33);
+  const glm::dvec3 d = glm::dvec3(0) - cam.center;
+  const int ix = int(std::lround(glm::dot(d, cam.right) / cam.pixel_size)) + cam.width / 2;
+  const int iy = int(std::lround(glm::dot(d, cam.up) / cam.pixel_size)) + cam.height / 2;
+  const size_t p = size_t(cam.height - 1 - iy) * cam.width + size_t(ix);
+  const double expected = 1 - (R / h) * (R / h);
+  const double got = osao::reference_sky(spheres, cam, 4096, 1).ambient[p];
+  const double bounded = osao::reference_ambient(spheres, cam, 4096, 4, 1).ambient[p];
+  std::printf(
+      "self-test: sky visibility under a sphere %.0f away: %.4f (exact %.4f); with the "
+      "4-unit cut-off %.4f\n",
+      h - R, got, expected, bounded);
+  // 4096 stratified rays: the estimate's standard deviation is below 0.004.
+  return std::abs(got - expected) < 0.015 && bounded == 1;
+}
+
+// The grid walk against brute force: on a random clump of overlapping spheres of two sizes,
+// reference_sky must give what reference_ambient gives with a cut-off longer than the clump
+// (the same rays, every sphere tested), up to float rounding at grazing rays.
+bool walk_matches_brute_force() {
+  std::vector<osao::Sphere> spheres;
+  uint64_t state = 7;
+  auto next = [&] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return double(state >> 11) * 0x1.0p-53;
+  };
+  for (int i = 0; i < 600; ++i)
+    spheres.push_back(
+        {float(12 * next()), float(12 * next()), float(12 * next()), float(i % 10 ? 0.5 : 1.5), 0});
+  osao::ViewSettings view;
+  osao::Box framing;
+  framing.hi = {12, 12, 12};
+  osao::Camera cam = osao::make_camera(view, framing, 64, 48);
+  osao::ReferenceAO sky = osao::reference_sky(spheres, cam, 32, 3);
+  osao::ReferenceAO brute = osao::reference_ambient(spheres, cam, 32, 100, 3);
+  size_t differ = 0, pixels = 0;
+  for (size_t i = 0; i < sky.ambient.size(); ++i) {
+    if (std::isfinite(sky.ambient[i]) != std::isfinite(brute.ambient[i])) return false;
+    pixels += std::isfinite(sky.ambient[i]);
+    differ += std::isfinite(sky.ambient[i]) && sky.ambient[i] != brute.ambient[i];
+  }
+  std::printf(
+      "self-test: grid walk against brute force on %zu pixels: %zu differ, mean |diff| "
+      "%.5f\n",
+      pixels, differ, osao::mean_abs_error(sky.ambient, brute.ambient));
+  return pixels > 500 && osao::mean_abs_error(sky.ambient, brute.ambient) < 0.002;
+}
+
+int self_test() {
+  bool exact = exact_case(), walk = walk_matches_brute_force();
+  return exact && walk ? 0 : 1;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc == 2 && std::string(argv[1]) == "--self-test") return self_test();
   Options o = parse(argc, argv);
   try {
     std::vector<std::string> names = scene_names(o);
