@@ -122,9 +122,9 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
     radius_sample(particles, s.appearance, largest_radius(box), radius);
     if (splat_now) {
       const double r = radius[1] > 0 ? radius[0] / radius[1] : s.appearance.default_radius;
-      volume_.grid = make_volume_grid(volume_domain(box, Bounds(), r, s.ao_periodic, s.voxel_diameters), r,
+      volume_.grid = make_volume_grid(volume_domain(box, Bounds(), r, s.ao_periodic, auto_voxel(s)), r,
                                       s.volume_cells, s.splat, levels,
-                                      s.voxel_diameters);
+                                      auto_voxel(s));
       bounds =
           pack_spheres(particles, s.appearance, spheres_, &volume_, 1, &scratch_, box, &counts_);
     } else {
@@ -135,13 +135,13 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
   agreed(collectives ? collectives->reduce_bounds(!failure, global, radius, counts_, box) : true);
 
   const double mean_radius = radius[1] > 0 ? radius[0] / radius[1] : s.appearance.default_radius;
-  const Box domain = volume_domain(box, global, mean_radius, s.ao_periodic, s.voxel_diameters);
+  const Box domain = volume_domain(box, global, mean_radius, s.ao_periodic, auto_voxel(s));
   const bool have_volume = ao && !global.empty();
   if (have_volume && cpu_volume && !splat_now) {
     guarded([&] {
       injected("volume");
       volume_.grid = make_volume_grid(domain, mean_radius, s.volume_cells, s.splat, levels,
-                                      s.voxel_diameters);
+                                      auto_voxel(s));
       pack_spheres(particles, s.appearance, spheres_, &volume_, 1, &scratch_, box);
     });
     if (collectives) agreed(collectives->reduce_volume(!failure, volume_.density));
@@ -154,7 +154,7 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
     renderer_.set_volume(volume_);
   } else if (have_volume) {
     VolumeGrid grid = make_volume_grid(domain, mean_radius, s.volume_cells, s.splat, levels,
-                                      s.voxel_diameters);
+                                      auto_voxel(s));
     guarded([&] {
       injected("volume");
       renderer_.build_volume(spheres_.data(), spheres_.size(), grid);

@@ -355,6 +355,12 @@ const std::map<std::string, Handler>& handlers() {
          s.style.cone_spread = float(
              c.number("the distance from which a cone reads level 0, in voxel edges", 0.1, 10));
        }},
+      {"cone_near",
+       [](Cursor& c, Settings& s) {
+         s.style.cone_near = float(c.number(
+             "the distance of vertex_cones' per-pixel near sample in voxel edges (0: none)", 0,
+             10));
+       }},
       {"cones",
        [](Cursor& c, Settings& s) {
          s.style.cone_count = c.integer("the tilted cones around the normal", 0, 16);
@@ -387,7 +393,12 @@ const std::map<std::string, Handler>& handlers() {
        }},
       {"voxel",
        [](Cursor& c, Settings& s) {
-         s.voxel_diameters = c.number("the automatic voxel edge in mean particle diameters", 0.25,
+         if (c.has_value() && c.peek() == "auto") {
+           c.word("auto");
+           s.voxel_diameters = 0;
+           return;
+         }
+         s.voxel_diameters = c.number("auto, or the voxel edge in mean particle diameters", 0.25,
                                       16);
        }},
       {"volume_gen",

@@ -50,7 +50,7 @@ struct Settings {
   bool depth_channel = false;    // `depth yes`: Z channel in EXR output
   bool ambient_channel = false;  // `ao_channel yes`: the ambient factor as an EXR channel
   std::array<int, 3> volume_cells{0, 0, 0};           // `volume nx ny nz`; zeros: `volume auto`
-  double voxel_diameters = kAutoVoxelDiameters;       // `voxel D`: automatic edge, diameters
+  double voxel_diameters = 0;  // `voxel D`: automatic edge in diameters; 0: by mode (auto_voxel)
   VolumeGenerator volume_gen = VolumeGenerator::cpu;  // `volume_gen cpu|gpu`
   Splat splat = Splat::trilinear;                     // `splat voxel|trilinear`
   bool ao_periodic = false;  // `ao_periodic yes`: the volume wraps on the box's periodic axes
@@ -61,6 +61,16 @@ struct Settings {
   int max_failures = 5;        // `max_failures N`: consecutive failed frames switch off
   std::string log = "screen";  // `log screen|none|FILE`: where progress lines go
 };
+
+// The automatic voxel edge in mean diameters: the paper's modes use kAutoVoxelDiameters; the cone
+// modes, whose coarse levels reach far, resolve the near field with finer voxels
+// (bench/RESULTS.md, AO suite).
+constexpr double kConeVoxelDiameters = 0.75;
+inline double auto_voxel(const Settings& s) {
+  return s.voxel_diameters > 0       ? s.voxel_diameters
+         : uses_cones(s.style.ao) ? kConeVoxelDiameters
+                                     : kAutoVoxelDiameters;
+}
 
 // Largest image edge accepted, so a typo cannot ask for gigabytes.
 constexpr int kMaxImageSize = 16384;

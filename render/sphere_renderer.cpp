@@ -25,6 +25,9 @@ glm::vec3 light_direction(double theta_deg, double phi_deg) {
 // non-degenerate for one particle or a flat layer.
 constexpr double kMinDepthRange = 1e-3;
 
+// The cone modes' attenuation at `strength 1`, relative to a random packing's 3 / (4 r).
+constexpr double kConeStrength = 0.6;
+
 // Work groups per compute dispatch row (GL guarantees at least 65535).
 constexpr size_t kMaxGroups = 65535;
 
@@ -324,8 +327,12 @@ void SphereRenderer::set_cone_uniforms(Program& p, const RenderStyle& style) {
   glProgramUniform1i(id, p.uniform("cone_levels"), std::clamp(style.cone_levels, 1, g.levels));
   glProgramUniform1f(id, p.uniform("cone_start"), float(style.cone_start * edge));
   glProgramUniform1f(id, p.uniform("cone_spread"), float(style.cone_spread * edge));
+  glProgramUniform1f(id, p.uniform("cone_near"), float(style.cone_near * edge));
+  // 3 / (4 r) of a random packing, times kConeStrength, the level that matched the ray-traced
+  // reference best over the AO suite (bench/RESULTS.md).
   glProgramUniform1f(id, p.uniform("cone_attenuation"),
-                     float(style.ao_strength * 0.75 / std::max(style.mean_radius, 1e-6f)));
+                     float(style.ao_strength * kConeStrength * 0.75 /
+                           std::max(style.mean_radius, 1e-6f)));
   glProgramUniform1f(id, p.uniform("sphere_to_density"),
                      float(4.0 / 3.0 * M_PI / g.voxel_volume()));
   glProgramUniform3i(id, p.uniform("density_periodic"), g.periodic[0], g.periodic[1],

@@ -43,8 +43,9 @@ struct RenderStyle {
   // packing of spheres of the mean radius r.
   float mean_radius = 0.5f;      // set per frame from the particles
   int cone_levels = 6;           // `cone_levels`: mip levels each cone steps through
-  float cone_start = 0.375f;     // `cone_start`: first sample's distance, in voxel edges
+  float cone_start = 1.5f;       // `cone_start`: first sample's distance, in voxel edges
   float cone_spread = 1.5f;      // `cone_spread`: level l is read from 2^l of this on, in edges
+  float cone_near = 1;           // `cone_near`: vertex_cones' per-pixel near sample, in edges
   int cone_count = 4;            // `cones`: tilted cones around the normal
   float cone_tilt = 45;          // `cone_tilt`: their angle from the normal, degrees
   float cone_tilt_weight = 1;    // `cone_weight`: each one's weight against the normal's

@@ -76,6 +76,23 @@ float cone_visibility(vec3 start, vec3 dir, float rise, vec3 own, float own_mass
   return exp(-cone_attenuation * depth);
 }
 
+// A per-pixel level-0 sample at `cone_near` (world) from the surface for the near field, which
+// the per-sphere cones of vertex_cones (blended over six directions) cannot resolve; 0: none.
+uniform float cone_near;
+
+float near_visibility(vec3 center, float radius, vec3 n) {
+  vec3 own = (center * density_scale + density_offset) * vec3(textureSize(density, 0));
+  float mass = radius * radius * radius * sphere_to_density;
+  vec3 tc = (center + n * (radius + cone_near)) * density_scale + density_offset;
+  ivec3 n0 = textureSize(density, 0);
+  vec3 q = tc * vec3(n0);
+  float rho = textureLod(density, tc, 0.0).r -
+              mass * own_share(own.x, q.x, n0.x, n0.x, density_periodic.x) *
+                  own_share(own.y, q.y, n0.y, n0.y, density_periodic.y) *
+                  own_share(own.z, q.z, n0.z, n0.z, density_periodic.z);
+  return exp(-cone_attenuation * max(rho, 0.0) * cone_near);
+}
+
 uniform int cone_count;         // tilted cones around the normal
 uniform float cone_tilt;        // their angle from the normal, radians
 uniform float cone_tilt_weight; // the weight of each, against 1 for the normal's cone

@@ -54,6 +54,11 @@ void main() {
   // Blend the occlusion, not the factor, so no occlusion gives exactly 1; normalize because
   // |n|^2 is 1 only to float rounding.
   ambient = 1.0 - clamp(dot(w, 1.0 - side) / (w.x + w.y + w.z), 0.0, 1.0);
+#ifdef AO_VERTEX_CONES
+  if (cone_near > 0.0)
+    ambient *= near_visibility((view_to_world * vec4(center_view, 1.0)).xyz, radius,
+                               normalize(world_n));
+#endif
 #endif
   vec3 base = unpackUnorm4x8(color).rgb;
   vec3 c = shade == 0 ? local_lighting(base, n) * ambient
