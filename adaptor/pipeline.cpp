@@ -122,9 +122,8 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
     radius_sample(particles, s.appearance, largest_radius(box), radius);
     if (splat_now) {
       const double r = radius[1] > 0 ? radius[0] / radius[1] : s.appearance.default_radius;
-      volume_.grid = make_volume_grid(volume_domain(box, Bounds(), r, s.ao_periodic, auto_voxel(s)), r,
-                                      s.volume_cells, s.splat, levels,
-                                      auto_voxel(s));
+      volume_.grid = make_volume_grid(volume_domain(box, Bounds(), r, s.ao_periodic, auto_voxel(s)),
+                                      r, s.volume_cells, s.splat, levels, auto_voxel(s));
       bounds =
           pack_spheres(particles, s.appearance, spheres_, &volume_, 1, &scratch_, box, &counts_);
     } else {
@@ -140,8 +139,8 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
   if (have_volume && cpu_volume && !splat_now) {
     guarded([&] {
       injected("volume");
-      volume_.grid = make_volume_grid(domain, mean_radius, s.volume_cells, s.splat, levels,
-                                      auto_voxel(s));
+      volume_.grid =
+          make_volume_grid(domain, mean_radius, s.volume_cells, s.splat, levels, auto_voxel(s));
       pack_spheres(particles, s.appearance, spheres_, &volume_, 1, &scratch_, box);
     });
     if (collectives) agreed(collectives->reduce_volume(!failure, volume_.density));
@@ -153,8 +152,8 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
   if (have_volume && cpu_volume) {
     renderer_.set_volume(volume_);
   } else if (have_volume) {
-    VolumeGrid grid = make_volume_grid(domain, mean_radius, s.volume_cells, s.splat, levels,
-                                      auto_voxel(s));
+    VolumeGrid grid =
+        make_volume_grid(domain, mean_radius, s.volume_cells, s.splat, levels, auto_voxel(s));
     guarded([&] {
       injected("volume");
       renderer_.build_volume(spheres_.data(), spheres_.size(), grid);

@@ -49,14 +49,14 @@ struct Settings {
   std::string movie_view;        // the view the movie shows; empty: the first
   bool depth_channel = false;    // `depth yes`: Z channel in EXR output
   bool ambient_channel = false;  // `ao_channel yes`: the ambient factor as an EXR channel
-  std::array<int, 3> volume_cells{0, 0, 0};           // `volume nx ny nz`; zeros: `volume auto`
+  std::array<int, 3> volume_cells{0, 0, 0};  // `volume nx ny nz`; zeros: `volume auto`
   double voxel_diameters = 0;  // `voxel D`: automatic edge in diameters; 0: by mode (auto_voxel)
   VolumeGenerator volume_gen = VolumeGenerator::cpu;  // `volume_gen cpu|gpu`
   Splat splat = Splat::trilinear;                     // `splat voxel|trilinear`
   bool ao_periodic = false;  // `ao_periodic yes`: the volume wraps on the box's periodic axes
-  long long every = 100;  // `every N`: render steps that are multiples of N
-  std::string color_by;   // `color_by NAME MAP MIN MAX`: the value's name; "" when off
-  std::string format;     // `format png|jpg|tif|exr`: replaces the output's extension
+  long long every = 100;     // `every N`: render steps that are multiples of N
+  std::string color_by;      // `color_by NAME MAP MIN MAX`: the value's name; "" when off
+  std::string format;        // `format png|jpg|tif|exr`: replaces the output's extension
   ErrorPolicy on_error = ErrorPolicy::warn;
   int max_failures = 5;        // `max_failures N`: consecutive failed frames switch off
   std::string log = "screen";  // `log screen|none|FILE`: where progress lines go
@@ -67,9 +67,9 @@ struct Settings {
 // (bench/RESULTS.md, AO suite).
 constexpr double kConeVoxelDiameters = 0.75;
 inline double auto_voxel(const Settings& s) {
-  return s.voxel_diameters > 0       ? s.voxel_diameters
+  return s.voxel_diameters > 0    ? s.voxel_diameters
          : uses_cones(s.style.ao) ? kConeVoxelDiameters
-                                     : kAutoVoxelDiameters;
+                                  : kAutoVoxelDiameters;
 }
 
 // Largest image edge accepted, so a typo cannot ask for gigabytes.

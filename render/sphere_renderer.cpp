@@ -330,9 +330,9 @@ void SphereRenderer::set_cone_uniforms(Program& p, const RenderStyle& style) {
   glProgramUniform1f(id, p.uniform("cone_near"), float(style.cone_near * edge));
   // 3 / (4 r) of a random packing, times kConeStrength, the level that matched the ray-traced
   // reference best over the AO suite (bench/RESULTS.md).
-  glProgramUniform1f(id, p.uniform("cone_attenuation"),
-                     float(style.ao_strength * kConeStrength * 0.75 /
-                           std::max(style.mean_radius, 1e-6f)));
+  glProgramUniform1f(
+      id, p.uniform("cone_attenuation"),
+      float(style.ao_strength * kConeStrength * 0.75 / std::max(style.mean_radius, 1e-6f)));
   glProgramUniform1f(id, p.uniform("sphere_to_density"),
                      float(4.0 / 3.0 * M_PI / g.voxel_volume()));
   glProgramUniform3i(id, p.uniform("density_periodic"), g.periodic[0], g.periodic[1],
@@ -441,6 +441,7 @@ void SphereRenderer::build_volume(const Sphere* spheres, size_t count, const Vol
   glUniform1ui(sp.uniform("count"), GLuint(count));
   glUniform3i(sp.uniform("cells"), grid.cells[0], grid.cells[1], grid.cells[2]);
   glUniform3i(sp.uniform("border"), grid.border[0], grid.border[1], grid.border[2]);
+  glUniform3i(sp.uniform("dims"), dims[0], dims[1], dims[2]);
   glUniform3i(sp.uniform("periodic"), grid.periodic[0], grid.periodic[1], grid.periodic[2]);
   glUniform3f(sp.uniform("lo"), float(grid.lo[0]), float(grid.lo[1]), float(grid.lo[2]));
   glUniform3f(sp.uniform("inv_voxel"), float(1 / grid.voxel[0]), float(1 / grid.voxel[1]),

@@ -21,8 +21,10 @@ namespace osao {
 // volume's mip pyramid per fragment or per sphere (six axis directions).
 enum class AoMode { off, fragment, vertex, fragment_cones, vertex_cones };
 constexpr int kAoModes = 5;
-inline bool uses_cones(AoMode m) { return m == AoMode::fragment_cones || m == AoMode::vertex_cones; }
-enum class ShadeMode { lit, color, ao };      // `shade`: lit x AO, colour x AO, AO as grey
+inline bool uses_cones(AoMode m) {
+  return m == AoMode::fragment_cones || m == AoMode::vertex_cones;
+}
+enum class ShadeMode { lit, color, ao };  // `shade`: lit x AO, colour x AO, AO as grey
 
 struct RenderStyle {
   std::array<float, 3> background{0, 0, 0};
@@ -41,14 +43,14 @@ struct RenderStyle {
   float ao_offset = 0.5f;  // `offset`: fetch distance in voxel edges
   // Cone modes (docs/deck.md). `strength` scales the attenuation 3 rho / (4 r) of a random
   // packing of spheres of the mean radius r.
-  float mean_radius = 0.5f;      // set per frame from the particles
-  int cone_levels = 6;           // `cone_levels`: mip levels each cone steps through
-  float cone_start = 1.5f;       // `cone_start`: first sample's distance, in voxel edges
-  float cone_spread = 1.5f;      // `cone_spread`: level l is read from 2^l of this on, in edges
-  float cone_near = 1;           // `cone_near`: vertex_cones' per-pixel near sample, in edges
-  int cone_count = 4;            // `cones`: tilted cones around the normal
-  float cone_tilt = 45;          // `cone_tilt`: their angle from the normal, degrees
-  float cone_tilt_weight = 1;    // `cone_weight`: each one's weight against the normal's
+  float mean_radius = 0.5f;    // set per frame from the particles
+  int cone_levels = 6;         // `cone_levels`: mip levels each cone steps through
+  float cone_start = 1.5f;     // `cone_start`: first sample's distance, in voxel edges
+  float cone_spread = 1.5f;    // `cone_spread`: level l is read from 2^l of this on, in edges
+  float cone_near = 1;         // `cone_near`: vertex_cones' per-pixel near sample, in edges
+  int cone_count = 4;          // `cones`: tilted cones around the normal
+  float cone_tilt = 45;        // `cone_tilt`: their angle from the normal, degrees
+  float cone_tilt_weight = 1;  // `cone_weight`: each one's weight against the normal's
 };
 
 // Milliseconds spent in each stage of the last frame.
@@ -56,7 +58,7 @@ struct StageTimes {
   double volume = 0;  // GPU volume build, or upload of a CPU-built volume
   double cull = 0, upload = 0, draw = 0, read_back = 0;
   double ambient = 0;  // vertex_cones: the per-sphere cone pass before the draw (part of draw)
-  size_t drawn = 0;  // spheres sent to the GPU after culling
+  size_t drawn = 0;    // spheres sent to the GPU after culling
 };
 
 class OSAO_EXPORT SphereRenderer {

@@ -8,6 +8,7 @@ layout(std430, binding = 1) buffer Sums { uint sums[]; };
 uniform uint count;
 uniform ivec3 cells;
 uniform ivec3 border;
+uniform ivec3 dims;  // of the texture: cells + 2 border + the pyramid's padding
 uniform ivec3 periodic;
 uniform vec3 lo;
 uniform vec3 inv_voxel;
@@ -31,7 +32,6 @@ int voxel_index(float u, int n, int wrap) {
 }
 
 void add(ivec3 v, float mass) {
-  ivec3 dims = cells + 2 * border;
   atomicAdd(sums[v.x + dims.x * (v.y + dims.y * v.z)], uint(mass * fixed_scale + 0.5));
 }
 

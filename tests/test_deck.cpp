@@ -71,7 +71,8 @@ TEST(Deck, ErrorsSayWhereAndWhat) {
   EXPECT_EQ(deck_error("size 100000 100000\n"),
             "keyword 'size': the width in pixels 100000 is outside 1..16384 at run.deck:1:6");
   EXPECT_EQ(deck_error("ao fragmnt\n"),
-            "keyword 'ao' takes fragment, vertex or off, got 'fragmnt' at run.deck:1:4; did you "
+            "keyword 'ao' takes vertex_cones, fragment_cones, fragment, vertex or off, got 'fragmnt' at "
+            "run.deck:1:4; did you "
             "mean 'fragment'?");
   EXPECT_EQ(deck_error("color_by scalar virdis 0 1\n"),
             "keyword 'color_by' takes viridis, plasma, coolwarm or grey, got 'virdis' at "
@@ -131,6 +132,15 @@ TEST(Deck, EveryKeywordParses) {
       {"depth", "no"},
       {"ao_channel", "no"},
       {"ao", "vertex"},
+      {"ao_periodic", "yes"},
+      {"cone_levels", "4"},
+      {"cone_start", "1"},
+      {"cone_spread", "2"},
+      {"cone_near", "0.5"},
+      {"cones", "6"},
+      {"cone_tilt", "50"},
+      {"cone_weight", "0.5"},
+      {"voxel", "1.5"},
       {"strength", "1.5"},
       {"offset", "0.4"},
       {"volume", "16 16 16"},

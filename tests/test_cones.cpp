@@ -1,0 +1,150 @@
+// Multi-scale ambient occlusion (the cone modes): the mip pyramid on the GPU, a sphere that does
+// not occlude itself, periodic faces lit like any surface, and `ao_periodic yes` with the paper's
+// modes drawing what osao drew before the cone modes existed.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+
+#include "pipeline.h"
+#include "scenes.h"
+#include "test_util.h"
+
+namespace osao {
+namespace {
+
+Settings ao_only(AoMode mode) {
+  Settings s;
+  s.width = s.height = 160;
+  s.style.ao = mode;
+  s.style.shade = ShadeMode::ao;
+  s.ambient_channel = true;
+  s.style.read_ambient = true;
+  return s;
+}
+
+struct Mean {
+  double mean = 0, min = 1, max = 0;
+  size_t n = 0;
+};
+
+Mean mean_ambient(const FrameImage& im) {
+  Mean m;
+  for (float a : im.ambient)
+    if (std::isfinite(a))
+      m.mean += a, m.min = std::min(m.min, double(a)), m.max = std::max(m.max, double(a)), ++m.n;
+  if (m.n) m.mean /= m.n;
+  return m;
+}
+
+// Every level of a GPU-built volume is the mean of its children, and equals the CPU's level
+// (the upload of a CPU volume is exact).
+TEST(Cones, GpuPyramidMatchesCpuPyramid) {
+  scenes::Scene scene = scenes::random_gas(6000);
+  const ParticleView view = scene.view();
+  Settings settings = ao_only(AoMode::vertex_cones);
+  FramePipeline cpu(settings);
+  cpu.prepare(view, &scene.box);
+  const VolumeGrid& g = cpu.volume().grid;
+  ASSERT_GT(g.levels, 3);
+  settings.volume_gen = VolumeGenerator::gpu;
+  FramePipeline gpu(settings);
+  gpu.prepare(view, &scene.box);
+  for (int l = 0; l < g.levels; ++l) {
+    SCOPED_TRACE(testing::Message() << "level " << l);
+    ASSERT_EQ(cpu.renderer().read_volume(l), cpu.volume().level(l));
+    const std::vector<float> built = gpu.renderer().read_volume(l);
+    const std::vector<float>& want = cpu.volume().level(l);
+    ASSERT_EQ(built.size(), want.size());
+    // 1e-4: the GPU sums level 0 in fixed point (2^-20 per particle in a voxel) and averages
+    // level by level in float; a misplaced child is off by the density itself (~0.1-1).
+    for (size_t v = 0; v < built.size(); ++v)
+      ASSERT_NEAR(built[v], want[v], 1e-4 * std::max(1.0f, want[v])) << "voxel " << v;
+    if (l == 0) continue;
+    const std::vector<float> child = gpu.renderer().read_volume(l - 1);
+    const auto cd = g.level_dims(l - 1), pd = g.level_dims(l);
+    const int k[3] = {cd[0] / pd[0], cd[1] / pd[1], cd[2] / pd[2]};
+    for (int z = 0; z < pd[2]; ++z)
+      for (int y = 0; y < pd[1]; ++y)
+        for (int x = 0; x < pd[0]; ++x) {
+          double sum = 0;
+          for (int c = 0; c < k[0] * k[1] * k[2]; ++c)
+            sum += child[(size_t(k[2] * z + c / (k[0] * k[1])) * cd[1] +
+                          (k[1] * y + c / k[0] % k[1])) *
+                             cd[0] +
+                         (k[0] * x + c % k[0])];
+          ASSERT_NEAR(built[(size_t(z) * pd[1] + y) * pd[0] + x], sum / (k[0] * k[1] * k[2]), 1e-6)
+              << "GPU level " << l << " voxel " << x << " " << y << " " << z;
+        }
+  }
+}
+
+// A lone sphere is not occluded by its own density, per sphere and per pixel.
+TEST(Cones, LoneSphereIsUnoccluded) {
+  const double xyz[3] = {5.3, 4.8, 5.1};
+  ParticleView one;
+  one.count = 1, one.x = xyz, one.y = xyz + 1, one.z = xyz + 2, one.position_stride = 24;
+  Box box;
+  box.hi = {10, 10, 10};
+  for (AoMode mode : {AoMode::vertex_cones, AoMode::fragment_cones}) {
+    Settings s = ao_only(mode);
+    s.view.zoom = 5;
+    FramePipeline p(s);
+    Mean m = mean_ambient(p.render(one, &box));
+    SCOPED_TRACE(testing::Message() << "mode " << int(mode) << ": " << m.min << ".." << m.max);
+    EXPECT_GT(m.n, 1000u);
+    // 1/255: vertex_cones stores its six factors in 8 bits; a self-occluding sphere would read
+    // its own density (~0.1-0.5 here) and fall far below.
+    EXPECT_GT(m.min, 1 - 1.0 / 255 - 1e-6);
+  }
+}
+
+// The default does not wrap the volume: the faces of a periodic block are lit as those of the
+// same atoms in a closed box; `ao_periodic yes` makes them bulk, darker.
+TEST(Cones, PeriodicFacesAreNotDarkerThanClosedOnes) {
+  scenes::Scene scene = scenes::fcc_block(20000);
+  ASSERT_TRUE(scene.box.periodic[0] && scene.box.periodic[1] && scene.box.periodic[2]);
+  Box closed = scene.box;
+  closed.periodic = {false, false, false};
+  const ParticleView view = scene.view();
+  auto mean_of = [&](const Box& box, bool wrap) {
+    Settings s = ao_only(AoMode::vertex_cones);
+    s.ao_periodic = wrap;
+    FramePipeline p(s);
+    return mean_ambient(p.render(view, &box)).mean;
+  };
+  const double periodic = mean_of(scene.box, false), open = mean_of(closed, false),
+               wrapped = mean_of(scene.box, true);
+  SCOPED_TRACE(testing::Message() << "periodic " << periodic << " closed " << open
+                                  << " ao_periodic yes " << wrapped);
+  // 1e-3: the same volume either way; only float rounding could differ.
+  EXPECT_GE(periodic, open - 1e-3);
+  // The wrapped block's faces see bulk across them: measured ~0.2 darker.
+  EXPECT_LT(wrapped, periodic - 0.1);
+}
+
+// `ao_periodic yes` with the paper's single fetch per fragment (and six per sphere) draws what
+// osao drew before the cone modes: the pictures of tests/golden were made by that code
+// (commit 2af3f57) from the same dump and words.
+TEST(Cones, PaperModesWithAoPeriodicDrawThePreviousPictures) {
+  namespace fs = std::filesystem;
+  const fs::path golden = OSAO_GOLDEN, out = test::fresh_dir("cones_golden");
+  const char* words[2] = {"shade ao ao fragment", "ao vertex"};
+  const char* names[2] = {"periodic_gas_fragment.png", "periodic_gas_vertex.png"};
+  for (int k = 0; k < 2; ++k) {
+    const fs::path pattern = out / (std::string("m") + char('0' + k) + ".*.png");
+    const std::string command = std::string(OSAO_RENDER_TOOL) + " " +
+                                (golden / "periodic_gas.dump").string() +
+                                " size 160 160 zoom 1.2 ao_periodic yes " + words[k] + " output '" +
+                                pattern.string() + "' >/dev/null 2>&1 </dev/null";
+    ASSERT_EQ(std::system(command.c_str()), 0) << command;
+    const auto made = test::pixels(out / (std::string("m") + char('0' + k) + ".000000000.png"));
+    ASSERT_FALSE(made.empty()) << names[k];
+    // Pixel for pixel: the same volume, texture and shader as before.
+    EXPECT_TRUE(made == test::pixels(golden / names[k])) << names[k];
+  }
+}
+
+}  // namespace
+}  // namespace osao
