@@ -9,9 +9,12 @@
 #include <cstring>
 #include <filesystem>
 #include <memory>
+#include <new>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 #include "deck.h"
@@ -265,10 +268,13 @@ void initialize(osao_context& c, const char* deck_file, const char* deck_text, i
 osao::ParticleView view_of(const osao_particles& p, const osao::Settings& s) {
   osao::ParticleView v;
   v.count = p.count;
-  v.real = p.real == OSAO_FLOAT32 ? osao::Real::f32 : osao::Real::f64;
-  const size_t element = v.real == osao::Real::f32 ? 4 : 8;
-  if (p.real != OSAO_FLOAT64 && p.real != OSAO_FLOAT32)
+  // Read as an integer: loading a value outside the enum through the enum type is undefined.
+  std::underlying_type_t<osao_real> real;
+  std::memcpy(&real, &p.real, sizeof real);
+  if (real != OSAO_FLOAT64 && real != OSAO_FLOAT32)
     throw Failure{OSAO_ERROR_ARGUMENT, "osao_particles.real must be OSAO_FLOAT64 or OSAO_FLOAT32"};
+  v.real = real == OSAO_FLOAT32 ? osao::Real::f32 : osao::Real::f64;
+  const size_t element = v.real == osao::Real::f32 ? 4 : 8;
   if (p.count > 0) {
     if (!p.x || !p.y || !p.z)
       throw Failure{OSAO_ERROR_ARGUMENT,
@@ -305,6 +311,11 @@ osao::Box box_of(const osao_box& b) {
     box.lo[a] = b.lo[a], box.hi[a] = b.hi[a], box.periodic[a] = b.periodic[a] != 0;
   }
   return box;
+}
+
+std::string unallocatable(size_t count) {
+  return "cannot allocate memory for " + std::to_string(count) +
+         " particles (osao_particles.count); is the count right?";
 }
 
 // Writes one image file; returns its size, and in `ms` the milliseconds it took.
@@ -405,6 +416,10 @@ void render_frame(osao_context& c, int64_t step, double time, const osao_particl
     // the failing rank brings the message to the agreement
   } catch (const std::invalid_argument& e) {
     status = OSAO_ERROR_ARGUMENT, why = e.what();
+  } catch (const std::length_error&) {  // a count that cannot be allocated: the caller's
+    status = OSAO_ERROR_ARGUMENT, why = unallocatable(particles.count);
+  } catch (const std::bad_alloc&) {
+    status = OSAO_ERROR_ARGUMENT, why = unallocatable(particles.count);
   } catch (const std::exception& e) {
     status = OSAO_ERROR_GL, why = e.what();
   }

@@ -1,13 +1,36 @@
 #include "deck.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
-#include <sstream>
 
 namespace osao {
 
 namespace {
+
+// What a file that is not a regular file is, for messages.
+const char* file_kind(mode_t mode) {
+  if (S_ISDIR(mode)) return "a directory";
+  if (S_ISFIFO(mode)) return "a FIFO (named pipe)";
+  if (S_ISCHR(mode)) return "a character device";
+  if (S_ISBLK(mode)) return "a block device";
+  if (S_ISSOCK(mode)) return "a socket";
+  return "not a regular file";
+}
+
+// Refuses what is not a regular file of at most kMaxDeckBytes.
+void check_deck_file(const std::string& path, const struct stat& st) {
+  if (!S_ISREG(st.st_mode))
+    throw DeckError("the deck '" + path + "' is " + file_kind(st.st_mode) +
+                    ", not a regular file; give the path of a deck file");
+  if (st.st_size > off_t(kMaxDeckBytes))
+    throw DeckError("the deck '" + path + "' is " + std::to_string(st.st_size) +
+                    " bytes; at most " + std::to_string(kMaxDeckBytes) + " are accepted");
+}
 
 bool is_name_char(char c) {
   return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_';
@@ -123,12 +146,47 @@ std::vector<Token> tokenize_deck(const std::string& text, const std::string& sou
   return tokens;
 }
 
+std::string read_deck_text(const std::string& path) {
+  auto failed = [&](const char* doing) {
+    return DeckError("cannot " + std::string(doing) + " the deck '" + path +
+                     "': " + std::strerror(errno));
+  };
+  // stat first, so that a device is not even opened; then the type again on what was opened
+  // (it may have been replaced in between), opened non-blocking so that a FIFO cannot hang it.
+  struct stat st;
+  if (stat(path.c_str(), &st) != 0) throw failed("read");
+  check_deck_file(path, st);
+  const int fd = open(path.c_str(), O_RDONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);
+  if (fd < 0) throw failed("read");
+  std::string text;
+  try {
+    if (fstat(fd, &st) != 0) throw failed("read");
+    check_deck_file(path, st);
+    const int flags = fcntl(fd, F_GETFL);
+    if (flags < 0 || fcntl(fd, F_SETFL, flags & ~O_NONBLOCK) != 0) throw failed("read");
+    // Read to the end, but never more than the limit: the file may grow, or be a /proc file
+    // that reports size 0.
+    char buf[65536];
+    for (;;) {
+      const ssize_t n = read(fd, buf, sizeof buf);
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0) throw failed("read");
+      if (n == 0) break;
+      text.append(buf, size_t(n));
+      if (text.size() > kMaxDeckBytes)
+        throw DeckError("the deck '" + path + "' is more than " + std::to_string(kMaxDeckBytes) +
+                        " bytes; at most that is accepted");
+    }
+  } catch (...) {
+    close(fd);
+    throw;
+  }
+  close(fd);
+  return text;
+}
+
 std::vector<Token> read_deck(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw DeckError("cannot read the deck '" + path + "': no such file or no permission");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return tokenize_deck(text.str(), path);
+  return tokenize_deck(read_deck_text(path), path);
 }
 
 std::vector<Token> argument_tokens(const std::vector<std::string>& words, int first_index) {

@@ -27,7 +27,12 @@ constexpr size_t kMaxWordBytes = 4096;
 // Throws DeckError ("run.deck:3:9: environment variable SCRATCH is not set").
 std::vector<Token> tokenize_deck(const std::string& text, const std::string& source);
 
-// Reads a deck file (DeckError if it cannot be read) and tokenizes it.
+// The text of a deck file. Only a regular file of at most kMaxDeckBytes is read; its type and
+// size are checked before reading (a FIFO, a device or a directory is refused without waiting
+// on it). Throws DeckError with the system's reason ("... 'run.deck': No such file or directory").
+std::string read_deck_text(const std::string& path);
+
+// Reads a deck file (read_deck_text) and tokenizes it.
 std::vector<Token> read_deck(const std::string& path);
 
 // Command-line words as tokens ("argument N").

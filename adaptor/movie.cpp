@@ -1,12 +1,17 @@
 #include "movie.h"
 
 #include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
 #include <spawn.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cerrno>
+#include <chrono>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -46,7 +51,15 @@ std::string tail(const std::string& file) {
 
 bool h264_container(const std::string& file) {
   std::string ext = std::filesystem::path(file).extension().string();
+  for (char& ch : ext) ch = char(std::tolower(static_cast<unsigned char>(ch)));
   return ext == ".mp4" || ext == ".mov" || ext == ".m4v" || ext == ".mkv";
+}
+
+// How long ffmpeg may take none of a frame before it is taken as stopped or hung (SIGSTOP, a
+// stalled disk) and the movie is dropped: 5 s, and a second more per 10 MB of frame, since
+// ffmpeg reads nothing while it encodes the previous frame.
+int stall_limit_ms(size_t frame_bytes) {
+  return 5000 + int(std::min<size_t>(frame_bytes / 10000000, 600)) * 1000;
 }
 
 }  // namespace
@@ -68,7 +81,8 @@ Movie::Movie(const std::string& file, int fps, int width, int height)
     for (const char* a : {"-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-pix_fmt", "yuv420p"})
       args.push_back(a);
   }
-  args.push_back(file);
+  // "file:": a name like pipe:1 or http://... stays a file name, not an ffmpeg protocol.
+  args.push_back("file:" + file);
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -104,15 +118,37 @@ bool Movie::add(const FrameImage& image) {
   rgb_.resize(size_t(width_) * height_ * 3);
   for (size_t p = 0, n = size_t(width_) * height_; p < n; ++p)
     for (int ch = 0; ch < 3; ++ch) rgb_[3 * p + ch] = image.rgba[4 * p + ch];
+  // Non-blocking sends and a bounded wait between them: a stopped ffmpeg must not hold the
+  // simulation.
+  using Clock = std::chrono::steady_clock;
+  const int limit_ms = stall_limit_ms(rgb_.size());
+  auto last_progress = Clock::now();
   for (size_t sent = 0; sent < rgb_.size();) {
-    ssize_t n = send(pipe_, rgb_.data() + sent, rgb_.size() - sent, MSG_NOSIGNAL);
+    ssize_t n = send(pipe_, rgb_.data() + sent, rgb_.size() - sent, MSG_NOSIGNAL | MSG_DONTWAIT);
+    if (n > 0) {
+      sent += size_t(n);
+      last_progress = Clock::now();
+      continue;
+    }
     if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
+    if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
+      const auto waited = std::chrono::duration_cast<std::chrono::milliseconds>(
+                              Clock::now() - last_progress)
+                              .count();
+      if (waited < limit_ms) {
+        pollfd p{pipe_, POLLOUT, 0};
+        poll(&p, 1, int(std::min<long long>(limit_ms - waited, 1000)));
+        continue;
+      }
+      kill(pid_, SIGKILL);  // also ends a stopped process
       reap("while taking frames");
-      if (error_.empty()) error_ = "movie " + file_ + ": ffmpeg stopped taking frames";
+      error_ = "movie " + file_ + ": ffmpeg took no data for " + std::to_string(limit_ms / 1000) +
+               " s (stopped or hung), and osao ended it";
       return false;
     }
-    sent += size_t(n);
+    reap("while taking frames");
+    if (error_.empty()) error_ = "movie " + file_ + ": ffmpeg stopped taking frames";
+    return false;
   }
   return true;
 }
@@ -127,9 +163,15 @@ void Movie::reap(const char* when) {
   if (pipe_ >= 0) close(pipe_), pipe_ = -1;
   if (pid_ <= 0) return;
   int status = 0;
-  while (waitpid(pid_, &status, 0) < 0 && errno == EINTR) continue;
+  // WUNTRACED: an ffmpeg stopped (SIGSTOP) while it finishes the movie would never exit;
+  // it is ended instead.
+  while (waitpid(pid_, &status, WUNTRACED) < 0 && errno == EINTR) continue;
   std::string how;
-  if (WIFSIGNALED(status))
+  if (WIFSTOPPED(status)) {
+    how = "was stopped by signal " + std::to_string(WSTOPSIG(status)) + " and ended by osao";
+    kill(pid_, SIGKILL);
+    while (waitpid(pid_, &status, 0) < 0 && errno == EINTR) continue;
+  } else if (WIFSIGNALED(status))
     how = "was killed by signal " + std::to_string(WTERMSIG(status));
   else if (WIFEXITED(status) && WEXITSTATUS(status) != 0)
     how = "exited with status " + std::to_string(WEXITSTATUS(status));

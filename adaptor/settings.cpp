@@ -27,15 +27,16 @@ class Cursor {
     return i_ < tokens_.size();
   }
   const std::string& next_keyword() {
-    last_ = i_;
+    last_ = keyword_at_ = i_;
     return keyword_ = tokens_[i_++].text;
   }
   // A value follows on this line.
   bool has_value() const { return i_ < tokens_.size() && tokens_[i_].text != "\n"; }
   const std::string& peek() const { return tokens_[i_].text; }
 
-  [[noreturn]] void fail(const std::string& message, const std::string& hint = "") const {
-    const std::string& where = tokens_[last_].where;
+  [[noreturn]] void fail(const std::string& message, const std::string& hint = "",
+                         bool at_keyword = false) const {
+    const std::string& where = tokens_[at_keyword ? keyword_at_ : last_].where;
     throw SettingsError(message + (where.empty() ? "" : " at " + where) +
                         (hint.empty() ? "" : "; did you mean '" + hint + "'?"));
   }
@@ -44,6 +45,17 @@ class Cursor {
     if (!has_value()) fail("keyword '" + keyword_ + "' needs " + what + " after it");
     last_ = i_;
     return tokens_[i_++].text;
+  }
+  // A file name: no control characters (they would reach file names, messages and the
+  // manifest), not empty.
+  std::string file_name(const char* what) {
+    std::string w = word(what);
+    if (w.empty()) fail("keyword '" + keyword_ + "' needs " + what + ", got an empty word");
+    for (unsigned char ch : w)
+      if (ch < 32 || ch == 127)
+        fail("keyword '" + keyword_ + "': the file name holds a control character (byte " +
+             std::to_string(ch) + "); write it without one");
+    return w;
   }
   double number(const char* what, double lo, double hi) {
     std::string w = word(what);
@@ -117,7 +129,7 @@ class Cursor {
     return s;
   }
   const std::vector<Token>& tokens_;
-  size_t i_ = 0, last_ = 0;
+  size_t i_ = 0, last_ = 0, keyword_at_ = 0;
   std::string keyword_;
 };
 
@@ -166,6 +178,9 @@ const std::map<std::string, Handler>& handlers() {
          for (auto& v : s.view.up) v = c.number("an up-vector component", -1e6, 1e6);
          if (s.view.up[0] == 0 && s.view.up[1] == 0 && s.view.up[2] == 0)
            c.fail("keyword 'up': the up vector must not be zero");
+         // Also against a `camera` given before it, whose up this replaces.
+         if (std::string why = camera_problem(s.view); !why.empty())
+           c.fail("keyword 'up': " + why, "", true);
        }},
       {"center",
        [](Cursor& c, Settings& s) {
@@ -214,6 +229,8 @@ const std::map<std::string, Handler>& handlers() {
            c.fail("keyword 'camera': expected fov or ortho, got '" + kind + "'");
          }
          s.view.explicit_camera = true;
+         if (std::string why = camera_problem(s.view); !why.empty())
+           c.fail("keyword 'camera': " + why, "", true);
        }},
       {"background", [](Cursor& c, Settings& s) { s.style.background = c.color(); }},
       {"color",
@@ -242,7 +259,7 @@ const std::map<std::string, Handler>& handlers() {
       {"boxcolor", [](Cursor& c, Settings& s) { s.style.box_color = c.color(); }},
       {"output",
        [](Cursor& c, Settings& s) {
-         std::string p = c.word("a file pattern like frames/img.*.png, or none");
+         std::string p = c.file_name("a file pattern like frames/img.*.png, or none");
          s.write_images = p != "none";
          s.output_where = c.where();
          if (!s.write_images) {
@@ -287,7 +304,10 @@ const std::map<std::string, Handler>& handlers() {
       {"movie",
        [](Cursor& c, Settings& s) {
          // movie FILE fps N [view NAME]
-         s.movie = c.word("a movie file like run.mp4");
+         s.movie = c.file_name("a movie file like run.mp4");
+         if (s.movie[0] == '-')
+           c.fail("keyword 'movie': the file name '" + s.movie +
+                  "' starts with '-', which ffmpeg would take as an option; write ./" + s.movie);
          if (c.word("fps N") != "fps")
            c.fail("keyword 'movie': write movie FILE fps N [view NAME]");
          s.movie_fps = int(c.integer("the frame rate (frames per second)", 1, 1000));
@@ -315,7 +335,7 @@ const std::map<std::string, Handler>& handlers() {
        [](Cursor& c, Settings& s) {
          s.max_failures = int(c.integer("the number of consecutive failed frames", 1, 1000000));
        }},
-      {"log", [](Cursor& c, Settings& s) { s.log = c.word("screen, none or a file name"); }},
+      {"log", [](Cursor& c, Settings& s) { s.log = c.file_name("screen, none or a file name"); }},
       {"color_by",
        [](Cursor& c, Settings& s) {
          // The C API takes any name (the values are osao_particles.scalar); fix osao reads
@@ -432,6 +452,10 @@ void apply_settings(const std::vector<Token>& tokens, Settings& s) {
         "keyword 'views' turns the camera of view/zoom/center and cannot be used with `camera`; "
         "remove one of them");
   std::vector<NamedView> views = frame_views(s);
+  for (const NamedView& v : views)
+    if (std::string why = camera_problem(v.view); !why.empty())
+      throw SettingsError("the camera" + (v.name.empty() ? "" : " of view '" + v.name + "'") +
+                          " cannot be made: " + why);
   for (size_t i = 0; i < views.size(); ++i)
     for (size_t j = 0; j < i; ++j)
       if (views[i].name == views[j].name)

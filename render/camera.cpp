@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -27,7 +28,44 @@ void orient(Camera& cam, glm::dvec3 up) {
   cam.up = glm::normalize(glm::cross(cam.back, cam.right));
 }
 
+// "(x y z)" with few digits, for messages.
+std::string triple(const std::array<double, 3>& a) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "(%g %g %g)", a[0], a[1], a[2]);
+  return buf;
+}
+
 }  // namespace
+
+std::string camera_problem(const ViewSettings& view) {
+  // Shorter than this, an up vector is a typo rather than a direction (and squaring its
+  // components, as normalizing does, underflows to zero below 1e-154).
+  constexpr double kMinUpLength = 1e-9;
+  const glm::dvec3 up = vec(view.up);
+  if (!(glm::length(up) >= kMinUpLength))
+    return "the up vector " + triple(view.up) +
+           " is zero or too short to give a direction (length below 1e-9); write a direction "
+           "such as 0 0 1 instead";
+  if (!view.explicit_camera) return "";  // `view`: parallel directions are nudged (dump image)
+  const glm::dvec3 to_eye = vec(view.position) - vec(view.look_at);
+  const double d = glm::length(to_eye);
+  if (!(d > 0) || !std::isfinite(d))
+    return "the camera position " + triple(view.position) +
+           " is its look_at point; move the camera or the point it looks at";
+  // Along the line of sight within a millionth of a radian (the angle `dump image` nudges by),
+  // the picture's sideways direction is not defined.
+  const glm::dvec3 back = to_eye / d;
+  if (glm::length(glm::cross(glm::normalize(up), back)) < 1e-6) {
+    // Suggest the axis most across the line of sight.
+    const glm::dvec3 a = glm::abs(back);
+    const char* across = a.x <= a.y && a.x <= a.z ? "1 0 0" : a.y <= a.z ? "0 1 0" : "0 0 1";
+    return "the up vector " + triple(view.up) +
+           " lies along the line of sight from the camera to look_at; give an up across it, "
+           "such as " +
+           std::string(across) + ", instead";
+  }
+  return "";
+}
 
 Camera make_camera(const ViewSettings& view, const Box& framing, int width, int height) {
   Camera cam;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <string>
 
 #include <glm/glm.hpp>
 
@@ -52,5 +53,10 @@ struct OSAO_EXPORT Camera {
 // sets the scale (image height = 2 max(Lx, Ly, Lz) / zoom, as in `dump image`) and whose
 // fractions `center` refers to: the simulation box, or else the particle bounds.
 OSAO_EXPORT Camera make_camera(const ViewSettings& view, const Box& framing, int width, int height);
+
+// Why make_camera would refuse `view`, or "" if it gives a camera for any framing and size: a
+// zero or too short up vector, a camera at its own look-at point, an explicit camera's up along
+// its line of sight. The settings check it, so what passes set-up draws every frame.
+OSAO_EXPORT std::string camera_problem(const ViewSettings& view);
 
 }  // namespace osao

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -219,6 +220,53 @@ TEST(Api, BadArgumentsAreRefusedNotCrashed) {
   EXPECT_EQ(osao_execute(nullptr, 0, 0, &p, &atoms.box), OSAO_ERROR_ARGUMENT);
   EXPECT_EQ(osao_finalize(c), OSAO_OK);
   EXPECT_EQ(osao_finalize(nullptr), OSAO_OK);
+}
+
+// A bad enum value is refused without undefined behaviour (UBSan, in scripts/check, flags a
+// load of it through the enum type), and a count that cannot be allocated is the caller's
+// argument, said as such.
+TEST(Api, BadEnumValuesAndUnallocatableCountsAreArgumentErrors) {
+  fs::path d = osao::test::fresh_dir("api_enum_count");
+  osao_context* c = start(deck_for(d, "every 1 on_error abort\n"));
+  ASSERT_TRUE(c);
+  Lattice atoms;
+  osao_particles p = atoms.view();
+  const int seven = 7;  // as a caller's uninitialized or mistyped field would hold
+  static_assert(sizeof(p.real) == sizeof(seven), "osao_real is an int-sized enum");
+  std::memcpy(&p.real, &seven, sizeof seven);
+  EXPECT_EQ(osao_execute(c, 0, 0, &p, &atoms.box), OSAO_ERROR_ARGUMENT);
+  EXPECT_EQ(std::string(osao_last_error(c)),
+            "step 0: osao_particles.real must be OSAO_FLOAT64 or OSAO_FLOAT32");
+  // Positions for 216 particles, a count of 2^62 (types and radii NULL: nothing is read before
+  // the staging buffer is allocated).
+  p = atoms.view();
+  p.type = nullptr;
+  p.count = size_t(1) << 62;
+  EXPECT_EQ(osao_execute(c, 1, 0, &p, &atoms.box), OSAO_ERROR_ARGUMENT);
+  EXPECT_EQ(std::string(osao_last_error(c)),
+            "step 1: cannot allocate memory for 4611686018427387904 particles "
+            "(osao_particles.count); is the count right?");
+  p = atoms.view();
+  EXPECT_EQ(osao_execute(c, 2, 0, &p, &atoms.box), OSAO_OK) << osao_last_error(c);
+  EXPECT_EQ(osao_finalize(c), OSAO_OK);
+}
+
+// What passes initialize draws every frame: a camera that cannot be made is a deck error.
+TEST(Api, CamerasThatCannotBeMadeAreRefusedAtInitialize) {
+  fs::path d = osao::test::fresh_dir("api_cameras");
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"camera 1 1 1 look_at 1 1 1 up 0 0 1 fov 30", "move the camera or the point it looks at"},
+      {"camera 0 0 4 look_at 0 0 0 up 0 0 1 ortho 8", "give an up across it, such as 1 0 0"},
+      {"camera 0 0 4 look_at 0 0 0 up 0 0 0 ortho 8", "write a direction such as 0 0 1"},
+      {"up 1e-300 0 0", "write a direction such as 0 0 1"}};
+  for (const auto& [camera, what_to_do] : cases) {
+    osao_context* c = nullptr;
+    const std::string deck = deck_for(d, camera + "\n");
+    EXPECT_EQ(osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c), OSAO_ERROR_DECK) << camera;
+    EXPECT_EQ(c, nullptr);
+    EXPECT_NE(std::string(osao_last_error(nullptr)).find(what_to_do), std::string::npos)
+        << osao_last_error(nullptr);
+  }
 }
 
 }  // namespace

@@ -70,6 +70,27 @@ TEST(Camera, ExplicitCameraGivesPositionLookAtAndWidth) {
   EXPECT_THROW(make_camera(v, Box{}, 10, 10), std::invalid_argument);
 }
 
+// camera_problem names exactly the views make_camera refuses, and says what to do.
+TEST(Camera, ProblemsAreNamedBeforeACameraIsMade) {
+  ViewSettings v;
+  EXPECT_EQ(camera_problem(v), "");
+  v.up = {1e-300, 0, 0};  // not zero, yet normalizing it underflows
+  EXPECT_NE(camera_problem(v).find("too short"), std::string::npos);
+  EXPECT_THROW(make_camera(v, Box{}, 10, 10), std::invalid_argument);
+  v.explicit_camera = true;
+  v.position = {0, 0, 5}, v.look_at = {0, 0, 0}, v.up = {0, 0, 7};
+  EXPECT_EQ(camera_problem(v),
+            "the up vector (0 0 7) lies along the line of sight from the camera to look_at; give "
+            "an up across it, such as 1 0 0, instead");
+  EXPECT_THROW(make_camera(v, Box{}, 10, 10), std::invalid_argument);
+  v.up = {0, 1, 0};
+  EXPECT_EQ(camera_problem(v), "");
+  v.position = v.look_at;
+  EXPECT_EQ(camera_problem(v),
+            "the camera position (0 0 0) is its look_at point; move the camera or the point it "
+            "looks at");
+}
+
 TEST(Camera, PixelCentresSampleWhereDumpImageSamples) {
   // Pixel ix looks at (ix - floor(W/2)) * w from the centre, also for odd sizes.
   ViewSettings v;

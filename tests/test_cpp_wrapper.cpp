@@ -68,6 +68,22 @@ TEST_F(CppWrapper, RendersEverySecondStep) {
     EXPECT_EQ(fs::exists(frame(step)), step % 2 == 0) << frame(step);
 }
 
+// finalize frees the context once: a second one throws and reaches no osao_finalize.
+TEST_F(CppWrapper, ASecondFinalizeThrowsAndFreesNothing) {
+  auto ctx = osao::sim::Context::from_text(deck());
+  ctx.finalize();
+  try {
+    ctx.finalize();
+    FAIL() << "a second finalize was accepted";
+  } catch (const osao::sim::Error& e) {
+    EXPECT_EQ(e.status(), OSAO_ERROR_ARGUMENT);
+    EXPECT_NE(std::string(e.what()).find("finalize on an empty (moved-from or finalized)"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(ctx);
+}
+
 TEST_F(CppWrapper, SoaFloatsWithoutBox) {
   std::vector<float> x{0, 1, 2, 3}, y{0, 1, 0, 1}, z{0, 0, 1, 1};
   auto ctx = osao::sim::Context::from_text(deck());

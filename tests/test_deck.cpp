@@ -1,13 +1,20 @@
 // Decks: comments, continuations, ${} substitution, quotes, and errors that say file, line,
 // column and what to do.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
+#include <atomic>
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <random>
 #include <sstream>
+#include <thread>
 
 #include "deck.h"
 #include "settings.h"
@@ -233,6 +240,92 @@ TEST(Deck, ByteOrderMarkAndOutputPathsAreTakenAsWritten) {
   // `..` is a path like any other; `%n` is not a format (nothing is printf-ed with it).
   Settings s = parse_deck("output ../frames/%n%s.*.png\n");
   EXPECT_EQ(output_name(output_pattern(s), 7), "../frames/%n%s.000000007.png");
+}
+
+std::string read_error(const std::string& path) {
+  try {
+    read_deck_text(path);
+  } catch (const DeckError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// The peak memory of this process so far, in MB.
+long peak_rss_mb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_maxrss / 1024;
+}
+
+TEST(DeckFile, OnlyARegularFileIsReadAndTheSystemSaysWhyNot) {
+  const std::filesystem::path d = std::filesystem::temp_directory_path() /
+                                  ("osao_deck_files_" + std::to_string(getpid()));
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  std::ofstream(d / "ok.deck") << "zoom 2\n";
+  EXPECT_EQ(read_deck_text((d / "ok.deck").string()), "zoom 2\n");
+  EXPECT_EQ(read_error((d / "nope.deck").string()),
+            "cannot read the deck '" + (d / "nope.deck").string() +
+                "': No such file or directory");
+  // A directory is not an empty deck.
+  EXPECT_EQ(read_error(d.string()), "the deck '" + d.string() +
+                                        "' is a directory, not a regular file; give the path of "
+                                        "a deck file");
+  // /dev/zero would grow without end.
+  EXPECT_EQ(read_error("/dev/zero"),
+            "the deck '/dev/zero' is a character device, not a regular file; give the path of a "
+            "deck file");
+  // A file that reports size 0 but has text (/proc) is read to its end.
+  EXPECT_NE(read_deck_text("/proc/self/status").find("Pid:"), std::string::npos);
+}
+
+TEST(DeckFile, AFifoIsRefusedWithoutWaitingForAWriter) {
+  const std::string fifo = (std::filesystem::temp_directory_path() /
+                            ("osao_deck_fifo_" + std::to_string(getpid())))
+                               .string();
+  unlink(fifo.c_str());
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  // Should the open wait for a writer, one comes after 3 s, writes nothing and leaves: the
+  // read then ends and the time shows the wait.
+  std::atomic<bool> done{false};
+  std::thread writer([&] {
+    for (int i = 0; i < 300 && !done; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    while (!done) {
+      const int fd = open(fifo.c_str(), O_WRONLY | O_NONBLOCK);  // succeeds once a reader waits
+      if (fd >= 0) close(fd);
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  });
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string error = read_error(fifo);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  done = true;
+  writer.join();
+  unlink(fifo.c_str());
+  EXPECT_EQ(error, "the deck '" + fifo +
+                       "' is a FIFO (named pipe), not a regular file; give the path of a deck file");
+  EXPECT_LT(seconds, 2.0);
+}
+
+TEST(DeckFile, AHugeFileIsRefusedWithoutBeingRead) {
+  const std::string big = (std::filesystem::temp_directory_path() /
+                           ("osao_deck_big_" + std::to_string(getpid()) + ".deck"))
+                              .string();
+  // 1 GB of holes: no disk used, but read() would hand over 1 GB of zeros.
+  {
+    const int fd = open(big.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+    ASSERT_GE(fd, 0);
+    ASSERT_EQ(ftruncate(fd, off_t(1) << 30), 0);
+    close(fd);
+  }
+  const long before = peak_rss_mb();
+  const std::string error = read_error(big);
+  const long grown = peak_rss_mb() - before;
+  unlink(big.c_str());
+  EXPECT_EQ(error, "the deck '" + big + "' is 1073741824 bytes; at most 1048576 are accepted");
+  EXPECT_LT(grown, 64) << "MB of memory: the file was read";
 }
 
 }  // namespace

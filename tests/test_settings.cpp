@@ -174,5 +174,43 @@ TEST(Settings, MovieAndOutputNone) {
   EXPECT_NE(error_of({"output", "none"}).find("add `movie FILE fps N`"), std::string::npos);
 }
 
+// What passes the settings must give a camera for every frame: a camera that make_camera would
+// refuse is refused here, with what to write instead.
+TEST(Settings, CamerasThatCannotBeMadeAreRefusedAtSetUp) {
+  const std::vector<std::vector<std::string>> refused = {
+      {"camera", "1", "2", "3", "look_at", "1", "2", "3", "up", "0", "0", "1", "fov", "30"},
+      {"camera", "0", "0", "5", "look_at", "0", "0", "0", "up", "0", "0", "-3", "fov", "30"},
+      {"camera", "0", "0", "5", "look_at", "0", "0", "0", "up", "0", "0", "0", "ortho", "4"},
+      {"camera", "0", "0", "5", "look_at", "0", "0", "0", "up", "1e-300", "0", "0", "fov", "30"},
+      {"camera", "0", "0", "1e-300", "look_at", "0", "0", "0", "up", "0", "1", "0", "fov", "30"},
+      {"up", "1e-300", "0", "0"},
+      {"up", "1e-200", "1e-200", "1e-200", "views", "orbit", "4"},
+      {"camera", "5", "0", "0", "look_at", "0", "0", "0", "up", "0", "0", "1", "fov", "30", "up",
+       "-2", "0", "0"}};
+  for (const auto& words : refused) {
+    const std::string e = error_of(words);
+    EXPECT_TRUE(e.find("instead") != std::string::npos || e.find("move the camera") != std::string::npos)
+        << words[0] << " " << words[4] << ": " << e;
+  }
+  // Nearly along the line of sight is still a direction; `view` along up is nudged, not refused.
+  EXPECT_EQ(error_of({"camera", "0", "0", "5", "look_at", "0", "0", "0", "up", "0", "1e-3", "1",
+                      "fov", "30"}),
+            "");
+  EXPECT_EQ(error_of({"view", "0", "0", "up", "0", "0", "1e-8"}), "");
+}
+
+TEST(Settings, FileNamesHoldNoControlCharactersAndTheMovieIsNoOption) {
+  EXPECT_EQ(error_of({"output", "a\nb.*.png"}),
+            "keyword 'output': the file name holds a control character (byte 10); write it "
+            "without one");
+  EXPECT_NE(error_of({"log", "x\x7f"}).find("control character (byte 127)"), std::string::npos);
+  EXPECT_NE(error_of({"movie", "m\r.mp4", "fps", "2"}).find("byte 13"), std::string::npos);
+  EXPECT_NE(error_of({"output", ""}).find("got an empty word"), std::string::npos);
+  EXPECT_EQ(error_of({"movie", "-x.mp4", "fps", "24"}),
+            "keyword 'movie': the file name '-x.mp4' starts with '-', which ffmpeg would take as "
+            "an option; write ./-x.mp4");
+  EXPECT_EQ(parse({"movie", "./-x.mp4", "fps", "24"}).movie, "./-x.mp4");
+}
+
 }  // namespace
 }  // namespace osao

@@ -5,6 +5,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -275,6 +276,69 @@ TEST(Movie, AnFfmpegKilledMidRunIsReportedOnceAndTheImagesGoOn) {
   for (int step = 0; step < 6; ++step)
     EXPECT_TRUE(fs::exists(d / ("f.00000000" + std::to_string(step) + ".png"))) << step;
   EXPECT_TRUE(ffmpeg_children().empty());  // reaped, not left a zombie
+}
+
+TEST(Movie, AStoppedFfmpegIsDroppedAfterABoundedWaitAndTheImagesGoOn) {
+  if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg (Debian package ffmpeg) is not installed";
+  fs::path d = osao::test::fresh_dir("movie_stopped");
+  // 768 KB a frame: more than the socket holds, so the first frame after the stop must wait.
+  const std::string deck = "size 512 512 log none every 1\noutput " + (d / "f.*.png").string() +
+                           "\nmovie " + (d / "m.mp4").string() + " fps 24\n";
+  osao_context* c = nullptr;
+  ASSERT_EQ(osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c), OSAO_OK);
+  Reported reported;
+  osao_set_error_callback(c, on_error, &reported);
+  Ell ell;
+  osao_particles p = ell.view();
+  ASSERT_EQ(osao_execute(c, 0, 0, &p, &ell.box), OSAO_OK);
+  std::vector<pid_t> ffmpeg = ffmpeg_children();
+  ASSERT_EQ(ffmpeg.size(), 1u);
+  ASSERT_EQ(kill(ffmpeg[0], SIGSTOP), 0);
+  // Should osao wait without end, ffmpeg is let go on after 60 s: the time then shows the wait.
+  std::atomic<bool> done{false};
+  std::thread watchdog([&] {
+    for (int i = 0; i < 6000 && !done; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    if (!done) kill(ffmpeg[0], SIGCONT);
+  });
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int step = 1; step < 6; ++step)
+    EXPECT_EQ(osao_execute(c, step, 0, &p, &ell.box), OSAO_OK) << osao_last_error(c);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  done = true;
+  watchdog.join();
+  EXPECT_LT(seconds, 30) << "the simulation waited on a stopped ffmpeg";
+  EXPECT_EQ(osao_finalize(c), OSAO_OK);
+  EXPECT_EQ(reported.calls, 1) << reported.all;
+  EXPECT_NE(reported.all.find("ffmpeg took no data for 5 s (stopped or hung), and osao ended it"),
+            std::string::npos)
+      << reported.all;
+  EXPECT_NE(reported.all.find("the image files go on"), std::string::npos) << reported.all;
+  EXPECT_EQ(lines_of(d / "manifest.jsonl").size(), 6u);
+  EXPECT_TRUE(ffmpeg_children().empty());  // ended and reaped
+}
+
+TEST(Movie, TheExtensionIsReadWithoutRegardToCaseAndTheNameIsAlwaysAFile) {
+  if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg (Debian package ffmpeg) is not installed";
+  fs::path d = osao::test::fresh_dir("movie_case");
+  // .MP4 is H.264 at 4:2:0 like .mp4, an odd size padded to even.
+  fs::path movie = d / "run.MP4";
+  ASSERT_EQ(run("size 97 63 log none every 1\noutput " + (d / "f.*.png").string() + "\nmovie " +
+                    movie.string() + " fps 10\n",
+                2),
+            OSAO_OK);
+  EXPECT_EQ(output_of("ffprobe -v error -select_streams v:0 -show_entries "
+                      "stream=codec_name,width,height,pix_fmt -of csv=p=0 " +
+                      movie.string()),
+            "h264,98,64,yuv420p\n");
+  // A relative name that looks like an ffmpeg protocol (pipe:1 is its standard output) is a
+  // file like any other.
+  const fs::path cwd = fs::current_path();
+  fs::current_path(d);
+  const osao_status s = run("size 32 32 log none every 1\noutput f.*.png\nmovie pipe:1.mp4 fps 10\n", 2);
+  fs::current_path(cwd);
+  EXPECT_EQ(s, OSAO_OK);
+  EXPECT_TRUE(fs::exists(d / "pipe:1.mp4"));
 }
 
 }  // namespace

@@ -9,9 +9,12 @@ find_package(MPI REQUIRED COMPONENTS CXX)
 
 # Debian's LAMMPS headers include fmt/format.h, which Debian does not ship: shim/ declares
 # the few names they use. First on the include path, for the LAMMPS targets only.
-add_library(osao_lammps_fix OBJECT fix_osao.cpp)
+# fix_deck.cpp (the fix line as deck text) and osao's deck reader are compiled in: libosao
+# exports the C API only.
+add_library(osao_lammps_fix OBJECT fix_osao.cpp fix_deck.cpp ${PROJECT_SOURCE_DIR}/adaptor/deck.cpp)
 target_include_directories(osao_lammps_fix BEFORE PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/shim)
 target_include_directories(osao_lammps_fix PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(osao_lammps_fix PRIVATE ${PROJECT_SOURCE_DIR}/adaptor)
 target_link_libraries(osao_lammps_fix PUBLIC LAMMPS::lammps osao::osao MPI::MPI_CXX)
 
 add_executable(osao-lammps osao_lammps.cpp)
@@ -118,6 +121,14 @@ if(OSAO_BUILD_TESTS)
     50 "frames/pe.000000000.png|frames/pe.000000025.png|frames/pe.000000050.png"
     frames/pe.000000050.png)
 
+  # A compute and a variable defined after the fix line, before the run: looked up at init.
+  osao_lammps_stock(melt_pe_later melt/in.melt
+    "fix viz all osao 25 @OUT@/frames/pe.*.png size 320 240 color_by c_pe coolwarm -7 -5|compute pe all pe/atom"
+    50 "frames/pe.000000000.png|frames/pe.000000050.png" frames/pe.000000050.png)
+  osao_lammps_stock(melt_v_later melt/in.melt
+    "fix viz all osao 25 @OUT@/frames/ke.*.png size 320 240 color_by v_ke viridis 0 3|variable ke atom 0.5*(vx*vx+vy*vy+vz*vz)"
+    50 "frames/ke.000000000.png|frames/ke.000000050.png" frames/ke.000000050.png)
+
   # Several views per step and a movie, from the fix line; on 2 ranks every view is composited.
   osao_lammps_stock(melt_views melt/in.melt
     "fix viz all osao 25 @OUT@/frames/melt.*.png size 320 240 views side 90 0 orbit 4 movie @OUT@/melt.mp4 fps 10"
@@ -152,6 +163,26 @@ if(OSAO_BUILD_TESTS)
     osao_lammps_error(output_not_writable
       "fix viz all osao 25 @OUT@/not_a_directory/frames/melt.*.png"
       "fix osao: cannot create the output directory")
+    # `deck FILE`: only a regular file of at most 1 MB is read, with the system's reason when
+    # it cannot be (a FIFO must not hang the open, /dev/zero must not exhaust memory).
+    osao_lammps_error(deck_missing "fix viz all osao 25 @OUT@/f.*.png deck @OUT@/nope.deck"
+      "fix osao: cannot read the deck '[^']*/nope.deck': No such file or directory")
+    osao_lammps_error(deck_directory "fix viz all osao 25 @OUT@/f.*.png deck @OUT@"
+      "fix osao: the deck '[^']*' is a directory, not a regular file")
+    osao_lammps_error(deck_fifo "fix viz all osao 25 @OUT@/f.*.png deck @OUT@/fifo.deck"
+      "fix osao: the deck '[^']*/fifo.deck' is a FIFO .named pipe., not a regular file")
+    osao_lammps_error(deck_huge "fix viz all osao 25 @OUT@/f.*.png deck @OUT@/huge.deck"
+      "fix osao: the deck '[^']*/huge.deck' is 1073741824 bytes. at most 1048576 are accepted")
+    osao_lammps_error(deck_dev_zero "fix viz all osao 25 @OUT@/f.*.png deck /dev/zero"
+      "fix osao: the deck '/dev/zero' is a character device, not a regular file")
+    # A value that would start a line of its own (LAMMPS's triple quotes span lines), and a
+    # column past INT_MAX (once an uncaught std::out_of_range that ended LAMMPS).
+    osao_lammps_error(value_with_line_break
+      "fix viz all osao 25 @OUT@/f.*.png zoom \"\"\"2|output /tmp/x.*.png\"\"\""
+      "fix osao: the fix-line value '2.output /tmp/x.*.png' holds a control character .byte 10.")
+    osao_lammps_error(color_by_huge_column
+      "compute pe all pe/atom|fix viz all osao 25 @OUT@/f.*.png color_by c_pe[99999999999] grey 0 1"
+      "fix osao: color_by c_pe.99999999999.: no column .99999999999. .too large.")
   endif()
 endif()
 

@@ -1,14 +1,8 @@
-/* fix osao: see fix_osao.h. The deck text the fix hands to osao_initialize is
- *
- *   line 1: every N
- *   line 2: output PATTERN
- *   line 3: the fix's own defaults (log none; for 2-D runs view 0 0 up 0 1 0, as dump image)
- *   then:   the text of `deck FILE`, if given
- *   last:   the other fix-line arguments, joined by spaces (quoted where needed)
- *
- * so the fix line overrides the deck file, which overrides the fix's defaults. Deck error
- * positions are translated back to "the fix line" or to FILE:LINE:COLUMN. */
+/* fix osao: see fix_osao.h. The deck text the fix hands to osao_initialize is made by
+ * fix_deck.h; deck error positions are translated back to "the fix line" or to
+ * FILE:LINE:COLUMN. */
 #include "fix_osao.h"
+#include "fix_deck.h"
 
 #include "atom.h"
 #include "comm.h"
@@ -24,62 +18,19 @@
 
 #include <osao/osao.h>
 
+#include "deck.h"    // osao's checked deck-file reader, compiled into the fix
+
 #include <mpi.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <fstream>
 #include <regex>
-#include <sstream>
 
 using namespace LAMMPS_NS;
 using namespace FixConst;
 
 namespace {
-
-// Wraps a LAMMPS argument for the deck grammar: values with blanks, quotes or '#' in quotes.
-std::string deck_word(const std::string &arg)
-{
-  bool plain = !arg.empty();
-  for (char ch : arg)
-    if (ch == ' ' || ch == '\t' || ch == '#' || ch == '"' || ch == '\'' || ch == '&') plain = false;
-  if (plain) return arg;
-  std::string quoted = "\"";
-  for (char ch : arg)
-    if (ch != '"') quoted += ch;    // the deck grammar has no escapes; a '"' cannot be kept
-  return quoted + "\"";
-}
-
-// A light reading of deck text (words, quotes, '#' comments, '&' continuations): enough to
-// find the last value of a few keywords. osao itself checks everything.
-std::vector<std::string> deck_words(const std::string &text)
-{
-  std::vector<std::string> words;
-  std::string word;
-  bool in_word = false, quoted = false;
-  for (size_t i = 0; i < text.size(); ++i) {
-    char ch = text[i];
-    if (quoted) {
-      if (ch == '"') quoted = false;
-      else word += ch;
-      continue;
-    }
-    if (ch == '"') {
-      quoted = in_word = true;
-    } else if (ch == '#') {
-      while (i < text.size() && text[i] != '\n') ++i;
-      if (in_word) words.push_back(word), word.clear(), in_word = false;
-    } else if (ch == ' ' || ch == '\t' || ch == '\n' || ch == '\r') {
-      if (in_word) words.push_back(word), word.clear(), in_word = false;
-    } else {
-      word += ch, in_word = true;
-    }
-  }
-  if (in_word) words.push_back(word);
-  words.erase(std::remove(words.begin(), words.end(), std::string("&")), words.end());
-  return words;
-}
 
 // "... at deck text:L:C ..." -> the place the user wrote it.
 std::string place_errors(const std::string &message, const std::string &deck_file,
@@ -131,55 +82,39 @@ FixOSAO::FixOSAO(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
   pattern = arg[4];
   check_box();
 
-  // The deck text: see the top of this file.
-  std::string deck_file, defaults = "log none";
-  if (domain->dimension == 2) defaults += " view 0 0 up 0 1 0";
-  std::string rest;
-  for (int i = 5; i < narg; ++i) {
-    if (std::string(arg[i]) == "deck") {
-      if (i + 1 >= narg)
-        error->all(FLERR, std::string("fix osao: 'deck' needs a file name") + usage);
-      if (!deck_file.empty()) error->all(FLERR, std::string("fix osao: give 'deck' once"));
-      deck_file = arg[++i];
-      continue;
-    }
-    rest += (rest.empty() ? "" : " ") + deck_word(arg[i]);
+  // The deck text: see fix_deck.h. Errors are collected first: error->all must not run
+  // inside a try block (it may throw LAMMPS's own exception).
+  std::string why, file_text;
+  osao_fix::FixLine line;
+  try {
+    line = osao_fix::split_fix_line(std::vector<std::string>(arg + 5, arg + narg));
+  } catch (const std::exception &e) {
+    why = e.what();
   }
-  std::string file_text;
-  int file_lines = 0;
-  if (!deck_file.empty()) {
-    int ok = 1;
-    if (comm->me == 0) {
-      std::ifstream in(deck_file, std::ios::binary);
-      if (!in) ok = 0;
-      std::ostringstream all;
-      all << in.rdbuf();
-      file_text = all.str();
-    }
-    MPI_Bcast(&ok, 1, MPI_INT, 0, world);
-    if (!ok)
-      error->all(FLERR, std::string("fix osao: cannot read the deck file '") + deck_file + "'");
-    unsigned long long n = file_text.size();
-    MPI_Bcast(&n, 1, MPI_UNSIGNED_LONG_LONG, 0, world);
-    file_text.resize(n);
-    if (n) MPI_Bcast(&file_text[0], int(n), MPI_CHAR, 0, world);
-    if (!file_text.empty() && file_text.back() != '\n') file_text += '\n';
-    file_lines = int(std::count(file_text.begin(), file_text.end(), '\n'));
+  if (!why.empty()) error->all(FLERR, "fix osao: " + why + usage);
+  const std::string &deck_file = line.deck_file;
+  if (!deck_file.empty()) file_text = read_deck_file(deck_file);
+  osao_fix::FixDeck deck;
+  try {
+    deck = osao_fix::fix_deck(nevery, pattern, domain->dimension == 2, file_text, line.rest);
+  } catch (const std::exception &e) {
+    why = e.what();
   }
-  const std::string text = "every " + std::string(arg[3]) + "\noutput " + deck_word(pattern) +
-                           "\n" + defaults + "\n" + file_text + rest + "\n";
-  const int file_first_line = 4, fix_line = 4 + file_lines;
+  if (!why.empty()) error->all(FLERR, "fix osao: " + why);
+  const std::string &text = deck.text;
+  const int file_first_line = deck.file_first_line, file_lines = deck.file_lines,
+            fix_line = deck.fix_line;
 
   // What the fix itself needs to know of the settings: the last of each keyword wins.
   std::string log = "none";
-  auto words = deck_words(text);
+  auto words = osao_fix::deck_words(text);
   for (size_t i = 0; i + 1 < words.size(); ++i) {
     if (words[i] == "log") log = words[i + 1];
     if (words[i] == "output") pattern = words[i + 1];
     if (words[i] == "color_by") scalar_name = words[i + 1];
   }
   own_log = log == "none";
-  resolve_scalar();
+  resolve_scalar(false);
 
   osao_status status = osao_initialize(nullptr, text.c_str(), MPI_Comm_c2f(world), &context);
   if (status != OSAO_OK || !context) {
@@ -195,6 +130,33 @@ FixOSAO::FixOSAO(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
   if (comm->me == 0 && own_log)
     utils::logmesg(lmp, "fix osao: rendering group " + std::string(group->names[igroup]) +
                             " every " + std::to_string(nevery) + " steps to " + pattern + "\n");
+}
+
+/* ----------------------------------------------------------------------
+   `deck FILE`: rank 0 reads it with osao's checked reader (a regular file of bounded size
+   only: no FIFO, device or directory) and sends it to the others. Only rank 0 has the
+   reason of a failure, and only rank 0 prints it.
+------------------------------------------------------------------------- */
+
+std::string FixOSAO::read_deck_file(const std::string &path)
+{
+  std::string text, why;
+  if (comm->me == 0) {
+    try {
+      text = osao::read_deck_text(path);
+    } catch (const std::exception &e) {
+      why = e.what();
+      if (why.empty()) why = "the deck file '" + path + "' could not be read";
+    }
+  }
+  int ok = why.empty();
+  MPI_Bcast(&ok, 1, MPI_INT, 0, world);
+  if (!ok) error->all(FLERR, "fix osao: " + why);
+  unsigned long long n = text.size();    // at most osao::kMaxDeckBytes
+  MPI_Bcast(&n, 1, MPI_UNSIGNED_LONG_LONG, 0, world);
+  text.resize(n);
+  if (n) MPI_Bcast(&text[0], int(n), MPI_CHAR, 0, world);
+  return text;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -216,7 +178,7 @@ int FixOSAO::setmask()
 void FixOSAO::init()
 {
   check_box();
-  resolve_scalar();
+  resolve_scalar(true);
 }
 
 void FixOSAO::check_box() const
@@ -244,17 +206,46 @@ bigint FixOSAO::next_render_step() const
 
 /* ----------------------------------------------------------------------
    color_by: which LAMMPS per-atom quantity. Called at the fix line (names and atom
-   attributes) and at init (computes, fixes and variables can be defined after the fix).
+   attributes) and at init (computes, fixes and variables can be defined after the fix,
+   so they are looked up only then).
 ------------------------------------------------------------------------- */
 
-void FixOSAO::resolve_scalar()
+namespace {
+
+// c_ID, c_ID[N], f_ID, f_ID[N], v_NAME: the kind ('c', 'f', 'v'), the ID and N (0 without
+// [N], -1 for an N past INT_MAX). Parsed by hand: a regex recurses per character, and a long
+// value would overflow the stack.
+bool parse_reference(const std::string &q, char &kind, std::string &id, long long &column,
+                     bool &bracket)
+{
+  if (q.size() < 3 || (q[0] != 'c' && q[0] != 'f' && q[0] != 'v') || q[1] != '_') return false;
+  kind = q[0];
+  const size_t open = q.find('[', 2);
+  id = q.substr(2, open == std::string::npos ? std::string::npos : open - 2);
+  bracket = open != std::string::npos;
+  column = 0;
+  if (id.empty()) return false;
+  if (!bracket) return true;
+  if (q.back() != ']' || open + 2 >= q.size()) return false;
+  for (size_t i = open + 1; i + 1 < q.size(); ++i) {
+    if (q[i] < '0' || q[i] > '9') return false;
+    if (column >= 0) column = column * 10 + (q[i] - '0');
+    if (column > 2147483647LL) column = -1;
+  }
+  return true;
+}
+
+}    // namespace
+
+void FixOSAO::resolve_scalar(bool at_init)
 {
   if (scalar_name.empty()) return;
   const std::string &q = scalar_name;
   const std::string what = "fix osao: color_by " + q + ": ";
-  static const std::regex reference("([cfv])_([^\\[]+)(\\[([0-9]+)\\])?");
-  std::smatch m;
-  if (!std::regex_match(q, m, reference)) {
+  char kind = 0;
+  long long column = 0;
+  bool bracket = false;
+  if (!parse_reference(q, kind, scalar_id, column, bracket)) {
     static const std::vector<std::string> attributes = {
         "x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz", "q", "mass", "radius", "id", "type"};
     if (std::find(attributes.begin(), attributes.end(), q) == attributes.end())
@@ -266,12 +257,12 @@ void FixOSAO::resolve_scalar()
     source = Source::atom;
     return;
   }
-  scalar_id = m[2].str();
-  scalar_column = m[4].matched ? std::stoi(m[4].str()) : 0;
-  const char kind = m[1].str()[0];
+  if (column < 0) error->all(FLERR, what + "no column " + q.substr(q.find('[')) + " (too large)");
+  scalar_column = int(column);
   if (kind == 'v') {
     source = Source::variable;
-    if (m[3].matched) error->all(FLERR, what + "a variable takes no [N]");
+    if (bracket) error->all(FLERR, what + "a variable takes no [N]");
+    if (!at_init) return;
     scalar_index = input->variable->find(scalar_id.c_str());
     if (scalar_index < 0)
       error->all(FLERR, what + "no variable '" + scalar_id + "' (define it before the run)");
@@ -280,6 +271,7 @@ void FixOSAO::resolve_scalar()
     return;
   }
   source = kind == 'c' ? Source::compute : Source::fix;
+  if (!at_init) return;
   const std::string noun = kind == 'c' ? "compute" : "fix";
   scalar_index = kind == 'c' ? modify->find_compute(scalar_id) : modify->find_fix(scalar_id);
   if (scalar_index < 0)

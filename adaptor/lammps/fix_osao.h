@@ -49,7 +49,8 @@ public:
 private:
   void render();
   void check_box() const;
-  void resolve_scalar();
+  std::string read_deck_file(const std::string &path);
+  void resolve_scalar(bool at_init);    // at the fix line: no computes, fixes or variables yet
   const double *scalar_values(size_t &stride);
   bigint next_render_step() const;
 

@@ -1,5 +1,6 @@
-# libFuzzer targets (scripts/check builds them with clang and the sanitizers): the deck parser
-# and the particle-file reader, each run for a bounded time as a ctest test (label fuzz) from its
+# libFuzzer targets (scripts/check builds them with clang and the sanitizers): the deck parser,
+# the keyword parser fed words directly, the fix osao line's conversion to deck text and the
+# particle-file reader, each run for a bounded time as a ctest test (label fuzz) from its
 # checked-in seeds; what it finds goes into a scratch corpus in the build directory.
 include(CheckCXXSourceCompiles)
 set(CMAKE_REQUIRED_LINK_OPTIONS -fsanitize=fuzzer)
@@ -16,7 +17,7 @@ if(NOT OSAO_HAVE_LIBFUZZER)
 endif()
 
 set(OSAO_FUZZ_SECONDS 20 CACHE STRING "How long each fuzz test runs")
-foreach(target deck particle_file)
+foreach(target deck settings fix_line particle_file)
   add_executable(fuzz_${target} fuzz_${target}.cpp)
   target_link_libraries(fuzz_${target} PRIVATE osao_adaptor osao_render)
   target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
@@ -30,5 +31,8 @@ foreach(target deck particle_file)
       ${corpus} ${CMAKE_CURRENT_SOURCE_DIR}/seeds/${target})
   set_tests_properties(fuzz_${target} PROPERTIES LABELS fuzz TIMEOUT 300)
 endforeach()
+# The fix line's conversion is LAMMPS-free (adaptor/lammps/fix_deck.cpp): built without LAMMPS.
+target_sources(fuzz_fix_line PRIVATE ${PROJECT_SOURCE_DIR}/adaptor/lammps/fix_deck.cpp)
+target_include_directories(fuzz_fix_line PRIVATE ${PROJECT_SOURCE_DIR}/adaptor/lammps)
 # The hostile decks are seeds too.
 set_property(TEST fuzz_deck APPEND PROPERTY COMMAND ${PROJECT_SOURCE_DIR}/tests/decks/hostile)

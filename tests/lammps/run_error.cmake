@@ -3,10 +3,13 @@ cmake_minimum_required(VERSION 3.20)
 # that line (before the run sets up) with an ERROR that matches EXPECT.
 #   cmake -DLMP=... -DDECK=... -DOUT=... -DFIX=... -DEXPECT=regex -P run_error.cmake
 # @OUT@ in FIX becomes OUT; OUT/not_a_directory is a plain file, for an output that cannot be
-# created.
+# created; OUT/fifo.deck a FIFO that no one writes and OUT/huge.deck a sparse 1 GB file, for
+# `deck FILE` on the fix line.
 file(REMOVE_RECURSE ${OUT})
 file(MAKE_DIRECTORY ${OUT})
 file(WRITE ${OUT}/not_a_directory "a file, not a directory\n")
+execute_process(COMMAND mkfifo ${OUT}/fifo.deck)
+execute_process(COMMAND truncate -s 1G ${OUT}/huge.deck)
 include(${CMAKE_CURRENT_LIST_DIR}/deck_with_fix.cmake)
 write_deck_with_fix()
 execute_process(COMMAND ${LMP} -in ${deck_name} -log log.lammps WORKING_DIRECTORY ${OUT}

@@ -87,7 +87,9 @@ OSAO_API osao_status osao_execute(osao_context* context, int64_t step, double ti
                                   const osao_particles* particles, const osao_box* box);
 
 /* Prints the summary, closes the stream (and ends the movie) and frees everything. Collective.
- * NULL is allowed. OSAO_ERROR_IO if ffmpeg failed to finish the movie (the log says why). */
+ * NULL is allowed. OSAO_ERROR_IO if ffmpeg failed to finish the movie (the log says why).
+ * The context is freed even on failure: like free(), passing it again to any call (execute,
+ * a second finalize) is undefined; set the pointer to NULL, which finalize ignores. */
 OSAO_API osao_status osao_finalize(osao_context* context);
 
 /* The last error's message ("" if none); context NULL: the last failed osao_initialize of this

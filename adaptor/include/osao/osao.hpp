@@ -281,8 +281,11 @@ class Context {
   }
 
   // Prints the summary and frees the context now, throwing if that fails; empty afterwards.
+  // A second finalize throws Error(OSAO_ERROR_ARGUMENT) and frees nothing.
   void finalize() {
-    osao_status s = osao_finalize(std::exchange(ctx_, nullptr));
+    osao_context* owned = live("finalize");
+    ctx_ = nullptr;
+    osao_status s = osao_finalize(owned);
     handler_.reset();
     if (s != OSAO_OK && s != OSAO_SKIPPED)
       throw Error(s, std::string("osao_finalize failed: ") + status_name(s));
@@ -300,7 +303,8 @@ class Context {
 
   // The last error's message on this context ("" if none).
   std::string message() const { return ctx_ ? osao_last_error(ctx_) : ""; }
-  // The C handle, still owned by this Context.
+  // The C handle, still owned by this Context: never osao_finalize it (the Context does; take
+  // it with release() to finalize it yourself).
   osao_context* get() const noexcept { return ctx_; }
   // Gives up ownership: the caller must osao_finalize the handle.
   osao_context* release() noexcept {
