@@ -132,9 +132,9 @@ bool Movie::add(const FrameImage& image) {
     }
     if (n < 0 && errno == EINTR) continue;
     if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
-      const auto waited = std::chrono::duration_cast<std::chrono::milliseconds>(
-                              Clock::now() - last_progress)
-                              .count();
+      const auto waited =
+          std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - last_progress)
+              .count();
       if (waited < limit_ms) {
         pollfd p{pipe_, POLLOUT, 0};
         poll(&p, 1, int(std::min<long long>(limit_ms - waited, 1000)));

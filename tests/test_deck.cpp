@@ -259,15 +259,14 @@ long peak_rss_mb() {
 }
 
 TEST(DeckFile, OnlyARegularFileIsReadAndTheSystemSaysWhyNot) {
-  const std::filesystem::path d = std::filesystem::temp_directory_path() /
-                                  ("osao_deck_files_" + std::to_string(getpid()));
+  const std::filesystem::path d =
+      std::filesystem::temp_directory_path() / ("osao_deck_files_" + std::to_string(getpid()));
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
   std::ofstream(d / "ok.deck") << "zoom 2\n";
   EXPECT_EQ(read_deck_text((d / "ok.deck").string()), "zoom 2\n");
   EXPECT_EQ(read_error((d / "nope.deck").string()),
-            "cannot read the deck '" + (d / "nope.deck").string() +
-                "': No such file or directory");
+            "cannot read the deck '" + (d / "nope.deck").string() + "': No such file or directory");
   // A directory is not an empty deck.
   EXPECT_EQ(read_error(d.string()), "the deck '" + d.string() +
                                         "' is a directory, not a regular file; give the path of "
@@ -281,16 +280,17 @@ TEST(DeckFile, OnlyARegularFileIsReadAndTheSystemSaysWhyNot) {
 }
 
 TEST(DeckFile, AFifoIsRefusedWithoutWaitingForAWriter) {
-  const std::string fifo = (std::filesystem::temp_directory_path() /
-                            ("osao_deck_fifo_" + std::to_string(getpid())))
-                               .string();
+  const std::string fifo =
+      (std::filesystem::temp_directory_path() / ("osao_deck_fifo_" + std::to_string(getpid())))
+          .string();
   unlink(fifo.c_str());
   ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
   // Should the open wait for a writer, one comes after 3 s, writes nothing and leaves: the
   // read then ends and the time shows the wait.
   std::atomic<bool> done{false};
   std::thread writer([&] {
-    for (int i = 0; i < 300 && !done; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    for (int i = 0; i < 300 && !done; ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
     while (!done) {
       const int fd = open(fifo.c_str(), O_WRONLY | O_NONBLOCK);  // succeeds once a reader waits
       if (fd >= 0) close(fd);
@@ -304,8 +304,9 @@ TEST(DeckFile, AFifoIsRefusedWithoutWaitingForAWriter) {
   done = true;
   writer.join();
   unlink(fifo.c_str());
-  EXPECT_EQ(error, "the deck '" + fifo +
-                       "' is a FIFO (named pipe), not a regular file; give the path of a deck file");
+  EXPECT_EQ(error,
+            "the deck '" + fifo +
+                "' is a FIFO (named pipe), not a regular file; give the path of a deck file");
   EXPECT_LT(seconds, 2.0);
 }
 

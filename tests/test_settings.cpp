@@ -189,7 +189,8 @@ TEST(Settings, CamerasThatCannotBeMadeAreRefusedAtSetUp) {
        "-2", "0", "0"}};
   for (const auto& words : refused) {
     const std::string e = error_of(words);
-    EXPECT_TRUE(e.find("instead") != std::string::npos || e.find("move the camera") != std::string::npos)
+    EXPECT_TRUE(e.find("instead") != std::string::npos ||
+                e.find("move the camera") != std::string::npos)
         << words[0] << " " << words[4] << ": " << e;
   }
   // Nearly along the line of sight is still a direction; `view` along up is nudged, not refused.

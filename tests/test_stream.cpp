@@ -297,7 +297,8 @@ TEST(Movie, AStoppedFfmpegIsDroppedAfterABoundedWaitAndTheImagesGoOn) {
   // Should osao wait without end, ffmpeg is let go on after 60 s: the time then shows the wait.
   std::atomic<bool> done{false};
   std::thread watchdog([&] {
-    for (int i = 0; i < 6000 && !done; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    for (int i = 0; i < 6000 && !done; ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
     if (!done) kill(ffmpeg[0], SIGCONT);
   });
   const auto t0 = std::chrono::steady_clock::now();
@@ -335,7 +336,8 @@ TEST(Movie, TheExtensionIsReadWithoutRegardToCaseAndTheNameIsAlwaysAFile) {
   // file like any other.
   const fs::path cwd = fs::current_path();
   fs::current_path(d);
-  const osao_status s = run("size 32 32 log none every 1\noutput f.*.png\nmovie pipe:1.mp4 fps 10\n", 2);
+  const osao_status s =
+      run("size 32 32 log none every 1\noutput f.*.png\nmovie pipe:1.mp4 fps 10\n", 2);
   fs::current_path(cwd);
   EXPECT_EQ(s, OSAO_OK);
   EXPECT_TRUE(fs::exists(d / "pipe:1.mp4"));

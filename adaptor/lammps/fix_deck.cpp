@@ -40,8 +40,9 @@ std::string deck_word(const std::string &arg)
   for (char ch : arg) {
     const unsigned char byte = static_cast<unsigned char>(ch);
     if ((byte < 32 && ch != '\t') || byte == 127)
-      throw FixLineError("the fix-line value '" + shown(arg) + "' holds a control character (byte " +
-                         std::to_string(byte) + "); write each value on one line, without one");
+      throw FixLineError("the fix-line value '" + shown(arg) +
+                         "' holds a control character (byte " + std::to_string(byte) +
+                         "); write each value on one line, without one");
     if (ch == '"')
       throw FixLineError("the fix-line value '" + shown(arg) +
                          "' holds a double quote, which an osao value cannot hold; remove it");
@@ -65,7 +66,7 @@ FixDeck fix_deck(long long every, const std::string &pattern, bool two_d,
   std::string line;
   for (const std::string &arg : rest) line += (line.empty() ? "" : " ") + deck_word(arg);
   deck.text = "every " + std::to_string(every) + "\noutput " + deck_word(pattern) + "\n" +
-      defaults + "\n" + file + line + "\n";
+              defaults + "\n" + file + line + "\n";
   deck.file_first_line = 4;
   deck.fix_line = 4 + deck.file_lines + (file.empty() ? 0 : 1);
   return deck;

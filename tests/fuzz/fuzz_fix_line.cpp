@@ -40,8 +40,8 @@ void check_fix_line(const std::vector<osao::Token>& tokens, const std::vector<st
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size == 0) return 0;
   const uint8_t flags = data[0];
-  std::vector<std::string> parts = split(std::string(reinterpret_cast<const char*>(data) + 1,
-                                                     size - 1));
+  std::vector<std::string> parts =
+      split(std::string(reinterpret_cast<const char*>(data) + 1, size - 1));
   std::string file_text;
   if ((flags & 2) && parts.size() > 1) file_text = parts.front(), parts.erase(parts.begin());
   const std::string pattern = parts.front();
