@@ -258,12 +258,20 @@ TEST(Movie, AnFfmpegKilledMidRunIsReportedOnceAndTheImagesGoOn) {
   std::vector<pid_t> ffmpeg = ffmpeg_children();
   ASSERT_EQ(ffmpeg.size(), 1u);
   kill(ffmpeg[0], SIGKILL);
-  // Until the kernel has closed its end of the pipe (the process is a zombie, osao reaps it).
-  for (int i = 0; i < 200; ++i) {
-    std::ifstream stat("/proc/" + std::to_string(ffmpeg[0]) + "/stat");
+  // Until the kernel has closed its end of the pipe: the process is a zombie (osao reaps it)
+  // with no thread left. Its main thread turns "Z" before x264's threads have gone, and they
+  // hold the files, so the threads are waited for too.
+  const std::string proc = "/proc/" + std::to_string(ffmpeg[0]);
+  for (int i = 0; i < 1000; ++i) {
+    std::ifstream stat(proc + "/stat");
     std::string pid, comm, state;
     stat >> pid >> comm >> state;
-    if (state == "Z") break;
+    std::error_code ec;
+    size_t threads = 0;
+    for (auto t = fs::directory_iterator(proc + "/task", ec); !ec && t != fs::directory_iterator();
+         t.increment(ec))
+      ++threads;
+    if (state == "Z" && threads <= 1) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   for (int step = 1; step < 6; ++step)
