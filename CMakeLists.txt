@@ -46,6 +46,10 @@ list(FILTER _oiio_includes EXCLUDE REGEX "opencv")
 set_target_properties(OpenImageIO::OpenImageIO PROPERTIES
   INTERFACE_INCLUDE_DIRECTORIES "${_oiio_includes}")
 find_package(MPI REQUIRED COMPONENTS C)
+# libdeflate: a PNG frame compressed in one call, several times faster than zlib at its size
+# (render/png_encode.cpp, bench/RESULTS.md).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET GLOBAL libdeflate)
 
 # Before the subdirectories, so that tests added in adaptor/ and examples/ register too.
 if(OSAO_BUILD_TESTS)

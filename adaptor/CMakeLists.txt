@@ -18,7 +18,7 @@ add_library(osao::osao ALIAS osao)
 generate_export_header(osao EXPORT_FILE_NAME ${PROJECT_BINARY_DIR}/include/osao_export.h)
 target_link_libraries(osao
   PUBLIC glm::glm OpenGL::OpenGL
-  PRIVATE OpenMP::OpenMP_CXX OpenGL::EGL OpenImageIO::OpenImageIO MPI::MPI_C)
+  PRIVATE OpenMP::OpenMP_CXX OpenGL::EGL OpenImageIO::OpenImageIO MPI::MPI_C PkgConfig::LIBDEFLATE)
 target_include_directories(osao PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/render>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -30,7 +30,7 @@ install(TARGETS osao EXPORT osaoTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/osao DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 set(OSAO_RENDER_HEADERS scene.h frame.h camera.h egl_context.h gl.h sphere_renderer.h image_io.h
-  palette.h particles.h occlusion.h density_volume.h threads.h)
+  palette.h particles.h occlusion.h density_volume.h threads.h png_encode.h)
 list(TRANSFORM OSAO_RENDER_HEADERS PREPEND ${PROJECT_SOURCE_DIR}/render/)
 install(FILES ${OSAO_RENDER_HEADERS} ${PROJECT_BINARY_DIR}/include/osao_export.h
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/osao)

@@ -14,6 +14,16 @@ add_executable(write_scene write_scene.cpp)
 target_include_directories(write_scene PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(write_scene PRIVATE osao_render)
 
+add_executable(png_bench png_bench.cpp)
+target_include_directories(png_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(png_bench PRIVATE osao_render)
+# libspng (libspng-dev) only for comparison; osao does not need it.
+pkg_check_modules(SPNG IMPORTED_TARGET spng)
+if(SPNG_FOUND)
+  target_compile_definitions(png_bench PRIVATE OSAO_HAVE_SPNG)
+  target_link_libraries(png_bench PRIVATE PkgConfig::SPNG)
+endif()
+
 add_executable(api_bench api_bench.cpp)
 target_link_libraries(api_bench PRIVATE osao::osao)
 

@@ -20,6 +20,7 @@ add_library(osao_render OBJECT
   occlusion.cpp
   palette.cpp
   particles.cpp
+  png_encode.cpp
   sphere_renderer.cpp
   threads.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/shaders.cpp)
@@ -29,5 +30,6 @@ target_include_directories(osao_render PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
   $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>)
 target_link_libraries(osao_render
-  PUBLIC glm::glm OpenMP::OpenMP_CXX OpenGL::OpenGL OpenGL::EGL OpenImageIO::OpenImageIO)
+  PUBLIC glm::glm OpenMP::OpenMP_CXX OpenGL::OpenGL OpenGL::EGL OpenImageIO::OpenImageIO
+  PkgConfig::LIBDEFLATE)
 

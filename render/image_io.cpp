@@ -1,5 +1,7 @@
 #include "image_io.h"
 
+#include "png_encode.h"
+
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 #include <fcntl.h>
@@ -63,6 +65,7 @@ size_t write_image(const std::string& path, const FrameImage& image,
                              extension_of(path) + "' (use .png, .jpg, .tif or .exr)");
   const std::string ext = extension_of(path);
   const bool is_float = ext == ".exr";
+  const bool is_png = ext == ".png";  // osao's own encoder (png_encode.h): RGBA in, RGB out
   // Frames are opaque (the background is drawn): integer formats get RGB, a quarter less to
   // compress; EXR keeps RGBA with its float channels.
   const bool has_alpha = is_float;
@@ -81,9 +84,6 @@ size_t write_image(const std::string& path, const FrameImage& image,
   spec.channelnames = names;
   spec.alpha_channel = has_alpha ? 3 : -1;
   if (with_depth) spec.z_channel = has_alpha ? 4 : 3;
-  // Fast zlib levels: a frame must be written in a few milliseconds, not tens.
-  spec.attribute("png:compressionLevel", 1);
-  spec.attribute("png:filter", 8);  // PNG_FILTER_NONE
   spec.attribute("compression", is_float ? "zip" : "");
   spec.attribute("Software", "osao");
 
@@ -100,7 +100,7 @@ size_t write_image(const std::string& path, const FrameImage& image,
       if (with_ambient) p[c++] = image.ambient[i];
     }
     pixels = floats.data();
-  } else if (has_alpha) {
+  } else if (has_alpha || is_png) {
     pixels = image.rgba.data();
   } else {
     bytes.resize(n * 3);
@@ -112,6 +112,16 @@ size_t write_image(const std::string& path, const FrameImage& image,
   // closes without an error): encode in memory, then write the bytes here, checking every call.
   thread_local std::vector<unsigned char> encoded;  // kept between frames: no page faults
   encoded.clear();
+  if (is_png) {
+    try {
+      encode_png_rgb(image.rgba.data(), w, h, {options.compression, PngFilter::up}, encoded);
+    } catch (const std::exception& e) {
+      throw std::runtime_error("cannot encode '" + path + "': " + e.what());
+    }
+    out.reset();
+    write_file_atomically(path, encoded.data(), encoded.size());
+    return encoded.size();
+  }
   OIIO::Filesystem::IOVecOutput memory(encoded);
   auto oiio_error = [&] {
     std::string e = out->geterror();

@@ -11,6 +11,9 @@ namespace osao {
 struct ImageWriteOptions {
   bool depth_channel = false;    // EXR only: a Z channel with FrameImage::depth
   bool ambient_channel = false;  // EXR only: an AO channel with FrameImage::ambient
+  // PNG only: the deflate level, 0 (stored) to 12 (smallest, slowest); 1 keeps a 1280x720 frame
+  // within a few milliseconds (bench/RESULTS.md, "PNG encoding"). Pixels are the same at any level.
+  int compression = 1;
 };
 
 // Writes `image` to `path`; the format comes from the extension (png, jpg, tif, exr, ...).

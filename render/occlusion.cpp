@@ -1,12 +1,13 @@
 #include "occlusion.h"
 
-#include "threads.h"
-
 #include <omp.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
+
+#include "threads.h"
 
 namespace osao {
 
@@ -14,178 +15,298 @@ namespace {
 // Pixels (in screen distance and in depth) by which the CPU's tests lean towards keeping a
 // sphere; far above float rounding of either side, far below what changes a picture.
 constexpr float kSlack = 0.01f;
-constexpr int kTile = 8;
+constexpr int kTile = 8;     // pixels per edge of a tile, the coarse level of the depth
+constexpr int kColumn = 16;  // pixels per edge of a cell's column
+// Spheres wider than this go to one cell per slice that is always opened, so that one large
+// sphere does not widen the rectangles of every cell.
+constexpr float kBig = kColumn / 2;
+constexpr size_t kPerCell = 96;          // spheres per cell aimed at (measured: bench/RESULTS.md)
+constexpr size_t kMaxCells = 1u << 20;   // bounds the per-thread counts
+constexpr uint32_t kOff = uint32_t(-1);  // a sphere wholly outside the image
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+// World to pixels: x right, y up (centre pixel at floor(W/2), floor(H/2)), depth in pixels
+// along the view direction, radius in pixels.
+struct ViewMap {
+  glm::dvec3 right, up, back, origin;
+  double cx, cy, inv_pixel;
+  int W, H;
+  explicit ViewMap(const Camera& c)
+      : right(c.right / c.pixel_size),
+        up(c.up / c.pixel_size),
+        back(c.back / c.pixel_size),
+        origin(c.center),
+        cx(c.width / 2),
+        cy(c.height / 2),
+        inv_pixel(1.0 / c.pixel_size),
+        W(c.width),
+        H(c.height) {}
+  // Returns false when the sphere covers no pixel.
+  bool map(const Sphere& s, float v[4]) const {
+    glm::dvec3 d(s.x - origin.x, s.y - origin.y, s.z - origin.z);
+    v[0] = float(glm::dot(d, right) + cx), v[1] = float(glm::dot(d, up) + cy);
+    v[2] = float(-glm::dot(d, back)), v[3] = float(s.radius * inv_pixel);
+    return !(v[0] + v[3] < -1 || v[0] - v[3] > W || v[1] + v[3] < -1 || v[1] - v[3] > H);
+  }
+};
+
+int column_of(float p, int columns) {
+  return std::clamp(int(std::floor(p / kColumn)), 0, columns - 1);
+}
+
+// Cells of one slice: columns_x * columns_y columns, then the one for large spheres.
+uint32_t cell_of(const OcclusionCuller::Grid& g, const float v[4]) {
+  int k = int((v[2] - g.depth0) / g.slice_depth);
+  k = std::clamp(k, 0, g.slices - 1);
+  const size_t per_slice = size_t(g.columns_x) * g.columns_y + 1;
+  if (v[3] > kBig) return uint32_t(k * per_slice + per_slice - 1);
+  return uint32_t(k * per_slice + size_t(column_of(v[1], g.columns_y)) * g.columns_x +
+                  column_of(v[0], g.columns_x));
+}
+
+// One thread's rows of the picture (whole tile rows): its part of the per-pixel depth and of the
+// tile level above it. Spheres are offered to it front to back.
+struct Band {
+  float* depth;
+  float* tile_far;
+  int W, H, TW, row_lo, row_hi;
+
+  // True if some tile of the pixel rectangle holds something farther than `near`.
+  bool may_show(int x0, int x1, int y0, int y1, float near) const {
+    for (int ty = y0 / kTile; ty <= y1 / kTile; ++ty)
+      for (int tx = x0 / kTile; tx <= x1 / kTile; ++tx)
+        if (tile_far[size_t(ty) * TW + tx] > near - kSlack) return true;
+    return false;
+  }
+  bool offer(const float v[4]);
+
+ private:
+  bool in_front(int x0, int x1, int y0, int y1, float px, float py, float d, float out2) const;
+  void cover(int x0, int x1, int y0, int y1, float px, float py, float d, float r_in);
+};
+
+// Tests a sphere against this band; if it shows a pixel, it hides what is behind it and the
+// result is true.
+bool Band::offer(const float v[4]) {
+  const float px = v[0], py = v[1], d = v[2], r = v[3];
+  const float reach = r + kSlack;
+  // Clamped in float first: a huge sphere's extent is beyond int range.
+  const int y0 = int(std::max(float(row_lo), std::ceil(py - reach)));
+  const int y1 = int(std::min(float(row_hi - 1), std::floor(py + reach)));
+  if (y0 > y1) return false;
+  const int x0 = int(std::max(0.0f, std::ceil(px - reach)));
+  const int x1 = int(std::min(float(W - 1), std::floor(px + reach)));
+  if (x0 > x1) return false;
+  // The GPU's float arithmetic differs from ours in the last bits, so both tests lean to
+  // "visible": a sphere is tested over a disc a hair larger than its own and at its nearest
+  // possible depth, and it hides others only over a disc a hair smaller, at a depth a hair
+  // farther.
+  const float r_out = r + kSlack, r_in = std::max(r - kSlack, 0.0f);
+  if (!may_show(x0, x1, y0, y1, d - r_out)) return false;
+  if (!in_front(x0, x1, y0, y1, px, py, d, r_out * r_out)) return false;
+  cover(x0, x1, y0, y1, px, py, d, r_in);
+  return true;
+}
+
+// Is the sphere's front surface nearer than what is there, at some pixel centre?
+bool Band::in_front(int x0, int x1, int y0, int y1, float px, float py, float d, float out2) const {
+  const float r_out = std::sqrt(out2);
+  for (int y = y0; y <= y1; ++y) {
+    const float dy = y - py;
+    const float* row = depth + size_t(y) * W;
+    for (int x = x0; x <= x1; ++x) {
+      const float dx = x - px, q = dx * dx + dy * dy;
+      // The nearest possible depth first: most pixels are decided without the square root.
+      if (q <= out2 && row[x] > d - r_out - kSlack && d - std::sqrt(out2 - q) < row[x] + kSlack)
+        return true;
+    }
+  }
+  return false;
+}
+
+// The sphere's depth into the pixels it surely covers, then the tiles' farthest depths anew.
+void Band::cover(int x0, int x1, int y0, int y1, float px, float py, float d, float r_in) {
+  const float in2 = r_in * r_in;
+  for (int y = y0; y <= y1; ++y) {
+    const float dy = y - py;
+    float* row = depth + size_t(y) * W;
+    for (int x = x0; x <= x1; ++x) {
+      const float dx = x - px, q = dx * dx + dy * dy;
+      if (q <= in2) row[x] = std::min(row[x], d - std::sqrt(in2 - q) + kSlack);
+    }
+  }
+  for (int ty = y0 / kTile; ty <= y1 / kTile; ++ty)
+    for (int tx = x0 / kTile; tx <= x1 / kTile; ++tx) {
+      float far = -kInf;
+      for (int y = ty * kTile; y < std::min(H, (ty + 1) * kTile); ++y) {
+        const float* row = depth + size_t(y) * W;
+        for (int x = tx * kTile; x < std::min(W, (tx + 1) * kTile); ++x)
+          far = std::max(far, row[x]);
+      }
+      tile_far[size_t(ty) * TW + tx] = far;
+    }
+}
+
 }  // namespace
+
+// The grid from a sample of the spheres: its depth range and how many are on screen. Spheres
+// outside the sampled range fall into the first or last slice, whose bounds allow for that.
+void OcclusionCuller::plan_grid(const Sphere* spheres, size_t count, const Camera& camera) {
+  const ViewMap view(camera);
+  const size_t step = std::max<size_t>(1, count / 8192);
+  float dmin = kInf, dmax = -kInf;
+  size_t sampled = 0, on_screen = 0;
+  for (size_t i = 0; i < count; i += step, ++sampled) {
+    float v[4];
+    if (!view.map(spheres[i], v)) continue;
+    ++on_screen;
+    dmin = std::min(dmin, v[2]), dmax = std::max(dmax, v[2]);
+  }
+  Grid g;
+  g.columns_x = (camera.width + kColumn - 1) / kColumn;
+  g.columns_y = (camera.height + kColumn - 1) / kColumn;
+  const size_t columns = size_t(g.columns_x) * g.columns_y + 1;
+  const double expected = sampled ? double(on_screen) * count / sampled : 0;
+  g.slices = int(std::clamp<double>(expected / (columns * kPerCell), 1,
+                                    std::max<size_t>(1, kMaxCells / columns)));
+  g.depth0 = on_screen ? dmin : 0;
+  g.slice_depth = on_screen && dmax > dmin ? (dmax - dmin) / g.slices : 1;
+  grid_ = g;
+}
+
+// A counting sort of the spheres by cell (two passes over the spheres, on every thread), and
+// the largest radius of those in column cells.
+void OcclusionCuller::bin(const Sphere* spheres, size_t count, const Camera& camera) {
+  const ViewMap view(camera);
+  const size_t cells = grid_.cells() + grid_.slices;  // with the large spheres' cells
+  const int nt = thread_budget();
+  cell_of_.resize(count);
+  order_.resize(count);
+  counts_.assign(size_t(nt) * cells, 0);
+  start_.resize(cells + 1);
+  float rmax = 0;
+#pragma omp parallel num_threads(nt) reduction(max : rmax)
+  {
+    const int t = omp_get_thread_num(), team = omp_get_num_threads();
+    const size_t lo = count * t / team, hi = count * (t + 1) / team;
+    uint32_t* mine = &counts_[size_t(t) * cells];
+    for (size_t i = lo; i < hi; ++i) {
+      float v[4];
+      uint32_t c = view.map(spheres[i], v) ? cell_of(grid_, v) : kOff;
+      cell_of_[i] = c;
+      if (c == kOff) continue;
+      ++mine[c];
+      if (v[3] <= kBig) rmax = std::max(rmax, v[3]);
+    }
+#pragma omp barrier
+#pragma omp single
+    {
+      // Offsets per cell, then per thread within it: every cell's spheres keep their order.
+      uint32_t at = 0;
+      for (size_t c = 0; c < cells; ++c) {
+        start_[c] = at;
+        for (int u = 0; u < team; ++u) {
+          uint32_t n = counts_[size_t(u) * cells + c];
+          counts_[size_t(u) * cells + c] = at;
+          at += n;
+        }
+      }
+      start_[cells] = at;
+    }
+    for (size_t i = lo; i < hi; ++i)
+      if (cell_of_[i] != kOff) order_[mine[cell_of_[i]]++] = uint32_t(i);
+  }
+  grid_.rmax = rmax;
+}
+
+// One band's walk: slices front to back, in each the large spheres, then the columns whose
+// rectangle (grown by the largest radius) meets the band and is not wholly behind the depth.
+void OcclusionCuller::traverse(const Sphere* spheres, const Camera& camera, int band, int bands) {
+  const ViewMap view(camera);
+  const Grid& g = grid_;
+  const int W = camera.width, H = camera.height, TH = (H + kTile - 1) / kTile;
+  Band b{depth_.data(),
+         tile_far_.data(),
+         W,
+         H,
+         (W + kTile - 1) / kTile,
+         std::min(H, TH * band / bands * kTile),
+         std::min(H, TH * (band + 1) / bands * kTile)};
+  if (b.row_lo >= b.row_hi) return;
+  const float reach = g.rmax + kSlack;
+  auto lo_edge = [&](int c) { return c == 0 ? -kInf : float(c * kColumn) - reach; };
+  auto hi_edge = [&](int c, int n) { return c == n - 1 ? kInf : float((c + 1) * kColumn) + reach; };
+  const size_t per_slice = size_t(g.columns_x) * g.columns_y + 1;
+  size_t opened = 0;
+  auto open = [&](size_t c) {
+    ++opened;
+    for (uint32_t k = start_[c]; k < start_[c + 1]; ++k) {
+      const uint32_t i = order_[k];
+      float v[4];
+      view.map(spheres[i], v);
+      if (b.offer(v)) shown_[i / 64].fetch_or(uint64_t(1) << (i % 64), std::memory_order_relaxed);
+    }
+  };
+  for (int k = 0; k < g.slices; ++k) {
+    const size_t base = k * per_slice;
+    if (start_[base + per_slice - 1] < start_[base + per_slice]) open(base + per_slice - 1);
+    // Nearest depth of a sphere in this slice; the first slice also holds those nearer than
+    // the sample's range. The margin covers the rounding of the slice index.
+    const float near =
+        k == 0 ? -kInf : g.depth0 + k * g.slice_depth * (1 - 1e-5f) - g.rmax - 4 * kSlack;
+    for (int cy = 0; cy < g.columns_y; ++cy) {
+      const float ylo = lo_edge(cy), yhi = hi_edge(cy, g.columns_y);
+      if (yhi < b.row_lo || ylo > b.row_hi - 1) continue;
+      const int y0 = int(std::max(float(b.row_lo), std::ceil(ylo)));
+      const int y1 = int(std::min(float(b.row_hi - 1), std::floor(yhi)));
+      for (int cx = 0; cx < g.columns_x; ++cx) {
+        const size_t c = base + size_t(cy) * g.columns_x + cx;
+        if (start_[c] == start_[c + 1]) continue;
+        const int x0 = int(std::max(0.0f, std::ceil(lo_edge(cx))));
+        const int x1 = int(std::min(float(W - 1), std::floor(hi_edge(cx, g.columns_x))));
+        if (y0 <= y1 && x0 <= x1 && b.may_show(x0, x1, y0, y1, near)) open(c);
+      }
+    }
+  }
+#pragma omp atomic
+  cells_opened_ += opened;
+}
+
+void OcclusionCuller::collect(const Sphere* spheres, size_t count, std::vector<Sphere>& visible) {
+  visible.clear();
+  for (size_t w = 0; w < (count + 63) / 64; ++w)
+    for (uint64_t bits = shown_[w].load(std::memory_order_relaxed); bits; bits &= bits - 1)
+      visible.push_back(spheres[w * 64 + size_t(__builtin_ctzll(bits))]);
+}
 
 void OcclusionCuller::cull(const Sphere* spheres, size_t count, const Camera& camera,
                            std::vector<Sphere>& visible) {
   const int W = camera.width, H = camera.height;
-  const double inv_pixel = 1.0 / camera.pixel_size;
-  const glm::dvec3 right = camera.right * inv_pixel, up = camera.up * inv_pixel;
-  const glm::dvec3 origin = camera.center;
-  const double cx = W / 2, cy = H / 2;
+  plan_grid(spheres, count, camera);
+  bin(spheres, count, camera);
+  cells_filled_ = 0;
+  for (size_t c = 0; c + 1 < start_.size(); ++c) cells_filled_ += start_[c] < start_[c + 1];
 
-  // View coordinates in pixels (x right, y up, centre pixel at floor(W/2), floor(H/2)) and the
-  // depth in pixels along the view direction; spheres wholly outside the image are dropped.
-  view_.resize(count * 4);
-  float dmin = std::numeric_limits<float>::max(), dmax = -dmin, rmax = 0;
-#pragma omp parallel for num_threads(thread_budget()) reduction(min                   \
-                                                                : dmin) reduction(max \
-                                                                                  : dmax, rmax)
-  for (size_t i = 0; i < count; ++i) {
-    const Sphere& s = spheres[i];
-    glm::dvec3 d(s.x - origin.x, s.y - origin.y, s.z - origin.z);
-    float px = float(glm::dot(d, right) + cx), py = float(glm::dot(d, up) + cy);
-    float depth = float(-glm::dot(d, camera.back) * inv_pixel);
-    float r = float(s.radius * inv_pixel);
-    float* v = &view_[4 * i];
-    v[0] = px, v[1] = py, v[2] = depth, v[3] = r;
-    if (px + r < -1 || px - r > W || py + r < -1 || py - r > H) {
-      v[3] = -1;  // off screen
-      continue;
-    }
-    dmin = std::min(dmin, depth - r);
-    dmax = std::max(dmax, depth - r);
-    rmax = std::max(rmax, r);
-  }
-
-  if (!(dmax >= dmin)) {  // nothing on screen
-    visible.clear();
-    return;
-  }
-  // Front to back by the nearest point (depth - r), in buckets about a radius deep: a counting
-  // sort, so the order costs two passes, not a comparison sort.
-  const size_t nbuckets = std::clamp<size_t>(size_t((dmax - dmin) / std::max(rmax, 0.5f)) + 1, 1,
-                                             std::max<size_t>(count, 1));
-  const double scale = dmax > dmin ? (nbuckets - 1) / double(dmax - dmin) : 0;
-  std::vector<uint32_t> start(nbuckets + 1, 0);
-  bucket_.resize(count);
-  for (size_t i = 0; i < count; ++i) {
-    const float* v = &view_[4 * i];
-    if (v[3] < 0) {
-      bucket_[i] = uint32_t(-1);
-      continue;
-    }
-    uint32_t b = uint32_t((v[2] - v[3] - dmin) * scale);
-    bucket_[i] = b;
-    ++start[b + 1];
-  }
-  for (size_t b = 0; b < nbuckets; ++b) start[b + 1] += start[b];
-  const size_t on_screen = start[nbuckets];
-  order_.resize(on_screen);
-  for (size_t i = 0; i < count; ++i)
-    if (bucket_[i] != uint32_t(-1)) order_[start[bucket_[i]]++] = uint32_t(i);
-  // The view data in that order, gathered once, so the two threads below stream through it.
-  sorted_.resize(on_screen * 4);
-#pragma omp parallel for num_threads(thread_budget())
-  for (size_t k = 0; k < on_screen; ++k)
-    std::copy_n(&view_[4 * size_t(order_[k])], 4, &sorted_[4 * k]);
-
-  depth_.assign(size_t(W) * H, std::numeric_limits<float>::infinity());
-  // Per tile of kTile x kTile pixels, the farthest depth in it: a sphere whose nearest point is
-  // behind that over all its tiles is hidden without looking at single pixels, which is the
-  // fate of most spheres in dense data.
+  depth_.assign(size_t(W) * H, kInf);
   const int TW = (W + kTile - 1) / kTile, TH = (H + kTile - 1) / kTile;
-  tile_far_.assign(size_t(TW) * TH, std::numeric_limits<float>::infinity());
-  // Each thread owns a band of whole tile rows, so the buffers need no locks; a sphere is
-  // visible if either band sees it.
-  const int nthreads = std::min(2, thread_budget());
-  for (int t = 0; t < nthreads; ++t) shown_[t].assign(count, 0);
-#pragma omp parallel num_threads(nthreads)
+  tile_far_.assign(size_t(TW) * TH, kInf);
+  const size_t words = (count + 63) / 64;
+  if (words > shown_words_) {
+    shown_ = std::make_unique<std::atomic<uint64_t>[]>(words);
+    shown_words_ = words;
+  }
+  for (size_t w = 0; w < words; ++w) shown_[w].store(0, std::memory_order_relaxed);
+  // Each thread owns a band of whole tile rows, so the depths need no locks; a sphere is
+  // visible if any band sees it. A band of fewer than 4 tile rows would mostly repeat the
+  // cells of its neighbours.
+  const int bands = std::clamp(thread_budget(), 1, std::max(1, TH / 4));
+  cells_opened_ = 0;
+#pragma omp parallel num_threads(bands)
   {
     // Bands follow the team that runs, which may be smaller than asked for.
-    const int t = omp_get_thread_num(), team = omp_get_num_threads();
-    const int row_lo = std::min(H, TH * t / team * kTile);
-    const int row_hi = std::min(H, TH * (t + 1) / team * kTile);
-    uint8_t* shown = shown_[t].data();
-    float* depth = depth_.data();
-    float* tile_far = tile_far_.data();
-    for (size_t k = 0; k < on_screen; ++k) {
-      const float* v = &sorted_[4 * k];
-      const float px = v[0], py = v[1], d = v[2], r = v[3];
-      const float reach = r + kSlack;
-      // Clamped in float first: a huge sphere's extent is beyond int range.
-      int y0 = int(std::max(float(row_lo), std::ceil(py - reach)));
-      int y1 = int(std::min(float(row_hi - 1), std::floor(py + reach)));
-      if (y0 > y1) continue;
-      int x0 = int(std::max(0.0f, std::ceil(px - reach)));
-      int x1 = int(std::min(float(W - 1), std::floor(px + reach)));
-      if (x0 > x1) continue;
-      // The GPU's float arithmetic differs from ours in the last bits, so both tests lean to
-      // "visible": a sphere is tested over a disc a hair larger than its own and at its nearest
-      // possible depth, and it hides others only over a disc a hair smaller, at a depth a hair
-      // farther.
-      const float r_out = r + kSlack, r_in = std::max(r - kSlack, 0.0f);
-      const float out2 = r_out * r_out, in2 = r_in * r_in;
-      const float near = d - r_out;
-      bool vis = false;
-      for (int ty = y0 / kTile; ty <= y1 / kTile && !vis; ++ty)
-        for (int tx = x0 / kTile; tx <= x1 / kTile; ++tx)
-          if (tile_far[size_t(ty) * TW + tx] > near - kSlack) {
-            vis = true;
-            break;
-          }
-      if (!vis) continue;
-      vis = false;
-      for (int y = y0; y <= y1 && !vis; ++y) {
-        const float dy = y - py;
-        const float* row = depth + size_t(y) * W;
-        for (int x = x0; x <= x1; ++x) {
-          const float dx = x - px;
-          if (dx * dx + dy * dy <= out2 && row[x] > near - kSlack) {
-            vis = true;
-            break;
-          }
-        }
-      }
-      if (!vis) continue;
-      // The exact test: is its front surface nearer than what is there, at some pixel?
-      bool front = false;
-      for (int y = y0; y <= y1 && !front; ++y) {
-        const float dy = y - py;
-        const float* row = depth + size_t(y) * W;
-        for (int x = x0; x <= x1; ++x) {
-          const float dx = x - px;
-          const float q = dx * dx + dy * dy;
-          if (q <= out2 && d - std::sqrt(out2 - q) < row[x] + kSlack) {
-            front = true;
-            break;
-          }
-        }
-      }
-      if (!front) continue;
-      shown[order_[k]] = 1;
-      // Only drawn spheres may hide others.
-      for (int y = y0; y <= y1; ++y) {
-        const float dy = y - py;
-        float* row = depth + size_t(y) * W;
-        for (int x = x0; x <= x1; ++x) {
-          const float dx = x - px;
-          const float q = dx * dx + dy * dy;
-          if (q <= in2) row[x] = std::min(row[x], d - std::sqrt(in2 - q) + kSlack);
-        }
-      }
-      for (int ty = y0 / kTile; ty <= y1 / kTile; ++ty)
-        for (int tx = x0 / kTile; tx <= x1 / kTile; ++tx) {
-          float far = 0;
-          bool first = true;
-          for (int y = ty * kTile; y < std::min(H, (ty + 1) * kTile); ++y) {
-            const float* row = depth + size_t(y) * W;
-            for (int x = tx * kTile; x < std::min(W, (tx + 1) * kTile); ++x) {
-              far = first ? row[x] : std::max(far, row[x]);
-              first = false;
-            }
-          }
-          tile_far[size_t(ty) * TW + tx] = far;
-        }
-    }
+    traverse(spheres, camera, omp_get_thread_num(), omp_get_num_threads());
   }
-  visible.clear();
-  for (size_t i = 0; i < count; ++i) {
-    bool s = shown_[0][i];
-    for (int t = 1; t < nthreads; ++t) s = s || shown_[t][i];
-    if (s) visible.push_back(spheres[i]);
-  }
+  collect(spheres, count, visible);
 }
 
 }  // namespace osao

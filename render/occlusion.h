@@ -2,9 +2,18 @@
 // costs primitive set-up and every covered pixel costs a fragment-shader run, visible or not.
 // Dense MD data hides tens of layers behind each pixel; this pass finds the spheres that can
 // show at least one pixel, so the GPU draws only those, and the picture stays exactly the same.
+//
+// Spheres are binned into cells of a view-space grid (screen columns of kColumn pixels, depth
+// slices), visited front to back. A cell whose screen rectangle lies wholly behind what is drawn
+// (the farthest depth per tile of pixels, a coarse level over the per-pixel depth) is skipped
+// without looking at its spheres; most of a dense frame's spheres are never touched after the
+// binning pass.
 #pragma once
 
+#include <atomic>
 #include <cstddef>
+#include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "camera.h"
@@ -15,18 +24,40 @@ namespace osao {
 class OcclusionCuller {
  public:
   // Appends to `visible` every sphere of `spheres` that is in front at one or more pixel centres
-  // of `camera`'s image (orthographic cameras only; callers draw everything otherwise).
+  // of `camera`'s image (orthographic cameras only; callers draw everything otherwise). The
+  // spheres keep their order.
   void cull(const Sphere* spheres, size_t count, const Camera& camera,
             std::vector<Sphere>& visible);
 
+  // Of the last cull: the cells that held spheres, and those whose spheres were looked at.
+  size_t cells_filled() const { return cells_filled_; }
+  size_t cells_opened() const { return cells_opened_; }
+
+  // The view-space grid spheres are binned into (public for the helpers in occlusion.cpp).
+  struct Grid {
+    int columns_x = 1, columns_y = 1, slices = 1;
+    float depth0 = 0, slice_depth = 1;  // slice k starts at depth0 + k * slice_depth
+    float rmax = 0;                     // largest radius on screen, pixels
+    size_t cells() const { return size_t(columns_x) * columns_y * slices; }
+  };
+
  private:
+  void plan_grid(const Sphere* spheres, size_t count, const Camera& camera);
+  void bin(const Sphere* spheres, size_t count, const Camera& camera);
+  void traverse(const Sphere* spheres, const Camera& camera, int band, int bands);
+  void collect(const Sphere* spheres, size_t count, std::vector<Sphere>& visible);
+
+  Grid grid_;
+  std::vector<uint32_t> cell_of_;  // per sphere: its cell, or kOff when wholly off screen
+  std::vector<uint32_t> start_;    // per cell: where its spheres begin in order_ (+1: the end)
+  std::vector<uint32_t> counts_;   // per thread and cell: spheres binned (then offsets)
+  std::vector<uint32_t> order_;    // sphere indices, by cell
   std::vector<float> depth_;       // nearest depth so far, per pixel
   std::vector<float> tile_far_;    // per tile of pixels: the farthest of their depths
-  std::vector<uint32_t> order_;    // sphere indices, front to back
-  std::vector<uint32_t> bucket_;   // per sphere: its depth bucket
-  std::vector<float> view_;        // per sphere: pixel x, pixel y, depth, radius
-  std::vector<float> sorted_;      // the same, front to back
-  std::vector<uint8_t> shown_[2];  // per thread: sphere shows a pixel in that thread's rows
+  std::unique_ptr<std::atomic<uint64_t>[]> shown_;  // one bit per sphere: it shows a pixel
+  size_t shown_words_ = 0;
+  size_t cells_filled_ = 0;
+  size_t cells_opened_ = 0;
 };
 
 }  // namespace osao

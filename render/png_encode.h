@@ -1,0 +1,25 @@
+// PNG encoding with libdeflate: a whole frame is compressed in one call, several times faster
+// than zlib at the same size (bench/RESULTS.md, "PNG encoding").
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "osao_export.h"
+
+namespace osao {
+
+// The PNG row filter applied before compression (PNG spec, section 9).
+enum class PngFilter { none = 0, sub = 1, up = 2, paeth = 4 };
+
+struct PngOptions {
+  int level = 1;                     // libdeflate level: 0 (stored) to 12 (smallest, slowest)
+  PngFilter filter = PngFilter::up;  // one filter for every row
+};
+
+// Encodes the `width` x `height` 8-bit RGBA pixels (rows top to bottom) as an 8-bit RGB PNG
+// (alpha dropped: frames are opaque) into `png`, replacing its contents.
+OSAO_EXPORT void encode_png_rgb(const uint8_t* rgba, int width, int height,
+                                const PngOptions& options, std::vector<unsigned char>& png);
+
+}  // namespace osao

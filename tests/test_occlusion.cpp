@@ -1,0 +1,112 @@
+// The occlusion culler on its own (no GL): against a brute-force depth buffer, every sphere that
+// is nearest at some pixel centre is kept, and dense data is culled by whole cells.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <random>
+
+#include "camera.h"
+#include "occlusion.h"
+#include "particles.h"
+#include "scenes.h"
+
+namespace osao {
+namespace {
+
+// Per pixel centre, the index of the sphere whose front surface is nearest there (double
+// precision, the camera's own transform), or -1 for background.
+std::vector<long> nearest_spheres(const std::vector<Sphere>& s, const Camera& cam) {
+  const int W = cam.width, H = cam.height;
+  std::vector<double> depth(size_t(W) * H, std::numeric_limits<double>::infinity());
+  std::vector<long> who(size_t(W) * H, -1);
+  for (size_t i = 0; i < s.size(); ++i) {
+    glm::dvec3 q = cam.to_view({s[i].x, s[i].y, s[i].z});
+    const double px = q.x / cam.pixel_size + W / 2, py = q.y / cam.pixel_size + H / 2;
+    const double d = -q.z / cam.pixel_size, r = s[i].radius / cam.pixel_size;
+    for (int y = std::max(0, int(std::ceil(py - r))); y <= std::min(H - 1, int(py + r)); ++y)
+      for (int x = std::max(0, int(std::ceil(px - r))); x <= std::min(W - 1, int(px + r)); ++x) {
+        const double e = (x - px) * (x - px) + (y - py) * (y - py);
+        if (e > r * r) continue;
+        const double front = d - std::sqrt(r * r - e);
+        if (front < depth[size_t(y) * W + x])
+          depth[size_t(y) * W + x] = front, who[size_t(y) * W + x] = long(i);
+      }
+  }
+  return who;
+}
+
+// Every sphere that shows is kept, and the kept ones are a subsequence of the input (drawing
+// order decides ties on the GPU).
+void expect_exact(const std::vector<Sphere>& s, const Camera& cam, OcclusionCuller& culler,
+                  std::vector<Sphere>& kept) {
+  culler.cull(s.data(), s.size(), cam, kept);
+  std::vector<char> is_kept(s.size(), 0);
+  size_t j = 0;
+  for (size_t i = 0; i < s.size() && j < kept.size(); ++i)
+    if (std::memcmp(&s[i], &kept[j], sizeof(Sphere)) == 0) is_kept[i] = 1, ++j;
+  ASSERT_EQ(j, kept.size()) << "kept spheres are not in input order";
+  int missing = 0;
+  for (long i : nearest_spheres(s, cam)) missing += i >= 0 && !is_kept[size_t(i)];
+  EXPECT_EQ(missing, 0) << "pixels whose nearest sphere was culled";
+}
+
+TEST(Occlusion, DenseBlockIsCulledByCellsAndKeepsEverySphereThatShows) {
+  scenes::Scene scene = scenes::fcc_block(200000);
+  std::vector<Sphere> s;
+  pack_spheres(scene.view(), Appearance{}, s);
+  ViewSettings v;
+  v.zoom = 1.7;
+  OcclusionCuller culler;
+  std::vector<Sphere> kept;
+  for (auto [w, h] : {std::pair{640, 360}, std::pair{200, 500}}) {
+    expect_exact(s, make_camera(v, scene.box, w, h), culler, kept);
+    EXPECT_LT(kept.size(), s.size() / 5);
+    // Most cells are found hidden without a look at their spheres.
+    EXPECT_LT(culler.cells_opened(), culler.cells_filled() / 2)
+        << culler.cells_opened() << " of " << culler.cells_filled();
+  }
+}
+
+// What the cells must survive: spheres in random order, radii from a tenth of a pixel to larger
+// than a cell (the large spheres' own cells), far outliers in depth (beyond the sampled range:
+// the first and last slices), spheres off screen and across the image's edges.
+TEST(Occlusion, MixedRadiiRandomOrderAndDepthOutliersKeepEverySphereThatShows) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(0, 1);
+  std::vector<Sphere> s;
+  for (int i = 0; i < 60000; ++i) {
+    float r = u(rng) < 0.002f ? 3.0f + 5 * u(rng) : 0.05f + 0.5f * u(rng);
+    s.push_back({-5 + 50 * u(rng), -5 + 30 * u(rng), 20 * u(rng), r, uint32_t(i)});
+  }
+  for (int i = 0; i < 20; ++i)  // far in front and far behind
+    s.push_back({40 * u(rng), 20 * u(rng), u(rng) < 0.5f ? 400.0f : -400.0f, 1, uint32_t(i)});
+  std::shuffle(s.begin(), s.end(), rng);
+  Box box;
+  box.hi = {40, 20, 20};
+  OcclusionCuller culler;
+  std::vector<Sphere> kept;
+  for (auto [theta, phi] : {std::pair{60.0, 30.0}, std::pair{0.0, 0.0}, std::pair{100.0, -60.0}}) {
+    ViewSettings v;
+    v.theta = theta, v.phi = phi, v.zoom = 1.3;
+    expect_exact(s, make_camera(v, box, 480, 270), culler, kept);
+    EXPECT_LT(kept.size(), s.size() / 2);
+  }
+}
+
+TEST(Occlusion, NothingOnScreenKeepsNothing) {
+  std::vector<Sphere> s = {{1000, 1000, 1000, 1, 0}};
+  Box box;
+  box.hi = {1, 1, 1};
+  OcclusionCuller culler;
+  std::vector<Sphere> kept(3);
+  culler.cull(s.data(), s.size(), make_camera(ViewSettings{}, box, 64, 64), kept);
+  EXPECT_TRUE(kept.empty());
+  culler.cull(nullptr, 0, make_camera(ViewSettings{}, box, 64, 64), kept);
+  EXPECT_TRUE(kept.empty());
+}
+
+}  // namespace
+}  // namespace osao
