@@ -20,7 +20,9 @@ constexpr int kColumn = 16;  // pixels per edge of a cell's column
 // Spheres wider than this go to one cell per slice that is always opened, so that one large
 // sphere does not widen the rectangles of every cell.
 constexpr float kBig = kColumn / 2;
-constexpr size_t kPerCell = 96;          // spheres per cell aimed at (measured: bench/RESULTS.md)
+// Slice depth in sphere diameters: a cell then holds about one layer of dense data, so that the
+// first cell in a column hides the ones behind it.
+constexpr float kSliceDiameters = 1;
 constexpr size_t kMaxCells = 1u << 20;   // bounds the per-thread counts
 constexpr uint32_t kOff = uint32_t(-1);  // a sphere wholly outside the image
 constexpr float kInf = std::numeric_limits<float>::infinity();
@@ -155,22 +157,26 @@ void OcclusionCuller::plan_grid(const Sphere* spheres, size_t count, const Camer
   const ViewMap view(camera);
   const size_t step = std::max<size_t>(1, count / 8192);
   float dmin = kInf, dmax = -kInf;
-  size_t sampled = 0, on_screen = 0;
-  for (size_t i = 0; i < count; i += step, ++sampled) {
+  double radii = 0;
+  size_t on_screen = 0;
+  for (size_t i = 0; i < count; i += step) {
     float v[4];
     if (!view.map(spheres[i], v)) continue;
     ++on_screen;
+    radii += std::min(v[3], kBig);
     dmin = std::min(dmin, v[2]), dmax = std::max(dmax, v[2]);
   }
   Grid g;
   g.columns_x = (camera.width + kColumn - 1) / kColumn;
   g.columns_y = (camera.height + kColumn - 1) / kColumn;
-  const size_t columns = size_t(g.columns_x) * g.columns_y + 1;
-  const double expected = sampled ? double(on_screen) * count / sampled : 0;
-  g.slices = int(std::clamp<double>(expected / (columns * kPerCell), 1,
-                                    std::max<size_t>(1, kMaxCells / columns)));
-  g.depth0 = on_screen ? dmin : 0;
-  g.slice_depth = on_screen && dmax > dmin ? (dmax - dmin) / g.slices : 1;
+  if (on_screen && dmax > dmin) {
+    const size_t columns = size_t(g.columns_x) * g.columns_y + 1;
+    const double thick = std::max(2 * kSliceDiameters * radii / on_screen, 1e-3);
+    g.slices = int(std::clamp<double>(std::ceil((dmax - dmin) / thick), 1,
+                                      std::max<size_t>(1, kMaxCells / columns)));
+    g.depth0 = dmin;
+    g.slice_depth = (dmax - dmin) / g.slices;
+  }
   grid_ = g;
 }
 
@@ -238,10 +244,18 @@ void OcclusionCuller::traverse(const Sphere* spheres, const Camera& camera, int 
   auto hi_edge = [&](int c, int n) { return c == n - 1 ? kInf : float((c + 1) * kColumn) + reach; };
   const size_t per_slice = size_t(g.columns_x) * g.columns_y + 1;
   size_t opened = 0;
+  // A cell's spheres front to back, by their nearest point, so that fewer are drawn in vain.
+  std::vector<std::pair<float, uint32_t>> near_first;
   auto open = [&](size_t c) {
     ++opened;
+    near_first.clear();
     for (uint32_t k = start_[c]; k < start_[c + 1]; ++k) {
-      const uint32_t i = order_[k];
+      float v[4];
+      view.map(spheres[order_[k]], v);
+      near_first.push_back({v[2] - v[3], order_[k]});
+    }
+    std::sort(near_first.begin(), near_first.end());
+    for (auto [near, i] : near_first) {
       float v[4];
       view.map(spheres[i], v);
       if (b.offer(v)) shown_[i / 64].fetch_or(uint64_t(1) << (i % 64), std::memory_order_relaxed);

@@ -2,6 +2,7 @@
 // and that occlusion culling leaves the picture as it was.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -223,6 +224,43 @@ TEST(Render, OcclusionCullingLeavesThePictureUnchanged) {
     EXPECT_EQ(differ, 0) << "of " << all.rgba.size() / 4 << " pixels; drew " << drawn << " of "
                          << s.size();
   }
+}
+
+// The cells' hard cases (test_occlusion.cpp has them without GL): random order, radii from a
+// tenth of a pixel to larger than a cell, depth outliers beyond the sampled range.
+TEST(Render, CellCullingLeavesMixedScenesUnchanged) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(0, 1);
+  std::vector<Sphere> s;
+  for (int i = 0; i < 30000; ++i) {
+    float r = u(rng) < 0.003f ? 1.0f + 2 * u(rng) : 0.03f + 0.3f * u(rng);
+    s.push_back(
+        {-5 + 50 * u(rng), -5 + 30 * u(rng), 20 * u(rng), r, pack_rgba(u(rng), u(rng), u(rng))});
+  }
+  for (int i = 0; i < 10; ++i)
+    s.push_back(
+        {40 * u(rng), 20 * u(rng), u(rng) < 0.5f ? 200.0f : -200.0f, 1, pack_rgba(1, 1, 1)});
+  std::shuffle(s.begin(), s.end(), rng);
+  Box box;
+  box.hi = {40, 20, 20};
+  SphereRenderer& r = renderer();
+  const bool was = r.culling();
+  for (auto [theta, phi] : {std::pair{60.0, 30.0}, std::pair{100.0, -60.0}}) {
+    ViewSettings v;
+    v.theta = theta, v.phi = phi, v.zoom = 1.3;
+    Camera cam = make_camera(v, box, 480, 270);
+    r.set_culling(false);
+    FrameImage all = r.render(s.data(), s.size(), bounds_of(s), cam, RenderStyle{});
+    r.set_culling(true);
+    FrameImage culled = r.render(s.data(), s.size(), bounds_of(s), cam, RenderStyle{});
+    const size_t drawn = r.times().drawn;
+    EXPECT_LT(drawn, s.size() / 2);
+    int differ = 0;
+    for (size_t i = 0; i < all.rgba.size(); i += 4)
+      differ += std::memcmp(&all.rgba[i], &culled.rgba[i], 3) != 0;
+    EXPECT_EQ(differ, 0) << "view " << theta << " " << phi << ": drew " << drawn;
+  }
+  r.set_culling(was);
 }
 
 TEST(Render, BoxOutlineIsDrawnWhenAsked) {
