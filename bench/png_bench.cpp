@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <functional>
 #include <string>
 #include <vector>
@@ -60,13 +61,14 @@ void encode_oiio(Frame& f, int level, int filter, std::vector<unsigned char>& ou
 }
 
 #ifdef OSAO_HAVE_SPNG
-void encode_spng(Frame& f, int level, int filter, std::vector<unsigned char>& out) {
+void encode_spng(Frame& f, int level, int filter, int strategy, std::vector<unsigned char>& out) {
   const size_t n = size_t(f.w) * f.h;
   for (size_t i = 0; i < n; ++i) std::memcpy(&f.rgb[i * 3], &f.rgba[i * 4], 3);
   spng_ctx* ctx = spng_ctx_new(SPNG_CTX_ENCODER);
   spng_set_option(ctx, SPNG_ENCODE_TO_BUFFER, 1);
   spng_set_option(ctx, SPNG_IMG_COMPRESSION_LEVEL, level);
   spng_set_option(ctx, SPNG_FILTER_CHOICE, filter);
+  spng_set_option(ctx, SPNG_IMG_COMPRESSION_STRATEGY, strategy);
   spng_ihdr ihdr = {uint32_t(f.w), uint32_t(f.h), 8, SPNG_COLOR_TYPE_TRUECOLOR, 0, 0, 0};
   spng_set_ihdr(ctx, &ihdr);
   int err = spng_encode_image(ctx, f.rgb.data(), f.rgb.size(), SPNG_FMT_PNG, SPNG_ENCODE_FINALIZE);
@@ -79,32 +81,45 @@ void encode_spng(Frame& f, int level, int filter, std::vector<unsigned char>& ou
 }
 #endif
 
-// Decodes `png` and checks that it holds the frame's RGB exactly: PNG is lossless.
+// Decodes `png` (through a file) and checks that it holds the frame's RGB exactly: PNG is lossless.
 void check_pixels(const Frame& f, const std::vector<unsigned char>& png, const char* what) {
-  OIIO::Filesystem::IOMemReader reader(png.data(), png.size());
-  auto in = OIIO::ImageInput::create("a.png");
-  OIIO::ImageSpec spec;
-  if (!in || !in->set_ioproxy(&reader) || !in->open("a.png", spec))
-    throw std::runtime_error(std::string(what) + ": cannot decode");
+  const std::string path = "/tmp/png_bench_check.png";
+  FILE* file = std::fopen(path.c_str(), "wb");
+  if (!file || std::fwrite(png.data(), 1, png.size(), file) != png.size() || std::fclose(file))
+    throw std::runtime_error("cannot write " + path);
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) throw std::runtime_error(std::string(what) + ": cannot decode: " + OIIO::geterror());
   std::vector<uint8_t> px(size_t(f.w) * f.h * 3);
-  in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, px.data());
+  if (!in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, px.data()))
+    throw std::runtime_error(std::string(what) + ": cannot decode: " + in->geterror());
   for (size_t i = 0; i < size_t(f.w) * f.h; ++i)
     if (std::memcmp(&px[3 * i], &f.rgba[4 * i], 3) != 0)
       throw std::runtime_error(std::string(what) + ": pixels differ at " + std::to_string(i));
+  std::remove(path.c_str());
 }
 
+double thread_cpu_ms() {
+  timespec t;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec * 1e3 + t.tv_nsec / 1e6;
+}
+
+// Wall time and this thread's CPU time (the cost on one core, whatever else runs on the machine).
 void measure(Frame& f, const char* what, int repeat,
              const std::function<void(std::vector<unsigned char>&)>& encode) {
   std::vector<unsigned char> out;
   encode(out);  // warm: buffers, compressor tables
   check_pixels(f, out, what);
-  std::vector<double> ms;
+  std::vector<double> wall, cpu;
   for (int r = 0; r < repeat; ++r) {
     auto t0 = Clock::now();
+    double c0 = thread_cpu_ms();
     encode(out);
-    ms.push_back(bench::ms_since(t0));
+    cpu.push_back(thread_cpu_ms() - c0);
+    wall.push_back(bench::ms_since(t0));
   }
-  std::printf("| %-28s | %7.1f | %9.0f |\n", what, bench::median(ms), out.size() / 1024.0);
+  std::printf("| %-24s | %6.1f | %6.1f | %6.0f |\n", what, bench::median(cpu), bench::median(wall),
+              out.size() / 1024.0);
   std::fflush(stdout);
 }
 
@@ -122,7 +137,7 @@ int main(int argc, char** argv) {
     Frame f = read_frame(argv[1]);
     std::printf("%s: %dx%d, raw RGB %.0f KiB, median of %d\n\n", argv[1], f.w, f.h,
                 f.w * f.h * 3 / 1024.0, repeat);
-    std::printf("| encoder | ms | KiB |\n|---|---|---|\n");
+    std::printf("| encoder | CPU ms | wall ms | KiB |\n|---|---|---|---|\n");
     char what[64];
     const struct {
       const char* name;
@@ -140,12 +155,15 @@ int main(int argc, char** argv) {
     std::snprintf(what, sizeof what, "OIIO zlib 6, adaptive");
     measure(f, what, repeat, [&](auto& out) { encode_oiio(f, 6, 248, out); });
 #ifdef OSAO_HAVE_SPNG
-    for (auto& fl : filters) {
-      std::snprintf(what, sizeof what, "spng zlib 1, %s", fl.name);
-      measure(f, what, repeat, [&](auto& out) { encode_spng(f, 1, fl.oiio, out); });
-    }
+    // zlib's strategies (zlib.h): 0 default, 2 Huffman codes only, 3 run lengths only.
+    for (auto [strategy, name] : {std::pair{0, "default"}, {2, "huffman"}, {3, "rle"}})
+      for (auto& fl : filters) {
+        std::snprintf(what, sizeof what, "spng zlib 1 %s, %s", name, fl.name);
+        measure(f, what, repeat,
+                [&](auto& out) { encode_spng(f, 1, fl.oiio, strategy, out); });
+      }
 #endif
-    for (int level : {1, 2, 4, 6, 9, 12})
+    for (int level : {0, 1, 2, 4, 6, 9, 12})
       for (auto& fl : filters) {
         std::snprintf(what, sizeof what, "libdeflate %d, %s", level, fl.name);
         PngOptions o{level, fl.ours};

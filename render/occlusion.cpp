@@ -20,34 +20,43 @@ constexpr int kColumn = 16;  // pixels per edge of a cell's column
 // Spheres wider than this go to one cell per slice that is always opened, so that one large
 // sphere does not widen the rectangles of every cell.
 constexpr float kBig = kColumn / 2;
-// Slice depth in sphere diameters: a cell then holds about one layer of dense data, so that the
-// first cell in a column hides the ones behind it.
-constexpr float kSliceDiameters = 1;
+// Slice depth in sphere diameters: a cell then holds a layer or two of dense data, so that the
+// first cells in a column hide the ones behind them (1, 2 and 4 measured alike; 2 halves the
+// cells of 1, and so the counts the binning pass touches).
+constexpr float kSliceDiameters = 2;
 constexpr size_t kMaxCells = 1u << 20;   // bounds the per-thread counts
 constexpr uint32_t kOff = uint32_t(-1);  // a sphere wholly outside the image
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
 // World to pixels: x right, y up (centre pixel at floor(W/2), floor(H/2)), depth in pixels
 // along the view direction, radius in pixels.
+// Float arithmetic: the 0.001 pixels it may differ from the GPU's are within kSlack.
 struct ViewMap {
-  glm::dvec3 right, up, back, origin;
-  double cx, cy, inv_pixel;
+  float rx, ry, rz, ux, uy, uz, bx, by, bz, ox, oy, oz, cx, cy, inv_pixel;
   int W, H;
   explicit ViewMap(const Camera& c)
-      : right(c.right / c.pixel_size),
-        up(c.up / c.pixel_size),
-        back(c.back / c.pixel_size),
-        origin(c.center),
-        cx(c.width / 2),
-        cy(c.height / 2),
-        inv_pixel(1.0 / c.pixel_size),
+      : rx(float(c.right.x / c.pixel_size)),
+        ry(float(c.right.y / c.pixel_size)),
+        rz(float(c.right.z / c.pixel_size)),
+        ux(float(c.up.x / c.pixel_size)),
+        uy(float(c.up.y / c.pixel_size)),
+        uz(float(c.up.z / c.pixel_size)),
+        bx(float(-c.back.x / c.pixel_size)),
+        by(float(-c.back.y / c.pixel_size)),
+        bz(float(-c.back.z / c.pixel_size)),
+        ox(float(c.center.x)),
+        oy(float(c.center.y)),
+        oz(float(c.center.z)),
+        cx(float(c.width / 2)),
+        cy(float(c.height / 2)),
+        inv_pixel(float(1.0 / c.pixel_size)),
         W(c.width),
         H(c.height) {}
   // Returns false when the sphere covers no pixel.
   bool map(const Sphere& s, float v[4]) const {
-    glm::dvec3 d(s.x - origin.x, s.y - origin.y, s.z - origin.z);
-    v[0] = float(glm::dot(d, right) + cx), v[1] = float(glm::dot(d, up) + cy);
-    v[2] = float(-glm::dot(d, back)), v[3] = float(s.radius * inv_pixel);
+    const float x = s.x - ox, y = s.y - oy, z = s.z - oz;
+    v[0] = x * rx + y * ry + z * rz + cx, v[1] = x * ux + y * uy + z * uz + cy;
+    v[2] = x * bx + y * by + z * bz, v[3] = s.radius * inv_pixel;
     return !(v[0] + v[3] < -1 || v[0] - v[3] > W || v[1] + v[3] < -1 || v[1] - v[3] > H);
   }
 };
@@ -243,11 +252,12 @@ void OcclusionCuller::traverse(const Sphere* spheres, const Camera& camera, int 
   auto lo_edge = [&](int c) { return c == 0 ? -kInf : float(c * kColumn) - reach; };
   auto hi_edge = [&](int c, int n) { return c == n - 1 ? kInf : float((c + 1) * kColumn) + reach; };
   const size_t per_slice = size_t(g.columns_x) * g.columns_y + 1;
-  size_t opened = 0;
+  size_t opened = 0, looked = 0;
   // A cell's spheres front to back, by their nearest point, so that fewer are drawn in vain.
   std::vector<std::pair<float, uint32_t>> near_first;
   auto open = [&](size_t c) {
     ++opened;
+    looked += start_[c + 1] - start_[c];
     near_first.clear();
     for (uint32_t k = start_[c]; k < start_[c + 1]; ++k) {
       float v[4];
@@ -284,6 +294,8 @@ void OcclusionCuller::traverse(const Sphere* spheres, const Camera& camera, int 
   }
 #pragma omp atomic
   cells_opened_ += opened;
+#pragma omp atomic
+  spheres_looked_at_ += looked;
 }
 
 void OcclusionCuller::collect(const Sphere* spheres, size_t count, std::vector<Sphere>& visible) {
@@ -314,7 +326,7 @@ void OcclusionCuller::cull(const Sphere* spheres, size_t count, const Camera& ca
   // visible if any band sees it. A band of fewer than 4 tile rows would mostly repeat the
   // cells of its neighbours.
   const int bands = std::clamp(thread_budget(), 1, std::max(1, TH / 4));
-  cells_opened_ = 0;
+  cells_opened_ = spheres_looked_at_ = 0;
 #pragma omp parallel num_threads(bands)
   {
     // Bands follow the team that runs, which may be smaller than asked for.

@@ -29,9 +29,11 @@ class OcclusionCuller {
   void cull(const Sphere* spheres, size_t count, const Camera& camera,
             std::vector<Sphere>& visible);
 
-  // Of the last cull: the cells that held spheres, and those whose spheres were looked at.
+  // Of the last cull: the cells that held spheres, those whose spheres were looked at (summed
+  // over the threads' bands), and those spheres.
   size_t cells_filled() const { return cells_filled_; }
   size_t cells_opened() const { return cells_opened_; }
+  size_t spheres_looked_at() const { return spheres_looked_at_; }
 
   // The view-space grid spheres are binned into (public for the helpers in occlusion.cpp).
   struct Grid {
@@ -57,7 +59,7 @@ class OcclusionCuller {
   std::unique_ptr<std::atomic<uint64_t>[]> shown_;  // one bit per sphere: it shows a pixel
   size_t shown_words_ = 0;
   size_t cells_filled_ = 0;
-  size_t cells_opened_ = 0;
+  size_t cells_opened_ = 0, spheres_looked_at_ = 0;
 };
 
 }  // namespace osao
