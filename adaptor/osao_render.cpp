@@ -33,7 +33,8 @@ const char* const kUsage =
     "    views NAME THETA PHI ... | views orbit K   several cameras, one file each\n"
     "    movie FILE fps N [view NAME]   also encode the frames with ffmpeg (output none: only)\n"
     "    color_by COLUMN MAP MIN MAX     colour by a dump column (c_pe, vx, ...): viridis,\n"
-    "                          plasma, coolwarm or grey from MIN to MAX\n";
+    "                          plasma, coolwarm or grey from MIN to MAX\n"
+    "    compression N         PNG deflate level, 0 (fastest) to 12 (smallest) (default 1)\n";
 
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t) {
@@ -125,6 +126,7 @@ int main(int argc, char** argv) {
           osao::ImageWriteOptions options;
           options.depth_channel = settings.depth_channel;
           options.ambient_channel = settings.ambient_channel;
+          options.compression = settings.compression;
           osao::write_image(name, image, options);
           const auto& t = pipeline.times();
           std::printf(

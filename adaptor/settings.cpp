@@ -306,6 +306,10 @@ const std::map<std::string, Handler>& handlers() {
        [](Cursor& c, Settings& s) {
          s.format = c.choice({"png", "jpg", "tif", "exr"});
        }},
+      {"compression",
+       [](Cursor& c, Settings& s) {
+         s.compression = int(c.integer("the PNG deflate level (0 fastest to 12 smallest)", 0, 12));
+       }},
       {"on_error",
        [](Cursor& c, Settings& s) {
          s.on_error =

@@ -114,7 +114,7 @@ size_t write_image(const std::string& path, const FrameImage& image,
   encoded.clear();
   if (is_png) {
     try {
-      encode_png_rgb(image.rgba.data(), w, h, {options.compression, PngFilter::up}, encoded);
+      encode_png_rgb(image.rgba.data(), w, h, {options.compression, PngFilter::none}, encoded);
     } catch (const std::exception& e) {
       throw std::runtime_error("cannot encode '" + path + "': " + e.what());
     }

@@ -13,8 +13,9 @@ namespace osao {
 enum class PngFilter { none = 0, sub = 1, up = 2, paeth = 4 };
 
 struct PngOptions {
-  int level = 1;                     // libdeflate level: 0 (stored) to 12 (smallest, slowest)
-  PngFilter filter = PngFilter::up;  // one filter for every row
+  int level = 1;                       // libdeflate level: 0 (stored) to 12 (smallest, slowest)
+  PngFilter filter = PngFilter::none;  // one filter for every row (none: smallest and fastest on
+                                       // the frames measured)
 };
 
 // Encodes the `width` x `height` 8-bit RGBA pixels (rows top to bottom) as an 8-bit RGB PNG

@@ -139,6 +139,7 @@ TEST(Deck, EveryKeywordParses) {
       {"shade", "color"},
       {"every", "10"},
       {"format", "png"},
+      {"compression", "6"},
       {"on_error", "abort"},
       {"max_failures", "3"},
       {"log", "none"},

@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "image_io.h"
+#include "png_encode.h"
 #include "test_util.h"
 
 namespace osao {
@@ -42,6 +43,49 @@ TEST(ImageIo, PngRoundTripsExactly) {
   for (size_t i = 0; i < size_t(37) * 21; ++i)
     for (int c = 0; c < 3; ++c) ASSERT_EQ(px[i * spec.nchannels + c], im.rgba[i * 4 + c]);
   EXPECT_EQ(entries(d), 1);  // no temporary file left behind
+}
+
+// osao's PNG encoder (png_encode.cpp) at every deflate level and row filter: the same pixels,
+// read back by OpenImageIO (libpng), and smaller files at higher levels.
+TEST(ImageIo, PngIsLosslessAtEveryLevelAndFilter) {
+  fs::path d = test::fresh_dir("io_png_levels");
+  FrameImage im = gradient(301, 77);  // odd sizes: rows that are not a multiple of anything
+  for (size_t i = 0; i < im.rgba.size(); i += 4 * 7) im.rgba[i] = uint8_t(i * 31);  // some noise
+  size_t stored = 0, smallest = 0;
+  for (int level : {0, 1, 6, 12}) {
+    ImageWriteOptions o;
+    o.compression = level;
+    const size_t bytes = write_image((d / "a.png").string(), im, o);
+    if (level == 0) stored = bytes;
+    if (level == 12) smallest = bytes;
+    auto px = test::pixels(d / "a.png");
+    ASSERT_EQ(px.size(), size_t(301) * 77 * 3);
+    for (size_t p = 0; p < size_t(301) * 77; ++p)
+      for (int c = 0; c < 3; ++c) ASSERT_EQ(px[3 * p + c], im.rgba[4 * p + c]) << level << " " << p;
+  }
+  EXPECT_LT(smallest, stored);
+  for (PngFilter f : {PngFilter::none, PngFilter::sub, PngFilter::up, PngFilter::paeth}) {
+    std::vector<unsigned char> png;
+    encode_png_rgb(im.rgba.data(), im.width, im.height, {1, f}, png);
+    FILE* file = std::fopen((d / "f.png").c_str(), "wb");
+    ASSERT_TRUE(file);
+    ASSERT_EQ(std::fwrite(png.data(), 1, png.size(), file), png.size());
+    std::fclose(file);
+    auto px = test::pixels(d / "f.png");
+    ASSERT_EQ(px.size(), size_t(301) * 77 * 3);
+    for (size_t p = 0; p < size_t(301) * 77; ++p)
+      for (int c = 0; c < 3; ++c)
+        ASSERT_EQ(px[3 * p + c], im.rgba[4 * p + c]) << int(f) << " " << p;
+  }
+  try {
+    ImageWriteOptions o;
+    o.compression = 13;
+    write_image((d / "b.png").string(), im, o);
+    FAIL() << "no error for level 13";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("b.png"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("0 to 12"), std::string::npos) << e.what();
+  }
 }
 
 TEST(ImageIo, ExrCarriesDepthAndAmbientChannels) {

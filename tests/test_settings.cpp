@@ -87,6 +87,9 @@ TEST(Settings, ValuesAreRangeChecked) {
   EXPECT_NE(error_of({"color", "1", "redd"}).find("did you mean 'red'"), std::string::npos);
   EXPECT_NE(error_of({"color", "0", "red"}).find("atom type '0'"), std::string::npos);
   EXPECT_NE(error_of({"projection", "fisheye"}).find("ortho or persp"), std::string::npos);
+  EXPECT_NE(error_of({"compression", "13"}).find("outside 0..12"), std::string::npos);
+  EXPECT_EQ(parse({"compression", "0"}).compression, 0);
+  EXPECT_EQ(Settings{}.compression, 1);
 }
 
 TEST(Settings, OutputPatternNeedsOneStarAndAKnownFormat) {
