@@ -26,15 +26,6 @@ struct FragmentWithAmbient : Fragment {
   float ambient;
 };
 
-// Nearer wins; equal depths fall to the smaller colour: commutative and associative.
-template <typename F>
-void closest(void* in, void* inout, int* len, MPI_Datatype*) {
-  auto* a = static_cast<const F*>(in);
-  auto* b = static_cast<F*>(inout);
-  for (int i = 0; i < *len; ++i)
-    if (a[i].depth < b[i].depth || (a[i].depth == b[i].depth && a[i].rgba < b[i].rgba)) b[i] = a[i];
-}
-
 // A byte buffer kept between frames, viewed as records.
 template <typename F>
 F* records(std::vector<unsigned char>& bytes, size_t n) {
@@ -112,37 +103,94 @@ void MpiCollectives::composite(FrameImage& image, bool ambient) {
     composite_as<Fragment>(image);
 }
 
+namespace {
+
+// The pixels [x0, x1) x [y0, y1) of a picture; empty when x1 <= x0.
+struct Rect {
+  int x0, y0, x1, y1;
+  size_t area() const { return x1 > x0 && y1 > y0 ? size_t(x1 - x0) * (y1 - y0) : 0; }
+};
+
+// The bounding rectangle of the pixels a particle covers (finite depth).
+Rect covered(const FrameImage& image) {
+  const int W = image.width, H = image.height;
+  const float inf = std::numeric_limits<float>::infinity();
+  Rect r{W, H, 0, 0};
+  for (int y = 0; y < H; ++y) {
+    const float* row = &image.depth[size_t(y) * W];
+    int a = 0;
+    while (a < W && !(row[a] < inf)) ++a;
+    if (a == W) continue;
+    int b = W - 1;
+    while (!(row[b] < inf)) --b;
+    r.x0 = std::min(r.x0, a), r.x1 = std::max(r.x1, b + 1);
+    r.y0 = std::min(r.y0, y), r.y1 = y + 1;
+  }
+  return r;
+}
+
+// The rectangle's pixels as records, row by row.
+template <typename F>
+void pack(const FrameImage& image, const Rect& r, F* out) {
+  for (int y = r.y0; y < r.y1; ++y)
+    for (int x = r.x0; x < r.x1; ++x, ++out) {
+      const size_t i = size_t(y) * image.width + x;
+      out->depth = image.depth[i];
+      std::memcpy(&out->rgba, &image.rgba[4 * i], 4);
+      if constexpr (std::is_same_v<F, FragmentWithAmbient>) out->ambient = image.ambient[i];
+    }
+}
+
+// Each record into the picture where it is nearer; equal depths fall to the smaller packed
+// colour. That picks a minimum, so the picture is the same in any order of ranks.
+template <typename F>
+void merge(FrameImage& image, const Rect& r, const F* in) {
+  for (int y = r.y0; y < r.y1; ++y)
+    for (int x = r.x0; x < r.x1; ++x, ++in) {
+      const size_t i = size_t(y) * image.width + x;
+      uint32_t rgba;
+      std::memcpy(&rgba, &image.rgba[4 * i], 4);
+      if (!(in->depth < image.depth[i] || (in->depth == image.depth[i] && in->rgba < rgba)))
+        continue;
+      image.depth[i] = in->depth;
+      std::memcpy(&image.rgba[4 * i], &in->rgba, 4);
+      if constexpr (std::is_same_v<F, FragmentWithAmbient>) image.ambient[i] = in->ambient;
+    }
+}
+
+}  // namespace
+
 template <typename F>
 void MpiCollectives::composite_as(FrameImage& image) {
-  constexpr bool kAmbient = std::is_same_v<F, FragmentWithAmbient>;
   auto t = std::chrono::steady_clock::now();
-  const size_t pixels = size_t(image.width) * image.height;
-  const size_t per_rank = (pixels + size - 1) / size;  // the last piece is padded
-  F* send = records<F>(send_, per_rank * size);
-  F* piece = records<F>(piece_, per_rank);
-  F* all = rank == 0 ? records<F>(gathered_, per_rank * size) : nullptr;
-  for (size_t i = 0; i < per_rank * size; ++i) {
-    F& f = send[i];
-    f.depth = i < pixels ? image.depth[i] : std::numeric_limits<float>::infinity();
-    f.rgba = 0;
-    if (i < pixels) std::memcpy(&f.rgba, &image.rgba[4 * i], 4);
-    if constexpr (kAmbient) f.ambient = i < pixels ? image.ambient[i] : 0.0f;
-  }
+  // Every rank learns every rectangle; the others send theirs to rank 0, which merges them
+  // into its own picture. Counts are ints: gathers of more than INT_MAX records go in rounds.
+  Rect own = covered(image);
+  std::vector<Rect> rects(size);
+  MPI_Allgather(&own, 4, MPI_INT, rects.data(), 4, MPI_INT, comm_);
   MPI_Datatype type;
   MPI_Type_contiguous(int(sizeof(F)), MPI_BYTE, &type);
   MPI_Type_commit(&type);
-  MPI_Op op;
-  MPI_Op_create(closest<F>, /*commute=*/1, &op);
-  MPI_Reduce_scatter_block(send, piece, int(per_rank), type, op, comm_);
-  MPI_Gather(piece, int(per_rank), type, all, int(per_rank), type, 0, comm_);
-  MPI_Op_free(&op);
-  MPI_Type_free(&type);
-  if (rank == 0)
-    for (size_t i = 0; i < pixels; ++i) {
-      image.depth[i] = all[i].depth;
-      std::memcpy(&image.rgba[4 * i], &all[i].rgba, 4);
-      if constexpr (kAmbient) image.ambient[i] = all[i].ambient;
+  std::vector<int> counts(size, 0), displs(size, 0);
+  for (int first = 1; first < size;) {
+    int last = first;
+    size_t total = 0;
+    while (last < size && (last == first || total + rects[last].area() <= size_t(INT_MAX)))
+      total += rects[last++].area();
+    for (int q = 0; q < size; ++q) {
+      counts[q] = q >= first && q < last ? int(rects[q].area()) : 0;
+      displs[q] = q > 0 ? displs[q - 1] + counts[q - 1] : 0;
     }
+    const bool sends = rank >= first && rank < last;
+    F* send = records<F>(send_, sends ? rects[rank].area() : 0);
+    if (sends) pack(image, rects[rank], send);
+    F* all = records<F>(gathered_, rank == 0 ? total : 0);
+    MPI_Gatherv(send, counts[rank], type, all, counts.data(), displs.data(), type, 0, comm_);
+    if (rank == 0)
+      for (int q = first; q < last; ++q) merge(image, rects[q], all + displs[q]);
+    first = last;
+  }
+  MPI_Type_free(&type);
   composite_ms = ms_since(t);
 }
 

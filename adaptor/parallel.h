@@ -28,8 +28,8 @@ class MpiCollectives : public Collectives {
   // Depth compositing: every rank holds a picture of its own particles with depth (and the
   // ambient factor when `ambient`); afterwards rank 0 holds the picture of all, the nearest
   // fragment winning at each pixel (ties: the smaller packed colour, so the result does not
-  // depend on the number or order of ranks). MPI_Reduce_scatter_block with a commutative
-  // operator, then one gather of the pieces: each rank sends about one picture in total.
+  // depend on the number or order of ranks). Each other rank sends only the bounding rectangle
+  // of its covered pixels (colour and depth) in one gather, and rank 0 merges them into its own.
   void composite(FrameImage& image, bool ambient);
 
   // Milliseconds of the last reductions.
@@ -40,7 +40,7 @@ class MpiCollectives : public Collectives {
   template <typename Fragment>
   void composite_as(FrameImage& image);
   MPI_Comm comm_;
-  std::vector<unsigned char> send_, piece_, gathered_;
+  std::vector<unsigned char> send_, gathered_;
 };
 
 // The rank's index among the ranks on its node (to pick one GPU each), and their number.

@@ -1,6 +1,8 @@
 // Under mpiexec: the cost of the two reductions a parallel frame makes, the density volume
 // allreduce and the depth compositing onto rank 0, against a naive gather of every rank's full
-// picture to rank 0 (then merged there), measured in the same run.
+// picture to rank 0 (then merged there), measured in the same run. Two coverages: "full" (every
+// rank covers 70 % of pixels all over the picture: the worst case for rectangles) and "slab"
+// (rank r covers the r-th vertical band, 10 % wider, as a slab decomposition seen from the side).
 // Usage: mpiexec -n P composite_bench [repeats]
 #include <mpi.h>
 
@@ -48,64 +50,68 @@ int main(int argc, char** argv) {
                   size > 1 ? 2.0 * (size - 1) / size * volume.size() * 4 / 1e6 : 0.0);
   }
 
-  for (auto [w, h] : {std::pair{1280, 720}, std::pair{1920, 1080}}) {
-    const size_t pixels = size_t(w) * h;
-    osao::FrameImage image;
-    image.width = w, image.height = h;
-    image.rgba.resize(pixels * 4);
-    image.depth.resize(pixels);
-    std::mt19937 rng(rank + 1);
-    std::uniform_real_distribution<float> u(0, 1);
-    auto fill = [&] {
-      for (size_t i = 0; i < pixels; ++i) {
-        image.depth[i] = u(rng) < 0.3f ? std::numeric_limits<float>::infinity() : u(rng);
-        uint32_t c = rng();
-        std::memcpy(&image.rgba[4 * i], &c, 4);
+  for (auto [w, h] : {std::pair{1280, 720}, std::pair{1920, 1080}})
+    for (const char* coverage : {"full", "slab"}) {
+      const bool slab = coverage[0] == 's';
+      const size_t pixels = size_t(w) * h;
+      osao::FrameImage image;
+      image.width = w, image.height = h;
+      image.rgba.resize(pixels * 4);
+      image.depth.resize(pixels);
+      std::mt19937 rng(rank + 1);
+      std::uniform_real_distribution<float> u(0, 1);
+      const int band_lo = int(w * (rank - 0.05) / size), band_hi = int(w * (rank + 1.05) / size);
+      auto fill = [&] {
+        for (size_t i = 0; i < pixels; ++i) {
+          const int x = int(i % w);
+          const bool hit = slab ? x >= band_lo && x < band_hi : u(rng) >= 0.3f;
+          image.depth[i] = hit ? u(rng) : std::numeric_limits<float>::infinity();
+          uint32_t c = rng();
+          std::memcpy(&image.rgba[4 * i], &c, 4);
+        }
+      };
+      std::vector<double> ts, tg;
+      std::vector<unsigned char> all;
+      std::vector<unsigned char> mine(pixels * 8);
+      for (int r = 0; r < repeats + 1; ++r) {
+        fill();
+        MPI_Barrier(MPI_COMM_WORLD);
+        auto t0 = Clock::now();
+        mpi.composite(image, false);
+        double a = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+        // Naive: every rank's full colour + depth to rank 0, merged there.
+        fill();
+        MPI_Barrier(MPI_COMM_WORLD);
+        auto t1 = Clock::now();
+        for (size_t i = 0; i < pixels; ++i) {
+          std::memcpy(&mine[8 * i], &image.depth[i], 4);
+          std::memcpy(&mine[8 * i + 4], &image.rgba[4 * i], 4);
+        }
+        if (rank == 0) all.resize(mine.size() * size);
+        MPI_Gather(mine.data(), int(mine.size()), MPI_BYTE, all.data(), int(mine.size()), MPI_BYTE,
+                   0, MPI_COMM_WORLD);
+        if (rank == 0)
+          for (int q = 1; q < size; ++q)
+            for (size_t i = 0; i < pixels; ++i) {
+              float d, best;
+              std::memcpy(&d, &all[(q * pixels + i) * 8], 4);
+              std::memcpy(&best, &all[i * 8], 4);
+              if (d < best) std::memcpy(&all[i * 8], &all[(q * pixels + i) * 8], 8);
+            }
+        double b = std::chrono::duration<double, std::milli>(Clock::now() - t1).count();
+        if (r) ts.push_back(a), tg.push_back(b);
       }
-    };
-    std::vector<double> ts, tg;
-    std::vector<unsigned char> all;
-    std::vector<unsigned char> mine(pixels * 8);
-    for (int r = 0; r < repeats + 1; ++r) {
-      fill();
-      MPI_Barrier(MPI_COMM_WORLD);
-      auto t0 = Clock::now();
-      mpi.composite(image, false);
-      double a = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-      // Naive: every rank's full colour + depth to rank 0, merged there.
-      fill();
-      MPI_Barrier(MPI_COMM_WORLD);
-      auto t1 = Clock::now();
-      for (size_t i = 0; i < pixels; ++i) {
-        std::memcpy(&mine[8 * i], &image.depth[i], 4);
-        std::memcpy(&mine[8 * i + 4], &image.rgba[4 * i], 4);
+      double ms[2] = {median(ts), median(tg)};
+      MPI_Allreduce(MPI_IN_PLACE, ms, 2, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+      if (rank == 0) {
+        char what[32];
+        std::snprintf(what, sizeof what, "%dx%d %s", w, h, coverage);
+        double image_mb = pixels * 8 / 1e6;
+        std::printf("%-22s %15s %12.2f\n", "composite (ours)", what, ms[0]);
+        std::printf("%-22s %15s %12.2f %12.2f\n", "naive gather to rank 0", what, ms[1],
+                    size > 1 ? image_mb : 0.0);
       }
-      if (rank == 0) all.resize(mine.size() * size);
-      MPI_Gather(mine.data(), int(mine.size()), MPI_BYTE, all.data(), int(mine.size()), MPI_BYTE,
-                 0, MPI_COMM_WORLD);
-      if (rank == 0)
-        for (int q = 1; q < size; ++q)
-          for (size_t i = 0; i < pixels; ++i) {
-            float d, best;
-            std::memcpy(&d, &all[(q * pixels + i) * 8], 4);
-            std::memcpy(&best, &all[i * 8], 4);
-            if (d < best) std::memcpy(&all[i * 8], &all[(q * pixels + i) * 8], 8);
-          }
-      double b = std::chrono::duration<double, std::milli>(Clock::now() - t1).count();
-      if (r) ts.push_back(a), tg.push_back(b);
     }
-    double ms[2] = {median(ts), median(tg)};
-    MPI_Allreduce(MPI_IN_PLACE, ms, 2, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
-    if (rank == 0) {
-      char what[32];
-      std::snprintf(what, sizeof what, "%dx%d", w, h);
-      double image_mb = pixels * 8 / 1e6;
-      std::printf("%-22s %10s %12.2f %12.2f\n", "composite (ours)", what, ms[0],
-                  size > 1 ? image_mb * (size - 1) / size + image_mb / size : 0.0);
-      std::printf("%-22s %10s %12.2f %12.2f\n", "naive gather to rank 0", what, ms[1],
-                  size > 1 ? image_mb : 0.0);
-    }
-  }
   MPI_Finalize();
   return 0;
 }
