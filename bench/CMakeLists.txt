@@ -73,5 +73,7 @@ if(OSAO_BUILD_TESTS)
       WORK=${bench_out}/dump_image ${CMAKE_CURRENT_SOURCE_DIR}/dump_image_compare.sh --tiny)
     osao_bench_run(lammps_overhead ${CMAKE_COMMAND} -E env RANKS=1 BUILD=${PROJECT_BINARY_DIR}
       ${CMAKE_CURRENT_SOURCE_DIR}/lammps_overhead.sh 0.2 20)
+    osao_bench_run(lammps_every_step ${CMAKE_COMMAND} -E env RANKS=1 BUILD=${PROJECT_BINARY_DIR}
+      ${CMAKE_CURRENT_SOURCE_DIR}/lammps_overhead.sh --every-step 0.2 2)
   endif()
 endif()

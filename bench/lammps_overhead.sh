@@ -3,8 +3,64 @@
 # 200 steps, a frame every 100 steps at 1280x720, on 1 and 2 ranks: without images, with
 # `fix osao`, and with `dump image ... ssao yes` at the same size and cadence. Prints LAMMPS's
 # loop time of each run. Usage: bench/lammps_overhead.sh [scale] [steps] (BUILD: the build dir)
+#
+# bench/lammps_overhead.sh --every-step [scale] [steps]: a frame EVERY step instead (RANKS, default
+# 2): no images, `dump image ... ssao yes` and `fix osao`, each one's cost as the increase of
+# LAMMPS's Loop time over the run without images, with osao's own timers (the mean of its
+# per-frame log lines) and the CPU time of all ranks (user + sys), so that work another thread
+# does is counted too. Prints the ratio of the two costs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+if [ "${1:-}" = "--every-step" ]; then
+  shift
+  scale=${1:-2.5}
+  steps=${2:-20}
+  ranks=${RANKS:-2}
+  lmp=${BUILD:-build}/adaptor/lammps/osao-lammps
+  work=$(mktemp -d /tmp/osao-lammps-every.XXXX)
+  deck=examples/lammps/in.argon_slab
+  strip() { sed '/^fix             viz all osao/,+1d' "$deck"; }
+  strip > "$work/in.none"
+  cp "$deck" "$work/in.osao"
+  strip | sed "s|^run |dump img all image 1 $work/dump/img.*.png type type size 1280 720 view 75 -75 zoom 2 ssao yes 4321 0.6\nrun |" > "$work/in.dump"
+  mkdir -p "$work/dump"
+  echo "$ranks ranks, scale $scale, $steps steps, a frame every step at 1280x720; $(uptime)"
+  printf "%-8s %8s %8s %10s %9s %9s %8s  %s\n" variant "loop s" "cost s" "ms/frame" \
+    "Modify s" "Output s" "CPU s" "osao's own timers (mean ms per frame)"
+  declare -A cost
+  calc() { awk "BEGIN {print $1}"; }
+  for variant in none dump osao; do
+    TIMEFORMAT='%U %S'
+    cpu=$( { time mpiexec --allow-run-as-root --oversubscribe -n "$ranks" "$lmp" \
+      -in "$work/in.$variant" -var scale "$scale" -var steps "$steps" -var every 1 \
+      -var out "$work/osao" -log none </dev/null >"$work/out.$variant" 2>&1; } 2>&1 )
+    out=$(cat "$work/out.$variant")
+    loop=$(echo "$out" | sed -n 's/^Loop time of \([0-9.e+-]*\) on.*/\1/p' | tail -1)
+    modify=$(echo "$out" | awk -F'|' '/^Modify/ {gsub(/ /,"",$3); print $3}' | tail -1)
+    output=$(echo "$out" | awk -F'|' '/^Output/ {gsub(/ /,"",$3); print $3}' | tail -1)
+    [ "$variant" = none ] && base=$loop
+    cost[$variant]=$(calc "$loop - $base")
+    # osao's own timers: the manifest's per-frame stages and the fix's per-frame total, over the
+    # frames inside the loop (step 0 is drawn at setup).
+    own=$( [ "$variant" = osao ] && python3 - "$work/osao/manifest.jsonl" "$work/out.osao" <<'PY'
+import json, re, sys
+frames = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
+frames = [f for f in frames if f["step"] > 0]
+total = [float(m.group(1)) for m in re.finditer(r"^fix osao: step [1-9]\d*, ([0-9.]+) ms", open(sys.argv[2]).read(), re.M)]
+if frames:
+    mean = lambda k: sum(f["ms"][k] for f in frames) / len(frames)
+    print("%d frames: total %.1f = volume %.1f draw %.1f composite %.1f write %.1f" % (
+        len(frames), sum(total) / max(len(total), 1), mean("volume"), mean("draw"), mean("composite"), mean("write")))
+PY
+    ) || true
+    printf "%-8s %8.2f %8.2f %10.1f %9s %9s %8.1f  %s\n" "$variant" "$loop" "${cost[$variant]}" \
+      "$(calc "1000 * ${cost[$variant]} / $steps")" "$modify" "$output" \
+      "$(echo "$cpu" | awk '{print $1 + $2}')" "$own"
+  done
+  echo "dump image ssao / fix osao, cost ratio: $(calc "${cost[dump]} / ${cost[osao]}")"
+  echo "runs: $work"
+  exit 0
+fi
 scale=${1:-2.5}
 steps=${2:-200}
 lmp=${BUILD:-build}/adaptor/lammps/osao-lammps
