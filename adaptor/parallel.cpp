@@ -26,6 +26,15 @@ struct FragmentWithAmbient : Fragment {
   float ambient;
 };
 
+// Nearer wins; equal depths fall to the smaller colour: commutative and associative.
+template <typename F>
+void closest(void* in, void* inout, int* len, MPI_Datatype*) {
+  auto* a = static_cast<const F*>(in);
+  auto* b = static_cast<F*>(inout);
+  for (int i = 0; i < *len; ++i)
+    if (a[i].depth < b[i].depth || (a[i].depth == b[i].depth && a[i].rgba < b[i].rgba)) b[i] = a[i];
+}
+
 // A byte buffer kept between frames, viewed as records.
 template <typename F>
 F* records(std::vector<unsigned char>& bytes, size_t n) {
@@ -158,19 +167,17 @@ void merge(FrameImage& image, const Rect& r, const F* in) {
     }
 }
 
-}  // namespace
+// Buffers kept between frames.
+struct Buffers {
+  std::vector<unsigned char>&send, &piece, &gathered;
+};
 
+// Rank 0 receives the other ranks' rectangles and merges them: best when they overlap little.
+// Counts are ints: gathers of more than INT_MAX records go in rounds.
 template <typename F>
-void MpiCollectives::composite_as(FrameImage& image) {
-  auto t = std::chrono::steady_clock::now();
-  // Every rank learns every rectangle; the others send theirs to rank 0, which merges them
-  // into its own picture. Counts are ints: gathers of more than INT_MAX records go in rounds.
-  Rect own = covered(image);
-  std::vector<Rect> rects(size);
-  MPI_Allgather(&own, 4, MPI_INT, rects.data(), 4, MPI_INT, comm_);
-  MPI_Datatype type;
-  MPI_Type_contiguous(int(sizeof(F)), MPI_BYTE, &type);
-  MPI_Type_commit(&type);
+void gather_rectangles(FrameImage& image, const std::vector<Rect>& rects, MPI_Datatype type,
+                       MPI_Comm comm, int rank, Buffers b) {
+  const int size = int(rects.size());
   std::vector<int> counts(size, 0), displs(size, 0);
   for (int first = 1; first < size;) {
     int last = first;
@@ -182,14 +189,65 @@ void MpiCollectives::composite_as(FrameImage& image) {
       displs[q] = q > 0 ? displs[q - 1] + counts[q - 1] : 0;
     }
     const bool sends = rank >= first && rank < last;
-    F* send = records<F>(send_, sends ? rects[rank].area() : 0);
+    F* send = records<F>(b.send, sends ? rects[rank].area() : 0);
     if (sends) pack(image, rects[rank], send);
-    F* all = records<F>(gathered_, rank == 0 ? total : 0);
-    MPI_Gatherv(send, counts[rank], type, all, counts.data(), displs.data(), type, 0, comm_);
+    F* all = records<F>(b.gathered, rank == 0 ? total : 0);
+    MPI_Gatherv(send, counts[rank], type, all, counts.data(), displs.data(), type, 0, comm);
     if (rank == 0)
       for (int q = first; q < last; ++q) merge(image, rects[q], all + displs[q]);
     first = last;
   }
+}
+
+// Rectangles that overlap much (many ranks, each all over the picture): the union rectangle is
+// reduced in pieces (about one rectangle sent per rank at any rank count), then gathered.
+template <typename F>
+void reduce_union(FrameImage& image, const Rect& u, MPI_Datatype type, MPI_Comm comm, int rank,
+                  int size, Buffers b) {
+  const size_t n = u.area(), per = (n + size - 1) / size;  // the last piece is padded
+  F* send = records<F>(b.send, per * size);
+  pack(image, u, send);
+  for (size_t i = n; i < per * size; ++i) {
+    send[i] = F{};
+    send[i].depth = std::numeric_limits<float>::infinity();
+  }
+  F* piece = records<F>(b.piece, per);
+  F* all = records<F>(b.gathered, rank == 0 ? per * size : 0);
+  MPI_Op op;
+  MPI_Op_create(closest<F>, /*commute=*/1, &op);
+  MPI_Reduce_scatter_block(send, piece, int(per), type, op, comm);
+  MPI_Gather(piece, int(per), type, all, int(per), type, 0, comm);
+  MPI_Op_free(&op);
+  if (rank == 0) merge(image, u, all);
+}
+
+}  // namespace
+
+template <typename F>
+void MpiCollectives::composite_as(FrameImage& image) {
+  auto t = std::chrono::steady_clock::now();
+  // Every rank learns every rectangle, and so takes the same of the two ways.
+  Rect own = covered(image);
+  std::vector<Rect> rects(size);
+  MPI_Allgather(&own, 4, MPI_INT, rects.data(), 4, MPI_INT, comm_);
+  Rect u{image.width, image.height, 0, 0};
+  size_t others = 0;
+  for (int q = 0; q < size; ++q) {
+    if (!rects[q].area()) continue;
+    u.x0 = std::min(u.x0, rects[q].x0), u.y0 = std::min(u.y0, rects[q].y0);
+    u.x1 = std::max(u.x1, rects[q].x1), u.y1 = std::max(u.y1, rects[q].y1);
+    if (q) others += rects[q].area();
+  }
+  MPI_Datatype type;
+  MPI_Type_contiguous(int(sizeof(F)), MPI_BYTE, &type);
+  MPI_Type_commit(&type);
+  Buffers b{send_, piece_, gathered_};
+  // Rank 0 takes in at most two union rectangles by the gather; beyond that the reduction in
+  // pieces spreads the bytes over every rank.
+  if (others <= 2 * u.area())
+    gather_rectangles<F>(image, rects, type, comm_, rank, b);
+  else
+    reduce_union<F>(image, u, type, comm_, rank, size, b);
   MPI_Type_free(&type);
   composite_ms = ms_since(t);
 }

@@ -29,7 +29,10 @@ class MpiCollectives : public Collectives {
   // ambient factor when `ambient`); afterwards rank 0 holds the picture of all, the nearest
   // fragment winning at each pixel (ties: the smaller packed colour, so the result does not
   // depend on the number or order of ranks). Each other rank sends only the bounding rectangle
-  // of its covered pixels (colour and depth) in one gather, and rank 0 merges them into its own.
+  // of its covered pixels (colour and depth) in one gather, and rank 0 merges them into its own;
+  // when the rectangles overlap so much that rank 0 would take in more than two union rectangles,
+  // the union is reduced in pieces over all ranks instead (MPI_Reduce_scatter_block), then
+  // gathered.
   void composite(FrameImage& image, bool ambient);
 
   // Milliseconds of the last reductions.
@@ -40,7 +43,7 @@ class MpiCollectives : public Collectives {
   template <typename Fragment>
   void composite_as(FrameImage& image);
   MPI_Comm comm_;
-  std::vector<unsigned char> send_, gathered_;
+  std::vector<unsigned char> send_, piece_, gathered_;
 };
 
 // The rank's index among the ranks on its node (to pick one GPU each), and their number.

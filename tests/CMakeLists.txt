@@ -59,7 +59,7 @@ if(OSAO_MPIEXEC)
   # Open MPI refuses root and more ranks than cores unless told.
   set(OSAO_MPI_FLAGS --allow-run-as-root --oversubscribe)
   set(cases "1 slabs" "2 slabs" "3 slabs" "4 slabs" "4 empty" "4 one" "3 subbox"
-    "4 fail-context" "4 fail-volume" "4 fail-draw" "3 vanish" "3 bad")
+    "4 fail-context" "4 fail-volume" "4 fail-draw" "3 vanish" "3 bad" "2 mixed" "4 mixed")
   foreach(case ${cases})
     separate_arguments(parts UNIX_COMMAND "${case}")
     list(GET parts 0 ranks)
@@ -69,7 +69,7 @@ if(OSAO_MPIEXEC)
         ${OSAO_MPI_OUT}/${ranks}_${mode} ${mode})
     set_tests_properties(mpi_render_${ranks}_${mode} PROPERTIES LABELS mpi TIMEOUT 120
       FIXTURES_SETUP mpi_${ranks}_${mode})
-    if(NOT ranks EQUAL 1 AND mode MATCHES "^(slabs|empty|one)$")
+    if(NOT ranks EQUAL 1 AND mode MATCHES "^(slabs|empty|one|mixed)$")
       # Tolerance: the reduced volume equals the serial one to float rounding (a few ulps),
       # which can move an 8-bit colour by one unit where a value sits on a rounding edge
       # (measured: no pixel differs at all).

@@ -3,6 +3,8 @@
 // reduced density volume equals the volume of all particles computed alone.
 // Usage: mpi_render OUT slabs|empty|one
 //   slabs: rank r holds the particles of the r-th slab in x (boundary particles included)
+//   mixed: rank r holds every r-th particle: every rank covers the whole picture (compositing
+//          then reduces the union rectangle in pieces instead of gathering rectangles)
 //   empty: the same, but rank 1's slab goes to rank 0, so rank 1 holds none
 //   one:   every particle on the last rank
 //   bad:   slabs, and each rank adds a particle with a NaN coordinate and one far beyond the
@@ -169,7 +171,7 @@ int main(int argc, char** argv) {
   Scene mine;
   mine.box = all.box;
   for (size_t i = 0; i < all.type.size(); ++i)
-    if (owner(all.xyz[3 * i], size, mode) == rank) {
+    if ((mode == "mixed" ? int(i % size) : owner(all.xyz[3 * i], size, mode)) == rank) {
       for (int a = 0; a < 3; ++a) mine.xyz.push_back(all.xyz[3 * i + a]);
       mine.type.push_back(all.type[i]);
     }
