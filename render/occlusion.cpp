@@ -180,9 +180,12 @@ void OcclusionCuller::plan_grid(const Sphere* spheres, size_t count, const Camer
   g.columns_y = (camera.height + kColumn - 1) / kColumn;
   if (on_screen && dmax > dmin) {
     const size_t columns = size_t(g.columns_x) * g.columns_y + 1;
+    // No more cells than twice the spheres: zeroing and summing the counts must not outweigh
+    // the spheres they sort (a small scene seen large would otherwise get 1M cells).
+    const size_t max_cells = std::min(kMaxCells, 2 * count);
     const double thick = std::max(2 * kSliceDiameters * radii / on_screen, 1e-3);
     g.slices = int(std::clamp<double>(std::ceil((dmax - dmin) / thick), 1,
-                                      std::max<size_t>(1, kMaxCells / columns)));
+                                      std::max<size_t>(1, max_cells / columns)));
     g.depth0 = dmin;
     g.slice_depth = (dmax - dmin) / g.slices;
   }
