@@ -159,8 +159,7 @@ int main(int argc, char** argv) {
     for (auto [strategy, name] : {std::pair{0, "default"}, {2, "huffman"}, {3, "rle"}})
       for (auto& fl : filters) {
         std::snprintf(what, sizeof what, "spng zlib 1 %s, %s", name, fl.name);
-        measure(f, what, repeat,
-                [&](auto& out) { encode_spng(f, 1, fl.oiio, strategy, out); });
+        measure(f, what, repeat, [&](auto& out) { encode_spng(f, 1, fl.oiio, strategy, out); });
       }
 #endif
     for (int level : {0, 1, 2, 4, 6, 9, 12})
