@@ -5,6 +5,7 @@
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -118,8 +119,9 @@ void measure(Frame& f, const char* what, int repeat,
     cpu.push_back(thread_cpu_ms() - c0);
     wall.push_back(bench::ms_since(t0));
   }
-  std::printf("| %-24s | %6.1f | %6.1f | %6.0f |\n", what, bench::median(cpu), bench::median(wall),
-              out.size() / 1024.0);
+  // The least CPU time as well: on a loaded machine it is the closest to a quiet run's.
+  std::printf("| %-24s | %6.1f | %6.1f | %6.1f | %6.0f |\n", what, bench::median(cpu),
+              *std::min_element(cpu.begin(), cpu.end()), bench::median(wall), out.size() / 1024.0);
   std::fflush(stdout);
 }
 
@@ -137,7 +139,7 @@ int main(int argc, char** argv) {
     Frame f = read_frame(argv[1]);
     std::printf("%s: %dx%d, raw RGB %.0f KiB, median of %d\n\n", argv[1], f.w, f.h,
                 f.w * f.h * 3 / 1024.0, repeat);
-    std::printf("| encoder | CPU ms | wall ms | KiB |\n|---|---|---|---|\n");
+    std::printf("| encoder | CPU ms | least CPU ms | wall ms | KiB |\n|---|---|---|---|---|\n");
     char what[64];
     const struct {
       const char* name;
