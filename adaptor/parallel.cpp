@@ -112,37 +112,143 @@ void MpiCollectives::composite(FrameImage& image, bool ambient) {
     composite_as<Fragment>(image);
 }
 
+namespace {
+
+// The pixels [x0, x1) x [y0, y1) of a picture; empty when x1 <= x0.
+struct Rect {
+  int x0, y0, x1, y1;
+  size_t area() const { return x1 > x0 && y1 > y0 ? size_t(x1 - x0) * (y1 - y0) : 0; }
+};
+
+// The bounding rectangle of the pixels a particle covers (finite depth).
+Rect covered(const FrameImage& image) {
+  const int W = image.width, H = image.height;
+  const float inf = std::numeric_limits<float>::infinity();
+  Rect r{W, H, 0, 0};
+  for (int y = 0; y < H; ++y) {
+    const float* row = &image.depth[size_t(y) * W];
+    int a = 0;
+    while (a < W && !(row[a] < inf)) ++a;
+    if (a == W) continue;
+    int b = W - 1;
+    while (!(row[b] < inf)) --b;
+    r.x0 = std::min(r.x0, a), r.x1 = std::max(r.x1, b + 1);
+    r.y0 = std::min(r.y0, y), r.y1 = y + 1;
+  }
+  return r;
+}
+
+// The rectangle's pixels as records, row by row.
+template <typename F>
+void pack(const FrameImage& image, const Rect& r, F* out) {
+  for (int y = r.y0; y < r.y1; ++y)
+    for (int x = r.x0; x < r.x1; ++x, ++out) {
+      const size_t i = size_t(y) * image.width + x;
+      out->depth = image.depth[i];
+      std::memcpy(&out->rgba, &image.rgba[4 * i], 4);
+      if constexpr (std::is_same_v<F, FragmentWithAmbient>) out->ambient = image.ambient[i];
+    }
+}
+
+// Each record into the picture where it is nearer; equal depths fall to the smaller packed
+// colour. That picks a minimum, so the picture is the same in any order of ranks.
+template <typename F>
+void merge(FrameImage& image, const Rect& r, const F* in) {
+  for (int y = r.y0; y < r.y1; ++y)
+    for (int x = r.x0; x < r.x1; ++x, ++in) {
+      const size_t i = size_t(y) * image.width + x;
+      uint32_t rgba;
+      std::memcpy(&rgba, &image.rgba[4 * i], 4);
+      if (!(in->depth < image.depth[i] || (in->depth == image.depth[i] && in->rgba < rgba)))
+        continue;
+      image.depth[i] = in->depth;
+      std::memcpy(&image.rgba[4 * i], &in->rgba, 4);
+      if constexpr (std::is_same_v<F, FragmentWithAmbient>) image.ambient[i] = in->ambient;
+    }
+}
+
+// Buffers kept between frames.
+struct Buffers {
+  std::vector<unsigned char>&send, &piece, &gathered;
+};
+
+// Rank 0 receives the other ranks' rectangles and merges them: best when they overlap little.
+// Counts are ints: gathers of more than INT_MAX records go in rounds.
+template <typename F>
+void gather_rectangles(FrameImage& image, const std::vector<Rect>& rects, MPI_Datatype type,
+                       MPI_Comm comm, int rank, Buffers b) {
+  const int size = int(rects.size());
+  std::vector<int> counts(size, 0), displs(size, 0);
+  for (int first = 1; first < size;) {
+    int last = first;
+    size_t total = 0;
+    while (last < size && (last == first || total + rects[last].area() <= size_t(INT_MAX)))
+      total += rects[last++].area();
+    for (int q = 0; q < size; ++q) {
+      counts[q] = q >= first && q < last ? int(rects[q].area()) : 0;
+      displs[q] = q > 0 ? displs[q - 1] + counts[q - 1] : 0;
+    }
+    const bool sends = rank >= first && rank < last;
+    F* send = records<F>(b.send, sends ? rects[rank].area() : 0);
+    if (sends) pack(image, rects[rank], send);
+    F* all = records<F>(b.gathered, rank == 0 ? total : 0);
+    MPI_Gatherv(send, counts[rank], type, all, counts.data(), displs.data(), type, 0, comm);
+    if (rank == 0)
+      for (int q = first; q < last; ++q) merge(image, rects[q], all + displs[q]);
+    first = last;
+  }
+}
+
+// Rectangles that overlap much (many ranks, each all over the picture): the union rectangle is
+// reduced in pieces (about one rectangle sent per rank at any rank count), then gathered.
+template <typename F>
+void reduce_union(FrameImage& image, const Rect& u, MPI_Datatype type, MPI_Comm comm, int rank,
+                  int size, Buffers b) {
+  const size_t n = u.area(), per = (n + size - 1) / size;  // the last piece is padded
+  F* send = records<F>(b.send, per * size);
+  pack(image, u, send);
+  for (size_t i = n; i < per * size; ++i) {
+    send[i] = F{};
+    send[i].depth = std::numeric_limits<float>::infinity();
+  }
+  F* piece = records<F>(b.piece, per);
+  F* all = records<F>(b.gathered, rank == 0 ? per * size : 0);
+  MPI_Op op;
+  MPI_Op_create(closest<F>, /*commute=*/1, &op);
+  MPI_Reduce_scatter_block(send, piece, int(per), type, op, comm);
+  MPI_Gather(piece, int(per), type, all, int(per), type, 0, comm);
+  MPI_Op_free(&op);
+  if (rank == 0) merge(image, u, all);
+}
+
+}  // namespace
+
 template <typename F>
 void MpiCollectives::composite_as(FrameImage& image) {
-  constexpr bool kAmbient = std::is_same_v<F, FragmentWithAmbient>;
   auto t = std::chrono::steady_clock::now();
-  const size_t pixels = size_t(image.width) * image.height;
-  const size_t per_rank = (pixels + size - 1) / size;  // the last piece is padded
-  F* send = records<F>(send_, per_rank * size);
-  F* piece = records<F>(piece_, per_rank);
-  F* all = rank == 0 ? records<F>(gathered_, per_rank * size) : nullptr;
-  for (size_t i = 0; i < per_rank * size; ++i) {
-    F& f = send[i];
-    f.depth = i < pixels ? image.depth[i] : std::numeric_limits<float>::infinity();
-    f.rgba = 0;
-    if (i < pixels) std::memcpy(&f.rgba, &image.rgba[4 * i], 4);
-    if constexpr (kAmbient) f.ambient = i < pixels ? image.ambient[i] : 0.0f;
+  // Every rank learns every rectangle, and so takes the same of the two ways.
+  Rect own = covered(image);
+  std::vector<Rect> rects(size);
+  MPI_Allgather(&own, 4, MPI_INT, rects.data(), 4, MPI_INT, comm_);
+  Rect u{image.width, image.height, 0, 0};
+  size_t others = 0;
+  for (int q = 0; q < size; ++q) {
+    if (!rects[q].area()) continue;
+    u.x0 = std::min(u.x0, rects[q].x0), u.y0 = std::min(u.y0, rects[q].y0);
+    u.x1 = std::max(u.x1, rects[q].x1), u.y1 = std::max(u.y1, rects[q].y1);
+    if (q) others += rects[q].area();
   }
   MPI_Datatype type;
   MPI_Type_contiguous(int(sizeof(F)), MPI_BYTE, &type);
   MPI_Type_commit(&type);
-  MPI_Op op;
-  MPI_Op_create(closest<F>, /*commute=*/1, &op);
-  MPI_Reduce_scatter_block(send, piece, int(per_rank), type, op, comm_);
-  MPI_Gather(piece, int(per_rank), type, all, int(per_rank), type, 0, comm_);
-  MPI_Op_free(&op);
+  Buffers b{send_, piece_, gathered_};
+  // Rank 0 takes in at most two union rectangles by the gather; beyond that the reduction in
+  // pieces spreads the bytes over every rank.
+  if (others <= 2 * u.area())
+    gather_rectangles<F>(image, rects, type, comm_, rank, b);
+  else
+    reduce_union<F>(image, u, type, comm_, rank, size, b);
   MPI_Type_free(&type);
-  if (rank == 0)
-    for (size_t i = 0; i < pixels; ++i) {
-      image.depth[i] = all[i].depth;
-      std::memcpy(&image.rgba[4 * i], &all[i].rgba, 4);
-      if constexpr (kAmbient) image.ambient[i] = all[i].ambient;
-    }
   composite_ms = ms_since(t);
 }
 

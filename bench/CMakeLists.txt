@@ -18,6 +18,16 @@ add_executable(write_scene write_scene.cpp)
 target_include_directories(write_scene PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(write_scene PRIVATE osao_render)
 
+add_executable(png_bench png_bench.cpp)
+target_include_directories(png_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(png_bench PRIVATE osao_render)
+# libspng (libspng-dev) only for comparison; osao does not need it.
+pkg_check_modules(SPNG IMPORTED_TARGET spng)
+if(SPNG_FOUND)
+  target_compile_definitions(png_bench PRIVATE OSAO_HAVE_SPNG)
+  target_link_libraries(png_bench PRIVATE PkgConfig::SPNG)
+endif()
+
 add_executable(api_bench api_bench.cpp)
 target_link_libraries(api_bench PRIVATE osao::osao)
 
@@ -74,5 +84,7 @@ if(OSAO_BUILD_TESTS)
       $<TARGET_FILE:ao_suite> ${bench_out}/ao_suite)
     osao_bench_run(lammps_overhead ${CMAKE_COMMAND} -E env RANKS=1 BUILD=${PROJECT_BINARY_DIR}
       ${CMAKE_CURRENT_SOURCE_DIR}/lammps_overhead.sh 0.2 20)
+    osao_bench_run(lammps_every_step ${CMAKE_COMMAND} -E env RANKS=1 BUILD=${PROJECT_BINARY_DIR}
+      ${CMAKE_CURRENT_SOURCE_DIR}/lammps_overhead.sh --every-step 0.2 2)
   endif()
 endif()

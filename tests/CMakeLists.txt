@@ -17,7 +17,7 @@ function(osao_test name label)
 endfunction()
 
 osao_test(unit_tests unit test_particle_file.cpp test_settings.cpp test_camera.cpp test_deck.cpp
-  test_volume.cpp test_pyramid.cpp)
+  test_volume.cpp test_pyramid.cpp test_occlusion.cpp)
 target_compile_definitions(unit_tests PRIVATE OSAO_HOSTILE_DECKS="${CMAKE_CURRENT_SOURCE_DIR}/decks/hostile")
 osao_test(gl_tests gl test_render.cpp test_image_io.cpp test_tool.cpp test_ambient.cpp
   test_cones.cpp)
@@ -61,7 +61,7 @@ if(OSAO_MPIEXEC)
   # Open MPI refuses root and more ranks than cores unless told.
   set(OSAO_MPI_FLAGS --allow-run-as-root --oversubscribe)
   set(cases "1 slabs" "2 slabs" "3 slabs" "4 slabs" "4 empty" "4 one" "3 subbox"
-    "4 fail-context" "4 fail-volume" "4 fail-draw" "3 vanish" "3 bad")
+    "4 fail-context" "4 fail-volume" "4 fail-draw" "3 vanish" "3 bad" "2 mixed" "4 mixed")
   foreach(case ${cases})
     separate_arguments(parts UNIX_COMMAND "${case}")
     list(GET parts 0 ranks)
@@ -71,7 +71,7 @@ if(OSAO_MPIEXEC)
         ${OSAO_MPI_OUT}/${ranks}_${mode} ${mode})
     set_tests_properties(mpi_render_${ranks}_${mode} PROPERTIES LABELS mpi TIMEOUT 120
       FIXTURES_SETUP mpi_${ranks}_${mode})
-    if(NOT ranks EQUAL 1 AND mode MATCHES "^(slabs|empty|one)$")
+    if(NOT ranks EQUAL 1 AND mode MATCHES "^(slabs|empty|one|mixed)$")
       # Tolerance: the reduced volume equals the serial one to float rounding (a few ulps),
       # which can move an 8-bit colour by one unit where a value sits on a rounding edge
       # (measured: no pixel differs at all).
