@@ -1,7 +1,7 @@
 // Milliseconds per stage of a whole frame (pack with the volume splat, volume upload, cull,
 // upload, draw, read back, write) for random and lattice particles at 1280x720, with ambient
 // occlusion off and on, measured side by side.
-// Usage: render_bench [N...] [--frames K] [--out DIR] [--ao off|fragment|vertex|all]
+// Usage: render_bench [N...] [--frames K] [--out DIR] [--ao off|fragment|vertex|fragment_cones|vertex_cones|all]
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -38,7 +38,9 @@ int main(int argc, char** argv) {
   if (ao == "off" || ao == "all") modes.push_back(osao::AoMode::off);
   if (ao == "fragment" || ao == "all") modes.push_back(osao::AoMode::fragment);
   if (ao == "vertex" || ao == "all") modes.push_back(osao::AoMode::vertex);
-  const char* mode_name[] = {"off", "fragment", "vertex"};
+  if (ao == "fragment_cones" || ao == "all") modes.push_back(osao::AoMode::fragment_cones);
+  if (ao == "vertex_cones" || ao == "all") modes.push_back(osao::AoMode::vertex_cones);
+  const char* mode_name[] = {"off", "fragment", "vertex", "fragment_cones", "vertex_cones"};
 
   osao::Settings settings;
   settings.width = 1280, settings.height = 720;

@@ -66,11 +66,14 @@ float cone_visibility(vec3 start, vec3 dir, float rise, vec3 own, float own_mass
     if (l >= cone_levels) break;
     vec3 tc = (start + dir * t) * density_scale + density_offset;
     float rho = textureLod(density, tc, float(l)).r;
-    ivec3 nl = textureSize(density, l);
-    vec3 q = tc * vec3(n0);
-    rho -= own_mass * own_share(own.x, q.x, n0.x, nl.x, density_periodic.x) *
-           own_share(own.y, q.y, n0.y, nl.y, density_periodic.y) *
-           own_share(own.z, q.z, n0.z, nl.z, density_periodic.z);
+    if (l == 0) {
+      // Only level 0 is read near enough to hold the sphere's own density: a level-l sample lies
+      // 2^l * cone_spread above the surface, beyond the reach of its splat and filter.
+      vec3 q = tc * vec3(n0);
+      rho -= own_mass * own_share(own.x, q.x, n0.x, n0.x, density_periodic.x) *
+             own_share(own.y, q.y, n0.y, n0.y, density_periodic.y) *
+             own_share(own.z, q.z, n0.z, n0.z, density_periodic.z);
+    }
     depth += max(rho, 0.0) * t;
   }
   return exp(-cone_attenuation * depth);
@@ -114,5 +117,45 @@ float cone_ambient(vec3 center, float radius, vec3 n) {
     weight += cone_tilt_weight;
   }
   return sum / weight;
+}
+
+// The six axis factors of one sphere (sphere_ao.comp). With four cones tilted 45 degrees, the
+// tilted cones of neighbouring axes coincide (the twelve edge directions), so 18 cones serve all
+// six instead of 30.
+void axis_ambient(vec3 center, float radius, out vec3 plus, out vec3 minus) {
+  if (cone_count != 4 || abs(cone_tilt - 0.785398163) > 1e-4) {
+    for (int a = 0; a < 3; ++a) {
+      vec3 axis = vec3(0.0);
+      axis[a] = 1.0;
+      plus[a] = cone_ambient(center, radius, axis);
+      minus[a] = cone_ambient(center, radius, -axis);
+    }
+    return;
+  }
+  vec3 own = (center * density_scale + density_offset) * vec3(textureSize(density, 0));
+  float mass = radius * radius * radius * sphere_to_density;
+  float axis_v[6];  // +x -x +y -y +z -z
+  for (int k = 0; k < 6; ++k) {
+    vec3 d = vec3(0.0);
+    d[k / 2] = (k & 1) == 0 ? 1.0 : -1.0;
+    axis_v[k] = cone_visibility(center + d * radius, d, 1.0, own, mass);
+  }
+  float edge_sum[6] = float[](0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+  const float h = 0.70710678;
+  for (int a = 0; a < 3; ++a)
+    for (int b = a + 1; b < 3; ++b)
+      for (int s = 0; s < 4; ++s) {
+        vec3 d = vec3(0.0);
+        d[a] = (s & 1) == 0 ? h : -h;
+        d[b] = (s & 2) == 0 ? h : -h;
+        float v = cone_visibility(center + d * radius, d, h, own, mass);
+        edge_sum[2 * a + (s & 1)] += v;
+        edge_sum[2 * b + ((s >> 1) & 1)] += v;
+      }
+  float weight = 1.0 + 4.0 * cone_tilt_weight;
+  for (int a = 0; a < 3; ++a) {
+    plus[a] = (axis_v[2 * a] + cone_tilt_weight * edge_sum[2 * a]) / weight;
+    minus[a] = (axis_v[2 * a + 1] + cone_tilt_weight * edge_sum[2 * a + 1]) / weight;
+  }
 }
 #endif

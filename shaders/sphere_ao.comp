@@ -13,12 +13,7 @@ void main() {
   vec3 center = vec3(spheres[5 * i], spheres[5 * i + 1], spheres[5 * i + 2]);
   float radius = spheres[5 * i + 3];
   vec3 plus, minus;
-  for (int a = 0; a < 3; ++a) {
-    vec3 axis = vec3(0.0);
-    axis[a] = 1.0;
-    plus[a] = cone_ambient(center, radius, axis);
-    minus[a] = cone_ambient(center, radius, -axis);
-  }
+  axis_ambient(center, radius, plus, minus);
   sphere_ambient[2 * i] = packUnorm4x8(vec4(plus, 0.0));
   sphere_ambient[2 * i + 1] = packUnorm4x8(vec4(minus, 0.0));
 }
