@@ -2,8 +2,9 @@
 # The viewer page goes into the library, which writes it next to the frames.
 osao_embed_files(${CMAKE_CURRENT_BINARY_DIR}/viewer_page.cpp viewer_file
   ${PROJECT_SOURCE_DIR}/viewer/viewer.html)
-add_library(osao_adaptor OBJECT api.cpp deck.cpp movie.cpp output_dir.cpp parallel.cpp
-  particle_file.cpp pipeline.cpp settings.cpp viewer.cpp ${CMAKE_CURRENT_BINARY_DIR}/viewer_page.cpp)
+add_library(osao_adaptor OBJECT api.cpp deck.cpp image_stream.cpp movie.cpp output_dir.cpp
+  parallel.cpp particle_file.cpp pipeline.cpp run.cpp settings.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/viewer_page.cpp)
 target_include_directories(osao_adaptor PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

@@ -1,5 +1,6 @@
 #include "deck.h"
 
+#include <cctype>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -131,10 +132,30 @@ std::vector<Token> read_deck(const std::string& path) {
   return tokenize_deck(text.str(), path);
 }
 
-std::vector<Token> argument_tokens(const std::vector<std::string>& words, int first_index) {
+std::string pack_tokens(const std::vector<Token>& tokens) {
+  std::string packed;
+  for (const Token& t : tokens)
+    for (const std::string* part : {&t.text, &t.where})
+      packed += std::to_string(part->size()) + ':' + *part;
+  return packed;
+}
+
+std::vector<Token> unpack_tokens(const std::string& packed) {
   std::vector<Token> tokens;
-  for (size_t k = 0; k < words.size(); ++k)
-    tokens.push_back({words[k], "argument " + std::to_string(first_index + int(k))});
+  std::string parts[2];
+  for (size_t at = 0, k = 0; at < packed.size(); k ^= 1) {
+    const size_t colon = packed.find(':', at);
+    size_t n = 0;
+    for (size_t i = at; i < colon && i < packed.size() && n <= packed.size(); ++i)
+      n = std::isdigit(static_cast<unsigned char>(packed[i])) ? n * 10 + (packed[i] - '0') : ~0ul;
+    if (colon == std::string::npos || colon == at || n > packed.size() - colon - 1)
+      throw DeckError("the deck's tokens arrived damaged from rank 0 (a bug: please report it)");
+    parts[k] = packed.substr(colon + 1, n);
+    at = colon + 1 + n;
+    if (k == 1) tokens.push_back({parts[0], parts[1]});
+    if (k == 0 && at >= packed.size())
+      throw DeckError("the deck's tokens arrived damaged from rank 0 (a bug: please report it)");
+  }
   return tokens;
 }
 

@@ -30,7 +30,10 @@ std::vector<Token> tokenize_deck(const std::string& text, const std::string& sou
 // Reads a deck file (DeckError if it cannot be read) and tokenizes it.
 std::vector<Token> read_deck(const std::string& path);
 
-// Command-line words as tokens ("argument N").
-std::vector<Token> argument_tokens(const std::vector<std::string>& words, int first_index);
+// Tokens as bytes that travel between MPI ranks, and back: each text and place preceded by its
+// length, so that no byte of a deck or a path can break the packing (unpack_tokens throws
+// DeckError on bytes that pack_tokens did not write).
+std::string pack_tokens(const std::vector<Token>& tokens);
+std::vector<Token> unpack_tokens(const std::string& packed);
 
 }  // namespace osao

@@ -1,6 +1,6 @@
 // osao-render: renders particle files (LAMMPS text dumps, XYZ) offline, one image per frame,
 // with the same keywords as an input deck.
-#include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -9,8 +9,7 @@
 #include <vector>
 
 #include "huge_pages.h"
-#include "image_io.h"
-#include "movie.h"
+#include "image_stream.h"
 #include "particle_file.h"
 #include "pipeline.h"
 #include "settings.h"
@@ -35,16 +34,100 @@ const char* const kUsage =
     "    color_by COLUMN MAP MIN MAX     colour by a dump column (c_pe, vx, ...): viridis,\n"
     "                          plasma, coolwarm or grey from MIN to MAX\n";
 
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+// The input files (the leading arguments that name files) and the keywords after them; an exit
+// status when the arguments are all there is to it (help, usage), else -1.
+int read_arguments(int argc, char** argv, std::vector<std::string>& files,
+                   std::vector<std::string>& tokens) {
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i];
+    if (a == "-h" || a == "--help") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+    if (tokens.empty() && !osao::is_setting_keyword(a) && std::filesystem::is_regular_file(a))
+      files.push_back(a);
+    else
+      tokens.push_back(a);
+  }
+  if (!files.empty()) return -1;
+  if (!tokens.empty() && !osao::is_setting_keyword(tokens[0])) {
+    std::fprintf(stderr, "osao-render: '%s' is not a readable file\n", tokens[0].c_str());
+    return 2;
+  }
+  std::fputs(kUsage, stderr);
+  return 2;
 }
 
-bool is_keyword(const std::string& word) {
-  for (const auto& k : osao::setting_keywords())
-    if (k == word) return true;
-  return false;
-}
+// Renders every frame of every file through one image stream (a manifest and a viewer page
+// next to the frames, as a live run leaves them), one progress line per picture.
+class Replay {
+ public:
+  explicit Replay(const osao::Settings& settings)
+      : settings_(settings), pipeline_(settings), cameras_(osao::frame_views(settings)) {
+    const auto& context = pipeline_.renderer().context();
+    std::fprintf(stderr, "osao-render: OpenGL renderer %s (%s)\n", context.renderer().c_str(),
+                 context.platform().c_str());
+    for (size_t k = 0; k < cameras_.size(); ++k)
+      if (cameras_[k].name == settings.movie_view) movie_view_ = k;
+  }
+
+  void file(const std::string& file) {
+    std::string pattern = osao::output_pattern(settings_);
+    if (pattern.empty()) pattern = std::filesystem::path(file).stem().string() + ".*.png";
+    if (!stream_)
+      stream_ = std::make_unique<osao::ImageStream>(settings_, pattern);
+    else if (settings_.write_images && pattern != pattern_)
+      stream_->open_images(pattern);
+    pattern_ = pattern;
+    osao::ParticleFileReader reader(file, settings_.color_by);
+    osao::ParticleFrame frame;
+    while (reader.next(frame)) step(file, frame);
+  }
+
+  void finish() {
+    const std::string why = stream_ ? stream_->finish() : "";
+    if (!why.empty()) throw std::runtime_error(why);
+  }
+
+ private:
+  void step(const std::string& file, const osao::ParticleFrame& frame) {
+    pipeline_.prepare(osao::particle_view(frame), frame.has_box ? &frame.box : nullptr);
+    osao::FrameFacts facts;
+    facts.step = frame.step;
+    facts.time = std::nan("");  // a dump does not say
+    facts.particles = frame.count();
+    facts.counts = pipeline_.counts();
+    const std::string left_out = osao::left_out_message(facts.counts, !unknown_types_said_);
+    unknown_types_said_ |= facts.counts.unknown_type > 0;
+    if (!left_out.empty())
+      std::fprintf(stderr, "osao-render: %s step %lld: %s\n", file.c_str(), (long long)frame.step,
+                   left_out.c_str());
+    const auto& t = pipeline_.times();
+    facts.volume_ms = t.pack + t.gpu.volume;
+    for (size_t k = 0; k < cameras_.size(); ++k, facts.volume_ms = 0) {
+      const osao::FrameImage& image = pipeline_.draw(cameras_[k].view);
+      facts.view = cameras_[k].name;
+      facts.draw_ms = t.gpu.cull + t.gpu.upload + t.gpu.draw + t.gpu.read_back;
+      const osao::Written w = stream_->add(image, facts, k == movie_view_);
+      if (!w.warning.empty()) std::fprintf(stderr, "osao-render: %s\n", w.warning.c_str());
+      if (!settings_.write_images) continue;
+      std::printf(
+          "step %lld: %zu particles, ms pack %.1f volume %.1f cull %.1f draw %.1f read %.1f "
+          "write %.1f -> %s\n",
+          (long long)frame.step, frame.count(), t.pack, t.gpu.volume, t.gpu.cull,
+          t.gpu.upload + t.gpu.draw, t.gpu.read_back, w.write_ms, w.file.c_str());
+      std::fflush(stdout);
+    }
+  }
+
+  const osao::Settings& settings_;
+  osao::FramePipeline pipeline_;
+  const std::vector<osao::NamedView> cameras_;
+  size_t movie_view_ = 0;
+  std::unique_ptr<osao::ImageStream> stream_;
+  std::string pattern_;
+  bool unknown_types_said_ = false;
+};
 
 }  // namespace
 
@@ -53,90 +136,17 @@ int main(int argc, char** argv) {
   // draw 66 -> 26 ms, write 21 -> 14 ms.
   osao::restart_with_huge_pages(argv);
   std::vector<std::string> files, tokens;
-  for (int i = 1; i < argc; ++i) {
-    std::string a = argv[i];
-    if (a == "-h" || a == "--help") {
-      std::fputs(kUsage, stdout);
-      return 0;
-    }
-    // Leading arguments that name files are the inputs; the keywords follow.
-    if (tokens.empty() && !is_keyword(a) && std::filesystem::is_regular_file(a))
-      files.push_back(a);
-    else
-      tokens.push_back(a);
-  }
-  if (files.empty()) {
-    if (!tokens.empty() && !is_keyword(tokens[0])) {
-      std::fprintf(stderr, "osao-render: '%s' is not a readable file\n", tokens[0].c_str());
-      return 2;
-    }
-    std::fputs(kUsage, stderr);
-    return 2;
-  }
+  const int done = read_arguments(argc, argv, files, tokens);
+  if (done >= 0) return done;
   osao::Settings settings;
   try {
     osao::apply_settings(tokens, settings);
+    Replay replay(settings);
+    for (const auto& file : files) replay.file(file);
+    replay.finish();
   } catch (const osao::SettingsError& e) {
     std::fprintf(stderr, "osao-render: %s\n", e.what());
     return 2;
-  }
-
-  try {
-    osao::FramePipeline pipeline(settings);
-    const auto& context = pipeline.renderer().context();
-    std::fprintf(stderr, "osao-render: OpenGL renderer %s (%s)\n", context.renderer().c_str(),
-                 context.platform().c_str());
-    const std::vector<osao::NamedView> cameras = osao::frame_views(settings);
-    size_t movie_view = 0;
-    for (size_t k = 0; k < cameras.size(); ++k)
-      if (cameras[k].name == settings.movie_view) movie_view = k;
-    std::unique_ptr<osao::Movie> movie;
-    if (!settings.movie.empty()) {
-      auto dir = std::filesystem::path(settings.movie).parent_path();
-      if (!dir.empty()) std::filesystem::create_directories(dir);
-      movie = std::make_unique<osao::Movie>(settings.movie, settings.movie_fps, settings.width,
-                                            settings.height);
-    }
-    osao::ParticleFrame frame;
-    bool unknown_types_said = false;
-    for (const auto& file : files) {
-      std::string pattern = settings.output;
-      if (pattern.empty()) pattern = std::filesystem::path(file).stem().string() + ".*.png";
-      auto dir = std::filesystem::path(pattern).parent_path();
-      if (!dir.empty()) std::filesystem::create_directories(dir);
-      osao::ParticleFileReader reader(file, settings.color_by);
-      while (reader.next(frame)) {
-        const osao::ParticleView view = osao::particle_view(frame);
-        pipeline.prepare(view, frame.has_box ? &frame.box : nullptr);
-        const auto& n = pipeline.counts();
-        std::string left_out = osao::left_out_message(n, !unknown_types_said);
-        unknown_types_said |= n.unknown_type > 0;
-        if (!left_out.empty())
-          std::fprintf(stderr, "osao-render: %s step %lld: %s\n", file.c_str(),
-                       (long long)frame.step, left_out.c_str());
-        for (size_t k = 0; k < cameras.size(); ++k) {
-          const osao::NamedView& camera = cameras[k];
-          const osao::FrameImage& image = pipeline.draw(camera.view);
-          if (movie && k == movie_view && !movie->add(image))
-            throw std::runtime_error(movie->error());
-          if (!settings.write_images) continue;
-          auto t1 = Clock::now();
-          std::string name = osao::output_name(pattern, frame.step, camera.name);
-          osao::ImageWriteOptions options;
-          options.depth_channel = settings.depth_channel;
-          options.ambient_channel = settings.ambient_channel;
-          osao::write_image(name, image, options);
-          const auto& t = pipeline.times();
-          std::printf(
-              "step %lld: %zu particles, ms pack %.1f volume %.1f cull %.1f draw %.1f "
-              "read %.1f write %.1f -> %s\n",
-              (long long)frame.step, frame.count(), t.pack, t.gpu.volume, t.gpu.cull,
-              t.gpu.upload + t.gpu.draw, t.gpu.read_back, ms_since(t1), name.c_str());
-          std::fflush(stdout);
-        }
-      }
-    }
-    if (movie && !movie->finish()) throw std::runtime_error(movie->error());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "osao-render: %s\n", e.what());
     return 1;

@@ -1,9 +1,12 @@
 #include "output_dir.h"
 
+#include <dirent.h>
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
@@ -13,45 +16,98 @@ namespace osao {
 
 namespace fs = std::filesystem;
 
-void prepare_output_directory(const fs::path& dir) {
+namespace {
+
+constexpr int kCreate = O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC;
+
+// Writes all of `size` bytes; 0 or the errno of the failure (a short write: a full disk).
+int write_all(int fd, const void* bytes, size_t size) {
+  for (size_t done = 0; done < size;) {
+    ssize_t n = ::write(fd, static_cast<const char*>(bytes) + done, size - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return n < 0 ? errno : ENOSPC;
+    done += size_t(n);
+  }
+  return 0;
+}
+
+int open_directory(const fs::path& dir) {
+  return ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+}
+
+// The pid in a temporary name ".STEM.tmpPID[.EXT]", or 0 if `name` is not one.
+pid_t temporary_pid(const std::string& name) {
+  const size_t at = name.rfind(".tmp");
+  if (name.size() < 2 || name[0] != '.' || at == std::string::npos || at == 0) return 0;
+  size_t end = at + 4;
+  long long pid = 0;
+  while (end < name.size() && name[end] >= '0' && name[end] <= '9' && pid < (1LL << 31))
+    pid = pid * 10 + (name[end++] - '0');
+  if (end == at + 4 || (end < name.size() && name[end] != '.')) return 0;
+  return pid < (1LL << 31) ? pid_t(pid) : 0;
+}
+
+}  // namespace
+
+OutputDir::OutputDir(const fs::path& dir, Mode mode) : path_(dir.empty() ? fs::path(".") : dir) {
+  if (mode == existing) {
+    fd_ = open_directory(path_);
+    if (fd_ < 0) throw std::runtime_error(std::strerror(errno));
+    return;
+  }
   std::error_code ec;
-  if (!dir.empty()) fs::create_directories(dir, ec);
+  fs::create_directories(path_, ec);
   if (ec)
     throw std::runtime_error("cannot create the output directory '" + dir.string() +
                              "': " + ec.message());
-  std::string why = output_refuses(dir, 1);
+  fd_ = open_directory(path_);
+  if (fd_ < 0)
+    throw std::runtime_error("cannot open the output directory '" + path_.string() +
+                             "': " + std::strerror(errno));
+  remove_stale_temporaries();
+  std::string why = refuses(1);
   if (!why.empty())
     throw std::runtime_error("the output directory '" + dir.string() + "' is not writable (" + why +
                              "); choose another `output`");
 }
 
-std::string output_refuses(const fs::path& dir, size_t bytes) {
-  // Not the frames' own names: a probe must never be taken for a frame.
-  const fs::path probe = (dir.empty() ? fs::path(".") : dir) / ".osao-write-test";
-  int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) return std::strerror(errno);
-  static const std::vector<char> zeros(1 << 16);
-  int error = 0;
-  for (size_t done = 0; done < bytes && !error;) {
-    ssize_t n = ::write(fd, zeros.data(), std::min(zeros.size(), bytes - done));
-    if (n > 0)
-      done += size_t(n);
-    else if (n == 0 || errno != EINTR)
-      error = n == 0 ? ENOSPC : errno;
-  }
-  if (::close(fd) != 0 && !error) error = errno;
-  ::unlink(probe.c_str());
-  return error ? std::strerror(error) : "";
+OutputDir::~OutputDir() {
+  if (fd_ >= 0) ::close(fd_);
 }
 
-void append_line(const std::string& path, const std::string& line) {
-  auto fail = [&](int error) {
-    throw std::runtime_error("cannot append to '" + path + "': " + std::strerror(error));
-  };
-  int fd = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0644);
-  if (fd < 0) fail(errno);
+std::string OutputDir::temporary_name(const std::string& name) {
+  const fs::path p(name);
+  return "." + p.stem().string() + ".tmp" + std::to_string(getpid()) + p.extension().string();
+}
+
+std::string OutputDir::path_of(const std::string& name) const {
+  return path_ == "." ? name : (path_ / name).string();
+}
+
+void OutputDir::write_atomically(const std::string& name, const void* bytes, size_t size) const {
+  const std::string temp = temporary_name(name);
+  int fd = ::openat(fd_, temp.c_str(), kCreate, 0644);
+  if (fd < 0 && errno == EEXIST) {  // left by an earlier process with this pid
+    ::unlinkat(fd_, temp.c_str(), 0);
+    fd = ::openat(fd_, temp.c_str(), kCreate, 0644);
+  }
+  int error = fd < 0 ? errno : write_all(fd, bytes, size);
+  // Network file systems may report a full disk or quota only at close.
+  if (fd >= 0 && ::close(fd) != 0 && !error) error = errno;
+  if (!error && ::renameat(fd_, temp.c_str(), fd_, name.c_str()) != 0) error = errno;
+  if (error) {
+    if (fd >= 0) ::unlinkat(fd_, temp.c_str(), 0);
+    throw std::runtime_error("cannot write '" + path_of(name) + "': " + std::strerror(error));
+  }
+}
+
+void OutputDir::append_line(const std::string& name, const std::string& line) const {
+  int fd =
+      ::openat(fd_, name.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0644);
+  int error = fd < 0 ? errno : 0;
   struct stat before {};
-  int error = ::fstat(fd, &before) == 0 ? 0 : errno;
+  if (!error && ::fstat(fd, &before) != 0) error = errno;
+  if (!error && !S_ISREG(before.st_mode)) error = EINVAL;
   if (!error) {
     ssize_t n = ::write(fd, line.data(), line.size());
     if (n != ssize_t(line.size())) {
@@ -59,11 +115,66 @@ void append_line(const std::string& path, const std::string& line) {
       if (::ftruncate(fd, before.st_size) != 0) error = errno;
     }
   }
-  if (::close(fd) != 0 && !error) {
+  if (fd >= 0 && ::close(fd) != 0 && !error) {
     error = errno;  // a network file system may say so only now
-    if (::truncate(path.c_str(), before.st_size) != 0) error = errno;
+    int again = ::openat(fd_, name.c_str(), O_WRONLY | O_NOFOLLOW | O_CLOEXEC);
+    if (again >= 0 && ::ftruncate(again, before.st_size) != 0) error = errno;
+    if (again >= 0) ::close(again);
   }
-  if (error) fail(error);
+  if (error == ELOOP)
+    throw std::runtime_error("cannot append to '" + path_of(name) +
+                             "': it is a symbolic link, which osao does not follow; remove it");
+  if (error)
+    throw std::runtime_error("cannot append to '" + path_of(name) + "': " + std::strerror(error));
+}
+
+std::string OutputDir::refuses(size_t bytes) {
+  const int fresh = open_directory(path_);
+  if (fresh < 0) return std::strerror(errno);
+  ::close(fd_);
+  fd_ = fresh;
+  // Not the frames' own names: a probe must never be taken for a frame.
+  const std::string probe = temporary_name(".osao-write-test");
+  int fd = ::openat(fd_, probe.c_str(), kCreate, 0600);
+  if (fd < 0 && errno == EEXIST) {
+    ::unlinkat(fd_, probe.c_str(), 0);
+    fd = ::openat(fd_, probe.c_str(), kCreate, 0600);
+  }
+  if (fd < 0) return std::strerror(errno);
+  static const std::vector<char> zeros(1 << 16);
+  int error = 0;
+  for (size_t done = 0; done < bytes && !error; done += zeros.size())
+    error = write_all(fd, zeros.data(), std::min(zeros.size(), bytes - done));
+  if (::close(fd) != 0 && !error) error = errno;
+  ::unlinkat(fd_, probe.c_str(), 0);
+  return error ? std::strerror(error) : "";
+}
+
+bool OutputDir::has(const std::string& name) const {
+  struct stat st {};
+  return ::fstatat(fd_, name.c_str(), &st, AT_SYMLINK_NOFOLLOW) == 0;
+}
+
+void OutputDir::remove(const std::string& name) const {
+  ::unlinkat(fd_, name.c_str(), 0);
+}
+
+void OutputDir::remove_stale_temporaries() const {
+  const int fd = ::dup(fd_);
+  DIR* dir = fd >= 0 ? ::fdopendir(fd) : nullptr;
+  if (!dir) {
+    if (fd >= 0) ::close(fd);
+    return;
+  }
+  std::vector<std::string> stale;
+  while (const dirent* e = ::readdir(dir)) {
+    const pid_t pid = temporary_pid(e->d_name);
+    // Only regular files of a process that is gone: a live run's temporaries stay.
+    if (pid > 0 && pid != getpid() && ::kill(pid, 0) != 0 && errno == ESRCH && e->d_type == DT_REG)
+      stale.push_back(e->d_name);
+  }
+  ::closedir(dir);
+  for (const auto& name : stale) ::unlinkat(fd_, name.c_str(), 0);
 }
 
 }  // namespace osao

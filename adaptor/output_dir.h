@@ -1,5 +1,6 @@
-// The output directory of a run as osao sees it: made and checked at initialize, probed while it
-// cannot take frames, and the manifest appended one whole line at a time.
+// An output directory as osao writes into it: opened once, and every file in it created
+// relative to that descriptor, never through a symbolic link planted in it (O_NOFOLLOW), with
+// temporaries that are always new files (O_EXCL). The one atomic writer of the library.
 #pragma once
 
 #include <cstddef>
@@ -8,17 +9,40 @@
 
 namespace osao {
 
-// Creates `dir` (and its parents) and checks that it takes a file; std::runtime_error says why
-// not.
-void prepare_output_directory(const std::filesystem::path& dir);
+class OutputDir {
+ public:
+  // Creates `dir` (and its parents), opens it and checks that it takes a file; removes the
+  // temporaries that a killed osao process left there. std::runtime_error says why not.
+  // `existing`: only opens a directory that is there (the message is the OS error alone).
+  enum Mode { prepare, existing };
+  explicit OutputDir(const std::filesystem::path& dir, Mode mode = prepare);
+  ~OutputDir();
+  OutputDir(const OutputDir&) = delete;
+  OutputDir& operator=(const OutputDir&) = delete;
 
-// Whether `dir` takes a file of `bytes` bytes now: writes one and removes it, which finds a full
-// disk or quota, a read-only or vanished directory alike. "" if it does, else why not.
-std::string output_refuses(const std::filesystem::path& dir, size_t bytes);
+  // Writes `size` bytes as the file `name` (no '/'): under a temporary name, every write
+  // checked, then renamed into place, so a reader never sees half a file. On failure nothing
+  // is left and std::runtime_error names the file and the OS error.
+  void write_atomically(const std::string& name, const void* bytes, size_t size) const;
+  // Appends `line` to `name` (created if missing) with one write; a short write is cut back, so
+  // no half line stays. Refuses a symbolic link. std::runtime_error names the file.
+  void append_line(const std::string& name, const std::string& line) const;
+  // Whether the directory takes a file of `bytes` bytes now: opens it again by its path (it may
+  // have vanished and come back), writes a probe file and removes it. "" if it does, else why.
+  std::string refuses(size_t bytes);
+  bool has(const std::string& name) const;
+  void remove(const std::string& name) const;
+  // The temporary name of `name` ("melt.0.png" -> ".melt.0.tmp1234.png").
+  static std::string temporary_name(const std::string& name);
 
-// Appends `line` to the file at `path` (created if missing) with one write. If that fails, the
-// file is cut back to its old length, so no half line stays, and std::runtime_error names the
-// file and the OS error.
-void append_line(const std::string& path, const std::string& line);
+  // `name` in this directory, for messages ("frames/melt.000000100.png").
+  std::string path_of(const std::string& name) const;
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  void remove_stale_temporaries() const;
+  std::filesystem::path path_;  // as given; "." for the current directory
+  int fd_ = -1;
+};
 
 }  // namespace osao

@@ -1,6 +1,5 @@
 #include "parallel.h"
 
-#include <chrono>
 #include <climits>
 #include <cmath>
 #include <cstring>
@@ -8,13 +7,11 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "clock.h"
+
 namespace osao {
 
 namespace {
-
-double ms_since(std::chrono::steady_clock::time_point t) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
-}
 
 // One pixel as it travels: depth first, so the operator can compare it; the ambient factor only
 // when that channel is written.
@@ -80,7 +77,7 @@ bool MpiCollectives::reduce_bounds(bool ok, Bounds& b, double radius[2], PackCou
 }
 
 bool MpiCollectives::reduce_volume(bool ok, std::vector<float>& density) {
-  auto t = std::chrono::steady_clock::now();
+  auto t = Clock::now();
   int failed = ok ? 0 : 1;
   MPI_Allreduce(MPI_IN_PLACE, &failed, 1, MPI_INT, MPI_MAX, comm_);
   if (failed) return false;
@@ -115,7 +112,7 @@ void MpiCollectives::composite(FrameImage& image, bool ambient) {
 template <typename F>
 void MpiCollectives::composite_as(FrameImage& image) {
   constexpr bool kAmbient = std::is_same_v<F, FragmentWithAmbient>;
-  auto t = std::chrono::steady_clock::now();
+  auto t = Clock::now();
   const size_t pixels = size_t(image.width) * image.height;
   const size_t per_rank = (pixels + size - 1) / size;  // the last piece is padded
   F* send = records<F>(send_, per_rank * size);

@@ -1,17 +1,11 @@
 #include "pipeline.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 
-namespace osao {
+#include "clock.h"
 
-namespace {
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
-}
-}  // namespace
+namespace osao {
 
 void radius_sample(const ParticleView& p, const Appearance& a, double max_radius, double out[2]) {
   auto type_radius = [&](int32_t t) {
@@ -116,7 +110,6 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
   const bool have_volume = ao && !global.empty();
   if (have_volume && cpu_volume && !splat_now) {
     guarded([&] {
-      injected("volume");
       volume_.grid = make_volume_grid(domain, mean_radius, s.volume_cells, s.splat);
       pack_spheres(particles, s.appearance, spheres_, &volume_, 1, &scratch_, box);
     });
@@ -130,7 +123,6 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
   } else if (have_volume) {
     VolumeGrid grid = make_volume_grid(domain, mean_radius, s.volume_cells, s.splat);
     guarded([&] {
-      injected("volume");
       renderer_.build_volume(spheres_.data(), spheres_.size(), grid);
       if (collectives) volume_.grid = grid, volume_.density = renderer_.read_volume();
     });
@@ -153,18 +145,11 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
   times_.gpu.volume = have_volume ? renderer_.times().volume : 0;
 }
 
-void FramePipeline::injected(const char* stage) const {
-  if (test_failure == stage)
-    throw std::runtime_error("OSAO_TEST_FAIL: a failure injected at the " + test_failure +
-                             " stage (tests only)");
-}
-
 const FrameImage& FramePipeline::draw(const ViewSettings& view) {
   Camera camera = make_camera(view, framing_, settings_.width, settings_.height);
   RenderStyle style = settings_.style;
   if (!have_volume_) style.ao = AoMode::off;
   if (parallel_) style.read_depth = true;  // compositing needs it
-  injected("draw");
   const FrameImage& image = renderer_.render(spheres_.data(), spheres_.size(), global_, camera,
                                              style, has_box_ ? &box_ : nullptr);
   const double volume_ms = times_.gpu.volume;

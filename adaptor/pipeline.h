@@ -61,17 +61,12 @@ class FramePipeline {
 
   const FrameTimes& times() const { return times_; }
 
-  // Tests only (OSAO_TEST_FAIL, read by osao_initialize): "volume" makes this rank fail just
-  // before the density-volume reduction, "draw" fail as a GL error in the draw would.
-  std::string test_failure;
   // What the last frame left out or drew grey, over all ranks with `collectives`.
   const PackCounts& counts() const { return counts_; }
   SphereRenderer& renderer() { return renderer_; }
   const DensityVolume& volume() const { return volume_; }
 
  private:
-  void injected(const char* stage) const;  // throws if test_failure names this stage
-
   Settings settings_;
   SphereRenderer renderer_;
   std::vector<Sphere> spheres_;

@@ -130,11 +130,6 @@ void set_types(std::vector<T>& table, std::pair<int, int> range, const T& value,
   for (int t = range.first; t <= range.second; ++t) table[t] = value;
 }
 
-bool is_setting_keyword(const std::string& word) {
-  const auto& k = setting_keywords();
-  return std::find(k.begin(), k.end(), word) != k.end();
-}
-
 // View names become part of file names: a letter, then letters, digits, '_' or '-'.
 bool valid_view_name(const std::string& name) {
   if (name.empty() || name.size() > 32 || !std::isalpha(static_cast<unsigned char>(name[0])))
@@ -382,6 +377,11 @@ const std::map<std::string, std::string>& aliases() {
 }
 
 }  // namespace
+
+bool is_setting_keyword(const std::string& word) {
+  const auto& k = setting_keywords();
+  return std::find(k.begin(), k.end(), word) != k.end();
+}
 
 const std::vector<std::string>& setting_keywords() {
   static const std::vector<std::string> k = [] {

@@ -72,6 +72,7 @@ void apply_settings(const std::vector<std::string>& words, Settings& settings);
 
 // Every keyword apply_settings knows.
 const std::vector<std::string>& setting_keywords();
+bool is_setting_keyword(const std::string& word);
 
 // The known word closest to `word` by edit distance, or "" if none is close.
 std::string nearest_word(const std::string& word, const std::vector<std::string>& known);

@@ -13,7 +13,7 @@
 
 #include "ao_reference.h"
 #include "ao_scenes.h"
-#include "image_io.h"
+#include "image_stream.h"
 #include "pipeline.h"
 
 namespace {

@@ -30,7 +30,7 @@
 
 #include "ao_scenes.h"
 #include "huge_pages.h"
-#include "image_io.h"
+#include "image_stream.h"
 #include "pipeline.h"
 #include "scenes.h"
 

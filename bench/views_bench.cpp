@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "image_io.h"
+#include "image_stream.h"
 #include "pipeline.h"
 #include "scenes.h"
 #include "timing.h"

@@ -2,11 +2,6 @@
 
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
-#include <fcntl.h>
-#include <unistd.h>
-
-#include <cerrno>
-#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
@@ -21,33 +16,6 @@ std::string extension_of(const std::string& path) {
   return ext;
 }
 
-// The file under a temporary name in the same directory, every write checked, then renamed into
-// place; on failure nothing is left.
-void write_file_atomically(const std::string& path, const void* bytes, size_t size) {
-  namespace fs = std::filesystem;
-  fs::path target(path);
-  fs::path temp = target.parent_path() / ("." + target.stem().string() + ".tmp" +
-                                          std::to_string(getpid()) + target.extension().string());
-  int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  auto fail = [&](int error) {
-    if (fd >= 0) ::close(fd);
-    ::unlink(temp.c_str());
-    throw std::runtime_error("cannot write '" + path + "': " + std::strerror(error));
-  };
-  if (fd < 0) fail(errno);
-  for (size_t done = 0; done < size;) {
-    ssize_t n = ::write(fd, static_cast<const char*>(bytes) + done, size - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) fail(n < 0 ? errno : ENOSPC);
-    done += size_t(n);
-  }
-  // Network file systems may report a full disk or quota only here.
-  int closed = ::close(fd);
-  fd = -1;
-  if (closed != 0) fail(errno);
-  if (std::rename(temp.c_str(), target.c_str()) != 0) fail(errno);
-}
-
 }  // namespace
 
 bool image_format_supported(const std::string& path) {
@@ -55,8 +23,8 @@ bool image_format_supported(const std::string& path) {
   return bool(out);
 }
 
-size_t write_image(const std::string& path, const FrameImage& image,
-                   const ImageWriteOptions& options) {
+const std::vector<unsigned char>& encode_image(const std::string& path, const FrameImage& image,
+                                               const ImageWriteOptions& options) {
   auto out = OIIO::ImageOutput::create(path);
   if (!out)
     throw std::runtime_error("cannot write '" + path + "': no image format for the extension '" +
@@ -125,8 +93,7 @@ size_t write_image(const std::string& path, const FrameImage& image,
   }
   if (!out->close()) throw std::runtime_error(oiio_error());
   out.reset();
-  write_file_atomically(path, encoded.data(), encoded.size());
-  return encoded.size();
+  return encoded;
 }
 
 }  // namespace osao

@@ -1,7 +1,8 @@
-// Image files through OpenImageIO, written atomically: a reader never sees half a frame.
+// Image files through OpenImageIO: a frame encoded in memory (the stream writes the bytes).
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "frame.h"
 #include "osao_export.h"
@@ -13,14 +14,14 @@ struct ImageWriteOptions {
   bool ambient_channel = false;  // EXR only: an AO channel with FrameImage::ambient
 };
 
-// Writes `image` to `path`; the format comes from the extension (png, jpg, tif, exr, ...).
-// Integer formats get 8-bit RGBA (RGB for JPEG), EXR gets half-free 32-bit float channels. The
-// file is written under a temporary name in the same directory and renamed into place; every write
-// is checked (a full disk, a quota, a vanished or read-only directory); on any failure the
-// temporary file is removed and std::runtime_error names the file and the OS error. Returns
-// the file's size in bytes.
-OSAO_EXPORT size_t write_image(const std::string& path, const FrameImage& image,
-                               const ImageWriteOptions& options = {});
+// `image` encoded in the format of `path`'s extension (png, jpg, tif, exr, ...), in memory: the
+// caller writes the bytes (adaptor/output_dir.h, atomically). Integer formats get 8-bit RGBA
+// (RGB for JPEG), EXR gets half-free 32-bit float channels. std::runtime_error names the file
+// if there is no such format or the encoder fails. The bytes stay valid until the next call on
+// this thread.
+OSAO_EXPORT const std::vector<unsigned char>& encode_image(const std::string& path,
+                                                           const FrameImage& image,
+                                                           const ImageWriteOptions& options = {});
 
 // True if OpenImageIO can write files with this name's extension.
 OSAO_EXPORT bool image_format_supported(const std::string& path);

@@ -1,19 +1,15 @@
 #include "sphere_renderer.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
 
+#include "clock.h"
+
 namespace osao {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
-}
 
 // A light direction in view space from `dump image`'s angles (theta up, phi around).
 glm::vec3 light_direction(double theta_deg, double phi_deg) {

@@ -10,8 +10,9 @@
 //          each per rank (summed over the ranks)
 //   subbox: slabs, but each rank passes its own slab as the box (a caller's mistake): every
 //           rank must get OSAO_ERROR_ARGUMENT, and none may hang
-//   fail-context, fail-volume, fail-draw: slabs, with rank 2 failing at that stage
-//           (OSAO_TEST_FAIL): under `on_error abort` every rank must get the error and rank 2's
+//   fail-context, fail-volume, fail-draw: slabs, with rank 2 failing at that stage (context:
+//           rank 2 hides its EGL drivers itself; volume, draw: a test double of the ranks
+//           fails there): under `on_error abort` every rank must get the error and rank 2's
 //           message, under `warn` every rank must go on and switch rendering off together
 //   vanish: rank 0's output directory vanishes after frame 0 and is back before frame 3:
 //           every rank skips frames 1 and 2 and no rank waits; frame 3 is written
@@ -22,7 +23,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -30,6 +33,7 @@
 #include "parallel.h"
 #include "particles.h"
 #include "pipeline.h"
+#include "run.h"
 
 namespace {
 
@@ -66,13 +70,51 @@ int owner(double x, int size, const std::string& mode) {
   return r;
 }
 
+const char* const kInjected = "a failure injected by the test";
+
+// The density-volume reduction on rank 2 fails as a GL error there would: it takes part in the
+// reduction, saying it failed, then throws.
+class FailingVolume : public osao::Collectives {
+ public:
+  explicit FailingVolume(osao::MpiCollectives& mpi) : mpi_(mpi) {}
+  bool reduce_bounds(bool ok, osao::Bounds& b, double r[2], osao::PackCounts& n,
+                     const osao::Box* box) override {
+    return mpi_.reduce_bounds(ok, b, r, n, box);
+  }
+  bool reduce_volume(bool ok, std::vector<float>& density) override {
+    if (mpi_.rank != 2) return mpi_.reduce_volume(ok, density);
+    mpi_.reduce_volume(false, density);
+    throw std::runtime_error(std::string(kInjected) + " at the volume stage");
+  }
+
+ private:
+  osao::MpiCollectives& mpi_;
+};
+
+// The ranks of MPI_COMM_WORLD, with rank 2 failing at `stage` (volume or draw).
+class FailingRanks : public osao::Ranks {
+ public:
+  explicit FailingRanks(const std::string& stage) : Ranks(MPI_COMM_WORLD), stage_(stage) {}
+  bool agree(const char* stage, bool ok, osao_status& status, std::string& why) override {
+    if (rank() == 2 && stage_ == stage)
+      ok = false, status = OSAO_ERROR_GL, why = std::string(kInjected) + " at the draw stage";
+    return Ranks::agree(stage, ok, status, why);
+  }
+  osao::Collectives* collectives() override {
+    return stage_ == "volume" ? &volume_ : Ranks::collectives();
+  }
+
+ private:
+  std::string stage_;
+  FailingVolume volume_{*mpi()};
+};
+
 }  // namespace
 
 // Rank 2 fails at `stage`; checks on every rank what each policy makes of it. Returns 1 if wrong.
 int check_injected_failure(const std::string& stage, const std::string& deck, osao_particles& p,
                            const osao_box& box, int rank) {
-  setenv("OSAO_TEST_FAIL", ("2:" + stage).c_str(), 1);
-  const std::string expected = stage == "context" ? "no EGL display" : "OSAO_TEST_FAIL";
+  const std::string expected = stage == "context" ? "no EGL display" : kInjected;
   int failed = 0;
   auto expect = [&](bool ok, const std::string& what, const char* message) {
     if (ok) return;
@@ -88,7 +130,14 @@ int check_injected_failure(const std::string& stage, const std::string& deck, os
   for (const char* policy : {"abort", "warn"}) {
     const std::string with_policy = deck + "on_error " + policy + " max_failures 2\n";
     osao_context* c = nullptr;
-    osao_status s = osao_initialize(nullptr, with_policy.c_str(), MPI_Comm_c2f(MPI_COMM_WORLD), &c);
+    // No EGL driver on rank 2: its own environment, set here (osao reads none of it).
+    const char* const egl = "__EGL_VENDOR_LIBRARY_FILENAMES";
+    if (stage == "context" && rank == 2) setenv(egl, "/nonexistent/no_egl_vendor.json", 1);
+    osao_status s =
+        stage == "context"
+            ? osao_initialize(nullptr, with_policy.c_str(), MPI_Comm_c2f(MPI_COMM_WORLD), &c)
+            : osao::initialize_with(std::make_unique<FailingRanks>(stage), nullptr,
+                                    with_policy.c_str(), &c);
     const bool abort = std::string(policy) == "abort";
     if (stage == "context") {
       if (abort) {

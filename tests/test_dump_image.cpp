@@ -9,7 +9,7 @@
 #include <random>
 
 #include "camera.h"
-#include "image_io.h"
+#include "image_stream.h"
 #include "particle_file.h"
 #include "particles.h"
 #include "test_util.h"

@@ -4,7 +4,7 @@
 
 #include <filesystem>
 
-#include "image_io.h"
+#include "image_stream.h"
 #include "test_util.h"
 
 namespace osao {

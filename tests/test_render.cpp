@@ -7,7 +7,7 @@
 #include <random>
 
 #include "camera.h"
-#include "image_io.h"
+#include "image_stream.h"
 #include "particles.h"
 #include "scenes.h"
 #include "test_util.h"

@@ -104,6 +104,31 @@ typedef void (*osao_error_callback)(osao_status status, const char* message, voi
 OSAO_API osao_status osao_set_error_callback(osao_context* context, osao_error_callback callback,
                                              void* user_data);
 
+/* Called on rank 0 with each progress line (the start, one per frame and view, the summary at
+ * osao_finalize), without the "osao: " prefix and the newline; also with `log none`, so that a
+ * host can print them its own way. The lines still go to the deck's `log`. */
+typedef void (*osao_log_callback)(const char* line, void* user_data);
+OSAO_API osao_status osao_set_log_callback(osao_context* context, osao_log_callback callback,
+                                           void* user_data);
+
+/* The value a setting has after the whole deck, as text: "output" (the file pattern with
+ * `format` applied, "none" for `output none`), "log", "color_by" (the quantity; "" if off).
+ * NULL for other keywords. Valid until osao_finalize. */
+OSAO_API const char* osao_setting(const osao_context* context, const char* keyword);
+
+/* What the last rendered step did (left as it was by OSAO_SKIPPED steps). */
+typedef struct osao_frame_report {
+  int64_t step;
+  osao_status status; /* OSAO_OK: written; else why the frame was dropped (also under `warn`) */
+  int dropped;        /* non-zero: the frame was not written */
+  size_t particles;   /* handed to osao_execute, over all ranks (rank 0) */
+  const char* file;   /* rank 0: the image file written ("" if none); valid until the next call */
+  long long frames;   /* frames written since osao_initialize */
+  long long failures; /* frames dropped since osao_initialize */
+  double seconds;     /* wall time spent in osao_execute on rendered steps */
+} osao_frame_report;
+OSAO_API osao_status osao_last_report(const osao_context* context, osao_frame_report* report);
+
 #ifdef __cplusplus
 }
 #endif

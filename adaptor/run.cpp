@@ -1,0 +1,407 @@
+#include "run.h"
+
+#include <climits>
+#include <cstdlib>
+#include <filesystem>
+#include <thread>
+
+#include "deck.h"
+#include "huge_pages.h"
+#include "threads.h"
+
+namespace osao {
+
+namespace fs = std::filesystem;
+
+// ---- the ranks ----------------------------------------------------------------------------
+
+Ranks::Ranks(MPI_Comm comm) : comm_(comm) {
+  if (comm == MPI_COMM_NULL) return;
+  int size = 1;
+  if (MPI_Comm_rank(comm, &rank_) != MPI_SUCCESS || MPI_Comm_size(comm, &size) != MPI_SUCCESS)
+    throw Failure{OSAO_ERROR_MPI, "the communicator passed to osao_initialize is not valid"};
+  if (size > 1) mpi_ = std::make_unique<MpiCollectives>(comm);
+}
+
+bool Ranks::agree(const char*, bool ok, osao_status& status, std::string& why) {
+  return mpi_ ? mpi_->agree(ok, status, why) : ok;
+}
+
+void Ranks::settle(const char* stage, osao_status status, std::string why, const std::string& at,
+                   bool rendered) {
+  if (!agree(stage, status == OSAO_OK, status, why))
+    throw Failure{status == OSAO_OK ? OSAO_ERROR_MPI : status, at + why, rendered};
+}
+
+unsigned long long Ranks::sum_on_root(unsigned long long value) {
+  if (mpi_)
+    MPI_Reduce(rank_ == 0 ? MPI_IN_PLACE : &value, &value, 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, 0,
+               comm_);
+  return value;
+}
+
+bool Ranks::broadcast(bool flag) {
+  int value = flag;
+  if (mpi_) MPI_Bcast(&value, 1, MPI_INT, 0, comm_);
+  return value != 0;
+}
+
+std::string Ranks::broadcast(std::string bytes) {
+  if (!mpi_) return bytes;
+  unsigned long long n = bytes.size();
+  MPI_Bcast(&n, 1, MPI_UNSIGNED_LONG_LONG, 0, comm_);
+  bytes.resize(n);
+  // In pieces that an int counts, however long the deck.
+  for (size_t at = 0; at < n; at += INT_MAX)
+    MPI_Bcast(bytes.data() + at, int(std::min<size_t>(n - at, INT_MAX)), MPI_CHAR, 0, comm_);
+  return bytes;
+}
+
+std::pair<int, int> Ranks::node_rank_and_size() {
+  return mpi_ ? osao::node_rank_and_size(comm_) : std::pair{0, 1};
+}
+
+// ---- the deck -----------------------------------------------------------------------------
+
+namespace {
+
+// Rank 0: the deck's tokens, with the tokens of each `deck FILE` line in its place.
+std::vector<Token> read_tokens(const char* deck_file, const char* deck_text) {
+  std::vector<Token> given =
+      deck_file ? read_deck(deck_file) : tokenize_deck(deck_text, "deck text");
+  std::vector<Token> tokens;
+  for (size_t i = 0; i < given.size(); ++i) {
+    const bool starts_setting = i == 0 || given[i - 1].text == "\n";
+    if (!starts_setting || given[i].text != "deck") {
+      tokens.push_back(given[i]);
+      continue;
+    }
+    if (deck_file || i + 1 >= given.size() || given[i + 1].text == "\n" ||
+        (i + 2 < given.size() && given[i + 2].text != "\n"))
+      throw DeckError("keyword 'deck' at " + given[i].where +
+                      (deck_file ? ": a deck file cannot read another; put its settings in this one"
+                                 : ": give one file name after it: deck FILE"));
+    for (Token& t : read_deck(given[++i].text)) tokens.push_back(std::move(t));
+    tokens.push_back({"\n", given[i].where});
+  }
+  return tokens;
+}
+
+}  // namespace
+
+std::vector<Token> deck_tokens_for_all(Ranks& ranks, const char* deck_file, const char* deck_text) {
+  std::string packed, why;
+  if (ranks.rank() == 0) {
+    try {
+      packed = pack_tokens(read_tokens(deck_file, deck_text));
+    } catch (const std::exception& e) {
+      why = e.what();
+    }
+  }
+  if (ranks.broadcast(!why.empty()))  // rank 0 could not read it
+    throw Failure{OSAO_ERROR_DECK, why.empty() ? "the deck could not be read" : why};
+  return unpack_tokens(ranks.broadcast(packed));
+}
+
+// ---- initialize ---------------------------------------------------------------------------
+
+Run::Run(std::unique_ptr<Ranks> ranks) : ranks_(std::move(ranks)) {}
+
+Run::~Run() {
+  if (own_log_ && log_) std::fclose(log_);
+}
+
+osao_status Run::initialize(const char* deck_file, const char* deck_text, bool have_place) {
+  try {
+    start(deck_file, deck_text, have_place);
+    return OSAO_OK;
+  } catch (const Failure& f) {
+    // Without a GL context the simulation may still run on, if the deck allows it.
+    if (f.status == OSAO_ERROR_GL && settings_.on_error == ErrorPolicy::warn) {
+      enabled_ = false;
+      report(f.status, f.message + " -- the simulation goes on without images (on_error warn)");
+      return OSAO_OK;
+    }
+    last_error_ = f.message;
+    if (ranks_->rank() == 0) std::fprintf(stderr, "osao: %s\n", f.message.c_str());
+    return f.status;
+  } catch (const std::exception& e) {
+    last_error_ = std::string("internal error: ") + e.what();
+    return OSAO_ERROR_INTERNAL;
+  }
+}
+
+void Run::start(const char* deck_file, const char* deck_text, bool have_place) {
+  // An argument error on one rank joins the agreement: no rank waits in the broadcast.
+  const bool one_deck = (deck_file != nullptr) != (deck_text != nullptr);
+  ranks_->settle("arguments", one_deck && have_place ? OSAO_OK : OSAO_ERROR_ARGUMENT,
+                 "osao_initialize: give a deck file or deck text (exactly one), and a place for "
+                 "the context");
+  std::vector<Token> tokens = deck_tokens_for_all(*ranks_, deck_file, deck_text);
+  try {
+    apply_settings(tokens, settings_);
+  } catch (const std::exception& e) {
+    throw Failure{OSAO_ERROR_DECK, e.what()};
+  }
+  Settings& s = settings_;
+  if (s.output.empty() && s.write_images) s.output = "frames/osao.*.png";
+  pattern_ = output_pattern(s);
+  output_ = s.write_images ? pattern_ : "none";
+  views_ = frame_views(s);
+  for (size_t k = 0; k < views_.size(); ++k)
+    if (views_[k].name == s.movie_view) movie_view_ = k;
+  if (s.log == "screen") log_ = stdout;
+  open_outputs();
+  make_pipeline();
+  if (ranks_->rank() != 0) return;
+  const auto& ctx = pipeline_->renderer().context();
+  std::string to = s.write_images ? pattern_ : "";
+  if (views_.size() > 1) to += " (" + std::to_string(views_.size()) + " views)";
+  if (!s.movie.empty()) to += std::string(s.write_images ? " and " : "") + "the movie " + s.movie;
+  log_line("rendering every " + std::to_string(s.every) + " steps to " + to + " (" +
+           ctx.renderer() + ", " + ctx.platform() + ")");
+  if (ctx.renderer().find("llvmpipe") != std::string::npos && !huge_pages_for_malloc())
+    log_line(
+        "hint: on llvmpipe frames draw 2-3x faster with transparent huge pages for malloc'd "
+        "memory: export GLIBC_TUNABLES=glibc.malloc.hugetlb=1 before the run");
+}
+
+// Rank 0: the log file, the output directory, the manifest, the page and the movie; found out
+// now, not at the first frame.
+void Run::open_outputs() {
+  osao_status io = OSAO_OK;
+  std::string why;
+  if (ranks_->rank() == 0) {
+    try {
+      const std::string& log = settings_.log;
+      if (log != "none" && log != "screen") {
+        log_ = std::fopen(log.c_str(), "a");
+        if (!log_) throw std::runtime_error("cannot open the log file '" + log + "'");
+        own_log_ = true;
+      }
+      stream_ = std::make_unique<ImageStream>(settings_, pattern_);
+    } catch (const std::exception& e) {
+      io = OSAO_ERROR_IO, why = e.what();
+    }
+  }
+  ranks_->settle("outputs", io, why);
+}
+
+void Run::make_pipeline() {
+  // Ranks on one node share its cores: osao's loops and llvmpipe's rasterizer threads take
+  // their share (LP_NUM_THREADS only if the user has not set it).
+  auto [node_rank, node_size] = ranks_->node_rank_and_size();
+  if (ranks_->mpi()) {
+    int share = std::max(1, int(std::thread::hardware_concurrency()) / std::max(1, node_size));
+    set_thread_budget(share);
+    setenv("LP_NUM_THREADS", std::to_string(share).c_str(), 0);
+  }
+  osao_status status = OSAO_OK;
+  std::string why;
+  try {
+    // One GPU per rank of a node (EGL device: local rank mod device count).
+    pipeline_ = std::make_unique<FramePipeline>(settings_, node_rank);
+  } catch (const std::exception& e) {
+    status = OSAO_ERROR_GL, why = e.what();
+  }
+  ranks_->settle("context", status, why);
+}
+
+const std::string* Run::setting(const std::string& keyword) const {
+  if (keyword == "output") return &output_;
+  if (keyword == "log") return &settings_.log;
+  if (keyword == "color_by") return &settings_.color_by;
+  return nullptr;
+}
+
+// ---- frames -------------------------------------------------------------------------------
+
+osao_status Run::execute(long long step, double time, const ParticleView& particles, const Box* box,
+                         const Failure& argument) {
+  if (!due(step)) return OSAO_SKIPPED;
+  const auto t0 = Clock::now();
+  osao_status status = OSAO_OK;
+  bool rendered = true;
+  report_ = FrameReport{step};
+  try {
+    const std::string at = "step " + std::to_string(step) + ": ";
+    Failure given = argument;
+    if (given.status == OSAO_OK && settings_.appearance.color_by_scalar && !particles.scalar &&
+        particles.count > 0)
+      given = {OSAO_ERROR_ARGUMENT, "the deck says `color_by " + settings_.color_by +
+                                        "` but osao_particles.scalar is NULL"};
+    ranks_->settle("arguments", given.status, given.message, at);
+    render_frame(step, time, particles, box);
+    ++frames_;
+    consecutive_failures_ = 0;
+  } catch (const Failure& f) {
+    status = f.status, rendered = f.rendered;
+    report(f.status, f.message);
+  } catch (const std::exception& e) {
+    status = OSAO_ERROR_INTERNAL;
+    report(status, std::string("internal error: ") + e.what());
+  }
+  seconds_inside_ += seconds_since(t0);
+  report_.status = status;
+  report_.dropped = status != OSAO_OK;
+  if (status == OSAO_OK) return OSAO_OK;
+  ++failures_;
+  if (settings_.on_error == ErrorPolicy::abort) return status;
+  // warn: the frame is skipped and the simulation goes on; a run of failures switches off.
+  // Frames skipped unrendered while the output is blocked cost nothing and do not count.
+  if (rendered && ++consecutive_failures_ >= settings_.max_failures) {
+    enabled_ = false;
+    report(status, "rendering switched off after " + std::to_string(consecutive_failures_) +
+                       " failed frames in a row (max_failures); the simulation goes on");
+  }
+  return OSAO_OK;
+}
+
+// One rendered frame: for each view a picture, a file, a manifest line and a progress line.
+// Under MPI every stage ends in an agreement; all ranks throw the failing rank's Failure.
+void Run::render_frame(long long step, double time, const ParticleView& particles, const Box* box) {
+  const std::string at = "step " + std::to_string(step) + ": ";
+  if (output_blocked_) resume_output(at);
+  FrameFacts facts;
+  facts.step = step, facts.time = time;
+  facts.particles = ranks_->sum_on_root(particles.count);
+  report_.particles = facts.particles;
+  osao_status status = OSAO_OK;
+  std::string why;
+  bool prepared = false;
+  try {
+    pipeline_->prepare(particles, box, ranks_->collectives());
+    prepared = true;
+  } catch (const OtherRankFailed&) {
+    // the failing rank brings the message to the agreement
+  } catch (const std::invalid_argument& e) {
+    status = OSAO_ERROR_ARGUMENT, why = e.what();
+  } catch (const std::exception& e) {
+    status = OSAO_ERROR_GL, why = e.what();
+  }
+  if (!prepared && status == OSAO_OK) {
+    // Another rank failed inside the pipeline: agree on its message.
+    ranks_->settle("prepare", OSAO_OK, "", at);
+    throw Failure{OSAO_ERROR_MPI, at};
+  }
+  ranks_->settle("prepare", status, why, at);
+  // Every rank holds the global counts: each calls its callback, rank 0 writes the line.
+  facts.counts = pipeline_->counts();
+  const std::string left_out = left_out_message(facts.counts, !unknown_types_said_);
+  unknown_types_said_ |= facts.counts.unknown_type > 0;
+  if (!left_out.empty()) say(OSAO_OK, at + left_out);
+  // The volume does not depend on the camera: it is paid once, in the first view's line.
+  facts.volume_ms = pipeline_->times().pack + pipeline_->times().gpu.volume;
+  for (size_t k = 0; k < views_.size(); ++k, facts.volume_ms = 0) draw_view(k, facts, at);
+}
+
+// While the output directory cannot take a frame, a cheap probe stands in for the costly
+// rendering; frames resume as soon as it succeeds (space freed, directory back or writable).
+void Run::resume_output(const std::string& at) {
+  std::string why = ranks_->rank() == 0 ? stream_->probe() : "";
+  ranks_->settle("probe", why.empty() ? OSAO_OK : OSAO_ERROR_IO, why, at, /*rendered=*/false);
+  output_blocked_ = false;
+  if (ranks_->rank() == 0)
+    log_line(at + "the output directory takes frames again; rendering resumes");
+}
+
+void Run::draw_view(size_t k, const FrameFacts& base, const std::string& at) {
+  const NamedView& camera = views_[k];
+  osao_status status = OSAO_OK;
+  std::string why;
+  FrameImage* image = nullptr;
+  try {
+    // The pipeline's image is reused view to view; compositing overwrites it on rank 0.
+    image = const_cast<FrameImage*>(&pipeline_->draw(camera.view));
+  } catch (const std::exception& e) {
+    status = OSAO_ERROR_GL, why = e.what();
+  }
+  ranks_->settle("draw", status, why, at);
+  const StageTimes& t = pipeline_->times().gpu;
+  FrameFacts facts = base;
+  facts.view = camera.name;
+  facts.draw_ms = t.cull + t.upload + t.draw + t.read_back;
+  if (MpiCollectives* mpi = ranks_->mpi()) {
+    mpi->composite(*image, settings_.ambient_channel);
+    facts.composite_ms = mpi->composite_ms;
+  }
+  Written written;
+  bool blocked = false;  // the image file or its manifest line could not be written
+  if (ranks_->rank() == 0) {
+    try {
+      written = stream_->add(*image, facts, k == movie_view_);
+    } catch (const OutputBlocked& e) {
+      status = OSAO_ERROR_IO, why = e.what(), blocked = true;
+    } catch (const std::exception& e) {
+      status = OSAO_ERROR_IO, why = e.what();
+    }
+  }
+  try {
+    ranks_->settle("write", status, why, at);
+  } catch (Failure& f) {
+    // Every rank is here: an image that rank 0 could not write blocks the output on all of
+    // them (one broadcast, on the failure path only).
+    if (ranks_->broadcast(blocked)) {
+      output_blocked_ = true;
+      f.message +=
+          "; the frame is skipped, and so are the next ones, without rendering, until the "
+          "output directory takes a frame again";
+    }
+    throw;
+  }
+  if (!written.warning.empty()) report(OSAO_ERROR_IO, at + written.warning);
+  if (!written.file.empty()) report_.file = last_frame_ = written.file;
+  if (ranks_->rank() != 0 || (!log_ && !line_sink_)) return;
+  char line[160];
+  std::snprintf(line, sizeof line,
+                "step %lld: %zu particles, ms volume %.1f draw %.1f composite %.1f write %.1f -> ",
+                base.step, facts.particles, facts.volume_ms, facts.draw_ms, facts.composite_ms,
+                written.write_ms);
+  log_line(line + (settings_.write_images ? written.file : settings_.movie));
+}
+
+osao_status Run::finish() {
+  osao_status status = OSAO_OK;
+  const std::string movie = stream_ ? stream_->finish() : "";
+  if (!movie.empty()) {
+    status = OSAO_ERROR_IO;
+    report(status, movie);
+  }
+  if (ranks_->rank() == 0) {
+    const double wall = seconds_since(started_);
+    char line[200];
+    std::snprintf(line, sizeof line,
+                  "%lld frames written, %lld failed; %.2f s in osao, %.1f %% of %.1f s since "
+                  "osao_initialize",
+                  frames_, failures_, seconds_inside_,
+                  wall > 0 ? 100 * seconds_inside_ / wall : 0.0, wall);
+    log_line(line);
+  }
+  return status;
+}
+
+// ---- messages -----------------------------------------------------------------------------
+
+void Run::report(osao_status status, const std::string& message) {
+  last_error_ = message;
+  say(status, message);
+}
+
+// The callback with `status`, and one line in the log on rank 0; warnings about a frame that
+// was written all the same come with OSAO_OK and leave last_error alone.
+void Run::say(osao_status status, const std::string& message) {
+  if (error_sink_) error_sink_(status, message.c_str(), error_user_);
+  if (ranks_->rank() != 0) return;
+  FILE* out = log_ ? log_ : stderr;
+  std::fprintf(out, "osao: %s\n", message.c_str());
+  std::fflush(out);
+}
+
+void Run::log_line(const std::string& line) {
+  if (line_sink_) line_sink_(line.c_str(), line_user_);
+  if (!log_) return;
+  std::fprintf(log_, "osao: %s\n", line.c_str());
+  std::fflush(log_);
+}
+
+}  // namespace osao

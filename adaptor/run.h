@@ -1,0 +1,150 @@
+// One run of the C API: the deck read on rank 0 and agreed by every rank, the frame pipeline,
+// the image stream (rank 0), the error policy and the counters. Drives each frame: agree on
+// the arguments, prepare, draw each view, composite, hand the picture to the stream. The C
+// functions of api.cpp are its only callers.
+#pragma once
+
+#include <mpi.h>
+
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "clock.h"
+#include "image_stream.h"
+#include "osao/osao.h"
+#include "parallel.h"
+#include "pipeline.h"
+#include "settings.h"
+
+namespace osao {
+
+// An error with the status it maps to at the C boundary.
+struct Failure {
+  osao_status status;
+  std::string message;
+  bool rendered = true;  // false: skipped before rendering (counts not toward max_failures)
+};
+
+// "Did every rank succeed": each stage ends in one settle() on every rank, so a rank that fails
+// never leaves the others waiting in a collective. Without MPI (or on one rank) no MPI call is
+// made. Tests derive from it to make one rank fail at one stage.
+class Ranks {
+ public:
+  // `comm`: MPI_COMM_NULL without MPI. Throws Failure for a communicator that is not valid.
+  explicit Ranks(MPI_Comm comm = MPI_COMM_NULL);
+  virtual ~Ranks() = default;
+
+  // Returns if every rank's `status` for `stage` is OSAO_OK; else throws, on every rank, the
+  // Failure of the lowest failing rank (its status, and `at` before its message).
+  void settle(const char* stage, osao_status status, std::string why, const std::string& at = "",
+              bool rendered = true);
+  // settle's agreement: false, with the lowest failing rank's status and message, if one failed.
+  virtual bool agree(const char* stage, bool ok, osao_status& status, std::string& why);
+  // What the frame pipeline reduces through; null for one rank.
+  virtual Collectives* collectives() { return mpi_.get(); }
+
+  int rank() const { return rank_; }
+  MpiCollectives* mpi() { return mpi_.get(); }
+  unsigned long long sum_on_root(unsigned long long value);
+  bool broadcast(bool flag);                 // rank 0's flag, on every rank
+  std::string broadcast(std::string bytes);  // rank 0's bytes, on every rank
+  std::pair<int, int> node_rank_and_size();  // this rank among the ranks of its node
+
+ private:
+  MPI_Comm comm_ = MPI_COMM_NULL;
+  int rank_ = 0;
+  std::unique_ptr<MpiCollectives> mpi_;  // more than one rank
+};
+
+// What the last rendered step did (osao_last_report).
+struct FrameReport {
+  long long step = 0;
+  osao_status status = OSAO_OK;
+  bool dropped = false;
+  size_t particles = 0;
+  std::string file;
+};
+
+using ErrorSink = void (*)(osao_status, const char*, void*);
+using LineSink = void (*)(const char*, void*);
+
+class Run {
+ public:
+  explicit Run(std::unique_ptr<Ranks> ranks);
+  ~Run();
+
+  // Reads the deck (a file, or else text: exactly one; `have_place`: the caller gave a place
+  // for the context), checks every setting, makes the output
+  // directory, the movie and the GL context; collective. Returns the status osao_initialize
+  // returns: without a GL context under `on_error warn`, OSAO_OK with rendering off.
+  osao_status initialize(const char* deck_file, const char* deck_text, bool have_place);
+  // Whether `step` is rendered: the schedule and rendering being on.
+  bool due(long long step) const { return enabled_ && step % settings_.every == 0; }
+  // One step: OSAO_SKIPPED if not rendered, else the frame under the error policy. `argument`
+  // is this rank's verdict on the caller's arrays (every rank agrees on it first).
+  osao_status execute(long long step, double time, const ParticleView& particles, const Box* box,
+                      const Failure& argument);
+  // Ends the movie and writes the summary; OSAO_ERROR_IO if the movie failed.
+  osao_status finish();
+
+  void on_error(ErrorSink sink, void* user) { error_sink_ = sink, error_user_ = user; }
+  void on_line(LineSink sink, void* user) { line_sink_ = sink, line_user_ = user; }
+  const std::string& last_error() const { return last_error_; }
+  const FrameReport& report() const { return report_; }
+  const std::string& last_frame() const { return last_frame_; }  // rank 0
+  long long frames() const { return frames_; }
+  long long failures() const { return failures_; }
+  double seconds_inside() const { return seconds_inside_; }
+  // The settings osao_setting tells: output, log, color_by; null for other keywords.
+  const std::string* setting(const std::string& keyword) const;
+
+ private:
+  void start(const char* deck_file, const char* deck_text, bool have_place);
+  void open_outputs();
+  void make_pipeline();
+  void render_frame(long long step, double time, const ParticleView& particles, const Box* box);
+  void resume_output(const std::string& at);
+  void draw_view(size_t k, const FrameFacts& base, const std::string& at);
+  void report(osao_status status, const std::string& message);
+  void say(osao_status status, const std::string& message);
+  void log_line(const std::string& line);
+
+  std::unique_ptr<Ranks> ranks_;
+  Settings settings_;
+  std::string pattern_, output_;  // the pattern with `format`; output_: "none" without one
+  std::vector<NamedView> views_;  // the cameras of each frame
+  size_t movie_view_ = 0;         // which of views_ the movie shows
+  std::unique_ptr<FramePipeline> pipeline_;
+  std::unique_ptr<ImageStream> stream_;  // rank 0
+  FILE* log_ = nullptr;                  // progress lines; null for `log none`
+  bool own_log_ = false;
+
+  bool enabled_ = true;          // false once rendering has switched itself off
+  bool output_blocked_ = false;  // every rank: frames skipped unrendered until the probe passes
+  bool unknown_types_said_ = false;
+  int consecutive_failures_ = 0;
+  long long frames_ = 0, failures_ = 0;
+  double seconds_inside_ = 0;
+  Clock::time_point started_ = Clock::now();
+  FrameReport report_;
+  std::string last_frame_;
+
+  std::string last_error_;
+  ErrorSink error_sink_ = nullptr;
+  void* error_user_ = nullptr;
+  LineSink line_sink_ = nullptr;
+  void* line_user_ = nullptr;
+};
+
+// The tokens of a deck on every rank: rank 0 reads it (a file, or text named `deck text`) and
+// reads the files its `deck FILE` lines name in their place, expanding ${NAME} from its own
+// environment, which other nodes may not share; every rank then parses the very same words.
+std::vector<Token> deck_tokens_for_all(Ranks& ranks, const char* deck_file, const char* deck_text);
+
+// osao_initialize with the given ranks: where tests put a double that fails (api.cpp).
+osao_status initialize_with(std::unique_ptr<Ranks> ranks, const char* deck_file,
+                            const char* deck_text, osao_context** context);
+
+}  // namespace osao
