@@ -17,23 +17,22 @@ target_compile_definitions(osao_adaptor PUBLIC OMPI_SKIP_MPICXX MPICH_SKIP_MPICX
 add_library(osao SHARED $<TARGET_OBJECTS:osao_render> $<TARGET_OBJECTS:osao_adaptor>)
 add_library(osao::osao ALIAS osao)
 generate_export_header(osao EXPORT_FILE_NAME ${PROJECT_BINARY_DIR}/include/osao_export.h)
+# GL, GLM and the renderer's headers stay inside: a simulation sees osao.h (and osao.hpp).
 target_link_libraries(osao
-  PUBLIC glm::glm OpenGL::OpenGL
-  PRIVATE OpenMP::OpenMP_CXX OpenGL::EGL OpenImageIO::OpenImageIO MPI::MPI_C)
-target_include_directories(osao PUBLIC
-  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/render>
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  PRIVATE glm::glm OpenGL::OpenGL OpenMP::OpenMP_CXX OpenGL::EGL OpenImageIO::OpenImageIO
+    MPI::MPI_C)
+target_include_directories(osao
+  PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/render>
+    $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>)
 set_target_properties(osao PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 install(TARGETS osao EXPORT osaoTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(DIRECTORY include/osao DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-set(OSAO_RENDER_HEADERS scene.h frame.h camera.h egl_context.h gl.h sphere_renderer.h image_io.h
-  palette.h particles.h occlusion.h density_volume.h threads.h)
-list(TRANSFORM OSAO_RENDER_HEADERS PREPEND ${PROJECT_SOURCE_DIR}/render/)
-install(FILES ${OSAO_RENDER_HEADERS} ${PROJECT_BINARY_DIR}/include/osao_export.h
+install(FILES include/osao/osao.h include/osao/osao.hpp
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/osao)
 
 add_executable(osao-render osao_render.cpp)

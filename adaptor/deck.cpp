@@ -14,114 +14,161 @@ bool is_name_char(char c) {
   return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_';
 }
 
+// One pass over deck text; each method takes one kind of thing at text_[i_].
+class Tokenizer {
+ public:
+  Tokenizer(const std::string& text, const std::string& source) : text_(text), source_(source) {}
+  std::vector<Token> run();
+
+ private:
+  std::string where(int line, int column) const {
+    if (line_base_ < 0) return source_;  // `#line 0`: the source has no lines
+    return source_ + ":" + std::to_string(line + line_base_) + ":" + std::to_string(column);
+  }
+  [[noreturn]] void fail(const std::string& what) const {
+    throw DeckError(where(line_, column_) + ": " + what);
+  }
+  void finish();
+  void quoted(char c);
+  void comment();
+  void continuation();
+  void expand();
+  void end_of_line();
+
+  const std::string& text_;
+  std::string source_;
+  std::vector<Token> tokens_;
+  size_t i_ = 0;
+  int line_ = 1, column_ = 1;
+  int line_base_ = 0;  // added to line_ in positions (`#line`); -1: none
+  std::string current_;
+  size_t expanded_ = 0;  // bytes added by ${} so far: bounded like the deck itself
+  int token_line_ = 0, token_column_ = 0;
+  bool in_token_ = false, quoted_ = false;
+};
+
+void Tokenizer::finish() {
+  if (current_.size() > kMaxWordBytes)
+    throw DeckError(where(token_line_, token_column_) + ": a word of " +
+                    std::to_string(current_.size()) + " bytes; values and file names are at most " +
+                    std::to_string(kMaxWordBytes) + " bytes");
+  if (in_token_) tokens_.push_back({current_, where(token_line_, token_column_)});
+  current_.clear();
+  in_token_ = false;
+}
+
+void Tokenizer::quoted(char c) {
+  if (c == '"') {
+    quoted_ = false;
+  } else if (c == '\n') {
+    throw DeckError(where(token_line_, token_column_) + ": a quote that is not closed on its line");
+  } else {
+    current_ += c;
+  }
+  ++i_, ++column_;
+}
+
+// A comment runs to the end of the line. `#line N "NAME"` at the start of a line (as C has it)
+// says that the next line is line N of NAME, for messages; N = 0: NAME has no lines (a host's
+// own words, such as "the fix line").
+void Tokenizer::comment() {
+  const size_t start = i_;
+  while (i_ < text_.size() && text_[i_] != '\n') ++i_, ++column_;
+  if (column_ - int(i_ - start) != 1 || text_.compare(start, 6, "#line ") != 0 ||
+      !std::isdigit(static_cast<unsigned char>(text_[std::min(start + 6, i_ - 1)])))
+    return;  // a plain comment
+  const std::string directive = text_.substr(start + 6, i_ - start - 6);
+  const size_t open = directive.find('"'), close = directive.rfind('"');
+  char* end = nullptr;
+  const long n = std::strtol(directive.c_str(), &end, 10);
+  if (open == std::string::npos || close == open || end != directive.c_str() + open - 1 || n < 0 ||
+      n > (1L << 30))
+    fail("'#line' needs a line number and a quoted name: #line 1 \"run.deck\"");
+  source_ = directive.substr(open + 1, close - open - 1);
+  line_base_ = n == 0 ? -1 : int(n) - (line_ + 1);
+}
+
+// `&` continues a line: only blanks (or a comment) may follow it.
+void Tokenizer::continuation() {
+  size_t j = i_ + 1;
+  while (j < text_.size() && (text_[j] == ' ' || text_[j] == '\t' || text_[j] == '\r')) ++j;
+  if (j < text_.size() && text_[j] == '#')
+    while (j < text_.size() && text_[j] != '\n') ++j;
+  if (j < text_.size() && text_[j] != '\n')
+    fail("'&' continues a line only at its end; put it last on the line");
+  if (j >= text_.size()) fail("the deck ends after '&', which continues a line");
+  finish();
+  i_ = j + 1, ++line_, column_ = 1;
+}
+
+// ${NAME}: the value is taken literally, with no further ${} inside it (no nesting or loops).
+void Tokenizer::expand() {
+  size_t j = i_ + 2;
+  while (j < text_.size() && is_name_char(text_[j])) ++j;
+  if (j >= text_.size() || text_[j] != '}' || j == i_ + 2)
+    fail("'${' must be followed by a variable name and '}', like ${HOME}");
+  const std::string name = text_.substr(i_ + 2, j - i_ - 2);
+  const char* value = std::getenv(name.c_str());
+  if (!value)
+    fail("environment variable " + name + " is not set; export it or write the value itself");
+  current_ += value;
+  expanded_ += std::strlen(value);
+  if (expanded_ > kMaxDeckBytes)
+    fail("${} values add up to more than " + std::to_string(kMaxDeckBytes) + " bytes");
+  column_ += int(j + 1 - i_);
+  i_ = j + 1;
+}
+
+void Tokenizer::end_of_line() {
+  finish();
+  tokens_.push_back({"\n", where(line_, column_)});  // ends a setting
+  ++i_, ++line_, column_ = 1;
+}
+
+std::vector<Token> Tokenizer::run() {
+  // A byte-order mark, as some editors write at the start: not part of the first keyword.
+  if (text_.compare(0, 3, "\xEF\xBB\xBF") == 0) i_ = 3;
+  while (i_ < text_.size()) {
+    const char c = text_[i_];
+    if (c == '\0' || (static_cast<unsigned char>(c) < 32 && c != '\n' && c != '\t' && c != '\r'))
+      fail("a control character (byte " + std::to_string(static_cast<unsigned char>(c)) +
+           ") in the deck; is this a text file?");
+    if (quoted_ && c != '$') {  // ${NAME} is replaced inside quotes too
+      quoted(c);
+    } else if (c == '#') {
+      comment();
+    } else if (c == '&') {
+      continuation();
+    } else if (c == '\n') {
+      end_of_line();
+    } else if (c == ' ' || c == '\t' || c == '\r') {
+      finish();
+      ++i_, ++column_;
+    } else {
+      if (!in_token_) in_token_ = true, token_line_ = line_, token_column_ = column_;
+      if (c == '"') {
+        quoted_ = true;
+        ++i_, ++column_;
+      } else if (c == '$' && i_ + 1 < text_.size() && text_[i_ + 1] == '{') {
+        expand();
+      } else {
+        current_ += c;
+        ++i_, ++column_;
+      }
+    }
+  }
+  if (quoted_) throw DeckError(where(token_line_, token_column_) + ": a quote that is not closed");
+  finish();
+  return std::move(tokens_);
+}
+
 }  // namespace
 
 std::vector<Token> tokenize_deck(const std::string& text, const std::string& source) {
   if (text.size() > kMaxDeckBytes)
     throw DeckError(source + ": the deck is " + std::to_string(text.size()) + " bytes; at most " +
                     std::to_string(kMaxDeckBytes) + " are accepted");
-  std::vector<Token> tokens;
-  int line = 1, column = 1;
-  size_t i = 0;
-  auto where = [&](int l, int c) {
-    return source + ":" + std::to_string(l) + ":" + std::to_string(c);
-  };
-  std::string current;
-  size_t expanded = 0;  // bytes added by ${} so far: bounded like the deck itself
-  int token_line = 0, token_column = 0;
-  bool in_token = false, quoted = false;
-  // A byte-order mark, as some editors write at the start: not part of the first keyword.
-  if (text.compare(0, 3, "\xEF\xBB\xBF") == 0) i = 3;
-  auto finish = [&]() {
-    if (current.size() > kMaxWordBytes)
-      throw DeckError(
-          where(token_line, token_column) + ": a word of " + std::to_string(current.size()) +
-          " bytes; values and file names are at most " + std::to_string(kMaxWordBytes) + " bytes");
-    if (in_token) tokens.push_back({current, where(token_line, token_column)});
-    current.clear();
-    in_token = false;
-  };
-  while (i < text.size()) {
-    char c = text[i];
-    if (c == '\0' || (static_cast<unsigned char>(c) < 32 && c != '\n' && c != '\t' && c != '\r'))
-      throw DeckError(where(line, column) + ": a control character (byte " +
-                      std::to_string(static_cast<unsigned char>(c)) +
-                      ") in the deck; is this a text file?");
-    if (quoted && c != '$') {  // ${NAME} is replaced inside quotes too
-      if (c == '"') {
-        quoted = false;
-      } else if (c == '\n') {
-        throw DeckError(where(token_line, token_column) +
-                        ": a quote that is not closed on its line");
-      } else {
-        current += c;
-      }
-      ++i, ++column;
-      continue;
-    }
-    if (c == '#') {  // a comment runs to the end of the line
-      while (i < text.size() && text[i] != '\n') ++i, ++column;
-      continue;
-    }
-    if (c == '&') {
-      // A continuation: only blanks (or a comment) may follow on the line.
-      size_t j = i + 1;
-      while (j < text.size() && (text[j] == ' ' || text[j] == '\t' || text[j] == '\r')) ++j;
-      if (j < text.size() && text[j] == '#')
-        while (j < text.size() && text[j] != '\n') ++j;
-      if (j < text.size() && text[j] != '\n')
-        throw DeckError(where(line, column) +
-                        ": '&' continues a line only at its end; put it last on the line");
-      if (j >= text.size())
-        throw DeckError(where(line, column) + ": the deck ends after '&', which continues a line");
-      finish();
-      i = j + 1, ++line, column = 1;
-      continue;
-    }
-    if (c == '\n') {
-      finish();
-      tokens.push_back({"\n", where(line, column)});  // ends a setting
-      ++i, ++line, column = 1;
-      continue;
-    }
-    if (c == ' ' || c == '\t' || c == '\r') {
-      finish();
-      ++i, ++column;
-      continue;
-    }
-    if (!in_token) in_token = true, token_line = line, token_column = column;
-    if (c == '"') {
-      quoted = true;
-      ++i, ++column;
-      continue;
-    }
-    if (c == '$' && i + 1 < text.size() && text[i + 1] == '{') {
-      size_t j = i + 2;
-      while (j < text.size() && is_name_char(text[j])) ++j;
-      if (j >= text.size() || text[j] != '}' || j == i + 2)
-        throw DeckError(where(line, column) +
-                        ": '${' must be followed by a variable name and '}', like ${HOME}");
-      std::string name = text.substr(i + 2, j - i - 2);
-      const char* value = std::getenv(name.c_str());
-      if (!value)
-        throw DeckError(where(line, column) + ": environment variable " + name +
-                        " is not set; export it or write the value itself");
-      // The value is taken literally: no further ${} inside it, so no nesting or loops.
-      current += value;
-      expanded += std::strlen(value);
-      if (expanded > kMaxDeckBytes)
-        throw DeckError(where(line, column) + ": ${} values add up to more than " +
-                        std::to_string(kMaxDeckBytes) + " bytes");
-      column += int(j + 1 - i);
-      i = j + 1;
-      continue;
-    }
-    current += c;
-    ++i, ++column;
-  }
-  if (quoted) throw DeckError(where(token_line, token_column) + ": a quote that is not closed");
-  finish();
-  return tokens;
+  return Tokenizer(text, source).run();
 }
 
 std::vector<Token> read_deck(const std::string& path) {

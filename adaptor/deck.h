@@ -23,7 +23,9 @@ constexpr size_t kMaxDeckBytes = 1 << 20;
 // Longest word (a value, a file name: PATH_MAX), so that messages quoting it stay readable.
 constexpr size_t kMaxWordBytes = 4096;
 
-// Splits deck text into tokens; `source` names it in messages ("run.deck", "deck text").
+// Splits deck text into tokens; `source` names it in messages ("run.deck", "deck text"). A line
+// `#line N "NAME"` (as in C) names the lines after it: the next is line N of NAME; with N = 0
+// positions are NAME alone (a host's own words: "the fix line").
 // Throws DeckError ("run.deck:3:9: environment variable SCRATCH is not set").
 std::vector<Token> tokenize_deck(const std::string& text, const std::string& source);
 

@@ -16,6 +16,9 @@ target_link_libraries(osao_lammps_fix PUBLIC LAMMPS::lammps osao::osao MPI::MPI_
 
 add_executable(osao-lammps osao_lammps.cpp)
 target_link_libraries(osao-lammps PRIVATE osao_lammps_fix)
+# Our own program: it restarts itself with huge pages (render/huge_pages.h, exported by libosao).
+target_include_directories(osao-lammps PRIVATE ${PROJECT_SOURCE_DIR}/render
+  ${PROJECT_BINARY_DIR}/include)
 # Run from the build tree and from the install tree without LD_LIBRARY_PATH.
 set_target_properties(osao-lammps PROPERTIES
   INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
@@ -185,6 +188,6 @@ if(OSAO_BUILD_TESTS AND OSAO_LAMMPS_MPIEXEC)
       -var steps 100 -var every 50 -var out ${CMAKE_CURRENT_BINARY_DIR}/test-output/argon
       -log none)
   set_tests_properties(lammps_argon_slab PROPERTIES LABELS lammps TIMEOUT 300
-    PASS_REGULAR_EXPRESSION "fix osao: step 100, [0-9.]+ ms"
+    PASS_REGULAR_EXPRESSION "fix osao: step 100: [0-9]+ particles, ms volume [0-9.]+"
     FAIL_REGULAR_EXPRESSION "ERROR|WARNING: fix osao")
 endif()

@@ -1,13 +1,12 @@
 /* fix osao: see fix_osao.h. The deck text the fix hands to osao_initialize is
  *
- *   line 1: every N
- *   line 2: output PATTERN
- *   line 3: the fix's own defaults (log none; for 2-D runs view 0 0 up 0 1 0, as dump image)
- *   then:   the text of `deck FILE`, if given
- *   last:   the other fix-line arguments, joined by spaces (quoted where needed)
+ *   every N, output PATTERN, the fix's own defaults (log none; for 2-D runs view 0 0 up 0 1 0,
+ *   as dump image), `deck FILE` if given (osao reads the file in its place), then the other
+ *   fix-line arguments, joined by spaces (quoted where needed)
  *
- * so the fix line overrides the deck file, which overrides the fix's defaults. Deck error
- * positions are translated back to "the fix line" or to FILE:LINE:COLUMN. */
+ * so the fix line overrides the deck file, which overrides the fix's defaults. Each part is
+ * named by a `#line` directive, so osao's messages say "at the fix line" or FILE:LINE:COLUMN
+ * themselves. Progress lines come from osao through its log callback. */
 #include "fix_osao.h"
 
 #include "atom.h"
@@ -27,11 +26,8 @@
 #include <mpi.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
-#include <fstream>
 #include <regex>
-#include <sstream>
 
 using namespace LAMMPS_NS;
 using namespace FixConst;
@@ -51,68 +47,15 @@ std::string deck_word(const std::string &arg)
   return quoted + "\"";
 }
 
-// A light reading of deck text (words, quotes, '#' comments, '&' continuations): enough to
-// find the last value of a few keywords. osao itself checks everything.
-std::vector<std::string> deck_words(const std::string &text)
+void warning_callback(osao_status, const char *message, void *user)
 {
-  std::vector<std::string> words;
-  std::string word;
-  bool in_word = false, quoted = false;
-  for (size_t i = 0; i < text.size(); ++i) {
-    char ch = text[i];
-    if (quoted) {
-      if (ch == '"') quoted = false;
-      else word += ch;
-      continue;
-    }
-    if (ch == '"') {
-      quoted = in_word = true;
-    } else if (ch == '#') {
-      while (i < text.size() && text[i] != '\n') ++i;
-      if (in_word) words.push_back(word), word.clear(), in_word = false;
-    } else if (ch == ' ' || ch == '\t' || ch == '\n' || ch == '\r') {
-      if (in_word) words.push_back(word), word.clear(), in_word = false;
-    } else {
-      word += ch, in_word = true;
-    }
-  }
-  if (in_word) words.push_back(word);
-  words.erase(std::remove(words.begin(), words.end(), std::string("&")), words.end());
-  return words;
+  static_cast<FixOSAO *>(user)->osao_warning(message ? message : "");
 }
 
-// "... at deck text:L:C ..." -> the place the user wrote it.
-std::string place_errors(const std::string &message, const std::string &deck_file,
-                         int file_first_line, int file_lines, int fix_line)
+// Rank 0's progress lines from osao, printed as LAMMPS prints its own.
+void log_callback(const char *line, void *user)
 {
-  static const std::regex where("deck text:([0-9]+):([0-9]+)");
-  std::string out;
-  auto begin = std::sregex_iterator(message.begin(), message.end(), where);
-  size_t last = 0;
-  for (auto it = begin; it != std::sregex_iterator(); ++it) {
-    const std::smatch &m = *it;
-    out += message.substr(last, m.position(0) - last);
-    int line = std::stoi(m[1].str());
-    if (line == 1) out += "the fix's N argument";
-    else if (line == 2) out += "the fix's PATTERN argument";
-    else if (!deck_file.empty() && line >= file_first_line && line < file_first_line + file_lines)
-      out += deck_file + ":" + std::to_string(line - file_first_line + 1) + ":" + m[2].str();
-    else if (line >= fix_line) out += "the fix line";
-    else out += m.str();
-    last = m.position(0) + m.length(0);
-  }
-  return out + message.substr(last);
-}
-
-void warning_callback(osao_status status, const char *message, void *user)
-{
-  // OSAO_OK: a warning about a frame that was written (particles left out), not a failure.
-  static_cast<FixOSAO *>(user)->osao_warning(message ? message : "", status != OSAO_OK);
-}
-
-double seconds_since(std::chrono::steady_clock::time_point t0)
-{
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  static_cast<FixOSAO *>(user)->osao_line(line ? line : "");
 }
 
 }    // namespace
@@ -132,65 +75,39 @@ FixOSAO::FixOSAO(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
   check_box();
 
   // The deck text: see the top of this file.
-  std::string deck_file, defaults = "log none";
+  std::string defaults = "log none";
   if (domain->dimension == 2) defaults += " view 0 0 up 0 1 0";
-  std::string rest;
+  std::string deck_file, rest;
   for (int i = 5; i < narg; ++i) {
     if (std::string(arg[i]) == "deck") {
       if (i + 1 >= narg)
         error->all(FLERR, std::string("fix osao: 'deck' needs a file name") + usage);
       if (!deck_file.empty()) error->all(FLERR, std::string("fix osao: give 'deck' once"));
-      deck_file = arg[++i];
+      deck_file = "deck " + deck_word(arg[++i]) + "\n";
       continue;
     }
     rest += (rest.empty() ? "" : " ") + deck_word(arg[i]);
   }
-  std::string file_text;
-  int file_lines = 0;
-  if (!deck_file.empty()) {
-    int ok = 1;
-    if (comm->me == 0) {
-      std::ifstream in(deck_file, std::ios::binary);
-      if (!in) ok = 0;
-      std::ostringstream all;
-      all << in.rdbuf();
-      file_text = all.str();
-    }
-    MPI_Bcast(&ok, 1, MPI_INT, 0, world);
-    if (!ok)
-      error->all(FLERR, std::string("fix osao: cannot read the deck file '") + deck_file + "'");
-    unsigned long long n = file_text.size();
-    MPI_Bcast(&n, 1, MPI_UNSIGNED_LONG_LONG, 0, world);
-    file_text.resize(n);
-    if (n) MPI_Bcast(&file_text[0], int(n), MPI_CHAR, 0, world);
-    if (!file_text.empty() && file_text.back() != '\n') file_text += '\n';
-    file_lines = int(std::count(file_text.begin(), file_text.end(), '\n'));
-  }
-  const std::string text = "every " + std::string(arg[3]) + "\noutput " + deck_word(pattern) +
-                           "\n" + defaults + "\n" + file_text + rest + "\n";
-  const int file_first_line = 4, fix_line = 4 + file_lines;
-
-  // What the fix itself needs to know of the settings: the last of each keyword wins.
-  std::string log = "none";
-  auto words = deck_words(text);
-  for (size_t i = 0; i + 1 < words.size(); ++i) {
-    if (words[i] == "log") log = words[i + 1];
-    if (words[i] == "output") pattern = words[i + 1];
-    if (words[i] == "color_by") scalar_name = words[i + 1];
-  }
-  own_log = log == "none";
-  resolve_scalar();
+  const std::string text = "#line 0 \"the fix's N argument\"\nevery " + std::string(arg[3]) +
+                           "\n#line 0 \"the fix's PATTERN argument\"\noutput " + deck_word(arg[4]) +
+                           "\n#line 0 \"the fix's defaults\"\n" + defaults +
+                           "\n#line 0 \"the fix line\"\n" + deck_file + rest + "\n";
 
   osao_status status = osao_initialize(nullptr, text.c_str(), MPI_Comm_c2f(world), &context);
   if (status != OSAO_OK || !context) {
     context = nullptr;
-    error->all(FLERR, "fix osao: " + place_errors(osao_last_error(nullptr), deck_file,
-                                                  file_first_line, file_lines, fix_line));
+    error->all(FLERR, "fix osao: " + std::string(osao_last_error(nullptr)));
   }
+  // What the fix itself needs of the settings, after the deck file and the fix line.
+  pattern = osao_setting(context, "output");
+  own_log = std::string(osao_setting(context, "log")) == "none";
+  scalar_name = osao_setting(context, "color_by");
+  resolve_scalar();
   // on_error warn and no GL: osao returned a context with rendering off, and the reason.
   const std::string off = osao_last_error(context);
   if (!off.empty() && comm->me == 0) error->warning(FLERR, "fix osao: " + off);
   osao_set_error_callback(context, warning_callback, this);
+  if (own_log) osao_set_log_callback(context, log_callback, this);
 
   if (comm->me == 0 && own_log)
     utils::logmesg(lmp, "fix osao: rendering group " + std::string(group->names[igroup]) +
@@ -201,6 +118,8 @@ FixOSAO::FixOSAO(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
 
 FixOSAO::~FixOSAO()
 {
+  // LAMMPS may be taking itself down: the summary was printed at post_run.
+  osao_set_log_callback(context, nullptr, nullptr);
   osao_finalize(context);
 }
 
@@ -411,43 +330,32 @@ void FixOSAO::render()
   }
   const double time = update->atime + double(step - update->atimestep) * update->dt;
 
-  frame_failed = false;
-  const auto t0 = std::chrono::steady_clock::now();
   const osao_status status = osao_execute(context, step, time, &p, &box);
-  const double dt = seconds_since(t0);
-  if (status == OSAO_SKIPPED) return;
-  seconds += dt;
-  if (status != OSAO_OK)    // only with `on_error abort`
+  if (status != OSAO_OK && status != OSAO_SKIPPED)    // only with `on_error abort`
     error->all(FLERR, "fix osao: step " + std::to_string(step) + ": " + osao_last_error(context));
-  if (frame_failed) {
-    ++failures;
-    return;
-  }
-  ++frames;
-  if (comm->me == 0 && own_log) {
-    char ms[32];
-    std::snprintf(ms, sizeof ms, "%.1f", dt * 1e3);
-    utils::logmesg(lmp, "fix osao: step " + std::to_string(step) + ", " + ms + " ms -> " +
-                            osao_last_frame(context) + "\n");
-  }
 }
 
 /* ---------------------------------------------------------------------- */
 
 void FixOSAO::post_run()
 {
-  if (comm->me != 0 || !own_log) return;
+  osao_frame_report report{};
+  if (comm->me != 0 || !own_log || osao_last_report(context, &report) != OSAO_OK) return;
   char line[256];
   std::snprintf(line, sizeof line,
-                "fix osao: %lld frames written, %lld failed, %.2f s in osao so far\n", frames,
-                failures, seconds);
+                "fix osao: %lld frames written, %lld failed, %.2f s in osao so far\n",
+                report.frames, report.failures, report.seconds);
   utils::logmesg(lmp, std::string(line));
 }
 
 /* ---------------------------------------------------------------------- */
 
-void FixOSAO::osao_warning(const std::string &message, bool failed)
+void FixOSAO::osao_warning(const std::string &message)
 {
-  if (failed) frame_failed = true;
   if (comm->me == 0) error->warning(FLERR, "fix osao: " + message);
+}
+
+void FixOSAO::osao_line(const std::string &line)
+{
+  utils::logmesg(lmp, "fix osao: " + line + "\n");
 }

@@ -42,9 +42,10 @@ public:
   void end_of_step() override;
   void post_run() override;
 
-  // For osao's error callback: records a warning from osao (rank 0 prints it to LAMMPS);
-  // `failed`: the frame was not written.
-  void osao_warning(const std::string &message, bool failed);
+  // For osao's callbacks: a warning or error (rank 0 prints it as a LAMMPS warning), and a
+  // progress line (rank 0 only).
+  void osao_warning(const std::string &message);
+  void osao_line(const std::string &line);
 
 private:
   void render();
@@ -64,9 +65,6 @@ private:
   bool own_log = true;                         // the fix prints osao's progress lines to LAMMPS
   bigint last_rendered = -1;                   // a step rendered at the end of one run and at
                                                // the setup of the next is rendered once
-  bool frame_failed = false;                   // set by the error callback during a frame
-  long long frames = 0, failures = 0;
-  double seconds = 0;    // wall time in osao_execute on rendered steps
 };
 
 }    // namespace LAMMPS_NS
