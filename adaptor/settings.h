@@ -7,10 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "camera.h"
 #include "deck.h"
 #include "particles.h"
-#include "sphere_renderer.h"
+#include "style.h"
 
 namespace osao {
 

@@ -8,24 +8,9 @@
 
 #include "osao_export.h"
 #include "scene.h"
+#include "style.h"
 
 namespace osao {
-
-enum class Projection { orthographic, perspective };
-
-struct ViewSettings {
-  double theta = 60, phi = 30;                  // `view`: degrees; camera direction from centre
-  double zoom = 1;                              // `zoom`
-  std::array<double, 3> up{0, 0, 1};            // `up`
-  std::array<double, 3> center{0.5, 0.5, 0.5};  // `center s cx cy cz`: fraction of the box
-  Projection projection = Projection::orthographic;  // `projection ortho|persp`
-  double fov = 30;                                   // `projection persp`: vertical field, degrees
-
-  // `camera`: an explicit camera instead of view/zoom/center.
-  bool explicit_camera = false;
-  std::array<double, 3> position{0, 0, 1}, look_at{0, 0, 0};
-  double ortho_width = 0;  // > 0: orthographic with this image width in world units
-};
 
 // World units are the simulation's; view space has the camera looking down -z, x right, y up.
 struct OSAO_EXPORT Camera {

@@ -14,28 +14,9 @@
 #include "occlusion.h"
 #include "osao_export.h"
 #include "scene.h"
+#include "style.h"
 
 namespace osao {
-
-enum class AoMode { off, fragment, vertex };  // `ao`
-enum class ShadeMode { lit, color, ao };      // `shade`: lit x AO, colour x AO, AO as grey
-
-struct RenderStyle {
-  std::array<float, 3> background{0, 0, 0};
-  bool box_outline = false;                 // `box yes|no`
-  double box_diameter = 0.02;               // fraction of the shortest box edge
-  std::array<float, 3> box_color{1, 1, 0};  // yellow, as in `dump image`
-  float ambient = 0;                        // light that reaches every point
-  bool read_depth = false;                  // fill FrameImage::depth
-  bool read_ambient = false;                // fill FrameImage::ambient
-  AoMode ao = AoMode::fragment;             // needs a volume (set_volume or build_volume)
-  ShadeMode shade = ShadeMode::lit;
-  // `strength`: ambient = 1 - clamp(s * density). At 1 a bulk liquid (density ~0.4) keeps
-  // ~0.6 of its light and a crystal (~0.7) ~0.3; 2 matches ray-traced occlusion within four
-  // diameters in level too, but turns periodic boxes, whose faces are bulk, nearly black.
-  float ao_strength = 1;
-  float ao_offset = 0.5f;  // `offset`: fetch distance in voxel edges
-};
 
 // Milliseconds spent in each stage of the last frame.
 struct StageTimes {
