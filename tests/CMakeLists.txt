@@ -21,7 +21,7 @@ target_compile_definitions(unit_tests PRIVATE OSAO_HOSTILE_DECKS="${CMAKE_CURREN
 osao_test(gl_tests gl test_render.cpp test_image_io.cpp test_tool.cpp test_ambient.cpp)
 
 osao_test(adaptor_tests adaptor test_api.cpp test_bad_particles.cpp test_faults.cpp
-  test_stream.cpp)
+  test_stream.cpp test_run.cpp)
 if(TARGET md_argon)
   # The faults tests run the MD example as a simulation a user runs.
   target_compile_definitions(adaptor_tests PRIVATE OSAO_MD_ARGON="$<TARGET_FILE:md_argon>")
@@ -58,7 +58,7 @@ if(OSAO_MPIEXEC)
   # Open MPI refuses root and more ranks than cores unless told.
   set(OSAO_MPI_FLAGS --allow-run-as-root --oversubscribe)
   set(cases "1 slabs" "2 slabs" "3 slabs" "4 slabs" "4 empty" "4 one" "3 subbox"
-    "4 fail-context" "4 fail-volume" "4 fail-draw" "3 vanish" "3 bad")
+    "4 fail-context" "4 fail-volume" "4 fail-draw" "3 vanish" "3 bad" "3 nulldeck")
   foreach(case ${cases})
     separate_arguments(parts UNIX_COMMAND "${case}")
     list(GET parts 0 ranks)

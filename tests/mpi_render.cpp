@@ -14,6 +14,7 @@
 //           rank 2 hides its EGL drivers itself; volume, draw: a test double of the ranks
 //           fails there): under `on_error abort` every rank must get the error and rank 2's
 //           message, under `warn` every rank must go on and switch rendering off together
+//   nulldeck: rank 1 passes a NULL deck: every rank gets OSAO_ERROR_ARGUMENT, none hangs
 //   vanish: rank 0's output directory vanishes after frame 0 and is back before frame 3:
 //           every rank skips frames 1 and 2 and no rank waits; frame 3 is written
 #include <mpi.h>
@@ -245,6 +246,21 @@ int main(int argc, char** argv) {
     MPI_Allreduce(MPI_IN_PLACE, &failed, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
     if (rank == 0 && !failed)
       std::printf("%d ranks (%s): every rank saw the failure and went on\n", size, mode.c_str());
+    MPI_Finalize();
+    return failed;
+  }
+  if (mode == "nulldeck") {
+    // Rank 1 passes no deck: every rank must get OSAO_ERROR_ARGUMENT (none waits in the
+    // broadcast of the deck).
+    osao_status s = osao_initialize(nullptr, rank == 1 ? nullptr : deck.c_str(),
+                                    MPI_Comm_c2f(MPI_COMM_WORLD), &c);
+    if (s != OSAO_ERROR_ARGUMENT || c) {
+      std::fprintf(stderr, "rank %d: expected OSAO_ERROR_ARGUMENT, got %d: %s\n", rank, int(s),
+                   osao_last_error(nullptr));
+      failed = 1;
+    }
+    MPI_Allreduce(MPI_IN_PLACE, &failed, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+    if (rank == 0 && !failed) std::printf("%d ranks (nulldeck): refused on every rank\n", size);
     MPI_Finalize();
     return failed;
   }

@@ -1,0 +1,182 @@
+// The one frame path: what the run, the stream and the deck reading give a host (the fix's
+// needs), and the holes of the hardening issue that live there.
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "api_util.h"
+#include "deck.h"
+#include "image_stream.h"
+#include "osao/osao.h"
+#include "test_util.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using osao::test::Lattice;
+using osao::test::start;
+
+std::string text_of(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+void on_line(const char* line, void* user) {
+  static_cast<std::vector<std::string>*>(user)->push_back(line);
+}
+
+TEST(Deck, LineDirectivesNamePositionsLikeC) {
+  auto t = osao::tokenize_deck(
+      "size 1 1\n#line 0 \"the fix line\"\nzoom 2\n#line 7 \"run.deck\"\nview 1 2\n#line up\n",
+      "deck text");
+  ASSERT_GE(t.size(), 10u);
+  EXPECT_EQ(t[0].where, "deck text:1:1");
+  EXPECT_EQ(t[5].text, "zoom");
+  EXPECT_EQ(t[5].where, "the fix line");
+  EXPECT_EQ(t[9].text, "view");
+  EXPECT_EQ(t[9].where, "run.deck:7:1");
+  EXPECT_THROW(osao::tokenize_deck("#line 3 no quotes\n", "d"), osao::DeckError);
+}
+
+TEST(Deck, PackedTokensCarryEveryByteAndRefuseDamage) {
+  std::vector<osao::Token> tokens = {{"a\x1e\x1f:b", "dir/\x1e.deck:1:1"}, {"\n", ""}, {"", "x"}};
+  const std::vector<osao::Token> back = osao::unpack_tokens(osao::pack_tokens(tokens));
+  ASSERT_EQ(back.size(), tokens.size());
+  for (size_t i = 0; i < tokens.size(); ++i) {
+    EXPECT_EQ(back[i].text, tokens[i].text);
+    EXPECT_EQ(back[i].where, tokens[i].where);
+  }
+  const std::string packed = osao::pack_tokens(tokens);
+  for (size_t cut : {size_t(1), size_t(3), packed.size() - 1})
+    EXPECT_THROW(osao::unpack_tokens(packed.substr(0, cut)), osao::DeckError) << cut;
+  EXPECT_THROW(osao::unpack_tokens("99999999999999999999999:x"), osao::DeckError);
+}
+
+// Issue 15: a deck path holding byte 0x1E looped forever in the packing that carries decks.
+TEST(Run, ADeckPathWithRecordSeparatorBytesIsRead) {
+  const fs::path d = osao::test::fresh_dir("run_rs_path");
+  const fs::path deck = d / "odd\x1e\x1fname.deck";
+  std::ofstream(deck) << "size 32 32 log none\noutput " << (d / "f.*.png").string() << "\n";
+  osao_context* c = nullptr;
+  ASSERT_EQ(osao_initialize(deck.c_str(), nullptr, OSAO_NO_MPI, &c), OSAO_OK)
+      << osao_last_error(nullptr);
+  osao_finalize(c);
+}
+
+TEST(Run, ADeckLineReadsADeckFileInItsPlaceWithItsOwnPositions) {
+  const fs::path d = osao::test::fresh_dir("run_deck_line");
+  std::ofstream(d / "more.deck") << "size 48 40\nzoom 1.5\nzom 2\n";
+  osao_context* c = nullptr;
+  const std::string text = "log none\noutput " + (d / "f.*.png").string() + "\ndeck " +
+                           (d / "more.deck").string() + "\n";
+  EXPECT_EQ(osao_initialize(nullptr, text.c_str(), OSAO_NO_MPI, &c), OSAO_ERROR_DECK);
+  EXPECT_NE(std::string(osao_last_error(nullptr)).find("more.deck:3:1"), std::string::npos)
+      << osao_last_error(nullptr);
+}
+
+TEST(Run, SettingsLogLinesAndTheFrameReportTellAHostWhatItNeeds) {
+  const fs::path d = osao::test::fresh_dir("run_report");
+  osao_context* c = start("every 2 size 48 40 log none color_by scalar viridis 0 1\noutput " +
+                          (d / "f.*.png").string() + "\nformat jpg\n");
+  ASSERT_TRUE(c);
+  EXPECT_EQ(std::string(osao_setting(c, "output")), (d / "f.*.jpg").string());
+  EXPECT_EQ(std::string(osao_setting(c, "log")), "none");
+  EXPECT_EQ(std::string(osao_setting(c, "color_by")), "scalar");
+  EXPECT_EQ(osao_setting(c, "zoom"), nullptr);
+  std::vector<std::string> lines;
+  ASSERT_EQ(osao_set_log_callback(c, on_line, &lines), OSAO_OK);
+  Lattice atoms;
+  std::vector<double> scalar(atoms.type.size(), 0.5);
+  osao_particles p = atoms.view();
+  p.scalar = scalar.data(), p.scalar_stride = sizeof(double);
+  ASSERT_EQ(osao_execute(c, 0, 0.0, &p, &atoms.box), OSAO_OK);
+  osao_frame_report r{};
+  ASSERT_EQ(osao_last_report(c, &r), OSAO_OK);
+  EXPECT_EQ(r.step, 0);
+  EXPECT_FALSE(r.dropped);
+  EXPECT_EQ(r.particles, atoms.type.size());
+  EXPECT_EQ(std::string(r.file), (d / "f.000000000.jpg").string());
+  ASSERT_EQ(lines.size(), 1u);
+  EXPECT_EQ(lines[0].rfind("step 0: 216 particles, ms volume ", 0), 0u) << lines[0];
+  // A dropped frame (no scalar) is in the report, though `warn` returns OSAO_OK.
+  p.scalar = nullptr;
+  EXPECT_EQ(osao_execute(c, 1, 0.0, &p, &atoms.box), OSAO_SKIPPED);
+  ASSERT_EQ(osao_execute(c, 2, 0.0, &p, &atoms.box), OSAO_OK);
+  ASSERT_EQ(osao_last_report(c, &r), OSAO_OK);
+  EXPECT_EQ(r.step, 2);
+  EXPECT_TRUE(r.dropped);
+  EXPECT_EQ(r.status, OSAO_ERROR_ARGUMENT);
+  EXPECT_EQ(r.frames, 1);
+  EXPECT_EQ(r.failures, 1);
+  osao_finalize(c);
+}
+
+// Issue 15: a NaN time wrote "time":nan, which no JSON parser reads.
+TEST(Stream, ManifestLinesAreJsonForNonFiniteTimesAndOddBytes) {
+  const fs::path d = osao::test::fresh_dir("run_json");
+  osao_context* c = start("size 32 32 every 1 log none\noutput " + (d / "f.*.png").string() + "\n");
+  ASSERT_TRUE(c);
+  Lattice atoms;
+  osao_particles p = atoms.view();
+  ASSERT_EQ(osao_execute(c, 0, std::nan(""), &p, &atoms.box), OSAO_OK);
+  ASSERT_EQ(osao_execute(c, 1, INFINITY, &p, &atoms.box), OSAO_OK);
+  osao_finalize(c);
+  const std::string manifest = text_of(d / "manifest.jsonl");
+  EXPECT_EQ(manifest.find("nan"), std::string::npos) << manifest;
+  EXPECT_EQ(manifest.find("inf"), std::string::npos) << manifest;
+  EXPECT_NE(manifest.find("\"time\":null"), std::string::npos) << manifest;
+  // Python's json module is the parser: every line must load.
+  const std::string check =
+      "python3 -c \"import json,sys; [json.loads(l) for l in open(sys.argv[1])]\" " +
+      (d / "manifest.jsonl").string();
+  EXPECT_EQ(std::system(check.c_str()), 0) << manifest;
+  EXPECT_EQ(osao::json_string("a\\b\"\x01\xff\xc3\xa9"), "a\\\\b\\\"\\u0001\xEF\xBF\xBD\xc3\xa9");
+}
+
+// Issue 15: files in the output directory were opened through links planted there.
+TEST(Stream, APlantedLinkIsNotFollowedAndItsTargetStaysUnchanged) {
+  const fs::path d = osao::test::fresh_dir("run_symlink");
+  const fs::path out = d / "out", target = d / "precious.txt";
+  fs::create_directories(out);
+  std::ofstream(target) << "keep me";
+  fs::create_symlink(target, out / "manifest.jsonl");
+  // The link is planted by another, unprivileged user where setpriv can do so.
+  osao_context* c = nullptr;
+  const std::string deck = "size 32 32 log none\noutput " + (out / "f.*.png").string() + "\n";
+  EXPECT_EQ(osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c), OSAO_ERROR_IO);
+  EXPECT_NE(std::string(osao_last_error(nullptr)).find("symbolic link"), std::string::npos)
+      << osao_last_error(nullptr);
+  EXPECT_EQ(text_of(target), "keep me");
+  // A link at a frame's temporary name is not written through either.
+  fs::remove(out / "manifest.jsonl");
+  const std::string temp = osao::OutputDir::temporary_name("f.000000000.png");
+  fs::create_symlink(target, out / temp);
+  c = start(deck);
+  ASSERT_TRUE(c);
+  Lattice atoms;
+  osao_particles p = atoms.view();
+  osao_execute(c, 0, 0.0, &p, &atoms.box);
+  osao_finalize(c);
+  EXPECT_EQ(text_of(target), "keep me");
+}
+
+// Issue 15: temporaries of a killed process stayed for ever.
+TEST(Stream, TemporariesOfAProcessThatIsGoneAreRemovedAtInitialize) {
+  const fs::path d = osao::test::fresh_dir("run_stale");
+  // A pid that is not running: the largest the kernel gives, plus one.
+  std::ofstream(d / ".f.000000007.tmp4194305.png") << "half a frame";
+  std::ofstream(d / ".notes.txt") << "not ours";
+  osao_context* c = start("size 32 32 log none\noutput " + (d / "f.*.png").string() + "\n");
+  ASSERT_TRUE(c);
+  osao_finalize(c);
+  EXPECT_FALSE(fs::exists(d / ".f.000000007.tmp4194305.png"));
+  EXPECT_TRUE(fs::exists(d / ".notes.txt"));
+}
+
+}  // namespace
