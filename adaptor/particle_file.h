@@ -7,6 +7,7 @@
 #include <fstream>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "particles.h"
@@ -54,7 +55,17 @@ class ParticleFileReader {
   ParticleFormat format() const { return format_; }
 
  private:
+  struct DumpColumns;
+  struct DumpCell;
   bool next_dump(ParticleFrame& frame);
+  // The parts of a dump frame, in the order of the file.
+  bool dump_timestep(ParticleFrame& frame);  // false at a clean end of file
+  int64_t dump_count();
+  DumpCell dump_box(ParticleFrame& frame);
+  DumpColumns dump_columns();
+  void dump_atoms(ParticleFrame& frame, size_t n, DumpColumns& columns, const DumpCell& cell);
+  void dump_atom(const DumpColumns& columns, double p[3], int64_t& type, double& r);
+  void need_line(const std::string& expected);  // the next line that is not blank, into tok_
   bool next_xyz(ParticleFrame& frame);
   bool read_line(std::string& line);                      // false at end of file; counts lines
   [[noreturn]] void fail(const std::string& what) const;  // "path:line: what"
@@ -65,7 +76,10 @@ class ParticleFileReader {
   ParticleFormat format_;
   int64_t line_number_ = 0;
   int64_t frame_index_ = 0;
-  std::vector<std::string> xyz_elements_;  // XYZ element names, in order of first appearance
+  std::vector<std::string> xyz_elements_;
+  std::string line_;  // the line being read (dumps)
+  std::vector<std::string_view>
+      tok_;  // its words  // XYZ element names, in order of first appearance
 };
 
 }  // namespace osao
