@@ -61,6 +61,21 @@ osao::Box box_of(const osao_box& b) {
   return box;
 }
 
+// In a catch block: the failed osao_initialize's status, its message kept for osao_last_error.
+osao_status initialize_failed() {
+  try {
+    throw;
+  } catch (const Failure& f) {
+    initialize_error = f.message;
+    return f.status;
+  } catch (const std::exception& e) {
+    initialize_error = std::string("internal error: ") + e.what();
+  } catch (...) {
+    initialize_error = "internal error: an unknown exception";
+  }
+  return OSAO_ERROR_INTERNAL;
+}
+
 // The ranks of `fortran_comm` (OSAO_NO_MPI: one process, no MPI call).
 std::unique_ptr<osao::Ranks> ranks_of(int fortran_comm) {
   if (fortran_comm == OSAO_NO_MPI) return std::make_unique<osao::Ranks>();
@@ -89,12 +104,8 @@ osao_status initialize_with(std::unique_ptr<Ranks> ranks, const char* deck_file,
     if (status != OSAO_OK) return status;
     *context = c.release();
     return OSAO_OK;
-  } catch (const Failure& f) {
-    initialize_error = f.message;
-    return f.status;
-  } catch (const std::exception& e) {
-    initialize_error = std::string("internal error: ") + e.what();
-    return OSAO_ERROR_INTERNAL;
+  } catch (...) {
+    return initialize_failed();
   }
 }
 
@@ -106,12 +117,9 @@ osao_status osao_initialize(const char* deck_file, const char* deck_text, int fo
                             osao_context** context) {
   try {
     return osao::initialize_with(ranks_of(fortran_comm), deck_file, deck_text, context);
-  } catch (const Failure& f) {
-    initialize_error = f.message;
-    return f.status;
-  } catch (const std::exception& e) {
-    initialize_error = std::string("internal error: ") + e.what();
-    return OSAO_ERROR_INTERNAL;
+  } catch (...) {
+    if (context) *context = nullptr;
+    return initialize_failed();
   }
 }
 
@@ -132,7 +140,7 @@ osao_status osao_execute(osao_context* c, int64_t step, double time,
       argument = f;
     }
     return c->run.execute(step, time, view, box ? &simulation_box : nullptr, argument);
-  } catch (const std::exception& e) {
+  } catch (...) {
     return OSAO_ERROR_INTERNAL;  // the run reports its own; this is a bug outside it
   }
 }
@@ -142,7 +150,7 @@ osao_status osao_finalize(osao_context* c) {
   osao_status status = OSAO_ERROR_INTERNAL;
   try {
     status = c->run.finish();
-  } catch (const std::exception&) {
+  } catch (...) {
   }
   delete c;
   return status;
@@ -174,7 +182,7 @@ const char* osao_setting(const osao_context* c, const char* keyword) {
   try {
     const std::string* value = c->run.setting(keyword);
     return value ? value->c_str() : nullptr;
-  } catch (const std::exception&) {
+  } catch (...) {
     return nullptr;
   }
 }

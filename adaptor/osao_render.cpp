@@ -44,7 +44,8 @@ int read_arguments(int argc, char** argv, std::vector<std::string>& files,
       std::fputs(kUsage, stdout);
       return 0;
     }
-    if (tokens.empty() && !osao::is_setting_keyword(a) && std::filesystem::is_regular_file(a))
+    std::error_code ec;  // a name too long for the system is no file, not an exception
+    if (tokens.empty() && !osao::is_setting_keyword(a) && std::filesystem::is_regular_file(a, ec))
       files.push_back(a);
     else
       tokens.push_back(a);
@@ -149,6 +150,9 @@ int main(int argc, char** argv) {
     return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "osao-render: %s\n", e.what());
+    return 1;
+  } catch (...) {
+    std::fprintf(stderr, "osao-render: internal error (an unknown exception); please report it\n");
     return 1;
   }
   return 0;

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -145,8 +146,13 @@ TEST(Stream, APlantedLinkIsNotFollowedAndItsTargetStaysUnchanged) {
   const fs::path out = d / "out", target = d / "precious.txt";
   fs::create_directories(out);
   std::ofstream(target) << "keep me";
-  fs::create_symlink(target, out / "manifest.jsonl");
-  // The link is planted by another, unprivileged user where setpriv can do so.
+  // The link is planted by another, unprivileged user (nobody) where setpriv can do so.
+  fs::permissions(out, fs::perms::all);
+  const std::string plant = "setpriv --reuid=65534 --regid=65534 --clear-groups ln -s " +
+                            target.string() + " " + (out / "manifest.jsonl").string() +
+                            " 2>/dev/null";
+  if (std::system(plant.c_str()) != 0) fs::create_symlink(target, out / "manifest.jsonl");
+  ASSERT_TRUE(fs::is_symlink(out / "manifest.jsonl"));
   osao_context* c = nullptr;
   const std::string deck = "size 32 32 log none\noutput " + (out / "f.*.png").string() + "\n";
   EXPECT_EQ(osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c), OSAO_ERROR_IO);

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "api_util.h"
 #include "test_util.h"
 
 namespace osao {
@@ -139,6 +140,25 @@ TEST(Tool, BadKeywordIsRefusedBeforeRendering) {
   ToolRun r = run_tool("", (d / "a.dump").string() + " zom 2");
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find("did you mean 'zoom'"), std::string::npos) << r.output;
+}
+
+// Issue 15: an argument too long for a file name threw std::filesystem_error out of main.
+TEST(Tool, AnArgumentTooLongForAFileNameIsAnErrorNotACrash) {
+  ToolRun r = run_tool("", std::string(5000, 'a'));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("is not a readable file"), std::string::npos) << r.output.substr(0, 200);
+}
+
+// osao-render leaves a stream like a live run: a manifest listing every frame, and the page.
+TEST(Tool, AReplayedDumpGetsAManifestAndTheViewerPage) {
+  fs::path d = test::fresh_dir("tool_manifest");
+  write_dump(d / "a.dump", 2);
+  ToolRun r = run_tool("", (d / "a.dump").string() + " size 32 32 output '" +
+                               (d / "out" / "f.*.png").string() + "'");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(test::manifest_files(d / "out"),
+            (std::vector<std::string>{"f.000000000.png", "f.000000100.png"}));
+  EXPECT_TRUE(fs::exists(d / "out" / "viewer.html"));
 }
 
 TEST(Tool, MissingEglDriverIsAClearErrorNotACrash) {

@@ -26,7 +26,9 @@
 #include <mpi.h>
 
 #include <algorithm>
+#include <climits>
 #include <cstdio>
+#include <cstdlib>
 #include <regex>
 
 using namespace LAMMPS_NS;
@@ -186,7 +188,12 @@ void FixOSAO::resolve_scalar()
     return;
   }
   scalar_id = m[2].str();
-  scalar_column = m[4].matched ? std::stoi(m[4].str()) : 0;
+  // A column number too large for an int is no column (std::stoi would throw out of the fix).
+  scalar_column = 0;
+  if (m[4].matched) {
+    const std::string digits = m[4].str();
+    scalar_column = digits.size() > 9 ? INT_MAX : std::atoi(digits.c_str());
+  }
   const char kind = m[1].str()[0];
   if (kind == 'v') {
     source = Source::variable;
