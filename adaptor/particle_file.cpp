@@ -579,6 +579,93 @@ bool parse_bool(std::string_view s, bool& v) {
 
 }  // namespace
 
+namespace {
+
+// Bounding box of the cell spanned by a, b, c from the origin (the cell itself when the lattice
+// is diagonal).
+Box lattice_bounds(const std::array<double, 9>& lattice) {
+  Box b;
+  for (int a = 0; a < 3; ++a) {
+    double lo = 0, hi = 0;
+    for (int corner = 1; corner < 8; ++corner) {
+      double v = 0;
+      for (int vec = 0; vec < 3; ++vec) {
+        if (corner & (1 << vec)) v += lattice[3 * vec + a];
+      }
+      lo = std::min(lo, v);
+      hi = std::max(hi, v);
+    }
+    b.lo[a] = lo;
+    b.hi[a] = hi;
+  }
+  return b;
+}
+
+}  // namespace
+
+// Extended XYZ's comment line: Lattice="ax ay az bx by bz cx cy cz" pbc="T T T".
+ParticleFileReader::XyzCell ParticleFileReader::xyz_comment(const std::string& line) {
+  XyzCell cell;
+  std::vector<std::string_view> tok;
+  for_each_key_value(line, [&](std::string_view key, std::string_view value) {
+    if (iequals(key, "lattice")) {
+      split(value, tok);
+      if (tok.size() != 9) fail("expected 9 numbers in Lattice=\"...\", got " + quoted(value));
+      for (int k = 0; k < 9; ++k) {
+        if (!parse_double(tok[k], cell.lattice[k]) || !std::isfinite(cell.lattice[k])) {
+          fail("expected 9 numbers in Lattice=\"...\", got " + quoted(tok[k]));
+        }
+      }
+      cell.has_lattice = true;
+    } else if (iequals(key, "pbc")) {
+      split(value, tok);
+      if (tok.size() != 3) fail("expected 3 flags in pbc=\"T T T\", got " + quoted(value));
+      for (int k = 0; k < 3; ++k) {
+        if (!parse_bool(tok[k], cell.pbc[k])) {
+          fail("expected T or F in pbc=\"...\", got " + quoted(tok[k]));
+        }
+      }
+      cell.has_pbc = true;
+    }
+  });
+
+  return cell;
+}
+
+// The type of an atom line's first word: an integer type, or an element name numbered in the
+// order of first appearance.
+int64_t ParticleFileReader::xyz_type(std::string_view name, int& last_element) {
+  int64_t type;
+  const bool numeric =
+      (name[0] >= '0' && name[0] <= '9') ||
+      ((name[0] == '-' || name[0] == '+') && name.size() > 1 && name[1] >= '0' && name[1] <= '9');
+  if (numeric) {
+    if (!parse_int(name, type) || type < 1 || type > kMaxCount) {
+      fail("expected an element name or an atom type (an integer >= 1), got " + quoted(name));
+    }
+  } else {
+    int e = -1;
+    if (last_element >= 0 && xyz_elements_[last_element] == name) {
+      e = last_element;
+    } else {
+      for (size_t k = 0; k < xyz_elements_.size(); ++k) {
+        if (xyz_elements_[k] == name) {
+          e = int(k);
+          break;
+        }
+      }
+      if (e < 0) {
+        if (xyz_elements_.size() >= size_t(kMaxCount)) fail("too many element names");
+        xyz_elements_.emplace_back(name);
+        e = int(xyz_elements_.size() - 1);
+      }
+    }
+    last_element = e;
+    type = e + 1;
+  }
+  return type;
+}
+
 bool ParticleFileReader::next_xyz(ParticleFrame& frame) {
   std::string line;
   std::vector<std::string_view> tok;
@@ -605,32 +692,7 @@ bool ParticleFileReader::next_xyz(ParticleFrame& frame) {
     fail("expected a comment line after the atom count at line " + std::to_string(count_line) +
          ", file ends at line " + std::to_string(line_number_));
   }
-  // Extended XYZ: Lattice="ax ay az bx by bz cx cy cz" pbc="T T T".
-  bool has_lattice = false, has_pbc = false;
-  std::array<double, 9> lattice{};
-  std::array<bool, 3> pbc{false, false, false};
-  for_each_key_value(line, [&](std::string_view key, std::string_view value) {
-    if (iequals(key, "lattice")) {
-      split(value, tok);
-      if (tok.size() != 9) fail("expected 9 numbers in Lattice=\"...\", got " + quoted(value));
-      for (int k = 0; k < 9; ++k) {
-        if (!parse_double(tok[k], lattice[k]) || !std::isfinite(lattice[k])) {
-          fail("expected 9 numbers in Lattice=\"...\", got " + quoted(tok[k]));
-        }
-      }
-      has_lattice = true;
-    } else if (iequals(key, "pbc")) {
-      split(value, tok);
-      if (tok.size() != 3) fail("expected 3 flags in pbc=\"T T T\", got " + quoted(value));
-      for (int k = 0; k < 3; ++k) {
-        if (!parse_bool(tok[k], pbc[k])) {
-          fail("expected T or F in pbc=\"...\", got " + quoted(tok[k]));
-        }
-      }
-      has_pbc = true;
-    }
-  });
-
+  const XyzCell cell = xyz_comment(line);
   const size_t reserve = std::min(n, kMaxReserve);
   frame.position.reserve(3 * reserve);
   frame.type.reserve(reserve);
@@ -649,35 +711,7 @@ bool ParticleFileReader::next_xyz(ParticleFrame& frame) {
       }
       fail("expected at least 4 columns (name x y z), got " + std::to_string(tok.size()));
     }
-    std::string_view name = tok[0];
-    int64_t type;
-    const bool numeric =
-        (name[0] >= '0' && name[0] <= '9') ||
-        ((name[0] == '-' || name[0] == '+') && name.size() > 1 && name[1] >= '0' && name[1] <= '9');
-    if (numeric) {
-      if (!parse_int(name, type) || type < 1 || type > kMaxCount) {
-        fail("expected an element name or an atom type (an integer >= 1), got " + quoted(name));
-      }
-    } else {
-      int e = -1;
-      if (last_element >= 0 && xyz_elements_[last_element] == name) {
-        e = last_element;
-      } else {
-        for (size_t k = 0; k < xyz_elements_.size(); ++k) {
-          if (xyz_elements_[k] == name) {
-            e = int(k);
-            break;
-          }
-        }
-        if (e < 0) {
-          if (xyz_elements_.size() >= size_t(kMaxCount)) fail("too many element names");
-          xyz_elements_.emplace_back(name);
-          e = int(xyz_elements_.size() - 1);
-        }
-      }
-      last_element = e;
-      type = e + 1;
-    }
+    const int64_t type = xyz_type(tok[0], last_element);
     double p[3];
     for (int a = 0; a < 3; ++a) {
       if (!parse_double(tok[1 + a], p[a])) {
@@ -688,25 +722,9 @@ bool ParticleFileReader::next_xyz(ParticleFrame& frame) {
     frame.type.push_back(int32_t(type));
   }
 
-  if (has_lattice) {
-    // Bounding box of the cell spanned by a, b, c from the origin (the cell itself when
-    // the lattice is diagonal).
-    Box b;
-    for (int a = 0; a < 3; ++a) {
-      double lo = 0, hi = 0;
-      for (int corner = 1; corner < 8; ++corner) {
-        double v = 0;
-        for (int vec = 0; vec < 3; ++vec) {
-          if (corner & (1 << vec)) v += lattice[3 * vec + a];
-        }
-        lo = std::min(lo, v);
-        hi = std::max(hi, v);
-      }
-      b.lo[a] = lo;
-      b.hi[a] = hi;
-    }
-    if (has_pbc) b.periodic = pbc;
-    frame.box = b;
+  if (cell.has_lattice) {
+    frame.box = lattice_bounds(cell.lattice);
+    if (cell.has_pbc) frame.box.periodic = cell.pbc;
     frame.has_box = true;
   } else {
     bounds_of_positions(frame);

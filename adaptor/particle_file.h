@@ -3,6 +3,7 @@
 // file, the line and what was expected there.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <fstream>
 #include <stdexcept>
@@ -67,6 +68,13 @@ class ParticleFileReader {
   void dump_atom(const DumpColumns& columns, double p[3], int64_t& type, double& r);
   void need_line(const std::string& expected);  // the next line that is not blank, into tok_
   bool next_xyz(ParticleFrame& frame);
+  struct XyzCell {
+    bool has_lattice = false, has_pbc = false;
+    std::array<double, 9> lattice{};
+    std::array<bool, 3> pbc{false, false, false};
+  };
+  XyzCell xyz_comment(const std::string& line);
+  int64_t xyz_type(std::string_view name, int& last_element);
   bool read_line(std::string& line);                      // false at end of file; counts lines
   [[noreturn]] void fail(const std::string& what) const;  // "path:line: what"
 
