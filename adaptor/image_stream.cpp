@@ -1,5 +1,6 @@
 #include "image_stream.h"
 
+#include <climits>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -87,6 +88,18 @@ ImageStream::ImageStream(const Settings& settings, const std::string& pattern)
 ImageStream::~ImageStream() = default;
 
 void ImageStream::open_images(const std::string& pattern) {
+  // Every frame would fail to be written when its temporary name is too long: refused now.
+  std::string longest;
+  for (const NamedView& v : frame_views(settings_)) {
+    const std::string name = fs::path(output_name(pattern, LLONG_MIN, v.name)).filename();
+    if (name.size() > longest.size()) longest = name;
+  }
+  const std::string temp = OutputDir::temporary_name(longest);
+  if (temp.size() > NAME_MAX)
+    throw std::runtime_error("keyword 'output': a frame's file name ('" + longest + "', " +
+                             std::to_string(longest.size()) + " bytes) with its temporary name ('" +
+                             temp + "') is longer than a directory takes (" +
+                             std::to_string(NAME_MAX) + " bytes); shorten the pattern");
   dir_ = std::make_unique<OutputDir>(fs::path(pattern).parent_path());
   pattern_ = pattern;
   dir_->append_line(kManifest, "");  // creates it if need be

@@ -172,6 +172,17 @@ TEST(Stream, APlantedLinkIsNotFollowedAndItsTargetStaysUnchanged) {
   EXPECT_EQ(text_of(target), "keep me");
 }
 
+// Issue 15: a name whose temporary is over NAME_MAX passed initialize and failed every frame.
+TEST(Stream, ANameTooLongForItsTemporaryIsRefusedAtInitialize) {
+  const fs::path d = osao::test::fresh_dir("run_name_max");
+  const std::string stem(230, 'n');  // 230 + ".000000000.png" fits; ".tmpPID" and "." do not
+  osao_context* c = nullptr;
+  const std::string deck = "log none\noutput " + (d / (stem + ".*.png")).string() + "\n";
+  EXPECT_EQ(osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c), OSAO_ERROR_IO);
+  EXPECT_NE(std::string(osao_last_error(nullptr)).find("shorten the pattern"), std::string::npos)
+      << osao_last_error(nullptr);
+}
+
 // Issue 15: temporaries of a killed process stayed for ever.
 TEST(Stream, TemporariesOfAProcessThatIsGoneAreRemovedAtInitialize) {
   const fs::path d = osao::test::fresh_dir("run_stale");
