@@ -222,7 +222,8 @@ osao_status Run::execute(long long step, double time, const ParticleView& partic
   const auto t0 = Clock::now();
   osao_status status = OSAO_OK;
   bool rendered = true;
-  report_ = FrameReport{step};
+  report_ = FrameReport();
+  report_.step = step;
   try {
     const std::string at = "step " + std::to_string(step) + ": ";
     Failure given = argument;
