@@ -1,7 +1,12 @@
 #include "run.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <climits>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <thread>
 
@@ -175,8 +180,18 @@ void Run::open_outputs() {
     try {
       const std::string& log = settings_.log;
       if (log != "none" && log != "screen") {
-        log_ = std::fopen(log.c_str(), "a");
-        if (!log_) throw std::runtime_error("cannot open the log file '" + log + "'");
+        // Never through a symbolic link planted where the log goes.
+        const int fd =
+            ::open(log.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0644);
+        log_ = fd >= 0 ? ::fdopen(fd, "a") : nullptr;
+        if (!log_) {
+          const int error = errno;
+          if (fd >= 0) ::close(fd);
+          throw std::runtime_error("cannot open the log file '" + log + "': " +
+                                   (error == ELOOP
+                                        ? "it is a symbolic link, which osao does not follow"
+                                        : std::strerror(error)));
+        }
         own_log_ = true;
       }
       stream_ = std::make_unique<ImageStream>(settings_, pattern_);
