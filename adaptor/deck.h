@@ -23,7 +23,9 @@ constexpr size_t kMaxDeckBytes = 1 << 20;
 // Longest word (a value, a file name: PATH_MAX), so that messages quoting it stay readable.
 constexpr size_t kMaxWordBytes = 4096;
 
-// Splits deck text into tokens; `source` names it in messages ("run.deck", "deck text").
+// Splits deck text into tokens; `source` names it in messages ("run.deck", "deck text"). A line
+// `#line N "NAME"` (as in C) names the lines after it: the next is line N of NAME; with N = 0
+// positions are NAME alone (a host's own words: "the fix line").
 // Throws DeckError ("run.deck:3:9: environment variable SCRATCH is not set").
 std::vector<Token> tokenize_deck(const std::string& text, const std::string& source);
 
@@ -35,7 +37,10 @@ std::string read_deck_text(const std::string& path);
 // Reads a deck file (read_deck_text) and tokenizes it.
 std::vector<Token> read_deck(const std::string& path);
 
-// Command-line words as tokens ("argument N").
-std::vector<Token> argument_tokens(const std::vector<std::string>& words, int first_index);
+// Tokens as bytes that travel between MPI ranks, and back: each text and place preceded by its
+// length, so that no byte of a deck or a path can break the packing (unpack_tokens throws
+// DeckError on bytes that pack_tokens did not write).
+std::string pack_tokens(const std::vector<Token>& tokens);
+std::vector<Token> unpack_tokens(const std::string& packed);
 
 }  // namespace osao

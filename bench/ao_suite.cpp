@@ -28,6 +28,7 @@
 #include "ao_reference.h"
 #include "ao_scenes.h"
 #include "image_io.h"
+#include "image_stream.h"
 #include "particle_file.h"
 #include "pipeline.h"
 

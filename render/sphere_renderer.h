@@ -14,44 +14,9 @@
 #include "occlusion.h"
 #include "osao_export.h"
 #include "scene.h"
+#include "style.h"
 
 namespace osao {
-
-// `ao`: the paper's one fetch per fragment or six per sphere, or multi-scale cones through the
-// volume's mip pyramid per fragment or per sphere (six axis directions).
-enum class AoMode { off, fragment, vertex, fragment_cones, vertex_cones };
-constexpr int kAoModes = 5;
-inline bool uses_cones(AoMode m) {
-  return m == AoMode::fragment_cones || m == AoMode::vertex_cones;
-}
-enum class ShadeMode { lit, color, ao };  // `shade`: lit x AO, colour x AO, AO as grey
-
-struct RenderStyle {
-  std::array<float, 3> background{0, 0, 0};
-  bool box_outline = false;                 // `box yes|no`
-  double box_diameter = 0.02;               // fraction of the shortest box edge
-  std::array<float, 3> box_color{1, 1, 0};  // yellow, as in `dump image`
-  float ambient = 0;                        // light that reaches every point
-  bool read_depth = false;                  // fill FrameImage::depth
-  bool read_ambient = false;                // fill FrameImage::ambient
-  AoMode ao = AoMode::vertex_cones;         // needs a volume (set_volume or build_volume)
-  ShadeMode shade = ShadeMode::lit;
-  // `strength`: ambient = 1 - clamp(s * density). At 1 a bulk liquid (density ~0.4) keeps
-  // ~0.6 of its light and a crystal (~0.7) ~0.3; 2 matches ray-traced occlusion within four
-  // diameters in level too, but turns periodic boxes, whose faces are bulk, nearly black.
-  float ao_strength = 1;
-  float ao_offset = 0.5f;  // `offset`: fetch distance in voxel edges
-  // Cone modes (docs/deck.md). `strength` scales the attenuation 3 rho / (4 r) of a random
-  // packing of spheres of the mean radius r.
-  float mean_radius = 0.5f;    // set per frame from the particles
-  int cone_levels = 6;         // `cone_levels`: mip levels each cone steps through
-  float cone_start = 1.5f;     // `cone_start`: first sample's distance, in voxel edges
-  float cone_spread = 1.5f;    // `cone_spread`: level l is read from 2^l of this on, in edges
-  float cone_near = 1;         // `cone_near`: vertex_cones' per-pixel near sample, in edges
-  int cone_count = 4;          // `cones`: tilted cones around the normal
-  float cone_tilt = 45;        // `cone_tilt`: their angle from the normal, degrees
-  float cone_tilt_weight = 1;  // `cone_weight`: each one's weight against the normal's
-};
 
 // Milliseconds spent in each stage of the last frame.
 struct StageTimes {

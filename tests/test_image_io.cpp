@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "image_io.h"
+#include "image_stream.h"
 #include "png_encode.h"
 #include "test_util.h"
 

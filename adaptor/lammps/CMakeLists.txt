@@ -9,9 +9,8 @@ find_package(MPI REQUIRED COMPONENTS CXX)
 
 # Debian's LAMMPS headers include fmt/format.h, which Debian does not ship: shim/ declares
 # the few names they use. First on the include path, for the LAMMPS targets only.
-# fix_deck.cpp (the fix line as deck text) and osao's deck reader are compiled in: libosao
-# exports the C API only.
-add_library(osao_lammps_fix OBJECT fix_osao.cpp fix_deck.cpp ${PROJECT_SOURCE_DIR}/adaptor/deck.cpp)
+# fix_deck.cpp: the fix line as deck text, apart so that a fuzzer can drive it.
+add_library(osao_lammps_fix OBJECT fix_osao.cpp fix_deck.cpp)
 target_include_directories(osao_lammps_fix BEFORE PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/shim)
 target_include_directories(osao_lammps_fix PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(osao_lammps_fix PRIVATE ${PROJECT_SOURCE_DIR}/adaptor)
@@ -19,6 +18,9 @@ target_link_libraries(osao_lammps_fix PUBLIC LAMMPS::lammps osao::osao MPI::MPI_
 
 add_executable(osao-lammps osao_lammps.cpp)
 target_link_libraries(osao-lammps PRIVATE osao_lammps_fix)
+# Our own program: it restarts itself with huge pages (render/huge_pages.h, exported by libosao).
+target_include_directories(osao-lammps PRIVATE ${PROJECT_SOURCE_DIR}/render
+  ${PROJECT_BINARY_DIR}/include)
 # Run from the build tree and from the install tree without LD_LIBRARY_PATH.
 set_target_properties(osao-lammps PROPERTIES
   INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
@@ -146,6 +148,7 @@ if(OSAO_BUILD_TESTS)
     endfunction()
     foreach(case "c_nope|no compute 'nope'" "q|this atom style has no charge"
                  "c_pe[2]|compute pe has a per-atom vector, not columns. no column 2"
+                 "c_pe[99999999999]|compute pe has a per-atom vector, not columns. no column 2147483647"
                  "speed|not a per-atom quantity; use x y z")
       string(REPLACE "|" ";" parts "${case}")
       list(GET parts 0 quantity)
@@ -216,6 +219,6 @@ if(OSAO_BUILD_TESTS AND OSAO_LAMMPS_MPIEXEC)
       -var steps 100 -var every 50 -var out ${CMAKE_CURRENT_BINARY_DIR}/test-output/argon
       -log none)
   set_tests_properties(lammps_argon_slab PROPERTIES LABELS lammps TIMEOUT 300
-    PASS_REGULAR_EXPRESSION "fix osao: step 100, [0-9.]+ ms"
+    PASS_REGULAR_EXPRESSION "fix osao: step 100: [0-9]+ particles, ms volume [0-9.]+"
     FAIL_REGULAR_EXPRESSION "ERROR|WARNING: fix osao")
 endif()

@@ -1,7 +1,6 @@
 /* The fix osao line as osao deck text: see fix_deck.h. */
 #include "fix_deck.h"
 
-#include <algorithm>
 
 namespace osao_fix {
 
@@ -52,52 +51,19 @@ std::string deck_word(const std::string &arg)
 }
 
 FixDeck fix_deck(long long every, const std::string &pattern, bool two_d,
-                 const std::string &file_text, const std::vector<std::string> &rest)
+                 const std::string &deck_file, const std::vector<std::string> &rest)
 {
   FixDeck deck;
   std::string defaults = "log none";
   if (two_d) defaults += " view 0 0 up 0 1 0";
-  std::string file = file_text;
-  if (!file.empty()) {
-    if (file.back() != '\n') file += '\n';
-    deck.file_lines = int(std::count(file.begin(), file.end(), '\n'));
-    file += '\n';    // ends a '&' continuation on the file's last line
-  }
   std::string line;
   for (const std::string &arg : rest) line += (line.empty() ? "" : " ") + deck_word(arg);
-  deck.text = "every " + std::to_string(every) + "\noutput " + deck_word(pattern) + "\n" +
-              defaults + "\n" + file + line + "\n";
-  deck.file_first_line = 4;
-  deck.fix_line = 4 + deck.file_lines + (file.empty() ? 0 : 1);
+  // Each part named by a #line directive, so osao's messages say where the user wrote it.
+  deck.text = "#line 0 \"the fix's N argument\"\nevery " + std::to_string(every) +
+              "\n#line 0 \"the fix's PATTERN argument\"\noutput " + deck_word(pattern) +
+              "\n#line 0 \"the fix's defaults\"\n" + defaults + "\n#line 0 \"the fix line\"\n" +
+              (deck_file.empty() ? "" : "deck " + deck_word(deck_file) + "\n") + line + "\n";
   return deck;
-}
-
-std::vector<std::string> deck_words(const std::string &text)
-{
-  std::vector<std::string> words;
-  std::string word;
-  bool in_word = false, quoted = false;
-  for (size_t i = 0; i < text.size(); ++i) {
-    char ch = text[i];
-    if (quoted) {
-      if (ch == '"') quoted = false;
-      else word += ch;
-      continue;
-    }
-    if (ch == '"') {
-      quoted = in_word = true;
-    } else if (ch == '#') {
-      while (i < text.size() && text[i] != '\n') ++i;
-      if (in_word) words.push_back(word), word.clear(), in_word = false;
-    } else if (ch == ' ' || ch == '\t' || ch == '\n' || ch == '\r') {
-      if (in_word) words.push_back(word), word.clear(), in_word = false;
-    } else {
-      word += ch, in_word = true;
-    }
-  }
-  if (in_word) words.push_back(word);
-  words.erase(std::remove(words.begin(), words.end(), std::string("&")), words.end());
-  return words;
 }
 
 }    // namespace osao_fix

@@ -1,6 +1,12 @@
-/* fix osao: see fix_osao.h. The deck text the fix hands to osao_initialize is made by
- * fix_deck.h; deck error positions are translated back to "the fix line" or to
- * FILE:LINE:COLUMN. */
+/* fix osao: see fix_osao.h. The deck text the fix hands to osao_initialize is
+ *
+ *   every N, output PATTERN, the fix's own defaults (log none; for 2-D runs view 0 0 up 0 1 0,
+ *   as dump image), `deck FILE` if given (osao reads the file in its place), then the other
+ *   fix-line arguments, joined by spaces (quoted where needed)
+ *
+ * so the fix line overrides the deck file, which overrides the fix's defaults. Each part is
+ * named by a `#line` directive, so osao's messages say "at the fix line" or FILE:LINE:COLUMN
+ * themselves. Progress lines come from osao through its log callback. */
 #include "fix_osao.h"
 #include "fix_deck.h"
 
@@ -18,52 +24,27 @@
 
 #include <osao/osao.h>
 
-#include "deck.h"    // osao's checked deck-file reader, compiled into the fix
-
 #include <mpi.h>
 
 #include <algorithm>
-#include <chrono>
+#include <climits>
 #include <cstdio>
-#include <regex>
+#include <cstdlib>
 
 using namespace LAMMPS_NS;
 using namespace FixConst;
 
 namespace {
 
-// "... at deck text:L:C ..." -> the place the user wrote it.
-std::string place_errors(const std::string &message, const std::string &deck_file,
-                         int file_first_line, int file_lines, int fix_line)
+void warning_callback(osao_status, const char *message, void *user)
 {
-  static const std::regex where("deck text:([0-9]+):([0-9]+)");
-  std::string out;
-  auto begin = std::sregex_iterator(message.begin(), message.end(), where);
-  size_t last = 0;
-  for (auto it = begin; it != std::sregex_iterator(); ++it) {
-    const std::smatch &m = *it;
-    out += message.substr(last, m.position(0) - last);
-    int line = std::stoi(m[1].str());
-    if (line == 1) out += "the fix's N argument";
-    else if (line == 2) out += "the fix's PATTERN argument";
-    else if (!deck_file.empty() && line >= file_first_line && line < file_first_line + file_lines)
-      out += deck_file + ":" + std::to_string(line - file_first_line + 1) + ":" + m[2].str();
-    else if (line >= fix_line) out += "the fix line";
-    else out += m.str();
-    last = m.position(0) + m.length(0);
-  }
-  return out + message.substr(last);
+  static_cast<FixOSAO *>(user)->osao_warning(message ? message : "");
 }
 
-void warning_callback(osao_status status, const char *message, void *user)
+// Rank 0's progress lines from osao, printed as LAMMPS prints its own.
+void log_callback(const char *line, void *user)
 {
-  // OSAO_OK: a warning about a frame that was written (particles left out), not a failure.
-  static_cast<FixOSAO *>(user)->osao_warning(message ? message : "", status != OSAO_OK);
-}
-
-double seconds_since(std::chrono::steady_clock::time_point t0)
-{
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  static_cast<FixOSAO *>(user)->osao_line(line ? line : "");
 }
 
 }    // namespace
@@ -82,87 +63,46 @@ FixOSAO::FixOSAO(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
   pattern = arg[4];
   check_box();
 
-  // The deck text: see fix_deck.h. Errors are collected first: error->all must not run
-  // inside a try block (it may throw LAMMPS's own exception).
-  std::string why, file_text;
-  osao_fix::FixLine line;
+  // The deck text: see fix_deck.h. Errors are collected first: error->all must not run inside
+  // a try block (it may throw LAMMPS's own exception).
+  std::string why, text;
   try {
-    line = osao_fix::split_fix_line(std::vector<std::string>(arg + 5, arg + narg));
+    const osao_fix::FixLine line =
+        osao_fix::split_fix_line(std::vector<std::string>(arg + 5, arg + narg));
+    text = osao_fix::fix_deck(nevery, pattern, domain->dimension == 2, line.deck_file, line.rest)
+               .text;
   } catch (const std::exception &e) {
     why = e.what();
   }
   if (!why.empty()) error->all(FLERR, "fix osao: " + why + usage);
-  const std::string &deck_file = line.deck_file;
-  if (!deck_file.empty()) file_text = read_deck_file(deck_file);
-  osao_fix::FixDeck deck;
-  try {
-    deck = osao_fix::fix_deck(nevery, pattern, domain->dimension == 2, file_text, line.rest);
-  } catch (const std::exception &e) {
-    why = e.what();
-  }
-  if (!why.empty()) error->all(FLERR, "fix osao: " + why);
-  const std::string &text = deck.text;
-  const int file_first_line = deck.file_first_line, file_lines = deck.file_lines,
-            fix_line = deck.fix_line;
-
-  // What the fix itself needs to know of the settings: the last of each keyword wins.
-  std::string log = "none";
-  auto words = osao_fix::deck_words(text);
-  for (size_t i = 0; i + 1 < words.size(); ++i) {
-    if (words[i] == "log") log = words[i + 1];
-    if (words[i] == "output") pattern = words[i + 1];
-    if (words[i] == "color_by") scalar_name = words[i + 1];
-  }
-  own_log = log == "none";
-  resolve_scalar(false);
 
   osao_status status = osao_initialize(nullptr, text.c_str(), MPI_Comm_c2f(world), &context);
   if (status != OSAO_OK || !context) {
     context = nullptr;
-    error->all(FLERR, "fix osao: " + place_errors(osao_last_error(nullptr), deck_file,
-                                                  file_first_line, file_lines, fix_line));
+    error->all(FLERR, "fix osao: " + std::string(osao_last_error(nullptr)));
   }
+  // What the fix itself needs of the settings, after the deck file and the fix line.
+  pattern = osao_setting(context, "output");
+  own_log = std::string(osao_setting(context, "log")) == "none";
+  scalar_name = osao_setting(context, "color_by");
+  resolve_scalar(false);
   // on_error warn and no GL: osao returned a context with rendering off, and the reason.
   const std::string off = osao_last_error(context);
   if (!off.empty() && comm->me == 0) error->warning(FLERR, "fix osao: " + off);
   osao_set_error_callback(context, warning_callback, this);
+  if (own_log) osao_set_log_callback(context, log_callback, this);
 
   if (comm->me == 0 && own_log)
     utils::logmesg(lmp, "fix osao: rendering group " + std::string(group->names[igroup]) +
                             " every " + std::to_string(nevery) + " steps to " + pattern + "\n");
 }
 
-/* ----------------------------------------------------------------------
-   `deck FILE`: rank 0 reads it with osao's checked reader (a regular file of bounded size
-   only: no FIFO, device or directory) and sends it to the others. Only rank 0 has the
-   reason of a failure, and only rank 0 prints it.
-------------------------------------------------------------------------- */
-
-std::string FixOSAO::read_deck_file(const std::string &path)
-{
-  std::string text, why;
-  if (comm->me == 0) {
-    try {
-      text = osao::read_deck_text(path);
-    } catch (const std::exception &e) {
-      why = e.what();
-      if (why.empty()) why = "the deck file '" + path + "' could not be read";
-    }
-  }
-  int ok = why.empty();
-  MPI_Bcast(&ok, 1, MPI_INT, 0, world);
-  if (!ok) error->all(FLERR, "fix osao: " + why);
-  unsigned long long n = text.size();    // at most osao::kMaxDeckBytes
-  MPI_Bcast(&n, 1, MPI_UNSIGNED_LONG_LONG, 0, world);
-  text.resize(n);
-  if (n) MPI_Bcast(&text[0], int(n), MPI_CHAR, 0, world);
-  return text;
-}
-
 /* ---------------------------------------------------------------------- */
 
 FixOSAO::~FixOSAO()
 {
+  // LAMMPS may be taking itself down: the summary was printed at post_run.
+  osao_set_log_callback(context, nullptr, nullptr);
   osao_finalize(context);
 }
 
@@ -206,8 +146,7 @@ bigint FixOSAO::next_render_step() const
 
 /* ----------------------------------------------------------------------
    color_by: which LAMMPS per-atom quantity. Called at the fix line (names and atom
-   attributes) and at init (computes, fixes and variables can be defined after the fix,
-   so they are looked up only then).
+   attributes) and at init (computes, fixes and variables can be defined after the fix).
 ------------------------------------------------------------------------- */
 
 namespace {
@@ -299,7 +238,6 @@ void FixOSAO::resolve_scalar(bool at_init)
                           "; no column " + std::to_string(scalar_column));
 }
 
-// The current values of the color_by quantity for the owned atoms (stride in bytes), or
 // nullptr when there is none.
 const double *FixOSAO::scalar_values(size_t &stride)
 {
@@ -403,43 +341,32 @@ void FixOSAO::render()
   }
   const double time = update->atime + double(step - update->atimestep) * update->dt;
 
-  frame_failed = false;
-  const auto t0 = std::chrono::steady_clock::now();
   const osao_status status = osao_execute(context, step, time, &p, &box);
-  const double dt = seconds_since(t0);
-  if (status == OSAO_SKIPPED) return;
-  seconds += dt;
-  if (status != OSAO_OK)    // only with `on_error abort`
+  if (status != OSAO_OK && status != OSAO_SKIPPED)    // only with `on_error abort`
     error->all(FLERR, "fix osao: step " + std::to_string(step) + ": " + osao_last_error(context));
-  if (frame_failed) {
-    ++failures;
-    return;
-  }
-  ++frames;
-  if (comm->me == 0 && own_log) {
-    char ms[32];
-    std::snprintf(ms, sizeof ms, "%.1f", dt * 1e3);
-    utils::logmesg(lmp, "fix osao: step " + std::to_string(step) + ", " + ms + " ms -> " +
-                            osao_last_frame(context) + "\n");
-  }
 }
 
 /* ---------------------------------------------------------------------- */
 
 void FixOSAO::post_run()
 {
-  if (comm->me != 0 || !own_log) return;
+  osao_frame_report report{};
+  if (comm->me != 0 || !own_log || osao_last_report(context, &report) != OSAO_OK) return;
   char line[256];
   std::snprintf(line, sizeof line,
-                "fix osao: %lld frames written, %lld failed, %.2f s in osao so far\n", frames,
-                failures, seconds);
+                "fix osao: %lld frames written, %lld failed, %.2f s in osao so far\n",
+                report.frames, report.failures, report.seconds);
   utils::logmesg(lmp, std::string(line));
 }
 
 /* ---------------------------------------------------------------------- */
 
-void FixOSAO::osao_warning(const std::string &message, bool failed)
+void FixOSAO::osao_warning(const std::string &message)
 {
-  if (failed) frame_failed = true;
   if (comm->me == 0) error->warning(FLERR, "fix osao: " + message);
+}
+
+void FixOSAO::osao_line(const std::string &line)
+{
+  utils::logmesg(lmp, "fix osao: " + line + "\n");
 }

@@ -1,6 +1,6 @@
 // libFuzzer target: bytes as a fix osao line through its conversion to deck text (fix_deck.h),
-// then the tokenizer and the keyword parser. The first byte holds flags (bit 0: a 2-D run;
-// bit 1: the first NUL-separated part is the text of `deck FILE`); the next part is PATTERN,
+// then the tokenizer and the keyword parser. The first byte holds flags (bit 0: a 2-D run);
+// the next part is PATTERN,
 // the others are the fix-line arguments after it. Besides crashes, hangs and exceptions other
 // than the refusals, it checks that no value can break out of its word: whenever the whole
 // text tokenizes, its last line holds exactly the fix-line arguments, one token each.
@@ -42,19 +42,16 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const uint8_t flags = data[0];
   std::vector<std::string> parts =
       split(std::string(reinterpret_cast<const char*>(data) + 1, size - 1));
-  std::string file_text;
-  if ((flags & 2) && parts.size() > 1) file_text = parts.front(), parts.erase(parts.begin());
   const std::string pattern = parts.front();
   const std::vector<std::string> args(parts.begin() + 1, parts.end());
   osao_fix::FixDeck deck;
   osao_fix::FixLine line;
   try {
     line = osao_fix::split_fix_line(args);
-    deck = osao_fix::fix_deck(1 + flags / 4, pattern, flags & 1, file_text, line.rest);
+    deck = osao_fix::fix_deck(1 + flags / 4, pattern, flags & 1, line.deck_file, line.rest);
   } catch (const osao_fix::FixLineError&) {
     return 0;
   }
-  osao_fix::deck_words(deck.text);
   bool expands = false;  // ${NAME} in a value is replaced, as everywhere in a deck
   for (const std::string& a : line.rest) expands |= a.find('$') != std::string::npos;
   try {
