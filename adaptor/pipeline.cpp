@@ -1,5 +1,7 @@
 #include "pipeline.h"
 
+#include "threads.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -72,10 +74,37 @@ std::string left_out_message(const PackCounts& n, bool unknown_types) {
   return m;
 }
 
+void check_volume_size(const Settings& s, int max_edge) {
+  const auto& n = s.volume_cells;
+  if (n[0] <= 0) return;  // automatic: at most 128 per axis
+  // Texture edges: the cells, the empty border, and (cone modes) the pyramid's rounding.
+  const int round = uses_cones(s.style.ao) ? 1 << (s.style.cone_levels - 1) : 1;
+  double voxels = 1;
+  int edge = 0;
+  for (int a = 0; a < 3; ++a) {
+    const int e = (n[a] + 2 + round - 1) / round * round;
+    edge = std::max(edge, e), voxels *= e;
+  }
+  // Each thread splats into a grid of its own; then the sum, the texture and its pyramid.
+  const double bytes = voxels * sizeof(float) * (thread_budget() + 3);
+  if (edge <= max_edge && bytes <= kMaxVolumeBytes) return;
+  const int fits = std::max(
+      8, std::min(max_edge - 2 * round,
+                  int(std::cbrt(kMaxVolumeBytes / (sizeof(float) * (thread_budget() + 3)))) -
+                      2 * round));
+  throw std::invalid_argument(
+      "volume " + std::to_string(n[0]) + " " + std::to_string(n[1]) + " " + std::to_string(n[2]) +
+      " needs a 3D texture " + std::to_string(edge) + " voxels wide (this GL driver allows " +
+      std::to_string(max_edge) + ") and about " + std::to_string(int(bytes / (1 << 20))) +
+      " MB a frame (at most " + std::to_string(int(kMaxVolumeBytes / (1 << 20))) +
+      " MB); write `volume auto` or at most " + std::to_string(fits) + " voxels per axis");
+}
+
 FramePipeline::FramePipeline(const Settings& settings, int device_index)
     : settings_(settings), renderer_(device_index) {
   settings_.style.read_depth = settings_.depth_channel;
   settings_.style.read_ambient = settings_.ambient_channel;
+  check_volume_size(settings_, renderer_.max_volume_edge());
 }
 
 const FrameImage& FramePipeline::render(const ParticleView& particles, const Box* box,
@@ -84,27 +113,32 @@ const FrameImage& FramePipeline::render(const ParticleView& particles, const Box
   return draw(settings_.view);
 }
 
-void FramePipeline::prepare(const ParticleView& particles, const Box* box,
-                            Collectives* collectives) {
-  const Settings& s = settings_;
-  const bool ao = s.style.ao != AoMode::off;
-  const bool cpu_volume = ao && s.volume_gen == VolumeGenerator::cpu;
-  // Work of this rank that may fail runs guarded; the failure is rethrown after the next
-  // collective, which every rank reaches.
+// Work of this rank that may fail runs guarded; the failure is rethrown after the next
+// collective, which every rank reaches.
+struct FramePipeline::Guard {
   std::exception_ptr failure;
-  auto guarded = [&](auto&& work) {
+  template <typename F>
+  void operator()(F&& work) {
     if (failure) return;
     try {
       work();
     } catch (...) {
       failure = std::current_exception();
     }
-  };
-  auto agreed = [&](bool all_ok) {
+  }
+  bool ok() const { return !failure; }
+  void agreed(bool all_ok) const {
     if (failure) std::rethrow_exception(failure);
     if (!all_ok) throw OtherRankFailed();
-  };
+  }
+};
 
+void FramePipeline::prepare(const ParticleView& particles, const Box* box,
+                            Collectives* collectives) {
+  const Settings& s = settings_;
+  const bool ao = s.style.ao != AoMode::off;
+  const bool cpu_volume = ao && s.volume_gen == VolumeGenerator::cpu;
+  Guard guarded;
   auto t0 = Clock::now();
   const int levels = uses_cones(s.style.ao) ? s.style.cone_levels : 1;
   // First pass: this rank's spheres and bounds (and, with AO on the CPU and a box, the volume in
@@ -125,41 +159,49 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
     }
   });
   Bounds global = bounds;
-  agreed(collectives ? collectives->reduce_bounds(!failure, global, radius, counts_, box) : true);
+  guarded.agreed(
+      collectives ? collectives->reduce_bounds(guarded.ok(), global, radius, counts_, box) : true);
 
   const double mean_radius = radius[1] > 0 ? radius[0] / radius[1] : s.appearance.default_radius;
   const Box domain = volume_domain(box, global, mean_radius, s.ao_periodic, auto_voxel(s));
+  const VolumeGrid grid =
+      make_volume_grid(domain, mean_radius, s.volume_cells, s.splat, levels, auto_voxel(s));
   const bool have_volume = ao && !global.empty();
   if (have_volume && cpu_volume && !splat_now) {
     guarded([&] {
-      volume_.grid =
-          make_volume_grid(domain, mean_radius, s.volume_cells, s.splat, levels, auto_voxel(s));
+      volume_.grid = grid;
       pack_spheres(particles, s.appearance, spheres_, &volume_, 1, &scratch_, box);
     });
-    if (collectives) agreed(collectives->reduce_volume(!failure, volume_.density));
+    if (collectives) guarded.agreed(collectives->reduce_volume(guarded.ok(), volume_.density));
   }
-  agreed(true);
+  guarded.agreed(true);
   if (have_volume && cpu_volume) build_mip_pyramid(volume_);
   times_.pack = ms_since(t0);
-
-  if (have_volume && cpu_volume) {
+  if (have_volume && cpu_volume)
     renderer_.set_volume(volume_);
-  } else if (have_volume) {
-    VolumeGrid grid =
-        make_volume_grid(domain, mean_radius, s.volume_cells, s.splat, levels, auto_voxel(s));
-    guarded([&] {
-      renderer_.build_volume(spheres_.data(), spheres_.size(), grid);
-      if (collectives) volume_.grid = grid, volume_.density = renderer_.read_volume();
-    });
-    if (collectives) {
-      // Each GPU holds its own rank's volume: sum them, then shade with the global one.
-      agreed(collectives->reduce_volume(!failure, volume_.density));
-      build_mip_pyramid(volume_);
-      renderer_.set_volume(volume_);
-    }
-    agreed(true);
-  }
+  else if (have_volume)
+    gpu_volume(grid, collectives, guarded);
+  keep(box, global, mean_radius, have_volume, collectives != nullptr);
+}
 
+// The volume built by the GPU; under MPI each GPU holds its own rank's: sum them, then shade
+// with the global one.
+void FramePipeline::gpu_volume(const VolumeGrid& grid, Collectives* collectives, Guard& guarded) {
+  guarded([&] {
+    renderer_.build_volume(spheres_.data(), spheres_.size(), grid);
+    if (collectives) volume_.grid = grid, volume_.density = renderer_.read_volume();
+  });
+  if (collectives) {
+    guarded.agreed(collectives->reduce_volume(guarded.ok(), volume_.density));
+    build_mip_pyramid(volume_);
+    renderer_.set_volume(volume_);
+  }
+  guarded.agreed(true);
+}
+
+// What prepare leaves for draw.
+void FramePipeline::keep(const Box* box, const Bounds& global, double mean_radius, bool have_volume,
+                         bool parallel) {
   mean_radius_ = mean_radius;
   if (box)
     framing_ = *box;
@@ -169,7 +211,7 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
   has_box_ = box != nullptr;
   if (box) box_ = *box;
   have_volume_ = have_volume;
-  parallel_ = collectives != nullptr;
+  parallel_ = parallel;
   times_.gpu = StageTimes();  // nothing drawn yet
   times_.gpu.volume = have_volume ? renderer_.times().volume : 0;
 }

@@ -67,6 +67,10 @@ class FramePipeline {
   const DensityVolume& volume() const { return volume_; }
 
  private:
+  struct Guard;
+  void gpu_volume(const VolumeGrid& grid, Collectives* collectives, Guard& guarded);
+  void keep(const Box* box, const Bounds& global, double mean_radius, bool have_volume,
+            bool parallel);
   Settings settings_;
   SphereRenderer renderer_;
   std::vector<Sphere> spheres_;
@@ -95,6 +99,15 @@ std::string left_out_message(const PackCounts& counts, bool unknown_types);
 // periodic axes.
 Box volume_domain(const Box* box, const Bounds& bounds, double mean_radius, bool periodic,
                   double voxel_diameters);
+
+// The most memory a requested `volume` may take a frame.
+constexpr double kMaxVolumeBytes = 2.0 * (1 << 30);
+
+// Throws std::invalid_argument when the requested `volume` (settings.volume_cells) needs a 3D
+// texture wider than `max_edge` or more than kMaxVolumeBytes, naming the largest that fits; the
+// automatic resolution always fits. FramePipeline's constructor calls it (the GL context exists
+// there), so such a deck fails at set-up instead of in every frame.
+void check_volume_size(const Settings& settings, int max_edge);
 
 // Radii of an even sample of the particles, {sum, count}: their mean sets the automatic volume
 // resolution (summed over ranks in parallel runs, so that all pick the same grid). Radii that

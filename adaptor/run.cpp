@@ -223,6 +223,8 @@ void Run::make_pipeline() {
   try {
     // One GPU per rank of a node (EGL device: local rank mod device count).
     pipeline_ = std::make_unique<FramePipeline>(settings_, node_rank);
+  } catch (const std::invalid_argument& e) {  // settings the driver cannot hold
+    status = OSAO_ERROR_ARGUMENT, why = e.what();
   } catch (const std::exception& e) {
     status = OSAO_ERROR_GL, why = e.what();
   }

@@ -150,6 +150,39 @@ struct ScalarColors {
   }
 };
 
+// After pack's threads: closes the gaps left by skipped particles, range by range in order (no
+// range's destination reaches past its own start, so nothing is overwritten before it is
+// moved), and merges the threads' bounds and counts.
+Bounds merge_ranges(std::vector<Sphere>& out, size_t count, int team,
+                    const std::vector<size_t>& kept, const std::vector<Bounds>& bounds,
+                    const std::vector<PackCounts>& left_out, PackCounts& counts) {
+  size_t packed = 0;
+  for (int k = 0; k < team; ++k) {
+    const size_t begin = count * k / team, n = kept[k + 1];
+    if (packed != begin) std::memmove(&out[packed], &out[begin], n * sizeof(Sphere));
+    packed += n;
+  }
+  out.resize(packed);
+  Bounds all;
+  for (const auto& b : bounds) all.add(b);
+  for (const auto& n : left_out) {
+    counts.nonfinite += n.nonfinite, counts.radius += n.radius, counts.outside += n.outside;
+    counts.unknown_type += n.unknown_type;
+  }
+  return all;
+}
+
+// The grids pack's threads splat into: the result for thread 0, scratch for the others.
+size_t splat_grids(DensityVolume* volume, float g, int nthreads, SplatScratch& scratch,
+                   std::optional<Splatter>& splat) {
+  splat.emplace(volume->grid, g);
+  const size_t voxels = volume->grid.size();
+  volume->density.resize(voxels);
+  scratch.partial.resize(nthreads);
+  for (int t = 1; t < nthreads; ++t) scratch.partial[t].resize(voxels);
+  return voxels;
+}
+
 template <typename T, bool kSplat>
 Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
             const std::vector<float>& radius, const ScalarColors* by_scalar,
@@ -162,15 +195,8 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
   std::vector<size_t> kept(nthreads + 1, 0);
   out.resize(p.count);
 
-  size_t voxels = 0;
   std::optional<Splatter> splat;
-  if (kSplat) {
-    splat.emplace(volume->grid, g);
-    voxels = volume->grid.size();
-    volume->density.resize(voxels);
-    scratch.partial.resize(nthreads);
-    for (int t = 1; t < nthreads; ++t) scratch.partial[t].resize(voxels);
-  }
+  const size_t voxels = kSplat ? splat_grids(volume, g, nthreads, scratch, splat) : 0;
   // The team may be smaller than asked for (OMP_DYNAMIC, a call from inside a parallel region):
   // ranges follow the team that runs.
   int team = 1;
@@ -236,22 +262,7 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
         for (int k = 1; k < team; ++k) sum[v] += scratch.partial[k][v];
     }
   }
-  // Close the gaps left by skipped particles, range by range in order: no range's destination
-  // reaches past its own start, so nothing is overwritten before it is moved.
-  size_t packed = 0;
-  for (int k = 0; k < team; ++k) {
-    const size_t begin = p.count * k / team, n = kept[k + 1];
-    if (packed != begin) std::memmove(&out[packed], &out[begin], n * sizeof(Sphere));
-    packed += n;
-  }
-  out.resize(packed);
-  Bounds all;
-  for (const auto& b : bounds) all.add(b);
-  for (const auto& n : left_out) {
-    counts.nonfinite += n.nonfinite, counts.radius += n.radius, counts.outside += n.outside;
-    counts.unknown_type += n.unknown_type;
-  }
-  return all;
+  return merge_ranges(out, p.count, team, kept, bounds, left_out, counts);
 }
 
 }  // namespace

@@ -129,13 +129,9 @@ void SphereRenderer::set_lighting(Program& p, float ambient) {
   glProgramUniform1f(p.get(), p.uniform("ambient"), ambient);
 }
 
-const FrameImage& SphereRenderer::render(const Sphere* spheres, size_t count, const Bounds& bounds,
-                                         const Camera& camera, const RenderStyle& style,
-                                         const Box* box) {
-  context_->make_current();
-  resize(camera.width, camera.height);
-
-  // Depth range: the view distances of the bounds' corners (and of the box, when drawn).
+// The view distances of the bounds' corners (and of the box, when drawn), padded.
+SphereRenderer::DepthRange SphereRenderer::depth_range(const Bounds& bounds, const Camera& camera,
+                                                       const Box* box, double box_radius) const {
   double near = std::numeric_limits<double>::max(), far = -near;
   auto extend = [&](const std::array<double, 3>& lo, const std::array<double, 3>& hi, double pad) {
     for (int c = 0; c < 8; ++c) {
@@ -146,25 +142,19 @@ const FrameImage& SphereRenderer::render(const Sphere* spheres, size_t count, co
     }
   };
   if (!bounds.empty()) extend(bounds.lo, bounds.hi, 0);
-  bool with_box = box && style.box_outline && !box->empty();
-  double box_radius = 0;
-  if (with_box) {
-    auto e = box->extent();
-    double shortest = std::numeric_limits<double>::max();
-    for (double v : e)
-      if (v > 0) shortest = std::min(shortest, v);
-    box_radius = 0.5 * style.box_diameter * shortest;
-    extend(box->lo, box->hi, box_radius);
-  }
+  if (box) extend(box->lo, box->hi, box_radius);
   if (near > far) near = -1, far = 1;
   double pad = std::max(kMinDepthRange, 1e-3 * (far - near));
   near -= pad;
   far += pad;
   if (camera.projection == Projection::perspective) near = std::max(near, 1e-4 * camera.distance);
   if (far <= near) far = near + kMinDepthRange;
-  glm::mat4 projection = camera.projection_matrix(near, far);
-  glm::mat4 view = camera.view_matrix();
+  return {near, far};
+}
 
+// Culls (software rasterizers, orthographic views) and uploads the spheres to draw; returns
+// how many there are, and points `spheres` at them.
+size_t SphereRenderer::cull_and_upload(const Sphere*& spheres, size_t count, const Camera& camera) {
   auto tc = Clock::now();
   if (culling_ && camera.projection == Projection::orthographic) {
     culler_.cull(spheres, count, camera, visible_);
@@ -184,15 +174,10 @@ const FrameImage& SphereRenderer::render(const Sphere* spheres, size_t count, co
   check_gl("sphere upload");
   glFinish();
   times_.upload = ms_since(t0);
+  return count;
+}
 
-  const AoMode ao = has_volume_ ? style.ao : AoMode::off;
-  auto t1 = Clock::now();
-  if (ao == AoMode::vertex_cones && count) {
-    sphere_ambient(style, count);
-    glFinish();
-  }
-  times_.ambient = ms_since(t1);
-
+void SphereRenderer::clear_targets(const RenderStyle& style) {
   glBindFramebuffer(GL_FRAMEBUFFER, framebuffer_.get());
   glViewport(0, 0, width_, height_);
   glClearColor(style.background[0], style.background[1], style.background[2], 1);
@@ -209,14 +194,18 @@ const FrameImage& SphereRenderer::render(const Sphere* spheres, size_t count, co
     const float no_sphere = std::numeric_limits<float>::quiet_NaN();
     glClearNamedFramebufferfv(framebuffer_.get(), GL_COLOR, 1, &no_sphere);
   }
+}
 
+// The sphere program of `ao` with every uniform of this camera and style set.
+Program& SphereRenderer::sphere_program(AoMode ao, const Camera& camera, const RenderStyle& style,
+                                        const glm::mat4& projection) {
   Program& sp = sphere_programs_[int(ao)];
   sp.use();
   set_lighting(sp, style.ambient);
-  bool perspective = camera.projection == Projection::perspective;
+  const glm::mat4 view = camera.view_matrix();
   glUniformMatrix4fv(sp.uniform("view"), 1, GL_FALSE, &view[0][0]);
   glUniformMatrix4fv(sp.uniform("projection"), 1, GL_FALSE, &projection[0][0]);
-  glUniform1i(sp.uniform("perspective"), perspective);
+  glUniform1i(sp.uniform("perspective"), camera.projection == Projection::perspective);
   // Window position (x + 0.5 at pixel x's centre) to view-space xy in the centre plane.
   float scale = float(camera.pixel_size);
   glUniform2f(sp.uniform("pixel_to_view_scale"), scale, scale);
@@ -232,6 +221,35 @@ const FrameImage& SphereRenderer::render(const Sphere* spheres, size_t count, co
     glUniformMatrix4fv(sp.uniform("view_to_texture"), 1, GL_FALSE, &view_to_texture[0][0]);
     if (uses_cones(ao)) set_cone_uniforms(sp, style);
   }
+  return sp;
+}
+
+const FrameImage& SphereRenderer::render(const Sphere* spheres, size_t count, const Bounds& bounds,
+                                         const Camera& camera, const RenderStyle& style,
+                                         const Box* box) {
+  context_->make_current();
+  resize(camera.width, camera.height);
+  const bool with_box = box && style.box_outline && !box->empty();
+  double box_radius = 0;
+  if (with_box) {
+    double shortest = std::numeric_limits<double>::max();
+    for (double v : box->extent())
+      if (v > 0) shortest = std::min(shortest, v);
+    box_radius = 0.5 * style.box_diameter * shortest;
+  }
+  const DepthRange depth = depth_range(bounds, camera, with_box ? box : nullptr, box_radius);
+  const glm::mat4 projection = camera.projection_matrix(depth.near, depth.far);
+  count = cull_and_upload(spheres, count, camera);
+
+  const AoMode ao = has_volume_ ? style.ao : AoMode::off;
+  auto t1 = Clock::now();
+  if (ao == AoMode::vertex_cones && count) {
+    sphere_ambient(style, count);
+    glFinish();
+  }
+  times_.ambient = ms_since(t1);
+  clear_targets(style);
+  sphere_program(ao, camera, style, projection);
   glBindVertexArray(sphere_vao_.get());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, sphere_buffer_.get());
   if (count) glDrawArrays(GL_TRIANGLES, 0, GLsizei(6 * count));
@@ -240,9 +258,15 @@ const FrameImage& SphereRenderer::render(const Sphere* spheres, size_t count, co
   glFinish();
   times_.draw = ms_since(t1);
 
-  // Read back into buffers kept from frame to frame: fresh multi-megabyte allocations are
-  // mapped anew by malloc and page-faulted in, which cost ~18 ms a frame here.
   auto t2 = Clock::now();
+  read_back(style, camera.projection == Projection::perspective, depth);
+  times_.read_back = ms_since(t2);
+  return image_;
+}
+
+// Into buffers kept from frame to frame: fresh multi-megabyte allocations are mapped anew by
+// malloc and page-faulted in, which cost ~18 ms a frame here.
+void SphereRenderer::read_back(const RenderStyle& style, bool perspective, DepthRange depth) {
   FrameImage& image = image_;
   image.width = width_;
   image.height = height_;
@@ -268,6 +292,7 @@ const FrameImage& SphereRenderer::render(const Sphere* spheres, size_t count, co
   }
   image.depth.clear();
   if (style.read_depth) {
+    const double near = depth.near, far = depth.far;
     staging_floats_.resize(pixels);
     glReadPixels(0, 0, width_, height_, GL_DEPTH_COMPONENT, GL_FLOAT, staging_floats_.data());
     image.depth.resize(pixels);
@@ -288,8 +313,6 @@ const FrameImage& SphereRenderer::render(const Sphere* spheres, size_t count, co
     }
   }
   check_gl("read back");
-  times_.read_back = ms_since(t2);
-  return image;
 }
 
 glm::mat4 SphereRenderer::world_to_texture() const {
@@ -462,6 +485,13 @@ void SphereRenderer::build_volume(const Sphere* spheres, size_t count, const Vol
   check_gl("GPU volume");
   glFinish();
   times_.volume = ms_since(t);
+}
+
+int SphereRenderer::max_volume_edge() {
+  context_->make_current();
+  GLint edge = 0;
+  glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &edge);
+  return edge;
 }
 
 std::vector<float> SphereRenderer::read_volume(int level) {

@@ -53,6 +53,8 @@ class OSAO_EXPORT SphereRenderer {
   void set_culling(bool on) { culling_ = on; }
   bool culling() const { return culling_; }
   const EglContext& context() const { return *context_; }
+  // GL_MAX_3D_TEXTURE_SIZE: the widest density volume this driver holds.
+  int max_volume_edge();
 
  private:
   void resize(int width, int height);
@@ -65,6 +67,16 @@ class OSAO_EXPORT SphereRenderer {
   bool culling_ = false;
   OcclusionCuller culler_;
   std::vector<Sphere> visible_;
+  struct DepthRange {
+    double near, far;
+  };
+  DepthRange depth_range(const Bounds& bounds, const Camera& camera, const Box* box,
+                         double box_radius) const;
+  size_t cull_and_upload(const Sphere*& spheres, size_t count, const Camera& camera);
+  void clear_targets(const RenderStyle& style);
+  Program& sphere_program(AoMode ao, const Camera& camera, const RenderStyle& style,
+                          const glm::mat4& projection);
+  void read_back(const RenderStyle& style, bool perspective, DepthRange depth);
   glm::mat4 world_to_texture() const;
   void set_volume_uniforms(Program& program, const RenderStyle& style);
   void set_cone_uniforms(Program& program, const RenderStyle& style);

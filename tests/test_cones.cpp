@@ -146,5 +146,23 @@ TEST(Cones, PaperModesWithAoPeriodicDrawThePreviousPictures) {
   }
 }
 
+// A `volume` the driver cannot hold is refused when the pipeline is made, with the largest that
+// fits, instead of failing every frame (volume 1024^3 took 14.5 s and 4.4 GB, then
+// GL_OUT_OF_MEMORY, each frame).
+TEST(Cones, AVolumeTooLargeForTheDriverIsRefusedAtSetUp) {
+  Settings s = ao_only(AoMode::vertex_cones);
+  s.volume_cells = {1024, 1024, 1024};
+  try {
+    FramePipeline p(s);
+    FAIL() << "volume 1024 1024 1024 was accepted";
+  } catch (const std::invalid_argument& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("volume 1024 1024 1024 needs"), std::string::npos) << m;
+    EXPECT_NE(m.find("write `volume auto` or at most"), std::string::npos) << m;
+  }
+  s.volume_cells = {64, 64, 64};
+  EXPECT_NO_THROW(FramePipeline p(s));
+}
+
 }  // namespace
 }  // namespace osao

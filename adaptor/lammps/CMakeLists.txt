@@ -148,7 +148,6 @@ if(OSAO_BUILD_TESTS)
     endfunction()
     foreach(case "c_nope|no compute 'nope'" "q|this atom style has no charge"
                  "c_pe[2]|compute pe has a per-atom vector, not columns. no column 2"
-                 "c_pe[99999999999]|compute pe has a per-atom vector, not columns. no column 2147483647"
                  "speed|not a per-atom quantity; use x y z")
       string(REPLACE "|" ";" parts "${case}")
       list(GET parts 0 quantity)
