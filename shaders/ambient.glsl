@@ -32,25 +32,28 @@ uniform bvec3 density_periodic;
 uniform bool splat_trilinear;
 
 // Along one axis: the share of a particle splatted at level-0 texel coordinate c in a trilinear
-// sample of level l at level-0 texel coordinate q, so that a sphere does not occlude itself.
-// n0 and nl are the axis's texel counts on levels 0 and l.
-float own_share(float c, float q, int n0, int nl, bool wrap) {
-  float f = float(n0 / nl);  // level-0 texels per level-l texel
+// sample of level 0 at texel coordinate q, so that a sphere does not occlude itself. n0 is the
+// axis's texel count; `wrap`: it repeats.
+float own_share(float c, float q, int n0, bool wrap) {
   float k = splat_trilinear ? floor(c - 0.5) : floor(c);
-  float wk = splat_trilinear ? c - 0.5 - k : 0.0;
-  float s = q / f - 0.5;
-  float j = floor(s), wj = s - j;
-  float share = 0.0;
-  for (int a = 0; a < 2; ++a) {
-    float parent = floor((k + float(a)) / f);
-    float wa = a == 0 ? 1.0 - wk : wk;
-    for (int b = 0; b < 2; ++b) {
-      float texel = j + float(b);
-      float d = wrap ? mod(parent - texel, float(nl)) : parent - texel;
-      if (d == 0.0) share += wa * (b == 0 ? 1.0 - wj : wj);
-    }
+  float wk = splat_trilinear ? c - 0.5 - k : 0.0;  // the splat: texels k, k + 1
+  float s = q - 0.5;
+  float j = floor(s), wj = s - j;  // the sample: texels j, j + 1
+  if (wrap && n0 <= 2) {
+    // So few texels that both of a pair may be one: count every coincidence.
+    float share = 0.0;
+    for (int a = 0; a < 2; ++a)
+      for (int b = 0; b < 2; ++b)
+        if (mod(k + float(a) - j - float(b), float(n0)) == 0.0)
+          share += (a == 0 ? 1.0 - wk : wk) * (b == 0 ? 1.0 - wj : wj);
+    return share;
   }
-  return share / f;
+  float d = j - k;
+  if (wrap) d -= float(n0) * round(d / float(n0));
+  return d == 0.0 ? (1.0 - wk) * (1.0 - wj) + wk * wj
+       : d == 1.0 ? wk * (1.0 - wj)
+       : d == -1.0 ? (1.0 - wk) * wj
+                   : 0.0;
 }
 
 // Visibility along one cone from `start` (world, on the surface) in direction `dir`, which rises
@@ -70,9 +73,9 @@ float cone_visibility(vec3 start, vec3 dir, float rise, vec3 own, float own_mass
       // Only level 0 is read near enough to hold the sphere's own density: a level-l sample lies
       // 2^l * cone_spread above the surface, beyond the reach of its splat and filter.
       vec3 q = tc * vec3(n0);
-      rho -= own_mass * own_share(own.x, q.x, n0.x, n0.x, density_periodic.x) *
-             own_share(own.y, q.y, n0.y, n0.y, density_periodic.y) *
-             own_share(own.z, q.z, n0.z, n0.z, density_periodic.z);
+      rho -= own_mass * own_share(own.x, q.x, n0.x, density_periodic.x) *
+             own_share(own.y, q.y, n0.y, density_periodic.y) *
+             own_share(own.z, q.z, n0.z, density_periodic.z);
     }
     depth += max(rho, 0.0) * t;
   }
@@ -90,9 +93,9 @@ float near_visibility(vec3 center, float radius, vec3 n) {
   ivec3 n0 = textureSize(density, 0);
   vec3 q = tc * vec3(n0);
   float rho = textureLod(density, tc, 0.0).r -
-              mass * own_share(own.x, q.x, n0.x, n0.x, density_periodic.x) *
-                  own_share(own.y, q.y, n0.y, n0.y, density_periodic.y) *
-                  own_share(own.z, q.z, n0.z, n0.z, density_periodic.z);
+              mass * own_share(own.x, q.x, n0.x, density_periodic.x) *
+                  own_share(own.y, q.y, n0.y, density_periodic.y) *
+                  own_share(own.z, q.z, n0.z, density_periodic.z);
   return exp(-cone_attenuation * max(rho, 0.0) * cone_near);
 }
 
