@@ -140,7 +140,6 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
   const bool cpu_volume = ao && s.volume_gen == VolumeGenerator::cpu;
   Guard guarded;
   auto t0 = Clock::now();
-  const int levels = uses_cones(s.style.ao) ? s.style.cone_levels : 1;
   // First pass: this rank's spheres and bounds (and, with AO on the CPU and a box, the volume in
   // the same pass: the domain follows from the box, known before the bounds).
   const bool splat_now = cpu_volume && box && !collectives;
@@ -149,9 +148,7 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
   guarded([&] {
     radius_sample(particles, s.appearance, largest_radius(box), radius);
     if (splat_now) {
-      const double r = radius[1] > 0 ? radius[0] / radius[1] : s.appearance.default_radius;
-      volume_.grid = make_volume_grid(volume_domain(box, Bounds(), r, s.ao_periodic, auto_voxel(s)),
-                                      r, s.volume_cells, s.splat, levels, auto_voxel(s));
+      volume_.grid = volume_grid(box, Bounds(), mean_of(radius));
       bounds =
           pack_spheres(particles, s.appearance, spheres_, &volume_, 1, &scratch_, box, &counts_);
     } else {
@@ -162,10 +159,8 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
   guarded.agreed(
       collectives ? collectives->reduce_bounds(guarded.ok(), global, radius, counts_, box) : true);
 
-  const double mean_radius = radius[1] > 0 ? radius[0] / radius[1] : s.appearance.default_radius;
-  const Box domain = volume_domain(box, global, mean_radius, s.ao_periodic, auto_voxel(s));
-  const VolumeGrid grid =
-      make_volume_grid(domain, mean_radius, s.volume_cells, s.splat, levels, auto_voxel(s));
+  const double mean_radius = mean_of(radius);
+  const VolumeGrid grid = volume_grid(box, global, mean_radius);
   const bool have_volume = ao && !global.empty();
   if (have_volume && cpu_volume && !splat_now) {
     guarded([&] {
@@ -197,6 +192,19 @@ void FramePipeline::gpu_volume(const VolumeGrid& grid, Collectives* collectives,
     renderer_.set_volume(volume_);
   }
   guarded.agreed(true);
+}
+
+double FramePipeline::mean_of(const double radius[2]) const {
+  return radius[1] > 0 ? radius[0] / radius[1] : settings_.appearance.default_radius;
+}
+
+// The grid of this frame's volume: over volume_domain, a pyramid for the cone modes.
+VolumeGrid FramePipeline::volume_grid(const Box* box, const Bounds& bounds,
+                                      double mean_radius) const {
+  const Settings& s = settings_;
+  const int levels = uses_cones(s.style.ao) ? s.style.cone_levels : 1;
+  return make_volume_grid(volume_domain(box, bounds, mean_radius, s.ao_periodic, auto_voxel(s)),
+                          mean_radius, s.volume_cells, s.splat, levels, auto_voxel(s));
 }
 
 // What prepare leaves for draw.

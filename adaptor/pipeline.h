@@ -68,6 +68,8 @@ class FramePipeline {
 
  private:
   struct Guard;
+  double mean_of(const double radius[2]) const;  // {sum, count} of radii, or the default
+  VolumeGrid volume_grid(const Box* box, const Bounds& bounds, double mean_radius) const;
   void gpu_volume(const VolumeGrid& grid, Collectives* collectives, Guard& guarded);
   void keep(const Box* box, const Bounds& global, double mean_radius, bool have_volume,
             bool parallel);

@@ -22,8 +22,7 @@ namespace osao {
 struct StageTimes {
   double volume = 0;  // GPU volume build, or upload of a CPU-built volume
   double cull = 0, upload = 0, draw = 0, read_back = 0;
-  double ambient = 0;  // vertex_cones: the per-sphere cone pass before the draw (part of draw)
-  size_t drawn = 0;    // spheres sent to the GPU after culling
+  size_t drawn = 0;  // spheres sent to the GPU after culling
 };
 
 class OSAO_EXPORT SphereRenderer {

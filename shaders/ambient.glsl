@@ -56,11 +56,27 @@ float own_share(float c, float q, int n0, bool wrap) {
                    : 0.0;
 }
 
+// Where a sphere's own splat lies (level-0 texel coordinates of its centre) and how much it
+// holds.
+void own_splat(vec3 center, float radius, out vec3 own, out float mass) {
+  own = (center * density_scale + density_offset) * vec3(textureSize(density, 0));
+  mass = radius * radius * radius * sphere_to_density;
+}
+
+// Level 0 at texture coordinate tc without the sphere's own splat.
+float others_density(vec3 tc, vec3 own, float own_mass) {
+  ivec3 n0 = textureSize(density, 0);
+  vec3 q = tc * vec3(n0);
+  return textureLod(density, tc, 0.0).r -
+         own_mass * own_share(own.x, q.x, n0.x, density_periodic.x) *
+             own_share(own.y, q.y, n0.y, density_periodic.y) *
+             own_share(own.z, q.z, n0.z, density_periodic.z);
+}
+
 // Visibility along one cone from `start` (world, on the surface) in direction `dir`, which rises
 // from the surface by `rise` (the cosine to the normal; levels follow the height above it);
 // `own` is the sphere's centre in level-0 texel coordinates, `own_mass` its splatted density.
 float cone_visibility(vec3 start, vec3 dir, float rise, vec3 own, float own_mass) {
-  ivec3 n0 = textureSize(density, 0);
   float depth = 0.0;  // sum of density times path length
   float t = cone_start;
   for (int k = 0; k < 24; ++k, t *= 2.0) {
@@ -68,15 +84,9 @@ float cone_visibility(vec3 start, vec3 dir, float rise, vec3 own, float own_mass
     int l = height < 2.0 * cone_spread ? 0 : int(log2(height / cone_spread));
     if (l >= cone_levels) break;
     vec3 tc = (start + dir * t) * density_scale + density_offset;
-    float rho = textureLod(density, tc, float(l)).r;
-    if (l == 0) {
-      // Only level 0 is read near enough to hold the sphere's own density: a level-l sample lies
-      // 2^l * cone_spread above the surface, beyond the reach of its splat and filter.
-      vec3 q = tc * vec3(n0);
-      rho -= own_mass * own_share(own.x, q.x, n0.x, density_periodic.x) *
-             own_share(own.y, q.y, n0.y, density_periodic.y) *
-             own_share(own.z, q.z, n0.z, density_periodic.z);
-    }
+    // Only level 0 is read near enough to hold the sphere's own density: a level-l sample lies
+    // 2^l * cone_spread above the surface, beyond the reach of its splat and filter.
+    float rho = l == 0 ? others_density(tc, own, own_mass) : textureLod(density, tc, float(l)).r;
     depth += max(rho, 0.0) * t;
   }
   return exp(-cone_attenuation * depth);
@@ -87,16 +97,11 @@ float cone_visibility(vec3 start, vec3 dir, float rise, vec3 own, float own_mass
 uniform float cone_near;
 
 float near_visibility(vec3 center, float radius, vec3 n) {
-  vec3 own = (center * density_scale + density_offset) * vec3(textureSize(density, 0));
-  float mass = radius * radius * radius * sphere_to_density;
+  vec3 own;
+  float mass;
+  own_splat(center, radius, own, mass);
   vec3 tc = (center + n * (radius + cone_near)) * density_scale + density_offset;
-  ivec3 n0 = textureSize(density, 0);
-  vec3 q = tc * vec3(n0);
-  float rho = textureLod(density, tc, 0.0).r -
-              mass * own_share(own.x, q.x, n0.x, density_periodic.x) *
-                  own_share(own.y, q.y, n0.y, density_periodic.y) *
-                  own_share(own.z, q.z, n0.z, density_periodic.z);
-  return exp(-cone_attenuation * max(rho, 0.0) * cone_near);
+  return exp(-cone_attenuation * max(others_density(tc, own, mass), 0.0) * cone_near);
 }
 
 uniform int cone_count;         // tilted cones around the normal
@@ -106,8 +111,9 @@ uniform float cone_tilt_weight; // the weight of each, against 1 for the normal'
 // Ambient factor at a point of the sphere (centre, radius, world) with outward normal n: the
 // normal's cone and cone_count cones tilted about it, weighted.
 float cone_ambient(vec3 center, float radius, vec3 n) {
-  vec3 own = (center * density_scale + density_offset) * vec3(textureSize(density, 0));
-  float mass = radius * radius * radius * sphere_to_density;
+  vec3 own;
+  float mass;
+  own_splat(center, radius, own, mass);
   vec3 start = center + n * radius;
   float sum = cone_visibility(start, n, 1.0, own, mass), weight = 1.0;
   vec3 t1 = normalize(abs(n.x) < 0.9 ? cross(n, vec3(1, 0, 0)) : cross(n, vec3(0, 1, 0)));
@@ -135,8 +141,9 @@ void axis_ambient(vec3 center, float radius, out vec3 plus, out vec3 minus) {
     }
     return;
   }
-  vec3 own = (center * density_scale + density_offset) * vec3(textureSize(density, 0));
-  float mass = radius * radius * radius * sphere_to_density;
+  vec3 own;
+  float mass;
+  own_splat(center, radius, own, mass);
   float axis_v[6];  // +x -x +y -y +z -z
   for (int k = 0; k < 6; ++k) {
     vec3 d = vec3(0.0);

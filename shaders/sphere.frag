@@ -2,6 +2,9 @@
 flat in vec3 center_view;
 flat in float radius;
 flat in uint color;
+#if defined(AO_FRAGMENT_CONES) || defined(AO_VERTEX_CONES)
+flat in vec3 center_world;
+#endif
 #if defined(AO_VERTEX) || defined(AO_VERTEX_CONES)
 flat in vec3 ambient_plus;
 flat in vec3 ambient_minus;
@@ -44,8 +47,7 @@ void main() {
   ambient = ambient_of((view_to_texture * vec4(hit + n * ao_offset, 1.0)).xyz);
 #elif defined(AO_FRAGMENT_CONES)
   vec3 world_n = mat3(view_to_world) * n;
-  vec3 world_center = (view_to_world * vec4(center_view, 1.0)).xyz;
-  ambient = cone_ambient(world_center, radius, normalize(world_n));
+  ambient = cone_ambient(center_world, radius, normalize(world_n));
 #elif defined(AO_VERTEX) || defined(AO_VERTEX_CONES)
   // The six per-sphere fetches, weighted by the squared normal on the side it points to.
   vec3 world_n = mat3(view_to_world) * n;
@@ -56,8 +58,7 @@ void main() {
   ambient = 1.0 - clamp(dot(w, 1.0 - side) / (w.x + w.y + w.z), 0.0, 1.0);
 #ifdef AO_VERTEX_CONES
   if (cone_near > 0.0)
-    ambient *= near_visibility((view_to_world * vec4(center_view, 1.0)).xyz, radius,
-                               normalize(world_n));
+    ambient *= near_visibility(center_world, radius, normalize(world_n));
 #endif
 #endif
   vec3 base = unpackUnorm4x8(color).rgb;

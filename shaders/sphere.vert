@@ -15,6 +15,9 @@ flat out uint color;
 flat out vec3 ambient_plus;
 flat out vec3 ambient_minus;
 #endif
+#if defined(AO_FRAGMENT_CONES) || defined(AO_VERTEX_CONES)
+flat out vec3 center_world;  // the cone modes look up the sphere's own splat by it
+#endif
 #ifdef AO_VERTEX_CONES
 layout(std430, binding = 2) readonly buffer SphereAmbient { uint sphere_ambient[]; };
 #endif
@@ -28,6 +31,9 @@ void main() {
   radius = spheres[5 * i + 3];
   color = floatBitsToUint(spheres[5 * i + 4]);
   center_view = (view * vec4(center, 1.0)).xyz;
+#if defined(AO_FRAGMENT_CONES) || defined(AO_VERTEX_CONES)
+  center_world = center;
+#endif
 #ifdef AO_VERTEX
   float reach = radius + ao_offset;
   for (int a = 0; a < 3; ++a) {
