@@ -1,5 +1,6 @@
 #include "parallel.h"
 
+#include <algorithm>
 #include <climits>
 #include <cmath>
 #include <cstring>
@@ -44,6 +45,30 @@ F* records(std::vector<unsigned char>& bytes, size_t n) {
 MpiCollectives::MpiCollectives(MPI_Comm comm) : comm_(comm) {
   MPI_Comm_rank(comm_, &rank);
   MPI_Comm_size(comm_, &size);
+  // Compositing through shared memory needs every rank on this node; ranks keep their order.
+  MPI_Comm node = MPI_COMM_NULL;
+  if (MPI_Comm_split_type(comm_, MPI_COMM_TYPE_SHARED, 0, MPI_INFO_NULL, &node) != MPI_SUCCESS)
+    return;
+  int node_size = 0;
+  MPI_Comm_size(node, &node_size);
+  int all_here = node_size == size ? 1 : 0;
+  MPI_Allreduce(MPI_IN_PLACE, &all_here, 1, MPI_INT, MPI_MIN, comm_);
+  if (all_here)
+    node_ = node;
+  else
+    MPI_Comm_free(&node);
+}
+
+MpiCollectives::~MpiCollectives() {
+  // A context finalized after MPI_Finalize must not call MPI again.
+  int finalized = 0;
+  MPI_Finalized(&finalized);
+  if (finalized) return;
+  if (window_ != MPI_WIN_NULL) {
+    MPI_Win_unlock_all(window_);
+    MPI_Win_free(&window_);
+  }
+  if (node_ != MPI_COMM_NULL) MPI_Comm_free(&node_);
 }
 
 bool MpiCollectives::reduce_bounds(bool ok, Bounds& b, double radius[2], PackCounts& counts,
@@ -110,12 +135,6 @@ void MpiCollectives::composite(FrameImage& image, bool ambient) {
 }
 
 namespace {
-
-// The pixels [x0, x1) x [y0, y1) of a picture; empty when x1 <= x0.
-struct Rect {
-  int x0, y0, x1, y1;
-  size_t area() const { return x1 > x0 && y1 > y0 ? size_t(x1 - x0) * (y1 - y0) : 0; }
-};
 
 // The bounding rectangle of the pixels a particle covers (finite depth).
 Rect covered(const FrameImage& image) {
@@ -220,6 +239,56 @@ void reduce_union(FrameImage& image, const Rect& u, MPI_Datatype type, MPI_Comm 
 
 }  // namespace
 
+namespace {
+
+// Both sides of every load and store in the window: what a rank wrote before is seen by every
+// rank after (the unified model's sync, barrier, sync).
+void window_barrier(MPI_Win win, MPI_Comm comm) {
+  MPI_Win_sync(win);
+  MPI_Barrier(comm);
+  MPI_Win_sync(win);
+}
+
+}  // namespace
+
+// The window: each rank but 0 has a part big enough for a whole picture of records. Grown
+// (collectively: every rank asks for the same) when the picture grows.
+unsigned char* MpiCollectives::shared_window(size_t bytes) {
+  if (window_ != MPI_WIN_NULL && bytes <= window_bytes_) return segments_[rank];
+  if (window_ != MPI_WIN_NULL) {
+    MPI_Win_unlock_all(window_);
+    MPI_Win_free(&window_);
+  }
+  void* base = nullptr;
+  const MPI_Aint mine = MPI_Aint(rank == 0 ? 0 : bytes);
+  if (MPI_Win_allocate_shared(mine, 1, MPI_INFO_NULL, node_, &base, &window_) != MPI_SUCCESS)
+    throw std::runtime_error("cannot allocate shared memory for compositing");
+  MPI_Win_lock_all(MPI_MODE_NOCHECK, window_);
+  segments_.assign(size, nullptr);
+  for (int q = 0; q < size; ++q) {
+    MPI_Aint got = 0;
+    int unit = 0;
+    void* p = nullptr;
+    MPI_Win_shared_query(window_, q, &got, &unit, &p);
+    segments_[q] = static_cast<unsigned char*>(p);
+  }
+  window_bytes_ = bytes;
+  return segments_[rank];
+}
+
+// The gather without its copy: rank 0 merges the other ranks' rectangles where they lie.
+template <typename F>
+void MpiCollectives::composite_shared(FrameImage& image, const std::vector<Rect>& rects) {
+  unsigned char* mine = shared_window(size_t(image.width) * image.height * sizeof(F));
+  if (rank != 0) pack(image, rects[rank], reinterpret_cast<F*>(mine));
+  window_barrier(window_, node_);
+  if (rank == 0)
+    for (int q = 1; q < size; ++q)
+      if (rects[q].area()) merge(image, rects[q], reinterpret_cast<const F*>(segments_[q]));
+  // No rank packs its next picture before rank 0 has read this one.
+  window_barrier(window_, node_);
+}
+
 template <typename F>
 void MpiCollectives::composite_as(FrameImage& image) {
   auto t = std::chrono::steady_clock::now();
@@ -239,9 +308,18 @@ void MpiCollectives::composite_as(FrameImage& image) {
   MPI_Type_contiguous(int(sizeof(F)), MPI_BYTE, &type);
   MPI_Type_commit(&type);
   Buffers b{send_, piece_, gathered_};
-  // Rank 0 takes in at most two union rectangles by the gather; beyond that the reduction in
-  // pieces spreads the bytes over every rank.
-  if (others <= 2 * u.area())
+  // Rank 0 takes in at most two union rectangles (by the gather, or where they lie when every
+  // rank is on its node); beyond that the reduction in pieces spreads the work over every rank.
+  Compositing how = method;
+  if (how == Compositing::automatic)
+    how = node_ != MPI_COMM_NULL   ? Compositing::shared
+          : others <= 2 * u.area() ? Compositing::gather
+                                   : Compositing::reduce;
+  if (how == Compositing::shared && node_ == MPI_COMM_NULL)
+    throw std::logic_error("shared-memory compositing needs every rank on one node");
+  if (how == Compositing::shared)
+    composite_shared<F>(image, rects);
+  else if (how == Compositing::gather)
     gather_rectangles<F>(image, rects, type, comm_, rank, b);
   else
     reduce_union<F>(image, u, type, comm_, rank, size, b);

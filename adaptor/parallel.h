@@ -14,9 +14,18 @@
 
 namespace osao {
 
+// The pixels [x0, x1) x [y0, y1) of a picture; empty when x1 <= x0.
+struct Rect {
+  int x0, y0, x1, y1;
+  size_t area() const { return x1 > x0 && y1 > y0 ? size_t(x1 - x0) * (y1 - y0) : 0; }
+};
+
 class MpiCollectives : public Collectives {
  public:
   explicit MpiCollectives(MPI_Comm comm);
+  ~MpiCollectives() override;
+  MpiCollectives(const MpiCollectives&) = delete;
+  MpiCollectives& operator=(const MpiCollectives&) = delete;
   bool reduce_bounds(bool ok, Bounds& bounds, double radius[2], PackCounts& counts,
                      const Box* box) override;
   bool reduce_volume(bool ok, std::vector<float>& density) override;
@@ -32,8 +41,14 @@ class MpiCollectives : public Collectives {
   // of its covered pixels (colour and depth) in one gather, and rank 0 merges them into its own;
   // when the rectangles overlap so much that rank 0 would take in more than two union rectangles,
   // the union is reduced in pieces over all ranks instead (MPI_Reduce_scatter_block), then
-  // gathered.
+  // gathered. When every rank is on one node, the rectangles are not sent: each rank packs its
+  // own into a window of shared memory, where rank 0 merges them.
   void composite(FrameImage& image, bool ambient);
+
+  // How composite moves pixels: `automatic` takes `reduce` when the rectangles overlap much,
+  // else `shared` on one node and `gather` across nodes. The others are for tests and benchmarks.
+  enum class Compositing { automatic, gather, reduce, shared };
+  Compositing method = Compositing::automatic;
 
   // Milliseconds of the last reductions.
   double volume_ms = 0, composite_ms = 0;
@@ -42,7 +57,13 @@ class MpiCollectives : public Collectives {
  private:
   template <typename Fragment>
   void composite_as(FrameImage& image);
-  MPI_Comm comm_;
+  template <typename Fragment>
+  void composite_shared(FrameImage& image, const std::vector<Rect>& rects);
+  unsigned char* shared_window(size_t bytes);
+  MPI_Comm comm_, node_ = MPI_COMM_NULL;  // node_: set when every rank shares this node
+  MPI_Win window_ = MPI_WIN_NULL;
+  size_t window_bytes_ = 0;
+  std::vector<unsigned char*> segments_;  // each rank's part of the window
   std::vector<unsigned char> send_, piece_, gathered_;
 };
 

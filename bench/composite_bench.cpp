@@ -3,7 +3,8 @@
 // picture to rank 0 (then merged there), measured in the same run. Two coverages: "full" (every
 // rank covers 70 % of pixels all over the picture: the worst case for rectangles) and "slab"
 // (rank r covers the r-th vertical band, 10 % wider, as a slab decomposition seen from the side).
-// Usage: mpiexec -n P composite_bench [repeats]
+// Each way of compositing (shared memory on one node, the gather of rectangles, the reduction
+// in pieces) is timed side by side. Usage: mpiexec -n P composite_bench [repeats]
 #include <mpi.h>
 
 #include <algorithm>
@@ -70,15 +71,25 @@ int main(int argc, char** argv) {
           std::memcpy(&image.rgba[4 * i], &c, 4);
         }
       };
-      std::vector<double> ts, tg;
+      // The ways of compositing side by side, then the naive gather, alternately.
+      using C = osao::MpiCollectives::Compositing;
+      const std::pair<C, const char*> ways[] = {{C::automatic, "composite (auto)"},
+                                                {C::shared, "composite shared"},
+                                                {C::gather, "composite gather"},
+                                                {C::reduce, "composite reduce"}};
+      std::vector<std::vector<double>> t(5);
       std::vector<unsigned char> all;
       std::vector<unsigned char> mine(pixels * 8);
       for (int r = 0; r < repeats + 1; ++r) {
-        fill();
-        MPI_Barrier(MPI_COMM_WORLD);
-        auto t0 = Clock::now();
-        mpi.composite(image, false);
-        double a = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+        for (size_t k = 0; k < 4; ++k) {
+          mpi.method = ways[k].first;
+          fill();
+          MPI_Barrier(MPI_COMM_WORLD);
+          auto t0 = Clock::now();
+          mpi.composite(image, false);
+          if (r)
+            t[k].push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+        }
         // Naive: every rank's full colour + depth to rank 0, merged there.
         fill();
         MPI_Barrier(MPI_COMM_WORLD);
@@ -98,17 +109,17 @@ int main(int argc, char** argv) {
               std::memcpy(&best, &all[i * 8], 4);
               if (d < best) std::memcpy(&all[i * 8], &all[(q * pixels + i) * 8], 8);
             }
-        double b = std::chrono::duration<double, std::milli>(Clock::now() - t1).count();
-        if (r) ts.push_back(a), tg.push_back(b);
+        if (r) t[4].push_back(std::chrono::duration<double, std::milli>(Clock::now() - t1).count());
       }
-      double ms[2] = {median(ts), median(tg)};
-      MPI_Allreduce(MPI_IN_PLACE, ms, 2, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+      double ms[5];
+      for (int k = 0; k < 5; ++k) ms[k] = median(t[k]);
+      MPI_Allreduce(MPI_IN_PLACE, ms, 5, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
       if (rank == 0) {
         char what[32];
         std::snprintf(what, sizeof what, "%dx%d %s", w, h, coverage);
         double image_mb = pixels * 8 / 1e6;
-        std::printf("%-22s %15s %12.2f\n", "composite (ours)", what, ms[0]);
-        std::printf("%-22s %15s %12.2f %12.2f\n", "naive gather to rank 0", what, ms[1],
+        for (int k = 0; k < 4; ++k) std::printf("%-22s %15s %12.2f\n", ways[k].second, what, ms[k]);
+        std::printf("%-22s %15s %12.2f %12.2f\n", "naive gather to rank 0", what, ms[4],
                     size > 1 ? image_mb : 0.0);
       }
     }
