@@ -55,14 +55,20 @@ osao::ParticleView view_of(const osao_particles& p) {
 }
 
 osao::Box box_of(const osao_box& b) {
-  osao::Box box;
   for (int a = 0; a < 3; ++a) {
     if (!std::isfinite(b.lo[a]) || !std::isfinite(b.hi[a]) || !(b.hi[a] >= b.lo[a]))
       throw Failure{OSAO_ERROR_ARGUMENT,
                     "osao_box: axis " + std::to_string(a) + " has lo " + std::to_string(b.lo[a]) +
                         " and hi " + std::to_string(b.hi[a]) + "; hi must be >= lo, both finite"};
-    box.lo[a] = b.lo[a], box.hi[a] = b.hi[a], box.periodic[a] = b.periodic[a] != 0;
+    if (!std::isfinite(b.tilt[a]))
+      throw Failure{OSAO_ERROR_ARGUMENT, "osao_box: tilt[" + std::to_string(a) + "] is " +
+                                             std::to_string(b.tilt[a]) +
+                                             "; the tilt factors xy xz yz must be finite"};
   }
+  // Inside: the cell's bounds and its tilt (the box itself when orthogonal).
+  osao::Box box = osao::Box::cell({b.lo[0], b.lo[1], b.lo[2]}, {b.hi[0], b.hi[1], b.hi[2]},
+                                  {b.tilt[0], b.tilt[1], b.tilt[2]});
+  for (int a = 0; a < 3; ++a) box.periodic[a] = b.periodic[a] != 0;
   return box;
 }
 

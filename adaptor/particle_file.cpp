@@ -356,6 +356,7 @@ ParticleFileReader::DumpCell ParticleFileReader::dump_box(ParticleFrame& frame) 
     if (triclinic) tilt[a] = v[2];
   }
   frame.has_box = true;
+  frame.box.tilt = tilt;  // lo, hi are the bounds: Box's own convention
   // The cell itself, from the bounding box (LAMMPS dump doc).
   std::array<double, 3> lo = frame.box.lo, hi = frame.box.hi;
   if (triclinic) {

@@ -12,6 +12,12 @@ namespace osao {
 Box volume_domain(const Box* box, const Bounds& bounds, double mean_radius, bool periodic,
                   double voxel_diameters) {
   Box d;
+  if (box && periodic && box->triclinic() &&
+      (box->periodic[0] || box->periodic[1] || box->periodic[2]))
+    throw std::invalid_argument(
+        "`ao_periodic yes` cannot wrap the density volume of a triclinic (tilted) box: the "
+        "volume is a grid over the box's bounds, whose faces are not the cell's periodic faces; "
+        "write `ao_periodic no` (the default)");
   if (box && periodic) return *box;  // `ao_periodic yes`: the box, wrapped on its periodic axes
   if (box) {
     // Everything drawn: the box and the particles a little outside it, not wrapped.
@@ -211,10 +217,7 @@ VolumeGrid FramePipeline::volume_grid(const Box* box, const Bounds& bounds,
 void FramePipeline::keep(const Box* box, const Bounds& global, double mean_radius, bool have_volume,
                          bool parallel) {
   mean_radius_ = mean_radius;
-  if (box)
-    framing_ = *box;
-  else if (!global.empty())
-    framing_.lo = global.lo, framing_.hi = global.hi;
+  frame(box, global);
   global_ = global;
   has_box_ = box != nullptr;
   if (box) box_ = *box;
@@ -222,6 +225,20 @@ void FramePipeline::keep(const Box* box, const Bounds& global, double mean_radiu
   parallel_ = parallel;
   times_.gpu = StageTimes();  // nothing drawn yet
   times_.gpu.volume = have_volume ? renderer_.times().volume : 0;
+}
+
+// What the camera frames: the box, or the particles (`zoom fit`, or no box), as the first frame
+// had it, as `dump image` keeps its camera from the box it first saw (no jitter on shrink-wrapped
+// boxes); every frame with `follow` or `center d`. An empty frame frames nothing yet.
+void FramePipeline::frame(const Box* box, const Bounds& global) {
+  const ViewSettings& v = settings_.view;
+  if (framed_ && !v.follow && !v.center_follows) return;
+  if (box && v.framing != Framing::fit) {
+    framing_ = *box, framed_ = true;
+  } else if (!global.empty()) {
+    framing_ = Box(), framed_ = true;
+    framing_.lo = global.lo, framing_.hi = global.hi;
+  }
 }
 
 const FrameImage& FramePipeline::draw(const ViewSettings& view) {

@@ -81,7 +81,9 @@ class FramePipeline {
   FrameTimes times_;
   // What prepare leaves for draw.
   Bounds global_;  // every rank's spheres
-  Box framing_;    // what the camera frames: the box, or the global bounds
+  void frame(const Box* box, const Bounds& global);
+  Box framing_;          // what the camera frames: the box, or the global bounds
+  bool framed_ = false;  // framing_ is set (and kept, unless it follows)
   bool has_box_ = false;
   Box box_;
   bool have_volume_ = false, parallel_ = false;
@@ -98,7 +100,8 @@ std::string left_out_message(const PackCounts& counts, bool unknown_types);
 // drawn where they are), never wrapped, so a periodic box's faces are lit like any surface; a
 // thin axis (2-D runs) spans one diameter on each side of its middle; without a box, the
 // particles' `bounds`. With `periodic` (`ao_periodic yes`), the box itself, wrapped on its
-// periodic axes.
+// periodic axes. A triclinic box is covered by its bounds (Box::lo, hi); it cannot be wrapped
+// (std::invalid_argument with `periodic`), since the bounds' faces are not the cell's.
 Box volume_domain(const Box* box, const Bounds& bounds, double mean_radius, bool periodic,
                   double voxel_diameters);
 

@@ -235,6 +235,8 @@ const std::string* Run::setting(const std::string& keyword) const {
   if (keyword == "output") return &output_;
   if (keyword == "log") return &settings_.log;
   if (keyword == "color_by") return &settings_.color_by;
+  static const std::string yes = "yes", no = "no";
+  if (keyword == "ao_periodic") return settings_.ao_periodic ? &yes : &no;
   return nullptr;
 }
 

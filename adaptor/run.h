@@ -97,7 +97,7 @@ class Run {
   long long frames() const { return frames_; }
   long long failures() const { return failures_; }
   double seconds_inside() const { return seconds_inside_; }
-  // The settings osao_setting tells: output, log, color_by; null for other keywords.
+  // The settings osao_setting tells: output, log, color_by, ao_periodic; null for others.
   const std::string* setting(const std::string& keyword) const;
 
  private:

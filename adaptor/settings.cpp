@@ -167,7 +167,18 @@ const std::map<std::string, Handler>& handlers() {
          s.view.explicit_camera = false;
        }},
       {"zoom",
-       [](Cursor& c, Settings& s) { s.view.zoom = c.number("the zoom factor", 1e-3, 1e3); }},
+       [](Cursor& c, Settings& s) {
+         // `zoom Z` as dump image, or `zoom fit|auto|box [follow]`.
+         s.view.framing = Framing::zoom, s.view.follow = false;
+         const std::string w = c.has_value() ? c.peek() : "";
+         if (w != "fit" && w != "auto" && w != "box") {
+           s.view.zoom = c.number("the zoom factor (or fit, auto, box)", 1e-3, 1e3);
+           return;
+         }
+         c.word("fit, auto or box");
+         s.view.framing = w == "box" ? Framing::box : Framing::fit;
+         if (c.has_value() && c.peek() == "follow") s.view.follow = true, c.word("follow");
+       }},
       {"up",
        [](Cursor& c, Settings& s) {
          for (auto& v : s.view.up) v = c.number("an up-vector component", -1e6, 1e6);
@@ -183,6 +194,7 @@ const std::map<std::string, Handler>& handlers() {
          if (flag != "s" && flag != "d")
            c.fail("keyword 'center' takes s or d, then cx cy cz, got '" + flag + "'");
          for (auto& v : s.view.center) v = c.number("a box fraction", -10, 10);
+         s.view.center_follows = flag == "d";  // dump image: the centre follows the box
        }},
       {"projection",
        [](Cursor& c, Settings& s) {
@@ -252,6 +264,16 @@ const std::map<std::string, Handler>& handlers() {
            s.style.box_diameter = c.number("the box line diameter (fraction of the box)", 0, 1);
        }},
       {"boxcolor", [](Cursor& c, Settings& s) { s.style.box_color = c.color(); }},
+      {"axes",
+       [](Cursor& c, Settings& s) {
+         // dump image: axes yes|no LENGTH DIAM (both optional here).
+         s.style.axes = c.yes_no();
+         if (c.has_value() &&
+             (std::isdigit(static_cast<unsigned char>(c.peek()[0])) || c.peek()[0] == '.')) {
+           s.style.axes_length = c.number("the axes length (fraction of the box edges)", 0, 10);
+           s.style.axes_diameter = c.number("the axes diameter (fraction of the box)", 0, 1);
+         }
+       }},
       {"output",
        [](Cursor& c, Settings& s) {
          std::string p = c.file_name("a file pattern like frames/img.*.png, or none");

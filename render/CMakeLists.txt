@@ -20,6 +20,7 @@ add_library(osao_render OBJECT
   huge_pages.cpp
   image_io.cpp
   occlusion.cpp
+  outline.cpp
   palette.cpp
   particles.cpp
   png_encode.cpp

@@ -35,6 +35,20 @@ std::string triple(const std::array<double, 3>& a) {
   return buf;
 }
 
+// `zoom fit` and `zoom box`: the image height at which the corners of `framing` (a triclinic
+// cell's own corners) all lie inside the picture about cam.center, with a margin.
+double fitted_height(const Camera& cam, const Box& framing) {
+  constexpr double kMargin = 1.04;  // 2 % of the picture free on each side
+  double right = 0, up = 0;
+  for (int k = 0; k < 8; ++k) {
+    const glm::dvec3 d = vec(framing.corner(k)) - cam.center;
+    right = std::max(right, std::abs(glm::dot(d, cam.right)));
+    up = std::max(up, std::abs(glm::dot(d, cam.up)));
+  }
+  const double height = kMargin * 2 * std::max(up, right * cam.height / cam.width);
+  return height > 0 ? height : 2;  // one point: any scale frames it
+}
+
 }  // namespace
 
 std::string camera_problem(const ViewSettings& view) {
@@ -111,11 +125,16 @@ Camera make_camera(const ViewSettings& view, const Box& framing, int width, int 
   orient(cam, vec(view.up));
 
   auto extent = framing.extent();
-  double longest = std::max({extent[0], extent[1], extent[2]});
-  if (!(longest > 0)) longest = 1;  // a single particle: any scale frames it
-  double image_height = 2 * longest / view.zoom;
-  cam.pixel_size = image_height / height;
   for (int a = 0; a < 3; ++a) cam.center[a] = framing.lo[a] + view.center[a] * extent[a];
+  double image_height = 0;
+  if (view.framing == Framing::zoom) {
+    double longest = std::max({extent[0], extent[1], extent[2]});
+    if (!(longest > 0)) longest = 1;  // a single particle: any scale frames it
+    image_height = 2 * longest / view.zoom;
+  } else {
+    image_height = fitted_height(cam, framing);
+  }
+  cam.pixel_size = image_height / height;
   if (cam.projection == Projection::perspective) {
     // The plane through the centre is framed exactly as in the orthographic image.
     cam.distance = 0.5 * image_height / std::tan(0.5 * view.fov * kDeg);

@@ -34,9 +34,11 @@ struct OSAO_EXPORT Camera {
   glm::mat4 projection_matrix(double near, double far) const;
 };
 
-// The camera for `view` and an image of width x height. `framing` is the box whose longest edge
-// sets the scale (image height = 2 max(Lx, Ly, Lz) / zoom, as in `dump image`) and whose
-// fractions `center` refers to: the simulation box, or else the particle bounds.
+// The camera for `view` and an image of width x height. `framing` is the box whose fractions
+// `center` refers to and that sets the scale: with `zoom Z` its longest edge (image height =
+// 2 max(Lx, Ly, Lz) / Z, as in `dump image`; a triclinic cell's bounding box), with `zoom fit`
+// or `zoom box` its corners (a triclinic cell's own) fill the picture. The caller picks it: the
+// simulation box, or the particle bounds (`zoom fit`, or no box).
 OSAO_EXPORT Camera make_camera(const ViewSettings& view, const Box& framing, int width, int height);
 
 }  // namespace osao

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "clock.h"
+#include "outline.h"
 
 namespace osao {
 
@@ -26,6 +27,9 @@ constexpr double kConeStrength = 0.6;
 
 // Work groups per compute dispatch row (GL guarantees at least 65535).
 constexpr size_t kMaxGroups = 65535;
+
+// Floats per vertex of the box and axes strips and caps (box.vert).
+constexpr int kOutlineFloats = 12;
 
 }  // namespace
 
@@ -56,14 +60,16 @@ SphereRenderer::SphereRenderer(int device_index)
   box_vao_ = make_vertex_array();
   box_buffer_ = make_buffer();
   GLuint vao = box_vao_.get();
+  // Per vertex: view position and cap flag, across direction and local (s, t), colour and
+  // radius.
   glVertexArrayAttribFormat(vao, 0, 4, GL_FLOAT, GL_FALSE, 0);
-  glVertexArrayAttribFormat(vao, 1, 2, GL_FLOAT, GL_FALSE, 4 * sizeof(float));
-  for (GLuint a : {0u, 1u}) {
+  glVertexArrayAttribFormat(vao, 1, 4, GL_FLOAT, GL_FALSE, 4 * sizeof(float));
+  glVertexArrayAttribFormat(vao, 2, 4, GL_FLOAT, GL_FALSE, 8 * sizeof(float));
+  for (GLuint a : {0u, 1u, 2u}) {
     glVertexArrayAttribBinding(vao, a, 0);
     glEnableVertexArrayAttrib(vao, a);
   }
-  glVertexArrayVertexBuffer(vao, 0, box_buffer_.get(), 0, 6 * sizeof(float));
-  glNamedBufferData(box_buffer_.get(), 12 * 6 * 6 * sizeof(float), nullptr, GL_DYNAMIC_DRAW);
+  glVertexArrayVertexBuffer(vao, 0, box_buffer_.get(), 0, kOutlineFloats * sizeof(float));
   check_gl("SphereRenderer setup");
 }
 
@@ -129,9 +135,9 @@ void SphereRenderer::set_lighting(Program& p, float ambient) {
   glProgramUniform1f(p.get(), p.uniform("ambient"), ambient);
 }
 
-// The view distances of the bounds' corners (and of the box, when drawn), padded.
+// The view distances of the bounds' corners (and of the outline's ends), padded.
 SphereRenderer::DepthRange SphereRenderer::depth_range(const Bounds& bounds, const Camera& camera,
-                                                       const Box* box, double box_radius) const {
+                                                       const std::vector<Segment>& outline) const {
   double near = std::numeric_limits<double>::max(), far = -near;
   auto extend = [&](const std::array<double, 3>& lo, const std::array<double, 3>& hi, double pad) {
     for (int c = 0; c < 8; ++c) {
@@ -142,7 +148,8 @@ SphereRenderer::DepthRange SphereRenderer::depth_range(const Bounds& bounds, con
     }
   };
   if (!bounds.empty()) extend(bounds.lo, bounds.hi, 0);
-  if (box) extend(box->lo, box->hi, box_radius);
+  for (const Segment& s : outline)
+    for (const glm::dvec3& p : {s.from, s.to}) extend({p.x, p.y, p.z}, {p.x, p.y, p.z}, s.radius);
   if (near > far) near = -1, far = 1;
   double pad = std::max(kMinDepthRange, 1e-3 * (far - near));
   near -= pad;
@@ -229,15 +236,8 @@ const FrameImage& SphereRenderer::render(const Sphere* spheres, size_t count, co
                                          const Box* box) {
   context_->make_current();
   resize(camera.width, camera.height);
-  const bool with_box = box && style.box_outline && !box->empty();
-  double box_radius = 0;
-  if (with_box) {
-    double shortest = std::numeric_limits<double>::max();
-    for (double v : box->extent())
-      if (v > 0) shortest = std::min(shortest, v);
-    box_radius = 0.5 * style.box_diameter * shortest;
-  }
-  const DepthRange depth = depth_range(bounds, camera, with_box ? box : nullptr, box_radius);
+  const std::vector<Segment> outline = box ? outline_segments(*box, style) : std::vector<Segment>();
+  const DepthRange depth = depth_range(bounds, camera, outline);
   const glm::mat4 projection = camera.projection_matrix(depth.near, depth.far);
   count = cull_and_upload(spheres, count, camera);
 
@@ -249,7 +249,7 @@ const FrameImage& SphereRenderer::render(const Sphere* spheres, size_t count, co
   glBindVertexArray(sphere_vao_.get());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, sphere_buffer_.get());
   if (count) glDrawArrays(GL_TRIANGLES, 0, GLsizei(6 * count));
-  if (with_box) draw_box(*box, float(box_radius), camera, style, projection);
+  if (!outline.empty()) draw_outline(outline, camera, style, projection);
   check_gl("sphere draw");
   glFinish();
   times_.draw = ms_since(t1);
@@ -500,40 +500,43 @@ std::vector<float> SphereRenderer::read_volume(int level) {
   return v;
 }
 
-void SphereRenderer::draw_box(const Box& box, float radius, const Camera& camera,
-                              const RenderStyle& style, const glm::mat4& projection) {
-  static const int edges[12][2] = {{0, 1}, {2, 3}, {4, 5}, {6, 7}, {0, 2}, {1, 3},
-                                   {4, 6}, {5, 7}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
+void SphereRenderer::draw_outline(const std::vector<Segment>& outline, const Camera& camera,
+                                  const RenderStyle& style, const glm::mat4& projection) {
   std::vector<float> vertices;
-  vertices.reserve(12 * 6 * 6);
-  for (const auto& edge : edges) {
-    glm::dvec3 end[2];
-    for (int k = 0; k < 2; ++k) {
-      int c = edge[k];
-      end[k] =
-          camera.to_view(glm::dvec3(c & 1 ? box.hi[0] : box.lo[0], c & 2 ? box.hi[1] : box.lo[1],
-                                    c & 4 ? box.hi[2] : box.lo[2]));
-    }
+  vertices.reserve(outline.size() * 18 * kOutlineFloats);
+  for (const Segment& seg : outline) {
+    const glm::dvec3 end[2] = {camera.to_view(seg.from), camera.to_view(seg.to)};
     glm::dvec2 along(end[1].x - end[0].x, end[1].y - end[0].y);
     glm::dvec2 side =
         glm::length(along) > 0 ? glm::normalize(glm::dvec2(-along.y, along.x)) : glm::dvec2(1, 0);
-    auto push = [&](const glm::dvec3& p, double s) {
-      for (float v : {float(p.x + s * radius * side.x), float(p.y + s * radius * side.y),
-                      float(p.z), float(s), float(side.x), float(side.y)})
+    const double r = seg.radius;
+    // A vertex at p + r (s side + t up'), where up' is view y for caps, none for the strip.
+    auto push = [&](const glm::dvec3& p, double s, double t, bool cap) {
+      const glm::dvec2 off = cap ? glm::dvec2(s, t) : s * side;
+      for (float v : {float(p.x + r * off.x), float(p.y + r * off.y), float(p.z), cap ? 1.f : 0.f,
+                      float(side.x), float(side.y), float(s), float(t), seg.color[0],
+                      seg.color[1], seg.color[2], float(r)})
         vertices.push_back(v);
     };
-    push(end[0], -1), push(end[0], 1), push(end[1], 1);
-    push(end[0], -1), push(end[1], 1), push(end[1], -1);
+    push(end[0], -1, 0, false), push(end[0], 1, 0, false), push(end[1], 1, 0, false);
+    push(end[0], -1, 0, false), push(end[1], 1, 0, false), push(end[1], -1, 0, false);
+    for (const glm::dvec3& e : end) {
+      push(e, -1, -1, true), push(e, 1, -1, true), push(e, 1, 1, true);
+      push(e, -1, -1, true), push(e, 1, 1, true), push(e, -1, 1, true);
+    }
   }
-  glNamedBufferSubData(box_buffer_.get(), 0, vertices.size() * sizeof(float), vertices.data());
+  const size_t bytes = vertices.size() * sizeof(float);
+  if (bytes > outline_capacity_) {
+    outline_capacity_ = bytes;
+    glNamedBufferData(box_buffer_.get(), GLsizeiptr(bytes), nullptr, GL_DYNAMIC_DRAW);
+  }
+  glNamedBufferSubData(box_buffer_.get(), 0, GLsizeiptr(bytes), vertices.data());
   Program& bp = box_program_;
   bp.use();
   set_lighting(bp, style.ambient);
   glUniformMatrix4fv(bp.uniform("projection"), 1, GL_FALSE, &projection[0][0]);
-  glUniform1f(bp.uniform("box_radius"), radius);
-  glUniform3fv(bp.uniform("box_color"), 1, style.box_color.data());
   glBindVertexArray(box_vao_.get());
-  glDrawArrays(GL_TRIANGLES, 0, GLsizei(vertices.size() / 6));
+  glDrawArrays(GL_TRIANGLES, 0, GLsizei(vertices.size() / kOutlineFloats));
 }
 
 }  // namespace osao

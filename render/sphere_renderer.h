@@ -13,6 +13,7 @@
 #include "gl.h"
 #include "occlusion.h"
 #include "osao_export.h"
+#include "outline.h"
 #include "scene.h"
 #include "style.h"
 
@@ -31,7 +32,7 @@ class OSAO_EXPORT SphereRenderer {
   ~SphereRenderer();
 
   // Draws `count` spheres (bounds: their bounding box, centres grown by radii) and, when
-  // `box` is given and style.box_outline is set, the box's edges.
+  // `box` is given, the box's edges and axes that the style asks for (outline.h).
   // The picture stays valid until the next call.
   const FrameImage& render(const Sphere* spheres, size_t count, const Bounds& bounds,
                            const Camera& camera, const RenderStyle& style,
@@ -57,8 +58,8 @@ class OSAO_EXPORT SphereRenderer {
 
  private:
   void resize(int width, int height);
-  void draw_box(const Box& box, float radius, const Camera& camera, const RenderStyle& style,
-                const glm::mat4& projection);
+  void draw_outline(const std::vector<Segment>& outline, const Camera& camera,
+                    const RenderStyle& style, const glm::mat4& projection);
   void set_lighting(Program& program, float ambient);
   void allocate_volume(const VolumeGrid& grid);
 
@@ -69,8 +70,8 @@ class OSAO_EXPORT SphereRenderer {
   struct DepthRange {
     double near, far;
   };
-  DepthRange depth_range(const Bounds& bounds, const Camera& camera, const Box* box,
-                         double box_radius) const;
+  DepthRange depth_range(const Bounds& bounds, const Camera& camera,
+                         const std::vector<Segment>& outline) const;
   size_t cull_and_upload(const Sphere*& spheres, size_t count, const Camera& camera);
   void clear_targets(const RenderStyle& style);
   Program& sphere_program(AoMode ao, const Camera& camera, const RenderStyle& style,
@@ -93,7 +94,8 @@ class OSAO_EXPORT SphereRenderer {
   Program box_program_;
   GlVertexArray sphere_vao_, box_vao_;
   GlBuffer sphere_buffer_, box_buffer_;
-  size_t sphere_capacity_ = 0;  // bytes
+  size_t sphere_capacity_ = 0;   // bytes
+  size_t outline_capacity_ = 0;  // bytes
   GlFramebuffer framebuffer_;
   GlTexture color_, ambient_, depth_;
   int width_ = 0, height_ = 0;

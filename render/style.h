@@ -21,6 +21,9 @@ struct RenderStyle {
   bool box_outline = false;                 // `box yes|no`
   double box_diameter = 0.02;               // fraction of the shortest box edge
   std::array<float, 3> box_color{1, 1, 0};  // yellow, as in `dump image`
+  bool axes = false;                        // `axes yes LENGTH DIAM`: x, y, z at the origin
+  double axes_length = 0.8;                 // fraction of each cell edge
+  double axes_diameter = 0.02;              // fraction of the shortest box edge
   float ambient = 0;                        // light that reaches every point
   bool read_depth = false;                  // fill FrameImage::depth
   bool read_ambient = false;                // fill FrameImage::ambient
@@ -43,9 +46,17 @@ struct RenderStyle {
 
 enum class Projection { orthographic, perspective };
 
+// What sets the picture's scale: `zoom Z` (the box's longest edge, as `dump image`), `zoom fit`
+// (the particles fill the picture) or `zoom box` (the box fills it).
+enum class Framing { zoom, fit, box };
+
 struct ViewSettings {
   double theta = 60, phi = 30;                  // `view`: degrees; camera direction from centre
   double zoom = 1;                              // `zoom`
+  Framing framing = Framing::zoom;              // `zoom Z|fit|box`
+  // Framing follows every frame (`zoom fit follow`, `zoom box follow`, `center d`); else it is
+  // kept from the first frame, as `dump image` keeps its camera.
+  bool follow = false, center_follows = false;
   std::array<double, 3> up{0, 0, 1};            // `up`
   std::array<double, 3> center{0.5, 0.5, 0.5};  // `center s cx cy cz`: fraction of the box
   Projection projection = Projection::orthographic;  // `projection ortho|persp`

@@ -1,18 +1,25 @@
 in vec3 position_view;
-in float s;
+in vec2 local;
 flat in vec2 side;
+flat in vec4 cylinder;  // colour, radius
+flat in float cap;
 
 uniform mat4 projection;
-uniform float box_radius;
-uniform vec3 box_color;
 
 layout(location = 0) out vec4 frag_color;
 
 void main() {
-  // The strip lies in the cylinder's axis plane; the surface bulges towards the camera.
-  float facing = sqrt(max(1.0 - s * s, 0.0));
-  vec3 n = vec3(s * side, facing);
-  vec4 clip = projection * vec4(position_view + vec3(0.0, 0.0, box_radius * facing), 1.0);
+  vec3 n;
+  if (cap > 0.5) {
+    // A sphere of the cylinder's radius at the end: the disc of its silhouette.
+    float r2 = dot(local, local);
+    if (r2 > 1.0) discard;
+    n = vec3(local, sqrt(1.0 - r2));
+  } else {
+    // The strip lies in the cylinder's axis plane; the surface bulges towards the camera.
+    n = vec3(local.x * side, sqrt(max(1.0 - local.x * local.x, 0.0)));
+  }
+  vec4 clip = projection * vec4(position_view + vec3(0.0, 0.0, cylinder.w * n.z), 1.0);
   gl_FragDepth = 0.5 * (clip.z / clip.w) + 0.5;
-  frag_color = vec4(clamp(local_lighting(box_color, n), 0.0, 1.0), 1.0);
+  frag_color = vec4(clamp(local_lighting(cylinder.rgb, n), 0.0, 1.0), 1.0);
 }

@@ -1,16 +1,22 @@
-// Box edges as camera-facing strips, shaded like cylinders of the given radius.
-layout(location = 0) in vec4 vertex;  // view-space position xyz, across-coordinate w in [-1, 1]
-layout(location = 1) in vec2 across;  // view-space unit direction across the strip
+// Box edges and axes as camera-facing strips shaded like cylinders, and their round ends as
+// camera-facing squares shaded like spheres (dump image caps every cylinder with spheres).
+layout(location = 0) in vec4 vertex;  // view-space position xyz, cap flag w (0 or 1)
+layout(location = 1) in vec4 across;  // strip: unit direction across it; local (s, t) in [-1, 1]
+layout(location = 2) in vec4 color_radius;  // the cylinder's colour and radius
 
 uniform mat4 projection;
 
 out vec3 position_view;
-out float s;
+out vec2 local;
 flat out vec2 side;
+flat out vec4 cylinder;
+flat out float cap;
 
 void main() {
   position_view = vertex.xyz;
-  s = vertex.w;
-  side = across;
+  cap = vertex.w;
+  side = across.xy;
+  local = across.zw;
+  cylinder = color_radius;
   gl_Position = projection * vec4(vertex.xyz, 1.0);
 }

@@ -110,5 +110,47 @@ TEST(Camera, PixelCentresSampleWhereDumpImageSamples) {
   }
 }
 
+TEST(Camera, TriclinicFramesTheBoundsAsDumpImage) {
+  // dump image frames a triclinic cell by its bounding box (boxlo_bound, boxhi_bound).
+  Box cell = Box::cell({0, 0, 0}, {10, 8, 6}, {2, -1, 1.5});
+  EXPECT_EQ(cell.lo, (std::array<double, 3>{-1, 0, 0}));
+  EXPECT_EQ(cell.hi, (std::array<double, 3>{12, 9.5, 6}));
+  EXPECT_TRUE(cell.triclinic());
+  EXPECT_FALSE(Box::cell({0, 0, 0}, {1, 1, 1}, {0, 0, 0}).triclinic());
+  Camera c = make_camera(ViewSettings{}, cell, 400, 300);
+  EXPECT_NEAR(c.pixel_size * 300, 2 * 13.0, 1e-12);  // the bounds' longest edge, 13
+  EXPECT_NEAR(glm::length(c.center - glm::dvec3(5.5, 4.75, 3)), 0, 1e-12);
+}
+
+// The largest distance of the box's corners from the image centre, in pixels, right and up.
+glm::dvec2 corner_reach(const Camera& c, const Box& box) {
+  glm::dvec2 reach(0);
+  for (int k = 0; k < 8; ++k) {
+    const auto p = box.corner(k);
+    const glm::dvec3 v = c.to_view(glm::dvec3(p[0], p[1], p[2])) / c.pixel_size;
+    reach = glm::max(reach, glm::abs(glm::dvec2(v.x, v.y)));
+  }
+  return reach;
+}
+
+TEST(Camera, ZoomFitPutsEveryCornerInsideWithAMargin) {
+  Box box = Box::cell({0, 0, 0}, {30, 4, 2}, {3, 0, 1});
+  for (const auto& [w, h] : {std::pair{512, 512}, {640, 200}, {200, 640}}) {
+    for (Framing f : {Framing::fit, Framing::box}) {
+      ViewSettings v;
+      v.framing = f;
+      v.theta = 70, v.phi = -20;
+      const Camera c = make_camera(v, box, w, h);
+      const glm::dvec2 reach = corner_reach(c, box);
+      // The corners reach 2 % short of the limiting side, and no further on the other.
+      EXPECT_LE(reach.x, 0.5 * w / 1.04 + 1e-9);
+      EXPECT_LE(reach.y, 0.5 * h / 1.04 + 1e-9);
+      EXPECT_TRUE(std::abs(reach.x - 0.5 * w / 1.04) < 1e-6 ||
+                  std::abs(reach.y - 0.5 * h / 1.04) < 1e-6)
+          << w << "x" << h << ": " << reach.x << " " << reach.y;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace osao

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <algorithm>
 #include <cstdlib>
 #include <fstream>
 #include <random>
@@ -12,6 +13,7 @@
 #include "image_stream.h"
 #include "particle_file.h"
 #include "particles.h"
+#include "pipeline.h"
 #include "test_util.h"
 
 namespace osao {
@@ -127,6 +129,358 @@ TEST(DumpImage, SilhouettesMatchLammps) {
                          << " covered pixels differ:" << where << "; see " << dir;
   }
 }
+
+// ---- Boxes as LAMMPS has them: triclinic, atoms below a periodic face, shrink-wrapped -------
+
+// Runs `deck` (text) with Debian's lmp in `dir`.
+void run_lammps(const std::string& dir, const std::string& name, const std::string& deck) {
+  std::ofstream(dir + "/in." + name) << deck;
+  ASSERT_EQ(std::system(("cd " + dir + " && " OSAO_LMP " -in in." + name +
+                         " -log log." + name + " -screen none")
+                            .c_str()),
+            0)
+      << "see " << dir << "/log." << name;
+}
+
+std::vector<ParticleFrame> read_frames(const std::string& path) {
+  ParticleFileReader reader(path);
+  std::vector<ParticleFrame> frames(1);
+  while (reader.next(frames.back())) frames.emplace_back();
+  frames.pop_back();
+  return frames;
+}
+
+// Settings of a frame compared with dump image: no AO, pure blue background, as osao-render and
+// the fix draw it (box, framing and volume through FramePipeline).
+Settings compared(int w, int h, const ViewSettings& view) {
+  Settings s;
+  s.width = w, s.height = h, s.view = view;
+  s.style.background = {0, 0, 1};
+  s.style.ao = AoMode::off;
+  return s;
+}
+
+bool is_atom(const uint8_t* p) { return !(p[0] == 0 && p[1] == 0 && p[2] == 255); }
+
+// Pixels covered in one picture and not the other (RGB from LAMMPS, RGBA from osao), with the
+// first few named.
+int silhouette_differences(const std::vector<uint8_t>& lammps, const FrameImage& ours,
+                           int& covered, std::string& where) {
+  int differ = 0;
+  covered = 0;
+  const int w = ours.width;
+  for (size_t i = 0; i < size_t(ours.width) * ours.height; ++i) {
+    const bool a = is_atom(&lammps[i * 3]), b = is_atom(&ours.rgba[i * 4]);
+    covered += a;
+    differ += a != b;
+    if (a != b && differ <= 12)
+      where += " (" + std::to_string(i % w) + "," + std::to_string(i / w) +
+               (a ? " lammps)" : " osao)");
+  }
+  return differ;
+}
+
+// Compares `ours` with the picture dump image wrote to `lmp_png`; at most 4 pixels on a rim
+// may differ (double against float rounding, as above).
+void expect_same_silhouette(const std::string& lmp_png, const FrameImage& ours,
+                            const std::string& name, const std::string& dir) {
+  int w = 0, h = 0;
+  std::vector<uint8_t> lammps = read_rgb(lmp_png, w, h);
+  ASSERT_EQ(w, ours.width) << lmp_png;
+  ASSERT_EQ(h, ours.height) << lmp_png;
+  write_image(dir + "/osao_" + name + ".png", ours);
+  int covered = 0;
+  std::string where;
+  const int differ = silhouette_differences(lammps, ours, covered, where);
+  std::printf("%s %dx%d: %d of %d covered pixels differ from dump image\n", name.c_str(), w, h,
+              differ, covered);
+  EXPECT_GT(covered, w * h / 50) << name;
+  EXPECT_LE(differ, 4) << name << ": " << differ << " of " << covered
+                       << " covered pixels differ:" << where << "; see " << dir;
+}
+
+const char* const kRandomAtoms =
+    "create_atoms 1 random 500 4821 box\ncreate_atoms 2 random 300 1177 box\nmass * 1.0\n";
+
+TEST(DumpImage, TriclinicMatchesLammps) {
+  const std::string dir = test::fresh_dir("dump_image_triclinic");
+  // A tilted cell (all three tilts), drawn by dump image and dumped for osao in the same run.
+  std::string deck = "units lj\natom_style atomic\nregion box prism 0 14 0 9 0 6 3 -2 1.5\n"
+                     "create_box 2 box\n" +
+                     std::string(kRandomAtoms) +
+                     "write_dump all custom tri.dump id type x y z modify format float %.9g\n";
+  struct View {
+    const char* name;
+    const char* keywords;
+    ViewSettings v;
+  };
+  std::vector<View> views(2);
+  views[0].name = "tri_default", views[0].keywords = "";
+  views[1].name = "tri_side", views[1].keywords = "view 80 -30 zoom 1.5";
+  views[1].v.theta = 80, views[1].v.phi = -30, views[1].v.zoom = 1.5;
+  for (const View& v : views)
+    deck += std::string("write_dump all image lammps_") + v.name +
+            ".png type type size 480 360 box no 0.02 " + v.keywords +
+            " modify backcolor blue\n";
+  run_lammps(dir, "tri", deck);
+  auto frames = read_frames(dir + "/tri.dump");
+  ASSERT_EQ(frames.size(), 1u);
+  ASSERT_TRUE(frames[0].box.triclinic());  // the reader kept the tilt
+  EXPECT_EQ(frames[0].box.tilt, (std::array<double, 3>{3, -2, 1.5}));
+  // The atoms fill the tilted cell, not its bounds: some lie where only a tilted cell reaches.
+  double max_x = 0;
+  for (size_t i = 0; i < frames[0].count(); ++i) max_x = std::max(max_x, frames[0].position[3 * i]);
+  EXPECT_GT(max_x, 14.5);
+  for (const View& v : views) {
+    FramePipeline pipeline(compared(480, 360, v.v));
+    const FrameImage& ours = pipeline.render(particle_view(frames[0]), &frames[0].box);
+    expect_same_silhouette(dir + "/lammps_" + v.name + ".png", ours, v.name, dir);
+  }
+}
+
+TEST(DumpImage, SlabBelowAPeriodicFaceIsDrawnWhereItIs) {
+  const std::string dir = test::fresh_dir("dump_image_slab");
+  // A bottom layer moving down through the periodic face z = 0, with no re-neighbouring (so no
+  // wrap) until the dumps: LAMMPS has it a little below 0, as between re-neighbourings.
+  const std::string deck =
+      "units lj\natom_style atomic\nboundary p p p\nregion box block 0 14 0 9 0 6\n"
+      "create_box 2 box\nregion bottom block INF INF INF INF 0 0.3\n"
+      "create_atoms 1 random 300 4821 bottom\nregion middle block INF INF INF INF 2 3\n"
+      "create_atoms 2 random 150 1177 middle\nmass * 1.0\nvelocity all set 0 0 -1\n"
+      "pair_style zero 1.0\npair_coeff * *\nneigh_modify every 1000 delay 1000 check no\n"
+      "fix 1 all nve\ntimestep 0.005\nrun 80\n"
+      "write_dump all custom slab.dump id type x y z modify format float %.9g\n"
+      "write_dump all image lammps_slab.png type type size 480 360 box no 0.02 view 80 -30 "
+      "modify backcolor blue\n";
+  run_lammps(dir, "slab", deck);
+  auto frames = read_frames(dir + "/slab.dump");
+  ASSERT_EQ(frames.size(), 1u);
+  const ParticleFrame& f = frames[0];
+  size_t below = 0;
+  for (size_t i = 0; i < f.count(); ++i) below += f.position[3 * i + 2] < 0;
+  ASSERT_GE(below, 250u) << "the premise: most of the bottom layer lies below z = 0";
+  ASSERT_TRUE(f.box.periodic[2]);
+  ViewSettings v;
+  v.theta = 80, v.phi = -30;
+  FramePipeline pipeline(compared(480, 360, v));
+  expect_same_silhouette(dir + "/lammps_slab.png", pipeline.render(particle_view(f), &f.box),
+                         "slab", dir);
+}
+
+// Mean pixel (x, row) of the pixels where green leads: type 2 of dump image's colours.
+glm::dvec2 green_centre(const uint8_t* px, int w, int h, int channels, int& count) {
+  glm::dvec2 sum(0);
+  count = 0;
+  for (int i = 0; i < w * h; ++i) {
+    const uint8_t* p = px + size_t(i) * channels;
+    if (p[1] > p[0] + 40 && p[1] > p[2] + 40) sum += glm::dvec2(i % w, i / w), ++count;
+  }
+  return count ? sum / double(count) : sum;
+}
+
+TEST(DumpImage, ShrinkWrappedBoxKeepsItsFraming) {
+  // Stock indent (2-D, boundary p s p): the fixed bottom rows (type 2) must stay where they are
+  // in the picture while the shrink-wrapped box grows above them, as in dump image.
+  const std::string dir = test::fresh_dir("dump_image_indent");
+  std::ifstream stock("/usr/share/lammps/examples/indent/in.indent");
+  ASSERT_TRUE(stock) << "Debian package lammps-examples";
+  std::string deck, line;
+  while (std::getline(stock, line) && line.rfind("run", 0) != 0) deck += line + "\n";
+  // dump image takes its camera from the box when the dump is defined: after `run 0`, the
+  // shrink-wrapped box of step 0, the box of osao's first frame.
+  deck +=
+      "dump 1 all custom 30000 indent.dump id type x y z\ndump_modify 1 format float %.9g\n"
+      "run 0\ndump 2 all image 30000 lammps_indent.*.png type type size 400 300 box no 0.02\n"
+      "dump_modify 2 backcolor blue\nrun 30000\n";
+  run_lammps(dir, "indent", deck);
+  auto frames = read_frames(dir + "/indent.dump");
+  ASSERT_EQ(frames.size(), 2u);
+  ASSERT_EQ(frames[1].step, 30000);
+  ASSERT_GT(frames[1].box.hi[1] - frames[0].box.hi[1], 0.2) << "the premise: the box grew";
+
+  ViewSettings v;  // dump image's 2-D view
+  v.theta = 0, v.phi = 0, v.up = {0, 1, 0};
+  glm::dvec2 lammps_at[2], osao_at[2], following_at[2];
+  FramePipeline pipeline(compared(400, 300, v));
+  ViewSettings follow = v;
+  follow.center_follows = true;  // the box framed anew each frame (osao before)
+  FramePipeline following(compared(400, 300, follow));
+  for (int k = 0; k < 2; ++k) {
+    const ParticleFrame& f = frames[k];
+    const std::string png = dir + "/lammps_indent." + std::to_string(f.step) + ".png";
+    int w = 0, h = 0, n = 0;
+    std::vector<uint8_t> lammps = read_rgb(png, w, h);
+    ASSERT_EQ(w, 400);
+    lammps_at[k] = green_centre(lammps.data(), w, h, 3, n);
+    ASSERT_GT(n, 400) << png;
+    const FrameImage& ours = pipeline.render(particle_view(f), &f.box);
+    osao_at[k] = green_centre(ours.rgba.data(), w, h, 4, n);
+    expect_same_silhouette(png, ours, "indent." + std::to_string(f.step), dir);
+    const FrameImage& old = following.render(particle_view(f), &f.box);
+    following_at[k] = green_centre(old.rgba.data(), w, h, 4, n);
+  }
+  std::printf("fixed rows moved %.2f px in dump image, %.2f in osao, %.2f framed anew\n",
+              glm::length(lammps_at[1] - lammps_at[0]), glm::length(osao_at[1] - osao_at[0]),
+              glm::length(following_at[1] - following_at[0]));
+  // A few of the fixed atoms' rim pixels change as the atoms above them move.
+  EXPECT_LT(glm::length(lammps_at[1] - lammps_at[0]), 0.3);
+  EXPECT_LT(glm::length(osao_at[1] - osao_at[0]), 0.3);
+  EXPECT_GT(glm::length(following_at[1] - following_at[0]), 2) << "the test sees jitter";
+}
+
+// ---- Framing keywords and axes ----------------------------------------------------------------
+
+// Covered (not background) pixels of a picture: their count and bounding rectangle.
+struct Coverage {
+  int count = 0, x0 = 1 << 30, y0 = 1 << 30, x1 = -1, y1 = -1;
+  glm::dvec2 centre{0};
+};
+Coverage coverage(const uint8_t* px, int w, int h, int channels) {
+  Coverage c;
+  for (int i = 0; i < w * h; ++i) {
+    if (!is_atom(px + size_t(i) * channels)) continue;
+    const int x = i % w, y = i / w;
+    ++c.count, c.centre += glm::dvec2(x, y);
+    c.x0 = std::min(c.x0, x), c.x1 = std::max(c.x1, x);
+    c.y0 = std::min(c.y0, y), c.y1 = std::max(c.y1, y);
+  }
+  if (c.count) c.centre /= double(c.count);
+  return c;
+}
+Coverage coverage(const FrameImage& im) { return coverage(im.rgba.data(), im.width, im.height, 4); }
+
+TEST(Framing, ZoomFitFramesTheParticlesOfTheFirstFrameOrFollows) {
+  // A cluster of 300 atoms in a corner of a large, mostly empty box (a pour's first frames).
+  Box box;
+  box.hi = {100, 100, 100};
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(5, 15);
+  std::vector<double> at(900);
+  for (double& v : at) v = u(rng);
+  ParticleView view;
+  view.count = 300;
+  view.x = &at[0], view.y = &at[1], view.z = &at[2];
+  view.position_stride = 24;
+  auto shifted = [&](double dx) {
+    for (size_t i = 0; i < 300; ++i) at[3 * i] += dx;
+  };
+  ViewSettings dump_image, fit, follow;
+  fit.framing = follow.framing = Framing::fit;
+  follow.follow = true;
+  FramePipeline by_box(compared(256, 256, dump_image)), by_fit(compared(256, 256, fit)),
+      by_follow(compared(256, 256, follow));
+  const ParticleView empty;
+  by_fit.render(empty, &box);  // an empty first frame frames nothing yet
+  const Coverage small = coverage(by_box.render(view, &box));
+  const Coverage fitted = coverage(by_fit.render(view, &box));
+  const Coverage followed = coverage(by_follow.render(view, &box));
+  write_image(test::output_path("framing_fit.png"), by_fit.render(view, &box));
+  std::printf("cluster covers %d pixels framed by the box, %d fitted\n", small.count,
+              fitted.count);
+  EXPECT_GT(fitted.count, 20 * small.count);
+  // It fills the picture, 2 % margin on the limiting side.
+  EXPECT_TRUE(fitted.x1 - fitted.x0 >= 0.9 * 256 || fitted.y1 - fitted.y0 >= 0.9 * 256);
+  EXPECT_GE(std::min(fitted.x0, fitted.y0), 2);
+  EXPECT_LE(std::max(fitted.x1, fitted.y1), 253);
+  // The cluster moves 3 units along x: kept framing shows it moving, `follow` keeps it centred.
+  shifted(3);
+  const Coverage kept = coverage(by_fit.render(view, &box));
+  const Coverage centred = coverage(by_follow.render(view, &box));
+  EXPECT_GT(glm::length(kept.centre - fitted.centre), 20);
+  EXPECT_LT(glm::length(centred.centre - followed.centre), 3);
+}
+
+TEST(DumpImage, AxesAsLammpsDrawsThem) {
+  const std::string dir = test::fresh_dir("dump_image_axes");
+  // No atoms: the box's outline and axes alone, triclinic so that the axes follow its edges.
+  run_lammps(dir, "axes",
+             "units lj\natom_style atomic\nregion box prism 0 14 0 9 0 6 3 -2 1.5\n"
+             "create_box 1 box\nmass 1 1.0\n"
+             "write_dump all image lammps_axes.png type type size 480 360 box yes 0.02 "
+             "axes yes 0.8 0.05 zoom 1.3\n");
+  int w = 0, h = 0;
+  std::vector<uint8_t> lammps = read_rgb(dir + "/lammps_axes.png", w, h);
+  ASSERT_EQ(w, 480);
+  Settings s;
+  s.width = 480, s.height = 360, s.view.zoom = 1.3;
+  s.style.box_outline = true;
+  s.style.axes = true, s.style.axes_length = 0.8, s.style.axes_diameter = 0.05;
+  s.style.ao = AoMode::off;
+  FramePipeline pipeline(s);
+  const Box box = Box::cell({0, 0, 0}, {14, 9, 6}, {3, -2, 1.5});
+  const FrameImage& ours = pipeline.render(ParticleView{}, &box);
+  write_image(dir + "/osao_axes.png", ours);
+  // Each of red, green and blue (x, y, z) and yellow (the box) where dump image has it.
+  auto classify = [](const uint8_t* p) {
+    const int r = p[0], g = p[1], b = p[2];
+    if (r < 30 && g < 30 && b < 30) return 0;  // background (black)
+    if (r > g + 60 && r > b + 60) return 1;
+    if (g > r + 60 && g > b + 60) return 2;
+    if (b > r + 60 && b > g + 60) return 3;
+    if (r > b + 60 && g > b + 60) return 4;
+    return 5;  // highlights, dark rims
+  };
+  const char* names[6] = {"background", "x axis", "y axis", "z axis", "box", "other"};
+  int counts[2][6] = {}, differ = 0;
+  for (int i = 0; i < w * h; ++i) {
+    const int a = classify(&lammps[size_t(i) * 3]), b = classify(&ours.rgba[size_t(i) * 4]);
+    ++counts[0][a], ++counts[1][b];
+    differ += (a == 0) != (b == 0);
+  }
+  for (int k = 1; k < 5; ++k) {
+    std::printf("%s: %d pixels in dump image, %d in osao\n", names[k], counts[0][k], counts[1][k]);
+    EXPECT_GT(counts[0][k], 100) << names[k];
+    EXPECT_NEAR(counts[1][k], counts[0][k], 0.1 * counts[0][k]) << names[k] << "; see " << dir;
+  }
+  // Strips against dump image's rasterized cylinders: rims of 1 pixel may fall either way.
+  std::printf("axes and box: %d pixels covered in one picture only\n", differ);
+  EXPECT_LT(differ, (counts[0][1] + counts[0][2] + counts[0][3] + counts[0][4]) / 10);
+}
+
+#ifdef OSAO_LAMMPS
+// A stock deck as osao-lammps runs it: `fix_line` before its first `run`, every run shortened.
+std::string stock_with_fix(const std::string& deck, const std::string& fix_line, int run) {
+  std::ifstream in("/usr/share/lammps/examples/" + deck);
+  EXPECT_TRUE(in) << deck << " (Debian package lammps-examples)";
+  std::string out, line;
+  bool inserted = false;
+  while (std::getline(in, line)) {
+    const size_t start = line.find_first_not_of(" \t");
+    if (start != std::string::npos && line.compare(start, 4, "run ") == 0) {
+      if (!inserted) out += fix_line + "\n", inserted = true;
+      line = "run " + std::to_string(run);
+    }
+    out += line + "\n";
+  }
+  return out;
+}
+
+void run_osao_lammps(const std::string& dir, const std::string& name, const std::string& deck) {
+  std::ofstream(dir + "/in." + name) << deck;
+  ASSERT_EQ(std::system(("cd " + dir + " && " OSAO_LAMMPS " -in in." + name + " -log log." +
+                         name + " -screen none")
+                            .c_str()),
+            0)
+      << "see " << dir << "/log." << name;
+}
+
+TEST(Framing, TwoDimensionalRunsFillThePicture) {
+  // Stock indent (2-D): the box, not half of the picture's height as in dump image.
+  const std::string dir = test::fresh_dir("framing_2d");
+  run_osao_lammps(dir, "indent",
+                  stock_with_fix("indent/in.indent",
+                                 "fix viz all osao 1000 " + dir +
+                                     "/indent.*.png size 400 300 ao off background blue",
+                                 0));
+  int w = 0, h = 0;
+  const std::vector<uint8_t> px = read_rgb(dir + "/indent.000000000.png", w, h);
+  ASSERT_EQ(w, 400);
+  const Coverage c = coverage(px.data(), w, h, 3);
+  std::printf("indent spans %d x %d pixels of 400 x 300\n", c.x1 - c.x0 + 1, c.y1 - c.y0 + 1);
+  EXPECT_GE(c.y1 - c.y0 + 1, 0.9 * h);  // the box is the narrower: its height limits
+  EXPECT_GE(std::min(c.y0, h - 1 - c.y1), 2);  // with a margin
+}
+#endif
 
 }  // namespace
 }  // namespace osao

@@ -264,6 +264,13 @@ TEST(LammpsDump, TriclinicScaledConversion) {
   EXPECT_EQ(f.box.lo, (std::array<double, 3>{-1, 0, 0}));
   EXPECT_EQ(f.box.hi, (std::array<double, 3>{12, 9.5, 6}));
   EXPECT_EQ(f.box.periodic, (std::array<bool, 3>{true, true, false}));
+  // The tilt is kept: the cell's corners, not the bounds', are drawn.
+  EXPECT_EQ(f.box.tilt, (std::array<double, 3>{2, -1, 1.5}));
+  EXPECT_EQ(f.box.corner(0), (std::array<double, 3>{0, 0, 0}));
+  EXPECT_EQ(f.box.corner(1), (std::array<double, 3>{10, 0, 0}));
+  EXPECT_EQ(f.box.corner(2), (std::array<double, 3>{2, 8, 0}));
+  EXPECT_EQ(f.box.corner(4), (std::array<double, 3>{-1, 1.5, 6}));
+  EXPECT_EQ(f.box.corner(7), (std::array<double, 3>{11, 9.5, 6}));
 
   // Unscaled positions in a triclinic dump are taken as they are.
   auto g = read_all(

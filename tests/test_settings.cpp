@@ -60,6 +60,45 @@ TEST(Settings, KeywordsSetTheirValues) {
   EXPECT_EQ(s.output, "f/img.*.png");
 }
 
+TEST(Settings, FramingKeywords) {
+  EXPECT_EQ(parse({}).view.framing, Framing::zoom);
+  for (const char* fit : {"fit", "auto"}) {
+    Settings s = parse({"zoom", fit});
+    EXPECT_EQ(s.view.framing, Framing::fit);
+    EXPECT_FALSE(s.view.follow);
+  }
+  Settings s = parse({"zoom", "fit", "follow", "size", "64", "64"});
+  EXPECT_EQ(s.view.framing, Framing::fit);
+  EXPECT_TRUE(s.view.follow);
+  EXPECT_EQ(s.width, 64);
+  s = parse({"zoom", "box", "follow"});
+  EXPECT_EQ(s.view.framing, Framing::box);
+  EXPECT_TRUE(s.view.follow);
+  // A later number goes back to dump image's scale, kept from the first frame.
+  s = parse({"zoom", "fit", "follow", "zoom", "2"});
+  EXPECT_EQ(s.view.framing, Framing::zoom);
+  EXPECT_FALSE(s.view.follow);
+  EXPECT_EQ(s.view.zoom, 2);
+  // `center d` follows the box, as in dump image.
+  EXPECT_FALSE(parse({"center", "s", "0.5", "0.5", "0.5"}).view.center_follows);
+  EXPECT_TRUE(parse({"center", "d", "0.5", "0.5", "0.5"}).view.center_follows);
+  EXPECT_NE(error_of({"zoom", "fits"}).find("the zoom factor (or fit, auto, box) must be a number"),
+            std::string::npos);
+}
+
+TEST(Settings, AxesAsDumpImageSpellsThem) {
+  Settings s = parse({"axes", "yes", "0.5", "0.05"});
+  EXPECT_TRUE(s.style.axes);
+  EXPECT_EQ(s.style.axes_length, 0.5);
+  EXPECT_EQ(s.style.axes_diameter, 0.05);
+  s = parse({"axes", "no", "0.0", "0.0"});  // as the granregion decks write it
+  EXPECT_FALSE(s.style.axes);
+  s = parse({"axes", "yes"});
+  EXPECT_EQ(s.style.axes_length, 0.8);
+  EXPECT_NE(error_of({"axes", "yes", "0.5"}).find("needs the axes diameter"), std::string::npos);
+  EXPECT_NE(error_of({"axes", "maybe"}).find("takes yes or no"), std::string::npos);
+}
+
 TEST(Settings, ExplicitCamera) {
   Settings s = parse(
       {"camera", "1", "2", "3", "look_at", "0", "0", "0", "up", "0", "0", "1", "ortho", "25"});

@@ -48,11 +48,12 @@ module osao
     integer(c_size_t) :: mask_stride = 0            ! bytes between mask bytes
   end type osao_particles
 
-  ! struct osao_box: an orthogonal box (a triclinic cell's bounding box).
+  ! struct osao_box: an orthogonal box, or a triclinic cell (lo, hi as LAMMPS boxlo, boxhi).
   type, bind(c), public :: osao_box
     real(c_double) :: lo(3) = 0                     ! lower corner
     real(c_double) :: hi(3) = 0                     ! upper corner
     integer(c_int) :: periodic(3) = 1               ! non-zero on periodic axes
+    real(c_double) :: tilt(3) = 0                   ! xy, xz, yz; 0 for an orthogonal box
   end type osao_box
 
   ! An osao session (osao_context*); c_null_ptr until osao_initialize succeeds.

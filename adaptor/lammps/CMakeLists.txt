@@ -116,6 +116,15 @@ if(OSAO_BUILD_TESTS)
     "frames/pour.000000100.png|frames/pour.000000200.png|frames/pour.000000400.png"
     frames/pour.000000400.png)
 
+  # Triclinic boxes: nemd (2-D, a prism sheared by fix deform, xy changing every step) and melt
+  # tilted in all three planes by change_box; the cell's outline drawn.
+  osao_lammps_stock(nemd nemd/in.nemd
+    "fix viz all osao 50 @OUT@/frames/nemd.*.png size 320 240 box yes" 100
+    "frames/nemd.000000000.png|frames/nemd.000000100.png" frames/nemd.000000000.png)
+  osao_lammps_stock(melt_triclinic melt/in.melt
+    "change_box all triclinic|change_box all xy final 2 xz final -1.5 yz final 1 remap units box|fix viz all osao 25 @OUT@/frames/tri.*.png size 320 240 box yes"
+    50 "frames/tri.000000000.png|frames/tri.000000050.png" frames/tri.000000050.png)
+
   # Colour by a per-atom compute, refreshed on the rendered steps (pe/atom tallies only on
   # steps it was told of in advance).
   osao_lammps_stock(melt_pe melt/in.melt
@@ -159,6 +168,9 @@ if(OSAO_BUILD_TESTS)
         "compute pe all pe/atom|fix viz all osao 25 @OUT@/f.*.png color_by ${quantity} grey 0 1"
         "fix osao: color_by ${quantity_re}: ${expect}")
     endforeach()
+    osao_lammps_error(triclinic_ao_periodic
+      "change_box all triclinic|fix viz all osao 25 @OUT@/f.*.png ao_periodic yes"
+      "fix osao: `ao_periodic yes` cannot wrap the density volume of a triclinic box")
     osao_lammps_error(deck_error
       "fix viz all osao 25 @OUT@/frames/melt.*.png size 320 240 zom 2"
       "fix osao: unknown keyword 'zom' at the fix line. did you mean 'zoom'")

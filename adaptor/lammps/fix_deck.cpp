@@ -55,7 +55,8 @@ FixDeck fix_deck(long long every, const std::string &pattern, bool two_d,
 {
   FixDeck deck;
   std::string defaults = "log none";
-  if (two_d) defaults += " view 0 0 up 0 1 0";
+  // 2-D: from above as dump image, but the box fills the picture (dump image leaves it half).
+  if (two_d) defaults += " view 0 0 up 0 1 0 zoom box";
   std::string line;
   for (const std::string &arg : rest) line += (line.empty() ? "" : " ") + deck_word(arg);
   // Each part named by a #line directive, so osao's messages say where the user wrote it.

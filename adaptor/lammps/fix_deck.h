@@ -1,8 +1,8 @@
 /* The fix osao line as osao deck text. No LAMMPS here, so that tests/fuzz can drive it.
  *
- *   every N, output PATTERN, the fix's own defaults (log none; for 2-D runs view 0 0 up 0 1 0,
- *   as dump image), `deck FILE` if given (osao reads the file in its place), then the other
- *   fix-line arguments, each one deck word
+ *   every N, output PATTERN, the fix's own defaults (log none; for 2-D runs view 0 0 up 0 1 0
+ *   as dump image, and zoom box), `deck FILE` if given (osao reads the file in its place),
+ *   then the other fix-line arguments, each one deck word
  *
  * so the fix line overrides the deck file, which overrides the fix's defaults. Each part is
  * named by a `#line` directive, so osao's messages say "at the fix line" or FILE:LINE:COLUMN. */

@@ -1,8 +1,8 @@
 /* fix osao: see fix_osao.h. The deck text the fix hands to osao_initialize is
  *
- *   every N, output PATTERN, the fix's own defaults (log none; for 2-D runs view 0 0 up 0 1 0,
- *   as dump image), `deck FILE` if given (osao reads the file in its place), then the other
- *   fix-line arguments, joined by spaces (quoted where needed)
+ *   every N, output PATTERN, the fix's own defaults (log none; for 2-D runs view 0 0 up 0 1 0
+ *   as dump image, and zoom box), `deck FILE` if given (osao reads the file in its place),
+ *   then the other fix-line arguments, joined by spaces (quoted where needed)
  *
  * so the fix line overrides the deck file, which overrides the fix's defaults. Each part is
  * named by a `#line` directive, so osao's messages say "at the fix line" or FILE:LINE:COLUMN
@@ -61,7 +61,6 @@ FixOSAO::FixOSAO(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
     error->all(FLERR, std::string("Illegal fix osao command: N must be a positive integer, not ") +
                           arg[3] + usage);
   pattern = arg[4];
-  check_box();
 
   // The deck text: see fix_deck.h. Errors are collected first: error->all must not run inside
   // a try block (it may throw LAMMPS's own exception).
@@ -86,6 +85,7 @@ FixOSAO::FixOSAO(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
   own_log = std::string(osao_setting(context, "log")) == "none";
   scalar_name = osao_setting(context, "color_by");
   resolve_scalar(false);
+  check_box();
   // on_error warn and no GL: osao returned a context with rendering off, and the reason.
   const std::string off = osao_last_error(context);
   if (!off.empty() && comm->me == 0) error->warning(FLERR, "fix osao: " + off);
@@ -121,11 +121,15 @@ void FixOSAO::init()
   resolve_scalar(true);
 }
 
+// The density volume is a grid over the box's bounds: it cannot wrap a tilted cell.
 void FixOSAO::check_box() const
 {
-  if (domain->triclinic)
-    error->all(FLERR, std::string("fix osao: triclinic boxes are not supported; draw an "
-                                  "orthogonal box, or use dump image for this run"));
+  const bool periodic = domain->xperiodic || domain->yperiodic || domain->zperiodic;
+  if (domain->triclinic && periodic && std::string(osao_setting(context, "ao_periodic")) == "yes")
+    error->all(FLERR, std::string("fix osao: `ao_periodic yes` cannot wrap the density volume "
+                                  "of a triclinic box (the volume covers the cell's bounds, "
+                                  "whose faces are not its periodic faces); write "
+                                  "`ao_periodic no` (the default)"));
 }
 
 /* ---------------------------------------------------------------------- */
@@ -326,12 +330,15 @@ void FixOSAO::render()
     p.mask = group_mask.data();
     p.mask_stride = 1;
   }
+  // A triclinic cell as LAMMPS holds it: boxlo, boxhi and the tilt; x is in box coordinates
+  // outside neighbour-list builds.
   osao_box box{};
   for (int a = 0; a < 3; ++a) {
     box.lo[a] = domain->boxlo[a];
     box.hi[a] = domain->boxhi[a];
     box.periodic[a] = domain->periodicity[a];
   }
+  if (domain->triclinic) box.tilt[0] = domain->xy, box.tilt[1] = domain->xz, box.tilt[2] = domain->yz;
   if (domain->dimension == 2) {
     // A 2-D run: the atoms lie in z = 0 and LAMMPS's z extent (periodic, a fraction of an
     // atom thick) means nothing. A flat box gives osao a flat density volume, one voxel as

@@ -57,11 +57,16 @@ typedef struct osao_particles {
   size_t mask_stride;
 } osao_particles;
 
-/* The simulation box (orthogonal; a triclinic cell's bounding box). */
+/* The simulation box. Orthogonal: lo and hi, tilt all zero. Triclinic, as LAMMPS stores it: lo
+ * and hi are domain->boxlo, boxhi and tilt is {xy, xz, yz}, so the cell's edges from lo are
+ * (hi[0]-lo[0], 0, 0), (xy, hi[1]-lo[1], 0), (xz, yz, hi[2]-lo[2]). Zero-initialize the struct
+ * (osao_box box = {0}; or = {{...}, {...}, {...}}) so that callers written before tilt existed
+ * stay orthogonal. */
 typedef struct osao_box {
   double lo[3];
   double hi[3];
   int periodic[3]; /* non-zero on periodic axes */
+  double tilt[3];  /* xy, xz, yz; all 0 for an orthogonal box */
 } osao_box;
 
 typedef struct osao_context osao_context;
@@ -114,7 +119,8 @@ OSAO_API osao_status osao_set_log_callback(osao_context* context, osao_log_callb
                                            void* user_data);
 
 /* The value a setting has after the whole deck, as text: "output" (the file pattern with
- * `format` applied, "none" for `output none`), "log", "color_by" (the quantity; "" if off).
+ * `format` applied, "none" for `output none`), "log", "color_by" (the quantity; "" if off),
+ * "ao_periodic" ("yes" or "no").
  * NULL for other keywords. Valid until osao_finalize. */
 OSAO_API const char* osao_setting(const osao_context* context, const char* keyword);
 

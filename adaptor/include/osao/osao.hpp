@@ -208,7 +208,7 @@ class Particles {
   osao_particles c_{};  // the description itself; optional arrays start NULL
 };
 
-// The simulation box: orthogonal, or a triclinic cell's bounding box.
+// The simulation box: orthogonal, or a triclinic cell (lo, hi as LAMMPS boxlo, boxhi, then tilt).
 class Box {
  public:
   // From corners and periodic flags (default: periodic on every axis, as LAMMPS `boundary p p p`).
@@ -223,13 +223,18 @@ class Box {
   // LAMMPS-like boxlo[3], boxhi[3] arrays.
   Box(const double* lo, const double* hi, const std::array<bool, 3>& periodic = {true, true, true})
       : Box({lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}, periodic) {}
+  // A triclinic cell: LAMMPS's tilt factors xy, xz, yz.
+  Box& tilt(double xy, double xz, double yz) noexcept {
+    c_.tilt[0] = xy, c_.tilt[1] = xz, c_.tilt[2] = yz;
+    return *this;
+  }
   // Wraps a C description as it is.
   explicit Box(const osao_box& c) : c_(c) {}
   // The C description handed to osao_execute.
   const osao_box& c() const noexcept { return c_; }
 
  private:
-  osao_box c_{};  // lo, hi, periodic
+  osao_box c_{};  // lo, hi, periodic, tilt
 };
 
 // Receives every error and warning as it happens (see osao_set_error_callback).
