@@ -227,22 +227,31 @@ void FramePipeline::keep(const Box* box, const Bounds& global, double mean_radiu
   times_.gpu.volume = have_volume ? renderer_.times().volume : 0;
 }
 
-// What the camera frames: the box, or the particles (`zoom fit`, or no box), as the first frame
-// had it, as `dump image` keeps its camera from the box it first saw (no jitter on shrink-wrapped
-// boxes); every frame with `follow` or `center d`. An empty frame frames nothing yet.
+// What the camera frames. The box (as `dump image`, which keeps the camera it set up from the
+// box it first saw: no jitter on shrink-wrapped boxes) is kept from the first frame. The particles
+// (`zoom fit`, or no box) of the first frame that has any are kept too, but grown to take in
+// particles that leave them (a pour falls out of its first frame's bounds): the picture zooms
+// out, never in. `follow` or `center d`: framed anew every frame.
 void FramePipeline::frame(const Box* box, const Bounds& global) {
   const ViewSettings& v = settings_.view;
-  if (framed_ && !v.follow && !v.center_follows) return;
+  const bool anew = !framed_ || v.follow || v.center_follows;
   if (box && v.framing != Framing::fit) {
-    framing_ = *box, framed_ = true;
-  } else if (!global.empty()) {
-    framing_ = Box(), framed_ = true;
-    framing_.lo = global.lo, framing_.hi = global.hi;
+    if (anew) framing_ = *box, framed_ = true, framed_bounds_ = global;
+    return;
   }
+  if (global.empty()) return;  // nothing to frame yet
+  if (anew) {
+    framing_ = Box(), framed_ = true, framed_bounds_ = Bounds();
+    framing_.lo = global.lo, framing_.hi = global.hi;
+    return;
+  }
+  for (int a = 0; a < 3; ++a)
+    framing_.lo[a] = std::min(framing_.lo[a], global.lo[a]),
+    framing_.hi[a] = std::max(framing_.hi[a], global.hi[a]);
 }
 
 const FrameImage& FramePipeline::draw(const ViewSettings& view) {
-  Camera camera = make_camera(view, framing_, settings_.width, settings_.height);
+  Camera camera = make_camera(view, framing_, settings_.width, settings_.height, &framed_bounds_);
   RenderStyle style = settings_.style;
   style.mean_radius = float(mean_radius_);
   if (!have_volume_) style.ao = AoMode::off;

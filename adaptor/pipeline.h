@@ -84,6 +84,7 @@ class FramePipeline {
   void frame(const Box* box, const Bounds& global);
   Box framing_;          // what the camera frames: the box, or the global bounds
   bool framed_ = false;  // framing_ is set (and kept, unless it follows)
+  Bounds framed_bounds_;  // the particles of that frame, which `zoom box` fits too
   bool has_box_ = false;
   Box box_;
   bool have_volume_ = false, parallel_ = false;

@@ -36,14 +36,20 @@ std::string triple(const std::array<double, 3>& a) {
 }
 
 // `zoom fit` and `zoom box`: the image height at which the corners of `framing` (a triclinic
-// cell's own corners) all lie inside the picture about cam.center, with a margin.
-double fitted_height(const Camera& cam, const Box& framing) {
+// cell's own corners) and of `drawn` all lie inside the picture about cam.center, with a margin.
+double fitted_height(const Camera& cam, const Box& framing, const Bounds* drawn) {
   constexpr double kMargin = 1.04;  // 2 % of the picture free on each side
   double right = 0, up = 0;
-  for (int k = 0; k < 8; ++k) {
-    const glm::dvec3 d = vec(framing.corner(k)) - cam.center;
+  auto reach = [&](const glm::dvec3& p) {
+    const glm::dvec3 d = p - cam.center;
     right = std::max(right, std::abs(glm::dot(d, cam.right)));
     up = std::max(up, std::abs(glm::dot(d, cam.up)));
+  };
+  for (int k = 0; k < 8; ++k) {
+    reach(vec(framing.corner(k)));
+    if (drawn && !drawn->empty())
+      reach({(k & 1 ? drawn->hi : drawn->lo)[0], (k & 2 ? drawn->hi : drawn->lo)[1],
+             (k & 4 ? drawn->hi : drawn->lo)[2]});
   }
   const double height = kMargin * 2 * std::max(up, right * cam.height / cam.width);
   return height > 0 ? height : 2;  // one point: any scale frames it
@@ -81,7 +87,8 @@ std::string camera_problem(const ViewSettings& view) {
   return "";
 }
 
-Camera make_camera(const ViewSettings& view, const Box& framing, int width, int height) {
+Camera make_camera(const ViewSettings& view, const Box& framing, int width, int height,
+                   const Bounds* drawn) {
   Camera cam;
   cam.width = width;
   cam.height = height;
@@ -132,7 +139,7 @@ Camera make_camera(const ViewSettings& view, const Box& framing, int width, int 
     if (!(longest > 0)) longest = 1;  // a single particle: any scale frames it
     image_height = 2 * longest / view.zoom;
   } else {
-    image_height = fitted_height(cam, framing);
+    image_height = fitted_height(cam, framing, drawn);
   }
   cam.pixel_size = image_height / height;
   if (cam.projection == Projection::perspective) {

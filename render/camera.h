@@ -8,6 +8,7 @@
 #include <glm/glm.hpp>
 
 #include "osao_export.h"
+#include "frame.h"
 #include "scene.h"
 #include "style.h"
 
@@ -37,8 +38,10 @@ struct OSAO_EXPORT Camera {
 // The camera for `view` and an image of width x height. `framing` is the box whose fractions
 // `center` refers to and that sets the scale: with `zoom Z` its longest edge (image height =
 // 2 max(Lx, Ly, Lz) / Z, as in `dump image`; a triclinic cell's bounding box), with `zoom fit`
-// or `zoom box` its corners (a triclinic cell's own) fill the picture. The caller picks it: the
-// simulation box, or the particle bounds (`zoom fit`, or no box).
-OSAO_EXPORT Camera make_camera(const ViewSettings& view, const Box& framing, int width, int height);
+// or `zoom box` its corners (a triclinic cell's own) fill the picture, and so do the corners of
+// `drawn` (the particles' bounds, radii included: atoms of a shrink-wrapped box stick out of it).
+// The caller picks `framing`: the simulation box, or the particle bounds (`zoom fit`, no box).
+OSAO_EXPORT Camera make_camera(const ViewSettings& view, const Box& framing, int width, int height,
+                               const Bounds* drawn = nullptr);
 
 }  // namespace osao

@@ -29,7 +29,7 @@ constexpr double kConeStrength = 0.6;
 constexpr size_t kMaxGroups = 65535;
 
 // Floats per vertex of the box and axes strips and caps (box.vert).
-constexpr int kOutlineFloats = 12;
+constexpr int kOutlineFloats = 15;
 
 }  // namespace
 
@@ -61,11 +61,12 @@ SphereRenderer::SphereRenderer(int device_index)
   box_buffer_ = make_buffer();
   GLuint vao = box_vao_.get();
   // Per vertex: view position and cap flag, across direction and local (s, t), colour and
-  // radius.
+  // radius, the normal towards the camera.
   glVertexArrayAttribFormat(vao, 0, 4, GL_FLOAT, GL_FALSE, 0);
   glVertexArrayAttribFormat(vao, 1, 4, GL_FLOAT, GL_FALSE, 4 * sizeof(float));
   glVertexArrayAttribFormat(vao, 2, 4, GL_FLOAT, GL_FALSE, 8 * sizeof(float));
-  for (GLuint a : {0u, 1u, 2u}) {
+  glVertexArrayAttribFormat(vao, 3, 3, GL_FLOAT, GL_FALSE, 12 * sizeof(float));
+  for (GLuint a : {0u, 1u, 2u, 3u}) {
     glVertexArrayAttribBinding(vao, a, 0);
     glEnableVertexArrayAttrib(vao, a);
   }
@@ -509,13 +510,18 @@ void SphereRenderer::draw_outline(const std::vector<Segment>& outline, const Cam
     glm::dvec2 along(end[1].x - end[0].x, end[1].y - end[0].y);
     glm::dvec2 side =
         glm::length(along) > 0 ? glm::normalize(glm::dvec2(-along.y, along.x)) : glm::dvec2(1, 0);
+    // The normal across the axis towards the camera (view z when the axis lies across the view).
+    glm::dvec3 facing = glm::cross(glm::dvec3(side, 0), end[1] - end[0]);
+    facing = glm::length(facing) > 0 ? glm::normalize(facing) : glm::dvec3(0, 0, 1);
+    if (facing.z < 0) facing = -facing;
     const double r = seg.radius;
     // A vertex at p + r (s side + t up'), where up' is view y for caps, none for the strip.
     auto push = [&](const glm::dvec3& p, double s, double t, bool cap) {
       const glm::dvec2 off = cap ? glm::dvec2(s, t) : s * side;
       for (float v : {float(p.x + r * off.x), float(p.y + r * off.y), float(p.z), cap ? 1.f : 0.f,
                       float(side.x), float(side.y), float(s), float(t), seg.color[0],
-                      seg.color[1], seg.color[2], float(r)})
+                      seg.color[1], seg.color[2], float(r), float(facing.x), float(facing.y),
+                      float(facing.z)})
         vertices.push_back(v);
     };
     push(end[0], -1, 0, false), push(end[0], 1, 0, false), push(end[1], 1, 0, false);

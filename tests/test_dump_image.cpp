@@ -285,7 +285,8 @@ TEST(DumpImage, ShrinkWrappedBoxKeepsItsFraming) {
   std::ifstream stock("/usr/share/lammps/examples/indent/in.indent");
   ASSERT_TRUE(stock) << "Debian package lammps-examples";
   std::string deck, line;
-  while (std::getline(stock, line) && line.rfind("run", 0) != 0) deck += line + "\n";
+  while (std::getline(stock, line) && line.rfind("run\t", 0) != 0 && line.rfind("run ", 0) != 0)
+    deck += line + "\n";
   // dump image takes its camera from the box when the dump is defined: after `run 0`, the
   // shrink-wrapped box of step 0, the box of osao's first frame.
   deck +=
@@ -349,7 +350,7 @@ Coverage coverage(const uint8_t* px, int w, int h, int channels) {
 }
 Coverage coverage(const FrameImage& im) { return coverage(im.rgba.data(), im.width, im.height, 4); }
 
-TEST(Framing, ZoomFitFramesTheParticlesOfTheFirstFrameOrFollows) {
+TEST(Framing, ZoomFitKeepsTheFirstParticlesFramingGrowsItOrFollows) {
   // A cluster of 300 atoms in a corner of a large, mostly empty box (a pour's first frames).
   Box box;
   box.hi = {100, 100, 100};
@@ -373,21 +374,34 @@ TEST(Framing, ZoomFitFramesTheParticlesOfTheFirstFrameOrFollows) {
   by_fit.render(empty, &box);  // an empty first frame frames nothing yet
   const Coverage small = coverage(by_box.render(view, &box));
   const Coverage fitted = coverage(by_fit.render(view, &box));
-  const Coverage followed = coverage(by_follow.render(view, &box));
+  by_follow.render(view, &box);
   write_image(test::output_path("framing_fit.png"), by_fit.render(view, &box));
   std::printf("cluster covers %d pixels framed by the box, %d fitted\n", small.count,
               fitted.count);
   EXPECT_GT(fitted.count, 20 * small.count);
   // It fills the picture, 2 % margin on the limiting side.
-  EXPECT_TRUE(fitted.x1 - fitted.x0 >= 0.9 * 256 || fitted.y1 - fitted.y0 >= 0.9 * 256);
+  // (The bounds' corners are fitted: a cube of atoms seen askew leaves its corners empty.)
+  std::printf("fitted cluster spans %d x %d pixels of 256 x 256\n", fitted.x1 - fitted.x0 + 1,
+              fitted.y1 - fitted.y0 + 1);
+  EXPECT_TRUE(fitted.x1 - fitted.x0 >= 0.75 * 256 || fitted.y1 - fitted.y0 >= 0.75 * 256);
   EXPECT_GE(std::min(fitted.x0, fitted.y0), 2);
   EXPECT_LE(std::max(fitted.x1, fitted.y1), 253);
-  // The cluster moves 3 units along x: kept framing shows it moving, `follow` keeps it centred.
-  shifted(3);
+  // The cluster contracts to half its size about its middle: the kept framing shows it half as
+  // wide; `follow` fits it anew, as wide as before.
+  std::vector<double> before = at;
+  for (double& v : at) v = 10 + 0.5 * (v - 10);
   const Coverage kept = coverage(by_fit.render(view, &box));
-  const Coverage centred = coverage(by_follow.render(view, &box));
-  EXPECT_GT(glm::length(kept.centre - fitted.centre), 20);
-  EXPECT_LT(glm::length(centred.centre - followed.centre), 3);
+  const Coverage refit = coverage(by_follow.render(view, &box));
+  EXPECT_LT(kept.x1 - kept.x0, 0.6 * (fitted.x1 - fitted.x0));
+  EXPECT_GT(refit.x1 - refit.x0, 0.9 * (fitted.x1 - fitted.x0));
+  at = before;
+  // All of them move 30 units along x, out of the first bounds: the framing grows to take them
+  // in (zooms out), so none is cut at the picture's edge.
+  shifted(30);
+  const Coverage grown = coverage(by_fit.render(view, &box));
+  EXPECT_GE(std::min(grown.x0, grown.y0), 2);
+  EXPECT_LE(std::max(grown.x1, grown.y1), 253);
+  EXPECT_LT(grown.count, fitted.count / 2);
 }
 
 TEST(DumpImage, AxesAsLammpsDrawsThem) {
@@ -410,31 +424,39 @@ TEST(DumpImage, AxesAsLammpsDrawsThem) {
   const Box box = Box::cell({0, 0, 0}, {14, 9, 6}, {3, -2, 1.5});
   const FrameImage& ours = pipeline.render(ParticleView{}, &box);
   write_image(dir + "/osao_axes.png", ours);
-  // Each of red, green and blue (x, y, z) and yellow (the box) where dump image has it.
+  // Each of red, green and blue (x, y, z) and yellow (the box) where dump image has it: the
+  // same pixels covered, and each colour's pixels centred on the same place. (Shading differs:
+  // dump image's cylinders are lit without a highlight band.)
   auto classify = [](const uint8_t* p) {
     const int r = p[0], g = p[1], b = p[2];
     if (r < 30 && g < 30 && b < 30) return 0;  // background (black)
-    if (r > g + 60 && r > b + 60) return 1;
-    if (g > r + 60 && g > b + 60) return 2;
-    if (b > r + 60 && b > g + 60) return 3;
-    if (r > b + 60 && g > b + 60) return 4;
+    if (r > g + 40 && r > b + 40) return 1;
+    if (g > r + 40 && g > b + 40) return 2;
+    if (b > r + 40 && b > g + 40) return 3;
+    if (r > b + 40 && g > b + 40) return 4;
     return 5;  // highlights, dark rims
   };
   const char* names[6] = {"background", "x axis", "y axis", "z axis", "box", "other"};
-  int counts[2][6] = {}, differ = 0;
+  int counts[2][6] = {}, differ = 0, lines = 0;
+  glm::dvec2 centre[2][6] = {};
   for (int i = 0; i < w * h; ++i) {
     const int a = classify(&lammps[size_t(i) * 3]), b = classify(&ours.rgba[size_t(i) * 4]);
-    ++counts[0][a], ++counts[1][b];
-    differ += (a == 0) != (b == 0);
+    const glm::dvec2 at(i % w, i / w);
+    ++counts[0][a], ++counts[1][b], centre[0][a] += at, centre[1][b] += at;
+    differ += (a == 0) != (b == 0), lines += a != 0;
   }
   for (int k = 1; k < 5; ++k) {
-    std::printf("%s: %d pixels in dump image, %d in osao\n", names[k], counts[0][k], counts[1][k]);
+    const glm::dvec2 ca = centre[0][k] / double(counts[0][k]);
+    const glm::dvec2 cb = centre[1][k] / double(counts[1][k]);
+    std::printf("%s: %d pixels in dump image, %d in osao, centres %.2f px apart\n", names[k],
+                counts[0][k], counts[1][k], glm::length(ca - cb));
     EXPECT_GT(counts[0][k], 100) << names[k];
-    EXPECT_NEAR(counts[1][k], counts[0][k], 0.1 * counts[0][k]) << names[k] << "; see " << dir;
+    EXPECT_NEAR(counts[1][k], counts[0][k], 0.2 * counts[0][k]) << names[k] << "; see " << dir;
+    EXPECT_LT(glm::length(ca - cb), 1.0) << names[k] << "; see " << dir;
   }
-  // Strips against dump image's rasterized cylinders: rims of 1 pixel may fall either way.
-  std::printf("axes and box: %d pixels covered in one picture only\n", differ);
-  EXPECT_LT(differ, (counts[0][1] + counts[0][2] + counts[0][3] + counts[0][4]) / 10);
+  // Strips against dump image's rasterized cylinders: rim pixels may fall either way.
+  std::printf("axes and box: %d of %d pixels covered in one picture only\n", differ, lines);
+  EXPECT_LT(differ, lines / 20);
 }
 
 #ifdef OSAO_LAMMPS
@@ -446,7 +468,8 @@ std::string stock_with_fix(const std::string& deck, const std::string& fix_line,
   bool inserted = false;
   while (std::getline(in, line)) {
     const size_t start = line.find_first_not_of(" \t");
-    if (start != std::string::npos && line.compare(start, 4, "run ") == 0) {
+    if (start != std::string::npos && line.compare(start, 3, "run") == 0 &&
+        (line[start + 3] == ' ' || line[start + 3] == '\t')) {
       if (!inserted) out += fix_line + "\n", inserted = true;
       line = "run " + std::to_string(run);
     }
@@ -479,6 +502,33 @@ TEST(Framing, TwoDimensionalRunsFillThePicture) {
   std::printf("indent spans %d x %d pixels of 400 x 300\n", c.x1 - c.x0 + 1, c.y1 - c.y0 + 1);
   EXPECT_GE(c.y1 - c.y0 + 1, 0.9 * h);  // the box is the narrower: its height limits
   EXPECT_GE(std::min(c.y0, h - 1 - c.y1), 2);  // with a margin
+}
+
+TEST(Framing, GranularFunnelFillsThePictureWithZoomFit) {
+  // Stock granregion funnel: 2000 grains of diameter 0.5-1 poured into a 30 x 30 x 70 box. By
+  // dump image's rule they cover a few per cent of the picture; `zoom fit` frames the grains,
+  // and grows the framing as they fall into the funnel below where they were poured.
+  const std::string dir = test::fresh_dir("framing_funnel");
+  const std::string fix = "fix viz all osao 2000 " + dir +
+                          "/box.*.png size 300 300 background blue|fix fit all osao 2000 " + dir +
+                          "/fit.*.png size 300 300 background blue zoom fit";
+  std::string deck = stock_with_fix("granregion/in.granregion.funnel", fix, 2000);
+  for (size_t at; (at = deck.find('|')) != std::string::npos;) deck[at] = '\n';
+  run_osao_lammps(dir, "funnel", deck);
+  for (int step = 2000; step <= 6000; step += 2000) {
+    char name[32];
+    std::snprintf(name, sizeof name, "%09d.png", step);
+    int w = 0, h = 0;
+    const std::vector<uint8_t> by_box = read_rgb(dir + "/box." + name, w, h);
+    const std::vector<uint8_t> fit = read_rgb(dir + "/fit." + name, w, h);
+    ASSERT_EQ(w, 300) << name;
+    const Coverage a = coverage(by_box.data(), w, h, 3), b = coverage(fit.data(), w, h, 3);
+    std::printf("funnel step %d: %.1f %% of the pixels by the box, %.1f %% with zoom fit\n", step,
+                100.0 * a.count / (w * h), 100.0 * b.count / (w * h));
+    EXPECT_GT(b.count, w * h / 5) << name;
+    EXPECT_GT(b.count, 4 * a.count) << name;
+    EXPECT_GE(std::min({b.x0, b.y0, w - 1 - b.x1, h - 1 - b.y1}), 1) << name << ": cut at an edge";
+  }
 }
 #endif
 
