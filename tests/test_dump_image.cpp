@@ -504,6 +504,31 @@ TEST(Framing, TwoDimensionalRunsFillThePicture) {
   EXPECT_GE(std::min(c.y0, h - 1 - c.y1), 2);  // with a margin
 }
 
+TEST(DumpImage, FixOnATriclinicBoxMatchesLammps) {
+  // Stock melt tilted by change_box, drawn by fix osao (osao_box with its tilt) and by dump
+  // image at the same step.
+  const std::string dir = test::fresh_dir("dump_image_fix_triclinic");
+  std::string deck = stock_with_fix(
+      "melt/in.melt",
+      "change_box all triclinic|change_box all xy final 2 xz final -1.5 yz final 1 remap units "
+      "box|fix viz all osao 100 " +
+          dir +
+          "/osao.*.png size 320 240 view 70 -20 ao off background blue|dump 2 all image 100 " +
+          dir + "/lammps.*.png type type size 320 240 view 70 -20 box no 0.02|dump_modify 2 "
+                "backcolor blue",
+      0);
+  for (size_t at; (at = deck.find('|')) != std::string::npos;) deck[at] = '\n';
+  run_osao_lammps(dir, "melt", deck);
+  int w = 0, h = 0;
+  const std::vector<uint8_t> px = read_rgb(dir + "/osao.000000000.png", w, h);
+  ASSERT_EQ(w, 320);
+  FrameImage ours;
+  ours.width = w, ours.height = h;
+  for (size_t i = 0; i < px.size(); i += 3)
+    ours.rgba.insert(ours.rgba.end(), {px[i], px[i + 1], px[i + 2], 255});
+  expect_same_silhouette(dir + "/lammps.0.png", ours, "fix_triclinic", dir);
+}
+
 TEST(Framing, GranularFunnelFillsThePictureWithZoomFit) {
   // Stock granregion funnel: 2000 grains of diameter 0.5-1 poured into a 30 x 30 x 70 box. By
   // dump image's rule they cover a few per cent of the picture; `zoom fit` frames the grains,

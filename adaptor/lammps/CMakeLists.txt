@@ -116,11 +116,12 @@ if(OSAO_BUILD_TESTS)
     "frames/pour.000000100.png|frames/pour.000000200.png|frames/pour.000000400.png"
     frames/pour.000000400.png)
 
-  # Triclinic boxes: nemd (2-D, a prism sheared by fix deform, xy changing every step) and melt
-  # tilted in all three planes by change_box; the cell's outline drawn.
+  # Triclinic boxes: nemd (2-D, a prism sheared by fix deform, xy changing every step; its
+  # thermostatted trajectories part on 2 ranks, so the ranks agree on the initial frame) and
+  # melt tilted in all three planes by change_box; the cell's outline drawn.
   osao_lammps_stock(nemd nemd/in.nemd
-    "fix viz all osao 50 @OUT@/frames/nemd.*.png size 320 240 box yes" 100
-    "frames/nemd.000000000.png|frames/nemd.000000100.png" frames/nemd.000000000.png)
+    "fix viz all osao 1000 @OUT@/frames/nemd.*.png size 320 240 box yes" 3000
+    "frames/nemd.000000000.png|frames/nemd.000003000.png" frames/nemd.000000000.png)
   osao_lammps_stock(melt_triclinic melt/in.melt
     "change_box all triclinic|change_box all xy final 2 xz final -1.5 yz final 1 remap units box|fix viz all osao 25 @OUT@/frames/tri.*.png size 320 240 box yes"
     50 "frames/tri.000000000.png|frames/tri.000000050.png" frames/tri.000000050.png)
