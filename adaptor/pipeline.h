@@ -73,6 +73,7 @@ class FramePipeline {
   void gpu_volume(const VolumeGrid& grid, Collectives* collectives, Guard& guarded);
   void keep(const Box* box, const Bounds& global, double mean_radius, bool have_volume,
             bool parallel);
+  void frame(const Box* box, const Bounds& global);
   Settings settings_;
   SphereRenderer renderer_;
   std::vector<Sphere> spheres_;
@@ -80,10 +81,9 @@ class FramePipeline {
   SplatScratch scratch_;
   FrameTimes times_;
   // What prepare leaves for draw.
-  Bounds global_;  // every rank's spheres
-  void frame(const Box* box, const Bounds& global);
-  Box framing_;          // what the camera frames: the box, or the global bounds
-  bool framed_ = false;  // framing_ is set (and kept, unless it follows)
+  Bounds global_;         // every rank's spheres
+  Box framing_;           // what the camera frames: the box, or the global bounds
+  bool framed_ = false;   // framing_ is set (and kept, unless it follows)
   Bounds framed_bounds_;  // the particles of that frame, which `zoom box` fits too
   bool has_box_ = false;
   Box box_;

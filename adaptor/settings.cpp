@@ -172,7 +172,11 @@ const std::map<std::string, Handler>& handlers() {
          s.view.framing = Framing::zoom, s.view.follow = false;
          const std::string w = c.has_value() ? c.peek() : "";
          if (w != "fit" && w != "auto" && w != "box") {
-           s.view.zoom = c.number("the zoom factor (or fit, auto, box)", 1e-3, 1e3);
+           const std::string hint = nearest_word(w, {"fit", "auto", "box"});
+           if (!hint.empty() && !std::isdigit(static_cast<unsigned char>(w[0])))
+             c.word("a factor"),
+                 c.fail("keyword 'zoom' takes a factor, fit, auto or box, got '" + w + "'", hint);
+           s.view.zoom = c.number("the zoom factor", 1e-3, 1e3);
            return;
          }
          c.word("fit, auto or box");

@@ -7,8 +7,8 @@
 
 #include <glm/glm.hpp>
 
-#include "osao_export.h"
 #include "frame.h"
+#include "osao_export.h"
 #include "scene.h"
 #include "style.h"
 

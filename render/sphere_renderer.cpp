@@ -519,9 +519,8 @@ void SphereRenderer::draw_outline(const std::vector<Segment>& outline, const Cam
     auto push = [&](const glm::dvec3& p, double s, double t, bool cap) {
       const glm::dvec2 off = cap ? glm::dvec2(s, t) : s * side;
       for (float v : {float(p.x + r * off.x), float(p.y + r * off.y), float(p.z), cap ? 1.f : 0.f,
-                      float(side.x), float(side.y), float(s), float(t), seg.color[0],
-                      seg.color[1], seg.color[2], float(r), float(facing.x), float(facing.y),
-                      float(facing.z)})
+                      float(side.x), float(side.y), float(s), float(t), seg.color[0], seg.color[1],
+                      seg.color[2], float(r), float(facing.x), float(facing.y), float(facing.z)})
         vertices.push_back(v);
     };
     push(end[0], -1, 0, false), push(end[0], 1, 0, false), push(end[1], 1, 0, false);

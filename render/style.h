@@ -51,14 +51,14 @@ enum class Projection { orthographic, perspective };
 enum class Framing { zoom, fit, box };
 
 struct ViewSettings {
-  double theta = 60, phi = 30;                  // `view`: degrees; camera direction from centre
-  double zoom = 1;                              // `zoom`
-  Framing framing = Framing::zoom;              // `zoom Z|fit|box`
+  double theta = 60, phi = 30;      // `view`: degrees; camera direction from centre
+  double zoom = 1;                  // `zoom`
+  Framing framing = Framing::zoom;  // `zoom Z|fit|box`
   // Framing follows every frame (`zoom fit follow`, `zoom box follow`, `center d`); else it is
   // kept from the first frame, as `dump image` keeps its camera.
   bool follow = false, center_follows = false;
-  std::array<double, 3> up{0, 0, 1};            // `up`
-  std::array<double, 3> center{0.5, 0.5, 0.5};  // `center s cx cy cz`: fraction of the box
+  std::array<double, 3> up{0, 0, 1};                 // `up`
+  std::array<double, 3> center{0.5, 0.5, 0.5};       // `center s cx cy cz`: fraction of the box
   Projection projection = Projection::orthographic;  // `projection ortho|persp`
   double fov = 30;                                   // `projection persp`: vertical field, degrees
 

@@ -134,6 +134,7 @@ TEST(Deck, EveryKeywordParses) {
       {"diameter", "2 1.2"},
       {"adiam", "* 1.0"},
       {"box", "yes 0.01"},
+      {"axes", "yes 0.8 0.02"},
       {"boxcolor", "gold"},
       {"output", "x/y.*.png"},
       {"depth", "no"},

@@ -3,8 +3,8 @@
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
-#include <cstdio>
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <random>
@@ -135,8 +135,8 @@ TEST(DumpImage, SilhouettesMatchLammps) {
 // Runs `deck` (text) with Debian's lmp in `dir`.
 void run_lammps(const std::string& dir, const std::string& name, const std::string& deck) {
   std::ofstream(dir + "/in." + name) << deck;
-  ASSERT_EQ(std::system(("cd " + dir + " && " OSAO_LMP " -in in." + name +
-                         " -log log." + name + " -screen none")
+  ASSERT_EQ(std::system(("cd " + dir + " && " OSAO_LMP " -in in." + name + " -log log." + name +
+                         " -screen none")
                             .c_str()),
             0)
       << "see " << dir << "/log." << name;
@@ -160,12 +160,14 @@ Settings compared(int w, int h, const ViewSettings& view) {
   return s;
 }
 
-bool is_atom(const uint8_t* p) { return !(p[0] == 0 && p[1] == 0 && p[2] == 255); }
+bool is_atom(const uint8_t* p) {
+  return !(p[0] == 0 && p[1] == 0 && p[2] == 255);
+}
 
 // Pixels covered in one picture and not the other (RGB from LAMMPS, RGBA from osao), with the
 // first few named.
-int silhouette_differences(const std::vector<uint8_t>& lammps, const FrameImage& ours,
-                           int& covered, std::string& where) {
+int silhouette_differences(const std::vector<uint8_t>& lammps, const FrameImage& ours, int& covered,
+                           std::string& where) {
   int differ = 0;
   covered = 0;
   const int w = ours.width;
@@ -174,8 +176,8 @@ int silhouette_differences(const std::vector<uint8_t>& lammps, const FrameImage&
     covered += a;
     differ += a != b;
     if (a != b && differ <= 12)
-      where += " (" + std::to_string(i % w) + "," + std::to_string(i / w) +
-               (a ? " lammps)" : " osao)");
+      where +=
+          " (" + std::to_string(i % w) + "," + std::to_string(i / w) + (a ? " lammps)" : " osao)");
   }
   return differ;
 }
@@ -205,10 +207,11 @@ const char* const kRandomAtoms =
 TEST(DumpImage, TriclinicMatchesLammps) {
   const std::string dir = test::fresh_dir("dump_image_triclinic");
   // A tilted cell (all three tilts), drawn by dump image and dumped for osao in the same run.
-  std::string deck = "units lj\natom_style atomic\nregion box prism 0 14 0 9 0 6 3 -2 1.5\n"
-                     "create_box 2 box\n" +
-                     std::string(kRandomAtoms) +
-                     "write_dump all custom tri.dump id type x y z modify format float %.9g\n";
+  std::string deck =
+      "units lj\natom_style atomic\nregion box prism 0 14 0 9 0 6 3 -2 1.5\n"
+      "create_box 2 box\n" +
+      std::string(kRandomAtoms) +
+      "write_dump all custom tri.dump id type x y z modify format float %.9g\n";
   struct View {
     const char* name;
     const char* keywords;
@@ -220,8 +223,7 @@ TEST(DumpImage, TriclinicMatchesLammps) {
   views[1].v.theta = 80, views[1].v.phi = -30, views[1].v.zoom = 1.5;
   for (const View& v : views)
     deck += std::string("write_dump all image lammps_") + v.name +
-            ".png type type size 480 360 box no 0.02 " + v.keywords +
-            " modify backcolor blue\n";
+            ".png type type size 480 360 box no 0.02 " + v.keywords + " modify backcolor blue\n";
   run_lammps(dir, "tri", deck);
   auto frames = read_frames(dir + "/tri.dump");
   ASSERT_EQ(frames.size(), 1u);
@@ -348,7 +350,9 @@ Coverage coverage(const uint8_t* px, int w, int h, int channels) {
   if (c.count) c.centre /= double(c.count);
   return c;
 }
-Coverage coverage(const FrameImage& im) { return coverage(im.rgba.data(), im.width, im.height, 4); }
+Coverage coverage(const FrameImage& im) {
+  return coverage(im.rgba.data(), im.width, im.height, 4);
+}
 
 TEST(Framing, ZoomFitKeepsTheFirstParticlesFramingGrowsItOrFollows) {
   // A cluster of 300 atoms in a corner of a large, mostly empty box (a pour's first frames).
@@ -376,8 +380,7 @@ TEST(Framing, ZoomFitKeepsTheFirstParticlesFramingGrowsItOrFollows) {
   const Coverage fitted = coverage(by_fit.render(view, &box));
   by_follow.render(view, &box);
   write_image(test::output_path("framing_fit.png"), by_fit.render(view, &box));
-  std::printf("cluster covers %d pixels framed by the box, %d fitted\n", small.count,
-              fitted.count);
+  std::printf("cluster covers %d pixels framed by the box, %d fitted\n", small.count, fitted.count);
   EXPECT_GT(fitted.count, 20 * small.count);
   // It fills the picture, 2 % margin on the limiting side.
   // (The bounds' corners are fitted: a cube of atoms seen askew leaves its corners empty.)
@@ -480,8 +483,8 @@ std::string stock_with_fix(const std::string& deck, const std::string& fix_line,
 
 void run_osao_lammps(const std::string& dir, const std::string& name, const std::string& deck) {
   std::ofstream(dir + "/in." + name) << deck;
-  ASSERT_EQ(std::system(("cd " + dir + " && " OSAO_LAMMPS " -in in." + name + " -log log." +
-                         name + " -screen none")
+  ASSERT_EQ(std::system(("cd " + dir + " && " OSAO_LAMMPS " -in in." + name + " -log log." + name +
+                         " -screen none")
                             .c_str()),
             0)
       << "see " << dir << "/log." << name;
@@ -490,17 +493,17 @@ void run_osao_lammps(const std::string& dir, const std::string& name, const std:
 TEST(Framing, TwoDimensionalRunsFillThePicture) {
   // Stock indent (2-D): the box, not half of the picture's height as in dump image.
   const std::string dir = test::fresh_dir("framing_2d");
-  run_osao_lammps(dir, "indent",
-                  stock_with_fix("indent/in.indent",
-                                 "fix viz all osao 1000 " + dir +
-                                     "/indent.*.png size 400 300 ao off background blue",
-                                 0));
+  run_osao_lammps(
+      dir, "indent",
+      stock_with_fix(
+          "indent/in.indent",
+          "fix viz all osao 1000 " + dir + "/indent.*.png size 400 300 ao off background blue", 0));
   int w = 0, h = 0;
   const std::vector<uint8_t> px = read_rgb(dir + "/indent.000000000.png", w, h);
   ASSERT_EQ(w, 400);
   const Coverage c = coverage(px.data(), w, h, 3);
   std::printf("indent spans %d x %d pixels of 400 x 300\n", c.x1 - c.x0 + 1, c.y1 - c.y0 + 1);
-  EXPECT_GE(c.y1 - c.y0 + 1, 0.9 * h);  // the box is the narrower: its height limits
+  EXPECT_GE(c.y1 - c.y0 + 1, 0.9 * h);         // the box is the narrower: its height limits
   EXPECT_GE(std::min(c.y0, h - 1 - c.y1), 2);  // with a margin
 }
 
@@ -514,8 +517,9 @@ TEST(DumpImage, FixOnATriclinicBoxMatchesLammps) {
       "box|fix viz all osao 100 " +
           dir +
           "/osao.*.png size 320 240 view 70 -20 ao off background blue|dump 2 all image 100 " +
-          dir + "/lammps.*.png type type size 320 240 view 70 -20 box no 0.02|dump_modify 2 "
-                "backcolor blue",
+          dir +
+          "/lammps.*.png type type size 320 240 view 70 -20 box no 0.02|dump_modify 2 "
+          "backcolor blue",
       0);
   for (size_t at; (at = deck.find('|')) != std::string::npos;) deck[at] = '\n';
   run_osao_lammps(dir, "melt", deck);

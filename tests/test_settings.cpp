@@ -82,8 +82,8 @@ TEST(Settings, FramingKeywords) {
   // `center d` follows the box, as in dump image.
   EXPECT_FALSE(parse({"center", "s", "0.5", "0.5", "0.5"}).view.center_follows);
   EXPECT_TRUE(parse({"center", "d", "0.5", "0.5", "0.5"}).view.center_follows);
-  EXPECT_NE(error_of({"zoom", "fits"}).find("the zoom factor (or fit, auto, box) must be a number"),
-            std::string::npos);
+  EXPECT_EQ(error_of({"zoom", "fits"}),
+            "keyword 'zoom' takes a factor, fit, auto or box, got 'fits'; did you mean 'fit'?");
 }
 
 TEST(Settings, AxesAsDumpImageSpellsThem) {

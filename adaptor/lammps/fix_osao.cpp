@@ -338,7 +338,8 @@ void FixOSAO::render()
     box.hi[a] = domain->boxhi[a];
     box.periodic[a] = domain->periodicity[a];
   }
-  if (domain->triclinic) box.tilt[0] = domain->xy, box.tilt[1] = domain->xz, box.tilt[2] = domain->yz;
+  if (domain->triclinic)
+    box.tilt[0] = domain->xy, box.tilt[1] = domain->xz, box.tilt[2] = domain->yz;
   if (domain->dimension == 2) {
     // A 2-D run: the atoms lie in z = 0 and LAMMPS's z extent (periodic, a fraction of an
     // atom thick) means nothing. A flat box gives osao a flat density volume, one voxel as
