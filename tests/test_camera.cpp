@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "camera.h"
+#include "pipeline.h"
 
 namespace osao {
 namespace {
@@ -150,6 +151,22 @@ TEST(Camera, ZoomFitPutsEveryCornerInsideWithAMargin) {
           << w << "x" << h << ": " << reach.x << " " << reach.y;
     }
   }
+}
+
+TEST(Camera, TriclinicVolumeCoversTheBoundsAndIsNotWrapped) {
+  Box cell = Box::cell({0, 0, 0}, {10, 8, 6}, {2, -1, 1.5});
+  cell.periodic = {true, true, false};
+  const Box d = volume_domain(&cell, Bounds(), 0.5, false, 1);  // grown by one voxel (1 diameter)
+  EXPECT_EQ(d.lo, (std::array<double, 3>{-2, -1, -1}));
+  EXPECT_EQ(d.hi, (std::array<double, 3>{13, 10.5, 7}));
+  try {
+    volume_domain(&cell, Bounds(), 0.5, true, 1);
+    ADD_FAILURE() << "ao_periodic yes wrapped a triclinic box";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("write `ao_periodic no`"), std::string::npos);
+  }
+  cell.periodic = {false, false, false};  // nothing to wrap: the bounds, as they are
+  EXPECT_EQ(volume_domain(&cell, Bounds(), 0.5, true, 1).hi, cell.hi);
 }
 
 }  // namespace
