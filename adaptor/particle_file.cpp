@@ -724,7 +724,12 @@ bool ParticleFileReader::next_xyz(ParticleFrame& frame) {
   }
 
   if (cell.has_lattice) {
-    frame.box = lattice_bounds(cell.lattice);
+    const auto& l = cell.lattice;  // a b c, each x y z
+    // A lattice in LAMMPS's restricted form (a along x, b in the xy plane) is a triclinic cell
+    // with tilts; any other is drawn as its bounding box.
+    const bool restricted = l[1] == 0 && l[2] == 0 && l[5] == 0 && l[0] > 0 && l[4] > 0 && l[8] > 0;
+    frame.box = restricted ? Box::cell({0, 0, 0}, {l[0], l[4], l[8]}, {l[3], l[6], l[7]})
+                           : lattice_bounds(cell.lattice);
     if (cell.has_pbc) frame.box.periodic = cell.pbc;
     frame.has_box = true;
   } else {

@@ -476,6 +476,22 @@ TEST(Xyz, ExtendedLattice) {
   EXPECT_EQ(frames[1].box.periodic, (std::array<bool, 3>{false, false, false}));  // no pbc key
 }
 
+TEST(Xyz, TriclinicLatticeKeepsItsTilt) {
+  // a = (10, 0, 0), b = (2, 8, 0), c = (-1, 1.5, 6): LAMMPS's xy 2, xz -1, yz 1.5.
+  auto frames =
+      read_all(temp().write("tri.xyz", "1\nLattice=\"10 0 0 2 8 0 -1 1.5 6\"\nSi 1 1 1\n"));
+  ASSERT_EQ(frames.size(), 1u);
+  const osao::Box& b = frames[0].box;
+  EXPECT_EQ(b.tilt, (std::array<double, 3>{2, -1, 1.5}));
+  EXPECT_EQ(b.lo, (std::array<double, 3>{-1, 0, 0}));
+  EXPECT_EQ(b.hi, (std::array<double, 3>{12, 9.5, 6}));
+  EXPECT_EQ(b.corner(7), (std::array<double, 3>{11, 9.5, 6}));
+  // Not in that form (a not along x): its bounding box, untilted.
+  frames = read_all(temp().write("gen.xyz", "1\nLattice=\"8 6 0 0 10 0 0 0 5\"\nSi 1 1 1\n"));
+  EXPECT_FALSE(frames[0].box.triclinic());
+  EXPECT_EQ(frames[0].box.hi, (std::array<double, 3>{8, 16, 5}));
+}
+
 TEST(XyzErrors, BadCount) {
   expect_parse_error("x.xyz", "1\nc\nH 0 0 0\nabc\n", 4, "expected an atom count");
   expect_parse_error("x2.xyz", "1\nc\nH 0 0 0\nabc\n", 4, "got 'abc'");
