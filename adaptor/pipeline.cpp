@@ -12,6 +12,12 @@ namespace osao {
 Box volume_domain(const Box* box, const Bounds& bounds, double mean_radius, bool periodic,
                   double voxel_diameters) {
   Box d;
+  if (box && periodic && box->triclinic() &&
+      (box->periodic[0] || box->periodic[1] || box->periodic[2]))
+    throw std::invalid_argument(
+        "`ao_periodic yes` cannot wrap the density volume of a triclinic (tilted) box: the "
+        "volume is a grid over the box's bounds, whose faces are not the cell's periodic faces; "
+        "write `ao_periodic no` (the default)");
   if (box && periodic) return *box;  // `ao_periodic yes`: the box, wrapped on its periodic axes
   if (box) {
     // Everything drawn: the box and the particles a little outside it, not wrapped.
@@ -211,10 +217,7 @@ VolumeGrid FramePipeline::volume_grid(const Box* box, const Bounds& bounds,
 void FramePipeline::keep(const Box* box, const Bounds& global, double mean_radius, bool have_volume,
                          bool parallel) {
   mean_radius_ = mean_radius;
-  if (box)
-    framing_ = *box;
-  else if (!global.empty())
-    framing_.lo = global.lo, framing_.hi = global.hi;
+  frame(box, global);
   global_ = global;
   has_box_ = box != nullptr;
   if (box) box_ = *box;
@@ -224,8 +227,31 @@ void FramePipeline::keep(const Box* box, const Bounds& global, double mean_radiu
   times_.gpu.volume = have_volume ? renderer_.times().volume : 0;
 }
 
+// What the camera frames. The box (as `dump image`, which keeps the camera it set up from the
+// box it first saw: no jitter on shrink-wrapped boxes) is kept from the first frame. The particles
+// (`zoom fit`, or no box) of the first frame that has any are kept too, but grown to take in
+// particles that leave them (a pour falls out of its first frame's bounds): the picture zooms
+// out, never in. `follow` or `center d`: framed anew every frame.
+void FramePipeline::frame(const Box* box, const Bounds& global) {
+  const ViewSettings& v = settings_.view;
+  const bool anew = !framed_ || v.follow || v.center_follows;
+  if (box && v.framing != Framing::fit) {
+    if (anew) framing_ = *box, framed_ = true, framed_bounds_ = global;
+    return;
+  }
+  if (global.empty()) return;  // nothing to frame yet
+  if (anew) {
+    framing_ = Box(), framed_ = true, framed_bounds_ = Bounds();
+    framing_.lo = global.lo, framing_.hi = global.hi;
+    return;
+  }
+  for (int a = 0; a < 3; ++a)
+    framing_.lo[a] = std::min(framing_.lo[a], global.lo[a]),
+    framing_.hi[a] = std::max(framing_.hi[a], global.hi[a]);
+}
+
 const FrameImage& FramePipeline::draw(const ViewSettings& view) {
-  Camera camera = make_camera(view, framing_, settings_.width, settings_.height);
+  Camera camera = make_camera(view, framing_, settings_.width, settings_.height, &framed_bounds_);
   RenderStyle style = settings_.style;
   style.mean_radius = float(mean_radius_);
   if (!have_volume_) style.ao = AoMode::off;
