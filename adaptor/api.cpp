@@ -44,6 +44,15 @@ osao::ParticleView view_of(const osao_particles& p) {
       throw Failure{OSAO_ERROR_ARGUMENT,
                     "osao_particles: a stride is smaller than its element (radius, scalar, type "
                     "or mask)"};
+    if ((p.shape && p.shape_stride < 3 * element) ||
+        (p.orientation && p.orientation_stride < 4 * element))
+      throw Failure{OSAO_ERROR_ARGUMENT,
+                    "osao_particles: shape_stride must hold 3 semi-axes and orientation_stride 4 "
+                    "quaternion components (24 and 32 bytes for packed doubles)"};
+    if (p.orientation && !p.shape)
+      throw Failure{OSAO_ERROR_ARGUMENT,
+                    "osao_particles: orientation is given without shape; ellipsoids need both "
+                    "(shape alone: axes along x, y and z)"};
   }
   v.x = p.x, v.y = p.y, v.z = p.z;
   v.position_stride = p.position_stride;
@@ -51,6 +60,8 @@ osao::ParticleView view_of(const osao_particles& p) {
   v.radius = p.radius, v.radius_stride = p.radius_stride;
   v.scalar = p.scalar, v.scalar_stride = p.scalar_stride;
   v.mask = p.mask, v.mask_stride = p.mask_stride;
+  v.shape = p.shape, v.shape_stride = p.shape_stride;
+  v.orientation = p.orientation, v.orientation_stride = p.orientation_stride;
   return v;
 }
 

@@ -34,6 +34,22 @@ Box volume_domain(const Box* box, const Bounds& bounds, double mean_radius, bool
   return d;
 }
 
+namespace {
+
+// The volume-equivalent radius of particle i's shape, if it has one (not three zeros).
+bool ellipsoid_radius(const ParticleView& p, size_t i, double& r) {
+  const char* at = static_cast<const char*>(p.shape) + i * p.shape_stride;
+  double a[3];
+  for (int k = 0; k < 3; ++k)
+    a[k] = p.real == Real::f64 ? reinterpret_cast<const double*>(at)[k]
+                               : reinterpret_cast<const float*>(at)[k];
+  if (a[0] == 0 && a[1] == 0 && a[2] == 0) return false;
+  r = std::cbrt(a[0] * a[1] * a[2]);
+  return true;
+}
+
+}  // namespace
+
 void radius_sample(const ParticleView& p, const Appearance& a, double max_radius, double out[2]) {
   auto type_radius = [&](int32_t t) {
     return t >= 0 && size_t(t) < a.type_radius.size() && a.type_radius[t] > 0 ? a.type_radius[t]
@@ -45,7 +61,9 @@ void radius_sample(const ParticleView& p, const Appearance& a, double max_radius
   for (size_t k = 0; k < samples; ++k) {
     size_t i = k * step;
     double r;
-    if (p.radius) {
+    if (p.shape && ellipsoid_radius(p, i, r)) {
+      // an ellipsoid: r is that of the sphere of equal volume
+    } else if (p.radius) {
       const char* at = static_cast<const char*>(p.radius) + i * p.radius_stride;
       r = p.real == Real::f64 ? *reinterpret_cast<const double*>(at)
                               : *reinterpret_cast<const float*>(at);
@@ -151,8 +169,10 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
       volume_.grid = volume_grid(box, Bounds(), mean_of(radius));
       bounds =
           pack_spheres(particles, s.appearance, spheres_, &volume_, 1, &scratch_, box, &counts_);
+      bounds.add(pack_ellipsoids(particles, s.appearance, ellipsoids_, &volume_, 1, box, &counts_));
     } else {
       bounds = pack_spheres(particles, s.appearance, spheres_, nullptr, 1, nullptr, box, &counts_);
+      bounds.add(pack_ellipsoids(particles, s.appearance, ellipsoids_, nullptr, 1, box, &counts_));
     }
   });
   Bounds global = bounds;
@@ -166,6 +186,7 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
     guarded([&] {
       volume_.grid = grid;
       pack_spheres(particles, s.appearance, spheres_, &volume_, 1, &scratch_, box);
+      pack_ellipsoids(particles, s.appearance, ellipsoids_, &volume_, 1, box);
     });
     if (collectives) guarded.agreed(collectives->reduce_volume(guarded.ok(), volume_.density));
   }
@@ -183,7 +204,13 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
 // with the global one.
 void FramePipeline::gpu_volume(const VolumeGrid& grid, Collectives* collectives, Guard& guarded) {
   guarded([&] {
-    renderer_.build_volume(spheres_.data(), spheres_.size(), grid);
+    if (ellipsoids_.empty()) {
+      renderer_.build_volume(spheres_.data(), spheres_.size(), grid);
+    } else {  // the ellipsoids' volume-equivalent spheres too
+      std::vector<Sphere> all(spheres_);
+      for (const Ellipsoid& e : ellipsoids_) all.push_back(e.sphere);
+      renderer_.build_volume(all.data(), all.size(), grid);
+    }
     if (collectives) volume_.grid = grid, volume_.density = renderer_.read_volume();
   });
   if (collectives) {
@@ -230,8 +257,9 @@ const FrameImage& FramePipeline::draw(const ViewSettings& view) {
   style.mean_radius = float(mean_radius_);
   if (!have_volume_) style.ao = AoMode::off;
   if (parallel_) style.read_depth = true;  // compositing needs it
-  const FrameImage& image = renderer_.render(spheres_.data(), spheres_.size(), global_, camera,
-                                             style, has_box_ ? &box_ : nullptr);
+  const FrameImage& image =
+      renderer_.render(spheres_.data(), spheres_.size(), global_, camera, style,
+                       has_box_ ? &box_ : nullptr, ellipsoids_.data(), ellipsoids_.size());
   const double volume_ms = times_.gpu.volume;
   times_.gpu = renderer_.times();
   times_.gpu.volume = volume_ms;

@@ -76,6 +76,7 @@ class FramePipeline {
   Settings settings_;
   SphereRenderer renderer_;
   std::vector<Sphere> spheres_;
+  std::vector<Ellipsoid> ellipsoids_;  // particles with a shape (pack_ellipsoids)
   DensityVolume volume_;
   SplatScratch scratch_;
   FrameTimes times_;

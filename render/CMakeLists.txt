@@ -2,6 +2,9 @@ set(OSAO_SHADERS
   ${PROJECT_SOURCE_DIR}/shaders/lighting.glsl
   ${PROJECT_SOURCE_DIR}/shaders/sphere.vert
   ${PROJECT_SOURCE_DIR}/shaders/sphere.frag
+  ${PROJECT_SOURCE_DIR}/shaders/impostor.glsl
+  ${PROJECT_SOURCE_DIR}/shaders/ellipsoid.vert
+  ${PROJECT_SOURCE_DIR}/shaders/ellipsoid.frag
   ${PROJECT_SOURCE_DIR}/shaders/box.vert
   ${PROJECT_SOURCE_DIR}/shaders/box.frag
   ${PROJECT_SOURCE_DIR}/shaders/ambient.glsl

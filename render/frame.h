@@ -1,6 +1,7 @@
 // What the renderer draws from and what it gives back.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <limits>
@@ -12,6 +13,15 @@ namespace osao {
 struct Sphere {
   float x, y, z, radius;
   uint32_t rgba;  // packed R | G << 8 | B << 16 | A << 24, as GLSL unpackUnorm4x8 reads it
+};
+
+// An ellipsoid (48 bytes): its volume-equivalent sphere first, laid out as a Sphere, so that the
+// density volume and the per-sphere occlusion treat it as that sphere; then its shape.
+struct Ellipsoid {
+  Sphere sphere;   // centre, radius of the sphere of equal volume (cbrt(a b c)), colour
+  float shape[3];  // semi-axes along the body's x, y and z axes
+  float quat[4];   // unit quaternion w, x, y, z: body to world rotation (LAMMPS's quat)
+  float bounding_radius() const { return std::max(shape[0], std::max(shape[1], shape[2])); }
 };
 
 inline uint32_t pack_rgba(float r, float g, float b, float a = 1) {

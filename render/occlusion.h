@@ -25,9 +25,14 @@ class OcclusionCuller {
  public:
   // Appends to `visible` every sphere of `spheres` that is in front at one or more pixel centres
   // of `camera`'s image (orthographic cameras only; callers draw everything otherwise). The
-  // spheres keep their order.
-  void cull(const Sphere* spheres, size_t count, const Camera& camera,
-            std::vector<Sphere>& visible);
+  // spheres keep their order. Spheres from index `occluders` on are bounding spheres (of
+  // ellipsoids): kept when they may show, but they hide nothing.
+  void cull(const Sphere* spheres, size_t count, const Camera& camera, std::vector<Sphere>& visible,
+            size_t occluders = SIZE_MAX);
+  // Of the last cull: whether sphere i was kept.
+  bool shown(size_t i) const {
+    return (shown_[i / 64].load(std::memory_order_relaxed) >> (i % 64)) & 1;
+  }
 
   // Of the last cull: the cells that held spheres, those whose spheres were looked at (summed
   // over the threads' bands), and those spheres.
@@ -46,7 +51,7 @@ class OcclusionCuller {
  private:
   void plan_grid(const Sphere* spheres, size_t count, const Camera& camera);
   void bin(const Sphere* spheres, size_t count, const Camera& camera);
-  void traverse(const Sphere* spheres, const Camera& camera, int band, int bands);
+  void traverse(const Sphere* spheres, const Camera& camera, int band, int bands, size_t occluders);
   void collect(const Sphere* spheres, size_t count, std::vector<Sphere>& visible);
 
   Grid grid_;

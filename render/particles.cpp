@@ -183,6 +183,15 @@ size_t splat_grids(DensityVolume* volume, float g, int nthreads, SplatScratch& s
   return voxels;
 }
 
+// Whether particle i has a shape (not three zeros): an ellipsoid, which pack_spheres leaves to
+// pack_ellipsoids. NaN semi-axes count as a shape, so that pack_ellipsoids reports them.
+template <typename T>
+inline bool has_shape(const ParticleView& p, size_t i) {
+  const char* at = static_cast<const char*>(p.shape) + i * p.shape_stride;
+  const T* s = reinterpret_cast<const T*>(at);
+  return !(s[0] == 0 && s[1] == 0 && s[2] == 0);
+}
+
 template <typename T, bool kSplat>
 Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
             const std::vector<float>& radius, const ScalarColors* by_scalar,
@@ -220,6 +229,7 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
     PackCounts n;
     for (size_t i = begin; i < end; ++i) {
       if (p.mask && !p.mask[i * p.mask_stride]) continue;
+      if (p.shape && has_shape<T>(p, i)) continue;
       double x = load<T>(p.x, p.position_stride, i), y = load<T>(p.y, p.position_stride, i),
              z = load<T>(p.z, p.position_stride, i);
       int32_t type = p.type ? *reinterpret_cast<const int32_t*>(
@@ -275,15 +285,25 @@ double largest_radius(const Box* box) {
   return std::min(std::max({e[0], e[1], e[2]}), kFloatRange);
 }
 
-Bounds pack_spheres(const ParticleView& p, const Appearance& a, std::vector<Sphere>& spheres,
-                    DensityVolume* volume, float g, SplatScratch* scratch, const Box* box,
-                    PackCounts* counts) {
-  // Lookup tables by type; slot 0 serves types outside the tables.
+namespace {
+
+// How each type looks, as lookup tables (slot 0 serves types outside them), and the scalar's
+// colours when colouring by it.
+struct Looks {
+  std::vector<uint32_t> color;
+  std::vector<float> radius;
+  ScalarColors scalar_colors;
+  const ScalarColors* by_scalar = nullptr;
+};
+
+void make_looks(const ParticleView& p, const Appearance& a, Looks& looks) {
+  std::vector<uint32_t>& color = looks.color;
+  std::vector<float>& radius = looks.radius;
   size_t ntypes = std::max(a.type_color.size(), a.type_radius.size());
   // Every type up to 1000 gets its palette colour; types beyond (or below 1) get grey.
   ntypes = std::max<size_t>(ntypes, 1001);
-  std::vector<uint32_t> color(ntypes);
-  std::vector<float> radius(ntypes);
+  color.resize(ntypes);
+  radius.resize(ntypes);
   for (size_t t = 0; t < ntypes; ++t) {
     Rgb c = t < a.type_color.size() && a.type_color[t][0] >= 0 ? a.type_color[t]
                                                                : default_type_color(int(t));
@@ -294,8 +314,7 @@ Bounds pack_spheres(const ParticleView& p, const Appearance& a, std::vector<Sphe
   Rgb fallback = {0.7f, 0.7f, 0.7f};  // types beyond the table
   color[0] = pack_rgba(fallback[0], fallback[1], fallback[2]);
   radius[0] = a.default_radius;
-  ScalarColors scalar_colors;
-  const ScalarColors* by_scalar = nullptr;
+  ScalarColors& scalar_colors = looks.scalar_colors;
   if (a.color_by_scalar && p.scalar) {
     for (int k = 0; k < 256; ++k) {
       Rgb c = colormap_color(a.colormap, k / 255.0f);
@@ -303,8 +322,88 @@ Bounds pack_spheres(const ParticleView& p, const Appearance& a, std::vector<Sphe
     }
     scalar_colors.min = a.scalar_min;
     scalar_colors.scale = std::min(256 / (a.scalar_max - a.scalar_min), 1e300);
-    by_scalar = &scalar_colors;
+    looks.by_scalar = &scalar_colors;
   }
+}
+
+// The ellipsoid of particle i, or false (and `counts` told why) when it is left out.
+template <typename T>
+bool ellipsoid_of(const ParticleView& p, size_t i, const Looks& looks, const Placement& place,
+                  Ellipsoid& e, double c[3], PackCounts& counts) {
+  c[0] = load<T>(p.x, p.position_stride, i), c[1] = load<T>(p.y, p.position_stride, i);
+  c[2] = load<T>(p.z, p.position_stride, i);
+  const char* shape = static_cast<const char*>(p.shape) + i * p.shape_stride;
+  double a[3], q[4] = {1, 0, 0, 0}, norm = 0;
+  for (int k = 0; k < 3; ++k) a[k] = load<T>(shape, sizeof(T), k);
+  if (p.orientation) {
+    const char* at = static_cast<const char*>(p.orientation) + i * p.orientation_stride;
+    for (int k = 0; k < 4; ++k) q[k] = load<T>(at, sizeof(T), k);
+  }
+  for (double v : q) norm += v * v;
+  norm = std::sqrt(norm);
+  constexpr double kMax = 1e30;  // as pack_spheres: finite within float range
+  if (!(std::abs(c[0]) < kMax && std::abs(c[1]) < kMax && std::abs(c[2]) < kMax) ||
+      !(norm > 1e-12 && norm < kMax)) {
+    ++counts.nonfinite;
+    return false;
+  }
+  for (double v : a)
+    if (!(v > 0 && v <= place.max_radius)) {  // NaN fails too
+      ++counts.radius;
+      return false;
+    }
+  if (place.box && !(place.place(c[0], 0) && place.place(c[1], 1) && place.place(c[2], 2))) {
+    ++counts.outside;
+    return false;
+  }
+  const int32_t type = p.type ? *reinterpret_cast<const int32_t*>(
+                                    reinterpret_cast<const char*>(p.type) + i * p.type_stride)
+                              : 1;
+  const int32_t slot = type >= 1 && type < int32_t(looks.color.size()) ? type : 0;
+  counts.unknown_type += slot == 0 && p.type;
+  const uint32_t rgba = looks.by_scalar ? looks.by_scalar->of(load<T>(p.scalar, p.scalar_stride, i))
+                                        : looks.color[slot];
+  e.sphere =
+      Sphere{float(c[0]), float(c[1]), float(c[2]), float(std::cbrt(a[0] * a[1] * a[2])), rgba};
+  for (int k = 0; k < 3; ++k) e.shape[k] = float(a[k]);
+  for (int k = 0; k < 4; ++k) e.quat[k] = float(q[k] / norm);
+  return true;
+}
+
+template <typename T>
+Bounds pack_ellipsoids_of(const ParticleView& p, const Looks& looks, std::vector<Ellipsoid>& out,
+                          DensityVolume* volume, float g, const Placement& place,
+                          PackCounts& counts) {
+  out.clear();
+  Bounds b;
+  std::optional<Splatter> splat;
+  if (volume) splat.emplace(volume->grid, g);
+  for (size_t i = 0; i < p.count; ++i) {
+    if (p.mask && !p.mask[i * p.mask_stride]) continue;
+    if (!has_shape<T>(p, i)) continue;
+    Ellipsoid e;
+    double c[3];
+    if (!ellipsoid_of<T>(p, i, looks, place, e, c, counts)) continue;
+    out.push_back(e);
+    b.add(c[0], c[1], c[2], e.bounding_radius());
+    const double r = e.sphere.radius;
+    if (splat)
+      splat->add(volume->density.data(), c[0], c[1], c[2],
+                 float(std::min(r * r * r * splat->sphere_to_density, 1e38)));
+  }
+  return b;
+}
+
+}  // namespace
+
+Bounds pack_spheres(const ParticleView& p, const Appearance& a, std::vector<Sphere>& spheres,
+                    DensityVolume* volume, float g, SplatScratch* scratch, const Box* box,
+                    PackCounts* counts) {
+  Looks looks;
+  make_looks(p, a, looks);
+  const std::vector<uint32_t>& color = looks.color;
+  const std::vector<float>& radius = looks.radius;
+  const ScalarColors* by_scalar = looks.by_scalar;
   SplatScratch own;
   SplatScratch& s = scratch ? *scratch : own;
   const Placement place(box);
@@ -319,6 +418,20 @@ Bounds pack_spheres(const ParticleView& p, const Appearance& a, std::vector<Sphe
   return p.real == Real::f64
              ? pack<double, false>(p, color, radius, by_scalar, spheres, volume, g, s, place, c)
              : pack<float, false>(p, color, radius, by_scalar, spheres, volume, g, s, place, c);
+}
+
+Bounds pack_ellipsoids(const ParticleView& p, const Appearance& a,
+                       std::vector<Ellipsoid>& ellipsoids, DensityVolume* volume, float g,
+                       const Box* box, PackCounts* counts) {
+  ellipsoids.clear();
+  if (!p.shape) return Bounds();
+  Looks looks;
+  make_looks(p, a, looks);
+  const Placement place(box);
+  PackCounts n;
+  PackCounts& c = counts ? *counts : n;
+  return p.real == Real::f64 ? pack_ellipsoids_of<double>(p, looks, ellipsoids, volume, g, place, c)
+                             : pack_ellipsoids_of<float>(p, looks, ellipsoids, volume, g, place, c);
 }
 
 }  // namespace osao

@@ -33,6 +33,12 @@ struct ParticleView {
   size_t scalar_stride = 0;
   const uint8_t* mask = nullptr;  // non-zero: draw; absent: draw all
   size_t mask_stride = 1;
+  // Ellipsoids: three semi-axes per particle (element type `real`); a particle whose three are
+  // all zero is a sphere. Absent: all are spheres.
+  const void* shape = nullptr;
+  size_t shape_stride = 0;
+  const void* orientation = nullptr;  // unit quaternions w, x, y, z; absent: the identity
+  size_t orientation_stride = 0;
 };
 
 // How types look: colour and radius per type (index 0 unused), with defaults beyond the tables.
@@ -76,5 +82,17 @@ OSAO_EXPORT Bounds pack_spheres(const ParticleView& particles, const Appearance&
                                 std::vector<Sphere>& spheres, DensityVolume* volume = nullptr,
                                 float g = 1, SplatScratch* scratch = nullptr,
                                 const Box* box = nullptr, PackCounts* counts = nullptr);
+
+// The ellipsoids of `particles` (those with a non-zero shape; pack_spheres leaves them out) into
+// `ellipsoids` (resized to fit), with their bounds (centres grown by the largest semi-axis). A
+// semi-axis that is not positive and finite, or larger than the box, leaves the particle out
+// (counted as a radius), so does a quaternion that is not finite or zero (counted as a
+// non-finite coordinate); placement as pack_spheres. With `volume`, each ellipsoid's volume is
+// added to its grid as that of a sphere of equal volume. `counts` is added to, not reset: call
+// after pack_spheres. One serial pass (ellipsoid runs are small); nothing when there is no shape.
+OSAO_EXPORT Bounds pack_ellipsoids(const ParticleView& particles, const Appearance& appearance,
+                                   std::vector<Ellipsoid>& ellipsoids,
+                                   DensityVolume* volume = nullptr, float g = 1,
+                                   const Box* box = nullptr, PackCounts* counts = nullptr);
 
 }  // namespace osao

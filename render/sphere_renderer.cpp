@@ -33,11 +33,17 @@ SphereRenderer::SphereRenderer(int device_index)
     : context_(std::make_unique<EglContext>(device_index)), culling_(context_->is_software()) {
   const char* ao_defines[kAoModes] = {"AO_OFF", "AO_FRAGMENT", "AO_VERTEX", "AO_FRAGMENT_CONES",
                                       "AO_VERTEX_CONES"};
-  for (int m = 0; m < kAoModes; ++m)
-    sphere_programs_[m] =
-        Program({{GL_VERTEX_SHADER, {"ambient.glsl", "sphere.vert"}},
-                 {GL_FRAGMENT_SHADER, {"lighting.glsl", "ambient.glsl", "sphere.frag"}}},
+  for (int m = 0; m < kAoModes; ++m) {
+    sphere_programs_[m] = Program(
+        {{GL_VERTEX_SHADER, {"ambient.glsl", "sphere.vert"}},
+         {GL_FRAGMENT_SHADER, {"lighting.glsl", "ambient.glsl", "impostor.glsl", "sphere.frag"}}},
+        {ao_defines[m]});
+    ellipsoid_programs_[m] =
+        Program({{GL_VERTEX_SHADER, {"ambient.glsl", "ellipsoid.vert"}},
+                 {GL_FRAGMENT_SHADER,
+                  {"lighting.glsl", "ambient.glsl", "impostor.glsl", "ellipsoid.frag"}}},
                 {ao_defines[m]});
+  }
   splat_program_ = Program({{GL_COMPUTE_SHADER, {"splat.comp"}}});
   resolve_program_ = Program({{GL_COMPUTE_SHADER, {"resolve.comp"}}});
   downsample_program_ = Program({{GL_COMPUTE_SHADER, {"downsample.comp"}}});
@@ -52,6 +58,10 @@ SphereRenderer::SphereRenderer(int device_index)
   static_assert(sizeof(Sphere) == 5 * sizeof(float), "sphere.vert reads five words per sphere");
   sphere_vao_ = make_vertex_array();  // no attributes: the vertex shader pulls from a buffer
   sphere_buffer_ = make_buffer();
+  static_assert(sizeof(Ellipsoid) == 12 * sizeof(float), "a Sphere, then shape and quaternion");
+  ellipsoid_spheres_ = make_buffer();
+  ellipsoid_shapes_ = make_buffer();
+  ellipsoid_ambient_ = make_buffer();
 
   box_vao_ = make_vertex_array();
   box_buffer_ = make_buffer();
@@ -71,6 +81,10 @@ SphereRenderer::~SphereRenderer() {
   // GL names must go while the context is current, before the context itself.
   context_->make_current();
   for (auto& p : sphere_programs_) p = Program();
+  for (auto& p : ellipsoid_programs_) p = Program();
+  ellipsoid_spheres_.reset();
+  ellipsoid_shapes_.reset();
+  ellipsoid_ambient_.reset();
   splat_program_ = Program();
   resolve_program_ = Program();
   downsample_program_ = Program();
@@ -115,7 +129,7 @@ void SphereRenderer::resize(int width, int height) {
   check_gl("framebuffer setup");
 }
 
-void SphereRenderer::set_lighting(Program& p, float ambient) {
+void SphereRenderer::set_lighting(Program& p, const RenderStyle& style) {
   // `dump image`'s lights, in view space: key 0.9 at (30, -45), fill 0.45 at (0, 30),
   // back 0.9 at (15, 180).
   glm::vec3 key = light_direction(30, -45);
@@ -126,7 +140,8 @@ void SphereRenderer::set_lighting(Program& p, float ambient) {
   glProgramUniform3fv(p.get(), p.uniform("back_dir"), 1, &back[0]);
   glProgramUniform3fv(p.get(), p.uniform("key_half"), 1, &half[0]);
   glProgramUniform3f(p.get(), p.uniform("light_strength"), 0.9f, 0.45f, 0.9f);
-  glProgramUniform1f(p.get(), p.uniform("ambient"), ambient);
+  glProgramUniform1f(p.get(), p.uniform("ambient"), style.ambient);
+  glProgramUniform1f(p.get(), p.uniform("shiny"), style.shiny);
 }
 
 // The view distances of the bounds' corners (and of the box, when drawn), padded.
@@ -153,15 +168,16 @@ SphereRenderer::DepthRange SphereRenderer::depth_range(const Bounds& bounds, con
 }
 
 // Culls (software rasterizers, orthographic views) and uploads the spheres to draw; returns
-// how many there are, and points `spheres` at them.
+// how many there are, and points `spheres` at them. After cull_together, the spheres are
+// culled already.
 size_t SphereRenderer::cull_and_upload(const Sphere*& spheres, size_t count, const Camera& camera) {
   auto tc = Clock::now();
-  if (culling_ && camera.projection == Projection::orthographic) {
+  if (culling_ && camera.projection == Projection::orthographic && !culled_together_) {
     culler_.cull(spheres, count, camera, visible_);
     spheres = visible_.data();
     count = visible_.size();
   }
-  times_.cull = ms_since(tc);
+  times_.cull += ms_since(tc);
   times_.drawn = count;
 
   auto t0 = Clock::now();
@@ -175,6 +191,64 @@ size_t SphereRenderer::cull_and_upload(const Sphere*& spheres, size_t count, con
   glFinish();
   times_.upload = ms_since(t0);
   return count;
+}
+
+// With ellipsoids: spheres and the ellipsoids' bounding spheres in one cull, the latter hiding
+// nothing (a bounding sphere is larger than what it bounds). Leaves the visible spheres in
+// visible_ and marks the visible ellipsoids for upload_ellipsoids.
+void SphereRenderer::cull_together(const Sphere*& spheres, size_t& count,
+                                   const Ellipsoid* ellipsoids, size_t ellipsoid_count,
+                                   const Camera& camera) {
+  if (!culling_ || camera.projection != Projection::orthographic) return;
+  auto tc = Clock::now();
+  together_.assign(spheres, spheres + count);
+  for (size_t k = 0; k < ellipsoid_count; ++k) {
+    Sphere b = ellipsoids[k].sphere;
+    b.radius = ellipsoids[k].bounding_radius();
+    together_.push_back(b);
+  }
+  culler_.cull(together_.data(), together_.size(), camera, visible_, count);
+  // The spheres keep their order: those shown come first, then the ellipsoids' bounds.
+  size_t shown = visible_.size();
+  for (size_t k = 0; k < ellipsoid_count; ++k) shown -= culler_.shown(count + k);
+  visible_.resize(shown);
+  culled_together_ = true;
+  culled_sphere_count_ = count;
+  spheres = visible_.data();
+  count = visible_.size();
+  times_.cull += ms_since(tc);
+}
+
+// The ellipsoids to draw (after cull_together: those it kept) as two buffers: their spheres
+// and their shapes. Returns how many.
+size_t SphereRenderer::upload_ellipsoids(const Ellipsoid* ellipsoids, size_t count) {
+  auto t0 = Clock::now();
+  ellipsoid_sphere_staging_.clear();
+  ellipsoid_shape_staging_.clear();
+  for (size_t k = 0; k < count; ++k) {
+    if (culled_together_ && !culler_.shown(culled_sphere_count_ + k)) continue;
+    const Ellipsoid& e = ellipsoids[k];
+    ellipsoid_sphere_staging_.push_back(e.sphere);
+    for (float v :
+         {e.shape[0], e.shape[1], e.shape[2], 0.0f, e.quat[0], e.quat[1], e.quat[2], e.quat[3]})
+      ellipsoid_shape_staging_.push_back(v);
+  }
+  const size_t n = ellipsoid_sphere_staging_.size();
+  auto upload = [](GlBuffer& buffer, size_t& capacity, const void* data, size_t bytes) {
+    if (bytes > capacity) {
+      capacity = std::max(bytes, capacity * 3 / 2);
+      glNamedBufferData(buffer.get(), capacity, nullptr, GL_STREAM_DRAW);
+    }
+    if (bytes) glNamedBufferSubData(buffer.get(), 0, bytes, data);
+  };
+  upload(ellipsoid_spheres_, ellipsoid_sphere_capacity_, ellipsoid_sphere_staging_.data(),
+         n * sizeof(Sphere));
+  upload(ellipsoid_shapes_, ellipsoid_shape_capacity_, ellipsoid_shape_staging_.data(),
+         ellipsoid_shape_staging_.size() * sizeof(float));
+  check_gl("ellipsoid upload");
+  times_.drawn += n;
+  times_.upload += ms_since(t0);
+  return n;
 }
 
 void SphereRenderer::clear_targets(const RenderStyle& style) {
@@ -196,12 +270,13 @@ void SphereRenderer::clear_targets(const RenderStyle& style) {
   }
 }
 
-// The sphere program of `ao` with every uniform of this camera and style set.
-Program& SphereRenderer::sphere_program(AoMode ao, const Camera& camera, const RenderStyle& style,
-                                        const glm::mat4& projection) {
-  Program& sp = sphere_programs_[int(ao)];
+// The impostor program of `ao` (of the spheres' or the ellipsoids' `programs`) with every
+// uniform of this camera and style set.
+Program& SphereRenderer::sphere_program(Program* programs, AoMode ao, const Camera& camera,
+                                        const RenderStyle& style, const glm::mat4& projection) {
+  Program& sp = programs[int(ao)];
   sp.use();
-  set_lighting(sp, style.ambient);
+  set_lighting(sp, style);
   const glm::mat4 view = camera.view_matrix();
   glUniformMatrix4fv(sp.uniform("view"), 1, GL_FALSE, &view[0][0]);
   glUniformMatrix4fv(sp.uniform("projection"), 1, GL_FALSE, &projection[0][0]);
@@ -226,7 +301,8 @@ Program& SphereRenderer::sphere_program(AoMode ao, const Camera& camera, const R
 
 const FrameImage& SphereRenderer::render(const Sphere* spheres, size_t count, const Bounds& bounds,
                                          const Camera& camera, const RenderStyle& style,
-                                         const Box* box) {
+                                         const Box* box, const Ellipsoid* ellipsoids,
+                                         size_t ellipsoid_count) {
   context_->make_current();
   resize(camera.width, camera.height);
   const bool with_box = box && style.box_outline && !box->empty();
@@ -239,16 +315,36 @@ const FrameImage& SphereRenderer::render(const Sphere* spheres, size_t count, co
   }
   const DepthRange depth = depth_range(bounds, camera, with_box ? box : nullptr, box_radius);
   const glm::mat4 projection = camera.projection_matrix(depth.near, depth.far);
+  times_.cull = 0;
+  culled_together_ = false;
+  if (ellipsoid_count)  // culled with the spheres; the spheres' own path has no such step
+    cull_together(spheres, count, ellipsoids, ellipsoid_count, camera);
   count = cull_and_upload(spheres, count, camera);
+  const size_t drawn_ellipsoids =
+      ellipsoid_count ? upload_ellipsoids(ellipsoids, ellipsoid_count) : 0;
 
   const AoMode ao = has_volume_ ? style.ao : AoMode::off;
   auto t1 = Clock::now();  // the draw's time includes vertex_cones' per-sphere pass
-  if (ao == AoMode::vertex_cones && count) sphere_ambient(style, count);
+  if (ao == AoMode::vertex_cones && count)
+    sphere_ambient(style, count, sphere_buffer_.get(), sphere_ambient_, sphere_ambient_capacity_);
+  if (ao == AoMode::vertex_cones && drawn_ellipsoids)
+    sphere_ambient(style, drawn_ellipsoids, ellipsoid_spheres_.get(), ellipsoid_ambient_,
+                   ellipsoid_ambient_capacity_);
   clear_targets(style);
-  sphere_program(ao, camera, style, projection);
+  sphere_program(sphere_programs_, ao, camera, style, projection);
   glBindVertexArray(sphere_vao_.get());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, sphere_buffer_.get());
+  if (ao == AoMode::vertex_cones)
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, sphere_ambient_.get());
   if (count) glDrawArrays(GL_TRIANGLES, 0, GLsizei(6 * count));
+  if (drawn_ellipsoids) {
+    sphere_program(ellipsoid_programs_, ao, camera, style, projection);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, ellipsoid_spheres_.get());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, ellipsoid_shapes_.get());
+    if (ao == AoMode::vertex_cones)
+      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, ellipsoid_ambient_.get());
+    glDrawArrays(GL_TRIANGLES, 0, GLsizei(6 * drawn_ellipsoids));
+  }
   if (with_box) draw_box(*box, float(box_radius), camera, style, projection);
   check_gl("sphere draw");
   glFinish();
@@ -358,20 +454,22 @@ void SphereRenderer::set_cone_uniforms(Program& p, const RenderStyle& style) {
   glProgramUniform1f(id, p.uniform("cone_tilt_weight"), style.cone_tilt_weight);
 }
 
-// vertex_cones: the six axis factors of every sphere to be drawn, before the draw reads them.
-void SphereRenderer::sphere_ambient(const RenderStyle& style, size_t count) {
+// vertex_cones: the six axis factors of every sphere to be drawn (of buffer `spheres`, into
+// `ambient`), before the draw reads them.
+void SphereRenderer::sphere_ambient(const RenderStyle& style, size_t count, GLuint spheres,
+                                    GlBuffer& ambient, size_t& capacity) {
   const size_t bytes = std::max<size_t>(count, 1) * 2 * sizeof(uint32_t);
-  if (bytes > sphere_ambient_capacity_) {
-    sphere_ambient_capacity_ = std::max(bytes, sphere_ambient_capacity_ * 3 / 2);
-    glNamedBufferData(sphere_ambient_.get(), sphere_ambient_capacity_, nullptr, GL_STREAM_DRAW);
+  if (bytes > capacity) {
+    capacity = std::max(bytes, capacity * 3 / 2);
+    glNamedBufferData(ambient.get(), capacity, nullptr, GL_STREAM_DRAW);
   }
   Program& p = sphere_ao_program_;
   set_volume_uniforms(p, style);
   set_cone_uniforms(p, style);
   glProgramUniform1ui(p.get(), p.uniform("count"), GLuint(count));
   p.use();
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, sphere_buffer_.get());
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, sphere_ambient_.get());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, spheres);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, ambient.get());
   for (size_t first = 0; first < count; first += kMaxGroups * 64) {
     // Rows of at most kMaxGroups groups; the shader's index is offset by the row's first sphere.
     const size_t n = std::min(count - first, kMaxGroups * 64);
@@ -528,7 +626,7 @@ void SphereRenderer::draw_box(const Box& box, float radius, const Camera& camera
   glNamedBufferSubData(box_buffer_.get(), 0, vertices.size() * sizeof(float), vertices.data());
   Program& bp = box_program_;
   bp.use();
-  set_lighting(bp, style.ambient);
+  set_lighting(bp, style);
   glUniformMatrix4fv(bp.uniform("projection"), 1, GL_FALSE, &projection[0][0]);
   glUniform1f(bp.uniform("box_radius"), radius);
   glUniform3fv(bp.uniform("box_color"), 1, style.box_color.data());

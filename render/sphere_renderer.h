@@ -22,7 +22,7 @@ namespace osao {
 struct StageTimes {
   double volume = 0;  // GPU volume build, or upload of a CPU-built volume
   double cull = 0, upload = 0, draw = 0, read_back = 0;
-  size_t drawn = 0;  // spheres sent to the GPU after culling
+  size_t drawn = 0;  // spheres and ellipsoids sent to the GPU after culling
 };
 
 class OSAO_EXPORT SphereRenderer {
@@ -30,12 +30,13 @@ class OSAO_EXPORT SphereRenderer {
   explicit SphereRenderer(int device_index = 0);
   ~SphereRenderer();
 
-  // Draws `count` spheres (bounds: their bounding box, centres grown by radii) and, when
-  // `box` is given and style.box_outline is set, the box's edges.
-  // The picture stays valid until the next call.
+  // Draws `count` spheres and `ellipsoid_count` ellipsoids (bounds: their bounding box, centres
+  // grown by bounding radii) and, when `box` is given and style.box_outline is set, the box's
+  // edges. Ellipsoids are a second program and buffer: without them the sphere path is as it
+  // was. The picture stays valid until the next call.
   const FrameImage& render(const Sphere* spheres, size_t count, const Bounds& bounds,
-                           const Camera& camera, const RenderStyle& style,
-                           const Box* box = nullptr);
+                           const Camera& camera, const RenderStyle& style, const Box* box = nullptr,
+                           const Ellipsoid* ellipsoids = nullptr, size_t ellipsoid_count = 0);
 
   // The density volume that shades the following frames: a CPU-built one, uploaded...
   void set_volume(const DensityVolume& volume);
@@ -59,7 +60,7 @@ class OSAO_EXPORT SphereRenderer {
   void resize(int width, int height);
   void draw_box(const Box& box, float radius, const Camera& camera, const RenderStyle& style,
                 const glm::mat4& projection);
-  void set_lighting(Program& program, float ambient);
+  void set_lighting(Program& program, const RenderStyle& style);
   void allocate_volume(const VolumeGrid& grid);
 
   std::unique_ptr<EglContext> context_;
@@ -72,17 +73,22 @@ class OSAO_EXPORT SphereRenderer {
   DepthRange depth_range(const Bounds& bounds, const Camera& camera, const Box* box,
                          double box_radius) const;
   size_t cull_and_upload(const Sphere*& spheres, size_t count, const Camera& camera);
+  void cull_together(const Sphere*& spheres, size_t& count, const Ellipsoid* ellipsoids,
+                     size_t ellipsoid_count, const Camera& camera);
+  size_t upload_ellipsoids(const Ellipsoid* ellipsoids, size_t count);
   void clear_targets(const RenderStyle& style);
-  Program& sphere_program(AoMode ao, const Camera& camera, const RenderStyle& style,
-                          const glm::mat4& projection);
+  Program& sphere_program(Program* programs, AoMode ao, const Camera& camera,
+                          const RenderStyle& style, const glm::mat4& projection);
   void read_back(const RenderStyle& style, bool perspective, DepthRange depth);
   glm::mat4 world_to_texture() const;
   void set_volume_uniforms(Program& program, const RenderStyle& style);
   void set_cone_uniforms(Program& program, const RenderStyle& style);
-  void sphere_ambient(const RenderStyle& style, size_t count);
+  void sphere_ambient(const RenderStyle& style, size_t count, GLuint spheres, GlBuffer& ambient,
+                      size_t& capacity);
   void build_mips();
 
-  Program sphere_programs_[kAoModes];  // by AoMode
+  Program sphere_programs_[kAoModes];     // by AoMode
+  Program ellipsoid_programs_[kAoModes];  // by AoMode
   Program splat_program_, resolve_program_, downsample_program_, sphere_ao_program_;
   GlBuffer sphere_ambient_;  // vertex_cones: six unorm8 factors per sphere
   size_t sphere_ambient_capacity_ = 0;
@@ -94,6 +100,16 @@ class OSAO_EXPORT SphereRenderer {
   GlVertexArray sphere_vao_, box_vao_;
   GlBuffer sphere_buffer_, box_buffer_;
   size_t sphere_capacity_ = 0;  // bytes
+  // Ellipsoids: their volume-equivalent spheres (read as spheres by the AO pass), their shapes
+  // (two vec4 each), the per-ellipsoid AO factors; capacities in bytes.
+  GlBuffer ellipsoid_spheres_, ellipsoid_shapes_, ellipsoid_ambient_;
+  size_t ellipsoid_sphere_capacity_ = 0, ellipsoid_shape_capacity_ = 0;
+  size_t ellipsoid_ambient_capacity_ = 0;
+  std::vector<Sphere> together_;    // spheres, then the ellipsoids' bounding spheres
+  bool culled_together_ = false;    // this frame's spheres and ellipsoids were culled together
+  size_t culled_sphere_count_ = 0;  // the spheres before the bounding spheres in that cull
+  std::vector<Sphere> ellipsoid_sphere_staging_;  // of the ellipsoids drawn
+  std::vector<float> ellipsoid_shape_staging_;
   GlFramebuffer framebuffer_;
   GlTexture color_, ambient_, depth_;
   int width_ = 0, height_ = 0;

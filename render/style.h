@@ -22,9 +22,10 @@ struct RenderStyle {
   double box_diameter = 0.02;               // fraction of the shortest box edge
   std::array<float, 3> box_color{1, 1, 0};  // yellow, as in `dump image`
   float ambient = 0;                        // light that reaches every point
-  bool read_depth = false;                  // fill FrameImage::depth
-  bool read_ambient = false;                // fill FrameImage::ambient
-  AoMode ao = AoMode::vertex_cones;         // needs a volume (set_volume or build_volume)
+  float shiny = 1;  // `shiny`: the key light's highlight, 0..1 (dump image's; 1 is its default)
+  bool read_depth = false;           // fill FrameImage::depth
+  bool read_ambient = false;         // fill FrameImage::ambient
+  AoMode ao = AoMode::vertex_cones;  // needs a volume (set_volume or build_volume)
   ShadeMode shade = ShadeMode::lit;
   // `strength`. Paper modes: ambient = 1 - clamp(s * density); at 1 a bulk liquid (density
   // ~0.4) keeps ~0.6 of its light. Cone modes: scales the calibrated attenuation.

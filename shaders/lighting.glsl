@@ -6,12 +6,18 @@ uniform vec3 back_dir;
 uniform vec3 key_half;  // normalize(key_dir + view direction)
 uniform vec3 light_strength;  // key, fill, back
 uniform float ambient;
+uniform float shiny;  // `shiny` S: dump image's highlight, exponent 16 S and intensity S
 
 vec3 local_lighting(vec3 base, vec3 n) {
   float key = max(dot(n, key_dir), 0.0);
   float fill = max(dot(n, fill_dir), 0.0);
   float back = max(dot(n, back_dir), 0.0);
-  float specular = pow(max(dot(n, key_half), 0.0), 16.0) * light_strength.x;
+  float facing = max(dot(n, key_half), 0.0);
+  // S = 1 (the default) keeps the constant exponent, so default pictures stay bit for bit.
+  float highlight = shiny == 1.0 ? pow(facing, 16.0)
+                  : shiny > 0.0  ? pow(facing, 16.0 * shiny) * shiny
+                                 : 0.0;
+  float specular = highlight * light_strength.x;
   vec3 diffuse = base * (ambient + light_strength.x * key + light_strength.y * fill +
                          light_strength.z * back);
   return diffuse + vec3(specular);

@@ -46,6 +46,10 @@ module osao
     integer(c_size_t) :: scalar_stride = 0          ! bytes between scalars
     type(c_ptr) :: mask = c_null_ptr                ! uint8, non-zero: draw; null: draw all
     integer(c_size_t) :: mask_stride = 0            ! bytes between mask bytes
+    type(c_ptr) :: shape = c_null_ptr               ! 3 semi-axes each (0 0 0: sphere); null: none
+    integer(c_size_t) :: shape_stride = 0           ! bytes between particles' shapes
+    type(c_ptr) :: orientation = c_null_ptr         ! unit quaternions w x y z; null: identity
+    integer(c_size_t) :: orientation_stride = 0     ! bytes between quaternions
   end type osao_particles
 
   ! struct osao_box: an orthogonal box (a triclinic cell's bounding box).

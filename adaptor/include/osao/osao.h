@@ -35,7 +35,7 @@ typedef enum osao_status {
   OSAO_ERROR_INTERNAL = 7  /* a bug in osao: please report the message */
 } osao_status;
 
-/* Element type of positions, radii and scalars. */
+/* Element type of positions, radii, scalars, shapes and orientations. */
 typedef enum osao_real { OSAO_FLOAT64 = 0, OSAO_FLOAT32 = 1 } osao_real;
 
 /* This rank's particles, described in place (no copy). Strides are in bytes. AoS like LAMMPS
@@ -55,6 +55,13 @@ typedef struct osao_particles {
   size_t scalar_stride;
   const uint8_t* mask; /* non-zero: draw this particle; NULL: draw all */
   size_t mask_stride;
+  /* Ellipsoids: per particle 3 semi-axes along its body axes (e.g. double[3], stride 24); a
+   * particle with 0 0 0 is a sphere (radius or type). NULL: all are spheres. */
+  const void* shape;
+  size_t shape_stride;
+  const void* orientation; /* per particle a unit quaternion w, x, y, z (body to world, as
+                            * LAMMPS's quat); NULL: body axes along x, y, z. Needs shape. */
+  size_t orientation_stride;
 } osao_particles;
 
 /* The simulation box (orthogonal; a triclinic cell's bounding box). */
