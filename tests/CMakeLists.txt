@@ -3,6 +3,9 @@ find_package(GTest REQUIRED)
 # Compares and checks frames written by the MPI and LAMMPS tests.
 add_executable(image_check image_check.cpp)
 target_link_libraries(image_check PRIVATE OpenImageIO::OpenImageIO)
+# Compares a LAMMPS ellipsoid run's picture with its dump (adaptor/lammps/CMakeLists.txt).
+add_executable(ellipsoid_check ellipsoid_check.cpp)
+target_link_libraries(ellipsoid_check PRIVATE OpenImageIO::OpenImageIO)
 include(GoogleTest)
 
 # One executable per label, so `ctest -L gl` runs the GL tests in one process (one context).

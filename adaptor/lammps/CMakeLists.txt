@@ -137,6 +137,51 @@ if(OSAO_BUILD_TESTS)
     50 "frames/melt.side.000000000.png|frames/melt.orbit03.000000050.png"
     frames/melt.orbit01.000000050.png)
 
+  # atom_style ellipsoid (Gay-Berne, 2-D): each frame equals on 1 and 2 ranks, and the first
+  # matches the dump of the same step: every ellipsoid where its atom is, along its body axis.
+  set(_shapes "shapex shapey shapez quatw quati quatj quatk")
+  osao_lammps_stock(ellipse ellipse/in.ellipse.gayberne
+    "fix viz all osao 100 @OUT@/frames/ell.*.png size 2048 2048 zoom 1.9 shade color ao off|compute shapes all property/atom ${_shapes}|dump shapes all custom 100 @OUT@/ell.dump id type x y z c_shapes[1] c_shapes[2] c_shapes[3] c_shapes[4] c_shapes[5] c_shapes[6] c_shapes[7]"
+    100 "frames/ell.000000000.png|frames/ell.000000100.png|frames/ell.000000200.png"
+    frames/ell.000000200.png)
+  if(TEST lammps_ellipse_1)
+    foreach(n 1 2)
+      if(TEST lammps_ellipse_${n})
+        add_test(NAME lammps_ellipse_${n}_oriented COMMAND ellipsoid_check
+          ${_out}/ellipse_${n}/frames/ell.000000000.png ${_out}/ellipse_${n}/ell.dump)
+        set_tests_properties(lammps_ellipse_${n}_oriented PROPERTIES LABELS lammps
+          FIXTURES_REQUIRED lammps_ellipse_${n})
+      endif()
+    endforeach()
+  endif()
+
+  # Bodies, lines and triangles are drawn as spheres: one WARNING at the fix line says so.
+  function(osao_lammps_warning name deck fix run frames expect)
+    if(NOT EXISTS ${OSAO_LAMMPS_EXAMPLES}/${deck})
+      return()
+    endif()
+    add_test(NAME lammps_${name}
+      COMMAND ${CMAKE_COMMAND} -DLMP=$<TARGET_FILE:osao-lammps>
+        -DDECK=${OSAO_LAMMPS_EXAMPLES}/${deck} -DOUT=${_out}/${name} "-DFIX=${fix}" -DRUN=${run}
+        "-DFRAMES=${frames}" "-DEXPECT=${expect}" -DCHECK=$<TARGET_FILE:image_check>
+        -P ${_t}/run_warning.cmake)
+    set_tests_properties(lammps_${name} PROPERTIES LABELS lammps TIMEOUT 300)
+  endfunction()
+  set(_instead "are drawn as spheres of their per-atom radius")
+  osao_lammps_warning(body_drawn_as_spheres body/in.body
+    "fix viz all osao 50 @OUT@/frames/body.*.png size 320 320" 50
+    "frames/body.000000000.png|frames/body.000000050.png"
+    "fix osao: atom_style body: bodies ${_instead}")
+  # (Debian's lmp loses atoms of the stock line deck within 50 steps, and the tri deck's SRD
+  # stops at step 2, with or without osao: run 0 and run 1.)
+  osao_lammps_warning(line_drawn_as_spheres ASPHERE/line/in.line
+    "fix viz all osao 50 @OUT@/frames/line.*.png size 320 320" 0
+    "frames/line.000000000.png" "fix osao: atom_style line: line segments ${_instead}")
+  osao_lammps_warning(tri_drawn_as_spheres ASPHERE/tri/in.tri.srd
+    "fix viz all osao 1 @OUT@/frames/tri.*.png size 320 320" 1
+    "frames/tri.000000000.png|frames/tri.000000001.png"
+    "fix osao: atom_style tri: triangles ${_instead}")
+
   if(EXISTS ${OSAO_LAMMPS_EXAMPLES}/melt/in.melt)
     # melt with a bad fix line: LAMMPS must stop there with an ERROR matching `expect`.
     function(osao_lammps_error name fix expect)

@@ -69,8 +69,8 @@ FixOSAO::FixOSAO(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
   try {
     const osao_fix::FixLine line =
         osao_fix::split_fix_line(std::vector<std::string>(arg + 5, arg + narg));
-    text = osao_fix::fix_deck(nevery, pattern, domain->dimension == 2, line.deck_file, line.rest)
-               .text;
+    text =
+        osao_fix::fix_deck(nevery, pattern, domain->dimension == 2, line.deck_file, line.rest).text;
   } catch (const std::exception &e) {
     why = e.what();
   }
@@ -92,6 +92,15 @@ FixOSAO::FixOSAO(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
   osao_set_error_callback(context, warning_callback, this);
   if (own_log) osao_set_log_callback(context, log_callback, this);
 
+  say_what_is_drawn();
+  if (atom->ellipsoid_flag) {
+    // The shapes and orientations of ellipsoids live in AtomVecEllipsoid's bonus array, whose
+    // header Debian does not ship; compute property/atom reads it for us, per atom.
+    shape_compute = std::string(id) + "_osao_shapes";
+    modify->add_compute(shape_compute + " all property/atom shapex shapey shapez quatw quati " +
+                        "quatj quatk");
+  }
+
   if (comm->me == 0 && own_log)
     utils::logmesg(lmp, "fix osao: rendering group " + std::string(group->names[igroup]) +
                             " every " + std::to_string(nevery) + " steps to " + pattern + "\n");
@@ -104,6 +113,29 @@ FixOSAO::~FixOSAO()
   // LAMMPS may be taking itself down: the summary was printed at post_run.
   osao_set_log_callback(context, nullptr, nullptr);
   osao_finalize(context);
+  if (!shape_compute.empty() && modify->find_compute(shape_compute) >= 0)
+    modify->delete_compute(shape_compute);
+}
+
+/* ----------------------------------------------------------------------
+   Bodies, lines and triangles have no impostor: said once, at the fix line, what is drawn
+------------------------------------------------------------------------- */
+
+void FixOSAO::say_what_is_drawn() const
+{
+  if (comm->me != 0) return;
+  std::string what;
+  auto add = [&](int flag, const char *kind) {
+    if (flag) what += std::string(what.empty() ? "" : ", ") + kind;
+  };
+  add(atom->body_flag, "bodies");
+  add(atom->line_flag, "line segments");
+  add(atom->tri_flag, "triangles");
+  if (what.empty()) return;
+  error->warning(FLERR,
+                 "fix osao: atom_style " + std::string(atom->atom_style) + ": " + what +
+                     " are drawn as spheres of their per-atom radius (the sphere around each); "
+                     "dump image draws their shapes");
 }
 
 /* ---------------------------------------------------------------------- */
@@ -319,6 +351,7 @@ void FixOSAO::render()
     p.radius_stride = sizeof(double);
   }
   p.scalar = scalar_values(p.scalar_stride);
+  if (!shape_compute.empty()) ellipsoid_arrays(p);
   if (igroup != 0) {    // group "all" draws every owned atom: no mask
     group_mask.resize(size_t(nlocal));
     const int *mask = atom->mask;
@@ -344,6 +377,26 @@ void FixOSAO::render()
   const osao_status status = osao_execute(context, step, time, &p, &box);
   if (status != OSAO_OK && status != OSAO_SKIPPED)    // only with `on_error abort`
     error->all(FLERR, "fix osao: step " + std::to_string(step) + ": " + osao_last_error(context));
+}
+
+// Per owned atom: semi-axes (property/atom gives diameters; 0 0 0 for a point particle, which
+// osao draws as a sphere) and the quaternion, zero-copy from the compute's rows.
+void FixOSAO::ellipsoid_arrays(osao_particles &p)
+{
+  const int nlocal = atom->nlocal;
+  const int index = modify->find_compute(shape_compute);
+  if (index < 0 || nlocal == 0) return;
+  Compute *c = modify->compute[index];
+  c->compute_peratom();
+  double **rows = c->array_atom;
+  if (!rows) return;
+  semi_axes.resize(3 * size_t(nlocal));
+  for (int i = 0; i < nlocal; ++i)
+    for (int k = 0; k < 3; ++k) semi_axes[3 * size_t(i) + k] = 0.5 * rows[i][k];
+  p.shape = semi_axes.data();
+  p.shape_stride = 3 * sizeof(double);
+  p.orientation = &rows[0][3];    // LAMMPS allocates per-atom arrays as one block of rows
+  p.orientation_stride = 7 * sizeof(double);
 }
 
 /* ---------------------------------------------------------------------- */

@@ -29,6 +29,7 @@ FixStyle(osao,FixOSAO);
 #include <vector>
 
 struct osao_context;
+struct osao_particles;
 
 namespace LAMMPS_NS {
 
@@ -52,6 +53,8 @@ private:
   void check_box() const;
   void resolve_scalar(bool at_init);    // at the fix line: no computes, fixes or variables yet
   const double *scalar_values(size_t &stride);
+  void ellipsoid_arrays(osao_particles &p);
+  void say_what_is_drawn() const;
   bigint next_render_step() const;
 
   osao_context *context = nullptr;
@@ -61,6 +64,8 @@ private:
   int scalar_index = -1, scalar_column = 0;    // column: 0 = a vector, N = column N (1-based)
   std::vector<double> scalar_copy;             // values that LAMMPS does not store as doubles
   std::vector<std::uint8_t> group_mask;        // per owned atom: 1 = in the group; reused
+  std::string shape_compute;                   // atom_style ellipsoid: our property/atom
+  std::vector<double> semi_axes;               // per owned atom: 3 semi-axes (0: no shape)
   std::string pattern;                         // the output pattern (the last `output`)
   bool own_log = true;                         // the fix prints osao's progress lines to LAMMPS
   bigint last_rendered = -1;                   // a step rendered at the end of one run and at
