@@ -351,7 +351,8 @@ const std::map<std::string, Handler>& handlers() {
       {"ao_channel", [](Cursor& c, Settings& s) { s.ambient_channel = c.yes_no(); }},
       {"ao",
        [](Cursor& c, Settings& s) {
-         std::string m = c.choice({"vertex_cones", "fragment_cones", "fragment", "vertex", "off"});
+         std::string m =
+             c.choice({"vertex_cones", "fragment_cones", "fragment", "vertex", "off"});
          s.style.ao = m == "vertex_cones"     ? AoMode::vertex_cones
                       : m == "fragment_cones" ? AoMode::fragment_cones
                       : m == "fragment"       ? AoMode::fragment
@@ -365,8 +366,8 @@ const std::map<std::string, Handler>& handlers() {
        }},
       {"cone_start",
        [](Cursor& c, Settings& s) {
-         s.style.cone_start =
-             float(c.number("the first cone sample's distance in voxel edges", 0, 10));
+         s.style.cone_start = float(c.number("the first cone sample's distance in voxel edges",
+                                             0, 10));
        }},
       {"cone_spread",
        [](Cursor& c, Settings& s) {
@@ -385,8 +386,8 @@ const std::map<std::string, Handler>& handlers() {
        }},
       {"cone_tilt",
        [](Cursor& c, Settings& s) {
-         s.style.cone_tilt =
-             float(c.number("the tilted cones' angle from the normal in degrees", 0, 89));
+         s.style.cone_tilt = float(c.number("the tilted cones' angle from the normal in degrees",
+                                            0, 89));
        }},
       {"cone_weight",
        [](Cursor& c, Settings& s) {
@@ -416,8 +417,8 @@ const std::map<std::string, Handler>& handlers() {
            s.voxel_diameters = 0;
            return;
          }
-         s.voxel_diameters =
-             c.number("auto, or the voxel edge in mean particle diameters", 0.25, 16);
+         s.voxel_diameters = c.number("auto, or the voxel edge in mean particle diameters", 0.25,
+                                      16);
        }},
       {"volume_gen",
        [](Cursor& c, Settings& s) {
@@ -430,7 +431,7 @@ const std::map<std::string, Handler>& handlers() {
        }},
       {"shiny",
        [](Cursor& c, Settings& s) {
-         s.style.shiny = float(c.number("the highlight (dump image's shiny, 0 matte to 1)", 0, 1));
+         s.style.shiny = float(c.number("the highlight (dump image's shiny: 0 matte to 1)", 0, 1));
        }},
       {"shade",
        [](Cursor& c, Settings& s) {

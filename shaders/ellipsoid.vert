@@ -74,7 +74,8 @@ void main() {
       return;
     }
     vec3 axis = center_view / d;
-    vec3 u = normalize(abs(axis.y) < 0.99 ? cross(axis, vec3(0, 1, 0)) : cross(axis, vec3(1, 0, 0)));
+    vec3 u = normalize(abs(axis.y) < 0.99 ? cross(axis, vec3(0, 1, 0))
+                                          : cross(axis, vec3(1, 0, 0)));
     vec3 v = cross(u, axis);
     float half_size = bound * d / sqrt(d * d - bound * bound);
     p = center_view + 1.01 * half_size * (corner.x * u + corner.y * v);

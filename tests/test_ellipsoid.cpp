@@ -10,6 +10,8 @@
 
 #include "camera.h"
 #include "particles.h"
+#include "settings.h"
+#include "osao/osao.h"
 #include "test_util.h"
 
 namespace osao {
@@ -284,6 +286,61 @@ TEST(Ellipsoid, PackSplitsEllipsoidsFromSpheres) {
   EXPECT_NEAR(mass * v.grid.voxel_volume(), 4.0 / 3 * M_PI * (0.125 + 1), 1e-3);
 }
 
+TEST(Ellipsoid, ThroughTheCApi) {
+  // Two ellipsoids and a sphere, in place: shapes and quaternions of a struct array.
+  struct Atom {
+    double x[3], shape[3], quat[4];
+    int32_t type;
+  };
+  std::vector<Atom> atoms = {{{0, 0, 0}, {2, 0.5, 0.5}, {1, 0, 0, 0}, 1},
+                             {{0, 2, 0}, {0, 0, 0}, {0, 0, 0, 0}, 2},
+                             {{2, 2, 0}, {1.5, 0.4, 0.8}, {0.9239, 0, 0, 0.3827}, 1}};
+  osao_particles p{};
+  p.count = atoms.size();
+  p.real = OSAO_FLOAT64;
+  p.x = &atoms[0].x[0], p.y = &atoms[0].x[1], p.z = &atoms[0].x[2];
+  p.position_stride = sizeof(Atom);
+  p.type = &atoms[0].type, p.type_stride = sizeof(Atom);
+  p.shape = atoms[0].shape, p.shape_stride = sizeof(Atom);
+  p.orientation = atoms[0].quat, p.orientation_stride = sizeof(Atom);
+  const auto dir = test::fresh_dir("ellipsoid_api");
+  const std::string deck = "size 160 120 log none every 1\noutput " + (dir / "e.*.png").string();
+  osao_context* c = nullptr;
+  ASSERT_EQ(osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c), OSAO_OK)
+      << osao_last_error(nullptr);
+  EXPECT_EQ(osao_execute(c, 0, 0, &p, nullptr), OSAO_OK) << osao_last_error(c);
+  osao_frame_report report{};
+  ASSERT_EQ(osao_last_report(c, &report), OSAO_OK);
+  EXPECT_EQ(report.dropped, 0);
+  EXPECT_FALSE(test::pixels(dir / "e.000000000.png").empty());
+  // Strides too short for their values, and an orientation without a shape, are refused.
+  osao_particles bad = p;
+  bad.shape_stride = 16;
+  EXPECT_EQ(osao_execute(c, 1, 0, &bad, nullptr), OSAO_OK);  // `on_error warn`: reported
+  EXPECT_NE(std::string(osao_last_error(c)).find("shape_stride must hold 3 semi-axes"),
+            std::string::npos)
+      << osao_last_error(c);
+  bad = p;
+  bad.shape = nullptr;
+  EXPECT_EQ(osao_execute(c, 2, 0, &bad, nullptr), OSAO_OK);
+  EXPECT_NE(std::string(osao_last_error(c)).find("orientation is given without shape"),
+            std::string::npos)
+      << osao_last_error(c);
+  osao_finalize(c);
+}
+
+TEST(Shiny, IsAKeywordFromZeroToOne) {
+  Settings s;
+  apply_settings(std::vector<std::string>{"shiny", "0.25"}, s);
+  EXPECT_FLOAT_EQ(s.style.shiny, 0.25f);
+  try {
+    apply_settings(std::vector<std::string>{"shiny", "2"}, s);
+    ADD_FAILURE() << "shiny 2 accepted";
+  } catch (const SettingsError& e) {
+    EXPECT_NE(std::string(e.what()).find("outside [0, 1]"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Shiny, ScalesTheHighlightAsDumpImage) {
   ViewSettings v;
   v.explicit_camera = true;
@@ -313,18 +370,19 @@ TEST(Shiny, ScalesTheHighlightAsDumpImage) {
   EXPECT_LT(brightest_red(none), 0.2 * 255 * 2.7);  // diffuse only: base x (0.9+0.45+0.9)
   EXPECT_LT(brightest_red(half), brightest_red(one));
   EXPECT_GT(brightest_red(half), brightest_red(none));
-  // Without a highlight no pixel is brighter; and shiny 1 is the default picture.
+  // Without a highlight no pixel is brighter.
   for (size_t i = 0; i < one.size(); ++i) EXPECT_LE(none[i], one[i]) << i;
-  style.shiny = RenderStyle().shiny;
-  EXPECT_EQ(style.shiny, 1);
-  // A wider highlight at 0.5 (exponent 8): more pixels carry it.
-  auto lit = [](const std::vector<uint8_t>& im) {
+  // At 0.5 the highlight is weaker but wider (exponent 8 against 16): more pixels carry one.
+  auto highlighted = [&](const std::vector<uint8_t>& im) {
     int n = 0;
-    for (size_t i = 0; i < im.size(); i += 4) n += im[i] > 100;
+    for (size_t i = 0; i < im.size(); i += 4) n += im[i] > none[i] + 10;
     return n;
   };
-  EXPECT_GT(lit(half), 0);
-  EXPECT_GT(lit(one), 0);
+  EXPECT_GT(highlighted(half), highlighted(one));
+  EXPECT_GT(highlighted(one), 50);
+  // (Shiny 1 is the default, and the default picture is the one before `shiny` existed:
+  // tests/golden, Golden.*.)
+  EXPECT_EQ(RenderStyle().shiny, 1);
 }
 
 }  // namespace
