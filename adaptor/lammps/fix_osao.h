@@ -12,7 +12,9 @@
  *            q mass radius id type, c_ID or c_ID[N] (a per-atom compute), f_ID or f_ID[N]
  *            (a per-atom fix), v_NAME (an atom-style variable)
  *
- * Only atoms in the group are drawn. Triclinic boxes are refused. */
+ * Only atoms in the group are drawn. Triclinic boxes are refused. atom_style ellipsoid: atoms
+ * with a shape are drawn as oriented ellipsoids; bodies, lines and triangles as spheres of their
+ * per-atom radius (one warning at the fix line says so). */
 #ifdef FIX_CLASS
 // clang-format off
 FixStyle(osao,FixOSAO);
