@@ -88,3 +88,7 @@ if(OSAO_BUILD_TESTS)
       ${CMAKE_CURRENT_SOURCE_DIR}/lammps_overhead.sh --every-step 0.2 2)
   endif()
 endif()
+
+add_executable(ellipsoid_bench ellipsoid_bench.cpp)
+target_include_directories(ellipsoid_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ellipsoid_bench PRIVATE osao_render)

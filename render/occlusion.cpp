@@ -89,16 +89,17 @@ struct Band {
         if (tile_far[size_t(ty) * TW + tx] > near - kSlack) return true;
     return false;
   }
-  bool offer(const float v[4], bool hides = true);
+  bool offer(const float v[4], float hide_radius);
 
  private:
   bool in_front(int x0, int x1, int y0, int y1, float px, float py, float d, float out2) const;
   void cover(int x0, int x1, int y0, int y1, float px, float py, float d, float r_in);
 };
 
-// Tests a sphere against this band; if it shows a pixel, it hides what is behind it (unless it
-// only bounds an ellipsoid, `hides` false) and the result is true.
-bool Band::offer(const float v[4], bool hides) {
+// Tests a sphere against this band; if it shows a pixel, it hides what is behind the sphere of
+// `hide_radius` (pixels) about its centre (its own radius, or for the bounding sphere of an
+// ellipsoid the sphere inside it), and the result is true.
+bool Band::offer(const float v[4], float hide_radius) {
   const float px = v[0], py = v[1], d = v[2], r = v[3];
   const float reach = r + kSlack;
   // Clamped in float first: a huge sphere's extent is beyond int range.
@@ -112,10 +113,10 @@ bool Band::offer(const float v[4], bool hides) {
   // "visible": a sphere is tested over a disc a hair larger than its own and at its nearest
   // possible depth, and it hides others only over a disc a hair smaller, at a depth a hair
   // farther.
-  const float r_out = r + kSlack, r_in = std::max(r - kSlack, 0.0f);
+  const float r_out = r + kSlack, r_in = std::max(hide_radius - kSlack, 0.0f);
   if (!may_show(x0, x1, y0, y1, d - r_out)) return false;
   if (!in_front(x0, x1, y0, y1, px, py, d, r_out * r_out)) return false;
-  if (hides) cover(x0, x1, y0, y1, px, py, d, r_in);
+  cover(x0, x1, y0, y1, px, py, d, r_in);
   return true;
 }
 
@@ -240,7 +241,7 @@ void OcclusionCuller::bin(const Sphere* spheres, size_t count, const Camera& cam
 // One band's walk: slices front to back, in each the large spheres, then the columns whose
 // rectangle (grown by the largest radius) meets the band and is not wholly behind the depth.
 void OcclusionCuller::traverse(const Sphere* spheres, const Camera& camera, int band, int bands,
-                               size_t occluders) {
+                               size_t bounds_from, const float* inner_radius) {
   const ViewMap view(camera);
   const Grid& g = grid_;
   const int W = camera.width, H = camera.height, TH = (H + kTile - 1) / kTile;
@@ -272,7 +273,8 @@ void OcclusionCuller::traverse(const Sphere* spheres, const Camera& camera, int 
     for (auto [near, i] : near_first) {
       float v[4];
       view.map(spheres[i], v);
-      if (b.offer(v, i < occluders))
+      const float hide = i < bounds_from ? v[3] : inner_radius[i - bounds_from] * view.inv_pixel;
+      if (b.offer(v, hide))
         shown_[i / 64].fetch_or(uint64_t(1) << (i % 64), std::memory_order_relaxed);
     }
   };
@@ -311,7 +313,8 @@ void OcclusionCuller::collect(const Sphere* spheres, size_t count, std::vector<S
 }
 
 void OcclusionCuller::cull(const Sphere* spheres, size_t count, const Camera& camera,
-                           std::vector<Sphere>& visible, size_t occluders) {
+                           std::vector<Sphere>& visible, size_t bounds_from,
+                           const float* inner_radius) {
   const int W = camera.width, H = camera.height;
   plan_grid(spheres, count, camera);
   bin(spheres, count, camera);
@@ -335,7 +338,8 @@ void OcclusionCuller::cull(const Sphere* spheres, size_t count, const Camera& ca
 #pragma omp parallel num_threads(bands)
   {
     // Bands follow the team that runs, which may be smaller than asked for.
-    traverse(spheres, camera, omp_get_thread_num(), omp_get_num_threads(), occluders);
+    traverse(spheres, camera, omp_get_thread_num(), omp_get_num_threads(), bounds_from,
+             inner_radius);
   }
   collect(spheres, count, visible);
 }

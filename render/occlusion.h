@@ -25,10 +25,11 @@ class OcclusionCuller {
  public:
   // Appends to `visible` every sphere of `spheres` that is in front at one or more pixel centres
   // of `camera`'s image (orthographic cameras only; callers draw everything otherwise). The
-  // spheres keep their order. Spheres from index `occluders` on are bounding spheres (of
-  // ellipsoids): kept when they may show, but they hide nothing.
+  // spheres keep their order. Spheres from index `bounds_from` on are bounding spheres (of
+  // ellipsoids): kept when they may show, they hide only what is behind the sphere of radius
+  // inner_radius[i - bounds_from] (world units) about their centre, one inside what they bound.
   void cull(const Sphere* spheres, size_t count, const Camera& camera, std::vector<Sphere>& visible,
-            size_t occluders = SIZE_MAX);
+            size_t bounds_from = SIZE_MAX, const float* inner_radius = nullptr);
   // Of the last cull: whether sphere i was kept.
   bool shown(size_t i) const {
     return (shown_[i / 64].load(std::memory_order_relaxed) >> (i % 64)) & 1;
@@ -51,7 +52,8 @@ class OcclusionCuller {
  private:
   void plan_grid(const Sphere* spheres, size_t count, const Camera& camera);
   void bin(const Sphere* spheres, size_t count, const Camera& camera);
-  void traverse(const Sphere* spheres, const Camera& camera, int band, int bands, size_t occluders);
+  void traverse(const Sphere* spheres, const Camera& camera, int band, int bands,
+                size_t bounds_from, const float* inner_radius);
   void collect(const Sphere* spheres, size_t count, std::vector<Sphere>& visible);
 
   Grid grid_;

@@ -194,20 +194,23 @@ size_t SphereRenderer::cull_and_upload(const Sphere*& spheres, size_t count, con
 }
 
 // With ellipsoids: spheres and the ellipsoids' bounding spheres in one cull, the latter hiding
-// nothing (a bounding sphere is larger than what it bounds). Leaves the visible spheres in
-// visible_ and marks the visible ellipsoids for upload_ellipsoids.
+// only what their inscribed spheres hide (a bounding sphere is larger than what it bounds).
+// Leaves the visible spheres in visible_ and marks the visible ellipsoids for upload_ellipsoids.
 void SphereRenderer::cull_together(const Sphere*& spheres, size_t& count,
                                    const Ellipsoid* ellipsoids, size_t ellipsoid_count,
                                    const Camera& camera) {
   if (!culling_ || camera.projection != Projection::orthographic) return;
   auto tc = Clock::now();
   together_.assign(spheres, spheres + count);
+  inner_radius_.clear();
   for (size_t k = 0; k < ellipsoid_count; ++k) {
-    Sphere b = ellipsoids[k].sphere;
-    b.radius = ellipsoids[k].bounding_radius();
+    const Ellipsoid& e = ellipsoids[k];
+    Sphere b = e.sphere;
+    b.radius = e.bounding_radius();
     together_.push_back(b);
+    inner_radius_.push_back(std::min({e.shape[0], e.shape[1], e.shape[2]}));
   }
-  culler_.cull(together_.data(), together_.size(), camera, visible_, count);
+  culler_.cull(together_.data(), together_.size(), camera, visible_, count, inner_radius_.data());
   // The spheres keep their order: those shown come first, then the ellipsoids' bounds.
   size_t shown = visible_.size();
   for (size_t k = 0; k < ellipsoid_count; ++k) shown -= culler_.shown(count + k);
@@ -223,17 +226,18 @@ void SphereRenderer::cull_together(const Sphere*& spheres, size_t& count,
 // and their shapes. Returns how many.
 size_t SphereRenderer::upload_ellipsoids(const Ellipsoid* ellipsoids, size_t count) {
   auto t0 = Clock::now();
-  ellipsoid_sphere_staging_.clear();
-  ellipsoid_shape_staging_.clear();
+  ellipsoid_sphere_staging_.resize(count);
+  ellipsoid_shape_staging_.resize(8 * count);
+  size_t n = 0;
   for (size_t k = 0; k < count; ++k) {
     if (culled_together_ && !culler_.shown(culled_sphere_count_ + k)) continue;
     const Ellipsoid& e = ellipsoids[k];
-    ellipsoid_sphere_staging_.push_back(e.sphere);
-    for (float v :
-         {e.shape[0], e.shape[1], e.shape[2], 0.0f, e.quat[0], e.quat[1], e.quat[2], e.quat[3]})
-      ellipsoid_shape_staging_.push_back(v);
+    ellipsoid_sphere_staging_[n] = e.sphere;
+    float* shape = &ellipsoid_shape_staging_[8 * n++];
+    std::memcpy(shape, e.shape, sizeof e.shape);
+    shape[3] = 0;
+    std::memcpy(shape + 4, e.quat, sizeof e.quat);
   }
-  const size_t n = ellipsoid_sphere_staging_.size();
   auto upload = [](GlBuffer& buffer, size_t& capacity, const void* data, size_t bytes) {
     if (bytes > capacity) {
       capacity = std::max(bytes, capacity * 3 / 2);
@@ -244,7 +248,7 @@ size_t SphereRenderer::upload_ellipsoids(const Ellipsoid* ellipsoids, size_t cou
   upload(ellipsoid_spheres_, ellipsoid_sphere_capacity_, ellipsoid_sphere_staging_.data(),
          n * sizeof(Sphere));
   upload(ellipsoid_shapes_, ellipsoid_shape_capacity_, ellipsoid_shape_staging_.data(),
-         ellipsoid_shape_staging_.size() * sizeof(float));
+         8 * n * sizeof(float));
   check_gl("ellipsoid upload");
   times_.drawn += n;
   times_.upload += ms_since(t0);

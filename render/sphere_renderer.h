@@ -105,9 +105,10 @@ class OSAO_EXPORT SphereRenderer {
   GlBuffer ellipsoid_spheres_, ellipsoid_shapes_, ellipsoid_ambient_;
   size_t ellipsoid_sphere_capacity_ = 0, ellipsoid_shape_capacity_ = 0;
   size_t ellipsoid_ambient_capacity_ = 0;
-  std::vector<Sphere> together_;    // spheres, then the ellipsoids' bounding spheres
-  bool culled_together_ = false;    // this frame's spheres and ellipsoids were culled together
-  size_t culled_sphere_count_ = 0;  // the spheres before the bounding spheres in that cull
+  std::vector<Sphere> together_;     // spheres, then the ellipsoids' bounding spheres
+  std::vector<float> inner_radius_;  // of the ellipsoids in that cull: their smallest semi-axis
+  bool culled_together_ = false;     // this frame's spheres and ellipsoids were culled together
+  size_t culled_sphere_count_ = 0;   // the spheres before the bounding spheres in that cull
   std::vector<Sphere> ellipsoid_sphere_staging_;  // of the ellipsoids drawn
   std::vector<float> ellipsoid_shape_staging_;
   GlFramebuffer framebuffer_;

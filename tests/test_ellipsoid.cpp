@@ -9,9 +9,9 @@
 #include <vector>
 
 #include "camera.h"
+#include "osao/osao.h"
 #include "particles.h"
 #include "settings.h"
-#include "osao/osao.h"
 #include "test_util.h"
 
 namespace osao {
@@ -186,17 +186,27 @@ TEST(Ellipsoid, CullingLeavesThePictureUnchanged) {
       ellipsoids.push_back(
           ellipsoid({i + 0.3, j + 0.2, 0}, {0.9, 0.2, 0.3}, {i, j, 1}, 20.0 * (i + j), kRed));
     }
+  // And a block of ellipsoids only, which hide each other by the spheres inside them.
+  std::vector<Ellipsoid> block;
+  for (int i = -4; i <= 4; ++i)
+    for (int j = -4; j <= 4; ++j)
+      for (int k = -4; k <= 0; ++k)
+        block.push_back(ellipsoid({i, j, k}, {0.8, 0.55, 0.5}, {i, k, 2}, 15.0 * (i - j), kRed));
   const Camera cam = camera(Projection::orthographic);
   const bool was = renderer().culling();
-  renderer().set_culling(false);
-  FrameImage all = draw(spheres, ellipsoids, cam);
-  renderer().set_culling(true);
-  FrameImage culled = draw(spheres, ellipsoids, cam);
-  const size_t drawn = renderer().times().drawn;
+  for (const auto* e : {&ellipsoids, &block}) {
+    const std::vector<Sphere> s = e == &block ? std::vector<Sphere>() : spheres;
+    renderer().set_culling(false);
+    FrameImage all = draw(s, *e, cam);
+    renderer().set_culling(true);
+    FrameImage culled = draw(s, *e, cam);
+    const size_t drawn = renderer().times().drawn;
+    EXPECT_EQ(all.rgba, culled.rgba);
+    EXPECT_EQ(all.depth, culled.depth);
+    EXPECT_LT(drawn, s.size() + e->size());                   // the culling did hide some
+    if (e == &block) EXPECT_LT(drawn, block.size() * 3 / 4);  // the inside is hidden
+  }
   renderer().set_culling(was);
-  EXPECT_EQ(all.rgba, culled.rgba);
-  EXPECT_EQ(all.depth, culled.depth);
-  EXPECT_LT(drawn, spheres.size() + ellipsoids.size());  // the culling did hide some
 }
 
 TEST(Ellipsoid, IsAmbientOccludedAsASphereIs) {
