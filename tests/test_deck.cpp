@@ -154,6 +154,7 @@ TEST(Deck, EveryKeywordParses) {
       {"volume_gen", "gpu"},
       {"splat", "voxel"},
       {"shade", "color"},
+      {"shiny", "0.4"},
       {"every", "10"},
       {"format", "png"},
       {"compression", "6"},
