@@ -455,6 +455,10 @@ const std::map<std::string, Handler>& handlers() {
        [](Cursor& c, Settings& s) {
          s.splat = c.choice({"trilinear", "voxel"}) == "voxel" ? Splat::voxel : Splat::trilinear;
        }},
+      {"shiny",
+       [](Cursor& c, Settings& s) {
+         s.style.shiny = float(c.number("the highlight (dump image's shiny: 0 matte to 1)", 0, 1));
+       }},
       {"shade",
        [](Cursor& c, Settings& s) {
          std::string m = c.choice({"lit", "color", "ao"});

@@ -3,6 +3,9 @@ find_package(GTest REQUIRED)
 # Compares and checks frames written by the MPI and LAMMPS tests.
 add_executable(image_check image_check.cpp)
 target_link_libraries(image_check PRIVATE OpenImageIO::OpenImageIO)
+# Compares a LAMMPS ellipsoid run's picture with its dump (adaptor/lammps/CMakeLists.txt).
+add_executable(ellipsoid_check ellipsoid_check.cpp)
+target_link_libraries(ellipsoid_check PRIVATE OpenImageIO::OpenImageIO)
 include(GoogleTest)
 
 # One executable per label, so `ctest -L gl` runs the GL tests in one process (one context).
@@ -20,7 +23,7 @@ osao_test(unit_tests unit test_particle_file.cpp test_settings.cpp test_camera.c
   test_volume.cpp test_pyramid.cpp test_occlusion.cpp)
 target_compile_definitions(unit_tests PRIVATE OSAO_HOSTILE_DECKS="${CMAKE_CURRENT_SOURCE_DIR}/decks/hostile")
 osao_test(gl_tests gl test_render.cpp test_image_io.cpp test_tool.cpp test_ambient.cpp
-  test_cones.cpp)
+  test_cones.cpp test_ellipsoid.cpp)
 target_compile_definitions(gl_tests PRIVATE OSAO_GOLDEN="${CMAKE_CURRENT_SOURCE_DIR}/golden")
 
 osao_test(adaptor_tests adaptor test_api.cpp test_bad_particles.cpp test_faults.cpp
