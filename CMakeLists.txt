@@ -82,6 +82,9 @@ configure_package_config_file(cmake/osaoConfig.cmake.in
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/osaoConfigVersion.cmake
   COMPATIBILITY SameMajorVersion)
 install(EXPORT osaoTargets NAMESPACE osao:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/osao)
+# The same package from the build tree, without installing: find_package(osao) with
+# osao_DIR=<build dir> (osaoConfig.cmake there includes this osaoTargets.cmake).
+export(EXPORT osaoTargets NAMESPACE osao:: FILE ${CMAKE_CURRENT_BINARY_DIR}/osaoTargets.cmake)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/osaoConfig.cmake
   ${CMAKE_CURRENT_BINARY_DIR}/osaoConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/osao)

@@ -91,7 +91,7 @@ void ImageStream::open_images(const std::string& pattern) {
   // Every frame would fail to be written when its temporary name is too long: refused now.
   std::string longest;
   for (const NamedView& v : frame_views(settings_)) {
-    const std::string name = fs::path(output_name(pattern, LLONG_MIN, v.name)).filename();
+    const std::string name = fs::path(output_name(pattern, LLONG_MIN, v.name, settings_.pad)).filename();
     if (name.size() > longest.size()) longest = name;
   }
   const std::string temp = OutputDir::temporary_name(longest);
@@ -138,7 +138,7 @@ std::string ImageStream::manifest_line(const FrameFacts& f, const std::string& f
 Written ImageStream::add(const FrameImage& image, const FrameFacts& facts, bool movie_frame) {
   Written w;
   if (settings_.write_images) {
-    const std::string path = output_name(pattern_, facts.step, facts.view);
+    const std::string path = output_name(pattern_, facts.step, facts.view, settings_.pad);
     const std::string name = fs::path(path).filename().string();
     const auto t0 = Clock::now();
     ImageWriteOptions options;

@@ -134,8 +134,7 @@ osao_status Run::initialize(const char* deck_file, const char* deck_text, bool h
       report(f.status, f.message + " -- the simulation goes on without images (on_error warn)");
       return OSAO_OK;
     }
-    last_error_ = f.message;
-    if (ranks_->rank() == 0) std::fprintf(stderr, "osao: %s\n", f.message.c_str());
+    last_error_ = f.message;  // the caller prints it (osao_last_error), once
     return f.status;
   } catch (const std::exception& e) {
     last_error_ = std::string("internal error: ") + e.what();
@@ -172,6 +171,7 @@ void Run::start(const char* deck_file, const char* deck_text, bool have_place) {
   if (!s.movie.empty()) to += std::string(s.write_images ? " and " : "") + "the movie " + s.movie;
   log_line("rendering every " + std::to_string(s.every) + " steps to " + to + " (" +
            ctx.renderer() + ", " + ctx.platform() + ")");
+  for (const std::string& note : s.notes) log_line(note);
   if (ctx.renderer().find("llvmpipe") != std::string::npos && !huge_pages_for_malloc())
     log_line(
         "hint: on llvmpipe frames draw 2-3x faster with transparent huge pages for malloc'd "
@@ -235,7 +235,8 @@ const std::string* Run::setting(const std::string& keyword) const {
   if (keyword == "output") return &output_;
   if (keyword == "log") return &settings_.log;
   if (keyword == "color_by") return &settings_.color_by;
-  return nullptr;
+  auto told = settings_.told.find(keyword);
+  return told != settings_.told.end() ? &told->second : nullptr;
 }
 
 // ---- frames -------------------------------------------------------------------------------

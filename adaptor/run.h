@@ -81,7 +81,9 @@ class Run {
   // returns: without a GL context under `on_error warn`, OSAO_OK with rendering off.
   osao_status initialize(const char* deck_file, const char* deck_text, bool have_place);
   // Whether `step` is rendered: the schedule and rendering being on.
-  bool due(long long step) const { return enabled_ && step % settings_.every == 0; }
+  bool due(long long step) const {
+    return enabled_ && (settings_.caller_schedule || step % settings_.every == 0);
+  }
   // One step: OSAO_SKIPPED if not rendered, else the frame under the error policy. `argument`
   // is this rank's verdict on the caller's arrays (every rank agrees on it first).
   osao_status execute(long long step, double time, const ParticleView& particles, const Box* box,

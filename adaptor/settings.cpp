@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <functional>
 #include <map>
@@ -11,6 +12,7 @@
 #include <glm/glm.hpp>
 
 #include "image_io.h"
+#include "palette.h"
 
 namespace osao {
 
@@ -31,8 +33,12 @@ class Cursor {
     return keyword_ = tokens_[i_++].text;
   }
   // A value follows on this line.
-  bool has_value() const { return i_ < tokens_.size() && tokens_[i_].text != "\n"; }
-  const std::string& peek() const { return tokens_[i_].text; }
+  bool has_value(size_t ahead = 0) const {
+    for (size_t k = i_; k <= i_ + ahead; ++k)
+      if (k >= tokens_.size() || tokens_[k].text == "\n") return false;
+    return true;
+  }
+  const std::string& peek(size_t ahead = 0) const { return tokens_[i_ + ahead].text; }
 
   [[noreturn]] void fail(const std::string& message, const std::string& hint = "",
                          bool at_keyword = false) const {
@@ -63,7 +69,9 @@ class Cursor {
     errno = 0;
     double v = std::strtod(w.c_str(), &end);
     if (w.empty() || *end != '\0' || errno == ERANGE || !std::isfinite(v))
-      fail("keyword '" + keyword_ + "': " + what + " must be a number, got '" + w + "'");
+      fail("keyword '" + keyword_ + "': " + what + " must be a number, got '" + w + "'" +
+           (w.compare(0, 2, "v_") == 0 ? " (osao takes numbers; a LAMMPS variable is not evaluated)"
+                                       : ""));
     if (v < lo || v > hi)
       fail("keyword '" + keyword_ + "': " + what + " " + w + " is outside [" + trim(lo) + ", " +
            trim(hi) + "]");
@@ -94,14 +102,21 @@ class Cursor {
   }
   bool yes_no() { return choice({"yes", "no"}) == "yes"; }
   Rgb color() {
+    // LAMMPS (and a deck) take an unquoted '#' as the start of a comment: the colour is gone.
+    if (!has_value())
+      fail("keyword '" + keyword_ +
+           "' needs a colour after it (an unquoted #rrggbb starts a comment, which removes the "
+           "rest of the line: write \"#rrggbb\" in quotes or 0xrrggbb)");
     std::string w = word("a colour");
     if (auto c = parse_color(w)) return *c;
     fail("keyword '" + keyword_ + "': unknown colour '" + w + "' (names like red, or #rrggbb)",
          nearest_word(w, color_names()));
   }
-  // A type or a range of types, as LAMMPS writes them: 2, *, 2*, *3, 2*4.
-  std::pair<int, int> type_range(int max_types) {
+  // A type or a range of types, as LAMMPS writes them: 2, *, 2*, *3, 2*4. `named`: the upper
+  // end was written as a number (not `*` or `N*`).
+  std::pair<int, int> type_range(int max_types, bool* named = nullptr) {
     std::string w = word("an atom type");
+    if (named) *named = !w.empty() && w.back() != '*';
     auto star = w.find('*');
     auto parse = [&](const std::string& s, int dflt) {
       if (s.empty()) return dflt;
@@ -109,7 +124,11 @@ class Cursor {
       long v = std::strtol(s.c_str(), &end, 10);
       if (*end != '\0' || v < 1 || v > max_types)
         fail("keyword '" + keyword_ + "': atom type '" + w + "' must be 1.." +
-             std::to_string(max_types) + " or a range like 2*4");
+             std::to_string(max_types) + " or a range like 2*4" +
+             (keyword_ == "color" && has_value(2)
+                  ? " (dump_modify's `color NAME R G B` defines a colour name, which osao does "
+                    "not: write the colour as #rrggbb where it is used)"
+                  : ""));
       return int(v);
     };
     if (star == std::string::npos) {
@@ -140,6 +159,16 @@ template <typename T>
 void set_types(std::vector<T>& table, std::pair<int, int> range, const T& value, const T& unset) {
   if (int(table.size()) <= range.second) table.resize(range.second + 1, unset);
   for (int t = range.first; t <= range.second; ++t) table[t] = value;
+}
+
+// The types of a per-type table entry; the highest one named by number is kept (Settings).
+std::pair<int, int> table_types(Cursor& c, Settings& s) {
+  bool named = false;
+  auto range = c.type_range(kMaxTypes, &named);
+  if (named && range.second > s.highest_type)
+    s.highest_type = range.second,
+    s.highest_type_at = "keyword '" + c.keyword() + "' at " + (c.where().empty() ? "?" : c.where());
+  return range;
 }
 
 // View names become part of file names: a letter, then letters, digits, '_' or '-'.
@@ -180,8 +209,12 @@ const std::map<std::string, Handler>& handlers() {
       {"center",
        [](Cursor& c, Settings& s) {
          std::string flag = c.word("s or d, then three box fractions");
-         if (flag != "s" && flag != "d")
-           c.fail("keyword 'center' takes s or d, then cx cy cz, got '" + flag + "'");
+         if (flag == "d")
+           c.fail("keyword 'center': `center d` (absolute coordinates in dump image) is not "
+                  "supported; write center s FX FY FZ with fractions of the box");
+         if (flag != "s")
+           c.fail("keyword 'center' takes s, then cx cy cz (fractions of the box), got '" + flag +
+                  "'");
          for (auto& v : s.view.center) v = c.number("a box fraction", -10, 10);
        }},
       {"projection",
@@ -230,17 +263,19 @@ const std::map<std::string, Handler>& handlers() {
       {"background", [](Cursor& c, Settings& s) { s.style.background = c.color(); }},
       {"color",
        [](Cursor& c, Settings& s) {
-         auto range = c.type_range(kMaxTypes);
+         auto range = table_types(c, s);
          set_types(s.appearance.type_color, range, c.color(), Rgb{-1, -1, -1});
        }},
       {"radius",
        [](Cursor& c, Settings& s) {
-         auto range = c.type_range(kMaxTypes);
+         auto range = table_types(c, s);
          set_types(s.appearance.type_radius, range, float(c.number("a radius", 1e-9, 1e9)), 0.f);
        }},
       {"diameter",
        [](Cursor& c, Settings& s) {
-         auto range = c.type_range(kMaxTypes);
+         // `dump image`'s `adiam D` (one value, every type) or dump_modify's `adiam TYPE D`.
+         const bool one_value = !c.has_value(1) || is_setting_keyword(c.peek(1));
+         auto range = one_value ? std::pair{1, kMaxTypes} : table_types(c, s);
          set_types(s.appearance.type_radius, range, float(0.5 * c.number("a diameter", 1e-9, 1e9)),
                    0.f);
        }},
@@ -317,6 +352,8 @@ const std::map<std::string, Handler>& handlers() {
        [](Cursor& c, Settings& s) {
          s.every = c.integer("the interval in steps", 1, 1000000000000LL);
        }},
+      {"schedule",
+       [](Cursor& c, Settings& s) { s.caller_schedule = c.choice({"every", "caller"}) == "caller"; }},
       {"format",
        [](Cursor& c, Settings& s) {
          s.format = c.choice({"png", "jpg", "tif", "exr"});
@@ -442,9 +479,101 @@ const std::map<std::string, Handler>& handlers() {
 
 // `dump image` spellings, so a LAMMPS user's line works unchanged.
 const std::map<std::string, std::string>& aliases() {
-  static const std::map<std::string, std::string> a = {
-      {"acolor", "color"}, {"adiam", "diameter"}, {"bgcolor", "background"}};
+  static const std::map<std::string, std::string> a = {{"acolor", "color"},
+                                                       {"adiam", "diameter"},
+                                                       {"bgcolor", "background"},
+                                                       {"backcolor", "background"}};
   return a;
+}
+
+// The values of a refused keyword up to the next keyword, so that the message names the keyword
+// and not a value after it.
+void skip_values(Cursor& c) {
+  while (c.has_value() && !is_setting_keyword(c.peek())) c.word("");
+}
+
+// `dump image` and `dump_modify` keywords that osao reads in its own way, or refuses with what to
+// write instead (docs/lammps.md has the table).
+const std::map<std::string, Handler>& dump_image_handlers() {
+  auto refuse = [](const char* instead) {
+    return [instead](Cursor& c, Settings&) {
+      c.fail("keyword '" + c.keyword() + "' (dump image) is not supported by osao: " + instead,
+             "", true);
+    };
+  };
+  // yes/no keywords whose `no` is what osao does anyway.
+  auto only_no = [](const char* why) {
+    return [why](Cursor& c, Settings&) {
+      if (c.yes_no()) c.fail("keyword '" + c.keyword() + " yes': " + why, "", true);
+    };
+  };
+  static const std::map<std::string, Handler> h = {
+      {"ssao",
+       [](Cursor& c, Settings& s) {
+         // ssao yes SEED DFACTOR: dump image's screen-space AO; osao's own AO stands for it.
+         const bool on = c.yes_no();
+         for (int k = 0; k < 2 && c.has_value() && !is_setting_keyword(c.peek()); ++k)
+           c.number(k ? "the darkening factor" : "the random seed", -1e18, 1e18);
+         if (!on) s.style.ao = AoMode::off;
+         s.notes.push_back(on ? "ssao yes: osao's object-space ambient occlusion (keyword ao) "
+                                "stands for dump image's screen-space one; its seed and factor "
+                                "are not used"
+                              : "ssao no: ambient occlusion off (ao off); remove it for osao's "
+                                "ambient occlusion");
+       }},
+      {"element",
+       [](Cursor& c, Settings& s) {
+         // dump_modify element E1 E2 ...: type N is drawn in the colour and size of element EN.
+         int type = 0;
+         while (c.has_value() && !is_setting_keyword(c.peek())) {
+           std::string name = c.word("an element symbol");
+           auto e = element_style(name);
+           if (!e)
+             c.fail("keyword 'element': unknown element '" + name + "' (symbols like C, Fe, Cu)",
+                    nearest_word(name, element_symbols()));
+           ++type;
+           set_types(s.appearance.type_color, {type, type}, e->color, Rgb{-1, -1, -1});
+           set_types(s.appearance.type_radius, {type, type}, float(0.5 * e->diameter), 0.f);
+         }
+         if (type == 0) c.fail("keyword 'element' needs an element symbol per atom type: element C H O");
+         if (type > s.highest_type)
+           s.highest_type = type, s.highest_type_at = "keyword 'element' at " + c.where();
+       }},
+      {"pad",
+       [](Cursor& c, Settings& s) {
+         s.pad = int(c.integer("the digits of the step in file names (0: not padded)", 0, 20));
+       }},
+      {"atom",
+       [](Cursor& c, Settings&) {
+         if (!c.yes_no()) c.fail("keyword 'atom no': osao draws atoms; without them there is no picture", "", true);
+       }},
+      {"bond",
+       [](Cursor& c, Settings&) {
+         if (c.word("none, atom or type") != "none")
+           c.fail("keyword 'bond': osao draws atoms only, no bonds; remove it (dump image draws bonds)", "", true);
+         skip_values(c);
+       }},
+      {"subbox", only_no("osao does not draw the processors' sub-domains; remove it")},
+      {"amap", refuse("on the fix osao line it sets the range of color_by; elsewhere write "
+                      "color_by NAME MAP MIN MAX (MAP viridis, plasma, coolwarm or grey)")},
+      {"bcolor", refuse("osao draws no bonds; remove it")},
+      {"bdiam", refuse("osao draws no bonds; remove it")},
+      {"line", refuse("osao draws atoms as spheres; use dump image for line particles")},
+      {"tri", refuse("osao draws atoms as spheres; use dump image for triangles")},
+      {"body", refuse("osao draws atoms as spheres; use dump image for bodies")},
+      {"fix", refuse("osao does not draw a fix's objects; use dump image for them")},
+      {"persp", refuse("write projection persp FOV (a vertical field of view in degrees)")},
+      {"framerate", refuse("write movie FILE fps N")},
+      {"bitrate", refuse("write movie FILE fps N (ffmpeg picks the bit rate)")},
+      {"gmap", refuse("osao draws atoms, not grids")},
+      {"region", refuse("draw a group: `group NAME region REGION`, then fix ID NAME osao ...")},
+      {"thresh", refuse("draw a dynamic group: `group NAME dynamic all var V`, then fix ID NAME osao ...")},
+      {"first", refuse("the fix renders at each run's set-up (see docs/lammps.md)")},
+      {"every/time", refuse("N on the fix line is the interval in steps")},
+      {"sort", refuse("the order of atoms does not change the picture; remove it")},
+      {"unwrap", refuse("osao draws atoms where the simulation has them; remove it")},
+  };
+  return h;
 }
 
 }  // namespace
@@ -459,6 +588,7 @@ const std::vector<std::string>& setting_keywords() {
     std::vector<std::string> v;
     for (const auto& [name, h] : handlers()) v.push_back(name);
     for (const auto& [name, target] : aliases()) v.push_back(name);
+    for (const auto& [name, h] : dump_image_handlers()) v.push_back(name);
     return v;
   }();
   return k;
@@ -487,16 +617,41 @@ std::string nearest_word(const std::string& word, const std::vector<std::string>
   return best;
 }
 
+namespace {
+
+// Settings::told, the values osao_setting gives a host.
+void tell(Settings& s) {
+  s.told["every"] = std::to_string(s.every);
+  char view[64];
+  std::snprintf(view, sizeof view, "%g %g", s.view.theta, s.view.phi);
+  s.told["view"] = view;
+  std::string sizes;
+  for (size_t t = 1; t < s.appearance.type_radius.size(); ++t)
+    if (s.appearance.type_radius[t] > 0)
+      sizes += (sizes.empty() ? "" : " ") + std::to_string(t) + ":" +
+               std::to_string(s.appearance.type_radius[t]);
+  s.told["radius"] = sizes;
+  std::string notes;
+  for (const std::string& n : s.notes) notes += n + "\n";
+  s.told["notes"] = notes;
+  s.told["highest_type"] =
+      s.highest_type ? std::to_string(s.highest_type) + " " + s.highest_type_at : "";
+}
+
+}  // namespace
+
 void apply_settings(const std::vector<Token>& tokens, Settings& s) {
   Cursor c(tokens);
   while (c.next_setting()) {
     std::string keyword = c.next_keyword();
     if (auto a = aliases().find(keyword); a != aliases().end()) keyword = a->second;
     auto h = handlers().find(keyword);
-    if (h == handlers().end())
+    if (h == handlers().end()) h = dump_image_handlers().find(keyword);
+    if (h == dump_image_handlers().end())
       c.fail("unknown keyword '" + keyword + "'", nearest_word(keyword, setting_keywords()));
     h->second(c, s);
   }
+  tell(s);
   // Checked once all keywords are in: `format` may come after `output`, `up` after `views`.
   if (!s.views.empty() && s.view.explicit_camera)
     throw SettingsError(
@@ -578,11 +733,12 @@ std::vector<NamedView> frame_views(const Settings& s) {
   return out;
 }
 
-std::string output_name(const std::string& pattern, long long step, const std::string& view) {
+std::string output_name(const std::string& pattern, long long step, const std::string& view,
+                        int pad) {
   // The magnitude without negating (which overflows for the most negative step).
   std::string digits = std::to_string(step < 0 ? 0ull - static_cast<unsigned long long>(step)
                                                : static_cast<unsigned long long>(step));
-  if (digits.size() < 9) digits.insert(0, 9 - digits.size(), '0');
+  if (digits.size() < size_t(pad)) digits.insert(0, size_t(pad) - digits.size(), '0');
   if (step < 0) digits.insert(0, 1, '-');
   std::string name = pattern;
   auto star = name.find('*');

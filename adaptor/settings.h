@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <map>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -54,12 +55,25 @@ struct Settings {
   Splat splat = Splat::trilinear;                     // `splat voxel|trilinear`
   bool ao_periodic = false;  // `ao_periodic yes`: the volume wraps on the box's periodic axes
   long long every = 100;     // `every N`: render steps that are multiples of N
+  bool caller_schedule = false;  // `schedule caller`: every step osao_execute is given renders
   std::string color_by;      // `color_by NAME MAP MIN MAX`: the value's name; "" when off
   std::string format;        // `format png|jpg|tif|exr`: replaces the output's extension
   int compression = 1;       // `compression N`: PNG deflate level, 0 (stored) to 12 (smallest)
   ErrorPolicy on_error = ErrorPolicy::warn;
   int max_failures = 5;        // `max_failures N`: consecutive failed frames switch off
   std::string log = "screen";  // `log screen|none|FILE`: where progress lines go
+  int pad = 9;                 // `pad N`: digits of the zero-padded step in file names
+  // `dump image` keywords read as osao's (ssao, element, ...): one line each, logged at the start.
+  std::vector<std::string> notes;
+  // The highest atom type `color`, `radius` or `diameter` names by number (not by `*` or `N*`),
+  // and where: a host that knows its number of types refuses one beyond it (fix osao).
+  int highest_type = 0;
+  std::string highest_type_at;
+  // What osao_setting tells beyond output, log and color_by, as text (apply_settings fills it):
+  // "every", "view" ("THETA PHI"), "radius" (TYPE:R for each type given a size; "" if none),
+  // "notes" (the notes, a line each), "highest_type"
+  // ("9 keyword 'adiam' at the fix line"; "" if none).
+  std::map<std::string, std::string> told;
 };
 
 // The automatic voxel edge in mean diameters: the paper's modes use kAutoVoxelDiameters; the cone
@@ -89,10 +103,11 @@ bool is_setting_keyword(const std::string& word);
 // The known word closest to `word` by edit distance, or "" if none is close.
 std::string nearest_word(const std::string& word, const std::vector<std::string>& known);
 
-// The output file name for `step`: `*` replaced by the step, zero-padded to 9 digits (as LAMMPS
-// `dump image` pads with `dump_modify pad`). A pattern without `*` is refused at parse time.
-// A named view goes before the step: frames/melt.*.png -> frames/melt.front.000000100.png.
-std::string output_name(const std::string& pattern, long long step, const std::string& view = "");
+// The output file name for `step`: `*` replaced by the step, zero-padded to `pad` digits (as LAMMPS
+// `dump image` pads with `dump_modify pad`; 0: not padded). A pattern without `*` is refused at
+// parse time. A named view goes before the step: frames/melt.*.png -> frames/melt.front.000000100.png.
+std::string output_name(const std::string& pattern, long long step, const std::string& view = "",
+                        int pad = 9);
 
 // The cameras of every frame, in the order of `views`: an orbit of K views turns the `view`
 // direction about the `up` axis in steps of 360/K degrees and names them orbit00, orbit01, ...

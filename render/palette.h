@@ -22,6 +22,16 @@ OSAO_EXPORT const std::vector<std::string>& color_names();
 // repeating after ten types.
 OSAO_EXPORT Rgb default_type_color(int type);
 
+// An element's look for `element` (dump_modify element): a CPK colour (as Jmol draws it) and a
+// diameter of about the covalent radius in Angstrom, the scale `dump image` draws elements at.
+struct ElementStyle {
+  Rgb color;
+  double diameter;
+};
+// "C", "Fe", ... (case as written: "Co" is cobalt). Empty if the symbol is unknown.
+OSAO_EXPORT std::optional<ElementStyle> element_style(const std::string& symbol);
+OSAO_EXPORT const std::vector<std::string>& element_symbols();
+
 // Colour maps for `color_by scalar`: perceptually ordered viridis and plasma, the diverging
 // coolwarm (Moreland), and grey.
 enum class Colormap { viridis, plasma, coolwarm, grey };

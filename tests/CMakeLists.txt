@@ -51,6 +51,14 @@ add_test(NAME package_consumer
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 set_tests_properties(package_consumer PROPERTIES LABELS unit)
+# The same consumer against the build tree's package (osao_DIR=build), nothing installed.
+add_test(NAME package_consumer_build_tree
+  COMMAND ${CMAKE_COMMAND} -DMODE=build
+    -DBUILD_DIR=${PROJECT_BINARY_DIR}
+    -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_build_tree
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+set_tests_properties(package_consumer_build_tree PROPERTIES LABELS unit)
 
 # MPI: the picture and the volume from 2, 3 and 4 ranks equal those from one rank.
 find_program(OSAO_MPIEXEC NAMES mpiexec mpirun)

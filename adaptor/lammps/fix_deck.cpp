@@ -1,6 +1,7 @@
 /* The fix osao line as osao deck text: see fix_deck.h. */
 #include "fix_deck.h"
 
+#include <cstdlib>
 
 namespace osao_fix {
 
@@ -17,10 +18,56 @@ std::string shown(const std::string &arg)
 
 }    // namespace
 
+namespace {
+
+bool is_number(const std::string &w)
+{
+  char *end = nullptr;
+  std::strtod(w.c_str(), &end);
+  return !w.empty() && *end == '\0';
+}
+
+// dump image's `amap LO HI STYLE DELTA N ENTRY...` from args[i] ("amap") on: LO and HI (numbers,
+// or min max for the range of the first frame); returns the index after the last entry.
+size_t read_amap(const std::vector<std::string> &args, size_t i, std::string &lo, std::string &hi)
+{
+  const std::string usage = " (amap LO HI STYLE DELTA N ENTRY..., as dump_modify amap)";
+  if (i + 5 >= args.size()) throw FixLineError("'amap' needs LO HI STYLE DELTA N" + usage);
+  lo = args[i + 1], hi = args[i + 2];
+  const std::string &style = args[i + 3];
+  if ((lo != "min" && !is_number(lo)) || (hi != "max" && !is_number(hi)))
+    throw FixLineError("'amap': LO and HI must be numbers or min max, got '" + shown(lo) + " " +
+                       shown(hi) + "'" + usage);
+  if ((lo == "min") != (hi == "max"))
+    throw FixLineError("'amap': give both bounds as numbers, or min max for the range of the "
+                       "first frame" + usage);
+  if (style.size() != 2 || std::string("cds").find(style[0]) == std::string::npos)
+    throw FixLineError("'amap': STYLE must be c, d or s then a or f, got '" + shown(style) + "'" +
+                       usage);
+  const std::string &count = args[i + 5];
+  const long n = std::strtol(count.c_str(), nullptr, 10);
+  if (!is_number(count) || n < 1 || n > 1000)
+    throw FixLineError("'amap': N must be the number of entries (1..1000), got '" + shown(count) +
+                       "'" + usage);
+  const size_t per_entry = style[0] == 'c' ? 2 : style[0] == 'd' ? 3 : 1;
+  const size_t end = i + 6 + per_entry * size_t(n);
+  if (end > args.size())
+    throw FixLineError("'amap': " + count + " entries need " + std::to_string(per_entry * n) +
+                       " words after N" + usage);
+  return end;
+}
+
+}    // namespace
+
 FixLine split_fix_line(const std::vector<std::string> &args)
 {
   FixLine line;
+  std::string amap_lo, amap_hi;
   for (size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "amap") {
+      i = read_amap(args, i, amap_lo, amap_hi) - 1;
+      continue;
+    }
     if (args[i] != "deck") {
       line.rest.push_back(args[i]);
       continue;
@@ -30,6 +77,26 @@ FixLine split_fix_line(const std::vector<std::string> &args)
     line.deck_file = args[++i];
     if (line.deck_file.empty()) throw FixLineError("'deck' needs a file name, not an empty word");
   }
+  // color_by Q MAP MIN MAX: `auto` for MIN MAX (one word), or amap's bounds.
+  std::vector<std::string> &r = line.rest;
+  bool amap_used = amap_lo.empty();
+  for (size_t i = 0; i + 3 < r.size(); ++i) {
+    if (r[i] != "color_by") continue;
+    bool automatic = false;
+    if (r[i + 3] == "auto") {
+      r[i + 3] = "0", r.insert(r.begin() + long(i) + 4, "1"), automatic = true;
+    } else if (!amap_lo.empty() && i + 4 < r.size()) {
+      automatic = amap_lo == "min";
+      r[i + 3] = automatic ? "0" : amap_lo, r[i + 4] = automatic ? "1" : amap_hi;
+      amap_used = true;
+      line.notes.push_back("amap: its bounds are the range of color_by; its colours are not "
+                           "used (color_by's MAP colours the atoms)");
+    }
+    line.scalar_auto = automatic;    // the last color_by is the one osao keeps
+  }
+  if (!amap_used)
+    throw FixLineError("'amap' sets the range of color_by: add color_by Q MAP MIN MAX (MAP "
+                       "viridis, plasma, coolwarm or grey) to the fix line");
   return line;
 }
 
@@ -54,7 +121,7 @@ FixDeck fix_deck(long long every, const std::string &pattern, bool two_d,
                  const std::string &deck_file, const std::vector<std::string> &rest)
 {
   FixDeck deck;
-  std::string defaults = "log none";
+  std::string defaults = "log none schedule caller";
   if (two_d) defaults += " view 0 0 up 0 1 0";
   std::string line;
   for (const std::string &arg : rest) line += (line.empty() ? "" : " ") + deck_word(arg);

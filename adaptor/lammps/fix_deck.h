@@ -21,14 +21,19 @@ struct FixLineError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// The arguments after N PATTERN: the `deck FILE` file ("" if none) and the others, in order.
+// The arguments after N PATTERN: the `deck FILE` file ("" if none) and the others, in order,
+// with dump image's `amap LO HI ...` folded into `color_by Q MAP MIN MAX`, and `auto` (or amap's
+// `min max`) for MIN MAX replaced by 0 1: the fix then maps the range of the first frame to it.
 struct FixLine {
   std::string deck_file;
   std::vector<std::string> rest;
+  bool scalar_auto = false;          // color_by's range from the first frame
+  std::vector<std::string> notes;    // what the fix says once about how it read the line
 };
 FixLine split_fix_line(const std::vector<std::string> &args);
 
-// The deck text of a fix line.
+// The deck text of a fix line: osao renders every step the fix hands it (`schedule caller`); the
+// fix keeps the schedule (N, set-ups, minimization).
 struct FixDeck {
   std::string text;
 };

@@ -1,8 +1,8 @@
 /* fix osao: see fix_osao.h. The deck text the fix hands to osao_initialize is
  *
- *   every N, output PATTERN, the fix's own defaults (log none; for 2-D runs view 0 0 up 0 1 0,
- *   as dump image), `deck FILE` if given (osao reads the file in its place), then the other
- *   fix-line arguments, joined by spaces (quoted where needed)
+ *   every N, output PATTERN, the fix's own defaults (log none, schedule caller; for 2-D runs
+ *   view 0 0 up 0 1 0, as dump image), `deck FILE` if given (osao reads the file in its place),
+ *   then the other fix-line arguments, joined by spaces (quoted where needed)
  *
  * so the fix line overrides the deck file, which overrides the fix's defaults. Each part is
  * named by a `#line` directive, so osao's messages say "at the fix line" or FILE:LINE:COLUMN
@@ -28,6 +28,9 @@
 
 #include <algorithm>
 #include <climits>
+#include <cmath>
+#include <cstring>
+#include <sstream>
 #include <cstdio>
 #include <cstdlib>
 
@@ -55,46 +58,105 @@ FixOSAO::FixOSAO(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
 {
   const std::string usage = "; usage: fix ID group osao N PATTERN keyword value ...";
   if (narg < 5)
-    error->all(FLERR, std::string("Illegal fix osao command: too few arguments") + usage);
+    error->all(FLERR, prefix() + "too few arguments" + usage);
   nevery = utils::inumeric(FLERR, arg[3], false, lmp);
   if (nevery <= 0)
-    error->all(FLERR, std::string("Illegal fix osao command: N must be a positive integer, not ") +
-                          arg[3] + usage);
+    error->all(FLERR, prefix() + "N must be a positive integer, not " + arg[3] + usage);
   pattern = arg[4];
   check_box();
 
   // The deck text: see fix_deck.h. Errors are collected first: error->all must not run inside
   // a try block (it may throw LAMMPS's own exception).
   std::string why, text;
+  osao_fix::FixLine line;
   try {
-    const osao_fix::FixLine line =
-        osao_fix::split_fix_line(std::vector<std::string>(arg + 5, arg + narg));
+    line = osao_fix::split_fix_line(std::vector<std::string>(arg + 5, arg + narg));
     text = osao_fix::fix_deck(nevery, pattern, domain->dimension == 2, line.deck_file, line.rest)
                .text;
   } catch (const std::exception &e) {
     why = e.what();
   }
-  if (!why.empty()) error->all(FLERR, "fix osao: " + why + usage);
+  if (!why.empty()) error->all(FLERR, prefix() + why + usage);
+  scalar_auto = line.scalar_auto;
 
   osao_status status = osao_initialize(nullptr, text.c_str(), MPI_Comm_c2f(world), &context);
   if (status != OSAO_OK || !context) {
     context = nullptr;
-    error->all(FLERR, "fix osao: " + std::string(osao_last_error(nullptr)));
+    error->all(FLERR, prefix() + osao_last_error(nullptr));
   }
   // What the fix itself needs of the settings, after the deck file and the fix line.
   pattern = osao_setting(context, "output");
   own_log = std::string(osao_setting(context, "log")) == "none";
   scalar_name = osao_setting(context, "color_by");
+  check_settings();
   resolve_scalar(false);
+  read_type_sizes();
   // on_error warn and no GL: osao returned a context with rendering off, and the reason.
   const std::string off = osao_last_error(context);
-  if (!off.empty() && comm->me == 0) error->warning(FLERR, "fix osao: " + off);
+  if (!off.empty() && comm->me == 0) error->warning(FLERR, prefix() + off);
   osao_set_error_callback(context, warning_callback, this);
   if (own_log) osao_set_log_callback(context, log_callback, this);
+  if (comm->me != 0 || !own_log) return;
+  utils::logmesg(lmp, prefix() + "rendering group " + std::string(group->names[igroup]) +
+                          " every " + std::to_string(nevery) + " steps to " + pattern + "\n");
+  for (const std::string &note : line.notes) utils::logmesg(lmp, prefix() + note + "\n");
+  std::istringstream notes(osao_setting(context, "notes"));
+  for (std::string note; std::getline(notes, note);) utils::logmesg(lmp, prefix() + note + "\n");
+}
 
-  if (comm->me == 0 && own_log)
-    utils::logmesg(lmp, "fix osao: rendering group " + std::string(group->names[igroup]) +
-                            " every " + std::to_string(nevery) + " steps to " + pattern + "\n");
+std::string FixOSAO::prefix() const
+{
+  return "fix osao (" + std::string(id) + "): ";
+}
+
+// A clash found after osao_initialize: the context goes first (collective), then LAMMPS stops.
+void FixOSAO::fail(const std::string &why)
+{
+  osao_finalize(context);
+  context = nullptr;
+  error->all(FLERR, prefix() + why);
+}
+
+// Settings that clash with the run, refused at the fix line rather than resolved in silence.
+void FixOSAO::check_settings()
+{
+  const std::string every = osao_setting(context, "every");
+  if (every != std::to_string(nevery))
+    fail("`every " + every + "` (on the fix line or in its deck file) clashes with N = " +
+         std::to_string(nevery) + ", the fix's interval; remove it");
+  const std::string view = osao_setting(context, "view");
+  if (domain->dimension == 2 && view != "0 0")
+    fail("`view " + view + "` on a 2-D run: the fix draws a 2-D run from above (view 0 0 up 0 1 "
+         "0, as dump image); remove it");
+  const std::string highest = osao_setting(context, "highest_type");
+  if (!highest.empty() && std::atol(highest.c_str()) > atom->ntypes)
+    fail(highest.substr(highest.find(' ') + 1) + " names atom type " +
+         highest.substr(0, highest.find(' ')) + ", but this run has " +
+         std::to_string(atom->ntypes) + (atom->ntypes == 1 ? " atom type" : " atom types") +
+         "; use 1.." + std::to_string(atom->ntypes) + " or * for all");
+}
+
+// `radius`/`diameter`/`adiam`/`element` sizes per type. In a sphere style they replace the
+// per-atom radius of the types they name (said once); other types keep the per-atom radius.
+void FixOSAO::read_type_sizes()
+{
+  std::istringstream sizes(osao_setting(context, "radius"));
+  std::string entry, named;
+  while (sizes >> entry) {
+    const int type = std::atoi(entry.c_str());
+    if (type < 1 || type > atom->ntypes) continue;
+    if (int(type_size.size()) <= type) type_size.resize(type + 1, 0.0);
+    type_size[type] = std::atof(entry.c_str() + entry.find(':') + 1);
+    named += (named.empty() ? "" : " ") + std::to_string(type);
+  }
+  int covered = 0;
+  for (double r : type_size) covered += r > 0;
+  sizes_cover_types = covered == atom->ntypes;
+  if (comm->me == 0 && !named.empty() && atom->radius_flag)
+    utils::logmesg(lmp, prefix() + "the sizes the settings give atom type" +
+                            (covered > 1 ? "s " : " ") + named +
+                            " replace the per-atom radius of this atom style" +
+                            (sizes_cover_types ? "" : "; the other types keep it") + "\n");
 }
 
 /* ---------------------------------------------------------------------- */
@@ -110,7 +172,7 @@ FixOSAO::~FixOSAO()
 
 int FixOSAO::setmask()
 {
-  return END_OF_STEP;
+  return END_OF_STEP | MIN_POST_FORCE;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -124,16 +186,19 @@ void FixOSAO::init()
 void FixOSAO::check_box() const
 {
   if (domain->triclinic)
-    error->all(FLERR, std::string("fix osao: triclinic boxes are not supported; draw an "
-                                  "orthogonal box, or use dump image for this run"));
+    error->all(FLERR, prefix() + "triclinic boxes are not supported; draw an orthogonal box, or "
+                                 "use dump image for this run");
 }
 
 /* ---------------------------------------------------------------------- */
 
 void FixOSAO::setup(int)
 {
-  // A picture of the initial state (run 0 included), when the step is one that is rendered.
-  if (update->ntimestep % nevery == 0) render();
+  // As dump image: a picture at set-up when the step is a multiple of N; and for `run 0`, which
+  // does nothing else, at any step. A step drawn at the end of the previous run is not drawn
+  // again (its atoms have not moved); `run 0` twice draws it twice (osao replaces the frame).
+  const bigint step = update->ntimestep;
+  if (step != end_rendered && (step % nevery == 0 || update->nsteps == 0)) render();
   // Computes such as pe/atom only tally on steps they were told of in advance.
   if (source == Source::compute || source == Source::variable)
     modify->addstep_compute(next_render_step());
@@ -180,7 +245,7 @@ void FixOSAO::resolve_scalar(bool at_init)
 {
   if (scalar_name.empty()) return;
   const std::string &q = scalar_name;
-  const std::string what = "fix osao: color_by " + q + ": ";
+  const std::string what = prefix() + "color_by " + q + ": ";
   char kind = 0;
   long long column = 0;
   bool bracket = false;
@@ -292,40 +357,151 @@ const double *FixOSAO::scalar_values(size_t &stride)
 void FixOSAO::end_of_step()
 {
   render();
+  end_rendered = update->ntimestep;
+}
+
+/* ----------------------------------------------------------------------
+   minimize: LAMMPS calls no end_of_step, and several force evaluations (a line search) share
+   an iteration's step; the last of them is the state dump image writes after the iteration.
+   Each evaluation of a step that is a multiple of N is held (a copy of the atoms) and drawn when
+   the next step begins; the final state is drawn at post_run.
+------------------------------------------------------------------------- */
+
+void FixOSAO::min_setup(int)
+{
+  held.step = -1;
+  if (update->ntimestep % nevery == 0 && update->ntimestep != end_rendered) render();
+  if (source == Source::compute || source == Source::variable)
+    modify->addstep_compute(next_render_step());
+}
+
+void FixOSAO::min_post_force(int)
+{
+  const bigint step = update->ntimestep;
+  if (held.step >= 0 && held.step != step) render(&held), held.step = -1;
+  if (step % nevery == 0) hold();
+}
+
+// This step's atoms, copied (osao reads the arrays only inside osao_execute).
+void FixOSAO::hold()
+{
+  const osao_particles p = particles(nullptr);
+  const size_t n = p.count;
+  auto copy = [n](const void *from, size_t stride, std::vector<double> &to, int columns) {
+    to.resize(n * size_t(columns));
+    if (!from) return to.clear();
+    for (size_t i = 0; i < n; ++i)
+      std::memcpy(&to[i * columns], static_cast<const char *>(from) + i * stride,
+                  sizeof(double) * size_t(columns));
+  };
+  copy(p.x, p.position_stride, held.x, 3);
+  copy(p.radius, p.radius_stride, held.radius, 1);
+  copy(p.scalar, p.scalar_stride, held.scalar, 1);
+  held.type.assign(atom->type, atom->type + n);
+  held.mask.assign(p.mask, p.mask ? p.mask + n : p.mask);
+  held.step = update->ntimestep;
 }
 
 /* ---------------------------------------------------------------------- */
 
-void FixOSAO::render()
+// Per-atom radii for osao: LAMMPS's own (zero-copy), the deck's per type where it gives them
+// (a copy), or none (every type sized by the deck: osao's table).
+const double *FixOSAO::radius_values(size_t &stride)
 {
-  const bigint step = update->ntimestep;
-  if (!context || step == last_rendered) return;
-  last_rendered = step;
-
+  stride = sizeof(double);
+  if (!atom->radius_flag || !atom->radius || sizes_cover_types) return nullptr;
+  if (type_size.empty()) return atom->radius;
   const int nlocal = atom->nlocal;
-  osao_particles p{};
-  p.count = size_t(nlocal);
-  p.real = OSAO_FLOAT64;
-  double *x = nlocal > 0 ? &atom->x[0][0] : nullptr;
-  p.x = x;
-  p.y = x ? x + 1 : nullptr;
-  p.z = x ? x + 2 : nullptr;
-  p.position_stride = 3 * sizeof(double);
-  static_assert(sizeof(int) == sizeof(int32_t), "LAMMPS atom types are int32");
-  p.type = reinterpret_cast<const int32_t *>(atom->type);
-  p.type_stride = sizeof(int);
-  if (atom->radius_flag && atom->radius) {
-    p.radius = atom->radius;
-    p.radius_stride = sizeof(double);
+  radius_copy.resize(size_t(nlocal));
+  for (int i = 0; i < nlocal; ++i) {
+    const int t = atom->type[i];
+    radius_copy[i] = t < int(type_size.size()) && type_size[t] > 0 ? type_size[t] : atom->radius[i];
   }
-  p.scalar = scalar_values(p.scalar_stride);
+  return radius_copy.data();
+}
+
+// color_by ... auto: the range of the group's values in the first frame, kept for the run and
+// said in the log; osao maps 0..1, so the values are handed over scaled to it.
+const double *FixOSAO::scaled_scalars(const double *values, size_t &stride)
+{
+  if (!scalar_auto) return values;
+  const int nlocal = atom->nlocal;
+  auto value = [&](int i) { return values[i * (stride / sizeof(double))]; };
+  if (!scalar_range_set) {
+    double lo = INFINITY, hi = -INFINITY;
+    for (int i = 0; values && i < nlocal; ++i)
+      if ((atom->mask[i] & groupbit) && std::isfinite(value(i)))
+        lo = std::min(lo, value(i)), hi = std::max(hi, value(i));
+    double local[2] = {lo, -hi}, global[2];
+    MPI_Allreduce(local, global, 2, MPI_DOUBLE, MPI_MIN, world);
+    scalar_lo = global[0], scalar_hi = -global[1];
+    if (!(scalar_hi > scalar_lo)) scalar_hi = scalar_lo + 1;    // one value, or none: any range
+    if (!std::isfinite(scalar_lo)) scalar_lo = 0, scalar_hi = 1;
+    scalar_range_set = true;
+    if (comm->me == 0)
+      utils::logmesg(lmp, prefix() + "color_by " + scalar_name + " auto: range " +
+                              std::to_string(scalar_lo) + " .. " + std::to_string(scalar_hi) +
+                              " from step " + std::to_string(update->ntimestep) +
+                              ", kept for the run\n");
+  }
+  if (!values) return nullptr;
+  scalar_scaled.resize(size_t(nlocal));
+  for (int i = 0; i < nlocal; ++i)
+    scalar_scaled[i] = (value(i) - scalar_lo) / (scalar_hi - scalar_lo);
+  stride = sizeof(double);
+  return scalar_scaled.data();
+}
+
+// The atoms of a frame: LAMMPS's arrays (owned atoms, no copy where LAMMPS has them as osao
+// reads them), or a held copy.
+osao_particles FixOSAO::particles(const Held *h)
+{
+  osao_particles p{};
+  p.real = OSAO_FLOAT64;
+  p.position_stride = 3 * sizeof(double);
+  p.type_stride = sizeof(int);
+  p.radius_stride = p.scalar_stride = sizeof(double);
+  p.mask_stride = 1;
+  static_assert(sizeof(int) == sizeof(int32_t), "LAMMPS atom types are int32");
+  if (h) {
+    p.count = h->type.size();
+    const double *x = p.count ? h->x.data() : nullptr;
+    p.x = x, p.y = x ? x + 1 : nullptr, p.z = x ? x + 2 : nullptr;
+    p.type = reinterpret_cast<const int32_t *>(h->type.data());
+    p.radius = h->radius.empty() ? nullptr : h->radius.data();
+    p.scalar = h->scalar.empty() ? nullptr : h->scalar.data();
+    p.mask = h->mask.empty() ? nullptr : h->mask.data();
+    return p;
+  }
+  const int nlocal = atom->nlocal;
+  p.count = size_t(nlocal);
+  double *x = nlocal > 0 ? &atom->x[0][0] : nullptr;
+  p.x = x, p.y = x ? x + 1 : nullptr, p.z = x ? x + 2 : nullptr;
+  p.type = reinterpret_cast<const int32_t *>(atom->type);
+  p.radius = radius_values(p.radius_stride);
+  p.scalar = scaled_scalars(scalar_values(p.scalar_stride), p.scalar_stride);
   if (igroup != 0) {    // group "all" draws every owned atom: no mask
     group_mask.resize(size_t(nlocal));
     const int *mask = atom->mask;
     for (int i = 0; i < nlocal; ++i) group_mask[i] = (mask[i] & groupbit) ? 1 : 0;
     p.mask = group_mask.data();
-    p.mask_stride = 1;
   }
+  return p;
+}
+
+void FixOSAO::render(const Held *held_atoms)
+{
+  if (!context) return;
+  const bigint step = held_atoms ? held_atoms->step : update->ntimestep;
+  // An empty group draws the box alone: said once, as it may fill later (fix pour, deposit).
+  if (!empty_group_said && group->count(igroup) == 0) {
+    empty_group_said = true;
+    if (comm->me == 0)
+      error->warning(FLERR, prefix() + "group " + std::string(group->names[igroup]) +
+                                " has no atoms at step " + std::to_string(step) +
+                                ": the picture shows no atoms until it has some (said once)");
+  }
+  const osao_particles p = particles(held_atoms);
   osao_box box{};
   for (int a = 0; a < 3; ++a) {
     box.lo[a] = domain->boxlo[a];
@@ -343,30 +519,36 @@ void FixOSAO::render()
 
   const osao_status status = osao_execute(context, step, time, &p, &box);
   if (status != OSAO_OK && status != OSAO_SKIPPED)    // only with `on_error abort`
-    error->all(FLERR, "fix osao: step " + std::to_string(step) + ": " + osao_last_error(context));
+    error->all(FLERR, prefix() + "step " + std::to_string(step) + ": " + osao_last_error(context));
 }
 
 /* ---------------------------------------------------------------------- */
 
 void FixOSAO::post_run()
 {
+  if (update->whichflag == 2) {    // minimize: the held step, then the final state
+    if (held.step >= 0 && held.step != update->ntimestep) render(&held);
+    held.step = -1;
+    render();
+    end_rendered = update->ntimestep;
+  }
   osao_frame_report report{};
   if (comm->me != 0 || !own_log || osao_last_report(context, &report) != OSAO_OK) return;
   char line[256];
   std::snprintf(line, sizeof line,
-                "fix osao: %lld frames written, %lld failed, %.2f s in osao so far\n",
+                "%lld frames written, %lld failed, %.2f s in osao so far\n",
                 report.frames, report.failures, report.seconds);
-  utils::logmesg(lmp, std::string(line));
+  utils::logmesg(lmp, prefix() + line);
 }
 
 /* ---------------------------------------------------------------------- */
 
 void FixOSAO::osao_warning(const std::string &message)
 {
-  if (comm->me == 0) error->warning(FLERR, "fix osao: " + message);
+  if (comm->me == 0) error->warning(FLERR, prefix() + message);
 }
 
 void FixOSAO::osao_line(const std::string &line)
 {
-  utils::logmesg(lmp, "fix osao: " + line + "\n");
+  utils::logmesg(lmp, prefix() + line + "\n");
 }

@@ -2,7 +2,8 @@
  *
  *   fix ID group-ID osao N PATTERN keyword value ...
  *
- *   N        render every N steps (and at setup, when the step is a multiple of N)
+ *   N        render every N steps: at a run's set-up when the step is a multiple of N and
+ *            always for `run 0`; during `minimize` every N iterations and the final state
  *   PATTERN  image files, e.g. frames/melt.*.png ('*' becomes the step, 9 digits)
  *   keyword value ...  the osao deck keywords, spelled as in docs/deck.md
  *            (size 1280 720 view 60 -30 zoom 1.5 color 1 steelblue adiam 1 1.2 ao fragment ...)
@@ -12,7 +13,8 @@
  *            q mass radius id type, c_ID or c_ID[N] (a per-atom compute), f_ID or f_ID[N]
  *            (a per-atom fix), v_NAME (an atom-style variable)
  *
- * Only atoms in the group are drawn. Triclinic boxes are refused. */
+ * Only atoms in the group are drawn. Triclinic boxes are refused. The fix keeps the schedule
+ * and hands osao each step to draw (`schedule caller`). */
 #ifdef FIX_CLASS
 // clang-format off
 FixStyle(osao,FixOSAO);
@@ -29,6 +31,7 @@ FixStyle(osao,FixOSAO);
 #include <vector>
 
 struct osao_context;
+struct osao_particles;
 
 namespace LAMMPS_NS {
 
@@ -41,6 +44,8 @@ public:
   void setup(int) override;
   void end_of_step() override;
   void post_run() override;
+  void min_setup(int) override;
+  void min_post_force(int) override;
 
   // For osao's callbacks: a warning or error (rank 0 prints it as a LAMMPS warning), and a
   // progress line (rank 0 only).
@@ -48,7 +53,22 @@ public:
   void osao_line(const std::string &line);
 
 private:
-  void render();
+  // A frame's atoms: LAMMPS's arrays in place, or a copy held during minimization.
+  struct Held {
+    bigint step = -1;
+    std::vector<double> x, radius, scalar;
+    std::vector<int> type;
+    std::vector<std::uint8_t> mask;
+  };
+  void render(const Held *held = nullptr);
+  osao_particles particles(const Held *held);
+  void hold();
+  void check_settings();
+  void read_type_sizes();
+  const double *radius_values(size_t &stride);
+  const double *scaled_scalars(const double *values, size_t &stride);
+  [[noreturn]] void fail(const std::string &why);
+  std::string prefix() const;
   void check_box() const;
   void resolve_scalar(bool at_init);    // at the fix line: no computes, fixes or variables yet
   const double *scalar_values(size_t &stride);
@@ -63,8 +83,16 @@ private:
   std::vector<std::uint8_t> group_mask;        // per owned atom: 1 = in the group; reused
   std::string pattern;                         // the output pattern (the last `output`)
   bool own_log = true;                         // the fix prints osao's progress lines to LAMMPS
-  bigint last_rendered = -1;                   // a step rendered at the end of one run and at
-                                               // the setup of the next is rendered once
+  bigint end_rendered = -1;    // the step last drawn at a run's end: the next set-up skips it
+  Held held;                   // minimization: the last evaluation of a step to draw
+  std::vector<double> type_size;      // per type: the radius the deck gives, 0 if none
+  bool sizes_cover_types = false;     // every type has one: osao's table, no per-atom copy
+  std::vector<double> radius_copy;    // per-atom radii: the deck's per type, else LAMMPS's
+  bool scalar_auto = false;           // color_by ... auto: the range of the first frame
+  double scalar_lo = 0, scalar_hi = 1;
+  bool scalar_range_set = false;
+  std::vector<double> scalar_scaled;
+  bool empty_group_said = false;
 };
 
 }    // namespace LAMMPS_NS
