@@ -63,8 +63,13 @@ if(OSAO_BUILD_TESTS)
   set(_out ${CMAKE_CURRENT_BINARY_DIR}/test-output)
   set(_launch2 "${OSAO_LAMMPS_MPIEXEC}|--allow-run-as-root|--oversubscribe|-n|2")
 
-  # name, deck, fix line, run length, frames (|-list), the frame the ranks must agree on
+  # name, deck, fix line, run length, frames (|-list), the frame the ranks must agree on, then
+  # optional VAR=value for run_stock.cmake (LOG_ONCE=regex, SAME_STEPS=glob|glob)
   function(osao_lammps_stock name deck fix run frames same)
+    set(extra "")
+    foreach(option IN LISTS ARGN)
+      list(APPEND extra "-D${option}")
+    endforeach()
     if(NOT EXISTS ${OSAO_LAMMPS_EXAMPLES}/${deck})
       message(STATUS "lammps test ${name}: ${OSAO_LAMMPS_EXAMPLES}/${deck} not found "
                      "(Debian package lammps-examples): not added")
@@ -83,7 +88,7 @@ if(OSAO_BUILD_TESTS)
         COMMAND ${CMAKE_COMMAND} -DLMP=$<TARGET_FILE:osao-lammps>
           -DDECK=${OSAO_LAMMPS_EXAMPLES}/${deck} -DOUT=${_out}/${name}_${n} "-DFIX=${fix}"
           -DRUN=${run} "-DFRAMES=${frames}" -DCHECK=$<TARGET_FILE:image_check>
-          ${launch} -P ${_t}/run_stock.cmake)
+          ${launch} ${extra} -P ${_t}/run_stock.cmake)
       set_tests_properties(lammps_${name}_${n} PROPERTIES LABELS lammps TIMEOUT 300
         FIXTURES_SETUP lammps_${name}_${n})
     endforeach()
@@ -137,12 +142,62 @@ if(OSAO_BUILD_TESTS)
     50 "frames/melt.side.000000000.png|frames/melt.orbit03.000000050.png"
     frames/melt.orbit01.000000050.png)
 
+  # Issue 14, what dump image users meet. Sphere styles: per-type sizes on the fix line replace
+  # the per-atom radius (colloid: type 1 is a colloid of diameter 5 that atom style sphere
+  # gives diameter 1), said once; the pictures differ from the default's.
+  osao_lammps_stock(colloid colloid/in.colloid
+    "fix viz all osao 100 @OUT@/frames/colloid.*.png size 400 400 zoom 2" 100
+    "frames/colloid.000000000.png" frames/colloid.000000000.png)
+  osao_lammps_stock(colloid_adiam colloid/in.colloid
+    "fix viz all osao 100 @OUT@/frames/colloid.*.png size 400 400 zoom 2 adiam 1 5 adiam 2 1"
+    100 "frames/colloid.000000000.png" frames/colloid.000000000.png
+    "LOG_ONCE=fix osao .viz.: the sizes the settings give atom types 1 2 replace the per-atom radius")
+  if(TEST lammps_colloid_adiam_1)
+    add_test(NAME lammps_colloid_adiam_differs COMMAND image_check same
+      ${_out}/colloid_1/frames/colloid.000000000.png
+      ${_out}/colloid_adiam_1/frames/colloid.000000000.png 1 100)
+    set_tests_properties(lammps_colloid_adiam_differs PROPERTIES LABELS lammps WILL_FAIL TRUE
+      FIXTURES_REQUIRED "lammps_colloid_1;lammps_colloid_adiam_1")
+  endif()
+  # minimize: a frame every N iterations and the final state, the very steps dump image writes.
+  osao_lammps_stock(min min/in.min
+    "fix viz all osao 50 @OUT@/frames/min.*.png size 200 200|dump d all image 50 @OUT@/dimg.*.ppm type type"
+    100 "frames/min.000000100.png|frames/min.000000150.png|frames/min.000000200.png"
+    frames/min.000000100.png "SAME_STEPS=frames/min.*.png|dimg.*.ppm")
+  # run 0 at a step that is not a multiple of N draws the state (dump image would not).
+  osao_lammps_stock(run0 melt/in.melt
+    "fix viz all osao 25 @OUT@/frames/melt.*.png size 160 120|run 37|run 0" 0
+    "frames/melt.000000025.png|frames/melt.000000037.png" frames/melt.000000037.png)
+  # dump image's keywords: ssao (one line), element, pad, the colour range from the first frame.
+  osao_lammps_stock(melt_dump_image_words melt/in.melt
+    "fix viz all osao 25 @OUT@/frames/melt.*.png size 160 120 ssao yes 4539 0.6 element Cu pad 4"
+    25 "frames/melt.0000.png|frames/melt.0025.png" frames/melt.0025.png
+    "LOG_ONCE=fix osao .viz.: ssao yes: osao's object-space ambient occlusion")
+  osao_lammps_stock(melt_pe_auto melt/in.melt
+    "compute pe all pe/atom|fix viz all osao 25 @OUT@/frames/pe.*.png size 320 240 color_by c_pe coolwarm auto"
+    50 "frames/pe.000000000.png|frames/pe.000000050.png" frames/pe.000000050.png
+    "LOG_ONCE=fix osao .viz.: color_by c_pe auto: range -?[0-9.]+ .. -?[0-9.]+ from step 25, kept")
+  osao_lammps_stock(melt_amap melt/in.melt
+    "compute pe all pe/atom|fix viz all osao 25 @OUT@/frames/pe.*.png size 320 240 color_by c_pe coolwarm 0 1 amap min max cf 0.0 2 min blue max red"
+    25 "frames/pe.000000025.png" frames/pe.000000025.png
+    "LOG_ONCE=color_by c_pe auto: range")
+  # An empty group: a warning, once (the picture has the box only).
+  osao_lammps_stock(melt_empty_group melt/in.melt
+    "region far block 100 101 100 101 100 101|group nobody region far|fix viz nobody osao 25 @OUT@/frames/melt.*.png size 160 120 box yes"
+    50 "frames/melt.000000050.png" frames/melt.000000050.png
+    "LOG_ONCE=WARNING: fix osao .viz.: group nobody has no atoms at step 0")
+
   if(EXISTS ${OSAO_LAMMPS_EXAMPLES}/melt/in.melt)
-    # melt with a bad fix line: LAMMPS must stop there with an ERROR matching `expect`.
+    # melt (or the deck after `expect`) with a bad fix line: LAMMPS must stop there with an
+    # ERROR matching `expect`, said once.
     function(osao_lammps_error name fix expect)
+      set(deck melt/in.melt)
+      if(ARGN)
+        list(GET ARGN 0 deck)
+      endif()
       add_test(NAME lammps_${name}
         COMMAND ${CMAKE_COMMAND} -DLMP=$<TARGET_FILE:osao-lammps>
-          -DDECK=${OSAO_LAMMPS_EXAMPLES}/melt/in.melt -DOUT=${_out}/${name} "-DFIX=${fix}"
+          -DDECK=${OSAO_LAMMPS_EXAMPLES}/${deck} -DOUT=${_out}/${name} "-DFIX=${fix}"
           "-DEXPECT=${expect}" -P ${_t}/run_error.cmake)
       set_tests_properties(lammps_${name} PROPERTIES LABELS lammps TIMEOUT 120)
     endfunction()
@@ -157,34 +212,49 @@ if(OSAO_BUILD_TESTS)
       string(REPLACE "]" "\\]" quantity_re "${quantity_re}")
       osao_lammps_error(color_by_error_${id}
         "compute pe all pe/atom|fix viz all osao 25 @OUT@/f.*.png color_by ${quantity} grey 0 1"
-        "fix osao: color_by ${quantity_re}: ${expect}")
+        "fix osao .viz.: color_by ${quantity_re}: ${expect}")
     endforeach()
     osao_lammps_error(deck_error
       "fix viz all osao 25 @OUT@/frames/melt.*.png size 320 240 zom 2"
-      "fix osao: unknown keyword 'zom' at the fix line. did you mean 'zoom'")
+      "fix osao .viz.: unknown keyword 'zom' at the fix line. did you mean 'zoom'")
     osao_lammps_error(output_not_writable
       "fix viz all osao 25 @OUT@/not_a_directory/frames/melt.*.png"
-      "fix osao: cannot create the output directory")
+      "fix osao .viz.: cannot create the output directory")
     # `deck FILE`: only a regular file of at most 1 MB is read, with the system's reason when
     # it cannot be (a FIFO must not hang the open, /dev/zero must not exhaust memory).
     osao_lammps_error(deck_missing "fix viz all osao 25 @OUT@/f.*.png deck @OUT@/nope.deck"
-      "fix osao: cannot read the deck '[^']*/nope.deck': No such file or directory")
+      "fix osao .viz.: cannot read the deck '[^']*/nope.deck': No such file or directory")
     osao_lammps_error(deck_directory "fix viz all osao 25 @OUT@/f.*.png deck @OUT@"
-      "fix osao: the deck '[^']*' is a directory, not a regular file")
+      "fix osao .viz.: the deck '[^']*' is a directory, not a regular file")
     osao_lammps_error(deck_fifo "fix viz all osao 25 @OUT@/f.*.png deck @OUT@/fifo.deck"
-      "fix osao: the deck '[^']*/fifo.deck' is a FIFO .named pipe., not a regular file")
+      "fix osao .viz.: the deck '[^']*/fifo.deck' is a FIFO .named pipe., not a regular file")
     osao_lammps_error(deck_huge "fix viz all osao 25 @OUT@/f.*.png deck @OUT@/huge.deck"
-      "fix osao: the deck '[^']*/huge.deck' is 1073741824 bytes. at most 1048576 are accepted")
+      "fix osao .viz.: the deck '[^']*/huge.deck' is 1073741824 bytes. at most 1048576 are accepted")
     osao_lammps_error(deck_dev_zero "fix viz all osao 25 @OUT@/f.*.png deck /dev/zero"
-      "fix osao: the deck '/dev/zero' is a character device, not a regular file")
+      "fix osao .viz.: the deck '/dev/zero' is a character device, not a regular file")
     # A value that would start a line of its own (LAMMPS's triple quotes span lines), and a
     # column past INT_MAX (once an uncaught std::out_of_range that ended LAMMPS).
     osao_lammps_error(value_with_line_break
       "fix viz all osao 25 @OUT@/f.*.png zoom \"\"\"2|output /tmp/x.*.png\"\"\""
-      "fix osao: the fix-line value '2.output /tmp/x.*.png' holds a control character .byte 10.")
+      "fix osao .viz.: the fix-line value '2.output /tmp/x.*.png' holds a control character .byte 10.")
     osao_lammps_error(color_by_huge_column
       "compute pe all pe/atom|fix viz all osao 25 @OUT@/f.*.png color_by c_pe[99999999999] grey 0 1"
-      "fix osao: color_by c_pe.99999999999.: no column .99999999999. .too large.")
+      "fix osao .viz.: color_by c_pe.99999999999.: no column .99999999999. .too large.")
+    # Clashes and dump image keywords osao cannot honour, refused at the fix line.
+    osao_lammps_error(clash_every "fix viz all osao 25 @OUT@/f.*.png every 10"
+      "fix osao .viz.: .every 10. .on the fix line or in its deck file. clashes with N = 25")
+    osao_lammps_error(clash_type "fix viz all osao 25 @OUT@/f.*.png adiam 9 2"
+      "fix osao .viz.: keyword 'adiam' at the fix line names atom type 9, but this run has 1 atom type")
+    osao_lammps_error(clash_view_2d "fix viz all osao 50 @OUT@/f.*.png view 60 30"
+      "fix osao .viz.: .view 60 30. on a 2-D run" crack/in.crack)
+    osao_lammps_error(hex_colour_cut "fix viz all osao 25 @OUT@/f.*.png color 1 #ff0000"
+      "fix osao .viz.: keyword 'color' needs a colour after it .an unquoted #rrggbb starts a comment")
+    osao_lammps_error(refuse_bond "fix viz all osao 25 @OUT@/f.*.png bond atom 0.5"
+      "fix osao .viz.: keyword 'bond': osao draws atoms only, no bonds")
+    osao_lammps_error(refuse_center_d "fix viz all osao 25 @OUT@/f.*.png center d 1 2 3"
+      "fix osao .viz.: keyword 'center': .center d. .absolute coordinates in dump image. is not supported. write center s")
+    osao_lammps_error(amap_alone "fix viz all osao 25 @OUT@/f.*.png amap min max cf 0.0 2 min blue max red"
+      "fix osao .viz.: 'amap' sets the range of color_by: add color_by Q MAP MIN MAX")
   endif()
 endif()
 
@@ -218,6 +288,6 @@ if(OSAO_BUILD_TESTS AND OSAO_LAMMPS_MPIEXEC)
       -var steps 100 -var every 50 -var out ${CMAKE_CURRENT_BINARY_DIR}/test-output/argon
       -log none)
   set_tests_properties(lammps_argon_slab PROPERTIES LABELS lammps TIMEOUT 300
-    PASS_REGULAR_EXPRESSION "fix osao: step 100: [0-9]+ particles, ms volume [0-9.]+"
+    PASS_REGULAR_EXPRESSION "fix osao .viz.: step 100: [0-9]+ particles, ms volume [0-9.]+"
     FAIL_REGULAR_EXPRESSION "ERROR|WARNING: fix osao")
 endif()

@@ -420,8 +420,9 @@ const double *FixOSAO::radius_values(size_t &stride)
   return radius_copy.data();
 }
 
-// color_by ... auto: the range of the group's values in the first frame, kept for the run and
-// said in the log; osao maps 0..1, so the values are handed over scaled to it.
+// color_by ... auto: the range of the group's values in the first frame that has two distinct
+// values (a perfect lattice at step 0 has one), kept for the run and said in the log; until then
+// atoms take the middle of the map. osao maps 0..1, so the values are handed over scaled to it.
 const double *FixOSAO::scaled_scalars(const double *values, size_t &stride)
 {
   if (!scalar_auto) return values;
@@ -434,11 +435,11 @@ const double *FixOSAO::scaled_scalars(const double *values, size_t &stride)
         lo = std::min(lo, value(i)), hi = std::max(hi, value(i));
     double local[2] = {lo, -hi}, global[2];
     MPI_Allreduce(local, global, 2, MPI_DOUBLE, MPI_MIN, world);
-    scalar_lo = global[0], scalar_hi = -global[1];
-    if (!(scalar_hi > scalar_lo)) scalar_hi = scalar_lo + 1;    // one value, or none: any range
-    if (!std::isfinite(scalar_lo)) scalar_lo = 0, scalar_hi = 1;
-    scalar_range_set = true;
-    if (comm->me == 0)
+    lo = global[0], hi = -global[1];
+    const double scale = std::max({1.0, std::fabs(lo), std::fabs(hi)});
+    scalar_range_set = std::isfinite(lo) && std::isfinite(hi) && hi - lo > 1e-9 * scale;
+    scalar_lo = scalar_range_set ? lo : 0, scalar_hi = scalar_range_set ? hi : 0;
+    if (scalar_range_set && comm->me == 0)
       utils::logmesg(lmp, prefix() + "color_by " + scalar_name + " auto: range " +
                               std::to_string(scalar_lo) + " .. " + std::to_string(scalar_hi) +
                               " from step " + std::to_string(update->ntimestep) +
@@ -447,7 +448,8 @@ const double *FixOSAO::scaled_scalars(const double *values, size_t &stride)
   if (!values) return nullptr;
   scalar_scaled.resize(size_t(nlocal));
   for (int i = 0; i < nlocal; ++i)
-    scalar_scaled[i] = (value(i) - scalar_lo) / (scalar_hi - scalar_lo);
+    scalar_scaled[i] =
+        scalar_range_set ? (value(i) - scalar_lo) / (scalar_hi - scalar_lo) : 0.5;
   stride = sizeof(double);
   return scalar_scaled.data();
 }
