@@ -91,7 +91,8 @@ void ImageStream::open_images(const std::string& pattern) {
   // Every frame would fail to be written when its temporary name is too long: refused now.
   std::string longest;
   for (const NamedView& v : frame_views(settings_)) {
-    const std::string name = fs::path(output_name(pattern, LLONG_MIN, v.name, settings_.pad)).filename();
+    const std::string name =
+        fs::path(output_name(pattern, LLONG_MIN, v.name, settings_.pad)).filename();
     if (name.size() > longest.size()) longest = name;
   }
   const std::string temp = OutputDir::temporary_name(longest);

@@ -167,7 +167,8 @@ std::pair<int, int> table_types(Cursor& c, Settings& s) {
   auto range = c.type_range(kMaxTypes, &named);
   if (named && range.second > s.highest_type)
     s.highest_type = range.second,
-    s.highest_type_at = "keyword '" + c.keyword() + "' at " + (c.where().empty() ? "?" : c.where());
+    s.highest_type_at =
+        "keyword '" + c.keyword() + "'" + (c.where().empty() ? "" : " at " + c.where());
   return range;
 }
 
@@ -210,8 +211,9 @@ const std::map<std::string, Handler>& handlers() {
        [](Cursor& c, Settings& s) {
          std::string flag = c.word("s or d, then three box fractions");
          if (flag == "d")
-           c.fail("keyword 'center': `center d` (absolute coordinates in dump image) is not "
-                  "supported; write center s FX FY FZ with fractions of the box");
+           c.fail(
+               "keyword 'center': `center d` (absolute coordinates in dump image) is not "
+               "supported; write center s FX FY FZ with fractions of the box");
          if (flag != "s")
            c.fail("keyword 'center' takes s, then cx cy cz (fractions of the box), got '" + flag +
                   "'");
@@ -353,7 +355,9 @@ const std::map<std::string, Handler>& handlers() {
          s.every = c.integer("the interval in steps", 1, 1000000000000LL);
        }},
       {"schedule",
-       [](Cursor& c, Settings& s) { s.caller_schedule = c.choice({"every", "caller"}) == "caller"; }},
+       [](Cursor& c, Settings& s) {
+         s.caller_schedule = c.choice({"every", "caller"}) == "caller";
+       }},
       {"format",
        [](Cursor& c, Settings& s) {
          s.format = c.choice({"png", "jpg", "tif", "exr"});
@@ -388,8 +392,7 @@ const std::map<std::string, Handler>& handlers() {
       {"ao_channel", [](Cursor& c, Settings& s) { s.ambient_channel = c.yes_no(); }},
       {"ao",
        [](Cursor& c, Settings& s) {
-         std::string m =
-             c.choice({"vertex_cones", "fragment_cones", "fragment", "vertex", "off"});
+         std::string m = c.choice({"vertex_cones", "fragment_cones", "fragment", "vertex", "off"});
          s.style.ao = m == "vertex_cones"     ? AoMode::vertex_cones
                       : m == "fragment_cones" ? AoMode::fragment_cones
                       : m == "fragment"       ? AoMode::fragment
@@ -403,8 +406,8 @@ const std::map<std::string, Handler>& handlers() {
        }},
       {"cone_start",
        [](Cursor& c, Settings& s) {
-         s.style.cone_start = float(c.number("the first cone sample's distance in voxel edges",
-                                             0, 10));
+         s.style.cone_start =
+             float(c.number("the first cone sample's distance in voxel edges", 0, 10));
        }},
       {"cone_spread",
        [](Cursor& c, Settings& s) {
@@ -423,8 +426,8 @@ const std::map<std::string, Handler>& handlers() {
        }},
       {"cone_tilt",
        [](Cursor& c, Settings& s) {
-         s.style.cone_tilt = float(c.number("the tilted cones' angle from the normal in degrees",
-                                            0, 89));
+         s.style.cone_tilt =
+             float(c.number("the tilted cones' angle from the normal in degrees", 0, 89));
        }},
       {"cone_weight",
        [](Cursor& c, Settings& s) {
@@ -454,8 +457,8 @@ const std::map<std::string, Handler>& handlers() {
            s.voxel_diameters = 0;
            return;
          }
-         s.voxel_diameters = c.number("auto, or the voxel edge in mean particle diameters", 0.25,
-                                      16);
+         s.voxel_diameters =
+             c.number("auto, or the voxel edge in mean particle diameters", 0.25, 16);
        }},
       {"volume_gen",
        [](Cursor& c, Settings& s) {
@@ -497,8 +500,8 @@ void skip_values(Cursor& c) {
 const std::map<std::string, Handler>& dump_image_handlers() {
   auto refuse = [](const char* instead) {
     return [instead](Cursor& c, Settings&) {
-      c.fail("keyword '" + c.keyword() + "' (dump image) is not supported by osao: " + instead,
-             "", true);
+      c.fail("keyword '" + c.keyword() + "' (dump image) is not supported by osao: " + instead, "",
+             true);
     };
   };
   // yes/no keywords whose `no` is what osao does anyway.
@@ -535,9 +538,11 @@ const std::map<std::string, Handler>& dump_image_handlers() {
            set_types(s.appearance.type_color, {type, type}, e->color, Rgb{-1, -1, -1});
            set_types(s.appearance.type_radius, {type, type}, float(0.5 * e->diameter), 0.f);
          }
-         if (type == 0) c.fail("keyword 'element' needs an element symbol per atom type: element C H O");
+         if (type == 0)
+           c.fail("keyword 'element' needs an element symbol per atom type: element C H O");
          if (type > s.highest_type)
-           s.highest_type = type, s.highest_type_at = "keyword 'element' at " + c.where();
+           s.highest_type = type,
+           s.highest_type_at = "keyword 'element'" + (c.where().empty() ? "" : " at " + c.where());
        }},
       {"pad",
        [](Cursor& c, Settings& s) {
@@ -545,12 +550,17 @@ const std::map<std::string, Handler>& dump_image_handlers() {
        }},
       {"atom",
        [](Cursor& c, Settings&) {
-         if (!c.yes_no()) c.fail("keyword 'atom no': osao draws atoms; without them there is no picture", "", true);
+         if (!c.yes_no())
+           c.fail("keyword 'atom no': osao draws atoms; without them there is no picture", "",
+                  true);
        }},
       {"bond",
        [](Cursor& c, Settings&) {
          if (c.word("none, atom or type") != "none")
-           c.fail("keyword 'bond': osao draws atoms only, no bonds; remove it (dump image draws bonds)", "", true);
+           c.fail(
+               "keyword 'bond': osao draws atoms only, no bonds; remove it (dump image draws "
+               "bonds)",
+               "", true);
          skip_values(c);
        }},
       {"subbox", only_no("osao does not draw the processors' sub-domains; remove it")},
@@ -567,7 +577,8 @@ const std::map<std::string, Handler>& dump_image_handlers() {
       {"bitrate", refuse("write movie FILE fps N (ffmpeg picks the bit rate)")},
       {"gmap", refuse("osao draws atoms, not grids")},
       {"region", refuse("draw a group: `group NAME region REGION`, then fix ID NAME osao ...")},
-      {"thresh", refuse("draw a dynamic group: `group NAME dynamic all var V`, then fix ID NAME osao ...")},
+      {"thresh",
+       refuse("draw a dynamic group: `group NAME dynamic all var V`, then fix ID NAME osao ...")},
       {"first", refuse("the fix renders at each run's set-up (see docs/lammps.md)")},
       {"every/time", refuse("N on the fix line is the interval in steps")},
       {"sort", refuse("the order of atoms does not change the picture; remove it")},

@@ -53,12 +53,12 @@ struct Settings {
   double voxel_diameters = 0;  // `voxel D`: automatic edge in diameters; 0: by mode (auto_voxel)
   VolumeGenerator volume_gen = VolumeGenerator::cpu;  // `volume_gen cpu|gpu`
   Splat splat = Splat::trilinear;                     // `splat voxel|trilinear`
-  bool ao_periodic = false;  // `ao_periodic yes`: the volume wraps on the box's periodic axes
-  long long every = 100;     // `every N`: render steps that are multiples of N
+  bool ao_periodic = false;      // `ao_periodic yes`: the volume wraps on the box's periodic axes
+  long long every = 100;         // `every N`: render steps that are multiples of N
   bool caller_schedule = false;  // `schedule caller`: every step osao_execute is given renders
-  std::string color_by;      // `color_by NAME MAP MIN MAX`: the value's name; "" when off
-  std::string format;        // `format png|jpg|tif|exr`: replaces the output's extension
-  int compression = 1;       // `compression N`: PNG deflate level, 0 (stored) to 12 (smallest)
+  std::string color_by;          // `color_by NAME MAP MIN MAX`: the value's name; "" when off
+  std::string format;            // `format png|jpg|tif|exr`: replaces the output's extension
+  int compression = 1;           // `compression N`: PNG deflate level, 0 (stored) to 12 (smallest)
   ErrorPolicy on_error = ErrorPolicy::warn;
   int max_failures = 5;        // `max_failures N`: consecutive failed frames switch off
   std::string log = "screen";  // `log screen|none|FILE`: where progress lines go
@@ -105,7 +105,8 @@ std::string nearest_word(const std::string& word, const std::vector<std::string>
 
 // The output file name for `step`: `*` replaced by the step, zero-padded to `pad` digits (as LAMMPS
 // `dump image` pads with `dump_modify pad`; 0: not padded). A pattern without `*` is refused at
-// parse time. A named view goes before the step: frames/melt.*.png -> frames/melt.front.000000100.png.
+// parse time. A named view goes before the step: frames/melt.*.png ->
+// frames/melt.front.000000100.png.
 std::string output_name(const std::string& pattern, long long step, const std::string& view = "",
                         int pad = 9);
 

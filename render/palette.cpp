@@ -106,8 +106,7 @@ const Element kElements[] = {
 std::optional<ElementStyle> element_style(const std::string& symbol) {
   for (const auto& e : kElements)
     if (symbol == e.symbol)
-      return ElementStyle{to_rgb((e.rgb >> 16) & 255, (e.rgb >> 8) & 255, e.rgb & 255),
-                          e.diameter};
+      return ElementStyle{to_rgb((e.rgb >> 16) & 255, (e.rgb >> 8) & 255, e.rgb & 255), e.diameter};
   return std::nullopt;
 }
 

@@ -5,6 +5,7 @@
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <algorithm>
 
 #include <atomic>
 #include <chrono>
@@ -77,10 +78,11 @@ TEST(Deck, ErrorsSayWhereAndWhat) {
             "keyword 'size' needs the height in pixels after it at run.deck:1:6");
   EXPECT_EQ(deck_error("size 100000 100000\n"),
             "keyword 'size': the width in pixels 100000 is outside 1..16384 at run.deck:1:6");
-  EXPECT_EQ(deck_error("ao fragmnt\n"),
-            "keyword 'ao' takes vertex_cones, fragment_cones, fragment, vertex or off, got 'fragmnt' at "
-            "run.deck:1:4; did you "
-            "mean 'fragment'?");
+  EXPECT_EQ(
+      deck_error("ao fragmnt\n"),
+      "keyword 'ao' takes vertex_cones, fragment_cones, fragment, vertex or off, got 'fragmnt' at "
+      "run.deck:1:4; did you "
+      "mean 'fragment'?");
   EXPECT_EQ(deck_error("color_by scalar virdis 0 1\n"),
             "keyword 'color_by' takes viridis, plasma, coolwarm or grey, got 'virdis' at "
             "run.deck:1:17; did you mean 'viridis'?");
@@ -162,8 +164,26 @@ TEST(Deck, EveryKeywordParses) {
       {"log", "none"},
       {"color_by", "scalar plasma -1 1"},
       {"views", "front 90 0 orbit 4"},
-      {"movie", "run.mp4 fps 24"}};
+      {"movie", "run.mp4 fps 24"},
+      {"schedule", "caller"},
+      {"backcolor", "white"},
+      {"ssao", "yes 4539 0.6"},
+      {"element", "Cu Ni"},
+      {"pad", "4"},
+      {"atom", "yes"},
+      {"bond", "none"},
+      {"subbox", "no"}};
+  // dump image keywords osao refuses, each with what to write instead.
+  const std::vector<std::string> refused = {
+      "amap",    "bcolor", "bdiam",  "line",   "tri",   "body",       "fix",  "persp", "framerate",
+      "bitrate", "gmap",   "region", "thresh", "first", "every/time", "sort", "unwrap"};
   for (const auto& k : setting_keywords()) {
+    if (std::find(refused.begin(), refused.end(), k) != refused.end()) {
+      EXPECT_NE(deck_error(k + " 1\n").find("(dump image) is not supported by osao: "),
+                std::string::npos)
+          << k;
+      continue;
+    }
     auto it = samples.find(k);
     ASSERT_NE(it, samples.end()) << "no sample values for keyword '" << k << "': add one";
     EXPECT_NO_THROW(parse_deck(k + " " + it->second + "\n")) << k;

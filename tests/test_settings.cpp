@@ -218,3 +218,60 @@ TEST(Settings, FileNamesHoldNoControlCharactersAndTheMovieIsNoOption) {
 
 }  // namespace
 }  // namespace osao
+
+namespace osao {
+namespace {
+
+// Issue 14: what `dump image` users type.
+TEST(Settings, DumpImageKeywordsReadAsOsaos) {
+  Settings e = parse({"element", "Cu", "O", "size", "64", "64"});
+  ASSERT_GE(e.appearance.type_color.size(), 3u);
+  EXPECT_NEAR(e.appearance.type_color[1][0], 200 / 255.0, 1e-6);  // copper
+  EXPECT_NEAR(e.appearance.type_radius[2], 0.33f, 1e-6);          // O: diameter 0.66
+  EXPECT_EQ(e.width, 64);
+  EXPECT_EQ(e.told.at("highest_type"), "2 keyword 'element'");
+  EXPECT_EQ(error_of({"element", "Cx"}),
+            "keyword 'element': unknown element 'Cx' (symbols like C, Fe, Cu); did you mean 'C'?");
+  // adiam D alone sizes every type, as dump image's adiam.
+  Settings a = parse({"adiam", "3", "size", "8", "8"});
+  EXPECT_FLOAT_EQ(a.appearance.type_radius[1], 1.5f);
+  EXPECT_FLOAT_EQ(a.appearance.type_radius[1000], 1.5f);
+  EXPECT_EQ(a.highest_type, 0);  // no type named by number
+  EXPECT_FLOAT_EQ(parse({"adiam", "2", "3"}).appearance.type_radius[2], 1.5f);
+  Settings off = parse({"ssao", "no"});
+  EXPECT_EQ(off.style.ao, AoMode::off);
+  ASSERT_EQ(off.notes.size(), 1u);
+  EXPECT_EQ(parse({"ssao", "yes", "4539", "0.6"}).style.ao, AoMode::vertex_cones);
+  EXPECT_EQ(output_name("f/m.*.png", 25, "", parse({"pad", "4"}).pad), "f/m.0025.png");
+  EXPECT_EQ(output_name("f/m.*.png", 25, "", 0), "f/m.25.png");
+  EXPECT_EQ(parse({"backcolor", "white"}).style.background, (Rgb{1, 1, 1}));
+}
+
+TEST(Settings, DumpImageKeywordsWithoutAMeaningSayWhatToWrite) {
+  EXPECT_EQ(error_of({"center", "d", "1", "2", "3"}),
+            "keyword 'center': `center d` (absolute coordinates in dump image) is not supported; "
+            "write center s FX FY FZ with fractions of the box");
+  EXPECT_EQ(error_of({"framerate", "24"}),
+            "keyword 'framerate' (dump image) is not supported by osao: write movie FILE fps N");
+  EXPECT_EQ(error_of({"bond", "atom", "0.5"}),
+            "keyword 'bond': osao draws atoms only, no bonds; remove it (dump image draws bonds)");
+  EXPECT_NO_THROW(parse({"bond", "none", "subbox", "no", "atom", "yes"}));
+  EXPECT_EQ(error_of({"view", "v_theta", "30"}),
+            "keyword 'view': theta (degrees) must be a number, got 'v_theta' (osao takes numbers; "
+            "a LAMMPS variable is not evaluated)");
+  EXPECT_NE(error_of({"color", "orange2", "1", "0.5", "0"}).find("defines a colour name"),
+            std::string::npos);
+}
+
+TEST(Settings, ToldTheHostWhatItChecks) {
+  Settings s = parse({"every", "25", "view", "0", "0", "adiam", "2", "3", "color", "4*", "red"});
+  EXPECT_EQ(s.told.at("every"), "25");
+  EXPECT_EQ(s.told.at("view"), "0 0");
+  EXPECT_EQ(s.told.at("radius"), "2:1.500000");
+  EXPECT_EQ(s.told.at("highest_type"), "2 keyword 'adiam'");  // 4* names no upper type
+  EXPECT_EQ(parse({"size", "8", "8"}).told.at("radius"), "");
+  EXPECT_TRUE(parse({"schedule", "caller"}).caller_schedule);
+}
+
+}  // namespace
+}  // namespace osao

@@ -40,7 +40,8 @@ size_t read_amap(const std::vector<std::string> &args, size_t i, std::string &lo
                        shown(hi) + "'" + usage);
   if ((lo == "min") != (hi == "max"))
     throw FixLineError("'amap': give both bounds as numbers, or min max for the range of the "
-                       "first frame" + usage);
+                       "first frame" +
+                       usage);
   if (style.size() != 2 || std::string("cds").find(style[0]) == std::string::npos)
     throw FixLineError("'amap': STYLE must be c, d or s then a or f, got '" + shown(style) + "'" +
                        usage);

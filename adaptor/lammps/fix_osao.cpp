@@ -29,10 +29,10 @@
 #include <algorithm>
 #include <climits>
 #include <cmath>
-#include <cstring>
-#include <sstream>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <sstream>
 
 using namespace LAMMPS_NS;
 using namespace FixConst;
@@ -57,8 +57,7 @@ void log_callback(const char *line, void *user)
 FixOSAO::FixOSAO(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
 {
   const std::string usage = "; usage: fix ID group osao N PATTERN keyword value ...";
-  if (narg < 5)
-    error->all(FLERR, prefix() + "too few arguments" + usage);
+  if (narg < 5) error->all(FLERR, prefix() + "too few arguments" + usage);
   nevery = utils::inumeric(FLERR, arg[3], false, lmp);
   if (nevery <= 0)
     error->all(FLERR, prefix() + "N must be a positive integer, not " + arg[3] + usage);
@@ -71,8 +70,8 @@ FixOSAO::FixOSAO(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
   osao_fix::FixLine line;
   try {
     line = osao_fix::split_fix_line(std::vector<std::string>(arg + 5, arg + narg));
-    text = osao_fix::fix_deck(nevery, pattern, domain->dimension == 2, line.deck_file, line.rest)
-               .text;
+    text =
+        osao_fix::fix_deck(nevery, pattern, domain->dimension == 2, line.deck_file, line.rest).text;
   } catch (const std::exception &e) {
     why = e.what();
   }
@@ -126,7 +125,8 @@ void FixOSAO::check_settings()
          std::to_string(nevery) + ", the fix's interval; remove it");
   const std::string view = osao_setting(context, "view");
   if (domain->dimension == 2 && view != "0 0")
-    fail("`view " + view + "` on a 2-D run: the fix draws a 2-D run from above (view 0 0 up 0 1 "
+    fail("`view " + view +
+         "` on a 2-D run: the fix draws a 2-D run from above (view 0 0 up 0 1 "
          "0, as dump image); remove it");
   const std::string highest = osao_setting(context, "highest_type");
   if (!highest.empty() && std::atol(highest.c_str()) > atom->ntypes)
@@ -448,8 +448,7 @@ const double *FixOSAO::scaled_scalars(const double *values, size_t &stride)
   if (!values) return nullptr;
   scalar_scaled.resize(size_t(nlocal));
   for (int i = 0; i < nlocal; ++i)
-    scalar_scaled[i] =
-        scalar_range_set ? (value(i) - scalar_lo) / (scalar_hi - scalar_lo) : 0.5;
+    scalar_scaled[i] = scalar_range_set ? (value(i) - scalar_lo) / (scalar_hi - scalar_lo) : 0.5;
   stride = sizeof(double);
   return scalar_scaled.data();
 }
@@ -537,8 +536,7 @@ void FixOSAO::post_run()
   osao_frame_report report{};
   if (comm->me != 0 || !own_log || osao_last_report(context, &report) != OSAO_OK) return;
   char line[256];
-  std::snprintf(line, sizeof line,
-                "%lld frames written, %lld failed, %.2f s in osao so far\n",
+  std::snprintf(line, sizeof line, "%lld frames written, %lld failed, %.2f s in osao so far\n",
                 report.frames, report.failures, report.seconds);
   utils::logmesg(lmp, prefix() + line);
 }

@@ -83,10 +83,10 @@ private:
   std::vector<std::uint8_t> group_mask;        // per owned atom: 1 = in the group; reused
   std::string pattern;                         // the output pattern (the last `output`)
   bool own_log = true;                         // the fix prints osao's progress lines to LAMMPS
-  bigint end_rendered = -1;    // the step last drawn at a run's end: the next set-up skips it
-  Held held;                   // minimization: the last evaluation of a step to draw
-  std::vector<double> type_size;      // per type: the radius the deck gives, 0 if none
-  bool sizes_cover_types = false;     // every type has one: osao's table, no per-atom copy
+  bigint end_rendered = -1;          // the step last drawn at a run's end: the next set-up skips it
+  Held held;                         // minimization: the last evaluation of a step to draw
+  std::vector<double> type_size;     // per type: the radius the deck gives, 0 if none
+  bool sizes_cover_types = false;    // every type has one: osao's table, no per-atom copy
   std::vector<double> radius_copy;    // per-atom radii: the deck's per type, else LAMMPS's
   bool scalar_auto = false;           // color_by ... auto: the range of the first frame
   double scalar_lo = 0, scalar_hi = 1;
