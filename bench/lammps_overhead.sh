@@ -46,7 +46,7 @@ if [ "${1:-}" = "--every-step" ]; then
 import json, re, sys
 frames = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
 frames = [f for f in frames if f["step"] > 0]
-total = [float(m.group(1)) for m in re.finditer(r"^fix osao: step [1-9]\d*, ([0-9.]+) ms", open(sys.argv[2]).read(), re.M)]
+total = [float(m.group(1)) for m in re.finditer(r"^fix osao \([^)]*\): step [1-9]\d*, ([0-9.]+) ms", open(sys.argv[2]).read(), re.M)]
 if frames:
     mean = lambda k: sum(f["ms"][k] for f in frames) / len(frames)
     print("%d frames: total %.1f = volume %.1f draw %.1f composite %.1f write %.1f" % (
@@ -81,7 +81,7 @@ for ranks in ${RANKS:-1 2}; do
     # LAMMPS's timing breakdown: fixes run in Modify, dumps in Output (average over ranks).
     modify=$(echo "$out" | awk -F'|' '/^Modify/ {gsub(/ /,"",$3); print $3}' | tail -1)
     output=$(echo "$out" | awk -F'|' '/^Output/ {gsub(/ /,"",$3); print $3}' | tail -1)
-    fix=$(echo "$out" | grep -o 'fix osao: [0-9]* frames written.*' | tail -1 || true)
+    fix=$(echo "$out" | grep -o 'fix osao ([^)]*): [0-9]* frames written.*' | tail -1 || true)
     printf "%-6s %-8s %10s %10s %10s %s\n" "$ranks" "$variant" "$loop" "$modify" "$output" "$fix"
   done
 done

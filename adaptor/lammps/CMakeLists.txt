@@ -163,7 +163,7 @@ if(OSAO_BUILD_TESTS)
   osao_lammps_stock(min min/in.min
     "fix viz all osao 50 @OUT@/frames/min.*.png size 200 200|dump d all image 50 @OUT@/dimg.*.ppm type type"
     100 "frames/min.000000100.png|frames/min.000000150.png|frames/min.000000200.png"
-    frames/min.000000100.png "SAME_STEPS=frames/min.*.png|dimg.*.ppm")
+    frames/min.000000150.png "SAME_STEPS=frames/min.*.png|dimg.*.ppm")
   # run 0 at a step that is not a multiple of N draws the state (dump image would not).
   osao_lammps_stock(run0 melt/in.melt
     "fix viz all osao 25 @OUT@/frames/melt.*.png size 160 120|run 37|run 0" 0
