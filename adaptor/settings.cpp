@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <functional>
 #include <map>
+#include <sstream>
 
 #include <glm/glm.hpp>
 
@@ -210,13 +211,8 @@ const std::map<std::string, Handler>& handlers() {
       {"center",
        [](Cursor& c, Settings& s) {
          std::string flag = c.word("s or d, then three box fractions");
-         if (flag == "d")
-           c.fail(
-               "keyword 'center': `center d` (absolute coordinates in dump image) is not "
-               "supported; write center s FX FY FZ with fractions of the box");
-         if (flag != "s")
-           c.fail("keyword 'center' takes s, then cx cy cz (fractions of the box), got '" + flag +
-                  "'");
+         if (flag != "s" && flag != "d")
+           c.fail("keyword 'center' takes s or d, then cx cy cz, got '" + flag + "'");
          for (auto& v : s.view.center) v = c.number("a box fraction", -10, 10);
        }},
       {"projection",
@@ -266,6 +262,23 @@ const std::map<std::string, Handler>& handlers() {
       {"color",
        [](Cursor& c, Settings& s) {
          auto range = table_types(c, s);
+         // dump_modify acolor's C1/C2/...: the types of the range cycle through the colours.
+         if (c.has_value() && c.peek().find('/') != std::string::npos) {
+           std::vector<Rgb> cycle;
+           std::string list = c.word("colours"), part;
+           for (std::istringstream parts(list); std::getline(parts, part, '/');) {
+             auto rgb = parse_color(part);
+             if (!rgb)
+               c.fail("keyword '" + c.keyword() + "': unknown colour '" + part + "' in '" + list +
+                          "' (names like red, or #rrggbb, separated by /)",
+                      nearest_word(part, color_names()));
+             cycle.push_back(*rgb);
+           }
+           for (int t = range.first; t <= range.second; ++t)
+             set_types(s.appearance.type_color, {t, t},
+                       cycle[size_t(t - range.first) % cycle.size()], Rgb{-1, -1, -1});
+           return;
+         }
          set_types(s.appearance.type_color, range, c.color(), Rgb{-1, -1, -1});
        }},
       {"radius",

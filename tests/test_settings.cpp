@@ -245,12 +245,16 @@ TEST(Settings, DumpImageKeywordsReadAsOsaos) {
   EXPECT_EQ(output_name("f/m.*.png", 25, "", parse({"pad", "4"}).pad), "f/m.0025.png");
   EXPECT_EQ(output_name("f/m.*.png", 25, "", 0), "f/m.25.png");
   EXPECT_EQ(parse({"backcolor", "white"}).style.background, (Rgb{1, 1, 1}));
+  // dump_modify acolor * red/blue: the types cycle through the colours.
+  Settings cycle = parse({"acolor", "1*3", "red/blue"});
+  EXPECT_EQ(cycle.appearance.type_color[1], (Rgb{1, 0, 0}));
+  EXPECT_EQ(cycle.appearance.type_color[2], (Rgb{0, 0, 1}));
+  EXPECT_EQ(cycle.appearance.type_color[3], (Rgb{1, 0, 0}));
+  EXPECT_NE(error_of({"acolor", "*", "red/blu"}).find("unknown colour 'blu' in 'red/blu'"),
+            std::string::npos);
 }
 
 TEST(Settings, DumpImageKeywordsWithoutAMeaningSayWhatToWrite) {
-  EXPECT_EQ(error_of({"center", "d", "1", "2", "3"}),
-            "keyword 'center': `center d` (absolute coordinates in dump image) is not supported; "
-            "write center s FX FY FZ with fractions of the box");
   EXPECT_EQ(error_of({"framerate", "24"}),
             "keyword 'framerate' (dump image) is not supported by osao: write movie FILE fps N");
   EXPECT_EQ(error_of({"bond", "atom", "0.5"}),

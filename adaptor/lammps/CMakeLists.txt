@@ -251,8 +251,6 @@ if(OSAO_BUILD_TESTS)
       "fix osao .viz.: keyword 'color' needs a colour after it .an unquoted #rrggbb starts a comment")
     osao_lammps_error(refuse_bond "fix viz all osao 25 @OUT@/f.*.png bond atom 0.5"
       "fix osao .viz.: keyword 'bond': osao draws atoms only, no bonds")
-    osao_lammps_error(refuse_center_d "fix viz all osao 25 @OUT@/f.*.png center d 1 2 3"
-      "fix osao .viz.: keyword 'center': .center d. .absolute coordinates in dump image. is not supported. write center s")
     osao_lammps_error(amap_alone "fix viz all osao 25 @OUT@/f.*.png amap min max cf 0.0 2 min blue max red"
       "fix osao .viz.: 'amap' sets the range of color_by: add color_by Q MAP MIN MAX")
   endif()
