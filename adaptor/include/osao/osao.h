@@ -115,9 +115,10 @@ OSAO_API osao_status osao_set_log_callback(osao_context* context, osao_log_callb
 
 /* The value a setting has after the whole deck, as text: "output" (the file pattern with
  * `format` applied, "none" for `output none`), "log", "color_by" (the quantity; "" if off),
- * "every", "view" ("THETA PHI"), "notes" (how `dump image` keywords were read, a line each), "radius" ("TYPE:R ..." for the types the deck sizes; "" if
- * none), "highest_type" (the highest atom type the deck names by number, then where: "9 keyword
- * 'adiam' at run.deck:3:1"; "" if none). NULL for other keywords. Valid until osao_finalize. */
+ * "every", "view" ("THETA PHI"), "notes" (how `dump image` keywords were read, a line each),
+ * "radius" ("TYPE:R ..." for the types the deck sizes; "" if none), "highest_type" (the highest
+ * atom type the deck names by number, then where: "9 keyword 'adiam' at run.deck:3:1"; "" if
+ * none). NULL for other keywords. Valid until osao_finalize. */
 OSAO_API const char* osao_setting(const osao_context* context, const char* keyword);
 
 /* What the last rendered step did (left as it was by OSAO_SKIPPED steps). */
