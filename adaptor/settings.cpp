@@ -395,6 +395,9 @@ const std::map<std::string, Handler>& handlers() {
          // it as a LAMMPS per-atom quantity (vx, c_ID, v_name...).
          s.color_by = c.word("the name of the per-particle value, e.g. scalar");
          std::string map = c.choice(colormap_names());
+         if (c.has_value() && (c.peek() == "auto" || c.peek() == "min"))
+           c.fail("keyword 'color_by': a range from the first frame (" + c.peek() +
+                  ") works on the fix osao line only; here give MIN MAX");
          double lo = c.number("the scalar at the low end of the map", -1e300, 1e300);
          double hi = c.number("the scalar at the high end of the map", -1e300, 1e300);
          if (!(hi > lo)) c.fail("keyword 'color_by': the range must have max > min");
