@@ -1,7 +1,7 @@
 // PNG encoding of one real frame: size against time for OpenImageIO's zlib levels and filters,
-// libspng (when built with it) and osao's libdeflate encoder. Encoding is single-threaded;
-// run it pinned to one core (taskset -c 0) for the "one core" numbers of bench/RESULTS.md.
-// Usage: png_bench FRAME.png [--repeat N]
+// libspng (when built with it), osao's libdeflate encoder and its own run-length deflate. Encoding
+// is single-threaded; run it pinned to one core (taskset -c 0) for the "one core" numbers of
+// bench/RESULTS.md. Usage: png_bench FRAME.png [--repeat N]
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
@@ -164,10 +164,12 @@ int main(int argc, char** argv) {
         measure(f, what, repeat, [&](auto& out) { encode_spng(f, 1, fl.oiio, strategy, out); });
       }
 #endif
+    measure(f, "osao run-length 1, none", repeat,
+            [&](auto& out) { encode_png_rgb(f.rgba.data(), f.w, f.h, PngOptions{}, out); });
     for (int level : {0, 1, 2, 4, 6, 9, 12})
       for (auto& fl : filters) {
         std::snprintf(what, sizeof what, "libdeflate %d, %s", level, fl.name);
-        PngOptions o{level, fl.ours};
+        PngOptions o{level, fl.ours, false};
         measure(f, what, repeat,
                 [&](auto& out) { encode_png_rgb(f.rgba.data(), f.w, f.h, o, out); });
       }

@@ -89,6 +89,52 @@ TEST(ImageIo, PngIsLosslessAtEveryLevelAndFilter) {
   }
 }
 
+// Level 1's own deflate (png_encode.cpp: matches against the left and upper pixel only) on what
+// frames hold: a black background, flat discs, rows equal to the one above, runs longer than a
+// match (86 pixels), noise, alpha that must be dropped before comparing; and a 1x1 frame, and one
+// too wide for matches against the row above (a row beyond deflate's 32 KiB window). Decoded by
+// libpng (OpenImageIO), every pixel must come back; it must beat storing by far on the frame,
+// and stay within 1.5x of libdeflate's level 1.
+TEST(ImageIo, PngRunLengthIsLossless) {
+  fs::path d = test::fresh_dir("io_png_runs");
+  auto frame = [](int w, int h) {
+    FrameImage im;
+    im.width = w, im.height = h;
+    im.rgba.assign(size_t(w) * h * 4, 0);
+    uint32_t noise = 1;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        uint8_t* p = &im.rgba[(size_t(y) * w + x) * 4];
+        p[3] = uint8_t(x * 7);  // alpha: not written
+        const int dx = x % 40 - 20, dy = y % 40 - 20;
+        if (dx * dx + dy * dy < 200) p[0] = 200, p[1] = uint8_t(x / 40 * 10), p[2] = 90;  // flat
+        if (x > w / 2 && (y / 3) % 2) {  // shaded: no runs
+          noise = noise * 1664525u + 1013904223u;
+          p[0] = uint8_t(noise >> 24), p[1] = uint8_t(x + y), p[2] = uint8_t(noise >> 16);
+        }
+      }
+    return im;
+  };
+  for (auto [w, h] : {std::pair{301, 177}, {1, 1}, {11000, 4}}) {
+    const FrameImage im = frame(w, h);
+    std::vector<unsigned char> runs, deflate;
+    encode_png_rgb(im.rgba.data(), w, h, {}, runs);
+    encode_png_rgb(im.rgba.data(), w, h, {1, PngFilter::none, false}, deflate);
+    FILE* file = std::fopen((d / "r.png").c_str(), "wb");
+    ASSERT_TRUE(file);
+    ASSERT_EQ(std::fwrite(runs.data(), 1, runs.size(), file), runs.size());
+    std::fclose(file);
+    auto px = test::pixels(d / "r.png");
+    ASSERT_EQ(px.size(), size_t(w) * h * 3) << w;
+    for (size_t p = 0; p < size_t(w) * h; ++p)
+      for (int c = 0; c < 3; ++c) ASSERT_EQ(px[3 * p + c], im.rgba[4 * p + c]) << w << " " << p;
+    if (w == 301) {
+      EXPECT_LT(runs.size(), size_t(w) * h * 3 / 3) << "hardly compressed";
+      EXPECT_LT(runs.size(), deflate.size() * 3 / 2);
+    }
+  }
+}
+
 TEST(ImageIo, ExrCarriesDepthAndAmbientChannels) {
   fs::path d = test::fresh_dir("io_exr");
   FrameImage im = gradient(16, 8);
