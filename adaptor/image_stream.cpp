@@ -131,7 +131,20 @@ std::string ImageStream::manifest_line(const FrameFacts& f, const std::string& f
        << ",\"skipped\":{\"nonfinite\":" << n.nonfinite << ",\"radius\":" << n.radius
        << ",\"outside\":" << n.outside << "},\"unknown_type\":" << n.unknown_type
        << ",\"ms\":{\"volume\":" << f.volume_ms << ",\"draw\":" << f.draw_ms
-       << ",\"composite\":" << f.composite_ms << ",\"write\":" << write_ms << "}}\n";
+       << ",\"composite\":" << f.composite_ms << ",\"write\":" << write_ms;
+  if (f.started != Clock::time_point{}) {
+    const double frame = ms_since(f.started);
+    line << ",\"wait\":" << f.wait_ms << ",\"rest\":"
+         << frame - (f.volume_ms + f.draw_ms + f.composite_ms + write_ms + f.wait_ms)
+         << ",\"frame\":" << frame;
+  }
+  if (!f.parts.empty()) {
+    line << ",\"parts\":{";
+    for (size_t k = 0; k < f.parts.size(); ++k)
+      line << (k ? "," : "") << '"' << f.parts[k].first << "\":" << f.parts[k].second;
+    line << '}';
+  }
+  line << "}}\n";
   return line.str();
 }
 

@@ -7,6 +7,10 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
+
+#include "clock.h"
 
 #include "frame.h"
 #include "image_io.h"
@@ -26,6 +30,12 @@ struct FrameFacts {
   size_t particles = 0;  // over all ranks
   PackCounts counts;     // what was left out or drawn grey, over all ranks
   double volume_ms = 0, draw_ms = 0, composite_ms = 0;
+  double wait_ms = 0;  // agreements between ranks: waiting for the slowest one
+  // The parts of volume and draw, by name (pack, reduce, mips, ...), for the manifest.
+  std::vector<std::pair<const char*, double>> parts;
+  // When this view's line began (the frame, for its first view): the manifest's "frame" is the
+  // time from there to the line, and "rest" what the stages above and the write leave of it.
+  Clock::time_point started{};
 };
 
 // What ImageStream::add did.

@@ -105,19 +105,19 @@ class Replay {
       std::fprintf(stderr, "osao-render: %s step %lld: %s\n", file.c_str(), (long long)frame.step,
                    left_out.c_str());
     const auto& t = pipeline_.times();
-    facts.volume_ms = t.pack + t.gpu.volume;
+    facts.volume_ms = t.volume();
     for (size_t k = 0; k < cameras_.size(); ++k, facts.volume_ms = 0) {
       const osao::FrameImage& image = pipeline_.draw(cameras_[k].view);
       facts.view = cameras_[k].name;
-      facts.draw_ms = t.gpu.cull + t.gpu.upload + t.gpu.draw + t.gpu.read_back;
+      facts.draw_ms = t.gpu.total();
       const osao::Written w = stream_->add(image, facts, k == movie_view_);
       if (!w.warning.empty()) std::fprintf(stderr, "osao-render: %s\n", w.warning.c_str());
       if (!settings_.write_images) continue;
       std::printf(
           "step %lld: %zu particles, ms pack %.1f volume %.1f cull %.1f draw %.1f read %.1f "
           "write %.1f -> %s\n",
-          (long long)frame.step, frame.count(), t.pack, t.gpu.volume, t.gpu.cull,
-          t.gpu.upload + t.gpu.draw, t.gpu.read_back, w.write_ms, w.file.c_str());
+          (long long)frame.step, frame.count(), t.pack + t.mips, t.gpu.volume, t.gpu.cull,
+          t.gpu.upload + t.gpu.ambient + t.gpu.draw, t.gpu.read_back, w.write_ms, w.file.c_str());
       std::fflush(stdout);
     }
   }

@@ -139,7 +139,14 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
   const bool ao = s.style.ao != AoMode::off;
   const bool cpu_volume = ao && s.volume_gen == VolumeGenerator::cpu;
   Guard guarded;
-  auto t0 = Clock::now();
+  times_ = FrameTimes();
+  // Each part of prepare on its own clock, so that they add up to the whole (bench/RESULTS.md).
+  auto clock = Clock::now();
+  auto lap = [&clock](double& into) {
+    const auto now = Clock::now();
+    into += std::chrono::duration<double, std::milli>(now - clock).count();
+    clock = now;
+  };
   // First pass: this rank's spheres and bounds (and, with AO on the CPU and a box, the volume in
   // the same pass: the domain follows from the box, known before the bounds).
   const bool splat_now = cpu_volume && box && !collectives;
@@ -155,9 +162,11 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
       bounds = pack_spheres(particles, s.appearance, spheres_, nullptr, 1, nullptr, box, &counts_);
     }
   });
+  lap(times_.pack);
   Bounds global = bounds;
   guarded.agreed(
       collectives ? collectives->reduce_bounds(guarded.ok(), global, radius, counts_, box) : true);
+  lap(times_.reduce);
 
   const double mean_radius = mean_of(radius);
   const VolumeGrid grid = volume_grid(box, global, mean_radius);
@@ -167,11 +176,13 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
       volume_.grid = grid;
       pack_spheres(particles, s.appearance, spheres_, &volume_, 1, &scratch_, box);
     });
+    lap(times_.pack);
     if (collectives) guarded.agreed(collectives->reduce_volume(guarded.ok(), volume_.density));
+    lap(times_.reduce);
   }
   guarded.agreed(true);
   if (have_volume && cpu_volume) build_mip_pyramid(volume_);
-  times_.pack = ms_since(t0);
+  lap(times_.mips);
   if (have_volume && cpu_volume)
     renderer_.set_volume(volume_);
   else if (have_volume)

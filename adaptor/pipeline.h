@@ -14,8 +14,11 @@
 namespace osao {
 
 struct FrameTimes {
-  double pack = 0;  // pack pass, with the CPU volume splat when it is on
-  StageTimes gpu;   // volume upload or build (of prepare), cull, upload, draw, read back (of draw)
+  double pack = 0;    // the pack passes over the particles, with the CPU volume splat
+  double reduce = 0;  // the collectives: bounds and volume summed over ranks (waits included)
+  double mips = 0;    // the mip pyramid of a CPU volume
+  StageTimes gpu;  // volume upload or build (of prepare), cull, upload, draw, read back (of draw)
+  double volume() const { return pack + reduce + mips + gpu.volume; }  // all of prepare
 };
 
 // What the ranks of a parallel run agree on within a frame (implemented with MPI by the

@@ -36,14 +36,18 @@ bool Ranks::agree(const char*, bool ok, osao_status& status, std::string& why) {
 
 void Ranks::settle(const char* stage, osao_status status, std::string why, const std::string& at,
                    bool rendered) {
-  if (!agree(stage, status == OSAO_OK, status, why))
-    throw Failure{status == OSAO_OK ? OSAO_ERROR_MPI : status, at + why, rendered};
+  const auto t = Clock::now();
+  const bool ok = agree(stage, status == OSAO_OK, status, why);
+  waited_ms_ += ms_since(t);
+  if (!ok) throw Failure{status == OSAO_OK ? OSAO_ERROR_MPI : status, at + why, rendered};
 }
 
 unsigned long long Ranks::sum_on_root(unsigned long long value) {
+  const auto t = Clock::now();
   if (mpi_)
     MPI_Reduce(rank_ == 0 ? MPI_IN_PLACE : &value, &value, 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, 0,
                comm_);
+  waited_ms_ += ms_since(t);
   return value;
 }
 
@@ -244,6 +248,8 @@ osao_status Run::execute(long long step, double time, const ParticleView& partic
                          const Failure& argument) {
   if (!due(step)) return OSAO_SKIPPED;
   const auto t0 = Clock::now();
+  line_started_ = t0;
+  ranks_->take_waited_ms();
   osao_status status = OSAO_OK;
   bool rendered = true;
   report_ = FrameReport();
@@ -320,7 +326,7 @@ void Run::render_frame(long long step, double time, const ParticleView& particle
   unknown_types_said_ |= facts.counts.unknown_type > 0;
   if (!left_out.empty()) say(OSAO_OK, at + left_out);
   // The volume does not depend on the camera: it is paid once, in the first view's line.
-  facts.volume_ms = pipeline_->times().pack + pipeline_->times().gpu.volume;
+  facts.volume_ms = pipeline_->times().volume();
   for (size_t k = 0; k < views_.size(); ++k, facts.volume_ms = 0) draw_view(k, facts, at);
 }
 
@@ -346,14 +352,28 @@ void Run::draw_view(size_t k, const FrameFacts& base, const std::string& at) {
     status = OSAO_ERROR_GL, why = e.what();
   }
   ranks_->settle("draw", status, why, at);
-  const StageTimes& t = pipeline_->times().gpu;
+  const FrameTimes& times = pipeline_->times();
+  const StageTimes& t = times.gpu;
   FrameFacts facts = base;
   facts.view = camera.name;
-  facts.draw_ms = t.cull + t.upload + t.draw + t.read_back;
+  facts.draw_ms = t.total();
   if (MpiCollectives* mpi = ranks_->mpi()) {
     mpi->composite(*image, settings_.ambient_channel);
     facts.composite_ms = mpi->composite_ms;
   }
+  facts.wait_ms = ranks_->take_waited_ms();
+  facts.started = line_started_;
+  if (base.volume_ms > 0)
+    facts.parts = {{"pack", times.pack},
+                   {"reduce", times.reduce},
+                   {"mips", times.mips},
+                   {"volume_upload", t.volume}};
+  for (auto part : {std::pair{"cull", t.cull},
+                    {"upload", t.upload},
+                    {"ambient", t.ambient},
+                    {"raster", t.draw},
+                    {"read_back", t.read_back}})
+    facts.parts.push_back(part);
   Written written;
   bool blocked = false;  // the image file or its manifest line could not be written
   if (ranks_->rank() == 0) {
@@ -380,12 +400,20 @@ void Run::draw_view(size_t k, const FrameFacts& base, const std::string& at) {
   }
   if (!written.warning.empty()) report(OSAO_ERROR_IO, at + written.warning);
   if (!written.file.empty()) report_.file = last_frame_ = written.file;
+  const double wait = facts.wait_ms + ranks_->take_waited_ms();
+  const double frame = ms_since(line_started_);
+  line_started_ = Clock::now();
   if (ranks_->rank() != 0 || (!log_ && !line_sink_)) return;
-  char line[160];
-  std::snprintf(line, sizeof line,
-                "step %lld: %zu particles, ms volume %.1f draw %.1f composite %.1f write %.1f -> ",
-                base.step, facts.particles, facts.volume_ms, facts.draw_ms, facts.composite_ms,
-                written.write_ms);
+  // The stages add up to the frame: "rest" is what none of them covers (messages, this line).
+  char line[256];
+  std::snprintf(
+      line, sizeof line,
+      "step %lld: %zu particles, ms volume %.1f draw %.1f composite %.1f write %.1f "
+      "wait %.1f rest %.1f frame %.1f -> ",
+      base.step, facts.particles, facts.volume_ms, facts.draw_ms, facts.composite_ms,
+      written.write_ms, wait,
+      frame - (facts.volume_ms + facts.draw_ms + facts.composite_ms + written.write_ms + wait),
+      frame);
   log_line(line + (settings_.write_images ? written.file : settings_.movie));
 }
 

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "clock.h"
@@ -51,11 +52,15 @@ class Ranks {
   bool broadcast(bool flag);                 // rank 0's flag, on every rank
   std::string broadcast(std::string bytes);  // rank 0's bytes, on every rank
   std::pair<int, int> node_rank_and_size();  // this rank among the ranks of its node
+  // Milliseconds spent in settle and sum_on_root (waiting for the slowest rank) since the last
+  // call.
+  double take_waited_ms() { return std::exchange(waited_ms_, 0.0); }
 
  private:
   MPI_Comm comm_ = MPI_COMM_NULL;
   int rank_ = 0;
   std::unique_ptr<MpiCollectives> mpi_;  // more than one rank
+  double waited_ms_ = 0;
 };
 
 // What the last rendered step did (osao_last_report).
@@ -128,6 +133,7 @@ class Run {
   long long frames_ = 0, failures_ = 0;
   double seconds_inside_ = 0;
   Clock::time_point started_ = Clock::now();
+  Clock::time_point line_started_;  // this frame's, or since its previous view's line
   FrameReport report_;
   std::string last_frame_;
 

@@ -46,11 +46,16 @@ if [ "${1:-}" = "--every-step" ]; then
 import json, re, sys
 frames = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
 frames = [f for f in frames if f["step"] > 0]
-total = [float(m.group(1)) for m in re.finditer(r"^fix osao: step [1-9]\d*, ([0-9.]+) ms", open(sys.argv[2]).read(), re.M)]
+# Rank 0's progress line: its whole frame, to the end of the write's agreement.
+log = [float(m.group(1)) for m in re.finditer(r"^fix osao: step [1-9]\d*: .* frame ([0-9.]+) ->", open(sys.argv[2]).read(), re.M)]
 if frames:
-    mean = lambda k: sum(f["ms"][k] for f in frames) / len(frames)
-    print("%d frames: total %.1f = volume %.1f draw %.1f composite %.1f write %.1f" % (
-        len(frames), sum(total) / max(len(total), 1), mean("volume"), mean("draw"), mean("composite"), mean("write")))
+    ms = lambda k: sum(f["ms"][k] for f in frames) / len(frames)
+    stages = ["volume", "draw", "composite", "write", "wait", "rest"]
+    print("%d frames: log frame %.1f; manifest frame %.1f = %s; parts %s" % (
+        len(frames), sum(log) / max(len(log), 1), ms("frame"),
+        " + ".join("%s %.1f" % (k, ms(k)) for k in stages),
+        " ".join("%s %.1f" % (k, sum(f["ms"]["parts"][k] for f in frames) / len(frames))
+                 for k in frames[0]["ms"].get("parts", {}))))
 PY
     ) || true
     printf "%-8s %8.2f %8.2f %10.1f %9s %9s %8.1f  %s\n" "$variant" "$loop" "${cost[$variant]}" \

@@ -1,7 +1,8 @@
-// Milliseconds per stage of a whole frame (pack with the volume splat, volume upload, cull,
-// upload, draw, read back, write) for random and lattice particles at 1280x720, with ambient
-// occlusion off and on, measured side by side.
-// Usage: render_bench [N...] [--frames K] [--out DIR] [--ao off|fragment|vertex|fragment_cones|vertex_cones|all]
+// Milliseconds per stage of a whole frame (pack with the volume splat and its mip pyramid, volume
+// upload, cull, upload, the per-sphere cones of vertex_cones, draw, read back, write) for random
+// and lattice particles at 1280x720, with ambient occlusion off and on, measured side by side.
+// Usage: render_bench [N...] [--frames K] [--out DIR] [--ao
+// off|fragment|vertex|fragment_cones|vertex_cones|all]
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -53,8 +54,9 @@ int main(int argc, char** argv) {
   const auto& context = pipelines[0]->renderer().context();
   std::printf("renderer: %s (%s), 1280x720, median of %d frames\n", context.renderer().c_str(),
               context.platform().c_str(), frames);
-  std::printf("%-7s %9s %-8s %8s %6s %6s %6s %6s %6s %6s %6s %8s\n", "scene", "particles", "ao",
-              "drawn", "pack", "volume", "cull", "upload", "draw", "read", "write", "total ms");
+  std::printf("%-7s %9s %-8s %8s %6s %6s %6s %6s %6s %6s %6s %6s %8s\n", "scene", "particles", "ao",
+              "drawn", "pack", "volume", "cull", "upload", "cones", "draw", "read", "write",
+              "total ms");
   for (size_t n : sizes) {
     for (const char* kind : {"random", "fcc"}) {
       osao::scenes::Scene scene =
@@ -62,7 +64,7 @@ int main(int argc, char** argv) {
       osao::ParticleView view = scene.view();
       for (size_t m = 0; m < modes.size(); ++m) {
         osao::FramePipeline& pipeline = *pipelines[m];
-        std::vector<double> st[8];
+        std::vector<double> st[9];
         size_t drawn = 0;
         // Frames of the AO modes interleave with the others only across scenes; each mode's
         // frames run back to back after one warm-up frame (shader JIT, buffer growth).
@@ -76,15 +78,14 @@ int main(int argc, char** argv) {
           double w = ms_since(t1), total = ms_since(t0);
           if (f == 0) continue;
           const auto& t = pipeline.times();
-          double v[8] = {t.pack,     t.gpu.volume,    t.gpu.cull, t.gpu.upload,
-                         t.gpu.draw, t.gpu.read_back, w,          total};
-          for (int k = 0; k < 8; ++k) st[k].push_back(v[k]);
+          double v[9] = {t.pack + t.mips, t.gpu.volume,    t.gpu.cull, t.gpu.upload, t.gpu.ambient,
+                         t.gpu.draw,      t.gpu.read_back, w,          total};
+          for (int k = 0; k < 9; ++k) st[k].push_back(v[k]);
           drawn = t.gpu.drawn;
         }
-        std::printf("%-7s %9zu %-8s %8zu %6.1f %6.1f %6.1f %6.1f %6.1f %6.1f %6.1f %8.1f\n", kind,
-                    scene.count(), mode_name[int(modes[m])], drawn, median(st[0]), median(st[1]),
-                    median(st[2]), median(st[3]), median(st[4]), median(st[5]), median(st[6]),
-                    median(st[7]));
+        std::printf("%-7s %9zu %-8s %8zu", kind, scene.count(), mode_name[int(modes[m])], drawn);
+        for (int k = 0; k < 8; ++k) std::printf(" %6.1f", median(st[k]));
+        std::printf(" %8.1f\n", median(st[8]));
         std::fflush(stdout);
       }
     }

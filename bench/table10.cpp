@@ -174,8 +174,12 @@ int run_data_set(const DataSet& set, const Options& o) {
       double ms = ms_since(t);
       if (f < o.warmup) continue;
       const auto& pt = pipeline.times();
-      double v[6] = {pt.pack,       pt.gpu.volume, pt.gpu.cull,
-                     pt.gpu.upload, pt.gpu.draw,   pt.gpu.read_back};
+      double v[6] = {pt.pack + pt.mips,
+                     pt.gpu.volume,
+                     pt.gpu.cull,
+                     pt.gpu.upload,
+                     pt.gpu.ambient + pt.gpu.draw,
+                     pt.gpu.read_back};
       total.push_back(ms);
       for (int k = 0; k < 6; ++k) st[k].push_back(v[k]);
     }

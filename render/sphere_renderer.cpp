@@ -242,8 +242,14 @@ const FrameImage& SphereRenderer::render(const Sphere* spheres, size_t count, co
   count = cull_and_upload(spheres, count, camera);
 
   const AoMode ao = has_volume_ ? style.ao : AoMode::off;
-  auto t1 = Clock::now();  // the draw's time includes vertex_cones' per-sphere pass
-  if (ao == AoMode::vertex_cones && count) sphere_ambient(style, count);
+  auto ta = Clock::now();
+  if (ao == AoMode::vertex_cones && count) {
+    sphere_ambient(style, count);
+    glFinish();  // so that its time is its own, not the draw's
+  }
+  times_.ambient = ms_since(ta);
+
+  auto t1 = Clock::now();
   clear_targets(style);
   sphere_program(ao, camera, style, projection);
   glBindVertexArray(sphere_vao_.get());

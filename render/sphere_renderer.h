@@ -21,7 +21,10 @@ namespace osao {
 // Milliseconds spent in each stage of the last frame.
 struct StageTimes {
   double volume = 0;  // GPU volume build, or upload of a CPU-built volume
-  double cull = 0, upload = 0, draw = 0, read_back = 0;
+  double cull = 0, upload = 0;
+  double ambient = 0;  // vertex_cones' per-sphere pass, before the draw
+  double draw = 0, read_back = 0;
+  double total() const { return cull + upload + ambient + draw + read_back; }  // of one view
   size_t drawn = 0;  // spheres sent to the GPU after culling
 };
 
