@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <string>
 #include <vector>
 
@@ -21,14 +22,25 @@ static double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+static double cpu_ms() {  // of the whole process: every thread's share
+  timespec t;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return t.tv_sec * 1e3 + t.tv_nsec / 1e6;
+}
+
+// The median wall time of `repeat` runs after a warm-up; `cpu`, if given, gets the median
+// process CPU time (on a loaded machine the fairer measure of the work).
 template <typename F>
-static double time_ms(int repeat, F&& f) {
-  std::vector<double> t;
+static double time_ms(int repeat, F&& f, double* cpu = nullptr) {
+  std::vector<double> t, c;
   for (int i = 0; i < repeat + 1; ++i) {
     auto t0 = Clock::now();
+    const double c0 = cpu_ms();
     f();
     if (i) t.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    if (i) c.push_back(cpu_ms() - c0);
   }
+  if (cpu) *cpu = median(c);
   return median(t);
 }
 
@@ -58,8 +70,8 @@ int main(int argc, char** argv) {
   std::printf("memory read: %.0f MB in %.2f ms = %.1f GB/s\n", bytes / 1e6, read_ms,
               bandwidth / 1e9);
 
-  std::printf("%-8s %-10s %-9s %10s %10s %12s %9s\n", "scene", "pass", "volume", "ms", "Mpart/s",
-              "read GB/s", "of bw");
+  std::printf("%-8s %-11s %-11s %8s %8s %8s %10s %7s\n", "scene", "pass", "volume", "ms", "CPU ms",
+              "Mpart/s", "read GB/s", "of bw");
   for (const char* kind : {"fcc", "random"}) {
     osao::scenes::Scene scene =
         std::string(kind) == "fcc" ? osao::scenes::fcc_block(n) : osao::scenes::random_gas(n);
@@ -77,16 +89,21 @@ int main(int argc, char** argv) {
          {Pass{"pack", false, osao::Splat::voxel}, Pass{"pack+voxel", true, osao::Splat::voxel},
           Pass{"pack+trilin", true, osao::Splat::trilinear}}) {
       volume.grid = osao::make_volume_grid(scene.box, 0.5, {0, 0, 0}, pass.mode);
-      double ms = time_ms(repeat, [&] {
-        osao::pack_spheres(view, look, spheres, pass.splat ? &volume : nullptr, 1, &scratch);
-      });
+      double cpu = 0;
+      double ms = time_ms(
+          repeat,
+          [&] {
+            osao::pack_spheres(view, look, spheres, pass.splat ? &volume : nullptr, 1, &scratch);
+          },
+          &cpu);
       auto d = volume.grid.dims();
       std::string dims = pass.splat ? std::to_string(d[0]) + "x" + std::to_string(d[1]) + "x" +
                                           std::to_string(d[2])
                                     : "-";
       double rate = bytes / (ms * 1e-3);
-      std::printf("%-8s %-10s %-9s %10.2f %10.0f %12.1f %8.0f%%\n", kind, pass.name, dims.c_str(),
-                  ms, scene.count() / (ms * 1e3), rate / 1e9, 100 * rate / bandwidth);
+      std::printf("%-8s %-11s %-11s %8.2f %8.2f %8.0f %10.1f %6.0f%%\n", kind, pass.name,
+                  dims.c_str(), ms, cpu, scene.count() / (ms * 1e3), rate / 1e9,
+                  100 * rate / bandwidth);
     }
   }
   return sink == 0 ? 1 : 0;

@@ -65,9 +65,19 @@ struct Splatter {
     return size_t(periodic[a] ? voxel(i, a) : std::clamp(i, -1, cells[a]) + 1) * stride;
   }
 
-  inline __attribute__((always_inline)) void add(float* __restrict grid, double x, double y,
-                                                 double z, float mass) const {
-    const float u[3] = {coordinate(x, 0), coordinate(y, 1), coordinate(z, 2)};
+  // The particle's voxel coordinates and density, and the z layer its splat starts in.
+  inline Deposit deposit(double x, double y, double z, float mass, size_t& layer) const {
+    const Deposit d{{coordinate(x, 0), coordinate(y, 1), coordinate(z, 2)}, mass};
+    const int k = floor_int(mode == Splat::voxel ? d.u[2] : d.u[2] - 0.5f);
+    layer = unsigned(k) < unsigned(cells[2]) ? size_t(k + !periodic[2])
+            : mode == Splat::voxel           ? size_t(voxel(k, 2))
+                                             : slot(k, 2, 1);
+    return d;
+  }
+
+  inline __attribute__((always_inline)) void add(float* __restrict grid, const Deposit& d) const {
+    const float* u = d.u;
+    const float mass = d.mass;
     const size_t stride[3] = {1, size_t(dims[0]), size_t(dims[0]) * dims[1]};
     if (mode == Splat::voxel) {
       size_t at = 0;
@@ -172,15 +182,40 @@ Bounds merge_ranges(std::vector<Sphere>& out, size_t count, int team,
   return all;
 }
 
-// The grids pack's threads splat into: the result for thread 0, scratch for the others.
-size_t splat_grids(DensityVolume* volume, float g, int nthreads, SplatScratch& scratch,
-                   std::optional<Splatter>& splat) {
+// The volume and the per-thread layer bins of pack's splat, emptied (their memory kept).
+void splat_bins(DensityVolume* volume, float g, int nthreads, SplatScratch& scratch,
+                std::optional<Splatter>& splat) {
   splat.emplace(volume->grid, g);
-  const size_t voxels = volume->grid.size();
-  volume->density.resize(voxels);
-  scratch.partial.resize(nthreads);
-  for (int t = 1; t < nthreads; ++t) scratch.partial[t].resize(voxels);
-  return voxels;
+  volume->density.resize(volume->grid.size());
+  scratch.bins.resize(nthreads);
+  for (auto& layers : scratch.bins) {
+    layers.resize(size_t(volume->grid.dims()[2]));
+    for (auto& bin : layers) bin.clear();
+  }
+}
+
+// Inside pack's parallel region, after every thread has binned its particles: thread t of `team`
+// zeroes and splats a range of z layers of the volume, the particles of every thread's bins for
+// those layers. A layer's splat reaches into the next layer (trilinear), so each range's last
+// layer is splatted after a barrier, when its neighbour's range is done; ranges of at least two
+// layers keep those last layers apart (also across a periodic wrap). The layers in work fit the
+// cache, whatever the order of the particles.
+void splat_layers(const Splatter& splatter, const SplatScratch& scratch, float* grid, int t,
+                  int team) {
+  const size_t layers = size_t(splatter.dims[2]);
+  const size_t layer = size_t(splatter.dims[0]) * splatter.dims[1];
+  const int workers = int(std::max<size_t>(1, std::min<size_t>(team, layers / 2)));
+  const size_t first = t < workers ? layers * t / workers : layers;
+  const size_t end = t < workers ? layers * (t + 1) / workers : layers;
+  std::fill(grid + first * layer, grid + end * layer, 0.0f);
+#pragma omp barrier
+  auto splat = [&](size_t z) {
+    for (int k = 0; k < team; ++k)
+      for (const Deposit& d : scratch.bins[k][z]) splatter.add(grid, d);
+  };
+  for (size_t z = first; z + 1 < end; ++z) splat(z);
+#pragma omp barrier
+  if (end > first) splat(end - 1);
 }
 
 template <typename T, bool kSplat>
@@ -196,7 +231,7 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
   out.resize(p.count);
 
   std::optional<Splatter> splat;
-  const size_t voxels = kSplat ? splat_grids(volume, g, nthreads, scratch, splat) : 0;
+  if (kSplat) splat_bins(volume, g, nthreads, scratch, splat);
   // The team may be smaller than asked for (OMP_DYNAMIC, a call from inside a parallel region):
   // ranges follow the team that runs.
   int team = 1;
@@ -209,12 +244,7 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
     const Splatter splatter = kSplat ? *splat : Splatter();
     const Placement place = placement;
     const size_t begin = p.count * t / team, end = p.count * (t + 1) / team;
-    // Thread 0 splats straight into the result; the others into their own grids.
-    float* local = nullptr;
-    if (kSplat) {
-      local = t == 0 ? volume->density.data() : scratch.partial[t].data();
-      std::fill(local, local + voxels, 0.0f);
-    }
+    std::vector<std::vector<Deposit>>* bins = kSplat ? &scratch.bins[t] : nullptr;
     size_t w = begin;
     Bounds b;
     PackCounts n;
@@ -247,20 +277,18 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
       out[w++] = Sphere{float(x), float(y), float(z), float(r), rgba};
       b.add(x, y, z, r);
       // Clamped: converting a double beyond float range is undefined.
-      if (kSplat)
-        splatter.add(local, x, y, z, float(std::min(r * r * r * splatter.sphere_to_density, 1e38)));
+      if (kSplat) {
+        size_t layer;
+        const Deposit d = splatter.deposit(
+            x, y, z, float(std::min(r * r * r * splatter.sphere_to_density, 1e38)), layer);
+        (*bins)[layer].push_back(d);
+      }
     }
     bounds[t] = b;
     left_out[t] = n;
     kept[t + 1] = w - begin;
 #pragma omp barrier
-    if (kSplat && team > 1) {
-      // The sum over threads, in thread order, each thread summing its share of the voxels.
-      float* sum = volume->density.data();
-#pragma omp for schedule(static)
-      for (size_t v = 0; v < voxels; ++v)
-        for (int k = 1; k < team; ++k) sum[v] += scratch.partial[k][v];
-    }
+    if (kSplat) splat_layers(splatter, scratch, volume->density.data(), t, team);
   }
   return merge_ranges(out, p.count, team, kept, bounds, left_out, counts);
 }

@@ -45,9 +45,16 @@ struct Appearance {
   double scalar_min = 0, scalar_max = 1;
 };
 
-// Per-thread partial volumes of pack_spheres, kept between frames so that no frame allocates.
+// A particle on its way into the density volume: its voxel coordinates and splatted density.
+struct Deposit {
+  float u[3];
+  float mass;
+};
+
+// What pack_spheres' splat keeps between frames, so that no frame allocates: per thread, per z
+// layer of the grid, the particles whose splat starts in that layer.
 struct SplatScratch {
-  std::vector<std::vector<float>> partial;
+  std::vector<std::vector<std::vector<Deposit>>> bins;  // [thread][layer]
 };
 
 // What pack_spheres left out or drew differently, by reason (docs/reliability.md).
@@ -70,8 +77,9 @@ OSAO_EXPORT double largest_radius(const Box* box);
 // above that edge are left out too. `counts`, if given, receives what was left out and why. With
 // `volume` (its grid set), the same pass splats each particle's sphere volume (4/3 pi r^3), times
 // `g`, over the voxel volume, into the grid: wrapped on the grid's periodic axes, clamped into
-// its domain on the others. One OpenMP pass, each thread into its own grid, then a parallel sum:
-// the arrays are read once.
+// its domain on the others. The arrays are read once: one OpenMP pass packs and sorts the
+// particles into z layers of the grid, then each thread splats whole layers, which stay in its
+// cache whatever the order of the particles (no grid per thread, no sum of grids).
 OSAO_EXPORT Bounds pack_spheres(const ParticleView& particles, const Appearance& appearance,
                                 std::vector<Sphere>& spheres, DensityVolume* volume = nullptr,
                                 float g = 1, SplatScratch* scratch = nullptr,
