@@ -28,10 +28,10 @@ static double cpu_ms() {  // of the whole process: every thread's share
   return t.tv_sec * 1e3 + t.tv_nsec / 1e6;
 }
 
-// The median wall time of `repeat` runs after a warm-up; `cpu`, if given, gets the median
-// process CPU time (on a loaded machine the fairer measure of the work).
+// The median wall time of `repeat` runs after a warm-up; `cpu`, if given, gets the median and
+// the least process CPU time (on a loaded machine the fairer measures of the work).
 template <typename F>
-static double time_ms(int repeat, F&& f, double* cpu = nullptr) {
+static double time_ms(int repeat, F&& f, double* cpu = nullptr, double* least_cpu = nullptr) {
   std::vector<double> t, c;
   for (int i = 0; i < repeat + 1; ++i) {
     auto t0 = Clock::now();
@@ -41,6 +41,7 @@ static double time_ms(int repeat, F&& f, double* cpu = nullptr) {
     if (i) c.push_back(cpu_ms() - c0);
   }
   if (cpu) *cpu = median(c);
+  if (least_cpu) *least_cpu = *std::min_element(c.begin(), c.end());
   return median(t);
 }
 
@@ -70,8 +71,8 @@ int main(int argc, char** argv) {
   std::printf("memory read: %.0f MB in %.2f ms = %.1f GB/s\n", bytes / 1e6, read_ms,
               bandwidth / 1e9);
 
-  std::printf("%-8s %-11s %-11s %8s %8s %8s %10s %7s\n", "scene", "pass", "volume", "ms", "CPU ms",
-              "Mpart/s", "read GB/s", "of bw");
+  std::printf("%-8s %-11s %-11s %8s %8s %8s %8s %10s %7s\n", "scene", "pass", "volume", "ms",
+              "CPU ms", "least", "Mpart/s", "read GB/s", "of bw");
   for (const char* kind : {"fcc", "random"}) {
     osao::scenes::Scene scene =
         std::string(kind) == "fcc" ? osao::scenes::fcc_block(n) : osao::scenes::random_gas(n);
@@ -89,20 +90,20 @@ int main(int argc, char** argv) {
          {Pass{"pack", false, osao::Splat::voxel}, Pass{"pack+voxel", true, osao::Splat::voxel},
           Pass{"pack+trilin", true, osao::Splat::trilinear}}) {
       volume.grid = osao::make_volume_grid(scene.box, 0.5, {0, 0, 0}, pass.mode);
-      double cpu = 0;
+      double cpu = 0, least = 0;
       double ms = time_ms(
           repeat,
           [&] {
             osao::pack_spheres(view, look, spheres, pass.splat ? &volume : nullptr, 1, &scratch);
           },
-          &cpu);
+          &cpu, &least);
       auto d = volume.grid.dims();
       std::string dims = pass.splat ? std::to_string(d[0]) + "x" + std::to_string(d[1]) + "x" +
                                           std::to_string(d[2])
                                     : "-";
       double rate = bytes / (ms * 1e-3);
-      std::printf("%-8s %-11s %-11s %8.2f %8.2f %8.0f %10.1f %6.0f%%\n", kind, pass.name,
-                  dims.c_str(), ms, cpu, scene.count() / (ms * 1e3), rate / 1e9,
+      std::printf("%-8s %-11s %-11s %8.2f %8.2f %8.2f %8.0f %10.1f %6.0f%%\n", kind, pass.name,
+                  dims.c_str(), ms, cpu, least, scene.count() / (ms * 1e3), rate / 1e9,
                   100 * rate / bandwidth);
     }
   }
