@@ -174,7 +174,7 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
   if (have_volume && cpu_volume && !splat_now) {
     guarded([&] {
       volume_.grid = grid;
-      pack_spheres(particles, s.appearance, spheres_, &volume_, 1, &scratch_, box);
+      splat_spheres(spheres_, volume_, 1, scratch_);  // the spheres packed above, not the arrays
     });
     lap(times_.pack);
     if (collectives) guarded.agreed(collectives->reduce_volume(guarded.ok(), volume_.density));

@@ -278,9 +278,11 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
       b.add(x, y, z, r);
       // Clamped: converting a double beyond float range is undefined.
       if (kSplat) {
+        // The radius as drawn (float), as splat_spheres and the cones' own-splat share see it.
+        const double rf = float(r);
         size_t layer;
         const Deposit d = splatter.deposit(
-            x, y, z, float(std::min(r * r * r * splatter.sphere_to_density, 1e38)), layer);
+            x, y, z, float(std::min(rf * rf * rf * splatter.sphere_to_density, 1e38)), layer);
         (*bins)[layer].push_back(d);
       }
     }
@@ -294,6 +296,30 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
 }
 
 }  // namespace
+
+void splat_spheres(const std::vector<Sphere>& spheres, DensityVolume& volume, float g,
+                   SplatScratch& scratch) {
+  const size_t count = spheres.size();
+  const int nthreads = std::max(1, std::min<int>(thread_budget(), int(count / 4096) + 1));
+  std::optional<Splatter> splat;
+  splat_bins(&volume, g, nthreads, scratch, splat);
+#pragma omp parallel num_threads(nthreads)
+  {
+    const int t = omp_get_thread_num(), team = omp_get_num_threads();
+    const Splatter splatter = *splat;
+    auto& bins = scratch.bins[t];
+    for (size_t i = count * t / team; i < count * (t + 1) / team; ++i) {
+      const Sphere& s = spheres[i];
+      const double r = s.radius;
+      size_t layer;
+      const Deposit d = splatter.deposit(
+          s.x, s.y, s.z, float(std::min(r * r * r * splatter.sphere_to_density, 1e38)), layer);
+      bins[layer].push_back(d);
+    }
+#pragma omp barrier
+    splat_layers(splatter, scratch, volume.density.data(), t, team);
+  }
+}
 
 double largest_radius(const Box* box) {
   // A sphere larger than the whole box is a unit or column mistake; 1e30 keeps floats finite.

@@ -85,4 +85,10 @@ OSAO_EXPORT Bounds pack_spheres(const ParticleView& particles, const Appearance&
                                 float g = 1, SplatScratch* scratch = nullptr,
                                 const Box* box = nullptr, PackCounts* counts = nullptr);
 
+// The density splat of pack_spheres alone, from spheres it packed (a second pass when the grid is
+// known only after them: under MPI, after the ranks agree on the bounds): reads the packed
+// buffer, not the simulation's arrays again.
+OSAO_EXPORT void splat_spheres(const std::vector<Sphere>& spheres, DensityVolume& volume, float g,
+                               SplatScratch& scratch);
+
 }  // namespace osao
