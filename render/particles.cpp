@@ -182,41 +182,94 @@ Bounds merge_ranges(std::vector<Sphere>& out, size_t count, int team,
   return all;
 }
 
-// The volume and the per-thread layer bins of pack's splat, emptied (their memory kept).
+// The volume and this frame's scratch of pack's splat, emptied (their memory kept).
 void splat_bins(DensityVolume* volume, float g, int nthreads, SplatScratch& scratch,
                 std::optional<Splatter>& splat) {
   splat.emplace(volume->grid, g);
-  volume->density.resize(volume->grid.size());
+  const size_t voxels = volume->grid.size();
+  volume->density.resize(voxels);
   scratch.bins.resize(nthreads);
-  for (auto& layers : scratch.bins) {
-    layers.resize(size_t(volume->grid.dims()[2]));
+  scratch.partial.resize(nthreads);
+  for (int t = 0; t < nthreads; ++t) {
+    auto& layers = scratch.bins[t];
+    layers.resize(scratch.binned ? size_t(volume->grid.dims()[2]) : 0);
     for (auto& bin : layers) bin.clear();
+    if (t > 0) scratch.partial[t].resize(scratch.binned ? 0 : voxels);
   }
 }
 
-// Inside pack's parallel region, after every thread has binned its particles: thread t of `team`
-// zeroes and splats a range of z layers of the volume, the particles of every thread's bins for
-// those layers. A layer's splat reaches into the next layer (trilinear), so each range's last
-// layer is splatted after a barrier, when its neighbour's range is done; ranges of at least two
-// layers keep those last layers apart (also across a periodic wrap). The layers in work fit the
-// cache, whatever the order of the particles.
-void splat_layers(const Splatter& splatter, const SplatScratch& scratch, float* grid, int t,
-                  int team) {
+// The z layers of the volume that thread t of `team` owns: [first, end), at least two (so that
+// the ranges' last layers lie apart, also across a periodic wrap); none for threads beyond
+// layers / 2.
+std::pair<size_t, size_t> own_layers(const Splatter& splatter, int t, int team) {
   const size_t layers = size_t(splatter.dims[2]);
-  const size_t layer = size_t(splatter.dims[0]) * splatter.dims[1];
   const int workers = int(std::max<size_t>(1, std::min<size_t>(team, layers / 2)));
-  const size_t first = t < workers ? layers * t / workers : layers;
-  const size_t end = t < workers ? layers * (t + 1) / workers : layers;
-  std::fill(grid + first * layer, grid + end * layer, 0.0f);
-#pragma omp barrier
-  auto splat = [&](size_t z) {
-    for (int k = 0; k < team; ++k)
-      for (const Deposit& d : scratch.bins[k][z]) splatter.add(grid, d);
-  };
-  for (size_t z = first; z + 1 < end; ++z) splat(z);
-#pragma omp barrier
-  if (end > first) splat(end - 1);
+  if (t >= workers) return {layers, layers};
+  return {layers * t / workers, layers * (t + 1) / workers};
 }
+
+// One thread's part of the splat, inside the parallel region of pack or splat_spheres.
+struct ThreadSplat {
+  const Splatter& splatter;
+  SplatScratch& scratch;
+  float* grid;  // the volume
+  int t, team;
+  float* local = nullptr;  // unbinned: this thread's grid (thread 0: the volume)
+  size_t last_layer = 0, in_order = 0, count = 0;
+
+  ThreadSplat(const Splatter& s, SplatScratch& sc, float* volume, int thread, int threads)
+      : splatter(s), scratch(sc), grid(volume), t(thread), team(threads) {
+    if (scratch.binned) return;
+    local = t == 0 ? grid : scratch.partial[t].data();
+    std::fill(local, local + splatter.dims[0] * size_t(splatter.dims[1]) * splatter.dims[2], 0.0f);
+  }
+
+  void add(double x, double y, double z, double r) {
+    size_t layer;
+    // Clamped: converting a double beyond float range is undefined.
+    const Deposit d = splatter.deposit(
+        x, y, z, float(std::min(r * r * r * splatter.sphere_to_density, 1e38)), layer);
+    in_order += layer + 1 >= last_layer && layer <= last_layer + 1;  // next to the previous one
+    last_layer = layer, ++count;
+    if (local)
+      splatter.add(local, d);
+    else
+      scratch.bins[t][layer].push_back(d);
+  }
+
+  // After a barrier: the bins splatted layer by layer, or the threads' grids summed. Returns
+  // whether this thread's particles were in spatial order.
+  bool finish() {
+    if (local) {
+      if (team > 1) {
+        const size_t voxels = splatter.dims[0] * size_t(splatter.dims[1]) * splatter.dims[2];
+#pragma omp for schedule(static)
+        for (size_t v = 0; v < voxels; ++v)
+          for (int k = 1; k < team; ++k) grid[v] += scratch.partial[k][v];
+      }
+    } else {
+      splat_layers();
+    }
+    return in_order >= count * 9 / 10;
+  }
+
+  // Thread t zeroes and splats its range of z layers, the particles of every thread's bins for
+  // those layers. A layer's splat reaches into the next layer (trilinear), so each range's last
+  // layer is splatted after a barrier, when its neighbour's range is done.
+  void splat_layers() {
+    const auto [first, end] = own_layers(splatter, t, team);
+    const size_t layer = size_t(splatter.dims[0]) * splatter.dims[1];
+    std::fill(grid + first * layer, grid + end * layer, 0.0f);
+#pragma omp barrier
+    auto splat = [&](size_t z) {
+      for (int k = 0; k < team; ++k)
+        for (const Deposit& d : scratch.bins[k][z]) splatter.add(grid, d);
+    };
+    for (size_t z = first; z + 1 < end; ++z) splat(z);
+#pragma omp barrier
+    if (end > first) splat(end - 1);
+  }
+};
 
 template <typename T, bool kSplat>
 Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
@@ -228,6 +281,7 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
   std::vector<Bounds> bounds(nthreads);
   std::vector<PackCounts> left_out(nthreads);
   std::vector<size_t> kept(nthreads + 1, 0);
+  std::vector<char> in_order(nthreads, 1);
   out.resize(p.count);
 
   std::optional<Splatter> splat;
@@ -244,7 +298,8 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
     const Splatter splatter = kSplat ? *splat : Splatter();
     const Placement place = placement;
     const size_t begin = p.count * t / team, end = p.count * (t + 1) / team;
-    std::vector<std::vector<Deposit>>* bins = kSplat ? &scratch.bins[t] : nullptr;
+    std::optional<ThreadSplat> splatting;
+    if (kSplat) splatting.emplace(splatter, scratch, volume->density.data(), t, team);
     size_t w = begin;
     Bounds b;
     PackCounts n;
@@ -277,21 +332,16 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
       out[w++] = Sphere{float(x), float(y), float(z), float(r), rgba};
       b.add(x, y, z, r);
       // Clamped: converting a double beyond float range is undefined.
-      if (kSplat) {
-        // The radius as drawn (float), as splat_spheres and the cones' own-splat share see it.
-        const double rf = float(r);
-        size_t layer;
-        const Deposit d = splatter.deposit(
-            x, y, z, float(std::min(rf * rf * rf * splatter.sphere_to_density, 1e38)), layer);
-        (*bins)[layer].push_back(d);
-      }
+      // The radius as drawn (float), as splat_spheres and the cones' own-splat share see it.
+      if (kSplat) splatting->add(x, y, z, float(r));
     }
     bounds[t] = b;
     left_out[t] = n;
     kept[t + 1] = w - begin;
 #pragma omp barrier
-    if (kSplat) splat_layers(splatter, scratch, volume->density.data(), t, team);
+    if (kSplat) in_order[t] = splatting->finish();
   }
+  if (kSplat) scratch.binned = std::count(in_order.begin(), in_order.begin() + team, 0) > 0;
   return merge_ranges(out, p.count, team, kept, bounds, left_out, counts);
 }
 
@@ -303,22 +353,23 @@ void splat_spheres(const std::vector<Sphere>& spheres, DensityVolume& volume, fl
   const int nthreads = std::max(1, std::min<int>(thread_budget(), int(count / 4096) + 1));
   std::optional<Splatter> splat;
   splat_bins(&volume, g, nthreads, scratch, splat);
+  std::vector<char> in_order(nthreads, 1);
+  int team = 1;
 #pragma omp parallel num_threads(nthreads)
   {
-    const int t = omp_get_thread_num(), team = omp_get_num_threads();
+    const int t = omp_get_thread_num();
+#pragma omp single
+    team = omp_get_num_threads();
     const Splatter splatter = *splat;
-    auto& bins = scratch.bins[t];
+    ThreadSplat splatting(splatter, scratch, volume.density.data(), t, team);
     for (size_t i = count * t / team; i < count * (t + 1) / team; ++i) {
       const Sphere& s = spheres[i];
-      const double r = s.radius;
-      size_t layer;
-      const Deposit d = splatter.deposit(
-          s.x, s.y, s.z, float(std::min(r * r * r * splatter.sphere_to_density, 1e38)), layer);
-      bins[layer].push_back(d);
+      splatting.add(s.x, s.y, s.z, s.radius);
     }
 #pragma omp barrier
-    splat_layers(splatter, scratch, volume.density.data(), t, team);
+    in_order[t] = splatting.finish();
   }
+  scratch.binned = std::count(in_order.begin(), in_order.begin() + team, 0) > 0;
 }
 
 double largest_radius(const Box* box) {

@@ -51,10 +51,15 @@ struct Deposit {
   float mass;
 };
 
-// What pack_spheres' splat keeps between frames, so that no frame allocates: per thread, per z
-// layer of the grid, the particles whose splat starts in that layer.
+// What pack_spheres' splat keeps between frames, so that no frame allocates. Particles in spatial
+// order (a simulation's, sorted by cells) are splatted at once, each thread into its own grid,
+// then summed; particles out of order are binned by z layer of the grid first, then splatted
+// layer by layer (the layers in work stay in the cache). Which one a frame uses follows from the
+// order of the previous frame's particles.
 struct SplatScratch {
   std::vector<std::vector<std::vector<Deposit>>> bins;  // [thread][layer]
+  std::vector<std::vector<float>> partial;              // [thread], thread 0 unused
+  bool binned = false;  // this frame's way: the last frame's particles were out of order
 };
 
 // What pack_spheres left out or drew differently, by reason (docs/reliability.md).

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -130,6 +131,67 @@ TEST(Volume, TotalIsTheSummedSphereVolume) {
                 << (per_particle ? " per-particle" : " per-type") << " radius, g " << g
                 << (splat == Splat::voxel ? " voxel" : " trilinear") << " splat";
           }
+}
+
+// pack_spheres splats particles out of spatial order by z layers (SplatScratch::binned, chosen
+// from the previous frame's order) and in order straight into per-thread grids; splat_spheres
+// does the same from packed spheres. Every way gives the same volume, to float rounding (the
+// terms of a voxel are summed in another order: ~1e-7 relative per addition, a few hundred
+// terms at most, so 1e-5 of the largest voxel), with the box partly periodic and particles
+// beyond it, and random order switches to bins while sorted order does not.
+TEST(Volume, BinnedAndDirectSplatsAgree) {
+  const size_t n = 30000;
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-0.1, 1.1);
+  Box box;
+  box.lo = {0, 0, 0};
+  box.hi = {20, 14, 11};
+  box.periodic = {true, false, true};
+  std::vector<double> pos(3 * n);
+  for (double& v : pos) v = u(rng);
+  for (size_t i = 0; i < n; ++i)
+    for (int a = 0; a < 3; ++a) pos[3 * i + a] = box.lo[a] + pos[3 * i + a] * box.hi[a];
+  std::vector<double> sorted = pos;  // by z, then y: spatial order
+  {
+    std::vector<size_t> order(n);
+    for (size_t i = 0; i < n; ++i) order[i] = i;
+    std::sort(order.begin(), order.end(),
+              [&](size_t a, size_t b) { return pos[3 * a + 2] < pos[3 * b + 2]; });
+    for (size_t i = 0; i < n; ++i)
+      for (int a = 0; a < 3; ++a) sorted[3 * i + a] = pos[3 * order[i] + a];
+  }
+  for (Splat mode : {Splat::voxel, Splat::trilinear}) {
+    const VolumeGrid grid = make_volume_grid(box, 0.5, {0, 0, 0}, mode);
+    auto pack = [&](const std::vector<double>& xyz, SplatScratch& scratch) {
+      ParticleView view;
+      view.count = n;
+      view.x = &xyz[0], view.y = &xyz[1], view.z = &xyz[2];
+      view.position_stride = 24;
+      DensityVolume v;
+      v.grid = grid;
+      std::vector<Sphere> s;
+      pack_spheres(view, Appearance{}, s, &v, 1, &scratch);
+      return std::pair{v, s};
+    };
+    SplatScratch random_order;
+    auto [direct, spheres] = pack(pos, random_order);
+    EXPECT_TRUE(random_order.binned) << "random order must switch to bins";
+    auto [binned, unused] = pack(pos, random_order);
+    DensityVolume again;
+    again.grid = grid;
+    splat_spheres(spheres, again, 1, random_order);
+    SplatScratch sorted_order;
+    pack(sorted, sorted_order);
+    EXPECT_FALSE(sorted_order.binned) << "sorted order must splat at once";
+    float largest = 0;
+    for (float v : direct.density) largest = std::max(largest, v);
+    ASSERT_GT(largest, 0);
+    ASSERT_EQ(binned.density.size(), direct.density.size());
+    for (size_t i = 0; i < direct.density.size(); ++i) {
+      ASSERT_NEAR(binned.density[i], direct.density[i], 1e-5 * largest) << i;
+      ASSERT_NEAR(again.density[i], direct.density[i], 1e-5 * largest) << i;
+    }
+  }
 }
 
 // A particle lands in the voxel of its centre (border offset on non-periodic axes), and that
