@@ -208,23 +208,25 @@ std::pair<size_t, size_t> own_layers(const Splatter& splatter, int t, int team) 
   return {layers * t / workers, layers * (t + 1) / workers};
 }
 
-// One thread's part of the splat, inside the parallel region of pack or splat_spheres.
+// One thread's part of the splat, inside the parallel region of pack or splat_spheres. The
+// Splatter is passed to each call, never kept: the caller's private copy, whose address nothing
+// holds, so that stores into the grid cannot alias it and its fields stay in registers.
 struct ThreadSplat {
-  const Splatter& splatter;
   SplatScratch& scratch;
   float* grid;  // the volume
   int t, team;
   float* local = nullptr;  // unbinned: this thread's grid (thread 0: the volume)
   size_t last_layer = 0, in_order = 0, count = 0;
 
-  ThreadSplat(const Splatter& s, SplatScratch& sc, float* volume, int thread, int threads)
-      : splatter(s), scratch(sc), grid(volume), t(thread), team(threads) {
+  ThreadSplat(const Splatter& splatter, SplatScratch& sc, float* volume, int thread, int threads)
+      : scratch(sc), grid(volume), t(thread), team(threads) {
     if (scratch.binned) return;
     local = t == 0 ? grid : scratch.partial[t].data();
     std::fill(local, local + splatter.dims[0] * size_t(splatter.dims[1]) * splatter.dims[2], 0.0f);
   }
 
-  void add(double x, double y, double z, double r) {
+  inline __attribute__((always_inline)) void add(const Splatter& splatter, double x, double y,
+                                                 double z, double r) {
     size_t layer;
     // Clamped: converting a double beyond float range is undefined.
     const Deposit d = splatter.deposit(
@@ -239,7 +241,7 @@ struct ThreadSplat {
 
   // After a barrier: the bins splatted layer by layer, or the threads' grids summed. Returns
   // whether this thread's particles were in spatial order.
-  bool finish() {
+  bool finish(const Splatter& splatter) {
     if (local) {
       if (team > 1) {
         const size_t voxels = splatter.dims[0] * size_t(splatter.dims[1]) * splatter.dims[2];
@@ -248,7 +250,7 @@ struct ThreadSplat {
           for (int k = 1; k < team; ++k) grid[v] += scratch.partial[k][v];
       }
     } else {
-      splat_layers();
+      splat_layers(splatter);
     }
     return in_order >= count * 9 / 10;
   }
@@ -256,7 +258,8 @@ struct ThreadSplat {
   // Thread t zeroes and splats its range of z layers, the particles of every thread's bins for
   // those layers. A layer's splat reaches into the next layer (trilinear), so each range's last
   // layer is splatted after a barrier, when its neighbour's range is done.
-  void splat_layers() {
+  void splat_layers(const Splatter& from) {
+    const Splatter splatter = from;  // private, as above
     const auto [first, end] = own_layers(splatter, t, team);
     const size_t layer = size_t(splatter.dims[0]) * splatter.dims[1];
     std::fill(grid + first * layer, grid + end * layer, 0.0f);
@@ -333,13 +336,13 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
       b.add(x, y, z, r);
       // Clamped: converting a double beyond float range is undefined.
       // The radius as drawn (float), as splat_spheres and the cones' own-splat share see it.
-      if (kSplat) splatting->add(x, y, z, float(r));
+      if (kSplat) splatting->add(splatter, x, y, z, float(r));
     }
     bounds[t] = b;
     left_out[t] = n;
     kept[t + 1] = w - begin;
 #pragma omp barrier
-    if (kSplat) in_order[t] = splatting->finish();
+    if (kSplat) in_order[t] = splatting->finish(splatter);
   }
   if (kSplat) scratch.binned = std::count(in_order.begin(), in_order.begin() + team, 0) > 0;
   return merge_ranges(out, p.count, team, kept, bounds, left_out, counts);
@@ -364,10 +367,10 @@ void splat_spheres(const std::vector<Sphere>& spheres, DensityVolume& volume, fl
     ThreadSplat splatting(splatter, scratch, volume.density.data(), t, team);
     for (size_t i = count * t / team; i < count * (t + 1) / team; ++i) {
       const Sphere& s = spheres[i];
-      splatting.add(s.x, s.y, s.z, s.radius);
+      splatting.add(splatter, s.x, s.y, s.z, s.radius);
     }
 #pragma omp barrier
-    in_order[t] = splatting.finish();
+    in_order[t] = splatting.finish(splatter);
   }
   scratch.binned = std::count(in_order.begin(), in_order.begin() + team, 0) > 0;
 }
