@@ -232,6 +232,20 @@ void tokenize(const uint8_t* rgba, int width, int height, bool up_matches, Sink&
   }
 }
 
+// Adler-32 of the uncompressed stream: the RGB rows, each after its filter byte (0).
+uint32_t rows_adler32(const uint8_t* rgba, int width, int height) {
+  uint32_t adler = 1;
+  thread_local std::vector<uint8_t> row;
+  row.resize(1 + 3 * size_t(width));
+  row[0] = 0;
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x)
+      std::memcpy(&row[1 + 3 * size_t(x)], rgba + (size_t(y) * width + x) * 4, 3);
+    adler = libdeflate_adler32(adler, row.data(), row.size());
+  }
+  return adler;
+}
+
 // The zlib stream (RFC 1950: header, deflate, Adler-32 of the filtered rows) into `out`, which
 // must hold run_length_bound bytes; returns its size.
 size_t run_length_zlib(const uint8_t* rgba, int width, int height, unsigned char* out) {
@@ -302,16 +316,7 @@ size_t run_length_zlib(const uint8_t* rgba, int width, int height, unsigned char
   w.put(lit_code[256], lit_len[256]);
   w.flush();
   size_t size = size_t(w.out - out);
-  // Adler-32 of the uncompressed stream: the rows with their filter bytes.
-  uint32_t adler = 1;
-  thread_local std::vector<uint8_t> row;
-  row.resize(size_t(stride));
-  row[0] = 0;
-  for (int y = 0; y < height; ++y) {
-    for (int x = 0; x < width; ++x)
-      std::memcpy(&row[1 + 3 * size_t(x)], rgba + (size_t(y) * width + x) * 4, 3);
-    adler = libdeflate_adler32(adler, row.data(), row.size());
-  }
+  const uint32_t adler = rows_adler32(rgba, width, height);
   for (int b = 0; b < 4; ++b) out[size++] = uint8_t(adler >> (24 - 8 * b));
   return size;
 }
