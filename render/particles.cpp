@@ -65,9 +65,19 @@ struct Splatter {
     return size_t(periodic[a] ? voxel(i, a) : std::clamp(i, -1, cells[a]) + 1) * stride;
   }
 
-  inline __attribute__((always_inline)) void add(float* __restrict grid, double x, double y,
-                                                 double z, float mass) const {
-    const float u[3] = {coordinate(x, 0), coordinate(y, 1), coordinate(z, 2)};
+  // The particle's voxel coordinates and density, and the z layer its splat starts in.
+  inline Deposit deposit(double x, double y, double z, float mass, size_t& layer) const {
+    const Deposit d{{coordinate(x, 0), coordinate(y, 1), coordinate(z, 2)}, mass};
+    const int k = floor_int(mode == Splat::voxel ? d.u[2] : d.u[2] - 0.5f);
+    layer = unsigned(k) < unsigned(cells[2]) ? size_t(k + !periodic[2])
+            : mode == Splat::voxel           ? size_t(voxel(k, 2))
+                                             : slot(k, 2, 1);
+    return d;
+  }
+
+  inline __attribute__((always_inline)) void add(float* __restrict grid, const Deposit& d) const {
+    const float* u = d.u;
+    const float mass = d.mass;
     const size_t stride[3] = {1, size_t(dims[0]), size_t(dims[0]) * dims[1]};
     if (mode == Splat::voxel) {
       size_t at = 0;
@@ -172,15 +182,20 @@ Bounds merge_ranges(std::vector<Sphere>& out, size_t count, int team,
   return all;
 }
 
-// The grids pack's threads splat into: the result for thread 0, scratch for the others.
-size_t splat_grids(DensityVolume* volume, float g, int nthreads, SplatScratch& scratch,
-                   std::optional<Splatter>& splat) {
+// The volume and this frame's scratch of pack's splat, emptied (their memory kept).
+void splat_bins(DensityVolume* volume, float g, int nthreads, SplatScratch& scratch,
+                std::optional<Splatter>& splat) {
   splat.emplace(volume->grid, g);
   const size_t voxels = volume->grid.size();
   volume->density.resize(voxels);
+  scratch.bins.resize(nthreads);
   scratch.partial.resize(nthreads);
-  for (int t = 1; t < nthreads; ++t) scratch.partial[t].resize(voxels);
-  return voxels;
+  for (int t = 0; t < nthreads; ++t) {
+    auto& layers = scratch.bins[t];
+    layers.resize(scratch.binned ? size_t(volume->grid.dims()[2]) : 0);
+    for (auto& bin : layers) bin.clear();
+    if (t > 0) scratch.partial[t].resize(scratch.binned ? 0 : voxels);
+  }
 }
 
 // Whether particle i has a shape (not three zeros): an ellipsoid, which pack_spheres leaves to
@@ -192,6 +207,82 @@ inline bool has_shape(const ParticleView& p, size_t i) {
   return !(s[0] == 0 && s[1] == 0 && s[2] == 0);
 }
 
+// The z layers of the volume that thread t of `team` owns: [first, end), at least two (so that
+// the ranges' last layers lie apart, also across a periodic wrap); none for threads beyond
+// layers / 2.
+std::pair<size_t, size_t> own_layers(const Splatter& splatter, int t, int team) {
+  const size_t layers = size_t(splatter.dims[2]);
+  const int workers = int(std::max<size_t>(1, std::min<size_t>(team, layers / 2)));
+  if (t >= workers) return {layers, layers};
+  return {layers * t / workers, layers * (t + 1) / workers};
+}
+
+// One thread's part of the splat, inside the parallel region of pack or splat_spheres. The
+// Splatter is passed to each call, never kept: the caller's private copy, whose address nothing
+// holds, so that stores into the grid cannot alias it and its fields stay in registers.
+struct ThreadSplat {
+  SplatScratch& scratch;
+  float* grid;  // the volume
+  int t, team;
+  float* local = nullptr;  // unbinned: this thread's grid (thread 0: the volume)
+  size_t last_layer = 0, in_order = 0, count = 0;
+
+  ThreadSplat(const Splatter& splatter, SplatScratch& sc, float* volume, int thread, int threads)
+      : scratch(sc), grid(volume), t(thread), team(threads) {
+    if (scratch.binned) return;
+    local = t == 0 ? grid : scratch.partial[t].data();
+    std::fill(local, local + splatter.dims[0] * size_t(splatter.dims[1]) * splatter.dims[2], 0.0f);
+  }
+
+  inline __attribute__((always_inline)) void add(const Splatter& splatter, double x, double y,
+                                                 double z, double r) {
+    size_t layer;
+    // Clamped: converting a double beyond float range is undefined.
+    const Deposit d = splatter.deposit(
+        x, y, z, float(std::min(r * r * r * splatter.sphere_to_density, 1e38)), layer);
+    in_order += layer + 1 >= last_layer && layer <= last_layer + 1;  // next to the previous one
+    last_layer = layer, ++count;
+    if (local)
+      splatter.add(local, d);
+    else
+      scratch.bins[t][layer].push_back(d);
+  }
+
+  // After a barrier: the bins splatted layer by layer, or the threads' grids summed. Returns
+  // whether this thread's particles were in spatial order.
+  bool finish(const Splatter& splatter) {
+    if (local) {
+      if (team > 1) {
+        const size_t voxels = splatter.dims[0] * size_t(splatter.dims[1]) * splatter.dims[2];
+#pragma omp for schedule(static)
+        for (size_t v = 0; v < voxels; ++v)
+          for (int k = 1; k < team; ++k) grid[v] += scratch.partial[k][v];
+      }
+    } else {
+      splat_layers(splatter);
+    }
+    return in_order >= count * 9 / 10;
+  }
+
+  // Thread t zeroes and splats its range of z layers, the particles of every thread's bins for
+  // those layers. A layer's splat reaches into the next layer (trilinear), so each range's last
+  // layer is splatted after a barrier, when its neighbour's range is done.
+  void splat_layers(const Splatter& from) {
+    const Splatter splatter = from;  // private, as above
+    const auto [first, end] = own_layers(splatter, t, team);
+    const size_t layer = size_t(splatter.dims[0]) * splatter.dims[1];
+    std::fill(grid + first * layer, grid + end * layer, 0.0f);
+#pragma omp barrier
+    auto splat = [&](size_t z) {
+      for (int k = 0; k < team; ++k)
+        for (const Deposit& d : scratch.bins[k][z]) splatter.add(grid, d);
+    };
+    for (size_t z = first; z + 1 < end; ++z) splat(z);
+#pragma omp barrier
+    if (end > first) splat(end - 1);
+  }
+};
+
 template <typename T, bool kSplat>
 Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
             const std::vector<float>& radius, const ScalarColors* by_scalar,
@@ -202,10 +293,11 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
   std::vector<Bounds> bounds(nthreads);
   std::vector<PackCounts> left_out(nthreads);
   std::vector<size_t> kept(nthreads + 1, 0);
+  std::vector<char> in_order(nthreads, 1);
   out.resize(p.count);
 
   std::optional<Splatter> splat;
-  const size_t voxels = kSplat ? splat_grids(volume, g, nthreads, scratch, splat) : 0;
+  if (kSplat) splat_bins(volume, g, nthreads, scratch, splat);
   // The team may be smaller than asked for (OMP_DYNAMIC, a call from inside a parallel region):
   // ranges follow the team that runs.
   int team = 1;
@@ -218,12 +310,8 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
     const Splatter splatter = kSplat ? *splat : Splatter();
     const Placement place = placement;
     const size_t begin = p.count * t / team, end = p.count * (t + 1) / team;
-    // Thread 0 splats straight into the result; the others into their own grids.
-    float* local = nullptr;
-    if (kSplat) {
-      local = t == 0 ? volume->density.data() : scratch.partial[t].data();
-      std::fill(local, local + voxels, 0.0f);
-    }
+    std::optional<ThreadSplat> splatting;
+    if (kSplat) splatting.emplace(splatter, scratch, volume->density.data(), t, team);
     size_t w = begin;
     Bounds b;
     PackCounts n;
@@ -257,25 +345,45 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
       out[w++] = Sphere{float(x), float(y), float(z), float(r), rgba};
       b.add(x, y, z, r);
       // Clamped: converting a double beyond float range is undefined.
-      if (kSplat)
-        splatter.add(local, x, y, z, float(std::min(r * r * r * splatter.sphere_to_density, 1e38)));
+      // The radius as drawn (float), as splat_spheres and the cones' own-splat share see it.
+      if (kSplat) splatting->add(splatter, x, y, z, float(r));
     }
     bounds[t] = b;
     left_out[t] = n;
     kept[t + 1] = w - begin;
 #pragma omp barrier
-    if (kSplat && team > 1) {
-      // The sum over threads, in thread order, each thread summing its share of the voxels.
-      float* sum = volume->density.data();
-#pragma omp for schedule(static)
-      for (size_t v = 0; v < voxels; ++v)
-        for (int k = 1; k < team; ++k) sum[v] += scratch.partial[k][v];
-    }
+    if (kSplat) in_order[t] = splatting->finish(splatter);
   }
+  if (kSplat) scratch.binned = std::count(in_order.begin(), in_order.begin() + team, 0) > 0;
   return merge_ranges(out, p.count, team, kept, bounds, left_out, counts);
 }
 
 }  // namespace
+
+void splat_spheres(const std::vector<Sphere>& spheres, DensityVolume& volume, float g,
+                   SplatScratch& scratch) {
+  const size_t count = spheres.size();
+  const int nthreads = std::max(1, std::min<int>(thread_budget(), int(count / 4096) + 1));
+  std::optional<Splatter> splat;
+  splat_bins(&volume, g, nthreads, scratch, splat);
+  std::vector<char> in_order(nthreads, 1);
+  int team = 1;
+#pragma omp parallel num_threads(nthreads)
+  {
+    const int t = omp_get_thread_num();
+#pragma omp single
+    team = omp_get_num_threads();
+    const Splatter splatter = *splat;
+    ThreadSplat splatting(splatter, scratch, volume.density.data(), t, team);
+    for (size_t i = count * t / team; i < count * (t + 1) / team; ++i) {
+      const Sphere& s = spheres[i];
+      splatting.add(splatter, s.x, s.y, s.z, s.radius);
+    }
+#pragma omp barrier
+    in_order[t] = splatting.finish(splatter);
+  }
+  scratch.binned = std::count(in_order.begin(), in_order.begin() + team, 0) > 0;
+}
 
 double largest_radius(const Box* box) {
   // A sphere larger than the whole box is a unit or column mistake; 1e30 keeps floats finite.
@@ -387,9 +495,12 @@ Bounds pack_ellipsoids_of(const ParticleView& p, const Looks& looks, std::vector
     out.push_back(e);
     b.add(c[0], c[1], c[2], e.bounding_radius());
     const double r = e.sphere.radius;
+    size_t layer;
     if (splat)
-      splat->add(volume->density.data(), c[0], c[1], c[2],
-                 float(std::min(r * r * r * splat->sphere_to_density, 1e38)));
+      splat->add(
+          volume->density.data(),
+          splat->deposit(c[0], c[1], c[2],
+                         float(std::min(r * r * r * splat->sphere_to_density, 1e38)), layer));
   }
   return b;
 }

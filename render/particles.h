@@ -51,9 +51,21 @@ struct Appearance {
   double scalar_min = 0, scalar_max = 1;
 };
 
-// Per-thread partial volumes of pack_spheres, kept between frames so that no frame allocates.
+// A particle on its way into the density volume: its voxel coordinates and splatted density.
+struct Deposit {
+  float u[3];
+  float mass;
+};
+
+// What pack_spheres' splat keeps between frames, so that no frame allocates. Particles in spatial
+// order (a simulation's, sorted by cells) are splatted at once, each thread into its own grid,
+// then summed; particles out of order are binned by z layer of the grid first, then splatted
+// layer by layer (the layers in work stay in the cache). Which one a frame uses follows from the
+// order of the previous frame's particles.
 struct SplatScratch {
-  std::vector<std::vector<float>> partial;
+  std::vector<std::vector<std::vector<Deposit>>> bins;  // [thread][layer]
+  std::vector<std::vector<float>> partial;              // [thread], thread 0 unused
+  bool binned = false;  // this frame's way: the last frame's particles were out of order
 };
 
 // What pack_spheres left out or drew differently, by reason (docs/reliability.md).
@@ -76,8 +88,9 @@ OSAO_EXPORT double largest_radius(const Box* box);
 // above that edge are left out too. `counts`, if given, receives what was left out and why. With
 // `volume` (its grid set), the same pass splats each particle's sphere volume (4/3 pi r^3), times
 // `g`, over the voxel volume, into the grid: wrapped on the grid's periodic axes, clamped into
-// its domain on the others. One OpenMP pass, each thread into its own grid, then a parallel sum:
-// the arrays are read once.
+// its domain on the others. The arrays are read once: one OpenMP pass packs and sorts the
+// particles into z layers of the grid, then each thread splats whole layers, which stay in its
+// cache whatever the order of the particles (no grid per thread, no sum of grids).
 OSAO_EXPORT Bounds pack_spheres(const ParticleView& particles, const Appearance& appearance,
                                 std::vector<Sphere>& spheres, DensityVolume* volume = nullptr,
                                 float g = 1, SplatScratch* scratch = nullptr,
@@ -94,5 +107,11 @@ OSAO_EXPORT Bounds pack_ellipsoids(const ParticleView& particles, const Appearan
                                    std::vector<Ellipsoid>& ellipsoids,
                                    DensityVolume* volume = nullptr, float g = 1,
                                    const Box* box = nullptr, PackCounts* counts = nullptr);
+
+// The density splat of pack_spheres alone, from spheres it packed (a second pass when the grid is
+// known only after them: under MPI, after the ranks agree on the bounds): reads the packed
+// buffer, not the simulation's arrays again.
+OSAO_EXPORT void splat_spheres(const std::vector<Sphere>& spheres, DensityVolume& volume, float g,
+                               SplatScratch& scratch);
 
 }  // namespace osao

@@ -329,12 +329,17 @@ const FrameImage& SphereRenderer::render(const Sphere* spheres, size_t count, co
       ellipsoid_count ? upload_ellipsoids(ellipsoids, ellipsoid_count) : 0;
 
   const AoMode ao = has_volume_ ? style.ao : AoMode::off;
-  auto t1 = Clock::now();  // the draw's time includes vertex_cones' per-sphere pass
+  auto ta = Clock::now();
   if (ao == AoMode::vertex_cones && count)
     sphere_ambient(style, count, sphere_buffer_.get(), sphere_ambient_, sphere_ambient_capacity_);
   if (ao == AoMode::vertex_cones && drawn_ellipsoids)
     sphere_ambient(style, drawn_ellipsoids, ellipsoid_spheres_.get(), ellipsoid_ambient_,
                    ellipsoid_ambient_capacity_);
+  if (ao == AoMode::vertex_cones && (count || drawn_ellipsoids))
+    glFinish();  // so that its time is its own, not the draw's
+  times_.ambient = ms_since(ta);
+
+  auto t1 = Clock::now();
   clear_targets(style);
   sphere_program(sphere_programs_, ao, camera, style, projection);
   glBindVertexArray(sphere_vao_.get());
