@@ -4,9 +4,16 @@
 // (through adaptor/run.h) and osao-render both write through it.
 #pragma once
 
+#include <condition_variable>
+#include <deque>
+#include <map>
 #include <memory>
+#include <mutex>
 #include <stdexcept>
 #include <string>
+#include <thread>
+#include <utility>
+#include <vector>
 
 #include "frame.h"
 #include "image_io.h"
@@ -23,7 +30,7 @@ struct FrameFacts {
   long long step = 0;
   double time = 0;
   std::string view;      // "" for the single view of a deck without `views`
-  size_t particles = 0;  // over all ranks
+  size_t particles = 0;  // drawn (past the mask, not left out), over all ranks
   PackCounts counts;     // what was left out or drawn grey, over all ranks
   double volume_ms = 0, draw_ms = 0, composite_ms = 0;
 };
@@ -52,11 +59,14 @@ class ImageStream {
   ImageStream& operator=(const ImageStream&) = delete;
 
   // Frames go to `pattern` from now on (osao-render: one per input file): its directory made
-  // and checked, the manifest created if missing, the viewer page written. std::runtime_error.
+  // and checked, its manifest (manifest_name) claimed, read or created, and listed for the
+  // viewer page, which is written. std::runtime_error; a manifest that another live stream
+  // writes is refused, naming that stream.
   void open_images(const std::string& pattern);
   // One view's picture: the file, then its manifest line (a listed frame is always there), and
-  // the movie's frame when `movie_frame`. Throws OutputBlocked when the image or its line cannot
-  // be written, std::runtime_error when the movie is all there is and it failed.
+  // the movie's frame when `movie_frame`. A step and view written before (a step rendered
+  // again) replaces its file and its line. Throws OutputBlocked when the image or its line
+  // cannot be written, std::runtime_error when the movie is all there is and it failed.
   Written add(const FrameImage& image, const FrameFacts& facts, bool movie_frame);
   // While the output is blocked: "" once the directory takes a frame as large as the largest
   // written (and the viewer page is back if it went), else the message of the skipped frame.
@@ -68,15 +78,78 @@ class ImageStream {
 
  private:
   void write_page();
+  void read_manifest();
+  void list_stream();
+  void write_line(long long step, const std::string& view, const std::string& line,
+                  const std::string& file);
   std::string manifest_line(const FrameFacts& facts, const std::string& file,
                             double write_ms) const;
 
   const Settings& settings_;
-  std::string pattern_;
+  std::string pattern_, manifest_;
   std::unique_ptr<OutputDir> dir_;
+  std::unique_ptr<OutputDir::Claim> claim_;  // the manifest is this stream's alone
   std::unique_ptr<Movie> movie_;
   size_t frame_bytes_ = 0;  // the largest frame file written so far
+  // The manifest as written, a line each, and where each step and view has its line.
+  std::vector<std::string> lines_;
+  std::map<std::pair<long long, std::string>, size_t> line_of_;
 };
+
+// One view's picture of a step and its facts, as the writer holds it.
+struct Picture {
+  FrameImage image;
+  FrameFacts facts;
+  bool movie_frame = false;
+};
+
+// What became of one step's pictures.
+struct StepWritten {
+  long long step = 0;
+  std::vector<std::pair<FrameFacts, Written>> views;  // written, in view order
+  std::string error;     // why the next view was not written (and those after it), else ""
+  bool blocked = false;  // the error is an OutputBlocked one
+};
+
+// Writes each step's pictures through an ImageStream: in the caller's thread (`queue` 0), or on
+// a worker thread with at most `queue` steps in flight, in step order, so that the simulation
+// waits only when the queue is full. The pictures are copied (the renderer reuses its buffers).
+// What became of each step comes back through collect(), in step order.
+class FrameWriter {
+ public:
+  FrameWriter(ImageStream& stream, int queue);
+  ~FrameWriter();  // writes what is in flight
+  FrameWriter(const FrameWriter&) = delete;
+  FrameWriter& operator=(const FrameWriter&) = delete;
+
+  // One view of the step being rendered: copied when queued, written now otherwise.
+  void add(const FrameImage& image, const FrameFacts& facts, bool movie_frame);
+  // The step's views are all there: hands them to the worker, first waiting while `queue`
+  // steps are in flight.
+  void end_step(long long step);
+  // The steps done since the last call, oldest first, once at most `in_flight` steps are still
+  // on their way (0: all done; the stream is then the caller's until the next end_step).
+  std::vector<StepWritten> collect(int in_flight);
+
+ private:
+  void work();
+
+  ImageStream& stream_;
+  const int queue_;
+  std::vector<Picture> pictures_;  // the step being rendered (queued)
+  StepWritten now_;                // the step being rendered (written in the caller's thread)
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::deque<std::pair<long long, std::vector<Picture>>> todo_;
+  std::vector<StepWritten> done_;
+  int in_flight_ = 0;  // steps handed over and not yet done
+  bool stop_ = false;
+  std::thread worker_;
+};
+
+// The manifest of the stream of `pattern`, in its directory: the file name up to the `*`
+// without the separator before it ("melt.*.png" -> "melt.jsonl"; "*.png" -> "frames.jsonl").
+std::string manifest_name(const std::string& pattern);
 
 // One picture to a file, atomically, outside any stream (tests, benchmarks); returns its size.
 size_t write_image(const std::string& path, const FrameImage& image,

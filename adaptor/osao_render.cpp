@@ -60,6 +60,24 @@ int read_arguments(int argc, char** argv, std::vector<std::string>& files,
   return 2;
 }
 
+// Without `output`, each file's frames go to FILE.*.png in the current directory: two files of
+// one name (a/run.dump, b/run.dump) would write the same frames and manifest. Refused before
+// anything is rendered; with `output` all files are one stream, a step seen twice replacing
+// its frame.
+void check_streams(const std::vector<std::string>& files, const osao::Settings& settings) {
+  if (!osao::output_pattern(settings).empty() || !settings.write_images) return;
+  for (size_t i = 0; i < files.size(); ++i)
+    for (size_t j = 0; j < i; ++j) {
+      const auto a = std::filesystem::path(files[j]).stem(),
+                 b = std::filesystem::path(files[i]).stem();
+      if (a == b && std::filesystem::path(files[j]) != std::filesystem::path(files[i]))
+        throw osao::SettingsError("'" + files[j] + "' and '" + files[i] + "' would both write " +
+                                  a.string() + ".*.png and its manifest; give `output PATTERN` " +
+                                  "(one stream for all the files, in their order) or render them " +
+                                  "one at a time");
+    }
+}
+
 // Renders every frame of every file through one image stream (a manifest and a viewer page
 // next to the frames, as a live run leaves them), one progress line per picture.
 class Replay {
@@ -97,7 +115,7 @@ class Replay {
     osao::FrameFacts facts;
     facts.step = frame.step;
     facts.time = std::nan("");  // a dump does not say
-    facts.particles = frame.count();
+    facts.particles = pipeline_.counts().drawn;
     facts.counts = pipeline_.counts();
     const std::string left_out = osao::left_out_message(facts.counts, !unknown_types_said_);
     unknown_types_said_ |= facts.counts.unknown_type > 0;
@@ -143,6 +161,7 @@ int main(int argc, char** argv) {
   osao::Settings settings;
   try {
     osao::apply_settings(tokens, settings);
+    check_streams(files, settings);
     Replay replay(settings);
     for (const auto& file : files) replay.file(file);
     replay.finish();

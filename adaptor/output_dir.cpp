@@ -3,6 +3,7 @@
 #include <dirent.h>
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -155,8 +156,89 @@ bool OutputDir::has(const std::string& name) const {
   return ::fstatat(fd_, name.c_str(), &st, AT_SYMLINK_NOFOLLOW) == 0;
 }
 
+std::string OutputDir::not_a_file(const std::string& name) const {
+  struct stat st {};
+  if (::fstatat(fd_, name.c_str(), &st, AT_SYMLINK_NOFOLLOW) != 0 || S_ISREG(st.st_mode)) return "";
+  return S_ISDIR(st.st_mode)   ? "a directory"
+         : S_ISLNK(st.st_mode) ? "a symbolic link, which osao does not follow"
+                               : "not a regular file";
+}
+
+std::string OutputDir::read(const std::string& name) const {
+  const int fd = ::openat(fd_, name.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0 && errno == ENOENT) return "";
+  int error = fd < 0 ? errno : 0;
+  struct stat st {};
+  if (!error && ::fstat(fd, &st) != 0) error = errno;
+  if (!error && !S_ISREG(st.st_mode)) error = S_ISDIR(st.st_mode) ? EISDIR : EINVAL;
+  std::string text;
+  char buf[1 << 16];
+  for (ssize_t n = 0; !error && (n = ::read(fd, buf, sizeof buf)) != 0;) {
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0)
+      error = errno;
+    else
+      text.append(buf, size_t(n));
+  }
+  if (fd >= 0) ::close(fd);
+  if (error)
+    throw std::runtime_error("cannot read '" + path_of(name) + "': " +
+                             (error == ELOOP ? "it is a symbolic link, which osao does not follow"
+                                             : std::strerror(error)));
+  return text;
+}
+
 void OutputDir::remove(const std::string& name) const {
   ::unlinkat(fd_, name.c_str(), 0);
+}
+
+// flock: the lock belongs to the open file, so it conflicts between two opens in one process as
+// between processes, and ends with its holder, however that ends. Taken on a read-only
+// descriptor: a file open for writing would keep the file system from a read-only remount.
+std::unique_ptr<OutputDir::Claim> OutputDir::claim(const std::string& name,
+                                                   const std::string& owner) const {
+  for (int attempt = 0; attempt < 16; ++attempt) {
+    const int fd = ::openat(fd_, name.c_str(), O_RDONLY | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0644);
+    if (fd < 0)
+      throw std::runtime_error("cannot create the lock file '" + path_of(name) +
+                               "': " + std::strerror(errno));
+    if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+      const int error = errno;
+      char held[512];
+      const ssize_t n = ::pread(fd, held, sizeof held, 0);
+      ::close(fd);
+      if (error != EWOULDBLOCK)
+        throw std::runtime_error("cannot lock '" + path_of(name) + "': " + std::strerror(error));
+      throw std::runtime_error(n > 0 ? std::string(held, size_t(n)) : "another live osao context");
+    }
+    // The last holder removes the file before it lets go: if it did so after our open, the lock
+    // is on a file that is gone, and we start again.
+    struct stat mine {
+    }, there{};
+    if (::fstat(fd, &mine) == 0 && ::fstatat(fd_, name.c_str(), &there, AT_SYMLINK_NOFOLLOW) == 0 &&
+        mine.st_ino == there.st_ino && mine.st_dev == there.st_dev) {
+      // The holder's description is for messages only: a failure to write it changes nothing.
+      const int text = ::openat(fd_, name.c_str(), O_WRONLY | O_TRUNC | O_NOFOLLOW | O_CLOEXEC);
+      if (text >= 0) {
+        write_all(text, owner.data(), owner.size());
+        ::close(text);
+      }
+      return std::make_unique<Claim>(::dup(fd_), name, fd);
+    }
+    ::close(fd);
+  }
+  throw std::runtime_error("cannot lock '" + path_of(name) + "': it is replaced again and again");
+}
+
+OutputDir::Claim::~Claim() {
+  struct stat mine {
+  }, there{};
+  if (dir_ >= 0 && ::fstat(fd_, &mine) == 0 &&
+      ::fstatat(dir_, name_.c_str(), &there, AT_SYMLINK_NOFOLLOW) == 0 &&
+      mine.st_ino == there.st_ino && mine.st_dev == there.st_dev)
+    ::unlinkat(dir_, name_.c_str(), 0);
+  ::close(fd_);
+  if (dir_ >= 0) ::close(dir_);
 }
 
 void OutputDir::remove_stale_temporaries() const {

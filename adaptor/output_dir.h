@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <memory>
 #include <string>
 
 namespace osao {
@@ -31,7 +32,17 @@ class OutputDir {
   // have vanished and come back), writes a probe file and removes it. "" if it does, else why.
   std::string refuses(size_t bytes);
   bool has(const std::string& name) const;
+  // "" if `name` is a regular file or missing, else what it is ("a directory", ...).
+  std::string not_a_file(const std::string& name) const;
+  // The contents of the regular file `name` ("" if missing); never through a symbolic link.
+  // std::runtime_error names the file and the OS error.
+  std::string read(const std::string& name) const;
   void remove(const std::string& name) const;
+  // Holds `name` (a lock file, created if missing) for as long as the returned claim lives,
+  // writing `owner` into it; any other claim of it, in this process or another, is refused:
+  // std::runtime_error with the holder's `owner` text. A claim whose holder died is taken over.
+  class Claim;
+  std::unique_ptr<Claim> claim(const std::string& name, const std::string& owner) const;
   // The temporary name of `name` ("melt.0.png" -> ".melt.0.tmp1234.png").
   static std::string temporary_name(const std::string& name);
 
@@ -43,6 +54,19 @@ class OutputDir {
   void remove_stale_temporaries() const;
   std::filesystem::path path_;  // as given; "." for the current directory
   int fd_ = -1;
+};
+
+class OutputDir::Claim {
+ public:
+  Claim(int dir, std::string name, int fd) : dir_(dir), name_(std::move(name)), fd_(fd) {}
+  ~Claim();  // removes the lock file, then lets go of it
+  Claim(const Claim&) = delete;
+  Claim& operator=(const Claim&) = delete;
+
+ private:
+  int dir_;  // a descriptor of its own for the directory
+  std::string name_;
+  int fd_;
 };
 
 }  // namespace osao

@@ -40,13 +40,6 @@ void Ranks::settle(const char* stage, osao_status status, std::string why, const
     throw Failure{status == OSAO_OK ? OSAO_ERROR_MPI : status, at + why, rendered};
 }
 
-unsigned long long Ranks::sum_on_root(unsigned long long value) {
-  if (mpi_)
-    MPI_Reduce(rank_ == 0 ? MPI_IN_PLACE : &value, &value, 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, 0,
-               comm_);
-  return value;
-}
-
 bool Ranks::broadcast(bool flag) {
   int value = flag;
   if (mpi_) MPI_Bcast(&value, 1, MPI_INT, 0, comm_);
@@ -202,6 +195,7 @@ void Run::open_outputs() {
         own_log_ = true;
       }
       stream_ = std::make_unique<ImageStream>(settings_, pattern_);
+      writer_ = std::make_unique<FrameWriter>(*stream_, settings_.queue);
     } catch (const std::exception& e) {
       io = OSAO_ERROR_IO, why = e.what();
     }
@@ -244,10 +238,19 @@ osao_status Run::execute(long long step, double time, const ParticleView& partic
                          const Failure& argument) {
   if (!due(step)) return OSAO_SKIPPED;
   const auto t0 = Clock::now();
-  osao_status status = OSAO_OK;
-  bool rendered = true;
+  // Frames written behind the simulation since the last rendered step: their errors come now.
+  // With `queue` frames in flight the step waits for the oldest, so that this one has room.
+  osao_status status = settings_.queue > 0 ? take_written(settings_.queue - 1) : OSAO_OK;
+  if (status == OSAO_OK && enabled_) status = render(step, time, particles, box, argument);
+  seconds_inside_ += seconds_since(t0);
+  return status;
+}
+
+osao_status Run::render(long long step, double time, const ParticleView& particles, const Box* box,
+                        const Failure& argument) {
   report_ = FrameReport();
   report_.step = step;
+  Failure failure{OSAO_OK, ""};
   try {
     const std::string at = "step " + std::to_string(step) + ": ";
     Failure given = argument;
@@ -257,40 +260,41 @@ osao_status Run::execute(long long step, double time, const ParticleView& partic
                                         "` but osao_particles.scalar is NULL"};
     ranks_->settle("arguments", given.status, given.message, at);
     render_frame(step, time, particles, box);
-    ++frames_;
-    consecutive_failures_ = 0;
   } catch (const Failure& f) {
-    status = f.status, rendered = f.rendered;
-    report(f.status, f.message);
+    failure = f;
   } catch (const std::exception& e) {
-    status = OSAO_ERROR_INTERNAL;
-    report(status, std::string("internal error: ") + e.what());
+    failure = {OSAO_ERROR_INTERNAL, std::string("internal error: ") + e.what()};
   }
-  seconds_inside_ += seconds_since(t0);
-  report_.status = status;
-  report_.dropped = status != OSAO_OK;
-  if (status == OSAO_OK) return OSAO_OK;
+  report_.status = failure.status;
+  report_.dropped = failure.status != OSAO_OK;
+  if (failure.status != OSAO_OK) return failed(failure);
+  // Without a queue the frame is written by now: its outcome belongs to this step.
+  return settings_.queue > 0 ? OSAO_OK : take_written(0);
+}
+
+// The error policy for a frame that failed: reported and counted; under `abort` its status
+// goes back, under `warn` the simulation goes on and a run of failures switches rendering off.
+// Frames skipped unrendered while the output is blocked cost nothing and do not count.
+osao_status Run::failed(const Failure& f) {
+  report(f.status, f.message);
   ++failures_;
-  if (settings_.on_error == ErrorPolicy::abort) return status;
-  // warn: the frame is skipped and the simulation goes on; a run of failures switches off.
-  // Frames skipped unrendered while the output is blocked cost nothing and do not count.
-  if (rendered && ++consecutive_failures_ >= settings_.max_failures) {
+  if (settings_.on_error == ErrorPolicy::abort) return f.status;
+  if (f.rendered && ++consecutive_failures_ >= settings_.max_failures) {
     enabled_ = false;
-    report(status, "rendering switched off after " + std::to_string(consecutive_failures_) +
-                       " failed frames in a row (max_failures); the simulation goes on");
+    report(f.status, "rendering switched off after " + std::to_string(consecutive_failures_) +
+                         " failed frames in a row (max_failures); the simulation goes on");
   }
   return OSAO_OK;
 }
 
-// One rendered frame: for each view a picture, a file, a manifest line and a progress line.
-// Under MPI every stage ends in an agreement; all ranks throw the failing rank's Failure.
+// One rendered frame: for each view a picture, handed to the writer (its file, manifest line and
+// progress line follow when it is written). Under MPI every stage ends in an agreement; all
+// ranks throw the failing rank's Failure.
 void Run::render_frame(long long step, double time, const ParticleView& particles, const Box* box) {
   const std::string at = "step " + std::to_string(step) + ": ";
   if (output_blocked_) resume_output(at);
   FrameFacts facts;
   facts.step = step, facts.time = time;
-  facts.particles = ranks_->sum_on_root(particles.count);
-  report_.particles = facts.particles;
   osao_status status = OSAO_OK;
   std::string why;
   bool prepared = false;
@@ -316,17 +320,25 @@ void Run::render_frame(long long step, double time, const ParticleView& particle
   ranks_->settle("prepare", status, why, at);
   // Every rank holds the global counts: each calls its callback, rank 0 writes the line.
   facts.counts = pipeline_->counts();
+  facts.particles = facts.counts.drawn;
+  report_.particles = facts.particles;
   const std::string left_out = left_out_message(facts.counts, !unknown_types_said_);
   unknown_types_said_ |= facts.counts.unknown_type > 0;
   if (!left_out.empty()) say(OSAO_OK, at + left_out);
   // The volume does not depend on the camera: it is paid once, in the first view's line.
   facts.volume_ms = pipeline_->times().pack + pipeline_->times().gpu.volume;
   for (size_t k = 0; k < views_.size(); ++k, facts.volume_ms = 0) draw_view(k, facts, at);
+  if (!writer_) return;
+  writer_->end_step(step);  // waits while `queue` frames are in flight
+  if (settings_.write_images && settings_.queue > 0)
+    report_.file = output_name(pattern_, step, views_.back().name);
 }
 
 // While the output directory cannot take a frame, a cheap probe stands in for the costly
 // rendering; frames resume as soon as it succeeds (space freed, directory back or writable).
 void Run::resume_output(const std::string& at) {
+  // The stream is the writer's while frames are in flight (their failures are counted there).
+  if (settings_.queue > 0) take_written(0);
   std::string why = ranks_->rank() == 0 ? stream_->probe() : "";
   ranks_->settle("probe", why.empty() ? OSAO_OK : OSAO_ERROR_IO, why, at, /*rendered=*/false);
   output_blocked_ = false;
@@ -354,43 +366,68 @@ void Run::draw_view(size_t k, const FrameFacts& base, const std::string& at) {
     mpi->composite(*image, settings_.ambient_channel);
     facts.composite_ms = mpi->composite_ms;
   }
-  Written written;
-  bool blocked = false;  // the image file or its manifest line could not be written
-  if (ranks_->rank() == 0) {
-    try {
-      written = stream_->add(*image, facts, k == movie_view_);
-    } catch (const OutputBlocked& e) {
-      status = OSAO_ERROR_IO, why = e.what(), blocked = true;
-    } catch (const std::exception& e) {
-      status = OSAO_ERROR_IO, why = e.what();
+  if (writer_) writer_->add(*image, facts, k == movie_view_);  // rank 0
+}
+
+// What the writer finished, once at most `in_flight` frames are on their way: a progress line for
+// each view written, and for each frame that could not be written a failure with its step. Every
+// rank agrees on them (one agreement; on failure one broadcast), so that all count them and block
+// the output alike.
+osao_status Run::take_written(int in_flight) {
+  std::vector<std::string> errors;
+  bool blocked = false;
+  if (writer_) {
+    for (StepWritten& done : writer_->collect(in_flight)) {
+      const std::string at = "step " + std::to_string(done.step) + ": ";
+      for (const auto& [facts, written] : done.views) progress(facts, written, at);
+      if (done.error.empty()) {
+        ++frames_;
+        consecutive_failures_ = 0;
+        continue;
+      }
+      if (report_.step == done.step) report_.status = OSAO_ERROR_IO, report_.dropped = true;
+      errors.push_back(at + done.error);
+      blocked |= done.blocked;
     }
   }
-  try {
-    ranks_->settle("write", status, why, at);
-  } catch (Failure& f) {
-    // Every rank is here: an image that rank 0 could not write blocks the output on all of
-    // them (one broadcast, on the failure path only).
-    if (ranks_->broadcast(blocked)) {
-      output_blocked_ = true;
-      f.message +=
-          "; the frame is skipped, and so are the next ones, without rendering, until the "
+  osao_status status = errors.empty() ? OSAO_OK : OSAO_ERROR_IO;
+  std::string why = errors.empty() ? "" : errors.front();
+  if (ranks_->agree("write", errors.empty(), status, why)) return OSAO_OK;
+  std::string packed;
+  for (const auto& e : errors) packed += e + '\0';
+  packed = ranks_->broadcast(packed);
+  if (ranks_->broadcast(blocked)) output_blocked_ = true;
+  osao_status first = OSAO_OK;
+  for (size_t at = 0, end; (end = packed.find('\0', at)) != std::string::npos; at = end + 1) {
+    std::string message = packed.substr(at, end - at);
+    if (output_blocked_)
+      message +=
+          "; the frame is dropped, and the next ones are skipped, without rendering, until the "
           "output directory takes a frame again";
-    }
-    throw;
+    const osao_status s = failed(Failure{status, message});
+    if (first == OSAO_OK) first = s;
   }
+  return first;
+}
+
+// Rank 0: a view that was written, in the log (and the movie's warning, if it stopped).
+void Run::progress(const FrameFacts& facts, const Written& written, const std::string& at) {
   if (!written.warning.empty()) report(OSAO_ERROR_IO, at + written.warning);
-  if (!written.file.empty()) report_.file = last_frame_ = written.file;
-  if (ranks_->rank() != 0 || (!log_ && !line_sink_)) return;
+  if (!written.file.empty()) last_frame_ = written.file;
+  if (!written.file.empty() && facts.step == report_.step) report_.file = written.file;
+  if (!log_ && !line_sink_) return;
   char line[160];
   std::snprintf(line, sizeof line,
                 "step %lld: %zu particles, ms volume %.1f draw %.1f composite %.1f write %.1f -> ",
-                base.step, facts.particles, facts.volume_ms, facts.draw_ms, facts.composite_ms,
+                facts.step, facts.particles, facts.volume_ms, facts.draw_ms, facts.composite_ms,
                 written.write_ms);
   log_line(line + (settings_.write_images ? written.file : settings_.movie));
 }
 
 osao_status Run::finish() {
-  osao_status status = OSAO_OK;
+  // Every frame in flight is written before the summary counts them.
+  osao_status status = take_written(0);
+  writer_.reset();
   const std::string movie = stream_ ? stream_->finish() : "";
   if (!movie.empty()) {
     status = OSAO_ERROR_IO;

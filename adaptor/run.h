@@ -47,7 +47,6 @@ class Ranks {
 
   int rank() const { return rank_; }
   MpiCollectives* mpi() { return mpi_.get(); }
-  unsigned long long sum_on_root(unsigned long long value);
   bool broadcast(bool flag);                 // rank 0's flag, on every rank
   std::string broadcast(std::string bytes);  // rank 0's bytes, on every rank
   std::pair<int, int> node_rank_and_size();  // this rank among the ranks of its node
@@ -63,8 +62,8 @@ struct FrameReport {
   long long step = 0;
   osao_status status = OSAO_OK;
   bool dropped = false;
-  size_t particles = 0;
-  std::string file;
+  size_t particles = 0;  // drawn, over all ranks
+  std::string file;      // rank 0: where the frame goes (with a queue it may still be on its way)
 };
 
 using ErrorSink = void (*)(osao_status, const char*, void*);
@@ -104,9 +103,14 @@ class Run {
   void start(const char* deck_file, const char* deck_text, bool have_place);
   void open_outputs();
   void make_pipeline();
+  osao_status render(long long step, double time, const ParticleView& particles, const Box* box,
+                     const Failure& argument);
+  osao_status failed(const Failure& f);
   void render_frame(long long step, double time, const ParticleView& particles, const Box* box);
   void resume_output(const std::string& at);
   void draw_view(size_t k, const FrameFacts& base, const std::string& at);
+  osao_status take_written(int in_flight);
+  void progress(const FrameFacts& facts, const Written& written, const std::string& at);
   void report(osao_status status, const std::string& message);
   void say(osao_status status, const std::string& message);
   void log_line(const std::string& line);
@@ -118,6 +122,7 @@ class Run {
   size_t movie_view_ = 0;         // which of views_ the movie shows
   std::unique_ptr<FramePipeline> pipeline_;
   std::unique_ptr<ImageStream> stream_;  // rank 0
+  std::unique_ptr<FrameWriter> writer_;  // rank 0; after stream_, so that it goes first
   FILE* log_ = nullptr;                  // progress lines; null for `log none`
   bool own_log_ = false;
 

@@ -330,6 +330,10 @@ const std::map<std::string, Handler>& handlers() {
          s.on_error =
              c.choice({"warn", "abort"}) == "warn" ? ErrorPolicy::warn : ErrorPolicy::abort;
        }},
+      {"queue",
+       [](Cursor& c, Settings& s) {
+         s.queue = int(c.integer("the number of frames written behind the simulation", 0, 64));
+       }},
       {"max_failures",
        [](Cursor& c, Settings& s) {
          s.max_failures = int(c.integer("the number of consecutive failed frames", 1, 1000000));

@@ -59,6 +59,7 @@ struct Settings {
   int compression = 1;       // `compression N`: PNG deflate level, 0 (stored) to 12 (smallest)
   ErrorPolicy on_error = ErrorPolicy::warn;
   int max_failures = 5;        // `max_failures N`: consecutive failed frames switch off
+  int queue = 2;               // `queue K`: frames written by a worker thread (0: in execute)
   std::string log = "screen";  // `log screen|none|FILE`: where progress lines go
 };
 

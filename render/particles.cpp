@@ -163,6 +163,7 @@ Bounds merge_ranges(std::vector<Sphere>& out, size_t count, int team,
     packed += n;
   }
   out.resize(packed);
+  counts.drawn = packed;
   Bounds all;
   for (const auto& b : bounds) all.add(b);
   for (const auto& n : left_out) {

@@ -56,6 +56,7 @@ struct PackCounts {
   size_t radius = 0;        // radius <= 0, non-finite, or larger than the box: skipped
   size_t outside = 0;       // beyond a non-periodic box axis by more than a box edge: skipped
   size_t unknown_type = 0;  // type outside the colour table: drawn grey, default radius
+  size_t drawn = 0;         // what was drawn: past the mask, and not skipped
   size_t skipped() const { return nonfinite + radius + outside; }
 };
 

@@ -60,10 +60,23 @@ inline osao_context* start(const std::string& deck) {
   return c;
 }
 
+// The manifest of the one stream in `dir` (its only NAME.jsonl); a test failure if there are
+// several.
+inline std::filesystem::path manifest_of(const std::filesystem::path& dir) {
+  std::filesystem::path found;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec))
+    if (e.path().extension() == ".jsonl") {
+      EXPECT_TRUE(found.empty()) << "two manifests in " << dir << ": " << found << ", " << e.path();
+      found = e.path();
+    }
+  return found.empty() ? dir / "no manifest" : found;
+}
+
 // The files the manifest lists, in order.
 inline std::vector<std::string> manifest_files(const std::filesystem::path& dir) {
   std::vector<std::string> files;
-  std::ifstream in(dir / "manifest.jsonl");
+  std::ifstream in(manifest_of(dir));
   std::string line;
   while (std::getline(in, line)) {
     auto a = line.find("\"file\":\"");

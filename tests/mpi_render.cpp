@@ -243,7 +243,8 @@ int main(int argc, char** argv) {
   osao_context* c = nullptr;
   int failed = 0;
   if (mode.rfind("fail-", 0) == 0 || mode == "vanish") {
-    failed = mode == "vanish" ? check_vanished_output(out, deck, p, all.box, rank)
+    // `queue 0`: the write of frame 1 fails inside its own step.
+    failed = mode == "vanish" ? check_vanished_output(out, deck + "queue 0\n", p, all.box, rank)
                               : check_injected_failure(mode.substr(5), deck, p, all.box, rank);
     MPI_Allreduce(MPI_IN_PLACE, &failed, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
     if (rank == 0 && !failed)
@@ -294,7 +295,7 @@ int main(int argc, char** argv) {
   }
   osao_finalize(c);
   if (mode == "bad" && rank == 0) {
-    std::ifstream manifest(out + "/manifest.jsonl");
+    std::ifstream manifest(out + "/f.jsonl");
     std::string line, last;
     while (std::getline(manifest, line)) last = line;
     const std::string n = std::to_string(size);

@@ -51,7 +51,7 @@ TEST(Api, EveryRendersExactlyTheScheduledStepsAndTheManifestListsThem) {
   std::sort(present.begin(), present.end());
   EXPECT_EQ(present, expected);
   EXPECT_EQ(manifest_files(d), expected);
-  std::ifstream in(d / "manifest.jsonl");
+  std::ifstream in(osao::test::manifest_of(d));
   std::string first;
   std::getline(in, first);
   EXPECT_NE(first.find("\"step\":0,"), std::string::npos) << first;

@@ -64,7 +64,7 @@ osao_context* start(const fs::path& dir, Said& said) {
 
 std::vector<std::string> manifest_lines(const fs::path& dir) {
   std::vector<std::string> lines;
-  std::ifstream in(dir / "manifest.jsonl");
+  std::ifstream in(dir / "f.jsonl");
   for (std::string line; std::getline(in, line);) lines.push_back(line);
   return lines;
 }
@@ -119,7 +119,8 @@ TEST(BadParticles, SkippedCountedReportedAndTheRestDrawnAsWithoutThem) {
   EXPECT_TRUE(quiet.messages.empty());
   auto lines = manifest_lines(d);
   ASSERT_EQ(lines.size(), 2u);
-  EXPECT_NE(lines[0].find("\"particles\":216,\"skipped\":{\"nonfinite\":4,\"radius\":5,"
+  // 216 handed over, 11 left out: 205 drawn.
+  EXPECT_NE(lines[0].find("\"particles\":205,\"skipped\":{\"nonfinite\":4,\"radius\":5,"
                           "\"outside\":2},\"unknown_type\":0"),
             std::string::npos)
       << lines[0];

@@ -68,6 +68,38 @@ TEST_F(CppWrapper, RendersEverySecondStep) {
     EXPECT_EQ(fs::exists(frame(step)), step % 2 == 0) << frame(step);
 }
 
+// The log lines, the settings and the frame report reach C++ as they reach C, and the log
+// handler survives a move of its Context.
+TEST_F(CppWrapper, LogLinesSettingsAndTheReport) {
+  Lattice lat;
+  osao::sim::Box box({0, 0, 0}, {4.5, 4.5, 4.5});
+  auto made = osao::sim::Context::from_text(deck() + "log none\nqueue 0\n");
+  std::vector<std::string> lines;
+  made.on_log([&](const char* line) { lines.push_back(line); });
+  osao::sim::Context ctx = std::move(made);
+  EXPECT_EQ(ctx.setting("output"), (dir_ / "w.*.png").string());
+  EXPECT_EQ(ctx.setting("log"), "none");
+  EXPECT_EQ(ctx.setting("color_by"), "");
+  EXPECT_EQ(ctx.setting("zoom"), std::nullopt);
+  std::vector<uint8_t> mask(lat.count(), 1);
+  for (size_t i = 0; i < 7; ++i) mask[i] = 0;
+  auto particles = osao::sim::Particles::aos(lat.xyz.data(), lat.count()).types(lat.type.data());
+  ASSERT_TRUE(ctx.execute(2, 0.0, particles.mask(mask.data()), box));
+  const osao::sim::Report r = ctx.last_report();
+  EXPECT_EQ(r.step, 2);
+  EXPECT_EQ(r.status, OSAO_OK);
+  EXPECT_FALSE(r.dropped);
+  EXPECT_EQ(r.particles, lat.count() - 7);  // what was drawn, after the mask
+  EXPECT_EQ(r.file, frame(2).string());
+  EXPECT_EQ(r.frames, 1);
+  EXPECT_EQ(r.failures, 0);
+  ASSERT_EQ(lines.size(), 1u);
+  EXPECT_EQ(lines[0].rfind("step 2: 20 particles, ms volume ", 0), 0u) << lines[0];
+  ctx.finalize();
+  ASSERT_EQ(lines.size(), 2u);
+  EXPECT_NE(lines[1].find("1 frames written, 0 failed"), std::string::npos) << lines[1];
+}
+
 // finalize frees the context once: a second one throws and reaches no osao_finalize.
 TEST_F(CppWrapper, ASecondFinalizeThrowsAndFreesNothing) {
   auto ctx = osao::sim::Context::from_text(deck());
@@ -132,6 +164,7 @@ TEST_F(CppWrapper, MoveTransfersOwnership) {
   std::vector<osao::sim::Context> contexts;
   contexts.push_back(std::move(c));  // destroyed (finalized) at the end of the test
   EXPECT_FALSE(contexts[0].execute(3, 0.0, particles));
+  contexts[0].finalize();  // the frames are written behind the run: all in place now
   EXPECT_TRUE(fs::exists(frame(0)));
   EXPECT_TRUE(fs::exists(frame(2)));
 }

@@ -68,6 +68,15 @@ std::vector<std::string> listing(const fs::path& dir) {
   return names;
 }
 
+// The report of the last rendered step names `step` and its file, written.
+void frame_report(osao_context* c, int64_t step) {
+  osao_frame_report r{};
+  ASSERT_EQ(osao_last_report(c, &r), OSAO_OK);
+  EXPECT_EQ(r.step, step);
+  EXPECT_FALSE(r.dropped);
+  EXPECT_TRUE(fs::exists(r.file)) << r.file;
+}
+
 std::string text_of(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);
   std::stringstream s;
@@ -83,10 +92,12 @@ struct Simulation {
   std::vector<std::string> messages;
   fs::path log;
 
-  Simulation(const fs::path& out, const std::string& name) : log(output_path(name + ".log")) {
+  // `queue` 0: each frame is written inside its execute, and so its errors come there.
+  Simulation(const fs::path& out, const std::string& name, int queue = 0)
+      : log(output_path(name + ".log")) {
     fs::remove(log);
-    context = start("size 96 64 every 1 max_failures 2 log " + log.string() + "\noutput " +
-                    (out / "f.*.png").string() + "\n");
+    context = start("size 96 64 every 1 max_failures 2 queue " + std::to_string(queue) + " log " +
+                    log.string() + "\noutput " + (out / "f.*.png").string() + "\n");
     osao_set_error_callback(
         context,
         [](osao_status, const char* m, void* self) {
@@ -144,8 +155,8 @@ TEST_F(FaultsOnSmallDisk, FullDiskSkipsFramesUnrenderedUntilSpaceReturns) {
   }
   EXPECT_EQ(run->messages.size(), 4u);
   // No temporary, probe or partial file; the manifest lists the frame that was written.
-  EXPECT_EQ(listing(disk->dir),
-            (std::vector<std::string>{frame(0), "filler", "manifest.jsonl", "viewer.html"}));
+  EXPECT_EQ(listing(disk->dir), (std::vector<std::string>{".f.jsonl.lock", frame(0), "f.jsonl",
+                                                          "filler", "streams.txt", "viewer.html"}));
   EXPECT_EQ(manifest_files(disk->dir), std::vector<std::string>{frame(0)});
 
   fs::remove(disk->dir / "filler");  // space returns
@@ -154,7 +165,8 @@ TEST_F(FaultsOnSmallDisk, FullDiskSkipsFramesUnrenderedUntilSpaceReturns) {
   EXPECT_EQ(std::string(osao_last_frame(run->context)), (disk->dir / frame(5)).string());
   EXPECT_EQ(manifest_files(disk->dir), (std::vector<std::string>{frame(0), frame(5)}));
   EXPECT_EQ(listing(disk->dir),
-            (std::vector<std::string>{frame(0), frame(5), "manifest.jsonl", "viewer.html"}));
+            (std::vector<std::string>{".f.jsonl.lock", frame(0), frame(5), "f.jsonl", "streams.txt",
+                                      "viewer.html"}));
   // The same atoms: the frame after the fault is whole and equals the one before.
   EXPECT_FALSE(pixels(disk->dir / frame(0)).empty());
   EXPECT_EQ(pixels(disk->dir / frame(5)), pixels(disk->dir / frame(0)));
@@ -168,7 +180,7 @@ TEST_F(FaultsOnSmallDisk, FullDiskSkipsFramesUnrenderedUntilSpaceReturns) {
 TEST_F(FaultsOnSmallDisk, ManifestLineCutByAFullDiskIsTakenBackWithItsFrame) {
   // The manifest ends 20 bytes before a page boundary, and the disk has room for the frame
   // only: its manifest line (over 100 bytes) is cut short by the full disk->
-  const fs::path manifest = disk->dir / "manifest.jsonl";
+  const fs::path manifest = disk->dir / "f.jsonl";
   size_t size = fs::file_size(manifest), pad = 4096 - 20 - size % 4096;
   ASSERT_GT(pad, 12u);
   std::ofstream(manifest, std::ios::app) << "{\"pad\":\"" << std::string(pad - 11, 'x') << "\"}\n";
@@ -182,8 +194,8 @@ TEST_F(FaultsOnSmallDisk, ManifestLineCutByAFullDiskIsTakenBackWithItsFrame) {
             std::string::npos)
       << run->last();
   EXPECT_EQ(text_of(manifest), before);  // not a byte of the cut line stays
-  EXPECT_EQ(listing(disk->dir),
-            (std::vector<std::string>{frame(0), "filler", "manifest.jsonl", "viewer.html"}));
+  EXPECT_EQ(listing(disk->dir), (std::vector<std::string>{".f.jsonl.lock", frame(0), "f.jsonl",
+                                                          "filler", "streams.txt", "viewer.html"}));
   fs::remove(disk->dir / "filler");
   run->step(2);
   EXPECT_EQ(manifest_files(disk->dir), (std::vector<std::string>{frame(0), frame(2)}));
@@ -205,7 +217,89 @@ TEST_F(FaultsOnSmallDisk, ReadOnlyOutputSkipsFramesUntilWritableAgain) {
   EXPECT_EQ(run->messages.size(), 2u) << run->last();
   EXPECT_EQ(manifest_files(disk->dir), (std::vector<std::string>{frame(0), frame(3)}));
   EXPECT_EQ(listing(disk->dir),
-            (std::vector<std::string>{frame(0), frame(3), "manifest.jsonl", "viewer.html"}));
+            (std::vector<std::string>{".f.jsonl.lock", frame(0), frame(3), "f.jsonl", "streams.txt",
+                                      "viewer.html"}));
+}
+
+// Issue 15: a manifest replaced by a directory made every other frame render and then fail.
+TEST(Faults, AManifestReplacedByADirectoryBlocksTheOutputAsAFullDiskDoes) {
+  const fs::path out = fresh_dir("faults_manifest_dir");
+  Simulation run(out, "faults_manifest_dir");  // max_failures 2
+  ASSERT_TRUE(run.context);
+  run.step(0);
+  fs::remove(out / "f.jsonl");
+  fs::create_directory(out / "f.jsonl");
+  run.step(1);  // rendered, and then it cannot be listed: a failure
+  EXPECT_NE(run.last().find("step 1: cannot append to '" + (out / "f.jsonl").string() +
+                            "': Is a directory"),
+            std::string::npos)
+      << run.last();
+  for (int s = 2; s <= 4; ++s) {  // more than max_failures: skipped unrendered, not counted
+    run.step(s);
+    EXPECT_NE(run.last().find("step " + std::to_string(s) +
+                              ": frame skipped, not rendered: the "
+                              "manifest " +
+                              (out / "f.jsonl").string() + " is a directory"),
+              std::string::npos)
+        << run.last();
+  }
+  EXPECT_FALSE(fs::exists(out / frame(1)));  // a frame the manifest cannot list is not kept
+  fs::remove(out / "f.jsonl");
+  run.step(5);
+  EXPECT_EQ(run.messages.size(), 4u) << run.last();
+  EXPECT_EQ(manifest_files(out), std::vector<std::string>{frame(5)});  // a new manifest
+  frame_report(run.context, 5);
+}
+
+// Issue 17: with a queue, a frame's write error reaches the caller at a later step, with the
+// frame's own step: `queue 1` at the very next one.
+TEST_F(FaultsOnSmallDisk, AQueuedFramesWriteErrorComesAtTheNextStepWithItsStep) {
+  run.reset();  // frame 0 is written and listed
+  run = std::make_unique<Simulation>(disk->dir, "faults_queued", 1);
+  fill(disk->dir / "filler");
+  run->step(1);  // rendered and queued: nothing known yet
+  EXPECT_TRUE(run->messages.empty()) << run->last();
+  run->step(2);
+  ASSERT_EQ(run->messages.size(), 2u) << run->last();
+  EXPECT_NE(run->messages[0].find("step 1: cannot write '" + (disk->dir / frame(1)).string() +
+                                  "': No space left on device"),
+            std::string::npos)
+      << run->messages[0];
+  EXPECT_NE(run->last().find("step 2: frame skipped, not rendered"), std::string::npos)
+      << run->last();
+  fs::remove(disk->dir / "filler");
+  run->step(3);
+  // The last frame cannot be written either (a directory stands at its name): its error comes
+  // at finalize, with its step.
+  fs::create_directory(disk->dir / frame(4));
+  run->step(4);
+  EXPECT_EQ(run->messages.size(), 2u) << run->last();
+  osao_finalize(run->context);
+  run->context = nullptr;
+  ASSERT_EQ(run->messages.size(), 3u);
+  EXPECT_NE(run->last().find("step 4: cannot write '" + (disk->dir / frame(4)).string() +
+                             "': Is a directory"),
+            std::string::npos)
+      << run->last();
+  EXPECT_EQ(manifest_files(disk->dir), (std::vector<std::string>{frame(0), frame(3)}));
+}
+
+// Under `abort` the status of a queued frame's failure is the return of the next step's execute.
+TEST(Faults, UnderAbortAQueuedFramesFailureIsTheNextExecutesStatus) {
+  const fs::path out = fresh_dir("faults_queued_abort");
+  osao_context* c = start("size 96 64 every 1 queue 1 log none on_error abort\noutput " +
+                          (out / "f.*.png").string() + "\n");
+  ASSERT_TRUE(c);
+  Lattice atoms;
+  osao_particles p = atoms.view();
+  fs::create_directory(out / frame(1));
+  EXPECT_EQ(osao_execute(c, 0, 0.0, &p, &atoms.box), OSAO_OK);
+  EXPECT_EQ(osao_execute(c, 1, 0.0, &p, &atoms.box), OSAO_OK);
+  EXPECT_EQ(osao_execute(c, 2, 0.0, &p, &atoms.box), OSAO_ERROR_IO);
+  EXPECT_NE(std::string(osao_last_error(c)).find("step 1: cannot write"), std::string::npos)
+      << osao_last_error(c);
+  EXPECT_EQ(osao_finalize(c), OSAO_OK);
+  EXPECT_EQ(manifest_files(out), std::vector<std::string>{frame(0)});
 }
 
 TEST(Faults, VanishedOutputDirectoryIsNotRecreatedAndFramesResumeWhenItIsBack) {
@@ -227,7 +321,8 @@ TEST(Faults, VanishedOutputDirectoryIsNotRecreatedAndFramesResumeWhenItIsBack) {
   run.step(3);
   EXPECT_EQ(run.messages.size(), 2u) << run.last();
   EXPECT_EQ(manifest_files(out), std::vector<std::string>{frame(3)});
-  EXPECT_EQ(listing(out), (std::vector<std::string>{frame(3), "manifest.jsonl", "viewer.html"}));
+  EXPECT_EQ(listing(out), (std::vector<std::string>{".f.jsonl.lock", frame(3), "f.jsonl",
+                                                    "streams.txt", "viewer.html"}));
 }
 
 #ifdef OSAO_MD_ARGON

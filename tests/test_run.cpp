@@ -83,8 +83,9 @@ TEST(Run, ADeckLineReadsADeckFileInItsPlaceWithItsOwnPositions) {
 
 TEST(Run, SettingsLogLinesAndTheFrameReportTellAHostWhatItNeeds) {
   const fs::path d = osao::test::fresh_dir("run_report");
-  osao_context* c = start("every 2 size 48 40 log none color_by scalar viridis 0 1\noutput " +
-                          (d / "f.*.png").string() + "\nformat jpg\n");
+  osao_context* c =
+      start("every 2 size 48 40 log none queue 0 color_by scalar viridis 0 1\noutput " +
+            (d / "f.*.png").string() + "\nformat jpg\n");
   ASSERT_TRUE(c);
   EXPECT_EQ(std::string(osao_setting(c, "output")), (d / "f.*.jpg").string());
   EXPECT_EQ(std::string(osao_setting(c, "log")), "none");
@@ -128,14 +129,14 @@ TEST(Stream, ManifestLinesAreJsonForNonFiniteTimesAndOddBytes) {
   ASSERT_EQ(osao_execute(c, 0, std::nan(""), &p, &atoms.box), OSAO_OK);
   ASSERT_EQ(osao_execute(c, 1, INFINITY, &p, &atoms.box), OSAO_OK);
   osao_finalize(c);
-  const std::string manifest = text_of(d / "manifest.jsonl");
+  const std::string manifest = text_of(d / "f.jsonl");
   EXPECT_EQ(manifest.find("nan"), std::string::npos) << manifest;
   EXPECT_EQ(manifest.find("inf"), std::string::npos) << manifest;
   EXPECT_NE(manifest.find("\"time\":null"), std::string::npos) << manifest;
   // Python's json module is the parser: every line must load.
   const std::string check =
       "python3 -c \"import json,sys; [json.loads(l) for l in open(sys.argv[1])]\" " +
-      (d / "manifest.jsonl").string();
+      (d / "f.jsonl").string();
   EXPECT_EQ(std::system(check.c_str()), 0) << manifest;
   EXPECT_EQ(osao::json_string("a\\b\"\x01\xff\xc3\xa9"), "a\\\\b\\\"\\u0001\xEF\xBF\xBD\xc3\xa9");
 }
@@ -149,10 +150,9 @@ TEST(Stream, APlantedLinkIsNotFollowedAndItsTargetStaysUnchanged) {
   // The link is planted by another, unprivileged user (nobody) where setpriv can do so.
   fs::permissions(out, fs::perms::all);
   const std::string plant = "setpriv --reuid=65534 --regid=65534 --clear-groups ln -s " +
-                            target.string() + " " + (out / "manifest.jsonl").string() +
-                            " 2>/dev/null";
-  if (std::system(plant.c_str()) != 0) fs::create_symlink(target, out / "manifest.jsonl");
-  ASSERT_TRUE(fs::is_symlink(out / "manifest.jsonl"));
+                            target.string() + " " + (out / "f.jsonl").string() + " 2>/dev/null";
+  if (std::system(plant.c_str()) != 0) fs::create_symlink(target, out / "f.jsonl");
+  ASSERT_TRUE(fs::is_symlink(out / "f.jsonl"));
   osao_context* c = nullptr;
   const std::string deck = "size 32 32 log none\noutput " + (out / "f.*.png").string() + "\n";
   EXPECT_EQ(osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c), OSAO_ERROR_IO);
@@ -160,7 +160,7 @@ TEST(Stream, APlantedLinkIsNotFollowedAndItsTargetStaysUnchanged) {
       << osao_last_error(nullptr);
   EXPECT_EQ(text_of(target), "keep me");
   // A link at a frame's temporary name is not written through either.
-  fs::remove(out / "manifest.jsonl");
+  fs::remove(out / "f.jsonl");
   const std::string temp = osao::OutputDir::temporary_name("f.000000000.png");
   fs::create_symlink(target, out / temp);
   c = start(deck);

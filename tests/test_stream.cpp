@@ -101,7 +101,7 @@ std::string output_of(const std::string& command) {
 TEST(Views, EachViewIsItsOwnFileAndManifestLineAndEqualsThatSingleView) {
   fs::path d = osao::test::fresh_dir("views_named");
   ASSERT_EQ(run(deck_in(d, "views front 90 0 top 0 0 side 90 90"), 2), OSAO_OK);
-  std::vector<std::string> lines = lines_of(d / "manifest.jsonl");
+  std::vector<std::string> lines = lines_of(d / "f.jsonl");
   ASSERT_EQ(lines.size(), 6u);
   const char* names[] = {"front", "top", "side"};
   for (int step = 0; step < 2; ++step)
@@ -138,7 +138,7 @@ TEST(Views, EachViewIsItsOwnFileAndManifestLineAndEqualsThatSingleView) {
 TEST(Views, AnOrbitTurnsAboutUp) {
   fs::path d = osao::test::fresh_dir("views_orbit");
   ASSERT_EQ(run(deck_in(d, "view 90 0 views orbit 4"), 1), OSAO_OK);
-  ASSERT_EQ(lines_of(d / "manifest.jsonl").size(), 4u);
+  ASSERT_EQ(lines_of(d / "f.jsonl").size(), 4u);
   // orbit01 is the view a quarter turn on (phi 90); orbit02 looks from the other side.
   fs::path quarter = osao::test::fresh_dir("views_orbit_quarter");
   ASSERT_EQ(run(deck_in(quarter, "view 90 90"), 1), OSAO_OK);
@@ -280,7 +280,7 @@ TEST(Movie, AnFfmpegKilledMidRunIsReportedOnceAndTheImagesGoOn) {
   EXPECT_EQ(reported.calls, 1) << reported.all;
   EXPECT_NE(reported.all.find("ffmpeg was killed by signal 9"), std::string::npos) << reported.all;
   EXPECT_NE(reported.all.find("the image files go on"), std::string::npos) << reported.all;
-  EXPECT_EQ(lines_of(d / "manifest.jsonl").size(), 6u);
+  EXPECT_EQ(lines_of(d / "f.jsonl").size(), 6u);
   for (int step = 0; step < 6; ++step)
     EXPECT_TRUE(fs::exists(d / ("f.00000000" + std::to_string(step) + ".png"))) << step;
   EXPECT_TRUE(ffmpeg_children().empty());  // reaped, not left a zombie
@@ -323,7 +323,7 @@ TEST(Movie, AStoppedFfmpegIsDroppedAfterABoundedWaitAndTheImagesGoOn) {
             std::string::npos)
       << reported.all;
   EXPECT_NE(reported.all.find("the image files go on"), std::string::npos) << reported.all;
-  EXPECT_EQ(lines_of(d / "manifest.jsonl").size(), 6u);
+  EXPECT_EQ(lines_of(d / "f.jsonl").size(), 6u);
   EXPECT_TRUE(ffmpeg_children().empty());  // ended and reaped
 }
 
@@ -349,6 +349,183 @@ TEST(Movie, TheExtensionIsReadWithoutRegardToCaseAndTheNameIsAlwaysAFile) {
   fs::current_path(cwd);
   EXPECT_EQ(s, OSAO_OK);
   EXPECT_TRUE(fs::exists(d / "pipe:1.mp4"));
+}
+
+// ---- streams: a step rendered again, several streams, the queue (issues 14, 15, 17) ----------
+
+// The manifest's line of `step` ("" if none) and the number of lines that name it.
+std::pair<std::string, int> line_of_step(const fs::path& manifest, int step) {
+  std::pair<std::string, int> found{"", 0};
+  for (const std::string& line : lines_of(manifest))
+    if (line.rfind("{\"step\":" + std::to_string(step) + ",", 0) == 0)
+      found = {line, found.second + 1};
+  return found;
+}
+
+// Steps given in `steps`, with `mask` (or all particles) drawn.
+void render_steps(osao_context* c, const std::vector<int>& steps, const uint8_t* mask = nullptr) {
+  Ell ell;
+  osao_particles p = ell.view();
+  p.mask = mask, p.mask_stride = 1;
+  for (int step : steps)
+    EXPECT_EQ(osao_execute(c, step, 0.1 * step, &p, &ell.box), OSAO_OK) << osao_last_error(c);
+}
+
+TEST(Stream, AStepRenderedAgainReplacesItsFrameAndItsManifestLine) {
+  fs::path d = osao::test::fresh_dir("stream_again");
+  const std::string deck = deck_in(d, "");
+  osao_context* c = osao::test::start(deck);
+  ASSERT_TRUE(c);
+  render_steps(c, {0, 1, 2});
+  const std::vector<uint8_t> first = pixels(d / "f.000000001.png");
+  // reset_timestep (or `run 0` twice): step 1 again, with half the arm masked off.
+  std::vector<uint8_t> half(Ell().type.size(), 1);
+  for (size_t i = 0; i < 9; ++i) half[i] = 0;
+  render_steps(c, {1}, half.data());
+  ASSERT_EQ(osao_finalize(c), OSAO_OK);
+  EXPECT_EQ(lines_of(d / "f.jsonl").size(), 3u);
+  auto [line, count] = line_of_step(d / "f.jsonl", 1);
+  EXPECT_EQ(count, 1);
+  EXPECT_NE(line.find("\"particles\":9,"), std::string::npos) << line;  // 18 - 9 masked
+  EXPECT_GT(differing(first, pixels(d / "f.000000001.png"), 8), 50u) << "the file was not replaced";
+  // A new run of the same stream (a restart) replaces the steps it renders again, too.
+  c = osao::test::start(deck);
+  ASSERT_TRUE(c);
+  render_steps(c, {2, 3});
+  ASSERT_EQ(osao_finalize(c), OSAO_OK);
+  const std::vector<std::string> lines = lines_of(d / "f.jsonl");
+  ASSERT_EQ(lines.size(), 4u);
+  for (int step = 0; step < 4; ++step) EXPECT_EQ(line_of_step(d / "f.jsonl", step).second, 1);
+  EXPECT_NE(line_of_step(d / "f.jsonl", 1).first.find("\"particles\":9,"), std::string::npos);
+  // Every line is JSON still.
+  EXPECT_EQ(
+      std::system(("python3 -c 'import json,sys; [json.loads(l) for l in open(sys.argv[1])]' " +
+                   (d / "f.jsonl").string())
+                      .c_str()),
+      0);
+}
+
+TEST(Stream, TwoStreamsInOneDirectoryHaveAManifestEachAndAreListedForThePage) {
+  fs::path d = osao::test::fresh_dir("stream_two");
+  const std::string common = "size 48 32 log none every 1\n";
+  osao_context* melt = osao::test::start(common + "output " + (d / "melt.*.png").string() + "\n");
+  osao_context* pe = osao::test::start(common + "output " + (d / "pe_*.png").string() + "\n");
+  ASSERT_TRUE(melt && pe);
+  render_steps(melt, {0, 1});
+  render_steps(pe, {0});
+  ASSERT_EQ(osao_finalize(melt), OSAO_OK);
+  ASSERT_EQ(osao_finalize(pe), OSAO_OK);
+  EXPECT_EQ(lines_of(d / "melt.jsonl").size(), 2u);
+  ASSERT_EQ(lines_of(d / "pe.jsonl").size(), 1u);
+  EXPECT_NE(lines_of(d / "pe.jsonl")[0].find("\"file\":\"pe_000000000.png\""), std::string::npos);
+  // Listed once each, however often a stream starts again.
+  osao_finalize(osao::test::start(common + "output " + (d / "melt.*.png").string() + "\n"));
+  EXPECT_EQ(lines_of(d / "streams.txt"), (std::vector<std::string>{"melt.jsonl", "pe.jsonl"}));
+  EXPECT_FALSE(fs::exists(d / ".melt.jsonl.lock"));  // a finished stream leaves no lock file
+}
+
+TEST(Stream, TheSamePatternAsALiveStreamIsRefusedNamingThatStream) {
+  fs::path d = osao::test::fresh_dir("stream_same");
+  const std::string deck = "size 48 32 log none every 1\noutput " + (d / "f.*.png").string() + "\n";
+  osao_context* first = osao::test::start(deck);
+  ASSERT_TRUE(first);
+  osao_context* second = nullptr;
+  // The same pattern, and another pattern with the same manifest, are refused while it runs.
+  for (const std::string& again : {deck, deck + "format exr\n"}) {
+    EXPECT_EQ(osao_initialize(nullptr, again.c_str(), OSAO_NO_MPI, &second), OSAO_ERROR_IO);
+    EXPECT_EQ(second, nullptr);
+    const std::string why = osao_last_error(nullptr);
+    EXPECT_NE(why.find("the manifest " + (d / "f.jsonl").string() + " of the stream "),
+              std::string::npos)
+        << why;
+    EXPECT_NE(why.find("is written by the stream " + (d / "f.*.png").string() + " of process " +
+                       std::to_string(getpid())),
+              std::string::npos)
+        << why;
+  }
+  render_steps(first, {0});
+  ASSERT_EQ(osao_finalize(first), OSAO_OK);
+  second = osao::test::start(deck);  // free again
+  EXPECT_TRUE(second);
+  osao_finalize(second);
+  // Another process holding the stream (here flock(1) on its lock file, with its description).
+  std::ofstream(d / ".f.jsonl.lock") << "the stream f.*.png of process 1 (lmp)";
+  const std::string holder = "flock " + (d / ".f.jsonl.lock").string() + " sh -c 'touch " +
+                             (d / "held").string() + "; sleep 3' &";
+  ASSERT_EQ(std::system(holder.c_str()), 0);
+  for (int i = 0; i < 500 && !fs::exists(d / "held"); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  EXPECT_EQ(osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &second), OSAO_ERROR_IO);
+  EXPECT_NE(
+      std::string(osao_last_error(nullptr))
+          .find("is written by the stream f.*.png of process 1 (lmp), which is still running"),
+      std::string::npos)
+      << osao_last_error(nullptr);
+}
+
+// osao-render gives each file FILE.*.png: two files of one name would write the same frames.
+TEST(Stream, OsaoRenderRefusesTwoInputsThatWouldShareAStream) {
+  fs::path d = osao::test::fresh_dir("stream_tool");
+  const std::string dump =
+      "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS pp pp pp\n0 4\n0 4\n0 4\n"
+      "ITEM: ATOMS id type x y z\n1 1 1 1 1\n2 1 2 2 2\n";
+  for (const char* sub : {"a", "b"}) {
+    fs::create_directories(d / sub);
+    std::ofstream(d / sub / "run.dump") << dump;
+  }
+  const std::string tool = std::string("cd ") + d.string() + " && " + OSAO_RENDER_TOOL;
+  const std::string refused = output_of(tool + " a/run.dump b/run.dump size 32 32 2>&1; echo $?");
+  EXPECT_NE(refused.find("'a/run.dump' and 'b/run.dump' would both write run.*.png and its "
+                         "manifest; give `output PATTERN`"),
+            std::string::npos)
+      << refused;
+  EXPECT_EQ(refused.substr(refused.size() - 2), "2\n") << refused;
+  EXPECT_FALSE(fs::exists(d / "run.000000000.png"));
+  // With `output`, the files are one stream: the step both hold is one frame and one line.
+  const std::string one = output_of(tool + " a/run.dump b/run.dump size 32 32 output " +
+                                    (d / "o.*.png").string() + " 2>&1; echo $?");
+  EXPECT_EQ(one.substr(one.size() - 2), "0\n") << one;
+  EXPECT_EQ(lines_of(d / "o.jsonl").size(), 1u);
+}
+
+// Issue 17: frames go to a worker thread; with `queue 2` two frames may be in flight on a writer
+// that cannot go on (ffmpeg stopped before the first), and the third step waits until the writer
+// takes one. Nothing is dropped, and every frame and line is there after finalize.
+TEST(Stream, AtMostQueueFramesAreInFlightAndFinalizeWritesThemAll) {
+  if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg (Debian package ffmpeg) is not installed";
+  fs::path d = osao::test::fresh_dir("stream_queue");
+  // 768 KB a frame: more than the socket holds, so the writer waits on a stopped ffmpeg.
+  osao_context* c = osao::test::start("size 512 512 log none every 1 queue 2\noutput " +
+                                      (d / "f.*.png").string() + "\nmovie " +
+                                      (d / "m.mp4").string() + " fps 24\n");
+  ASSERT_TRUE(c);
+  Reported reported;
+  osao_set_error_callback(c, on_error, &reported);
+  std::vector<pid_t> ffmpeg = ffmpeg_children();
+  ASSERT_EQ(ffmpeg.size(), 1u);
+  ASSERT_EQ(kill(ffmpeg[0], SIGSTOP), 0);
+  render_steps(c, {0, 1});  // both in flight: these return
+  std::atomic<bool> returned{false};
+  std::thread third([&] {
+    render_steps(c, {2});
+    returned = true;
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  EXPECT_FALSE(returned) << "a third frame went in while two were in flight";
+  kill(ffmpeg[0], SIGCONT);  // well within the 5 s that ffmpeg is given
+  third.join();
+  render_steps(c, {3, 4});
+  EXPECT_EQ(osao_finalize(c), OSAO_OK);
+  EXPECT_EQ(reported.calls, 0) << reported.all;
+  EXPECT_EQ(lines_of(d / "f.jsonl").size(), 5u);
+  for (int step = 0; step < 5; ++step) {
+    const fs::path f = d / ("f.00000000" + std::to_string(step) + ".png");
+    EXPECT_EQ(pixels(f).size(), 512u * 512 * 3) << f;
+  }
+  EXPECT_EQ(output_of("ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+                      "stream=nb_read_frames -of csv=p=0 " +
+                      (d / "m.mp4").string()),
+            "5\n");
 }
 
 }  // namespace

@@ -63,4 +63,12 @@ endforeach()
     FIXTURES_REQUIRED osao_fortran_clean FIXTURES_SETUP osao_fortran_frames)
   set_tests_properties(example_fortran_frames PROPERTIES LABELS adaptor
     FIXTURES_REQUIRED osao_fortran_frames)
+
+  # The wrappers of the log callback, the settings and the frame report.
+  add_executable(osao_fortran_test ${PROJECT_SOURCE_DIR}/tests/fortran/test_module.f90)
+  target_link_libraries(osao_fortran_test PRIVATE osao_fortran osao::osao)
+  set_target_properties(osao_fortran_test PROPERTIES
+    Fortran_MODULE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/test_modules)
+  add_test(NAME fortran_module COMMAND osao_fortran_test ${CMAKE_CURRENT_BINARY_DIR}/fortran_test)
+  set_tests_properties(fortran_module PROPERTIES LABELS adaptor)
 endif()

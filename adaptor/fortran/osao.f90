@@ -55,6 +55,29 @@ module osao
     integer(c_int) :: periodic(3) = 1               ! non-zero on periodic axes
   end type osao_box
 
+  ! struct osao_frame_report: what the last rendered step did (osao_last_report).
+  type, bind(c), public :: osao_frame_report
+    integer(c_int64_t) :: step = 0                  ! the step
+    integer(c_int) :: status = 0                    ! OSAO_OK: written; else why it was dropped
+    integer(c_int) :: dropped = 0                   ! non-zero: the frame was not written
+    integer(c_size_t) :: particles = 0              ! drawn, over all ranks (rank 0)
+    type(c_ptr) :: file = c_null_ptr                ! rank 0: the image file (osao_c_string)
+    integer(c_long_long) :: frames = 0              ! frames written since osao_initialize
+    integer(c_long_long) :: failures = 0            ! frames dropped since osao_initialize
+    real(c_double) :: seconds = 0                   ! wall time in osao_execute, rendered steps
+  end type osao_frame_report
+
+  ! A progress-line callback: subroutine cb(line, user_data) bind(c), both type(c_ptr), value;
+  ! osao_c_string(line) gives the line as a Fortran string.
+  abstract interface
+    subroutine osao_log_callback(line, user_data) bind(c)
+      import :: c_ptr
+      type(c_ptr), value :: line                    ! the line, NUL-terminated
+      type(c_ptr), value :: user_data               ! as given to osao_set_log_callback
+    end subroutine osao_log_callback
+  end interface
+  public :: osao_log_callback
+
   ! An osao session (osao_context*); c_null_ptr until osao_initialize succeeds.
   type, public :: osao_context
     type(c_ptr) :: ptr = c_null_ptr                 ! the C handle
@@ -99,6 +122,32 @@ module osao
       type(c_ptr) :: message
     end function osao_last_error_c
 
+    ! osao_set_log_callback(context, callback, user_data)
+    function osao_set_log_callback_c(context, callback, user_data) &
+        bind(c, name='osao_set_log_callback') result(status)
+      import :: c_ptr, c_funptr, c_int
+      type(c_ptr), value :: context                 ! from osao_initialize
+      type(c_funptr), value :: callback             ! c_funloc of an osao_log_callback, or null
+      type(c_ptr), value :: user_data               ! handed to every call
+      integer(c_int) :: status
+    end function osao_set_log_callback_c
+
+    ! osao_setting(context, keyword): a C string owned by osao, or null
+    function osao_setting_c(context, keyword) bind(c, name='osao_setting') result(value)
+      import :: c_ptr, c_char
+      type(c_ptr), value :: context                 ! from osao_initialize
+      character(kind=c_char), intent(in) :: keyword(*)  ! NUL-terminated keyword
+      type(c_ptr) :: value
+    end function osao_setting_c
+
+    ! osao_last_report(context, &report)
+    function osao_last_report_c(context, report) bind(c, name='osao_last_report') result(status)
+      import :: c_ptr, c_int, osao_frame_report
+      type(c_ptr), value :: context                 ! from osao_initialize
+      type(osao_frame_report), intent(out) :: report
+      integer(c_int) :: status
+    end function osao_last_report_c
+
     ! strlen from the C library, to measure osao_last_error's string
     function c_strlen(s) bind(c, name='strlen') result(n)
       import :: c_ptr, c_size_t
@@ -107,6 +156,7 @@ module osao
     end function c_strlen
   end interface
   public :: osao_initialize_c, osao_execute_c, osao_finalize_c, osao_last_error_c
+  public :: osao_set_log_callback_c, osao_setting_c, osao_last_report_c
 
   ! osao_execute with an osao_particles or an x(3,n) array, and a default or 64-bit step.
   interface osao_execute
@@ -115,6 +165,7 @@ module osao
 
   public :: osao_initialize, osao_execute, osao_finalize, osao_last_error
   public :: osao_particles_xyz, osao_make_box, osao_status_name
+  public :: osao_set_log_callback, osao_setting, osao_last_report, osao_c_string
 
 contains
 
@@ -301,25 +352,67 @@ contains
   function osao_last_error(context) result(message)
     type(osao_context), intent(in), optional :: context
     character(len=:), allocatable :: message
-    type(c_ptr) :: cstr
+    if (present(context)) then
+      message = osao_c_string(osao_last_error_c(context%ptr))
+    else
+      message = osao_c_string(osao_last_error_c(c_null_ptr))
+    end if
+  end function osao_last_error
+
+  ! A NUL-terminated C string as a Fortran string ('' for a null pointer).
+  function osao_c_string(cstr) result(s)
+    type(c_ptr), intent(in) :: cstr
+    character(len=:), allocatable :: s
     character(kind=c_char), pointer :: chars(:)
     integer :: i, n
-    if (present(context)) then
-      cstr = osao_last_error_c(context%ptr)
-    else
-      cstr = osao_last_error_c(c_null_ptr)
-    end if
     if (.not. c_associated(cstr)) then
-      message = ''
+      s = ''
       return
     end if
     n = int(c_strlen(cstr))
     call c_f_pointer(cstr, chars, [n])
-    allocate (character(len=n) :: message)
+    allocate (character(len=n) :: s)
     do i = 1, n
-      message(i:i) = chars(i)
+      s(i:i) = chars(i)
     end do
-  end function osao_last_error
+  end function osao_c_string
+
+  ! Calls `callback` with each progress line on rank 0 (also with `log none`); absent: none.
+  function osao_set_log_callback(context, callback, user_data) result(status)
+    type(osao_context), intent(in) :: context
+    procedure(osao_log_callback), optional :: callback
+    type(c_ptr), intent(in), optional :: user_data  ! handed to every call; default null
+    integer(c_int) :: status
+    type(c_ptr) :: user
+    user = c_null_ptr
+    if (present(user_data)) user = user_data
+    if (present(callback)) then
+      status = osao_set_log_callback_c(context%ptr, c_funloc(callback), user)
+    else
+      status = osao_set_log_callback_c(context%ptr, c_null_funptr, user)
+    end if
+  end function osao_set_log_callback
+
+  ! A setting's value after the whole deck ('output', 'log', 'color_by'); found (if given) is
+  ! .false. for other keywords, whose value is ''.
+  function osao_setting(context, keyword, found) result(value)
+    type(osao_context), intent(in) :: context
+    character(len=*), intent(in) :: keyword
+    logical, intent(out), optional :: found
+    character(len=:), allocatable :: value
+    type(c_ptr) :: cstr
+    cstr = osao_setting_c(context%ptr, c_string(keyword))
+    if (present(found)) found = c_associated(cstr)
+    value = osao_c_string(cstr)
+  end function osao_setting
+
+  ! What the last rendered step did; osao_c_string(report%file) gives the file name.
+  function osao_last_report(context, report) result(status)
+    type(osao_context), intent(in) :: context
+    type(osao_frame_report), intent(out) :: report
+    integer(c_int) :: status
+    status = osao_last_report_c(context%ptr, report)
+  end function osao_last_report
 
   ! The status's name ('OSAO_ERROR_DECK'), for messages.
   function osao_status_name(status) result(name)

@@ -67,6 +67,11 @@ async function main() {
   fs.writeFileSync(path.join(out, "secret.txt"), "outside the served directory");
   writeStream(0, 4);
   writeStream(0, 2, path.join(site, "plain"), []);  // one camera, no `views`
+  // A second stream in the same directory: its own manifest, pe.jsonl.
+  const pe = ["output", path.join(site, "pe.*.png"), "view", "0", "0"];
+  writeStream(0, 3, site, pe);
+  check(fs.readFileSync(path.join(site, "streams.txt"), "utf8") === "melt.jsonl\npe.jsonl\n",
+        "streams.txt lists both manifests");
   check(fs.existsSync(path.join(site, "viewer.html")), "the library wrote viewer.html next to the frames");
 
   const { server, port } = await serve();
@@ -93,8 +98,8 @@ async function main() {
     const shot = (name) => page.screenshot({ path: path.join(out, name + ".png") });
     const loaded = () => page.waitForFunction(() => {
       const img = document.getElementById("frame");
-      return img.complete && img.naturalWidth > 0 && img.getAttribute("src") === encodeURIComponent(
-        document.getElementById("info").textContent.split(/\s+/).pop());
+      return img.complete && img.naturalWidth > 0 && img.getAttribute("src").split("?")[0] ===
+        encodeURIComponent(document.getElementById("info").textContent.split(/\s+/).pop());
     });
 
     // The newest frame, in the first view.
@@ -147,7 +152,7 @@ async function main() {
     // followed, the broken line is reported, and every good frame still plays.
     await page.keyboard.press("End");
     await page.waitForSelector("body[data-step='4']");
-    fs.appendFileSync(path.join(site, "manifest.jsonl"), '{"step": 5, "file": broken\n');
+    fs.appendFileSync(path.join(site, "melt.jsonl"), '{"step": 5, "file": broken\n');
     writeStream(5, 6);
     // (A poll may catch step 6 before its view orbit04 is written; the page then shows another
     // view of step 6 until orbit04 comes.)
@@ -155,7 +160,7 @@ async function main() {
     await loaded();
     check(await body.getAttribute("data-frames") === "7", "appended steps 5 and 6 appeared (7 steps), in the chosen view");
     const errors = await page.locator("#errors").textContent();
-    check(/manifest\.jsonl line 31: not JSON/.test(errors), "the broken line is reported on the page: " +
+    check(/melt\.jsonl line 31: not JSON/.test(errors), "the broken line is reported on the page: " +
           JSON.stringify(errors.split("\n")[1] || errors));
     await shot("5-appended-and-broken-line");
 
@@ -169,6 +174,31 @@ async function main() {
     await page.locator("#play").click();
     await shot("6-played-to-end");
 
+    // The other stream of the directory, chosen on the page: its frames, no view buttons.
+    check(await page.locator("#streams").isVisible(), "a stream choice with two streams");
+    await page.locator("#stream").selectOption("pe.jsonl");
+    await page.waitForSelector("body[data-stream='pe.jsonl'][data-frames='4']");
+    await loaded();
+    check((await frame.getAttribute("src")) === "pe.000000003.png", "the chosen stream's newest frame");
+    check((await page.locator("#views button").count()) === 0, "the pe stream has no view buttons");
+    check(new URL(page.url()).searchParams.get("stream") === "pe.jsonl", "the address names the stream");
+    const before = await frame.screenshot();
+    await shot("7-second-stream");
+    // Step 3 rendered again (another picture): its line is replaced, not added, and the page
+    // shows the new file.
+    writeStream(3, 3, site, [...pe, "background", "white"]);
+    check(fs.readFileSync(path.join(site, "pe.jsonl"), "utf8").trim().split("\n").length === 4,
+          "the step rendered again replaced its manifest line");
+    await page.waitForFunction(() => document.getElementById("frame").getAttribute("src").includes("?v="));
+    await loaded();
+    check(await body.getAttribute("data-frames") === "4", "still four steps on the page");
+    check(!(await frame.screenshot()).equals(before), "the replaced frame shows its new picture");
+    await shot("8-replaced-step");
+    // The first stream again, by the address.
+    await page.goto(`http://127.0.0.1:${port}/viewer.html?poll=200&stream=melt.jsonl`);
+    await page.waitForSelector("body[data-stream='melt.jsonl'][data-frames='7']");
+    check(true, "?stream= picks the stream");
+
     // A stream without `views`: no view buttons, the newest frame shows.
     await page.goto(`http://127.0.0.1:${port}/plain/viewer.html?poll=200`);
     await page.waitForSelector("body[data-frames='3']");
@@ -176,7 +206,7 @@ async function main() {
     check(await body.getAttribute("data-step") === "2" && (await frame.getAttribute("src")) === "melt.000000002.png",
           "a stream without views shows its newest frame");
     check((await page.locator("#views button").count()) === 0, "and no view buttons");
-    await shot("7-plain-stream");
+    await shot("9-plain-stream");
     check(pageErrors.length === 0, "no script errors on the page " + JSON.stringify(pageErrors));
   } finally {
     await browser.close();

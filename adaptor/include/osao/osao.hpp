@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -234,6 +235,20 @@ class Box {
 
 // Receives every error and warning as it happens (see osao_set_error_callback).
 using ErrorHandler = std::function<void(osao_status status, const char* message)>;
+// Receives each progress line on rank 0 (see osao_set_log_callback).
+using LogHandler = std::function<void(const char* line)>;
+
+// What the last rendered step did (osao_last_report), with the file name held as a string.
+struct Report {
+  int64_t step = 0;              // the step
+  osao_status status = OSAO_OK;  // OSAO_OK: written (or, with a queue, on its way)
+  bool dropped = false;          // the frame was not written
+  std::size_t particles = 0;     // drawn, over all ranks (rank 0)
+  std::string file;              // rank 0: the image file ("" if none)
+  long long frames = 0;          // frames written since the context was made
+  long long failures = 0;        // frames dropped since then
+  double seconds = 0;            // wall time in execute on rendered steps
+};
 
 // One osao session: owns the osao_context, finalizes it when destroyed. Movable, not copyable.
 class Context {
@@ -253,13 +268,16 @@ class Context {
   Context& operator=(const Context&) = delete;  // one owner per context
   // Takes the other's context; the other becomes empty.
   Context(Context&& other) noexcept
-      : ctx_(std::exchange(other.ctx_, nullptr)), handler_(std::move(other.handler_)) {}
+      : ctx_(std::exchange(other.ctx_, nullptr)),
+        handler_(std::move(other.handler_)),
+        log_(std::move(other.log_)) {}
   // Finalizes this context (ignoring errors), then takes the other's.
   Context& operator=(Context&& other) noexcept {
     if (this != &other) {
       reset();
       ctx_ = std::exchange(other.ctx_, nullptr);
       handler_ = std::move(other.handler_);
+      log_ = std::move(other.log_);
     }
     return *this;
   }
@@ -287,6 +305,7 @@ class Context {
     ctx_ = nullptr;
     osao_status s = osao_finalize(owned);
     handler_.reset();
+    log_.reset();
     if (s != OSAO_OK && s != OSAO_SKIPPED)
       throw Error(s, std::string("osao_finalize failed: ") + status_name(s));
   }
@@ -301,6 +320,34 @@ class Context {
     handler_ = std::move(h);  // heap-held, so its address survives moves of this Context
   }
 
+  // Calls `handler` with each progress line on rank 0, also with `log none` (an empty handler
+  // removes it).
+  void on_log(LogHandler handler) {
+    std::unique_ptr<LogHandler> h;
+    if (handler) h = std::make_unique<LogHandler>(std::move(handler));
+    osao_status s = h ? osao_set_log_callback(live("on_log"), &Context::log_trampoline, h.get())
+                      : osao_set_log_callback(live("on_log"), nullptr, nullptr);
+    if (s != OSAO_OK) throw Error(s, message());
+    log_ = std::move(h);
+  }
+
+  // A setting's value after the whole deck ("output", "log", "color_by"; see osao_setting);
+  // std::nullopt for other keywords.
+  std::optional<std::string> setting(const std::string& keyword) const {
+    const char* value = osao_setting(live("setting"), keyword.c_str());
+    if (!value) return std::nullopt;
+    return std::string(value);
+  }
+
+  // What the last rendered step did.
+  Report last_report() const {
+    osao_frame_report r{};
+    osao_status s = osao_last_report(live("last_report"), &r);
+    if (s != OSAO_OK) throw Error(s, message());
+    return Report{r.step,   r.status,   r.dropped != 0, r.particles, r.file ? r.file : "",
+                  r.frames, r.failures, r.seconds};
+  }
+
   // The last error's message on this context ("" if none).
   std::string message() const { return ctx_ ? osao_last_error(ctx_) : ""; }
   // The C handle, still owned by this Context: never osao_finalize it (the Context does; take
@@ -308,7 +355,8 @@ class Context {
   osao_context* get() const noexcept { return ctx_; }
   // Gives up ownership: the caller must osao_finalize the handle.
   osao_context* release() noexcept {
-    handler_.release();  // the C side may still call it; leaks one std::function by design
+    handler_.release();  // the C side may still call them; leaks the std::functions by design
+    log_.release();
     return std::exchange(ctx_, nullptr);
   }
   // True while this Context holds a context (false after a move, finalize or release).
@@ -334,6 +382,14 @@ class Context {
   void reset() noexcept {
     if (ctx_) osao_finalize(std::exchange(ctx_, nullptr));
     handler_.reset();
+    log_.reset();
+  }
+  // The C log callback: forwards to the std::function, never lets an exception into C.
+  static void log_trampoline(const char* line, void* user_data) noexcept {
+    try {
+      (*static_cast<LogHandler*>(user_data))(line ? line : "");
+    } catch (...) {
+    }
   }
   // The C callback: forwards to the std::function, never lets an exception into C.
   static void trampoline(osao_status status, const char* message, void* user_data) noexcept {
@@ -345,6 +401,7 @@ class Context {
 
   osao_context* ctx_ = nullptr;            // owned; nullptr when empty
   std::unique_ptr<ErrorHandler> handler_;  // the on_error handler the C side points to
+  std::unique_ptr<LogHandler> log_;        // the on_log handler the C side points to
 };
 
 }  // namespace osao::sim

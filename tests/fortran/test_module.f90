@@ -1,0 +1,77 @@
+! The Fortran module's wrappers of osao_set_log_callback, osao_setting and osao_last_report:
+! a run of one masked frame, its progress lines caught by a Fortran callback.
+!   test_module OUTPUT_DIR      exits with status 1 after printing what was wrong
+module log_lines
+  use, intrinsic :: iso_c_binding, only: c_ptr
+  use osao, only: osao_c_string
+  implicit none
+  integer :: count = 0                          ! lines received
+  character(len=256) :: first = ''              ! the first of them
+contains
+  subroutine on_line(line, user_data) bind(c)
+    type(c_ptr), value :: line, user_data
+    count = count + 1
+    if (count == 1) first = osao_c_string(line)
+  end subroutine on_line
+end module log_lines
+
+program test_module
+  use, intrinsic :: iso_c_binding
+  use osao
+  use log_lines
+  implicit none
+  real(c_double), target :: x(3, 8)
+  integer(c_int32_t), target :: types(8)
+  integer(c_int8_t), target :: mask(8)
+  type(osao_context) :: ctx
+  type(osao_frame_report) :: report
+  type(osao_box) :: box
+  character(len=4096) :: arg
+  character(len=:), allocatable :: dir
+  logical :: found
+  integer :: i, failed, arglen
+
+  failed = 0
+  call get_command_argument(1, arg, arglen)
+  dir = trim(arg)
+  do i = 1, 8
+    x(:, i) = [real(mod(i - 1, 2), c_double), real(mod((i - 1)/2, 2), c_double), &
+               real((i - 1)/4, c_double)] + 0.5d0
+  end do
+  types = 1
+  mask = 1_c_int8_t
+  mask(1:3) = 0_c_int8_t                        ! 5 of 8 are drawn
+  box = osao_make_box([0d0, 0d0, 0d0], [2d0, 2d0, 2d0])
+
+  if (osao_initialize(ctx, deck_text='every 1 size 32 32 log none queue 0'//new_line('a')// &
+                      'output '//dir//'/ft.*.png'//new_line('a')) /= OSAO_OK) then
+    print '(a)', 'osao_initialize: '//osao_last_error()
+    stop 1
+  end if
+  if (osao_set_log_callback(ctx, on_line) /= OSAO_OK) call fail('osao_set_log_callback')
+  if (osao_setting(ctx, 'output') /= dir//'/ft.*.png') &
+    call fail('output is '//osao_setting(ctx, 'output'))
+  if (osao_setting(ctx, 'log', found) /= 'none' .or. .not. found) call fail('log is not none')
+  if (osao_setting(ctx, 'zoom', found) /= '' .or. found) call fail('zoom was found')
+
+  if (osao_execute(ctx, 0, 0d0, osao_particles_xyz(x, types, mask=mask), box) /= OSAO_OK) &
+    call fail('osao_execute: '//osao_last_error(ctx))
+  if (osao_last_report(ctx, report) /= OSAO_OK) call fail('osao_last_report')
+  if (report%step /= 0 .or. report%dropped /= 0 .or. report%frames /= 1) call fail('the report')
+  if (report%particles /= 5) call fail('the report does not count 5 drawn particles')
+  if (osao_c_string(report%file) /= dir//'/ft.000000000.png') &
+    call fail('the report names '//osao_c_string(report%file))
+  if (count /= 1 .or. index(first, 'step 0: 5 particles') /= 1) &
+    call fail('the progress line: '//trim(first))
+  if (osao_finalize(ctx) /= OSAO_OK) call fail('osao_finalize')
+  if (count /= 2) call fail('no summary line at osao_finalize')
+  if (failed /= 0) stop 1
+  print '(a)', 'all checks passed'
+
+contains
+  subroutine fail(what)
+    character(len=*), intent(in) :: what
+    print '(a)', 'FAIL '//what
+    failed = 1
+  end subroutine fail
+end program test_module
