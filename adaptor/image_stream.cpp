@@ -266,10 +266,12 @@ void ImageStream::write_line(long long step, const std::string& view, const std:
   }
   std::string old = std::move(lines_[known->second]);
   lines_[known->second] = line;
-  std::string whole;
-  for (const auto& l : lines_) whole += l;
+  // Into a buffer kept from frame to frame: a fresh 2 MB string a frame costs more in page
+  // faults than the write itself.
+  whole_.clear();
+  for (const auto& l : lines_) whole_ += l;
   try {
-    dir_->write_atomically(manifest_, whole.data(), whole.size());
+    dir_->write_atomically(manifest_, whole_.data(), whole_.size());
   } catch (const std::exception& e) {
     lines_[known->second] = std::move(old);  // the file stays: the manifest lists it still
     throw OutputBlocked(e.what());

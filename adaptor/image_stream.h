@@ -94,6 +94,7 @@ class ImageStream {
   // The manifest as written, a line each, and where each step and view has its line.
   std::vector<std::string> lines_;
   std::map<std::pair<long long, std::string>, size_t> line_of_;
+  std::string whole_;  // the manifest being written again
 };
 
 // One view's picture of a step and its facts, as the writer holds it.

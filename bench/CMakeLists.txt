@@ -88,3 +88,6 @@ if(OSAO_BUILD_TESTS)
       ${CMAKE_CURRENT_SOURCE_DIR}/lammps_overhead.sh --every-step 0.2 2)
   endif()
 endif()
+
+add_executable(manifest_bench manifest_bench.cpp)
+target_link_libraries(manifest_bench PRIVATE osao_adaptor osao_render)

@@ -42,7 +42,7 @@ if [ "${1:-}" = "--every-step" ]; then
     cost[$variant]=$(calc "$loop - $base")
     # osao's own timers: the manifest's per-frame stages and the fix's per-frame total, over the
     # frames inside the loop (step 0 is drawn at setup).
-    own=$( [ "$variant" = osao ] && python3 - "$work/osao/manifest.jsonl" "$work/out.osao" <<'PY'
+    own=$( [ "$variant" = osao ] && python3 - "$work/osao/argon.jsonl" "$work/out.osao" <<'PY'
 import json, re, sys
 frames = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
 frames = [f for f in frames if f["step"] > 0]

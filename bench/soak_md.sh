@@ -15,7 +15,7 @@ printf 'size %s %s\nview 80 20\nzoom 2.8\nlog none\n' "$width" "$height" > "$wor
 build/examples/md_argon --atoms "$atoms" --steps "$steps" --every 1 --deck "$work/soak.deck" \
   --output "$work/frames/argon.*.png" > "$work/md.log" 2>&1 &
 pid=$!
-manifest=$work/frames/manifest.jsonl
+manifest=$work/frames/argon.jsonl
 while kill -0 $pid 2>/dev/null; do
   # VmRSS, and its anonymous part (the heap: library pages are the rest)
   rss=$(awk '/^VmRSS/ {r = $2} /^RssAnon/ {a = $2} END {if (r) print r, a}' /proc/$pid/status \
@@ -44,7 +44,7 @@ ms() {  # step and volume + draw + write ms of each frame of a manifest
     if ($i ~ /"volume"/) v = $(i + 1); if ($i ~ /"draw"/) d = $(i + 1)
     if ($i ~ /"write"/) w = $(i + 1) } print s, v + d + w }' "$1"
 }
-ms "$work/control/manifest.jsonl" > "$work/control.ms"
+ms "$work/control/argon.jsonl" > "$work/control.ms"
 ms "$manifest" | awk -v n="$steps" 'NR == FNR { c[$1] = $2; next }
   ($1 in c) && $1 >= 100 && $1 < 300 { a += $2; ca += c[$1]; na++ }
   ($1 in c) && $1 > n - 200 { b += $2; cb += c[$1]; nb++ }

@@ -374,7 +374,7 @@ void render_steps(osao_context* c, const std::vector<int>& steps, const uint8_t*
 TEST(Stream, AStepRenderedAgainReplacesItsFrameAndItsManifestLine) {
   fs::path d = osao::test::fresh_dir("stream_again");
   const std::string deck = deck_in(d, "");
-  osao_context* c = osao::test::start(deck);
+  osao_context* c = osao::test::start(deck + "queue 0\n");  // each frame in place at once
   ASSERT_TRUE(c);
   render_steps(c, {0, 1, 2});
   const std::vector<uint8_t> first = pixels(d / "f.000000001.png");
@@ -505,15 +505,17 @@ TEST(Stream, AtMostQueueFramesAreInFlightAndFinalizeWritesThemAll) {
   ASSERT_EQ(ffmpeg.size(), 1u);
   ASSERT_EQ(kill(ffmpeg[0], SIGSTOP), 0);
   render_steps(c, {0, 1});  // both in flight: these return
-  std::atomic<bool> returned{false};
-  std::thread third([&] {
-    render_steps(c, {2});
-    returned = true;
+  // The GL context stays in this thread: the watch is kept by another.
+  std::atomic<bool> returned{false}, waited{false};
+  std::thread watch([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+    waited = !returned;
+    kill(ffmpeg[0], SIGCONT);  // well within the 5 s that ffmpeg is given
   });
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
-  EXPECT_FALSE(returned) << "a third frame went in while two were in flight";
-  kill(ffmpeg[0], SIGCONT);  // well within the 5 s that ffmpeg is given
-  third.join();
+  render_steps(c, {2});
+  returned = true;
+  watch.join();
+  EXPECT_TRUE(waited) << "a third frame went in while two were in flight";
   render_steps(c, {3, 4});
   EXPECT_EQ(osao_finalize(c), OSAO_OK);
   EXPECT_EQ(reported.calls, 0) << reported.all;
