@@ -152,7 +152,7 @@ void ImageStream::open_images(const std::string& pattern) {
   claim_.reset();  // osao-render: the last file's stream
   try {
     claim_ = dir->claim("." + manifest + ".lock", owner(pattern));
-  } catch (const std::exception& e) {
+  } catch (const OutputDir::Claimed& e) {
     throw std::runtime_error("keyword 'output': the manifest " + dir->path_of(manifest) +
                              " of the stream " + pattern + " is written by " + e.what() +
                              ", which is still running; give each stream its own pattern");

@@ -97,14 +97,19 @@ Movie::Movie(const std::string& file, int fps, int width, int height)
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_adddup2(&actions, fds[1], 0);
-  posix_spawn_file_actions_addopen(&actions, 2, log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&actions, 2, log_.c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC | O_NOFOLLOW, 0644);
   int rc = posix_spawn(&pid_, ffmpeg.c_str(), &actions, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
   close(fds[1]);
   if (rc != 0) {
     close(fds[0]);
     pid_ = -1;
-    throw std::runtime_error("movie: cannot start " + ffmpeg + ": " + std::strerror(rc));
+    if (rc == ELOOP)  // the log file, opened for ffmpeg's stderr
+      throw std::runtime_error("movie: ffmpeg's log " + log_ +
+                               " is a symbolic link, which osao does not follow; remove it");
+    throw std::runtime_error("movie: cannot start " + ffmpeg + " (its log " + log_ +
+                             "): " + std::strerror(rc));
   }
   pipe_ = fds[0];
 }
@@ -146,8 +151,10 @@ bool Movie::add(const FrameImage& image) {
                " s (stopped or hung), and osao ended it";
       return false;
     }
+    const int error = n < 0 ? errno : EPIPE;
     reap("while taking frames");
-    if (error_.empty()) error_ = "movie " + file_ + ": ffmpeg stopped taking frames";
+    if (error_.empty())
+      error_ = "movie " + file_ + ": ffmpeg stopped taking frames (" + std::strerror(error) + ")";
     return false;
   }
   return true;

@@ -200,8 +200,9 @@ std::unique_ptr<OutputDir::Claim> OutputDir::claim(const std::string& name,
   for (int attempt = 0; attempt < 16; ++attempt) {
     const int fd = ::openat(fd_, name.c_str(), O_RDONLY | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0644);
     if (fd < 0)
-      throw std::runtime_error("cannot create the lock file '" + path_of(name) +
-                               "': " + std::strerror(errno));
+      throw std::runtime_error("cannot create the lock file '" + path_of(name) + "': " +
+                               (errno == ELOOP ? "it is a symbolic link, which osao does not follow"
+                                               : std::strerror(errno)));
     if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
       const int error = errno;
       char held[512];
@@ -209,7 +210,7 @@ std::unique_ptr<OutputDir::Claim> OutputDir::claim(const std::string& name,
       ::close(fd);
       if (error != EWOULDBLOCK)
         throw std::runtime_error("cannot lock '" + path_of(name) + "': " + std::strerror(error));
-      throw std::runtime_error(n > 0 ? std::string(held, size_t(n)) : "another live osao context");
+      throw Claimed(n > 0 ? std::string(held, size_t(n)) : "another live osao context");
     }
     // The last holder removes the file before it lets go: if it did so after our open, the lock
     // is on a file that is gone, and we start again.

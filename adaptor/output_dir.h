@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <memory>
+#include <stdexcept>
 #include <string>
 
 namespace osao {
@@ -40,8 +41,12 @@ class OutputDir {
   void remove(const std::string& name) const;
   // Holds `name` (a lock file, created if missing) for as long as the returned claim lives,
   // writing `owner` into it; any other claim of it, in this process or another, is refused:
-  // std::runtime_error with the holder's `owner` text. A claim whose holder died is taken over.
+  // Claimed with the holder's `owner` text (std::runtime_error if the file cannot be made). A
+  // claim whose holder died is taken over.
   class Claim;
+  struct Claimed : std::runtime_error {
+    using std::runtime_error::runtime_error;
+  };
   std::unique_ptr<Claim> claim(const std::string& name, const std::string& owner) const;
   // The temporary name of `name` ("melt.0.png" -> ".melt.0.tmp1234.png").
   static std::string temporary_name(const std::string& name);

@@ -4,7 +4,9 @@
 #include <algorithm>
 #include <array>
 #include <charconv>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <string_view>
 #include <system_error>
@@ -157,7 +159,7 @@ ParticleView particle_view(const ParticleFrame& frame) {
 
 ParticleFormat detect_particle_format(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw ParseError(path + ": cannot open file");
+  if (!in) throw ParseError(path + ": cannot open file: " + std::strerror(errno));
   std::string line;
   int64_t number = 0;
   // Reads at most 4 KiB of a line, so a binary file without newlines is not slurped whole.
@@ -199,7 +201,7 @@ ParticleFileReader::ParticleFileReader(const std::string& path, const std::strin
     throw ParseError(path + ": `color_by " + scalar_column_ +
                      "` reads a column of a LAMMPS dump; XYZ files have none to colour by");
   in_.open(path, std::ios::binary);
-  if (!in_) throw ParseError(path + ": cannot open file");
+  if (!in_) throw ParseError(path + ": cannot open file: " + std::strerror(errno));
 }
 
 bool ParticleFileReader::read_line(std::string& line) {

@@ -466,8 +466,16 @@ void Run::say(osao_status status, const std::string& message) {
 void Run::log_line(const std::string& line) {
   if (line_sink_) line_sink_(line.c_str(), line_user_);
   if (!log_) return;
+  errno = 0;
   std::fprintf(log_, "osao: %s\n", line.c_str());
-  std::fflush(log_);
+  if (std::fflush(log_) == 0 || log_failed_) return;
+  // The frames go on without their log; said once, with the system's reason.
+  log_failed_ = true;
+  const std::string why = "cannot write the log '" + settings_.log +
+                          "': " + std::strerror(errno ? errno : EIO) +
+                          "; the progress lines are lost, the frames go on";
+  if (error_sink_) error_sink_(OSAO_OK, why.c_str(), error_user_);
+  std::fprintf(stderr, "osao: %s\n", why.c_str());
 }
 
 }  // namespace osao

@@ -125,6 +125,7 @@ class Run {
   std::unique_ptr<FrameWriter> writer_;  // rank 0; after stream_, so that it goes first
   FILE* log_ = nullptr;                  // progress lines; null for `log none`
   bool own_log_ = false;
+  bool log_failed_ = false;  // said once
 
   bool enabled_ = true;          // false once rendering has switched itself off
   bool output_blocked_ = false;  // every rank: frames skipped unrendered until the probe passes

@@ -302,6 +302,38 @@ TEST(Faults, UnderAbortAQueuedFramesFailureIsTheNextExecutesStatus) {
   EXPECT_EQ(manifest_files(out), std::vector<std::string>{frame(0)});
 }
 
+// Every I/O failure names the system's reason (docs/reliability.md, "I/O failure messages").
+TEST_F(FaultsOnSmallDisk, AFullDiskAtInitializeIsAnErrorWithTheSystemsReason) {
+  fill(disk->dir / "filler");
+  osao_context* c = nullptr;
+  const std::string deck = "size 32 32 log none\noutput " + (disk->dir / "other.*.png").string();
+  EXPECT_EQ(osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c), OSAO_ERROR_IO);
+  EXPECT_NE(std::string(osao_last_error(nullptr))
+                .find("the output directory '" + disk->dir.string() +
+                      "' is not writable (No space left on device)"),
+            std::string::npos)
+      << osao_last_error(nullptr);
+}
+
+TEST(Faults, ALogThatCannotBeWrittenIsSaidOnceWithTheReasonAndTheFramesGoOn) {
+  const fs::path out = fresh_dir("faults_log_full");
+  ::testing::internal::CaptureStderr();
+  osao_context* c =
+      start("size 32 32 every 1 queue 0 log /dev/full\noutput " + (out / "f.*.png").string());
+  ASSERT_TRUE(c);
+  Lattice atoms;
+  osao_particles p = atoms.view();
+  for (int step = 0; step < 3; ++step)
+    EXPECT_EQ(osao_execute(c, step, 0.0, &p, &atoms.box), OSAO_OK);
+  EXPECT_EQ(osao_finalize(c), OSAO_OK);
+  const std::string said = ::testing::internal::GetCapturedStderr();
+  // Said at the first line that could not be written (the start), and not again.
+  EXPECT_EQ(said,
+            "osao: cannot write the log '/dev/full': No space left on device; the progress lines "
+            "are lost, the frames go on\n");
+  EXPECT_EQ(manifest_files(out).size(), 3u);
+}
+
 TEST(Faults, VanishedOutputDirectoryIsNotRecreatedAndFramesResumeWhenItIsBack) {
   const fs::path out = fresh_dir("faults_vanish") / "frames";
   Simulation run(out, "faults_vanish");

@@ -170,6 +170,18 @@ TEST(Stream, APlantedLinkIsNotFollowedAndItsTargetStaysUnchanged) {
   osao_execute(c, 0, 0.0, &p, &atoms.box);
   osao_finalize(c);
   EXPECT_EQ(text_of(target), "keep me");
+  // Nor at the stream's lock file, its list of streams, or ffmpeg's log.
+  fs::remove(out / temp);
+  for (const std::string link : {".f.jsonl.lock", "streams.txt", "m.mp4.ffmpeg.log"}) {
+    fs::remove(out / link);
+    fs::create_symlink(target, out / link);
+    const std::string with_movie = deck + "movie " + (out / "m.mp4").string() + " fps 10\n";
+    EXPECT_EQ(osao_initialize(nullptr, with_movie.c_str(), OSAO_NO_MPI, &c), OSAO_ERROR_IO) << link;
+    EXPECT_NE(std::string(osao_last_error(nullptr)).find("symbolic link"), std::string::npos)
+        << link << ": " << osao_last_error(nullptr);
+    EXPECT_EQ(text_of(target), "keep me") << link;
+    fs::remove(out / link);
+  }
 }
 
 // Issue 15: a name whose temporary is over NAME_MAX passed initialize and failed every frame.
