@@ -150,6 +150,15 @@ osao_status osao_execute(osao_context* c, int64_t step, double time,
   }
 }
 
+osao_status osao_flush(osao_context* c) {
+  if (!c) return OSAO_OK;
+  try {
+    return c->run.flush();
+  } catch (...) {
+    return OSAO_ERROR_INTERNAL;
+  }
+}
+
 osao_status osao_finalize(osao_context* c) {
   if (!c) return OSAO_OK;
   osao_status status = OSAO_ERROR_INTERNAL;

@@ -85,7 +85,10 @@ class Run {
   // is this rank's verdict on the caller's arrays (every rank agrees on it first).
   osao_status execute(long long step, double time, const ParticleView& particles, const Box* box,
                       const Failure& argument);
-  // Ends the movie and writes the summary; OSAO_ERROR_IO if the movie failed.
+  // Waits until the frames in flight are written; their errors under the policy. Collective.
+  osao_status flush() { return take_written(0); }
+  // Writes the frames in flight, ends the movie and writes the summary; OSAO_ERROR_IO if the
+  // movie failed.
   osao_status finish();
 
   void on_error(ErrorSink sink, void* user) { error_sink_ = sink, error_user_ = user; }

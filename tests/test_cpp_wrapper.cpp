@@ -164,9 +164,10 @@ TEST_F(CppWrapper, MoveTransfersOwnership) {
   std::vector<osao::sim::Context> contexts;
   contexts.push_back(std::move(c));  // destroyed (finalized) at the end of the test
   EXPECT_FALSE(contexts[0].execute(3, 0.0, particles));
-  contexts[0].finalize();  // the frames are written behind the run: all in place now
+  contexts[0].flush();  // the frames are written behind the run: all in place now
   EXPECT_TRUE(fs::exists(frame(0)));
   EXPECT_TRUE(fs::exists(frame(2)));
+  EXPECT_TRUE(contexts[0]);  // and the context goes on
 }
 
 // Five particles without positions: a bad particle description on a rendered step.

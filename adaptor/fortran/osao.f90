@@ -108,6 +108,13 @@ module osao
       integer(c_int) :: status
     end function osao_execute_c
 
+    ! osao_flush(context)
+    function osao_flush_c(context) bind(c, name='osao_flush') result(status)
+      import :: c_ptr, c_int
+      type(c_ptr), value :: context                 ! may be c_null_ptr
+      integer(c_int) :: status
+    end function osao_flush_c
+
     ! osao_finalize(context)
     function osao_finalize_c(context) bind(c, name='osao_finalize') result(status)
       import :: c_ptr, c_int
@@ -156,7 +163,7 @@ module osao
     end function c_strlen
   end interface
   public :: osao_initialize_c, osao_execute_c, osao_finalize_c, osao_last_error_c
-  public :: osao_set_log_callback_c, osao_setting_c, osao_last_report_c
+  public :: osao_set_log_callback_c, osao_setting_c, osao_last_report_c, osao_flush_c
 
   ! osao_execute with an osao_particles or an x(3,n) array, and a default or 64-bit step.
   interface osao_execute
@@ -165,7 +172,7 @@ module osao
 
   public :: osao_initialize, osao_execute, osao_finalize, osao_last_error
   public :: osao_particles_xyz, osao_make_box, osao_status_name
-  public :: osao_set_log_callback, osao_setting, osao_last_report, osao_c_string
+  public :: osao_set_log_callback, osao_setting, osao_last_report, osao_c_string, osao_flush
 
 contains
 
@@ -339,6 +346,14 @@ contains
     status = execute_particles_i8(context, int(step, c_int64_t), time, &
                                   osao_particles_xyz(x, types), box)
   end function execute_xyz_i4
+
+  ! Waits until every frame handed over is written (the deck's `queue`); their errors as
+  ! osao_execute reports them. Collective.
+  function osao_flush(context) result(status)
+    type(osao_context), intent(in) :: context
+    integer(c_int) :: status
+    status = osao_flush_c(context%ptr)
+  end function osao_flush
 
   ! Prints the summary and frees the session; context%ptr becomes c_null_ptr. Collective.
   function osao_finalize(context) result(status)

@@ -350,6 +350,10 @@ void FixOSAO::render()
 
 void FixOSAO::post_run()
 {
+  // The frames written behind the run are in place, and said, before its summary.
+  const osao_status flushed = osao_flush(context);
+  if (flushed != OSAO_OK && flushed != OSAO_SKIPPED)    // only with `on_error abort`
+    error->all(FLERR, "fix osao: " + std::string(osao_last_error(context)));
   osao_frame_report report{};
   if (comm->me != 0 || !own_log || osao_last_report(context, &report) != OSAO_OK) return;
   char line[256];

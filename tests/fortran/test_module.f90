@@ -63,6 +63,7 @@ program test_module
     call fail('the report names '//osao_c_string(report%file))
   if (count /= 1 .or. index(first, 'step 0: 5 particles') /= 1) &
     call fail('the progress line: '//trim(first))
+  if (osao_flush(ctx) /= OSAO_OK) call fail('osao_flush')
   if (osao_finalize(ctx) /= OSAO_OK) call fail('osao_finalize')
   if (count /= 2) call fail('no summary line at osao_finalize')
   if (failed /= 0) stop 1

@@ -86,7 +86,18 @@ OSAO_API osao_status osao_initialize(const char* deck_file, const char* deck_tex
 OSAO_API osao_status osao_execute(osao_context* context, int64_t step, double time,
                                   const osao_particles* particles, const osao_box* box);
 
-/* Prints the summary, closes the stream (and ends the movie) and frees everything. Collective.
+/* With the deck's `queue K` (default 2), a rendered frame is encoded and written by a worker
+ * thread while the simulation goes on: at most K frames are in flight, and a rendered step
+ * waits for the oldest when K are. A frame's write error reaches the caller at a later
+ * rendered step (at the latest K steps on) or at osao_flush / osao_finalize, with the frame's
+ * step in the message; under `on_error abort` its status is what that call returns. Waits
+ * until every frame handed over is written (its progress line said), then reports their errors
+ * as osao_execute does. A host calls it where its log must be complete (the end of a run).
+ * Collective. NULL is allowed. */
+OSAO_API osao_status osao_flush(osao_context* context);
+
+/* Writes the frames in flight, prints the summary, closes the stream (and ends the movie) and
+ * frees everything. Collective.
  * NULL is allowed. OSAO_ERROR_IO if ffmpeg failed to finish the movie (the log says why).
  * The context is freed even on failure: like free(), passing it again to any call (execute,
  * a second finalize) is undefined; set the pointer to NULL, which finalize ignores. */
@@ -96,8 +107,9 @@ OSAO_API osao_status osao_finalize(osao_context* context);
  * thread. Valid until the next call on that context. */
 OSAO_API const char* osao_last_error(const osao_context* context);
 
-/* The file the last rendered frame was written to ("" if none yet, and on ranks other than 0,
- * which write nothing). Valid until the next call on that context. */
+/* The file the last frame written was written to ("" if none yet, and on ranks other than 0,
+ * which write nothing); with a queue, frames behind the newest may still be on their way.
+ * Valid until the next call on that context. */
 OSAO_API const char* osao_last_frame(const osao_context* context);
 
 /* Called with every error and warning as it happens (also those that `on_error warn` skips).
@@ -123,8 +135,9 @@ typedef struct osao_frame_report {
   int64_t step;
   osao_status status; /* OSAO_OK: written; else why the frame was dropped (also under `warn`) */
   int dropped;        /* non-zero: the frame was not written */
-  size_t particles;   /* handed to osao_execute, over all ranks (rank 0) */
-  const char* file;   /* rank 0: the image file written ("" if none); valid until the next call */
+  size_t particles;   /* drawn (past the mask, not left out), over all ranks */
+  const char* file;   /* rank 0: the image file ("" if none; with a queue it may still be on its
+                         way, see osao_flush); valid until the next call */
   long long frames;   /* frames written since osao_initialize */
   long long failures; /* frames dropped since osao_initialize */
   double seconds;     /* wall time spent in osao_execute on rendered steps */

@@ -298,6 +298,13 @@ class Context {
     return execute(step, time, particles, &box);
   }
 
+  // Waits until every frame handed over is written (see osao_flush); throws Error if one
+  // failed under `on_error abort`. Collective.
+  void flush() {
+    osao_status s = osao_flush(live("flush"));
+    if (s != OSAO_OK) throw Error(s, message());
+  }
+
   // Prints the summary and frees the context now, throwing if that fails; empty afterwards.
   // A second finalize throws Error(OSAO_ERROR_ARGUMENT) and frees nothing.
   void finalize() {
