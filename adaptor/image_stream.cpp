@@ -278,6 +278,14 @@ void ImageStream::write_line(long long step, const std::string& view, const std:
   }
 }
 
+bool ImageStream::reads_depth() const {
+  return settings_.depth_channel;
+}
+
+bool ImageStream::reads_ambient() const {
+  return settings_.ambient_channel;
+}
+
 std::string ImageStream::probe() {
   const size_t need = frame_bytes_ ? frame_bytes_ : size_t(settings_.width) * settings_.height * 4;
   const std::string why = dir_->refuses(need);
@@ -358,7 +366,12 @@ FrameWriter::~FrameWriter() {
 
 void FrameWriter::add(const FrameImage& image, const FrameFacts& facts, bool movie_frame) {
   if (queue_ > 0) {
-    pictures_.push_back({image, facts, movie_frame});
+    Picture copy{FrameImage(), facts, movie_frame};
+    copy.image.width = image.width, copy.image.height = image.height;
+    copy.image.rgba = image.rgba;  // only what the stream reads
+    if (stream_.reads_depth()) copy.image.depth = image.depth;
+    if (stream_.reads_ambient()) copy.image.ambient = image.ambient;
+    pictures_.push_back(std::move(copy));
     return;
   }
   if (!now_.error.empty()) return;  // an earlier view of this step failed

@@ -75,6 +75,9 @@ class ImageStream {
   std::string finish();
 
   bool has_movie() const { return movie_ != nullptr; }
+  // What of a picture add() reads besides the colour (EXR channels).
+  bool reads_depth() const;
+  bool reads_ambient() const;
 
  private:
   void write_page();

@@ -8,7 +8,9 @@
 # 2): no images, `dump image ... ssao yes` and `fix osao`, each one's cost as the increase of
 # LAMMPS's Loop time over the run without images, with osao's own timers (the mean of its
 # per-frame log lines) and the CPU time of all ranks (user + sys), so that work another thread
-# does is counted too. Prints the ratio of the two costs.
+# does is counted too. Prints the ratio of the two costs. `osao` writes its frames behind the
+# simulation (the default `queue 2`), `osao_q0` inside each step (`queue 0`): the simulation's
+# saving from the writer thread, side by side in one run (VARIANTS picks them).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [ "${1:-}" = "--every-step" ]; then
@@ -22,6 +24,8 @@ if [ "${1:-}" = "--every-step" ]; then
   strip() { sed '/^fix             viz all osao/,+1d' "$deck"; }
   strip > "$work/in.none"
   cp "$deck" "$work/in.osao"
+  sed 's|zoom 2 &$|zoom 2 queue 0 \&|' "$deck" > "$work/in.osao_q0"
+  grep -q 'queue 0' "$work/in.osao_q0"
   strip | sed "s|^run |dump img all image 1 $work/dump/img.*.png type type size 1280 720 view 75 -75 zoom 2 ssao yes 4321 0.6\nrun |" > "$work/in.dump"
   mkdir -p "$work/dump"
   echo "$ranks ranks, scale $scale, $steps steps, a frame every step at 1280x720; $(uptime)"
@@ -29,11 +33,11 @@ if [ "${1:-}" = "--every-step" ]; then
     "Modify s" "Output s" "CPU s" "osao's own timers (mean ms per frame)"
   declare -A cost
   calc() { awk "BEGIN {print $1}"; }
-  for variant in none dump osao; do
+  for variant in ${VARIANTS:-none dump osao_q0 osao}; do
     TIMEFORMAT='%U %S'
     cpu=$( { time mpiexec --allow-run-as-root --oversubscribe -n "$ranks" "$lmp" \
       -in "$work/in.$variant" -var scale "$scale" -var steps "$steps" -var every 1 \
-      -var out "$work/osao" -log none </dev/null >"$work/out.$variant" 2>&1; } 2>&1 )
+      -var out "$work/frames.$variant" -log none </dev/null >"$work/out.$variant" 2>&1; } 2>&1 )
     out=$(cat "$work/out.$variant")
     loop=$(echo "$out" | sed -n 's/^Loop time of \([0-9.e+-]*\) on.*/\1/p' | tail -1)
     modify=$(echo "$out" | awk -F'|' '/^Modify/ {gsub(/ /,"",$3); print $3}' | tail -1)
@@ -42,7 +46,7 @@ if [ "${1:-}" = "--every-step" ]; then
     cost[$variant]=$(calc "$loop - $base")
     # osao's own timers: the manifest's per-frame stages and the fix's per-frame total, over the
     # frames inside the loop (step 0 is drawn at setup).
-    own=$( [ "$variant" = osao ] && python3 - "$work/osao/argon.jsonl" "$work/out.osao" <<'PY'
+    own=$( [ "${variant#osao}" != "$variant" ] && python3 - "$work/frames.$variant/argon.jsonl" "$work/out.$variant" <<'PY'
 import json, re, sys
 frames = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
 frames = [f for f in frames if f["step"] > 0]
@@ -57,7 +61,10 @@ PY
       "$(calc "1000 * ${cost[$variant]} / $steps")" "$modify" "$output" \
       "$(echo "$cpu" | awk '{print $1 + $2}')" "$own"
   done
-  echo "dump image ssao / fix osao, cost ratio: $(calc "${cost[dump]} / ${cost[osao]}")"
+  [ -n "${cost[dump]:-}" ] &&
+    echo "dump image ssao / fix osao, cost ratio: $(calc "${cost[dump]} / ${cost[osao]}")"
+  [ -n "${cost[osao_q0]:-}" ] &&
+    echo "fix osao, writing inside the step (queue 0) / behind it (queue 2), cost ratio: $(calc "${cost[osao_q0]} / ${cost[osao]}")"
   echo "runs: $work"
   exit 0
 fi
