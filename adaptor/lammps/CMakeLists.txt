@@ -65,6 +65,10 @@ if(OSAO_BUILD_TESTS)
 
   # name, deck, fix line, run length, frames (|-list), the frame the ranks must agree on
   function(osao_lammps_stock name deck fix run frames same)
+    set(manifest "")    # optional 7th argument: FILE=N lines the manifest must hold
+    if(ARGC GREATER 6)
+      set(manifest "-DMANIFEST=${ARGV6}")
+    endif()
     if(NOT EXISTS ${OSAO_LAMMPS_EXAMPLES}/${deck})
       message(STATUS "lammps test ${name}: ${OSAO_LAMMPS_EXAMPLES}/${deck} not found "
                      "(Debian package lammps-examples): not added")
@@ -83,7 +87,7 @@ if(OSAO_BUILD_TESTS)
         COMMAND ${CMAKE_COMMAND} -DLMP=$<TARGET_FILE:osao-lammps>
           -DDECK=${OSAO_LAMMPS_EXAMPLES}/${deck} -DOUT=${_out}/${name}_${n} "-DFIX=${fix}"
           -DRUN=${run} "-DFRAMES=${frames}" -DCHECK=$<TARGET_FILE:image_check>
-          ${launch} -P ${_t}/run_stock.cmake)
+          ${launch} ${manifest} -P ${_t}/run_stock.cmake)
       set_tests_properties(lammps_${name}_${n} PROPERTIES LABELS lammps TIMEOUT 300
         FIXTURES_SETUP lammps_${name}_${n})
     endforeach()
@@ -137,6 +141,17 @@ if(OSAO_BUILD_TESTS)
     50 "frames/melt.side.000000000.png|frames/melt.orbit03.000000050.png"
     frames/melt.orbit01.000000050.png)
 
+  # Steps rendered again (reset_timestep 0, then the same steps): replaced, not listed twice.
+  osao_lammps_stock(melt_again melt/in.melt
+    "fix viz all osao 25 @OUT@/frames/melt.*.png size 160 120|run 50|reset_timestep 0" 50
+    "frames/melt.000000000.png|frames/melt.000000050.png" frames/melt.000000050.png
+    frames/melt.jsonl=3)
+  # Two fixes in one directory: two streams, a manifest each.
+  osao_lammps_stock(melt_two melt/in.melt
+    "fix a all osao 25 @OUT@/frames/melt.*.png size 160 120|fix b all osao 50 @OUT@/frames/side.*.png size 160 120 view 90 0"
+    50 "frames/melt.000000025.png|frames/side.000000050.png"
+    frames/side.000000050.png frames/melt.jsonl=3)
+
   if(EXISTS ${OSAO_LAMMPS_EXAMPLES}/melt/in.melt)
     # melt with a bad fix line: LAMMPS must stop there with an ERROR matching `expect`.
     function(osao_lammps_error name fix expect)
@@ -159,6 +174,10 @@ if(OSAO_BUILD_TESTS)
         "compute pe all pe/atom|fix viz all osao 25 @OUT@/f.*.png color_by ${quantity} grey 0 1"
         "fix osao: color_by ${quantity_re}: ${expect}")
     endforeach()
+    # The same pattern in a second fix: refused at its fix line, naming the first.
+    osao_lammps_error(same_pattern
+      "fix a all osao 25 @OUT@/f.*.png|fix b all osao 50 @OUT@/f.*.png"
+      "fix osao: keyword 'output': the manifest [^ ]*/f.jsonl of the stream [^ ]*/f.[*].png is written by the stream [^ ]*/f.[*].png of process [0-9]+ .osao-lammps., which is still running")
     osao_lammps_error(deck_error
       "fix viz all osao 25 @OUT@/frames/melt.*.png size 320 240 zom 2"
       "fix osao: unknown keyword 'zom' at the fix line. did you mean 'zoom'")
