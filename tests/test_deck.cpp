@@ -159,6 +159,7 @@ TEST(Deck, EveryKeywordParses) {
       {"compression", "6"},
       {"on_error", "abort"},
       {"max_failures", "3"},
+      {"queue", "1"},
       {"log", "none"},
       {"color_by", "scalar plasma -1 1"},
       {"views", "front 90 0 orbit 4"},

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   p.position_stride = sizeof xyz;
   const osao_box box = {{-1, -1, -1}, {1, 1, 1}, {0, 0, 0}};
   const osao_status s = osao_execute(ctx, 0, 0.0, &p, &box);
+  osao_flush(ctx);  // the frame is written behind the call (`queue`): in place now
   osao_frame_report report{};
   osao_last_report(ctx, &report);
   std::printf("status %d, file %s, %lld frames\n", int(s), report.file, report.frames);
