@@ -64,7 +64,7 @@ if(OSAO_BUILD_TESTS)
   set(_launch2 "${OSAO_LAMMPS_MPIEXEC}|--allow-run-as-root|--oversubscribe|-n|2")
 
   # name, deck, fix line, run length, frames (|-list), the frame the ranks must agree on, then
-  # optional VAR=value for run_stock.cmake (LOG_ONCE=regex, SAME_STEPS=glob|glob)
+  # optional VAR=value for run_stock.cmake (LOG_ONCE=regex, SAME_STEPS=glob|glob, MANIFEST=FILE=N)
   function(osao_lammps_stock name deck fix run frames same)
     set(extra "")
     foreach(option IN LISTS ARGN)
@@ -219,10 +219,12 @@ if(OSAO_BUILD_TESTS)
     "fix viz all osao 50 @OUT@/frames/min.*.png size 200 200|dump d all image 50 @OUT@/dimg.*.ppm type type"
     100 "frames/min.000000100.png|frames/min.000000150.png|frames/min.000000200.png"
     frames/min.000000150.png "SAME_STEPS=frames/min.*.png|dimg.*.ppm")
-  # run 0 at a step that is not a multiple of N draws the state (dump image would not).
+  # run 0 at a step that is not a multiple of N draws the state (dump image would not); run 0
+  # again replaces that frame and its manifest line (steps 0, 25, 37: three lines).
   osao_lammps_stock(run0 melt/in.melt
-    "fix viz all osao 25 @OUT@/frames/melt.*.png size 160 120|run 37|run 0" 0
-    "frames/melt.000000025.png|frames/melt.000000037.png" frames/melt.000000037.png)
+    "fix viz all osao 25 @OUT@/frames/melt.*.png size 160 120|run 37|run 0|run 0" 0
+    "frames/melt.000000025.png|frames/melt.000000037.png" frames/melt.000000037.png
+    MANIFEST=frames/melt.jsonl=3)
   # dump image's keywords: ssao (one line), element, pad, the colour range from the first frame.
   osao_lammps_stock(melt_dump_image_words melt/in.melt
     "fix viz all osao 25 @OUT@/frames/melt.*.png size 160 120 ssao yes 4539 0.6 element Cu pad 4"
@@ -241,6 +243,17 @@ if(OSAO_BUILD_TESTS)
     "region far block 100 101 100 101 100 101|group nobody region far|fix viz nobody osao 25 @OUT@/frames/melt.*.png size 160 120 box yes"
     50 "frames/melt.000000050.png" frames/melt.000000050.png
     "LOG_ONCE=WARNING: fix osao .viz.: group nobody has no atoms at step 0")
+
+  # Steps rendered again (reset_timestep 0, then the same steps): replaced, not listed twice.
+  osao_lammps_stock(melt_again melt/in.melt
+    "fix viz all osao 25 @OUT@/frames/melt.*.png size 160 120|run 50|reset_timestep 0" 50
+    "frames/melt.000000000.png|frames/melt.000000050.png" frames/melt.000000050.png
+    MANIFEST=frames/melt.jsonl=3)
+  # Two fixes in one directory: two streams, a manifest each.
+  osao_lammps_stock(melt_two melt/in.melt
+    "fix a all osao 25 @OUT@/frames/melt.*.png size 160 120|fix b all osao 50 @OUT@/frames/side.*.png size 160 120 view 90 0"
+    50 "frames/melt.000000025.png|frames/side.000000050.png"
+    frames/side.000000050.png MANIFEST=frames/melt.jsonl=3)
 
   if(EXISTS ${OSAO_LAMMPS_EXAMPLES}/melt/in.melt)
     # melt (or the deck after `expect`) with a bad fix line: LAMMPS must stop there with an
@@ -272,6 +285,10 @@ if(OSAO_BUILD_TESTS)
     osao_lammps_error(triclinic_ao_periodic
       "change_box all triclinic|fix viz all osao 25 @OUT@/f.*.png ao_periodic yes"
       "fix osao .viz.: `ao_periodic yes` cannot wrap the density volume of a triclinic box")
+    # The same pattern in a second fix: refused at its fix line, naming the first.
+    osao_lammps_error(same_pattern
+      "fix a all osao 25 @OUT@/f.*.png|fix b all osao 50 @OUT@/f.*.png"
+      "fix osao .b.: keyword 'output': the manifest [^ ]*/f.jsonl of the stream [^ ]*/f.[*].png is written by the stream [^ ]*/f.[*].png of process [0-9]+ .osao-lammps., which is still running")
     osao_lammps_error(deck_error
       "fix viz all osao 25 @OUT@/frames/melt.*.png size 320 240 zom 2"
       "fix osao .viz.: unknown keyword 'zom' at the fix line. did you mean 'zoom'")

@@ -599,6 +599,10 @@ void FixOSAO::post_run()
     render();
     end_rendered = update->ntimestep;
   }
+  // The frames written behind the run are in place, and said, before its summary.
+  const osao_status flushed = osao_flush(context);
+  if (flushed != OSAO_OK && flushed != OSAO_SKIPPED)    // only with `on_error abort`
+    error->all(FLERR, prefix() + osao_last_error(context));
   osao_frame_report report{};
   if (comm->me != 0 || !own_log || osao_last_report(context, &report) != OSAO_OK) return;
   char line[256];
