@@ -74,12 +74,15 @@ MpiCollectives::~MpiCollectives() {
 bool MpiCollectives::reduce_bounds(bool ok, Bounds& b, double radius[2], PackCounts& counts,
                                    const Box* box) {
   // One MAX reduction: the failure flag, -lo (for the minimum) and hi of the bounds, and the box
-  // with and without its sign, whose maximum and minimum must agree.
-  double m[21] = {ok ? 0.0 : 1.0, -b.lo[0], -b.lo[1], -b.lo[2], b.hi[0], b.hi[1], b.hi[2]};
-  double given[7] = {box ? 1.0 : 0.0};
-  for (int a = 0; a < 3 && box; ++a) given[1 + a] = box->lo[a], given[4 + a] = box->hi[a];
-  for (int k = 0; k < 7; ++k) m[7 + k] = given[k], m[14 + k] = -given[k];
-  MPI_Allreduce(MPI_IN_PLACE, m, 21, MPI_DOUBLE, MPI_MAX, comm_);
+  // (its bounds and tilt) with and without its sign, whose maximum and minimum must agree.
+  constexpr int kBox = 10;
+  double m[7 + 2 * kBox] = {ok ? 0.0 : 1.0, -b.lo[0], -b.lo[1], -b.lo[2],
+                            b.hi[0],        b.hi[1],  b.hi[2]};
+  double given[kBox] = {box ? 1.0 : 0.0};
+  for (int a = 0; a < 3 && box; ++a)
+    given[1 + a] = box->lo[a], given[4 + a] = box->hi[a], given[7 + a] = box->tilt[a];
+  for (int k = 0; k < kBox; ++k) m[7 + k] = given[k], m[7 + kBox + k] = -given[k];
+  MPI_Allreduce(MPI_IN_PLACE, m, 7 + 2 * kBox, MPI_DOUBLE, MPI_MAX, comm_);
   // One SUM reduction: the radius sample and the particles left out (doubles are exact for
   // counts below 2^53).
   double sums[7] = {radius[0],
@@ -95,8 +98,8 @@ bool MpiCollectives::reduce_bounds(bool ok, Bounds& b, double radius[2], PackCou
   counts.outside = size_t(sums[4]), counts.unknown_type = size_t(sums[5]);
   counts.drawn = size_t(sums[6]);
   for (int a = 0; a < 3; ++a) b.lo[a] = -m[1 + a], b.hi[a] = m[4 + a];
-  for (int k = 0; k < 7; ++k)
-    if (m[7 + k] != -m[14 + k])
+  for (int k = 0; k < kBox; ++k)
+    if (m[7 + k] != -m[7 + kBox + k])
       throw std::invalid_argument(
           "the MPI ranks passed different boxes to osao_execute: pass the whole simulation "
           "box on every rank (in LAMMPS: domain->boxlo and boxhi, not sublo and subhi)");

@@ -10,8 +10,8 @@
 //   bad:   slabs, and each rank adds a particle with a NaN coordinate and one far beyond the
 //          non-periodic z side: the picture is that of slabs, and the manifest counts one of
 //          each per rank (summed over the ranks)
-//   subbox: slabs, but each rank passes its own slab as the box (a caller's mistake): every
-//           rank must get OSAO_ERROR_ARGUMENT, and none may hang
+//   subbox: slabs, but each rank passes its own slab as the box (a caller's mistake), then
+//           one rank a tilted cell: every rank must get OSAO_ERROR_ARGUMENT, and none may hang
 //   fail-context, fail-volume, fail-draw: slabs, with rank 2 failing at that stage (context:
 //           rank 2 hides its EGL drivers itself; volume, draw: a test double of the ranks
 //           fails there): under `on_error abort` every rank must get the error and rank 2's
@@ -279,6 +279,17 @@ int main(int argc, char** argv) {
          std::string(osao_last_error(c)).find("different boxes") == std::string::npos)) {
       std::fprintf(stderr, "rank %d: expected the different-boxes error, got %d: %s\n", rank,
                    int(s), osao_last_error(c));
+      failed = 1;
+    }
+    // The same bounds, but one rank's cell tilted: as different.
+    osao_box tilted = all.box;
+    if (rank == size - 1) tilted.tilt[0] = 0.5;
+    s = osao_execute(c, 0, 0.0, &p, &tilted);
+    if (size > 1 &&
+        (s != OSAO_ERROR_ARGUMENT ||
+         std::string(osao_last_error(c)).find("different boxes") == std::string::npos)) {
+      std::fprintf(stderr, "rank %d: expected the different-boxes error for a tilt, got %d: %s\n",
+                   rank, int(s), osao_last_error(c));
       failed = 1;
     }
     osao_finalize(c);

@@ -319,6 +319,7 @@ TEST(Ellipsoid, ThroughTheCApi) {
   ASSERT_EQ(osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c), OSAO_OK)
       << osao_last_error(nullptr);
   EXPECT_EQ(osao_execute(c, 0, 0, &p, nullptr), OSAO_OK) << osao_last_error(c);
+  EXPECT_EQ(osao_flush(c), OSAO_OK) << osao_last_error(c);  // the frame is written behind
   osao_frame_report report{};
   ASSERT_EQ(osao_last_report(c, &report), OSAO_OK);
   EXPECT_EQ(report.dropped, 0);
