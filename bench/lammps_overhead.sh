@@ -51,7 +51,7 @@ import json, re, sys
 frames = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
 frames = [f for f in frames if f["step"] > 0]
 # Rank 0's progress line: its whole frame, to the end of the write's agreement.
-log = [float(m.group(1)) for m in re.finditer(r"^fix osao \([^)]*\): step [1-9]\d*: .* frame ([0-9.]+) ->", open(sys.argv[2]).read(), re.M)]
+log = [float(m.group(1)) for m in re.finditer(r"^fix osao \([^)]*\): step [1-9]\d*: .* frame ([0-9.]+) write", open(sys.argv[2]).read(), re.M)]
 if frames:
     ms = lambda k: sum(f["ms"][k] for f in frames) / len(frames)
     stages = ["volume", "draw", "composite", "write", "wait", "rest"]
