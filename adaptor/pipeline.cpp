@@ -201,7 +201,7 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
     guarded([&] {
       volume_.grid = grid;
       splat_spheres(spheres_, volume_, 1, scratch_);  // the spheres packed above, not the arrays
-      pack_ellipsoids(particles, s.appearance, ellipsoids_, &volume_, 1, box);  // few: again
+      splat_ellipsoids(ellipsoids_, volume_, 1);
     });
     lap(times_.pack);
     if (collectives) guarded.agreed(collectives->reduce_volume(guarded.ok(), volume_.density));

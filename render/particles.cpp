@@ -359,6 +359,14 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
   return merge_ranges(out, p.count, team, kept, bounds, left_out, counts);
 }
 
+// One sphere's mass into the grid, serially (ellipsoid runs are small).
+void deposit_sphere(const Splatter& splat, float* grid, double x, double y, double z, double r) {
+  size_t layer;
+  // Clamped: converting a double beyond float range is undefined.
+  splat.add(grid, splat.deposit(x, y, z, float(std::min(r * r * r * splat.sphere_to_density, 1e38)),
+                                layer));
+}
+
 }  // namespace
 
 void splat_spheres(const std::vector<Sphere>& spheres, DensityVolume& volume, float g,
@@ -384,6 +392,14 @@ void splat_spheres(const std::vector<Sphere>& spheres, DensityVolume& volume, fl
     in_order[t] = splatting.finish(splatter);
   }
   scratch.binned = std::count(in_order.begin(), in_order.begin() + team, 0) > 0;
+}
+
+void splat_ellipsoids(const std::vector<Ellipsoid>& ellipsoids, DensityVolume& volume, float g) {
+  if (ellipsoids.empty()) return;
+  const Splatter splat(volume.grid, g);
+  for (const Ellipsoid& e : ellipsoids)
+    deposit_sphere(splat, volume.density.data(), e.sphere.x, e.sphere.y, e.sphere.z,
+                   e.sphere.radius);
 }
 
 double largest_radius(const Box* box) {
@@ -495,13 +511,7 @@ Bounds pack_ellipsoids_of(const ParticleView& p, const Looks& looks, std::vector
     if (!ellipsoid_of<T>(p, i, looks, place, e, c, counts)) continue;
     out.push_back(e);
     b.add(c[0], c[1], c[2], e.bounding_radius());
-    const double r = e.sphere.radius;
-    size_t layer;
-    if (splat)
-      splat->add(
-          volume->density.data(),
-          splat->deposit(c[0], c[1], c[2],
-                         float(std::min(r * r * r * splat->sphere_to_density, 1e38)), layer));
+    if (splat) deposit_sphere(*splat, volume->density.data(), c[0], c[1], c[2], e.sphere.radius);
   }
   return b;
 }

@@ -114,5 +114,9 @@ OSAO_EXPORT Bounds pack_ellipsoids(const ParticleView& particles, const Appearan
 // buffer, not the simulation's arrays again.
 OSAO_EXPORT void splat_spheres(const std::vector<Sphere>& spheres, DensityVolume& volume, float g,
                                SplatScratch& scratch);
+// The same for packed ellipsoids (their spheres of equal volume), added to what is there: call
+// after splat_spheres.
+OSAO_EXPORT void splat_ellipsoids(const std::vector<Ellipsoid>& ellipsoids, DensityVolume& volume,
+                                  float g);
 
 }  // namespace osao
