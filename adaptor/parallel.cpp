@@ -296,7 +296,7 @@ void MpiCollectives::composite_shared(FrameImage& image, const std::vector<Rect>
 
 template <typename F>
 void MpiCollectives::composite_as(FrameImage& image) {
-  auto t = std::chrono::steady_clock::now();
+  auto t = Clock::now();
   // Every rank learns every rectangle, and so takes the same of the two ways.
   Rect own = covered(image);
   std::vector<Rect> rects(size);

@@ -2,7 +2,10 @@
 // upload, cull, upload, the per-sphere cones of vertex_cones, draw, read back, write) for random
 // and lattice particles at 1280x720, with ambient occlusion off and on, measured side by side.
 // Usage: render_bench [N...] [--frames K] [--out DIR] [--ao
-// off|fragment|vertex|fragment_cones|vertex_cones|all]
+// off|fragment|vertex|fragment_cones|vertex_cones|all] [--scene random|fcc|all] [--least]
+// --least prints each stage's least time over the frames instead of the median: on a shared
+// machine the least disturbed frame is the nearest to a quiet run's.
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -21,7 +24,8 @@ using osao::bench::ms_since;
 int main(int argc, char** argv) {
   std::vector<size_t> sizes;
   int frames = 5;
-  std::string out = "/tmp/osao-bench", ao = "all";
+  std::string out = "/tmp/osao-bench", ao = "all", only = "all";
+  bool least = false;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--frames" && i + 1 < argc)
@@ -30,6 +34,10 @@ int main(int argc, char** argv) {
       out = argv[++i];
     else if (a == "--ao" && i + 1 < argc)
       ao = argv[++i];
+    else if (a == "--scene" && i + 1 < argc)
+      only = argv[++i];
+    else if (a == "--least")
+      least = true;
     else
       sizes.push_back(std::strtoull(argv[i], nullptr, 10));
   }
@@ -52,13 +60,14 @@ int main(int argc, char** argv) {
     pipelines.push_back(new osao::FramePipeline(settings));
   }
   const auto& context = pipelines[0]->renderer().context();
-  std::printf("renderer: %s (%s), 1280x720, median of %d frames\n", context.renderer().c_str(),
-              context.platform().c_str(), frames);
+  std::printf("renderer: %s (%s), 1280x720, %s of %d frames\n", context.renderer().c_str(),
+              context.platform().c_str(), least ? "least" : "median", frames);
   std::printf("%-7s %9s %-8s %8s %6s %6s %6s %6s %6s %6s %6s %6s %8s\n", "scene", "particles", "ao",
               "drawn", "pack", "volume", "cull", "upload", "cones", "draw", "read", "write",
               "total ms");
   for (size_t n : sizes) {
     for (const char* kind : {"random", "fcc"}) {
+      if (only != "all" && only != kind) continue;
       osao::scenes::Scene scene =
           std::string(kind) == "fcc" ? osao::scenes::fcc_block(n) : osao::scenes::random_gas(n);
       osao::ParticleView view = scene.view();
@@ -84,8 +93,11 @@ int main(int argc, char** argv) {
           drawn = t.gpu.drawn;
         }
         std::printf("%-7s %9zu %-8s %8zu", kind, scene.count(), mode_name[int(modes[m])], drawn);
-        for (int k = 0; k < 8; ++k) std::printf(" %6.1f", median(st[k]));
-        std::printf(" %8.1f\n", median(st[8]));
+        auto pick = [&](const std::vector<double>& v) {
+          return least ? *std::min_element(v.begin(), v.end()) : median(v);
+        };
+        for (int k = 0; k < 8; ++k) std::printf(" %6.1f", pick(st[k]));
+        std::printf(" %8.1f\n", pick(st[8]));
         std::fflush(stdout);
       }
     }

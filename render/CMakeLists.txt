@@ -3,6 +3,9 @@ set(OSAO_SHADERS
   ${PROJECT_SOURCE_DIR}/shaders/sphere.vert
   ${PROJECT_SOURCE_DIR}/shaders/sphere.frag
   ${PROJECT_SOURCE_DIR}/shaders/impostor.glsl
+  ${PROJECT_SOURCE_DIR}/shaders/ellipsoid.glsl
+  ${PROJECT_SOURCE_DIR}/shaders/shade.frag
+  ${PROJECT_SOURCE_DIR}/shaders/fullscreen.vert
   ${PROJECT_SOURCE_DIR}/shaders/ellipsoid.vert
   ${PROJECT_SOURCE_DIR}/shaders/ellipsoid.frag
   ${PROJECT_SOURCE_DIR}/shaders/box.vert

@@ -27,6 +27,19 @@ constexpr float kSliceDiameters = 2;
 constexpr size_t kMaxCells = 1u << 20;   // bounds the per-thread counts
 constexpr uint32_t kOff = uint32_t(-1);  // a sphere wholly outside the image
 constexpr float kInf = std::numeric_limits<float>::infinity();
+constexpr uint64_t kNoRect = ~uint64_t(0);  // the union's identity: every field at its largest
+
+// A rectangle as the four fields of a shown_rect_ word, and the union of two such words.
+uint64_t rect_word(int x0, int y0, int x1, int y1) {
+  return uint64_t(x0) << 48 | uint64_t(y0) << 32 | uint64_t(0xffff - x1) << 16 |
+         uint64_t(0xffff - y1);
+}
+uint64_t rect_union(uint64_t a, uint64_t b) {
+  uint64_t u = 0;
+  for (int shift = 0; shift < 64; shift += 16)
+    u |= std::min((a >> shift) & 0xffff, (b >> shift) & 0xffff) << shift;
+  return u;
+}
 
 // World to pixels: x right, y up (centre pixel at floor(W/2), floor(H/2)), depth in pixels
 // along the view direction, radius in pixels.
@@ -89,17 +102,19 @@ struct Band {
         if (tile_far[size_t(ty) * TW + tx] > near - kSlack) return true;
     return false;
   }
-  bool offer(const float v[4], float hide_radius);
+  // rect: the shown_rect_ word of the pixels where it is in front.
+  bool offer(const float v[4], float hide_radius, uint64_t& rect);
 
  private:
-  bool in_front(int x0, int x1, int y0, int y1, float px, float py, float d, float out2) const;
+  bool in_front(int x0, int x1, int y0, int y1, float px, float py, float d, float out2,
+                uint64_t& rect) const;
   void cover(int x0, int x1, int y0, int y1, float px, float py, float d, float r_in);
 };
 
 // Tests a sphere against this band; if it shows a pixel, it hides what is behind the sphere of
 // `hide_radius` (pixels) about its centre (its own radius, or for the bounding sphere of an
 // ellipsoid the sphere inside it), and the result is true.
-bool Band::offer(const float v[4], float hide_radius) {
+bool Band::offer(const float v[4], float hide_radius, uint64_t& rect) {
   const float px = v[0], py = v[1], d = v[2], r = v[3];
   const float reach = r + kSlack;
   // Clamped in float first: a huge sphere's extent is beyond int range.
@@ -115,25 +130,32 @@ bool Band::offer(const float v[4], float hide_radius) {
   // farther.
   const float r_out = r + kSlack, r_in = std::max(hide_radius - kSlack, 0.0f);
   if (!may_show(x0, x1, y0, y1, d - r_out)) return false;
-  if (!in_front(x0, x1, y0, y1, px, py, d, r_out * r_out)) return false;
+  if (!in_front(x0, x1, y0, y1, px, py, d, r_out * r_out, rect)) return false;
   cover(x0, x1, y0, y1, px, py, d, r_in);
   return true;
 }
 
-// Is the sphere's front surface nearer than what is there, at some pixel centre?
-bool Band::in_front(int x0, int x1, int y0, int y1, float px, float py, float d, float out2) const {
+// Is the sphere's front surface nearer than what is there, at some pixel centre? `rect`: the
+// bounding rectangle of those centres.
+bool Band::in_front(int x0, int x1, int y0, int y1, float px, float py, float d, float out2,
+                    uint64_t& rect) const {
   const float r_out = std::sqrt(out2);
+  int lo_x = x1 + 1, hi_x = x0 - 1, lo_y = y1 + 1, hi_y = y0 - 1;
   for (int y = y0; y <= y1; ++y) {
     const float dy = y - py;
     const float* row = depth + size_t(y) * W;
     for (int x = x0; x <= x1; ++x) {
       const float dx = x - px, q = dx * dx + dy * dy;
       // The nearest possible depth first: most pixels are decided without the square root.
-      if (q <= out2 && row[x] > d - r_out - kSlack && d - std::sqrt(out2 - q) < row[x] + kSlack)
-        return true;
+      if (q <= out2 && row[x] > d - r_out - kSlack && d - std::sqrt(out2 - q) < row[x] + kSlack) {
+        lo_x = std::min(lo_x, x), hi_x = std::max(hi_x, x);
+        lo_y = std::min(lo_y, y), hi_y = y;
+      }
     }
   }
-  return false;
+  if (lo_x > hi_x) return false;
+  rect = rect_word(lo_x, lo_y, hi_x, hi_y);
+  return true;
 }
 
 // The sphere's depth into the pixels it surely covers, then the tiles' farthest depths anew.
@@ -233,7 +255,10 @@ void OcclusionCuller::bin(const Sphere* spheres, size_t count, const Camera& cam
       start_[cells] = at;
     }
     for (size_t i = lo; i < hi; ++i)
-      if (cell_of_[i] != kOff) order_[mine[cell_of_[i]]++] = uint32_t(i);
+      if (cell_of_[i] != kOff) {
+        order_[mine[cell_of_[i]]++] = uint32_t(i);
+        shown_rect_[i].store(kNoRect, std::memory_order_relaxed);
+      }
   }
   grid_.rmax = rmax;
 }
@@ -274,8 +299,14 @@ void OcclusionCuller::traverse(const Sphere* spheres, const Camera& camera, int 
       float v[4];
       view.map(spheres[i], v);
       const float hide = i < bounds_from ? v[3] : inner_radius[i - bounds_from] * view.inv_pixel;
-      if (b.offer(v, hide))
-        shown_[i / 64].fetch_or(uint64_t(1) << (i % 64), std::memory_order_relaxed);
+      uint64_t rect;
+      if (!b.offer(v, hide, rect)) continue;
+      shown_[i / 64].fetch_or(uint64_t(1) << (i % 64), std::memory_order_relaxed);
+      // Another band may show the same sphere at the same time: the union by compare-exchange.
+      std::atomic<uint64_t>& r = shown_rect_[i];
+      uint64_t old = r.load(std::memory_order_relaxed);
+      while (!r.compare_exchange_weak(old, rect_union(old, rect), std::memory_order_relaxed)) {
+      }
     }
   };
   for (int k = 0; k < g.slices; ++k) {
@@ -307,15 +338,25 @@ void OcclusionCuller::traverse(const Sphere* spheres, const Camera& camera, int 
 
 void OcclusionCuller::collect(const Sphere* spheres, size_t count, std::vector<Sphere>& visible) {
   visible.clear();
+  rects_.clear();
   for (size_t w = 0; w < (count + 63) / 64; ++w)
-    for (uint64_t bits = shown_[w].load(std::memory_order_relaxed); bits; bits &= bits - 1)
-      visible.push_back(spheres[w * 64 + size_t(__builtin_ctzll(bits))]);
+    for (uint64_t bits = shown_[w].load(std::memory_order_relaxed); bits; bits &= bits - 1) {
+      const size_t i = w * 64 + size_t(__builtin_ctzll(bits));
+      visible.push_back(spheres[i]);
+      const uint64_t r = shown_rect_[i].load(std::memory_order_relaxed);
+      rects_.push_back({uint16_t(r >> 48), uint16_t(r >> 32),
+                        uint16_t(0xffff - ((r >> 16) & 0xffff)), uint16_t(0xffff - (r & 0xffff))});
+    }
 }
 
 void OcclusionCuller::cull(const Sphere* spheres, size_t count, const Camera& camera,
                            std::vector<Sphere>& visible, size_t bounds_from,
                            const float* inner_radius) {
   const int W = camera.width, H = camera.height;
+  if (count > shown_rect_size_) {  // set in bin() for every sphere on screen
+    shown_rect_ = std::make_unique<std::atomic<uint64_t>[]>(count);
+    shown_rect_size_ = count;
+  }
   plan_grid(spheres, count, camera);
   bin(spheres, count, camera);
   cells_filled_ = 0;

@@ -30,6 +30,14 @@ class OcclusionCuller {
   // inner_radius[i - bounds_from] (world units) about their centre, one inside what they bound.
   void cull(const Sphere* spheres, size_t count, const Camera& camera, std::vector<Sphere>& visible,
             size_t bounds_from = SIZE_MAX, const float* inner_radius = nullptr);
+  // Pixels x0..x1, y0..y1 (inclusive; x right, y up, as GL's window) of a kept sphere.
+  struct PixelRect {
+    uint16_t x0, y0, x1, y1;
+  };
+  // Of the last cull, one per sphere appended to `visible`: the bounding rectangle of the pixel
+  // centres where it was in front when offered. It cannot be in front anywhere else (a pixel it
+  // lost was held by a sphere nearer there), so drawing it only there gives the same picture.
+  const std::vector<PixelRect>& rects() const { return rects_; }
   // Of the last cull: whether sphere i was kept.
   bool shown(size_t i) const {
     return (shown_[i / 64].load(std::memory_order_relaxed) >> (i % 64)) & 1;
@@ -65,6 +73,11 @@ class OcclusionCuller {
   std::vector<float> tile_far_;    // per tile of pixels: the farthest of their depths
   std::unique_ptr<std::atomic<uint64_t>[]> shown_;  // one bit per sphere: it shows a pixel
   size_t shown_words_ = 0;
+  // Per sphere: the union of the bands' rectangles where it showed, as four 16-bit fields
+  // (x0, y0, 65535 - x1, 65535 - y1) so that the union is the least of each field.
+  std::unique_ptr<std::atomic<uint64_t>[]> shown_rect_;
+  size_t shown_rect_size_ = 0;
+  std::vector<PixelRect> rects_;
   size_t cells_filled_ = 0;
   size_t cells_opened_ = 0, spheres_looked_at_ = 0;
 };

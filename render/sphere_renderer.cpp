@@ -35,19 +35,24 @@ constexpr int kOutlineFloats = 15;
 
 SphereRenderer::SphereRenderer(int device_index)
     : context_(std::make_unique<EglContext>(device_index)), culling_(context_->is_software()) {
+  // The visibility pass (docs/design.md, "Deferred shading"), then one shading program per AO
+  // mode over the whole picture.
+  sphere_visibility_ = Program({{GL_VERTEX_SHADER, {"sphere.vert"}},
+                                {GL_FRAGMENT_SHADER, {"impostor.glsl", "sphere.frag"}}});
+  ellipsoid_visibility_ = Program({{GL_VERTEX_SHADER, {"ellipsoid.glsl", "ellipsoid.vert"}},
+                                   {GL_FRAGMENT_SHADER, {"impostor.glsl", "ellipsoid.frag"}}});
   const char* ao_defines[kAoModes] = {"AO_OFF", "AO_FRAGMENT", "AO_VERTEX", "AO_FRAGMENT_CONES",
                                       "AO_VERTEX_CONES"};
-  for (int m = 0; m < kAoModes; ++m) {
-    sphere_programs_[m] = Program(
-        {{GL_VERTEX_SHADER, {"ambient.glsl", "sphere.vert"}},
-         {GL_FRAGMENT_SHADER, {"lighting.glsl", "ambient.glsl", "impostor.glsl", "sphere.frag"}}},
-        {ao_defines[m]});
-    ellipsoid_programs_[m] =
-        Program({{GL_VERTEX_SHADER, {"ambient.glsl", "ellipsoid.vert"}},
-                 {GL_FRAGMENT_SHADER,
-                  {"lighting.glsl", "ambient.glsl", "impostor.glsl", "ellipsoid.frag"}}},
-                {ao_defines[m]});
-  }
+  for (int e = 0; e < 2; ++e)
+    for (int m = 0; m < kAoModes; ++m) {
+      std::vector<std::string> defines = {ao_defines[m]};
+      if (e) defines.push_back("ELLIPSOIDS");
+      shade_programs_[e][m] = Program(
+          {{GL_VERTEX_SHADER, {"fullscreen.vert"}},
+           {GL_FRAGMENT_SHADER,
+            {"lighting.glsl", "ambient.glsl", "impostor.glsl", "ellipsoid.glsl", "shade.frag"}}},
+          defines);
+    }
   splat_program_ = Program({{GL_COMPUTE_SHADER, {"splat.comp"}}});
   resolve_program_ = Program({{GL_COMPUTE_SHADER, {"resolve.comp"}}});
   downsample_program_ = Program({{GL_COMPUTE_SHADER, {"downsample.comp"}}});
@@ -62,6 +67,7 @@ SphereRenderer::SphereRenderer(int device_index)
   static_assert(sizeof(Sphere) == 5 * sizeof(float), "sphere.vert reads five words per sphere");
   sphere_vao_ = make_vertex_array();  // no attributes: the vertex shader pulls from a buffer
   sphere_buffer_ = make_buffer();
+  rect_buffer_ = make_buffer();
   static_assert(sizeof(Ellipsoid) == 12 * sizeof(float), "a Sphere, then shape and quaternion");
   ellipsoid_spheres_ = make_buffer();
   ellipsoid_shapes_ = make_buffer();
@@ -87,8 +93,10 @@ SphereRenderer::SphereRenderer(int device_index)
 SphereRenderer::~SphereRenderer() {
   // GL names must go while the context is current, before the context itself.
   context_->make_current();
-  for (auto& p : sphere_programs_) p = Program();
-  for (auto& p : ellipsoid_programs_) p = Program();
+  sphere_visibility_ = Program();
+  ellipsoid_visibility_ = Program();
+  for (auto& programs : shade_programs_)
+    for (auto& p : programs) p = Program();
   ellipsoid_spheres_.reset();
   ellipsoid_shapes_.reset();
   ellipsoid_ambient_.reset();
@@ -105,9 +113,12 @@ SphereRenderer::~SphereRenderer() {
   sphere_vao_.reset();
   box_vao_.reset();
   sphere_buffer_.reset();
+  rect_buffer_.reset();
   box_buffer_.reset();
   framebuffer_.reset();
+  visibility_framebuffer_.reset();
   color_.reset();
+  ids_.reset();
   depth_.reset();
 }
 
@@ -120,17 +131,29 @@ void SphereRenderer::resize(int width, int height) {
                                 std::to_string(height) + " is outside 1.." +
                                 std::to_string(max_size) + " for this GL driver");
   framebuffer_ = make_framebuffer();
+  visibility_framebuffer_ = make_framebuffer();
   color_ = make_texture(GL_TEXTURE_2D);
   ambient_ = make_texture(GL_TEXTURE_2D);
+  ids_ = make_texture(GL_TEXTURE_2D);
   depth_ = make_texture(GL_TEXTURE_2D);
   glTextureStorage2D(color_.get(), 1, GL_RGBA8, width, height);
   glTextureStorage2D(ambient_.get(), 1, GL_R32F, width, height);
+  glTextureStorage2D(ids_.get(), 1, GL_R32UI, width, height);
+  // An integer texture with a linear filter is incomplete: texelFetch would read zero.
+  glTextureParameteri(ids_.get(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+  glTextureParameteri(ids_.get(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
   glTextureStorage2D(depth_.get(), 1, GL_DEPTH_COMPONENT32F, width, height);
   glNamedFramebufferTexture(framebuffer_.get(), GL_COLOR_ATTACHMENT0, color_.get(), 0);
   glNamedFramebufferTexture(framebuffer_.get(), GL_COLOR_ATTACHMENT1, ambient_.get(), 0);
   glNamedFramebufferTexture(framebuffer_.get(), GL_DEPTH_ATTACHMENT, depth_.get(), 0);
-  if (glCheckNamedFramebufferStatus(framebuffer_.get(), GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-    throw std::runtime_error("the offscreen framebuffer is incomplete");
+  // The visibility pass writes ids and depth; the shading pass samples the ids from a
+  // framebuffer they are not attached to (no feedback loop), and the outline is depth-tested
+  // against the same depth.
+  glNamedFramebufferTexture(visibility_framebuffer_.get(), GL_COLOR_ATTACHMENT0, ids_.get(), 0);
+  glNamedFramebufferTexture(visibility_framebuffer_.get(), GL_DEPTH_ATTACHMENT, depth_.get(), 0);
+  for (const GlFramebuffer* f : {&framebuffer_, &visibility_framebuffer_})
+    if (glCheckNamedFramebufferStatus(f->get(), GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+      throw std::runtime_error("the offscreen framebuffer is incomplete");
   width_ = width;
   height_ = height;
   check_gl("framebuffer setup");
@@ -185,6 +208,7 @@ size_t SphereRenderer::cull_and_upload(const Sphere*& spheres, size_t count, con
     spheres = visible_.data();
     count = visible_.size();
   }
+  clip_to_rects_ = culled_together_ || (culling_ && camera.projection == Projection::orthographic);
   times_.cull += ms_since(tc);
   times_.drawn = count;
 
@@ -195,6 +219,15 @@ size_t SphereRenderer::cull_and_upload(const Sphere*& spheres, size_t count, con
     glNamedBufferData(sphere_buffer_.get(), sphere_capacity_, nullptr, GL_STREAM_DRAW);
   }
   if (bytes) glNamedBufferSubData(sphere_buffer_.get(), 0, bytes, spheres);
+  if (clip_to_rects_) {
+    // The culled spheres come first in culler_.rects(); the ellipsoids' bounds follow them.
+    const size_t rect_bytes = count * sizeof(OcclusionCuller::PixelRect);
+    if (rect_bytes > rect_capacity_) {
+      rect_capacity_ = std::max(rect_bytes, rect_capacity_ * 3 / 2);
+      glNamedBufferData(rect_buffer_.get(), rect_capacity_, nullptr, GL_STREAM_DRAW);
+    }
+    if (rect_bytes) glNamedBufferSubData(rect_buffer_.get(), 0, rect_bytes, culler_.rects().data());
+  }
   check_gl("sphere upload");
   glFinish();
   times_.upload = ms_since(t0);
@@ -264,48 +297,58 @@ size_t SphereRenderer::upload_ellipsoids(const Ellipsoid* ellipsoids, size_t cou
 }
 
 void SphereRenderer::clear_targets(const RenderStyle& style) {
-  glBindFramebuffer(GL_FRAMEBUFFER, framebuffer_.get());
   glViewport(0, 0, width_, height_);
-  glClearColor(style.background[0], style.background[1], style.background[2], 1);
-  glClearDepth(1.0);
-  glEnable(GL_DEPTH_TEST);
-  glDepthFunc(GL_LESS);
   glDisable(GL_BLEND);
+  const GLuint none = 0;
+  glClearNamedFramebufferuiv(visibility_framebuffer_.get(), GL_COLOR, 0, &none);
+  const float far = 1;
+  glClearNamedFramebufferfv(visibility_framebuffer_.get(), GL_DEPTH, 0, &far);
+  const float background[4] = {style.background[0], style.background[1], style.background[2], 1};
+  glClearNamedFramebufferfv(framebuffer_.get(), GL_COLOR, 0, background);
   // The ambient-factor attachment is written only when it is read back: llvmpipe pays per
-  // attachment and fragment.
+  // attachment and pixel.
   const GLenum both[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
   glNamedFramebufferDrawBuffers(framebuffer_.get(), style.read_ambient ? 2 : 1, both);
-  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   if (style.read_ambient) {
     const float no_sphere = std::numeric_limits<float>::quiet_NaN();
     glClearNamedFramebufferfv(framebuffer_.get(), GL_COLOR, 1, &no_sphere);
   }
 }
 
-// The impostor program of `ao` (of the spheres' or the ellipsoids' `programs`) with every
-// uniform of this camera and style set.
-Program& SphereRenderer::sphere_program(Program* programs, AoMode ao, const Camera& camera,
-                                        const RenderStyle& style, const glm::mat4& projection) {
-  Program& sp = programs[int(ao)];
-  sp.use();
-  set_lighting(sp, style);
+// The uniforms of the pixel's ray (impostor.glsl) for this camera.
+void SphereRenderer::set_ray_uniforms(Program& p, const Camera& camera,
+                                      const glm::mat4& projection) {
+  const GLuint id = p.get();
   const glm::mat4 view = camera.view_matrix();
-  glUniformMatrix4fv(sp.uniform("view"), 1, GL_FALSE, &view[0][0]);
-  glUniformMatrix4fv(sp.uniform("projection"), 1, GL_FALSE, &projection[0][0]);
-  glUniform1i(sp.uniform("perspective"), camera.projection == Projection::perspective);
+  glProgramUniformMatrix4fv(id, p.uniform("view"), 1, GL_FALSE, &view[0][0]);
+  glProgramUniformMatrix4fv(id, p.uniform("projection"), 1, GL_FALSE, &projection[0][0]);
+  glProgramUniform1i(id, p.uniform("perspective"), camera.projection == Projection::perspective);
   // Window position (x + 0.5 at pixel x's centre) to view-space xy in the centre plane.
   float scale = float(camera.pixel_size);
-  glUniform2f(sp.uniform("pixel_to_view_scale"), scale, scale);
-  glUniform2f(sp.uniform("pixel_to_view_offset"), -float((width_ / 2 + 0.5) * camera.pixel_size),
-              -float((height_ / 2 + 0.5) * camera.pixel_size));
-  glUniform1f(sp.uniform("center_plane"), float(camera.distance));
-  glm::mat4 view_to_world = glm::inverse(view);
-  glUniformMatrix4fv(sp.uniform("view_to_world"), 1, GL_FALSE, &view_to_world[0][0]);
-  glUniform1i(sp.uniform("shade"), int(style.shade));
+  glProgramUniform2f(id, p.uniform("pixel_to_view_scale"), scale, scale);
+  glProgramUniform2f(id, p.uniform("pixel_to_view_offset"),
+                     -float((width_ / 2 + 0.5) * camera.pixel_size),
+                     -float((height_ / 2 + 0.5) * camera.pixel_size));
+  glProgramUniform1f(id, p.uniform("center_plane"), float(camera.distance));
+}
+
+// The shading program of `ao` (for frames with ellipsoids, or without) with every uniform of
+// this camera and style set.
+Program& SphereRenderer::shade_program(AoMode ao, bool ellipsoids, const Camera& camera,
+                                       const RenderStyle& style, const glm::mat4& projection) {
+  Program& sp = shade_programs_[ellipsoids][int(ao)];
+  set_lighting(sp, style);
+  set_ray_uniforms(sp, camera, projection);
+  const GLuint id = sp.get();
+  glm::mat4 view_to_world = glm::inverse(camera.view_matrix());
+  glProgramUniformMatrix4fv(id, sp.uniform("view_to_world"), 1, GL_FALSE, &view_to_world[0][0]);
+  glProgramUniform1i(id, sp.uniform("shade"), int(style.shade));
+  glProgramUniform1i(id, sp.uniform("ids"), 1);
   if (ao != AoMode::off) {
     set_volume_uniforms(sp, style);
     glm::mat4 view_to_texture = world_to_texture() * view_to_world;
-    glUniformMatrix4fv(sp.uniform("view_to_texture"), 1, GL_FALSE, &view_to_texture[0][0]);
+    glProgramUniformMatrix4fv(id, sp.uniform("view_to_texture"), 1, GL_FALSE,
+                              &view_to_texture[0][0]);
     if (uses_cones(ao)) set_cone_uniforms(sp, style);
   }
   return sp;
@@ -341,20 +384,49 @@ const FrameImage& SphereRenderer::render(const Sphere* spheres, size_t count, co
 
   auto t1 = Clock::now();
   clear_targets(style);
-  sphere_program(sphere_programs_, ao, camera, style, projection);
+  // Visibility: the nearest particle's id and depth in each pixel.
+  glBindFramebuffer(GL_FRAMEBUFFER, visibility_framebuffer_.get());
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  glDepthMask(GL_TRUE);
   glBindVertexArray(sphere_vao_.get());
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, sphere_buffer_.get());
-  if (ao == AoMode::vertex_cones)
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, sphere_ambient_.get());
-  if (count) glDrawArrays(GL_TRIANGLES, 0, GLsizei(6 * count));
+  if (count) {
+    set_ray_uniforms(sphere_visibility_, camera, projection);
+    glProgramUniform1i(sphere_visibility_.get(), sphere_visibility_.uniform("clip_to_rects"),
+                       clip_to_rects_);
+    sphere_visibility_.use();
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, sphere_buffer_.get());
+    if (clip_to_rects_) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, rect_buffer_.get());
+    glDrawArrays(GL_TRIANGLES, 0, GLsizei(6 * count));
+  }
   if (drawn_ellipsoids) {
-    sphere_program(ellipsoid_programs_, ao, camera, style, projection);
+    set_ray_uniforms(ellipsoid_visibility_, camera, projection);
+    ellipsoid_visibility_.use();
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, ellipsoid_spheres_.get());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, ellipsoid_shapes_.get());
-    if (ao == AoMode::vertex_cones)
-      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, ellipsoid_ambient_.get());
     glDrawArrays(GL_TRIANGLES, 0, GLsizei(6 * drawn_ellipsoids));
   }
+  glFinish();
+  fprintf(stderr, "PASS1 %.1f\n", ms_since(t1));
+  auto tx = Clock::now();
+  // Shading: once per covered pixel, over the depth the visibility pass left.
+  glBindFramebuffer(GL_FRAMEBUFFER, framebuffer_.get());
+  if (count || drawn_ellipsoids) {
+    glDisable(GL_DEPTH_TEST);
+    shade_program(ao, drawn_ellipsoids > 0, camera, style, projection).use();
+    glBindTextureUnit(1, ids_.get());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, sphere_buffer_.get());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, ellipsoid_shapes_.get());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, ellipsoid_spheres_.get());
+    if (ao == AoMode::vertex_cones) {
+      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, sphere_ambient_.get());
+      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, ellipsoid_ambient_.get());
+    }
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    glEnable(GL_DEPTH_TEST);
+  }
+  glFinish();
+  fprintf(stderr, "PASS2 %.1f\n", ms_since(tx));
   if (!outline.empty()) draw_outline(outline, camera, style, projection);
   check_gl("sphere draw");
   glFinish();

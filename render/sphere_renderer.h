@@ -81,8 +81,9 @@ class OSAO_EXPORT SphereRenderer {
                      size_t ellipsoid_count, const Camera& camera);
   size_t upload_ellipsoids(const Ellipsoid* ellipsoids, size_t count);
   void clear_targets(const RenderStyle& style);
-  Program& sphere_program(Program* programs, AoMode ao, const Camera& camera,
-                          const RenderStyle& style, const glm::mat4& projection);
+  void set_ray_uniforms(Program& program, const Camera& camera, const glm::mat4& projection);
+  Program& shade_program(AoMode ao, bool ellipsoids, const Camera& camera, const RenderStyle& style,
+                         const glm::mat4& projection);
   void read_back(const RenderStyle& style, bool perspective, DepthRange depth);
   glm::mat4 world_to_texture() const;
   void set_volume_uniforms(Program& program, const RenderStyle& style);
@@ -91,8 +92,8 @@ class OSAO_EXPORT SphereRenderer {
                       size_t& capacity);
   void build_mips();
 
-  Program sphere_programs_[kAoModes];     // by AoMode
-  Program ellipsoid_programs_[kAoModes];  // by AoMode
+  Program sphere_visibility_, ellipsoid_visibility_;  // the first pass: ids and depth
+  Program shade_programs_[2][kAoModes];  // the second, over the picture: [with ellipsoids][AoMode]
   Program splat_program_, resolve_program_, downsample_program_, sphere_ao_program_;
   GlBuffer sphere_ambient_;  // vertex_cones: six unorm8 factors per sphere
   size_t sphere_ambient_capacity_ = 0;
@@ -104,6 +105,9 @@ class OSAO_EXPORT SphereRenderer {
   GlVertexArray sphere_vao_, box_vao_;
   GlBuffer sphere_buffer_, box_buffer_;
   size_t sphere_capacity_ = 0;   // bytes
+  GlBuffer rect_buffer_;         // culled spheres: where each may show (OcclusionCuller::rects)
+  size_t rect_capacity_ = 0;     // bytes
+  bool clip_to_rects_ = false;   // this frame's spheres were culled: their quads are clipped
   size_t outline_capacity_ = 0;  // bytes
   // Ellipsoids: their volume-equivalent spheres (read as spheres by the AO pass), their shapes
   // (two vec4 each), the per-ellipsoid AO factors; capacities in bytes.
@@ -116,8 +120,9 @@ class OSAO_EXPORT SphereRenderer {
   size_t culled_sphere_count_ = 0;   // the spheres before the bounding spheres in that cull
   std::vector<Sphere> ellipsoid_sphere_staging_;  // of the ellipsoids drawn
   std::vector<float> ellipsoid_shape_staging_;
-  GlFramebuffer framebuffer_;
-  GlTexture color_, ambient_, depth_;
+  GlFramebuffer framebuffer_;             // colour, ambient factor, depth: the picture
+  GlFramebuffer visibility_framebuffer_;  // ids, the same depth
+  GlTexture color_, ambient_, ids_, depth_;
   int width_ = 0, height_ = 0;
   StageTimes times_;
   FrameImage image_;

@@ -1,24 +1,12 @@
-// What the sphere and ellipsoid impostors share: the pixel's ray, the ambient factor of the
-// per-particle AO modes, and the shaded colour.
-flat in uint color;
-#if defined(AO_FRAGMENT_CONES) || defined(AO_VERTEX_CONES)
-flat in vec3 center_world;
-#endif
-#if defined(AO_VERTEX) || defined(AO_VERTEX_CONES)
-flat in vec3 ambient_plus;
-flat in vec3 ambient_minus;
-#endif
-
+// What both passes of the impostors share (docs/design.md, "Deferred shading"): the pixel's
+// ray, the depth of a view-space point, and the exact hit of a ray with a sphere or an
+// ellipsoid. The visibility pass and the shading pass call the same functions on the same
+// inputs, so they agree on every hit.
 uniform mat4 projection;
 uniform bool perspective;
 uniform vec2 pixel_to_view_scale;   // view-space xy of a window position, in the centre plane
 uniform vec2 pixel_to_view_offset;
 uniform float center_plane;         // perspective: distance of that plane; ortho: unused
-uniform mat4 view_to_world;
-uniform int shade;                  // 0 lit, 1 colour, 2 ambient factor as grey
-
-layout(location = 0) out vec4 frag_color;
-layout(location = 1) out float frag_ambient;
 
 // The view-space ray through this pixel's centre.
 void pixel_ray(out vec3 origin, out vec3 dir) {
@@ -38,23 +26,30 @@ float depth_of(vec3 view_point) {
   return 0.5 * (clip.z / clip.w) + 0.5;
 }
 
-#if defined(AO_VERTEX) || defined(AO_VERTEX_CONES)
-// The six per-particle factors, weighted by the squared world normal on the side it points to.
-float axis_ambient(vec3 world_n) {
-  vec3 w = world_n * world_n;
-  vec3 side = mix(ambient_minus, ambient_plus, step(0.0, world_n));
-  // Blend the occlusion, not the factor, so no occlusion gives exactly 1; normalize because
-  // |n|^2 is 1 only to float rounding.
-  return 1.0 - clamp(dot(w, 1.0 - side) / (w.x + w.y + w.z), 0.0, 1.0);
+// The ray's first hit with a sphere (view space) and the outward unit normal there; false if it
+// misses. The shading pass clamps the discriminant: it shades only pixels the visibility pass
+// found hit, and must not lose a rim pixel to rounding.
+bool sphere_hit(vec3 origin, vec3 dir, vec3 center_view, float radius, bool clamp_rim,
+                out vec3 hit, out vec3 n) {
+  vec3 oc = origin - center_view;
+  float b = dot(oc, dir);
+  float h = b * b - (dot(oc, oc) - radius * radius);
+  if (clamp_rim) h = max(h, 0.0);
+  hit = origin + (-b - sqrt(max(h, 0.0))) * dir;
+  n = (hit - center_view) / radius;
+  return h >= 0.0;
 }
-#endif
 
-// The fragment's colour and ambient factor; n is the view-space unit normal.
-void write_shaded(vec3 n, float ambient) {
-  vec3 base = unpackUnorm4x8(color).rgb;
-  vec3 c = shade == 0 ? local_lighting(base, n) * ambient
-         : shade == 1 ? base * ambient
-                      : vec3(ambient);
-  frag_color = vec4(clamp(c, 0.0, 1.0), 1.0);
-  frag_ambient = ambient;
+// The same for an ellipsoid: the ray in the unit sphere's coordinates (to_unit: view-space
+// offset from the centre to them), the normal the quadric's gradient.
+bool ellipsoid_hit(vec3 origin, vec3 dir, vec3 center_view, mat3 to_unit, bool clamp_rim,
+                   out vec3 hit, out vec3 n) {
+  vec3 o = to_unit * (origin - center_view), d = to_unit * dir;
+  float a = dot(d, d), b = dot(o, d);
+  float h = b * b - a * (dot(o, o) - 1.0);
+  if (clamp_rim) h = max(h, 0.0);
+  float t = (-b - sqrt(max(h, 0.0))) / a;
+  hit = origin + t * dir;
+  n = normalize(transpose(to_unit) * (o + t * d));
+  return h >= 0.0;
 }

@@ -1,6 +1,14 @@
 // One camera-facing quad (two triangles, six vertices) per sphere, just covering its silhouette.
 // Spheres are pulled from a buffer by gl_VertexID: five words each, as struct Sphere packs them.
 layout(std430, binding = 0) readonly buffer Spheres { float spheres[]; };
+// With occlusion culling: per sphere the pixels where it may be in front (x0 | y0 << 16, then
+// x1 | y1 << 16, inclusive), from OcclusionCuller::rects. The quad is clipped to them: on dense
+// data most of a kept sphere's quad lies behind its neighbours, and llvmpipe would run the
+// fragment shader there all the same (it writes gl_FragDepth: no early depth test).
+layout(std430, binding = 1) readonly buffer Rects { uint rects[]; };
+uniform bool clip_to_rects;
+uniform vec2 pixel_to_view_scale;  // window position to view-space xy (impostor.glsl's)
+uniform vec2 pixel_to_view_offset;
 
 uniform mat4 view;
 uniform mat4 projection;
@@ -8,19 +16,7 @@ uniform bool perspective;
 
 flat out vec3 center_view;
 flat out float radius;
-flat out uint color;
-#if defined(AO_VERTEX) || defined(AO_VERTEX_CONES)
-// Ambient factors for normals along each world axis: fetched at c +- (r + d) (the paper's), or
-// computed per sphere by sphere_ao.comp.
-flat out vec3 ambient_plus;
-flat out vec3 ambient_minus;
-#endif
-#if defined(AO_FRAGMENT_CONES) || defined(AO_VERTEX_CONES)
-flat out vec3 center_world;  // the cone modes look up the sphere's own splat by it
-#endif
-#ifdef AO_VERTEX_CONES
-layout(std430, binding = 2) readonly buffer SphereAmbient { uint sphere_ambient[]; };
-#endif
+flat out uint id;  // index + 1 (0: no particle), as shade.frag reads it
 
 const vec2 corners[6] = vec2[](vec2(-1, -1), vec2(1, -1), vec2(1, 1), vec2(-1, -1), vec2(1, 1),
                                vec2(-1, 1));
@@ -29,23 +25,8 @@ void main() {
   int i = gl_VertexID / 6;
   vec3 center = vec3(spheres[5 * i], spheres[5 * i + 1], spheres[5 * i + 2]);
   radius = spheres[5 * i + 3];
-  color = floatBitsToUint(spheres[5 * i + 4]);
+  id = uint(i) + 1u;
   center_view = (view * vec4(center, 1.0)).xyz;
-#if defined(AO_FRAGMENT_CONES) || defined(AO_VERTEX_CONES)
-  center_world = center;
-#endif
-#ifdef AO_VERTEX
-  float reach = radius + ao_offset;
-  for (int a = 0; a < 3; ++a) {
-    vec3 axis = vec3(0.0);
-    axis[a] = reach;
-    ambient_plus[a] = ambient_at(center + axis);
-    ambient_minus[a] = ambient_at(center - axis);
-  }
-#elif defined(AO_VERTEX_CONES)
-  ambient_plus = unpackUnorm4x8(sphere_ambient[2 * i]).xyz;
-  ambient_minus = unpackUnorm4x8(sphere_ambient[2 * i + 1]).xyz;
-#endif
   vec2 corner = corners[gl_VertexID % 6];
   vec3 p;
   if (perspective) {
@@ -63,6 +44,16 @@ void main() {
   } else {
     // A hair larger than the disc, so pixel centres on the rim are never lost to edge rules.
     p = center_view + vec3(1.01 * radius * corner, 0.0);
+    if (clip_to_rects) {
+      // The rectangle's edges in window coordinates are x0 and x1 + 1 (pixel centres at + 0.5);
+      // clamping the corners of an axis-aligned quad gives its intersection with them.
+      uint lo = rects[2 * i], hi = rects[2 * i + 1];
+      vec2 lo_view = vec2(float(lo & 0xffffu), float(lo >> 16)) * pixel_to_view_scale +
+                     pixel_to_view_offset;
+      vec2 hi_view = vec2(float((hi & 0xffffu) + 1u), float((hi >> 16) + 1u)) *
+                         pixel_to_view_scale + pixel_to_view_offset;
+      p.xy = clamp(p.xy, lo_view, hi_view);
+    }
   }
   gl_Position = projection * vec4(p, 1.0);
 }

@@ -1,0 +1,152 @@
+// Shading pass of the impostors (docs/design.md, "Deferred shading"): each pixel shades the one
+// particle the visibility pass left nearest there, so the ambient occlusion and the lighting run
+// once per pixel instead of once per rasterized fragment of every overlapping quad (six to eight
+// per pixel on dense MD data, where the visibility pass cannot reject hidden fragments early:
+// it writes gl_FragDepth). The hit is found again from the particle, exactly as that pass did.
+layout(std430, binding = 0) readonly buffer Spheres { float spheres[]; };
+#ifdef AO_VERTEX_CONES
+// Six unorm8 factors per particle (sphere_ao.comp): +x +y +z, then -x -y -z.
+layout(std430, binding = 2) readonly buffer SphereAmbient { uint sphere_ambient[]; };
+#endif
+// The program for frames with ellipsoids (ELLIPSOIDS) reads their buffers too; the one without
+// has no ellipsoid code at all (llvmpipe runs both sides of a branch under a mask).
+#ifdef ELLIPSOIDS
+layout(std430, binding = 3) readonly buffer Shapes { vec4 shapes[]; };
+layout(std430, binding = 4) readonly buffer EllipsoidSpheres { float ellipsoid_spheres[]; };
+#ifdef AO_VERTEX_CONES
+layout(std430, binding = 5) readonly buffer EllipsoidAmbient { uint ellipsoid_ambient[]; };
+#endif
+#endif
+
+uniform usampler2D ids;  // the visibility pass's: index + 1, top bit for ellipsoids; 0 none
+uniform mat4 view;
+uniform mat4 view_to_world;
+uniform int shade;  // 0 lit, 1 colour, 2 ambient factor as grey
+
+layout(location = 0) out vec4 frag_color;
+layout(location = 1) out float frag_ambient;
+
+// The six per-particle factors, weighted by the squared world normal on the side it points to.
+float axis_ambient(vec3 world_n, vec3 plus, vec3 minus) {
+  vec3 w = world_n * world_n;
+  vec3 side = mix(minus, plus, step(0.0, world_n));
+  // Blend the occlusion, not the factor, so no occlusion gives exactly 1; normalize because
+  // |n|^2 is 1 only to float rounding.
+  return 1.0 - clamp(dot(w, 1.0 - side) / (w.x + w.y + w.z), 0.0, 1.0);
+}
+
+// The paper's six fetches (`ao vertex`) at `reach` along each world axis from the centre.
+float paper_axis_ambient(vec3 center, vec3 reach, vec3 world_n) {
+  vec3 plus, minus;
+  for (int a = 0; a < 3; ++a) {
+    vec3 axis = vec3(0.0);
+    axis[a] = reach[a];
+    plus[a] = ambient_at(center + axis);
+    minus[a] = ambient_at(center - axis);
+  }
+  return axis_ambient(world_n, plus, minus);
+}
+
+// The ambient factor at `hit` (view space, unit normal n) of particle i: a sphere (centre and
+// radius in the world) or, with `shape`, an ellipsoid whose world axes are `world_axes`.
+float particle_ambient(int i, bool ellipsoid, vec3 center, float radius, vec3 hit, vec3 n,
+                       vec3 shape, mat3 world_axes) {
+  float ambient = 1.0;
+#if defined(AO_FRAGMENT)
+  // One fetch, a little outside the surface along the normal (lengths are the same in view and
+  // world space, so the offset is taken in view space).
+  ambient = ambient_of((view_to_texture * vec4(hit + n * ao_offset, 1.0)).xyz);
+#elif defined(AO_FRAGMENT_CONES)
+  // An ellipsoid's cones are its volume-equivalent sphere's, along the surface's normal.
+  vec3 world_n = mat3(view_to_world) * n;
+  ambient = cone_ambient(center, radius, normalize(world_n));
+#elif defined(AO_VERTEX)
+  vec3 world_n = mat3(view_to_world) * n;
+  vec3 reach = vec3(radius + ao_offset);
+#ifdef ELLIPSOIDS
+  if (ellipsoid) {
+    // The surface's reach along each world axis plus the offset.
+    for (int a = 0; a < 3; ++a)
+      reach[a] = length(vec3(world_axes[0][a] * shape.x, world_axes[1][a] * shape.y,
+                             world_axes[2][a] * shape.z)) + ao_offset;
+    world_n = normalize(world_n);
+  }
+#endif
+  ambient = paper_axis_ambient(center, reach, world_n);
+#elif defined(AO_VERTEX_CONES)
+  vec3 world_n = mat3(view_to_world) * n;
+  uint plus, minus;
+#ifdef ELLIPSOIDS
+  if (ellipsoid) {
+    plus = ellipsoid_ambient[2 * i], minus = ellipsoid_ambient[2 * i + 1];
+    world_n = normalize(world_n);
+  } else
+#endif
+  {
+    plus = sphere_ambient[2 * i], minus = sphere_ambient[2 * i + 1];
+  }
+  ambient = axis_ambient(world_n, unpackUnorm4x8(plus).xyz, unpackUnorm4x8(minus).xyz);
+  if (cone_near > 0.0) {
+#ifdef ELLIPSOIDS
+    if (ellipsoid) {
+      // The near sample from the hit itself: the surface is not at radius from the centre.
+      vec3 own;
+      float mass;
+      own_splat(center, radius, own, mass);
+      vec3 tc = (view_to_texture * vec4(hit + n * cone_near, 1.0)).xyz;
+      ambient *= exp(-cone_attenuation * max(others_density(tc, own, mass), 0.0) * cone_near);
+    } else
+#endif
+    {
+      ambient *= near_visibility(center, radius, normalize(world_n));
+    }
+  }
+#endif
+  return ambient;
+}
+
+void main() {
+  uint id = texelFetch(ids, ivec2(gl_FragCoord.xy), 0).r;
+  if (id == 0u) discard;  // the background, as cleared
+  bool ellipsoid = (id & 0x80000000u) != 0u;
+  int i = int((id & 0x7fffffffu) - 1u);
+  vec3 center;
+  float radius;
+  uint color;
+#ifdef ELLIPSOIDS
+  if (ellipsoid) {
+    center = vec3(ellipsoid_spheres[5 * i], ellipsoid_spheres[5 * i + 1],
+                  ellipsoid_spheres[5 * i + 2]);
+    radius = ellipsoid_spheres[5 * i + 3];
+    color = floatBitsToUint(ellipsoid_spheres[5 * i + 4]);
+  } else
+#endif
+  {
+    center = vec3(spheres[5 * i], spheres[5 * i + 1], spheres[5 * i + 2]);
+    radius = spheres[5 * i + 3];
+    color = floatBitsToUint(spheres[5 * i + 4]);
+  }
+  vec3 center_view = (view * vec4(center, 1.0)).xyz;
+  vec3 origin, dir, hit, n, shape = vec3(0.0);
+  mat3 world_axes = mat3(1.0);
+  pixel_ray(origin, dir);
+#ifdef ELLIPSOIDS
+  if (ellipsoid) {
+    shape = shapes[2 * i].xyz;
+    world_axes = rotation(normalize(shapes[2 * i + 1]));
+    mat3 stretch, to_unit;
+    ellipsoid_frame(mat3(view), world_axes, shape, stretch, to_unit);
+    ellipsoid_hit(origin, dir, center_view, to_unit, true, hit, n);
+  } else
+#endif
+  {
+    sphere_hit(origin, dir, center_view, radius, true, hit, n);
+  }
+  float ambient = particle_ambient(i, ellipsoid, center, radius, hit, n, shape, world_axes);
+  vec3 base = unpackUnorm4x8(color).rgb;
+  vec3 c = shade == 0 ? local_lighting(base, n) * ambient
+         : shade == 1 ? base * ambient
+                      : vec3(ambient);
+  frag_color = vec4(clamp(c, 0.0, 1.0), 1.0);
+  frag_ambient = ambient;
+}
