@@ -33,27 +33,23 @@ uniform bool splat_trilinear;
 
 // Along one axis: the share of a particle splatted at level-0 texel coordinate c in a trilinear
 // sample of level 0 at texel coordinate q, so that a sphere does not occlude itself. n0 is the
-// axis's texel count; `wrap`: it repeats.
+// axis's texel count; `wrap`: it repeats. The splat covers texels k, k + 1 with weights
+// 1 - wk, wk, the sample reads j, j + 1 with 1 - wj, wj; the share sums the pairs that are one
+// texel. Selects, no loop or branch: llvmpipe runs both sides of a branch, and a loop for the
+// rare axes of one or two repeating texels cost every sample.
 float own_share(float c, float q, int n0, bool wrap) {
   float k = splat_trilinear ? floor(c - 0.5) : floor(c);
-  float wk = splat_trilinear ? c - 0.5 - k : 0.0;  // the splat: texels k, k + 1
+  float wk = splat_trilinear ? c - 0.5 - k : 0.0;
   float s = q - 0.5;
-  float j = floor(s), wj = s - j;  // the sample: texels j, j + 1
-  if (wrap && n0 <= 2) {
-    // So few texels that both of a pair may be one: count every coincidence.
-    float share = 0.0;
-    for (int a = 0; a < 2; ++a)
-      for (int b = 0; b < 2; ++b)
-        if (mod(k + float(a) - j - float(b), float(n0)) == 0.0)
-          share += (a == 0 ? 1.0 - wk : wk) * (b == 0 ? 1.0 - wj : wj);
-    return share;
-  }
+  float j = floor(s), wj = s - j;
   float d = j - k;
   if (wrap) d -= float(n0) * round(d / float(n0));
-  return d == 0.0 ? (1.0 - wk) * (1.0 - wj) + wk * wj
-       : d == 1.0 ? wk * (1.0 - wj)
-       : d == -1.0 ? (1.0 - wk) * wj
-                   : 0.0;
+  float same = (1.0 - wk) * (1.0 - wj) + wk * wj;  // k is j, k + 1 is j + 1
+  float next = wk * (1.0 - wj), prev = (1.0 - wk) * wj;  // k + 1 is j; k is j + 1
+  // Repeating over two texels, the pairs that are one alternate with d; over one, all are.
+  float two = d == 0.0 ? same : next + prev;
+  float many = d == 0.0 ? same : d == 1.0 ? next : d == -1.0 ? prev : 0.0;
+  return wrap && n0 == 1 ? 1.0 : wrap && n0 == 2 ? two : many;
 }
 
 // Where a sphere's own splat lies (level-0 texel coordinates of its centre) and how much it
@@ -79,15 +75,19 @@ float others_density(vec3 tc, vec3 own, float own_mass) {
 float cone_visibility(vec3 start, vec3 dir, float rise, vec3 own, float own_mass) {
   float depth = 0.0;  // sum of density times path length
   float t = cone_start;
-  for (int k = 0; k < 24; ++k, t *= 2.0) {
-    float height = t * rise;
-    int l = height < 2.0 * cone_spread ? 0 : int(log2(height / cone_spread));
+  int k = 0;
+  // Only level 0 is read near enough to hold the sphere's own density: a level-l sample lies
+  // 2^l * cone_spread above the surface, beyond the reach of its splat and filter. Two loops,
+  // not one with a choice per sample: the choice would read both ways on llvmpipe.
+  for (; k < 24 && t * rise < 2.0 * cone_spread; ++k, t *= 2.0) {
+    vec3 tc = (start + dir * t) * density_scale + density_offset;
+    depth += max(others_density(tc, own, own_mass), 0.0) * t;
+  }
+  for (; k < 24; ++k, t *= 2.0) {
+    int l = int(log2(t * rise / cone_spread));
     if (l >= cone_levels) break;
     vec3 tc = (start + dir * t) * density_scale + density_offset;
-    // Only level 0 is read near enough to hold the sphere's own density: a level-l sample lies
-    // 2^l * cone_spread above the surface, beyond the reach of its splat and filter.
-    float rho = l == 0 ? others_density(tc, own, own_mass) : textureLod(density, tc, float(l)).r;
-    depth += max(rho, 0.0) * t;
+    depth += max(textureLod(density, tc, float(l)).r, 0.0) * t;
   }
   return exp(-cone_attenuation * depth);
 }
