@@ -13,10 +13,8 @@ vec3 local_lighting(vec3 base, vec3 n) {
   float fill = max(dot(n, fill_dir), 0.0);
   float back = max(dot(n, back_dir), 0.0);
   float facing = max(dot(n, key_half), 0.0);
-  // S = 1 (the default) keeps the constant exponent, so default pictures stay bit for bit.
-  float highlight = shiny == 1.0 ? pow(facing, 16.0)
-                  : shiny > 0.0  ? pow(facing, 16.0 * shiny) * shiny
-                                 : 0.0;
+  // One pow, not one per case: llvmpipe evaluates every side of a choice.
+  float highlight = shiny > 0.0 ? pow(facing, 16.0 * shiny) * shiny : 0.0;
   float specular = highlight * light_strength.x;
   vec3 diffuse = base * (ambient + light_strength.x * key + light_strength.y * fill +
                          light_strength.z * back);
