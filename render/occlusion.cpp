@@ -27,7 +27,6 @@ constexpr float kSliceDiameters = 2;
 constexpr size_t kMaxCells = 1u << 20;   // bounds the per-thread counts
 constexpr uint32_t kOff = uint32_t(-1);  // a sphere wholly outside the image
 constexpr float kInf = std::numeric_limits<float>::infinity();
-constexpr uint64_t kNoRect = ~uint64_t(0);  // the union's identity: every field at its largest
 
 // A rectangle as the four fields of a shown_rect_ word, and the union of two such words.
 uint64_t rect_word(int x0, int y0, int x1, int y1) {
@@ -255,10 +254,7 @@ void OcclusionCuller::bin(const Sphere* spheres, size_t count, const Camera& cam
       start_[cells] = at;
     }
     for (size_t i = lo; i < hi; ++i)
-      if (cell_of_[i] != kOff) {
-        order_[mine[cell_of_[i]]++] = uint32_t(i);
-        shown_rect_[i].store(kNoRect, std::memory_order_relaxed);
-      }
+      if (cell_of_[i] != kOff) order_[mine[cell_of_[i]]++] = uint32_t(i);
   }
   grid_.rmax = rmax;
 }
@@ -300,13 +296,7 @@ void OcclusionCuller::traverse(const Sphere* spheres, const Camera& camera, int 
       view.map(spheres[i], v);
       const float hide = i < bounds_from ? v[3] : inner_radius[i - bounds_from] * view.inv_pixel;
       uint64_t rect;
-      if (!b.offer(v, hide, rect)) continue;
-      shown_[i / 64].fetch_or(uint64_t(1) << (i % 64), std::memory_order_relaxed);
-      // Another band may show the same sphere at the same time: the union by compare-exchange.
-      std::atomic<uint64_t>& r = shown_rect_[i];
-      uint64_t old = r.load(std::memory_order_relaxed);
-      while (!r.compare_exchange_weak(old, rect_union(old, rect), std::memory_order_relaxed)) {
-      }
+      if (b.offer(v, hide, rect)) shown_by_band_[band].push_back({i, rect});
     }
   };
   for (int k = 0; k < g.slices; ++k) {
@@ -343,7 +333,7 @@ void OcclusionCuller::collect(const Sphere* spheres, size_t count, std::vector<S
     for (uint64_t bits = shown_[w].load(std::memory_order_relaxed); bits; bits &= bits - 1) {
       const size_t i = w * 64 + size_t(__builtin_ctzll(bits));
       visible.push_back(spheres[i]);
-      const uint64_t r = shown_rect_[i].load(std::memory_order_relaxed);
+      const uint64_t r = shown_rect_[i];
       rects_.push_back({uint16_t(r >> 48), uint16_t(r >> 32),
                         uint16_t(0xffff - ((r >> 16) & 0xffff)), uint16_t(0xffff - (r & 0xffff))});
     }
@@ -353,10 +343,7 @@ void OcclusionCuller::cull(const Sphere* spheres, size_t count, const Camera& ca
                            std::vector<Sphere>& visible, size_t bounds_from,
                            const float* inner_radius) {
   const int W = camera.width, H = camera.height;
-  if (count > shown_rect_size_) {  // set in bin() for every sphere on screen
-    shown_rect_ = std::make_unique<std::atomic<uint64_t>[]>(count);
-    shown_rect_size_ = count;
-  }
+  if (count > shown_rect_.size()) shown_rect_.resize(count);  // read only where written
   plan_grid(spheres, count, camera);
   bin(spheres, count, camera);
   cells_filled_ = 0;
@@ -376,12 +363,23 @@ void OcclusionCuller::cull(const Sphere* spheres, size_t count, const Camera& ca
   // cells of its neighbours.
   const int bands = std::clamp(thread_budget(), 1, std::max(1, TH / 4));
   cells_opened_ = spheres_looked_at_ = 0;
+  shown_by_band_.resize(bands);
+  for (auto& list : shown_by_band_) list.clear();
 #pragma omp parallel num_threads(bands)
   {
     // Bands follow the team that runs, which may be smaller than asked for.
     traverse(spheres, camera, omp_get_thread_num(), omp_get_num_threads(), bounds_from,
              inner_radius);
   }
+  // A sphere may show in several bands: its rectangle is the union of theirs. Only the shown
+  // spheres' words are written, so none of the per-sphere array needs clearing.
+  for (const auto& list : shown_by_band_)
+    for (auto [i, rect] : list) {
+      const uint64_t bit = uint64_t(1) << (i % 64);
+      const bool again = shown_[i / 64].load(std::memory_order_relaxed) & bit;
+      shown_[i / 64].fetch_or(bit, std::memory_order_relaxed);
+      shown_rect_[i] = again ? rect_union(shown_rect_[i], rect) : rect;
+    }
   collect(spheres, count, visible);
 }
 

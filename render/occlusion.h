@@ -73,10 +73,11 @@ class OcclusionCuller {
   std::vector<float> tile_far_;    // per tile of pixels: the farthest of their depths
   std::unique_ptr<std::atomic<uint64_t>[]> shown_;  // one bit per sphere: it shows a pixel
   size_t shown_words_ = 0;
-  // Per sphere: the union of the bands' rectangles where it showed, as four 16-bit fields
-  // (x0, y0, 65535 - x1, 65535 - y1) so that the union is the least of each field.
-  std::unique_ptr<std::atomic<uint64_t>[]> shown_rect_;
-  size_t shown_rect_size_ = 0;
+  // Per band, the spheres it showed and where; then per shown sphere the union of the bands'
+  // rectangles: four 16-bit fields (x0, y0, 65535 - x1, 65535 - y1), so the union is the
+  // least of each field.
+  std::vector<std::vector<std::pair<uint32_t, uint64_t>>> shown_by_band_;
+  std::vector<uint64_t> shown_rect_;
   std::vector<PixelRect> rects_;
   size_t cells_filled_ = 0;
   size_t cells_opened_ = 0, spheres_looked_at_ = 0;
