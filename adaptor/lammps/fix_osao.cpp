@@ -536,14 +536,6 @@ void FixOSAO::render(const Held *held_atoms)
 {
   if (!context) return;
   const bigint step = held_atoms ? held_atoms->step : update->ntimestep;
-  // An empty group draws the box alone: said once, as it may fill later (fix pour, deposit).
-  if (!empty_group_said && group->count(igroup) == 0) {
-    empty_group_said = true;
-    if (comm->me == 0)
-      error->warning(FLERR, prefix() + "group " + std::string(group->names[igroup]) +
-                                " has no atoms at step " + std::to_string(step) +
-                                ": the picture shows no atoms until it has some (said once)");
-  }
   const osao_particles p = particles(held_atoms);
   // A triclinic cell as LAMMPS holds it: boxlo, boxhi and the tilt; x is in box coordinates
   // outside neighbour-list builds.
@@ -567,6 +559,18 @@ void FixOSAO::render(const Held *held_atoms)
   const osao_status status = osao_execute(context, step, time, &p, &box);
   if (status != OSAO_OK && status != OSAO_SKIPPED)    // only with `on_error abort`
     error->all(FLERR, prefix() + "step " + std::to_string(step) + ": " + osao_last_error(context));
+  // An empty group draws the box alone: said once, as it may fill later (fix pour, deposit).
+  // The frame's own count (summed over the ranks in osao's reductions), not group->count: that
+  // would be one more pass and collective every frame.
+  osao_frame_report report{};
+  if (!empty_group_said && status == OSAO_OK && osao_last_report(context, &report) == OSAO_OK &&
+      report.step == step && !report.dropped && report.particles == 0) {
+    empty_group_said = true;
+    if (comm->me == 0)
+      error->warning(FLERR, prefix() + "group " + std::string(group->names[igroup]) +
+                                " has no atoms at step " + std::to_string(step) +
+                                ": the picture shows no atoms until it has some (said once)");
+  }
 }
 
 // Per owned atom: semi-axes (property/atom gives diameters; 0 0 0 for a point particle, which
