@@ -171,21 +171,30 @@ void pack(const FrameImage& image, const Rect& r, F* out) {
     }
 }
 
-// Each record into the picture where it is nearer; equal depths fall to the smaller packed
-// colour. That picks a minimum, so the picture is the same in any order of ranks.
+// Whether fragment (d, c) replaces (best_d, best_c): nearer wins, equal depths fall to the
+// smaller packed colour. That picks a minimum, so the picture is the same in any order of ranks.
+// Bitwise, not short-circuit, so that the loops below have no branch per pixel and vectorise.
+inline bool wins(float d, uint32_t c, float best_d, uint32_t best_c) {
+  return (d < best_d) | ((d == best_d) & (c < best_c));
+}
+
+// Each record into the picture where it wins.
 template <typename F>
 void merge(FrameImage& image, const Rect& r, const F* in) {
-  for (int y = r.y0; y < r.y1; ++y)
+  for (int y = r.y0; y < r.y1; ++y) {
+    const size_t row = size_t(y) * image.width;
     for (int x = r.x0; x < r.x1; ++x, ++in) {
-      const size_t i = size_t(y) * image.width + x;
+      const size_t i = row + x;
       uint32_t rgba;
       std::memcpy(&rgba, &image.rgba[4 * i], 4);
-      if (!(in->depth < image.depth[i] || (in->depth == image.depth[i] && in->rgba < rgba)))
-        continue;
-      image.depth[i] = in->depth;
-      std::memcpy(&image.rgba[4 * i], &in->rgba, 4);
-      if constexpr (std::is_same_v<F, FragmentWithAmbient>) image.ambient[i] = in->ambient;
+      const bool take = wins(in->depth, in->rgba, image.depth[i], rgba);
+      image.depth[i] = take ? in->depth : image.depth[i];
+      rgba = take ? in->rgba : rgba;
+      std::memcpy(&image.rgba[4 * i], &rgba, 4);
+      if constexpr (std::is_same_v<F, FragmentWithAmbient>)
+        image.ambient[i] = take ? in->ambient : image.ambient[i];
     }
+  }
 }
 
 // Buffers kept between frames.
@@ -254,10 +263,72 @@ void window_barrier(MPI_Win win, MPI_Comm comm) {
   MPI_Win_sync(win);
 }
 
+Rect intersection(const Rect& a, const Rect& b) {
+  return {std::max(a.x0, b.x0), std::max(a.y0, b.y0), std::min(a.x1, b.x1), std::min(a.y1, b.y1)};
+}
+
+// A picture's channels as planes, `width` pixels a row: a FrameImage's own vectors, or planes in
+// the window of shared memory, laid out as the picture is so that a pixel has one index in all.
+struct Planes {
+  float* depth;
+  unsigned char* rgba;  // 4 per pixel
+  float* ambient;       // null without the ambient channel
+  size_t width;
+};
+
+Planes planes_of(FrameImage& image, bool ambient) {
+  return {image.depth.data(), image.rgba.data(), ambient ? image.ambient.data() : nullptr,
+          size_t(image.width)};
+}
+
+// The planes of a picture of `pixels` at `base`: depth, colour, then the ambient factor.
+Planes planes_at(unsigned char* base, size_t width, size_t pixels, bool ambient) {
+  return {reinterpret_cast<float*>(base), base + 4 * pixels,
+          ambient ? reinterpret_cast<float*>(base + 8 * pixels) : nullptr, width};
+}
+
+void copy_rect(const Planes& from, const Planes& to, const Rect& r) {
+  if (!r.area()) return;
+  const size_t n = size_t(r.x1 - r.x0);
+  for (int y = r.y0; y < r.y1; ++y) {
+    const size_t i = size_t(y) * from.width + r.x0;
+    std::memcpy(to.depth + i, from.depth + i, 4 * n);
+    std::memcpy(to.rgba + 4 * i, from.rgba + 4 * i, 4 * n);
+    if (from.ambient) std::memcpy(to.ambient + i, from.ambient + i, 4 * n);
+  }
+}
+
+// One row of `in` into `out` where it wins: no branch per pixel, so the compiler vectorises it.
+template <bool kAmbient>
+void merge_row(float* __restrict d, unsigned char* __restrict c, float* __restrict a,
+               const float* __restrict in_d, const unsigned char* __restrict in_c,
+               const float* __restrict in_a, size_t n) {
+  for (size_t i = 0; i < n; ++i) {
+    uint32_t mine, theirs;
+    std::memcpy(&mine, c + 4 * i, 4);
+    std::memcpy(&theirs, in_c + 4 * i, 4);
+    const bool take = wins(in_d[i], theirs, d[i], mine);
+    d[i] = take ? in_d[i] : d[i];
+    mine = take ? theirs : mine;
+    std::memcpy(c + 4 * i, &mine, 4);
+    if constexpr (kAmbient) a[i] = take ? in_a[i] : a[i];
+  }
+}
+
+template <bool kAmbient>
+void merge_rect(const Planes& out, const Planes& in, const Rect& r) {
+  if (!r.area()) return;
+  for (int y = r.y0; y < r.y1; ++y) {
+    const size_t i = size_t(y) * out.width + r.x0, n = size_t(r.x1 - r.x0);
+    merge_row<kAmbient>(out.depth + i, out.rgba + 4 * i, kAmbient ? out.ambient + i : nullptr,
+                        in.depth + i, in.rgba + 4 * i, kAmbient ? in.ambient + i : nullptr, n);
+  }
+}
+
 }  // namespace
 
-// The window: each rank but 0 has a part big enough for a whole picture of records. Grown
-// (collectively: every rank asks for the same) when the picture grows.
+// The window: each rank but 0 has a part of `bytes`. Grown (collectively: every rank asks for
+// the same) when the picture grows.
 unsigned char* MpiCollectives::shared_window(size_t bytes) {
   if (window_ != MPI_WIN_NULL && bytes <= window_bytes_) return segments_[rank];
   if (window_ != MPI_WIN_NULL) {
@@ -281,17 +352,46 @@ unsigned char* MpiCollectives::shared_window(size_t bytes) {
   return segments_[rank];
 }
 
-// The gather without its copy: rank 0 merges the other ranks' rectangles where they lie.
+// Every rank merges a band of the union's rows, in shared memory, so that the merge is split
+// over the ranks. Rank q > 0 has two pictures in the window: its input (its own pixels in the
+// other ranks' bands) and its result (band q, which rank 0 starts with its own pixels and rank q
+// merges the others into). Rank 0 merges band 0 into its own picture, then copies the results.
+// Each rank merges in rank order, so full ties keep the lower rank's ambient factor, as the
+// serial merge does. Inputs and results are apart, so the next frame's copies, made after the
+// second barrier, never overwrite what another rank still reads: two barriers a frame.
 template <typename F>
 void MpiCollectives::composite_shared(FrameImage& image, const std::vector<Rect>& rects) {
-  unsigned char* mine = shared_window(size_t(image.width) * image.height * sizeof(F));
-  if (rank != 0) pack(image, rects[rank], reinterpret_cast<F*>(mine));
+  constexpr bool kAmbient = std::is_same_v<F, FragmentWithAmbient>;
+  // Rank 0's picture changes only where another rank covers: the union of theirs is split.
+  Rect u{image.width, image.height, 0, 0};
+  for (int q = 1; q < size; ++q)
+    if (rects[q].area())
+      u = {std::min(u.x0, rects[q].x0), std::min(u.y0, rects[q].y0), std::max(u.x1, rects[q].x1),
+           std::max(u.y1, rects[q].y1)};
+  if (!u.area()) return;  // every rank knows: nothing to merge
+  const size_t pixels = size_t(image.width) * image.height, picture = pixels * sizeof(F);
+  shared_window(2 * picture);
+  auto input = [&](int q) { return planes_at(segments_[q], image.width, pixels, kAmbient); };
+  auto result = [&](int q) {
+    return planes_at(segments_[q] + picture, image.width, pixels, kAmbient);
+  };
+  auto band = [&](int r) {
+    const long h = u.y1 - u.y0;
+    return Rect{u.x0, u.y0 + int(h * r / size), u.x1, u.y0 + int(h * (r + 1) / size)};
+  };
+  const Planes own = planes_of(image, kAmbient);
+  for (int r = 0; r < size; ++r)
+    if (rank == 0 && r > 0)
+      copy_rect(own, result(r), band(r));
+    else if (rank > 0 && r != rank)
+      copy_rect(own, input(rank), intersection(band(r), rects[rank]));
+  window_barrier(window_, node_);
+  const Planes out = rank == 0 ? own : result(rank);
+  for (int q = 1; q < size; ++q)
+    merge_rect<kAmbient>(out, q == rank ? own : input(q), intersection(band(rank), rects[q]));
   window_barrier(window_, node_);
   if (rank == 0)
-    for (int q = 1; q < size; ++q)
-      if (rects[q].area()) merge(image, rects[q], reinterpret_cast<const F*>(segments_[q]));
-  // No rank packs its next picture before rank 0 has read this one.
-  window_barrier(window_, node_);
+    for (int r = 1; r < size; ++r) copy_rect(result(r), own, band(r));
 }
 
 template <typename F>

@@ -24,6 +24,10 @@ static double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+static double least(const std::vector<double>& v) {
+  return *std::min_element(v.begin(), v.end());
+}
+
 int main(int argc, char** argv) {
   MPI_Init(&argc, &argv);
   int rank = 0, size = 1;
@@ -32,8 +36,8 @@ int main(int argc, char** argv) {
   const int repeats = argc > 1 ? std::atoi(argv[1]) : 10;
   osao::MpiCollectives mpi(MPI_COMM_WORLD);
   if (rank == 0)
-    std::printf("%d ranks, median of %d\n%-22s %10s %12s %12s\n", size, repeats, "what", "size",
-                "ms", "MB sent/rank");
+    std::printf("%d ranks, %d repeats, the slowest rank's\n%-22s %15s %10s %10s %12s\n", size,
+                repeats, "what", "size", "median ms", "least ms", "MB sent/rank");
 
   for (int n : {32, 64, 128}) {
     std::vector<float> volume(size_t(n) * n * n, 1.0f / (rank + 1));
@@ -47,7 +51,7 @@ int main(int argc, char** argv) {
     double ms = median(t);
     MPI_Allreduce(MPI_IN_PLACE, &ms, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
     if (rank == 0)
-      std::printf("%-22s %7d^3 %12.2f %12.2f\n", "volume allreduce", n, ms,
+      std::printf("%-22s %13d^3 %10.2f %10s %12.2f\n", "volume allreduce", n, ms, "",
                   size > 1 ? 2.0 * (size - 1) / size * volume.size() * 4 / 1e6 : 0.0);
   }
 
@@ -111,16 +115,17 @@ int main(int argc, char** argv) {
             }
         if (r) t[4].push_back(std::chrono::duration<double, std::milli>(Clock::now() - t1).count());
       }
-      double ms[5];
-      for (int k = 0; k < 5; ++k) ms[k] = median(t[k]);
-      MPI_Allreduce(MPI_IN_PLACE, ms, 5, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+      double ms[10];
+      for (int k = 0; k < 5; ++k) ms[k] = median(t[k]), ms[5 + k] = least(t[k]);
+      MPI_Allreduce(MPI_IN_PLACE, ms, 10, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
       if (rank == 0) {
         char what[32];
         std::snprintf(what, sizeof what, "%dx%d %s", w, h, coverage);
         double image_mb = pixels * 8 / 1e6;
-        for (int k = 0; k < 4; ++k) std::printf("%-22s %15s %12.2f\n", ways[k].second, what, ms[k]);
-        std::printf("%-22s %15s %12.2f %12.2f\n", "naive gather to rank 0", what, ms[4],
-                    size > 1 ? image_mb : 0.0);
+        for (int k = 0; k < 4; ++k)
+          std::printf("%-22s %15s %10.2f %10.2f\n", ways[k].second, what, ms[k], ms[5 + k]);
+        std::printf("%-22s %15s %10.2f %10.2f %12.2f\n", "naive gather to rank 0", what, ms[4],
+                    ms[9], size > 1 ? image_mb : 0.0);
       }
     }
   MPI_Finalize();
