@@ -1,7 +1,7 @@
 // Under mpiexec: every way of depth compositing (gather, reduce, shared memory) gives rank 0
 // exactly the picture a serial merge of all ranks' pictures gives, for pictures that cover all,
-// a band, a corner or nothing, with ties in depth, with and without the ambient channel.
-// Usage: mpiexec -n P mpi_composite
+// a band, a corner or nothing, one row (not all on rank 0), with ties in depth, with and without
+// the ambient channel. Usage: mpiexec -n P mpi_composite
 #include <mpi.h>
 
 #include <cstdio>
@@ -31,6 +31,7 @@ FrameImage picture(int which, int q, int size, bool ambient) {
     if (which == 0) hit = rng() % 10 < 7;                                       // all over
     if (which == 1) hit = x >= w * q / size - 3 && x < w * (q + 1) / size + 3;  // bands
     if (which == 2) hit = q % 2 == 0 && x < 10 + q && y < 5 + q;                // corners, or none
+    if (which == 3) hit = q > 0 && y == h / 2 && x >= q && x < w - q;  // one row, fewer than ranks
     if (!hit) continue;
     image.depth[i] = float(rng() % 4);  // few depths: ties between ranks
     const uint32_t c = rng();
@@ -71,7 +72,7 @@ int main(int argc, char** argv) {
                                                  {C::shared, "shared"},
                                                  {C::automatic, "auto"}};
     for (auto [method, name] : methods)
-      for (int which = 0; which < 3; ++which)
+      for (int which = 0; which < 4; ++which)
         for (bool ambient : {false, true}) {
           mpi.method = method;
           FrameImage image = picture(which, mpi.rank, mpi.size, ambient);
