@@ -41,12 +41,14 @@ class MpiCollectives : public Collectives {
   // of its covered pixels (colour and depth) in one gather, and rank 0 merges them into its own;
   // when the rectangles overlap so much that rank 0 would take in more than two union rectangles,
   // the union is reduced in pieces over all ranks instead (MPI_Reduce_scatter_block), then
-  // gathered. When every rank is on one node, the rectangles are not sent: each rank packs its
-  // own into a window of shared memory, where rank 0 merges them.
+  // gathered. When every rank is on one node, nothing is sent: the rows of the other ranks' union
+  // rectangle are split into one band per rank, and each rank merges its band of every picture
+  // in a window of shared memory (rank 0 then copies the bands into its picture).
   void composite(FrameImage& image, bool ambient);
 
-  // How composite moves pixels: `automatic` takes `reduce` when the rectangles overlap much,
-  // else `shared` on one node and `gather` across nodes. The others are for tests and benchmarks.
+  // How composite moves pixels: `automatic` takes `shared` when every rank is on one node (the
+  // fastest way there, bench/RESULTS.md), else `reduce` when the rectangles overlap much and
+  // `gather` when not. The others are for tests and benchmarks.
   enum class Compositing { automatic, gather, reduce, shared };
   Compositing method = Compositing::automatic;
 
