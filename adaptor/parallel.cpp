@@ -178,6 +178,16 @@ inline bool wins(float d, uint32_t c, float best_d, uint32_t best_c) {
   return (d < best_d) | ((d == best_d) & (c < best_c));
 }
 
+// Four bytes of `in` over those of `out` where the mask `m` is all ones. Bitwise: GCC does not
+// if-convert three conditional stores, so the loop with the ambient channel would not vectorise.
+inline void pick(uint32_t m, void* out, const void* in) {
+  uint32_t o, i;
+  std::memcpy(&o, out, 4);
+  std::memcpy(&i, in, 4);
+  o = (i & m) | (o & ~m);
+  std::memcpy(out, &o, 4);
+}
+
 // Each record into the picture where it wins.
 template <typename F>
 void merge(FrameImage& image, const Rect& r, const F* in) {
@@ -187,12 +197,11 @@ void merge(FrameImage& image, const Rect& r, const F* in) {
       const size_t i = row + x;
       uint32_t rgba;
       std::memcpy(&rgba, &image.rgba[4 * i], 4);
-      const bool take = wins(in->depth, in->rgba, image.depth[i], rgba);
-      image.depth[i] = take ? in->depth : image.depth[i];
-      rgba = take ? in->rgba : rgba;
-      std::memcpy(&image.rgba[4 * i], &rgba, 4);
+      const uint32_t m = 0u - uint32_t(wins(in->depth, in->rgba, image.depth[i], rgba));
+      pick(m, &image.depth[i], &in->depth);
+      pick(m, &image.rgba[4 * i], &in->rgba);
       if constexpr (std::is_same_v<F, FragmentWithAmbient>)
-        image.ambient[i] = take ? in->ambient : image.ambient[i];
+        pick(m, &image.ambient[i], &in->ambient);
     }
   }
 }
@@ -307,11 +316,10 @@ void merge_row(float* __restrict d, unsigned char* __restrict c, float* __restri
     uint32_t mine, theirs;
     std::memcpy(&mine, c + 4 * i, 4);
     std::memcpy(&theirs, in_c + 4 * i, 4);
-    const bool take = wins(in_d[i], theirs, d[i], mine);
-    d[i] = take ? in_d[i] : d[i];
-    mine = take ? theirs : mine;
-    std::memcpy(c + 4 * i, &mine, 4);
-    if constexpr (kAmbient) a[i] = take ? in_a[i] : a[i];
+    const uint32_t m = 0u - uint32_t(wins(in_d[i], theirs, d[i], mine));
+    pick(m, d + i, in_d + i);
+    pick(m, c + 4 * i, in_c + 4 * i);
+    if constexpr (kAmbient) pick(m, a + i, in_a + i);
   }
 }
 

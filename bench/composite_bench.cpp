@@ -2,7 +2,8 @@
 // allreduce and the depth compositing onto rank 0, against a naive gather of every rank's full
 // picture to rank 0 (then merged there), measured in the same run. Two coverages: "full" (every
 // rank covers 70 % of pixels all over the picture: the worst case for rectangles) and "slab"
-// (rank r covers the r-th vertical band, 10 % wider, as a slab decomposition seen from the side).
+// (rank r covers the r-th vertical band, 10 % wider, as a slab decomposition seen from the side);
+// and "full+amb", the full case with the ambient channel (the naive gather still sends 8 bytes).
 // Each way of compositing (shared memory on one node, the gather of rectangles, the reduction
 // in pieces) is timed side by side. Usage: mpiexec -n P composite_bench [repeats]
 #include <mpi.h>
@@ -56,13 +57,14 @@ int main(int argc, char** argv) {
   }
 
   for (auto [w, h] : {std::pair{1280, 720}, std::pair{1920, 1080}})
-    for (const char* coverage : {"full", "slab"}) {
-      const bool slab = coverage[0] == 's';
+    for (const char* coverage : {"full", "slab", "full+amb"}) {
+      const bool slab = coverage[0] == 's', ambient = coverage[4] == '+';
       const size_t pixels = size_t(w) * h;
       osao::FrameImage image;
       image.width = w, image.height = h;
       image.rgba.resize(pixels * 4);
       image.depth.resize(pixels);
+      if (ambient) image.ambient.assign(pixels, 0.5f);
       std::mt19937 rng(rank + 1);
       std::uniform_real_distribution<float> u(0, 1);
       const int band_lo = int(w * (rank - 0.05) / size), band_hi = int(w * (rank + 1.05) / size);
@@ -90,7 +92,7 @@ int main(int argc, char** argv) {
           fill();
           MPI_Barrier(MPI_COMM_WORLD);
           auto t0 = Clock::now();
-          mpi.composite(image, false);
+          mpi.composite(image, ambient);
           if (r)
             t[k].push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
         }
