@@ -365,8 +365,9 @@ unsigned char* MpiCollectives::shared_window(size_t bytes) {
 // other ranks' bands) and its result (band q, which rank 0 starts with its own pixels and rank q
 // merges the others into). Rank 0 merges band 0 into its own picture, then copies the results.
 // Each rank merges in rank order, so full ties keep the lower rank's ambient factor, as the
-// serial merge does. Inputs and results are apart, so the next frame's copies, made after the
-// second barrier, never overwrite what another rank still reads: two barriers a frame.
+// serial merge does. Inputs and results are apart: the next frame's inputs, copied after the
+// second barrier, never overwrite what rank 0 still reads (results, which rank q writes only
+// after the next first barrier): two barriers a frame.
 template <typename F>
 void MpiCollectives::composite_shared(FrameImage& image, const std::vector<Rect>& rects) {
   constexpr bool kAmbient = std::is_same_v<F, FragmentWithAmbient>;
