@@ -2,7 +2,8 @@
 // allreduce and the depth compositing onto rank 0, against a naive gather of every rank's full
 // picture to rank 0 (then merged there), measured in the same run. Two coverages: "full" (every
 // rank covers 70 % of pixels all over the picture: the worst case for rectangles) and "slab"
-// (rank r covers the r-th vertical band, 10 % wider, as a slab decomposition seen from the side).
+// (rank r covers the r-th vertical band, 10 % wider, as a slab decomposition seen from the side);
+// and "full+amb", the full case with the ambient channel (the naive gather still sends 8 bytes).
 // Each way of compositing (shared memory on one node, the gather of rectangles, the reduction
 // in pieces) is timed side by side. Usage: mpiexec -n P composite_bench [repeats]
 #include <mpi.h>
@@ -24,6 +25,10 @@ static double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+static double least(const std::vector<double>& v) {
+  return *std::min_element(v.begin(), v.end());
+}
+
 int main(int argc, char** argv) {
   MPI_Init(&argc, &argv);
   int rank = 0, size = 1;
@@ -32,8 +37,8 @@ int main(int argc, char** argv) {
   const int repeats = argc > 1 ? std::atoi(argv[1]) : 10;
   osao::MpiCollectives mpi(MPI_COMM_WORLD);
   if (rank == 0)
-    std::printf("%d ranks, median of %d\n%-22s %10s %12s %12s\n", size, repeats, "what", "size",
-                "ms", "MB sent/rank");
+    std::printf("%d ranks, %d repeats, the slowest rank's\n%-22s %15s %10s %10s %12s\n", size,
+                repeats, "what", "size", "median ms", "least ms", "MB sent/rank");
 
   for (int n : {32, 64, 128}) {
     std::vector<float> volume(size_t(n) * n * n, 1.0f / (rank + 1));
@@ -47,18 +52,19 @@ int main(int argc, char** argv) {
     double ms = median(t);
     MPI_Allreduce(MPI_IN_PLACE, &ms, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
     if (rank == 0)
-      std::printf("%-22s %7d^3 %12.2f %12.2f\n", "volume allreduce", n, ms,
+      std::printf("%-22s %13d^3 %10.2f %10s %12.2f\n", "volume allreduce", n, ms, "",
                   size > 1 ? 2.0 * (size - 1) / size * volume.size() * 4 / 1e6 : 0.0);
   }
 
   for (auto [w, h] : {std::pair{1280, 720}, std::pair{1920, 1080}})
-    for (const char* coverage : {"full", "slab"}) {
-      const bool slab = coverage[0] == 's';
+    for (const char* coverage : {"full", "slab", "full+amb"}) {
+      const bool slab = coverage[0] == 's', ambient = coverage[4] == '+';
       const size_t pixels = size_t(w) * h;
       osao::FrameImage image;
       image.width = w, image.height = h;
       image.rgba.resize(pixels * 4);
       image.depth.resize(pixels);
+      if (ambient) image.ambient.assign(pixels, 0.5f);
       std::mt19937 rng(rank + 1);
       std::uniform_real_distribution<float> u(0, 1);
       const int band_lo = int(w * (rank - 0.05) / size), band_hi = int(w * (rank + 1.05) / size);
@@ -86,7 +92,7 @@ int main(int argc, char** argv) {
           fill();
           MPI_Barrier(MPI_COMM_WORLD);
           auto t0 = Clock::now();
-          mpi.composite(image, false);
+          mpi.composite(image, ambient);
           if (r)
             t[k].push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
         }
@@ -111,16 +117,17 @@ int main(int argc, char** argv) {
             }
         if (r) t[4].push_back(std::chrono::duration<double, std::milli>(Clock::now() - t1).count());
       }
-      double ms[5];
-      for (int k = 0; k < 5; ++k) ms[k] = median(t[k]);
-      MPI_Allreduce(MPI_IN_PLACE, ms, 5, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+      double ms[10];
+      for (int k = 0; k < 5; ++k) ms[k] = median(t[k]), ms[5 + k] = least(t[k]);
+      MPI_Allreduce(MPI_IN_PLACE, ms, 10, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
       if (rank == 0) {
         char what[32];
         std::snprintf(what, sizeof what, "%dx%d %s", w, h, coverage);
         double image_mb = pixels * 8 / 1e6;
-        for (int k = 0; k < 4; ++k) std::printf("%-22s %15s %12.2f\n", ways[k].second, what, ms[k]);
-        std::printf("%-22s %15s %12.2f %12.2f\n", "naive gather to rank 0", what, ms[4],
-                    size > 1 ? image_mb : 0.0);
+        for (int k = 0; k < 4; ++k)
+          std::printf("%-22s %15s %10.2f %10.2f\n", ways[k].second, what, ms[k], ms[5 + k]);
+        std::printf("%-22s %15s %10.2f %10.2f %12.2f\n", "naive gather to rank 0", what, ms[4],
+                    ms[9], size > 1 ? image_mb : 0.0);
       }
     }
   MPI_Finalize();
