@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
+#include <utility>
 
 #include "clock.h"
 #include "outline.h"
@@ -87,6 +88,8 @@ SphereRenderer::SphereRenderer(int device_index)
 SphereRenderer::~SphereRenderer() {
   // GL names must go while the context is current, before the context itself.
   context_->make_current();
+  drop_pending();
+  reads_.clear();
   for (auto& p : sphere_programs_) p = Program();
   for (auto& p : ellipsoid_programs_) p = Program();
   ellipsoid_spheres_.reset();
@@ -315,6 +318,27 @@ const FrameImage& SphereRenderer::render(const Sphere* spheres, size_t count, co
                                          const Camera& camera, const RenderStyle& style,
                                          const Box* box, const Ellipsoid* ellipsoids,
                                          size_t ellipsoid_count) {
+  // Through the same pixel buffers as render_later, fetched at once: one read-back path. The
+  // pictures that render_later left pending stay so.
+  draw(spheres, count, bounds, camera, style, box, ellipsoids, ellipsoid_count, /*wait=*/true);
+  const size_t read = pending_.back();
+  pending_.pop_back();
+  const FrameImage& image = take(reads_[read]);
+  times_.read_back += fetch_ms_;
+  return image;
+}
+
+void SphereRenderer::render_later(const Sphere* spheres, size_t count, const Bounds& bounds,
+                                  const Camera& camera, const RenderStyle& style, const Box* box,
+                                  const Ellipsoid* ellipsoids, size_t ellipsoid_count) {
+  draw(spheres, count, bounds, camera, style, box, ellipsoids, ellipsoid_count, /*wait=*/false);
+}
+
+// `wait`: glFinish after the passes, so that their times are their own (render); without it
+// the GPU is left drawing and the time of the draw is what the CPU spent issuing it.
+void SphereRenderer::draw(const Sphere* spheres, size_t count, const Bounds& bounds,
+                          const Camera& camera, const RenderStyle& style, const Box* box,
+                          const Ellipsoid* ellipsoids, size_t ellipsoid_count, bool wait) {
   context_->make_current();
   resize(camera.width, camera.height);
   const std::vector<Segment> outline = box ? outline_segments(*box, style) : std::vector<Segment>();
@@ -335,7 +359,7 @@ const FrameImage& SphereRenderer::render(const Sphere* spheres, size_t count, co
   if (ao == AoMode::vertex_cones && drawn_ellipsoids)
     sphere_ambient(style, drawn_ellipsoids, ellipsoid_spheres_.get(), ellipsoid_ambient_,
                    ellipsoid_ambient_capacity_);
-  if (ao == AoMode::vertex_cones && (count || drawn_ellipsoids))
+  if (wait && ao == AoMode::vertex_cones && (count || drawn_ellipsoids))
     glFinish();  // so that its time is its own, not the draw's
   times_.ambient = ms_since(ta);
 
@@ -357,63 +381,147 @@ const FrameImage& SphereRenderer::render(const Sphere* spheres, size_t count, co
   }
   if (!outline.empty()) draw_outline(outline, camera, style, projection);
   check_gl("sphere draw");
-  glFinish();
+  if (wait) glFinish();
   times_.draw = ms_since(t1);
 
   auto t2 = Clock::now();
-  read_back(style, camera.projection == Projection::perspective, depth);
+  start_read_back(style, camera.projection == Projection::perspective, depth);
   times_.read_back = ms_since(t2);
+}
+
+// ---- read-back: pixel pack buffers behind a fence -------------------------------------------
+
+// The slots and their buffers are kept from frame to frame: fresh multi-megabyte allocations are
+// mapped anew and page-faulted in, which cost ~18 ms a frame.
+size_t SphereRenderer::free_read() {
+  for (size_t k = 0; k < reads_.size(); ++k)
+    if (std::find(pending_.begin(), pending_.end(), k) == pending_.end()) return k;
+  reads_.emplace_back();
+  return reads_.size() - 1;
+}
+
+namespace {
+
+// Binds `buffer` as the pixel pack buffer, grown to `bytes`.
+void pack_into(GlBuffer& buffer, size_t& capacity, size_t bytes) {
+  if (!buffer) buffer = make_buffer();
+  if (bytes > capacity) {
+    glNamedBufferData(buffer.get(), GLsizeiptr(bytes), nullptr, GL_STREAM_READ);
+    capacity = bytes;
+  }
+  glBindBuffer(GL_PIXEL_PACK_BUFFER, buffer.get());
+}
+
+}  // namespace
+
+// The copies into the buffers are queued behind the draw; the fence tells when they are done.
+void SphereRenderer::start_read_back(const RenderStyle& style, bool perspective, DepthRange depth) {
+  const size_t read = free_read();
+  PendingRead& r = reads_[read];
+  r.width = width_, r.height = height_;
+  r.read_depth = style.read_depth, r.read_ambient = style.read_ambient;
+  r.perspective = perspective, r.range = depth;
+  const size_t pixels = size_t(width_) * height_;
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  pack_into(r.color, r.color_bytes, pixels * 4);
+  glReadPixels(0, 0, width_, height_, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+  if (r.read_ambient) {
+    pack_into(r.ambient, r.ambient_bytes, pixels * sizeof(float));
+    glGetTextureImage(ambient_.get(), 0, GL_RED, GL_FLOAT, GLsizei(pixels * sizeof(float)),
+                      nullptr);
+  }
+  if (r.read_depth) {
+    pack_into(r.depth, r.depth_bytes, pixels * sizeof(float));
+    glReadPixels(0, 0, width_, height_, GL_DEPTH_COMPONENT, GL_FLOAT, nullptr);
+  }
+  glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+  check_gl("read back");
+  r.fence = glFenceSync(GL_SYNC_GPU_COMMANDS_COMPLETE, 0);
+  glFlush();  // the GPU starts now, not when the fence is waited for
+  if (!r.fence) throw std::runtime_error("read back: glFenceSync gave no fence");
+  pending_.push_back(read);
+}
+
+const FrameImage& SphereRenderer::fetch() {
+  if (pending_.empty()) throw std::logic_error("SphereRenderer::fetch: no picture is pending");
+  const size_t read = pending_.front();
+  pending_.pop_front();
+  return take(reads_[read]);
+}
+
+const FrameImage& SphereRenderer::take(PendingRead& r) {
+  context_->make_current();
+  const auto t = Clock::now();
+  // A GPU that hangs must not hang the simulation with it.
+  constexpr GLuint64 kTimeout = 60'000'000'000;  // ns
+  const GLenum waited = glClientWaitSync(r.fence, GL_SYNC_FLUSH_COMMANDS_BIT, kTimeout);
+  glDeleteSync(r.fence);
+  r.fence = nullptr;
+  if (waited == GL_TIMEOUT_EXPIRED)
+    throw std::runtime_error("read back: the GPU did not finish the frame within 60 s");
+  if (waited == GL_WAIT_FAILED) {
+    check_gl("read back: waiting for the GPU");
+    throw std::runtime_error("read back: waiting for the GPU failed (glClientWaitSync)");
+  }
+  copy_out(r);
+  fetch_ms_ = ms_since(t);
   return image_;
 }
 
-// Into buffers kept from frame to frame: fresh multi-megabyte allocations are mapped anew by
-// malloc and page-faulted in, which cost ~18 ms a frame here.
-void SphereRenderer::read_back(const RenderStyle& style, bool perspective, DepthRange depth) {
+void SphereRenderer::drop_pending() {
+  if (pending_.empty()) return;
+  context_->make_current();
+  for (size_t k : pending_) glDeleteSync(std::exchange(reads_[k].fence, nullptr));
+  pending_.clear();
+}
+
+namespace {
+
+// GL's first row is the bottom one; images are stored top row first. Rows of `row` values;
+// `convert(src, dst, n)` writes one.
+template <typename T, typename Convert>
+void flip_rows(GLuint buffer, size_t row, int height, std::vector<T>& out, Convert convert) {
+  const size_t bytes = row * height * sizeof(T);
+  const T* in =
+      static_cast<const T*>(glMapNamedBufferRange(buffer, 0, GLsizeiptr(bytes), GL_MAP_READ_BIT));
+  if (!in) {
+    check_gl("read back: mapping the pixel buffer");
+    throw std::runtime_error("read back: the pixel buffer could not be mapped");
+  }
+  out.resize(row * height);
+  for (int y = 0; y < height; ++y) convert(in + (height - 1 - y) * row, &out[y * row], row);
+  if (!glUnmapNamedBuffer(buffer))
+    throw std::runtime_error("read back: the pixel buffer was lost while mapped; frame dropped");
+}
+
+}  // namespace
+
+void SphereRenderer::copy_out(const PendingRead& r) {
   FrameImage& image = image_;
-  image.width = width_;
-  image.height = height_;
-  const size_t pixels = size_t(width_) * height_;
-  glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  staging_bytes_.resize(pixels * 4);
-  glReadPixels(0, 0, width_, height_, GL_RGBA, GL_UNSIGNED_BYTE, staging_bytes_.data());
-  // GL's first row is the bottom one; images are stored top row first.
-  image.rgba.resize(pixels * 4);
-  const size_t stride = size_t(width_) * 4;
-  for (int y = 0; y < height_; ++y)
-    std::memcpy(&image.rgba[size_t(y) * stride], &staging_bytes_[size_t(height_ - 1 - y) * stride],
-                stride);
+  image.width = r.width;
+  image.height = r.height;
+  const size_t w = size_t(r.width);
+  auto copy = [](const auto* src, auto* dst, size_t n) { std::memcpy(dst, src, n * sizeof *src); };
+  flip_rows(r.color.get(), 4 * w, r.height, image.rgba, copy);
   image.ambient.clear();
-  if (style.read_ambient) {
-    staging_floats_.resize(pixels);
-    glGetTextureImage(ambient_.get(), 0, GL_RED, GL_FLOAT, GLsizei(pixels * sizeof(float)),
-                      staging_floats_.data());
-    image.ambient.resize(pixels);
-    for (int y = 0; y < height_; ++y)
-      std::memcpy(&image.ambient[size_t(y) * width_],
-                  &staging_floats_[size_t(height_ - 1 - y) * width_], width_ * sizeof(float));
-  }
+  if (r.read_ambient) flip_rows(r.ambient.get(), w, r.height, image.ambient, copy);
   image.depth.clear();
-  if (style.read_depth) {
-    const double near = depth.near, far = depth.far;
-    staging_floats_.resize(pixels);
-    glReadPixels(0, 0, width_, height_, GL_DEPTH_COMPONENT, GL_FLOAT, staging_floats_.data());
-    image.depth.resize(pixels);
-    for (int y = 0; y < height_; ++y) {
-      const float* src = &staging_floats_[size_t(height_ - 1 - y) * width_];
-      float* dst = &image.depth[size_t(y) * width_];
-      for (int x = 0; x < width_; ++x) {
-        double w = src[x];
-        double dist;
-        if (w >= 1.0)
-          dist = std::numeric_limits<double>::infinity();
-        else if (perspective)
-          dist = 2 * far * near / ((far + near) - (2 * w - 1) * (far - near));
-        else
-          dist = near + w * (far - near);
-        dst[x] = float(dist);
-      }
+  if (!r.read_depth) return;
+  const double near = r.range.near, far = r.range.far;
+  const bool perspective = r.perspective;
+  flip_rows(r.depth.get(), w, r.height, image.depth, [&](const float* src, float* dst, size_t n) {
+    for (size_t x = 0; x < n; ++x) {
+      const double window = src[x];  // GL's depth, 0 at near and 1 at far
+      double dist;
+      if (window >= 1.0)
+        dist = std::numeric_limits<double>::infinity();
+      else if (perspective)
+        dist = 2 * far * near / ((far + near) - (2 * window - 1) * (far - near));
+      else
+        dist = near + window * (far - near);
+      dst[x] = float(dist);
     }
-  }
+  });
   check_gl("read back");
 }
 

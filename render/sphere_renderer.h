@@ -2,6 +2,7 @@
 #pragma once
 
 #include <array>
+#include <deque>
 #include <memory>
 #include <string>
 #include <vector>
@@ -41,6 +42,23 @@ class OSAO_EXPORT SphereRenderer {
   const FrameImage& render(const Sphere* spheres, size_t count, const Bounds& bounds,
                            const Camera& camera, const RenderStyle& style, const Box* box = nullptr,
                            const Ellipsoid* ellipsoids = nullptr, size_t ellipsoid_count = 0);
+
+  // Draws as render does, but leaves the picture on the GPU: the pixels are copied into pixel
+  // pack buffers behind a fence, and the call returns without waiting for the GPU to finish
+  // drawing. fetch() takes the pictures drawn so, oldest first; any number may be pending (one
+  // per view of a step). times() is this call's: draw and read_back are what the CPU spent
+  // issuing the commands, the wait for the GPU comes at fetch (fetch_ms).
+  void render_later(const Sphere* spheres, size_t count, const Bounds& bounds, const Camera& camera,
+                    const RenderStyle& style, const Box* box = nullptr,
+                    const Ellipsoid* ellipsoids = nullptr, size_t ellipsoid_count = 0);
+  // The oldest pending picture of render_later: waits for its fence, maps its buffers and flips
+  // the rows, as render's picture (valid until the next render or fetch). std::logic_error when
+  // none is pending; std::runtime_error when the GPU fails it (the picture is dropped).
+  const FrameImage& fetch();
+  double fetch_ms() const { return fetch_ms_; }  // the last fetch: waiting, mapping, copying
+  size_t pending() const { return pending_.size(); }
+  // Drops every pending picture (a frame that failed on the way).
+  void drop_pending();
 
   // The density volume that shades the following frames: a CPU-built one, uploaded...
   void set_volume(const DensityVolume& volume);
@@ -83,7 +101,22 @@ class OSAO_EXPORT SphereRenderer {
   void clear_targets(const RenderStyle& style);
   Program& sphere_program(Program* programs, AoMode ao, const Camera& camera,
                           const RenderStyle& style, const glm::mat4& projection);
-  void read_back(const RenderStyle& style, bool perspective, DepthRange depth);
+  void draw(const Sphere* spheres, size_t count, const Bounds& bounds, const Camera& camera,
+            const RenderStyle& style, const Box* box, const Ellipsoid* ellipsoids,
+            size_t ellipsoid_count, bool wait);
+  // A picture on its way back: the framebuffer copied into pixel pack buffers, behind a fence.
+  struct PendingRead {
+    GlBuffer color, depth, ambient;
+    size_t color_bytes = 0, depth_bytes = 0, ambient_bytes = 0;  // their capacities
+    GLsync fence = nullptr;
+    int width = 0, height = 0;
+    bool read_depth = false, read_ambient = false, perspective = false;
+    DepthRange range{0, 1};
+  };
+  void start_read_back(const RenderStyle& style, bool perspective, DepthRange depth);
+  size_t free_read();                         // of reads_: one that no pending picture uses
+  const FrameImage& take(PendingRead& read);  // waits for its fence, then copy_out
+  void copy_out(const PendingRead& read);
   glm::mat4 world_to_texture() const;
   void set_volume_uniforms(Program& program, const RenderStyle& style);
   void set_cone_uniforms(Program& program, const RenderStyle& style);
@@ -121,8 +154,9 @@ class OSAO_EXPORT SphereRenderer {
   int width_ = 0, height_ = 0;
   StageTimes times_;
   FrameImage image_;
-  std::vector<uint8_t> staging_bytes_;
-  std::vector<float> staging_floats_;
+  std::vector<PendingRead> reads_;  // kept from frame to frame, as their buffers
+  std::deque<size_t> pending_;      // of reads_, oldest first
+  double fetch_ms_ = 0;
 };
 
 }  // namespace osao
