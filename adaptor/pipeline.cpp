@@ -289,14 +289,29 @@ void FramePipeline::frame(const Box* box, const Bounds& global) {
 }
 
 const FrameImage& FramePipeline::draw(const ViewSettings& view) {
+  return *draw_with(view, /*later=*/false);
+}
+
+void FramePipeline::draw_later(const ViewSettings& view) {
+  draw_with(view, /*later=*/true);
+}
+
+// The picture (null: left on the GPU, `later`).
+const FrameImage* FramePipeline::draw_with(const ViewSettings& view, bool later) {
   Camera camera = make_camera(view, framing_, settings_.width, settings_.height, &framed_bounds_);
   RenderStyle style = settings_.style;
   style.mean_radius = float(mean_radius_);
   if (!have_volume_) style.ao = AoMode::off;
   if (parallel_) style.read_depth = true;  // compositing needs it
-  const FrameImage& image =
-      renderer_.render(spheres_.data(), spheres_.size(), global_, camera, style,
-                       has_box_ ? &box_ : nullptr, ellipsoids_.data(), ellipsoids_.size());
+  const Ellipsoid* ellipsoids = ellipsoids_.data();
+  const Box* box = has_box_ ? &box_ : nullptr;
+  const FrameImage* image = nullptr;
+  if (later)
+    renderer_.render_later(spheres_.data(), spheres_.size(), global_, camera, style, box,
+                           ellipsoids, ellipsoids_.size());
+  else
+    image = &renderer_.render(spheres_.data(), spheres_.size(), global_, camera, style, box,
+                              ellipsoids, ellipsoids_.size());
   const double volume_ms = times_.gpu.volume;
   times_.gpu = renderer_.times();
   times_.gpu.volume = volume_ms;

@@ -61,6 +61,13 @@ class FramePipeline {
   void prepare(const ParticleView& particles, const Box* box, Collectives* collectives = nullptr);
   // Draws the prepared frame from `view` (any number of times per prepare: one per view).
   const FrameImage& draw(const ViewSettings& view);
+  // The same, with the picture left on the GPU until fetch() (SphereRenderer::render_later):
+  // returns without waiting for the GPU to draw. times() are this call's; the wait is fetch's.
+  void draw_later(const ViewSettings& view);
+  // The oldest picture of draw_later (valid until the next draw or fetch); fetch_ms() is the time
+  // it waited for the GPU and copied the pixels.
+  const FrameImage& fetch() { return renderer_.fetch(); }
+  double fetch_ms() const { return renderer_.fetch_ms(); }
 
   const FrameTimes& times() const { return times_; }
 
@@ -77,6 +84,7 @@ class FramePipeline {
   void keep(const Box* box, const Bounds& global, double mean_radius, bool have_volume,
             bool parallel);
   void frame(const Box* box, const Bounds& global);
+  const FrameImage* draw_with(const ViewSettings& view, bool later);
   Settings settings_;
   SphereRenderer renderer_;
   std::vector<Sphere> spheres_;

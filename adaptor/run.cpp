@@ -243,9 +243,15 @@ osao_status Run::execute(long long step, double time, const ParticleView& partic
   const auto t0 = Clock::now();
   line_started_ = t0;
   ranks_->take_waited_ms();
-  // Frames written behind the simulation since the last rendered step: their errors come now.
-  // With `queue` frames in flight the step waits for the oldest, so that this one has room.
-  osao_status status = settings_.queue > 0 ? take_written(settings_.queue - 1) : OSAO_OK;
+  // The last rendered frame, left on the GPU, goes to the writer now. Frames written behind the
+  // simulation since the last rendered step: their errors come now. With `queue` frames in
+  // flight (the one on the GPU among them) the step waits for the oldest, so that this one has
+  // room.
+  osao_status status = finish_drawn();
+  if (settings_.queue > 0) {
+    const osao_status written = take_written(settings_.queue - 1);
+    if (status == OSAO_OK) status = written;
+  }
   if (status == OSAO_OK && enabled_) status = render(step, time, particles, box, argument);
   seconds_inside_ += seconds_since(t0);
   return status;
@@ -272,7 +278,10 @@ osao_status Run::render(long long step, double time, const ParticleView& particl
   }
   report_.status = failure.status;
   report_.dropped = failure.status != OSAO_OK;
-  if (failure.status != OSAO_OK) return failed(failure);
+  if (failure.status != OSAO_OK) {
+    drop_drawn();  // the views of this frame already drawn
+    return failed(failure);
+  }
   // Without a queue the frame is written by now: its outcome belongs to this step.
   return settings_.queue > 0 ? OSAO_OK : take_written(0);
 }
@@ -332,9 +341,12 @@ void Run::render_frame(long long step, double time, const ParticleView& particle
   if (!left_out.empty()) say(OSAO_OK, at + left_out);
   // The volume does not depend on the camera: it is paid once, in the first view's line.
   facts.volume_ms = pipeline_->times().volume();
+  drawn_.step = step;
   for (size_t k = 0; k < views_.size(); ++k, facts.volume_ms = 0) draw_view(k, facts, at);
   if (!writer_) return;
-  writer_->end_step(step);  // waits while `queue` frames are in flight
+  // With a queue the pictures are left on the GPU: handed over at the next rendered step, flush
+  // or finalize (finish_drawn).
+  if (settings_.queue == 0) writer_->end_step(step);
   if (settings_.write_images && settings_.queue > 0)
     report_.file = output_name(pattern_, step, views_.back().name);
 }
@@ -351,14 +363,20 @@ void Run::resume_output(const std::string& at) {
     log_line(at + "the output directory takes frames again; rendering resumes");
 }
 
+// One view: drawn, then (`queue 0`) composited and handed to the writer at once, or (`queue` K)
+// left on the GPU, its facts kept in drawn_ for finish_drawn.
 void Run::draw_view(size_t k, const FrameFacts& base, const std::string& at) {
   const NamedView& camera = views_[k];
+  const bool later = settings_.queue > 0;
   osao_status status = OSAO_OK;
   std::string why;
   FrameImage* image = nullptr;
   try {
     // The pipeline's image is reused view to view; compositing overwrites it on rank 0.
-    image = const_cast<FrameImage*>(&pipeline_->draw(camera.view));
+    if (later)
+      pipeline_->draw_later(camera.view);
+    else
+      image = const_cast<FrameImage*>(&pipeline_->draw(camera.view));
   } catch (const std::exception& e) {
     status = OSAO_ERROR_GL, why = e.what();
   }
@@ -379,16 +397,81 @@ void Run::draw_view(size_t k, const FrameFacts& base, const std::string& at) {
                     {"raster", t.draw},
                     {"read_back", t.read_back}})
     facts.parts.push_back(part);
-  if (MpiCollectives* mpi = ranks_->mpi()) {
-    mpi->composite(*image, settings_.ambient_channel);
-    facts.composite_ms = mpi->composite_ms;
-  }
+  if (!later) return hand_over(k, *image, facts);
+  // What the simulation paid for the view so far; the fetch adds to it.
   facts.wait_ms = ranks_->take_waited_ms();
-  // What the simulation paid for this view up to the hand-off; the write follows, behind it with
-  // a queue. The next view's line starts here.
   facts.frame_ms = ms_since(line_started_);
   line_started_ = Clock::now();
-  if (writer_) writer_->add(*image, facts, k == movie_view_);  // rank 0
+  drawn_.views.push_back(std::move(facts));
+}
+
+// A view's picture to rank 0's writer: composited under MPI (collective), with what the
+// simulation paid for it up to here. The next view's line starts here.
+void Run::hand_over(size_t k, FrameImage& image, FrameFacts& facts) {
+  if (MpiCollectives* mpi = ranks_->mpi()) {
+    mpi->composite(image, settings_.ambient_channel);
+    facts.composite_ms = mpi->composite_ms;
+  }
+  facts.wait_ms += ranks_->take_waited_ms();
+  // With a queue the write follows behind the simulation.
+  facts.frame_ms = std::max(0.0, facts.frame_ms) + ms_since(line_started_);
+  line_started_ = Clock::now();
+  if (writer_) writer_->add(image, facts, k == movie_view_);  // rank 0
+}
+
+// The frame that the last rendered step left on the GPU (`queue` K): each view fetched, waiting
+// for the GPU if it is still drawing, composited under MPI and handed to the writer in view
+// order, then its step. Called on every rank at the same points (the next rendered step, flush,
+// finalize), so the compositing stays collective. The time spent here is the frame's: its
+// read_back part and its frame time grow by it. A read-back that fails on any rank fails the
+// frame with its own step, under the error policy; the views before it are written.
+osao_status Run::finish_drawn() {
+  if (drawn_.views.empty()) return OSAO_OK;
+  Drawn drawn = std::exchange(drawn_, Drawn());
+  const std::string at = "step " + std::to_string(drawn.step) + ": ";
+  line_started_ = Clock::now();
+  ranks_->take_waited_ms();
+  Failure failure{OSAO_OK, ""};
+  size_t handed = 0;
+  try {
+    for (FrameFacts& facts : drawn.views) {
+      osao_status status = OSAO_OK;
+      std::string why;
+      FrameImage* image = nullptr;
+      try {
+        image = const_cast<FrameImage*>(&pipeline_->fetch());
+      } catch (const std::exception& e) {
+        status = OSAO_ERROR_GL, why = e.what();
+      }
+      ranks_->settle("read back", status, why, at);
+      const double fetch_ms = pipeline_->fetch_ms();
+      facts.draw_ms += fetch_ms;
+      for (auto& [name, ms] : facts.parts)
+        if (std::strcmp(name, "read_back") == 0) ms += fetch_ms;
+      hand_over(handed++, *image, facts);
+    }
+  } catch (const Failure& f) {
+    failure = f;
+  } catch (const std::exception& e) {
+    failure = {OSAO_ERROR_INTERNAL, at + "internal error: " + e.what()};
+  }
+  if (failure.status != OSAO_OK) pipeline_->renderer().drop_pending();
+  if (writer_ && handed > 0) writer_->end_step(drawn.step);  // waits while `queue` are in flight
+  if (failure.status == OSAO_OK) return OSAO_OK;
+  if (report_.step == drawn.step) report_.status = failure.status, report_.dropped = true;
+  return failed(failure);
+}
+
+void Run::drop_drawn() {
+  if (drawn_.views.empty()) return;
+  drawn_ = Drawn();
+  pipeline_->renderer().drop_pending();
+}
+
+osao_status Run::flush() {
+  const osao_status drawn = finish_drawn();
+  const osao_status written = take_written(0);
+  return drawn != OSAO_OK ? drawn : written;
 }
 
 // What the writer finished, once at most `in_flight` frames are on their way: a progress line for
@@ -451,7 +534,7 @@ void Run::progress(const FrameFacts& facts, const Written& written, const std::s
 
 osao_status Run::finish() {
   // Every frame in flight is written before the summary counts them.
-  osao_status status = take_written(0);
+  osao_status status = flush();
   writer_.reset();
   const std::string movie = stream_ ? stream_->finish() : "";
   if (!movie.empty()) {

@@ -92,8 +92,9 @@ class Run {
   // is this rank's verdict on the caller's arrays (every rank agrees on it first).
   osao_status execute(long long step, double time, const ParticleView& particles, const Box* box,
                       const Failure& argument);
-  // Waits until the frames in flight are written; their errors under the policy. Collective.
-  osao_status flush() { return take_written(0); }
+  // Waits until the frames in flight (the one left on the GPU first) are written; their errors
+  // under the policy. Collective.
+  osao_status flush();
   // Writes the frames in flight, ends the movie and writes the summary; OSAO_ERROR_IO if the
   // movie failed.
   osao_status finish();
@@ -119,6 +120,9 @@ class Run {
   void render_frame(long long step, double time, const ParticleView& particles, const Box* box);
   void resume_output(const std::string& at);
   void draw_view(size_t k, const FrameFacts& base, const std::string& at);
+  void hand_over(size_t k, FrameImage& image, FrameFacts& facts);
+  osao_status finish_drawn();
+  void drop_drawn();
   osao_status take_written(int in_flight);
   void progress(const FrameFacts& facts, const Written& written, const std::string& at);
   void report(osao_status status, const std::string& message);
@@ -147,6 +151,13 @@ class Run {
   Clock::time_point line_started_;  // this frame's, or since its previous view's line
   FrameReport report_;
   std::string last_frame_;
+  // The frame whose pictures the last rendered step left on the GPU (`queue` > 0, every rank):
+  // its step and each drawn view's facts so far; none while `views` is empty.
+  struct Drawn {
+    long long step = 0;
+    std::vector<FrameFacts> views;
+  };
+  Drawn drawn_;
 
   std::string last_error_;
   ErrorSink error_sink_ = nullptr;

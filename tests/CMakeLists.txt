@@ -27,7 +27,7 @@ osao_test(gl_tests gl test_render.cpp test_image_io.cpp test_tool.cpp test_ambie
 target_compile_definitions(gl_tests PRIVATE OSAO_GOLDEN="${CMAKE_CURRENT_SOURCE_DIR}/golden")
 
 osao_test(adaptor_tests adaptor test_api.cpp test_bad_particles.cpp test_faults.cpp
-  test_stream.cpp test_run.cpp)
+  test_stream.cpp test_run.cpp test_read_back.cpp)
 if(TARGET md_argon)
   # The faults tests run the MD example as a simulation a user runs.
   target_compile_definitions(adaptor_tests PRIVATE OSAO_MD_ARGON="$<TARGET_FILE:md_argon>")
