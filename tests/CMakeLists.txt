@@ -76,7 +76,7 @@ if(OSAO_MPIEXEC)
   set(OSAO_MPI_FLAGS --allow-run-as-root --oversubscribe)
   set(cases "1 slabs" "2 slabs" "3 slabs" "4 slabs" "4 empty" "4 one" "3 subbox"
     "4 fail-context" "4 fail-volume" "4 fail-draw" "3 vanish" "3 bad" "2 mixed" "4 mixed"
-    "3 nulldeck")
+    "3 nulldeck" "2 deferred")
   foreach(case ${cases})
     separate_arguments(parts UNIX_COMMAND "${case}")
     list(GET parts 0 ranks)

@@ -19,6 +19,10 @@
 //   nulldeck: rank 1 passes a NULL deck: every rank gets OSAO_ERROR_ARGUMENT, none hangs
 //   vanish: rank 0's output directory vanishes after frame 0 and is back before frame 3:
 //           every rank skips frames 1 and 2 and no rank waits; frame 3 is written
+//   deferred: slabs, two views, three steps, with `queue 2` (each frame read back and
+//           composited at the next step, flush or finalize) and `queue 0`: the files are equal
+//           byte for byte, in the same order; then the read-back fails on the last rank: every
+//           rank reports it with the frame's step and goes on
 #include <mpi.h>
 
 #include <algorithm>
@@ -94,13 +98,15 @@ class FailingVolume : public osao::Collectives {
   osao::MpiCollectives& mpi_;
 };
 
-// The ranks of MPI_COMM_WORLD, with rank 2 failing at `stage` (volume or draw).
+// The ranks of MPI_COMM_WORLD, with rank 2 (or the last, if fewer) failing at `stage` (volume,
+// draw, read back).
 class FailingRanks : public osao::Ranks {
  public:
   explicit FailingRanks(const std::string& stage) : Ranks(MPI_COMM_WORLD), stage_(stage) {}
   bool agree(const char* stage, bool ok, osao_status& status, std::string& why) override {
-    if (rank() == 2 && stage_ == stage)
-      ok = false, status = OSAO_ERROR_GL, why = std::string(kInjected) + " at the draw stage";
+    if (rank() == std::min(2, mpi()->size - 1) && stage_ == stage)
+      ok = false, status = OSAO_ERROR_GL,
+      why = std::string(kInjected) + " at the " + stage_ + " stage";
     return Ranks::agree(stage, ok, status, why);
   }
   osao::Collectives* collectives() override {
@@ -207,6 +213,113 @@ int check_vanished_output(const std::string& out, const std::string& deck, osao_
   return failed;
 }
 
+namespace {
+
+std::string text_of(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// Steps 0..2 of `deck`, the particles moved a little along z each step, with osao_flush after
+// step 1; with a queue, rank 0 checks that a step's files are not there when its execute
+// returns and are after the flush. Returns 1 if wrong.
+int run_three_steps(osao_context* c, const std::string& out, const osao_particles& p,
+                    const osao_box& box, int rank, bool queued) {
+  int failed = 0;
+  const double* xyz = static_cast<const double*>(p.x);
+  std::vector<double> moved(xyz, xyz + 3 * p.count);
+  for (int step = 0; step < 3; ++step) {
+    for (size_t i = 0; i < p.count; ++i) moved[3 * i + 2] = xyz[3 * i + 2] + 0.1 * step;
+    osao_particles q = p;
+    q.x = moved.data(), q.y = moved.data() + 1, q.z = moved.data() + 2;
+    if (osao_execute(c, step, 0.0, &q, &box) != OSAO_OK) failed = 1;
+    const std::string file = out + "/f.b.00000000" + std::to_string(step) + ".png";
+    if (rank == 0 && queued && std::filesystem::exists(file)) {
+      std::fprintf(stderr, "%s is there when its step returns: not deferred\n", file.c_str());
+      failed = 1;
+    }
+    if (step == 1 && osao_flush(c) != OSAO_OK) failed = 1;
+    if (rank == 0 && step == 1 && !std::filesystem::exists(file)) {
+      std::fprintf(stderr, "osao_flush did not deliver %s\n", file.c_str());
+      failed = 1;
+    }
+  }
+  if (osao_finalize(c) != OSAO_OK) failed = 1;
+  return failed;
+}
+
+}  // namespace
+
+// `queue 2` against `queue 0`, then a read-back failure on the last rank. Returns 1 if wrong.
+int check_deferred(const std::string& out, const std::string& deck, const osao_particles& p,
+                   const osao_box& box, int rank) {
+  int failed = 0;
+  if (rank == 0) std::filesystem::remove_all(out);  // no frames of an earlier run
+  MPI_Barrier(MPI_COMM_WORLD);
+  for (int queue : {0, 2}) {
+    const std::string dir = out + "/queue" + std::to_string(queue);
+    const std::string with = deck + "output " + dir + "/f.*.png\nviews a 70 20 b 0 0\nqueue " +
+                             std::to_string(queue) + "\n";
+    osao_context* c = nullptr;
+    if (osao_initialize(nullptr, with.c_str(), MPI_Comm_c2f(MPI_COMM_WORLD), &c) != OSAO_OK) {
+      std::fprintf(stderr, "rank %d: %s\n", rank, osao_last_error(nullptr));
+      return 1;
+    }
+    failed |= run_three_steps(c, dir, p, box, rank, queue > 0);
+  }
+  if (rank == 0) {
+    const std::string manifest = text_of(out + "/queue0/f.jsonl");
+    size_t lines = 0;
+    for (size_t at = 0; (at = manifest.find("\"file\":\"", at)) != std::string::npos; ++at) {
+      at += 8;
+      const std::string file = manifest.substr(at, manifest.find('"', at) - at);
+      const std::string a = text_of(out + "/queue0/" + file), b = text_of(out + "/queue2/" + file);
+      if (a.empty() || a != b) {
+        std::fprintf(stderr, "%s: queue 2 differs from queue 0 (%zu and %zu bytes)\n", file.c_str(),
+                     a.size(), b.size());
+        failed = 1;
+      }
+      ++lines;
+    }
+    // The same files in the same order (the lines differ in their timings).
+    auto files = [](const std::string& m) {
+      std::string f;
+      for (size_t at = 0; (at = m.find("\"file\":\"", at)) != std::string::npos; ++at)
+        f += m.substr(at + 8, m.find('"', at + 8) - at - 8) + " ";
+      return f;
+    };
+    if (lines != 6 || files(manifest) != files(text_of(out + "/queue2/f.jsonl"))) {
+      std::fprintf(stderr, "manifests: %s| %s\n", files(manifest).c_str(),
+                   files(text_of(out + "/queue2/f.jsonl")).c_str());
+      failed = 1;
+    }
+  }
+  // Every read-back fails on the last rank: each frame's failure comes at the next call, with
+  // its step, on every rank, and the run goes on.
+  const std::string with = deck + "output " + out + "/failing/f.*.png\non_error warn\n";
+  osao_context* c = nullptr;
+  if (osao::initialize_with(std::make_unique<FailingRanks>("read back"), nullptr, with.c_str(),
+                            &c) != OSAO_OK)
+    return 1;
+  for (int step = 0; step < 2; ++step) {
+    const osao_status s = osao_execute(c, step, 0.0, &p, &box);
+    const std::string m = osao_last_error(c);
+    if (s != OSAO_OK || (step == 1 && (m.find("step 0: ") == std::string::npos ||
+                                       m.find(kInjected) == std::string::npos))) {
+      std::fprintf(stderr, "rank %d, step %d: status %d, message: %s\n", rank, step, int(s),
+                   m.c_str());
+      failed = 1;
+    }
+  }
+  if (osao_flush(c) != OSAO_OK ||
+      std::string(osao_last_error(c)).find("step 1: ") == std::string::npos) {
+    std::fprintf(stderr, "rank %d, flush: %s\n", rank, osao_last_error(c));
+    failed = 1;
+  }
+  osao_finalize(c);
+  return failed;
+}
+
 int main(int argc, char** argv) {
   MPI_Init(&argc, &argv);
   int rank = 0, size = 1;
@@ -242,6 +355,15 @@ int main(int argc, char** argv) {
       out + "/f.*.png\n";
   osao_context* c = nullptr;
   int failed = 0;
+  if (mode == "deferred") {
+    failed = check_deferred(out, deck.substr(0, deck.find("output")), p, all.box, rank);
+    MPI_Allreduce(MPI_IN_PLACE, &failed, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+    if (rank == 0 && !failed)
+      std::printf("%d ranks (deferred): queue 2 equals queue 0; failures came with their step\n",
+                  size);
+    MPI_Finalize();
+    return failed;
+  }
   if (mode.rfind("fail-", 0) == 0 || mode == "vanish") {
     // `queue 0`: the write of frame 1 fails inside its own step.
     failed = mode == "vanish" ? check_vanished_output(out, deck + "queue 0\n", p, all.box, rank)
