@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # The OSAO table (bench/table10) on a machine with an NVIDIA GPU and EGL, in a few minutes:
-# builds table10 (Release) into build-gpu/, finds the EGL device whose GL_RENDERER names an
+# builds table10 and wait_bench (Release) into build-gpu/, finds the EGL device whose GL_RENDERER names an
 # NVIDIA GPU (and fails if there is none), runs the table and writes it, with the card, the
 # renderer, the date and the command, to $OUT/table10_gpu.md when OUT is set (the device
 # machine's tool collects $OUT), else to bench/table10_gpu.md; stage times go to a .log beside.
+# Then how long the simulation waits per frame for 2M particles (bench/wait_bench: issue 17's
+# target is at most 3 ms), with and without the deferred read-back, appended to the same file.
 #
 # Usage: bench/gpu.sh [--allow-any] [--tiny]
 #   --allow-any: run on whatever renderer EGL gives (llvmpipe included), to test the script
@@ -33,10 +35,12 @@ else
   echo "gpu.sh: building table10 (Release) in $build"
   cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DOSAO_BUILD_TESTS=OFF >/dev/null ||
     fail "configuring failed (missing libraries? scripts/setup lists the Debian packages)"
-  cmake --build "$build" --target table10 --parallel "$(nproc)" >/dev/null || fail "the build failed"
+  cmake --build "$build" --target table10 wait_bench --parallel "$(nproc)" >/dev/null ||
+    fail "the build failed"
 fi
-table10=$build/bench/table10
+table10=$build/bench/table10 wait_bench=$build/bench/wait_bench
 [ -x "$table10" ] || fail "$table10 not found (build it, or leave BUILD unset)"
+[ -x "$wait_bench" ] || fail "$wait_bench not found (build it, or leave BUILD unset)"
 
 # EGL lists every vendor's devices (NVIDIA's and Mesa's software one): take the first NVIDIA.
 device="" renderer=""
@@ -73,6 +77,19 @@ cmd=("$table10" "${table_args[@]}" --device "$device")
   echo
 } >"$result"
 # The whole script must fit in the device time (under 10 minutes): the table gets 8.
-timeout 480 "${cmd[@]}" >>"$result" 2>"$log" || { cat "$log" >&2; fail "table10 failed or ran past 8 minutes (log: $log)"; }
+timeout 420 "${cmd[@]}" >>"$result" 2>"$log" || { cat "$log" >&2; fail "table10 failed or ran past 7 minutes (log: $log)"; }
+# The simulation's wait per frame for 2M particles. osao_execute takes EGL device 0 (the C API
+# picks the device by node rank): said when the NVIDIA GPU is another device.
+wait_args=(2000000 --frames 10 --work 20 --out "${TMPDIR:-/tmp}/osao-wait-bench")
+[ "${table_args[0]}" = --tiny ] && wait_args=(20000 --frames 2 --work 1 --out "${TMPDIR:-/tmp}/osao-wait-bench")
+{
+  echo
+  echo "### The simulation's wait per frame (\`${wait_bench} ${wait_args[*]}\`)"
+  [ "$device" = 0 ] || echo "(osao_execute and the pipeline ran on EGL device 0, not the NVIDIA device $device)"
+  echo
+  echo '```'
+} >>"$result"
+timeout 120 "$wait_bench" "${wait_args[@]}" >>"$result" 2>>"$log" || { cat "$log" >&2; fail "wait_bench failed or ran past 2 minutes (log: $log)"; }
+echo '```' >>"$result"
 cat "$result"
 echo "gpu.sh: results in $result, stage times in $log"

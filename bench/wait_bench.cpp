@@ -42,8 +42,12 @@ void simulate(double ms) {
 }
 
 struct Waits {
-  std::vector<double> wait, cpu;
+  // Parts of the wait: the draw's submission, the read-back's issue, the fetch.
+  std::vector<double> wait, cpu, raster, issue, fetch;
   void print(const char* what) const {
+    if (!raster.empty())
+      std::printf("%-36s of which raster %.2f, read_back %.2f, fetch %.2f ms\n", what,
+                  median(raster), median(issue), median(fetch));
     std::printf("%-36s wait %8.2f ms   cpu %8.1f ms/frame (the work included)\n", what,
                 median(wait), median(cpu));
   }
@@ -67,6 +71,11 @@ void pipeline_waits(const osao::scenes::Scene& scene, int frames, double work) {
       if (!defer) {
         pipeline.draw(settings.view);
         wait = ms_since(t);
+        if (f > 0) {
+          now.raster.push_back(pipeline.times().gpu.draw);
+          now.issue.push_back(pipeline.times().gpu.read_back);
+          now.fetch.push_back(0);
+        }
         simulate(work);
       } else {
         pipeline.draw_later(settings.view);
@@ -74,7 +83,13 @@ void pipeline_waits(const osao::scenes::Scene& scene, int frames, double work) {
         simulate(work);
         t = Clock::now();
         pipeline.fetch();
-        wait += ms_since(t);
+        const double fetched = ms_since(t);
+        wait += fetched;
+        if (f > 0) {
+          later.fetch.push_back(fetched);
+          later.raster.push_back(pipeline.times().gpu.draw);
+          later.issue.push_back(pipeline.times().gpu.read_back);
+        }
       }
       if (f == 0) continue;  // warm-up: shader JIT, buffers
       Waits& w = defer ? later : now;

@@ -35,7 +35,9 @@ constexpr int kOutlineFloats = 15;
 }  // namespace
 
 SphereRenderer::SphereRenderer(int device_index)
-    : context_(std::make_unique<EglContext>(device_index)), culling_(context_->is_software()) {
+    : context_(std::make_unique<EglContext>(device_index)),
+      culling_(context_->is_software()),
+      overlap_(!context_->is_software()) {
   const char* ao_defines[kAoModes] = {"AO_OFF", "AO_FRAGMENT", "AO_VERTEX", "AO_FRAGMENT_CONES",
                                       "AO_VERTEX_CONES"};
   for (int m = 0; m < kAoModes; ++m) {
@@ -331,7 +333,7 @@ const FrameImage& SphereRenderer::render(const Sphere* spheres, size_t count, co
 void SphereRenderer::render_later(const Sphere* spheres, size_t count, const Bounds& bounds,
                                   const Camera& camera, const RenderStyle& style, const Box* box,
                                   const Ellipsoid* ellipsoids, size_t ellipsoid_count) {
-  draw(spheres, count, bounds, camera, style, box, ellipsoids, ellipsoid_count, /*wait=*/false);
+  draw(spheres, count, bounds, camera, style, box, ellipsoids, ellipsoid_count, !overlap_);
 }
 
 // `wait`: glFinish after the passes, so that their times are their own (render); without it

@@ -74,6 +74,12 @@ class OSAO_EXPORT SphereRenderer {
   // where it pays; off for GPUs, which draw hidden spheres faster than the CPU finds them.
   void set_culling(bool on) { culling_ = on; }
   bool culling() const { return culling_; }
+  // Whether render_later returns while the GPU draws: on by default for GPUs; off for software
+  // rasterizers, where the copy into a pixel buffer waits for the rasterizer on the CPU anyway
+  // (nothing overlaps, bench/RESULTS.md), so render_later waits at the draw, whose time is then
+  // its own. The pictures are the same either way.
+  void set_overlap(bool on) { overlap_ = on; }
+  bool overlap() const { return overlap_; }
   const EglContext& context() const { return *context_; }
   // GL_MAX_3D_TEXTURE_SIZE: the widest density volume this driver holds.
   int max_volume_edge();
@@ -87,6 +93,7 @@ class OSAO_EXPORT SphereRenderer {
 
   std::unique_ptr<EglContext> context_;
   bool culling_ = false;
+  bool overlap_ = true;  // render_later: see set_overlap
   OcclusionCuller culler_;
   std::vector<Sphere> visible_;
   struct DepthRange {
