@@ -46,8 +46,8 @@ class OSAO_EXPORT SphereRenderer {
   // Draws as render does, but leaves the picture on the GPU: the pixels are copied into pixel
   // pack buffers behind a fence, and the call returns without waiting for the GPU to finish
   // drawing. fetch() takes the pictures drawn so, oldest first; any number may be pending (one
-  // per view of a step). times() is this call's: draw and read_back are what the CPU spent
-  // issuing the commands, the wait for the GPU comes at fetch (fetch_ms).
+  // per view of a step). times() is this call's: with overlap (set_overlap), draw and read_back
+  // are what the CPU spent issuing the commands, and the wait for the GPU comes at fetch.
   void render_later(const Sphere* spheres, size_t count, const Bounds& bounds, const Camera& camera,
                     const RenderStyle& style, const Box* box = nullptr,
                     const Ellipsoid* ellipsoids = nullptr, size_t ellipsoid_count = 0);
