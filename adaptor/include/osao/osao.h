@@ -98,12 +98,14 @@ OSAO_API osao_status osao_initialize(const char* deck_file, const char* deck_tex
 OSAO_API osao_status osao_execute(osao_context* context, int64_t step, double time,
                                   const osao_particles* particles, const osao_box* box);
 
-/* With the deck's `queue K` (default 2), a rendered frame is encoded and written by a worker
- * thread while the simulation goes on: at most K frames are in flight, and a rendered step
- * waits for the oldest when K are. A frame's write error reaches the caller at a later
- * rendered step (at the latest K steps on) or at osao_flush / osao_finalize, with the frame's
- * step in the message; under `on_error abort` its status is what that call returns. Waits
- * until every frame handed over is written (its progress line said), then reports their errors
+/* With the deck's `queue K` (default 2), a rendered frame is left on the GPU until the next
+ * rendered step (or osao_flush / osao_finalize), then encoded and written by a worker thread
+ * while the simulation goes on: at most K frames are in flight (the one on the GPU included),
+ * and a rendered step waits for the oldest when K are. A frame's read-back or write error
+ * reaches the caller at a later rendered step (at the latest K steps on) or at osao_flush /
+ * osao_finalize, with the frame's step in the message; under `on_error abort` its status is
+ * what that call returns. Fetches the frame left on the GPU, then waits until every frame
+ * handed over is written (its progress line said), then reports their errors
  * as osao_execute does. A host calls it where its log must be complete (the end of a run).
  * Collective. NULL is allowed. */
 OSAO_API osao_status osao_flush(osao_context* context);
