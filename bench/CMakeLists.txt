@@ -12,7 +12,7 @@ target_link_libraries(ao_suite PRIVATE osao_adaptor osao_render)
 
 add_executable(volume_bench volume_bench.cpp)
 target_include_directories(volume_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(volume_bench PRIVATE osao_render)
+target_link_libraries(volume_bench PRIVATE osao_adaptor osao_render)
 
 add_executable(write_scene write_scene.cpp)
 target_include_directories(write_scene PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

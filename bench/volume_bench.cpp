@@ -1,6 +1,12 @@
 // The volume pass: pack the sphere buffer and splat the density volume in one OpenMP pass, for
 // 2,000,000 particles with double positions at stride 24 bytes, against the machine's measured
 // memory read bandwidth. Usage: volume_bench [N] [--repeat K]
+//
+// The rows: the pack alone; pack + voxel and pack + trilinear splats into the 1.5-diameter grid
+// over the box (the paper's modes); and "default", the frame's own case, the grid and splat that
+// FramePipeline picks with default Settings (the default AO, vertex_cones: trilinear, 0.75
+// diameters over the box grown by a voxel, a mip pyramid, the box passed to the pack), followed
+// by "mips", that grid's pyramid (a separate stage of the frame).
 #include <omp.h>
 
 #include <algorithm>
@@ -13,7 +19,9 @@
 
 #include "density_volume.h"
 #include "particles.h"
+#include "pipeline.h"
 #include "scenes.h"
+#include "settings.h"
 
 using Clock = std::chrono::steady_clock;
 
@@ -43,6 +51,27 @@ static double time_ms(int repeat, F&& f, double* cpu = nullptr, double* least_cp
   if (cpu) *cpu = median(c);
   if (least_cpu) *least_cpu = *std::min_element(c.begin(), c.end());
   return median(t);
+}
+
+// The grid FramePipeline::volume_grid makes for `box` with these settings (no MPI).
+static osao::VolumeGrid default_grid(const osao::Settings& s, const osao::Box& box) {
+  const double mean_radius = s.appearance.default_radius;
+  const int levels = osao::uses_cones(s.style.ao) ? s.style.cone_levels : 1;
+  return osao::make_volume_grid(
+      osao::volume_domain(&box, osao::Bounds(), mean_radius, s.ao_periodic, osao::auto_voxel(s)),
+      mean_radius, s.volume_cells, s.splat, levels, osao::auto_voxel(s));
+}
+
+static void report(const char* kind, const char* pass, const osao::VolumeGrid* grid, double ms,
+                   double cpu, double least, size_t count, double bytes, double bandwidth) {
+  std::string dims = "-";
+  if (grid) {
+    auto d = grid->dims();
+    dims = std::to_string(d[0]) + "x" + std::to_string(d[1]) + "x" + std::to_string(d[2]);
+  }
+  const double rate = bytes / (ms * 1e-3);
+  std::printf("%-8s %-11s %-11s %8.2f %8.2f %8.2f %8.0f %10.1f %6.0f%%\n", kind, pass, dims.c_str(),
+              ms, cpu, least, count / (ms * 1e3), rate / 1e9, 100 * rate / bandwidth);
 }
 
 int main(int argc, char** argv) {
@@ -85,27 +114,31 @@ int main(int argc, char** argv) {
       const char* name;
       bool splat;
       osao::Splat mode;
+      bool frame;  // the default frame's grid and box
     };
-    for (const Pass& pass :
-         {Pass{"pack", false, osao::Splat::voxel}, Pass{"pack+voxel", true, osao::Splat::voxel},
-          Pass{"pack+trilin", true, osao::Splat::trilinear}}) {
-      volume.grid = osao::make_volume_grid(scene.box, 0.5, {0, 0, 0}, pass.mode);
+    const osao::Settings defaults;
+    for (const Pass& pass : {Pass{"pack", false, osao::Splat::voxel, false},
+                             Pass{"pack+voxel", true, osao::Splat::voxel, false},
+                             Pass{"pack+trilin", true, osao::Splat::trilinear, false},
+                             Pass{"default", true, defaults.splat, true}}) {
+      volume.grid = pass.frame ? default_grid(defaults, scene.box)
+                               : osao::make_volume_grid(scene.box, 0.5, {0, 0, 0}, pass.mode);
+      const osao::Box* box = pass.frame ? &scene.box : nullptr;
       double cpu = 0, least = 0;
       double ms = time_ms(
           repeat,
           [&] {
-            osao::pack_spheres(view, look, spheres, pass.splat ? &volume : nullptr, 1, &scratch);
+            osao::pack_spheres(view, look, spheres, pass.splat ? &volume : nullptr, 1, &scratch,
+                               box);
           },
           &cpu, &least);
-      auto d = volume.grid.dims();
-      std::string dims = pass.splat ? std::to_string(d[0]) + "x" + std::to_string(d[1]) + "x" +
-                                          std::to_string(d[2])
-                                    : "-";
-      double rate = bytes / (ms * 1e-3);
-      std::printf("%-8s %-11s %-11s %8.2f %8.2f %8.2f %8.0f %10.1f %6.0f%%\n", kind, pass.name,
-                  dims.c_str(), ms, cpu, least, scene.count() / (ms * 1e3), rate / 1e9,
-                  100 * rate / bandwidth);
+      report(kind, pass.name, pass.splat ? &volume.grid : nullptr, ms, cpu, least, scene.count(),
+             bytes, bandwidth);
     }
+    double cpu = 0, least = 0;
+    const double ms = time_ms(
+        repeat, [&] { osao::build_mip_pyramid(volume); }, &cpu, &least);
+    report(kind, "mips", &volume.grid, ms, cpu, least, scene.count(), bytes, bandwidth);
   }
   return sink == 0 ? 1 : 0;
 }
