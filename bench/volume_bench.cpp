@@ -1,12 +1,12 @@
 // The volume pass: pack the sphere buffer and splat the density volume in one OpenMP pass, for
 // 2,000,000 particles with double positions at stride 24 bytes, against the machine's measured
-// memory read bandwidth. Usage: volume_bench [N] [--repeat K]
+// memory read bandwidth. Usage: volume_bench [N] [--repeat K] [--only PASS] [--scene fcc|random]
 //
 // The rows: the pack alone; pack + voxel and pack + trilinear splats into the 1.5-diameter grid
 // over the box (the paper's modes); and "default", the frame's own case, the grid and splat that
 // FramePipeline picks with default Settings (the default AO, vertex_cones: trilinear, 0.75
 // diameters over the box grown by a voxel, a mip pyramid, the box passed to the pack), followed
-// by "mips", that grid's pyramid (a separate stage of the frame).
+// by "mips", that grid's pyramid (a separate stage of the frame; run with --only default).
 #include <omp.h>
 
 #include <algorithm>
@@ -77,10 +77,15 @@ static void report(const char* kind, const char* pass, const osao::VolumeGrid* g
 int main(int argc, char** argv) {
   size_t n = 2000000;
   int repeat = 15;
+  std::string only, only_scene;  // empty: every pass, every scene
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--repeat" && i + 1 < argc)
       repeat = std::atoi(argv[++i]);
+    else if (a == "--only" && i + 1 < argc)
+      only = argv[++i];
+    else if (a == "--scene" && i + 1 < argc)
+      only_scene = argv[++i];
     else
       n = std::strtoull(argv[i], nullptr, 10);
   }
@@ -103,6 +108,7 @@ int main(int argc, char** argv) {
   std::printf("%-8s %-11s %-11s %8s %8s %8s %8s %10s %7s\n", "scene", "pass", "volume", "ms",
               "CPU ms", "least", "Mpart/s", "read GB/s", "of bw");
   for (const char* kind : {"fcc", "random"}) {
+    if (!only_scene.empty() && only_scene != kind) continue;
     osao::scenes::Scene scene =
         std::string(kind) == "fcc" ? osao::scenes::fcc_block(n) : osao::scenes::random_gas(n);
     osao::ParticleView view = scene.view();
@@ -121,6 +127,7 @@ int main(int argc, char** argv) {
                              Pass{"pack+voxel", true, osao::Splat::voxel, false},
                              Pass{"pack+trilin", true, osao::Splat::trilinear, false},
                              Pass{"default", true, defaults.splat, true}}) {
+      if (!only.empty() && only != pass.name) continue;
       volume.grid = pass.frame ? default_grid(defaults, scene.box)
                                : osao::make_volume_grid(scene.box, 0.5, {0, 0, 0}, pass.mode);
       const osao::Box* box = pass.frame ? &scene.box : nullptr;
