@@ -26,6 +26,15 @@ inline int floor_int(float u) {
   return i - (u < float(i));
 }
 
+// Two adjacent floats of the grid as one vector (GCC's vector extension; SSE on x86-64).
+typedef float Pair __attribute__((vector_size(8)));
+inline void add_pair(float* at, Pair v) {
+  Pair p;
+  std::memcpy(&p, at, sizeof p);
+  p += v;
+  std::memcpy(at, &p, sizeof p);
+}
+
 // Adds particles to one thread's grid. Single precision: a voxel index needs no more.
 struct Splatter {
   Splat mode = Splat::voxel;
@@ -92,20 +101,28 @@ struct Splatter {
     }
     // Cloud-in-cell: the 8 voxel centres around the particle. On non-periodic axes the weight
     // may fall on a border voxel, which then holds the density just outside the domain.
-    size_t lo_at[3], hi_at[3];
+    int k[3];
     float w[3];
+    bool inside = true;  // all 8 voxels inside the domain: no wrap, no clamp
     for (int a = 0; a < 3; ++a) {
       const float v = u[a] - 0.5f;
-      const int k = floor_int(v);
-      w[a] = v - float(k);
-      if (unsigned(k) < unsigned(cells[a] - 1)) {  // both neighbours inside: no wrap, no clamp
-        lo_at[a] = size_t(k + !periodic[a]) * stride[a];
-        hi_at[a] = lo_at[a] + stride[a];
-      } else {
-        lo_at[a] = slot(k, a, stride[a]);
-        hi_at[a] = slot(k + 1, a, stride[a]);
-      }
+      k[a] = floor_int(v);
+      w[a] = v - float(k[a]);
+      inside &= unsigned(k[a]) < unsigned(cells[a] - 1);
     }
+    if (inside) {  // the common case: the x neighbours are adjacent, added as one pair
+      const size_t at = size_t(k[0] + !periodic[0]) + size_t(k[1] + !periodic[1]) * stride[1] +
+                        size_t(k[2] + !periodic[2]) * stride[2];
+      const Pair wx = {1 - w[0], w[0]};
+      add_pair(grid + at, mass * (1 - w[1]) * (1 - w[2]) * wx);
+      add_pair(grid + at + stride[1], mass * w[1] * (1 - w[2]) * wx);
+      add_pair(grid + at + stride[2], mass * (1 - w[1]) * w[2] * wx);
+      add_pair(grid + at + stride[1] + stride[2], mass * w[1] * w[2] * wx);
+      return;
+    }
+    size_t lo_at[3], hi_at[3];
+    for (int a = 0; a < 3; ++a)
+      lo_at[a] = slot(k[a], a, stride[a]), hi_at[a] = slot(k[a] + 1, a, stride[a]);
     const float wx0 = 1 - w[0], wx1 = w[0];
     for (int c = 0; c < 4; ++c) {
       const size_t row = (c & 1 ? hi_at[1] : lo_at[1]) + (c & 2 ? hi_at[2] : lo_at[2]);
