@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstring>
 #include <optional>
+#include <tuple>
 
 namespace osao {
 
@@ -63,8 +64,8 @@ struct Splatter {
   }
 
   // Voxel coordinate along axis a, wrapped into [0, n) where periodic (far-off values too).
-  float coordinate(double p, int a) const {
-    float u = (float(p) - lo[a]) * inv_voxel[a];
+  float coordinate(float p, int a) const {
+    float u = (p - lo[a]) * inv_voxel[a];
     if (periodic[a] && !(u >= -1 && u < cells[a] + 1)) u -= cells[a] * std::floor(u / cells[a]);
     return u;
   }
@@ -74,13 +75,19 @@ struct Splatter {
     return size_t(periodic[a] ? voxel(i, a) : std::clamp(i, -1, cells[a]) + 1) * stride;
   }
 
+  // The z layer where the splat of voxel coordinate u (along z) starts.
+  inline size_t layer(float u) const {
+    const int k = floor_int(mode == Splat::voxel ? u : u - 0.5f);
+    return unsigned(k) < unsigned(cells[2]) ? size_t(k + !periodic[2])
+           : mode == Splat::voxel           ? size_t(voxel(k, 2))
+                                            : slot(k, 2, 1);
+  }
+  size_t layer_of(float z) const { return layer(coordinate(z, 2)); }
+
   // The particle's voxel coordinates and density, and the z layer its splat starts in.
-  inline Deposit deposit(double x, double y, double z, float mass, size_t& layer) const {
+  inline Deposit deposit(float x, float y, float z, float mass, size_t& at) const {
     const Deposit d{{coordinate(x, 0), coordinate(y, 1), coordinate(z, 2)}, mass};
-    const int k = floor_int(mode == Splat::voxel ? d.u[2] : d.u[2] - 0.5f);
-    layer = unsigned(k) < unsigned(cells[2]) ? size_t(k + !periodic[2])
-            : mode == Splat::voxel           ? size_t(voxel(k, 2))
-                                             : slot(k, 2, 1);
+    at = layer(d.u[2]);
     return d;
   }
 
@@ -204,15 +211,11 @@ Bounds merge_ranges(std::vector<Sphere>& out, size_t count, int team,
 void splat_bins(DensityVolume* volume, float g, int nthreads, SplatScratch& scratch,
                 std::optional<Splatter>& splat) {
   splat.emplace(volume->grid, g);
-  const size_t voxels = volume->grid.size();
-  volume->density.resize(voxels);
+  volume->density.resize(volume->grid.size());
   scratch.bins.resize(nthreads);
-  scratch.partial.resize(nthreads);
-  for (int t = 0; t < nthreads; ++t) {
-    auto& layers = scratch.bins[t];
-    layers.resize(scratch.binned ? size_t(volume->grid.dims()[2]) : 0);
+  for (auto& layers : scratch.bins) {
+    layers.resize(size_t(volume->grid.dims()[2]));
     for (auto& bin : layers) bin.clear();
-    if (t > 0) scratch.partial[t].resize(scratch.binned ? 0 : voxels);
   }
 }
 
@@ -225,9 +228,9 @@ inline bool has_shape(const ParticleView& p, size_t i) {
   return !(s[0] == 0 && s[1] == 0 && s[2] == 0);
 }
 
-// The z layers of the volume that thread t of `team` owns: [first, end), at least two (so that
-// the ranges' last layers lie apart, also across a periodic wrap); none for threads beyond
-// layers / 2.
+// The z layers of the volume that thread t of `team` owns in equal ranges: [first, end), at
+// least two (so that the ranges' last layers lie apart, also across a periodic wrap); none for
+// threads beyond layers / 2.
 std::pair<size_t, size_t> own_layers(const Splatter& splatter, int t, int team) {
   const size_t layers = size_t(splatter.dims[2]);
   const int workers = int(std::max<size_t>(1, std::min<size_t>(team, layers / 2)));
@@ -235,62 +238,101 @@ std::pair<size_t, size_t> own_layers(const Splatter& splatter, int t, int team) 
   return {layers * t / workers, layers * (t + 1) / workers};
 }
 
-// One thread's part of the splat, inside the parallel region of pack or splat_spheres. The
-// Splatter is passed to each call, never kept: the caller's private copy, whose address nothing
-// holds, so that stores into the grid cannot alias it and its fields stay in registers.
+// Which z layers each thread owns this frame, and whether the particles lie in spatial order,
+// from pairs of consecutive particles sampled in each thread's range (`z_of(i)`: particle i's z,
+// NaN to pass over it). In order (a simulation's, sorted by cells): 90 % of the pairs lie in the
+// same or the next layer; then, where the threads' samples lie in separate slabs (in some order
+// of the threads), each thread owns the layers of its slab and the boundaries fall between them;
+// otherwise equal ranges.
+template <typename ZOf>
+void plan_layers(const Splatter& splatter, size_t count, int team, ZOf&& z_of,
+                 SplatScratch& scratch) {
+  constexpr size_t kPairs = 32;
+  const size_t layers = size_t(splatter.dims[2]);
+  std::vector<std::pair<size_t, size_t>> slab(team);  // low and high sampled layer
+  size_t pairs = 0, near = 0;
+  std::vector<size_t> sample;
+  for (int t = 0; t < team; ++t) {
+    const size_t begin = count * t / team, n = count * (t + 1) / team - begin;
+    sample.clear();
+    for (size_t j = 0; n >= 2 && j < kPairs; ++j) {
+      const size_t i = begin + (n - 1) * j / kPairs;
+      const double z0 = z_of(i), z1 = z_of(i + 1);
+      if (!(std::abs(z0) < 1e30 && std::abs(z1) < 1e30)) continue;
+      const size_t l0 = splatter.layer_of(float(z0)), l1 = splatter.layer_of(float(z1));
+      ++pairs, near += l1 + 1 >= l0 && l1 <= l0 + 1;
+      sample.push_back(l0);
+    }
+    std::sort(sample.begin(), sample.end());
+    // The second lowest and highest: one particle off its slab does not move the boundaries.
+    const size_t k = sample.size() > 4;
+    slab[t] = sample.empty() ? std::pair{layers, layers}
+                             : std::pair{sample[k], sample[sample.size() - 1 - k]};
+  }
+  scratch.in_order = near * 10 >= pairs * 9;
+  scratch.first.resize(team), scratch.end.resize(team);
+  std::vector<int> order(team);
+  for (int t = 0; t < team; ++t) order[t] = t;
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return slab[a] < slab[b]; });
+  bool slabs = scratch.in_order;
+  scratch.first[order[0]] = 0, scratch.end[order[team - 1]] = layers;
+  for (int q = 1; q < team && slabs; ++q) {
+    const auto below = slab[order[q - 1]], above = slab[order[q]];
+    slabs = above.first + 1 >= below.second && above.first < layers;
+    const size_t boundary = (below.second + above.first + 1) / 2;
+    scratch.end[order[q - 1]] = scratch.first[order[q]] = boundary;
+  }
+  for (int t = 0; t < team && slabs; ++t)
+    slabs = scratch.end[t] >= scratch.first[t] + 2 && scratch.end[t] <= layers;
+  if (slabs) return;
+  for (int t = 0; t < team; ++t)
+    std::tie(scratch.first[t], scratch.end[t]) = own_layers(splatter, t, team);
+}
+
+// One thread's part of the splat, inside the parallel region of pack or splat_spheres: it zeroes
+// the z layers it owns, adds a particle straight into the volume when the particles are in order
+// and its splat stays inside those layers, and otherwise bins its deposit by layer; finish()
+// splats the bins. The Splatter is passed to each call, never kept: the caller's private copy,
+// whose address nothing holds, so that stores into the grid cannot alias it and its fields stay
+// in registers.
 struct ThreadSplat {
   SplatScratch& scratch;
   float* grid;  // the volume
   int t, team;
-  float* local = nullptr;  // unbinned: this thread's grid (thread 0: the volume)
-  size_t last_layer = 0, in_order = 0, count = 0;
+  size_t first, end;  // the layers this thread owns
+  size_t direct = 0;  // particles whose splat starts in [first, first + direct) go straight in
 
   ThreadSplat(const Splatter& splatter, SplatScratch& sc, float* volume, int thread, int threads)
-      : scratch(sc), grid(volume), t(thread), team(threads) {
-    if (scratch.binned) return;
-    local = t == 0 ? grid : scratch.partial[t].data();
-    std::fill(local, local + splatter.dims[0] * size_t(splatter.dims[1]) * splatter.dims[2], 0.0f);
-  }
-
-  inline __attribute__((always_inline)) void add(const Splatter& splatter, double x, double y,
-                                                 double z, double r) {
-    size_t layer;
-    // Clamped: converting a double beyond float range is undefined.
-    const Deposit d = splatter.deposit(
-        x, y, z, float(std::min(r * r * r * splatter.sphere_to_density, 1e38)), layer);
-    in_order += layer + 1 >= last_layer && layer <= last_layer + 1;  // next to the previous one
-    last_layer = layer, ++count;
-    if (local)
-      splatter.add(local, d);
-    else
-      scratch.bins[t][layer].push_back(d);
-  }
-
-  // After a barrier: the bins splatted layer by layer, or the threads' grids summed. Returns
-  // whether this thread's particles were in spatial order.
-  bool finish(const Splatter& splatter) {
-    if (local) {
-      if (team > 1) {
-        const size_t voxels = splatter.dims[0] * size_t(splatter.dims[1]) * splatter.dims[2];
-#pragma omp for schedule(static)
-        for (size_t v = 0; v < voxels; ++v)
-          for (int k = 1; k < team; ++k) grid[v] += scratch.partial[k][v];
-      }
-    } else {
-      splat_layers(splatter);
-    }
-    return in_order >= count * 9 / 10;
-  }
-
-  // Thread t zeroes and splats its range of z layers, the particles of every thread's bins for
-  // those layers. A layer's splat reaches into the next layer (trilinear), so each range's last
-  // layer is splatted after a barrier, when its neighbour's range is done.
-  void splat_layers(const Splatter& from) {
-    const Splatter splatter = from;  // private, as above
-    const auto [first, end] = own_layers(splatter, t, team);
+      : scratch(sc), grid(volume), t(thread), team(threads), first(sc.first[t]), end(sc.end[t]) {
+    const size_t reach = splatter.mode == Splat::trilinear;  // the splat's layers beyond its first
+    if (scratch.in_order && end > first + reach) direct = end - reach - first;
     const size_t layer = size_t(splatter.dims[0]) * splatter.dims[1];
     std::fill(grid + first * layer, grid + end * layer, 0.0f);
-#pragma omp barrier
+  }
+
+  inline __attribute__((always_inline)) void add(const Splatter& splatter, const Sphere* spheres,
+                                                 size_t n) {
+    auto& bins = scratch.bins[t];
+    for (size_t i = 0; i < n; ++i) {
+      const Sphere& s = spheres[i];
+      const double r = s.radius;  // as drawn, as the cones' own-splat share sees it
+      size_t layer;
+      // Clamped: converting a double beyond float range is undefined.
+      const Deposit d = splatter.deposit(
+          s.x, s.y, s.z, float(std::min(r * r * r * splatter.sphere_to_density, 1e38)), layer);
+      if (layer - first < direct)
+        splatter.add(grid, d);
+      else
+        bins[layer].push_back(d);
+    }
+  }
+
+  // After a barrier (every thread's layers zeroed and its particles added or binned): thread t
+  // splats every thread's bins for its layers. A layer's splat reaches into the next layer
+  // (trilinear), so each range's last layer is splatted after a second barrier, when the range
+  // that follows is done.
+  void finish(const Splatter& from) {
+    const Splatter splatter = from;  // private, as above
     auto splat = [&](size_t z) {
       for (int k = 0; k < team; ++k)
         for (const Deposit& d : scratch.bins[k][z]) splatter.add(grid, d);
@@ -300,6 +342,17 @@ struct ThreadSplat {
     if (end > first) splat(end - 1);
   }
 };
+
+// Particle i's z where pack_spheres draws it, or NaN where it would leave the particle out.
+template <typename T>
+double placed_z(const ParticleView& p, const Placement& place, size_t i) {
+  double z = load<T>(p.z, p.position_stride, i);
+  if (!(std::abs(z) < 1e30) || (place.box && !place.place(z, 2))) return NAN;
+  return z;
+}
+
+// Spheres per splat block: 5 KB, in the L1 cache when splatted.
+constexpr size_t kBlock = 256;
 
 template <typename T, bool kSplat>
 Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
@@ -311,7 +364,6 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
   std::vector<Bounds> bounds(nthreads);
   std::vector<PackCounts> left_out(nthreads);
   std::vector<size_t> kept(nthreads + 1, 0);
-  std::vector<char> in_order(nthreads, 1);
   out.resize(p.count);
 
   std::optional<Splatter> splat;
@@ -323,14 +375,19 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
   {
     const int t = omp_get_thread_num();
 #pragma omp single
-    team = omp_get_num_threads();
+    {
+      team = omp_get_num_threads();
+      if (kSplat)
+        plan_layers(
+            *splat, p.count, team, [&](size_t i) { return placed_z<T>(p, placement, i); }, scratch);
+    }
     // A private copy: stores into the grid cannot alias it, so its fields stay in registers.
     const Splatter splatter = kSplat ? *splat : Splatter();
     const Placement place = placement;
     const size_t begin = p.count * t / team, end = p.count * (t + 1) / team;
     std::optional<ThreadSplat> splatting;
     if (kSplat) splatting.emplace(splatter, scratch, volume->density.data(), t, team);
-    size_t w = begin;
+    size_t w = begin, splatted = begin;
     Bounds b;
     PackCounts n;
     for (size_t i = begin; i < end; ++i) {
@@ -362,17 +419,17 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
           by_scalar ? by_scalar->of(load<T>(p.scalar, p.scalar_stride, i)) : color[slot];
       out[w++] = Sphere{float(x), float(y), float(z), float(r), rgba};
       b.add(x, y, z, r);
-      // Clamped: converting a double beyond float range is undefined.
-      // The radius as drawn (float), as splat_spheres and the cones' own-splat share see it.
-      if (kSplat) splatting->add(splatter, x, y, z, float(r));
+      // Splatted in blocks, from the spheres as drawn, while they are in the cache.
+      if (kSplat && w - splatted == kBlock)
+        splatting->add(splatter, &out[splatted], kBlock), splatted = w;
     }
+    if (kSplat) splatting->add(splatter, &out[splatted], w - splatted);
     bounds[t] = b;
     left_out[t] = n;
     kept[t + 1] = w - begin;
 #pragma omp barrier
-    if (kSplat) in_order[t] = splatting->finish(splatter);
+    if (kSplat) splatting->finish(splatter);
   }
-  if (kSplat) scratch.binned = std::count(in_order.begin(), in_order.begin() + team, 0) > 0;
   return merge_ranges(out, p.count, team, kept, bounds, left_out, counts);
 }
 
@@ -392,23 +449,23 @@ void splat_spheres(const std::vector<Sphere>& spheres, DensityVolume& volume, fl
   const int nthreads = std::max(1, std::min<int>(thread_budget(), int(count / 4096) + 1));
   std::optional<Splatter> splat;
   splat_bins(&volume, g, nthreads, scratch, splat);
-  std::vector<char> in_order(nthreads, 1);
   int team = 1;
 #pragma omp parallel num_threads(nthreads)
   {
     const int t = omp_get_thread_num();
 #pragma omp single
-    team = omp_get_num_threads();
+    {
+      team = omp_get_num_threads();
+      plan_layers(
+          *splat, count, team, [&](size_t i) { return double(spheres[i].z); }, scratch);
+    }
     const Splatter splatter = *splat;
     ThreadSplat splatting(splatter, scratch, volume.density.data(), t, team);
-    for (size_t i = count * t / team; i < count * (t + 1) / team; ++i) {
-      const Sphere& s = spheres[i];
-      splatting.add(splatter, s.x, s.y, s.z, s.radius);
-    }
+    const size_t begin = count * t / team, end = count * (t + 1) / team;
+    splatting.add(splatter, spheres.data() + begin, end - begin);
 #pragma omp barrier
-    in_order[t] = splatting.finish(splatter);
+    splatting.finish(splatter);
   }
-  scratch.binned = std::count(in_order.begin(), in_order.begin() + team, 0) > 0;
 }
 
 void splat_ellipsoids(const std::vector<Ellipsoid>& ellipsoids, DensityVolume& volume, float g) {

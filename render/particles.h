@@ -57,15 +57,16 @@ struct Deposit {
   float mass;
 };
 
-// What pack_spheres' splat keeps between frames, so that no frame allocates. Particles in spatial
-// order (a simulation's, sorted by cells) are splatted at once, each thread into its own grid,
-// then summed; particles out of order are binned by z layer of the grid first, then splatted
-// layer by layer (the layers in work stay in the cache). Which one a frame uses follows from the
-// order of the previous frame's particles.
+// What pack_spheres' splat keeps between frames, so that no frame allocates, and how it went.
+// Each thread owns a range of the grid's z layers. Particles in spatial order (a simulation's,
+// sorted by cells) go straight into the volume where their splat stays inside their thread's
+// layers (which then follow where each thread's particles lie); the others are binned by z layer
+// and splatted by the layers' owners after a barrier (the layers in work stay in the cache
+// whatever the order). The order is sampled from pairs of consecutive particles each frame.
 struct SplatScratch {
   std::vector<std::vector<std::vector<Deposit>>> bins;  // [thread][layer]
-  std::vector<std::vector<float>> partial;              // [thread], thread 0 unused
-  bool binned = false;  // this frame's way: the last frame's particles were out of order
+  std::vector<size_t> first, end;                       // [thread]: the z layers it owns
+  bool in_order = false;  // this frame's particles lay in spatial order: most went straight in
 };
 
 // What pack_spheres left out or drew differently, by reason (docs/reliability.md).
@@ -89,9 +90,9 @@ OSAO_EXPORT double largest_radius(const Box* box);
 // above that edge are left out too. `counts`, if given, receives what was left out and why. With
 // `volume` (its grid set), the same pass splats each particle's sphere volume (4/3 pi r^3), times
 // `g`, over the voxel volume, into the grid: wrapped on the grid's periodic axes, clamped into
-// its domain on the others. The arrays are read once: one OpenMP pass packs and sorts the
-// particles into z layers of the grid, then each thread splats whole layers, which stay in its
-// cache whatever the order of the particles (no grid per thread, no sum of grids).
+// its domain on the others. The arrays are read once: one OpenMP pass packs the spheres and
+// splats them from the packed buffer in small blocks, as SplatScratch says (no grid per thread,
+// no sum of grids).
 OSAO_EXPORT Bounds pack_spheres(const ParticleView& particles, const Appearance& appearance,
                                 std::vector<Sphere>& spheres, DensityVolume* volume = nullptr,
                                 float g = 1, SplatScratch* scratch = nullptr,

@@ -133,12 +133,13 @@ TEST(Volume, TotalIsTheSummedSphereVolume) {
           }
 }
 
-// pack_spheres splats particles out of spatial order by z layers (SplatScratch::binned, chosen
-// from the previous frame's order) and in order straight into per-thread grids; splat_spheres
-// does the same from packed spheres. Every way gives the same volume, to float rounding (the
-// terms of a voxel are summed in another order: ~1e-7 relative per addition, a few hundred
-// terms at most, so 1e-5 of the largest voxel), with the box partly periodic and particles
-// beyond it, and random order switches to bins while sorted order does not.
+// pack_spheres adds particles in spatial order straight into the volume where their splat stays
+// inside their thread's z layers, and bins the others by layer (SplatScratch, the order sampled
+// each frame); splat_spheres does the same from packed spheres. Every way and every thread count
+// gives the same volume, to float rounding (the terms of a voxel are summed in another order:
+// ~1e-7 relative per addition, a few hundred terms at most, so 1e-5 of the largest voxel), with
+// particles beyond the box, its z axis periodic or not; random order is binned, sorted order
+// (rising or falling z) goes straight in.
 TEST(Volume, BinnedAndDirectSplatsAgree) {
   const size_t n = 30000;
   std::mt19937_64 rng(5);
@@ -146,52 +147,61 @@ TEST(Volume, BinnedAndDirectSplatsAgree) {
   Box box;
   box.lo = {0, 0, 0};
   box.hi = {20, 14, 11};
-  box.periodic = {true, false, true};
   std::vector<double> pos(3 * n);
   for (double& v : pos) v = u(rng);
   for (size_t i = 0; i < n; ++i)
     for (int a = 0; a < 3; ++a) pos[3 * i + a] = box.lo[a] + pos[3 * i + a] * box.hi[a];
-  std::vector<double> sorted = pos;  // by z, then y: spatial order
-  {
-    std::vector<size_t> order(n);
-    for (size_t i = 0; i < n; ++i) order[i] = i;
-    std::sort(order.begin(), order.end(),
-              [&](size_t a, size_t b) { return pos[3 * a + 2] < pos[3 * b + 2]; });
-    for (size_t i = 0; i < n; ++i)
-      for (int a = 0; a < 3; ++a) sorted[3 * i + a] = pos[3 * order[i] + a];
-  }
-  for (Splat mode : {Splat::voxel, Splat::trilinear}) {
-    const VolumeGrid grid = make_volume_grid(box, 0.5, {0, 0, 0}, mode);
-    auto pack = [&](const std::vector<double>& xyz, SplatScratch& scratch) {
-      ParticleView view;
-      view.count = n;
-      view.x = &xyz[0], view.y = &xyz[1], view.z = &xyz[2];
-      view.position_stride = 24;
-      DensityVolume v;
-      v.grid = grid;
-      std::vector<Sphere> s;
-      pack_spheres(view, Appearance{}, s, &v, 1, &scratch);
-      return std::pair{v, s};
-    };
-    SplatScratch random_order;
-    auto [direct, spheres] = pack(pos, random_order);
-    EXPECT_TRUE(random_order.binned) << "random order must switch to bins";
-    auto [binned, unused] = pack(pos, random_order);
-    DensityVolume again;
-    again.grid = grid;
-    splat_spheres(spheres, again, 1, random_order);
-    SplatScratch sorted_order;
-    pack(sorted, sorted_order);
-    EXPECT_FALSE(sorted_order.binned) << "sorted order must splat at once";
-    float largest = 0;
-    for (float v : direct.density) largest = std::max(largest, v);
-    ASSERT_GT(largest, 0);
-    ASSERT_EQ(binned.density.size(), direct.density.size());
-    for (size_t i = 0; i < direct.density.size(); ++i) {
-      ASSERT_NEAR(binned.density[i], direct.density[i], 1e-5 * largest) << i;
-      ASSERT_NEAR(again.density[i], direct.density[i], 1e-5 * largest) << i;
+  std::vector<size_t> order(n);
+  for (size_t i = 0; i < n; ++i) order[i] = i;
+  std::sort(order.begin(), order.end(),
+            [&](size_t a, size_t b) { return pos[3 * a + 2] < pos[3 * b + 2]; });
+  std::vector<double> rising(3 * n), falling(3 * n);  // by z: spatial order
+  for (size_t i = 0; i < n; ++i)
+    for (int a = 0; a < 3; ++a)
+      rising[3 * i + a] = pos[3 * order[i] + a], falling[3 * i + a] = pos[3 * order[n - 1 - i] + a];
+  auto pack = [&](const std::vector<double>& xyz, const VolumeGrid& grid, SplatScratch& scratch) {
+    ParticleView view;
+    view.count = n;
+    view.x = &xyz[0], view.y = &xyz[1], view.z = &xyz[2];
+    view.position_stride = 24;
+    DensityVolume v;
+    v.grid = grid;
+    std::vector<Sphere> s;
+    pack_spheres(view, Appearance{}, s, &v, 1, &scratch);
+    return std::pair{v, s};
+  };
+  const int before = omp_get_max_threads();
+  for (bool periodic_z : {true, false})
+    for (Splat mode : {Splat::voxel, Splat::trilinear}) {
+      box.periodic = {true, false, periodic_z};
+      const VolumeGrid grid = make_volume_grid(box, 0.5, {0, 0, 0}, mode);
+      omp_set_num_threads(1);
+      SplatScratch scratch;
+      const auto [reference, spheres] = pack(pos, grid, scratch);
+      EXPECT_FALSE(scratch.in_order) << "random order must be binned";
+      float largest = 0;
+      for (float v : reference.density) largest = std::max(largest, v);
+      ASSERT_GT(largest, 0);
+      for (int threads : {1, 2, 3, 8}) {
+        omp_set_num_threads(threads);
+        std::vector<DensityVolume> ways;
+        for (const auto* xyz : {&pos, &rising, &falling, &pos}) {
+          ways.push_back(pack(*xyz, grid, scratch).first);
+          EXPECT_EQ(scratch.in_order, xyz != &pos) << threads << " threads";
+        }
+        DensityVolume again;
+        again.grid = grid;
+        splat_spheres(spheres, again, 1, scratch);
+        ways.push_back(again);
+        for (const DensityVolume& way : ways) {
+          ASSERT_EQ(way.density.size(), reference.density.size());
+          for (size_t i = 0; i < way.density.size(); ++i)
+            ASSERT_NEAR(way.density[i], reference.density[i], 1e-5 * largest)
+                << i << ", " << threads << " threads, periodic z " << periodic_z;
+        }
+      }
     }
-  }
+  omp_set_num_threads(before);
 }
 
 // A particle lands in the voxel of its centre (border offset on non-periodic axes), and that
