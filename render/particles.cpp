@@ -27,6 +27,20 @@ inline int floor_int(float u) {
   return i - (u < float(i));
 }
 
+// Spheres per splat block: 5 KB, in the L1 cache when splatted.
+constexpr size_t kBlock = 256;
+// Block::at of a splat that needs a wrap or a clamp (grids stay far below 2^32 voxels:
+// kMaxVolumeBytes).
+constexpr uint32_t kNotInside = ~0u;
+
+// A block of spheres on its way into the grid, a lane per sphere: voxel coordinates and mass, and
+// where the whole splat lies inside the domain (no wrap, no clamp), its first voxel, z layer and
+// trilinear weights.
+struct Block {
+  float u[3][kBlock], w[3][kBlock], mass[kBlock];
+  uint32_t at[kBlock], layer[kBlock];
+};
+
 // Two adjacent floats of the grid as one vector (GCC's vector extension; SSE on x86-64).
 typedef float Pair __attribute__((vector_size(8)));
 inline void add_pair(float* at, Pair v) {
@@ -34,6 +48,26 @@ inline void add_pair(float* at, Pair v) {
   std::memcpy(&p, at, sizeof p);
   p += v;
   std::memcpy(at, &p, sizeof p);
+}
+
+// One axis of Splatter::prepare for n spheres' coordinates p: voxel coordinates u, the weights w
+// of the voxel below (less `shift`), the voxel's index times `step` added to `at`, that index in
+// `layer` (z's is the last), and `outside` set where the voxel is not below `last`. Not inlined:
+// its own function keeps the restrict pointers that let it be vectorized.
+__attribute__((noinline)) void axis_lanes(const float* __restrict p, size_t n, float low, float inv,
+                                          float shift, uint32_t last, uint32_t step, int border,
+                                          float* __restrict u, float* __restrict w,
+                                          uint32_t* __restrict outside, uint32_t* __restrict at,
+                                          uint32_t* __restrict layer) {
+  for (size_t i = 0; i < n; ++i) {
+    const float ui = (p[i] - low) * inv, v = ui - shift;
+    const float low_c = v < -1e9f ? -1e9f : v, c = 1e9f < low_c ? 1e9f : low_c;  // floor_int's
+    const int k = int(c) - (c < float(int(c)));
+    u[i] = ui, w[i] = v - float(k);
+    outside[i] |= uint32_t(k) >= last;
+    at[i] += uint32_t(k + border) * step;  // unsigned: no overflow where not inside
+    layer[i] = uint32_t(k + border);
+  }
 }
 
 // Adds particles to one thread's grid. Single precision: a voxel index needs no more.
@@ -89,6 +123,47 @@ struct Splatter {
     const Deposit d{{coordinate(x, 0), coordinate(y, 1), coordinate(z, 2)}, mass};
     at = layer(d.u[2]);
     return d;
+  }
+
+  // Fills `b` from n <= kBlock spheres, in loops without branches (vectorized); the same
+  // arithmetic as deposit() and add(), whose general paths take the splats not inside.
+  inline __attribute__((always_inline)) void prepare(const Sphere* s, size_t n, Block& b) const {
+    float p[4][kBlock];
+    for (size_t i = 0; i < n; ++i)
+      p[0][i] = s[i].x, p[1][i] = s[i].y, p[2][i] = s[i].z, p[3][i] = s[i].radius;
+    for (size_t i = 0; i < n; ++i) {
+      const double r = p[3][i];  // as drawn, as the cones' own-splat share sees it
+      // Clamped: converting a double beyond float range is undefined.
+      const double m = r * r * r * sphere_to_density;
+      b.mass[i] = float(1e38 < m ? 1e38 : m);  // std::min, written out: vectorized
+      b.at[i] = 0;
+    }
+    const uint32_t stride[3] = {1, uint32_t(dims[0]), uint32_t(dims[0]) * uint32_t(dims[1])};
+    const float shift = mode == Splat::trilinear ? 0.5f : 0.0f;
+    uint32_t outside[kBlock] = {};
+    for (int a = 0; a < 3; ++a)
+      axis_lanes(p[a], n, lo[a], inv_voxel[a], shift,
+                 uint32_t(cells[a] - (mode == Splat::trilinear)), stride[a], !periodic[a], b.u[a],
+                 b.w[a], outside, b.at, b.layer);
+    for (size_t i = 0; i < n; ++i) b.at[i] = outside[i] ? kNotInside : b.at[i];
+  }
+
+  // Lane i of a block inside the domain into the grid.
+  inline __attribute__((always_inline)) void add_inside(float* __restrict grid, const Block& b,
+                                                        size_t i) const {
+    const size_t at = b.at[i];
+    const float mass = b.mass[i];
+    if (mode == Splat::voxel) {
+      grid[at] += mass;
+      return;
+    }
+    const size_t sy = size_t(dims[0]), sz = sy * size_t(dims[1]);
+    const float wy = b.w[1][i], wz = b.w[2][i];
+    const Pair wx = {1 - b.w[0][i], b.w[0][i]};
+    add_pair(grid + at, mass * (1 - wy) * (1 - wz) * wx);
+    add_pair(grid + at + sy, mass * wy * (1 - wz) * wx);
+    add_pair(grid + at + sz, mass * (1 - wy) * wz * wx);
+    add_pair(grid + at + sy + sz, mass * wy * wz * wx);
   }
 
   inline __attribute__((always_inline)) void add(float* __restrict grid, const Deposit& d) const {
@@ -301,6 +376,7 @@ struct ThreadSplat {
   int t, team;
   size_t first, end;  // the layers this thread owns
   size_t direct = 0;  // particles whose splat starts in [first, first + direct) go straight in
+  Block block;
 
   ThreadSplat(const Splatter& splatter, SplatScratch& sc, float* volume, int thread, int threads)
       : scratch(sc), grid(volume), t(thread), team(threads), first(sc.first[t]), end(sc.end[t]) {
@@ -310,16 +386,31 @@ struct ThreadSplat {
     std::fill(grid + first * layer, grid + end * layer, 0.0f);
   }
 
+  // Adds n spheres, a block at a time.
   inline __attribute__((always_inline)) void add(const Splatter& splatter, const Sphere* spheres,
                                                  size_t n) {
+    for (size_t b = 0; b < n; b += kBlock)
+      add_block(splatter, spheres + b, std::min(kBlock, n - b));
+  }
+
+  inline __attribute__((always_inline)) void add_block(const Splatter& splatter,
+                                                       const Sphere* spheres, size_t n) {
+    splatter.prepare(spheres, n, block);
     auto& bins = scratch.bins[t];
     for (size_t i = 0; i < n; ++i) {
-      const Sphere& s = spheres[i];
-      const double r = s.radius;  // as drawn, as the cones' own-splat share sees it
       size_t layer;
-      // Clamped: converting a double beyond float range is undefined.
-      const Deposit d = splatter.deposit(
-          s.x, s.y, s.z, float(std::min(r * r * r * splatter.sphere_to_density, 1e38)), layer);
+      if (block.at[i] != kNotInside) {
+        layer = block.layer[i];
+        if (layer - first < direct) {
+          splatter.add_inside(grid, block, i);
+          continue;
+        }
+        bins[layer].push_back(
+            Deposit{{block.u[0][i], block.u[1][i], block.u[2][i]}, block.mass[i]});
+        continue;
+      }
+      const Sphere& s = spheres[i];
+      const Deposit d = splatter.deposit(s.x, s.y, s.z, block.mass[i], layer);
       if (layer - first < direct)
         splatter.add(grid, d);
       else
@@ -350,9 +441,6 @@ double placed_z(const ParticleView& p, const Placement& place, size_t i) {
   if (!(std::abs(z) < 1e30) || (place.box && !place.place(z, 2))) return NAN;
   return z;
 }
-
-// Spheres per splat block: 5 KB, in the L1 cache when splatted.
-constexpr size_t kBlock = 256;
 
 template <typename T, bool kSplat>
 Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
