@@ -141,6 +141,12 @@ int main(int argc, char** argv) {
           &cpu, &least);
       report(kind, pass.name, pass.splat ? &volume.grid : nullptr, ms, cpu, least, scene.count(),
              bytes, bandwidth);
+      if (pass.frame) {  // how the splat went: the z layers each thread owned
+        std::printf("         z layers by thread:");
+        for (size_t t = 0; t < scratch.first.size(); ++t)
+          std::printf(" [%zu, %zu)", scratch.first[t], scratch.end[t]);
+        std::printf(", in order: %s\n", scratch.in_order ? "yes" : "no");
+      }
     }
     double cpu = 0, least = 0;
     const double ms = time_ms(

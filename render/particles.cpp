@@ -397,7 +397,12 @@ struct ThreadSplat {
                                                        const Sphere* spheres, size_t n) {
     splatter.prepare(spheres, n, block);
     auto& bins = scratch.bins[t];
-    for (size_t i = 0; i < n; ++i) {
+    // Four interleaved quarters of the block: consecutive particles in spatial order add into the
+    // same voxels, and each add would wait for the one before.
+    const size_t quarter = (n + 3) / 4;
+    for (size_t j = 0; j < 4 * quarter; ++j) {
+      const size_t i = j / 4 + (j % 4) * quarter;
+      if (i >= n) continue;
       size_t layer;
       if (block.at[i] != kNotInside) {
         layer = block.layer[i];
