@@ -53,12 +53,17 @@ inline void add_pair(float* at, Pair v) {
 // One axis of Splatter::prepare for n spheres' coordinates p: voxel coordinates u, the weights w
 // of the voxel below (less `shift`), the voxel's index times `step` added to `at`, that index in
 // `layer` (z's is the last), and `outside` set where the voxel is not below `last`. Not inlined:
-// its own function keeps the restrict pointers that let it be vectorized; an AVX2 clone where the
-// CPU has it (8 lanes: -19 % CPU of the pass; no FMA, so the same results as the default clone).
-__attribute__((noinline, target_clones("avx2", "default"))) void axis_lanes(
-    const float* __restrict p, size_t n, float low, float inv, float shift, uint32_t last,
-    uint32_t step, int border, float* __restrict u, float* __restrict w,
-    uint32_t* __restrict outside, uint32_t* __restrict at, uint32_t* __restrict layer) {
+// its own function keeps the restrict pointers that let it be vectorized; on x86-64 with an AVX2
+// clone where the CPU has it (8 lanes: -19 % CPU of the pass; no FMA, so the same results).
+#if defined(__x86_64__)
+#define OSAO_LANES __attribute__((target_clones("avx2", "default")))  // never inlined
+#else
+#define OSAO_LANES __attribute__((noinline))
+#endif
+OSAO_LANES void axis_lanes(const float* __restrict p, size_t n, float low, float inv, float shift,
+                           uint32_t last, uint32_t step, int border, float* __restrict u,
+                           float* __restrict w, uint32_t* __restrict outside,
+                           uint32_t* __restrict at, uint32_t* __restrict layer) {
   for (size_t i = 0; i < n; ++i) {
     const float ui = (p[i] - low) * inv, v = ui - shift;
     const float low_c = v < -1e9f ? -1e9f : v, c = 1e9f < low_c ? 1e9f : low_c;  // floor_int's
