@@ -141,15 +141,30 @@ struct Splatter {
       // Clamped: converting a double beyond float range is undefined.
       const double m = r * r * r * sphere_to_density;
       b.mass[i] = float(1e38 < m ? 1e38 : m);  // std::min, written out: vectorized
-      b.at[i] = 0;
     }
+    lanes(p, n, lo, inv_voxel, b);
+  }
+
+  // The same for n <= kBlock binned deposits, from their voxel coordinates ((u - 0) * 1 is u).
+  inline __attribute__((always_inline)) void prepare(const Deposit* d, size_t n, Block& b) const {
+    float p[4][kBlock];
+    for (size_t i = 0; i < n; ++i)
+      p[0][i] = d[i].u[0], p[1][i] = d[i].u[1], p[2][i] = d[i].u[2], b.mass[i] = d[i].mass;
+    const float zero[3] = {0, 0, 0}, one[3] = {1, 1, 1};
+    lanes(p, n, zero, one, b);
+  }
+
+  // Block::at, layer, w and u of coordinates p (voxel coordinates (p - low) * inv).
+  inline __attribute__((always_inline)) void lanes(const float (*p)[kBlock], size_t n,
+                                                   const float low[3], const float inv[3],
+                                                   Block& b) const {
     const uint32_t stride[3] = {1, uint32_t(dims[0]), uint32_t(dims[0]) * uint32_t(dims[1])};
     const float shift = mode == Splat::trilinear ? 0.5f : 0.0f;
     uint32_t outside[kBlock] = {};
+    for (size_t i = 0; i < n; ++i) b.at[i] = 0;
     for (int a = 0; a < 3; ++a)
-      axis_lanes(p[a], n, lo[a], inv_voxel[a], shift,
-                 uint32_t(cells[a] - (mode == Splat::trilinear)), stride[a], !periodic[a], b.u[a],
-                 b.w[a], outside, b.at, b.layer);
+      axis_lanes(p[a], n, low[a], inv[a], shift, uint32_t(cells[a] - (mode == Splat::trilinear)),
+                 stride[a], !periodic[a], b.u[a], b.w[a], outside, b.at, b.layer);
     for (size_t i = 0; i < n; ++i) b.at[i] = outside[i] ? kNotInside : b.at[i];
   }
 
@@ -435,8 +450,18 @@ struct ThreadSplat {
   void finish(const Splatter& from) {
     const Splatter splatter = from;  // private, as above
     auto splat = [&](size_t z) {
-      for (int k = 0; k < team; ++k)
-        for (const Deposit& d : scratch.bins[k][z]) splatter.add(grid, d);
+      for (int k = 0; k < team; ++k) {
+        const std::vector<Deposit>& bin = scratch.bins[k][z];
+        for (size_t b = 0; b < bin.size(); b += kBlock) {  // a block at a time, as add_block
+          const size_t n = std::min(kBlock, bin.size() - b);
+          splatter.prepare(bin.data() + b, n, block);
+          for (size_t i = 0; i < n; ++i)
+            if (block.at[i] != kNotInside)
+              splatter.add_inside(grid, block, i);
+            else
+              splatter.add(grid, bin[b + i]);
+        }
+      }
     };
     for (size_t z = first; z + 1 < end; ++z) splat(z);
 #pragma omp barrier
