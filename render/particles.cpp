@@ -124,9 +124,9 @@ struct Splatter {
   size_t layer_of(float z) const { return layer(coordinate(z, 2)); }
 
   // The particle's voxel coordinates and density, and the z layer its splat starts in.
-  inline Deposit deposit(float x, float y, float z, float mass, size_t& at) const {
+  inline Deposit deposit(float x, float y, float z, float mass, size_t& first_layer) const {
     const Deposit d{{coordinate(x, 0), coordinate(y, 1), coordinate(z, 2)}, mass};
-    at = layer(d.u[2]);
+    first_layer = layer(d.u[2]);
     return d;
   }
 
