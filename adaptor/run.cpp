@@ -1,6 +1,7 @@
 #include "run.h"
 
 #include <fcntl.h>
+#include <sched.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -137,6 +138,25 @@ osao_status Run::initialize(const char* deck_file, const char* deck_text, bool h
   }
 }
 
+namespace {
+
+// `queue` when the deck does not say: 2 (frames left on the GPU and written by a worker thread)
+// where each rank of rank 0's node has two cores or more, else 0. With 2 ranks on 2 cores the
+// worker took its time from the ranks: `queue 0` was 14 % cheaper (bench/RESULTS.md, "Quiet
+// reruns after the session's merges"). Rank 0 decides for all: the deferred frames are
+// fetched and composited collectively.
+int default_queue(Ranks& ranks) {
+  const auto [node_rank, node_size] = ranks.node_rank_and_size();
+  (void)node_rank;
+  int cores = int(std::max(1u, std::thread::hardware_concurrency())) / std::max(1, node_size);
+  cpu_set_t allowed;
+  if (sched_getaffinity(0, sizeof allowed, &allowed) == 0)
+    cores = std::min(cores, CPU_COUNT(&allowed));  // a rank bound to fewer cores
+  return ranks.broadcast(cores >= 2) ? 2 : 0;
+}
+
+}  // namespace
+
 void Run::start(const char* deck_file, const char* deck_text, bool have_place) {
   // An argument error on one rank joins the agreement: no rank waits in the broadcast.
   const bool one_deck = (deck_file != nullptr) != (deck_text != nullptr);
@@ -150,6 +170,7 @@ void Run::start(const char* deck_file, const char* deck_text, bool have_place) {
     throw Failure{OSAO_ERROR_DECK, e.what()};
   }
   Settings& s = settings_;
+  if (s.queue < 0) s.queue = default_queue(*ranks_);
   if (s.output.empty() && s.write_images) s.output = "frames/osao.*.png";
   pattern_ = output_pattern(s);
   output_ = s.write_images ? pattern_ : "none";

@@ -60,8 +60,8 @@ struct Settings {
   std::string format;            // `format png|jpg|tif|exr`: replaces the output's extension
   int compression = 1;           // `compression N`: PNG deflate level, 0 (stored) to 12 (smallest)
   ErrorPolicy on_error = ErrorPolicy::warn;
-  int max_failures = 5;        // `max_failures N`: consecutive failed frames switch off
-  int queue = 2;               // `queue K`: frames written by a worker thread (0: in execute)
+  int max_failures = 5;  // `max_failures N`: consecutive failed frames switch off
+  int queue = -1;        // `queue K`: frames written behind (0: in execute); -1: Run picks 2 or 0
   std::string log = "screen";  // `log screen|none|FILE`: where progress lines go
   int pad = 9;                 // `pad N`: digits of the zero-padded step in file names
   // `dump image` keywords read as osao's (ssao, element, ...): one line each, logged at the start.

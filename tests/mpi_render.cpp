@@ -296,7 +296,7 @@ int check_deferred(const std::string& out, const std::string& deck, const osao_p
   }
   // Every read-back fails on the last rank: each frame's failure comes at the next call, with
   // its step, on every rank, and the run goes on.
-  const std::string with = deck + "output " + out + "/failing/f.*.png\non_error warn\n";
+  const std::string with = deck + "output " + out + "/failing/f.*.png\non_error warn\nqueue 2\n";
   osao_context* c = nullptr;
   if (osao::initialize_with(std::make_unique<FailingRanks>("read back"), nullptr, with.c_str(),
                             &c) != OSAO_OK)
