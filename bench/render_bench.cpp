@@ -3,6 +3,7 @@
 // and lattice particles at 1280x720, with ambient occlusion off and on, measured side by side.
 // Usage: render_bench [N...] [--frames K] [--out DIR] [--ao
 // off|fragment|vertex|fragment_cones|vertex_cones|all] [--scene random|fcc|all] [--least]
+// [--zoom Z] (default 1.7: the box fills the view; smaller: smaller spheres, more background)
 // --least prints each stage's least time over the frames instead of the median: on a shared
 // machine the least disturbed frame is the nearest to a quiet run's.
 #include <algorithm>
@@ -26,6 +27,7 @@ int main(int argc, char** argv) {
   int frames = 5;
   std::string out = "/tmp/osao-bench", ao = "all", only = "all";
   bool least = false;
+  double zoom = 1.7;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--frames" && i + 1 < argc)
@@ -38,6 +40,8 @@ int main(int argc, char** argv) {
       only = argv[++i];
     else if (a == "--least")
       least = true;
+    else if (a == "--zoom" && i + 1 < argc)
+      zoom = std::atof(argv[++i]);
     else
       sizes.push_back(std::strtoull(argv[i], nullptr, 10));
   }
@@ -53,7 +57,7 @@ int main(int argc, char** argv) {
 
   osao::Settings settings;
   settings.width = 1280, settings.height = 720;
-  settings.view.zoom = 1.7;  // the box fills the view
+  settings.view.zoom = zoom;
   std::vector<osao::FramePipeline*> pipelines;
   for (auto m : modes) {
     settings.style.ao = m;

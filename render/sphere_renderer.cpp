@@ -379,6 +379,53 @@ void SphereRenderer::render_later(const Sphere* spheres, size_t count, const Bou
   draw(spheres, count, bounds, camera, style, box, ellipsoids, ellipsoid_count, !overlap_);
 }
 
+// The first pass: the nearest particle's id and depth in each pixel.
+void SphereRenderer::visibility_pass(size_t count, size_t drawn_ellipsoids, const Camera& camera,
+                                     const glm::mat4& projection) {
+  glBindFramebuffer(GL_FRAMEBUFFER, visibility_framebuffer_.get());
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  glDepthMask(GL_TRUE);
+  glBindVertexArray(sphere_vao_.get());
+  if (count) {
+    set_ray_uniforms(sphere_visibility_, camera, projection);
+    glProgramUniform1i(sphere_visibility_.get(), sphere_visibility_.uniform("clip_to_rects"),
+                       clip_to_rects_);
+    sphere_visibility_.use();
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, sphere_buffer_.get());
+    if (clip_to_rects_) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, rect_buffer_.get());
+    glDrawArrays(GL_TRIANGLES, 0, GLsizei(6 * count));
+  }
+  if (drawn_ellipsoids) {
+    set_ray_uniforms(ellipsoid_visibility_, camera, projection);
+    ellipsoid_visibility_.use();
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, ellipsoid_spheres_.get());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, ellipsoid_shapes_.get());
+    glDrawArrays(GL_TRIANGLES, 0, GLsizei(6 * drawn_ellipsoids));
+  }
+}
+
+// The second: each covered pixel shaded once, over the depth the first left.
+void SphereRenderer::shading_pass(AoMode ao, size_t count, size_t drawn_ellipsoids,
+                                  const Camera& camera, const RenderStyle& style,
+                                  const glm::mat4& projection) {
+  glBindFramebuffer(GL_FRAMEBUFFER, framebuffer_.get());
+  if (count || drawn_ellipsoids) {
+    glDisable(GL_DEPTH_TEST);
+    shade_program(ao, drawn_ellipsoids > 0, camera, style, projection).use();
+    glBindTextureUnit(1, ids_.get());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, sphere_buffer_.get());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, ellipsoid_shapes_.get());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, ellipsoid_spheres_.get());
+    if (ao == AoMode::vertex_cones) {
+      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, sphere_ambient_.get());
+      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, ellipsoid_ambient_.get());
+    }
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    glEnable(GL_DEPTH_TEST);
+  }
+}
+
 // `wait`: glFinish after the passes, so that their times are their own (render); without it
 // the GPU is left drawing and the time of the draw is what the CPU spent issuing it.
 void SphereRenderer::draw(const Sphere* spheres, size_t count, const Bounds& bounds,
@@ -410,44 +457,8 @@ void SphereRenderer::draw(const Sphere* spheres, size_t count, const Bounds& bou
 
   auto t1 = Clock::now();
   clear_targets(style);
-  // Visibility: the nearest particle's id and depth in each pixel.
-  glBindFramebuffer(GL_FRAMEBUFFER, visibility_framebuffer_.get());
-  glEnable(GL_DEPTH_TEST);
-  glDepthFunc(GL_LESS);
-  glDepthMask(GL_TRUE);
-  glBindVertexArray(sphere_vao_.get());
-  if (count) {
-    set_ray_uniforms(sphere_visibility_, camera, projection);
-    glProgramUniform1i(sphere_visibility_.get(), sphere_visibility_.uniform("clip_to_rects"),
-                       clip_to_rects_);
-    sphere_visibility_.use();
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, sphere_buffer_.get());
-    if (clip_to_rects_) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, rect_buffer_.get());
-    glDrawArrays(GL_TRIANGLES, 0, GLsizei(6 * count));
-  }
-  if (drawn_ellipsoids) {
-    set_ray_uniforms(ellipsoid_visibility_, camera, projection);
-    ellipsoid_visibility_.use();
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, ellipsoid_spheres_.get());
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, ellipsoid_shapes_.get());
-    glDrawArrays(GL_TRIANGLES, 0, GLsizei(6 * drawn_ellipsoids));
-  }
-  // Shading: once per covered pixel, over the depth the visibility pass left.
-  glBindFramebuffer(GL_FRAMEBUFFER, framebuffer_.get());
-  if (count || drawn_ellipsoids) {
-    glDisable(GL_DEPTH_TEST);
-    shade_program(ao, drawn_ellipsoids > 0, camera, style, projection).use();
-    glBindTextureUnit(1, ids_.get());
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, sphere_buffer_.get());
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, ellipsoid_shapes_.get());
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, ellipsoid_spheres_.get());
-    if (ao == AoMode::vertex_cones) {
-      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, sphere_ambient_.get());
-      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, ellipsoid_ambient_.get());
-    }
-    glDrawArrays(GL_TRIANGLES, 0, 3);
-    glEnable(GL_DEPTH_TEST);
-  }
+  visibility_pass(count, drawn_ellipsoids, camera, projection);
+  shading_pass(ao, count, drawn_ellipsoids, camera, style, projection);
   if (!outline.empty()) draw_outline(outline, camera, style, projection);
   check_gl("sphere draw");
   if (wait) glFinish();

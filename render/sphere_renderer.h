@@ -107,6 +107,10 @@ class OSAO_EXPORT SphereRenderer {
   size_t upload_ellipsoids(const Ellipsoid* ellipsoids, size_t count);
   void clear_targets(const RenderStyle& style);
   void set_ray_uniforms(Program& program, const Camera& camera, const glm::mat4& projection);
+  void visibility_pass(size_t count, size_t drawn_ellipsoids, const Camera& camera,
+                       const glm::mat4& projection);
+  void shading_pass(AoMode ao, size_t count, size_t drawn_ellipsoids, const Camera& camera,
+                    const RenderStyle& style, const glm::mat4& projection);
   Program& shade_program(AoMode ao, bool ellipsoids, const Camera& camera, const RenderStyle& style,
                          const glm::mat4& projection);
   void draw(const Sphere* spheres, size_t count, const Bounds& bounds, const Camera& camera,
