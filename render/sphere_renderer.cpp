@@ -405,13 +405,41 @@ void SphereRenderer::visibility_pass(size_t count, size_t drawn_ellipsoids, cons
   }
 }
 
+// Sets the scissor to the window rectangle of `bounds` (a pixel's margin); false, with no
+// scissor, when the bounds are empty or reach behind the eye.
+bool SphereRenderer::scissor_to(const Bounds& bounds, const Camera& camera,
+                                const glm::mat4& projection) const {
+  if (bounds.empty()) return false;
+  const glm::mat4 to_clip = projection * camera.view_matrix();
+  double lo[2] = {1e30, 1e30}, hi[2] = {-1e30, -1e30};
+  for (int c = 0; c < 8; ++c) {
+    const glm::vec4 p = to_clip * glm::vec4(float(c & 1 ? bounds.hi[0] : bounds.lo[0]),
+                                            float(c & 2 ? bounds.hi[1] : bounds.lo[1]),
+                                            float(c & 4 ? bounds.hi[2] : bounds.lo[2]), 1.0f);
+    if (p.w <= 0) return false;
+    const double x = (p.x / p.w * 0.5 + 0.5) * width_, y = (p.y / p.w * 0.5 + 0.5) * height_;
+    lo[0] = std::min(lo[0], x), hi[0] = std::max(hi[0], x);
+    lo[1] = std::min(lo[1], y), hi[1] = std::max(hi[1], y);
+  }
+  const int x0 = int(std::clamp(std::floor(lo[0]) - 1, 0.0, double(width_)));
+  const int y0 = int(std::clamp(std::floor(lo[1]) - 1, 0.0, double(height_)));
+  const int x1 = int(std::clamp(std::ceil(hi[0]) + 1, 0.0, double(width_)));
+  const int y1 = int(std::clamp(std::ceil(hi[1]) + 1, 0.0, double(height_)));
+  glEnable(GL_SCISSOR_TEST);
+  glScissor(x0, y0, std::max(0, x1 - x0), std::max(0, y1 - y0));
+  return true;
+}
+
 // The second: each covered pixel shaded once, over the depth the first left.
 void SphereRenderer::shading_pass(AoMode ao, size_t count, size_t drawn_ellipsoids,
-                                  const Camera& camera, const RenderStyle& style,
-                                  const glm::mat4& projection) {
+                                  const Bounds& bounds, const Camera& camera,
+                                  const RenderStyle& style, const glm::mat4& projection) {
   glBindFramebuffer(GL_FRAMEBUFFER, framebuffer_.get());
   if (count || drawn_ellipsoids) {
     glDisable(GL_DEPTH_TEST);
+    // Only over the particles' window rectangle: a pixel costs llvmpipe a shader run even where
+    // nothing was drawn (a small cell in a large picture: most of it).
+    const bool scissor = scissor_to(bounds, camera, projection);
     shade_program(ao, drawn_ellipsoids > 0, camera, style, projection).use();
     glBindTextureUnit(1, ids_.get());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, sphere_buffer_.get());
@@ -422,6 +450,7 @@ void SphereRenderer::shading_pass(AoMode ao, size_t count, size_t drawn_ellipsoi
       glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, ellipsoid_ambient_.get());
     }
     glDrawArrays(GL_TRIANGLES, 0, 3);
+    if (scissor) glDisable(GL_SCISSOR_TEST);
     glEnable(GL_DEPTH_TEST);
   }
 }
@@ -458,7 +487,7 @@ void SphereRenderer::draw(const Sphere* spheres, size_t count, const Bounds& bou
   auto t1 = Clock::now();
   clear_targets(style);
   visibility_pass(count, drawn_ellipsoids, camera, projection);
-  shading_pass(ao, count, drawn_ellipsoids, camera, style, projection);
+  shading_pass(ao, count, drawn_ellipsoids, bounds, camera, style, projection);
   if (!outline.empty()) draw_outline(outline, camera, style, projection);
   check_gl("sphere draw");
   if (wait) glFinish();

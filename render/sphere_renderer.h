@@ -109,8 +109,9 @@ class OSAO_EXPORT SphereRenderer {
   void set_ray_uniforms(Program& program, const Camera& camera, const glm::mat4& projection);
   void visibility_pass(size_t count, size_t drawn_ellipsoids, const Camera& camera,
                        const glm::mat4& projection);
-  void shading_pass(AoMode ao, size_t count, size_t drawn_ellipsoids, const Camera& camera,
-                    const RenderStyle& style, const glm::mat4& projection);
+  bool scissor_to(const Bounds& bounds, const Camera& camera, const glm::mat4& projection) const;
+  void shading_pass(AoMode ao, size_t count, size_t drawn_ellipsoids, const Bounds& bounds,
+                    const Camera& camera, const RenderStyle& style, const glm::mat4& projection);
   Program& shade_program(AoMode ao, bool ellipsoids, const Camera& camera, const RenderStyle& style,
                          const glm::mat4& projection);
   void draw(const Sphere* spheres, size_t count, const Bounds& bounds, const Camera& camera,
