@@ -288,7 +288,7 @@ Bounds merge_ranges(std::vector<Sphere>& out, size_t count, int team,
   size_t packed = 0;
   for (int k = 0; k < team; ++k) {
     const size_t begin = count * k / team, n = kept[k + 1];
-    if (packed != begin) std::memmove(&out[packed], &out[begin], n * sizeof(Sphere));
+    if (packed != begin) std::memmove(out.data() + packed, out.data() + begin, n * sizeof(Sphere));
     packed += n;
   }
   out.resize(packed);
@@ -544,9 +544,10 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
       b.add(x, y, z, r);
       // Splatted in blocks, from the spheres as drawn, while they are in the cache.
       if (kSplat && w - splatted == kBlock)
-        splatting->add(splatter, &out[splatted], kBlock), splatted = w;
+        splatting->add(splatter, out.data() + splatted, kBlock), splatted = w;
     }
-    if (kSplat) splatting->add(splatter, &out[splatted], w - splatted);
+    // data() + w, not &out[w]: without particles there is no element to take the address of.
+    if (kSplat) splatting->add(splatter, out.data() + splatted, w - splatted);
     bounds[t] = b;
     left_out[t] = n;
     kept[t + 1] = w - begin;
