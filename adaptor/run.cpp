@@ -146,8 +146,7 @@ namespace {
 // reruns after the session's merges"). Rank 0 decides for all: the deferred frames are
 // fetched and composited collectively.
 int default_queue(Ranks& ranks) {
-  const auto [node_rank, node_size] = ranks.node_rank_and_size();
-  (void)node_rank;
+  const int node_size = ranks.node_rank_and_size().second;
   int cores = int(std::max(1u, std::thread::hardware_concurrency())) / std::max(1, node_size);
   cpu_set_t allowed;
   if (sched_getaffinity(0, sizeof allowed, &allowed) == 0)

@@ -24,12 +24,7 @@ using osao::test::manifest_files;
 
 // Every channel of an image file as floats (the EXR's colour, Z and AO); empty if unreadable.
 std::vector<float> channels(const fs::path& file) {
-  auto in = OIIO::ImageInput::open(file.string());
-  if (!in) return {};
-  const auto& spec = in->spec();
-  std::vector<float> v(size_t(spec.width) * spec.height * spec.nchannels);
-  in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, v.data());
-  return v;
+  return osao::test::image_channels<float>(file, OIIO::TypeDesc::FLOAT);
 }
 
 // NaN (the AO channel's background) equals NaN here: the pictures are compared bit for bit.

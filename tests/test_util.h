@@ -65,14 +65,20 @@ inline osao_particles particles_of(const std::vector<double>& xyz,
   return p;
 }
 
-// The 8-bit pixels of an image file (empty if it cannot be read).
-inline std::vector<uint8_t> pixels(const std::filesystem::path& file) {
+// Every channel of an image file as `type` (T's), empty if it cannot be read.
+template <class T>
+std::vector<T> image_channels(const std::filesystem::path& file, OIIO::TypeDesc type) {
   auto in = OIIO::ImageInput::open(file.string());
   if (!in) return {};
   const auto& spec = in->spec();
-  std::vector<uint8_t> px(size_t(spec.width) * spec.height * spec.nchannels);
-  in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT8, px.data());
-  return px;
+  std::vector<T> v(size_t(spec.width) * spec.height * spec.nchannels);
+  in->read_image(0, 0, 0, spec.nchannels, type, v.data());
+  return v;
+}
+
+// The 8-bit pixels of an image file (empty if it cannot be read).
+inline std::vector<uint8_t> pixels(const std::filesystem::path& file) {
+  return image_channels<uint8_t>(file, OIIO::TypeDesc::UINT8);
 }
 
 }  // namespace osao::test
