@@ -28,18 +28,6 @@ constexpr size_t kMaxCells = 1u << 20;   // bounds the per-thread counts
 constexpr uint32_t kOff = uint32_t(-1);  // a sphere wholly outside the image
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
-// A rectangle as the four fields of a shown_rect_ word, and the union of two such words.
-uint64_t rect_word(int x0, int y0, int x1, int y1) {
-  return uint64_t(x0) << 48 | uint64_t(y0) << 32 | uint64_t(0xffff - x1) << 16 |
-         uint64_t(0xffff - y1);
-}
-uint64_t rect_union(uint64_t a, uint64_t b) {
-  uint64_t u = 0;
-  for (int shift = 0; shift < 64; shift += 16)
-    u |= std::min((a >> shift) & 0xffff, (b >> shift) & 0xffff) << shift;
-  return u;
-}
-
 // World to pixels: x right, y up (centre pixel at floor(W/2), floor(H/2)), depth in pixels
 // along the view direction, radius in pixels.
 // Float arithmetic: the 0.001 pixels it may differ from the GPU's are within kSlack.
@@ -87,10 +75,12 @@ uint32_t cell_of(const OcclusionCuller::Grid& g, const float v[4]) {
                   column_of(v[0], g.columns_x));
 }
 
-// One thread's rows of the picture (whole tile rows): its part of the per-pixel depth and of the
-// tile level above it. Spheres are offered to it front to back.
+// One thread's rows of the picture (whole tile rows): its part of the per-pixel depths, ids and
+// of the tile level above them. Spheres are offered to it front to back.
 struct Band {
   float* depth;
+  float* front;
+  uint32_t* ids;
   float* tile_far;
   int W, H, TW, row_lo, row_hi;
 
@@ -101,19 +91,19 @@ struct Band {
         if (tile_far[size_t(ty) * TW + tx] > near - kSlack) return true;
     return false;
   }
-  // rect: the shown_rect_ word of the pixels where it is in front.
-  bool offer(const float v[4], float hide_radius, uint64_t& rect);
+  // id: index + 1 of a sphere, or 0 for a bounding sphere.
+  bool offer(const float v[4], float hide_radius, uint32_t id);
 
  private:
-  bool in_front(int x0, int x1, int y0, int y1, float px, float py, float d, float out2,
-                uint64_t& rect) const;
-  void cover(int x0, int x1, int y0, int y1, float px, float py, float d, float r_in);
+  bool in_front(int x0, int x1, int y0, int y1, float px, float py, float d, float out2) const;
+  void cover(int x0, int x1, int y0, int y1, float px, float py, float d, float r, float r_in,
+             uint32_t id);
 };
 
-// Tests a sphere against this band; if it shows a pixel, it hides what is behind the sphere of
-// `hide_radius` (pixels) about its centre (its own radius, or for the bounding sphere of an
+// Tests a sphere against this band; if it may show a pixel, it hides what is behind the sphere
+// of `hide_radius` (pixels) about its centre (its own radius, or for the bounding sphere of an
 // ellipsoid the sphere inside it), and the result is true.
-bool Band::offer(const float v[4], float hide_radius, uint64_t& rect) {
+bool Band::offer(const float v[4], float hide_radius, uint32_t id) {
   const float px = v[0], py = v[1], d = v[2], r = v[3];
   const float reach = r + kSlack;
   // Clamped in float first: a huge sphere's extent is beyond int range.
@@ -123,49 +113,51 @@ bool Band::offer(const float v[4], float hide_radius, uint64_t& rect) {
   const int x0 = int(std::max(0.0f, std::ceil(px - reach)));
   const int x1 = int(std::min(float(W - 1), std::floor(px + reach)));
   if (x0 > x1) return false;
-  // The GPU's float arithmetic differs from ours in the last bits, so both tests lean to
-  // "visible": a sphere is tested over a disc a hair larger than its own and at its nearest
-  // possible depth, and it hides others only over a disc a hair smaller, at a depth a hair
-  // farther.
+  // The culling tests lean to "visible" (a sphere is tested over a disc a hair larger than its
+  // own and at its nearest possible depth, and it hides others only over a disc a hair
+  // smaller, at a depth a hair farther), so that no sphere nearest at some pixel is lost to
+  // rounding; the ids then take the exact nearest.
   const float r_out = r + kSlack, r_in = std::max(hide_radius - kSlack, 0.0f);
   if (!may_show(x0, x1, y0, y1, d - r_out)) return false;
-  if (!in_front(x0, x1, y0, y1, px, py, d, r_out * r_out, rect)) return false;
-  cover(x0, x1, y0, y1, px, py, d, r_in);
+  if (!in_front(x0, x1, y0, y1, px, py, d, r_out * r_out)) return false;
+  cover(x0, x1, y0, y1, px, py, d, r, r_in, id);
   return true;
 }
 
-// Is the sphere's front surface nearer than what is there, at some pixel centre? `rect`: the
-// bounding rectangle of those centres.
-bool Band::in_front(int x0, int x1, int y0, int y1, float px, float py, float d, float out2,
-                    uint64_t& rect) const {
+// Is the sphere's front surface nearer than what is there, at some pixel centre?
+bool Band::in_front(int x0, int x1, int y0, int y1, float px, float py, float d, float out2) const {
   const float r_out = std::sqrt(out2);
-  int lo_x = x1 + 1, hi_x = x0 - 1, lo_y = y1 + 1, hi_y = y0 - 1;
   for (int y = y0; y <= y1; ++y) {
     const float dy = y - py;
     const float* row = depth + size_t(y) * W;
     for (int x = x0; x <= x1; ++x) {
       const float dx = x - px, q = dx * dx + dy * dy;
       // The nearest possible depth first: most pixels are decided without the square root.
-      if (q <= out2 && row[x] > d - r_out - kSlack && d - std::sqrt(out2 - q) < row[x] + kSlack) {
-        lo_x = std::min(lo_x, x), hi_x = std::max(hi_x, x);
-        lo_y = std::min(lo_y, y), hi_y = y;
-      }
+      if (q <= out2 && row[x] > d - r_out - kSlack && d - std::sqrt(out2 - q) < row[x] + kSlack)
+        return true;
     }
   }
-  if (lo_x > hi_x) return false;
-  rect = rect_word(lo_x, lo_y, hi_x, hi_y);
-  return true;
+  return false;
 }
 
 // The sphere's depth into the pixels it surely covers, then the tiles' farthest depths anew.
-void Band::cover(int x0, int x1, int y0, int y1, float px, float py, float d, float r_in) {
-  const float in2 = r_in * r_in;
+// A sphere (id > 0) takes every pixel centre of its disc where its front is the nearest so far;
+// a bounding sphere (id 0) clears those where its inner sphere is nearer than the sphere there.
+void Band::cover(int x0, int x1, int y0, int y1, float px, float py, float d, float r, float r_in,
+                 uint32_t id) {
+  const float in2 = r_in * r_in, r2 = id ? r * r : in2;
   for (int y = y0; y <= y1; ++y) {
     const float dy = y - py;
-    float* row = depth + size_t(y) * W;
+    const size_t at = size_t(y) * W;
+    float *row = depth + at, *fr = front + at;
+    uint32_t* who = ids + at;
     for (int x = x0; x <= x1; ++x) {
       const float dx = x - px, q = dx * dx + dy * dy;
       if (q <= in2) row[x] = std::min(row[x], d - std::sqrt(in2 - q) + kSlack);
+      if (q <= r2) {
+        const float e = d - std::sqrt(r2 - q);
+        if (e < fr[x]) fr[x] = e, who[x] = id;
+      }
     }
   }
   for (int ty = y0 / kTile; ty <= y1 / kTile; ++ty)
@@ -267,6 +259,8 @@ void OcclusionCuller::traverse(const Sphere* spheres, const Camera& camera, int 
   const Grid& g = grid_;
   const int W = camera.width, H = camera.height, TH = (H + kTile - 1) / kTile;
   Band b{depth_.data(),
+         front_.data(),
+         ids_.data(),
          tile_far_.data(),
          W,
          H,
@@ -274,6 +268,13 @@ void OcclusionCuller::traverse(const Sphere* spheres, const Camera& camera, int 
          std::min(H, TH * band / bands * kTile),
          std::min(H, TH * (band + 1) / bands * kTile)};
   if (b.row_lo >= b.row_hi) return;
+  // The band's own rows, filled by its own thread (first touch, no serial pass).
+  const size_t lo = size_t(b.row_lo) * W, hi = size_t(b.row_hi) * W;
+  std::fill(depth_.begin() + lo, depth_.begin() + hi, kInf);
+  std::fill(front_.begin() + lo, front_.begin() + hi, kInf);
+  std::fill(ids_.begin() + lo, ids_.begin() + hi, 0u);
+  std::fill(tile_far_.begin() + size_t(b.row_lo / kTile) * b.TW,
+            tile_far_.begin() + size_t((b.row_hi + kTile - 1) / kTile) * b.TW, kInf);
   const float reach = g.rmax + kSlack;
   auto lo_edge = [&](int c) { return c == 0 ? -kInf : float(c * kColumn) - reach; };
   auto hi_edge = [&](int c, int n) { return c == n - 1 ? kInf : float((c + 1) * kColumn) + reach; };
@@ -294,9 +295,11 @@ void OcclusionCuller::traverse(const Sphere* spheres, const Camera& camera, int 
     for (auto [near, i] : near_first) {
       float v[4];
       view.map(spheres[i], v);
-      const float hide = i < bounds_from ? v[3] : inner_radius[i - bounds_from] * view.inv_pixel;
-      uint64_t rect;
-      if (b.offer(v, hide, rect)) shown_by_band_[band].push_back({i, rect});
+      if (i < bounds_from) {
+        b.offer(v, v[3], i + 1);
+      } else if (b.offer(v, inner_radius[i - bounds_from] * view.inv_pixel, 0)) {
+        shown_[i / 64].fetch_or(uint64_t(1) << (i % 64), std::memory_order_relaxed);
+      }
     }
   };
   for (int k = 0; k < g.slices; ++k) {
@@ -326,16 +329,25 @@ void OcclusionCuller::traverse(const Sphere* spheres, const Camera& camera, int 
   spheres_looked_at_ += looked;
 }
 
+// The spheres that hold a pixel of rows row_lo..row_hi - 1 are shown (a band's, after its walk).
+void OcclusionCuller::mark_shown(int row_lo, int row_hi, size_t W) {
+  uint32_t last = 0;
+  for (size_t p = size_t(row_lo) * W; p < size_t(row_hi) * W; ++p) {
+    const uint32_t id = ids_[p];
+    if (id == last || id == 0) continue;  // neighbouring pixels mostly show the same sphere
+    last = id;
+    shown_[(id - 1) / 64].fetch_or(uint64_t(1) << ((id - 1) % 64), std::memory_order_relaxed);
+  }
+}
+
 void OcclusionCuller::collect(const Sphere* spheres, size_t count, std::vector<Sphere>& visible) {
   visible.clear();
-  rects_.clear();
+  if (kept_index_.size() < count) kept_index_.resize(count);  // read only where written
   for (size_t w = 0; w < (count + 63) / 64; ++w)
     for (uint64_t bits = shown_[w].load(std::memory_order_relaxed); bits; bits &= bits - 1) {
       const size_t i = w * 64 + size_t(__builtin_ctzll(bits));
+      kept_index_[i] = uint32_t(visible.size());
       visible.push_back(spheres[i]);
-      const uint64_t r = shown_rect_[i];
-      rects_.push_back({uint16_t(r >> 48), uint16_t(r >> 32),
-                        uint16_t(0xffff - ((r >> 16) & 0xffff)), uint16_t(0xffff - (r & 0xffff))});
     }
 }
 
@@ -343,44 +355,54 @@ void OcclusionCuller::cull(const Sphere* spheres, size_t count, const Camera& ca
                            std::vector<Sphere>& visible, size_t bounds_from,
                            const float* inner_radius) {
   const int W = camera.width, H = camera.height;
-  if (count > shown_rect_.size()) shown_rect_.resize(count);  // read only where written
   plan_grid(spheres, count, camera);
   bin(spheres, count, camera);
   cells_filled_ = 0;
   for (size_t c = 0; c + 1 < start_.size(); ++c) cells_filled_ += start_[c] < start_[c + 1];
 
-  depth_.assign(size_t(W) * H, kInf);
+  // Filled by the bands that own their rows.
+  depth_.resize(size_t(W) * H);
+  front_.resize(size_t(W) * H);
+  ids_.resize(size_t(W) * H);
   const int TW = (W + kTile - 1) / kTile, TH = (H + kTile - 1) / kTile;
-  tile_far_.assign(size_t(TW) * TH, kInf);
+  tile_far_.resize(size_t(TW) * TH);
   const size_t words = (count + 63) / 64;
   if (words > shown_words_) {
     shown_ = std::make_unique<std::atomic<uint64_t>[]>(words);
     shown_words_ = words;
   }
   for (size_t w = 0; w < words; ++w) shown_[w].store(0, std::memory_order_relaxed);
-  // Each thread owns a band of whole tile rows, so the depths need no locks; a sphere is
-  // visible if any band sees it. A band of fewer than 4 tile rows would mostly repeat the
+  // Each thread owns a band of whole tile rows, so the depths need no locks; a sphere is shown
+  // if it holds a pixel of any band. A band of fewer than 4 tile rows would mostly repeat the
   // cells of its neighbours.
   const int bands = std::clamp(thread_budget(), 1, std::max(1, TH / 4));
   cells_opened_ = spheres_looked_at_ = 0;
-  shown_by_band_.resize(bands);
-  for (auto& list : shown_by_band_) list.clear();
 #pragma omp parallel num_threads(bands)
   {
     // Bands follow the team that runs, which may be smaller than asked for.
-    traverse(spheres, camera, omp_get_thread_num(), omp_get_num_threads(), bounds_from,
-             inner_radius);
+    const int band = omp_get_thread_num(), team = omp_get_num_threads();
+    traverse(spheres, camera, band, team, bounds_from, inner_radius);
+    mark_shown(std::min(H, TH * band / team * kTile), std::min(H, TH * (band + 1) / team * kTile),
+               size_t(W));
   }
-  // A sphere may show in several bands: its rectangle is the union of theirs. Only the shown
-  // spheres' words are written, so none of the per-sphere array needs clearing.
-  for (const auto& list : shown_by_band_)
-    for (auto [i, rect] : list) {
-      const uint64_t bit = uint64_t(1) << (i % 64);
-      const bool again = shown_[i / 64].load(std::memory_order_relaxed) & bit;
-      shown_[i / 64].fetch_or(bit, std::memory_order_relaxed);
-      shown_rect_[i] = again ? rect_union(shown_rect_[i], rect) : rect;
-    }
   collect(spheres, count, visible);
+  // The ids from indices in `spheres` to indices in `visible`.
+  const long pixels = long(ids_.size());
+#pragma omp parallel for num_threads(bands) schedule(static)
+  for (long p = 0; p < pixels; ++p)
+    if (ids_[p]) ids_[p] = kept_index_[ids_[p] - 1] + 1;
+}
+
+void OcclusionCuller::window_depths(const Camera& camera, double near, double far,
+                                    std::vector<float>& out) const {
+  // A front at depth e (pixels beyond the centre plane) lies e * pixel_size + distance from
+  // the eye; orthographic window depth is linear in that distance.
+  const float scale = float(camera.pixel_size / (far - near));
+  const float offset = float((camera.distance - near) / (far - near));
+  out.resize(ids_.size());
+  const long n = long(ids_.size());
+#pragma omp parallel for num_threads(thread_budget()) schedule(static)
+  for (long p = 0; p < n; ++p) out[p] = ids_[p] ? front_[p] * scale + offset : 1.0f;
 }
 
 }  // namespace osao

@@ -1,7 +1,8 @@
-// Occlusion culling on the CPU for software rasterizers (llvmpipe), where every sphere drawn
-// costs primitive set-up and every covered pixel costs a fragment-shader run, visible or not.
-// Dense MD data hides tens of layers behind each pixel; this pass finds the spheres that can
-// show at least one pixel, so the GPU draws only those, and the picture stays exactly the same.
+// Occlusion culling and visibility on the CPU for software rasterizers (llvmpipe), where every
+// sphere drawn costs primitive set-up and every covered pixel a fragment-shader run, visible or
+// not. Dense MD data hides tens of layers behind each pixel; this pass finds the spheres that
+// show at least one pixel and, per pixel, the one in front (the visibility pass the GPU would
+// otherwise rasterize), so that the GPU only shades.
 //
 // Spheres are binned into cells of a view-space grid (screen columns of kColumn pixels, depth
 // slices), visited front to back. A cell whose screen rectangle lies wholly behind what is drawn
@@ -23,21 +24,22 @@ namespace osao {
 
 class OcclusionCuller {
  public:
-  // Appends to `visible` every sphere of `spheres` that is in front at one or more pixel centres
-  // of `camera`'s image (orthographic cameras only; callers draw everything otherwise). The
-  // spheres keep their order. Spheres from index `bounds_from` on are bounding spheres (of
-  // ellipsoids): kept when they may show, they hide only what is behind the sphere of radius
-  // inner_radius[i - bounds_from] (world units) about their centre, one inside what they bound.
+  // Appends to `visible` every sphere of `spheres` that is nearest at one or more pixel centres
+  // of `camera`'s image (orthographic cameras only; callers draw everything otherwise), and
+  // finds which one that is at each pixel (ids, window_depths): on a software rasterizer this
+  // replaces the GPU's visibility pass. The spheres keep their order. Spheres from index
+  // `bounds_from` on are bounding spheres (of ellipsoids): kept when they may show; they hide
+  // only what is behind the sphere of radius inner_radius[i - bounds_from] (world units) about
+  // their centre, one inside what they bound, and leave their pixels to the GPU.
   void cull(const Sphere* spheres, size_t count, const Camera& camera, std::vector<Sphere>& visible,
             size_t bounds_from = SIZE_MAX, const float* inner_radius = nullptr);
-  // Pixels x0..x1, y0..y1 (inclusive; x right, y up, as GL's window) of a kept sphere.
-  struct PixelRect {
-    uint16_t x0, y0, x1, y1;
-  };
-  // Of the last cull, one per sphere appended to `visible`: the bounding rectangle of the pixel
-  // centres where it was in front when offered. It cannot be in front anywhere else (a pixel it
-  // lost was held by a sphere nearer there), so drawing it only there gives the same picture.
-  const std::vector<PixelRect>& rects() const { return rects_; }
+  // Of the last cull, per pixel (rows bottom up, as GL's window): 1 + the index in `visible` of
+  // the sphere nearest at its centre; 0 where none covers it, or where a bounding sphere's inner
+  // sphere is nearer than every sphere there (the ellipsoid decides that pixel on the GPU).
+  const std::vector<uint32_t>& ids() const { return ids_; }
+  // Of the last cull, per pixel: GL's window depth of that sphere's front for an orthographic
+  // projection between view distances `near` and `far` (1, the far plane, where ids is 0).
+  void window_depths(const Camera& camera, double near, double far, std::vector<float>& out) const;
   // Of the last cull: whether sphere i was kept.
   bool shown(size_t i) const {
     return (shown_[i / 64].load(std::memory_order_relaxed) >> (i % 64)) & 1;
@@ -62,6 +64,7 @@ class OcclusionCuller {
   void bin(const Sphere* spheres, size_t count, const Camera& camera);
   void traverse(const Sphere* spheres, const Camera& camera, int band, int bands,
                 size_t bounds_from, const float* inner_radius);
+  void mark_shown(int row_lo, int row_hi, size_t W);
   void collect(const Sphere* spheres, size_t count, std::vector<Sphere>& visible);
 
   Grid grid_;
@@ -69,16 +72,14 @@ class OcclusionCuller {
   std::vector<uint32_t> start_;    // per cell: where its spheres begin in order_ (+1: the end)
   std::vector<uint32_t> counts_;   // per thread and cell: spheres binned (then offsets)
   std::vector<uint32_t> order_;    // sphere indices, by cell
-  std::vector<float> depth_;       // nearest depth so far, per pixel
-  std::vector<float> tile_far_;    // per tile of pixels: the farthest of their depths
+  // Per pixel: the nearest depth so far, leaning to "visible" (what culls), and the exact
+  // front of the sphere whose index + 1 is in ids_ (during the walk, the index in `spheres`).
+  std::vector<float> depth_, front_;
+  std::vector<uint32_t> ids_;
+  std::vector<float> tile_far_;  // per tile of pixels: the farthest of their depths
   std::unique_ptr<std::atomic<uint64_t>[]> shown_;  // one bit per sphere: it shows a pixel
   size_t shown_words_ = 0;
-  // Per band, the spheres it showed and where; then per shown sphere the union of the bands'
-  // rectangles: four 16-bit fields (x0, y0, 65535 - x1, 65535 - y1), so the union is the
-  // least of each field.
-  std::vector<std::vector<std::pair<uint32_t, uint64_t>>> shown_by_band_;
-  std::vector<uint64_t> shown_rect_;
-  std::vector<PixelRect> rects_;
+  std::vector<uint32_t> kept_index_;  // per kept sphere: its index in `visible`
   size_t cells_filled_ = 0;
   size_t cells_opened_ = 0, spheres_looked_at_ = 0;
 };

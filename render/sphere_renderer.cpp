@@ -70,7 +70,6 @@ SphereRenderer::SphereRenderer(int device_index)
   static_assert(sizeof(Sphere) == 5 * sizeof(float), "sphere.vert reads five words per sphere");
   sphere_vao_ = make_vertex_array();  // no attributes: the vertex shader pulls from a buffer
   sphere_buffer_ = make_buffer();
-  rect_buffer_ = make_buffer();
   static_assert(sizeof(Ellipsoid) == 12 * sizeof(float), "a Sphere, then shape and quaternion");
   ellipsoid_spheres_ = make_buffer();
   ellipsoid_shapes_ = make_buffer();
@@ -118,7 +117,6 @@ SphereRenderer::~SphereRenderer() {
   sphere_vao_.reset();
   box_vao_.reset();
   sphere_buffer_.reset();
-  rect_buffer_.reset();
   box_buffer_.reset();
   framebuffer_.reset();
   visibility_framebuffer_.reset();
@@ -213,7 +211,7 @@ size_t SphereRenderer::cull_and_upload(const Sphere*& spheres, size_t count, con
     spheres = visible_.data();
     count = visible_.size();
   }
-  clip_to_rects_ = culled_together_ || (culling_ && camera.projection == Projection::orthographic);
+  cpu_visibility_ = culled_together_ || (culling_ && camera.projection == Projection::orthographic);
   times_.cull += ms_since(tc);
   times_.drawn = count;
 
@@ -224,15 +222,6 @@ size_t SphereRenderer::cull_and_upload(const Sphere*& spheres, size_t count, con
     glNamedBufferData(sphere_buffer_.get(), sphere_capacity_, nullptr, GL_STREAM_DRAW);
   }
   if (bytes) glNamedBufferSubData(sphere_buffer_.get(), 0, bytes, spheres);
-  if (clip_to_rects_) {
-    // The culled spheres come first in culler_.rects(); the ellipsoids' bounds follow them.
-    const size_t rect_bytes = count * sizeof(OcclusionCuller::PixelRect);
-    if (rect_bytes > rect_capacity_) {
-      rect_capacity_ = std::max(rect_bytes, rect_capacity_ * 3 / 2);
-      glNamedBufferData(rect_buffer_.get(), rect_capacity_, nullptr, GL_STREAM_DRAW);
-    }
-    if (rect_bytes) glNamedBufferSubData(rect_buffer_.get(), 0, rect_bytes, culler_.rects().data());
-  }
   check_gl("sphere upload");
   glFinish();
   times_.upload = ms_since(t0);
@@ -304,10 +293,6 @@ size_t SphereRenderer::upload_ellipsoids(const Ellipsoid* ellipsoids, size_t cou
 void SphereRenderer::clear_targets(const RenderStyle& style) {
   glViewport(0, 0, width_, height_);
   glDisable(GL_BLEND);
-  const GLuint none = 0;
-  glClearNamedFramebufferuiv(visibility_framebuffer_.get(), GL_COLOR, 0, &none);
-  const float far = 1;
-  glClearNamedFramebufferfv(visibility_framebuffer_.get(), GL_DEPTH, 0, &far);
   const float background[4] = {style.background[0], style.background[1], style.background[2], 1};
   glClearNamedFramebufferfv(framebuffer_.get(), GL_COLOR, 0, background);
   // The ambient-factor attachment is written only when it is read back: llvmpipe pays per
@@ -379,21 +364,34 @@ void SphereRenderer::render_later(const Sphere* spheres, size_t count, const Bou
   draw(spheres, count, bounds, camera, style, box, ellipsoids, ellipsoid_count, !overlap_);
 }
 
-// The first pass: the nearest particle's id and depth in each pixel.
+// The first pass: the nearest particle's id and depth in each pixel. After culling the CPU
+// has found them for the spheres (OcclusionCuller::ids): they are uploaded, and only the
+// ellipsoids are drawn, depth-tested against them.
 void SphereRenderer::visibility_pass(size_t count, size_t drawn_ellipsoids, const Camera& camera,
-                                     const glm::mat4& projection) {
+                                     const glm::mat4& projection, DepthRange depth) {
   glBindFramebuffer(GL_FRAMEBUFFER, visibility_framebuffer_.get());
+  if (cpu_visibility_) {
+    culler_.window_depths(camera, depth.near, depth.far, window_depth_);
+    glBindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+    glTextureSubImage2D(ids_.get(), 0, 0, 0, width_, height_, GL_RED_INTEGER, GL_UNSIGNED_INT,
+                        culler_.ids().data());
+    glTextureSubImage2D(depth_.get(), 0, 0, 0, width_, height_, GL_DEPTH_COMPONENT, GL_FLOAT,
+                        window_depth_.data());
+  } else {
+    const GLuint none = 0;
+    glClearNamedFramebufferuiv(visibility_framebuffer_.get(), GL_COLOR, 0, &none);
+    const float far = 1;
+    glClearNamedFramebufferfv(visibility_framebuffer_.get(), GL_DEPTH, 0, &far);
+  }
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
   glDepthMask(GL_TRUE);
   glBindVertexArray(sphere_vao_.get());
-  if (count) {
+  if (count && !cpu_visibility_) {
     set_ray_uniforms(sphere_visibility_, camera, projection);
-    glProgramUniform1i(sphere_visibility_.get(), sphere_visibility_.uniform("clip_to_rects"),
-                       clip_to_rects_);
     sphere_visibility_.use();
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, sphere_buffer_.get());
-    if (clip_to_rects_) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, rect_buffer_.get());
     glDrawArrays(GL_TRIANGLES, 0, GLsizei(6 * count));
   }
   if (drawn_ellipsoids) {
@@ -486,7 +484,7 @@ void SphereRenderer::draw(const Sphere* spheres, size_t count, const Bounds& bou
 
   auto t1 = Clock::now();
   clear_targets(style);
-  visibility_pass(count, drawn_ellipsoids, camera, projection);
+  visibility_pass(count, drawn_ellipsoids, camera, projection, depth);
   shading_pass(ao, count, drawn_ellipsoids, bounds, camera, style, projection);
   if (!outline.empty()) draw_outline(outline, camera, style, projection);
   check_gl("sphere draw");

@@ -108,7 +108,7 @@ class OSAO_EXPORT SphereRenderer {
   void clear_targets(const RenderStyle& style);
   void set_ray_uniforms(Program& program, const Camera& camera, const glm::mat4& projection);
   void visibility_pass(size_t count, size_t drawn_ellipsoids, const Camera& camera,
-                       const glm::mat4& projection);
+                       const glm::mat4& projection, DepthRange depth);
   bool scissor_to(const Bounds& bounds, const Camera& camera, const glm::mat4& projection) const;
   void shading_pass(AoMode ao, size_t count, size_t drawn_ellipsoids, const Bounds& bounds,
                     const Camera& camera, const RenderStyle& style, const glm::mat4& projection);
@@ -149,10 +149,11 @@ class OSAO_EXPORT SphereRenderer {
   Program box_program_;
   GlVertexArray sphere_vao_, box_vao_;
   GlBuffer sphere_buffer_, box_buffer_;
-  size_t sphere_capacity_ = 0;   // bytes
-  GlBuffer rect_buffer_;         // culled spheres: where each may show (OcclusionCuller::rects)
-  size_t rect_capacity_ = 0;     // bytes
-  bool clip_to_rects_ = false;   // this frame's spheres were culled: their quads are clipped
+  size_t sphere_capacity_ = 0;  // bytes
+  // This frame's spheres were culled: the culler's ids and depths replace their visibility
+  // pass (window_depth_: the depths as uploaded).
+  bool cpu_visibility_ = false;
+  std::vector<float> window_depth_;
   size_t outline_capacity_ = 0;  // bytes
   // Ellipsoids: their volume-equivalent spheres (read as spheres by the AO pass), their shapes
   // (two vec4 each), the per-ellipsoid AO factors; capacities in bytes.

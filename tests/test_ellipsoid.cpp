@@ -17,7 +17,9 @@
 namespace osao {
 namespace {
 
+using test::differing_pixels;
 using test::is_background;
+using test::kRoundingPixels;
 using test::pixel;
 using test::renderer;
 
@@ -201,8 +203,15 @@ TEST(Ellipsoid, CullingLeavesThePictureUnchanged) {
     renderer().set_culling(true);
     FrameImage culled = draw(s, *e, cam);
     const size_t drawn = renderer().times().drawn;
-    EXPECT_EQ(all.rgba, culled.rgba);
-    EXPECT_EQ(all.depth, culled.depth);
+    const size_t pixels = all.rgba.size() / 4;
+    EXPECT_LE(differing_pixels(all, culled), kRoundingPixels * pixels);
+    // The CPU's depths of the spheres against the GPU's: apart from rounding, only at rims,
+    // where the square root of a rounded discriminant magnifies it.
+    int depth_differs = 0;
+    for (size_t p = 0; p < pixels; ++p)
+      depth_differs += std::isinf(all.depth[p]) != std::isinf(culled.depth[p]) ||
+                       std::abs(all.depth[p] - culled.depth[p]) > 1e-4f;
+    EXPECT_LE(depth_differs, kRoundingPixels * pixels);
     EXPECT_LT(drawn, s.size() + e->size());                   // the culling did hide some
     if (e == &block) EXPECT_LT(drawn, block.size() * 3 / 4);  // the inside is hidden
   }

@@ -1,5 +1,6 @@
-// The occlusion culler on its own (no GL): against a brute-force depth buffer, every sphere that
-// is nearest at some pixel centre is kept, and dense data is culled by whole cells.
+// The occlusion culler on its own (no GL): against a brute-force depth buffer, its ids are the
+// nearest sphere at every pixel centre, it keeps exactly those spheres, and dense data is culled
+// by whole cells.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -38,19 +39,57 @@ std::vector<long> nearest_spheres(const std::vector<Sphere>& s, const Camera& ca
   return who;
 }
 
-// Every sphere that shows is kept, and the kept ones are a subsequence of the input (drawing
-// order decides ties on the GPU).
+// Sphere s at pixel centre (x, y), in double precision as nearest_spheres: the squared pixel
+// distance from its centre, its squared radius, and its front's depth there (if it covers it).
+struct Hit {
+  double q, r2, front;
+};
+Hit hit_at(const Sphere& s, const Camera& cam, int x, int y) {
+  glm::dvec3 c = cam.to_view({s.x, s.y, s.z});
+  const double px = c.x / cam.pixel_size + cam.width / 2,
+               py = c.y / cam.pixel_size + cam.height / 2;
+  const double r = s.radius / cam.pixel_size, q = (x - px) * (x - px) + (y - py) * (y - py);
+  return {q, r * r, -c.z / cam.pixel_size - std::sqrt(std::max(0.0, r * r - q))};
+}
+
+// The kept spheres are a subsequence of the input, and at every pixel the culler's id is the
+// nearest sphere, but where rounding decides: the pixel centre on a rim (within 1e-4 of the
+// squared radius) or at a tie (fronts within 1e-3 pixels).
 void expect_exact(const std::vector<Sphere>& s, const Camera& cam, OcclusionCuller& culler,
                   std::vector<Sphere>& kept) {
   culler.cull(s.data(), s.size(), cam, kept);
-  std::vector<char> is_kept(s.size(), 0);
+  std::vector<long> original(kept.size(), -1);  // per kept sphere, its index in s
   size_t j = 0;
   for (size_t i = 0; i < s.size() && j < kept.size(); ++i)
-    if (std::memcmp(&s[i], &kept[j], sizeof(Sphere)) == 0) is_kept[i] = 1, ++j;
+    if (std::memcmp(&s[i], &kept[j], sizeof(Sphere)) == 0) original[j++] = long(i);
   ASSERT_EQ(j, kept.size()) << "kept spheres are not in input order";
-  int missing = 0;
-  for (long i : nearest_spheres(s, cam)) missing += i >= 0 && !is_kept[size_t(i)];
-  EXPECT_EQ(missing, 0) << "pixels whose nearest sphere was culled";
+  const std::vector<long> nearest = nearest_spheres(s, cam);
+  ASSERT_EQ(culler.ids().size(), nearest.size());
+  auto on_rim = [&](long i, int x, int y) {
+    const Hit h = hit_at(s[size_t(i)], cam, x, y);
+    return std::abs(h.q - h.r2) <= 1e-4 * h.r2 + 1e-9;
+  };
+  int differ = 0, unexplained = 0;
+  for (size_t p = 0; p < nearest.size(); ++p) {
+    const uint32_t id = culler.ids()[p];
+    const long mine = id ? original[id - 1] : -1, want = nearest[p];
+    if (mine == want) continue;
+    ++differ;
+    const int x = int(p % size_t(cam.width)), y = int(p / size_t(cam.width));
+    bool explained = (mine >= 0 && on_rim(mine, x, y)) || (want >= 0 && on_rim(want, x, y));
+    if (mine >= 0 && want >= 0)
+      explained = explained || std::abs(hit_at(s[size_t(mine)], cam, x, y).front -
+                                        hit_at(s[size_t(want)], cam, x, y).front) <= 1e-3;
+    unexplained += !explained;
+  }
+  EXPECT_EQ(unexplained, 0) << "pixels whose id is not the nearest sphere, of " << differ
+                            << " that differ";
+  EXPECT_LE(differ, 1e-4 * double(nearest.size()));
+  std::vector<char> shown(kept.size(), 0);
+  for (uint32_t id : culler.ids())
+    if (id) shown[id - 1] = 1;
+  EXPECT_EQ(std::count(shown.begin(), shown.end(), 1), long(kept.size()))
+      << "kept spheres that hold no pixel";
 }
 
 TEST(Occlusion, DenseBlockIsCulledByCellsAndKeepsEverySphereThatShows) {

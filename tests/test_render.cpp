@@ -16,7 +16,9 @@
 namespace osao {
 namespace {
 
+using test::differing_pixels;
 using test::is_background;
+using test::kRoundingPixels;
 using test::pixel;
 using test::renderer;
 
@@ -218,11 +220,9 @@ TEST(Render, OcclusionCullingLeavesThePictureUnchanged) {
     size_t drawn = r.times().drawn;
     r.set_culling(was);
     EXPECT_LT(drawn, s.size() / 2);
-    int differ = 0;
-    for (size_t i = 0; i < all.rgba.size(); i += 4)
-      differ += std::memcmp(&all.rgba[i], &culled.rgba[i], 3) != 0;
-    EXPECT_EQ(differ, 0) << "of " << all.rgba.size() / 4 << " pixels; drew " << drawn << " of "
-                         << s.size();
+    const size_t pixels = all.rgba.size() / 4;
+    EXPECT_LE(differing_pixels(all, culled), kRoundingPixels * pixels)
+        << "of " << pixels << " pixels; drew " << drawn << " of " << s.size();
   }
 }
 
@@ -255,10 +255,8 @@ TEST(Render, CellCullingLeavesMixedScenesUnchanged) {
     FrameImage culled = r.render(s.data(), s.size(), bounds_of(s), cam, RenderStyle{});
     const size_t drawn = r.times().drawn;
     EXPECT_LT(drawn, s.size() / 2);
-    int differ = 0;
-    for (size_t i = 0; i < all.rgba.size(); i += 4)
-      differ += std::memcmp(&all.rgba[i], &culled.rgba[i], 3) != 0;
-    EXPECT_EQ(differ, 0) << "view " << theta << " " << phi << ": drew " << drawn;
+    EXPECT_LE(differing_pixels(all, culled), kRoundingPixels * all.rgba.size() / 4)
+        << "view " << theta << " " << phi << ": drew " << drawn;
   }
   r.set_culling(was);
 }

@@ -40,6 +40,20 @@ inline bool is_background(const FrameImage& im, int x, int row,
   return true;
 }
 
+// Pixels whose colour differs between two pictures of one size. Pictures whose visibility the
+// CPU found (culling) and those the GPU rasterized agree but where a pixel centre lies within
+// rounding of a rim or of the curve where two spheres meet. The GPU's rim is the rougher: its
+// discriminant subtracts squares of the view distance. A few in 100,000 pixels of MD data; up
+// to 4 in 10,000 where a lattice puts pixel centres on the rims (test_ellipsoid's wall).
+inline int differing_pixels(const FrameImage& a, const FrameImage& b) {
+  int differ = 0;
+  for (size_t i = 0; i + 3 < a.rgba.size() && i + 3 < b.rgba.size(); i += 4)
+    differ +=
+        a.rgba[i] != b.rgba[i] || a.rgba[i + 1] != b.rgba[i + 1] || a.rgba[i + 2] != b.rgba[i + 2];
+  return differ;
+}
+inline constexpr double kRoundingPixels = 1e-3;  // their share, at most
+
 inline std::string output_path(const std::string& name) {
   std::filesystem::create_directories(OSAO_TEST_OUTPUT);
   return std::string(OSAO_TEST_OUTPUT) + "/" + name;
