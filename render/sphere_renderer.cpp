@@ -434,7 +434,11 @@ void SphereRenderer::shading_pass(AoMode ao, size_t count, size_t drawn_ellipsoi
                                   const RenderStyle& style, const glm::mat4& projection) {
   glBindFramebuffer(GL_FRAMEBUFFER, framebuffer_.get());
   if (count || drawn_ellipsoids) {
-    glDisable(GL_DEPTH_TEST);
+    // Only where the first pass left a particle (nearer than the far plane): the test comes
+    // before the shader (it writes no depth), and llvmpipe skips blocks that it fails whole.
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_GREATER);
+    glDepthMask(GL_FALSE);
     // Only over the particles' window rectangle: a pixel costs llvmpipe a shader run even where
     // nothing was drawn (a small cell in a large picture: most of it).
     const bool scissor = scissor_to(bounds, camera, projection);
@@ -449,7 +453,8 @@ void SphereRenderer::shading_pass(AoMode ao, size_t count, size_t drawn_ellipsoi
     }
     glDrawArrays(GL_TRIANGLES, 0, 3);
     if (scissor) glDisable(GL_SCISSOR_TEST);
-    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+    glDepthMask(GL_TRUE);
   }
 }
 
@@ -692,6 +697,7 @@ void SphereRenderer::sphere_ambient(const RenderStyle& style, size_t count, GLui
   set_volume_uniforms(p, style);
   set_cone_uniforms(p, style);
   glProgramUniform1ui(p.get(), p.uniform("count"), GLuint(count));
+  glProgramUniform1i(p.get(), p.uniform("axis_cone_count"), 18);
   p.use();
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, spheres);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, ambient.get());

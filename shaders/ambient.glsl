@@ -128,6 +128,14 @@ float cone_ambient(vec3 center, float radius, vec3 n) {
   return sum / weight;
 }
 
+uniform int axis_cone_count;  // 18: the count of axis_cones, as a uniform (see below)
+const float h = 0.70710678;
+const vec3 axis_cones[18] = vec3[](
+    vec3(1, 0, 0), vec3(-1, 0, 0), vec3(0, 1, 0), vec3(0, -1, 0), vec3(0, 0, 1), vec3(0, 0, -1),
+    vec3(h, h, 0), vec3(-h, h, 0), vec3(h, -h, 0), vec3(-h, -h, 0), vec3(h, 0, h),
+    vec3(-h, 0, h), vec3(h, 0, -h), vec3(-h, 0, -h), vec3(0, h, h), vec3(0, -h, h),
+    vec3(0, h, -h), vec3(0, -h, -h));
+
 // The six axis factors of one sphere (sphere_ao.comp). With four cones tilted 45 degrees, the
 // tilted cones of neighbouring axes coincide (the twelve edge directions), so 18 cones serve all
 // six instead of 30.
@@ -144,28 +152,20 @@ void axis_ambient(vec3 center, float radius, out vec3 plus, out vec3 minus) {
   vec3 own;
   float mass;
   own_splat(center, radius, own, mass);
-  float axis_v[6];  // +x -x +y -y +z -z
-  for (int k = 0; k < 6; ++k) {
-    vec3 d = vec3(0.0);
-    d[k / 2] = (k & 1) == 0 ? 1.0 : -1.0;
-    axis_v[k] = cone_visibility(center + d * radius, d, 1.0, own, mass);
+  // One call site in a loop the compiler cannot unroll (its count is a uniform): llvmpipe
+  // inlines the whole texture fetch at every call site, and 18 unrolled cones ran 3x slower.
+  plus = vec3(0.0);
+  minus = vec3(0.0);
+  for (int c = 0; c < axis_cone_count; ++c) {
+    vec3 d = axis_cones[c];
+    float rise = c < 6 ? 1.0 : 0.70710678;
+    float v = cone_visibility(center + d * radius, d, rise, own, mass);
+    float w = c < 6 ? v : cone_tilt_weight * v;
+    plus += w * vec3(greaterThan(d, vec3(0.1)));
+    minus += w * vec3(lessThan(d, vec3(-0.1)));
   }
-  float edge_sum[6] = float[](0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
-  const float h = 0.70710678;
-  for (int a = 0; a < 3; ++a)
-    for (int b = a + 1; b < 3; ++b)
-      for (int s = 0; s < 4; ++s) {
-        vec3 d = vec3(0.0);
-        d[a] = (s & 1) == 0 ? h : -h;
-        d[b] = (s & 2) == 0 ? h : -h;
-        float v = cone_visibility(center + d * radius, d, h, own, mass);
-        edge_sum[2 * a + (s & 1)] += v;
-        edge_sum[2 * b + ((s >> 1) & 1)] += v;
-      }
   float weight = 1.0 + 4.0 * cone_tilt_weight;
-  for (int a = 0; a < 3; ++a) {
-    plus[a] = (axis_v[2 * a] + cone_tilt_weight * edge_sum[2 * a]) / weight;
-    minus[a] = (axis_v[2 * a + 1] + cone_tilt_weight * edge_sum[2 * a + 1]) / weight;
-  }
+  plus /= weight;
+  minus /= weight;
 }
 #endif
