@@ -34,9 +34,11 @@ add_library(osao_render OBJECT
   threads.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/shaders.cpp)
 target_compile_definitions(osao_render PRIVATE osao_EXPORTS)
-# The density splat's block loops (particles.cpp) compare and convert floats: GCC vectorizes them
-# only where it may assume that no floating-point trap is watched. The results are the same.
-set_source_files_properties(particles.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
+# The density splat's block loops (particles.cpp) and the culler's cells (occlusion.cpp) compare
+# and convert floats: GCC vectorizes them only where it may assume that no floating-point trap is
+# watched. The results are the same.
+set_source_files_properties(particles.cpp occlusion.cpp PROPERTIES COMPILE_OPTIONS
+                            -fno-trapping-math)
 # The export header generated for libosao (adaptor/CMakeLists.txt), used by these headers.
 target_include_directories(osao_render PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <limits>
 
+#include "lanes.h"
 #include "threads.h"
 
 namespace osao {
@@ -61,18 +62,34 @@ struct ViewMap {
   }
 };
 
-int column_of(float p, int columns) {
-  return std::clamp(int(std::floor(p / kColumn)), 0, columns - 1);
-}
-
-// Cells of one slice: columns_x * columns_y columns, then the one for large spheres.
-uint32_t cell_of(const OcclusionCuller::Grid& g, const float v[4]) {
-  int k = int((v[2] - g.depth0) / g.slice_depth);
-  k = std::clamp(k, 0, g.slices - 1);
-  const size_t per_slice = size_t(g.columns_x) * g.columns_y + 1;
-  if (v[3] > kBig) return uint32_t(k * per_slice + per_slice - 1);
-  return uint32_t(k * per_slice + size_t(column_of(v[1], g.columns_y)) * g.columns_x +
-                  column_of(v[0], g.columns_x));
+// The cell of spheres s[0..n) into cell (kOff: wholly off screen; the cells of a slice are its
+// columns_x * columns_y columns, then the one for large spheres), from ViewMap::map's values, and
+// their largest on-screen radius below kBig into rmax: only arithmetic, so that it runs in vector
+// lanes (the counting sort's scattered increments follow in a scalar loop); AVX2 where the CPU has
+// it, without FMA: the same cells as the scalar code.
+OSAO_LANES void cells_of(const Sphere* __restrict s, size_t n, const ViewMap& view,
+                         const OcclusionCuller::Grid& g, uint32_t* __restrict cell, float& rmax) {
+  const ViewMap m = view;
+  const float depth0 = g.depth0, slice_depth = g.slice_depth;
+  const int slices = g.slices, cx = g.columns_x, cy = g.columns_y;
+  const uint32_t per_slice = uint32_t(cx * cy + 1);
+  const float W = float(m.W), H = float(m.H);
+  float r_max = rmax;
+#pragma omp simd reduction(max : r_max)
+  for (size_t i = 0; i < n; ++i) {
+    const float x = s[i].x - m.ox, y = s[i].y - m.oy, z = s[i].z - m.oz;
+    const float v0 = x * m.rx + y * m.ry + z * m.rz + m.cx,
+                v1 = x * m.ux + y * m.uy + z * m.uz + m.cy;
+    const float v2 = x * m.bx + y * m.by + z * m.bz, v3 = s[i].radius * m.inv_pixel;
+    const bool on = !(v0 + v3 < -1 || v0 - v3 > W || v1 + v3 < -1 || v1 - v3 > H);
+    const int k = std::clamp(int((v2 - depth0) / slice_depth), 0, slices - 1);
+    const int col_x = std::clamp(int(std::floor(v0 / kColumn)), 0, cx - 1);
+    const int col_y = std::clamp(int(std::floor(v1 / kColumn)), 0, cy - 1);
+    const uint32_t in_slice = v3 > kBig ? per_slice - 1 : uint32_t(col_y * cx + col_x);
+    cell[i] = on ? uint32_t(k) * per_slice + in_slice : kOff;
+    r_max = on && v3 <= kBig ? std::max(r_max, v3) : r_max;
+  }
+  rmax = r_max;
 }
 
 // One thread's rows of the picture (whole tile rows): its part of the per-pixel depths, ids and
@@ -222,13 +239,12 @@ void OcclusionCuller::bin(const Sphere* spheres, size_t count, const Camera& cam
     const int t = omp_get_thread_num(), team = omp_get_num_threads();
     const size_t lo = count * t / team, hi = count * (t + 1) / team;
     uint32_t* mine = &counts_[size_t(t) * cells];
-    for (size_t i = lo; i < hi; ++i) {
-      float v[4];
-      uint32_t c = view.map(spheres[i], v) ? cell_of(grid_, v) : kOff;
-      cell_of_[i] = c;
-      if (c == kOff) continue;
-      ++mine[c];
-      if (v[3] <= kBig) rmax = std::max(rmax, v[3]);
+    // In blocks that stay in cache between the two loops.
+    for (size_t b = lo; b < hi; b += 4096) {
+      const size_t n = std::min<size_t>(4096, hi - b);
+      cells_of(spheres + b, n, view, grid_, &cell_of_[b], rmax);
+      for (size_t i = b; i < b + n; ++i)
+        if (cell_of_[i] != kOff) ++mine[cell_of_[i]];
     }
 #pragma omp barrier
 #pragma omp single
@@ -302,6 +318,26 @@ void OcclusionCuller::traverse(const Sphere* spheres, const Camera& camera, int 
       }
     }
   };
+  // The columns that meet the band and are still open. A column whose cell fails may_show in
+  // one slice fails it in every later slice (the depths only come nearer, each slice's nearest
+  // depth is farther), so it is closed for the rest of the walk.
+  struct Column {
+    uint32_t at;  // cy * columns_x + cx
+    int x0, x1, y0, y1;
+  };
+  std::vector<Column> columns;
+  for (int cy = 0; cy < g.columns_y; ++cy) {
+    const float ylo = lo_edge(cy), yhi = hi_edge(cy, g.columns_y);
+    if (yhi < b.row_lo || ylo > b.row_hi - 1) continue;
+    const int y0 = int(std::max(float(b.row_lo), std::ceil(ylo)));
+    const int y1 = int(std::min(float(b.row_hi - 1), std::floor(yhi)));
+    for (int cx = 0; cx < g.columns_x; ++cx) {
+      const int x0 = int(std::max(0.0f, std::ceil(lo_edge(cx))));
+      const int x1 = int(std::min(float(W - 1), std::floor(hi_edge(cx, g.columns_x))));
+      if (y0 <= y1 && x0 <= x1)
+        columns.push_back({uint32_t(cy * g.columns_x + cx), x0, x1, y0, y1});
+    }
+  }
   for (int k = 0; k < g.slices; ++k) {
     const size_t base = k * per_slice;
     if (start_[base + per_slice - 1] < start_[base + per_slice]) open(base + per_slice - 1);
@@ -309,19 +345,16 @@ void OcclusionCuller::traverse(const Sphere* spheres, const Camera& camera, int 
     // the sample's range. The margin covers the rounding of the slice index.
     const float near =
         k == 0 ? -kInf : g.depth0 + k * g.slice_depth * (1 - 1e-5f) - g.rmax - 4 * kSlack;
-    for (int cy = 0; cy < g.columns_y; ++cy) {
-      const float ylo = lo_edge(cy), yhi = hi_edge(cy, g.columns_y);
-      if (yhi < b.row_lo || ylo > b.row_hi - 1) continue;
-      const int y0 = int(std::max(float(b.row_lo), std::ceil(ylo)));
-      const int y1 = int(std::min(float(b.row_hi - 1), std::floor(yhi)));
-      for (int cx = 0; cx < g.columns_x; ++cx) {
-        const size_t c = base + size_t(cy) * g.columns_x + cx;
-        if (start_[c] == start_[c + 1]) continue;
-        const int x0 = int(std::max(0.0f, std::ceil(lo_edge(cx))));
-        const int x1 = int(std::min(float(W - 1), std::floor(hi_edge(cx, g.columns_x))));
-        if (y0 <= y1 && x0 <= x1 && b.may_show(x0, x1, y0, y1, near)) open(c);
+    size_t kept = 0;
+    for (const Column& col : columns) {
+      const size_t c = base + col.at;
+      if (start_[c] < start_[c + 1]) {
+        if (!b.may_show(col.x0, col.x1, col.y0, col.y1, near)) continue;  // closed
+        open(c);
       }
+      columns[kept++] = col;
     }
+    columns.resize(kept);
   }
 #pragma omp atomic
   cells_opened_ += opened;

@@ -1,5 +1,6 @@
 #include "particles.h"
 
+#include "lanes.h"
 #include "threads.h"
 
 #include <omp.h>
@@ -55,11 +56,6 @@ inline void add_pair(float* at, Pair v) {
 // `layer` (z's is the last), and `outside` set where the voxel is not below `last`. Not inlined:
 // its own function keeps the restrict pointers that let it be vectorized; on x86-64 with an AVX2
 // clone where the CPU has it (8 lanes: -19 % CPU of the pass; no FMA, so the same results).
-#if defined(__x86_64__)
-#define OSAO_LANES __attribute__((target_clones("avx2", "default")))  // never inlined
-#else
-#define OSAO_LANES __attribute__((noinline))
-#endif
 OSAO_LANES void axis_lanes(const float* __restrict p, size_t n, float low, float inv, float shift,
                            uint32_t last, uint32_t step, int border, float* __restrict u,
                            float* __restrict w, uint32_t* __restrict outside,
