@@ -20,6 +20,7 @@ osao_embed_files(${CMAKE_CURRENT_BINARY_DIR}/shaders.cpp shader_source ${OSAO_SH
 # The renderer's objects go into libosao (installed) and straight into the tests and tools.
 add_library(osao_render OBJECT
   camera.cpp
+  cones.cpp
   density_volume.cpp
   egl_context.cpp
   gl.cpp
@@ -34,10 +35,10 @@ add_library(osao_render OBJECT
   threads.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/shaders.cpp)
 target_compile_definitions(osao_render PRIVATE osao_EXPORTS)
-# The density splat's block loops (particles.cpp) and the culler's cells (occlusion.cpp) compare
-# and convert floats: GCC vectorizes them only where it may assume that no floating-point trap is
-# watched. The results are the same.
-set_source_files_properties(particles.cpp occlusion.cpp PROPERTIES COMPILE_OPTIONS
+# The density splat's block loops (particles.cpp), the culler's cells (occlusion.cpp) and the
+# cone pass's samples (cones.cpp) compare and convert floats: GCC vectorizes them only where it
+# may assume that no floating-point trap is watched. The results are the same.
+set_source_files_properties(particles.cpp occlusion.cpp cones.cpp PROPERTIES COMPILE_OPTIONS
                             -fno-trapping-math)
 # The export header generated for libosao (adaptor/CMakeLists.txt), used by these headers.
 target_include_directories(osao_render PUBLIC

@@ -37,6 +37,7 @@ constexpr int kOutlineFloats = 15;
 SphereRenderer::SphereRenderer(int device_index)
     : context_(std::make_unique<EglContext>(device_index)),
       culling_(context_->is_software()),
+      cpu_cones_(context_->is_software()),
       overlap_(!context_->is_software()) {
   // The visibility pass (docs/design.md, "Deferred shading"), then one shading program per AO
   // mode over the whole picture.
@@ -479,10 +480,11 @@ void SphereRenderer::draw(const Sphere* spheres, size_t count, const Bounds& bou
   const AoMode ao = has_volume_ ? style.ao : AoMode::off;
   auto ta = Clock::now();
   if (ao == AoMode::vertex_cones && count)
-    sphere_ambient(style, count, sphere_buffer_.get(), sphere_ambient_, sphere_ambient_capacity_);
+    sphere_ambient(style, spheres, count, sphere_buffer_.get(), sphere_ambient_,
+                   sphere_ambient_capacity_);
   if (ao == AoMode::vertex_cones && drawn_ellipsoids)
-    sphere_ambient(style, drawn_ellipsoids, ellipsoid_spheres_.get(), ellipsoid_ambient_,
-                   ellipsoid_ambient_capacity_);
+    sphere_ambient(style, ellipsoid_sphere_staging_.data(), drawn_ellipsoids,
+                   ellipsoid_spheres_.get(), ellipsoid_ambient_, ellipsoid_ambient_capacity_);
   if (wait && ao == AoMode::vertex_cones && (count || drawn_ellipsoids))
     glFinish();  // so that its time is its own, not the draw's
   times_.ambient = ms_since(ta);
@@ -661,37 +663,60 @@ void SphereRenderer::set_volume_uniforms(Program& p, const RenderStyle& style) {
   glProgramUniform1i(id, p.uniform("density"), 0);
 }
 
+ConeParams SphereRenderer::cone_params(const RenderStyle& style) const {
+  const VolumeGrid& g = volume_grid_;
+  const double edge = std::cbrt(g.voxel_volume());
+  ConeParams c;
+  c.levels = std::clamp(style.cone_levels, 1, g.levels);
+  c.start = float(style.cone_start * edge);
+  c.spread = float(style.cone_spread * edge);
+  // 3 / (4 r) of a random packing, times kConeStrength, the level that matched the ray-traced
+  // reference best over the AO suite (bench/RESULTS.md).
+  c.attenuation =
+      float(style.ao_strength * kConeStrength * 0.75 / std::max(style.mean_radius, 1e-6f));
+  c.sphere_to_density = float(4.0 / 3.0 * M_PI / g.voxel_volume());
+  c.tilt_weight = style.cone_tilt_weight;
+  const glm::mat4 m = world_to_texture();
+  for (int a = 0; a < 3; ++a) c.scale[a] = m[a][a], c.offset[a] = m[3][a];
+  return c;
+}
+
 void SphereRenderer::set_cone_uniforms(Program& p, const RenderStyle& style) {
   const VolumeGrid& g = volume_grid_;
   const GLuint id = p.get();
   const double edge = std::cbrt(g.voxel_volume());
-  glProgramUniform1i(id, p.uniform("cone_levels"), std::clamp(style.cone_levels, 1, g.levels));
-  glProgramUniform1f(id, p.uniform("cone_start"), float(style.cone_start * edge));
-  glProgramUniform1f(id, p.uniform("cone_spread"), float(style.cone_spread * edge));
+  const ConeParams c = cone_params(style);
+  glProgramUniform1i(id, p.uniform("cone_levels"), c.levels);
+  glProgramUniform1f(id, p.uniform("cone_start"), c.start);
+  glProgramUniform1f(id, p.uniform("cone_spread"), c.spread);
   glProgramUniform1f(id, p.uniform("cone_near"), float(style.cone_near * edge));
-  // 3 / (4 r) of a random packing, times kConeStrength, the level that matched the ray-traced
-  // reference best over the AO suite (bench/RESULTS.md).
-  glProgramUniform1f(
-      id, p.uniform("cone_attenuation"),
-      float(style.ao_strength * kConeStrength * 0.75 / std::max(style.mean_radius, 1e-6f)));
-  glProgramUniform1f(id, p.uniform("sphere_to_density"),
-                     float(4.0 / 3.0 * M_PI / g.voxel_volume()));
+  glProgramUniform1f(id, p.uniform("cone_attenuation"), c.attenuation);
+  glProgramUniform1f(id, p.uniform("sphere_to_density"), c.sphere_to_density);
   glProgramUniform3i(id, p.uniform("density_periodic"), g.periodic[0], g.periodic[1],
                      g.periodic[2]);
   glProgramUniform1i(id, p.uniform("splat_trilinear"), g.splat == Splat::trilinear);
   glProgramUniform1i(id, p.uniform("cone_count"), style.cone_count);
   glProgramUniform1f(id, p.uniform("cone_tilt"), float(style.cone_tilt * M_PI / 180));
-  glProgramUniform1f(id, p.uniform("cone_tilt_weight"), style.cone_tilt_weight);
+  glProgramUniform1f(id, p.uniform("cone_tilt_weight"), c.tilt_weight);
 }
 
-// vertex_cones: the six axis factors of every sphere to be drawn (of buffer `spheres`, into
-// `ambient`), before the draw reads them.
-void SphereRenderer::sphere_ambient(const RenderStyle& style, size_t count, GLuint spheres,
-                                    GlBuffer& ambient, size_t& capacity) {
+// vertex_cones: the six axis factors of every sphere to be drawn (`spheres`, the CPU's copy of
+// buffer `buffer`, into `ambient`), before the draw reads them. On the CPU where it has the
+// volume and the cones are axis_ambient's eighteen (see set_cpu_cones).
+void SphereRenderer::sphere_ambient(const RenderStyle& style, const Sphere* spheres, size_t count,
+                                    GLuint buffer, GlBuffer& ambient, size_t& capacity) {
   const size_t bytes = std::max<size_t>(count, 1) * 2 * sizeof(uint32_t);
   if (bytes > capacity) {
     capacity = std::max(bytes, capacity * 3 / 2);
     glNamedBufferData(ambient.get(), capacity, nullptr, GL_STREAM_DRAW);
+  }
+  if (cpu_cones_ && has_cpu_volume_ && style.cone_count == 4 &&
+      std::abs(style.cone_tilt - 45) < 1e-3f) {
+    cpu_ambient_.resize(2 * count);
+    cone_ambient(cpu_volume_, cone_params(style), spheres, count, cpu_ambient_.data());
+    glNamedBufferSubData(ambient.get(), 0, GLsizeiptr(2 * count * sizeof(uint32_t)),
+                         cpu_ambient_.data());
+    return;
   }
   Program& p = sphere_ao_program_;
   set_volume_uniforms(p, style);
@@ -699,7 +724,7 @@ void SphereRenderer::sphere_ambient(const RenderStyle& style, size_t count, GLui
   glProgramUniform1ui(p.get(), p.uniform("count"), GLuint(count));
   glProgramUniform1i(p.get(), p.uniform("axis_cone_count"), 18);
   p.use();
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, spheres);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, buffer);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, ambient.get());
   for (size_t first = 0; first < count; first += kMaxGroups * 64) {
     // Rows of at most kMaxGroups groups; the shader's index is offset by the row's first sphere.
@@ -745,6 +770,8 @@ void SphereRenderer::set_volume(const DensityVolume& volume) {
                         volume.level(l).data());
   }
   check_gl("volume upload");
+  has_cpu_volume_ = cpu_cones_;
+  if (cpu_cones_) cpu_volume_ = volume;  // the buffers' capacity is kept: a copy, no allocation
   times_.volume = ms_since(t);
 }
 
@@ -769,6 +796,7 @@ void SphereRenderer::build_volume(const Sphere* spheres, size_t count, const Vol
                                   float g) {
   context_->make_current();
   auto t = Clock::now();
+  has_cpu_volume_ = false;
   allocate_volume(grid);
   size_t bytes = std::max<size_t>(count * sizeof(Sphere), sizeof(Sphere));
   glNamedBufferData(splat_spheres_.get(), bytes, nullptr, GL_STREAM_DRAW);

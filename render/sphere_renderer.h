@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "camera.h"
+#include "cones.h"
 #include "density_volume.h"
 #include "egl_context.h"
 #include "frame.h"
@@ -65,7 +66,7 @@ class OSAO_EXPORT SphereRenderer {
   // ...or one built on the GPU from `count` spheres (compute shader, fixed-point atomics).
   void build_volume(const Sphere* spheres, size_t count, const VolumeGrid& grid, float g = 1);
   // No volume: the following frames have no ambient occlusion until a volume is set again.
-  void drop_volume() { has_volume_ = false; }
+  void drop_volume() { has_volume_ = has_cpu_volume_ = false; }
   // The current volume's mip level as the GPU holds it (for tests).
   std::vector<float> read_volume(int level = 0);
 
@@ -74,6 +75,11 @@ class OSAO_EXPORT SphereRenderer {
   // where it pays; off for GPUs, which draw hidden spheres faster than the CPU finds them.
   void set_culling(bool on) { culling_ = on; }
   bool culling() const { return culling_; }
+  // vertex_cones' per-sphere pass on the CPU (cones.h) from the volume given to set_volume: on
+  // by default for software rasterizers, whose 3D sampler made it the costliest pass. The
+  // factors are the GPU pass's but for float rounding.
+  void set_cpu_cones(bool on) { cpu_cones_ = on; }
+  bool cpu_cones() const { return cpu_cones_; }
   // Whether render_later returns while the GPU draws: on by default for GPUs; off for software
   // rasterizers, where the copy into a pixel buffer waits for the rasterizer on the CPU anyway
   // (nothing overlaps, bench/RESULTS.md), so render_later waits at the draw, whose time is then
@@ -93,6 +99,10 @@ class OSAO_EXPORT SphereRenderer {
 
   std::unique_ptr<EglContext> context_;
   bool culling_ = false;
+  bool cpu_cones_ = false;
+  DensityVolume cpu_volume_;  // set_volume's, for the CPU cone pass
+  bool has_cpu_volume_ = false;
+  std::vector<uint32_t> cpu_ambient_;
   bool overlap_ = true;  // render_later: see set_overlap
   OcclusionCuller culler_;
   std::vector<Sphere> visible_;
@@ -133,8 +143,9 @@ class OSAO_EXPORT SphereRenderer {
   glm::mat4 world_to_texture() const;
   void set_volume_uniforms(Program& program, const RenderStyle& style);
   void set_cone_uniforms(Program& program, const RenderStyle& style);
-  void sphere_ambient(const RenderStyle& style, size_t count, GLuint spheres, GlBuffer& ambient,
-                      size_t& capacity);
+  ConeParams cone_params(const RenderStyle& style) const;
+  void sphere_ambient(const RenderStyle& style, const Sphere* spheres, size_t count, GLuint buffer,
+                      GlBuffer& ambient, size_t& capacity);
   void build_mips();
 
   Program sphere_visibility_, ellipsoid_visibility_;  // the first pass: ids and depth

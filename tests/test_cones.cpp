@@ -80,6 +80,52 @@ TEST(Cones, GpuPyramidMatchesCpuPyramid) {
   }
 }
 
+// vertex_cones' per-sphere pass on the CPU (software rasterizers' default) gives the shader's
+// factors but for float rounding: periodic and closed boxes, trilinear and voxel splats, an axis
+// of one texel repeating.
+TEST(Cones, CpuPassMatchesTheShader) {
+  struct Case {
+    const char* name;
+    scenes::Scene scene;
+    bool wrap;
+    Splat splat;
+  };
+  scenes::Scene slab = scenes::fcc_block(8000);
+  slab.box.hi[2] = slab.box.lo[2] + 1.2;  // one periodic texel thick
+  Case cases[] = {{"fcc, ao_periodic yes", scenes::fcc_block(20000), true, Splat::trilinear},
+                  {"random gas, closed", scenes::random_gas(6000), false, Splat::trilinear},
+                  {"random gas, voxel splat", scenes::random_gas(6000), false, Splat::voxel},
+                  {"thin periodic slab", slab, true, Splat::trilinear}};
+  for (Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    Settings s = ao_only(AoMode::vertex_cones);
+    s.width = 320, s.height = 240;
+    s.ao_periodic = c.wrap;
+    s.splat = c.splat;
+    FramePipeline p(s);
+    const ParticleView view = c.scene.view();
+    p.renderer().set_cpu_cones(false);
+    const FrameImage gpu = p.render(view, &c.scene.box);
+    p.renderer().set_cpu_cones(true);
+    const FrameImage cpu = p.render(view, &c.scene.box);
+    ASSERT_EQ(gpu.ambient.size(), cpu.ambient.size());
+    double worst = 0, sum = 0, spread = 0;
+    size_t n = 0;
+    for (size_t i = 0; i < gpu.ambient.size(); ++i) {
+      if (!std::isfinite(gpu.ambient[i]) || !std::isfinite(cpu.ambient[i])) continue;
+      const double d = std::abs(double(gpu.ambient[i]) - cpu.ambient[i]);
+      worst = std::max(worst, d), sum += d, ++n;
+      spread += std::abs(gpu.ambient[i] - 1.0);
+    }
+    ASSERT_GT(n, 1000u);
+    // The factors are stored in 8 bits: rounding moves one by a step at most; a misread texel
+    // or level moves many by far more. The scene must be occluded for this to say anything.
+    EXPECT_LE(worst, 2.0 / 255 + 1e-6);
+    EXPECT_LT(sum / n, 0.2 / 255);
+    EXPECT_GT(spread / n, 0.05);
+  }
+}
+
 // A lone sphere is not occluded by its own density, per sphere and per pixel.
 TEST(Cones, LoneSphereIsUnoccluded) {
   const double xyz[3] = {5.3, 4.8, 5.1};

@@ -1,0 +1,201 @@
+#include "cones.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "lanes.h"
+#include "threads.h"
+
+namespace osao {
+
+namespace {
+
+constexpr size_t kBlock = 64;    // spheres whose samples go through the lanes together
+constexpr int kMaxSamples = 24;  // per cone, as ambient.glsl's loops
+
+// The eighteen directions of axis_ambient: the six axes, then the twelve edges.
+constexpr float h = 0.70710678f;
+constexpr float kCones[18][3] = {{1, 0, 0},  {-1, 0, 0}, {0, 1, 0},  {0, -1, 0},  {0, 0, 1},
+                                 {0, 0, -1}, {h, h, 0},  {-h, h, 0}, {h, -h, 0},  {-h, -h, 0},
+                                 {h, 0, h},  {-h, 0, h}, {h, 0, -h}, {-h, 0, -h}, {0, h, h},
+                                 {0, -h, h}, {0, h, -h}, {0, -h, -h}};
+
+// One level of the volume as the sampler reads it.
+struct Level {
+  const float* data;
+  int n[3];
+  float nf[3];
+};
+
+struct Sampler {
+  Level level[kMaxLevels];
+  bool wrap[3];    // periodic axes repeat (GL_REPEAT)
+  bool border;     // elsewhere zero outside (GL_CLAMP_TO_BORDER, with a pyramid) or the
+                   // edge voxel (GL_CLAMP_TO_EDGE, without)
+  bool trilinear;  // the splat's kind, for the own-splat share
+};
+
+// One axis of GL's linear filter for n texture coordinates tc: the two texels of each, times
+// `stride` (their offsets in the level), and their weights; on an axis that is not periodic,
+// texels outside weigh nothing where the volume has a border (GL_CLAMP_TO_BORDER, with a
+// pyramid), or are the edge voxel (GL_CLAMP_TO_EDGE, without). Integer arithmetic and selects
+// by multiplication, no branch and no std::floor: GCC runs the loop in vector lanes only so.
+OSAO_LANES void taps(const float* __restrict tc, size_t n, int cells, int stride, bool wrap,
+                     bool border, int* __restrict i0, int* __restrict i1, float* __restrict w0,
+                     float* __restrict w1) {
+  const float nf = float(cells), inv = 1 / nf;
+  const int repeat = wrap, zero_outside = !wrap && border;
+  for (size_t i = 0; i < n; ++i) {
+    const float u = tc[i] * nf - 0.5f;
+    const int a = int(u) - (u < float(int(u)));  // floor
+    const float w = u - float(a), g = float(a) * inv;
+    int wrapped = a - cells * (int(g) - (g < float(int(g))));
+    wrapped += cells * (wrapped < 0) - cells * (wrapped >= cells);  // the quotient's rounding
+    const int next = (wrapped + 1) * (wrapped + 1 != cells);
+    const int lo = std::min(std::max(a, 0), cells - 1),
+              hi = std::min(std::max(a + 1, 0), cells - 1);
+    const int out0 = zero_outside & (unsigned(a) >= unsigned(cells));
+    const int out1 = zero_outside & (unsigned(a + 1) >= unsigned(cells));
+    i0[i] = (lo + repeat * (wrapped - lo)) * stride;
+    i1[i] = (hi + repeat * (next - hi)) * stride;
+    w0[i] = float(1 - out0) * (1 - w);
+    w1[i] = float(1 - out1) * w;
+  }
+}
+
+// The trilinear reads of one level from the taps of its three axes.
+struct Taps {
+  int i0[3][kBlock], i1[3][kBlock];
+  float w0[3][kBlock], w1[3][kBlock];
+};
+OSAO_LANES void trilinear(const float* __restrict d, const Taps& t, size_t n,
+                          float* __restrict out) {
+  for (size_t i = 0; i < n; ++i) {
+    const int r0 = t.i0[1][i] + t.i0[2][i], r1 = t.i1[1][i] + t.i0[2][i];
+    const int r2 = t.i0[1][i] + t.i1[2][i], r3 = t.i1[1][i] + t.i1[2][i];
+    const int x0 = t.i0[0][i], x1 = t.i1[0][i];
+    const float a0 = t.w0[0][i], a1 = t.w1[0][i];
+    const float v00 = a0 * d[r0 + x0] + a1 * d[r0 + x1], v10 = a0 * d[r1 + x0] + a1 * d[r1 + x1];
+    const float v01 = a0 * d[r2 + x0] + a1 * d[r2 + x1], v11 = a0 * d[r3 + x0] + a1 * d[r3 + x1];
+    out[i] = t.w0[2][i] * (t.w0[1][i] * v00 + t.w1[1][i] * v10) +
+             t.w1[2][i] * (t.w0[1][i] * v01 + t.w1[1][i] * v11);
+  }
+}
+
+// ambient.glsl's own_share on one axis for n reads: the share of a particle splatted at level-0
+// texel coordinate c in a trilinear read at texture coordinate tc (texel coordinate tc * n0),
+// multiplied into `share`.
+OSAO_LANES void own_share(const float* __restrict c, const float* __restrict tc, size_t n, int n0,
+                          bool wrap, bool trilinear, float* __restrict share) {
+  const float nf = float(n0), inv = 1 / nf, tri = trilinear, repeat = wrap;
+  // Repeating over two texels, the pairs that are one alternate; over one, all are.
+  const float one = wrap && n0 == 1, two_texels = wrap && n0 == 2;
+  for (size_t i = 0; i < n; ++i) {
+    const float ck = c[i] - 0.5f * tri;
+    const float k = float(int(ck) - (ck < float(int(ck)))), wk = tri * (c[i] - 0.5f - k);
+    const float s = tc[i] * nf - 0.5f;
+    const float j = float(int(s) - (s < float(int(s)))), wj = s - j;
+    // d wrapped to the nearest image: d - n0 * round(d / n0).
+    const float d0 = j - k, r = d0 * inv + 0.5f;
+    const float d = d0 - repeat * nf * float(int(r) - (r < float(int(r))));
+    const float same = (1 - wk) * (1 - wj) + wk * wj, next = wk * (1 - wj), prev = (1 - wk) * wj;
+    const float two = d == 0 ? same : next + prev;
+    const float many = d == 0 ? same : d == 1 ? next : d == -1 ? prev : 0.0f;
+    share[i] *= one + (1 - one) * (two_texels * two + (1 - two_texels) * many);
+  }
+}
+
+// One level's reads at the n texture coordinates tc[3][i] into out.
+void sample(const Sampler& S, int l, const float (*tc)[kBlock], size_t n, Taps& t, float* out) {
+  const Level& L = S.level[l];
+  const int stride[3] = {1, L.n[0], L.n[0] * L.n[1]};
+  for (int a = 0; a < 3; ++a)
+    taps(tc[a], n, L.n[a], stride[a], S.wrap[a], S.border, t.i0[a], t.i1[a], t.w0[a], t.w1[a]);
+  trilinear(L.data, t, n, out);
+}
+
+// The 18 cones of up to kBlock spheres, each sample of a cone for all of them at once.
+void cone_block(const Sampler& S, const ConeParams& p, const Sphere* s, size_t n, uint32_t* out) {
+  float center[3][kBlock], rad[kBlock], own[3][kBlock], mass[kBlock];
+  float tc[3][kBlock], rho[kBlock], share[kBlock], depth[kBlock];
+  float plus[3][kBlock] = {}, minus[3][kBlock] = {};
+  Taps taps_of;
+  const Level& L0 = S.level[0];
+  for (size_t i = 0; i < n; ++i) {
+    center[0][i] = s[i].x, center[1][i] = s[i].y, center[2][i] = s[i].z, rad[i] = s[i].radius;
+    for (int a = 0; a < 3; ++a) own[a][i] = (center[a][i] * p.scale[a] + p.offset[a]) * L0.nf[a];
+    mass[i] = rad[i] * rad[i] * rad[i] * p.sphere_to_density;
+  }
+  for (int c = 0; c < 18; ++c) {
+    const float* d = kCones[c];
+    const float rise = c < 6 ? 1.0f : h;
+    std::fill(depth, depth + n, 0.0f);
+    auto coordinates = [&](float t) {  // the sample t beyond the surface point along d
+      for (int a = 0; a < 3; ++a)
+        for (size_t i = 0; i < n; ++i)
+          tc[a][i] = (center[a][i] + d[a] * rad[i] + d[a] * t) * p.scale[a] + p.offset[a];
+    };
+    float t = p.start;
+    int k = 0;
+    // Level 0, without the sphere's own splat, while a sample is near enough to hold it.
+    for (; k < kMaxSamples && t * rise < 2 * p.spread; ++k, t *= 2) {
+      coordinates(t);
+      sample(S, 0, tc, n, taps_of, rho);
+      std::fill(share, share + n, 1.0f);
+      for (int a = 0; a < 3; ++a)
+        own_share(own[a], tc[a], n, L0.n[a], S.wrap[a], S.trilinear, share);
+      for (size_t i = 0; i < n; ++i) depth[i] += std::max(rho[i] - mass[i] * share[i], 0.0f) * t;
+    }
+    for (; k < kMaxSamples; ++k, t *= 2) {
+      const int l = int(std::log2(t * rise / p.spread));
+      if (l >= p.levels) break;
+      coordinates(t);
+      sample(S, l, tc, n, taps_of, rho);
+      for (size_t i = 0; i < n; ++i) depth[i] += std::max(rho[i], 0.0f) * t;
+    }
+    const float weight = c < 6 ? 1.0f : p.tilt_weight;
+    for (size_t i = 0; i < n; ++i) {
+      const float v = weight * std::exp(-p.attenuation * depth[i]);
+      for (int a = 0; a < 3; ++a) {
+        if (d[a] > 0.1f) plus[a][i] += v;
+        if (d[a] < -0.1f) minus[a][i] += v;
+      }
+    }
+  }
+  const float total = 1 + 4 * p.tilt_weight;
+  auto unorm8 = [](float v) { return uint32_t(std::lrint(std::clamp(v, 0.0f, 1.0f) * 255)); };
+  for (size_t i = 0; i < n; ++i) {
+    uint32_t pw = 0, mw = 0;
+    for (int a = 0; a < 3; ++a) {
+      pw |= unorm8(plus[a][i] / total) << (8 * a);
+      mw |= unorm8(minus[a][i] / total) << (8 * a);
+    }
+    out[2 * i] = pw, out[2 * i + 1] = mw;
+  }
+}
+
+}  // namespace
+
+void cone_ambient(const DensityVolume& volume, const ConeParams& p, const Sphere* s, size_t n,
+                  uint32_t* out) {
+  Sampler S{};
+  const VolumeGrid& g = volume.grid;
+  for (int l = 0; l < std::min(g.levels, kMaxLevels); ++l) {
+    const auto d = g.level_dims(l);
+    S.level[l].data = volume.level(l).data();
+    for (int a = 0; a < 3; ++a) S.level[l].n[a] = d[a], S.level[l].nf[a] = float(d[a]);
+  }
+  for (int a = 0; a < 3; ++a) S.wrap[a] = g.periodic[a];
+  S.border = g.levels > 1;
+  S.trilinear = g.splat == Splat::trilinear;
+  ConeParams q = p;
+  q.levels = std::clamp(p.levels, 1, std::min(g.levels, kMaxLevels));
+  const long blocks = long((n + kBlock - 1) / kBlock);
+#pragma omp parallel for num_threads(thread_budget()) schedule(static)
+  for (long b = 0; b < blocks; ++b) {
+    const size_t first = size_t(b) * kBlock;
+    cone_block(S, q, s + first, std::min(kBlock, n - first), out + 2 * first);
+  }
+}
+
+}  // namespace osao
