@@ -46,7 +46,8 @@ OSAO_LANES void taps(const float* __restrict tc, size_t n, int cells, int stride
   const float nf = float(cells), inv = 1 / nf;
   const int repeat = wrap, zero_outside = !wrap && border;
   for (size_t i = 0; i < n; ++i) {
-    const float u = tc[i] * nf - 0.5f;
+    // Clamped so that the conversion to int is defined wherever a sample falls.
+    const float u = std::min(std::max(tc[i] * nf - 0.5f, -1e9f), 1e9f);
     const int a = int(u) - (u < float(int(u)));  // floor
     const float w = u - float(a), g = float(a) * inv;
     int wrapped = a - cells * (int(g) - (g < float(int(g))));
@@ -93,7 +94,7 @@ OSAO_LANES void own_share(const float* __restrict c, const float* __restrict tc,
   for (size_t i = 0; i < n; ++i) {
     const float ck = c[i] - 0.5f * tri;
     const float k = float(int(ck) - (ck < float(int(ck)))), wk = tri * (c[i] - 0.5f - k);
-    const float s = tc[i] * nf - 0.5f;
+    const float s = std::min(std::max(tc[i] * nf - 0.5f, -1e9f), 1e9f);
     const float j = float(int(s) - (s < float(int(s)))), wj = s - j;
     // d wrapped to the nearest image: d - n0 * round(d / n0).
     const float d0 = j - k, r = d0 * inv + 0.5f;
