@@ -81,8 +81,8 @@ TEST(Cones, GpuPyramidMatchesCpuPyramid) {
 }
 
 // vertex_cones' per-sphere pass on the CPU (software rasterizers' default) gives the shader's
-// factors but for float rounding: periodic and closed boxes, trilinear and voxel splats, an axis
-// of one texel repeating.
+// factors but for float rounding: periodic and closed boxes, trilinear and voxel splats, axes of
+// two and of one texel repeating (own_share's closed forms).
 TEST(Cones, CpuPassMatchesTheShader) {
   struct Case {
     const char* name;
@@ -90,12 +90,14 @@ TEST(Cones, CpuPassMatchesTheShader) {
     bool wrap;
     Splat splat;
   };
-  scenes::Scene slab = scenes::fcc_block(8000);
-  slab.box.hi[2] = slab.box.lo[2] + 1.2;  // one periodic texel thick
+  scenes::Scene slab = scenes::fcc_block(8000), sheet = scenes::fcc_block(8000);
+  slab.box.hi[2] = slab.box.lo[2] + 1.2;    // two periodic texels thick
+  sheet.box.hi[2] = sheet.box.lo[2] + 0.5;  // one
   Case cases[] = {{"fcc, ao_periodic yes", scenes::fcc_block(20000), true, Splat::trilinear},
                   {"random gas, closed", scenes::random_gas(6000), false, Splat::trilinear},
                   {"random gas, voxel splat", scenes::random_gas(6000), false, Splat::voxel},
-                  {"thin periodic slab", slab, true, Splat::trilinear}};
+                  {"periodic slab of two texels", slab, true, Splat::trilinear},
+                  {"periodic sheet of one texel", sheet, true, Splat::trilinear}};
   for (Case& c : cases) {
     SCOPED_TRACE(c.name);
     Settings s = ao_only(AoMode::vertex_cones);
