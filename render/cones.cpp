@@ -64,22 +64,23 @@ OSAO_LANES void taps(const float* __restrict tc, size_t n, int cells, int stride
   }
 }
 
-// The trilinear reads of one level from the taps of its three axes.
-struct Taps {
-  int i0[3][kBlock], i1[3][kBlock];
-  float w0[3][kBlock], w1[3][kBlock];
+// The taps of one axis for a block's reads.
+struct AxisTaps {
+  int i0[kBlock], i1[kBlock];
+  float w0[kBlock], w1[kBlock];
 };
-OSAO_LANES void trilinear(const float* __restrict d, const Taps& t, size_t n,
-                          float* __restrict out) {
+
+// The trilinear reads of one level from the taps of its three axes.
+OSAO_LANES void trilinear(const float* __restrict d, const AxisTaps& x, const AxisTaps& y,
+                          const AxisTaps& z, size_t n, float* __restrict out) {
   for (size_t i = 0; i < n; ++i) {
-    const int r0 = t.i0[1][i] + t.i0[2][i], r1 = t.i1[1][i] + t.i0[2][i];
-    const int r2 = t.i0[1][i] + t.i1[2][i], r3 = t.i1[1][i] + t.i1[2][i];
-    const int x0 = t.i0[0][i], x1 = t.i1[0][i];
-    const float a0 = t.w0[0][i], a1 = t.w1[0][i];
+    const int r0 = y.i0[i] + z.i0[i], r1 = y.i1[i] + z.i0[i];
+    const int r2 = y.i0[i] + z.i1[i], r3 = y.i1[i] + z.i1[i];
+    const int x0 = x.i0[i], x1 = x.i1[i];
+    const float a0 = x.w0[i], a1 = x.w1[i];
     const float v00 = a0 * d[r0 + x0] + a1 * d[r0 + x1], v10 = a0 * d[r1 + x0] + a1 * d[r1 + x1];
     const float v01 = a0 * d[r2 + x0] + a1 * d[r2 + x1], v11 = a0 * d[r3 + x0] + a1 * d[r3 + x1];
-    out[i] = t.w0[2][i] * (t.w0[1][i] * v00 + t.w1[1][i] * v10) +
-             t.w1[2][i] * (t.w0[1][i] * v01 + t.w1[1][i] * v11);
+    out[i] = z.w0[i] * (y.w0[i] * v00 + y.w1[i] * v10) + z.w1[i] * (y.w0[i] * v01 + y.w1[i] * v11);
   }
 }
 
@@ -106,52 +107,71 @@ OSAO_LANES void own_share(const float* __restrict c, const float* __restrict tc,
   }
 }
 
-// One level's reads at the n texture coordinates tc[3][i] into out.
-void sample(const Sampler& S, int l, const float (*tc)[kBlock], size_t n, Taps& t, float* out) {
+// The taps of texture coordinates tc on axis a of level l.
+void axis_taps(const Sampler& S, int l, int a, const float* tc, size_t n, AxisTaps& t) {
   const Level& L = S.level[l];
-  const int stride[3] = {1, L.n[0], L.n[0] * L.n[1]};
-  for (int a = 0; a < 3; ++a)
-    taps(tc[a], n, L.n[a], stride[a], S.wrap[a], S.border, t.i0[a], t.i1[a], t.w0[a], t.w1[a]);
-  trilinear(L.data, t, n, out);
+  const int stride = a == 0 ? 1 : a == 1 ? L.n[0] : L.n[0] * L.n[1];
+  taps(tc, n, L.n[a], stride, S.wrap[a], S.border, t.i0, t.i1, t.w0, t.w1);
 }
 
-// The 18 cones of up to kBlock spheres, each sample of a cone for all of them at once.
+// The 18 cones of up to kBlock spheres, each sample of a cone for all of them at once. An axis
+// that a cone does not move along keeps the centre's coordinate on it (exactly: the shader adds
+// zero to it), so its taps and own-splat share are the centre's, found once per block.
 void cone_block(const Sampler& S, const ConeParams& p, const Sphere* s, size_t n, uint32_t* out) {
-  float center[3][kBlock], rad[kBlock], own[3][kBlock], mass[kBlock];
-  float tc[3][kBlock], rho[kBlock], share[kBlock], depth[kBlock];
+  float center[3][kBlock], rad[kBlock], own[3][kBlock], mass[kBlock], tc0[3][kBlock];
+  float tc[3][kBlock], rho[kBlock], share[kBlock], depth[kBlock], share0[3][kBlock];
   float plus[3][kBlock] = {}, minus[3][kBlock] = {};
-  Taps taps_of;
+  AxisTaps centre_taps[kMaxLevels][3], moving[3];
   const Level& L0 = S.level[0];
   for (size_t i = 0; i < n; ++i) {
     center[0][i] = s[i].x, center[1][i] = s[i].y, center[2][i] = s[i].z, rad[i] = s[i].radius;
-    for (int a = 0; a < 3; ++a) own[a][i] = (center[a][i] * p.scale[a] + p.offset[a]) * L0.nf[a];
+    for (int a = 0; a < 3; ++a) {
+      tc0[a][i] = center[a][i] * p.scale[a] + p.offset[a];
+      own[a][i] = tc0[a][i] * L0.nf[a];
+    }
     mass[i] = rad[i] * rad[i] * rad[i] * p.sphere_to_density;
+  }
+  for (int a = 0; a < 3; ++a) {
+    for (int l = 0; l < p.levels; ++l) axis_taps(S, l, a, tc0[a], n, centre_taps[l][a]);
+    std::fill(share0[a], share0[a] + n, 1.0f);
+    own_share(own[a], tc0[a], n, L0.n[a], S.wrap[a], S.trilinear, share0[a]);
   }
   for (int c = 0; c < 18; ++c) {
     const float* d = kCones[c];
     const float rise = c < 6 ? 1.0f : h;
     std::fill(depth, depth + n, 0.0f);
-    auto coordinates = [&](float t) {  // the sample t beyond the surface point along d
-      for (int a = 0; a < 3; ++a)
+    // The sample t beyond the surface point along d: its taps on level l, into `rho`.
+    auto read = [&](float t, int l) {
+      const AxisTaps* axis[3];
+      for (int a = 0; a < 3; ++a) {
+        axis[a] = &centre_taps[l][a];
+        if (d[a] == 0) continue;
         for (size_t i = 0; i < n; ++i)
           tc[a][i] = (center[a][i] + d[a] * rad[i] + d[a] * t) * p.scale[a] + p.offset[a];
+        axis_taps(S, l, a, tc[a], n, moving[a]);
+        axis[a] = &moving[a];
+      }
+      trilinear(S.level[l].data, *axis[0], *axis[1], *axis[2], n, rho);
     };
     float t = p.start;
     int k = 0;
     // Level 0, without the sphere's own splat, while a sample is near enough to hold it.
     for (; k < kMaxSamples && t * rise < 2 * p.spread; ++k, t *= 2) {
-      coordinates(t);
-      sample(S, 0, tc, n, taps_of, rho);
+      read(t, 0);
       std::fill(share, share + n, 1.0f);
-      for (int a = 0; a < 3; ++a)
-        own_share(own[a], tc[a], n, L0.n[a], S.wrap[a], S.trilinear, share);
+      for (int a = 0; a < 3; ++a) {
+        if (d[a] != 0) {
+          own_share(own[a], tc[a], n, L0.n[a], S.wrap[a], S.trilinear, share);
+        } else {
+          for (size_t i = 0; i < n; ++i) share[i] *= share0[a][i];
+        }
+      }
       for (size_t i = 0; i < n; ++i) depth[i] += std::max(rho[i] - mass[i] * share[i], 0.0f) * t;
     }
     for (; k < kMaxSamples; ++k, t *= 2) {
       const int l = int(std::log2(t * rise / p.spread));
       if (l >= p.levels) break;
-      coordinates(t);
-      sample(S, l, tc, n, taps_of, rho);
+      read(t, l);
       for (size_t i = 0; i < n; ++i) depth[i] += std::max(rho[i], 0.0f) * t;
     }
     const float weight = c < 6 ? 1.0f : p.tilt_weight;
