@@ -426,16 +426,20 @@ void OcclusionCuller::cull(const Sphere* spheres, size_t count, const Camera& ca
     if (ids_[p]) ids_[p] = kept_index_[ids_[p] - 1] + 1;
 }
 
-void OcclusionCuller::window_depths(const Camera& camera, double near, double far,
-                                    std::vector<float>& out) const {
+void OcclusionCuller::window_depths(const Camera& camera, double near, double far, int x0, int y0,
+                                    int width, int height, std::vector<float>& out) const {
   // A front at depth e (pixels beyond the centre plane) lies e * pixel_size + distance from
   // the eye; orthographic window depth is linear in that distance.
   const float scale = float(camera.pixel_size / (far - near));
   const float offset = float((camera.distance - near) / (far - near));
-  out.resize(ids_.size());
-  const long n = long(ids_.size());
+  out.resize(size_t(width) * height);
 #pragma omp parallel for num_threads(thread_budget()) schedule(static)
-  for (long p = 0; p < n; ++p) out[p] = ids_[p] ? front_[p] * scale + offset : 1.0f;
+  for (int y = 0; y < height; ++y) {
+    const size_t from = size_t(y0 + y) * camera.width + x0;
+    float* row = out.data() + size_t(y) * width;
+    for (int x = 0; x < width; ++x)
+      row[x] = ids_[from + x] ? front_[from + x] * scale + offset : 1.0f;
+  }
 }
 
 }  // namespace osao

@@ -37,9 +37,11 @@ class OcclusionCuller {
   // the sphere nearest at its centre; 0 where none covers it, or where a bounding sphere's inner
   // sphere is nearer than every sphere there (the ellipsoid decides that pixel on the GPU).
   const std::vector<uint32_t>& ids() const { return ids_; }
-  // Of the last cull, per pixel: GL's window depth of that sphere's front for an orthographic
-  // projection between view distances `near` and `far` (1, the far plane, where ids is 0).
-  void window_depths(const Camera& camera, double near, double far, std::vector<float>& out) const;
+  // Of the last cull, for the pixels of the rectangle x0.. x0 + width - 1, y0.. y0 + height - 1
+  // (row by row): GL's window depth of that sphere's front for an orthographic projection
+  // between view distances `near` and `far` (1, the far plane, where ids is 0).
+  void window_depths(const Camera& camera, double near, double far, int x0, int y0, int width,
+                     int height, std::vector<float>& out) const;
   // Of the last cull: whether sphere i was kept.
   bool shown(size_t i) const {
     return (shown_[i / 64].load(std::memory_order_relaxed) >> (i % 64)) & 1;

@@ -368,22 +368,27 @@ void SphereRenderer::render_later(const Sphere* spheres, size_t count, const Bou
 // The first pass: the nearest particle's id and depth in each pixel. After culling the CPU
 // has found them for the spheres (OcclusionCuller::ids): they are uploaded, and only the
 // ellipsoids are drawn, depth-tested against them.
-void SphereRenderer::visibility_pass(size_t count, size_t drawn_ellipsoids, const Camera& camera,
-                                     const glm::mat4& projection, DepthRange depth) {
+void SphereRenderer::visibility_pass(size_t count, size_t drawn_ellipsoids, const Bounds& bounds,
+                                     const Camera& camera, const glm::mat4& projection,
+                                     DepthRange depth) {
   glBindFramebuffer(GL_FRAMEBUFFER, visibility_framebuffer_.get());
+  const GLuint none = 0;
+  glClearNamedFramebufferuiv(visibility_framebuffer_.get(), GL_COLOR, 0, &none);
+  const float far = 1;
+  glClearNamedFramebufferfv(visibility_framebuffer_.get(), GL_DEPTH, 0, &far);
   if (cpu_visibility_) {
-    culler_.window_depths(camera, depth.near, depth.far, window_depth_);
+    // Only the particles' window rectangle: outside it the culler found nothing.
+    const WindowRect r = window_rect(bounds, camera, projection);
+    culler_.window_depths(camera, depth.near, depth.far, r.x, r.y, r.width, r.height,
+                          window_depth_);
     glBindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
-    glTextureSubImage2D(ids_.get(), 0, 0, 0, width_, height_, GL_RED_INTEGER, GL_UNSIGNED_INT,
-                        culler_.ids().data());
-    glTextureSubImage2D(depth_.get(), 0, 0, 0, width_, height_, GL_DEPTH_COMPONENT, GL_FLOAT,
+    glPixelStorei(GL_UNPACK_ROW_LENGTH, width_);
+    glTextureSubImage2D(ids_.get(), 0, r.x, r.y, r.width, r.height, GL_RED_INTEGER, GL_UNSIGNED_INT,
+                        culler_.ids().data() + size_t(r.y) * width_ + r.x);
+    glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
+    glTextureSubImage2D(depth_.get(), 0, r.x, r.y, r.width, r.height, GL_DEPTH_COMPONENT, GL_FLOAT,
                         window_depth_.data());
-  } else {
-    const GLuint none = 0;
-    glClearNamedFramebufferuiv(visibility_framebuffer_.get(), GL_COLOR, 0, &none);
-    const float far = 1;
-    glClearNamedFramebufferfv(visibility_framebuffer_.get(), GL_DEPTH, 0, &far);
   }
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
@@ -404,18 +409,19 @@ void SphereRenderer::visibility_pass(size_t count, size_t drawn_ellipsoids, cons
   }
 }
 
-// Sets the scissor to the window rectangle of `bounds` (a pixel's margin); false, with no
-// scissor, when the bounds are empty or reach behind the eye.
-bool SphereRenderer::scissor_to(const Bounds& bounds, const Camera& camera,
-                                const glm::mat4& projection) const {
-  if (bounds.empty()) return false;
+// The window rectangle of `bounds` (a pixel's margin), or the whole picture when the bounds are
+// empty or reach behind the eye.
+SphereRenderer::WindowRect SphereRenderer::window_rect(const Bounds& bounds, const Camera& camera,
+                                                       const glm::mat4& projection) const {
+  const WindowRect all{0, 0, width_, height_, false};
+  if (bounds.empty()) return all;
   const glm::mat4 to_clip = projection * camera.view_matrix();
   double lo[2] = {1e30, 1e30}, hi[2] = {-1e30, -1e30};
   for (int c = 0; c < 8; ++c) {
     const glm::vec4 p = to_clip * glm::vec4(float(c & 1 ? bounds.hi[0] : bounds.lo[0]),
                                             float(c & 2 ? bounds.hi[1] : bounds.lo[1]),
                                             float(c & 4 ? bounds.hi[2] : bounds.lo[2]), 1.0f);
-    if (p.w <= 0) return false;
+    if (p.w <= 0) return all;
     const double x = (p.x / p.w * 0.5 + 0.5) * width_, y = (p.y / p.w * 0.5 + 0.5) * height_;
     lo[0] = std::min(lo[0], x), hi[0] = std::max(hi[0], x);
     lo[1] = std::min(lo[1], y), hi[1] = std::max(hi[1], y);
@@ -424,9 +430,7 @@ bool SphereRenderer::scissor_to(const Bounds& bounds, const Camera& camera,
   const int y0 = int(std::clamp(std::floor(lo[1]) - 1, 0.0, double(height_)));
   const int x1 = int(std::clamp(std::ceil(hi[0]) + 1, 0.0, double(width_)));
   const int y1 = int(std::clamp(std::ceil(hi[1]) + 1, 0.0, double(height_)));
-  glEnable(GL_SCISSOR_TEST);
-  glScissor(x0, y0, std::max(0, x1 - x0), std::max(0, y1 - y0));
-  return true;
+  return {x0, y0, std::max(0, x1 - x0), std::max(0, y1 - y0), true};
 }
 
 // The second: each covered pixel shaded once, over the depth the first left.
@@ -442,7 +446,12 @@ void SphereRenderer::shading_pass(AoMode ao, size_t count, size_t drawn_ellipsoi
     glDepthMask(GL_FALSE);
     // Only over the particles' window rectangle: a pixel costs llvmpipe a shader run even where
     // nothing was drawn (a small cell in a large picture: most of it).
-    const bool scissor = scissor_to(bounds, camera, projection);
+    const WindowRect rect = window_rect(bounds, camera, projection);
+    const bool scissor = rect.bounded;
+    if (scissor) {
+      glEnable(GL_SCISSOR_TEST);
+      glScissor(rect.x, rect.y, rect.width, rect.height);
+    }
     shade_program(ao, drawn_ellipsoids > 0, camera, style, projection).use();
     glBindTextureUnit(1, ids_.get());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, sphere_buffer_.get());
@@ -491,7 +500,7 @@ void SphereRenderer::draw(const Sphere* spheres, size_t count, const Bounds& bou
 
   auto t1 = Clock::now();
   clear_targets(style);
-  visibility_pass(count, drawn_ellipsoids, camera, projection, depth);
+  visibility_pass(count, drawn_ellipsoids, bounds, camera, projection, depth);
   shading_pass(ao, count, drawn_ellipsoids, bounds, camera, style, projection);
   if (!outline.empty()) draw_outline(outline, camera, style, projection);
   check_gl("sphere draw");
