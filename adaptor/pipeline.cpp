@@ -109,7 +109,9 @@ void check_volume_size(const Settings& s, int max_edge) {
     const int e = (n[a] + 2 + round - 1) / round * round;
     edge = std::max(edge, e), voxels *= e;
   }
-  // Each thread splats into a grid of its own; then the sum, the texture and its pyramid.
+  // The volume and its pyramid, the renderer's copy of both (the CPU cone pass) and the texture:
+  // about 3.4 grids. The budget of threads + 3 grids dates from per-thread splat grids (gone):
+  // it errs on the safe side, and changing it would change which volumes are refused.
   const double bytes = voxels * sizeof(float) * (thread_budget() + 3);
   if (edge <= max_edge && bytes <= kMaxVolumeBytes) return;
   const int fits = std::max(
