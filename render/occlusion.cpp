@@ -63,7 +63,7 @@ struct ViewMap {
 };
 
 // The cell of spheres s[0..n) into cell (kOff: wholly off screen; the cells of a slice are its
-// columns_x * columns_y columns, then the one for large spheres), from ViewMap::map's values, and
+// columns_x * columns_y columns, then the one for large spheres), from ViewMap::map, and
 // their largest on-screen radius below kBig into rmax: only arithmetic, so that it runs in vector
 // lanes (the counting sort's scattered increments follow in a scalar loop); AVX2 where the CPU has
 // it, without FMA: the same cells as the scalar code.
@@ -73,21 +73,17 @@ OSAO_LANES void cells_of(const Sphere* __restrict s, size_t n, const ViewMap& vi
   const float depth0 = g.depth0, slice_depth = g.slice_depth;
   const int slices = g.slices, cx = g.columns_x, cy = g.columns_y;
   const uint32_t per_slice = uint32_t(cx * cy + 1);
-  const float W = float(m.W), H = float(m.H);
   float r_max = rmax;
 #pragma omp simd reduction(max : r_max)
   for (size_t i = 0; i < n; ++i) {
-    const float x = s[i].x - m.ox, y = s[i].y - m.oy, z = s[i].z - m.oz;
-    const float v0 = x * m.rx + y * m.ry + z * m.rz + m.cx,
-                v1 = x * m.ux + y * m.uy + z * m.uz + m.cy;
-    const float v2 = x * m.bx + y * m.by + z * m.bz, v3 = s[i].radius * m.inv_pixel;
-    const bool on = !(v0 + v3 < -1 || v0 - v3 > W || v1 + v3 < -1 || v1 - v3 > H);
-    const int k = std::clamp(int((v2 - depth0) / slice_depth), 0, slices - 1);
-    const int col_x = std::clamp(int(std::floor(v0 / kColumn)), 0, cx - 1);
-    const int col_y = std::clamp(int(std::floor(v1 / kColumn)), 0, cy - 1);
-    const uint32_t in_slice = v3 > kBig ? per_slice - 1 : uint32_t(col_y * cx + col_x);
+    float v[4];
+    const bool on = m.map(s[i], v);
+    const int k = std::clamp(int((v[2] - depth0) / slice_depth), 0, slices - 1);
+    const int col_x = std::clamp(int(std::floor(v[0] / kColumn)), 0, cx - 1);
+    const int col_y = std::clamp(int(std::floor(v[1] / kColumn)), 0, cy - 1);
+    const uint32_t in_slice = v[3] > kBig ? per_slice - 1 : uint32_t(col_y * cx + col_x);
     cell[i] = on ? uint32_t(k) * per_slice + in_slice : kOff;
-    r_max = on && v3 <= kBig ? std::max(r_max, v3) : r_max;
+    r_max = on && v[3] <= kBig ? std::max(r_max, v[3]) : r_max;
   }
   rmax = r_max;
 }
@@ -356,6 +352,7 @@ void OcclusionCuller::traverse(const Sphere* spheres, const Camera& camera, int 
     }
     columns.resize(kept);
   }
+  mark_shown(b.row_lo, b.row_hi, size_t(W));
 #pragma omp atomic
   cells_opened_ += opened;
 #pragma omp atomic
@@ -413,10 +410,8 @@ void OcclusionCuller::cull(const Sphere* spheres, size_t count, const Camera& ca
 #pragma omp parallel num_threads(bands)
   {
     // Bands follow the team that runs, which may be smaller than asked for.
-    const int band = omp_get_thread_num(), team = omp_get_num_threads();
-    traverse(spheres, camera, band, team, bounds_from, inner_radius);
-    mark_shown(std::min(H, TH * band / team * kTile), std::min(H, TH * (band + 1) / team * kTile),
-               size_t(W));
+    traverse(spheres, camera, omp_get_thread_num(), omp_get_num_threads(), bounds_from,
+             inner_radius);
   }
   collect(spheres, count, visible);
   // The ids from indices in `spheres` to indices in `visible`.

@@ -368,7 +368,7 @@ void SphereRenderer::render_later(const Sphere* spheres, size_t count, const Bou
 // The first pass: the nearest particle's id and depth in each pixel. After culling the CPU
 // has found them for the spheres (OcclusionCuller::ids): they are uploaded, and only the
 // ellipsoids are drawn, depth-tested against them.
-void SphereRenderer::visibility_pass(size_t count, size_t drawn_ellipsoids, const Bounds& bounds,
+void SphereRenderer::visibility_pass(size_t count, size_t drawn_ellipsoids, const WindowRect& r,
                                      const Camera& camera, const glm::mat4& projection,
                                      DepthRange depth) {
   glBindFramebuffer(GL_FRAMEBUFFER, visibility_framebuffer_.get());
@@ -378,7 +378,6 @@ void SphereRenderer::visibility_pass(size_t count, size_t drawn_ellipsoids, cons
   glClearNamedFramebufferfv(visibility_framebuffer_.get(), GL_DEPTH, 0, &far);
   if (cpu_visibility_) {
     // Only the particles' window rectangle: outside it the culler found nothing.
-    const WindowRect r = window_rect(bounds, camera, projection);
     culler_.window_depths(camera, depth.near, depth.far, r.x, r.y, r.width, r.height,
                           window_depth_);
     glBindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
@@ -435,7 +434,7 @@ SphereRenderer::WindowRect SphereRenderer::window_rect(const Bounds& bounds, con
 
 // The second: each covered pixel shaded once, over the depth the first left.
 void SphereRenderer::shading_pass(AoMode ao, size_t count, size_t drawn_ellipsoids,
-                                  const Bounds& bounds, const Camera& camera,
+                                  const WindowRect& rect, const Camera& camera,
                                   const RenderStyle& style, const glm::mat4& projection) {
   glBindFramebuffer(GL_FRAMEBUFFER, framebuffer_.get());
   if (count || drawn_ellipsoids) {
@@ -446,7 +445,6 @@ void SphereRenderer::shading_pass(AoMode ao, size_t count, size_t drawn_ellipsoi
     glDepthMask(GL_FALSE);
     // Only over the particles' window rectangle: a pixel costs llvmpipe a shader run even where
     // nothing was drawn (a small cell in a large picture: most of it).
-    const WindowRect rect = window_rect(bounds, camera, projection);
     const bool scissor = rect.bounded;
     if (scissor) {
       glEnable(GL_SCISSOR_TEST);
@@ -500,8 +498,9 @@ void SphereRenderer::draw(const Sphere* spheres, size_t count, const Bounds& bou
 
   auto t1 = Clock::now();
   clear_targets(style);
-  visibility_pass(count, drawn_ellipsoids, bounds, camera, projection, depth);
-  shading_pass(ao, count, drawn_ellipsoids, bounds, camera, style, projection);
+  const WindowRect rect = window_rect(bounds, camera, projection);
+  visibility_pass(count, drawn_ellipsoids, rect, camera, projection, depth);
+  shading_pass(ao, count, drawn_ellipsoids, rect, camera, style, projection);
   if (!outline.empty()) draw_outline(outline, camera, style, projection);
   check_gl("sphere draw");
   if (wait) glFinish();

@@ -117,15 +117,16 @@ class OSAO_EXPORT SphereRenderer {
   size_t upload_ellipsoids(const Ellipsoid* ellipsoids, size_t count);
   void clear_targets(const RenderStyle& style);
   void set_ray_uniforms(Program& program, const Camera& camera, const glm::mat4& projection);
-  void visibility_pass(size_t count, size_t drawn_ellipsoids, const Bounds& bounds,
-                       const Camera& camera, const glm::mat4& projection, DepthRange depth);
+  // The particles' window rectangle: both passes work only there.
   struct WindowRect {
     int x, y, width, height;
     bool bounded;  // false: the whole picture, for bounds that are empty or reach behind the eye
   };
   WindowRect window_rect(const Bounds& bounds, const Camera& camera,
                          const glm::mat4& projection) const;
-  void shading_pass(AoMode ao, size_t count, size_t drawn_ellipsoids, const Bounds& bounds,
+  void visibility_pass(size_t count, size_t drawn_ellipsoids, const WindowRect& rect,
+                       const Camera& camera, const glm::mat4& projection, DepthRange depth);
+  void shading_pass(AoMode ao, size_t count, size_t drawn_ellipsoids, const WindowRect& rect,
                     const Camera& camera, const RenderStyle& style, const glm::mat4& projection);
   Program& shade_program(AoMode ao, bool ellipsoids, const Camera& camera, const RenderStyle& style,
                          const glm::mat4& projection);
