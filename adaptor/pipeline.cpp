@@ -181,10 +181,10 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
   guarded([&] {
     radius_sample(particles, s.appearance, largest_radius(box), radius);
     if (splat_now) {
-      volume_.grid = volume_grid(box, Bounds(), mean_of(radius));
+      whole_.grid = volume_grid(box, Bounds(), mean_of(radius));
       bounds =
-          pack_spheres(particles, s.appearance, spheres_, &volume_, 1, &scratch_, box, &counts_);
-      bounds.add(pack_ellipsoids(particles, s.appearance, ellipsoids_, &volume_, 1, box, &counts_));
+          pack_spheres(particles, s.appearance, spheres_, &whole_, 1, &scratch_, box, &counts_);
+      bounds.add(pack_ellipsoids(particles, s.appearance, ellipsoids_, &whole_, 1, box, &counts_));
     } else {
       bounds = pack_spheres(particles, s.appearance, spheres_, nullptr, 1, nullptr, box, &counts_);
       bounds.add(pack_ellipsoids(particles, s.appearance, ellipsoids_, nullptr, 1, box, &counts_));
@@ -208,6 +208,18 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
     lap(times_.pack);
     if (collectives) guarded.agreed(collectives->reduce_volume(guarded.ok(), volume_.density));
     lap(times_.reduce);
+  }
+  if (have_volume && splat_now) {
+    // Splatted over the whole grid before the bounds were known: the occupied part of it. Both
+    // buffers keep their size from frame to frame (no fresh pages to fault in).
+    guarded([&] {
+      if (grid.size() < whole_.grid.size())
+        crop_density(whole_, grid, volume_.density);
+      else
+        volume_.density.swap(whole_.density);
+      volume_.grid = grid;
+    });
+    lap(times_.pack);
   }
   guarded.agreed(true);
   if (have_volume && cpu_volume) build_mip_pyramid(volume_);
@@ -244,13 +256,16 @@ double FramePipeline::mean_of(const double radius[2]) const {
   return radius[1] > 0 ? radius[0] / radius[1] : settings_.appearance.default_radius;
 }
 
-// The grid of this frame's volume: over volume_domain, a pyramid for the cone modes.
+// The grid of this frame's volume: over volume_domain, a pyramid for the cone modes, cropped to
+// the part the spheres' `bounds` can fill (none given: the whole).
 VolumeGrid FramePipeline::volume_grid(const Box* box, const Bounds& bounds,
                                       double mean_radius) const {
   const Settings& s = settings_;
   const int levels = uses_cones(s.style.ao) ? s.style.cone_levels : 1;
-  return make_volume_grid(volume_domain(box, bounds, mean_radius, s.ao_periodic, auto_voxel(s)),
-                          mean_radius, s.volume_cells, s.splat, levels, auto_voxel(s));
+  return crop_volume_grid(
+      make_volume_grid(volume_domain(box, bounds, mean_radius, s.ao_periodic, auto_voxel(s)),
+                       mean_radius, s.volume_cells, s.splat, levels, auto_voxel(s)),
+      bounds);
 }
 
 // What prepare leaves for draw.

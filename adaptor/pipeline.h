@@ -90,6 +90,7 @@ class FramePipeline {
   std::vector<Sphere> spheres_;
   std::vector<Ellipsoid> ellipsoids_;  // particles with a shape (pack_ellipsoids)
   DensityVolume volume_;
+  DensityVolume whole_;  // one rank with a box: splatted with the pack, over the whole box
   SplatScratch scratch_;
   FrameTimes times_;
   // What prepare leaves for draw.

@@ -66,6 +66,61 @@ VolumeGrid make_volume_grid(const Box& domain, double mean_radius, std::array<in
   return g;
 }
 
+namespace {
+
+// The first voxel (texel index) of level 0 that crop's voxel 0 is, per axis.
+std::array<int, 3> crop_offset(const VolumeGrid& grid, const VolumeGrid& crop) {
+  std::array<int, 3> at{};
+  for (int a = 0; a < 3; ++a) at[a] = int(std::lround((crop.lo[a] - grid.lo[a]) / grid.voxel[a]));
+  return at;
+}
+
+}  // namespace
+
+VolumeGrid crop_volume_grid(const VolumeGrid& grid, const Bounds& occupied) {
+  if (occupied.empty()) return grid;
+  VolumeGrid crop = grid;
+  const int block = 1 << (grid.levels - 1);
+  const auto dims = grid.dims();
+  for (int a = 0; a < 3; ++a) {
+    const int n = dims[a];
+    // An axis shorter than a block stops at one voxel on coarse levels: left whole.
+    if (grid.periodic[a] || n < block || n % block) continue;
+    // Texel index of a coordinate (voxel centres at lo + (i - border + 1/2) voxel), clamped in
+    // double before the int: bounds far outside the grid are possible (spheres off the box).
+    auto texel = [&](double p) {
+      return int(std::clamp(std::floor((p - grid.lo[a]) / grid.voxel[a]) + grid.border[a], -4.0,
+                            double(n) + 4));
+    };
+    // Two voxels of margin: a trilinear splat reaches one voxel beyond its centre's, and float
+    // rounding of the splat's voxel coordinates stays far inside the other.
+    const int first = std::max(0, texel(occupied.lo[a]) - 2) / block * block;
+    const int last =
+        std::min(n, (std::max(0, texel(occupied.hi[a]) + 3) + block - 1) / block * block);
+    if (last - first >= n || last - first < 3) continue;
+    // The crop's voxel 0 is its low border; its high border is the grid's, or its last voxel.
+    const int high_border = std::min(last - 1, grid.cells[a] + 1);
+    crop.lo[a] = grid.lo[a] + first * grid.voxel[a];
+    crop.cells[a] = high_border - first - 1;
+    crop.pad[a] = last - 1 - high_border;
+    crop.border[a] = 1;
+  }
+  return crop;
+}
+
+void crop_density(const DensityVolume& volume, const VolumeGrid& crop, std::vector<float>& out) {
+  const auto at = crop_offset(volume.grid, crop);
+  const auto from = volume.grid.dims(), to = crop.dims();
+  out.resize(crop.size());
+#pragma omp parallel for schedule(static) num_threads(thread_budget())
+  for (int z = 0; z < to[2]; ++z)
+    for (int y = 0; y < to[1]; ++y) {
+      const float* row = volume.density.data() +
+                         (size_t(z + at[2]) * from[1] + size_t(y + at[1])) * from[0] + at[0];
+      std::copy(row, row + to[0], out.data() + (size_t(z) * to[1] + y) * to[0]);
+    }
+}
+
 void build_mip_pyramid(DensityVolume& v) {
   const VolumeGrid& g = v.grid;
   v.mips.resize(std::max(0, g.levels - 1));

@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <vector>
 
+#include "frame.h"
 #include "osao_export.h"
 #include "scene.h"
 
@@ -67,12 +68,25 @@ OSAO_EXPORT VolumeGrid make_volume_grid(const Box& domain, double mean_radius,
                                         Splat splat = Splat::trilinear, int levels = 1,
                                         double voxel_diameters = kAutoVoxelDiameters);
 
+// The part of `grid` that can hold density of what lies in `occupied` (spheres' bounds, radii
+// included): on each non-periodic axis, the whole blocks of the coarsest level's voxels that
+// reach two voxels beyond it. Every voxel, of every level, is then the very voxel of `grid`
+// (same lattice, same averages), and everything outside the crop was empty anyway, so the AO is
+// the same; a slab in vacuum or a droplet in a large box gets a fraction of the volume (and of its
+// zeroing, reduction across ranks, pyramid and upload). `grid` itself if nothing is cut.
+OSAO_EXPORT VolumeGrid crop_volume_grid(const VolumeGrid& grid, const Bounds& occupied);
+
 struct DensityVolume {
   VolumeGrid grid;
   std::vector<float> density;            // level 0: x fastest, dims() as laid out in the texture
   std::vector<std::vector<float>> mips;  // levels 1 .. grid.levels - 1
   const std::vector<float>& level(int l) const { return l == 0 ? density : mips[l - 1]; }
 };
+
+// `crop`'s part (a crop_volume_grid of volume.grid) of volume.density into `out`, as `crop`'s
+// level 0.
+OSAO_EXPORT void crop_density(const DensityVolume& volume, const VolumeGrid& crop,
+                              std::vector<float>& out);
 
 // Fills volume.mips from volume.density: each voxel of level l + 1 is the mean of its children
 // in level l (2 per axis, 1 on an axis already down to one voxel). OpenMP over the voxels.
