@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -64,17 +65,20 @@ struct ViewMap {
 
 // The cell of spheres s[0..n) into cell (kOff: wholly off screen; the cells of a slice are its
 // columns_x * columns_y columns, then the one for large spheres), from ViewMap::map, and
-// their largest on-screen radius below kBig into rmax: only arithmetic, so that it runs in vector
+// their largest on-screen radius below kBig into rmax, and the on-screen spheres' extent (pixel
+// coordinates, not clamped) into extent (x low, y low, x high, y high, widened only): only
+// arithmetic, so that it runs in vector
 // lanes (the counting sort's scattered increments follow in a scalar loop); AVX2 where the CPU has
 // it, without FMA: the same cells as the scalar code.
 OSAO_LANES void cells_of(const Sphere* __restrict s, size_t n, const ViewMap& view,
-                         const OcclusionCuller::Grid& g, uint32_t* __restrict cell, float& rmax) {
+                         const OcclusionCuller::Grid& g, uint32_t* __restrict cell, float& rmax,
+                         float extent[4]) {
   const ViewMap m = view;
   const float depth0 = g.depth0, slice_depth = g.slice_depth;
   const int slices = g.slices, cx = g.columns_x, cy = g.columns_y;
   const uint32_t per_slice = uint32_t(cx * cy + 1);
-  float r_max = rmax;
-#pragma omp simd reduction(max : r_max)
+  float r_max = rmax, x_lo = extent[0], y_lo = extent[1], x_hi = extent[2], y_hi = extent[3];
+#pragma omp simd reduction(max : r_max, x_hi, y_hi) reduction(min : x_lo, y_lo)
   for (size_t i = 0; i < n; ++i) {
     float v[4];
     const bool on = m.map(s[i], v);
@@ -84,8 +88,11 @@ OSAO_LANES void cells_of(const Sphere* __restrict s, size_t n, const ViewMap& vi
     const uint32_t in_slice = v[3] > kBig ? per_slice - 1 : uint32_t(col_y * cx + col_x);
     cell[i] = on ? uint32_t(k) * per_slice + in_slice : kOff;
     r_max = on && v[3] <= kBig ? std::max(r_max, v[3]) : r_max;
+    x_lo = on ? std::min(x_lo, v[0] - v[3]) : x_lo, x_hi = on ? std::max(x_hi, v[0] + v[3]) : x_hi;
+    y_lo = on ? std::min(y_lo, v[1] - v[3]) : y_lo, y_hi = on ? std::max(y_hi, v[1] + v[3]) : y_hi;
   }
   rmax = r_max;
+  extent[0] = x_lo, extent[1] = y_lo, extent[2] = x_hi, extent[3] = y_hi;
 }
 
 // One thread's rows of the picture (whole tile rows): its part of the per-pixel depths, ids and
@@ -175,13 +182,20 @@ void Band::cover(int x0, int x1, int y0, int y1, float px, float py, float d, fl
   }
   for (int ty = y0 / kTile; ty <= y1 / kTile; ++ty)
     for (int tx = x0 / kTile; tx <= x1 / kTile; ++tx) {
-      float far = -kInf;
+      // Column by column across the tile's rows (vector lanes), then across the columns.
+      const int xb = tx * kTile, n = std::min(W - xb, kTile);
+      float far[kTile];
+      std::fill_n(far, kTile, -kInf);
       for (int y = ty * kTile; y < std::min(H, (ty + 1) * kTile); ++y) {
-        const float* row = depth + size_t(y) * W;
-        for (int x = tx * kTile; x < std::min(W, (tx + 1) * kTile); ++x)
-          far = std::max(far, row[x]);
+        const float* row = depth + size_t(y) * W + xb;
+        if (n == kTile) {
+#pragma omp simd
+          for (int x = 0; x < kTile; ++x) far[x] = std::max(far[x], row[x]);
+        } else {
+          for (int x = 0; x < n; ++x) far[x] = std::max(far[x], row[x]);
+        }
       }
-      tile_far[size_t(ty) * TW + tx] = far;
+      tile_far[size_t(ty) * TW + tx] = *std::max_element(far, far + kTile);
     }
 }
 
@@ -229,19 +243,21 @@ void OcclusionCuller::bin(const Sphere* spheres, size_t count, const Camera& cam
   order_.resize(count);
   counts_.assign(size_t(nt) * cells, 0);
   start_.resize(cells + 1);
-  float rmax = 0;
-#pragma omp parallel num_threads(nt) reduction(max : rmax)
+  float rmax = 0, x_lo = kInf, y_lo = kInf, x_hi = -kInf, y_hi = -kInf;
+#pragma omp parallel num_threads(nt) reduction(max : rmax, x_hi, y_hi) reduction(min : x_lo, y_lo)
   {
+    float extent[4] = {kInf, kInf, -kInf, -kInf};
     const int t = omp_get_thread_num(), team = omp_get_num_threads();
     const size_t lo = count * t / team, hi = count * (t + 1) / team;
     uint32_t* mine = &counts_[size_t(t) * cells];
     // In blocks that stay in cache between the two loops.
     for (size_t b = lo; b < hi; b += 4096) {
       const size_t n = std::min<size_t>(4096, hi - b);
-      cells_of(spheres + b, n, view, grid_, &cell_of_[b], rmax);
+      cells_of(spheres + b, n, view, grid_, &cell_of_[b], rmax, extent);
       for (size_t i = b; i < b + n; ++i)
         if (cell_of_[i] != kOff) ++mine[cell_of_[i]];
     }
+    x_lo = extent[0], y_lo = extent[1], x_hi = extent[2], y_hi = extent[3];
 #pragma omp barrier
 #pragma omp single
     {
@@ -261,6 +277,17 @@ void OcclusionCuller::bin(const Sphere* spheres, size_t count, const Camera& cam
       if (cell_of_[i] != kOff) order_[mine[cell_of_[i]]++] = uint32_t(i);
   }
   grid_.rmax = rmax;
+  // The pixels any sphere can reach (the tests' slack included), in whole tiles, clamped.
+  const int W = camera.width, H = camera.height;
+  auto tile_lo = [](float p, int n) {
+    return int(std::clamp(p - 1, 0.0f, float(n))) / kTile * kTile;
+  };
+  auto tile_hi = [](float p, int n) {
+    return std::min(n, (int(std::clamp(p + 1, 0.0f, float(n))) / kTile + 1) * kTile);
+  };
+  covered_ = x_lo <= x_hi
+                 ? Rect{tile_lo(x_lo, W), tile_lo(y_lo, H), tile_hi(x_hi, W), tile_hi(y_hi, H)}
+                 : Rect{};
 }
 
 // One band's walk: slices front to back, in each the large spheres, then the columns whose
@@ -280,11 +307,21 @@ void OcclusionCuller::traverse(const Sphere* spheres, const Camera& camera, int 
          std::min(H, TH * band / bands * kTile),
          std::min(H, TH * (band + 1) / bands * kTile)};
   if (b.row_lo >= b.row_hi) return;
-  // The band's own rows, filled by its own thread (first touch, no serial pass).
-  const size_t lo = size_t(b.row_lo) * W, hi = size_t(b.row_hi) * W;
-  std::fill(depth_.begin() + lo, depth_.begin() + hi, kInf);
-  std::fill(front_.begin() + lo, front_.begin() + hi, kInf);
-  std::fill(ids_.begin() + lo, ids_.begin() + hi, 0u);
+  // The band's own rows, filled by its own thread: the depths where spheres can reach (nothing
+  // reads them elsewhere), the ids also where the last cull may have left some.
+  const Rect& c = covered_;
+  for (int y = std::max(b.row_lo, c.y0); y < std::min(b.row_hi, c.y1); ++y) {
+    std::fill_n(depth_.begin() + size_t(y) * W + c.x0, c.x1 - c.x0, kInf);
+    std::fill_n(front_.begin() + size_t(y) * W + c.x0, c.x1 - c.x0, kInf);
+  }
+  const Rect& s = stale_;
+  const Rect ids = s.x0 >= s.x1 || s.y0 >= s.y1 ? c
+                   : c.x0 >= c.x1 || c.y0 >= c.y1
+                       ? s
+                       : Rect{std::min(c.x0, s.x0), std::min(c.y0, s.y0), std::max(c.x1, s.x1),
+                              std::max(c.y1, s.y1)};
+  for (int y = std::max(b.row_lo, ids.y0); y < std::min(b.row_hi, ids.y1); ++y)
+    std::fill_n(ids_.begin() + size_t(y) * W + ids.x0, ids.x1 - ids.x0, 0u);
   std::fill(tile_far_.begin() + size_t(b.row_lo / kTile) * b.TW,
             tile_far_.begin() + size_t((b.row_hi + kTile - 1) / kTile) * b.TW, kInf);
   const float reach = g.rmax + kSlack;
@@ -293,20 +330,22 @@ void OcclusionCuller::traverse(const Sphere* spheres, const Camera& camera, int 
   const size_t per_slice = size_t(g.columns_x) * g.columns_y + 1;
   size_t opened = 0, looked = 0;
   // A cell's spheres front to back, by their nearest point, so that fewer are drawn in vain.
-  std::vector<std::pair<float, uint32_t>> near_first;
+  std::vector<std::pair<float, uint32_t>> near_first;  // (nearest depth, place in the cell)
+  std::vector<std::array<float, 4>> mapped;            // the cell's spheres, ViewMap::map'ed
   auto open = [&](size_t c) {
     ++opened;
     looked += start_[c + 1] - start_[c];
-    near_first.clear();
-    for (uint32_t k = start_[c]; k < start_[c + 1]; ++k) {
-      float v[4];
-      view.map(spheres[order_[k]], v);
-      near_first.push_back({v[2] - v[3], order_[k]});
+    const uint32_t first = start_[c], n = start_[c + 1] - first;
+    near_first.resize(n);
+    mapped.resize(n);
+    for (uint32_t k = 0; k < n; ++k) {
+      view.map(spheres[order_[first + k]], mapped[k].data());
+      near_first[k] = {mapped[k][2] - mapped[k][3], k};
     }
     std::sort(near_first.begin(), near_first.end());
-    for (auto [near, i] : near_first) {
-      float v[4];
-      view.map(spheres[i], v);
+    for (auto [near, k] : near_first) {
+      const float* v = mapped[k].data();
+      const uint32_t i = order_[first + k];
       if (i < bounds_from) {
         b.offer(v, v[3], i + 1);
       } else if (b.offer(v, inner_radius[i - bounds_from] * view.inv_pixel, 0)) {
@@ -352,22 +391,24 @@ void OcclusionCuller::traverse(const Sphere* spheres, const Camera& camera, int 
     }
     columns.resize(kept);
   }
-  mark_shown(b.row_lo, b.row_hi, size_t(W));
+  mark_shown(std::max(b.row_lo, c.y0), std::min(b.row_hi, c.y1), size_t(W));
 #pragma omp atomic
   cells_opened_ += opened;
 #pragma omp atomic
   spheres_looked_at_ += looked;
 }
 
-// The spheres that hold a pixel of rows row_lo..row_hi - 1 are shown (a band's, after its walk).
+// The spheres that hold a pixel of rows row_lo..row_hi - 1 (within the covered columns) are
+// shown (a band's, after its walk).
 void OcclusionCuller::mark_shown(int row_lo, int row_hi, size_t W) {
   uint32_t last = 0;
-  for (size_t p = size_t(row_lo) * W; p < size_t(row_hi) * W; ++p) {
-    const uint32_t id = ids_[p];
-    if (id == last || id == 0) continue;  // neighbouring pixels mostly show the same sphere
-    last = id;
-    shown_[(id - 1) / 64].fetch_or(uint64_t(1) << ((id - 1) % 64), std::memory_order_relaxed);
-  }
+  for (int y = row_lo; y < row_hi; ++y)
+    for (size_t p = y * W + covered_.x0; p < y * W + covered_.x1; ++p) {
+      const uint32_t id = ids_[p];
+      if (id == last || id == 0) continue;  // neighbouring pixels mostly show the same sphere
+      last = id;
+      shown_[(id - 1) / 64].fetch_or(uint64_t(1) << ((id - 1) % 64), std::memory_order_relaxed);
+    }
 }
 
 void OcclusionCuller::collect(const Sphere* spheres, size_t count, std::vector<Sphere>& visible) {
@@ -393,7 +434,10 @@ void OcclusionCuller::cull(const Sphere* spheres, size_t count, const Camera& ca
   // Filled by the bands that own their rows.
   depth_.resize(size_t(W) * H);
   front_.resize(size_t(W) * H);
-  ids_.resize(size_t(W) * H);
+  if (ids_.size() != size_t(W) * H || W != width_) {
+    ids_.resize(size_t(W) * H);
+    stale_ = Rect{0, 0, W, H}, width_ = W;
+  }
   const int TW = (W + kTile - 1) / kTile, TH = (H + kTile - 1) / kTile;
   tile_far_.resize(size_t(TW) * TH);
   const size_t words = (count + 63) / 64;
@@ -414,11 +458,13 @@ void OcclusionCuller::cull(const Sphere* spheres, size_t count, const Camera& ca
              inner_radius);
   }
   collect(spheres, count, visible);
-  // The ids from indices in `spheres` to indices in `visible`.
-  const long pixels = long(ids_.size());
+  // The ids from indices in `spheres` to indices in `visible` (0 outside the covered pixels).
+  const Rect& c = covered_;
 #pragma omp parallel for num_threads(bands) schedule(static)
-  for (long p = 0; p < pixels; ++p)
-    if (ids_[p]) ids_[p] = kept_index_[ids_[p] - 1] + 1;
+  for (int y = c.y0; y < c.y1; ++y)
+    for (size_t p = size_t(y) * W + c.x0; p < size_t(y) * W + c.x1; ++p)
+      if (ids_[p]) ids_[p] = kept_index_[ids_[p] - 1] + 1;
+  stale_ = c;
 }
 
 void OcclusionCuller::window_depths(const Camera& camera, double near, double far, int x0, int y0,

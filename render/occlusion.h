@@ -69,7 +69,13 @@ class OcclusionCuller {
   void mark_shown(int row_lo, int row_hi, size_t W);
   void collect(const Sphere* spheres, size_t count, std::vector<Sphere>& visible);
 
+  struct Rect {
+    int x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // pixels x0..x1 - 1, rows y0..y1 - 1
+  };
   Grid grid_;
+  Rect covered_;  // the pixels this cull's spheres can reach, in whole tiles
+  Rect stale_;    // where ids_ may hold the last cull's ids (beyond it they are 0)
+  int width_ = 0;
   std::vector<uint32_t> cell_of_;  // per sphere: its cell, or kOff when wholly off screen
   std::vector<uint32_t> start_;    // per cell: where its spheres begin in order_ (+1: the end)
   std::vector<uint32_t> counts_;   // per thread and cell: spheres binned (then offsets)

@@ -135,6 +135,30 @@ TEST(Occlusion, MixedRadiiRandomOrderAndDepthOutliersKeepEverySphereThatShows) {
   }
 }
 
+// One culler from frame to frame, as the renderer keeps it: it clears only what spheres can
+// reach, so no id of an earlier frame may survive where the spheres have gone.
+TEST(Occlusion, ReusedCullerLeavesNothingOfEarlierFrames) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(0, 1);
+  auto cluster = [&](float x0, float y0, float size, int n) {
+    std::vector<Sphere> s;
+    for (int i = 0; i < n; ++i)
+      s.push_back({x0 + size * u(rng), y0 + size * u(rng), 20 * u(rng), 0.3f, uint32_t(i)});
+    return s;
+  };
+  Box box;
+  box.hi = {40, 20, 20};
+  ViewSettings v;
+  v.theta = 0, v.phi = 0;
+  const Camera cam = make_camera(v, box, 320, 180);
+  OcclusionCuller culler;
+  std::vector<Sphere> kept;
+  for (const std::vector<Sphere>& s :
+       {cluster(-5, -5, 50, 20000), cluster(30, 12, 6, 2000), cluster(0, 0, 4, 500),
+        std::vector<Sphere>{{1000, 1000, 1000, 1, 0}}, cluster(2, 10, 30, 8000)})
+    expect_exact(s, cam, culler, kept);
+}
+
 TEST(Occlusion, NothingOnScreenKeepsNothing) {
   std::vector<Sphere> s = {{1000, 1000, 1000, 1, 0}};
   Box box;
