@@ -507,7 +507,9 @@ void SphereRenderer::draw(const Sphere* spheres, size_t count, const Bounds& bou
   times_.draw = ms_since(t1);
 
   auto t2 = Clock::now();
-  start_read_back(style, camera.projection == Projection::perspective, depth);
+  // Outside the particles' rectangle the picture is background, but where the outline is drawn.
+  start_read_back(style, camera.projection == Projection::perspective, depth,
+                  outline.empty() ? rect : WindowRect{0, 0, width_, height_, false});
   times_.read_back = ms_since(t2);
 }
 
@@ -537,16 +539,30 @@ void pack_into(GlBuffer& buffer, size_t& capacity, size_t bytes) {
 }  // namespace
 
 // The copies into the buffers are queued behind the draw; the fence tells when they are done.
-void SphereRenderer::start_read_back(const RenderStyle& style, bool perspective, DepthRange depth) {
+void SphereRenderer::start_read_back(const RenderStyle& style, bool perspective, DepthRange depth,
+                                     const WindowRect& drawn) {
   const size_t read = free_read();
   PendingRead& r = reads_[read];
   r.width = width_, r.height = height_;
   r.read_depth = style.read_depth, r.read_ambient = style.read_ambient;
   r.perspective = perspective, r.range = depth;
-  const size_t pixels = size_t(width_) * height_;
+  // The ambient texture is read whole (glGetTextureImage has no rectangle).
+  const bool part = drawn.bounded && !r.read_ambient &&
+                    size_t(drawn.width) * drawn.height < size_t(width_) * height_;
+  const WindowRect& a = r.read = part ? drawn : WindowRect{0, 0, width_, height_, false};
+  // The background pixel: a corner outside the rectangle.
+  const bool low_corner = a.x > 0 || a.y > 0;
+  const int bx = low_corner ? 0 : width_ - 1, by = low_corner ? 0 : height_ - 1;
+  const size_t pixels = size_t(a.width) * a.height + part;
+  auto read_pixels = [&](GLenum format, GLenum type, size_t size) {
+    glReadPixels(a.x, a.y, a.width, a.height, format, type, nullptr);
+    if (part)
+      glReadPixels(bx, by, 1, 1, format, type,
+                   reinterpret_cast<void*>(size * a.width * a.height));  // NOLINT: a PBO offset
+  };
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
   pack_into(r.color, r.color_bytes, pixels * 4);
-  glReadPixels(0, 0, width_, height_, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+  read_pixels(GL_RGBA, GL_UNSIGNED_BYTE, 4);
   if (r.read_ambient) {
     pack_into(r.ambient, r.ambient_bytes, pixels * sizeof(float));
     glGetTextureImage(ambient_.get(), 0, GL_RED, GL_FLOAT, GLsizei(pixels * sizeof(float)),
@@ -554,7 +570,7 @@ void SphereRenderer::start_read_back(const RenderStyle& style, bool perspective,
   }
   if (r.read_depth) {
     pack_into(r.depth, r.depth_bytes, pixels * sizeof(float));
-    glReadPixels(0, 0, width_, height_, GL_DEPTH_COMPONENT, GL_FLOAT, nullptr);
+    read_pixels(GL_DEPTH_COMPONENT, GL_FLOAT, sizeof(float));
   }
   glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
   check_gl("read back");
@@ -599,11 +615,19 @@ void SphereRenderer::drop_pending() {
 
 namespace {
 
-// GL's first row is the bottom one; images are stored top row first. Rows of `row` values;
-// `convert(src, dst, n)` writes one.
+struct ReadRect {
+  int x, y, width, height;
+};
+
+// GL's first row is the bottom one; images are stored top row first. `channels` values a
+// pixel; `convert(src, dst, n)` writes n values. The buffer holds the rows of `read`, then, where
+// that is not the whole picture, the background pixel that every pixel outside it gets.
 template <typename T, typename Convert>
-void flip_rows(GLuint buffer, size_t row, int height, std::vector<T>& out, Convert convert) {
-  const size_t bytes = row * height * sizeof(T);
+void flip_rows(GLuint buffer, const ReadRect& read, int width, int height, size_t channels,
+               std::vector<T>& out, Convert convert) {
+  const size_t part = size_t(read.width) * channels, row = size_t(width) * channels;
+  const bool whole = part == row && read.height == height;
+  const size_t bytes = (part * read.height + (whole ? 0 : channels)) * sizeof(T);
   const T* in =
       static_cast<const T*>(glMapNamedBufferRange(buffer, 0, GLsizeiptr(bytes), GL_MAP_READ_BIT));
   if (!in) {
@@ -611,7 +635,26 @@ void flip_rows(GLuint buffer, size_t row, int height, std::vector<T>& out, Conve
     throw std::runtime_error("read back: the pixel buffer could not be mapped");
   }
   out.resize(row * height);
-  for (int y = 0; y < height; ++y) convert(in + (height - 1 - y) * row, &out[y * row], row);
+  std::vector<T> background;
+  if (!whole) {
+    T pixel[4];
+    convert(in + part * read.height, pixel, channels);
+    background.resize(row);
+    for (size_t x = 0; x < row; ++x) background[x] = pixel[x % channels];
+  }
+  for (int y = 0; y < height; ++y) {
+    T* dst = &out[y * row];
+    const int gl_row = height - 1 - y - read.y;
+    if (gl_row < 0 || gl_row >= read.height) {
+      std::copy(background.begin(), background.end(), dst);
+      continue;
+    }
+    const size_t left = size_t(read.x) * channels;
+    convert(in + gl_row * part, dst + left, part);
+    if (whole) continue;
+    std::copy(background.begin(), background.begin() + left, dst);
+    std::copy(background.begin() + left + part, background.end(), dst + left + part);
+  }
   if (!glUnmapNamedBuffer(buffer))
     throw std::runtime_error("read back: the pixel buffer was lost while mapped; frame dropped");
 }
@@ -622,28 +665,29 @@ void SphereRenderer::copy_out(const PendingRead& r) {
   FrameImage& image = image_;
   image.width = r.width;
   image.height = r.height;
-  const size_t w = size_t(r.width);
   auto copy = [](const auto* src, auto* dst, size_t n) { std::memcpy(dst, src, n * sizeof *src); };
-  flip_rows(r.color.get(), 4 * w, r.height, image.rgba, copy);
+  const ReadRect read{r.read.x, r.read.y, r.read.width, r.read.height};
+  flip_rows(r.color.get(), read, r.width, r.height, 4, image.rgba, copy);
   image.ambient.clear();
-  if (r.read_ambient) flip_rows(r.ambient.get(), w, r.height, image.ambient, copy);
+  if (r.read_ambient) flip_rows(r.ambient.get(), read, r.width, r.height, 1, image.ambient, copy);
   image.depth.clear();
   if (!r.read_depth) return;
   const double near = r.range.near, far = r.range.far;
   const bool perspective = r.perspective;
-  flip_rows(r.depth.get(), w, r.height, image.depth, [&](const float* src, float* dst, size_t n) {
-    for (size_t x = 0; x < n; ++x) {
-      const double window = src[x];  // GL's depth, 0 at near and 1 at far
-      double dist;
-      if (window >= 1.0)
-        dist = std::numeric_limits<double>::infinity();
-      else if (perspective)
-        dist = 2 * far * near / ((far + near) - (2 * window - 1) * (far - near));
-      else
-        dist = near + window * (far - near);
-      dst[x] = float(dist);
-    }
-  });
+  flip_rows(r.depth.get(), read, r.width, r.height, 1, image.depth,
+            [&](const float* src, float* dst, size_t n) {
+              for (size_t x = 0; x < n; ++x) {
+                const double window = src[x];  // GL's depth, 0 at near and 1 at far
+                double dist;
+                if (window >= 1.0)
+                  dist = std::numeric_limits<double>::infinity();
+                else if (perspective)
+                  dist = 2 * far * near / ((far + near) - (2 * window - 1) * (far - near));
+                else
+                  dist = near + window * (far - near);
+                dst[x] = float(dist);
+              }
+            });
   check_gl("read back");
 }
 

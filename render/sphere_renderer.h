@@ -139,10 +139,14 @@ class OSAO_EXPORT SphereRenderer {
     size_t color_bytes = 0, depth_bytes = 0, ambient_bytes = 0;  // their capacities
     GLsync fence = nullptr;
     int width = 0, height = 0;
+    // The pixels read (GL's window coordinates); where that is not the whole picture, one pixel
+    // of background outside it is read after them, and stands for every pixel outside.
+    WindowRect read{0, 0, 0, 0, false};
     bool read_depth = false, read_ambient = false, perspective = false;
     DepthRange range{0, 1};
   };
-  void start_read_back(const RenderStyle& style, bool perspective, DepthRange depth);
+  void start_read_back(const RenderStyle& style, bool perspective, DepthRange depth,
+                       const WindowRect& drawn);
   size_t free_read();                         // of reads_: one that no pending picture uses
   const FrameImage& take(PendingRead& read);  // waits for its fence, then copy_out
   void copy_out(const PendingRead& read);
