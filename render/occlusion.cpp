@@ -17,7 +17,12 @@ namespace {
 // Pixels (in screen distance and in depth) by which the CPU's tests lean towards keeping a
 // sphere; far above float rounding of either side, far below what changes a picture.
 constexpr float kSlack = 0.01f;
-constexpr int kTile = 8;     // pixels per edge of a tile, the coarse level of the depth
+// Pixels per edge of a tile, the coarse level of the depth: 4 for spheres under kSmall pixels in
+// radius, else 8 (a tile with a gap between spheres stays open; of 240k fcc spheres at 1.4
+// pixels, 4 culls in 11 % less time, at 4.7 pixels 8 in 6-15 % less). Bands and the covered
+// rectangle are whole rows and columns of kTileMax.
+constexpr int kTileMax = 8;
+constexpr float kSmall = 2;
 constexpr int kColumn = 16;  // pixels per edge of a cell's column
 // Spheres wider than this go to one cell per slice that is always opened, so that one large
 // sphere does not widen the rectangles of every cell.
@@ -97,6 +102,7 @@ OSAO_LANES void cells_of(const Sphere* __restrict s, size_t n, const ViewMap& vi
 
 // One thread's rows of the picture (whole tile rows): its part of the per-pixel depths, ids and
 // of the tile level above them. Spheres are offered to it front to back.
+template <int kTile>
 struct Band {
   float* depth;
   float* front;
@@ -123,7 +129,8 @@ struct Band {
 // Tests a sphere against this band; if it may show a pixel, it hides what is behind the sphere
 // of `hide_radius` (pixels) about its centre (its own radius, or for the bounding sphere of an
 // ellipsoid the sphere inside it), and the result is true.
-bool Band::offer(const float v[4], float hide_radius, uint32_t id) {
+template <int kTile>
+bool Band<kTile>::offer(const float v[4], float hide_radius, uint32_t id) {
   const float px = v[0], py = v[1], d = v[2], r = v[3];
   const float reach = r + kSlack;
   // Clamped in float first: a huge sphere's extent is beyond int range.
@@ -145,7 +152,9 @@ bool Band::offer(const float v[4], float hide_radius, uint32_t id) {
 }
 
 // Is the sphere's front surface nearer than what is there, at some pixel centre?
-bool Band::in_front(int x0, int x1, int y0, int y1, float px, float py, float d, float out2) const {
+template <int kTile>
+bool Band<kTile>::in_front(int x0, int x1, int y0, int y1, float px, float py, float d,
+                           float out2) const {
   const float r_out = std::sqrt(out2);
   for (int y = y0; y <= y1; ++y) {
     const float dy = y - py;
@@ -163,8 +172,9 @@ bool Band::in_front(int x0, int x1, int y0, int y1, float px, float py, float d,
 // The sphere's depth into the pixels it surely covers, then the tiles' farthest depths anew.
 // A sphere (id > 0) takes every pixel centre of its disc where its front is the nearest so far;
 // a bounding sphere (id 0) clears those where its inner sphere is nearer than the sphere there.
-void Band::cover(int x0, int x1, int y0, int y1, float px, float py, float d, float r, float r_in,
-                 uint32_t id) {
+template <int kTile>
+void Band<kTile>::cover(int x0, int x1, int y0, int y1, float px, float py, float d, float r,
+                        float r_in, uint32_t id) {
   const float in2 = r_in * r_in, r2 = id ? r * r : in2;
   for (int y = y0; y <= y1; ++y) {
     const float dy = y - py;
@@ -230,6 +240,7 @@ void OcclusionCuller::plan_grid(const Sphere* spheres, size_t count, const Camer
     g.depth0 = dmin;
     g.slice_depth = (dmax - dmin) / g.slices;
   }
+  g.tile = on_screen && radii < kSmall * on_screen ? 4 : kTileMax;
   grid_ = g;
 }
 
@@ -280,10 +291,10 @@ void OcclusionCuller::bin(const Sphere* spheres, size_t count, const Camera& cam
   // The pixels any sphere can reach (the tests' slack included), in whole tiles, clamped.
   const int W = camera.width, H = camera.height;
   auto tile_lo = [](float p, int n) {
-    return int(std::clamp(p - 1, 0.0f, float(n))) / kTile * kTile;
+    return int(std::clamp(p - 1, 0.0f, float(n))) / kTileMax * kTileMax;
   };
   auto tile_hi = [](float p, int n) {
-    return std::min(n, (int(std::clamp(p + 1, 0.0f, float(n))) / kTile + 1) * kTile);
+    return std::min(n, (int(std::clamp(p + 1, 0.0f, float(n))) / kTileMax + 1) * kTileMax);
   };
   covered_ = x_lo <= x_hi
                  ? Rect{tile_lo(x_lo, W), tile_lo(y_lo, H), tile_hi(x_hi, W), tile_hi(y_hi, H)}
@@ -292,20 +303,21 @@ void OcclusionCuller::bin(const Sphere* spheres, size_t count, const Camera& cam
 
 // One band's walk: slices front to back, in each the large spheres, then the columns whose
 // rectangle (grown by the largest radius) meets the band and is not wholly behind the depth.
+template <int kTile>
 void OcclusionCuller::traverse(const Sphere* spheres, const Camera& camera, int band, int bands,
                                size_t bounds_from, const float* inner_radius) {
   const ViewMap view(camera);
   const Grid& g = grid_;
-  const int W = camera.width, H = camera.height, TH = (H + kTile - 1) / kTile;
-  Band b{depth_.data(),
-         front_.data(),
-         ids_.data(),
-         tile_far_.data(),
-         W,
-         H,
-         (W + kTile - 1) / kTile,
-         std::min(H, TH * band / bands * kTile),
-         std::min(H, TH * (band + 1) / bands * kTile)};
+  const int W = camera.width, H = camera.height, rows = (H + kTileMax - 1) / kTileMax;
+  Band<kTile> b{depth_.data(),
+                front_.data(),
+                ids_.data(),
+                tile_far_.data(),
+                W,
+                H,
+                (W + kTile - 1) / kTile,
+                std::min(H, rows * band / bands * kTileMax),
+                std::min(H, rows * (band + 1) / bands * kTileMax)};
   if (b.row_lo >= b.row_hi) return;
   // The band's own rows, filled by its own thread: the depths where spheres can reach (nothing
   // reads them elsewhere), the ids also where the last cull may have left some.
@@ -438,7 +450,7 @@ void OcclusionCuller::cull(const Sphere* spheres, size_t count, const Camera& ca
     ids_.resize(size_t(W) * H);
     stale_ = Rect{0, 0, W, H}, width_ = W;
   }
-  const int TW = (W + kTile - 1) / kTile, TH = (H + kTile - 1) / kTile;
+  const int tile = grid_.tile, TW = (W + tile - 1) / tile, TH = (H + tile - 1) / tile;
   tile_far_.resize(size_t(TW) * TH);
   const size_t words = (count + 63) / 64;
   if (words > shown_words_) {
@@ -449,13 +461,16 @@ void OcclusionCuller::cull(const Sphere* spheres, size_t count, const Camera& ca
   // Each thread owns a band of whole tile rows, so the depths need no locks; a sphere is shown
   // if it holds a pixel of any band. A band of fewer than 4 tile rows would mostly repeat the
   // cells of its neighbours.
-  const int bands = std::clamp(thread_budget(), 1, std::max(1, TH / 4));
+  const int bands = std::clamp(thread_budget(), 1, std::max(1, H / (4 * kTileMax)));
   cells_opened_ = spheres_looked_at_ = 0;
 #pragma omp parallel num_threads(bands)
   {
     // Bands follow the team that runs, which may be smaller than asked for.
-    traverse(spheres, camera, omp_get_thread_num(), omp_get_num_threads(), bounds_from,
-             inner_radius);
+    const int t = omp_get_thread_num(), team = omp_get_num_threads();
+    if (tile == 4)
+      traverse<4>(spheres, camera, t, team, bounds_from, inner_radius);
+    else
+      traverse<kTileMax>(spheres, camera, t, team, bounds_from, inner_radius);
   }
   collect(spheres, count, visible);
   // The ids from indices in `spheres` to indices in `visible` (0 outside the covered pixels).

@@ -58,12 +58,16 @@ class OcclusionCuller {
     int columns_x = 1, columns_y = 1, slices = 1;
     float depth0 = 0, slice_depth = 1;  // slice k starts at depth0 + k * slice_depth
     float rmax = 0;                     // largest radius on screen, pixels
+    int tile = 8;                       // pixels per edge of a tile of the depth's coarse level
     size_t cells() const { return size_t(columns_x) * columns_y * slices; }
   };
+  // Of the last cull.
+  const Grid& grid() const { return grid_; }
 
  private:
   void plan_grid(const Sphere* spheres, size_t count, const Camera& camera);
   void bin(const Sphere* spheres, size_t count, const Camera& camera);
+  template <int kTile>
   void traverse(const Sphere* spheres, const Camera& camera, int band, int bands,
                 size_t bounds_from, const float* inner_radius);
   void mark_shown(int row_lo, int row_hi, size_t W);

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <limits>
 #include <random>
+#include <tuple>
 
 #include "camera.h"
 #include "occlusion.h"
@@ -96,12 +97,16 @@ TEST(Occlusion, DenseBlockIsCulledByCellsAndKeepsEverySphereThatShows) {
   scenes::Scene scene = scenes::fcc_block(200000);
   std::vector<Sphere> s;
   pack_spheres(scene.view(), Appearance{}, s);
-  ViewSettings v;
-  v.zoom = 1.7;
   OcclusionCuller culler;
   std::vector<Sphere> kept;
-  for (auto [w, h] : {std::pair{640, 360}, std::pair{200, 500}}) {
-    expect_exact(s, make_camera(v, scene.box, w, h), culler, kept);
+  // Spheres of ~2.5 and ~1.3 pixels (tiles of 8 and of 4 pixels), and a tall narrow picture.
+  for (auto [w, h, zoom] :
+       {std::tuple{640, 360, 1.7}, std::tuple{640, 360, 0.9}, std::tuple{200, 500, 1.7}}) {
+    ViewSettings v;
+    v.zoom = zoom;
+    const Camera cam = make_camera(v, scene.box, w, h);
+    expect_exact(s, cam, culler, kept);
+    EXPECT_EQ(culler.grid().tile, zoom < 1 ? 4 : 8);
     EXPECT_LT(kept.size(), s.size() / 5);
     // Most cells are found hidden without a look at their spheres.
     EXPECT_LT(culler.cells_opened(), culler.cells_filled() / 2)
