@@ -341,7 +341,9 @@ void OcclusionCuller::traverse(const Sphere* spheres, const Camera& camera, int 
   auto hi_edge = [&](int c, int n) { return c == n - 1 ? kInf : float((c + 1) * kColumn) + reach; };
   const size_t per_slice = size_t(g.columns_x) * g.columns_y + 1;
   size_t opened = 0, looked = 0;
-  // A cell's spheres front to back, by their nearest point, so that fewer are drawn in vain.
+  // A cell's spheres front to back, by their nearest point, so that fewer are drawn in vain;
+  // spheres under 2 pixels (tiles of 4) cost less to draw in vain than to sort (240k fcc at 1.4
+  // pixels: 13 % less time unsorted; at 4.7 pixels 5 % more).
   std::vector<std::pair<float, uint32_t>> near_first;  // (nearest depth, place in the cell)
   std::vector<std::array<float, 4>> mapped;            // the cell's spheres, ViewMap::map'ed
   auto open = [&](size_t c) {
@@ -354,7 +356,7 @@ void OcclusionCuller::traverse(const Sphere* spheres, const Camera& camera, int 
       view.map(spheres[order_[first + k]], mapped[k].data());
       near_first[k] = {mapped[k][2] - mapped[k][3], k};
     }
-    std::sort(near_first.begin(), near_first.end());
+    if (kTile == kTileMax) std::sort(near_first.begin(), near_first.end());
     for (auto [near, k] : near_first) {
       const float* v = mapped[k].data();
       const uint32_t i = order_[first + k];
