@@ -40,27 +40,35 @@ struct Sampler {
 // texels outside weigh nothing where the volume has a border (GL_CLAMP_TO_BORDER, with a
 // pyramid), or are the edge voxel (GL_CLAMP_TO_EDGE, without). Integer arithmetic and selects
 // by multiplication, no branch and no std::floor: GCC runs the loop in vector lanes only so.
-OSAO_LANES void taps(const float* __restrict tc, size_t n, int cells, int stride, bool wrap,
-                     bool border, int* __restrict i0, int* __restrict i1, float* __restrict w0,
+// kRepeat: the axis is periodic (wrap is true); the closed axes, the default, skip the wrap's
+// arithmetic (a third of the cone pass's time went to the taps).
+template <bool kRepeat>
+OSAO_LANES void taps(const float* __restrict tc, size_t n, int cells, int stride, bool border,
+                     int* __restrict i0, int* __restrict i1, float* __restrict w0,
                      float* __restrict w1) {
   const float nf = float(cells), inv = 1 / nf;
-  const int repeat = wrap, zero_outside = !wrap && border;
+  const int zero_outside = !kRepeat && border;
   for (size_t i = 0; i < n; ++i) {
     // Clamped so that the conversion to int is defined wherever a sample falls.
     const float u = std::min(std::max(tc[i] * nf - 0.5f, -1e9f), 1e9f);
     const int a = int(u) - (u < float(int(u)));  // floor
-    const float w = u - float(a), g = float(a) * inv;
-    int wrapped = a - cells * (int(g) - (g < float(int(g))));
-    wrapped += cells * (wrapped < 0) - cells * (wrapped >= cells);  // the quotient's rounding
-    const int next = (wrapped + 1) * (wrapped + 1 != cells);
-    const int lo = std::min(std::max(a, 0), cells - 1),
-              hi = std::min(std::max(a + 1, 0), cells - 1);
-    const int out0 = zero_outside & (unsigned(a) >= unsigned(cells));
-    const int out1 = zero_outside & (unsigned(a + 1) >= unsigned(cells));
-    i0[i] = (lo + repeat * (wrapped - lo)) * stride;
-    i1[i] = (hi + repeat * (next - hi)) * stride;
-    w0[i] = float(1 - out0) * (1 - w);
-    w1[i] = float(1 - out1) * w;
+    const float w = u - float(a);
+    if (kRepeat) {
+      const float g = float(a) * inv;
+      int wrapped = a - cells * (int(g) - (g < float(int(g))));
+      wrapped += cells * (wrapped < 0) - cells * (wrapped >= cells);  // the quotient's rounding
+      const int next = (wrapped + 1) * (wrapped + 1 != cells);
+      i0[i] = wrapped * stride, i1[i] = next * stride;
+      w0[i] = 1 - w, w1[i] = w;
+    } else {
+      const int lo = std::min(std::max(a, 0), cells - 1),
+                hi = std::min(std::max(a + 1, 0), cells - 1);
+      const int out0 = zero_outside & (unsigned(a) >= unsigned(cells));
+      const int out1 = zero_outside & (unsigned(a + 1) >= unsigned(cells));
+      i0[i] = lo * stride, i1[i] = hi * stride;
+      w0[i] = float(1 - out0) * (1 - w);
+      w1[i] = float(1 - out1) * w;
+    }
   }
 }
 
@@ -87,23 +95,30 @@ OSAO_LANES void trilinear(const float* __restrict d, const AxisTaps& x, const Ax
 // ambient.glsl's own_share on one axis for n reads: the share of a particle splatted at level-0
 // texel coordinate c in a trilinear read at texture coordinate tc (texel coordinate tc * n0),
 // multiplied into `share`.
+template <bool kRepeat>
 OSAO_LANES void own_share(const float* __restrict c, const float* __restrict tc, size_t n, int n0,
-                          bool wrap, bool trilinear, float* __restrict share) {
-  const float nf = float(n0), inv = 1 / nf, tri = trilinear, repeat = wrap;
+                          bool trilinear, float* __restrict share) {
+  const float nf = float(n0), inv = 1 / nf, tri = trilinear;
   // Repeating over two texels, the pairs that are one alternate; over one, all are.
-  const float one = wrap && n0 == 1, two_texels = wrap && n0 == 2;
+  const float one = kRepeat && n0 == 1, two_texels = kRepeat && n0 == 2;
   for (size_t i = 0; i < n; ++i) {
     const float ck = c[i] - 0.5f * tri;
     const float k = float(int(ck) - (ck < float(int(ck)))), wk = tri * (c[i] - 0.5f - k);
     const float s = std::min(std::max(tc[i] * nf - 0.5f, -1e9f), 1e9f);
     const float j = float(int(s) - (s < float(int(s)))), wj = s - j;
-    // d wrapped to the nearest image: d - n0 * round(d / n0).
-    const float d0 = j - k, r = d0 * inv + 0.5f;
-    const float d = d0 - repeat * nf * float(int(r) - (r < float(int(r))));
+    float d = j - k;
+    if (kRepeat) {  // d wrapped to the nearest image: d - n0 * round(d / n0)
+      const float r = d * inv + 0.5f;
+      d -= nf * float(int(r) - (r < float(int(r))));
+    }
     const float same = (1 - wk) * (1 - wj) + wk * wj, next = wk * (1 - wj), prev = (1 - wk) * wj;
-    const float two = d == 0 ? same : next + prev;
     const float many = d == 0 ? same : d == 1 ? next : d == -1 ? prev : 0.0f;
-    share[i] *= one + (1 - one) * (two_texels * two + (1 - two_texels) * many);
+    if (kRepeat) {
+      const float two = d == 0 ? same : next + prev;
+      share[i] *= one + (1 - one) * (two_texels * two + (1 - two_texels) * many);
+    } else {
+      share[i] *= many;
+    }
   }
 }
 
@@ -111,7 +126,7 @@ OSAO_LANES void own_share(const float* __restrict c, const float* __restrict tc,
 void axis_taps(const Sampler& S, int l, int a, const float* tc, size_t n, AxisTaps& t) {
   const Level& L = S.level[l];
   const int stride = a == 0 ? 1 : a == 1 ? L.n[0] : L.n[0] * L.n[1];
-  taps(tc, n, L.n[a], stride, S.wrap[a], S.border, t.i0, t.i1, t.w0, t.w1);
+  (S.wrap[a] ? taps<true> : taps<false>)(tc, n, L.n[a], stride, S.border, t.i0, t.i1, t.w0, t.w1);
 }
 
 // The 18 cones of up to kBlock spheres, each sample of a cone for all of them at once. An axis
@@ -134,7 +149,8 @@ void cone_block(const Sampler& S, const ConeParams& p, const Sphere* s, size_t n
   for (int a = 0; a < 3; ++a) {
     for (int l = 0; l < p.levels; ++l) axis_taps(S, l, a, tc0[a], n, centre_taps[l][a]);
     std::fill(share0[a], share0[a] + n, 1.0f);
-    own_share(own[a], tc0[a], n, L0.n[a], S.wrap[a], S.trilinear, share0[a]);
+    (S.wrap[a] ? own_share<true> : own_share<false>)(own[a], tc0[a], n, L0.n[a], S.trilinear,
+                                                     share0[a]);
   }
   for (int c = 0; c < 18; ++c) {
     const float* d = kCones[c];
@@ -161,7 +177,8 @@ void cone_block(const Sampler& S, const ConeParams& p, const Sphere* s, size_t n
       std::fill(share, share + n, 1.0f);
       for (int a = 0; a < 3; ++a) {
         if (d[a] != 0) {
-          own_share(own[a], tc[a], n, L0.n[a], S.wrap[a], S.trilinear, share);
+          (S.wrap[a] ? own_share<true> : own_share<false>)(own[a], tc[a], n, L0.n[a], S.trilinear,
+                                                           share);
         } else {
           for (size_t i = 0; i < n; ++i) share[i] *= share0[a][i];
         }

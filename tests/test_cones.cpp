@@ -3,6 +3,8 @@
 // modes drawing what osao drew before the cone modes existed.
 #include <gtest/gtest.h>
 
+#include <array>
+
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -89,21 +91,27 @@ TEST(Cones, CpuPassMatchesTheShader) {
     scenes::Scene scene;
     bool wrap;
     Splat splat;
+    float cone_start = RenderStyle().cone_start;
   };
   scenes::Scene slab = scenes::fcc_block(8000), sheet = scenes::fcc_block(8000);
   slab.box.hi[2] = slab.box.lo[2] + 1.2;    // two periodic texels thick
   sheet.box.hi[2] = sheet.box.lo[2] + 0.5;  // one
-  Case cases[] = {{"fcc, ao_periodic yes", scenes::fcc_block(20000), true, Splat::trilinear},
-                  {"random gas, closed", scenes::random_gas(6000), false, Splat::trilinear},
-                  {"random gas, voxel splat", scenes::random_gas(6000), false, Splat::voxel},
-                  {"periodic slab of two texels", slab, true, Splat::trilinear},
-                  {"periodic sheet of one texel", sheet, true, Splat::trilinear}};
+  Case cases[] = {
+      {"fcc, ao_periodic yes", scenes::fcc_block(20000), true, Splat::trilinear},
+      {"random gas, closed", scenes::random_gas(6000), false, Splat::trilinear},
+      {"random gas, voxel splat", scenes::random_gas(6000), false, Splat::voxel},
+      {"periodic slab of two texels", slab, true, Splat::trilinear},
+      {"periodic sheet of one texel", sheet, true, Splat::trilinear},
+      // Level-0 samples within a voxel of the sphere's own splat, not beyond it.
+      {"random gas, closed, near cones", scenes::random_gas(6000), false, Splat::trilinear, 0.3f},
+      {"fcc, ao_periodic yes, near cones", scenes::fcc_block(20000), true, Splat::trilinear, 0.3f}};
   for (Case& c : cases) {
     SCOPED_TRACE(c.name);
     Settings s = ao_only(AoMode::vertex_cones);
     s.width = 320, s.height = 240;
     s.ao_periodic = c.wrap;
     s.splat = c.splat;
+    s.style.cone_start = c.cone_start;
     FramePipeline p(s);
     const ParticleView view = c.scene.view();
     p.renderer().set_cpu_cones(false);
@@ -129,23 +137,29 @@ TEST(Cones, CpuPassMatchesTheShader) {
 }
 
 // A lone sphere is not occluded by its own density, per sphere and per pixel.
+// At several places within a voxel (0.75 wide here), so that the cones' level-0 samples fall on
+// the texels of the sphere's own splat and on its neighbours.
 TEST(Cones, LoneSphereIsUnoccluded) {
-  const double xyz[3] = {5.3, 4.8, 5.1};
-  ParticleView one;
-  one.count = 1, one.x = xyz, one.y = xyz + 1, one.z = xyz + 2, one.position_stride = 24;
   Box box;
   box.hi = {10, 10, 10};
-  for (AoMode mode : {AoMode::vertex_cones, AoMode::fragment_cones}) {
-    Settings s = ao_only(mode);
-    s.view.zoom = 5;
-    FramePipeline p(s);
-    Mean m = mean_ambient(p.render(one, &box));
-    SCOPED_TRACE(testing::Message() << "mode " << int(mode) << ": " << m.min << ".." << m.max);
-    EXPECT_GT(m.n, 1000u);
-    // 1/255: vertex_cones stores its six factors in 8 bits; a self-occluding sphere would read
-    // its own density (~0.1-0.5 here) and fall far below.
-    EXPECT_GT(m.min, 1 - 1.0 / 255 - 1e-6);
-  }
+  for (const std::array<double, 3>& xyz : {std::array<double, 3>{5.3, 4.8, 5.1},
+                                           {5.0, 5.0, 5.0},
+                                           {5.37, 5.71, 4.62},
+                                           {4.9, 5.2, 5.45}})
+    for (AoMode mode : {AoMode::vertex_cones, AoMode::fragment_cones}) {
+      ParticleView one;
+      one.count = 1, one.x = &xyz[0], one.y = &xyz[1], one.z = &xyz[2], one.position_stride = 24;
+      Settings s = ao_only(mode);
+      s.view.zoom = 5;
+      FramePipeline p(s);
+      Mean m = mean_ambient(p.render(one, &box));
+      SCOPED_TRACE(testing::Message() << "mode " << int(mode) << " at " << xyz[0] << " " << xyz[1]
+                                      << " " << xyz[2] << ": " << m.min << ".." << m.max);
+      EXPECT_GT(m.n, 1000u);
+      // 1/255: vertex_cones stores its six factors in 8 bits; a self-occluding sphere would read
+      // its own density (~0.1-0.5 here) and fall far below.
+      EXPECT_GT(m.min, 1 - 1.0 / 255 - 1e-6);
+    }
 }
 
 // The default does not wrap the volume: the faces of a periodic block are lit as those of the
