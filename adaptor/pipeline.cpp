@@ -210,14 +210,17 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
     lap(times_.reduce);
   }
   if (have_volume && splat_now) {
-    // Splatted over the whole grid before the bounds were known: the occupied part of it. Both
+    // Splatted over the whole grid before the bounds were known: the occupied part of it, if it
+    // is under half (the copy costs about what a smaller pyramid and upload save at 60 %). Both
     // buffers keep their size from frame to frame (no fresh pages to fault in).
     guarded([&] {
-      if (grid.size() < whole_.grid.size())
+      if (2 * grid.size() < whole_.grid.size()) {
         crop_density(whole_, grid, volume_.density);
-      else
+        volume_.grid = grid;
+      } else {
         volume_.density.swap(whole_.density);
-      volume_.grid = grid;
+        volume_.grid = whole_.grid;
+      }
     });
     lap(times_.pack);
   }
