@@ -210,17 +210,14 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
     lap(times_.reduce);
   }
   if (have_volume && splat_now) {
-    // Splatted over the whole grid before the bounds were known: the occupied part of it, if it
-    // is under half (the copy costs about what a smaller pyramid and upload save at 60 %). Both
+    // Splatted over the whole grid before the bounds were known: the occupied part of it. Both
     // buffers keep their size from frame to frame (no fresh pages to fault in).
     guarded([&] {
-      if (2 * grid.size() < whole_.grid.size()) {
+      if (grid.size() < whole_.grid.size())
         crop_density(whole_, grid, volume_.density);
-        volume_.grid = grid;
-      } else {
+      else
         volume_.density.swap(whole_.density);
-        volume_.grid = whole_.grid;
-      }
+      volume_.grid = grid;
     });
     lap(times_.pack);
   }
@@ -260,15 +257,18 @@ double FramePipeline::mean_of(const double radius[2]) const {
 }
 
 // The grid of this frame's volume: over volume_domain, a pyramid for the cone modes, cropped to
-// the part the spheres' `bounds` can fill (none given: the whole).
+// the part the spheres' `bounds` can fill (none given: the whole) where that is under half of it:
+// one rank with a box copies the crop out of the whole (see prepare), which costs about what the
+// smaller pyramid and upload save at 60 %.
 VolumeGrid FramePipeline::volume_grid(const Box* box, const Bounds& bounds,
                                       double mean_radius) const {
   const Settings& s = settings_;
   const int levels = uses_cones(s.style.ao) ? s.style.cone_levels : 1;
-  return crop_volume_grid(
+  const VolumeGrid whole =
       make_volume_grid(volume_domain(box, bounds, mean_radius, s.ao_periodic, auto_voxel(s)),
-                       mean_radius, s.volume_cells, s.splat, levels, auto_voxel(s)),
-      bounds);
+                       mean_radius, s.volume_cells, s.splat, levels, auto_voxel(s));
+  const VolumeGrid crop = crop_volume_grid(whole, bounds);
+  return 2 * crop.size() < whole.size() ? crop : whole;
 }
 
 // What prepare leaves for draw.
