@@ -42,10 +42,12 @@ struct Sampler {
 // by multiplication, no branch and no std::floor: GCC runs the loop in vector lanes only so.
 // kRepeat: the axis is periodic (wrap is true); the closed axes, the default, skip the wrap's
 // arithmetic (a third of the cone pass's time went to the taps).
+// (Templates inlined into one OSAO_LANES function per kind: clang does not clone templates.)
 template <bool kRepeat>
-OSAO_LANES void taps(const float* __restrict tc, size_t n, int cells, int stride, bool border,
-                     int* __restrict i0, int* __restrict i1, float* __restrict w0,
-                     float* __restrict w1) {
+inline __attribute__((always_inline)) void taps(const float* __restrict tc, size_t n, int cells,
+                                                int stride, bool border, int* __restrict i0,
+                                                int* __restrict i1, float* __restrict w0,
+                                                float* __restrict w1) {
   const float nf = float(cells), inv = 1 / nf;
   const int zero_outside = !kRepeat && border;
   for (size_t i = 0; i < n; ++i) {
@@ -70,6 +72,16 @@ OSAO_LANES void taps(const float* __restrict tc, size_t n, int cells, int stride
       w1[i] = float(1 - out1) * w;
     }
   }
+}
+OSAO_LANES void closed_taps(const float* __restrict tc, size_t n, int cells, int stride,
+                            bool border, int* __restrict i0, int* __restrict i1,
+                            float* __restrict w0, float* __restrict w1) {
+  taps<false>(tc, n, cells, stride, border, i0, i1, w0, w1);
+}
+OSAO_LANES void periodic_taps(const float* __restrict tc, size_t n, int cells, int stride,
+                              bool border, int* __restrict i0, int* __restrict i1,
+                              float* __restrict w0, float* __restrict w1) {
+  taps<true>(tc, n, cells, stride, border, i0, i1, w0, w1);
 }
 
 // The taps of one axis for a block's reads.
@@ -96,8 +108,9 @@ OSAO_LANES void trilinear(const float* __restrict d, const AxisTaps& x, const Ax
 // texel coordinate c in a trilinear read at texture coordinate tc (texel coordinate tc * n0),
 // multiplied into `share`.
 template <bool kRepeat>
-OSAO_LANES void own_share(const float* __restrict c, const float* __restrict tc, size_t n, int n0,
-                          bool trilinear, float* __restrict share) {
+inline __attribute__((always_inline)) void own_share(const float* __restrict c,
+                                                     const float* __restrict tc, size_t n, int n0,
+                                                     bool trilinear, float* __restrict share) {
   const float nf = float(n0), inv = 1 / nf, tri = trilinear;
   // Repeating over two texels, the pairs that are one alternate; over one, all are.
   const float one = kRepeat && n0 == 1, two_texels = kRepeat && n0 == 2;
@@ -121,12 +134,21 @@ OSAO_LANES void own_share(const float* __restrict c, const float* __restrict tc,
     }
   }
 }
+OSAO_LANES void closed_share(const float* __restrict c, const float* __restrict tc, size_t n,
+                             int n0, bool trilinear, float* __restrict share) {
+  own_share<false>(c, tc, n, n0, trilinear, share);
+}
+OSAO_LANES void periodic_share(const float* __restrict c, const float* __restrict tc, size_t n,
+                               int n0, bool trilinear, float* __restrict share) {
+  own_share<true>(c, tc, n, n0, trilinear, share);
+}
 
 // The taps of texture coordinates tc on axis a of level l.
 void axis_taps(const Sampler& S, int l, int a, const float* tc, size_t n, AxisTaps& t) {
   const Level& L = S.level[l];
   const int stride = a == 0 ? 1 : a == 1 ? L.n[0] : L.n[0] * L.n[1];
-  (S.wrap[a] ? taps<true> : taps<false>)(tc, n, L.n[a], stride, S.border, t.i0, t.i1, t.w0, t.w1);
+  (S.wrap[a] ? periodic_taps : closed_taps)(tc, n, L.n[a], stride, S.border, t.i0, t.i1, t.w0,
+                                            t.w1);
 }
 
 // The 18 cones of up to kBlock spheres, each sample of a cone for all of them at once. An axis
@@ -149,8 +171,7 @@ void cone_block(const Sampler& S, const ConeParams& p, const Sphere* s, size_t n
   for (int a = 0; a < 3; ++a) {
     for (int l = 0; l < p.levels; ++l) axis_taps(S, l, a, tc0[a], n, centre_taps[l][a]);
     std::fill(share0[a], share0[a] + n, 1.0f);
-    (S.wrap[a] ? own_share<true> : own_share<false>)(own[a], tc0[a], n, L0.n[a], S.trilinear,
-                                                     share0[a]);
+    (S.wrap[a] ? periodic_share : closed_share)(own[a], tc0[a], n, L0.n[a], S.trilinear, share0[a]);
   }
   for (int c = 0; c < 18; ++c) {
     const float* d = kCones[c];
@@ -177,8 +198,8 @@ void cone_block(const Sampler& S, const ConeParams& p, const Sphere* s, size_t n
       std::fill(share, share + n, 1.0f);
       for (int a = 0; a < 3; ++a) {
         if (d[a] != 0) {
-          (S.wrap[a] ? own_share<true> : own_share<false>)(own[a], tc[a], n, L0.n[a], S.trilinear,
-                                                           share);
+          (S.wrap[a] ? periodic_share : closed_share)(own[a], tc[a], n, L0.n[a], S.trilinear,
+                                                      share);
         } else {
           for (size_t i = 0; i < n; ++i) share[i] *= share0[a][i];
         }
