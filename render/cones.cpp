@@ -39,10 +39,10 @@ struct Sampler {
 // `stride` (their offsets in the level), and their weights; on an axis that is not periodic,
 // texels outside weigh nothing where the volume has a border (GL_CLAMP_TO_BORDER, with a
 // pyramid), or are the edge voxel (GL_CLAMP_TO_EDGE, without). Integer arithmetic and selects
-// by multiplication, no branch and no std::floor: GCC runs the loop in vector lanes only so.
-// kRepeat: the axis is periodic (wrap is true); the closed axes, the default, skip the wrap's
-// arithmetic (a third of the cone pass's time went to the taps).
-// (Templates inlined into one OSAO_LANES function per kind: clang does not clone templates.)
+// by multiplication, no branch and floor_in_range, not std::floor: GCC runs the loop in vector
+// lanes only so. kRepeat: the axis is periodic (wrap is true); the closed axes, the default, skip
+// the wrap's arithmetic (a third of the cone pass's time went to the taps). (Templates inlined into
+// one OSAO_LANES function per kind: clang does not clone templates.)
 template <bool kRepeat>
 inline __attribute__((always_inline)) void taps(const float* __restrict tc, size_t n, int cells,
                                                 int stride, bool border, int* __restrict i0,
@@ -53,11 +53,11 @@ inline __attribute__((always_inline)) void taps(const float* __restrict tc, size
   for (size_t i = 0; i < n; ++i) {
     // Clamped so that the conversion to int is defined wherever a sample falls.
     const float u = std::min(std::max(tc[i] * nf - 0.5f, -1e9f), 1e9f);
-    const int a = int(u) - (u < float(int(u)));  // floor
+    const int a = floor_in_range(u);
     const float w = u - float(a);
     if (kRepeat) {
       const float g = float(a) * inv;
-      int wrapped = a - cells * (int(g) - (g < float(int(g))));
+      int wrapped = a - cells * floor_in_range(g);
       wrapped += cells * (wrapped < 0) - cells * (wrapped >= cells);  // the quotient's rounding
       const int next = (wrapped + 1) * (wrapped + 1 != cells);
       i0[i] = wrapped * stride, i1[i] = next * stride;
@@ -116,13 +116,13 @@ inline __attribute__((always_inline)) void own_share(const float* __restrict c,
   const float one = kRepeat && n0 == 1, two_texels = kRepeat && n0 == 2;
   for (size_t i = 0; i < n; ++i) {
     const float ck = c[i] - 0.5f * tri;
-    const float k = float(int(ck) - (ck < float(int(ck)))), wk = tri * (c[i] - 0.5f - k);
+    const float k = float(floor_in_range(ck)), wk = tri * (c[i] - 0.5f - k);
     const float s = std::min(std::max(tc[i] * nf - 0.5f, -1e9f), 1e9f);
-    const float j = float(int(s) - (s < float(int(s)))), wj = s - j;
+    const float j = float(floor_in_range(s)), wj = s - j;
     float d = j - k;
     if (kRepeat) {  // d wrapped to the nearest image: d - n0 * round(d / n0)
       const float r = d * inv + 0.5f;
-      d -= nf * float(int(r) - (r < float(int(r))));
+      d -= nf * float(floor_in_range(r));
     }
     const float same = (1 - wk) * (1 - wj) + wk * wj, next = wk * (1 - wj), prev = (1 - wk) * wj;
     const float many = d == 0 ? same : d == 1 ? next : d == -1 ? prev : 0.0f;

@@ -326,12 +326,7 @@ void OcclusionCuller::traverse(const Sphere* spheres, const Camera& camera, int 
     std::fill_n(depth_.begin() + size_t(y) * W + c.x0, c.x1 - c.x0, kInf);
     std::fill_n(front_.begin() + size_t(y) * W + c.x0, c.x1 - c.x0, kInf);
   }
-  const Rect& s = stale_;
-  const Rect ids = s.x0 >= s.x1 || s.y0 >= s.y1 ? c
-                   : c.x0 >= c.x1 || c.y0 >= c.y1
-                       ? s
-                       : Rect{std::min(c.x0, s.x0), std::min(c.y0, s.y0), std::max(c.x1, s.x1),
-                              std::max(c.y1, s.y1)};
+  const Rect ids = c.with(stale_);
   for (int y = std::max(b.row_lo, ids.y0); y < std::min(b.row_hi, ids.y1); ++y)
     std::fill_n(ids_.begin() + size_t(y) * W + ids.x0, ids.x1 - ids.x0, 0u);
   std::fill(tile_far_.begin() + size_t(b.row_lo / kTile) * b.TW,
@@ -356,7 +351,8 @@ void OcclusionCuller::traverse(const Sphere* spheres, const Camera& camera, int 
       view.map(spheres[order_[first + k]], mapped[k].data());
       near_first[k] = {mapped[k][2] - mapped[k][3], k};
     }
-    if (kTile == kTileMax) std::sort(near_first.begin(), near_first.end());
+    constexpr bool kSmallSpheres = kTile < kTileMax;  // plan_grid's choice for them
+    if (!kSmallSpheres) std::sort(near_first.begin(), near_first.end());
     for (auto [near, k] : near_first) {
       const float* v = mapped[k].data();
       const uint32_t i = order_[first + k];

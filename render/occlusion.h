@@ -11,6 +11,7 @@
 // binning pass.
 #pragma once
 
+#include <algorithm>
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
@@ -75,6 +76,13 @@ class OcclusionCuller {
 
   struct Rect {
     int x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // pixels x0..x1 - 1, rows y0..y1 - 1
+    bool empty() const { return x0 >= x1 || y0 >= y1; }
+    // The smallest rectangle holding both.
+    Rect with(const Rect& o) const {
+      if (empty()) return o;
+      if (o.empty()) return *this;
+      return {std::min(x0, o.x0), std::min(y0, o.y0), std::max(x1, o.x1), std::max(y1, o.y1)};
+    }
   };
   Grid grid_;
   Rect covered_;  // the pixels this cull's spheres can reach, in whole tiles

@@ -20,14 +20,6 @@ inline double load(const void* base, size_t stride, size_t i) {
   return double(*reinterpret_cast<const T*>(static_cast<const char*>(base) + i * stride));
 }
 
-// floor() for voxel coordinates, without the libm call. Far-off coordinates are first clamped
-// (converting a float beyond int's range is undefined) or, on periodic axes, wrapped.
-inline int floor_int(float u) {
-  u = std::clamp(u, -1e9f, 1e9f);
-  int i = int(u);
-  return i - (u < float(i));
-}
-
 // Spheres per splat block: 5 KB, in the L1 cache when splatted.
 constexpr size_t kBlock = 256;
 // Block::at of a splat that needs a wrap or a clamp (grids stay far below 2^32 voxels:
@@ -62,8 +54,7 @@ OSAO_LANES void axis_lanes(const float* __restrict p, size_t n, float low, float
                            uint32_t* __restrict at, uint32_t* __restrict layer) {
   for (size_t i = 0; i < n; ++i) {
     const float ui = (p[i] - low) * inv, v = ui - shift;
-    const float low_c = v < -1e9f ? -1e9f : v, c = 1e9f < low_c ? 1e9f : low_c;  // floor_int's
-    const int k = int(c) - (c < float(int(c)));
+    const int k = floor_int(v);
     u[i] = ui, w[i] = v - float(k);
     outside[i] |= uint32_t(k) >= last;
     at[i] += uint32_t(k + border) * step;  // unsigned: no overflow where not inside

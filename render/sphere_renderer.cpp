@@ -613,20 +613,14 @@ void SphereRenderer::drop_pending() {
   pending_.clear();
 }
 
-namespace {
-
-struct ReadRect {
-  int x, y, width, height;
-};
-
 // GL's first row is the bottom one; images are stored top row first. `channels` values a
 // pixel; `convert(src, dst, n)` writes n values. The buffer holds the rows of `read`, then, where
-// that is not the whole picture, the background pixel that every pixel outside it gets.
+// that is a part of the picture (bounded), the background pixel that every pixel outside it gets.
 template <typename T, typename Convert>
-void flip_rows(GLuint buffer, const ReadRect& read, int width, int height, size_t channels,
-               std::vector<T>& out, Convert convert) {
+void SphereRenderer::flip_rows(GLuint buffer, const WindowRect& read, int width, int height,
+                               size_t channels, std::vector<T>& out, Convert convert) {
   const size_t part = size_t(read.width) * channels, row = size_t(width) * channels;
-  const bool whole = part == row && read.height == height;
+  const bool whole = !read.bounded;
   const size_t bytes = (part * read.height + (whole ? 0 : channels)) * sizeof(T);
   const T* in =
       static_cast<const T*>(glMapNamedBufferRange(buffer, 0, GLsizeiptr(bytes), GL_MAP_READ_BIT));
@@ -659,14 +653,12 @@ void flip_rows(GLuint buffer, const ReadRect& read, int width, int height, size_
     throw std::runtime_error("read back: the pixel buffer was lost while mapped; frame dropped");
 }
 
-}  // namespace
-
 void SphereRenderer::copy_out(const PendingRead& r) {
   FrameImage& image = image_;
   image.width = r.width;
   image.height = r.height;
   auto copy = [](const auto* src, auto* dst, size_t n) { std::memcpy(dst, src, n * sizeof *src); };
-  const ReadRect read{r.read.x, r.read.y, r.read.width, r.read.height};
+  const WindowRect& read = r.read;
   flip_rows(r.color.get(), read, r.width, r.height, 4, image.rgba, copy);
   image.ambient.clear();
   if (r.read_ambient) flip_rows(r.ambient.get(), read, r.width, r.height, 1, image.ambient, copy);

@@ -150,6 +150,9 @@ class OSAO_EXPORT SphereRenderer {
   size_t free_read();                         // of reads_: one that no pending picture uses
   const FrameImage& take(PendingRead& read);  // waits for its fence, then copy_out
   void copy_out(const PendingRead& read);
+  template <typename T, typename Convert>
+  static void flip_rows(GLuint buffer, const WindowRect& read, int width, int height,
+                        size_t channels, std::vector<T>& out, Convert convert);
   glm::mat4 world_to_texture() const;
   void set_volume_uniforms(Program& program, const RenderStyle& style);
   void set_cone_uniforms(Program& program, const RenderStyle& style);
