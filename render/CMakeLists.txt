@@ -31,6 +31,7 @@ add_library(osao_render OBJECT
   palette.cpp
   particles.cpp
   png_encode.cpp
+  shading.cpp
   sphere_renderer.cpp
   threads.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/shaders.cpp)
@@ -40,6 +41,10 @@ target_compile_definitions(osao_render PRIVATE osao_EXPORTS)
 # may assume that no floating-point trap is watched. The results are the same.
 set_source_files_properties(particles.cpp occlusion.cpp cones.cpp PROPERTIES COMPILE_OPTIONS
                             -fno-trapping-math)
+# The CPU shading pass's square roots too: GCC keeps a call to set errno beside each unless told
+# that nothing reads it (their arguments are never negative).
+set_source_files_properties(shading.cpp PROPERTIES COMPILE_OPTIONS
+                            "-fno-trapping-math;-fno-math-errno")
 # The export header generated for libosao (adaptor/CMakeLists.txt), used by these headers.
 target_include_directories(osao_render PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>

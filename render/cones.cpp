@@ -233,10 +233,7 @@ void cone_block(const Sampler& S, const ConeParams& p, const Sphere* s, size_t n
   }
 }
 
-}  // namespace
-
-void cone_ambient(const DensityVolume& volume, const ConeParams& p, const Sphere* s, size_t n,
-                  uint32_t* out) {
+Sampler make_sampler(const DensityVolume& volume) {
   Sampler S{};
   const VolumeGrid& g = volume.grid;
   for (int l = 0; l < std::min(g.levels, kMaxLevels); ++l) {
@@ -247,6 +244,20 @@ void cone_ambient(const DensityVolume& volume, const ConeParams& p, const Sphere
   for (int a = 0; a < 3; ++a) S.wrap[a] = g.periodic[a];
   S.border = g.levels > 1;
   S.trilinear = g.splat == Splat::trilinear;
+  return S;
+}
+
+// e^(-a x) for n values: the attenuation of the near samples, in vector lanes.
+OSAO_LANES void transmit(float a, float* __restrict x, size_t n) {
+  for (size_t i = 0; i < n; ++i) x[i] = exp2_lanes(-a * 1.44269504f * x[i]);
+}
+
+}  // namespace
+
+void cone_ambient(const DensityVolume& volume, const ConeParams& p, const Sphere* s, size_t n,
+                  uint32_t* out) {
+  const Sampler S = make_sampler(volume);
+  const VolumeGrid& g = volume.grid;
   ConeParams q = p;
   q.levels = std::clamp(p.levels, 1, std::min(g.levels, kMaxLevels));
   const long blocks = long((n + kBlock - 1) / kBlock);
@@ -254,6 +265,36 @@ void cone_ambient(const DensityVolume& volume, const ConeParams& p, const Sphere
   for (long b = 0; b < blocks; ++b) {
     const size_t first = size_t(b) * kBlock;
     cone_block(S, q, s + first, std::min(kBlock, n - first), out + 2 * first);
+  }
+}
+
+void near_visibility(const DensityVolume& volume, const ConeParams& p, float cone_near,
+                     const SurfacePoints& at, size_t n, float* out) {
+  const Sampler S = make_sampler(volume);
+  const Level& L0 = S.level[0];
+  float tc[3][kBlock], own[3][kBlock], share[kBlock], mass[kBlock];
+  AxisTaps t[3];
+  for (size_t first = 0; first < n; first += kBlock) {
+    const size_t m = std::min(kBlock, n - first);
+    const float* r = at.radius + first;
+    for (int a = 0; a < 3; ++a) {
+      const float *c = at.center[a] + first, *nn = at.normal[a] + first;
+      for (size_t i = 0; i < m; ++i) {
+        own[a][i] = (c[i] * p.scale[a] + p.offset[a]) * L0.nf[a];
+        tc[a][i] = (c[i] + nn[i] * (r[i] + cone_near)) * p.scale[a] + p.offset[a];
+      }
+      axis_taps(S, 0, a, tc[a], m, t[a]);
+    }
+    float* rho = out + first;
+    trilinear(L0.data, t[0], t[1], t[2], m, rho);
+    std::fill(share, share + m, 1.0f);
+    for (int a = 0; a < 3; ++a)
+      (S.wrap[a] ? periodic_share : closed_share)(own[a], tc[a], m, L0.n[a], S.trilinear, share);
+    for (size_t i = 0; i < m; ++i) {
+      mass[i] = r[i] * r[i] * r[i] * p.sphere_to_density;
+      rho[i] = std::max(rho[i] - mass[i] * share[i], 0.0f) * cone_near;
+    }
+    transmit(p.attenuation, rho, m);
   }
 }
 

@@ -30,4 +30,18 @@ struct ConeParams {
 void cone_ambient(const DensityVolume& volume, const ConeParams& p, const Sphere* s, size_t n,
                   uint32_t* out);
 
+// Points on spheres' surfaces, as arrays: the spheres' centres and radii and the outward unit
+// normals there (world).
+struct SurfacePoints {
+  const float* center[3];
+  const float* radius;
+  const float* normal[3];
+};
+
+// ambient.glsl's near_visibility, vertex_cones' per-pixel near sample, for n points: the
+// visibility through the others' density (the sphere's own splat taken out) at `cone_near`
+// (world units) beyond the surface, into out[0..n).
+void near_visibility(const DensityVolume& volume, const ConeParams& p, float cone_near,
+                     const SurfacePoints& at, size_t n, float* out);
+
 }  // namespace osao

@@ -38,6 +38,9 @@ class OcclusionCuller {
   // the sphere nearest at its centre; 0 where none covers it, or where a bounding sphere's inner
   // sphere is nearer than every sphere there (the ellipsoid decides that pixel on the GPU).
   const std::vector<uint32_t>& ids() const { return ids_; }
+  // Of the last cull, per pixel where ids is not 0: the front of that sphere, in pixel sizes
+  // beyond the plane through the camera's centre (away from the camera).
+  const std::vector<float>& fronts() const { return front_; }
   // Of the last cull, for the pixels of the rectangle x0.. x0 + width - 1, y0.. y0 + height - 1
   // (row by row): GL's window depth of that sphere's front for an orthographic projection
   // between view distances `near` and `far` (1, the far plane, where ids is 0).

@@ -8,16 +8,11 @@
 
 #include "clock.h"
 #include "outline.h"
+#include "shading.h"
 
 namespace osao {
 
 namespace {
-
-// A light direction in view space from `dump image`'s angles (theta up, phi around).
-glm::vec3 light_direction(double theta_deg, double phi_deg) {
-  double t = theta_deg * M_PI / 180, p = phi_deg * M_PI / 180;
-  return glm::vec3(std::cos(t) * std::sin(p), std::sin(t), std::cos(t) * std::cos(p));
-}
 
 // The largest finite limits GL can represent are far beyond MD boxes; this keeps the depth range
 // non-degenerate for one particle or a flat layer.
@@ -38,6 +33,7 @@ SphereRenderer::SphereRenderer(int device_index)
     : context_(std::make_unique<EglContext>(device_index)),
       culling_(context_->is_software()),
       cpu_cones_(context_->is_software()),
+      cpu_shading_(context_->is_software()),
       overlap_(!context_->is_software()) {
   // The visibility pass (docs/design.md, "Deferred shading"), then one shading program per AO
   // mode over the whole picture.
@@ -164,18 +160,14 @@ void SphereRenderer::resize(int width, int height) {
 }
 
 void SphereRenderer::set_lighting(Program& p, const RenderStyle& style) {
-  // `dump image`'s lights, in view space: key 0.9 at (30, -45), fill 0.45 at (0, 30),
-  // back 0.9 at (15, 180).
-  glm::vec3 key = light_direction(30, -45);
-  glm::vec3 half = glm::normalize(key + glm::vec3(0, 0, 1));
-  glProgramUniform3fv(p.get(), p.uniform("key_dir"), 1, &key[0]);
-  glm::vec3 fill = light_direction(0, 30), back = light_direction(15, 180);
-  glProgramUniform3fv(p.get(), p.uniform("fill_dir"), 1, &fill[0]);
-  glProgramUniform3fv(p.get(), p.uniform("back_dir"), 1, &back[0]);
-  glProgramUniform3fv(p.get(), p.uniform("key_half"), 1, &half[0]);
-  glProgramUniform3f(p.get(), p.uniform("light_strength"), 0.9f, 0.45f, 0.9f);
-  glProgramUniform1f(p.get(), p.uniform("ambient"), style.ambient);
-  glProgramUniform1f(p.get(), p.uniform("shiny"), style.shiny);
+  const Lights L = dump_image_lights(style);
+  glProgramUniform3fv(p.get(), p.uniform("key_dir"), 1, L.key);
+  glProgramUniform3fv(p.get(), p.uniform("fill_dir"), 1, L.fill);
+  glProgramUniform3fv(p.get(), p.uniform("back_dir"), 1, L.back);
+  glProgramUniform3fv(p.get(), p.uniform("key_half"), 1, L.key_half);
+  glProgramUniform3fv(p.get(), p.uniform("light_strength"), 1, L.strength);
+  glProgramUniform1f(p.get(), p.uniform("ambient"), L.ambient);
+  glProgramUniform1f(p.get(), p.uniform("shiny"), L.shiny);
 }
 
 // The view distances of the bounds' corners (and of the outline's ends), padded.
@@ -202,10 +194,11 @@ SphereRenderer::DepthRange SphereRenderer::depth_range(const Bounds& bounds, con
   return {near, far};
 }
 
-// Culls (software rasterizers, orthographic views) and uploads the spheres to draw; returns
-// how many there are, and points `spheres` at them. After cull_together, the spheres are
-// culled already.
-size_t SphereRenderer::cull_and_upload(const Sphere*& spheres, size_t count, const Camera& camera) {
+// Culls (software rasterizers, orthographic views) and uploads the spheres to draw (unless the
+// CPU shades them: `upload` false); returns how many there are, and points `spheres` at them.
+// After cull_together, the spheres are culled already.
+size_t SphereRenderer::cull_and_upload(const Sphere*& spheres, size_t count, const Camera& camera,
+                                       bool upload) {
   auto tc = Clock::now();
   if (culling_ && camera.projection == Projection::orthographic && !culled_together_) {
     culler_.cull(spheres, count, camera, visible_);
@@ -216,6 +209,8 @@ size_t SphereRenderer::cull_and_upload(const Sphere*& spheres, size_t count, con
   times_.cull += ms_since(tc);
   times_.drawn = count;
 
+  times_.upload = 0;
+  if (!upload) return count;
   auto t0 = Clock::now();
   size_t bytes = count * sizeof(Sphere);
   if (bytes > sphere_capacity_) {
@@ -478,24 +473,30 @@ void SphereRenderer::draw(const Sphere* spheres, size_t count, const Bounds& bou
   const glm::mat4 projection = camera.projection_matrix(depth.near, depth.far);
   times_.cull = 0;
   culled_together_ = false;
+  const AoMode ao = has_volume_ ? style.ao : AoMode::off;
+  const bool on_cpu = shades_on_cpu(ao, style, camera, ellipsoid_count, outline);
+  times_.cpu_shaded = on_cpu;
   if (ellipsoid_count)  // culled with the spheres; the spheres' own path has no such step
     cull_together(spheres, count, ellipsoids, ellipsoid_count, camera);
-  count = cull_and_upload(spheres, count, camera);
+  count = cull_and_upload(spheres, count, camera, !on_cpu);
   const size_t drawn_ellipsoids =
       ellipsoid_count ? upload_ellipsoids(ellipsoids, ellipsoid_count) : 0;
 
-  const AoMode ao = has_volume_ ? style.ao : AoMode::off;
   auto ta = Clock::now();
   if (ao == AoMode::vertex_cones && count)
     sphere_ambient(style, spheres, count, sphere_buffer_.get(), sphere_ambient_,
-                   sphere_ambient_capacity_);
+                   sphere_ambient_capacity_, !on_cpu);
   if (ao == AoMode::vertex_cones && drawn_ellipsoids)
     sphere_ambient(style, ellipsoid_sphere_staging_.data(), drawn_ellipsoids,
-                   ellipsoid_spheres_.get(), ellipsoid_ambient_, ellipsoid_ambient_capacity_);
-  if (wait && ao == AoMode::vertex_cones && (count || drawn_ellipsoids))
+                   ellipsoid_spheres_.get(), ellipsoid_ambient_, ellipsoid_ambient_capacity_, true);
+  if (wait && !on_cpu && ao == AoMode::vertex_cones && (count || drawn_ellipsoids))
     glFinish();  // so that its time is its own, not the draw's
   times_.ambient = ms_since(ta);
 
+  if (on_cpu) {
+    shade_cpu(spheres, count, ao, window_rect(bounds, camera, projection), camera, style);
+    return;
+  }
   auto t1 = Clock::now();
   clear_targets(style);
   const WindowRect rect = window_rect(bounds, camera, projection);
@@ -511,6 +512,43 @@ void SphereRenderer::draw(const Sphere* spheres, size_t count, const Bounds& bou
   start_read_back(style, camera.projection == Projection::perspective, depth,
                   outline.empty() ? rect : WindowRect{0, 0, width_, height_, false});
   times_.read_back = ms_since(t2);
+}
+
+// Whether the CPU shades this frame (shading.h): a software rasterizer's culled spheres, with
+// no ellipsoids and no outline (which the GPU draws, depth-tested), and an AO the CPU has.
+bool SphereRenderer::shades_on_cpu(AoMode ao, const RenderStyle& style, const Camera& camera,
+                                   size_t ellipsoid_count,
+                                   const std::vector<Segment>& outline) const {
+  return cpu_shading_ && culling_ && camera.projection == Projection::orthographic &&
+         ellipsoid_count == 0 && outline.empty() &&
+         (ao == AoMode::off || (ao == AoMode::vertex_cones && cpu_cone_pass(style)));
+}
+
+// The culled spheres' pixels shaded on the CPU into a pending slot, as the GPU's passes and
+// start_read_back would have left them.
+void SphereRenderer::shade_cpu(const Sphere* spheres, size_t count, AoMode ao,
+                               const WindowRect& rect, const Camera& camera,
+                               const RenderStyle& style) {
+  auto t = Clock::now();
+  ShadingInput in;
+  in.spheres = spheres;
+  in.ids = culler_.ids().data();
+  in.front = culler_.fronts().data();
+  in.x = rect.x, in.y = rect.y, in.width = rect.width, in.height = rect.height;
+  if (count == 0) in.width = in.height = 0;  // nothing to look up
+  if (ao == AoMode::vertex_cones) {
+    in.sphere_ambient = cpu_ambient_.data();
+    in.volume = &cpu_volume_;
+    in.cones = cone_params(style);
+    in.cone_near = float(style.cone_near * std::cbrt(volume_grid_.voxel_volume()));
+  }
+  const size_t slot = free_read();
+  PendingRead& r = reads_[slot];
+  r.on_cpu = true;
+  shade_on_cpu(in, camera, style, dump_image_lights(style), r.picture);
+  pending_.push_back(slot);
+  times_.draw = ms_since(t);
+  times_.read_back = 0;
 }
 
 // ---- read-back: pixel pack buffers behind a fence -------------------------------------------
@@ -543,6 +581,7 @@ void SphereRenderer::start_read_back(const RenderStyle& style, bool perspective,
                                      const WindowRect& drawn) {
   const size_t read = free_read();
   PendingRead& r = reads_[read];
+  r.on_cpu = false;
   r.width = width_, r.height = height_;
   r.read_depth = style.read_depth, r.read_ambient = style.read_ambient;
   r.perspective = perspective, r.range = depth;
@@ -588,8 +627,13 @@ const FrameImage& SphereRenderer::fetch() {
 }
 
 const FrameImage& SphereRenderer::take(PendingRead& r) {
-  context_->make_current();
   const auto t = Clock::now();
+  if (r.on_cpu) {  // shaded already (shade_cpu): the slot keeps the last picture's buffers
+    std::swap(image_, r.picture);
+    fetch_ms_ = ms_since(t);
+    return image_;
+  }
+  context_->make_current();
   // A GPU that hangs must not hang the simulation with it.
   constexpr GLuint64 kTimeout = 60'000'000'000;  // ns
   const GLenum waited = glClientWaitSync(r.fence, GL_SYNC_FLUSH_COMMANDS_BIT, kTimeout);
@@ -744,20 +788,29 @@ void SphereRenderer::set_cone_uniforms(Program& p, const RenderStyle& style) {
   glProgramUniform1f(id, p.uniform("cone_tilt_weight"), c.tilt_weight);
 }
 
+bool SphereRenderer::cpu_cone_pass(const RenderStyle& style) const {
+  return cpu_cones_ && has_cpu_volume_ && style.cone_count == 4 &&
+         std::abs(style.cone_tilt - 45) < 1e-3f;
+}
+
 // vertex_cones: the six axis factors of every sphere to be drawn (`spheres`, the CPU's copy of
 // buffer `buffer`, into `ambient`), before the draw reads them. On the CPU where it has the
-// volume and the cones are axis_ambient's eighteen (see set_cpu_cones).
+// volume and the cones are axis_ambient's eighteen (see set_cpu_cones), into cpu_ambient_,
+// uploaded unless the CPU shades the frame too (`upload` false).
 void SphereRenderer::sphere_ambient(const RenderStyle& style, const Sphere* spheres, size_t count,
-                                    GLuint buffer, GlBuffer& ambient, size_t& capacity) {
+                                    GLuint buffer, GlBuffer& ambient, size_t& capacity,
+                                    bool upload) {
+  if (cpu_cone_pass(style)) {
+    cpu_ambient_.resize(2 * count);
+    cone_ambient(cpu_volume_, cone_params(style), spheres, count, cpu_ambient_.data());
+    if (!upload) return;
+  }
   const size_t bytes = std::max<size_t>(count, 1) * 2 * sizeof(uint32_t);
   if (bytes > capacity) {
     capacity = std::max(bytes, capacity * 3 / 2);
     glNamedBufferData(ambient.get(), capacity, nullptr, GL_STREAM_DRAW);
   }
-  if (cpu_cones_ && has_cpu_volume_ && style.cone_count == 4 &&
-      std::abs(style.cone_tilt - 45) < 1e-3f) {
-    cpu_ambient_.resize(2 * count);
-    cone_ambient(cpu_volume_, cone_params(style), spheres, count, cpu_ambient_.data());
+  if (cpu_cone_pass(style)) {
     glNamedBufferSubData(ambient.get(), 0, GLsizeiptr(2 * count * sizeof(uint32_t)),
                          cpu_ambient_.data());
     return;

@@ -28,7 +28,8 @@ struct StageTimes {
   double ambient = 0;  // vertex_cones' per-sphere pass, before the draw
   double draw = 0, read_back = 0;
   double total() const { return cull + upload + ambient + draw + read_back; }  // of one view
-  size_t drawn = 0;  // spheres and ellipsoids sent to the GPU after culling
+  size_t drawn = 0;         // spheres and ellipsoids sent to the GPU after culling
+  bool cpu_shaded = false;  // the CPU shaded the frame (SphereRenderer::set_cpu_shading)
 };
 
 class OSAO_EXPORT SphereRenderer {
@@ -80,6 +81,10 @@ class OSAO_EXPORT SphereRenderer {
   // factors are the GPU pass's but for float rounding.
   void set_cpu_cones(bool on) { cpu_cones_ = on; }
   bool cpu_cones() const { return cpu_cones_; }
+  // The shading pass on the CPU (shading.h) where the culler found the pixels' spheres: on by
+  // default for software rasterizers. The pictures are the GPU pass's but for float rounding.
+  void set_cpu_shading(bool on) { cpu_shading_ = on; }
+  bool cpu_shading() const { return cpu_shading_; }
   // Whether render_later returns while the GPU draws: on by default for GPUs; off for software
   // rasterizers, where the copy into a pixel buffer waits for the rasterizer on the CPU anyway
   // (nothing overlaps, bench/RESULTS.md), so render_later waits at the draw, whose time is then
@@ -100,6 +105,7 @@ class OSAO_EXPORT SphereRenderer {
   std::unique_ptr<EglContext> context_;
   bool culling_ = false;
   bool cpu_cones_ = false;
+  bool cpu_shading_ = false;
   DensityVolume cpu_volume_;  // set_volume's, for the CPU cone pass
   bool has_cpu_volume_ = false;
   std::vector<uint32_t> cpu_ambient_;
@@ -111,7 +117,7 @@ class OSAO_EXPORT SphereRenderer {
   };
   DepthRange depth_range(const Bounds& bounds, const Camera& camera,
                          const std::vector<Segment>& outline) const;
-  size_t cull_and_upload(const Sphere*& spheres, size_t count, const Camera& camera);
+  size_t cull_and_upload(const Sphere*& spheres, size_t count, const Camera& camera, bool upload);
   void cull_together(const Sphere*& spheres, size_t& count, const Ellipsoid* ellipsoids,
                      size_t ellipsoid_count, const Camera& camera);
   size_t upload_ellipsoids(const Ellipsoid* ellipsoids, size_t count);
@@ -133,8 +139,11 @@ class OSAO_EXPORT SphereRenderer {
   void draw(const Sphere* spheres, size_t count, const Bounds& bounds, const Camera& camera,
             const RenderStyle& style, const Box* box, const Ellipsoid* ellipsoids,
             size_t ellipsoid_count, bool wait);
-  // A picture on its way back: the framebuffer copied into pixel pack buffers, behind a fence.
+  // A picture on its way back: the framebuffer copied into pixel pack buffers, behind a fence;
+  // or one the CPU shaded (on_cpu), in `picture`.
   struct PendingRead {
+    bool on_cpu = false;
+    FrameImage picture;
     GlBuffer color, depth, ambient;
     size_t color_bytes = 0, depth_bytes = 0, ambient_bytes = 0;  // their capacities
     GLsync fence = nullptr;
@@ -145,6 +154,10 @@ class OSAO_EXPORT SphereRenderer {
     bool read_depth = false, read_ambient = false, perspective = false;
     DepthRange range{0, 1};
   };
+  bool shades_on_cpu(AoMode ao, const RenderStyle& style, const Camera& camera,
+                     size_t ellipsoid_count, const std::vector<Segment>& outline) const;
+  void shade_cpu(const Sphere* spheres, size_t count, AoMode ao, const WindowRect& rect,
+                 const Camera& camera, const RenderStyle& style);
   void start_read_back(const RenderStyle& style, bool perspective, DepthRange depth,
                        const WindowRect& drawn);
   size_t free_read();                         // of reads_: one that no pending picture uses
@@ -157,8 +170,9 @@ class OSAO_EXPORT SphereRenderer {
   void set_volume_uniforms(Program& program, const RenderStyle& style);
   void set_cone_uniforms(Program& program, const RenderStyle& style);
   ConeParams cone_params(const RenderStyle& style) const;
+  bool cpu_cone_pass(const RenderStyle& style) const;
   void sphere_ambient(const RenderStyle& style, const Sphere* spheres, size_t count, GLuint buffer,
-                      GlBuffer& ambient, size_t& capacity);
+                      GlBuffer& ambient, size_t& capacity, bool upload);
   void build_mips();
 
   Program sphere_visibility_, ellipsoid_visibility_;  // the first pass: ids and depth

@@ -10,6 +10,7 @@
 #include "camera.h"
 #include "image_stream.h"
 #include "particles.h"
+#include "pipeline.h"
 #include "scenes.h"
 #include "test_util.h"
 
@@ -212,13 +213,15 @@ TEST(Render, OcclusionCullingLeavesThePictureUnchanged) {
     Camera cam = make_camera(v, scene.box, 640, 360);
     RenderStyle style;
     SphereRenderer& r = renderer();
-    bool was = r.culling();
+    bool was = r.culling(), cpu_shading = r.cpu_shading();
+    r.set_cpu_shading(false);  // the same shader both ways (CpuShadingMatchesTheShader has it)
     r.set_culling(false);
     FrameImage all = r.render(s.data(), s.size(), b, cam, style);
     r.set_culling(true);
     FrameImage culled = r.render(s.data(), s.size(), b, cam, style);
     size_t drawn = r.times().drawn;
     r.set_culling(was);
+    r.set_cpu_shading(cpu_shading);
     EXPECT_LT(drawn, s.size() / 2);
     const size_t pixels = all.rgba.size() / 4;
     EXPECT_LE(differing_pixels(all, culled), kRoundingPixels * pixels)
@@ -244,7 +247,8 @@ TEST(Render, CellCullingLeavesMixedScenesUnchanged) {
   Box box;
   box.hi = {40, 20, 20};
   SphereRenderer& r = renderer();
-  const bool was = r.culling();
+  const bool was = r.culling(), cpu_shading = r.cpu_shading();
+  r.set_cpu_shading(false);  // the same shader both ways
   for (auto [theta, phi] : {std::pair{60.0, 30.0}, std::pair{100.0, -60.0}}) {
     ViewSettings v;
     v.theta = theta, v.phi = phi, v.zoom = 1.3;
@@ -259,6 +263,76 @@ TEST(Render, CellCullingLeavesMixedScenesUnchanged) {
         << "view " << theta << " " << phi << ": drew " << drawn;
   }
   r.set_culling(was);
+  r.set_cpu_shading(cpu_shading);
+}
+
+// The shading pass on the CPU (software rasterizers' default where the culler found the
+// pixels' spheres) draws the shader's picture but for float rounding: every shade mode, with
+// and without ambient occlusion, the near sample, highlights and ambient light, a periodic
+// volume, the depth and the ambient factor read back.
+TEST(Render, CpuShadingMatchesTheShader) {
+  struct Case {
+    const char* name;
+    scenes::Scene scene;
+    void (*change)(Settings&);
+  };
+  Case cases[] = {{"fcc, defaults", scenes::fcc_block(20000), [](Settings&) {}},
+                  {"random gas, shade color", scenes::random_gas(20000),
+                   [](Settings& s) { s.style.shade = ShadeMode::color; }},
+                  {"random gas, shade ao, no near sample", scenes::random_gas(20000),
+                   [](Settings& s) { s.style.shade = ShadeMode::ao, s.style.cone_near = 0; }},
+                  {"fcc, ao_periodic, shiny 0.3, ambient 0.2, background", scenes::fcc_block(20000),
+                   [](Settings& s) {
+                     s.ao_periodic = true, s.style.shiny = 0.3f, s.style.ambient = 0.2f;
+                     s.style.background = {0.2f, 0.3f, 0.9f};
+                   }},
+                  {"fcc, ao off, shiny 0", scenes::fcc_block(20000),
+                   [](Settings& s) { s.style.ao = AoMode::off, s.style.shiny = 0; }},
+                  {"random gas, small spheres", scenes::random_gas(60000),
+                   [](Settings& s) { s.view.zoom = 0.5; }}};
+  for (Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    Settings s;
+    s.width = 320, s.height = 240;
+    s.depth_channel = s.ambient_channel = true;
+    s.style.read_depth = s.style.read_ambient = true;
+    c.change(s);
+    FramePipeline p(s);
+    const ParticleView view = c.scene.view();
+    p.renderer().set_cpu_shading(false);
+    const FrameImage gpu = p.render(view, &c.scene.box);
+    ASSERT_FALSE(p.renderer().times().cpu_shaded);
+    p.renderer().set_cpu_shading(true);
+    const FrameImage cpu = p.render(view, &c.scene.box);
+    ASSERT_TRUE(p.renderer().times().cpu_shaded);
+    ASSERT_EQ(gpu.rgba.size(), cpu.rgba.size());
+    int worst = 0;
+    size_t sum = 0, covered = 0;  // over the pixels of spheres
+    double worst_depth = 0, worst_ambient = 0;
+    for (size_t i = 0; i < gpu.depth.size(); ++i) {
+      ASSERT_EQ(std::isfinite(gpu.depth[i]), std::isfinite(cpu.depth[i])) << "pixel " << i;
+      ASSERT_EQ(std::isnan(gpu.ambient[i]), std::isnan(cpu.ambient[i])) << "pixel " << i;
+      const bool sphere = std::isfinite(gpu.depth[i]);
+      for (int k = 0; k < 4; ++k) {
+        const int d = std::abs(int(gpu.rgba[4 * i + k]) - int(cpu.rgba[4 * i + k]));
+        // The background: the driver's conversion of a colour halfway between two steps (0.3
+        // of 255) may round either way.
+        worst = std::max(worst, d + 1 - sphere), sum += sphere * d;
+      }
+      if (!sphere) continue;
+      ++covered;
+      worst_depth = std::max(worst_depth, double(std::abs(gpu.depth[i] - cpu.depth[i])));
+      worst_ambient = std::max(worst_ambient, double(std::abs(gpu.ambient[i] - cpu.ambient[i])));
+    }
+    ASSERT_GT(covered, gpu.depth.size() / 20);
+    // A step of 8 bits from rounding (measured: under 0.1 % of the values of the spheres' pixels
+    // differ), two where a rounding meets the highlight's steep rise; a wrong normal, light or
+    // factor moves many by far more.
+    EXPECT_LE(worst, 2);
+    EXPECT_LT(double(sum) / (4 * covered), 0.01);
+    EXPECT_LT(worst_depth, 1e-3);
+    EXPECT_LT(worst_ambient, 1e-3);
+  }
 }
 
 TEST(Render, BoxOutlineIsDrawnWhenAsked) {

@@ -1,0 +1,231 @@
+#include "shading.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "lanes.h"
+#include "threads.h"
+
+namespace osao {
+
+namespace {
+
+constexpr int kBlock = 64;  // pixels of a row that go through the lanes together
+
+// A light direction in view space from `dump image`'s angles (theta up, phi around).
+void light_direction(double theta_deg, double phi_deg, float* out) {
+  const double t = theta_deg * M_PI / 180, p = phi_deg * M_PI / 180;
+  out[0] = float(std::cos(t) * std::sin(p)), out[1] = float(std::sin(t));
+  out[2] = float(std::cos(t) * std::cos(p));
+}
+
+// What the row loops read, per frame.
+struct Frame {
+  float view[3][4];      // world to view space, rows
+  float to_world[3][3];  // view to world directions, rows
+  float pixel_scale, pixel_offset[2];
+  float pixel_size, distance;  // the culler's front to a view distance
+  uint32_t background;
+};
+
+// The pixels of one block: their spheres, the surface there, the factors.
+struct Block {
+  float center[3][kBlock], radius[kBlock];
+  uint32_t color[kBlock], plus[kBlock], minus[kBlock], hit[kBlock];
+  float n[3][kBlock];      // view-space unit normal at the hit
+  float world[3][kBlock];  // the same in the world, normalized
+  float ambient[kBlock], near[kBlock];
+  uint32_t rgba[kBlock];
+};
+
+// The conversions go through int: AVX2 has no unsigned ones.
+uint32_t unorm8(float v) {
+  return uint32_t(int(std::min(std::max(v, 0.0f), 1.0f) * 255 + 0.5f));
+}
+float byte_of(uint32_t word, int k) {
+  return float(int((word >> (8 * k)) & 0xff)) * (1 / 255.0f);
+}
+
+// shade.frag's hit and normals for an orthographic ray through each pixel centre (x0 + i, gy):
+// impostor.glsl's sphere_hit with the discriminant clamped, as the shading pass has it.
+OSAO_LANES void surface(const Frame& f, int x0, int gy, int m, Block& b) {
+  const float py = (float(gy) + 0.5f) * f.pixel_scale + f.pixel_offset[1];
+  for (int i = 0; i < m; ++i) {
+    const float cx = b.center[0][i], cy = b.center[1][i], cz = b.center[2][i];
+    const float vx = f.view[0][0] * cx + f.view[0][1] * cy + f.view[0][2] * cz + f.view[0][3];
+    const float vy = f.view[1][0] * cx + f.view[1][1] * cy + f.view[1][2] * cz + f.view[1][3];
+    const float px = (float(x0 + i) + 0.5f) * f.pixel_scale + f.pixel_offset[0];
+    const float r = b.radius[i], dx = px - vx, dy = py - vy;
+    const float h = std::max(r * r - dx * dx - dy * dy, 0.0f);
+    const float inv = 1 / r;
+    const float nx = dx * inv, ny = dy * inv, nz = std::sqrt(h) * inv;
+    b.n[0][i] = nx, b.n[1][i] = ny, b.n[2][i] = nz;
+    float w[3];
+    for (int a = 0; a < 3; ++a)
+      w[a] = f.to_world[a][0] * nx + f.to_world[a][1] * ny + f.to_world[a][2] * nz;
+    const float len = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+    const float inv_len = 1 / std::max(len, 1e-30f);
+    for (int a = 0; a < 3; ++a) b.world[a][i] = w[a] * inv_len;
+  }
+}
+
+// shade.frag's axis_ambient: the six factors weighted by the squared world normal on the side
+// it points to.
+OSAO_LANES void axis_ambient(int m, Block& b) {
+  for (int i = 0; i < m; ++i) {
+    float occluded = 0, sum = 0;
+    for (int a = 0; a < 3; ++a) {
+      const float n = b.world[a][i], w = n * n;
+      const uint32_t word = n >= 0 ? b.plus[i] : b.minus[i];
+      occluded += w * (1 - byte_of(word, a));
+      sum += w;
+    }
+    b.ambient[i] = 1 - std::min(std::max(occluded / std::max(sum, 1e-30f), 0.0f), 1.0f);
+  }
+}
+
+// lighting.glsl's local_lighting times the factor (or shade.frag's other two modes), packed
+// as the framebuffer holds it; background where no sphere is.
+OSAO_LANES void light(const Lights& L, ShadeMode mode, uint32_t background, int m, Block& b) {
+  const float exponent = 16 * L.shiny;
+  for (int i = 0; i < m; ++i) {
+    const float nx = b.n[0][i], ny = b.n[1][i], nz = b.n[2][i];
+    auto lit = [&](const float* d) { return std::max(nx * d[0] + ny * d[1] + nz * d[2], 0.0f); };
+    const float key = lit(L.key), fill = lit(L.fill), back = lit(L.back);
+    const float facing = std::max(lit(L.key_half), 1e-30f);
+    // No choice for `shiny 0` or a pixel facing away: both come out as (next to) 0, and the
+    // loop keeps to selects, which the lanes need.
+    const float highlight = exp2_lanes(exponent * log2_lanes(facing)) * L.shiny;
+    const float specular = highlight * L.strength[0];
+    const float diffuse =
+        L.ambient + L.strength[0] * key + L.strength[1] * fill + L.strength[2] * back;
+    const float ambient = b.ambient[i];
+    uint32_t rgba = 0xff000000u;
+    for (int c = 0; c < 3; ++c) {
+      const float base = byte_of(b.color[i], c);
+      const float v = mode == ShadeMode::lit     ? (base * diffuse + specular) * ambient
+                      : mode == ShadeMode::color ? base * ambient
+                                                 : ambient;
+      rgba |= unorm8(v) << (8 * c);
+    }
+    b.rgba[i] = b.hit[i] ? rgba : background;
+  }
+}
+
+// One block of row gy from x0: m pixels.
+void shade_block(const ShadingInput& in, const Frame& f, const RenderStyle& style, const Lights& L,
+                 int W, int x0, int gy, int m, Block& b) {
+  const uint32_t* ids = in.ids + size_t(gy) * W + x0;
+  bool any = false;
+  for (int i = 0; i < m; ++i) {
+    const uint32_t id = ids[i];
+    const uint32_t k = id ? id - 1 : 0;
+    const Sphere& s = in.spheres[k];
+    b.hit[i] = id != 0, any |= id != 0;
+    b.center[0][i] = s.x, b.center[1][i] = s.y, b.center[2][i] = s.z, b.radius[i] = s.radius;
+    b.color[i] = s.rgba;
+    if (in.sphere_ambient)
+      b.plus[i] = in.sphere_ambient[2 * k], b.minus[i] = in.sphere_ambient[2 * k + 1];
+  }
+  if (!any) {
+    std::fill_n(b.rgba, m, f.background);
+    return;
+  }
+  surface(f, x0, gy, m, b);
+  if (in.sphere_ambient) {
+    axis_ambient(m, b);
+    if (in.volume && in.cone_near > 0) {
+      const SurfacePoints at{
+          {b.center[0], b.center[1], b.center[2]}, b.radius, {b.world[0], b.world[1], b.world[2]}};
+      near_visibility(*in.volume, in.cones, in.cone_near, at, size_t(m), b.near);
+      for (int i = 0; i < m; ++i) b.ambient[i] *= b.near[i];
+    }
+  } else {
+    std::fill_n(b.ambient, m, 1.0f);
+  }
+  light(L, style.shade, f.background, m, b);
+}
+
+}  // namespace
+
+Lights dump_image_lights(const RenderStyle& style) {
+  // `dump image`'s lights, in view space: key 0.9 at (30, -45), fill 0.45 at (0, 30),
+  // back 0.9 at (15, 180).
+  Lights L;
+  light_direction(30, -45, L.key);
+  light_direction(0, 30, L.fill);
+  light_direction(15, 180, L.back);
+  const float half[3] = {L.key[0], L.key[1], L.key[2] + 1};
+  const float len = std::sqrt(half[0] * half[0] + half[1] * half[1] + half[2] * half[2]);
+  for (int a = 0; a < 3; ++a) L.key_half[a] = half[a] / len;
+  L.ambient = style.ambient;
+  L.shiny = style.shiny;
+  return L;
+}
+
+void shade_on_cpu(const ShadingInput& in, const Camera& camera, const RenderStyle& style,
+                  const Lights& lights, FrameImage& out) {
+  const int W = camera.width, H = camera.height;
+  Frame f;
+  const glm::mat4 view = camera.view_matrix(), to_world = glm::inverse(view);
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 4; ++c) f.view[r][c] = view[c][r];
+    for (int c = 0; c < 3; ++c) f.to_world[r][c] = to_world[c][r];
+  }
+  // As SphereRenderer's pixel_to_view uniforms: window position x + 0.5 at pixel x's centre.
+  f.pixel_scale = float(camera.pixel_size);
+  f.pixel_offset[0] = -float((W / 2 + 0.5) * camera.pixel_size);
+  f.pixel_offset[1] = -float((H / 2 + 0.5) * camera.pixel_size);
+  f.pixel_size = float(camera.pixel_size);
+  f.distance = float(camera.distance);
+  f.background = unorm8(style.background[0]) | unorm8(style.background[1]) << 8 |
+                 unorm8(style.background[2]) << 16 | 0xff000000u;
+  out.width = W, out.height = H;
+  out.rgba.resize(size_t(W) * H * 4);
+  if (style.read_depth)
+    out.depth.resize(size_t(W) * H);
+  else
+    out.depth.clear();
+  if (style.read_ambient)
+    out.ambient.resize(size_t(W) * H);
+  else
+    out.ambient.clear();
+  const float inf = std::numeric_limits<float>::infinity();
+  const float no_sphere = std::numeric_limits<float>::quiet_NaN();
+#pragma omp parallel num_threads(thread_budget())
+  {
+    Block b;
+#pragma omp for schedule(static)
+    for (int row = 0; row < H; ++row) {
+      const int gy = H - 1 - row;  // GL's rows run bottom up
+      uint8_t* rgba = out.rgba.data() + size_t(row) * W * 4;
+      float* depth = style.read_depth ? out.depth.data() + size_t(row) * W : nullptr;
+      float* ambient = style.read_ambient ? out.ambient.data() + size_t(row) * W : nullptr;
+      const bool inside = gy >= in.y && gy < in.y + in.height;
+      const int x_lo = inside ? in.x : W, x_hi = inside ? in.x + in.width : W;
+      for (int x = 0; x < W;) {
+        const bool shaded = x >= x_lo && x < x_hi;
+        const int m = std::min(kBlock, (shaded ? x_hi : x < x_lo ? x_lo : W) - x);
+        if (shaded) {
+          shade_block(in, f, style, lights, W, x, gy, m, b);
+        } else {
+          std::fill_n(b.rgba, m, f.background);
+          std::fill_n(b.hit, m, 0u);
+        }
+        std::memcpy(rgba + size_t(x) * 4, b.rgba, size_t(m) * 4);
+        const uint32_t* ids = in.ids + size_t(gy) * W + x;
+        if (depth)
+          for (int i = 0; i < m; ++i)
+            depth[x + i] = shaded && ids[i]
+                               ? in.front[size_t(gy) * W + x + i] * f.pixel_size + f.distance
+                               : inf;
+        if (ambient)
+          for (int i = 0; i < m; ++i) ambient[x + i] = shaded && ids[i] ? b.ambient[i] : no_sphere;
+        x += m;
+      }
+    }
+  }
+}
+
+}  // namespace osao

@@ -1,0 +1,48 @@
+// The shading pass (shade.frag) on the CPU, for software rasterizers: where the culler has found
+// each pixel's sphere (OcclusionCuller::ids), shading those pixels here costs less than giving
+// them to llvmpipe, which would clear and upload its targets, run the shader over the window
+// rectangle and have the picture read back (bench/RESULTS.md). The same hit, normal, ambient
+// factor and lights as the shader, but for float rounding (tests/test_render.cpp compares them).
+// Orthographic views of spheres with `ao off` or vertex_cones; SphereRenderer keeps the GPU's
+// pass for the rest.
+#pragma once
+
+#include <cstdint>
+
+#include "camera.h"
+#include "cones.h"
+#include "density_volume.h"
+#include "frame.h"
+#include "style.h"
+
+namespace osao {
+
+// `dump image`'s lights (lighting.glsl's uniforms), in view space.
+struct Lights {
+  float key[3], fill[3], back[3];  // unit vectors towards the lights
+  float key_half[3];               // normalize(key + towards the camera)
+  float strength[3] = {0.9f, 0.45f, 0.9f};
+  float ambient = 0, shiny = 1;
+};
+Lights dump_image_lights(const RenderStyle& style);
+
+// What one frame's pixels are shaded from.
+struct ShadingInput {
+  const Sphere* spheres = nullptr;  // those the ids index
+  const uint32_t* ids = nullptr;    // per pixel, rows bottom up: 1 + sphere index, 0 none
+  const float* front = nullptr;     // per pixel with an id: the culler's front (OcclusionCuller)
+  int x = 0, y = 0, width = 0, height = 0;  // the rectangle to shade; the rest is background
+  // vertex_cones: two words of axis factors per sphere (cone_ambient), and the volume and cones
+  // of the per-pixel near sample (none where cone_near is 0). Null: no ambient occlusion.
+  const uint32_t* sphere_ambient = nullptr;
+  const DensityVolume* volume = nullptr;
+  ConeParams cones;
+  float cone_near = 0;
+};
+
+// The picture, as the GPU's pass would have left it and SphereRenderer reads it back: colour,
+// and where the style asks, the depth and ambient factor.
+void shade_on_cpu(const ShadingInput& in, const Camera& camera, const RenderStyle& style,
+                  const Lights& lights, FrameImage& out);
+
+}  // namespace osao
