@@ -739,6 +739,7 @@ glm::mat4 SphereRenderer::world_to_texture() const {
 }
 
 void SphereRenderer::set_volume_uniforms(Program& p, const RenderStyle& style) {
+  if (texture_stale_) upload_volume(cpu_volume_);
   glm::mat4 m = world_to_texture();
   const float scale[3] = {m[0][0], m[1][1], m[2][2]}, offset[3] = {m[3][0], m[3][1], m[3][2]};
   const GLuint id = p.get();
@@ -834,8 +835,8 @@ void SphereRenderer::sphere_ambient(const RenderStyle& style, const Sphere* sphe
 
 void SphereRenderer::allocate_volume(const VolumeGrid& grid) {
   auto dims = grid.dims();
-  auto old = volume_grid_.dims();
-  if (!volume_ || dims != old || grid.levels != volume_grid_.levels) {
+  auto old = texture_grid_.dims();
+  if (!volume_ || dims != old || grid.levels != texture_grid_.levels) {
     volume_ = make_texture(GL_TEXTURE_3D);
     glTextureStorage3D(volume_.get(), grid.levels, GL_R32F, dims[0], dims[1], dims[2]);
     glTextureParameteri(volume_.get(), GL_TEXTURE_MIN_FILTER,
@@ -852,13 +853,28 @@ void SphereRenderer::allocate_volume(const VolumeGrid& grid) {
   glTextureParameterfv(volume_.get(), GL_TEXTURE_BORDER_COLOR, zero);
   for (int a = 0; a < 3; ++a)
     glTextureParameteri(volume_.get(), wrap[a], grid.periodic[a] ? GL_REPEAT : outside);
-  volume_grid_ = grid;
+  volume_grid_ = texture_grid_ = grid;
   has_volume_ = true;
 }
 
 void SphereRenderer::set_volume(const DensityVolume& volume) {
   context_->make_current();
   auto t = Clock::now();
+  has_cpu_volume_ = cpu_cones_;
+  if (cpu_cones_) {
+    // The CPU's passes read this copy (the buffers' capacity is kept: no allocation); the GPU
+    // gets it only when a GPU pass reads the volume (upload_volume): a frame the CPU shades
+    // does not.
+    cpu_volume_ = volume;
+    volume_grid_ = volume.grid;
+    has_volume_ = texture_stale_ = true;
+  } else {
+    upload_volume(volume);
+  }
+  times_.volume = ms_since(t);
+}
+
+void SphereRenderer::upload_volume(const DensityVolume& volume) {
   allocate_volume(volume.grid);
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
   for (int l = 0; l < volume.grid.levels; ++l) {
@@ -867,9 +883,7 @@ void SphereRenderer::set_volume(const DensityVolume& volume) {
                         volume.level(l).data());
   }
   check_gl("volume upload");
-  has_cpu_volume_ = cpu_cones_;
-  if (cpu_cones_) cpu_volume_ = volume;  // the buffers' capacity is kept: a copy, no allocation
-  times_.volume = ms_since(t);
+  texture_stale_ = false;
 }
 
 // The pyramid of a GPU-built volume, level by level, as build_mip_pyramid does on the CPU.
@@ -893,7 +907,7 @@ void SphereRenderer::build_volume(const Sphere* spheres, size_t count, const Vol
                                   float g) {
   context_->make_current();
   auto t = Clock::now();
-  has_cpu_volume_ = false;
+  has_cpu_volume_ = texture_stale_ = false;
   allocate_volume(grid);
   size_t bytes = std::max<size_t>(count * sizeof(Sphere), sizeof(Sphere));
   glNamedBufferData(splat_spheres_.get(), bytes, nullptr, GL_STREAM_DRAW);
@@ -946,6 +960,7 @@ int SphereRenderer::max_volume_edge() {
 
 std::vector<float> SphereRenderer::read_volume(int level) {
   context_->make_current();
+  if (has_volume_ && texture_stale_) upload_volume(cpu_volume_);
   const bool exists = has_volume_ && level >= 0 && level < volume_grid_.levels;
   std::vector<float> v(exists ? volume_grid_.size(level) : 0);
   if (!v.empty())

@@ -62,12 +62,13 @@ class OSAO_EXPORT SphereRenderer {
   // Drops every pending picture (a frame that failed on the way).
   void drop_pending();
 
-  // The density volume that shades the following frames: a CPU-built one, uploaded...
+  // The density volume that shades the following frames: a CPU-built one, uploaded (with the
+  // CPU cone pass: copied, and uploaded only for a frame that a GPU pass shades)...
   void set_volume(const DensityVolume& volume);
   // ...or one built on the GPU from `count` spheres (compute shader, fixed-point atomics).
   void build_volume(const Sphere* spheres, size_t count, const VolumeGrid& grid, float g = 1);
   // No volume: the following frames have no ambient occlusion until a volume is set again.
-  void drop_volume() { has_volume_ = has_cpu_volume_ = false; }
+  void drop_volume() { has_volume_ = has_cpu_volume_ = texture_stale_ = false; }
   // The current volume's mip level as the GPU holds it (for tests).
   std::vector<float> read_volume(int level = 0);
 
@@ -101,6 +102,7 @@ class OSAO_EXPORT SphereRenderer {
                     const RenderStyle& style, const glm::mat4& projection);
   void set_lighting(Program& program, const RenderStyle& style);
   void allocate_volume(const VolumeGrid& grid);
+  void upload_volume(const DensityVolume& volume);
 
   std::unique_ptr<EglContext> context_;
   bool culling_ = false;
@@ -182,7 +184,10 @@ class OSAO_EXPORT SphereRenderer {
   size_t sphere_ambient_capacity_ = 0;
   GlBuffer splat_spheres_, splat_sums_;
   GlTexture volume_;
-  VolumeGrid volume_grid_;
+  VolumeGrid volume_grid_;   // the volume's, for the passes' uniforms
+  VolumeGrid texture_grid_;  // what volume_ was allocated for
+  // set_volume left its volume in cpu_volume_ only: upload_volume before a GPU pass reads it.
+  bool texture_stale_ = false;
   bool has_volume_ = false;
   Program box_program_;
   GlVertexArray sphere_vao_, box_vao_;
