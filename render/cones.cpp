@@ -151,6 +151,11 @@ void axis_taps(const Sampler& S, int l, int a, const float* tc, size_t n, AxisTa
                                             t.w1);
 }
 
+// e^(-a x) for n values: the attenuation along a cone or to a near sample, in vector lanes.
+OSAO_LANES void transmit(float a, float* __restrict x, size_t n) {
+  for (size_t i = 0; i < n; ++i) x[i] = exp2_lanes(-a * 1.44269504f * x[i]);
+}
+
 // The 18 cones of up to kBlock spheres, each sample of a cone for all of them at once. An axis
 // that a cone does not move along keeps the centre's coordinate on it (exactly: the shader adds
 // zero to it), so its taps and own-splat share are the centre's, found once per block.
@@ -213,8 +218,9 @@ void cone_block(const Sampler& S, const ConeParams& p, const Sphere* s, size_t n
       for (size_t i = 0; i < n; ++i) depth[i] += std::max(rho[i], 0.0f) * t;
     }
     const float weight = c < 6 ? 1.0f : p.tilt_weight;
+    transmit(p.attenuation, depth, n);
     for (size_t i = 0; i < n; ++i) {
-      const float v = weight * std::exp(-p.attenuation * depth[i]);
+      const float v = weight * depth[i];
       for (int a = 0; a < 3; ++a) {
         if (d[a] > 0.1f) plus[a][i] += v;
         if (d[a] < -0.1f) minus[a][i] += v;
@@ -245,11 +251,6 @@ Sampler make_sampler(const DensityVolume& volume) {
   S.border = g.levels > 1;
   S.trilinear = g.splat == Splat::trilinear;
   return S;
-}
-
-// e^(-a x) for n values: the attenuation of the near samples, in vector lanes.
-OSAO_LANES void transmit(float a, float* __restrict x, size_t n) {
-  for (size_t i = 0; i < n; ++i) x[i] = exp2_lanes(-a * 1.44269504f * x[i]);
 }
 
 }  // namespace
