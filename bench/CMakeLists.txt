@@ -90,6 +90,8 @@ if(OSAO_BUILD_TESTS)
       ${CMAKE_CURRENT_SOURCE_DIR}/lammps_overhead.sh 0.2 20)
     osao_bench_run(lammps_every_step ${CMAKE_COMMAND} -E env RANKS=1 BUILD=${PROJECT_BINARY_DIR}
       ${CMAKE_CURRENT_SOURCE_DIR}/lammps_overhead.sh --every-step 0.2 2)
+    osao_bench_run(lammps_interleaved ${CMAKE_COMMAND} -E env RANKS=1 BUILD=${PROJECT_BINARY_DIR}
+      ${CMAKE_CURRENT_SOURCE_DIR}/lammps_overhead.sh --interleaved 0.2 2 2)
   endif()
 endif()
 

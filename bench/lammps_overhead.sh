@@ -10,9 +10,74 @@
 # per-frame log lines) and the CPU time of all ranks (user + sys), so that work another thread
 # does is counted too. Prints the ratio of the two costs. `osao` writes its frames behind the
 # simulation (the default `queue 2`), `osao_q0` inside each step (`queue 0`): the simulation's
-# saving from the writer thread, side by side in one run (VARIANTS picks them).
+# saving from the writer thread, side by side in one run (VARIANTS picks them). REPEAT=N runs
+# the variants N times in turn (none, dump, osao, none, ...); each repeat's costs are against its
+# own run without images, and the ratio printed last is that of the median costs (this VM's
+# speed drifts by 2x within minutes: one run's loop times can be off by a second).
+#
+# bench/lammps_overhead.sh --interleaved [scale] [steps] [cycles]: the same three cases in ONE
+# LAMMPS run, in turn: `run steps` without images, with `dump image ... ssao yes`, with
+# `fix osao` (each a frame every step), then again, `cycles` times (default 5). Each cycle's
+# costs are against its own run without images, seconds before; the medians over the cycles and
+# their ratio are printed. The VM's speed drifts within minutes, so separate processes
+# (--every-step) compare runs made at different speeds; here neighbours in time are compared.
+# A fix's last queued writes (at most `queue`, 2) finish at its `unfix`, outside the loop.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+if [ "${1:-}" = "--interleaved" ]; then
+  shift
+  scale=${1:-2.5}
+  steps=${2:-20}
+  cycles=${3:-5}
+  ranks=${RANKS:-2}
+  lmp=${BUILD:-build}/adaptor/lammps/osao-lammps
+  work=$(mktemp -d /tmp/osao-lammps-interleaved.XXXX)
+  deck=examples/lammps/in.argon_slab
+  mkdir -p "$work/dump" "$work/frames"
+  # Every run starts from the deck's own start (its atoms deleted and created again, the same
+  # velocities, step 0), so that the three runs of a cycle do the same MD work; a trajectory run
+  # on from one case to the next would not (neighbour rebuilds vary with time: seen +-40 %).
+  # (Not `clear`: osao-lammps registers fix osao once, and `clear` forgets it.)
+  restart=$(printf 'delete_atoms group all\n%s\nreset_timestep 0' \
+    "$(grep -E '^(create_atoms|velocity) ' "$deck")")
+  {
+    sed -e '/^fix             viz all osao/,+1d' -e '/^run /d' "$deck"
+    echo "variable cycle loop $cycles"
+    echo "label next_cycle"
+    printf '%s\nrun %s\n' "$restart" "$steps"
+    echo "$restart"
+    echo "dump img all image 1 $work/dump/img.*.png type type size 1280 720 view 75 -75 zoom 2 ssao yes 4321 0.6"
+    echo "run $steps"
+    echo "undump img"
+    echo "$restart"
+    sed -n '/^fix             viz all osao/,+1p' "$deck" | sed "s|osao \${every} \${out}/|osao 1 $work/frames/c\${cycle}.|"
+    echo "run $steps"
+    echo "unfix viz"
+    echo "next cycle"
+    echo "jump SELF next_cycle"
+  } > "$work/in.interleaved"
+  echo "$ranks ranks, scale $scale, $cycles cycles of 3 x $steps steps, a frame every step at 1280x720; $(uptime)"
+  mpiexec --allow-run-as-root --oversubscribe -n "$ranks" "$lmp" -in "$work/in.interleaved" \
+    -var scale "$scale" -log none </dev/null >"$work/out" 2>&1
+  sed -n 's/^Loop time of \([0-9.e+-]*\) on.*/\1/p' "$work/out" | python3 -c '
+import statistics, sys
+loops = [float(l) for l in sys.stdin]
+steps = int(sys.argv[1])
+if len(loops) % 3 or not loops:
+    sys.exit("expected 3 loop times a cycle, got %d" % len(loops))
+dump, osao = [], []
+for c in range(len(loops) // 3):
+    none, d, o = loops[3 * c:3 * c + 3]
+    dump.append(d - none), osao.append(o - none)
+    print("cycle %d: loop none %.2f dump %.2f osao %.2f s; cost dump %.1f, osao %.1f ms/frame, ratio %.2f"
+          % (c + 1, none, d, o, 1e3 * dump[-1] / steps, 1e3 * osao[-1] / steps, dump[-1] / osao[-1]))
+md, mo = statistics.median(dump), statistics.median(osao)
+print("median cost: dump image ssao %.1f, fix osao %.1f ms/frame" % (1e3 * md / steps, 1e3 * mo / steps))
+print("dump image ssao / fix osao, cost ratio: %.2f" % (md / mo))
+' "$steps"
+  echo "runs: $work"
+  exit 0
+fi
 if [ "${1:-}" = "--every-step" ]; then
   shift
   scale=${1:-2.5}
@@ -31,8 +96,10 @@ if [ "${1:-}" = "--every-step" ]; then
   echo "$ranks ranks, scale $scale, $steps steps, a frame every step at 1280x720; $(uptime)"
   printf "%-8s %8s %8s %10s %9s %9s %8s  %s\n" variant "loop s" "cost s" "ms/frame" \
     "Modify s" "Output s" "CPU s" "osao's own timers (mean ms per frame)"
-  declare -A cost
+  declare -A cost costs
   calc() { awk "BEGIN {print $1}"; }
+  median() { tr ' ' '\n' | sed '/^$/d' | sort -g | awk '{v[NR] = $1} END {print NR % 2 ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2}'; }
+  for repeat in $(seq "${REPEAT:-1}"); do
   for variant in ${VARIANTS:-none dump osao_q0 osao}; do
     TIMEFORMAT='%U %S'
     cpu=$( { time mpiexec --allow-run-as-root --oversubscribe -n "$ranks" "$lmp" \
@@ -44,6 +111,7 @@ if [ "${1:-}" = "--every-step" ]; then
     output=$(echo "$out" | awk -F'|' '/^Output/ {gsub(/ /,"",$3); print $3}' | tail -1)
     [ "$variant" = none ] && base=$loop
     cost[$variant]=$(calc "$loop - $base")
+    costs[$variant]="${costs[$variant]:-} ${cost[$variant]}"
     # osao's own timers: the manifest's per-frame stages and the fix's per-frame total, over the
     # frames inside the loop (step 0 is drawn at setup).
     own=$( [ "${variant#osao}" != "$variant" ] && python3 - "$work/frames.$variant/argon.jsonl" "$work/out.$variant" <<'PY'
@@ -66,9 +134,16 @@ PY
       "$(calc "1000 * ${cost[$variant]} / $steps")" "$modify" "$output" \
       "$(echo "$cpu" | awk '{print $1 + $2}')" "$own"
   done
-  [ -n "${cost[dump]:-}" ] &&
+  [ -n "${cost[dump]:-}" ] && [ -n "${cost[osao]:-}" ] &&
+    echo "repeat $repeat: dump image ssao / fix osao, cost ratio: $(calc "${cost[dump]} / ${cost[osao]}")"
+  done
+  for variant in "${!costs[@]}"; do cost[$variant]=$(echo "${costs[$variant]}" | median); done
+  [ "${REPEAT:-1}" -gt 1 ] && for variant in ${VARIANTS:-none dump osao_q0 osao}; do
+    echo "$variant: median cost $(calc "1000 * ${cost[$variant]} / $steps") ms/frame of${costs[$variant]} s"
+  done
+  [ -n "${cost[dump]:-}" ] && [ -n "${cost[osao]:-}" ] &&
     echo "dump image ssao / fix osao, cost ratio: $(calc "${cost[dump]} / ${cost[osao]}")"
-  [ -n "${cost[osao_q0]:-}" ] &&
+  [ -n "${cost[osao_q0]:-}" ] && [ -n "${cost[osao]:-}" ] &&
     echo "fix osao, writing inside the step (queue 0) / behind it (queue 2), cost ratio: $(calc "${cost[osao_q0]} / ${cost[osao]}")"
   echo "runs: $work"
   exit 0

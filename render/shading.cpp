@@ -22,10 +22,10 @@ void light_direction(double theta_deg, double phi_deg, float* out) {
 
 // What the row loops read, per frame.
 struct Frame {
-  float view[3][4];      // world to view space, rows
-  float to_world[3][3];  // view to world directions, rows
-  float pixel_scale, pixel_offset[2];
-  float pixel_size, distance;  // the culler's front to a view distance
+  float view[3][4];                   // world to view space, rows
+  float to_world[3][3];               // view to world directions, rows
+  float pixel_size, pixel_offset[2];  // pixel x's centre at (x + 0.5) size + offset (view)
+  float distance;                     // the culler's front f lies f pixel_size + distance away
   uint32_t background;
 };
 
@@ -50,12 +50,12 @@ float byte_of(uint32_t word, int k) {
 // shade.frag's hit and normals for an orthographic ray through each pixel centre (x0 + i, gy):
 // impostor.glsl's sphere_hit with the discriminant clamped, as the shading pass has it.
 OSAO_LANES void surface(const Frame& f, int x0, int gy, int m, Block& b) {
-  const float py = (float(gy) + 0.5f) * f.pixel_scale + f.pixel_offset[1];
+  const float py = (float(gy) + 0.5f) * f.pixel_size + f.pixel_offset[1];
   for (int i = 0; i < m; ++i) {
     const float cx = b.center[0][i], cy = b.center[1][i], cz = b.center[2][i];
     const float vx = f.view[0][0] * cx + f.view[0][1] * cy + f.view[0][2] * cz + f.view[0][3];
     const float vy = f.view[1][0] * cx + f.view[1][1] * cy + f.view[1][2] * cz + f.view[1][3];
-    const float px = (float(x0 + i) + 0.5f) * f.pixel_scale + f.pixel_offset[0];
+    const float px = (float(x0 + i) + 0.5f) * f.pixel_size + f.pixel_offset[0];
     const float r = b.radius[i], dx = px - vx, dy = py - vy;
     const float h = std::max(r * r - dx * dx - dy * dy, 0.0f);
     const float inv = 1 / r;
@@ -174,7 +174,6 @@ void shade_on_cpu(const ShadingInput& in, const Camera& camera, const RenderStyl
     for (int c = 0; c < 3; ++c) f.to_world[r][c] = to_world[c][r];
   }
   // As SphereRenderer's pixel_to_view uniforms: window position x + 0.5 at pixel x's centre.
-  f.pixel_scale = float(camera.pixel_size);
   f.pixel_offset[0] = -float((W / 2 + 0.5) * camera.pixel_size);
   f.pixel_offset[1] = -float((H / 2 + 0.5) * camera.pixel_size);
   f.pixel_size = float(camera.pixel_size);
