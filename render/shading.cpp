@@ -40,8 +40,9 @@ struct Block {
 };
 
 // The conversions go through int: AVX2 has no unsigned ones.
+// max(0, v) first: a NaN (a pixel whose sphere has no radius) comes out 0, not undefined.
 uint32_t unorm8(float v) {
-  return uint32_t(int(std::min(std::max(v, 0.0f), 1.0f) * 255 + 0.5f));
+  return uint32_t(int(std::min(std::max(0.0f, v), 1.0f) * 255 + 0.5f));
 }
 float byte_of(uint32_t word, int k) {
   return float(int((word >> (8 * k)) & 0xff)) * (1 / 255.0f);
@@ -58,7 +59,7 @@ OSAO_LANES void surface(const Frame& f, int x0, int gy, int m, Block& b) {
     const float px = (float(x0 + i) + 0.5f) * f.pixel_size + f.pixel_offset[0];
     const float r = b.radius[i], dx = px - vx, dy = py - vy;
     const float h = std::max(r * r - dx * dx - dy * dy, 0.0f);
-    const float inv = 1 / r;
+    const float inv = r > 0 ? 1 / r : 0.0f;
     const float nx = dx * inv, ny = dy * inv, nz = std::sqrt(h) * inv;
     b.n[0][i] = nx, b.n[1][i] = ny, b.n[2][i] = nz;
     float w[3];

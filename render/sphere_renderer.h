@@ -23,7 +23,9 @@ namespace osao {
 
 // Milliseconds spent in each stage of the last frame.
 struct StageTimes {
-  double volume = 0;  // GPU volume build, or upload of a CPU-built volume
+  // GPU volume build, or upload of a CPU-built volume; with the CPU cone pass its copy, and a
+  // GL pass that reads the volume uploads it within its own stage (ambient or draw).
+  double volume = 0;
   double cull = 0, upload = 0;
   double ambient = 0;  // vertex_cones' per-sphere pass, before the draw
   double draw = 0, read_back = 0;

@@ -114,6 +114,9 @@ TEST(Cones, CpuPassMatchesTheShader) {
     s.style.cone_start = c.cone_start;
     FramePipeline p(s);
     const ParticleView view = c.scene.view();
+    // The GPU's shading both ways: only the cone pass differs (CpuShadingMatchesTheShader has
+    // the CPU's shading).
+    p.renderer().set_cpu_shading(false);
     p.renderer().set_cpu_cones(false);
     const FrameImage gpu = p.render(view, &c.scene.box);
     p.renderer().set_cpu_cones(true);

@@ -289,7 +289,10 @@ TEST(Render, CpuShadingMatchesTheShader) {
                   {"fcc, ao off, shiny 0", scenes::fcc_block(20000),
                    [](Settings& s) { s.style.ao = AoMode::off, s.style.shiny = 0; }},
                   {"random gas, small spheres", scenes::random_gas(60000),
-                   [](Settings& s) { s.view.zoom = 0.5; }}};
+                   [](Settings& s) { s.view.zoom = 0.5; }},
+                  // Odd sizes (the centre pixel is floor(W/2)), spheres cut by every edge.
+                  {"fcc, 321 x 239, zoomed in past the edges", scenes::fcc_block(20000),
+                   [](Settings& s) { s.width = 321, s.height = 239, s.view.zoom = 3; }}};
   for (Case& c : cases) {
     SCOPED_TRACE(c.name);
     Settings s;
@@ -299,6 +302,9 @@ TEST(Render, CpuShadingMatchesTheShader) {
     c.change(s);
     FramePipeline p(s);
     const ParticleView view = c.scene.view();
+    // What the CPU's shading needs (a GPU's defaults are off): the culler and the CPU cones.
+    p.renderer().set_culling(true);
+    p.renderer().set_cpu_cones(true);
     p.renderer().set_cpu_shading(false);
     const FrameImage gpu = p.render(view, &c.scene.box);
     ASSERT_FALSE(p.renderer().times().cpu_shaded);
@@ -306,6 +312,10 @@ TEST(Render, CpuShadingMatchesTheShader) {
     const FrameImage cpu = p.render(view, &c.scene.box);
     ASSERT_TRUE(p.renderer().times().cpu_shaded);
     ASSERT_EQ(gpu.rgba.size(), cpu.rgba.size());
+    ASSERT_EQ(cpu.depth.size(), gpu.rgba.size() / 4);
+    ASSERT_EQ(gpu.depth.size(), cpu.depth.size());
+    ASSERT_EQ(gpu.ambient.size(), cpu.ambient.size());
+    ASSERT_EQ(gpu.ambient.size(), gpu.depth.size());
     int worst = 0;
     size_t sum = 0, covered = 0;  // over the pixels of spheres
     double worst_depth = 0, worst_ambient = 0;
@@ -331,7 +341,10 @@ TEST(Render, CpuShadingMatchesTheShader) {
     EXPECT_LE(worst, 2);
     EXPECT_LT(double(sum) / (4 * covered), 0.01);
     EXPECT_LT(worst_depth, 1e-3);
-    EXPECT_LT(worst_ambient, 1e-3);
+    // Under a step of 8 bits: at a large sphere's rim the normal's z is a root of a difference
+    // of squares, which the shader forms from view-space distances (more rounding), and the
+    // near sample moves with the normal (measured: 2.2e-3 zoomed in, under 1e-3 in the other cases).
+    EXPECT_LT(worst_ambient, 1 / 255.0);
   }
 }
 
