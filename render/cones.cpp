@@ -151,6 +151,12 @@ void axis_taps(const Sampler& S, int l, int a, const float* tc, size_t n, AxisTa
                                             t.w1);
 }
 
+// The own-splat share of reads at texture coordinates tc on axis a, multiplied into `share`.
+void axis_share(const Sampler& S, int a, const float* own, const float* tc, size_t n,
+                float* share) {
+  (S.wrap[a] ? periodic_share : closed_share)(own, tc, n, S.level[0].n[a], S.trilinear, share);
+}
+
 // e^(-a x) for n values: the attenuation along a cone or to a near sample, in vector lanes.
 OSAO_LANES void transmit(float a, float* __restrict x, size_t n) {
   for (size_t i = 0; i < n; ++i) x[i] = exp2_lanes(-a * 1.44269504f * x[i]);
@@ -176,7 +182,7 @@ void cone_block(const Sampler& S, const ConeParams& p, const Sphere* s, size_t n
   for (int a = 0; a < 3; ++a) {
     for (int l = 0; l < p.levels; ++l) axis_taps(S, l, a, tc0[a], n, centre_taps[l][a]);
     std::fill(share0[a], share0[a] + n, 1.0f);
-    (S.wrap[a] ? periodic_share : closed_share)(own[a], tc0[a], n, L0.n[a], S.trilinear, share0[a]);
+    axis_share(S, a, own[a], tc0[a], n, share0[a]);
   }
   for (int c = 0; c < 18; ++c) {
     const float* d = kCones[c];
@@ -203,8 +209,7 @@ void cone_block(const Sampler& S, const ConeParams& p, const Sphere* s, size_t n
       std::fill(share, share + n, 1.0f);
       for (int a = 0; a < 3; ++a) {
         if (d[a] != 0) {
-          (S.wrap[a] ? periodic_share : closed_share)(own[a], tc[a], n, L0.n[a], S.trilinear,
-                                                      share);
+          axis_share(S, a, own[a], tc[a], n, share);
         } else {
           for (size_t i = 0; i < n; ++i) share[i] *= share0[a][i];
         }
@@ -273,7 +278,7 @@ void near_visibility(const DensityVolume& volume, const ConeParams& p, float con
                      const SurfacePoints& at, size_t n, float* out) {
   const Sampler S = make_sampler(volume);
   const Level& L0 = S.level[0];
-  float tc[3][kBlock], own[3][kBlock], share[kBlock], mass[kBlock];
+  float tc[3][kBlock], own[3][kBlock], share[kBlock];
   AxisTaps t[3];
   for (size_t first = 0; first < n; first += kBlock) {
     const size_t m = std::min(kBlock, n - first);
@@ -289,11 +294,10 @@ void near_visibility(const DensityVolume& volume, const ConeParams& p, float con
     float* rho = out + first;
     trilinear(L0.data, t[0], t[1], t[2], m, rho);
     std::fill(share, share + m, 1.0f);
-    for (int a = 0; a < 3; ++a)
-      (S.wrap[a] ? periodic_share : closed_share)(own[a], tc[a], m, L0.n[a], S.trilinear, share);
+    for (int a = 0; a < 3; ++a) axis_share(S, a, own[a], tc[a], m, share);
     for (size_t i = 0; i < m; ++i) {
-      mass[i] = r[i] * r[i] * r[i] * p.sphere_to_density;
-      rho[i] = std::max(rho[i] - mass[i] * share[i], 0.0f) * cone_near;
+      const float mass = r[i] * r[i] * r[i] * p.sphere_to_density;
+      rho[i] = std::max(rho[i] - mass * share[i], 0.0f) * cone_near;
     }
     transmit(p.attenuation, rho, m);
   }

@@ -22,7 +22,7 @@ void light_direction(double theta_deg, double phi_deg, float* out) {
 
 // What the row loops read, per frame.
 struct Frame {
-  float view[3][4];                   // world to view space, rows
+  float view[2][4];                   // world to view space: the rows of x and y
   float to_world[3][3];               // view to world directions, rows
   float pixel_size, pixel_offset[2];  // pixel x's centre at (x + 0.5) size + offset (view)
   float distance;                     // the culler's front f lies f pixel_size + distance away
@@ -170,17 +170,17 @@ void shade_on_cpu(const ShadingInput& in, const Camera& camera, const RenderStyl
   const int W = camera.width, H = camera.height;
   Frame f;
   const glm::mat4 view = camera.view_matrix(), to_world = glm::inverse(view);
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 4; ++c) f.view[r][c] = view[c][r];
-    for (int c = 0; c < 3; ++c) f.to_world[r][c] = to_world[c][r];
-  }
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c) {
+      if (r < 2) f.view[r][c] = view[c][r];
+      if (c < 3) f.to_world[r][c] = to_world[c][r];
+    }
   // As SphereRenderer's pixel_to_view uniforms: window position x + 0.5 at pixel x's centre.
   f.pixel_offset[0] = -float((W / 2 + 0.5) * camera.pixel_size);
   f.pixel_offset[1] = -float((H / 2 + 0.5) * camera.pixel_size);
   f.pixel_size = float(camera.pixel_size);
   f.distance = float(camera.distance);
-  f.background = unorm8(style.background[0]) | unorm8(style.background[1]) << 8 |
-                 unorm8(style.background[2]) << 16 | 0xff000000u;
+  f.background = pack_rgba(style.background[0], style.background[1], style.background[2]);
   out.width = W, out.height = H;
   out.rgba.resize(size_t(W) * H * 4);
   if (style.read_depth)
@@ -211,15 +211,13 @@ void shade_on_cpu(const ShadingInput& in, const Camera& camera, const RenderStyl
           shade_block(in, f, style, lights, W, x, gy, m, b);
         } else {
           std::fill_n(b.rgba, m, f.background);
-          std::fill_n(b.hit, m, 0u);
         }
         std::memcpy(rgba + size_t(x) * 4, b.rgba, size_t(m) * 4);
-        const uint32_t* ids = in.ids + size_t(gy) * W + x;
+        const size_t at = size_t(gy) * W + x;
+        const uint32_t* ids = in.ids + at;
         if (depth)
           for (int i = 0; i < m; ++i)
-            depth[x + i] = shaded && ids[i]
-                               ? in.front[size_t(gy) * W + x + i] * f.pixel_size + f.distance
-                               : inf;
+            depth[x + i] = shaded && ids[i] ? in.front[at + i] * f.pixel_size + f.distance : inf;
         if (ambient)
           for (int i = 0; i < m; ++i) ambient[x + i] = shaded && ids[i] ? b.ambient[i] : no_sphere;
         x += m;

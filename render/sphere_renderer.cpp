@@ -493,13 +493,13 @@ void SphereRenderer::draw(const Sphere* spheres, size_t count, const Bounds& bou
     glFinish();  // so that its time is its own, not the draw's
   times_.ambient = ms_since(ta);
 
+  const WindowRect rect = window_rect(bounds, camera, projection);
   if (on_cpu) {
-    shade_cpu(spheres, count, ao, window_rect(bounds, camera, projection), camera, style);
+    shade_cpu(spheres, count, ao, rect, camera, style);
     return;
   }
   auto t1 = Clock::now();
   clear_targets(style);
-  const WindowRect rect = window_rect(bounds, camera, projection);
   visibility_pass(count, drawn_ellipsoids, rect, camera, projection, depth);
   shading_pass(ao, count, drawn_ellipsoids, rect, camera, style, projection);
   if (!outline.empty()) draw_outline(outline, camera, style, projection);
@@ -801,7 +801,8 @@ bool SphereRenderer::cpu_cone_pass(const RenderStyle& style) const {
 void SphereRenderer::sphere_ambient(const RenderStyle& style, const Sphere* spheres, size_t count,
                                     GLuint buffer, GlBuffer& ambient, size_t& capacity,
                                     bool upload) {
-  if (cpu_cone_pass(style)) {
+  const bool cpu_pass = cpu_cone_pass(style);
+  if (cpu_pass) {
     cpu_ambient_.resize(2 * count);
     cone_ambient(cpu_volume_, cone_params(style), spheres, count, cpu_ambient_.data());
     if (!upload) return;
@@ -811,7 +812,7 @@ void SphereRenderer::sphere_ambient(const RenderStyle& style, const Sphere* sphe
     capacity = std::max(bytes, capacity * 3 / 2);
     glNamedBufferData(ambient.get(), capacity, nullptr, GL_STREAM_DRAW);
   }
-  if (cpu_cone_pass(style)) {
+  if (cpu_pass) {
     glNamedBufferSubData(ambient.get(), 0, GLsizeiptr(2 * count * sizeof(uint32_t)),
                          cpu_ambient_.data());
     return;
