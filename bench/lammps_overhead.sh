@@ -37,7 +37,7 @@ if [ "${1:-}" = "--interleaved" ]; then
   # Every run starts from the deck's own start (its atoms deleted and created again, the same
   # velocities, step 0), so that the three runs of a cycle do the same MD work; a trajectory run
   # on from one case to the next would not (neighbour rebuilds vary with time: seen +-40 %).
-  # (Not `clear`: osao-lammps registers fix osao once, and `clear` forgets it.)
+  # (Not `clear`, which would need the whole deck read again before each run.)
   restart=$(printf 'delete_atoms group all\n%s\nreset_timestep 0' \
     "$(grep -E '^(create_atoms|velocity) ' "$deck")")
   {

@@ -17,7 +17,12 @@ target_include_directories(osao_lammps_fix PRIVATE ${PROJECT_SOURCE_DIR}/adaptor
 target_link_libraries(osao_lammps_fix PUBLIC LAMMPS::lammps osao::osao MPI::MPI_CXX)
 
 add_executable(osao-lammps osao_lammps.cpp)
-target_link_libraries(osao-lammps PRIVATE osao_lammps_fix)
+target_link_libraries(osao-lammps PRIVATE osao_lammps_fix ${CMAKE_DL_LIBS})
+# Its LAMMPS::create() takes liblammps's calls (osao_lammps.cpp): it must be visible and in the
+# program's dynamic symbol table, which holds only what a library asks for unless told.
+set_target_properties(osao-lammps PROPERTIES CXX_VISIBILITY_PRESET default)
+target_link_options(osao-lammps PRIVATE
+  "LINKER:--export-dynamic-symbol=_ZN9LAMMPS_NS6LAMMPS6createEv")
 # Our own program: it restarts itself with huge pages (render/huge_pages.h, exported by libosao).
 target_include_directories(osao-lammps PRIVATE ${PROJECT_SOURCE_DIR}/render
   ${PROJECT_BINARY_DIR}/include)
@@ -120,6 +125,14 @@ if(OSAO_BUILD_TESTS)
     "fix viz all osao 100 @OUT@/frames/pour.*.png size 300 300" 200
     "frames/pour.000000100.png|frames/pour.000000200.png|frames/pour.000000400.png"
     frames/pour.000000400.png)
+
+  # A deck of stages split by `clear` (minimize, write_restart, clear, read_restart, run): the
+  # fix line comes after a clear, which rebuilds LAMMPS's style maps. Its gaussian velocities
+  # differ on 2 ranks: the ranks agree on the restart's frame.
+  osao_lammps_stock(hugoniostat hugoniostat/in.hugoniostat
+    "fix viz all osao 10 @OUT@/frames/hug.*.png size 160 120" 20
+    "frames/hug.000000000.png|frames/hug.000000010.png|frames/hug.000000020.png"
+    frames/hug.000000000.png)
 
   # Triclinic boxes: nemd (2-D, a prism sheared by fix deform, xy changing every step; its
   # thermostatted trajectories part on 2 ranks, so the ranks agree on the initial frame) and

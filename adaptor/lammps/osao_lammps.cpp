@@ -3,15 +3,20 @@
  *   osao-lammps -in in.melt              mpirun -n 4 osao-lammps -in in.melt -var x 2
  *
  * It takes every argument that lmp takes and behaves the same way (it is LAMMPS's own main
- * with one line more): Debian's LAMMPS has no PLUGIN package, so the style is registered in
- * the style map before the input is read. */
+ * with the style added): Debian's LAMMPS has no PLUGIN package, so the style goes into the style
+ * map each time LAMMPS builds one: at start, and again at every `clear`, which throws the old
+ * map away with everything else (stock decks such as hugoniostat set up fix osao after a clear). */
 #include "fix_osao.h"
 #include "huge_pages.h"
 #include "input.h"
 #include "lammps.h"
 #include "modify.h"
 
+#include <dlfcn.h>
 #include <mpi.h>
+
+#include <cstdio>
+#include <cstdlib>
 
 using namespace LAMMPS_NS;
 
@@ -22,6 +27,22 @@ Fix *create_fix_osao(LAMMPS *lmp, int narg, char **arg)
 }
 }    // namespace
 
+/* LAMMPS::create() builds Modify, and with it the fix style map, both when LAMMPS starts and at
+ * `clear`. liblammps calls it through its PLT, so this definition in the program takes those
+ * calls (ELF interposition); it runs the library's own create() and adds the style. */
+void LAMMPS::create()
+{
+  using Create = void (*)(LAMMPS *);
+  static const auto library_create =
+      reinterpret_cast<Create>(dlsym(RTLD_NEXT, "_ZN9LAMMPS_NS6LAMMPS6createEv"));
+  if (library_create == nullptr) {
+    std::fprintf(stderr, "osao-lammps: LAMMPS::create() not found in liblammps: %s\n", dlerror());
+    std::abort();
+  }
+  library_create(this);
+  (*modify->fix_map)["osao"] = &create_fix_osao;
+}
+
 int main(int argc, char **argv)
 {
   // Huge pages for malloc'd memory (render/huge_pages.h): llvmpipe draws 2-3x faster, and
@@ -30,7 +51,6 @@ int main(int argc, char **argv)
   MPI_Init(&argc, &argv);
   MPI_Comm comm = MPI_COMM_WORLD;
   auto *lammps = new LAMMPS(argc, argv, comm);
-  (*lammps->modify->fix_map)["osao"] = &create_fix_osao;
   lammps->input->file();
   delete lammps;
   MPI_Barrier(comm);
