@@ -39,11 +39,11 @@ target_compile_definitions(osao_render PRIVATE osao_EXPORTS)
 # The density splat's block loops (particles.cpp), the culler's cells (occlusion.cpp) and the
 # cone pass's samples (cones.cpp) compare and convert floats: GCC vectorizes them only where it
 # may assume that no floating-point trap is watched. The results are the same.
-set_source_files_properties(particles.cpp occlusion.cpp cones.cpp PROPERTIES COMPILE_OPTIONS
+set_source_files_properties(particles.cpp cones.cpp PROPERTIES COMPILE_OPTIONS
                             -fno-trapping-math)
-# The CPU shading pass's square roots too: GCC keeps a call to set errno beside each unless told
-# that nothing reads it (their arguments are never negative).
-set_source_files_properties(shading.cpp PROPERTIES COMPILE_OPTIONS
+# The CPU shading pass's and the culler's square roots too: GCC keeps a call to set errno beside
+# each unless told that nothing reads it (their arguments are never negative).
+set_source_files_properties(shading.cpp occlusion.cpp PROPERTIES COMPILE_OPTIONS
                             "-fno-trapping-math;-fno-math-errno")
 # The export header generated for libosao (adaptor/CMakeLists.txt), used by these headers.
 target_include_directories(osao_render PUBLIC

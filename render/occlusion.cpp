@@ -100,6 +100,54 @@ OSAO_LANES void cells_of(const Sphere* __restrict s, size_t n, const ViewMap& vi
   extent[0] = x_lo, extent[1] = y_lo, extent[2] = x_hi, extent[3] = y_hi;
 }
 
+// The per-pixel tests of a sphere run on kLanes neighbouring pixels of a row at once (x = xs..
+// xs + kLanes - 1, all in the picture): the pixels of the window outside the sphere's disc fail
+// its tests, so a window may start left of the disc (at the picture's right edge) or reach past
+// it, and windows may overlap (both passes are idempotent). AVX2 where the CPU has it: the same
+// arithmetic, pixel by pixel, as one pixel at a time, so the same result.
+constexpr int kLanes = 8;
+
+// Is the sphere's front nearer than row[k] at one of the window's pixel centres (pixel rows dy
+// from its centre px, d)?
+OSAO_LANES bool front_in_lanes(const float* __restrict row, int xs, float px, float dy, float d,
+                               float out2, float r_out) {
+  int any = 0;
+  for (int k = 0; k < kLanes; ++k) {
+    const float dx = float(xs + k) - px, q = dx * dx + dy * dy;
+    // The nearest possible depth, then the sphere's own front there.
+    const float z = row[k], s = std::sqrt(std::max(out2 - q, 0.0f));
+    any |= (q <= out2) & (z > d - r_out - kSlack) & (d - s < z + kSlack);
+  }
+  return any;
+}
+
+// The sphere's depth into the window's pixels: the inner sphere's front (plus kSlack) into the
+// culling depth where it is nearer, the sphere's own front and id where it is the nearest so far.
+OSAO_LANES void cover_in_lanes(float* __restrict row, float* __restrict fr,
+                               uint32_t* __restrict who, int xs, float px, float dy, float d,
+                               float in2, float r2, uint32_t id) {
+  for (int k = 0; k < kLanes; ++k) {
+    const float dx = float(xs + k) - px, q = dx * dx + dy * dy;
+    const float hide = d - std::sqrt(std::max(in2 - q, 0.0f)) + kSlack;
+    row[k] = q <= in2 ? std::min(row[k], hide) : row[k];
+    const float e = d - std::sqrt(std::max(r2 - q, 0.0f));
+    const bool nearest = q <= r2 && e < fr[k];
+    fr[k] = nearest ? e : fr[k];
+    who[k] = nearest ? id : who[k];
+  }
+}
+
+// A row narrower than kLanes, copied into a window padded with `pad` (and copied back).
+template <typename T>
+struct Lanes {
+  T v[kLanes];
+  Lanes(const T* row, int n, T pad) {
+    std::fill_n(v, kLanes, pad);
+    std::copy_n(row, n, v);
+  }
+  void back(T* row, int n) const { std::copy_n(v, n, row); }
+};
+
 // One thread's rows of the picture (whole tile rows): its part of the per-pixel depths, ids and
 // of the tile level above them. Spheres are offered to it front to back.
 template <int kTile>
@@ -159,10 +207,10 @@ bool Band<kTile>::in_front(int x0, int x1, int y0, int y1, float px, float py, f
   for (int y = y0; y <= y1; ++y) {
     const float dy = y - py;
     const float* row = depth + size_t(y) * W;
-    for (int x = x0; x <= x1; ++x) {
-      const float dx = x - px, q = dx * dx + dy * dy;
-      // The nearest possible depth first: most pixels are decided without the square root.
-      if (q <= out2 && row[x] > d - r_out - kSlack && d - std::sqrt(out2 - q) < row[x] + kSlack)
+    for (int x = x0; x <= x1; x += kLanes) {
+      const int xs = std::min(x, W - kLanes);
+      if (xs >= 0 ? front_in_lanes(row + xs, xs, px, dy, d, out2, r_out)
+                  : front_in_lanes(Lanes<float>(row, W, -kInf).v, 0, px, dy, d, out2, r_out))
         return true;
     }
   }
@@ -181,12 +229,15 @@ void Band<kTile>::cover(int x0, int x1, int y0, int y1, float px, float py, floa
     const size_t at = size_t(y) * W;
     float *row = depth + at, *fr = front + at;
     uint32_t* who = ids + at;
-    for (int x = x0; x <= x1; ++x) {
-      const float dx = x - px, q = dx * dx + dy * dy;
-      if (q <= in2) row[x] = std::min(row[x], d - std::sqrt(in2 - q) + kSlack);
-      if (q <= r2) {
-        const float e = d - std::sqrt(r2 - q);
-        if (e < fr[x]) fr[x] = e, who[x] = id;
+    for (int x = x0; x <= x1; x += kLanes) {
+      const int xs = std::min(x, W - kLanes);
+      if (xs >= 0) {
+        cover_in_lanes(row + xs, fr + xs, who + xs, xs, px, dy, d, in2, r2, id);
+      } else {  // a picture narrower than the lanes
+        Lanes<float> z(row, W, 0), f(fr, W, 0);
+        Lanes<uint32_t> w(who, W, 0);
+        cover_in_lanes(z.v, f.v, w.v, 0, px, dy, d, in2, r2, id);
+        z.back(row, W), f.back(fr, W), w.back(who, W);
       }
     }
   }
