@@ -138,6 +138,12 @@ TEST(Occlusion, MixedRadiiRandomOrderAndDepthOutliersKeepEverySphereThatShows) {
     expect_exact(s, make_camera(v, box, 480, 270), culler, kept);
     EXPECT_LT(kept.size(), s.size() / 2);
   }
+  // Pictures narrower than the culler's lanes of pixels (8), and one just as wide.
+  for (int w : {1, 5, 8}) {
+    ViewSettings v;
+    v.theta = 60, v.phi = 30, v.zoom = 1.3;
+    expect_exact(s, make_camera(v, box, w, 270), culler, kept);
+  }
 }
 
 // One culler from frame to frame, as the renderer keeps it: it clears only what spheres can
