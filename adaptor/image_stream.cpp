@@ -377,10 +377,19 @@ FrameWriter::~FrameWriter() {
 void FrameWriter::add(const FrameImage& image, const FrameFacts& facts, bool movie_frame) {
   if (queue_ > 0) {
     Picture copy{FrameImage(), facts, movie_frame};
-    copy.image.width = image.width, copy.image.height = image.height;
-    copy.image.rgba = image.rgba;  // only what the stream reads
-    if (stream_.reads_depth()) copy.image.depth = image.depth;
-    if (stream_.reads_ambient()) copy.image.ambient = image.ambient;
+    {
+      // Into the buffers of a picture already written, where there is one: no fresh pages.
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (!spare_.empty()) copy.image = std::move(spare_.back()), spare_.pop_back();
+    }
+    FrameImage& to = copy.image;
+    to.width = image.width, to.height = image.height;
+    to.rgba.assign(image.rgba.begin(), image.rgba.end());  // only what the stream reads
+    auto copy_if = [](bool read, const std::vector<float>& from, std::vector<float>& into) {
+      read ? into.assign(from.begin(), from.end()) : into.clear();
+    };
+    copy_if(stream_.reads_depth(), image.depth, to.depth);
+    copy_if(stream_.reads_ambient(), image.ambient, to.ambient);
     pictures_.push_back(std::move(copy));
     return;
   }
@@ -428,8 +437,13 @@ void FrameWriter::work() {
     todo_.pop_front();
     lock.unlock();
     StepWritten done = write_step(stream_, step, pictures);
-    pictures.clear();  // the copies go before the next step may be handed over
     lock.lock();
+    // The copies' buffers, before the next step may be handed over: kept for the next copies,
+    // at most as many as the queue holds at once (what is in flight at its fullest).
+    const size_t keep = size_t(queue_) * pictures.size();
+    for (Picture& p : pictures)
+      if (spare_.size() < keep) spare_.push_back(std::move(p.image));
+    pictures.clear();
     done_.push_back(std::move(done));
     --in_flight_;
     changed_.notify_all();

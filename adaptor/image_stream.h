@@ -153,7 +153,8 @@ class FrameWriter {
   std::condition_variable changed_;
   std::deque<std::pair<long long, std::vector<Picture>>> todo_;
   std::vector<StepWritten> done_;
-  int in_flight_ = 0;  // steps handed over and not yet done
+  std::vector<FrameImage> spare_;  // pictures written, whose buffers the next copies reuse
+  int in_flight_ = 0;              // steps handed over and not yet done
   bool stop_ = false;
   std::thread worker_;
 };

@@ -42,6 +42,13 @@ Box volume_domain(const Box* box, const Bounds& bounds, double mean_radius, bool
 
 namespace {
 
+// Capacity in `v` for a volume and pyramid over `whole` (a crop of it is never larger).
+void reserve_whole(const VolumeGrid& whole, DensityVolume& v) {
+  v.density.reserve(whole.size());
+  v.mips.resize(std::max(0, whole.levels - 1));
+  for (int l = 1; l < whole.levels; ++l) v.mips[l - 1].reserve(whole.size(l));
+}
+
 // The volume-equivalent radius of particle i's shape, if it has one (not three zeros).
 bool ellipsoid_radius(const ParticleView& p, size_t i, double& r) {
   const char* at = static_cast<const char*>(p.shape) + i * p.shape_stride;
@@ -213,6 +220,9 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
     // Splatted over the whole grid before the bounds were known: the occupied part of it. Both
     // buffers keep their size from frame to frame (no fresh pages to fault in).
     guarded([&] {
+      // Room for the whole grid, so that a crop that grows with the particles (a gas filling
+      // its box) does not move to fresh pages frame after frame; its pyramid's too.
+      reserve_whole(whole_.grid, volume_);
       if (grid.size() < whole_.grid.size())
         crop_density(whole_, grid, volume_.density);
       else
@@ -225,7 +235,7 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
   if (have_volume && cpu_volume) build_mip_pyramid(volume_);
   lap(times_.mips);
   if (have_volume && cpu_volume)
-    renderer_.set_volume(volume_);
+    renderer_.exchange_volume(volume_);  // volume_ gets the last frame's buffers to fill anew
   else if (have_volume)
     gpu_volume(grid, collectives, guarded);
   keep(box, global, mean_radius, have_volume, collectives != nullptr);

@@ -74,7 +74,11 @@ class FramePipeline {
   // What the last frame left out or drew grey, over all ranks with `collectives`.
   const PackCounts& counts() const { return counts_; }
   SphereRenderer& renderer() { return renderer_; }
-  const DensityVolume& volume() const { return volume_; }
+  // The last frame's volume (the renderer holds it where its CPU cone pass reads it).
+  const DensityVolume& volume() const {
+    const DensityVolume* held = renderer_.cpu_volume();
+    return held ? *held : volume_;
+  }
 
  private:
   struct Guard;

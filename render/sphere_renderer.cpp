@@ -861,18 +861,29 @@ void SphereRenderer::allocate_volume(const VolumeGrid& grid) {
 void SphereRenderer::set_volume(const DensityVolume& volume) {
   context_->make_current();
   auto t = Clock::now();
-  has_cpu_volume_ = cpu_cones_;
   if (cpu_cones_) {
-    // The CPU's passes read this copy (the buffers' capacity is kept: no allocation); the GPU
-    // gets it only when a GPU pass reads the volume (upload_volume): a frame the CPU shades
-    // does not.
     cpu_volume_ = volume;
-    volume_grid_ = volume.grid;
-    has_volume_ = texture_stale_ = true;
+    keep_cpu_volume();
   } else {
+    has_cpu_volume_ = false;
     upload_volume(volume);
   }
   times_.volume = ms_since(t);
+}
+
+void SphereRenderer::exchange_volume(DensityVolume& volume) {
+  if (!cpu_cones_) return set_volume(volume);
+  auto t = Clock::now();
+  std::swap(cpu_volume_, volume);
+  keep_cpu_volume();
+  times_.volume = ms_since(t);
+}
+
+// The CPU's passes read cpu_volume_; the GPU gets it only when a GPU pass reads the volume
+// (upload_volume): a frame the CPU shades does not.
+void SphereRenderer::keep_cpu_volume() {
+  volume_grid_ = cpu_volume_.grid;
+  has_cpu_volume_ = has_volume_ = texture_stale_ = true;
 }
 
 void SphereRenderer::upload_volume(const DensityVolume& volume) {

@@ -67,10 +67,16 @@ class OSAO_EXPORT SphereRenderer {
   // The density volume that shades the following frames: a CPU-built one, uploaded (with the
   // CPU cone pass: copied, and uploaded only for a frame that a GPU pass shades)...
   void set_volume(const DensityVolume& volume);
+  // ...or the same without the copy: with the CPU cone pass the renderer takes `volume`'s
+  // buffers and leaves it those of the volume it held (their contents unspecified, their
+  // capacity kept for the next frame); otherwise as set_volume...
+  void exchange_volume(DensityVolume& volume);
   // ...or one built on the GPU from `count` spheres (compute shader, fixed-point atomics).
   void build_volume(const Sphere* spheres, size_t count, const VolumeGrid& grid, float g = 1);
   // No volume: the following frames have no ambient occlusion until a volume is set again.
   void drop_volume() { has_volume_ = has_cpu_volume_ = texture_stale_ = false; }
+  // The volume the CPU cone pass reads (set_volume's copy, exchange_volume's), or null.
+  const DensityVolume* cpu_volume() const { return has_cpu_volume_ ? &cpu_volume_ : nullptr; }
   // The current volume's mip level as the GPU holds it (for tests).
   std::vector<float> read_volume(int level = 0);
 
@@ -105,6 +111,7 @@ class OSAO_EXPORT SphereRenderer {
   void set_lighting(Program& program, const RenderStyle& style);
   void allocate_volume(const VolumeGrid& grid);
   void upload_volume(const DensityVolume& volume);
+  void keep_cpu_volume();  // cpu_volume_ is the volume from now on
 
   std::unique_ptr<EglContext> context_;
   bool culling_ = false;
