@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "clock.h"
+#include "huge_pages.h"
 #include "movie.h"
 #include "settings.h"
 
@@ -384,8 +385,10 @@ void FrameWriter::add(const FrameImage& image, const FrameFacts& facts, bool mov
     }
     FrameImage& to = copy.image;
     to.width = image.width, to.height = image.height;
+    reserve_on_huge_pages(to.rgba, image.rgba.size());
     to.rgba.assign(image.rgba.begin(), image.rgba.end());  // only what the stream reads
     auto copy_if = [](bool read, const std::vector<float>& from, std::vector<float>& into) {
+      if (read) reserve_on_huge_pages(into, from.size());
       read ? into.assign(from.begin(), from.end()) : into.clear();
     };
     copy_if(stream_.reads_depth(), image.depth, to.depth);

@@ -1,6 +1,9 @@
 #include "huge_pages.h"
 
+#include <sys/mman.h>
 #include <unistd.h>
+
+#include <cstdint>
 
 #include <cstdlib>
 #include <cstring>
@@ -17,6 +20,13 @@ bool huge_pages_for_malloc() {
   const char* tunables = std::getenv("GLIBC_TUNABLES");
   return tunables && std::strstr(tunables, "glibc.malloc.hugetlb=") &&
          !std::strstr(tunables, "glibc.malloc.hugetlb=0");
+}
+
+void advise_huge_pages(void* p, size_t bytes) {
+  constexpr uintptr_t kHuge = uintptr_t(1) << 21;
+  const uintptr_t lo = uintptr_t(p) & ~(kHuge - 1);
+  const uintptr_t hi = (uintptr_t(p) + bytes + kHuge - 1) & ~(kHuge - 1);
+  if (bytes > 0) madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);  // advice only
 }
 
 void restart_with_huge_pages(char** argv) {

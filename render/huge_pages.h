@@ -4,9 +4,32 @@
 // GLIBC_TUNABLES=glibc.malloc.hugetlb=1 is set when the process starts.
 #pragma once
 
+#include <cstddef>
+#include <iterator>
+#include <vector>
+
 #include "osao_export.h"
 
 namespace osao {
+
+// Asks the kernel to back the 2 MiB pages that [p, p + bytes) overlaps with transparent huge
+// pages (madvise MADV_HUGEPAGE; their neighbours in those pages too, which is harmless): their
+// first touch then costs one fault per 2 MiB instead of one per 4 KiB. Where it cannot, nothing.
+OSAO_EXPORT void advise_huge_pages(void* p, size_t bytes);
+
+// v.reserve(n) for osao's own large per-frame buffers (pictures, per-pixel depths, volumes): the
+// new memory is advised huge pages before anything touches it. On the VM the benchmarks ran on,
+// a first touch cost 5-10 us a 4 KiB page: the first frame's buffers alone took tens of ms.
+template <typename T>
+void reserve_on_huge_pages(std::vector<T>& v, size_t n) {
+  if (n <= v.capacity()) return;
+  if (n * sizeof(T) < (size_t(1) << 21)) return v.reserve(n);
+  std::vector<T> grown;
+  grown.reserve(n);
+  advise_huge_pages(grown.data(), n * sizeof(T));
+  grown.insert(grown.end(), std::make_move_iterator(v.begin()), std::make_move_iterator(v.end()));
+  v.swap(grown);
+}
 
 // Whether malloc'd memory may get huge pages here: the kernel's mode is `always`, or glibc was
 // started with the tunable (also true where the kernel has none to give: nothing to gain).

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <limits>
 
+#include "huge_pages.h"
 #include "lanes.h"
 #include "threads.h"
 
@@ -493,10 +494,11 @@ void OcclusionCuller::cull(const Sphere* spheres, size_t count, const Camera& ca
   for (size_t c = 0; c + 1 < start_.size(); ++c) cells_filled_ += start_[c] < start_[c + 1];
 
   // Filled by the bands that own their rows.
-  depth_.resize(size_t(W) * H);
-  front_.resize(size_t(W) * H);
-  if (ids_.size() != size_t(W) * H || W != width_) {
-    ids_.resize(size_t(W) * H);
+  const size_t pixels = size_t(W) * H;
+  for (auto* v : {&depth_, &front_}) reserve_on_huge_pages(*v, pixels), v->resize(pixels);
+  if (ids_.size() != pixels || W != width_) {
+    reserve_on_huge_pages(ids_, pixels);
+    ids_.resize(pixels);
     stale_ = Rect{0, 0, W, H}, width_ = W;
   }
   const int tile = grid_.tile, TW = (W + tile - 1) / tile, TH = (H + tile - 1) / tile;

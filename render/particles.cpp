@@ -1,5 +1,6 @@
 #include "particles.h"
 
+#include "huge_pages.h"
 #include "lanes.h"
 #include "threads.h"
 
@@ -293,6 +294,7 @@ Bounds merge_ranges(std::vector<Sphere>& out, size_t count, int team,
 void splat_bins(DensityVolume* volume, float g, int nthreads, SplatScratch& scratch,
                 std::optional<Splatter>& splat) {
   splat.emplace(volume->grid, g);
+  reserve_on_huge_pages(volume->density, volume->grid.size());
   volume->density.resize(volume->grid.size());
   scratch.bins.resize(nthreads);
   for (auto& layers : scratch.bins) {
@@ -474,6 +476,7 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
   std::vector<Bounds> bounds(nthreads);
   std::vector<PackCounts> left_out(nthreads);
   std::vector<size_t> kept(nthreads + 1, 0);
+  reserve_on_huge_pages(out, p.count);
   out.resize(p.count);
 
   std::optional<Splatter> splat;

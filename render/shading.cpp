@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "huge_pages.h"
 #include "lanes.h"
 #include "threads.h"
 
@@ -182,15 +183,14 @@ void shade_on_cpu(const ShadingInput& in, const Camera& camera, const RenderStyl
   f.distance = float(camera.distance);
   f.background = pack_rgba(style.background[0], style.background[1], style.background[2]);
   out.width = W, out.height = H;
-  out.rgba.resize(size_t(W) * H * 4);
-  if (style.read_depth)
-    out.depth.resize(size_t(W) * H);
-  else
-    out.depth.clear();
-  if (style.read_ambient)
-    out.ambient.resize(size_t(W) * H);
-  else
-    out.ambient.clear();
+  const size_t pixels = size_t(W) * H;
+  reserve_on_huge_pages(out.rgba, 4 * pixels);
+  out.rgba.resize(4 * pixels);
+  for (auto [asked, v] :
+       {std::pair{style.read_depth, &out.depth}, {style.read_ambient, &out.ambient}}) {
+    if (asked) reserve_on_huge_pages(*v, pixels);
+    v->resize(asked ? pixels : 0);
+  }
   const float inf = std::numeric_limits<float>::infinity();
   const float no_sphere = std::numeric_limits<float>::quiet_NaN();
 #pragma omp parallel num_threads(thread_budget())

@@ -130,6 +130,15 @@ void SphereRenderer::resize(int width, int height) {
     throw std::invalid_argument("image size " + std::to_string(width) + "x" +
                                 std::to_string(height) + " is outside 1.." +
                                 std::to_string(max_size) + " for this GL driver");
+  width_ = width;
+  height_ = height;
+}
+
+// The GL passes' targets at the image size (a frame the CPU shades needs none: llvmpipe's
+// 15 MB at 1280x720, page by page, were a third of a first frame).
+void SphereRenderer::make_targets() {
+  if (targets_width_ == width_ && targets_height_ == height_) return;
+  const int width = width_, height = height_;
   framebuffer_ = make_framebuffer();
   visibility_framebuffer_ = make_framebuffer();
   color_ = make_texture(GL_TEXTURE_2D);
@@ -154,8 +163,8 @@ void SphereRenderer::resize(int width, int height) {
   for (const GlFramebuffer* f : {&framebuffer_, &visibility_framebuffer_})
     if (glCheckNamedFramebufferStatus(f->get(), GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
       throw std::runtime_error("the offscreen framebuffer is incomplete");
-  width_ = width;
-  height_ = height;
+  targets_width_ = width;
+  targets_height_ = height;
   check_gl("framebuffer setup");
 }
 
@@ -476,6 +485,7 @@ void SphereRenderer::draw(const Sphere* spheres, size_t count, const Bounds& bou
   const AoMode ao = has_volume_ ? style.ao : AoMode::off;
   const bool on_cpu = shades_on_cpu(ao, style, camera, ellipsoid_count, outline);
   times_.cpu_shaded = on_cpu;
+  if (!on_cpu) make_targets();
   if (ellipsoid_count)  // culled with the spheres; the spheres' own path has no such step
     cull_together(spheres, count, ellipsoids, ellipsoid_count, camera);
   count = cull_and_upload(spheres, count, camera, !on_cpu);

@@ -105,7 +105,8 @@ class OSAO_EXPORT SphereRenderer {
   int max_volume_edge();
 
  private:
-  void resize(int width, int height);
+  void resize(int width, int height);  // the image size; checked against the driver's limit
+  void make_targets();
   void draw_outline(const std::vector<Segment>& outline, const Camera& camera,
                     const RenderStyle& style, const glm::mat4& projection);
   void set_lighting(Program& program, const RenderStyle& style);
@@ -221,7 +222,8 @@ class OSAO_EXPORT SphereRenderer {
   GlFramebuffer framebuffer_;             // colour, ambient factor, depth: the picture
   GlFramebuffer visibility_framebuffer_;  // ids, the same depth
   GlTexture color_, ambient_, ids_, depth_;
-  int width_ = 0, height_ = 0;
+  int width_ = 0, height_ = 0;                  // the image
+  int targets_width_ = 0, targets_height_ = 0;  // the GL targets (make_targets)
   StageTimes times_;
   FrameImage image_;
   std::vector<PendingRead> reads_;  // kept from frame to frame, as their buffers
