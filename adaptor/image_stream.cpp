@@ -388,8 +388,9 @@ void FrameWriter::add(const FrameImage& image, const FrameFacts& facts, bool mov
     reserve_on_huge_pages(to.rgba, image.rgba.size());
     to.rgba.assign(image.rgba.begin(), image.rgba.end());  // only what the stream reads
     auto copy_if = [](bool read, const std::vector<float>& from, std::vector<float>& into) {
-      if (read) reserve_on_huge_pages(into, from.size());
-      read ? into.assign(from.begin(), from.end()) : into.clear();
+      if (!read) return into.clear();
+      reserve_on_huge_pages(into, from.size());
+      into.assign(from.begin(), from.end());
     };
     copy_if(stream_.reads_depth(), image.depth, to.depth);
     copy_if(stream_.reads_ambient(), image.ambient, to.ambient);

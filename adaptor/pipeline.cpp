@@ -218,8 +218,9 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
     lap(times_.reduce);
   }
   if (have_volume && splat_now) {
-    // Splatted over the whole grid before the bounds were known: the occupied part of it. Both
-    // buffers keep their size from frame to frame (no fresh pages to fault in).
+    // Splatted over the whole grid before the bounds were known: the occupied part of it. The
+    // buffers (whole_'s, volume_'s and the renderer's, which trade places) keep their memory
+    // from frame to frame (no fresh pages to fault in).
     guarded([&] {
       // Room for the whole grid, so that a crop that grows with the particles (a gas filling
       // its box) does not move to fresh pages frame after frame; its pyramid's too.

@@ -23,10 +23,12 @@ bool huge_pages_for_malloc() {
 }
 
 void advise_huge_pages(void* p, size_t bytes) {
-  constexpr uintptr_t kHuge = uintptr_t(1) << 21;
-  const uintptr_t lo = uintptr_t(p) & ~(kHuge - 1);
-  const uintptr_t hi = (uintptr_t(p) + bytes + kHuge - 1) & ~(kHuge - 1);
-  if (bytes > 0) madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);  // advice only
+  if (bytes == 0) return;
+  const uintptr_t page = uintptr_t(sysconf(_SC_PAGESIZE));
+  const uintptr_t lo = uintptr_t(p) & ~(page - 1);
+  const uintptr_t hi = (uintptr_t(p) + bytes + page - 1) & ~(page - 1);
+  madvise(reinterpret_cast<void*>(lo), hi - lo,
+          MADV_HUGEPAGE);  // advice: its failure costs nothing
 }
 
 void restart_with_huge_pages(char** argv) {

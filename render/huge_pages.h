@@ -12,9 +12,9 @@
 
 namespace osao {
 
-// Asks the kernel to back the 2 MiB pages that [p, p + bytes) overlaps with transparent huge
-// pages (madvise MADV_HUGEPAGE; their neighbours in those pages too, which is harmless): their
-// first touch then costs one fault per 2 MiB instead of one per 4 KiB. Where it cannot, nothing.
+// Asks the kernel to back the pages of [p, p + bytes) with transparent huge pages (madvise
+// MADV_HUGEPAGE): where a whole huge page (2 MiB on x86-64) of the range can be, its first touch
+// costs one fault instead of 512. Where the kernel cannot, nothing changes.
 OSAO_EXPORT void advise_huge_pages(void* p, size_t bytes);
 
 // v.reserve(n) for osao's own large per-frame buffers (pictures, per-pixel depths, volumes): the

@@ -101,38 +101,49 @@ OSAO_LANES void cells_of(const Sphere* __restrict s, size_t n, const ViewMap& vi
   extent[0] = x_lo, extent[1] = y_lo, extent[2] = x_hi, extent[3] = y_hi;
 }
 
-// The per-pixel tests of a sphere run on kLanes neighbouring pixels of a row at once (x = xs..
-// xs + kLanes - 1, all in the picture): the pixels of the window outside the sphere's disc fail
-// its tests, so a window may start left of the disc (at the picture's right edge) or reach past
-// it, and windows may overlap (both passes are idempotent). AVX2 where the CPU has it: the same
-// arithmetic, pixel by pixel, as one pixel at a time, so the same result.
+// The per-pixel tests of a sphere run on kLanes neighbouring pixels of a row at once: a window
+// of pixels xs.. xs + kLanes - 1 (in the picture, or a padded copy of a narrower row) of which
+// only the sphere's own x0..x1 count, so that a window may start left of them (at the
+// picture's right edge) or reach past them, and windows may overlap (both passes are
+// idempotent). AVX2 where the CPU has it: the same arithmetic, pixel by pixel, as one pixel at a
+// time, so the same result.
 constexpr int kLanes = 8;
+struct Window {
+  int xs, x0, x1;   // the window's first pixel; the sphere's pixels of the row
+  float px, dy, d;  // the sphere's centre: its x, the row's distance from it, its depth
+};
 
-// Is the sphere's front nearer than row[k] at one of the window's pixel centres (pixel rows dy
-// from its centre px, d)?
-OSAO_LANES bool front_in_lanes(const float* __restrict row, int xs, float px, float dy, float d,
-                               float out2, float r_out) {
+// Is the sphere's front nearer than row[k] at one of its pixel centres in the window?
+OSAO_LANES bool front_in_lanes(const float* __restrict row, const Window& w, float out2,
+                               float r_out) {
+  const int xs = w.xs, x0 = w.x0, x1 = w.x1;
+  const float px = w.px, dy = w.dy, d = w.d;
   int any = 0;
   for (int k = 0; k < kLanes; ++k) {
     const float dx = float(xs + k) - px, q = dx * dx + dy * dy;
     // The nearest possible depth, then the sphere's own front there.
     const float z = row[k], s = std::sqrt(std::max(out2 - q, 0.0f));
-    any |= (q <= out2) & (z > d - r_out - kSlack) & (d - s < z + kSlack);
+    any |= (xs + k >= x0) & (xs + k <= x1) & (q <= out2) & (z > d - r_out - kSlack) &
+           (d - s < z + kSlack);
   }
   return any;
 }
 
-// The sphere's depth into the window's pixels: the inner sphere's front (plus kSlack) into the
-// culling depth where it is nearer, the sphere's own front and id where it is the nearest so far.
+// The sphere's depth into its pixels of the window: the inner sphere's front (plus kSlack) into
+// the culling depth where it is nearer, the sphere's own front and id where it is the nearest
+// so far.
 OSAO_LANES void cover_in_lanes(float* __restrict row, float* __restrict fr,
-                               uint32_t* __restrict who, int xs, float px, float dy, float d,
-                               float in2, float r2, uint32_t id) {
+                               uint32_t* __restrict who, const Window& w, float in2, float r2,
+                               uint32_t id) {
+  const int xs = w.xs, x0 = w.x0, x1 = w.x1;
+  const float px = w.px, dy = w.dy, d = w.d;
   for (int k = 0; k < kLanes; ++k) {
     const float dx = float(xs + k) - px, q = dx * dx + dy * dy;
+    const bool mine = (xs + k >= x0) & (xs + k <= x1);
     const float hide = d - std::sqrt(std::max(in2 - q, 0.0f)) + kSlack;
-    row[k] = q <= in2 ? std::min(row[k], hide) : row[k];
+    row[k] = mine && q <= in2 ? std::min(row[k], hide) : row[k];
     const float e = d - std::sqrt(std::max(r2 - q, 0.0f));
-    const bool nearest = q <= r2 && e < fr[k];
+    const bool nearest = mine && q <= r2 && e < fr[k];
     fr[k] = nearest ? e : fr[k];
     who[k] = nearest ? id : who[k];
   }
@@ -209,9 +220,9 @@ bool Band<kTile>::in_front(int x0, int x1, int y0, int y1, float px, float py, f
     const float dy = y - py;
     const float* row = depth + size_t(y) * W;
     for (int x = x0; x <= x1; x += kLanes) {
-      const int xs = std::min(x, W - kLanes);
-      if (xs >= 0 ? front_in_lanes(row + xs, xs, px, dy, d, out2, r_out)
-                  : front_in_lanes(Lanes<float>(row, W, -kInf).v, 0, px, dy, d, out2, r_out))
+      const Window w{std::max(0, std::min(x, W - kLanes)), x0, x1, px, dy, d};
+      if (W >= kLanes ? front_in_lanes(row + w.xs, w, out2, r_out)
+                      : front_in_lanes(Lanes<float>(row, W, -kInf).v, w, out2, r_out))
         return true;
     }
   }
@@ -231,14 +242,14 @@ void Band<kTile>::cover(int x0, int x1, int y0, int y1, float px, float py, floa
     float *row = depth + at, *fr = front + at;
     uint32_t* who = ids + at;
     for (int x = x0; x <= x1; x += kLanes) {
-      const int xs = std::min(x, W - kLanes);
-      if (xs >= 0) {
-        cover_in_lanes(row + xs, fr + xs, who + xs, xs, px, dy, d, in2, r2, id);
+      const Window w{std::max(0, std::min(x, W - kLanes)), x0, x1, px, dy, d};
+      if (W >= kLanes) {
+        cover_in_lanes(row + w.xs, fr + w.xs, who + w.xs, w, in2, r2, id);
       } else {  // a picture narrower than the lanes
         Lanes<float> z(row, W, 0), f(fr, W, 0);
-        Lanes<uint32_t> w(who, W, 0);
-        cover_in_lanes(z.v, f.v, w.v, 0, px, dy, d, in2, r2, id);
-        z.back(row, W), f.back(fr, W), w.back(who, W);
+        Lanes<uint32_t> i(who, W, 0);
+        cover_in_lanes(z.v, f.v, i.v, w, in2, r2, id);
+        z.back(row, W), f.back(fr, W), i.back(who, W);
       }
     }
   }

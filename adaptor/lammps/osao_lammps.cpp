@@ -6,6 +6,7 @@
  * with the style added): Debian's LAMMPS has no PLUGIN package, so the style goes into the style
  * map each time LAMMPS builds one: at start, and again at every `clear`, which throws the old
  * map away with everything else (stock decks such as hugoniostat set up fix osao after a clear). */
+#include "comm.h"
 #include "fix_osao.h"
 #include "huge_pages.h"
 #include "input.h"
@@ -16,7 +17,6 @@
 #include <mpi.h>
 
 #include <cstdio>
-#include <cstdlib>
 
 using namespace LAMMPS_NS;
 
@@ -27,9 +27,15 @@ Fix *create_fix_osao(LAMMPS *lmp, int narg, char **arg)
 }
 }    // namespace
 
+namespace {
+bool created_here = false;    // whether liblammps's calls of create() come to the one below
+}
+
 /* LAMMPS::create() builds Modify, and with it the fix style map, both when LAMMPS starts and at
- * `clear`. liblammps calls it through its PLT, so this definition in the program takes those
- * calls (ELF interposition); it runs the library's own create() and adds the style. */
+ * `clear`. Debian's liblammps calls it through its PLT, so this definition in the program takes
+ * those calls (ELF interposition); it runs the library's own create() and adds the style. A
+ * LAMMPS linked with -Bsymbolic-functions (or LTO) calls its own directly: then main's
+ * registration below is all there is, and a warning says that `clear` forgets the style. */
 void LAMMPS::create()
 {
   using Create = void (*)(LAMMPS *);
@@ -37,10 +43,11 @@ void LAMMPS::create()
       reinterpret_cast<Create>(dlsym(RTLD_NEXT, "_ZN9LAMMPS_NS6LAMMPS6createEv"));
   if (library_create == nullptr) {
     std::fprintf(stderr, "osao-lammps: LAMMPS::create() not found in liblammps: %s\n", dlerror());
-    std::abort();
+    MPI_Abort(MPI_COMM_WORLD, 1);
   }
   library_create(this);
   (*modify->fix_map)["osao"] = &create_fix_osao;
+  created_here = true;
 }
 
 int main(int argc, char **argv)
@@ -51,6 +58,10 @@ int main(int argc, char **argv)
   MPI_Init(&argc, &argv);
   MPI_Comm comm = MPI_COMM_WORLD;
   auto *lammps = new LAMMPS(argc, argv, comm);
+  (*lammps->modify->fix_map)["osao"] = &create_fix_osao;
+  if (!created_here && lammps->comm->me == 0)
+    std::fprintf(stderr, "osao-lammps: WARNING: this liblammps builds its style maps without "
+                         "osao-lammps: after a `clear`, fix osao is unknown\n");
   lammps->input->file();
   delete lammps;
   MPI_Barrier(comm);
