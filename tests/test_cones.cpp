@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 
 #include "pipeline.h"
@@ -226,6 +227,40 @@ TEST(Cones, AVolumeTooLargeForTheDriverIsRefusedAtSetUp) {
   }
   s.volume_cells = {64, 64, 64};
   EXPECT_NO_THROW(FramePipeline p(s));
+}
+
+// One pipeline from frame to frame trades its volume's buffers with the renderer's and keeps
+// their room: its volumes and pictures must be those of a fresh pipeline, whether the occupied
+// part of the box (the crop) grows, shrinks or fills the box.
+TEST(Cones, ReusedPipelineMatchesAFreshOneAsTheCropChanges) {
+  const scenes::Scene gas = scenes::random_gas(6000);
+  auto slab = [&](double from, double to) {
+    scenes::Scene s;
+    s.box = gas.box;
+    for (size_t i = 0; i < gas.count(); ++i) {
+      const double y = gas.position[3 * i + 1] / gas.box.hi[1];
+      if (y < from || y > to) continue;
+      s.position.insert(s.position.end(), &gas.position[3 * i], &gas.position[3 * i + 3]);
+      s.type.push_back(gas.type[i]);
+    }
+    return s;
+  };
+  const Settings settings = ao_only(AoMode::vertex_cones);
+  FramePipeline reused(settings);
+  for (const scenes::Scene& scene : {slab(0.4, 0.5), slab(0.2, 0.6), gas, slab(0.45, 0.5)}) {
+    SCOPED_TRACE(testing::Message() << scene.count() << " particles");
+    const FrameImage again = reused.render(scene.view(), &scene.box);
+    FramePipeline fresh(settings);
+    const FrameImage first = fresh.render(scene.view(), &scene.box);
+    ASSERT_EQ(reused.volume().grid.dims(), fresh.volume().grid.dims());
+    for (int l = 0; l < fresh.volume().grid.levels; ++l)
+      EXPECT_EQ(reused.volume().level(l), fresh.volume().level(l)) << "level " << l;
+    EXPECT_EQ(again.rgba, first.rgba);
+    ASSERT_EQ(again.ambient.size(), first.ambient.size());  // bit for bit (NaN off the spheres)
+    EXPECT_EQ(std::memcmp(again.ambient.data(), first.ambient.data(),
+                          first.ambient.size() * sizeof(float)),
+              0);
+  }
 }
 
 }  // namespace
