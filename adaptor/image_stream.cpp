@@ -385,13 +385,13 @@ void FrameWriter::add(const FrameImage& image, const FrameFacts& facts, bool mov
     }
     FrameImage& to = copy.image;
     to.width = image.width, to.height = image.height;
-    reserve_on_huge_pages(to.rgba, image.rgba.size());
-    to.rgba.assign(image.rgba.begin(), image.rgba.end());  // only what the stream reads
-    auto copy_if = [](bool read, const std::vector<float>& from, std::vector<float>& into) {
+    // Only what the stream reads.
+    auto copy_if = [](bool read, const auto& from, auto& into) {
       if (!read) return into.clear();
       reserve_on_huge_pages(into, from.size());
       into.assign(from.begin(), from.end());
     };
+    copy_if(true, image.rgba, to.rgba);
     copy_if(stream_.reads_depth(), image.depth, to.depth);
     copy_if(stream_.reads_ambient(), image.ambient, to.ambient);
     pictures_.push_back(std::move(copy));

@@ -24,15 +24,15 @@
 # A fix's last queued writes (at most `queue`, 2) finish at its `unfix`, outside the loop.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+lmp=${BUILD:-build}/adaptor/lammps/osao-lammps
+deck=examples/lammps/in.argon_slab
 if [ "${1:-}" = "--interleaved" ]; then
   shift
   scale=${1:-2.5}
   steps=${2:-20}
   cycles=${3:-5}
   ranks=${RANKS:-2}
-  lmp=${BUILD:-build}/adaptor/lammps/osao-lammps
   work=$(mktemp -d /tmp/osao-lammps-interleaved.XXXX)
-  deck=examples/lammps/in.argon_slab
   mkdir -p "$work/dump" "$work/frames"
   # Every run starts from the deck's own start (its atoms deleted and created again, the same
   # velocities, step 0), so that the three runs of a cycle do the same MD work; a trajectory run
@@ -83,9 +83,7 @@ if [ "${1:-}" = "--every-step" ]; then
   scale=${1:-2.5}
   steps=${2:-20}
   ranks=${RANKS:-2}
-  lmp=${BUILD:-build}/adaptor/lammps/osao-lammps
   work=$(mktemp -d /tmp/osao-lammps-every.XXXX)
-  deck=examples/lammps/in.argon_slab
   strip() { sed '/^fix             viz all osao/,+1d' "$deck"; }
   strip > "$work/in.none"
   cp "$deck" "$work/in.osao"
@@ -150,9 +148,7 @@ PY
 fi
 scale=${1:-2.5}
 steps=${2:-200}
-lmp=${BUILD:-build}/adaptor/lammps/osao-lammps
 work=$(mktemp -d /tmp/osao-lammps-bench.XXXX)
-deck=examples/lammps/in.argon_slab
 # The fix line and its continuation, replaced per variant.
 strip() { sed '/^fix             viz all osao/,+1d' "$deck"; }
 strip > "$work/in.none"

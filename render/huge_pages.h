@@ -31,6 +31,13 @@ void reserve_on_huge_pages(std::vector<T>& v, size_t n) {
   v.swap(grown);
 }
 
+// v.resize(n), its new memory advised as reserve_on_huge_pages does.
+template <typename T>
+void resize_on_huge_pages(std::vector<T>& v, size_t n) {
+  reserve_on_huge_pages(v, n);
+  v.resize(n);
+}
+
 // Whether malloc'd memory may get huge pages here: the kernel's mode is `always`, or glibc was
 // started with the tunable (also true where the kernel has none to give: nothing to gain).
 OSAO_EXPORT bool huge_pages_for_malloc();

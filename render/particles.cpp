@@ -294,8 +294,7 @@ Bounds merge_ranges(std::vector<Sphere>& out, size_t count, int team,
 void splat_bins(DensityVolume* volume, float g, int nthreads, SplatScratch& scratch,
                 std::optional<Splatter>& splat) {
   splat.emplace(volume->grid, g);
-  reserve_on_huge_pages(volume->density, volume->grid.size());
-  volume->density.resize(volume->grid.size());
+  resize_on_huge_pages(volume->density, volume->grid.size());
   scratch.bins.resize(nthreads);
   for (auto& layers : scratch.bins) {
     layers.resize(size_t(volume->grid.dims()[2]));
@@ -476,8 +475,7 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
   std::vector<Bounds> bounds(nthreads);
   std::vector<PackCounts> left_out(nthreads);
   std::vector<size_t> kept(nthreads + 1, 0);
-  reserve_on_huge_pages(out, p.count);
-  out.resize(p.count);
+  resize_on_huge_pages(out, p.count);
 
   std::optional<Splatter> splat;
   if (kSplat) splat_bins(volume, g, nthreads, scratch, splat);

@@ -171,11 +171,10 @@ void shade_on_cpu(const ShadingInput& in, const Camera& camera, const RenderStyl
   const int W = camera.width, H = camera.height;
   Frame f;
   const glm::mat4 view = camera.view_matrix(), to_world = glm::inverse(view);
+  for (int r = 0; r < 2; ++r)
+    for (int c = 0; c < 4; ++c) f.view[r][c] = view[c][r];
   for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 4; ++c) {
-      if (r < 2) f.view[r][c] = view[c][r];
-      if (c < 3) f.to_world[r][c] = to_world[c][r];
-    }
+    for (int c = 0; c < 3; ++c) f.to_world[r][c] = to_world[c][r];
   // As SphereRenderer's pixel_to_view uniforms: window position x + 0.5 at pixel x's centre.
   f.pixel_offset[0] = -float((W / 2 + 0.5) * camera.pixel_size);
   f.pixel_offset[1] = -float((H / 2 + 0.5) * camera.pixel_size);
@@ -184,13 +183,9 @@ void shade_on_cpu(const ShadingInput& in, const Camera& camera, const RenderStyl
   f.background = pack_rgba(style.background[0], style.background[1], style.background[2]);
   out.width = W, out.height = H;
   const size_t pixels = size_t(W) * H;
-  reserve_on_huge_pages(out.rgba, 4 * pixels);
-  out.rgba.resize(4 * pixels);
-  for (auto [asked, v] :
-       {std::pair{style.read_depth, &out.depth}, {style.read_ambient, &out.ambient}}) {
-    if (asked) reserve_on_huge_pages(*v, pixels);
-    v->resize(asked ? pixels : 0);
-  }
+  resize_on_huge_pages(out.rgba, 4 * pixels);
+  resize_on_huge_pages(out.depth, style.read_depth ? pixels : 0);
+  resize_on_huge_pages(out.ambient, style.read_ambient ? pixels : 0);
   const float inf = std::numeric_limits<float>::infinity();
   const float no_sphere = std::numeric_limits<float>::quiet_NaN();
 #pragma omp parallel num_threads(thread_budget())
