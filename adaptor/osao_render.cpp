@@ -128,6 +128,7 @@ class Replay {
       const osao::FrameImage& image = pipeline_.draw(cameras_[k].view);
       facts.view = cameras_[k].name;
       facts.draw_ms = t.gpu.total();
+      facts.parts = t.parts(facts.volume_ms > 0);
       const osao::Written w = stream_->add(image, facts, k == movie_view_);
       if (!w.warning.empty()) std::fprintf(stderr, "osao-render: %s\n", w.warning.c_str());
       if (!settings_.write_images) continue;

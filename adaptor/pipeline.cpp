@@ -147,6 +147,19 @@ const FrameImage& FramePipeline::render(const ParticleView& particles, const Box
   return draw(settings_.view);
 }
 
+std::vector<std::pair<const char*, double>> FrameTimes::parts(bool with_volume) const {
+  std::vector<std::pair<const char*, double>> named;
+  if (with_volume)
+    named = {{"pack", pack}, {"reduce", reduce}, {"mips", mips}, {"volume_upload", gpu.volume}};
+  for (auto part : {std::pair{"cull", gpu.cull},
+                    {"upload", gpu.upload},
+                    {"ambient", gpu.ambient},
+                    {"raster", gpu.draw},
+                    {"read_back", gpu.read_back}})
+    named.push_back(part);
+  return named;
+}
+
 // Work of this rank that may fail runs guarded; the failure is rethrown after the next
 // collective, which every rank reaches.
 struct FramePipeline::Guard {

@@ -5,6 +5,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "particles.h"
@@ -19,6 +20,9 @@ struct FrameTimes {
   double mips = 0;    // the mip pyramid of a CPU volume
   StageTimes gpu;  // volume upload or build (of prepare), cull, upload, draw, read back (of draw)
   double volume() const { return pack + reduce + mips + gpu.volume; }  // all of prepare
+  // The parts by name, as the manifest lists them: those of prepare (only where `with_volume`:
+  // a frame's first view), then those of this view's draw.
+  std::vector<std::pair<const char*, double>> parts(bool with_volume) const;
 };
 
 // What the ranks of a parallel run agree on within a frame (implemented with MPI by the

@@ -406,17 +406,7 @@ void Run::draw_view(size_t k, const FrameFacts& base, const std::string& at) {
   FrameFacts facts = base;
   facts.view = camera.name;
   facts.draw_ms = t.total();
-  if (base.volume_ms > 0)
-    facts.parts = {{"pack", times.pack},
-                   {"reduce", times.reduce},
-                   {"mips", times.mips},
-                   {"volume_upload", t.volume}};
-  for (auto part : {std::pair{"cull", t.cull},
-                    {"upload", t.upload},
-                    {"ambient", t.ambient},
-                    {"raster", t.draw},
-                    {"read_back", t.read_back}})
-    facts.parts.push_back(part);
+  facts.parts = times.parts(base.volume_ms > 0);
   if (!later) return hand_over(k, *image, facts);
   // What the simulation paid for the view so far; the fetch adds to it.
   facts.wait_ms = ranks_->take_waited_ms();

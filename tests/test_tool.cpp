@@ -159,6 +159,13 @@ TEST(Tool, AReplayedDumpGetsAManifestAndTheViewerPage) {
   EXPECT_EQ(test::manifest_files(d / "out"),
             (std::vector<std::string>{"f.000000000.png", "f.000000100.png"}));
   EXPECT_TRUE(fs::exists(d / "out" / "viewer.html"));
+  // Each frame's stage times, by name, as fix osao's manifest has them.
+  std::ifstream manifest(d / "out" / "f.jsonl");
+  int lines = 0;
+  for (std::string line; std::getline(manifest, line); ++lines)
+    for (const char* part : {"\"parts\":{\"pack\":", "\"mips\":", "\"cull\":", "\"raster\":"})
+      EXPECT_NE(line.find(part), std::string::npos) << part << " in " << line;
+  EXPECT_EQ(lines, 2);
 }
 
 TEST(Tool, MissingEglDriverIsAClearErrorNotACrash) {
