@@ -23,7 +23,8 @@ int main(int argc, char** argv) {
   auto t0 = std::chrono::steady_clock::now();
   for (long long step = 1; step <= calls; ++step)
     skipped += osao_execute(c, step, 0.0, &p, nullptr) == OSAO_SKIPPED;
-  double ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
+  double ns =
+      std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
   osao_finalize(c);
   std::printf("%lld non-rendered steps: %.2f ns each (%lld skipped)\n", calls, ns / calls, skipped);
   return skipped == calls ? 0 : 1;

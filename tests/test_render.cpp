@@ -343,7 +343,8 @@ TEST(Render, CpuShadingMatchesTheShader) {
     EXPECT_LT(worst_depth, 1e-3);
     // Under a step of 8 bits: at a large sphere's rim the normal's z is a root of a difference
     // of squares, which the shader forms from view-space distances (more rounding), and the
-    // near sample moves with the normal (measured: 2.2e-3 zoomed in, under 1e-3 in the other cases).
+    // near sample moves with the normal (measured: 2.2e-3 zoomed in, under 1e-3 in the other
+    // cases).
     EXPECT_LT(worst_ambient, 1 / 255.0);
   }
 }

@@ -7,8 +7,8 @@
 
 int main(int argc, char** argv) {
   if (argc < 2) return 2;
-  const std::string deck = "every 1 size 64 64 log none output " + std::string(argv[1]) +
-                           "/sphere.*.png\n";
+  const std::string deck =
+      "every 1 size 64 64 log none output " + std::string(argv[1]) + "/sphere.*.png\n";
   osao_context* ctx = nullptr;
   if (osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &ctx) != OSAO_OK) {
     std::fprintf(stderr, "consumer: %s\n", osao_last_error(nullptr));
