@@ -9,6 +9,7 @@
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <new>
 #include <string>
 
 namespace osao {
@@ -29,6 +30,37 @@ void advise_huge_pages(void* p, size_t bytes) {
   const uintptr_t hi = (uintptr_t(p) + bytes + page - 1) & ~(page - 1);
   madvise(reinterpret_cast<void*>(lo), hi - lo,
           MADV_HUGEPAGE);  // advice: its failure costs nothing
+}
+
+namespace {
+constexpr size_t kHugePage = size_t(1) << 21;  // x86-64's; elsewhere still a valid alignment
+constexpr size_t kOwnMapping = size_t(1) << 18;
+size_t mapped_length(size_t bytes) {
+  return (bytes + kHugePage - 1) / kHugePage * kHugePage;
+}
+}  // namespace
+
+void* allocate_on_huge_pages(size_t bytes) {
+  if (bytes < kOwnMapping) return ::operator new(bytes);
+  if (bytes > size_t(-1) / 2) throw std::bad_alloc();
+  const size_t length = mapped_length(bytes);
+  // A huge page more than needed, then the ends cut off, so that what is kept starts on one.
+  void* p =
+      mmap(nullptr, length + kHugePage, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  if (p == MAP_FAILED) throw std::bad_alloc();
+  const uintptr_t start = uintptr_t(p), aligned = (start + kHugePage - 1) & ~(kHugePage - 1);
+  const uintptr_t end = start + length + kHugePage;
+  if (aligned > start) munmap(p, aligned - start);
+  if (end > aligned + length)
+    munmap(reinterpret_cast<void*>(aligned + length), end - aligned - length);
+  advise_huge_pages(reinterpret_cast<void*>(aligned), length);
+  return reinterpret_cast<void*>(aligned);
+}
+
+void free_on_huge_pages(void* p, size_t bytes) noexcept {
+  if (!p) return;
+  if (bytes < kOwnMapping) return ::operator delete(p);
+  munmap(p, mapped_length(bytes));
 }
 
 void restart_with_huge_pages(char** argv) {

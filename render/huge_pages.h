@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <iterator>
+#include <new>
 #include <vector>
 
 #include "osao_export.h"
@@ -16,6 +17,33 @@ namespace osao {
 // MADV_HUGEPAGE): where a whole huge page (2 MiB on x86-64) of the range can be, its first touch
 // costs one fault instead of 512. Where the kernel cannot, nothing changes.
 OSAO_EXPORT void advise_huge_pages(void* p, size_t bytes);
+
+// Memory for a buffer of `bytes`: from 256 KiB on, a mapping of its own that starts on a huge-page
+// boundary, advised huge pages (all of it can be on huge pages; a malloc'd block starts anywhere,
+// so only its 2 MiB-aligned interior could be: the culler's first frame in md_argon faulted 2349
+// small pages, 38 ms against 8 ms a frame after); smaller ones from operator new. Throws
+// std::bad_alloc. Given back by free_on_huge_pages with the same size.
+OSAO_EXPORT void* allocate_on_huge_pages(size_t bytes);
+OSAO_EXPORT void free_on_huge_pages(void* p, size_t bytes) noexcept;
+
+// The allocator of osao's own large buffers that live from frame to frame (per pixel, per
+// sphere), through allocate_on_huge_pages.
+template <typename T>
+struct HugePageAllocator {
+  using value_type = T;
+  HugePageAllocator() = default;
+  template <typename U>
+  HugePageAllocator(const HugePageAllocator<U>&) {}
+  T* allocate(size_t n) {
+    if (n > size_t(-1) / sizeof(T)) throw std::bad_alloc();
+    return static_cast<T*>(allocate_on_huge_pages(n * sizeof(T)));
+  }
+  void deallocate(T* p, size_t n) noexcept { free_on_huge_pages(p, n * sizeof(T)); }
+  friend bool operator==(const HugePageAllocator&, const HugePageAllocator&) { return true; }
+  friend bool operator!=(const HugePageAllocator&, const HugePageAllocator&) { return false; }
+};
+template <typename T>
+using HugePageVector = std::vector<T, HugePageAllocator<T>>;
 
 // v.reserve(n) for osao's own large per-frame buffers (pictures, per-pixel depths, volumes): the
 // new memory is advised huge pages before anything touches it. On the VM the benchmarks ran on,

@@ -506,10 +506,10 @@ void OcclusionCuller::cull(const Sphere* spheres, size_t count, const Camera& ca
 
   // Filled by the bands that own their rows.
   const size_t pixels = size_t(W) * H;
-  resize_on_huge_pages(depth_, pixels);
-  resize_on_huge_pages(front_, pixels);
+  depth_.resize(pixels);
+  front_.resize(pixels);
   if (ids_.size() != pixels || W != width_) {
-    resize_on_huge_pages(ids_, pixels);
+    ids_.resize(pixels);
     stale_ = Rect{0, 0, W, H}, width_ = W;
   }
   const int tile = grid_.tile, TW = (W + tile - 1) / tile, TH = (H + tile - 1) / tile;

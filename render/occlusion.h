@@ -20,6 +20,7 @@
 
 #include "camera.h"
 #include "frame.h"
+#include "huge_pages.h"
 
 namespace osao {
 
@@ -37,10 +38,10 @@ class OcclusionCuller {
   // Of the last cull, per pixel (rows bottom up, as GL's window): 1 + the index in `visible` of
   // the sphere nearest at its centre; 0 where none covers it, or where a bounding sphere's inner
   // sphere is nearer than every sphere there (the ellipsoid decides that pixel on the GPU).
-  const std::vector<uint32_t>& ids() const { return ids_; }
+  const HugePageVector<uint32_t>& ids() const { return ids_; }
   // Of the last cull, per pixel where ids is not 0: the front of that sphere, in pixel sizes
   // beyond the plane through the camera's centre (away from the camera).
-  const std::vector<float>& fronts() const { return front_; }
+  const HugePageVector<float>& fronts() const { return front_; }
   // Of the last cull, for the pixels of the rectangle x0.. x0 + width - 1, y0.. y0 + height - 1
   // (row by row): GL's window depth of that sphere's front for an orthographic projection
   // between view distances `near` and `far` (1, the far plane, where ids is 0).
@@ -91,18 +92,18 @@ class OcclusionCuller {
   Rect covered_;  // the pixels this cull's spheres can reach, in whole tiles
   Rect stale_;    // where ids_ may hold the last cull's ids (beyond it they are 0)
   int width_ = 0;
-  std::vector<uint32_t> cell_of_;  // per sphere: its cell, or kOff when wholly off screen
-  std::vector<uint32_t> start_;    // per cell: where its spheres begin in order_ (+1: the end)
-  std::vector<uint32_t> counts_;   // per thread and cell: spheres binned (then offsets)
-  std::vector<uint32_t> order_;    // sphere indices, by cell
+  HugePageVector<uint32_t> cell_of_;  // per sphere: its cell, or kOff when wholly off screen
+  HugePageVector<uint32_t> start_;    // per cell: where its spheres begin in order_ (+1: the end)
+  HugePageVector<uint32_t> counts_;   // per thread and cell: spheres binned (then offsets)
+  HugePageVector<uint32_t> order_;    // sphere indices, by cell
   // Per pixel: the nearest depth so far, leaning to "visible" (what culls), and the exact
   // front of the sphere whose index + 1 is in ids_ (during the walk, the index in `spheres`).
-  std::vector<float> depth_, front_;
-  std::vector<uint32_t> ids_;
+  HugePageVector<float> depth_, front_;
+  HugePageVector<uint32_t> ids_;
   std::vector<float> tile_far_;  // per tile of pixels: the farthest of their depths
   std::unique_ptr<std::atomic<uint64_t>[]> shown_;  // one bit per sphere: it shows a pixel
   size_t shown_words_ = 0;
-  std::vector<uint32_t> kept_index_;  // per kept sphere: its index in `visible`
+  HugePageVector<uint32_t> kept_index_;  // per kept sphere: its index in `visible`
   size_t cells_filled_ = 0;
   size_t cells_opened_ = 0, spheres_looked_at_ = 0;
 };
