@@ -106,7 +106,7 @@ bool MpiCollectives::reduce_bounds(bool ok, Bounds& b, double radius[2], PackCou
   return m[0] == 0;
 }
 
-bool MpiCollectives::reduce_volume(bool ok, std::vector<float>& density) {
+bool MpiCollectives::reduce_volume(bool ok, VolumeData& density) {
   auto t = Clock::now();
   int failed = ok ? 0 : 1;
   MPI_Allreduce(MPI_IN_PLACE, &failed, 1, MPI_INT, MPI_MAX, comm_);

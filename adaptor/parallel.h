@@ -28,7 +28,7 @@ class MpiCollectives : public Collectives {
   MpiCollectives& operator=(const MpiCollectives&) = delete;
   bool reduce_bounds(bool ok, Bounds& bounds, double radius[2], PackCounts& counts,
                      const Box* box) override;
-  bool reduce_volume(bool ok, std::vector<float>& density) override;
+  bool reduce_volume(bool ok, VolumeData& density) override;
 
   // Every rank says whether its part succeeded; if one did not, every rank gets the status and
   // message of the lowest failing rank and false. One allreduce when all is well.

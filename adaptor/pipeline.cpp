@@ -45,9 +45,9 @@ namespace {
 
 // Capacity in `v` for a volume and pyramid over `whole` (a crop of it is never larger).
 void reserve_whole(const VolumeGrid& whole, DensityVolume& v) {
-  reserve_on_huge_pages(v.density, whole.size());
+  v.density.reserve(whole.size());
   v.mips.resize(std::max(0, whole.levels - 1));
-  for (int l = 1; l < whole.levels; ++l) reserve_on_huge_pages(v.mips[l - 1], whole.size(l));
+  for (int l = 1; l < whole.levels; ++l) v.mips[l - 1].reserve(whole.size(l));
 }
 
 // The volume-equivalent radius of particle i's shape, if it has one (not three zeros).

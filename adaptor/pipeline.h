@@ -38,7 +38,7 @@ class Collectives {
   virtual bool reduce_bounds(bool ok, Bounds& bounds, double radius[2], PackCounts& counts,
                              const Box* box) = 0;
   // The sum of every rank's density volume, in place.
-  virtual bool reduce_volume(bool ok, std::vector<float>& density) = 0;
+  virtual bool reduce_volume(bool ok, VolumeData& density) = 0;
 };
 
 // Thrown on every rank when another rank failed in a frame.

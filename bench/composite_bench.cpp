@@ -41,7 +41,7 @@ int main(int argc, char** argv) {
                 repeats, "what", "size", "median ms", "least ms", "MB sent/rank");
 
   for (int n : {32, 64, 128}) {
-    std::vector<float> volume(size_t(n) * n * n, 1.0f / (rank + 1));
+    osao::VolumeData volume(size_t(n) * n * n, 1.0f / (rank + 1));
     std::vector<double> t;
     for (int r = 0; r < repeats + 1; ++r) {
       MPI_Barrier(MPI_COMM_WORLD);

@@ -108,7 +108,7 @@ VolumeGrid crop_volume_grid(const VolumeGrid& grid, const Bounds& occupied) {
   return crop;
 }
 
-void crop_density(const DensityVolume& volume, const VolumeGrid& crop, std::vector<float>& out) {
+void crop_density(const DensityVolume& volume, const VolumeGrid& crop, VolumeData& out) {
   const auto at = crop_offset(volume.grid, crop);
   const auto from = volume.grid.dims(), to = crop.dims();
   out.resize(crop.size());
@@ -125,9 +125,9 @@ void build_mip_pyramid(DensityVolume& v) {
   const VolumeGrid& g = v.grid;
   v.mips.resize(std::max(0, g.levels - 1));
   for (int l = 1; l < g.levels; ++l) {
-    const std::vector<float>& child = v.level(l - 1);
+    const VolumeData& child = v.level(l - 1);
     const auto cd = g.level_dims(l - 1), pd = g.level_dims(l);
-    std::vector<float>& parent = v.mips[l - 1];
+    VolumeData& parent = v.mips[l - 1];
     parent.resize(g.size(l));
     // Children per axis: 2 where the axis halves, 1 where it is already one voxel.
     const int k[3] = {cd[0] / pd[0], cd[1] / pd[1], cd[2] / pd[2]};

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "frame.h"
+#include "huge_pages.h"
 #include "osao_export.h"
 #include "scene.h"
 
@@ -76,17 +77,20 @@ OSAO_EXPORT VolumeGrid make_volume_grid(const Box& domain, double mean_radius,
 // zeroing, reduction across ranks, pyramid and upload). `grid` itself if nothing is cut.
 OSAO_EXPORT VolumeGrid crop_volume_grid(const VolumeGrid& grid, const Bounds& occupied);
 
+// A level's voxels, on huge pages (render/huge_pages.h): a volume's first frame faulted its
+// fresh small pages one by one (md_argon's first pack 14.5 ms, 7.4 on huge pages).
+using VolumeData = HugePageVector<float>;
+
 struct DensityVolume {
   VolumeGrid grid;
-  std::vector<float> density;            // level 0: x fastest, dims() as laid out in the texture
-  std::vector<std::vector<float>> mips;  // levels 1 .. grid.levels - 1
-  const std::vector<float>& level(int l) const { return l == 0 ? density : mips[l - 1]; }
+  VolumeData density;            // level 0: x fastest, dims() as laid out in the texture
+  std::vector<VolumeData> mips;  // levels 1 .. grid.levels - 1
+  const VolumeData& level(int l) const { return l == 0 ? density : mips[l - 1]; }
 };
 
 // `crop`'s part (a crop_volume_grid of volume.grid) of volume.density into `out`, as `crop`'s
 // level 0.
-OSAO_EXPORT void crop_density(const DensityVolume& volume, const VolumeGrid& crop,
-                              std::vector<float>& out);
+OSAO_EXPORT void crop_density(const DensityVolume& volume, const VolumeGrid& crop, VolumeData& out);
 
 // Fills volume.mips from volume.density: each voxel of level l + 1 is the mean of its children
 // in level l (2 per axis, 1 on an axis already down to one voxel). OpenMP over the voxels.

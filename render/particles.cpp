@@ -294,7 +294,7 @@ Bounds merge_ranges(std::vector<Sphere>& out, size_t count, int team,
 void splat_bins(DensityVolume* volume, float g, int nthreads, SplatScratch& scratch,
                 std::optional<Splatter>& splat) {
   splat.emplace(volume->grid, g);
-  resize_on_huge_pages(volume->density, volume->grid.size());
+  volume->density.resize(volume->grid.size());
   scratch.bins.resize(nthreads);
   for (auto& layers : scratch.bins) {
     layers.resize(size_t(volume->grid.dims()[2]));

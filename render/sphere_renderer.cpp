@@ -980,11 +980,11 @@ int SphereRenderer::max_volume_edge() {
   return edge;
 }
 
-std::vector<float> SphereRenderer::read_volume(int level) {
+VolumeData SphereRenderer::read_volume(int level) {
   context_->make_current();
   if (has_volume_ && texture_stale_) upload_volume(cpu_volume_);
   const bool exists = has_volume_ && level >= 0 && level < volume_grid_.levels;
-  std::vector<float> v(exists ? volume_grid_.size(level) : 0);
+  VolumeData v(exists ? volume_grid_.size(level) : 0);
   if (!v.empty())
     glGetTextureImage(volume_.get(), level, GL_RED, GL_FLOAT, GLsizei(v.size() * sizeof(float)),
                       v.data());

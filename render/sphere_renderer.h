@@ -78,7 +78,7 @@ class OSAO_EXPORT SphereRenderer {
   // The volume the CPU cone pass reads (set_volume's copy, exchange_volume's), or null.
   const DensityVolume* cpu_volume() const { return has_cpu_volume_ ? &cpu_volume_ : nullptr; }
   // The current volume's mip level as the GPU holds it (for tests).
-  std::vector<float> read_volume(int level = 0);
+  VolumeData read_volume(int level = 0);
 
   const StageTimes& times() const { return times_; }
   // Occlusion culling on the CPU (orthographic views): on by default for software rasterizers,

@@ -88,7 +88,7 @@ class FailingVolume : public osao::Collectives {
                      const osao::Box* box) override {
     return mpi_.reduce_bounds(ok, b, r, n, box);
   }
-  bool reduce_volume(bool ok, std::vector<float>& density) override {
+  bool reduce_volume(bool ok, osao::VolumeData& density) override {
     if (mpi_.rank != 2) return mpi_.reduce_volume(ok, density);
     mpi_.reduce_volume(false, density);
     throw std::runtime_error(std::string(kInjected) + " at the volume stage");

@@ -196,7 +196,7 @@ void expect_gpu_volume_matches_cpu(bool below_lo, Splat splat = Splat::voxel) {
     pack_spheres(view, Appearance{}, s, &cpu, g);
     ASSERT_EQ(s.size(), n);
     renderer().build_volume(s.data(), s.size(), grid, g);
-    std::vector<float> gpu = renderer().read_volume();
+    VolumeData gpu = renderer().read_volume();
     ASSERT_EQ(gpu.size(), cpu.density.size());
     int bad = 0;
     double worst = 0;  // in units of the tolerance
@@ -517,7 +517,7 @@ TEST(FramePipelineVolume, BuildsTheVolumeWithoutDrawing) {
   FramePipeline cpu(settings);
   cpu.prepare(view, &scene.box);
   EXPECT_EQ(cpu.volume().grid.dims(), (std::array<int, 3>{8, 6, 5}));  // periodic: no border
-  const std::vector<float> uploaded = cpu.renderer().read_volume();
+  const VolumeData uploaded = cpu.renderer().read_volume();
   ASSERT_EQ(uploaded, cpu.volume().density);
   double total = 0;
   for (float d : uploaded) total += d * cpu.volume().grid.voxel_volume();
@@ -528,7 +528,7 @@ TEST(FramePipelineVolume, BuildsTheVolumeWithoutDrawing) {
   settings.volume_gen = VolumeGenerator::gpu;
   FramePipeline gpu(settings);
   gpu.prepare(view, &scene.box);
-  const std::vector<float> built = gpu.renderer().read_volume();
+  const VolumeData built = gpu.renderer().read_volume();
   ASSERT_EQ(built.size(), uploaded.size());
   for (size_t v = 0; v < built.size(); ++v)
     ASSERT_NEAR(built[v], uploaded[v], 1e-4 * std::max(1.0f, uploaded[v])) << "voxel " << v;

@@ -56,15 +56,15 @@ TEST(Cones, GpuPyramidMatchesCpuPyramid) {
   for (int l = 0; l < g.levels; ++l) {
     SCOPED_TRACE(testing::Message() << "level " << l);
     ASSERT_EQ(cpu.renderer().read_volume(l), cpu.volume().level(l));
-    const std::vector<float> built = gpu.renderer().read_volume(l);
-    const std::vector<float>& want = cpu.volume().level(l);
+    const VolumeData built = gpu.renderer().read_volume(l);
+    const VolumeData& want = cpu.volume().level(l);
     ASSERT_EQ(built.size(), want.size());
     // 1e-4: the GPU sums level 0 in fixed point (2^-20 per particle in a voxel) and averages
     // level by level in float; a misplaced child is off by the density itself (~0.1-1).
     for (size_t v = 0; v < built.size(); ++v)
       ASSERT_NEAR(built[v], want[v], 1e-4 * std::max(1.0f, want[v])) << "voxel " << v;
     if (l == 0) continue;
-    const std::vector<float> child = gpu.renderer().read_volume(l - 1);
+    const VolumeData child = gpu.renderer().read_volume(l - 1);
     const auto cd = g.level_dims(l - 1), pd = g.level_dims(l);
     const int k[3] = {cd[0] / pd[0], cd[1] / pd[1], cd[2] / pd[2]};
     for (int z = 0; z < pd[2]; ++z)

@@ -120,7 +120,7 @@ TEST(Pyramid, CroppedGridIsAWindowOntoTheSameVoxels) {
       EXPECT_EQ(at[a] % 16, 0) << "axis " << a << ": whole coarsest voxels";
     }
     // crop_density cuts the same window out of the full volume.
-    std::vector<float> cut;
+    VolumeData cut;
     crop_density(whole, crop, cut);
     ASSERT_EQ(cut.size(), part.density.size());
     for (int l = 0; l < full.levels; ++l) {
