@@ -303,7 +303,8 @@ osao_status Run::render(long long step, double time, const ParticleView& particl
     return failed(failure);
   }
   // Without a queue the frame is written by now: its outcome belongs to this step.
-  return settings_.queue > 0 ? OSAO_OK : take_written(0);
+  if (settings_.queue == 0) return take_written(0);
+  return drawn_.finished ? finish_drawn() : OSAO_OK;
 }
 
 // The error policy for a frame that failed: reported and counted; under `abort` its status
@@ -363,9 +364,16 @@ void Run::render_frame(long long step, double time, const ParticleView& particle
   facts.volume_ms = pipeline_->times().volume();
   drawn_.step = step;
   for (size_t k = 0; k < views_.size(); ++k, facts.volume_ms = 0) draw_view(k, facts, at);
-  if (!writer_) return;
   // With a queue the pictures are left on the GPU: handed over at the next rendered step, flush
-  // or finalize (finish_drawn).
+  // or finalize (finish_drawn), so that the GPU draws while the simulation goes on. Pictures the
+  // CPU shaded (a software rasterizer's) are finished already: handed over within this step
+  // (render), so that the writer encodes them beside the simulation's steps, not beside the
+  // next frame's passes, whose threads wait for each other (md_argon on 2 cores: its frames'
+  // pack 5.9-7.2 -> 2.2-3.0 ms, osao_execute -15-25 %, the step loop no slower; RESULTS.md),
+  // and a run stopped before its next frame loses none. Rank 0 decides: the hand-over is
+  // collective.
+  if (settings_.queue > 0) drawn_.finished = ranks_->broadcast(drawn_.on_cpu);
+  if (!writer_) return;
   if (settings_.queue == 0) writer_->end_step(step);
   if (settings_.write_images && settings_.queue > 0)
     report_.file = output_name(pattern_, step, views_.back().name);
@@ -408,6 +416,7 @@ void Run::draw_view(size_t k, const FrameFacts& base, const std::string& at) {
   facts.draw_ms = t.total();
   facts.parts = times.parts(base.volume_ms > 0);
   if (!later) return hand_over(k, *image, facts);
+  drawn_.on_cpu = drawn_.on_cpu && t.cpu_shaded;
   // What the simulation paid for the view so far; the fetch adds to it.
   facts.wait_ms = ranks_->take_waited_ms();
   facts.frame_ms = ms_since(line_started_);

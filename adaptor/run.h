@@ -156,6 +156,8 @@ class Run {
   struct Drawn {
     long long step = 0;
     std::vector<FrameFacts> views;
+    bool on_cpu = true;     // every view of it shaded by the CPU on this rank: nothing on a GPU
+    bool finished = false;  // so on rank 0: handed to the writer at once, within its own step
   };
   Drawn drawn_;
 

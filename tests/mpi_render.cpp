@@ -20,9 +20,10 @@
 //   vanish: rank 0's output directory vanishes after frame 0 and is back before frame 3:
 //           every rank skips frames 1 and 2 and no rank waits; frame 3 is written
 //   deferred: slabs, two views, three steps, with `queue 2` (each frame read back and
-//           composited at the next step, flush or finalize) and `queue 0`: the files are equal
-//           byte for byte, in the same order; then the read-back fails on the last rank: every
-//           rank reports it with the frame's step and goes on
+//           composited at the next step, flush or finalize; within its own step where the CPU
+//           shaded it) and `queue 0`: the files are equal byte for byte, in the same order; then
+//           the read-back fails on the last rank: every rank reports it with the frame's step
+//           and goes on
 #include <mpi.h>
 
 #include <algorithm>
@@ -251,32 +252,37 @@ int run_three_steps(osao_context* c, const std::string& out, const osao_particle
 }  // namespace
 
 // `queue 2` against `queue 0`, then a read-back failure on the last rank. Returns 1 if wrong.
+// `ao fragment`: the GPU's passes on any renderer, so that the frames are left on the GPU (a
+// software rasterizer's CPU shades only vertex_cones and no AO); vertex_cones there: finished
+// within their own step, composited as collectively.
 int check_deferred(const std::string& out, const std::string& deck, const osao_particles& p,
                    const osao_box& box, int rank) {
   int failed = 0;
   if (rank == 0) std::filesystem::remove_all(out);  // no frames of an earlier run
   MPI_Barrier(MPI_COMM_WORLD);
-  for (int queue : {0, 2}) {
-    const std::string dir = out + "/queue" + std::to_string(queue);
-    const std::string with = deck + "output " + dir + "/f.*.png\nviews a 70 20 b 0 0\nqueue " +
-                             std::to_string(queue) + "\n";
-    osao_context* c = nullptr;
-    if (osao_initialize(nullptr, with.c_str(), MPI_Comm_c2f(MPI_COMM_WORLD), &c) != OSAO_OK) {
-      std::fprintf(stderr, "rank %d: %s\n", rank, osao_last_error(nullptr));
-      return 1;
+  for (const std::string ao : {"fragment", "vertex_cones"}) {
+    for (int queue : {0, 2}) {
+      const std::string dir = out + "/" + ao + "/queue" + std::to_string(queue);
+      const std::string with = deck + "output " + dir + "/f.*.png\nviews a 70 20 b 0 0\nqueue " +
+                               std::to_string(queue) + "\nao " + ao + "\n";
+      osao_context* c = nullptr;
+      if (osao_initialize(nullptr, with.c_str(), MPI_Comm_c2f(MPI_COMM_WORLD), &c) != OSAO_OK) {
+        std::fprintf(stderr, "rank %d: %s\n", rank, osao_last_error(nullptr));
+        return 1;
+      }
+      failed |= run_three_steps(c, dir, p, box, rank, queue > 0 && ao == "fragment");
     }
-    failed |= run_three_steps(c, dir, p, box, rank, queue > 0);
-  }
-  if (rank == 0) {
-    const std::string manifest = text_of(out + "/queue0/f.jsonl");
+    if (rank != 0) continue;
+    const std::string manifest = text_of(out + "/" + ao + "/queue0/f.jsonl");
     size_t lines = 0;
     for (size_t at = 0; (at = manifest.find("\"file\":\"", at)) != std::string::npos; ++at) {
       at += 8;
       const std::string file = manifest.substr(at, manifest.find('"', at) - at);
-      const std::string a = text_of(out + "/queue0/" + file), b = text_of(out + "/queue2/" + file);
+      const std::string a = text_of(out + "/" + ao + "/queue0/" + file),
+                        b = text_of(out + "/" + ao + "/queue2/" + file);
       if (a.empty() || a != b) {
-        std::fprintf(stderr, "%s: queue 2 differs from queue 0 (%zu and %zu bytes)\n", file.c_str(),
-                     a.size(), b.size());
+        std::fprintf(stderr, "%s, ao %s: queue 2 differs from queue 0 (%zu and %zu bytes)\n",
+                     file.c_str(), ao.c_str(), a.size(), b.size());
         failed = 1;
       }
       ++lines;
@@ -288,15 +294,17 @@ int check_deferred(const std::string& out, const std::string& deck, const osao_p
         f += m.substr(at + 8, m.find('"', at + 8) - at - 8) + " ";
       return f;
     };
-    if (lines != 6 || files(manifest) != files(text_of(out + "/queue2/f.jsonl"))) {
-      std::fprintf(stderr, "manifests: %s| %s\n", files(manifest).c_str(),
-                   files(text_of(out + "/queue2/f.jsonl")).c_str());
+    const std::string queued = text_of(out + "/" + ao + "/queue2/f.jsonl");
+    if (lines != 6 || files(manifest) != files(queued)) {
+      std::fprintf(stderr, "manifests, ao %s: %s| %s\n", ao.c_str(), files(manifest).c_str(),
+                   files(queued).c_str());
       failed = 1;
     }
   }
   // Every read-back fails on the last rank: each frame's failure comes at the next call, with
   // its step, on every rank, and the run goes on.
-  const std::string with = deck + "output " + out + "/failing/f.*.png\non_error warn\nqueue 2\n";
+  const std::string with =
+      deck + "output " + out + "/failing/f.*.png\non_error warn\nqueue 2\nao fragment\n";
   osao_context* c = nullptr;
   if (osao::initialize_with(std::make_unique<FailingRanks>("read back"), nullptr, with.c_str(),
                             &c) != OSAO_OK)

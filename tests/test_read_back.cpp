@@ -1,18 +1,22 @@
 // Issue 17: with a queue, each frame's pictures are left on the GPU (pixel pack buffers behind a
-// fence) and fetched at the next rendered step, at osao_flush or at osao_finalize. Nothing may be
+// fence) and fetched at the next rendered step, at osao_flush or at osao_finalize; those the CPU
+// shaded go to the writer within their own step. Nothing may be
 // lost or reordered: the frames equal those of `queue 0`, pixel for pixel, in step order, and a
 // read-back that fails reports its own frame's step under the error policy.
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cstring>
 #include <filesystem>
 #include <memory>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "api_util.h"
+#include "egl_context.h"
 #include "osao/osao.h"
 #include "run.h"
 
@@ -37,8 +41,11 @@ std::string frame(const std::string& view, int step) {
 }
 
 // Two views a step, with the depth and AO channels that the read-back fetches besides colour.
+// `ao fragment`: drawn by the GPU's passes on any renderer (a software rasterizer's CPU shading
+// takes only vertex_cones and no AO), so that the pictures are left on the GPU.
 std::string deck_for(const fs::path& dir, int queue) {
-  return "size 96 64 every 1 log none views front 90 0 top 0 0 depth yes ao_channel yes queue " +
+  return "size 96 64 every 1 log none ao fragment views front 90 0 top 0 0 depth yes ao_channel "
+         "yes queue " +
          std::to_string(queue) + "\noutput " + (dir / "f.*.exr").string() + "\n";
 }
 
@@ -108,9 +115,12 @@ class FailingReadBack : public osao::Ranks {
   int calls_ = 0;
 };
 
-osao_context* start_failing(const fs::path& dir, const std::string& policy, std::set<int> failing) {
-  const std::string deck = "size 64 48 every 1 log none queue 2 on_error " + policy + "\noutput " +
-                           (dir / "f.*.png").string() + "\n";
+// `ao`: fragment for pictures left on the GPU (as deck_for), vertex_cones for those a software
+// rasterizer's CPU shades.
+osao_context* start_failing(const fs::path& dir, const std::string& policy, std::set<int> failing,
+                            const std::string& ao = "fragment") {
+  const std::string deck = "size 64 48 every 1 log none queue 2 ao " + ao + " on_error " + policy +
+                           "\noutput " + (dir / "f.*.png").string() + "\n";
   osao_context* c = nullptr;
   EXPECT_EQ(osao::initialize_with(std::make_unique<FailingReadBack>(std::move(failing)), nullptr,
                                   deck.c_str(), &c),
@@ -168,6 +178,37 @@ TEST(ReadBack, UnderAbortAFailedDeferredFrameIsTheStatusOfTheCallThatFetchesIt) 
   EXPECT_EQ(osao_flush(c), OSAO_OK) << "nothing is left to fetch";
   EXPECT_EQ(osao_finalize(c), OSAO_OK);
   EXPECT_EQ(manifest_files(dir), std::vector<std::string>{png(0)});
+}
+
+// Pictures the CPU shaded (a software rasterizer's, the default AO) are finished when their
+// step's execute returns: with a queue they go to the writer within that step, so that a run
+// that stops before its next frame loses none, and a failure in handing them over is that
+// step's.
+TEST(ReadBack, PicturesTheCpuShadedGoToTheWriterWithinTheirOwnStep) {
+  if (!osao::EglContext().is_software())
+    GTEST_SKIP() << "the CPU shades frames only on a software rasterizer";
+  const fs::path dir = osao::test::fresh_dir("read_back_cpu");
+  osao_context* c = start_failing(dir, "abort", {2}, "vertex_cones");  // step 1's frame fails
+  ASSERT_TRUE(c);
+  Lattice atoms;
+  osao_particles p = atoms.view();
+  ASSERT_EQ(osao_execute(c, 0, 0.0, &p, &atoms.box), OSAO_OK) << osao_last_error(c);
+  // No other call: the writer thread writes it (a frame left on the GPU would wait for the
+  // next rendered step).
+  for (int k = 0; k < 200 && !fs::exists(dir / png(0)); ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_TRUE(fs::exists(dir / png(0))) << "step 0's frame was not handed over in its own step";
+  EXPECT_EQ(osao_execute(c, 1, 0.0, &p, &atoms.box), OSAO_ERROR_GL);
+  EXPECT_NE(std::string(osao_last_error(c)).find("step 1: read back failure"), std::string::npos)
+      << osao_last_error(c);
+  osao_frame_report report{};
+  ASSERT_EQ(osao_last_report(c, &report), OSAO_OK);
+  EXPECT_EQ(report.step, 1);
+  EXPECT_TRUE(report.dropped);
+  EXPECT_EQ(osao_execute(c, 2, 0.0, &p, &atoms.box), OSAO_OK) << osao_last_error(c);
+  EXPECT_EQ(osao_flush(c), OSAO_OK) << "nothing is left to fetch";
+  EXPECT_EQ(osao_finalize(c), OSAO_OK);
+  EXPECT_EQ(manifest_files(dir), (std::vector<std::string>{png(0), png(2)}));
 }
 
 }  // namespace
