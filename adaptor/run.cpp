@@ -362,7 +362,7 @@ void Run::render_frame(long long step, double time, const ParticleView& particle
   if (!left_out.empty()) say(OSAO_OK, at + left_out);
   // The volume does not depend on the camera: it is paid once, in the first view's line.
   facts.volume_ms = pipeline_->times().volume();
-  drawn_.step = step;
+  drawn_.step = step, drawn_.on_cpu = true;
   for (size_t k = 0; k < views_.size(); ++k, facts.volume_ms = 0) draw_view(k, facts, at);
   // With a queue the pictures are left on the GPU: handed over at the next rendered step, flush
   // or finalize (finish_drawn), so that the GPU draws while the simulation goes on. Pictures the
@@ -370,8 +370,7 @@ void Run::render_frame(long long step, double time, const ParticleView& particle
   // (render), so that the writer encodes them beside the simulation's steps, not beside the
   // next frame's passes, whose threads wait for each other (md_argon on 2 cores: its frames'
   // pack 5.9-7.2 -> 2.2-3.0 ms, osao_execute -15-25 %, the step loop no slower; RESULTS.md),
-  // and a run stopped before its next frame loses none. Rank 0 decides: the hand-over is
-  // collective.
+  // and each reaches the disk a frame sooner. Rank 0 decides: the hand-over is collective.
   if (settings_.queue > 0) drawn_.finished = ranks_->broadcast(drawn_.on_cpu);
   if (!writer_) return;
   if (settings_.queue == 0) writer_->end_step(step);

@@ -12,6 +12,18 @@
 #include <new>
 #include <string>
 
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define OSAO_ASAN 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__) || defined(OSAO_ASAN)
+#include <sanitizer/asan_interface.h>
+#else
+#define ASAN_POISON_MEMORY_REGION(p, n) ((void)(p), (void)(n))
+#define ASAN_UNPOISON_MEMORY_REGION(p, n) ((void)(p), (void)(n))
+#endif
+
 namespace osao {
 
 bool huge_pages_for_malloc() {
@@ -34,7 +46,7 @@ void advise_huge_pages(void* p, size_t bytes) {
 
 namespace {
 constexpr size_t kHugePage = size_t(1) << 21;  // x86-64's; elsewhere still a valid alignment
-constexpr size_t kOwnMapping = size_t(1) << 18;
+constexpr size_t kOwnMapping = size_t(1) << 20;
 size_t mapped_length(size_t bytes) {
   return (bytes + kHugePage - 1) / kHugePage * kHugePage;
 }
@@ -54,12 +66,14 @@ void* allocate_on_huge_pages(size_t bytes) {
   if (end > aligned + length)
     munmap(reinterpret_cast<void*>(aligned + length), end - aligned - length);
   advise_huge_pages(reinterpret_cast<void*>(aligned), length);
+  ASAN_POISON_MEMORY_REGION(reinterpret_cast<void*>(aligned + bytes), length - bytes);
   return reinterpret_cast<void*>(aligned);
 }
 
 void free_on_huge_pages(void* p, size_t bytes) noexcept {
   if (!p) return;
   if (bytes < kOwnMapping) return ::operator delete(p);
+  ASAN_UNPOISON_MEMORY_REGION(p, mapped_length(bytes));
   munmap(p, mapped_length(bytes));
 }
 

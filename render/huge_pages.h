@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <iterator>
 #include <new>
+#include <type_traits>
 #include <vector>
 
 #include "osao_export.h"
@@ -18,19 +19,23 @@ namespace osao {
 // costs one fault instead of 512. Where the kernel cannot, nothing changes.
 OSAO_EXPORT void advise_huge_pages(void* p, size_t bytes);
 
-// Memory for a buffer of `bytes`: from 256 KiB on, a mapping of its own that starts on a huge-page
-// boundary, advised huge pages (all of it can be on huge pages; a malloc'd block starts anywhere,
-// so only its 2 MiB-aligned interior could be: the culler's first frame in md_argon faulted 2349
-// small pages, 38 ms against 8 ms a frame after); smaller ones from operator new. Throws
-// std::bad_alloc. Given back by free_on_huge_pages with the same size.
+// Memory for a buffer of `bytes`: from 1 MiB on, a mapping of its own that starts on a huge-page
+// boundary, its length whole huge pages (at most twice `bytes`: a touched huge page is resident
+// whole), advised huge pages; all of it can then be on huge pages, where a malloc'd block starts
+// anywhere and only its 2 MiB-aligned interior could be (md_argon's first cull faulted about
+// 2350 small pages, 29-38 ms against 8 a frame later). Smaller ones from operator new. Throws
+// std::bad_alloc. Given back by free_on_huge_pages with the same size. AddressSanitizer sees the
+// slack past `bytes` as poisoned, but LeakSanitizer does not scan these mappings: hold no
+// pointers to heap memory in them.
 OSAO_EXPORT void* allocate_on_huge_pages(size_t bytes);
 OSAO_EXPORT void free_on_huge_pages(void* p, size_t bytes) noexcept;
 
-// The allocator of osao's own large buffers that live from frame to frame (per pixel, per
-// sphere), through allocate_on_huge_pages.
+// The allocator of osao's own large buffers that live from frame to frame (the culler's per
+// pixel and per sphere, the density volumes), through allocate_on_huge_pages.
 template <typename T>
 struct HugePageAllocator {
   using value_type = T;
+  using is_always_equal = std::true_type;
   HugePageAllocator() = default;
   template <typename U>
   HugePageAllocator(const HugePageAllocator<U>&) {}
@@ -39,15 +44,22 @@ struct HugePageAllocator {
     return static_cast<T*>(allocate_on_huge_pages(n * sizeof(T)));
   }
   void deallocate(T* p, size_t n) noexcept { free_on_huge_pages(p, n * sizeof(T)); }
-  friend bool operator==(const HugePageAllocator&, const HugePageAllocator&) { return true; }
-  friend bool operator!=(const HugePageAllocator&, const HugePageAllocator&) { return false; }
 };
+template <typename T, typename U>
+bool operator==(const HugePageAllocator<T>&, const HugePageAllocator<U>&) {
+  return true;
+}
+template <typename T, typename U>
+bool operator!=(const HugePageAllocator<T>&, const HugePageAllocator<U>&) {
+  return false;
+}
 template <typename T>
 using HugePageVector = std::vector<T, HugePageAllocator<T>>;
 
-// v.reserve(n) for osao's own large per-frame buffers (pictures, per-pixel depths, volumes): the
-// new memory is advised huge pages before anything touches it. On the VM the benchmarks ran on,
-// a first touch cost 5-10 us a 4 KiB page: the first frame's buffers alone took tens of ms.
+// v.reserve(n) for osao's large per-frame buffers that callers hand in as std::vector (pictures,
+// packed spheres): the new memory is advised huge pages before anything touches it. On the VM the
+// benchmarks ran on, a first touch cost 5-10 us a 4 KiB page: the first frame's buffers alone took
+// tens of ms.
 template <typename T>
 void reserve_on_huge_pages(std::vector<T>& v, size_t n) {
   if (n <= v.capacity()) return;

@@ -27,6 +27,7 @@
 #include <mpi.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -35,8 +36,10 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
+#include "egl_context.h"
 #include "osao/osao.h"
 #include "parallel.h"
 #include "particles.h"
@@ -225,7 +228,7 @@ std::string text_of(const std::string& path) {
 // step 1; with a queue, rank 0 checks that a step's files are not there when its execute
 // returns and are after the flush. Returns 1 if wrong.
 int run_three_steps(osao_context* c, const std::string& out, const osao_particles& p,
-                    const osao_box& box, int rank, bool queued) {
+                    const osao_box& box, int rank, bool queued, bool handed_at_once = false) {
   int failed = 0;
   const double* xyz = static_cast<const double*>(p.x);
   std::vector<double> moved(xyz, xyz + 3 * p.count);
@@ -237,6 +240,13 @@ int run_three_steps(osao_context* c, const std::string& out, const osao_particle
     const std::string file = out + "/f.b.00000000" + std::to_string(step) + ".png";
     if (rank == 0 && queued && std::filesystem::exists(file)) {
       std::fprintf(stderr, "%s is there when its step returns: not deferred\n", file.c_str());
+      failed = 1;
+    }
+    // Handed to the writer within the step: written with no further call.
+    for (int k = 0; rank == 0 && handed_at_once && k < 200 && !std::filesystem::exists(file); ++k)
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (rank == 0 && handed_at_once && !std::filesystem::exists(file)) {
+      std::fprintf(stderr, "%s: not handed over within its step\n", file.c_str());
       failed = 1;
     }
     if (step == 1 && osao_flush(c) != OSAO_OK) failed = 1;
@@ -253,24 +263,29 @@ int run_three_steps(osao_context* c, const std::string& out, const osao_particle
 
 // `queue 2` against `queue 0`, then a read-back failure on the last rank. Returns 1 if wrong.
 // `ao fragment`: the GPU's passes on any renderer, so that the frames are left on the GPU (a
-// software rasterizer's CPU shades only vertex_cones and no AO); vertex_cones there: finished
-// within their own step, composited as collectively.
+// software rasterizer's CPU shades only vertex_cones and no AO); vertex_cones without the box
+// (its outline is drawn by the GPU): handed to
+// the writer within their own step (rank 0 sees the file without another call), composited as
+// collectively.
 int check_deferred(const std::string& out, const std::string& deck, const osao_particles& p,
                    const osao_box& box, int rank) {
   int failed = 0;
   if (rank == 0) std::filesystem::remove_all(out);  // no frames of an earlier run
   MPI_Barrier(MPI_COMM_WORLD);
+  const bool software = osao::EglContext().is_software();  // the CPU shades vertex_cones there
   for (const std::string ao : {"fragment", "vertex_cones"}) {
     for (int queue : {0, 2}) {
       const std::string dir = out + "/" + ao + "/queue" + std::to_string(queue);
       const std::string with = deck + "output " + dir + "/f.*.png\nviews a 70 20 b 0 0\nqueue " +
-                               std::to_string(queue) + "\nao " + ao + "\n";
+                               std::to_string(queue) + "\nao " + ao +
+                               (ao == "fragment" ? "\n" : "\nbox no\n");
       osao_context* c = nullptr;
       if (osao_initialize(nullptr, with.c_str(), MPI_Comm_c2f(MPI_COMM_WORLD), &c) != OSAO_OK) {
         std::fprintf(stderr, "rank %d: %s\n", rank, osao_last_error(nullptr));
         return 1;
       }
-      failed |= run_three_steps(c, dir, p, box, rank, queue > 0 && ao == "fragment");
+      failed |= run_three_steps(c, dir, p, box, rank, queue > 0 && ao == "fragment",
+                                queue > 0 && ao == "vertex_cones" && software);
     }
     if (rank != 0) continue;
     const std::string manifest = text_of(out + "/" + ao + "/queue0/f.jsonl");

@@ -186,21 +186,21 @@ TEST(Occlusion, NothingOnScreenKeepsNothing) {
   EXPECT_TRUE(kept.empty());
 }
 
-// The culler's buffers: from 256 KiB on, mappings of their own that start on a 2 MiB boundary
+// The culler's buffers: from 1 MiB on, mappings of their own that start on a 2 MiB boundary
 // (so that all of them can be on huge pages), every byte usable, given back whole; smaller ones
 // as any allocation. Vectors on them grow and shrink as any vector.
 TEST(HugePages, LargeBuffersStartOnAHugePageAndHoldWhatIsWritten) {
-  for (size_t bytes :
-       {size_t(64), size_t(256) << 10, (size_t(2) << 20) - 4, size_t(5) << 20, size_t(37) << 20}) {
+  for (size_t bytes : {size_t(64), size_t(256) << 10, size_t(1) << 20, (size_t(2) << 20) - 4,
+                       size_t(5) << 20, size_t(37) << 20}) {
     auto* p = static_cast<unsigned char*>(allocate_on_huge_pages(bytes));
     ASSERT_NE(p, nullptr);
-    if (bytes >= (size_t(256) << 10)) EXPECT_EQ(uintptr_t(p) % (size_t(2) << 20), 0u) << bytes;
+    if (bytes >= (size_t(1) << 20)) EXPECT_EQ(uintptr_t(p) % (size_t(2) << 20), 0u) << bytes;
     for (size_t i = 0; i < bytes; i += 4093) p[i] = uint8_t(i);
     p[bytes - 1] = 7;
     for (size_t i = 0; i < bytes; i += 4093) ASSERT_EQ(p[i], uint8_t(i)) << bytes;
     EXPECT_EQ(p[bytes - 1], 7);
     free_on_huge_pages(p, bytes);
-    if (bytes < (size_t(256) << 10)) continue;
+    if (bytes < (size_t(1) << 20)) continue;
     // Given back: its first and last pages are no longer mapped.
     const size_t page = size_t(sysconf(_SC_PAGESIZE));
     for (size_t at : {size_t(0), (bytes - 1) / page * page}) {

@@ -181,9 +181,8 @@ TEST(ReadBack, UnderAbortAFailedDeferredFrameIsTheStatusOfTheCallThatFetchesIt) 
 }
 
 // Pictures the CPU shaded (a software rasterizer's, the default AO) are finished when their
-// step's execute returns: with a queue they go to the writer within that step, so that a run
-// that stops before its next frame loses none, and a failure in handing them over is that
-// step's.
+// step's execute returns: with a queue they go to the writer within that step (so they reach
+// the disk a frame sooner), and a failure in handing them over is that step's.
 TEST(ReadBack, PicturesTheCpuShadedGoToTheWriterWithinTheirOwnStep) {
   if (!osao::EglContext().is_software())
     GTEST_SKIP() << "the CPU shades frames only on a software rasterizer";
@@ -206,7 +205,7 @@ TEST(ReadBack, PicturesTheCpuShadedGoToTheWriterWithinTheirOwnStep) {
   EXPECT_EQ(report.step, 1);
   EXPECT_TRUE(report.dropped);
   EXPECT_EQ(osao_execute(c, 2, 0.0, &p, &atoms.box), OSAO_OK) << osao_last_error(c);
-  EXPECT_EQ(osao_flush(c), OSAO_OK) << "nothing is left to fetch";
+  EXPECT_EQ(osao_flush(c), OSAO_OK) << osao_last_error(c);
   EXPECT_EQ(osao_finalize(c), OSAO_OK);
   EXPECT_EQ(manifest_files(dir), (std::vector<std::string>{png(0), png(2)}));
 }
