@@ -282,6 +282,7 @@ osao_status Run::render(long long step, double time, const ParticleView& particl
   report_ = FrameReport();
   report_.step = step;
   Failure failure{OSAO_OK, ""};
+  bool finished = false;  // handed to the writer within this step
   try {
     const std::string at = "step " + std::to_string(step) + ": ";
     Failure given = argument;
@@ -290,7 +291,7 @@ osao_status Run::render(long long step, double time, const ParticleView& particl
       given = {OSAO_ERROR_ARGUMENT, "the deck says `color_by " + settings_.color_by +
                                         "` but osao_particles.scalar is NULL"};
     ranks_->settle("arguments", given.status, given.message, at);
-    render_frame(step, time, particles, box);
+    finished = render_frame(step, time, particles, box);
   } catch (const Failure& f) {
     failure = f;
   } catch (const std::exception& e) {
@@ -304,7 +305,7 @@ osao_status Run::render(long long step, double time, const ParticleView& particl
   }
   // Without a queue the frame is written by now: its outcome belongs to this step.
   if (settings_.queue == 0) return take_written(0);
-  return drawn_.finished ? finish_drawn() : OSAO_OK;
+  return finished ? finish_drawn() : OSAO_OK;
 }
 
 // The error policy for a frame that failed: reported and counted; under `abort` its status
@@ -324,8 +325,9 @@ osao_status Run::failed(const Failure& f) {
 
 // One rendered frame: for each view a picture, handed to the writer (its file, manifest line and
 // progress line follow when it is written). Under MPI every stage ends in an agreement; all
-// ranks throw the failing rank's Failure.
-void Run::render_frame(long long step, double time, const ParticleView& particles, const Box* box) {
+// ranks throw the failing rank's Failure. Returns whether the frame is to be finished within this
+// step (below).
+bool Run::render_frame(long long step, double time, const ParticleView& particles, const Box* box) {
   const std::string at = "step " + std::to_string(step) + ": ";
   if (output_blocked_) resume_output(at);
   FrameFacts facts;
@@ -371,11 +373,12 @@ void Run::render_frame(long long step, double time, const ParticleView& particle
   // next frame's passes, whose threads wait for each other (md_argon on 2 cores: its frames'
   // pack 5.9-7.2 -> 2.2-3.0 ms, osao_execute -15-25 %, the step loop no slower; RESULTS.md),
   // and each reaches the disk a frame sooner. Rank 0 decides: the hand-over is collective.
-  if (settings_.queue > 0) drawn_.finished = ranks_->broadcast(drawn_.on_cpu);
-  if (!writer_) return;
+  const bool finish_now = settings_.queue > 0 && ranks_->broadcast(drawn_.on_cpu);
+  if (!writer_) return finish_now;
   if (settings_.queue == 0) writer_->end_step(step);
   if (settings_.write_images && settings_.queue > 0)
     report_.file = output_name(pattern_, step, views_.back().name);
+  return finish_now;
 }
 
 // While the output directory cannot take a frame, a cheap probe stands in for the costly

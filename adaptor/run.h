@@ -117,7 +117,7 @@ class Run {
   osao_status render(long long step, double time, const ParticleView& particles, const Box* box,
                      const Failure& argument);
   osao_status failed(const Failure& f);
-  void render_frame(long long step, double time, const ParticleView& particles, const Box* box);
+  bool render_frame(long long step, double time, const ParticleView& particles, const Box* box);
   void resume_output(const std::string& at);
   void draw_view(size_t k, const FrameFacts& base, const std::string& at);
   void hand_over(size_t k, FrameImage& image, FrameFacts& facts);
@@ -156,8 +156,7 @@ class Run {
   struct Drawn {
     long long step = 0;
     std::vector<FrameFacts> views;
-    bool on_cpu = true;     // every view of it shaded by the CPU on this rank: nothing on a GPU
-    bool finished = false;  // so on rank 0: handed to the writer at once, within its own step
+    bool on_cpu = true;  // every view of it shaded by the CPU on this rank: nothing on a GPU
   };
   Drawn drawn_;
 

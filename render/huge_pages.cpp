@@ -61,10 +61,9 @@ void* allocate_on_huge_pages(size_t bytes) {
       mmap(nullptr, length + kHugePage, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
   if (p == MAP_FAILED) throw std::bad_alloc();
   const uintptr_t start = uintptr_t(p), aligned = (start + kHugePage - 1) & ~(kHugePage - 1);
-  const uintptr_t end = start + length + kHugePage;
+  // The tail is never empty: aligned - start < kHugePage.
   if (aligned > start) munmap(p, aligned - start);
-  if (end > aligned + length)
-    munmap(reinterpret_cast<void*>(aligned + length), end - aligned - length);
+  munmap(reinterpret_cast<void*>(aligned + length), start + kHugePage - aligned);
   advise_huge_pages(reinterpret_cast<void*>(aligned), length);
   ASAN_POISON_MEMORY_REGION(reinterpret_cast<void*>(aligned + bytes), length - bytes);
   return reinterpret_cast<void*>(aligned);
