@@ -60,6 +60,12 @@ include(cmake/EmbedFiles.cmake)
 add_subdirectory(render)
 add_subdirectory(adaptor)
 add_subdirectory(adaptor/lammps)
+# Debian's python3, whose modules (numpy, lammps, ase, ...) the package osao and its tests use:
+# the first python3 on a PATH may be another (pyenv, conda) that cannot import them.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python the package osao is for")
+endif()
+add_subdirectory(python)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/examples/CMakeLists.txt)
   add_subdirectory(examples)
 endif()

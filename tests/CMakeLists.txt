@@ -135,3 +135,28 @@ else()
   message(WARNING "node, npm, chromium or python3 not found (scripts/setup installs them): the "
     "viewer's browser test is not built")
 endif()
+
+# The Python package (label python): pytest with Debian's python3 over build/python, one test
+# per file; the LAMMPS tests compare with osao-lammps's pictures of the same deck.
+if(TARGET osao_python)
+  execute_process(COMMAND ${Python3_EXECUTABLE} -c "import pytest"
+    RESULT_VARIABLE _no_pytest OUTPUT_QUIET ERROR_QUIET)
+  if(_no_pytest)
+    message(WARNING "pytest not found for ${Python3_EXECUTABLE} (Debian package python3-pytest): "
+      "the Python tests are not built")
+  else()
+    set(_py_env "PYTHONPATH=${OSAO_PYTHON_DIR}" "OSAO_MPIEXEC=${OSAO_MPIEXEC}"
+      "PYTHONDONTWRITEBYTECODE=1")
+    if(TARGET osao-lammps)
+      list(APPEND _py_env "OSAO_LAMMPS=$<TARGET_FILE:osao-lammps>")
+    endif()
+    foreach(name context lammps bridges)
+      add_test(NAME python_${name}
+        COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+          --basetemp=${CMAKE_CURRENT_BINARY_DIR}/python-output-${name}
+          ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${name}.py)
+      set_tests_properties(python_${name} PROPERTIES LABELS python TIMEOUT 600
+        ENVIRONMENT "${_py_env}")
+    endforeach()
+  endif()
+endif()

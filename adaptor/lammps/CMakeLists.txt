@@ -16,9 +16,9 @@ target_include_directories(osao_lammps_fix PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(osao_lammps_fix PRIVATE ${PROJECT_SOURCE_DIR}/adaptor)
 target_link_libraries(osao_lammps_fix PUBLIC LAMMPS::lammps osao::osao MPI::MPI_CXX)
 
-add_executable(osao-lammps osao_lammps.cpp)
+add_executable(osao-lammps osao_lammps.cpp create_hook.cpp)
 target_link_libraries(osao-lammps PRIVATE osao_lammps_fix ${CMAKE_DL_LIBS})
-# Its LAMMPS::create() takes liblammps's calls (osao_lammps.cpp): it must be visible and in the
+# Its LAMMPS::create() takes liblammps's calls (create_hook.h): it must be visible and in the
 # program's dynamic symbol table, which holds only what a library asks for unless told.
 set_target_properties(osao-lammps PROPERTIES CXX_VISIBILITY_PRESET default)
 target_link_options(osao-lammps PRIVATE

@@ -1,0 +1,484 @@
+// osao._osao: the C API (osao.h) for Python. numpy arrays are described in place, as the C API
+// takes them (a pointer and a byte stride each); only what it cannot read as it is gets converted,
+// once, and Particles.copies names it. The Python side (osao/__init__.py) builds the deck from
+// keyword arguments and turns the statuses into the exceptions defined here.
+#include <osao/osao.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <mutex>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace py = pybind11;
+
+namespace {
+
+// osao.Error and its kinds: each also derives from the Python exception a caller would catch
+// for such a failure (ValueError for bad settings and arrays, OSError for output).
+struct Exceptions {
+  PyObject* base = nullptr;
+  PyObject* by_status[8] = {};  // indexed by osao_status; OK and SKIPPED stay null
+  PyObject* frame_warning = nullptr;
+};
+Exceptions exceptions;
+
+PyObject* new_exception(py::module_& m, const char* name, PyObject* bases, const char* doc) {
+  const std::string qualified = std::string("osao.") + name;
+  PyObject* type = PyErr_NewExceptionWithDoc(qualified.c_str(), doc, bases, nullptr);
+  if (!type) throw py::error_already_set();
+  m.add_object(name, py::handle(type));
+  return type;
+}
+
+void make_exceptions(py::module_& m) {
+  exceptions.base = new_exception(m, "Error", PyExc_Exception,
+                                  "An osao call failed; .status is the osao_status value.");
+  PyObject_SetAttrString(exceptions.base, "status", PyLong_FromLong(OSAO_ERROR_INTERNAL));
+  struct Kind {
+    osao_status status;
+    const char* name;
+    PyObject* python_base;
+    const char* doc;
+  };
+  const Kind kinds[] = {
+      {OSAO_ERROR_DECK, "DeckError", PyExc_ValueError, "A setting or the deck is wrong."},
+      {OSAO_ERROR_ARGUMENT, "ArgumentError", PyExc_ValueError,
+       "Arrays, box or step that osao cannot take, or a closed Context."},
+      {OSAO_ERROR_GL, "GLError", PyExc_RuntimeError, "No EGL display or OpenGL 4.5 context."},
+      {OSAO_ERROR_IO, "OutputError", PyExc_OSError,
+       "An image, the manifest or the output directory cannot be written."},
+      {OSAO_ERROR_MPI, "MPIError", PyExc_RuntimeError, "An MPI call or another rank failed."},
+      {OSAO_ERROR_INTERNAL, "InternalError", PyExc_RuntimeError, "A bug in osao: please report."},
+  };
+  for (const Kind& k : kinds) {
+    PyObject* bases = PyTuple_Pack(2, exceptions.base, k.python_base);
+    PyObject* type = new_exception(m, k.name, bases, k.doc);
+    Py_DECREF(bases);
+    PyObject_SetAttrString(type, "status", PyLong_FromLong(k.status));
+    exceptions.by_status[k.status] = type;
+  }
+  exceptions.frame_warning =
+      new_exception(m, "FrameWarning", PyExc_UserWarning,
+                    "A frame was skipped, or drawn without some particles; the run goes on.");
+}
+
+[[noreturn]] void raise(osao_status status, const std::string& message) {
+  PyObject* type = status >= OSAO_ERROR_DECK && status <= OSAO_ERROR_INTERNAL
+                       ? exceptions.by_status[status]
+                       : exceptions.by_status[OSAO_ERROR_INTERNAL];
+  PyErr_SetString(type, message.c_str());
+  throw py::error_already_set();
+}
+
+[[noreturn]] void argument_error(const std::string& message) {
+  raise(OSAO_ERROR_ARGUMENT, message);
+}
+
+// ---- arrays ------------------------------------------------------------------------------
+
+// A numpy array's element kind in the terms of the C API.
+bool is_real(const py::dtype& d) {
+  return d.kind() == 'f' && (d.itemsize() == 4 || d.itemsize() == 8);
+}
+
+std::string describe(const py::array& a) {
+  std::string shape = "(";
+  for (py::ssize_t i = 0; i < a.ndim(); ++i)
+    shape += (i ? ", " : "") + std::to_string(a.shape(i)) + (a.ndim() == 1 ? "," : "");
+  return shape + ") of " + py::str(a.dtype()).cast<std::string>();
+}
+
+// Refuses arrays whose elements are not numbers; returns whether the kind is integer, float.
+void check_numeric(const py::array& a, const char* what, bool integers_only) {
+  const char kind = a.dtype().kind();
+  const bool ok =
+      integers_only ? (kind == 'i' || kind == 'u') : (kind == 'i' || kind == 'u' || kind == 'f');
+  if (!ok)
+    raise(OSAO_ERROR_ARGUMENT, std::string(what) + " must hold " +
+                                   (integers_only ? "integers" : "real numbers") +
+                                   "; got an array " + describe(a));
+}
+
+// The description of one frame's particles, and the arrays it points into (the caller's, or a
+// converted copy where the C API cannot read them as they are).
+class Particles {
+ public:
+  Particles(const py::object& positions, const py::object& types, const py::object& radii,
+            const py::object& scalar, const py::object& mask) {
+    take_positions(positions);
+    if (!types.is_none()) take_types(types);
+    if (!radii.is_none()) take_real(radii, "radii", c_.radius, c_.radius_stride);
+    if (!scalar.is_none()) take_real(scalar, "scalar", c_.scalar, c_.scalar_stride);
+    if (!mask.is_none()) take_mask(mask);
+  }
+
+  const osao_particles& c() const { return c_; }
+  size_t count() const { return c_.count; }
+  py::tuple copies() const {
+    std::vector<std::string> once;
+    for (const std::string& c : copies_)
+      if (std::find(once.begin(), once.end(), c) == once.end()) once.push_back(c);
+    return py::cast(once);
+  }
+  std::string dtype() const { return c_.real == OSAO_FLOAT64 ? "float64" : "float32"; }
+  // Where osao reads each array: the caller's own data unless `copies` names it.
+  py::dict addresses() const {
+    py::dict d;
+    auto put = [&](const char* name, const void* p) {
+      if (p) d[name] = reinterpret_cast<std::uintptr_t>(p);
+    };
+    put("x", c_.x), put("y", c_.y), put("z", c_.z), put("types", c_.type);
+    put("radii", c_.radius), put("scalar", c_.scalar), put("mask", c_.mask);
+    return d;
+  }
+
+ private:
+  // N x 3 of float32 or float64, any strides (x, y, z one column stride apart, a row stride
+  // from particle to particle), or three 1-D arrays of one dtype and stride.
+  void take_positions(const py::object& positions) {
+    if (py::isinstance<py::tuple>(positions) || py::isinstance<py::list>(positions)) {
+      py::sequence s = positions;
+      if (s.size() == 3 && py::isinstance<py::array>(s[0]) && py::isinstance<py::array>(s[1]) &&
+          py::isinstance<py::array>(s[2]))
+        return take_columns(s);
+    }
+    py::array a = as_array(positions, "positions");
+    if (a.ndim() != 2 || a.shape(1) != 3) {
+      std::string hint = a.ndim() == 2 && a.shape(0) == 3
+                             ? " (for 3 rows x, y, z pass them as a tuple: tuple(positions))"
+                             : "";
+      argument_error("positions must be an N x 3 array, or three 1-D arrays (x, y, z); got " +
+                     describe(a) + hint);
+    }
+    check_numeric(a, "positions", false);
+    if (!is_real(a.dtype()) || a.strides(0) < 0 || a.strides(1) < 0) a = convert(a, "positions");
+    const char* base = static_cast<const char*>(a.data());
+    set_real(a.dtype());
+    c_.count = static_cast<size_t>(a.shape(0));
+    c_.x = base;
+    c_.y = base + a.strides(1);
+    c_.z = base + 2 * a.strides(1);
+    c_.position_stride = static_cast<size_t>(a.strides(0));
+    keep_.push_back(a);
+  }
+
+  void take_columns(const py::sequence& s) {
+    py::array col[3];
+    const char* names[3] = {"positions[0] (x)", "positions[1] (y)", "positions[2] (z)"};
+    for (int k = 0; k < 3; ++k) {
+      col[k] = as_array(s[k], names[k]);
+      if (col[k].ndim() != 1)
+        argument_error("positions as three arrays: each must be 1-D; " + std::string(names[k]) +
+                       " is " + describe(col[k]));
+      check_numeric(col[k], names[k], false);
+    }
+    if (col[1].shape(0) != col[0].shape(0) || col[2].shape(0) != col[0].shape(0))
+      argument_error("positions as three arrays: x, y and z have " +
+                     std::to_string(col[0].shape(0)) + ", " + std::to_string(col[1].shape(0)) +
+                     " and " + std::to_string(col[2].shape(0)) + " elements; they must match");
+    const bool alike = is_real(col[0].dtype()) && col[0].strides(0) >= 0 &&
+                       col[1].dtype().is(col[0].dtype()) && col[2].dtype().is(col[0].dtype()) &&
+                       col[1].strides(0) == col[0].strides(0) &&
+                       col[2].strides(0) == col[0].strides(0);
+    if (!alike) {
+      // One dtype and stride for all three: the widest real type, contiguous.
+      for (int k = 0; k < 3; ++k) col[k] = convert(col[k], names[k], py::dtype("float64"));
+    }
+    set_real(col[0].dtype());
+    c_.count = static_cast<size_t>(col[0].shape(0));
+    c_.x = col[0].data(), c_.y = col[1].data(), c_.z = col[2].data();
+    c_.position_stride = static_cast<size_t>(col[0].strides(0));
+    for (auto& c : col) keep_.push_back(c);
+  }
+
+  // The object as a numpy array: itself where it is one, else numpy's reading of it (a copy).
+  py::array as_array(const py::handle& obj, const char* what) {
+    if (py::isinstance<py::array>(obj)) return py::reinterpret_borrow<py::array>(obj);
+    py::array a = py::array::ensure(obj);
+    if (!a || a.dtype().kind() == 'O')
+      argument_error(std::string(what) +
+                     " must be a numpy array (or a sequence numpy reads), not " +
+                     py::str(py::type::of(obj).attr("__name__")).cast<std::string>());
+    copies_.push_back(what);
+    return a;
+  }
+
+  // A per-particle 1-D array of `count` elements.
+  py::array per_particle(const py::object& obj, const char* what) {
+    py::array a = as_array(obj, what);
+    if (a.ndim() != 1 || static_cast<size_t>(a.shape(0)) != c_.count)
+      argument_error(std::string(what) + " must be a 1-D array of " + std::to_string(c_.count) +
+                     " elements (one per particle); got " + describe(a));
+    return a;
+  }
+
+  void take_types(const py::object& obj) {
+    py::array a = per_particle(obj, "types");
+    check_numeric(a, "types", true);
+    if (!(a.dtype().kind() == 'i' && a.dtype().itemsize() == 4) || a.strides(0) < 0) {
+      // Other integer widths: checked to fit, then converted once.
+      py::object lo = a.attr("min")(), hi = a.attr("max")();
+      if (c_.count &&
+          (lo.cast<long long>() < INT32_MIN || hi.cast<unsigned long long>() > INT32_MAX))
+        argument_error("types: values from " + py::str(lo).cast<std::string>() + " to " +
+                       py::str(hi).cast<std::string>() + " do not fit a 32-bit atom type");
+      a = convert(a, "types", py::dtype("int32"));
+    }
+    c_.type = static_cast<const int32_t*>(a.data());
+    c_.type_stride = static_cast<size_t>(a.strides(0));
+    keep_.push_back(a);
+  }
+
+  // Radii and scalars share the positions' element type (one osao_real for all).
+  void take_real(const py::object& obj, const char* what, const void*& data, size_t& stride) {
+    py::array a = per_particle(obj, what);
+    check_numeric(a, what, false);
+    const py::dtype want(c_.real == OSAO_FLOAT64 ? "float64" : "float32");
+    if (!a.dtype().is(want) || a.strides(0) < 0) a = convert(a, what, want);
+    data = a.data();
+    stride = static_cast<size_t>(a.strides(0));
+    keep_.push_back(a);
+  }
+
+  void take_mask(const py::object& obj) {
+    py::array a = per_particle(obj, "mask");
+    const char kind = a.dtype().kind();
+    if (!((kind == 'b' || kind == 'u' || kind == 'i') && a.dtype().itemsize() == 1) ||
+        a.strides(0) < 0) {
+      if (kind != 'b' && kind != 'u' && kind != 'i')
+        argument_error("mask must hold booleans (or integers, non-zero: drawn); got " +
+                       describe(a));
+      a = py::array(a.attr("astype")("bool"));
+      copies_.push_back("mask");
+    }
+    c_.mask = static_cast<const uint8_t*>(a.data());
+    c_.mask_stride = static_cast<size_t>(a.strides(0));
+    keep_.push_back(a);
+  }
+
+  void set_real(const py::dtype& d) { c_.real = d.itemsize() == 8 ? OSAO_FLOAT64 : OSAO_FLOAT32; }
+
+  // A converted copy (float32 stays float32, everything else becomes float64 unless told).
+  py::array convert(const py::array& a, const char* what, py::object dtype = py::none()) {
+    if (dtype.is_none())
+      dtype = is_real(a.dtype()) ? py::object(a.dtype()) : py::object(py::dtype("float64"));
+    copies_.push_back(what);
+    return py::array(py::module_::import("numpy").attr("ascontiguousarray")(a, dtype));
+  }
+
+  osao_particles c_{};
+  std::vector<py::array> keep_;      // alive for as long as c_ points into them
+  std::vector<std::string> copies_;  // the arrays that were converted
+};
+
+// ---- the context -------------------------------------------------------------------------
+
+osao_box make_box(const std::vector<double>& lo, const std::vector<double>& hi,
+                  const std::vector<bool>& periodic, const std::vector<double>& tilt) {
+  if (lo.size() != 3 || hi.size() != 3 || periodic.size() != 3 || tilt.size() != 3)
+    argument_error("Box: lo, hi, periodic and tilt each take 3 values");
+  osao_box b{};
+  for (int a = 0; a < 3; ++a) {
+    b.lo[a] = lo[a], b.hi[a] = hi[a], b.periodic[a] = periodic[a] ? 1 : 0, b.tilt[a] = tilt[a];
+    if (!std::isfinite(lo[a]) || !std::isfinite(hi[a]) || !(hi[a] >= lo[a]))
+      argument_error("Box: on axis " + std::to_string(a) + " lo " + std::to_string(lo[a]) +
+                     " and hi " + std::to_string(hi[a]) + "; hi must be >= lo, both finite");
+  }
+  return b;
+}
+
+// One osao_context. Calls run without the GIL (a frame takes milliseconds; Ctrl-C is raised
+// when it returns, so a frame is never cut off). What osao reports meanwhile is kept and handed
+// to Python afterwards: warnings become FrameWarning, log lines go to the log handler.
+class Context {
+ public:
+  Context(const py::object& deck_file, const py::object& deck_text, int fortran_comm) {
+    const std::string file = deck_file.is_none() ? "" : deck_file.cast<std::string>();
+    const std::string text = deck_text.is_none() ? "" : deck_text.cast<std::string>();
+    osao_status s;
+    {
+      py::gil_scoped_release nogil;
+      s = osao_initialize(deck_file.is_none() ? nullptr : file.c_str(),
+                          deck_text.is_none() ? nullptr : text.c_str(), fortran_comm, &ctx_);
+    }
+    if (s != OSAO_OK) {
+      ctx_ = nullptr;
+      raise(s, osao_last_error(nullptr));
+    }
+    osao_set_error_callback(ctx_, &Context::on_error, this);
+    osao_set_log_callback(ctx_, &Context::on_log, this);
+    // Rendering off (no GL, `on_error warn`): said at once, as a warning.
+    const std::string why = osao_last_error(ctx_);
+    if (!why.empty()) pending_.emplace_back(OSAO_ERROR_GL, why);
+    deliver(OSAO_OK);
+  }
+  ~Context() {
+    if (ctx_) osao_finalize(std::exchange(ctx_, nullptr));
+  }
+
+  bool execute(long long step, double time, const Particles& p, const osao_box* box) {
+    osao_status s;
+    {
+      std::lock_guard<std::mutex> one_call(call_);
+      live("execute");
+      py::gil_scoped_release nogil;
+      s = osao_execute(ctx_, step, time, &p.c(), box);
+    }
+    deliver(s);
+    return s == OSAO_OK;
+  }
+
+  void flush() {
+    osao_status s;
+    {
+      std::lock_guard<std::mutex> one_call(call_);
+      live("flush");
+      py::gil_scoped_release nogil;
+      s = osao_flush(ctx_);
+    }
+    deliver(s);
+  }
+
+  // Writes the frames in flight and frees the context; a second close does nothing.
+  void close() {
+    if (!ctx_) return;
+    osao_status s;
+    {
+      std::lock_guard<std::mutex> one_call(call_);
+      py::gil_scoped_release nogil;
+      s = osao_finalize(std::exchange(ctx_, nullptr));
+    }
+    if (s != OSAO_OK && s != OSAO_SKIPPED) {
+      // The context is gone: its message came through the callback.
+      std::string why = "osao_finalize failed";
+      for (auto& [status, message] : pending_)
+        if (status != OSAO_OK) why = message;
+      pending_.clear();
+      raise(s, why);
+    }
+    deliver(OSAO_OK);
+  }
+
+  bool closed() const { return ctx_ == nullptr; }
+  std::string last_frame() const { return osao_last_frame(live("last_frame")); }
+  void set_log(py::object handler) { log_handler_ = std::move(handler); }
+
+  py::object setting(const std::string& keyword) const {
+    const char* v = osao_setting(live("setting"), keyword.c_str());
+    if (!v) return py::none();
+    return py::str(v);
+  }
+
+  py::dict last_report() const {
+    osao_frame_report r{};
+    osao_last_report(live("last_report"), &r);
+    py::dict d;
+    d["step"] = r.step, d["status"] = static_cast<int>(r.status), d["dropped"] = r.dropped != 0;
+    d["particles"] = r.particles, d["file"] = r.file ? r.file : "", d["frames"] = r.frames;
+    d["failures"] = r.failures, d["seconds"] = r.seconds;
+    return d;
+  }
+
+ private:
+  osao_context* live(const char* what) const {
+    if (!ctx_) argument_error(std::string("osao.Context.") + what + ": this context is closed");
+    return ctx_;
+  }
+
+  // Hands what osao reported during the call to Python: raises for a failed status, else
+  // warns for each error and warning that the run went on after.
+  void deliver(osao_status s) {
+    std::vector<std::pair<osao_status, std::string>> said;
+    std::vector<std::string> lines;
+    {
+      std::lock_guard<std::mutex> lock(said_);
+      said.swap(pending_);
+      lines.swap(lines_);
+    }
+    if (!log_handler_.is_none())
+      for (const std::string& line : lines) log_handler_(line);
+    if (s != OSAO_OK && s != OSAO_SKIPPED) raise(s, ctx_ ? osao_last_error(ctx_) : "osao failed");
+    for (auto& [status, message] : said)
+      if (PyErr_WarnEx(exceptions.frame_warning, message.c_str(), 2) < 0)
+        throw py::error_already_set();  // warnings turned into errors
+  }
+
+  static void on_error(osao_status status, const char* message, void* self) {
+    auto* c = static_cast<Context*>(self);
+    std::lock_guard<std::mutex> lock(c->said_);
+    c->pending_.emplace_back(status, message ? message : "");
+  }
+  static void on_log(const char* line, void* self) {
+    auto* c = static_cast<Context*>(self);
+    std::lock_guard<std::mutex> lock(c->said_);
+    c->lines_.emplace_back(line ? line : "");
+  }
+
+  osao_context* ctx_ = nullptr;
+  std::mutex call_;  // one osao call at a time per context, whichever Python thread makes it
+  std::mutex said_;  // the callbacks may come from osao's writer thread
+  std::vector<std::pair<osao_status, std::string>> pending_;
+  std::vector<std::string> lines_;
+  py::object log_handler_ = py::none();
+};
+
+}  // namespace
+
+PYBIND11_MODULE(_osao, m) {
+  m.doc() = "osao's C API for Python (use the package osao, not this module)";
+  make_exceptions(m);
+
+  py::class_<osao_box>(m, "Box", "The simulation box (see osao.Box)")
+      .def(py::init(&make_box), py::arg("lo"), py::arg("hi"), py::arg("periodic"), py::arg("tilt"))
+      .def_property_readonly("lo",
+                             [](const osao_box& b) { return std::vector<double>(b.lo, b.lo + 3); })
+      .def_property_readonly("hi",
+                             [](const osao_box& b) { return std::vector<double>(b.hi, b.hi + 3); })
+      .def_property_readonly(
+          "periodic",
+          [](const osao_box& b) {
+            return std::vector<bool>{b.periodic[0] != 0, b.periodic[1] != 0, b.periodic[2] != 0};
+          })
+      .def_property_readonly(
+          "tilt", [](const osao_box& b) { return std::vector<double>(b.tilt, b.tilt + 3); });
+
+  py::class_<Particles>(m, "Particles",
+                        "One frame's particles, described in place (see osao.Particles)")
+      .def(py::init<py::object, py::object, py::object, py::object, py::object>(),
+           py::arg("positions"), py::arg("types") = py::none(), py::arg("radii") = py::none(),
+           py::arg("scalar") = py::none(), py::arg("mask") = py::none())
+      .def_property_readonly("count", &Particles::count)
+      .def_property_readonly("dtype", &Particles::dtype)
+      .def_property_readonly("copies", &Particles::copies,
+                             "the arrays converted to a copy (empty: osao reads yours)")
+      .def_property_readonly("addresses", &Particles::addresses,
+                             "where osao reads each array (x, y, z, types, ...)")
+      .def("__len__", &Particles::count);
+
+  py::class_<Context>(m, "_Context")
+      .def(py::init<py::object, py::object, int>(), py::arg("deck_file"), py::arg("deck_text"),
+           py::arg("fortran_comm"))
+      .def(
+          "execute",
+          [](Context& c, long long step, double time, const Particles& p, const py::object& box) {
+            if (box.is_none()) return c.execute(step, time, p, nullptr);
+            const osao_box b = box.cast<osao_box>();
+            return c.execute(step, time, p, &b);
+          },
+          py::arg("step"), py::arg("time"), py::arg("particles"), py::arg("box"))
+      .def("flush", &Context::flush)
+      .def("close", &Context::close)
+      .def_property_readonly("closed", &Context::closed)
+      .def("set_log", &Context::set_log)
+      .def("last_frame", &Context::last_frame)
+      .def("setting", &Context::setting)
+      .def("last_report", &Context::last_report);
+
+  m.attr("NO_MPI") = OSAO_NO_MPI;
+}

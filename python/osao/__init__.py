@@ -1,0 +1,192 @@
+"""osao: in-situ ambient-occlusion images of molecular dynamics, from Python.
+
+    import osao
+    with osao.Context(every=10, output="frames/md.*.png", size=(640, 480)) as viz:
+        for step in range(n):
+            ...                                        # the simulation's step
+            viz.execute(step, step * dt, positions, types=types, box=((0, 0, 0), (L, L, L)))
+
+Arrays are read where they are (numpy, float32 or float64, N x 3 or three 1-D arrays, any
+strides); `osao.Particles(...).copies` names any that had to be converted. Settings are the
+deck's keywords (docs/deck.md), as keyword arguments or deck text. Bridges: osao.lammps
+(fix osao in LAMMPS's Python module), osao.ase, osao.openmm, osao.mdanalysis.
+"""
+
+import atexit
+import os
+import weakref
+
+from ._osao import (
+    ArgumentError,
+    Box as _Box,
+    DeckError,
+    Error,
+    FrameWarning,
+    GLError,
+    InternalError,
+    MPIError,
+    OutputError,
+    Particles,
+    NO_MPI,
+    _Context,
+)
+
+__all__ = [
+    "Context", "Particles", "Box", "Error", "DeckError", "ArgumentError", "GLError",
+    "OutputError", "MPIError", "InternalError", "FrameWarning", "deck_text",
+]
+
+
+def Box(lo, hi, periodic=(True, True, True), tilt=(0.0, 0.0, 0.0)):
+    """The simulation box: corners lo and hi; a triclinic cell as LAMMPS stores it (lo, hi are
+    boxlo, boxhi; tilt is xy, xz, yz: edges (hi-lo)x, (xy, (hi-lo)y, 0), (xz, yz, (hi-lo)z))."""
+    return _Box([float(v) for v in lo], [float(v) for v in hi],
+                [bool(v) for v in periodic], [float(v) for v in tilt])
+
+
+def _word(value):
+    """One deck value: quoted where it holds a space or a '#' (which starts a comment)."""
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, float):
+        return repr(value)
+    text = str(value)
+    if '"' in text or "\n" in text:
+        raise DeckError(f"the setting value {text!r} holds a quote or a line break")
+    if text == "" or any(c in text for c in ' \t#&'):
+        return f'"{text}"'
+    return text
+
+
+def _words(value):
+    if isinstance(value, (list, tuple)):
+        return [w for v in value for w in _words(v)]
+    return [_word(value)]
+
+
+def deck_text(deck=None, **settings):
+    """The deck osao reads: `deck` (text) first, then one line per keyword argument, each named
+    in error messages by the argument it came from. A dict value gives one line per item
+    (color={1: "red", 2: "#00ff00"} is `color 1 red` and `color 2 "#00ff00"`); a list or tuple
+    is the words of one line; True and False are yes and no."""
+    lines = [deck] if deck else []
+    for keyword, value in settings.items():
+        items = value.items() if isinstance(value, dict) else [((), value)]
+        for key, v in items:
+            words = [keyword] + _words(key) + _words(v)
+            line = " ".join(words)
+            lines.append(f'#line 0 "keyword argument {keyword}={_quote_free(v)}"\n{line}')
+    return "\n".join(lines) + "\n"
+
+
+def _quote_free(value):
+    return repr(value).replace('"', "'")
+
+
+_open = weakref.WeakSet()
+
+
+@atexit.register
+def _close_all():
+    # Frames in flight are written and the manifest closed even when a script ends without
+    # close() (or by an exception).
+    for ctx in list(_open):
+        try:
+            ctx.close()
+        except Error:
+            pass
+
+
+class Context:
+    """One image stream (osao_initialize ... osao_finalize).
+
+    deck: deck text, or the path of a deck file (str or os.PathLike). comm: an mpi4py
+    communicator (collective, as in C); None without MPI. on_log: called with each progress
+    line on rank 0. settings: deck keywords (every=10, size=(640, 480), ao="vertex_cones").
+
+    Errors raise osao.Error's kinds (DeckError and ArgumentError are ValueErrors, OutputError an
+    OSError). With the deck's `on_error warn` (the default) a frame that fails, or particles
+    left out of one, give an osao.FrameWarning and the run goes on; `on_error abort` raises.
+    """
+
+    def __init__(self, deck=None, comm=None, *, on_log=None, **settings):
+        deck_file = None
+        if isinstance(deck, os.PathLike) or (
+                isinstance(deck, str) and deck and "\n" not in deck and os.path.exists(deck)):
+            deck_file, deck = os.fspath(deck), None
+        elif deck is not None and not isinstance(deck, str):
+            raise ArgumentError(f"deck must be deck text or a file path, not {type(deck).__name__}")
+        elif isinstance(deck, str) and deck.strip() and not any(c.isspace() for c in deck.strip()):
+            raise DeckError(f"the deck file '{deck}' does not exist (deck text needs a keyword "
+                            "and a value: 'every 10')")
+        if deck_file and settings:
+            with open(deck_file, encoding="utf-8", errors="surrogateescape") as f:
+                deck, deck_file = f"#line 1 \"{deck_file}\"\n" + f.read(), None
+        text = None if deck_file else deck_text(deck, **settings)
+        fortran_comm = NO_MPI if comm is None else comm.py2f()
+        self._c = _Context(deck_file, text, fortran_comm)
+        if on_log is not None:
+            self._c.set_log(on_log)
+        _open.add(self)
+
+    def execute(self, step, time, positions, types=None, radii=None, scalar=None, box=None,
+                mask=None):
+        """Renders `step` if the deck asks for it; True if a frame was done, False if skipped.
+        positions: N x 3, or (x, y, z); or an osao.Particles. box: osao.Box, (lo, hi) or None
+        (the particles' bounds frame the picture)."""
+        if isinstance(positions, Particles):
+            if types is not None or radii is not None or scalar is not None or mask is not None:
+                raise ArgumentError("pass types, radii, scalar and mask to osao.Particles")
+            particles = positions
+        else:
+            particles = Particles(positions, types, radii, scalar, mask)
+        if box is not None and not isinstance(box, _Box):
+            try:
+                lo, hi = box
+            except (TypeError, ValueError):
+                raise ArgumentError("box must be an osao.Box or (lo, hi), each 3 numbers") from None
+            box = Box(lo, hi)
+        return self._c.execute(int(step), float(time), particles, box)
+
+    def flush(self):
+        """Waits until every frame handed over is written. Collective."""
+        self._c.flush()
+
+    def close(self):
+        """Writes the frames in flight, closes the stream (and the movie). Collective; a second
+        close does nothing."""
+        _open.discard(self)
+        self._c.close()
+
+    @property
+    def closed(self):
+        return self._c.closed
+
+    def setting(self, keyword):
+        """A setting's value after the whole deck, as osao_setting gives it (None: not one)."""
+        return self._c.setting(keyword)
+
+    @property
+    def last_frame(self):
+        """The file the last frame written went to ("" if none; rank 0 only)."""
+        return self._c.last_frame()
+
+    def last_report(self):
+        """What the last rendered step did: step, status, dropped, particles, file, frames,
+        failures, seconds."""
+        return self._c.last_report()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+        return False
+
+    def __del__(self):
+        c = getattr(self, "_c", None)
+        if c is not None and not c.closed:
+            try:
+                c.close()
+            except Exception:
+                pass

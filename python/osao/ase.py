@@ -1,0 +1,66 @@
+"""osao for ASE dynamics: an observer that draws the Atoms every `interval` steps.
+
+    from osao.ase import attach
+    viz = attach(dyn, interval=10, output="frames/cu.*.png", size=(640, 480))
+    dyn.run(1000)
+    viz.close()
+
+Types follow the chemical symbols (first seen, first type) and are drawn as `element` gives
+them: dump image's CPK colours, covalent radii in Angstrom. The positions are read in place
+(atoms.positions, float64 N x 3). The cell is the box where ASE's cell is in LAMMPS's
+orientation (a along x, b in the xy plane; every cell ASE builds with bulk() and a cubic or
+orthorhombic lattice is); otherwise the picture is framed by the atoms.
+"""
+
+from . import Context
+from ._bridge import cell_box, types_by_element, with_elements
+
+
+class Observer:
+    """Draws `atoms` each time it is called (as dyn.attach calls it); step and time from `dyn`
+    when given (dyn.nsteps, dyn.get_time() in fs), else counted calls. The other arguments are
+    osao.Context's."""
+
+    def __init__(self, atoms, dyn=None, deck=None, comm=None, **settings):
+        self.atoms = atoms
+        self.dyn = dyn
+        self.calls = 0
+        self._symbols = None
+        types, names, _ = types_by_element(atoms.get_chemical_symbols())
+        self._types, self._numbers = types, atoms.numbers.copy()
+        settings = with_elements(settings, names)
+        settings.setdefault("schedule", "caller")  # the dynamics' interval is the schedule
+        self.context = Context(deck, comm, **settings)
+
+    def __call__(self):
+        from ase import units
+
+        atoms = self.atoms
+        if len(atoms) != len(self._numbers) or (atoms.numbers != self._numbers).any():
+            raise ValueError("osao.ase: the atoms' elements changed during the run; make a new "
+                             "Observer for the new system")
+        if self.dyn is not None:
+            step, time = self.dyn.nsteps, self.dyn.get_time() / units.fs
+        else:
+            step, time = self.calls, 0.0
+        self.calls += 1
+        box = cell_box(atoms.cell.array, [bool(p) for p in atoms.pbc])
+        return self.context.execute(step, time, atoms.positions, types=self._types, box=box)
+
+    def close(self):
+        self.context.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+        return False
+
+
+def attach(dyn, interval=1, deck=None, comm=None, **settings):
+    """An Observer of dyn.atoms, attached to `dyn` every `interval` steps; returns it (close it,
+    or use it in a with block, at the end of the run)."""
+    observer = Observer(dyn.atoms, dyn, deck, comm, **settings)
+    dyn.attach(observer, interval=interval)
+    return observer

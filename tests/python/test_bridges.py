@@ -1,0 +1,107 @@
+"""The bridges, each driven by the real package: ASE dynamics (EMT copper), an OpenMM argon box
+(Reference platform), an MDAnalysis Universe of a .gro and .xtc that MDAnalysis itself wrote.
+Each writes frames, a manifest and a viewer page, and the frames show the atoms."""
+
+import numpy as np
+import pytest
+
+from conftest import lit_fraction, stream
+
+
+def test_ase_observer_draws_emt_copper(tmp_path):
+    pytest.importorskip("ase")
+    from ase import units
+    from ase.build import bulk
+    from ase.calculators.emt import EMT
+    from ase.md.velocitydistribution import MaxwellBoltzmannDistribution
+    from ase.md.verlet import VelocityVerlet
+
+    import osao.ase
+
+    atoms = bulk("Cu", "fcc", a=3.6, cubic=True).repeat((3, 3, 3))
+    atoms.calc = EMT()
+    MaxwellBoltzmannDistribution(atoms, temperature_K=600, rng=np.random.default_rng(3))
+    dyn = VelocityVerlet(atoms, timestep=2 * units.fs)
+    with osao.ase.attach(dyn, interval=25, output=str(tmp_path / "cu.*.png"),
+                         size=(200, 160)) as viz:
+        assert viz.context.setting("radius").startswith("1:")  # copper's size, from `element`
+        dyn.run(100)
+    lines = stream(tmp_path, "cu.jsonl")
+    assert [l["step"] for l in lines] == [0, 25, 50, 75, 100]
+    assert lines[1]["time"] == pytest.approx(50.0)  # fs
+    assert all(l["particles"] == len(atoms) for l in lines)
+    assert (tmp_path / "viewer.html").exists()
+    assert lit_fraction(tmp_path / "cu.000000100.png") > 0.1
+
+
+def test_openmm_reporter_draws_an_argon_box(tmp_path):
+    openmm = pytest.importorskip("openmm")
+    from openmm import app, unit
+
+    import osao.openmm
+
+    n, side = 125, 2.5  # nm: a dilute fluid
+    system = openmm.System()
+    system.setDefaultPeriodicBoxVectors(*(np.eye(3) * side))
+    lj = openmm.NonbondedForce()
+    lj.setNonbondedMethod(openmm.NonbondedForce.CutoffPeriodic)
+    lj.setCutoffDistance(1.0)
+    topology = app.Topology()
+    chain = topology.addChain()
+    argon = app.Element.getBySymbol("Ar")
+    for _ in range(n):
+        system.addParticle(39.9)
+        lj.addParticle(0.0, 0.3405, 0.996)
+        topology.addAtom("Ar", argon, topology.addResidue("AR", chain))
+    system.addForce(lj)
+    topology.setPeriodicBoxVectors(np.eye(3) * side * unit.nanometer)
+    grid = (np.indices((5, 5, 5)).reshape(3, -1).T + 0.5) * side / 5
+    simulation = app.Simulation(topology, system, openmm.VerletIntegrator(0.002),
+                                openmm.Platform.getPlatformByName("Reference"))
+    simulation.context.setPositions(grid * unit.nanometer)
+    simulation.context.setVelocitiesToTemperature(120)
+    reporter = osao.openmm.Reporter(20, output=str(tmp_path / "ar.*.png"), size=(160, 160),
+                                    box=True)
+    simulation.reporters.append(reporter)
+    simulation.step(60)
+    reporter.close()
+    lines = stream(tmp_path, "ar.jsonl")
+    assert [l["step"] for l in lines] == [20, 40, 60]
+    assert lines[0]["time"] == pytest.approx(0.04)  # ps
+    assert all(l["particles"] == n for l in lines)
+    assert (tmp_path / "viewer.html").exists()
+    assert lit_fraction(tmp_path / "ar.000000060.png") > 0.05
+
+
+def test_mdanalysis_renders_a_gro_and_xtc(tmp_path):
+    mda = pytest.importorskip("MDAnalysis")
+    import osao.mdanalysis
+
+    # A small water box of MDAnalysis's own making, then written and read back as files.
+    n = 300
+    u = mda.Universe.empty(3 * n, n_residues=n, atom_resindex=np.repeat(np.arange(n), 3),
+                           trajectory=True)
+    u.add_TopologyAttr("name", ["OW", "HW1", "HW2"] * n)
+    u.add_TopologyAttr("resname", ["SOL"] * n)
+    u.add_TopologyAttr("resid", np.arange(1, n + 1))
+    rng = np.random.default_rng(5)
+    centres = rng.random((n, 1, 3)) * 20
+    offsets = np.array([[0, 0, 0], [0.96, 0, 0], [-0.24, 0.93, 0]])
+    u.atoms.positions = (centres + offsets).reshape(-1, 3)
+    u.dimensions = [20, 20, 20, 90, 90, 90]
+    u.atoms.write(str(tmp_path / "water.gro"))
+    with mda.Writer(str(tmp_path / "water.xtc"), n_atoms=3 * n) as w:
+        for k in range(4):
+            u.atoms.positions = (centres + 0.3 * k + offsets).reshape(-1, 3)
+            w.write(u.atoms)
+    universe = mda.Universe(str(tmp_path / "water.gro"), str(tmp_path / "water.xtc"))
+    frames = osao.mdanalysis.render(universe, output=str(tmp_path / "w.*.png"), size=(200, 200))
+    assert frames == 4
+    lines = stream(tmp_path, "w.jsonl")
+    assert len(lines) == 4 and all(l["particles"] == 3 * n for l in lines)
+    assert (tmp_path / "viewer.html").exists()
+    assert lit_fraction(tmp_path / lines[-1]["file"]) > 0.04
+    # a selection: the oxygens only
+    assert osao.mdanalysis.render(universe, select="name OW", stop=2,
+                                  output=str(tmp_path / "o.*.png"), size=(64, 64)) == 2
+    assert stream(tmp_path, "o.jsonl")[0]["particles"] == n

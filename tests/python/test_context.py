@@ -1,0 +1,277 @@
+"""osao.Context and osao.Particles: arrays read in place, the stream written, every bad input a
+clear exception (or, for what the run survives, an osao.FrameWarning)."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+import warnings
+
+import numpy as np
+import pytest
+
+import osao
+from conftest import PYTHON, lit_fraction, run, stream
+
+N = 3000
+
+
+def lattice(n=N, dtype=np.float64):
+    rng = np.random.default_rng(7)
+    return (rng.random((n, 3)) * 20).astype(dtype)
+
+
+def small(tmp_path, **settings):
+    settings = dict(dict(every=1, output=str(tmp_path / "f.*.png"), size=(160, 120)), **settings)
+    return osao.Context(**settings)
+
+
+# ---- in place -----------------------------------------------------------------------------
+
+
+def test_float64_n_by_3_is_read_in_place():
+    pos = lattice()
+    p = osao.Particles(pos)
+    assert p.copies == ()
+    a = p.addresses
+    assert a["x"] == pos.ctypes.data
+    assert (a["y"] - a["x"], a["z"] - a["x"]) == (8, 16)
+    assert p.dtype == "float64" and len(p) == N
+
+
+def test_float32_columns_and_strided_views_are_read_in_place():
+    pos = lattice(dtype=np.float32)
+    x, y, z = pos[:, 0].copy(), pos[:, 1].copy(), pos[:, 2].copy()
+    p = osao.Particles((x, y, z), radii=np.full(N, 0.4, np.float32))
+    assert p.copies == () and p.dtype == "float32"
+    assert (p.addresses["x"], p.addresses["z"]) == (x.ctypes.data, z.ctypes.data)
+    # Positions inside a wider record (x y z vx vy vz per row), every other particle.
+    table = np.zeros((2 * N, 6))
+    view = table[::2, :3]
+    p = osao.Particles(view, types=np.ones(2 * N, np.int32)[::2])
+    assert p.copies == () and p.addresses["x"] == table.ctypes.data
+    # LAMMPS-like: types int32, scalar float64, mask bool
+    p = osao.Particles(lattice(), types=np.ones(N, np.int32), scalar=np.zeros(N),
+                       mask=np.ones(N, bool))
+    assert p.copies == ()
+
+
+def test_what_cannot_be_read_in_place_is_converted_once_and_named():
+    assert osao.Particles(lattice().astype(np.int64)).copies == ("positions",)
+    assert osao.Particles(lattice(), radii=np.ones(N, np.float32)).copies == ("radii",)
+    assert osao.Particles(lattice(), types=np.ones(N, np.int64)).copies == ("types",)
+    assert osao.Particles(lattice()[::-1]).copies == ("positions",)
+    assert osao.Particles([[0, 0, 0], [1, 1, 1]]).copies == ("positions",)
+    x = np.zeros(N)
+    assert "positions[1] (y)" in osao.Particles((x, np.zeros(N, np.float32), x)).copies
+
+
+# ---- the stream ---------------------------------------------------------------------------
+
+
+def test_frames_manifest_and_viewer_page(tmp_path):
+    pos = lattice()
+    types = (np.arange(N) % 3 + 1).astype(np.int32)
+    lines = []
+    with small(tmp_path, every=5, on_log=None) as viz:
+        assert viz.setting("every") == "5"
+        done = [viz.execute(s, s * 0.5, pos, types=types, box=((0, 0, 0), (20, 20, 20)))
+                for s in range(11)]
+        assert done == [s % 5 == 0 for s in range(11)]
+        viz.flush()  # with a queue, the newest frame may still be on its way
+        assert viz.last_frame.endswith("f.000000010.png")
+    assert viz.closed
+    lines = stream(tmp_path, "f.jsonl")
+    assert [l["step"] for l in lines] == [0, 5, 10] and lines[2]["time"] == 5.0
+    assert all(l["particles"] == N for l in lines)
+    assert (tmp_path / "viewer.html").exists()
+    assert lit_fraction(tmp_path / "f.000000010.png") > 0.2
+
+
+def test_the_same_arrays_give_the_same_picture_every_way(tmp_path):
+    pos = lattice()
+    ways = {
+        "aos": dict(positions=pos),
+        "columns": dict(positions=(pos[:, 0].copy(), pos[:, 1].copy(), pos[:, 2].copy())),
+        "strided": dict(positions=np.hstack([pos, pos])[:, :3]),
+        "particles": dict(positions=osao.Particles(pos)),
+    }
+    for name, args in ways.items():
+        with osao.Context(every=1, output=str(tmp_path / f"{name}.*.png"), size=(160, 120)) as c:
+            c.execute(0, 0.0, box=osao.Box((0, 0, 0), (20, 20, 20)), **args)
+    first = (tmp_path / "aos.000000000.png").read_bytes()
+    for name in ways:
+        assert (tmp_path / f"{name}.000000000.png").read_bytes() == first, name
+
+
+def test_deck_text_file_and_keyword_arguments(tmp_path):
+    deck = tmp_path / "run.deck"
+    deck.write_text(f"every 2\noutput {tmp_path}/d.*.png\nsize 64 48\n")
+    with osao.Context(str(deck)) as c:
+        assert c.setting("every") == "2"
+    with osao.Context(deck, every=3) as c:  # a path, and a keyword argument after it
+        assert c.setting("every") == "3"
+    with osao.Context("every 4\n", output=str(tmp_path / "e.*.png"), color={1: "#00ff00"},
+                      box=True, size=[64, 48]) as c:
+        assert c.setting("every") == "4"
+    assert osao.deck_text(size=(1, 2), box=False).splitlines()[-1] == "box no"
+
+
+def test_triclinic_box_and_mask(tmp_path):
+    pos = lattice(500)
+    mask = np.zeros(500, bool)
+    mask[:100] = True
+    with small(tmp_path, box=True) as c:
+        c.execute(0, 0.0, pos, mask=mask,
+                  box=osao.Box((0, 0, 0), (20, 20, 20), (True, True, False), (4.0, 0.0, 2.0)))
+        assert c.last_report()["particles"] == 100
+
+
+# ---- bad input ----------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("positions, message", [
+    (np.zeros((10, 2)), r"N x 3 array.*\(10, 2\)"),
+    (np.zeros((3, 10)), r"tuple\(positions\)"),
+    (np.zeros(30), r"N x 3"),
+    (np.zeros((10, 3), complex), r"real numbers.*complex"),
+    (np.array([["a", "b", "c"]]), r"real numbers"),
+    ((np.zeros(10), np.zeros(10), np.zeros(9)), r"10, 10 and 9 elements"),
+    ((np.zeros((10, 1)), np.zeros(10), np.zeros(10)), r"each must be 1-D"),
+    (object(), r"numpy array"),
+])
+def test_bad_positions(positions, message):
+    with pytest.raises(osao.ArgumentError, match=message) as e:
+        osao.Particles(positions)
+    assert isinstance(e.value, ValueError)
+
+
+@pytest.mark.parametrize("kw, message", [
+    (dict(types=np.ones(9, np.int32)), r"types must be a 1-D array of 10 elements.*\(9,\)"),
+    (dict(types=np.ones(10)), r"types must hold integers"),
+    (dict(types=np.full(10, 2**40)), r"do not fit a 32-bit atom type"),
+    (dict(radii=np.ones((10, 1))), r"radii must be a 1-D array of 10"),
+    (dict(scalar=np.ones(11)), r"scalar must be a 1-D array of 10"),
+    (dict(mask=np.ones(10, np.float32)), r"mask must hold booleans"),
+])
+def test_bad_per_particle_arrays(kw, message):
+    with pytest.raises(osao.ArgumentError, match=message):
+        osao.Particles(np.zeros((10, 3)), **kw)
+
+
+def test_bad_settings_say_which_argument(tmp_path):
+    with pytest.raises(osao.DeckError, match=r"unknown keyword 'zom' at keyword argument "
+                       r"zom=2; did you mean 'zoom'") as e:
+        small(tmp_path, zom=2)
+    assert isinstance(e.value, ValueError) and e.value.status == 2
+    with pytest.raises(osao.DeckError, match=r"keyword argument size=\(0, 10\)"):
+        small(tmp_path, size=(0, 10))
+    with pytest.raises(osao.DeckError, match=r"deck file 'nope.deck' does not exist"):
+        osao.Context("nope.deck")
+    with pytest.raises(osao.DeckError, match=r"unknown keyword 'evry' at .*run.deck:2:1"):
+        (tmp_path / "run.deck").write_text("size 8 8\nevry 2\n")
+        osao.Context(tmp_path / "run.deck")
+
+
+def test_output_that_cannot_be_written_is_an_os_error(tmp_path):
+    (tmp_path / "file").write_text("")
+    with pytest.raises(OSError, match="cannot create the output directory") as e:
+        osao.Context(output=str(tmp_path / "file" / "f.*.png"))
+    assert isinstance(e.value, osao.OutputError)
+
+
+def test_bad_box_step_and_closed_context(tmp_path):
+    c = small(tmp_path)
+    with pytest.raises(osao.ArgumentError, match="hi must be >= lo"):
+        c.execute(0, 0.0, lattice(), box=((0, 0, 0), (-1, 1, 1)))
+    with pytest.raises(osao.ArgumentError, match=r"box must be an osao.Box or \(lo, hi\)"):
+        c.execute(0, 0.0, lattice(), box=5)
+    with pytest.raises(osao.ArgumentError, match="Box: lo, hi, periodic and tilt each take 3"):
+        osao.Box((0, 0), (1, 1))
+    c.close()
+    c.close()  # a second close does nothing
+    with pytest.raises(osao.ArgumentError, match="execute: this context is closed"):
+        c.execute(0, 0.0, lattice())
+    with pytest.raises(ValueError, match="closed"):
+        c.flush()
+
+
+def test_nan_positions_warn_and_the_frame_is_still_drawn(tmp_path):
+    pos = lattice()
+    pos[5] = np.nan
+    with small(tmp_path) as c:
+        with pytest.warns(osao.FrameWarning, match=r"skipped 1 particles: 1 with a NaN"):
+            assert c.execute(0, 0.0, pos)
+        assert c.last_report()["particles"] == N - 1
+        # A caller that wants to stop on it turns the warning into an exception.
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", osao.FrameWarning)
+            with pytest.raises(osao.FrameWarning, match="NaN"):
+                c.execute(1, 0.0, pos)
+    assert [l["step"] for l in stream(tmp_path, "f.jsonl")] == [0, 1]
+
+
+def test_a_frame_that_fails_under_abort_raises(tmp_path):
+    out = tmp_path / "out"
+    with osao.Context(every=1, output=str(out / "f.*.png"), size=(32, 32), on_error="abort",
+                      queue=0) as c:
+        c.execute(0, 0.0, lattice())
+        for f in out.iterdir():
+            f.unlink()
+        out.rmdir()
+        (tmp_path / "out").write_text("now a file")  # the directory cannot come back
+        with pytest.raises(osao.OutputError):
+            c.execute(1, 0.0, lattice())
+
+
+# ---- Ctrl-C -------------------------------------------------------------------------------
+
+LOOP = """
+import numpy as np, osao, sys
+pos = np.random.default_rng(1).random((20000, 3)) * 30
+with osao.Context(every=1, output=sys.argv[1] + "/f.*.png", size=(320, 240)) as c:
+    for step in range(100000):
+        pos += 0.01
+        c.execute(step, 0.0, pos)
+"""
+
+
+def test_ctrl_c_leaves_a_valid_stream(tmp_path):
+    p = subprocess.Popen([PYTHON, "-c", LOOP, str(tmp_path)], stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 60
+    while not (tmp_path / "f.000000003.png").exists() and time.time() < deadline:
+        time.sleep(0.05)
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=60)
+    assert p.returncode != 0 and "KeyboardInterrupt" in err, err
+    lines = stream(tmp_path, "f.jsonl")  # every line whole, every file it names there
+    assert len(lines) >= 4
+    assert not [f for f in os.listdir(tmp_path) if ".tmp" in f]
+
+
+# ---- MPI ----------------------------------------------------------------------------------
+
+RANKS = """
+import numpy as np, osao, sys
+from mpi4py import MPI
+comm = MPI.COMM_WORLD
+pos = np.random.default_rng(7).random((3000, 3)) * 20
+mine = pos[comm.rank::comm.size]  # a strided view of every other particle: still in place
+assert osao.Particles(mine).copies == ()
+with osao.Context(comm=comm, every=1, output=sys.argv[1] + "/f.*.png", size=(160, 120)) as c:
+    c.execute(0, 0.0, mine, box=((0, 0, 0), (20, 20, 20)))
+"""
+
+
+def test_ranks_of_an_mpi4py_communicator_draw_one_picture(tmp_path):
+    pytest.importorskip("mpi4py")
+    mpiexec = os.environ.get("OSAO_MPIEXEC")
+    if not mpiexec:
+        pytest.skip("OSAO_MPIEXEC is not set (run through ctest)")
+    for ranks in (1, 2):
+        run([mpiexec, "--allow-run-as-root", "--oversubscribe", "-n", str(ranks), PYTHON, "-c",
+             RANKS, str(tmp_path / str(ranks))], cwd=tmp_path)
+    one, two = (tmp_path / f"{r}" / "f.000000000.png" for r in (1, 2))
+    assert one.read_bytes() == two.read_bytes()
+    assert stream(tmp_path / "2", "f.jsonl")[0]["particles"] == 3000
