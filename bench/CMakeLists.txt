@@ -72,6 +72,11 @@ if(OSAO_BUILD_TESTS)
   osao_bench_run(api api_bench 1000)
   osao_bench_run(wait wait_bench 2000 --frames 2 --work 1 --out ${bench_out}/wait)
   osao_bench_run(views views_bench 2000 --views 2 --frames 1 --out ${bench_out}/views)
+  if(TARGET osao_python)
+    osao_bench_run(python_overhead ${CMAKE_COMMAND} -E env PYTHONPATH=${OSAO_PYTHON_DIR}
+      ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python_overhead.py 2000 --frames 2
+      --size 64 48 --out ${bench_out}/python)
+  endif()
   # gpu.sh's flow on whatever renderer this machine has, with this build.
   osao_bench_run(gpu_script ${CMAKE_COMMAND} -E env BUILD=${PROJECT_BINARY_DIR} OUT=${bench_out}/gpu
     ${CMAKE_CURRENT_SOURCE_DIR}/gpu.sh --allow-any --tiny)

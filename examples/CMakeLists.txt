@@ -18,3 +18,24 @@ if(OSAO_BUILD_TESTS)
   set_tests_properties(example_minimal_c example_md_argon PROPERTIES LABELS adaptor)
   set_tests_properties(example_md_argon PROPERTIES TIMEOUT 60)
 endif()
+
+# The Python examples (examples/python), each run once as a user would, from the build tree.
+if(OSAO_BUILD_TESTS AND TARGET osao_python)
+  set(_examples numpy_loop ase_copper openmm_argon)
+  if(TARGET osao_python_lammps)
+    list(APPEND _examples lammps_melt)
+  endif()
+  foreach(name IN LISTS _examples)
+    add_test(NAME example_python_${name}
+      COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/${name}.py
+        ${CMAKE_CURRENT_BINARY_DIR}/python-frames/${name})
+  endforeach()
+  add_test(NAME example_python_mdanalysis_render
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/mdanalysis_render.py --demo
+      ${CMAKE_CURRENT_BINARY_DIR}/python-frames/mdanalysis)
+  foreach(name IN LISTS _examples ITEMS mdanalysis_render)
+    set_tests_properties(example_python_${name} PROPERTIES LABELS python TIMEOUT 300
+      ENVIRONMENT "PYTHONPATH=${OSAO_PYTHON_DIR};PYTHONDONTWRITEBYTECODE=1"
+      FAIL_REGULAR_EXPRESSION "Traceback|ERROR|FrameWarning")
+  endforeach()
+endif()

@@ -20,12 +20,15 @@ else()
 endif()
 set(OSAO_PYTHON_INSTALL_DIR ${_site} CACHE STRING
   "Where the package osao is installed, relative to the prefix")
+# The installed modules find the installed libosao relative to themselves (any --prefix).
+file(RELATIVE_PATH _to_lib /${OSAO_PYTHON_INSTALL_DIR}/osao /${CMAKE_INSTALL_LIBDIR})
+set(_rpath "$ORIGIN/${_to_lib}")
 
 pybind11_add_module(osao_python MODULE NO_EXTRAS module.cpp)
 target_link_libraries(osao_python PRIVATE osao::osao)
 set_target_properties(osao_python PROPERTIES OUTPUT_NAME _osao
   LIBRARY_OUTPUT_DIRECTORY ${_package}
-  INSTALL_RPATH ${CMAKE_INSTALL_FULL_LIBDIR})
+  INSTALL_RPATH "${_rpath}")
 
 # The pure-Python files, copied into the build tree's package on every build.
 set(_sources __init__.py lammps.py ase.py openmm.py mdanalysis.py _bridge.py)
@@ -51,6 +54,6 @@ if(TARGET osao_lammps_fix)
   # Its LAMMPS::create() must be visible to take liblammps's calls (create_hook.h).
   set_target_properties(osao_python_lammps PROPERTIES PREFIX "" OUTPUT_NAME _lammps_style
     LIBRARY_OUTPUT_DIRECTORY ${_package} CXX_VISIBILITY_PRESET default
-    INSTALL_RPATH ${CMAKE_INSTALL_FULL_LIBDIR})
+    INSTALL_RPATH "${_rpath}")
   install(TARGETS osao_python_lammps LIBRARY DESTINATION ${OSAO_PYTHON_INSTALL_DIR}/osao)
 endif()

@@ -55,6 +55,8 @@ add_test(NAME package_consumer
     -DBUILD_DIR=${PROJECT_BINARY_DIR}
     -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer
+    "-DPYTHON=$<$<TARGET_EXISTS:osao_python>:${Python3_EXECUTABLE}>"
+    "-DPYTHON_DIR=$<$<TARGET_EXISTS:osao_python>:${OSAO_PYTHON_INSTALL_DIR}>"
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 set_tests_properties(package_consumer PROPERTIES LABELS unit)
 # The same consumer against the build tree's package (osao_DIR=build), nothing installed.

@@ -24,3 +24,16 @@ execute_process(COMMAND ${WORK_DIR}/build/consumer ${WORK_DIR}/frames RESULT_VAR
 if(rc)
   message(FATAL_ERROR "the consumer failed: ${rc}")
 endif()
+# The Python package from the same prefix, as Debian's python3 reads it there: the installed
+# modules must find the installed libosao, and the LAMMPS style library liblammps.
+if(PYTHON AND PYTHON_DIR)
+  execute_process(COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${WORK_DIR}/prefix/${PYTHON_DIR}
+    ${PYTHON} -c "import numpy, osao, osao.lammps, sys; assert osao.__file__.startswith(sys.argv[1]), osao.__file__; c = osao.Context(every=1, output=sys.argv[1] + '/py/f.*.png', size=(32, 32)); c.execute(0, 0.0, numpy.zeros((4, 3))); c.close()"
+    ${WORK_DIR} RESULT_VARIABLE rc)
+  if(rc)
+    message(FATAL_ERROR "the installed Python package failed: ${rc}")
+  endif()
+  if(NOT EXISTS ${WORK_DIR}/py/f.000000000.png)
+    message(FATAL_ERROR "the installed Python package wrote no frame")
+  endif()
+endif()
