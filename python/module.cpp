@@ -11,7 +11,9 @@
 #include <cmath>
 #include <cstdint>
 #include <mutex>
+#include <optional>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -323,37 +325,32 @@ class Context {
   }
 
   bool execute(long long step, double time, const Particles& p, const osao_box* box) {
-    osao_status s;
-    {
-      std::lock_guard<std::mutex> one_call(call_);
-      live("execute");
-      py::gil_scoped_release nogil;
-      s = osao_execute(ctx_, step, time, &p.c(), box);
-    }
+    osao_status s = OSAO_OK;
+    locked("execute", [&](osao_context* c) { s = osao_execute(c, step, time, &p.c(), box); });
     deliver(s);
     return s == OSAO_OK;
   }
 
   void flush() {
-    osao_status s;
-    {
-      std::lock_guard<std::mutex> one_call(call_);
-      live("flush");
-      py::gil_scoped_release nogil;
-      s = osao_flush(ctx_);
-    }
+    osao_status s = OSAO_OK;
+    locked("flush", [&](osao_context* c) { s = osao_flush(c); });
     deliver(s);
   }
 
   // Writes the frames in flight and frees the context; a second close does nothing.
   void close() {
-    if (!ctx_) return;
-    osao_status s;
+    osao_status s = OSAO_OK;
+    bool was_open = false;
+    if (ctx_ && std::this_thread::get_id() != owner_)
+      argument_error(
+          "osao.Context.close: called from another thread than the one that made "
+          "this Context, whose OpenGL context is current there");
     {
-      std::lock_guard<std::mutex> one_call(call_);
       py::gil_scoped_release nogil;
-      s = osao_finalize(std::exchange(ctx_, nullptr));
+      std::lock_guard<std::mutex> one_call(call_);
+      if (ctx_) was_open = true, s = osao_finalize(std::exchange(ctx_, nullptr));
     }
+    if (!was_open) return;
     if (s != OSAO_OK && s != OSAO_SKIPPED) {
       // The context is gone: its message came through the callback.
       std::string why = "osao_finalize failed";
@@ -366,29 +363,53 @@ class Context {
   }
 
   bool closed() const { return ctx_ == nullptr; }
-  std::string last_frame() const { return osao_last_frame(live("last_frame")); }
   void set_log(py::object handler) { log_handler_ = std::move(handler); }
 
-  py::object setting(const std::string& keyword) const {
-    const char* v = osao_setting(live("setting"), keyword.c_str());
-    if (!v) return py::none();
-    return py::str(v);
+  std::string last_frame() {
+    std::string file;
+    locked("last_frame", [&](osao_context* c) { file = osao_last_frame(c); });
+    return file;
   }
 
-  py::dict last_report() const {
+  py::object setting(const std::string& keyword) {
+    std::optional<std::string> value;
+    locked("setting", [&](osao_context* c) {
+      if (const char* v = osao_setting(c, keyword.c_str())) value = v;
+    });
+    if (!value) return py::none();
+    return py::str(*value);
+  }
+
+  py::dict last_report() {
     osao_frame_report r{};
-    osao_last_report(live("last_report"), &r);
+    std::string file;
+    locked("last_report", [&](osao_context* c) {
+      osao_last_report(c, &r);
+      file = r.file ? r.file : "";
+    });
     py::dict d;
     d["step"] = r.step, d["status"] = static_cast<int>(r.status), d["dropped"] = r.dropped != 0;
-    d["particles"] = r.particles, d["file"] = r.file ? r.file : "", d["frames"] = r.frames;
+    d["particles"] = r.particles, d["file"] = file, d["frames"] = r.frames;
     d["failures"] = r.failures, d["seconds"] = r.seconds;
     return d;
   }
 
  private:
-  osao_context* live(const char* what) const {
-    if (!ctx_) argument_error(std::string("osao.Context.") + what + ": this context is closed");
-    return ctx_;
+  // Runs f(context) one call at a time, without the GIL (released before taking the lock, so
+  // that a thread waiting for the lock never holds the GIL the running call needs at its end).
+  template <class F>
+  void locked(const char* what, F&& f) {
+    if (std::this_thread::get_id() != owner_)
+      argument_error(std::string("osao.Context.") + what +
+                     ": called from another thread than the one that made this Context, whose "
+                     "OpenGL context is current there; make the Context in the thread that draws");
+    bool open = false;
+    {
+      py::gil_scoped_release nogil;
+      std::lock_guard<std::mutex> one_call(call_);
+      if (ctx_) open = true, f(ctx_);
+    }
+    if (!open) argument_error(std::string("osao.Context.") + what + ": this context is closed");
   }
 
   // Hands what osao reported during the call to Python: raises for a failed status, else
@@ -421,6 +442,7 @@ class Context {
   }
 
   osao_context* ctx_ = nullptr;
+  std::thread::id owner_ = std::this_thread::get_id();  // where the GL context is current
   std::mutex call_;  // one osao call at a time per context, whichever Python thread makes it
   std::mutex said_;  // the callbacks may come from osao's writer thread
   std::vector<std::pair<osao_status, std::string>> pending_;

@@ -86,15 +86,23 @@ def _quote_free(value):
 _open = weakref.WeakSet()
 
 
-@atexit.register
 def _close_all():
     # Frames in flight are written and the manifest closed even when a script ends without
     # close() (or by an exception).
     for ctx in list(_open):
         try:
             ctx.close()
-        except Error:
+        except Error:  # made in another thread: its GL context cannot be closed from here
             pass
+
+
+def _track(ctx):
+    # Registered at the first Context, after mpi4py (if any) registered MPI_Finalize: exit
+    # handlers run last-registered first, so the collective closes come before MPI ends.
+    if not _open and not getattr(_track, "registered", False):
+        atexit.register(_close_all)
+        _track.registered = True
+    _open.add(ctx)
 
 
 class Context:
@@ -127,7 +135,7 @@ class Context:
         self._c = _Context(deck_file, text, fortran_comm)
         if on_log is not None:
             self._c.set_log(on_log)
-        _open.add(self)
+        _track(self)
 
     def execute(self, step, time, positions, types=None, radii=None, scalar=None, box=None,
                 mask=None):

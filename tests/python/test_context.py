@@ -275,3 +275,39 @@ def test_ranks_of_an_mpi4py_communicator_draw_one_picture(tmp_path):
     one, two = (tmp_path / f"{r}" / "f.000000000.png" for r in (1, 2))
     assert one.read_bytes() == two.read_bytes()
     assert stream(tmp_path / "2", "f.jsonl")[0]["particles"] == 3000
+
+
+def test_a_context_is_used_from_the_thread_that_made_it(tmp_path):
+    import threading
+
+    pos = lattice()
+    c = small(tmp_path)
+    errors = []
+
+    def elsewhere():
+        for call in (lambda: c.execute(0, 0.0, pos), c.flush, c.close):
+            try:
+                call()
+            except osao.ArgumentError as e:
+                errors.append(str(e))
+
+    t = threading.Thread(target=elsewhere)
+    t.start()
+    t.join(timeout=60)
+    assert len(errors) == 3 and all("another thread than the one that made" in e for e in errors)
+    c.execute(0, 0.0, pos)  # still whole in its own thread
+    c.close()
+    assert [l["step"] for l in stream(tmp_path, "f.jsonl")] == [0]
+
+
+EXIT = """
+import numpy as np, osao, sys
+c = osao.Context(every=1, output=sys.argv[1] + "/f.*.png", size=(64, 48), queue=2)
+for step in range(3):
+    c.execute(step, 0.0, np.zeros((10, 3)))
+"""  # no close(): the exit handler writes the frames in flight
+
+
+def test_frames_in_flight_are_written_at_exit(tmp_path):
+    run([PYTHON, "-c", EXIT, str(tmp_path)], cwd=tmp_path)
+    assert [l["step"] for l in stream(tmp_path, "f.jsonl")] == [0, 1, 2]
