@@ -696,6 +696,7 @@ Bounds pack_ellipsoids_of(const ParticleView& p, const Looks& looks, std::vector
     double c[3];
     if (!ellipsoid_of<T>(p, i, looks, place, e, c, counts)) continue;
     out.push_back(e);
+    ++counts.drawn;  // pack_spheres counted the spheres; these are drawn too
     b.add(c[0], c[1], c[2], e.bounding_radius());
     if (splat) deposit_sphere(*splat, volume->density.data(), c[0], c[1], c[2], e.sphere.radius);
   }

@@ -294,6 +294,7 @@ TEST(Ellipsoid, PackSplitsEllipsoidsFromSpheres) {
   EXPECT_EQ(e.quat[0], 0);
   EXPECT_EQ(e.quat[2], 1);          // normalized
   EXPECT_EQ(counts.nonfinite, 1u);  // the zero quaternion
+  EXPECT_EQ(counts.drawn, 2u);      // the sphere and the ellipsoid, each counted once
   EXPECT_DOUBLE_EQ(b.lo[0], -1);    // x 1 minus the largest semi-axis
   // The volume holds the ellipsoid's volume, 4/3 pi a b c.
   DensityVolume v;
@@ -332,6 +333,7 @@ TEST(Ellipsoid, ThroughTheCApi) {
   osao_frame_report report{};
   ASSERT_EQ(osao_last_report(c, &report), OSAO_OK);
   EXPECT_EQ(report.dropped, 0);
+  EXPECT_EQ(report.particles, 3u);  // ellipsoids are particles too
   EXPECT_FALSE(test::pixels(dir / "e.000000000.png").empty());
   // Strides too short for their values, and an orientation without a shape, are refused.
   osao_particles bad = p;

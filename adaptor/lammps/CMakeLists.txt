@@ -69,7 +69,8 @@ if(OSAO_BUILD_TESTS)
   set(_launch2 "${OSAO_LAMMPS_MPIEXEC}|--allow-run-as-root|--oversubscribe|-n|2")
 
   # name, deck, fix line, run length, frames (|-list), the frame the ranks must agree on, then
-  # optional VAR=value for run_stock.cmake (LOG_ONCE=regex, SAME_STEPS=glob|glob, MANIFEST=FILE=N)
+  # optional VAR=value for run_stock.cmake (LOG_ONCE=regex, LOG_NOT=regex, SAME_STEPS=glob|glob,
+  # MANIFEST=FILE=N)
   function(osao_lammps_stock name deck fix run frames same)
     set(extra "")
     foreach(option IN LISTS ARGN)
@@ -171,7 +172,7 @@ if(OSAO_BUILD_TESTS)
   osao_lammps_stock(ellipse ellipse/in.ellipse.gayberne
     "fix viz all osao 100 @OUT@/frames/ell.*.png size 2048 2048 zoom 1.9 shade color ao off|compute shapes all property/atom ${_shapes}|dump shapes all custom 100 @OUT@/ell.dump id type x y z c_shapes[1] c_shapes[2] c_shapes[3] c_shapes[4] c_shapes[5] c_shapes[6] c_shapes[7]"
     100 "frames/ell.000000000.png|frames/ell.000000100.png|frames/ell.000000200.png"
-    frames/ell.000000200.png)
+    frames/ell.000000200.png "LOG_NOT=has no atoms|: 0 particles")
   if(TEST lammps_ellipse_1)
     foreach(n 1 2)
       if(TEST lammps_ellipse_${n})
@@ -238,6 +239,38 @@ if(OSAO_BUILD_TESTS)
     "fix viz all osao 25 @OUT@/frames/melt.*.png size 160 120|run 37|run 0|run 0" 0
     "frames/melt.000000025.png|frames/melt.000000037.png" frames/melt.000000037.png
     MANIFEST=frames/melt.jsonl=3)
+  # run 0 after a run that ended on the same step draws the state as it is now (displaced
+  # atoms), not the end of the run again; the same deck without the displacement is the control.
+  osao_lammps_stock(run0_changed melt/in.melt
+    "fix viz all osao 10 @OUT@/frames/m.*.png size 160 120|run 10|displace_atoms all move 3 0 0 units box"
+    0 "frames/m.000000010.png" frames/m.000000010.png MANIFEST=frames/m.jsonl=2)
+  osao_lammps_stock(run0_unchanged melt/in.melt
+    "fix viz all osao 10 @OUT@/frames/m.*.png size 160 120|run 10" 0 "frames/m.000000010.png"
+    frames/m.000000010.png)
+  if(TEST lammps_run0_changed_1)
+    add_test(NAME lammps_run0_changed_differs COMMAND image_check same
+      ${_out}/run0_unchanged_1/frames/m.000000010.png
+      ${_out}/run0_changed_1/frames/m.000000010.png 1 100)
+    set_tests_properties(lammps_run0_changed_differs PROPERTIES LABELS lammps WILL_FAIL TRUE
+      FIXTURES_REQUIRED "lammps_run0_changed_1;lammps_run0_unchanged_1")
+  endif()
+  # -partition 2x1: each partition its own stream, named with its number, in one directory.
+  if(OSAO_LAMMPS_MPIEXEC AND EXISTS ${OSAO_LAMMPS_EXAMPLES}/melt/in.melt)
+    add_test(NAME lammps_partitions
+      COMMAND ${CMAKE_COMMAND} "-DLMP=$<TARGET_FILE:osao-lammps>|-partition|2x1"
+        "-DLAUNCH=${_launch2}" -DDECK=${OSAO_LAMMPS_EXAMPLES}/melt/in.melt
+        -DOUT=${_out}/partitions "-DFIX=fix viz all osao 25 @OUT@/frames/melt.*.png size 160 120"
+        -DRUN=25 "-DFRAMES=frames/melt.p0.000000025.png|frames/melt.p1.000000025.png"
+        -DCHECK=$<TARGET_FILE:image_check> -DLOG=log.lammps.1 -DMANIFEST=frames/streams.txt=2
+        "-DLOG_ONCE=fix osao .viz.: partition 1 of 2 .-partition.: its own stream, named with p1"
+        -P ${_t}/run_stock.cmake)
+    set_tests_properties(lammps_partitions PROPERTIES LABELS lammps TIMEOUT 300)
+  endif()
+  # rerun: each snapshot drawn once (LAMMPS calls the fix's setup and its end_of_step for each).
+  osao_lammps_stock(rerun melt/in.melt
+    "dump d all atom 25 @OUT@/melt.dump|run 100|undump d|fix viz all osao 25 @OUT@/frames/r.*.png size 160 120|rerun @OUT@/melt.dump first 25 last 75 every 25 dump x y z"
+    0 "frames/r.000000025.png|frames/r.000000050.png|frames/r.000000075.png"
+    frames/r.000000050.png "LOG_ONCE=fix osao .viz.: step 50: ")
   # dump image's keywords: ssao (one line), element, pad, the colour range from the first frame.
   osao_lammps_stock(melt_dump_image_words melt/in.melt
     "fix viz all osao 25 @OUT@/frames/melt.*.png size 160 120 ssao yes 4539 0.6 element Cu pad 4"

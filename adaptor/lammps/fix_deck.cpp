@@ -118,18 +118,37 @@ std::string deck_word(const std::string &arg)
   return plain ? arg : "\"" + arg + "\"";
 }
 
+std::string partition_file(const std::string &path, const std::string &partition, bool pattern)
+{
+  if (partition.empty()) return path;
+  const size_t name = path.find_last_of('/') + 1;    // npos + 1 = 0: no directory
+  size_t at = pattern ? path.find('*', name) : path.find_last_of('.');
+  if (at == std::string::npos || at < name) at = path.size();    // no step, or no extension
+  const bool after_separator = at == name || path[at - 1] == '.' || path[at - 1] == '_';
+  if (pattern && at < path.size())
+    return path.substr(0, at) + (after_separator ? "" : ".") + partition + "." + path.substr(at);
+  return path.substr(0, at) + "." + partition + path.substr(at);
+}
+
 FixDeck fix_deck(long long every, const std::string &pattern, bool two_d,
-                 const std::string &deck_file, const std::vector<std::string> &rest)
+                 const std::string &deck_file, const std::vector<std::string> &rest,
+                 const std::string &partition)
 {
   FixDeck deck;
   std::string defaults = "log none schedule caller";
   // 2-D: from above as dump image, but the box fills the picture (dump image leaves it half).
   if (two_d) defaults += " view 0 0 up 0 1 0 zoom box";
   std::string line;
-  for (const std::string &arg : rest) line += (line.empty() ? "" : " ") + deck_word(arg);
+  for (size_t i = 0; i < rest.size(); ++i) {
+    std::string arg = rest[i];
+    if (i > 0 && (rest[i - 1] == "output" || rest[i - 1] == "movie"))
+      arg = partition_file(arg, partition, rest[i - 1] == "output");
+    line += (line.empty() ? "" : " ") + deck_word(arg);
+  }
+  const std::string own_pattern = partition_file(pattern, partition, true);
   // Each part named by a #line directive, so osao's messages say where the user wrote it.
   deck.text = "#line 0 \"the fix's N argument\"\nevery " + std::to_string(every) +
-              "\n#line 0 \"the fix's PATTERN argument\"\noutput " + deck_word(pattern) +
+              "\n#line 0 \"the fix's PATTERN argument\"\noutput " + deck_word(own_pattern) +
               "\n#line 0 \"the fix's defaults\"\n" + defaults + "\n#line 0 \"the fix line\"\n" +
               (deck_file.empty() ? "" : "deck " + deck_word(deck_file) + "\n") + line + "\n";
   return deck;

@@ -37,8 +37,16 @@ FixLine split_fix_line(const std::vector<std::string> &args);
 struct FixDeck {
   std::string text;
 };
+// `partition` ("p0", "p1", ...; "" for a run of one partition) gives each partition of a
+// `-partition` run its own files: the PATTERN and `output` values with it before the step, a
+// `movie` FILE with it before the extension (partition_file).
 FixDeck fix_deck(long long every, const std::string &pattern, bool two_d,
-                 const std::string &deck_file, const std::vector<std::string> &rest);
+                 const std::string &deck_file, const std::vector<std::string> &rest,
+                 const std::string &partition = "");
+
+// "frames/neb.*.png" -> "frames/neb.p1.*.png" (a pattern: `*` is the step); "neb.mp4" ->
+// "neb.p1.mp4" (a file).
+std::string partition_file(const std::string &path, const std::string &partition, bool pattern);
 
 // One argument as one deck word: quoted when it holds blanks, '#', '&' or a quote '. Throws
 // FixLineError for a control character (a line break would start a new setting) or a '"'

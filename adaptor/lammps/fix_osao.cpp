@@ -19,6 +19,7 @@
 #include "group.h"
 #include "input.h"
 #include "modify.h"
+#include "universe.h"
 #include "update.h"
 #include "utils.h"
 #include "variable.h"
@@ -70,8 +71,9 @@ FixOSAO::FixOSAO(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
   osao_fix::FixLine line;
   try {
     line = osao_fix::split_fix_line(std::vector<std::string>(arg + 5, arg + narg));
-    text =
-        osao_fix::fix_deck(nevery, pattern, domain->dimension == 2, line.deck_file, line.rest).text;
+    text = osao_fix::fix_deck(nevery, pattern, domain->dimension == 2, line.deck_file, line.rest,
+                              partition())
+               .text;
   } catch (const std::exception &e) {
     why = e.what();
   }
@@ -107,9 +109,19 @@ FixOSAO::FixOSAO(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
   if (comm->me != 0 || !own_log) return;
   utils::logmesg(lmp, prefix() + "rendering group " + std::string(group->names[igroup]) +
                           " every " + std::to_string(nevery) + " steps to " + pattern + "\n");
+  if (!partition().empty())
+    utils::logmesg(lmp, prefix() + "partition " + std::to_string(universe->iworld) + " of " +
+                            std::to_string(universe->nworlds) +
+                            " (-partition): its own stream, named with " + partition() + "\n");
   for (const std::string &note : line.notes) utils::logmesg(lmp, prefix() + note + "\n");
   std::istringstream notes(osao_setting(context, "notes"));
   for (std::string note; std::getline(notes, note);) utils::logmesg(lmp, prefix() + note + "\n");
+}
+
+// Under -partition, each partition's files are named with its number, as log.lammps.N.
+std::string FixOSAO::partition() const
+{
+  return universe->nworlds > 1 ? "p" + std::to_string(universe->iworld) : "";
 }
 
 std::string FixOSAO::prefix() const
@@ -229,11 +241,16 @@ void FixOSAO::check_box()
 
 void FixOSAO::setup(int)
 {
-  // As dump image: a picture at set-up when the step is a multiple of N; and for `run 0`, which
-  // does nothing else, at any step. A step drawn at the end of the previous run is not drawn
-  // again (its atoms have not moved); `run 0` twice draws it twice (osao replaces the frame).
+  // As dump image: a picture at set-up when the step is a multiple of N, but not a step drawn at
+  // the end of the previous run (its atoms have not moved). `run 0`, which does nothing else,
+  // draws at any step and always: the atoms may have changed since (set, displace_atoms,
+  // read_dump); osao replaces a frame of the same step.
   const bigint step = update->ntimestep;
-  if (step != end_rendered && (step % nevery == 0 || update->nsteps == 0)) render();
+  setup_rendered = -1;
+  if (update->nsteps == 0 || (step != end_rendered && step % nevery == 0)) {
+    render();
+    setup_rendered = step;
+  }
   // Computes such as pe/atom only tally on steps they were told of in advance.
   if (source == Source::compute || source == Source::variable)
     modify->addstep_compute(next_render_step());
@@ -391,7 +408,8 @@ const double *FixOSAO::scalar_values(size_t &stride)
 
 void FixOSAO::end_of_step()
 {
-  render();
+  // rerun calls setup and then end_of_step for each snapshot, at the same step: drawn once.
+  if (update->ntimestep != setup_rendered) render();
   end_rendered = update->ntimestep;
 }
 

@@ -71,6 +71,7 @@ private:
   const double *scaled_scalars(const double *values, size_t &stride);
   [[noreturn]] void fail(const std::string &why);
   std::string prefix() const;
+  std::string partition() const;    // "pN" under -partition, else ""
   void check_box();
   void resolve_scalar(bool at_init);    // at the fix line: no computes, fixes or variables yet
   const double *scalar_values(size_t &stride);
@@ -90,6 +91,7 @@ private:
   std::string pattern;                         // the output pattern (the last `output`)
   bool own_log = true;                         // the fix prints osao's progress lines to LAMMPS
   bigint end_rendered = -1;          // the step last drawn at a run's end: the next set-up skips it
+  bigint setup_rendered = -1;        // the step this set-up drew: end_of_step skips it (rerun)
   Held held;                         // minimization: the last evaluation of a step to draw
   std::vector<double> type_size;     // per type: the radius the deck gives, 0 if none
   bool sizes_cover_types = false;    // every type has one: osao's table, no per-atom copy

@@ -6,6 +6,7 @@ cmake_minimum_required(VERSION 3.20)
 #   RUN      the run length for every `run`  FRAMES the image files expected in OUT ('|'-list)
 #   CHECK    image_check              LAUNCH optional: mpiexec and its arguments ('|'-list)
 #   LOG_ONCE   optional: a regex that log.lammps must match exactly once
+#   LOG_NOT    optional: a regex that log.lammps must not match
 #   SAME_STEPS optional: two globs in OUT ('|'): the steps in their file names must be the same
 #              (osao's frames against dump image's, written by the same run)
 # The fix line goes before the first `run`; everything else of the deck is kept as it is.
@@ -30,7 +31,12 @@ execute_process(COMMAND ${LAUNCH} ${LMP} -in ${deck_name} -log log.lammps
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "${LMP} -in ${OUT}/${deck_name} failed (${rc}):\n${out}\n${err}")
 endif()
-file(READ ${OUT}/log.lammps log)
+# LOG (optional): the log to check, log.lammps.0 for a -partition run (log.lammps is then the
+# universe's)
+if(NOT DEFINED LOG)
+  set(LOG log.lammps)
+endif()
+file(READ ${OUT}/${LOG} log)
 if(NOT log MATCHES "fix osao \\([^)]*\\): step [0-9]+: [0-9]+ particles, ")
   message(FATAL_ERROR "log.lammps has no `fix osao (ID): step` lines:\n${log}")
 endif()
@@ -41,6 +47,9 @@ foreach(f IN LISTS FRAMES)
   endif()
   list(APPEND paths ${OUT}/${f})
 endforeach()
+if(DEFINED LOG_NOT AND log MATCHES "${LOG_NOT}")
+  message(FATAL_ERROR "log.lammps matches '${LOG_NOT}' (${CMAKE_MATCH_0}):\n${log}")
+endif()
 # MANIFEST (optional): FILE=N, the manifest in OUT that must hold exactly N lines.
 if(DEFINED MANIFEST)
   string(REPLACE "=" ";" m "${MANIFEST}")
