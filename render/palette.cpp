@@ -14,10 +14,11 @@ struct NamedColor {
   unsigned char r, g, b;
 };
 
-// A subset of the X11 names that `dump image` accepts.
+// A subset of the names that `dump image` accepts, with its values (CSS's: green is 0 128 0,
+// lime 0 255 0).
 const NamedColor kColors[] = {
     {"white", 255, 255, 255},     {"black", 0, 0, 0},         {"red", 255, 0, 0},
-    {"green", 0, 255, 0},         {"blue", 0, 0, 255},        {"yellow", 255, 255, 0},
+    {"green", 0, 128, 0},         {"blue", 0, 0, 255},        {"yellow", 255, 255, 0},
     {"aqua", 0, 255, 255},        {"cyan", 0, 255, 255},      {"magenta", 255, 0, 255},
     {"orange", 255, 165, 0},      {"purple", 128, 0, 128},    {"gray", 128, 128, 128},
     {"grey", 128, 128, 128},      {"silver", 192, 192, 192},  {"darkgray", 169, 169, 169},
@@ -62,7 +63,7 @@ const std::vector<std::string>& color_names() {
 
 Rgb default_type_color(int type) {
   static const NamedColor palette[] = {
-      {"red", 255, 0, 0},        {"green", 0, 255, 0},    {"blue", 0, 0, 255},
+      {"red", 255, 0, 0},        {"lime", 0, 255, 0},     {"blue", 0, 0, 255},
       {"yellow", 255, 255, 0},   {"cyan", 0, 255, 255},   {"magenta", 255, 0, 255},
       {"orange", 255, 165, 0},   {"purple", 128, 0, 128}, {"skyblue", 135, 206, 235},
       {"silver", 192, 192, 192},

@@ -2,6 +2,7 @@
 // a picture from LAMMPS `dump image` (Debian's lmp, run here): the silhouettes are compared.
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
+#include <array>
 
 #include <algorithm>
 #include <cstdio>
@@ -507,6 +508,57 @@ TEST(Framing, TwoDimensionalRunsFillThePicture) {
   EXPECT_GE(std::min(c.y0, h - 1 - c.y1), 2);  // with a margin
 }
 
+TEST(DumpImage, FixDefaultsAreDumpImages) {
+  // Eight atoms of types 1..8 in a row, drawn by fix osao and by dump image with neither's
+  // colours or box set: the same colour per type (dump image's six, repeating; its green is
+  // 0 128 0, not lime) and the box outline in both.
+  const std::string dir = test::fresh_dir("dump_image_fix_defaults");
+  std::string deck =
+      "units lj\natom_style atomic\nregion box block 0 8 0 4 0 1\ncreate_box 8 box\n"
+      "mass * 1\n";
+  for (int t = 1; t <= 8; ++t)
+    deck +=
+        "create_atoms " + std::to_string(t) + " single " + std::to_string(t - 0.5) + " 2 0.5\n";
+  const std::string camera = " size 800 200 view 0 0 up 0 1 0 zoom 1 ";
+  deck += "fix viz all osao 1 " + dir + "/osao.*.png" + camera + "ao off\n";
+  deck += "dump d all image 1 " + dir + "/lammps.*.png type type" + camera + "adiam 0.9\n";
+  deck += "fix viz2 all osao 1 " + dir + "/sized.*.png" + camera + "ao off adiam 0.9\nrun 0\n";
+  run_osao_lammps(dir, "defaults", deck);
+  int w = 0, h = 0;
+  const std::vector<uint8_t> ours = read_rgb(dir + "/sized.000000000.png", w, h);
+  const std::vector<uint8_t> theirs = read_rgb(dir + "/lammps.0.png", w, h);
+  ASSERT_EQ(w, 800);
+  // Each atom's brightest channel at its centre, relative to type 1's red: the lighting differs
+  // (osao's AO and highlight), the colour's channels and their ratios must not.
+  auto centre = [&](const std::vector<uint8_t>& px, int t) {
+    const int x = int(w / 2 + (t - 0.5 - 4) * h / 16.0), y = h / 2;
+    const uint8_t* p = &px[3 * (size_t(y) * w + x)];
+    return std::array<double, 3>{double(p[0]), double(p[1]), double(p[2])};
+  };
+  const double our_red = centre(ours, 1)[0], their_red = centre(theirs, 1)[0];
+  ASSERT_GT(our_red, 0);
+  ASSERT_GT(their_red, 0);
+  for (int t = 1; t <= 8; ++t) {
+    const auto a = centre(ours, t), b = centre(theirs, t);
+    for (int k = 0; k < 3; ++k)
+      EXPECT_NEAR(a[k] / our_red, b[k] / their_red, 0.2)
+          << "type " << t << " channel " << k << ": osao " << a[k] << ", dump image " << b[k]
+          << "; see " << dir;
+  }
+  // The box: dump image's yellow outline, in osao's picture too (rows away from the atoms').
+  auto yellow = [&](const std::vector<uint8_t>& px) {
+    int n = 0;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; std::abs(y - h / 2) > h / 16 && x < w; ++x) {
+        const uint8_t* p = &px[3 * (size_t(y) * w + x)];
+        n += p[0] > 150 && p[1] > 150 && p[2] < 60;
+      }
+    return n;
+  };
+  ASSERT_GT(yellow(theirs), 100) << "see " << dir;
+  EXPECT_GT(yellow(ours), yellow(theirs) / 2) << "see " << dir;
+}
+
 TEST(DumpImage, FixOnATriclinicBoxMatchesLammps) {
   // Stock melt tilted by change_box, drawn by fix osao (osao_box with its tilt) and by dump
   // image at the same step.
@@ -516,7 +568,8 @@ TEST(DumpImage, FixOnATriclinicBoxMatchesLammps) {
       "change_box all triclinic|change_box all xy final 2 xz final -1.5 yz final 1 remap units "
       "box|fix viz all osao 100 " +
           dir +
-          "/osao.*.png size 320 240 view 70 -20 ao off background blue|dump 2 all image 100 " +
+          "/osao.*.png size 320 240 view 70 -20 ao off background blue box no|dump 2 all image "
+          "100 " +
           dir +
           "/lammps.*.png type type size 320 240 view 70 -20 box no 0.02|dump_modify 2 "
           "backcolor blue",
@@ -539,8 +592,8 @@ TEST(Framing, GranularFunnelFillsThePictureWithZoomFit) {
   // and grows the framing as they fall into the funnel below where they were poured.
   const std::string dir = test::fresh_dir("framing_funnel");
   const std::string fix = "fix viz all osao 2000 " + dir +
-                          "/box.*.png size 300 300 background blue|fix fit all osao 2000 " + dir +
-                          "/fit.*.png size 300 300 background blue zoom fit";
+                          "/box.*.png size 300 300 background blue box no|fix fit all osao 2000 " +
+                          dir + "/fit.*.png size 300 300 background blue zoom fit box no";
   std::string deck = stock_with_fix("granregion/in.granregion.funnel", fix, 2000);
   for (size_t at; (at = deck.find('|')) != std::string::npos;) deck[at] = '\n';
   run_osao_lammps(dir, "funnel", deck);

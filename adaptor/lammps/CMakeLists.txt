@@ -170,7 +170,7 @@ if(OSAO_BUILD_TESTS)
   # matches the dump of the same step: every ellipsoid where its atom is, along its body axis.
   set(_shapes "shapex shapey shapez quatw quati quatj quatk")
   osao_lammps_stock(ellipse ellipse/in.ellipse.gayberne
-    "fix viz all osao 100 @OUT@/frames/ell.*.png size 2048 2048 zoom 1.9 shade color ao off|compute shapes all property/atom ${_shapes}|dump shapes all custom 100 @OUT@/ell.dump id type x y z c_shapes[1] c_shapes[2] c_shapes[3] c_shapes[4] c_shapes[5] c_shapes[6] c_shapes[7]"
+    "fix viz all osao 100 @OUT@/frames/ell.*.png size 2048 2048 zoom 1.9 shade color ao off box no|compute shapes all property/atom ${_shapes}|dump shapes all custom 100 @OUT@/ell.dump id type x y z c_shapes[1] c_shapes[2] c_shapes[3] c_shapes[4] c_shapes[5] c_shapes[6] c_shapes[7]"
     100 "frames/ell.000000000.png|frames/ell.000000100.png|frames/ell.000000200.png"
     frames/ell.000000200.png "LOG_NOT=has no atoms|: 0 particles")
   if(TEST lammps_ellipse_1)
