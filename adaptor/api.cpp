@@ -65,6 +65,9 @@ osao::ParticleView view_of(const osao_particles& p) {
   return v;
 }
 
+// Boxes at or beyond this are refused, as particles there are left out (render/particles.cpp).
+constexpr double kHugeBox = 1e30;
+
 osao::Box box_of(const osao_box& b) {
   for (int a = 0; a < 3; ++a) {
     if (!std::isfinite(b.lo[a]) || !std::isfinite(b.hi[a]) || !(b.hi[a] >= b.lo[a]))
@@ -75,6 +78,14 @@ osao::Box box_of(const osao_box& b) {
       throw Failure{OSAO_ERROR_ARGUMENT, "osao_box: tilt[" + std::to_string(a) + "] is " +
                                              std::to_string(b.tilt[a]) +
                                              "; the tilt factors xy xz yz must be finite"};
+    // As for coordinates (a particle at 1e30 or beyond is left out): sizes past it overflow
+    // the volume's and the camera's arithmetic.
+    if (std::fabs(b.lo[a]) >= kHugeBox || std::fabs(b.hi[a]) >= kHugeBox ||
+        std::fabs(b.tilt[a]) >= kHugeBox)
+      throw Failure{OSAO_ERROR_ARGUMENT, "osao_box: axis " + std::to_string(a) + " has lo " +
+                                             std::to_string(b.lo[a]) + ", hi " +
+                                             std::to_string(b.hi[a]) + " or tilt " +
+                                             std::to_string(b.tilt[a]) + " at or beyond 1e30"};
   }
   // Inside: the cell's bounds and its tilt (the box itself when orthogonal).
   osao::Box box = osao::Box::cell({b.lo[0], b.lo[1], b.lo[2]}, {b.hi[0], b.hi[1], b.hi[2]},

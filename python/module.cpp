@@ -70,12 +70,39 @@ void make_exceptions(py::module_& m) {
                     "A frame was skipped, or drawn without some particles; the run goes on.");
 }
 
+// osao's text as Python text: paths and quoted file contents may hold bytes that are not UTF-8,
+// kept as surrogates (as os.fsdecode does) so that a message never fails to be one.
+py::str text(const std::string& bytes) {
+  PyObject* s =
+      PyUnicode_DecodeUTF8(bytes.data(), static_cast<Py_ssize_t>(bytes.size()), "surrogateescape");
+  if (!s) throw py::error_already_set();
+  return py::reinterpret_steal<py::str>(s);
+}
+
+// The same as UTF-8 that Python's C functions taking char* accept (bytes that are not UTF-8
+// written as \xNN).
+std::string printable(const std::string& bytes) {
+  py::object s = py::reinterpret_steal<py::object>(PyUnicode_DecodeUTF8(
+      bytes.data(), static_cast<Py_ssize_t>(bytes.size()), "backslashreplace"));
+  if (!s) throw py::error_already_set();
+  return PyUnicode_AsUTF8(s.ptr());
+}
+
 [[noreturn]] void raise(osao_status status, const std::string& message) {
   PyObject* type = status >= OSAO_ERROR_DECK && status <= OSAO_ERROR_INTERNAL
                        ? exceptions.by_status[status]
                        : exceptions.by_status[OSAO_ERROR_INTERNAL];
-  PyErr_SetString(type, message.c_str());
+  PyErr_SetObject(type, text(message).ptr());
   throw py::error_already_set();
+}
+
+// Deck text and paths go to C as NUL-terminated strings: a NUL inside would end them early and
+// drop what follows without a word.
+void refuse_nul(const std::string& s, const char* what) {
+  const size_t at = s.find('\0');
+  if (at != std::string::npos)
+    raise(OSAO_ERROR_DECK,
+          std::string(what) + " holds a NUL byte (at byte " + std::to_string(at) + "); remove it");
 }
 
 [[noreturn]] void argument_error(const std::string& message) {
@@ -87,6 +114,28 @@ void make_exceptions(py::module_& m) {
 // A numpy array's element kind in the terms of the C API.
 bool is_real(const py::dtype& d) {
   return d.kind() == 'f' && (d.itemsize() == 4 || d.itemsize() == 8);
+}
+
+// Whether osao can read the array where it is: native byte order, elements aligned and, along
+// each axis longer than one, a non-negative stride that is a whole number of elements, at least
+// one apart along `spaced` axes (the C API's strides from one particle to the next).
+bool readable(const py::array& a, std::initializer_list<int> spaced) {
+  const auto item = static_cast<py::ssize_t>(a.itemsize());
+  if (!a.dtype().attr("isnative").cast<bool>()) return false;
+  if (reinterpret_cast<std::uintptr_t>(a.data()) % static_cast<std::uintptr_t>(item)) return false;
+  for (py::ssize_t k = 0; k < a.ndim(); ++k) {
+    const py::ssize_t s = a.strides(k);
+    if (a.shape(k) <= 1) continue;
+    if (s < 0 || s % item) return false;
+    if (s < item && std::find(spaced.begin(), spaced.end(), int(k)) != spaced.end()) return false;
+  }
+  return true;
+}
+
+// The stride handed to C along axis k: an axis of at most one element may have any stride
+// (numpy gives 0 to a broadcast one), which C would refuse as shorter than an element.
+size_t stride_of(const py::array& a, int k, size_t at_least) {
+  return a.shape(k) <= 1 ? at_least : static_cast<size_t>(a.strides(k));
 }
 
 std::string describe(const py::array& a) {
@@ -144,7 +193,7 @@ class Particles {
   // N x 3 of float32 or float64, any strides (x, y, z one column stride apart, a row stride
   // from particle to particle), or three 1-D arrays of one dtype and stride.
   void take_positions(const py::object& positions) {
-    if (py::isinstance<py::tuple>(positions) || py::isinstance<py::list>(positions)) {
+    if (py::isinstance<py::tuple>(positions)) {  // a list of 3 arrays is 3 particles
       py::sequence s = positions;
       if (s.size() == 3 && py::isinstance<py::array>(s[0]) && py::isinstance<py::array>(s[1]) &&
           py::isinstance<py::array>(s[2]))
@@ -159,14 +208,14 @@ class Particles {
                      describe(a) + hint);
     }
     check_numeric(a, "positions", false);
-    if (!is_real(a.dtype()) || a.strides(0) < 0 || a.strides(1) < 0) a = convert(a, "positions");
+    if (!is_real(a.dtype()) || !readable(a, {0})) a = convert(a, "positions");
     const char* base = static_cast<const char*>(a.data());
     set_real(a.dtype());
     c_.count = static_cast<size_t>(a.shape(0));
     c_.x = base;
     c_.y = base + a.strides(1);
     c_.z = base + 2 * a.strides(1);
-    c_.position_stride = static_cast<size_t>(a.strides(0));
+    c_.position_stride = stride_of(a, 0, 3 * a.itemsize());
     keep_.push_back(a);
   }
 
@@ -184,10 +233,10 @@ class Particles {
       argument_error("positions as three arrays: x, y and z have " +
                      std::to_string(col[0].shape(0)) + ", " + std::to_string(col[1].shape(0)) +
                      " and " + std::to_string(col[2].shape(0)) + " elements; they must match");
-    const bool alike = is_real(col[0].dtype()) && col[0].strides(0) >= 0 &&
-                       col[1].dtype().is(col[0].dtype()) && col[2].dtype().is(col[0].dtype()) &&
-                       col[1].strides(0) == col[0].strides(0) &&
-                       col[2].strides(0) == col[0].strides(0);
+    bool alike = is_real(col[0].dtype());
+    for (int k = 0; k < 3; ++k)
+      alike = alike && readable(col[k], {0}) && col[k].dtype().equal(col[0].dtype()) &&
+              stride_of(col[k], 0, 1) == stride_of(col[0], 0, 1);
     if (!alike) {
       // One dtype and stride for all three: the widest real type, contiguous.
       for (int k = 0; k < 3; ++k) col[k] = convert(col[k], names[k], py::dtype("float64"));
@@ -195,7 +244,7 @@ class Particles {
     set_real(col[0].dtype());
     c_.count = static_cast<size_t>(col[0].shape(0));
     c_.x = col[0].data(), c_.y = col[1].data(), c_.z = col[2].data();
-    c_.position_stride = static_cast<size_t>(col[0].strides(0));
+    c_.position_stride = stride_of(col[0], 0, col[0].itemsize());
     for (auto& c : col) keep_.push_back(c);
   }
 
@@ -223,17 +272,20 @@ class Particles {
   void take_types(const py::object& obj) {
     py::array a = per_particle(obj, "types");
     check_numeric(a, "types", true);
-    if (!(a.dtype().kind() == 'i' && a.dtype().itemsize() == 4) || a.strides(0) < 0) {
-      // Other integer widths: checked to fit, then converted once.
-      py::object lo = a.attr("min")(), hi = a.attr("max")();
-      if (c_.count &&
-          (lo.cast<long long>() < INT32_MIN || hi.cast<unsigned long long>() > INT32_MAX))
-        argument_error("types: values from " + py::str(lo).cast<std::string>() + " to " +
-                       py::str(hi).cast<std::string>() + " do not fit a 32-bit atom type");
+    if (!(a.dtype().kind() == 'i' && a.itemsize() == 4) || !readable(a, {0})) {
+      // Other integer widths or orders: checked to fit, then converted once.
+      py::module_ np = py::module_::import("numpy");
+      const bool fits =
+          c_.count == 0 || (np.attr("all")(a.attr("__ge__")(INT32_MIN)).cast<bool>() &&
+                            np.attr("all")(a.attr("__le__")(INT32_MAX)).cast<bool>());
+      if (!fits)
+        argument_error("types: values from " + py::str(np.attr("min")(a)).cast<std::string>() +
+                       " to " + py::str(np.attr("max")(a)).cast<std::string>() +
+                       " do not fit a 32-bit atom type");
       a = convert(a, "types", py::dtype("int32"));
     }
     c_.type = static_cast<const int32_t*>(a.data());
-    c_.type_stride = static_cast<size_t>(a.strides(0));
+    c_.type_stride = stride_of(a, 0, sizeof(int32_t));
     keep_.push_back(a);
   }
 
@@ -242,25 +294,24 @@ class Particles {
     py::array a = per_particle(obj, what);
     check_numeric(a, what, false);
     const py::dtype want(c_.real == OSAO_FLOAT64 ? "float64" : "float32");
-    if (!a.dtype().is(want) || a.strides(0) < 0) a = convert(a, what, want);
+    if (!a.dtype().equal(want) || !readable(a, {0})) a = convert(a, what, want);
     data = a.data();
-    stride = static_cast<size_t>(a.strides(0));
+    stride = stride_of(a, 0, a.itemsize());
     keep_.push_back(a);
   }
 
   void take_mask(const py::object& obj) {
     py::array a = per_particle(obj, "mask");
     const char kind = a.dtype().kind();
-    if (!((kind == 'b' || kind == 'u' || kind == 'i') && a.dtype().itemsize() == 1) ||
-        a.strides(0) < 0) {
+    if (!((kind == 'b' || kind == 'u' || kind == 'i') && a.itemsize() == 1) || !readable(a, {0})) {
       if (kind != 'b' && kind != 'u' && kind != 'i')
         argument_error("mask must hold booleans (or integers, non-zero: drawn); got " +
                        describe(a));
-      a = py::array(a.attr("astype")("bool"));
+      a = py::array(py::module_::import("numpy").attr("ascontiguousarray")(a, "bool"));
       copies_.push_back("mask");
     }
     c_.mask = static_cast<const uint8_t*>(a.data());
-    c_.mask_stride = static_cast<size_t>(a.strides(0));
+    c_.mask_stride = stride_of(a, 0, 1);
     keep_.push_back(a);
   }
 
@@ -268,8 +319,9 @@ class Particles {
 
   // A converted copy (float32 stays float32, everything else becomes float64 unless told).
   py::array convert(const py::array& a, const char* what, py::object dtype = py::none()) {
-    if (dtype.is_none())
-      dtype = is_real(a.dtype()) ? py::object(a.dtype()) : py::object(py::dtype("float64"));
+    if (dtype.is_none())  // float32 stays float32, in the machine's byte order
+      dtype = is_real(a.dtype()) ? py::object(a.dtype().attr("newbyteorder")("="))
+                                 : py::object(py::dtype("float64"));
     copies_.push_back(what);
     return py::array(py::module_::import("numpy").attr("ascontiguousarray")(a, dtype));
   }
@@ -291,6 +343,8 @@ osao_box make_box(const std::vector<double>& lo, const std::vector<double>& hi,
     if (!std::isfinite(lo[a]) || !std::isfinite(hi[a]) || !(hi[a] >= lo[a]))
       argument_error("Box: on axis " + std::to_string(a) + " lo " + std::to_string(lo[a]) +
                      " and hi " + std::to_string(hi[a]) + "; hi must be >= lo, both finite");
+    if (!std::isfinite(tilt[a]))
+      argument_error("Box: the tilt factors xy xz yz must be finite");
   }
   return b;
 }
@@ -300,28 +354,47 @@ osao_box make_box(const std::vector<double>& lo, const std::vector<double>& hi,
 // to Python afterwards: warnings become FrameWarning, log lines go to the log handler.
 class Context {
  public:
+  // deck_file and deck_text: bytes (or str) or None.
   Context(const py::object& deck_file, const py::object& deck_text, int fortran_comm) {
     const std::string file = deck_file.is_none() ? "" : deck_file.cast<std::string>();
-    const std::string text = deck_text.is_none() ? "" : deck_text.cast<std::string>();
+    const std::string deck = deck_text.is_none() ? "" : deck_text.cast<std::string>();
+    refuse_nul(file, "the deck file's path");
+    refuse_nul(deck, "the deck text");
     osao_status s;
     {
       py::gil_scoped_release nogil;
       s = osao_initialize(deck_file.is_none() ? nullptr : file.c_str(),
-                          deck_text.is_none() ? nullptr : text.c_str(), fortran_comm, &ctx_);
+                          deck_text.is_none() ? nullptr : deck.c_str(), fortran_comm, &ctx_);
     }
     if (s != OSAO_OK) {
       ctx_ = nullptr;
       raise(s, osao_last_error(nullptr));
     }
-    osao_set_error_callback(ctx_, &Context::on_error, this);
-    osao_set_log_callback(ctx_, &Context::on_log, this);
-    // Rendering off (no GL, `on_error warn`): said at once, as a warning.
-    const std::string why = osao_last_error(ctx_);
-    if (!why.empty()) pending_.emplace_back(OSAO_ERROR_GL, why);
-    deliver(OSAO_OK);
+    try {
+      osao_set_error_callback(ctx_, &Context::on_error, this);
+      osao_set_log_callback(ctx_, &Context::on_log, this);
+      // Rendering off (no GL, `on_error warn`): said at once, as a warning.
+      const std::string why = osao_last_error(ctx_);
+      if (!why.empty()) pending_.emplace_back(OSAO_ERROR_GL, why);
+      deliver(OSAO_OK);
+    } catch (...) {  // the warning made an error: no context is left behind, nor its lock
+      osao_finalize(std::exchange(ctx_, nullptr));
+      throw;
+    }
   }
   ~Context() {
-    if (ctx_) osao_finalize(std::exchange(ctx_, nullptr));
+    if (!ctx_) return;
+    if (std::this_thread::get_id() != owner_) {
+      // Its GL context is current in the thread that made it: finalizing here would fail
+      // there. Left as it is (its frames in flight are lost), and said.
+      PyErr_WarnEx(PyExc_RuntimeWarning,
+                   "an osao.Context was freed in another thread than the one that made it and "
+                   "could not be closed; close() it in its own thread",
+                   1);
+      PyErr_Clear();  // a destructor cannot raise
+      return;
+    }
+    osao_finalize(std::exchange(ctx_, nullptr));
   }
 
   bool execute(long long step, double time, const Particles& p, const osao_box* box) {
@@ -365,10 +438,10 @@ class Context {
   bool closed() const { return ctx_ == nullptr; }
   void set_log(py::object handler) { log_handler_ = std::move(handler); }
 
-  std::string last_frame() {
+  py::str last_frame() {
     std::string file;
     locked("last_frame", [&](osao_context* c) { file = osao_last_frame(c); });
-    return file;
+    return text(file);
   }
 
   py::object setting(const std::string& keyword) {
@@ -377,7 +450,7 @@ class Context {
       if (const char* v = osao_setting(c, keyword.c_str())) value = v;
     });
     if (!value) return py::none();
-    return py::str(*value);
+    return text(*value);
   }
 
   py::dict last_report() {
@@ -389,7 +462,7 @@ class Context {
     });
     py::dict d;
     d["step"] = r.step, d["status"] = static_cast<int>(r.status), d["dropped"] = r.dropped != 0;
-    d["particles"] = r.particles, d["file"] = file, d["frames"] = r.frames;
+    d["particles"] = r.particles, d["file"] = text(file), d["frames"] = r.frames;
     d["failures"] = r.failures, d["seconds"] = r.seconds;
     return d;
   }
@@ -422,12 +495,21 @@ class Context {
       said.swap(pending_);
       lines.swap(lines_);
     }
-    if (!log_handler_.is_none())
-      for (const std::string& line : lines) log_handler_(line);
+    // A log handler that raises does not replace the call's own outcome: its error comes last.
+    std::optional<py::error_already_set> handler_failed;
+    for (const std::string& line : lines) {
+      if (log_handler_.is_none() || handler_failed) break;
+      try {
+        log_handler_(text(line));
+      } catch (py::error_already_set& e) {
+        handler_failed = std::move(e);
+      }
+    }
     if (s != OSAO_OK && s != OSAO_SKIPPED) raise(s, ctx_ ? osao_last_error(ctx_) : "osao failed");
     for (auto& [status, message] : said)
-      if (PyErr_WarnEx(exceptions.frame_warning, message.c_str(), 2) < 0)
+      if (PyErr_WarnEx(exceptions.frame_warning, printable(message).c_str(), 2) < 0)
         throw py::error_already_set();  // warnings turned into errors
+    if (handler_failed) throw std::move(*handler_failed);
   }
 
   static void on_error(osao_status status, const char* message, void* self) {

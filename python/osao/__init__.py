@@ -51,14 +51,20 @@ def _word(value):
     if isinstance(value, float):
         return repr(value)
     text = str(value)
-    if '"' in text or "\n" in text:
-        raise DeckError(f"the setting value {text!r} holds a quote or a line break")
+    for bad, why in (('"', "a double quote (deck values cannot hold one)"),
+                     ("\n", "a line break"), ("\0", "a NUL byte"),
+                     ("${", "'${', which the deck would replace from the environment (build the "
+                            "value in Python instead)")):
+        if bad in text:
+            raise DeckError(f"the setting value {text!r} holds {why}")
     if text == "" or any(c in text for c in ' \t#&'):
         return f'"{text}"'
     return text
 
 
 def _words(value):
+    if hasattr(value, "tolist"):  # numpy arrays and scalars: their Python values
+        value = value.tolist()
     if isinstance(value, (list, tuple)):
         return [w for v in value for w in _words(v)]
     return [_word(value)]
@@ -68,9 +74,11 @@ def deck_text(deck=None, **settings):
     """The deck osao reads: `deck` (text) first, then one line per keyword argument, each named
     in error messages by the argument it came from. A dict value gives one line per item
     (color={1: "red", 2: "#00ff00"} is `color 1 red` and `color 2 "#00ff00"`); a list or tuple
-    is the words of one line; True and False are yes and no."""
+    is the words of one line; True and False are yes and no; None leaves the keyword out."""
     lines = [deck] if deck else []
     for keyword, value in settings.items():
+        if value is None:
+            continue
         items = value.items() if isinstance(value, dict) else [((), value)]
         for key, v in items:
             words = [keyword] + _words(key) + _words(v)
@@ -128,11 +136,13 @@ class Context:
             raise DeckError(f"the deck file '{deck}' does not exist (deck text needs a keyword "
                             "and a value: 'every 10')")
         if deck_file and settings:
-            with open(deck_file, encoding="utf-8", errors="surrogateescape") as f:
-                deck, deck_file = f"#line 1 \"{deck_file}\"\n" + f.read(), None
+            # osao reads the file (its checks: a regular file, at most 1 MiB), then the settings
+            deck, deck_file = f"deck {_word(deck_file)}", None
         text = None if deck_file else deck_text(deck, **settings)
         fortran_comm = NO_MPI if comm is None else comm.py2f()
-        self._c = _Context(deck_file, text, fortran_comm)
+        self._c = _Context(None if deck_file is None else os.fsencode(deck_file),
+                           None if text is None else text.encode("utf-8", "surrogateescape"),
+                           fortran_comm)
         if on_log is not None:
             self._c.set_log(on_log)
         _track(self)

@@ -42,8 +42,9 @@ def cell_box(vectors, periodic=(True, True, True), origin=(0.0, 0.0, 0.0)):
 
 
 def with_elements(settings, names):
-    """The settings with `element` for the types' symbols unless the caller chose colours or
-    elements of their own."""
-    if names and "element" not in settings:
-        settings = dict(settings, element=names)
-    return settings
+    """The settings with `element` for the types' symbols first, so that the caller's own
+    `color`, `diameter` or `radius` (later lines) win; the caller's `element` replaces it, and
+    element=None leaves it out (default colours by type)."""
+    if not names or "element" in settings:
+        return settings
+    return dict(element=names, **settings)

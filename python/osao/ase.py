@@ -39,8 +39,9 @@ class Observer:
         if len(atoms) != len(self._numbers) or (atoms.numbers != self._numbers).any():
             raise ValueError("osao.ase: the atoms' elements changed during the run; make a new "
                              "Observer for the new system")
-        if self.dyn is not None:
-            step, time = self.dyn.nsteps, self.dyn.get_time() / units.fs
+        if self.dyn is not None:  # an optimizer (BFGS, FIRE) has steps but no time
+            get_time = getattr(self.dyn, "get_time", None)
+            step, time = self.dyn.nsteps, get_time() / units.fs if get_time else 0.0
         else:
             step, time = self.calls, 0.0
         self.calls += 1

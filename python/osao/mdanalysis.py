@@ -5,23 +5,34 @@
     osao.mdanalysis.render(u, output="frames/traj.*.png", size=(800, 600))
 
 Types follow the elements (the topology's, else guessed from the atom names as MDAnalysis
-does), drawn as `element` gives them. The positions of the whole Universe are read in place
+does), drawn as `element` gives them; a topology with neither (a LAMMPS data file) gives a type
+per atom type. The positions of the whole Universe are read in place
 (float32, Angstrom); a selection's are MDAnalysis's copy. The step is the frame's index in the trajectory (files written by MDAnalysis, or converted, often
 carry step 0 on every frame); the time is the frame's, in ps.
 """
+
+import numpy as np
 
 from . import Context
 from ._bridge import cell_box, types_by_element, with_elements
 
 
 def elements_of(atoms):
-    """The element symbol of each atom: the topology's, or guessed from the names."""
-    try:
-        return list(atoms.elements)
-    except Exception:  # MDAnalysis raises NoDataError (an AttributeError) when there are none
-        from MDAnalysis.topology.guessers import guess_types
+    """The element symbol of each atom: the topology's, guessed from the names where it has none
+    (or a blank one), or None where there are neither (a LAMMPS data file: types only)."""
+    from MDAnalysis.topology.guessers import guess_atom_element
 
-        return list(guess_types(atoms.names))
+    try:
+        names = list(atoms.names)
+    except AttributeError:  # MDAnalysis's NoDataError is one
+        names = None
+    try:
+        symbols = [str(e) for e in atoms.elements]
+    except AttributeError:
+        symbols = [""] * len(atoms)
+    if names is None and not all(symbols):
+        return None
+    return [s if s else guess_atom_element(n) for s, n in zip(symbols, names or symbols)]
 
 
 def render(universe, select=None, start=None, stop=None, step=None, deck=None, comm=None,
@@ -32,8 +43,14 @@ def render(universe, select=None, start=None, stop=None, step=None, deck=None, c
     if len(atoms) == 0:
         raise ValueError(f"osao.mdanalysis.render: the selection {select!r} has no atoms")
     whole = select is None
-    types, names, mask = types_by_element(elements_of(atoms))
-    settings = with_elements(settings, names)
+    symbols = elements_of(atoms)
+    if symbols is None or not all(symbols):  # a type per atom type, in osao's colours
+        labels = [str(t) for t in atoms.types]
+        order = {t: k + 1 for k, t in enumerate(dict.fromkeys(labels))}
+        types, mask = np.array([order[t] for t in labels], dtype=np.int32), None
+    else:
+        types, names, mask = types_by_element(symbols)
+        settings = with_elements(settings, names)
     settings.setdefault("schedule", "caller")  # every frame of the slice
     frames = 0
     with Context(deck, comm, **settings) as ctx:

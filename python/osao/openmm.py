@@ -9,7 +9,8 @@ Types follow the topology's elements (first seen, first type), drawn as `element
 (CPK colours, covalent radii); positions are converted from nm to Angstrom, the unit of those
 radii, in the array OpenMM's State hands over anyway (no second copy). Particles without an
 element (virtual sites, dummies) are not drawn. The periodic box is OpenMM's reduced cell, which
-is LAMMPS's orientation; without one the picture is framed by the particles.
+is LAMMPS's orientation, used where the system is periodic (its forces say so); otherwise the
+picture is framed by the particles.
 """
 
 from . import Context
@@ -38,7 +39,7 @@ class Reporter:
             self._start(simulation.topology)
         positions = state.getPositions(asNumpy=True).value_in_unit(unit.angstrom)
         box = None
-        if simulation.topology.getPeriodicBoxVectors() is not None:
+        if simulation.system.usesPeriodicBoundaryConditions():  # the system's forces decide
             vectors = state.getPeriodicBoxVectors(asNumpy=True).value_in_unit(unit.angstrom)
             box = cell_box(vectors)
         time = state.getTime().value_in_unit(unit.picosecond)

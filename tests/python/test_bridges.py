@@ -28,6 +28,14 @@ def test_ase_observer_draws_emt_copper(tmp_path):
         dyn.run(100)
     lines = stream(tmp_path, "cu.jsonl")
     assert [l["step"] for l in lines] == [0, 25, 50, 75, 100]
+    # The caller's own sizes win over the element's; an optimizer (no time) works too.
+    from ase.optimize import BFGS
+
+    with osao.ase.attach(BFGS(atoms, logfile=None), interval=1, diameter={1: 5.0},
+                         output=str(tmp_path / "opt.*.png"), size=(32, 32)) as viz:
+        assert viz.context.setting("radius") == "1:2.500000"
+        viz()
+    assert stream(tmp_path, "opt.jsonl")[0]["time"] == 0
     assert lines[1]["time"] == pytest.approx(50.0)  # fs
     assert all(l["particles"] == len(atoms) for l in lines)
     assert (tmp_path / "viewer.html").exists()
@@ -105,3 +113,18 @@ def test_mdanalysis_renders_a_gro_and_xtc(tmp_path):
     assert osao.mdanalysis.render(universe, select="name OW", stop=2,
                                   output=str(tmp_path / "o.*.png"), size=(64, 64)) == 2
     assert stream(tmp_path, "o.jsonl")[0]["particles"] == n
+
+
+def test_mdanalysis_without_elements_or_names_draws_types(tmp_path):
+    mda = pytest.importorskip("MDAnalysis")
+    import osao.mdanalysis
+
+    # A LAMMPS data file: atom types, no names or elements.
+    atoms = "\n".join(f"{i + 1} {i % 2 + 1} {i % 5 * 2.0} {i // 5 % 5 * 2.0} {i // 25 * 2.0}"
+                       for i in range(50))
+    (tmp_path / "two.data").write_text(
+        "LAMMPS data\n\n50 atoms\n2 atom types\n\n0 10 xlo xhi\n0 10 ylo yhi\n0 10 zlo zhi\n"
+        "\nMasses\n\n1 1.0\n2 1.0\n\nAtoms # atomic\n\n" + atoms + "\n")
+    u = mda.Universe(str(tmp_path / "two.data"), atom_style="id type x y z")
+    assert osao.mdanalysis.render(u, output=str(tmp_path / "d.*.png"), size=(64, 64)) == 1
+    assert stream(tmp_path, "d.jsonl")[0]["particles"] == 50

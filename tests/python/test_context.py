@@ -57,6 +57,32 @@ def test_float32_columns_and_strided_views_are_read_in_place():
     assert p.copies == ()
 
 
+def test_arrays_osao_cannot_read_as_they_are_are_converted(tmp_path):
+    pos = lattice(500)
+    big_endian = pos.astype(">f8")
+    cases = {
+        "big-endian": (osao.Particles(big_endian, types=np.ones(500, ">i4")),
+                       ("positions", "types")),
+        "broadcast radii": (osao.Particles(pos, radii=np.broadcast_to(0.4, (500,))), ("radii",)),
+        "one particle, row stride 0": (osao.Particles(pos[0][None, :]), ()),
+        "unaligned": (osao.Particles(np.frombuffer(b"\0" + pos.tobytes(), np.float64, 1500,
+                                                   1).reshape(500, 3)), ("positions",)),
+    }
+    for name, (p, copied) in cases.items():
+        assert p.copies == copied, name
+    with small(tmp_path) as c:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", osao.FrameWarning)  # nothing skipped or refused
+            for step, (p, _) in enumerate(cases.values()):
+                c.execute(step, 0.0, p)
+                assert c.last_report()["particles"] == len(p)
+    # The big-endian frame is the native one.
+    with small(tmp_path, output=str(tmp_path / "n.*.png")) as c:
+        c.execute(0, 0.0, pos, types=np.ones(500, np.int32))
+    assert (tmp_path / "n.000000000.png").read_bytes() == \
+        (tmp_path / "f.000000000.png").read_bytes()
+
+
 def test_what_cannot_be_read_in_place_is_converted_once_and_named():
     assert osao.Particles(lattice().astype(np.int64)).copies == ("positions",)
     assert osao.Particles(lattice(), radii=np.ones(N, np.float32)).copies == ("radii",)
@@ -174,6 +200,24 @@ def test_bad_settings_say_which_argument(tmp_path):
         osao.Context(tmp_path / "run.deck")
 
 
+def test_settings_that_would_be_cut_or_expanded_are_refused(tmp_path):
+    with pytest.raises(osao.DeckError, match="holds a NUL byte"):
+        small(tmp_path, output=str(tmp_path / "a.*.png") + "\0junk")
+    with pytest.raises(osao.DeckError, match=r"the deck text holds a NUL byte \(at byte 7\)"):
+        osao.Context("every 3\0\nsize 8 8\n")
+    with pytest.raises(osao.DeckError, match=r"holds '\$\{', which the deck would replace"):
+        small(tmp_path, output="${HOME}/f.*.png")
+    # A deck file and keyword arguments: osao reads the file, with its own checks.
+    os.mkfifo(tmp_path / "fifo.deck")
+    with pytest.raises(osao.DeckError, match=r"is a FIFO \(named pipe\), not a regular file"):
+        osao.Context(tmp_path / "fifo.deck", every=2)
+    with pytest.raises(osao.DeckError, match="is a character device"):
+        osao.Context("/dev/zero", every=2)
+    # numpy values are their Python values
+    text = osao.deck_text(size=np.array([64, 48]), box=np.True_, zoom=np.float64(1.5))
+    assert "size 64 48" in text and "box yes" in text and "zoom 1.5" in text
+
+
 def test_output_that_cannot_be_written_is_an_os_error(tmp_path):
     (tmp_path / "file").write_text("")
     with pytest.raises(OSError, match="cannot create the output directory") as e:
@@ -189,6 +233,10 @@ def test_bad_box_step_and_closed_context(tmp_path):
         c.execute(0, 0.0, lattice(), box=5)
     with pytest.raises(osao.ArgumentError, match="Box: lo, hi, periodic and tilt each take 3"):
         osao.Box((0, 0), (1, 1))
+    with pytest.raises(osao.ArgumentError, match="tilt factors xy xz yz must be finite"):
+        osao.Box((0, 0, 0), (1, 1, 1), tilt=(np.nan, 0, 0))
+    with pytest.warns(osao.FrameWarning, match="at or beyond 1e30"):  # once a crash
+        c.execute(0, 0.0, lattice(), box=((-1e120, 0, 0), (1e120, 10, 10)))
     c.close()
     c.close()  # a second close does nothing
     with pytest.raises(osao.ArgumentError, match="execute: this context is closed"):
@@ -298,6 +346,28 @@ def test_a_context_is_used_from_the_thread_that_made_it(tmp_path):
     c.execute(0, 0.0, pos)  # still whole in its own thread
     c.close()
     assert [l["step"] for l in stream(tmp_path, "f.jsonl")] == [0]
+
+
+FREED = """
+import gc, threading, warnings, numpy as np, osao, sys
+warnings.simplefilter("always")
+held = {}
+def make():
+    held["c"] = osao.Context(every=1, output=sys.argv[1] + "/f.*.png", size=(32, 32))
+    held["c"].execute(0, 0.0, np.zeros((4, 3)))
+t = threading.Thread(target=make)
+t.start()
+t.join()
+del held["c"]  # freed in the main thread: once an abort in eglMakeCurrent
+gc.collect()
+print("still here")
+"""
+
+
+def test_a_context_freed_in_another_thread_warns_and_the_process_lives(tmp_path):
+    p = run([PYTHON, "-c", FREED, str(tmp_path)], cwd=tmp_path)
+    assert "still here" in p.stdout
+    assert "freed in another thread than the one that made it" in p.stderr
 
 
 EXIT = """
