@@ -343,8 +343,7 @@ osao_box make_box(const std::vector<double>& lo, const std::vector<double>& hi,
     if (!std::isfinite(lo[a]) || !std::isfinite(hi[a]) || !(hi[a] >= lo[a]))
       argument_error("Box: on axis " + std::to_string(a) + " lo " + std::to_string(lo[a]) +
                      " and hi " + std::to_string(hi[a]) + "; hi must be >= lo, both finite");
-    if (!std::isfinite(tilt[a]))
-      argument_error("Box: the tilt factors xy xz yz must be finite");
+    if (!std::isfinite(tilt[a])) argument_error("Box: the tilt factors xy xz yz must be finite");
   }
   return b;
 }
