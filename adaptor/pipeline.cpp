@@ -315,11 +315,20 @@ void FramePipeline::keep(const Box* box, const Bounds& global, double mean_radiu
 // (`zoom fit`, or no box) of the first frame that has any are kept too, but grown to take in
 // particles that leave them (a pour falls out of its first frame's bounds): the picture zooms
 // out, never in. `follow` or `center d`: framed anew every frame.
+// With `zoom box` (the default of LAMMPS's 2-D runs) the box fills the picture, and what moves
+// across a non-periodic side (a shrink-wrapped surface's adatom, a crack's edge) is given room:
+// each such side is framed a twentieth of the box's longest edge further out.
 void FramePipeline::frame(const Box* box, const Bounds& global) {
   const ViewSettings& v = settings_.view;
   const bool anew = !framed_ || v.follow || v.center_follows;
   if (box && v.framing != Framing::fit) {
-    if (anew) framing_ = *box, framed_ = true, framed_bounds_ = global;
+    if (!anew) return;
+    framing_ = *box, framed_ = true, framed_bounds_ = global;
+    if (v.framing != Framing::box) return;
+    const auto extent = box->extent();
+    const double room = 0.05 * std::max({extent[0], extent[1], extent[2]});
+    for (int a = 0; a < 3; ++a)
+      if (!box->periodic[a] && extent[a] > 0) framing_.lo[a] -= room, framing_.hi[a] += room;
     return;
   }
   if (global.empty()) return;  // nothing to frame yet

@@ -504,8 +504,8 @@ TEST(Framing, TwoDimensionalRunsFillThePicture) {
   ASSERT_EQ(w, 400);
   const Coverage c = coverage(px.data(), w, h, 3);
   std::printf("indent spans %d x %d pixels of 400 x 300\n", c.x1 - c.x0 + 1, c.y1 - c.y0 + 1);
-  EXPECT_GE(c.y1 - c.y0 + 1, 0.9 * h);         // the box is the narrower: its height limits
-  EXPECT_GE(std::min(c.y0, h - 1 - c.y1), 2);  // with a margin
+  EXPECT_GE(c.y1 - c.y0 + 1, 0.8 * h);         // the box is the narrower: its height limits
+  EXPECT_GE(std::min(c.y0, h - 1 - c.y1), 6);  // with room on its shrink-wrapped sides
 }
 
 TEST(DumpImage, FixDefaultsAreDumpImages) {
@@ -517,8 +517,7 @@ TEST(DumpImage, FixDefaultsAreDumpImages) {
       "units lj\natom_style atomic\nregion box block 0 8 0 4 0 1\ncreate_box 8 box\n"
       "mass * 1\n";
   for (int t = 1; t <= 8; ++t)
-    deck +=
-        "create_atoms " + std::to_string(t) + " single " + std::to_string(t - 0.5) + " 2 0.5\n";
+    deck += "create_atoms " + std::to_string(t) + " single " + std::to_string(t - 0.5) + " 2 0.5\n";
   const std::string camera = " size 800 200 view 0 0 up 0 1 0 zoom 1 ";
   deck += "fix viz all osao 1 " + dir + "/osao.*.png" + camera + "ao off\n";
   deck += "dump d all image 1 " + dir + "/lammps.*.png type type" + camera + "adiam 0.9\n";
@@ -557,6 +556,33 @@ TEST(DumpImage, FixDefaultsAreDumpImages) {
   };
   ASSERT_GT(yellow(theirs), 100) << "see " << dir;
   EXPECT_GT(yellow(ours), yellow(theirs) / 2) << "see " << dir;
+}
+
+TEST(Framing, TwoDimensionalRunsLeaveRoomOnNonPeriodicSides) {
+  // A 2-D surface in a `p s p` box, as the stock NEB hop decks: its top row risen by most of a
+  // diameter after the first frame (whose framing is kept, as dump image keeps it) stays inside
+  // the picture, and the rows at the shrink-wrapped sides do not touch its edges.
+  const std::string dir = test::fresh_dir("framing_2d_room");
+  const std::string deck =
+      "dimension 2\nboundary p s p\natom_style atomic\nlattice hex 0.9\n"
+      "region box block 0 20 0 10 -0.25 0.25\ncreate_box 1 box\ncreate_atoms 1 box\nmass 1 1\n"
+      "fix viz all osao 1 " +
+      dir +
+      "/s.*.png size 400 300 ao off background blue box no\n"
+      "run 0\nvariable top equal bound(all,ymax)\n"
+      "region up block INF INF $(v_top-0.01) INF INF INF units box\ngroup toprow region up\n"
+      "displace_atoms toprow move 0 0.8 0 units box\nrun 0\n";
+  run_osao_lammps(dir, "hop", deck);
+  for (const char* name : {"/s.000000000.png"}) {  // the second run 0's, which replaced the first
+    int w = 0, h = 0;
+    const std::vector<uint8_t> px = read_rgb(dir + name, w, h);
+    ASSERT_EQ(h, 300);
+    const Coverage c = coverage(px.data(), w, h, 3);
+    std::printf("%s: rows %d .. %d of %d\n", name, c.y0, c.y1, h);
+    EXPECT_GE(c.y0, 3) << name << ": the top row cut or touching; see " << dir;
+    EXPECT_LE(c.y1, h - 4) << name << ": the bottom row cut or touching; see " << dir;
+    EXPECT_GE(c.y1 - c.y0 + 1, 0.75 * h) << name << ": the surface should still fill the picture";
+  }
 }
 
 TEST(DumpImage, FixOnATriclinicBoxMatchesLammps) {
