@@ -122,6 +122,8 @@ class Replay {
     if (!left_out.empty())
       std::fprintf(stderr, "osao-render: %s step %lld: %s\n", file.c_str(), (long long)frame.step,
                    left_out.c_str());
+    if (!pipeline_.scalar_range_found().empty())
+      std::printf("step %lld: %s\n", (long long)frame.step, pipeline_.scalar_range_found().c_str());
     const auto& t = pipeline_.times();
     facts.volume_ms = t.volume();
     for (size_t k = 0; k < cameras_.size(); ++k, facts.volume_ms = 0) {

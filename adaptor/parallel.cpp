@@ -117,6 +117,19 @@ bool MpiCollectives::reduce_volume(bool ok, VolumeData& density) {
   return true;
 }
 
+bool MpiCollectives::reduce_range(bool ok, double& lo, double& hi, std::vector<double>& counts) {
+  int failed = ok ? 0 : 1;
+  MPI_Allreduce(MPI_IN_PLACE, &failed, 1, MPI_INT, MPI_MAX, comm_);
+  if (failed) return false;
+  double ends[2] = {lo, -hi};
+  MPI_Allreduce(MPI_IN_PLACE, ends, 2, MPI_DOUBLE, MPI_MIN, comm_);
+  lo = ends[0], hi = -ends[1];
+  // The same length on every rank: the bins between the same global ends.
+  if (!counts.empty())
+    MPI_Allreduce(MPI_IN_PLACE, counts.data(), int(counts.size()), MPI_DOUBLE, MPI_SUM, comm_);
+  return true;
+}
+
 bool MpiCollectives::agree(bool ok, osao_status& status, std::string& message) {
   int first = ok ? INT_MAX : rank;
   MPI_Allreduce(MPI_IN_PLACE, &first, 1, MPI_INT, MPI_MIN, comm_);

@@ -29,6 +29,7 @@ class MpiCollectives : public Collectives {
   bool reduce_bounds(bool ok, Bounds& bounds, double radius[2], PackCounts& counts,
                      const Box* box) override;
   bool reduce_volume(bool ok, VolumeData& density) override;
+  bool reduce_range(bool ok, double& lo, double& hi, std::vector<double>& counts) override;
 
   // Every rank says whether its part succeeded; if one did not, every rank gets the status and
   // message of the lowest failing rank and false. One allreduce when all is well.

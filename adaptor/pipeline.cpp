@@ -194,6 +194,8 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
     into += std::chrono::duration<double, std::milli>(now - clock).count();
     clock = now;
   };
+  range_found_.clear();
+  if (s.appearance.scalar_auto && !range_set_) scalar_range(particles, collectives, guarded);
   // First pass: this rank's spheres and bounds (and, with AO on the CPU and a box, the volume in
   // the same pass: the domain follows from the box, known before the bounds).
   const bool splat_now = cpu_volume && box && !collectives;
@@ -340,6 +342,79 @@ void FramePipeline::frame(const Box* box, const Bounds& global) {
   for (int a = 0; a < 3; ++a)
     framing_.lo[a] = std::min(framing_.lo[a], global.lo[a]),
     framing_.hi[a] = std::max(framing_.hi[a], global.hi[a]);
+}
+
+// `color_by NAME MAP auto`: the 1st to 99th percentile of the drawn particles' finite values
+// (over every rank), so that one fast atom does not leave all the others the map's darkest
+// colour. From a histogram of kBins between the least and the greatest value: two small
+// collectives, on one frame of the run. Until a frame has two distinct values, every particle
+// takes the map's middle.
+void FramePipeline::scalar_range(const ParticleView& p, Collectives* collectives, Guard& guarded) {
+  constexpr int kBins = 4096;
+  constexpr double kTail = 0.01;  // left out at each end
+  auto value = [&](size_t i) {
+    const char* at = static_cast<const char*>(p.scalar) + i * p.scalar_stride;
+    return p.real == Real::f64 ? *reinterpret_cast<const double*>(at)
+                               : double(*reinterpret_cast<const float*>(at));
+  };
+  auto drawn = [&](size_t i) { return !p.mask || p.mask[i * p.mask_stride]; };
+  double lo = INFINITY, hi = -INFINITY;
+  std::vector<double> counts;
+  guarded([&] {
+    for (size_t i = 0; p.scalar && i < p.count; ++i)
+      if (drawn(i) && std::isfinite(value(i)))
+        lo = std::min(lo, value(i)), hi = std::max(hi, value(i));
+  });
+  if (collectives) guarded.agreed(collectives->reduce_range(guarded.ok(), lo, hi, counts));
+  Appearance& a = settings_.appearance;
+  const double scale = std::max({1.0, std::fabs(lo), std::fabs(hi)});
+  if (!(std::isfinite(lo) && std::isfinite(hi) && hi - lo > 1e-9 * scale)) {
+    // Nothing yet, or all one value: the map's middle for all.
+    a.scalar_min = std::isfinite(lo) ? lo - 1 : -1, a.scalar_max = std::isfinite(hi) ? hi + 1 : 1;
+    return;
+  }
+  // Twice: the bins that hold the percentiles are binned again, finer (values outside the
+  // window counted at its ends).
+  double p_lo = lo, p_hi = hi;
+  for (int round = 0; round < 2; ++round) {
+    counts.assign(kBins + 2, 0);  // the bins, then the values below and above the window
+    const double width = (p_hi - p_lo) / kBins;
+    if (!(width > 0)) break;
+    guarded([&] {
+      for (size_t i = 0; p.scalar && i < p.count; ++i) {
+        const double v = value(i);
+        if (!drawn(i) || !std::isfinite(v)) continue;
+        if (v < p_lo)
+          counts[kBins] += 1;
+        else if (v > p_hi)
+          counts[kBins + 1] += 1;
+        else
+          counts[std::min(kBins - 1, int((v - p_lo) / width))] += 1;
+      }
+    });
+    double unused_lo = lo, unused_hi = hi;
+    if (collectives)
+      guarded.agreed(collectives->reduce_range(guarded.ok(), unused_lo, unused_hi, counts));
+    double total = 0;
+    for (double c : counts) total += c;
+    int first = 0, last = kBins - 1;
+    for (double below = counts[kBins]; first < kBins - 1 && below + counts[first] <= kTail * total;
+         ++first)
+      below += counts[first];
+    for (double above = counts[kBins + 1]; last > first && above + counts[last] <= kTail * total;
+         --last)
+      above += counts[last];
+    const double next_lo = p_lo + first * width, next_hi = p_lo + (last + 1) * width;
+    p_lo = next_lo, p_hi = next_hi;
+  }
+  if (!(p_hi > p_lo)) p_lo = lo, p_hi = hi;  // most values alike: their whole range
+  a.scalar_min = p_lo, a.scalar_max = p_hi;
+  range_set_ = true;
+  char numbers[160];
+  std::snprintf(numbers, sizeof numbers,
+                "range %.6g .. %.6g (1st to 99th percentile; all values %.6g .. %.6g)", p_lo, p_hi,
+                lo, hi);
+  range_found_ = "color_by " + settings_.color_by + " auto: " + numbers + ", kept for the run";
 }
 
 const FrameImage& FramePipeline::draw(const ViewSettings& view) {

@@ -39,6 +39,8 @@ class Collectives {
                              const Box* box) = 0;
   // The sum of every rank's density volume, in place.
   virtual bool reduce_volume(bool ok, VolumeData& density) = 0;
+  // The least `lo` and the greatest `hi` of every rank's, and the sums of `counts`, in place.
+  virtual bool reduce_range(bool ok, double& lo, double& hi, std::vector<double>& counts) = 0;
 };
 
 // Thrown on every rank when another rank failed in a frame.
@@ -77,6 +79,9 @@ class FramePipeline {
 
   // What the last frame left out or drew grey, over all ranks with `collectives`.
   const PackCounts& counts() const { return counts_; }
+  // `color_by ... auto`: the range found by this frame (the first whose values are not all one),
+  // as a line for the log; "" on every other frame.
+  const std::string& scalar_range_found() const { return range_found_; }
   SphereRenderer& renderer() { return renderer_; }
   // The last frame's volume (the renderer holds it where its CPU cone pass reads it).
   const DensityVolume& volume() const {
@@ -92,6 +97,7 @@ class FramePipeline {
   void keep(const Box* box, const Bounds& global, double mean_radius, bool have_volume,
             bool parallel);
   void frame(const Box* box, const Bounds& global);
+  void scalar_range(const ParticleView& particles, Collectives* collectives, Guard& guarded);
   const FrameImage* draw_with(const ViewSettings& view, bool later);
   Settings settings_;
   SphereRenderer renderer_;
@@ -111,6 +117,8 @@ class FramePipeline {
   bool have_volume_ = false, parallel_ = false;
   double mean_radius_ = 0.5;
   PackCounts counts_;
+  bool range_set_ = false;   // color_by auto: the range is known
+  std::string range_found_;  // said once, by the frame that found it
 };
 
 // The warning for a frame's left-out particles ("" if none); with `unknown_types`, also the one

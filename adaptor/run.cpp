@@ -357,6 +357,8 @@ bool Run::render_frame(long long step, double time, const ParticleView& particle
   ranks_->settle("prepare", status, why, at);
   // Every rank holds the global counts: each calls its callback, rank 0 writes the line.
   facts.counts = pipeline_->counts();
+  if (!pipeline_->scalar_range_found().empty() && ranks_->rank() == 0)
+    log_line(at + pipeline_->scalar_range_found());
   facts.particles = facts.counts.drawn;
   report_.particles = facts.particles;
   const std::string left_out = left_out_message(facts.counts, !unknown_types_said_);

@@ -425,14 +425,17 @@ const std::map<std::string, Handler>& handlers() {
          // it as a LAMMPS per-atom quantity (vx, c_ID, v_name...).
          s.color_by = c.word("the name of the per-particle value, e.g. scalar");
          std::string map = c.choice(colormap_names());
-         if (c.has_value() && (c.peek() == "auto" || c.peek() == "min"))
-           c.fail("keyword 'color_by': a range from the first frame (" + c.peek() +
-                  ") works on the fix osao line only; here give MIN MAX");
+         s.appearance.color_by_scalar = true;
+         s.appearance.colormap = *parse_colormap(map);
+         s.appearance.scalar_auto = c.has_value() && c.peek() == "auto";
+         if (s.appearance.scalar_auto) {  // the range from the first frame
+           c.word("auto");
+           s.appearance.scalar_min = 0, s.appearance.scalar_max = 1;
+           return;
+         }
          double lo = c.number("the scalar at the low end of the map", -1e300, 1e300);
          double hi = c.number("the scalar at the high end of the map", -1e300, 1e300);
          if (!(hi > lo)) c.fail("keyword 'color_by': the range must have max > min");
-         s.appearance.color_by_scalar = true;
-         s.appearance.colormap = *parse_colormap(map);
          s.appearance.scalar_min = lo, s.appearance.scalar_max = hi;
        }},
       {"ao_channel", [](Cursor& c, Settings& s) { s.ambient_channel = c.yes_no(); }},

@@ -49,6 +49,9 @@ struct Appearance {
   bool color_by_scalar = false;    // `color_by scalar MAP MIN MAX`: colour from the scalar
   Colormap colormap = Colormap::viridis;
   double scalar_min = 0, scalar_max = 1;
+  // `color_by NAME MAP auto`: MIN and MAX from the first frame whose values are not all one
+  // (FramePipeline::scalar_range); until then every particle takes the map's middle.
+  bool scalar_auto = false;
 };
 
 // A particle on its way into the density volume: its voxel coordinates and splatted density.

@@ -92,6 +92,9 @@ class FailingVolume : public osao::Collectives {
                      const osao::Box* box) override {
     return mpi_.reduce_bounds(ok, b, r, n, box);
   }
+  bool reduce_range(bool ok, double& lo, double& hi, std::vector<double>& counts) override {
+    return mpi_.reduce_range(ok, lo, hi, counts);
+  }
   bool reduce_volume(bool ok, osao::VolumeData& density) override {
     if (mpi_.rank != 2) return mpi_.reduce_volume(ok, density);
     mpi_.reduce_volume(false, density);

@@ -294,9 +294,9 @@ TEST(Settings, DumpImageKeywordsReadAsOsaos) {
 }
 
 TEST(Settings, DumpImageKeywordsWithoutAMeaningSayWhatToWrite) {
-  EXPECT_EQ(error_of({"color_by", "scalar", "grey", "auto"}),
-            "keyword 'color_by': a range from the first frame (auto) works on the fix osao line "
-            "only; here give MIN MAX");
+  const Settings automatic = parse({"color_by", "scalar", "grey", "auto"});  // range found later
+  EXPECT_TRUE(automatic.appearance.scalar_auto);
+  EXPECT_TRUE(automatic.appearance.color_by_scalar);
   EXPECT_EQ(error_of({"framerate", "24"}),
             "keyword 'framerate' (dump image) is not supported by osao: write movie FILE fps N");
   EXPECT_EQ(error_of({"bond", "atom", "0.5"}),

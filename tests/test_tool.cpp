@@ -208,6 +208,17 @@ TEST(Tool, ColorByADumpColumn) {
   EXPECT_GT(sum[1] / n[1], sum[0] / n[0] + 50);
   EXPECT_GT(sum[2] / n[2], sum[1] / n[1] + 50);
 
+  // `auto`: the range from the first frame, said once; the same picture as its numbers given.
+  ToolRun automatic =
+      run_tool("", (d / "a.dump").string() +
+                       " size 90 90 view 0 0 up 0 1 0 box no ao off background blue "
+                       "shade color color_by x grey auto output '" +
+                       (d / "auto.*.png").string() + "'");
+  ASSERT_EQ(automatic.status, 0) << automatic.output;
+  EXPECT_NE(automatic.output.find("step 0: color_by x auto: range "), std::string::npos)
+      << automatic.output;
+  EXPECT_FALSE(test::pixels(d / "auto.000000000.png").empty());
+
   ToolRun missing = run_tool("", (d / "a.dump").string() + " color_by c_pe viridis 0 1 output '" +
                                      (d / "g.*.png").string() + "'");
   EXPECT_NE(missing.status, 0);

@@ -279,7 +279,13 @@ if(OSAO_BUILD_TESTS)
   osao_lammps_stock(melt_pe_auto melt/in.melt
     "compute pe all pe/atom|fix viz all osao 25 @OUT@/frames/pe.*.png size 320 240 color_by c_pe coolwarm auto"
     50 "frames/pe.000000000.png|frames/pe.000000050.png" frames/pe.000000050.png
-    "LOG_ONCE=fix osao .viz.: color_by c_pe auto: range -?[0-9.]+ .. -?[0-9.]+ from step 25, kept")
+    "LOG_ONCE=fix osao .viz.: step 25: color_by c_pe auto: range -?[0-9.]+ .. -?[0-9.]+ .1st to 99th percentile. all values -?[0-9.]+ .. -?[0-9.]+., kept for the run")
+  # One atom far off the others' values: the range is the others' (1st to 99th percentile), not
+  # 0 .. 1000, so the picture is not all the map's darkest colour.
+  osao_lammps_stock(melt_auto_outlier melt/in.melt
+    "variable q atom x+(id==1)*1000|fix viz all osao 25 @OUT@/frames/q.*.png size 160 120 color_by v_q viridis auto"
+    25 "frames/q.000000000.png" frames/q.000000000.png
+    "LOG_ONCE=color_by v_q auto: range [0-9.e+-]+ .. 1[0-9][.][0-9]+ .1st to 99th percentile. all values [0-9.e+-]+ .. 1000")
   osao_lammps_stock(melt_amap melt/in.melt
     "compute pe all pe/atom|fix viz all osao 25 @OUT@/frames/pe.*.png size 320 240 color_by c_pe coolwarm 0 1 amap min max cf 0.0 2 min blue max red"
     25 "frames/pe.000000025.png" frames/pe.000000025.png

@@ -78,22 +78,17 @@ FixLine split_fix_line(const std::vector<std::string> &args)
     line.deck_file = args[++i];
     if (line.deck_file.empty()) throw FixLineError("'deck' needs a file name, not an empty word");
   }
-  // color_by Q MAP MIN MAX: `auto` for MIN MAX (one word), or amap's bounds.
+  // color_by Q MAP MIN MAX: amap's bounds for MIN MAX, its `min max` as osao's `auto` (the
+  // range from the first frame); `auto` itself osao reads as it is.
   std::vector<std::string> &r = line.rest;
   bool amap_used = amap_lo.empty();
   for (size_t i = 0; i + 3 < r.size(); ++i) {
-    if (r[i] != "color_by") continue;
-    bool automatic = false;
-    if (r[i + 3] == "auto") {
-      r[i + 3] = "0", r.insert(r.begin() + long(i) + 4, "1"), automatic = true;
-    } else if (!amap_lo.empty() && i + 4 < r.size()) {
-      automatic = amap_lo == "min";
-      r[i + 3] = automatic ? "0" : amap_lo, r[i + 4] = automatic ? "1" : amap_hi;
-      amap_used = true;
-      line.notes.push_back("amap: its bounds are the range of color_by; its colours are not "
-                           "used (color_by's MAP colours the atoms)");
-    }
-    line.scalar_auto = automatic;    // the last color_by is the one osao keeps
+    if (r[i] != "color_by" || r[i + 3] == "auto" || amap_lo.empty() || i + 4 >= r.size()) continue;
+    if (amap_lo == "min") r[i + 3] = "auto", r.erase(r.begin() + long(i) + 4);
+    else r[i + 3] = amap_lo, r[i + 4] = amap_hi;
+    amap_used = true;
+    line.notes.push_back("amap: its bounds are the range of color_by; its colours are not "
+                         "used (color_by's MAP colours the atoms)");
   }
   if (!amap_used)
     throw FixLineError("'amap' sets the range of color_by: add color_by Q MAP MIN MAX (MAP "
@@ -137,8 +132,7 @@ FixDeck fix_deck(long long every, const std::string &pattern, bool two_d,
   FixDeck deck;
   // dump image's defaults, so that a picture beside its differs only where osao draws better:
   // its colours by type (cycling through six) and the box.
-  std::string defaults =
-      "log none schedule caller color * red/green/blue/yellow/aqua/cyan box yes";
+  std::string defaults = "log none schedule caller color * red/green/blue/yellow/aqua/cyan box yes";
   // 2-D: from above as dump image, but the box fills the picture (dump image leaves it half).
   if (two_d) defaults += " view 0 0 up 0 1 0 zoom box";
   std::string line;

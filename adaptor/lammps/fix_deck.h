@@ -23,12 +23,11 @@ struct FixLineError : std::runtime_error {
 };
 
 // The arguments after N PATTERN: the `deck FILE` file ("" if none) and the others, in order,
-// with dump image's `amap LO HI ...` folded into `color_by Q MAP MIN MAX`, and `auto` (or amap's
-// `min max`) for MIN MAX replaced by 0 1: the fix then maps the range of the first frame to it.
+// with dump image's `amap LO HI ...` folded into `color_by Q MAP MIN MAX` (its `min max` as
+// `auto`: osao takes the range from the first frame).
 struct FixLine {
   std::string deck_file;
   std::vector<std::string> rest;
-  bool scalar_auto = false;          // color_by's range from the first frame
   std::vector<std::string> notes;    // what the fix says once about how it read the line
 };
 FixLine split_fix_line(const std::vector<std::string> &args);

@@ -78,7 +78,6 @@ FixOSAO::FixOSAO(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
     why = e.what();
   }
   if (!why.empty()) error->all(FLERR, prefix() + why + usage);
-  scalar_auto = line.scalar_auto;
 
   osao_status status = osao_initialize(nullptr, text.c_str(), MPI_Comm_c2f(world), &context);
   if (status != OSAO_OK || !context) {
@@ -475,39 +474,6 @@ const double *FixOSAO::radius_values(size_t &stride)
   return radius_copy.data();
 }
 
-// color_by ... auto: the range of the group's values in the first frame that has two distinct
-// values (a perfect lattice at step 0 has one), kept for the run and said in the log; until then
-// atoms take the middle of the map. osao maps 0..1, so the values are handed over scaled to it.
-const double *FixOSAO::scaled_scalars(const double *values, size_t &stride)
-{
-  if (!scalar_auto) return values;
-  const int nlocal = atom->nlocal;
-  auto value = [&](int i) { return values[i * (stride / sizeof(double))]; };
-  if (!scalar_range_set) {
-    double lo = INFINITY, hi = -INFINITY;
-    for (int i = 0; values && i < nlocal; ++i)
-      if ((atom->mask[i] & groupbit) && std::isfinite(value(i)))
-        lo = std::min(lo, value(i)), hi = std::max(hi, value(i));
-    double local[2] = {lo, -hi}, global[2];
-    MPI_Allreduce(local, global, 2, MPI_DOUBLE, MPI_MIN, world);
-    lo = global[0], hi = -global[1];
-    const double scale = std::max({1.0, std::fabs(lo), std::fabs(hi)});
-    scalar_range_set = std::isfinite(lo) && std::isfinite(hi) && hi - lo > 1e-9 * scale;
-    scalar_lo = scalar_range_set ? lo : 0, scalar_hi = scalar_range_set ? hi : 0;
-    if (scalar_range_set && comm->me == 0)
-      utils::logmesg(lmp, prefix() + "color_by " + scalar_name + " auto: range " +
-                              std::to_string(scalar_lo) + " .. " + std::to_string(scalar_hi) +
-                              " from step " + std::to_string(update->ntimestep) +
-                              ", kept for the run\n");
-  }
-  if (!values) return nullptr;
-  scalar_scaled.resize(size_t(nlocal));
-  for (int i = 0; i < nlocal; ++i)
-    scalar_scaled[i] = scalar_range_set ? (value(i) - scalar_lo) / (scalar_hi - scalar_lo) : 0.5;
-  stride = sizeof(double);
-  return scalar_scaled.data();
-}
-
 // The atoms of a frame: LAMMPS's arrays (owned atoms, no copy where LAMMPS has them as osao
 // reads them), or a held copy.
 osao_particles FixOSAO::particles(const Held *h)
@@ -539,7 +505,7 @@ osao_particles FixOSAO::particles(const Held *h)
   p.x = x, p.y = x ? x + 1 : nullptr, p.z = x ? x + 2 : nullptr;
   p.type = reinterpret_cast<const int32_t *>(atom->type);
   p.radius = radius_values(p.radius_stride);
-  p.scalar = scaled_scalars(scalar_values(p.scalar_stride), p.scalar_stride);
+  p.scalar = scalar_values(p.scalar_stride);
   if (!shape_compute.empty()) ellipsoid_arrays(p);
   if (igroup != 0) {    // group "all" draws every owned atom: no mask
     group_mask.resize(size_t(nlocal));

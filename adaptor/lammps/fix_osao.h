@@ -68,7 +68,6 @@ private:
   void check_settings();
   void read_type_sizes();
   const double *radius_values(size_t &stride);
-  const double *scaled_scalars(const double *values, size_t &stride);
   [[noreturn]] void fail(const std::string &why);
   std::string prefix() const;
   std::string partition() const;    // "pN" under -partition, else ""
@@ -96,10 +95,6 @@ private:
   std::vector<double> type_size;     // per type: the radius the deck gives, 0 if none
   bool sizes_cover_types = false;    // every type has one: osao's table, no per-atom copy
   std::vector<double> radius_copy;    // per-atom radii: the deck's per type, else LAMMPS's
-  bool scalar_auto = false;           // color_by ... auto: the range of the first frame
-  double scalar_lo = 0, scalar_hi = 1;
-  bool scalar_range_set = false;
-  std::vector<double> scalar_scaled;
   bool empty_group_said = false;
 };
 

@@ -381,3 +381,19 @@ for step in range(3):
 def test_frames_in_flight_are_written_at_exit(tmp_path):
     run([PYTHON, "-c", EXIT, str(tmp_path)], cwd=tmp_path)
     assert [l["step"] for l in stream(tmp_path, "f.jsonl")] == [0, 1, 2]
+
+
+def test_color_by_auto_takes_the_bulk_of_the_values_not_an_outlier(tmp_path):
+    pos = lattice()
+    speed = np.random.default_rng(3).random(N)  # 0 .. 1
+    speed[7] = 1000.0  # one fast atom
+    lines = []
+    with small(tmp_path, color_by=("scalar", "viridis", "auto"), on_log=lines.append) as c:
+        c.execute(0, 0.0, pos, scalar=np.zeros(N))  # all one value: the map's middle, no range
+        c.execute(1, 0.0, pos, scalar=speed)
+        c.execute(2, 0.0, pos, scalar=speed * 2)  # kept from step 1
+    found = [l for l in lines if "auto: range" in l]
+    assert len(found) == 1 and found[0].startswith("step 1: color_by scalar auto: range"), lines
+    lo, hi = (float(v) for v in found[0].split("range ")[1].split(" (")[0].split(" .. "))
+    assert 0 <= lo < 0.03 and 0.97 < hi < 1.01, found
+    assert "all values" in found[0] and "1000" in found[0]
