@@ -92,6 +92,11 @@ class Replay {
   }
 
   void file(const std::string& file) {
+    // The first frame is read before the stream opens: a file that is refused leaves no
+    // manifest, page or lock behind.
+    osao::ParticleFileReader reader(file, settings_.color_by);
+    osao::ParticleFrame frame;
+    if (!reader.next(frame)) return;
     std::string pattern = osao::output_pattern(settings_);
     if (pattern.empty()) pattern = std::filesystem::path(file).stem().string() + ".*.png";
     if (!stream_)
@@ -99,9 +104,8 @@ class Replay {
     else if (settings_.write_images && pattern != pattern_)
       stream_->open_images(pattern);
     pattern_ = pattern;
-    osao::ParticleFileReader reader(file, settings_.color_by);
-    osao::ParticleFrame frame;
-    while (reader.next(frame)) step(file, frame);
+    do step(file, frame);
+    while (reader.next(frame));
   }
 
   void finish() {

@@ -304,8 +304,14 @@ const std::map<std::string, Handler>& handlers() {
        }},
       {"diameter",
        [](Cursor& c, Settings& s) {
-         // `dump image`'s `adiam D` (one value, every type) or dump_modify's `adiam TYPE D`.
-         const bool one_value = !c.has_value(1) || is_setting_keyword(c.peek(1));
+         // `dump image`'s `adiam D` (one value, every type) or dump_modify's `adiam TYPE D`:
+         // two values only where the second is a number (`adiam 1.0 zom 2` is a typo of zoom).
+         auto number = [](const std::string& w) {
+           char* end = nullptr;
+           std::strtod(w.c_str(), &end);
+           return !w.empty() && end && *end == '\0';
+         };
+         const bool one_value = !c.has_value(1) || !number(c.peek(1));
          auto range = one_value ? std::pair{1, kMaxTypes} : table_types(c, s);
          set_types(s.appearance.type_radius, range, float(0.5 * c.number("a diameter", 1e-9, 1e9)),
                    0.f);
@@ -712,8 +718,20 @@ void apply_settings(const std::vector<Token>& tokens, Settings& s) {
     if (auto a = aliases().find(keyword); a != aliases().end()) keyword = a->second;
     auto h = handlers().find(keyword);
     if (h == handlers().end()) h = dump_image_handlers().find(keyword);
-    if (h == dump_image_handlers().end())
+    if (h == dump_image_handlers().end()) {
+      // dump image's positional colour and diameter arguments (`v_p type`, `c_pe element`)
+      // pasted after its file name: what osao writes for them helps more than a near keyword.
+      const bool quantity = keyword.size() > 2 && keyword[1] == '_' &&
+                            std::string("cfvid").find(keyword[0]) != std::string::npos;
+      if (quantity || keyword == "type" || keyword == "element")
+        c.fail("unknown keyword '" + keyword + "': dump image's colour and diameter arguments " +
+                   "are keywords here: color_by " + (quantity ? keyword : "QUANTITY") +
+                   " MAP MIN MAX (MAP viridis, plasma, coolwarm or grey; MIN MAX or auto) colours "
+                   "by a "
+                   "per-atom value, type colours are the default, and adiam sets the diameters",
+               "");
       c.fail("unknown keyword '" + keyword + "'", nearest_word(keyword, setting_keywords()));
+    }
     h->second(c, s);
   }
   tell(s);

@@ -294,6 +294,16 @@ TEST(Settings, DumpImageKeywordsReadAsOsaos) {
 }
 
 TEST(Settings, DumpImageKeywordsWithoutAMeaningSayWhatToWrite) {
+  // A typo after a one-value adiam is named as the typo it is, not as a bad atom type.
+  EXPECT_EQ(error_of({"zoom", "1.8", "adiam", "1.0", "zom", "2"}),
+            "unknown keyword 'zom'; did you mean 'zoom'?");
+  EXPECT_NO_THROW(parse({"adiam", "2*3", "1.5", "zoom", "2"}));
+  // dump image's positional arguments pasted: what they are here.
+  EXPECT_NE(error_of({"v_p", "type"})
+                .find("unknown keyword 'v_p': dump image's colour and "
+                      "diameter arguments are keywords here: color_by v_p"),
+            std::string::npos)
+      << error_of({"v_p", "type"});
   const Settings automatic = parse({"color_by", "scalar", "grey", "auto"});  // range found later
   EXPECT_TRUE(automatic.appearance.scalar_auto);
   EXPECT_TRUE(automatic.appearance.color_by_scalar);

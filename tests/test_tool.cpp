@@ -134,6 +134,17 @@ TEST(Tool, MalformedFileNamesFileAndLine) {
   EXPECT_FALSE(fs::exists(d / "x.000000000.png"));
 }
 
+TEST(Tool, ARefusedFileLeavesNoStreamBehind) {
+  fs::path d = test::fresh_dir("tool_refused");
+  std::ofstream(d / "notes.txt") << "these are not particles\n";
+  ToolRun r =
+      run_tool("", (d / "notes.txt").string() + " output '" + (d / "f.*.png").string() + "'");
+  EXPECT_NE(r.status, 0) << r.output;
+  EXPECT_FALSE(fs::exists(d / "f.jsonl")) << r.output;
+  EXPECT_FALSE(fs::exists(d / "viewer.html"));
+  EXPECT_FALSE(fs::exists(d / "streams.txt"));
+}
+
 TEST(Tool, BadKeywordIsRefusedBeforeRendering) {
   fs::path d = test::fresh_dir("tool_keyword");
   write_dump(d / "a.dump", 1);

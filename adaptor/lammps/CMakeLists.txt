@@ -201,6 +201,11 @@ if(OSAO_BUILD_TESTS)
     "fix viz all osao 50 @OUT@/frames/body.*.png size 320 320" 50
     "frames/body.000000000.png|frames/body.000000050.png"
     "fix osao .viz.: atom_style body: bodies ${_instead}")
+  # Sizes on the fix line: the warning says them, as the sizes line does (not the per-atom radius).
+  osao_lammps_warning(body_sized body/in.body
+    "fix viz all osao 50 @OUT@/frames/body.*.png size 320 320 adiam 1.5" 50
+    "frames/body.000000000.png|frames/body.000000050.png"
+    "fix osao .viz.: atom_style body: bodies are drawn as spheres of the sizes the settings give their types")
   # (Debian's lmp loses atoms of the stock line deck within 50 steps, and the tri deck's SRD
   # stops at step 2, with or without osao: run 0 and run 1.)
   osao_lammps_warning(line_drawn_as_spheres ASPHERE/line/in.line

@@ -205,10 +205,13 @@ void FixOSAO::say_what_is_drawn() const
   add(atom->line_flag, "line segments");
   add(atom->tri_flag, "triangles");
   if (what.empty()) return;
-  error->warning(FLERR,
-                 prefix() + "atom_style " + std::string(atom->atom_style) + ": " + what +
-                     " are drawn as spheres of their per-atom radius (the sphere around each); "
-                     "dump image draws their shapes");
+  // The size as read_type_sizes said it: the settings' per type where they give one.
+  const std::string size = sizes_cover_types ? "the sizes the settings give their types"
+                           : type_size.empty()
+                               ? "their per-atom radius (the sphere around each)"
+                               : "their per-atom radius, or the size the settings give their type";
+  error->warning(FLERR, prefix() + "atom_style " + std::string(atom->atom_style) + ": " + what +
+                            " are drawn as spheres of " + size + "; dump image draws their shapes");
 }
 
 /* ---------------------------------------------------------------------- */
