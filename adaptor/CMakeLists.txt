@@ -19,8 +19,8 @@ add_library(osao::osao ALIAS osao)
 generate_export_header(osao EXPORT_FILE_NAME ${PROJECT_BINARY_DIR}/include/osao_export.h)
 # GL, GLM and the renderer's headers stay inside: a simulation sees osao.h (and osao.hpp).
 target_link_libraries(osao
-  PRIVATE glm::glm OpenGL::OpenGL OpenMP::OpenMP_CXX OpenGL::EGL OpenImageIO::OpenImageIO
-    MPI::MPI_C PkgConfig::LIBDEFLATE)
+  PRIVATE glm::glm OpenGL::OpenGL OpenMP::OpenMP_CXX OpenGL::EGL MPI::MPI_C
+    PkgConfig::LIBDEFLATE ${CMAKE_DL_LIBS})
 target_include_directories(osao
   PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

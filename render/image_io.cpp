@@ -1,11 +1,12 @@
 #include "image_io.h"
 
+#include "image_oiio.h"
 #include "png_encode.h"
 
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imageio.h>
-#include <cstring>
+#include <dlfcn.h>
+
 #include <filesystem>
+#include <mutex>
 #include <stdexcept>
 
 namespace osao {
@@ -18,90 +19,74 @@ std::string extension_of(const std::string& path) {
   return ext;
 }
 
+// libosao_oiio.so, loaded once at the first file that is not a PNG: beside the library that
+// holds this code (LIBDIR/osao/), beside a program's LIBDIR when osao is linked into it, or where
+// the build put it.
+struct OiioModule {
+  OsaoOiioCanWrite can_write = nullptr;
+  OsaoOiioEncode encode = nullptr;
+  std::string why;  // what failed, when the functions are null
+};
+
+const OiioModule& oiio() {
+  static OiioModule m;
+  static std::once_flag once;
+  std::call_once(once, [] {
+    std::vector<std::string> candidates;
+    Dl_info self{};
+    if (dladdr(reinterpret_cast<void*>(&oiio), &self) && self.dli_fname) {
+      const auto dir = std::filesystem::path(self.dli_fname).parent_path();
+      candidates.push_back((dir / "osao" / OSAO_OIIO_NAME).string());
+      candidates.push_back((dir / ".." / OSAO_LIBDIR / "osao" / OSAO_OIIO_NAME).string());
+    }
+    candidates.push_back(OSAO_OIIO_BUILD_PATH);
+    void* handle = nullptr;
+    for (const std::string& path : candidates) {
+      handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+      if (handle) break;
+      if (!std::filesystem::exists(path)) continue;
+      const char* e = dlerror();
+      m.why = path + ": " + (e ? e : "cannot be loaded");
+    }
+    if (!handle) {
+      if (m.why.empty()) m.why = std::string(OSAO_OIIO_NAME) + " not found beside libosao";
+      return;
+    }
+    m.can_write = reinterpret_cast<OsaoOiioCanWrite>(dlsym(handle, "osao_oiio_can_write"));
+    m.encode = reinterpret_cast<OsaoOiioEncode>(dlsym(handle, "osao_oiio_encode"));
+    if (!m.can_write || !m.encode) m.why = "its functions are missing", m.can_write = nullptr;
+  });
+  return m;
+}
+
 }  // namespace
 
 bool image_format_supported(const std::string& path) {
-  auto out = OIIO::ImageOutput::create(path);
-  return bool(out);
+  if (extension_of(path) == ".png") return true;
+  return oiio().can_write && oiio().can_write(path.c_str());
 }
 
 const std::vector<unsigned char>& encode_image(const std::string& path, const FrameImage& image,
                                                const ImageWriteOptions& options) {
-  auto out = OIIO::ImageOutput::create(path);
-  if (!out)
-    throw std::runtime_error("cannot write '" + path + "': no image format for the extension '" +
-                             extension_of(path) + "' (use .png, .jpg, .tif or .exr)");
-  const std::string ext = extension_of(path);
-  const bool is_float = ext == ".exr";
-  const bool is_png = ext == ".png";  // osao's own encoder (png_encode.h): RGBA in, RGB out
-  // Frames are opaque (the background is drawn): integer formats get RGB, a quarter less to
-  // compress; EXR keeps RGBA with its float channels.
-  const bool has_alpha = is_float;
-  const int w = image.width, h = image.height;
-  const size_t n = size_t(w) * h;
-
-  std::vector<std::string> names = {"R", "G", "B"};
-  if (has_alpha) names.push_back("A");
-  bool with_depth = is_float && options.depth_channel && image.depth.size() == n;
-  bool with_ambient = is_float && options.ambient_channel && image.ambient.size() == n;
-  if (with_depth) names.push_back("Z");
-  if (with_ambient) names.push_back("AO");
-  const int nc = int(names.size());
-
-  OIIO::ImageSpec spec(w, h, nc, is_float ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8);
-  spec.channelnames = names;
-  spec.alpha_channel = has_alpha ? 3 : -1;
-  if (with_depth) spec.z_channel = has_alpha ? 4 : 3;
-  spec.attribute("compression", is_float ? "zip" : "");
-  spec.attribute("Software", "osao");
-
-  std::vector<uint8_t> bytes;
-  std::vector<float> floats;
-  const void* pixels = nullptr;
-  if (is_float) {
-    floats.resize(n * nc);
-    for (size_t i = 0; i < n; ++i) {
-      float* p = &floats[i * nc];
-      for (int c = 0; c < 4; ++c) p[c] = image.rgba[i * 4 + c] / 255.0f;
-      int c = 4;
-      if (with_depth) p[c++] = image.depth[i];
-      if (with_ambient) p[c++] = image.ambient[i];
-    }
-    pixels = floats.data();
-  } else if (has_alpha || is_png) {
-    pixels = image.rgba.data();
-  } else {
-    bytes.resize(n * 3);
-    for (size_t i = 0; i < n; ++i) std::memcpy(&bytes[i * 3], &image.rgba[i * 4], 3);
-    pixels = bytes.data();
-  }
-
-  // OpenImageIO's writers do not all check their file writes (a PNG cut short by a full disk
-  // closes without an error): encode in memory, then write the bytes here, checking every call.
-  thread_local std::vector<unsigned char> encoded;  // kept between frames: no page faults
+  // The bytes, kept between frames (no page faults); the caller writes them, checking every call.
+  thread_local std::vector<unsigned char> encoded;
   encoded.clear();
-  if (is_png) {
+  if (extension_of(path) == ".png") {  // osao's own encoder (png_encode.h): RGBA in, RGB out
     try {
-      encode_png_rgb(image.rgba.data(), w, h, {options.compression, PngFilter::none}, encoded);
+      encode_png_rgb(image.rgba.data(), image.width, image.height,
+                     {options.compression, PngFilter::none}, encoded);
     } catch (const std::exception& e) {
       throw std::runtime_error("cannot encode '" + path + "': " + e.what());
     }
-    out.reset();
     return encoded;
   }
-  OIIO::Filesystem::IOVecOutput memory(encoded);
-  auto oiio_error = [&] {
-    std::string e = out->geterror();
-    return "cannot encode '" + path + "': " + (e.empty() ? std::string("unknown error") : e);
-  };
-  if (!out->set_ioproxy(&memory) || !out->open(path, spec)) throw std::runtime_error(oiio_error());
-  if (!out->write_image(is_float ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8, pixels)) {
-    std::string e = oiio_error();
-    out->close();
-    throw std::runtime_error(e);
-  }
-  if (!out->close()) throw std::runtime_error(oiio_error());
-  out.reset();
+  const OiioModule& m = oiio();
+  if (!m.encode)
+    throw std::runtime_error("cannot write '" + path +
+                             "': osao's image module for formats other "
+                             "than PNG (OpenImageIO) could not be loaded (" +
+                             m.why + "); reinstall osao, or write .png");
+  m.encode(path, image, options, encoded);
   return encoded;
 }
 

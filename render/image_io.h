@@ -1,4 +1,5 @@
-// Image files through OpenImageIO: a frame encoded in memory (the stream writes the bytes).
+// Image files: a frame encoded in memory (the stream writes the bytes). PNG by osao's own
+// encoder; the other formats through OpenImageIO, in a module loaded at their first use.
 #pragma once
 
 #include <string>
@@ -26,7 +27,8 @@ OSAO_EXPORT const std::vector<unsigned char>& encode_image(const std::string& pa
                                                            const FrameImage& image,
                                                            const ImageWriteOptions& options = {});
 
-// True if OpenImageIO can write files with this name's extension.
+// True if osao can write files with this name's extension (PNG always; others if OpenImageIO
+// can and its module loads).
 OSAO_EXPORT bool image_format_supported(const std::string& path);
 
 }  // namespace osao

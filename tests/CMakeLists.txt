@@ -11,7 +11,8 @@ include(GoogleTest)
 # One executable per label, so `ctest -L gl` runs the GL tests in one process (one context).
 function(osao_test name label)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE osao_adaptor osao_render GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE osao_adaptor osao_render GTest::gtest GTest::gtest_main
+    OpenImageIO::OpenImageIO)  # the tests read pictures back (test_util.h)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/bench ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     OSAO_RENDER_TOOL="$<TARGET_FILE:osao-render>"

@@ -25,15 +25,16 @@ if(rc)
   message(FATAL_ERROR "the consumer failed: ${rc}")
 endif()
 # The Python package from the same prefix, as Debian's python3 reads it there: the installed
-# modules must find the installed libosao, and the LAMMPS style library liblammps.
+# modules must find the installed libosao, the LAMMPS style library liblammps, and a JPEG frame
+# the image module installed beside libosao (not the build tree's).
 if(PYTHON AND PYTHON_DIR)
   execute_process(COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${WORK_DIR}/prefix/${PYTHON_DIR}
-    ${PYTHON} -c "import numpy, osao, osao.lammps, sys; assert osao.__file__.startswith(sys.argv[1]), osao.__file__; c = osao.Context(every=1, output=sys.argv[1] + '/py/f.*.png', size=(32, 32)); c.execute(0, 0.0, numpy.zeros((4, 3))); c.close()"
+    ${PYTHON} -c "import numpy, osao, osao.lammps, sys; assert osao.__file__.startswith(sys.argv[1]), osao.__file__; c = osao.Context(every=1, output=sys.argv[1] + '/py/f.*.png', size=(32, 32)); c.execute(0, 0.0, numpy.zeros((4, 3))); c.close(); j = osao.Context(every=1, output=sys.argv[1] + '/py/f.*.jpg', size=(32, 32), queue=0); j.execute(0, 0.0, numpy.zeros((4, 3))); j.close(); mods = [l.split()[-1] for l in open('/proc/self/maps') if 'osao_oiio' in l]; assert mods and mods[0].startswith(sys.argv[1]), mods"
     ${WORK_DIR} RESULT_VARIABLE rc)
   if(rc)
     message(FATAL_ERROR "the installed Python package failed: ${rc}")
   endif()
-  if(NOT EXISTS ${WORK_DIR}/py/f.000000000.png)
+  if(NOT EXISTS ${WORK_DIR}/py/f.000000000.png OR NOT EXISTS ${WORK_DIR}/py/f.000000000.jpg)
     message(FATAL_ERROR "the installed Python package wrote no frame")
   endif()
 endif()
