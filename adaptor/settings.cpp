@@ -492,6 +492,10 @@ const std::map<std::string, Handler>& handlers() {
        [](Cursor& c, Settings& s) {
          s.style.ao_strength = float(c.number("the occlusion strength", 0, 100));
        }},
+      {"ao_gain",
+       [](Cursor& c, Settings& s) {
+         s.style.ao_gain = float(c.number("the gain of the ambient factor on the light", 0.1, 10));
+       }},
       {"offset",
        [](Cursor& c, Settings& s) {
          s.style.ao_offset = float(c.number("the fetch offset in voxel edges", 0, 10));

@@ -102,12 +102,12 @@ OSAO_LANES void light(const Lights& L, ShadeMode mode, uint32_t background, int 
     const float specular = highlight * L.strength[0];
     const float diffuse =
         L.ambient + L.strength[0] * key + L.strength[1] * fill + L.strength[2] * back;
-    const float ambient = b.ambient[i];
+    const float ambient = b.ambient[i], light = std::min(L.ao_gain * ambient, 1.0f);
     uint32_t rgba = 0xff000000u;
     for (int c = 0; c < 3; ++c) {
       const float base = byte_of(b.color[i], c);
-      const float v = mode == ShadeMode::lit     ? (base * diffuse + specular) * ambient
-                      : mode == ShadeMode::color ? base * ambient
+      const float v = mode == ShadeMode::lit     ? (base * diffuse + specular) * light
+                      : mode == ShadeMode::color ? base * light
                                                  : ambient;
       rgba |= unorm8(v) << (8 * c);
     }
@@ -163,6 +163,7 @@ Lights dump_image_lights(const RenderStyle& style) {
   for (int a = 0; a < 3; ++a) L.key_half[a] = half[a] / len;
   L.ambient = style.ambient;
   L.shiny = style.shiny;
+  L.ao_gain = style.ao_gain;
   return L;
 }
 

@@ -338,6 +338,7 @@ Program& SphereRenderer::shade_program(AoMode ao, bool ellipsoids, const Camera&
   glm::mat4 view_to_world = glm::inverse(camera.view_matrix());
   glProgramUniformMatrix4fv(id, sp.uniform("view_to_world"), 1, GL_FALSE, &view_to_world[0][0]);
   glProgramUniform1i(id, sp.uniform("shade"), int(style.shade));
+  glProgramUniform1f(id, sp.uniform("ao_gain"), style.ao_gain);
   glProgramUniform1i(id, sp.uniform("ids"), 1);
   if (ao != AoMode::off) {
     set_volume_uniforms(sp, style);

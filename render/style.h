@@ -33,6 +33,10 @@ struct RenderStyle {
   // `strength`. Paper modes: ambient = 1 - clamp(s * density); at 1 a bulk liquid (density
   // ~0.4) keeps ~0.6 of its light. Cone modes: scales the calibrated attenuation.
   float ao_strength = 1;
+  // `ao_gain`: the light a pixel gets is scaled by min(1, gain x ambient factor), so that
+  // faces open to the sky keep the light they would have without AO (dump image's level) and
+  // only what is hidden darkens. The factor itself (`shade ao`, `ao_channel`) is unchanged.
+  float ao_gain = 2;
   float ao_offset = 0.5f;  // `offset`: paper modes' fetch distance in voxel edges
   // Cone modes (docs/deck.md); distances in voxel edges.
   float mean_radius = 0.5f;    // set per frame from the particles

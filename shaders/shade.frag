@@ -22,6 +22,7 @@ uniform usampler2D ids;  // the visibility pass's: index + 1, top bit for ellips
 uniform mat4 view;
 uniform mat4 view_to_world;
 uniform int shade;  // 0 lit, 1 colour, 2 ambient factor as grey
+uniform float ao_gain;  // the light is scaled by min(1, ao_gain x the ambient factor)
 
 layout(location = 0) out vec4 frag_color;
 layout(location = 1) out float frag_ambient;
@@ -144,8 +145,9 @@ void main() {
   }
   float ambient = particle_ambient(i, ellipsoid, center, radius, hit, n, shape, world_axes);
   vec3 base = unpackUnorm4x8(color).rgb;
-  vec3 c = shade == 0 ? local_lighting(base, n) * ambient
-         : shade == 1 ? base * ambient
+  float light = min(ao_gain * ambient, 1.0);
+  vec3 c = shade == 0 ? local_lighting(base, n) * light
+         : shade == 1 ? base * light
                       : vec3(ambient);
   frag_color = vec4(clamp(c, 0.0, 1.0), 1.0);
   frag_ambient = ambient;

@@ -380,6 +380,55 @@ TEST_F(Ambient, PitIsDarkerThanFlatSurface) {
   EXPECT_LT(in_pit.mean, flat.mean - 0.05);
 }
 
+// The default picture against `ao off` on the same slab and pit: the caps of the top layer,
+// open to the sky and the key light, keep the light they have without AO (as dump image
+// draws them), while the pit darkens. Once the AO took half the light of every open face.
+TEST_F(Ambient, OpenFacesKeepTheirLightAndThePitDarkens) {
+  const int nx = 16, nz = 6;
+  const double width = nx * kFcc, top = nz * kFcc, cx = width / 2, pit = 5;
+  Atoms slab = fcc(nx, nx, nz), dug;
+  for (size_t i = 0; i < slab.count(); ++i) {
+    const double* p = &slab.xyz[3 * i];
+    if (std::pow(p[0] - cx, 2) + std::pow(p[1] - cx, 2) + std::pow(p[2] - top, 2) > pit * pit)
+      dug.add(p[0], p[1], p[2]);
+  }
+  Box box;
+  box.hi = {width, width, top};
+  std::vector<Sphere> s;
+  volume_of(dug, make_volume_grid(box, 0.5), &s);
+  Camera cam = top_camera(cx, cx, width, 200, 200);
+  RenderStyle lit = test::marker_style();  // the defaults: vertex_cones, lit, ao_gain
+  lit.read_depth = true;
+  RenderStyle off = lit;
+  off.ao = AoMode::off;
+  renderer().build_volume(s.data(), s.size(), make_volume_grid(box, 0.5));
+  const FrameImage with = renderer().render(s.data(), s.size(), bounds_of(s), cam, lit);
+  const FrameImage without = renderer().render(s.data(), s.size(), bounds_of(s), cam, off);
+  const double top_atoms = (nz - 1 + 0.75) * kFcc + 0.5;
+  std::vector<double> flat, in_pit;
+  for (int row = 0; row < cam.height; ++row)
+    for (int x = 0; x < cam.width; ++x) {
+      if (test::is_background(with, x, row, lit)) continue;
+      const uint8_t *a = test::pixel(with, x, row), *b = test::pixel(without, x, row);
+      const double lit_without = b[0] + b[1] + b[2];
+      if (lit_without < 60) continue;  // facing away from every light: no ratio to speak of
+      const double ratio = (a[0] + a[1] + a[2]) / lit_without;
+      const double r = std::hypot(world_x(cam, x) - cx, world_y(cam, row) - cx);
+      const double z = -with.depth[size_t(row) * with.width + x];
+      if (r > pit + 3 && r < pit + 7 && z > top_atoms - 0.3) flat.push_back(ratio);
+      if (r < pit - 2) in_pit.push_back(ratio);
+    }
+  ASSERT_GT(flat.size(), 500u);
+  ASSERT_GT(in_pit.size(), 200u);
+  std::sort(flat.begin(), flat.end());
+  double pit_mean = 0;
+  for (double v : in_pit) pit_mean += v / in_pit.size();
+  SCOPED_TRACE(testing::Message() << "open caps: median ratio " << flat[flat.size() / 2]
+                                  << ", pit: mean " << pit_mean);
+  EXPECT_GT(flat[flat.size() / 2], 0.97);
+  EXPECT_LT(pit_mean, 0.8);
+}
+
 // Renders 1000 spheres at one point (density ~100 there) and a row of 20 others at several
 // strengths: the factor stays in [0, 1], is exactly 1 at strength 0, and is NaN exactly on the
 // background.

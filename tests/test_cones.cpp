@@ -191,11 +191,12 @@ TEST(Cones, PeriodicFacesAreNotDarkerThanClosedOnes) {
 
 // `ao_periodic yes` with the paper's single fetch per fragment (and six per sphere) draws what
 // osao drew before the cone modes: the pictures of tests/golden were made by that code
-// (commit 2af3f57) from the same dump and words.
+// (commit 2af3f57) from the same dump and words, before the light took the factor with a gain
+// (`ao_gain 1` is what it was then).
 TEST(Cones, PaperModesWithAoPeriodicDrawThePreviousPictures) {
   namespace fs = std::filesystem;
   const fs::path golden = OSAO_GOLDEN, out = test::fresh_dir("cones_golden");
-  const char* words[2] = {"shade ao ao fragment", "ao vertex"};
+  const char* words[2] = {"shade ao ao fragment", "ao vertex ao_gain 1"};
   const char* names[2] = {"periodic_gas_fragment.png", "periodic_gas_vertex.png"};
   for (int k = 0; k < 2; ++k) {
     const fs::path pattern = out / (std::string("m") + char('0' + k) + ".*.png");

@@ -143,6 +143,7 @@ TEST(Deck, EveryKeywordParses) {
       {"ao_channel", "no"},
       {"ao", "vertex"},
       {"ao_periodic", "yes"},
+      {"ao_gain", "2"},
       {"cone_levels", "4"},
       {"cone_start", "1"},
       {"cone_spread", "2"},
