@@ -21,8 +21,33 @@ namespace {
 
 constexpr int kCreate = O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC;
 
+// Past the file-size limit (RLIMIT_FSIZE, which batch systems set) the kernel sends the writing
+// thread SIGXFSZ, whose default ends the process, the simulation with it. Held blocked around
+// osao's own writes, write() fails with EFBIG instead (the frame is skipped as on a full disk),
+// and the signals those writes raised are taken back before the mask is restored.
+class FileSizeSignalHeld {
+ public:
+  FileSizeSignalHeld() {
+    sigemptyset(&xfsz_);
+    sigaddset(&xfsz_, SIGXFSZ);
+    pthread_sigmask(SIG_BLOCK, &xfsz_, &old_);
+  }
+  ~FileSizeSignalHeld() {
+    const timespec now{0, 0};
+    while (sigtimedwait(&xfsz_, nullptr, &now) == SIGXFSZ) {
+    }
+    pthread_sigmask(SIG_SETMASK, &old_, nullptr);
+  }
+  FileSizeSignalHeld(const FileSizeSignalHeld&) = delete;
+  FileSizeSignalHeld& operator=(const FileSizeSignalHeld&) = delete;
+
+ private:
+  sigset_t xfsz_, old_;
+};
+
 // Writes all of `size` bytes; 0 or the errno of the failure (a short write: a full disk).
 int write_all(int fd, const void* bytes, size_t size) {
+  FileSizeSignalHeld held;
   for (size_t done = 0; done < size;) {
     ssize_t n = ::write(fd, static_cast<const char*>(bytes) + done, size - done);
     if (n < 0 && errno == EINTR) continue;
@@ -110,6 +135,7 @@ void OutputDir::append_line(const std::string& name, const std::string& line) co
   if (!error && ::fstat(fd, &before) != 0) error = errno;
   if (!error && !S_ISREG(before.st_mode)) error = EINVAL;
   if (!error) {
+    FileSizeSignalHeld held;
     ssize_t n = ::write(fd, line.data(), line.size());
     if (n != ssize_t(line.size())) {
       error = n < 0 ? errno : ENOSPC;  // a short write: the disk filled up in the middle

@@ -145,6 +145,20 @@ TEST(Tool, ARefusedFileLeavesNoStreamBehind) {
   EXPECT_FALSE(fs::exists(d / "streams.txt"));
 }
 
+TEST(Tool, AFileSizeLimitSkipsFramesAndTheProcessLives) {
+  // Under `ulimit -f` (RLIMIT_FSIZE, as batch systems set it) a frame past the limit once ended
+  // the process with SIGXFSZ; now it is a write error, as a full disk is.
+  fs::path d = test::fresh_dir("tool_fsize");
+  write_dump(d / "a.dump", 2);
+  ToolRun r =
+      run_tool("ulimit -f 64;", (d / "a.dump").string() + " size 640 480 compression 0 output '" +
+                                    (d / "f.*.png").string() + "'");
+  EXPECT_NE(r.status, -1) << "killed by a signal: " << r.output;
+  EXPECT_NE(r.output.find("File too large"), std::string::npos) << r.output;
+  for (const auto& f : fs::directory_iterator(d))
+    EXPECT_EQ(f.path().filename().string().find(".tmp"), std::string::npos) << f.path();
+}
+
 TEST(Tool, BadKeywordIsRefusedBeforeRendering) {
   fs::path d = test::fresh_dir("tool_keyword");
   write_dump(d / "a.dump", 1);

@@ -397,3 +397,4 @@ def test_color_by_auto_takes_the_bulk_of_the_values_not_an_outlier(tmp_path):
     lo, hi = (float(v) for v in found[0].split("range ")[1].split(" (")[0].split(" .. "))
     assert 0 <= lo < 0.03 and 0.97 < hi < 1.01, found
     assert "all values" in found[0] and "1000" in found[0]
+
