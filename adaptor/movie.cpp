@@ -5,6 +5,7 @@
 #include <signal.h>
 #include <spawn.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -49,10 +50,25 @@ std::string tail(const std::string& file) {
   return text;
 }
 
-bool h264_container(const std::string& file) {
+std::string extension_of(const std::string& file) {
   std::string ext = std::filesystem::path(file).extension().string();
   for (char& ch : ext) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+  return ext;
+}
+
+bool h264_container(const std::string& file) {
+  const std::string ext = extension_of(file);
   return ext == ".mp4" || ext == ".mov" || ext == ".m4v" || ext == ".mkv";
+}
+
+// ffmpeg's muxer for the name's extension: ffmpeg writes to a descriptor, whose name says none.
+std::string muxer_of(const std::string& file) {
+  const std::string ext = extension_of(file);
+  if (ext == ".mkv") return "matroska";
+  if (ext == ".m4v") return "mp4";
+  if (ext == ".mpg" || ext == ".mpeg") return "mpeg";
+  if (ext == ".ogv") return "ogg";
+  return ext.empty() ? "mp4" : ext.substr(1);  // mp4, mov, avi, webm, gif, ... as ffmpeg names them
 }
 
 // How long ffmpeg may take none of a frame before it is taken as stopped or hung (SIGSTOP, a
@@ -60,6 +76,30 @@ bool h264_container(const std::string& file) {
 // ffmpeg reads nothing while it encodes the previous frame.
 int stall_limit_ms(size_t frame_bytes) {
   return 5000 + int(std::min<size_t>(frame_bytes / 10000000, 600)) * 1000;
+}
+
+// The movie and ffmpeg's log, opened here as every output of osao is: a symbolic link is not
+// followed (ffmpeg would write through it), and the open never waits (a FIFO with no reader is
+// ENXIO); then it must be a regular file. ffmpeg gets the descriptor, not the name.
+int open_output(const std::string& path, const char* what) {
+  int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    const int e = errno;
+    if (e == ELOOP)
+      throw std::runtime_error(std::string(what) + " " + path +
+                               " is a symbolic link, which osao does not follow; remove it");
+    throw std::runtime_error(
+        std::string("cannot open ") + what + " " + path + ": " +
+        (e == ENXIO ? "it is a FIFO (named pipe), not a regular file" : std::strerror(e)));
+  }
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode) || ::ftruncate(fd, 0) != 0) {
+    ::close(fd);
+    throw std::runtime_error(std::string(what) + " " + path +
+                             " is not a regular file (a FIFO, a device or a directory); "
+                             "remove it or choose another name");
+  }
+  return fd;
 }
 
 }  // namespace
@@ -81,8 +121,11 @@ Movie::Movie(const std::string& file, int fps, int width, int height)
     for (const char* a : {"-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-pix_fmt", "yuv420p"})
       args.push_back(a);
   }
-  // "file:": a name like pipe:1 or http://... stays a file name, not an ffmpeg protocol.
-  args.push_back("file:" + file);
+  // The movie as the descriptor checked below (fd 3 in ffmpeg): ffmpeg reopens it through
+  // /proc, a file it can seek in, as MP4 needs; no name of the user's is opened by ffmpeg.
+  for (const std::string& a :
+       {std::string("-f"), muxer_of(file), std::string("file:/proc/self/fd/3")})
+    args.push_back(a);
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -94,22 +137,27 @@ Movie::Movie(const std::string& file, int fps, int width, int height)
     throw std::runtime_error(std::string("movie: cannot make a pipe for ffmpeg: ") +
                              std::strerror(errno));
   shutdown(fds[0], SHUT_RD);
+  int movie = -1, log = -1;
+  try {
+    movie = open_output(file, "the movie");
+    log = open_output(log_, "movie: ffmpeg's log");
+  } catch (...) {
+    close(fds[0]), close(fds[1]);
+    if (movie >= 0) close(movie);
+    throw;
+  }
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_adddup2(&actions, fds[1], 0);
-  posix_spawn_file_actions_addopen(&actions, 2, log_.c_str(),
-                                   O_WRONLY | O_CREAT | O_TRUNC | O_NOFOLLOW, 0644);
+  posix_spawn_file_actions_adddup2(&actions, log, 2);
+  posix_spawn_file_actions_adddup2(&actions, movie, 3);
   int rc = posix_spawn(&pid_, ffmpeg.c_str(), &actions, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
-  close(fds[1]);
+  close(fds[1]), close(log), close(movie);
   if (rc != 0) {
     close(fds[0]);
     pid_ = -1;
-    if (rc == ELOOP)  // the log file, opened for ffmpeg's stderr
-      throw std::runtime_error("movie: ffmpeg's log " + log_ +
-                               " is a symbolic link, which osao does not follow; remove it");
-    throw std::runtime_error("movie: cannot start " + ffmpeg + " (its log " + log_ +
-                             "): " + std::strerror(rc));
+    throw std::runtime_error("movie: cannot start " + ffmpeg + ": " + std::strerror(rc));
   }
   pipe_ = fds[0];
 }

@@ -3,6 +3,7 @@
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -178,6 +179,34 @@ TEST(Movie, EveryFrameGoesIntoTheMovie) {
   for (size_t i = 0; i < image.size(); ++i) sum += std::abs(int(decoded[i]) - int(image[i]));
   EXPECT_LT(sum / image.size(), 4.0);
   EXPECT_LT(differing(decoded, image, 60), image.size() / 3 / 10);
+}
+
+// The movie and ffmpeg's log are opened by osao, as its other outputs: a link is refused (ffmpeg
+// once overwrote the link's target), and a FIFO is refused without waiting on it (a FIFO as the
+// log once blocked osao_initialize until SIGKILL).
+TEST(Movie, NeverWritesThroughALinkOrWaitsOnAFifo) {
+  if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg (Debian package ffmpeg) is not installed";
+  fs::path d = osao::test::fresh_dir("movie_refused");
+  std::ofstream(d / "precious") << "keep me";
+  fs::create_symlink(d / "precious", d / "link.mp4");
+  ASSERT_EQ(mkfifo((d / "fifo.mp4").c_str(), 0644), 0);
+  ASSERT_EQ(mkfifo((d / "ok.mp4.ffmpeg.log").c_str(), 0644), 0);
+  const std::pair<const char*, const char*> cases[] = {
+      {"link.mp4", "is a symbolic link, which osao does not follow"},
+      {"fifo.mp4", "it is a FIFO (named pipe), not a regular file"},
+      {"ok.mp4", "ffmpeg's log"},
+  };
+  for (const auto& [name, why] : cases) {
+    const std::string deck = deck_in(d, "movie " + (d / name).string() + " fps 10");
+    osao_context* c = nullptr;
+    EXPECT_NE(osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c), OSAO_OK) << name;
+    EXPECT_NE(std::string(osao_last_error(nullptr)).find(why), std::string::npos)
+        << name << ": " << osao_last_error(nullptr);
+    osao_finalize(c);
+  }
+  std::ifstream kept(d / "precious");
+  std::string text((std::istreambuf_iterator<char>(kept)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(text, "keep me");
 }
 
 TEST(Movie, OutputNoneWritesTheMovieOnly) {
