@@ -128,8 +128,9 @@ void OutputDir::write_atomically(const std::string& name, const void* bytes, siz
 }
 
 void OutputDir::append_line(const std::string& name, const std::string& line) const {
-  int fd =
-      ::openat(fd_, name.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0644);
+  int fd = ::openat(fd_, name.c_str(),
+                    O_WRONLY | O_APPEND | O_CREAT | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC,
+                    0644);  // O_NONBLOCK: a FIFO put in the manifest's place is ENXIO, not a hang
   int error = fd < 0 ? errno : 0;
   struct stat before {};
   if (!error && ::fstat(fd, &before) != 0) error = errno;
@@ -144,13 +145,16 @@ void OutputDir::append_line(const std::string& name, const std::string& line) co
   }
   if (fd >= 0 && ::close(fd) != 0 && !error) {
     error = errno;  // a network file system may say so only now
-    int again = ::openat(fd_, name.c_str(), O_WRONLY | O_NOFOLLOW | O_CLOEXEC);
+    int again = ::openat(fd_, name.c_str(), O_WRONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
     if (again >= 0 && ::ftruncate(again, before.st_size) != 0) error = errno;
     if (again >= 0) ::close(again);
   }
   if (error == ELOOP)
     throw std::runtime_error("cannot append to '" + path_of(name) +
                              "': it is a symbolic link, which osao does not follow; remove it");
+  if (error == ENXIO)
+    throw std::runtime_error("cannot append to '" + path_of(name) +
+                             "': it is a FIFO (named pipe), not a regular file; remove it");
   if (error)
     throw std::runtime_error("cannot append to '" + path_of(name) + "': " + std::strerror(error));
 }
@@ -196,6 +200,7 @@ std::string OutputDir::read(const std::string& name) const {
   int error = fd < 0 ? errno : 0;
   struct stat st {};
   if (!error && ::fstat(fd, &st) != 0) error = errno;
+  const bool fifo = !error && S_ISFIFO(st.st_mode);
   if (!error && !S_ISREG(st.st_mode)) error = S_ISDIR(st.st_mode) ? EISDIR : EINVAL;
   std::string text;
   char buf[1 << 16];
@@ -210,7 +215,10 @@ std::string OutputDir::read(const std::string& name) const {
   if (error)
     throw std::runtime_error("cannot read '" + path_of(name) + "': " +
                              (error == ELOOP ? "it is a symbolic link, which osao does not follow"
-                                             : std::strerror(error)));
+                              : fifo ? "it is a FIFO (named pipe), not a regular file; remove it"
+                              : error == EINVAL
+                                  ? "it is not a regular file (a device or a socket); remove it"
+                                  : std::strerror(error)));
   return text;
 }
 
@@ -224,11 +232,19 @@ void OutputDir::remove(const std::string& name) const {
 std::unique_ptr<OutputDir::Claim> OutputDir::claim(const std::string& name,
                                                    const std::string& owner) const {
   for (int attempt = 0; attempt < 16; ++attempt) {
-    const int fd = ::openat(fd_, name.c_str(), O_RDONLY | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0644);
+    const int fd =
+        ::openat(fd_, name.c_str(), O_RDONLY | O_CREAT | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC, 0644);
     if (fd < 0)
       throw std::runtime_error("cannot create the lock file '" + path_of(name) + "': " +
                                (errno == ELOOP ? "it is a symbolic link, which osao does not follow"
                                                : std::strerror(errno)));
+    struct stat kind {};
+    if (::fstat(fd, &kind) != 0 || !S_ISREG(kind.st_mode)) {  // a FIFO there: never waited on
+      ::close(fd);
+      throw std::runtime_error("the lock file '" + path_of(name) +
+                               "' is not a regular file (a FIFO, a device or a directory); "
+                               "remove it");
+    }
     if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
       const int error = errno;
       char held[512];
@@ -245,7 +261,8 @@ std::unique_ptr<OutputDir::Claim> OutputDir::claim(const std::string& name,
     if (::fstat(fd, &mine) == 0 && ::fstatat(fd_, name.c_str(), &there, AT_SYMLINK_NOFOLLOW) == 0 &&
         mine.st_ino == there.st_ino && mine.st_dev == there.st_dev) {
       // The holder's description is for messages only: a failure to write it changes nothing.
-      const int text = ::openat(fd_, name.c_str(), O_WRONLY | O_TRUNC | O_NOFOLLOW | O_CLOEXEC);
+      const int text =
+          ::openat(fd_, name.c_str(), O_WRONLY | O_TRUNC | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
       if (text >= 0) {
         write_all(text, owner.data(), owner.size());
         ::close(text);

@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <sched.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -200,29 +201,57 @@ void Run::open_outputs() {
   std::string why;
   if (ranks_->rank() == 0) {
     try {
-      const std::string& log = settings_.log;
-      if (log != "none" && log != "screen") {
-        // Never through a symbolic link planted where the log goes.
-        const int fd =
-            ::open(log.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0644);
-        log_ = fd >= 0 ? ::fdopen(fd, "a") : nullptr;
-        if (!log_) {
-          const int error = errno;
-          if (fd >= 0) ::close(fd);
-          throw std::runtime_error("cannot open the log file '" + log + "': " +
-                                   (error == ELOOP
-                                        ? "it is a symbolic link, which osao does not follow"
-                                        : std::strerror(error)));
-        }
-        own_log_ = true;
-      }
+      // The stream first: it makes the output directory, where the log may go.
       stream_ = std::make_unique<ImageStream>(settings_, pattern_);
       writer_ = std::make_unique<FrameWriter>(*stream_, settings_.queue);
+      open_log();
     } catch (const std::exception& e) {
       io = OSAO_ERROR_IO, why = e.what();
     }
   }
   ranks_->settle("outputs", io, why);
+}
+
+// The deck's `log`: screen, none, /dev/stdout or /dev/stderr, or a file (a terminal or
+// /dev/null too), never through a link, never waited on (a FIFO), never one of the stream's
+// own files.
+void Run::open_log() {
+  const std::string& log = settings_.log;
+  if (log == "none" || log == "screen") return;
+  if (log == "/dev/stdout" || log == "/dev/stderr") {
+    log_ = log == "/dev/stdout" ? stdout : stderr;  // links, but the user's own choice
+    return;
+  }
+  if (!pattern_.empty()) {
+    const fs::path dir = fs::path(pattern_).parent_path();
+    std::error_code ec;
+    const fs::path mine = fs::weakly_canonical(log, ec);
+    for (const std::string& own :
+         {manifest_name(pattern_), std::string("streams.txt"), std::string("viewer.html")})
+      if (!ec && mine == fs::weakly_canonical(dir / own, ec))
+        throw std::runtime_error("the log '" + log + "' is the stream's own " + own +
+                                 "; give the log another name");
+  }
+  // O_NONBLOCK: a FIFO without a reader is refused at once, not waited on.
+  const int fd = ::open(log.c_str(),
+                        O_WRONLY | O_APPEND | O_CREAT | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC, 0644);
+  struct stat kind {};
+  int error = fd < 0 ? errno : ::fstat(fd, &kind) != 0 ? errno : 0;
+  // A file, or a terminal or /dev/null (character devices never block a write for long).
+  if (!error && !S_ISREG(kind.st_mode) && !S_ISCHR(kind.st_mode)) error = EINVAL;
+  log_ = error ? nullptr : ::fdopen(fd, "a");
+  if (!log_) {
+    if (!error) error = errno;
+    if (fd >= 0) ::close(fd);
+    throw std::runtime_error(
+        "cannot open the log file '" + log + "': " +
+        (error == ELOOP    ? std::string("it is a symbolic link, which osao does not follow")
+         : error == ENXIO  ? std::string("it is a FIFO (named pipe), not a regular file")
+         : error == EINVAL ? std::string("it is a FIFO, a block device or a directory; give a "
+                                         "file, screen or none")
+                           : std::string(std::strerror(error))));
+  }
+  own_log_ = true;
 }
 
 void Run::make_pipeline() {

@@ -112,6 +112,7 @@ class Run {
 
  private:
   void start(const char* deck_file, const char* deck_text, bool have_place);
+  void open_log();
   void open_outputs();
   void make_pipeline();
   osao_status render(long long step, double time, const ParticleView& particles, const Box* box,

@@ -560,3 +560,48 @@ TEST(Stream, AtMostQueueFramesAreInFlightAndFinalizeWritesThemAll) {
 }
 
 }  // namespace
+
+// Every path the stream opens is opened without waiting (a FIFO there is refused, never read or
+// written), and the log goes where the deck says once the output directory exists, never into
+// the stream's own files. Each FIFO case once hung osao_initialize or the next osao_execute.
+TEST(Stream, FifosAreRefusedAndTheLogTakesNoneOfTheStreamsFiles) {
+  namespace fs = std::filesystem;
+  const fs::path d = osao::test::fresh_dir("stream_fifos");
+  auto init_error = [&](const std::string& deck) {
+    osao_context* c = nullptr;
+    const osao_status s = osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c);
+    const std::string why = s == OSAO_OK ? "" : osao_last_error(nullptr);
+    osao_finalize(c);
+    return why;
+  };
+  const std::string base = "size 32 32 every 1\noutput " + (d / "a" / "f.*.png").string() + "\n";
+  fs::create_directories(d / "a");
+  ASSERT_EQ(mkfifo((d / "a" / ".f.jsonl.lock").c_str(), 0644), 0);
+  EXPECT_NE(init_error(base).find("is not a regular file"), std::string::npos) << init_error(base);
+  fs::remove(d / "a" / ".f.jsonl.lock");
+  ASSERT_EQ(mkfifo((d / "a" / "f.jsonl").c_str(), 0644), 0);
+  EXPECT_NE(init_error(base).find("FIFO"), std::string::npos) << init_error(base);
+  fs::remove(d / "a" / "f.jsonl");
+  ASSERT_EQ(mkfifo((d / "log.fifo").c_str(), 0644), 0);
+  const std::string fifo_log = base + "log " + (d / "log.fifo").string() + "\n";
+  EXPECT_NE(init_error(fifo_log).find("FIFO"), std::string::npos) << init_error(fifo_log);
+  const std::string own = base + "log " + (d / "a" / "f.jsonl").string() + "\n";
+  EXPECT_NE(init_error(own).find("is the stream's own f.jsonl"), std::string::npos)
+      << init_error(own);
+  // A log in the output directory of a fresh run, and /dev/stdout as the user's choice.
+  const std::string fresh = "size 32 32 every 1\noutput " + (d / "b" / "f.*.png").string() +
+                            "\nlog " + (d / "b" / "osao.log").string() + "\n";
+  EXPECT_EQ(init_error(fresh), "");
+  EXPECT_EQ(init_error(base + "log /dev/stdout\n"), "");
+  // The manifest replaced by a FIFO mid-run: the frame is reported, the call returns.
+  osao_context* c = nullptr;
+  ASSERT_EQ(osao_initialize(nullptr, (base + "queue 0\n").c_str(), OSAO_NO_MPI, &c), OSAO_OK);
+  Ell ell;
+  osao_particles p = ell.view();
+  EXPECT_EQ(osao_execute(c, 0, 0, &p, &ell.box), OSAO_OK);
+  fs::remove(d / "a" / "f.jsonl");
+  ASSERT_EQ(mkfifo((d / "a" / "f.jsonl").c_str(), 0644), 0);
+  EXPECT_EQ(osao_execute(c, 1, 0, &p, &ell.box), OSAO_OK);  // `on_error warn`: reported
+  EXPECT_NE(std::string(osao_last_error(c)).find("FIFO"), std::string::npos) << osao_last_error(c);
+  osao_finalize(c);
+}
