@@ -3,6 +3,7 @@
 #include "threads.h"
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 
 #include "clock.h"
@@ -346,9 +347,10 @@ void FramePipeline::frame(const Box* box, const Bounds& global) {
 
 // `color_by NAME MAP auto`: the 1st to 99th percentile of the drawn particles' finite values
 // (over every rank), so that one fast atom does not leave all the others the map's darkest
-// colour. From a histogram of kBins between the least and the greatest value: two small
-// collectives, on one frame of the run. Until a frame has two distinct values, every particle
-// takes the map's middle.
+// colour. From a histogram of kBins between the least and the greatest value, then of the bins
+// that hold the percentiles, four times (outliers on both sides leave the bulk in one bin of the
+// first); each round one small allreduce, on the one frame that finds the range. Until a frame
+// has two distinct values, every particle takes the map's middle (one pass and allreduce).
 void FramePipeline::scalar_range(const ParticleView& p, Collectives* collectives, Guard& guarded) {
   constexpr int kBins = 4096;
   constexpr double kTail = 0.01;  // left out at each end
@@ -367,18 +369,20 @@ void FramePipeline::scalar_range(const ParticleView& p, Collectives* collectives
   });
   if (collectives) guarded.agreed(collectives->reduce_range(guarded.ok(), lo, hi, counts));
   Appearance& a = settings_.appearance;
-  const double scale = std::max({1.0, std::fabs(lo), std::fabs(hi)});
-  if (!(std::isfinite(lo) && std::isfinite(hi) && hi - lo > 1e-9 * scale)) {
+  // Two distinct values, relative to their size only (SI forces are 1e-10, energies 1e-20).
+  const double scale = std::max({std::fabs(lo), std::fabs(hi), DBL_MIN});
+  if (!(std::isfinite(lo) && std::isfinite(hi) && hi - lo > 1e-9 * scale &&
+        std::isfinite(hi - lo))) {
     // Nothing yet, or all one value: the map's middle for all.
     a.scalar_min = std::isfinite(lo) ? lo - 1 : -1, a.scalar_max = std::isfinite(hi) ? hi + 1 : 1;
     return;
   }
-  // Twice: the bins that hold the percentiles are binned again, finer (values outside the
-  // window counted at its ends).
-  double p_lo = lo, p_hi = hi;
-  for (int round = 0; round < 2; ++round) {
+  // Each round bins the window between the bins that held the percentiles (values outside it
+  // counted at its ends).
+  double p_lo = lo, p_hi = hi, width = 0;
+  for (int round = 0; round < 4; ++round) {
     counts.assign(kBins + 2, 0);  // the bins, then the values below and above the window
-    const double width = (p_hi - p_lo) / kBins;
+    width = (p_hi - p_lo) / kBins;
     if (!(width > 0)) break;
     guarded([&] {
       for (size_t i = 0; p.scalar && i < p.count; ++i) {
@@ -407,7 +411,9 @@ void FramePipeline::scalar_range(const ParticleView& p, Collectives* collectives
     const double next_lo = p_lo + first * width, next_hi = p_lo + (last + 1) * width;
     p_lo = next_lo, p_hi = next_hi;
   }
-  if (!(p_hi > p_lo)) p_lo = lo, p_hi = hi;  // most values alike: their whole range
+  // Both percentiles in one or two of the finest bins: nearly all values alike (a lattice with
+  // one atom displaced). Their whole range, which the next frames fill, not a sliver of it.
+  if (!(p_hi - p_lo > 2 * width)) p_lo = lo, p_hi = hi;
   a.scalar_min = p_lo, a.scalar_max = p_hi;
   range_set_ = true;
   char numbers[160];

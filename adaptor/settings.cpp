@@ -765,10 +765,13 @@ void apply_settings(const std::vector<Token>& tokens, Settings& s) {
         "a file pattern" +
         (s.output_where.empty() ? "" : " (at " + s.output_where + ")"));
   std::string pattern = output_pattern(s);
-  if (!pattern.empty() && !image_format_supported(output_name(pattern, 0)))
-    throw SettingsError("keyword 'output': no image format for '" + pattern + "'" +
-                        (s.output_where.empty() ? "" : " at " + s.output_where) +
+  const std::string problem = pattern.empty() ? "" : image_format_problem(output_name(pattern, 0));
+  const std::string at = s.output_where.empty() ? "" : " at " + s.output_where;
+  if (problem == "no image format")
+    throw SettingsError("keyword 'output': no image format for '" + pattern + "'" + at +
                         "; end it in .png, .jpg, .tif or .exr, or add `format png`");
+  if (!problem.empty())
+    throw SettingsError("keyword 'output': cannot write '" + pattern + "'" + at + ": " + problem);
 }
 
 void apply_settings(const std::vector<std::string>& words, Settings& s) {

@@ -63,5 +63,5 @@ set_target_properties(osao_oiio PROPERTIES OUTPUT_NAME osao_oiio)
 install(TARGETS osao_oiio LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/osao)
 add_dependencies(osao_render osao_oiio)
 set_source_files_properties(image_io.cpp PROPERTIES COMPILE_DEFINITIONS
-  "OSAO_OIIO_NAME=\"$<TARGET_FILE_NAME:osao_oiio>\";OSAO_LIBDIR=\"${CMAKE_INSTALL_LIBDIR}\";OSAO_OIIO_BUILD_PATH=\"$<TARGET_FILE:osao_oiio>\"")
+  "OSAO_OIIO_NAME=\"$<TARGET_FILE_NAME:osao_oiio>\";OSAO_LIBDIR=\"${CMAKE_INSTALL_LIBDIR}\";OSAO_OIIO_BUILD_PATH=\"$<TARGET_FILE:osao_oiio>\";OSAO_BUILD_DIR=\"${PROJECT_BINARY_DIR}\"")
 

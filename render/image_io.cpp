@@ -19,9 +19,9 @@ std::string extension_of(const std::string& path) {
   return ext;
 }
 
-// libosao_oiio.so, loaded once at the first file that is not a PNG: beside the library that
-// holds this code (LIBDIR/osao/), beside a program's LIBDIR when osao is linked into it, or where
-// the build put it.
+// libosao_oiio.so, loaded once, when a stream's pattern first names a format that is not PNG:
+// beside the library that holds this code (LIBDIR/osao/), beside a program's LIBDIR when osao is
+// linked into it, or, for code in the build tree, where the build put it.
 struct OiioModule {
   OsaoOiioCanWrite can_write = nullptr;
   OsaoOiioEncode encode = nullptr;
@@ -34,17 +34,22 @@ const OiioModule& oiio() {
   std::call_once(once, [] {
     std::vector<std::string> candidates;
     Dl_info self{};
+    std::string self_path;
     if (dladdr(reinterpret_cast<void*>(&oiio), &self) && self.dli_fname) {
-      const auto dir = std::filesystem::path(self.dli_fname).parent_path();
+      self_path = self.dli_fname;
+      const auto dir = std::filesystem::path(self_path).parent_path();
       candidates.push_back((dir / "osao" / OSAO_OIIO_NAME).string());
       candidates.push_back((dir / ".." / OSAO_LIBDIR / "osao" / OSAO_OIIO_NAME).string());
     }
-    candidates.push_back(OSAO_OIIO_BUILD_PATH);
+    // The build tree's module only for code that runs from the build tree: an installed libosao
+    // never loads code from where it was built (a directory that may be gone, or others').
+    if (self_path.rfind(OSAO_BUILD_DIR "/", 0) == 0) candidates.push_back(OSAO_OIIO_BUILD_PATH);
     void* handle = nullptr;
     for (const std::string& path : candidates) {
       handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
       if (handle) break;
-      if (!std::filesystem::exists(path)) continue;
+      std::error_code ec;
+      if (!std::filesystem::exists(path, ec)) continue;
       const char* e = dlerror();
       m.why = path + ": " + (e ? e : "cannot be loaded");
     }
@@ -61,9 +66,12 @@ const OiioModule& oiio() {
 
 }  // namespace
 
-bool image_format_supported(const std::string& path) {
-  if (extension_of(path) == ".png") return true;
-  return oiio().can_write && oiio().can_write(path.c_str());
+std::string image_format_problem(const std::string& path) {
+  if (extension_of(path) == ".png") return "";
+  if (!oiio().can_write)
+    return "osao's image module for formats other than PNG (OpenImageIO) could not be loaded (" +
+           oiio().why + "); reinstall osao, or write .png";
+  return oiio().can_write(path.c_str()) ? "" : "no image format";
 }
 
 const std::vector<unsigned char>& encode_image(const std::string& path, const FrameImage& image,

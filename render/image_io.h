@@ -27,8 +27,9 @@ OSAO_EXPORT const std::vector<unsigned char>& encode_image(const std::string& pa
                                                            const FrameImage& image,
                                                            const ImageWriteOptions& options = {});
 
-// True if osao can write files with this name's extension (PNG always; others if OpenImageIO
-// can and its module loads).
-OSAO_EXPORT bool image_format_supported(const std::string& path);
+// "" if osao can write files with this name's extension (PNG always; the others if OpenImageIO's
+// module loads and has the format), "no image format" if it has none, else why the module
+// could not be loaded.
+OSAO_EXPORT std::string image_format_problem(const std::string& path);
 
 }  // namespace osao

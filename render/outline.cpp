@@ -26,7 +26,8 @@ std::vector<Segment> outline_segments(const Box& box, const RenderStyle& style) 
   if (style.axes) {
     const double r = 0.5 * style.axes_diameter * shortest;
     const glm::dvec3 origin = corner[0] - glm::dvec3(0.1 * longest);
-    static const std::array<float, 3> rgb[3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    // dump image's red, green (0 128 0) and blue.
+    static const std::array<float, 3> rgb[3] = {{1, 0, 0}, {0, 128 / 255.0f, 0}, {0, 0, 1}};
     const int ends[3] = {1, 2, 4};  // the cell's a, b and c edges
     for (int a = 0; a < 3; ++a) {
       const glm::dvec3 along = style.axes_length * (corner[ends[a]] - corner[0]);

@@ -276,6 +276,12 @@ if(OSAO_BUILD_TESTS)
     "dump d all atom 25 @OUT@/melt.dump|run 100|undump d|fix viz all osao 25 @OUT@/frames/r.*.png size 160 120|rerun @OUT@/melt.dump first 25 last 75 every 25 dump x y z"
     0 "frames/r.000000025.png|frames/r.000000050.png|frames/r.000000075.png"
     frames/r.000000050.png "LOG_ONCE=fix osao .viz.: step 50: ")
+  # rerun after a run 0: still only the snapshots at multiples of N (not every one, as when its
+  # set-ups were taken for run 0s).
+  osao_lammps_stock(rerun_after_run0 melt/in.melt
+    "dump d all atom 25 @OUT@/melt.dump|run 100|undump d|fix viz all osao 50 @OUT@/frames/s.*.png size 160 120|run 0|rerun @OUT@/melt.dump dump x y z"
+    0 "frames/s.000000000.png|frames/s.000000050.png|frames/s.000000100.png"
+    frames/s.000000050.png MANIFEST=frames/s.jsonl=3)
   # dump image's keywords: ssao (one line), element, pad, the colour range from the first frame.
   osao_lammps_stock(melt_dump_image_words melt/in.melt
     "fix viz all osao 25 @OUT@/frames/melt.*.png size 160 120 ssao yes 4539 0.6 element Cu pad 4"

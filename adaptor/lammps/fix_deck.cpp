@@ -115,11 +115,12 @@ std::string deck_word(const std::string &arg)
 
 std::string partition_file(const std::string &path, const std::string &partition, bool pattern)
 {
-  if (partition.empty()) return path;
-  const size_t name = path.find_last_of('/') + 1;    // npos + 1 = 0: no directory
+  if (partition.empty() || path == "none") return path;    // `output none`: no files to name
+  const size_t name = path.find_last_of('/') + 1;          // npos + 1 = 0: no directory
   size_t at = pattern ? path.find('*', name) : path.find_last_of('.');
   if (at == std::string::npos || at < name) at = path.size();    // no step, or no extension
-  const bool after_separator = at == name || path[at - 1] == '.' || path[at - 1] == '_';
+  const bool after_separator =
+      at == name || path[at - 1] == '.' || path[at - 1] == '_' || path[at - 1] == '-';
   if (pattern && at < path.size())
     return path.substr(0, at) + (after_separator ? "" : ".") + partition + "." + path.substr(at);
   return path.substr(0, at) + "." + partition + path.substr(at);

@@ -249,7 +249,10 @@ void FixOSAO::setup(int)
   // read_dump); osao replaces a frame of the same step.
   const bigint step = update->ntimestep;
   setup_rendered = -1;
-  if (update->nsteps == 0 || (step != end_rendered && step % nevery == 0)) {
+  // `run 0` sets nsteps to 0 and the first and last step to this one; rerun, whose set-ups this
+  // also is, leaves nsteps as the last command did (or unset) and spans its snapshots.
+  const bool run0 = update->nsteps == 0 && update->firststep == update->laststep;
+  if (run0 || (step != end_rendered && step % nevery == 0)) {
     render();
     setup_rendered = step;
   }
