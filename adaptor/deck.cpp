@@ -134,6 +134,12 @@ void Tokenizer::expand() {
   const char* value = std::getenv(name.c_str());
   if (!value)
     fail("environment variable " + name + " is not set; export it or write the value itself");
+  // The same rule as for the deck's own bytes: a value would carry a terminal's escapes into
+  // every message that quotes it, or a line break into a word.
+  for (const char* c = value; *c; ++c)
+    if (static_cast<unsigned char>(*c) < 32 || *c == 127)
+      fail("environment variable " + name + " holds a control character (byte " +
+           std::to_string(static_cast<unsigned char>(*c)) + "); set it to plain text");
   current_ += value;
   expanded_ += std::strlen(value);
   if (expanded_ > kMaxDeckBytes)

@@ -1,5 +1,6 @@
 // osao-render: renders particle files (LAMMPS text dumps, XYZ) offline, one image per frame,
 // with the same keywords as an input deck.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -98,7 +99,11 @@ class Replay {
     osao::ParticleFrame frame;
     if (!reader.next(frame)) return;
     std::string pattern = osao::output_pattern(settings_);
-    if (pattern.empty()) pattern = std::filesystem::path(file).stem().string() + ".*.png";
+    if (pattern.empty()) {  // FILE.*.png; a '*' in the file's own name would be a second step
+      std::string stem = std::filesystem::path(file).stem().string();
+      std::replace(stem.begin(), stem.end(), '*', '_');
+      pattern = stem + ".*.png";
+    }
     if (!stream_)
       stream_ = std::make_unique<osao::ImageStream>(settings_, pattern);
     else if (settings_.write_images && pattern != pattern_)

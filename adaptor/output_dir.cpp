@@ -267,7 +267,7 @@ std::unique_ptr<OutputDir::Claim> OutputDir::claim(const std::string& name,
         write_all(text, owner.data(), owner.size());
         ::close(text);
       }
-      return std::make_unique<Claim>(::dup(fd_), name, fd);
+      return std::make_unique<Claim>(::fcntl(fd_, F_DUPFD_CLOEXEC, 0), name, fd);
     }
     ::close(fd);
   }
@@ -286,7 +286,7 @@ OutputDir::Claim::~Claim() {
 }
 
 void OutputDir::remove_stale_temporaries() const {
-  const int fd = ::dup(fd_);
+  const int fd = ::fcntl(fd_, F_DUPFD_CLOEXEC, 0);  // not inherited by ffmpeg
   DIR* dir = fd >= 0 ? ::fdopendir(fd) : nullptr;
   if (!dir) {
     if (fd >= 0) ::close(fd);

@@ -44,15 +44,21 @@ void split(std::string_view s, std::vector<std::string_view>& out) {
 }
 
 // The offending text for a message, cut to about 40 characters.
+// The file's text as a message quotes it: at most 40 bytes, control characters as \xNN (a file
+// must not set the terminal's title or clear its screen through osao's messages).
 std::string quoted(std::string_view s) {
   s = trim(s);
   std::string q = "'";
-  if (s.size() > 40) {
-    q.append(s.substr(0, 40));
-    q += "...";
-  } else {
-    q.append(s);
+  for (const char c : s.substr(0, 40)) {
+    const unsigned char byte = static_cast<unsigned char>(c);
+    if (byte < 32 || byte == 127) {
+      static const char hex[] = "0123456789abcdef";
+      q += "\\x", q += hex[byte >> 4], q += hex[byte & 15];
+    } else {
+      q += c;
+    }
   }
+  if (s.size() > 40) q += "...";
   q += "'";
   return q;
 }

@@ -57,6 +57,17 @@ TEST(Deck, CommentsContinuationsQuotesAndEnvironment) {
   EXPECT_EQ(s.view.theta, 70);
   EXPECT_EQ(s.output, "/tmp/osao deck/run.*.png");
   EXPECT_EQ(s.every, 50);
+  // A value with a terminal escape or a line break is refused as the deck's own bytes are.
+  setenv("OSAO_TEST_ESCAPE", "a\x1b[2Jb", 1);
+  try {
+    parse_deck("output \"${OSAO_TEST_ESCAPE}/f.*.png\"\n");
+    ADD_FAILURE() << "no error";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("environment variable OSAO_TEST_ESCAPE holds a control "
+                                         "character (byte 27)"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(Deck, TokensKnowTheirLineAndColumn) {

@@ -341,6 +341,9 @@ TEST(LammpsDumpErrors, NonNumericField) {
   expect_parse_error("nn.dump", text, 11, "expected a number for y, got 'abc'");
   text = dump_header(0, 1, "id type x y z") + "1 1 0 0 1.5x\n";
   expect_parse_error("nn2.dump", text, 10, "got '1.5x'");
+  // A file's terminal escapes are quoted as bytes, not sent to the terminal.
+  expect_parse_error("esc.dump", "ITEM: TIMESTEP\n\x1b]0;pwned\x07\x1b[2J\n", 2,
+                     "expected a timestep (an integer), got '\\x1b]0;pwned\\x07\\x1b[2J'");
   text = dump_header(0, 1, "id type x y z") + "1 one 0 0 0\n";
   expect_parse_error("nt.dump", text, 10, "expected an atom type (an integer >= 1), got 'one'");
   text = dump_header(0, 1, "id type x y z") + "1 0 0 0 0\n";

@@ -134,6 +134,14 @@ TEST(Tool, MalformedFileNamesFileAndLine) {
   EXPECT_FALSE(fs::exists(d / "x.000000000.png"));
 }
 
+TEST(Tool, AStarInTheFileNameIsNotASecondStep) {
+  fs::path d = test::fresh_dir("tool_star");
+  std::ofstream(d / "a*b.xyz") << "1\nframe\nC 0 0 0\n";
+  ToolRun r = run_tool("cd '" + d.string() + "' &&", "'a*b.xyz' size 32 32");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(d / "a_b.000000000.png")) << r.output;
+}
+
 TEST(Tool, ARefusedFileLeavesNoStreamBehind) {
   fs::path d = test::fresh_dir("tool_refused");
   std::ofstream(d / "notes.txt") << "these are not particles\n";

@@ -387,6 +387,9 @@ if(OSAO_BUILD_TESTS)
       "fix osao .viz.: .view 60 30. on a 2-D run" crack/in.crack)
     osao_lammps_error(hex_colour_cut "fix viz all osao 25 @OUT@/f.*.png color 1 #ff0000"
       "fix osao .viz.: keyword 'color' needs a colour after it .an unquoted #rrggbb starts a comment")
+    # A ${X} that LAMMPS left alone in quotes is not taken from the environment by osao.
+    osao_lammps_error(fix_line_environment "fix viz all osao 25 @OUT@/f.*.png output '\${HOME}/x.*.png'"
+      "fix osao .viz.: the fix-line value '..HOME./x...png' holds '..', which osao would replace from the environment")
     osao_lammps_error(refuse_bond "fix viz all osao 25 @OUT@/f.*.png bond atom 0.5"
       "fix osao .viz.: keyword 'bond': osao draws atoms only, no bonds")
     osao_lammps_error(amap_alone "fix viz all osao 25 @OUT@/f.*.png amap min max cf 0.0 2 min blue max red"

@@ -110,6 +110,12 @@ std::string deck_word(const std::string &arg)
                          "' holds a double quote, which an osao value cannot hold; remove it");
     if (ch == ' ' || ch == '\t' || ch == '#' || ch == '\'' || ch == '&') plain = false;
   }
+  // LAMMPS left a quoted ${X} alone; osao's deck would take X from the environment.
+  if (arg.find("${") != std::string::npos) {
+    throw FixLineError("the fix-line value '" + shown(arg) +
+                       "' holds '${', which osao would replace from the environment; write the "
+                       "value itself (LAMMPS replaces an unquoted ${X} with its variable X)");
+  }
   return plain ? arg : "\"" + arg + "\"";
 }
 
