@@ -22,12 +22,12 @@ def test_ase_observer_draws_emt_copper(tmp_path):
     atoms.calc = EMT()
     MaxwellBoltzmannDistribution(atoms, temperature_K=600, rng=np.random.default_rng(3))
     dyn = VelocityVerlet(atoms, timestep=2 * units.fs)
-    with osao.ase.attach(dyn, interval=25, output=str(tmp_path / "cu.*.png"),
+    with osao.ase.attach(dyn, interval=50, output=str(tmp_path / "cu.*.png"),
                          size=(200, 160)) as viz:
         assert viz.context.setting("radius").startswith("1:")  # copper's size, from `element`
-        dyn.run(100)
+        dyn.run(200)
     lines = stream(tmp_path, "cu.jsonl")
-    assert [l["step"] for l in lines] == [0, 25, 50, 75, 100]
+    assert [l["step"] for l in lines] == [0, 50, 100, 150, 200]
     # The caller's own sizes win over the element's; an optimizer (no time) works too.
     from ase.optimize import BFGS
 
@@ -36,10 +36,10 @@ def test_ase_observer_draws_emt_copper(tmp_path):
         assert viz.context.setting("radius") == "1:2.500000"
         viz()
     assert stream(tmp_path, "opt.jsonl")[0]["time"] == 0
-    assert lines[1]["time"] == pytest.approx(50.0)  # fs
+    assert lines[1]["time"] == pytest.approx(100.0)  # fs
     assert all(l["particles"] == len(atoms) for l in lines)
     assert (tmp_path / "viewer.html").exists()
-    assert lit_fraction(tmp_path / "cu.000000100.png") > 0.1
+    assert lit_fraction(tmp_path / "cu.000000200.png") > 0.1
 
 
 def test_openmm_reporter_draws_an_argon_box(tmp_path):
