@@ -171,6 +171,12 @@ void ImageStream::open_images(const std::string& pattern) {
 void ImageStream::read_manifest() {
   lines_.clear(), line_of_.clear();
   const std::string text = dir_->read(manifest_);
+  // Only osao's own manifest is taken up (its lines are frames'): a file of that name that is
+  // someone else's is never cut or appended to.
+  if (!text.empty() && text.compare(0, 8, "{\"step\":") != 0)
+    throw std::runtime_error("the manifest " + dir_->path_of(manifest_) +
+                             " exists and is not one osao wrote (its first line is not a "
+                             "frame's); move it away, or choose another `output`");
   long long step = 0;
   std::string view;
   for (size_t at = 0, end; (end = text.find('\n', at)) != std::string::npos; at = end + 1) {
@@ -193,6 +199,12 @@ void ImageStream::list_stream() {
 
 void ImageStream::write_page() {
   const std::string page = viewer_file(kPage);
+  // A page of that name that osao did not write is not replaced.
+  const std::string there = dir_->read(kPage);
+  if (!there.empty() && there.find("<title>osao viewer</title>") == std::string::npos)
+    throw std::runtime_error("the viewer page " + dir_->path_of(kPage) +
+                             " exists and is not one osao wrote; move it away, or choose another "
+                             "output directory");
   try {
     dir_->write_atomically(kPage, page.data(), page.size());
   } catch (const std::exception& e) {

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
@@ -61,15 +62,36 @@ int open_directory(const fs::path& dir) {
   return ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
 }
 
-// The pid in a temporary name ".STEM.tmpPID[.EXT]", or 0 if `name` is not one.
+constexpr const char* kTemporaryMark = ".osao-tmp.";
+
+// This host and PID namespace, as a temporary name carries them: a process id means something
+// only there (another node on a shared file system, another container, has its own).
+const std::string& process_space() {
+  static const std::string space = [] {
+    char host[256] = "";
+    gethostname(host, sizeof host - 1);
+    std::string s;
+    for (const char* c = host; *c && s.size() < 32; ++c)
+      if (std::isalnum(static_cast<unsigned char>(*c))) s += *c;
+    struct stat ns {};
+    const unsigned long long inode = ::stat("/proc/self/ns/pid", &ns) == 0 ? ns.st_ino : 0;
+    return (s.empty() ? std::string("host") : s) + "-" + std::to_string(inode);
+  }();
+  return space;
+}
+
+// The pid in one of osao's temporary names of this host and PID namespace, or 0: any other
+// name (a user's ".notes.tmp4000000.txt", another node's temporary) is never osao's to sweep.
 pid_t temporary_pid(const std::string& name) {
-  const size_t at = name.rfind(".tmp");
-  if (name.size() < 2 || name[0] != '.' || at == std::string::npos || at == 0) return 0;
-  size_t end = at + 4;
+  const size_t at = name.find(kTemporaryMark);
+  if (name.size() < 2 || name[0] != '.' || at == std::string::npos) return 0;
+  const std::string own = kTemporaryMark + process_space() + ".";
+  if (name.compare(at, own.size(), own) != 0) return 0;
+  size_t end = at + own.size();
   long long pid = 0;
   while (end < name.size() && name[end] >= '0' && name[end] <= '9' && pid < (1LL << 31))
     pid = pid * 10 + (name[end++] - '0');
-  if (end == at + 4 || (end < name.size() && name[end] != '.')) return 0;
+  if (end == at + own.size() || end >= name.size() || name[end] != '.') return 0;
   return pid < (1LL << 31) ? pid_t(pid) : 0;
 }
 
@@ -102,8 +124,13 @@ OutputDir::~OutputDir() {
 }
 
 std::string OutputDir::temporary_name(const std::string& name) {
+  return temporary_name(name, getpid(), long(gettid()));
+}
+
+std::string OutputDir::temporary_name(const std::string& name, long pid, long tid) {
   const fs::path p(name);
-  return "." + p.stem().string() + ".tmp" + std::to_string(getpid()) + p.extension().string();
+  return "." + p.stem().string() + kTemporaryMark + process_space() + "." + std::to_string(pid) +
+         "." + std::to_string(tid) + p.extension().string();
 }
 
 std::string OutputDir::path_of(const std::string& name) const {

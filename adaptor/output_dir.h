@@ -48,8 +48,12 @@ class OutputDir {
     using std::runtime_error::runtime_error;
   };
   std::unique_ptr<Claim> claim(const std::string& name, const std::string& owner) const;
-  // The temporary name of `name` ("melt.0.png" -> ".melt.0.tmp1234.png").
+  // The temporary name of `name` for this thread: ".melt.0.osao-tmp.HOST-NS.PID.TID.png", with
+  // a mark no user's file has (osao-tmp, this host and PID namespace), so that the sweep of a
+  // later run removes only osao's own, of processes it can tell are gone; per thread, so that
+  // contexts in several threads never share one.
   static std::string temporary_name(const std::string& name);
+  static std::string temporary_name(const std::string& name, long pid, long tid);
 
   // `name` in this directory, for messages ("frames/melt.000000100.png").
   std::string path_of(const std::string& name) const;

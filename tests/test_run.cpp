@@ -187,7 +187,7 @@ TEST(Stream, APlantedLinkIsNotFollowedAndItsTargetStaysUnchanged) {
 // Issue 15: a name whose temporary is over NAME_MAX passed initialize and failed every frame.
 TEST(Stream, ANameTooLongForItsTemporaryIsRefusedAtInitialize) {
   const fs::path d = osao::test::fresh_dir("run_name_max");
-  const std::string stem(230, 'n');  // 230 + ".000000000.png" fits; ".tmpPID" and "." do not
+  const std::string stem(230, 'n');  // 230 + ".000000000.png" fits; the temporary's mark does not
   osao_context* c = nullptr;
   const std::string deck = "log none\noutput " + (d / (stem + ".*.png")).string() + "\n";
   EXPECT_EQ(osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c), OSAO_ERROR_IO);
@@ -195,17 +195,53 @@ TEST(Stream, ANameTooLongForItsTemporaryIsRefusedAtInitialize) {
       << osao_last_error(nullptr);
 }
 
-// Issue 15: temporaries of a killed process stayed for ever.
+// Issue 15: temporaries of a killed process stayed for ever. Only osao's own go, those of this
+// host and PID namespace: a user's file named like an old temporary, and another node's
+// temporary on a shared file system (whose pid means nothing here), stay.
 TEST(Stream, TemporariesOfAProcessThatIsGoneAreRemovedAtInitialize) {
   const fs::path d = osao::test::fresh_dir("run_stale");
   // A pid that is not running: the largest the kernel gives, plus one.
-  std::ofstream(d / ".f.000000007.tmp4194305.png") << "half a frame";
-  std::ofstream(d / ".notes.txt") << "not ours";
+  const std::string gone = osao::OutputDir::temporary_name("f.000000007.png", 4194305, 4194305);
+  std::string elsewhere = gone;
+  elsewhere.replace(elsewhere.find(".osao-tmp.") + 10, 1, "Z");  // another host's mark
+  for (const std::string& name :
+       {gone, elsewhere, std::string(".notes.txt"), std::string(".notes.tmp4000000.txt")})
+    std::ofstream(d / name) << "some bytes";
   osao_context* c = start("size 32 32 log none\noutput " + (d / "f.*.png").string() + "\n");
   ASSERT_TRUE(c);
   osao_finalize(c);
-  EXPECT_FALSE(fs::exists(d / ".f.000000007.tmp4194305.png"));
+  EXPECT_FALSE(fs::exists(d / gone));
+  EXPECT_TRUE(fs::exists(d / elsewhere));
   EXPECT_TRUE(fs::exists(d / ".notes.txt"));
+  EXPECT_TRUE(fs::exists(d / ".notes.tmp4000000.txt"));  // once deleted as a dead pid's
+}
+
+// A manifest or a viewer page of the stream's names that osao did not write is left as it is
+// and the stream refused (once its last line was cut as "a crash's", and the page replaced).
+TEST(Stream, AManifestOrPageThatIsNotOsaosIsNeverChanged) {
+  const fs::path d = osao::test::fresh_dir("run_foreign");
+  const std::string deck = "size 32 32 log none\noutput " + (d / "f.*.png").string() + "\n";
+  std::ofstream(d / "f.jsonl") << "my own notes\nwithout a newline at the end";
+  osao_context* c = nullptr;
+  EXPECT_EQ(osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c), OSAO_ERROR_IO);
+  EXPECT_NE(std::string(osao_last_error(nullptr)).find("exists and is not one osao wrote"),
+            std::string::npos)
+      << osao_last_error(nullptr);
+  EXPECT_EQ(text_of(d / "f.jsonl"), "my own notes\nwithout a newline at the end");
+  fs::remove(d / "f.jsonl");
+  std::ofstream(d / "viewer.html") << "<html>my page</html>";
+  EXPECT_EQ(osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c), OSAO_ERROR_IO);
+  EXPECT_NE(std::string(osao_last_error(nullptr)).find("viewer page"), std::string::npos)
+      << osao_last_error(nullptr);
+  EXPECT_EQ(text_of(d / "viewer.html"), "<html>my page</html>");
+  // osao's own page and manifest are taken up again by a second run.
+  fs::remove(d / "viewer.html");
+  c = start(deck);
+  ASSERT_TRUE(c);
+  osao_finalize(c);
+  c = start(deck);
+  EXPECT_TRUE(c) << osao_last_error(nullptr);
+  osao_finalize(c);
 }
 
 }  // namespace

@@ -164,7 +164,7 @@ TEST(Tool, AFileSizeLimitSkipsFramesAndTheProcessLives) {
   EXPECT_NE(r.status, -1) << "killed by a signal: " << r.output;
   EXPECT_NE(r.output.find("File too large"), std::string::npos) << r.output;
   for (const auto& f : fs::directory_iterator(d))
-    EXPECT_EQ(f.path().filename().string().find(".tmp"), std::string::npos) << f.path();
+    EXPECT_EQ(f.path().filename().string().find("osao-tmp"), std::string::npos) << f.path();
 }
 
 TEST(Tool, BadKeywordIsRefusedBeforeRendering) {

@@ -295,7 +295,7 @@ def test_ctrl_c_leaves_a_valid_stream(tmp_path):
     assert p.returncode != 0 and "KeyboardInterrupt" in err, err
     lines = stream(tmp_path, "f.jsonl")  # every line whole, every file it names there
     assert len(lines) >= 4
-    assert not [f for f in os.listdir(tmp_path) if ".tmp" in f]
+    assert not [f for f in os.listdir(tmp_path) if "osao-tmp" in f]  # no temporary left
 
 
 # ---- MPI ----------------------------------------------------------------------------------
