@@ -30,6 +30,12 @@ const char* egl_error_name(EGLint e) {
       return "EGL_BAD_MATCH";
     case EGL_BAD_PARAMETER:
       return "EGL_BAD_PARAMETER";
+    case EGL_BAD_ACCESS:
+      return "EGL_BAD_ACCESS";
+    case EGL_BAD_CONTEXT:
+      return "EGL_BAD_CONTEXT";
+    case EGL_CONTEXT_LOST:
+      return "EGL_CONTEXT_LOST";
     default:
       return "EGL error";
   }
@@ -161,10 +167,17 @@ EglContext::~EglContext() {
 }
 
 void EglContext::make_current() {
-  if (!eglMakeCurrent(static_cast<EGLDisplay>(display_), EGL_NO_SURFACE, EGL_NO_SURFACE,
-                      static_cast<EGLContext>(context_)))
-    throw std::runtime_error(std::string("eglMakeCurrent failed (") +
-                             egl_error_name(eglGetError()) + ")");
+  if (eglMakeCurrent(static_cast<EGLDisplay>(display_), EGL_NO_SURFACE, EGL_NO_SURFACE,
+                     static_cast<EGLContext>(context_)))
+    return;
+  const EGLint e = eglGetError();
+  // A context is current in one thread at a time: osao's stays current in the thread that
+  // made it, so a call from another thread finds it taken.
+  if (e == EGL_BAD_ACCESS)
+    throw std::runtime_error(
+        "eglMakeCurrent failed (EGL_BAD_ACCESS): this osao context's OpenGL context is current "
+        "in the thread that called osao_initialize; call osao from that thread");
+  throw std::runtime_error(std::string("eglMakeCurrent failed (") + egl_error_name(e) + ")");
 }
 
 bool EglContext::is_software() const {

@@ -5,6 +5,7 @@
 #include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <mutex>
 
 #include <atomic>
 #include <chrono>
@@ -603,5 +604,47 @@ TEST(Stream, FifosAreRefusedAndTheLogTakesNoneOfTheStreamsFiles) {
   ASSERT_EQ(mkfifo((d / "a" / "f.jsonl").c_str(), 0644), 0);
   EXPECT_EQ(osao_execute(c, 1, 0, &p, &ell.box), OSAO_OK);  // `on_error warn`: reported
   EXPECT_NE(std::string(osao_last_error(c)).find("FIFO"), std::string::npos) << osao_last_error(c);
+  osao_finalize(c);
+}
+
+// Threads: contexts made at once in one directory by several threads (their page and probe
+// temporaries are per thread; they once clashed 4 times in 40), and a context called from
+// another thread than its own, which says why it cannot draw there.
+TEST(Stream, ContextsInThreadsShareADirectoryAndSayTheirThreadRule) {
+  namespace fs = std::filesystem;
+  const fs::path d = osao::test::fresh_dir("stream_threads");
+  std::atomic<int> failed{0};
+  std::string why;
+  std::mutex said;
+  for (int round = 0; round < 5; ++round) {
+    std::vector<std::thread> threads;
+    for (int k = 0; k < 4; ++k)
+      threads.emplace_back([&, k] {
+        const std::string deck = "size 16 16 log none every 1\noutput " +
+                                 (d / ("t" + std::to_string(k) + ".*.png")).string() + "\n";
+        osao_context* c = nullptr;
+        if (osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c) != OSAO_OK) {
+          ++failed;
+          std::lock_guard<std::mutex> lock(said);
+          why = osao_last_error(nullptr);
+        }
+        osao_finalize(c);
+      });
+    for (auto& t : threads) t.join();
+  }
+  EXPECT_EQ(failed.load(), 0) << why;
+  osao_context* c = nullptr;
+  const std::string deck = "size 16 16 every 1 queue 0\noutput " + (d / "m.*.png").string() + "\n";
+  ASSERT_EQ(osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c), OSAO_OK);
+  Ell ell;
+  osao_particles p = ell.view();
+  std::string elsewhere;
+  std::thread([&] {
+    osao_execute(c, 0, 0, &p, &ell.box);  // `on_error warn`: reported
+    elsewhere = osao_last_error(c);
+  }).join();
+  EXPECT_NE(elsewhere.find("current in the thread that called osao_initialize"), std::string::npos)
+      << elsewhere;
+  EXPECT_EQ(osao_execute(c, 1, 0, &p, &ell.box), OSAO_OK) << osao_last_error(c);  // its own
   osao_finalize(c);
 }

@@ -6,7 +6,8 @@
  * (OSAO_SKIPPED: not a frame) at the end: osao_finalize(ctx);
  *
  * Every call returns a status. Pointers in osao_particles are read during osao_execute only and
- * never kept. With the deck's default `on_error warn`, a frame that fails is reported, skipped
+ * never kept. A context is used from the thread that initialized it (its OpenGL context stays
+ * current there); contexts in different threads are independent. With the deck's default `on_error warn`, a frame that fails is reported, skipped
  * and execute returns OSAO_OK: the simulation goes on. */
 #ifndef OSAO_H
 #define OSAO_H
