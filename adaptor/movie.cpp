@@ -149,7 +149,8 @@ Movie::Movie(const std::string& file, int fps, int width, int height)
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_adddup2(&actions, fds[1], 0);
-  posix_spawn_file_actions_adddup2(&actions, log, 2);
+  posix_spawn_file_actions_adddup2(&actions, log, 1);  // not the caller's stdout: a pipe of
+  posix_spawn_file_actions_adddup2(&actions, log, 2);  // its own would wait on ffmpeg too
   posix_spawn_file_actions_adddup2(&actions, movie, 3);
   int rc = posix_spawn(&pid_, ffmpeg.c_str(), &actions, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
@@ -218,11 +219,23 @@ void Movie::reap(const char* when) {
   if (pipe_ >= 0) close(pipe_), pipe_ = -1;
   if (pid_ <= 0) return;
   int status = 0;
-  // WUNTRACED: an ffmpeg stopped (SIGSTOP) while it finishes the movie would never exit;
-  // it is ended instead.
-  while (waitpid(pid_, &status, WUNTRACED) < 0 && errno == EINTR) continue;
+  // WUNTRACED: an ffmpeg stopped (SIGSTOP) while it finishes the movie would never exit; one
+  // that takes more than four times the stall limit to finish (a stuck network file system)
+  // neither: each is ended instead.
+  const int limit_ms = 4 * stall_limit_ms(rgb_.size());
+  const auto start = std::chrono::steady_clock::now();
+  pid_t done = 0;
+  while ((done = waitpid(pid_, &status, WUNTRACED | WNOHANG)) == 0 ||
+         (done < 0 && errno == EINTR)) {
+    if (std::chrono::steady_clock::now() - start > std::chrono::milliseconds(limit_ms)) break;
+    poll(nullptr, 0, 10);
+  }
   std::string how;
-  if (WIFSTOPPED(status)) {
+  if (done == 0) {
+    how = "did not finish within " + std::to_string(limit_ms / 1000) + " s and was ended by osao";
+    kill(pid_, SIGKILL);
+    while (waitpid(pid_, &status, 0) < 0 && errno == EINTR) continue;
+  } else if (WIFSTOPPED(status)) {
     how = "was stopped by signal " + std::to_string(WSTOPSIG(status)) + " and ended by osao";
     kill(pid_, SIGKILL);
     while (waitpid(pid_, &status, 0) < 0 && errno == EINTR) continue;

@@ -259,6 +259,30 @@ TEST(Movie, FfmpegsOwnErrorIsReported) {
     EXPECT_TRUE(fs::exists(d / ("f.00000000" + std::to_string(step) + ".png")));
 }
 
+// An ffmpeg that takes the frames but never finishes the movie (a stuck network file system)
+// once held osao_finalize for ever: now it is ended after its limit, and said.
+TEST(Movie, AnFfmpegThatNeverFinishesIsEndedAndSaid) {
+  fs::path d = osao::test::fresh_dir("movie_never_finishes");
+  fs::create_directories(d / "bin");
+  {
+    std::ofstream fake(d / "bin" / "ffmpeg");
+    fake << "#!/bin/sh\ncat > /dev/null\nexec sleep 1000\n";  // all the frames, then no end
+  }
+  fs::permissions(d / "bin" / "ffmpeg", fs::perms::owner_all);
+  setenv("PATH", ((d / "bin").string() + ":" + std::getenv("PATH")).c_str(), 1);
+  Reported reported;
+  const auto start = std::chrono::steady_clock::now();
+  const osao_status s =
+      run(deck_in(d, "movie " + (d / "m.mp4").string() + " fps 10"), 2, &reported);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(s, OSAO_ERROR_IO);
+  EXPECT_NE(reported.all.find("did not finish within 20 s and was ended by osao"),
+            std::string::npos)
+      << reported.all;
+  EXPECT_LT(seconds, 40);
+}
+
 // The ffmpeg processes this process started: /proc/PID/stat is "PID (COMM) STATE PPID ...".
 std::vector<pid_t> ffmpeg_children() {
   std::vector<pid_t> out;
