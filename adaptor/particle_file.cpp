@@ -15,6 +15,8 @@ namespace osao {
 namespace {
 
 constexpr int64_t kMaxCount = std::numeric_limits<int32_t>::max();
+// The longest line read: far above a dump's or an XYZ file's (an extended XYZ header included).
+constexpr size_t kMaxLineBytes = size_t(16) << 20;
 // Vectors are reserved up to this many particles from the count line; beyond it they grow as
 // lines arrive, so a corrupt count cannot make us allocate gigabytes before the file runs out.
 constexpr size_t kMaxReserve = size_t{1} << 22;
@@ -211,9 +213,27 @@ ParticleFileReader::ParticleFileReader(const std::string& path, const std::strin
 }
 
 bool ParticleFileReader::read_line(std::string& line) {
-  if (!std::getline(in_, line)) {
-    line.clear();
-    return false;
+  // At most kMaxLineBytes: a file with no line breaks (or a huge one) must not take the
+  // machine's memory before it is refused.
+  constexpr std::streamsize kChunk = 1 << 16;
+  line_buffer_.resize(size_t(kChunk));
+  line.clear();
+  for (;;) {
+    in_.getline(line_buffer_.data(), kChunk);
+    const std::streamsize n = in_.gcount();
+    if (in_.fail() && !in_.eof() && n == kChunk - 1) {  // the chunk filled: the line goes on
+      line.append(line_buffer_.data(), size_t(n));
+      if (line.size() > kMaxLineBytes)
+        throw ParseError(path_ + ":" + std::to_string(line_number_ + 1) + ": a line longer than " +
+                         std::to_string(kMaxLineBytes >> 20) +
+                         " MiB; is this a LAMMPS dump or an XYZ file?");
+      in_.clear();
+      continue;
+    }
+    if (n == 0 && in_.eof() && line.empty()) return false;
+    // The newline was taken (and counted) unless the file ended first.
+    line.append(line_buffer_.data(), size_t(n) - (in_.eof() ? 0 : 1));
+    break;
   }
   ++line_number_;
   if (!line.empty() && line.back() == '\r') line.pop_back();
@@ -656,18 +676,14 @@ int64_t ParticleFileReader::xyz_type(std::string_view name, int& last_element) {
     int e = -1;
     if (last_element >= 0 && xyz_elements_[last_element] == name) {
       e = last_element;
+    } else if (auto known = xyz_element_index_.find(std::string(name));
+               known != xyz_element_index_.end()) {
+      e = known->second;  // a lookup, not a scan: labels C1 ... CN are N names
     } else {
-      for (size_t k = 0; k < xyz_elements_.size(); ++k) {
-        if (xyz_elements_[k] == name) {
-          e = int(k);
-          break;
-        }
-      }
-      if (e < 0) {
-        if (xyz_elements_.size() >= size_t(kMaxCount)) fail("too many element names");
-        xyz_elements_.emplace_back(name);
-        e = int(xyz_elements_.size() - 1);
-      }
+      if (xyz_elements_.size() >= size_t(kMaxCount)) fail("too many element names");
+      xyz_elements_.emplace_back(name);
+      e = int(xyz_elements_.size() - 1);
+      xyz_element_index_.emplace(xyz_elements_.back(), e);
     }
     last_element = e;
     type = e + 1;

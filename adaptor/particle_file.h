@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <unordered_map>
 #include <vector>
 
 #include "particles.h"
@@ -85,7 +86,9 @@ class ParticleFileReader {
   int64_t line_number_ = 0;
   int64_t frame_index_ = 0;
   std::vector<std::string> xyz_elements_;
-  std::string line_;  // the line being read (dumps)
+  std::unordered_map<std::string, int> xyz_element_index_;  // name -> index in xyz_elements_
+  std::vector<char> line_buffer_;                           // read_line's chunk
+  std::string line_;                                        // the line being read (dumps)
   std::vector<std::string_view>
       tok_;  // its words  // XYZ element names, in order of first appearance
 };

@@ -336,6 +336,28 @@ TEST(LammpsDumpErrors, CountSmallerThanAtomLines) {
   expect_parse_error("more.dump", text, 11, "expected 'ITEM: TIMESTEP'");
 }
 
+// A line past 16 MiB is refused as it is read (a 1.5 GB line once took 2.3 GB, and under a
+// memory limit the message said "end of file").
+TEST(LammpsDumpErrors, ALineLongerThan16MiBIsRefused) {
+  const std::string text =
+      dump_header(0, 1, "id type x y z") + "1 1 0 0 " + std::string(17 << 20, '7') + "\n";
+  expect_parse_error("long.dump", text, 10, "a line longer than 16 MiB");
+}
+
+// XYZ labels (C1 ... CN) are N element names: found by a lookup (100,000 took 7.6 s by a scan).
+TEST(Xyz, ManyLabelsAreTypesInTheOrderSeen) {
+  std::string text = "3000\nlabels\n";
+  for (int i = 0; i < 3000; ++i) text += "C" + std::to_string(i % 1500) + " 0 0 0\n";
+  osao::ParticleFileReader reader(temp().write("labels.xyz", text));
+  osao::ParticleFrame f;
+  ASSERT_TRUE(reader.next(f));
+  ASSERT_EQ(f.type.size(), 3000u);
+  EXPECT_EQ(f.type[0], 1);
+  EXPECT_EQ(f.type[1499], 1500);
+  EXPECT_EQ(f.type[1500], 1);  // C0 again
+  EXPECT_EQ(f.type[2999], 1500);
+}
+
 TEST(LammpsDumpErrors, NonNumericField) {
   std::string text = dump_header(0, 2, "id type x y z") + "1 1 0 0 0\n2 1 0 abc 0\n";
   expect_parse_error("nn.dump", text, 11, "expected a number for y, got 'abc'");
