@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <sched.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -10,6 +11,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <new>
 #include <stdexcept>
 #include <thread>
@@ -96,6 +98,58 @@ std::vector<Token> read_tokens(const char* deck_file, const char* deck_text) {
   return tokens;
 }
 
+// Bytes this process may still take: the least of MemAvailable, its address-space and data
+// limits and its cgroup's memory.max (batch systems set the last two); 0 if none is known.
+double memory_available() {
+  double least = 0;
+  auto take = [&](double bytes) {
+    if (bytes > 0 && (least == 0 || bytes < least)) least = bytes;
+  };
+  std::ifstream meminfo("/proc/meminfo");
+  for (std::string key; meminfo >> key;) {
+    double kib = 0;
+    meminfo >> kib;
+    if (key == "MemAvailable:") take(kib * 1024);
+    meminfo.ignore(1 << 10, '\n');
+  }
+  for (int which : {RLIMIT_AS, RLIMIT_DATA}) {
+    rlimit r{};
+    if (getrlimit(which, &r) == 0 && r.rlim_cur != RLIM_INFINITY) take(double(r.rlim_cur));
+  }
+  std::ifstream group("/proc/self/cgroup");  // cgroup v2: "0::/PATH"
+  std::string line;
+  if (std::getline(group, line) && line.rfind("0::", 0) == 0) {
+    const std::string dir = "/sys/fs/cgroup" + line.substr(3);
+    std::ifstream max(dir + "/memory.max"), current(dir + "/memory.current");
+    double limit = 0, used = 0;
+    if (max >> limit && current >> used && limit > used) take(limit - used);
+  }
+  return least;
+}
+
+// The pictures a frame holds in flight (the queue's, one being drawn, each view's, with their
+// EXR channels) and the renderer's per-pixel buffers, against what the machine and its limits
+// leave this process: "" if they fit, else what to change. Refused at set-up, not as a
+// std::bad_alloc at some frame.
+std::string memory_problem(const Settings& s, size_t views) {
+  const double pixels = double(s.width) * s.height;
+  const double per_picture = pixels * (4 + (s.depth_channel ? 4 : 0) + (s.ambient_channel ? 4 : 0));
+  const double in_flight = double(std::max(s.queue, 0) + 1) * double(views) * per_picture;
+  const double renderer = pixels * 32;  // ids, depths, the culler's and the shading pass's
+  const double need = in_flight + renderer, have = memory_available();
+  if (have <= 0 || need <= 0.8 * have) return "";
+  auto gib = [](double b) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.1f GiB", b / (1 << 30));
+    return std::string(text);
+  };
+  return "size " + std::to_string(s.width) + " " + std::to_string(s.height) + " with " +
+         std::to_string(views) + " view" + (views > 1 ? "s" : "") + " and queue " +
+         std::to_string(s.queue) + " holds about " + gib(need) + " of pictures (" +
+         std::to_string(std::max(s.queue, 0) + 1) + " frames in flight); this process has " +
+         gib(have) + " (the machine's free memory and its limits): lower size, views or queue";
+}
+
 }  // namespace
 
 std::vector<Token> deck_tokens_for_all(Ranks& ranks, const char* deck_file, const char* deck_text) {
@@ -178,6 +232,9 @@ void Run::start(const char* deck_file, const char* deck_text, bool have_place) {
   for (size_t k = 0; k < views_.size(); ++k)
     if (views_[k].name == s.movie_view) movie_view_ = k;
   if (s.log == "screen") log_ = stdout;
+  // Every rank holds its pictures: each checks its own budget, all agree.
+  const std::string too_much = memory_problem(s, views_.size());
+  ranks_->settle("memory", too_much.empty() ? OSAO_OK : OSAO_ERROR_ARGUMENT, too_much);
   open_outputs();
   make_pipeline();
   if (ranks_->rank() != 0) return;

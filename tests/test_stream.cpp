@@ -672,3 +672,21 @@ TEST(Stream, ContextsInThreadsShareADirectoryAndSayTheirThreadRule) {
   EXPECT_EQ(osao_execute(c, 1, 0, &p, &ell.box), OSAO_OK) << osao_last_error(c);  // its own
   osao_finalize(c);
 }
+
+// A picture budget past what the machine and its limits leave is refused at set-up, naming the
+// keywords to change (`size 16384 16384 views orbit 64 queue 64`, some 4 TiB a step, was
+// accepted; under a memory limit the first frame failed with std::bad_alloc as a GL error).
+TEST(Stream, PicturesThatCannotFitAreRefusedAtSetUp) {
+  namespace fs = std::filesystem;
+  const fs::path d = osao::test::fresh_dir("stream_memory");
+  const std::string deck = "log none size 16384 16384 views orbit 64 queue 64\noutput " +
+                           (d / "f.*.png").string() + "\n";
+  osao_context* c = nullptr;
+  EXPECT_EQ(osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c), OSAO_ERROR_ARGUMENT);
+  const std::string why = osao_last_error(nullptr);
+  EXPECT_NE(why.find("size 16384 16384 with 64 views and queue 64 holds about"), std::string::npos)
+      << why;
+  EXPECT_NE(why.find("lower size, views or queue"), std::string::npos) << why;
+  EXPECT_FALSE(fs::exists(d / "f.jsonl"));  // refused before any output
+  osao_finalize(c);
+}
