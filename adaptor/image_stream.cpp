@@ -135,6 +135,12 @@ ImageStream::ImageStream(const Settings& settings, const std::string& pattern)
 
 ImageStream::~ImageStream() = default;
 
+std::string ImageStream::movie_note() const {
+  return movie_ && movie_->replaced()
+             ? "the movie " + settings_.movie + " was there and is replaced by this run's"
+             : "";
+}
+
 void ImageStream::open_images(const std::string& pattern) {
   // Every frame would fail to be written when its temporary name is too long: refused now.
   std::string longest;

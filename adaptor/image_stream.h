@@ -82,6 +82,8 @@ class ImageStream {
   std::string finish();
 
   bool has_movie() const { return movie_ != nullptr; }
+  // Said once at set-up when the movie replaces a file that was there ("" otherwise).
+  std::string movie_note() const;
   // What of a picture add() reads besides the colour (EXR channels).
   bool reads_depth() const;
   bool reads_ambient() const;

@@ -80,8 +80,9 @@ int stall_limit_ms(size_t frame_bytes) {
 
 // The movie and ffmpeg's log, opened here as every output of osao is: a symbolic link is not
 // followed (ffmpeg would write through it), and the open never waits (a FIFO with no reader is
-// ENXIO); then it must be a regular file. ffmpeg gets the descriptor, not the name.
-int open_output(const std::string& path, const char* what) {
+// ENXIO); then it must be a regular file. ffmpeg gets the descriptor, not the name. `had`: the
+// file was there with bytes in it.
+int open_output(const std::string& path, const char* what, bool* had = nullptr) {
   int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC, 0644);
   if (fd < 0) {
     const int e = errno;
@@ -93,7 +94,9 @@ int open_output(const std::string& path, const char* what) {
         (e == ENXIO ? "it is a FIFO (named pipe), not a regular file" : std::strerror(e)));
   }
   struct stat st {};
-  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode) || ::ftruncate(fd, 0) != 0) {
+  const bool regular = ::fstat(fd, &st) == 0 && S_ISREG(st.st_mode);
+  if (had) *had = regular && st.st_size > 0;
+  if (!regular || ::ftruncate(fd, 0) != 0) {
     ::close(fd);
     throw std::runtime_error(std::string(what) + " " + path +
                              " is not a regular file (a FIFO, a device or a directory); "
@@ -139,7 +142,7 @@ Movie::Movie(const std::string& file, int fps, int width, int height)
   shutdown(fds[0], SHUT_RD);
   int movie = -1, log = -1;
   try {
-    movie = open_output(file, "the movie");
+    movie = open_output(file, "the movie", &replaced_);
     log = open_output(log_, "movie: ffmpeg's log");
   } catch (...) {
     close(fds[0]), close(fds[1]);

@@ -27,6 +27,9 @@ class Movie {
   bool finish();
 
   bool alive() const { return pid_ > 0 && !reaped_ && error_.empty(); }
+  // True if `file` held a movie (or anything) before, which this one replaces: said once, as
+  // dump movie does not say it.
+  bool replaced() const { return replaced_; }
   const std::string& error() const { return error_; }
   pid_t pid() const { return pid_; }
 
@@ -41,6 +44,7 @@ class Movie {
   bool reaped_ = false;
   std::string error_;
   std::vector<uint8_t> rgb_;
+  bool replaced_ = false;
 };
 
 }  // namespace osao

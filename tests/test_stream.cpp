@@ -690,3 +690,20 @@ TEST(Stream, PicturesThatCannotFitAreRefusedAtSetUp) {
   EXPECT_FALSE(fs::exists(d / "f.jsonl"));  // refused before any output
   osao_finalize(c);
 }
+
+// A run whose movie is already there (a restart, unfix then fix) replaces it, and says so once.
+TEST(Movie, AMovieThatWasThereIsReplacedAndSaid) {
+  if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg (Debian package ffmpeg) is not installed";
+  fs::path d = osao::test::fresh_dir("movie_replaced");
+  const std::string deck = deck_in(d, "movie " + (d / "m.mp4").string() + " fps 10");
+  Reported first;
+  EXPECT_EQ(run(deck, 2, &first), OSAO_OK);
+  EXPECT_EQ(first.all.find("was there"), std::string::npos) << first.all;
+  // The second run's warning comes at osao_initialize, before a callback can be set: stderr.
+  testing::internal::CaptureStderr();
+  testing::internal::CaptureStdout();
+  EXPECT_EQ(run(deck, 1), OSAO_OK);
+  const std::string out =
+      testing::internal::GetCapturedStdout() + testing::internal::GetCapturedStderr();
+  EXPECT_NE(out.find("m.mp4 was there and is replaced by this run's"), std::string::npos) << out;
+}
