@@ -340,19 +340,31 @@ TEST_F(Ambient, DenseSurroundingsAreDarker) {
   }
 }
 
+// An fcc slab of 16 x 16 x 6 cells with a hemispherical pit of radius 5 dug into the middle of
+// its top face, and its box.
+constexpr int kSlabCells = 16, kSlabLayers = 6;
+constexpr double kSlabWidth = kSlabCells * kFcc, kSlabTop = kSlabLayers * kFcc, kPit = 5;
+Atoms pit_slab(Box& box) {
+  const double cx = kSlabWidth / 2;
+  Atoms slab = fcc(kSlabCells, kSlabCells, kSlabLayers), dug;
+  for (size_t i = 0; i < slab.count(); ++i) {
+    const double* p = &slab.xyz[3 * i];
+    if (std::pow(p[0] - cx, 2) + std::pow(p[1] - cx, 2) + std::pow(p[2] - kSlabTop, 2) >
+        kPit * kPit)
+      dug.add(p[0], p[1], p[2]);
+  }
+  box = Box();
+  box.hi = {kSlabWidth, kSlabWidth, kSlabTop};
+  return dug;
+}
+
 // A hemispherical pit dug into the top face of an fcc slab is darker than the flat face around
 // it. The volume is built on the GPU here.
 TEST_F(Ambient, PitIsDarkerThanFlatSurface) {
-  const int nx = 16, nz = 6;
-  const double width = nx * kFcc, top = nz * kFcc, cx = width / 2, pit = 5;
-  Atoms slab = fcc(nx, nx, nz), dug;
-  for (size_t i = 0; i < slab.count(); ++i) {
-    const double* p = &slab.xyz[3 * i];
-    if (std::pow(p[0] - cx, 2) + std::pow(p[1] - cx, 2) + std::pow(p[2] - top, 2) > pit * pit)
-      dug.add(p[0], p[1], p[2]);
-  }
+  const int nz = kSlabLayers;
+  const double width = kSlabWidth, top = kSlabTop, cx = width / 2, pit = kPit;
   Box box;
-  box.hi = {width, width, top};
+  const Atoms dug = pit_slab(box);
   VolumeGrid grid = make_volume_grid(box, 0.5);
   std::vector<Sphere> s;
   volume_of(dug, grid, &s);
@@ -384,16 +396,10 @@ TEST_F(Ambient, PitIsDarkerThanFlatSurface) {
 // open to the sky and the key light, keep the light they have without AO (as dump image
 // draws them), while the pit darkens. Once the AO took half the light of every open face.
 TEST_F(Ambient, OpenFacesKeepTheirLightAndThePitDarkens) {
-  const int nx = 16, nz = 6;
-  const double width = nx * kFcc, top = nz * kFcc, cx = width / 2, pit = 5;
-  Atoms slab = fcc(nx, nx, nz), dug;
-  for (size_t i = 0; i < slab.count(); ++i) {
-    const double* p = &slab.xyz[3 * i];
-    if (std::pow(p[0] - cx, 2) + std::pow(p[1] - cx, 2) + std::pow(p[2] - top, 2) > pit * pit)
-      dug.add(p[0], p[1], p[2]);
-  }
+  const int nz = kSlabLayers;
+  const double width = kSlabWidth, top = kSlabTop, cx = width / 2, pit = kPit;
   Box box;
-  box.hi = {width, width, top};
+  const Atoms dug = pit_slab(box);
   std::vector<Sphere> s;
   volume_of(dug, make_volume_grid(box, 0.5), &s);
   Camera cam = top_camera(cx, cx, width, 200, 200);
