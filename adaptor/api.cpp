@@ -4,6 +4,7 @@
 #include <cstring>
 #include <memory>
 #include <string>
+#include <thread>
 #include <type_traits>
 
 #include "osao/osao.h"
@@ -12,6 +13,7 @@
 struct osao_context {
   explicit osao_context(std::unique_ptr<osao::Ranks> ranks) : run(std::move(ranks)) {}
   osao::Run run;
+  std::thread::id thread = std::this_thread::get_id();  // where its GL context is current
 };
 
 namespace {
@@ -189,6 +191,15 @@ osao_status osao_flush(osao_context* c) {
 
 osao_status osao_finalize(osao_context* c) {
   if (!c) return OSAO_OK;
+  // Its OpenGL context is current in its own thread: freed from another, the renderer could not
+  // release its GL names (and once ended the process). Refused, the context left as it is.
+  if (std::this_thread::get_id() != c->thread) {
+    c->run.report_now(OSAO_ERROR_ARGUMENT,
+                      "osao_finalize: called from another thread than the one that initialized "
+                      "the context, where its OpenGL context is current; call it from that "
+                      "thread (the context is not freed)");
+    return OSAO_ERROR_ARGUMENT;
+  }
   osao_status status = OSAO_ERROR_INTERNAL;
   try {
     status = c->run.finish();

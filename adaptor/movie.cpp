@@ -1,5 +1,7 @@
 #include "movie.h"
 
+#include "output_dir.h"
+
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -142,7 +144,24 @@ Movie::Movie(const std::string& file, int fps, int width, int height)
   shutdown(fds[0], SHUT_RD);
   int movie = -1, log = -1;
   try {
-    movie = open_output(file, "the movie", &replaced_);
+    // ffmpeg writes a temporary beside the movie, renamed onto it only when ffmpeg has
+    // finished a movie of at least one frame: a failed set-up, a run without frames, a
+    // format ffmpeg refuses or a second run writing the same movie never cuts the one there.
+    struct stat there {};
+    if (::lstat(file.c_str(), &there) == 0) {
+      if (S_ISLNK(there.st_mode))
+        throw std::runtime_error("the movie " + file +
+                                 " is a symbolic link, which osao does not follow; remove it");
+      if (!S_ISREG(there.st_mode))
+        throw std::runtime_error("the movie " + file +
+                                 " is not a regular file (a FIFO, a device or a directory); "
+                                 "remove it or choose another name");
+      replaced_ = there.st_size > 0;
+    }
+    temp_ = (std::filesystem::path(file).parent_path() /
+             OutputDir::temporary_name(std::filesystem::path(file).filename().string()))
+                .string();
+    movie = open_output(temp_, "the movie's temporary");
     log = open_output(log_, "movie: ffmpeg's log");
   } catch (...) {
     close(fds[0]), close(fds[1]);
@@ -168,6 +187,7 @@ Movie::Movie(const std::string& file, int fps, int width, int height)
 
 Movie::~Movie() {
   if (!reaped_) reap("at the end");
+  if (!temp_.empty()) ::unlink(temp_.c_str());  // not finished: the movie there stays
 }
 
 bool Movie::add(const FrameImage& image) {
@@ -209,11 +229,17 @@ bool Movie::add(const FrameImage& image) {
       error_ = "movie " + file_ + ": ffmpeg stopped taking frames (" + std::strerror(error) + ")";
     return false;
   }
+  ++frames_;
   return true;
 }
 
 bool Movie::finish() {
   if (!reaped_) reap("at the end");
+  if (!error_.empty() || frames_ == 0 || temp_.empty()) return error_.empty();
+  if (::rename(temp_.c_str(), file_.c_str()) != 0)
+    error_ = "movie " + file_ + ": cannot put it in place: " + std::strerror(errno);
+  else
+    temp_.clear();
   return error_.empty();
 }
 

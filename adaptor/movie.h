@@ -45,6 +45,8 @@ class Movie {
   std::string error_;
   std::vector<uint8_t> rgb_;
   bool replaced_ = false;
+  std::string temp_;      // what ffmpeg writes, renamed onto file_ by finish; "" once in place
+  long long frames_ = 0;  // frames handed to ffmpeg
 };
 
 }  // namespace osao

@@ -10,7 +10,9 @@
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <stdexcept>
 #include <vector>
 
@@ -21,30 +23,6 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr int kCreate = O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC;
-
-// Past the file-size limit (RLIMIT_FSIZE, which batch systems set) the kernel sends the writing
-// thread SIGXFSZ, whose default ends the process, the simulation with it. Held blocked around
-// osao's own writes, write() fails with EFBIG instead (the frame is skipped as on a full disk),
-// and the signals those writes raised are taken back before the mask is restored.
-class FileSizeSignalHeld {
- public:
-  FileSizeSignalHeld() {
-    sigemptyset(&xfsz_);
-    sigaddset(&xfsz_, SIGXFSZ);
-    pthread_sigmask(SIG_BLOCK, &xfsz_, &old_);
-  }
-  ~FileSizeSignalHeld() {
-    const timespec now{0, 0};
-    while (sigtimedwait(&xfsz_, nullptr, &now) == SIGXFSZ) {
-    }
-    pthread_sigmask(SIG_SETMASK, &old_, nullptr);
-  }
-  FileSizeSignalHeld(const FileSizeSignalHeld&) = delete;
-  FileSizeSignalHeld& operator=(const FileSizeSignalHeld&) = delete;
-
- private:
-  sigset_t xfsz_, old_;
-};
 
 // Writes all of `size` bytes; 0 or the errno of the failure (a short write: a full disk).
 int write_all(int fd, const void* bytes, size_t size) {
@@ -64,18 +42,24 @@ int open_directory(const fs::path& dir) {
 
 constexpr const char* kTemporaryMark = ".osao-tmp.";
 
-// This host and PID namespace, as a temporary name carries them: a process id means something
-// only there (another node on a shared file system, another container, has its own).
+// This host, boot and PID namespace, as a temporary name carries them: a process id means
+// something only there (another node on a shared file system, another container, has its own).
+// The whole host name, the boot's id and the namespace's inode, hashed (FNV-1a, 64 bits) to one
+// word: no two hosts' names fold together, and every host's first namespace has the same inode.
 const std::string& process_space() {
   static const std::string space = [] {
     char host[256] = "";
     gethostname(host, sizeof host - 1);
-    std::string s;
-    for (const char* c = host; *c && s.size() < 32; ++c)
-      if (std::isalnum(static_cast<unsigned char>(*c))) s += *c;
+    std::string boot;
+    std::ifstream("/proc/sys/kernel/random/boot_id") >> boot;
     struct stat ns {};
     const unsigned long long inode = ::stat("/proc/self/ns/pid", &ns) == 0 ? ns.st_ino : 0;
-    return (s.empty() ? std::string("host") : s) + "-" + std::to_string(inode);
+    const std::string all = std::string(host) + '\n' + boot + '\n' + std::to_string(inode);
+    unsigned long long h = 1469598103934665603ULL;
+    for (const char c : all) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ULL;
+    char word[17];
+    std::snprintf(word, sizeof word, "%016llx", h);
+    return std::string(word);
   }();
   return space;
 }

@@ -3,6 +3,8 @@
 // temporaries that are always new files (O_EXCL). The one atomic writer of the library.
 #pragma once
 
+#include <signal.h>
+
 #include <cstddef>
 #include <filesystem>
 #include <memory>
@@ -10,6 +12,31 @@
 #include <string>
 
 namespace osao {
+
+// Past the file-size limit (RLIMIT_FSIZE, which batch systems set) the kernel sends the writing
+// thread SIGXFSZ, whose default ends the process, the simulation with it. Held blocked around
+// osao's own writes (frames, manifest, log), write() fails with EFBIG instead (the frame is
+// skipped as on a full disk), and the signals those writes raised are taken back before the
+// mask is restored.
+class FileSizeSignalHeld {
+ public:
+  FileSizeSignalHeld() {
+    sigemptyset(&xfsz_);
+    sigaddset(&xfsz_, SIGXFSZ);
+    pthread_sigmask(SIG_BLOCK, &xfsz_, &old_);
+  }
+  ~FileSizeSignalHeld() {
+    const timespec now{0, 0};
+    while (sigtimedwait(&xfsz_, nullptr, &now) == SIGXFSZ) {
+    }
+    pthread_sigmask(SIG_SETMASK, &old_, nullptr);
+  }
+  FileSizeSignalHeld(const FileSizeSignalHeld&) = delete;
+  FileSizeSignalHeld& operator=(const FileSizeSignalHeld&) = delete;
+
+ private:
+  sigset_t xfsz_, old_;
+};
 
 class OutputDir {
  public:
@@ -48,10 +75,10 @@ class OutputDir {
     using std::runtime_error::runtime_error;
   };
   std::unique_ptr<Claim> claim(const std::string& name, const std::string& owner) const;
-  // The temporary name of `name` for this thread: ".melt.0.osao-tmp.HOST-NS.PID.TID.png", with
-  // a mark no user's file has (osao-tmp, this host and PID namespace), so that the sweep of a
-  // later run removes only osao's own, of processes it can tell are gone; per thread, so that
-  // contexts in several threads never share one.
+  // The temporary name of `name` for this thread: ".melt.0.osao-tmp.SPACE.PID.TID.png", with
+  // a mark no user's file has (osao-tmp; SPACE: this host, boot and PID namespace), so that the
+  // sweep of a later run removes only osao's own, of processes it can tell are gone; per thread, so
+  // that contexts in several threads never share one.
   static std::string temporary_name(const std::string& name);
   static std::string temporary_name(const std::string& name, long pid, long tid);
 

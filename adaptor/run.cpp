@@ -280,15 +280,28 @@ void Run::open_log() {
     log_ = log == "/dev/stdout" ? stdout : stderr;  // links, but the user's own choice
     return;
   }
+  // The stream's own files: by path, and by inode where both exist (a hard link, a bind mount).
+  std::vector<fs::path> own;
   if (!pattern_.empty()) {
     const fs::path dir = fs::path(pattern_).parent_path();
-    std::error_code ec;
-    const fs::path mine = fs::weakly_canonical(log, ec);
-    for (const std::string& own :
-         {manifest_name(pattern_), std::string("streams.txt"), std::string("viewer.html")})
-      if (!ec && mine == fs::weakly_canonical(dir / own, ec))
-        throw std::runtime_error("the log '" + log + "' is the stream's own " + own +
-                                 "; give the log another name");
+    for (const char* name : {"streams.txt", "viewer.html"}) own.push_back(dir / name);
+    own.push_back(dir / manifest_name(pattern_));
+  }
+  if (!settings_.movie.empty())
+    own.push_back(settings_.movie), own.push_back(settings_.movie + ".ffmpeg.log");
+  std::error_code ec;
+  const fs::path mine = fs::weakly_canonical(log, ec);
+  struct stat log_st {};
+  const bool log_exists = ::stat(log.c_str(), &log_st) == 0;
+  for (const fs::path& file : own) {
+    struct stat st {};
+    std::error_code ec2;
+    const bool same_path = !ec && mine == fs::weakly_canonical(file, ec2) && !ec2;
+    const bool same_file = log_exists && ::stat(file.c_str(), &st) == 0 &&
+                           st.st_dev == log_st.st_dev && st.st_ino == log_st.st_ino;
+    if (same_path || same_file)
+      throw std::runtime_error("the log '" + log + "' is the stream's own " +
+                               file.filename().string() + "; give the log another name");
   }
   // O_NONBLOCK: a FIFO without a reader is refused at once, not waited on.
   const int fd = ::open(log.c_str(),
@@ -677,6 +690,7 @@ void Run::say(osao_status status, const std::string& message) {
   if (error_sink_) error_sink_(status, message.c_str(), error_user_);
   if (ranks_->rank() != 0) return;
   FILE* out = log_ ? log_ : stderr;
+  FileSizeSignalHeld held;  // a log past RLIMIT_FSIZE is a failed write, not the process's end
   std::fprintf(out, "osao: %s\n", message.c_str());
   std::fflush(out);
 }
@@ -685,6 +699,7 @@ void Run::log_line(const std::string& line) {
   if (line_sink_) line_sink_(line.c_str(), line_user_);
   if (!log_) return;
   errno = 0;
+  FileSizeSignalHeld held;
   std::fprintf(log_, "osao: %s\n", line.c_str());
   if (std::fflush(log_) == 0 || log_failed_) return;
   // The frames go on without their log; said once, with the system's reason.

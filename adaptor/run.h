@@ -101,6 +101,9 @@ class Run {
 
   void on_error(ErrorSink sink, void* user) { error_sink_ = sink, error_user_ = user; }
   void on_line(LineSink sink, void* user) { line_sink_ = sink, line_user_ = user; }
+  // An error of a call the C API refuses before it reaches the run: the last error, the
+  // callback and the log, as the run's own.
+  void report_now(osao_status status, const std::string& message) { report(status, message); }
   const std::string& last_error() const { return last_error_; }
   const FrameReport& report() const { return report_; }
   const std::string& last_frame() const { return last_frame_; }  // rank 0

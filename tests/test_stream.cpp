@@ -3,7 +3,9 @@
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 #include <mutex>
 
@@ -194,7 +196,7 @@ TEST(Movie, NeverWritesThroughALinkOrWaitsOnAFifo) {
   ASSERT_EQ(mkfifo((d / "ok.mp4.ffmpeg.log").c_str(), 0644), 0);
   const std::pair<const char*, const char*> cases[] = {
       {"link.mp4", "is a symbolic link, which osao does not follow"},
-      {"fifo.mp4", "it is a FIFO (named pipe), not a regular file"},
+      {"fifo.mp4", "is not a regular file (a FIFO, a device or a directory)"},
       {"ok.mp4", "ffmpeg's log"},
   };
   for (const auto& [name, why] : cases) {
@@ -670,7 +672,13 @@ TEST(Stream, ContextsInThreadsShareADirectoryAndSayTheirThreadRule) {
   EXPECT_NE(elsewhere.find("current in the thread that called osao_initialize"), std::string::npos)
       << elsewhere;
   EXPECT_EQ(osao_execute(c, 1, 0, &p, &ell.box), OSAO_OK) << osao_last_error(c);  // its own
-  osao_finalize(c);
+  // Finalized from another thread: refused, the context left whole (once an abort).
+  osao_status foreign = OSAO_OK;
+  std::thread([&] { foreign = osao_finalize(c); }).join();
+  EXPECT_EQ(foreign, OSAO_ERROR_ARGUMENT);
+  EXPECT_NE(std::string(osao_last_error(c)).find("call it from that thread"), std::string::npos);
+  EXPECT_EQ(osao_execute(c, 2, 0, &p, &ell.box), OSAO_OK) << osao_last_error(c);
+  EXPECT_EQ(osao_finalize(c), OSAO_OK);
 }
 
 // A picture budget past what the machine and its limits leave is refused at set-up, naming the
@@ -706,4 +714,67 @@ TEST(Movie, AMovieThatWasThereIsReplacedAndSaid) {
   const std::string out =
       testing::internal::GetCapturedStdout() + testing::internal::GetCapturedStderr();
   EXPECT_NE(out.find("m.mp4 was there and is replaced by this run's"), std::string::npos) << out;
+}
+
+// The log too is written with SIGXFSZ held: past RLIMIT_FSIZE its lines are lost, said once,
+// and the process lives (a log near the limit once ended it with SIGXFSZ); and it may not be
+// the movie.
+TEST(Stream, TheLogPastAFileSizeLimitDoesNotEndTheProcess) {
+  namespace fs = std::filesystem;
+  const fs::path d = osao::test::fresh_dir("stream_log_fsize");
+  const fs::path log = d / "osao.log";
+  std::ofstream(log) << std::string(63000, 'x');
+  const std::string deck = "size 16 16 every 1 queue 0\noutput " + (d / "f.*.png").string() +
+                           "\nlog " + log.string() + "\n";
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    rlimit limit{64 * 1024, RLIM_INFINITY};
+    setrlimit(RLIMIT_FSIZE, &limit);
+    osao_context* c = nullptr;
+    if (osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c) != OSAO_OK) _exit(2);
+    Ell ell;
+    osao_particles p = ell.view();
+    for (int step = 0; step < 100; ++step) osao_execute(c, step, 0, &p, &ell.box);
+    osao_finalize(c);
+    _exit(0);
+  }
+  int status = 0;
+  waitpid(child, &status, 0);
+  EXPECT_TRUE(WIFEXITED(status)) << "ended by signal " << WTERMSIG(status);
+  EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 0);
+  const std::string with_movie = "size 16 16\noutput " + (d / "g.*.png").string() + "\nmovie " +
+                                 (d / "m.mp4").string() + " fps 10\nlog " + (d / "m.mp4").string() +
+                                 "\n";
+  osao_context* c = nullptr;
+  EXPECT_NE(osao_initialize(nullptr, with_movie.c_str(), OSAO_NO_MPI, &c), OSAO_OK);
+  EXPECT_NE(std::string(osao_last_error(nullptr)).find("is the stream's own m.mp4"),
+            std::string::npos)
+      << osao_last_error(nullptr);
+  osao_finalize(c);
+}
+
+// ffmpeg writes a temporary that becomes the movie only when it finished one of at least a
+// frame: a set-up that fails after the stream opened, or a name ffmpeg has no format for (an
+// input file given as the movie), leaves the file there as it was (both once cut it to 0).
+TEST(Movie, TheFileThereIsKeptUnlessAMovieIsFinished) {
+  if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg (Debian package ffmpeg) is not installed";
+  fs::path d = osao::test::fresh_dir("movie_kept");
+  auto text_of = [](const fs::path& p) {
+    std::ifstream in(p);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  std::ofstream(d / "m.mp4") << "an earlier movie";
+  std::ofstream(d / "in.xyz") << "1\ninput\nC 0 0 0\n";
+  osao_context* c = nullptr;
+  const std::string fails =
+      deck_in(d, "movie " + (d / "m.mp4").string() + " fps 10\nvolume 1024 1024 1024");
+  EXPECT_NE(osao_initialize(nullptr, fails.c_str(), OSAO_NO_MPI, &c), OSAO_OK);
+  osao_finalize(c);
+  EXPECT_EQ(text_of(d / "m.mp4"), "an earlier movie");
+  Reported reported;
+  run(deck_in(d, "movie " + (d / "in.xyz").string() + " fps 10"), 2, &reported);
+  EXPECT_EQ(text_of(d / "in.xyz"), "1\ninput\nC 0 0 0\n") << reported.all;
+  for (const auto& f : fs::directory_iterator(d))
+    EXPECT_EQ(f.path().filename().string().find("osao-tmp"), std::string::npos) << f.path();
 }
