@@ -112,17 +112,39 @@ double memory_available() {
     if (key == "MemAvailable:") take(kib * 1024);
     meminfo.ignore(1 << 10, '\n');
   }
-  for (int which : {RLIMIT_AS, RLIMIT_DATA}) {
-    rlimit r{};
-    if (getrlimit(which, &r) == 0 && r.rlim_cur != RLIM_INFINITY) take(double(r.rlim_cur));
+  // The limits less what the process already holds (llvmpipe's threads and code count).
+  double vm_size = 0, vm_data = 0;
+  std::ifstream status("/proc/self/status");
+  for (std::string key; status >> key;) {
+    double kib = 0;
+    if (key == "VmSize:" && status >> kib) vm_size = kib * 1024;
+    if (key == "VmData:" && status >> kib) vm_data = kib * 1024;
+    status.ignore(1 << 10, '\n');
   }
-  std::ifstream group("/proc/self/cgroup");  // cgroup v2: "0::/PATH"
-  std::string line;
-  if (std::getline(group, line) && line.rfind("0::", 0) == 0) {
-    const std::string dir = "/sys/fs/cgroup" + line.substr(3);
-    std::ifstream max(dir + "/memory.max"), current(dir + "/memory.current");
-    double limit = 0, used = 0;
-    if (max >> limit && current >> used && limit > used) take(limit - used);
+  for (const auto& [which, held] :
+       {std::pair{RLIMIT_AS, vm_size}, std::pair{RLIMIT_DATA, vm_data}}) {
+    rlimit r{};
+    if (getrlimit(which, &r) == 0 && r.rlim_cur != RLIM_INFINITY)
+      take(std::max(double(r.rlim_cur) - held, 1.0));
+  }
+  // The process's memory cgroup and those above it: v2 (memory.max, memory.current) and v1
+  // (memory.limit_in_bytes, memory.usage_in_bytes).
+  std::ifstream groups("/proc/self/cgroup");
+  for (std::string line; std::getline(groups, line);) {
+    const size_t a = line.find(':'), b = line.find(':', a + 1);
+    if (a == std::string::npos || b == std::string::npos) continue;
+    const std::string controllers = line.substr(a + 1, b - a - 1);
+    const bool v2 = controllers.empty(), v1 = controllers.find("memory") != std::string::npos;
+    if (!v1 && !v2) continue;
+    fs::path dir = fs::path(v2 ? "/sys/fs/cgroup" : "/sys/fs/cgroup/memory") /
+                   fs::path(line.substr(b + 1)).relative_path();
+    for (int up = 0; up < 64; ++up, dir = dir.parent_path()) {
+      std::ifstream max(dir / (v2 ? "memory.max" : "memory.limit_in_bytes"));
+      std::ifstream current(dir / (v2 ? "memory.current" : "memory.usage_in_bytes"));
+      double limit = 0, used = 0;
+      if (max >> limit && current >> used && limit < 1e18) take(std::max(limit - used, 1.0));
+      if (dir == dir.root_path() || dir.filename() == "cgroup" || dir.filename() == "memory") break;
+    }
   }
   return least;
 }
@@ -134,7 +156,8 @@ double memory_available() {
 std::string memory_problem(const Settings& s, size_t views) {
   const double pixels = double(s.width) * s.height;
   const double per_picture = pixels * (4 + (s.depth_channel ? 4 : 0) + (s.ambient_channel ? 4 : 0));
-  const double in_flight = double(std::max(s.queue, 0) + 1) * double(views) * per_picture;
+  // Each picture in flight, and its encoded bytes (PNG level 0 is as large as the pixels).
+  const double in_flight = double(std::max(s.queue, 0) + 1) * double(views) * 2 * per_picture;
   const double renderer = pixels * 32;  // ids, depths, the culler's and the shading pass's
   const double need = in_flight + renderer, have = memory_available();
   if (have <= 0 || need <= 0.8 * have) return "";
