@@ -168,6 +168,7 @@ void ImageStream::open_images(const std::string& pattern) {
   dir_ = std::move(dir);
   pattern_ = pattern, manifest_ = manifest;
   read_manifest();
+  refuse_foreign_files();
   dir_->append_line(manifest_, "");  // creates it if need be
   list_stream();
   write_page();
@@ -196,6 +197,25 @@ void ImageStream::read_manifest() {
   }
 }
 
+// Only osao's own page and list of streams are replaced or appended to: checked before the
+// stream leaves anything in the directory.
+void ImageStream::refuse_foreign_files() const {
+  const std::string listed = "\n" + dir_->read(kStreams);
+  for (size_t at = 1, end; at < listed.size(); at = end + 1) {
+    end = std::min(listed.find('\n', at), listed.size());
+    const std::string line = listed.substr(at, end - at);
+    if (!line.empty() && (line.size() < 6 || line.compare(line.size() - 6, 6, ".jsonl") != 0))
+      throw std::runtime_error(dir_->path_of(kStreams) +
+                               " exists and is not osao's list of streams; move it away, or "
+                               "choose another output directory");
+  }
+  const std::string page = dir_->read(kPage);
+  if (!page.empty() && page.find("<title>osao viewer</title>") == std::string::npos)
+    throw std::runtime_error("the viewer page " + dir_->path_of(kPage) +
+                             " exists and is not one osao wrote; move it away, or choose another "
+                             "output directory");
+}
+
 // The page offers every stream of the directory: this one is added to the list once.
 void ImageStream::list_stream() {
   const std::string listed = "\n" + dir_->read(kStreams);
@@ -205,12 +225,6 @@ void ImageStream::list_stream() {
 
 void ImageStream::write_page() {
   const std::string page = viewer_file(kPage);
-  // A page of that name that osao did not write is not replaced.
-  const std::string there = dir_->read(kPage);
-  if (!there.empty() && there.find("<title>osao viewer</title>") == std::string::npos)
-    throw std::runtime_error("the viewer page " + dir_->path_of(kPage) +
-                             " exists and is not one osao wrote; move it away, or choose another "
-                             "output directory");
   try {
     dir_->write_atomically(kPage, page.data(), page.size());
   } catch (const std::exception& e) {

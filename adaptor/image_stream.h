@@ -90,6 +90,7 @@ class ImageStream {
 
  private:
   void write_page();
+  void refuse_foreign_files() const;
   void read_manifest();
   void list_stream();
   void write_line(long long step, const std::string& view, const std::string& line,

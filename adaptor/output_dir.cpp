@@ -149,8 +149,12 @@ void OutputDir::append_line(const std::string& name, const std::string& line) co
   if (!error) {
     FileSizeSignalHeld held;
     ssize_t n = ::write(fd, line.data(), line.size());
+    if (n >= 0 && n < ssize_t(line.size())) {  // a short write: the rest says why (EFBIG, ENOSPC)
+      const ssize_t more = ::write(fd, line.data() + n, line.size() - size_t(n));
+      n = more < 0 ? -1 : n + more;
+    }
     if (n != ssize_t(line.size())) {
-      error = n < 0 ? errno : ENOSPC;  // a short write: the disk filled up in the middle
+      error = n < 0 ? errno : ENOSPC;
       if (::ftruncate(fd, before.st_size) != 0) error = errno;
     }
   }

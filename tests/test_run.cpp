@@ -234,8 +234,16 @@ TEST(Stream, AManifestOrPageThatIsNotOsaosIsNeverChanged) {
   EXPECT_NE(std::string(osao_last_error(nullptr)).find("viewer page"), std::string::npos)
       << osao_last_error(nullptr);
   EXPECT_EQ(text_of(d / "viewer.html"), "<html>my page</html>");
-  // osao's own page and manifest are taken up again by a second run.
   fs::remove(d / "viewer.html");
+  std::ofstream(d / "streams.txt") << "my shopping list\n";
+  EXPECT_EQ(osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c), OSAO_ERROR_IO);
+  EXPECT_NE(std::string(osao_last_error(nullptr)).find("is not osao's list of streams"),
+            std::string::npos)
+      << osao_last_error(nullptr);
+  EXPECT_EQ(text_of(d / "streams.txt"), "my shopping list\n");
+  EXPECT_FALSE(fs::exists(d / "f.jsonl"));  // refused before the stream left anything
+  fs::remove(d / "streams.txt");
+  // osao's own page, list and manifest are taken up again by a second run.
   c = start(deck);
   ASSERT_TRUE(c);
   osao_finalize(c);
