@@ -1,5 +1,7 @@
 #include "image_stream.h"
 
+#include <fnmatch.h>
+
 #include <unistd.h>
 
 #include <cerrno>
@@ -123,11 +125,27 @@ size_t write_image(const std::string& path, const FrameImage& image,
   return bytes.size();
 }
 
+bool names_a_stream_file(const std::string& path, const std::string& pattern) {
+  std::error_code ec;
+  const fs::path dir = fs::weakly_canonical(fs::path(pattern).parent_path(), ec);
+  const fs::path file = fs::weakly_canonical(path, ec);
+  if (ec || file.parent_path() != dir) return false;
+  const std::string name = file.filename().string(), manifest = manifest_name(pattern);
+  for (const std::string& own :
+       {manifest, "." + manifest + ".lock", std::string(kPage), std::string(kStreams)})
+    if (name == own) return true;
+  return fnmatch(fs::path(pattern).filename().c_str(), name.c_str(), FNM_PERIOD) == 0;
+}
+
 ImageStream::ImageStream(const Settings& settings, const std::string& pattern)
     : settings_(settings) {
   if (settings.write_images) open_images(pattern);
   if (!settings.movie.empty()) {
     OutputDir(fs::path(settings.movie).parent_path());  // made and checked now
+    if (settings.write_images && names_a_stream_file(settings.movie, pattern))
+      throw std::runtime_error("`movie " + settings.movie +
+                               "`: that is a name of the stream's own files (its frames, "
+                               "manifest, page, list or lock); give the movie another name");
     movie_ = std::make_unique<Movie>(settings.movie, settings.movie_fps, settings.width,
                                      settings.height);
   }

@@ -43,8 +43,19 @@ std::string find_on_path(const std::string& program) {
 
 // The last lines of ffmpeg's stderr.
 std::string tail(const std::string& file) {
-  std::ifstream in(file);
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // Never waited on, never through a link: the log may have been replaced (by a FIFO) mid-run.
+  const int fd = ::open(file.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
+  struct stat st {};
+  if (fd < 0) return "";
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    return "";
+  }
+  std::string text(size_t(std::min<off_t>(st.st_size, 1 << 16)), '\0');
+  const off_t from = st.st_size - off_t(text.size());
+  const ssize_t n = ::pread(fd, text.data(), text.size(), from);
+  ::close(fd);
+  text.resize(n > 0 ? size_t(n) : 0);
   while (!text.empty() && (text.back() == '\n' || text.back() == '\r')) text.pop_back();
   if (text.size() > 600) text = "..." + text.substr(text.size() - 600);
   for (char& ch : text)
@@ -84,10 +95,19 @@ int stall_limit_ms(size_t frame_bytes) {
 // followed (ffmpeg would write through it), and the open never waits (a FIFO with no reader is
 // ENXIO); then it must be a regular file. ffmpeg gets the descriptor, not the name. `had`: the
 // file was there with bytes in it.
-int open_output(const std::string& path, const char* what, bool* had = nullptr) {
-  int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC, 0644);
+// `fresh`: the file must be new (a movie's temporary: a second stream of this thread writing the
+// same movie finds it taken).
+int open_output(const std::string& path, const char* what, bool* had = nullptr,
+                bool fresh = false) {
+  int fd =
+      ::open(path.c_str(),
+             O_WRONLY | O_CREAT | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC | (fresh ? O_EXCL : 0), 0644);
   if (fd < 0) {
     const int e = errno;
+    if (e == EEXIST)
+      throw std::runtime_error(std::string(what) + " " + path +
+                               " exists: another stream of this process writes the same movie; "
+                               "give each its own");
     if (e == ELOOP)
       throw std::runtime_error(std::string(what) + " " + path +
                                " is a symbolic link, which osao does not follow; remove it");
@@ -161,11 +181,11 @@ Movie::Movie(const std::string& file, int fps, int width, int height)
     temp_ = (std::filesystem::path(file).parent_path() /
              OutputDir::temporary_name(std::filesystem::path(file).filename().string()))
                 .string();
-    movie = open_output(temp_, "the movie's temporary");
+    movie = open_output(temp_, "the movie's temporary", nullptr, /*fresh=*/true);
     log = open_output(log_, "movie: ffmpeg's log");
   } catch (...) {
     close(fds[0]), close(fds[1]);
-    if (movie >= 0) close(movie);
+    if (movie >= 0) close(movie), ::unlink(temp_.c_str());  // ours: made just now
     throw;
   }
   posix_spawn_file_actions_t actions;
@@ -179,6 +199,7 @@ Movie::Movie(const std::string& file, int fps, int width, int height)
   close(fds[1]), close(log), close(movie);
   if (rc != 0) {
     close(fds[0]);
+    ::unlink(temp_.c_str());
     pid_ = -1;
     throw std::runtime_error("movie: cannot start " + ffmpeg + ": " + std::strerror(rc));
   }

@@ -315,7 +315,24 @@ void OutputDir::remove_stale_temporaries() const {
       stale.push_back(e->d_name);
   }
   ::closedir(dir);
-  for (const auto& name : stale) ::unlinkat(fd_, name.c_str(), 0);
+  for (const auto& name : stale) {
+    // A frame or page half written is of no use. A movie is: ffmpeg finishes it when the
+    // process that fed it dies, so it is put in its name's place (if free), else kept beside.
+    const std::string ext = fs::path(name).extension().string();
+    const bool picture = ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".tif" ||
+                         ext == ".tiff" || ext == ".exr" || ext == ".html" || ext == ".txt" ||
+                         ext == ".jsonl" || ext.empty();
+    if (!picture) {
+      const std::string movie = name.substr(1, name.find(".osao-tmp.") - 1) + ext;
+      const std::string pid = std::to_string(temporary_pid(name));
+      struct stat st {};
+      const bool free = ::fstatat(fd_, movie.c_str(), &st, AT_SYMLINK_NOFOLLOW) != 0;
+      const std::string kept =
+          free ? movie : fs::path(movie).stem().string() + ".recovered-" + pid + ext;
+      if (::renameat(fd_, name.c_str(), fd_, kept.c_str()) == 0) continue;
+    }
+    ::unlinkat(fd_, name.c_str(), 0);
+  }
 }
 
 }  // namespace osao

@@ -326,6 +326,10 @@ void Run::open_log() {
       throw std::runtime_error("the log '" + log + "' is the stream's own " +
                                file.filename().string() + "; give the log another name");
   }
+  if (!pattern_.empty() && names_a_stream_file(log, pattern_))  // a frame, the lock
+    throw std::runtime_error("the log '" + log +
+                             "' is a name of the stream's own files (its frames or lock); give "
+                             "the log another name");
   // O_NONBLOCK: a FIFO without a reader is refused at once, not waited on.
   const int fd = ::open(log.c_str(),
                         O_WRONLY | O_APPEND | O_CREAT | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC, 0644);

@@ -778,3 +778,55 @@ TEST(Movie, TheFileThereIsKeptUnlessAMovieIsFinished) {
   for (const auto& f : fs::directory_iterator(d))
     EXPECT_EQ(f.path().filename().string().find("osao-tmp"), std::string::npos) << f.path();
 }
+
+// The movie's temporary after the process that fed it died: ffmpeg finished it, and the next
+// run puts it in the movie's place instead of sweeping it (once the whole movie was lost). A
+// second stream of this process writing the same movie, a movie named as one of the stream's
+// files, and a log named as its lock are refused at set-up.
+TEST(Movie, AMovieOfADeadRunIsRecoveredAndNamesAreNotShared) {
+  if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg (Debian package ffmpeg) is not installed";
+  fs::path d = osao::test::fresh_dir("movie_recovered");
+  const std::string movie_deck = "size 32 32 log none every 1 queue 0\noutput none\nmovie " +
+                                 (d / "m.mp4").string() + " fps 10\n";
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    osao_context* c = nullptr;
+    if (osao_initialize(nullptr, movie_deck.c_str(), OSAO_NO_MPI, &c) != OSAO_OK) _exit(2);
+    Ell ell;
+    osao_particles p = ell.view();
+    for (int step = 0; step < 20; ++step) osao_execute(c, step, 0, &p, &ell.box);
+    raise(SIGKILL);  // as a crash: no finalize
+  }
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status));
+  std::this_thread::sleep_for(std::chrono::seconds(3));  // the orphaned ffmpeg finishes
+  osao_context* c = nullptr;
+  ASSERT_EQ(osao_initialize(nullptr, movie_deck.c_str(), OSAO_NO_MPI, &c), OSAO_OK)
+      << osao_last_error(nullptr);
+  // The same movie from a second stream of this thread.
+  osao_context* second = nullptr;
+  EXPECT_NE(osao_initialize(nullptr, movie_deck.c_str(), OSAO_NO_MPI, &second), OSAO_OK);
+  EXPECT_NE(std::string(osao_last_error(nullptr)).find("writes the same movie"), std::string::npos)
+      << osao_last_error(nullptr);
+  osao_finalize(second);
+  osao_finalize(c);  // no frames: the recovered movie stays
+  EXPECT_GT(fs::file_size(d / "m.mp4"), 0u);
+  for (const auto& f : fs::directory_iterator(d))
+    EXPECT_EQ(f.path().filename().string().find("osao-tmp"), std::string::npos) << f.path();
+  const std::string frame_movie = "size 32 32 log none\noutput " + (d / "a_*.gif").string() +
+                                  "\nmovie " + (d / "a_000000000.gif").string() + " fps 10\n";
+  EXPECT_NE(osao_initialize(nullptr, frame_movie.c_str(), OSAO_NO_MPI, &c), OSAO_OK);
+  EXPECT_NE(std::string(osao_last_error(nullptr)).find("a name of the stream's own files"),
+            std::string::npos)
+      << osao_last_error(nullptr);
+  osao_finalize(c);
+  const std::string lock_log = "size 32 32\noutput " + (d / "b_*.png").string() + "\nlog " +
+                               (d / ".b.jsonl.lock").string() + "\n";
+  EXPECT_NE(osao_initialize(nullptr, lock_log.c_str(), OSAO_NO_MPI, &c), OSAO_OK);
+  EXPECT_NE(std::string(osao_last_error(nullptr)).find("a name of the stream's own files"),
+            std::string::npos)
+      << osao_last_error(nullptr);
+  osao_finalize(c);
+}
