@@ -142,6 +142,12 @@ ImageStream::ImageStream(const Settings& settings, const std::string& pattern)
   if (settings.write_images) open_images(pattern);
   if (!settings.movie.empty()) {
     OutputDir(fs::path(settings.movie).parent_path());  // made and checked now
+    const std::string movie_name = fs::path(settings.movie).filename().string();
+    if (OutputDir::temporary_name(movie_name, 4194304, 4194304).size() > NAME_MAX)
+      throw std::runtime_error(
+          "`movie " + settings.movie + "`: its file name (" + std::to_string(movie_name.size()) +
+          " bytes) with its temporary name is longer than a directory takes (" +
+          std::to_string(NAME_MAX) + " bytes); shorten it");
     if (settings.write_images && names_a_stream_file(settings.movie, pattern))
       throw std::runtime_error("`movie " + settings.movie +
                                "`: that is a name of the stream's own files (its frames, "
@@ -167,7 +173,8 @@ void ImageStream::open_images(const std::string& pattern) {
         fs::path(output_name(pattern, LLONG_MIN, v.name, settings_.pad)).filename();
     if (name.size() > longest.size()) longest = name;
   }
-  const std::string temp = OutputDir::temporary_name(longest);
+  // The longest pid and thread id Linux gives (PID_MAX_LIMIT): the writer's thread is not this one.
+  const std::string temp = OutputDir::temporary_name(longest, 4194304, 4194304);
   if (temp.size() > NAME_MAX)
     throw std::runtime_error("keyword 'output': a frame's file name ('" + longest + "', " +
                              std::to_string(longest.size()) + " bytes) with its temporary name ('" +

@@ -830,3 +830,18 @@ TEST(Movie, AMovieOfADeadRunIsRecoveredAndNamesAreNotShared) {
       << osao_last_error(nullptr);
   osao_finalize(c);
 }
+
+// A movie name too long for its temporary is refused at set-up with what to do (it once said
+// only "File name too long" about a file the user never named).
+TEST(Movie, ANameTooLongForItsTemporaryIsRefusedWithWhatToDo) {
+  fs::path d = osao::test::fresh_dir("movie_name_max");
+  const std::string deck =
+      deck_in(d, "movie " + (d / (std::string(240, 'm') + ".mp4")).string() + " fps 10");
+  osao_context* c = nullptr;
+  EXPECT_NE(osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c), OSAO_OK);
+  EXPECT_NE(std::string(osao_last_error(nullptr)).find("longer than a directory takes"),
+            std::string::npos)
+      << osao_last_error(nullptr);
+  EXPECT_NE(std::string(osao_last_error(nullptr)).find("shorten it"), std::string::npos);
+  osao_finalize(c);
+}
