@@ -93,12 +93,10 @@ int stall_limit_ms(size_t frame_bytes) {
 
 // The movie and ffmpeg's log, opened here as every output of osao is: a symbolic link is not
 // followed (ffmpeg would write through it), and the open never waits (a FIFO with no reader is
-// ENXIO); then it must be a regular file. ffmpeg gets the descriptor, not the name. `had`: the
-// file was there with bytes in it.
+// ENXIO); then it must be a regular file. ffmpeg gets the descriptor, not the name.
 // `fresh`: the file must be new (a movie's temporary: a second stream of this thread writing the
 // same movie finds it taken).
-int open_output(const std::string& path, const char* what, bool* had = nullptr,
-                bool fresh = false) {
+int open_output(const std::string& path, const char* what, bool fresh = false) {
   int fd =
       ::open(path.c_str(),
              O_WRONLY | O_CREAT | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC | (fresh ? O_EXCL : 0), 0644);
@@ -117,7 +115,6 @@ int open_output(const std::string& path, const char* what, bool* had = nullptr,
   }
   struct stat st {};
   const bool regular = ::fstat(fd, &st) == 0 && S_ISREG(st.st_mode);
-  if (had) *had = regular && st.st_size > 0;
   if (!regular || ::ftruncate(fd, 0) != 0) {
     ::close(fd);
     throw std::runtime_error(std::string(what) + " " + path +
@@ -181,7 +178,7 @@ Movie::Movie(const std::string& file, int fps, int width, int height)
     temp_ = (std::filesystem::path(file).parent_path() /
              OutputDir::temporary_name(std::filesystem::path(file).filename().string()))
                 .string();
-    movie = open_output(temp_, "the movie's temporary", nullptr, /*fresh=*/true);
+    movie = open_output(temp_, "the movie's temporary", /*fresh=*/true);
     log = open_output(log_, "movie: ffmpeg's log");
   } catch (...) {
     close(fds[0]), close(fds[1]);

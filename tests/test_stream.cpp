@@ -16,6 +16,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -55,6 +56,27 @@ osao_status run(const std::string& deck, int steps, Reported* reported = nullptr
   for (int step = 0; step < steps; ++step)
     EXPECT_EQ(osao_execute(c, step, 0.1 * step, &p, &ell.box), OSAO_OK) << osao_last_error(c);
   return osao_finalize(c);
+}
+
+// Runs `steps` frames of `deck` in a forked process (after `prepare`, e.g. a resource limit),
+// then finalizes, or with `crash` ends itself with SIGKILL as a crash would; its wait status.
+int in_a_child(const std::string& deck, int steps, const std::function<void()>& prepare,
+               bool crash = false) {
+  const pid_t child = fork();
+  if (child == 0) {
+    if (prepare) prepare();
+    osao_context* c = nullptr;
+    if (osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c) != OSAO_OK) _exit(2);
+    Ell ell;
+    osao_particles p = ell.view();
+    for (int step = 0; step < steps; ++step) osao_execute(c, step, 0, &p, &ell.box);
+    if (crash) raise(SIGKILL);
+    osao_finalize(c);
+    _exit(0);
+  }
+  int status = 0;
+  if (child > 0) waitpid(child, &status, 0);
+  return status;
 }
 
 std::string deck_in(const fs::path& dir, const std::string& extra) {
@@ -726,21 +748,10 @@ TEST(Stream, TheLogPastAFileSizeLimitDoesNotEndTheProcess) {
   std::ofstream(log) << std::string(63000, 'x');
   const std::string deck = "size 16 16 every 1 queue 0\noutput " + (d / "f.*.png").string() +
                            "\nlog " + log.string() + "\n";
-  const pid_t child = fork();
-  ASSERT_GE(child, 0);
-  if (child == 0) {
+  const int status = in_a_child(deck, 100, [] {
     rlimit limit{64 * 1024, RLIM_INFINITY};
     setrlimit(RLIMIT_FSIZE, &limit);
-    osao_context* c = nullptr;
-    if (osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c) != OSAO_OK) _exit(2);
-    Ell ell;
-    osao_particles p = ell.view();
-    for (int step = 0; step < 100; ++step) osao_execute(c, step, 0, &p, &ell.box);
-    osao_finalize(c);
-    _exit(0);
-  }
-  int status = 0;
-  waitpid(child, &status, 0);
+  });
   EXPECT_TRUE(WIFEXITED(status)) << "ended by signal " << WTERMSIG(status);
   EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 0);
   const std::string with_movie = "size 16 16\noutput " + (d / "g.*.png").string() + "\nmovie " +
@@ -788,18 +799,7 @@ TEST(Movie, AMovieOfADeadRunIsRecoveredAndNamesAreNotShared) {
   fs::path d = osao::test::fresh_dir("movie_recovered");
   const std::string movie_deck = "size 32 32 log none every 1 queue 0\noutput none\nmovie " +
                                  (d / "m.mp4").string() + " fps 10\n";
-  const pid_t child = fork();
-  ASSERT_GE(child, 0);
-  if (child == 0) {
-    osao_context* c = nullptr;
-    if (osao_initialize(nullptr, movie_deck.c_str(), OSAO_NO_MPI, &c) != OSAO_OK) _exit(2);
-    Ell ell;
-    osao_particles p = ell.view();
-    for (int step = 0; step < 20; ++step) osao_execute(c, step, 0, &p, &ell.box);
-    raise(SIGKILL);  // as a crash: no finalize
-  }
-  int status = 0;
-  waitpid(child, &status, 0);
+  const int status = in_a_child(movie_deck, 20, {}, /*crash=*/true);
   ASSERT_TRUE(WIFSIGNALED(status));
   std::this_thread::sleep_for(std::chrono::seconds(3));  // the orphaned ffmpeg finishes
   osao_context* c = nullptr;
