@@ -10,6 +10,7 @@ set(OSAO_SHADERS
   ${PROJECT_SOURCE_DIR}/shaders/ellipsoid.frag
   ${PROJECT_SOURCE_DIR}/shaders/box.vert
   ${PROJECT_SOURCE_DIR}/shaders/box.frag
+  ${PROJECT_SOURCE_DIR}/render/ao_shared.h
   ${PROJECT_SOURCE_DIR}/shaders/ambient.glsl
   ${PROJECT_SOURCE_DIR}/shaders/splat.comp
   ${PROJECT_SOURCE_DIR}/shaders/resolve.comp
@@ -19,31 +20,39 @@ osao_embed_files(${CMAKE_CURRENT_BINARY_DIR}/shaders.cpp shader_source ${OSAO_SH
 
 # The renderer's objects go into libosao (installed) and straight into the tests and tools.
 add_library(osao_render OBJECT
+  ao_params.cpp
   camera.cpp
-  cones.cpp
   density_volume.cpp
   egl_context.cpp
   gl.cpp
+  gl_programs.cpp
   huge_pages.cpp
   image_io.cpp
-  occlusion.cpp
+  lights.cpp
   outline.cpp
   palette.cpp
   particles.cpp
+  splat.cpp
   png_encode.cpp
-  shading.cpp
+  read_back.cpp
   sphere_renderer.cpp
   threads.cpp
+  volume_texture.cpp
+  cpu/cones.cpp
+  cpu/cpu_passes.cpp
+  cpu/occlusion.cpp
+  cpu/shading.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/shaders.cpp)
 target_compile_definitions(osao_render PRIVATE osao_EXPORTS)
-# The density splat's block loops (particles.cpp), the culler's cells (occlusion.cpp) and the
-# cone pass's samples (cones.cpp) compare and convert floats: GCC vectorizes them only where it
-# may assume that no floating-point trap is watched. The results are the same.
-set_source_files_properties(particles.cpp cones.cpp PROPERTIES COMPILE_OPTIONS
+# The density splat's block loops (splat_kernel.h, in particles.cpp and splat.cpp), the culler's
+# cells (cpu/occlusion.cpp) and the cone pass's samples (cpu/cones.cpp) compare and convert
+# floats: GCC vectorizes them only where it may assume that no floating-point trap is watched.
+# The results are the same.
+set_source_files_properties(particles.cpp splat.cpp cpu/cones.cpp PROPERTIES COMPILE_OPTIONS
                             -fno-trapping-math)
 # The CPU shading pass's and the culler's square roots too: GCC keeps a call to set errno beside
 # each unless told that nothing reads it (their arguments are never negative).
-set_source_files_properties(shading.cpp occlusion.cpp PROPERTIES COMPILE_OPTIONS
+set_source_files_properties(cpu/shading.cpp cpu/occlusion.cpp PROPERTIES COMPILE_OPTIONS
                             "-fno-trapping-math;-fno-math-errno")
 # The export header generated for libosao (adaptor/CMakeLists.txt), used by these headers.
 target_include_directories(osao_render PUBLIC

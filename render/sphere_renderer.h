@@ -2,22 +2,24 @@
 #pragma once
 
 #include <array>
-#include <deque>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "ao_shared.h"
 #include "camera.h"
-#include "cones.h"
+#include "cpu/cpu_passes.h"
 #include "density_volume.h"
 #include "egl_context.h"
 #include "frame.h"
 #include "gl.h"
-#include "occlusion.h"
+#include "gl_programs.h"
 #include "osao_export.h"
 #include "outline.h"
+#include "read_back.h"
 #include "scene.h"
 #include "style.h"
+#include "volume_texture.h"
 
 namespace osao {
 
@@ -59,8 +61,10 @@ class OSAO_EXPORT SphereRenderer {
   // the rows, as render's picture (valid until the next render or fetch). std::logic_error when
   // none is pending; std::runtime_error when the GPU fails it (the picture is dropped).
   const FrameImage& fetch();
-  double fetch_ms() const { return fetch_ms_; }  // the last fetch: waiting, mapping, copying
-  size_t pending() const { return pending_.size(); }
+  double fetch_ms() const { return read_back_.fetch_ms(); }  // the last fetch: waiting, mapping
+  size_t pending() const { return read_back_.pending(); }
+  // Whether fetch would not wait for a GPU: the oldest pending picture is on the CPU already.
+  bool oldest_ready() const { return read_back_.oldest_ready(); }
   // Drops every pending picture (a frame that failed on the way).
   void drop_pending();
 
@@ -74,26 +78,26 @@ class OSAO_EXPORT SphereRenderer {
   // ...or one built on the GPU from `count` spheres (compute shader, fixed-point atomics).
   void build_volume(const Sphere* spheres, size_t count, const VolumeGrid& grid, float g = 1);
   // No volume: the following frames have no ambient occlusion until a volume is set again.
-  void drop_volume() { has_volume_ = has_cpu_volume_ = texture_stale_ = false; }
+  void drop_volume() { volume_.drop(), cpu_.drop_volume(); }
   // The volume the CPU cone pass reads (set_volume's copy, exchange_volume's), or null.
-  const DensityVolume* cpu_volume() const { return has_cpu_volume_ ? &cpu_volume_ : nullptr; }
+  const DensityVolume* cpu_volume() const { return cpu_.volume(); }
   // The current volume's mip level as the GPU holds it (for tests).
   VolumeData read_volume(int level = 0);
 
   const StageTimes& times() const { return times_; }
   // Occlusion culling on the CPU (orthographic views): on by default for software rasterizers,
   // where it pays; off for GPUs, which draw hidden spheres faster than the CPU finds them.
-  void set_culling(bool on) { culling_ = on; }
-  bool culling() const { return culling_; }
+  void set_culling(bool on) { cpu_.set_culling(on); }
+  bool culling() const { return cpu_.culling(); }
   // vertex_cones' per-sphere pass on the CPU (cones.h) from the volume given to set_volume: on
   // by default for software rasterizers, whose 3D sampler made it the costliest pass. The
   // factors are the GPU pass's but for float rounding.
-  void set_cpu_cones(bool on) { cpu_cones_ = on; }
-  bool cpu_cones() const { return cpu_cones_; }
+  void set_cpu_cones(bool on) { cpu_.set_cones(on); }
+  bool cpu_cones() const { return cpu_.cones(); }
   // The shading pass on the CPU (shading.h) where the culler found the pixels' spheres: on by
   // default for software rasterizers. The pictures are the GPU pass's but for float rounding.
-  void set_cpu_shading(bool on) { cpu_shading_ = on; }
-  bool cpu_shading() const { return cpu_shading_; }
+  void set_cpu_shading(bool on) { cpu_.set_shading(on); }
+  bool cpu_shading() const { return cpu_.shading(); }
   // Whether render_later returns while the GPU draws: on by default for GPUs; off for software
   // rasterizers, where the copy into a pixel buffer waits for the rasterizer on the CPU anyway
   // (nothing overlaps, bench/RESULTS.md), so render_later waits at the draw, whose time is then
@@ -105,130 +109,59 @@ class OSAO_EXPORT SphereRenderer {
   int max_volume_edge();
 
  private:
-  void resize(int width, int height);  // the image size; checked against the driver's limit
-  void make_targets();
-  void draw_outline(const std::vector<Segment>& outline, const Camera& camera,
-                    const RenderStyle& style, const glm::mat4& projection);
-  void set_lighting(Program& program, const RenderStyle& style);
-  void allocate_volume(const VolumeGrid& grid);
-  void upload_volume(const DensityVolume& volume);
-  void keep_cpu_volume();  // cpu_volume_ is the volume from now on
-
-  std::unique_ptr<EglContext> context_;
-  bool culling_ = false;
-  bool cpu_cones_ = false;
-  bool cpu_shading_ = false;
-  DensityVolume cpu_volume_;  // set_volume's, for the CPU cone pass
-  bool has_cpu_volume_ = false;
-  std::vector<uint32_t> cpu_ambient_;
-  bool overlap_ = true;  // render_later: see set_overlap
-  OcclusionCuller culler_;
-  std::vector<Sphere> visible_;
-  struct DepthRange {
-    double near, far;
-  };
-  DepthRange depth_range(const Bounds& bounds, const Camera& camera,
-                         const std::vector<Segment>& outline) const;
-  size_t cull_and_upload(const Sphere*& spheres, size_t count, const Camera& camera, bool upload);
-  void cull_together(const Sphere*& spheres, size_t& count, const Ellipsoid* ellipsoids,
-                     size_t ellipsoid_count, const Camera& camera);
-  size_t upload_ellipsoids(const Ellipsoid* ellipsoids, size_t count);
-  void clear_targets(const RenderStyle& style);
-  void set_ray_uniforms(Program& program, const Camera& camera, const glm::mat4& projection);
-  // The particles' window rectangle: both passes work only there.
-  struct WindowRect {
-    int x, y, width, height;
-    bool bounded;  // false: the whole picture, for bounds that are empty or reach behind the eye
-  };
-  WindowRect window_rect(const Bounds& bounds, const Camera& camera,
-                         const glm::mat4& projection) const;
-  void visibility_pass(size_t count, size_t drawn_ellipsoids, const WindowRect& rect,
-                       const Camera& camera, const glm::mat4& projection, DepthRange depth);
-  void shading_pass(AoMode ao, size_t count, size_t drawn_ellipsoids, const WindowRect& rect,
-                    const Camera& camera, const RenderStyle& style, const glm::mat4& projection);
-  Program& shade_program(AoMode ao, bool ellipsoids, const Camera& camera, const RenderStyle& style,
-                         const glm::mat4& projection);
+  // The frame's passes, in order (sphere_renderer.cpp; the read-back is read_back.h's).
   void draw(const Sphere* spheres, size_t count, const Bounds& bounds, const Camera& camera,
             const RenderStyle& style, const Box* box, const Ellipsoid* ellipsoids,
             size_t ellipsoid_count, bool wait);
-  // A picture on its way back: the framebuffer copied into pixel pack buffers, behind a fence;
-  // or one the CPU shaded (on_cpu), in `picture`.
-  struct PendingRead {
-    bool on_cpu = false;
-    FrameImage picture;
-    GlBuffer color, depth, ambient;
-    size_t color_bytes = 0, depth_bytes = 0, ambient_bytes = 0;  // their capacities
-    GLsync fence = nullptr;
-    int width = 0, height = 0;
-    // The pixels read (GL's window coordinates); where that is not the whole picture, one pixel
-    // of background outside it is read after them, and stands for every pixel outside.
-    WindowRect read{0, 0, 0, 0, false};
-    bool read_depth = false, read_ambient = false, perspective = false;
-    DepthRange range{0, 1};
-  };
-  bool shades_on_cpu(AoMode ao, const RenderStyle& style, const Camera& camera,
-                     size_t ellipsoid_count, const std::vector<Segment>& outline) const;
-  void shade_cpu(const Sphere* spheres, size_t count, AoMode ao, const WindowRect& rect,
-                 const Camera& camera, const RenderStyle& style);
-  void start_read_back(const RenderStyle& style, bool perspective, DepthRange depth,
-                       const WindowRect& drawn);
-  size_t free_read();                         // of reads_: one that no pending picture uses
-  const FrameImage& take(PendingRead& read);  // waits for its fence, then copy_out
-  void copy_out(const PendingRead& read);
-  template <typename T, typename Convert>
-  static void flip_rows(GLuint buffer, const WindowRect& read, int width, int height,
-                        size_t channels, std::vector<T>& out, Convert convert);
-  glm::mat4 world_to_texture() const;
-  void set_volume_uniforms(Program& program, const RenderStyle& style);
-  void set_cone_uniforms(Program& program, const RenderStyle& style);
-  ConeParams cone_params(const RenderStyle& style) const;
-  bool cpu_cone_pass(const RenderStyle& style) const;
-  void sphere_ambient(const RenderStyle& style, const Sphere* spheres, size_t count, GLuint buffer,
-                      GlBuffer& ambient, size_t& capacity, bool upload);
-  void build_mips();
+  void resize(int width, int height);  // the image size; checked against the driver's limit
+  void make_targets();
+  DepthRange depth_range(const Bounds& bounds, const Camera& camera,
+                         const std::vector<Segment>& outline) const;
+  WindowRect window_rect(const Bounds& bounds, const Camera& camera,
+                         const glm::mat4& projection) const;
+  void upload_spheres(const Sphere* spheres, size_t count);
+  size_t upload_ellipsoids(const Ellipsoid* ellipsoids, size_t count, bool culled);
+  void bind_ao(const AoParams& ao);  // the AO block and the volume, for the GL passes
+  void sphere_ambient(const AoParams& ao, bool cpu, const Sphere* spheres, size_t count,
+                      GLuint buffer, GlBuffer& ambient, size_t& capacity, bool upload);
+  void clear_targets(const RenderStyle& style);
+  void visibility_pass(size_t count, size_t drawn_ellipsoids, bool culled, const WindowRect& rect,
+                       const RayUniforms& ray, const Camera& camera, DepthRange depth);
+  void shading_pass(AoMode ao, size_t count, size_t drawn_ellipsoids, const WindowRect& rect,
+                    const RayUniforms& ray, const Camera& camera, const RenderStyle& style);
+  void draw_outline(const std::vector<Segment>& outline, const Camera& camera,
+                    const RenderStyle& style, const glm::mat4& projection);
 
-  Program sphere_visibility_, ellipsoid_visibility_;  // the first pass: ids and depth
-  Program shade_programs_[2][kAoModes];  // the second, over the picture: [with ellipsoids][AoMode]
-  Program splat_program_, resolve_program_, downsample_program_, sphere_ao_program_;
-  GlBuffer sphere_ambient_;  // vertex_cones: six unorm8 factors per sphere
-  size_t sphere_ambient_capacity_ = 0;
-  GlBuffer splat_spheres_, splat_sums_;
-  GlTexture volume_;
-  VolumeGrid volume_grid_;   // the volume's, for the passes' uniforms
-  VolumeGrid texture_grid_;  // what volume_ was allocated for
-  // set_volume left its volume in cpu_volume_ only: upload_volume before a GPU pass reads it.
-  bool texture_stale_ = false;
-  bool has_volume_ = false;
-  Program box_program_;
+  // Built first, gone last: every GL name below goes while it is current (the destructor).
+  std::unique_ptr<EglContext> context_;
+  CpuPasses cpu_;
+  bool overlap_;  // render_later: see set_overlap
+  VolumeTexture volume_;
+  ReadBack read_back_;
+  VisibilityProgram sphere_visibility_, ellipsoid_visibility_;  // the first pass: ids and depth
+  ShadeProgram shade_programs_[2][kAoModes];  // the second, over the picture: [ellipsoids][AoMode]
+  SphereAoProgram sphere_ao_program_;
+  BoxProgram box_program_;
+  GlBuffer ao_block_;  // AoParams, as the programs read them
   GlVertexArray sphere_vao_, box_vao_;
   GlBuffer sphere_buffer_, box_buffer_;
-  size_t sphere_capacity_ = 0;  // bytes
-  // This frame's spheres were culled: the culler's ids and depths replace their visibility
-  // pass (window_depth_: the depths as uploaded).
-  bool cpu_visibility_ = false;
-  std::vector<float> window_depth_;
-  size_t outline_capacity_ = 0;  // bytes
+  size_t sphere_capacity_ = 0, outline_capacity_ = 0;  // bytes
+  GlBuffer sphere_ambient_;  // vertex_cones: six unorm8 factors per sphere
+  size_t sphere_ambient_capacity_ = 0;
   // Ellipsoids: their volume-equivalent spheres (read as spheres by the AO pass), their shapes
   // (two vec4 each), the per-ellipsoid AO factors; capacities in bytes.
   GlBuffer ellipsoid_spheres_, ellipsoid_shapes_, ellipsoid_ambient_;
   size_t ellipsoid_sphere_capacity_ = 0, ellipsoid_shape_capacity_ = 0;
   size_t ellipsoid_ambient_capacity_ = 0;
-  std::vector<Sphere> together_;     // spheres, then the ellipsoids' bounding spheres
-  std::vector<float> inner_radius_;  // of the ellipsoids in that cull: their smallest semi-axis
-  bool culled_together_ = false;     // this frame's spheres and ellipsoids were culled together
-  size_t culled_sphere_count_ = 0;   // the spheres before the bounding spheres in that cull
   std::vector<Sphere> ellipsoid_sphere_staging_;  // of the ellipsoids drawn
   std::vector<float> ellipsoid_shape_staging_;
+  std::vector<float> window_depth_;       // a culled frame's depths, as uploaded
   GlFramebuffer framebuffer_;             // colour, ambient factor, depth: the picture
   GlFramebuffer visibility_framebuffer_;  // ids, the same depth
   GlTexture color_, ambient_, ids_, depth_;
   int width_ = 0, height_ = 0;                  // the image
   int targets_width_ = 0, targets_height_ = 0;  // the GL targets (make_targets)
   StageTimes times_;
-  FrameImage image_;
-  std::vector<PendingRead> reads_;  // kept from frame to frame, as their buffers
-  std::deque<size_t> pending_;      // of reads_, oldest first
-  double fetch_ms_ = 0;
 };
 
 }  // namespace osao

@@ -1,11 +1,8 @@
 // Object-space ambient occlusion from the density volume: a 3D texture with trilinear filtering
-// and a mip pyramid (repeating on periodic axes, reading zero outside the volume elsewhere).
+// and a mip pyramid (repeating on periodic axes, reading zero outside the volume elsewhere). Its
+// parameters are the uniform block AoParams of ao_shared.h, this file's prelude.
 uniform sampler3D density;
-uniform vec3 density_scale;   // world position to texture coordinate: p * scale + offset
-uniform vec3 density_offset;
-uniform mat4 view_to_texture; // the same from view space, for the fragment shader
-uniform float ao_strength;
-uniform float ao_offset;      // world units from the surface (fragment) or the rim (vertex)
+uniform mat4 view_to_texture; // world position to texture coordinate, from view space
 
 // The paper's factor: one fetch of level 0.
 float ambient_of(vec3 texture_coordinate) {
@@ -23,13 +20,6 @@ float ambient_at(vec3 world) { return ambient_of(world * density_scale + density
 // (the volume fraction of spheres) stands for a path of its distance's length; a path L through
 // spheres of radius r at volume fraction rho lets light through with probability
 // exp(-3 rho L / (4 r)) (random packing), so the cone's visibility is exp(-attenuation * sum).
-uniform int cone_levels;
-uniform float cone_start;        // world distance of the first sample from the surface
-uniform float cone_spread;       // world distance from which level 0 is read; 2^l of it, level l
-uniform float cone_attenuation;  // strength * 3 / (4 mean radius)
-uniform float sphere_to_density; // a sphere's density is r^3 times this (its splat's mass)
-uniform bvec3 density_periodic;
-uniform bool splat_trilinear;
 
 // Along one axis: the share of a particle splatted at level-0 texel coordinate c in a trilinear
 // sample of level 0 at texel coordinate q, so that a sphere does not occlude itself. n0 is the
@@ -38,8 +28,8 @@ uniform bool splat_trilinear;
 // texel. Selects, no loop or branch: llvmpipe runs both sides of a branch, and a loop for the
 // rare axes of one or two repeating texels cost every sample.
 float own_share(float c, float q, int n0, bool wrap) {
-  float k = splat_trilinear ? floor(c - 0.5) : floor(c);
-  float wk = splat_trilinear ? c - 0.5 - k : 0.0;
+  float k = splat_trilinear != 0 ? floor(c - 0.5) : floor(c);
+  float wk = splat_trilinear != 0 ? c - 0.5 - k : 0.0;
   float s = q - 0.5;
   float j = floor(s), wj = s - j;
   float d = j - k;
@@ -64,9 +54,9 @@ float others_density(vec3 tc, vec3 own, float own_mass) {
   ivec3 n0 = textureSize(density, 0);
   vec3 q = tc * vec3(n0);
   return textureLod(density, tc, 0.0).r -
-         own_mass * own_share(own.x, q.x, n0.x, density_periodic.x) *
-             own_share(own.y, q.y, n0.y, density_periodic.y) *
-             own_share(own.z, q.z, n0.z, density_periodic.z);
+         own_mass * own_share(own.x, q.x, n0.x, density_periodic.x != 0) *
+             own_share(own.y, q.y, n0.y, density_periodic.y != 0) *
+             own_share(own.z, q.z, n0.z, density_periodic.z != 0);
 }
 
 // Visibility along one cone from `start` (world, on the surface) in direction `dir`, which rises
@@ -94,7 +84,6 @@ float cone_visibility(vec3 start, vec3 dir, float rise, vec3 own, float own_mass
 
 // A per-pixel level-0 sample at `cone_near` (world) from the surface for the near field, which
 // the per-sphere cones of vertex_cones (blended over six directions) cannot resolve; 0: none.
-uniform float cone_near;
 
 float near_visibility(vec3 center, float radius, vec3 n) {
   vec3 own;
@@ -104,9 +93,6 @@ float near_visibility(vec3 center, float radius, vec3 n) {
   return exp(-cone_attenuation * max(others_density(tc, own, mass), 0.0) * cone_near);
 }
 
-uniform int cone_count;         // tilted cones around the normal
-uniform float cone_tilt;        // their angle from the normal, radians
-uniform float cone_tilt_weight; // the weight of each, against 1 for the normal's cone
 
 // Ambient factor at a point of the sphere (centre, radius, world) with outward normal n: the
 // normal's cone and cone_count cones tilted about it, weighted.

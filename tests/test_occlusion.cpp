@@ -15,7 +15,7 @@
 #include <tuple>
 
 #include "camera.h"
-#include "occlusion.h"
+#include "cpu/occlusion.h"
 #include "particles.h"
 #include "scenes.h"
 

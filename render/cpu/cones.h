@@ -8,26 +8,16 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "ao_shared.h"
 #include "density_volume.h"
 #include "frame.h"
 
 namespace osao {
 
-// The cone uniforms of ambient.glsl, in world units (SphereRenderer sets both from these).
-struct ConeParams {
-  int levels = 1;               // mip levels a cone steps through (at most the volume's)
-  float start = 1, spread = 1;  // first sample's distance; level l is read from 2^l spread on
-  float attenuation = 1;        // per unit of density times path length
-  float sphere_to_density = 1;  // a sphere's splatted density is r^3 times this
-  float tilt_weight = 1;        // each tilted cone's weight against the normal's
-  float scale[3] = {1, 1, 1};   // world to texture coordinate: p * scale + offset
-  float offset[3] = {0, 0, 0};
-};
-
 // The 18-cone case of axis_ambient (four cones tilted 45 degrees: the twelve edge directions
 // serve all six axes), for spheres s[0..n): two words per sphere, +x +y +z then -x -y -z as
 // packUnorm4x8 packs them. OpenMP over blocks of spheres.
-void cone_ambient(const DensityVolume& volume, const ConeParams& p, const Sphere* s, size_t n,
+void cone_ambient(const DensityVolume& volume, const AoParams& p, const Sphere* s, size_t n,
                   uint32_t* out);
 
 // Points on spheres' surfaces, as arrays: the spheres' centres and radii and the outward unit
@@ -39,9 +29,9 @@ struct SurfacePoints {
 };
 
 // ambient.glsl's near_visibility, vertex_cones' per-pixel near sample, for n points: the
-// visibility through the others' density (the sphere's own splat taken out) at `cone_near`
-// (world units) beyond the surface, into out[0..n).
-void near_visibility(const DensityVolume& volume, const ConeParams& p, float cone_near,
-                     const SurfacePoints& at, size_t n, float* out);
+// visibility through the others' density (the sphere's own splat taken out) at p.cone_near
+// beyond the surface, into out[0..n).
+void near_visibility(const DensityVolume& volume, const AoParams& p, const SurfacePoints& at,
+                     size_t n, float* out);
 
 }  // namespace osao

@@ -10,22 +10,13 @@
 #include <cstdint>
 
 #include "camera.h"
-#include "cones.h"
+#include "cpu/cones.h"
 #include "density_volume.h"
 #include "frame.h"
+#include "lights.h"
 #include "style.h"
 
 namespace osao {
-
-// `dump image`'s lights (lighting.glsl's uniforms), in view space.
-struct Lights {
-  float key[3], fill[3], back[3];  // unit vectors towards the lights
-  float key_half[3];               // normalize(key + towards the camera)
-  float strength[3] = {0.9f, 0.45f, 0.9f};
-  float ambient = 0, shiny = 1;
-  float ao_gain = 1;  // RenderStyle::ao_gain
-};
-Lights dump_image_lights(const RenderStyle& style);
 
 // What one frame's pixels are shaded from.
 struct ShadingInput {
@@ -37,8 +28,7 @@ struct ShadingInput {
   // of the per-pixel near sample (none where cone_near is 0). Null: no ambient occlusion.
   const uint32_t* sphere_ambient = nullptr;
   const DensityVolume* volume = nullptr;
-  ConeParams cones;
-  float cone_near = 0;
+  AoParams ao{};  // ao.cone_near 0: no near sample
 };
 
 // The picture, as the GPU's pass would have left it and SphereRenderer reads it back: colour,

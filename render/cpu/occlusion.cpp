@@ -1,4 +1,4 @@
-#include "occlusion.h"
+#include "cpu/occlusion.h"
 
 #include <omp.h>
 
@@ -8,8 +8,8 @@
 #include <cstring>
 #include <limits>
 
+#include "cpu/lanes.h"
 #include "huge_pages.h"
-#include "lanes.h"
 #include "threads.h"
 
 namespace osao {

@@ -1,11 +1,11 @@
-#include "shading.h"
+#include "cpu/shading.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 
+#include "cpu/lanes.h"
 #include "huge_pages.h"
-#include "lanes.h"
 #include "threads.h"
 
 namespace osao {
@@ -13,13 +13,6 @@ namespace osao {
 namespace {
 
 constexpr int kBlock = 64;  // pixels of a row that go through the lanes together
-
-// A light direction in view space from `dump image`'s angles (theta up, phi around).
-void light_direction(double theta_deg, double phi_deg, float* out) {
-  const double t = theta_deg * M_PI / 180, p = phi_deg * M_PI / 180;
-  out[0] = float(std::cos(t) * std::sin(p)), out[1] = float(std::sin(t));
-  out[2] = float(std::cos(t) * std::cos(p));
-}
 
 // What the row loops read, per frame.
 struct Frame {
@@ -137,10 +130,10 @@ void shade_block(const ShadingInput& in, const Frame& f, const RenderStyle& styl
   surface(f, x0, gy, m, b);
   if (in.sphere_ambient) {
     axis_ambient(m, b);
-    if (in.volume && in.cone_near > 0) {
+    if (in.volume && in.ao.cone_near > 0) {
       const SurfacePoints at{
           {b.center[0], b.center[1], b.center[2]}, b.radius, {b.world[0], b.world[1], b.world[2]}};
-      near_visibility(*in.volume, in.cones, in.cone_near, at, size_t(m), b.near);
+      near_visibility(*in.volume, in.ao, at, size_t(m), b.near);
       for (int i = 0; i < m; ++i) b.ambient[i] *= b.near[i];
     }
   } else {
@@ -150,22 +143,6 @@ void shade_block(const ShadingInput& in, const Frame& f, const RenderStyle& styl
 }
 
 }  // namespace
-
-Lights dump_image_lights(const RenderStyle& style) {
-  // `dump image`'s lights, in view space: key 0.9 at (30, -45), fill 0.45 at (0, 30),
-  // back 0.9 at (15, 180).
-  Lights L;
-  light_direction(30, -45, L.key);
-  light_direction(0, 30, L.fill);
-  light_direction(15, 180, L.back);
-  const float half[3] = {L.key[0], L.key[1], L.key[2] + 1};
-  const float len = std::sqrt(half[0] * half[0] + half[1] * half[1] + half[2] * half[2]);
-  for (int a = 0; a < 3; ++a) L.key_half[a] = half[a] / len;
-  L.ambient = style.ambient;
-  L.shiny = style.shiny;
-  L.ao_gain = style.ao_gain;
-  return L;
-}
 
 void shade_on_cpu(const ShadingInput& in, const Camera& camera, const RenderStyle& style,
                   const Lights& lights, FrameImage& out) {

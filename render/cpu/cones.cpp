@@ -1,14 +1,34 @@
-#include "cones.h"
+#include "cpu/cones.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "lanes.h"
+#include "cpu/lanes.h"
 #include "threads.h"
 
 namespace osao {
 
 namespace {
+
+// The cone parameters as the loops below read them: AoParams's, in plain arrays.
+struct ConeParams {
+  int levels;
+  float start, spread, attenuation, sphere_to_density, tilt_weight;
+  float scale[3], offset[3];
+};
+
+ConeParams cone_params(const AoParams& p) {
+  ConeParams c{p.cone_levels,
+               p.cone_start,
+               p.cone_spread,
+               p.cone_attenuation,
+               p.sphere_to_density,
+               p.cone_tilt_weight,
+               {},
+               {}};
+  for (int a = 0; a < 3; ++a) c.scale[a] = p.density_scale[a], c.offset[a] = p.density_offset[a];
+  return c;
+}
 
 constexpr size_t kBlock = 64;    // spheres whose samples go through the lanes together
 constexpr int kMaxSamples = 24;  // per cone, as ambient.glsl's loops
@@ -260,12 +280,12 @@ Sampler make_sampler(const DensityVolume& volume) {
 
 }  // namespace
 
-void cone_ambient(const DensityVolume& volume, const ConeParams& p, const Sphere* s, size_t n,
+void cone_ambient(const DensityVolume& volume, const AoParams& p, const Sphere* s, size_t n,
                   uint32_t* out) {
   const Sampler S = make_sampler(volume);
   const VolumeGrid& g = volume.grid;
-  ConeParams q = p;
-  q.levels = std::clamp(p.levels, 1, std::min(g.levels, kMaxLevels));
+  ConeParams q = cone_params(p);
+  q.levels = std::clamp(q.levels, 1, std::min(g.levels, kMaxLevels));
   const long blocks = long((n + kBlock - 1) / kBlock);
 #pragma omp parallel for num_threads(thread_budget()) schedule(static)
   for (long b = 0; b < blocks; ++b) {
@@ -274,9 +294,11 @@ void cone_ambient(const DensityVolume& volume, const ConeParams& p, const Sphere
   }
 }
 
-void near_visibility(const DensityVolume& volume, const ConeParams& p, float cone_near,
-                     const SurfacePoints& at, size_t n, float* out) {
+void near_visibility(const DensityVolume& volume, const AoParams& ao, const SurfacePoints& at,
+                     size_t n, float* out) {
   const Sampler S = make_sampler(volume);
+  const ConeParams p = cone_params(ao);
+  const float cone_near = ao.cone_near;
   const Level& L0 = S.level[0];
   float tc[3][kBlock], own[3][kBlock], share[kBlock];
   AxisTaps t[3];

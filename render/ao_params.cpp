@@ -1,0 +1,43 @@
+#include <algorithm>
+#include <cmath>
+
+#include "ao_shared.h"
+#include "density_volume.h"
+#include "style.h"
+#include "volume_texture.h"
+
+namespace osao {
+
+namespace {
+
+// The cone modes' attenuation at `strength 1`, relative to a random packing's 3 / (4 r): the
+// level that matched the ray-traced reference best over the AO suite (bench/RESULTS.md).
+constexpr double kConeStrength = 0.6;
+
+}  // namespace
+
+AoParams ao_params(const RenderStyle& style, const VolumeGrid& g) {
+  const double edge = std::cbrt(g.voxel_volume());  // distances in the style are in voxel edges
+  AoParams p{};
+  const glm::mat4 m = world_to_texture(g);
+  for (int a = 0; a < 3; ++a) {
+    p.density_scale[a] = m[a][a], p.density_offset[a] = m[3][a];
+    p.density_periodic[a] = g.periodic[a];
+  }
+  p.ao_strength = style.ao_strength;
+  p.ao_offset = float(style.ao_offset * edge);
+  p.cone_levels = std::clamp(style.cone_levels, 1, g.levels);
+  p.cone_start = float(style.cone_start * edge);
+  p.cone_spread = float(style.cone_spread * edge);
+  p.cone_near = float(style.cone_near * edge);
+  p.cone_attenuation =
+      float(style.ao_strength * kConeStrength * 0.75 / std::max(style.mean_radius, 1e-6f));
+  p.sphere_to_density = float(4.0 / 3.0 * M_PI / g.voxel_volume());
+  p.cone_tilt = float(style.cone_tilt * M_PI / 180);
+  p.cone_tilt_weight = style.cone_tilt_weight;
+  p.cone_count = style.cone_count;
+  p.splat_trilinear = g.splat == Splat::trilinear;
+  return p;
+}
+
+}  // namespace osao

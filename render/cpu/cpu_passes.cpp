@@ -1,0 +1,89 @@
+#include "cpu/cpu_passes.h"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+#include "cpu/cones.h"
+#include "cpu/shading.h"
+#include "lights.h"
+
+namespace osao {
+
+CpuPasses::Plan CpuPasses::plan(AoMode ao, const RenderStyle& style, const Camera& camera,
+                                size_t ellipsoid_count, bool outline) const {
+  Plan p;
+  p.cull = culling_ && camera.projection == Projection::orthographic;
+  p.cones = cones_ && has_volume_ && ao == AoMode::vertex_cones && style.cone_count == 4 &&
+            std::abs(style.cone_tilt - 45) < 1e-3f;
+  p.shade = shading_ && p.cull && ellipsoid_count == 0 && !outline &&
+            (ao == AoMode::off || (ao == AoMode::vertex_cones && p.cones));
+  return p;
+}
+
+const DensityVolume* CpuPasses::keep(const DensityVolume& volume) {
+  if (!cones_) return drop_volume(), nullptr;
+  volume_ = volume;
+  has_volume_ = true;
+  return &volume_;
+}
+
+const DensityVolume* CpuPasses::exchange(DensityVolume& volume) {
+  if (!cones_) return drop_volume(), nullptr;
+  std::swap(volume_, volume);
+  has_volume_ = true;
+  return &volume_;
+}
+
+void CpuPasses::cull(const Sphere*& spheres, size_t& count, const Ellipsoid* ellipsoids,
+                     size_t ellipsoid_count, const Camera& camera) {
+  if (ellipsoid_count == 0) {
+    culler_.cull(spheres, count, camera, visible_);
+    spheres = visible_.data();
+    count = visible_.size();
+    return;
+  }
+  together_.assign(spheres, spheres + count);
+  inner_radius_.clear();
+  for (size_t k = 0; k < ellipsoid_count; ++k) {
+    const Ellipsoid& e = ellipsoids[k];
+    Sphere b = e.sphere;
+    b.radius = e.bounding_radius();
+    together_.push_back(b);
+    inner_radius_.push_back(std::min({e.shape[0], e.shape[1], e.shape[2]}));
+  }
+  culler_.cull(together_.data(), together_.size(), camera, visible_, count, inner_radius_.data());
+  // The spheres keep their order: those shown come first, then the ellipsoids' bounds.
+  size_t shown = visible_.size();
+  for (size_t k = 0; k < ellipsoid_count; ++k) shown -= culler_.shown(count + k);
+  visible_.resize(shown);
+  culled_spheres_ = count;
+  spheres = visible_.data();
+  count = visible_.size();
+}
+
+const std::vector<uint32_t>& CpuPasses::sphere_ambient(const AoParams& ao, const Sphere* spheres,
+                                                       size_t count) {
+  ambient_.resize(2 * count);
+  cone_ambient(volume_, ao, spheres, count, ambient_.data());
+  return ambient_;
+}
+
+void CpuPasses::shade(const Sphere* spheres, size_t count, const AoParams* ao, int x, int y,
+                      int width, int height, const Camera& camera, const RenderStyle& style,
+                      FrameImage& out) const {
+  ShadingInput in;
+  in.spheres = spheres;
+  in.ids = culler_.ids().data();
+  in.front = culler_.fronts().data();
+  in.x = x, in.y = y, in.width = width, in.height = height;
+  if (count == 0) in.width = in.height = 0;  // nothing to look up
+  if (ao) {
+    in.sphere_ambient = ambient_.data();
+    in.volume = &volume_;
+    in.ao = *ao;
+  }
+  shade_on_cpu(in, camera, style, dump_image_lights(style), out);
+}
+
+}  // namespace osao

@@ -1,0 +1,81 @@
+// What the CPU takes over from a software rasterizer (llvmpipe, softpipe), where it costs less
+// than the rasterizer's own passes (docs/design.md): occlusion culling with the visibility it
+// finds (each pixel's sphere and depth), vertex_cones' per-sphere cone pass from a copy of the
+// density volume, and for frames of spheres alone the whole shading. SphereRenderer asks plan()
+// once per frame which of these take the frame; GPUs get none by default.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "ao_shared.h"
+#include "camera.h"
+#include "cpu/occlusion.h"
+#include "density_volume.h"
+#include "frame.h"
+#include "style.h"
+
+namespace osao {
+
+class CpuPasses {
+ public:
+  explicit CpuPasses(bool software) : culling_(software), cones_(software), shading_(software) {}
+
+  // What the CPU does of one frame.
+  struct Plan {
+    bool cull = false;   // culls the spheres and finds each pixel's: no GPU visibility pass
+    bool cones = false;  // vertex_cones' factors, from the CPU's copy of the volume
+    bool shade = false;  // the picture itself: no GL pass, no read-back
+  };
+  Plan plan(AoMode ao, const RenderStyle& style, const Camera& camera, size_t ellipsoid_count,
+            bool outline) const;
+
+  // The switches, all on for software rasterizers (tests and benchmarks turn them off).
+  // Culling: orthographic views only; the cone pass: the 18-cone case of four cones tilted 45
+  // degrees; the shading: culled spheres with no ellipsoids and no outline, `ao off` or
+  // vertex_cones with the CPU's cone pass.
+  void set_culling(bool on) { culling_ = on; }
+  bool culling() const { return culling_; }
+  void set_cones(bool on) { cones_ = on; }
+  bool cones() const { return cones_; }
+  void set_shading(bool on) { shading_ = on; }
+  bool shading() const { return shading_; }
+
+  // The volume the cone pass reads: with it on, the renderer's volumes are kept here (a copy,
+  // or `volume`'s buffers in exchange for those of the one held), null otherwise.
+  const DensityVolume* keep(const DensityVolume& volume);
+  const DensityVolume* exchange(DensityVolume& volume);
+  void drop_volume() { has_volume_ = false; }
+  const DensityVolume* volume() const { return has_volume_ ? &volume_ : nullptr; }
+
+  // Culls `count` spheres (and the ellipsoids' bounding spheres, which hide only what their
+  // inscribed spheres hide) and points `spheres` at those kept, in their order; ellipsoid_shown
+  // tells which ellipsoids are.
+  void cull(const Sphere*& spheres, size_t& count, const Ellipsoid* ellipsoids,
+            size_t ellipsoid_count, const Camera& camera);
+  bool ellipsoid_shown(size_t k) const { return culler_.shown(culled_spheres_ + k); }
+  const OcclusionCuller& culler() const { return culler_; }
+
+  // vertex_cones' six factors of each sphere (cone_ambient), valid until the next call.
+  const std::vector<uint32_t>& sphere_ambient(const AoParams& ao, const Sphere* spheres,
+                                              size_t count);
+  // The culled spheres' pixels in the rectangle (GL window coordinates) shaded into `out`, as
+  // the GPU's passes and their read-back would leave them; `ao` null: no ambient occlusion,
+  // else vertex_cones from the last sphere_ambient.
+  void shade(const Sphere* spheres, size_t count, const AoParams* ao, int x, int y, int width,
+             int height, const Camera& camera, const RenderStyle& style, FrameImage& out) const;
+
+ private:
+  bool culling_, cones_, shading_;
+  DensityVolume volume_;
+  bool has_volume_ = false;
+  OcclusionCuller culler_;
+  std::vector<Sphere> visible_;
+  std::vector<Sphere> together_;     // spheres, then the ellipsoids' bounding spheres
+  std::vector<float> inner_radius_;  // of the ellipsoids in that cull: their smallest semi-axis
+  size_t culled_spheres_ = 0;        // the spheres before the bounding spheres in that cull
+  std::vector<uint32_t> ambient_;
+};
+
+}  // namespace osao

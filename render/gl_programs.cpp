@@ -1,0 +1,165 @@
+#include "gl_programs.h"
+
+#include <string>
+#include <vector>
+
+namespace osao {
+
+namespace {
+
+struct RayLocations {
+  GLint &view, &projection, &perspective, &pixel_size, &pixel_offset, &center_plane;
+};
+
+void find_ray(Program& p, const RayLocations& at) {
+  at.view = p.uniform("view");
+  at.projection = p.uniform("projection");
+  at.perspective = p.uniform("perspective");
+  at.pixel_size = p.uniform("pixel_to_view_scale");
+  at.pixel_offset = p.uniform("pixel_to_view_offset");
+  at.center_plane = p.uniform("center_plane");
+}
+
+void set_ray_at(GLuint id, const RayLocations& at, const RayUniforms& ray) {
+  glProgramUniformMatrix4fv(id, at.view, 1, GL_FALSE, &ray.view[0][0]);
+  glProgramUniformMatrix4fv(id, at.projection, 1, GL_FALSE, &ray.projection[0][0]);
+  glProgramUniform1i(id, at.perspective, ray.perspective);
+  glProgramUniform2f(id, at.pixel_size, ray.pixel_size, ray.pixel_size);
+  glProgramUniform2f(id, at.pixel_offset, ray.pixel_offset.x, ray.pixel_offset.y);
+  glProgramUniform1f(id, at.center_plane, ray.center_plane);
+}
+
+struct LightLocations {
+  GLint &key_dir, &fill_dir, &back_dir, &key_half, &strength, &ambient, &shiny;
+};
+
+void find_lights(Program& p, const LightLocations& at) {
+  at.key_dir = p.uniform("key_dir");
+  at.fill_dir = p.uniform("fill_dir");
+  at.back_dir = p.uniform("back_dir");
+  at.key_half = p.uniform("key_half");
+  at.strength = p.uniform("light_strength");
+  at.ambient = p.uniform("ambient");
+  at.shiny = p.uniform("shiny");
+}
+
+void set_lights_at(GLuint id, const LightLocations& at, const Lights& L) {
+  glProgramUniform3fv(id, at.key_dir, 1, L.key);
+  glProgramUniform3fv(id, at.fill_dir, 1, L.fill);
+  glProgramUniform3fv(id, at.back_dir, 1, L.back);
+  glProgramUniform3fv(id, at.key_half, 1, L.key_half);
+  glProgramUniform3fv(id, at.strength, 1, L.strength);
+  glProgramUniform1f(id, at.ambient, L.ambient);
+  glProgramUniform1f(id, at.shiny, L.shiny);
+}
+
+// The volume's sampler and the AO block, where the program reads them.
+void bind_ao(Program& p) {
+  const GLint density = p.uniform("density");
+  if (density >= 0) glProgramUniform1i(p.get(), density, GLint(kDensityUnit));
+  const GLuint block = glGetUniformBlockIndex(p.get(), "AoParams");
+  if (block != GL_INVALID_INDEX) glUniformBlockBinding(p.get(), block, kAoBlockBinding);
+}
+
+}  // namespace
+
+RayUniforms ray_uniforms(const Camera& camera, const glm::mat4& projection, int width, int height) {
+  RayUniforms r;
+  r.view = camera.view_matrix();
+  r.projection = projection;
+  r.perspective = camera.projection == Projection::perspective;
+  r.pixel_size = float(camera.pixel_size);
+  r.pixel_offset = glm::vec2(-float((width / 2 + 0.5) * camera.pixel_size),
+                             -float((height / 2 + 0.5) * camera.pixel_size));
+  r.center_plane = float(camera.distance);
+  return r;
+}
+
+VisibilityProgram::VisibilityProgram(bool ellipsoids)
+    : program_(ellipsoids ? Program({{GL_VERTEX_SHADER, {"ellipsoid.glsl", "ellipsoid.vert"}},
+                                     {GL_FRAGMENT_SHADER, {"impostor.glsl", "ellipsoid.frag"}}})
+                          : Program({{GL_VERTEX_SHADER, {"sphere.vert"}},
+                                     {GL_FRAGMENT_SHADER, {"impostor.glsl", "sphere.frag"}}})) {
+  find_ray(program_, {view_, projection_, perspective_, pixel_size_, pixel_offset_, center_plane_});
+}
+
+void VisibilityProgram::set_ray(const RayUniforms& ray) {
+  set_ray_at(program_.get(),
+             {view_, projection_, perspective_, pixel_size_, pixel_offset_, center_plane_}, ray);
+}
+
+ShadeProgram::ShadeProgram(AoMode ao, bool ellipsoids) {
+  static const char* const kDefines[kAoModes] = {"AO_OFF", "AO_FRAGMENT", "AO_VERTEX",
+                                                 "AO_FRAGMENT_CONES", "AO_VERTEX_CONES"};
+  std::vector<std::string> defines = {kDefines[int(ao)]};
+  if (ellipsoids) defines.push_back("ELLIPSOIDS");
+  program_ = Program({{GL_VERTEX_SHADER, {"fullscreen.vert"}},
+                      {GL_FRAGMENT_SHADER,
+                       {"lighting.glsl", "ao_shared.h", "ambient.glsl", "impostor.glsl",
+                        "ellipsoid.glsl", "shade.frag"}}},
+                     defines);
+  find_ray(program_, {view_, projection_, perspective_, pixel_size_, pixel_offset_, center_plane_});
+  find_lights(program_,
+              {key_dir_, fill_dir_, back_dir_, key_half_, light_strength_, ambient_, shiny_});
+  ao_gain_ = program_.uniform("ao_gain");
+  view_to_world_ = program_.uniform("view_to_world");
+  view_to_texture_ = program_.uniform("view_to_texture");
+  shade_ = program_.uniform("shade");
+  glProgramUniform1i(program_.get(), program_.uniform("ids"), GLint(kIdsUnit));
+  bind_ao(program_);
+}
+
+void ShadeProgram::set_ray(const RayUniforms& ray) {
+  set_ray_at(program_.get(),
+             {view_, projection_, perspective_, pixel_size_, pixel_offset_, center_plane_}, ray);
+}
+
+void ShadeProgram::set_lights(const Lights& lights) {
+  set_lights_at(program_.get(),
+                {key_dir_, fill_dir_, back_dir_, key_half_, light_strength_, ambient_, shiny_},
+                lights);
+  glProgramUniform1f(program_.get(), ao_gain_, lights.ao_gain);
+}
+
+void ShadeProgram::set_view(const glm::mat4& view_to_world, const glm::mat4& view_to_texture,
+                            int shade) {
+  const GLuint id = program_.get();
+  glProgramUniformMatrix4fv(id, view_to_world_, 1, GL_FALSE, &view_to_world[0][0]);
+  glProgramUniformMatrix4fv(id, view_to_texture_, 1, GL_FALSE, &view_to_texture[0][0]);
+  glProgramUniform1i(id, shade_, shade);
+}
+
+SphereAoProgram::SphereAoProgram()
+    : program_({{GL_COMPUTE_SHADER, {"ao_shared.h", "ambient.glsl", "sphere_ao.comp"}}},
+               {"AO_VERTEX_CONES"}) {
+  count_ = program_.uniform("count");
+  first_ = program_.uniform("first");
+  // 18, the count of ambient.glsl's axis_cones, as a uniform: llvmpipe unrolls a loop of known
+  // count and inlines the texture fetch at every one of its call sites.
+  glProgramUniform1i(program_.get(), program_.uniform("axis_cone_count"), 18);
+  bind_ao(program_);
+}
+
+void SphereAoProgram::dispatch(size_t count, size_t first, size_t groups) {
+  glProgramUniform1ui(program_.get(), count_, GLuint(count));
+  glProgramUniform1ui(program_.get(), first_, GLuint(first));
+  program_.use();
+  glDispatchCompute(GLuint(groups), 1, 1);
+}
+
+BoxProgram::BoxProgram()
+    : program_(
+          {{GL_VERTEX_SHADER, {"box.vert"}}, {GL_FRAGMENT_SHADER, {"lighting.glsl", "box.frag"}}}) {
+  find_lights(program_,
+              {key_dir_, fill_dir_, back_dir_, key_half_, light_strength_, ambient_, shiny_});
+  projection_ = program_.uniform("projection");
+}
+
+void BoxProgram::set(const Lights& lights, const glm::mat4& projection) {
+  set_lights_at(program_.get(),
+                {key_dir_, fill_dir_, back_dir_, key_half_, light_strength_, ambient_, shiny_},
+                lights);
+  glProgramUniformMatrix4fv(program_.get(), projection_, 1, GL_FALSE, &projection[0][0]);
+}
+
+}  // namespace osao

@@ -1,0 +1,91 @@
+// The GL programs of a frame, one class each, their uniforms' locations found once when the
+// program is built (Magnum's manner): a pass sets what it needs through typed calls. The AO
+// parameters are not among them: they are one uniform block (ao_shared.h) that every program
+// reading the volume shares.
+#pragma once
+
+#include <cstddef>
+
+#include <glm/glm.hpp>
+
+#include "camera.h"
+#include "gl.h"
+#include "lights.h"
+#include "style.h"
+
+namespace osao {
+
+// Texture units and the AO block's binding, as the programs are told at construction.
+constexpr GLuint kDensityUnit = 0, kIdsUnit = 1, kAoBlockBinding = 0;
+
+// The pixel's ray (impostor.glsl) and the quads' projection (sphere.vert, ellipsoid.vert).
+struct RayUniforms {
+  glm::mat4 view, projection;
+  bool perspective;
+  float pixel_size;
+  glm::vec2 pixel_offset;  // window position x + 0.5 at pixel x's centre, to view-space xy
+  float center_plane;      // perspective: distance of the plane the pixels lie in
+};
+RayUniforms ray_uniforms(const Camera& camera, const glm::mat4& projection, int width, int height);
+
+// The first pass: a quad per sphere or ellipsoid, the nearest one's id and depth per pixel.
+class VisibilityProgram {
+ public:
+  VisibilityProgram() = default;
+  explicit VisibilityProgram(bool ellipsoids);
+  void set_ray(const RayUniforms& ray);
+  void use() const { program_.use(); }
+
+ private:
+  Program program_;
+  GLint view_ = -1, projection_ = -1, perspective_ = -1, pixel_size_ = -1, pixel_offset_ = -1,
+        center_plane_ = -1;
+};
+
+// The second: one triangle over the picture, each pixel's particle shaded once (shade.frag),
+// for one AO mode, with or without ellipsoid code.
+class ShadeProgram {
+ public:
+  ShadeProgram() = default;
+  ShadeProgram(AoMode ao, bool ellipsoids);
+  void set_ray(const RayUniforms& ray);
+  void set_lights(const Lights& lights);
+  // `shade`: RenderStyle::shade; view_to_texture: view space to the volume's texture coordinate
+  void set_view(const glm::mat4& view_to_world, const glm::mat4& view_to_texture, int shade);
+  void use() const { program_.use(); }
+
+ private:
+  Program program_;
+  GLint view_ = -1, projection_ = -1, perspective_ = -1, pixel_size_ = -1, pixel_offset_ = -1,
+        center_plane_ = -1;
+  GLint key_dir_ = -1, fill_dir_ = -1, back_dir_ = -1, key_half_ = -1, light_strength_ = -1,
+        ambient_ = -1, shiny_ = -1, ao_gain_ = -1;
+  GLint view_to_world_ = -1, view_to_texture_ = -1, shade_ = -1;
+};
+
+// vertex_cones' per-sphere pass (sphere_ao.comp): six axis factors per sphere.
+class SphereAoProgram {
+ public:
+  SphereAoProgram();  // built here: a GL context must be current
+  // Spheres [first, first + groups x 64) of `count`, bound at binding 0, into binding 2.
+  void dispatch(size_t count, size_t first, size_t groups);
+
+ private:
+  Program program_;
+  GLint count_ = -1, first_ = -1;
+};
+
+// The box's edges and axes (box.vert, box.frag): lit cylinders from view-space strips.
+class BoxProgram {
+ public:
+  BoxProgram();  // built here: a GL context must be current
+  void set(const Lights& lights, const glm::mat4& projection);
+  void use() const { program_.use(); }
+
+ private:
+  Program program_;
+  GLint key_dir_ = -1, fill_dir_ = -1, back_dir_ = -1, key_half_ = -1, light_strength_ = -1,
+        ambient_ = -1, shiny_ = -1, projection_ = -1;
+};
+
+}  // namespace osao

@@ -1,0 +1,141 @@
+#include "volume_texture.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace osao {
+
+glm::mat4 world_to_texture(const VolumeGrid& g) {
+  auto dims = g.dims();
+  glm::mat4 m(1.0f);
+  for (int a = 0; a < 3; ++a) {
+    m[a][a] = float(1 / (g.voxel[a] * dims[a]));
+    m[3][a] = float((g.border[a] - g.lo[a] / g.voxel[a]) / dims[a]);
+  }
+  return m;
+}
+
+VolumeTexture::VolumeTexture()
+    : splat_({{GL_COMPUTE_SHADER, {"splat.comp"}}}),
+      resolve_({{GL_COMPUTE_SHADER, {"resolve.comp"}}}),
+      downsample_({{GL_COMPUTE_SHADER, {"downsample.comp"}}}),
+      splat_spheres_(make_buffer()),
+      splat_sums_(make_buffer()) {}
+
+void VolumeTexture::upload_later(const DensityVolume* volume) {
+  grid_ = volume->grid;
+  has_ = true;
+  later_ = volume;
+}
+
+GLuint VolumeTexture::texture() {
+  if (later_) upload(*later_);
+  return texture_.get();
+}
+
+void VolumeTexture::allocate(const VolumeGrid& grid) {
+  auto dims = grid.dims();
+  auto old = texture_grid_.dims();
+  if (!texture_ || dims != old || grid.levels != texture_grid_.levels) {
+    texture_ = make_texture(GL_TEXTURE_3D);
+    glTextureStorage3D(texture_.get(), grid.levels, GL_R32F, dims[0], dims[1], dims[2]);
+    glTextureParameteri(texture_.get(), GL_TEXTURE_MIN_FILTER,
+                        grid.levels > 1 ? GL_LINEAR_MIPMAP_NEAREST : GL_LINEAR);
+    glTextureParameteri(texture_.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTextureParameteri(texture_.get(), GL_TEXTURE_MAX_LEVEL, grid.levels - 1);
+  }
+  // Periodic axes repeat, so a particle at a face is occluded by its neighbours across it.
+  // Elsewhere the volume ends in empty voxels; with a pyramid, coarse levels hold density up to
+  // their edge, so reads beyond it must be zero (the border colour), not the edge voxel.
+  const GLenum wrap[3] = {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R};
+  const GLenum outside = grid.levels > 1 ? GL_CLAMP_TO_BORDER : GL_CLAMP_TO_EDGE;
+  const float zero[4] = {0, 0, 0, 0};
+  glTextureParameterfv(texture_.get(), GL_TEXTURE_BORDER_COLOR, zero);
+  for (int a = 0; a < 3; ++a)
+    glTextureParameteri(texture_.get(), wrap[a], grid.periodic[a] ? GL_REPEAT : outside);
+  grid_ = texture_grid_ = grid;
+  has_ = true;
+}
+
+void VolumeTexture::upload(const DensityVolume& volume) {
+  allocate(volume.grid);
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  for (int l = 0; l < volume.grid.levels; ++l) {
+    auto d = volume.grid.level_dims(l);
+    glTextureSubImage3D(texture_.get(), l, 0, 0, 0, d[0], d[1], d[2], GL_RED, GL_FLOAT,
+                        volume.level(l).data());
+  }
+  check_gl("volume upload");
+  later_ = nullptr;
+}
+
+// The pyramid of a GPU-built volume, level by level, as build_mip_pyramid does on the CPU.
+void VolumeTexture::build_mips() {
+  Program& p = downsample_;
+  p.use();
+  for (int l = 1; l < grid_.levels; ++l) {
+    auto d = grid_.level_dims(l);
+    glBindImageTexture(0, texture_.get(), l - 1, GL_TRUE, 0, GL_READ_ONLY, GL_R32F);
+    glBindImageTexture(1, texture_.get(), l, GL_TRUE, 0, GL_WRITE_ONLY, GL_R32F);
+    glDispatchCompute(GLuint((d[0] + 3) / 4), GLuint((d[1] + 3) / 4), GLuint((d[2] + 3) / 4));
+    glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+  }
+}
+
+// Fixed-point units per unit of density: resolves 1e-6 of a voxel's volume, and a voxel may
+// hold up to 4096 times its volume (far beyond any packing, for g up to ~5000).
+constexpr float kFixedScale = 1 << 20;
+
+void VolumeTexture::build(const Sphere* spheres, size_t count, const VolumeGrid& grid, float g) {
+  later_ = nullptr;
+  allocate(grid);
+  size_t bytes = std::max<size_t>(count * sizeof(Sphere), sizeof(Sphere));
+  glNamedBufferData(splat_spheres_.get(), bytes, nullptr, GL_STREAM_DRAW);
+  if (count) glNamedBufferSubData(splat_spheres_.get(), 0, count * sizeof(Sphere), spheres);
+  glNamedBufferData(splat_sums_.get(), grid.size() * sizeof(uint32_t), nullptr, GL_STREAM_DRAW);
+  const uint32_t zero = 0;
+  glClearNamedBufferData(splat_sums_.get(), GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, splat_spheres_.get());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, splat_sums_.get());
+
+  auto dims = grid.dims();
+  Program& sp = splat_;
+  sp.use();
+  glUniform1ui(sp.uniform("count"), GLuint(count));
+  glUniform3i(sp.uniform("cells"), grid.cells[0], grid.cells[1], grid.cells[2]);
+  glUniform3i(sp.uniform("border"), grid.border[0], grid.border[1], grid.border[2]);
+  glUniform3i(sp.uniform("dims"), dims[0], dims[1], dims[2]);
+  glUniform3i(sp.uniform("periodic"), grid.periodic[0], grid.periodic[1], grid.periodic[2]);
+  glUniform3f(sp.uniform("lo"), float(grid.lo[0]), float(grid.lo[1]), float(grid.lo[2]));
+  glUniform3f(sp.uniform("inv_voxel"), float(1 / grid.voxel[0]), float(1 / grid.voxel[1]),
+              float(1 / grid.voxel[2]));
+  glUniform1f(sp.uniform("sphere_to_density"), float(4.0 / 3.0 * M_PI * g / grid.voxel_volume()));
+  glUniform1f(sp.uniform("fixed_scale"), kFixedScale);
+  glUniform1i(sp.uniform("trilinear"), grid.splat == Splat::trilinear);
+  // One invocation per sphere, in rows of at most 65535 groups of 256.
+  if (count) glDispatchCompute(GLuint((count + 255) / 256), 1, 1);
+  glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+
+  Program& rp = resolve_;
+  rp.use();
+  glUniform3i(rp.uniform("dims"), dims[0], dims[1], dims[2]);
+  glUniform1f(rp.uniform("fixed_scale"), kFixedScale);
+  glBindImageTexture(0, texture_.get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_R32F);
+  glDispatchCompute(GLuint((dims[0] + 3) / 4), GLuint((dims[1] + 3) / 4),
+                    GLuint((dims[2] + 3) / 4));
+  glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+  build_mips();
+  glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT);
+  check_gl("GPU volume");
+}
+
+VolumeData VolumeTexture::read(int level) {
+  const bool exists = has_ && level >= 0 && level < grid_.levels;
+  VolumeData v(exists ? grid_.size(level) : 0);
+  if (!v.empty())
+    glGetTextureImage(texture(), level, GL_RED, GL_FLOAT, GLsizei(v.size() * sizeof(float)),
+                      v.data());
+  return v;
+}
+
+}  // namespace osao
