@@ -113,12 +113,8 @@ Program::Program(const std::vector<ShaderStage>& stages, const std::vector<std::
   }
 }
 
-GLint Program::uniform(const char* name) {
-  auto it = uniforms_.find(name);
-  if (it != uniforms_.end()) return it->second;
-  GLint loc = glGetUniformLocation(program_.get(), name);
-  uniforms_.emplace(name, loc);
-  return loc;
+GLint Program::uniform(const char* name) const {
+  return glGetUniformLocation(program_.get(), name);
 }
 
 }  // namespace osao

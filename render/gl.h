@@ -6,7 +6,6 @@
 #include <GL/glcorearb.h>
 
 #include <string>
-#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -78,12 +77,13 @@ class Program {
   Program() = default;
   Program(const std::vector<ShaderStage>& stages, const std::vector<std::string>& defines = {});
   GLuint get() const { return program_.get(); }
-  GLint uniform(const char* name);  // cached location, -1 if the uniform is unused
+  // The uniform's location, -1 if the program does not use it: a query of the driver, which
+  // the program classes (gl_programs.h) make once, when built.
+  GLint uniform(const char* name) const;
   void use() const { glUseProgram(program_.get()); }
 
  private:
   GlName<gl_delete::program> program_;
-  std::unordered_map<std::string, GLint> uniforms_;
 };
 
 }  // namespace osao

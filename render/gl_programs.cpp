@@ -1,5 +1,6 @@
 #include "gl_programs.h"
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -160,6 +161,62 @@ void BoxProgram::set(const Lights& lights, const glm::mat4& projection) {
                 {key_dir_, fill_dir_, back_dir_, key_half_, light_strength_, ambient_, shiny_},
                 lights);
   glProgramUniformMatrix4fv(program_.get(), projection_, 1, GL_FALSE, &projection[0][0]);
+}
+
+SplatProgram::SplatProgram() : program_({{GL_COMPUTE_SHADER, {"splat.comp"}}}) {
+  Program& p = program_;
+  count_ = p.uniform("count"), cells_ = p.uniform("cells"), border_ = p.uniform("border");
+  dims_ = p.uniform("dims"), periodic_ = p.uniform("periodic"), lo_ = p.uniform("lo");
+  inv_voxel_ = p.uniform("inv_voxel"), sphere_to_density_ = p.uniform("sphere_to_density");
+  fixed_scale_ = p.uniform("fixed_scale"), trilinear_ = p.uniform("trilinear");
+}
+
+void SplatProgram::dispatch(const VolumeGrid& grid, size_t count, float g, float fixed_scale) {
+  const GLuint id = program_.get();
+  const auto dims = grid.dims();
+  glProgramUniform1ui(id, count_, GLuint(count));
+  glProgramUniform3i(id, cells_, grid.cells[0], grid.cells[1], grid.cells[2]);
+  glProgramUniform3i(id, border_, grid.border[0], grid.border[1], grid.border[2]);
+  glProgramUniform3i(id, dims_, dims[0], dims[1], dims[2]);
+  glProgramUniform3i(id, periodic_, grid.periodic[0], grid.periodic[1], grid.periodic[2]);
+  glProgramUniform3f(id, lo_, float(grid.lo[0]), float(grid.lo[1]), float(grid.lo[2]));
+  glProgramUniform3f(id, inv_voxel_, float(1 / grid.voxel[0]), float(1 / grid.voxel[1]),
+                     float(1 / grid.voxel[2]));
+  glProgramUniform1f(id, sphere_to_density_, float(4.0 / 3.0 * M_PI * g / grid.voxel_volume()));
+  glProgramUniform1f(id, fixed_scale_, fixed_scale);
+  glProgramUniform1i(id, trilinear_, grid.splat == Splat::trilinear);
+  program_.use();
+  // One invocation per sphere, in groups of 256.
+  if (count) glDispatchCompute(GLuint((count + 255) / 256), 1, 1);
+}
+
+ResolveProgram::ResolveProgram() : program_({{GL_COMPUTE_SHADER, {"resolve.comp"}}}) {
+  dims_ = program_.uniform("dims");
+  fixed_scale_ = program_.uniform("fixed_scale");
+}
+
+void ResolveProgram::dispatch(GLuint volume, const VolumeGrid& grid, float fixed_scale) {
+  const auto dims = grid.dims();
+  glProgramUniform3i(program_.get(), dims_, dims[0], dims[1], dims[2]);
+  glProgramUniform1f(program_.get(), fixed_scale_, fixed_scale);
+  program_.use();
+  glBindImageTexture(0, volume, 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_R32F);
+  glDispatchCompute(GLuint((dims[0] + 3) / 4), GLuint((dims[1] + 3) / 4),
+                    GLuint((dims[2] + 3) / 4));
+}
+
+DownsampleProgram::DownsampleProgram() : program_({{GL_COMPUTE_SHADER, {"downsample.comp"}}}) {}
+
+// Level by level, as build_mip_pyramid does on the CPU.
+void DownsampleProgram::dispatch(GLuint volume, const VolumeGrid& grid) {
+  program_.use();
+  for (int l = 1; l < grid.levels; ++l) {
+    auto d = grid.level_dims(l);
+    glBindImageTexture(0, volume, l - 1, GL_TRUE, 0, GL_READ_ONLY, GL_R32F);
+    glBindImageTexture(1, volume, l, GL_TRUE, 0, GL_WRITE_ONLY, GL_R32F);
+    glDispatchCompute(GLuint((d[0] + 3) / 4), GLuint((d[1] + 3) / 4), GLuint((d[2] + 3) / 4));
+    glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+  }
 }
 
 }  // namespace osao

@@ -9,6 +9,7 @@
 #include <glm/glm.hpp>
 
 #include "camera.h"
+#include "density_volume.h"
 #include "gl.h"
 #include "lights.h"
 #include "style.h"
@@ -86,6 +87,41 @@ class BoxProgram {
   Program program_;
   GLint key_dir_ = -1, fill_dir_ = -1, back_dir_ = -1, key_half_ = -1, light_strength_ = -1,
         ambient_ = -1, shiny_ = -1, projection_ = -1;
+};
+
+// The GPU's density volume (volume_texture.cpp): splat.comp adds each sphere into fixed-point
+// sums, resolve.comp turns them into level 0, downsample.comp makes each mip level.
+class SplatProgram {
+ public:
+  SplatProgram();  // built here: a GL context must be current
+  // Spheres [0, count) at binding 0 into the sums at binding 1, each g times its volume.
+  void dispatch(const VolumeGrid& grid, size_t count, float g, float fixed_scale);
+
+ private:
+  Program program_;
+  GLint count_, cells_, border_, dims_, periodic_, lo_, inv_voxel_, sphere_to_density_,
+      fixed_scale_, trilinear_;
+};
+
+class ResolveProgram {
+ public:
+  ResolveProgram();
+  // The sums at binding 1 into level 0 of `volume`.
+  void dispatch(GLuint volume, const VolumeGrid& grid, float fixed_scale);
+
+ private:
+  Program program_;
+  GLint dims_, fixed_scale_;
+};
+
+class DownsampleProgram {
+ public:
+  DownsampleProgram();
+  // Levels 1.. of `volume`, each from the one below.
+  void dispatch(GLuint volume, const VolumeGrid& grid);
+
+ private:
+  Program program_;
 };
 
 }  // namespace osao

@@ -37,4 +37,35 @@ std::vector<Segment> outline_segments(const Box& box, const RenderStyle& style) 
   return out;
 }
 
+std::vector<float> outline_vertices(const std::vector<Segment>& outline, const Camera& camera) {
+  std::vector<float> vertices;
+  vertices.reserve(outline.size() * 18 * kOutlineFloats);
+  for (const Segment& seg : outline) {
+    const glm::dvec3 end[2] = {camera.to_view(seg.from), camera.to_view(seg.to)};
+    glm::dvec2 along(end[1].x - end[0].x, end[1].y - end[0].y);
+    glm::dvec2 side =
+        glm::length(along) > 0 ? glm::normalize(glm::dvec2(-along.y, along.x)) : glm::dvec2(1, 0);
+    // The normal across the axis towards the camera (view z when the axis lies across the view).
+    glm::dvec3 facing = glm::cross(glm::dvec3(side, 0), end[1] - end[0]);
+    facing = glm::length(facing) > 0 ? glm::normalize(facing) : glm::dvec3(0, 0, 1);
+    if (facing.z < 0) facing = -facing;
+    const double r = seg.radius;
+    // A vertex at p + r (s side + t up'), where up' is view y for caps, none for the strip.
+    auto push = [&](const glm::dvec3& p, double s, double t, bool cap) {
+      const glm::dvec2 off = cap ? glm::dvec2(s, t) : s * side;
+      for (float v : {float(p.x + r * off.x), float(p.y + r * off.y), float(p.z), cap ? 1.f : 0.f,
+                      float(side.x), float(side.y), float(s), float(t), seg.color[0], seg.color[1],
+                      seg.color[2], float(r), float(facing.x), float(facing.y), float(facing.z)})
+        vertices.push_back(v);
+    };
+    push(end[0], -1, 0, false), push(end[0], 1, 0, false), push(end[1], 1, 0, false);
+    push(end[0], -1, 0, false), push(end[1], 1, 0, false), push(end[1], -1, 0, false);
+    for (const glm::dvec3& e : end) {
+      push(e, -1, -1, true), push(e, 1, -1, true), push(e, 1, 1, true);
+      push(e, -1, -1, true), push(e, 1, 1, true), push(e, -1, 1, true);
+    }
+  }
+  return vertices;
+}
+
 }  // namespace osao

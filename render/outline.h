@@ -7,6 +7,7 @@
 
 #include <glm/glm.hpp>
 
+#include "camera.h"
 #include "scene.h"
 #include "style.h"
 
@@ -24,5 +25,12 @@ struct Segment {
 // moved by a tenth of the longest such edge down every axis, and run along the cell's edges, each
 // `axes_length` of its edge long: x red, y green, z blue.
 std::vector<Segment> outline_segments(const Box& box, const RenderStyle& style);
+
+// Floats per vertex of the box and axes strips and caps (box.vert): view position and cap flag,
+// across direction and local (s, t), colour and radius, the normal towards the camera.
+constexpr int kOutlineFloats = 15;
+// The segments as box.vert draws them: per segment a strip along it and a square cap at each end,
+// two triangles each, kOutlineFloats per vertex, in `camera`'s view space.
+std::vector<float> outline_vertices(const std::vector<Segment>& outline, const Camera& camera);
 
 }  // namespace osao

@@ -15,12 +15,7 @@ glm::mat4 world_to_texture(const VolumeGrid& g) {
   return m;
 }
 
-VolumeTexture::VolumeTexture()
-    : splat_({{GL_COMPUTE_SHADER, {"splat.comp"}}}),
-      resolve_({{GL_COMPUTE_SHADER, {"resolve.comp"}}}),
-      downsample_({{GL_COMPUTE_SHADER, {"downsample.comp"}}}),
-      splat_spheres_(make_buffer()),
-      splat_sums_(make_buffer()) {}
+VolumeTexture::VolumeTexture() : splat_spheres_(make_buffer()), splat_sums_(make_buffer()) {}
 
 void VolumeTexture::upload_later(const DensityVolume* volume) {
   grid_ = volume->grid;
@@ -69,19 +64,6 @@ void VolumeTexture::upload(const DensityVolume& volume) {
   later_ = nullptr;
 }
 
-// The pyramid of a GPU-built volume, level by level, as build_mip_pyramid does on the CPU.
-void VolumeTexture::build_mips() {
-  Program& p = downsample_;
-  p.use();
-  for (int l = 1; l < grid_.levels; ++l) {
-    auto d = grid_.level_dims(l);
-    glBindImageTexture(0, texture_.get(), l - 1, GL_TRUE, 0, GL_READ_ONLY, GL_R32F);
-    glBindImageTexture(1, texture_.get(), l, GL_TRUE, 0, GL_WRITE_ONLY, GL_R32F);
-    glDispatchCompute(GLuint((d[0] + 3) / 4), GLuint((d[1] + 3) / 4), GLuint((d[2] + 3) / 4));
-    glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
-  }
-}
-
 // Fixed-point units per unit of density: resolves 1e-6 of a voxel's volume, and a voxel may
 // hold up to 4096 times its volume (far beyond any packing, for g up to ~5000).
 constexpr float kFixedScale = 1 << 20;
@@ -98,33 +80,11 @@ void VolumeTexture::build(const Sphere* spheres, size_t count, const VolumeGrid&
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, splat_spheres_.get());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, splat_sums_.get());
 
-  auto dims = grid.dims();
-  Program& sp = splat_;
-  sp.use();
-  glUniform1ui(sp.uniform("count"), GLuint(count));
-  glUniform3i(sp.uniform("cells"), grid.cells[0], grid.cells[1], grid.cells[2]);
-  glUniform3i(sp.uniform("border"), grid.border[0], grid.border[1], grid.border[2]);
-  glUniform3i(sp.uniform("dims"), dims[0], dims[1], dims[2]);
-  glUniform3i(sp.uniform("periodic"), grid.periodic[0], grid.periodic[1], grid.periodic[2]);
-  glUniform3f(sp.uniform("lo"), float(grid.lo[0]), float(grid.lo[1]), float(grid.lo[2]));
-  glUniform3f(sp.uniform("inv_voxel"), float(1 / grid.voxel[0]), float(1 / grid.voxel[1]),
-              float(1 / grid.voxel[2]));
-  glUniform1f(sp.uniform("sphere_to_density"), float(4.0 / 3.0 * M_PI * g / grid.voxel_volume()));
-  glUniform1f(sp.uniform("fixed_scale"), kFixedScale);
-  glUniform1i(sp.uniform("trilinear"), grid.splat == Splat::trilinear);
-  // One invocation per sphere, in rows of at most 65535 groups of 256.
-  if (count) glDispatchCompute(GLuint((count + 255) / 256), 1, 1);
+  splat_.dispatch(grid, count, g, kFixedScale);
   glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
-
-  Program& rp = resolve_;
-  rp.use();
-  glUniform3i(rp.uniform("dims"), dims[0], dims[1], dims[2]);
-  glUniform1f(rp.uniform("fixed_scale"), kFixedScale);
-  glBindImageTexture(0, texture_.get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_R32F);
-  glDispatchCompute(GLuint((dims[0] + 3) / 4), GLuint((dims[1] + 3) / 4),
-                    GLuint((dims[2] + 3) / 4));
+  resolve_.dispatch(texture_.get(), grid, kFixedScale);
   glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
-  build_mips();
+  downsample_.dispatch(texture_.get(), grid);
   glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT);
   check_gl("GPU volume");
 }

@@ -11,6 +11,7 @@
 #include "density_volume.h"
 #include "frame.h"
 #include "gl.h"
+#include "gl_programs.h"
 
 namespace osao {
 
@@ -37,14 +38,15 @@ class VolumeTexture {
 
  private:
   void allocate(const VolumeGrid& grid);
-  void build_mips();
 
   GlTexture texture_;
   VolumeGrid grid_;          // the volume's
   VolumeGrid texture_grid_;  // what texture_ was allocated for
   bool has_ = false;
   const DensityVolume* later_ = nullptr;  // upload_later's, not yet uploaded
-  Program splat_, resolve_, downsample_;
+  SplatProgram splat_;
+  ResolveProgram resolve_;
+  DownsampleProgram downsample_;
   GlBuffer splat_spheres_, splat_sums_;
 };
 
