@@ -78,7 +78,8 @@ OSAO_EXPORT VolumeGrid make_volume_grid(const Box& domain, double mean_radius,
 OSAO_EXPORT VolumeGrid crop_volume_grid(const VolumeGrid& grid, const Bounds& occupied);
 
 // A level's voxels, on huge pages (render/huge_pages.h): a volume's first frame faulted its
-// fresh small pages one by one (md_argon's first pack 14.5 ms, 7.4 on huge pages).
+// fresh small pages one by one, which doubled that frame's pack (bench/RESULTS.md, "Numbers
+// that were in comments").
 using VolumeData = HugePageVector<float>;
 
 struct DensityVolume {

@@ -1,6 +1,6 @@
 // Transparent huge pages for malloc'd memory. llvmpipe's render targets are malloc'd by Mesa;
-// on 4 KiB pages it drew and read back 2-3x slower (bench/RESULTS.md). On Debian the kernel
-// gives huge pages only where asked (`madvise` mode), and glibc asks only when
+// on 4 KiB pages it drew and read back several times slower (bench/RESULTS.md). On Debian the
+// kernel gives huge pages only where asked (`madvise` mode), and glibc asks only when
 // GLIBC_TUNABLES=glibc.malloc.hugetlb=1 is set when the process starts.
 #pragma once
 
@@ -22,8 +22,8 @@ OSAO_EXPORT void advise_huge_pages(void* p, size_t bytes);
 // Memory for a buffer of `bytes`: from 1 MiB on, a mapping of its own that starts on a huge-page
 // boundary, its length whole huge pages (at most twice `bytes`: a touched huge page is resident
 // whole), advised huge pages; all of it can then be on huge pages, where a malloc'd block starts
-// anywhere and only its 2 MiB-aligned interior could be (md_argon's first cull faulted about
-// 2350 small pages, 29-38 ms against 8 a frame later). Smaller ones from operator new. Throws
+// anywhere and only its 2 MiB-aligned interior could be (a first cull faulted thousands of small
+// pages: bench/RESULTS.md, "Numbers that were in comments"). Smaller ones from operator new. Throws
 // std::bad_alloc. Given back by free_on_huge_pages with the same size. AddressSanitizer sees the
 // slack past `bytes` as poisoned, but LeakSanitizer does not scan these mappings: hold no
 // pointers to heap memory in them.
@@ -57,9 +57,9 @@ template <typename T>
 using HugePageVector = std::vector<T, HugePageAllocator<T>>;
 
 // v.reserve(n) for osao's large per-frame buffers that callers hand in as std::vector (pictures,
-// packed spheres): the new memory is advised huge pages before anything touches it. On the VM the
-// benchmarks ran on, a first touch cost 5-10 us a 4 KiB page: the first frame's buffers alone took
-// tens of ms.
+// packed spheres): the new memory is advised huge pages before anything touches it: the first
+// touch of each small page costs microseconds, which made a first frame's buffers cost tens of
+// milliseconds.
 template <typename T>
 void reserve_on_huge_pages(std::vector<T>& v, size_t n) {
   if (n <= v.capacity()) return;

@@ -33,7 +33,7 @@ const FrameImage& ReadBack::fetch_newest() {
 }
 
 // The slots and their buffers are kept from frame to frame: fresh multi-megabyte allocations are
-// mapped anew and page-faulted in, which cost ~18 ms a frame.
+// mapped anew and page-faulted in, page by page, every frame.
 size_t ReadBack::free_read() {
   for (size_t k = 0; k < reads_.size(); ++k)
     if (std::find(pending_.begin(), pending_.end(), k) == pending_.end()) return k;

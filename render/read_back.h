@@ -50,8 +50,8 @@ class ReadBack {
   const FrameImage& fetch_newest();
   double fetch_ms() const { return fetch_ms_; }  // the last fetch: waiting, mapping, copying
   size_t pending() const { return pending_.size(); }
-  // Whether the oldest pending picture is on the CPU already: fetch would not wait for a GPU.
-  bool oldest_ready() const { return !pending_.empty() && reads_[pending_.front()].on_cpu; }
+  // Whether every pending picture is on the CPU already: no fetch would wait for a GPU.
+  bool all_ready() const;
   void drop_pending();
 
  private:

@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "clock.h"
+#include "huge_pages.h"
 #include "lights.h"
 #include "outline.h"
 
@@ -456,6 +457,15 @@ void SphereRenderer::build_volume(const Sphere* spheres, size_t count, const Vol
   volume_.build(spheres, count, grid, g);
   glFinish();
   times_.volume = ms_since(t);
+}
+
+std::string SphereRenderer::speed_hint() const {
+  // llvmpipe's render targets are Mesa's malloc'd memory, which only glibc's tunable puts on huge
+  // pages (huge_pages.h).
+  if (context_->renderer().find("llvmpipe") == std::string::npos || huge_pages_for_malloc())
+    return "";
+  return "on llvmpipe frames draw 2-3x faster with transparent huge pages for malloc'd memory: "
+         "export GLIBC_TUNABLES=glibc.malloc.hugetlb=1 before the run";
 }
 
 int SphereRenderer::max_volume_edge() {

@@ -63,8 +63,9 @@ class OSAO_EXPORT SphereRenderer {
   const FrameImage& fetch();
   double fetch_ms() const { return read_back_.fetch_ms(); }  // the last fetch: waiting, mapping
   size_t pending() const { return read_back_.pending(); }
-  // Whether fetch would not wait for a GPU: the oldest pending picture is on the CPU already.
-  bool oldest_ready() const { return read_back_.oldest_ready(); }
+  // Whether every pending picture is on the CPU already (the CPU shaded it): fetching them would
+  // not wait for a GPU, so a caller gains nothing by leaving them pending.
+  bool pending_ready() const { return read_back_.all_ready(); }
   // Drops every pending picture (a frame that failed on the way).
   void drop_pending();
 
@@ -105,6 +106,8 @@ class OSAO_EXPORT SphereRenderer {
   void set_overlap(bool on) { overlap_ = on; }
   bool overlap() const { return overlap_; }
   const EglContext& context() const { return *context_; }
+  // What the run could do to draw faster here, for its log; empty if nothing.
+  std::string speed_hint() const;
   // GL_MAX_3D_TEXTURE_SIZE: the widest density volume this driver holds.
   int max_volume_edge();
 

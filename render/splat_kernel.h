@@ -45,7 +45,7 @@ inline void add_pair(float* at, Pair v) {
 // of the voxel below (less `shift`), the voxel's index times `step` added to `at`, that index in
 // `layer` (z's is the last), and `outside` set where the voxel is not below `last`. Not inlined:
 // its own function keeps the restrict pointers that let it be vectorized; on x86-64 with an AVX2
-// clone where the CPU has it (8 lanes: -19 % CPU of the pass; no FMA, so the same results).
+// clone where the CPU has it (8 lanes, no FMA: the same results, a fifth less CPU).
 OSAO_LANES void axis_lanes(const float* __restrict p, size_t n, float low, float inv, float shift,
                            uint32_t last, uint32_t step, int border, float* __restrict u,
                            float* __restrict w, uint32_t* __restrict outside,

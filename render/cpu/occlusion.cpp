@@ -17,9 +17,9 @@ namespace osao {
 
 namespace {
 // Pixels per edge of a tile, the coarse level of the depth: 4 for spheres under kSmall pixels in
-// radius, else 8 (a tile with a gap between spheres stays open; of 240k fcc spheres at 1.4
-// pixels, 4 culls in 11 % less time, at 4.7 pixels 8 in 6-15 % less). Bands and the covered
-// rectangle are whole rows and columns of kTileMax.
+// radius, else 8: a tile with a gap between spheres stays open, so small spheres want small
+// tiles and larger ones fewer (bench/RESULTS.md, "Numbers that were in comments"). Bands and the
+// covered rectangle are whole rows and columns of kTileMax.
 constexpr int kTileMax = 8;
 constexpr float kSmall = 2;
 constexpr int kColumn = 16;  // pixels per edge of a cell's column
@@ -226,8 +226,8 @@ void OcclusionCuller::traverse(const Sphere* spheres, const Camera& camera, int 
   const size_t per_slice = size_t(g.columns_x) * g.columns_y + 1;
   size_t opened = 0, looked = 0;
   // A cell's spheres front to back, by their nearest point, so that fewer are drawn in vain;
-  // spheres under 2 pixels (tiles of 4) cost less to draw in vain than to sort (240k fcc at 1.4
-  // pixels: 13 % less time unsorted; at 4.7 pixels 5 % more).
+  // spheres under 2 pixels (tiles of 4) cost less to draw in vain than to sort (measured both
+  // ways: bench/RESULTS.md, "Numbers that were in comments").
   std::vector<std::pair<float, uint32_t>> near_first;  // (nearest depth, place in the cell)
   std::vector<std::array<float, 4>> mapped;            // the cell's spheres, ViewMap::map'ed
   auto open = [&](size_t c) {
