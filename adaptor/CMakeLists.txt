@@ -39,6 +39,14 @@ add_executable(osao-render osao_render.cpp)
 target_link_libraries(osao-render PRIVATE osao_adaptor osao_render)
 install(TARGETS osao-render RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
+# osao-imd: a running simulation's IMD stream into an osao stream, through the C API alone.
+find_package(Threads REQUIRED)
+add_library(osao_imd_client STATIC tools/imd_client.cpp tools/lammps_data.cpp)
+target_include_directories(osao_imd_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/tools)
+add_executable(osao-imd tools/osao_imd.cpp)
+target_link_libraries(osao-imd PRIVATE osao osao_imd_client Threads::Threads)
+install(TARGETS osao-imd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fortran/CMakeLists.txt)
   add_subdirectory(fortran)
 endif()

@@ -430,3 +430,19 @@ if(OSAO_BUILD_TESTS AND OSAO_LAMMPS_MPIEXEC)
     PASS_REGULAR_EXPRESSION "fix osao .viz.: step 100: [0-9]+ particles, ms volume [0-9.]+"
     FAIL_REGULAR_EXPRESSION "ERROR|WARNING: fix osao")
 endif()
+
+# osao-imd against LAMMPS's own fix imd (tests/lammps/imd.sh says what each mode checks); the
+# live modes run Debian's plain lmp where it is installed.
+if(OSAO_BUILD_TESTS)
+  find_program(OSAO_PLAIN_LMP NAMES lmp lmp_serial)
+  set(_lmp $<TARGET_FILE:osao-lammps>)
+  if(OSAO_PLAIN_LMP)
+    set(_lmp ${OSAO_PLAIN_LMP})
+  endif()
+  foreach(mode match live ctrl-c)
+    add_test(NAME lammps_imd_${mode}
+      COMMAND ${PROJECT_SOURCE_DIR}/tests/lammps/imd.sh ${mode} $<TARGET_FILE:osao-imd>
+        $<TARGET_FILE:osao-lammps> ${_lmp} ${CMAKE_CURRENT_BINARY_DIR}/test-output/imd_${mode})
+    set_tests_properties(lammps_imd_${mode} PROPERTIES LABELS lammps TIMEOUT 300)
+  endforeach()
+endif()

@@ -1,0 +1,327 @@
+#include "imd_client.h"
+
+#include <arpa/inet.h>
+#include <fcntl.h>
+#include <netdb.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <thread>
+
+namespace osao::imd {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+const char* name_of(Type t) {
+  static const char* const kNames[] = {"DISCONNECT",  "ENERGIES", "FCOORDS", "GO",    "HANDSHAKE",
+                                       "KILL",        "MDCOMM",   "PAUSE",   "TRATE", "IOERROR",
+                                       "SESSIONINFO", "RESUME",   "TIME",    "BOX",   "VELOCITIES",
+                                       "FORCES",      "WAIT"};
+  const int k = int(t);
+  return k >= 0 && k <= int(Type::wait) ? kNames[k] : "an unknown type";
+}
+
+uint32_t swap32(uint32_t v) {
+  return __builtin_bswap32(v);
+}
+
+// One non-blocking connect to `a`, waited for until `deadline`: the socket, or -1 with errno.
+int connect_before(const addrinfo* a, Clock::time_point deadline) {
+  const int fd = socket(a->ai_family, a->ai_socktype | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
+  if (fd < 0) return -1;
+  if (connect(fd, a->ai_addr, a->ai_addrlen) != 0 && errno != EINPROGRESS) {
+    const int e = errno;
+    close(fd);
+    errno = e;
+    return -1;
+  }
+  pollfd p{fd, POLLOUT, 0};
+  const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
+  int error = 0;
+  socklen_t len = sizeof error;
+  if (poll(&p, 1, int(std::max<long>(0, left.count()))) != 1 ||
+      getsockopt(fd, SOL_SOCKET, SO_ERROR, &error, &len) != 0 || error != 0) {
+    close(fd);
+    errno = error ? error : ETIMEDOUT;
+    return -1;
+  }
+  fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) & ~O_NONBLOCK);  // the reads below wait
+  return fd;
+}
+
+// Waits until `fd` has something to read or `deadline` passes.
+bool readable_before(int fd, Clock::time_point deadline) {
+  pollfd p{fd, POLLIN, 0};
+  for (;;) {
+    const auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
+    const int r = poll(&p, 1, int(std::max<long>(0, left)));
+    if (r >= 0 || errno != EINTR) return r == 1;
+  }
+}
+
+}  // namespace
+
+void Client::parse_address(const std::string& address, std::string& host, int& port) {
+  const size_t colon = address.rfind(':');
+  const std::string digits = colon == std::string::npos ? "" : address.substr(colon + 1);
+  char* end = nullptr;
+  const long p = digits.empty() ? 0 : std::strtol(digits.c_str(), &end, 10);
+  if (colon == 0 || colon == std::string::npos || digits.empty() || *end || p < 1 || p > 65535)
+    throw ImdError("'" + address +
+                   "' is not HOST:PORT (e.g. localhost:5678, the port the simulation's IMD "
+                   "listens on)");
+  host = address.substr(0, colon);
+  if (host.size() > 2 && host.front() == '[' && host.back() == ']')  // [::1]:5678
+    host = host.substr(1, host.size() - 2);
+  port = int(p);
+}
+
+Client::Client(const std::string& host, int port, double wait_s) {
+  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                           std::chrono::duration<double>(std::max(wait_s, 0.0)));
+  addrinfo hints{};
+  hints.ai_family = AF_UNSPEC;
+  hints.ai_socktype = SOCK_STREAM;
+  addrinfo* found = nullptr;
+  const std::string service = std::to_string(port);
+  if (const int r = getaddrinfo(host.c_str(), service.c_str(), &hints, &found))
+    throw ImdError("cannot resolve '" + host + "': " + gai_strerror(r));
+  std::string why;
+  // A simulation that has not reached its IMD set-up yet refuses: try again until the deadline.
+  while (fd_ < 0) {
+    for (const addrinfo* a = found; a && fd_ < 0; a = a->ai_next) {
+      fd_ = connect_before(a, deadline);
+      if (fd_ < 0) why = std::strerror(errno);
+    }
+    if (fd_ >= 0 || Clock::now() >= deadline) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  freeaddrinfo(found);
+  if (fd_ < 0)
+    throw ImdError("no IMD server at " + host + ":" + service + " (" + why +
+                   "): start the simulation with IMD on that port first, or give it time with "
+                   "--wait SECONDS");
+  try {
+    // The server sends its handshake when it accepts; one in nowait mode accepts at its next
+    // step, which may be a while.
+    if (!readable_before(fd_, std::max(deadline, Clock::now() + std::chrono::seconds(10))))
+      throw ImdError("the server at " + host + ":" + service +
+                     " accepted the connection but sent no IMD handshake");
+    uint32_t header[2];
+    read_exact(header, sizeof header, "the handshake");
+    const uint32_t type = ntohl(header[0]), raw = header[1];
+    if (type != uint32_t(Type::handshake))
+      throw ImdError("the server's first packet is not an IMD handshake (type " +
+                     std::to_string(type) + "): is " + host + ":" + service + " an IMD port?");
+    // The version is in the server's byte order, not swapped for the network.
+    if (raw == 2 || raw == 3) {
+      session_.version = int(raw);
+    } else if (swap32(raw) == 2 || swap32(raw) == 3) {
+      session_.version = int(swap32(raw));
+      swap_ = true;
+    } else {
+      throw ImdError("the server speaks IMD version " + std::to_string(raw) +
+                     " (or another byte order); osao-imd reads versions 2 and 3");
+    }
+    if (session_.version == 3) {
+      Type t;
+      int32_t length;
+      if (!read_header(t, length) || t != Type::sessioninfo || length != 7)
+        throw ImdError("an IMD version 3 server must describe its session after the handshake");
+      uint8_t info[7];
+      read_exact(info, sizeof info, "the session description");
+      session_.time = info[0], session_.energies = info[1], session_.box = info[2];
+      session_.coords = info[3], session_.wrapped = info[4], session_.velocities = info[5];
+      session_.forces = info[6];
+    }
+    send_header(Type::go, 0);
+  } catch (...) {
+    disconnect();
+    close(fd_);
+    fd_ = -1;
+    throw;
+  }
+}
+
+// Always with DISCONNECT: LAMMPS's fix imd reads a client that closes without it over and over
+// (the socket stays readable at its end) and never gets past that step.
+Client::~Client() {
+  if (fd_ < 0) return;
+  disconnect();
+  close(fd_);
+}
+
+void Client::read_exact(void* data, size_t bytes, const char* what) {
+  char* at = static_cast<char*>(data);
+  while (bytes) {
+    const ssize_t n = recv(fd_, at, bytes, 0);
+    if (n > 0) {
+      at += n, bytes -= size_t(n);
+    } else if (n == 0) {
+      throw ImdError(std::string("the IMD stream ended inside ") + what);
+    } else if (errno != EINTR) {
+      throw ImdError(std::string("reading ") + what +
+                     " from the IMD server: " + std::strerror(errno));
+    }
+  }
+}
+
+bool Client::read_header(Type& type, int32_t& length) {
+  uint32_t header[2];
+  // EOF before a header is the server closing between packets: the end of the stream.
+  char* at = reinterpret_cast<char*>(header);
+  ssize_t n;
+  do n = recv(fd_, at, sizeof header, MSG_PEEK);
+  while (n < 0 && errno == EINTR);
+  if (n == 0) return false;
+  read_exact(header, sizeof header, "a packet header");
+  type = Type(int32_t(ntohl(header[0])));
+  length = int32_t(ntohl(header[1]));
+  return true;
+}
+
+void Client::send_header(Type type, int32_t length) {
+  const uint32_t header[2] = {htonl(uint32_t(type)), htonl(uint32_t(length))};
+  const char* at = reinterpret_cast<const char*>(header);
+  size_t left = sizeof header;
+  while (left) {
+    const ssize_t n = send(fd_, at, left, MSG_NOSIGNAL);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0)
+      throw ImdError(std::string("sending ") + name_of(type) +
+                     " to the IMD server: " + std::strerror(errno));
+    at += n, left -= size_t(n);
+  }
+}
+
+void Client::read_floats(std::vector<float>& out, int32_t count, const char* what) {
+  if (count < 0 || count > kMaxAtoms)
+    throw ImdError(std::string("the IMD server sent ") + what + " of " + std::to_string(count) +
+                   " atoms, which no frame holds (a corrupt stream?)");
+  out.resize(3 * size_t(count));
+  read_exact(out.data(), out.size() * sizeof(float), what);
+  if (!swap_) return;
+  for (float& v : out) {
+    uint32_t u;
+    std::memcpy(&u, &v, 4);
+    u = swap32(u);
+    std::memcpy(&v, &u, 4);
+  }
+}
+
+void Client::skip(size_t bytes, const char* what) {
+  char buffer[4096];
+  while (bytes) {
+    const size_t n = std::min(bytes, sizeof buffer);
+    read_exact(buffer, n, what);
+    bytes -= n;
+  }
+}
+
+bool Client::next(Frame& frame) {
+  frame.has_time = frame.has_box = false;
+  frame.coords.clear(), frame.velocities.clear();
+  const Session& s = session_;
+  // Version 3's packets of a frame come in this order; the frame ends with the last announced.
+  const Type order[] = {Type::time,    Type::energies,   Type::box,
+                        Type::fcoords, Type::velocities, Type::forces};
+  const bool announced[] = {s.time, s.energies, s.box, s.coords, s.velocities, s.forces};
+  Type last = Type::fcoords;
+  if (s.version == 3)
+    for (int k = 0; k < 6; ++k)
+      if (announced[k]) last = order[k];
+  bool started = false;
+  for (;;) {
+    Type type;
+    int32_t length;
+    if (!read_header(type, length)) {
+      if (started) throw ImdError("the IMD stream ended inside a frame");
+      return false;
+    }
+    if (s.version == 3) {
+      const int k = int(std::find(order, order + 6, type) - order);
+      if (k < 6 && !announced[k])
+        throw ImdError(std::string("the IMD server sent ") + name_of(type) +
+                       ", which its session did not announce");
+    }
+    started = true;
+    switch (type) {
+      case Type::energies:  // a step number and nine energies; not drawn
+        if (length != 1) throw ImdError("an IMD ENERGIES packet must hold one record");
+        skip(40, "an ENERGIES packet");
+        break;
+      case Type::time: {
+        if (s.version != 3 || length != 1)
+          throw ImdError("an IMD TIME packet belongs to version 3 and holds one record");
+        unsigned char raw[24];
+        read_exact(raw, sizeof raw, "a TIME packet");
+        if (swap_)
+          for (int w = 0; w < 3; ++w) std::reverse(raw + 8 * w, raw + 8 * w + 8);
+        std::memcpy(&frame.dt, raw, 8);
+        std::memcpy(&frame.time, raw + 8, 8);
+        std::memcpy(&frame.step, raw + 16, 8);
+        frame.has_time = true;
+        break;
+      }
+      case Type::box: {
+        if (s.version != 3 || length != 1)
+          throw ImdError("an IMD BOX packet belongs to version 3 and holds one record");
+        std::vector<float> box;
+        read_floats(box, 3, "a BOX packet");
+        std::copy(box.begin(), box.end(), frame.box.begin());
+        frame.has_box = true;
+        break;
+      }
+      case Type::fcoords:
+        read_floats(frame.coords, length, "coordinates");
+        break;
+      case Type::velocities:
+        read_floats(frame.velocities, length, "velocities");
+        break;
+      case Type::forces: {  // not drawn
+        std::vector<float> forces;
+        read_floats(forces, length, "forces");
+        break;
+      }
+      case Type::disconnect:  // the server lets the client go; a frame begun is dropped
+        return false;
+      case Type::ioerror:
+        throw ImdError("the IMD server reported an I/O error");
+      default:
+        throw ImdError(std::string("the IMD server sent ") + name_of(type) + " (type " +
+                       std::to_string(int(type)) + ", length " + std::to_string(length) +
+                       "), which a server does not send during a run");
+    }
+    if (type == last) {
+      if (!frame.velocities.empty() && frame.velocities.size() != frame.coords.size())
+        throw ImdError("the IMD server sent velocities and coordinates of different atom counts");
+      return true;
+    }
+  }
+}
+
+void Client::set_rate(int rate) {
+  send_header(Type::trate, rate);
+}
+
+void Client::disconnect() {
+  if (fd_ < 0 || left_) return;
+  left_ = true;
+  try {
+    send_header(Type::disconnect, 0);
+  } catch (const ImdError&) {
+    // The server went first: nothing to tell it.
+  }
+  // A read waiting in another thread returns at once (end of stream); the destructor closes.
+  shutdown(fd_, SHUT_RDWR);
+}
+
+}  // namespace osao::imd

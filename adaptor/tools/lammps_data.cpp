@@ -1,0 +1,161 @@
+#include "lammps_data.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <numeric>
+#include <sstream>
+
+namespace osao {
+
+namespace {
+
+// Columns of an Atoms line by atom style: where the type, the position and the diameter are.
+struct Style {
+  const char* name;
+  int columns, type, x, diameter;  // diameter -1: none
+};
+constexpr Style kStyles[] = {
+    {"atomic", 5, 1, 2, -1}, {"charge", 6, 1, 3, -1},    {"bond", 6, 2, 3, -1},
+    {"angle", 6, 2, 3, -1},  {"molecular", 6, 2, 3, -1}, {"full", 7, 2, 4, -1},
+    {"sphere", 7, 1, 4, 2},
+};
+
+std::vector<std::string> words(const std::string& line) {
+  std::vector<std::string> w;
+  std::istringstream s(line.substr(0, line.find('#')));
+  for (std::string t; s >> t;) w.push_back(t);
+  return w;
+}
+
+struct Reader {
+  std::istream& in;
+  const std::string& name;
+  size_t line_number = 0;
+
+  bool next(std::string& line) {
+    if (!std::getline(in, line)) return false;
+    ++line_number;
+    if (line.size() > 1 << 20) fail("a line longer than 1 MiB");
+    return true;
+  }
+  [[noreturn]] void fail(const std::string& what) const {
+    throw DataFileError(name + ":" + std::to_string(line_number) + ": " + what);
+  }
+  double number(const std::string& w) const {
+    char* end = nullptr;
+    errno = 0;
+    const double v = std::strtod(w.c_str(), &end);
+    if (*end || end == w.c_str() || errno == ERANGE || !(std::abs(v) < 1e30))
+      fail("'" + w + "' is not a finite number");
+    return v;
+  }
+  int64_t integer(const std::string& w) const {
+    char* end = nullptr;
+    errno = 0;
+    const long long v = std::strtoll(w.c_str(), &end, 10);
+    if (*end || end == w.c_str() || errno == ERANGE) fail("'" + w + "' is not an integer");
+    return v;
+  }
+};
+
+const Style& style_of(const Reader& r, const std::string& comment, size_t columns) {
+  const std::vector<std::string> w = words(comment);
+  if (!w.empty()) {
+    for (const Style& s : kStyles)
+      if (w[0] == s.name) return s;
+    r.fail("atom style '" + w[0] +
+           "': osao reads atomic, charge, bond, angle, molecular, full and sphere");
+  }
+  if (columns == 5 || columns == 8) return kStyles[0];
+  r.fail(
+      "the Atoms section names no atom style: write it as 'Atoms # full' (or the style of the "
+      "run's atom_style)");
+}
+
+}  // namespace
+
+LammpsData read_lammps_data(std::istream& in, const std::string& name) {
+  Reader r{in, name};
+  LammpsData d;
+  std::string line;
+  r.next(line);  // the first line is a title
+  int64_t atoms = -1;
+  bool in_atoms = false;
+  const Style* style = nullptr;
+  std::string style_comment;
+  while (r.next(line)) {
+    const std::vector<std::string> w = words(line);
+    if (w.empty()) continue;
+    const bool keyword_line = std::isalpha(static_cast<unsigned char>(w[0][0]));
+    if (keyword_line) {  // a section starts (its entries follow a blank line)
+      in_atoms = w[0] == "Atoms";
+      if (in_atoms) {
+        if (d.id.size()) r.fail("a second Atoms section");
+        const size_t hash = line.find('#');
+        style_comment = hash == std::string::npos ? "" : line.substr(hash + 1);
+      }
+      continue;
+    }
+    if (!in_atoms && d.id.empty() && w.size() >= 2 && !style) {  // the header
+      if (w.back() == "atoms" && w.size() == 2) atoms = r.integer(w[0]);
+      if (w.size() == 3 && w[1] == "atom" && w[2] == "types") d.atom_types = int(r.integer(w[0]));
+      for (int a = 0; a < 3; ++a) {
+        const std::string lo = std::string(1, "xyz"[a]) + "lo",
+                          hi = std::string(1, "xyz"[a]) + "hi";
+        if (w.size() == 4 && w[2] == lo && w[3] == hi) {
+          d.lo[a] = r.number(w[0]), d.hi[a] = r.number(w[1]);
+          if (!(d.hi[a] > d.lo[a]))
+            r.fail(lo + " " + hi + ": the box's upper side is not above its lower");
+          d.has_box = true;
+        }
+      }
+      if (w.size() == 6 && w[3] == "xy" && w[4] == "xz" && w[5] == "yz")
+        for (int k = 0; k < 3; ++k) d.tilt[k] = r.number(w[k]);
+      continue;
+    }
+    if (!in_atoms) continue;  // Masses, Velocities, Bonds...: not drawn
+    if (!style) style = &style_of(r, style_comment, w.size());
+    if (int(w.size()) != style->columns && int(w.size()) != style->columns + 3)
+      r.fail("an Atoms line of atom style " + std::string(style->name) + " has " +
+             std::to_string(style->columns) + " columns (or 3 more image flags), not " +
+             std::to_string(w.size()));
+    d.id.push_back(r.integer(w[0]));
+    const int64_t type = r.integer(w[size_t(style->type)]);
+    if (type < 1 || (d.atom_types > 0 && type > d.atom_types))
+      r.fail("atom type " + w[size_t(style->type)] + " is outside 1.." +
+             std::to_string(d.atom_types));
+    d.type.push_back(int32_t(type));
+    for (int a = 0; a < 3; ++a) d.x.push_back(r.number(w[size_t(style->x + a)]));
+    if (style->diameter >= 0) d.radius.push_back(r.number(w[size_t(style->diameter)]) / 2);
+  }
+  if (d.id.empty()) throw DataFileError(name + ": no Atoms section: is this a LAMMPS data file?");
+  if (atoms >= 0 && size_t(atoms) != d.id.size())
+    throw DataFileError(name + ": the header says " + std::to_string(atoms) +
+                        " atoms, the Atoms section has " + std::to_string(d.id.size()));
+  d.atom_style = style->name;
+  // By ID, as a simulation numbers them.
+  std::vector<size_t> order(d.id.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return d.id[a] < d.id[b]; });
+  LammpsData sorted = d;
+  for (size_t k = 0; k < order.size(); ++k) {
+    const size_t i = order[k];
+    if (k && d.id[i] == sorted.id[k - 1])
+      throw DataFileError(name + ": atom ID " + std::to_string(d.id[i]) + " appears twice");
+    sorted.id[k] = d.id[i], sorted.type[k] = d.type[i];
+    for (int a = 0; a < 3; ++a) sorted.x[3 * k + a] = d.x[3 * i + a];
+    if (!d.radius.empty()) sorted.radius[k] = d.radius[i];
+  }
+  return sorted;
+}
+
+LammpsData read_lammps_data_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw DataFileError(path + ": " + std::strerror(errno));
+  return read_lammps_data(in, path);
+}
+
+}  // namespace osao

@@ -1,0 +1,38 @@
+// LAMMPS data files (read_data / write_data): the box, and each atom's ID, type, position and,
+// for atom style sphere, radius. The atom style comes from the Atoms section's comment, which
+// write_data always writes ("Atoms # full"); without one, five or eight columns are atomic.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <istream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace osao {
+
+struct DataFileError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct LammpsData {
+  std::array<double, 3> lo{0, 0, 0}, hi{0, 0, 0};
+  std::array<double, 3> tilt{0, 0, 0};  // xy xz yz
+  bool has_box = false;
+  int atom_types = 0;
+  std::string atom_style;  // as the Atoms section names it
+  // Per atom, sorted by ID (the order LAMMPS fix imd sends them in).
+  std::vector<int64_t> id;
+  std::vector<int32_t> type;
+  std::vector<double> x;       // x y z per atom
+  std::vector<double> radius;  // atom style sphere: diameter / 2; else empty
+};
+
+// Reads `in` (named `name` in errors, which say the line). DataFileError for what is not a data
+// file osao can draw: no Atoms section, an atom style it does not read, a short or unreadable
+// line, an ID twice, a type outside 1..atom types, a count that does not match the header's.
+LammpsData read_lammps_data(std::istream& in, const std::string& name);
+LammpsData read_lammps_data_file(const std::string& path);
+
+}  // namespace osao

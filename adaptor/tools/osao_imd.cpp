@@ -1,0 +1,303 @@
+// osao-imd: draws a running simulation from its IMD stream (LAMMPS fix imd, GROMACS mdrun
+// -imdport, NAMD IMD) into an osao stream, through the C API as any simulation would. A thread
+// reads the socket all the time and keeps the newest frame, so the simulation never waits for
+// a picture: frames that arrive while one is drawn replace each other (counted as dropped).
+#include <condition_variable>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "imd_client.h"
+#include "lammps_data.h"
+#include "osao/osao.h"
+
+namespace {
+
+const char* const kUsage =
+    "usage: osao-imd HOST:PORT [option...] [keyword value...]\n"
+    "  Connects to a running simulation's IMD port and writes an osao stream (frames, manifest,\n"
+    "  viewer page) of what it sends, as the run goes. The simulation goes on when osao-imd\n"
+    "  stops (Ctrl-C, --frames) and never waits for a picture.\n"
+    "  Options:\n"
+    "    --topology FILE   LAMMPS data file of the atoms sent (write_data): their types, radii\n"
+    "                      (atom style sphere) and the box; without it every atom is type 1\n"
+    "    --wait S          seconds to wait for the simulation to listen (default 60)\n"
+    "    --rate N          the steps between frames (fix imd trate N): IMD version 2 sends no\n"
+    "                      step, so frame k is step k N (default 1)\n"
+    "    --frames K        stop after K frames\n"
+    "    --all             draw every frame sent: the simulation then waits for osao where it\n"
+    "                      draws slower than the simulation sends (default: the newest frame)\n"
+    "    --boundary X Y Z  p (periodic) or f per axis, as LAMMPS's boundary (default p p p)\n"
+    "  Keywords: as in an osao deck (docs/deck.md), e.g. output imd.*.png size 800 600 view 60 "
+    "30\n";
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) {
+  g_stop = 1;
+}
+
+struct Options {
+  std::string address, topology;
+  double wait_s = 60;
+  long rate = 1, frames = -1;
+  bool all = false;  // every frame, the simulation waiting if need be
+  int periodic[3] = {1, 1, 1};
+  std::vector<std::string> keywords;
+};
+
+// The options; an exit status when the arguments are all there is to it (help, a mistake).
+int read_options(int argc, char** argv, Options& o) {
+  auto value = [&](int& i) -> const char* {
+    if (i + 1 >= argc) {
+      std::fprintf(stderr, "osao-imd: %s needs a value\n", argv[i]);
+      return nullptr;
+    }
+    return argv[++i];
+  };
+  auto count = [](const char* s, long& out, long least) {
+    char* end = nullptr;
+    out = std::strtol(s, &end, 10);
+    return *end == 0 && end != s && out >= least;
+  };
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const char* v = nullptr;
+    if (a == "-h" || a == "--help") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    } else if (a == "--topology") {
+      if (!(v = value(i))) return 2;
+      o.topology = v;
+    } else if (a == "--wait") {
+      if (!(v = value(i))) return 2;
+      char* end = nullptr;
+      o.wait_s = std::strtod(v, &end);
+      if (*end || !(o.wait_s >= 0 && o.wait_s < 1e7)) {
+        std::fprintf(stderr, "osao-imd: --wait %s: give seconds, 0 or more\n", v);
+        return 2;
+      }
+    } else if (a == "--rate" || a == "--frames") {
+      if (!(v = value(i))) return 2;
+      if (!count(v, a == "--rate" ? o.rate : o.frames, 1)) {
+        std::fprintf(stderr, "osao-imd: %s %s: give a whole number, 1 or more\n", a.c_str(), v);
+        return 2;
+      }
+    } else if (a == "--all") {
+      o.all = true;
+    } else if (a == "--boundary") {
+      for (int k = 0; k < 3; ++k) {
+        if (!(v = value(i))) return 2;
+        const std::string b = v;
+        if (b != "p" && b != "f" && b != "s" && b != "m") {
+          std::fprintf(stderr, "osao-imd: --boundary takes p, f, s or m per axis, not '%s'\n", v);
+          return 2;
+        }
+        o.periodic[k] = b == "p";
+      }
+    } else if (o.address.empty() && o.keywords.empty() && a.rfind("--", 0) != 0) {
+      o.address = a;
+    } else if (a.rfind("--", 0) == 0) {
+      std::fprintf(stderr, "osao-imd: unknown option %s (see osao-imd --help)\n", a.c_str());
+      return 2;
+    } else {
+      o.keywords.push_back(a);
+    }
+  }
+  if (o.address.empty()) {
+    std::fputs(kUsage, stderr);
+    return 2;
+  }
+  return -1;
+}
+
+// The keywords as deck text: a value with spaces or a '#' is quoted, as a deck would have it.
+// Every frame the simulation sends is a frame to draw unless the keywords say otherwise.
+bool deck_text(const std::vector<std::string>& keywords, std::string& text) {
+  text = "every 1\n";
+  for (const std::string& k : keywords) {
+    if (k.find('"') != std::string::npos || k.find('\n') != std::string::npos) {
+      std::fprintf(stderr, "osao-imd: a value may not hold a '\"' or a line break: %s\n",
+                   k.c_str());
+      return false;
+    }
+    const bool quote = k.empty() || k.find_first_of(" \t#&") != std::string::npos;
+    text += (quote ? "\"" + k + "\"" : k) + " ";
+  }
+  text += "\n";
+  return true;
+}
+
+// The newest frame the reader has taken off the socket, handed to the drawing loop.
+struct Latest {
+  std::mutex lock;
+  std::condition_variable changed;
+  osao::imd::Frame frame;
+  bool fresh = false, ended = false;
+  bool stopping = false;  // the drawing loop is done: nothing waits for a frame any more
+  std::string error;
+  size_t received = 0, dropped = 0;
+};
+
+// `all`: a frame waits until the last one is taken (and so does the socket, and the simulation).
+void read_frames(osao::imd::Client& client, Latest& latest, bool all) {
+  osao::imd::Frame incoming;
+  try {
+    while (client.next(incoming)) {
+      std::unique_lock<std::mutex> hold(latest.lock);
+      if (all) latest.changed.wait(hold, [&] { return !latest.fresh || latest.stopping; });
+      latest.dropped += latest.fresh;
+      std::swap(incoming, latest.frame);
+      latest.fresh = true;
+      ++latest.received;
+      latest.changed.notify_all();
+    }
+  } catch (const std::exception& e) {
+    std::lock_guard<std::mutex> hold(latest.lock);
+    latest.error = e.what();
+  }
+  std::lock_guard<std::mutex> hold(latest.lock);
+  latest.ended = true;
+  latest.changed.notify_all();
+}
+
+class Drawing {
+ public:
+  Drawing(const Options& o, const osao::LammpsData* topology, osao_context* ctx)
+      : options_(o), topology_(topology), ctx_(ctx) {}
+
+  // Draws one frame; false when the run should stop (an error the policy does not skip).
+  bool draw(const osao::imd::Frame& f, const osao::imd::Session& session, size_t index) {
+    const size_t n = f.coords.size() / 3;
+    if (topology_ && topology_->id.size() != n) {
+      std::fprintf(stderr,
+                   "osao-imd: the simulation sends %zu atoms, the topology has %zu: give a "
+                   "topology of the atoms IMD sends (fix imd's group)\n",
+                   n, topology_->id.size());
+      return false;
+    }
+    osao_particles p = {};
+    p.count = n;
+    p.real = OSAO_FLOAT32;
+    p.x = f.coords.data(), p.y = f.coords.data() + 1, p.z = f.coords.data() + 2;
+    p.position_stride = 3 * sizeof(float);
+    if (topology_) {
+      p.type = topology_->type.data(), p.type_stride = sizeof(int32_t);
+      if (!topology_->radius.empty())
+        p.radius = topology_->radius.data(), p.radius_stride = sizeof(double);
+    }
+    osao_box box = {};
+    const bool has_box = set_box(f, box);
+    const int64_t step =
+        session.version == 3 && f.has_time ? f.step : int64_t(index + 1) * options_.rate;
+    const osao_status s =
+        osao_execute(ctx_, step, f.has_time ? f.time : 0.0, &p, has_box ? &box : nullptr);
+    if (s == OSAO_OK || s == OSAO_SKIPPED) return true;
+    std::fprintf(stderr, "osao-imd: step %lld: %s\n", (long long)step, osao_last_error(ctx_));
+    return false;
+  }
+
+ private:
+  // The box: IMD version 3's cell (its origin from the topology, else 0), else the topology's.
+  bool set_box(const osao::imd::Frame& f, osao_box& box) const {
+    for (int a = 0; a < 3; ++a) box.periodic[a] = options_.periodic[a];
+    if (f.has_box) {
+      const auto& e = f.box;  // edge vectors a, b, c as LAMMPS's h: a along x, b in the xy plane
+      for (int a = 0; a < 3; ++a)
+        box.lo[a] = topology_ && topology_->has_box ? topology_->lo[a] : 0;
+      box.hi[0] = box.lo[0] + e[0], box.hi[1] = box.lo[1] + e[4], box.hi[2] = box.lo[2] + e[8];
+      box.tilt[0] = e[3], box.tilt[1] = e[6], box.tilt[2] = e[7];
+      return e[0] > 0 && e[4] > 0 && e[8] > 0;
+    }
+    if (!topology_ || !topology_->has_box) return false;
+    for (int a = 0; a < 3; ++a) {
+      box.lo[a] = topology_->lo[a], box.hi[a] = topology_->hi[a];
+      box.tilt[a] = topology_->tilt[a];
+    }
+    return true;
+  }
+
+  const Options& options_;
+  const osao::LammpsData* topology_;
+  osao_context* ctx_;
+};
+
+int run(const Options& o) {
+  std::string text;
+  if (!deck_text(o.keywords, text)) return 2;
+  osao_context* ctx = nullptr;
+  if (osao_initialize(nullptr, text.c_str(), OSAO_NO_MPI, &ctx) != OSAO_OK) {
+    std::fprintf(stderr, "osao-imd: %s\n", osao_last_error(nullptr));
+    return 2;
+  }
+  std::string host;
+  int port = 0;
+  osao::imd::Client::parse_address(o.address, host, port);
+  osao::imd::Client client(host, port, o.wait_s);
+  const osao::imd::Session& session = client.session();
+  // Read once the simulation listens: a run that writes its topology (write_data) before it
+  // opens its IMD port can be started together with osao-imd.
+  osao::LammpsData topology;
+  if (!o.topology.empty()) topology = osao::read_lammps_data_file(o.topology);
+  std::printf("osao-imd: connected to %s (IMD version %d)\n", o.address.c_str(), session.version);
+  std::fflush(stdout);
+
+  Latest latest;
+  std::thread reader(read_frames, std::ref(client), std::ref(latest), o.all);
+  Drawing drawing(o, o.topology.empty() ? nullptr : &topology, ctx);
+  osao::imd::Frame frame;
+  size_t drawn = 0;
+  bool ok = true;
+  while (ok && !g_stop && (o.frames < 0 || long(drawn) < o.frames)) {
+    std::unique_lock<std::mutex> hold(latest.lock);
+    // A bounded wait, so that Ctrl-C is seen while the simulation sends nothing.
+    latest.changed.wait_for(hold, std::chrono::milliseconds(200),
+                            [&] { return latest.fresh || latest.ended; });
+    if (!latest.fresh) {
+      if (latest.ended) break;
+      continue;
+    }
+    std::swap(frame, latest.frame);
+    latest.fresh = false;
+    const size_t index = latest.received - 1;
+    hold.unlock();
+    latest.changed.notify_all();  // --all: the reader may take the next
+    ok = drawing.draw(frame, session, index);
+    drawn += ok;
+  }
+  {
+    std::lock_guard<std::mutex> hold(latest.lock);
+    latest.stopping = true;
+    latest.changed.notify_all();
+  }
+  client.disconnect();  // the simulation goes on without us
+  reader.join();
+  const osao_status finished = osao_finalize(ctx);
+  std::printf("osao-imd: %zu frames drawn, %zu received, %zu dropped while drawing\n", drawn,
+              latest.received, latest.dropped);
+  if (!latest.error.empty() && !g_stop) {
+    std::fprintf(stderr, "osao-imd: %s\n", latest.error.c_str());
+    return 1;
+  }
+  return ok && finished == OSAO_OK ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  const int done = read_options(argc, argv, o);
+  if (done >= 0) return done;
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  try {
+    return run(o);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "osao-imd: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,308 @@
+// The IMD client against a scripted server on a local port: versions 2 and 3, the other byte
+// order, and what a broken or hostile server sends.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstring>
+#include <functional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "imd_client.h"
+
+namespace {
+
+using osao::imd::Client;
+using osao::imd::Frame;
+using osao::imd::ImdError;
+using osao::imd::Type;
+
+// A server that accepts one client on 127.0.0.1 and runs `script` on its socket.
+class Peer {
+ public:
+  explicit Peer(std::function<void(int)> script) {
+    listen_ = socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    socklen_t len = sizeof a;
+    if (bind(listen_, reinterpret_cast<sockaddr*>(&a), len) != 0 || listen(listen_, 1) != 0 ||
+        getsockname(listen_, reinterpret_cast<sockaddr*>(&a), &len) != 0)
+      throw std::runtime_error("test peer: no local port");
+    port_ = ntohs(a.sin_port);
+    thread_ = std::thread([this, script] {
+      const int fd = accept(listen_, nullptr, nullptr);
+      if (fd < 0) return;
+      script(fd);
+      close(fd);
+    });
+  }
+  ~Peer() {
+    shutdown(listen_, SHUT_RDWR);
+    thread_.join();
+    close(listen_);
+  }
+  int port() const { return port_; }
+
+ private:
+  int listen_ = -1, port_ = 0;
+  std::thread thread_;
+};
+
+uint32_t swapped(uint32_t v) {
+  return __builtin_bswap32(v);
+}
+
+void put(int fd, const void* data, size_t n) {
+  const char* at = static_cast<const char*>(data);
+  while (n) {
+    const ssize_t w = send(fd, at, n, MSG_NOSIGNAL);
+    if (w <= 0) return;
+    at += w, n -= size_t(w);
+  }
+}
+
+void header(int fd, Type type, int32_t length) {
+  const uint32_t h[2] = {htonl(uint32_t(type)), htonl(uint32_t(length))};
+  put(fd, h, sizeof h);
+}
+
+// The handshake of `version`, its length in the server's byte order (`swap`: the other one).
+void handshake(int fd, int version, bool swap = false) {
+  const uint32_t h[2] = {htonl(uint32_t(Type::handshake)),
+                         swap ? swapped(uint32_t(version)) : uint32_t(version)};
+  put(fd, h, sizeof h);
+}
+
+void floats(int fd, std::vector<float> v, bool swap = false) {
+  if (swap)
+    for (float& f : v) {
+      uint32_t u;
+      std::memcpy(&u, &f, 4);
+      u = swapped(u);
+      std::memcpy(&f, &u, 4);
+    }
+  put(fd, v.data(), v.size() * sizeof(float));
+}
+
+// The header the client sent next: its type, or -1 at the end of the stream.
+int32_t received(int fd, int32_t* length = nullptr) {
+  uint32_t h[2];
+  size_t got = 0;
+  while (got < sizeof h) {
+    const ssize_t r = recv(fd, reinterpret_cast<char*>(h) + got, sizeof h - got, 0);
+    if (r <= 0) return -1;
+    got += size_t(r);
+  }
+  if (length) *length = int32_t(ntohl(h[1]));
+  return int32_t(ntohl(h[0]));
+}
+
+// What the client makes of a version 2 stream that `body` sends after the handshake and go.
+std::string error_of(std::function<void(int)> body, int version = 2) {
+  Peer peer([&](int fd) {
+    handshake(fd, version);
+    if (version == 3) {
+      header(fd, Type::sessioninfo, 7);
+      const unsigned char info[7] = {1, 0, 1, 1, 1, 0, 0};  // time, box, coords
+      put(fd, info, 7);
+    }
+    if (received(fd) != int32_t(Type::go)) return;
+    body(fd);
+  });
+  try {
+    Client c("127.0.0.1", peer.port(), 5);
+    Frame f;
+    while (c.next(f)) {
+    }
+  } catch (const ImdError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Imd, Version2SaysGoReadsFramesAndLeavesWithDisconnect) {
+  std::atomic<int32_t> after_go{-2}, rate{0};
+  Peer peer([&](int fd) {
+    handshake(fd, 2);
+    if (received(fd) != int32_t(Type::go)) return;
+    header(fd, Type::energies, 1);  // GROMACS and NAMD send energies; LAMMPS does not
+    put(fd, std::vector<char>(40).data(), 40);
+    header(fd, Type::fcoords, 2);
+    floats(fd, {1, 2, 3, 4, 5, 6});
+    header(fd, Type::fcoords, 2);
+    floats(fd, {7, 8, 9, 10, 11, 12});
+    int32_t length = 0;
+    received(fd, &length);  // TRATE's length is the rate
+    rate = length;
+    after_go = received(fd);
+  });
+  Client c("127.0.0.1", peer.port(), 5);
+  EXPECT_EQ(c.session().version, 2);
+  Frame f;
+  ASSERT_TRUE(c.next(f));
+  EXPECT_EQ(f.coords, (std::vector<float>{1, 2, 3, 4, 5, 6}));
+  EXPECT_FALSE(f.has_time);
+  ASSERT_TRUE(c.next(f));
+  EXPECT_EQ(f.coords[5], 12);
+  c.set_rate(25);
+  c.disconnect();
+  EXPECT_FALSE(c.next(f));  // disconnected: the stream ends
+  while (after_go == -2) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  EXPECT_EQ(rate, 25);
+  EXPECT_EQ(after_go, int32_t(Type::disconnect));  // never KILL: the simulation goes on
+}
+
+TEST(Imd, TheServersByteOrderComesFromTheHandshake) {
+  Peer peer([&](int fd) {
+    handshake(fd, 2, /*swap=*/true);
+    if (received(fd) != int32_t(Type::go)) return;
+    header(fd, Type::fcoords, 1);
+    floats(fd, {1.5f, -2.25f, 1e3f}, /*swap=*/true);
+  });
+  Client c("127.0.0.1", peer.port(), 5);
+  Frame f;
+  ASSERT_TRUE(c.next(f));
+  EXPECT_EQ(f.coords, (std::vector<float>{1.5f, -2.25f, 1e3f}));
+  EXPECT_FALSE(c.next(f));  // the server closed between frames: the end
+}
+
+TEST(Imd, Version3GivesStepTimeBoxAndVelocities) {
+  Peer peer([&](int fd) {
+    handshake(fd, 3);
+    header(fd, Type::sessioninfo, 7);
+    const unsigned char info[7] = {1, 0, 1, 1, 1, 1, 0};  // time box coords wrapped velocities
+    put(fd, info, 7);
+    if (received(fd) != int32_t(Type::go)) return;
+    for (int64_t step : {100, 200}) {
+      header(fd, Type::time, 1);
+      const double dt = 0.005, t = 0.005 * double(step);
+      put(fd, &dt, 8), put(fd, &t, 8), put(fd, &step, 8);
+      header(fd, Type::box, 1);
+      floats(fd, {10, 0, 0, 1, 11, 0, 0.5f, 0.25f, 12});
+      header(fd, Type::fcoords, 1);
+      floats(fd, {1, 2, 3});
+      header(fd, Type::velocities, 1);
+      floats(fd, {-1, -2, -3});
+    }
+  });
+  Client c("127.0.0.1", peer.port(), 5);
+  EXPECT_EQ(c.session().version, 3);
+  EXPECT_TRUE(c.session().box);
+  EXPECT_FALSE(c.session().forces);
+  Frame f;
+  ASSERT_TRUE(c.next(f));
+  EXPECT_TRUE(f.has_time);
+  EXPECT_EQ(f.step, 100);
+  EXPECT_DOUBLE_EQ(f.time, 0.5);
+  ASSERT_TRUE(f.has_box);
+  EXPECT_EQ(f.box[4], 11);
+  EXPECT_EQ(f.box[7], 0.25f);
+  EXPECT_EQ(f.velocities, (std::vector<float>{-1, -2, -3}));
+  ASSERT_TRUE(c.next(f));
+  EXPECT_EQ(f.step, 200);
+  EXPECT_FALSE(c.next(f));
+}
+
+TEST(Imd, WhatIsNotIMDIsRefusedWithWhatWasWrong) {
+  {
+    Peer peer([](int fd) { header(fd, Type::fcoords, 2); });
+    EXPECT_THROW(
+        {
+          try {
+            Client c("127.0.0.1", peer.port(), 5);
+          } catch (const ImdError& e) {
+            EXPECT_NE(std::string(e.what()).find("not an IMD handshake"), std::string::npos);
+            throw;
+          }
+        },
+        ImdError);
+  }
+  {
+    Peer peer([](int fd) { handshake(fd, 7); });
+    try {
+      Client c("127.0.0.1", peer.port(), 5);
+      ADD_FAILURE() << "version 7 accepted";
+    } catch (const ImdError& e) {
+      EXPECT_NE(std::string(e.what()).find("version 7"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(Imd, HostilePacketsAreErrorsNotCrashes) {
+  auto has = [](const std::string& error, const char* part) {
+    return error.find(part) != std::string::npos;
+  };
+  std::string e = error_of([](int fd) { header(fd, Type::fcoords, -1); });
+  EXPECT_TRUE(has(e, "no frame holds")) << e;
+  e = error_of([](int fd) { header(fd, Type::fcoords, 1 << 29); });
+  EXPECT_TRUE(has(e, "no frame holds")) << e;
+  e = error_of([](int fd) {
+    header(fd, Type::fcoords, 1000);
+    floats(fd, {1, 2, 3});  // then the server goes
+  });
+  EXPECT_TRUE(has(e, "ended inside")) << e;
+  e = error_of([](int fd) { header(fd, Type(99), 0); });
+  EXPECT_TRUE(has(e, "type 99")) << e;
+  e = error_of([](int fd) { header(fd, Type::go, 0); });
+  EXPECT_TRUE(has(e, "does not send")) << e;
+  e = error_of([](int fd) { header(fd, Type::time, 1); }, 2);  // version 3's packet in version 2
+  EXPECT_TRUE(has(e, "version 3")) << e;
+  e = error_of(
+      [](int fd) {
+        header(fd, Type::forces, 1);  // not announced by the session
+        floats(fd, {0, 0, 0});
+      },
+      3);
+  EXPECT_TRUE(has(e, "did not announce")) << e;
+  e = error_of(
+      [](int fd) {
+        header(fd, Type::time, 1);  // a frame begun, then the end
+        put(fd, std::vector<char>(24).data(), 24);
+      },
+      3);
+  EXPECT_TRUE(has(e, "inside a frame")) << e;
+}
+
+TEST(Imd, NoServerIsAnErrorAfterTheWaitNotAHang) {
+  // A port nothing listens on: one that was free a moment ago.
+  const int probe = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof a;
+  ASSERT_EQ(bind(probe, reinterpret_cast<sockaddr*>(&a), len), 0);
+  ASSERT_EQ(getsockname(probe, reinterpret_cast<sockaddr*>(&a), &len), 0);
+  close(probe);
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    Client c("127.0.0.1", ntohs(a.sin_port), 0.5);
+    ADD_FAILURE() << "connected to nothing";
+  } catch (const ImdError& e) {
+    EXPECT_NE(std::string(e.what()).find("no IMD server"), std::string::npos) << e.what();
+  }
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_GE(s, 0.4);  // it tried for the time it was given...
+  EXPECT_LT(s, 5.0);  // ...and no longer
+}
+
+TEST(Imd, AddressesAreHostColonPort) {
+  std::string host;
+  int port = 0;
+  Client::parse_address("localhost:5678", host, port);
+  EXPECT_EQ(host, "localhost");
+  EXPECT_EQ(port, 5678);
+  Client::parse_address("[::1]:3000", host, port);
+  EXPECT_EQ(host, "::1");
+  for (const char* bad : {"5678", "localhost:", ":5678", "host:0", "host:70000", "host:12ab"})
+    EXPECT_THROW(Client::parse_address(bad, host, port), ImdError) << bad;
+}
+
+}  // namespace

@@ -1,0 +1,108 @@
+// LAMMPS data files as osao-imd and osao-render read them.
+#include <gtest/gtest.h>
+
+#include <sstream>
+#include <string>
+
+#include "lammps_data.h"
+
+namespace {
+
+using osao::DataFileError;
+using osao::LammpsData;
+using osao::read_lammps_data;
+
+LammpsData parse(const std::string& text) {
+  std::istringstream in(text);
+  return read_lammps_data(in, "test.data");
+}
+
+std::string error_of(const std::string& text) {
+  try {
+    parse(text);
+  } catch (const DataFileError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+const char* const kFull =
+    "LAMMPS data file via write_data\n"
+    "\n"
+    "3 atoms\n"
+    "2 atom types\n"
+    "\n"
+    "-1 9 xlo xhi\n"
+    "0 10 ylo yhi\n"
+    "0 5 zlo zhi\n"
+    "1.5 0 0 xy xz yz\n"
+    "\n"
+    "Masses\n"
+    "\n"
+    "1 12.0\n"
+    "2 1.0\n"
+    "\n"
+    "Atoms # full\n"
+    "\n"
+    "7 1 2 -0.4 1 2 3 0 0 0\n"
+    "2 1 1 0.8 4 5 6 0 0 1\n"
+    "5 2 2 -0.4 7 8 9 0 0 0\n"
+    "\n"
+    "Velocities\n"
+    "\n"
+    "7 0 0 0\n"
+    "2 0 0 0\n"
+    "5 0 0 0\n";
+
+TEST(LammpsData, FullStyleInIdOrderWithTheBox) {
+  const LammpsData d = parse(kFull);
+  EXPECT_EQ(d.atom_style, "full");
+  ASSERT_EQ(d.id.size(), 3u);
+  EXPECT_EQ(d.id, (std::vector<int64_t>{2, 5, 7}));  // as fix imd sends them: by ID
+  EXPECT_EQ(d.type, (std::vector<int32_t>{1, 2, 2}));
+  EXPECT_EQ(d.x[0], 4);
+  EXPECT_EQ(d.x[8], 3);
+  EXPECT_TRUE(d.has_box);
+  EXPECT_EQ(d.lo[0], -1);
+  EXPECT_EQ(d.hi[2], 5);
+  EXPECT_EQ(d.tilt[0], 1.5);
+  EXPECT_TRUE(d.radius.empty());
+}
+
+TEST(LammpsData, AtomicWithoutAStyleCommentAndSphereRadii) {
+  const LammpsData a =
+      parse("t\n\n1 atoms\n1 atom types\n0 1 xlo xhi\n\nAtoms\n\n1 1 0.5 0.5 0.5\n");
+  EXPECT_EQ(a.atom_style, "atomic");
+  const LammpsData s =
+      parse("t\n\n1 atoms\n1 atom types\n\nAtoms # sphere\n\n1 1 3.0 1.0 0.5 0.5 0.5\n");
+  ASSERT_EQ(s.radius.size(), 1u);
+  EXPECT_EQ(s.radius[0], 1.5);
+  EXPECT_EQ(s.x[0], 0.5);
+}
+
+TEST(LammpsData, WhatCannotBeDrawnIsRefusedWithTheLine) {
+  auto has = [](const std::string& e, const char* part) {
+    return e.find(part) != std::string::npos;
+  };
+  std::string e = error_of("t\n\n1 atoms\n\nMasses\n\n1 1.0\n");
+  EXPECT_TRUE(has(e, "no Atoms section")) << e;
+  e = error_of("t\n\n1 atoms\n1 atom types\n\nAtoms # atomic\n\n1 3 0 0 0\n");
+  EXPECT_TRUE(has(e, "outside 1..1")) << e;
+  EXPECT_TRUE(has(e, "test.data:8")) << e;  // the atom's line
+  e = error_of("t\n\n2 atoms\n\nAtoms # atomic\n\n1 1 0 0 0\n1 1 1 1 1\n");
+  EXPECT_TRUE(has(e, "appears twice")) << e;
+  e = error_of("t\n\n3 atoms\n\nAtoms # atomic\n\n1 1 0 0 0\n");
+  EXPECT_TRUE(has(e, "header says 3")) << e;
+  e = error_of("t\n\n1 atoms\n\nAtoms # dipole\n\n1 1 0 0 0 0 0 0 0\n");
+  EXPECT_TRUE(has(e, "atom style 'dipole'")) << e;
+  e = error_of("t\n\n1 atoms\n\nAtoms # atomic\n\n1 1 0 nan 0\n");
+  EXPECT_TRUE(has(e, "not a finite number")) << e;
+  e = error_of("t\n\n1 atoms\n\nAtoms # full\n\n1 1 1 0 0 0\n");
+  EXPECT_TRUE(has(e, "7 columns")) << e;
+  e = error_of("t\n\n1 atoms\n\nAtoms\n\n1 1 1 0 0 0\n");  // six columns: which style?
+  EXPECT_TRUE(has(e, "Atoms # full")) << e;
+  e = error_of("t\n\n1 atoms\n5 1 xlo xhi\n\nAtoms\n\n1 1 0 0 0\n");
+  EXPECT_TRUE(has(e, "upper side")) << e;
+}
+
+}  // namespace
