@@ -1,8 +1,14 @@
 find_package(GTest REQUIRED)
 
+# The one picture comparison (a tolerance, and a diff image and report on failure) that every
+# image test uses, the gtest executables and image_check alike.
+add_library(osao_image_compare STATIC image_compare.cpp)
+target_link_libraries(osao_image_compare PUBLIC OpenImageIO::OpenImageIO)
+target_include_directories(osao_image_compare PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
 # Compares and checks frames written by the MPI and LAMMPS tests.
 add_executable(image_check image_check.cpp)
-target_link_libraries(image_check PRIVATE OpenImageIO::OpenImageIO)
+target_link_libraries(image_check PRIVATE osao_image_compare OpenImageIO::OpenImageIO)
 # Compares a LAMMPS ellipsoid run's picture with its dump (adaptor/lammps/CMakeLists.txt).
 add_executable(ellipsoid_check ellipsoid_check.cpp)
 target_link_libraries(ellipsoid_check PRIVATE OpenImageIO::OpenImageIO)
@@ -12,7 +18,7 @@ include(GoogleTest)
 function(osao_test name label)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE osao_adaptor osao_render GTest::gtest GTest::gtest_main
-    OpenImageIO::OpenImageIO)  # the tests read pictures back (test_util.h)
+    osao_image_compare OpenImageIO::OpenImageIO)  # the tests read pictures back (test_util.h)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/bench ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     OSAO_RENDER_TOOL="$<TARGET_FILE:osao-render>"
@@ -21,18 +27,23 @@ function(osao_test name label)
 endfunction()
 
 osao_test(unit_tests unit test_particle_file.cpp test_settings.cpp test_camera.cpp test_deck.cpp
-  test_volume.cpp test_pyramid.cpp test_occlusion.cpp)
+  test_volume.cpp test_pyramid.cpp test_occlusion.cpp test_image_compare.cpp)
 target_compile_definitions(unit_tests PRIVATE OSAO_HOSTILE_DECKS="${CMAKE_CURRENT_SOURCE_DIR}/decks/hostile")
 osao_test(gl_tests gl test_render.cpp test_image_io.cpp test_tool.cpp test_ambient.cpp
   test_cones.cpp test_ellipsoid.cpp test_read_back_gl.cpp)
 target_compile_definitions(gl_tests PRIVATE OSAO_GOLDEN="${CMAKE_CURRENT_SOURCE_DIR}/golden")
+# The tests run these programs (OSAO_RENDER_TOOL, OSAO_MD_ARGON, OSAO_LAMMPS): building a test
+# executable alone must build them too, or its tests fail for want of a file.
+add_dependencies(gl_tests osao-render)
 
 osao_test(adaptor_tests adaptor test_api.cpp test_bad_particles.cpp test_faults.cpp
   test_stream.cpp test_run.cpp test_read_back.cpp)
 if(TARGET md_argon)
   # The faults tests run the MD example as a simulation a user runs.
   target_compile_definitions(adaptor_tests PRIVATE OSAO_MD_ARGON="$<TARGET_FILE:md_argon>")
+  add_dependencies(adaptor_tests md_argon)
 endif()
+add_dependencies(adaptor_tests osao-render)  # test_stream
 # The header-only C++ wrapper, linked as a simulation links it: libosao only.
 add_executable(cpp_wrapper_tests test_cpp_wrapper.cpp)
 target_link_libraries(cpp_wrapper_tests PRIVATE osao::osao GTest::gtest GTest::gtest_main)
@@ -44,6 +55,7 @@ if(OSAO_LMP)
   target_compile_definitions(image_tests PRIVATE OSAO_LMP="${OSAO_LMP}")
   if(TARGET osao-lammps)  # the fix's own pictures of stock decks (framing, triclinic)
     target_compile_definitions(image_tests PRIVATE OSAO_LAMMPS="$<TARGET_FILE:osao-lammps>")
+    add_dependencies(image_tests osao-lammps)
   endif()
 else()
   message(WARNING "lmp (Debian package lammps) not found: the dump image comparison is not built")

@@ -4,7 +4,8 @@
 //   image_check same A B TOL MAX   at most MAX pixels differ by more than TOL (0..255)
 #include <OpenImageIO/imageio.h>
 
-#include <algorithm>
+#include "image_compare.h"
+
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -49,24 +50,13 @@ int main(int argc, char** argv) {
     return bad ? 1 : 0;
   }
   if (argc == 6 && std::strcmp(argv[1], "same") == 0) {
-    std::vector<unsigned char> a, b;
-    int wa = 0, ha = 0, wb = 0, hb = 0;
-    if (!read(argv[2], a, wa, ha) || !read(argv[3], b, wb, hb)) return 1;
-    if (wa != wb || ha != hb) {
-      std::fprintf(stderr, "%s is %dx%d, %s is %dx%d\n", argv[2], wa, ha, argv[3], wb, hb);
-      return 1;
-    }
-    const int tolerance = std::atoi(argv[4]), max_pixels = std::atoi(argv[5]);
-    int differ = 0, worst = 0;
-    for (size_t i = 0; i < a.size(); i += 3) {
-      int d = 0;
-      for (int k = 0; k < 3; ++k) d = std::max(d, std::abs(int(a[i + k]) - int(b[i + k])));
-      worst = std::max(worst, d);
-      differ += d > tolerance;
-    }
-    std::printf("%s vs %s: %d pixels differ by more than %d (largest difference %d)\n", argv[2],
-                argv[3], differ, tolerance, worst);
-    return differ > max_pixels ? 1 : 0;
+    // On failure the diff image and report go beside B (tests/image_compare.h).
+    const osao::test::Tolerance tol{std::atoi(argv[4]), size_t(std::atoll(argv[5]))};
+    const osao::test::ImageComparison r = osao::test::compare_images(argv[2], argv[3], tol);
+    std::printf("%s vs %s: %zu pixels differ by more than %d (largest difference %d)\n", argv[2],
+                argv[3], r.over, tol.channel, r.largest);
+    if (!r.passed) std::fprintf(stderr, "%s\n", r.message.c_str());
+    return r.passed ? 0 : 1;
   }
   std::fprintf(stderr, "usage: image_check nonblank FILE... | same A B TOLERANCE MAX_PIXELS\n");
   return 2;

@@ -205,10 +205,11 @@ TEST(Cones, PaperModesWithAoPeriodicDrawThePreviousPictures) {
                                 " size 160 160 zoom 1.2 ao_periodic yes " + words[k] + " output '" +
                                 pattern.string() + "' >/dev/null 2>&1 </dev/null";
     ASSERT_EQ(std::system(command.c_str()), 0) << command;
-    const auto made = test::pixels(out / (std::string("m") + char('0' + k) + ".000000000.png"));
-    ASSERT_FALSE(made.empty()) << names[k];
-    // Pixel for pixel: the same volume, texture and shader as before.
-    EXPECT_TRUE(made == test::pixels(golden / names[k])) << names[k];
+    const fs::path made = out / (std::string("m") + char('0' + k) + ".000000000.png");
+    // Tolerance 0: the same volume, texture and shader as the code that drew the goldens, on a
+    // deterministic rasterizer, so any pixel that moves is a change of the drawing.
+    const auto r = test::compare_images(golden / names[k], made, test::Tolerance{0, 0});
+    EXPECT_TRUE(r.passed) << r.message;
   }
 }
 
@@ -256,7 +257,9 @@ TEST(Cones, ReusedPipelineMatchesAFreshOneAsTheCropChanges) {
     ASSERT_EQ(reused.volume().grid.dims(), fresh.volume().grid.dims());
     for (int l = 0; l < fresh.volume().grid.levels; ++l)
       EXPECT_EQ(reused.volume().level(l), fresh.volume().level(l)) << "level " << l;
-    EXPECT_EQ(again.rgba, first.rgba);
+    const auto c = test::compare_frames(first, again, test::Tolerance{0, 0},
+                                        "cones_reused_" + std::to_string(scene.count()));
+    EXPECT_TRUE(c.passed) << c.message;
     ASSERT_EQ(again.ambient.size(), first.ambient.size());  // bit for bit (NaN off the spheres)
     EXPECT_EQ(std::memcmp(again.ambient.data(), first.ambient.data(),
                           first.ambient.size() * sizeof(float)),

@@ -17,7 +17,6 @@
 namespace osao {
 namespace {
 
-using test::differing_pixels;
 using test::is_background;
 using test::kRoundingPixels;
 using test::pixel;
@@ -204,7 +203,10 @@ TEST(Ellipsoid, CullingLeavesThePictureUnchanged) {
     FrameImage culled = draw(s, *e, cam);
     const size_t drawn = renderer().times().drawn;
     const size_t pixels = all.rgba.size() / 4;
-    EXPECT_LE(differing_pixels(all, culled), kRoundingPixels * pixels);
+    const auto c =
+        test::compare_frames(all, culled, test::Tolerance{0, size_t(kRoundingPixels * pixels)},
+                             e == &block ? "culling_block" : "culling_ellipsoids");
+    EXPECT_TRUE(c.passed) << c.message;
     // The CPU's depths of the spheres against the GPU's: apart from rounding, only at rims,
     // where the square root of a rounded discriminant magnifies it.
     int depth_differs = 0;

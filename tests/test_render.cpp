@@ -17,7 +17,6 @@
 namespace osao {
 namespace {
 
-using test::differing_pixels;
 using test::is_background;
 using test::kRoundingPixels;
 using test::pixel;
@@ -204,6 +203,7 @@ TEST(Render, AutoFramingKeepsEveryParticleInside) {
 }
 
 TEST(Render, OcclusionCullingLeavesThePictureUnchanged) {
+  int k = 0;
   for (const auto& scene : {scenes::fcc_block(40000), scenes::random_gas(40000)}) {
     ParticleView view = scene.view();
     std::vector<Sphere> s;
@@ -223,9 +223,10 @@ TEST(Render, OcclusionCullingLeavesThePictureUnchanged) {
     r.set_culling(was);
     r.set_cpu_shading(cpu_shading);
     EXPECT_LT(drawn, s.size() / 2);
-    const size_t pixels = all.rgba.size() / 4;
-    EXPECT_LE(differing_pixels(all, culled), kRoundingPixels * pixels)
-        << "of " << pixels << " pixels; drew " << drawn << " of " << s.size();
+    const test::Tolerance rounding{0, size_t(kRoundingPixels * all.rgba.size() / 4)};
+    const auto c = test::compare_frames(all, culled, rounding,
+                                        std::string(k++ == 0 ? "culling_fcc" : "culling_gas"));
+    EXPECT_TRUE(c.passed) << c.message << "\ndrew " << drawn << " of " << s.size();
   }
 }
 
@@ -259,8 +260,10 @@ TEST(Render, CellCullingLeavesMixedScenesUnchanged) {
     FrameImage culled = r.render(s.data(), s.size(), bounds_of(s), cam, RenderStyle{});
     const size_t drawn = r.times().drawn;
     EXPECT_LT(drawn, s.size() / 2);
-    EXPECT_LE(differing_pixels(all, culled), kRoundingPixels * all.rgba.size() / 4)
-        << "view " << theta << " " << phi << ": drew " << drawn;
+    const test::Tolerance rounding{0, size_t(kRoundingPixels * all.rgba.size() / 4)};
+    const auto c =
+        test::compare_frames(all, culled, rounding, "culling_mixed_" + std::to_string(int(theta)));
+    EXPECT_TRUE(c.passed) << c.message << "\nview " << theta << " " << phi << ": drew " << drawn;
   }
   r.set_culling(was);
   r.set_cpu_shading(cpu_shading);

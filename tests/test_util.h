@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "frame.h"
+#include "image_compare.h"
 #include "osao/osao.h"
 #include "sphere_renderer.h"
 
@@ -40,18 +41,12 @@ inline bool is_background(const FrameImage& im, int x, int row,
   return true;
 }
 
-// Pixels whose colour differs between two pictures of one size. Pictures whose visibility the
-// CPU found (culling) and those the GPU rasterized agree but where a pixel centre lies within
-// rounding of a rim or of the curve where two spheres meet. The GPU's rim is the rougher: its
-// discriminant subtracts squares of the view distance. A few in 100,000 pixels of MD data; up
-// to 4 in 10,000 where a lattice puts pixel centres on the rims (test_ellipsoid's wall).
-inline int differing_pixels(const FrameImage& a, const FrameImage& b) {
-  int differ = 0;
-  for (size_t i = 0; i + 3 < a.rgba.size() && i + 3 < b.rgba.size(); i += 4)
-    differ +=
-        a.rgba[i] != b.rgba[i] || a.rgba[i + 1] != b.rgba[i + 1] || a.rgba[i + 2] != b.rgba[i + 2];
-  return differ;
-}
+// The share of pixels whose colour may differ at all (compare_frames, channel tolerance 0)
+// between two pictures of one scene: pictures whose visibility the CPU found (culling) and those
+// the GPU rasterized agree but where a pixel centre lies within rounding of a rim or of the curve
+// where two spheres meet. The GPU's rim is the rougher: its discriminant subtracts squares of the
+// view distance. A few in 100,000 pixels of MD data; up to 4 in 10,000 where a lattice puts pixel
+// centres on the rims (test_ellipsoid's wall).
 inline constexpr double kRoundingPixels = 1e-3;  // their share, at most
 
 inline std::string output_path(const std::string& name) {
@@ -88,6 +83,30 @@ std::vector<T> image_channels(const std::filesystem::path& file, OIIO::TypeDesc 
   std::vector<T> v(size_t(spec.width) * spec.height * spec.nchannels);
   in->read_image(0, 0, 0, spec.nchannels, type, v.data());
   return v;
+}
+
+// A rendered frame as a picture for compare_pictures (its colour; alpha is not compared).
+inline Picture picture_of(const FrameImage& im) {
+  return Picture{im.width, im.height, 4, im.rgba};
+}
+
+// compare_pictures for two frames drawn in the test. On failure both go to the test output as
+// NAME.png and NAME.expected.png, beside NAME.diff.png and NAME.report.txt.
+inline ImageComparison compare_frames(const FrameImage& expected, const FrameImage& actual,
+                                      Tolerance tol, const std::string& name) {
+  const std::filesystem::path stem = output_path(name);
+  ImageComparison r = compare_pictures(picture_of(expected), picture_of(actual), tol, stem);
+  if (!r.passed) {
+    auto save = [](const FrameImage& im, const std::string& file) {
+      auto out = OIIO::ImageOutput::create(file);
+      if (out && out->open(file, OIIO::ImageSpec(im.width, im.height, 4, OIIO::TypeDesc::UINT8)))
+        out->write_image(OIIO::TypeDesc::UINT8, im.rgba.data()), out->close();
+    };
+    save(actual, stem.string() + ".png");
+    save(expected, stem.string() + ".expected.png");
+    r.message += "\npictures:   " + stem.string() + ".png, " + stem.string() + ".expected.png";
+  }
+  return r;
 }
 
 // The 8-bit pixels of an image file (empty if it cannot be read).
