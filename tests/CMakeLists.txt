@@ -18,12 +18,18 @@ include(GoogleTest)
 function(osao_test name label)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE osao_adaptor osao_render GTest::gtest GTest::gtest_main
-    osao_image_compare OpenImageIO::OpenImageIO)  # the tests read pictures back (test_util.h)
+    OpenImageIO::OpenImageIO)  # the tests read pictures back (test_util.h)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/bench ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     OSAO_RENDER_TOOL="$<TARGET_FILE:osao-render>"
     OSAO_TEST_OUTPUT="${CMAKE_CURRENT_BINARY_DIR}/output")
+  # The tests that run osao-render (OSAO_RENDER_TOOL) need it built first.
+  add_dependencies(${name} osao-render)
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+  target_link_libraries(${name} PRIVATE osao_image_compare)  # picture comparisons (test_util.h)
+  # The module for formats other than PNG, which image_io.cpp loads when a test writes one: a
+  # utility dependency of the static osao_render does not reach the executables that link it.
+  add_dependencies(${name} osao_oiio)
 endfunction()
 
 osao_test(unit_tests unit test_particle_file.cpp test_settings.cpp test_camera.cpp test_deck.cpp
@@ -32,18 +38,14 @@ target_compile_definitions(unit_tests PRIVATE OSAO_HOSTILE_DECKS="${CMAKE_CURREN
 osao_test(gl_tests gl test_render.cpp test_image_io.cpp test_tool.cpp test_ambient.cpp
   test_cones.cpp test_ellipsoid.cpp test_read_back_gl.cpp)
 target_compile_definitions(gl_tests PRIVATE OSAO_GOLDEN="${CMAKE_CURRENT_SOURCE_DIR}/golden")
-# The tests run these programs (OSAO_RENDER_TOOL, OSAO_MD_ARGON, OSAO_LAMMPS): building a test
-# executable alone must build them too, or its tests fail for want of a file.
-add_dependencies(gl_tests osao-render)
 
 osao_test(adaptor_tests adaptor test_api.cpp test_bad_particles.cpp test_faults.cpp
   test_stream.cpp test_run.cpp test_read_back.cpp)
 if(TARGET md_argon)
   # The faults tests run the MD example as a simulation a user runs.
   target_compile_definitions(adaptor_tests PRIVATE OSAO_MD_ARGON="$<TARGET_FILE:md_argon>")
-  add_dependencies(adaptor_tests md_argon)
+  add_dependencies(adaptor_tests md_argon)  # built with the test executable, as osao-render is
 endif()
-add_dependencies(adaptor_tests osao-render)  # test_stream
 # The header-only C++ wrapper, linked as a simulation links it: libosao only.
 add_executable(cpp_wrapper_tests test_cpp_wrapper.cpp)
 target_link_libraries(cpp_wrapper_tests PRIVATE osao::osao GTest::gtest GTest::gtest_main)

@@ -17,14 +17,14 @@
 namespace {
 
 namespace fs = std::filesystem;
-using osao::test::pixels;
-
+using osao::test::compare_images;
 using osao::test::Lattice;
 using osao::test::manifest_files;
 using osao::test::on_error;
 using osao::test::pixels;
 using osao::test::Reported;
 using osao::test::start;
+using osao::test::Tolerance;
 
 std::string deck_for(const fs::path& dir, const std::string& extra = "") {
   return "size 96 64 log none\noutput " + (dir / "f.*.png").string() + "\n" + extra;
@@ -85,11 +85,11 @@ TEST(Api, FloatDoubleAosAndSoaGiveTheSameImage) {
   p.x = xd.data(), p.y = yd.data(), p.z = zd.data(), p.position_stride = 8;
   ASSERT_EQ(osao_execute(c, 3, 0, &p, &atoms.box), OSAO_OK);  // double SoA
   osao_finalize(c);
-  // The lattice is exact in float: every layout gives the very same pixels.
-  auto reference = pixels(d / "f.000000000.png");
-  ASSERT_FALSE(reference.empty());
-  for (const char* f : {"f.000000001.png", "f.000000002.png", "f.000000003.png"})
-    EXPECT_EQ(pixels(d / f), reference) << f;
+  // The lattice is exact in float: every layout gives the very same pixels (tolerance 0).
+  for (const char* f : {"f.000000001.png", "f.000000002.png", "f.000000003.png"}) {
+    const auto r = compare_images(d / "f.000000000.png", d / f, Tolerance{0, 0});
+    EXPECT_TRUE(r.passed) << r.message;
+  }
 }
 
 TEST(Api, NoCopyOfTheParticlesOutlivesExecute) {
@@ -112,7 +112,8 @@ TEST(Api, NoCopyOfTheParticlesOutlivesExecute) {
   osao_context* fresh = start(deck_for(e, "every 1\n"));
   ASSERT_EQ(osao_execute(fresh, 1, 0, &p, &moved.box), OSAO_OK);
   osao_finalize(fresh);
-  EXPECT_EQ(pixels(d / "f.000000001.png"), pixels(e / "f.000000001.png"));
+  const auto r = compare_images(e / "f.000000001.png", d / "f.000000001.png", Tolerance{0, 0});
+  EXPECT_TRUE(r.passed) << r.message;
   EXPECT_NE(pixels(d / "f.000000001.png"), pixels(d / "f.000000000.png"));
 }
 

@@ -124,9 +124,10 @@ TEST(BadParticles, SkippedCountedReportedAndTheRestDrawnAsWithoutThem) {
                           "\"outside\":2},\"unknown_type\":0"),
             std::string::npos)
       << lines[0];
-  auto drawn = pixels(d / "f.000000000.png");
-  ASSERT_FALSE(drawn.empty());
-  EXPECT_EQ(drawn, pixels(e / "f.000000000.png"));
+  // The same particles drawn: the same pixels (tolerance 0).
+  const auto r = osao::test::compare_images(e / "f.000000000.png", d / "f.000000000.png",
+                                            osao::test::Tolerance{0, 0});
+  EXPECT_TRUE(r.passed) << r.message;
 }
 
 TEST(BadParticles, TypesBeyondTheColourTableAreGreyAndSaidOncePerRun) {

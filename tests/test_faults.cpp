@@ -168,8 +168,8 @@ TEST_F(FaultsOnSmallDisk, FullDiskSkipsFramesUnrenderedUntilSpaceReturns) {
             (std::vector<std::string>{".f.jsonl.lock", frame(0), frame(5), "f.jsonl", "streams.txt",
                                       "viewer.html"}));
   // The same atoms: the frame after the fault is whole and equals the one before.
-  EXPECT_FALSE(pixels(disk->dir / frame(0)).empty());
-  EXPECT_EQ(pixels(disk->dir / frame(5)), pixels(disk->dir / frame(0)));
+  const auto r = compare_images(disk->dir / frame(0), disk->dir / frame(5), Tolerance{0, 0});
+  EXPECT_TRUE(r.passed) << r.message;
   const fs::path log_file = run->log;
   run.reset();  // osao_finalize: the summary line
   std::string log = text_of(log_file);

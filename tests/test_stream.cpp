@@ -150,10 +150,11 @@ TEST(Views, EachViewIsItsOwnFileAndManifestLineAndEqualsThatSingleView) {
   for (int v = 0; v < 3; ++v) {
     fs::path single = osao::test::fresh_dir(std::string("views_single_") + names[v]);
     ASSERT_EQ(run(deck_in(single, std::string("view ") + directions[v]), 1), OSAO_OK);
-    std::vector<uint8_t> one = pixels(single / "f.000000000.png");
-    std::vector<uint8_t> many = pixels(d / ("f." + std::string(names[v]) + ".000000000.png"));
-    ASSERT_FALSE(one.empty());
-    EXPECT_EQ(differing(one, many, 0), 0u) << names[v];
+    const fs::path many_file = d / ("f." + std::string(names[v]) + ".000000000.png");
+    const auto r = osao::test::compare_images(single / "f.000000000.png", many_file,
+                                              osao::test::Tolerance{0, 0});
+    EXPECT_TRUE(r.passed) << r.message;
+    std::vector<uint8_t> many = pixels(many_file);
     if (v == 0)
       first = many;
     else
@@ -168,11 +169,11 @@ TEST(Views, AnOrbitTurnsAboutUp) {
   // orbit01 is the view a quarter turn on (phi 90); orbit02 looks from the other side.
   fs::path quarter = osao::test::fresh_dir("views_orbit_quarter");
   ASSERT_EQ(run(deck_in(quarter, "view 90 90"), 1), OSAO_OK);
-  std::vector<uint8_t> a = pixels(d / "f.orbit01.000000000.png");
-  std::vector<uint8_t> b = pixels(quarter / "f.000000000.png");
-  ASSERT_FALSE(a.empty());
-  // The orbit's angles come from a rotation, so they may differ in the last bits.
-  EXPECT_EQ(differing(a, b, 2), 0u);
+  // The orbit's angles come from a rotation, so they may differ in the last bits: a channel
+  // may move by 2, no pixel by more.
+  const auto r = osao::test::compare_images(
+      quarter / "f.000000000.png", d / "f.orbit01.000000000.png", osao::test::Tolerance{2, 0});
+  EXPECT_TRUE(r.passed) << r.message;
   EXPECT_GT(
       differing(pixels(d / "f.orbit00.000000000.png"), pixels(d / "f.orbit02.000000000.png"), 8),
       100u);

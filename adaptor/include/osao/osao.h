@@ -8,8 +8,8 @@
  * Every call returns a status. Pointers in osao_particles are read during osao_execute only and
  * never kept. A context is used from the thread that initialized it (its OpenGL context stays
  * current there; osao_finalize from another thread returns OSAO_ERROR_ARGUMENT and frees
- * nothing); contexts in different threads are independent. With the deck's default `on_error warn`, a frame that fails is reported, skipped
- * and execute returns OSAO_OK: the simulation goes on. */
+ * nothing); contexts in different threads are independent. With the deck's default `on_error warn`,
+ * a frame that fails is reported, skipped and execute returns OSAO_OK: the simulation goes on. */
 #ifndef OSAO_H
 #define OSAO_H
 

@@ -9,24 +9,24 @@
 extern "C" {
 #endif
 
-typedef void *(lammpsplugin_factory1)(void *);
-typedef void *(lammpsplugin_factory2)(void *, int, char **);
+typedef void*(lammpsplugin_factory1)(void*);
+typedef void*(lammpsplugin_factory2)(void*, int, char**);
 
 typedef struct {
-  const char *version;    // the LAMMPS version the plugin was built for
-  const char *style;      // "pair", "fix", "compute", "command", ...
-  const char *name;       // the style's name
-  const char *info;
-  const char *author;
+  const char* version;  // the LAMMPS version the plugin was built for
+  const char* style;    // "pair", "fix", "compute", "command", ...
+  const char* name;     // the style's name
+  const char* info;
+  const char* author;
   union {
-    lammpsplugin_factory1 *v1;    // styles whose constructor takes (LAMMPS *)
-    lammpsplugin_factory2 *v2;    // styles whose constructor takes (LAMMPS *, narg, arg)
+    lammpsplugin_factory1* v1;  // styles whose constructor takes (LAMMPS *)
+    lammpsplugin_factory2* v2;  // styles whose constructor takes (LAMMPS *, narg, arg)
   } creator;
-  void *handle;    // dlopen's handle
+  void* handle;  // dlopen's handle
 } lammpsplugin_t;
 
-typedef void (*lammpsplugin_regfunc)(lammpsplugin_t *, void *);
-typedef void (*lammpsplugin_initfunc)(void *, void *, void *);
+typedef void (*lammpsplugin_regfunc)(lammpsplugin_t*, void*);
+typedef void (*lammpsplugin_initfunc)(void*, void*, void*);
 
 #ifdef __cplusplus
 }

@@ -20,14 +20,14 @@ namespace fmt {
 inline namespace v7_lmp {
 
 template <typename Char> class basic_string_view {
- public:
+public:
   constexpr basic_string_view() noexcept : data_(nullptr), size_(0) {}
-  constexpr basic_string_view(const Char* s, std::size_t n) noexcept : data_(s), size_(n) {}
-  constexpr const Char* data() const noexcept { return data_; }
+  constexpr basic_string_view(const Char *s, std::size_t n) noexcept : data_(s), size_(n) {}
+  constexpr const Char *data() const noexcept { return data_; }
   constexpr std::size_t size() const noexcept { return size_; }
 
- private:
-  const Char* data_;
+private:
+  const Char *data_;
   std::size_t size_;
 };
 
@@ -38,10 +38,9 @@ class format_args;
 
 // Declared, never defined: see above.
 template <typename... Args, typename S>
-format_args make_args_checked(const S& format_str,
-                              const std::remove_reference_t<Args>&... args);
+format_args make_args_checked(const S &format_str, const std::remove_reference_t<Args> &...args);
 
-}  // namespace v7_lmp
-}  // namespace fmt
+}    // namespace v7_lmp
+}    // namespace fmt
 
 #endif
