@@ -122,6 +122,9 @@ if(OSAO_MPIEXEC)
       COMMAND ${OSAO_MPIEXEC} ${OSAO_MPI_FLAGS} -n ${ranks} $<TARGET_FILE:mpi_composite>)
     set_tests_properties(mpi_composite_${ranks} PROPERTIES LABELS mpi TIMEOUT 120)
   endforeach()
+  # What the ctest-only MPI tests run: `cmake --build build --target mpi_tests`, `ctest -L mpi`.
+  add_custom_target(mpi_tests)
+  add_dependencies(mpi_tests mpi_render mpi_composite image_check)
 else()
   message(WARNING "mpiexec not found (Debian package openmpi-bin): the MPI tests are not built")
 endif()
@@ -148,6 +151,8 @@ if(OSAO_NODE AND OSAO_NPM AND OSAO_CHROMIUM AND Python3_Interpreter_FOUND)
       --python ${Python3_EXECUTABLE} --chromium ${OSAO_CHROMIUM})
   set_tests_properties(viewer_browser PROPERTIES LABELS viewer TIMEOUT 180
     FIXTURES_REQUIRED viewer_node)
+  add_custom_target(viewer_tests)  # what `ctest -L viewer` runs, as mpi_tests
+  add_dependencies(viewer_tests viewer_stream)
 else()
   message(WARNING "node, npm, chromium or python3 not found (scripts/setup installs them): the "
     "viewer's browser test is not built")
@@ -163,10 +168,19 @@ if(TARGET osao_python)
       "the Python tests are not built")
   else()
     set(_py_env "PYTHONPATH=${OSAO_PYTHON_DIR}" "OSAO_MPIEXEC=${OSAO_MPIEXEC}"
-      "PYTHONDONTWRITEBYTECODE=1")
+      "PYTHONDONTWRITEBYTECODE=1" "OSAO_IMAGE_CHECK=$<TARGET_FILE:image_check>")
     if(TARGET osao-lammps)
       list(APPEND _py_env "OSAO_LAMMPS=$<TARGET_FILE:osao-lammps>")
     endif()
+    # A ctest-only test builds nothing: this target builds what the Python tests run, so that
+    # `cmake --build build --target python_tests` and then `ctest -L python` pass.
+    add_custom_target(python_tests)
+    add_dependencies(python_tests osao_python image_check)
+    foreach(t osao_python_lammps osao-lammps)
+      if(TARGET ${t})
+        add_dependencies(python_tests ${t})
+      endif()
+    endforeach()
     foreach(name context lammps bridges)
       add_test(NAME python_${name}
         COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider

@@ -1,6 +1,5 @@
 // The image stream seen from several cameras per step (`views`), the movie piped to ffmpeg
 // (`movie`) and what happens when ffmpeg is missing, fails or dies mid-run.
-#include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/resource.h>
@@ -31,6 +30,7 @@ namespace {
 namespace fs = std::filesystem;
 
 using osao::test::on_error;
+using osao::test::pixels;
 using osao::test::Reported;
 
 // Three arms of particles: a long one along x, one up z from its start and one along y from its
@@ -84,15 +84,13 @@ std::string deck_in(const fs::path& dir, const std::string& extra) {
          extra + "\n";
 }
 
-std::vector<uint8_t> pixels(const fs::path& file, int* width = nullptr, int* height = nullptr) {
-  auto in = OIIO::ImageInput::open(file.string());
-  if (!in) return {};
-  const auto& spec = in->spec();
-  if (width) *width = spec.width;
-  if (height) *height = spec.height;
-  std::vector<uint8_t> px(size_t(spec.width) * spec.height * 3);
-  in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, px.data());
-  return px;
+// A deck osao_initialize refuses, with a message that contains `why`.
+void expect_refused(const std::string& deck, const std::string& why) {
+  osao_context* c = nullptr;
+  EXPECT_NE(osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c), OSAO_OK) << deck;
+  EXPECT_NE(std::string(osao_last_error(nullptr)).find(why), std::string::npos)
+      << osao_last_error(nullptr);
+  osao_finalize(c);
 }
 
 // Pixels whose channels differ by more than `tolerance`.
@@ -223,12 +221,7 @@ TEST(Movie, NeverWritesThroughALinkOrWaitsOnAFifo) {
       {"ok.mp4", "ffmpeg's log"},
   };
   for (const auto& [name, why] : cases) {
-    const std::string deck = deck_in(d, "movie " + (d / name).string() + " fps 10");
-    osao_context* c = nullptr;
-    EXPECT_NE(osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c), OSAO_OK) << name;
-    EXPECT_NE(std::string(osao_last_error(nullptr)).find(why), std::string::npos)
-        << name << ": " << osao_last_error(nullptr);
-    osao_finalize(c);
+    expect_refused(deck_in(d, "movie " + (d / name).string() + " fps 10"), why);
   }
   std::ifstream kept(d / "precious");
   std::string text((std::istreambuf_iterator<char>(kept)), std::istreambuf_iterator<char>());
@@ -294,13 +287,16 @@ TEST(Movie, AnFfmpegThatNeverFinishesIsEndedAndSaid) {
     fake << "#!/bin/sh\ncat > /dev/null\nexec sleep 1000\n";  // all the frames, then no end
   }
   fs::permissions(d / "bin" / "ffmpeg", fs::perms::owner_all);
-  setenv("PATH", ((d / "bin").string() + ":" + std::getenv("PATH")).c_str(), 1);
+  const std::string path = std::getenv("PATH");
+  setenv("PATH", ((d / "bin").string() + ":" + path).c_str(), 1);
   Reported reported;
   const auto start = std::chrono::steady_clock::now();
   const osao_status s =
       run(deck_in(d, "movie " + (d / "m.mp4").string() + " fps 10"), 2, &reported);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  // The fake ffmpeg never ends: left on PATH, it would hang the next test of this process.
+  setenv("PATH", path.c_str(), 1);
   EXPECT_EQ(s, OSAO_ERROR_IO);
   EXPECT_NE(reported.all.find("did not finish within 20 s and was ended by osao"),
             std::string::npos)
@@ -758,12 +754,7 @@ TEST(Stream, TheLogPastAFileSizeLimitDoesNotEndTheProcess) {
   const std::string with_movie = "size 16 16\noutput " + (d / "g.*.png").string() + "\nmovie " +
                                  (d / "m.mp4").string() + " fps 10\nlog " + (d / "m.mp4").string() +
                                  "\n";
-  osao_context* c = nullptr;
-  EXPECT_NE(osao_initialize(nullptr, with_movie.c_str(), OSAO_NO_MPI, &c), OSAO_OK);
-  EXPECT_NE(std::string(osao_last_error(nullptr)).find("is the stream's own m.mp4"),
-            std::string::npos)
-      << osao_last_error(nullptr);
-  osao_finalize(c);
+  expect_refused(with_movie, "is the stream's own m.mp4");
 }
 
 // ffmpeg writes a temporary that becomes the movie only when it finished one of at least a
@@ -807,29 +798,17 @@ TEST(Movie, AMovieOfADeadRunIsRecoveredAndNamesAreNotShared) {
   ASSERT_EQ(osao_initialize(nullptr, movie_deck.c_str(), OSAO_NO_MPI, &c), OSAO_OK)
       << osao_last_error(nullptr);
   // The same movie from a second stream of this thread.
-  osao_context* second = nullptr;
-  EXPECT_NE(osao_initialize(nullptr, movie_deck.c_str(), OSAO_NO_MPI, &second), OSAO_OK);
-  EXPECT_NE(std::string(osao_last_error(nullptr)).find("writes the same movie"), std::string::npos)
-      << osao_last_error(nullptr);
-  osao_finalize(second);
+  expect_refused(movie_deck, "writes the same movie");
   osao_finalize(c);  // no frames: the recovered movie stays
   EXPECT_GT(fs::file_size(d / "m.mp4"), 0u);
   for (const auto& f : fs::directory_iterator(d))
     EXPECT_EQ(f.path().filename().string().find("osao-tmp"), std::string::npos) << f.path();
   const std::string frame_movie = "size 32 32 log none\noutput " + (d / "a_*.gif").string() +
                                   "\nmovie " + (d / "a_000000000.gif").string() + " fps 10\n";
-  EXPECT_NE(osao_initialize(nullptr, frame_movie.c_str(), OSAO_NO_MPI, &c), OSAO_OK);
-  EXPECT_NE(std::string(osao_last_error(nullptr)).find("a name of the stream's own files"),
-            std::string::npos)
-      << osao_last_error(nullptr);
-  osao_finalize(c);
+  expect_refused(frame_movie, "a name of the stream's own files");
   const std::string lock_log = "size 32 32\noutput " + (d / "b_*.png").string() + "\nlog " +
                                (d / ".b.jsonl.lock").string() + "\n";
-  EXPECT_NE(osao_initialize(nullptr, lock_log.c_str(), OSAO_NO_MPI, &c), OSAO_OK);
-  EXPECT_NE(std::string(osao_last_error(nullptr)).find("a name of the stream's own files"),
-            std::string::npos)
-      << osao_last_error(nullptr);
-  osao_finalize(c);
+  expect_refused(lock_log, "a name of the stream's own files");
 }
 
 // A movie name too long for its temporary is refused at set-up with what to do (it once said

@@ -35,6 +35,15 @@ def run(args, cwd, timeout=240, **kw):
     return p
 
 
+def same_picture(expected, actual, channel=0, pixels=0):
+    """Fails unless at most `pixels` pixels of `actual` differ from `expected` by more than
+    `channel` (0..255) in a colour channel. The comparison is the C++ tests' (image_check same):
+    on failure it writes ACTUAL.diff.png and ACTUAL.report.txt beside `actual` and names them."""
+    p = subprocess.run([tool("OSAO_IMAGE_CHECK"), "same", str(expected), str(actual),
+                        str(channel), str(pixels)], capture_output=True, text=True)
+    assert p.returncode == 0, p.stdout + p.stderr
+
+
 def lit_fraction(png):
     """The share of pixels that are not background (black): a picture of the particles."""
     import numpy as np

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import osao
-from conftest import PYTHON, lit_fraction, run, stream
+from conftest import PYTHON, lit_fraction, run, same_picture, stream
 
 N = 3000
 
@@ -79,8 +79,7 @@ def test_arrays_osao_cannot_read_as_they_are_are_converted(tmp_path):
     # The big-endian frame is the native one.
     with small(tmp_path, output=str(tmp_path / "n.*.png")) as c:
         c.execute(0, 0.0, pos, types=np.ones(500, np.int32))
-    assert (tmp_path / "n.000000000.png").read_bytes() == \
-        (tmp_path / "f.000000000.png").read_bytes()
+    same_picture(tmp_path / "f.000000000.png", tmp_path / "n.000000000.png")
 
 
 def test_what_cannot_be_read_in_place_is_converted_once_and_named():
@@ -126,9 +125,8 @@ def test_the_same_arrays_give_the_same_picture_every_way(tmp_path):
     for name, args in ways.items():
         with osao.Context(every=1, output=str(tmp_path / f"{name}.*.png"), size=(160, 120)) as c:
             c.execute(0, 0.0, box=osao.Box((0, 0, 0), (20, 20, 20)), **args)
-    first = (tmp_path / "aos.000000000.png").read_bytes()
-    for name in ways:
-        assert (tmp_path / f"{name}.000000000.png").read_bytes() == first, name
+    for name in ways:  # tolerance 0: the same particles, read in place or copied
+        same_picture(tmp_path / "aos.000000000.png", tmp_path / f"{name}.000000000.png")
 
 
 def test_deck_text_file_and_keyword_arguments(tmp_path):
@@ -321,7 +319,7 @@ def test_ranks_of_an_mpi4py_communicator_draw_one_picture(tmp_path):
         run([mpiexec, "--allow-run-as-root", "--oversubscribe", "-n", str(ranks), PYTHON, "-c",
              RANKS, str(tmp_path / str(ranks))], cwd=tmp_path)
     one, two = (tmp_path / f"{r}" / "f.000000000.png" for r in (1, 2))
-    assert one.read_bytes() == two.read_bytes()
+    same_picture(one, two)  # tolerance 0: the ranks' volumes add up to the same one
     assert stream(tmp_path / "2", "f.jsonl")[0]["particles"] == 3000
 
 

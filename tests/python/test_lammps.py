@@ -6,7 +6,7 @@ import sys
 
 import pytest
 
-from conftest import PYTHON, run, stream, tool
+from conftest import PYTHON, run, same_picture, stream, tool
 
 EXAMPLES = "/usr/share/lammps/examples"
 pytest.importorskip("lammps")
@@ -60,7 +60,7 @@ def test_melt_through_python_is_osao_lammps_picture_for_picture(tmp_path):
     python_lammps(tmp_path, [melt_deck(tmp_path, tmp_path / "py")])
     assert [l["step"] for l in stream(tmp_path / "py", "melt.jsonl")] == [0, 25, 50]
     for f in FRAMES:
-        assert (tmp_path / "py" / f).read_bytes() == (tmp_path / "lmp" / f).read_bytes(), f
+        same_picture(tmp_path / "lmp" / f, tmp_path / "py" / f)  # the same fix, so tolerance 0
     assert (tmp_path / "py" / "viewer.html").exists()
 
 
@@ -84,7 +84,7 @@ def test_two_ranks_with_mpi4py_draw_what_one_does(tmp_path):
     python_lammps(tmp_path, [melt_deck(tmp_path, tmp_path / "one")])
     python_lammps(tmp_path, [melt_deck(tmp_path, tmp_path / "two")], ranks=2)
     for f in FRAMES:
-        assert (tmp_path / "two" / f).read_bytes() == (tmp_path / "one" / f).read_bytes(), f
+        same_picture(tmp_path / "one" / f, tmp_path / "two" / f)
 
 
 LATE = """
