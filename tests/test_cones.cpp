@@ -257,6 +257,7 @@ TEST(Cones, ReusedPipelineMatchesAFreshOneAsTheCropChanges) {
     ASSERT_EQ(reused.volume().grid.dims(), fresh.volume().grid.dims());
     for (int l = 0; l < fresh.volume().grid.levels; ++l)
       EXPECT_EQ(reused.volume().level(l), fresh.volume().level(l)) << "level " << l;
+    // Tolerance 0: the same volume and shader make the same bytes, reused or fresh.
     const auto c = test::compare_frames(first, again, test::Tolerance{0, 0},
                                         "cones_reused_" + std::to_string(scene.count()));
     EXPECT_TRUE(c.passed) << c.message;

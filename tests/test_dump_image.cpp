@@ -36,6 +36,43 @@ std::vector<uint8_t> read_rgb(const std::string& path, int& w, int& h) {
   return px;
 }
 
+// Pure blue, the background of these pictures, cannot be a lit red or green atom (the highlight
+// is white).
+bool is_atom(const uint8_t* p) {
+  return !(p[0] == 0 && p[1] == 0 && p[2] == 255);
+}
+
+// A picture's silhouette: white where an atom covers the pixel, black where the background
+// shows (`channels` 3 from LAMMPS, 4 from osao).
+test::Picture silhouette(const uint8_t* px, int channels, int w, int h) {
+  test::Picture s{w, h, 3, std::vector<uint8_t>(size_t(w) * h * 3, 0)};
+  for (size_t i = 0; i < size_t(w) * h; ++i)
+    if (is_atom(px + i * channels)) std::fill_n(&s.data[i * 3], 3, uint8_t(255));
+  return s;
+}
+
+// Compares the silhouette of `ours` with that of the picture dump image wrote to `lmp_png`.
+// Tolerance: LAMMPS tests coverage in double precision, we in float, so a pixel whose centre
+// lies within a float's rounding of a rim can fall either way; at most 4 may. At least
+// 1/`coverage` of the pixels must be covered, or the comparison says little. On failure the
+// diff and report are DIR/silhouette_NAME.diff.png and .report.txt.
+void expect_same_silhouette(const std::string& lmp_png, const FrameImage& ours,
+                            const std::string& name, const std::string& dir, int coverage = 50) {
+  int w = 0, h = 0;
+  std::vector<uint8_t> lammps = read_rgb(lmp_png, w, h);
+  ASSERT_EQ(w, ours.width) << lmp_png;
+  ASSERT_EQ(h, ours.height) << lmp_png;
+  write_image(dir + "/osao_" + name + ".png", ours);
+  const test::Picture theirs = silhouette(lammps.data(), 3, w, h);
+  const size_t covered = std::count(theirs.data.begin(), theirs.data.end(), 255) / 3;
+  const auto r = test::compare_pictures(theirs, silhouette(ours.rgba.data(), 4, w, h),
+                                        test::Tolerance{0, 4}, dir + "/silhouette_" + name);
+  std::printf("%s %dx%d: %zu of %zu covered pixels differ from dump image\n", name.c_str(), w, h,
+              r.over, covered);
+  EXPECT_GT(covered, size_t(w) * h / coverage) << name;
+  EXPECT_TRUE(r.passed) << name << " (" << lmp_png << "): " << r.message;
+}
+
 TEST(DumpImage, SilhouettesMatchLammps) {
   std::string dir = test::output_path("dump_image");
   std::filesystem::create_directories(dir);
@@ -99,35 +136,11 @@ TEST(DumpImage, SilhouettesMatchLammps) {
         std::system(("cd " + dir + " && " OSAO_LMP " -in in." + c.name + " -log none -screen none")
                         .c_str()),
         0);
-    int w = 0, h = 0;
-    std::vector<uint8_t> lammps = read_rgb(lmp_png, w, h);
-    ASSERT_EQ(w, c.width);
-    ASSERT_EQ(h, c.height);
-
     Camera cam = make_camera(c.settings, frame.box, c.width, c.height);
-    // Pure blue cannot be a lit red or green atom (the highlight is white): it marks background.
     RenderStyle style;
     style.background = {0, 0, 1};
     FrameImage ours = test::renderer().render(spheres.data(), spheres.size(), bounds, cam, style);
-    int differ = 0, covered = 0;
-    std::string where;
-    for (size_t i = 0; i < size_t(w) * h; ++i) {
-      auto atom = [](const uint8_t* p) { return !(p[0] == 0 && p[1] == 0 && p[2] == 255); };
-      bool a = atom(&lammps[i * 3]), b = atom(&ours.rgba[i * 4]);
-      covered += a;
-      differ += a != b;
-      if (a != b && differ <= 12)
-        where += " (" + std::to_string(i % w) + "," + std::to_string(i / w) +
-                 (a ? " lammps)" : " osao)");
-    }
-    write_image(dir + "/osao_" + c.name + ".png", ours);
-    std::printf("%s %dx%d: %d of %d covered pixels differ from dump image\n", c.name, w, h, differ,
-                covered);
-    // LAMMPS tests coverage in double precision, we in float: pixels whose centre lies within
-    // a float's rounding of a rim can fall either way (measured: none, in all four cases).
-    EXPECT_GT(covered, w * h / 20) << c.name;
-    EXPECT_LE(differ, 4) << c.name << ": " << differ << " of " << covered
-                         << " covered pixels differ:" << where << "; see " << dir;
+    expect_same_silhouette(lmp_png, ours, c.name, dir, 20);
   }
 }
 
@@ -159,47 +172,6 @@ Settings compared(int w, int h, const ViewSettings& view) {
   s.style.background = {0, 0, 1};
   s.style.ao = AoMode::off;
   return s;
-}
-
-bool is_atom(const uint8_t* p) {
-  return !(p[0] == 0 && p[1] == 0 && p[2] == 255);
-}
-
-// Pixels covered in one picture and not the other (RGB from LAMMPS, RGBA from osao), with the
-// first few named.
-int silhouette_differences(const std::vector<uint8_t>& lammps, const FrameImage& ours, int& covered,
-                           std::string& where) {
-  int differ = 0;
-  covered = 0;
-  const int w = ours.width;
-  for (size_t i = 0; i < size_t(ours.width) * ours.height; ++i) {
-    const bool a = is_atom(&lammps[i * 3]), b = is_atom(&ours.rgba[i * 4]);
-    covered += a;
-    differ += a != b;
-    if (a != b && differ <= 12)
-      where +=
-          " (" + std::to_string(i % w) + "," + std::to_string(i / w) + (a ? " lammps)" : " osao)");
-  }
-  return differ;
-}
-
-// Compares `ours` with the picture dump image wrote to `lmp_png`; at most 4 pixels on a rim
-// may differ (double against float rounding, as above).
-void expect_same_silhouette(const std::string& lmp_png, const FrameImage& ours,
-                            const std::string& name, const std::string& dir) {
-  int w = 0, h = 0;
-  std::vector<uint8_t> lammps = read_rgb(lmp_png, w, h);
-  ASSERT_EQ(w, ours.width) << lmp_png;
-  ASSERT_EQ(h, ours.height) << lmp_png;
-  write_image(dir + "/osao_" + name + ".png", ours);
-  int covered = 0;
-  std::string where;
-  const int differ = silhouette_differences(lammps, ours, covered, where);
-  std::printf("%s %dx%d: %d of %d covered pixels differ from dump image\n", name.c_str(), w, h,
-              differ, covered);
-  EXPECT_GT(covered, w * h / 50) << name;
-  EXPECT_LE(differ, 4) << name << ": " << differ << " of " << covered
-                       << " covered pixels differ:" << where << "; see " << dir;
 }
 
 const char* const kRandomAtoms =
