@@ -1,8 +1,14 @@
 find_package(GTest REQUIRED)
 
+# The one picture comparison (a tolerance, and a diff image and report on failure) that every
+# image test uses, the gtest executables and image_check alike.
+add_library(osao_image_compare STATIC image_compare.cpp)
+target_link_libraries(osao_image_compare PUBLIC OpenImageIO::OpenImageIO)
+target_include_directories(osao_image_compare PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
 # Compares and checks frames written by the MPI and LAMMPS tests.
 add_executable(image_check image_check.cpp)
-target_link_libraries(image_check PRIVATE OpenImageIO::OpenImageIO)
+target_link_libraries(image_check PRIVATE osao_image_compare OpenImageIO::OpenImageIO)
 # Compares a LAMMPS ellipsoid run's picture with its dump (adaptor/lammps/CMakeLists.txt).
 add_executable(ellipsoid_check ellipsoid_check.cpp)
 target_link_libraries(ellipsoid_check PRIVATE OpenImageIO::OpenImageIO)
@@ -17,11 +23,17 @@ function(osao_test name label)
   target_compile_definitions(${name} PRIVATE
     OSAO_RENDER_TOOL="$<TARGET_FILE:osao-render>"
     OSAO_TEST_OUTPUT="${CMAKE_CURRENT_BINARY_DIR}/output")
+  # The tests that run osao-render (OSAO_RENDER_TOOL) need it built first.
+  add_dependencies(${name} osao-render)
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+  target_link_libraries(${name} PRIVATE osao_image_compare)  # picture comparisons (test_util.h)
+  # The module for formats other than PNG, which image_io.cpp loads when a test writes one: a
+  # utility dependency of the static osao_render does not reach the executables that link it.
+  add_dependencies(${name} osao_oiio)
 endfunction()
 
 osao_test(unit_tests unit test_particle_file.cpp test_settings.cpp test_camera.cpp test_deck.cpp
-  test_volume.cpp test_pyramid.cpp test_occlusion.cpp)
+  test_volume.cpp test_pyramid.cpp test_occlusion.cpp test_image_compare.cpp)
 target_compile_definitions(unit_tests PRIVATE OSAO_HOSTILE_DECKS="${CMAKE_CURRENT_SOURCE_DIR}/decks/hostile")
 osao_test(imd_tests unit test_imd.cpp test_lammps_data.cpp)
 target_link_libraries(imd_tests PRIVATE osao_imd_client)
@@ -34,6 +46,7 @@ osao_test(adaptor_tests adaptor test_api.cpp test_bad_particles.cpp test_faults.
 if(TARGET md_argon)
   # The faults tests run the MD example as a simulation a user runs.
   target_compile_definitions(adaptor_tests PRIVATE OSAO_MD_ARGON="$<TARGET_FILE:md_argon>")
+  add_dependencies(adaptor_tests md_argon)  # built with the test executable, as osao-render is
 endif()
 # The header-only C++ wrapper, linked as a simulation links it: libosao only.
 add_executable(cpp_wrapper_tests test_cpp_wrapper.cpp)
@@ -46,6 +59,7 @@ if(OSAO_LMP)
   target_compile_definitions(image_tests PRIVATE OSAO_LMP="${OSAO_LMP}")
   if(TARGET osao-lammps)  # the fix's own pictures of stock decks (framing, triclinic)
     target_compile_definitions(image_tests PRIVATE OSAO_LAMMPS="$<TARGET_FILE:osao-lammps>")
+    add_dependencies(image_tests osao-lammps)
   endif()
 else()
   message(WARNING "lmp (Debian package lammps) not found: the dump image comparison is not built")
@@ -110,6 +124,9 @@ if(OSAO_MPIEXEC)
       COMMAND ${OSAO_MPIEXEC} ${OSAO_MPI_FLAGS} -n ${ranks} $<TARGET_FILE:mpi_composite>)
     set_tests_properties(mpi_composite_${ranks} PROPERTIES LABELS mpi TIMEOUT 120)
   endforeach()
+  # What the ctest-only MPI tests run: `cmake --build build --target mpi_tests`, `ctest -L mpi`.
+  add_custom_target(mpi_tests)
+  add_dependencies(mpi_tests mpi_render mpi_composite image_check)
 else()
   message(WARNING "mpiexec not found (Debian package openmpi-bin): the MPI tests are not built")
 endif()
@@ -136,6 +153,8 @@ if(OSAO_NODE AND OSAO_NPM AND OSAO_CHROMIUM AND Python3_Interpreter_FOUND)
       --python ${Python3_EXECUTABLE} --chromium ${OSAO_CHROMIUM})
   set_tests_properties(viewer_browser PROPERTIES LABELS viewer TIMEOUT 180
     FIXTURES_REQUIRED viewer_node)
+  add_custom_target(viewer_tests)  # what `ctest -L viewer` runs, as mpi_tests
+  add_dependencies(viewer_tests viewer_stream)
 else()
   message(WARNING "node, npm, chromium or python3 not found (scripts/setup installs them): the "
     "viewer's browser test is not built")
@@ -151,10 +170,19 @@ if(TARGET osao_python)
       "the Python tests are not built")
   else()
     set(_py_env "PYTHONPATH=${OSAO_PYTHON_DIR}" "OSAO_MPIEXEC=${OSAO_MPIEXEC}"
-      "PYTHONDONTWRITEBYTECODE=1")
+      "PYTHONDONTWRITEBYTECODE=1" "OSAO_IMAGE_CHECK=$<TARGET_FILE:image_check>")
     if(TARGET osao-lammps)
       list(APPEND _py_env "OSAO_LAMMPS=$<TARGET_FILE:osao-lammps>")
     endif()
+    # A ctest-only test builds nothing: this target builds what the Python tests run, so that
+    # `cmake --build build --target python_tests` and then `ctest -L python` pass.
+    add_custom_target(python_tests)
+    add_dependencies(python_tests osao_python image_check)
+    foreach(t osao_python_lammps osao-lammps)
+      if(TARGET ${t})
+        add_dependencies(python_tests ${t})
+      endif()
+    endforeach()
     foreach(name context lammps bridges)
       add_test(NAME python_${name}
         COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
