@@ -47,7 +47,7 @@ set_target_properties(OpenImageIO::OpenImageIO PROPERTIES
   INTERFACE_INCLUDE_DIRECTORIES "${_oiio_includes}")
 find_package(MPI REQUIRED COMPONENTS C)
 # libdeflate: a PNG frame compressed in one call, several times faster than zlib at its size
-# (render/png_encode.cpp, bench/RESULTS.md).
+# (adaptor/stream/png_encode.cpp, bench/RESULTS.md).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET GLOBAL libdeflate)
 

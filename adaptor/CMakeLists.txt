@@ -1,16 +1,52 @@
-# What a simulation links: the C API, decks, the frame pipeline, particle files (no GL here).
+# What a simulation links: the C API over the adaptor's layers, each a folder (docs/design.md,
+# "Layers"): stream/ (image files, output directory, movie, the writer) over render/, config/
+# (the deck and its keywords) over stream/, frame/ (pipeline, ranks, MPI) over config/, and the
+# run and the C API (run.cpp, api.cpp) on top. No GL here; tools/ is not in the library.
 # The viewer page goes into the library, which writes it next to the frames.
 osao_embed_files(${CMAKE_CURRENT_BINARY_DIR}/viewer_page.cpp viewer_file
   ${PROJECT_SOURCE_DIR}/viewer/viewer.html)
-add_library(osao_adaptor OBJECT api.cpp deck.cpp image_stream.cpp movie.cpp output_dir.cpp
-  parallel.cpp particle_file.cpp pipeline.cpp run.cpp settings.cpp
+add_library(osao_adaptor OBJECT
+  api.cpp
+  run.cpp
+  run_setup.cpp
+  config/deck.cpp
+  config/keywords_ao.cpp
+  config/keywords_dump_image.cpp
+  config/keywords_output.cpp
+  config/keywords_run.cpp
+  config/keywords_style.cpp
+  config/keywords_view.cpp
+  config/settings.cpp
+  frame/parallel.cpp
+  frame/pipeline.cpp
+  frame/ranks.cpp
+  stream/frame_writer.cpp
+  stream/image_io.cpp
+  stream/image_stream.cpp
+  stream/movie.cpp
+  stream/output_dir.cpp
+  stream/png_encode.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/viewer_page.cpp)
 target_include_directories(osao_adaptor PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(osao_adaptor PUBLIC osao_render MPI::MPI_C)
+target_link_libraries(osao_adaptor PUBLIC osao_render MPI::MPI_C PkgConfig::LIBDEFLATE
+  ${CMAKE_DL_LIBS})
+target_compile_definitions(osao_adaptor PRIVATE osao_EXPORTS)
 # The C API only: keep the deprecated MPI C++ bindings out of C++ translation units.
 target_compile_definitions(osao_adaptor PUBLIC OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
+
+# The formats other than PNG, through OpenImageIO, in a module image_io.cpp loads when a stream
+# first needs one (image_oiio.cpp says why). Installed in LIBDIR/osao, beside libosao.
+add_library(osao_oiio MODULE stream/image_oiio.cpp)
+target_include_directories(osao_oiio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/stream
+  ${PROJECT_SOURCE_DIR}/render ${PROJECT_BINARY_DIR}/include)
+target_link_libraries(osao_oiio PRIVATE OpenImageIO::OpenImageIO)
+set_target_properties(osao_oiio PROPERTIES OUTPUT_NAME osao_oiio)
+install(TARGETS osao_oiio LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/osao)
+add_dependencies(osao_adaptor osao_oiio)
+set_source_files_properties(stream/image_io.cpp PROPERTIES COMPILE_DEFINITIONS
+  "OSAO_OIIO_NAME=\"$<TARGET_FILE_NAME:osao_oiio>\";OSAO_LIBDIR=\"${CMAKE_INSTALL_LIBDIR}\";OSAO_OIIO_BUILD_PATH=\"$<TARGET_FILE:osao_oiio>\";OSAO_BUILD_DIR=\"${PROJECT_BINARY_DIR}\"")
 
 # libosao: the renderer and the adaptor. Only the C API (OSAO_API) and the classes marked
 # OSAO_EXPORT are visible.
@@ -32,11 +68,16 @@ set_target_properties(osao PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PRO
 install(TARGETS osao EXPORT osaoTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(FILES include/osao/osao.h include/osao/osao.hpp
+install(FILES include/osao/osao.h include/osao/osao_query.h include/osao/osao.hpp
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/osao)
 
-add_executable(osao-render osao_render.cpp)
-target_link_libraries(osao-render PRIVATE osao_adaptor osao_render)
+# The replay tool and its particle-file readers: linked by osao-render and the tests, not part
+# of libosao.
+add_library(osao_tools STATIC tools/particle_file.cpp tools/lammps_dump.cpp tools/xyz_file.cpp)
+target_include_directories(osao_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(osao_tools PUBLIC osao_render)
+add_executable(osao-render tools/osao_render.cpp)
+target_link_libraries(osao-render PRIVATE osao_tools osao_adaptor osao_render)
 install(TARGETS osao-render RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fortran/CMakeLists.txt)

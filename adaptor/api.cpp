@@ -1,4 +1,4 @@
-// The C API (include/osao/osao.h): checks the arguments, turns the caller's arrays into the
+// The C API (include/osao/osao.h and osao_query.h): checks the arguments, turns the caller's arrays into the
 // library's views, catches every exception and maps it to a status. The run is in run.cpp.
 #include <cmath>
 #include <cstring>
@@ -6,8 +6,10 @@
 #include <string>
 #include <thread>
 #include <type_traits>
+#include <vector>
 
 #include "osao/osao.h"
+#include "osao/osao_query.h"
 #include "run.h"
 
 struct osao_context {
@@ -230,14 +232,46 @@ osao_status osao_set_log_callback(osao_context* c, osao_log_callback callback, v
   return OSAO_OK;
 }
 
-const char* osao_setting(const osao_context* c, const char* keyword) {
-  if (!c || !keyword) return nullptr;
-  try {
-    const std::string* value = c->run.setting(keyword);
-    return value ? value->c_str() : nullptr;
-  } catch (...) {
-    return nullptr;
-  }
+const char* osao_setting_output(const osao_context* c) {
+  return c ? c->run.output().c_str() : "";
+}
+
+const char* osao_setting_log(const osao_context* c) {
+  return c ? c->run.settings().log.c_str() : "";
+}
+
+const char* osao_setting_color_by(const osao_context* c) {
+  return c ? c->run.settings().color_by.c_str() : "";
+}
+
+int64_t osao_setting_every(const osao_context* c) {
+  return c ? c->run.settings().every : 0;
+}
+
+osao_status osao_setting_view(const osao_context* c, double* theta, double* phi) {
+  if (!c || !theta || !phi) return OSAO_ERROR_ARGUMENT;
+  *theta = c->run.settings().view.theta;
+  *phi = c->run.settings().view.phi;
+  return OSAO_OK;
+}
+
+int osao_setting_ao_periodic(const osao_context* c) {
+  return c && c->run.settings().ao_periodic;
+}
+
+const char* osao_setting_notes(const osao_context* c) {
+  return c ? c->run.notes().c_str() : "";
+}
+
+double osao_setting_type_radius(const osao_context* c, int type) {
+  if (!c || type < 1) return 0;
+  const std::vector<float>& radius = c->run.settings().appearance.type_radius;
+  return size_t(type) < radius.size() && radius[type] > 0 ? radius[type] : 0;
+}
+
+int osao_setting_highest_type(const osao_context* c, const char** where) {
+  if (where) *where = c ? c->run.settings().highest_type_at.c_str() : "";
+  return c ? c->run.settings().highest_type : 0;
 }
 
 osao_status osao_last_report(const osao_context* c, osao_frame_report* report) {

@@ -13,54 +13,15 @@
 #include <vector>
 
 #include "clock.h"
-#include "image_stream.h"
+#include "config/settings.h"
+#include "frame/parallel.h"
+#include "frame/pipeline.h"
+#include "frame/ranks.h"
 #include "osao/osao.h"
-#include "parallel.h"
-#include "pipeline.h"
-#include "settings.h"
+#include "stream/frame_writer.h"
+#include "stream/image_stream.h"
 
 namespace osao {
-
-// An error with the status it maps to at the C boundary.
-struct Failure {
-  osao_status status;
-  std::string message;
-  bool rendered = true;  // false: skipped before rendering (counts not toward max_failures)
-};
-
-// "Did every rank succeed": each stage ends in one settle() on every rank, so a rank that fails
-// never leaves the others waiting in a collective. Without MPI (or on one rank) no MPI call is
-// made. Tests derive from it to make one rank fail at one stage.
-class Ranks {
- public:
-  // `comm`: MPI_COMM_NULL without MPI. Throws Failure for a communicator that is not valid.
-  explicit Ranks(MPI_Comm comm = MPI_COMM_NULL);
-  virtual ~Ranks() = default;
-
-  // Returns if every rank's `status` for `stage` is OSAO_OK; else throws, on every rank, the
-  // Failure of the lowest failing rank (its status, and `at` before its message).
-  void settle(const char* stage, osao_status status, std::string why, const std::string& at = "",
-              bool rendered = true);
-  // settle's agreement: false, with the lowest failing rank's status and message, if one failed.
-  virtual bool agree(const char* stage, bool ok, osao_status& status, std::string& why);
-  // What the frame pipeline reduces through; null for one rank.
-  virtual Collectives* collectives() { return mpi_.get(); }
-
-  int rank() const { return rank_; }
-  MpiCollectives* mpi() { return mpi_.get(); }
-  bool broadcast(bool flag);                 // rank 0's flag, on every rank
-  std::string broadcast(std::string bytes);  // rank 0's bytes, on every rank
-  std::pair<int, int> node_rank_and_size();  // this rank among the ranks of its node
-  // Milliseconds spent in settle (waiting for the slowest rank) since the last
-  // call.
-  double take_waited_ms() { return std::exchange(waited_ms_, 0.0); }
-
- private:
-  MPI_Comm comm_ = MPI_COMM_NULL;
-  int rank_ = 0;
-  std::unique_ptr<MpiCollectives> mpi_;  // more than one rank
-  double waited_ms_ = 0;
-};
 
 // What the last rendered step did (osao_last_report).
 struct FrameReport {
@@ -110,8 +71,11 @@ class Run {
   long long frames() const { return frames_; }
   long long failures() const { return failures_; }
   double seconds_inside() const { return seconds_inside_; }
-  // The settings osao_setting tells: output, log, color_by, ao_periodic; null for others.
-  const std::string* setting(const std::string& keyword) const;
+  // The settings as the whole deck left them (osao_query.h); `output`: the pattern with `format`
+  // applied, or "none"; `notes`: how `dump image` keywords were read, a line each.
+  const Settings& settings() const { return settings_; }
+  const std::string& output() const { return output_; }
+  const std::string& notes() const { return notes_; }
 
  private:
   void start(const char* deck_file, const char* deck_text, bool have_place);
@@ -136,6 +100,7 @@ class Run {
   std::unique_ptr<Ranks> ranks_;
   Settings settings_;
   std::string pattern_, output_;  // the pattern with `format`; output_: "none" without one
+  std::string notes_;             // Settings::notes, a line each
   std::vector<NamedView> views_;  // the cameras of each frame
   size_t movie_view_ = 0;         // which of views_ the movie shows
   std::unique_ptr<FramePipeline> pipeline_;

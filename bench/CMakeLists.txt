@@ -8,7 +8,8 @@ target_link_libraries(ao_quality PRIVATE osao_adaptor osao_render)
 
 add_executable(ao_suite ao_suite.cpp ao_reference.cpp)
 target_include_directories(ao_suite PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ao_suite PRIVATE osao_adaptor osao_render OpenImageIO::OpenImageIO)
+target_link_libraries(ao_suite PRIVATE osao_tools osao_adaptor osao_render
+  OpenImageIO::OpenImageIO)
 
 add_executable(volume_bench volume_bench.cpp)
 target_include_directories(volume_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -20,7 +21,7 @@ target_link_libraries(write_scene PRIVATE osao_render)
 
 add_executable(png_bench png_bench.cpp)
 target_include_directories(png_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(png_bench PRIVATE osao_render OpenImageIO::OpenImageIO)
+target_link_libraries(png_bench PRIVATE osao_adaptor osao_render OpenImageIO::OpenImageIO)
 # libspng (libspng-dev) only for comparison; osao does not need it.
 pkg_check_modules(SPNG IMPORTED_TARGET spng)
 if(SPNG_FOUND)

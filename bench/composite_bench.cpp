@@ -16,7 +16,7 @@
 #include <random>
 #include <vector>
 
-#include "parallel.h"
+#include "frame/parallel.h"
 
 using Clock = std::chrono::steady_clock;
 

@@ -10,8 +10,8 @@
 #include <fstream>
 #include <string>
 
-#include "image_stream.h"
-#include "settings.h"
+#include "stream/image_stream.h"
+#include "config/settings.h"
 
 namespace fs = std::filesystem;
 
@@ -40,7 +40,7 @@ int main(int argc, char** argv) {
   settings.width = settings.height = 4;
   settings.output = (dir / "b.*.png").string();
   const auto t0 = std::chrono::steady_clock::now();
-  osao::ImageStream stream(settings, settings.output);
+  osao::ImageStream stream(osao::stream_settings(settings), settings.output);
   const double open_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   osao::FrameImage image;

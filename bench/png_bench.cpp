@@ -18,7 +18,7 @@
 #include <spng.h>
 #endif
 
-#include "png_encode.h"
+#include "stream/png_encode.h"
 #include "timing.h"
 
 using namespace osao;
@@ -141,14 +141,11 @@ int main(int argc, char** argv) {
                 f.w * f.h * 3 / 1024.0, repeat);
     std::printf("| encoder | CPU ms | least CPU ms | wall ms | KiB |\n|---|---|---|---|---|\n");
     char what[64];
+    // OpenImageIO's and libspng's PNG filters; osao writes rows unfiltered.
     const struct {
       const char* name;
       int oiio;
-      PngFilter ours;
-    } filters[] = {{"none", 8, PngFilter::none},
-                   {"sub", 16, PngFilter::sub},
-                   {"up", 32, PngFilter::up},
-                   {"paeth", 128, PngFilter::paeth}};
+    } filters[] = {{"none", 8}, {"sub", 16}, {"up", 32}, {"paeth", 128}};
     for (int level : {1, 6})
       for (auto& fl : filters) {
         std::snprintf(what, sizeof what, "OIIO zlib %d, %s", level, fl.name);
@@ -166,13 +163,11 @@ int main(int argc, char** argv) {
 #endif
     measure(f, "osao run-length 1, none", repeat,
             [&](auto& out) { encode_png_rgb(f.rgba.data(), f.w, f.h, PngOptions{}, out); });
-    for (int level : {0, 1, 2, 4, 6, 9, 12})
-      for (auto& fl : filters) {
-        std::snprintf(what, sizeof what, "libdeflate %d, %s", level, fl.name);
-        PngOptions o{level, fl.ours, false};
-        measure(f, what, repeat,
-                [&](auto& out) { encode_png_rgb(f.rgba.data(), f.w, f.h, o, out); });
-      }
+    for (int level : {0, 1, 2, 4, 6, 9, 12}) {
+      std::snprintf(what, sizeof what, "libdeflate %d, none", level);
+      PngOptions o{level, false};
+      measure(f, what, repeat, [&](auto& out) { encode_png_rgb(f.rgba.data(), f.w, f.h, o, out); });
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "png_bench: %s\n", e.what());
     return 1;

@@ -30,8 +30,8 @@
 
 #include "ao_scenes.h"
 #include "huge_pages.h"
-#include "image_stream.h"
-#include "pipeline.h"
+#include "stream/image_stream.h"
+#include "frame/pipeline.h"
 #include "scenes.h"
 
 namespace {

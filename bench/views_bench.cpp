@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "image_stream.h"
-#include "pipeline.h"
+#include "stream/image_stream.h"
+#include "frame/pipeline.h"
 #include "scenes.h"
 #include "timing.h"
 

@@ -19,9 +19,9 @@
 
 #include "density_volume.h"
 #include "particles.h"
-#include "pipeline.h"
+#include "frame/pipeline.h"
 #include "scenes.h"
-#include "settings.h"
+#include "config/settings.h"
 
 using Clock = std::chrono::steady_clock;
 

@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "osao/osao.h"
-#include "pipeline.h"
+#include "frame/pipeline.h"
 #include "scenes.h"
 #include "timing.h"
 

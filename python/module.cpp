@@ -3,6 +3,7 @@
 // once, and Particles.copies names it. The Python side (osao/__init__.py) builds the deck from
 // keyword arguments and turns the statuses into the exceptions defined here.
 #include <osao/osao.h>
+#include <osao/osao_query.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -443,13 +444,40 @@ class Context {
     return text(file);
   }
 
-  py::object setting(const std::string& keyword) {
-    std::optional<std::string> value;
-    locked("setting", [&](osao_context* c) {
-      if (const char* v = osao_setting(c, keyword.c_str())) value = v;
+  // The settings as the whole deck left them (osao_query.h), typed.
+  py::str output() { return text(string_of("output", osao_setting_output)); }
+  py::str log() { return text(string_of("log", osao_setting_log)); }
+  py::str color_by() { return text(string_of("color_by", osao_setting_color_by)); }
+  py::str notes() { return text(string_of("notes", osao_setting_notes)); }
+  int64_t every() {
+    int64_t every = 0;
+    locked("every", [&](osao_context* c) { every = osao_setting_every(c); });
+    return every;
+  }
+  py::tuple view() {
+    double theta = 0, phi = 0;
+    locked("view", [&](osao_context* c) { osao_setting_view(c, &theta, &phi); });
+    return py::make_tuple(theta, phi);
+  }
+  bool ao_periodic() {
+    int yes = 0;
+    locked("ao_periodic", [&](osao_context* c) { yes = osao_setting_ao_periodic(c); });
+    return yes != 0;
+  }
+  double type_radius(int type) {
+    double radius = 0;
+    locked("type_radius", [&](osao_context* c) { radius = osao_setting_type_radius(c, type); });
+    return radius;
+  }
+  py::tuple highest_type() {
+    int type = 0;
+    std::string where;
+    locked("highest_type", [&](osao_context* c) {
+      const char* w = "";
+      type = osao_setting_highest_type(c, &w);
+      where = w;
     });
-    if (!value) return py::none();
-    return text(*value);
+    return py::make_tuple(type, text(where));
   }
 
   py::dict last_report() {
@@ -467,6 +495,12 @@ class Context {
   }
 
  private:
+  std::string string_of(const char* what, const char* (*get)(const osao_context*)) {
+    std::string value;
+    locked(what, [&](osao_context* c) { value = get(c); });
+    return value;
+  }
+
   // Runs f(context) one call at a time, without the GIL (released before taking the lock, so
   // that a thread waiting for the lock never holds the GIL the running call needs at its end).
   template <class F>
@@ -580,7 +614,15 @@ PYBIND11_MODULE(_osao, m) {
       .def_property_readonly("closed", &Context::closed)
       .def("set_log", &Context::set_log)
       .def("last_frame", &Context::last_frame)
-      .def("setting", &Context::setting)
+      .def("output", &Context::output)
+      .def("log", &Context::log)
+      .def("color_by", &Context::color_by)
+      .def("notes", &Context::notes)
+      .def("every", &Context::every)
+      .def("view", &Context::view)
+      .def("ao_periodic", &Context::ao_periodic)
+      .def("type_radius", &Context::type_radius)
+      .def("highest_type", &Context::highest_type)
       .def("last_report", &Context::last_report);
 
   m.attr("NO_MPI") = OSAO_NO_MPI;

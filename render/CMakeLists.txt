@@ -25,12 +25,10 @@ add_library(osao_render OBJECT
   egl_context.cpp
   gl.cpp
   huge_pages.cpp
-  image_io.cpp
   occlusion.cpp
   outline.cpp
   palette.cpp
   particles.cpp
-  png_encode.cpp
   shading.cpp
   sphere_renderer.cpp
   threads.cpp
@@ -50,18 +48,4 @@ target_include_directories(osao_render PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
   $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>)
 target_link_libraries(osao_render
-  PUBLIC glm::glm OpenMP::OpenMP_CXX OpenGL::OpenGL OpenGL::EGL PkgConfig::LIBDEFLATE
-  ${CMAKE_DL_LIBS})
-
-# The formats other than PNG, through OpenImageIO, in a module image_io.cpp loads when a stream
-# first needs one (image_oiio.cpp says why). Installed in LIBDIR/osao, beside libosao.
-add_library(osao_oiio MODULE image_oiio.cpp)
-target_include_directories(osao_oiio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
-  ${PROJECT_BINARY_DIR}/include)
-target_link_libraries(osao_oiio PRIVATE OpenImageIO::OpenImageIO)
-set_target_properties(osao_oiio PROPERTIES OUTPUT_NAME osao_oiio)
-install(TARGETS osao_oiio LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/osao)
-add_dependencies(osao_render osao_oiio)
-set_source_files_properties(image_io.cpp PROPERTIES COMPILE_DEFINITIONS
-  "OSAO_OIIO_NAME=\"$<TARGET_FILE_NAME:osao_oiio>\";OSAO_LIBDIR=\"${CMAKE_INSTALL_LIBDIR}\";OSAO_OIIO_BUILD_PATH=\"$<TARGET_FILE:osao_oiio>\";OSAO_BUILD_DIR=\"${PROJECT_BINARY_DIR}\"")
-
+  PUBLIC glm::glm OpenMP::OpenMP_CXX OpenGL::OpenGL OpenGL::EGL ${CMAKE_DL_LIBS})

@@ -11,12 +11,15 @@ include(GoogleTest)
 # One executable per label, so `ctest -L gl` runs the GL tests in one process (one context).
 function(osao_test name label)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE osao_adaptor osao_render GTest::gtest GTest::gtest_main
+  target_link_libraries(${name} PRIVATE osao_tools osao_adaptor osao_render GTest::gtest
+    GTest::gtest_main
     OpenImageIO::OpenImageIO)  # the tests read pictures back (test_util.h)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/bench ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     OSAO_RENDER_TOOL="$<TARGET_FILE:osao-render>"
     OSAO_TEST_OUTPUT="${CMAKE_CURRENT_BINARY_DIR}/output")
+  # The tests that run osao-render (OSAO_RENDER_TOOL) need it built first.
+  add_dependencies(${name} osao-render)
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
 endfunction()
 
@@ -33,6 +36,17 @@ if(TARGET md_argon)
   # The faults tests run the MD example as a simulation a user runs.
   target_compile_definitions(adaptor_tests PRIVATE OSAO_MD_ARGON="$<TARGET_FILE:md_argon>")
 endif()
+# The C ABI (status values, struct layouts, signatures) pinned, compiled as C against libosao.
+add_executable(abi_test abi_test.c)
+target_link_libraries(abi_test PRIVATE osao::osao)
+set_target_properties(abi_test PROPERTIES C_STANDARD 11 C_STANDARD_REQUIRED ON)
+target_compile_options(abi_test PRIVATE -Werror=incompatible-pointer-types)
+add_test(NAME abi COMMAND abi_test)
+set_tests_properties(abi PROPERTIES LABELS adaptor)
+# No include from a lower layer into a higher one (docs/design.md, "Layers").
+add_test(NAME layers COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-layers)
+set_tests_properties(layers PROPERTIES LABELS unit)
+
 # The header-only C++ wrapper, linked as a simulation links it: libosao only.
 add_executable(cpp_wrapper_tests test_cpp_wrapper.cpp)
 target_link_libraries(cpp_wrapper_tests PRIVATE osao::osao GTest::gtest GTest::gtest_main)

@@ -9,7 +9,7 @@
 #include <limits>
 #include <random>
 
-#include "parallel.h"
+#include "frame/parallel.h"
 
 namespace {
 

@@ -41,9 +41,9 @@
 
 #include "egl_context.h"
 #include "osao/osao.h"
-#include "parallel.h"
+#include "frame/parallel.h"
 #include "particles.h"
-#include "pipeline.h"
+#include "frame/pipeline.h"
 #include "run.h"
 
 namespace {

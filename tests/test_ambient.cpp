@@ -11,7 +11,7 @@
 #include "camera.h"
 #include "density_volume.h"
 #include "particles.h"
-#include "pipeline.h"
+#include "frame/pipeline.h"
 #include "scenes.h"
 #include "test_util.h"
 

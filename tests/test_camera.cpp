@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "camera.h"
-#include "pipeline.h"
+#include "frame/pipeline.h"
 
 namespace osao {
 namespace {

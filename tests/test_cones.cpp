@@ -9,7 +9,7 @@
 #include <cstring>
 #include <filesystem>
 
-#include "pipeline.h"
+#include "frame/pipeline.h"
 #include "scenes.h"
 #include "test_util.h"
 

@@ -77,10 +77,10 @@ TEST_F(CppWrapper, LogLinesSettingsAndTheReport) {
   std::vector<std::string> lines;
   made.on_log([&](const char* line) { lines.push_back(line); });
   osao::sim::Context ctx = std::move(made);
-  EXPECT_EQ(ctx.setting("output"), (dir_ / "w.*.png").string());
-  EXPECT_EQ(ctx.setting("log"), "none");
-  EXPECT_EQ(ctx.setting("color_by"), "");
-  EXPECT_EQ(ctx.setting("zoom"), std::nullopt);
+  EXPECT_EQ(ctx.output(), (dir_ / "w.*.png").string());
+  EXPECT_EQ(ctx.log(), "none");
+  EXPECT_EQ(ctx.color_by(), "");
+  EXPECT_EQ(ctx.every(), 2);
   std::vector<uint8_t> mask(lat.count(), 1);
   for (size_t i = 0; i < 7; ++i) mask[i] = 0;
   auto particles = osao::sim::Particles::aos(lat.xyz.data(), lat.count()).types(lat.type.data());

@@ -17,8 +17,8 @@
 #include <sstream>
 #include <thread>
 
-#include "deck.h"
-#include "settings.h"
+#include "config/deck.h"
+#include "config/settings.h"
 
 namespace osao {
 namespace {

@@ -11,10 +11,10 @@
 #include <random>
 
 #include "camera.h"
-#include "image_stream.h"
-#include "particle_file.h"
+#include "stream/image_stream.h"
+#include "tools/particle_file.h"
 #include "particles.h"
-#include "pipeline.h"
+#include "frame/pipeline.h"
 #include "test_util.h"
 
 namespace osao {

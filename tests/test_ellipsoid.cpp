@@ -10,8 +10,9 @@
 
 #include "camera.h"
 #include "osao/osao.h"
+#include "osao/osao_query.h"
 #include "particles.h"
-#include "settings.h"
+#include "config/settings.h"
 #include "test_util.h"
 
 namespace osao {

@@ -19,6 +19,7 @@
 
 #include "api_util.h"
 #include "osao/osao.h"
+#include "osao/osao_query.h"
 #include "test_util.h"
 
 namespace osao::test {

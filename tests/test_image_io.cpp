@@ -4,9 +4,9 @@
 
 #include <filesystem>
 
-#include "image_io.h"
-#include "image_stream.h"
-#include "png_encode.h"
+#include "stream/image_io.h"
+#include "stream/image_stream.h"
+#include "stream/png_encode.h"
 #include "test_util.h"
 
 namespace osao {
@@ -65,19 +65,6 @@ TEST(ImageIo, PngIsLosslessAtEveryLevelAndFilter) {
       for (int c = 0; c < 3; ++c) ASSERT_EQ(px[3 * p + c], im.rgba[4 * p + c]) << level << " " << p;
   }
   EXPECT_LT(smallest, stored);
-  for (PngFilter f : {PngFilter::none, PngFilter::sub, PngFilter::up, PngFilter::paeth}) {
-    std::vector<unsigned char> png;
-    encode_png_rgb(im.rgba.data(), im.width, im.height, {1, f}, png);
-    FILE* file = std::fopen((d / "f.png").c_str(), "wb");
-    ASSERT_TRUE(file);
-    ASSERT_EQ(std::fwrite(png.data(), 1, png.size(), file), png.size());
-    std::fclose(file);
-    auto px = test::pixels(d / "f.png");
-    ASSERT_EQ(px.size(), size_t(301) * 77 * 3);
-    for (size_t p = 0; p < size_t(301) * 77; ++p)
-      for (int c = 0; c < 3; ++c)
-        ASSERT_EQ(px[3 * p + c], im.rgba[4 * p + c]) << int(f) << " " << p;
-  }
   try {
     ImageWriteOptions o;
     o.compression = 13;
@@ -119,7 +106,7 @@ TEST(ImageIo, PngRunLengthIsLossless) {
     const FrameImage im = frame(w, h);
     std::vector<unsigned char> runs, deflate;
     encode_png_rgb(im.rgba.data(), w, h, {}, runs);
-    encode_png_rgb(im.rgba.data(), w, h, {1, PngFilter::none, false}, deflate);
+    encode_png_rgb(im.rgba.data(), w, h, {1, false}, deflate);
     FILE* file = std::fopen((d / "r.png").c_str(), "wb");
     ASSERT_TRUE(file);
     ASSERT_EQ(std::fwrite(runs.data(), 1, runs.size(), file), runs.size());

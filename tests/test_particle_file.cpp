@@ -1,5 +1,5 @@
 // Tests for the LAMMPS dump / XYZ readers (adaptor/particle_file.h).
-#include "particle_file.h"
+#include "tools/particle_file.h"
 
 #include <gtest/gtest.h>
 

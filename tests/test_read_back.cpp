@@ -18,6 +18,7 @@
 #include "api_util.h"
 #include "egl_context.h"
 #include "osao/osao.h"
+#include "osao/osao_query.h"
 #include "run.h"
 
 namespace {

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "pipeline.h"
+#include "frame/pipeline.h"
 #include "scenes.h"
 
 namespace {

@@ -8,9 +8,9 @@
 #include <random>
 
 #include "camera.h"
-#include "image_stream.h"
+#include "stream/image_stream.h"
 #include "particles.h"
-#include "pipeline.h"
+#include "frame/pipeline.h"
 #include "scenes.h"
 #include "test_util.h"
 

@@ -12,9 +12,10 @@
 #include <vector>
 
 #include "api_util.h"
-#include "deck.h"
-#include "image_stream.h"
+#include "config/deck.h"
+#include "stream/image_stream.h"
 #include "osao/osao.h"
+#include "osao/osao_query.h"
 #include "test_util.h"
 
 namespace {
@@ -59,6 +60,39 @@ TEST(Deck, PackedTokensCarryEveryByteAndRefuseDamage) {
   EXPECT_THROW(osao::unpack_tokens("99999999999999999999999:x"), osao::DeckError);
 }
 
+// The typed queries of osao_query.h give the settings as the deck left them, without text to
+// parse; a NULL context gives "" and 0.
+TEST(Run, TheQueriesGiveEachSettingItsType) {
+  const fs::path d = osao::test::fresh_dir("run_queries");
+  osao_context* c = start("every 5 size 32 32 log none queue 0 view 30 60 ao_periodic yes\n"
+                          "adiam 3 1.5 radius 1 0.25 ssao no\noutput " +
+                          (d / "f.*.png").string() + "\n");
+  ASSERT_TRUE(c);
+  EXPECT_EQ(std::string(osao_setting_output(c)), (d / "f.*.png").string());
+  EXPECT_EQ(osao_setting_every(c), 5);
+  double theta = -1, phi = -1;
+  ASSERT_EQ(osao_setting_view(c, &theta, &phi), OSAO_OK);
+  EXPECT_EQ(theta, 30);
+  EXPECT_EQ(phi, 60);
+  EXPECT_EQ(osao_setting_view(c, nullptr, &phi), OSAO_ERROR_ARGUMENT);
+  EXPECT_NE(osao_setting_ao_periodic(c), 0);
+  EXPECT_EQ(osao_setting_type_radius(c, 1), 0.25f);
+  EXPECT_EQ(osao_setting_type_radius(c, 2), 0);
+  EXPECT_EQ(osao_setting_type_radius(c, 3), 0.75f);
+  EXPECT_EQ(osao_setting_type_radius(c, 4), 0);
+  EXPECT_EQ(osao_setting_type_radius(c, 0), 0);
+  const char* where = nullptr;
+  EXPECT_EQ(osao_setting_highest_type(c, &where), 3);
+  EXPECT_EQ(std::string(where), "keyword 'adiam' at deck text:2:7");
+  EXPECT_NE(std::string(osao_setting_notes(c)).find("ssao no"), std::string::npos);
+  EXPECT_EQ(std::string(osao_setting_color_by(c)), "");
+  osao_finalize(c);
+  EXPECT_EQ(std::string(osao_setting_output(nullptr)), "");
+  EXPECT_EQ(osao_setting_every(nullptr), 0);
+  EXPECT_EQ(osao_setting_highest_type(nullptr, &where), 0);
+  EXPECT_EQ(std::string(where), "");
+}
+
 // Issue 15: a deck path holding byte 0x1E looped forever in the packing that carries decks.
 TEST(Run, ADeckPathWithRecordSeparatorBytesIsRead) {
   const fs::path d = osao::test::fresh_dir("run_rs_path");
@@ -87,10 +121,9 @@ TEST(Run, SettingsLogLinesAndTheFrameReportTellAHostWhatItNeeds) {
       start("every 2 size 48 40 log none queue 0 color_by scalar viridis 0 1\noutput " +
             (d / "f.*.png").string() + "\nformat jpg\n");
   ASSERT_TRUE(c);
-  EXPECT_EQ(std::string(osao_setting(c, "output")), (d / "f.*.jpg").string());
-  EXPECT_EQ(std::string(osao_setting(c, "log")), "none");
-  EXPECT_EQ(std::string(osao_setting(c, "color_by")), "scalar");
-  EXPECT_EQ(osao_setting(c, "zoom"), nullptr);
+  EXPECT_EQ(std::string(osao_setting_output(c)), (d / "f.*.jpg").string());
+  EXPECT_EQ(std::string(osao_setting_log(c)), "none");
+  EXPECT_EQ(std::string(osao_setting_color_by(c)), "scalar");
   std::vector<std::string> lines;
   ASSERT_EQ(osao_set_log_callback(c, on_line, &lines), OSAO_OK);
   Lattice atoms;

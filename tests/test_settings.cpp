@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "settings.h"
+#include "config/settings.h"
 
 namespace osao {
 namespace {
@@ -268,7 +268,8 @@ TEST(Settings, DumpImageKeywordsReadAsOsaos) {
   EXPECT_NEAR(e.appearance.type_color[1][0], 200 / 255.0, 1e-6);  // copper
   EXPECT_NEAR(e.appearance.type_radius[2], 0.33f, 1e-6);          // O: diameter 0.66
   EXPECT_EQ(e.width, 64);
-  EXPECT_EQ(e.told.at("highest_type"), "2 keyword 'element'");
+  EXPECT_EQ(e.highest_type, 2);
+  EXPECT_EQ(e.highest_type_at, "keyword 'element'");
   EXPECT_EQ(error_of({"element", "Cx"}),
             "keyword 'element': unknown element 'Cx' (symbols like C, Fe, Cu); did you mean 'C'?");
   // adiam D alone sizes every type, as dump image's adiam.
@@ -319,13 +320,17 @@ TEST(Settings, DumpImageKeywordsWithoutAMeaningSayWhatToWrite) {
             std::string::npos);
 }
 
-TEST(Settings, ToldTheHostWhatItChecks) {
+TEST(Settings, KeepWhatTheHostChecks) {
   Settings s = parse({"every", "25", "view", "0", "0", "adiam", "2", "3", "color", "4*", "red"});
-  EXPECT_EQ(s.told.at("every"), "25");
-  EXPECT_EQ(s.told.at("view"), "0 0");
-  EXPECT_EQ(s.told.at("radius"), "2:1.500000");
-  EXPECT_EQ(s.told.at("highest_type"), "2 keyword 'adiam'");  // 4* names no upper type
-  EXPECT_EQ(parse({"size", "8", "8"}).told.at("radius"), "");
+  EXPECT_EQ(s.every, 25);
+  EXPECT_EQ(s.view.theta, 0);
+  EXPECT_EQ(s.view.phi, 0);
+  ASSERT_EQ(s.appearance.type_radius.size(), 3u);
+  EXPECT_EQ(s.appearance.type_radius[1], 0.f);
+  EXPECT_EQ(s.appearance.type_radius[2], 1.5f);
+  EXPECT_EQ(s.highest_type, 2);  // 4* names no upper type
+  EXPECT_EQ(s.highest_type_at, "keyword 'adiam'");
+  EXPECT_TRUE(parse({"size", "8", "8"}).appearance.type_radius.empty());
   EXPECT_TRUE(parse({"schedule", "caller"}).caller_schedule);
 }
 

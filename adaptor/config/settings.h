@@ -10,6 +10,7 @@
 
 #include "deck.h"
 #include "particles.h"
+#include "stream/image_stream.h"
 #include "style.h"
 
 namespace osao {
@@ -70,11 +71,6 @@ struct Settings {
   // and where: a host that knows its number of types refuses one beyond it (fix osao).
   int highest_type = 0;
   std::string highest_type_at;
-  // What osao_setting tells beyond output, log and color_by, as text (apply_settings fills it):
-  // "every", "view" ("THETA PHI"), "radius" (TYPE:R for each type given a size; "" if none),
-  // "notes" (the notes, a line each), "highest_type"
-  // ("9 keyword 'adiam' at the fix line"; "" if none).
-  std::map<std::string, std::string> told;
 };
 
 // The automatic voxel edge in mean diameters: the paper's modes use kAutoVoxelDiameters; the cone
@@ -104,17 +100,13 @@ bool is_setting_keyword(const std::string& word);
 // The known word closest to `word` by edit distance, or "" if none is close.
 std::string nearest_word(const std::string& word, const std::vector<std::string>& known);
 
-// The output file name for `step`: `*` replaced by the step, zero-padded to `pad` digits (as LAMMPS
-// `dump image` pads with `dump_modify pad`; 0: not padded). A pattern without `*` is refused at
-// parse time. A named view goes before the step: frames/melt.*.png ->
-// frames/melt.front.000000100.png.
-std::string output_name(const std::string& pattern, long long step, const std::string& view = "",
-                        int pad = 9);
-
 // The cameras of every frame, in the order of `views`: an orbit of K views turns the `view`
 // direction about the `up` axis in steps of 360/K degrees and names them orbit00, orbit01, ...
 // Without `views`, the one unnamed camera of view/zoom/center.
 std::vector<NamedView> frame_views(const Settings& settings);
+
+// What of the settings the image stream takes (the view names from frame_views).
+StreamSettings stream_settings(const Settings& settings);
 
 // The output pattern with `format` applied (its extension replaced), or "" if none was set.
 std::string output_pattern(const Settings& settings);

@@ -1,4 +1,5 @@
-# The Fortran module `osao` (ISO_C_BINDING over osao.h), and an example program that uses it.
+# The Fortran modules `osao` (ISO_C_BINDING over osao.h) and `osao_query` (osao_query.h),
+# and an example program that uses them.
 include(CheckLanguage)
 check_language(Fortran)
 if(NOT CMAKE_Fortran_COMPILER)
@@ -10,7 +11,7 @@ enable_language(Fortran)
 
 # The module in a small static library; osao.mod goes to a build-dir folder of its own.
 set(OSAO_FORTRAN_MODULE_DIR ${CMAKE_CURRENT_BINARY_DIR}/include)
-add_library(osao_fortran STATIC osao.f90)
+add_library(osao_fortran STATIC osao.f90 osao_query.f90)
 add_library(osao::osao_fortran ALIAS osao_fortran)
 set_target_properties(osao_fortran PROPERTIES
   Fortran_MODULE_DIRECTORY ${OSAO_FORTRAN_MODULE_DIR}
@@ -27,7 +28,7 @@ install(TARGETS osao_fortran EXPORT osaoTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY ${OSAO_FORTRAN_MODULE_DIR}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/osao
   FILES_MATCHING PATTERN "*.mod")
-install(FILES osao.f90 DESTINATION ${CMAKE_INSTALL_DATADIR}/osao/fortran)
+install(FILES osao.f90 osao_query.f90 DESTINATION ${CMAKE_INSTALL_DATADIR}/osao/fortran)
 
 # The example: 256 atoms on an fcc lattice, 5 frames; it checks its own PNGs with inquire.
 add_executable(osao_fortran_example ${PROJECT_SOURCE_DIR}/examples/fortran/argon_lattice.f90)

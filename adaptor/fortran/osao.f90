@@ -1,5 +1,6 @@
 ! osao for Fortran simulation codes: ISO_C_BINDING interfaces to the C API in osao.h, and
-! wrappers that take Fortran strings and x(3,n) position arrays.
+! wrappers that take Fortran strings and x(3,n) position arrays. The queries of osao_query.h are
+! in the module osao_query (osao_query.f90).
 !
 !   use osao
 !   type(osao_context) :: ctx
@@ -59,18 +60,6 @@ module osao
     integer(c_int) :: periodic(3) = 1               ! non-zero on periodic axes
     real(c_double) :: tilt(3) = 0                   ! xy, xz, yz; 0 for an orthogonal box
   end type osao_box
-
-  ! struct osao_frame_report: what the last rendered step did (osao_last_report).
-  type, bind(c), public :: osao_frame_report
-    integer(c_int64_t) :: step = 0                  ! the step
-    integer(c_int) :: status = 0                    ! OSAO_OK: written; else why it was dropped
-    integer(c_int) :: dropped = 0                   ! non-zero: the frame was not written
-    integer(c_size_t) :: particles = 0              ! drawn, over all ranks (rank 0)
-    type(c_ptr) :: file = c_null_ptr                ! rank 0: the image file (osao_c_string)
-    integer(c_long_long) :: frames = 0              ! frames written since osao_initialize
-    integer(c_long_long) :: failures = 0            ! frames dropped since osao_initialize
-    real(c_double) :: seconds = 0                   ! wall time in osao_execute, rendered steps
-  end type osao_frame_report
 
   ! A progress-line callback: subroutine cb(line, user_data) bind(c), both type(c_ptr), value;
   ! osao_c_string(line) gives the line as a Fortran string.
@@ -144,22 +133,6 @@ module osao
       integer(c_int) :: status
     end function osao_set_log_callback_c
 
-    ! osao_setting(context, keyword): a C string owned by osao, or null
-    function osao_setting_c(context, keyword) bind(c, name='osao_setting') result(value)
-      import :: c_ptr, c_char
-      type(c_ptr), value :: context                 ! from osao_initialize
-      character(kind=c_char), intent(in) :: keyword(*)  ! NUL-terminated keyword
-      type(c_ptr) :: value
-    end function osao_setting_c
-
-    ! osao_last_report(context, &report)
-    function osao_last_report_c(context, report) bind(c, name='osao_last_report') result(status)
-      import :: c_ptr, c_int, osao_frame_report
-      type(c_ptr), value :: context                 ! from osao_initialize
-      type(osao_frame_report), intent(out) :: report
-      integer(c_int) :: status
-    end function osao_last_report_c
-
     ! strlen from the C library, to measure osao_last_error's string
     function c_strlen(s) bind(c, name='strlen') result(n)
       import :: c_ptr, c_size_t
@@ -168,7 +141,7 @@ module osao
     end function c_strlen
   end interface
   public :: osao_initialize_c, osao_execute_c, osao_finalize_c, osao_last_error_c
-  public :: osao_set_log_callback_c, osao_setting_c, osao_last_report_c, osao_flush_c
+  public :: osao_set_log_callback_c, osao_flush_c
 
   ! osao_execute with an osao_particles or an x(3,n) array, and a default or 64-bit step.
   interface osao_execute
@@ -177,7 +150,7 @@ module osao
 
   public :: osao_initialize, osao_execute, osao_finalize, osao_last_error
   public :: osao_particles_xyz, osao_make_box, osao_status_name
-  public :: osao_set_log_callback, osao_setting, osao_last_report, osao_c_string, osao_flush
+  public :: osao_set_log_callback, osao_c_string, osao_flush
 
 contains
 
@@ -412,27 +385,6 @@ contains
       status = osao_set_log_callback_c(context%ptr, c_null_funptr, user)
     end if
   end function osao_set_log_callback
-
-  ! A setting's value after the whole deck ('output', 'log', 'color_by'); found (if given) is
-  ! .false. for other keywords, whose value is ''.
-  function osao_setting(context, keyword, found) result(value)
-    type(osao_context), intent(in) :: context
-    character(len=*), intent(in) :: keyword
-    logical, intent(out), optional :: found
-    character(len=:), allocatable :: value
-    type(c_ptr) :: cstr
-    cstr = osao_setting_c(context%ptr, c_string(keyword))
-    if (present(found)) found = c_associated(cstr)
-    value = osao_c_string(cstr)
-  end function osao_setting
-
-  ! What the last rendered step did; osao_c_string(report%file) gives the file name.
-  function osao_last_report(context, report) result(status)
-    type(osao_context), intent(in) :: context
-    type(osao_frame_report), intent(out) :: report
-    integer(c_int) :: status
-    status = osao_last_report_c(context%ptr, report)
-  end function osao_last_report
 
   ! The status's name ('OSAO_ERROR_DECK'), for messages.
   function osao_status_name(status) result(name)

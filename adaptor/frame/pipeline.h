@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "particles.h"
-#include "settings.h"
+#include "config/settings.h"
 #include "sphere_renderer.h"
 
 namespace osao {

@@ -10,7 +10,7 @@ find_package(MPI REQUIRED COMPONENTS CXX)
 # Debian's LAMMPS headers include fmt/format.h, which Debian does not ship: shim/ declares
 # the few names they use. First on the include path, for the LAMMPS targets only.
 # fix_deck.cpp: the fix line as deck text, apart so that a fuzzer can drive it.
-add_library(osao_lammps_fix OBJECT fix_osao.cpp fix_deck.cpp)
+add_library(osao_lammps_fix OBJECT fix_osao.cpp fix_osao_scalar.cpp fix_deck.cpp)
 target_include_directories(osao_lammps_fix BEFORE PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/shim)
 target_include_directories(osao_lammps_fix PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(osao_lammps_fix PRIVATE ${PROJECT_SOURCE_DIR}/adaptor)

@@ -25,6 +25,7 @@
 #include "variable.h"
 
 #include <osao/osao.h>
+#include <osao/osao_query.h>
 
 #include <mpi.h>
 
@@ -85,9 +86,9 @@ FixOSAO::FixOSAO(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
     error->all(FLERR, prefix() + osao_last_error(nullptr));
   }
   // What the fix itself needs of the settings, after the deck file and the fix line.
-  pattern = osao_setting(context, "output");
-  own_log = std::string(osao_setting(context, "log")) == "none";
-  scalar_name = osao_setting(context, "color_by");
+  pattern = osao_setting_output(context);
+  own_log = std::string(osao_setting_log(context)) == "none";
+  scalar_name = osao_setting_color_by(context);
   check_settings();
   resolve_scalar(false);
   check_box();
@@ -113,7 +114,7 @@ FixOSAO::FixOSAO(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
                             std::to_string(universe->nworlds) +
                             " (-partition): its own stream, named with " + partition() + "\n");
   for (const std::string &note : line.notes) utils::logmesg(lmp, prefix() + note + "\n");
-  std::istringstream notes(osao_setting(context, "notes"));
+  std::istringstream notes(osao_setting_notes(context));
   for (std::string note; std::getline(notes, note);) utils::logmesg(lmp, prefix() + note + "\n");
 }
 
@@ -139,19 +140,23 @@ void FixOSAO::fail(const std::string &why)
 // Settings that clash with the run, refused at the fix line rather than resolved in silence.
 void FixOSAO::check_settings()
 {
-  const std::string every = osao_setting(context, "every");
+  const std::string every = std::to_string(osao_setting_every(context));
   if (every != std::to_string(nevery))
     fail("`every " + every + "` (on the fix line or in its deck file) clashes with N = " +
          std::to_string(nevery) + ", the fix's interval; remove it");
-  const std::string view = osao_setting(context, "view");
-  if (domain->dimension == 2 && view != "0 0")
-    fail("`view " + view +
+  double theta = 0, phi = 0;
+  osao_setting_view(context, &theta, &phi);
+  char view[64];
+  std::snprintf(view, sizeof view, "%g %g", theta, phi);
+  if (domain->dimension == 2 && std::string(view) != "0 0")
+    fail("`view " + std::string(view) +
          "` on a 2-D run: the fix draws a 2-D run from above (view 0 0 up 0 1 "
          "0, as dump image); remove it");
-  const std::string highest = osao_setting(context, "highest_type");
-  if (!highest.empty() && std::atol(highest.c_str()) > atom->ntypes)
-    fail(highest.substr(highest.find(' ') + 1) + " names atom type " +
-         highest.substr(0, highest.find(' ')) + ", but this run has " +
+  const char *where = "";
+  const int highest = osao_setting_highest_type(context, &where);
+  if (highest > atom->ntypes)
+    fail(std::string(where) + " names atom type " + std::to_string(highest) +
+         ", but this run has " +
          std::to_string(atom->ntypes) + (atom->ntypes == 1 ? " atom type" : " atom types") +
          "; use 1.." + std::to_string(atom->ntypes) + " or * for all");
 }
@@ -160,13 +165,12 @@ void FixOSAO::check_settings()
 // per-atom radius of the types they name (said once); other types keep the per-atom radius.
 void FixOSAO::read_type_sizes()
 {
-  std::istringstream sizes(osao_setting(context, "radius"));
-  std::string entry, named;
-  while (sizes >> entry) {
-    const int type = std::atoi(entry.c_str());
-    if (type < 1 || type > atom->ntypes) continue;
+  std::string named;
+  for (int type = 1; type <= atom->ntypes; ++type) {
+    const double radius = osao_setting_type_radius(context, type);
+    if (radius <= 0) continue;
     if (int(type_size.size()) <= type) type_size.resize(type + 1, 0.0);
-    type_size[type] = std::atof(entry.c_str() + entry.find(':') + 1);
+    type_size[type] = radius;
     named += (named.empty() ? "" : " ") + std::to_string(type);
   }
   int covered = 0;
@@ -233,7 +237,7 @@ void FixOSAO::init()
 void FixOSAO::check_box()
 {
   const bool periodic = domain->xperiodic || domain->yperiodic || domain->zperiodic;
-  if (domain->triclinic && periodic && std::string(osao_setting(context, "ao_periodic")) == "yes")
+  if (domain->triclinic && periodic && osao_setting_ao_periodic(context))
     fail("`ao_periodic yes` cannot wrap the density volume of a triclinic box (the volume covers "
          "the cell's bounds, whose faces are not its periodic faces); write `ao_periodic no` (the "
          "default)");
@@ -264,151 +268,6 @@ void FixOSAO::setup(int)
 bigint FixOSAO::next_render_step() const
 {
   return (update->ntimestep / nevery + 1) * nevery;
-}
-
-/* ----------------------------------------------------------------------
-   color_by: which LAMMPS per-atom quantity. Called at the fix line (names and atom
-   attributes) and at init (computes, fixes and variables can be defined after the fix).
-------------------------------------------------------------------------- */
-
-namespace {
-
-// c_ID, c_ID[N], f_ID, f_ID[N], v_NAME: the kind ('c', 'f', 'v'), the ID and N (0 without
-// [N], -1 for an N past INT_MAX). Parsed by hand: a regex recurses per character, and a long
-// value would overflow the stack.
-bool parse_reference(const std::string &q, char &kind, std::string &id, long long &column,
-                     bool &bracket)
-{
-  if (q.size() < 3 || (q[0] != 'c' && q[0] != 'f' && q[0] != 'v') || q[1] != '_') return false;
-  kind = q[0];
-  const size_t open = q.find('[', 2);
-  id = q.substr(2, open == std::string::npos ? std::string::npos : open - 2);
-  bracket = open != std::string::npos;
-  column = 0;
-  if (id.empty()) return false;
-  if (!bracket) return true;
-  if (q.back() != ']' || open + 2 >= q.size()) return false;
-  for (size_t i = open + 1; i + 1 < q.size(); ++i) {
-    if (q[i] < '0' || q[i] > '9') return false;
-    if (column >= 0) column = column * 10 + (q[i] - '0');
-    if (column > 2147483647LL) column = -1;
-  }
-  return true;
-}
-
-}    // namespace
-
-void FixOSAO::resolve_scalar(bool at_init)
-{
-  if (scalar_name.empty()) return;
-  const std::string &q = scalar_name;
-  const std::string what = prefix() + "color_by " + q + ": ";
-  char kind = 0;
-  long long column = 0;
-  bool bracket = false;
-  if (!parse_reference(q, kind, scalar_id, column, bracket)) {
-    static const std::vector<std::string> attributes = {
-        "x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz", "q", "mass", "radius", "id", "type"};
-    if (std::find(attributes.begin(), attributes.end(), q) == attributes.end())
-      error->all(FLERR, what + "not a per-atom quantity; use x y z vx vy vz fx fy fz q mass "
-                               "radius id type, c_ID, c_ID[N], f_ID, f_ID[N] or v_NAME");
-    if (q == "q" && !atom->q_flag) error->all(FLERR, what + "this atom style has no charge");
-    if (q == "radius" && !atom->radius_flag)
-      error->all(FLERR, what + "this atom style has no per-atom radius");
-    source = Source::atom;
-    return;
-  }
-  if (column < 0) error->all(FLERR, what + "no column " + q.substr(q.find('[')) + " (too large)");
-  scalar_column = int(column);
-  if (kind == 'v') {
-    source = Source::variable;
-    if (bracket) error->all(FLERR, what + "a variable takes no [N]");
-    if (!at_init) return;
-    scalar_index = input->variable->find(scalar_id.c_str());
-    if (scalar_index < 0)
-      error->all(FLERR, what + "no variable '" + scalar_id + "' (define it before the run)");
-    if (!input->variable->atomstyle(scalar_index))
-      error->all(FLERR, what + "variable '" + scalar_id + "' is not atom-style");
-    return;
-  }
-  source = kind == 'c' ? Source::compute : Source::fix;
-  if (!at_init) return;
-  const std::string noun = kind == 'c' ? "compute" : "fix";
-  scalar_index = kind == 'c' ? modify->find_compute(scalar_id) : modify->find_fix(scalar_id);
-  if (scalar_index < 0)
-    error->all(FLERR, what + "no " + noun + " '" + scalar_id + "' (define it before the run)");
-  int peratom = 0, columns = 0;
-  if (kind == 'c') {
-    const Compute *c = modify->compute[scalar_index];
-    peratom = c->peratom_flag, columns = c->size_peratom_cols;
-  } else {
-    const Fix *f = modify->fix[scalar_index];
-    peratom = f->peratom_flag, columns = f->size_peratom_cols;
-    if (peratom && nevery % f->peratom_freq != 0)
-      error->all(FLERR, what + "fix " + scalar_id + " has per-atom values every " +
-                            std::to_string(f->peratom_freq) +
-                            " steps; render at a multiple of that");
-  }
-  if (!peratom) error->all(FLERR, what + noun + " " + scalar_id + " has no per-atom values");
-  if (scalar_column == 0 && columns > 0)
-    error->all(FLERR, what + noun + " " + scalar_id + " has " + std::to_string(columns) +
-                          " per-atom columns; pick one with [N]");
-  if (scalar_column > 0 && (columns == 0 || scalar_column > columns))
-    error->all(FLERR, what + noun + " " + scalar_id + " has " +
-                          (columns ? std::to_string(columns) + " per-atom columns"
-                                   : std::string("a per-atom vector, not columns")) +
-                          "; no column " + std::to_string(scalar_column));
-}
-
-// nullptr when there is none.
-const double *FixOSAO::scalar_values(size_t &stride)
-{
-  const int nlocal = atom->nlocal;
-  stride = sizeof(double);
-  if (source == Source::none || nlocal == 0) return nullptr;
-  const std::string &q = scalar_name;
-  if (source == Source::atom) {
-    // Positions, velocities and forces: one component of the xyz rows, zero-copy.
-    const size_t vec3 = 3 * sizeof(double);
-    if (q == "x" || q == "y" || q == "z") return stride = vec3, &atom->x[0][q[0] - 'x'];
-    if (q == "vx" || q == "vy" || q == "vz") return stride = vec3, &atom->v[0][q[1] - 'x'];
-    if (q == "fx" || q == "fy" || q == "fz") return stride = vec3, &atom->f[0][q[1] - 'x'];
-    if (q == "q") return atom->q;
-    if (q == "radius") return atom->radius;
-    if (q == "mass" && atom->rmass_flag) return atom->rmass;
-    scalar_copy.resize(size_t(nlocal));
-    for (int i = 0; i < nlocal; ++i)
-      scalar_copy[i] = q == "mass" ? atom->mass[atom->type[i]]
-                       : q == "id" ? double(atom->tag[i])
-                                   : double(atom->type[i]);
-    return scalar_copy.data();
-  }
-  if (source == Source::variable) {
-    modify->clearstep_compute();
-    scalar_copy.resize(size_t(nlocal));
-    input->variable->compute_atom(scalar_index, igroup, scalar_copy.data(), 1, 0);
-    modify->addstep_compute(next_render_step());
-    return scalar_copy.data();
-  }
-  double *vector = nullptr, **array = nullptr;
-  int columns = 0;
-  if (source == Source::compute) {
-    modify->clearstep_compute();
-    Compute *c = modify->compute[scalar_index];
-    if (!(c->invoked_flag & Compute::INVOKED_PERATOM)) {
-      c->compute_peratom();
-      c->invoked_flag |= Compute::INVOKED_PERATOM;
-    }
-    modify->addstep_compute(next_render_step());
-    vector = c->vector_atom, array = c->array_atom, columns = c->size_peratom_cols;
-  } else {
-    const Fix *f = modify->fix[scalar_index];
-    vector = f->vector_atom, array = f->array_atom, columns = f->size_peratom_cols;
-  }
-  if (scalar_column == 0) return vector;
-  // LAMMPS allocates per-atom arrays as one block, rows after each other.
-  stride = size_t(columns) * sizeof(double);
-  return array ? &array[0][scalar_column - 1] : nullptr;
 }
 
 void FixOSAO::end_of_step()

@@ -81,8 +81,8 @@ const std::vector<unsigned char>& encode_image(const std::string& path, const Fr
   encoded.clear();
   if (extension_of(path) == ".png") {  // osao's own encoder (png_encode.h): RGBA in, RGB out
     try {
-      encode_png_rgb(image.rgba.data(), image.width, image.height,
-                     {options.compression, PngFilter::none}, encoded);
+      encode_png_rgb(image.rgba.data(), image.width, image.height, PngOptions{options.compression},
+                     encoded);
     } catch (const std::exception& e) {
       throw std::runtime_error("cannot encode '" + path + "': " + e.what());
     }

@@ -14,9 +14,7 @@
 #include <sstream>
 
 #include "clock.h"
-#include "huge_pages.h"
 #include "movie.h"
-#include "settings.h"
 
 namespace osao {
 
@@ -137,7 +135,7 @@ bool names_a_stream_file(const std::string& path, const std::string& pattern) {
   return fnmatch(fs::path(pattern).filename().c_str(), name.c_str(), FNM_PERIOD) == 0;
 }
 
-ImageStream::ImageStream(const Settings& settings, const std::string& pattern)
+ImageStream::ImageStream(const StreamSettings& settings, const std::string& pattern)
     : settings_(settings) {
   if (settings.write_images) open_images(pattern);
   if (!settings.movie.empty()) {
@@ -168,9 +166,9 @@ std::string ImageStream::movie_note() const {
 void ImageStream::open_images(const std::string& pattern) {
   // Every frame would fail to be written when its temporary name is too long: refused now.
   std::string longest;
-  for (const NamedView& v : frame_views(settings_)) {
+  for (const std::string& view : settings_.views) {
     const std::string name =
-        fs::path(output_name(pattern, LLONG_MIN, v.name, settings_.pad)).filename();
+        fs::path(output_name(pattern, LLONG_MIN, view, settings_.pad)).filename();
     if (name.size() > longest.size()) longest = name;
   }
   // The longest pid and thread id Linux gives (PID_MAX_LIMIT): the writer's thread is not this one.
@@ -394,121 +392,17 @@ std::string ImageStream::finish() {
   return movie_->error();
 }
 
-// ---- the writer ---------------------------------------------------------------------------
-
-namespace {
-
-// One step's pictures through the stream; stops at the first view that fails.
-StepWritten write_step(ImageStream& stream, long long step, const std::vector<Picture>& pictures) {
-  StepWritten done;
-  done.step = step;
-  for (const Picture& p : pictures) {
-    try {
-      done.views.emplace_back(p.facts, stream.add(p.image, p.facts, p.movie_frame));
-    } catch (const OutputBlocked& e) {
-      done.error = e.what(), done.blocked = true;
-      break;
-    } catch (const std::exception& e) {
-      done.error = e.what();
-      break;
-    }
-  }
-  return done;
-}
-
-}  // namespace
-
-FrameWriter::FrameWriter(ImageStream& stream, int queue) : stream_(stream), queue_(queue) {
-  if (queue_ > 0) worker_ = std::thread(&FrameWriter::work, this);
-}
-
-FrameWriter::~FrameWriter() {
-  if (!worker_.joinable()) return;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    stop_ = true;
-  }
-  changed_.notify_all();
-  worker_.join();
-}
-
-void FrameWriter::add(const FrameImage& image, const FrameFacts& facts, bool movie_frame) {
-  if (queue_ > 0) {
-    Picture copy{FrameImage(), facts, movie_frame};
-    {
-      // Into the buffers of a picture already written, where there is one: no fresh pages.
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (!spare_.empty()) copy.image = std::move(spare_.back()), spare_.pop_back();
-    }
-    FrameImage& to = copy.image;
-    to.width = image.width, to.height = image.height;
-    // Only what the stream reads.
-    auto copy_if = [](bool read, const auto& from, auto& into) {
-      if (!read) return into.clear();
-      reserve_on_huge_pages(into, from.size());
-      into.assign(from.begin(), from.end());
-    };
-    copy_if(true, image.rgba, to.rgba);
-    copy_if(stream_.reads_depth(), image.depth, to.depth);
-    copy_if(stream_.reads_ambient(), image.ambient, to.ambient);
-    pictures_.push_back(std::move(copy));
-    return;
-  }
-  if (!now_.error.empty()) return;  // an earlier view of this step failed
-  // Written in place: no copy of the picture when there is no queue.
-  try {
-    now_.views.emplace_back(facts, stream_.add(image, facts, movie_frame));
-  } catch (const OutputBlocked& e) {
-    now_.error = e.what(), now_.blocked = true;
-  } catch (const std::exception& e) {
-    now_.error = e.what();
-  }
-}
-
-void FrameWriter::end_step(long long step) {
-  if (queue_ == 0) {
-    now_.step = step;
-    done_.push_back(std::move(now_));
-    now_ = StepWritten();
-    return;
-  }
-  std::unique_lock<std::mutex> lock(mutex_);
-  changed_.wait(lock, [&] { return in_flight_ < queue_; });
-  todo_.emplace_back(step, std::move(pictures_));
-  pictures_.clear();
-  ++in_flight_;
-  changed_.notify_all();
-}
-
-std::vector<StepWritten> FrameWriter::collect(int in_flight) {
-  std::unique_lock<std::mutex> lock(mutex_);
-  changed_.wait(lock, [&] { return in_flight_ <= in_flight; });
-  std::vector<StepWritten> done;
-  done.swap(done_);
-  return done;
-}
-
-// The worker: one step at a time, oldest first, until stopped with nothing left to write.
-void FrameWriter::work() {
-  std::unique_lock<std::mutex> lock(mutex_);
-  for (;;) {
-    changed_.wait(lock, [&] { return stop_ || !todo_.empty(); });
-    if (todo_.empty()) return;
-    auto [step, pictures] = std::move(todo_.front());
-    todo_.pop_front();
-    lock.unlock();
-    StepWritten done = write_step(stream_, step, pictures);
-    lock.lock();
-    // The copies' buffers, before the next step may be handed over: kept for the next copies,
-    // at most as many as the queue holds at once (what is in flight at its fullest).
-    const size_t keep = size_t(queue_) * pictures.size();
-    for (Picture& p : pictures)
-      if (spare_.size() < keep) spare_.push_back(std::move(p.image));
-    pictures.clear();
-    done_.push_back(std::move(done));
-    --in_flight_;
-    changed_.notify_all();
-  }
+std::string output_name(const std::string& pattern, long long step, const std::string& view,
+                        int pad) {
+  // The magnitude without negating (which overflows for the most negative step).
+  std::string digits = std::to_string(step < 0 ? 0ull - static_cast<unsigned long long>(step)
+                                               : static_cast<unsigned long long>(step));
+  if (digits.size() < size_t(pad)) digits.insert(0, size_t(pad) - digits.size(), '0');
+  if (step < 0) digits.insert(0, 1, '-');
+  std::string name = pattern;
+  auto star = name.find('*');
+  if (star != std::string::npos) name.replace(star, 1, view.empty() ? digits : view + "." + digits);
+  return name;
 }
 
 }  // namespace osao

@@ -4,14 +4,10 @@
 // (through adaptor/run.h) and osao-render both write through it.
 #pragma once
 
-#include <condition_variable>
-#include <deque>
 #include <map>
 #include <memory>
-#include <mutex>
 #include <stdexcept>
 #include <string>
-#include <thread>
 #include <utility>
 #include <vector>
 
@@ -23,7 +19,19 @@
 namespace osao {
 
 class Movie;
-struct Settings;
+
+// What the stream takes of a run's settings (config/settings.h: stream_settings).
+struct StreamSettings {
+  int width = 512, height = 512;
+  bool write_images = true;        // false for `output none` (a movie only)
+  std::vector<std::string> views;  // each view's name, in order; "" for the single one
+  std::string movie;               // the movie's file; "" for none
+  int movie_fps = 24;
+  int pad = 9;                   // digits of the zero-padded step in file names
+  bool depth_channel = false;    // EXR: a Z channel
+  bool ambient_channel = false;  // EXR: an AO channel
+  int compression = 1;           // PNG deflate level
+};
 
 // The facts of one view of a frame that its manifest line records.
 struct FrameFacts {
@@ -60,7 +68,7 @@ class ImageStream {
  public:
   // Frames go to `pattern` (see open_images; not with `output none`), and the movie, when the
   // settings ask for one, to ffmpeg started now. std::runtime_error says what cannot be done.
-  ImageStream(const Settings& settings, const std::string& pattern);
+  ImageStream(const StreamSettings& settings, const std::string& pattern);
   ~ImageStream();
   ImageStream(const ImageStream&) = delete;
   ImageStream& operator=(const ImageStream&) = delete;
@@ -98,7 +106,7 @@ class ImageStream {
   std::string manifest_line(const FrameFacts& facts, const std::string& file,
                             double write_ms) const;
 
-  const Settings& settings_;
+  const StreamSettings settings_;
   std::string pattern_, manifest_;
   std::unique_ptr<OutputDir> dir_;
   std::unique_ptr<OutputDir::Claim> claim_;  // the manifest is this stream's alone
@@ -110,57 +118,12 @@ class ImageStream {
   std::string whole_;  // the manifest being written again
 };
 
-// One view's picture of a step and its facts, as the writer holds it.
-struct Picture {
-  FrameImage image;
-  FrameFacts facts;
-  bool movie_frame = false;
-};
-
-// What became of one step's pictures.
-struct StepWritten {
-  long long step = 0;
-  std::vector<std::pair<FrameFacts, Written>> views;  // written, in view order
-  std::string error;     // why the next view was not written (and those after it), else ""
-  bool blocked = false;  // the error is an OutputBlocked one
-};
-
-// Writes each step's pictures through an ImageStream: in the caller's thread (`queue` 0), or on
-// a worker thread with at most `queue` steps in flight, in step order, so that the simulation
-// waits only when the queue is full. The pictures are copied (the renderer reuses its buffers).
-// What became of each step comes back through collect(), in step order.
-class FrameWriter {
- public:
-  FrameWriter(ImageStream& stream, int queue);
-  ~FrameWriter();  // writes what is in flight
-  FrameWriter(const FrameWriter&) = delete;
-  FrameWriter& operator=(const FrameWriter&) = delete;
-
-  // One view of the step being rendered: copied when queued, written now otherwise.
-  void add(const FrameImage& image, const FrameFacts& facts, bool movie_frame);
-  // The step's views are all there: hands them to the worker, first waiting while `queue`
-  // steps are in flight.
-  void end_step(long long step);
-  // The steps done since the last call, oldest first, once at most `in_flight` steps are still
-  // on their way (0: all done; the stream is then the caller's until the next end_step).
-  std::vector<StepWritten> collect(int in_flight);
-
- private:
-  void work();
-
-  ImageStream& stream_;
-  const int queue_;
-  std::vector<Picture> pictures_;  // the step being rendered (queued)
-  StepWritten now_;                // the step being rendered (written in the caller's thread)
-  std::mutex mutex_;
-  std::condition_variable changed_;
-  std::deque<std::pair<long long, std::vector<Picture>>> todo_;
-  std::vector<StepWritten> done_;
-  std::vector<FrameImage> spare_;  // pictures written, whose buffers the next copies reuse
-  int in_flight_ = 0;              // steps handed over and not yet done
-  bool stop_ = false;
-  std::thread worker_;
-};
+// The output file name for `step`: `*` replaced by the step, zero-padded to `pad` digits (as LAMMPS
+// `dump image` pads with `dump_modify pad`; 0: not padded). A pattern without `*` is refused at
+// parse time. A named view goes before the step: frames/melt.*.png ->
+// frames/melt.front.000000100.png.
+std::string output_name(const std::string& pattern, long long step, const std::string& view = "",
+                        int pad = 9);
 
 // The manifest of the stream of `pattern`, in its directory: the file name up to the `*`
 // without the separator before it ("melt.*.png" -> "melt.jsonl"; "*.png" -> "frames.jsonl").

@@ -29,52 +29,19 @@ void put_chunk(std::vector<unsigned char>& out, const char* type, const void* da
   put_u32(out, uint32_t(libdeflate_crc32(0, &out[at], size + 4)));
 }
 
-uint8_t paeth(int a, int b, int c) {
-  const int p = a + b - c, pa = std::abs(p - a), pb = std::abs(p - b), pc = std::abs(p - c);
-  return uint8_t(pa <= pb && pa <= pc ? a : pb <= pc ? b : c);
-}
-
-// One row: its filter byte, then the RGB bytes filtered against the row above (`above` is the
-// previous row's unfiltered RGB, or zeros for the first row).
-void filter_row(const uint8_t* rgba, int width, const uint8_t* above, PngFilter filter,
-                uint8_t* rgb, uint8_t* out) {
-  for (int x = 0; x < width; ++x) std::memcpy(&rgb[3 * x], &rgba[4 * x], 3);
-  const int n = 3 * width;
-  out[0] = uint8_t(filter);
-  uint8_t* f = out + 1;
-  switch (filter) {
-    case PngFilter::none:
-      std::memcpy(f, rgb, n);
-      break;
-    case PngFilter::sub:
-      for (int i = 0; i < 3 && i < n; ++i) f[i] = rgb[i];
-      for (int i = 3; i < n; ++i) f[i] = uint8_t(rgb[i] - rgb[i - 3]);
-      break;
-    case PngFilter::up:
-      for (int i = 0; i < n; ++i) f[i] = uint8_t(rgb[i] - above[i]);
-      break;
-    case PngFilter::paeth:
-      for (int i = 0; i < 3 && i < n; ++i) f[i] = uint8_t(rgb[i] - paeth(0, above[i], 0));
-      for (int i = 3; i < n; ++i)
-        f[i] = uint8_t(rgb[i] - paeth(rgb[i - 3], above[i], above[i - 3]));
-      break;
-  }
-}
-
-// Every row with its filter byte, filtered, in a buffer kept between frames (no page faults on
+// Every row after its filter byte (0: none), in a buffer kept between frames (no page faults on
 // every frame).
-const std::vector<uint8_t>& filter_rows(const uint8_t* rgba, int width, int height,
-                                        PngFilter filter) {
+const std::vector<uint8_t>& unfiltered_rows(const uint8_t* rgba, int width, int height) {
   const size_t stride = 1 + size_t(width) * 3;
-  thread_local std::vector<uint8_t> filtered, rows;
-  filtered.resize(stride * height);
-  rows.assign(size_t(width) * 3 * 2, 0);
+  thread_local std::vector<uint8_t> rows;
+  rows.resize(stride * height);
   for (int y = 0; y < height; ++y) {
-    uint8_t* rgb = &rows[size_t(y % 2) * width * 3];
-    const uint8_t* above = &rows[size_t((y + 1) % 2) * width * 3];
-    filter_row(rgba + size_t(y) * width * 4, width, above, filter, rgb, &filtered[stride * y]);
+    uint8_t* out = &rows[stride * y];
+    const uint8_t* in = rgba + size_t(y) * width * 4;
+    out[0] = 0;
+    for (int x = 0; x < width; ++x) std::memcpy(&out[1 + 3 * x], &in[4 * x], 3);
   }
-  return filtered;
+  return rows;
 }
 
 struct CompressorFree {
@@ -347,11 +314,11 @@ void encode_png_rgb(const uint8_t* rgba, int width, int height, const PngOptions
   // IDAT written in place: length, type, the zlib stream, then its CRC.
   const size_t at = png.size();
   size_t z = 0;
-  if (options.level == 1 && options.filter == PngFilter::none && options.run_length) {
+  if (options.level == 1 && options.run_length) {
     png.resize(at + 8 + run_length_bound(width, height));
     z = run_length_zlib(rgba, width, height, &png[at + 8]);
   } else {
-    const std::vector<uint8_t>& filtered = filter_rows(rgba, width, height, options.filter);
+    const std::vector<uint8_t>& filtered = unfiltered_rows(rgba, width, height);
     libdeflate_compressor* c = compressor(options.level);
     const size_t bound = libdeflate_zlib_compress_bound(c, filtered.size());
     png.resize(at + 8 + bound);

@@ -9,17 +9,14 @@
 
 namespace osao {
 
-// The PNG row filter applied before compression (PNG spec, section 9).
-enum class PngFilter { none = 0, sub = 1, up = 2, paeth = 4 };
-
+// Rows are written unfiltered (PNG filter type 0): the smallest and fastest on the frames
+// measured (bench/RESULTS.md, "PNG encoding").
 struct PngOptions {
-  int level = 1;                       // 0 (stored) to 12 (smallest, slowest): libdeflate's levels
-                                       // but level 1 (see run_length)
-  PngFilter filter = PngFilter::none;  // one filter for every row (none: smallest and fastest on
-                                       // the frames measured)
-  bool run_length = true;  // level 1, unfiltered: osao's own deflate, which matches a pixel only
-                           // against its left and upper neighbours (2x faster than libdeflate's
-                           // level 1 and as small on frames: bench/RESULTS.md); false: libdeflate
+  int level = 1;           // 0 (stored) to 12 (smallest, slowest): libdeflate's levels but level 1
+                           // (see run_length)
+  bool run_length = true;  // level 1: osao's own deflate, which matches a pixel only against its
+                           // left and upper neighbours (2x faster than libdeflate's level 1 and
+                           // as small on frames: bench/RESULTS.md); false: libdeflate
 };
 
 // Encodes the `width` x `height` 8-bit RGBA pixels (rows top to bottom) as an 8-bit RGB PNG

@@ -9,11 +9,11 @@
 #include <string>
 #include <vector>
 
+#include "config/settings.h"
+#include "frame/pipeline.h"
 #include "huge_pages.h"
-#include "image_stream.h"
 #include "particle_file.h"
-#include "pipeline.h"
-#include "settings.h"
+#include "stream/image_stream.h"
 
 namespace {
 
@@ -105,7 +105,7 @@ class Replay {
       pattern = stem + ".*.png";
     }
     if (!stream_)
-      stream_ = std::make_unique<osao::ImageStream>(settings_, pattern);
+      stream_ = std::make_unique<osao::ImageStream>(osao::stream_settings(settings_), pattern);
     else if (settings_.write_images && pattern != pattern_)
       stream_->open_images(pattern);
     pattern_ = pattern;

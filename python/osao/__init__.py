@@ -180,9 +180,50 @@ class Context:
     def closed(self):
         return self._c.closed
 
-    def setting(self, keyword):
-        """A setting's value after the whole deck, as osao_setting gives it (None: not one)."""
-        return self._c.setting(keyword)
+    # The settings as the whole deck left them (osao_query.h), typed.
+    @property
+    def output(self):
+        """The file pattern with `format` applied; "none" for `output none`."""
+        return self._c.output()
+
+    @property
+    def log(self):
+        """`log`: "screen", "none" or a file name."""
+        return self._c.log()
+
+    @property
+    def color_by(self):
+        """`color_by`'s quantity; "" if off."""
+        return self._c.color_by()
+
+    @property
+    def every(self):
+        """`every N`: the interval in steps."""
+        return self._c.every()
+
+    @property
+    def view(self):
+        """`view THETA PHI` in degrees, as a tuple."""
+        return self._c.view()
+
+    @property
+    def ao_periodic(self):
+        """True for `ao_periodic yes`."""
+        return self._c.ao_periodic()
+
+    @property
+    def notes(self):
+        """How `dump image` keywords were read, one string a line."""
+        return self._c.notes().splitlines()
+
+    def type_radius(self, atom_type):
+        """The radius the settings give atom type `atom_type`; 0 if none."""
+        return self._c.type_radius(atom_type)
+
+    @property
+    def highest_type(self):
+        """The highest atom type the settings name by number (0 if none) and where."""
+        return self._c.highest_type()
 
     @property
     def last_frame(self):

@@ -1,6 +1,7 @@
 // A simulation code's view of the installed library: osao.h only. Renders one sphere into
 // DIR (argv[1]) and checks that the frame was written; exits non-zero on failure.
 #include <osao/osao.h>
+#include <osao/osao_query.h>
 
 #include <cstdio>
 #include <string>

@@ -1,4 +1,4 @@
-! The Fortran module's wrappers of osao_set_log_callback, osao_setting and osao_last_report:
+! The Fortran module's wrappers of osao_set_log_callback, osao_setting_* and osao_last_report:
 ! a run of one masked frame, its progress lines caught by a Fortran callback.
 !   test_module OUTPUT_DIR      exits with status 1 after printing what was wrong
 module log_lines
@@ -18,6 +18,7 @@ end module log_lines
 program test_module
   use, intrinsic :: iso_c_binding
   use osao
+  use osao_query
   use log_lines
   implicit none
   real(c_double), target :: x(3, 8)
@@ -28,7 +29,6 @@ program test_module
   type(osao_box) :: box
   character(len=4096) :: arg
   character(len=:), allocatable :: dir
-  logical :: found
   integer :: i, failed, arglen
 
   failed = 0
@@ -49,10 +49,12 @@ program test_module
     stop 1
   end if
   if (osao_set_log_callback(ctx, on_line) /= OSAO_OK) call fail('osao_set_log_callback')
-  if (osao_setting(ctx, 'output') /= dir//'/ft.*.png') &
-    call fail('output is '//osao_setting(ctx, 'output'))
-  if (osao_setting(ctx, 'log', found) /= 'none' .or. .not. found) call fail('log is not none')
-  if (osao_setting(ctx, 'zoom', found) /= '' .or. found) call fail('zoom was found')
+  if (osao_setting_output(ctx) /= dir//'/ft.*.png') &
+    call fail('output is '//osao_setting_output(ctx))
+  if (osao_setting_log(ctx) /= 'none') call fail('log is not none')
+  if (osao_setting_every(ctx) /= 1_c_int64_t) call fail('every is not 1')
+  if (osao_setting_type_radius(ctx, 1) /= 0d0) call fail('type 1 has a radius')
+  if (osao_setting_highest_type(ctx) /= 0) call fail('a highest type is named')
 
   if (osao_execute(ctx, 0, 0d0, osao_particles_xyz(x, types, mask=mask), box) /= OSAO_OK) &
     call fail('osao_execute: '//osao_last_error(ctx))

@@ -5,8 +5,8 @@
 #include <cstdint>
 #include <string>
 
-#include "deck.h"
-#include "settings.h"
+#include "config/deck.h"
+#include "config/settings.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "deck.h"
+#include "config/deck.h"
 #include "fix_deck.h"
-#include "settings.h"
+#include "config/settings.h"
 
 namespace {
 

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "particle_file.h"
+#include "tools/particle_file.h"
 #include "particles.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "camera.h"
-#include "settings.h"
+#include "config/settings.h"
 
 namespace {
 

@@ -24,7 +24,7 @@ def test_ase_observer_draws_emt_copper(tmp_path):
     dyn = VelocityVerlet(atoms, timestep=2 * units.fs)
     with osao.ase.attach(dyn, interval=50, output=str(tmp_path / "cu.*.png"),
                          size=(200, 160)) as viz:
-        assert viz.context.setting("radius").startswith("1:")  # copper's size, from `element`
+        assert viz.context.type_radius(1) > 0  # copper's size, from `element`
         dyn.run(200)
     lines = stream(tmp_path, "cu.jsonl")
     assert [l["step"] for l in lines] == [0, 50, 100, 150, 200]
@@ -33,7 +33,7 @@ def test_ase_observer_draws_emt_copper(tmp_path):
 
     with osao.ase.attach(BFGS(atoms, logfile=None), interval=1, diameter={1: 5.0},
                          output=str(tmp_path / "opt.*.png"), size=(32, 32)) as viz:
-        assert viz.context.setting("radius") == "1:2.500000"
+        assert viz.context.type_radius(1) == 2.5
         viz()
     assert stream(tmp_path, "opt.jsonl")[0]["time"] == 0
     assert lines[1]["time"] == pytest.approx(100.0)  # fs

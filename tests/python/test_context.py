@@ -101,7 +101,7 @@ def test_frames_manifest_and_viewer_page(tmp_path):
     types = (np.arange(N) % 3 + 1).astype(np.int32)
     lines = []
     with small(tmp_path, every=5, on_log=None) as viz:
-        assert viz.setting("every") == "5"
+        assert viz.every == 5
         done = [viz.execute(s, s * 0.5, pos, types=types, box=((0, 0, 0), (20, 20, 20)))
                 for s in range(11)]
         assert done == [s % 5 == 0 for s in range(11)]
@@ -135,12 +135,12 @@ def test_deck_text_file_and_keyword_arguments(tmp_path):
     deck = tmp_path / "run.deck"
     deck.write_text(f"every 2\noutput {tmp_path}/d.*.png\nsize 64 48\n")
     with osao.Context(str(deck)) as c:
-        assert c.setting("every") == "2"
+        assert c.every == 2
     with osao.Context(deck, every=3) as c:  # a path, and a keyword argument after it
-        assert c.setting("every") == "3"
+        assert c.every == 3
     with osao.Context("every 4\n", output=str(tmp_path / "e.*.png"), color={1: "#00ff00"},
                       box=True, size=[64, 48]) as c:
-        assert c.setting("every") == "4"
+        assert c.every == 4
     assert osao.deck_text(size=(1, 2), box=False).splitlines()[-1] == "box no"
 
 

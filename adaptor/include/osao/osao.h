@@ -1,15 +1,25 @@
-/* osao: in-situ imaging for molecular dynamics. The C API: the only header a simulation needs.
+/* osao: in-situ imaging for molecular dynamics. The C API: the only header a simulation needs
+ * (osao_query.h adds what a host may ask of a context afterwards).
  *
- *   osao_context* ctx;
- *   if (osao_initialize("render.deck", NULL, OSAO_NO_MPI, &ctx) != OSAO_OK)
- * ...osao_last_error(NULL) each step: osao_execute(ctx, step, time, &particles, &box);
- * (OSAO_SKIPPED: not a frame) at the end: osao_finalize(ctx);
+ *   osao_context* ctx = NULL;
+ *   if (osao_initialize("render.deck", NULL, OSAO_NO_MPI, &ctx) != OSAO_OK) {
+ *     fprintf(stderr, "osao: %s\n", osao_last_error(NULL));
+ *     return 1;
+ *   }
+ *   for (int64_t step = 0; step < steps; ++step) {
+ *     ... advance the simulation, fill `particles` and `box` ...
+ *     osao_status s = osao_execute(ctx, step, time, &particles, &box);
+ *     if (s != OSAO_OK && s != OSAO_SKIPPED)  -- OSAO_SKIPPED: a step that is not a frame
+ *       fprintf(stderr, "osao: %s\n", osao_last_error(ctx));
+ *   }
+ *   osao_finalize(ctx);
  *
  * Every call returns a status. Pointers in osao_particles are read during osao_execute only and
  * never kept. A context is used from the thread that initialized it (its OpenGL context stays
  * current there; osao_finalize from another thread returns OSAO_ERROR_ARGUMENT and frees
- * nothing); contexts in different threads are independent. With the deck's default `on_error warn`, a frame that fails is reported, skipped
- * and execute returns OSAO_OK: the simulation goes on. */
+ * nothing); contexts in different threads are independent. With the deck's default `on_error
+ * warn`, a frame that fails is reported, skipped and execute returns OSAO_OK: the simulation
+ * goes on. */
 #ifndef OSAO_H
 #define OSAO_H
 
@@ -123,11 +133,6 @@ OSAO_API osao_status osao_finalize(osao_context* context);
  * thread. Valid until the next call on that context. */
 OSAO_API const char* osao_last_error(const osao_context* context);
 
-/* The file the last frame written was written to ("" if none yet, and on ranks other than 0,
- * which write nothing); with a queue, frames behind the newest may still be on their way.
- * Valid until the next call on that context. */
-OSAO_API const char* osao_last_frame(const osao_context* context);
-
 /* Called with every error and warning as it happens (also those that `on_error warn` skips).
  * A warning about a frame that was written all the same (particles left out) has OSAO_OK. */
 typedef void (*osao_error_callback)(osao_status status, const char* message, void* user_data);
@@ -140,28 +145,6 @@ OSAO_API osao_status osao_set_error_callback(osao_context* context, osao_error_c
 typedef void (*osao_log_callback)(const char* line, void* user_data);
 OSAO_API osao_status osao_set_log_callback(osao_context* context, osao_log_callback callback,
                                            void* user_data);
-
-/* The value a setting has after the whole deck, as text: "output" (the file pattern with
- * `format` applied, "none" for `output none`), "log", "color_by" (the quantity; "" if off),
- * "every", "view" ("THETA PHI"), "ao_periodic" ("yes" or "no"), "notes" (how `dump image`
- * keywords were read, a line each), "radius" ("TYPE:R ..." for the types the deck sizes; "" if
- * none), "highest_type" (the highest atom type the deck names by number, then where: "9 keyword
- * 'adiam' at run.deck:3:1"; "" if none). NULL for other keywords. Valid until osao_finalize. */
-OSAO_API const char* osao_setting(const osao_context* context, const char* keyword);
-
-/* What the last rendered step did (left as it was by OSAO_SKIPPED steps). */
-typedef struct osao_frame_report {
-  int64_t step;
-  osao_status status; /* OSAO_OK: written; else why the frame was dropped (also under `warn`) */
-  int dropped;        /* non-zero: the frame was not written */
-  size_t particles;   /* drawn (past the mask, not left out), over all ranks */
-  const char* file;   /* rank 0: the image file ("" if none; with a queue it may still be on its
-                         way, see osao_flush); valid until the next call */
-  long long frames;   /* frames written since osao_initialize */
-  long long failures; /* frames dropped since osao_initialize */
-  double seconds;     /* wall time spent in osao_execute on rendered steps */
-} osao_frame_report;
-OSAO_API osao_status osao_last_report(const osao_context* context, osao_frame_report* report);
 
 #ifdef __cplusplus
 }

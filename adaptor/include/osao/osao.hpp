@@ -10,6 +10,7 @@
 #define OSAO_HPP
 
 #include <osao/osao.h>
+#include <osao/osao_query.h>
 
 #include <array>
 #include <cstddef>
@@ -343,12 +344,24 @@ class Context {
     log_ = std::move(h);
   }
 
-  // A setting's value after the whole deck ("output", "log", "color_by"; see osao_setting);
-  // std::nullopt for other keywords.
-  std::optional<std::string> setting(const std::string& keyword) const {
-    const char* value = osao_setting(live("setting"), keyword.c_str());
-    if (!value) return std::nullopt;
-    return std::string(value);
+  // The settings as the whole deck left them (osao_query.h).
+  std::string output() const { return osao_setting_output(live("output")); }
+  std::string log() const { return osao_setting_log(live("log")); }
+  std::string color_by() const { return osao_setting_color_by(live("color_by")); }
+  int64_t every() const { return osao_setting_every(live("every")); }
+  std::array<double, 2> view() const {  // theta, phi in degrees
+    std::array<double, 2> v{};
+    osao_setting_view(live("view"), &v[0], &v[1]);
+    return v;
+  }
+  bool ao_periodic() const { return osao_setting_ao_periodic(live("ao_periodic")) != 0; }
+  std::string notes() const { return osao_setting_notes(live("notes")); }
+  double type_radius(int type) const { return osao_setting_type_radius(live("type_radius"), type); }
+  // The highest atom type the deck names by number (0 if none) and where it is named.
+  std::pair<int, std::string> highest_type() const {
+    const char* where = "";
+    const int type = osao_setting_highest_type(live("highest_type"), &where);
+    return {type, where};
   }
 
   // What the last rendered step did.

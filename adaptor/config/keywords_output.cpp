@@ -1,0 +1,72 @@
+// The output keywords (config/keywords.h): what a frame leaves on disk: the file pattern and
+// format, the movie, the EXR channels, the PNG compression and the log.
+#include "keywords.h"
+
+#include <algorithm>
+#include <string>
+
+namespace osao {
+
+namespace {
+
+// `output`
+void read_output(Cursor& c, Settings& s) {
+  std::string p = c.file_name("a file pattern like frames/img.*.png, or none");
+  s.write_images = p != "none";
+  s.output_where = c.where();
+  if (!s.write_images) {
+    s.output.clear();
+    return;
+  }
+  if (std::count(p.begin(), p.end(), '*') != 1)
+    c.fail("keyword 'output': the pattern '" + p +
+           "' needs exactly one '*', which becomes the step number (on a command line, "
+           "quote the pattern so that the shell does not expand the '*')");
+  if (p.find('/', p.find('*')) != std::string::npos)
+    c.fail("keyword 'output': the '*' of '" + p +
+           "' is in a directory name; put it in the file name, like frames/img.*.png");
+  s.output = p;
+}
+
+// `movie`
+void read_movie(Cursor& c, Settings& s) {
+  // movie FILE fps N [view NAME]
+  s.movie = c.file_name("a movie file like run.mp4");
+  if (s.movie[0] == '-')
+    c.fail("keyword 'movie': the file name '" + s.movie +
+           "' starts with '-', which ffmpeg would take as an option; write ./" + s.movie);
+  if (c.word("fps N") != "fps") c.fail("keyword 'movie': write movie FILE fps N [view NAME]");
+  s.movie_fps = int(c.integer("the frame rate (frames per second)", 1, 1000));
+  s.movie_view.clear();
+  if (c.has_value() && c.peek() == "view") {
+    c.word("view");
+    s.movie_view = c.word("the name of a view in `views`");
+  }
+}
+
+// `format`
+void read_format(Cursor& c, Settings& s) {
+  s.format = c.choice({"png", "jpg", "tif", "exr"});
+}
+
+// `compression`
+void read_compression(Cursor& c, Settings& s) {
+  s.compression = int(c.integer("the PNG deflate level (0 fastest to 12 smallest)", 0, 12));
+}
+
+}  // namespace
+
+const KeywordTable& output_keywords() {
+  static const KeywordTable h = {
+      {"output", read_output},
+      {"movie", read_movie},
+      {"depth", [](Cursor& c, Settings& s) { s.depth_channel = c.yes_no(); }},
+      {"format", read_format},
+      {"compression", read_compression},
+      {"ao_channel", [](Cursor& c, Settings& s) { s.ambient_channel = c.yes_no(); }},
+      {"log", [](Cursor& c, Settings& s) { s.log = c.file_name("screen, none or a file name"); }},
+  };
+  return h;
+}
+
+}  // namespace osao

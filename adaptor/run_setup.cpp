@@ -1,0 +1,324 @@
+// The run's set-up (Run::initialize): the deck read on rank 0 and agreed by all, the memory
+// budget, the outputs and the log, the frame pipeline. The frames are in run.cpp.
+#include "run.h"
+
+#include <fcntl.h>
+#include <sched.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <climits>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <new>
+#include <stdexcept>
+#include <thread>
+
+#include "config/deck.h"
+#include "huge_pages.h"
+#include "threads.h"
+
+namespace osao {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// Rank 0: the deck's tokens, with the tokens of each `deck FILE` line in its place.
+std::vector<Token> read_tokens(const char* deck_file, const char* deck_text) {
+  std::vector<Token> given =
+      deck_file ? read_deck(deck_file) : tokenize_deck(deck_text, "deck text");
+  std::vector<Token> tokens;
+  for (size_t i = 0; i < given.size(); ++i) {
+    const bool starts_setting = i == 0 || given[i - 1].text == "\n";
+    if (!starts_setting || given[i].text != "deck") {
+      tokens.push_back(given[i]);
+      continue;
+    }
+    if (deck_file || i + 1 >= given.size() || given[i + 1].text == "\n" ||
+        (i + 2 < given.size() && given[i + 2].text != "\n"))
+      throw DeckError("keyword 'deck' at " + given[i].where +
+                      (deck_file ? ": a deck file cannot read another; put its settings in this one"
+                                 : ": give one file name after it: deck FILE"));
+    for (Token& t : read_deck(given[++i].text)) tokens.push_back(std::move(t));
+    tokens.push_back({"\n", given[i].where});
+  }
+  return tokens;
+}
+
+// Bytes this process may still take: the least of MemAvailable, its address-space and data
+// limits and its cgroup's memory.max (batch systems set the last two); 0 if none is known.
+double memory_available() {
+  double least = 0;
+  auto take = [&](double bytes) {
+    if (bytes > 0 && (least == 0 || bytes < least)) least = bytes;
+  };
+  std::ifstream meminfo("/proc/meminfo");
+  for (std::string key; meminfo >> key;) {
+    double kib = 0;
+    meminfo >> kib;
+    if (key == "MemAvailable:") take(kib * 1024);
+    meminfo.ignore(1 << 10, '\n');
+  }
+  // The limits less what the process already holds (llvmpipe's threads and code count).
+  double vm_size = 0, vm_data = 0;
+  std::ifstream status("/proc/self/status");
+  for (std::string key; status >> key;) {
+    double kib = 0;
+    if (key == "VmSize:" && status >> kib) vm_size = kib * 1024;
+    if (key == "VmData:" && status >> kib) vm_data = kib * 1024;
+    status.ignore(1 << 10, '\n');
+  }
+  for (const auto& [which, held] :
+       {std::pair{RLIMIT_AS, vm_size}, std::pair{RLIMIT_DATA, vm_data}}) {
+    rlimit r{};
+    if (getrlimit(which, &r) == 0 && r.rlim_cur != RLIM_INFINITY)
+      take(std::max(double(r.rlim_cur) - held, 1.0));
+  }
+  // The process's memory cgroup and those above it: v2 (memory.max, memory.current) and v1
+  // (memory.limit_in_bytes, memory.usage_in_bytes).
+  std::ifstream groups("/proc/self/cgroup");
+  for (std::string line; std::getline(groups, line);) {
+    const size_t a = line.find(':'), b = line.find(':', a + 1);
+    if (a == std::string::npos || b == std::string::npos) continue;
+    const std::string controllers = line.substr(a + 1, b - a - 1);
+    const bool v2 = controllers.empty(), v1 = controllers.find("memory") != std::string::npos;
+    if (!v1 && !v2) continue;
+    fs::path dir = fs::path(v2 ? "/sys/fs/cgroup" : "/sys/fs/cgroup/memory") /
+                   fs::path(line.substr(b + 1)).relative_path();
+    for (int up = 0; up < 64; ++up, dir = dir.parent_path()) {
+      std::ifstream max(dir / (v2 ? "memory.max" : "memory.limit_in_bytes"));
+      std::ifstream current(dir / (v2 ? "memory.current" : "memory.usage_in_bytes"));
+      double limit = 0, used = 0;
+      if (max >> limit && current >> used && limit < 1e18) take(std::max(limit - used, 1.0));
+      if (dir == dir.root_path() || dir.filename() == "cgroup" || dir.filename() == "memory") break;
+    }
+  }
+  return least;
+}
+
+// The pictures a frame holds in flight (the queue's, one being drawn, each view's, with their
+// EXR channels) and the renderer's per-pixel buffers, against what the machine and its limits
+// leave this process: "" if they fit, else what to change. Refused at set-up, not as a
+// std::bad_alloc at some frame.
+std::string memory_problem(const Settings& s, size_t views) {
+  const double pixels = double(s.width) * s.height;
+  const double per_picture = pixels * (4 + (s.depth_channel ? 4 : 0) + (s.ambient_channel ? 4 : 0));
+  // Each picture in flight, and its encoded bytes (PNG level 0 is as large as the pixels).
+  const double in_flight = double(std::max(s.queue, 0) + 1) * double(views) * 2 * per_picture;
+  const double renderer = pixels * 32;  // ids, depths, the culler's and the shading pass's
+  const double need = in_flight + renderer, have = memory_available();
+  if (have <= 0 || need <= 0.8 * have) return "";
+  auto gib = [](double b) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.1f GiB", b / (1 << 30));
+    return std::string(text);
+  };
+  return "size " + std::to_string(s.width) + " " + std::to_string(s.height) + " with " +
+         std::to_string(views) + " view" + (views > 1 ? "s" : "") + " and queue " +
+         std::to_string(s.queue) + " holds about " + gib(need) + " of pictures (" +
+         std::to_string(std::max(s.queue, 0) + 1) + " frames in flight); this process has " +
+         gib(have) + " (the machine's free memory and its limits): lower size, views or queue";
+}
+
+}  // namespace
+
+std::vector<Token> deck_tokens_for_all(Ranks& ranks, const char* deck_file, const char* deck_text) {
+  std::string packed, why;
+  if (ranks.rank() == 0) {
+    try {
+      packed = pack_tokens(read_tokens(deck_file, deck_text));
+    } catch (const std::exception& e) {
+      why = e.what();
+    }
+  }
+  if (ranks.broadcast(!why.empty()))  // rank 0 could not read it
+    throw Failure{OSAO_ERROR_DECK, why.empty() ? "the deck could not be read" : why};
+  return unpack_tokens(ranks.broadcast(packed));
+}
+
+// ---- initialize ---------------------------------------------------------------------------
+
+Run::Run(std::unique_ptr<Ranks> ranks) : ranks_(std::move(ranks)) {}
+
+Run::~Run() {
+  if (own_log_ && log_) std::fclose(log_);
+}
+
+osao_status Run::initialize(const char* deck_file, const char* deck_text, bool have_place) {
+  try {
+    start(deck_file, deck_text, have_place);
+    return OSAO_OK;
+  } catch (const Failure& f) {
+    // Without a GL context the simulation may still run on, if the deck allows it.
+    if (f.status == OSAO_ERROR_GL && settings_.on_error == ErrorPolicy::warn) {
+      enabled_ = false;
+      report(f.status, f.message + " -- the simulation goes on without images (on_error warn)");
+      return OSAO_OK;
+    }
+    last_error_ = f.message;  // the caller prints it (osao_last_error), once
+    return f.status;
+  } catch (const std::exception& e) {
+    last_error_ = std::string("internal error: ") + e.what();
+    return OSAO_ERROR_INTERNAL;
+  }
+}
+
+namespace {
+
+// `queue` when the deck does not say: 2 (frames left on the GPU and written by a worker thread)
+// where each rank of rank 0's node has two cores or more, else 0. With 2 ranks on 2 cores the
+// worker took its time from the ranks: `queue 0` was 14 % cheaper (bench/RESULTS.md, "Quiet
+// reruns after the session's merges"). Rank 0 decides for all: the deferred frames are
+// fetched and composited collectively.
+int default_queue(Ranks& ranks) {
+  const int node_size = ranks.node_rank_and_size().second;
+  int cores = int(std::max(1u, std::thread::hardware_concurrency())) / std::max(1, node_size);
+  cpu_set_t allowed;
+  if (sched_getaffinity(0, sizeof allowed, &allowed) == 0)
+    cores = std::min(cores, CPU_COUNT(&allowed));  // a rank bound to fewer cores
+  return ranks.broadcast(cores >= 2) ? 2 : 0;
+}
+
+}  // namespace
+
+void Run::start(const char* deck_file, const char* deck_text, bool have_place) {
+  // An argument error on one rank joins the agreement: no rank waits in the broadcast.
+  const bool one_deck = (deck_file != nullptr) != (deck_text != nullptr);
+  ranks_->settle("arguments", one_deck && have_place ? OSAO_OK : OSAO_ERROR_ARGUMENT,
+                 "osao_initialize: give a deck file or deck text (exactly one), and a place for "
+                 "the context");
+  std::vector<Token> tokens = deck_tokens_for_all(*ranks_, deck_file, deck_text);
+  try {
+    apply_settings(tokens, settings_);
+  } catch (const std::exception& e) {
+    throw Failure{OSAO_ERROR_DECK, e.what()};
+  }
+  Settings& s = settings_;
+  if (s.queue < 0) s.queue = default_queue(*ranks_);
+  if (s.output.empty() && s.write_images) s.output = "frames/osao.*.png";
+  pattern_ = output_pattern(s);
+  output_ = s.write_images ? pattern_ : "none";
+  for (const std::string& n : s.notes) notes_ += n + "\n";
+  views_ = frame_views(s);
+  for (size_t k = 0; k < views_.size(); ++k)
+    if (views_[k].name == s.movie_view) movie_view_ = k;
+  if (s.log == "screen") log_ = stdout;
+  // Every rank holds its pictures: each checks its own budget, all agree.
+  const std::string too_much = memory_problem(s, views_.size());
+  ranks_->settle("memory", too_much.empty() ? OSAO_OK : OSAO_ERROR_ARGUMENT, too_much);
+  open_outputs();
+  if (stream_ && !stream_->movie_note().empty()) say(OSAO_OK, stream_->movie_note());
+  make_pipeline();
+  if (ranks_->rank() != 0) return;
+  const auto& ctx = pipeline_->renderer().context();
+  std::string to = s.write_images ? pattern_ : "";
+  if (views_.size() > 1) to += " (" + std::to_string(views_.size()) + " views)";
+  if (!s.movie.empty()) to += std::string(s.write_images ? " and " : "") + "the movie " + s.movie;
+  log_line("rendering every " + std::to_string(s.every) + " steps to " + to + " (" +
+           ctx.renderer() + ", " + ctx.platform() + ")");
+  for (const std::string& note : s.notes) log_line(note);
+  if (ctx.renderer().find("llvmpipe") != std::string::npos && !huge_pages_for_malloc())
+    log_line(
+        "hint: on llvmpipe frames draw 2-3x faster with transparent huge pages for malloc'd "
+        "memory: export GLIBC_TUNABLES=glibc.malloc.hugetlb=1 before the run");
+}
+
+// Rank 0: the log file, the output directory, the manifest, the page and the movie; found out
+// now, not at the first frame.
+void Run::open_outputs() {
+  osao_status io = OSAO_OK;
+  std::string why;
+  if (ranks_->rank() == 0) {
+    try {
+      // The stream first: it makes the output directory, where the log may go.
+      stream_ = std::make_unique<ImageStream>(stream_settings(settings_), pattern_);
+      writer_ = std::make_unique<FrameWriter>(*stream_, settings_.queue);
+      open_log();
+    } catch (const std::exception& e) {
+      io = OSAO_ERROR_IO, why = e.what();
+    }
+  }
+  ranks_->settle("outputs", io, why);
+}
+
+// The deck's `log`: screen, none, /dev/stdout or /dev/stderr, or a file (a terminal or
+// /dev/null too), never through a link, never waited on (a FIFO), never one of the stream's
+// own files.
+void Run::open_log() {
+  const std::string& log = settings_.log;
+  if (log == "none" || log == "screen") return;
+  if (log == "/dev/stdout" || log == "/dev/stderr") {
+    log_ = log == "/dev/stdout" ? stdout : stderr;  // links, but the user's own choice
+    return;
+  }
+  // The stream's own files: by path, and by inode where both exist (a hard link, a bind mount).
+  std::vector<fs::path> own;
+  if (!pattern_.empty()) {
+    const fs::path dir = fs::path(pattern_).parent_path();
+    for (const char* name : {"streams.txt", "viewer.html"}) own.push_back(dir / name);
+    own.push_back(dir / manifest_name(pattern_));
+  }
+  if (!settings_.movie.empty())
+    own.push_back(settings_.movie), own.push_back(settings_.movie + ".ffmpeg.log");
+  std::error_code ec;
+  const fs::path mine = fs::weakly_canonical(log, ec);
+  struct stat log_st {};
+  const bool log_exists = ::stat(log.c_str(), &log_st) == 0;
+  for (const fs::path& file : own) {
+    struct stat st {};
+    std::error_code ec2;
+    const bool same_path = !ec && mine == fs::weakly_canonical(file, ec2) && !ec2;
+    const bool same_file = log_exists && ::stat(file.c_str(), &st) == 0 &&
+                           st.st_dev == log_st.st_dev && st.st_ino == log_st.st_ino;
+    if (same_path || same_file)
+      throw std::runtime_error("the log '" + log + "' is the stream's own " +
+                               file.filename().string() + "; give the log another name");
+  }
+  if (!pattern_.empty() && names_a_stream_file(log, pattern_))  // a frame, the lock
+    throw std::runtime_error("the log '" + log +
+                             "' is a name of the stream's own files (its frames or lock); give "
+                             "the log another name");
+  // O_NONBLOCK: a FIFO without a reader is refused at once, not waited on.
+  const int fd = ::open(log.c_str(),
+                        O_WRONLY | O_APPEND | O_CREAT | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC, 0644);
+  struct stat kind {};
+  int error = fd < 0 ? errno : ::fstat(fd, &kind) != 0 ? errno : 0;
+  // A file, or a terminal or /dev/null (character devices never block a write for long).
+  if (!error && !S_ISREG(kind.st_mode) && !S_ISCHR(kind.st_mode)) error = EINVAL;
+  log_ = error ? nullptr : ::fdopen(fd, "a");
+  if (!log_) {
+    if (!error) error = errno;
+    if (fd >= 0) ::close(fd);
+    throw std::runtime_error(
+        "cannot open the log file '" + log + "': " +
+        (error == ELOOP    ? std::string("it is a symbolic link, which osao does not follow")
+         : error == ENXIO  ? std::string("it is a FIFO (named pipe), not a regular file")
+         : error == EINVAL ? std::string("it is a FIFO, a block device or a directory; give a "
+                                         "file, screen or none")
+                           : std::string(std::strerror(error))));
+  }
+  own_log_ = true;
+}
+
+void Run::make_pipeline() {
+  // Ranks on one node share its cores: osao's loops and llvmpipe's rasterizer threads take
+  // their share (LP_NUM_THREADS only if the user has not set it).
+  auto [node_rank, node_size] = ranks_->node_rank_and_size();
+  if (ranks_->mpi()) {
+    int share = std::max(1, int(std::thread::hardware_concurrency()) / std::max(1, node_size));
+    set_thread_budget(share);
+    setenv("LP_NUM_THREADS", std::to_string(share).c_str(), 0);
+  }
+  // One GPU per rank of a node (EGL device: local rank mod device count).
+  const Attempt made = attempt(Blame::settings, 0, [&] {
+    pipeline_ = std::make_unique<FramePipeline>(settings_, node_rank);
+  });
+  ranks_->settle("context", made.status, made.why);
+}
+
+}  // namespace osao

@@ -1,0 +1,220 @@
+// XYZ and extended XYZ files: the count line, the comment (lattice and periodicity) and the
+// atom lines of each frame. See particle_file.h.
+#include "particle_file.h"
+
+#include <algorithm>
+#include <array>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <string_view>
+#include <system_error>
+
+#include "text_scan.h"
+
+namespace osao {
+
+using namespace scan;
+
+namespace {
+
+// Reads key=value pairs of an extended XYZ comment line (values may be "quoted").
+// Calls `on(key, value)` for each.
+template <typename F>
+void for_each_key_value(std::string_view s, F on) {
+  size_t i = 0, n = s.size();
+  while (i < n) {
+    while (i < n && is_space(s[i])) ++i;
+    size_t kb = i;
+    while (i < n && !is_space(s[i]) && s[i] != '=') ++i;
+    std::string_view key = s.substr(kb, i - kb);
+    size_t j = i;
+    while (j < n && is_space(s[j])) ++j;
+    if (j < n && s[j] == '=') {
+      ++j;
+      while (j < n && is_space(s[j])) ++j;
+      std::string_view value;
+      if (j < n && (s[j] == '"' || s[j] == '\'')) {
+        char q = s[j++];
+        size_t vb = j;
+        while (j < n && s[j] != q) ++j;
+        value = s.substr(vb, j - vb);
+        if (j < n) ++j;
+      } else {
+        size_t vb = j;
+        while (j < n && !is_space(s[j])) ++j;
+        value = s.substr(vb, j - vb);
+      }
+      i = j;
+      if (!key.empty()) on(key, value);
+    } else if (key.empty()) {
+      ++i;  // a stray character
+    }
+  }
+}
+
+bool parse_bool(std::string_view s, bool& v) {
+  if (iequals(s, "t") || iequals(s, "true") || s == "1") return v = true, true;
+  if (iequals(s, "f") || iequals(s, "false") || s == "0") return v = false, true;
+  return false;
+}
+
+}  // namespace
+
+namespace {
+
+// Bounding box of the cell spanned by a, b, c from the origin (the cell itself when the lattice
+// is diagonal).
+Box lattice_bounds(const std::array<double, 9>& lattice) {
+  Box b;
+  for (int a = 0; a < 3; ++a) {
+    double lo = 0, hi = 0;
+    for (int corner = 1; corner < 8; ++corner) {
+      double v = 0;
+      for (int vec = 0; vec < 3; ++vec) {
+        if (corner & (1 << vec)) v += lattice[3 * vec + a];
+      }
+      lo = std::min(lo, v);
+      hi = std::max(hi, v);
+    }
+    b.lo[a] = lo;
+    b.hi[a] = hi;
+  }
+  return b;
+}
+
+}  // namespace
+
+// Extended XYZ's comment line: Lattice="ax ay az bx by bz cx cy cz" pbc="T T T".
+ParticleFileReader::XyzCell ParticleFileReader::xyz_comment(const std::string& line) {
+  XyzCell cell;
+  std::vector<std::string_view> tok;
+  for_each_key_value(line, [&](std::string_view key, std::string_view value) {
+    if (iequals(key, "lattice")) {
+      split(value, tok);
+      if (tok.size() != 9) fail("expected 9 numbers in Lattice=\"...\", got " + quoted(value));
+      for (int k = 0; k < 9; ++k) {
+        if (!parse_double(tok[k], cell.lattice[k]) || !std::isfinite(cell.lattice[k])) {
+          fail("expected 9 numbers in Lattice=\"...\", got " + quoted(tok[k]));
+        }
+      }
+      cell.has_lattice = true;
+    } else if (iequals(key, "pbc")) {
+      split(value, tok);
+      if (tok.size() != 3) fail("expected 3 flags in pbc=\"T T T\", got " + quoted(value));
+      for (int k = 0; k < 3; ++k) {
+        if (!parse_bool(tok[k], cell.pbc[k])) {
+          fail("expected T or F in pbc=\"...\", got " + quoted(tok[k]));
+        }
+      }
+      cell.has_pbc = true;
+    }
+  });
+
+  return cell;
+}
+
+// The type of an atom line's first word: an integer type, or an element name numbered in the
+// order of first appearance.
+int64_t ParticleFileReader::xyz_type(std::string_view name, int& last_element) {
+  int64_t type;
+  const bool numeric =
+      (name[0] >= '0' && name[0] <= '9') ||
+      ((name[0] == '-' || name[0] == '+') && name.size() > 1 && name[1] >= '0' && name[1] <= '9');
+  if (numeric) {
+    if (!parse_int(name, type) || type < 1 || type > kMaxCount) {
+      fail("expected an element name or an atom type (an integer >= 1), got " + quoted(name));
+    }
+  } else {
+    int e = -1;
+    if (last_element >= 0 && xyz_elements_[last_element] == name) {
+      e = last_element;
+    } else if (auto known = xyz_element_index_.find(std::string(name));
+               known != xyz_element_index_.end()) {
+      e = known->second;  // a lookup, not a scan: labels C1 ... CN are N names
+    } else {
+      if (xyz_elements_.size() >= size_t(kMaxCount)) fail("too many element names");
+      xyz_elements_.emplace_back(name);
+      e = int(xyz_elements_.size() - 1);
+      xyz_element_index_.emplace(xyz_elements_.back(), e);
+    }
+    last_element = e;
+    type = e + 1;
+  }
+  return type;
+}
+
+bool ParticleFileReader::next_xyz(ParticleFrame& frame) {
+  std::string line;
+  std::vector<std::string_view> tok;
+  tok.reserve(16);
+
+  do {
+    if (!read_line(line)) return false;
+  } while (trim(line).empty());
+  clear_frame(frame);
+  frame.step = frame_index_;
+  int64_t count = -1;
+  if (!parse_int(trim(line), count)) {
+    std::string what = "expected an atom count";
+    if (frame_index_ > 0) what += " (is the atom count of the previous frame wrong?)";
+    fail(what + ", got " + quoted(line));
+  }
+  if (count < 0 || count > kMaxCount) {
+    fail("expected an atom count between 0 and 2147483647, got " + quoted(line));
+  }
+  const int64_t count_line = line_number_;
+  const size_t n = size_t(count);
+
+  if (!read_line(line)) {
+    fail("expected a comment line after the atom count at line " + std::to_string(count_line) +
+         ", file ends at line " + std::to_string(line_number_));
+  }
+  const XyzCell cell = xyz_comment(line);
+  const size_t reserve = std::min(n, kMaxReserve);
+  frame.position.reserve(3 * reserve);
+  frame.type.reserve(reserve);
+  int last_element = -1;  // index into xyz_elements_ of the previous line's name
+  for (size_t i = 0; i < n; ++i) {
+    if (!read_line(line)) {
+      fail("expected " + std::to_string(n) + " atom lines after line " +
+           std::to_string(count_line + 1) + ", file ends at line " + std::to_string(line_number_));
+    }
+    split(line, tok);
+    if (tok.size() < 4) {
+      if (tok.size() == 1 && is_integer_line(tok[0])) {
+        fail("expected " + std::to_string(n) + " atom lines after line " +
+             std::to_string(count_line + 1) + " (atom count at line " + std::to_string(count_line) +
+             "), got " + quoted(line) + " after " + std::to_string(i));
+      }
+      fail("expected at least 4 columns (name x y z), got " + std::to_string(tok.size()));
+    }
+    const int64_t type = xyz_type(tok[0], last_element);
+    double p[3];
+    for (int a = 0; a < 3; ++a) {
+      if (!parse_double(tok[1 + a], p[a])) {
+        fail(std::string("expected a number for ") + "xyz"[a] + ", got " + quoted(tok[1 + a]));
+      }
+    }
+    frame.position.insert(frame.position.end(), p, p + 3);
+    frame.type.push_back(int32_t(type));
+  }
+
+  if (cell.has_lattice) {
+    const auto& l = cell.lattice;  // a b c, each x y z
+    // A lattice in LAMMPS's restricted form (a along x, b in the xy plane) is a triclinic cell
+    // with tilts; any other is drawn as its bounding box.
+    const bool restricted = l[1] == 0 && l[2] == 0 && l[5] == 0 && l[0] > 0 && l[4] > 0 && l[8] > 0;
+    frame.box = restricted ? Box::cell({0, 0, 0}, {l[0], l[4], l[8]}, {l[3], l[6], l[7]})
+                           : lattice_bounds(cell.lattice);
+    if (cell.has_pbc) frame.box.periodic = cell.pbc;
+    frame.has_box = true;
+  } else {
+    bounds_of_positions(frame);
+  }
+  return true;
+}
+
+}  // namespace osao
