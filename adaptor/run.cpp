@@ -2,29 +2,16 @@
 // run_setup.cpp.
 #include "run.h"
 
-#include <fcntl.h>
-#include <sched.h>
-#include <sys/resource.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
+#include <algorithm>
 #include <cerrno>
-#include <climits>
-#include <cstdlib>
+#include <cstdio>
 #include <cstring>
-#include <filesystem>
-#include <fstream>
-#include <new>
-#include <stdexcept>
-#include <thread>
-
-#include "config/deck.h"
-#include "huge_pages.h"
-#include "threads.h"
+#include <exception>
+#include <string>
+#include <utility>
+#include <vector>
 
 namespace osao {
-
-namespace fs = std::filesystem;
 
 // ---- frames -------------------------------------------------------------------------------
 
@@ -123,19 +110,17 @@ bool Run::render_frame(long long step, double time, const ParticleView& particle
   if (!left_out.empty()) say(OSAO_OK, at + left_out);
   // The volume does not depend on the camera: it is paid once, in the first view's line.
   facts.volume_ms = pipeline_->times().volume();
-  drawn_.step = step, drawn_.on_cpu = true;
+  writer_->hold(step);
   for (size_t k = 0; k < views_.size(); ++k, facts.volume_ms = 0) draw_view(k, facts, at);
   // With a queue the pictures are left on the GPU: handed over at the next rendered step, flush
   // or finalize (finish_drawn), so that the GPU draws while the simulation goes on. Pictures the
   // CPU shaded (a software rasterizer's) are finished already: handed over within this step
   // (render), so that the writer encodes them beside the simulation's steps, not beside the
-  // next frame's passes, whose threads wait for each other (md_argon on 2 cores: its frames'
-  // pack 5.9-7.2 -> 2.2-3.0 ms, osao_execute -15-25 %, the step loop no slower; RESULTS.md),
-  // and each reaches the disk a frame sooner. Rank 0 decides: the hand-over is collective.
-  const bool finish_now = settings_.queue > 0 && ranks_->broadcast(drawn_.on_cpu);
-  if (!writer_) return finish_now;
+  // next frame's passes, whose threads wait for each other (bench/RESULTS.md), and each reaches
+  // the disk a frame sooner. Rank 0 decides: the hand-over is collective.
+  const bool finish_now = settings_.queue > 0 && ranks_->broadcast(writer_->held().cpu_shaded);
   if (settings_.queue == 0) writer_->end_step(step);
-  if (settings_.write_images && settings_.queue > 0)
+  if (stream_ && settings_.write_images && settings_.queue > 0)
     report_.file = output_name(pattern_, step, views_.back().name);
   return finish_now;
 }
@@ -153,7 +138,7 @@ void Run::resume_output(const std::string& at) {
 }
 
 // One view: drawn, then (`queue 0`) composited and handed to the writer at once, or (`queue` K)
-// left on the GPU, its facts kept in drawn_ for finish_drawn.
+// left on the GPU, its facts held by the writer for finish_drawn.
 void Run::draw_view(size_t k, const FrameFacts& base, const std::string& at) {
   const NamedView& camera = views_[k];
   const bool later = settings_.queue > 0;
@@ -173,12 +158,12 @@ void Run::draw_view(size_t k, const FrameFacts& base, const std::string& at) {
   facts.draw_ms = t.total();
   facts.parts = times.parts(base.volume_ms > 0);
   if (!later) return hand_over(k, *image, facts);
-  drawn_.on_cpu = drawn_.on_cpu && t.cpu_shaded;
   // What the simulation paid for the view so far; the fetch adds to it.
   facts.wait_ms = ranks_->take_waited_ms();
   facts.frame_ms = ms_since(line_started_);
   line_started_ = Clock::now();
-  drawn_.views.push_back(std::move(facts));
+  // The renderer's StageTimes say whether the CPU shaded the view (nothing left on a GPU).
+  writer_->hold_view(std::move(facts), t.cpu_shaded);
 }
 
 // A view's picture to rank 0's writer: composited under MPI (collective), with what the
@@ -192,7 +177,7 @@ void Run::hand_over(size_t k, FrameImage& image, FrameFacts& facts) {
   // With a queue the write follows behind the simulation.
   facts.frame_ms = std::max(0.0, facts.frame_ms) + ms_since(line_started_);
   line_started_ = Clock::now();
-  if (writer_) writer_->add(image, facts, k == movie_view_);  // rank 0
+  writer_->add(image, facts, k == movie_view_);  // written on rank 0
 }
 
 // The frame that the last rendered step left on the GPU (`queue` K): each view fetched, waiting
@@ -202,8 +187,8 @@ void Run::hand_over(size_t k, FrameImage& image, FrameFacts& facts) {
 // read_back part and its frame time grow by it. A read-back that fails on any rank fails the
 // frame with its own step, under the error policy; the views before it are written.
 osao_status Run::finish_drawn() {
-  if (drawn_.views.empty()) return OSAO_OK;
-  Drawn drawn = std::exchange(drawn_, Drawn());
+  if (!writer_ || !writer_->holds()) return OSAO_OK;
+  FrameWriter::Held drawn = writer_->take_held();
   const std::string at = "step " + std::to_string(drawn.step) + ": ";
   line_started_ = Clock::now();
   ranks_->take_waited_ms();
@@ -227,15 +212,15 @@ osao_status Run::finish_drawn() {
     failure = {OSAO_ERROR_INTERNAL, at + "internal error: " + e.what()};
   }
   if (failure.status != OSAO_OK) pipeline_->renderer().drop_pending();
-  if (writer_ && handed > 0) writer_->end_step(drawn.step);  // waits while `queue` are in flight
+  if (handed > 0) writer_->end_step(drawn.step);  // waits while `queue` are in flight
   if (failure.status == OSAO_OK) return OSAO_OK;
   if (report_.step == drawn.step) report_.status = failure.status, report_.dropped = true;
   return failed(failure);
 }
 
 void Run::drop_drawn() {
-  if (drawn_.views.empty()) return;
-  drawn_ = Drawn();
+  if (!writer_ || !writer_->holds()) return;
+  writer_->drop_held();
   pipeline_->renderer().drop_pending();
 }
 

@@ -105,8 +105,10 @@ class Run {
   size_t movie_view_ = 0;         // which of views_ the movie shows
   std::unique_ptr<FramePipeline> pipeline_;
   std::unique_ptr<ImageStream> stream_;  // rank 0
-  std::unique_ptr<FrameWriter> writer_;  // rank 0; after stream_, so that it goes first
-  FILE* log_ = nullptr;                  // progress lines; null for `log none`
+  // Every rank: the step left on the GPU (`queue` > 0), and on rank 0 the frames on their way to
+  // the stream. After stream_, so that it goes first.
+  std::unique_ptr<FrameWriter> writer_;
+  FILE* log_ = nullptr;  // progress lines; null for `log none`
   bool own_log_ = false;
   bool log_failed_ = false;  // said once
 
@@ -120,14 +122,6 @@ class Run {
   Clock::time_point line_started_;  // this frame's, or since its previous view's line
   FrameReport report_;
   std::string last_frame_;
-  // The frame whose pictures the last rendered step left on the GPU (`queue` > 0, every rank):
-  // its step and each drawn view's facts so far; none while `views` is empty.
-  struct Drawn {
-    long long step = 0;
-    std::vector<FrameFacts> views;
-    bool on_cpu = true;  // every view of it shaded by the CPU on this rank: nothing on a GPU
-  };
-  Drawn drawn_;
 
   std::string last_error_;
   ErrorSink error_sink_ = nullptr;

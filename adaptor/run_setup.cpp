@@ -237,12 +237,14 @@ void Run::open_outputs() {
     try {
       // The stream first: it makes the output directory, where the log may go.
       stream_ = std::make_unique<ImageStream>(stream_settings(settings_), pattern_);
-      writer_ = std::make_unique<FrameWriter>(*stream_, settings_.queue);
+      writer_ = std::make_unique<FrameWriter>(stream_.get(), settings_.queue);
       open_log();
     } catch (const std::exception& e) {
       io = OSAO_ERROR_IO, why = e.what();
     }
   }
+  // The other ranks write nothing; their writer holds the step they leave on the GPU.
+  if (ranks_->rank() != 0) writer_ = std::make_unique<FrameWriter>(nullptr, settings_.queue);
   ranks_->settle("outputs", io, why);
 }
 

@@ -2,7 +2,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
+#include <string>
 
+#include "config/keywords.h"
 #include "config/settings.h"
 
 namespace osao {
@@ -336,3 +339,20 @@ TEST(Settings, KeepWhatTheHostChecks) {
 
 }  // namespace
 }  // namespace osao
+
+// The topic tables (config/keywords_*.cpp) share no keyword, so that assembling them loses none,
+// and every keyword of each is one apply_settings knows.
+TEST(Settings, TopicTablesShareNoKeyword) {
+  std::set<std::string> seen;
+  size_t entries = 0;
+  for (const osao::KeywordTable* table :
+       {&osao::view_keywords(), &osao::style_keywords(), &osao::ao_keywords(),
+        &osao::output_keywords(), &osao::run_keywords(), &osao::dump_image_keywords()})
+    for (const auto& [keyword, handler] : *table) {
+      ++entries;
+      seen.insert(keyword);
+      EXPECT_TRUE(osao::is_setting_keyword(keyword)) << keyword;
+    }
+  EXPECT_EQ(seen.size(), entries);
+  EXPECT_EQ(seen.size() + osao::keyword_aliases().size(), osao::setting_keywords().size());
+}

@@ -29,8 +29,8 @@ StepWritten write_step(ImageStream& stream, long long step, const std::vector<Pi
 
 }  // namespace
 
-FrameWriter::FrameWriter(ImageStream& stream, int queue) : stream_(stream), queue_(queue) {
-  if (queue_ > 0) worker_ = std::thread(&FrameWriter::work, this);
+FrameWriter::FrameWriter(ImageStream* stream, int queue) : stream_(stream), queue_(queue) {
+  if (stream_ && queue_ > 0) worker_ = std::thread(&FrameWriter::work, this);
 }
 
 FrameWriter::~FrameWriter() {
@@ -44,6 +44,7 @@ FrameWriter::~FrameWriter() {
 }
 
 void FrameWriter::add(const FrameImage& image, const FrameFacts& facts, bool movie_frame) {
+  if (!stream_) return;
   if (queue_ > 0) {
     Picture copy{FrameImage(), facts, movie_frame};
     {
@@ -60,15 +61,15 @@ void FrameWriter::add(const FrameImage& image, const FrameFacts& facts, bool mov
       into.assign(from.begin(), from.end());
     };
     copy_if(true, image.rgba, to.rgba);
-    copy_if(stream_.reads_depth(), image.depth, to.depth);
-    copy_if(stream_.reads_ambient(), image.ambient, to.ambient);
+    copy_if(stream_->reads_depth(), image.depth, to.depth);
+    copy_if(stream_->reads_ambient(), image.ambient, to.ambient);
     pictures_.push_back(std::move(copy));
     return;
   }
   if (!now_.error.empty()) return;  // an earlier view of this step failed
   // Written in place: no copy of the picture when there is no queue.
   try {
-    now_.views.emplace_back(facts, stream_.add(image, facts, movie_frame));
+    now_.views.emplace_back(facts, stream_->add(image, facts, movie_frame));
   } catch (const OutputBlocked& e) {
     now_.error = e.what(), now_.blocked = true;
   } catch (const std::exception& e) {
@@ -77,6 +78,7 @@ void FrameWriter::add(const FrameImage& image, const FrameFacts& facts, bool mov
 }
 
 void FrameWriter::end_step(long long step) {
+  if (!stream_) return;
   if (queue_ == 0) {
     now_.step = step;
     done_.push_back(std::move(now_));
@@ -108,7 +110,7 @@ void FrameWriter::work() {
     auto [step, pictures] = std::move(todo_.front());
     todo_.pop_front();
     lock.unlock();
-    StepWritten done = write_step(stream_, step, pictures);
+    StepWritten done = write_step(*stream_, step, pictures);
     lock.lock();
     // The copies' buffers, before the next step may be handed over: kept for the next copies,
     // at most as many as the queue holds at once (what is in flight at its fullest).

@@ -30,13 +30,24 @@ struct StepWritten {
   bool blocked = false;  // the error is an OutputBlocked one
 };
 
-// Writes each step's pictures through an ImageStream: in the caller's thread (`queue` 0), or on
+// The steps drawn and not yet on disk. A step whose pictures the renderer still holds (`queue` >
+// 0: left on the GPU) is held here, its views' facts with it, until its pictures come; then each
+// step's pictures are written through an ImageStream: in the caller's thread (`queue` 0), or on
 // a worker thread with at most `queue` steps in flight, in step order, so that the simulation
 // waits only when the queue is full. The pictures are copied (the renderer reuses its buffers).
-// What became of each step comes back through collect(), in step order.
+// What became of each step comes back through collect(), in step order. Every rank holds its
+// drawn step; only rank 0's writer has a stream and writes.
 class FrameWriter {
  public:
-  FrameWriter(ImageStream& stream, int queue);
+  // The step left with the renderer: its number and each drawn view's facts so far.
+  struct Held {
+    long long step = 0;
+    std::vector<FrameFacts> views;
+    bool cpu_shaded = true;  // every view of it shaded by the CPU on this rank: nothing on a GPU
+  };
+
+  // `stream`: null on the ranks that write nothing (add, end_step and collect do nothing).
+  FrameWriter(ImageStream* stream, int queue);
   ~FrameWriter();  // writes what is in flight
   FrameWriter(const FrameWriter&) = delete;
   FrameWriter& operator=(const FrameWriter&) = delete;
@@ -50,11 +61,24 @@ class FrameWriter {
   // on their way (0: all done; the stream is then the caller's until the next end_step).
   std::vector<StepWritten> collect(int in_flight);
 
+  // The step being drawn, held while its pictures stay with the renderer: begun, then each view
+  // drawn (whether the CPU shaded it), until take_held() when they are fetched, or drop_held().
+  void hold(long long step) { held_.step = step, held_.cpu_shaded = true; }
+  void hold_view(FrameFacts facts, bool cpu_shaded) {
+    held_.views.push_back(std::move(facts));
+    held_.cpu_shaded = held_.cpu_shaded && cpu_shaded;
+  }
+  bool holds() const { return !held_.views.empty(); }
+  const Held& held() const { return held_; }
+  Held take_held() { return std::exchange(held_, Held()); }
+  void drop_held() { held_ = Held(); }
+
  private:
   void work();
 
-  ImageStream& stream_;
+  ImageStream* stream_;
   const int queue_;
+  Held held_;
   std::vector<Picture> pictures_;  // the step being rendered (queued)
   StepWritten now_;                // the step being rendered (written in the caller's thread)
   std::mutex mutex_;
