@@ -46,7 +46,7 @@ TEST(ImageIo, PngRoundTripsExactly) {
   EXPECT_EQ(entries(d), 1);  // no temporary file left behind
 }
 
-// osao's PNG encoder (png_encode.cpp) at every deflate level and row filter: the same pixels,
+// osao's PNG encoder (png_encode.cpp) at every deflate level it writes: the same pixels,
 // read back by OpenImageIO (libpng), and smaller files at higher levels.
 TEST(ImageIo, PngIsLosslessAtEveryLevelAndFilter) {
   fs::path d = test::fresh_dir("io_png_levels");

@@ -1,4 +1,4 @@
-// Tests for the LAMMPS dump / XYZ readers (adaptor/particle_file.h).
+// Tests for the LAMMPS dump / XYZ readers (adaptor/tools/particle_file.h).
 #include "tools/particle_file.h"
 
 #include <gtest/gtest.h>

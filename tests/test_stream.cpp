@@ -24,6 +24,7 @@
 
 #include "api_util.h"
 #include "osao/osao.h"
+#include "stream/frame_writer.h"
 #include "test_util.h"
 
 namespace {
@@ -844,4 +845,35 @@ TEST(Movie, ANameTooLongForItsTemporaryIsRefusedWithWhatToDo) {
       << osao_last_error(nullptr);
   EXPECT_NE(std::string(osao_last_error(nullptr)).find("shorten it"), std::string::npos);
   osao_finalize(c);
+}
+
+// The writer holds the step left on the GPU on every rank, and one without a stream (the ranks
+// other than 0) writes nothing: what it is given, and the steps it ends, come back as nothing.
+TEST(Stream, AWriterHoldsTheStepLeftOnTheGpuAndWithoutAStreamWritesNothing) {
+  osao::FrameWriter writer(nullptr, 2);
+  EXPECT_FALSE(writer.holds());
+  writer.hold(40);
+  EXPECT_FALSE(writer.holds());  // begun, no view drawn yet
+  osao::FrameFacts front, top;
+  front.view = "front", top.view = "top";
+  writer.hold_view(front, true);
+  writer.hold_view(top, false);
+  ASSERT_TRUE(writer.holds());
+  EXPECT_FALSE(writer.held().cpu_shaded);  // one view was left on a GPU
+  const osao::FrameWriter::Held held = writer.take_held();
+  EXPECT_FALSE(writer.holds());
+  EXPECT_EQ(held.step, 40);
+  ASSERT_EQ(held.views.size(), 2u);
+  EXPECT_EQ(held.views[1].view, "top");
+  writer.hold(50);
+  writer.hold_view(front, true);
+  EXPECT_TRUE(writer.held().cpu_shaded);
+  writer.drop_held();
+  EXPECT_FALSE(writer.holds());
+  osao::FrameImage image;
+  image.width = image.height = 1;
+  image.rgba.assign(4, 0);
+  writer.add(image, front, true);
+  writer.end_step(50);
+  EXPECT_TRUE(writer.collect(0).empty());
 }
