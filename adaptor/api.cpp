@@ -1,5 +1,5 @@
-// The C API (include/osao/osao.h and osao_query.h): checks the arguments, turns the caller's arrays into the
-// library's views, catches every exception and maps it to a status. The run is in run.cpp.
+// The C API (include/osao/osao.h and osao_query.h): checks the arguments, turns the caller's arrays
+// into the library's views, catches every exception and maps it to a status. The run is in run.cpp.
 #include <cmath>
 #include <cstring>
 #include <memory>

@@ -316,9 +316,11 @@ void Run::make_pipeline() {
     set_thread_budget(share);
     setenv("LP_NUM_THREADS", std::to_string(share).c_str(), 0);
   }
-  // One GPU per rank of a node (EGL device: local rank mod device count).
+  // One GPU per rank of a node (EGL device: local rank mod device count). A copy: C++17 lambdas
+  // cannot capture a structured binding.
+  const int device_rank = node_rank;
   const Attempt made = attempt(Blame::settings, 0, [&] {
-    pipeline_ = std::make_unique<FramePipeline>(settings_, node_rank);
+    pipeline_ = std::make_unique<FramePipeline>(settings_, device_rank);
   });
   ranks_->settle("context", made.status, made.why);
 }

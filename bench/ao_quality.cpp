@@ -13,8 +13,8 @@
 
 #include "ao_reference.h"
 #include "ao_scenes.h"
-#include "stream/image_stream.h"
 #include "frame/pipeline.h"
+#include "stream/image_stream.h"
 
 namespace {
 

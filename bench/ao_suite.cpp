@@ -27,10 +27,10 @@
 
 #include "ao_reference.h"
 #include "ao_scenes.h"
+#include "frame/pipeline.h"
 #include "stream/image_io.h"
 #include "stream/image_stream.h"
 #include "tools/particle_file.h"
-#include "frame/pipeline.h"
 
 namespace fs = std::filesystem;
 

@@ -10,8 +10,8 @@
 #include <fstream>
 #include <string>
 
-#include "stream/image_stream.h"
 #include "config/settings.h"
+#include "stream/image_stream.h"
 
 namespace fs = std::filesystem;
 

@@ -13,9 +13,9 @@
 #include <string>
 #include <vector>
 
-#include "stream/image_stream.h"
 #include "frame/pipeline.h"
 #include "scenes.h"
+#include "stream/image_stream.h"
 #include "timing.h"
 
 using osao::bench::Clock;

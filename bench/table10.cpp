@@ -29,10 +29,10 @@
 #include <vector>
 
 #include "ao_scenes.h"
-#include "huge_pages.h"
-#include "stream/image_stream.h"
 #include "frame/pipeline.h"
+#include "huge_pages.h"
 #include "scenes.h"
+#include "stream/image_stream.h"
 
 namespace {
 

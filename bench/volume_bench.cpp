@@ -17,11 +17,11 @@
 #include <string>
 #include <vector>
 
-#include "density_volume.h"
-#include "particles.h"
-#include "frame/pipeline.h"
-#include "scenes.h"
 #include "config/settings.h"
+#include "density_volume.h"
+#include "frame/pipeline.h"
+#include "particles.h"
+#include "scenes.h"
 
 using Clock = std::chrono::steady_clock;
 

@@ -16,8 +16,8 @@
 #include <string>
 #include <vector>
 
-#include "osao/osao.h"
 #include "frame/pipeline.h"
+#include "osao/osao.h"
 #include "scenes.h"
 #include "timing.h"
 

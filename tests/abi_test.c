@@ -76,16 +76,14 @@ static const char* (*const setting_output)(const osao_context*) = osao_setting_o
 static const char* (*const setting_log)(const osao_context*) = osao_setting_log;
 static const char* (*const setting_color_by)(const osao_context*) = osao_setting_color_by;
 static int64_t (*const setting_every)(const osao_context*) = osao_setting_every;
-static osao_status (*const setting_view)(const osao_context*, double*,
-                                         double*) = osao_setting_view;
+static osao_status (*const setting_view)(const osao_context*, double*, double*) = osao_setting_view;
 static int (*const setting_ao_periodic)(const osao_context*) = osao_setting_ao_periodic;
 static const char* (*const setting_notes)(const osao_context*) = osao_setting_notes;
 static double (*const setting_type_radius)(const osao_context*, int) = osao_setting_type_radius;
 static int (*const setting_highest_type)(const osao_context*,
                                          const char**) = osao_setting_highest_type;
 static const char* (*const last_frame)(const osao_context*) = osao_last_frame;
-static osao_status (*const last_report)(const osao_context*,
-                                        osao_frame_report*) = osao_last_report;
+static osao_status (*const last_report)(const osao_context*, osao_frame_report*) = osao_last_report;
 
 int main(void) {
   /* What each function does with a NULL context, as the headers say: linked, not only

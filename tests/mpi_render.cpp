@@ -40,10 +40,10 @@
 #include <vector>
 
 #include "egl_context.h"
-#include "osao/osao.h"
 #include "frame/parallel.h"
-#include "particles.h"
 #include "frame/pipeline.h"
+#include "osao/osao.h"
+#include "particles.h"
 #include "run.h"
 
 namespace {

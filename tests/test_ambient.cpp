@@ -10,8 +10,8 @@
 
 #include "camera.h"
 #include "density_volume.h"
-#include "particles.h"
 #include "frame/pipeline.h"
+#include "particles.h"
 #include "scenes.h"
 #include "test_util.h"
 

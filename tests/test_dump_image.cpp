@@ -11,11 +11,11 @@
 #include <random>
 
 #include "camera.h"
-#include "stream/image_stream.h"
-#include "tools/particle_file.h"
-#include "particles.h"
 #include "frame/pipeline.h"
+#include "particles.h"
+#include "stream/image_stream.h"
 #include "test_util.h"
+#include "tools/particle_file.h"
 
 namespace osao {
 namespace {

@@ -9,10 +9,10 @@
 #include <vector>
 
 #include "camera.h"
+#include "config/settings.h"
 #include "osao/osao.h"
 #include "osao/osao_query.h"
 #include "particles.h"
-#include "config/settings.h"
 #include "test_util.h"
 
 namespace osao {

@@ -8,10 +8,10 @@
 #include <random>
 
 #include "camera.h"
-#include "stream/image_stream.h"
-#include "particles.h"
 #include "frame/pipeline.h"
+#include "particles.h"
 #include "scenes.h"
+#include "stream/image_stream.h"
 #include "test_util.h"
 
 namespace osao {

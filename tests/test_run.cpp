@@ -13,9 +13,9 @@
 
 #include "api_util.h"
 #include "config/deck.h"
-#include "stream/image_stream.h"
 #include "osao/osao.h"
 #include "osao/osao_query.h"
+#include "stream/image_stream.h"
 #include "test_util.h"
 
 namespace {
@@ -64,9 +64,10 @@ TEST(Deck, PackedTokensCarryEveryByteAndRefuseDamage) {
 // parse; a NULL context gives "" and 0.
 TEST(Run, TheQueriesGiveEachSettingItsType) {
   const fs::path d = osao::test::fresh_dir("run_queries");
-  osao_context* c = start("every 5 size 32 32 log none queue 0 view 30 60 ao_periodic yes\n"
-                          "adiam 3 1.5 radius 1 0.25 ssao no\noutput " +
-                          (d / "f.*.png").string() + "\n");
+  osao_context* c = start(
+      "every 5 size 32 32 log none queue 0 view 30 60 ao_periodic yes\n"
+      "adiam 3 1.5 radius 1 0.25 ssao no\noutput " +
+      (d / "f.*.png").string() + "\n");
   ASSERT_TRUE(c);
   EXPECT_EQ(std::string(osao_setting_output(c)), (d / "f.*.png").string());
   EXPECT_EQ(osao_setting_every(c), 5);

@@ -8,8 +8,8 @@
 #include <utility>
 #include <vector>
 
-#include "particles.h"
 #include "config/settings.h"
+#include "particles.h"
 #include "sphere_renderer.h"
 
 namespace osao {

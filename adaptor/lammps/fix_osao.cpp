@@ -156,9 +156,9 @@ void FixOSAO::check_settings()
   const int highest = osao_setting_highest_type(context, &where);
   if (highest > atom->ntypes)
     fail(std::string(where) + " names atom type " + std::to_string(highest) +
-         ", but this run has " +
-         std::to_string(atom->ntypes) + (atom->ntypes == 1 ? " atom type" : " atom types") +
-         "; use 1.." + std::to_string(atom->ntypes) + " or * for all");
+         ", but this run has " + std::to_string(atom->ntypes) +
+         (atom->ntypes == 1 ? " atom type" : " atom types") + "; use 1.." +
+         std::to_string(atom->ntypes) + " or * for all");
 }
 
 // `radius`/`diameter`/`adiam`/`element` sizes per type. In a sphere style they replace the

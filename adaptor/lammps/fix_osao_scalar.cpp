@@ -3,7 +3,6 @@
  * rendered step. The rest of the fix is in fix_osao.cpp. */
 
 #include "fix_osao.h"
-#include "fix_deck.h"
 
 #include "atom.h"
 #include "comm.h"
@@ -19,7 +18,6 @@
 #include "variable.h"
 
 #include <osao/osao.h>
-#include <osao/osao_query.h>
 
 #include <mpi.h>
 

@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "config/deck.h"
-#include "fix_deck.h"
 #include "config/settings.h"
+#include "fix_deck.h"
 
 namespace {
 

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "tools/particle_file.h"
 #include "particles.h"
+#include "tools/particle_file.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   // The reader takes a path: one scratch file per process, rewritten for each input.
