@@ -29,10 +29,10 @@
 #include <vector>
 
 #include "ao_scenes.h"
+#include "frame/pipeline.h"
 #include "huge_pages.h"
-#include "image_stream.h"
-#include "pipeline.h"
 #include "scenes.h"
+#include "stream/image_stream.h"
 
 namespace {
 

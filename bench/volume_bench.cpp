@@ -17,11 +17,11 @@
 #include <string>
 #include <vector>
 
+#include "config/settings.h"
 #include "density_volume.h"
+#include "frame/pipeline.h"
 #include "particles.h"
-#include "pipeline.h"
 #include "scenes.h"
-#include "settings.h"
 
 using Clock = std::chrono::steady_clock;
 

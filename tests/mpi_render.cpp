@@ -40,10 +40,10 @@
 #include <vector>
 
 #include "egl_context.h"
+#include "frame/parallel.h"
+#include "frame/pipeline.h"
 #include "osao/osao.h"
-#include "parallel.h"
 #include "particles.h"
-#include "pipeline.h"
 #include "run.h"
 
 namespace {

@@ -15,7 +15,7 @@
 #include <thread>
 #include <vector>
 
-#include "imd_client.h"
+#include "tools/imd_client.h"
 
 namespace {
 

@@ -4,7 +4,7 @@
 #include <sstream>
 #include <string>
 
-#include "lammps_data.h"
+#include "tools/lammps_data.h"
 
 namespace {
 

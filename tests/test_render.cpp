@@ -8,10 +8,10 @@
 #include <random>
 
 #include "camera.h"
-#include "image_stream.h"
+#include "frame/pipeline.h"
 #include "particles.h"
-#include "pipeline.h"
 #include "scenes.h"
+#include "stream/image_stream.h"
 #include "test_util.h"
 
 namespace osao {

@@ -1,4 +1,4 @@
-#include "imd_client.h"
+#include "tools/imd_client.h"
 
 #include <arpa/inet.h>
 #include <fcntl.h>

@@ -1,4 +1,4 @@
-#include "lammps_data.h"
+#include "tools/lammps_data.h"
 
 #include <algorithm>
 #include <cerrno>

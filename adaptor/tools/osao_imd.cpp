@@ -12,8 +12,8 @@
 #include <thread>
 #include <vector>
 
-#include "imd_client.h"
-#include "lammps_data.h"
+#include "tools/imd_client.h"
+#include "tools/lammps_data.h"
 #include "osao/osao.h"
 
 namespace {

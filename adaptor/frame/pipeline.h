@@ -8,8 +8,8 @@
 #include <utility>
 #include <vector>
 
+#include "config/settings.h"
 #include "particles.h"
-#include "settings.h"
 #include "sphere_renderer.h"
 
 namespace osao {
