@@ -68,7 +68,8 @@ set_target_properties(osao PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PRO
 install(TARGETS osao EXPORT osaoTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(FILES include/osao/osao.h include/osao/osao_query.h include/osao/osao.hpp
+install(FILES include/osao/osao.h include/osao/osao_query.h include/osao/osao_process.h
+  include/osao/osao.hpp
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/osao)
 
 # The replay tool and its particle-file readers: linked by osao-render and the tests, not part

@@ -8,7 +8,9 @@
 #include <type_traits>
 #include <vector>
 
+#include "huge_pages.h"
 #include "osao/osao.h"
+#include "osao/osao_process.h"
 #include "osao/osao_query.h"
 #include "run.h"
 
@@ -287,6 +289,10 @@ osao_status osao_last_report(const osao_context* c, osao_frame_report* report) {
   report->failures = c->run.failures();
   report->seconds = c->run.seconds_inside();
   return OSAO_OK;
+}
+
+void osao_restart_with_huge_pages(char** argv) {
+  osao::restart_with_huge_pages(argv);
 }
 
 }  // extern "C"

@@ -118,7 +118,8 @@ bool Run::render_frame(long long step, double time, const ParticleView& particle
   // (render), so that the writer encodes them beside the simulation's steps, not beside the
   // next frame's passes, whose threads wait for each other (bench/RESULTS.md), and each reaches
   // the disk a frame sooner. Rank 0 decides: the hand-over is collective.
-  const bool finish_now = settings_.queue > 0 && ranks_->broadcast(writer_->held().cpu_shaded);
+  const bool finish_now =
+      settings_.queue > 0 && ranks_->broadcast(pipeline_->renderer().pending_ready());
   if (settings_.queue == 0) writer_->end_step(step);
   if (stream_ && settings_.write_images && settings_.queue > 0)
     report_.file = output_name(pattern_, step, views_.back().name);
@@ -162,8 +163,7 @@ void Run::draw_view(size_t k, const FrameFacts& base, const std::string& at) {
   facts.wait_ms = ranks_->take_waited_ms();
   facts.frame_ms = ms_since(line_started_);
   line_started_ = Clock::now();
-  // The renderer's StageTimes say whether the CPU shaded the view (nothing left on a GPU).
-  writer_->hold_view(std::move(facts), t.cpu_shaded);
+  writer_->hold_view(std::move(facts));
 }
 
 // A view's picture to rank 0's writer: composited under MPI (collective), with what the

@@ -19,7 +19,6 @@
 #include <thread>
 
 #include "config/deck.h"
-#include "huge_pages.h"
 #include "threads.h"
 
 namespace osao {
@@ -222,10 +221,8 @@ void Run::start(const char* deck_file, const char* deck_text, bool have_place) {
   log_line("rendering every " + std::to_string(s.every) + " steps to " + to + " (" +
            ctx.renderer() + ", " + ctx.platform() + ")");
   for (const std::string& note : s.notes) log_line(note);
-  if (ctx.renderer().find("llvmpipe") != std::string::npos && !huge_pages_for_malloc())
-    log_line(
-        "hint: on llvmpipe frames draw 2-3x faster with transparent huge pages for malloc'd "
-        "memory: export GLIBC_TUNABLES=glibc.malloc.hugetlb=1 before the run");
+  const std::string hint = pipeline_->renderer().speed_hint();
+  if (!hint.empty()) log_line("hint: " + hint);
 }
 
 // Rank 0: the log file, the output directory, the manifest, the page and the movie; found out

@@ -25,6 +25,10 @@ void ReadBack::queue_cpu_slot() {
   pending_.push_back(free_read());
 }
 
+bool ReadBack::all_ready() const {
+  return std::all_of(pending_.begin(), pending_.end(), [&](size_t k) { return reads_[k].on_cpu; });
+}
+
 const FrameImage& ReadBack::fetch_newest() {
   if (pending_.empty()) throw std::logic_error("ReadBack::fetch_newest: no picture is pending");
   const size_t read = pending_.back();

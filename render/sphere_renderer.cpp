@@ -114,7 +114,6 @@ void SphereRenderer::draw(const Sphere* spheres, size_t count, const Bounds& bou
   const AoMode ao = volume_.has() ? style.ao : AoMode::off;
   const AoParams params = ao != AoMode::off ? ao_params(style, volume_.grid()) : AoParams{};
   const CpuPasses::Plan cpu = cpu_.plan(ao, style, camera, ellipsoid_count, !outline.empty());
-  times_.cpu_shaded = cpu.shade;
   if (!cpu.shade) make_targets();
 
   auto tc = Clock::now();

@@ -32,8 +32,7 @@ struct StageTimes {
   double ambient = 0;  // vertex_cones' per-sphere pass, before the draw
   double draw = 0, read_back = 0;
   double total() const { return cull + upload + ambient + draw + read_back; }  // of one view
-  size_t drawn = 0;         // spheres and ellipsoids sent to the GPU after culling
-  bool cpu_shaded = false;  // the CPU shaded the frame (SphereRenderer::set_cpu_shading)
+  size_t drawn = 0;  // spheres and ellipsoids sent to the GPU after culling
 };
 
 class OSAO_EXPORT SphereRenderer {

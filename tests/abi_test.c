@@ -1,8 +1,9 @@
-/* The C ABI of osao.h and osao_query.h, pinned: the status values, the enums, the structs'
- * layouts on LP64 (x86_64, aarch64) and every function's signature. Compiled as C, as a
+/* The C ABI of osao.h, osao_query.h and osao_process.h, pinned: the status values, the enums, the
+ * structs' layouts on LP64 (x86_64, aarch64) and every function's signature. Compiled as C, as a
  * simulation compiles it; a change fails this build, so that it is made on purpose (a new
  * SOVERSION), never by accident. */
 #include <osao/osao.h>
+#include <osao/osao_process.h>
 #include <osao/osao_query.h>
 
 #include <stddef.h>
@@ -84,6 +85,7 @@ static int (*const setting_highest_type)(const osao_context*,
                                          const char**) = osao_setting_highest_type;
 static const char* (*const last_frame)(const osao_context*) = osao_last_frame;
 static osao_status (*const last_report)(const osao_context*, osao_frame_report*) = osao_last_report;
+static void (*const restart_with_huge_pages)(char**) = osao_restart_with_huge_pages;
 
 int main(void) {
   /* What each function does with a NULL context, as the headers say: linked, not only
@@ -107,6 +109,7 @@ int main(void) {
   failed |= setting_highest_type(NULL, &where) != 0 || where == NULL || where[0] != '\0';
   failed |= last_frame(NULL)[0] != '\0';
   failed |= last_report(NULL, &report) != OSAO_ERROR_ARGUMENT;
+  failed |= restart_with_huge_pages == NULL; /* linked; calling it would restart this test */
   if (failed) fprintf(stderr, "abi_test: a function does not do what its header says\n");
   return failed;
 }

@@ -43,7 +43,9 @@ std::string text_of(const fs::path& file) {
 }
 
 struct ImageCompare : testing::Test {
-  fs::path dir = test::fresh_dir("image_compare");
+  // A directory per test: ctest runs them side by side.
+  fs::path dir = test::fresh_dir(std::string("image_compare_") +
+                                 testing::UnitTest::GetInstance()->current_test_info()->name());
   fs::path expected = dir / "expected.png", actual = dir / "actual.png";
   fs::path diff = dir / "actual.diff.png", report = dir / "actual.report.txt";
   Picture changed = gradient();

@@ -310,10 +310,14 @@ TEST(Render, CpuShadingMatchesTheShader) {
     p.renderer().set_cpu_cones(true);
     p.renderer().set_cpu_shading(false);
     const FrameImage gpu = p.render(view, &c.scene.box);
-    ASSERT_FALSE(p.renderer().times().cpu_shaded);
+    p.draw_later(s.view);                        // the same frame again, left where it was drawn
+    ASSERT_FALSE(p.renderer().pending_ready());  // on the GPU
+    p.renderer().drop_pending();
     p.renderer().set_cpu_shading(true);
     const FrameImage cpu = p.render(view, &c.scene.box);
-    ASSERT_TRUE(p.renderer().times().cpu_shaded);
+    p.draw_later(s.view);
+    ASSERT_TRUE(p.renderer().pending_ready());  // the CPU shaded it: nothing on a GPU
+    p.renderer().drop_pending();
     ASSERT_EQ(gpu.rgba.size(), cpu.rgba.size());
     ASSERT_EQ(cpu.depth.size(), gpu.rgba.size() / 4);
     ASSERT_EQ(gpu.depth.size(), cpu.depth.size());

@@ -836,18 +836,16 @@ TEST(Stream, AWriterHoldsTheStepLeftOnTheGpuAndWithoutAStreamWritesNothing) {
   EXPECT_FALSE(writer.holds());  // begun, no view drawn yet
   osao::FrameFacts front, top;
   front.view = "front", top.view = "top";
-  writer.hold_view(front, true);
-  writer.hold_view(top, false);
+  writer.hold_view(front);
+  writer.hold_view(top);
   ASSERT_TRUE(writer.holds());
-  EXPECT_FALSE(writer.held().cpu_shaded);  // one view was left on a GPU
   const osao::FrameWriter::Held held = writer.take_held();
   EXPECT_FALSE(writer.holds());
   EXPECT_EQ(held.step, 40);
   ASSERT_EQ(held.views.size(), 2u);
   EXPECT_EQ(held.views[1].view, "top");
   writer.hold(50);
-  writer.hold_view(front, true);
-  EXPECT_TRUE(writer.held().cpu_shaded);
+  writer.hold_view(front);
   writer.drop_held();
   EXPECT_FALSE(writer.holds());
   osao::FrameImage image;

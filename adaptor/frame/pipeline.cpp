@@ -7,7 +7,6 @@
 #include <cmath>
 
 #include "clock.h"
-#include "huge_pages.h"
 
 namespace osao {
 

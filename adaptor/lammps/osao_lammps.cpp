@@ -8,9 +8,9 @@
  * start and at every `clear` (stock decks such as hugoniostat set up fix osao after a clear). */
 #include "comm.h"
 #include "create_hook.h"
-#include "huge_pages.h"
 #include "input.h"
 #include "lammps.h"
+#include "osao/osao_process.h"
 
 #include <mpi.h>
 
@@ -20,9 +20,7 @@ using namespace LAMMPS_NS;
 
 int main(int argc, char **argv)
 {
-  // Huge pages for malloc'd memory (render/huge_pages.h): llvmpipe draws 2-3x faster, and
-  // LAMMPS's own loop ran faster too (bench/RESULTS.md). Before MPI_Init.
-  osao::restart_with_huge_pages(argv);
+  osao_restart_with_huge_pages(argv);    // before MPI_Init (osao/osao_process.h says why)
   MPI_Init(&argc, &argv);
   MPI_Comm comm = MPI_COMM_WORLD;
   auto *lammps = new LAMMPS(argc, argv, comm);

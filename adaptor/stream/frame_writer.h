@@ -43,7 +43,6 @@ class FrameWriter {
   struct Held {
     long long step = 0;
     std::vector<FrameFacts> views;
-    bool cpu_shaded = true;  // every view of it shaded by the CPU on this rank: nothing on a GPU
   };
 
   // `stream`: null on the ranks that write nothing (add, end_step and collect do nothing).
@@ -62,12 +61,9 @@ class FrameWriter {
   std::vector<StepWritten> collect(int in_flight);
 
   // The step being drawn, held while its pictures stay with the renderer: begun, then each view
-  // drawn (whether the CPU shaded it), until take_held() when they are fetched, or drop_held().
-  void hold(long long step) { held_.step = step, held_.cpu_shaded = true; }
-  void hold_view(FrameFacts facts, bool cpu_shaded) {
-    held_.views.push_back(std::move(facts));
-    held_.cpu_shaded = held_.cpu_shaded && cpu_shaded;
-  }
+  // drawn, until take_held() when they are fetched, or drop_held().
+  void hold(long long step) { held_.step = step; }
+  void hold_view(FrameFacts facts) { held_.views.push_back(std::move(facts)); }
   bool holds() const { return !held_.views.empty(); }
   const Held& held() const { return held_; }
   Held take_held() { return std::exchange(held_, Held()); }

@@ -12,9 +12,10 @@
 #include <thread>
 #include <vector>
 
+#include "osao/osao.h"
+#include "osao/osao_process.h"
 #include "tools/imd_client.h"
 #include "tools/lammps_data.h"
-#include "osao/osao.h"
 
 namespace {
 
@@ -289,6 +290,7 @@ int run(const Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  osao_restart_with_huge_pages(argv);  // osao/osao_process.h says why
   Options o;
   const int done = read_options(argc, argv, o);
   if (done >= 0) return done;

@@ -11,7 +11,7 @@
 
 #include "config/settings.h"
 #include "frame/pipeline.h"
-#include "huge_pages.h"
+#include "osao/osao_process.h"
 #include "particle_file.h"
 #include "stream/image_stream.h"
 
@@ -164,9 +164,7 @@ class Replay {
 }  // namespace
 
 int main(int argc, char** argv) {
-  // llvmpipe draws 2-3x faster on huge pages (render/huge_pages.h): 500,000 atoms at 1280x720,
-  // draw 66 -> 26 ms, write 21 -> 14 ms.
-  osao::restart_with_huge_pages(argv);
+  osao_restart_with_huge_pages(argv);  // osao/osao_process.h says why
   std::vector<std::string> files, tokens;
   const int done = read_arguments(argc, argv, files, tokens);
   if (done >= 0) return done;
