@@ -171,7 +171,7 @@ namespace {
 
 // `queue` when the deck does not say: 2 (frames left on the GPU and written by a worker thread)
 // where each rank of rank 0's node has two cores or more, else 0. With 2 ranks on 2 cores the
-// worker took its time from the ranks: `queue 0` was 14 % cheaper (bench/RESULTS.md, "Quiet
+// worker took its time from the ranks and `queue 0` was the cheaper (bench/RESULTS.md, "Quiet
 // reruns after the session's merges"). Rank 0 decides for all: the deferred frames are
 // fetched and composited collectively.
 int default_queue(Ranks& ranks) {

@@ -15,7 +15,7 @@ struct PngOptions {
   int level = 1;           // 0 (stored) to 12 (smallest, slowest): libdeflate's levels but level 1
                            // (see run_length)
   bool run_length = true;  // level 1: osao's own deflate, which matches a pixel only against its
-                           // left and upper neighbours (2x faster than libdeflate's level 1 and
+                           // left and upper neighbours (faster than libdeflate's level 1 and
                            // as small on frames: bench/RESULTS.md); false: libdeflate
 };
 
