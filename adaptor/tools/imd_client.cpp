@@ -206,8 +206,14 @@ void Client::read_floats(std::vector<float>& out, int32_t count, const char* wha
   if (count < 0 || count > kMaxAtoms)
     throw ImdError(std::string("the IMD server sent ") + what + " of " + std::to_string(count) +
                    " atoms, which no frame holds (a corrupt stream?)");
-  out.resize(3 * size_t(count));
-  read_exact(out.data(), out.size() * sizeof(float), what);
+  // Grown as the bytes arrive: a server that claims many atoms and sends none costs a chunk.
+  const size_t total = 3 * size_t(count), chunk = size_t(1) << 18;
+  out.clear();
+  while (out.size() < total) {
+    const size_t at = out.size(), n = std::min(chunk, total - at);
+    out.resize(at + n);
+    read_exact(out.data() + at, n * sizeof(float), what);
+  }
   if (!swap_) return;
   for (float& v : out) {
     uint32_t u;
@@ -224,6 +230,60 @@ void Client::skip(size_t bytes, const char* what) {
     read_exact(buffer, n, what);
     bytes -= n;
   }
+}
+
+// A packet of a frame, its header read: its payload into `frame`. False for DISCONNECT (the
+// server lets the client go; a frame begun is dropped).
+bool Client::read_packet(Type type, int32_t length, Frame& frame) {
+  switch (type) {
+    case Type::energies:  // a step number and nine energies; not drawn
+      if (length != 1) throw ImdError("an IMD ENERGIES packet must hold one record");
+      skip(40, "an ENERGIES packet");
+      break;
+    case Type::time: {
+      if (session_.version != 3 || length != 1)
+        throw ImdError("an IMD TIME packet belongs to version 3 and holds one record");
+      unsigned char raw[24];
+      read_exact(raw, sizeof raw, "a TIME packet");
+      if (swap_)
+        for (int w = 0; w < 3; ++w) std::reverse(raw + 8 * w, raw + 8 * w + 8);
+      std::memcpy(&frame.dt, raw, 8);
+      std::memcpy(&frame.time, raw + 8, 8);
+      std::memcpy(&frame.step, raw + 16, 8);
+      frame.has_time = true;
+      break;
+    }
+    case Type::box: {
+      if (session_.version != 3 || length != 1)
+        throw ImdError("an IMD BOX packet belongs to version 3 and holds one record");
+      std::vector<float> box;
+      read_floats(box, 3, "a BOX packet");
+      std::copy(box.begin(), box.end(), frame.box.begin());
+      frame.has_box = true;
+      break;
+    }
+    case Type::fcoords:
+      read_floats(frame.coords, length, "coordinates");
+      break;
+    case Type::velocities:
+      read_floats(frame.velocities, length, "velocities");
+      break;
+    case Type::forces:  // not drawn
+      if (length < 0 || length > kMaxAtoms)
+        throw ImdError("the IMD server sent forces of " + std::to_string(length) +
+                       " atoms, which no frame holds (a corrupt stream?)");
+      skip(12 * size_t(length), "forces");
+      break;
+    case Type::disconnect:
+      return false;
+    case Type::ioerror:
+      throw ImdError("the IMD server reported an I/O error");
+    default:
+      throw ImdError(std::string("the IMD server sent ") + name_of(type) + " (type " +
+                     std::to_string(int(type)) + ", length " + std::to_string(length) +
+                     "), which a server does not send during a run");
+  }
+  return true;
 }
 
 bool Client::next(Frame& frame) {
@@ -253,53 +313,7 @@ bool Client::next(Frame& frame) {
                        ", which its session did not announce");
     }
     started = true;
-    switch (type) {
-      case Type::energies:  // a step number and nine energies; not drawn
-        if (length != 1) throw ImdError("an IMD ENERGIES packet must hold one record");
-        skip(40, "an ENERGIES packet");
-        break;
-      case Type::time: {
-        if (s.version != 3 || length != 1)
-          throw ImdError("an IMD TIME packet belongs to version 3 and holds one record");
-        unsigned char raw[24];
-        read_exact(raw, sizeof raw, "a TIME packet");
-        if (swap_)
-          for (int w = 0; w < 3; ++w) std::reverse(raw + 8 * w, raw + 8 * w + 8);
-        std::memcpy(&frame.dt, raw, 8);
-        std::memcpy(&frame.time, raw + 8, 8);
-        std::memcpy(&frame.step, raw + 16, 8);
-        frame.has_time = true;
-        break;
-      }
-      case Type::box: {
-        if (s.version != 3 || length != 1)
-          throw ImdError("an IMD BOX packet belongs to version 3 and holds one record");
-        std::vector<float> box;
-        read_floats(box, 3, "a BOX packet");
-        std::copy(box.begin(), box.end(), frame.box.begin());
-        frame.has_box = true;
-        break;
-      }
-      case Type::fcoords:
-        read_floats(frame.coords, length, "coordinates");
-        break;
-      case Type::velocities:
-        read_floats(frame.velocities, length, "velocities");
-        break;
-      case Type::forces: {  // not drawn
-        std::vector<float> forces;
-        read_floats(forces, length, "forces");
-        break;
-      }
-      case Type::disconnect:  // the server lets the client go; a frame begun is dropped
-        return false;
-      case Type::ioerror:
-        throw ImdError("the IMD server reported an I/O error");
-      default:
-        throw ImdError(std::string("the IMD server sent ") + name_of(type) + " (type " +
-                       std::to_string(int(type)) + ", length " + std::to_string(length) +
-                       "), which a server does not send during a run");
-    }
+    if (!read_packet(type, length, frame)) return false;
     if (type == last) {
       if (!frame.velocities.empty() && frame.velocities.size() != frame.coords.size())
         throw ImdError("the IMD server sent velocities and coordinates of different atom counts");

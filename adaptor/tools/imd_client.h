@@ -92,6 +92,7 @@ class Client {
   void read_exact(void* data, size_t bytes, const char* what);  // ImdError at EOF or error
   bool read_header(Type& type, int32_t& length);                // false at EOF before it
   void send_header(Type type, int32_t length);
+  bool read_packet(Type type, int32_t length, Frame& frame);
   void read_floats(std::vector<float>& out, int32_t count, const char* what);
   void skip(size_t bytes, const char* what);
 
