@@ -72,21 +72,24 @@ install(FILES include/osao/osao.h include/osao/osao_query.h include/osao/osao_pr
   include/osao/osao.hpp
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/osao)
 
+# What the tools read that needs no renderer (the IMD protocol, LAMMPS data files): osao-imd
+# links it beside libosao, so it holds none of the renderer's objects.
+find_package(Threads REQUIRED)
+add_library(osao_plain_tools STATIC tools/imd_client.cpp tools/lammps_data.cpp)
+target_include_directories(osao_plain_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
 # The replay tool and its particle-file readers: linked by osao-render and the tests, not part
 # of libosao.
 add_library(osao_tools STATIC tools/particle_file.cpp tools/lammps_dump.cpp tools/xyz_file.cpp)
 target_include_directories(osao_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(osao_tools PUBLIC osao_render)
+target_link_libraries(osao_tools PUBLIC osao_render osao_plain_tools)
 add_executable(osao-render tools/osao_render.cpp)
 target_link_libraries(osao-render PRIVATE osao_tools osao_adaptor osao_render)
 install(TARGETS osao-render RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # osao-imd: a running simulation's IMD stream into an osao stream, through the C API alone.
-find_package(Threads REQUIRED)
-add_library(osao_imd_client STATIC tools/imd_client.cpp tools/lammps_data.cpp)
-target_include_directories(osao_imd_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 add_executable(osao-imd tools/osao_imd.cpp)
-target_link_libraries(osao-imd PRIVATE osao osao_imd_client Threads::Threads)
+target_link_libraries(osao-imd PRIVATE osao osao_plain_tools Threads::Threads)
 install(TARGETS osao-imd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fortran/CMakeLists.txt)

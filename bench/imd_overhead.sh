@@ -12,6 +12,7 @@ imd=$(readlink -f "$1") steps=${2:-1000} rounds=${3:-3}
 here=$(dirname "$(readlink -f "$0")")
 work=$(mktemp -d /tmp/osao-imd-bench.XXXXXX)
 cd "$work"
+trap 'kill $(jobs -p) 2>/dev/null || true' EXIT  # a LAMMPS left waiting for a client
 port() { /usr/bin/python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'; }
 deck() {
   cat <<DECK
@@ -42,7 +43,7 @@ run_one() {  # run_one null|osao -> Loop time
     taskset -c 1 /usr/bin/python3 "$here/imd_null_client.py" "127.0.0.1:$p" > client.log 2>&1
   else
     OMP_NUM_THREADS=1 LP_NUM_THREADS=0 taskset -c 1 "$imd" "127.0.0.1:$p" --wait 120 \
-      --topology liquid.data --rate 10 output frames/f.*.png size 640 480 > client.log 2>&1
+      --topology liquid.data --rate 10 output "frames/f.*.png" size 640 480 > client.log 2>&1
   fi
   wait $lammps
   tail -1 client.log >&2

@@ -37,7 +37,7 @@ osao_test(unit_tests unit test_particle_file.cpp test_settings.cpp test_camera.c
   test_volume.cpp test_pyramid.cpp test_occlusion.cpp test_image_compare.cpp)
 target_compile_definitions(unit_tests PRIVATE OSAO_HOSTILE_DECKS="${CMAKE_CURRENT_SOURCE_DIR}/decks/hostile")
 osao_test(imd_tests unit test_imd.cpp test_lammps_data.cpp)
-target_link_libraries(imd_tests PRIVATE osao_imd_client)
+target_link_libraries(imd_tests PRIVATE osao_plain_tools)
 osao_test(gl_tests gl test_render.cpp test_image_io.cpp test_tool.cpp test_ambient.cpp
   test_cones.cpp test_ellipsoid.cpp test_read_back_gl.cpp)
 target_compile_definitions(gl_tests PRIVATE OSAO_GOLDEN="${CMAKE_CURRENT_SOURCE_DIR}/golden")

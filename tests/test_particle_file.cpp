@@ -565,3 +565,30 @@ TEST(Performance, LargeDumpReadsQuickly) {
   EXPECT_NEAR(frames[0].position[3 * (n - 1)], (n - 1) * 1e-4, 1e-6);
   EXPECT_LT(s, 2.0);  // 10x the expected time even at -O0
 }
+
+// A LAMMPS data file (write_data's layout) is one frame at step 0 with its box, found by its
+// header whatever the file is called.
+TEST(LammpsDataFile, IsOneFrameWithItsBoxFoundByItsHeader) {
+  const std::string path = temp().write(
+      "melt.settings",  // not a name that says what it is
+      "LAMMPS data file via write_data, version 29 Oct 2020, timestep = 0\n\n2 atoms\n"
+      "2 atom types\n\n0 4 xlo xhi\n0 5 ylo yhi\n0 6 zlo zhi\n\nMasses\n\n1 1\n2 1\n\n"
+      "Atoms # atomic\n\n2 2 1 2 3 0 0 0\n1 1 0.5 0.5 0.5 0 0 0\n\nVelocities\n\n1 0 0 0\n"
+      "2 0 0 0\n");
+  EXPECT_EQ(osao::detect_particle_format(path), ParticleFormat::lammps_data);
+  ParticleFileReader r(path);
+  ParticleFrame f;
+  ASSERT_TRUE(r.next(f));
+  EXPECT_EQ(f.step, 0);
+  ASSERT_EQ(f.count(), 2u);
+  EXPECT_EQ(f.type[0], 1);  // by ID
+  expect_pos(f, 1, 1, 2, 3);
+  ASSERT_TRUE(f.has_box);
+  EXPECT_EQ(f.box.hi[2], 6);
+  EXPECT_TRUE(f.box.periodic[0]);
+  EXPECT_FALSE(r.next(f));
+  // What the data reader refuses comes back as the particle reader's error, with its line.
+  expect_parse_error("bad.data", "title\n\n1 atoms\n1 atom types\n\nAtoms # atomic\n\n1 2 0 0 0\n",
+                     8, "outside 1..1");
+  EXPECT_THROW(ParticleFileReader(path, "c_pe"), ParseError);  // nothing to colour by
+}

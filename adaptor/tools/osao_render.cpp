@@ -19,7 +19,8 @@ namespace {
 
 const char* const kUsage =
     "usage: osao-render FILE... [keyword value...]\n"
-    "  Renders every frame of LAMMPS text dumps (dump atom / dump custom) and XYZ files.\n"
+    "  Renders every frame of LAMMPS text dumps (dump atom / dump custom), XYZ files and LAMMPS\n"
+    "  data files (write_data), each found by its content.\n"
     "  Keywords (as in an osao deck; see docs/deck.md):\n"
     "    output PATTERN        image files, '*' becomes the step (default: FILE.*.png)\n"
     "    size W H              image size in pixels (default 512 512)\n"

@@ -13,6 +13,7 @@
 #include <system_error>
 
 #include "text_scan.h"
+#include "tools/lammps_data.h"
 
 namespace osao {
 
@@ -62,8 +63,17 @@ ParticleFormat detect_particle_format(const std::string& path) {
       return ParticleFormat::lammps_dump;
     }
     if (is_integer_line(s)) return ParticleFormat::xyz;
-    throw ParseError(path + ":" + std::to_string(number) +
-                     ": expected 'ITEM: TIMESTEP' (LAMMPS dump) or an atom count (XYZ), got " +
+    // A LAMMPS data file: a title line, then its header ("N atoms" among the first lines).
+    const int64_t title = number;
+    while (number < title + 40 && get_line()) {
+      std::vector<std::string_view> header;
+      split(trim(line), header);
+      if (header.size() == 2 && header[1] == "atoms" && is_integer_line(header[0]))
+        return ParticleFormat::lammps_data;
+    }
+    throw ParseError(path + ":" + std::to_string(title) +
+                     ": expected 'ITEM: TIMESTEP' (LAMMPS dump), an atom count (XYZ) or a LAMMPS "
+                     "data file's title and header ('N atoms'), got " +
                      quoted(s));
   }
   throw ParseError(path + ":" + std::to_string(std::max<int64_t>(number, 1)) +
@@ -73,9 +83,10 @@ ParticleFormat detect_particle_format(const std::string& path) {
 ParticleFileReader::ParticleFileReader(const std::string& path, const std::string& scalar_column)
     : path_(path), scalar_column_(scalar_column) {
   format_ = detect_particle_format(path);
-  if (format_ == ParticleFormat::xyz && !scalar_column_.empty())
-    throw ParseError(path + ": `color_by " + scalar_column_ +
-                     "` reads a column of a LAMMPS dump; XYZ files have none to colour by");
+  if (format_ != ParticleFormat::lammps_dump && !scalar_column_.empty())
+    throw ParseError(
+        path + ": `color_by " + scalar_column_ +
+        "` reads a column of a LAMMPS dump; XYZ and data files have none to colour by");
   in_.open(path, std::ios::binary);
   if (!in_) throw ParseError(path + ": cannot open file: " + std::strerror(errno));
 }
@@ -113,8 +124,33 @@ void ParticleFileReader::fail(const std::string& what) const {
   throw ParseError(path_ + ":" + std::to_string(line_number_) + ": " + what);
 }
 
+// A data file is one frame, step 0, its box periodic (a data file does not say; LAMMPS's
+// default `boundary p p p`).
+bool ParticleFileReader::next_data(ParticleFrame& frame) {
+  if (frame_index_ > 0) return false;
+  LammpsData d;
+  try {
+    d = read_lammps_data(in_, path_);
+  } catch (const DataFileError& e) {
+    throw ParseError(e.what());
+  }
+  frame = ParticleFrame();
+  frame.position = std::move(d.x);
+  frame.type = std::move(d.type);
+  frame.radius = std::move(d.radius);
+  frame.has_box = d.has_box;
+  for (int a = 0; a < 3 && d.has_box; ++a) {
+    frame.box.lo[a] = d.lo[a], frame.box.hi[a] = d.hi[a];
+    frame.box.periodic[a] = true;
+  }
+  frame.box.tilt = {d.tilt[0], d.tilt[1], d.tilt[2]};
+  return true;
+}
+
 bool ParticleFileReader::next(ParticleFrame& frame) {
-  bool got = format_ == ParticleFormat::lammps_dump ? next_dump(frame) : next_xyz(frame);
+  const bool got = format_ == ParticleFormat::lammps_dump ? next_dump(frame)
+                   : format_ == ParticleFormat::xyz       ? next_xyz(frame)
+                                                          : next_data(frame);
   if (!got && frame_index_ == 0) fail("no frames in the file");
   if (got) ++frame_index_;
   return got;

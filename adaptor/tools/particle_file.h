@@ -1,6 +1,6 @@
 // Readers for particle files that osao-render draws: LAMMPS text dumps (`dump atom`,
-// `dump custom`) and XYZ files. Every malformed input raises ParseError whose message names the
-// file, the line and what was expected there.
+// `dump custom`), XYZ files and LAMMPS data files (lammps_data.h). Every malformed input raises
+// ParseError whose message names the file, the line and what was expected there.
 #pragma once
 
 #include <array>
@@ -38,7 +38,7 @@ struct ParticleFrame {
 // The frame's arrays as the renderer reads them (no pointer into an empty frame).
 ParticleView particle_view(const ParticleFrame& frame);
 
-enum class ParticleFormat { lammps_dump, xyz };
+enum class ParticleFormat { lammps_dump, xyz, lammps_data };
 
 // Guesses the format from the first non-empty line ("ITEM: TIMESTEP" means a LAMMPS dump;
 // an integer alone on a line means XYZ). Throws ParseError if neither fits.
@@ -69,6 +69,7 @@ class ParticleFileReader {
   void dump_atom(const DumpColumns& columns, double p[3], int64_t& type, double& r);
   void need_line(const std::string& expected);  // the next line that is not blank, into tok_
   bool next_xyz(ParticleFrame& frame);
+  bool next_data(ParticleFrame& frame);
   struct XyzCell {
     bool has_lattice = false, has_pbc = false;
     std::array<double, 9> lattice{};

@@ -34,6 +34,8 @@ DECK
 }
 
 fail() { echo "FAIL: $*"; tail -20 lammps.log 2>/dev/null || true; exit 1; }
+# A LAMMPS without `nowait` waits for a client for ever: none is left behind, whatever happens.
+trap 'kill $(jobs -p) 2>/dev/null || true' EXIT
 
 case $mode in
   match)
@@ -41,7 +43,7 @@ case $mode in
     "$osao_lammps" -in in.deck > lammps.log 2>&1 &
     lammps=$!
     timeout 120 "$imd" "127.0.0.1:$port" --wait 60 --topology melt.data --rate 10 --all \
-      output imd/f.*.png size 240 180 color 1 red || fail "osao-imd"
+      output "imd/f.*.png" size 240 180 color 1 red || fail "osao-imd"
     wait $lammps || fail "LAMMPS"
     n=0
     for step in 010 020 030 040 050 060 070 080 090 100; do
@@ -55,7 +57,7 @@ case $mode in
     "$lmp" -in in.deck > lammps.log 2>&1 &
     lammps=$!
     timeout 120 "$imd" "127.0.0.1:$port" --wait 60 --topology melt.data --rate 10 \
-      output imd/f.*.png size 240 180 > imd.log 2>&1 || { cat imd.log; fail "osao-imd"; }
+      output "imd/f.*.png" size 240 180 > imd.log 2>&1 || { cat imd.log; fail "osao-imd"; }
     wait $lammps || fail "LAMMPS"
     grep -q "Total wall time" lammps.log || fail "the run did not end"
     drawn=$(ls imd/*.png | wc -l)
@@ -68,7 +70,7 @@ case $mode in
     "$lmp" -in in.deck > lammps.log 2>&1 &
     lammps=$!
     timeout 120 "$imd" "127.0.0.1:$port" --wait 60 --topology melt.data --rate 10 \
-      output imd/f.*.png size 240 180 > imd.log 2>&1 &
+      output "imd/f.*.png" size 240 180 > imd.log 2>&1 &
     client=$!
     for _ in $(seq 600); do  # until it has drawn two frames
       [ "$(ls imd/*.png 2>/dev/null | wc -l)" -ge 2 ] && break
