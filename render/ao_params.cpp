@@ -1,7 +1,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "ao_shared.h"
+#include "ao_params.h"
 #include "density_volume.h"
 #include "style.h"
 #include "volume_texture.h"

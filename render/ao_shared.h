@@ -1,30 +1,19 @@
-// The ambient-occlusion parameters, written once for C++ and GLSL: the renderer fills AoParams
-// (ao_params) and uploads it as the uniform block the shaders read (ambient.glsl, which has it
-// as its prelude), and the CPU's passes (cpu/cones.h, cpu/shading.h) read the same struct, so
-// that the two sides cannot drift. std140 layout: each vec3 is followed by one scalar, and the
-// C++ side checks the offsets.
-#ifndef OSAO_AO_SHARED_H
-#define OSAO_AO_SHARED_H
-
-#ifdef __cplusplus
-#include <cstddef>
-
-#include <glm/glm.hpp>
-
-namespace osao {
-using glm::ivec3;
-using glm::vec3;
-#define OSAO_AO_BLOCK struct AoParams
-#else
+// The ambient-occlusion parameters, written once for C++ and GLSL: the shaders read this block
+// (it is ambient.glsl's prelude), and C++ reads it through ao_params.h, which defines
+// OSAO_AO_BLOCK as a struct first, fills it (ao_params) and uploads it; the CPU's passes
+// (cpu/cones.h, cpu/shading.h) read the same struct, so that the two sides cannot drift. Only
+// the block is here, nothing a GLSL compiler would have to skip. std140 layout: each vec3 is
+// followed by one scalar (ao_params.h checks the offsets). World units throughout; texture
+// coordinates are world * density_scale + density_offset.
+#ifndef OSAO_AO_BLOCK
 #define OSAO_AO_BLOCK layout(std140, binding = 0) uniform AoParams
 #endif
 
-// World units throughout; texture coordinates are world * density_scale + density_offset.
 OSAO_AO_BLOCK {
   vec3 density_scale;
   float ao_strength;  // the paper's modes: the factor is 1 - strength x density
   vec3 density_offset;
-  float ao_offset;          // the paper's modes: distance of the fetch from the surface or the rim
+  float ao_offset;          // the paper's modes: distance of the fetch from the surface or rim
   ivec3 density_periodic;   // 1 on axes where the volume repeats
   int cone_levels;          // mip levels a cone steps through (at most the volume's)
   float cone_start;         // first sample's distance from the surface
@@ -38,19 +27,3 @@ OSAO_AO_BLOCK {
   int splat_trilinear;      // 1: the volume was splatted trilinearly (own-splat removal)
   int pad0_, pad1_, pad2_;  // to std140's 16-byte multiple
 };
-
-#ifdef __cplusplus
-struct RenderStyle;
-struct VolumeGrid;
-// The parameters of `style`'s AO over a volume of `grid` (ao_params.cpp).
-AoParams ao_params(const RenderStyle& style, const VolumeGrid& grid);
-
-static_assert(offsetof(AoParams, density_offset) == 16 &&
-                  offsetof(AoParams, density_periodic) == 32 &&
-                  offsetof(AoParams, cone_start) == 48 &&
-                  offsetof(AoParams, sphere_to_density) == 64 &&
-                  offsetof(AoParams, splat_trilinear) == 80 && sizeof(AoParams) == 96,
-              "AoParams must keep GLSL's std140 layout");
-}  // namespace osao
-#endif
-#endif

@@ -150,18 +150,19 @@ void flip_rows(GLuint buffer, const WindowRect& read, int width, int height, siz
   const size_t part = size_t(read.width) * channels, row = size_t(width) * channels;
   const bool whole = !read.bounded;
   const size_t bytes = (part * read.height + (whole ? 0 : channels)) * sizeof(T);
+  // Allocated before the buffer is mapped: nothing below throws while it is, so it is never
+  // left mapped for the next frame's read-back into it.
+  out.resize(row * height);
+  std::vector<T> background(whole ? 0 : row);
   const T* in =
       static_cast<const T*>(glMapNamedBufferRange(buffer, 0, GLsizeiptr(bytes), GL_MAP_READ_BIT));
   if (!in) {
     check_gl("read back: mapping the pixel buffer");
     throw std::runtime_error("read back: the pixel buffer could not be mapped");
   }
-  out.resize(row * height);
-  std::vector<T> background;
   if (!whole) {
     T pixel[4];
     convert(in + part * read.height, pixel, channels);
-    background.resize(row);
     for (size_t x = 0; x < row; ++x) background[x] = pixel[x % channels];
   }
   for (int y = 0; y < height; ++y) {

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "ao_shared.h"
+#include "ao_params.h"
 #include "camera.h"
 #include "cpu/cpu_passes.h"
 #include "density_volume.h"

@@ -5,6 +5,25 @@
 
 namespace osao {
 
+// One axis of Splatter::prepare for n spheres' coordinates p: voxel coordinates u, the weights w
+// of the voxel below (less `shift`), the voxel's index times `step` added to `at`, that index in
+// `layer` (z's is the last), and `outside` set where the voxel is not below `last`. Not inlined:
+// its own function keeps the restrict pointers that let it be vectorized; on x86-64 with an AVX2
+// clone where the CPU has it (8 lanes, no FMA: the same results, a fifth less CPU).
+OSAO_LANES void axis_lanes(const float* __restrict p, size_t n, float low, float inv, float shift,
+                           uint32_t last, uint32_t step, int border, float* __restrict u,
+                           float* __restrict w, uint32_t* __restrict outside,
+                           uint32_t* __restrict at, uint32_t* __restrict layer) {
+  for (size_t i = 0; i < n; ++i) {
+    const float ui = (p[i] - low) * inv, v = ui - shift;
+    const int k = floor_int(v);
+    u[i] = ui, w[i] = v - float(k);
+    outside[i] |= uint32_t(k) >= last;
+    at[i] += uint32_t(k + border) * step;  // unsigned: no overflow where not inside
+    layer[i] = uint32_t(k + border);
+  }
+}
+
 void splat_spheres(const std::vector<Sphere>& spheres, DensityVolume& volume, float g,
                    SplatScratch& scratch) {
   const size_t count = spheres.size();

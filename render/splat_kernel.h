@@ -1,7 +1,8 @@
 // The density splat's kernel, shared by pack_spheres (particles.cpp), which splats while it packs,
 // and splat_spheres (splat.cpp): inline, so that each pass keeps it in its own loop. Internal to
-// those two files: everything here has internal linkage, one copy per file, as the vectorized
-// axis_lanes clones must be.
+// those two files: everything here has internal linkage, one copy per file, but axis_lanes,
+// which is defined once (splat.cpp): clang gives a function's target_clones resolver external
+// linkage even in an unnamed namespace, so a copy per file would be defined twice.
 #pragma once
 
 #include <omp.h>
@@ -17,6 +18,16 @@
 #include "splat.h"
 
 namespace osao {
+
+// One axis of Splatter::prepare for n spheres' coordinates p: voxel coordinates u, the weights w
+// of the voxel below (less `shift`), the voxel's index times `step` added to `at`, that index in
+// `layer` (z's is the last), and `outside` set where the voxel is not below `last`. Not inlined:
+// its own function keeps the restrict pointers that let it be vectorized; on x86-64 with an AVX2
+// clone where the CPU has it (8 lanes, no FMA: the same results, a fifth less CPU).
+void axis_lanes(const float* __restrict p, size_t n, float low, float inv, float shift,
+                uint32_t last, uint32_t step, int border, float* __restrict u, float* __restrict w,
+                uint32_t* __restrict outside, uint32_t* __restrict at, uint32_t* __restrict layer);
+
 namespace {
 // Spheres per splat block: 5 KB, in the L1 cache when splatted.
 constexpr size_t kBlock = 256;
@@ -39,25 +50,6 @@ inline void add_pair(float* at, Pair v) {
   std::memcpy(&p, at, sizeof p);
   p += v;
   std::memcpy(at, &p, sizeof p);
-}
-
-// One axis of Splatter::prepare for n spheres' coordinates p: voxel coordinates u, the weights w
-// of the voxel below (less `shift`), the voxel's index times `step` added to `at`, that index in
-// `layer` (z's is the last), and `outside` set where the voxel is not below `last`. Not inlined:
-// its own function keeps the restrict pointers that let it be vectorized; on x86-64 with an AVX2
-// clone where the CPU has it (8 lanes, no FMA: the same results, a fifth less CPU).
-OSAO_LANES void axis_lanes(const float* __restrict p, size_t n, float low, float inv, float shift,
-                           uint32_t last, uint32_t step, int border, float* __restrict u,
-                           float* __restrict w, uint32_t* __restrict outside,
-                           uint32_t* __restrict at, uint32_t* __restrict layer) {
-  for (size_t i = 0; i < n; ++i) {
-    const float ui = (p[i] - low) * inv, v = ui - shift;
-    const int k = floor_int(v);
-    u[i] = ui, w[i] = v - float(k);
-    outside[i] |= uint32_t(k) >= last;
-    at[i] += uint32_t(k + border) * step;  // unsigned: no overflow where not inside
-    layer[i] = uint32_t(k + border);
-  }
 }
 
 // Adds particles to one thread's grid. Single precision: a voxel index needs no more.

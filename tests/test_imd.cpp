@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstring>
@@ -205,10 +206,90 @@ TEST(Imd, Version3GivesStepTimeBoxAndVelocities) {
   ASSERT_TRUE(f.has_box);
   EXPECT_EQ(f.box[4], 11);
   EXPECT_EQ(f.box[7], 0.25f);
-  EXPECT_EQ(f.velocities, (std::vector<float>{-1, -2, -3}));
+  EXPECT_EQ(f.coords, (std::vector<float>{1, 2, 3}));  // the velocities read past, not drawn
   ASSERT_TRUE(c.next(f));
   EXPECT_EQ(f.step, 200);
   EXPECT_FALSE(c.next(f));
+}
+
+TEST(Imd, Version3InTheOtherByteOrder) {
+  Peer peer([&](int fd) {
+    handshake(fd, 3, /*swap=*/true);
+    header(fd, Type::sessioninfo, 7);
+    const unsigned char info[7] = {1, 0, 1, 1, 1, 0, 0};  // time box coords
+    put(fd, info, 7);
+    if (received(fd) != int32_t(Type::go)) return;
+    header(fd, Type::time, 1);
+    double dt = 0.002, t = 1.5;
+    int64_t step = 750;
+    for (unsigned char* w :
+         {reinterpret_cast<unsigned char*>(&dt), reinterpret_cast<unsigned char*>(&t),
+          reinterpret_cast<unsigned char*>(&step)}) {
+      std::reverse(w, w + 8);
+      put(fd, w, 8);
+    }
+    header(fd, Type::box, 1);
+    floats(fd, {10, 0, 0, 1, 11, 0, 0.5f, 0.25f, 12}, /*swap=*/true);
+    header(fd, Type::fcoords, 1);
+    floats(fd, {1, 2, 3}, /*swap=*/true);
+  });
+  Client c("127.0.0.1", peer.port(), 5);
+  Frame f;
+  ASSERT_TRUE(c.next(f));
+  EXPECT_EQ(f.step, 750);
+  EXPECT_DOUBLE_EQ(f.time, 1.5);
+  EXPECT_DOUBLE_EQ(f.dt, 0.002);
+  EXPECT_EQ(f.box[0], 10);
+  EXPECT_EQ(f.box[6], 0.5f);
+  EXPECT_EQ(f.coords, (std::vector<float>{1, 2, 3}));
+}
+
+// Leaving from another thread while a read waits: DISCONNECT goes out, the stream is read on
+// until the server closes (so that its writes never meet a reset), and the read ends cleanly.
+TEST(Imd, DisconnectFromAnotherThreadEndsAWaitingReadCleanly) {
+  std::atomic<int32_t> got{-2};
+  std::atomic<bool> sent_after{false};
+  Peer peer([&](int fd) {
+    handshake(fd, 2);
+    if (received(fd) != int32_t(Type::go)) return;
+    got = received(fd);            // waits for the client's DISCONNECT
+    header(fd, Type::fcoords, 1);  // a frame already on its way
+    floats(fd, {4, 5, 6});
+    sent_after = true;
+  });
+  Client c("127.0.0.1", peer.port(), 5);
+  Frame f;
+  bool read = true;
+  std::thread waiting([&] { read = c.next(f); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  c.disconnect();
+  waiting.join();
+  EXPECT_EQ(got, int32_t(Type::disconnect));
+  EXPECT_TRUE(sent_after);
+  // The frame that was on its way was read, then the end of the stream.
+  if (read) EXPECT_FALSE(c.next(f));
+}
+
+TEST(Imd, AnotherAtomCountThanTheTopologysIsRefusedBeforeItIsRead) {
+  std::string e = error_of([](int fd) {
+    header(fd, Type::fcoords, 1000000);  // claims a million atoms, sends nothing
+  });
+  EXPECT_NE(e.find("ended inside"), std::string::npos) << e;
+  Peer peer([&](int fd) {
+    handshake(fd, 2);
+    if (received(fd) != int32_t(Type::go)) return;
+    header(fd, Type::fcoords, 3);
+    floats(fd, {0, 0, 0, 1, 1, 1, 2, 2, 2});
+  });
+  Client c("127.0.0.1", peer.port(), 5);
+  c.expect_atoms(2);
+  Frame f;
+  try {
+    c.next(f);
+    ADD_FAILURE() << "3 atoms accepted for a topology of 2";
+  } catch (const ImdError& err) {
+    EXPECT_NE(std::string(err.what()).find("the topology has 2"), std::string::npos) << err.what();
+  }
 }
 
 TEST(Imd, WhatIsNotIMDIsRefusedWithWhatWasWrong) {

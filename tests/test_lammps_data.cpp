@@ -75,6 +75,7 @@ TEST(LammpsData, AtomicWithoutAStyleCommentAndSphereRadii) {
   EXPECT_EQ(a.atom_style, "atomic");
   const LammpsData s =
       parse("t\n\n1 atoms\n1 atom types\n\nAtoms # sphere\n\n1 1 3.0 1.0 0.5 0.5 0.5\n");
+  EXPECT_EQ(a.id.size(), 1u);
   ASSERT_EQ(s.radius.size(), 1u);
   EXPECT_EQ(s.radius[0], 1.5);
   EXPECT_EQ(s.x[0], 0.5);
@@ -103,6 +104,16 @@ TEST(LammpsData, WhatCannotBeDrawnIsRefusedWithTheLine) {
   EXPECT_TRUE(has(e, "Atoms # full")) << e;
   e = error_of("t\n\n1 atoms\n5 1 xlo xhi\n\nAtoms\n\n1 1 0 0 0\n");
   EXPECT_TRUE(has(e, "upper side")) << e;
+  e = error_of("t\n\nAtoms # atomic\n\n1 1 0 0 0\n");  // no count: a cut section would pass
+  EXPECT_TRUE(has(e, "no 'N atoms'")) << e;
+  e = error_of("t\n\n1 atoms\n1 atom types\n\nAtoms # sphere\n\n1 1 -2 1 0 0 0\n");
+  EXPECT_TRUE(has(e, "negative diameter")) << e;
+  e = error_of("t\n\n1 atoms\n1 atom types\n\nAtoms # atomic\n\n1 3000000000 0 0 0\n");
+  EXPECT_TRUE(has(e, "outside")) << e;
+  e = error_of("t\n\n1 atoms\n10 0 0 avec\n\nAtoms # atomic\n\n1 1 0 0 0\n");
+  EXPECT_TRUE(has(e, "general triclinic")) << e;
+  e = error_of("t\n\n1 atoms\n0 atom types\n\nAtoms # atomic\n\n1 1 0 0 0\n");
+  EXPECT_TRUE(has(e, "atom types")) << e;
 }
 
 }  // namespace

@@ -5,11 +5,13 @@
 #include <netdb.h>
 #include <poll.h>
 #include <sys/socket.h>
+#include <sys/time.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <climits>
 #include <cstring>
 #include <thread>
 
@@ -32,6 +34,11 @@ uint32_t swap32(uint32_t v) {
   return __builtin_bswap32(v);
 }
 
+// A poll timeout of `ms` milliseconds, in poll's range (an --wait of years is a long wait).
+int poll_ms(long long ms) {
+  return int(std::clamp<long long>(ms, 0, INT_MAX));
+}
+
 // One non-blocking connect to `a`, waited for until `deadline`: the socket, or -1 with errno.
 int connect_before(const addrinfo* a, Clock::time_point deadline) {
   const int fd = socket(a->ai_family, a->ai_socktype | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
@@ -46,7 +53,7 @@ int connect_before(const addrinfo* a, Clock::time_point deadline) {
   const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
   int error = 0;
   socklen_t len = sizeof error;
-  if (poll(&p, 1, int(std::max<long>(0, left.count()))) != 1 ||
+  if (poll(&p, 1, poll_ms(left.count())) != 1 ||
       getsockopt(fd, SOL_SOCKET, SO_ERROR, &error, &len) != 0 || error != 0) {
     close(fd);
     errno = error ? error : ETIMEDOUT;
@@ -62,7 +69,7 @@ bool readable_before(int fd, Clock::time_point deadline) {
   for (;;) {
     const auto left =
         std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
-    const int r = poll(&p, 1, int(std::max<long>(0, left)));
+    const int r = poll(&p, 1, poll_ms(left));
     if (r >= 0 || errno != EINTR) return r == 1;
   }
 }
@@ -111,8 +118,13 @@ Client::Client(const std::string& host, int port, double wait_s) {
                    "--wait SECONDS");
   try {
     // The server sends its handshake when it accepts; one in nowait mode accepts at its next
-    // step, which may be a while.
-    if (!readable_before(fd_, std::max(deadline, Clock::now() + std::chrono::seconds(10))))
+    // step, which may be a while. Every read of the handshake is bounded by the same time: a
+    // server that sends part of it must not hold the client for ever.
+    const auto until = std::max(deadline, Clock::now() + std::chrono::seconds(10));
+    const auto left = std::chrono::duration_cast<std::chrono::microseconds>(until - Clock::now());
+    timeval limit{time_t(left.count() / 1000000), suseconds_t(left.count() % 1000000)};
+    setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &limit, sizeof limit);
+    if (!readable_before(fd_, until))
       throw ImdError("the server at " + host + ":" + service +
                      " accepted the connection but sent no IMD handshake");
     uint32_t header[2];
@@ -143,6 +155,8 @@ Client::Client(const std::string& host, int port, double wait_s) {
       session_.forces = info[6];
     }
     send_header(Type::go, 0);
+    const timeval none{0, 0};  // from now on a read waits as long as the simulation takes
+    setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &none, sizeof none);
   } catch (...) {
     disconnect();
     close(fd_);
@@ -157,6 +171,10 @@ Client::~Client() {
   if (fd_ < 0) return;
   disconnect();
   close(fd_);
+}
+
+void Client::expect_atoms(int32_t count) {
+  expected_atoms_ = count;
 }
 
 void Client::read_exact(void* data, size_t bytes, const char* what) {
@@ -202,10 +220,18 @@ void Client::send_header(Type type, int32_t length) {
   }
 }
 
-void Client::read_floats(std::vector<float>& out, int32_t count, const char* what) {
+void Client::check_atoms(int32_t count, const char* what) const {
   if (count < 0 || count > kMaxAtoms)
     throw ImdError(std::string("the IMD server sent ") + what + " of " + std::to_string(count) +
                    " atoms, which no frame holds (a corrupt stream?)");
+  if (expected_atoms_ >= 0 && count != expected_atoms_)
+    throw ImdError(std::string("the IMD server sent ") + what + " of " + std::to_string(count) +
+                   " atoms, the topology has " + std::to_string(expected_atoms_) +
+                   ": give a topology of the atoms IMD sends (fix imd's group)");
+}
+
+void Client::read_floats(std::vector<float>& out, int32_t count, const char* what) {
+  check_atoms(count, what);
   // Grown as the bytes arrive: a server that claims many atoms and sends none costs a chunk.
   const size_t total = 3 * size_t(count), chunk = size_t(1) << 18;
   out.clear();
@@ -214,8 +240,12 @@ void Client::read_floats(std::vector<float>& out, int32_t count, const char* wha
     out.resize(at + n);
     read_exact(out.data() + at, n * sizeof(float), what);
   }
+  swap_floats(out);
+}
+
+void Client::swap_floats(std::vector<float>& values) const {
   if (!swap_) return;
-  for (float& v : out) {
+  for (float& v : values) {
     uint32_t u;
     std::memcpy(&u, &v, 4);
     u = swap32(u);
@@ -256,8 +286,9 @@ bool Client::read_packet(Type type, int32_t length, Frame& frame) {
     case Type::box: {
       if (session_.version != 3 || length != 1)
         throw ImdError("an IMD BOX packet belongs to version 3 and holds one record");
-      std::vector<float> box;
-      read_floats(box, 3, "a BOX packet");
+      std::vector<float> box(9);
+      read_exact(box.data(), 9 * sizeof(float), "a BOX packet");
+      swap_floats(box);
       std::copy(box.begin(), box.end(), frame.box.begin());
       frame.has_box = true;
       break;
@@ -265,14 +296,10 @@ bool Client::read_packet(Type type, int32_t length, Frame& frame) {
     case Type::fcoords:
       read_floats(frame.coords, length, "coordinates");
       break;
-    case Type::velocities:
-      read_floats(frame.velocities, length, "velocities");
-      break;
-    case Type::forces:  // not drawn
-      if (length < 0 || length > kMaxAtoms)
-        throw ImdError("the IMD server sent forces of " + std::to_string(length) +
-                       " atoms, which no frame holds (a corrupt stream?)");
-      skip(12 * size_t(length), "forces");
+    case Type::velocities:  // not drawn
+    case Type::forces:
+      check_atoms(length, name_of(type));
+      skip(12 * size_t(length), name_of(type));
       break;
     case Type::disconnect:
       return false;
@@ -288,7 +315,7 @@ bool Client::read_packet(Type type, int32_t length, Frame& frame) {
 
 bool Client::next(Frame& frame) {
   frame.has_time = frame.has_box = false;
-  frame.coords.clear(), frame.velocities.clear();
+  frame.coords.clear();
   const Session& s = session_;
   // Version 3's packets of a frame come in this order; the frame ends with the last announced.
   const Type order[] = {Type::time,    Type::energies,   Type::box,
@@ -314,11 +341,7 @@ bool Client::next(Frame& frame) {
     }
     started = true;
     if (!read_packet(type, length, frame)) return false;
-    if (type == last) {
-      if (!frame.velocities.empty() && frame.velocities.size() != frame.coords.size())
-        throw ImdError("the IMD server sent velocities and coordinates of different atom counts");
-      return true;
-    }
+    if (type == last) return true;
   }
 }
 
@@ -334,8 +357,13 @@ void Client::disconnect() {
   } catch (const ImdError&) {
     // The server went first: nothing to tell it.
   }
-  // A read waiting in another thread returns at once (end of stream); the destructor closes.
-  shutdown(fd_, SHUT_RDWR);
+  // No more from us; the server closes once it has read DISCONNECT, and reading on until then
+  // keeps its writes from running into a reset (LAMMPS's writes are not guarded from SIGPIPE).
+  shutdown(fd_, SHUT_WR);
+}
+
+void Client::stop_reading() {
+  if (fd_ >= 0) shutdown(fd_, SHUT_RD);
 }
 
 }  // namespace osao::imd

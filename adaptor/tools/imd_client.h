@@ -57,7 +57,7 @@ struct Frame {
   int64_t step = 0;
   bool has_box = false;
   std::array<float, 9> box{};  // the cell's three edge vectors, a then b then c
-  std::vector<float> coords, velocities;
+  std::vector<float> coords;   // velocities and forces are read past: nothing draws them
 };
 
 // The most atoms a frame may claim: beyond it a length is taken for a corrupt packet (12 bytes
@@ -75,15 +75,21 @@ class Client {
   Client& operator=(const Client&) = delete;
 
   const Session& session() const { return session_; }
+  int socket() const { return fd_; }  // for a signal handler's last DISCONNECT
   // The next frame into `frame` (its buffers reused). False when the server closed the stream
   // between frames (the simulation ended or let the client go); ImdError when it broke off
   // inside one or sent what IMD does not allow. Waits as long as the simulation takes.
   bool next(Frame& frame);
   // Asks the server to send every `rate` steps (IMD_TRATE).
   void set_rate(int rate);
-  // Tells the server that this client leaves (the simulation goes on) and ends the stream: a
-  // next() waiting in another thread returns false (or ImdError inside a frame). Any thread.
+  // Tells the server that this client leaves (IMD_DISCONNECT; the simulation goes on) and sends
+  // nothing more. Reading goes on until the server closes (next() returns false), which keeps
+  // the server's writes of a frame from meeting a reset; stop_reading ends it at once, for a
+  // server that does not close. Any thread.
   void disconnect();
+  void stop_reading();
+  // Coordinates of any other atom count are refused before they are read (a topology's count).
+  void expect_atoms(int32_t count);
 
   // "HOST:PORT" into its parts; ImdError for anything else.
   static void parse_address(const std::string& address, std::string& host, int& port);
@@ -93,12 +99,15 @@ class Client {
   bool read_header(Type& type, int32_t& length);                // false at EOF before it
   void send_header(Type type, int32_t length);
   bool read_packet(Type type, int32_t length, Frame& frame);
+  void check_atoms(int32_t count, const char* what) const;
   void read_floats(std::vector<float>& out, int32_t count, const char* what);
+  void swap_floats(std::vector<float>& values) const;
   void skip(size_t bytes, const char* what);
 
   int fd_ = -1;
   bool swap_ = false;              // the server's byte order is not ours
   std::atomic<bool> left_{false};  // disconnect() was called
+  int32_t expected_atoms_ = -1;    // expect_atoms; -1: any
   Session session_;
 };
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <climits>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -100,8 +101,20 @@ LammpsData read_lammps_data(std::istream& in, const std::string& name) {
       continue;
     }
     if (!in_atoms && d.id.empty() && w.size() >= 2 && !style) {  // the header
-      if (w.back() == "atoms" && w.size() == 2) atoms = r.integer(w[0]);
-      if (w.size() == 3 && w[1] == "atom" && w[2] == "types") d.atom_types = int(r.integer(w[0]));
+      if (w.back() == "atoms" && w.size() == 2) {
+        atoms = r.integer(w[0]);
+        if (atoms < 0) r.fail("a negative atom count");
+      }
+      if (w.size() == 3 && w[1] == "atom" && w[2] == "types") {
+        const int64_t types = r.integer(w[0]);
+        if (types < 1 || types > INT32_MAX) r.fail("'" + w[0] + "' atom types: give 1 or more");
+        d.atom_types = int(types);
+      }
+      for (const char* general : {"avec", "bvec", "cvec"})
+        if (w.back() == general || (w.size() >= 2 && w[w.size() - 2] == "abc"))
+          r.fail(
+              "a general triclinic box (avec, bvec, cvec): osao reads LAMMPS's restricted "
+              "triclinic form (xlo xhi ... xy xz yz), which write_data writes by default");
       for (int a = 0; a < 3; ++a) {
         const std::string lo = std::string(1, "xyz"[a]) + "lo",
                           hi = std::string(1, "xyz"[a]) + "hi";
@@ -124,15 +137,21 @@ LammpsData read_lammps_data(std::istream& in, const std::string& name) {
              std::to_string(w.size()));
     d.id.push_back(r.integer(w[0]));
     const int64_t type = r.integer(w[size_t(style->type)]);
-    if (type < 1 || (d.atom_types > 0 && type > d.atom_types))
+    if (type < 1 || type > INT32_MAX || (d.atom_types > 0 && type > d.atom_types))
       r.fail("atom type " + w[size_t(style->type)] + " is outside 1.." +
              std::to_string(d.atom_types));
     d.type.push_back(int32_t(type));
     for (int a = 0; a < 3; ++a) d.x.push_back(r.number(w[size_t(style->x + a)]));
-    if (style->diameter >= 0) d.radius.push_back(r.number(w[size_t(style->diameter)]) / 2);
+    if (style->diameter >= 0) {
+      const double diameter = r.number(w[size_t(style->diameter)]);
+      if (diameter < 0) r.fail("a negative diameter");
+      d.radius.push_back(diameter / 2);
+    }
   }
   if (d.id.empty()) throw DataFileError(name + ": no Atoms section: is this a LAMMPS data file?");
-  if (atoms >= 0 && size_t(atoms) != d.id.size())
+  if (atoms < 0)
+    throw DataFileError(name + ": no 'N atoms' line in the header: is this a LAMMPS data file?");
+  if (size_t(atoms) != d.id.size())
     throw DataFileError(name + ": the header says " + std::to_string(atoms) +
                         " atoms, the Atoms section has " + std::to_string(d.id.size()));
   d.atom_style = style->name;

@@ -2,7 +2,11 @@
 // -imdport, NAMD IMD) into an osao stream, through the C API as any simulation would. A thread
 // reads the socket all the time and keeps the newest frame, so the simulation never waits for
 // a picture: frames that arrive while one is drawn replace each other (counted as dropped).
+#include <sys/socket.h>
+#include <unistd.h>
 #include <condition_variable>
+
+#include <cerrno>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -10,6 +14,7 @@
 #include <mutex>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "osao/osao.h"
@@ -27,9 +32,10 @@ const char* const kUsage =
     "  Options:\n"
     "    --topology FILE   LAMMPS data file of the atoms sent (write_data): their types, radii\n"
     "                      (atom style sphere) and the box; without it every atom is type 1\n"
-    "    --wait S          seconds to wait for the simulation to listen (default 60)\n"
+    "    --wait S          seconds to wait for the simulation to listen and hand-shake\n"
+    "                      (default 60; the handshake gets at least 10)\n"
     "    --rate N          the steps between frames (fix imd trate N): IMD version 2 sends no\n"
-    "                      step, so frame k is step k N (default 1)\n"
+    "                      step, so frame k is step k N (default 1); a label only, not sent\n"
     "    --frames K        stop after K frames\n"
     "    --all             draw every frame sent: the simulation then waits for osao where it\n"
     "                      draws slower than the simulation sends (default: the newest frame)\n"
@@ -38,7 +44,16 @@ const char* const kUsage =
     "30\n";
 
 volatile std::sig_atomic_t g_stop = 0;
+volatile std::sig_atomic_t g_socket = -1;  // the connection, once there is one
+// The first Ctrl-C stops after the frame being drawn; a second one, for a draw that does not
+// end, leaves at once, still telling the simulation (a client that vanishes silently leaves
+// LAMMPS's fix imd spinning): write() and _exit() are safe in a signal handler.
 void on_signal(int) {
+  if (g_stop && g_socket >= 0) {
+    const uint32_t disconnect[2] = {0, 0};  // IMD_DISCONNECT, length 0: zero in any byte order
+    [[maybe_unused]] const ssize_t n = send(g_socket, disconnect, sizeof disconnect, MSG_NOSIGNAL);
+    _exit(130);
+  }
   g_stop = 1;
 }
 
@@ -62,8 +77,9 @@ int read_options(int argc, char** argv, Options& o) {
   };
   auto count = [](const char* s, long& out, long least) {
     char* end = nullptr;
+    errno = 0;
     out = std::strtol(s, &end, 10);
-    return *end == 0 && end != s && out >= least;
+    return *end == 0 && end != s && errno == 0 && out >= least && out <= 1000000000;
   };
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -78,14 +94,15 @@ int read_options(int argc, char** argv, Options& o) {
       if (!(v = value(i))) return 2;
       char* end = nullptr;
       o.wait_s = std::strtod(v, &end);
-      if (*end || !(o.wait_s >= 0 && o.wait_s < 1e7)) {
+      if (*end || end == v || !(o.wait_s >= 0 && o.wait_s < 1e7)) {
         std::fprintf(stderr, "osao-imd: --wait %s: give seconds, 0 or more\n", v);
         return 2;
       }
     } else if (a == "--rate" || a == "--frames") {
       if (!(v = value(i))) return 2;
       if (!count(v, a == "--rate" ? o.rate : o.frames, 1)) {
-        std::fprintf(stderr, "osao-imd: %s %s: give a whole number, 1 or more\n", a.c_str(), v);
+        std::fprintf(stderr, "osao-imd: %s %s: give a whole number from 1 to 1000000000\n",
+                     a.c_str(), v);
         return 2;
       }
     } else if (a == "--all") {
@@ -159,7 +176,8 @@ void read_frames(osao::imd::Client& client, Latest& latest, bool all) {
     }
   } catch (const std::exception& e) {
     std::lock_guard<std::mutex> hold(latest.lock);
-    latest.error = e.what();
+    // Once the drawing loop is done, the stream is cut on purpose: no error.
+    if (!latest.stopping) latest.error = e.what();
   }
   std::lock_guard<std::mutex> hold(latest.lock);
   latest.ended = true;
@@ -173,14 +191,7 @@ class Drawing {
 
   // Draws one frame; false when the run should stop (an error the policy does not skip).
   bool draw(const osao::imd::Frame& f, const osao::imd::Session& session, size_t index) {
-    const size_t n = f.coords.size() / 3;
-    if (topology_ && topology_->id.size() != n) {
-      std::fprintf(stderr,
-                   "osao-imd: the simulation sends %zu atoms, the topology has %zu: give a "
-                   "topology of the atoms IMD sends (fix imd's group)\n",
-                   n, topology_->id.size());
-      return false;
-    }
+    const size_t n = f.coords.size() / 3;  // the topology's count (Client::expect_atoms)
     osao_particles p = {};
     p.count = n;
     p.real = OSAO_FLOAT32;
@@ -227,31 +238,19 @@ class Drawing {
   osao_context* ctx_;
 };
 
-int run(const Options& o) {
-  std::string text;
-  if (!deck_text(o.keywords, text)) return 2;
+// The context, finalized on every way out.
+struct Context {
   osao_context* ctx = nullptr;
-  if (osao_initialize(nullptr, text.c_str(), OSAO_NO_MPI, &ctx) != OSAO_OK) {
-    std::fprintf(stderr, "osao-imd: %s\n", osao_last_error(nullptr));
-    return 2;
+  ~Context() {
+    if (ctx) osao_finalize(ctx);
   }
-  std::string host;
-  int port = 0;
-  osao::imd::Client::parse_address(o.address, host, port);
-  osao::imd::Client client(host, port, o.wait_s);
-  const osao::imd::Session& session = client.session();
-  // Read once the simulation listens: a run that writes its topology (write_data) before it
-  // opens its IMD port can be started together with osao-imd.
-  osao::LammpsData topology;
-  if (!o.topology.empty()) topology = osao::read_lammps_data_file(o.topology);
-  std::printf("osao-imd: connected to %s (IMD version %d)\n", o.address.c_str(), session.version);
-  std::fflush(stdout);
+  osao_status finalize() { return osao_finalize(std::exchange(ctx, nullptr)); }
+};
 
-  Latest latest;
-  std::thread reader(read_frames, std::ref(client), std::ref(latest), o.all);
-  Drawing drawing(o, o.topology.empty() ? nullptr : &topology, ctx);
+// The frames, drawn as they come until the stream ends, K are drawn, Ctrl-C or a frame fails.
+bool draw_frames(const Options& o, Latest& latest, Drawing& drawing,
+                 const osao::imd::Session& session, size_t& drawn) {
   osao::imd::Frame frame;
-  size_t drawn = 0;
   bool ok = true;
   while (ok && !g_stop && (o.frames < 0 || long(drawn) < o.frames)) {
     std::unique_lock<std::mutex> hold(latest.lock);
@@ -270,14 +269,64 @@ int run(const Options& o) {
     ok = drawing.draw(frame, session, index);
     drawn += ok;
   }
-  {
-    std::lock_guard<std::mutex> hold(latest.lock);
-    latest.stopping = true;
-    latest.changed.notify_all();
-  }
+  return ok;
+}
+
+// Leaves the simulation: DISCONNECT, then the stream read to its end (the server closes when it
+// has read DISCONNECT, at its next step), at most kLeaveSeconds.
+void leave(osao::imd::Client& client, Latest& latest, std::thread& reader) {
+  constexpr int kLeaveSeconds = 30;
+  std::unique_lock<std::mutex> hold(latest.lock);
+  latest.stopping = true;
+  latest.changed.notify_all();
+  hold.unlock();
   client.disconnect();  // the simulation goes on without us
+  hold.lock();
+  if (!latest.changed.wait_for(hold, std::chrono::seconds(kLeaveSeconds),
+                               [&] { return latest.ended; }))
+    client.stop_reading();
+  hold.unlock();
   reader.join();
-  const osao_status finished = osao_finalize(ctx);
+}
+
+int run(const Options& o) {
+  std::string text, host;
+  int port = 0;
+  if (!deck_text(o.keywords, text)) return 2;
+  osao::imd::Client::parse_address(o.address, host, port);
+  Context context;
+  if (osao_initialize(nullptr, text.c_str(), OSAO_NO_MPI, &context.ctx) != OSAO_OK) {
+    std::fprintf(stderr, "osao-imd: %s\n", osao_last_error(nullptr));
+    return 2;
+  }
+  osao::imd::Client client(host, port, o.wait_s);
+  g_socket = client.socket();
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  const osao::imd::Session& session = client.session();
+  // Read once the simulation listens: a run that writes its topology (write_data) before it
+  // opens its IMD port can be started together with osao-imd.
+  osao::LammpsData topology;
+  if (!o.topology.empty()) {
+    topology = osao::read_lammps_data_file(o.topology);
+    client.expect_atoms(int32_t(std::min<size_t>(topology.id.size(), osao::imd::kMaxAtoms)));
+  }
+  std::printf("osao-imd: connected to %s (IMD version %d)\n", o.address.c_str(), session.version);
+  std::fflush(stdout);
+
+  Latest latest;
+  std::thread reader(read_frames, std::ref(client), std::ref(latest), o.all);
+  Drawing drawing(o, o.topology.empty() ? nullptr : &topology, context.ctx);
+  size_t drawn = 0;
+  bool ok = false;
+  try {
+    ok = draw_frames(o, latest, drawing, session, drawn);
+  } catch (...) {
+    leave(client, latest, reader);  // never a joinable thread left to terminate the process
+    throw;
+  }
+  leave(client, latest, reader);
+  const osao_status finished = context.finalize();
   std::printf("osao-imd: %zu frames drawn, %zu received, %zu dropped while drawing\n", drawn,
               latest.received, latest.dropped);
   if (!latest.error.empty() && !g_stop) {
@@ -294,8 +343,6 @@ int main(int argc, char** argv) {
   Options o;
   const int done = read_options(argc, argv, o);
   if (done >= 0) return done;
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
   try {
     return run(o);
   } catch (const std::exception& e) {

@@ -8,7 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "ao_shared.h"
+#include "ao_params.h"
 #include "density_volume.h"
 #include "frame.h"
 

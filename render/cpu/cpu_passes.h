@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "ao_shared.h"
+#include "ao_params.h"
 #include "camera.h"
 #include "cpu/occlusion.h"
 #include "density_volume.h"
