@@ -97,6 +97,15 @@ TEST(ParticleFormat, Detects) {
   EXPECT_EQ(osao::detect_particle_format(temp().write("u.dump", "ITEM: UNITS\nlj\n")),
             ParticleFormat::lammps_dump);
   EXPECT_THROW(osao::detect_particle_format(temp().write("g.txt", "hello world\n")), ParseError);
+  // Neither a dump, nor XYZ, nor a data file's header in the lines after the first: the error
+  // quotes the first line, although the search read on (the sanitizer build checks the reads).
+  try {
+    osao::detect_particle_format(
+        temp().write("h.txt", "hello world\n" + std::string(50 * 80, 'x') + "\nmore\n"));
+    ADD_FAILURE() << "h.txt accepted";
+  } catch (const ParseError& e) {
+    EXPECT_NE(std::string(e.what()).find("got 'hello world'"), std::string::npos) << e.what();
+  }
   EXPECT_THROW(osao::detect_particle_format(temp().write("e.txt", "")), ParseError);
   EXPECT_THROW(
       osao::detect_particle_format((fs::temp_directory_path() / "osao_no_such_file").string()),

@@ -63,8 +63,10 @@ ParticleFormat detect_particle_format(const std::string& path) {
       return ParticleFormat::lammps_dump;
     }
     if (is_integer_line(s)) return ParticleFormat::xyz;
-    // A LAMMPS data file: a title line, then its header ("N atoms" among the first lines).
+    // A LAMMPS data file: a title line, then its header ("N atoms" among the first lines). The
+    // lines below are read into `line`: what is said of this one is kept first.
     const int64_t title = number;
+    const std::string first = quoted(s);
     while (number < title + 40 && get_line()) {
       std::vector<std::string_view> header;
       split(trim(line), header);
@@ -74,7 +76,7 @@ ParticleFormat detect_particle_format(const std::string& path) {
     throw ParseError(path + ":" + std::to_string(title) +
                      ": expected 'ITEM: TIMESTEP' (LAMMPS dump), an atom count (XYZ) or a LAMMPS "
                      "data file's title and header ('N atoms'), got " +
-                     quoted(s));
+                     first);
   }
   throw ParseError(path + ":" + std::to_string(std::max<int64_t>(number, 1)) +
                    ": no frames (the file is empty)");
