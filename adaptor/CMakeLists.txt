@@ -80,9 +80,11 @@ target_include_directories(osao_plain_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 # The replay tool and its particle-file readers: linked by osao-render and the tests, not part
 # of libosao.
-add_library(osao_tools STATIC tools/particle_file.cpp tools/lammps_dump.cpp tools/xyz_file.cpp)
+add_library(osao_tools STATIC tools/particle_file.cpp tools/lammps_dump.cpp tools/xyz_file.cpp
+  tools/gzip_input.cpp)
 target_include_directories(osao_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(osao_tools PUBLIC osao_render osao_plain_tools)
+find_package(ZLIB REQUIRED)  # gzip'ed particle files (`dump custom/gz`)
+target_link_libraries(osao_tools PUBLIC osao_render osao_plain_tools ZLIB::ZLIB)
 add_executable(osao-render tools/osao_render.cpp)
 target_link_libraries(osao-render PRIVATE osao_tools osao_adaptor osao_render)
 install(TARGETS osao-render RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

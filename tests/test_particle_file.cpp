@@ -2,6 +2,7 @@
 #include "tools/particle_file.h"
 
 #include <gtest/gtest.h>
+#include <zlib.h>
 
 #include <atomic>
 #include <chrono>
@@ -600,4 +601,47 @@ TEST(LammpsDataFile, IsOneFrameWithItsBoxFoundByItsHeader) {
   expect_parse_error("bad.data", "title\n\n1 atoms\n1 atom types\n\nAtoms # atomic\n\n1 2 0 0 0\n",
                      8, "outside 1..1");
   EXPECT_THROW(ParticleFileReader(path, "c_pe"), ParseError);  // nothing to colour by
+}
+
+// `dump custom/gz` and gzip'ed XYZ read as the plain files do, told by content, not by name; a
+// .gz cut short is an error that says so, not a shorter run.
+TEST(GzipFiles, ReadAsThePlainOnesWhateverTheirName) {
+  auto gzipped = [](const std::string& text) {
+    uLongf size = compressBound(uLong(text.size())) + 64;
+    std::string out(size_t(size), '\0');
+    // A gzip stream (deflate with gzip's header): windowBits 15 + 16.
+    z_stream z{};
+    EXPECT_EQ(deflateInit2(&z, 6, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY), Z_OK);
+    z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(text.data()));
+    z.avail_in = uInt(text.size());
+    z.next_out = reinterpret_cast<Bytef*>(out.data());
+    z.avail_out = uInt(out.size());
+    EXPECT_EQ(deflate(&z, Z_FINISH), Z_STREAM_END);
+    out.resize(z.total_out);
+    deflateEnd(&z);
+    return out;
+  };
+  const std::string dump = dump_header(7, 2, "id type x y z") + "1 1 0 0 0\n2 2 1 2 3\n" +
+                           dump_header(8, 2, "id type x y z") + "1 1 0 0 1\n2 2 1 2 4\n";
+  for (const char* name : {"run.dump.gz", "run.dump"}) {  // the name does not matter
+    ParticleFileReader r(temp().write(name, gzipped(dump)));
+    EXPECT_EQ(r.format(), ParticleFormat::lammps_dump);
+    ParticleFrame f;
+    ASSERT_TRUE(r.next(f));
+    EXPECT_EQ(f.step, 7);
+    expect_pos(f, 1, 1, 2, 3);
+    ASSERT_TRUE(r.next(f));
+    expect_pos(f, 1, 1, 2, 4);
+    EXPECT_FALSE(r.next(f));
+  }
+  ParticleFileReader xyz(temp().write("a.xyz.gz", gzipped("1\ncomment\nC 1 2 3\n")));
+  EXPECT_EQ(xyz.format(), ParticleFormat::xyz);
+  const std::string whole = gzipped(dump);
+  const std::string path = temp().write("cut.dump.gz", whole.substr(0, whole.size() / 2));
+  try {
+    read_all(path);
+    ADD_FAILURE() << "a cut .gz read without an error";
+  } catch (const ParseError& e) {
+    EXPECT_NE(std::string(e.what()).find("gzip"), std::string::npos) << e.what();
+  }
 }

@@ -13,6 +13,7 @@
 #include <system_error>
 
 #include "text_scan.h"
+#include "tools/gzip_input.h"
 #include "tools/lammps_data.h"
 
 namespace osao {
@@ -35,8 +36,8 @@ ParticleView particle_view(const ParticleFrame& frame) {
 }
 
 ParticleFormat detect_particle_format(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ParseError(path + ": cannot open file: " + std::strerror(errno));
+  GzipInput in;
+  if (!in.open(path)) throw ParseError(path + ": cannot open file: " + std::strerror(errno));
   std::string line;
   int64_t number = 0;
   // Reads at most 4 KiB of a line, so a binary file without newlines is not slurped whole.
@@ -78,6 +79,7 @@ ParticleFormat detect_particle_format(const std::string& path) {
                      "data file's title and header ('N atoms'), got " +
                      first);
   }
+  if (!in.error().empty()) throw ParseError(path + ": " + in.error());
   throw ParseError(path + ":" + std::to_string(std::max<int64_t>(number, 1)) +
                    ": no frames (the file is empty)");
 }
@@ -89,8 +91,7 @@ ParticleFileReader::ParticleFileReader(const std::string& path, const std::strin
     throw ParseError(
         path + ": `color_by " + scalar_column_ +
         "` reads a column of a LAMMPS dump; XYZ and data files have none to colour by");
-  in_.open(path, std::ios::binary);
-  if (!in_) throw ParseError(path + ": cannot open file: " + std::strerror(errno));
+  if (!in_.open(path)) throw ParseError(path + ": cannot open file: " + std::strerror(errno));
 }
 
 bool ParticleFileReader::read_line(std::string& line) {
@@ -111,6 +112,8 @@ bool ParticleFileReader::read_line(std::string& line) {
       in_.clear();
       continue;
     }
+    if (in_.eof() && !in_.error().empty())  // a .gz that is corrupt or cut short
+      throw ParseError(path_ + ":" + std::to_string(line_number_ + 1) + ": " + in_.error());
     if (n == 0 && in_.eof() && line.empty()) return false;
     // The newline was taken (and counted) unless the file ended first.
     line.append(line_buffer_.data(), size_t(n) - (in_.eof() ? 0 : 1));

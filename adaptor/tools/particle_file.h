@@ -1,5 +1,6 @@
 // Readers for particle files that osao-render draws: LAMMPS text dumps (`dump atom`,
-// `dump custom`), XYZ files and LAMMPS data files (lammps_data.h). Every malformed input raises
+// `dump custom`), XYZ files and LAMMPS data files (lammps_data.h), each gzip'ed or not (told by
+// content, as the format is). Every malformed input raises
 // ParseError whose message names the file, the line and what was expected there.
 #pragma once
 
@@ -14,6 +15,7 @@
 
 #include "particles.h"
 #include "scene.h"
+#include "tools/gzip_input.h"
 
 namespace osao {
 
@@ -82,7 +84,7 @@ class ParticleFileReader {
 
   std::string path_;
   std::string scalar_column_;
-  std::ifstream in_;
+  GzipInput in_;  // gzip'ed or plain
   ParticleFormat format_;
   int64_t line_number_ = 0;
   int64_t frame_index_ = 0;

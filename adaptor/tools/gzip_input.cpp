@@ -1,0 +1,47 @@
+#include "tools/gzip_input.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <climits>
+
+namespace osao {
+
+GzipBuf::~GzipBuf() {
+  if (file_) gzclose_r(file_);
+}
+
+bool GzipBuf::open(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false;
+  file_ = gzdopen(fd, "rb");
+  if (!file_) {
+    const int e = errno;
+    close(fd);
+    errno = e ? e : ENOMEM;
+    return false;
+  }
+  constexpr unsigned kBuffer = 1u << 18;  // zlib's own buffers: 256 KiB of input at a time
+  gzbuffer(file_, kBuffer);
+  buffer_.resize(kBuffer);
+  return true;
+}
+
+GzipBuf::int_type GzipBuf::underflow() {
+  if (gptr() < egptr()) return traits_type::to_int_type(*gptr());
+  if (!file_) return traits_type::eof();
+  const int n = gzread(file_, buffer_.data(), unsigned(buffer_.size()));
+  if (n <= 0) {
+    int code = Z_OK;
+    const char* what = gzerror(file_, &code);
+    // A .gz cut short reads as its end with Z_BUF_ERROR: as much an error as a corrupt one.
+    if (n < 0 || code == Z_BUF_ERROR)
+      error_ = std::string("not a whole gzip file (") + (what ? what : "zlib error") + ")";
+    return traits_type::eof();
+  }
+  setg(buffer_.data(), buffer_.data(), buffer_.data() + n);
+  return traits_type::to_int_type(*gptr());
+}
+
+}  // namespace osao
