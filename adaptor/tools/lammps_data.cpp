@@ -76,6 +76,72 @@ const Style& style_of(const Reader& r, const std::string& comment, size_t column
       "run's atom_style)");
 }
 
+// A header line: the atom count, the atom types, the box and its tilt.
+void header_line(const Reader& r, const std::vector<std::string>& w, LammpsData& d,
+                 int64_t& atoms) {
+  if (w.back() == "atoms" && w.size() == 2) {
+    atoms = r.integer(w[0]);
+    if (atoms < 0) r.fail("a negative atom count");
+  }
+  if (w.size() == 3 && w[1] == "atom" && w[2] == "types") {
+    const int64_t types = r.integer(w[0]);
+    if (types < 1 || types > INT32_MAX) r.fail("'" + w[0] + "' atom types: give 1 or more");
+    d.atom_types = int(types);
+  }
+  for (const char* general : {"avec", "bvec", "cvec"})
+    if (w.back() == general || (w.size() >= 2 && w[w.size() - 2] == "abc"))
+      r.fail(
+          "a general triclinic box (avec, bvec, cvec): osao reads LAMMPS's restricted "
+          "triclinic form (xlo xhi ... xy xz yz), which write_data writes by default");
+  for (int a = 0; a < 3; ++a) {
+    const std::string lo = std::string(1, "xyz"[a]) + "lo", hi = std::string(1, "xyz"[a]) + "hi";
+    if (w.size() == 4 && w[2] == lo && w[3] == hi) {
+      d.lo[a] = r.number(w[0]), d.hi[a] = r.number(w[1]);
+      if (!(d.hi[a] > d.lo[a]))
+        r.fail(lo + " " + hi + ": the box's upper side is not above its lower");
+      d.has_box = true;
+    }
+  }
+  if (w.size() == 6 && w[3] == "xy" && w[4] == "xz" && w[5] == "yz")
+    for (int k = 0; k < 3; ++k) d.tilt[k] = r.number(w[k]);
+}
+
+// An Atoms line of atom style `s`.
+void atom_line(const Reader& r, const std::vector<std::string>& w, const Style& s, LammpsData& d) {
+  if (int(w.size()) != s.columns && int(w.size()) != s.columns + 3)
+    r.fail("an Atoms line of atom style " + std::string(s.name) + " has " +
+           std::to_string(s.columns) + " columns (or 3 more image flags), not " +
+           std::to_string(w.size()));
+  d.id.push_back(r.integer(w[0]));
+  const int64_t type = r.integer(w[size_t(s.type)]);
+  if (type < 1 || type > INT32_MAX || (d.atom_types > 0 && type > d.atom_types))
+    r.fail("atom type " + w[size_t(s.type)] + " is outside 1.." + std::to_string(d.atom_types));
+  d.type.push_back(int32_t(type));
+  for (int a = 0; a < 3; ++a) d.x.push_back(r.number(w[size_t(s.x + a)]));
+  if (s.diameter >= 0) {
+    const double diameter = r.number(w[size_t(s.diameter)]);
+    if (diameter < 0) r.fail("a negative diameter");
+    d.radius.push_back(diameter / 2);
+  }
+}
+
+// `d`'s atoms by ID, as a simulation numbers them; an ID twice is an error.
+LammpsData sorted_by_id(const LammpsData& d, const std::string& name) {
+  std::vector<size_t> order(d.id.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return d.id[a] < d.id[b]; });
+  LammpsData sorted = d;
+  for (size_t k = 0; k < order.size(); ++k) {
+    const size_t i = order[k];
+    if (k && d.id[i] == sorted.id[k - 1])
+      throw DataFileError(name + ": atom ID " + std::to_string(d.id[i]) + " appears twice");
+    sorted.id[k] = d.id[i], sorted.type[k] = d.type[i];
+    for (int a = 0; a < 3; ++a) sorted.x[3 * k + a] = d.x[3 * i + a];
+    if (!d.radius.empty()) sorted.radius[k] = d.radius[i];
+  }
+  return sorted;
+}
+
 }  // namespace
 
 LammpsData read_lammps_data(std::istream& in, const std::string& name) {
@@ -101,52 +167,12 @@ LammpsData read_lammps_data(std::istream& in, const std::string& name) {
       continue;
     }
     if (!in_atoms && d.id.empty() && w.size() >= 2 && !style) {  // the header
-      if (w.back() == "atoms" && w.size() == 2) {
-        atoms = r.integer(w[0]);
-        if (atoms < 0) r.fail("a negative atom count");
-      }
-      if (w.size() == 3 && w[1] == "atom" && w[2] == "types") {
-        const int64_t types = r.integer(w[0]);
-        if (types < 1 || types > INT32_MAX) r.fail("'" + w[0] + "' atom types: give 1 or more");
-        d.atom_types = int(types);
-      }
-      for (const char* general : {"avec", "bvec", "cvec"})
-        if (w.back() == general || (w.size() >= 2 && w[w.size() - 2] == "abc"))
-          r.fail(
-              "a general triclinic box (avec, bvec, cvec): osao reads LAMMPS's restricted "
-              "triclinic form (xlo xhi ... xy xz yz), which write_data writes by default");
-      for (int a = 0; a < 3; ++a) {
-        const std::string lo = std::string(1, "xyz"[a]) + "lo",
-                          hi = std::string(1, "xyz"[a]) + "hi";
-        if (w.size() == 4 && w[2] == lo && w[3] == hi) {
-          d.lo[a] = r.number(w[0]), d.hi[a] = r.number(w[1]);
-          if (!(d.hi[a] > d.lo[a]))
-            r.fail(lo + " " + hi + ": the box's upper side is not above its lower");
-          d.has_box = true;
-        }
-      }
-      if (w.size() == 6 && w[3] == "xy" && w[4] == "xz" && w[5] == "yz")
-        for (int k = 0; k < 3; ++k) d.tilt[k] = r.number(w[k]);
+      header_line(r, w, d, atoms);
       continue;
     }
     if (!in_atoms) continue;  // Masses, Velocities, Bonds...: not drawn
     if (!style) style = &style_of(r, style_comment, w.size());
-    if (int(w.size()) != style->columns && int(w.size()) != style->columns + 3)
-      r.fail("an Atoms line of atom style " + std::string(style->name) + " has " +
-             std::to_string(style->columns) + " columns (or 3 more image flags), not " +
-             std::to_string(w.size()));
-    d.id.push_back(r.integer(w[0]));
-    const int64_t type = r.integer(w[size_t(style->type)]);
-    if (type < 1 || type > INT32_MAX || (d.atom_types > 0 && type > d.atom_types))
-      r.fail("atom type " + w[size_t(style->type)] + " is outside 1.." +
-             std::to_string(d.atom_types));
-    d.type.push_back(int32_t(type));
-    for (int a = 0; a < 3; ++a) d.x.push_back(r.number(w[size_t(style->x + a)]));
-    if (style->diameter >= 0) {
-      const double diameter = r.number(w[size_t(style->diameter)]);
-      if (diameter < 0) r.fail("a negative diameter");
-      d.radius.push_back(diameter / 2);
-    }
+    atom_line(r, w, *style, d);
   }
   if (d.id.empty()) throw DataFileError(name + ": no Atoms section: is this a LAMMPS data file?");
   if (atoms < 0)
@@ -155,20 +181,7 @@ LammpsData read_lammps_data(std::istream& in, const std::string& name) {
     throw DataFileError(name + ": the header says " + std::to_string(atoms) +
                         " atoms, the Atoms section has " + std::to_string(d.id.size()));
   d.atom_style = style->name;
-  // By ID, as a simulation numbers them.
-  std::vector<size_t> order(d.id.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return d.id[a] < d.id[b]; });
-  LammpsData sorted = d;
-  for (size_t k = 0; k < order.size(); ++k) {
-    const size_t i = order[k];
-    if (k && d.id[i] == sorted.id[k - 1])
-      throw DataFileError(name + ": atom ID " + std::to_string(d.id[i]) + " appears twice");
-    sorted.id[k] = d.id[i], sorted.type[k] = d.type[i];
-    for (int a = 0; a < 3; ++a) sorted.x[3 * k + a] = d.x[3 * i + a];
-    if (!d.radius.empty()) sorted.radius[k] = d.radius[i];
-  }
-  return sorted;
+  return sorted_by_id(d, name);
 }
 
 LammpsData read_lammps_data_file(const std::string& path) {
