@@ -8,52 +8,6 @@ namespace osao {
 
 namespace {
 
-struct RayLocations {
-  GLint &view, &projection, &perspective, &pixel_size, &pixel_offset, &center_plane;
-};
-
-void find_ray(Program& p, const RayLocations& at) {
-  at.view = p.uniform("view");
-  at.projection = p.uniform("projection");
-  at.perspective = p.uniform("perspective");
-  at.pixel_size = p.uniform("pixel_to_view_scale");
-  at.pixel_offset = p.uniform("pixel_to_view_offset");
-  at.center_plane = p.uniform("center_plane");
-}
-
-void set_ray_at(GLuint id, const RayLocations& at, const RayUniforms& ray) {
-  glProgramUniformMatrix4fv(id, at.view, 1, GL_FALSE, &ray.view[0][0]);
-  glProgramUniformMatrix4fv(id, at.projection, 1, GL_FALSE, &ray.projection[0][0]);
-  glProgramUniform1i(id, at.perspective, ray.perspective);
-  glProgramUniform2f(id, at.pixel_size, ray.pixel_size, ray.pixel_size);
-  glProgramUniform2f(id, at.pixel_offset, ray.pixel_offset.x, ray.pixel_offset.y);
-  glProgramUniform1f(id, at.center_plane, ray.center_plane);
-}
-
-struct LightLocations {
-  GLint &key_dir, &fill_dir, &back_dir, &key_half, &strength, &ambient, &shiny;
-};
-
-void find_lights(Program& p, const LightLocations& at) {
-  at.key_dir = p.uniform("key_dir");
-  at.fill_dir = p.uniform("fill_dir");
-  at.back_dir = p.uniform("back_dir");
-  at.key_half = p.uniform("key_half");
-  at.strength = p.uniform("light_strength");
-  at.ambient = p.uniform("ambient");
-  at.shiny = p.uniform("shiny");
-}
-
-void set_lights_at(GLuint id, const LightLocations& at, const Lights& L) {
-  glProgramUniform3fv(id, at.key_dir, 1, L.key);
-  glProgramUniform3fv(id, at.fill_dir, 1, L.fill);
-  glProgramUniform3fv(id, at.back_dir, 1, L.back);
-  glProgramUniform3fv(id, at.key_half, 1, L.key_half);
-  glProgramUniform3fv(id, at.strength, 1, L.strength);
-  glProgramUniform1f(id, at.ambient, L.ambient);
-  glProgramUniform1f(id, at.shiny, L.shiny);
-}
-
 // The volume's sampler and the AO block, where the program reads them.
 void bind_ao(Program& p) {
   const GLint density = p.uniform("density");
@@ -63,6 +17,44 @@ void bind_ao(Program& p) {
 }
 
 }  // namespace
+
+RayLocations::RayLocations(const Program& p)
+    : view(p.uniform("view")),
+      projection(p.uniform("projection")),
+      perspective(p.uniform("perspective")),
+      pixel_size(p.uniform("pixel_to_view_scale")),
+      pixel_offset(p.uniform("pixel_to_view_offset")),
+      center_plane(p.uniform("center_plane")) {}
+
+void RayLocations::set(const Program& p, const RayUniforms& ray) const {
+  const GLuint id = p.get();
+  glProgramUniformMatrix4fv(id, view, 1, GL_FALSE, &ray.view[0][0]);
+  glProgramUniformMatrix4fv(id, projection, 1, GL_FALSE, &ray.projection[0][0]);
+  glProgramUniform1i(id, perspective, ray.perspective);
+  glProgramUniform2f(id, pixel_size, ray.pixel_size, ray.pixel_size);
+  glProgramUniform2f(id, pixel_offset, ray.pixel_offset.x, ray.pixel_offset.y);
+  glProgramUniform1f(id, center_plane, ray.center_plane);
+}
+
+LightLocations::LightLocations(const Program& p)
+    : key_dir(p.uniform("key_dir")),
+      fill_dir(p.uniform("fill_dir")),
+      back_dir(p.uniform("back_dir")),
+      key_half(p.uniform("key_half")),
+      strength(p.uniform("light_strength")),
+      ambient(p.uniform("ambient")),
+      shiny(p.uniform("shiny")) {}
+
+void LightLocations::set(const Program& p, const Lights& L) const {
+  const GLuint id = p.get();
+  glProgramUniform3fv(id, key_dir, 1, L.key);
+  glProgramUniform3fv(id, fill_dir, 1, L.fill);
+  glProgramUniform3fv(id, back_dir, 1, L.back);
+  glProgramUniform3fv(id, key_half, 1, L.key_half);
+  glProgramUniform3fv(id, strength, 1, L.strength);
+  glProgramUniform1f(id, ambient, L.ambient);
+  glProgramUniform1f(id, shiny, L.shiny);
+}
 
 RayUniforms ray_uniforms(const Camera& camera, const glm::mat4& projection, int width, int height) {
   RayUniforms r;
@@ -81,12 +73,7 @@ VisibilityProgram::VisibilityProgram(bool ellipsoids)
                                      {GL_FRAGMENT_SHADER, {"impostor.glsl", "ellipsoid.frag"}}})
                           : Program({{GL_VERTEX_SHADER, {"sphere.vert"}},
                                      {GL_FRAGMENT_SHADER, {"impostor.glsl", "sphere.frag"}}})) {
-  find_ray(program_, {view_, projection_, perspective_, pixel_size_, pixel_offset_, center_plane_});
-}
-
-void VisibilityProgram::set_ray(const RayUniforms& ray) {
-  set_ray_at(program_.get(),
-             {view_, projection_, perspective_, pixel_size_, pixel_offset_, center_plane_}, ray);
+  ray_ = RayLocations(program_);
 }
 
 ShadeProgram::ShadeProgram(AoMode ao, bool ellipsoids) {
@@ -99,9 +86,8 @@ ShadeProgram::ShadeProgram(AoMode ao, bool ellipsoids) {
                        {"lighting.glsl", "ao_shared.h", "ambient.glsl", "impostor.glsl",
                         "ellipsoid.glsl", "shade.frag"}}},
                      defines);
-  find_ray(program_, {view_, projection_, perspective_, pixel_size_, pixel_offset_, center_plane_});
-  find_lights(program_,
-              {key_dir_, fill_dir_, back_dir_, key_half_, light_strength_, ambient_, shiny_});
+  ray_ = RayLocations(program_);
+  lights_ = LightLocations(program_);
   ao_gain_ = program_.uniform("ao_gain");
   view_to_world_ = program_.uniform("view_to_world");
   view_to_texture_ = program_.uniform("view_to_texture");
@@ -110,15 +96,8 @@ ShadeProgram::ShadeProgram(AoMode ao, bool ellipsoids) {
   bind_ao(program_);
 }
 
-void ShadeProgram::set_ray(const RayUniforms& ray) {
-  set_ray_at(program_.get(),
-             {view_, projection_, perspective_, pixel_size_, pixel_offset_, center_plane_}, ray);
-}
-
 void ShadeProgram::set_lights(const Lights& lights) {
-  set_lights_at(program_.get(),
-                {key_dir_, fill_dir_, back_dir_, key_half_, light_strength_, ambient_, shiny_},
-                lights);
+  lights_.set(program_, lights);
   glProgramUniform1f(program_.get(), ao_gain_, lights.ao_gain);
 }
 
@@ -151,15 +130,12 @@ void SphereAoProgram::dispatch(size_t count, size_t first, size_t groups) {
 BoxProgram::BoxProgram()
     : program_(
           {{GL_VERTEX_SHADER, {"box.vert"}}, {GL_FRAGMENT_SHADER, {"lighting.glsl", "box.frag"}}}) {
-  find_lights(program_,
-              {key_dir_, fill_dir_, back_dir_, key_half_, light_strength_, ambient_, shiny_});
+  lights_ = LightLocations(program_);
   projection_ = program_.uniform("projection");
 }
 
 void BoxProgram::set(const Lights& lights, const glm::mat4& projection) {
-  set_lights_at(program_.get(),
-                {key_dir_, fill_dir_, back_dir_, key_half_, light_strength_, ambient_, shiny_},
-                lights);
+  lights_.set(program_, lights);
   glProgramUniformMatrix4fv(program_.get(), projection_, 1, GL_FALSE, &projection[0][0]);
 }
 

@@ -29,18 +29,33 @@ struct RayUniforms {
 };
 RayUniforms ray_uniforms(const Camera& camera, const glm::mat4& projection, int width, int height);
 
+// Where a program keeps the ray's uniforms, and `dump image`'s lights' (lighting.glsl).
+struct RayLocations {
+  GLint view = -1, projection = -1, perspective = -1, pixel_size = -1, pixel_offset = -1,
+        center_plane = -1;
+  explicit RayLocations(const Program& p);
+  RayLocations() = default;
+  void set(const Program& p, const RayUniforms& ray) const;
+};
+struct LightLocations {
+  GLint key_dir = -1, fill_dir = -1, back_dir = -1, key_half = -1, strength = -1, ambient = -1,
+        shiny = -1;
+  explicit LightLocations(const Program& p);
+  LightLocations() = default;
+  void set(const Program& p, const Lights& lights) const;
+};
+
 // The first pass: a quad per sphere or ellipsoid, the nearest one's id and depth per pixel.
 class VisibilityProgram {
  public:
   VisibilityProgram() = default;
   explicit VisibilityProgram(bool ellipsoids);
-  void set_ray(const RayUniforms& ray);
+  void set_ray(const RayUniforms& ray) { ray_.set(program_, ray); }
   void use() const { program_.use(); }
 
  private:
   Program program_;
-  GLint view_ = -1, projection_ = -1, perspective_ = -1, pixel_size_ = -1, pixel_offset_ = -1,
-        center_plane_ = -1;
+  RayLocations ray_;
 };
 
 // The second: one triangle over the picture, each pixel's particle shaded once (shade.frag),
@@ -49,7 +64,7 @@ class ShadeProgram {
  public:
   ShadeProgram() = default;
   ShadeProgram(AoMode ao, bool ellipsoids);
-  void set_ray(const RayUniforms& ray);
+  void set_ray(const RayUniforms& ray) { ray_.set(program_, ray); }
   void set_lights(const Lights& lights);
   // `shade`: RenderStyle::shade; view_to_texture: view space to the volume's texture coordinate
   void set_view(const glm::mat4& view_to_world, const glm::mat4& view_to_texture, int shade);
@@ -57,11 +72,9 @@ class ShadeProgram {
 
  private:
   Program program_;
-  GLint view_ = -1, projection_ = -1, perspective_ = -1, pixel_size_ = -1, pixel_offset_ = -1,
-        center_plane_ = -1;
-  GLint key_dir_ = -1, fill_dir_ = -1, back_dir_ = -1, key_half_ = -1, light_strength_ = -1,
-        ambient_ = -1, shiny_ = -1, ao_gain_ = -1;
-  GLint view_to_world_ = -1, view_to_texture_ = -1, shade_ = -1;
+  RayLocations ray_;
+  LightLocations lights_;
+  GLint ao_gain_ = -1, view_to_world_ = -1, view_to_texture_ = -1, shade_ = -1;
 };
 
 // vertex_cones' per-sphere pass (sphere_ao.comp): six axis factors per sphere.
@@ -85,8 +98,8 @@ class BoxProgram {
 
  private:
   Program program_;
-  GLint key_dir_ = -1, fill_dir_ = -1, back_dir_ = -1, key_half_ = -1, light_strength_ = -1,
-        ambient_ = -1, shiny_ = -1, projection_ = -1;
+  LightLocations lights_;
+  GLint projection_ = -1;
 };
 
 // The GPU's density volume (volume_texture.cpp): splat.comp adds each sphere into fixed-point

@@ -30,6 +30,12 @@ void reserve(GlBuffer& buffer, size_t& capacity, size_t bytes, GLenum usage) {
   glNamedBufferData(buffer.get(), GLsizeiptr(capacity), nullptr, usage);
 }
 
+// `bytes` of `data` into `buffer`, grown as reserve grows it.
+void upload(GlBuffer& buffer, size_t& capacity, const void* data, size_t bytes) {
+  reserve(buffer, capacity, bytes, GL_STREAM_DRAW);
+  if (bytes) glNamedBufferSubData(buffer.get(), 0, GLsizeiptr(bytes), data);
+}
+
 }  // namespace
 
 SphereRenderer::SphereRenderer(int device_index)
@@ -237,9 +243,7 @@ DepthRange SphereRenderer::depth_range(const Bounds& bounds, const Camera& camer
 
 void SphereRenderer::upload_spheres(const Sphere* spheres, size_t count) {
   auto t0 = Clock::now();
-  const size_t bytes = count * sizeof(Sphere);
-  reserve(sphere_buffer_, sphere_capacity_, bytes, GL_STREAM_DRAW);
-  if (bytes) glNamedBufferSubData(sphere_buffer_.get(), 0, bytes, spheres);
+  upload(sphere_buffer_, sphere_capacity_, spheres, count * sizeof(Sphere));
   check_gl("sphere upload");
   glFinish();
   times_.upload = ms_since(t0);
@@ -261,13 +265,6 @@ size_t SphereRenderer::upload_ellipsoids(const Ellipsoid* ellipsoids, size_t cou
     shape[3] = 0;
     std::memcpy(shape + 4, e.quat, sizeof e.quat);
   }
-  auto upload = [](GlBuffer& buffer, size_t& capacity, const void* data, size_t bytes) {
-    if (bytes > capacity) {
-      capacity = std::max(bytes, capacity * 3 / 2);
-      glNamedBufferData(buffer.get(), capacity, nullptr, GL_STREAM_DRAW);
-    }
-    if (bytes) glNamedBufferSubData(buffer.get(), 0, bytes, data);
-  };
   upload(ellipsoid_spheres_, ellipsoid_sphere_capacity_, ellipsoid_sphere_staging_.data(),
          n * sizeof(Sphere));
   upload(ellipsoid_shapes_, ellipsoid_shape_capacity_, ellipsoid_shape_staging_.data(),
