@@ -8,6 +8,9 @@ set(OSAO_SHADERS
   ${PROJECT_SOURCE_DIR}/shaders/fullscreen.vert
   ${PROJECT_SOURCE_DIR}/shaders/ellipsoid.vert
   ${PROJECT_SOURCE_DIR}/shaders/ellipsoid.frag
+  ${PROJECT_SOURCE_DIR}/shaders/bond.glsl
+  ${PROJECT_SOURCE_DIR}/shaders/bond.vert
+  ${PROJECT_SOURCE_DIR}/shaders/bond.frag
   ${PROJECT_SOURCE_DIR}/shaders/box.vert
   ${PROJECT_SOURCE_DIR}/shaders/box.frag
   ${PROJECT_SOURCE_DIR}/render/ao_shared.h

@@ -24,6 +24,23 @@ struct Ellipsoid {
   float bounding_radius() const { return std::max(shape[0], std::max(shape[1], shape[2])); }
 };
 
+// Half a bond (24 bytes): a cylinder with flat caps from its atom's centre to the bond's
+// midpoint, as `dump image` draws a bond in two halves. Its atom is a sphere of BondSet::atoms,
+// so that the per-sphere occlusion gives each atom its factors and the half takes its atom's.
+struct Bond {
+  float end[3];   // the far end: the midpoint (of the minimum image, across a periodic face)
+  float radius;   // of the cylinder
+  uint32_t atom;  // index into BondSet::atoms
+  uint32_t rgba;  // the half's colour, packed as Sphere::rgba
+};
+
+// The bonds of a frame: the halves, and the atoms they start at (each atom once).
+struct BondSet {
+  std::vector<Sphere> atoms;
+  std::vector<Bond> halves;
+  bool empty() const { return halves.empty(); }
+};
+
 inline uint32_t pack_rgba(float r, float g, float b, float a = 1) {
   auto c = [](float v) { return uint32_t(v <= 0 ? 0 : v >= 1 ? 255 : v * 255 + 0.5f); };
   return c(r) | c(g) << 8 | c(b) << 16 | c(a) << 24;

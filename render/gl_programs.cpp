@@ -68,23 +68,34 @@ RayUniforms ray_uniforms(const Camera& camera, const glm::mat4& projection, int 
   return r;
 }
 
-VisibilityProgram::VisibilityProgram(bool ellipsoids)
-    : program_(ellipsoids ? Program({{GL_VERTEX_SHADER, {"ellipsoid.glsl", "ellipsoid.vert"}},
-                                     {GL_FRAGMENT_SHADER, {"impostor.glsl", "ellipsoid.frag"}}})
-                          : Program({{GL_VERTEX_SHADER, {"sphere.vert"}},
-                                     {GL_FRAGMENT_SHADER, {"impostor.glsl", "sphere.frag"}}})) {
+VisibilityProgram::VisibilityProgram(Primitive primitive) {
+  switch (primitive) {
+    case Primitive::sphere:
+      program_ = Program({{GL_VERTEX_SHADER, {"sphere.vert"}},
+                          {GL_FRAGMENT_SHADER, {"impostor.glsl", "sphere.frag"}}});
+      break;
+    case Primitive::ellipsoid:
+      program_ = Program({{GL_VERTEX_SHADER, {"ellipsoid.glsl", "ellipsoid.vert"}},
+                          {GL_FRAGMENT_SHADER, {"impostor.glsl", "ellipsoid.frag"}}});
+      break;
+    case Primitive::bond:
+      program_ = Program({{GL_VERTEX_SHADER, {"bond.glsl", "bond.vert"}},
+                          {GL_FRAGMENT_SHADER, {"impostor.glsl", "bond.frag"}}});
+      break;
+  }
   ray_ = RayLocations(program_);
 }
 
-ShadeProgram::ShadeProgram(AoMode ao, bool ellipsoids) {
+ShadeProgram::ShadeProgram(AoMode ao, bool ellipsoids, bool bonds) {
   static const char* const kDefines[kAoModes] = {"AO_OFF", "AO_FRAGMENT", "AO_VERTEX",
                                                  "AO_FRAGMENT_CONES", "AO_VERTEX_CONES"};
   std::vector<std::string> defines = {kDefines[int(ao)]};
   if (ellipsoids) defines.push_back("ELLIPSOIDS");
-  program_ = Program({{GL_VERTEX_SHADER, {"fullscreen.vert"}},
-                      {GL_FRAGMENT_SHADER,
-                       {"lighting.glsl", "ao_shared.h", "ambient.glsl", "impostor.glsl",
-                        "ellipsoid.glsl", "shade.frag"}}},
+  std::vector<std::string> files = {"lighting.glsl", "ao_shared.h", "ambient.glsl",
+                                    "impostor.glsl", "ellipsoid.glsl"};
+  if (bonds) defines.push_back("BONDS"), files.push_back("bond.glsl");
+  files.push_back("shade.frag");
+  program_ = Program({{GL_VERTEX_SHADER, {"fullscreen.vert"}}, {GL_FRAGMENT_SHADER, files}},
                      defines);
   ray_ = RayLocations(program_);
   lights_ = LightLocations(program_);

@@ -45,11 +45,14 @@ struct LightLocations {
   void set(const Program& p, const Lights& lights) const;
 };
 
-// The first pass: a quad per sphere or ellipsoid, the nearest one's id and depth per pixel.
+enum class Primitive { sphere, ellipsoid, bond };
+
+// The first pass: a quad per sphere or ellipsoid, a box per half bond, the nearest one's id and
+// depth per pixel.
 class VisibilityProgram {
  public:
   VisibilityProgram() = default;
-  explicit VisibilityProgram(bool ellipsoids);
+  explicit VisibilityProgram(Primitive primitive);
   void set_ray(const RayUniforms& ray) { ray_.set(program_, ray); }
   void use() const { program_.use(); }
 
@@ -59,11 +62,11 @@ class VisibilityProgram {
 };
 
 // The second: one triangle over the picture, each pixel's particle shaded once (shade.frag),
-// for one AO mode, with or without ellipsoid code.
+// for one AO mode, with or without the code of ellipsoids and of bonds.
 class ShadeProgram {
  public:
   ShadeProgram() = default;
-  ShadeProgram(AoMode ao, bool ellipsoids);
+  ShadeProgram(AoMode ao, bool ellipsoids, bool bonds);
   void set_ray(const RayUniforms& ray) { ray_.set(program_, ray); }
   void set_lights(const Lights& lights);
   // `shade`: RenderStyle::shade; view_to_texture: view space to the volume's texture coordinate

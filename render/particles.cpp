@@ -105,12 +105,47 @@ double placed_z(const ParticleView& p, const Placement& place, size_t i) {
   return z;
 }
 
+// Particle i as pack_spheres draws it into `s`, with its placed centre and radius in double
+// (c: x y z r); false, with `n` told why, when it is left out.
+template <typename T>
+inline bool sphere_of(const ParticleView& p, size_t i, const std::vector<uint32_t>& color,
+                      const std::vector<float>& radius, const ScalarColors* by_scalar,
+                      const Placement& place, Sphere& s, double c[4], PackCounts& n) {
+  const int32_t ntypes = int32_t(color.size());
+  double x = load<T>(p.x, p.position_stride, i), y = load<T>(p.y, p.position_stride, i),
+         z = load<T>(p.z, p.position_stride, i);
+  int32_t type = p.type ? *reinterpret_cast<const int32_t*>(reinterpret_cast<const char*>(p.type) +
+                                                            i * p.type_stride)
+                        : 1;
+  int32_t slot = type >= 1 && type < ntypes ? type : 0;
+  double r = p.radius ? load<T>(p.radius, p.radius_stride, i) : radius[slot];
+  // Finite and within float range (the GPU and the splat work in float).
+  constexpr double kMax = 1e30;
+  if (!(std::abs(x) < kMax && std::abs(y) < kMax && std::abs(z) < kMax)) {
+    ++n.nonfinite;
+    return false;
+  }
+  if (!(r > 0 && r <= place.max_radius)) {  // NaN fails too
+    ++n.radius;
+    return false;
+  }
+  if (place.box && !(place.place(x, 0) && place.place(y, 1) && place.place(z, 2))) {
+    ++n.outside;
+    return false;
+  }
+  n.unknown_type += slot == 0 && p.type;
+  const uint32_t rgba =
+      by_scalar ? by_scalar->of(load<T>(p.scalar, p.scalar_stride, i)) : color[slot];
+  s = Sphere{float(x), float(y), float(z), float(r), rgba};
+  c[0] = x, c[1] = y, c[2] = z, c[3] = r;
+  return true;
+}
+
 template <typename T, bool kSplat>
 Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
             const std::vector<float>& radius, const ScalarColors* by_scalar,
             std::vector<Sphere>& out, DensityVolume* volume, float g, SplatScratch& scratch,
             const Placement& placement, PackCounts& counts) {
-  const int32_t ntypes = int32_t(color.size());
   const int nthreads = std::max(1, std::min<int>(thread_budget(), int(p.count / 4096) + 1));
   std::vector<Bounds> bounds(nthreads);
   std::vector<PackCounts> left_out(nthreads);
@@ -144,32 +179,10 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
     for (size_t i = begin; i < end; ++i) {
       if (p.mask && !p.mask[i * p.mask_stride]) continue;
       if (p.shape && has_shape<T>(p, i)) continue;
-      double x = load<T>(p.x, p.position_stride, i), y = load<T>(p.y, p.position_stride, i),
-             z = load<T>(p.z, p.position_stride, i);
-      int32_t type = p.type ? *reinterpret_cast<const int32_t*>(
-                                  reinterpret_cast<const char*>(p.type) + i * p.type_stride)
-                            : 1;
-      int32_t slot = type >= 1 && type < ntypes ? type : 0;
-      double r = p.radius ? load<T>(p.radius, p.radius_stride, i) : radius[slot];
-      // Finite and within float range (the GPU and the splat work in float).
-      constexpr double kMax = 1e30;
-      if (!(std::abs(x) < kMax && std::abs(y) < kMax && std::abs(z) < kMax)) {
-        ++n.nonfinite;
-        continue;
-      }
-      if (!(r > 0 && r <= place.max_radius)) {  // NaN fails too
-        ++n.radius;
-        continue;
-      }
-      if (place.box && !(place.place(x, 0) && place.place(y, 1) && place.place(z, 2))) {
-        ++n.outside;
-        continue;
-      }
-      n.unknown_type += slot == 0 && p.type;
-      const uint32_t rgba =
-          by_scalar ? by_scalar->of(load<T>(p.scalar, p.scalar_stride, i)) : color[slot];
-      out[w++] = Sphere{float(x), float(y), float(z), float(r), rgba};
-      b.add(x, y, z, r);
+      double c[4];
+      if (!sphere_of<T>(p, i, color, radius, by_scalar, place, out[w], c, n)) continue;
+      ++w;
+      b.add(c[0], c[1], c[2], c[3]);
       // Splatted in blocks, from the spheres as drawn, while they are in the cache.
       if (kSplat && w - splatted == kBlock)
         splatting->add(splatter, out.data() + splatted, kBlock), splatted = w;
@@ -302,6 +315,95 @@ Bounds pack_ellipsoids_of(const ParticleView& p, const Looks& looks, std::vector
   return b;
 }
 
+// The minimum image of the separation d on the box's periodic axes: c first, then b, then a, as
+// LAMMPS's Domain::minimum_image does for a triclinic cell.
+void minimum_image(const Box& box, double d[3]) {
+  const double xy = box.tilt[0], xz = box.tilt[1], yz = box.tilt[2];
+  const double lx =
+      box.hi[0] - box.lo[0] - (std::max({0.0, xy, xz, xy + xz}) - std::min({0.0, xy, xz, xy + xz}));
+  const double ly = box.hi[1] - box.lo[1] - (std::max(0.0, yz) - std::min(0.0, yz));
+  const double lz = box.hi[2] - box.lo[2];
+  if (box.periodic[2] && lz > 0) {
+    const double k = std::round(d[2] / lz);
+    d[2] -= k * lz, d[1] -= k * yz, d[0] -= k * xz;
+  }
+  if (box.periodic[1] && ly > 0) {
+    const double k = std::round(d[1] / ly);
+    d[1] -= k * ly, d[0] -= k * xy;
+  }
+  if (box.periodic[0] && lx > 0) d[0] -= std::round(d[0] / lx) * lx;
+}
+
+template <typename T>
+size_t pack_bonds_of(const ParticleView& p, const BondView& bonds, const Looks& looks,
+                     const BondLooks& style, const Placement& place, const Box* box, BondSet& out,
+                     Bounds& bounds) {
+  // Each drawn atom once in out.atoms: its index there, kNotDrawn, or kUnseen.
+  constexpr int32_t kUnseen = -1, kNotDrawn = -2;
+  std::vector<int32_t> slot(p.count, kUnseen);
+  std::vector<double> centre;  // x y z r of each out.atoms entry, in double
+  auto atom = [&](size_t i) {
+    if (slot[i] != kUnseen) return slot[i];
+    Sphere s;
+    double c[4];
+    PackCounts ignored;  // pack_spheres counts the particles
+    if ((p.mask && !p.mask[i * p.mask_stride]) ||
+        !sphere_of<T>(p, i, looks.color, looks.radius, looks.by_scalar, place, s, c, ignored))
+      return slot[i] = kNotDrawn;
+    out.atoms.push_back(s);
+    centre.insert(centre.end(), c, c + 4);
+    return slot[i] = int32_t(out.atoms.size() - 1);
+  };
+  size_t bad = 0;
+  for (size_t k = 0; k < bonds.count; ++k) {
+    const int32_t* pair = reinterpret_cast<const int32_t*>(
+        reinterpret_cast<const char*>(bonds.atoms) + k * bonds.stride);
+    int32_t type = bonds.type
+                       ? *reinterpret_cast<const int32_t*>(
+                             reinterpret_cast<const char*>(bonds.type) + k * bonds.type_stride)
+                       : 1;
+    if (type == 0) continue;  // deleted
+    type = std::abs(type);
+    if (pair[0] < 0 || pair[1] < 0 || size_t(pair[0]) >= p.count || size_t(pair[1]) >= p.count) {
+      ++bad;
+      continue;
+    }
+    const int32_t a = atom(size_t(pair[0])), b = atom(size_t(pair[1]));
+    if (a < 0 || b < 0 || a == b) continue;
+    const double* ca = &centre[4 * size_t(a)];
+    const double* cb = &centre[4 * size_t(b)];
+    double d[3] = {cb[0] - ca[0], cb[1] - ca[1], cb[2] - ca[2]};
+    if (box) minimum_image(*box, d);
+    if (d[0] == 0 && d[1] == 0 && d[2] == 0) continue;  // atoms on one point: no cylinder
+    const size_t t = size_t(type);
+    double diameter = style.diameter;
+    if (style.width == BondLooks::Width::atom) diameter = 2 * std::min(ca[3], cb[3]);
+    if (style.width == BondLooks::Width::type && t < style.type_diameter.size() &&
+        style.type_diameter[t] > 0)
+      diameter = style.type_diameter[t];
+    uint32_t type_rgba = 0;
+    if (style.by_type) {
+      const Rgb c = t < style.type_color.size() && style.type_color[t][0] >= 0
+                        ? style.type_color[t]
+                        : default_type_color(int(std::min<size_t>(t, 1000)));
+      type_rgba = pack_rgba(c[0], c[1], c[2]);
+    }
+    const float r = float(0.5 * diameter);
+    for (int end = 0; end < 2; ++end) {
+      const double* c = end ? cb : ca;
+      const double sign = end ? -0.5 : 0.5;
+      const double e[3] = {c[0] + sign * d[0], c[1] + sign * d[1], c[2] + sign * d[2]};
+      const int32_t index = end ? b : a;
+      out.halves.push_back(Bond{{float(e[0]), float(e[1]), float(e[2])},
+                                r,
+                                uint32_t(index),
+                                style.by_type ? type_rgba : out.atoms[size_t(index)].rgba});
+      bounds.add(e[0], e[1], e[2], r);
+    }
+  }
+  return bad;
+}
+
 }  // namespace
 
 Bounds pack_spheres(const ParticleView& p, const Appearance& a, std::vector<Sphere>& spheres,
@@ -340,6 +442,19 @@ Bounds pack_ellipsoids(const ParticleView& p, const Appearance& a,
   PackCounts& c = counts ? *counts : n;
   return p.real == Real::f64 ? pack_ellipsoids_of<double>(p, looks, ellipsoids, volume, g, place, c)
                              : pack_ellipsoids_of<float>(p, looks, ellipsoids, volume, g, place, c);
+}
+
+size_t pack_bonds(const ParticleView& p, const BondView& bonds, const Appearance& a, BondSet& out,
+                  Bounds& bounds, const Box* box) {
+  out.atoms.clear(), out.halves.clear();
+  if (!bonds.count || !bonds.atoms) return 0;
+  Looks looks;
+  make_looks(p, a, looks);
+  const Placement place(box);
+  const Box* periodic = box && !box->empty() ? box : nullptr;
+  return p.real == Real::f64
+             ? pack_bonds_of<double>(p, bonds, looks, a.bonds, place, periodic, out, bounds)
+             : pack_bonds_of<float>(p, bonds, looks, a.bonds, place, periodic, out, bounds);
 }
 
 }  // namespace osao

@@ -42,6 +42,28 @@ struct ParticleView {
   size_t orientation_stride = 0;
 };
 
+// Borrowed bonds: `count` pairs of 0-based indices into a ParticleView's arrays, pair k the two
+// int32 at byte k x `stride` of `atoms`; optional bond types (0: a deleted bond, not drawn; a
+// negative type, LAMMPS's bond turned off, is drawn as its positive one).
+struct BondView {
+  size_t count = 0;
+  const int32_t* atoms = nullptr;
+  size_t stride = 2 * sizeof(int32_t);
+  const int32_t* type = nullptr;  // absent: every bond is type 1
+  size_t type_stride = sizeof(int32_t);
+};
+
+// How bonds look: `dump image`'s `bond COLOR WIDTH`, `bcolor` and `bdiam`.
+struct BondLooks {
+  bool draw = false;     // `bond none`, osao's default (docs/deck.md)
+  bool by_type = false;  // `bond type ...`: each bond the colour of its type; else each half
+                         // its atom's (`bond atom ...`)
+  enum class Width { number, atom, type } width = Width::number;
+  double diameter = 0.5;             // `bond ... D` (dump image's default)
+  std::vector<Rgb> type_color;       // `bcolor T C` (index 0 unused); unset entries: palette
+  std::vector<float> type_diameter;  // `bdiam T D`; <= 0: `diameter`
+};
+
 // How types look: colour and radius per type (index 0 unused), with defaults beyond the tables.
 struct Appearance {
   std::vector<Rgb> type_color;     // empty entries fall back to default_type_color
@@ -53,6 +75,7 @@ struct Appearance {
   // `color_by NAME MAP auto`: MIN and MAX from the first frame whose values are not all one
   // (FramePipeline::scalar_range); until then every particle takes the map's middle.
   bool scalar_auto = false;
+  BondLooks bonds;
 };
 
 // What pack_spheres left out or drew differently, by reason (docs/reliability.md).
@@ -95,5 +118,14 @@ OSAO_EXPORT Bounds pack_ellipsoids(const ParticleView& particles, const Appearan
                                    std::vector<Ellipsoid>& ellipsoids,
                                    DensityVolume* volume = nullptr, float g = 1,
                                    const Box* box = nullptr, PackCounts* counts = nullptr);
+
+// The bonds of `particles` as half bonds (frame.h) into `out`, with their bounds: each bond
+// between two particles that pack_spheres draws (both past the mask) is two halves, each from
+// its atom to the midpoint of the minimum image on the box's periodic axes, so that a bond across
+// a periodic face is drawn at both of its atoms and never across the box. Returns the bonds
+// left out for an index outside [0, particles.count) (the caller's mistake, to be reported).
+OSAO_EXPORT size_t pack_bonds(const ParticleView& particles, const BondView& bonds,
+                              const Appearance& appearance, BondSet& out, Bounds& bounds,
+                              const Box* box = nullptr);
 
 }  // namespace osao

@@ -43,8 +43,9 @@ SphereRenderer::SphereRenderer(int device_index)
       cpu_(context_->is_software()),
       overlap_(!context_->is_software()),
       read_back_(*context_),
-      sphere_visibility_(false),
-      ellipsoid_visibility_(true),
+      sphere_visibility_(Primitive::sphere),
+      ellipsoid_visibility_(Primitive::ellipsoid),
+      bond_visibility_(Primitive::bond),
       ao_block_(make_buffer()),
       sphere_vao_(make_vertex_array()),  // no attributes: the vertex shader pulls from a buffer
       box_vao_(make_vertex_array()),
@@ -53,12 +54,14 @@ SphereRenderer::SphereRenderer(int device_index)
       sphere_ambient_(make_buffer()),
       ellipsoid_spheres_(make_buffer()),
       ellipsoid_shapes_(make_buffer()),
-      ellipsoid_ambient_(make_buffer()) {
-  for (int e = 0; e < 2; ++e)
-    for (int m = 0; m < kAoModes; ++m) shade_programs_[e][m] = ShadeProgram(AoMode(m), e == 1);
+      ellipsoid_ambient_(make_buffer()),
+      bond_atoms_(make_buffer()),
+      bonds_(make_buffer()),
+      bond_ambient_(make_buffer()) {
   glNamedBufferData(ao_block_.get(), sizeof(AoParams), nullptr, GL_DYNAMIC_DRAW);
   static_assert(sizeof(Sphere) == 5 * sizeof(float), "sphere.vert reads five words per sphere");
   static_assert(sizeof(Ellipsoid) == 12 * sizeof(float), "a Sphere, then shape and quaternion");
+  static_assert(sizeof(Bond) == 6 * sizeof(float), "bond.glsl reads six words per half bond");
   GLuint vao = box_vao_.get();
   // Per vertex: view position and cap flag, across direction and local (s, t), colour and
   // radius, the normal towards the camera.
@@ -84,10 +87,11 @@ SphereRenderer::~SphereRenderer() {
 const FrameImage& SphereRenderer::render(const Sphere* spheres, size_t count, const Bounds& bounds,
                                          const Camera& camera, const RenderStyle& style,
                                          const Box* box, const Ellipsoid* ellipsoids,
-                                         size_t ellipsoid_count) {
+                                         size_t ellipsoid_count, const BondSet* bonds) {
   // Through the same pixel buffers as render_later, fetched at once: one read-back path. The
   // pictures that render_later left pending stay so.
-  draw(spheres, count, bounds, camera, style, box, ellipsoids, ellipsoid_count, /*wait=*/true);
+  draw(spheres, count, bounds, camera, style, box, ellipsoids, ellipsoid_count, bonds,
+       /*wait=*/true);
   const FrameImage& image = read_back_.fetch_newest();
   times_.read_back += read_back_.fetch_ms();
   return image;
@@ -95,8 +99,9 @@ const FrameImage& SphereRenderer::render(const Sphere* spheres, size_t count, co
 
 void SphereRenderer::render_later(const Sphere* spheres, size_t count, const Bounds& bounds,
                                   const Camera& camera, const RenderStyle& style, const Box* box,
-                                  const Ellipsoid* ellipsoids, size_t ellipsoid_count) {
-  draw(spheres, count, bounds, camera, style, box, ellipsoids, ellipsoid_count, !overlap_);
+                                  const Ellipsoid* ellipsoids, size_t ellipsoid_count,
+                                  const BondSet* bonds) {
+  draw(spheres, count, bounds, camera, style, box, ellipsoids, ellipsoid_count, bonds, !overlap_);
 }
 
 const FrameImage& SphereRenderer::fetch() {
@@ -111,7 +116,8 @@ void SphereRenderer::drop_pending() {
 // the GPU is left drawing and the time of the draw is what the CPU spent issuing it.
 void SphereRenderer::draw(const Sphere* spheres, size_t count, const Bounds& bounds,
                           const Camera& camera, const RenderStyle& style, const Box* box,
-                          const Ellipsoid* ellipsoids, size_t ellipsoid_count, bool wait) {
+                          const Ellipsoid* ellipsoids, size_t ellipsoid_count, const BondSet* bonds,
+                          bool wait) {
   context_->make_current();
   resize(camera.width, camera.height);
   const std::vector<Segment> outline = box ? outline_segments(*box, style) : std::vector<Segment>();
@@ -119,7 +125,9 @@ void SphereRenderer::draw(const Sphere* spheres, size_t count, const Bounds& bou
   const glm::mat4 projection = camera.projection_matrix(depth.near, depth.far);
   const AoMode ao = volume_.has() ? style.ao : AoMode::off;
   const AoParams params = ao != AoMode::off ? ao_params(style, volume_.grid()) : AoParams{};
-  const CpuPasses::Plan cpu = cpu_.plan(ao, style, camera, ellipsoid_count, !outline.empty());
+  const size_t bond_count = bonds ? bonds->halves.size() : 0;
+  const CpuPasses::Plan cpu =
+      cpu_.plan(ao, style, camera, ellipsoid_count + bond_count, !outline.empty());
   if (!cpu.shade) make_targets();
 
   auto tc = Clock::now();
@@ -130,6 +138,7 @@ void SphereRenderer::draw(const Sphere* spheres, size_t count, const Bounds& bou
   if (!cpu.shade) upload_spheres(spheres, count);
   const size_t drawn_ellipsoids =
       ellipsoid_count ? upload_ellipsoids(ellipsoids, ellipsoid_count, cpu.cull) : 0;
+  const size_t drawn_bonds = bond_count ? upload_bonds(bonds) : 0;
 
   auto ta = Clock::now();
   if (ao != AoMode::off && !cpu.shade) bind_ao(params);
@@ -139,7 +148,11 @@ void SphereRenderer::draw(const Sphere* spheres, size_t count, const Bounds& bou
   if (ao == AoMode::vertex_cones && drawn_ellipsoids)
     sphere_ambient(params, cpu.cones, ellipsoid_sphere_staging_.data(), drawn_ellipsoids,
                    ellipsoid_spheres_.get(), ellipsoid_ambient_, ellipsoid_ambient_capacity_, true);
-  if (wait && !cpu.shade && ao == AoMode::vertex_cones && (count || drawn_ellipsoids))
+  if (ao == AoMode::vertex_cones && drawn_bonds)
+    sphere_ambient(params, cpu.cones, bonds->atoms.data(), bonds->atoms.size(), bond_atoms_.get(),
+                   bond_ambient_, bond_ambient_capacity_, true);
+  if (wait && !cpu.shade && ao == AoMode::vertex_cones &&
+      (count || drawn_ellipsoids || drawn_bonds))
     glFinish();  // so that its time is its own, not the draw's
   times_.ambient = ms_since(ta);
 
@@ -156,8 +169,9 @@ void SphereRenderer::draw(const Sphere* spheres, size_t count, const Bounds& bou
   }
   const RayUniforms ray = ray_uniforms(camera, projection, width_, height_);
   clear_targets(style);
-  visibility_pass(count, drawn_ellipsoids, cpu.cull, rect, ray, camera, depth);
-  shading_pass(ao, count, drawn_ellipsoids, rect, ray, camera, style);
+  const Drawn drawn{count, drawn_ellipsoids, drawn_bonds};
+  visibility_pass(drawn, cpu.cull, rect, ray, camera, depth);
+  shading_pass(ao, drawn, rect, ray, camera, style);
   if (!outline.empty()) draw_outline(outline, camera, style, projection);
   check_gl("sphere draw");
   if (wait) glFinish();
@@ -275,6 +289,18 @@ size_t SphereRenderer::upload_ellipsoids(const Ellipsoid* ellipsoids, size_t cou
   return n;
 }
 
+// The half bonds and their atoms. Returns how many halves.
+size_t SphereRenderer::upload_bonds(const BondSet* bonds) {
+  auto t0 = Clock::now();
+  upload(bond_atoms_, bond_atom_capacity_, bonds->atoms.data(),
+         bonds->atoms.size() * sizeof(Sphere));
+  upload(bonds_, bond_capacity_, bonds->halves.data(), bonds->halves.size() * sizeof(Bond));
+  check_gl("bond upload");
+  times_.drawn += bonds->halves.size();
+  times_.upload += ms_since(t0);
+  return bonds->halves.size();
+}
+
 void SphereRenderer::bind_ao(const AoParams& ao) {
   glNamedBufferSubData(ao_block_.get(), 0, sizeof ao, &ao);
   glBindBufferBase(GL_UNIFORM_BUFFER, kAoBlockBinding, ao_block_.get());
@@ -323,9 +349,9 @@ void SphereRenderer::clear_targets(const RenderStyle& style) {
 // The first pass: the nearest particle's id and depth in each pixel. After culling (`culled`)
 // the CPU has found them for the spheres (OcclusionCuller::ids): they are uploaded, and only the
 // ellipsoids are drawn, depth-tested against them.
-void SphereRenderer::visibility_pass(size_t count, size_t drawn_ellipsoids, bool culled,
-                                     const WindowRect& r, const RayUniforms& ray,
-                                     const Camera& camera, DepthRange depth) {
+void SphereRenderer::visibility_pass(Drawn drawn, bool culled, const WindowRect& r,
+                                     const RayUniforms& ray, const Camera& camera,
+                                     DepthRange depth) {
   glBindFramebuffer(GL_FRAMEBUFFER, visibility_framebuffer_.get());
   const GLuint none = 0;
   glClearNamedFramebufferuiv(visibility_framebuffer_.get(), GL_COLOR, 0, &none);
@@ -348,18 +374,29 @@ void SphereRenderer::visibility_pass(size_t count, size_t drawn_ellipsoids, bool
   glDepthFunc(GL_LESS);
   glDepthMask(GL_TRUE);
   glBindVertexArray(sphere_vao_.get());
-  if (count && !culled) {
+  if (drawn.spheres && !culled) {
     sphere_visibility_.set_ray(ray);
     sphere_visibility_.use();
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, sphere_buffer_.get());
-    glDrawArrays(GL_TRIANGLES, 0, GLsizei(6 * count));
+    glDrawArrays(GL_TRIANGLES, 0, GLsizei(6 * drawn.spheres));
   }
-  if (drawn_ellipsoids) {
+  if (drawn.ellipsoids) {
     ellipsoid_visibility_.set_ray(ray);
     ellipsoid_visibility_.use();
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, ellipsoid_spheres_.get());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, ellipsoid_shapes_.get());
-    glDrawArrays(GL_TRIANGLES, 0, GLsizei(6 * drawn_ellipsoids));
+    glDrawArrays(GL_TRIANGLES, 0, GLsizei(6 * drawn.ellipsoids));
+  }
+  if (drawn.bonds) {
+    // Each box's faces towards the eye only: every covered pixel's hit is found once.
+    glEnable(GL_CULL_FACE);
+    glCullFace(GL_BACK);
+    bond_visibility_.set_ray(ray);
+    bond_visibility_.use();
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, bond_atoms_.get());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, bonds_.get());
+    glDrawArrays(GL_TRIANGLES, 0, GLsizei(36 * drawn.bonds));
+    glDisable(GL_CULL_FACE);
   }
 }
 
@@ -388,11 +425,20 @@ WindowRect SphereRenderer::window_rect(const Bounds& bounds, const Camera& camer
 }
 
 // The second: each covered pixel shaded once, over the depth the first left.
-void SphereRenderer::shading_pass(AoMode ao, size_t count, size_t drawn_ellipsoids,
-                                  const WindowRect& rect, const RayUniforms& ray,
-                                  const Camera& camera, const RenderStyle& style) {
+ShadeProgram& SphereRenderer::shade_program(AoMode ao, bool ellipsoids, bool bonds) {
+  ShadeProgram& program = shade_programs_[ellipsoids][bonds][int(ao)];
+  if (!shade_built_[ellipsoids][bonds][int(ao)]) {
+    program = ShadeProgram(ao, ellipsoids, bonds);
+    shade_built_[ellipsoids][bonds][int(ao)] = true;
+  }
+  return program;
+}
+
+void SphereRenderer::shading_pass(AoMode ao, Drawn drawn, const WindowRect& rect,
+                                  const RayUniforms& ray, const Camera& camera,
+                                  const RenderStyle& style) {
   glBindFramebuffer(GL_FRAMEBUFFER, framebuffer_.get());
-  if (count || drawn_ellipsoids) {
+  if (drawn.spheres || drawn.ellipsoids || drawn.bonds) {
     // Only where the first pass left a particle (nearer than the far plane): the test comes
     // before the shader (it writes no depth), and llvmpipe skips blocks that it fails whole.
     glEnable(GL_DEPTH_TEST);
@@ -405,7 +451,7 @@ void SphereRenderer::shading_pass(AoMode ao, size_t count, size_t drawn_ellipsoi
       glEnable(GL_SCISSOR_TEST);
       glScissor(rect.x, rect.y, rect.width, rect.height);
     }
-    ShadeProgram& program = shade_programs_[drawn_ellipsoids > 0][int(ao)];
+    ShadeProgram& program = shade_program(ao, drawn.ellipsoids > 0, drawn.bonds > 0);
     program.set_ray(ray);
     program.set_lights(dump_image_lights(style));
     const glm::mat4 view_to_world = glm::inverse(camera.view_matrix());
@@ -417,9 +463,12 @@ void SphereRenderer::shading_pass(AoMode ao, size_t count, size_t drawn_ellipsoi
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, sphere_buffer_.get());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, ellipsoid_shapes_.get());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, ellipsoid_spheres_.get());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, bond_atoms_.get());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, bonds_.get());
     if (ao == AoMode::vertex_cones) {
       glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, sphere_ambient_.get());
       glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, ellipsoid_ambient_.get());
+      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, bond_ambient_.get());
     }
     glDrawArrays(GL_TRIANGLES, 0, 3);
     if (scissor) glDisable(GL_SCISSOR_TEST);

@@ -43,10 +43,13 @@ class OSAO_EXPORT SphereRenderer {
   // Draws `count` spheres and `ellipsoid_count` ellipsoids (bounds: their bounding box, centres
   // grown by bounding radii) and, when `box` is given, the box's edges and axes that the style
   // asks for (outline.h). Ellipsoids are a second program and buffer: without them the sphere
-  // path is as it was. The picture stays valid until the next call.
+  // path is as it was. `bonds`: half bonds, a third program and buffers of their own (their
+  // atoms should be among the spheres, and within `bounds`). The picture stays valid until the
+  // next call.
   const FrameImage& render(const Sphere* spheres, size_t count, const Bounds& bounds,
                            const Camera& camera, const RenderStyle& style, const Box* box = nullptr,
-                           const Ellipsoid* ellipsoids = nullptr, size_t ellipsoid_count = 0);
+                           const Ellipsoid* ellipsoids = nullptr, size_t ellipsoid_count = 0,
+                           const BondSet* bonds = nullptr);
 
   // Draws as render does, but leaves the picture on the GPU: the pixels are copied into pixel
   // pack buffers behind a fence, and the call returns without waiting for the GPU to finish
@@ -55,7 +58,8 @@ class OSAO_EXPORT SphereRenderer {
   // are what the CPU spent issuing the commands, and the wait for the GPU comes at fetch.
   void render_later(const Sphere* spheres, size_t count, const Bounds& bounds, const Camera& camera,
                     const RenderStyle& style, const Box* box = nullptr,
-                    const Ellipsoid* ellipsoids = nullptr, size_t ellipsoid_count = 0);
+                    const Ellipsoid* ellipsoids = nullptr, size_t ellipsoid_count = 0,
+                    const BondSet* bonds = nullptr);
   // The oldest pending picture of render_later: waits for its fence, maps its buffers and flips
   // the rows, as render's picture (valid until the next render or fetch). std::logic_error when
   // none is pending; std::runtime_error when the GPU fails it (the picture is dropped).
@@ -114,7 +118,7 @@ class OSAO_EXPORT SphereRenderer {
   // The frame's passes, in order (sphere_renderer.cpp; the read-back is read_back.h's).
   void draw(const Sphere* spheres, size_t count, const Bounds& bounds, const Camera& camera,
             const RenderStyle& style, const Box* box, const Ellipsoid* ellipsoids,
-            size_t ellipsoid_count, bool wait);
+            size_t ellipsoid_count, const BondSet* bonds, bool wait);
   void resize(int width, int height);  // the image size; checked against the driver's limit
   void make_targets();
   DepthRange depth_range(const Bounds& bounds, const Camera& camera,
@@ -123,14 +127,21 @@ class OSAO_EXPORT SphereRenderer {
                          const glm::mat4& projection) const;
   void upload_spheres(const Sphere* spheres, size_t count);
   size_t upload_ellipsoids(const Ellipsoid* ellipsoids, size_t count, bool culled);
+  size_t upload_bonds(const BondSet* bonds);
   void bind_ao(const AoParams& ao);  // the AO block and the volume, for the GL passes
   void sphere_ambient(const AoParams& ao, bool cpu, const Sphere* spheres, size_t count,
                       GLuint buffer, GlBuffer& ambient, size_t& capacity, bool upload);
   void clear_targets(const RenderStyle& style);
-  void visibility_pass(size_t count, size_t drawn_ellipsoids, bool culled, const WindowRect& rect,
-                       const RayUniforms& ray, const Camera& camera, DepthRange depth);
-  void shading_pass(AoMode ao, size_t count, size_t drawn_ellipsoids, const WindowRect& rect,
-                    const RayUniforms& ray, const Camera& camera, const RenderStyle& style);
+  // What a frame draws after culling: spheres, ellipsoids, half bonds.
+  struct Drawn {
+    size_t spheres, ellipsoids, bonds;
+  };
+  void visibility_pass(Drawn drawn, bool culled, const WindowRect& rect, const RayUniforms& ray,
+                       const Camera& camera, DepthRange depth);
+  void shading_pass(AoMode ao, Drawn drawn, const WindowRect& rect, const RayUniforms& ray,
+                    const Camera& camera, const RenderStyle& style);
+  // The shading program of a frame, built when first asked for.
+  ShadeProgram& shade_program(AoMode ao, bool ellipsoids, bool bonds);
   void draw_outline(const std::vector<Segment>& outline, const Camera& camera,
                     const RenderStyle& style, const glm::mat4& projection);
 
@@ -140,8 +151,11 @@ class OSAO_EXPORT SphereRenderer {
   bool overlap_;  // render_later: see set_overlap
   VolumeTexture volume_;
   ReadBack read_back_;
-  VisibilityProgram sphere_visibility_, ellipsoid_visibility_;  // the first pass: ids and depth
-  ShadeProgram shade_programs_[2][kAoModes];  // the second, over the picture: [ellipsoids][AoMode]
+  // The first pass: ids and depth.
+  VisibilityProgram sphere_visibility_, ellipsoid_visibility_, bond_visibility_;
+  // The second, over the picture: [ellipsoids][bonds][AoMode], built when first used.
+  ShadeProgram shade_programs_[2][2][kAoModes];
+  bool shade_built_[2][2][kAoModes] = {};
   SphereAoProgram sphere_ao_program_;
   BoxProgram box_program_;
   GlBuffer ao_block_;  // AoParams, as the programs read them
@@ -157,6 +171,9 @@ class OSAO_EXPORT SphereRenderer {
   size_t ellipsoid_ambient_capacity_ = 0;
   std::vector<Sphere> ellipsoid_sphere_staging_;  // of the ellipsoids drawn
   std::vector<float> ellipsoid_shape_staging_;
+  // Half bonds: their atoms (spheres), the halves, the atoms' AO factors; capacities in bytes.
+  GlBuffer bond_atoms_, bonds_, bond_ambient_;
+  size_t bond_atom_capacity_ = 0, bond_capacity_ = 0, bond_ambient_capacity_ = 0;
   std::vector<float> window_depth_;       // a culled frame's depths, as uploaded
   GlFramebuffer framebuffer_;             // colour, ambient factor, depth: the picture
   GlFramebuffer visibility_framebuffer_;  // ids, the same depth

@@ -53,3 +53,35 @@ bool ellipsoid_hit(vec3 origin, vec3 dir, vec3 center_view, mat3 to_unit, bool c
   n = normalize(transpose(to_unit) * (o + t * d));
   return h >= 0.0;
 }
+
+// The same for a half bond: a cylinder of `radius` from `a` to `b` (view space) with flat caps.
+// The side first, then the cap on the ray's side of it. clamp_rim: the shading pass takes the
+// nearest point of the cylinder's surface for a ray that rounding moved just off it.
+bool cylinder_hit(vec3 origin, vec3 dir, vec3 a, vec3 b, float radius, bool clamp_rim,
+                  out vec3 hit, out vec3 n) {
+  vec3 axis = b - a, oa = origin - a;
+  float len2 = dot(axis, axis), ad = dot(axis, dir), ao = dot(axis, oa);
+  if (len2 <= 0.0) return false;
+  // |(oa + t dir) x axis|^2 = radius^2 |axis|^2, a quadratic k2 t^2 + 2 k1 t + k0 in t.
+  float k2 = len2 - ad * ad;
+  float k1 = len2 * dot(oa, dir) - ao * ad;
+  float k0 = len2 * dot(oa, oa) - ao * ao - radius * radius * len2;
+  float h = k1 * k1 - k2 * k0;
+  if (clamp_rim) h = max(h, 0.0);
+  if (h < 0.0) return false;
+  float t = k2 > 0.0 ? (-k1 - sqrt(h)) / k2 : -1e30;
+  float y = ao + t * ad;  // the side hit's position along the axis, times |axis|
+  if (k2 > 0.0 && y >= 0.0 && y <= len2) {
+    hit = origin + t * dir;
+    n = (oa + t * dir - axis * (y / len2)) / radius;
+    return true;
+  }
+  // The cap the ray meets first: at a when the side hit lies before it, else at b.
+  float end = y < 0.0 ? 0.0 : len2;
+  if (abs(ad) < 1e-20) return false;
+  t = (end - ao) / ad;
+  hit = origin + t * dir;
+  vec3 q = hit - (end == 0.0 ? a : b);
+  n = axis * (inversesqrt(len2) * (end == 0.0 ? -1.0 : 1.0));
+  return clamp_rim || dot(q, q) <= radius * radius;
+}

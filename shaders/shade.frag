@@ -17,8 +17,13 @@ layout(std430, binding = 4) readonly buffer EllipsoidSpheres { float ellipsoid_s
 layout(std430, binding = 5) readonly buffer EllipsoidAmbient { uint ellipsoid_ambient[]; };
 #endif
 #endif
+// And the one for frames with bonds (BONDS) theirs (bond.glsl).
+#if defined(BONDS) && defined(AO_VERTEX_CONES)
+layout(std430, binding = 8) readonly buffer BondAmbient { uint bond_ambient[]; };
+#endif
 
-uniform usampler2D ids;  // the visibility pass's: index + 1, top bit for ellipsoids; 0 none
+// The visibility pass's: index + 1, the top bit for ellipsoids, the next for half bonds; 0 none.
+uniform usampler2D ids;
 uniform mat4 view;
 uniform mat4 view_to_world;
 uniform int shade;  // 0 lit, 1 colour, 2 ambient factor as grey
@@ -48,10 +53,14 @@ float paper_axis_ambient(vec3 center, vec3 reach, vec3 world_n) {
   return axis_ambient(world_n, plus, minus);
 }
 
-// The ambient factor at `hit` (view space, unit normal n) of particle i: a sphere (centre and
-// radius in the world) or, with `shape`, an ellipsoid whose world axes are `world_axes`.
-float particle_ambient(int i, bool ellipsoid, vec3 center, float radius, vec3 hit, vec3 n,
+const int kSphere = 0, kEllipsoid = 1, kBond = 2;
+
+// The ambient factor at `hit` (view space, unit normal n) of particle i of `kind`: a sphere
+// (centre and radius in the world); an ellipsoid whose world axes are `world_axes`; a half
+// bond, whose cones are its atom's (sphere i of the bonds' atoms, at `center`, `radius`).
+float particle_ambient(int i, int kind, vec3 center, float radius, vec3 hit, vec3 n,
                        vec3 shape, mat3 world_axes) {
+  bool ellipsoid = kind == kEllipsoid;
   float ambient = 1.0;
 #if defined(AO_FRAGMENT)
   // One fetch, a little outside the surface along the normal (lengths are the same in view and
@@ -83,13 +92,18 @@ float particle_ambient(int i, bool ellipsoid, vec3 center, float radius, vec3 hi
     world_n = normalize(world_n);
   } else
 #endif
+#ifdef BONDS
+  if (kind == kBond) {
+    plus = bond_ambient[2 * i], minus = bond_ambient[2 * i + 1];
+  } else
+#endif
   {
     plus = sphere_ambient[2 * i], minus = sphere_ambient[2 * i + 1];
   }
   ambient = axis_ambient(world_n, unpackUnorm4x8(plus).xyz, unpackUnorm4x8(minus).xyz);
   if (cone_near > 0.0) {
-#ifdef ELLIPSOIDS
-    if (ellipsoid) {
+#if defined(ELLIPSOIDS) || defined(BONDS)
+    if (kind != kSphere) {
       // The near sample from the hit itself: the surface is not at radius from the centre.
       vec3 own;
       float mass;
@@ -109,41 +123,45 @@ float particle_ambient(int i, bool ellipsoid, vec3 center, float radius, vec3 hi
 void main() {
   uint id = texelFetch(ids, ivec2(gl_FragCoord.xy), 0).r;
   if (id == 0u) discard;  // the background, as cleared
-  bool ellipsoid = (id & 0x80000000u) != 0u;
-  int i = int((id & 0x7fffffffu) - 1u);
+  int kind = (id & 0x80000000u) != 0u ? kEllipsoid : (id & 0x40000000u) != 0u ? kBond : kSphere;
+  int i = int((id & 0x3fffffffu) - 1u);
+  vec3 origin, dir, hit, n, shape = vec3(0.0);
+  mat3 world_axes = mat3(1.0);
+  pixel_ray(origin, dir);
   vec3 center;
   float radius;
   uint color;
+  int ambient_index = i;  // a half bond's factors are its atom's
+#ifdef BONDS
+  if (kind == kBond) {
+    vec3 b;
+    float bond_radius;
+    bond_of(i, ambient_index, center, b, bond_radius, color);
+    radius = bond_atoms[5 * ambient_index + 3];
+    cylinder_hit(origin, dir, (view * vec4(center, 1.0)).xyz, (view * vec4(b, 1.0)).xyz,
+                 bond_radius, true, hit, n);
+  } else
+#endif
 #ifdef ELLIPSOIDS
-  if (ellipsoid) {
+  if (kind == kEllipsoid) {
     center = vec3(ellipsoid_spheres[5 * i], ellipsoid_spheres[5 * i + 1],
                   ellipsoid_spheres[5 * i + 2]);
     radius = ellipsoid_spheres[5 * i + 3];
     color = floatBitsToUint(ellipsoid_spheres[5 * i + 4]);
+    shape = shapes[2 * i].xyz;
+    world_axes = rotation(normalize(shapes[2 * i + 1]));
+    mat3 stretch, to_unit;
+    ellipsoid_frame(mat3(view), world_axes, shape, stretch, to_unit);
+    ellipsoid_hit(origin, dir, (view * vec4(center, 1.0)).xyz, to_unit, true, hit, n);
   } else
 #endif
   {
     center = vec3(spheres[5 * i], spheres[5 * i + 1], spheres[5 * i + 2]);
     radius = spheres[5 * i + 3];
     color = floatBitsToUint(spheres[5 * i + 4]);
+    sphere_hit(origin, dir, (view * vec4(center, 1.0)).xyz, radius, true, hit, n);
   }
-  vec3 center_view = (view * vec4(center, 1.0)).xyz;
-  vec3 origin, dir, hit, n, shape = vec3(0.0);
-  mat3 world_axes = mat3(1.0);
-  pixel_ray(origin, dir);
-#ifdef ELLIPSOIDS
-  if (ellipsoid) {
-    shape = shapes[2 * i].xyz;
-    world_axes = rotation(normalize(shapes[2 * i + 1]));
-    mat3 stretch, to_unit;
-    ellipsoid_frame(mat3(view), world_axes, shape, stretch, to_unit);
-    ellipsoid_hit(origin, dir, center_view, to_unit, true, hit, n);
-  } else
-#endif
-  {
-    sphere_hit(origin, dir, center_view, radius, true, hit, n);
-  }
-  float ambient = particle_ambient(i, ellipsoid, center, radius, hit, n, shape, world_axes);
+  float ambient = particle_ambient(ambient_index, kind, center, radius, hit, n, shape, world_axes);
   vec3 base = unpackUnorm4x8(color).rgb;
   float light = min(ao_gain * ambient, 1.0);
   vec3 c = shade == 0 ? local_lighting(base, n) * light

@@ -11,12 +11,12 @@
 namespace osao {
 
 CpuPasses::Plan CpuPasses::plan(AoMode ao, const RenderStyle& style, const Camera& camera,
-                                size_t ellipsoid_count, bool outline) const {
+                                size_t others, bool outline) const {
   Plan p;
   p.cull = culling_ && camera.projection == Projection::orthographic;
   p.cones = cones_ && has_volume_ && ao == AoMode::vertex_cones && style.cone_count == 4 &&
             std::abs(style.cone_tilt - 45) < 1e-3f;
-  p.shade = shading_ && p.cull && ellipsoid_count == 0 && !outline &&
+  p.shade = shading_ && p.cull && others == 0 && !outline &&
             (ao == AoMode::off || (ao == AoMode::vertex_cones && p.cones));
   return p;
 }

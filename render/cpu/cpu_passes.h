@@ -28,12 +28,13 @@ class CpuPasses {
     bool cones = false;  // vertex_cones' factors, from the CPU's copy of the volume
     bool shade = false;  // the picture itself: no GL pass, no read-back
   };
-  Plan plan(AoMode ao, const RenderStyle& style, const Camera& camera, size_t ellipsoid_count,
+  // `others`: the frame's ellipsoids and half bonds, which only the GL passes draw.
+  Plan plan(AoMode ao, const RenderStyle& style, const Camera& camera, size_t others,
             bool outline) const;
 
   // The switches, all on for software rasterizers (tests and benchmarks turn them off).
   // Culling: orthographic views only; the cone pass: the 18-cone case of four cones tilted 45
-  // degrees; the shading: culled spheres with no ellipsoids and no outline, `ao off` or
+  // degrees; the shading: culled spheres with no ellipsoids, no bonds and no outline, `ao off` or
   // vertex_cones with the CPU's cone pass.
   void set_culling(bool on) { culling_ = on; }
   bool culling() const { return culling_; }

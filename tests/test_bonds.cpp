@@ -1,0 +1,235 @@
+// Half bonds (render/frame.h Bond): their packing from a bond list (two halves per bond, the
+// minimum image across periodic faces) and their pictures: silhouette, exact depth where they
+// meet the spheres, colours per half, the same picture with and without occlusion culling.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "camera.h"
+#include "particles.h"
+#include "test_util.h"
+
+namespace osao {
+namespace {
+
+using test::is_background;
+using test::pixel;
+using test::renderer;
+
+// Particles at `xyz` (type 1 then 2 alternating) and bonds between the pairs given.
+struct Molecule {
+  std::vector<double> xyz;
+  std::vector<int32_t> type;
+  std::vector<int32_t> pairs;
+  ParticleView view() const {
+    ParticleView p;
+    p.count = type.size();
+    p.x = xyz.data(), p.y = xyz.data() + 1, p.z = xyz.data() + 2;
+    p.position_stride = 24;
+    p.type = type.data();
+    return p;
+  }
+  BondView bonds() const {
+    BondView b;
+    b.count = pairs.size() / 2;
+    b.atoms = pairs.data();
+    return b;
+  }
+};
+
+Appearance with_bonds(double diameter = 0.6) {
+  Appearance a;
+  a.type_color = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  a.bonds.draw = true;
+  a.bonds.diameter = diameter;
+  return a;
+}
+
+TEST(BondPacking, TwoHalvesMeetAtTheMidpoint) {
+  Molecule m{{-3, 0, 0, 3, 1, 0}, {1, 2}, {0, 1}};
+  std::vector<Sphere> s;
+  Bounds b = pack_spheres(m.view(), with_bonds(), s);
+  BondSet bonds;
+  EXPECT_EQ(pack_bonds(m.view(), m.bonds(), with_bonds(), bonds, b), 0u);
+  ASSERT_EQ(bonds.halves.size(), 2u);
+  ASSERT_EQ(bonds.atoms.size(), 2u);
+  for (const Bond& h : bonds.halves) {
+    EXPECT_FLOAT_EQ(h.end[0], 0);
+    EXPECT_FLOAT_EQ(h.end[1], 0.5f);
+    EXPECT_FLOAT_EQ(h.radius, 0.3f);
+  }
+  // Each half its atom's colour (`bond atom`).
+  EXPECT_EQ(bonds.halves[0].rgba, pack_rgba(1, 0, 0));
+  EXPECT_EQ(bonds.halves[1].rgba, pack_rgba(0, 1, 0));
+  EXPECT_EQ(bonds.atoms[bonds.halves[0].atom].x, -3.0f);
+}
+
+TEST(BondPacking, AcrossAPeriodicFaceEachAtomGetsItsHalfInsideItsImage) {
+  // Atoms 0.5 from either x face of a periodic box of 10: the bond is 1 long across the face.
+  Molecule m{{0.5, 5, 5, 9.5, 5, 5}, {1, 1}, {0, 1}};
+  Box box;
+  box.hi = {10, 10, 10};
+  box.periodic = {true, true, true};
+  BondSet bonds;
+  Bounds b;
+  pack_bonds(m.view(), m.bonds(), with_bonds(), bonds, b, &box);
+  ASSERT_EQ(bonds.halves.size(), 2u);
+  EXPECT_FLOAT_EQ(bonds.halves[0].end[0], 0);   // from 0.5 out through the face at 0
+  EXPECT_FLOAT_EQ(bonds.halves[1].end[0], 10);  // from 9.5 out through the face at 10
+  // Without periodic x the bond spans the box.
+  box.periodic[0] = false;
+  pack_bonds(m.view(), m.bonds(), with_bonds(), bonds, b, &box);
+  EXPECT_FLOAT_EQ(bonds.halves[0].end[0], 5);
+  EXPECT_FLOAT_EQ(bonds.halves[1].end[0], 5);
+}
+
+TEST(BondPacking, TriclinicMinimumImage) {
+  // A cell tilted by xy = 2: the image of an atom across the y face is shifted by 2 in x.
+  Box box = Box::cell({0, 0, 0}, {10, 10, 10}, {2, 0, 0});
+  box.periodic = {true, true, true};
+  Molecule m{{5, 0.5, 5, 7, 9.5, 5}, {1, 1}, {0, 1}};
+  BondSet bonds;
+  Bounds b;
+  pack_bonds(m.view(), m.bonds(), with_bonds(), bonds, b, &box);
+  ASSERT_EQ(bonds.halves.size(), 2u);
+  // (7, 9.5) minus b = (2, 10) is (5, -0.5): straight down from the first atom.
+  EXPECT_FLOAT_EQ(bonds.halves[0].end[0], 5);
+  EXPECT_FLOAT_EQ(bonds.halves[0].end[1], 0);
+}
+
+TEST(BondPacking, MaskedDeletedAndBadBondsAreLeftOut) {
+  Molecule m{{0, 0, 0, 1, 0, 0, 2, 0, 0}, {1, 1, 1}, {0, 1, 1, 2, 0, 7, 2, 2}};
+  std::vector<uint8_t> mask = {1, 1, 0};
+  ParticleView p = m.view();
+  p.mask = mask.data();
+  std::vector<int32_t> types = {1, 1, 1, 1};
+  BondView bv = m.bonds();
+  BondSet bonds;
+  Bounds b;
+  EXPECT_EQ(pack_bonds(p, bv, with_bonds(), bonds, b), 1u);  // (0, 7): no particle 7
+  EXPECT_EQ(bonds.halves.size(), 2u);  // (0, 1); (1, 2) has a masked atom; (2, 2) none
+  types[0] = 0;                        // LAMMPS's deleted bond
+  bv.type = types.data();
+  pack_bonds(p, bv, with_bonds(), bonds, b);
+  EXPECT_EQ(bonds.halves.size(), 0u);
+}
+
+// Looking down -z at the origin, orthographic, 10 pixels a unit.
+Camera top_camera() {
+  ViewSettings v;
+  v.explicit_camera = true;
+  v.position = {0, 0, 10};
+  v.look_at = {0, 0, 0};
+  v.up = {0, 1, 0};
+  v.ortho_width = 20;
+  return make_camera(v, Box{}, 200, 100);
+}
+
+struct Drawn {
+  FrameImage image;
+  size_t halves;
+};
+
+Drawn draw(const Molecule& m, const Camera& cam, bool culling, AoMode ao = AoMode::off) {
+  std::vector<Sphere> s;
+  const Appearance a = with_bonds();
+  Bounds b = pack_spheres(m.view(), a, s);
+  BondSet bonds;
+  pack_bonds(m.view(), m.bonds(), a, bonds, b);
+  RenderStyle style = test::marker_style();
+  style.read_depth = true;
+  style.ao = ao;
+  SphereRenderer& r = renderer();
+  const bool was = r.culling();
+  r.set_culling(culling);
+  Drawn d{r.render(s.data(), s.size(), b, cam, style, nullptr, nullptr, 0, &bonds),
+          bonds.halves.size()};
+  r.set_culling(was);
+  return d;
+}
+
+// The pixel whose centre is world (x, y) under top_camera (x, y multiples of 0.1).
+int column(double x) {
+  return 100 + int(std::lround(x * 10));
+}
+int row(double y) {
+  return 49 - int(std::lround(y * 10));
+}
+
+TEST(Bonds, CylinderBetweenSpheresHasItsSilhouetteAndExactDepth) {
+  // Two atoms of radius 0.5 along x, 6 apart, a bond of radius 0.3 in the plane z = 0.
+  Molecule m{{-3, 0, 0, 3, 0, 0}, {1, 2}, {0, 1}};
+  const Camera cam = top_camera();
+  for (bool culling : {false, true}) {
+    SCOPED_TRACE(culling ? "culled" : "not culled");
+    const FrameImage im = draw(m, cam, culling).image;
+    for (double x : {-2.0, -1.0, 1.0, 2.0}) {
+      // Inside the bond's width (0.3): covered, at the cylinder's analytic depth.
+      for (double y : {-0.2, -0.1, 0.0, 0.1, 0.2}) {  // pixel centres
+        ASSERT_FALSE(is_background(im, column(x), row(y))) << x << "," << y;
+        const double z = std::sqrt(0.09 - y * y);
+        EXPECT_NEAR(im.depth[size_t(row(y)) * 200 + column(x)], -z, 1e-4) << x << "," << y;
+      }
+      // Outside it: the background.
+      for (double y : {-0.4, 0.4}) EXPECT_TRUE(is_background(im, column(x), row(y)));
+    }
+    // Each half its atom's colour: red left of the middle, green right of it.
+    const uint8_t* left = pixel(im, column(-1.5), row(0));
+    const uint8_t* right = pixel(im, column(1.5), row(0));
+    EXPECT_GT(left[0], 2 * left[1]);
+    EXPECT_GT(right[1], 2 * right[0]);
+  }
+}
+
+TEST(Bonds, SpheresInFrontHideTheBondAndTheBondHidesWhatIsBehind) {
+  // A bond along x at z = 0; a large sphere in front of its middle, one behind its left half.
+  Molecule m{{-3, 0, 0, 3, 0, 0, 0, 0, 2, -1.5, 0, -2}, {1, 2, 2, 2}, {0, 1}};
+  const Camera cam = top_camera();
+  const FrameImage im = draw(m, cam, false).image;
+  // The middle: the sphere of radius 0.5 at z = 2, its top at 2.5.
+  EXPECT_NEAR(im.depth[size_t(row(0)) * 200 + column(0)], -2.5, 1e-3);
+  // Over the sphere at z = -2 the bond at depth -0.3 is in front.
+  EXPECT_NEAR(im.depth[size_t(row(0)) * 200 + column(-1.5)], -0.3, 1e-3);
+}
+
+TEST(Bonds, CullingAndPerspectiveDrawTheSameBonds) {
+  // A chain of 40 atoms along a helix, each bonded to the next: spheres hide bonds and bonds
+  // cross in front of spheres. The culled picture (CPU visibility for the spheres, GL bonds
+  // depth-tested against it) is the unculled one.
+  Molecule m;
+  for (int k = 0; k < 40; ++k) {
+    m.xyz.insert(m.xyz.end(), {3 * std::cos(0.6 * k), 3 * std::sin(0.6 * k), 0.3 * k - 6});
+    m.type.push_back(1 + k % 2);
+    if (k) m.pairs.insert(m.pairs.end(), {k - 1, k});
+  }
+  ViewSettings v;
+  v.theta = 70, v.phi = 20;
+  v.zoom = 1.5;
+  Box box;
+  box.lo = {-4, -4, -7}, box.hi = {4, 4, 7};
+  const Camera ortho = make_camera(v, box, 320, 240);
+  const Drawn all = draw(m, ortho, false), culled = draw(m, ortho, true);
+  EXPECT_EQ(all.halves, 78u);
+  const test::Tolerance rounding{0, size_t(test::kRoundingPixels * 320 * 240)};
+  const auto c = test::compare_frames(all.image, culled.image, rounding, "bonds_culling");
+  EXPECT_TRUE(c.passed) << c.message;
+  // The bonds show: more covered pixels than the spheres alone.
+  Molecule atoms_only = m;
+  atoms_only.pairs.clear();
+  auto covered = [](const FrameImage& im) {
+    size_t n = 0;
+    for (int row = 0; row < im.height; ++row)
+      for (int x = 0; x < im.width; ++x) n += !is_background(im, x, row);
+    return n;
+  };
+  EXPECT_GT(covered(all.image), covered(draw(atoms_only, ortho, false).image) + 500);
+  v.projection = Projection::perspective;
+  const FrameImage persp = draw(m, make_camera(v, box, 320, 240), false).image;
+  EXPECT_GT(covered(persp), 5000u);
+  test::write_png(persp, test::output_path("bonds_helix_persp.png"));
+  test::write_png(all.image, test::output_path("bonds_helix.png"));
+}
+
+}  // namespace
+}  // namespace osao
