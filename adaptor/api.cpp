@@ -71,6 +71,23 @@ osao::ParticleView view_of(const osao_particles& p) {
   return v;
 }
 
+// The bonds, checked as view_of checks the particles (their indices are checked per frame).
+osao::BondView bonds_of(const osao_bonds& b) {
+  if (b.count > 0 && !b.atoms)
+    throw Failure{OSAO_ERROR_ARGUMENT, "osao_bonds: atoms must not be NULL when count > 0"};
+  if (b.count > 0 && b.stride < 2 * sizeof(int32_t))
+    throw Failure{OSAO_ERROR_ARGUMENT,
+                  "osao_bonds.stride (" + std::to_string(b.stride) +
+                      " bytes) is smaller than a pair of int32_t; int32_t pairs[count][2] is 8"};
+  if (b.type && b.type_stride < sizeof(int32_t))
+    throw Failure{OSAO_ERROR_ARGUMENT, "osao_bonds.type_stride is smaller than an int32_t"};
+  osao::BondView v;
+  v.count = b.count, v.ghost_count = b.ghost_count;
+  v.atoms = b.atoms, v.stride = b.stride;
+  v.type = b.type, v.type_stride = b.type_stride;
+  return v;
+}
+
 // Boxes at or beyond this are refused, as particles there are left out (render/particles.cpp).
 constexpr double kHugeBox = 1e30;
 
@@ -164,6 +181,12 @@ osao_status osao_initialize(const char* deck_file, const char* deck_text, int fo
 
 osao_status osao_execute(osao_context* c, int64_t step, double time,
                          const osao_particles* particles, const osao_box* box) {
+  return osao_execute_bonded(c, step, time, particles, nullptr, box);
+}
+
+osao_status osao_execute_bonded(osao_context* c, int64_t step, double time,
+                                const osao_particles* particles, const osao_bonds* bonds,
+                                const osao_box* box) {
   if (!c) return OSAO_ERROR_ARGUMENT;
   // The schedule first: a step that is not rendered costs this comparison and nothing else.
   if (!c->run.due(step)) return OSAO_SKIPPED;
@@ -174,6 +197,7 @@ osao_status osao_execute(osao_context* c, int64_t step, double time,
     try {
       if (!particles) throw Failure{OSAO_ERROR_ARGUMENT, "osao_execute: particles is NULL"};
       view = view_of(*particles);
+      if (bonds) view.bonds = bonds_of(*bonds);
       if (box) simulation_box = box_of(*box);
     } catch (const Failure& f) {
       argument = f;

@@ -334,27 +334,38 @@ void minimum_image(const Box& box, double d[3]) {
   if (box.periodic[0] && lx > 0) d[0] -= std::round(d[0] / lx) * lx;
 }
 
+// One end of a bond: its atom's centre and radius (x y z r, placed as pack_spheres places
+// them), colour, and index in BondSet::atoms (-1 for another rank's atom).
+struct BondEnd {
+  double c[4];
+  uint32_t rgba;
+  int32_t atom;
+};
+
 template <typename T>
-size_t pack_bonds_of(const ParticleView& p, const BondView& bonds, const Looks& looks,
+Bounds pack_bonds_of(const ParticleView& p, const BondView& bonds, const Looks& looks,
                      const BondLooks& style, const Placement& place, const Box* box, BondSet& out,
-                     Bounds& bounds) {
-  // Each drawn atom once in out.atoms: its index there, kNotDrawn, or kUnseen.
-  constexpr int32_t kUnseen = -1, kNotDrawn = -2;
-  std::vector<int32_t> slot(p.count, kUnseen);
-  std::vector<double> centre;  // x y z r of each out.atoms entry, in double
-  auto atom = [&](size_t i) {
+                     PackCounts& counts) {
+  Bounds bounds;
+  const size_t total = p.count + bonds.ghost_count;
+  // Each particle's end, once: its index in `ends`, kLeftOut, or kUnseen.
+  constexpr int32_t kUnseen = -1, kLeftOut = -2;
+  std::vector<int32_t> slot(total, kUnseen);
+  std::vector<BondEnd> ends;
+  auto end_of = [&](size_t i) {
     if (slot[i] != kUnseen) return slot[i];
+    BondEnd e;
     Sphere s;
-    double c[4];
     PackCounts ignored;  // pack_spheres counts the particles
     if ((p.mask && !p.mask[i * p.mask_stride]) ||
-        !sphere_of<T>(p, i, looks.color, looks.radius, looks.by_scalar, place, s, c, ignored))
-      return slot[i] = kNotDrawn;
-    out.atoms.push_back(s);
-    centre.insert(centre.end(), c, c + 4);
-    return slot[i] = int32_t(out.atoms.size() - 1);
+        !sphere_of<T>(p, i, looks.color, looks.radius, looks.by_scalar, place, s, e.c, ignored))
+      return slot[i] = kLeftOut;
+    e.rgba = s.rgba;
+    e.atom = i < p.count ? int32_t(out.atoms.size()) : -1;
+    if (i < p.count) out.atoms.push_back(s);
+    ends.push_back(e);
+    return slot[i] = int32_t(ends.size() - 1);
   };
-  size_t bad = 0;
   for (size_t k = 0; k < bonds.count; ++k) {
     const int32_t* pair = reinterpret_cast<const int32_t*>(
         reinterpret_cast<const char*>(bonds.atoms) + k * bonds.stride);
@@ -364,14 +375,14 @@ size_t pack_bonds_of(const ParticleView& p, const BondView& bonds, const Looks& 
                        : 1;
     if (type == 0) continue;  // deleted
     type = std::abs(type);
-    if (pair[0] < 0 || pair[1] < 0 || size_t(pair[0]) >= p.count || size_t(pair[1]) >= p.count) {
-      ++bad;
+    if (pair[0] < 0 || pair[1] < 0 || size_t(pair[0]) >= total || size_t(pair[1]) >= total) {
+      ++counts.bad_bonds;
       continue;
     }
-    const int32_t a = atom(size_t(pair[0])), b = atom(size_t(pair[1]));
+    const int32_t a = end_of(size_t(pair[0])), b = end_of(size_t(pair[1]));
     if (a < 0 || b < 0 || a == b) continue;
-    const double* ca = &centre[4 * size_t(a)];
-    const double* cb = &centre[4 * size_t(b)];
+    const BondEnd ends_ab[2] = {ends[size_t(a)], ends[size_t(b)]};
+    const double *ca = ends_ab[0].c, *cb = ends_ab[1].c;
     double d[3] = {cb[0] - ca[0], cb[1] - ca[1], cb[2] - ca[2]};
     if (box) minimum_image(*box, d);
     if (d[0] == 0 && d[1] == 0 && d[2] == 0) continue;  // atoms on one point: no cylinder
@@ -390,18 +401,18 @@ size_t pack_bonds_of(const ParticleView& p, const BondView& bonds, const Looks& 
     }
     const float r = float(0.5 * diameter);
     for (int end = 0; end < 2; ++end) {
-      const double* c = end ? cb : ca;
+      const BondEnd& e = ends_ab[end];
+      if (e.atom < 0) continue;  // the rank that holds that atom draws its half
       const double sign = end ? -0.5 : 0.5;
-      const double e[3] = {c[0] + sign * d[0], c[1] + sign * d[1], c[2] + sign * d[2]};
-      const int32_t index = end ? b : a;
-      out.halves.push_back(Bond{{float(e[0]), float(e[1]), float(e[2])},
+      const double far[3] = {e.c[0] + sign * d[0], e.c[1] + sign * d[1], e.c[2] + sign * d[2]};
+      out.halves.push_back(Bond{{float(far[0]), float(far[1]), float(far[2])},
                                 r,
-                                uint32_t(index),
-                                style.by_type ? type_rgba : out.atoms[size_t(index)].rgba});
-      bounds.add(e[0], e[1], e[2], r);
+                                uint32_t(e.atom),
+                                style.by_type ? type_rgba : e.rgba});
+      bounds.add(far[0], far[1], far[2], r);
     }
   }
-  return bad;
+  return bounds;
 }
 
 }  // namespace
@@ -444,17 +455,20 @@ Bounds pack_ellipsoids(const ParticleView& p, const Appearance& a,
                              : pack_ellipsoids_of<float>(p, looks, ellipsoids, volume, g, place, c);
 }
 
-size_t pack_bonds(const ParticleView& p, const BondView& bonds, const Appearance& a, BondSet& out,
-                  Bounds& bounds, const Box* box) {
+Bounds pack_bonds(const ParticleView& p, const Appearance& a, BondSet& out, const Box* box,
+                  PackCounts* counts) {
+  const BondView& bonds = p.bonds;
   out.atoms.clear(), out.halves.clear();
-  if (!bonds.count || !bonds.atoms) return 0;
+  if (!bonds.count || !bonds.atoms) return Bounds();
+  PackCounts n;
+  PackCounts& c = counts ? *counts : n;
   Looks looks;
   make_looks(p, a, looks);
   const Placement place(box);
   const Box* periodic = box && !box->empty() ? box : nullptr;
   return p.real == Real::f64
-             ? pack_bonds_of<double>(p, bonds, looks, a.bonds, place, periodic, out, bounds)
-             : pack_bonds_of<float>(p, bonds, looks, a.bonds, place, periodic, out, bounds);
+             ? pack_bonds_of<double>(p, bonds, looks, a.bonds, place, periodic, out, c)
+             : pack_bonds_of<float>(p, bonds, looks, a.bonds, place, periodic, out, c);
 }
 
 }  // namespace osao

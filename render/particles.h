@@ -16,6 +16,21 @@ namespace osao {
 
 enum class Real { f64, f32 };
 
+// Borrowed bonds: `count` pairs of 0-based indices into a ParticleView's arrays, pair k the two
+// int32 at byte k x `stride` of `atoms`; optional bond types (0: a deleted bond, not drawn; a
+// negative type, LAMMPS's bond turned off, is drawn as its positive one). Indices from the
+// view's count up to count + ghost_count are ghosts: copies of other ranks' particles that the
+// arrays hold after the rank's own (as LAMMPS keeps them), read for the bond's direction only.
+// A bond's half is drawn at each of its own atoms, so a bond across ranks is passed by both.
+struct BondView {
+  size_t count = 0;
+  size_t ghost_count = 0;
+  const int32_t* atoms = nullptr;
+  size_t stride = 2 * sizeof(int32_t);
+  const int32_t* type = nullptr;  // absent: every bond is type 1
+  size_t type_stride = sizeof(int32_t);
+};
+
 // Borrowed arrays of `count` particles. Positions: x, y and z each at their own pointer and
 // byte stride (AoS like LAMMPS x[i][3]: y = x + 8 bytes, z = x + 16, stride 24). Optional arrays
 // are null when absent.
@@ -40,17 +55,7 @@ struct ParticleView {
   size_t shape_stride = 0;
   const void* orientation = nullptr;  // unit quaternions w, x, y, z; absent: the identity
   size_t orientation_stride = 0;
-};
-
-// Borrowed bonds: `count` pairs of 0-based indices into a ParticleView's arrays, pair k the two
-// int32 at byte k x `stride` of `atoms`; optional bond types (0: a deleted bond, not drawn; a
-// negative type, LAMMPS's bond turned off, is drawn as its positive one).
-struct BondView {
-  size_t count = 0;
-  const int32_t* atoms = nullptr;
-  size_t stride = 2 * sizeof(int32_t);
-  const int32_t* type = nullptr;  // absent: every bond is type 1
-  size_t type_stride = sizeof(int32_t);
+  BondView bonds;  // drawn where Appearance::bonds says; absent: none
 };
 
 // How bonds look: `dump image`'s `bond COLOR WIDTH`, `bcolor` and `bdiam`.
@@ -85,6 +90,7 @@ struct PackCounts {
   size_t outside = 0;       // beyond a non-periodic box axis by more than a box edge: skipped
   size_t unknown_type = 0;  // type outside the colour table: drawn grey, default radius
   size_t drawn = 0;         // what was drawn: past the mask, and not skipped
+  size_t bad_bonds = 0;     // bonds naming a particle outside the arrays: skipped
   size_t skipped() const { return nonfinite + radius + outside; }
 };
 
@@ -119,13 +125,13 @@ OSAO_EXPORT Bounds pack_ellipsoids(const ParticleView& particles, const Appearan
                                    DensityVolume* volume = nullptr, float g = 1,
                                    const Box* box = nullptr, PackCounts* counts = nullptr);
 
-// The bonds of `particles` as half bonds (frame.h) into `out`, with their bounds: each bond
+// The bonds of `particles` (ParticleView::bonds) as half bonds (frame.h) into `out`: each bond
 // between two particles that pack_spheres draws (both past the mask) is two halves, each from
 // its atom to the midpoint of the minimum image on the box's periodic axes, so that a bond across
-// a periodic face is drawn at both of its atoms and never across the box. Returns the bonds
-// left out for an index outside [0, particles.count) (the caller's mistake, to be reported).
-OSAO_EXPORT size_t pack_bonds(const ParticleView& particles, const BondView& bonds,
-                              const Appearance& appearance, BondSet& out, Bounds& bounds,
-                              const Box* box = nullptr);
+// a periodic face is drawn at both of its atoms and never across the box (a ghost atom's half is
+// its own rank's). Returns the halves' bounds; a bond naming an index outside the arrays is left
+// out and counted in `counts` (added to, as pack_ellipsoids).
+OSAO_EXPORT Bounds pack_bonds(const ParticleView& particles, const Appearance& appearance,
+                              BondSet& out, const Box* box = nullptr, PackCounts* counts = nullptr);
 
 }  // namespace osao

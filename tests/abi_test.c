@@ -49,6 +49,14 @@ _Static_assert(offsetof(osao_box, hi) == 24, "osao_box layout");
 _Static_assert(offsetof(osao_box, periodic) == 48, "osao_box layout");
 _Static_assert(offsetof(osao_box, tilt) == 64, "osao_box layout");
 
+_Static_assert(sizeof(osao_bonds) == 48, "osao_bonds size");
+_Static_assert(offsetof(osao_bonds, count) == 0, "osao_bonds layout");
+_Static_assert(offsetof(osao_bonds, ghost_count) == 8, "osao_bonds layout");
+_Static_assert(offsetof(osao_bonds, atoms) == 16, "osao_bonds layout");
+_Static_assert(offsetof(osao_bonds, stride) == 24, "osao_bonds layout");
+_Static_assert(offsetof(osao_bonds, type) == 32, "osao_bonds layout");
+_Static_assert(offsetof(osao_bonds, type_stride) == 40, "osao_bonds layout");
+
 _Static_assert(sizeof(osao_frame_report) == 56, "osao_frame_report size");
 _Static_assert(offsetof(osao_frame_report, step) == 0, "osao_frame_report layout");
 _Static_assert(offsetof(osao_frame_report, status) == 8, "osao_frame_report layout");
@@ -66,6 +74,9 @@ static osao_status (*const initialize)(const char*, const char*, int,
                                        osao_context**) = osao_initialize;
 static osao_status (*const execute)(osao_context*, int64_t, double, const osao_particles*,
                                     const osao_box*) = osao_execute;
+static osao_status (*const execute_bonded)(osao_context*, int64_t, double, const osao_particles*,
+                                           const osao_bonds*,
+                                           const osao_box*) = osao_execute_bonded;
 static osao_status (*const flush)(osao_context*) = osao_flush;
 static osao_status (*const finalize)(osao_context*) = osao_finalize;
 static const char* (*const last_error)(const osao_context*) = osao_last_error;
@@ -100,6 +111,7 @@ int main(void) {
   failed |= set_error_callback(NULL, NULL, NULL) != OSAO_ERROR_ARGUMENT;
   failed |= set_log_callback(NULL, NULL, NULL) != OSAO_ERROR_ARGUMENT;
   failed |= execute(NULL, 0, 0.0, NULL, NULL) == OSAO_OK;
+  failed |= execute_bonded(NULL, 0, 0.0, NULL, NULL, NULL) == OSAO_OK;
   failed |= initialize(NULL, NULL, OSAO_NO_MPI, NULL) != OSAO_ERROR_ARGUMENT;
   failed |= setting_output(NULL)[0] != '\0' || setting_log(NULL)[0] != '\0';
   failed |= setting_color_by(NULL)[0] != '\0' || setting_notes(NULL)[0] != '\0';

@@ -28,13 +28,9 @@ struct Molecule {
     p.x = xyz.data(), p.y = xyz.data() + 1, p.z = xyz.data() + 2;
     p.position_stride = 24;
     p.type = type.data();
+    p.bonds.count = pairs.size() / 2;
+    p.bonds.atoms = pairs.data();
     return p;
-  }
-  BondView bonds() const {
-    BondView b;
-    b.count = pairs.size() / 2;
-    b.atoms = pairs.data();
-    return b;
   }
 };
 
@@ -51,7 +47,9 @@ TEST(BondPacking, TwoHalvesMeetAtTheMidpoint) {
   std::vector<Sphere> s;
   Bounds b = pack_spheres(m.view(), with_bonds(), s);
   BondSet bonds;
-  EXPECT_EQ(pack_bonds(m.view(), m.bonds(), with_bonds(), bonds, b), 0u);
+  PackCounts counts;
+  b.add(pack_bonds(m.view(), with_bonds(), bonds, nullptr, &counts));
+  EXPECT_EQ(counts.bad_bonds, 0u);
   ASSERT_EQ(bonds.halves.size(), 2u);
   ASSERT_EQ(bonds.atoms.size(), 2u);
   for (const Bond& h : bonds.halves) {
@@ -72,14 +70,13 @@ TEST(BondPacking, AcrossAPeriodicFaceEachAtomGetsItsHalfInsideItsImage) {
   box.hi = {10, 10, 10};
   box.periodic = {true, true, true};
   BondSet bonds;
-  Bounds b;
-  pack_bonds(m.view(), m.bonds(), with_bonds(), bonds, b, &box);
+  pack_bonds(m.view(), with_bonds(), bonds, &box);
   ASSERT_EQ(bonds.halves.size(), 2u);
   EXPECT_FLOAT_EQ(bonds.halves[0].end[0], 0);   // from 0.5 out through the face at 0
   EXPECT_FLOAT_EQ(bonds.halves[1].end[0], 10);  // from 9.5 out through the face at 10
   // Without periodic x the bond spans the box.
   box.periodic[0] = false;
-  pack_bonds(m.view(), m.bonds(), with_bonds(), bonds, b, &box);
+  pack_bonds(m.view(), with_bonds(), bonds, &box);
   EXPECT_FLOAT_EQ(bonds.halves[0].end[0], 5);
   EXPECT_FLOAT_EQ(bonds.halves[1].end[0], 5);
 }
@@ -90,8 +87,7 @@ TEST(BondPacking, TriclinicMinimumImage) {
   box.periodic = {true, true, true};
   Molecule m{{5, 0.5, 5, 7, 9.5, 5}, {1, 1}, {0, 1}};
   BondSet bonds;
-  Bounds b;
-  pack_bonds(m.view(), m.bonds(), with_bonds(), bonds, b, &box);
+  pack_bonds(m.view(), with_bonds(), bonds, &box);
   ASSERT_EQ(bonds.halves.size(), 2u);
   // (7, 9.5) minus b = (2, 10) is (5, -0.5): straight down from the first atom.
   EXPECT_FLOAT_EQ(bonds.halves[0].end[0], 5);
@@ -104,15 +100,33 @@ TEST(BondPacking, MaskedDeletedAndBadBondsAreLeftOut) {
   ParticleView p = m.view();
   p.mask = mask.data();
   std::vector<int32_t> types = {1, 1, 1, 1};
-  BondView bv = m.bonds();
   BondSet bonds;
-  Bounds b;
-  EXPECT_EQ(pack_bonds(p, bv, with_bonds(), bonds, b), 1u);  // (0, 7): no particle 7
+  PackCounts counts;
+  pack_bonds(p, with_bonds(), bonds, nullptr, &counts);
+  EXPECT_EQ(counts.bad_bonds, 1u);     // (0, 7): no particle 7
   EXPECT_EQ(bonds.halves.size(), 2u);  // (0, 1); (1, 2) has a masked atom; (2, 2) none
   types[0] = 0;                        // LAMMPS's deleted bond
-  bv.type = types.data();
-  pack_bonds(p, bv, with_bonds(), bonds, b);
+  p.bonds.type = types.data();
+  pack_bonds(p, with_bonds(), bonds);
   EXPECT_EQ(bonds.halves.size(), 0u);
+}
+
+TEST(BondPacking, AGhostPartnerGivesOnlyTheOwnHalf) {
+  // Two own atoms and, after them in the arrays, a ghost copy of another rank's atom.
+  Molecule m{{0, 0, 0, 1, 0, 0, 2, 0, 0}, {1, 1, 1}, {0, 1, 1, 2}};
+  ParticleView p = m.view();
+  p.count = 2;
+  p.bonds.ghost_count = 1;
+  BondSet bonds;
+  PackCounts counts;
+  pack_bonds(p, with_bonds(), bonds, nullptr, &counts);
+  EXPECT_EQ(counts.bad_bonds, 0u);
+  ASSERT_EQ(bonds.halves.size(), 3u);  // both halves of (0, 1), the own half of (1, 2)
+  EXPECT_EQ(bonds.atoms.size(), 2u);   // the ghost is no atom of the frame
+  EXPECT_FLOAT_EQ(bonds.halves[2].end[0], 1.5f);
+  p.bonds.ghost_count = 0;  // then index 2 is outside the arrays
+  pack_bonds(p, with_bonds(), bonds, nullptr, &counts);
+  EXPECT_EQ(counts.bad_bonds, 1u);
 }
 
 // Looking down -z at the origin, orthographic, 10 pixels a unit.
@@ -136,7 +150,7 @@ Drawn draw(const Molecule& m, const Camera& cam, bool culling, AoMode ao = AoMod
   const Appearance a = with_bonds();
   Bounds b = pack_spheres(m.view(), a, s);
   BondSet bonds;
-  pack_bonds(m.view(), m.bonds(), a, bonds, b);
+  b.add(pack_bonds(m.view(), a, bonds));
   RenderStyle style = test::marker_style();
   style.read_depth = true;
   style.ao = ao;
@@ -229,6 +243,78 @@ TEST(Bonds, CullingAndPerspectiveDrawTheSameBonds) {
   EXPECT_GT(covered(persp), 5000u);
   test::write_png(persp, test::output_path("bonds_helix_persp.png"));
   test::write_png(all.image, test::output_path("bonds_helix.png"));
+}
+
+}  // namespace
+}  // namespace osao
+
+namespace osao {
+namespace {
+
+// Through the C API: the deck's `bond` draws the bonds handed to osao_execute_bonded, and a
+// bond naming no particle is reported, not drawn.
+TEST(BondsApi, DeckBondDrawsTheBondsOfExecuteBonded) {
+  const auto dir = test::fresh_dir("api_bonds");
+  std::vector<double> xyz = {3.5, 5, 5, 6.5, 5, 5};
+  std::vector<int32_t> type = {1, 2}, pairs = {0, 1, 0, 9};
+  osao_particles p = test::particles_of(xyz, type);
+  osao_box box{{0, 0, 0}, {10, 10, 10}, {1, 1, 1}, {0, 0, 0}};
+  osao_bonds bonds{};
+  bonds.count = 1, bonds.atoms = pairs.data(), bonds.stride = 8;
+  std::vector<uint8_t> with, without;
+  for (const char* bond : {"bond atom 0.5", "bond none"}) {
+    const std::string name = bond[5] == 'a' ? "with" : "without";
+    const std::string deck = std::string("size 100 100 log none every 1 ao off view 0 0\n") + bond +
+                             "\noutput " + (dir / name).string() + ".*.png\n";
+    osao_context* c = nullptr;
+    ASSERT_EQ(osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c), OSAO_OK)
+        << osao_last_error(nullptr);
+    ASSERT_EQ(osao_execute_bonded(c, 0, 0, &p, &bonds, &box), OSAO_OK) << osao_last_error(c);
+    ASSERT_EQ(osao_finalize(c), OSAO_OK);
+    (bond[5] == 'a' ? with : without) = test::pixels(dir / (name + ".000000000.png"));
+  }
+  ASSERT_EQ(with.size(), without.size());
+  ASSERT_FALSE(with.empty());
+  // The middle row between the atoms: the bond is there with `bond atom`, not with `bond none`.
+  const size_t channels = with.size() / (100 * 100), middle = (50 * 100 + 50) * channels;
+  EXPECT_NE(std::vector<uint8_t>(with.begin() + middle, with.begin() + middle + 3),
+            std::vector<uint8_t>(without.begin() + middle, without.begin() + middle + 3));
+
+  // A bond to particle 9 of 2 is said, and the frame still drawn.
+  bonds.count = 2;
+  std::string said;
+  const std::string deck =
+      "size 64 64 every 1 ao off bond atom 0.5\noutput " + (dir / "bad").string() + ".*.png\n";
+  osao_context* c = nullptr;
+  ASSERT_EQ(osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c), OSAO_OK);
+  osao_set_error_callback(
+      c,
+      [](osao_status, const char* message, void* into) {
+        *static_cast<std::string*>(into) += message;
+      },
+      &said);
+  EXPECT_EQ(osao_execute_bonded(c, 0, 0, &p, &bonds, &box), OSAO_OK);
+  EXPECT_EQ(osao_finalize(c), OSAO_OK);
+  EXPECT_NE(said.find("skipped 1 bonds that name a particle outside the arrays"), std::string::npos)
+      << said;
+}
+
+TEST(BondsApi, BadBondDescriptionsAreRefused) {
+  std::vector<double> xyz = {2, 5, 5, 8, 5, 5};
+  std::vector<int32_t> type = {1, 2};
+  osao_particles p = test::particles_of(xyz, type);
+  const std::string deck = "size 32 32 log none every 1 on_error abort bond atom 0.5\noutput " +
+                           (test::fresh_dir("api_bad_bonds") / "f").string() + ".*.png\n";
+  osao_context* c = nullptr;
+  ASSERT_EQ(osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c), OSAO_OK)
+      << osao_last_error(nullptr);
+  osao_bonds bonds{};
+  bonds.count = 1;  // no atoms
+  EXPECT_EQ(osao_execute_bonded(c, 0, 0, &p, &bonds, nullptr), OSAO_ERROR_ARGUMENT);
+  EXPECT_NE(std::string(osao_last_error(c)).find("osao_bonds: atoms must not be NULL"),
+            std::string::npos)
+      << osao_last_error(c);
+  osao_finalize(c);
 }
 
 }  // namespace

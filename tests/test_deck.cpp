@@ -186,12 +186,14 @@ TEST(Deck, EveryKeywordParses) {
       {"element", "Cu Ni"},
       {"pad", "4"},
       {"atom", "yes"},
-      {"bond", "none"},
+      {"bond", "atom 0.5"},
+      {"bcolor", "1*2 red/blue"},
+      {"bdiam", "2 0.3"},
       {"subbox", "no"}};
   // dump image keywords osao refuses, each with what to write instead.
-  const std::vector<std::string> refused = {
-      "amap",    "bcolor", "bdiam",  "line",   "tri",   "body",       "fix",  "persp", "framerate",
-      "bitrate", "gmap",   "region", "thresh", "first", "every/time", "sort", "unwrap"};
+  const std::vector<std::string> refused = {"amap",   "line",      "tri",        "body", "fix",
+                                            "persp",  "framerate", "bitrate",    "gmap", "region",
+                                            "thresh", "first",     "every/time", "sort", "unwrap"};
   for (const auto& k : setting_keywords()) {
     if (std::find(refused.begin(), refused.end(), k) != refused.end()) {
       EXPECT_NE(deck_error(k + " 1\n").find("(dump image) is not supported by osao: "),

@@ -313,9 +313,28 @@ TEST(Settings, DumpImageKeywordsWithoutAMeaningSayWhatToWrite) {
   EXPECT_TRUE(automatic.appearance.color_by_scalar);
   EXPECT_EQ(error_of({"framerate", "24"}),
             "keyword 'framerate' (dump image) is not supported by osao: write movie FILE fps N");
-  EXPECT_EQ(error_of({"bond", "atom", "0.5"}),
-            "keyword 'bond': osao draws atoms only, no bonds; remove it (dump image draws bonds)");
   EXPECT_NO_THROW(parse({"bond", "none", "subbox", "no", "atom", "yes"}));
+  // dump image's bond words, with their meaning.
+  const Settings atom = parse({"bond", "atom", "0.4"});
+  EXPECT_TRUE(atom.appearance.bonds.draw);
+  EXPECT_FALSE(atom.appearance.bonds.by_type);
+  EXPECT_DOUBLE_EQ(atom.appearance.bonds.diameter, 0.4);
+  const Settings typed = parse({"bond", "type", "type", "bcolor", "2", "red", "bdiam", "*", "0.2"});
+  EXPECT_TRUE(typed.appearance.bonds.by_type);
+  EXPECT_EQ(typed.appearance.bonds.width, BondLooks::Width::type);
+  ASSERT_GE(typed.appearance.bonds.type_color.size(), 3u);
+  EXPECT_EQ(typed.appearance.bonds.type_color[2], (Rgb{1, 0, 0}));
+  EXPECT_FALSE(parse({"bond", "atom", "none"}).appearance.bonds.draw);
+  EXPECT_EQ(parse({"bond", "atom", "atom"}).appearance.bonds.width, BondLooks::Width::atom);
+  EXPECT_EQ(error_of({"bond", "atom"}),
+            "keyword 'bond atom' needs a width after it: a diameter, atom or type (bond atom 0.5)");
+  EXPECT_NE(error_of({"bond", "thick", "0.5"}).find("keyword 'bond' takes atom, type or none"),
+            std::string::npos)
+      << error_of({"bond", "thick", "0.5"});
+  EXPECT_NE(error_of({"bcolor", "0", "red"}).find("bond type '0' must be 1..1000"),
+            std::string::npos)
+      << error_of({"bcolor", "0", "red"});
+  EXPECT_NE(error_of({"bond", "atom", "-1"}).find("is outside"), std::string::npos);
   EXPECT_EQ(error_of({"view", "v_theta", "30"}),
             "keyword 'view': theta (degrees) must be a number, got 'v_theta' (osao takes numbers; "
             "a LAMMPS variable is not evaluated)");

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <functional>
 #include <map>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -112,10 +113,26 @@ class Cursor {
     fail("keyword '" + keyword_ + "': unknown colour '" + w + "' (names like red, or #rrggbb)",
          nearest_word(w, color_names()));
   }
+  // dump_modify's C1/C2/...: colours separated by '/'.
+  std::vector<Rgb> color_list() {
+    std::vector<Rgb> cycle;
+    std::string list = word("colours"), part;
+    for (std::istringstream parts(list); std::getline(parts, part, '/');) {
+      auto rgb = parse_color(part);
+      if (!rgb)
+        fail("keyword '" + keyword_ + "': unknown colour '" + part + "' in '" + list +
+                 "' (names like red, or #rrggbb, separated by /)",
+             nearest_word(part, color_names()));
+      cycle.push_back(*rgb);
+    }
+    if (cycle.empty()) fail("keyword '" + keyword_ + "': no colour in '" + list + "'");
+    return cycle;
+  }
   // A type or a range of types, as LAMMPS writes them: 2, *, 2*, *3, 2*4. `named`: the upper
   // end was written as a number (not `*` or `N*`).
-  std::pair<int, int> type_range(int max_types, bool* named = nullptr) {
-    std::string w = word("an atom type");
+  std::pair<int, int> type_range(int max_types, bool* named = nullptr,
+                                 const char* what = "atom type") {
+    std::string w = word(what);
     if (named) *named = !w.empty() && w.back() != '*';
     auto star = w.find('*');
     auto parse = [&](const std::string& s, int dflt) {
@@ -123,7 +140,7 @@ class Cursor {
       char* end = nullptr;
       long v = std::strtol(s.c_str(), &end, 10);
       if (*end != '\0' || v < 1 || v > max_types)
-        fail("keyword '" + keyword_ + "': atom type '" + w + "' must be 1.." +
+        fail("keyword '" + keyword_ + "': " + what + " '" + w + "' must be 1.." +
              std::to_string(max_types) + " or a range like 2*4" +
              (keyword_ == "color" && has_value(2)
                   ? " (dump_modify's `color NAME R G B` defines a colour name, which osao does "

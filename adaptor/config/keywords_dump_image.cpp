@@ -78,14 +78,52 @@ void read_atom(Cursor& c, Settings&) {
     c.fail("keyword 'atom no': osao draws atoms; without them there is no picture", "", true);
 }
 
-// `bond`
-void read_bond(Cursor& c, Settings&) {
-  if (c.word("none, atom or type") != "none")
-    c.fail(
-        "keyword 'bond': osao draws atoms only, no bonds; remove it (dump image draws "
-        "bonds)",
-        "", true);
-  skip_values(c);
+// `bond COLOR WIDTH`, as dump image's: COLOR atom (each half its atom's colour), type (the
+// bond type's, `bcolor`) or none (no bonds); WIDTH a diameter, atom (the smaller atom's), type
+// (`bdiam`'s) or none.
+void read_bond(Cursor& c, Settings& s) {
+  BondLooks& b = s.appearance.bonds;
+  const std::string color = c.choice({"atom", "type", "none"});
+  b.draw = color != "none";
+  b.by_type = color == "type";
+  // The width words first: `atom` is a keyword of its own too (`atom yes`).
+  const std::string width = c.has_value() ? c.peek() : "";
+  if (width == "atom" || width == "type" || width == "none") {
+    c.word("");
+    if (width == "none") b.draw = false;
+    b.width = width == "atom"   ? BondLooks::Width::atom
+              : width == "type" ? BondLooks::Width::type
+                                : b.width;
+    return;
+  }
+  if (!c.has_value() || is_setting_keyword(width)) {
+    if (b.draw)
+      c.fail("keyword 'bond " + color +
+             "' needs a width after it: a diameter, atom or type (bond atom 0.5)");
+    return;
+  }
+  b.width = BondLooks::Width::number;
+  b.diameter = c.number("the bond diameter (or atom, type, none)", 1e-9, 1e9);
+}
+
+// `bcolor TYPES COLOR`: the colour of bond types (with `bond type ...`), C1/C2/... cycling.
+void read_bcolor(Cursor& c, Settings& s) {
+  const auto range = c.type_range(kMaxTypes, nullptr, "bond type");
+  std::vector<Rgb>& table = s.appearance.bonds.type_color;
+  if (c.has_value() && c.peek().find('/') != std::string::npos) {
+    const std::vector<Rgb> cycle = c.color_list();
+    for (int t = range.first; t <= range.second; ++t)
+      set_types(table, {t, t}, cycle[size_t(t - range.first) % cycle.size()], Rgb{-1, -1, -1});
+    return;
+  }
+  set_types(table, range, c.color(), Rgb{-1, -1, -1});
+}
+
+// `bdiam TYPES D`: the diameter of bond types (with `bond ... type`).
+void read_bdiam(Cursor& c, Settings& s) {
+  const auto range = c.type_range(kMaxTypes, nullptr, "bond type");
+  set_types(s.appearance.bonds.type_diameter, range, float(c.number("a bond diameter", 1e-9, 1e9)),
+            0.f);
 }
 
 }  // namespace
@@ -112,8 +150,8 @@ const KeywordTable& dump_image_keywords() {
       {"subbox", only_no("osao does not draw the processors' sub-domains; remove it")},
       {"amap", refuse("on the fix osao line it sets the range of color_by; elsewhere write "
                       "color_by NAME MAP MIN MAX (MAP viridis, plasma, coolwarm or grey)")},
-      {"bcolor", refuse("osao draws no bonds; remove it")},
-      {"bdiam", refuse("osao draws no bonds; remove it")},
+      {"bcolor", read_bcolor},
+      {"bdiam", read_bdiam},
       {"line", refuse("osao draws atoms as spheres; use dump image for line particles")},
       {"tri", refuse("osao draws atoms as spheres; use dump image for triangles")},
       {"body", refuse("osao draws atoms as spheres; use dump image for bodies")},

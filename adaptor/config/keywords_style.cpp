@@ -19,16 +19,7 @@ void read_color(Cursor& c, Settings& s) {
   auto range = table_types(c, s);
   // dump_modify acolor's C1/C2/...: the types of the range cycle through the colours.
   if (c.has_value() && c.peek().find('/') != std::string::npos) {
-    std::vector<Rgb> cycle;
-    std::string list = c.word("colours"), part;
-    for (std::istringstream parts(list); std::getline(parts, part, '/');) {
-      auto rgb = parse_color(part);
-      if (!rgb)
-        c.fail("keyword '" + c.keyword() + "': unknown colour '" + part + "' in '" + list +
-                   "' (names like red, or #rrggbb, separated by /)",
-               nearest_word(part, color_names()));
-      cycle.push_back(*rgb);
-    }
+    const std::vector<Rgb> cycle = c.color_list();
     for (int t = range.first; t <= range.second; ++t)
       set_types(s.appearance.type_color, {t, t}, cycle[size_t(t - range.first) % cycle.size()],
                 Rgb{-1, -1, -1});

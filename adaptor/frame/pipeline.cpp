@@ -99,6 +99,9 @@ std::string left_out_message(const PackCounts& n, bool unknown_types) {
   add(n.radius, "with a radius that is not positive, not finite or larger than the box");
   add(n.outside, "beyond a non-periodic box side by more than the box's longest edge");
   if (!m.empty()) m = "skipped " + std::to_string(n.skipped()) + " particles: " + m;
+  if (n.bad_bonds)
+    m += (m.empty() ? "skipped " : "; skipped ") + std::to_string(n.bad_bonds) +
+         " bonds that name a particle outside the arrays (indices run from 0 to count - 1)";
   if (n.unknown_type && unknown_types)
     m += (m.empty() ? "" : "; ") + std::to_string(n.unknown_type) +
          " particles have a type outside 1..1000 and are drawn grey with the default radius "
@@ -212,6 +215,11 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
       bounds = pack_spheres(particles, s.appearance, spheres_, nullptr, 1, nullptr, box, &counts_);
       bounds.add(pack_ellipsoids(particles, s.appearance, ellipsoids_, nullptr, 1, box, &counts_));
     }
+    // Bonds are not splatted: a molecular scene's AO is its atoms' (docs/deck.md, `bond`).
+    if (s.appearance.bonds.draw)
+      bounds.add(pack_bonds(particles, s.appearance, bonds_, box, &counts_));
+    else
+      bonds_.atoms.clear(), bonds_.halves.clear();
   });
   lap(times_.pack);
   Bounds global = bounds;
@@ -442,10 +450,10 @@ const FrameImage* FramePipeline::draw_with(const ViewSettings& view, bool later)
   const FrameImage* image = nullptr;
   if (later)
     renderer_.render_later(spheres_.data(), spheres_.size(), global_, camera, style, box,
-                           ellipsoids, ellipsoids_.size());
+                           ellipsoids, ellipsoids_.size(), &bonds_);
   else
     image = &renderer_.render(spheres_.data(), spheres_.size(), global_, camera, style, box,
-                              ellipsoids, ellipsoids_.size());
+                              ellipsoids, ellipsoids_.size(), &bonds_);
   const double volume_ms = times_.gpu.volume;
   times_.gpu = renderer_.times();
   times_.gpu.volume = volume_ms;

@@ -103,6 +103,7 @@ class FramePipeline {
   SphereRenderer renderer_;
   std::vector<Sphere> spheres_;
   std::vector<Ellipsoid> ellipsoids_;  // particles with a shape (pack_ellipsoids)
+  BondSet bonds_;                      // half bonds (pack_bonds), with `bond` on
   DensityVolume volume_;
   DensityVolume whole_;  // one rank with a box: splatted with the pack, over the whole box
   SplatScratch scratch_;

@@ -88,6 +88,24 @@ typedef struct osao_box {
   double tilt[3];  /* xy, xz, yz; all 0 for an orthogonal box */
 } osao_box;
 
+/* Bonds between the particles of an osao_particles: `count` pairs of 0-based indices into its
+ * arrays, pair k the two int32_t at byte k * stride of `atoms` (int32_t pairs[count][2]: stride
+ * 8); `type` per bond, 1-based (0: deleted, not drawn; negative: drawn as its positive; NULL:
+ * all type 1). Drawn as the deck's `bond` says, as dump image draws bonds: two halves, each from
+ * its atom to the midpoint of the minimum image, so a bond across a periodic face shows at both
+ * atoms. Indices from particles.count up to count + ghost_count are ghost atoms: copies of other
+ * ranks' particles that the arrays hold after the rank's own (LAMMPS's layout), read only for
+ * the bond's direction; a rank draws the halves at its own atoms, so a bond between two ranks'
+ * atoms is passed by both (each with the other's atom as a ghost). */
+typedef struct osao_bonds {
+  size_t count;
+  size_t ghost_count;
+  const int32_t* atoms;
+  size_t stride;
+  const int32_t* type;
+  size_t type_stride;
+} osao_bonds;
+
 typedef struct osao_context osao_context;
 
 /* Pass as `fortran_comm` when the caller does not use MPI. */
@@ -109,6 +127,11 @@ OSAO_API osao_status osao_initialize(const char* deck_file, const char* deck_tex
  * directory takes a frame again. */
 OSAO_API osao_status osao_execute(osao_context* context, int64_t step, double time,
                                   const osao_particles* particles, const osao_box* box);
+
+/* osao_execute with bonds (NULL: none). */
+OSAO_API osao_status osao_execute_bonded(osao_context* context, int64_t step, double time,
+                                         const osao_particles* particles, const osao_bonds* bonds,
+                                         const osao_box* box);
 
 /* With the deck's `queue K` (default 2), a rendered frame is left on the GPU until the next
  * rendered step (or osao_flush / osao_finalize), then encoded and written by a worker thread

@@ -170,10 +170,26 @@ class Particles {
   // The same from a view.
   Particles& mask(Strided<uint8_t> m) { return mask(checked(m, "mask"), m.stride_bytes); }
 
+  // Bonds: `n` pairs of 0-based particle indices (int32_t pairs[n][2] by default), optional
+  // 1-based bond types; indices from count() to count() + ghosts are other ranks' atoms held
+  // after the own ones (osao_bonds in osao.h). Borrowed as the particles are.
+  Particles& bonds(const int32_t* pairs, std::size_t n, const int32_t* types = nullptr,
+                   std::size_t ghosts = 0, std::size_t stride = 2 * sizeof(int32_t)) {
+    bonds_.count = n;
+    bonds_.ghost_count = ghosts;
+    bonds_.atoms = pairs;
+    bonds_.stride = stride;
+    bonds_.type = types;
+    bonds_.type_stride = sizeof(int32_t);
+    return *this;
+  }
+
   // Number of particles.
   std::size_t count() const noexcept { return c_.count; }
   // The C description handed to osao_execute.
   const osao_particles& c() const noexcept { return c_; }
+  // The bonds for osao_execute_bonded, or null without any.
+  const osao_bonds* c_bonds() const noexcept { return bonds_.atoms ? &bonds_ : nullptr; }
 
  private:
   Particles() = default;  // only through the factories: positions are never missing
@@ -208,6 +224,7 @@ class Particles {
   }
 
   osao_particles c_{};  // the description itself; optional arrays start NULL
+  osao_bonds bonds_{};
 };
 
 // The simulation box: orthogonal, or a triclinic cell (lo, hi as LAMMPS boxlo, boxhi, then tilt).
@@ -293,8 +310,8 @@ class Context {
   // Renders `step` if the deck asks for it: true if a frame was done, false if skipped.
   // Throws Error on failures (with the deck's `on_error warn`, a failed frame returns true).
   bool execute(int64_t step, double time, const Particles& particles, const Box* box = nullptr) {
-    osao_status s =
-        osao_execute(live("execute"), step, time, &particles.c(), box ? &box->c() : nullptr);
+    osao_status s = osao_execute_bonded(live("execute"), step, time, &particles.c(),
+                                        particles.c_bonds(), box ? &box->c() : nullptr);
     if (s == OSAO_OK) return true;
     if (s == OSAO_SKIPPED) return false;
     throw Error(s, message());
