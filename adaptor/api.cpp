@@ -285,6 +285,10 @@ int osao_setting_ao_periodic(const osao_context* c) {
   return c && c->run.settings().ao_periodic;
 }
 
+int osao_setting_bonds(const osao_context* c) {
+  return c && c->run.settings().appearance.bonds.draw;
+}
+
 const char* osao_setting_notes(const osao_context* c) {
   return c ? c->run.notes().c_str() : "";
 }

@@ -127,6 +127,39 @@ if(OSAO_BUILD_TESTS)
     "frames/pour.000000100.png|frames/pour.000000200.png|frames/pour.000000400.png"
     frames/pour.000000400.png)
 
+  # Bonds (atom style full, PPPM, SHAKE): the peptide with dump image's `bond atom 0.3`, drawn
+  # from LAMMPS's topology; on 1, 2 and 3 ranks the same picture (each rank draws the halves at
+  # its own atoms, whatever newton_bond stores where). Without bonds the picture differs.
+  osao_lammps_stock(peptide_bonds peptide/in.peptide
+    "fix viz peptide osao 25 @OUT@/frames/pep.*.png size 320 240 zoom 3.5 diameter * 0.8 bond atom 0.3"
+    25 "frames/pep.000000000.png|frames/pep.000000025.png" frames/pep.000000025.png)
+  osao_lammps_stock(peptide_no_bonds peptide/in.peptide
+    "fix viz peptide osao 25 @OUT@/frames/pep.*.png size 320 240 zoom 3.5 diameter * 0.8" 25
+    "frames/pep.000000025.png" frames/pep.000000025.png)
+  if(TEST lammps_peptide_bonds_1 AND TEST lammps_peptide_no_bonds_1)
+    add_test(NAME lammps_peptide_bonds_drawn COMMAND image_check same
+      ${_out}/peptide_bonds_1/frames/pep.000000025.png
+      ${_out}/peptide_no_bonds_1/frames/pep.000000025.png 1 100)
+    set_tests_properties(lammps_peptide_bonds_drawn PROPERTIES LABELS lammps WILL_FAIL TRUE
+      FIXTURES_REQUIRED "lammps_peptide_bonds_1;lammps_peptide_no_bonds_1")
+  endif()
+  if(TEST lammps_peptide_bonds_1 AND OSAO_LAMMPS_MPIEXEC)
+    add_test(NAME lammps_peptide_bonds_3
+      COMMAND ${CMAKE_COMMAND} -DLMP=$<TARGET_FILE:osao-lammps>
+        -DDECK=${OSAO_LAMMPS_EXAMPLES}/peptide/in.peptide -DOUT=${_out}/peptide_bonds_3
+        "-DFIX=fix viz peptide osao 25 @OUT@/frames/pep.*.png size 320 240 zoom 3.5 diameter * 0.8 bond atom 0.3"
+        -DRUN=25 "-DFRAMES=frames/pep.000000025.png" -DCHECK=$<TARGET_FILE:image_check>
+        "-DLAUNCH=${OSAO_LAMMPS_MPIEXEC}|--allow-run-as-root|--oversubscribe|-n|3"
+        -P ${_t}/run_stock.cmake)
+    set_tests_properties(lammps_peptide_bonds_3 PROPERTIES LABELS lammps TIMEOUT 300
+      FIXTURES_SETUP lammps_peptide_bonds_3)
+    add_test(NAME lammps_peptide_bonds_3_equals_1 COMMAND image_check same
+      ${_out}/peptide_bonds_1/frames/pep.000000025.png
+      ${_out}/peptide_bonds_3/frames/pep.000000025.png 0 0)
+    set_tests_properties(lammps_peptide_bonds_3_equals_1 PROPERTIES LABELS lammps
+      FIXTURES_REQUIRED "lammps_peptide_bonds_1;lammps_peptide_bonds_3")
+  endif()
+
   # A deck of stages split by `clear` (minimize, write_restart, clear, read_restart, run): the
   # fix line comes after a clear, which rebuilds LAMMPS's style maps. Its gaussian velocities
   # differ on 2 ranks: the ranks agree on the restart's frame.

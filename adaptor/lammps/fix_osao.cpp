@@ -330,9 +330,10 @@ const double *FixOSAO::radius_values(size_t &stride)
   stride = sizeof(double);
   if (!atom->radius_flag || !atom->radius || sizes_cover_types) return nullptr;
   if (type_size.empty()) return atom->radius;
-  const int nlocal = atom->nlocal;
-  radius_copy.resize(size_t(nlocal));
-  for (int i = 0; i < nlocal; ++i) {
+  // With bonds, the ghosts' radii too: a bond's width may be its thinner atom's.
+  const int nall = atom->nlocal + (draws_bonds() ? atom->nghost : 0);
+  radius_copy.resize(size_t(nall));
+  for (int i = 0; i < nall; ++i) {
     const int t = atom->type[i];
     radius_copy[i] = t < int(type_size.size()) && type_size[t] > 0 ? type_size[t] : atom->radius[i];
   }
@@ -373,9 +374,11 @@ osao_particles FixOSAO::particles(const Held *h)
   p.scalar = scalar_values(p.scalar_stride);
   if (!shape_compute.empty()) ellipsoid_arrays(p);
   if (igroup != 0) {    // group "all" draws every owned atom: no mask
-    group_mask.resize(size_t(nlocal));
+    // With bonds, the ghosts' too: a bond is drawn when both of its atoms are in the group.
+    const int nall = nlocal + (draws_bonds() ? atom->nghost : 0);
+    group_mask.resize(size_t(nall));
     const int *mask = atom->mask;
-    for (int i = 0; i < nlocal; ++i) group_mask[i] = (mask[i] & groupbit) ? 1 : 0;
+    for (int i = 0; i < nall; ++i) group_mask[i] = (mask[i] & groupbit) ? 1 : 0;
     p.mask = group_mask.data();
   }
   return p;
@@ -405,7 +408,20 @@ void FixOSAO::render(const Held *held_atoms)
   }
   const double time = update->atime + double(step - update->atimestep) * update->dt;
 
-  const osao_status status = osao_execute(context, step, time, &p, &box);
+  // Bonds from LAMMPS's topology, for the frames drawn from its arrays (a minimization's held
+  // copy has the owned atoms only).
+  osao_bonds bonds{};
+  if (!held_atoms && draws_bonds()) {
+    bond_list();
+    bonds.count = bond_types.size();
+    bonds.ghost_count = size_t(atom->nghost);
+    bonds.atoms = bond_pairs.data();
+    bonds.stride = 2 * sizeof(int);
+    bonds.type = bond_types.data();
+    bonds.type_stride = sizeof(int);
+  }
+  const osao_status status =
+      osao_execute_bonded(context, step, time, &p, bonds.count ? &bonds : nullptr, &box);
   if (status != OSAO_OK && status != OSAO_SKIPPED)    // only with `on_error abort`
     error->all(FLERR, prefix() + "step " + std::to_string(step) + ": " + osao_last_error(context));
   // An empty group draws the box alone: said once, as it may fill later (fix pour, deposit).
@@ -420,6 +436,55 @@ void FixOSAO::render(const Held *held_atoms)
                                 " has no atoms at step " + std::to_string(step) +
                                 ": the picture shows no atoms until it has some (said once)");
   }
+}
+
+// Whether this frame has bonds to draw: the deck asks for them and the atoms have a topology.
+bool FixOSAO::draws_bonds() const
+{
+  return context && osao_setting_bonds(context) && atom->molecular == Atom::MOLECULAR &&
+      atom->nspecial && atom->special;
+}
+
+// The owned atoms' bonds as osao reads them (osao_bonds), from each atom's 1-2 neighbours
+// (atom->special: every rank has them for its owned atoms, whatever newton_bond says, which
+// decides where LAMMPS stores the bond itself). A bond between two owned atoms once; one whose
+// partner is a ghost (another rank's atom or a periodic image) from this side: osao draws the
+// half at the owned atom, and the partner's owner draws its own half from its own list.
+void FixOSAO::bond_list()
+{
+  bond_pairs.clear();
+  bond_types.clear();
+  const int nlocal = atom->nlocal;
+  const tagint *tag = atom->tag;
+  for (int i = 0; i < nlocal; ++i)
+    for (int k = 0; k < atom->nspecial[i][0]; ++k) {
+      const tagint partner = atom->special[i][k];
+      const int j = atom->map(partner);
+      if (j < 0 || (j < nlocal && tag[i] > partner)) continue;
+      bond_pairs.push_back(i);
+      bond_pairs.push_back(j);
+      bond_types.push_back(bond_type(i, j));
+    }
+}
+
+// The type of the bond between owned atom i and atom j, from the atom that stores it (i, or
+// the owned copy of j); 1 where another rank stores it (newton_bond on), whose type this rank
+// does not know: `bond type` colours and widths under MPI need newton_bond off.
+int FixOSAO::bond_type(int i, int j) const
+{
+  auto stored = [this](int a, tagint other) {
+    for (int m = 0; m < atom->num_bond[a]; ++m)
+      if (atom->bond_atom[a][m] == other) return atom->bond_type[a][m];
+    return INT_MIN;
+  };
+  int t = stored(i, atom->tag[j]);
+  if (t != INT_MIN) return t;
+  for (int o = j; o >= 0; o = atom->sametag[o])
+    if (o < atom->nlocal) {
+      t = stored(o, atom->tag[i]);
+      if (t != INT_MIN) return t;
+    }
+  return 1;
 }
 
 // Per owned atom: semi-axes (property/atom gives diameters; 0 0 0 for a point particle, which

@@ -76,6 +76,9 @@ private:
   const double *scalar_values(size_t &stride);
   void ellipsoid_arrays(osao_particles &p);
   void say_what_is_drawn() const;
+  bool draws_bonds() const;
+  void bond_list();
+  int bond_type(int i, int j) const;
   bigint next_render_step() const;
 
   osao_context *context = nullptr;
@@ -96,6 +99,7 @@ private:
   bool sizes_cover_types = false;    // every type has one: osao's table, no per-atom copy
   std::vector<double> radius_copy;    // per-atom radii: the deck's per type, else LAMMPS's
   bool empty_group_said = false;
+  std::vector<int> bond_pairs, bond_types;    // this frame's bonds (bond_list), reused
 };
 
 }    // namespace LAMMPS_NS

@@ -1,7 +1,7 @@
 # Shared by run_stock.cmake and run_error.cmake: writes the stock deck DECK into OUT, unchanged
 # but for FIX ('|' separates lines, e.g. a compute the fix uses; @OUT@ becomes OUT) before its
-# first `run` and, when RUN is defined, every `run N` shortened to `run RUN`. Sets deck_name to
-# the written file's name (in OUT).
+# first `run` and, when RUN is defined, every `run N` shortened to `run RUN`, with the data files
+# beside it. Sets deck_name to the written file's name (in OUT).
 function(write_deck_with_fix)
   file(STRINGS ${DECK} lines)
   string(REPLACE "@OUT@" "${OUT}" fix_line "${FIX}")
@@ -26,5 +26,11 @@ function(write_deck_with_fix)
   endif()
   get_filename_component(name ${DECK} NAME)
   file(WRITE ${OUT}/${name} "${deck}")
+  # The deck's own inputs beside it (read_data data.peptide, molecule files): the run is in OUT.
+  get_filename_component(dir ${DECK} DIRECTORY)
+  file(GLOB inputs ${dir}/data.* ${dir}/*.mol ${dir}/def.*)
+  if(inputs)
+    file(COPY ${inputs} DESTINATION ${OUT})
+  endif()
   set(deck_name ${name} PARENT_SCOPE)
 endfunction()

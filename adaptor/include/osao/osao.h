@@ -94,8 +94,9 @@ typedef struct osao_box {
  * all type 1). Drawn as the deck's `bond` says, as dump image draws bonds: two halves, each from
  * its atom to the midpoint of the minimum image, so a bond across a periodic face shows at both
  * atoms. Indices from particles.count up to count + ghost_count are ghost atoms: copies of other
- * ranks' particles that the arrays hold after the rank's own (LAMMPS's layout), read only for
- * the bond's direction; a rank draws the halves at its own atoms, so a bond between two ranks'
+ * ranks' particles that the arrays hold after the rank's own (LAMMPS's layout: positions,
+ * types and, where given, radii and mask must cover them; scalars need not), read only for the
+ * bond's direction; a rank draws the halves at its own atoms, so a bond between two ranks'
  * atoms is passed by both (each with the other's atom as a ghost). */
 typedef struct osao_bonds {
   size_t count;

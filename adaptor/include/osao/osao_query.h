@@ -23,6 +23,9 @@ OSAO_API int64_t osao_setting_every(const osao_context* context);
 OSAO_API osao_status osao_setting_view(const osao_context* context, double* theta, double* phi);
 /* Non-zero for `ao_periodic yes`. */
 OSAO_API int osao_setting_ao_periodic(const osao_context* context);
+/* Non-zero when the deck draws bonds (`bond atom|type ...`): a host builds its bond list
+ * (osao_execute_bonded) only then. */
+OSAO_API int osao_setting_bonds(const osao_context* context);
 /* How `dump image` keywords were read, a line each, each ending in a newline ("" if none). */
 OSAO_API const char* osao_setting_notes(const osao_context* context);
 /* The radius the deck gives atom type `type` (`radius`, `diameter`, `adiam`, `element`); 0 if it
