@@ -2,6 +2,8 @@
 // run_setup.cpp.
 #include "run.h"
 
+#include "supersample.h"
+
 #include <algorithm>
 #include <cerrno>
 #include <cstdio>
@@ -173,6 +175,7 @@ void Run::hand_over(size_t k, FrameImage& image, FrameFacts& facts) {
     mpi->composite(image, settings_.ambient_channel);
     facts.composite_ms = mpi->composite_ms;
   }
+  resolve_samples(image, sample_factor(settings_));  // after compositing: the same on any ranks
   facts.wait_ms += ranks_->take_waited_ms();
   // With a queue the write follows behind the simulation.
   facts.frame_ms = std::max(0.0, facts.frame_ms) + ms_since(line_started_);

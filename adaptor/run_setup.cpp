@@ -107,9 +107,10 @@ double memory_available() {
 std::string memory_problem(const Settings& s, size_t views) {
   const double pixels = double(s.width) * s.height;
   const double per_picture = pixels * (4 + (s.depth_channel ? 4 : 0) + (s.ambient_channel ? 4 : 0));
+  const double drawn = pixels * s.samples;  // supersampled: the renderer's and the composite's
   // Each picture in flight, and its encoded bytes (PNG level 0 is as large as the pixels).
   const double in_flight = double(std::max(s.queue, 0) + 1) * double(views) * 2 * per_picture;
-  const double renderer = pixels * 32;  // ids, depths, the culler's and the shading pass's
+  const double renderer = drawn * 32 + (s.samples > 1 ? drawn * 12 : 0);  // and the drawn picture
   const double need = in_flight + renderer, have = memory_available();
   if (have <= 0 || need <= 0.8 * have) return "";
   auto gib = [](double b) {
@@ -121,7 +122,8 @@ std::string memory_problem(const Settings& s, size_t views) {
          std::to_string(views) + " view" + (views > 1 ? "s" : "") + " and queue " +
          std::to_string(s.queue) + " holds about " + gib(need) + " of pictures (" +
          std::to_string(std::max(s.queue, 0) + 1) + " frames in flight); this process has " +
-         gib(have) + " (the machine's free memory and its limits): lower size, views or queue";
+         gib(have) +
+         " (the machine's free memory and its limits): lower size, samples, views or queue";
 }
 
 }  // namespace

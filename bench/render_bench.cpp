@@ -2,8 +2,10 @@
 // upload, cull, upload, the per-sphere cones of vertex_cones, draw, read back, write) for random
 // and lattice particles at 1280x720, with ambient occlusion off and on, measured side by side.
 // Usage: render_bench [N...] [--frames K] [--out DIR] [--ao
-// off|fragment|vertex|fragment_cones|vertex_cones|all] [--scene random|fcc|all] [--least]
+// off|fragment|vertex|fragment_cones|vertex_cones|all] [--scene random|fcc|polymer|all] [--least]
 // [--zoom Z] (default 1.7: the box fills the view; smaller: smaller spheres, more background)
+// [--samples N] (supersampled, averaged down within the frame's time) [--bonds D] (the polymer
+// scene's bonds drawn at diameter D, `bond atom D`)
 // --least prints each stage's least time over the frames instead of the median: on a shared
 // machine the least disturbed frame is the nearest to a quiet run's.
 #include <algorithm>
@@ -16,6 +18,7 @@
 #include "frame/pipeline.h"
 #include "scenes.h"
 #include "stream/image_stream.h"
+#include "supersample.h"
 #include "timing.h"
 
 using osao::bench::Clock;
@@ -27,7 +30,8 @@ int main(int argc, char** argv) {
   int frames = 5;
   std::string out = "/tmp/osao-bench", ao = "all", only = "all";
   bool least = false;
-  double zoom = 1.7;
+  double zoom = 1.7, bond_diameter = 0;
+  int samples = 1;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--frames" && i + 1 < argc)
@@ -42,6 +46,10 @@ int main(int argc, char** argv) {
       least = true;
     else if (a == "--zoom" && i + 1 < argc)
       zoom = std::atof(argv[++i]);
+    else if (a == "--samples" && i + 1 < argc)
+      samples = std::atoi(argv[++i]);
+    else if (a == "--bonds" && i + 1 < argc)
+      bond_diameter = std::atof(argv[++i]);
     else
       sizes.push_back(std::strtoull(argv[i], nullptr, 10));
   }
@@ -58,22 +66,28 @@ int main(int argc, char** argv) {
   osao::Settings settings;
   settings.width = 1280, settings.height = 720;
   settings.view.zoom = zoom;
+  settings.samples = samples;
+  settings.appearance.bonds.draw = bond_diameter > 0;
+  settings.appearance.bonds.diameter = bond_diameter;
   std::vector<osao::FramePipeline*> pipelines;
   for (auto m : modes) {
     settings.style.ao = m;
     pipelines.push_back(new osao::FramePipeline(settings));
   }
   const auto& context = pipelines[0]->renderer().context();
-  std::printf("renderer: %s (%s), 1280x720, %s of %d frames\n", context.renderer().c_str(),
-              context.platform().c_str(), least ? "least" : "median", frames);
+  std::printf("renderer: %s (%s), 1280x720, %d samples, bonds %g, %s of %d frames\n",
+              context.renderer().c_str(), context.platform().c_str(), samples, bond_diameter,
+              least ? "least" : "median", frames);
   std::printf("%-7s %9s %-8s %8s %6s %6s %6s %6s %6s %6s %6s %6s %8s\n", "scene", "particles", "ao",
               "drawn", "pack", "volume", "cull", "upload", "cones", "draw", "read", "write",
               "total ms");
   for (size_t n : sizes) {
-    for (const char* kind : {"random", "fcc"}) {
-      if (only != "all" && only != kind) continue;
-      osao::scenes::Scene scene =
-          std::string(kind) == "fcc" ? osao::scenes::fcc_block(n) : osao::scenes::random_gas(n);
+    for (const char* kind : {"random", "fcc", "polymer"}) {
+      if (only != kind && (only != "all" || std::string(kind) == "polymer")) continue;
+      const std::string k = kind;
+      osao::scenes::Scene scene = k == "fcc"       ? osao::scenes::fcc_block(n)
+                                  : k == "polymer" ? osao::scenes::polymer_melt(n)
+                                                   : osao::scenes::random_gas(n);
       osao::ParticleView view = scene.view();
       for (size_t m = 0; m < modes.size(); ++m) {
         osao::FramePipeline& pipeline = *pipelines[m];
@@ -83,7 +97,9 @@ int main(int argc, char** argv) {
         // frames run back to back after one warm-up frame (shader JIT, buffer growth).
         for (int f = 0; f < frames + 1; ++f) {
           auto t0 = Clock::now();
-          const osao::FrameImage& image = pipeline.render(view, &scene.box);
+          osao::FrameImage& image =
+              const_cast<osao::FrameImage&>(pipeline.render(view, &scene.box));
+          osao::resolve_samples(image, osao::sample_factor(settings));
           auto t1 = Clock::now();
           osao::write_image(
               out + "/" + kind + "_" + std::to_string(n) + "_" + mode_name[int(modes[m])] + ".png",

@@ -14,6 +14,7 @@ namespace osao::scenes {
 struct Scene {
   std::vector<double> position;  // x y z per particle
   std::vector<int32_t> type;
+  std::vector<int32_t> bonds;  // index pairs, if the scene has bonds
   Box box;
   size_t count() const { return type.size(); }
   // The scene's arrays as a simulation hands them over: x[i][3] of doubles, and types.
@@ -23,6 +24,8 @@ struct Scene {
     v.x = &position[0], v.y = &position[1], v.z = &position[2];
     v.position_stride = 24;
     v.type = type.data();
+    v.bonds.count = bonds.size() / 2;
+    v.bonds.atoms = bonds.empty() ? nullptr : bonds.data();
     return v;
   }
 };
@@ -62,6 +65,37 @@ inline Scene random_gas(size_t n, uint32_t seed = 1) {
   for (size_t i = 0; i < n; ++i) {
     for (int a = 0; a < 3; ++a) s.position[3 * i + a] = u(rng);
     s.type[i] = 1 + int(i % 3);
+  }
+  s.box.hi = {edge, edge, edge};
+  s.box.periodic = {true, true, true};
+  return s;
+}
+
+// A bead-spring polymer melt: chains of `length` beads, each a random walk of bond length 0.97
+// (Kremer-Grest's), at density 0.85 in a periodic cube, wrapped into it (so bonds cross its
+// faces), with each chain's bonds; two types alternating along a chain.
+inline Scene polymer_melt(size_t n, int length = 50, uint32_t seed = 1) {
+  Scene s;
+  const double edge = std::cbrt(n / 0.85);
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0, edge);
+  std::normal_distribution<double> g(0, 1);
+  s.position.resize(3 * n);
+  s.type.resize(n);
+  double p[3] = {0, 0, 0};
+  for (size_t i = 0; i < n; ++i) {
+    const bool first = i % size_t(length) == 0;
+    if (first) {
+      for (double& c : p) c = u(rng);
+    } else {
+      double d[3] = {g(rng), g(rng), g(rng)};
+      const double norm = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) + 1e-12;
+      for (int a = 0; a < 3; ++a) p[a] += 0.97 * d[a] / norm;
+      s.bonds.push_back(int32_t(i - 1));
+      s.bonds.push_back(int32_t(i));
+    }
+    for (int a = 0; a < 3; ++a) s.position[3 * i + a] = p[a] - edge * std::floor(p[a] / edge);
+    s.type[i] = 1 + int(i % 2);
   }
   s.box.hi = {edge, edge, edge};
   s.box.periodic = {true, true, true};

@@ -37,6 +37,7 @@ add_library(osao_render OBJECT
   splat.cpp
   read_back.cpp
   sphere_renderer.cpp
+  supersample.cpp
   threads.cpp
   volume_texture.cpp
   cpu/cones.cpp

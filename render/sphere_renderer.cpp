@@ -131,14 +131,14 @@ void SphereRenderer::draw(const Sphere* spheres, size_t count, const Bounds& bou
   if (!cpu.shade) make_targets();
 
   auto tc = Clock::now();
-  if (cpu.cull) cpu_.cull(spheres, count, ellipsoids, ellipsoid_count, camera);
+  if (cpu.cull) cpu_.cull(spheres, count, ellipsoids, ellipsoid_count, bonds, camera);
   times_.cull = ms_since(tc);
   times_.drawn = count;
   times_.upload = 0;
   if (!cpu.shade) upload_spheres(spheres, count);
   const size_t drawn_ellipsoids =
       ellipsoid_count ? upload_ellipsoids(ellipsoids, ellipsoid_count, cpu.cull) : 0;
-  const size_t drawn_bonds = bond_count ? upload_bonds(bonds) : 0;
+  const size_t drawn_bonds = bond_count ? upload_bonds(bonds, cpu.cull) : 0;
 
   auto ta = Clock::now();
   if (ao != AoMode::off && !cpu.shade) bind_ao(params);
@@ -149,8 +149,8 @@ void SphereRenderer::draw(const Sphere* spheres, size_t count, const Bounds& bou
     sphere_ambient(params, cpu.cones, ellipsoid_sphere_staging_.data(), drawn_ellipsoids,
                    ellipsoid_spheres_.get(), ellipsoid_ambient_, ellipsoid_ambient_capacity_, true);
   if (ao == AoMode::vertex_cones && drawn_bonds)
-    sphere_ambient(params, cpu.cones, bonds->atoms.data(), bonds->atoms.size(), bond_atoms_.get(),
-                   bond_ambient_, bond_ambient_capacity_, true);
+    sphere_ambient(params, cpu.cones, bond_atom_staging_.data(), bond_atom_staging_.size(),
+                   bond_atoms_.get(), bond_ambient_, bond_ambient_capacity_, true);
   if (wait && !cpu.shade && ao == AoMode::vertex_cones &&
       (count || drawn_ellipsoids || drawn_bonds))
     glFinish();  // so that its time is its own, not the draw's
@@ -289,16 +289,32 @@ size_t SphereRenderer::upload_ellipsoids(const Ellipsoid* ellipsoids, size_t cou
   return n;
 }
 
-// The half bonds and their atoms. Returns how many halves.
-size_t SphereRenderer::upload_bonds(const BondSet* bonds) {
+// The half bonds to draw (`culled`: those the cull kept) and the atoms they start at. Returns
+// how many halves.
+size_t SphereRenderer::upload_bonds(const BondSet* bonds, bool culled) {
   auto t0 = Clock::now();
-  upload(bond_atoms_, bond_atom_capacity_, bonds->atoms.data(),
-         bonds->atoms.size() * sizeof(Sphere));
-  upload(bonds_, bond_capacity_, bonds->halves.data(), bonds->halves.size() * sizeof(Bond));
+  bond_staging_.clear();
+  bond_atom_staging_.clear();
+  // Each atom of a half kept, once, at its index in the staging (-1: none yet).
+  bond_atom_index_.assign(bonds->atoms.size(), -1);
+  for (size_t k = 0; k < bonds->halves.size(); ++k) {
+    if (culled && !cpu_.bond_shown(k)) continue;
+    Bond h = bonds->halves[k];
+    int32_t& index = bond_atom_index_[h.atom];
+    if (index < 0) {
+      index = int32_t(bond_atom_staging_.size());
+      bond_atom_staging_.push_back(bonds->atoms[h.atom]);
+    }
+    h.atom = uint32_t(index);
+    bond_staging_.push_back(h);
+  }
+  upload(bond_atoms_, bond_atom_capacity_, bond_atom_staging_.data(),
+         bond_atom_staging_.size() * sizeof(Sphere));
+  upload(bonds_, bond_capacity_, bond_staging_.data(), bond_staging_.size() * sizeof(Bond));
   check_gl("bond upload");
-  times_.drawn += bonds->halves.size();
+  times_.drawn += bond_staging_.size();
   times_.upload += ms_since(t0);
-  return bonds->halves.size();
+  return bond_staging_.size();
 }
 
 void SphereRenderer::bind_ao(const AoParams& ao) {
@@ -388,14 +404,14 @@ void SphereRenderer::visibility_pass(Drawn drawn, bool culled, const WindowRect&
     glDrawArrays(GL_TRIANGLES, 0, GLsizei(6 * drawn.ellipsoids));
   }
   if (drawn.bonds) {
-    // Each box's faces towards the eye only: every covered pixel's hit is found once.
-    glEnable(GL_CULL_FACE);
-    glCullFace(GL_BACK);
+    // Perspective: each box's faces towards the eye only, so every covered pixel's hit is found
+    // once (an orthographic frame draws a quad per half, which faces the eye).
+    if (ray.perspective) glEnable(GL_CULL_FACE), glCullFace(GL_BACK);
     bond_visibility_.set_ray(ray);
     bond_visibility_.use();
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, bond_atoms_.get());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, bonds_.get());
-    glDrawArrays(GL_TRIANGLES, 0, GLsizei(36 * drawn.bonds));
+    glDrawArrays(GL_TRIANGLES, 0, GLsizei((ray.perspective ? 36 : 6) * drawn.bonds));
     glDisable(GL_CULL_FACE);
   }
 }

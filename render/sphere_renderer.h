@@ -127,7 +127,7 @@ class OSAO_EXPORT SphereRenderer {
                          const glm::mat4& projection) const;
   void upload_spheres(const Sphere* spheres, size_t count);
   size_t upload_ellipsoids(const Ellipsoid* ellipsoids, size_t count, bool culled);
-  size_t upload_bonds(const BondSet* bonds);
+  size_t upload_bonds(const BondSet* bonds, bool culled);
   void bind_ao(const AoParams& ao);  // the AO block and the volume, for the GL passes
   void sphere_ambient(const AoParams& ao, bool cpu, const Sphere* spheres, size_t count,
                       GLuint buffer, GlBuffer& ambient, size_t& capacity, bool upload);
@@ -174,9 +174,12 @@ class OSAO_EXPORT SphereRenderer {
   // Half bonds: their atoms (spheres), the halves, the atoms' AO factors; capacities in bytes.
   GlBuffer bond_atoms_, bonds_, bond_ambient_;
   size_t bond_atom_capacity_ = 0, bond_capacity_ = 0, bond_ambient_capacity_ = 0;
-  std::vector<float> window_depth_;       // a culled frame's depths, as uploaded
-  GlFramebuffer framebuffer_;             // colour, ambient factor, depth: the picture
-  GlFramebuffer visibility_framebuffer_;  // ids, the same depth
+  std::vector<Sphere> bond_atom_staging_;  // the atoms of the halves drawn, each once
+  std::vector<Bond> bond_staging_;         // the halves drawn, their atoms' indices in it
+  std::vector<int32_t> bond_atom_index_;   // per atom of the frame: its index there, or -1
+  std::vector<float> window_depth_;        // a culled frame's depths, as uploaded
+  GlFramebuffer framebuffer_;              // colour, ambient factor, depth: the picture
+  GlFramebuffer visibility_framebuffer_;   // ids, the same depth
   GlTexture color_, ambient_, ids_, depth_;
   int width_ = 0, height_ = 0;                  // the image
   int targets_width_ = 0, targets_height_ = 0;  // the GL targets (make_targets)

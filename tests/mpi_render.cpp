@@ -19,6 +19,7 @@
 //   nulldeck: rank 1 passes a NULL deck: every rank gets OSAO_ERROR_ARGUMENT, none hangs
 //   vanish: rank 0's output directory vanishes after frame 0 and is back before frame 3:
 //           every rank skips frames 1 and 2 and no rank waits; frame 3 is written
+//   fsaa: slabs, supersampled (`fsaa yes`): averaged after compositing, the same on any ranks
 //   deferred: slabs, two views, three steps, with `queue 2` (each frame read back and
 //           composited at the next step, flush or finalize; within its own step where the CPU
 //           shaded it) and `queue 0`: the files are equal byte for byte, in the same order; then
@@ -378,7 +379,7 @@ int main(int argc, char** argv) {
   const std::string deck =
       "every 1 size 320 240 view 70 20 zoom 1.6 box yes log none\n"
       "ao fragment output " +
-      out + "/f.*.png\n";
+      out + "/f.*.png\n" + (mode == "fsaa" ? "fsaa yes\n" : "");
   osao_context* c = nullptr;
   int failed = 0;
   if (mode == "deferred") {

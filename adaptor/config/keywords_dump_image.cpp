@@ -67,6 +67,11 @@ void read_element(Cursor& c, Settings& s) {
     s.highest_type_at = "keyword 'element'" + (c.where().empty() ? "" : " at " + c.where());
 }
 
+// `fsaa yes|no`: dump image's full-scene anti-aliasing, 4 samples a pixel (2 x 2, as its own).
+void read_fsaa(Cursor& c, Settings& s) {
+  s.samples = c.yes_no() ? 4 : 1;
+}
+
 // `pad`
 void read_pad(Cursor& c, Settings& s) {
   s.pad = int(c.integer("the digits of the step in file names (0: not padded)", 0, 20));
@@ -145,6 +150,7 @@ const KeywordTable& dump_image_keywords() {
       {"ssao", read_ssao},
       {"element", read_element},
       {"pad", read_pad},
+      {"fsaa", read_fsaa},
       {"atom", read_atom},
       {"bond", read_bond},
       {"subbox", only_no("osao does not draw the processors' sub-domains; remove it")},

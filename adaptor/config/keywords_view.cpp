@@ -1,5 +1,6 @@
 // The camera keywords (config/keywords.h): image size, view direction, zoom and framing, the up
 // vector, centre, projection, an explicit camera, and the named views of each frame.
+#include <cmath>
 #include "keywords.h"
 
 #include <array>
@@ -14,6 +15,16 @@ namespace {
 void read_size(Cursor& c, Settings& s) {
   s.width = c.integer("the width in pixels", 1, kMaxImageSize);
   s.height = c.integer("the height in pixels", 1, kMaxImageSize);
+}
+
+// `samples N`: N samples per pixel, a square (1, 4, 9 or 16).
+void read_samples(Cursor& c, Settings& s) {
+  const long long n = c.integer("the samples per pixel (1, 4, 9 or 16)", 1, 16);
+  const int f = int(std::lround(std::sqrt(double(n))));
+  if (f * f != n)
+    c.fail("keyword 'samples': " + std::to_string(n) +
+           " is not a square; the samples lie on a grid in each pixel: 1, 4, 9 or 16");
+  s.samples = int(n);
 }
 
 // `view`
@@ -138,7 +149,7 @@ const KeywordTable& view_keywords() {
   static const KeywordTable h = {
       {"size", read_size},     {"view", read_view},     {"zoom", read_zoom},
       {"up", read_up},         {"center", read_center}, {"projection", read_projection},
-      {"camera", read_camera}, {"views", read_views},
+      {"camera", read_camera}, {"views", read_views},   {"samples", read_samples},
   };
   return h;
 }

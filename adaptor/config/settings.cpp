@@ -98,6 +98,13 @@ void apply_settings(const std::vector<Token>& tokens, Settings& s) {
     h->second(c, s);
   }
   // Checked once all keywords are in: `format` may come after `output`, `up` after `views`.
+  const int factor = sample_factor(s);
+  if (std::max(s.width, s.height) * factor > kMaxImageSize)
+    throw SettingsError("size " + std::to_string(s.width) + " " + std::to_string(s.height) +
+                        " with " + std::to_string(s.samples) + " samples is drawn at " +
+                        std::to_string(s.width * factor) + " x " +
+                        std::to_string(s.height * factor) + ", beyond " +
+                        std::to_string(kMaxImageSize) + " pixels: lower size or samples");
   if (!s.views.empty() && s.view.explicit_camera)
     throw SettingsError(
         "keyword 'views' turns the camera of view/zoom/center and cannot be used with `camera`; "

@@ -38,6 +38,7 @@ struct NamedView {
 
 struct Settings {
   int width = 512, height = 512;  // `size`, as `dump image`
+  int samples = 1;  // `samples N`, `fsaa`: drawn at sqrt(N) times the size, averaged down
   ViewSettings view;
   RenderStyle style;
   Appearance appearance;
@@ -81,6 +82,11 @@ inline double auto_voxel(const Settings& s) {
   return s.voxel_diameters > 0    ? s.voxel_diameters
          : uses_cones(s.style.ao) ? kConeVoxelDiameters
                                   : kAutoVoxelDiameters;
+}
+
+// The supersampling factor: the picture is drawn at factor x its size (`samples` = factor^2).
+inline int sample_factor(const Settings& s) {
+  return s.samples >= 16 ? 4 : s.samples >= 9 ? 3 : s.samples >= 4 ? 2 : 1;
 }
 
 // Largest image edge accepted, so a typo cannot ask for gigabytes.

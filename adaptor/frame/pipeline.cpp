@@ -440,7 +440,10 @@ void FramePipeline::draw_later(const ViewSettings& view) {
 
 // The picture (null: left on the GPU, `later`).
 const FrameImage* FramePipeline::draw_with(const ViewSettings& view, bool later) {
-  Camera camera = make_camera(view, framing_, settings_.width, settings_.height, &framed_bounds_);
+  // Supersampled: drawn at the factor times the size (resolve_samples averages it down).
+  const int f = sample_factor(settings_);
+  Camera camera =
+      make_camera(view, framing_, f * settings_.width, f * settings_.height, &framed_bounds_);
   RenderStyle style = settings_.style;
   style.mean_radius = float(mean_radius_);
   if (!have_volume_) style.ao = AoMode::off;

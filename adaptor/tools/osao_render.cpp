@@ -14,6 +14,7 @@
 #include "osao/osao_process.h"
 #include "particle_file.h"
 #include "stream/image_stream.h"
+#include "supersample.h"
 
 namespace {
 
@@ -137,7 +138,9 @@ class Replay {
     const auto& t = pipeline_.times();
     facts.volume_ms = t.volume();
     for (size_t k = 0; k < cameras_.size(); ++k, facts.volume_ms = 0) {
-      const osao::FrameImage& image = pipeline_.draw(cameras_[k].view);
+      // The pipeline's picture, reused view to view: averaged down in place when supersampled.
+      osao::FrameImage& image = const_cast<osao::FrameImage&>(pipeline_.draw(cameras_[k].view));
+      osao::resolve_samples(image, osao::sample_factor(settings_));
       facts.view = cameras_[k].name;
       facts.draw_ms = t.gpu.total();
       facts.parts = t.parts(facts.volume_ms > 0);

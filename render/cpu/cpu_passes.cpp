@@ -36,8 +36,9 @@ const DensityVolume* CpuPasses::exchange(DensityVolume& volume) {
 }
 
 void CpuPasses::cull(const Sphere*& spheres, size_t& count, const Ellipsoid* ellipsoids,
-                     size_t ellipsoid_count, const Camera& camera) {
-  if (ellipsoid_count == 0) {
+                     size_t ellipsoid_count, const BondSet* bonds, const Camera& camera) {
+  const size_t bond_count = bonds ? bonds->halves.size() : 0;
+  if (ellipsoid_count == 0 && bond_count == 0) {
     culler_.cull(spheres, count, camera, visible_);
     spheres = visible_.data();
     count = visible_.size();
@@ -52,12 +53,23 @@ void CpuPasses::cull(const Sphere*& spheres, size_t& count, const Ellipsoid* ell
     together_.push_back(b);
     inner_radius_.push_back(std::min({e.shape[0], e.shape[1], e.shape[2]}));
   }
+  for (size_t k = 0; k < bond_count; ++k) {
+    // About the half's middle: the sphere through its caps' rims, and the one inside it.
+    const Bond& h = bonds->halves[k];
+    const Sphere& a = bonds->atoms[h.atom];
+    const float d[3] = {h.end[0] - a.x, h.end[1] - a.y, h.end[2] - a.z};
+    const float half = 0.5f * std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    together_.push_back(Sphere{a.x + 0.5f * d[0], a.y + 0.5f * d[1], a.z + 0.5f * d[2],
+                               std::sqrt(half * half + h.radius * h.radius), 0});
+    inner_radius_.push_back(std::min(half, h.radius));
+  }
   culler_.cull(together_.data(), together_.size(), camera, visible_, count, inner_radius_.data());
-  // The spheres keep their order: those shown come first, then the ellipsoids' bounds.
+  // The spheres keep their order: those shown come first, then the others' bounds.
   size_t shown = visible_.size();
-  for (size_t k = 0; k < ellipsoid_count; ++k) shown -= culler_.shown(count + k);
+  for (size_t k = count; k < together_.size(); ++k) shown -= culler_.shown(k);
   visible_.resize(shown);
   culled_spheres_ = count;
+  culled_bonds_from_ = count + ellipsoid_count;
   spheres = visible_.data();
   count = visible_.size();
 }

@@ -50,12 +50,13 @@ class CpuPasses {
   void drop_volume() { has_volume_ = false; }
   const DensityVolume* volume() const { return has_volume_ ? &volume_ : nullptr; }
 
-  // Culls `count` spheres (and the ellipsoids' bounding spheres, which hide only what their
-  // inscribed spheres hide) and points `spheres` at those kept, in their order; ellipsoid_shown
-  // tells which ellipsoids are.
+  // Culls `count` spheres (and the bounding spheres of the ellipsoids and of the half bonds,
+  // which hide only what their inscribed spheres hide) and points `spheres` at those kept, in
+  // their order; ellipsoid_shown and bond_shown tell which ellipsoids and halves are.
   void cull(const Sphere*& spheres, size_t& count, const Ellipsoid* ellipsoids,
-            size_t ellipsoid_count, const Camera& camera);
+            size_t ellipsoid_count, const BondSet* bonds, const Camera& camera);
   bool ellipsoid_shown(size_t k) const { return culler_.shown(culled_spheres_ + k); }
+  bool bond_shown(size_t k) const { return culler_.shown(culled_bonds_from_ + k); }
   const OcclusionCuller& culler() const { return culler_; }
 
   // vertex_cones' six factors of each sphere (cone_ambient), valid until the next call.
@@ -76,6 +77,7 @@ class CpuPasses {
   std::vector<Sphere> together_;     // spheres, then the ellipsoids' bounding spheres
   std::vector<float> inner_radius_;  // of the ellipsoids in that cull: their smallest semi-axis
   size_t culled_spheres_ = 0;        // the spheres before the bounding spheres in that cull
+  size_t culled_bonds_from_ = 0;     // where the half bonds' bounding spheres start in it
   std::vector<uint32_t> ambient_;
 };
 
