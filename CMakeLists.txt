@@ -39,6 +39,7 @@ find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
 find_package(glm REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(OpenImageIO REQUIRED)
+find_package(Freetype REQUIRED)
 # Debian's OpenImageIO config lists /usr/include/opencv4 even when OpenCV's headers are not
 # installed; osao uses no OpenCV, so drop include paths that do not exist.
 get_target_property(_oiio_includes OpenImageIO::OpenImageIO INTERFACE_INCLUDE_DIRECTORIES)

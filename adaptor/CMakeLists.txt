@@ -10,14 +10,17 @@ add_library(osao_adaptor OBJECT
   run.cpp
   run_setup.cpp
   config/deck.cpp
+  config/keywords_annotations.cpp
   config/keywords_ao.cpp
   config/keywords_dump_image.cpp
   config/keywords_output.cpp
   config/keywords_run.cpp
   config/keywords_style.cpp
   config/keywords_view.cpp
+  config/label_text.cpp
   config/settings.cpp
   frame/parallel.cpp
+  frame/annotations.cpp
   frame/pipeline.cpp
   frame/ranks.cpp
   stream/frame_writer.cpp
@@ -56,7 +59,7 @@ generate_export_header(osao EXPORT_FILE_NAME ${PROJECT_BINARY_DIR}/include/osao_
 # GL, GLM and the renderer's headers stay inside: a simulation sees osao.h (and osao.hpp).
 target_link_libraries(osao
   PRIVATE glm::glm OpenGL::OpenGL OpenMP::OpenMP_CXX OpenGL::EGL MPI::MPI_C
-    PkgConfig::LIBDEFLATE ${CMAKE_DL_LIBS})
+    PkgConfig::LIBDEFLATE Freetype::Freetype ${CMAKE_DL_LIBS})
 target_include_directories(osao
   PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

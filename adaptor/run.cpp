@@ -160,6 +160,7 @@ void Run::draw_view(size_t k, const FrameFacts& base, const std::string& at) {
   facts.view = camera.name;
   facts.draw_ms = t.total();
   facts.parts = times.parts(base.volume_ms > 0);
+  facts.pixel_size = pipeline_->pixel_size();
   if (!later) return hand_over(k, *image, facts);
   // What the simulation paid for the view so far; the fetch adds to it.
   facts.wait_ms = ranks_->take_waited_ms();
@@ -176,6 +177,7 @@ void Run::hand_over(size_t k, FrameImage& image, FrameFacts& facts) {
     facts.composite_ms = mpi->composite_ms;
   }
   resolve_samples(image, sample_factor(settings_));  // after compositing: the same on any ranks
+  annotations_->draw(image, facts.step, facts.time, pipeline_->appearance(), facts.pixel_size);
   facts.wait_ms += ranks_->take_waited_ms();
   // With a queue the write follows behind the simulation.
   facts.frame_ms = std::max(0.0, facts.frame_ms) + ms_since(line_started_);

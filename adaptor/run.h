@@ -14,6 +14,7 @@
 
 #include "clock.h"
 #include "config/settings.h"
+#include "frame/annotations.h"
 #include "frame/parallel.h"
 #include "frame/pipeline.h"
 #include "frame/ranks.h"
@@ -104,7 +105,8 @@ class Run {
   std::vector<NamedView> views_;  // the cameras of each frame
   size_t movie_view_ = 0;         // which of views_ the movie shows
   std::unique_ptr<FramePipeline> pipeline_;
-  std::unique_ptr<ImageStream> stream_;  // rank 0
+  std::unique_ptr<Annotations> annotations_;  // labels, legend, scale bar
+  std::unique_ptr<ImageStream> stream_;       // rank 0
   // Every rank: the step left on the GPU (`queue` > 0), and on rank 0 the frames on their way to
   // the stream. After stream_, so that it goes first.
   std::unique_ptr<FrameWriter> writer_;

@@ -320,6 +320,7 @@ void Run::make_pipeline() {
   const int device_rank = node_rank;
   const Attempt made = attempt(Blame::settings, 0, [&] {
     pipeline_ = std::make_unique<FramePipeline>(settings_, device_rank);
+    annotations_ = std::make_unique<Annotations>(settings_);  // opens the font
   });
   ranks_->settle("context", made.status, made.why);
 }

@@ -38,6 +38,7 @@ add_library(osao_render OBJECT
   read_back.cpp
   sphere_renderer.cpp
   supersample.cpp
+  text.cpp
   threads.cpp
   volume_texture.cpp
   cpu/cones.cpp
@@ -61,4 +62,6 @@ target_include_directories(osao_render PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
   $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>)
 target_link_libraries(osao_render
-  PUBLIC glm::glm OpenMP::OpenMP_CXX OpenGL::OpenGL OpenGL::EGL ${CMAKE_DL_LIBS})
+  PUBLIC glm::glm OpenMP::OpenMP_CXX OpenGL::OpenGL OpenGL::EGL ${CMAKE_DL_LIBS}
+  # Text in the pictures (text.cpp): FreeType, and the font of Debian's fonts-dejavu-core.
+  Freetype::Freetype)

@@ -202,11 +202,12 @@ using Handler = std::function<void(Cursor&, Settings&)>;
 using KeywordTable = std::map<std::string, Handler>;
 
 // One table per topic, in keywords_*.cpp.
-const KeywordTable& view_keywords();    // size, view, zoom, camera, views, ...
-const KeywordTable& style_keywords();   // colours, sizes, box, axes, shading
-const KeywordTable& ao_keywords();      // ambient occlusion and its volume
-const KeywordTable& output_keywords();  // files, movie, channels, log
-const KeywordTable& run_keywords();     // schedule, queue, error policy
+const KeywordTable& view_keywords();        // size, view, zoom, camera, views, ...
+const KeywordTable& style_keywords();       // colours, sizes, box, axes, shading
+const KeywordTable& ao_keywords();          // ambient occlusion and its volume
+const KeywordTable& output_keywords();      // files, movie, channels, log
+const KeywordTable& run_keywords();         // schedule, queue, error policy
+const KeywordTable& annotation_keywords();  // label, legend, scalebar, font
 // `dump image` words: their spellings of osao's keywords, and the keywords osao reads in its
 // own way or refuses.
 const std::map<std::string, std::string>& keyword_aliases();

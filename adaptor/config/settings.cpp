@@ -26,7 +26,8 @@ const KeywordTable& handlers() {
   static const KeywordTable all = [] {
     KeywordTable t;
     for (const KeywordTable* part :
-         {&view_keywords(), &style_keywords(), &ao_keywords(), &output_keywords(), &run_keywords()})
+         {&view_keywords(), &style_keywords(), &ao_keywords(), &output_keywords(), &run_keywords(),
+          &annotation_keywords()})
       t.insert(part->begin(), part->end());
     return t;
   }();

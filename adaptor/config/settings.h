@@ -36,6 +36,15 @@ struct NamedView {
   ViewSettings view;
 };
 
+// `label "TEXT" [at CORNER | at X Y] [size PIXELS] [color C]`: a line of text in the picture.
+struct LabelSpec {
+  std::string text;                 // {step}, {time}, {v_NAME}, each with an optional :FORMAT
+  std::string corner = "top_left";  // top_left ... bottom_right, top, bottom; "" for x, y
+  double x = 0, y = 0;              // `at X Y`: its top-left corner, fractions from the top left
+  int size = 0;                     // pixels of the font's em; 0: a 25th of the height
+  std::array<float, 3> color{-1, 0, 0};  // r < 0: white or black, whichever the background is not
+};
+
 struct Settings {
   int width = 512, height = 512;  // `size`, as `dump image`
   int samples = 1;  // `samples N`, `fsaa`: drawn at sqrt(N) times the size, averaged down
@@ -64,8 +73,13 @@ struct Settings {
   ErrorPolicy on_error = ErrorPolicy::warn;
   int max_failures = 5;  // `max_failures N`: consecutive failed frames switch off
   int queue = -1;        // `queue K`: frames written behind (0: in execute); -1: Run picks 2 or 0
-  std::string log = "screen";  // `log screen|none|FILE`: where progress lines go
-  int pad = 9;                 // `pad N`: digits of the zero-padded step in file names
+  std::string log = "screen";     // `log screen|none|FILE`: where progress lines go
+  int pad = 9;                    // `pad N`: digits of the zero-padded step in file names
+  std::vector<LabelSpec> labels;  // `label`, in the order written
+  bool legend = false;            // `legend yes`: the color_by map, its name and range
+  double scalebar = 0;            // `scalebar LENGTH UNIT`: a bar LENGTH long (world units)
+  std::string scalebar_unit;
+  std::string font;  // `font FILE`: the labels' TrueType font; "" for DejaVu Sans
   // `dump image` keywords read as osao's (ssao, element, ...): one line each, logged at the start.
   std::vector<std::string> notes;
   // The highest atom type `color`, `radius` or `diameter` names by number (not by `*` or `N*`),

@@ -444,6 +444,7 @@ const FrameImage* FramePipeline::draw_with(const ViewSettings& view, bool later)
   const int f = sample_factor(settings_);
   Camera camera =
       make_camera(view, framing_, f * settings_.width, f * settings_.height, &framed_bounds_);
+  pixel_size_ = camera.projection == Projection::orthographic ? f * camera.pixel_size : 0;
   RenderStyle style = settings_.style;
   style.mean_radius = float(mean_radius_);
   if (!have_volume_) style.ao = AoMode::off;

@@ -82,6 +82,11 @@ class FramePipeline {
   // `color_by ... auto`: the range found by this frame (the first whose values are not all one),
   // as a line for the log; "" on every other frame.
   const std::string& scalar_range_found() const { return range_found_; }
+  // The colours as the frames use them (color_by auto: with the range found).
+  const Appearance& appearance() const { return settings_.appearance; }
+  // World units per pixel of the last view's written picture (averaged down from the drawn
+  // one's); 0 for a perspective view, whose scale changes with depth.
+  double pixel_size() const { return pixel_size_; }
   SphereRenderer& renderer() { return renderer_; }
   // The last frame's volume (the renderer holds it where its CPU cone pass reads it).
   const DensityVolume& volume() const {
@@ -118,6 +123,7 @@ class FramePipeline {
   bool have_volume_ = false, parallel_ = false;
   double mean_radius_ = 0.5;
   PackCounts counts_;
+  double pixel_size_ = 0;
   bool range_set_ = false;   // color_by auto: the range is known
   std::string range_found_;  // said once, by the frame that found it
 };

@@ -47,6 +47,8 @@ struct FrameFacts {
   // What the simulation paid for the view (the frame's first view: from the start of
   // osao_execute) up to the hand-off to the writer; -1 when not measured.
   double frame_ms = -1;
+  // World units per pixel of the written picture (the scale bar's); 0 for a perspective view.
+  double pixel_size = 0;
   double rest_ms() const { return frame_ms - (volume_ms + draw_ms + composite_ms + wait_ms); }
 };
 

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "config/settings.h"
+#include "frame/annotations.h"
 #include "frame/pipeline.h"
 #include "osao/osao_process.h"
 #include "particle_file.h"
@@ -141,6 +142,8 @@ class Replay {
       // The pipeline's picture, reused view to view: averaged down in place when supersampled.
       osao::FrameImage& image = const_cast<osao::FrameImage&>(pipeline_.draw(cameras_[k].view));
       osao::resolve_samples(image, osao::sample_factor(settings_));
+      annotations_.draw(image, frame.step, facts.time, pipeline_.appearance(),
+                        pipeline_.pixel_size());
       facts.view = cameras_[k].name;
       facts.draw_ms = t.gpu.total();
       facts.parts = t.parts(facts.volume_ms > 0);
@@ -158,6 +161,7 @@ class Replay {
 
   const osao::Settings& settings_;
   osao::FramePipeline pipeline_;
+  osao::Annotations annotations_{settings_};
   const std::vector<osao::NamedView> cameras_;
   size_t movie_view_ = 0;
   std::unique_ptr<osao::ImageStream> stream_;

@@ -1,0 +1,56 @@
+// What a picture says (config/keywords.h): labels, the colour map's legend, a scale bar, and the
+// font they are drawn in (frame/annotations.h draws them).
+#include <cctype>
+#include <string>
+
+#include "keywords.h"
+#include "label_text.h"
+
+namespace osao {
+
+namespace {
+
+// `label "TEXT" [at CORNER | at X Y] [size PIXELS] [color C]`
+void read_label(Cursor& c, Settings& s) {
+  LabelSpec label;
+  label.text = c.word("the text, in quotes: label \"step {step}\"");
+  if (std::string why = label_problem(label.text); !why.empty())
+    c.fail("keyword 'label': " + why + " in \"" + label.text + "\"");
+  while (c.has_value() && !is_setting_keyword(c.peek())) {
+    const std::string part = c.choice({"at", "size", "color"});
+    if (part == "size") {
+      label.size = int(c.integer("the text's height in pixels", 4, 1000));
+    } else if (part == "color") {
+      label.color = c.color();
+    } else if (c.has_value() &&
+               (std::isdigit(static_cast<unsigned char>(c.peek()[0])) || c.peek()[0] == '.')) {
+      label.corner.clear();
+      label.x = c.number("the label's left edge, a fraction of the width", 0, 1);
+      label.y = c.number("the label's top edge, a fraction of the height", 0, 1);
+    } else {
+      label.corner =
+          c.choice({"top_left", "top", "top_right", "bottom_left", "bottom", "bottom_right"});
+    }
+  }
+  s.labels.push_back(label);
+}
+
+// `scalebar LENGTH UNIT`
+void read_scalebar(Cursor& c, Settings& s) {
+  s.scalebar = c.number("the bar's length in the simulation's distance units", 1e-30, 1e30);
+  s.scalebar_unit = c.word("the unit's name to write beside it (nm, A, sigma)");
+}
+
+}  // namespace
+
+const KeywordTable& annotation_keywords() {
+  static const KeywordTable h = {
+      {"label", read_label},
+      {"legend", [](Cursor& c, Settings& s) { s.legend = c.yes_no(); }},
+      {"scalebar", read_scalebar},
+      {"font", [](Cursor& c, Settings& s) { s.font = c.file_name("a TrueType font file"); }},
+  };
+  return h;
+}
+
+}  // namespace osao

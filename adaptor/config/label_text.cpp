@@ -1,0 +1,114 @@
+#include "label_text.h"
+
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+
+namespace osao {
+
+namespace {
+
+// One field of a label: {NAME} or {NAME:FORMAT}, at text[open] (the '{').
+struct Field {
+  std::string name, format;
+  size_t end = 0;     // one past the '}'
+  std::string error;  // why it is not a field, or ""
+};
+
+Field field_at(const std::string& text, size_t open) {
+  Field f;
+  const size_t close = text.find('}', open);
+  if (close == std::string::npos) return f.error = "a '{' without its '}'", f;
+  const std::string inner = text.substr(open + 1, close - open - 1);
+  const size_t colon = inner.find(':');
+  f.name = inner.substr(0, colon);
+  f.format = colon == std::string::npos ? "" : inner.substr(colon + 1);
+  f.end = close + 1;
+  const bool value = f.name.size() > 2 && f.name.compare(0, 2, "v_") == 0;
+  if (f.name != "step" && f.name != "time" && !value)
+    return f.error = "unknown field {" + f.name + "} (write {step}, {time} or {v_NAME})", f;
+  if (f.format.empty()) return f;
+  // One conversion: % [flags] [width] [.precision] and one of d i f F e E g G, nothing else.
+  size_t k = 0;
+  auto digits = [&] {
+    while (k < f.format.size() && std::isdigit(static_cast<unsigned char>(f.format[k]))) ++k;
+  };
+  if (f.format[k++] != '%') return f.error = "the format '" + f.format + "' must start with %", f;
+  while (k < f.format.size() && std::string("-+ 0#").find(f.format[k]) != std::string::npos) ++k;
+  digits();
+  if (k < f.format.size() && f.format[k] == '.') ++k, digits();
+  if (k + 1 != f.format.size() || std::string("diFfEeGg").find(f.format[k]) == std::string::npos)
+    return f.error = "the format '" + f.format +
+                     "' is not one printf conversion of a number (like %.2f, %8.3e, %g or %d)",
+           f;
+  if (f.format.size() > 24) return f.error = "the format '" + f.format + "' is too long", f;
+  return f;
+}
+
+std::string format_number(const Field& f, double v, bool integer) {
+  if (!std::isfinite(v)) return "?";  // osao-render's time: a dump does not say
+  char out[128];
+  const std::string& fmt = f.format;
+  if (fmt.empty())
+    return integer ? std::to_string(static_cast<long long>(v)) : [&] {
+      std::snprintf(out, sizeof out, "%g", v);
+      return std::string(out);
+    }();
+  if (fmt.back() == 'd' || fmt.back() == 'i') {
+    // As a long long (steps pass 2^31): the conversion gets its length modifier.
+    const std::string wide = fmt.substr(0, fmt.size() - 1) + "ll" + fmt.back();
+    std::snprintf(out, sizeof out, wide.c_str(), static_cast<long long>(std::llround(v)));
+  } else {
+    std::snprintf(out, sizeof out, fmt.c_str(), v);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string label_problem(const std::string& text) {
+  for (size_t i = 0; i < text.size(); ++i) {
+    if (static_cast<unsigned char>(text[i]) < 32)
+      return "the text holds a control character (byte " +
+             std::to_string(static_cast<unsigned char>(text[i])) + ")";
+    if (text[i] == '}') return "a '}' without its '{'";
+    if (text[i] != '{') continue;
+    const Field f = field_at(text, i);
+    if (!f.error.empty()) return f.error;
+    i = f.end - 1;
+  }
+  return "";
+}
+
+std::set<std::string> label_values(const std::string& text) {
+  std::set<std::string> names;
+  for (size_t i = text.find('{'); i != std::string::npos; i = text.find('{', i + 1)) {
+    const Field f = field_at(text, i);
+    if (f.error.empty() && f.name.compare(0, 2, "v_") == 0) names.insert(f.name.substr(2));
+  }
+  return names;
+}
+
+std::string format_label(const std::string& text, long long step, double time,
+                         const std::map<std::string, double>& values) {
+  std::string out;
+  for (size_t i = 0; i < text.size();) {
+    if (text[i] != '{') {
+      out += text[i++];
+      continue;
+    }
+    const Field f = field_at(text, i);
+    i = f.end;
+    if (f.name == "step") {
+      out += format_number(f, double(step), true);
+    } else if (f.name == "time") {
+      out += format_number(f, time, false);
+    } else {
+      auto v = values.find(f.name.substr(2));
+      out += v == values.end() ? "?" : format_number(f, v->second, false);
+    }
+  }
+  return out;
+}
+
+}  // namespace osao

@@ -1,0 +1,39 @@
+// What a frame says in words and marks, drawn into its picture after the picture is averaged
+// down, on the rank that writes it (docs/deck.md, "Labels, legend, scale bar"): `label` lines
+// with the step, the time and host values substituted, the `color_by` map's `legend`, and a
+// `scalebar`.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <string>
+
+#include "config/label_text.h"
+#include "config/settings.h"
+#include "frame.h"
+#include "text.h"
+
+namespace osao {
+
+class Annotations {
+ public:
+  // Opens the font when the settings draw anything (std::runtime_error when it cannot).
+  explicit Annotations(const Settings& settings);
+  bool empty() const { return !text_; }
+  // The value of {v_NAME} in the following frames' labels.
+  void set_value(const std::string& name, double value) { values_[name] = value; }
+  // Draws into `image`. `appearance`: the colour map's range as the frame used it (color_by
+  // auto). `pixel_size`: world units per pixel of `image` (0: a perspective view, no scale bar).
+  void draw(FrameImage& image, long long step, double time, const Appearance& appearance,
+            double pixel_size);
+
+ private:
+  void draw_legend(FrameImage& image, const Appearance& appearance, int pixels);
+  void draw_scalebar(FrameImage& image, double pixel_size, int pixels);
+
+  const Settings& settings_;
+  std::unique_ptr<TextRenderer> text_;
+  std::map<std::string, double> values_;
+};
+
+}  // namespace osao
