@@ -14,7 +14,21 @@ GzipBuf::~GzipBuf() {
 
 bool GzipBuf::open(const std::string& path) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) return false;
+  return fd >= 0 && open_descriptor(fd);
+}
+
+// A copy of the descriptor, so that closing the stream leaves the process's standard input.
+bool GzipBuf::open_stdin() {
+  const int fd = fcntl(STDIN_FILENO, F_DUPFD_CLOEXEC, 0);
+  return fd >= 0 && open_descriptor(fd);
+}
+
+std::string_view GzipBuf::head() {
+  if (gptr() == egptr()) underflow();
+  return std::string_view(gptr(), size_t(egptr() - gptr()));
+}
+
+bool GzipBuf::open_descriptor(int fd) {
   file_ = gzdopen(fd, "rb");
   if (!file_) {
     const int e = errno;

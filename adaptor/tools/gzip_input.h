@@ -8,6 +8,7 @@
 #include <istream>
 #include <streambuf>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace osao {
@@ -18,13 +19,18 @@ class GzipBuf : public std::streambuf {
   ~GzipBuf() override;
   GzipBuf(const GzipBuf&) = delete;
   GzipBuf& operator=(const GzipBuf&) = delete;
-  bool open(const std::string& path);                  // false with errno set
+  bool open(const std::string& path);  // false with errno set
+  bool open_stdin();                   // standard input, a pipe perhaps
+  // The first bytes (up to 256 KiB), read but not taken: what a format is told by, without
+  // reading the file twice (standard input cannot be).
+  std::string_view head();
   const std::string& error() const { return error_; }  // empty unless inflating failed
 
  protected:
   int_type underflow() override;
 
  private:
+  bool open_descriptor(int fd);
   gzFile file_ = nullptr;
   std::vector<char> buffer_;
   std::string error_;
@@ -35,6 +41,8 @@ class GzipInput : public std::istream {
  public:
   GzipInput() : std::istream(&buf_) {}
   bool open(const std::string& path) { return buf_.open(path); }
+  bool open_stdin() { return buf_.open_stdin(); }
+  std::string_view head() { return buf_.head(); }
   const std::string& error() const { return buf_.error(); }
 
  private:

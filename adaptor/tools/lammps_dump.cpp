@@ -13,27 +13,11 @@
 #include <system_error>
 
 #include "text_scan.h"
+#include "tools/dump_columns.h"
 
 namespace osao {
 
 using namespace scan;
-
-// The lines after ITEM: ATOMS: what each column is.
-struct ParticleFileReader::DumpColumns {
-  std::vector<std::string> names;
-  std::vector<Column> role;
-  bool old_style = false;  // old `dump atom`: id type xs ys zs [ix iy iz]
-  bool scaled = false;     // xs ys zs: fractions of the cell
-  bool has_radius = false;
-  int scalar_at = -1;      // the `color_by` column
-  int64_t atoms_line = 0;  // the line of ITEM: ATOMS
-};
-
-// The cell that scaled coordinates are fractions of.
-struct ParticleFileReader::DumpCell {
-  std::array<double, 3> lo{}, tilt{0, 0, 0};  // tilt: xy xz yz
-  double lx = 0, ly = 0, lz = 0;
-};
 
 // Skips blank lines; at the end of the file says what was expected.
 void ParticleFileReader::need_line(const std::string& expected) {
@@ -96,7 +80,7 @@ int64_t ParticleFileReader::dump_count() {
   return count;
 }
 
-ParticleFileReader::DumpCell ParticleFileReader::dump_box(ParticleFrame& frame) {
+DumpCell ParticleFileReader::dump_box(ParticleFrame& frame) {
   // ITEM: BOX BOUNDS [xy xz yz] [pp pp pp]
   need_line("expected 'ITEM: BOX BOUNDS'");
   if (!is_item(tok_, {"BOX", "BOUNDS"})) fail("expected 'ITEM: BOX BOUNDS', got " + quoted(line_));
@@ -128,8 +112,7 @@ ParticleFileReader::DumpCell ParticleFileReader::dump_box(ParticleFrame& frame) 
       frame.box.periodic[a] = f[0] == 'p';
     }
   }
-  DumpCell cell;
-  std::array<double, 3>& tilt = cell.tilt;  // xy xz yz
+  std::array<double, 3> tilt{0, 0, 0};  // xy xz yz
   const size_t per_line = triclinic ? 3 : 2;
   static const char* const bound_names[2][3] = {
       {"xlo xhi", "ylo yhi", "zlo zhi"},
@@ -151,87 +134,23 @@ ParticleFileReader::DumpCell ParticleFileReader::dump_box(ParticleFrame& frame) 
   }
   frame.has_box = true;
   frame.box.tilt = tilt;  // lo, hi are the bounds: Box's own convention
-  // The cell itself, from the bounding box (LAMMPS dump doc).
-  std::array<double, 3> lo = frame.box.lo, hi = frame.box.hi;
-  if (triclinic) {
-    const double xy = tilt[0], xz = tilt[1], yz = tilt[2];
-    lo[0] -= std::min({0.0, xy, xz, xy + xz});
-    hi[0] -= std::max({0.0, xy, xz, xy + xz});
-    lo[1] -= std::min(0.0, yz);
-    hi[1] -= std::max(0.0, yz);
-  }
-  const double lx = hi[0] - lo[0], ly = hi[1] - lo[1], lz = hi[2] - lo[2];
-
-  cell.lo = lo, cell.lx = lx, cell.ly = ly, cell.lz = lz;
-  return cell;
+  return dump_cell(frame.box);
 }
 
-ParticleFileReader::DumpColumns ParticleFileReader::dump_columns() {
+DumpColumns ParticleFileReader::dump_columns() {
   DumpColumns d;
   // ITEM: ATOMS <columns>
   need_line("expected 'ITEM: ATOMS'");
   if (!is_item(tok_, {"ATOMS"})) fail("expected 'ITEM: ATOMS', got " + quoted(line_));
-  const int64_t atoms_line = line_number_;
+  d.atoms_line = line_number_;
   std::vector<std::string> names;
   for (size_t k = 2; k < tok_.size(); ++k) names.emplace_back(tok_[k]);
-  const bool old_style = names.empty();  // old `dump atom`: id type xs ys zs [ix iy iz]
-  if (old_style) names = {"id", "type", "xs", "ys", "zs"};
-
-  std::vector<Column> role(names.size(), Column::ignore);
-  auto find = [&](const char* n) -> int {
-    for (size_t k = 0; k < names.size(); ++k) {
-      if (names[k] == n) return int(k);
-    }
-    return -1;
-  };
-  static const char* const families[4][3] = {
-      {"x", "y", "z"}, {"xu", "yu", "zu"}, {"xs", "ys", "zs"}, {"xsu", "ysu", "zsu"}};
-  int family = -1;
-  for (int f = 0; f < 4 && family < 0; ++f) {
-    if (find(families[f][0]) >= 0 && find(families[f][1]) >= 0 && find(families[f][2]) >= 0) {
-      family = f;
-    }
-  }
-  if (family < 0) {
-    // Name what is missing from the family that came closest.
-    int best = 0, best_n = -1;
-    for (int f = 0; f < 4; ++f) {
-      int n = 0;
-      for (int a = 0; a < 3; ++a) n += find(families[f][a]) >= 0;
-      if (n > best_n) best = f, best_n = n;
-    }
-    std::string missing;
-    for (int a = 0; a < 3; ++a) {
-      if (find(families[best][a]) < 0)
-        missing += std::string(missing.empty() ? "" : " ") + families[best][a];
-    }
-    fail("expected position columns x y z (or xu yu zu, xs ys zs, xsu ysu zsu), missing " +
-         missing + ", got " + quoted(line_));
-  }
-  const bool scaled = family >= 2;
-  for (int a = 0; a < 3; ++a) {
-    role[find(families[family][a])] = Column(int(Column::px) + a);
-  }
-  int k;
-  if ((k = find("id")) >= 0) role[k] = Column::id;
-  if ((k = find("type")) >= 0) role[k] = Column::type;
-  bool has_radius = false;
-  if ((k = find("radius")) >= 0) {
-    role[k] = Column::radius;
-    has_radius = true;
-  } else if ((k = find("diameter")) >= 0) {
-    role[k] = Column::diameter;
-    has_radius = true;
-  }
-
-  // The `color_by` column: any column, positions and types included.
-  const int scalar_at = scalar_column_.empty() ? -1 : find(scalar_column_.c_str());
-  if (!scalar_column_.empty() && scalar_at < 0)
-    fail("`color_by " + scalar_column_ + "` needs a column '" + scalar_column_ +
-         "', and this dump has " + join(names) + "; dump it, or colour by one of those");
-  d.names = std::move(names), d.role = std::move(role);
-  d.old_style = old_style, d.scaled = scaled, d.has_radius = has_radius;
-  d.scalar_at = scalar_at, d.atoms_line = atoms_line;
+  d.old_style = names.empty();  // old `dump atom`: id type xs ys zs [ix iy iz]
+  if (d.old_style) names = {"id", "type", "xs", "ys", "zs"};
+  const std::string missing = assign_dump_columns(std::move(names), scalar_column_, d);
+  // A missing position column is shown with the line that lacks it.
+  if (!missing.empty())
+    fail(missing + (starts_with(missing, "expected position") ? ", got " + quoted(line_) : ""));
   return d;
 }
 
@@ -280,13 +199,7 @@ void ParticleFileReader::dump_atoms(ParticleFrame& frame, size_t n, DumpColumns&
              quoted(tok_[scalar_at]));
       frame.scalar.push_back(v);
     }
-    if (d.scaled) {
-      const double xs = p[0], ys = p[1], zs = p[2];
-      const auto &lo = cell.lo, &tilt = cell.tilt;
-      p[0] = lo[0] + xs * cell.lx + ys * tilt[0] + zs * tilt[1];
-      p[1] = lo[1] + ys * cell.ly + zs * tilt[2];
-      p[2] = lo[2] + zs * cell.lz;
-    }
+    if (d.scaled) unscale(cell, p);
     frame.position.insert(frame.position.end(), p, p + 3);
     frame.type.push_back(int32_t(type));
     if (d.has_radius) frame.radius.push_back(r);

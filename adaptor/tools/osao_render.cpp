@@ -19,8 +19,9 @@ namespace {
 
 const char* const kUsage =
     "usage: osao-render FILE... [keyword value...]\n"
-    "  Renders every frame of LAMMPS text dumps (dump atom / dump custom), XYZ files and LAMMPS\n"
-    "  data files (write_data), each found by its content.\n"
+    "  Renders every frame of LAMMPS dumps (dump atom / dump custom, text or binary), XYZ files\n"
+    "  (extended XYZ too) and LAMMPS data files (write_data), each found by its content,\n"
+    "  gzip'ed or not. FILE '-' is standard input (its frames: stdin.*.png).\n"
     "  Keywords (as in an osao deck; see docs/deck.md):\n"
     "    output PATTERN        image files, '*' becomes the step (default: FILE.*.png)\n"
     "    size W H              image size in pixels (default 512 512)\n"
@@ -48,7 +49,8 @@ int read_arguments(int argc, char** argv, std::vector<std::string>& files,
       return 0;
     }
     std::error_code ec;  // a name too long for the system is no file, not an exception
-    if (tokens.empty() && !osao::is_setting_keyword(a) && std::filesystem::is_regular_file(a, ec))
+    const bool is_file = a == "-" || std::filesystem::is_regular_file(a, ec);  // "-": stdin
+    if (tokens.empty() && !osao::is_setting_keyword(a) && is_file)
       files.push_back(a);
     else
       tokens.push_back(a);
@@ -62,19 +64,29 @@ int read_arguments(int argc, char** argv, std::vector<std::string>& files,
   return 2;
 }
 
+// The name of a file's frames without `output`: the file's own without its extension; standard
+// input's are stdin.*.png ("-" would make names that read as options); a '*' in the name would
+// be a second step.
+std::string stream_stem(const std::string& file) {
+  std::string stem = file == "-" ? "stdin" : std::filesystem::path(file).stem().string();
+  std::replace(stem.begin(), stem.end(), '*', '_');
+  return stem;
+}
+
 // Without `output`, each file's frames go to FILE.*.png in the current directory: two files of
 // one name (a/run.dump, b/run.dump) would write the same frames and manifest. Refused before
 // anything is rendered; with `output` all files are one stream, a step seen twice replacing
 // its frame.
 void check_streams(const std::vector<std::string>& files, const osao::Settings& settings) {
+  if (std::count(files.begin(), files.end(), "-") > 1)
+    throw osao::SettingsError("'-' (standard input) is given twice; it can be read once");
   if (!osao::output_pattern(settings).empty() || !settings.write_images) return;
   for (size_t i = 0; i < files.size(); ++i)
     for (size_t j = 0; j < i; ++j) {
-      const auto a = std::filesystem::path(files[j]).stem(),
-                 b = std::filesystem::path(files[i]).stem();
+      const auto a = stream_stem(files[j]), b = stream_stem(files[i]);
       if (a == b && std::filesystem::path(files[j]) != std::filesystem::path(files[i]))
         throw osao::SettingsError("'" + files[j] + "' and '" + files[i] + "' would both write " +
-                                  a.string() + ".*.png and its manifest; give `output PATTERN` " +
+                                  a + ".*.png and its manifest; give `output PATTERN` " +
                                   "(one stream for all the files, in their order) or render them " +
                                   "one at a time");
     }
@@ -100,11 +112,7 @@ class Replay {
     osao::ParticleFrame frame;
     if (!reader.next(frame)) return;
     std::string pattern = osao::output_pattern(settings_);
-    if (pattern.empty()) {  // FILE.*.png; a '*' in the file's own name would be a second step
-      std::string stem = std::filesystem::path(file).stem().string();
-      std::replace(stem.begin(), stem.end(), '*', '_');
-      pattern = stem + ".*.png";
-    }
+    if (pattern.empty()) pattern = stream_stem(file) + ".*.png";
     if (!stream_)
       stream_ = std::make_unique<osao::ImageStream>(osao::stream_settings(settings_), pattern);
     else if (settings_.write_images && pattern != pattern_)
@@ -130,7 +138,8 @@ class Replay {
     const std::string left_out = osao::left_out_message(facts.counts, !unknown_types_said_);
     unknown_types_said_ |= facts.counts.unknown_type > 0;
     if (!left_out.empty())
-      std::fprintf(stderr, "osao-render: %s step %lld: %s\n", file.c_str(), (long long)frame.step,
+      std::fprintf(stderr, "osao-render: %s step %lld: %s\n",
+                   file == "-" ? "standard input" : file.c_str(), (long long)frame.step,
                    left_out.c_str());
     if (!pipeline_.scalar_range_found().empty())
       std::printf("step %lld: %s\n", (long long)frame.step, pipeline_.scalar_range_found().c_str());

@@ -14,6 +14,7 @@
 
 #include "text_scan.h"
 #include "tools/gzip_input.h"
+#include "tools/lammps_binary_dump.h"
 #include "tools/lammps_data.h"
 
 namespace osao {
@@ -35,27 +36,36 @@ ParticleView particle_view(const ParticleFrame& frame) {
   return view;
 }
 
-ParticleFormat detect_particle_format(const std::string& path) {
-  GzipInput in;
-  if (!in.open(path)) throw ParseError(path + ": cannot open file: " + std::strerror(errno));
-  std::string line;
-  int64_t number = 0;
-  // Reads at most 4 KiB of a line, so a binary file without newlines is not slurped whole.
-  auto get_line = [&]() {
-    line.clear();
-    int c;
-    bool got = false;
-    while ((c = in.get()) != EOF) {
-      got = true;
-      if (c == '\n') break;
-      if (line.size() < 4096) line.push_back(char(c));
-    }
-    if (got) ++number;
-    return got;
-  };
-  while (get_line()) {
+namespace {
+
+// The lines of a file's first bytes, each cut to 4 KiB (a binary file has none to speak of).
+class HeadLines {
+ public:
+  explicit HeadLines(std::string_view head) : rest_(head) {}
+  bool next(std::string_view& line) {
+    if (rest_.empty()) return false;
+    const size_t end = std::min(rest_.find('\n'), rest_.size());
+    line = rest_.substr(0, std::min<size_t>(end, 4096));
+    rest_.remove_prefix(std::min(end + 1, rest_.size()));
+    ++number_;
+    return true;
+  }
+  int64_t number() const { return number_; }
+
+ private:
+  std::string_view rest_;
+  int64_t number_ = 0;
+};
+
+}  // namespace
+
+ParticleFormat detect_particle_format(std::string_view head, const std::string& path) {
+  if (is_lammps_binary_dump(head)) return ParticleFormat::lammps_binary_dump;
+  HeadLines lines(head);
+  std::string_view line;
+  while (lines.next(line)) {
     std::string_view s = line;
-    if (number == 1 && starts_with(s, "\xEF\xBB\xBF")) s.remove_prefix(3);
+    if (lines.number() == 1 && starts_with(s, "\xEF\xBB\xBF")) s.remove_prefix(3);
     s = trim(s);
     if (s.empty()) continue;
     std::vector<std::string_view> tok;
@@ -64,35 +74,48 @@ ParticleFormat detect_particle_format(const std::string& path) {
       return ParticleFormat::lammps_dump;
     }
     if (is_integer_line(s)) return ParticleFormat::xyz;
-    // A LAMMPS data file: a title line, then its header ("N atoms" among the first lines). The
-    // lines below are read into `line`: what is said of this one is kept first.
-    const int64_t title = number;
-    const std::string first = quoted(s);
-    while (number < title + 40 && get_line()) {
+    // A LAMMPS data file: a title line, then its header ("N atoms" among the first lines).
+    const int64_t title = lines.number();
+    while (lines.number() < title + 40 && lines.next(line)) {
       std::vector<std::string_view> header;
       split(trim(line), header);
       if (header.size() == 2 && header[1] == "atoms" && is_integer_line(header[0]))
         return ParticleFormat::lammps_data;
     }
     throw ParseError(path + ":" + std::to_string(title) +
-                     ": expected 'ITEM: TIMESTEP' (LAMMPS dump), an atom count (XYZ) or a LAMMPS "
-                     "data file's title and header ('N atoms'), got " +
-                     first);
+                     ": expected 'ITEM: TIMESTEP' (LAMMPS dump), an atom count (XYZ), a LAMMPS "
+                     "data file's title and header ('N atoms') or a LAMMPS binary dump, got " +
+                     quoted(s));
   }
-  if (!in.error().empty()) throw ParseError(path + ": " + in.error());
-  throw ParseError(path + ":" + std::to_string(std::max<int64_t>(number, 1)) +
+  throw ParseError(path + ":" + std::to_string(std::max<int64_t>(lines.number(), 1)) +
                    ": no frames (the file is empty)");
 }
 
-ParticleFileReader::ParticleFileReader(const std::string& path, const std::string& scalar_column)
-    : path_(path), scalar_column_(scalar_column) {
-  format_ = detect_particle_format(path);
-  if (format_ != ParticleFormat::lammps_dump && !scalar_column_.empty())
-    throw ParseError(
-        path + ": `color_by " + scalar_column_ +
-        "` reads a column of a LAMMPS dump; XYZ and data files have none to colour by");
-  if (!in_.open(path)) throw ParseError(path + ": cannot open file: " + std::strerror(errno));
+ParticleFormat detect_particle_format(const std::string& path) {
+  GzipInput in;
+  if (!in.open(path)) throw ParseError(path + ": cannot open file: " + std::strerror(errno));
+  const std::string_view head = in.head();
+  if (head.empty() && !in.error().empty()) throw ParseError(path + ": " + in.error());
+  return detect_particle_format(head, path);
 }
+
+ParticleFileReader::ParticleFileReader(const std::string& path, const std::string& scalar_column)
+    : path_(path == "-" ? "standard input" : path), scalar_column_(scalar_column) {
+  // The file is opened once and told by its first bytes: standard input cannot be read twice.
+  if (!(path == "-" ? in_.open_stdin() : in_.open(path)))
+    throw ParseError(path_ + ": cannot open file: " + std::strerror(errno));
+  const std::string_view head = in_.head();
+  if (head.empty() && !in_.error().empty()) throw ParseError(path_ + ": " + in_.error());
+  format_ = detect_particle_format(head, path_);
+  if (format_ == ParticleFormat::lammps_data && !scalar_column_.empty())
+    throw ParseError(path_ + ": `color_by " + scalar_column_ +
+                     "` reads a column of a LAMMPS dump or an extended XYZ file's Properties; a "
+                     "data file has none to colour by");
+  if (format_ == ParticleFormat::lammps_binary_dump)
+    binary_ = std::make_unique<LammpsBinaryDump>(in_, path_, scalar_column_);
+}
+
+ParticleFileReader::~ParticleFileReader() = default;
 
 bool ParticleFileReader::read_line(std::string& line) {
   // At most kMaxLineBytes: a file with no line breaks (or a huge one) must not take the
@@ -154,8 +177,10 @@ bool ParticleFileReader::next_data(ParticleFrame& frame) {
 
 bool ParticleFileReader::next(ParticleFrame& frame) {
   const bool got = format_ == ParticleFormat::lammps_dump ? next_dump(frame)
-                   : format_ == ParticleFormat::xyz       ? next_xyz(frame)
-                                                          : next_data(frame);
+                   : format_ == ParticleFormat::lammps_binary_dump
+                       ? binary_->next(frame, frame_index_)
+                   : format_ == ParticleFormat::xyz ? next_xyz(frame)
+                                                    : next_data(frame);
   if (!got && frame_index_ == 0) fail("no frames in the file");
   if (got) ++frame_index_;
   return got;

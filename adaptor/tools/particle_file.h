@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <fstream>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -18,6 +19,10 @@
 #include "tools/gzip_input.h"
 
 namespace osao {
+
+struct DumpColumns;
+struct DumpCell;
+class LammpsBinaryDump;
 
 struct ParseError : std::runtime_error {
   using std::runtime_error::runtime_error;
@@ -40,27 +45,28 @@ struct ParticleFrame {
 // The frame's arrays as the renderer reads them (no pointer into an empty frame).
 ParticleView particle_view(const ParticleFrame& frame);
 
-enum class ParticleFormat { lammps_dump, xyz, lammps_data };
+enum class ParticleFormat { lammps_dump, xyz, lammps_data, lammps_binary_dump };
 
-// Guesses the format from the first non-empty line ("ITEM: TIMESTEP" means a LAMMPS dump;
-// an integer alone on a line means XYZ). Throws ParseError if neither fits.
-ParticleFormat detect_particle_format(const std::string& path);
+// Guesses the format from a file's first bytes, `head` (a LAMMPS binary dump's header; else the
+// first non-empty line: "ITEM: TIMESTEP" means a LAMMPS dump, an integer alone on a line XYZ, a
+// title and "N atoms" a data file). Throws ParseError, naming `path`, if none fits.
+ParticleFormat detect_particle_format(std::string_view head, const std::string& path);
+ParticleFormat detect_particle_format(const std::string& path);  // opens the file
 
 // Reads a file frame by frame; a file may hold many timesteps.
 class ParticleFileReader {
  public:
-  // Opens the file (ParseError if it cannot be opened) and detects its format.
-  // `scalar_column`: a dump column to read into ParticleFrame::scalar (`color_by NAME`); a dump
-  // without it, and XYZ files, raise ParseError.
+  // Opens the file (ParseError if it cannot be opened; "-" is standard input) and detects its
+  // format. `scalar_column`: a dump column or an extended XYZ property to read into
+  // ParticleFrame::scalar (`color_by NAME`); a file without it, and data files, raise ParseError.
   explicit ParticleFileReader(const std::string& path, const std::string& scalar_column = "");
+  ~ParticleFileReader();
   // Reads the next frame into `frame`. Returns false at a clean end of file; throws ParseError
   // on malformed or truncated input.
   bool next(ParticleFrame& frame);
   ParticleFormat format() const { return format_; }
 
  private:
-  struct DumpColumns;
-  struct DumpCell;
   bool next_dump(ParticleFrame& frame);
   // The parts of a dump frame, in the order of the file.
   bool dump_timestep(ParticleFrame& frame);  // false at a clean end of file
@@ -76,8 +82,13 @@ class ParticleFileReader {
     bool has_lattice = false, has_pbc = false;
     std::array<double, 9> lattice{};
     std::array<bool, 3> pbc{false, false, false};
+    std::string properties;  // extended XYZ's Properties= value, "" if none
   };
+  struct XyzColumns;
   XyzCell xyz_comment(const std::string& line);
+  XyzColumns xyz_columns(const std::string& properties);
+  void xyz_atom(const XyzColumns& c, const std::vector<std::string_view>& tok, int& last_element,
+                ParticleFrame& frame);
   int64_t xyz_type(std::string_view name, int& last_element);
   bool read_line(std::string& line);                      // false at end of file; counts lines
   [[noreturn]] void fail(const std::string& what) const;  // "path:line: what"
@@ -86,6 +97,7 @@ class ParticleFileReader {
   std::string scalar_column_;
   GzipInput in_;  // gzip'ed or plain
   ParticleFormat format_;
+  std::unique_ptr<LammpsBinaryDump> binary_;  // its reader, for a binary dump
   int64_t line_number_ = 0;
   int64_t frame_index_ = 0;
   std::vector<std::string> xyz_elements_;

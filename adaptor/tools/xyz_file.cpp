@@ -12,6 +12,7 @@
 #include <string_view>
 #include <system_error>
 
+#include "config/keywords.h"  // kMaxTypes; it brings std::quoted, hence scan::quoted below
 #include "text_scan.h"
 
 namespace osao {
@@ -94,30 +95,100 @@ ParticleFileReader::XyzCell ParticleFileReader::xyz_comment(const std::string& l
   for_each_key_value(line, [&](std::string_view key, std::string_view value) {
     if (iequals(key, "lattice")) {
       split(value, tok);
-      if (tok.size() != 9) fail("expected 9 numbers in Lattice=\"...\", got " + quoted(value));
+      if (tok.size() != 9)
+        fail("expected 9 numbers in Lattice=\"...\", got " + scan::quoted(value));
       for (int k = 0; k < 9; ++k) {
         if (!parse_double(tok[k], cell.lattice[k]) || !std::isfinite(cell.lattice[k])) {
-          fail("expected 9 numbers in Lattice=\"...\", got " + quoted(tok[k]));
+          fail("expected 9 numbers in Lattice=\"...\", got " + scan::quoted(tok[k]));
         }
       }
       cell.has_lattice = true;
     } else if (iequals(key, "pbc")) {
       split(value, tok);
-      if (tok.size() != 3) fail("expected 3 flags in pbc=\"T T T\", got " + quoted(value));
+      if (tok.size() != 3) fail("expected 3 flags in pbc=\"T T T\", got " + scan::quoted(value));
       for (int k = 0; k < 3; ++k) {
         if (!parse_bool(tok[k], cell.pbc[k])) {
-          fail("expected T or F in pbc=\"...\", got " + quoted(tok[k]));
+          fail("expected T or F in pbc=\"...\", got " + scan::quoted(tok[k]));
         }
       }
       cell.has_pbc = true;
+    } else if (iequals(key, "properties")) {
+      cell.properties = value;
     }
   });
 
   return cell;
 }
 
-// The type of an atom line's first word: an integer type, or an element name numbered in the
-// order of first appearance.
+// What each value of an atom line is. Without Properties: name x y z, and anything after them
+// ignored; with them, exactly the columns they declare.
+struct ParticleFileReader::XyzColumns {
+  bool declared = false;
+  size_t width = 4;  // values per atom line (at least, when not declared)
+  int species = 0, pos = 1, radius = -1, scalar = -1;  // the first value of each; -1: none
+  std::string layout = "name x y z";                   // for messages
+};
+
+// Extended XYZ's Properties=name:type:width:...: species (S:1, or I:1 types), pos (R:3), radius
+// or radii (R:1), the `color_by` column (R or I, width 1); the others are skipped by their width.
+ParticleFileReader::XyzColumns ParticleFileReader::xyz_columns(const std::string& properties) {
+  XyzColumns c;
+  if (properties.empty() && !scalar_column_.empty())
+    fail("`color_by " + scalar_column_ + "` needs a property '" + scalar_column_ +
+         "' in an extended XYZ comment line (Properties=species:S:1:pos:R:3:" + scalar_column_ +
+         ":R:1), and this frame declares none");
+  if (properties.empty()) return c;
+  std::vector<std::string_view> f;
+  for (size_t b = 0;;) {
+    const size_t e = std::min(properties.find(':', b), properties.size());
+    f.push_back(std::string_view(properties).substr(b, e - b));
+    if (e == properties.size()) break;
+    b = e + 1;
+  }
+  const std::string expected =
+      "expected Properties=name:type:width:... (type S, R, I or L, width 1 to 1000), got ";
+  if (f.size() % 3 != 0) fail(expected + scan::quoted(properties));
+  c = XyzColumns{true, 0, -1, -1, -1, -1, properties};
+  std::vector<std::string> names;
+  for (size_t k = 0; k < f.size(); k += 3) {
+    const std::string_view name = f[k], type = f[k + 1];
+    int64_t width = 0;
+    if (name.empty() || type.size() != 1 ||
+        std::string_view("SRILsril").find(type[0]) == std::string_view::npos ||
+        !parse_int(f[k + 2], width) || width < 1 || width > 1000)
+      fail(expected +
+           scan::quoted(std::string(name) + ":" + std::string(type) + ":" + std::string(f[k + 2])));
+    const char t = char(std::toupper(static_cast<unsigned char>(type[0])));
+    const bool one_number = width == 1 && (t == 'R' || t == 'I');
+    auto take = [&](int& at, bool fits, const char* form) {
+      if (!fits)
+        fail("expected " + std::string(name) + " as " + form + " in Properties, got " +
+             scan::quoted(std::string(name) + ":" + std::string(type) + ":" +
+                          std::string(f[k + 2])));
+      at = int(c.width);
+    };
+    if (name == "species")
+      take(c.species, width == 1 && (t == 'S' || t == 'I'), "S:1 or I:1");
+    else if (name == "pos")
+      take(c.pos, width == 3 && t == 'R', "R:3");
+    else if (name == "radius" || name == "radii")
+      take(c.radius, one_number, "R:1");
+    if (!scalar_column_.empty() && name == scalar_column_)
+      take(c.scalar, one_number, "R:1 or I:1 (one number per atom, for color_by)");
+    names.emplace_back(name);
+    c.width += size_t(width);
+  }
+  if (c.pos < 0) fail("expected pos:R:3 in Properties, got " + scan::quoted(properties));
+  if (!scalar_column_.empty() && c.scalar < 0)
+    fail("`color_by " + scalar_column_ + "` needs a property '" + scalar_column_ +
+         "' in the Properties of each frame, and this one has " + join(names));
+  return c;
+}
+
+// The type of an atom's name: an integer type, or a name numbered in the order of first
+// appearance. Only the colour table's types (1 to kMaxTypes) are told apart: names past the
+// kMaxTypes-th are all kMaxTypes + 1, drawn grey as any type past the table. So a file of
+// per-atom labels (C1 ... CN) keeps a table of at most kMaxTypes names.
 int64_t ParticleFileReader::xyz_type(std::string_view name, int& last_element) {
   int64_t type;
   const bool numeric =
@@ -125,25 +196,51 @@ int64_t ParticleFileReader::xyz_type(std::string_view name, int& last_element) {
       ((name[0] == '-' || name[0] == '+') && name.size() > 1 && name[1] >= '0' && name[1] <= '9');
   if (numeric) {
     if (!parse_int(name, type) || type < 1 || type > kMaxCount) {
-      fail("expected an element name or an atom type (an integer >= 1), got " + quoted(name));
+      fail("expected an element name or an atom type (an integer >= 1), got " + scan::quoted(name));
     }
-  } else {
-    int e = -1;
-    if (last_element >= 0 && xyz_elements_[last_element] == name) {
-      e = last_element;
-    } else if (auto known = xyz_element_index_.find(std::string(name));
-               known != xyz_element_index_.end()) {
-      e = known->second;  // a lookup, not a scan: labels C1 ... CN are N names
-    } else {
-      if (xyz_elements_.size() >= size_t(kMaxCount)) fail("too many element names");
-      xyz_elements_.emplace_back(name);
-      e = int(xyz_elements_.size() - 1);
-      xyz_element_index_.emplace(xyz_elements_.back(), e);
-    }
-    last_element = e;
-    type = e + 1;
+    return type;
   }
-  return type;
+  int e = -1;
+  if (last_element >= 0 && xyz_elements_[last_element] == name) {
+    e = last_element;
+  } else if (auto known = xyz_element_index_.find(std::string(name));
+             known != xyz_element_index_.end()) {
+    e = known->second;
+  } else if (xyz_elements_.size() < size_t(kMaxTypes)) {
+    xyz_elements_.emplace_back(name);
+    e = int(xyz_elements_.size() - 1);
+    xyz_element_index_.emplace(xyz_elements_.back(), e);
+  } else {
+    return kMaxTypes + 1;
+  }
+  last_element = e;
+  return e + 1;
+}
+
+// One atom line's values, as the columns say.
+void ParticleFileReader::xyz_atom(const XyzColumns& c, const std::vector<std::string_view>& tok,
+                                  int& last_element, ParticleFrame& frame) {
+  const int64_t type = c.species >= 0 ? xyz_type(tok[c.species], last_element) : 1;
+  double p[3];
+  for (int a = 0; a < 3; ++a) {
+    if (!parse_double(tok[c.pos + a], p[a]))
+      fail(std::string("expected a number for ") + "xyz"[a] + ", got " +
+           scan::quoted(tok[c.pos + a]));
+  }
+  frame.position.insert(frame.position.end(), p, p + 3);
+  frame.type.push_back(int32_t(type));
+  double v;
+  if (c.radius >= 0) {
+    if (!parse_double(tok[c.radius], v))
+      fail("expected a number for the radius, got " + scan::quoted(tok[c.radius]));
+    frame.radius.push_back(v);
+  }
+  if (c.scalar >= 0) {
+    if (!parse_double(tok[c.scalar], v))
+      fail("expected a number for " + scalar_column_ + " (color_by), got " +
+           scan::quoted(tok[c.scalar]));
+    frame.scalar.push_back(v);
+  }
 }
 
 bool ParticleFileReader::next_xyz(ParticleFrame& frame) {
@@ -160,10 +257,10 @@ bool ParticleFileReader::next_xyz(ParticleFrame& frame) {
   if (!parse_int(trim(line), count)) {
     std::string what = "expected an atom count";
     if (frame_index_ > 0) what += " (is the atom count of the previous frame wrong?)";
-    fail(what + ", got " + quoted(line));
+    fail(what + ", got " + scan::quoted(line));
   }
   if (count < 0 || count > kMaxCount) {
-    fail("expected an atom count between 0 and 2147483647, got " + quoted(line));
+    fail("expected an atom count between 0 and 2147483647, got " + scan::quoted(line));
   }
   const int64_t count_line = line_number_;
   const size_t n = size_t(count);
@@ -173,6 +270,7 @@ bool ParticleFileReader::next_xyz(ParticleFrame& frame) {
          ", file ends at line " + std::to_string(line_number_));
   }
   const XyzCell cell = xyz_comment(line);
+  const XyzColumns columns = xyz_columns(cell.properties);
   const size_t reserve = std::min(n, kMaxReserve);
   frame.position.reserve(3 * reserve);
   frame.type.reserve(reserve);
@@ -183,23 +281,17 @@ bool ParticleFileReader::next_xyz(ParticleFrame& frame) {
            std::to_string(count_line + 1) + ", file ends at line " + std::to_string(line_number_));
     }
     split(line, tok);
-    if (tok.size() < 4) {
+    if (tok.size() < columns.width || (columns.declared && tok.size() != columns.width)) {
       if (tok.size() == 1 && is_integer_line(tok[0])) {
         fail("expected " + std::to_string(n) + " atom lines after line " +
              std::to_string(count_line + 1) + " (atom count at line " + std::to_string(count_line) +
-             "), got " + quoted(line) + " after " + std::to_string(i));
+             "), got " + scan::quoted(line) + " after " + std::to_string(i));
       }
-      fail("expected at least 4 columns (name x y z), got " + std::to_string(tok.size()));
+      fail("expected " + std::string(columns.declared ? "" : "at least ") +
+           std::to_string(columns.width) + " columns (" + columns.layout + "), got " +
+           std::to_string(tok.size()));
     }
-    const int64_t type = xyz_type(tok[0], last_element);
-    double p[3];
-    for (int a = 0; a < 3; ++a) {
-      if (!parse_double(tok[1 + a], p[a])) {
-        fail(std::string("expected a number for ") + "xyz"[a] + ", got " + quoted(tok[1 + a]));
-      }
-    }
-    frame.position.insert(frame.position.end(), p, p + 3);
-    frame.type.push_back(int32_t(type));
+    xyz_atom(columns, tok, last_element, frame);
   }
 
   if (cell.has_lattice) {
