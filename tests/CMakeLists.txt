@@ -73,6 +73,9 @@ if(OSAO_LMP)
     target_compile_definitions(image_tests PRIVATE OSAO_LAMMPS="$<TARGET_FILE:osao-lammps>")
     add_dependencies(image_tests osao-lammps)
   endif()
+  # Binary dumps that lmp writes, against its text dumps of the same run.
+  osao_test(lammps_dump_tests lammps test_lammps_binary_dump.cpp)
+  target_compile_definitions(lammps_dump_tests PRIVATE OSAO_LMP="${OSAO_LMP}")
 else()
   message(WARNING "lmp (Debian package lammps) not found: the dump image comparison is not built")
 endif()
@@ -105,6 +108,9 @@ if(OSAO_MPIEXEC)
   set(OSAO_MPI_OUT ${CMAKE_CURRENT_BINARY_DIR}/output/mpi)
   # Open MPI refuses root and more ranks than cores unless told.
   set(OSAO_MPI_FLAGS --allow-run-as-root --oversubscribe)
+  if(TARGET lammps_dump_tests)  # a binary dump of two ranks' chunks
+    target_compile_definitions(lammps_dump_tests PRIVATE OSAO_MPIEXEC="${OSAO_MPIEXEC}")
+  endif()
   set(cases "1 slabs" "2 slabs" "3 slabs" "4 slabs" "4 empty" "4 one" "3 subbox"
     "4 fail-context" "4 fail-volume" "4 fail-draw" "3 vanish" "3 bad" "2 mixed" "4 mixed"
     "3 nulldeck" "2 deferred")

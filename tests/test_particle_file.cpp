@@ -355,7 +355,10 @@ TEST(LammpsDumpErrors, ALineLongerThan16MiBIsRefused) {
 }
 
 // XYZ labels (C1 ... CN) are N element names: found by a lookup (100,000 took 7.6 s by a scan).
-TEST(Xyz, ManyLabelsAreTypesInTheOrderSeen) {
+// Per-atom labels (C0 ... CN, every atom its own name): the first 1000 names are types in the
+// order seen, those after it all type 1001 (drawn grey, as any type past the colour table). The
+// table of names stays at 1000, so the lookup cannot grow with the atoms.
+TEST(Xyz, ManyLabelsAreTypesInTheOrderSeenUpToTheColourTable) {
   std::string text = "3000\nlabels\n";
   for (int i = 0; i < 3000; ++i) text += "C" + std::to_string(i % 1500) + " 0 0 0\n";
   osao::ParticleFileReader reader(temp().write("labels.xyz", text));
@@ -363,9 +366,13 @@ TEST(Xyz, ManyLabelsAreTypesInTheOrderSeen) {
   ASSERT_TRUE(reader.next(f));
   ASSERT_EQ(f.type.size(), 3000u);
   EXPECT_EQ(f.type[0], 1);
-  EXPECT_EQ(f.type[1499], 1500);
+  EXPECT_EQ(f.type[999], 1000);
+  EXPECT_EQ(f.type[1000], 1001);  // C1000: past the table
+  EXPECT_EQ(f.type[1499], 1001);
   EXPECT_EQ(f.type[1500], 1);  // C0 again
-  EXPECT_EQ(f.type[2999], 1500);
+  EXPECT_EQ(f.type[2499], 1000);
+  EXPECT_EQ(f.type[2999], 1001);
+  EXPECT_EQ(reader.element_names(), 1000u);
 }
 
 TEST(LammpsDumpErrors, NonNumericField) {
@@ -643,5 +650,244 @@ TEST(GzipFiles, ReadAsThePlainOnesWhateverTheirName) {
     ADD_FAILURE() << "a cut .gz read without an error";
   } catch (const ParseError& e) {
     EXPECT_NE(std::string(e.what()).find("gzip"), std::string::npos) << e.what();
+  }
+}
+
+namespace {
+
+// A LAMMPS binary dump frame as LAMMPS writes it (dump_custom.cpp's header_binary and
+// write_binary): native byte order, bigint int64. `magic` empty: the old header.
+struct BinaryFrame {
+  std::string magic = "DUMPCUSTOM";
+  int32_t endian = 1, revision = 2;
+  int64_t step = 0, natoms = 0;
+  int32_t triclinic = 0;
+  std::vector<int32_t> boundary = {0, 0, 0, 0, 1, 1};  // pp pp ff
+  std::vector<double> bounds = {0, 10, 0, 10, 0, 10}, tilt = {0, 0, 0};
+  int32_t size_one = 5;
+  std::string units, columns = "id type x y z";
+  bool has_time = false;
+  std::vector<std::vector<double>> chunks;  // one per rank
+
+  std::string bytes() const {
+    std::string b;
+    auto put = [&](const auto& v) { b.append(reinterpret_cast<const char*>(&v), sizeof v); };
+    auto text = [&](const std::string& s) { put(int32_t(s.size())), b += s; };
+    if (!magic.empty()) {
+      put(int64_t(-int64_t(magic.size())));
+      b += magic;
+      put(endian), put(revision);
+    }
+    put(step), put(natoms), put(triclinic);
+    for (int32_t f : boundary) put(f);
+    for (double v : bounds) put(v);
+    for (int k = 0; k < 3 && triclinic; ++k) put(tilt[k]);
+    put(size_one);
+    if (!magic.empty() && revision >= 2) {
+      text(units);
+      put(char(has_time));
+      if (has_time) put(1.5);
+      text(columns);
+    }
+    put(int32_t(chunks.size()));
+    for (const auto& c : chunks) {
+      put(int32_t(c.size()));
+      for (double v : c) put(v);
+    }
+    return b;
+  }
+};
+
+// Reading `bytes` must fail with a message that names the frame and byte, and says `what`.
+void expect_binary_error(const std::string& bytes, const std::string& where,
+                         const std::string& what) {
+  const std::string path = temp().write("bad.bin", bytes);
+  try {
+    read_all(path);
+    ADD_FAILURE() << "no ParseError for " << what;
+  } catch (const ParseError& e) {
+    const std::string msg = e.what();
+    EXPECT_EQ(msg.rfind(path + ": " + where, 0), 0u) << msg;
+    EXPECT_NE(msg.find(what), std::string::npos) << msg;
+  }
+}
+
+}  // namespace
+
+// The newer header with units, time and column names; a triclinic box; two ranks' chunks (one
+// empty), frames after it; color_by a column.
+TEST(LammpsBinaryDump, NewHeaderTriclinicChunksAndColumns) {
+  BinaryFrame a;
+  a.step = 100, a.natoms = 3, a.triclinic = 1, a.size_one = 6;
+  a.bounds = {-1, 11, 0, 10, 0, 10}, a.tilt = {1, -1, 0};
+  a.units = "lj", a.has_time = true, a.columns = "id type xs ys zs c_pe";
+  a.chunks = {{1, 2, 0.5, 0.5, 0.5, -3.5, 2, 1, 0, 0, 0, -4}, {}, {3, 7, 1, 1, 1, 0.25}};
+  BinaryFrame b = a;
+  b.step = 200, b.units = "", b.natoms = 1, b.chunks = {{9, 1, 0, 0, 0, 1}};
+  const std::string path = temp().write("run.bin", a.bytes() + b.bytes());
+  EXPECT_EQ(osao::detect_particle_format(path), ParticleFormat::lammps_binary_dump);
+  ParticleFileReader r(path, "c_pe");
+  ParticleFrame f;
+  ASSERT_TRUE(r.next(f));
+  EXPECT_EQ(f.step, 100);
+  ASSERT_EQ(f.count(), 3u);
+  EXPECT_EQ(f.type, (std::vector<int32_t>{2, 1, 7}));
+  // The cell: x from -1 - min(0, 1, -1, 0) = 0 to 11 - max(...) = 10; tilts xy 1, xz -1.
+  expect_pos(f, 0, 0.5 * 10 + 0.5 * 1 - 0.5 * 1, 5, 5);
+  expect_pos(f, 1, 0, 0, 0);
+  expect_pos(f, 2, 10, 10, 10);
+  EXPECT_EQ(f.scalar, (std::vector<double>{-3.5, -4, 0.25}));
+  EXPECT_TRUE(f.has_box);
+  EXPECT_EQ(f.box.tilt, (std::array<double, 3>{1, -1, 0}));
+  EXPECT_TRUE(f.box.periodic[0] && f.box.periodic[1] && !f.box.periodic[2]);
+  ASSERT_TRUE(r.next(f));
+  EXPECT_EQ(f.step, 200);
+  EXPECT_EQ(f.count(), 1u);
+  EXPECT_FALSE(r.next(f));
+}
+
+// Without column names (the old header; revision 1) the values are `dump atom`'s: id type xs ys
+// zs [ix iy iz]; another width is refused, saying what would name them.
+TEST(LammpsBinaryDump, OldHeaderIsReadAsDumpAtomsLayout) {
+  BinaryFrame old;
+  old.magic = "", old.natoms = 1, old.size_one = 5, old.chunks = {{1, 2, 0.5, 0.25, 0.1}};
+  const std::string path = temp().write("old.bin", old.bytes());
+  EXPECT_EQ(osao::detect_particle_format(path), ParticleFormat::lammps_binary_dump);
+  std::vector<ParticleFrame> frames = read_all(path);
+  ASSERT_EQ(frames.size(), 1u);
+  EXPECT_EQ(frames[0].type[0], 2);
+  expect_pos(frames[0], 0, 5, 2.5, 1);
+  old.size_one = 8, old.chunks = {{1, 1, 0.5, 0.5, 0.5, 1, 0, -1}};
+  BinaryFrame revision1 = old;
+  revision1.magic = "DUMPATOM", revision1.revision = 1;
+  frames = read_all(temp().write("old8.bin", old.bytes() + revision1.bytes()));
+  ASSERT_EQ(frames.size(), 2u);
+  expect_pos(frames[1], 0, 5, 5, 5);
+  old.size_one = 4, old.chunks = {{1, 1, 0.5, 0.5}};
+  expect_binary_error(old.bytes(), "frame 1 (its header at byte 0)",
+                      "no column names (a header before LAMMPS's format revision 2) and 4 values "
+                      "per atom; osao reads such a dump as `dump atom`'s id type xs ys zs");
+}
+
+// Hostile headers: each refused before anything is allocated for it, naming frame and byte.
+TEST(LammpsBinaryDumpErrors, HostileHeadersAndChunks) {
+  BinaryFrame f;
+  f.natoms = 2, f.chunks = {{1, 1, 0, 0, 0, 2, 1, 1, 1, 1}};
+  const std::string good = f.bytes();
+  auto with = [&](auto change) {
+    BinaryFrame g = f;
+    change(g);
+    return good + g.bytes();  // the second frame is the bad one: its header at byte good.size()
+  };
+  const std::string second = "frame 2 (its header at byte " + std::to_string(good.size()) + ")";
+  expect_binary_error(with([](BinaryFrame& g) { g.natoms = int64_t(1) << 40; }), second,
+                      "expected an atom count between 0 and 2147483647, got 1099511627776");
+  expect_binary_error(with([](BinaryFrame& g) { g.natoms = -5; }), second, "got -5");
+  expect_binary_error(with([](BinaryFrame& g) { g.size_one = -1; }), second,
+                      "expected the values per atom (1 to 100000), got -1");
+  expect_binary_error(with([](BinaryFrame& g) { g.magic = std::string(65, 'D'); }), second,
+                      "expected a timestep or minus a magic string's length, got -65");
+  expect_binary_error(with([](BinaryFrame& g) { g.magic = "DUMPGRID"; }), second,
+                      "a binary dump of kind 'DUMPGRID'");
+  expect_binary_error(with([](BinaryFrame& g) { g.endian = 0x01000000; }), second,
+                      "the other byte order");
+  expect_binary_error(with([](BinaryFrame& g) { g.revision = 3; }), second, "format revision 3");
+  expect_binary_error(with([](BinaryFrame& g) { g.triclinic = 2; }), second,
+                      "a general triclinic box");
+  expect_binary_error(with([](BinaryFrame& g) { g.boundary[3] = 7; }), second,
+                      "expected a boundary flag 0 to 3 (p f s m), got 7");
+  expect_binary_error(with([](BinaryFrame& g) { g.bounds[1] = NAN; }), second,
+                      "expected finite bounds xlo xhi with hi >= lo, got 0 nan");
+  expect_binary_error(with([](BinaryFrame& g) { g.columns = "id type x y"; }), second,
+                      "the header names 4 columns (id type x y) for 5 values per atom");
+  expect_binary_error(with([](BinaryFrame& g) { g.columns = "id type a b c"; }), second,
+                      "expected position columns x y z");
+  expect_binary_error(with([](BinaryFrame& g) {
+                        g.chunks = {{1, 1, 0, 0}};
+                      }),
+                      second,
+                      "expected a chunk's value count, a multiple of 5 values per atom, got 4");
+  expect_binary_error(with([](BinaryFrame& g) { g.chunks[0].resize(15); }), second,
+                      "chunk 1 of 1 holds 3 atoms, past the header's 2 (0 before it)");
+  expect_binary_error(with([](BinaryFrame& g) { g.chunks[0].resize(5); }), second,
+                      "the frame's 1 chunks hold 1 atoms, and its header says 2");
+  expect_binary_error(with([](BinaryFrame& g) { g.chunks[0][6] = 1.5; }), second,
+                      "atom 2: expected an atom type (an integer >= 1), got 1.5");
+  expect_binary_error(with([](BinaryFrame& g) { g.units = std::string(300, 'u'); }), second,
+                      "expected the length of the unit style (0 to 256), got 300");
+  // Cut anywhere: in the header, in a chunk.
+  for (size_t cut : {good.size() + 5, good.size() + 40, 2 * good.size() - 3}) {
+    const std::string whole = good + good;
+    expect_binary_error(whole.substr(0, cut), second, "(is it cut short?)");
+  }
+  // A chunk count of 2^31 - 1 with nothing after it: an end of file, not a loop or a buffer.
+  std::string many = good;
+  many.replace(good.size() - 4 - 4 - 80, 4, std::string("\xff\xff\xff\x7f", 4));
+  expect_binary_error(many, "frame 1", "the file ends where a chunk's value count should be");
+}
+
+// Extended XYZ's Properties: species, pos and radius where they are declared, a per-atom value
+// for color_by, the other columns skipped by their width whatever their type.
+TEST(Xyz, PropertiesSayWhereEachColumnIs) {
+  const std::string text =
+      "2\nLattice=\"10 0 0 0 10 0 0 0 10\" Properties=id:I:1:species:S:1:force:R:3:pos:R:3:"
+      "fixed:L:1:radius:R:1:c_pe:R:1 pbc=\"T T F\"\n"
+      "7 Ar 1 2 3 0.5 0.5 0.5 T 0.7 -1.5\n"
+      "8 Ne 0 0 0 1.5 2.5 3.5 F 0.9 2\n"
+      "1\nProperties=pos:R:3:radii:R:1:c_pe:I:1\n1 1 1 0.3 4\n";
+  ParticleFileReader r(temp().write("props.xyz", text), "c_pe");
+  ParticleFrame f;
+  ASSERT_TRUE(r.next(f));
+  ASSERT_EQ(f.count(), 2u);
+  expect_pos(f, 0, 0.5, 0.5, 0.5);
+  expect_pos(f, 1, 1.5, 2.5, 3.5);
+  EXPECT_EQ(f.type, (std::vector<int32_t>{1, 2}));
+  EXPECT_EQ(f.radius, (std::vector<double>{0.7, 0.9}));
+  EXPECT_EQ(f.scalar, (std::vector<double>{-1.5, 2}));
+  EXPECT_TRUE(f.has_box && f.box.periodic[1] && !f.box.periodic[2]);
+  ASSERT_TRUE(r.next(f));  // no species: every atom type 1
+  EXPECT_EQ(f.type, (std::vector<int32_t>{1}));
+  EXPECT_EQ(f.radius, (std::vector<double>{0.3}));
+  EXPECT_EQ(f.scalar, (std::vector<double>{4}));
+  EXPECT_FALSE(r.next(f));
+}
+
+TEST(XyzErrors, BadPropertiesAreRefusedWithTheirText) {
+  auto frame = [](const std::string& properties, const std::string& atom = "C 0 0 0") {
+    return "1\nProperties=" + properties + "\n" + atom + "\n";
+  };
+  const std::string triples = "expected Properties=name:type:width:... (type S, R, I or L, width";
+  expect_parse_error("p1.xyz", frame("species:S:1:pos:R"), 2, triples);
+  expect_parse_error("p2.xyz", frame("species:S:1:pos:X:3"), 2,
+                     triples + " 1 to 1000), got 'pos:X:3'");
+  expect_parse_error("p3.xyz", frame("species:S:0:pos:R:3"), 2, "got 'species:S:0'");
+  expect_parse_error("p4.xyz", frame("species:S:1:pos:R:99999999999"), 2,
+                     "got 'pos:R:99999999999'");
+  expect_parse_error("p5.xyz", frame("species:S:1:pos:R:2"), 2,
+                     "expected pos as R:3 in Properties, got 'pos:R:2'");
+  expect_parse_error("p6.xyz", frame("species:S:1:velo:R:3"), 2, "expected pos:R:3 in Properties");
+  expect_parse_error("p7.xyz", frame("species:S:1:pos:R:3:radius:S:1", "C 0 0 0 big"), 2,
+                     "expected radius as R:1 in Properties, got 'radius:S:1'");
+  expect_parse_error("p8.xyz", frame(":S:1:pos:R:3"), 2, "got ':S:1'");
+  expect_parse_error("p9.xyz", frame("species:S:1:pos:R:3:q:R:1"), 3,
+                     "expected 5 columns (species:S:1:pos:R:3:q:R:1), got 4");
+  expect_parse_error("p10.xyz", frame("species:S:1:pos:R:3:r:R:1", "C 0 0 0 1 2"), 3,
+                     "expected 5 columns");
+  expect_parse_error("p11.xyz", frame("species:S:1:pos:R:3:radius:R:1", "C 0 0 0 wide"), 3,
+                     "expected a number for the radius, got 'wide'");
+  // color_by needs the property in every frame: a plain XYZ frame has none.
+  const std::string path = temp().write(
+      "nope.xyz", frame("species:S:1:pos:R:3:c_pe:R:1", "C 0 0 0 1") + "1\n\nC 0 0 0\n");
+  ParticleFileReader r(path, "c_pe");
+  ParticleFrame f;
+  ASSERT_TRUE(r.next(f));
+  try {
+    r.next(f);
+    ADD_FAILURE() << "color_by a property the frame lacks";
+  } catch (const ParseError& e) {
+    EXPECT_NE(std::string(e.what()).find(":5: `color_by c_pe` needs a property 'c_pe' in an "
+                                         "extended XYZ comment line"),
+              std::string::npos)
+        << e.what();
   }
 }

@@ -36,10 +36,21 @@ struct Reader {
   const std::string& name;
   size_t line_number = 0;
 
+  // At most 1 MiB a line: a file without line breaks must not take the memory before it is
+  // refused.
   bool next(std::string& line) {
-    if (!std::getline(in, line)) return false;
+    line.clear();
+    std::streambuf& buf = *in.rdbuf();
+    int c;
+    while ((c = buf.sbumpc()) != std::char_traits<char>::eof() && c != '\n') {
+      if (line.size() == size_t(1) << 20) {
+        ++line_number;
+        fail("a line longer than 1 MiB");
+      }
+      line.push_back(char(c));
+    }
+    if (c == std::char_traits<char>::eof() && line.empty()) return false;
     ++line_number;
-    if (line.size() > 1 << 20) fail("a line longer than 1 MiB");
     return true;
   }
   [[noreturn]] void fail(const std::string& what) const {

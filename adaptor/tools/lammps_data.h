@@ -10,10 +10,13 @@
 #include <string>
 #include <vector>
 
+#include "tools/printable.h"
+
 namespace osao {
 
+// Its message quotes the file: printable, whatever the file holds.
 struct DataFileError : std::runtime_error {
-  using std::runtime_error::runtime_error;
+  explicit DataFileError(const std::string& what) : std::runtime_error(printable(what)) {}
 };
 
 struct LammpsData {

@@ -17,6 +17,7 @@
 #include "particles.h"
 #include "scene.h"
 #include "tools/gzip_input.h"
+#include "tools/printable.h"
 
 namespace osao {
 
@@ -24,8 +25,10 @@ struct DumpColumns;
 struct DumpCell;
 class LammpsBinaryDump;
 
+// Every message a reader gives names the file, the line or record and what was wrong there. It
+// quotes the file, so it is made printable here, in the one place every message passes.
 struct ParseError : std::runtime_error {
-  using std::runtime_error::runtime_error;
+  explicit ParseError(const std::string& what) : std::runtime_error(printable(what)) {}
 };
 
 // One timestep of a particle file. Positions are unscaled, unwrapped as the file gives them
@@ -65,6 +68,7 @@ class ParticleFileReader {
   // on malformed or truncated input.
   bool next(ParticleFrame& frame);
   ParticleFormat format() const { return format_; }
+  size_t element_names() const { return xyz_elements_.size(); }  // XYZ names with a type
 
  private:
   bool next_dump(ParticleFrame& frame);
@@ -100,12 +104,11 @@ class ParticleFileReader {
   std::unique_ptr<LammpsBinaryDump> binary_;  // its reader, for a binary dump
   int64_t line_number_ = 0;
   int64_t frame_index_ = 0;
-  std::vector<std::string> xyz_elements_;
+  std::vector<std::string> xyz_elements_;  // XYZ names, in order of first appearance
   std::unordered_map<std::string, int> xyz_element_index_;  // name -> index in xyz_elements_
   std::vector<char> line_buffer_;                           // read_line's chunk
   std::string line_;                                        // the line being read (dumps)
-  std::vector<std::string_view>
-      tok_;  // its words  // XYZ element names, in order of first appearance
+  std::vector<std::string_view> tok_;                       // its words
 };
 
 }  // namespace osao

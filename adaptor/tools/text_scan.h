@@ -49,24 +49,10 @@ inline void split(std::string_view s, std::vector<std::string_view>& out) {
   }
 }
 
-// The offending text for a message, cut to about 40 characters.
-// The file's text as a message quotes it: at most 40 bytes, control characters as \xNN (a file
-// must not set the terminal's title or clear its screen through osao's messages).
+// The offending text for a message, cut to 40 bytes (ParseError makes it printable).
 inline std::string quoted(std::string_view s) {
   s = trim(s);
-  std::string q = "'";
-  for (const char c : s.substr(0, 40)) {
-    const unsigned char byte = static_cast<unsigned char>(c);
-    if (byte < 32 || byte == 127) {
-      static const char hex[] = "0123456789abcdef";
-      q += "\\x", q += hex[byte >> 4], q += hex[byte & 15];
-    } else {
-      q += c;
-    }
-  }
-  if (s.size() > 40) q += "...";
-  q += "'";
-  return q;
+  return "'" + std::string(s.substr(0, 40)) + (s.size() > 40 ? "...'" : "'");
 }
 
 inline bool parse_int(std::string_view s, int64_t& v) {
