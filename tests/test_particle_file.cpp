@@ -610,6 +610,12 @@ TEST(LammpsDataFile, IsOneFrameWithItsBoxFoundByItsHeader) {
   EXPECT_THROW(ParticleFileReader(path, "c_pe"), ParseError);  // nothing to colour by
 }
 
+// A data file's line is bounded before it is held whole (it was read whole, then measured).
+TEST(LammpsDataFile, ALineLongerThan1MiBIsRefusedBeforeItIsReadWhole) {
+  expect_parse_error("long.data", "title\n\n1 atoms\n" + std::string(size_t(3) << 20, 'x'), 4,
+                     "a line longer than 1 MiB");
+}
+
 // `dump custom/gz` and gzip'ed XYZ read as the plain files do, told by content, not by name; a
 // .gz cut short is an error that says so, not a shorter run.
 TEST(GzipFiles, ReadAsThePlainOnesWhateverTheirName) {
@@ -873,6 +879,19 @@ TEST(XyzErrors, BadPropertiesAreRefusedWithTheirText) {
                      "expected 5 columns (species:S:1:pos:R:3:q:R:1), got 4");
   expect_parse_error("p10.xyz", frame("species:S:1:pos:R:3:r:R:1", "C 0 0 0 1 2"), 3,
                      "expected 5 columns");
+  const std::string lacking =
+      temp().write("p12.xyz", frame("species:S:1:pos:R:3:q:R:1", "C 0 0 0 1"));
+  try {
+    ParticleFileReader r(lacking, "c_pe");
+    ParticleFrame f;
+    r.next(f);
+    ADD_FAILURE() << "color_by a property the file lacks";
+  } catch (const ParseError& e) {
+    EXPECT_EQ(std::string(e.what()), lacking +
+                                         ":2: `color_by c_pe` needs a property 'c_pe' in "
+                                         "the Properties of each frame, and this one has "
+                                         "species pos q");
+  }
   expect_parse_error("p11.xyz", frame("species:S:1:pos:R:3:radius:R:1", "C 0 0 0 wide"), 3,
                      "expected a number for the radius, got 'wide'");
   // color_by needs the property in every frame: a plain XYZ frame has none.

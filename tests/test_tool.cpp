@@ -22,12 +22,15 @@ struct ToolRun {
   std::string output;  // stdout and stderr
 };
 
-ToolRun run_tool(const std::string& env, const std::string& args) {
+// `input`: where standard input comes from (a redirection); a pipe into the tool goes in `env`
+// ("cat f |") with `input` empty.
+ToolRun run_tool(const std::string& env, const std::string& args,
+                 const std::string& input = "</dev/null") {
   // One log per test: ctest -j runs them side by side.
   std::string log =
       test::output_path(std::string("tool.") +
                         ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".log");
-  std::string command = env + " " OSAO_RENDER_TOOL " " + args + " > " + log + " 2>&1 </dev/null";
+  std::string command = env + " " OSAO_RENDER_TOOL " " + args + " > " + log + " 2>&1 " + input;
   int rc = std::system(command.c_str());
   std::ifstream in(log);
   std::stringstream text;
@@ -151,6 +154,60 @@ TEST(Tool, ARefusedFileLeavesNoStreamBehind) {
   EXPECT_FALSE(fs::exists(d / "f.jsonl")) << r.output;
   EXPECT_FALSE(fs::exists(d / "viewer.html"));
   EXPECT_FALSE(fs::exists(d / "streams.txt"));
+}
+
+// '-' reads standard input: a pipe, which cannot be opened again or rewound, so the format and
+// gzip are told from the bytes read once. The frames are stdin.*.png, the same pictures as the
+// file's own.
+TEST(Tool, StandardInputIsReadFromAPipe) {
+  fs::path d = test::fresh_dir("tool_stdin");
+  write_dump(d / "a.dump", 2);
+  const std::string cd = "cd '" + d.string() + "' && ";
+  ASSERT_EQ(run_tool(cd, "a.dump size 48 48").status, 0);
+  ToolRun r = run_tool(cd + "gzip -c a.dump |", "- size 48 48", "");
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const char* step : {"000000000", "000000100"}) {
+    const auto read = [](const fs::path& p) {
+      std::ifstream in(p, std::ios::binary);
+      return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    };
+    const fs::path piped = d / ("stdin." + std::string(step) + ".png");
+    ASSERT_TRUE(fs::exists(piped)) << r.output;
+    EXPECT_EQ(read(piped), read(d / ("a." + std::string(step) + ".png"))) << step;
+  }
+  EXPECT_TRUE(fs::exists(d / "stdin.jsonl"));
+  std::ofstream(d / "b.xyz") << "2\nplain\nC 0 0 0\nO 1 1 1\n";
+  r = run_tool(cd + "cat b.xyz |", "- size 32 32 output 'x.*.png'", "");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(d / "x.000000000.png")) << r.output;
+  r = run_tool(cd + "echo junk |", "- - size 32 32", "");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("'-' (standard input) is given twice"), std::string::npos) << r.output;
+}
+
+// A file refused at its first frame, from a pipe or a binary dump cut short, leaves no manifest,
+// page or frame behind.
+TEST(Tool, ARefusedPipeOrBinaryDumpLeavesNoStreamBehind) {
+  fs::path d = test::fresh_dir("tool_refused_binary");
+  ToolRun r = run_tool("printf 'not\\033]0;title\\007 particles\\n' |",
+                       "- output '" + (d / "f.*.png").string() + "'", "");
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("standard input:1: expected 'ITEM: TIMESTEP'"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("got 'not\\x1b]0;title\\x07 particles'"), std::string::npos) << r.output;
+  std::string bytes(8, '\0');  // step 0, then 2 atoms and no more of the header
+  bytes += std::string("\x02\0\0\0\0\0\0\0", 8) + std::string(28, '\0');
+  bytes += std::string(48, '\0');
+  std::ofstream(d / "cut.bin", std::ios::binary) << bytes;
+  r = run_tool("", (d / "cut.bin").string() + " output '" + (d / "g.*.png").string() + "'");
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("cut.bin: frame 1 (its header at byte 0), byte 92: the file ends where "
+                          "the values per atom should be"),
+            std::string::npos)
+      << r.output;
+  for (const char* left : {"f.jsonl", "g.jsonl", "viewer.html", "streams.txt"})
+    EXPECT_FALSE(fs::exists(d / left)) << left;
+  EXPECT_EQ(std::distance(fs::directory_iterator(d), fs::directory_iterator()), 1);  // cut.bin
 }
 
 TEST(Tool, AFileSizeLimitSkipsFramesAndTheProcessLives) {
