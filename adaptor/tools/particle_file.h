@@ -1,7 +1,8 @@
-// Readers for particle files that osao-render draws: LAMMPS text dumps (`dump atom`,
-// `dump custom`), XYZ files and LAMMPS data files (lammps_data.h), each gzip'ed or not (told by
-// content, as the format is). Every malformed input raises
-// ParseError whose message names the file, the line and what was expected there.
+// Readers for particle files that osao-render draws: LAMMPS dumps (`dump atom`, `dump custom`;
+// text, and binary: lammps_binary_dump.h), XYZ files (extended XYZ too) and LAMMPS data files
+// (lammps_data.h), each gzip'ed or not (told by content, as the format is; "-" is standard
+// input). Every malformed input raises ParseError whose message names the file, the line (or
+// frame and byte) and what was expected there.
 #pragma once
 
 #include <array>
