@@ -285,6 +285,16 @@ int osao_setting_ao_periodic(const osao_context* c) {
   return c && c->run.settings().ao_periodic;
 }
 
+const char* osao_setting_label_values(const osao_context* c) {
+  return c ? c->run.label_values().c_str() : "";
+}
+
+osao_status osao_set_value(osao_context* c, const char* name, double value) {
+  if (!c || !name) return OSAO_ERROR_ARGUMENT;
+  c->run.set_value(name, value);
+  return OSAO_OK;
+}
+
 int osao_setting_bonds(const osao_context* c) {
   return c && c->run.settings().appearance.bonds.draw;
 }

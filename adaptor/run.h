@@ -77,6 +77,11 @@ class Run {
   const Settings& settings() const { return settings_; }
   const std::string& output() const { return output_; }
   const std::string& notes() const { return notes_; }
+  // The labels' {v_NAME} names, space-separated, and their values for the next frames.
+  const std::string& label_values() const { return label_values_; }
+  void set_value(const std::string& name, double value) {
+    if (annotations_) annotations_->set_value(name, value);
+  }
 
  private:
   void start(const char* deck_file, const char* deck_text, bool have_place);
@@ -102,6 +107,7 @@ class Run {
   Settings settings_;
   std::string pattern_, output_;  // the pattern with `format`; output_: "none" without one
   std::string notes_;             // Settings::notes, a line each
+  std::string label_values_;      // the labels' {v_NAME} names
   std::vector<NamedView> views_;  // the cameras of each frame
   size_t movie_view_ = 0;         // which of views_ the movie shows
   std::unique_ptr<FramePipeline> pipeline_;

@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <new>
+#include <set>
 #include <stdexcept>
 #include <thread>
 
@@ -322,6 +323,10 @@ void Run::make_pipeline() {
     pipeline_ = std::make_unique<FramePipeline>(settings_, device_rank);
     annotations_ = std::make_unique<Annotations>(settings_);  // opens the font
   });
+  std::set<std::string> names;
+  for (const LabelSpec& label : settings_.labels)
+    for (const std::string& n : osao::label_values(label.text)) names.insert(n);
+  for (const std::string& n : names) label_values_ += (label_values_.empty() ? "" : " ") + n;
   ranks_->settle("context", made.status, made.why);
 }
 

@@ -92,6 +92,8 @@ static osao_status (*const setting_view)(const osao_context*, double*, double*) 
 static int (*const setting_ao_periodic)(const osao_context*) = osao_setting_ao_periodic;
 static const char* (*const setting_notes)(const osao_context*) = osao_setting_notes;
 static int (*const setting_bonds)(const osao_context*) = osao_setting_bonds;
+static const char* (*const setting_label_values)(const osao_context*) = osao_setting_label_values;
+static osao_status (*const set_value)(osao_context*, const char*, double) = osao_set_value;
 static double (*const setting_type_radius)(const osao_context*, int) = osao_setting_type_radius;
 static int (*const setting_highest_type)(const osao_context*,
                                          const char**) = osao_setting_highest_type;
@@ -117,7 +119,8 @@ int main(void) {
   failed |= setting_output(NULL)[0] != '\0' || setting_log(NULL)[0] != '\0';
   failed |= setting_color_by(NULL)[0] != '\0' || setting_notes(NULL)[0] != '\0';
   failed |= setting_every(NULL) != 0 || setting_ao_periodic(NULL) != 0;
-  failed |= setting_bonds(NULL) != 0;
+  failed |= setting_bonds(NULL) != 0 || setting_label_values(NULL)[0] != '\0';
+  failed |= set_value(NULL, "x", 1.0) != OSAO_ERROR_ARGUMENT;
   failed |= setting_view(NULL, &theta, &phi) != OSAO_ERROR_ARGUMENT;
   failed |= setting_type_radius(NULL, 1) != 0;
   failed |= setting_highest_type(NULL, &where) != 0 || where == NULL || where[0] != '\0';

@@ -1,5 +1,7 @@
 #include "settings.h"
 
+#include "text.h"
+
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
@@ -25,9 +27,8 @@ namespace {
 const KeywordTable& handlers() {
   static const KeywordTable all = [] {
     KeywordTable t;
-    for (const KeywordTable* part :
-         {&view_keywords(), &style_keywords(), &ao_keywords(), &output_keywords(), &run_keywords(),
-          &annotation_keywords()})
+    for (const KeywordTable* part : {&view_keywords(), &style_keywords(), &ao_keywords(),
+                                     &output_keywords(), &run_keywords(), &annotation_keywords()})
       t.insert(part->begin(), part->end());
     return t;
   }();
@@ -130,6 +131,15 @@ void apply_settings(const std::vector<Token>& tokens, Settings& s) {
         "`output none` writes no images: add `movie FILE fps N`, or give `output` "
         "a file pattern" +
         (s.output_where.empty() ? "" : " (at " + s.output_where + ")"));
+  if (!s.labels.empty() || s.legend || s.scalebar > 0) {
+    try {
+      TextRenderer font(s.font.empty() ? default_font_file() : s.font);  // opened, then closed
+    } catch (const std::runtime_error& e) {
+      throw SettingsError(std::string("the labels' font: ") + e.what());
+    }
+  }
+  if (s.legend && !s.appearance.color_by_scalar)
+    throw SettingsError("`legend yes` shows the colour map of color_by; add color_by NAME MAP ...");
   std::string pattern = output_pattern(s);
   const std::string problem = pattern.empty() ? "" : image_format_problem(output_name(pattern, 0));
   const std::string at = s.output_where.empty() ? "" : " at " + s.output_where;

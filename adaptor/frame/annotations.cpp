@@ -113,7 +113,8 @@ void Annotations::draw_scalebar(FrameImage& image, double pixel_size, int pixels
   fill(image, margin, y0, margin + length, y1, ink);
   const std::string text = short_number(settings_.scalebar) + " " + settings_.scalebar_unit;
   const TextRenderer::Extent e = text_->measure(text, pixels);
-  text_->draw(image, text, pixels, margin + (length - e.width) / 2,
+  // Centred over the bar, but not off the picture's left edge (a bar shorter than its text).
+  text_->draw(image, text, pixels, std::max(margin, margin + (length - e.width) / 2),
               y0 - margin / 2 - e.ascent - e.descent, ink);
 }
 

@@ -160,6 +160,12 @@ if(OSAO_BUILD_TESTS)
       FIXTURES_REQUIRED "lammps_peptide_bonds_1;lammps_peptide_bonds_3")
   endif()
 
+  # Annotations: a label with the step, the time and a LAMMPS variable, the legend of
+  # color_by, a scale bar, supersampled; the same picture on 2 ranks.
+  osao_lammps_stock(melt_annotations melt/in.melt
+    "variable twice equal 2*step|fix viz all osao 25 @OUT@/frames/m.*.png size 240 160 color_by vx coolwarm -2 2 legend yes label step_{step}_t_{time:%.3f}_v_{v_twice} scalebar 2 sigma fsaa yes"
+    25 "frames/m.000000000.png|frames/m.000000025.png" frames/m.000000025.png)
+
   # A deck of stages split by `clear` (minimize, write_restart, clear, read_restart, run): the
   # fix line comes after a clear, which rebuilds LAMMPS's style maps. Its gaussian velocities
   # differ on 2 ranks: the ranks agree on the restart's frame.
@@ -381,6 +387,12 @@ if(OSAO_BUILD_TESTS)
     osao_lammps_error(triclinic_ao_periodic
       "change_box all triclinic|fix viz all osao 25 @OUT@/f.*.png ao_periodic yes"
       "fix osao .viz.: `ao_periodic yes` cannot wrap the density volume of a triclinic box")
+    # Labels: a format that is not one number's conversion, at the fix line; a variable that
+    # does not exist, at the run's set-up (variables may come after the fix line).
+    osao_lammps_error(label_format "fix viz all osao 25 @OUT@/f.*.png label t_{time:%s}"
+      "fix osao .viz.: keyword 'label': the format '%s' is not one printf conversion of a number")
+    osao_lammps_error(label_variable "fix viz all osao 25 @OUT@/f.*.png label T_{v_nope}"
+      "fix osao .viz.: a label shows {v_nope}, but there is no variable nope")
     # The same pattern in a second fix: refused at its fix line, naming the first.
     osao_lammps_error(same_pattern
       "fix a all osao 25 @OUT@/f.*.png|fix b all osao 50 @OUT@/f.*.png"

@@ -231,6 +231,38 @@ void FixOSAO::init()
 {
   check_box();
   resolve_scalar(true);
+  check_label_values();
+}
+
+// The labels' {v_NAME}: equal-style variables, which exist by the time a run starts (they may
+// be defined after the fix line).
+void FixOSAO::check_label_values()
+{
+  label_values.clear();
+  std::istringstream names(osao_setting_label_values(context));
+  for (std::string name; names >> name;) {
+    const int ivar = input->variable->find(name.c_str());
+    if (ivar < 0)
+      fail("a label shows {v_" + name + "}, but there is no variable " + name +
+           "; define it (variable " + name + " equal ...) before the run");
+    if (!input->variable->equalstyle(ivar))
+      fail("a label shows {v_" + name + "}, but variable " + name +
+           " is not equal-style (a single number each step); define it with `variable " + name +
+           " equal ...`");
+    label_values.push_back(name);
+  }
+}
+
+// Their values at this step, for the frame's labels (as fix print evaluates its variables).
+void FixOSAO::set_label_values()
+{
+  if (label_values.empty()) return;
+  modify->clearstep_compute();
+  for (const std::string &name : label_values) {
+    const int ivar = input->variable->find(name.c_str());
+    if (ivar >= 0) osao_set_value(context, name.c_str(), input->variable->compute_equal(ivar));
+  }
+  modify->addstep_compute(update->ntimestep + nevery);
 }
 
 // The density volume is a grid over the box's bounds: it cannot wrap a tilted cell.
@@ -420,6 +452,7 @@ void FixOSAO::render(const Held *held_atoms)
     bonds.type = bond_types.data();
     bonds.type_stride = sizeof(int);
   }
+  if (!held_atoms) set_label_values();
   const osao_status status =
       osao_execute_bonded(context, step, time, &p, bonds.count ? &bonds : nullptr, &box);
   if (status != OSAO_OK && status != OSAO_SKIPPED)    // only with `on_error abort`
@@ -442,7 +475,7 @@ void FixOSAO::render(const Held *held_atoms)
 bool FixOSAO::draws_bonds() const
 {
   return context && osao_setting_bonds(context) && atom->molecular == Atom::MOLECULAR &&
-      atom->nspecial && atom->special;
+         atom->nspecial && atom->special;
 }
 
 // The owned atoms' bonds as osao reads them (osao_bonds), from each atom's 1-2 neighbours

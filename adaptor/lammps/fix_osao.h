@@ -77,6 +77,8 @@ private:
   void ellipsoid_arrays(osao_particles &p);
   void say_what_is_drawn() const;
   bool draws_bonds() const;
+  void check_label_values();
+  void set_label_values();
   void bond_list();
   int bond_type(int i, int j) const;
   bigint next_render_step() const;
@@ -100,6 +102,7 @@ private:
   std::vector<double> radius_copy;    // per-atom radii: the deck's per type, else LAMMPS's
   bool empty_group_said = false;
   std::vector<int> bond_pairs, bond_types;    // this frame's bonds (bond_list), reused
+  std::vector<std::string> label_values;      // the labels' {v_NAME} variables
 };
 
 }    // namespace LAMMPS_NS

@@ -134,6 +134,10 @@ OSAO_API osao_status osao_execute_bonded(osao_context* context, int64_t step, do
                                          const osao_particles* particles, const osao_bonds* bonds,
                                          const osao_box* box);
 
+/* The value of {v_NAME} in the deck's labels for the frames that follow (NAME without v_; a
+ * name no label uses is kept and unused). OSAO_ERROR_ARGUMENT for a NULL context or name. */
+OSAO_API osao_status osao_set_value(osao_context* context, const char* name, double value);
+
 /* With the deck's `queue K` (default 2), a rendered frame is left on the GPU until the next
  * rendered step (or osao_flush / osao_finalize), then encoded and written by a worker thread
  * while the simulation goes on: at most K frames are in flight (the one on the GPU included),
