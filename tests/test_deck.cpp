@@ -189,6 +189,12 @@ TEST(Deck, EveryKeywordParses) {
       {"bond", "atom 0.5"},
       {"bcolor", "1*2 red/blue"},
       {"bdiam", "2 0.3"},
+      {"samples", "4"},
+      {"fsaa", "yes"},
+      {"label", "\"t = {time:%.2f}\" at bottom_right size 20 color red"},
+      {"legend", "no"},
+      {"scalebar", "5 nm"},
+      {"font", "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf"},
       {"subbox", "no"}};
   // dump image keywords osao refuses, each with what to write instead.
   const std::vector<std::string> refused = {"amap",   "line",      "tri",        "body", "fix",

@@ -614,3 +614,45 @@ TEST(Framing, GranularFunnelFillsThePictureWithZoomFit) {
 
 }  // namespace
 }  // namespace osao
+
+namespace osao {
+namespace {
+
+// Bonds: three chains of a LAMMPS data file (atom style bond) drawn by dump image with `bond
+// atom 0.4` and by osao from the same file: the cylinders and spheres on the same pixels. The
+// chains keep off the periodic faces: there dump image caps a half bond with a half sphere and
+// osao with a flat disc.
+TEST(DumpImage, BondsMatchLammps) {
+  const std::string dir = test::fresh_dir("dump_image_bonds");
+  std::ostringstream data;
+  data << "chains\n\n15 atoms\n12 bonds\n2 atom types\n1 bond types\n\n0 12 xlo xhi\n0 9 ylo "
+          "yhi\n0 6 zlo zhi\n\nMasses\n\n1 1\n2 1\n\nAtoms # bond\n\n";
+  for (int c = 0; c < 3; ++c)
+    for (int k = 0; k < 5; ++k)
+      data << 5 * c + k + 1 << " " << c + 1 << " " << 1 + k % 2 << " " << 2.3 + 1.7 * k << " "
+           << 2 + 2.5 * c + 0.6 * (k % 2) << " " << 1.5 + 1.2 * c + 0.8 * (k % 3) << "\n";
+  data << "\nBonds\n\n";
+  for (int c = 0, id = 1; c < 3; ++c)
+    for (int k = 0; k < 4; ++k, ++id)
+      data << id << " 1 " << 5 * c + k + 1 << " " << 5 * c + k + 2 << "\n";
+  std::ofstream(dir + "/chains.data") << data.str();
+  run_lammps(dir, "bonds",
+             "units lj\natom_style bond\nboundary p p p\nread_data chains.data\n"
+             "write_dump all image lammps_bonds.png type type size 480 360 box no 0.02 view 70 "
+             "30 bond atom 0.4 modify backcolor blue\n");
+  auto frames = read_frames(dir + "/chains.data");
+  ASSERT_EQ(frames.size(), 1u);
+  ASSERT_EQ(frames[0].bonds.size(), 24u);
+  ViewSettings v;
+  v.theta = 70, v.phi = 30;
+  Settings s = compared(480, 360, v);
+  s.appearance.bonds.draw = true;
+  s.appearance.bonds.diameter = 0.4;
+  FramePipeline pipeline(s);
+  expect_same_silhouette(dir + "/lammps_bonds.png",
+                         pipeline.render(particle_view(frames[0]), &frames[0].box), "bonds", dir,
+                         100);
+}
+
+}  // namespace
+}  // namespace osao

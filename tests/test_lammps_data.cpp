@@ -69,6 +69,29 @@ TEST(LammpsData, FullStyleInIdOrderWithTheBox) {
   EXPECT_TRUE(d.radius.empty());
 }
 
+TEST(LammpsData, BondsAreIndexPairsOfTheAtomsInIdOrder) {
+  std::string text = kFull;
+  text.replace(text.find("3 atoms\n"), 8, "3 atoms\n2 bonds\n");
+  text += "\nBonds\n\n1 1 7 2\n2 3 5 7\n\nAngles\n\n1 1 7 2 5\n";
+  const LammpsData d = parse(text);
+  // IDs 2, 5, 7 are indices 0, 1, 2.
+  EXPECT_EQ(d.bonds, (std::vector<int32_t>{2, 0, 1, 2}));
+  EXPECT_EQ(d.bond_type, (std::vector<int32_t>{1, 3}));
+  std::string missing = text;
+  missing.replace(missing.find("2 3 5 7"), 7, "2 3 5 9");
+  EXPECT_NE(error_of(missing).find("a bond names atom ID 9, which the Atoms section does not have"),
+            std::string::npos)
+      << error_of(missing);
+  std::string short_count = text;
+  short_count.replace(short_count.find("2 bonds"), 7, "3 bonds");
+  EXPECT_NE(error_of(short_count).find("the header says 3 bonds, the Bonds section has 2"),
+            std::string::npos);
+  std::string bad = text;
+  bad.replace(bad.find("2 3 5 7"), 7, "2 3 5");
+  EXPECT_NE(error_of(bad).find("a Bonds line needs ID, type and two atom IDs"), std::string::npos);
+  EXPECT_TRUE(parse(kFull).bonds.empty());
+}
+
 TEST(LammpsData, AtomicWithoutAStyleCommentAndSphereRadii) {
   const LammpsData a =
       parse("t\n\n1 atoms\n1 atom types\n0 1 xlo xhi\n\nAtoms\n\n1 1 0.5 0.5 0.5\n");

@@ -366,7 +366,8 @@ TEST(Settings, TopicTablesShareNoKeyword) {
   size_t entries = 0;
   for (const osao::KeywordTable* table :
        {&osao::view_keywords(), &osao::style_keywords(), &osao::ao_keywords(),
-        &osao::output_keywords(), &osao::run_keywords(), &osao::dump_image_keywords()})
+        &osao::output_keywords(), &osao::run_keywords(), &osao::annotation_keywords(),
+        &osao::dump_image_keywords()})
     for (const auto& [keyword, handler] : *table) {
       ++entries;
       seen.insert(keyword);

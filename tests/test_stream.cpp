@@ -714,7 +714,7 @@ TEST(Stream, PicturesThatCannotFitAreRefusedAtSetUp) {
   const std::string why = osao_last_error(nullptr);
   EXPECT_NE(why.find("size 16384 16384 with 64 views and queue 64 holds about"), std::string::npos)
       << why;
-  EXPECT_NE(why.find("lower size, views or queue"), std::string::npos) << why;
+  EXPECT_NE(why.find("lower size, samples, views or queue"), std::string::npos) << why;
   EXPECT_FALSE(fs::exists(d / "f.jsonl"));  // refused before any output
   osao_finalize(c);
 }

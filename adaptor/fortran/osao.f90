@@ -7,6 +7,7 @@
 !   if (osao_initialize(ctx, deck_file='render.deck', comm=MPI_COMM_WORLD) /= OSAO_OK) &
 !     print *, osao_last_error()
 !   each step: status = osao_execute(ctx, step, time, x, types=itype, box=box)
+!   (with bonds: ..., bonds=pairs) where pairs(2, nbonds) holds 1-based particle indices
 !   at the end: status = osao_finalize(ctx)
 !
 ! Arrays given to osao_particles_xyz / osao_execute must have the TARGET attribute (or be
@@ -52,6 +53,17 @@ module osao
     type(c_ptr) :: orientation = c_null_ptr         ! unit quaternions w x y z; null: identity
     integer(c_size_t) :: orientation_stride = 0     ! bytes between quaternions
   end type osao_particles
+
+  ! struct osao_bonds: pairs of 0-based particle indices (osao_execute's `bonds` takes 1-based
+  ! ones and fills this).
+  type, bind(c), public :: osao_bonds
+    integer(c_size_t) :: count = 0                  ! bonds
+    integer(c_size_t) :: ghost_count = 0            ! other ranks' atoms after the own ones
+    type(c_ptr) :: atoms = c_null_ptr               ! int32 pairs
+    integer(c_size_t) :: stride = 8                 ! bytes between pairs
+    type(c_ptr) :: type = c_null_ptr                ! int32 bond types; null: all type 1
+    integer(c_size_t) :: type_stride = 4            ! bytes between types
+  end type osao_bonds
 
   ! struct osao_box: an orthogonal box, or a triclinic cell (lo, hi as LAMMPS boxlo, boxhi).
   type, bind(c), public :: osao_box
@@ -102,6 +114,19 @@ module osao
       integer(c_int) :: status
     end function osao_execute_c
 
+    ! osao_execute_bonded(context, step, time, &particles, bonds, box)
+    function osao_execute_bonded_c(context, step, time, particles, bonds, box) &
+        bind(c, name='osao_execute_bonded') result(status)
+      import :: c_ptr, c_int, c_int64_t, c_double, osao_particles
+      type(c_ptr), value :: context                 ! from osao_initialize
+      integer(c_int64_t), value :: step             ! the time step number
+      real(c_double), value :: time                 ! the simulated time
+      type(osao_particles), intent(in) :: particles ! this rank's particles
+      type(c_ptr), value :: bonds                   ! c_loc of an osao_bonds, or c_null_ptr
+      type(c_ptr), value :: box                     ! c_loc of an osao_box, or c_null_ptr
+      integer(c_int) :: status
+    end function osao_execute_bonded_c
+
     ! osao_flush(context)
     function osao_flush_c(context) bind(c, name='osao_flush') result(status)
       import :: c_ptr, c_int
@@ -140,7 +165,8 @@ module osao
       integer(c_size_t) :: n
     end function c_strlen
   end interface
-  public :: osao_initialize_c, osao_execute_c, osao_finalize_c, osao_last_error_c
+  public :: osao_initialize_c, osao_execute_c, osao_execute_bonded_c, osao_finalize_c
+  public :: osao_last_error_c
   public :: osao_set_log_callback_c, osao_flush_c
 
   ! osao_execute with an osao_particles or an x(3,n) array, and a default or 64-bit step.
@@ -275,54 +301,79 @@ contains
   end function osao_make_box
 
   ! Renders `step` if the deck asks for it; OSAO_SKIPPED otherwise. Collective on rendered steps.
-  function execute_particles_i8(context, step, time, particles, box) result(status)
+  ! bonds(2, n): 1-based particle indices of each bond (drawn as the deck's `bond` says), with
+  ! optional bond_types(n); they are copied to osao_bonds' 0-based pairs for the call.
+  function execute_particles_i8(context, step, time, particles, box, bonds, bond_types) &
+      result(status)
     type(osao_context), intent(in) :: context
     integer(c_int64_t), intent(in) :: step
     real(c_double), intent(in) :: time
     type(osao_particles), intent(in) :: particles
     type(osao_box), intent(in), target, optional :: box  ! absent: the particles frame the image
+    integer(c_int32_t), intent(in), optional :: bonds(:, :)
+    integer(c_int32_t), intent(in), target, optional :: bond_types(:)
     integer(c_int) :: status
-    if (present(box)) then
-      status = osao_execute_c(context%ptr, step, time, particles, c_loc(box))
-    else
-      status = osao_execute_c(context%ptr, step, time, particles, c_null_ptr)
+    integer(c_int32_t), allocatable, target :: pairs(:, :)
+    type(osao_bonds), target :: b
+    type(c_ptr) :: box_ptr, bonds_ptr
+    box_ptr = c_null_ptr
+    if (present(box)) box_ptr = c_loc(box)
+    bonds_ptr = c_null_ptr
+    if (present(bonds)) then
+      pairs = bonds - 1_c_int32_t
+      b%count = size(bonds, 2, kind=c_size_t)
+      if (b%count > 0) b%atoms = c_loc(pairs)
+      if (present(bond_types)) then
+        if (size(bond_types) > 0) b%type = c_loc(bond_types)
+      end if
+      bonds_ptr = c_loc(b)
     end if
+    status = osao_execute_bonded_c(context%ptr, step, time, particles, bonds_ptr, box_ptr)
   end function execute_particles_i8
 
   ! The same with a default-integer step.
-  function execute_particles_i4(context, step, time, particles, box) result(status)
+  function execute_particles_i4(context, step, time, particles, box, bonds, bond_types) &
+      result(status)
     type(osao_context), intent(in) :: context
     integer, intent(in) :: step
     real(c_double), intent(in) :: time
     type(osao_particles), intent(in) :: particles
     type(osao_box), intent(in), target, optional :: box
+    integer(c_int32_t), intent(in), optional :: bonds(:, :)
+    integer(c_int32_t), intent(in), target, optional :: bond_types(:)
     integer(c_int) :: status
-    status = execute_particles_i8(context, int(step, c_int64_t), time, particles, box)
+    status = execute_particles_i8(context, int(step, c_int64_t), time, particles, box, bonds, &
+                                  bond_types)
   end function execute_particles_i4
 
   ! Renders x(3,n) positions (with optional types) if the deck asks for this step.
-  function execute_xyz_i8(context, step, time, x, types, box) result(status)
+  function execute_xyz_i8(context, step, time, x, types, box, bonds, bond_types) result(status)
     type(osao_context), intent(in) :: context
     integer(c_int64_t), intent(in) :: step
     real(c_double), intent(in) :: time
     real(c_double), intent(in), target :: x(:, :)
     integer(c_int32_t), intent(in), target, optional :: types(:)
     type(osao_box), intent(in), target, optional :: box
+    integer(c_int32_t), intent(in), optional :: bonds(:, :)
+    integer(c_int32_t), intent(in), target, optional :: bond_types(:)
     integer(c_int) :: status
-    status = execute_particles_i8(context, step, time, osao_particles_xyz(x, types), box)
+    status = execute_particles_i8(context, step, time, osao_particles_xyz(x, types), box, bonds, &
+                                  bond_types)
   end function execute_xyz_i8
 
   ! The same with a default-integer step.
-  function execute_xyz_i4(context, step, time, x, types, box) result(status)
+  function execute_xyz_i4(context, step, time, x, types, box, bonds, bond_types) result(status)
     type(osao_context), intent(in) :: context
     integer, intent(in) :: step
     real(c_double), intent(in) :: time
     real(c_double), intent(in), target :: x(:, :)
     integer(c_int32_t), intent(in), target, optional :: types(:)
     type(osao_box), intent(in), target, optional :: box
+    integer(c_int32_t), intent(in), optional :: bonds(:, :)
+    integer(c_int32_t), intent(in), target, optional :: bond_types(:)
     integer(c_int) :: status
     status = execute_particles_i8(context, int(step, c_int64_t), time, &
-                                  osao_particles_xyz(x, types), box)
+                                  osao_particles_xyz(x, types), box, bonds, bond_types)
   end function execute_xyz_i4
 
   ! Waits until every frame handed over is written (the deck's `queue`); their errors as

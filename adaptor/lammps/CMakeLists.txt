@@ -435,8 +435,8 @@ if(OSAO_BUILD_TESTS)
     # A ${X} that LAMMPS left alone in quotes is not taken from the environment by osao.
     osao_lammps_error(fix_line_environment "fix viz all osao 25 @OUT@/f.*.png output '\${HOME}/x.*.png'"
       "fix osao .viz.: the fix-line value '..HOME./x...png' holds '..', which osao would replace from the environment")
-    osao_lammps_error(refuse_bond "fix viz all osao 25 @OUT@/f.*.png bond atom 0.5"
-      "fix osao .viz.: keyword 'bond': osao draws atoms only, no bonds")
+    osao_lammps_error(bond_no_width "fix viz all osao 25 @OUT@/f.*.png bond atom"
+      "fix osao .viz.: keyword 'bond atom' needs a width after it")
     osao_lammps_error(amap_alone "fix viz all osao 25 @OUT@/f.*.png amap min max cf 0.0 2 min blue max red"
       "fix osao .viz.: 'amap' sets the range of color_by: add color_by Q MAP MIN MAX")
   endif()

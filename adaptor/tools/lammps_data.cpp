@@ -88,11 +88,15 @@ const Style& style_of(const Reader& r, const std::string& comment, size_t column
 }
 
 // A header line: the atom count, the atom types, the box and its tilt.
-void header_line(const Reader& r, const std::vector<std::string>& w, LammpsData& d,
-                 int64_t& atoms) {
+void header_line(const Reader& r, const std::vector<std::string>& w, LammpsData& d, int64_t& atoms,
+                 int64_t& bonds) {
   if (w.back() == "atoms" && w.size() == 2) {
     atoms = r.integer(w[0]);
     if (atoms < 0) r.fail("a negative atom count");
+  }
+  if (w.back() == "bonds" && w.size() == 2) {
+    bonds = r.integer(w[0]);
+    if (bonds < 0) r.fail("a negative bond count");
   }
   if (w.size() == 3 && w[1] == "atom" && w[2] == "types") {
     const int64_t types = r.integer(w[0]);
@@ -136,6 +140,29 @@ void atom_line(const Reader& r, const std::vector<std::string>& w, const Style& 
   }
 }
 
+// A Bonds line: ID, type, the two atoms' IDs (turned into indices once the atoms are sorted).
+void bond_line(const Reader& r, const std::vector<std::string>& w, std::vector<int64_t>& ids,
+               std::vector<int32_t>& types) {
+  if (w.size() < 4) r.fail("a Bonds line needs ID, type and two atom IDs");
+  const int64_t type = r.integer(w[1]);
+  if (type < 0 || type > INT32_MAX) r.fail("bond type '" + w[1] + "' is not 0 or more");
+  types.push_back(int32_t(type));
+  ids.push_back(r.integer(w[2]));
+  ids.push_back(r.integer(w[3]));
+}
+
+// The bonds' atom IDs as indices into the atoms sorted by ID.
+void index_bonds(LammpsData& d, const std::vector<int64_t>& ids, const std::string& name) {
+  d.bonds.reserve(ids.size());
+  for (int64_t id : ids) {
+    auto at = std::lower_bound(d.id.begin(), d.id.end(), id);
+    if (at == d.id.end() || *at != id)
+      throw DataFileError(name + ": a bond names atom ID " + std::to_string(id) +
+                          ", which the Atoms section does not have");
+    d.bonds.push_back(int32_t(at - d.id.begin()));
+  }
+}
+
 // `d`'s atoms by ID, as a simulation numbers them; an ID twice is an error.
 LammpsData sorted_by_id(const LammpsData& d, const std::string& name) {
   std::vector<size_t> order(d.id.size());
@@ -160,8 +187,9 @@ LammpsData read_lammps_data(std::istream& in, const std::string& name) {
   LammpsData d;
   std::string line;
   r.next(line);  // the first line is a title
-  int64_t atoms = -1;
-  bool in_atoms = false;
+  int64_t atoms = -1, bonds = 0;
+  bool in_atoms = false, in_bonds = false;
+  std::vector<int64_t> bond_ids;
   const Style* style = nullptr;
   std::string style_comment;
   while (r.next(line)) {
@@ -170,6 +198,7 @@ LammpsData read_lammps_data(std::istream& in, const std::string& name) {
     const bool keyword_line = std::isalpha(static_cast<unsigned char>(w[0][0]));
     if (keyword_line) {  // a section starts (its entries follow a blank line)
       in_atoms = w[0] == "Atoms";
+      in_bonds = w[0] == "Bonds";
       if (in_atoms) {
         if (d.id.size()) r.fail("a second Atoms section");
         const size_t hash = line.find('#');
@@ -177,11 +206,15 @@ LammpsData read_lammps_data(std::istream& in, const std::string& name) {
       }
       continue;
     }
-    if (!in_atoms && d.id.empty() && w.size() >= 2 && !style) {  // the header
-      header_line(r, w, d, atoms);
+    if (!in_atoms && !in_bonds && d.id.empty() && w.size() >= 2 && !style) {  // the header
+      header_line(r, w, d, atoms, bonds);
       continue;
     }
-    if (!in_atoms) continue;  // Masses, Velocities, Bonds...: not drawn
+    if (in_bonds) {
+      bond_line(r, w, bond_ids, d.bond_type);
+      continue;
+    }
+    if (!in_atoms) continue;  // Masses, Velocities, Angles...: not drawn
     if (!style) style = &style_of(r, style_comment, w.size());
     atom_line(r, w, *style, d);
   }
@@ -191,8 +224,13 @@ LammpsData read_lammps_data(std::istream& in, const std::string& name) {
   if (size_t(atoms) != d.id.size())
     throw DataFileError(name + ": the header says " + std::to_string(atoms) +
                         " atoms, the Atoms section has " + std::to_string(d.id.size()));
+  if (size_t(bonds) != d.bond_type.size())
+    throw DataFileError(name + ": the header says " + std::to_string(bonds) +
+                        " bonds, the Bonds section has " + std::to_string(d.bond_type.size()));
   d.atom_style = style->name;
-  return sorted_by_id(d, name);
+  LammpsData sorted = sorted_by_id(d, name);
+  index_bonds(sorted, bond_ids, name);
+  return sorted;
 }
 
 LammpsData read_lammps_data_file(const std::string& path) {

@@ -1,6 +1,6 @@
-// LAMMPS data files (read_data / write_data): the box, and each atom's ID, type, position and,
-// for atom style sphere, radius. The atom style comes from the Atoms section's comment, which
-// write_data always writes ("Atoms # full"); without one, five or eight columns are atomic.
+// LAMMPS data files (read_data / write_data): the box, each atom's ID, type, position and, for
+// atom style sphere, radius, and the bonds. The atom style comes from the Atoms section's comment,
+// which write_data always writes ("Atoms # full"); without one, five or eight columns are atomic.
 #pragma once
 
 #include <array>
@@ -30,11 +30,15 @@ struct LammpsData {
   std::vector<int32_t> type;
   std::vector<double> x;       // x y z per atom
   std::vector<double> radius;  // atom style sphere: diameter / 2; else empty
+  // The Bonds section: per bond the two atoms' indices in the arrays above, and its type.
+  std::vector<int32_t> bonds;  // index pairs
+  std::vector<int32_t> bond_type;
 };
 
 // Reads `in` (named `name` in errors, which say the line). DataFileError for what is not a data
 // file osao can draw: no Atoms section, an atom style it does not read, a short or unreadable
-// line, an ID twice, a type outside 1..atom types, a count that does not match the header's.
+// line, an ID twice, a type outside 1..atom types, a count that does not match the header's, a
+// bond to an atom the file does not have.
 LammpsData read_lammps_data(std::istream& in, const std::string& name);
 LammpsData read_lammps_data_file(const std::string& path);
 

@@ -33,6 +33,11 @@ ParticleView particle_view(const ParticleFrame& frame) {
   view.type = frame.type.data();
   if (!frame.radius.empty()) view.radius = frame.radius.data(), view.radius_stride = sizeof(double);
   if (!frame.scalar.empty()) view.scalar = frame.scalar.data(), view.scalar_stride = sizeof(double);
+  if (!frame.bonds.empty()) {
+    view.bonds.count = frame.bonds.size() / 2;
+    view.bonds.atoms = frame.bonds.data();
+    view.bonds.type = frame.bond_type.data();
+  }
   return view;
 }
 
@@ -166,6 +171,8 @@ bool ParticleFileReader::next_data(ParticleFrame& frame) {
   frame.position = std::move(d.x);
   frame.type = std::move(d.type);
   frame.radius = std::move(d.radius);
+  frame.bonds = std::move(d.bonds);
+  frame.bond_type = std::move(d.bond_type);
   frame.has_box = d.has_box;
   for (int a = 0; a < 3 && d.has_box; ++a) {
     frame.box.lo[a] = d.lo[a], frame.box.hi[a] = d.hi[a];

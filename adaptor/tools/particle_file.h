@@ -35,13 +35,15 @@ struct ParseError : std::runtime_error {
 // One timestep of a particle file. Positions are unscaled, unwrapped as the file gives them
 // (scaled xs ys zs columns are converted with the frame's box, triclinic tilts included).
 struct ParticleFrame {
-  int64_t step = 0;              // TIMESTEP of a dump; frame index (0, 1, ...) for XYZ
-  std::vector<double> position;  // 3 per particle, x y z
-  std::vector<int32_t> type;     // 1 per particle, LAMMPS atom type (>= 1)
-  std::vector<double> radius;    // empty, or 1 per particle (from a radius or diameter column)
-  std::vector<double> scalar;    // empty, or 1 per particle: the reader's scalar column
-  Box box;                       // the dump's box; for XYZ the particle bounds, not periodic
-  bool has_box = false;          // true for dumps (and extended XYZ with a Lattice)
+  int64_t step = 0;                // TIMESTEP of a dump; frame index (0, 1, ...) for XYZ
+  std::vector<double> position;    // 3 per particle, x y z
+  std::vector<int32_t> type;       // 1 per particle, LAMMPS atom type (>= 1)
+  std::vector<double> radius;      // empty, or 1 per particle (from a radius or diameter column)
+  std::vector<double> scalar;      // empty, or 1 per particle: the reader's scalar column
+  std::vector<int32_t> bonds;      // index pairs (a LAMMPS data file's Bonds), else empty
+  std::vector<int32_t> bond_type;  // 1 per bond
+  Box box;                         // the dump's box; for XYZ the particle bounds, not periodic
+  bool has_box = false;            // true for dumps (and extended XYZ with a Lattice)
 
   size_t count() const { return type.size(); }
 };

@@ -65,9 +65,12 @@ program test_module
     call fail('the report names '//osao_c_string(report%file))
   if (count /= 1 .or. index(first, 'step 0: 5 particles') /= 1) &
     call fail('the progress line: '//trim(first))
+  ! Bonds, 1-based (the wrapper hands osao 0-based pairs): checked and passed on.
+  if (osao_execute(ctx, 1, 0d0, x, types=types, box=box, bonds=reshape([1, 2, 3, 4], [2, 2])) &
+      /= OSAO_OK) call fail('osao_execute with bonds: '//osao_last_error(ctx))
   if (osao_flush(ctx) /= OSAO_OK) call fail('osao_flush')
   if (osao_finalize(ctx) /= OSAO_OK) call fail('osao_finalize')
-  if (count /= 2) call fail('no summary line at osao_finalize')
+  if (count /= 3) call fail('no summary line at osao_finalize')
   if (failed /= 0) stop 1
   print '(a)', 'all checks passed'
 
