@@ -81,6 +81,7 @@ target_include_directories(osao_plain_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # The replay tool and its particle-file readers: linked by osao-render and the tests, not part
 # of libosao.
 add_library(osao_tools STATIC tools/particle_file.cpp tools/lammps_dump.cpp tools/xyz_file.cpp
+  tools/gro_pdb_files.cpp tools/xdr_files.cpp tools/dcd_file.cpp
   tools/gzip_input.cpp)
 target_include_directories(osao_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 find_package(ZLIB REQUIRED)  # gzip'ed particle files (`dump custom/gz`)

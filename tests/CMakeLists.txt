@@ -33,9 +33,11 @@ function(osao_test name label)
   add_dependencies(${name} osao_oiio)
 endfunction()
 
-osao_test(unit_tests unit test_particle_file.cpp test_settings.cpp test_camera.cpp test_deck.cpp
+osao_test(unit_tests unit test_particle_file.cpp test_md_files.cpp test_settings.cpp test_camera.cpp test_deck.cpp
   test_volume.cpp test_pyramid.cpp test_occlusion.cpp test_image_compare.cpp)
-target_compile_definitions(unit_tests PRIVATE OSAO_HOSTILE_DECKS="${CMAKE_CURRENT_SOURCE_DIR}/decks/hostile")
+target_compile_definitions(unit_tests PRIVATE OSAO_HOSTILE_DECKS="${CMAKE_CURRENT_SOURCE_DIR}/decks/hostile"
+  OSAO_MD_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/md/write_md_files.py"
+  OSAO_MD_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/md")
 osao_test(imd_tests unit test_imd.cpp test_lammps_data.cpp)
 target_link_libraries(imd_tests PRIVATE osao_plain_tools)
 osao_test(gl_tests gl test_render.cpp test_image_io.cpp test_tool.cpp test_ambient.cpp

@@ -15,6 +15,7 @@
 #include "text_scan.h"
 #include "tools/gzip_input.h"
 #include "tools/lammps_data.h"
+#include "tools/md_files.h"
 
 namespace osao {
 
@@ -35,9 +36,30 @@ ParticleView particle_view(const ParticleFrame& frame) {
   return view;
 }
 
+namespace {
+
+// A PDB file's first record, as programs write them.
+bool is_pdb_record(std::string_view word) {
+  for (const char* r : {"HEADER", "TITLE", "COMPND", "REMARK", "CRYST1", "MODEL", "ATOM", "HETATM",
+                        "AUTHOR", "EXPDTA", "SOURCE", "KEYWDS"})
+    if (word == r) return true;
+  return false;
+}
+
+}  // namespace
+
 ParticleFormat detect_particle_format(const std::string& path) {
   GzipInput in;
   if (!in.open(path)) throw ParseError(path + ": cannot open file: " + std::strerror(errno));
+  {
+    GzipInput binary;
+    unsigned char head[96];
+    ParticleFormat format;
+    if (binary.open(path) &&
+        binary.read(reinterpret_cast<char*>(head), sizeof head).gcount() >= 0 &&
+        detect_binary_format(head, size_t(binary.gcount()), format))
+      return format;
+  }
   std::string line;
   int64_t number = 0;
   // Reads at most 4 KiB of a line, so a binary file without newlines is not slurped whole.
@@ -64,19 +86,25 @@ ParticleFormat detect_particle_format(const std::string& path) {
       return ParticleFormat::lammps_dump;
     }
     if (is_integer_line(s)) return ParticleFormat::xyz;
+    if (tok[0] == "CRYST1" || tok[0] == "ATOM" || tok[0] == "HETATM" || tok[0] == "MODEL")
+      return ParticleFormat::pdb;
     // A LAMMPS data file: a title line, then its header ("N atoms" among the first lines). The
     // lines below are read into `line`: what is said of this one is kept first.
     const int64_t title = number;
-    const std::string first = quoted(s);
+    const std::string first = quoted(s), first_word(tok[0]);
     while (number < title + 40 && get_line()) {
       std::vector<std::string_view> header;
       split(trim(line), header);
       if (header.size() == 2 && header[1] == "atoms" && is_integer_line(header[0]))
         return ParticleFormat::lammps_data;
+      if (number == title + 1 && header.size() == 1 && is_integer_line(header[0]))
+        return ParticleFormat::gro;  // a title, then the atom count
     }
+    if (is_pdb_record(first_word)) return ParticleFormat::pdb;
     throw ParseError(path + ":" + std::to_string(title) +
-                     ": expected 'ITEM: TIMESTEP' (LAMMPS dump), an atom count (XYZ) or a LAMMPS "
-                     "data file's title and header ('N atoms'), got " +
+                     ": expected 'ITEM: TIMESTEP' (LAMMPS dump), an atom count (XYZ), a LAMMPS "
+                     "data file's title and header ('N atoms'), a title and an atom count (.gro), "
+                     "a PDB record, or an .xtc, .trr or .dcd file, got " +
                      first);
   }
   if (!in.error().empty()) throw ParseError(path + ": " + in.error());
@@ -92,7 +120,28 @@ ParticleFileReader::ParticleFileReader(const std::string& path, const std::strin
         path + ": `color_by " + scalar_column_ +
         "` reads a column of a LAMMPS dump; XYZ and data files have none to colour by");
   if (!in_.open(path)) throw ParseError(path + ": cannot open file: " + std::strerror(errno));
+  switch (format_) {
+    case ParticleFormat::gro:
+      source_ = gro_source(in_, path);
+      break;
+    case ParticleFormat::pdb:
+      source_ = pdb_source(in_, path);
+      break;
+    case ParticleFormat::xtc:
+      source_ = xtc_source(in_, path);
+      break;
+    case ParticleFormat::trr:
+      source_ = trr_source(in_, path);
+      break;
+    case ParticleFormat::dcd:
+      source_ = dcd_source(in_, path);
+      break;
+    default:
+      break;
+  }
 }
+
+ParticleFileReader::~ParticleFileReader() = default;
 
 bool ParticleFileReader::read_line(std::string& line) {
   // At most kMaxLineBytes: a file with no line breaks (or a huge one) must not take the
@@ -152,10 +201,24 @@ bool ParticleFileReader::next_data(ParticleFrame& frame) {
   return true;
 }
 
+bool ParticleFileReader::next_source(ParticleFrame& frame) {
+  // A .gz that is corrupt or cut short reads as a file that ends early: say which it was.
+  try {
+    const bool got = source_->next(frame);
+    if (!got && !in_.error().empty()) throw ParseError(path_ + ": " + in_.error());
+    return got;
+  } catch (const ParseError&) {
+    if (!in_.error().empty()) throw ParseError(path_ + ": " + in_.error());
+    throw;
+  }
+}
+
 bool ParticleFileReader::next(ParticleFrame& frame) {
-  const bool got = format_ == ParticleFormat::lammps_dump ? next_dump(frame)
-                   : format_ == ParticleFormat::xyz       ? next_xyz(frame)
-                                                          : next_data(frame);
+  const bool got = source_                                  ? next_source(frame)
+                   : format_ == ParticleFormat::lammps_dump ? next_dump(frame)
+                   : format_ == ParticleFormat::xyz         ? next_xyz(frame)
+                                                            : next_data(frame);
+  if (!got && frame_index_ == 0 && source_) throw ParseError(path_ + ": no frames in the file");
   if (!got && frame_index_ == 0) fail("no frames in the file");
   if (got) ++frame_index_;
   return got;

@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <fstream>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -33,6 +34,8 @@ struct ParticleFrame {
   std::vector<double> scalar;    // empty, or 1 per particle: the reader's scalar column
   Box box;                       // the dump's box; for XYZ the particle bounds, not periodic
   bool has_box = false;          // true for dumps (and extended XYZ with a Lattice)
+  // Where the file names elements (.gro, .pdb): type k is type_names[k - 1].
+  std::vector<std::string> type_names;
 
   size_t count() const { return type.size(); }
 };
@@ -40,7 +43,14 @@ struct ParticleFrame {
 // The frame's arrays as the renderer reads them (no pointer into an empty frame).
 ParticleView particle_view(const ParticleFrame& frame);
 
-enum class ParticleFormat { lammps_dump, xyz, lammps_data };
+enum class ParticleFormat { lammps_dump, xyz, lammps_data, gro, pdb, xtc, trr, dcd };
+
+// Formats whose atoms carry no type (a trajectory's positions only): a topology gives them.
+inline bool has_types(ParticleFormat f) {
+  return f != ParticleFormat::xtc && f != ParticleFormat::trr && f != ParticleFormat::dcd;
+}
+
+class FrameSource;  // md_files.h
 
 // Guesses the format from the first non-empty line ("ITEM: TIMESTEP" means a LAMMPS dump;
 // an integer alone on a line means XYZ). Throws ParseError if neither fits.
@@ -53,6 +63,7 @@ class ParticleFileReader {
   // `scalar_column`: a dump column to read into ParticleFrame::scalar (`color_by NAME`); a dump
   // without it, and XYZ files, raise ParseError.
   explicit ParticleFileReader(const std::string& path, const std::string& scalar_column = "");
+  ~ParticleFileReader();
   // Reads the next frame into `frame`. Returns false at a clean end of file; throws ParseError
   // on malformed or truncated input.
   bool next(ParticleFrame& frame);
@@ -72,6 +83,7 @@ class ParticleFileReader {
   void need_line(const std::string& expected);  // the next line that is not blank, into tok_
   bool next_xyz(ParticleFrame& frame);
   bool next_data(ParticleFrame& frame);
+  bool next_source(ParticleFrame& frame);
   struct XyzCell {
     bool has_lattice = false, has_pbc = false;
     std::array<double, 9> lattice{};
@@ -86,6 +98,7 @@ class ParticleFileReader {
   std::string scalar_column_;
   GzipInput in_;  // gzip'ed or plain
   ParticleFormat format_;
+  std::unique_ptr<FrameSource> source_;  // .gro, .pdb, .xtc, .trr, .dcd (md_files.h)
   int64_t line_number_ = 0;
   int64_t frame_index_ = 0;
   std::vector<std::string> xyz_elements_;

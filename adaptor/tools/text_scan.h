@@ -151,6 +151,7 @@ inline void clear_frame(ParticleFrame& f) {
   f.scalar.clear();
   f.box = Box{};
   f.has_box = false;
+  f.type_names.clear();
 }
 
 }  // namespace osao::scan
