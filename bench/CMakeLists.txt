@@ -106,3 +106,6 @@ target_include_directories(ellipsoid_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ellipsoid_bench PRIVATE osao_render)
 add_executable(manifest_bench manifest_bench.cpp)
 target_link_libraries(manifest_bench PRIVATE osao_adaptor osao_render)
+# The particle-file reader alone over every frame (bench/xtc_read.sh: against MDAnalysis).
+add_executable(trajectory_read trajectory_read.cpp)
+target_link_libraries(trajectory_read PRIVATE osao_tools)

@@ -1,5 +1,5 @@
-// osao-render: renders particle files (LAMMPS text dumps, XYZ) offline, one image per frame,
-// with the same keywords as an input deck.
+// osao-render: renders particle files (LAMMPS text dumps, XYZ, GROMACS, PDB, DCD) offline, one
+// image per frame, with the same keywords as an input deck.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -12,15 +12,20 @@
 #include "config/settings.h"
 #include "frame/pipeline.h"
 #include "osao/osao_process.h"
+#include "palette.h"
 #include "particle_file.h"
 #include "stream/image_stream.h"
 
 namespace {
 
 const char* const kUsage =
-    "usage: osao-render FILE... [keyword value...]\n"
-    "  Renders every frame of LAMMPS text dumps (dump atom / dump custom), XYZ files and LAMMPS\n"
-    "  data files (write_data), each found by its content.\n"
+    "usage: osao-render FILE... [--topology FILE] [keyword value...]\n"
+    "  Renders every frame of LAMMPS text dumps (dump atom / dump custom), XYZ files, LAMMPS\n"
+    "  data files (write_data), GROMACS .gro, .xtc and .trr, PDB and DCD files, each found by its\n"
+    "  content. Lengths of GROMACS files are read in Angstrom (nm x 10), as PDB and DCD have "
+    "them.\n"
+    "  --topology FILE       types (elements) for .xtc, .trr and .dcd frames, from a .gro, .pdb\n"
+    "                        or LAMMPS data file of the same atoms\n"
     "  Keywords (as in an osao deck; see docs/deck.md):\n"
     "    output PATTERN        image files, '*' becomes the step (default: FILE.*.png)\n"
     "    size W H              image size in pixels (default 512 512)\n"
@@ -40,12 +45,20 @@ const char* const kUsage =
 // The input files (the leading arguments that name files) and the keywords after them; an exit
 // status when the arguments are all there is to it (help, usage), else -1.
 int read_arguments(int argc, char** argv, std::vector<std::string>& files,
-                   std::vector<std::string>& tokens) {
+                   std::vector<std::string>& tokens, std::string& topology) {
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "-h" || a == "--help") {
       std::fputs(kUsage, stdout);
       return 0;
+    }
+    if (a == "--topology") {
+      if (i + 1 == argc) {
+        std::fputs("osao-render: --topology needs a file (.gro, .pdb, LAMMPS data)\n", stderr);
+        return 2;
+      }
+      topology = argv[++i];
+      continue;
     }
     std::error_code ec;  // a name too long for the system is no file, not an exception
     if (tokens.empty() && !osao::is_setting_keyword(a) && std::filesystem::is_regular_file(a, ec))
@@ -80,12 +93,52 @@ void check_streams(const std::vector<std::string>& files, const osao::Settings& 
     }
 }
 
+// The types of a trajectory's atoms (.xtc, .trr, .dcd have none): the first frame of a .gro,
+// .pdb or LAMMPS data file of the same atoms.
+osao::ParticleFrame read_topology(const std::string& path) {
+  osao::ParticleFileReader reader(path);
+  osao::ParticleFrame frame;
+  reader.next(frame);
+  if (!osao::has_types(reader.format()))
+    throw osao::ParseError(path +
+                           ": a trajectory, not a topology (use a .gro, .pdb or LAMMPS "
+                           "data file of the same atoms)");
+  return frame;
+}
+
+// The element names of the topology, or of the first file where it names them (.gro, .pdb), as
+// `element` words; none if one of them is no element. Put before the user's keywords, so that
+// their `color` and `radius` win.
+std::vector<std::string> element_words(const std::vector<std::string>& names) {
+  if (names.empty()) return {};
+  std::vector<std::string> words = {"element"};
+  for (const auto& name : names) {
+    if (!osao::element_style(name)) return {};
+    words.push_back(name);
+  }
+  return words;
+}
+
+std::vector<std::string> named_types(const std::vector<std::string>& files,
+                                     const osao::ParticleFrame* topology) {
+  if (topology) return topology->type_names;
+  if (files.empty()) return {};
+  const osao::ParticleFormat f = osao::detect_particle_format(files[0]);
+  if (f != osao::ParticleFormat::gro && f != osao::ParticleFormat::pdb) return {};
+  return read_topology(files[0]).type_names;
+}
+
 // Renders every frame of every file through one image stream (a manifest and a viewer page
 // next to the frames, as a live run leaves them), one progress line per picture.
 class Replay {
  public:
-  explicit Replay(const osao::Settings& settings)
-      : settings_(settings), pipeline_(settings), cameras_(osao::frame_views(settings)) {
+  Replay(const osao::Settings& settings, const osao::ParticleFrame* topology,
+         const std::string& topology_path)
+      : settings_(settings),
+        pipeline_(settings),
+        cameras_(osao::frame_views(settings)),
+        topology_(topology),
+        topology_path_(topology_path) {
     const auto& context = pipeline_.renderer().context();
     std::fprintf(stderr, "osao-render: OpenGL renderer %s (%s)\n", context.renderer().c_str(),
                  context.platform().c_str());
@@ -99,6 +152,13 @@ class Replay {
     osao::ParticleFileReader reader(file, settings_.color_by);
     osao::ParticleFrame frame;
     if (!reader.next(frame)) return;
+    const bool typed = osao::has_types(reader.format());
+    if (!typed && !topology_)
+      std::fprintf(stderr,
+                   "osao-render: %s names no atom types: all are type 1 (--topology FILE gives "
+                   "them from a .gro, .pdb or LAMMPS data file)\n",
+                   file.c_str());
+    if (!typed) type_by_topology(file, frame);
     std::string pattern = osao::output_pattern(settings_);
     if (pattern.empty()) {  // FILE.*.png; a '*' in the file's own name would be a second step
       std::string stem = std::filesystem::path(file).stem().string();
@@ -111,7 +171,7 @@ class Replay {
       stream_->open_images(pattern);
     pattern_ = pattern;
     do step(file, frame);
-    while (reader.next(frame));
+    while (reader.next(frame) && (typed || type_by_topology(file, frame)));
   }
 
   void finish() {
@@ -120,6 +180,18 @@ class Replay {
   }
 
  private:
+  bool type_by_topology(const std::string& file, osao::ParticleFrame& frame) const {
+    if (!topology_) return true;
+    if (topology_->count() != frame.count())
+      throw osao::ParseError(file + ": step " + std::to_string(frame.step) + " has " +
+                             std::to_string(frame.count()) + " atoms, the topology " +
+                             topology_path_ + " " + std::to_string(topology_->count()));
+    frame.type = topology_->type;
+    frame.radius = topology_->radius;
+    frame.type_names = topology_->type_names;
+    return true;
+  }
+
   void step(const std::string& file, const osao::ParticleFrame& frame) {
     pipeline_.prepare(osao::particle_view(frame), frame.has_box ? &frame.box : nullptr);
     osao::FrameFacts facts;
@@ -157,6 +229,8 @@ class Replay {
   osao::FramePipeline pipeline_;
   const std::vector<osao::NamedView> cameras_;
   size_t movie_view_ = 0;
+  const osao::ParticleFrame* topology_;
+  const std::string topology_path_;
   std::unique_ptr<osao::ImageStream> stream_;
   std::string pattern_;
   bool unknown_types_said_ = false;
@@ -167,13 +241,23 @@ class Replay {
 int main(int argc, char** argv) {
   osao_restart_with_huge_pages(argv);  // osao/osao_process.h says why
   std::vector<std::string> files, tokens;
-  const int done = read_arguments(argc, argv, files, tokens);
+  std::string topology_path;
+  const int done = read_arguments(argc, argv, files, tokens, topology_path);
   if (done >= 0) return done;
   osao::Settings settings;
   try {
-    osao::apply_settings(tokens, settings);
+    osao::ParticleFrame topology;
+    if (!topology_path.empty()) topology = read_topology(topology_path);
+    const auto* top = topology_path.empty() ? nullptr : &topology;
+    const std::vector<std::string> names = named_types(files, top);
+    std::vector<std::string> words = element_words(names);
+    for (size_t t = 0; t < names.size(); ++t)
+      std::fprintf(stderr, "osao-render: type %zu is %s%s\n", t + 1, names[t].c_str(),
+                   words.empty() ? "" : " (drawn in its element's colour and size)");
+    words.insert(words.end(), tokens.begin(), tokens.end());
+    osao::apply_settings(words, settings);
     check_streams(files, settings);
-    Replay replay(settings);
+    Replay replay(settings, top, topology_path);
     for (const auto& file : files) replay.file(file);
     replay.finish();
   } catch (const osao::SettingsError& e) {
