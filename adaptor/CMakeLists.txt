@@ -72,16 +72,16 @@ install(FILES include/osao/osao.h include/osao/osao_query.h include/osao/osao_pr
   include/osao/osao.hpp
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/osao)
 
-# What the tools read that needs no renderer (the IMD protocol, LAMMPS data files): osao-imd
+# What the tools read that needs no renderer (the IMD protocol, LAMMPS data, .gro and PDB files): osao-imd
 # links it beside libosao, so it holds none of the renderer's objects.
 find_package(Threads REQUIRED)
-add_library(osao_plain_tools STATIC tools/imd_client.cpp tools/lammps_data.cpp)
+add_library(osao_plain_tools STATIC tools/imd_client.cpp tools/lammps_data.cpp tools/gro_pdb.cpp)
 target_include_directories(osao_plain_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 # The replay tool and its particle-file readers: linked by osao-render and the tests, not part
 # of libosao.
 add_library(osao_tools STATIC tools/particle_file.cpp tools/lammps_dump.cpp tools/xyz_file.cpp
-  tools/gro_pdb_files.cpp tools/xdr_files.cpp tools/dcd_file.cpp
+  tools/md_files.cpp tools/xdr_files.cpp tools/dcd_file.cpp
   tools/gzip_input.cpp)
 target_include_directories(osao_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 find_package(ZLIB REQUIRED)  # gzip'ed particle files (`dump custom/gz`)

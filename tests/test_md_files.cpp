@@ -9,10 +9,12 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "tools/gro_pdb.h"
 #include "tools/md_files.h"
 #include "tools/particle_file.h"
 
@@ -124,4 +126,299 @@ TEST(MdAnalysisFiles, ReadAsMdAnalysisReadsThem) {
   EXPECT_EQ(osao::detect_particle_format((dir / "water.dcd").string()), ParticleFormat::dcd);
   EXPECT_EQ(osao::detect_particle_format((dir / "water.gro").string()), ParticleFormat::gro);
   EXPECT_EQ(osao::detect_particle_format((dir / "water.pdb").string()), ParticleFormat::pdb);
+}
+
+namespace {
+
+// Bytes of a binary file, big- or little-endian.
+struct Bytes {
+  bool big_endian;
+  std::string s;
+  Bytes& u32(uint32_t v) {
+    for (int k = 0; k < 4; ++k) s += char(big_endian ? v >> (24 - 8 * k) : v >> (8 * k));
+    return *this;
+  }
+  Bytes& f32(float f) {
+    uint32_t u;
+    std::memcpy(&u, &f, 4);
+    return u32(u);
+  }
+  Bytes& f64(double d) {
+    uint64_t u;
+    std::memcpy(&u, &d, 8);
+    const uint32_t hi = uint32_t(u >> 32), lo = uint32_t(u);
+    return big_endian ? u32(hi).u32(lo) : u32(lo).u32(hi);
+  }
+  Bytes& text(const std::string& t) { return s += t, *this; }
+  // A Fortran record: its length, the bytes, the length again.
+  Bytes& record(const Bytes& body) {
+    return u32(uint32_t(body.s.size())).text(body.s).u32(uint32_t(body.s.size()));
+  }
+};
+
+struct DcdFlavour {
+  bool big_endian = false, charmm = true, cell = true, cosines = false;
+};
+
+// A DCD file of `frames` frames of 2 atoms: atom i at (i + f, 2 i, -f); cell 30 40 50, 90 90 120.
+std::string dcd(const DcdFlavour& v, int frames) {
+  Bytes h{v.big_endian, ""};
+  h.text("CORD").u32(uint32_t(frames)).u32(100).u32(10);  // frames, first step, interval
+  for (int k = 3; k < 9; ++k) h.u32(0);
+  if (v.charmm)
+    h.f32(0.002f).u32(v.cell ? 1 : 0);
+  else
+    h.f64(0.002);  // X-PLOR: the time step as a double, no cell flag
+  for (int k = 11; k < 19; ++k) h.u32(0);
+  h.u32(v.charmm ? 24 : 0);  // CHARMM's version
+  Bytes out{v.big_endian, ""};
+  out.record(h);
+  Bytes title{v.big_endian, ""};
+  title.u32(1).text(std::string(80, ' ').replace(0, 9, "osao test"));
+  out.record(title).record(Bytes{v.big_endian, ""}.u32(2));
+  for (int f = 0; f < frames; ++f) {
+    if (v.charmm && v.cell) {
+      Bytes c{v.big_endian, ""};
+      const double gamma = v.cosines ? std::cos(120 * M_PI / 180) : 120, right = v.cosines ? 0 : 90;
+      c.f64(30).f64(gamma).f64(40).f64(right).f64(right).f64(50);
+      out.record(c);
+    }
+    for (int a = 0; a < 3; ++a) {
+      Bytes r{v.big_endian, ""};
+      for (int i = 0; i < 2; ++i) r.f32(a == 0 ? float(i + f) : a == 1 ? float(2 * i) : float(-f));
+      out.record(r);
+    }
+  }
+  return out.s;
+}
+
+}  // namespace
+
+// Both byte orders, CHARMM with a cell in degrees (NAMD) or cosines (CHARMM), and X-PLOR's
+// flavour without one: the same positions, steps first + k interval.
+TEST(Dcd, FlavoursReadAlike) {
+  int k = 0;
+  for (DcdFlavour v :
+       {DcdFlavour{false, true, true, false}, DcdFlavour{true, true, true, true},
+        DcdFlavour{true, false, false, false}, DcdFlavour{false, true, false, false}}) {
+    const std::string path = write_file("flavour" + std::to_string(k++) + ".dcd", dcd(v, 3));
+    EXPECT_EQ(osao::detect_particle_format(path), ParticleFormat::dcd);
+    const auto frames = read_all(path);
+    ASSERT_EQ(frames.size(), 3u) << path;
+    for (int f = 0; f < 3; ++f) {
+      EXPECT_EQ(frames[f].step, 100 + 10 * f);
+      ASSERT_EQ(frames[f].count(), 2u);
+      EXPECT_EQ(frames[f].position[3], 1 + f);  // atom 1's x
+      EXPECT_EQ(frames[f].position[4], 2);
+      EXPECT_EQ(frames[f].position[5], -f);
+      EXPECT_EQ(frames[f].has_box, v.cell && v.charmm) << path;
+    }
+    if (!frames[0].has_box) continue;
+    const auto cell = lengths_angles(frames[0].box);
+    const double expected[6] = {30, 40, 50, 90, 90, 120};
+    for (int c = 0; c < 6; ++c) EXPECT_NEAR(cell[c], expected[c], 1e-9) << path << " " << c;
+  }
+}
+
+TEST(Dcd, MalformedFilesNameTheFrameAndWhat) {
+  const std::string whole = dcd(DcdFlavour{}, 2);
+  // Cut inside the second frame's z record.
+  std::string e = error_of(write_file("cut.dcd", whole.substr(0, whole.size() - 6)));
+  EXPECT_NE(e.find("cut.dcd: frame 2"), std::string::npos) << e;
+  EXPECT_NE(e.find("ends inside the record of z"), std::string::npos) << e;
+  // A record that says another length than 4 bytes per atom.
+  std::string bad = whole;
+  Bytes eight{false, ""};
+  eight.u32(8);
+  const size_t marker = whole.find(eight.s, 200);  // an x, y or z record of 2 atoms
+  ASSERT_NE(marker, std::string::npos);
+  bad.replace(marker, 4, Bytes{false, ""}.u32(4000).s);
+  e = error_of(write_file("length.dcd", bad));
+  EXPECT_NE(e.find("has 4000 bytes, expected 8"), std::string::npos) << e;
+  // Fixed atoms are refused by name, not misread.
+  bad = whole;
+  bad.replace(4 + 4 + 4 * 8, 4, Bytes{false, ""}.u32(1).s);
+  e = error_of(write_file("fixed.dcd", bad));
+  EXPECT_NE(e.find("fixed atoms (1)"), std::string::npos) << e;
+  // A hostile atom count: refused when its records are not there, nothing allocated for it.
+  bad = dcd(DcdFlavour{}, 0);
+  bad.replace(bad.size() - 8, 4, Bytes{false, ""}.u32(0x7fffffff).s);
+  bad += Bytes{false, ""}.u32(48).s;
+  e = error_of(write_file("huge.dcd", bad));
+  EXPECT_NE(e.find("frame 1"), std::string::npos) << e;
+}
+
+TEST(Gro, ElementsAsTypesNmAsAngstromAndTheTriclinicBox) {
+  const std::string gro =
+      "water and an ion, t= 0.0\n"
+      "    4\n"
+      "    1SOL     OW    1   0.126   1.624   1.679\n"
+      "    1SOL    HW1    2   0.190   1.661   1.747\n"
+      "    2NA      NA    3   1.000   2.000   3.000\n"
+      "    3LIG     C1    4  -0.500   0.000   0.250\n"
+      "   3.0   4.0   5.0   0.0   0.0   1.0   0.0   0.5   0.25\n"
+      "frame 2\n"
+      "1\n"
+      "    1SOL     CA    1   0.100   0.200   0.300\n"
+      "   3.0   4.0   5.0\n";
+  const std::string path = write_file("w.gro", gro);
+  EXPECT_EQ(osao::detect_particle_format(path), ParticleFormat::gro);
+  const auto frames = read_all(path);
+  ASSERT_EQ(frames.size(), 2u);
+  const ParticleFrame& f = frames[0];
+  ASSERT_EQ(f.count(), 4u);
+  EXPECT_EQ(f.type, (std::vector<int32_t>{1, 2, 3, 4}));
+  EXPECT_EQ(f.type_names, (std::vector<std::string>{"O", "H", "Na", "C"}));
+  EXPECT_NEAR(f.position[0], 1.26, 1e-12);
+  EXPECT_NEAR(f.position[9], -5, 1e-12);
+  ASSERT_TRUE(f.has_box);
+  EXPECT_EQ(f.box.tilt, (std::array<double, 3>{10, 5, 2.5}));  // xy = b(x), xz = c(x), yz = c(y)
+  EXPECT_EQ(frames[1].type, (std::vector<int32_t>{4}));        // "CA" outside residue CA: carbon
+  EXPECT_FALSE(frames[1].box.triclinic());
+}
+
+TEST(Gro, MalformedLinesAreNamed) {
+  const std::string head = "t\n    2\n    1SOL     OW    1   0.126   1.624   1.679\n";
+  std::string e = error_of(write_file("short.gro", head));
+  EXPECT_NE(e.find("short.gro:3: expected 2 atom lines, file ends after 1"), std::string::npos)
+      << e;
+  e = error_of(write_file("x.gro", head + "    1SOL     OW    1   0.126   1.6x4   1.679\n1 1 1\n"));
+  EXPECT_NE(e.find("x.gro:4: expected a number for y in columns 29-36, got '1.6x4'"),
+            std::string::npos)
+      << e;
+  e = error_of(write_file("box.gro", head + head.substr(10, 44) + "\n1 1\n"));
+  EXPECT_NE(e.find("box.gro:5: expected a box line of 3 or 9 numbers"), std::string::npos) << e;
+  e = error_of(write_file("count.gro", "t\n 99999999999\n"));
+  EXPECT_NE(e.find("count.gro:2: expected an atom count"), std::string::npos) << e;
+}
+
+TEST(Pdb, ModelsAreFramesWithTheCrystalCell) {
+  const std::string atom1 =
+      "ATOM      1  OW  SOL X   1       1.000   2.000   3.000  1.00  0.00           O\n";
+  const std::string atom2 = "HETATM    2 FE   HEM A   2      -1.500   0.000  10.250  1.00  0.00\n";
+  const std::string pdb =
+      "REMARK  written by hand\n"
+      "CRYST1   30.000   40.000   50.000  90.00  90.00 120.00 P 1           1\n"
+      "MODEL        5\n" +
+      atom1 + atom2 + "ENDMDL\nMODEL        6\n" + atom2 + atom1 + "ENDMDL\nEND\n";
+  const std::string path = write_file("m.pdb", pdb);
+  EXPECT_EQ(osao::detect_particle_format(path), ParticleFormat::pdb);
+  const auto frames = read_all(path);
+  ASSERT_EQ(frames.size(), 2u);
+  EXPECT_EQ(frames[0].step, 5);
+  EXPECT_EQ(frames[1].step, 6);
+  EXPECT_EQ(frames[0].type_names, (std::vector<std::string>{"O", "F"}));  // "FE" named no element
+  EXPECT_EQ(frames[1].type, (std::vector<int32_t>{2, 1}));
+  EXPECT_EQ(frames[0].position[2], 3);
+  EXPECT_EQ(frames[0].position[3], -1.5);
+  EXPECT_EQ(frames[0].position[5], 10.25);
+  const auto cell = lengths_angles(frames[0].box);
+  const double expected[6] = {30, 40, 50, 90, 90, 120};
+  for (int c = 0; c < 6; ++c) EXPECT_NEAR(cell[c], expected[c], 1e-9) << c;
+  const std::string e = error_of(write_file("bad.pdb", "CRYST1   30.000\n" + atom1));
+  EXPECT_NE(e.find("bad.pdb:1: expected CRYST1 a b c alpha beta gamma"), std::string::npos) << e;
+}
+
+namespace {
+
+// An xtc frame of `n` atoms at 0, 0.1, ... nm on x, coded at precision 1000: the header, then
+// the coordinates as a small file MDAnalysis writes them would hold them.
+std::string xtc_frame_header(uint32_t n, uint32_t step) {
+  Bytes b{true, ""};
+  b.u32(1995).u32(n).u32(step).f32(0);
+  for (int k = 0; k < 9; ++k) b.f32(k % 4 == 0 ? 3.0f : 0.0f);
+  return b.u32(n).s;
+}
+
+}  // namespace
+
+TEST(Xtc, MalformedFramesAreRefusedNotShortened) {
+  // Up to 9 atoms an xtc holds plain floats.
+  Bytes few{true, xtc_frame_header(2, 7)};
+  few.f32(0.1f).f32(0.2f).f32(0.3f).f32(1).f32(2).f32(3);
+  const auto frames = read_all(write_file("few.xtc", few.s + few.s));
+  ASSERT_EQ(frames.size(), 2u);
+  EXPECT_EQ(frames[0].step, 7);
+  EXPECT_NEAR(frames[0].position[1], 2.0, 1e-6);  // 0.2 nm
+  EXPECT_NEAR(frames[0].box.hi[0], 30, 1e-12);
+  std::string e = error_of(write_file("cut.xtc", few.s + few.s.substr(0, 60)));
+  EXPECT_NE(e.find("cut.xtc: frame 2 (byte "), std::string::npos) << e;
+  EXPECT_NE(e.find("the file ends inside the coordinates"), std::string::npos) << e;
+  e = error_of(write_file("magic.xtc", few.s + "not an xtc frame at all, 40 bytes long..."));
+  EXPECT_NE(e.find("frame 2"), std::string::npos) << e;
+  EXPECT_NE(e.find("expected an xtc frame (magic number 1995)"), std::string::npos) << e;
+  // 2^31 - 1 atoms claimed in 8 compressed bytes: refused before anything is allocated.
+  Bytes huge{true, xtc_frame_header(0x7fffffff, 0)};
+  huge.f32(1000).u32(0).u32(0).u32(0).u32(10).u32(10).u32(10).u32(9).u32(8).u32(0).u32(0);
+  e = error_of(write_file("huge.xtc", huge.s));
+  EXPECT_NE(e.find("more atoms than the frame's bytes can hold"), std::string::npos) << e;
+  // 10 atoms whose bits end early.
+  Bytes cut{true, xtc_frame_header(10, 0)};
+  cut.f32(1000).u32(0).u32(0).u32(0).u32(10).u32(10).u32(10).u32(9).u32(4).u32(0);
+  e = error_of(write_file("bits.xtc", cut.s));
+  EXPECT_NE(e.find("the bits end inside"), std::string::npos) << e;
+}
+
+TEST(Trr, HostileSizesAreRefused) {
+  auto trr = [](uint32_t atoms, uint32_t x_size) {
+    Bytes b{true, ""};
+    b.u32(1993).u32(13).u32(12).text("GMX_trn_file");
+    for (uint32_t v : {0u, 0u, 36u, 0u, 0u, 0u, 0u, x_size, 0u, 0u, atoms, 0u, 0u}) b.u32(v);
+    b.f32(0).f32(0);
+    for (int k = 0; k < 9; ++k) b.f32(1);
+    return b.s;
+  };
+  // 178,956,970 atoms of 12 bytes in a file of 128 bytes: its end is met, nothing allocated for
+  // them.
+  std::string e = error_of(write_file("huge.trr", trr(178956970, 0x7ffffff8)));
+  EXPECT_NE(e.find("huge.trr: frame 1"), std::string::npos) << e;
+  EXPECT_NE(e.find("the file ends inside the positions"), std::string::npos) << e;
+  e = error_of(write_file("size.trr", trr(2, 36 * 8)));
+  EXPECT_NE(e.find("of another size than 3 per atom"), std::string::npos) << e;
+}
+
+// osao-imd's --topology: a .gro or PDB file's first frame as a data file's atoms.
+TEST(Topology, GroAndPdbAsTheAtomsOfADataFile) {
+  const std::string gro =
+      write_file("top.gro",
+                 "t\n    2\n    1SOL     OW    1   0.100   0.200   0.300\n"
+                 "    1SOL    HW1    2   0.200   0.200   0.300\n   2.0   2.0   2.0\n");
+  std::vector<std::string> names;
+  const osao::LammpsData d = osao::read_topology_file(gro, &names);
+  EXPECT_EQ(d.id, (std::vector<int64_t>{1, 2}));
+  EXPECT_EQ(d.type, (std::vector<int32_t>{1, 2}));
+  EXPECT_EQ(names, (std::vector<std::string>{"O", "H"}));
+  EXPECT_TRUE(d.has_box);
+  EXPECT_EQ(d.hi, (std::array<double, 3>{20, 20, 20}));
+  EXPECT_NEAR(d.x[3], 2, 1e-12);
+  const std::string pdb = write_file(
+      "top.pdb",
+      "ATOM      1  C   LIG X   1       1.000   2.000   3.000  1.00  0.00           C\n");
+  EXPECT_EQ(osao::read_topology_file(pdb, nullptr).type, (std::vector<int32_t>{1}));
+  EXPECT_THROW(osao::read_topology_file(write_file("bad.gro", "t\n 3\n"), nullptr),
+               osao::DataFileError);
+}
+
+// A trajectory and a topology of another atom count: refused before anything is written.
+TEST(Topology, OsaoRenderRefusesAnotherAtomCountAndWritesNothing) {
+  const fs::path dir = scratch() / "render";
+  fs::create_directories(dir);
+  const std::string top =
+      write_file("three.gro",
+                 "t\n    3\n    1SOL     OW    1   0.100   0.200   0.300\n"
+                 "    1SOL    HW1    2   0.200   0.200   0.300\n"
+                 "    1SOL    HW2    3   0.100   0.300   0.300\n   2.0   2.0   2.0\n");
+  Bytes few{true, xtc_frame_header(2, 7)};
+  few.f32(0.1f).f32(0.2f).f32(0.3f).f32(1).f32(2).f32(3);
+  const std::string xtc = write_file("two.xtc", few.s);
+  const std::string command = "cd " + dir.string() + " && " OSAO_RENDER_TOOL " " + xtc +
+                              " --topology " + top + " size 64 48 2> err.txt";
+  EXPECT_NE(std::system(command.c_str()), 0);
+  std::ifstream err(dir / "err.txt");
+  const std::string text((std::istreambuf_iterator<char>(err)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("step 7 has 2 atoms, the topology " + top + " 3"), std::string::npos) << text;
+  size_t written = 0;
+  for (const auto& entry : fs::directory_iterator(dir))
+    written += entry.path().filename() != "err.txt";
+  EXPECT_EQ(written, 0u);
 }

@@ -7,6 +7,7 @@
 #include <cstring>
 
 #include "text_scan.h"
+#include "tools/gro_pdb.h"
 #include "tools/md_files.h"
 
 namespace osao {
@@ -94,7 +95,8 @@ class DcdSource : public FrameSource {
     for (double& a : angles)
       if (cosines) a = std::acos(a) * 180 / M_PI;
     // A cell of zero lengths is no cell (a run without periodic boundaries).
-    frame.has_box = box_from_lengths_angles(abc, angles, frame.box);
+    std::array<double, 9> v;
+    frame.has_box = cell_vectors(abc, angles, v) && box_from_vectors(v.data(), frame.box);
   }
 
   BinaryInput in_;

@@ -9,8 +9,6 @@
 #include <istream>
 #include <memory>
 #include <string>
-#include <string_view>
-#include <unordered_map>
 #include <vector>
 
 #include "particle_file.h"
@@ -37,23 +35,6 @@ bool detect_binary_format(const unsigned char* head, size_t n, ParticleFormat& f
 
 constexpr double kAngstromPerNm = 10;
 
-// Element symbols as osao types: 1, 2, ... in the order the file first names them, kept across
-// frames; the symbols are ParticleFrame::type_names.
-class ElementTypes {
- public:
-  int32_t type(std::string_view symbol);
-  const std::vector<std::string>& names() const { return names_; }
-
- private:
-  std::vector<std::string> names_;
-  std::unordered_map<std::string, int32_t> index_;
-};
-
-// An atom's element from its name as GROMACS and PDB files write it ("OW", "HW1", "CA", "1HB",
-// "NA" in residue NA): the name's first letter, or the two-letter symbol of an ion whose residue
-// is named as the atom. Case as the element table spells it ("Na").
-std::string element_of_atom(std::string_view atom_name, std::string_view residue_name);
-
 // Bytes of a binary file, read as they come: a length the file claims is only allocated as its
 // bytes arrive, so a hostile header cannot take memory the file does not back.
 class BinaryInput {
@@ -79,10 +60,8 @@ inline uint32_t load_u32(const unsigned char* p, bool big_endian) {
 float load_f32(const unsigned char* p, bool big_endian);
 double load_f64(const unsigned char* p, bool big_endian);
 
-// The cell of lengths a, b, c and angles alpha, beta, gamma (degrees) in LAMMPS's restricted
-// form (a along x, b in the xy plane), periodic; false if the numbers make no cell.
-bool box_from_lengths_angles(const double abc[3], const double angles[3], Box& box);
-// The cell of GROMACS's box vectors a, b, c (rows; a along x, b in the xy plane), periodic.
+// The cell of box vectors a, b, c (a along x, b in the xy plane, as GROMACS keeps them),
+// periodic; false if they make none.
 bool box_from_vectors(const double v[9], Box& box);
 
 }  // namespace osao

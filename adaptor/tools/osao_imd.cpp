@@ -19,6 +19,7 @@
 
 #include "osao/osao.h"
 #include "osao/osao_process.h"
+#include "tools/gro_pdb.h"
 #include "tools/imd_client.h"
 #include "tools/lammps_data.h"
 
@@ -31,7 +32,9 @@ const char* const kUsage =
     "  stops (Ctrl-C, --frames) and never waits for a picture.\n"
     "  Options:\n"
     "    --topology FILE   LAMMPS data file of the atoms sent (write_data): their types, radii\n"
-    "                      (atom style sphere) and the box; without it every atom is type 1\n"
+    "                      (atom style sphere) and the box; or a GROMACS .gro or PDB file: their\n"
+    "                      elements as types 1, 2, ... and the box; without it every atom is\n"
+    "                      type 1\n"
     "    --wait S          seconds to wait for the simulation to listen and hand-shake\n"
     "                      (default 60; the handshake gets at least 10)\n"
     "    --rate N          the steps between frames (fix imd trate N): IMD version 2 sends no\n"
@@ -308,7 +311,10 @@ int run(const Options& o) {
   // opens its IMD port can be started together with osao-imd.
   osao::LammpsData topology;
   if (!o.topology.empty()) {
-    topology = osao::read_lammps_data_file(o.topology);
+    std::vector<std::string> elements;
+    topology = osao::read_topology_file(o.topology, &elements);
+    for (size_t t = 0; t < elements.size(); ++t)  // `element O H ...` draws them as elements
+      std::printf("osao-imd: type %zu is %s\n", t + 1, elements[t].c_str());
     client.expect_atoms(int32_t(std::min<size_t>(topology.id.size(), osao::imd::kMaxAtoms)));
   }
   std::printf("osao-imd: connected to %s (IMD version %d)\n", o.address.c_str(), session.version);

@@ -14,7 +14,11 @@
 #include <system_error>
 #include <vector>
 
+// A reader without the renderer (tools/gro_pdb.cpp, beside libosao in osao-imd) takes the words
+// and numbers alone.
+#ifndef OSAO_SCAN_WORDS_ONLY
 #include "particle_file.h"
+#endif
 
 namespace osao::scan {
 
@@ -127,6 +131,7 @@ inline std::string join(const std::vector<std::string>& v, size_t max_chars = 60
 
 enum class Column { ignore, id, type, px, py, pz, radius, diameter };
 
+#ifndef OSAO_SCAN_WORDS_ONLY
 inline void bounds_of_positions(ParticleFrame& f) {
   Box b;
   bool any = false;
@@ -153,5 +158,6 @@ inline void clear_frame(ParticleFrame& f) {
   f.has_box = false;
   f.type_names.clear();
 }
+#endif
 
 }  // namespace osao::scan

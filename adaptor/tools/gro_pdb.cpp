@@ -1,0 +1,306 @@
+// GROMACS .gro and PDB files: fixed columns of text, one frame per block (.gro) or MODEL (PDB).
+// Written from the formats' descriptions. See gro_pdb.h.
+#define OSAO_SCAN_WORDS_ONLY
+#include "tools/gro_pdb.h"
+
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+
+#include "text_scan.h"
+
+namespace osao {
+
+using namespace scan;
+
+namespace {
+
+constexpr double kAngstromPerNm = 10;
+
+// Element symbols as types: 1, 2, ... in the order the file first names them, kept across frames.
+class ElementTypes {
+ public:
+  int32_t type(const std::string& symbol) {
+    auto known = index_.find(symbol);
+    if (known != index_.end()) return known->second;
+    names_.push_back(symbol);
+    return index_[symbol] = int32_t(names_.size());
+  }
+  const std::vector<std::string>& names() const { return names_; }
+
+ private:
+  std::vector<std::string> names_;
+  std::unordered_map<std::string, int32_t> index_;
+};
+
+// Lines of a text file, bounded in length, numbered for messages.
+class TextLines {
+ public:
+  TextLines(std::istream& in, const std::string& path) : in_(in), path_(path) {}
+  bool next(std::string& line) {
+    line.clear();
+    std::streambuf* buf = in_.rdbuf();
+    int c = buf->sbumpc();
+    if (c == EOF) return false;
+    for (; c != EOF && c != '\n'; c = buf->sbumpc()) {
+      if (line.size() >= kMaxLineBytes) fail(number_ + 1, "a line longer than 16 MiB");
+      line.push_back(char(c));
+    }
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    ++number_;
+    return true;
+  }
+  [[noreturn]] void fail(int64_t line, const std::string& what) const {
+    throw ConfFileError(path_ + ":" + std::to_string(line) + ": " + what);
+  }
+  [[noreturn]] void fail(const std::string& what) const { fail(number_, what); }
+
+ private:
+  std::istream& in_;
+  std::string path_;
+  int64_t number_ = 0;
+};
+
+// Columns [begin, begin + width) of a line, trimmed ("" past its end).
+std::string_view columns(std::string_view line, size_t begin, size_t width) {
+  if (begin >= line.size()) return {};
+  return trim(line.substr(begin, width));
+}
+
+class GroReader : public ConfReader {
+ public:
+  GroReader(std::istream& in, const std::string& path) : lines_(in, path) {}
+
+  // A frame: title, atom count, one line per atom, the box line.
+  bool next(ConfFrame& frame) override {
+    if (!lines_.next(line_)) return false;
+    const bool blank_title = trim(line_).empty();
+    frame = ConfFrame();
+    frame.step = frame_index_++;
+    if (!lines_.next(line_)) {
+      if (blank_title) return false;  // blank lines at the end
+      lines_.fail("expected the atom count after the title, file ends");
+    }
+    int64_t count = -1;
+    if (!parse_int(trim(line_), count) || count < 0 || count > kMaxCount)
+      lines_.fail("expected an atom count (0 to 2147483647), got " + quoted(line_));
+    const size_t n = size_t(count);
+    frame.x.reserve(3 * std::min(n, kMaxReserve));
+    frame.type.reserve(std::min(n, kMaxReserve));
+    for (size_t i = 0; i < n; ++i) atom(frame, n);
+    box(frame);
+    frame.type_names = types_.names();
+    return true;
+  }
+
+ private:
+  // resnr(5) resname(5) atom name(5) atom nr(5), then x y z in fields as wide as the distance
+  // between their decimal points (%8.3f as GROMACS writes them), nm.
+  void atom(ConfFrame& frame, size_t n) {
+    if (!lines_.next(line_))
+      lines_.fail("expected " + std::to_string(n) + " atom lines, file ends after " +
+                  std::to_string(frame.count()));
+    const std::string_view s = line_;
+    const size_t first = s.find('.', 20),
+                 second = first == s.npos ? s.npos : s.find('.', first + 1);
+    if (second == s.npos)
+      lines_.fail("expected an atom line (residue, atom name, number, x y z in nm), got " +
+                  quoted(s));
+    const size_t width = second - first;
+    for (size_t a = 0; a < 3; ++a) {
+      double x;
+      const std::string_view field = columns(s, 20 + a * width, width);
+      if (!parse_double(field, x))
+        lines_.fail(std::string("expected a number for ") + "xyz"[a] + " in columns " +
+                    std::to_string(21 + a * width) + "-" + std::to_string(20 + (a + 1) * width) +
+                    ", got " + quoted(field));
+      frame.x.push_back(x * kAngstromPerNm);
+    }
+    frame.type.push_back(types_.type(element_of_atom(columns(s, 10, 5), columns(s, 5, 5))));
+  }
+
+  // v1(x) v2(y) v3(z), or all nine: v1(x) v2(y) v3(z) v1(y) v1(z) v2(x) v2(z) v3(x) v3(y).
+  void box(ConfFrame& frame) {
+    if (!lines_.next(line_)) lines_.fail("expected the box line after the atoms, file ends");
+    std::vector<std::string_view> tok;
+    split(line_, tok);
+    double b[9] = {0};
+    if (tok.size() != 3 && tok.size() != 9)
+      lines_.fail("expected a box line of 3 or 9 numbers, got " + quoted(line_));
+    for (size_t k = 0; k < tok.size(); ++k)
+      if (!parse_double(tok[k], b[k]) || !std::isfinite(b[k]))
+        lines_.fail("expected a number in the box line, got " + quoted(tok[k]));
+    const double v[9] = {b[0], b[3], b[4], b[5], b[1], b[6], b[7], b[8], b[2]};
+    for (int k = 0; k < 9; ++k) frame.cell[k] = v[k] * kAngstromPerNm;
+    // A zero box is GROMACS's "no box" (the atoms' bounds frame the picture).
+    if (b[0] == 0 && b[1] == 0 && b[2] == 0) return;
+    if (!(b[0] > 0 && b[1] > 0 && b[2] > 0) || b[3] != 0 || b[4] != 0 || b[6] != 0)
+      lines_.fail("expected a box with a along x and b in the xy plane, got " + quoted(line_));
+    frame.has_box = true;
+  }
+
+  TextLines lines_;
+  std::string line_;
+  ElementTypes types_;
+  int64_t frame_index_ = 0;
+};
+
+class PdbReader : public ConfReader {
+ public:
+  PdbReader(std::istream& in, const std::string& path) : lines_(in, path) {}
+
+  // Records up to ENDMDL or END (or the end of the file) are one frame; MODEL gives its step.
+  bool next(ConfFrame& frame) override {
+    frame = ConfFrame();
+    frame.step = frame_index_;
+    bool any = false;
+    while (lines_.next(line_)) {
+      const std::string_view s = line_, record = columns(s, 0, 6);
+      if (record == "ATOM" || record == "HETATM") {
+        atom(frame, s);
+        any = true;
+      } else if (record == "CRYST1") {
+        cryst1(s);
+      } else if (record == "MODEL") {
+        int64_t model;
+        if (parse_int(columns(s, 6, 20), model)) frame.step = model;
+      } else if ((record == "ENDMDL" || record == "END") && any) {
+        break;
+      }
+    }
+    if (!any) return false;
+    ++frame_index_;
+    frame.has_box = has_cell_;
+    frame.cell = cell_;
+    frame.type_names = types_.names();
+    return true;
+  }
+
+ private:
+  // x y z in columns 31-54 (Angstrom), the element in 77-78 (else from the atom name, 13-16).
+  void atom(ConfFrame& frame, std::string_view s) {
+    if (frame.count() >= size_t(kMaxCount)) lines_.fail("more than 2147483647 atoms in a model");
+    for (int a = 0; a < 3; ++a) {
+      double x;
+      const std::string_view field = columns(s, 30 + 8 * a, 8);
+      if (!parse_double(field, x))
+        lines_.fail(std::string("expected a number for ") + "xyz"[a] + " in columns " +
+                    std::to_string(31 + 8 * a) + "-" + std::to_string(38 + 8 * a) + ", got " +
+                    quoted(field));
+      frame.x.push_back(x);
+    }
+    std::string element(columns(s, 76, 2));
+    if (element.size() == 2)
+      element[1] = char(std::tolower(static_cast<unsigned char>(element[1])));
+    if (element.empty() || !std::isalpha(static_cast<unsigned char>(element[0])))
+      element = element_of_atom(columns(s, 12, 4), columns(s, 17, 3));
+    frame.type.push_back(types_.type(element));
+  }
+
+  // a b c (Angstrom) alpha beta gamma (degrees); 1 1 1 is the PDB's "no cell".
+  void cryst1(std::string_view s) {
+    double abc[3], angles[3];
+    for (int k = 0; k < 3; ++k) {
+      if (!parse_double(columns(s, 6 + 9 * k, 9), abc[k]) ||
+          !parse_double(columns(s, 33 + 7 * k, 7), angles[k]))
+        lines_.fail("expected CRYST1 a b c alpha beta gamma, got " + quoted(s));
+    }
+    has_cell_ = !(abc[0] == 1 && abc[1] == 1 && abc[2] == 1);
+    if (has_cell_ && !cell_vectors(abc, angles, cell_))
+      lines_.fail("CRYST1 makes no cell: " + quoted(s));
+  }
+
+  TextLines lines_;
+  std::string line_;
+  ElementTypes types_;
+  std::array<double, 9> cell_{};
+  bool has_cell_ = false;
+  int64_t frame_index_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<ConfReader> gro_reader(std::istream& in, const std::string& path) {
+  return std::make_unique<GroReader>(in, path);
+}
+
+std::unique_ptr<ConfReader> pdb_reader(std::istream& in, const std::string& path) {
+  return std::make_unique<PdbReader>(in, path);
+}
+
+std::string element_of_atom(std::string_view atom_name, std::string_view residue_name) {
+  std::string letters;
+  for (char c : atom_name)
+    if (std::isalpha(static_cast<unsigned char>(c))) letters += c;
+  if (letters.empty()) return std::string(trim(atom_name));
+  const auto upper = [](char c) { return char(std::toupper(static_cast<unsigned char>(c))); };
+  if (letters.size() == 2 && iequals(trim(atom_name), trim(residue_name)))
+    return {upper(letters[0]), char(std::tolower(static_cast<unsigned char>(letters[1])))};
+  return std::string(1, upper(letters[0]));
+}
+
+bool cell_vectors(const double abc[3], const double angles[3], std::array<double, 9>& v) {
+  constexpr double kRadian = M_PI / 180;
+  const double ca = std::cos(angles[0] * kRadian), cb = std::cos(angles[1] * kRadian),
+               cg = std::cos(angles[2] * kRadian), sg = std::sin(angles[2] * kRadian);
+  if (!(abc[0] > 0 && abc[1] > 0 && abc[2] > 0 && sg > 0)) return false;
+  v = {abc[0], 0, 0, abc[1] * cg, abc[1] * sg, 0, abc[2] * cb, abc[2] * (ca - cb * cg) / sg, 0};
+  const double zz = abc[2] * abc[2] - v[6] * v[6] - v[7] * v[7];
+  if (!(zz > 0) || !std::isfinite(zz)) return false;
+  v[8] = std::sqrt(zz);
+  // A right angle's cosine is not quite 0 in floating point: no tilt from it.
+  for (int k : {3, 6, 7})
+    if (std::abs(v[k]) < 1e-9 * (abc[0] + abc[1] + abc[2])) v[k] = 0;
+  return true;
+}
+
+namespace {
+
+// .gro: a title, then the atom count alone on its line; PDB: a record name first.
+enum class TopologyKind { data, gro, pdb };
+
+TopologyKind topology_kind(const std::string& path) {
+  std::ifstream in(path);
+  TextLines lines(in, path);
+  std::string first, second;
+  if (!lines.next(first)) return TopologyKind::data;
+  std::vector<std::string_view> tok;
+  split(first, tok);
+  for (const char* r : {"CRYST1", "ATOM", "HETATM", "MODEL", "HEADER", "TITLE", "REMARK"})
+    if (!tok.empty() && tok[0] == r) return TopologyKind::pdb;
+  return lines.next(second) && is_integer_line(second) ? TopologyKind::gro : TopologyKind::data;
+}
+
+}  // namespace
+
+LammpsData read_topology_file(const std::string& path, std::vector<std::string>* type_names) {
+  TopologyKind kind;
+  ConfFrame f;
+  try {
+    kind = topology_kind(path);
+    if (kind == TopologyKind::data) return read_lammps_data_file(path);
+    std::ifstream in(path);
+    if (!in) throw DataFileError(path + ": " + std::strerror(errno));
+    auto reader = kind == TopologyKind::gro ? gro_reader(in, path) : pdb_reader(in, path);
+    if (!reader->next(f)) throw DataFileError(path + ": no atoms in the file");
+  } catch (const ConfFileError& e) {
+    throw DataFileError(e.what());
+  }
+  LammpsData d;
+  d.x = std::move(f.x);
+  d.type = std::move(f.type);
+  d.id.resize(d.type.size());
+  for (size_t i = 0; i < d.id.size(); ++i) d.id[i] = int64_t(i + 1);
+  d.atom_types = int(f.type_names.size());
+  d.atom_style = kind == TopologyKind::gro ? "gro" : "pdb";
+  d.has_box = f.has_box;
+  const auto& c = f.cell;  // LAMMPS's restricted triclinic cell, from the origin
+  d.hi = {c[0], c[4], c[8]};
+  d.tilt = {c[3], c[6], c[7]};
+  if (type_names) *type_names = f.type_names;
+  return d;
+}
+
+}  // namespace osao
