@@ -21,9 +21,10 @@ inline int floor_in_range(float u) {
   const int i = int(u);
   return i - (u < float(i));
 }
-// ...or of any value, clamped to +-1e9 first.
+// ...or of any value, clamped to +-1e9 first (a NaN, from a cell too thin for a float, to -1e9:
+// std::max passes a NaN through).
 inline int floor_int(float u) {
-  return floor_in_range(std::min(std::max(u, -1e9f), 1e9f));
+  return floor_in_range(u > -1e9f ? std::min(u, 1e9f) : -1e9f);
 }
 
 // 2^x and log2(x) in arithmetic GCC runs in vector lanes (libm's calls it does not), to about

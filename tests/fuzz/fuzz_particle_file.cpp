@@ -1,4 +1,5 @@
-// libFuzzer target: bytes as a particle file (LAMMPS dump or XYZ) through the reader, then every
+// libFuzzer target: bytes as a particle file (LAMMPS dump, XYZ, data file, .gro, PDB, .xtc, .trr,
+// DCD: the reader tells them by content) through the reader, then every
 // frame read through the pack pass with its box (wrap, skip, splat). Any outcome but a
 // ParseError (a crash, a hang, another exception, undefined behaviour under the sanitizers) is a
 // bug.
