@@ -14,13 +14,13 @@
 #include <string>
 #include <vector>
 
+#include "particle_frames.h"
 #include "tools/gro_pdb.h"
 #include "tools/md_files.h"
 #include "tools/particle_file.h"
 
 namespace fs = std::filesystem;
 using osao::ParseError;
-using osao::ParticleFileReader;
 using osao::ParticleFormat;
 using osao::ParticleFrame;
 
@@ -40,14 +40,6 @@ std::string write_file(const std::string& name, const std::string& bytes) {
   const fs::path p = scratch() / name;
   std::ofstream(p, std::ios::binary) << bytes;
   return p.string();
-}
-
-std::vector<ParticleFrame> read_all(const std::string& path) {
-  ParticleFileReader r(path);
-  std::vector<ParticleFrame> frames;
-  ParticleFrame f;
-  while (r.next(f)) frames.push_back(f);
-  return frames;
 }
 
 // The ParseError reading `path` raises; fails the test if there is none.

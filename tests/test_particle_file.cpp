@@ -1,4 +1,5 @@
 // Tests for the LAMMPS dump / XYZ readers (adaptor/tools/particle_file.h).
+#include "particle_frames.h"
 #include "tools/particle_file.h"
 
 #include <gtest/gtest.h>
@@ -48,14 +49,6 @@ class TempDir {
 TempDir& temp() {
   static TempDir t;
   return t;
-}
-
-std::vector<ParticleFrame> read_all(const std::string& path) {
-  ParticleFileReader r(path);
-  std::vector<ParticleFrame> frames;
-  ParticleFrame f;
-  while (r.next(f)) frames.push_back(f);
-  return frames;
 }
 
 // Reading the whole file must throw a ParseError "<path>:<line>: ..." containing `what`.

@@ -90,12 +90,22 @@ class ConfSource : public FrameSource {
 
 }  // namespace
 
-std::unique_ptr<FrameSource> gro_source(std::istream& in, const std::string& path) {
-  return std::make_unique<ConfSource>(gro_reader(in, path));
-}
-
-std::unique_ptr<FrameSource> pdb_source(std::istream& in, const std::string& path) {
-  return std::make_unique<ConfSource>(pdb_reader(in, path));
+std::unique_ptr<FrameSource> md_source(ParticleFormat format, std::istream& in,
+                                       const std::string& path) {
+  switch (format) {
+    case ParticleFormat::gro:
+      return std::make_unique<ConfSource>(gro_reader(in, path));
+    case ParticleFormat::pdb:
+      return std::make_unique<ConfSource>(pdb_reader(in, path));
+    case ParticleFormat::xtc:
+      return xtc_source(in, path);
+    case ParticleFormat::trr:
+      return trr_source(in, path);
+    case ParticleFormat::dcd:
+      return dcd_source(in, path);
+    default:
+      return nullptr;
+  }
 }
 
 }  // namespace osao

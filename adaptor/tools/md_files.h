@@ -23,8 +23,9 @@ class FrameSource {
   virtual bool next(ParticleFrame& frame) = 0;
 };
 
-std::unique_ptr<FrameSource> gro_source(std::istream& in, const std::string& path);
-std::unique_ptr<FrameSource> pdb_source(std::istream& in, const std::string& path);
+// The reader of a .gro, PDB, .xtc, .trr or DCD file; null for the other formats.
+std::unique_ptr<FrameSource> md_source(ParticleFormat format, std::istream& in,
+                                       const std::string& path);
 std::unique_ptr<FrameSource> xtc_source(std::istream& in, const std::string& path);
 std::unique_ptr<FrameSource> trr_source(std::istream& in, const std::string& path);
 std::unique_ptr<FrameSource> dcd_source(std::istream& in, const std::string& path);

@@ -120,25 +120,7 @@ ParticleFileReader::ParticleFileReader(const std::string& path, const std::strin
         path + ": `color_by " + scalar_column_ +
         "` reads a column of a LAMMPS dump; XYZ and data files have none to colour by");
   if (!in_.open(path)) throw ParseError(path + ": cannot open file: " + std::strerror(errno));
-  switch (format_) {
-    case ParticleFormat::gro:
-      source_ = gro_source(in_, path);
-      break;
-    case ParticleFormat::pdb:
-      source_ = pdb_source(in_, path);
-      break;
-    case ParticleFormat::xtc:
-      source_ = xtc_source(in_, path);
-      break;
-    case ParticleFormat::trr:
-      source_ = trr_source(in_, path);
-      break;
-    case ParticleFormat::dcd:
-      source_ = dcd_source(in_, path);
-      break;
-    default:
-      break;
-  }
+  source_ = md_source(format_, in_, path);  // null for LAMMPS's formats and XYZ
 }
 
 ParticleFileReader::~ParticleFileReader() = default;
