@@ -238,6 +238,11 @@ TEST(Dcd, MalformedFilesNameTheFrameAndWhat) {
   bad += Bytes{false, ""}.u32(48).s;
   e = error_of(write_file("huge.dcd", bad));
   EXPECT_NE(e.find("frame 1"), std::string::npos) << e;
+  bad = dcd(DcdFlavour{false, true, false, false}, 0);  // no cell: the x record comes first
+  bad.replace(bad.size() - 8, 4, Bytes{false, ""}.u32(0x7fffffff).s);
+  bad += Bytes{false, ""}.u32(8).s;
+  e = error_of(write_file("huge_no_cell.dcd", bad));
+  EXPECT_NE(e.find("the record of x has 8 bytes, expected 8589934588"), std::string::npos) << e;
 }
 
 TEST(Gro, ElementsAsTypesNmAsAngstromAndTheTriclinicBox) {

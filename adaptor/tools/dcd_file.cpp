@@ -27,9 +27,9 @@ class DcdSource : public FrameSource {
     frame.step = first_step_ + (frame_index_ - 1) * interval_;
     if (has_cell_) cell(frame, record(48, "the unit cell"));
     const size_t n = atoms_;
-    frame.position.resize(3 * n);
     for (int a = 0; a < 3; ++a) {
       const unsigned char* p = record(int64_t(4 * n), a == 0 ? "x" : a == 1 ? "y" : "z");
+      frame.position.resize(3 * n);  // once the x record is there: the count is backed by bytes
       for (size_t i = 0; i < n; ++i) frame.position[3 * i + a] = load_f32(p + 4 * i, big_endian_);
     }
     if (has_4d_) record(int64_t(4 * n), "the fourth dimension");

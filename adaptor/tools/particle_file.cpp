@@ -52,13 +52,11 @@ ParticleFormat detect_particle_format(const std::string& path) {
   GzipInput in;
   if (!in.open(path)) throw ParseError(path + ": cannot open file: " + std::strerror(errno));
   {
-    GzipInput binary;
+    GzipInput binary;  // the binary formats by their first bytes (md_files.h)
     unsigned char head[96];
     ParticleFormat format;
-    if (binary.open(path) &&
-        binary.read(reinterpret_cast<char*>(head), sizeof head).gcount() >= 0 &&
-        detect_binary_format(head, size_t(binary.gcount()), format))
-      return format;
+    if (binary.open(path)) binary.read(reinterpret_cast<char*>(head), sizeof head);
+    if (detect_binary_format(head, size_t(binary.gcount()), format)) return format;
   }
   std::string line;
   int64_t number = 0;

@@ -134,7 +134,7 @@ class XtcDecoder {
         p[a] = int32_t(v);
       }
     }
-    for (int a = 0; a < 3; ++a) p[a] += c_.min[a];
+    for (int a = 0; a < 3; ++a) p[a] = wrap(p[a], c_.min[a]);
     return true;
   }
 
@@ -148,12 +148,16 @@ class XtcDecoder {
     for (uint32_t k = 0; k < count; ++k, ++i) {
       int32_t d[3];
       if (!read_triple(in_, small, sizes, d)) return false;
-      for (int a = 0; a < 3; ++a) prev[a] += d[a] - smallnum;
+      for (int a = 0; a < 3; ++a) prev[a] = wrap(prev[a], d[a] - smallnum);
       put(prev);
       if (k == 0) put(large);
     }
     return true;
   }
+
+  // a + b as the format's 32-bit integers: a malformed frame may overflow them (no undefined
+  // behaviour, only wrong positions).
+  static int32_t wrap(int32_t a, int32_t b) { return int32_t(uint32_t(a) + uint32_t(b)); }
 
   void put(const int32_t p[3]) {
     for (int a = 0; a < 3; ++a) *out_++ = float(p[a]) * c_.scale;
