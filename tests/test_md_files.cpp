@@ -120,6 +120,13 @@ TEST(MdAnalysisFiles, ReadAsMdAnalysisReadsThem) {
   EXPECT_EQ(osao::detect_particle_format((dir / "water.pdb").string()), ParticleFormat::pdb);
 }
 
+// The same, without MDAnalysis: small files it wrote, and what it read back from them, committed
+// in tests/md (the first frames of the fuzzer's seeds).
+TEST(MdAnalysisFiles, CommittedFixturesReadAsMdAnalysisReadThem) {
+  for (const char* name : {"water.xtc", "water.trr", "water.dcd", "water.gro", "water.pdb"})
+    expect_as_mdanalysis_reads(std::string(OSAO_MD_FIXTURES "/") + name);
+}
+
 namespace {
 
 // Bytes of a binary file, big- or little-endian.
