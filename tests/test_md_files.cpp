@@ -426,3 +426,43 @@ TEST(Topology, OsaoRenderRefusesAnotherAtomCountAndWritesNothing) {
     written += entry.path().filename() != "err.txt";
   EXPECT_EQ(written, 0u);
 }
+
+namespace {
+
+std::string file_text(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+}  // namespace
+
+// A trajectory typed by its topology is drawn as if `element O H` were given (the same bytes),
+// and unlike the same frames untyped.
+TEST(Topology, OsaoRenderDrawsATrajectoryByItsTopologysElements) {
+  const fs::path dir = scratch() / "typed";
+  fs::create_directories(dir);
+  const std::string top =
+      write_file("water.gro",
+                 "t\n    3\n    1SOL     OW    1   0.100   0.100   0.100\n"
+                 "    1SOL    HW1    2   0.196   0.100   0.100\n"
+                 "    1SOL    HW2    3   0.076   0.193   0.100\n   1.0   1.0   1.0\n");
+  Bytes water{true, xtc_frame_header(3, 4)};
+  for (float x : {0.1f, 0.1f, 0.1f, 0.196f, 0.1f, 0.1f, 0.076f, 0.193f, 0.1f}) water.f32(x);
+  const std::string xtc = write_file("water.xtc", water.s);
+  auto render = [&](const std::string& name, const std::string& args) {
+    const std::string command = "cd " + dir.string() + " && " OSAO_RENDER_TOOL " " + xtc + " " +
+                                args + " size 64 48 zoom 4 output " + name + ".*.png 2> " + name +
+                                ".log";
+    EXPECT_EQ(std::system(command.c_str()), 0) << command;
+    return file_text(dir / (name + ".000000004.png"));  // the step, padded
+  };
+  const std::string typed = render("typed", "--topology " + top);
+  EXPECT_NE(
+      file_text(dir / "typed.log").find("type 2 is H (drawn in its element's colour and size)"),
+      std::string::npos);
+  EXPECT_FALSE(typed.empty());
+  EXPECT_EQ(typed, render("element", "--topology " + top + " element O H"));
+  EXPECT_NE(typed, render("untyped", ""));
+  EXPECT_NE(file_text(dir / "untyped.log").find("names no atom types: all are type 1"),
+            std::string::npos);
+}
