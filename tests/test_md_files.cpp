@@ -157,13 +157,15 @@ struct Bytes {
 
 struct DcdFlavour {
   bool big_endian = false, charmm = true, cell = true, cosines = false;
+  bool fixed = false;  // atom 0 fixed: after the first frame, records of atom 1 alone
 };
 
 // A DCD file of `frames` frames of 2 atoms: atom i at (i + f, 2 i, -f); cell 30 40 50, 90 90 120.
 std::string dcd(const DcdFlavour& v, int frames) {
   Bytes h{v.big_endian, ""};
   h.text("CORD").u32(uint32_t(frames)).u32(100).u32(10);  // frames, first step, interval
-  for (int k = 3; k < 9; ++k) h.u32(0);
+  for (int k = 3; k < 8; ++k) h.u32(0);
+  h.u32(v.fixed ? 1 : 0);
   if (v.charmm)
     h.f32(0.002f).u32(v.cell ? 1 : 0);
   else
@@ -175,6 +177,7 @@ std::string dcd(const DcdFlavour& v, int frames) {
   Bytes title{v.big_endian, ""};
   title.u32(1).text(std::string(80, ' ').replace(0, 9, "osao test"));
   out.record(title).record(Bytes{v.big_endian, ""}.u32(2));
+  if (v.fixed) out.record(Bytes{v.big_endian, ""}.u32(2));  // the free atoms, 1-based
   for (int f = 0; f < frames; ++f) {
     if (v.charmm && v.cell) {
       Bytes c{v.big_endian, ""};
@@ -184,7 +187,8 @@ std::string dcd(const DcdFlavour& v, int frames) {
     }
     for (int a = 0; a < 3; ++a) {
       Bytes r{v.big_endian, ""};
-      for (int i = 0; i < 2; ++i) r.f32(a == 0 ? float(i + f) : a == 1 ? float(2 * i) : float(-f));
+      for (int i = v.fixed && f > 0 ? 1 : 0; i < 2; ++i)
+        r.f32(a == 0 ? float(i + f) : a == 1 ? float(2 * i) : float(-f));
       out.record(r);
     }
   }
@@ -219,6 +223,22 @@ TEST(Dcd, FlavoursReadAlike) {
   }
 }
 
+// With fixed atoms, frames after the first hold the free ones alone.
+TEST(Dcd, FixedAtomsStayWhereTheFirstFramePutThem) {
+  for (bool big_endian : {false, true}) {
+    const auto frames =
+        read_all(write_file("fixed.dcd", dcd(DcdFlavour{big_endian, true, true, false, true}, 3)));
+    ASSERT_EQ(frames.size(), 3u);
+    for (int f = 0; f < 3; ++f) {
+      ASSERT_EQ(frames[f].count(), 2u);
+      EXPECT_EQ(frames[f].position[0], 0);  // atom 0, fixed where frame 0 put it
+      EXPECT_EQ(frames[f].position[2], 0);
+      EXPECT_EQ(frames[f].position[3], 1 + f);  // atom 1, free
+      EXPECT_EQ(frames[f].position[5], -f);
+    }
+  }
+}
+
 TEST(Dcd, MalformedFilesNameTheFrameAndWhat) {
   const std::string whole = dcd(DcdFlavour{}, 2);
   // Cut inside the second frame's z record.
@@ -234,11 +254,17 @@ TEST(Dcd, MalformedFilesNameTheFrameAndWhat) {
   bad.replace(marker, 4, Bytes{false, ""}.u32(4000).s);
   e = error_of(write_file("length.dcd", bad));
   EXPECT_NE(e.find("has 4000 bytes, expected 8"), std::string::npos) << e;
-  // Fixed atoms are refused by name, not misread.
+  // 64-bit record lengths: told, not misread.
   bad = whole;
-  bad.replace(4 + 4 + 4 * 8, 4, Bytes{false, ""}.u32(1).s);
-  e = error_of(write_file("fixed.dcd", bad));
-  EXPECT_NE(e.find("fixed atoms (1)"), std::string::npos) << e;
+  bad.insert(4, std::string(4, '\0'));
+  e = error_of(write_file("long.dcd", bad));
+  EXPECT_NE(e.find("64-bit record lengths"), std::string::npos) << e;
+  // A free atom that is not one of the file's.
+  bad = dcd(DcdFlavour{false, true, true, false, true}, 1);
+  bad.replace(bad.rfind(Bytes{false, ""}.u32(4).u32(2).u32(4).s) + 4, 4, Bytes{false, ""}.u32(3).s);
+  e = error_of(write_file("free.dcd", bad));
+  EXPECT_NE(e.find("free.dcd: header (byte "), std::string::npos) << e;
+  EXPECT_NE(e.find("a free atom's index 3 outside 1..2"), std::string::npos) << e;
   // A hostile atom count: refused when its records are not there, nothing allocated for it.
   bad = dcd(DcdFlavour{}, 0);
   bad.replace(bad.size() - 8, 4, Bytes{false, ""}.u32(0x7fffffff).s);

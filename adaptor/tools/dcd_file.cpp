@@ -1,7 +1,8 @@
 // CHARMM and NAMD DCD trajectories: Fortran unformatted records (each framed by its length before
 // and after) in the writer's byte order: a header (frames, first step, interval, flags), a
 // title, the atom count, then per frame the unit cell (CHARMM, where its flag is set) and the x,
-// y and z records as floats, Angstrom. X-PLOR's flavour has no CHARMM version and no cell.
+// y and z records as floats, Angstrom (after the first frame, the free atoms' alone where some
+// are fixed). X-PLOR's flavour has no CHARMM version and no cell.
 // Written from the format's description.
 #include <cmath>
 #include <cstring>
@@ -26,13 +27,19 @@ class DcdSource : public FrameSource {
     ++frame_index_;
     frame.step = first_step_ + (frame_index_ - 1) * interval_;
     if (has_cell_) cell(frame, record(48, "the unit cell"));
-    const size_t n = atoms_;
+    // With fixed atoms, frames after the first hold the free atoms alone; the fixed stay where
+    // the first frame put them.
+    const bool all = free_.empty() || frame_index_ == 1;
+    const size_t n = atoms_, m = all ? n : free_.size();
     for (int a = 0; a < 3; ++a) {
-      const unsigned char* p = record(int64_t(4 * n), a == 0 ? "x" : a == 1 ? "y" : "z");
-      frame.position.resize(3 * n);  // once the x record is there: the count is backed by bytes
-      for (size_t i = 0; i < n; ++i) frame.position[3 * i + a] = load_f32(p + 4 * i, big_endian_);
+      const unsigned char* p = record(int64_t(4 * m), a == 0 ? "x" : a == 1 ? "y" : "z");
+      if (a == 0 && all) frame.position.resize(3 * n);  // now the count is backed by bytes
+      if (a == 0 && !all) frame.position = first_;
+      for (size_t i = 0; i < m; ++i)
+        frame.position[3 * (all ? i : free_[i]) + a] = load_f32(p + 4 * i, big_endian_);
     }
-    if (has_4d_) record(int64_t(4 * n), "the fourth dimension");
+    if (has_4d_) record(int64_t(4 * m), "the fourth dimension");
+    if (!free_.empty() && frame_index_ == 1) first_ = frame.position;
     frame.type.assign(n, 1);
     if (!frame.has_box) bounds_of_positions(frame);
     return true;
@@ -65,7 +72,10 @@ class DcdSource : public FrameSource {
     if (!in_.read(4, peek)) fail("the file ends in the header");
     std::memcpy(first, peek.data(), 4);
     big_endian_ = load_u32(first, true) == 84;
-    if (!in_.read(84 + 4, bytes_) || load_u32(bytes_.data() + 84, big_endian_) != 84)
+    const bool read = in_.read(84 + 4, bytes_);
+    if (bytes_.size() >= 8 && std::memcmp(bytes_.data() + 4, "CORD", 4) == 0)
+      fail("64-bit record lengths (some old CHARMM builds'): osao reads the 32-bit ones");
+    if (!read || load_u32(bytes_.data() + 84, big_endian_) != 84)
       fail("expected the 84-byte header record");
     if (std::memcmp(bytes_.data(), "CORD", 4) != 0) fail("expected a coordinate file (CORD)");
     int32_t control[20];
@@ -76,12 +86,27 @@ class DcdSource : public FrameSource {
     interval_ = control[2] > 0 ? control[2] : 1;
     has_cell_ = charmm && control[10] != 0;
     has_4d_ = charmm && control[11] != 0;
-    if (control[8] != 0)
-      fail("fixed atoms (" + std::to_string(control[8]) + "): osao reads DCD files without them");
     record(-1, "the title");
     const int32_t n = int32_t(load_u32(record(4, "the atom count"), big_endian_));
     if (n < 0) fail("a negative atom count: " + std::to_string(n));
     atoms_ = size_t(n);
+    if (control[8] != 0) free_atoms(control[8]);
+  }
+
+  // The free atoms' indices (1-based) where `fixed` atoms do not move.
+  void free_atoms(int32_t fixed) {
+    if (fixed < 0 || size_t(fixed) >= atoms_)
+      fail(std::to_string(fixed) + " fixed atoms of " + std::to_string(atoms_));
+    const size_t m = atoms_ - size_t(fixed);
+    const unsigned char* p = record(int64_t(4 * m), "the free atoms");
+    free_.resize(m);
+    for (size_t i = 0; i < m; ++i) {
+      const int64_t index = int32_t(load_u32(p + 4 * i, big_endian_));
+      if (index < 1 || index > int64_t(atoms_))
+        fail("a free atom's index " + std::to_string(index) + " outside 1.." +
+             std::to_string(atoms_));
+      free_[i] = size_t(index - 1);
+    }
   }
 
   // A, cos(gamma) or gamma, B, beta, alpha, C: CHARMM writes the angles' cosines, NAMD and
@@ -103,6 +128,8 @@ class DcdSource : public FrameSource {
   bool big_endian_ = false, has_cell_ = false, has_4d_ = false;
   int64_t first_step_ = 0, interval_ = 1, frame_index_ = 0;
   size_t atoms_ = 0;
+  std::vector<size_t> free_;   // with fixed atoms: the others' indices
+  std::vector<double> first_;  // with fixed atoms: the first frame's positions
   std::vector<unsigned char> bytes_;
 };
 

@@ -340,7 +340,9 @@ bool detect_binary_format(const unsigned char* head, size_t n, ParticleFormat& f
   if (n >= 8 && load_u32(head, true) == kTrrMagic) return format = ParticleFormat::trr, true;
   // DCD: a Fortran record of 84 bytes, either byte order, that starts with "CORD" (or "VELD").
   const bool record84 = n >= 8 && (load_u32(head, true) == 84 || load_u32(head, false) == 84);
-  if (record84 && std::memcmp(head + 4, "CORD", 4) == 0) return format = ParticleFormat::dcd, true;
+  const bool cord = n >= 12 && (std::memcmp(head + 4, "CORD", 4) == 0 ||
+                                std::memcmp(head + 8, "CORD", 4) == 0);  // 64-bit lengths
+  if (record84 && cord) return format = ParticleFormat::dcd, true;
   return false;
 }
 
