@@ -429,30 +429,6 @@ TEST(Topology, GroAndPdbAsTheAtomsOfADataFile) {
                osao::DataFileError);
 }
 
-// A trajectory and a topology of another atom count: refused before anything is written.
-TEST(Topology, OsaoRenderRefusesAnotherAtomCountAndWritesNothing) {
-  const fs::path dir = scratch() / "render";
-  fs::create_directories(dir);
-  const std::string top =
-      write_file("three.gro",
-                 "t\n    3\n    1SOL     OW    1   0.100   0.200   0.300\n"
-                 "    1SOL    HW1    2   0.200   0.200   0.300\n"
-                 "    1SOL    HW2    3   0.100   0.300   0.300\n   2.0   2.0   2.0\n");
-  Bytes few{true, xtc_frame_header(2, 7)};
-  few.f32(0.1f).f32(0.2f).f32(0.3f).f32(1).f32(2).f32(3);
-  const std::string xtc = write_file("two.xtc", few.s);
-  const std::string command = "cd " + dir.string() + " && " OSAO_RENDER_TOOL " " + xtc +
-                              " --topology " + top + " size 64 48 2> err.txt";
-  EXPECT_NE(std::system(command.c_str()), 0);
-  std::ifstream err(dir / "err.txt");
-  const std::string text((std::istreambuf_iterator<char>(err)), std::istreambuf_iterator<char>());
-  EXPECT_NE(text.find("step 7 has 2 atoms, the topology " + top + " 3"), std::string::npos) << text;
-  size_t written = 0;
-  for (const auto& entry : fs::directory_iterator(dir))
-    written += entry.path().filename() != "err.txt";
-  EXPECT_EQ(written, 0u);
-}
-
 namespace {
 
 std::string file_text(const fs::path& path) {
@@ -460,18 +436,39 @@ std::string file_text(const fs::path& path) {
   return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 
+// One water molecule, 1 nm box.
+const char* const kWaterGro =
+    "t\n    3\n    1SOL     OW    1   0.100   0.100   0.100\n"
+    "    1SOL    HW1    2   0.196   0.100   0.100\n"
+    "    1SOL    HW2    3   0.076   0.193   0.100\n   1.0   1.0   1.0\n";
+
 }  // namespace
+
+// A trajectory and a topology of another atom count: refused before anything is written.
+TEST(Topology, OsaoRenderRefusesAnotherAtomCountAndWritesNothing) {
+  const fs::path dir = scratch() / "render";
+  fs::create_directories(dir);
+  const std::string top = write_file("three.gro", kWaterGro);
+  Bytes few{true, xtc_frame_header(2, 7)};
+  few.f32(0.1f).f32(0.2f).f32(0.3f).f32(1).f32(2).f32(3);
+  const std::string xtc = write_file("two.xtc", few.s);
+  const std::string command = "cd " + dir.string() + " && " OSAO_RENDER_TOOL " " + xtc +
+                              " --topology " + top + " size 64 48 2> err.txt";
+  EXPECT_NE(std::system(command.c_str()), 0);
+  const std::string text = file_text(dir / "err.txt");
+  EXPECT_NE(text.find("step 7 has 2 atoms, the topology " + top + " 3"), std::string::npos) << text;
+  size_t written = 0;
+  for (const auto& entry : fs::directory_iterator(dir))
+    written += entry.path().filename() != "err.txt";
+  EXPECT_EQ(written, 0u);
+}
 
 // A trajectory typed by its topology is drawn as if `element O H` were given (the same bytes),
 // and unlike the same frames untyped.
 TEST(Topology, OsaoRenderDrawsATrajectoryByItsTopologysElements) {
   const fs::path dir = scratch() / "typed";
   fs::create_directories(dir);
-  const std::string top =
-      write_file("water.gro",
-                 "t\n    3\n    1SOL     OW    1   0.100   0.100   0.100\n"
-                 "    1SOL    HW1    2   0.196   0.100   0.100\n"
-                 "    1SOL    HW2    3   0.076   0.193   0.100\n   1.0   1.0   1.0\n");
+  const std::string top = write_file("water.gro", kWaterGro);
   Bytes water{true, xtc_frame_header(3, 4)};
   for (float x : {0.1f, 0.1f, 0.1f, 0.196f, 0.1f, 0.1f, 0.076f, 0.193f, 0.1f}) water.f32(x);
   const std::string xtc = write_file("water.xtc", water.s);
