@@ -16,6 +16,7 @@
 #include "tools/gzip_input.h"
 #include "tools/lammps_binary_dump.h"
 #include "tools/lammps_data.h"
+#include "tools/md_files.h"
 
 namespace osao {
 
@@ -62,10 +63,22 @@ class HeadLines {
   int64_t number_ = 0;
 };
 
+// A PDB file's first record, as programs write them.
+bool is_pdb_record(std::string_view word) {
+  for (const char* r : {"HEADER", "TITLE", "COMPND", "REMARK", "CRYST1", "MODEL", "ATOM", "HETATM",
+                        "AUTHOR", "EXPDTA", "SOURCE", "KEYWDS"})
+    if (word == r) return true;
+  return false;
+}
+
 }  // namespace
 
 ParticleFormat detect_particle_format(std::string_view head, const std::string& path) {
   if (is_lammps_binary_dump(head)) return ParticleFormat::lammps_binary_dump;
+  ParticleFormat binary;  // xtc, trr, dcd by their first bytes (md_files.h)
+  if (detect_binary_format(reinterpret_cast<const unsigned char*>(head.data()),
+                           std::min<size_t>(head.size(), 96), binary))
+    return binary;
   HeadLines lines(head);
   std::string_view line;
   while (lines.next(line)) {
@@ -79,17 +92,24 @@ ParticleFormat detect_particle_format(std::string_view head, const std::string& 
       return ParticleFormat::lammps_dump;
     }
     if (is_integer_line(s)) return ParticleFormat::xyz;
+    if (tok[0] == "CRYST1" || tok[0] == "ATOM" || tok[0] == "HETATM" || tok[0] == "MODEL")
+      return ParticleFormat::pdb;
     // A LAMMPS data file: a title line, then its header ("N atoms" among the first lines).
     const int64_t title = lines.number();
+    const std::string_view first_word = tok[0];
     while (lines.number() < title + 40 && lines.next(line)) {
       std::vector<std::string_view> header;
       split(trim(line), header);
       if (header.size() == 2 && header[1] == "atoms" && is_integer_line(header[0]))
         return ParticleFormat::lammps_data;
+      if (lines.number() == title + 1 && header.size() == 1 && is_integer_line(header[0]))
+        return ParticleFormat::gro;  // a title, then the atom count
     }
+    if (is_pdb_record(first_word)) return ParticleFormat::pdb;
     throw ParseError(path + ":" + std::to_string(title) +
                      ": expected 'ITEM: TIMESTEP' (LAMMPS dump), an atom count (XYZ), a LAMMPS "
-                     "data file's title and header ('N atoms') or a LAMMPS binary dump, got " +
+                     "data file's title and header ('N atoms'), a title and an atom count (.gro), "
+                     "a PDB record, a LAMMPS binary dump, or an .xtc, .trr or .dcd file, got " +
                      quoted(s));
   }
   throw ParseError(path + ":" + std::to_string(std::max<int64_t>(lines.number(), 1)) +
@@ -112,10 +132,11 @@ ParticleFileReader::ParticleFileReader(const std::string& path, const std::strin
   const std::string_view head = in_.head();
   if (head.empty() && !in_.error().empty()) throw ParseError(path_ + ": " + in_.error());
   format_ = detect_particle_format(head, path_);
-  if (format_ == ParticleFormat::lammps_data && !scalar_column_.empty())
+  source_ = md_source(format_, in_, path_);  // null for LAMMPS's formats and XYZ
+  if ((format_ == ParticleFormat::lammps_data || source_) && !scalar_column_.empty())
     throw ParseError(path_ + ": `color_by " + scalar_column_ +
-                     "` reads a column of a LAMMPS dump or an extended XYZ file's Properties; a "
-                     "data file has none to colour by");
+                     "` reads a column of a LAMMPS dump or an extended XYZ file's Properties; "
+                     "this file has none to colour by");
   if (format_ == ParticleFormat::lammps_binary_dump)
     binary_ = std::make_unique<LammpsBinaryDump>(in_, path_, scalar_column_);
 }
@@ -182,12 +203,26 @@ bool ParticleFileReader::next_data(ParticleFrame& frame) {
   return true;
 }
 
+bool ParticleFileReader::next_source(ParticleFrame& frame) {
+  // A .gz that is corrupt or cut short reads as a file that ends early: say which it was.
+  try {
+    const bool got = source_->next(frame);
+    if (!got && !in_.error().empty()) throw ParseError(path_ + ": " + in_.error());
+    return got;
+  } catch (const ParseError&) {
+    if (!in_.error().empty()) throw ParseError(path_ + ": " + in_.error());
+    throw;
+  }
+}
+
 bool ParticleFileReader::next(ParticleFrame& frame) {
-  const bool got = format_ == ParticleFormat::lammps_dump ? next_dump(frame)
+  const bool got = source_                                  ? next_source(frame)
+                   : format_ == ParticleFormat::lammps_dump ? next_dump(frame)
                    : format_ == ParticleFormat::lammps_binary_dump
                        ? binary_->next(frame, frame_index_)
                    : format_ == ParticleFormat::xyz ? next_xyz(frame)
                                                     : next_data(frame);
+  if (!got && frame_index_ == 0 && source_) throw ParseError(path_ + ": no frames in the file");
   if (!got && frame_index_ == 0) fail("no frames in the file");
   if (got) ++frame_index_;
   return got;

@@ -44,6 +44,8 @@ struct ParticleFrame {
   std::vector<int32_t> bond_type;  // 1 per bond
   Box box;                         // the dump's box; for XYZ the particle bounds, not periodic
   bool has_box = false;            // true for dumps (and extended XYZ with a Lattice)
+  // Where the file names elements (.gro, .pdb): type k is type_names[k - 1].
+  std::vector<std::string> type_names;
 
   size_t count() const { return type.size(); }
 };
@@ -51,7 +53,24 @@ struct ParticleFrame {
 // The frame's arrays as the renderer reads them (no pointer into an empty frame).
 ParticleView particle_view(const ParticleFrame& frame);
 
-enum class ParticleFormat { lammps_dump, xyz, lammps_data, lammps_binary_dump };
+enum class ParticleFormat {
+  lammps_dump,
+  xyz,
+  lammps_data,
+  lammps_binary_dump,
+  gro,
+  pdb,
+  xtc,
+  trr,
+  dcd
+};
+
+// Formats whose atoms carry no type (a trajectory's positions only): a topology gives them.
+inline bool has_types(ParticleFormat f) {
+  return f != ParticleFormat::xtc && f != ParticleFormat::trr && f != ParticleFormat::dcd;
+}
+
+class FrameSource;  // md_files.h
 
 // Guesses the format from a file's first bytes, `head` (a LAMMPS binary dump's header; else the
 // first non-empty line: "ITEM: TIMESTEP" means a LAMMPS dump, an integer alone on a line XYZ, a
@@ -85,6 +104,7 @@ class ParticleFileReader {
   void need_line(const std::string& expected);  // the next line that is not blank, into tok_
   bool next_xyz(ParticleFrame& frame);
   bool next_data(ParticleFrame& frame);
+  bool next_source(ParticleFrame& frame);
   struct XyzCell {
     bool has_lattice = false, has_pbc = false;
     std::array<double, 9> lattice{};
@@ -105,6 +125,7 @@ class ParticleFileReader {
   GzipInput in_;  // gzip'ed or plain
   ParticleFormat format_;
   std::unique_ptr<LammpsBinaryDump> binary_;  // its reader, for a binary dump
+  std::unique_ptr<FrameSource> source_;       // .gro, .pdb, .xtc, .trr, .dcd (md_files.h)
   int64_t line_number_ = 0;
   int64_t frame_index_ = 0;
   std::vector<std::string> xyz_elements_;  // XYZ names, in order of first appearance
