@@ -1,17 +1,66 @@
-# fix osao and osao-lammps: a drop-in `lmp` with the osao fix style (Debian's liblammps-dev).
+# fix osao and osao-lammps: a drop-in `lmp` with the osao fix style (Debian's liblammps-dev, or
+# a LAMMPS built from source: -D LAMMPS_DIR=PREFIX/lib/cmake/LAMMPS, docs/lammps.md).
 find_package(LAMMPS QUIET)
 if(NOT LAMMPS_FOUND)
-  message(STATUS "LAMMPS not found (Debian package liblammps-dev): fix osao and osao-lammps "
-                 "are not built")
+  message(STATUS "LAMMPS not found (Debian package liblammps-dev, or -D LAMMPS_DIR=DIR, the "
+                 "directory of an installed LAMMPSConfig.cmake): fix osao and osao-lammps are "
+                 "not built")
   return()
 endif()
 find_package(MPI REQUIRED COMPONENTS CXX)
+get_target_property(_lammps_includes LAMMPS::lammps INTERFACE_INCLUDE_DIRECTORIES)
+message(STATUS "LAMMPS for fix osao: ${LAMMPS_DIR} (headers ${_lammps_includes})")
 
-# Debian's LAMMPS headers include fmt/format.h, which Debian does not ship: shim/ declares
-# the few names they use. First on the include path, for the LAMMPS targets only.
+# Stops unless SRC is the source tree of the LAMMPS found: src/version.h of its version.
+function(osao_lammps_check_source src)
+  if(NOT EXISTS ${src}/src/version.h)
+    message(FATAL_ERROR "LAMMPS_SOURCE_DIR=${src} has no src/version.h: give the top of the "
+      "LAMMPS source tree that LAMMPS_DIR was built from (the directory holding src/ and cmake/)")
+  endif()
+  # version.h says "29 Aug 2024"; LAMMPS's package version is 20240829.
+  file(STRINGS ${src}/src/version.h line REGEX "define LAMMPS_VERSION ")
+  string(REGEX MATCH "\"([0-9]+) ([A-Za-z]+) ([0-9]+)\"" text "${line}")
+  set(months x Jan Feb Mar Apr May Jun Jul Aug Sep Oct Nov Dec)
+  list(FIND months "${CMAKE_MATCH_2}" month)
+  math(EXPR number "${CMAKE_MATCH_3} * 10000 + ${month} * 100 + ${CMAKE_MATCH_1}")
+  if(NOT number EQUAL LAMMPS_VERSION)
+    message(FATAL_ERROR "LAMMPS_SOURCE_DIR=${src} is LAMMPS ${text} (${number}), but the "
+      "LAMMPS of LAMMPS_DIR=${LAMMPS_DIR} is ${LAMMPS_VERSION}: give the source tree that LAMMPS "
+      "was built from")
+  endif()
+endfunction()
+
+# A LAMMPS built from its own source: LAMMPS_SOURCE_DIR, the tree it was built from, gives what
+# its install leaves out (lammpsplugin.h, and fmt/base.h in 29Aug2024).
+set(LAMMPS_SOURCE_DIR "" CACHE PATH "The source tree of the installed LAMMPS (holding src/)")
+if(LAMMPS_SOURCE_DIR)
+  osao_lammps_check_source(${LAMMPS_SOURCE_DIR})
+endif()
+
+# Debian's LAMMPS headers include fmt/format.h, which Debian does not ship: shim/ declares the
+# few names they use, first on the include path of the LAMMPS targets only. A LAMMPS installed
+# from its own source ships its fmt, which the shim must not hide; 29Aug2024 (fmt 11) installs
+# a format.h that includes base.h but not base.h itself, taken from the source tree then.
+set(_lammps_fmt ${CMAKE_CURRENT_SOURCE_DIR}/shim)
+foreach(dir IN LISTS _lammps_includes)
+  if(EXISTS ${dir}/fmt/format.h)
+    set(_lammps_fmt "")
+    file(STRINGS ${dir}/fmt/format.h wants_base REGEX "^#include \"base.h\"")
+    if(wants_base AND NOT EXISTS ${dir}/fmt/base.h)
+      if(NOT LAMMPS_SOURCE_DIR)
+        message(FATAL_ERROR "The LAMMPS of LAMMPS_DIR=${LAMMPS_DIR} installed "
+          "${dir}/fmt/format.h, which includes base.h, but not base.h (LAMMPS installs only "
+          "core.h and format.h of its fmt): pass -D LAMMPS_SOURCE_DIR=DIR, the LAMMPS source "
+          "tree it was built from (DIR/src/fmt/base.h), or copy that base.h into ${dir}/fmt/")
+      endif()
+      set(_lammps_fmt ${CMAKE_CURRENT_BINARY_DIR}/fmt_base)
+      configure_file(${LAMMPS_SOURCE_DIR}/src/fmt/base.h ${_lammps_fmt}/base.h COPYONLY)
+    endif()
+  endif()
+endforeach()
 # fix_deck.cpp: the fix line as deck text, apart so that a fuzzer can drive it.
 add_library(osao_lammps_fix OBJECT fix_osao.cpp fix_osao_scalar.cpp fix_deck.cpp)
-target_include_directories(osao_lammps_fix BEFORE PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/shim)
+target_include_directories(osao_lammps_fix BEFORE PUBLIC ${_lammps_fmt})
 target_include_directories(osao_lammps_fix PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(osao_lammps_fix PRIVATE ${PROJECT_SOURCE_DIR}/adaptor)
 target_link_libraries(osao_lammps_fix PUBLIC LAMMPS::lammps osao::osao MPI::MPI_CXX)
@@ -36,8 +85,8 @@ install(TARGETS osao-lammps RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 set_target_properties(osao_lammps_fix PROPERTIES POSITION_INDEPENDENT_CODE ON)
 function(osao_lammps_plugin target plugin_header_dir)
   add_library(${target} MODULE osao_plugin.cpp $<TARGET_OBJECTS:osao_lammps_fix>)
-  target_include_directories(${target} BEFORE PRIVATE ${plugin_header_dir}
-    ${CMAKE_CURRENT_SOURCE_DIR}/shim ${CMAKE_CURRENT_SOURCE_DIR}
+  target_include_directories(${target} BEFORE PRIVATE ${plugin_header_dir} ${_lammps_fmt}
+    ${CMAKE_CURRENT_SOURCE_DIR}
     $<TARGET_PROPERTY:LAMMPS::lammps,INTERFACE_INCLUDE_DIRECTORIES>)
   target_compile_definitions(${target} PRIVATE
     $<TARGET_PROPERTY:LAMMPS::lammps,INTERFACE_COMPILE_DEFINITIONS>)
@@ -47,15 +96,56 @@ function(osao_lammps_plugin target plugin_header_dir)
     CXX_VISIBILITY_PRESET default
     INSTALL_RPATH "$ORIGIN/..")
 endfunction()
-get_target_property(_lammps_includes LAMMPS::lammps INTERFACE_INCLUDE_DIRECTORIES)
-find_path(OSAO_LAMMPS_PLUGIN_INCLUDE lammpsplugin.h PATHS ${_lammps_includes} NO_DEFAULT_PATH)
+# Whether this liblammps has the PLUGIN package: its plugin_load, which the package defines.
+# Checked at each configure, since LAMMPS_DIR may have changed.
+include(CheckCXXSourceCompiles)
+unset(OSAO_LAMMPS_HAS_PLUGIN CACHE)
+set(CMAKE_REQUIRED_LIBRARIES LAMMPS::lammps)
+set(CMAKE_REQUIRED_QUIET ON)
+check_cxx_source_compiles("namespace LAMMPS_NS { class LAMMPS; }
+  namespace LAMMPS_NS { int plugin_load(const char *, LAMMPS *); }
+  int main() { LAMMPS_NS::plugin_load(nullptr, nullptr); }" OSAO_LAMMPS_HAS_PLUGIN)
+unset(CMAKE_REQUIRED_LIBRARIES)
+unset(CMAKE_REQUIRED_QUIET)
+
+# lammpsplugin.h: in the LAMMPS headers where a package installs it; LAMMPS's own CMake build
+# leaves it in its source tree (src/, or src/PLUGIN before 2023), as its examples/plugins know.
+# Only it and version.h (the version `plugin load` checks) are copied from there, so the
+# source's other headers cannot hide the installed ones.
+set(OSAO_LAMMPS_PLUGIN_INCLUDE "")
+foreach(dir IN LISTS _lammps_includes)
+  if(EXISTS ${dir}/lammpsplugin.h)
+    set(OSAO_LAMMPS_PLUGIN_INCLUDE ${dir})
+  endif()
+endforeach()
+if(LAMMPS_SOURCE_DIR AND OSAO_LAMMPS_HAS_PLUGIN AND NOT OSAO_LAMMPS_PLUGIN_INCLUDE)
+  foreach(header src/lammpsplugin.h src/PLUGIN/lammpsplugin.h)
+    if(EXISTS ${LAMMPS_SOURCE_DIR}/${header})
+      set(OSAO_LAMMPS_PLUGIN_INCLUDE ${CMAKE_CURRENT_BINARY_DIR}/plugin_include)
+      configure_file(${LAMMPS_SOURCE_DIR}/${header} ${OSAO_LAMMPS_PLUGIN_INCLUDE}/lammpsplugin.h
+        COPYONLY)
+      configure_file(${LAMMPS_SOURCE_DIR}/src/version.h ${OSAO_LAMMPS_PLUGIN_INCLUDE}/version.h
+        COPYONLY)
+    endif()
+  endforeach()
+  if(NOT OSAO_LAMMPS_PLUGIN_INCLUDE)
+    message(FATAL_ERROR "LAMMPS_SOURCE_DIR=${LAMMPS_SOURCE_DIR} holds neither "
+      "src/lammpsplugin.h nor src/PLUGIN/lammpsplugin.h: give the LAMMPS source tree that "
+      "LAMMPS_DIR was built from")
+  endif()
+endif()
 if(OSAO_LAMMPS_PLUGIN_INCLUDE)
   osao_lammps_plugin(osaoplugin ${OSAO_LAMMPS_PLUGIN_INCLUDE})
   install(TARGETS osaoplugin LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/osao)
   message(STATUS "osaoplugin.so: built for `plugin load` (${OSAO_LAMMPS_PLUGIN_INCLUDE})")
+elseif(OSAO_LAMMPS_HAS_PLUGIN)
+  message(WARNING "This LAMMPS has the PLUGIN package, but LAMMPS does not install its "
+    "lammpsplugin.h: osaoplugin.so is not built. Pass -D LAMMPS_SOURCE_DIR=DIR, the LAMMPS "
+    "source tree it was built from (DIR/src/lammpsplugin.h), to build it; osao-lammps is built")
 else()
-  message(STATUS "This LAMMPS has no lammpsplugin.h (no PLUGIN package): osaoplugin.so is not "
-                 "installed; use osao-lammps")
+  message(STATUS "This LAMMPS has no PLUGIN package: osaoplugin.so is not installed; use "
+                 "osao-lammps (or build LAMMPS with -D PKG_PLUGIN=on and pass "
+                 "-D LAMMPS_SOURCE_DIR=DIR, its source tree)")
 endif()
 
 # Tests (label lammps): stock decks from lammps-examples, each with one added fix line and a
@@ -407,8 +497,7 @@ if(OSAO_BUILD_TESTS AND EXISTS ${OSAO_LAMMPS_EXAMPLES}/melt/in.melt)
     osao_lammps_plugin(osaoplugin ${_plugin_dir})
   endif()
   add_executable(plugin_host ${PROJECT_SOURCE_DIR}/tests/lammps/plugin/plugin_host.cpp)
-  target_include_directories(plugin_host BEFORE PRIVATE ${_plugin_dir}
-    ${CMAKE_CURRENT_SOURCE_DIR}/shim)
+  target_include_directories(plugin_host BEFORE PRIVATE ${_plugin_dir} ${_lammps_fmt})
   target_link_libraries(plugin_host PRIVATE LAMMPS::lammps MPI::MPI_CXX ${CMAKE_DL_LIBS})
   add_test(NAME lammps_plugin
     COMMAND ${CMAKE_COMMAND} "-DLMP=$<TARGET_FILE:plugin_host>|$<TARGET_FILE:osaoplugin>"

@@ -9,6 +9,7 @@ cmake_minimum_required(VERSION 3.20)
 #   LOG_NOT    optional: a regex that log.lammps must not match
 #   SAME_STEPS optional: two globs in OUT ('|'): the steps in their file names must be the same
 #              (osao's frames against dump image's, written by the same run)
+#   DATA       optional: files the deck reads ('|'-list, e.g. its read_data file), copied to OUT
 # The fix line goes before the first `run`; everything else of the deck is kept as it is.
 # Lists are separated by '|' (a ';' would split the add_test argument).
 foreach(v LMP DECK OUT FIX RUN FRAMES CHECK)
@@ -23,6 +24,10 @@ if(DEFINED LAUNCH)
 endif()
 file(REMOVE_RECURSE ${OUT})
 file(MAKE_DIRECTORY ${OUT})
+if(DEFINED DATA)
+  string(REPLACE "|" ";" DATA "${DATA}")
+  file(COPY ${DATA} DESTINATION ${OUT})
+endif()
 include(${CMAKE_CURRENT_LIST_DIR}/deck_with_fix.cmake)
 write_deck_with_fix()
 
