@@ -11,53 +11,15 @@ find_package(MPI REQUIRED COMPONENTS CXX)
 get_target_property(_lammps_includes LAMMPS::lammps INTERFACE_INCLUDE_DIRECTORIES)
 message(STATUS "LAMMPS for fix osao: ${LAMMPS_DIR} (headers ${_lammps_includes})")
 
-# Stops unless SRC is the source tree of the LAMMPS found: src/version.h of its version.
-function(osao_lammps_check_source src)
-  if(NOT EXISTS ${src}/src/version.h)
-    message(FATAL_ERROR "LAMMPS_SOURCE_DIR=${src} has no src/version.h: give the top of the "
-      "LAMMPS source tree that LAMMPS_DIR was built from (the directory holding src/ and cmake/)")
-  endif()
-  # version.h says "29 Aug 2024"; LAMMPS's package version is 20240829.
-  file(STRINGS ${src}/src/version.h line REGEX "define LAMMPS_VERSION ")
-  string(REGEX MATCH "\"([0-9]+) ([A-Za-z]+) ([0-9]+)\"" text "${line}")
-  set(months x Jan Feb Mar Apr May Jun Jul Aug Sep Oct Nov Dec)
-  list(FIND months "${CMAKE_MATCH_2}" month)
-  math(EXPR number "${CMAKE_MATCH_3} * 10000 + ${month} * 100 + ${CMAKE_MATCH_1}")
-  if(NOT number EQUAL LAMMPS_VERSION)
-    message(FATAL_ERROR "LAMMPS_SOURCE_DIR=${src} is LAMMPS ${text} (${number}), but the "
-      "LAMMPS of LAMMPS_DIR=${LAMMPS_DIR} is ${LAMMPS_VERSION}: give the source tree that LAMMPS "
-      "was built from")
-  endif()
-endfunction()
-
 # A LAMMPS built from its own source: LAMMPS_SOURCE_DIR, the tree it was built from, gives what
 # its install leaves out (lammpsplugin.h, and fmt/base.h in 29Aug2024).
+include(${CMAKE_CURRENT_SOURCE_DIR}/lammps_headers.cmake)
 set(LAMMPS_SOURCE_DIR "" CACHE PATH "The source tree of the installed LAMMPS (holding src/)")
 if(LAMMPS_SOURCE_DIR)
   osao_lammps_check_source(${LAMMPS_SOURCE_DIR})
 endif()
-
-# Debian's LAMMPS headers include fmt/format.h, which Debian does not ship: shim/ declares the
-# few names they use, first on the include path of the LAMMPS targets only. A LAMMPS installed
-# from its own source ships its fmt, which the shim must not hide; 29Aug2024 (fmt 11) installs
-# a format.h that includes base.h but not base.h itself, taken from the source tree then.
-set(_lammps_fmt ${CMAKE_CURRENT_SOURCE_DIR}/shim)
-foreach(dir IN LISTS _lammps_includes)
-  if(EXISTS ${dir}/fmt/format.h)
-    set(_lammps_fmt "")
-    file(STRINGS ${dir}/fmt/format.h wants_base REGEX "^#include \"base.h\"")
-    if(wants_base AND NOT EXISTS ${dir}/fmt/base.h)
-      if(NOT LAMMPS_SOURCE_DIR)
-        message(FATAL_ERROR "The LAMMPS of LAMMPS_DIR=${LAMMPS_DIR} installed "
-          "${dir}/fmt/format.h, which includes base.h, but not base.h (LAMMPS installs only "
-          "core.h and format.h of its fmt): pass -D LAMMPS_SOURCE_DIR=DIR, the LAMMPS source "
-          "tree it was built from (DIR/src/fmt/base.h), or copy that base.h into ${dir}/fmt/")
-      endif()
-      set(_lammps_fmt ${CMAKE_CURRENT_BINARY_DIR}/fmt_base)
-      configure_file(${LAMMPS_SOURCE_DIR}/src/fmt/base.h ${_lammps_fmt}/base.h COPYONLY)
-    endif()
-  endif()
-endforeach()
+osao_lammps_fmt("${_lammps_includes}" "${LAMMPS_SOURCE_DIR}" ${CMAKE_CURRENT_BINARY_DIR}/fmt_base
+  _lammps_fmt)
 # fix_deck.cpp: the fix line as deck text, apart so that a fuzzer can drive it.
 add_library(osao_lammps_fix OBJECT fix_osao.cpp fix_osao_scalar.cpp fix_deck.cpp)
 target_include_directories(osao_lammps_fix BEFORE PUBLIC ${_lammps_fmt})
@@ -108,10 +70,7 @@ check_cxx_source_compiles("namespace LAMMPS_NS { class LAMMPS; }
 unset(CMAKE_REQUIRED_LIBRARIES)
 unset(CMAKE_REQUIRED_QUIET)
 
-# lammpsplugin.h: in the LAMMPS headers where a package installs it; LAMMPS's own CMake build
-# leaves it in its source tree (src/, or src/PLUGIN before 2023), as its examples/plugins know.
-# Only it and version.h (the version `plugin load` checks) are copied from there, so the
-# source's other headers cannot hide the installed ones.
+# lammpsplugin.h: in the LAMMPS headers where a package installs it, else from the source tree.
 set(OSAO_LAMMPS_PLUGIN_INCLUDE "")
 foreach(dir IN LISTS _lammps_includes)
   if(EXISTS ${dir}/lammpsplugin.h)
@@ -119,20 +78,8 @@ foreach(dir IN LISTS _lammps_includes)
   endif()
 endforeach()
 if(LAMMPS_SOURCE_DIR AND OSAO_LAMMPS_HAS_PLUGIN AND NOT OSAO_LAMMPS_PLUGIN_INCLUDE)
-  foreach(header src/lammpsplugin.h src/PLUGIN/lammpsplugin.h)
-    if(EXISTS ${LAMMPS_SOURCE_DIR}/${header})
-      set(OSAO_LAMMPS_PLUGIN_INCLUDE ${CMAKE_CURRENT_BINARY_DIR}/plugin_include)
-      configure_file(${LAMMPS_SOURCE_DIR}/${header} ${OSAO_LAMMPS_PLUGIN_INCLUDE}/lammpsplugin.h
-        COPYONLY)
-      configure_file(${LAMMPS_SOURCE_DIR}/src/version.h ${OSAO_LAMMPS_PLUGIN_INCLUDE}/version.h
-        COPYONLY)
-    endif()
-  endforeach()
-  if(NOT OSAO_LAMMPS_PLUGIN_INCLUDE)
-    message(FATAL_ERROR "LAMMPS_SOURCE_DIR=${LAMMPS_SOURCE_DIR} holds neither "
-      "src/lammpsplugin.h nor src/PLUGIN/lammpsplugin.h: give the LAMMPS source tree that "
-      "LAMMPS_DIR was built from")
-  endif()
+  osao_lammps_plugin_header(${LAMMPS_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/plugin_include
+    OSAO_LAMMPS_PLUGIN_INCLUDE)
 endif()
 if(OSAO_LAMMPS_PLUGIN_INCLUDE)
   osao_lammps_plugin(osaoplugin ${OSAO_LAMMPS_PLUGIN_INCLUDE})
@@ -506,6 +453,30 @@ if(OSAO_BUILD_TESTS AND EXISTS ${OSAO_LAMMPS_EXAMPLES}/melt/in.melt)
       "-DFRAMES=frames/melt.000000000.png|frames/melt.000000025.png"
       -DCHECK=$<TARGET_FILE:image_check> -P ${_t}/run_stock.cmake)
   set_tests_properties(lammps_plugin PROPERTIES LABELS lammps TIMEOUT 300)
+endif()
+
+# What a LAMMPS built from its source needs beside its installed headers (lammps_headers.cmake),
+# on made-up trees: each case either sets what it should or stops with the message that says
+# what to pass.
+if(OSAO_BUILD_TESTS)
+  foreach(case "no_fmt" "whole_fmt" "base_from_source" "plugin_header"
+      "base_missing|includes base.h, but not base.h .*pass -D LAMMPS_SOURCE_DIR=DIR"
+      "other_version|is LAMMPS \"29 Sep 2021\" .20210929., but the LAMMPS of LAMMPS_DIR=[^ ]* is 20240829"
+      "not_a_source|LAMMPS_SOURCE_DIR=[^ ]* has no src/version.h"
+      "plugin_header_missing|holds neither src/lammpsplugin.h nor src/PLUGIN/lammpsplugin.h")
+    string(REPLACE "|" ";" parts "${case}")
+    list(GET parts 0 name)
+    add_test(NAME lammps_headers_${name}
+      COMMAND ${CMAKE_COMMAND} -DCASE=${name} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/test-output/headers_${name}
+        -P ${PROJECT_SOURCE_DIR}/tests/lammps/lammps_headers.cmake)
+    set_tests_properties(lammps_headers_${name} PROPERTIES LABELS lammps)
+    list(LENGTH parts n)
+    if(n GREATER 1)
+      list(GET parts 1 message)
+      string(REPLACE " " "[ \n]+" message "${message}")    # CMake wraps the message's lines
+      set_tests_properties(lammps_headers_${name} PROPERTIES PASS_REGULAR_EXPRESSION "${message}")
+    endif()
+  endforeach()
 endif()
 
 # The headline example, small and short, on 2 ranks: it runs and renders.
