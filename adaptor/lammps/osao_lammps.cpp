@@ -3,7 +3,8 @@
  *   osao-lammps -in in.melt              mpirun -n 4 osao-lammps -in in.melt -var x 2
  *
  * It takes every argument that lmp takes and behaves the same way (it is LAMMPS's own main
- * with the style added): Debian's LAMMPS has no PLUGIN package, so the program's
+ * with the style added), also built against a LAMMPS from source (docs/lammps.md, "Your own
+ * LAMMPS build"). Debian's LAMMPS has no PLUGIN package, so the program's
  * LAMMPS::create() (create_hook.cpp) adds the style each time LAMMPS builds its style maps, at
  * start and at every `clear` (stock decks such as hugoniostat set up fix osao after a clear). */
 #include "comm.h"
@@ -16,13 +17,19 @@
 
 #include <cstdio>
 
+// The one difference between LAMMPS versions that osao's code meets. LAMMPS since 2023
+// (exceptions.h) reports an error by throwing, once it has printed it, and its main catches;
+// Debian's 29 Sep 2021, built without LAMMPS_EXCEPTIONS, ends the process in error->all itself.
+#if __has_include("exceptions.h")
+#include "exceptions.h"
+#define OSAO_LAMMPS_THROWS 1
+#endif
+
 using namespace LAMMPS_NS;
 
-int main(int argc, char **argv)
+namespace {
+void run(int argc, char **argv, MPI_Comm comm)
 {
-  osao_restart_with_huge_pages(argv);    // before MPI_Init (osao/osao_process.h says why)
-  MPI_Init(&argc, &argv);
-  MPI_Comm comm = MPI_COMM_WORLD;
   auto *lammps = new LAMMPS(argc, argv, comm);
   osao_lammps::add_style(lammps);
   if (osao_lammps::creates_seen() == 0 && lammps->comm->me == 0)
@@ -30,6 +37,27 @@ int main(int argc, char **argv)
                          "osao-lammps: after a `clear`, fix osao is unknown\n");
   lammps->input->file();
   delete lammps;
+}
+}    // namespace
+
+int main(int argc, char **argv)
+{
+  osao_restart_with_huge_pages(argv);    // before MPI_Init (osao/osao_process.h says why)
+  MPI_Init(&argc, &argv);
+  MPI_Comm comm = MPI_COMM_WORLD;
+#ifdef OSAO_LAMMPS_THROWS
+  try {
+    run(argc, argv, comm);
+  } catch (LAMMPSAbortException &e) {    // error->one, or an error in one of -partition's worlds
+    MPI_Abort(e.get_universe(), 1);
+  } catch (LAMMPSException &) {    // error->all: every rank is here
+    MPI_Barrier(comm);
+    MPI_Finalize();
+    return 1;
+  }
+#else
+  run(argc, argv, comm);
+#endif
   MPI_Barrier(comm);
   MPI_Finalize();
   return 0;

@@ -10,6 +10,7 @@ file(MAKE_DIRECTORY ${OUT})
 file(WRITE ${OUT}/not_a_directory "a file, not a directory\n")
 execute_process(COMMAND mkfifo ${OUT}/fifo.deck)
 execute_process(COMMAND truncate -s 1G ${OUT}/huge.deck)
+string(REPLACE "|" ";" LMP "${LMP}")    # the program and arguments before LAMMPS's own
 include(${CMAKE_CURRENT_LIST_DIR}/deck_with_fix.cmake)
 write_deck_with_fix()
 execute_process(COMMAND ${LMP} -in ${deck_name} -log log.lammps WORKING_DIRECTORY ${OUT}
