@@ -1,17 +1,28 @@
-# fix osao and osao-lammps: a drop-in `lmp` with the osao fix style (Debian's liblammps-dev).
+# fix osao and osao-lammps: a drop-in `lmp` with the osao fix style (Debian's liblammps-dev, or
+# a LAMMPS built from source: -D LAMMPS_DIR=PREFIX/lib/cmake/LAMMPS, docs/lammps.md).
 find_package(LAMMPS QUIET)
 if(NOT LAMMPS_FOUND)
-  message(STATUS "LAMMPS not found (Debian package liblammps-dev): fix osao and osao-lammps "
-                 "are not built")
+  message(STATUS "LAMMPS not found (Debian package liblammps-dev, or -D LAMMPS_DIR=DIR, the "
+                 "directory of an installed LAMMPSConfig.cmake): fix osao and osao-lammps are "
+                 "not built")
   return()
 endif()
 find_package(MPI REQUIRED COMPONENTS CXX)
+get_target_property(_lammps_includes LAMMPS::lammps INTERFACE_INCLUDE_DIRECTORIES)
+message(STATUS "LAMMPS for fix osao: ${LAMMPS_DIR} (headers ${_lammps_includes})")
 
-# Debian's LAMMPS headers include fmt/format.h, which Debian does not ship: shim/ declares
-# the few names they use. First on the include path, for the LAMMPS targets only.
+# A LAMMPS built from its own source: LAMMPS_SOURCE_DIR, the tree it was built from, gives what
+# its install leaves out (lammpsplugin.h, and fmt/base.h in 29Aug2024).
+include(${CMAKE_CURRENT_SOURCE_DIR}/lammps_headers.cmake)
+set(LAMMPS_SOURCE_DIR "" CACHE PATH "The source tree of the installed LAMMPS (holding src/)")
+if(LAMMPS_SOURCE_DIR)
+  osao_lammps_check_source(${LAMMPS_SOURCE_DIR})
+endif()
+osao_lammps_fmt("${_lammps_includes}" "${LAMMPS_SOURCE_DIR}" ${CMAKE_CURRENT_BINARY_DIR}/fmt_base
+  _lammps_fmt)
 # fix_deck.cpp: the fix line as deck text, apart so that a fuzzer can drive it.
 add_library(osao_lammps_fix OBJECT fix_osao.cpp fix_osao_scalar.cpp fix_deck.cpp)
-target_include_directories(osao_lammps_fix BEFORE PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/shim)
+target_include_directories(osao_lammps_fix BEFORE PUBLIC ${_lammps_fmt})
 target_include_directories(osao_lammps_fix PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(osao_lammps_fix PRIVATE ${PROJECT_SOURCE_DIR}/adaptor)
 target_link_libraries(osao_lammps_fix PUBLIC LAMMPS::lammps osao::osao MPI::MPI_CXX)
@@ -36,8 +47,8 @@ install(TARGETS osao-lammps RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 set_target_properties(osao_lammps_fix PROPERTIES POSITION_INDEPENDENT_CODE ON)
 function(osao_lammps_plugin target plugin_header_dir)
   add_library(${target} MODULE osao_plugin.cpp $<TARGET_OBJECTS:osao_lammps_fix>)
-  target_include_directories(${target} BEFORE PRIVATE ${plugin_header_dir}
-    ${CMAKE_CURRENT_SOURCE_DIR}/shim ${CMAKE_CURRENT_SOURCE_DIR}
+  target_include_directories(${target} BEFORE PRIVATE ${plugin_header_dir} ${_lammps_fmt}
+    ${CMAKE_CURRENT_SOURCE_DIR}
     $<TARGET_PROPERTY:LAMMPS::lammps,INTERFACE_INCLUDE_DIRECTORIES>)
   target_compile_definitions(${target} PRIVATE
     $<TARGET_PROPERTY:LAMMPS::lammps,INTERFACE_COMPILE_DEFINITIONS>)
@@ -47,15 +58,41 @@ function(osao_lammps_plugin target plugin_header_dir)
     CXX_VISIBILITY_PRESET default
     INSTALL_RPATH "$ORIGIN/..")
 endfunction()
-get_target_property(_lammps_includes LAMMPS::lammps INTERFACE_INCLUDE_DIRECTORIES)
-find_path(OSAO_LAMMPS_PLUGIN_INCLUDE lammpsplugin.h PATHS ${_lammps_includes} NO_DEFAULT_PATH)
+# Whether this liblammps has the PLUGIN package: its plugin_load, which the package defines.
+# Checked at each configure, since LAMMPS_DIR may have changed.
+include(CheckCXXSourceCompiles)
+unset(OSAO_LAMMPS_HAS_PLUGIN CACHE)
+set(CMAKE_REQUIRED_LIBRARIES LAMMPS::lammps)
+set(CMAKE_REQUIRED_QUIET ON)
+check_cxx_source_compiles("namespace LAMMPS_NS { class LAMMPS; }
+  namespace LAMMPS_NS { int plugin_load(const char *, LAMMPS *); }
+  int main() { LAMMPS_NS::plugin_load(nullptr, nullptr); }" OSAO_LAMMPS_HAS_PLUGIN)
+unset(CMAKE_REQUIRED_LIBRARIES)
+unset(CMAKE_REQUIRED_QUIET)
+
+# lammpsplugin.h: in the LAMMPS headers where a package installs it, else from the source tree.
+set(OSAO_LAMMPS_PLUGIN_INCLUDE "")
+foreach(dir IN LISTS _lammps_includes)
+  if(EXISTS ${dir}/lammpsplugin.h)
+    set(OSAO_LAMMPS_PLUGIN_INCLUDE ${dir})
+  endif()
+endforeach()
+if(LAMMPS_SOURCE_DIR AND OSAO_LAMMPS_HAS_PLUGIN AND NOT OSAO_LAMMPS_PLUGIN_INCLUDE)
+  osao_lammps_plugin_header(${LAMMPS_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/plugin_include
+    OSAO_LAMMPS_PLUGIN_INCLUDE)
+endif()
 if(OSAO_LAMMPS_PLUGIN_INCLUDE)
   osao_lammps_plugin(osaoplugin ${OSAO_LAMMPS_PLUGIN_INCLUDE})
   install(TARGETS osaoplugin LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/osao)
   message(STATUS "osaoplugin.so: built for `plugin load` (${OSAO_LAMMPS_PLUGIN_INCLUDE})")
+elseif(OSAO_LAMMPS_HAS_PLUGIN)
+  message(WARNING "This LAMMPS has the PLUGIN package, but LAMMPS does not install its "
+    "lammpsplugin.h: osaoplugin.so is not built. Pass -D LAMMPS_SOURCE_DIR=DIR, the LAMMPS "
+    "source tree it was built from (DIR/src/lammpsplugin.h), to build it; osao-lammps is built")
 else()
-  message(STATUS "This LAMMPS has no lammpsplugin.h (no PLUGIN package): osaoplugin.so is not "
-                 "installed; use osao-lammps")
+  message(STATUS "This LAMMPS has no PLUGIN package: osaoplugin.so is not installed; use "
+                 "osao-lammps (or build LAMMPS with -D PKG_PLUGIN=on and pass "
+                 "-D LAMMPS_SOURCE_DIR=DIR, its source tree)")
 endif()
 
 # Tests (label lammps): stock decks from lammps-examples, each with one added fix line and a
@@ -452,8 +489,7 @@ if(OSAO_BUILD_TESTS AND EXISTS ${OSAO_LAMMPS_EXAMPLES}/melt/in.melt)
     osao_lammps_plugin(osaoplugin ${_plugin_dir})
   endif()
   add_executable(plugin_host ${PROJECT_SOURCE_DIR}/tests/lammps/plugin/plugin_host.cpp)
-  target_include_directories(plugin_host BEFORE PRIVATE ${_plugin_dir}
-    ${CMAKE_CURRENT_SOURCE_DIR}/shim)
+  target_include_directories(plugin_host BEFORE PRIVATE ${_plugin_dir} ${_lammps_fmt})
   target_link_libraries(plugin_host PRIVATE LAMMPS::lammps MPI::MPI_CXX ${CMAKE_DL_LIBS})
   add_test(NAME lammps_plugin
     COMMAND ${CMAKE_COMMAND} "-DLMP=$<TARGET_FILE:plugin_host>|$<TARGET_FILE:osaoplugin>"
@@ -462,6 +498,30 @@ if(OSAO_BUILD_TESTS AND EXISTS ${OSAO_LAMMPS_EXAMPLES}/melt/in.melt)
       "-DFRAMES=frames/melt.000000000.png|frames/melt.000000025.png"
       -DCHECK=$<TARGET_FILE:image_check> -P ${_t}/run_stock.cmake)
   set_tests_properties(lammps_plugin PROPERTIES LABELS lammps TIMEOUT 300)
+endif()
+
+# What a LAMMPS built from its source needs beside its installed headers (lammps_headers.cmake),
+# on made-up trees: each case either sets what it should or stops with the message that says
+# what to pass.
+if(OSAO_BUILD_TESTS)
+  foreach(case "no_fmt" "whole_fmt" "base_from_source" "plugin_header"
+      "base_missing|includes base.h, but not base.h .*pass -D LAMMPS_SOURCE_DIR=DIR"
+      "other_version|is LAMMPS \"29 Sep 2021\" .20210929., but the LAMMPS of LAMMPS_DIR=[^ ]* is 20240829"
+      "not_a_source|LAMMPS_SOURCE_DIR=[^ ]* has no src/version.h"
+      "plugin_header_missing|holds neither src/lammpsplugin.h nor src/PLUGIN/lammpsplugin.h")
+    string(REPLACE "|" ";" parts "${case}")
+    list(GET parts 0 name)
+    add_test(NAME lammps_headers_${name}
+      COMMAND ${CMAKE_COMMAND} -DCASE=${name} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/test-output/headers_${name}
+        -P ${PROJECT_SOURCE_DIR}/tests/lammps/lammps_headers.cmake)
+    set_tests_properties(lammps_headers_${name} PROPERTIES LABELS lammps)
+    list(LENGTH parts n)
+    if(n GREATER 1)
+      list(GET parts 1 message)
+      string(REPLACE " " "[ \n]+" message "${message}")    # CMake wraps the message's lines
+      set_tests_properties(lammps_headers_${name} PROPERTIES PASS_REGULAR_EXPRESSION "${message}")
+    endif()
+  endforeach()
 endif()
 
 # The headline example, small and short, on 2 ranks: it runs and renders.
