@@ -82,8 +82,9 @@ struct Annotated {
   size_t channels = 0;
 };
 
-Annotated annotated_frames(const std::string& extra) {
-  const auto dir = test::fresh_dir("annotations");
+// `name`: the test's own directory (ctest -j runs the tests side by side).
+Annotated annotated_frames(const std::string& name, const std::string& extra) {
+  const auto dir = test::fresh_dir(name);
   std::vector<double> xyz = {5, 5, 5}, scalar = {0.5};
   std::vector<int32_t> type = {1};
   osao_particles p = test::particles_of(xyz, type);
@@ -111,7 +112,7 @@ Annotated annotated_frames(const std::string& extra) {
 }
 
 TEST(Annotations, TheLegendShowsTheMapsColours) {
-  const Annotated a = annotated_frames("legend yes");
+  const Annotated a = annotated_frames("annotations_legend", "legend yes");
   ASSERT_GE(a.channels, 3u);
   // The bar: at the right, 40 % of the height, centred; its middle column.
   const int margin = 4, bar_w = std::max(4, 8 * 2 / 3), bar_h = 40, y0 = 30;
@@ -127,7 +128,7 @@ TEST(Annotations, TheLegendShowsTheMapsColours) {
 }
 
 TEST(Annotations, ALabelFollowsTheHostsValue) {
-  const Annotated with = annotated_frames("label \"E = {v_e:%.2f}\"");
+  const Annotated with = annotated_frames("annotations_label", "label \"E = {v_e:%.2f}\"");
   ASSERT_FALSE(with.first.empty());
   // The top-left corner holds the text: it differs between the frames (1.25, -2.50); the rest of
   // the picture (the particle) does not.

@@ -191,7 +191,7 @@ TEST(Deck, EveryKeywordParses) {
       {"bdiam", "2 0.3"},
       {"samples", "4"},
       {"fsaa", "yes"},
-      {"label", "\"t = {time:%.2f}\" at bottom_right size 20 color red"},
+      {"label", "\"t = {time:%.2f}\" at bottom_right fontsize 20 fontcolor red"},
       {"legend", "no"},
       {"scalebar", "5 nm"},
       {"font", "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf"},

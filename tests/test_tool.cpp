@@ -321,3 +321,57 @@ TEST(Tool, ColorByADumpColumn) {
 
 }  // namespace
 }  // namespace osao
+
+namespace osao {
+namespace {
+
+// A chain of 6 atoms as a LAMMPS data file with its bonds, and the same atoms as a dump in
+// another order (id column) and without ids.
+void write_chain(const fs::path& d) {
+  std::ofstream data(d / "chain.data");
+  data << "chain\n\n6 atoms\n5 bonds\n2 atom types\n\n0 8 xlo xhi\n0 4 ylo yhi\n0 4 zlo zhi\n\n"
+          "Atoms # bond\n\n";
+  for (int i = 0; i < 6; ++i)
+    data << i + 1 << " 1 " << 1 + i % 2 << " " << 1 + 1.2 * i << " " << 2 + 0.5 * (i % 2) << " 2\n";
+  data << "\nBonds\n\n";
+  for (int i = 0; i < 5; ++i) data << i + 1 << " 1 " << i + 1 << " " << i + 2 << "\n";
+  data.close();
+  std::ofstream dump(d / "chain.dump"), bare(d / "bare.dump");
+  for (std::ofstream* f : {&dump, &bare})
+    *f << "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n6\nITEM: BOX BOUNDS pp pp pp\n0 8\n0 4\n0 "
+          "4\nITEM: ATOMS "
+       << (f == &dump ? "id " : "") << "type x y z\n";
+  for (int i : {3, 0, 5, 1, 4, 2}) {  // not in ID order
+    dump << i + 1 << " ";
+    for (std::ofstream* f : {&dump, &bare})
+      *f << 1 + i % 2 << " " << 1 + 1.2 * i << " " << 2 + 0.5 * (i % 2) << " 2\n";
+  }
+}
+
+TEST(Tool, ADumpTakesTheBondsOfADataFileByItsAtomsIds) {
+  fs::path d = test::fresh_dir("tool_bonds");
+  write_chain(d);
+  const std::string look = " size 120 60 view 0 0 ao off bond atom 0.3";
+  ASSERT_EQ(run_tool("", (d / "chain.data").string() + look + " output '" +
+                             (d / "data.*.png").string() + "'")
+                .status,
+            0);
+  ToolRun r =
+      run_tool("", (d / "chain.dump").string() + " --topology " + (d / "chain.data").string() +
+                       look + " output '" + (d / "dump.*.png").string() + "'");
+  ASSERT_EQ(r.status, 0) << r.output;
+  ToolRun none =
+      run_tool("", (d / "bare.dump").string() + " --topology " + (d / "chain.data").string() +
+                       look + " output '" + (d / "bare.*.png").string() + "'");
+  ASSERT_EQ(none.status, 0) << none.output;
+  EXPECT_NE(none.output.find("has no id column: the bonds of"), std::string::npos) << none.output;
+  const auto data = test::pixels(d / "data.000000000.png");
+  const auto dump = test::pixels(d / "dump.000000000.png");
+  const auto bare = test::pixels(d / "bare.000000000.png");
+  ASSERT_FALSE(data.empty());
+  EXPECT_EQ(dump, data);  // the same atoms and bonds, whatever the dump's order
+  EXPECT_NE(bare, data);  // without ids, no bonds
+}
+
+}  // namespace
+}  // namespace osao

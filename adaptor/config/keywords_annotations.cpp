@@ -10,17 +10,18 @@ namespace osao {
 
 namespace {
 
-// `label "TEXT" [at CORNER | at X Y] [size PIXELS] [color C]`
+// `label "TEXT" [at CORNER | at X Y] [fontsize PIXELS] [fontcolor C]` (not `size` and
+// `color`: those are keywords of their own, and a label would take them from the next one).
 void read_label(Cursor& c, Settings& s) {
   LabelSpec label;
   label.text = c.word("the text, in quotes: label \"step {step}\"");
   if (std::string why = label_problem(label.text); !why.empty())
     c.fail("keyword 'label': " + why + " in \"" + label.text + "\"");
   while (c.has_value() && !is_setting_keyword(c.peek())) {
-    const std::string part = c.choice({"at", "size", "color"});
-    if (part == "size") {
+    const std::string part = c.choice({"at", "fontsize", "fontcolor"});
+    if (part == "fontsize") {
       label.size = int(c.integer("the text's height in pixels", 4, 1000));
-    } else if (part == "color") {
+    } else if (part == "fontcolor") {
       label.color = c.color();
     } else if (c.has_value() &&
                (std::isdigit(static_cast<unsigned char>(c.peek()[0])) || c.peek()[0] == '.')) {

@@ -36,7 +36,8 @@ struct NamedView {
   ViewSettings view;
 };
 
-// `label "TEXT" [at CORNER | at X Y] [size PIXELS] [color C]`: a line of text in the picture.
+// `label "TEXT" [at CORNER | at X Y] [fontsize PIXELS] [fontcolor C]`: a line of text in the
+// picture.
 struct LabelSpec {
   std::string text;                 // {step}, {time}, {v_NAME}, each with an optional :FORMAT
   std::string corner = "top_left";  // top_left ... bottom_right, top, bottom; "" for x, y

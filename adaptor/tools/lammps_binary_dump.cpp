@@ -250,6 +250,12 @@ void LammpsBinaryDump::atom(const double* v, int64_t index, ParticleFrame& frame
   int32_t type = 1;
   for (size_t c = 0; c < columns_.role.size(); ++c) {
     switch (columns_.role[c]) {
+      case Column::id:
+        if (!(v[c] >= 0 && v[c] <= 9e15 && v[c] == std::floor(v[c])))
+          fail("atom " + std::to_string(index + 1) +
+               ": expected an atom id (an integer >= 0), got " + number(v[c]));
+        frame.id.push_back(int64_t(v[c]));
+        break;
       case Column::type:
         if (!(v[c] >= 1 && v[c] <= double(kMaxCount) && v[c] == std::floor(v[c])))
           fail("atom " + std::to_string(index + 1) +

@@ -189,9 +189,10 @@ void ParticleFileReader::dump_atoms(ParticleFrame& frame, size_t n, DumpColumns&
       fail("expected " + expected_cols + ", got " + std::to_string(tok_.size()));
     }
     double p[3] = {0, 0, 0};
-    int64_t type = 1;
+    int64_t type = 1, id = -1;
     double r = 0;
-    dump_atom(d, p, type, r);
+    dump_atom(d, p, type, r, id);
+    if (id >= 0) frame.id.push_back(id);
     if (scalar_at >= 0) {
       double v;
       if (!parse_double(tok_[scalar_at], v))
@@ -207,16 +208,16 @@ void ParticleFileReader::dump_atoms(ParticleFrame& frame, size_t n, DumpColumns&
 }
 
 // The values of one atom line (tok_) that make the atom: position, type, radius.
-void ParticleFileReader::dump_atom(const DumpColumns& d, double p[3], int64_t& type, double& r) {
+void ParticleFileReader::dump_atom(const DumpColumns& d, double p[3], int64_t& type, double& r,
+                                   int64_t& id) {
   for (size_t c = 0; c < d.role.size(); ++c) {
     switch (d.role[c]) {
       case Column::ignore:
         break;
-      case Column::id: {
-        int64_t id;
-        if (!parse_int(tok_[c], id)) fail("expected an integer atom id, got " + quoted(tok_[c]));
+      case Column::id:
+        if (!parse_int(tok_[c], id) || id < 0)
+          fail("expected an atom id (an integer >= 0), got " + quoted(tok_[c]));
         break;
-      }
       case Column::type:
         if (!parse_int(tok_[c], type) || type < 1 || type > kMaxCount) {
           fail("expected an atom type (an integer >= 1), got " + quoted(tok_[c]));

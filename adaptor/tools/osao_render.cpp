@@ -7,6 +7,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "config/settings.h"
@@ -27,7 +28,8 @@ const char* const kUsage =
     "  and .trr, PDB and DCD files, each found by its content, gzip'ed or not. FILE '-' is\n"
     "  standard input (its frames: stdin.*.png). GROMACS lengths are read in Angstrom (nm x 10).\n"
     "  --topology FILE       types (elements) for .xtc, .trr and .dcd frames, from a .gro, .pdb\n"
-    "                        or LAMMPS data file of the same atoms\n"
+    "                        or LAMMPS data file of the same atoms; a data file's bonds for\n"
+    "                        those and for dumps (matched by their id column; `bond atom D`)\n"
     "  Keywords (as in an osao deck; see docs/deck.md):\n"
     "    output PATTERN        image files, '*' becomes the step (default: FILE.*.png)\n"
     "    size W H              image size in pixels (default 512 512)\n"
@@ -135,7 +137,8 @@ std::vector<std::string> element_words(const std::vector<std::string>& names) {
 std::vector<std::string> named_types(const std::vector<std::string>& files,
                                      const osao::ParticleFrame* topology) {
   if (topology) return topology->type_names;
-  if (files.empty()) return {};
+  // Standard input is read once, by the replay: its elements are not looked at ahead.
+  if (files.empty() || files[0] == "-") return {};
   const osao::ParticleFormat f = osao::detect_particle_format(files[0]);
   if (f != osao::ParticleFormat::gro && f != osao::ParticleFormat::pdb) return {};
   return read_topology(files[0]).type_names;
@@ -172,6 +175,7 @@ class Replay {
                    "them from a .gro, .pdb or LAMMPS data file)\n",
                    file.c_str());
     if (!typed) type_by_topology(file, frame);
+    bonds_by_topology(file, frame, typed);
     std::string pattern = osao::output_pattern(settings_);
     if (pattern.empty()) pattern = stream_stem(file) + ".*.png";
     if (!stream_)
@@ -180,7 +184,8 @@ class Replay {
       stream_->open_images(pattern);
     pattern_ = pattern;
     do step(file, frame);
-    while (reader.next(frame) && (typed || type_by_topology(file, frame)));
+    while (reader.next(frame) && (typed || type_by_topology(file, frame)) &&
+           bonds_by_topology(file, frame, typed));
   }
 
   void finish() {
@@ -198,6 +203,38 @@ class Replay {
     frame.type = topology_->type;
     frame.radius = topology_->radius;
     frame.type_names = topology_->type_names;
+    return true;
+  }
+
+  // The topology's bonds (a LAMMPS data file's) on a frame that has none of its own: a
+  // trajectory holds the topology's atoms in its order (.xtc, .trr, .dcd); a dump is matched by
+  // its atoms' IDs (its id column), so it may hold them in any order, or a group of them.
+  bool bonds_by_topology(const std::string& file, osao::ParticleFrame& frame, bool typed) {
+    if (!topology_ || topology_->bonds.empty() || !frame.bonds.empty()) return true;
+    if (!typed) {
+      frame.bonds = topology_->bonds, frame.bond_type = topology_->bond_type;
+      return true;
+    }
+    if (frame.id.size() != frame.count()) {
+      if (!no_ids_said_)
+        std::fprintf(stderr,
+                     "osao-render: %s has no id column: the bonds of %s cannot be placed on its "
+                     "atoms and are not drawn (write the dump with id among its columns)\n",
+                     file.c_str(), topology_path_.c_str());
+      no_ids_said_ = true;
+      return true;
+    }
+    index_of_id_.clear();
+    index_of_id_.reserve(frame.count());
+    for (size_t i = 0; i < frame.count(); ++i) index_of_id_[frame.id[i]] = int32_t(i);
+    const std::vector<int32_t>& pairs = topology_->bonds;
+    for (size_t k = 0; k + 1 < pairs.size(); k += 2) {
+      auto a = index_of_id_.find(topology_->id[size_t(pairs[k])]);
+      auto b = index_of_id_.find(topology_->id[size_t(pairs[k + 1])]);
+      if (a == index_of_id_.end() || b == index_of_id_.end()) continue;  // not in this dump
+      frame.bonds.push_back(a->second), frame.bonds.push_back(b->second);
+      frame.bond_type.push_back(topology_->bond_type[k / 2]);
+    }
     return true;
   }
 
@@ -246,6 +283,8 @@ class Replay {
   size_t movie_view_ = 0;
   const osao::ParticleFrame* topology_;
   const std::string topology_path_;
+  std::unordered_map<int64_t, int32_t> index_of_id_;  // bonds_by_topology's, reused
+  bool no_ids_said_ = false;
   std::unique_ptr<osao::ImageStream> stream_;
   std::string pattern_;
   bool unknown_types_said_ = false;

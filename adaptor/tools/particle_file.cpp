@@ -74,11 +74,13 @@ bool is_pdb_record(std::string_view word) {
 }  // namespace
 
 ParticleFormat detect_particle_format(std::string_view head, const std::string& path) {
-  if (is_lammps_binary_dump(head)) return ParticleFormat::lammps_binary_dump;
-  ParticleFormat binary;  // xtc, trr, dcd by their first bytes (md_files.h)
+  // xtc, trr and dcd by their magic numbers first (md_files.h): an old LAMMPS binary dump has
+  // none, and its header's plausibility test would take some of them.
+  ParticleFormat binary;
   if (detect_binary_format(reinterpret_cast<const unsigned char*>(head.data()),
                            std::min<size_t>(head.size(), 96), binary))
     return binary;
+  if (is_lammps_binary_dump(head)) return ParticleFormat::lammps_binary_dump;
   HeadLines lines(head);
   std::string_view line;
   while (lines.next(line)) {
@@ -192,6 +194,7 @@ bool ParticleFileReader::next_data(ParticleFrame& frame) {
   frame.position = std::move(d.x);
   frame.type = std::move(d.type);
   frame.radius = std::move(d.radius);
+  frame.id = std::move(d.id);
   frame.bonds = std::move(d.bonds);
   frame.bond_type = std::move(d.bond_type);
   frame.has_box = d.has_box;

@@ -40,6 +40,8 @@ struct ParticleFrame {
   std::vector<int32_t> type;       // 1 per particle, LAMMPS atom type (>= 1)
   std::vector<double> radius;      // empty, or 1 per particle (from a radius or diameter column)
   std::vector<double> scalar;      // empty, or 1 per particle: the reader's scalar column
+  std::vector<int64_t> id;         // atom IDs where the file has them (a dump's id column,
+                                   // a data file), else empty
   std::vector<int32_t> bonds;      // index pairs (a LAMMPS data file's Bonds), else empty
   std::vector<int32_t> bond_type;  // 1 per bond
   Box box;                         // the dump's box; for XYZ the particle bounds, not periodic
@@ -100,7 +102,7 @@ class ParticleFileReader {
   DumpCell dump_box(ParticleFrame& frame);
   DumpColumns dump_columns();
   void dump_atoms(ParticleFrame& frame, size_t n, DumpColumns& columns, const DumpCell& cell);
-  void dump_atom(const DumpColumns& columns, double p[3], int64_t& type, double& r);
+  void dump_atom(const DumpColumns& columns, double p[3], int64_t& type, double& r, int64_t& id);
   void need_line(const std::string& expected);  // the next line that is not blank, into tok_
   bool next_xyz(ParticleFrame& frame);
   bool next_data(ParticleFrame& frame);

@@ -143,6 +143,9 @@ inline void clear_frame(ParticleFrame& f) {
   f.box = Box{};
   f.has_box = false;
   f.type_names.clear();
+  f.id.clear();
+  f.bonds.clear();
+  f.bond_type.clear();
 }
 #endif
 
