@@ -381,7 +381,7 @@ TEST(LammpsDumpErrors, NonNumericField) {
   text = dump_header(0, 1, "id type x y z") + "1 0 0 0 0\n";
   expect_parse_error("t0.dump", text, 10, "expected an atom type (an integer >= 1), got '0'");
   text = dump_header(0, 1, "id type x y z") + "1.5 1 0 0 0\n";
-  expect_parse_error("id.dump", text, 10, "expected an integer atom id, got '1.5'");
+  expect_parse_error("id.dump", text, 10, "expected an integer atom id, 0 or more, got '1.5'");
   text = dump_header(0, 1, "id type x y z", "ITEM: BOX BOUNDS pp pp pp\n0 10\n0 ten\n0 10\n");
   expect_parse_error("box.dump", text, 7, "expected 2 numbers (ylo yhi), got 'ten'");
   expect_parse_error("step.dump", "ITEM: TIMESTEP\n12a\n", 2,

@@ -216,7 +216,7 @@ void ParticleFileReader::dump_atom(const DumpColumns& d, double p[3], int64_t& t
         break;
       case Column::id:
         if (!parse_int(tok_[c], id) || id < 0)
-          fail("expected an atom id (an integer >= 0), got " + quoted(tok_[c]));
+          fail("expected an integer atom id, 0 or more, got " + quoted(tok_[c]));
         break;
       case Column::type:
         if (!parse_int(tok_[c], type) || type < 1 || type > kMaxCount) {
