@@ -5,7 +5,8 @@
 // off|fragment|vertex|fragment_cones|vertex_cones|all] [--scene random|fcc|polymer|all] [--least]
 // [--zoom Z] (default 1.7: the box fills the view; smaller: smaller spheres, more background)
 // [--samples N] (supersampled, averaged down within the frame's time) [--bonds D] (the polymer
-// scene's bonds drawn at diameter D, `bond atom D`)
+// scene's bonds drawn at diameter D, `bond atom D`) [--labels] (two labels, the legend of
+// color_by and a scale bar drawn into each frame, their time printed beside the frame's)
 // --least prints each stage's least time over the frames instead of the median: on a shared
 // machine the least disturbed frame is the nearest to a quiet run's.
 #include <algorithm>
@@ -15,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "frame/annotations.h"
 #include "frame/pipeline.h"
 #include "scenes.h"
 #include "stream/image_stream.h"
@@ -32,6 +34,7 @@ int main(int argc, char** argv) {
   bool least = false;
   double zoom = 1.7, bond_diameter = 0;
   int samples = 1;
+  bool labels = false;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--frames" && i + 1 < argc)
@@ -50,6 +53,8 @@ int main(int argc, char** argv) {
       samples = std::atoi(argv[++i]);
     else if (a == "--bonds" && i + 1 < argc)
       bond_diameter = std::atof(argv[++i]);
+    else if (a == "--labels")
+      labels = true;
     else
       sizes.push_back(std::strtoull(argv[i], nullptr, 10));
   }
@@ -69,6 +74,15 @@ int main(int argc, char** argv) {
   settings.samples = samples;
   settings.appearance.bonds.draw = bond_diameter > 0;
   settings.appearance.bonds.diameter = bond_diameter;
+  if (labels) {
+    osao::apply_settings(
+        std::vector<std::string>{"label", "step {step}", "label", "t = {time:%.2f} ps", "at",
+                                 "bottom_right", "legend", "yes", "scalebar", "5", "sigma"},
+        settings);
+    settings.appearance.color_by_scalar = true;  // the legend's map (the scenes' types colour)
+  }
+  osao::Annotations annotations(settings);
+  std::vector<double> label_ms;
   std::vector<osao::FramePipeline*> pipelines;
   for (auto m : modes) {
     settings.style.ao = m;
@@ -100,6 +114,9 @@ int main(int argc, char** argv) {
           osao::FrameImage& image =
               const_cast<osao::FrameImage&>(pipeline.render(view, &scene.box));
           osao::resolve_samples(image, osao::sample_factor(settings));
+          auto tl = Clock::now();
+          annotations.draw(image, f, 0.5 * f, pipeline.appearance(), pipeline.pixel_size());
+          if (f > 0 && labels) label_ms.push_back(ms_since(tl));
           auto t1 = Clock::now();
           osao::write_image(
               out + "/" + kind + "_" + std::to_string(n) + "_" + mode_name[int(modes[m])] + ".png",
@@ -122,6 +139,9 @@ int main(int argc, char** argv) {
       }
     }
   }
+  if (labels && !label_ms.empty())
+    std::printf("labels, legend and scale bar: %.3f ms a frame (median of %zu)\n", median(label_ms),
+                label_ms.size());
   for (auto* p : pipelines) delete p;
   return 0;
 }

@@ -91,12 +91,12 @@ ShadeProgram::ShadeProgram(AoMode ao, bool ellipsoids, bool bonds) {
                                                  "AO_FRAGMENT_CONES", "AO_VERTEX_CONES"};
   std::vector<std::string> defines = {kDefines[int(ao)]};
   if (ellipsoids) defines.push_back("ELLIPSOIDS");
-  std::vector<std::string> files = {"lighting.glsl", "ao_shared.h", "ambient.glsl",
-                                    "impostor.glsl", "ellipsoid.glsl"};
+  std::vector<std::string> files = {"lighting.glsl", "ao_shared.h", "ambient.glsl", "impostor.glsl",
+                                    "ellipsoid.glsl"};
   if (bonds) defines.push_back("BONDS"), files.push_back("bond.glsl");
   files.push_back("shade.frag");
-  program_ = Program({{GL_VERTEX_SHADER, {"fullscreen.vert"}}, {GL_FRAGMENT_SHADER, files}},
-                     defines);
+  program_ =
+      Program({{GL_VERTEX_SHADER, {"fullscreen.vert"}}, {GL_FRAGMENT_SHADER, files}}, defines);
   ray_ = RayLocations(program_);
   lights_ = LightLocations(program_);
   ao_gain_ = program_.uniform("ao_gain");

@@ -135,9 +135,8 @@ inline bool sphere_of(const ParticleView& p, size_t i, const std::vector<uint32_
   }
   n.unknown_type += slot == 0 && p.type;
   // A ghost (i >= count, pack_bonds) has no scalar: its colour is its own rank's to draw.
-  const uint32_t rgba = by_scalar && i < p.count
-                            ? by_scalar->of(load<T>(p.scalar, p.scalar_stride, i))
-                            : color[slot];
+  const uint32_t rgba =
+      by_scalar && i < p.count ? by_scalar->of(load<T>(p.scalar, p.scalar_stride, i)) : color[slot];
   s = Sphere{float(x), float(y), float(z), float(r), rgba};
   c[0] = x, c[1] = y, c[2] = z, c[3] = r;
   return true;

@@ -143,6 +143,17 @@ if(OSAO_BUILD_TESTS)
     endif()
   endfunction()
 
+  # Two 1-rank runs whose frames must differ (a setting that changes the picture): FRAME of run
+  # A against FRAME of run B.
+  function(osao_lammps_differs name a b frame)
+    if(TEST lammps_${a}_1 AND TEST lammps_${b}_1)
+      add_test(NAME lammps_${name} COMMAND image_check same ${_out}/${a}_1/${frame}
+        ${_out}/${b}_1/${frame} 1 100)
+      set_tests_properties(lammps_${name} PROPERTIES LABELS lammps WILL_FAIL TRUE
+        FIXTURES_REQUIRED "lammps_${a}_1;lammps_${b}_1")
+    endif()
+  endfunction()
+
   osao_lammps_stock(melt melt/in.melt
     "fix viz all osao 25 @OUT@/frames/melt.*.png size 320 240" 50
     "frames/melt.000000000.png|frames/melt.000000025.png|frames/melt.000000050.png"
@@ -173,13 +184,7 @@ if(OSAO_BUILD_TESTS)
   osao_lammps_stock(peptide_no_bonds peptide/in.peptide
     "fix viz peptide osao 25 @OUT@/frames/pep.*.png size 320 240 zoom 3.5 diameter * 0.8" 25
     "frames/pep.000000025.png" frames/pep.000000025.png)
-  if(TEST lammps_peptide_bonds_1 AND TEST lammps_peptide_no_bonds_1)
-    add_test(NAME lammps_peptide_bonds_drawn COMMAND image_check same
-      ${_out}/peptide_bonds_1/frames/pep.000000025.png
-      ${_out}/peptide_no_bonds_1/frames/pep.000000025.png 1 100)
-    set_tests_properties(lammps_peptide_bonds_drawn PROPERTIES LABELS lammps WILL_FAIL TRUE
-      FIXTURES_REQUIRED "lammps_peptide_bonds_1;lammps_peptide_no_bonds_1")
-  endif()
+  osao_lammps_differs(peptide_bonds_drawn peptide_bonds peptide_no_bonds frames/pep.000000025.png)
   if(TEST lammps_peptide_bonds_1 AND OSAO_LAMMPS_MPIEXEC)
     add_test(NAME lammps_peptide_bonds_3
       COMMAND ${CMAKE_COMMAND} -DLMP=$<TARGET_FILE:osao-lammps>
@@ -302,13 +307,7 @@ if(OSAO_BUILD_TESTS)
     "fix viz all osao 100 @OUT@/frames/colloid.*.png size 400 400 zoom 2 adiam 1 5 adiam 2 1"
     100 "frames/colloid.000000000.png" frames/colloid.000000000.png
     "LOG_ONCE=fix osao .viz.: the sizes the settings give atom types 1 2 replace the per-atom radius")
-  if(TEST lammps_colloid_adiam_1)
-    add_test(NAME lammps_colloid_adiam_differs COMMAND image_check same
-      ${_out}/colloid_1/frames/colloid.000000000.png
-      ${_out}/colloid_adiam_1/frames/colloid.000000000.png 1 100)
-    set_tests_properties(lammps_colloid_adiam_differs PROPERTIES LABELS lammps WILL_FAIL TRUE
-      FIXTURES_REQUIRED "lammps_colloid_1;lammps_colloid_adiam_1")
-  endif()
+  osao_lammps_differs(colloid_adiam_differs colloid colloid_adiam frames/colloid.000000000.png)
   # minimize: a frame every N iterations and the final state, the very steps dump image writes.
   osao_lammps_stock(min min/in.min
     "fix viz all osao 50 @OUT@/frames/min.*.png size 200 200|dump d all image 50 @OUT@/dimg.*.ppm type type"
@@ -328,13 +327,7 @@ if(OSAO_BUILD_TESTS)
   osao_lammps_stock(run0_unchanged melt/in.melt
     "fix viz all osao 10 @OUT@/frames/m.*.png size 160 120|run 10" 0 "frames/m.000000010.png"
     frames/m.000000010.png)
-  if(TEST lammps_run0_changed_1)
-    add_test(NAME lammps_run0_changed_differs COMMAND image_check same
-      ${_out}/run0_unchanged_1/frames/m.000000010.png
-      ${_out}/run0_changed_1/frames/m.000000010.png 1 100)
-    set_tests_properties(lammps_run0_changed_differs PROPERTIES LABELS lammps WILL_FAIL TRUE
-      FIXTURES_REQUIRED "lammps_run0_changed_1;lammps_run0_unchanged_1")
-  endif()
+  osao_lammps_differs(run0_changed_differs run0_unchanged run0_changed frames/m.000000010.png)
   # -partition 2x1: each partition its own stream, named with its number, in one directory.
   if(OSAO_LAMMPS_MPIEXEC AND EXISTS ${OSAO_LAMMPS_EXAMPLES}/melt/in.melt)
     add_test(NAME lammps_partitions
