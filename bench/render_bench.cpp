@@ -75,11 +75,12 @@ int main(int argc, char** argv) {
   settings.appearance.bonds.draw = bond_diameter > 0;
   settings.appearance.bonds.diameter = bond_diameter;
   if (labels) {
+    // The legend's map: the scenes have no scalar, so their type colours stay.
     osao::apply_settings(
         std::vector<std::string>{"label", "step {step}", "label", "t = {time:%.2f} ps", "at",
-                                 "bottom_right", "legend", "yes", "scalebar", "5", "sigma"},
+                                 "bottom_right", "color_by", "scalar", "viridis", "0", "1",
+                                 "legend", "yes", "scalebar", "5", "sigma"},
         settings);
-    settings.appearance.color_by_scalar = true;  // the legend's map (the scenes' types colour)
   }
   osao::Annotations annotations(settings);
   std::vector<double> label_ms;

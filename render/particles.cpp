@@ -336,84 +336,108 @@ void minimum_image(const Box& box, double d[3]) {
 }
 
 // One end of a bond: its atom's centre and radius (x y z r, placed as pack_spheres places
-// them), colour, and index in BondSet::atoms (-1 for another rank's atom).
+// them) and colour, and whether it is drawn (past the mask, not left out).
 struct BondEnd {
   double c[4];
   uint32_t rgba;
-  int32_t atom;
+  bool drawn;
 };
 
+// The two halves of bond k into `out` (and their bounds), or none where the bond is left out.
+template <typename T>
+void halves_of(const BondView& bonds, size_t k, size_t own, const std::vector<BondEnd>& ends,
+               const BondLooks& style, const Box* box, std::vector<Bond>& out, Bounds& bounds,
+               size_t& bad) {
+  const int32_t* pair = reinterpret_cast<const int32_t*>(
+      reinterpret_cast<const char*>(bonds.atoms) + k * bonds.stride);
+  int32_t type = bonds.type ? *reinterpret_cast<const int32_t*>(
+                                  reinterpret_cast<const char*>(bonds.type) + k * bonds.type_stride)
+                            : 1;
+  if (type == 0) return;  // deleted
+  type = std::abs(type);
+  if (pair[0] < 0 || pair[1] < 0 || size_t(pair[0]) >= ends.size() ||
+      size_t(pair[1]) >= ends.size()) {
+    ++bad;
+    return;
+  }
+  const size_t a = size_t(pair[0]), b = size_t(pair[1]);
+  if (a == b || !ends[a].drawn || !ends[b].drawn) return;
+  const double *ca = ends[a].c, *cb = ends[b].c;
+  double d[3] = {cb[0] - ca[0], cb[1] - ca[1], cb[2] - ca[2]};
+  if (box) minimum_image(*box, d);
+  if (d[0] == 0 && d[1] == 0 && d[2] == 0) return;  // atoms on one point: no cylinder
+  const size_t t = size_t(type);
+  double diameter = style.diameter;
+  if (style.width == BondLooks::Width::atom) diameter = 2 * std::min(ca[3], cb[3]);
+  if (style.width == BondLooks::Width::type && t < style.type_diameter.size() &&
+      style.type_diameter[t] > 0)
+    diameter = style.type_diameter[t];
+  uint32_t type_rgba = 0;
+  if (style.by_type) {
+    const Rgb c = t < style.type_color.size() && style.type_color[t][0] >= 0
+                      ? style.type_color[t]
+                      : default_type_color(int(std::min<size_t>(t, 1000)));
+    type_rgba = pack_rgba(c[0], c[1], c[2]);
+  }
+  const float r = float(0.5 * diameter);
+  for (int end = 0; end < 2; ++end) {
+    const size_t atom = end ? b : a;
+    if (atom >= own) continue;  // a ghost: the rank that holds that atom draws its half
+    const double* c = ends[atom].c;
+    const double sign = end ? -0.5 : 0.5;
+    const double far[3] = {c[0] + sign * d[0], c[1] + sign * d[1], c[2] + sign * d[2]};
+    out.push_back(Bond{{float(far[0]), float(far[1]), float(far[2])},
+                       r,
+                       uint32_t(atom),
+                       style.by_type ? type_rgba : ends[atom].rgba});
+    bounds.add(far[0], far[1], far[2], r);
+  }
+}
+
+// Every particle's end first (BondSet::atoms: each own particle at its index), then the halves,
+// both in ranges over the threads; the halves keep the bonds' order, whatever the team.
 template <typename T>
 Bounds pack_bonds_of(const ParticleView& p, const BondView& bonds, const Looks& looks,
                      const BondLooks& style, const Placement& place, const Box* box, BondSet& out,
                      PackCounts& counts) {
-  Bounds bounds;
   const size_t total = p.count + bonds.ghost_count;
-  // Each particle's end, once: its index in `ends`, kLeftOut, or kUnseen.
-  constexpr int32_t kUnseen = -1, kLeftOut = -2;
-  std::vector<int32_t> slot(total, kUnseen);
-  std::vector<BondEnd> ends;
-  auto end_of = [&](size_t i) {
-    if (slot[i] != kUnseen) return slot[i];
-    BondEnd e;
-    Sphere s;
+  std::vector<BondEnd> ends(total);
+  out.atoms.resize(p.count);
+  const int nthreads =
+      std::max(1, std::min<int>(thread_budget(), int((total + bonds.count) / 8192) + 1));
+  std::vector<std::vector<Bond>> halves(static_cast<size_t>(nthreads));
+  std::vector<Bounds> bounds(static_cast<size_t>(nthreads));
+  std::vector<size_t> bad(size_t(nthreads), 0);
+#pragma omp parallel num_threads(nthreads)
+  {
+    const int t = omp_get_thread_num(), team = omp_get_num_threads();
     PackCounts ignored;  // pack_spheres counts the particles
-    if ((p.mask && !p.mask[i * p.mask_stride]) ||
-        !sphere_of<T>(p, i, looks.color, looks.radius, looks.by_scalar, place, s, e.c, ignored))
-      return slot[i] = kLeftOut;
-    e.rgba = s.rgba;
-    e.atom = i < p.count ? int32_t(out.atoms.size()) : -1;
-    if (i < p.count) out.atoms.push_back(s);
-    ends.push_back(e);
-    return slot[i] = int32_t(ends.size() - 1);
-  };
-  for (size_t k = 0; k < bonds.count; ++k) {
-    const int32_t* pair = reinterpret_cast<const int32_t*>(
-        reinterpret_cast<const char*>(bonds.atoms) + k * bonds.stride);
-    int32_t type = bonds.type
-                       ? *reinterpret_cast<const int32_t*>(
-                             reinterpret_cast<const char*>(bonds.type) + k * bonds.type_stride)
-                       : 1;
-    if (type == 0) continue;  // deleted
-    type = std::abs(type);
-    if (pair[0] < 0 || pair[1] < 0 || size_t(pair[0]) >= total || size_t(pair[1]) >= total) {
-      ++counts.bad_bonds;
-      continue;
+    for (size_t i = total * t / team; i < total * (t + 1) / team; ++i) {
+      BondEnd& e = ends[i];
+      Sphere s{};
+      e.drawn =
+          !(p.mask && !p.mask[i * p.mask_stride]) &&
+          sphere_of<T>(p, i, looks.color, looks.radius, looks.by_scalar, place, s, e.c, ignored);
+      e.rgba = s.rgba;
+      if (i < p.count) out.atoms[i] = s;
     }
-    const int32_t a = end_of(size_t(pair[0])), b = end_of(size_t(pair[1]));
-    if (a < 0 || b < 0 || a == b) continue;
-    const BondEnd ends_ab[2] = {ends[size_t(a)], ends[size_t(b)]};
-    const double *ca = ends_ab[0].c, *cb = ends_ab[1].c;
-    double d[3] = {cb[0] - ca[0], cb[1] - ca[1], cb[2] - ca[2]};
-    if (box) minimum_image(*box, d);
-    if (d[0] == 0 && d[1] == 0 && d[2] == 0) continue;  // atoms on one point: no cylinder
-    const size_t t = size_t(type);
-    double diameter = style.diameter;
-    if (style.width == BondLooks::Width::atom) diameter = 2 * std::min(ca[3], cb[3]);
-    if (style.width == BondLooks::Width::type && t < style.type_diameter.size() &&
-        style.type_diameter[t] > 0)
-      diameter = style.type_diameter[t];
-    uint32_t type_rgba = 0;
-    if (style.by_type) {
-      const Rgb c = t < style.type_color.size() && style.type_color[t][0] >= 0
-                        ? style.type_color[t]
-                        : default_type_color(int(std::min<size_t>(t, 1000)));
-      type_rgba = pack_rgba(c[0], c[1], c[2]);
-    }
-    const float r = float(0.5 * diameter);
-    for (int end = 0; end < 2; ++end) {
-      const BondEnd& e = ends_ab[end];
-      if (e.atom < 0) continue;  // the rank that holds that atom draws its half
-      const double sign = end ? -0.5 : 0.5;
-      const double far[3] = {e.c[0] + sign * d[0], e.c[1] + sign * d[1], e.c[2] + sign * d[2]};
-      out.halves.push_back(Bond{{float(far[0]), float(far[1]), float(far[2])},
-                                r,
-                                uint32_t(e.atom),
-                                style.by_type ? type_rgba : e.rgba});
-      bounds.add(far[0], far[1], far[2], r);
-    }
+#pragma omp barrier
+    std::vector<Bond>& mine = halves[size_t(t)];
+    const size_t begin = bonds.count * t / team, end = bonds.count * (t + 1) / team;
+    mine.reserve(2 * (end - begin));
+    for (size_t k = begin; k < end; ++k)
+      halves_of<T>(bonds, k, p.count, ends, style, box, mine, bounds[size_t(t)], bad[size_t(t)]);
   }
-  return bounds;
+  Bounds all;
+  size_t n = 0;
+  for (const auto& h : halves) n += h.size();
+  out.halves.reserve(n);
+  for (int t = 0; t < nthreads; ++t) {
+    out.halves.insert(out.halves.end(), halves[size_t(t)].begin(), halves[size_t(t)].end());
+    all.add(bounds[size_t(t)]);
+    counts.bad_bonds += bad[size_t(t)];
+  }
+  return all;
 }
 
 }  // namespace
