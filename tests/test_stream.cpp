@@ -855,3 +855,49 @@ TEST(Stream, AWriterHoldsTheStepLeftOnTheGpuAndWithoutAStreamWritesNothing) {
   writer.end_step(50);
   EXPECT_TRUE(writer.collect(0).empty());
 }
+
+// An earlier run's manifest is read line by line, not whole (issue 33, item 6): a 200 MB one
+// is taken up by a process allowed 64 MB more than it uses (its frames' 20,000 lines are long,
+// so that the set of their steps is small: the limit is on the text).
+TEST(Stream, ALargeEarlierManifestIsReadWithinBoundedMemory) {
+  fs::path d = osao::test::fresh_dir("stream_big_manifest");
+  {
+    std::ofstream m(d / "f.jsonl");
+    const std::string pad(10000, 'x');
+    for (int step = 0; step < 20000; ++step)
+      m << "{\"step\":" << step << ",\"file\":\"f." << step << ".png\",\"pad\":\"" << pad
+        << "\"}\n";
+    m << "{\"step\":20000,\"fi";  // cut short by a crash: taken out
+  }
+  ASSERT_GT(fs::file_size(d / "f.jsonl"), 200000000u);
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    // VmData (kB) of this process now, and 64 MB more at most from here.
+    std::ifstream status("/proc/self/status");
+    long long data_kb = 0;
+    for (std::string line; std::getline(status, line);)
+      if (line.compare(0, 7, "VmData:") == 0) data_kb = std::atoll(line.c_str() + 7);
+    const rlim_t limit = rlim_t(data_kb + 64 * 1024) * 1024;
+    const rlimit r{limit, limit};
+    setrlimit(RLIMIT_DATA, &r);
+    try {
+      osao::ImageStream stream(osao::StreamSettings{}, (d / "f.*.png").string());
+      _exit(0);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "%s\n", e.what());
+      _exit(1);
+    }
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  // The cut line is gone, the 20,000 frames' lines kept.
+  std::ifstream in(d / "f.jsonl");
+  size_t lines = 0;
+  std::string last;
+  for (std::string line; std::getline(in, line); ++lines) last = line;
+  EXPECT_EQ(lines, 20000u);
+  EXPECT_EQ(last.compare(0, 14, "{\"step\":19999,"), 0);
+}

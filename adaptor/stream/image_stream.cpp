@@ -197,41 +197,41 @@ void ImageStream::open_images(const std::string& pattern) {
   write_page();
 }
 
-// The lines of an earlier run of this stream: a step it wrote is replaced when rendered again.
+// The frames of an earlier run of this stream, read line by line (a step it wrote is replaced
+// when rendered again).
 void ImageStream::read_manifest() {
-  lines_.clear(), line_of_.clear();
-  const std::string text = dir_->read(manifest_);
-  // Only osao's own manifest is taken up (its lines are frames'): a file of that name that is
-  // someone else's is never cut or appended to.
-  if (!text.empty() && text.compare(0, 8, "{\"step\":") != 0)
-    throw std::runtime_error("the manifest " + dir_->path_of(manifest_) +
-                             " exists and is not one osao wrote (its first line is not a "
-                             "frame's); move it away, or choose another `output`");
+  listed_.clear();
+  bool first = true, cut = false;
   long long step = 0;
-  std::string view;
-  for (size_t at = 0, end; (end = text.find('\n', at)) != std::string::npos; at = end + 1) {
-    lines_.push_back(text.substr(at, end + 1 - at));
-    if (line_key(lines_.back(), step, view)) line_of_[{step, view}] = lines_.size() - 1;
-  }
-  if (!text.empty() && text.back() != '\n') {  // cut short by an earlier crash: rewritten whole
-    std::string whole;
-    for (const auto& line : lines_) whole += line;
-    dir_->write_atomically(manifest_, whole.data(), whole.size());
-  }
+  std::string view, line;
+  dir_->read_lines(manifest_, [&](std::string_view text, bool complete) {
+    // Only osao's own manifest is taken up (its lines are frames'): a file of that name that is
+    // someone else's is never cut or appended to.
+    if (first && text.compare(0, 8, "{\"step\":") != 0)
+      throw std::runtime_error("the manifest " + dir_->path_of(manifest_) +
+                               " exists and is not one osao wrote (its first line is not a "
+                               "frame's); move it away, or choose another `output`");
+    first = false;
+    if (!complete) return void(cut = true);
+    line.assign(text);
+    if (line_key(line, step, view)) listed_.insert({step, view});
+  });
+  if (cut)  // the last line cut short by an earlier crash: rewritten without it
+    dir_->rewrite_lines(manifest_, [](std::string_view text, bool complete, std::string& out) {
+      if (complete) out.append(text);
+    });
 }
 
 // Only osao's own page and list of streams are replaced or appended to: checked before the
 // stream leaves anything in the directory.
 void ImageStream::refuse_foreign_files() const {
-  const std::string listed = "\n" + dir_->read(kStreams);
-  for (size_t at = 1, end; at < listed.size(); at = end + 1) {
-    end = std::min(listed.find('\n', at), listed.size());
-    const std::string line = listed.substr(at, end - at);
+  dir_->read_lines(kStreams, [&](std::string_view text, bool) {
+    std::string_view line = text.substr(0, text.find('\n'));
     if (!line.empty() && (line.size() < 6 || line.compare(line.size() - 6, 6, ".jsonl") != 0))
       throw std::runtime_error(dir_->path_of(kStreams) +
                                " exists and is not osao's list of streams; move it away, or "
                                "choose another output directory");
-  }
+  });
   const std::string page = dir_->read(kPage);
   if (!page.empty() && page.find("<title>osao viewer</title>") == std::string::npos)
     throw std::runtime_error("the viewer page " + dir_->path_of(kPage) +
@@ -241,9 +241,11 @@ void ImageStream::refuse_foreign_files() const {
 
 // The page offers every stream of the directory: this one is added to the list once.
 void ImageStream::list_stream() {
-  const std::string listed = "\n" + dir_->read(kStreams);
-  if (listed.find("\n" + manifest_ + "\n") == std::string::npos)
-    dir_->append_line(kStreams, manifest_ + "\n");
+  bool listed = false;
+  dir_->read_lines(kStreams, [&](std::string_view line, bool) {
+    listed |= line.substr(0, line.find('\n')) == manifest_;
+  });
+  if (!listed) dir_->append_line(kStreams, manifest_ + "\n");
 }
 
 void ImageStream::write_page() {
@@ -314,33 +316,30 @@ Written ImageStream::add(const FrameImage& image, const FrameFacts& facts, bool 
   return w;
 }
 
-// A new step and view is appended; one written before has its line replaced, and the manifest
-// is written again whole (atomically), so it never lists a frame twice.
+// A new step and view is appended; one written before has its line replaced, the manifest
+// written again (streamed, atomically), so it never lists a frame twice.
 void ImageStream::write_line(long long step, const std::string& view, const std::string& line,
                              const std::string& file) {
-  const auto known = line_of_.find({step, view});
-  if (known == line_of_.end()) {
+  if (!listed_.count({step, view})) {
     try {
       dir_->append_line(manifest_, line);
     } catch (const std::exception& e) {
       dir_->remove(file);  // a frame the manifest does not list is not kept
       throw OutputBlocked(e.what());
     }
-    line_of_[{step, view}] = lines_.size();
-    lines_.push_back(line);
+    listed_.insert({step, view});
     return;
   }
-  std::string old = std::move(lines_[known->second]);
-  lines_[known->second] = line;
-  // Into a buffer kept from frame to frame: a fresh 2 MB string a frame costs more in page
-  // faults than the write itself.
-  whole_.clear();
-  for (const auto& l : lines_) whole_ += l;
+  long long s = 0;
+  std::string v, old;
   try {
-    dir_->write_atomically(manifest_, whole_.data(), whole_.size());
+    dir_->rewrite_lines(manifest_, [&](std::string_view text, bool complete, std::string& out) {
+      old.assign(text);
+      const bool same = complete && line_key(old, s, v) && s == step && v == view;
+      out.append(same ? std::string_view(line) : text);
+    });
   } catch (const std::exception& e) {
-    lines_[known->second] = std::move(old);  // the file stays: the manifest lists it still
-    throw OutputBlocked(e.what());
+    throw OutputBlocked(e.what());  // the file stays: the manifest lists it still
   }
 }
 

@@ -6,6 +6,7 @@
 
 #include <map>
 #include <memory>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -114,10 +115,9 @@ class ImageStream {
   std::unique_ptr<OutputDir::Claim> claim_;  // the manifest is this stream's alone
   std::unique_ptr<Movie> movie_;
   size_t frame_bytes_ = 0;  // the largest frame file written so far
-  // The manifest as written, a line each, and where each step and view has its line.
-  std::vector<std::string> lines_;
-  std::map<std::pair<long long, std::string>, size_t> line_of_;
-  std::string whole_;  // the manifest being written again
+  // The steps and views the manifest lists (a step drawn again has its line replaced). The
+  // lines themselves stay in the file: an earlier run's manifest of any size costs this set.
+  std::set<std::pair<long long, std::string>> listed_;
 };
 
 // The output file name for `step`: `*` replaced by the step, zero-padded to `pad` digits (as LAMMPS

@@ -209,32 +209,95 @@ std::string OutputDir::not_a_file(const std::string& name) const {
                                : "not a regular file";
 }
 
-std::string OutputDir::read(const std::string& name) const {
+namespace {
+
+// Why `name` cannot be read, for messages.
+std::string unreadable(int error, bool fifo) {
+  return error == ELOOP    ? "it is a symbolic link, which osao does not follow"
+         : fifo            ? "it is a FIFO (named pipe), not a regular file; remove it"
+         : error == EINVAL ? "it is not a regular file (a device or a socket); remove it"
+                           : std::strerror(error);
+}
+
+}  // namespace
+
+void OutputDir::read_lines(
+    const std::string& name,
+    const std::function<void(std::string_view line, bool complete)>& each) const {
   const int fd = ::openat(fd_, name.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
-  if (fd < 0 && errno == ENOENT) return "";
+  if (fd < 0 && errno == ENOENT) return;
   int error = fd < 0 ? errno : 0;
   struct stat st {};
   if (!error && ::fstat(fd, &st) != 0) error = errno;
   const bool fifo = !error && S_ISFIFO(st.st_mode);
   if (!error && !S_ISREG(st.st_mode)) error = S_ISDIR(st.st_mode) ? EISDIR : EINVAL;
-  std::string text;
-  char buf[1 << 16];
-  for (ssize_t n = 0; !error && (n = ::read(fd, buf, sizeof buf)) != 0;) {
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0)
-      error = errno;
-    else
-      text.append(buf, size_t(n));
+  std::string line;  // a line the chunk ends inside, kept for the next
+  std::vector<char> buf(size_t(1) << 16);
+  try {
+    for (ssize_t n = 0; !error && (n = ::read(fd, buf.data(), buf.size())) != 0;) {
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0) {
+        error = errno;
+        break;
+      }
+      std::string_view chunk(buf.data(), size_t(n));
+      for (size_t end; (end = chunk.find('\n')) != std::string_view::npos;
+           chunk.remove_prefix(end + 1)) {
+        if (line.empty()) {
+          each(chunk.substr(0, end + 1), true);
+        } else {
+          line.append(chunk.data(), end + 1);
+          each(line, true);
+          line.clear();
+        }
+      }
+      line.append(chunk.data(), chunk.size());
+    }
+    if (!error && !line.empty()) each(line, false);
+  } catch (...) {  // thrown by `each`
+    if (fd >= 0) ::close(fd);
+    throw;
   }
   if (fd >= 0) ::close(fd);
   if (error)
-    throw std::runtime_error("cannot read '" + path_of(name) + "': " +
-                             (error == ELOOP ? "it is a symbolic link, which osao does not follow"
-                              : fifo ? "it is a FIFO (named pipe), not a regular file; remove it"
-                              : error == EINVAL
-                                  ? "it is not a regular file (a device or a socket); remove it"
-                                  : std::strerror(error)));
+    throw std::runtime_error("cannot read '" + path_of(name) + "': " + unreadable(error, fifo));
+}
+
+std::string OutputDir::read(const std::string& name) const {
+  std::string text;
+  read_lines(name, [&](std::string_view line, bool) { text.append(line); });
   return text;
+}
+
+void OutputDir::rewrite_lines(
+    const std::string& name,
+    const std::function<void(std::string_view line, bool complete, std::string& out)>& edit) const {
+  const std::string temp = temporary_name(name);
+  int fd = ::openat(fd_, temp.c_str(), kCreate, 0644);
+  if (fd < 0 && errno == EEXIST) {  // left by an earlier process with this pid
+    ::unlinkat(fd_, temp.c_str(), 0);
+    fd = ::openat(fd_, temp.c_str(), kCreate, 0644);
+  }
+  int error = fd < 0 ? errno : 0;
+  std::string out;
+  try {
+    read_lines(name, [&](std::string_view line, bool complete) {
+      edit(line, complete, out);
+      if (!error && out.size() >= (size_t(1) << 16))
+        error = write_all(fd, out.data(), out.size()), out.clear();
+    });
+  } catch (...) {
+    if (fd >= 0) ::close(fd), ::unlinkat(fd_, temp.c_str(), 0);
+    throw;
+  }
+  if (!error && fd >= 0) error = write_all(fd, out.data(), out.size());
+  // Network file systems may report a full disk or quota only at close.
+  if (fd >= 0 && ::close(fd) != 0 && !error) error = errno;
+  if (!error && ::renameat(fd_, temp.c_str(), fd_, name.c_str()) != 0) error = errno;
+  if (error) {
+    if (fd >= 0) ::unlinkat(fd_, temp.c_str(), 0);
+    throw std::runtime_error("cannot write '" + path_of(name) + "': " + std::strerror(error));
+  }
 }
 
 void OutputDir::remove(const std::string& name) const {

@@ -7,9 +7,11 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace osao {
 
@@ -65,6 +67,16 @@ class OutputDir {
   // The contents of the regular file `name` ("" if missing); never through a symbolic link.
   // std::runtime_error names the file and the OS error.
   std::string read(const std::string& name) const;
+  // The same, line by line, in chunks (a file of any size in a chunk and one line's memory):
+  // `each(line, complete)` gets every line with its '\n'; `complete` is false for a last line
+  // the file ends inside.
+  void read_lines(const std::string& name,
+                  const std::function<void(std::string_view line, bool complete)>& each) const;
+  // Writes `name` again as write_atomically does, streamed: `edit(line, complete, out)` appends
+  // to `out` what each of its lines becomes (itself, another line, nothing).
+  void rewrite_lines(const std::string& name,
+                     const std::function<void(std::string_view line, bool complete,
+                                              std::string& out)>& edit) const;
   void remove(const std::string& name) const;
   // Holds `name` (a lock file, created if missing) for as long as the returned claim lives,
   // writing `owner` into it; any other claim of it, in this process or another, is refused:
