@@ -30,6 +30,13 @@ TEST(LabelText, FieldsAndFormats) {
   EXPECT_NE(label_problem("{time:%s}").find("not one printf conversion"), std::string::npos);
   EXPECT_NE(label_problem("{time:%.2f%n}").find("not one printf conversion"), std::string::npos);
   EXPECT_NE(label_problem("{time:.2f}").find("must start with %"), std::string::npos);
+  // printf would pad or compute every digit asked for: 10 GB and 30 s a frame for this one.
+  EXPECT_NE(label_problem("{time:%.2147483647f}").find("width or precision over 99"),
+            std::string::npos);
+  EXPECT_NE(label_problem("{v_x:%2147483647e}").find("width or precision over 99"),
+            std::string::npos);
+  EXPECT_NE(label_problem("{step:%0100d}").find("width or precision over 99"), std::string::npos);
+  EXPECT_EQ(label_problem("{time:%99.99f}"), "");
   EXPECT_NE(label_problem("{temp}").find("unknown field {temp}"), std::string::npos);
   EXPECT_NE(label_problem("{step").find("without its '}'"), std::string::npos);
   EXPECT_NE(label_problem("a } b").find("without its '{'"), std::string::npos);

@@ -1,5 +1,6 @@
 #include "label_text.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -29,14 +30,20 @@ Field field_at(const std::string& text, size_t open) {
     return f.error = "unknown field {" + f.name + "} (write {step}, {time} or {v_NAME})", f;
   if (f.format.empty()) return f;
   // One conversion: % [flags] [width] [.precision] and one of d i f F e E g G, nothing else.
-  size_t k = 0;
+  // Width and precision at most 99: the text is cut at 127 bytes anyway, and printf pads or
+  // computes every digit asked for (`%.2147483647f`: 10 GB and 30 s a frame).
+  size_t k = 0, longest = 0;
   auto digits = [&] {
+    const size_t from = k;
     while (k < f.format.size() && std::isdigit(static_cast<unsigned char>(f.format[k]))) ++k;
+    longest = std::max(longest, k - from);
   };
   if (f.format[k++] != '%') return f.error = "the format '" + f.format + "' must start with %", f;
   while (k < f.format.size() && std::string("-+ 0#").find(f.format[k]) != std::string::npos) ++k;
   digits();
   if (k < f.format.size() && f.format[k] == '.') ++k, digits();
+  if (longest > 2)
+    return f.error = "the format '" + f.format + "' has a width or precision over 99", f;
   if (k + 1 != f.format.size() || std::string("diFfEeGg").find(f.format[k]) == std::string::npos)
     return f.error = "the format '" + f.format +
                      "' is not one printf conversion of a number (like %.2f, %8.3e, %g or %d)",
