@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -248,6 +249,23 @@ TEST(Stream, TemporariesOfAProcessThatIsGoneAreRemovedAtInitialize) {
   EXPECT_TRUE(fs::exists(d / elsewhere));
   EXPECT_TRUE(fs::exists(d / ".notes.txt"));
   EXPECT_TRUE(fs::exists(d / ".notes.tmp4000000.txt"));  // once deleted as a dead pid's
+}
+
+// A killed run's half-written frame of `f.*.PNG` (the extension is read without regard to
+// case) was taken for a movie's temporary and renamed into the frame's place; the write probe
+// of a killed run was renamed to `.osao-write-test.PID`. Both are removed.
+TEST(Stream, AKilledRunsHalfFrameOfAnUpperCaseExtensionIsRemovedNotPutInPlace) {
+  const fs::path d = osao::test::fresh_dir("run_stale_upper");
+  const std::string frame = osao::OutputDir::temporary_name("f.000000005.PNG", 4194305, 4194305);
+  const std::string probe = osao::OutputDir::temporary_name(".osao-write-test", 4194305, 4194306);
+  for (const std::string& name : {frame, probe}) std::ofstream(d / name) << "half a frame";
+  osao_context* c = start("size 32 32 log none\noutput " + (d / "f.*.PNG").string() + "\n");
+  ASSERT_TRUE(c);
+  osao_finalize(c);
+  std::vector<std::string> left;
+  for (const auto& e : fs::directory_iterator(d)) left.push_back(e.path().filename().string());
+  std::sort(left.begin(), left.end());
+  EXPECT_EQ(left, (std::vector<std::string>{"f.jsonl", "streams.txt", "viewer.html"}));
 }
 
 // A manifest or a viewer page of the stream's names that osao did not write is left as it is

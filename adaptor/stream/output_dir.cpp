@@ -318,10 +318,16 @@ void OutputDir::remove_stale_temporaries() const {
   for (const auto& name : stale) {
     // A frame or page half written is of no use. A movie is: ffmpeg finishes it when the
     // process that fed it dies, so it is put in its name's place (if free), else kept beside.
-    const std::string ext = fs::path(name).extension().string();
-    const bool picture = ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".tif" ||
-                         ext == ".tiff" || ext == ".exr" || ext == ".html" || ext == ".txt" ||
-                         ext == ".jsonl" || ext.empty();
+    // The extension is what follows the thread id (none for the write probe); read without
+    // regard to case, as the frames' is (`f.*.PNG`: a half-written frame is not a movie).
+    size_t tid = name.find('.', name.find(kTemporaryMark) + std::strlen(kTemporaryMark) + 17);
+    while (++tid < name.size() && name[tid] >= '0' && name[tid] <= '9') continue;
+    const std::string ext = name.substr(std::min(tid, name.size()));
+    std::string lower = ext;
+    for (char& c : lower) c = char(std::tolower(static_cast<unsigned char>(c)));
+    const bool picture = lower == ".png" || lower == ".jpg" || lower == ".jpeg" ||
+                         lower == ".tif" || lower == ".tiff" || lower == ".exr" ||
+                         lower == ".html" || lower == ".txt" || lower == ".jsonl" || ext.empty();
     if (!picture) {
       const std::string movie = name.substr(1, name.find(".osao-tmp.") - 1) + ext;
       const std::string pid = std::to_string(temporary_pid(name));
