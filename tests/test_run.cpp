@@ -217,6 +217,17 @@ TEST(Stream, APlantedLinkIsNotFollowedAndItsTargetStaysUnchanged) {
     EXPECT_EQ(text_of(target), "keep me") << link;
     fs::remove(out / link);
   }
+  // Nor a hard link at the lock file or ffmpeg's log: the lock's holder text replaced the
+  // other file's bytes, and the log was cut to nothing.
+  for (const std::string link : {".f.jsonl.lock", "m.mp4.ffmpeg.log"}) {
+    fs::create_hard_link(target, out / link);
+    const std::string with_movie = deck + "movie " + (out / "m.mp4").string() + " fps 10\n";
+    EXPECT_EQ(osao_initialize(nullptr, with_movie.c_str(), OSAO_NO_MPI, &c), OSAO_ERROR_IO) << link;
+    EXPECT_NE(std::string(osao_last_error(nullptr)).find("hard link"), std::string::npos)
+        << link << ": " << osao_last_error(nullptr);
+    EXPECT_EQ(text_of(target), "keep me") << link;
+    fs::remove(out / link);
+  }
 }
 
 // Issue 15: a name whose temporary is over NAME_MAX passed initialize and failed every frame.

@@ -115,6 +115,12 @@ int open_output(const std::string& path, const char* what, bool fresh = false) {
   }
   struct stat st {};
   const bool regular = ::fstat(fd, &st) == 0 && S_ISREG(st.st_mode);
+  if (regular && st.st_nlink > 1) {  // a hard link: cutting it would cut the other file
+    ::close(fd);
+    throw std::runtime_error(std::string(what) + " " + path +
+                             " is a hard link to another file, which osao would overwrite; "
+                             "remove it or choose another name");
+  }
   if (!regular || ::ftruncate(fd, 0) != 0) {
     ::close(fd);
     throw std::runtime_error(std::string(what) + " " + path +

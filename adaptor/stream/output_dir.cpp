@@ -260,6 +260,12 @@ std::unique_ptr<OutputDir::Claim> OutputDir::claim(const std::string& name,
                                "' is not a regular file (a FIFO, a device or a directory); "
                                "remove it");
     }
+    if (kind.st_nlink > 1) {  // a hard link: the holder's text would overwrite the other file
+      ::close(fd);
+      throw std::runtime_error("the lock file '" + path_of(name) +
+                               "' is a hard link to another file, which osao would overwrite; "
+                               "remove it");
+    }
     if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
       const int error = errno;
       char held[512];
