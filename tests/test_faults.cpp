@@ -252,6 +252,38 @@ TEST(Faults, AManifestReplacedByADirectoryBlocksTheOutputAsAFullDiskDoes) {
   frame_report(run.context, 5);
 }
 
+// A manifest that cannot be written while its directory can (a chmod a-w mid-run; root, which
+// the tests are, ignores permissions: a read-only bind mount of the file): each frame rendered
+// and failed to be listed, counted toward max_failures, and rendering switched off for the rest
+// of the run, also after the manifest was writable again.
+TEST(Faults, AManifestThatCannotBeWrittenBlocksTheOutputUntilItCan) {
+  const fs::path out = fresh_dir("faults_manifest_ro");
+  Simulation run(out, "faults_manifest_ro");  // max_failures 2
+  ASSERT_TRUE(run.context);
+  run.step(0);
+  const std::string manifest = (out / "f.jsonl").string();
+  if (mount(manifest.c_str(), manifest.c_str(), nullptr, MS_BIND, nullptr) != 0)
+    GTEST_SKIP() << "cannot bind-mount the manifest (" << std::strerror(errno) << ")";
+  ASSERT_EQ(mount(nullptr, manifest.c_str(), nullptr, MS_REMOUNT | MS_BIND | MS_RDONLY, nullptr), 0)
+      << std::strerror(errno);
+  run.step(1);  // rendered, and then it cannot be listed: a failure
+  EXPECT_NE(run.last().find("step 1: cannot append to '" + manifest + "': Read-only file system"),
+            std::string::npos)
+      << run.last();
+  for (int s = 2; s <= 4; ++s) {  // more than max_failures: skipped unrendered, not counted
+    run.step(s);
+    EXPECT_NE(run.last().find("step " + std::to_string(s) +
+                              ": frame skipped, not rendered: the manifest " + manifest +
+                              " cannot be written (Read-only file system)"),
+              std::string::npos)
+        << run.last();
+  }
+  umount2(manifest.c_str(), MNT_DETACH);
+  run.step(5);
+  EXPECT_EQ(run.messages.size(), 4u) << run.last();
+  EXPECT_EQ(manifest_files(out), (std::vector<std::string>{frame(0), frame(5)}));
+}
+
 // Issue 17: with a queue, a frame's write error reaches the caller at a later step, with the
 // frame's own step: `queue 1` at the very next one.
 TEST_F(FaultsOnSmallDisk, AQueuedFramesWriteErrorComesAtTheNextStepWithItsStep) {

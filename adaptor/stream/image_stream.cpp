@@ -361,6 +361,12 @@ std::string ImageStream::probe() {
   if (!manifest.empty())
     return "frame skipped, not rendered: the manifest " + dir_->path_of(manifest_) + " is " +
            manifest + "; frames resume when it is a file again (remove what is there)";
+  // Nor can a manifest that cannot be opened for writing (its permissions changed, a read-only
+  // bind mount): each frame would render and fail, and count toward max_failures.
+  const std::string locked = why.empty() ? dir_->unwritable(manifest_) : "";
+  if (!locked.empty())
+    return "frame skipped, not rendered: the manifest " + dir_->path_of(manifest_) +
+           " cannot be written (" + locked + "); frames resume when it can";
   if (!why.empty())
     return "frame skipped, not rendered: the output directory '" +
            fs::path(pattern_).parent_path().string() + "' cannot take a frame of " +

@@ -209,6 +209,14 @@ std::string OutputDir::not_a_file(const std::string& name) const {
                                : "not a regular file";
 }
 
+std::string OutputDir::unwritable(const std::string& name) const {
+  const int fd =
+      ::openat(fd_, name.c_str(), O_WRONLY | O_APPEND | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) return errno == ENOENT ? "" : std::strerror(errno);
+  ::close(fd);
+  return "";
+}
+
 std::string OutputDir::read(const std::string& name) const {
   const int fd = ::openat(fd_, name.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
   if (fd < 0 && errno == ENOENT) return "";
