@@ -3,8 +3,14 @@
 #include <ft2build.h>
 #include FT_FREETYPE_H
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 namespace osao {
@@ -43,7 +49,16 @@ struct TextRenderer::Face {
 TextRenderer::TextRenderer(const std::string& font_file) : face_(std::make_unique<Face>()) {
   if (FT_Init_FreeType(&face_->library))
     throw std::runtime_error("FreeType could not be initialized");
-  if (FT_New_Face(face_->library, font_file.c_str(), 0, &face_->face))
+  // FreeType opens the name with a blocking open: a FIFO there would hold set-up for ever.
+  const int fd = ::open(font_file.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  struct stat st {};
+  const int error = fd < 0 ? errno : ::fstat(fd, &st) != 0 ? errno : 0;
+  if (fd >= 0) ::close(fd);
+  if (!error && !S_ISREG(st.st_mode))
+    throw std::runtime_error("the font '" + font_file +
+                             "' is not a regular file (a FIFO, a device or a directory): give a "
+                             "TrueType or OpenType file with `font FILE`");
+  if (error || FT_New_Face(face_->library, font_file.c_str(), 0, &face_->face))
     throw std::runtime_error("cannot read the font '" + font_file +
                              "' (a TrueType or OpenType file; Debian's fonts-dejavu-core has " +
                              default_font_file() + "): give another with `font FILE`");

@@ -6,6 +6,9 @@
 #include <ft2build.h>
 #include FT_FREETYPE_H
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cmath>
 #include <string>
 #include <vector>
@@ -41,6 +44,23 @@ TEST(LabelText, FieldsAndFormats) {
   EXPECT_NE(label_problem("{step").find("without its '}'"), std::string::npos);
   EXPECT_NE(label_problem("a } b").find("without its '{'"), std::string::npos);
   EXPECT_EQ(label_values("{v_b} {v_a} {v_b:%g} {step}"), (std::set<std::string>{"a", "b"}));
+}
+
+// A FIFO as the font held set-up for ever (FreeType opens it blocking); a device or a
+// directory is refused with the same words.
+TEST(Text, AFontThatIsNoRegularFileIsRefusedWithoutWaiting) {
+  const std::string fifo = ::testing::TempDir() + "osao_font_fifo";
+  ::unlink(fifo.c_str());
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  for (const std::string& font : {fifo, std::string("/dev/zero"), std::string("/tmp")}) {
+    try {
+      TextRenderer text(font);
+      ADD_FAILURE() << font << " was taken as a font";
+    } catch (const std::exception& e) {
+      EXPECT_NE(std::string(e.what()).find("is not a regular file"), std::string::npos) << e.what();
+    }
+  }
+  ::unlink(fifo.c_str());
 }
 
 // Each glyph of a string drawn by TextRenderer is FreeType's own bitmap of it, at its pen
