@@ -1,6 +1,7 @@
 // The C API (include/osao/osao.h and osao_query.h): checks the arguments, turns the caller's arrays
 // into the library's views, catches every exception and maps it to a status. The run is in run.cpp.
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <memory>
 #include <string>
@@ -81,6 +82,13 @@ osao::BondView bonds_of(const osao_bonds& b) {
                       " bytes) is smaller than a pair of int32_t; int32_t pairs[count][2] is 8"};
   if (b.type && b.type_stride < sizeof(int32_t))
     throw Failure{OSAO_ERROR_ARGUMENT, "osao_bonds.type_stride is smaller than an int32_t"};
+  // Counts no array can hold: the indices are int32_t, and 2^40 pairs are 8 TB.
+  if (b.ghost_count > size_t(INT32_MAX))
+    throw Failure{OSAO_ERROR_ARGUMENT, "osao_bonds.ghost_count (" + std::to_string(b.ghost_count) +
+                                           ") is past what int32_t indices reach; is it right?"};
+  if (b.count > (size_t(1) << 40))
+    throw Failure{OSAO_ERROR_ARGUMENT, "osao_bonds.count (" + std::to_string(b.count) +
+                                           ") is more bonds than an array holds; is it right?"};
   osao::BondView v;
   v.count = b.count, v.ghost_count = b.ghost_count;
   v.atoms = b.atoms, v.stride = b.stride;

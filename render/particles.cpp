@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <exception>
 #include <optional>
 #include <tuple>
 
@@ -408,6 +409,9 @@ Bounds pack_bonds_of(const ParticleView& p, const BondView& bonds, const Looks& 
   std::vector<std::vector<Bond>> halves(static_cast<size_t>(nthreads));
   std::vector<Bounds> bounds(static_cast<size_t>(nthreads));
   std::vector<size_t> bad(size_t(nthreads), 0);
+  // An exception may not leave a parallel region (std::terminate): each thread's is kept and
+  // the first thrown again after it (a bond count whose halves cannot be allocated).
+  std::vector<std::exception_ptr> failed(static_cast<size_t>(nthreads));
 #pragma omp parallel num_threads(nthreads)
   {
     const int t = omp_get_thread_num(), team = omp_get_num_threads();
@@ -424,10 +428,16 @@ Bounds pack_bonds_of(const ParticleView& p, const BondView& bonds, const Looks& 
 #pragma omp barrier
     std::vector<Bond>& mine = halves[size_t(t)];
     const size_t begin = bonds.count * t / team, end = bonds.count * (t + 1) / team;
-    mine.reserve(2 * (end - begin));
-    for (size_t k = begin; k < end; ++k)
-      halves_of<T>(bonds, k, p.count, ends, style, box, mine, bounds[size_t(t)], bad[size_t(t)]);
+    try {
+      mine.reserve(2 * (end - begin));
+      for (size_t k = begin; k < end; ++k)
+        halves_of<T>(bonds, k, p.count, ends, style, box, mine, bounds[size_t(t)], bad[size_t(t)]);
+    } catch (...) {
+      failed[size_t(t)] = std::current_exception();
+    }
   }
+  for (const std::exception_ptr& e : failed)
+    if (e) std::rethrow_exception(e);
   Bounds all;
   size_t n = 0;
   for (const auto& h : halves) n += h.size();

@@ -314,6 +314,22 @@ TEST(BondsApi, BadBondDescriptionsAreRefused) {
   EXPECT_NE(std::string(osao_last_error(c)).find("osao_bonds: atoms must not be NULL"),
             std::string::npos)
       << osao_last_error(c);
+  // A count of 2^62 ended the process (std::length_error out of an OpenMP region); a ghost
+  // count of 2^62 was said as "cannot allocate memory for 2 particles".
+  const int32_t pair[2] = {0, 1};
+  bonds.atoms = pair, bonds.stride = 8;
+  bonds.count = size_t(1) << 62;
+  EXPECT_EQ(osao_execute_bonded(c, 1, 0, &p, &bonds, nullptr), OSAO_ERROR_ARGUMENT);
+  EXPECT_NE(std::string(osao_last_error(c)).find("osao_bonds.count (4611686018427387904)"),
+            std::string::npos)
+      << osao_last_error(c);
+  bonds.count = 1, bonds.ghost_count = size_t(1) << 62;
+  EXPECT_EQ(osao_execute_bonded(c, 2, 0, &p, &bonds, nullptr), OSAO_ERROR_ARGUMENT);
+  EXPECT_NE(std::string(osao_last_error(c)).find("osao_bonds.ghost_count (4611686018427387904)"),
+            std::string::npos)
+      << osao_last_error(c);
+  bonds.ghost_count = 0;
+  EXPECT_EQ(osao_execute_bonded(c, 3, 0, &p, &bonds, nullptr), OSAO_OK) << osao_last_error(c);
   osao_finalize(c);
 }
 
