@@ -758,6 +758,30 @@ TEST(Stream, TheLogPastAFileSizeLimitDoesNotEndTheProcess) {
   expect_refused(with_movie, "is the stream's own m.mp4");
 }
 
+// A manifest at the file-size limit while the frames still fit: each frame rendered, failed to be
+// listed and counted, and max_failures switched rendering off (the message said the next frames
+// are skipped without rendering). They are now, as for a full disk.
+TEST(Stream, AManifestAtTheFileSizeLimitBlocksTheOutputWithoutCountingFailures) {
+  namespace fs = std::filesystem;
+  const fs::path d = osao::test::fresh_dir("stream_manifest_fsize");
+  const fs::path logs = osao::test::fresh_dir("stream_manifest_fsize_log");
+  std::ofstream(d / "f.jsonl") << "{\"step\":-1,\"padding\":\"" << std::string(60000, 'x')
+                               << "\"}\n";
+  const std::string deck = "size 16 16 every 1 queue 0 max_failures 2\noutput " +
+                           (d / "f.*.png").string() + "\nlog " + (logs / "osao.log").string() +
+                           "\n";
+  const int status = in_a_child(deck, 30, [] {
+    rlimit limit{64 * 1024, RLIM_INFINITY};
+    setrlimit(RLIMIT_FSIZE, &limit);
+  });
+  EXPECT_TRUE(WIFEXITED(status)) << "ended by signal " << WTERMSIG(status);
+  std::ifstream in(logs / "osao.log");
+  const std::string log((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(log.find("File too large"), std::string::npos) << log;
+  EXPECT_NE(log.find("frame skipped, not rendered: the manifest"), std::string::npos) << log;
+  EXPECT_EQ(log.find("rendering switched off"), std::string::npos) << log;
+}
+
 // ffmpeg writes a temporary that becomes the movie only when it finished one of at least a
 // frame: a set-up that fails after the stream opened, or a name ffmpeg has no format for (an
 // input file given as the movie), leaves the file there as it was (both once cut it to 0).

@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/file.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -213,8 +214,15 @@ std::string OutputDir::unwritable(const std::string& name) const {
   const int fd =
       ::openat(fd_, name.c_str(), O_WRONLY | O_APPEND | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
   if (fd < 0) return errno == ENOENT ? "" : std::strerror(errno);
+  // At the file-size limit (RLIMIT_FSIZE) no line fits: 4 KiB is more than a line takes.
+  struct stat st {};
+  rlimit limit{};
+  const bool full = ::fstat(fd, &st) == 0 && ::getrlimit(RLIMIT_FSIZE, &limit) == 0 &&
+                    limit.rlim_cur != RLIM_INFINITY && rlim_t(st.st_size) + 4096 > limit.rlim_cur;
   ::close(fd);
-  return "";
+  return full ? std::string(std::strerror(EFBIG)) + ", at the file-size limit of " +
+                    std::to_string(limit.rlim_cur) + " bytes (ulimit -f)"
+              : "";
 }
 
 std::string OutputDir::read(const std::string& name) const {

@@ -62,8 +62,8 @@ class OutputDir {
   bool has(const std::string& name) const;
   // "" if `name` is a regular file or missing, else what it is ("a directory", ...).
   std::string not_a_file(const std::string& name) const;
-  // Why the file `name` cannot be opened for appending (permissions, a read-only mount), or ""
-  // (also when it is not there: it is then made).
+  // Why the file `name` cannot be opened for appending (permissions, a read-only mount) or is at
+  // the file-size limit, or "" (also when it is not there: it is then made).
   std::string unwritable(const std::string& name) const;
   // The contents of the regular file `name` ("" if missing); never through a symbolic link.
   // std::runtime_error names the file and the OS error.
