@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/file.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -209,6 +210,21 @@ std::string OutputDir::not_a_file(const std::string& name) const {
                                : "not a regular file";
 }
 
+std::string OutputDir::unwritable(const std::string& name) const {
+  const int fd =
+      ::openat(fd_, name.c_str(), O_WRONLY | O_APPEND | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) return errno == ENOENT ? "" : std::strerror(errno);
+  // At the file-size limit (RLIMIT_FSIZE) no line fits: 4 KiB is more than a line takes.
+  struct stat st {};
+  rlimit limit{};
+  const bool full = ::fstat(fd, &st) == 0 && ::getrlimit(RLIMIT_FSIZE, &limit) == 0 &&
+                    limit.rlim_cur != RLIM_INFINITY && rlim_t(st.st_size) + 4096 > limit.rlim_cur;
+  ::close(fd);
+  return full ? std::string(std::strerror(EFBIG)) + ", at the file-size limit of " +
+                    std::to_string(limit.rlim_cur) + " bytes (ulimit -f)"
+              : "";
+}
+
 namespace {
 
 // Why `name` cannot be read, for messages.
@@ -323,6 +339,12 @@ std::unique_ptr<OutputDir::Claim> OutputDir::claim(const std::string& name,
                                "' is not a regular file (a FIFO, a device or a directory); "
                                "remove it");
     }
+    if (kind.st_nlink > 1) {  // a hard link: the holder's text would overwrite the other file
+      ::close(fd);
+      throw std::runtime_error("the lock file '" + path_of(name) +
+                               "' is a hard link to another file, which osao would overwrite; "
+                               "remove it");
+    }
     if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
       const int error = errno;
       char held[512];
@@ -381,10 +403,16 @@ void OutputDir::remove_stale_temporaries() const {
   for (const auto& name : stale) {
     // A frame or page half written is of no use. A movie is: ffmpeg finishes it when the
     // process that fed it dies, so it is put in its name's place (if free), else kept beside.
-    const std::string ext = fs::path(name).extension().string();
-    const bool picture = ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".tif" ||
-                         ext == ".tiff" || ext == ".exr" || ext == ".html" || ext == ".txt" ||
-                         ext == ".jsonl" || ext.empty();
+    // The extension is what follows the thread id (none for the write probe); read without
+    // regard to case, as the frames' is (`f.*.PNG`: a half-written frame is not a movie).
+    size_t tid = name.find('.', name.find(kTemporaryMark) + std::strlen(kTemporaryMark) + 17);
+    while (++tid < name.size() && name[tid] >= '0' && name[tid] <= '9') continue;
+    const std::string ext = name.substr(std::min(tid, name.size()));
+    std::string lower = ext;
+    for (char& c : lower) c = char(std::tolower(static_cast<unsigned char>(c)));
+    const bool picture = lower == ".png" || lower == ".jpg" || lower == ".jpeg" ||
+                         lower == ".tif" || lower == ".tiff" || lower == ".exr" ||
+                         lower == ".html" || lower == ".txt" || lower == ".jsonl" || ext.empty();
     if (!picture) {
       const std::string movie = name.substr(1, name.find(".osao-tmp.") - 1) + ext;
       const std::string pid = std::to_string(temporary_pid(name));
