@@ -67,6 +67,7 @@ class ShadeProgram {
  public:
   ShadeProgram() = default;
   ShadeProgram(AoMode ao, bool ellipsoids, bool bonds);
+  bool built() const { return program_.get() != 0; }
   void set_ray(const RayUniforms& ray) { ray_.set(program_, ray); }
   void set_lights(const Lights& lights);
   // `shade`: RenderStyle::shade; view_to_texture: view space to the volume's texture coordinate

@@ -443,10 +443,7 @@ WindowRect SphereRenderer::window_rect(const Bounds& bounds, const Camera& camer
 // The second: each covered pixel shaded once, over the depth the first left.
 ShadeProgram& SphereRenderer::shade_program(AoMode ao, bool ellipsoids, bool bonds) {
   ShadeProgram& program = shade_programs_[ellipsoids][bonds][int(ao)];
-  if (!shade_built_[ellipsoids][bonds][int(ao)]) {
-    program = ShadeProgram(ao, ellipsoids, bonds);
-    shade_built_[ellipsoids][bonds][int(ao)] = true;
-  }
+  if (!program.built()) program = ShadeProgram(ao, ellipsoids, bonds);
   return program;
 }
 

@@ -155,7 +155,6 @@ class OSAO_EXPORT SphereRenderer {
   VisibilityProgram sphere_visibility_, ellipsoid_visibility_, bond_visibility_;
   // The second, over the picture: [ellipsoids][bonds][AoMode], built when first used.
   ShadeProgram shade_programs_[2][2][kAoModes];
-  bool shade_built_[2][2][kAoModes] = {};
   SphereAoProgram sphere_ao_program_;
   BoxProgram box_program_;
   GlBuffer ao_block_;  // AoParams, as the programs read them

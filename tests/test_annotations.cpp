@@ -96,7 +96,7 @@ TEST(Text, GlyphsAreTheFontsAtTwoSizes) {
     EXPECT_GT(checked, 20 * pixels);
     EXPECT_EQ(wrong, 0) << pixels << " pixels";
     EXPECT_EQ(text.measure(s, pixels).width, pen - 5);
-    test::write_png(im, test::output_path("text_" + std::to_string(pixels) + ".png"));
+    write_image(test::output_path("text_" + std::to_string(pixels) + ".png"), im);
   }
   FT_Done_Face(face);
   FT_Done_FreeType(library);

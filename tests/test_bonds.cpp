@@ -241,8 +241,8 @@ TEST(Bonds, CullingAndPerspectiveDrawTheSameBonds) {
   v.projection = Projection::perspective;
   const FrameImage persp = draw(m, make_camera(v, box, 320, 240), false).image;
   EXPECT_GT(covered(persp), 5000u);
-  test::write_png(persp, test::output_path("bonds_helix_persp.png"));
-  test::write_png(all.image, test::output_path("bonds_helix.png"));
+  write_image(test::output_path("bonds_helix_persp.png"), persp);
+  write_image(test::output_path("bonds_helix.png"), all.image);
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include "image_compare.h"
 #include "osao/osao.h"
 #include "sphere_renderer.h"
+#include "stream/image_stream.h"
 
 namespace osao::test {
 
@@ -90,13 +91,6 @@ inline Picture picture_of(const FrameImage& im) {
   return Picture{im.width, im.height, 4, im.rgba};
 }
 
-// A frame drawn in a test, as an image file (to look at).
-inline void write_png(const FrameImage& im, const std::string& file) {
-  auto out = OIIO::ImageOutput::create(file);
-  if (out && out->open(file, OIIO::ImageSpec(im.width, im.height, 4, OIIO::TypeDesc::UINT8)))
-    out->write_image(OIIO::TypeDesc::UINT8, im.rgba.data()), out->close();
-}
-
 // compare_pictures for two frames drawn in the test. On failure both go to the test output as
 // NAME.png and NAME.expected.png, beside NAME.diff.png and NAME.report.txt.
 inline ImageComparison compare_frames(const FrameImage& expected, const FrameImage& actual,
@@ -104,8 +98,8 @@ inline ImageComparison compare_frames(const FrameImage& expected, const FrameIma
   const std::filesystem::path stem = output_path(name);
   ImageComparison r = compare_pictures(picture_of(expected), picture_of(actual), tol, stem);
   if (!r.passed) {
-    write_png(actual, stem.string() + ".png");
-    write_png(expected, stem.string() + ".expected.png");
+    write_image(stem.string() + ".png", actual);
+    write_image(stem.string() + ".expected.png", expected);
     r.message += "\npictures:   " + stem.string() + ".png, " + stem.string() + ".expected.png";
   }
   return r;
