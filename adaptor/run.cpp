@@ -176,6 +176,7 @@ void Run::hand_over(size_t k, FrameImage& image, FrameFacts& facts) {
     mpi->composite(image, settings_.ambient_channel);
     facts.composite_ms = mpi->composite_ms;
   }
+  if (pipeline_->transparent()) add_transparent(k, image, facts);
   resolve_samples(image, sample_factor(settings_));  // after compositing: the same on any ranks
   annotations_->draw(image, facts.step, facts.time, pipeline_->appearance(), facts.pixel_size);
   facts.wait_ms += ranks_->take_waited_ms();
@@ -183,6 +184,23 @@ void Run::hand_over(size_t k, FrameImage& image, FrameFacts& facts) {
   facts.frame_ms = std::max(0.0, facts.frame_ms) + ms_since(line_started_);
   line_started_ = Clock::now();
   writer_->add(image, facts, k == movie_view_);  // written on rank 0
+}
+
+// The transparent spheres of view k over its opaque picture (composited under MPI: every rank
+// tests its spheres against rank 0's depth, and their sums meet on rank 0), before the samples
+// are resolved (collective).
+void Run::add_transparent(size_t k, FrameImage& image, FrameFacts& facts) {
+  MpiCollectives* mpi = ranks_->mpi();
+  if (mpi) mpi->broadcast_depth(image.depth);
+  const Attempt summed = attempt(Blame::driver, 0, [&] {
+    pipeline_->transparent_sums(views_[k].view, image.depth, transparent_sums_);
+  });
+  ranks_->settle("transparency", summed.status, summed.why,
+                 "step " + std::to_string(facts.step) + ": ");
+  if (mpi) mpi->sum_onto_root(transparent_sums_.planes);
+  if (ranks_->rank() == 0) blend_transparent(transparent_sums_, image);
+  facts.draw_ms += pipeline_->transparent_ms();
+  facts.parts.push_back({"transparent", pipeline_->transparent_ms()});
 }
 
 // The frame that the last rendered step left on the GPU (`queue` K): each view fetched, waiting

@@ -95,6 +95,7 @@ class Run {
   void resume_output(const std::string& at);
   void draw_view(size_t k, const FrameFacts& base, const std::string& at);
   void hand_over(size_t k, FrameImage& image, FrameFacts& facts);
+  void add_transparent(size_t k, FrameImage& image, FrameFacts& facts);
   osao_status finish_drawn();
   void drop_drawn();
   osao_status take_written(int in_flight);
@@ -112,6 +113,7 @@ class Run {
   size_t movie_view_ = 0;         // which of views_ the movie shows
   std::unique_ptr<FramePipeline> pipeline_;
   std::unique_ptr<Annotations> annotations_;  // labels, legend, scale bar
+  TransparentSums transparent_sums_;          // a view's, reused
   std::unique_ptr<ImageStream> stream_;       // rank 0
   // Every rank: the step left on the GPU (`queue` > 0), and on rank 0 the frames on their way to
   // the stream. After stream_, so that it goes first.

@@ -38,6 +38,7 @@ add_library(osao_render OBJECT
   read_back.cpp
   sphere_renderer.cpp
   supersample.cpp
+  transparency.cpp
   text.cpp
   threads.cpp
   volume_texture.cpp

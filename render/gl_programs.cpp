@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "transparency.h"
+
 namespace osao {
 
 namespace {
@@ -86,7 +88,7 @@ VisibilityProgram::VisibilityProgram(Primitive primitive) {
   ray_ = RayLocations(program_);
 }
 
-ShadeProgram::ShadeProgram(AoMode ao, bool ellipsoids, bool bonds) {
+ShadeProgram::ShadeProgram(AoMode ao, bool ellipsoids, bool bonds, bool transparent) {
   static const char* const kDefines[kAoModes] = {"AO_OFF", "AO_FRAGMENT", "AO_VERTEX",
                                                  "AO_FRAGMENT_CONES", "AO_VERTEX_CONES"};
   std::vector<std::string> defines = {kDefines[int(ao)]};
@@ -95,8 +97,23 @@ ShadeProgram::ShadeProgram(AoMode ao, bool ellipsoids, bool bonds) {
                                     "ellipsoid.glsl"};
   if (bonds) defines.push_back("BONDS"), files.push_back("bond.glsl");
   files.push_back("shade.frag");
-  program_ =
-      Program({{GL_VERTEX_SHADER, {"fullscreen.vert"}}, {GL_FRAGMENT_SHADER, files}}, defines);
+  if (transparent) {
+    // transparency.h's fixed point, in the shader's words.
+    auto constant = [](const char* name, double v) {
+      return std::string(name) + " " + std::to_string(v);
+    };
+    defines.insert(defines.end(), {"TRANSPARENT", constant("kWeightUnit", kWeightUnit),
+                                   constant("kWeightFalloff", kWeightFalloff),
+                                   constant("kRevealUnit", kRevealUnit)});
+  }
+  program_ = Program(
+      {{GL_VERTEX_SHADER, {transparent ? "sphere.vert" : "fullscreen.vert"}},
+       {GL_FRAGMENT_SHADER, files}},
+      defines);
+  picture_height_ = program_.uniform("picture_height");
+  weight_depth_ = program_.uniform("weight_depth");
+  if (transparent)
+    glProgramUniform1i(program_.get(), program_.uniform("opaque_depth"), GLint(kOpaqueDepthUnit));
   ray_ = RayLocations(program_);
   lights_ = LightLocations(program_);
   ao_gain_ = program_.uniform("ao_gain");
@@ -118,6 +135,11 @@ void ShadeProgram::set_view(const glm::mat4& view_to_world, const glm::mat4& vie
   glProgramUniformMatrix4fv(id, view_to_world_, 1, GL_FALSE, &view_to_world[0][0]);
   glProgramUniformMatrix4fv(id, view_to_texture_, 1, GL_FALSE, &view_to_texture[0][0]);
   glProgramUniform1i(id, shade_, shade);
+}
+
+void ShadeProgram::set_weights(int height, double near, double far) {
+  glProgramUniform1i(program_.get(), picture_height_, height);
+  glProgramUniform2f(program_.get(), weight_depth_, float(near), float(1 / (far - near)));
 }
 
 SphereAoProgram::SphereAoProgram()

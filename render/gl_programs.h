@@ -17,7 +17,7 @@
 namespace osao {
 
 // Texture units and the AO block's binding, as the programs are told at construction.
-constexpr GLuint kDensityUnit = 0, kIdsUnit = 1, kAoBlockBinding = 0;
+constexpr GLuint kDensityUnit = 0, kIdsUnit = 1, kOpaqueDepthUnit = 2, kAoBlockBinding = 0;
 
 // The pixel's ray (impostor.glsl) and the quads' projection (sphere.vert, ellipsoid.vert).
 struct RayUniforms {
@@ -62,16 +62,20 @@ class VisibilityProgram {
 };
 
 // The second: one triangle over the picture, each pixel's particle shaded once (shade.frag),
-// for one AO mode, with or without the code of ellipsoids and of bonds.
+// for one AO mode, with or without the code of ellipsoids and of bonds. `transparent`: instead,
+// sphere.vert's quads of the transparent spheres, each fragment shaded into the sums of
+// transparency.h (image unit 0) over the opaque picture's depth (texture unit kOpaqueDepthUnit).
 class ShadeProgram {
  public:
   ShadeProgram() = default;
-  ShadeProgram(AoMode ao, bool ellipsoids, bool bonds);
+  ShadeProgram(AoMode ao, bool ellipsoids, bool bonds, bool transparent = false);
   bool built() const { return program_.get() != 0; }
   void set_ray(const RayUniforms& ray) { ray_.set(program_, ray); }
   void set_lights(const Lights& lights);
   // `shade`: RenderStyle::shade; view_to_texture: view space to the volume's texture coordinate
   void set_view(const glm::mat4& view_to_world, const glm::mat4& view_to_texture, int shade);
+  // The transparent program's: the picture's height, and the depths its weights run over.
+  void set_weights(int height, double near, double far);
   void use() const { program_.use(); }
 
  private:
@@ -79,6 +83,7 @@ class ShadeProgram {
   RayLocations ray_;
   LightLocations lights_;
   GLint ao_gain_ = -1, view_to_world_ = -1, view_to_texture_ = -1, shade_ = -1;
+  GLint picture_height_ = -1, weight_depth_ = -1;
 };
 
 // vertex_cones' per-sphere pass (sphere_ao.comp): six axis factors per sphere.

@@ -84,7 +84,7 @@ Bounds merge_ranges(std::vector<Sphere>& out, size_t count, int team,
   for (const auto& b : bounds) all.add(b);
   for (const auto& n : left_out) {
     counts.nonfinite += n.nonfinite, counts.radius += n.radius, counts.outside += n.outside;
-    counts.unknown_type += n.unknown_type;
+    counts.unknown_type += n.unknown_type, counts.transparent += n.transparent;
   }
   return all;
 }
@@ -96,6 +96,18 @@ inline bool has_shape(const ParticleView& p, size_t i) {
   const char* at = static_cast<const char*>(p.shape) + i * p.shape_stride;
   const T* s = reinterpret_cast<const T*>(at);
   return !(s[0] == 0 && s[1] == 0 && s[2] == 0);
+}
+
+// Particle i's colour `rgb` with its opacity: its own (ParticleView::opacity) where given and not
+// negative, else its type's (the alpha of `type_rgba`, make_looks'). Alpha 0: not drawn.
+inline uint32_t with_opacity(const ParticleView& p, size_t i, uint32_t rgb, uint32_t type_rgba) {
+  uint32_t alpha = type_rgba >> 24;
+  if (p.opacity && i < p.count) {
+    const float v = *reinterpret_cast<const float*>(reinterpret_cast<const char*>(p.opacity) +
+                                                    i * p.opacity_stride);
+    if (v >= 0) alpha = v >= 1 ? 255 : uint32_t(v * 255 + 0.5f);
+  }
+  return (rgb & 0xffffffu) | alpha << 24;
 }
 
 // Particle i's z where pack_spheres draws it, or NaN where it would leave the particle out.
@@ -134,10 +146,13 @@ inline bool sphere_of(const ParticleView& p, size_t i, const std::vector<uint32_
     ++n.outside;
     return false;
   }
-  n.unknown_type += slot == 0 && p.type;
   // A ghost (i >= count, pack_bonds) has no scalar: its colour is its own rank's to draw.
-  const uint32_t rgba =
-      by_scalar && i < p.count ? by_scalar->of(load<T>(p.scalar, p.scalar_stride, i)) : color[slot];
+  const uint32_t rgba = with_opacity(
+      p, i,
+      by_scalar && i < p.count ? by_scalar->of(load<T>(p.scalar, p.scalar_stride, i)) : color[slot],
+      color[slot]);
+  if (rgba >> 24 == 0) return false;  // fully transparent: not drawn, as if masked
+  n.unknown_type += slot == 0 && p.type;
   s = Sphere{float(x), float(y), float(z), float(r), rgba};
   c[0] = x, c[1] = y, c[2] = z, c[3] = r;
   return true;
@@ -183,6 +198,7 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
       if (p.shape && has_shape<T>(p, i)) continue;
       double c[4];
       if (!sphere_of<T>(p, i, color, radius, by_scalar, place, out[w], c, n)) continue;
+      n.transparent += out[w].rgba >> 24 != 255;
       ++w;
       b.add(c[0], c[1], c[2], c[3]);
       // Splatted in blocks, from the spheres as drawn, while they are in the cache.
@@ -232,7 +248,9 @@ void make_looks(const ParticleView& p, const Appearance& a, Looks& looks) {
   for (size_t t = 0; t < ntypes; ++t) {
     Rgb c = t < a.type_color.size() && a.type_color[t][0] >= 0 ? a.type_color[t]
                                                                : default_type_color(int(t));
-    color[t] = pack_rgba(c[0], c[1], c[2]);
+    color[t] = pack_rgba(c[0], c[1], c[2],
+                         t < a.type_opacity.size() && a.type_opacity[t] >= 0 ? a.type_opacity[t]
+                                                                             : 1.0f);
     radius[t] =
         t < a.type_radius.size() && a.type_radius[t] > 0 ? a.type_radius[t] : a.default_radius;
   }
@@ -285,9 +303,14 @@ bool ellipsoid_of(const ParticleView& p, size_t i, const Looks& looks, const Pla
                                     reinterpret_cast<const char*>(p.type) + i * p.type_stride)
                               : 1;
   const int32_t slot = type >= 1 && type < int32_t(looks.color.size()) ? type : 0;
+  // Drawn opaque whatever their opacity (the transparent pass draws spheres), but not at all at 0.
+  const uint32_t rgba = with_opacity(
+      p, i,
+      looks.by_scalar ? looks.by_scalar->of(load<T>(p.scalar, p.scalar_stride, i))
+                      : looks.color[slot],
+      looks.color[slot]);
+  if (rgba >> 24 == 0) return false;
   counts.unknown_type += slot == 0 && p.type;
-  const uint32_t rgba = looks.by_scalar ? looks.by_scalar->of(load<T>(p.scalar, p.scalar_stride, i))
-                                        : looks.color[slot];
   e.sphere =
       Sphere{float(c[0]), float(c[1]), float(c[2]), float(std::cbrt(a[0] * a[1] * a[2])), rgba};
   for (int k = 0; k < 3; ++k) e.shape[k] = float(a[k]);

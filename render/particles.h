@@ -55,6 +55,10 @@ struct ParticleView {
   size_t shape_stride = 0;
   const void* orientation = nullptr;  // unit quaternions w, x, y, z; absent: the identity
   size_t orientation_stride = 0;
+  // Per-particle opacity, 0 (not drawn) to 1 (opaque); a negative or NaN value, or none: the
+  // type's (Appearance::type_opacity). Ghosts (BondView) need none.
+  const float* opacity = nullptr;
+  size_t opacity_stride = sizeof(float);
   BondView bonds;  // drawn where Appearance::bonds says; absent: none
 };
 
@@ -73,6 +77,9 @@ struct BondLooks {
 struct Appearance {
   std::vector<Rgb> type_color;     // empty entries fall back to default_type_color
   std::vector<float> type_radius;  // <= 0: default_radius
+  // `opacity TYPE A`: 1 opaque (unset entries, < 0, are), 0 not drawn; between, the sphere is
+  // drawn see-through (transparency.h) and counts that much in the density volume.
+  std::vector<float> type_opacity;
   float default_radius = 0.5f;     // `dump image`'s default diameter is 1
   bool color_by_scalar = false;    // `color_by scalar MAP MIN MAX`: colour from the scalar
   Colormap colormap = Colormap::viridis;
@@ -91,6 +98,7 @@ struct PackCounts {
   size_t unknown_type = 0;  // type outside the colour table: drawn grey, default radius
   size_t drawn = 0;         // what was drawn: past the mask, and not skipped
   size_t bad_bonds = 0;     // bonds naming a particle outside the arrays: skipped
+  size_t transparent = 0;   // drawn spheres less than opaque (of `drawn`): a transparent pass
   size_t skipped() const { return nonfinite + radius + outside; }
 };
 

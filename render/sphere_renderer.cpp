@@ -57,7 +57,9 @@ SphereRenderer::SphereRenderer(int device_index)
       ellipsoid_ambient_(make_buffer()),
       bond_atoms_(make_buffer()),
       bonds_(make_buffer()),
-      bond_ambient_(make_buffer()) {
+      bond_ambient_(make_buffer()),
+      transparent_spheres_(make_buffer()),
+      transparent_ambient_(make_buffer()) {
   glNamedBufferData(ao_block_.get(), sizeof(AoParams), nullptr, GL_DYNAMIC_DRAW);
   static_assert(sizeof(Sphere) == 5 * sizeof(float), "sphere.vert reads five words per sphere");
   static_assert(sizeof(Ellipsoid) == 12 * sizeof(float), "a Sphere, then shape and quaternion");
@@ -441,10 +443,90 @@ WindowRect SphereRenderer::window_rect(const Bounds& bounds, const Camera& camer
 }
 
 // The second: each covered pixel shaded once, over the depth the first left.
-ShadeProgram& SphereRenderer::shade_program(AoMode ao, bool ellipsoids, bool bonds) {
-  ShadeProgram& program = shade_programs_[ellipsoids][bonds][int(ao)];
-  if (!program.built()) program = ShadeProgram(ao, ellipsoids, bonds);
+ShadeProgram& SphereRenderer::shade_program(AoMode ao, bool ellipsoids, bool bonds,
+                                           bool transparent) {
+  ShadeProgram& program =
+      transparent ? transparent_programs_[int(ao)] : shade_programs_[ellipsoids][bonds][int(ao)];
+  if (!program.built()) program = ShadeProgram(ao, ellipsoids, bonds, transparent);
   return program;
+}
+
+void SphereRenderer::make_transparency_targets() {
+  if (transparency_width_ == width_ && transparency_height_ == height_) return;
+  opaque_depth_ = make_texture(GL_TEXTURE_2D);
+  sums_ = make_texture(GL_TEXTURE_2D_ARRAY);
+  transparent_framebuffer_ = make_framebuffer();
+  glTextureStorage2D(opaque_depth_.get(), 1, GL_R32F, width_, height_);
+  glTextureParameteri(opaque_depth_.get(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+  glTextureParameteri(opaque_depth_.get(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  glTextureStorage3D(sums_.get(), 1, GL_R32UI, width_, height_, TransparentSums::kPlanes);
+  // The fragments write only the sums (image stores): the framebuffer is a size, no targets.
+  glNamedFramebufferParameteri(transparent_framebuffer_.get(), GL_FRAMEBUFFER_DEFAULT_WIDTH,
+                               width_);
+  glNamedFramebufferParameteri(transparent_framebuffer_.get(), GL_FRAMEBUFFER_DEFAULT_HEIGHT,
+                               height_);
+  transparency_width_ = width_, transparency_height_ = height_;
+  check_gl("transparency setup");
+}
+
+void SphereRenderer::transparent_sums(const Sphere* spheres, size_t count, const Bounds& bounds,
+                                      const Camera& camera, const RenderStyle& style,
+                                      const std::vector<float>& depth, TransparentSums& sums) {
+  context_->make_current();
+  resize(camera.width, camera.height);
+  if (depth.size() != size_t(width_) * height_)
+    throw std::logic_error("transparent_sums: the opaque depth is not the picture's size");
+  make_transparency_targets();
+  const DepthRange range = depth_range(bounds, camera, {});
+  const glm::mat4 projection = camera.projection_matrix(range.near, range.far);
+  const AoMode ao = volume_.has() ? style.ao : AoMode::off;
+  const AoParams params = ao != AoMode::off ? ao_params(style, volume_.grid()) : AoParams{};
+  upload(transparent_spheres_, transparent_capacity_, spheres, count * sizeof(Sphere));
+  if (ao != AoMode::off) bind_ao(params);
+  if (ao == AoMode::vertex_cones && count)
+    sphere_ambient(params, cpu_.plan(ao, style, camera, 0, false).cones, spheres, count,
+                   transparent_spheres_.get(), transparent_ambient_,
+                   transparent_ambient_capacity_, true);
+  glBindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+  glTextureSubImage2D(opaque_depth_.get(), 0, 0, 0, width_, height_, GL_RED, GL_FLOAT,
+                      depth.data());
+  const GLuint zero = 0;
+  glClearTexImage(sums_.get(), 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+  if (count) {
+    glBindFramebuffer(GL_FRAMEBUFFER, transparent_framebuffer_.get());
+    glViewport(0, 0, width_, height_);
+    glDisable(GL_DEPTH_TEST);
+    glDisable(GL_BLEND);
+    ShadeProgram& program = shade_program(ao, false, false, /*transparent=*/true);
+    program.set_ray(ray_uniforms(camera, projection, width_, height_));
+    program.set_lights(dump_image_lights(style));
+    const glm::mat4 view_to_world = glm::inverse(camera.view_matrix());
+    const glm::mat4 view_to_texture =
+        ao != AoMode::off ? world_to_texture(volume_.grid()) * view_to_world : glm::mat4(1.0f);
+    program.set_view(view_to_world, view_to_texture, int(style.shade));
+    program.set_weights(height_, range.near, range.far);
+    program.use();
+    glBindTextureUnit(kOpaqueDepthUnit, opaque_depth_.get());
+    glBindImageTexture(0, sums_.get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, transparent_spheres_.get());
+    if (ao == AoMode::vertex_cones)
+      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, transparent_ambient_.get());
+    glBindVertexArray(sphere_vao_.get());
+    glDrawArrays(GL_TRIANGLES, 0, GLsizei(6 * count));
+    glEnable(GL_DEPTH_TEST);
+  }
+  glMemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT);
+  sums.width = width_, sums.height = height_;
+  sums.planes.resize(TransparentSums::kPlanes * sums.pixels());
+  glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+  glPixelStorei(GL_PACK_ALIGNMENT, 4);
+  const size_t plane = sums.pixels();
+  for (int k = 0; k < TransparentSums::kPlanes; ++k)  // a plane at a time: GLsizei counts bytes
+    glGetTextureSubImage(sums_.get(), 0, 0, 0, k, width_, height_, 1, GL_RED_INTEGER,
+                         GL_UNSIGNED_INT, GLsizei(plane * sizeof(uint32_t)),
+                         sums.planes.data() + k * plane);
+  check_gl("transparent spheres");
 }
 
 void SphereRenderer::shading_pass(AoMode ao, Drawn drawn, const WindowRect& rect,

@@ -19,6 +19,7 @@
 #include "read_back.h"
 #include "scene.h"
 #include "style.h"
+#include "transparency.h"
 #include "volume_texture.h"
 
 namespace osao {
@@ -50,6 +51,14 @@ class OSAO_EXPORT SphereRenderer {
                            const Camera& camera, const RenderStyle& style, const Box* box = nullptr,
                            const Ellipsoid* ellipsoids = nullptr, size_t ellipsoid_count = 0,
                            const BondSet* bonds = nullptr);
+
+  // The transparent spheres (transparency.h) over a finished opaque picture of this camera,
+  // whose view distances are `depth` (FrameImage::depth: rows top down, the camera's size):
+  // their fixed-point sums into `sums`. `bounds` are those the opaque picture was drawn with
+  // (its depth range sets the weights), the volume and the AO those it was shaded with.
+  void transparent_sums(const Sphere* spheres, size_t count, const Bounds& bounds,
+                        const Camera& camera, const RenderStyle& style,
+                        const std::vector<float>& depth, TransparentSums& sums);
 
   // Draws as render does, but leaves the picture on the GPU: the pixels are copied into pixel
   // pack buffers behind a fence, and the call returns without waiting for the GPU to finish
@@ -140,8 +149,9 @@ class OSAO_EXPORT SphereRenderer {
                        const Camera& camera, DepthRange depth);
   void shading_pass(AoMode ao, Drawn drawn, const WindowRect& rect, const RayUniforms& ray,
                     const Camera& camera, const RenderStyle& style);
-  // The shading program of a frame, built when first asked for.
-  ShadeProgram& shade_program(AoMode ao, bool ellipsoids, bool bonds);
+  // The shading program of a frame, built when first asked for (`transparent`: spheres only).
+  ShadeProgram& shade_program(AoMode ao, bool ellipsoids, bool bonds, bool transparent = false);
+  void make_transparency_targets();
   void draw_outline(const std::vector<Segment>& outline, const Camera& camera,
                     const RenderStyle& style, const glm::mat4& projection);
 
@@ -155,6 +165,7 @@ class OSAO_EXPORT SphereRenderer {
   VisibilityProgram sphere_visibility_, ellipsoid_visibility_, bond_visibility_;
   // The second, over the picture: [ellipsoids][bonds][AoMode], built when first used.
   ShadeProgram shade_programs_[2][2][kAoModes];
+  ShadeProgram transparent_programs_[kAoModes];
   SphereAoProgram sphere_ao_program_;
   BoxProgram box_program_;
   GlBuffer ao_block_;  // AoParams, as the programs read them
@@ -177,6 +188,13 @@ class OSAO_EXPORT SphereRenderer {
   std::vector<Bond> bond_staging_;         // the halves drawn, their atoms' indices in it
   std::vector<int32_t> bond_atom_index_;   // per atom of the frame: its index there, or -1
   std::vector<float> window_depth_;        // a culled frame's depths, as uploaded
+  // Transparent spheres: theirs and their AO factors (capacities in bytes); the opaque depth
+  // they are tested against, their sums (a layer per plane), a framebuffer without attachments.
+  GlBuffer transparent_spheres_, transparent_ambient_;
+  size_t transparent_capacity_ = 0, transparent_ambient_capacity_ = 0;
+  GlTexture opaque_depth_, sums_;
+  GlFramebuffer transparent_framebuffer_;
+  int transparency_width_ = 0, transparency_height_ = 0;
   GlFramebuffer framebuffer_;              // colour, ambient factor, depth: the picture
   GlFramebuffer visibility_framebuffer_;   // ids, the same depth
   GlTexture color_, ambient_, ids_, depth_;

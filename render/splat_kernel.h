@@ -111,12 +111,15 @@ struct Splatter {
   // arithmetic as deposit() and add(), whose general paths take the splats not inside.
   inline __attribute__((always_inline)) void prepare(const Sphere* s, size_t n, Block& b) const {
     float p[4][kBlock];
+    uint32_t alpha[kBlock];
     for (size_t i = 0; i < n; ++i)
-      p[0][i] = s[i].x, p[1][i] = s[i].y, p[2][i] = s[i].z, p[3][i] = s[i].radius;
+      p[0][i] = s[i].x, p[1][i] = s[i].y, p[2][i] = s[i].z, p[3][i] = s[i].radius,
+      alpha[i] = s[i].rgba >> 24;
     for (size_t i = 0; i < n; ++i) {
       const double r = p[3][i];  // as drawn, as the cones' own-splat share sees it
+      // A see-through sphere (`opacity`) counts as much as it hides; an opaque one exactly once.
       // Clamped: converting a double beyond float range is undefined.
-      const double m = r * r * r * sphere_to_density;
+      const double m = r * r * r * sphere_to_density * (alpha[i] / 255.0);
       b.mass[i] = float(1e38 < m ? 1e38 : m);  // std::min, written out: vectorized
     }
     lanes(p, n, lo, inv_voxel, b);

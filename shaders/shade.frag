@@ -120,6 +120,50 @@ float particle_ambient(int i, int kind, vec3 center, float radius, vec3 hit, vec
   return ambient;
 }
 
+// A particle's lit colour (RenderStyle::shade) at hit with normal n, ambient factor `ambient`.
+vec3 shaded(vec3 base, vec3 n, float ambient) {
+  float light = min(ao_gain * ambient, 1.0);
+  return clamp(shade == 0 ? local_lighting(base, n) * light
+               : shade == 1 ? base * light
+                            : vec3(ambient),
+               0.0, 1.0);
+}
+
+#ifdef TRANSPARENT
+// The transparent spheres (render/transparency.h): drawn as sphere.vert's quads over the
+// finished opaque picture, each fragment in front of it shaded here and added, in fixed point,
+// into the pixel's sums: integer additions give the same sums in any order, on any ranks.
+flat in vec3 center_view;
+flat in float radius;
+flat in uint id;
+uniform sampler2D opaque_depth;  // FrameImage::depth: view distance, rows top down
+uniform int picture_height;
+uniform vec2 weight_depth;  // the frame's near distance and 1 / (far - near)
+layout(r32ui, binding = 0) uniform coherent uimage2DArray sums;
+
+void main() {
+  vec3 origin, dir, hit, n;
+  pixel_ray(origin, dir);
+  if (!sphere_hit(origin, dir, center_view, radius, false, hit, n)) discard;
+  ivec2 p = ivec2(gl_FragCoord.xy);
+  float distance = -hit.z;
+  if (!(distance < texelFetch(opaque_depth, ivec2(p.x, picture_height - 1 - p.y), 0).r)) discard;
+  int i = int(id) - 1;
+  vec3 center = vec3(spheres[5 * i], spheres[5 * i + 1], spheres[5 * i + 2]);
+  vec4 color = unpackUnorm4x8(floatBitsToUint(spheres[5 * i + 4]));
+  float ambient = particle_ambient(i, kSphere, center, radius, hit, n, vec3(0.0), mat3(1.0));
+  uvec3 c = uvec3(shaded(color.rgb, n, ambient) * 255.0 + 0.5);
+  // The weight: nearer fragments count more in the pixel's mean colour (weighted blended OIT).
+  float d = clamp((distance - weight_depth.x) * weight_depth.y, 0.0, 1.0);
+  uint q = uint(color.a * exp2(-kWeightFalloff * d) * kWeightUnit + 0.5);
+  imageAtomicAdd(sums, ivec3(p, 0), q * c.r);
+  imageAtomicAdd(sums, ivec3(p, 1), q * c.g);
+  imageAtomicAdd(sums, ivec3(p, 2), q * c.b);
+  imageAtomicAdd(sums, ivec3(p, 3), q);
+  // The product of the (1 - alpha) as a sum of their logarithms (alpha <= 254/255 here).
+  imageAtomicAdd(sums, ivec3(p, 4), uint(-log2(1.0 - color.a) * kRevealUnit + 0.5));
+}
+#else
 void main() {
   uint id = texelFetch(ids, ivec2(gl_FragCoord.xy), 0).r;
   if (id == 0u) discard;  // the background, as cleared
@@ -162,11 +206,7 @@ void main() {
     sphere_hit(origin, dir, (view * vec4(center, 1.0)).xyz, radius, true, hit, n);
   }
   float ambient = particle_ambient(ambient_index, kind, center, radius, hit, n, shape, world_axes);
-  vec3 base = unpackUnorm4x8(color).rgb;
-  float light = min(ao_gain * ambient, 1.0);
-  vec3 c = shade == 0 ? local_lighting(base, n) * light
-         : shade == 1 ? base * light
-                      : vec3(ambient);
-  frag_color = vec4(clamp(c, 0.0, 1.0), 1.0);
+  frag_color = vec4(shaded(unpackUnorm4x8(color).rgb, n, ambient), 1.0);
   frag_ambient = ambient;
 }
+#endif

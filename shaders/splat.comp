@@ -40,7 +40,8 @@ void main() {
   if (i >= count) return;
   vec3 c = vec3(spheres[5 * i], spheres[5 * i + 1], spheres[5 * i + 2]);
   float r = spheres[5 * i + 3];
-  float mass = r * r * r * sphere_to_density;
+  // A see-through sphere (`opacity`) counts as much as it hides, as Splatter::prepare.
+  float mass = r * r * r * sphere_to_density * unpackUnorm4x8(floatBitsToUint(spheres[5 * i + 4])).a;
   vec3 u = (c - lo) * inv_voxel;
   for (int a = 0; a < 3; ++a) u[a] = prepare(u[a], cells[a], periodic[a]);
   if (!trilinear) {

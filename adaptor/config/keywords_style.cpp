@@ -48,6 +48,13 @@ void read_diameter(Cursor& c, Settings& s) {
   set_types(s.appearance.type_radius, range, float(0.5 * c.number("a diameter", 1e-9, 1e9)), 0.f);
 }
 
+// `opacity`
+void read_opacity(Cursor& c, Settings& s) {
+  auto range = table_types(c, s);
+  set_types(s.appearance.type_opacity, range,
+            float(c.number("the opacity (0 not drawn, 1 opaque)", 0, 1)), -1.f);
+}
+
 // `box`
 void read_box(Cursor& c, Settings& s) {
   s.style.box_outline = c.yes_no();
@@ -106,6 +113,7 @@ const KeywordTable& style_keywords() {
       {"color", read_color},
       {"radius", read_radius},
       {"diameter", read_diameter},
+      {"opacity", read_opacity},
       {"box", read_box},
       {"boxcolor", [](Cursor& c, Settings& s) { s.style.box_color = c.color(); }},
       {"axes", read_axes},

@@ -85,19 +85,21 @@ bool MpiCollectives::reduce_bounds(bool ok, Bounds& b, double radius[2], PackCou
   MPI_Allreduce(MPI_IN_PLACE, m, 7 + 2 * kBox, MPI_DOUBLE, MPI_MAX, comm_);
   // One SUM reduction: the radius sample and the particles left out (doubles are exact for
   // counts below 2^53).
-  double sums[8] = {radius[0],
+  double sums[9] = {radius[0],
                     radius[1],
                     double(counts.nonfinite),
                     double(counts.radius),
                     double(counts.outside),
                     double(counts.unknown_type),
                     double(counts.drawn),
-                    double(counts.bad_bonds)};
-  MPI_Allreduce(MPI_IN_PLACE, sums, 8, MPI_DOUBLE, MPI_SUM, comm_);
+                    double(counts.bad_bonds),
+                    double(counts.transparent)};
+  MPI_Allreduce(MPI_IN_PLACE, sums, 9, MPI_DOUBLE, MPI_SUM, comm_);
   radius[0] = sums[0], radius[1] = sums[1];
   counts.nonfinite = size_t(sums[2]), counts.radius = size_t(sums[3]);
   counts.outside = size_t(sums[4]), counts.unknown_type = size_t(sums[5]);
   counts.drawn = size_t(sums[6]), counts.bad_bonds = size_t(sums[7]);
+  counts.transparent = size_t(sums[8]);
   for (int a = 0; a < 3; ++a) b.lo[a] = -m[1 + a], b.hi[a] = m[4 + a];
   for (int k = 0; k < kBox; ++k)
     if (m[7 + k] != -m[7 + kBox + k])
@@ -453,6 +455,24 @@ void MpiCollectives::composite_as(FrameImage& image) {
     reduce_union<F>(image, u, type, comm_, rank, size, b);
   MPI_Type_free(&type);
   composite_ms = ms_since(t);
+}
+
+void MpiCollectives::broadcast_depth(std::vector<float>& depth) {
+  unsigned long long n = depth.size();
+  MPI_Bcast(&n, 1, MPI_UNSIGNED_LONG_LONG, 0, comm_);
+  depth.resize(size_t(n));
+  // In pieces of at most 2^30: MPI counts are int.
+  for (size_t at = 0; at < depth.size(); at += size_t(1) << 30)
+    MPI_Bcast(depth.data() + at, int(std::min(depth.size() - at, size_t(1) << 30)), MPI_FLOAT, 0,
+              comm_);
+}
+
+void MpiCollectives::sum_onto_root(std::vector<uint32_t>& sums) {
+  for (size_t at = 0; at < sums.size(); at += size_t(1) << 30) {
+    const int n = int(std::min(sums.size() - at, size_t(1) << 30));
+    MPI_Reduce(rank == 0 ? MPI_IN_PLACE : sums.data() + at, sums.data() + at, n, MPI_UINT32_T,
+               MPI_SUM, 0, comm_);
+  }
 }
 
 std::pair<int, int> node_rank_and_size(MPI_Comm comm) {

@@ -47,6 +47,12 @@ class MpiCollectives : public Collectives {
   // in a window of shared memory (rank 0 then copies the bands into its picture).
   void composite(FrameImage& image, bool ambient);
 
+  // Transparency (transparency.h), after composite: rank 0's depth to every rank (resized), so
+  // that each tests its transparent spheres against the whole opaque picture...
+  void broadcast_depth(std::vector<float>& depth);
+  // ...and every rank's sums added onto rank 0's (integer sums: the same on any ranks).
+  void sum_onto_root(std::vector<uint32_t>& sums);
+
   // How composite moves pixels: `automatic` takes `shared` when every rank is on one node (the
   // fastest way there, bench/RESULTS.md), else `reduce` when the rectangles overlap much and
   // `gather` when not. The others are for tests and benchmarks.

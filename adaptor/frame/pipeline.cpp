@@ -263,6 +263,15 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
     renderer_.exchange_volume(volume_);  // volume_ gets the last frame's buffers to fill anew
   else if (have_volume)
     gpu_volume(grid, collectives, guarded);
+  // Transparent spheres were splatted with the rest (by their opacity); they are drawn after the
+  // opaque picture, over it. One pass, only for frames that have them.
+  transparent_.clear();
+  if (counts_.transparent) {
+    const auto opaque = std::stable_partition(spheres_.begin(), spheres_.end(),
+                                              [](const Sphere& s) { return s.rgba >> 24 == 255; });
+    transparent_.assign(opaque, spheres_.end());
+    spheres_.erase(opaque, spheres_.end());
+  }
   keep(box, global, mean_radius, have_volume, collectives != nullptr);
 }
 
@@ -438,17 +447,37 @@ void FramePipeline::draw_later(const ViewSettings& view) {
   draw_with(view, /*later=*/true);
 }
 
-// The picture (null: left on the GPU, `later`).
-const FrameImage* FramePipeline::draw_with(const ViewSettings& view, bool later) {
+// The camera and style of `view` for this frame.
+void FramePipeline::view_camera(const ViewSettings& view, Camera& camera,
+                                RenderStyle& style) const {
   // Supersampled: drawn at the factor times the size (resolve_samples averages it down).
   const int f = sample_factor(settings_);
-  Camera camera =
-      make_camera(view, framing_, f * settings_.width, f * settings_.height, &framed_bounds_);
-  pixel_size_ = camera.projection == Projection::orthographic ? f * camera.pixel_size : 0;
-  RenderStyle style = settings_.style;
+  camera = make_camera(view, framing_, f * settings_.width, f * settings_.height, &framed_bounds_);
+  style = settings_.style;
   style.mean_radius = float(mean_radius_);
   if (!have_volume_) style.ao = AoMode::off;
-  if (parallel_) style.read_depth = true;  // compositing needs it
+  if (parallel_ || transparent()) style.read_depth = true;  // compositing, transparency need it
+}
+
+void FramePipeline::transparent_sums(const ViewSettings& view, const std::vector<float>& depth,
+                                     TransparentSums& sums) {
+  const auto t = Clock::now();
+  Camera camera;
+  RenderStyle style;
+  view_camera(view, camera, style);
+  renderer_.transparent_sums(transparent_.data(), transparent_.size(), global_, camera, style,
+                             depth, sums);
+  transparent_ms_ = ms_since(t);
+}
+
+// The picture (null: left on the GPU, `later`).
+const FrameImage* FramePipeline::draw_with(const ViewSettings& view, bool later) {
+  Camera camera;
+  RenderStyle style;
+  view_camera(view, camera, style);
+  pixel_size_ = camera.projection == Projection::orthographic
+                    ? sample_factor(settings_) * camera.pixel_size
+                    : 0;
   const Ellipsoid* ellipsoids = ellipsoids_.data();
   const Box* box = has_box_ ? &box_ : nullptr;
   const FrameImage* image = nullptr;

@@ -77,6 +77,17 @@ class FramePipeline {
 
   const FrameTimes& times() const { return times_; }
 
+  // Whether the frame has transparent spheres (`opacity`), on any rank: each view's picture then
+  // takes transparent_sums and blend_transparent (transparency.h), on every rank. They are left
+  // out of draw's picture, which has the depth they are tested against.
+  bool transparent() const { return counts_.transparent > 0; }
+  // This rank's transparent spheres seen from `view` in front of `depth`, the view distances of
+  // the finished opaque picture (rank 0's composited one under MPI), as sums. Milliseconds of
+  // the last call in transparent_ms().
+  void transparent_sums(const ViewSettings& view, const std::vector<float>& depth,
+                        TransparentSums& sums);
+  double transparent_ms() const { return transparent_ms_; }
+
   // What the last frame left out or drew grey, over all ranks with `collectives`.
   const PackCounts& counts() const { return counts_; }
   // `color_by ... auto`: the range found by this frame (the first whose values are not all one),
@@ -104,9 +115,12 @@ class FramePipeline {
   void frame(const Box* box, const Bounds& global);
   void scalar_range(const ParticleView& particles, Collectives* collectives, Guard& guarded);
   const FrameImage* draw_with(const ViewSettings& view, bool later);
+  void view_camera(const ViewSettings& view, Camera& camera, RenderStyle& style) const;
   Settings settings_;
   SphereRenderer renderer_;
   std::vector<Sphere> spheres_;
+  std::vector<Sphere> transparent_;  // the spheres less than opaque, out of spheres_
+  double transparent_ms_ = 0;
   std::vector<Ellipsoid> ellipsoids_;  // particles with a shape (pack_ellipsoids)
   BondSet bonds_;                      // half bonds (pack_bonds), with `bond` on
   DensityVolume volume_;

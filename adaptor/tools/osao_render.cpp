@@ -258,6 +258,10 @@ class Replay {
     for (size_t k = 0; k < cameras_.size(); ++k, facts.volume_ms = 0) {
       // The pipeline's picture, reused view to view: averaged down in place when supersampled.
       osao::FrameImage& image = const_cast<osao::FrameImage&>(pipeline_.draw(cameras_[k].view));
+      if (pipeline_.transparent()) {
+        pipeline_.transparent_sums(cameras_[k].view, image.depth, transparent_sums_);
+        osao::blend_transparent(transparent_sums_, image);
+      }
       osao::resolve_samples(image, osao::sample_factor(settings_));
       annotations_.draw(image, frame.step, facts.time, pipeline_.appearance(),
                         pipeline_.pixel_size());
@@ -279,6 +283,7 @@ class Replay {
   const osao::Settings& settings_;
   osao::FramePipeline pipeline_;
   osao::Annotations annotations_{settings_};
+  osao::TransparentSums transparent_sums_;  // a view's, reused
   const std::vector<osao::NamedView> cameras_;
   size_t movie_view_ = 0;
   const osao::ParticleFrame* topology_;
