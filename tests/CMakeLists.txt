@@ -42,7 +42,7 @@ osao_test(imd_tests unit test_imd.cpp test_lammps_data.cpp)
 target_link_libraries(imd_tests PRIVATE osao_plain_tools)
 osao_test(gl_tests gl test_render.cpp test_image_io.cpp test_tool.cpp test_ambient.cpp
   test_cones.cpp test_ellipsoid.cpp test_read_back_gl.cpp test_bonds.cpp
-  test_antialias.cpp test_annotations.cpp)
+  test_antialias.cpp test_annotations.cpp test_transparency.cpp)
 target_compile_definitions(gl_tests PRIVATE OSAO_GOLDEN="${CMAKE_CURRENT_SOURCE_DIR}/golden")
 
 osao_test(adaptor_tests adaptor test_api.cpp test_bad_particles.cpp test_faults.cpp
@@ -116,7 +116,8 @@ if(OSAO_MPIEXEC)
   endif()
   set(cases "1 slabs" "2 slabs" "3 slabs" "4 slabs" "4 empty" "4 one" "3 subbox"
     "4 fail-context" "4 fail-volume" "4 fail-draw" "3 vanish" "3 bad" "2 mixed" "4 mixed"
-    "3 nulldeck" "2 deferred" "1 fsaa" "3 fsaa")
+    "3 nulldeck" "2 deferred" "1 fsaa" "3 fsaa" "1 transparent" "3 transparent" "2 tmixed"
+    "3 tmixed")
   foreach(case ${cases})
     separate_arguments(parts UNIX_COMMAND "${case}")
     list(GET parts 0 ranks)
@@ -142,6 +143,14 @@ if(OSAO_MPIEXEC)
     ${OSAO_MPI_OUT}/3_fsaa/f.000000000.png 1 5)
   set_tests_properties(mpi_image_3_fsaa PROPERTIES LABELS mpi
     FIXTURES_REQUIRED "mpi_1_fsaa;mpi_3_fsaa")
+  # Transparent spheres are blended after compositing from integer sums: any ranks, any split.
+  foreach(case 3_transparent 2_tmixed 3_tmixed)
+    add_test(NAME mpi_image_${case}
+      COMMAND image_check same ${OSAO_MPI_OUT}/1_transparent/f.000000000.png
+        ${OSAO_MPI_OUT}/${case}/f.000000000.png 1 5)
+    set_tests_properties(mpi_image_${case} PROPERTIES LABELS mpi
+      FIXTURES_REQUIRED "mpi_1_transparent;mpi_${case}")
+  endforeach()
   # Every way of compositing equals a serial merge, pixel for pixel.
   add_executable(mpi_composite mpi_composite.cpp)
   target_link_libraries(mpi_composite PRIVATE osao_adaptor osao_render MPI::MPI_C)

@@ -20,6 +20,9 @@
 //   vanish: rank 0's output directory vanishes after frame 0 and is back before frame 3:
 //           every rank skips frames 1 and 2 and no rank waits; frame 3 is written
 //   fsaa: slabs, supersampled (`fsaa yes`): averaged after compositing, the same on any ranks
+//   transparent, tmixed: slabs and mixed, with two types see-through (`opacity`): every rank's
+//           transparent spheres tested against the composited depth, their sums added on rank 0
+//           (the same picture on any ranks)
 //   deferred: slabs, two views, three steps, with `queue 2` (each frame read back and
 //           composited at the next step, flush or finalize; within its own step where the CPU
 //           shaded it) and `queue 0`: the files are equal byte for byte, in the same order; then
@@ -361,7 +364,8 @@ int main(int argc, char** argv) {
   Scene mine;
   mine.box = all.box;
   for (size_t i = 0; i < all.type.size(); ++i)
-    if ((mode == "mixed" ? int(i % size) : owner(all.xyz[3 * i], size, mode)) == rank) {
+    if ((mode == "mixed" || mode == "tmixed" ? int(i % size) : owner(all.xyz[3 * i], size, mode)) ==
+        rank) {
       for (int a = 0; a < 3; ++a) mine.xyz.push_back(all.xyz[3 * i + a]);
       mine.type.push_back(all.type[i]);
     }
@@ -379,7 +383,8 @@ int main(int argc, char** argv) {
   const std::string deck =
       "every 1 size 320 240 view 70 20 zoom 1.6 box yes log none\n"
       "ao fragment output " +
-      out + "/f.*.png\n" + (mode == "fsaa" ? "fsaa yes\n" : "");
+      out + "/f.*.png\n" + (mode == "fsaa" ? "fsaa yes\n" : "") +
+      (mode == "transparent" || mode == "tmixed" ? "opacity 1 0.4 opacity 4 0.25\n" : "");
   osao_context* c = nullptr;
   int failed = 0;
   if (mode == "deferred") {

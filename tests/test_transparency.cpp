@@ -1,0 +1,193 @@
+// Transparency (`opacity TYPE A`, render/transparency.h): the blend of the sums, and pictures:
+// opacity 1 is today's picture, opacity 0 the picture without the type, the same picture in any
+// particle order, nothing of a transparent sphere behind an opaque one, per-particle opacity as
+// the type's. The same on 1, 2 and 3 ranks: mpi_image_*_transparent, *_tmixed.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "config/settings.h"
+#include "frame/pipeline.h"
+#include "test_util.h"
+#include "transparency.h"
+
+namespace osao {
+namespace {
+
+TEST(Transparency, OneFragmentBlendsByItsAlpha) {
+  FrameImage im;
+  im.width = 2, im.height = 1;
+  im.rgba = {100, 0, 255, 255, 100, 0, 255, 255};
+  TransparentSums sums;
+  sums.width = 2, sums.height = 1;
+  sums.planes.assign(TransparentSums::kPlanes * 2, 0);
+  // Pixel 0: one fragment of alpha 0.25 and colour (200, 40, 0), at weight 0.25 x 0.5.
+  const double alpha = 0.25;
+  const uint32_t q = uint32_t(alpha * 0.5 * kWeightUnit + 0.5);
+  const uint32_t c[3] = {200, 40, 0};
+  for (int k = 0; k < 3; ++k) sums.planes[k * 2] = q * c[k];
+  sums.planes[3 * 2] = q;
+  sums.planes[4 * 2] = uint32_t(-std::log2(1 - alpha) * kRevealUnit + 0.5);
+  blend_transparent(sums, im);
+  const int expected[3] = {int(std::lround(200 * alpha + 100 * (1 - alpha))),
+                           int(std::lround(40 * alpha)), int(std::lround(255 * (1 - alpha)))};
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(im.rgba[k], expected[k], 1) << k;
+  // Pixel 1: no fragment, left alone.
+  EXPECT_EQ(im.rgba[4], 100);
+  EXPECT_EQ(im.rgba[6], 255);
+}
+
+// A cluster of 400 spheres of types 1 and 2 (every other), both radius 0.6, in a box of 12.
+struct Scene {
+  std::vector<double> xyz;
+  std::vector<int32_t> type;
+  std::vector<float> opacity;  // per particle, used where given
+  Box box;
+  Scene() {
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(2, 10);
+    for (int i = 0; i < 400; ++i) {
+      for (int a = 0; a < 3; ++a) xyz.push_back(u(rng));
+      type.push_back(1 + i % 2);
+    }
+    box.hi = {12, 12, 12};
+  }
+  ParticleView view() const {
+    ParticleView p;
+    p.count = type.size();
+    p.x = xyz.data(), p.y = xyz.data() + 1, p.z = xyz.data() + 2;
+    p.position_stride = 24;
+    p.type = type.data();
+    if (!opacity.empty()) p.opacity = opacity.data();
+    return p;
+  }
+  // Only the particles of `keep`'s types.
+  Scene only(int32_t keep) const {
+    Scene s = *this;
+    s.xyz.clear(), s.type.clear();
+    for (size_t i = 0; i < type.size(); ++i)
+      if (type[i] == keep) {
+        for (int a = 0; a < 3; ++a) s.xyz.push_back(xyz[3 * i + a]);
+        s.type.push_back(type[i]);
+      }
+    return s;
+  }
+};
+
+// The picture of `scene` under the deck's words, its transparent spheres blended in as the
+// adaptor and osao-render do.
+FrameImage picture(const Scene& scene, const std::string& words, bool* transparent = nullptr) {
+  Settings s;
+  std::vector<std::string> w;
+  std::string word;
+  for (std::istringstream in("size 160 120 radius * 0.6 " + words); in >> word;) w.push_back(word);
+  apply_settings(w, s);
+  FramePipeline pipeline(s);
+  FrameImage im = pipeline.render(scene.view(), &scene.box);
+  if (transparent) *transparent = pipeline.transparent();
+  if (pipeline.transparent()) {
+    TransparentSums sums;
+    pipeline.transparent_sums(s.view, im.depth, sums);
+    blend_transparent(sums, im);
+  }
+  return im;
+}
+
+size_t differing(const FrameImage& a, const FrameImage& b) {
+  EXPECT_EQ(a.rgba.size(), b.rgba.size());
+  size_t n = 0;
+  for (size_t i = 0; i + 3 < std::min(a.rgba.size(), b.rgba.size()); i += 4)
+    n += a.rgba[i] != b.rgba[i] || a.rgba[i + 1] != b.rgba[i + 1] || a.rgba[i + 2] != b.rgba[i + 2];
+  return n;
+}
+
+TEST(Transparency, OpacityOneIsTodaysPicture) {
+  const Scene scene;
+  for (const char* ao : {"ao vertex_cones", "ao fragment", "ao off"}) {
+    bool transparent = true;
+    const FrameImage today = picture(scene, ao);
+    EXPECT_EQ(differing(today, picture(scene, std::string(ao) + " opacity * 1", &transparent)), 0u)
+        << ao;
+    EXPECT_FALSE(transparent);
+  }
+}
+
+TEST(Transparency, OpacityZeroIsThePictureWithoutTheType) {
+  const Scene scene;
+  for (const char* ao : {"ao vertex_cones", "ao fragment"}) {
+    const FrameImage without = picture(scene.only(1), ao);
+    EXPECT_EQ(differing(without, picture(scene, std::string(ao) + " opacity 2 0")), 0u) << ao;
+  }
+}
+
+TEST(Transparency, SeeThroughShowsWhatIsBehindAndDoesNotDependOnOrder) {
+  const Scene scene;
+  bool transparent = false;
+  const FrameImage opaque = picture(scene, "ao vertex_cones");
+  const FrameImage half = picture(scene, "ao vertex_cones opacity 2 0.5", &transparent);
+  EXPECT_TRUE(transparent);
+  // Most covered pixels change: a type-2 sphere in front now lets the one behind show.
+  size_t covered = 0;
+  for (size_t i = 0; i + 3 < opaque.rgba.size(); i += 4)
+    covered += opaque.rgba[i] || opaque.rgba[i + 1] || opaque.rgba[i + 2];
+  EXPECT_GT(differing(opaque, half), covered / 2);
+  // The particles in reverse order: the same picture, byte for byte.
+  Scene reversed = scene;
+  std::vector<size_t> order(scene.type.size());
+  std::iota(order.rbegin(), order.rend(), size_t(0));
+  for (size_t k = 0; k < order.size(); ++k) {
+    reversed.type[k] = scene.type[order[k]];
+    for (int a = 0; a < 3; ++a) reversed.xyz[3 * k + a] = scene.xyz[3 * order[k] + a];
+  }
+  EXPECT_EQ(differing(half, picture(reversed, "ao vertex_cones opacity 2 0.5")), 0u);
+  // Perspective too.
+  EXPECT_EQ(differing(picture(scene, "projection persp opacity 2 0.5"),
+                      picture(reversed, "projection persp opacity 2 0.5")),
+            0u);
+}
+
+TEST(Transparency, PerParticleOpacityIsTheTypes) {
+  Scene scene;
+  const FrameImage by_type = picture(scene, "opacity 2 0.5");
+  for (size_t i = 0; i < scene.type.size(); ++i)
+    scene.opacity.push_back(scene.type[i] == 2 ? 0.5f : -1.0f);  // -1: the type's (opaque)
+  EXPECT_EQ(differing(by_type, picture(scene, "")), 0u);
+}
+
+TEST(Transparency, NothingOfASphereBehindAnOpaqueOne) {
+  // A large opaque sphere in front of (nearer the camera than) a small see-through one.
+  Scene scene;
+  scene.xyz = {6, 6, 6, 6, 6, 3};
+  scene.type = {1, 2};
+  const std::string deck = "view 0 0 ao off radius 1 3 radius 2 1 opacity 2 0.5";
+  const FrameImage both = picture(scene, deck);
+  EXPECT_EQ(differing(picture(scene.only(1), deck), both), 0u);
+  // In front of it, it shows.
+  scene.xyz[5] = 9.5;
+  EXPECT_GT(differing(picture(scene.only(1), deck), picture(scene, deck)), 50u);
+}
+
+TEST(Transparency, DeckErrorsSayWhatIsWrong) {
+  Settings s;
+  try {
+    apply_settings(std::vector<std::string>{"opacity", "2", "1.5"}, s);
+    FAIL() << "opacity 1.5 accepted";
+  } catch (const SettingsError& e) {
+    EXPECT_NE(std::string(e.what()).find("opacity"), std::string::npos) << e.what();
+  }
+  try {
+    apply_settings(std::vector<std::string>{"opacity", "0", "0.5"}, s);
+    FAIL() << "type 0 accepted";
+  } catch (const SettingsError& e) {
+    EXPECT_NE(std::string(e.what()).find("1..1000"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace osao
