@@ -19,6 +19,8 @@ struct osao_context {
   explicit osao_context(std::unique_ptr<osao::Ranks> ranks) : run(std::move(ranks)) {}
   osao::Run run;
   std::thread::id thread = std::this_thread::get_id();  // where its GL context is current
+  const float* opacity = nullptr;                       // osao_set_opacity's
+  size_t opacity_stride = sizeof(float);
 };
 
 namespace {
@@ -205,6 +207,7 @@ osao_status osao_execute_bonded(osao_context* c, int64_t step, double time,
     try {
       if (!particles) throw Failure{OSAO_ERROR_ARGUMENT, "osao_execute: particles is NULL"};
       view = view_of(*particles);
+      view.opacity = c->opacity, view.opacity_stride = c->opacity_stride;
       if (bonds) view.bonds = bonds_of(*bonds);
       if (box) simulation_box = box_of(*box);
     } catch (const Failure& f) {
@@ -300,6 +303,12 @@ const char* osao_setting_label_values(const osao_context* c) {
 osao_status osao_set_value(osao_context* c, const char* name, double value) {
   if (!c || !name) return OSAO_ERROR_ARGUMENT;
   c->run.set_value(name, value);
+  return OSAO_OK;
+}
+
+osao_status osao_set_opacity(osao_context* c, const float* opacity, size_t stride) {
+  if (!c || stride < sizeof(float)) return OSAO_ERROR_ARGUMENT;
+  c->opacity = opacity, c->opacity_stride = stride;
   return OSAO_OK;
 }
 

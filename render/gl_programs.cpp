@@ -106,10 +106,12 @@ ShadeProgram::ShadeProgram(AoMode ao, bool ellipsoids, bool bonds, bool transpar
                                    constant("kWeightFalloff", kWeightFalloff),
                                    constant("kRevealUnit", kRevealUnit)});
   }
-  program_ = Program(
-      {{GL_VERTEX_SHADER, {transparent ? "sphere.vert" : "fullscreen.vert"}},
-       {GL_FRAGMENT_SHADER, files}},
-      defines);
+  program_ =
+      Program({{GL_VERTEX_SHADER, !transparent ? std::vector<std::string>{"fullscreen.vert"}
+                                  : bonds      ? std::vector<std::string>{"bond.glsl", "bond.vert"}
+                                               : std::vector<std::string>{"sphere.vert"}},
+               {GL_FRAGMENT_SHADER, files}},
+              defines);
   picture_height_ = program_.uniform("picture_height");
   weight_depth_ = program_.uniform("weight_depth");
   if (transparent)

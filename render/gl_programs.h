@@ -63,8 +63,9 @@ class VisibilityProgram {
 
 // The second: one triangle over the picture, each pixel's particle shaded once (shade.frag),
 // for one AO mode, with or without the code of ellipsoids and of bonds. `transparent`: instead,
-// sphere.vert's quads of the transparent spheres, each fragment shaded into the sums of
-// transparency.h (image unit 0) over the opaque picture's depth (texture unit kOpaqueDepthUnit).
+// sphere.vert's quads of the transparent spheres (`bonds`: bond.vert's of their half bonds),
+// each fragment shaded into the sums of transparency.h (image unit 0) over the opaque picture's
+// depth (texture unit kOpaqueDepthUnit).
 class ShadeProgram {
  public:
   ShadeProgram() = default;

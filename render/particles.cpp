@@ -248,9 +248,9 @@ void make_looks(const ParticleView& p, const Appearance& a, Looks& looks) {
   for (size_t t = 0; t < ntypes; ++t) {
     Rgb c = t < a.type_color.size() && a.type_color[t][0] >= 0 ? a.type_color[t]
                                                                : default_type_color(int(t));
-    color[t] = pack_rgba(c[0], c[1], c[2],
-                         t < a.type_opacity.size() && a.type_opacity[t] >= 0 ? a.type_opacity[t]
-                                                                             : 1.0f);
+    color[t] =
+        pack_rgba(c[0], c[1], c[2],
+                  t < a.type_opacity.size() && a.type_opacity[t] >= 0 ? a.type_opacity[t] : 1.0f);
     radius[t] =
         t < a.type_radius.size() && a.type_radius[t] > 0 ? a.type_radius[t] : a.default_radius;
   }
@@ -304,11 +304,11 @@ bool ellipsoid_of(const ParticleView& p, size_t i, const Looks& looks, const Pla
                               : 1;
   const int32_t slot = type >= 1 && type < int32_t(looks.color.size()) ? type : 0;
   // Drawn opaque whatever their opacity (the transparent pass draws spheres), but not at all at 0.
-  const uint32_t rgba = with_opacity(
-      p, i,
-      looks.by_scalar ? looks.by_scalar->of(load<T>(p.scalar, p.scalar_stride, i))
-                      : looks.color[slot],
-      looks.color[slot]);
+  const uint32_t rgba =
+      with_opacity(p, i,
+                   looks.by_scalar ? looks.by_scalar->of(load<T>(p.scalar, p.scalar_stride, i))
+                                   : looks.color[slot],
+                   looks.color[slot]);
   if (rgba >> 24 == 0) return false;
   counts.unknown_type += slot == 0 && p.type;
   e.sphere =
@@ -413,7 +413,9 @@ void halves_of(const BondView& bonds, size_t k, size_t own, const std::vector<Bo
     out.push_back(Bond{{float(far[0]), float(far[1]), float(far[2])},
                        r,
                        uint32_t(atom),
-                       style.by_type ? type_rgba : ends[atom].rgba});
+                       // A half is as see-through as its atom.
+                       style.by_type ? (type_rgba & 0xffffffu) | (ends[atom].rgba & 0xff000000u)
+                                     : ends[atom].rgba});
     bounds.add(far[0], far[1], far[2], r);
   }
 }

@@ -80,8 +80,8 @@ struct Appearance {
   // `opacity TYPE A`: 1 opaque (unset entries, < 0, are), 0 not drawn; between, the sphere is
   // drawn see-through (transparency.h) and counts that much in the density volume.
   std::vector<float> type_opacity;
-  float default_radius = 0.5f;     // `dump image`'s default diameter is 1
-  bool color_by_scalar = false;    // `color_by scalar MAP MIN MAX`: colour from the scalar
+  float default_radius = 0.5f;   // `dump image`'s default diameter is 1
+  bool color_by_scalar = false;  // `color_by scalar MAP MIN MAX`: colour from the scalar
   Colormap colormap = Colormap::viridis;
   double scalar_min = 0, scalar_max = 1;
   // `color_by NAME MAP auto`: MIN and MAX from the first frame whose values are not all one

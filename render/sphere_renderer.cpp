@@ -444,9 +444,9 @@ WindowRect SphereRenderer::window_rect(const Bounds& bounds, const Camera& camer
 
 // The second: each covered pixel shaded once, over the depth the first left.
 ShadeProgram& SphereRenderer::shade_program(AoMode ao, bool ellipsoids, bool bonds,
-                                           bool transparent) {
-  ShadeProgram& program =
-      transparent ? transparent_programs_[int(ao)] : shade_programs_[ellipsoids][bonds][int(ao)];
+                                            bool transparent) {
+  ShadeProgram& program = transparent ? transparent_programs_[bonds][int(ao)]
+                                      : shade_programs_[ellipsoids][bonds][int(ao)];
   if (!program.built()) program = ShadeProgram(ao, ellipsoids, bonds, transparent);
   return program;
 }
@@ -469,9 +469,10 @@ void SphereRenderer::make_transparency_targets() {
   check_gl("transparency setup");
 }
 
-void SphereRenderer::transparent_sums(const Sphere* spheres, size_t count, const Bounds& bounds,
-                                      const Camera& camera, const RenderStyle& style,
-                                      const std::vector<float>& depth, TransparentSums& sums) {
+void SphereRenderer::transparent_sums(const Sphere* spheres, size_t count, const BondSet* bonds,
+                                      const Bounds& bounds, const Camera& camera,
+                                      const RenderStyle& style, const std::vector<float>& depth,
+                                      TransparentSums& sums) {
   context_->make_current();
   resize(camera.width, camera.height);
   if (depth.size() != size_t(width_) * height_)
@@ -482,40 +483,56 @@ void SphereRenderer::transparent_sums(const Sphere* spheres, size_t count, const
   const AoMode ao = volume_.has() ? style.ao : AoMode::off;
   const AoParams params = ao != AoMode::off ? ao_params(style, volume_.grid()) : AoParams{};
   upload(transparent_spheres_, transparent_capacity_, spheres, count * sizeof(Sphere));
+  // The half bonds into the opaque frame's bond buffers (its draw has them already).
+  const size_t halves = bonds && !bonds->empty() ? upload_bonds(bonds, false) : 0;
   if (ao != AoMode::off) bind_ao(params);
+  const bool cpu_cones = cpu_.plan(ao, style, camera, 0, false).cones;
   if (ao == AoMode::vertex_cones && count)
-    sphere_ambient(params, cpu_.plan(ao, style, camera, 0, false).cones, spheres, count,
-                   transparent_spheres_.get(), transparent_ambient_,
-                   transparent_ambient_capacity_, true);
+    sphere_ambient(params, cpu_cones, spheres, count, transparent_spheres_.get(),
+                   transparent_ambient_, transparent_ambient_capacity_, true);
+  if (ao == AoMode::vertex_cones && halves)
+    sphere_ambient(params, cpu_cones, bond_atom_staging_.data(), bond_atom_staging_.size(),
+                   bond_atoms_.get(), bond_ambient_, bond_ambient_capacity_, true);
   glBindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
   glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
   glTextureSubImage2D(opaque_depth_.get(), 0, 0, 0, width_, height_, GL_RED, GL_FLOAT,
                       depth.data());
   const GLuint zero = 0;
   glClearTexImage(sums_.get(), 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
-  if (count) {
-    glBindFramebuffer(GL_FRAMEBUFFER, transparent_framebuffer_.get());
-    glViewport(0, 0, width_, height_);
-    glDisable(GL_DEPTH_TEST);
-    glDisable(GL_BLEND);
-    ShadeProgram& program = shade_program(ao, false, false, /*transparent=*/true);
-    program.set_ray(ray_uniforms(camera, projection, width_, height_));
+  glBindFramebuffer(GL_FRAMEBUFFER, transparent_framebuffer_.get());
+  glViewport(0, 0, width_, height_);
+  glDisable(GL_DEPTH_TEST);
+  glDisable(GL_BLEND);
+  glBindTextureUnit(kOpaqueDepthUnit, opaque_depth_.get());
+  glBindImageTexture(0, sums_.get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, transparent_spheres_.get());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, bond_atoms_.get());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, bonds_.get());
+  if (ao == AoMode::vertex_cones) {
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, transparent_ambient_.get());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, bond_ambient_.get());
+  }
+  glBindVertexArray(sphere_vao_.get());
+  const RayUniforms ray = ray_uniforms(camera, projection, width_, height_);
+  const glm::mat4 view_to_world = glm::inverse(camera.view_matrix());
+  const glm::mat4 view_to_texture =
+      ao != AoMode::off ? world_to_texture(volume_.grid()) * view_to_world : glm::mat4(1.0f);
+  for (const bool of_bonds : {false, true}) {
+    const size_t n = of_bonds ? halves : count;
+    if (!n) continue;
+    ShadeProgram& program = shade_program(ao, false, of_bonds, /*transparent=*/true);
+    program.set_ray(ray);
     program.set_lights(dump_image_lights(style));
-    const glm::mat4 view_to_world = glm::inverse(camera.view_matrix());
-    const glm::mat4 view_to_texture =
-        ao != AoMode::off ? world_to_texture(volume_.grid()) * view_to_world : glm::mat4(1.0f);
     program.set_view(view_to_world, view_to_texture, int(style.shade));
     program.set_weights(height_, range.near, range.far);
     program.use();
-    glBindTextureUnit(kOpaqueDepthUnit, opaque_depth_.get());
-    glBindImageTexture(0, sums_.get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, transparent_spheres_.get());
-    if (ao == AoMode::vertex_cones)
-      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, transparent_ambient_.get());
-    glBindVertexArray(sphere_vao_.get());
-    glDrawArrays(GL_TRIANGLES, 0, GLsizei(6 * count));
-    glEnable(GL_DEPTH_TEST);
+    // Perspective bonds are boxes: their faces towards the eye only, so that each covered
+    // pixel adds a half once (as visibility_pass draws them).
+    if (of_bonds && ray.perspective) glEnable(GL_CULL_FACE), glCullFace(GL_BACK);
+    glDrawArrays(GL_TRIANGLES, 0, GLsizei((of_bonds && ray.perspective ? 36 : 6) * n));
+    glDisable(GL_CULL_FACE);
   }
+  glEnable(GL_DEPTH_TEST);
   glMemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT);
   sums.width = width_, sums.height = height_;
   sums.planes.resize(TransparentSums::kPlanes * sums.pixels());

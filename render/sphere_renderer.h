@@ -52,12 +52,13 @@ class OSAO_EXPORT SphereRenderer {
                            const Ellipsoid* ellipsoids = nullptr, size_t ellipsoid_count = 0,
                            const BondSet* bonds = nullptr);
 
-  // The transparent spheres (transparency.h) over a finished opaque picture of this camera,
-  // whose view distances are `depth` (FrameImage::depth: rows top down, the camera's size):
-  // their fixed-point sums into `sums`. `bounds` are those the opaque picture was drawn with
-  // (its depth range sets the weights), the volume and the AO those it was shaded with.
-  void transparent_sums(const Sphere* spheres, size_t count, const Bounds& bounds,
-                        const Camera& camera, const RenderStyle& style,
+  // The transparent spheres and half bonds (transparency.h) over a finished opaque picture of
+  // this camera, whose view distances are `depth` (FrameImage::depth: rows top down, the
+  // camera's size): their fixed-point sums into `sums`. `bounds` are those the opaque picture
+  // was drawn with (its depth range sets the weights), the volume and the AO those it was
+  // shaded with.
+  void transparent_sums(const Sphere* spheres, size_t count, const BondSet* bonds,
+                        const Bounds& bounds, const Camera& camera, const RenderStyle& style,
                         const std::vector<float>& depth, TransparentSums& sums);
 
   // Draws as render does, but leaves the picture on the GPU: the pixels are copied into pixel
@@ -165,7 +166,7 @@ class OSAO_EXPORT SphereRenderer {
   VisibilityProgram sphere_visibility_, ellipsoid_visibility_, bond_visibility_;
   // The second, over the picture: [ellipsoids][bonds][AoMode], built when first used.
   ShadeProgram shade_programs_[2][2][kAoModes];
-  ShadeProgram transparent_programs_[kAoModes];
+  ShadeProgram transparent_programs_[2][kAoModes];  // [bonds][AoMode]
   SphereAoProgram sphere_ao_program_;
   BoxProgram box_program_;
   GlBuffer ao_block_;  // AoParams, as the programs read them
@@ -195,8 +196,8 @@ class OSAO_EXPORT SphereRenderer {
   GlTexture opaque_depth_, sums_;
   GlFramebuffer transparent_framebuffer_;
   int transparency_width_ = 0, transparency_height_ = 0;
-  GlFramebuffer framebuffer_;              // colour, ambient factor, depth: the picture
-  GlFramebuffer visibility_framebuffer_;   // ids, the same depth
+  GlFramebuffer framebuffer_;             // colour, ambient factor, depth: the picture
+  GlFramebuffer visibility_framebuffer_;  // ids, the same depth
   GlTexture color_, ambient_, ids_, depth_;
   int width_ = 0, height_ = 0;                  // the image
   int targets_width_ = 0, targets_height_ = 0;  // the GL targets (make_targets)

@@ -130,10 +130,15 @@ vec3 shaded(vec3 base, vec3 n, float ambient) {
 }
 
 #ifdef TRANSPARENT
-// The transparent spheres (render/transparency.h): drawn as sphere.vert's quads over the
-// finished opaque picture, each fragment in front of it shaded here and added, in fixed point,
-// into the pixel's sums: integer additions give the same sums in any order, on any ranks.
+// The transparent spheres (render/transparency.h), or with BONDS their half bonds: drawn as
+// sphere.vert's quads (bond.vert's) over the finished opaque picture, each fragment in front of
+// it shaded here and added, in fixed point, into the pixel's sums: integer additions give the
+// same sums in any order, on any ranks.
+#ifdef BONDS
+flat in vec3 a_view, b_view;
+#else
 flat in vec3 center_view;
+#endif
 flat in float radius;
 flat in uint id;
 uniform sampler2D opaque_depth;  // FrameImage::depth: view distance, rows top down
@@ -144,14 +149,30 @@ layout(r32ui, binding = 0) uniform coherent uimage2DArray sums;
 void main() {
   vec3 origin, dir, hit, n;
   pixel_ray(origin, dir);
+#ifdef BONDS
+  if (!cylinder_hit(origin, dir, a_view, b_view, radius, false, hit, n)) discard;
+#else
   if (!sphere_hit(origin, dir, center_view, radius, false, hit, n)) discard;
+#endif
   ivec2 p = ivec2(gl_FragCoord.xy);
   float distance = -hit.z;
   if (!(distance < texelFetch(opaque_depth, ivec2(p.x, picture_height - 1 - p.y), 0).r)) discard;
-  int i = int(id) - 1;
+  int i = int((id & 0x3fffffffu) - 1u);
+#ifdef BONDS
+  // A half bond's occlusion is its atom's (as the opaque pass shades it).
+  int atom;
+  vec3 center, far_end;
+  float bond_radius;
+  uint packed_color;
+  bond_of(i, atom, center, far_end, bond_radius, packed_color);
+  float ambient = particle_ambient(atom, kBond, center, bond_atoms[5 * atom + 3], hit, n,
+                                   vec3(0.0), mat3(1.0));
+  vec4 color = unpackUnorm4x8(packed_color);
+#else
   vec3 center = vec3(spheres[5 * i], spheres[5 * i + 1], spheres[5 * i + 2]);
   vec4 color = unpackUnorm4x8(floatBitsToUint(spheres[5 * i + 4]));
   float ambient = particle_ambient(i, kSphere, center, radius, hit, n, vec3(0.0), mat3(1.0));
+#endif
   uvec3 c = uvec3(shaded(color.rgb, n, ambient) * 255.0 + 0.5);
   // The weight: nearer fragments count more in the pixel's mean colour (weighted blended OIT).
   float d = clamp((distance - weight_depth.x) * weight_depth.y, 0.0, 1.0);

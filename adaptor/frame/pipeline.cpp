@@ -265,12 +265,21 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
     gpu_volume(grid, collectives, guarded);
   // Transparent spheres were splatted with the rest (by their opacity); they are drawn after the
   // opaque picture, over it. One pass, only for frames that have them.
-  transparent_.clear();
+  transparent_.clear(), transparent_bonds_.halves.clear(), transparent_bonds_.atoms.clear();
   if (counts_.transparent) {
-    const auto opaque = std::stable_partition(spheres_.begin(), spheres_.end(),
-                                              [](const Sphere& s) { return s.rgba >> 24 == 255; });
+    auto see_through = [](uint32_t rgba) { return rgba >> 24 != 255; };
+    const auto opaque = std::stable_partition(
+        spheres_.begin(), spheres_.end(), [&](const Sphere& s) { return !see_through(s.rgba); });
     transparent_.assign(opaque, spheres_.end());
     spheres_.erase(opaque, spheres_.end());
+    auto& halves = bonds_.halves;
+    const auto opaque_halves = std::stable_partition(
+        halves.begin(), halves.end(), [&](const Bond& h) { return !see_through(h.rgba); });
+    if (opaque_halves != halves.end()) {
+      transparent_bonds_.halves.assign(opaque_halves, halves.end());
+      transparent_bonds_.atoms = bonds_.atoms;  // the halves index them
+      halves.erase(opaque_halves, halves.end());
+    }
   }
   keep(box, global, mean_radius, have_volume, collectives != nullptr);
 }
@@ -465,8 +474,8 @@ void FramePipeline::transparent_sums(const ViewSettings& view, const std::vector
   Camera camera;
   RenderStyle style;
   view_camera(view, camera, style);
-  renderer_.transparent_sums(transparent_.data(), transparent_.size(), global_, camera, style,
-                             depth, sums);
+  renderer_.transparent_sums(transparent_.data(), transparent_.size(), &transparent_bonds_, global_,
+                             camera, style, depth, sums);
   transparent_ms_ = ms_since(t);
 }
 

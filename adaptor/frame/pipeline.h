@@ -120,6 +120,7 @@ class FramePipeline {
   SphereRenderer renderer_;
   std::vector<Sphere> spheres_;
   std::vector<Sphere> transparent_;  // the spheres less than opaque, out of spheres_
+  BondSet transparent_bonds_;        // the half bonds at them, out of bonds_
   double transparent_ms_ = 0;
   std::vector<Ellipsoid> ellipsoids_;  // particles with a shape (pack_ellipsoids)
   BondSet bonds_;                      // half bonds (pack_bonds), with `bond` on

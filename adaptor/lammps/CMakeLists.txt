@@ -202,6 +202,13 @@ if(OSAO_BUILD_TESTS)
       FIXTURES_REQUIRED "lammps_peptide_bonds_1;lammps_peptide_bonds_3")
   endif()
 
+  # Transparency: the whole peptide deck with its water see-through by group (`opacity all
+  # 0.12`, then the peptide opaque again: the last group wins) and the counter-ions by type;
+  # the same picture on 2 ranks.
+  osao_lammps_stock(peptide_transparent peptide/in.peptide
+    "fix viz all osao 25 @OUT@/frames/pep.*.png size 320 240 zoom 2 diameter * 0.8 bond atom 0.3 opacity all 0.12 opacity peptide 1 opacity 14 0.5"
+    25 "frames/pep.000000000.png|frames/pep.000000025.png" frames/pep.000000025.png)
+
   # Annotations: a label with the step, the time and a LAMMPS variable, the legend of
   # color_by, a scale bar, supersampled; the same picture on 2 ranks.
   osao_lammps_stock(melt_annotations melt/in.melt

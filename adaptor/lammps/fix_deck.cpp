@@ -1,6 +1,7 @@
 /* The fix osao line as osao deck text: see fix_deck.h. */
 #include "fix_deck.h"
 
+#include <cctype>
 #include <cstdlib>
 
 namespace osao_fix {
@@ -67,6 +68,19 @@ FixLine split_fix_line(const std::vector<std::string> &args)
   for (size_t i = 0; i < args.size(); ++i) {
     if (args[i] == "amap") {
       i = read_amap(args, i, amap_lo, amap_hi) - 1;
+      continue;
+    }
+    // `opacity GROUP A`: a LAMMPS group name starts with a letter or '_', a type range not.
+    if (args[i] == "opacity" && i + 2 < args.size() && !args[i + 1].empty() &&
+        (std::isalpha(static_cast<unsigned char>(args[i + 1][0])) || args[i + 1][0] == '_')) {
+      const double a = std::strtod(args[i + 2].c_str(), nullptr);
+      if (!is_number(args[i + 2]) || !(a >= 0 && a <= 1))
+        throw FixLineError("'opacity " + shown(args[i + 1]) +
+                           "': the opacity must be a number "
+                           "from 0 (not drawn) to 1 (opaque), got '" +
+                           shown(args[i + 2]) + "'");
+      line.group_opacity.push_back({args[i + 1], float(a)});
+      i += 2;
       continue;
     }
     if (args[i] != "deck") {

@@ -12,6 +12,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace osao_fix {
@@ -29,6 +30,8 @@ struct FixLine {
   std::string deck_file;
   std::vector<std::string> rest;
   std::vector<std::string> notes;    // what the fix says once about how it read the line
+  // `opacity GROUP A` (a group name where the deck has a type): the fix's, per atom.
+  std::vector<std::pair<std::string, float>> group_opacity;
 };
 FixLine split_fix_line(const std::vector<std::string> &args);
 

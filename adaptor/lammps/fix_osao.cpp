@@ -79,6 +79,14 @@ FixOSAO::FixOSAO(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
     why = e.what();
   }
   if (!why.empty()) error->all(FLERR, prefix() + why + usage);
+  for (const auto &[name, a] : line.group_opacity) {
+    const int g = group->find(name);
+    if (g < 0)
+      error->all(FLERR, prefix() + "opacity: there is no group '" + name +
+                            "': define it with a group command before this fix, or give an atom "
+                            "type (opacity TYPE A)");
+    group_opacity.push_back({group->bitmask[g], a});
+  }
 
   osao_status status = osao_initialize(nullptr, text.c_str(), MPI_Comm_c2f(world), &context);
   if (status != OSAO_OK || !context) {
@@ -350,6 +358,8 @@ void FixOSAO::hold()
   copy(p.orientation, p.orientation_stride, held.orientation, 4);
   held.type.assign(atom->type, atom->type + n);
   held.mask.assign(p.mask, p.mask ? p.mask + n : p.mask);
+  const float *opacity = opacity_values();
+  held.opacity.assign(opacity, opacity ? opacity + n : opacity);
   held.step = update->ntimestep;
 }
 
@@ -370,6 +380,19 @@ const double *FixOSAO::radius_values(size_t &stride)
     radius_copy[i] = t < int(type_size.size()) && type_size[t] > 0 ? type_size[t] : atom->radius[i];
   }
   return radius_copy.data();
+}
+
+// Per-atom opacity from the fix line's `opacity GROUP A` (of an atom in several, the last
+// group's), -1 (its type's) elsewhere; null without any.
+const float *FixOSAO::opacity_values()
+{
+  if (group_opacity.empty()) return nullptr;
+  const int nlocal = atom->nlocal;
+  opacity_copy.assign(size_t(nlocal), -1.0f);
+  for (int i = 0; i < nlocal; ++i)
+    for (const auto &[bit, a] : group_opacity)
+      if (atom->mask[i] & bit) opacity_copy[i] = a;
+  return opacity_copy.data();
 }
 
 // The atoms of a frame: LAMMPS's arrays (owned atoms, no copy where LAMMPS has them as osao
@@ -453,6 +476,9 @@ void FixOSAO::render(const Held *held_atoms)
     bonds.type_stride = sizeof(int);
   }
   if (!held_atoms) set_label_values();
+  if (!group_opacity.empty())
+    osao_set_opacity(context, held_atoms ? held_atoms->opacity.data() : opacity_values(),
+                     sizeof(float));
   const osao_status status =
       osao_execute_bonded(context, step, time, &p, bonds.count ? &bonds : nullptr, &box);
   if (status != OSAO_OK && status != OSAO_SKIPPED)    // only with `on_error abort`

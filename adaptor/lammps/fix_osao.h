@@ -61,6 +61,7 @@ private:
     std::vector<double> x, radius, scalar, shape, orientation;
     std::vector<int> type;
     std::vector<std::uint8_t> mask;
+    std::vector<float> opacity;
   };
   void render(const Held *held = nullptr);
   osao_particles particles(const Held *held);
@@ -68,6 +69,7 @@ private:
   void check_settings();
   void read_type_sizes();
   const double *radius_values(size_t &stride);
+  const float *opacity_values();
   [[noreturn]] void fail(const std::string &why);
   std::string prefix() const;
   std::string partition() const;    // "pN" under -partition, else ""
@@ -100,6 +102,10 @@ private:
   std::vector<double> type_size;     // per type: the radius the deck gives, 0 if none
   bool sizes_cover_types = false;    // every type has one: osao's table, no per-atom copy
   std::vector<double> radius_copy;    // per-atom radii: the deck's per type, else LAMMPS's
+  // `opacity GROUP A` on the fix line: each group's bit and opacity, in the line's order, and
+  // the per-atom opacities they give (-1: the type's), reused.
+  std::vector<std::pair<int, float>> group_opacity;
+  std::vector<float> opacity_copy;
   bool empty_group_said = false;
   std::vector<int> bond_pairs, bond_types;    // this frame's bonds (bond_list), reused
   std::vector<std::string> label_values;      // the labels' {v_NAME} variables
