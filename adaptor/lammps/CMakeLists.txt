@@ -461,6 +461,10 @@ if(OSAO_BUILD_TESTS)
       "compute pe all pe/atom|fix viz all osao 25 @OUT@/f.*.png color_by c_pe[99999999999] grey 0 1"
       "fix osao .viz.: color_by c_pe.99999999999.: no column .99999999999. .too large.")
     # Clashes and dump image keywords osao cannot honour, refused at the fix line.
+    osao_lammps_error(opacity_no_group "fix viz all osao 25 @OUT@/f.*.png opacity water 0.2"
+      "fix osao .viz.: opacity: there is no group 'water'")
+    osao_lammps_error(opacity_range "fix viz all osao 25 @OUT@/f.*.png opacity all 2"
+      "fix osao .viz.: 'opacity all': the opacity must be a number from 0")
     osao_lammps_error(clash_every "fix viz all osao 25 @OUT@/f.*.png every 10"
       "fix osao .viz.: .every 10. .on the fix line or in its deck file. clashes with N = 25")
     osao_lammps_error(clash_type "fix viz all osao 25 @OUT@/f.*.png adiam 9 2"
