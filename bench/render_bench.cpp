@@ -7,6 +7,8 @@
 // [--samples N] (supersampled, averaged down within the frame's time) [--bonds D] (the polymer
 // scene's bonds drawn at diameter D, `bond atom D`) [--labels] (two labels, the legend of
 // color_by and a scale bar drawn into each frame, their time printed beside the frame's)
+// [--opacity A] (type 2 of each scene see-through at opacity A: the transparent pass and its
+// blend, printed as "transp", within the frame's total)
 // --least prints each stage's least time over the frames instead of the median: on a shared
 // machine the least disturbed frame is the nearest to a quiet run's.
 #include <algorithm>
@@ -32,7 +34,7 @@ int main(int argc, char** argv) {
   int frames = 5;
   std::string out = "/tmp/osao-bench", ao = "all", only = "all";
   bool least = false;
-  double zoom = 1.7, bond_diameter = 0;
+  double zoom = 1.7, bond_diameter = 0, opacity = 1;
   int samples = 1;
   bool labels = false;
   for (int i = 1; i < argc; ++i) {
@@ -53,6 +55,8 @@ int main(int argc, char** argv) {
       samples = std::atoi(argv[++i]);
     else if (a == "--bonds" && i + 1 < argc)
       bond_diameter = std::atof(argv[++i]);
+    else if (a == "--opacity" && i + 1 < argc)
+      opacity = std::atof(argv[++i]);
     else if (a == "--labels")
       labels = true;
     else
@@ -74,6 +78,8 @@ int main(int argc, char** argv) {
   settings.samples = samples;
   settings.appearance.bonds.draw = bond_diameter > 0;
   settings.appearance.bonds.diameter = bond_diameter;
+  if (opacity < 1) settings.appearance.type_opacity = {-1, -1, float(opacity)};
+  osao::TransparentSums sums;
   if (labels) {
     // The legend's map: the scenes have no scalar, so their type colours stay.
     osao::apply_settings(
@@ -93,9 +99,9 @@ int main(int argc, char** argv) {
   std::printf("renderer: %s (%s), 1280x720, %d samples, bonds %g, %s of %d frames\n",
               context.renderer().c_str(), context.platform().c_str(), samples, bond_diameter,
               least ? "least" : "median", frames);
-  std::printf("%-7s %9s %-8s %8s %6s %6s %6s %6s %6s %6s %6s %6s %8s\n", "scene", "particles", "ao",
-              "drawn", "pack", "volume", "cull", "upload", "cones", "draw", "read", "write",
-              "total ms");
+  std::printf("%-7s %9s %-8s %8s %6s %6s %6s %6s %6s %6s %6s %6s %6s %8s\n", "scene", "particles",
+              "ao", "drawn", "pack", "volume", "cull", "upload", "cones", "draw", "read", "transp",
+              "write", "total ms");
   for (size_t n : sizes) {
     for (const char* kind : {"random", "fcc", "polymer"}) {
       if (only != kind && (only != "all" || std::string(kind) == "polymer")) continue;
@@ -106,7 +112,7 @@ int main(int argc, char** argv) {
       osao::ParticleView view = scene.view();
       for (size_t m = 0; m < modes.size(); ++m) {
         osao::FramePipeline& pipeline = *pipelines[m];
-        std::vector<double> st[9];
+        std::vector<double> st[10];
         size_t drawn = 0;
         // Frames of the AO modes interleave with the others only across scenes; each mode's
         // frames run back to back after one warm-up frame (shader JIT, buffer growth).
@@ -114,6 +120,12 @@ int main(int argc, char** argv) {
           auto t0 = Clock::now();
           osao::FrameImage& image =
               const_cast<osao::FrameImage&>(pipeline.render(view, &scene.box));
+          auto tt = Clock::now();
+          if (pipeline.transparent()) {
+            pipeline.transparent_sums(settings.view, image.depth, sums);
+            osao::blend_transparent(sums, image);
+          }
+          const double transparent_ms = ms_since(tt);
           osao::resolve_samples(image, osao::sample_factor(settings));
           auto tl = Clock::now();
           annotations.draw(image, f, 0.5 * f, pipeline.appearance(), pipeline.pixel_size());
@@ -125,17 +137,18 @@ int main(int argc, char** argv) {
           double w = ms_since(t1), total = ms_since(t0);
           if (f == 0) continue;
           const auto& t = pipeline.times();
-          double v[9] = {t.pack + t.mips, t.gpu.volume,    t.gpu.cull, t.gpu.upload, t.gpu.ambient,
-                         t.gpu.draw,      t.gpu.read_back, w,          total};
-          for (int k = 0; k < 9; ++k) st[k].push_back(v[k]);
+          double v[10] = {
+              t.pack + t.mips, t.gpu.volume,   t.gpu.cull, t.gpu.upload, t.gpu.ambient, t.gpu.draw,
+              t.gpu.read_back, transparent_ms, w,          total};
+          for (int k = 0; k < 10; ++k) st[k].push_back(v[k]);
           drawn = t.gpu.drawn;
         }
         std::printf("%-7s %9zu %-8s %8zu", kind, scene.count(), mode_name[int(modes[m])], drawn);
         auto pick = [&](const std::vector<double>& v) {
           return least ? *std::min_element(v.begin(), v.end()) : median(v);
         };
-        for (int k = 0; k < 8; ++k) std::printf(" %6.1f", pick(st[k]));
-        std::printf(" %8.1f\n", pick(st[8]));
+        for (int k = 0; k < 9; ++k) std::printf(" %6.1f", pick(st[k]));
+        std::printf(" %8.1f\n", pick(st[9]));
         std::fflush(stdout);
       }
     }

@@ -469,6 +469,9 @@ void SphereRenderer::make_transparency_targets() {
   check_gl("transparency setup");
 }
 
+// On a software rasterizer the CPU adds the spheres where it would shade them (CpuPasses::plan):
+// llvmpipe runs the program's five image atomics a lane at a time (bench/RESULTS.md,
+// "Transparency"); GL draws the half bonds, and the spheres elsewhere.
 void SphereRenderer::transparent_sums(const Sphere* spheres, size_t count, const BondSet* bonds,
                                       const Bounds& bounds, const Camera& camera,
                                       const RenderStyle& style, const std::vector<float>& depth,
@@ -477,8 +480,29 @@ void SphereRenderer::transparent_sums(const Sphere* spheres, size_t count, const
   resize(camera.width, camera.height);
   if (depth.size() != size_t(width_) * height_)
     throw std::logic_error("transparent_sums: the opaque depth is not the picture's size");
-  make_transparency_targets();
   const DepthRange range = depth_range(bounds, camera, {});
+  const AoMode ao = volume_.has() ? style.ao : AoMode::off;
+  const AoParams params = ao != AoMode::off ? ao_params(style, volume_.grid()) : AoParams{};
+  const CpuPasses::Plan cpu = cpu_.plan(ao, style, camera, 0, false);
+  const size_t halves = bonds && !bonds->empty() ? bonds->halves.size() : 0;
+  const size_t gl_spheres = cpu.shade ? 0 : count;
+  sums.width = width_, sums.height = height_;
+  sums.planes.assign(TransparentSums::kPlanes * sums.pixels(), 0);
+  if (gl_spheres || halves)
+    transparent_gl(spheres, gl_spheres, bonds, cpu.cones, range, camera, style, depth, sums);
+  if (cpu.shade && count) {
+    if (ao == AoMode::vertex_cones) cpu_.sphere_ambient(params, spheres, count);
+    cpu_.add_transparent(spheres, count, ao == AoMode::vertex_cones ? &params : nullptr,
+                         depth.data(), range.near, range.far, camera, style, sums);
+  }
+}
+
+// transparent_sums' GL part: `count` spheres and the half bonds into `sums` (zero).
+void SphereRenderer::transparent_gl(const Sphere* spheres, size_t count, const BondSet* bonds,
+                                    bool cpu_cones, DepthRange range, const Camera& camera,
+                                    const RenderStyle& style, const std::vector<float>& depth,
+                                    TransparentSums& sums) {
+  make_transparency_targets();
   const glm::mat4 projection = camera.projection_matrix(range.near, range.far);
   const AoMode ao = volume_.has() ? style.ao : AoMode::off;
   const AoParams params = ao != AoMode::off ? ao_params(style, volume_.grid()) : AoParams{};
@@ -486,7 +510,6 @@ void SphereRenderer::transparent_sums(const Sphere* spheres, size_t count, const
   // The half bonds into the opaque frame's bond buffers (its draw has them already).
   const size_t halves = bonds && !bonds->empty() ? upload_bonds(bonds, false) : 0;
   if (ao != AoMode::off) bind_ao(params);
-  const bool cpu_cones = cpu_.plan(ao, style, camera, 0, false).cones;
   if (ao == AoMode::vertex_cones && count)
     sphere_ambient(params, cpu_cones, spheres, count, transparent_spheres_.get(),
                    transparent_ambient_, transparent_ambient_capacity_, true);
@@ -534,8 +557,6 @@ void SphereRenderer::transparent_sums(const Sphere* spheres, size_t count, const
   }
   glEnable(GL_DEPTH_TEST);
   glMemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT);
-  sums.width = width_, sums.height = height_;
-  sums.planes.resize(TransparentSums::kPlanes * sums.pixels());
   glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
   glPixelStorei(GL_PACK_ALIGNMENT, 4);
   const size_t plane = sums.pixels();

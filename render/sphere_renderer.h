@@ -153,6 +153,9 @@ class OSAO_EXPORT SphereRenderer {
   // The shading program of a frame, built when first asked for (`transparent`: spheres only).
   ShadeProgram& shade_program(AoMode ao, bool ellipsoids, bool bonds, bool transparent = false);
   void make_transparency_targets();
+  void transparent_gl(const Sphere* spheres, size_t count, const BondSet* bonds, bool cpu_cones,
+                      DepthRange range, const Camera& camera, const RenderStyle& style,
+                      const std::vector<float>& depth, TransparentSums& sums);
   void draw_outline(const std::vector<Segment>& outline, const Camera& camera,
                     const RenderStyle& style, const glm::mat4& projection);
 

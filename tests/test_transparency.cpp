@@ -82,13 +82,15 @@ struct Scene {
 
 // The picture of `scene` under the deck's words, its transparent spheres blended in as the
 // adaptor and osao-render do.
-FrameImage picture(const Scene& scene, const std::string& words, bool* transparent = nullptr) {
+FrameImage picture(const Scene& scene, const std::string& words, bool* transparent = nullptr,
+                   bool gl_only = false) {
   Settings s;
   std::vector<std::string> w;
   std::string word;
   for (std::istringstream in("size 160 120 radius * 0.6 " + words); in >> word;) w.push_back(word);
   apply_settings(w, s);
   FramePipeline pipeline(s);
+  if (gl_only) pipeline.renderer().set_cpu_shading(false);
   FrameImage im = pipeline.render(scene.view(), &scene.box);
   if (transparent) *transparent = pipeline.transparent();
   if (pipeline.transparent()) {
@@ -150,6 +152,25 @@ TEST(Transparency, SeeThroughShowsWhatIsBehindAndDoesNotDependOnOrder) {
   EXPECT_EQ(differing(picture(scene, "projection persp opacity 2 0.5"),
                       picture(reversed, "projection persp opacity 2 0.5")),
             0u);
+}
+
+// On a software rasterizer the CPU adds the spheres of orthographic views (cpu/shading.h):
+// its sums are the GL program's but for float rounding.
+TEST(Transparency, TheCpuPassIsTheGlPass) {
+  if (!test::renderer().context().is_software()) GTEST_SKIP() << "a GPU: GL draws them all";
+  const Scene scene;
+  for (const char* ao : {"ao vertex_cones", "ao off"}) {
+    const std::string deck = std::string(ao) + " opacity 2 0.5 opacity 1 0.8";
+    const FrameImage cpu = picture(scene, deck), gl = picture(scene, deck, nullptr, true);
+    int largest = 0;
+    size_t over = 0;
+    for (size_t i = 0; i < cpu.rgba.size(); ++i) {
+      const int d = std::abs(int(cpu.rgba[i]) - int(gl.rgba[i]));
+      largest = std::max(largest, d), over += d > 1;
+    }
+    EXPECT_LE(largest, 3) << ao;
+    EXPECT_LT(over, cpu.rgba.size() / 200) << ao;
+  }
 }
 
 TEST(Transparency, PerParticleOpacityIsTheTypes) {

@@ -98,4 +98,15 @@ void CpuPasses::shade(const Sphere* spheres, size_t count, const AoParams* ao, i
   shade_on_cpu(in, camera, style, dump_image_lights(style), out);
 }
 
+void CpuPasses::add_transparent(const Sphere* spheres, size_t count, const AoParams* ao,
+                                const float* opaque_depth, double near, double far,
+                                const Camera& camera, const RenderStyle& style,
+                                TransparentSums& sums) const {
+  TransparentInput in;
+  in.spheres = spheres, in.count = count;
+  if (ao) in.sphere_ambient = ambient_.data(), in.volume = &volume_, in.ao = *ao;
+  in.opaque_depth = opaque_depth, in.near = near, in.far = far;
+  transparent_on_cpu(in, camera, style, dump_image_lights(style), sums);
+}
+
 }  // namespace osao

@@ -15,6 +15,7 @@
 #include "density_volume.h"
 #include "frame.h"
 #include "style.h"
+#include "transparency.h"
 
 namespace osao {
 
@@ -67,6 +68,12 @@ class CpuPasses {
   // else vertex_cones from the last sphere_ambient.
   void shade(const Sphere* spheres, size_t count, const AoParams* ao, int x, int y, int width,
              int height, const Camera& camera, const RenderStyle& style, FrameImage& out) const;
+  // The transparent spheres' sums (transparency.h) added into `sums`, for the frames whose
+  // spheres plan() has the CPU shade (its `shade` with no others and no outline); `ao` as for
+  // shade, the factors those of the last sphere_ambient (of these spheres).
+  void add_transparent(const Sphere* spheres, size_t count, const AoParams* ao,
+                       const float* opaque_depth, double near, double far, const Camera& camera,
+                       const RenderStyle& style, TransparentSums& sums) const;
 
  private:
   bool culling_, cones_, shading_;

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <vector>
+
+#include <omp.h>
 
 #include "cpu/lanes.h"
 #include "huge_pages.h"
@@ -142,10 +145,8 @@ void shade_block(const ShadingInput& in, const Frame& f, const RenderStyle& styl
   light(L, style.shade, f.background, m, b);
 }
 
-}  // namespace
-
-void shade_on_cpu(const ShadingInput& in, const Camera& camera, const RenderStyle& style,
-                  const Lights& lights, FrameImage& out) {
+// The view-space frame of shade_on_cpu and transparent_on_cpu.
+Frame frame_of(const Camera& camera, const RenderStyle& style) {
   const int W = camera.width, H = camera.height;
   Frame f;
   const glm::mat4 view = camera.view_matrix(), to_world = glm::inverse(view);
@@ -159,6 +160,111 @@ void shade_on_cpu(const ShadingInput& in, const Camera& camera, const RenderStyl
   f.pixel_size = float(camera.pixel_size);
   f.distance = float(camera.distance);
   f.background = pack_rgba(style.background[0], style.background[1], style.background[2]);
+  return f;
+}
+
+// One sphere's pixels [x0, x0 + m) of row gy (GL's) into the sums: those its ray hits in front
+// of the opaque depth `behind` (of row gy, from x0).
+void add_transparent(const TransparentInput& in, const Frame& f, const RenderStyle& style,
+                     const Lights& L, size_t k, float view_z, int x0, int gy, int m,
+                     const float* behind, uint32_t* const planes[TransparentSums::kPlanes],
+                     Block& b) {
+  const Sphere& s = in.spheres[k];
+  const float r = s.radius;
+  const float vx = f.view[0][0] * s.x + f.view[0][1] * s.y + f.view[0][2] * s.z + f.view[0][3];
+  const float vy = f.view[1][0] * s.x + f.view[1][1] * s.y + f.view[1][2] * s.z + f.view[1][3];
+  const float py = (float(gy) + 0.5f) * f.pixel_size + f.pixel_offset[1];
+  float distance[kBlock];
+  bool any = false;
+  for (int i = 0; i < m; ++i) {
+    const float px = (float(x0 + i) + 0.5f) * f.pixel_size + f.pixel_offset[0];
+    const float dx = px - vx, dy = py - vy, h = r * r - dx * dx - dy * dy;
+    distance[i] = -(view_z + std::sqrt(std::max(h, 0.0f)));
+    b.hit[i] = h >= 0 && distance[i] < behind[i];
+    any |= b.hit[i] != 0;
+    b.center[0][i] = s.x, b.center[1][i] = s.y, b.center[2][i] = s.z, b.radius[i] = r;
+    b.color[i] = s.rgba;
+    if (in.sphere_ambient)
+      b.plus[i] = in.sphere_ambient[2 * k], b.minus[i] = in.sphere_ambient[2 * k + 1];
+  }
+  if (!any) return;
+  surface(f, x0, gy, m, b);
+  if (in.sphere_ambient) {
+    axis_ambient(m, b);
+    if (in.volume && in.ao.cone_near > 0) {
+      const SurfacePoints at{
+          {b.center[0], b.center[1], b.center[2]}, b.radius, {b.world[0], b.world[1], b.world[2]}};
+      near_visibility(*in.volume, in.ao, at, size_t(m), b.near);
+      for (int i = 0; i < m; ++i) b.ambient[i] *= b.near[i];
+    }
+  } else {
+    std::fill_n(b.ambient, m, 1.0f);
+  }
+  light(L, style.shade, f.background, m, b);
+  const float alpha = byte_of(s.rgba, 3);
+  const uint32_t reveal = uint32_t(-std::log2(1.0f - alpha) * float(kRevealUnit) + 0.5f);
+  const float scale = float(1 / (in.far - in.near));
+  for (int i = 0; i < m; ++i) {
+    if (!b.hit[i]) continue;
+    const float d = std::min(std::max((distance[i] - float(in.near)) * scale, 0.0f), 1.0f);
+    const uint32_t q =
+        uint32_t(alpha * std::exp2(-float(kWeightFalloff) * d) * float(kWeightUnit) + 0.5f);
+    const size_t at = size_t(x0 + i);
+    for (int c = 0; c < 3; ++c) planes[c][at] += q * ((b.rgba[i] >> (8 * c)) & 0xff);
+    planes[3][at] += q;
+    planes[4][at] += reveal;
+  }
+}
+
+}  // namespace
+
+void transparent_on_cpu(const TransparentInput& in, const Camera& camera, const RenderStyle& style,
+                        const Lights& lights, TransparentSums& sums) {
+  const int W = camera.width, H = camera.height;
+  const Frame f = frame_of(camera, style);
+  const glm::mat4 view = camera.view_matrix();
+  const size_t plane = sums.pixels();
+  // Each sphere's rows and columns (GL's), and its view-space depth, once.
+  struct Extent {
+    int x0, x1, y0, y1;
+    float z;
+  };
+  std::vector<Extent> extents(in.count);
+  for (size_t k = 0; k < in.count; ++k) {
+    const Sphere& s = in.spheres[k];
+    const glm::vec4 v = view * glm::vec4(s.x, s.y, s.z, 1.0f);
+    const float reach = s.radius / f.pixel_size;
+    const float cx = (v.x - f.pixel_offset[0]) / f.pixel_size - 0.5f;
+    const float cy = (v.y - f.pixel_offset[1]) / f.pixel_size - 0.5f;
+    extents[k] = {int(std::max(0.0f, std::ceil(cx - reach))),
+                  int(std::min(float(W), std::floor(cx + reach) + 1)),
+                  int(std::max(0.0f, std::ceil(cy - reach))),
+                  int(std::min(float(H), std::floor(cy + reach) + 1)), v.z};
+  }
+#pragma omp parallel num_threads(thread_budget())
+  {
+    Block b;
+    const int t = omp_get_thread_num(), team = omp_get_num_threads();
+    const int band0 = H * t / team, band1 = H * (t + 1) / team;
+    for (size_t k = 0; k < in.count; ++k) {
+      const Extent& e = extents[k];
+      for (int gy = std::max(e.y0, band0); gy < std::min(e.y1, band1); ++gy) {
+        uint32_t* planes[TransparentSums::kPlanes];
+        for (int p = 0; p < TransparentSums::kPlanes; ++p)
+          planes[p] = sums.planes.data() + p * plane + size_t(gy) * W;
+        const float* behind = in.opaque_depth + size_t(H - 1 - gy) * W;
+        for (int x = e.x0; x < e.x1; x += kBlock)
+          add_transparent(in, f, style, lights, k, e.z, x, gy, std::min(kBlock, e.x1 - x),
+                          behind + x, planes, b);
+      }
+    }
+  }
+}
+
+void shade_on_cpu(const ShadingInput& in, const Camera& camera, const RenderStyle& style,
+                  const Lights& lights, FrameImage& out) {
+  const int W = camera.width, H = camera.height;
+  const Frame f = frame_of(camera, style);
   out.width = W, out.height = H;
   const size_t pixels = size_t(W) * H;
   resize_on_huge_pages(out.rgba, 4 * pixels);
