@@ -94,6 +94,7 @@ static const char* (*const setting_notes)(const osao_context*) = osao_setting_no
 static int (*const setting_bonds)(const osao_context*) = osao_setting_bonds;
 static const char* (*const setting_label_values)(const osao_context*) = osao_setting_label_values;
 static osao_status (*const set_value)(osao_context*, const char*, double) = osao_set_value;
+static osao_status (*const set_opacity)(osao_context*, const float*, size_t) = osao_set_opacity;
 static double (*const setting_type_radius)(const osao_context*, int) = osao_setting_type_radius;
 static int (*const setting_highest_type)(const osao_context*,
                                          const char**) = osao_setting_highest_type;
@@ -121,6 +122,7 @@ int main(void) {
   failed |= setting_every(NULL) != 0 || setting_ao_periodic(NULL) != 0;
   failed |= setting_bonds(NULL) != 0 || setting_label_values(NULL)[0] != '\0';
   failed |= set_value(NULL, "x", 1.0) != OSAO_ERROR_ARGUMENT;
+  failed |= set_opacity(NULL, NULL, 4) != OSAO_ERROR_ARGUMENT;
   failed |= setting_view(NULL, &theta, &phi) != OSAO_ERROR_ARGUMENT;
   failed |= setting_type_radius(NULL, 1) != 0;
   failed |= setting_highest_type(NULL, &where) != 0 || where == NULL || where[0] != '\0';

@@ -14,6 +14,7 @@
 
 #include "config/settings.h"
 #include "frame/pipeline.h"
+#include "osao/osao_query.h"
 #include "test_util.h"
 #include "transparency.h"
 
@@ -179,6 +180,32 @@ TEST(Transparency, PerParticleOpacityIsTheTypes) {
   for (size_t i = 0; i < scene.type.size(); ++i)
     scene.opacity.push_back(scene.type[i] == 2 ? 0.5f : -1.0f);  // -1: the type's (opaque)
   EXPECT_EQ(differing(by_type, picture(scene, "")), 0u);
+}
+
+TEST(Transparency, TheCApiTakesOpacitiesPerParticle) {
+  const auto dir = test::fresh_dir("transparency_c_api");
+  std::vector<double> xyz = {5, 5, 5, 6, 5, 5};
+  std::vector<int32_t> type = {1, 1};
+  osao_particles p = test::particles_of(xyz, type);
+  osao_box box{{0, 0, 0}, {10, 10, 10}, {0, 0, 0}, {0, 0, 0}};
+  const std::string deck =
+      "size 40 40 log none every 1 output " + (dir / "f").string() + ".*.png\n";
+  osao_context* c = nullptr;
+  ASSERT_EQ(osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c), OSAO_OK)
+      << osao_last_error(nullptr);
+  EXPECT_EQ(osao_set_opacity(nullptr, nullptr, 4), OSAO_ERROR_ARGUMENT);
+  const float opacity[2] = {0.0f, 0.5f};
+  EXPECT_EQ(osao_set_opacity(c, opacity, 2), OSAO_ERROR_ARGUMENT);  // below one float
+  ASSERT_EQ(osao_set_opacity(c, opacity, sizeof(float)), OSAO_OK);
+  EXPECT_EQ(osao_execute(c, 0, 0, &p, &box), OSAO_OK) << osao_last_error(c);
+  osao_frame_report report{};
+  ASSERT_EQ(osao_last_report(c, &report), OSAO_OK);
+  EXPECT_EQ(report.particles, 1u);  // the one at opacity 0 is not drawn
+  ASSERT_EQ(osao_set_opacity(c, nullptr, sizeof(float)), OSAO_OK);  // by type again
+  EXPECT_EQ(osao_execute(c, 1, 0, &p, &box), OSAO_OK) << osao_last_error(c);
+  ASSERT_EQ(osao_last_report(c, &report), OSAO_OK);
+  EXPECT_EQ(report.particles, 2u);
+  EXPECT_EQ(osao_finalize(c), OSAO_OK);
 }
 
 TEST(Transparency, NothingOfASphereBehindAnOpaqueOne) {

@@ -170,6 +170,16 @@ class Particles {
   // The same from a view.
   Particles& mask(Strided<uint8_t> m) { return mask(checked(m, "mask"), m.stride_bytes); }
 
+  // Per-particle opacity, 0 (not drawn) to 1 (opaque), negative: the type's (deck `opacity`);
+  // nullptr: by type. Borrowed as the particles are (osao_set_opacity in osao.h).
+  Particles& opacity(const float* a, std::size_t stride = sizeof(float)) {
+    opacity_ = a;
+    opacity_stride_ = stride;
+    return *this;
+  }
+  // The same from a view.
+  Particles& opacity(Strided<float> a) { return opacity(checked(a, "opacity"), a.stride_bytes); }
+
   // Bonds: `n` pairs of 0-based particle indices (int32_t pairs[n][2] by default), optional
   // 1-based bond types; indices from count() to count() + ghosts are other ranks' atoms held
   // after the own ones (osao_bonds in osao.h). Borrowed as the particles are.
@@ -190,6 +200,9 @@ class Particles {
   const osao_particles& c() const noexcept { return c_; }
   // The bonds for osao_execute_bonded, or null without any.
   const osao_bonds* c_bonds() const noexcept { return bonds_.atoms ? &bonds_ : nullptr; }
+  // The opacities for osao_set_opacity, or null.
+  const float* c_opacity() const noexcept { return opacity_; }
+  std::size_t opacity_stride() const noexcept { return opacity_stride_; }
 
  private:
   Particles() = default;  // only through the factories: positions are never missing
@@ -225,6 +238,8 @@ class Particles {
 
   osao_particles c_{};  // the description itself; optional arrays start NULL
   osao_bonds bonds_{};
+  const float* opacity_ = nullptr;
+  std::size_t opacity_stride_ = sizeof(float);
 };
 
 // The simulation box: orthogonal, or a triclinic cell (lo, hi as LAMMPS boxlo, boxhi, then tilt).
@@ -310,8 +325,11 @@ class Context {
   // Renders `step` if the deck asks for it: true if a frame was done, false if skipped.
   // Throws Error on failures (with the deck's `on_error warn`, a failed frame returns true).
   bool execute(int64_t step, double time, const Particles& particles, const Box* box = nullptr) {
-    osao_status s = osao_execute_bonded(live("execute"), step, time, &particles.c(),
-                                        particles.c_bonds(), box ? &box->c() : nullptr);
+    osao_status s =
+        osao_set_opacity(live("execute"), particles.c_opacity(), particles.opacity_stride());
+    if (s != OSAO_OK) throw Error(s, "osao::sim::Particles: the opacity stride is below 4 bytes");
+    s = osao_execute_bonded(live("execute"), step, time, &particles.c(), particles.c_bonds(),
+                            box ? &box->c() : nullptr);
     if (s == OSAO_OK) return true;
     if (s == OSAO_SKIPPED) return false;
     throw Error(s, message());
