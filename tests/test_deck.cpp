@@ -145,6 +145,7 @@ TEST(Deck, EveryKeywordParses) {
       {"acolor", "2*3 \"#00ff00\""},
       {"radius", "1 0.6"},
       {"diameter", "2 1.2"},
+      {"opacity", "2 0.5"},
       {"adiam", "* 1.0"},
       {"box", "yes 0.01"},
       {"axes", "yes 0.8 0.02"},
