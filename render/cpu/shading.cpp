@@ -111,6 +111,25 @@ OSAO_LANES void light(const Lights& L, ShadeMode mode, uint32_t background, int 
   }
 }
 
+// The surface, ambient factor and lit colour of a block whose spheres (and, with `factors`,
+// their six factors) are filled in; `volume`: vertex_cones' near sample, where ao.cone_near > 0.
+void lit_surface(const Frame& f, const RenderStyle& style, const Lights& L, bool factors,
+                 const DensityVolume* volume, const AoParams& ao, int x0, int gy, int m, Block& b) {
+  surface(f, x0, gy, m, b);
+  if (factors) {
+    axis_ambient(m, b);
+    if (volume && ao.cone_near > 0) {
+      const SurfacePoints at{
+          {b.center[0], b.center[1], b.center[2]}, b.radius, {b.world[0], b.world[1], b.world[2]}};
+      near_visibility(*volume, ao, at, size_t(m), b.near);
+      for (int i = 0; i < m; ++i) b.ambient[i] *= b.near[i];
+    }
+  } else {
+    std::fill_n(b.ambient, m, 1.0f);
+  }
+  light(L, style.shade, f.background, m, b);
+}
+
 // One block of row gy from x0: m pixels.
 void shade_block(const ShadingInput& in, const Frame& f, const RenderStyle& style, const Lights& L,
                  int W, int x0, int gy, int m, Block& b) {
@@ -130,19 +149,7 @@ void shade_block(const ShadingInput& in, const Frame& f, const RenderStyle& styl
     std::fill_n(b.rgba, m, f.background);
     return;
   }
-  surface(f, x0, gy, m, b);
-  if (in.sphere_ambient) {
-    axis_ambient(m, b);
-    if (in.volume && in.ao.cone_near > 0) {
-      const SurfacePoints at{
-          {b.center[0], b.center[1], b.center[2]}, b.radius, {b.world[0], b.world[1], b.world[2]}};
-      near_visibility(*in.volume, in.ao, at, size_t(m), b.near);
-      for (int i = 0; i < m; ++i) b.ambient[i] *= b.near[i];
-    }
-  } else {
-    std::fill_n(b.ambient, m, 1.0f);
-  }
-  light(L, style.shade, f.background, m, b);
+  lit_surface(f, style, L, in.sphere_ambient != nullptr, in.volume, in.ao, x0, gy, m, b);
 }
 
 // The view-space frame of shade_on_cpu and transparent_on_cpu.
@@ -188,19 +195,7 @@ void add_transparent(const TransparentInput& in, const Frame& f, const RenderSty
       b.plus[i] = in.sphere_ambient[2 * k], b.minus[i] = in.sphere_ambient[2 * k + 1];
   }
   if (!any) return;
-  surface(f, x0, gy, m, b);
-  if (in.sphere_ambient) {
-    axis_ambient(m, b);
-    if (in.volume && in.ao.cone_near > 0) {
-      const SurfacePoints at{
-          {b.center[0], b.center[1], b.center[2]}, b.radius, {b.world[0], b.world[1], b.world[2]}};
-      near_visibility(*in.volume, in.ao, at, size_t(m), b.near);
-      for (int i = 0; i < m; ++i) b.ambient[i] *= b.near[i];
-    }
-  } else {
-    std::fill_n(b.ambient, m, 1.0f);
-  }
-  light(L, style.shade, f.background, m, b);
+  lit_surface(f, style, L, in.sphere_ambient != nullptr, in.volume, in.ao, x0, gy, m, b);
   const float alpha = byte_of(s.rgba, 3);
   const uint32_t reveal = uint32_t(-std::log2(1.0f - alpha) * float(kRevealUnit) + 0.5f);
   const float scale = float(1 / (in.far - in.near));
