@@ -162,15 +162,18 @@ void check_numeric(const py::array& a, const char* what, bool integers_only) {
 class Particles {
  public:
   Particles(const py::object& positions, const py::object& types, const py::object& radii,
-            const py::object& scalar, const py::object& mask) {
+            const py::object& scalar, const py::object& mask, const py::object& opacity) {
     take_positions(positions);
     if (!types.is_none()) take_types(types);
     if (!radii.is_none()) take_real(radii, "radii", c_.radius, c_.radius_stride);
     if (!scalar.is_none()) take_real(scalar, "scalar", c_.scalar, c_.scalar_stride);
     if (!mask.is_none()) take_mask(mask);
+    if (!opacity.is_none()) take_opacity(opacity);
   }
 
   const osao_particles& c() const { return c_; }
+  const float* opacity() const { return opacity_; }  // osao_set_opacity's, or null
+  size_t opacity_stride() const { return opacity_stride_; }
   size_t count() const { return c_.count; }
   py::tuple copies() const {
     std::vector<std::string> once;
@@ -187,6 +190,7 @@ class Particles {
     };
     put("x", c_.x), put("y", c_.y), put("z", c_.z), put("types", c_.type);
     put("radii", c_.radius), put("scalar", c_.scalar), put("mask", c_.mask);
+    put("opacity", opacity_);
     return d;
   }
 
@@ -316,6 +320,17 @@ class Particles {
     keep_.push_back(a);
   }
 
+  // Opacities are float32 whatever the positions' type (osao_set_opacity).
+  void take_opacity(const py::object& obj) {
+    py::array a = per_particle(obj, "opacity");
+    check_numeric(a, "opacity", false);
+    const py::dtype want("float32");
+    if (!a.dtype().equal(want) || !readable(a, {0})) a = convert(a, "opacity", want);
+    opacity_ = static_cast<const float*>(a.data());
+    opacity_stride_ = stride_of(a, 0, sizeof(float));
+    keep_.push_back(a);
+  }
+
   void set_real(const py::dtype& d) { c_.real = d.itemsize() == 8 ? OSAO_FLOAT64 : OSAO_FLOAT32; }
 
   // A converted copy (float32 stays float32, everything else becomes float64 unless told).
@@ -328,6 +343,8 @@ class Particles {
   }
 
   osao_particles c_{};
+  const float* opacity_ = nullptr;
+  size_t opacity_stride_ = sizeof(float);
   std::vector<py::array> keep_;      // alive for as long as c_ points into them
   std::vector<std::string> copies_;  // the arrays that were converted
 };
@@ -399,7 +416,10 @@ class Context {
 
   bool execute(long long step, double time, const Particles& p, const osao_box* box) {
     osao_status s = OSAO_OK;
-    locked("execute", [&](osao_context* c) { s = osao_execute(c, step, time, &p.c(), box); });
+    locked("execute", [&](osao_context* c) {
+      s = osao_set_opacity(c, p.opacity(), p.opacity_stride());
+      if (s == OSAO_OK) s = osao_execute(c, step, time, &p.c(), box);
+    });
     deliver(s);
     return s == OSAO_OK;
   }
@@ -587,9 +607,10 @@ PYBIND11_MODULE(_osao, m) {
 
   py::class_<Particles>(m, "Particles",
                         "One frame's particles, described in place (see osao.Particles)")
-      .def(py::init<py::object, py::object, py::object, py::object, py::object>(),
+      .def(py::init<py::object, py::object, py::object, py::object, py::object, py::object>(),
            py::arg("positions"), py::arg("types") = py::none(), py::arg("radii") = py::none(),
-           py::arg("scalar") = py::none(), py::arg("mask") = py::none())
+           py::arg("scalar") = py::none(), py::arg("mask") = py::none(),
+           py::arg("opacity") = py::none())
       .def_property_readonly("count", &Particles::count)
       .def_property_readonly("dtype", &Particles::dtype)
       .def_property_readonly("copies", &Particles::copies,

@@ -148,16 +148,17 @@ class Context:
         _track(self)
 
     def execute(self, step, time, positions, types=None, radii=None, scalar=None, box=None,
-                mask=None):
+                mask=None, opacity=None):
         """Renders `step` if the deck asks for it; True if a frame was done, False if skipped.
         positions: N x 3, or (x, y, z); or an osao.Particles. box: osao.Box, (lo, hi) or None
-        (the particles' bounds frame the picture)."""
+        (the particles' bounds frame the picture). opacity: per particle, 0 (not drawn) to 1
+        (opaque), negative: the type's (the deck's `opacity TYPE A`)."""
         if isinstance(positions, Particles):
-            if types is not None or radii is not None or scalar is not None or mask is not None:
-                raise ArgumentError("pass types, radii, scalar and mask to osao.Particles")
+            if any(a is not None for a in (types, radii, scalar, mask, opacity)):
+                raise ArgumentError("pass types, radii, scalar, mask and opacity to osao.Particles")
             particles = positions
         else:
-            particles = Particles(positions, types, radii, scalar, mask)
+            particles = Particles(positions, types, radii, scalar, mask, opacity)
         if box is not None and not isinstance(box, _Box):
             try:
                 lo, hi = box

@@ -152,6 +152,24 @@ def test_triclinic_box_and_mask(tmp_path):
         assert c.last_report()["particles"] == 100
 
 
+def test_opacity_per_particle(tmp_path):
+    pos = lattice(500)
+    opacity = np.full(500, 0.5, np.float32)
+    opacity[:100] = 0  # not drawn
+    opacity[100:200] = -1  # the type's: opaque
+    p = osao.Particles(pos, opacity=opacity)
+    assert p.copies == () and p.addresses["opacity"] == opacity.ctypes.data
+    with small(tmp_path) as c:
+        c.execute(0, 0.0, p)
+        assert c.last_report()["particles"] == 400
+        # float64 is converted; without opacity every particle is drawn again.
+        c.execute(1, 0.0, pos, opacity=np.zeros(500))
+        assert c.last_report()["particles"] == 0
+        c.execute(2, 0.0, pos)
+        assert c.last_report()["particles"] == 500
+    assert osao.Particles(pos, opacity=np.zeros(500)).copies == ("opacity",)
+
+
 # ---- bad input ----------------------------------------------------------------------------
 
 
@@ -178,6 +196,7 @@ def test_bad_positions(positions, message):
     (dict(radii=np.ones((10, 1))), r"radii must be a 1-D array of 10"),
     (dict(scalar=np.ones(11)), r"scalar must be a 1-D array of 10"),
     (dict(mask=np.ones(10, np.float32)), r"mask must hold booleans"),
+    (dict(opacity=np.ones(9)), r"opacity must be a 1-D array of 10"),
 ])
 def test_bad_per_particle_arrays(kw, message):
     with pytest.raises(osao.ArgumentError, match=message):
