@@ -127,6 +127,16 @@ module osao
       integer(c_int) :: status
     end function osao_execute_bonded_c
 
+    ! osao_set_opacity(context, opacity, stride)
+    function osao_set_opacity_c(context, opacity, stride) &
+        bind(c, name='osao_set_opacity') result(status)
+      import :: c_ptr, c_int, c_size_t
+      type(c_ptr), value :: context                 ! from osao_initialize
+      type(c_ptr), value :: opacity                 ! c_loc of real(c_float) per particle, or null
+      integer(c_size_t), value :: stride            ! bytes from one to the next (4)
+      integer(c_int) :: status
+    end function osao_set_opacity_c
+
     ! osao_flush(context)
     function osao_flush_c(context) bind(c, name='osao_flush') result(status)
       import :: c_ptr, c_int
@@ -303,7 +313,8 @@ contains
   ! Renders `step` if the deck asks for it; OSAO_SKIPPED otherwise. Collective on rendered steps.
   ! bonds(2, n): 1-based particle indices of each bond (drawn as the deck's `bond` says), with
   ! optional bond_types(n); they are copied to osao_bonds' 0-based pairs for the call.
-  function execute_particles_i8(context, step, time, particles, box, bonds, bond_types) &
+  ! opacity(n): per particle, 0 (not drawn) to 1 (opaque), negative: the type's (`opacity`).
+  function execute_particles_i8(context, step, time, particles, box, bonds, bond_types, opacity) &
       result(status)
     type(osao_context), intent(in) :: context
     integer(c_int64_t), intent(in) :: step
@@ -312,6 +323,7 @@ contains
     type(osao_box), intent(in), target, optional :: box  ! absent: the particles frame the image
     integer(c_int32_t), intent(in), optional :: bonds(:, :)
     integer(c_int32_t), intent(in), target, optional :: bond_types(:)
+    real(c_float), intent(in), target, contiguous, optional :: opacity(:)
     integer(c_int) :: status
     integer(c_int32_t), allocatable, target :: pairs(:, :)
     type(osao_bonds), target :: b
@@ -328,11 +340,15 @@ contains
       end if
       bonds_ptr = c_loc(b)
     end if
+    status = osao_set_opacity_c(context%ptr, c_null_ptr, 4_c_size_t)
+    if (present(opacity)) then
+      if (size(opacity) > 0) status = osao_set_opacity_c(context%ptr, c_loc(opacity), 4_c_size_t)
+    end if
     status = osao_execute_bonded_c(context%ptr, step, time, particles, bonds_ptr, box_ptr)
   end function execute_particles_i8
 
   ! The same with a default-integer step.
-  function execute_particles_i4(context, step, time, particles, box, bonds, bond_types) &
+  function execute_particles_i4(context, step, time, particles, box, bonds, bond_types, opacity) &
       result(status)
     type(osao_context), intent(in) :: context
     integer, intent(in) :: step
@@ -341,13 +357,14 @@ contains
     type(osao_box), intent(in), target, optional :: box
     integer(c_int32_t), intent(in), optional :: bonds(:, :)
     integer(c_int32_t), intent(in), target, optional :: bond_types(:)
+    real(c_float), intent(in), target, contiguous, optional :: opacity(:)
     integer(c_int) :: status
     status = execute_particles_i8(context, int(step, c_int64_t), time, particles, box, bonds, &
-                                  bond_types)
+                                  bond_types, opacity)
   end function execute_particles_i4
 
   ! Renders x(3,n) positions (with optional types) if the deck asks for this step.
-  function execute_xyz_i8(context, step, time, x, types, box, bonds, bond_types) result(status)
+  function execute_xyz_i8(context, step, time, x, types, box, bonds, bond_types, opacity) result(status)
     type(osao_context), intent(in) :: context
     integer(c_int64_t), intent(in) :: step
     real(c_double), intent(in) :: time
@@ -356,13 +373,14 @@ contains
     type(osao_box), intent(in), target, optional :: box
     integer(c_int32_t), intent(in), optional :: bonds(:, :)
     integer(c_int32_t), intent(in), target, optional :: bond_types(:)
+    real(c_float), intent(in), target, contiguous, optional :: opacity(:)
     integer(c_int) :: status
     status = execute_particles_i8(context, step, time, osao_particles_xyz(x, types), box, bonds, &
-                                  bond_types)
+                                  bond_types, opacity)
   end function execute_xyz_i8
 
   ! The same with a default-integer step.
-  function execute_xyz_i4(context, step, time, x, types, box, bonds, bond_types) result(status)
+  function execute_xyz_i4(context, step, time, x, types, box, bonds, bond_types, opacity) result(status)
     type(osao_context), intent(in) :: context
     integer, intent(in) :: step
     real(c_double), intent(in) :: time
@@ -371,9 +389,10 @@ contains
     type(osao_box), intent(in), target, optional :: box
     integer(c_int32_t), intent(in), optional :: bonds(:, :)
     integer(c_int32_t), intent(in), target, optional :: bond_types(:)
+    real(c_float), intent(in), target, contiguous, optional :: opacity(:)
     integer(c_int) :: status
     status = execute_particles_i8(context, int(step, c_int64_t), time, &
-                                  osao_particles_xyz(x, types), box, bonds, bond_types)
+                                  osao_particles_xyz(x, types), box, bonds, bond_types, opacity)
   end function execute_xyz_i4
 
   ! Waits until every frame handed over is written (the deck's `queue`); their errors as

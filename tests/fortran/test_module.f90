@@ -29,7 +29,7 @@ program test_module
   type(osao_box) :: box
   character(len=4096) :: arg
   character(len=:), allocatable :: dir
-  integer :: i, failed, arglen
+  integer :: i, k, failed, arglen
 
   failed = 0
   call get_command_argument(1, arg, arglen)
@@ -68,9 +68,15 @@ program test_module
   ! Bonds, 1-based (the wrapper hands osao 0-based pairs): checked and passed on.
   if (osao_execute(ctx, 1, 0d0, x, types=types, box=box, bonds=reshape([1, 2, 3, 4], [2, 2])) &
       /= OSAO_OK) call fail('osao_execute with bonds: '//osao_last_error(ctx))
+  ! Opacity per particle: the first two not drawn, the others by type (opaque).
+  if (osao_execute(ctx, 2, 0d0, x, types=types, box=box, &
+                   opacity=[0.0_c_float, 0.0_c_float, (-1.0_c_float, k = 3, 8)]) /= OSAO_OK) &
+    call fail('osao_execute with opacity: '//osao_last_error(ctx))
+  if (osao_last_report(ctx, report) /= OSAO_OK) call fail('osao_last_report')
+  if (report%particles /= 6) call fail('opacity 0 did not leave two particles out')
   if (osao_flush(ctx) /= OSAO_OK) call fail('osao_flush')
   if (osao_finalize(ctx) /= OSAO_OK) call fail('osao_finalize')
-  if (count /= 3) call fail('no summary line at osao_finalize')
+  if (count /= 4) call fail('no summary line at osao_finalize')
   if (failed /= 0) stop 1
   print '(a)', 'all checks passed'
 
