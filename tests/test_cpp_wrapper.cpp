@@ -100,6 +100,21 @@ TEST_F(CppWrapper, LogLinesSettingsAndTheReport) {
   EXPECT_NE(lines[1].find("1 frames written, 0 failed"), std::string::npos) << lines[1];
 }
 
+// Per-particle opacity: 0 leaves a particle out; without it the next frame draws all.
+TEST_F(CppWrapper, OpacityPerParticle) {
+  Lattice lat;
+  osao::sim::Box box({0, 0, 0}, {4.5, 4.5, 4.5});
+  auto ctx = osao::sim::Context::from_text(deck() + "queue 0\n");
+  std::vector<float> opacity(lat.count(), 0.5f);
+  for (size_t i = 0; i < 5; ++i) opacity[i] = 0;
+  auto particles = osao::sim::Particles::aos(lat.xyz.data(), lat.count()).types(lat.type.data());
+  ASSERT_TRUE(ctx.execute(0, 0.0, osao::sim::Particles(particles).opacity(opacity.data()), box));
+  EXPECT_EQ(ctx.last_report().particles, lat.count() - 5);
+  ASSERT_TRUE(ctx.execute(2, 0.0, particles, box));
+  EXPECT_EQ(ctx.last_report().particles, lat.count());
+  ctx.finalize();
+}
+
 // finalize frees the context once: a second one throws and reaches no osao_finalize.
 TEST_F(CppWrapper, ASecondFinalizeThrowsAndFreesNothing) {
   auto ctx = osao::sim::Context::from_text(deck());
