@@ -34,6 +34,7 @@ struct Block {
   float world[3][kBlock];  // the same in the world, normalized
   float ambient[kBlock], near[kBlock];
   uint32_t rgba[kBlock];
+  float px[kBlock], py[kBlock];  // the pixel centres, view space
 };
 
 // The conversions go through int: AVX2 has no unsigned ones.
@@ -45,16 +46,22 @@ float byte_of(uint32_t word, int k) {
   return float(int((word >> (8 * k)) & 0xff)) * (1 / 255.0f);
 }
 
-// shade.frag's hit and normals for an orthographic ray through each pixel centre (x0 + i, gy):
-// impostor.glsl's sphere_hit with the discriminant clamped, as the shading pass has it.
-OSAO_LANES void surface(const Frame& f, int x0, int gy, int m, Block& b) {
-  const float py = (float(gy) + 0.5f) * f.pixel_size + f.pixel_offset[1];
+// The view-space centre of window pixel (x, gy), as impostor.glsl's pixel_ray.
+inline float pixel_x(const Frame& f, int x) {
+  return (float(x) + 0.5f) * f.pixel_size + f.pixel_offset[0];
+}
+inline float pixel_y(const Frame& f, int gy) {
+  return (float(gy) + 0.5f) * f.pixel_size + f.pixel_offset[1];
+}
+
+// shade.frag's hit and normals for an orthographic ray through each lane's pixel centre (px,
+// py): impostor.glsl's sphere_hit with the discriminant clamped, as the shading pass has it.
+OSAO_LANES void surface(const Frame& f, int m, Block& b) {
   for (int i = 0; i < m; ++i) {
     const float cx = b.center[0][i], cy = b.center[1][i], cz = b.center[2][i];
     const float vx = f.view[0][0] * cx + f.view[0][1] * cy + f.view[0][2] * cz + f.view[0][3];
     const float vy = f.view[1][0] * cx + f.view[1][1] * cy + f.view[1][2] * cz + f.view[1][3];
-    const float px = (float(x0 + i) + 0.5f) * f.pixel_size + f.pixel_offset[0];
-    const float r = b.radius[i], dx = px - vx, dy = py - vy;
+    const float r = b.radius[i], dx = b.px[i] - vx, dy = b.py[i] - vy;
     const float h = std::max(r * r - dx * dx - dy * dy, 0.0f);
     const float inv = r > 0 ? 1 / r : 0.0f;
     const float nx = dx * inv, ny = dy * inv, nz = std::sqrt(h) * inv;
@@ -114,8 +121,8 @@ OSAO_LANES void light(const Lights& L, ShadeMode mode, uint32_t background, int 
 // The surface, ambient factor and lit colour of a block whose spheres (and, with `factors`,
 // their six factors) are filled in; `volume`: vertex_cones' near sample, where ao.cone_near > 0.
 void lit_surface(const Frame& f, const RenderStyle& style, const Lights& L, bool factors,
-                 const DensityVolume* volume, const AoParams& ao, int x0, int gy, int m, Block& b) {
-  surface(f, x0, gy, m, b);
+                 const DensityVolume* volume, const AoParams& ao, int m, Block& b) {
+  surface(f, m, b);
   if (factors) {
     axis_ambient(m, b);
     if (volume && ao.cone_near > 0) {
@@ -149,7 +156,8 @@ void shade_block(const ShadingInput& in, const Frame& f, const RenderStyle& styl
     std::fill_n(b.rgba, m, f.background);
     return;
   }
-  lit_surface(f, style, L, in.sphere_ambient != nullptr, in.volume, in.ao, x0, gy, m, b);
+  for (int i = 0; i < m; ++i) b.px[i] = pixel_x(f, x0 + i), b.py[i] = pixel_y(f, gy);
+  lit_surface(f, style, L, in.sphere_ambient != nullptr, in.volume, in.ao, m, b);
 }
 
 // The view-space frame of shade_on_cpu and transparent_on_cpu.
@@ -170,45 +178,42 @@ Frame frame_of(const Camera& camera, const RenderStyle& style) {
   return f;
 }
 
-// One sphere's pixels [x0, x0 + m) of row gy (GL's) into the sums: those its ray hits in front
-// of the opaque depth `behind` (of row gy, from x0).
-void add_transparent(const TransparentInput& in, const Frame& f, const RenderStyle& style,
-                     const Lights& L, size_t k, float view_z, int x0, int gy, int m,
-                     const float* behind, uint32_t* const planes[TransparentSums::kPlanes],
-                     Block& b) {
-  const Sphere& s = in.spheres[k];
-  const float r = s.radius;
-  const float vx = f.view[0][0] * s.x + f.view[0][1] * s.y + f.view[0][2] * s.z + f.view[0][3];
-  const float vy = f.view[1][0] * s.x + f.view[1][1] * s.y + f.view[1][2] * s.z + f.view[1][3];
-  const float py = (float(gy) + 0.5f) * f.pixel_size + f.pixel_offset[1];
+// A transparent sphere's fragments, gathered into a block's lanes (its pixels in front of the
+// opaque picture, of any of its rows) and shaded together: a sphere a few pixels wide fills a
+// block from several rows.
+struct Fragments {
+  int n = 0;
   float distance[kBlock];
-  bool any = false;
+  size_t at[kBlock];  // the pixel, in the sums' planes
+};
+
+// The gathered fragments of sphere k shaded and added into the sums' planes.
+void add_fragments(const TransparentInput& in, const Frame& f, const RenderStyle& style,
+                   const Lights& L, size_t k, Fragments& g, uint32_t* const planes[], Block& b) {
+  if (g.n == 0) return;
+  const Sphere& s = in.spheres[k];
+  const int m = g.n;
   for (int i = 0; i < m; ++i) {
-    const float px = (float(x0 + i) + 0.5f) * f.pixel_size + f.pixel_offset[0];
-    const float dx = px - vx, dy = py - vy, h = r * r - dx * dx - dy * dy;
-    distance[i] = -(view_z + std::sqrt(std::max(h, 0.0f)));
-    b.hit[i] = h >= 0 && distance[i] < behind[i];
-    any |= b.hit[i] != 0;
-    b.center[0][i] = s.x, b.center[1][i] = s.y, b.center[2][i] = s.z, b.radius[i] = r;
+    b.hit[i] = 1;
+    b.center[0][i] = s.x, b.center[1][i] = s.y, b.center[2][i] = s.z, b.radius[i] = s.radius;
     b.color[i] = s.rgba;
     if (in.sphere_ambient)
       b.plus[i] = in.sphere_ambient[2 * k], b.minus[i] = in.sphere_ambient[2 * k + 1];
   }
-  if (!any) return;
-  lit_surface(f, style, L, in.sphere_ambient != nullptr, in.volume, in.ao, x0, gy, m, b);
+  lit_surface(f, style, L, in.sphere_ambient != nullptr, in.volume, in.ao, m, b);
   const float alpha = byte_of(s.rgba, 3);
   const uint32_t reveal = uint32_t(-std::log2(1.0f - alpha) * float(kRevealUnit) + 0.5f);
   const float scale = float(1 / (in.far - in.near));
   for (int i = 0; i < m; ++i) {
-    if (!b.hit[i]) continue;
-    const float d = std::min(std::max((distance[i] - float(in.near)) * scale, 0.0f), 1.0f);
+    const float d = std::min(std::max((g.distance[i] - float(in.near)) * scale, 0.0f), 1.0f);
     const uint32_t q =
         uint32_t(alpha * std::exp2(-float(kWeightFalloff) * d) * float(kWeightUnit) + 0.5f);
-    const size_t at = size_t(x0 + i);
+    const size_t at = g.at[i];
     for (int c = 0; c < 3; ++c) planes[c][at] += q * ((b.rgba[i] >> (8 * c)) & 0xff);
     planes[3][at] += q;
     planes[4][at] += reveal;
   }
+  g.n = 0;
 }
 
 }  // namespace
@@ -222,7 +227,7 @@ void transparent_on_cpu(const TransparentInput& in, const Camera& camera, const 
   // Each sphere's rows and columns (GL's), and its view-space depth, once.
   struct Extent {
     int x0, x1, y0, y1;
-    float z;
+    float x, y, z;  // the centre, view space
   };
   std::vector<Extent> extents(in.count);
   for (size_t k = 0; k < in.count; ++k) {
@@ -234,24 +239,36 @@ void transparent_on_cpu(const TransparentInput& in, const Camera& camera, const 
     extents[k] = {int(std::max(0.0f, std::ceil(cx - reach))),
                   int(std::min(float(W), std::floor(cx + reach) + 1)),
                   int(std::max(0.0f, std::ceil(cy - reach))),
-                  int(std::min(float(H), std::floor(cy + reach) + 1)), v.z};
+                  int(std::min(float(H), std::floor(cy + reach) + 1)),
+                  v.x,
+                  v.y,
+                  v.z};
   }
+  uint32_t* planes[TransparentSums::kPlanes];
+  for (int p = 0; p < TransparentSums::kPlanes; ++p) planes[p] = sums.planes.data() + p * plane;
 #pragma omp parallel num_threads(thread_budget())
   {
     Block b;
+    Fragments g;
     const int t = omp_get_thread_num(), team = omp_get_num_threads();
     const int band0 = H * t / team, band1 = H * (t + 1) / team;
     for (size_t k = 0; k < in.count; ++k) {
       const Extent& e = extents[k];
+      const Sphere& s = in.spheres[k];
+      const float r2 = s.radius * s.radius;
       for (int gy = std::max(e.y0, band0); gy < std::min(e.y1, band1); ++gy) {
-        uint32_t* planes[TransparentSums::kPlanes];
-        for (int p = 0; p < TransparentSums::kPlanes; ++p)
-          planes[p] = sums.planes.data() + p * plane + size_t(gy) * W;
+        const float dy = pixel_y(f, gy) - e.y;
         const float* behind = in.opaque_depth + size_t(H - 1 - gy) * W;
-        for (int x = e.x0; x < e.x1; x += kBlock)
-          add_transparent(in, f, style, lights, k, e.z, x, gy, std::min(kBlock, e.x1 - x),
-                          behind + x, planes, b);
+        for (int x = e.x0; x < e.x1; ++x) {
+          const float dx = pixel_x(f, x) - e.x, h = r2 - dx * dx - dy * dy;
+          const float distance = -(e.z + std::sqrt(std::max(h, 0.0f)));
+          if (!(h >= 0 && distance < behind[x])) continue;
+          b.px[g.n] = pixel_x(f, x), b.py[g.n] = pixel_y(f, gy);
+          g.distance[g.n] = distance, g.at[g.n] = size_t(gy) * W + x;
+          if (++g.n == kBlock) add_fragments(in, f, style, lights, k, g, planes, b);
+        }
       }
+      add_fragments(in, f, style, lights, k, g, planes, b);
     }
   }
 }
