@@ -102,7 +102,7 @@ inline bool has_shape(const ParticleView& p, size_t i) {
 // negative, else its type's (the alpha of `type_rgba`, make_looks'). Alpha 0: not drawn.
 inline uint32_t with_opacity(const ParticleView& p, size_t i, uint32_t rgb, uint32_t type_rgba) {
   uint32_t alpha = type_rgba >> 24;
-  if (p.opacity && i < p.count) {
+  if (p.opacity) {
     const float v = *reinterpret_cast<const float*>(reinterpret_cast<const char*>(p.opacity) +
                                                     i * p.opacity_stride);
     if (v >= 0) alpha = v >= 1 ? 255 : uint32_t(v * 255 + 0.5f);

@@ -56,7 +56,7 @@ struct ParticleView {
   const void* orientation = nullptr;  // unit quaternions w, x, y, z; absent: the identity
   size_t orientation_stride = 0;
   // Per-particle opacity, 0 (not drawn) to 1 (opaque); a negative or NaN value, or none: the
-  // type's (Appearance::type_opacity). Ghosts (BondView) need none.
+  // type's (Appearance::type_opacity). With bonds it covers the ghosts too, as the mask does.
   const float* opacity = nullptr;
   size_t opacity_stride = sizeof(float);
   BondView bonds;  // drawn where Appearance::bonds says; absent: none

@@ -383,13 +383,15 @@ const double *FixOSAO::radius_values(size_t &stride)
 }
 
 // Per-atom opacity from the fix line's `opacity GROUP A` (of an atom in several, the last
-// group's), -1 (its type's) elsewhere; null without any.
+// group's), -1 (its type's) elsewhere, owned atoms first (then the ghosts, with bonds); null
+// without any.
 const float *FixOSAO::opacity_values()
 {
   if (group_opacity.empty()) return nullptr;
-  const int nlocal = atom->nlocal;
-  opacity_copy.assign(size_t(nlocal), -1.0f);
-  for (int i = 0; i < nlocal; ++i)
+  // With bonds, the ghosts' too: a bond to an atom not drawn is not drawn.
+  const int nall = atom->nlocal + (draws_bonds() ? atom->nghost : 0);
+  opacity_copy.assign(size_t(nall), -1.0f);
+  for (int i = 0; i < nall; ++i)
     for (const auto &[bit, a] : group_opacity)
       if (atom->mask[i] & bit) opacity_copy[i] = a;
   return opacity_copy.data();

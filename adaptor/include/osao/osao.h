@@ -138,8 +138,9 @@ OSAO_API osao_status osao_execute_bonded(osao_context* context, int64_t step, do
  * osao_particles, at byte k * stride (stride >= 4), from 0 (not drawn) to 1 (opaque); a negative
  * value gives the particle its type's (deck `opacity TYPE A`). Particles less than opaque are
  * drawn see-through, in any order and on any ranks alike (docs/deck.md `opacity`). Borrowed:
- * read inside each osao_execute, so the array must cover that call's count until it is set
- * again; NULL: by type. OSAO_ERROR_ARGUMENT for a NULL context or a stride below 4. */
+ * read inside each osao_execute, so the array must cover that call's count (and its bonds'
+ * ghost_count, as the mask does) until it is set again; NULL: by type. OSAO_ERROR_ARGUMENT for a
+ * NULL context or a stride below 4. */
 OSAO_API osao_status osao_set_opacity(osao_context* context, const float* opacity, size_t stride);
 
 /* The value of {v_NAME} in the deck's labels for the frames that follow (NAME without v_; a
