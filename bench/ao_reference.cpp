@@ -481,6 +481,259 @@ ReferenceAO reference_sky(const std::vector<Sphere>& spheres, const Camera& came
 
 namespace {
 
+// A half bond as a capped cylinder: base p, unit axis a, length len, radius r.
+struct Cylinder {
+  glm::dvec3 p, a;
+  double len = 0, r = 0;
+};
+
+std::vector<Cylinder> cylinders_of(const BondSet& bonds) {
+  std::vector<Cylinder> out;
+  for (const Bond& h : bonds.halves) {
+    if (h.atom >= bonds.atoms.size() || !(h.radius > 0)) continue;
+    const Sphere& s = bonds.atoms[h.atom];
+    Cylinder c;
+    c.p = glm::dvec3(s.x, s.y, s.z);
+    glm::dvec3 d = glm::dvec3(h.end[0], h.end[1], h.end[2]) - c.p;
+    c.len = glm::length(d);
+    if (!(c.len > 0) || !std::isfinite(c.len)) continue;
+    c.a = d / c.len, c.r = h.radius;
+    out.push_back(c);
+  }
+  return out;
+}
+
+// The interval [t0, t1] of o + t d inside the cylinder; false where the ray misses it.
+bool cylinder_interval(const Cylinder& c, const glm::dvec3& o, const glm::dvec3& d, double& t0,
+                       double& t1, bool& cap) {
+  const glm::dvec3 w = o - c.p;
+  const double wa = glm::dot(w, c.a), da = glm::dot(d, c.a);
+  const glm::dvec3 wp = w - wa * c.a, dp = d - da * c.a;
+  const double A = glm::dot(dp, dp), B = glm::dot(wp, dp), C = glm::dot(wp, wp) - c.r * c.r;
+  double s0, s1;  // inside the infinite cylinder
+  if (A < 1e-14) {
+    if (C > 0) return false;
+    s0 = -std::numeric_limits<double>::infinity(), s1 = -s0;
+  } else {
+    const double disc = B * B - A * C;
+    if (disc < 0) return false;
+    const double q = std::sqrt(disc);
+    s0 = (-B - q) / A, s1 = (-B + q) / A;
+  }
+  double c0, c1;  // between the caps
+  if (std::abs(da) < 1e-14) {
+    if (wa < 0 || wa > c.len) return false;
+    c0 = -std::numeric_limits<double>::infinity(), c1 = -c0;
+  } else {
+    c0 = -wa / da, c1 = (c.len - wa) / da;
+    if (c0 > c1) std::swap(c0, c1);
+  }
+  t0 = std::max(s0, c0), t1 = std::min(s1, c1);
+  cap = c0 > s0;
+  return t0 <= t1;
+}
+
+// Spheres and cylinders listed in the grid cells their bounding boxes overlap (as CoverGrid).
+class BondedGrid {
+ public:
+  void build(const std::vector<Sphere>& spheres, const std::vector<Cylinder>& cyl) {
+    double hi[3], volume_sum = 0;
+    size_t n = 0;
+    for (int a = 0; a < 3; ++a) lo_[a] = std::numeric_limits<double>::max(), hi[a] = -lo_[a];
+    auto grow = [&](const double b0[3], const double b1[3]) {
+      for (int a = 0; a < 3; ++a) lo_[a] = std::min(lo_[a], b0[a]), hi[a] = std::max(hi[a], b1[a]);
+    };
+    for (const Sphere& s : spheres) {
+      if (!usable(s)) continue;
+      double b0[3], b1[3];
+      box_of(s, b0, b1);
+      grow(b0, b1);
+      volume_sum += double(s.radius) * s.radius * s.radius;
+      ++n;
+    }
+    for (const Cylinder& c : cyl) {
+      double b0[3], b1[3];
+      box_of(c, b0, b1);
+      grow(b0, b1);
+    }
+    if (n == 0) return;
+    cell_ = 2 * std::cbrt(volume_sum / double(n));
+    for (;;) {
+      double cells = 1;
+      for (int a = 0; a < 3; ++a) {
+        dims_[a] = long((hi[a] - lo_[a]) / cell_) + 1;
+        cells *= double(dims_[a]);
+      }
+      if (cells <= 4.0 * double(n + cyl.size()) + 4096) break;
+      cell_ *= 1.2;
+    }
+    const size_t cells = size_t(dims_[0]) * size_t(dims_[1]) * size_t(dims_[2]);
+    fill(spheres, cells, start_, items_);
+    fill(cyl, cells, cstart_, cyl_);
+  }
+
+  bool any_hit(const glm::dvec3& o, const glm::dvec3& d) const {
+    if (items_.empty()) return false;
+    long c[3], step[3];
+    double t_max[3], t_delta[3];
+    for (int a = 0; a < 3; ++a) {
+      const double g = (o[a] - lo_[a]) / cell_;
+      c[a] = std::min(std::max(long(std::floor(g)), 0L), dims_[a] - 1);
+      if (d[a] > 0) {
+        step[a] = 1, t_delta[a] = cell_ / d[a];
+        t_max[a] = (double(c[a] + 1) - g) * cell_ / d[a];
+      } else if (d[a] < 0) {
+        step[a] = -1, t_delta[a] = -cell_ / d[a];
+        t_max[a] = (g - double(c[a])) * cell_ / -d[a];
+      } else {
+        step[a] = 0, t_delta[a] = t_max[a] = std::numeric_limits<double>::infinity();
+      }
+    }
+    for (;;) {
+      const size_t k = (size_t(c[2]) * size_t(dims_[1]) + size_t(c[1])) * size_t(dims_[0]) + c[0];
+      for (uint32_t q = start_[k]; q < start_[k + 1]; ++q) {
+        const Sphere& s = items_[q];
+        const double ox = s.x - o.x, oy = s.y - o.y, oz = s.z - o.z;
+        const double b = ox * d.x + oy * d.y + oz * d.z;
+        if (b <= 0) continue;
+        const double c2 = ox * ox + oy * oy + oz * oz - double(s.radius) * s.radius;
+        if (c2 > 0 && b * b >= c2) return true;
+      }
+      for (uint32_t q = cstart_[k]; q < cstart_[k + 1]; ++q) {
+        double t0, t1;
+        bool cap;
+        // t0 < 0 < t1: the origin is inside (its own half, under the surface it leaves)
+        if (cylinder_interval(cyl_[q], o, d, t0, t1, cap) && t0 > 0) return true;
+      }
+      const int a =
+          t_max[0] < t_max[1] ? (t_max[0] < t_max[2] ? 0 : 2) : (t_max[1] < t_max[2] ? 1 : 2);
+      c[a] += step[a];
+      if (c[a] < 0 || c[a] >= dims_[a]) return false;
+      t_max[a] += t_delta[a];
+    }
+  }
+
+ private:
+  static void box_of(const Sphere& s, double b0[3], double b1[3]) {
+    const double p[3] = {s.x, s.y, s.z};
+    for (int a = 0; a < 3; ++a) b0[a] = p[a] - s.radius, b1[a] = p[a] + s.radius;
+  }
+  static void box_of(const Cylinder& c, double b0[3], double b1[3]) {
+    for (int a = 0; a < 3; ++a) {
+      const double e = c.p[a] + c.len * c.a[a];
+      b0[a] = std::min(c.p[a], e) - c.r, b1[a] = std::max(c.p[a], e) + c.r;
+    }
+  }
+  template <class T>
+  void fill(const std::vector<T>& items, size_t cells, std::vector<uint32_t>& start,
+            std::vector<T>& out) const {
+    auto each = [&](const T& it, auto f) {
+      double b0[3], b1[3];
+      box_of(it, b0, b1);
+      long a0[3], a1[3];
+      for (int a = 0; a < 3; ++a) {
+        a0[a] = std::max(0L, long(std::floor((b0[a] - lo_[a]) / cell_)));
+        a1[a] = std::min(dims_[a] - 1, long(std::floor((b1[a] - lo_[a]) / cell_)));
+      }
+      for (long k = a0[2]; k <= a1[2]; ++k)
+        for (long j = a0[1]; j <= a1[1]; ++j)
+          for (long i = a0[0]; i <= a1[0]; ++i)
+            f((size_t(k) * size_t(dims_[1]) + size_t(j)) * size_t(dims_[0]) + size_t(i));
+    };
+    start.assign(cells + 1, 0);
+    for (const T& it : items) each(it, [&](size_t k) { ++start[k + 1]; });
+    for (size_t k = 0; k < cells; ++k) start[k + 1] += start[k];
+    out.resize(start[cells]);
+    std::vector<uint32_t> at(start.begin(), start.end() - 1);
+    for (const T& it : items) each(it, [&](size_t k) { out[at[k]++] = it; });
+  }
+
+  double lo_[3] = {0, 0, 0}, cell_ = 1;
+  long dims_[3] = {1, 1, 1};
+  std::vector<uint32_t> start_, cstart_;
+  std::vector<Sphere> items_;
+  std::vector<Cylinder> cyl_;
+};
+
+}  // namespace
+
+ReferenceAO reference_sky_bonded(const std::vector<Sphere>& spheres, const BondSet& bonds,
+                                 const Camera& camera, int samples, uint32_t seed) {
+  check_camera(camera, samples, "reference_sky_bonded");
+  auto begin = std::chrono::steady_clock::now();
+  ReferenceAO out = empty_reference(camera);
+  std::vector<Sphere> drawn;
+  for (const Sphere& s : spheres)
+    if (usable(s)) drawn.push_back(s);
+  if (drawn.empty()) return out;
+  const std::vector<Cylinder> cyl = cylinders_of(bonds);
+  BondedGrid grid;
+  grid.build(drawn, cyl);
+  ScreenBins bins;
+  bins.build(drawn, camera, largest_radius_of(drawn));
+  // The cylinders binned by the screen tiles of their bounding boxes.
+  const double ps = camera.pixel_size;
+  const int W = camera.width, H = camera.height, tile = 16;
+  const int tx = (W + tile - 1) / tile, ty = (H + tile - 1) / tile;
+  std::vector<std::vector<uint32_t>> tiles(size_t(tx) * size_t(ty));
+  for (size_t i = 0; i < cyl.size(); ++i) {
+    const Cylinder& c = cyl[i];
+    const glm::dvec3 e = c.p + c.len * c.a;
+    double u0 = 1e300, u1 = -1e300, v0 = 1e300, v1 = -1e300;
+    for (const glm::dvec3& x : {c.p, e}) {
+      const double u = glm::dot(x - camera.center, camera.right) / ps + W / 2;
+      const double v = glm::dot(x - camera.center, camera.up) / ps + H / 2;
+      u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+    }
+    const double rp = c.r / ps + 1;
+    const int x0 = std::max(0, int(std::floor(u0 - rp))) / tile;
+    const int x1 = std::min(W - 1, int(std::ceil(u1 + rp))) / tile;
+    const int y0 = std::max(0, int(std::floor(v0 - rp))) / tile;
+    const int y1 = std::min(H - 1, int(std::ceil(v1 + rp))) / tile;
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) tiles[size_t(y) * tx + x].push_back(uint32_t(i));
+  }
+#pragma omp parallel for schedule(dynamic, 64)
+  for (long p = 0; p < long(out.ambient.size()); ++p) {
+    double depth = std::numeric_limits<double>::infinity();
+    glm::dvec3 o, n;
+    bool seen = visible_point(bins, drawn, camera, p, depth, o, n);
+    // The cylinders on the pixel's ray: a ray down -back from far above the picture.
+    const int ix = int(p % W), iy = int(p / W), jb = H - 1 - iy;
+    const double u = (ix - W / 2) * ps, v = (jb - H / 2) * ps, top = 1e5;
+    const glm::dvec3 from = camera.center + camera.right * u + camera.up * v + camera.back * top;
+    for (uint32_t i : tiles[size_t(jb / tile) * tx + size_t(ix / tile)]) {
+      double t0, t1;
+      bool cap;
+      if (!cylinder_interval(cyl[i], from, -camera.back, t0, t1, cap)) continue;
+      const double d = t0 - top;  // depth as visible_point's: -height along back
+      if (seen && d >= depth) continue;
+      const Cylinder& c = cyl[i];
+      const glm::dvec3 x = from - camera.back * t0;
+      glm::dvec3 nn;
+      if (cap) {
+        nn = glm::dot(x - c.p, c.a) > 0.5 * c.len ? c.a : -c.a;
+      } else {
+        const glm::dvec3 w = x - c.p;
+        nn = w - glm::dot(w, c.a) * c.a;
+      }
+      nn = glm::length(nn) > 0 ? glm::normalize(nn) : camera.back;
+      if (glm::dot(nn, camera.back) < 0) nn = -nn;
+      depth = d, n = nn, o = x + nn * kOffset, seen = true;
+    }
+    if (!seen) continue;
+    out.depth[p] = float(depth);
+    Hemisphere sky(n, seed, p, samples);
+    int occluded = 0;
+    for (int i = 0; i < samples; ++i) occluded += grid.any_hit(o, sky.direction(i));
+    out.ambient[p] = float(1.0 - double(occluded) / samples);
+  }
+  out.seconds = seconds_since(begin);
+  return out;
+}
+
+namespace {
+
 template <class F>
 void both_finite(const std::vector<float>& a, const std::vector<float>& b, F f) {
   if (a.size() != b.size()) throw std::invalid_argument("images differ in size");

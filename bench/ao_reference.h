@@ -35,6 +35,12 @@ ReferenceAO reference_ambient(const std::vector<Sphere>& spheres, const Camera& 
 ReferenceAO reference_sky(const std::vector<Sphere>& spheres, const Camera& camera, int samples,
                           uint32_t seed = 1, const std::vector<Sphere>* occluders = nullptr);
 
+// reference_sky with half bonds (frame.h BondSet: capped cylinders from each atom's centre to the
+// end) drawn and occluding too: each pixel's visible point is the nearest of the spheres' and the
+// cylinders' surfaces, and a ray that hits either is occluded. No periodic images.
+ReferenceAO reference_sky_bonded(const std::vector<Sphere>& spheres, const BondSet& bonds,
+                                 const Camera& camera, int samples, uint32_t seed = 1);
+
 // The spheres plus their periodic images across each periodic face of `box`, for those within
 // `reach` of the face (and the images of images across edges and corners).
 std::vector<Sphere> with_periodic_images(const std::vector<Sphere>& spheres, const Box& box,

@@ -7,7 +7,7 @@
 // Usage: ao_suite [--data DIR] [--cache DIR] [--samples N] [--size W H] [--frames N]
 //                 [--mode "NAME=WORDS"]...
 //                 [--nonperiodic] [--reference-images D] [--pictures DIR] [--no-generated]
-//                 [--only-generated] [SCENE...]
+//                 [--only-generated] [--molecule FILE]... [--words "WORDS"] [SCENE...]
 //        ao_suite --self-test   (the reference against an exact case)
 // See docs/benchmarks.md ("AO quality on real LAMMPS decks").
 #include <OpenImageIO/imageio.h>
@@ -27,7 +27,9 @@
 
 #include "ao_reference.h"
 #include "ao_scenes.h"
+#include "density_volume.h"
 #include "frame/pipeline.h"
+#include "splat.h"
 #include "stream/image_io.h"
 #include "stream/image_stream.h"
 #include "tools/particle_file.h"
@@ -53,6 +55,8 @@ struct Options {
   std::vector<Mode> modes;
   bool nonperiodic = false, generated = true, real = true;
   std::vector<std::string> only;
+  std::vector<std::string> molecules;  // --molecule: particle files (with bonds: a data file)
+  std::vector<std::string> words;      // --words: settings for every scene and its reference
 };
 
 // One scene: particles, box, camera words, and LAMMPS's ssao factor when there is one.
@@ -69,7 +73,8 @@ struct Scene {
                "ao_suite: %s\nusage: ao_suite [--data DIR] [--cache DIR] [--samples N] "
                "[--size W H] [--frames N] [--mode \"NAME=keyword value ...\"]... [--nonperiodic] "
                "[--reference-images D] "
-               "[--pictures DIR] [--no-generated] [--only-generated] [SCENE...]\n",
+               "[--pictures DIR] [--no-generated] [--only-generated] [--molecule FILE]... "
+               "[--words \"WORDS\"] [SCENE...]\n",
                why.c_str());
   std::exit(2);
 }
@@ -123,6 +128,10 @@ Options parse(int argc, char** argv) {
       o.image_reach = std::strtod(v, &end);
       if (!end || *end || !(o.image_reach > 0) || !std::isfinite(o.image_reach))
         usage(std::string("--reference-images takes a positive distance, got '") + v + "'");
+    } else if (a == "--molecule") {
+      o.molecules.push_back(value(i));
+    } else if (a == "--words") {
+      o.words = split_words(value(i));
     } else if (a == "--nonperiodic") {
       o.nonperiodic = true;
     } else if (a == "--no-generated") {
@@ -222,6 +231,16 @@ Scene load_generated(const std::string& name) {
   throw std::runtime_error("no generated scene '" + name + "'");
 }
 
+// A particle file (a LAMMPS data file with its Bonds): the whole box from the default view.
+Scene load_molecule(const std::string& path) {
+  Scene s;
+  s.name = "mol:" + fs::path(path).filename().string();
+  osao::ParticleFileReader reader(path);
+  if (!reader.next(s.frame)) throw std::runtime_error(path + " holds no frame");
+  s.camera = {"size", "640", "360", "view", "60", "30", "zoom", "1.3"};
+  return s;
+}
+
 const std::vector<std::string> kGenerated = {"protein", "nial", "capsid", "droplets"};
 
 // The scenes to score: every directory of `data` with a scene.txt, then the generated ones.
@@ -237,11 +256,13 @@ std::vector<std::string> scene_names(const Options& o) {
   }
   if (o.generated)
     for (const auto& g : kGenerated) names.push_back("gen:" + g);
+  for (const auto& m : o.molecules) names.push_back("mol:" + m);
   if (o.only.empty()) return names;
   std::vector<std::string> picked;
   for (const auto& w : o.only) {
-    auto it = std::find_if(names.begin(), names.end(),
-                           [&](const std::string& n) { return n == w || n == "gen:" + w; });
+    auto it = std::find_if(names.begin(), names.end(), [&](const std::string& n) {
+      return n == w || n == "gen:" + w || n == "mol:" + w;
+    });
     if (it == names.end()) throw std::runtime_error("no scene '" + w + "' in " + o.data);
     picked.push_back(*it);
   }
@@ -251,6 +272,7 @@ std::vector<std::string> scene_names(const Options& o) {
 osao::Settings settings_for(const Scene& s, const Options& o, const Mode* mode) {
   osao::Settings st;
   osao::apply_settings(s.camera, st);
+  osao::apply_settings(o.words, st);
   if (o.width > 0) st.width = o.width, st.height = o.height;
   if (mode) osao::apply_settings(mode->words, st);
   st.style.shade = osao::ShadeMode::ao;
@@ -269,8 +291,11 @@ uint64_t fnv(const void* p, size_t n, uint64_t h) {
 // The reference for one seed, from the cache when a file for the same spheres, camera, samples
 // and seed is there.
 osao::ReferenceAO reference(const Scene& s, const std::vector<osao::Sphere>& spheres,
-                            const osao::Camera& cam, const Options& o, uint32_t seed) {
+                            const osao::BondSet& bonds, const osao::Camera& cam, const Options& o,
+                            uint32_t seed) {
   uint64_t h = fnv(spheres.data(), spheres.size() * sizeof(osao::Sphere), 0xCBF29CE484222325ull);
+  h = fnv(bonds.halves.data(), bonds.halves.size() * sizeof(osao::Bond), h);
+  h = fnv(bonds.atoms.data(), bonds.atoms.size() * sizeof(osao::Sphere), h);
   h = fnv(&cam.center, sizeof(cam.center), h);
   h = fnv(&cam.right, sizeof(cam.right), h);
   h = fnv(&cam.up, sizeof(cam.up), h);
@@ -295,7 +320,11 @@ osao::ReferenceAO reference(const Scene& s, const std::vector<osao::Sphere>& sph
   }
   std::vector<osao::Sphere> images;
   if (o.image_reach > 0) images = osao::with_periodic_images(spheres, s.frame.box, o.image_reach);
-  ref = osao::reference_sky(spheres, cam, o.samples, seed, o.image_reach > 0 ? &images : nullptr);
+  if (!bonds.empty()) {  // with the cylinders: no periodic images
+    ref = osao::reference_sky_bonded(spheres, bonds, cam, o.samples, seed);
+  } else {
+    ref = osao::reference_sky(spheres, cam, o.samples, seed, o.image_reach > 0 ? &images : nullptr);
+  }
   fs::create_directories(o.cache);
   const fs::path tmp = file.string() + ".tmp";
   std::ofstream out(tmp, std::ios::binary);
@@ -371,14 +400,18 @@ std::vector<float> render_mode(const Scene& s, const Options& o, const Mode& m, 
   if (o.nonperiodic) box.periodic = {false, false, false};
   osao::FramePipeline pipeline(st);
   pipeline.render(view, &box);
-  std::vector<double> times;
+  std::vector<double> times, pack;
   const osao::FrameImage* im = nullptr;
   for (int f = 0; f < o.frames; ++f) {
     auto t = Clock::now();
     im = &pipeline.render(view, &box);
     times.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t).count());
+    pack.push_back(pipeline.times().pack);
   }
   ms = median(times);
+  if (view.bonds.count)
+    std::fprintf(stderr, "%s %s: pack (spheres, bonds, splat) %.3f ms, median of %d\n",
+                 s.name.c_str(), m.name.c_str(), median(pack), o.frames);
   return im->ambient;
 }
 
@@ -387,9 +420,12 @@ Row score_scene(const Scene& s, const Options& o) {
   std::vector<osao::Sphere> spheres;
   osao::pack_spheres(osao::particle_view(s.frame), st.appearance, spheres, nullptr, 1, nullptr,
                      &s.frame.box);
+  osao::BondSet bonds;  // the half bonds pack_bonds makes, where `bond` draws them
+  if (st.appearance.bonds.draw)
+    osao::pack_bonds(osao::particle_view(s.frame), st.appearance, bonds, &s.frame.box);
   osao::Camera cam = osao::make_camera(st.view, s.frame.box, st.width, st.height);
-  osao::ReferenceAO ref = reference(s, spheres, cam, o, 1);
-  osao::ReferenceAO ref2 = reference(s, spheres, cam, o, 2);
+  osao::ReferenceAO ref = reference(s, spheres, bonds, cam, o, 1);
+  osao::ReferenceAO ref2 = reference(s, spheres, bonds, cam, o, 2);
   Row row;
   row.name = s.name;
   row.particles = spheres.size();
@@ -397,9 +433,56 @@ Row score_scene(const Scene& s, const Options& o) {
   row.noise_r = osao::pearson(ref.ambient, ref2.ambient);
   row.noise_err = osao::mean_abs_error(ref.ambient, ref2.ambient);
   std::vector<osao::FrameImage> pictures{grey(ref.ambient, cam.width, cam.height)};
+  // With bonds: what the cylinders change, on the pixels that show the same sphere surface with
+  // and without them (the same rays: the difference is the cylinders' occlusion alone), and what
+  // a mode with `bond_ao` changes against the mode before it (the same without bond_ao).
+  std::vector<float> ref_delta, first;
+  if (!bonds.empty()) {
+    osao::ReferenceAO ref0 = osao::reference_sky(spheres, cam, o.samples, 1);
+    // The cache keeps no depth: one ray a pixel gives it.
+    const std::vector<float> depth = osao::reference_sky_bonded(spheres, bonds, cam, 1, 1).depth;
+    ref_delta.assign(ref.ambient.size(), kNaN);
+    for (size_t i = 0; i < ref_delta.size(); ++i)
+      if (std::isfinite(ref.ambient[i]) && std::isfinite(ref0.ambient[i]) &&
+          std::abs(depth[i] - ref0.depth[i]) < 1e-4f)
+        ref_delta[i] = ref.ambient[i] - ref0.ambient[i];
+  }
+  if (!bonds.empty()) {  // the splats alone, least of 21, in a fresh volume over the box
+    double mean_r = 0;
+    for (const osao::Sphere& x : spheres) mean_r += x.radius / double(spheres.size());
+    osao::DensityVolume v;
+    v.grid = osao::make_volume_grid(s.frame.box, mean_r);
+    osao::SplatScratch scratch;
+    double atoms = 1e300, halves = 1e300;
+    for (int k = 0; k < 21; ++k) {
+      v.density.assign(v.grid.size(), 0.0f);
+      auto t = Clock::now();
+      osao::splat_spheres(spheres, v, 1, scratch);
+      auto t2 = Clock::now();
+      osao::splat_bonds(bonds, v, 1);
+      auto t3 = Clock::now();
+      atoms = std::min(atoms, std::chrono::duration<double, std::milli>(t2 - t).count());
+      halves = std::min(halves, std::chrono::duration<double, std::milli>(t3 - t2).count());
+    }
+    std::fprintf(stderr, "%s: splat_spheres (%zu) %.3f ms, splat_bonds (%zu halves) %.3f ms\n",
+                 s.name.c_str(), spheres.size(), atoms, bonds.halves.size(), halves);
+  }
   for (const Mode& m : o.modes) {
     Score sc;
     std::vector<float> a = render_mode(s, o, m, sc.ms);
+    const bool bond_ao = std::count(m.words.begin(), m.words.end(), "bond_ao");
+    if (!ref_delta.empty() && bond_ao && !first.empty()) {
+      std::vector<float> d(a.size(), kNaN);
+      double n = 0, sr = 0, sd = 0;
+      for (size_t i = 0; i < a.size(); ++i)
+        if (std::isfinite(ref_delta[i]) && std::isfinite(a[i]) && std::isfinite(first[i]))
+          d[i] = a[i] - first[i], n += 1, sr += ref_delta[i], sd += d[i];
+      std::fprintf(stderr,
+                   "%s %s: on %.0f sphere pixels, the cylinders change the reference by %.4f "
+                   "(mean), bond_ao changes osao by %.4f, r %.3f\n",
+                   s.name.c_str(), m.name.c_str(), n, sr / n, sd / n, osao::pearson(d, ref_delta));
+    }
+    first = a;
     check_coverage(a, ref.ambient, s.name + " mode " + m.name);
     sc.r = osao::pearson(a, ref.ambient);
     sc.err = osao::mean_abs_error(a, ref.ambient);
@@ -569,9 +652,37 @@ bool walk_matches_brute_force() {
   return pixels > 500 && osao::mean_abs_error(sky.ambient, brute.ambient) < 0.002;
 }
 
+// The cylinders of reference_sky_bonded against an exact case: a point on a plane under a long
+// cylinder of radius r parallel to it, its axis at height h above the point, sees the cylinder
+// as cosine-weighted fraction r / h of the sky (the 2-D view factor: tangents at +-asin(r / h)).
+bool bonded_case() {
+  const double r = 1, h = 4, half = 300, big = 1e4;
+  std::vector<osao::Sphere> spheres = {{0, 0, float(-big), float(big), 0}};
+  osao::BondSet bonds;
+  bonds.atoms = {{float(-half), 0, float(h), 0.5f, 0}};
+  bonds.halves = {{{float(half), 0, float(h)}, float(r), 0, 0xffffffffu}};
+  osao::ViewSettings view;
+  osao::Box framing;
+  framing.lo = {-10, -10, -10}, framing.hi = {10, 10, 10};
+  osao::Camera cam = osao::make_camera(view, framing, 33, 33);
+  const glm::dvec3 d = glm::dvec3(0) - cam.center;
+  const int ix = int(std::lround(glm::dot(d, cam.right) / cam.pixel_size)) + cam.width / 2;
+  const int iy = int(std::lround(glm::dot(d, cam.up) / cam.pixel_size)) + cam.height / 2;
+  const size_t p = size_t(cam.height - 1 - iy) * cam.width + size_t(ix);
+  osao::ReferenceAO ref = osao::reference_sky_bonded(spheres, bonds, cam, 4096, 1);
+  const double expected = 1 - r / h, got = ref.ambient[p];
+  // The pixel must see the plane (depth of the origin), not the cylinder.
+  const double depth = glm::dot(glm::dvec3(0) - cam.center, -cam.back);
+  std::printf(
+      "self-test: sky visibility under a cylinder %.0f away: %.4f (exact %.4f), depth %.3f "
+      "(plane %.3f)\n",
+      h - r, got, expected, ref.depth[p], depth);
+  return std::abs(got - expected) < 0.015 && std::abs(ref.depth[p] - depth) < 0.05;
+}
+
 int self_test() {
-  bool exact = exact_case(), walk = walk_matches_brute_force();
-  return exact && walk ? 0 : 1;
+  bool exact = exact_case(), walk = walk_matches_brute_force(), bonded = bonded_case();
+  return exact && walk && bonded ? 0 : 1;
 }
 
 }  // namespace
@@ -603,7 +714,9 @@ int main(int argc, char** argv) {
     print_header(o);
     std::vector<Row> rows;
     for (const std::string& n : names) {
-      Scene s = n.rfind("gen:", 0) == 0 ? load_generated(n.substr(4)) : load_real(o.data, n);
+      Scene s = n.rfind("gen:", 0) == 0   ? load_generated(n.substr(4))
+                : n.rfind("mol:", 0) == 0 ? load_molecule(n.substr(4))
+                                          : load_real(o.data, n);
       rows.push_back(score_scene(s, o));
       print_row(rows.back());
     }

@@ -5,7 +5,8 @@
 // off|fragment|vertex|fragment_cones|vertex_cones|all] [--scene random|fcc|polymer|all] [--least]
 // [--zoom Z] (default 1.7: the box fills the view; smaller: smaller spheres, more background)
 // [--samples N] (supersampled, averaged down within the frame's time) [--bonds D] (the polymer
-// scene's bonds drawn at diameter D, `bond atom D`) [--labels] (two labels, the legend of
+// scene's bonds drawn at diameter D, `bond atom D`) [--bond-ao] (`bond_ao yes`: the bonds
+// splatted into the density volume too) [--labels] (two labels, the legend of
 // color_by and a scale bar drawn into each frame, their time printed beside the frame's)
 // --least prints each stage's least time over the frames instead of the median: on a shared
 // machine the least disturbed frame is the nearest to a quiet run's.
@@ -34,7 +35,7 @@ int main(int argc, char** argv) {
   bool least = false;
   double zoom = 1.7, bond_diameter = 0;
   int samples = 1;
-  bool labels = false;
+  bool labels = false, bond_ao = false;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--frames" && i + 1 < argc)
@@ -53,6 +54,8 @@ int main(int argc, char** argv) {
       samples = std::atoi(argv[++i]);
     else if (a == "--bonds" && i + 1 < argc)
       bond_diameter = std::atof(argv[++i]);
+    else if (a == "--bond-ao")
+      bond_ao = true;
     else if (a == "--labels")
       labels = true;
     else
@@ -74,6 +77,7 @@ int main(int argc, char** argv) {
   settings.samples = samples;
   settings.appearance.bonds.draw = bond_diameter > 0;
   settings.appearance.bonds.diameter = bond_diameter;
+  settings.bond_ao = bond_ao;
   if (labels) {
     // The legend's map: the scenes have no scalar, so their type colours stay.
     osao::apply_settings(
@@ -90,9 +94,9 @@ int main(int argc, char** argv) {
     pipelines.push_back(new osao::FramePipeline(settings));
   }
   const auto& context = pipelines[0]->renderer().context();
-  std::printf("renderer: %s (%s), 1280x720, %d samples, bonds %g, %s of %d frames\n",
+  std::printf("renderer: %s (%s), 1280x720, %d samples, bonds %g, bond_ao %s, %s of %d frames\n",
               context.renderer().c_str(), context.platform().c_str(), samples, bond_diameter,
-              least ? "least" : "median", frames);
+              bond_ao ? "yes" : "no", least ? "least" : "median", frames);
   std::printf("%-7s %9s %-8s %8s %6s %6s %6s %6s %6s %6s %6s %6s %8s\n", "scene", "particles", "ao",
               "drawn", "pack", "volume", "cull", "upload", "cones", "draw", "read", "write",
               "total ms");

@@ -1,5 +1,8 @@
 #include "splat.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include "splat_kernel.h"
 #include "threads.h"
 
@@ -55,6 +58,27 @@ void splat_ellipsoids(const std::vector<Ellipsoid>& ellipsoids, DensityVolume& v
   for (const Ellipsoid& e : ellipsoids)
     deposit_sphere(splat, volume.density.data(), e.sphere.x, e.sphere.y, e.sphere.z,
                    e.sphere.radius);
+}
+
+void splat_bonds(const BondSet& bonds, DensityVolume& volume, float g) {
+  if (bonds.halves.empty()) return;
+  const Splatter splat(volume.grid, g);
+  float* grid = volume.density.data();
+  for (const Bond& h : bonds.halves) {
+    if (h.atom >= bonds.atoms.size()) continue;
+    const Sphere& a = bonds.atoms[h.atom];
+    const double dx = h.end[0] - a.x, dy = h.end[1] - a.y, dz = h.end[2] - a.z;
+    const double length = std::sqrt(dx * dx + dy * dy + dz * dz), r = h.radius;
+    const double inside = std::sqrt(std::max(0.0, double(a.radius) * a.radius - r * r));
+    if (!(length > inside) || !(r > 0)) continue;
+    // Each of the two pieces: pi r^2 (length - inside) / 2, as a sphere of that volume.
+    const double piece = 0.375 * r * r * (length - inside) * (double(h.rgba >> 24) / 255.0);
+    const double radius = std::cbrt(piece);
+    for (double f : {0.25, 0.75}) {
+      const double t = (inside + f * (length - inside)) / length;
+      deposit_sphere(splat, grid, a.x + t * dx, a.y + t * dy, a.z + t * dz, radius);
+    }
+  }
 }
 
 }  // namespace osao

@@ -40,4 +40,10 @@ OSAO_EXPORT void splat_spheres(const std::vector<Sphere>& spheres, DensityVolume
 OSAO_EXPORT void splat_ellipsoids(const std::vector<Ellipsoid>& ellipsoids, DensityVolume& volume,
                                   float g);
 
+// The half bonds' cylinders (frame.h), added to what is there (`bond_ao yes`, docs/deck.md): the
+// part of each half outside its atom's sphere (from sqrt(R^2 - r^2) along the axis to the end),
+// its volume (times its opacity) as two spheres of equal volume at the middles of its two halves.
+// Serial; call after splat_spheres.
+OSAO_EXPORT void splat_bonds(const BondSet& bonds, DensityVolume& volume, float g);
+
 }  // namespace osao

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "camera.h"
+#include "frame/pipeline.h"
 #include "particles.h"
 #include "test_util.h"
 
@@ -194,6 +195,30 @@ TEST(Bonds, CylinderBetweenSpheresHasItsSilhouetteAndExactDepth) {
     EXPECT_GT(left[0], 2 * left[1]);
     EXPECT_GT(right[1], 2 * right[0]);
   }
+}
+
+// `bond_ao yes` adds each half's cylinder outside its atom to the density volume (the
+// pipeline's, on the CPU); by default the volume holds the atoms alone.
+TEST(Bonds, BondAoCountsTheCylindersInTheVolume) {
+  Molecule m{{-2, 0, 0, 2, 0, 0}, {1, 2}, {0, 1}};
+  Box box;
+  box.lo = {-4, -4, -4}, box.hi = {4, 4, 4};
+  double total[2];
+  for (bool on : {false, true}) {
+    Settings settings;
+    settings.appearance = with_bonds(0.4);
+    settings.bond_ao = on;
+    FramePipeline pipeline(settings);
+    pipeline.prepare(m.view(), &box);
+    const DensityVolume& v = pipeline.volume();
+    double sum = 0;
+    for (float d : v.density) sum += d;
+    total[on] = sum * v.grid.voxel_volume();
+  }
+  const double sphere = 4.0 / 3.0 * M_PI * 0.125, r = 0.2;
+  EXPECT_NEAR(total[0], 2 * sphere, 1e-4);
+  const double cylinders = 2 * M_PI * r * r * (2 - std::sqrt(0.25 - r * r));
+  EXPECT_NEAR(total[1] - total[0], cylinders, 1e-4);
 }
 
 TEST(Bonds, SpheresInFrontHideTheBondAndTheBondHidesWhatIsBehind) {

@@ -154,6 +154,7 @@ TEST(Deck, EveryKeywordParses) {
       {"ao_channel", "no"},
       {"ao", "vertex"},
       {"ao_periodic", "yes"},
+      {"bond_ao", "yes"},
       {"ao_gain", "2"},
       {"cone_levels", "4"},
       {"cone_start", "1"},
@@ -218,6 +219,8 @@ TEST(Deck, EveryKeywordParses) {
   EXPECT_EQ(s.appearance.colormap, Colormap::plasma);
   EXPECT_EQ(s.appearance.scalar_min, -1);
   EXPECT_EQ(parse_deck("on_error abort").on_error, ErrorPolicy::abort);
+  EXPECT_TRUE(parse_deck("bond_ao yes\n").bond_ao);
+  EXPECT_FALSE(parse_deck("bond atom 0.3\n").bond_ao);
 }
 
 // Garbage never crashes the parser: it is a deck error or a settings error, nothing else.

@@ -12,6 +12,7 @@
 
 #include "density_volume.h"
 #include "particles.h"
+#include "splat.h"
 
 namespace osao {
 namespace {
@@ -426,6 +427,39 @@ TEST(Pack, KeepsEveryParticleInOrderWhateverTheThreads) {
     for (size_t k = 0; k < s.size(); ++k) ASSERT_EQ(s[k].x, expected[k]) << threads << " threads";
   }
   omp_set_num_threads(before);
+}
+
+}  // namespace
+}  // namespace osao
+
+namespace osao {
+namespace {
+
+// splat_bonds (`bond_ao yes`): each half's cylinder outside its atom's sphere, its volume times
+// its opacity; a half wholly inside its atom adds nothing.
+TEST(Volume, BondsAddTheirCylindersOutsideTheAtoms) {
+  Box box;
+  box.hi = {10, 10, 10};
+  DensityVolume volume;
+  volume.grid = make_volume_grid(box, 0.5, {20, 20, 20}, Splat::trilinear);
+  volume.density.assign(volume.grid.size(), 0.0f);
+  const float R = 0.4f, r = 0.15f;
+  BondSet bonds;
+  bonds.atoms = {{4, 5, 5, R, 0}, {6, 5, 5, R, 0}, {2, 2, 2, 2.0f, 0}};
+  bonds.halves = {{{5, 5, 5}, r, 0, 0xffffffffu},
+                  {{5, 5, 5}, r, 1, 0x80ffffffu},   // half opaque
+                  {{2, 3, 2}, r, 2, 0xffffffffu}};  // inside its atom
+  splat_bonds(bonds, volume, 1);
+  const double outside = 1 - std::sqrt(double(R) * R - double(r) * r);
+  const double expected = M_PI * r * r * outside * (1 + 128 / 255.0);
+  EXPECT_NEAR(total_volume(volume) / expected, 1.0, 1e-5);
+  // Between the atoms, none at the atoms' far sides.
+  double left = 0;
+  const auto d = volume.grid.dims();
+  for (int z = 0; z < d[2]; ++z)
+    for (int y = 0; y < d[1]; ++y)
+      for (int x = 0; x < d[0] / 2 - 3; ++x) left += volume.density[voxel(volume.grid, x, y, z)];
+  EXPECT_EQ(left, 0.0);
 }
 
 }  // namespace

@@ -108,6 +108,7 @@ const KeywordTable& ao_keywords() {
   static const KeywordTable h = {
       {"ao", read_ao},
       {"ao_periodic", [](Cursor& c, Settings& s) { s.ao_periodic = c.yes_no(); }},
+      {"bond_ao", [](Cursor& c, Settings& s) { s.bond_ao = c.yes_no(); }},
       {"cone_levels", read_cone_levels},
       {"cone_start", read_cone_start},
       {"cone_spread", read_cone_spread},

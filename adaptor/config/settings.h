@@ -65,6 +65,7 @@ struct Settings {
   double voxel_diameters = 0;  // `voxel D`: automatic edge in diameters; 0: by mode (auto_voxel)
   VolumeGenerator volume_gen = VolumeGenerator::cpu;  // `volume_gen cpu|gpu`
   Splat splat = Splat::trilinear;                     // `splat voxel|trilinear`
+  bool bond_ao = false;          // `bond_ao yes`: the half bonds count in the density volume (CPU)
   bool ao_periodic = false;      // `ao_periodic yes`: the volume wraps on the box's periodic axes
   long long every = 100;         // `every N`: render steps that are multiples of N
   bool caller_schedule = false;  // `schedule caller`: every step osao_execute is given renders

@@ -215,7 +215,7 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
       bounds = pack_spheres(particles, s.appearance, spheres_, nullptr, 1, nullptr, box, &counts_);
       bounds.add(pack_ellipsoids(particles, s.appearance, ellipsoids_, nullptr, 1, box, &counts_));
     }
-    // Bonds are not splatted: a molecular scene's AO is its atoms' (docs/deck.md, `bond`).
+    // Bonds are splatted only with `bond_ao yes`, after the atoms (docs/deck.md, "Bonds").
     if (s.appearance.bonds.draw)
       bounds.add(pack_bonds(particles, s.appearance, bonds_, box, &counts_));
     else
@@ -235,6 +235,7 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
       volume_.grid = grid;
       splat_spheres(spheres_, volume_, 1, scratch_);  // the spheres packed above, not the arrays
       splat_ellipsoids(ellipsoids_, volume_, 1);
+      if (s.bond_ao) splat_bonds(bonds_, volume_, 1);
     });
     lap(times_.pack);
     if (collectives) guarded.agreed(collectives->reduce_volume(guarded.ok(), volume_.density));
@@ -253,6 +254,7 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
       else
         volume_.density.swap(whole_.density);
       volume_.grid = grid;
+      if (s.bond_ao) splat_bonds(bonds_, volume_, 1);
     });
     lap(times_.pack);
   }
