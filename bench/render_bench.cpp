@@ -5,7 +5,8 @@
 // off|fragment|vertex|fragment_cones|vertex_cones|all] [--scene random|fcc|polymer|all] [--least]
 // [--zoom Z] (default 1.7: the box fills the view; smaller: smaller spheres, more background)
 // [--samples N] (supersampled, averaged down within the frame's time) [--bonds D] (the polymer
-// scene's bonds drawn at diameter D, `bond atom D`) [--labels] (two labels, the legend of
+// scene's bonds drawn at diameter D, `bond atom D`) [--bond-ao] (`bond_ao yes`: the bonds
+// splatted into the density volume too) [--labels] (two labels, the legend of
 // color_by and a scale bar drawn into each frame, their time printed beside the frame's)
 // [--opacity A] (type 2 of each scene see-through at opacity A: the transparent pass and its
 // blend, printed as "transp", within the frame's total)
@@ -36,7 +37,7 @@ int main(int argc, char** argv) {
   bool least = false;
   double zoom = 1.7, bond_diameter = 0, opacity = 1;
   int samples = 1;
-  bool labels = false;
+  bool labels = false, bond_ao = false;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--frames" && i + 1 < argc)
@@ -57,6 +58,8 @@ int main(int argc, char** argv) {
       bond_diameter = std::atof(argv[++i]);
     else if (a == "--opacity" && i + 1 < argc)
       opacity = std::atof(argv[++i]);
+    else if (a == "--bond-ao")
+      bond_ao = true;
     else if (a == "--labels")
       labels = true;
     else
@@ -80,6 +83,7 @@ int main(int argc, char** argv) {
   settings.appearance.bonds.diameter = bond_diameter;
   if (opacity < 1) settings.appearance.type_opacity = {-1, -1, float(opacity)};
   osao::TransparentSums sums;
+  settings.bond_ao = bond_ao;
   if (labels) {
     // The legend's map: the scenes have no scalar, so their type colours stay.
     osao::apply_settings(
@@ -96,9 +100,9 @@ int main(int argc, char** argv) {
     pipelines.push_back(new osao::FramePipeline(settings));
   }
   const auto& context = pipelines[0]->renderer().context();
-  std::printf("renderer: %s (%s), 1280x720, %d samples, bonds %g, %s of %d frames\n",
+  std::printf("renderer: %s (%s), 1280x720, %d samples, bonds %g, bond_ao %s, %s of %d frames\n",
               context.renderer().c_str(), context.platform().c_str(), samples, bond_diameter,
-              least ? "least" : "median", frames);
+              bond_ao ? "yes" : "no", least ? "least" : "median", frames);
   std::printf("%-7s %9s %-8s %8s %6s %6s %6s %6s %6s %6s %6s %6s %6s %8s\n", "scene", "particles",
               "ao", "drawn", "pack", "volume", "cull", "upload", "cones", "draw", "read", "transp",
               "write", "total ms");
