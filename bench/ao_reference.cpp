@@ -186,6 +186,37 @@ struct Candidates {
 // Spheres listed in every cell of a uniform grid that their bounding boxes overlap, so that a ray
 // of unbounded length needs only the cells it passes (3-D DDA, Amanatides and Woo). Any hit
 // ends the walk, wherever along the ray it lies.
+// Visits the cells of a uniform grid (corner lo, edge cell, dims cells per axis) that the ray
+// o + t d crosses, from o's cell on (3-D DDA); true as soon as `hit(k)` is for cell index k
+// (x fastest), false once the ray leaves the grid.
+template <class Hit>
+bool cells_along(const double lo[3], double cell, const long dims[3], const glm::dvec3& o,
+                 const glm::dvec3& d, Hit hit) {
+  long c[3], step[3];
+  double t_max[3], t_delta[3];
+  for (int a = 0; a < 3; ++a) {
+    const double g = (o[a] - lo[a]) / cell;
+    c[a] = std::min(std::max(long(std::floor(g)), 0L), dims[a] - 1);
+    if (d[a] > 0) {
+      step[a] = 1, t_delta[a] = cell / d[a];
+      t_max[a] = (double(c[a] + 1) - g) * cell / d[a];
+    } else if (d[a] < 0) {
+      step[a] = -1, t_delta[a] = -cell / d[a];
+      t_max[a] = (g - double(c[a])) * cell / -d[a];
+    } else {
+      step[a] = 0, t_delta[a] = t_max[a] = std::numeric_limits<double>::infinity();
+    }
+  }
+  for (;;) {
+    if (hit((size_t(c[2]) * size_t(dims[1]) + size_t(c[1])) * size_t(dims[0]) + c[0])) return true;
+    const int a =
+        t_max[0] < t_max[1] ? (t_max[0] < t_max[2] ? 0 : 2) : (t_max[1] < t_max[2] ? 1 : 2);
+    c[a] += step[a];
+    if (c[a] < 0 || c[a] >= dims[a]) return false;
+    t_max[a] += t_delta[a];
+  }
+}
+
 class CoverGrid {
  public:
   void build(const std::vector<Sphere>& spheres) {
@@ -218,23 +249,7 @@ class CoverGrid {
 
   bool any_hit(const glm::dvec3& o, const glm::dvec3& d) const {
     if (items_.empty()) return false;
-    long c[3], step[3];
-    double t_max[3], t_delta[3];
-    for (int a = 0; a < 3; ++a) {
-      const double g = (o[a] - lo_[a]) / cell_;
-      c[a] = std::min(std::max(long(std::floor(g)), 0L), dims_[a] - 1);
-      if (d[a] > 0) {
-        step[a] = 1, t_delta[a] = cell_ / d[a];
-        t_max[a] = (double(c[a] + 1) - g) * cell_ / d[a];
-      } else if (d[a] < 0) {
-        step[a] = -1, t_delta[a] = -cell_ / d[a];
-        t_max[a] = (g - double(c[a])) * cell_ / -d[a];
-      } else {
-        step[a] = 0, t_delta[a] = t_max[a] = std::numeric_limits<double>::infinity();
-      }
-    }
-    for (;;) {
-      const size_t k = (size_t(c[2]) * size_t(dims_[1]) + size_t(c[1])) * size_t(dims_[0]) + c[0];
+    return cells_along(lo_, cell_, dims_, o, d, [&](size_t k) {
       for (uint32_t q = start_[k]; q < start_[k + 1]; ++q) {
         const Item& s = items_[q];
         const double ox = s.x - o.x, oy = s.y - o.y, oz = s.z - o.z;
@@ -243,12 +258,8 @@ class CoverGrid {
         const double c2 = ox * ox + oy * oy + oz * oz - double(s.r) * s.r;
         if (c2 > 0 && b * b >= c2) return true;  // c2 <= 0: contains the origin, skipped
       }
-      const int a =
-          t_max[0] < t_max[1] ? (t_max[0] < t_max[2] ? 0 : 2) : (t_max[1] < t_max[2] ? 1 : 2);
-      c[a] += step[a];
-      if (c[a] < 0 || c[a] >= dims_[a]) return false;
-      t_max[a] += t_delta[a];
-    }
+      return false;
+    });
   }
 
  private:
@@ -574,23 +585,7 @@ class BondedGrid {
 
   bool any_hit(const glm::dvec3& o, const glm::dvec3& d) const {
     if (items_.empty()) return false;
-    long c[3], step[3];
-    double t_max[3], t_delta[3];
-    for (int a = 0; a < 3; ++a) {
-      const double g = (o[a] - lo_[a]) / cell_;
-      c[a] = std::min(std::max(long(std::floor(g)), 0L), dims_[a] - 1);
-      if (d[a] > 0) {
-        step[a] = 1, t_delta[a] = cell_ / d[a];
-        t_max[a] = (double(c[a] + 1) - g) * cell_ / d[a];
-      } else if (d[a] < 0) {
-        step[a] = -1, t_delta[a] = -cell_ / d[a];
-        t_max[a] = (g - double(c[a])) * cell_ / -d[a];
-      } else {
-        step[a] = 0, t_delta[a] = t_max[a] = std::numeric_limits<double>::infinity();
-      }
-    }
-    for (;;) {
-      const size_t k = (size_t(c[2]) * size_t(dims_[1]) + size_t(c[1])) * size_t(dims_[0]) + c[0];
+    return cells_along(lo_, cell_, dims_, o, d, [&](size_t k) {
       for (uint32_t q = start_[k]; q < start_[k + 1]; ++q) {
         const Sphere& s = items_[q];
         const double ox = s.x - o.x, oy = s.y - o.y, oz = s.z - o.z;
@@ -605,12 +600,8 @@ class BondedGrid {
         // t0 < 0 < t1: the origin is inside (its own half, under the surface it leaves)
         if (cylinder_interval(cyl_[q], o, d, t0, t1, cap) && t0 > 0) return true;
       }
-      const int a =
-          t_max[0] < t_max[1] ? (t_max[0] < t_max[2] ? 0 : 2) : (t_max[1] < t_max[2] ? 1 : 2);
-      c[a] += step[a];
-      if (c[a] < 0 || c[a] >= dims_[a]) return false;
-      t_max[a] += t_delta[a];
-    }
+      return false;
+    });
   }
 
  private:

@@ -597,18 +597,28 @@ void print_summary(const std::vector<Row>& rows, const Options& o) {
 // sphere) under a sphere of radius R centred at height h on its normal sees the sky less the
 // cosine-weighted part the sphere covers, (R / h)^2. With h = 12, R = 3 the occluder is far
 // beyond the 4-unit cut-off of reference_ambient: 1 - 1/16 here, 1 there.
+// The self-tests' camera (view 60 30 over a box of 20 about the origin, 33 x 33 pixels) and
+// the pixel that shows the origin.
+osao::Camera origin_camera() {
+  osao::ViewSettings view;
+  osao::Box framing;
+  framing.lo = {-10, -10, -10}, framing.hi = {10, 10, 10};
+  return osao::make_camera(view, framing, 33, 33);
+}
+size_t origin_pixel(const osao::Camera& cam) {
+  const glm::dvec3 d = glm::dvec3(0) - cam.center;
+  const int ix = int(std::lround(glm::dot(d, cam.right) / cam.pixel_size)) + cam.width / 2;
+  const int iy = int(std::lround(glm::dot(d, cam.up) / cam.pixel_size)) + cam.height / 2;
+  return size_t(cam.height - 1 - iy) * cam.width + size_t(ix);
+}
+
 bool exact_case() {
   const double R = 3, h = 12, big = 1e4;
   std::vector<osao::Sphere> spheres = {{0, 0, float(-big), float(big), 0},
                                        {0, 0, float(h), float(R), 0}};
-  osao::ViewSettings view;  // view 60 30: the sight line to the point passes beside the sphere
-  osao::Box framing;
-  framing.lo = {-10, -10, -10}, framing.hi = {10, 10, 10};
-  osao::Camera cam = osao::make_camera(view, framing, 33, 33);
-  const glm::dvec3 d = glm::dvec3(0) - cam.center;
-  const int ix = int(std::lround(glm::dot(d, cam.right) / cam.pixel_size)) + cam.width / 2;
-  const int iy = int(std::lround(glm::dot(d, cam.up) / cam.pixel_size)) + cam.height / 2;
-  const size_t p = size_t(cam.height - 1 - iy) * cam.width + size_t(ix);
+  // view 60 30: the sight line to the point passes beside what lies above it
+  const osao::Camera cam = origin_camera();
+  const size_t p = origin_pixel(cam);
   const double expected = 1 - (R / h) * (R / h);
   const double got = osao::reference_sky(spheres, cam, 4096, 1).ambient[p];
   const double bounded = osao::reference_ambient(spheres, cam, 4096, 4, 1).ambient[p];
@@ -661,14 +671,9 @@ bool bonded_case() {
   osao::BondSet bonds;
   bonds.atoms = {{float(-half), 0, float(h), 0.5f, 0}};
   bonds.halves = {{{float(half), 0, float(h)}, float(r), 0, 0xffffffffu}};
-  osao::ViewSettings view;
-  osao::Box framing;
-  framing.lo = {-10, -10, -10}, framing.hi = {10, 10, 10};
-  osao::Camera cam = osao::make_camera(view, framing, 33, 33);
-  const glm::dvec3 d = glm::dvec3(0) - cam.center;
-  const int ix = int(std::lround(glm::dot(d, cam.right) / cam.pixel_size)) + cam.width / 2;
-  const int iy = int(std::lround(glm::dot(d, cam.up) / cam.pixel_size)) + cam.height / 2;
-  const size_t p = size_t(cam.height - 1 - iy) * cam.width + size_t(ix);
+  // view 60 30: the sight line to the point passes beside what lies above it
+  const osao::Camera cam = origin_camera();
+  const size_t p = origin_pixel(cam);
   osao::ReferenceAO ref = osao::reference_sky_bonded(spheres, bonds, cam, 4096, 1);
   const double expected = 1 - r / h, got = ref.ambient[p];
   // The pixel must see the plane (depth of the origin), not the cylinder.
