@@ -190,15 +190,19 @@ void Run::hand_over(size_t k, FrameImage& image, FrameFacts& facts) {
 // tests its spheres against rank 0's depth, and their sums meet on rank 0), before the samples
 // are resolved (collective).
 void Run::add_transparent(size_t k, FrameImage& image, FrameFacts& facts) {
-  MpiCollectives* mpi = ranks_->mpi();
+  MpiCollectives* mpi = ranks_->mpi();  // the ranks that composite
   if (mpi) mpi->broadcast_depth(image.depth);
   const Attempt summed = attempt(Blame::driver, 0, [&] {
     pipeline_->transparent_sums(views_[k].view, image.depth, transparent_sums_);
   });
-  ranks_->settle("transparency", summed.status, summed.why,
-                 "step " + std::to_string(facts.step) + ": ");
+  // Agreed among the compositing ranks, as the compositing itself.
+  osao_status status = summed.status;
+  std::string why = summed.why;
+  if (mpi ? !mpi->agree(status == OSAO_OK, status, why) : status != OSAO_OK)
+    throw Failure{status == OSAO_OK ? OSAO_ERROR_MPI : status,
+                  "step " + std::to_string(facts.step) + ": " + why};
   if (mpi) mpi->sum_onto_root(transparent_sums_.planes);
-  if (ranks_->rank() == 0) blend_transparent(transparent_sums_, image);
+  if (!mpi || mpi->rank == 0) blend_transparent(transparent_sums_, image);
   facts.draw_ms += pipeline_->transparent_ms();
   facts.parts.push_back({"transparent", pipeline_->transparent_ms()});
 }
