@@ -202,6 +202,31 @@ if(OSAO_BUILD_TESTS)
       FIXTURES_REQUIRED "lammps_peptide_bonds_1;lammps_peptide_bonds_3")
   endif()
 
+  # Bonds of a 2-D deck (atom style bond, FENE special bonds): micelle's data file drawn by a
+  # `run 0` before the deck's runs (its `velocity ... create` differs per rank count; the runs
+  # keep their length: shortened, the second loses bond atoms), on 1, 2 and 3 ranks the same
+  # picture.
+  set(_micelle_fix
+    "fix viz all osao 100 @OUT@/frames/mic.*.png size 320 320 bond atom 0.3 zoom 1.4|run 0|unfix viz")
+  osao_lammps_stock(micelle_bonds micelle/in.micelle "${_micelle_fix}" 1000
+    "frames/mic.000000000.png" frames/mic.000000000.png)
+  if(TEST lammps_micelle_bonds_1 AND OSAO_LAMMPS_MPIEXEC)
+    add_test(NAME lammps_micelle_bonds_3
+      COMMAND ${CMAKE_COMMAND} -DLMP=$<TARGET_FILE:osao-lammps>
+        -DDECK=${OSAO_LAMMPS_EXAMPLES}/micelle/in.micelle -DOUT=${_out}/micelle_bonds_3
+        "-DFIX=${_micelle_fix}" -DRUN=1000 "-DFRAMES=frames/mic.000000000.png"
+        -DCHECK=$<TARGET_FILE:image_check>
+        "-DLAUNCH=${OSAO_LAMMPS_MPIEXEC}|--allow-run-as-root|--oversubscribe|-n|3"
+        -P ${_t}/run_stock.cmake)
+    set_tests_properties(lammps_micelle_bonds_3 PROPERTIES LABELS lammps TIMEOUT 300
+      FIXTURES_SETUP lammps_micelle_bonds_3)
+    add_test(NAME lammps_micelle_bonds_3_equals_1 COMMAND image_check same
+      ${_out}/micelle_bonds_1/frames/mic.000000000.png
+      ${_out}/micelle_bonds_3/frames/mic.000000000.png 0 0)
+    set_tests_properties(lammps_micelle_bonds_3_equals_1 PROPERTIES LABELS lammps
+      FIXTURES_REQUIRED "lammps_micelle_bonds_1;lammps_micelle_bonds_3")
+  endif()
+
   # Transparency: the whole peptide deck with its water see-through by group (`opacity all
   # 0.12`, then the peptide opaque again: the last group wins) and the counter-ions by type;
   # the same picture on 2 ranks.
