@@ -306,12 +306,15 @@ void Run::progress(const FrameFacts& facts, const Written& written, const std::s
   if (!log_ && !line_sink_) return;
   // The stages add up to the frame ("rest": what none of them covers); the write comes on top,
   // in the step with `queue 0`, behind the simulation otherwise.
-  char line[256];
+  char line[256], bonds[32] = "";
+  if (facts.counts.halves)  // each bond drawn is two halves, one at each atom
+    std::snprintf(bonds, sizeof bonds, "%zu bonds, ", facts.counts.halves / 2);
   std::snprintf(line, sizeof line,
-                "step %lld: %zu particles, ms volume %.1f draw %.1f composite %.1f wait %.1f "
+                "step %lld: %zu particles, %sms volume %.1f draw %.1f composite %.1f wait %.1f "
                 "rest %.1f frame %.1f write %.1f -> ",
-                facts.step, facts.particles, facts.volume_ms, facts.draw_ms, facts.composite_ms,
-                facts.wait_ms, facts.rest_ms(), facts.frame_ms, written.write_ms);
+                facts.step, facts.particles, bonds, facts.volume_ms, facts.draw_ms,
+                facts.composite_ms, facts.wait_ms, facts.rest_ms(), facts.frame_ms,
+                written.write_ms);
   log_line(line + (settings_.write_images ? written.file : settings_.movie));
 }
 

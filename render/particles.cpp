@@ -472,6 +472,7 @@ Bounds pack_bonds_of(const ParticleView& p, const BondView& bonds, const Looks& 
     all.add(bounds[size_t(t)]);
     counts.bad_bonds += bad[size_t(t)];
   }
+  counts.halves += out.halves.size();
   return all;
 }
 

@@ -208,14 +208,16 @@ if(OSAO_BUILD_TESTS)
   # picture.
   set(_micelle_fix
     "fix viz all osao 100 @OUT@/frames/mic.*.png size 320 320 bond atom 0.3 zoom 1.4|run 0|unfix viz")
+  # Every bond of the data file is drawn: the progress line counts them (300).
+  set(_micelle_bonds "step 0: 1200 particles, 300 bonds, ")
   osao_lammps_stock(micelle_bonds micelle/in.micelle "${_micelle_fix}" 1000
-    "frames/mic.000000000.png" frames/mic.000000000.png)
+    "frames/mic.000000000.png" frames/mic.000000000.png "LOG_ONCE=${_micelle_bonds}")
   if(TEST lammps_micelle_bonds_1 AND OSAO_LAMMPS_MPIEXEC)
     add_test(NAME lammps_micelle_bonds_3
       COMMAND ${CMAKE_COMMAND} -DLMP=$<TARGET_FILE:osao-lammps>
         -DDECK=${OSAO_LAMMPS_EXAMPLES}/micelle/in.micelle -DOUT=${_out}/micelle_bonds_3
         "-DFIX=${_micelle_fix}" -DRUN=1000 "-DFRAMES=frames/mic.000000000.png"
-        -DCHECK=$<TARGET_FILE:image_check>
+        -DCHECK=$<TARGET_FILE:image_check> "-DLOG_ONCE=${_micelle_bonds}"
         "-DLAUNCH=${OSAO_LAMMPS_MPIEXEC}|--allow-run-as-root|--oversubscribe|-n|3"
         -P ${_t}/run_stock.cmake)
     set_tests_properties(lammps_micelle_bonds_3 PROPERTIES LABELS lammps TIMEOUT 300
@@ -232,7 +234,8 @@ if(OSAO_BUILD_TESTS)
   # the same picture on 2 ranks.
   osao_lammps_stock(peptide_transparent peptide/in.peptide
     "fix viz all osao 25 @OUT@/frames/pep.*.png size 320 240 zoom 2 diameter * 0.8 bond atom 0.3 opacity all 0.12 opacity peptide 1 opacity 14 0.5"
-    25 "frames/pep.000000000.png|frames/pep.000000025.png" frames/pep.000000025.png)
+    25 "frames/pep.000000000.png|frames/pep.000000025.png" frames/pep.000000025.png
+    "LOG_ONCE=step 25: 2004 particles, 1365 bonds, ")
 
   # Annotations: a label with the step, the time and a LAMMPS variable, the legend of
   # color_by, a scale bar, supersampled; the same picture on 2 ranks.

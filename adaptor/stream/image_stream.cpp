@@ -271,8 +271,9 @@ std::string ImageStream::manifest_line(const FrameFacts& f, const std::string& f
   const PackCounts& n = f.counts;
   line << ",\"file\":\"" << json_string(file) << "\",\"particles\":" << f.particles
        << ",\"skipped\":{\"nonfinite\":" << n.nonfinite << ",\"radius\":" << n.radius
-       << ",\"outside\":" << n.outside << "},\"unknown_type\":" << n.unknown_type
-       << ",\"ms\":{\"volume\":" << f.volume_ms << ",\"draw\":" << f.draw_ms
+       << ",\"outside\":" << n.outside << "},\"unknown_type\":" << n.unknown_type;
+  if (n.halves) line << ",\"bonds\":" << n.halves / 2;
+  line << ",\"ms\":{\"volume\":" << f.volume_ms << ",\"draw\":" << f.draw_ms
        << ",\"composite\":" << f.composite_ms << ",\"write\":" << write_ms;
   if (f.frame_ms >= 0)
     line << ",\"wait\":" << f.wait_ms << ",\"rest\":" << f.rest_ms() << ",\"frame\":" << f.frame_ms;
