@@ -23,6 +23,7 @@ add_library(osao_adaptor OBJECT
   frame/annotations.cpp
   frame/pipeline.cpp
   frame/ranks.cpp
+  frame/renderers.cpp
   stream/frame_writer.cpp
   stream/image_io.cpp
   stream/image_stream.cpp

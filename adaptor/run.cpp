@@ -120,8 +120,7 @@ bool Run::render_frame(long long step, double time, const ParticleView& particle
   // (render), so that the writer encodes them beside the simulation's steps, not beside the
   // next frame's passes, whose threads wait for each other (bench/RESULTS.md), and each reaches
   // the disk a frame sooner. Rank 0 decides: the hand-over is collective.
-  const bool finish_now =
-      settings_.queue > 0 && ranks_->broadcast(pipeline_->renderer().pending_ready());
+  const bool finish_now = settings_.queue > 0 && ranks_->broadcast(pipeline_->pending_ready());
   if (settings_.queue == 0) writer_->end_step(step);
   if (stream_ && settings_.write_images && settings_.queue > 0)
     report_.file = output_name(pattern_, step, views_.back().name);
@@ -147,6 +146,7 @@ void Run::draw_view(size_t k, const FrameFacts& base, const std::string& at) {
   const bool later = settings_.queue > 0;
   FrameImage* image = nullptr;
   const Attempt drawn = attempt(Blame::driver, 0, [&] {
+    if (!pipeline_->renders()) return;  // its rendering rank draws its particles
     // The pipeline's image is reused view to view; compositing overwrites it on rank 0.
     if (later)
       pipeline_->draw_later(camera.view);
@@ -161,7 +161,10 @@ void Run::draw_view(size_t k, const FrameFacts& base, const std::string& at) {
   facts.draw_ms = t.total();
   facts.parts = times.parts(base.volume_ms > 0);
   facts.pixel_size = pipeline_->pixel_size();
-  if (!later) return hand_over(k, *image, facts);
+  if (!later) {
+    if (image) hand_over(k, *image, facts);  // none where another rank draws
+    return;
+  }
   // What the simulation paid for the view so far; the fetch adds to it.
   facts.wait_ms = ranks_->take_waited_ms();
   facts.frame_ms = ms_since(line_started_);
@@ -172,7 +175,7 @@ void Run::draw_view(size_t k, const FrameFacts& base, const std::string& at) {
 // A view's picture to rank 0's writer: composited under MPI (collective), with what the
 // simulation paid for it up to here. The next view's line starts here.
 void Run::hand_over(size_t k, FrameImage& image, FrameFacts& facts) {
-  if (MpiCollectives* mpi = ranks_->mpi()) {
+  if (MpiCollectives* mpi = ranks_->compositor()) {
     mpi->composite(image, settings_.ambient_channel);
     facts.composite_ms = mpi->composite_ms;
   }
@@ -202,9 +205,14 @@ osao_status Run::finish_drawn() {
   try {
     for (FrameFacts& facts : drawn.views) {
       FrameImage* image = nullptr;
-      const Attempt fetched =
-          attempt(Blame::driver, 0, [&] { image = const_cast<FrameImage*>(&pipeline_->fetch()); });
+      const Attempt fetched = attempt(Blame::driver, 0, [&] {
+        if (pipeline_->renders()) image = const_cast<FrameImage*>(&pipeline_->fetch());
+      });
       ranks_->settle("read back", fetched.status, fetched.why, at);
+      if (!image) {  // another rank draws its particles
+        ++handed;
+        continue;
+      }
       const double fetch_ms = pipeline_->fetch_ms();
       facts.draw_ms += fetch_ms;
       for (auto& [name, ms] : facts.parts)
@@ -216,7 +224,7 @@ osao_status Run::finish_drawn() {
   } catch (const std::exception& e) {
     failure = {OSAO_ERROR_INTERNAL, at + "internal error: " + e.what()};
   }
-  if (failure.status != OSAO_OK) pipeline_->renderer().drop_pending();
+  if (failure.status != OSAO_OK) pipeline_->drop_pending();
   if (handed > 0) writer_->end_step(drawn.step);  // waits while `queue` are in flight
   if (failure.status == OSAO_OK) return OSAO_OK;
   if (report_.step == drawn.step) report_.status = failure.status, report_.dropped = true;
@@ -226,7 +234,7 @@ osao_status Run::finish_drawn() {
 void Run::drop_drawn() {
   if (!writer_ || !writer_->holds()) return;
   writer_->drop_held();
-  pipeline_->renderer().drop_pending();
+  pipeline_->drop_pending();
 }
 
 osao_status Run::flush() {

@@ -201,6 +201,7 @@ void Run::start(const char* deck_file, const char* deck_text, bool have_place) {
     throw Failure{OSAO_ERROR_DECK, e.what()};
   }
   Settings& s = settings_;
+  ranks_->choose_renderers(s.renderers);
   if (s.queue < 0) s.queue = default_queue(*ranks_);
   if (s.output.empty() && s.write_images) s.output = "frames/osao.*.png";
   pattern_ = output_pattern(s);
@@ -210,8 +211,8 @@ void Run::start(const char* deck_file, const char* deck_text, bool have_place) {
   for (size_t k = 0; k < views_.size(); ++k)
     if (views_[k].name == s.movie_view) movie_view_ = k;
   if (s.log == "screen") log_ = stdout;
-  // Every rank holds its pictures: each checks its own budget, all agree.
-  const std::string too_much = memory_problem(s, views_.size());
+  // Every rendering rank holds its pictures: each checks its own budget, all agree.
+  const std::string too_much = ranks_->renders() ? memory_problem(s, views_.size()) : "";
   ranks_->settle("memory", too_much.empty() ? OSAO_OK : OSAO_ERROR_ARGUMENT, too_much);
   open_outputs();
   if (stream_ && !stream_->movie_note().empty()) say(OSAO_OK, stream_->movie_note());
@@ -221,8 +222,11 @@ void Run::start(const char* deck_file, const char* deck_text, bool have_place) {
   std::string to = s.write_images ? pattern_ : "";
   if (views_.size() > 1) to += " (" + std::to_string(views_.size()) + " views)";
   if (!s.movie.empty()) to += std::string(s.write_images ? " and " : "") + "the movie " + s.movie;
+  const NodeRenderers* drawn_by = ranks_->renderers();
+  const std::string ranks =
+      drawn_by ? "; " + std::to_string(drawn_by->rendering_ranks()) + " of the ranks draw" : "";
   log_line("rendering every " + std::to_string(s.every) + " steps to " + to + " (" +
-           ctx.renderer() + ", " + ctx.platform() + ")");
+           ctx.renderer() + ", " + ctx.platform() + ranks + ")");
   for (const std::string& note : s.notes) log_line(note);
   const std::string hint = pipeline_->renderer().speed_hint();
   if (!hint.empty()) log_line("hint: " + hint);
@@ -309,19 +313,23 @@ void Run::open_log() {
 
 void Run::make_pipeline() {
   // Ranks on one node share its cores: osao's loops and llvmpipe's rasterizer threads take
-  // their share (LP_NUM_THREADS only if the user has not set it).
-  auto [node_rank, node_size] = ranks_->node_rank_and_size();
+  // their share (LP_NUM_THREADS only if the user has not set it). A rendering rank draws while
+  // the ranks it draws for wait: it takes their share too.
+  const int node_size = ranks_->node_rank_and_size().second;
+  const NodeRenderers* drawn_by = ranks_->renderers();
+  const bool renders = ranks_->renders();
   if (ranks_->mpi()) {
-    int share = std::max(1, int(std::thread::hardware_concurrency()) / std::max(1, node_size));
+    const int sharing = renders && drawn_by ? drawn_by->renderers_on_node() : node_size;
+    int share = std::max(1, int(std::thread::hardware_concurrency()) / std::max(1, sharing));
     set_thread_budget(share);
     setenv("LP_NUM_THREADS", std::to_string(share).c_str(), 0);
   }
-  // One GPU per rank of a node (EGL device: local rank mod device count). A copy: C++17 lambdas
-  // cannot capture a structured binding.
-  const int device_rank = node_rank;
+  // One GPU per rendering rank of a node (EGL device: its index on the node mod device count).
+  const int device = ranks_->device_index();
   const Attempt made = attempt(Blame::settings, 0, [&] {
-    pipeline_ = std::make_unique<FramePipeline>(settings_, device_rank);
-    annotations_ = std::make_unique<Annotations>(settings_);  // opens the font
+    // A rank that hands its particles over makes no GL context and draws no labels.
+    pipeline_ = std::make_unique<FramePipeline>(settings_, device, renders);
+    if (renders) annotations_ = std::make_unique<Annotations>(settings_);  // opens the font
   });
   std::set<std::string> names;
   for (const LabelSpec& label : settings_.labels)

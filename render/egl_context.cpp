@@ -3,6 +3,7 @@
 #include <EGL/egl.h>
 #include <EGL/eglext.h>
 
+#include <cstring>
 #include <map>
 #include <mutex>
 #include <stdexcept>
@@ -178,6 +179,23 @@ void EglContext::make_current() {
         "eglMakeCurrent failed (EGL_BAD_ACCESS): this osao context's OpenGL context is current "
         "in the thread that called osao_initialize; call osao from that thread");
   throw std::runtime_error(std::string("eglMakeCurrent failed (") + egl_error_name(e) + ")");
+}
+
+int egl_gpu_count() {
+  auto query_devices =
+      reinterpret_cast<PFNEGLQUERYDEVICESEXTPROC>(eglGetProcAddress("eglQueryDevicesEXT"));
+  auto query_string = reinterpret_cast<PFNEGLQUERYDEVICESTRINGEXTPROC>(
+      eglGetProcAddress("eglQueryDeviceStringEXT"));
+  EGLint count = 0;
+  if (!query_devices || !query_string || !query_devices(0, nullptr, &count) || count <= 0) return 0;
+  std::vector<EGLDeviceEXT> devices(count);
+  query_devices(count, devices.data(), &count);
+  int gpus = 0;
+  for (EGLint i = 0; i < count; ++i) {
+    const char* extensions = query_string(devices[i], EGL_EXTENSIONS);
+    if (!extensions || !std::strstr(extensions, "EGL_MESA_device_software")) ++gpus;
+  }
+  return gpus;
 }
 
 bool EglContext::is_software() const {

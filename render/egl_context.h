@@ -8,6 +8,10 @@
 
 namespace osao {
 
+// The EGL devices that are GPUs (not Mesa's software device), without making a context: 0 where
+// there are none or the device platform is missing.
+OSAO_EXPORT int egl_gpu_count();
+
 class OSAO_EXPORT EglContext {
  public:
   // Picks EGL device `device_index` (modulo the number of devices) on the device platform and

@@ -114,34 +114,57 @@ if(OSAO_MPIEXEC)
   if(TARGET lammps_dump_tests)  # a binary dump of two ranks' chunks
     target_compile_definitions(lammps_dump_tests PRIVATE OSAO_MPIEXEC="${OSAO_MPIEXEC}")
   endif()
+  # "RANKS MODE [RENDERERS]": RENDERERS the deck's `renderers` (left out: its default, one rank
+  # drawing for its node); the stages that fail on rank 2 need rank 2 to draw.
   set(cases "1 slabs" "2 slabs" "3 slabs" "4 slabs" "4 empty" "4 one" "3 subbox"
-    "4 fail-context" "4 fail-volume" "4 fail-draw" "3 vanish" "3 bad" "2 mixed" "4 mixed"
-    "3 nulldeck" "2 deferred" "1 fsaa" "3 fsaa")
+    "4 fail-context every_rank" "4 fail-volume every_rank" "4 fail-draw" "4 fail-renderer"
+    "3 vanish" "3 bad" "2 mixed" "4 mixed" "3 nulldeck" "2 deferred" "1 fsaa" "3 fsaa" "4 noegl"
+    "2 slabs every_rank" "3 slabs every_rank" "4 slabs every_rank" "4 empty every_rank"
+    "4 mixed every_rank" "3 slabs per_gpu" "3 fsaa every_rank" "2 deferred every_rank"
+    "3 bad every_rank")
   foreach(case ${cases})
     separate_arguments(parts UNIX_COMMAND "${case}")
     list(GET parts 0 ranks)
     list(GET parts 1 mode)
-    add_test(NAME mpi_render_${ranks}_${mode}
+    set(renderers "")
+    set(name ${ranks}_${mode})
+    list(LENGTH parts n)
+    if(n GREATER 2)
+      list(GET parts 2 renderers)
+      set(name ${name}_${renderers})
+    endif()
+    add_test(NAME mpi_render_${name}
       COMMAND ${OSAO_MPIEXEC} ${OSAO_MPI_FLAGS} -n ${ranks} $<TARGET_FILE:mpi_render>
-        ${OSAO_MPI_OUT}/${ranks}_${mode} ${mode})
-    set_tests_properties(mpi_render_${ranks}_${mode} PROPERTIES LABELS mpi TIMEOUT 120
-      FIXTURES_SETUP mpi_${ranks}_${mode})
-    if(NOT ranks EQUAL 1 AND mode MATCHES "^(slabs|empty|one|mixed)$")
+        ${OSAO_MPI_OUT}/${name} ${mode} ${renderers})
+    set_tests_properties(mpi_render_${name} PROPERTIES LABELS mpi TIMEOUT 120
+      FIXTURES_SETUP mpi_${name})
+    if(NOT ranks EQUAL 1 AND mode MATCHES "^(slabs|empty|one|mixed|noegl)$")
       # Tolerance: the reduced volume equals the serial one to float rounding (a few ulps),
       # which can move an 8-bit colour by one unit where a value sits on a rounding edge
       # (measured: no pixel differs at all).
-      add_test(NAME mpi_image_${ranks}_${mode}
+      add_test(NAME mpi_image_${name}
         COMMAND image_check same ${OSAO_MPI_OUT}/1_slabs/f.000000000.png
-          ${OSAO_MPI_OUT}/${ranks}_${mode}/f.000000000.png 1 5)
-      set_tests_properties(mpi_image_${ranks}_${mode} PROPERTIES LABELS mpi
-        FIXTURES_REQUIRED "mpi_1_slabs;mpi_${ranks}_${mode}")
+          ${OSAO_MPI_OUT}/${name}/f.000000000.png 1 5)
+      set_tests_properties(mpi_image_${name} PROPERTIES LABELS mpi
+        FIXTURES_REQUIRED "mpi_1_slabs;mpi_${name}")
     endif()
   endforeach()
+  # One rank drawing for the node and every rank drawing its own give the same bytes (measured:
+  # equal to the serial picture too, above).
+  foreach(mode slabs mixed)
+    add_test(NAME mpi_image_4_${mode}_renderers COMMAND image_check same
+      ${OSAO_MPI_OUT}/4_${mode}/f.000000000.png ${OSAO_MPI_OUT}/4_${mode}_every_rank/f.000000000.png
+      0 0)
+    set_tests_properties(mpi_image_4_${mode}_renderers PROPERTIES LABELS mpi
+      FIXTURES_REQUIRED "mpi_4_${mode};mpi_4_${mode}_every_rank")
+  endforeach()
   # Supersampled pictures are averaged after compositing: 3 ranks give 1 rank's.
-  add_test(NAME mpi_image_3_fsaa COMMAND image_check same ${OSAO_MPI_OUT}/1_fsaa/f.000000000.png
-    ${OSAO_MPI_OUT}/3_fsaa/f.000000000.png 1 5)
-  set_tests_properties(mpi_image_3_fsaa PROPERTIES LABELS mpi
-    FIXTURES_REQUIRED "mpi_1_fsaa;mpi_3_fsaa")
+  foreach(name 3_fsaa 3_fsaa_every_rank)
+    add_test(NAME mpi_image_${name} COMMAND image_check same
+      ${OSAO_MPI_OUT}/1_fsaa/f.000000000.png ${OSAO_MPI_OUT}/${name}/f.000000000.png 1 5)
+    set_tests_properties(mpi_image_${name} PROPERTIES LABELS mpi
+      FIXTURES_REQUIRED "mpi_1_fsaa;mpi_${name}")
+  endforeach()
   # Every way of compositing equals a serial merge, pixel for pixel.
   add_executable(mpi_composite mpi_composite.cpp)
   target_link_libraries(mpi_composite PRIVATE osao_adaptor osao_render MPI::MPI_C)

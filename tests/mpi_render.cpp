@@ -1,7 +1,8 @@
 // Run under mpiexec: renders one frame of a fixed scene whose particles are split over the
 // ranks, through the C API (rank 0 writes OUT/f.000000000.png), and checks on rank 0 that the
 // reduced density volume equals the volume of all particles computed alone.
-// Usage: mpi_render OUT slabs|empty|one
+// Usage: mpi_render OUT MODE [per_node|per_gpu|every_rank]: the deck's `renderers` (left out:
+// its default), so that every mode runs with one rendering rank and with a rank each
 //   slabs: rank r holds the particles of the r-th slab in x (boundary particles included)
 //   mixed: rank r holds every r-th particle: every rank covers the whole picture (compositing
 //          then reduces the union rectangle in pieces instead of gathering rectangles)
@@ -16,6 +17,10 @@
 //           rank 2 hides its EGL drivers itself; volume, draw: a test double of the ranks
 //           fails there): under `on_error abort` every rank must get the error and rank 2's
 //           message, under `warn` every rank must go on and switch rendering off together
+//   fail-renderer: fail-context on rank 0, the rank that draws for all under `renderers
+//           per_node`: every rank gets its error (abort) or goes on without images (warn)
+//   noegl: slabs, every rank but 0 without EGL drivers: under `renderers per_node` they make no
+//           GL context, so the picture is that of slabs
 //   nulldeck: rank 1 passes a NULL deck: every rank gets OSAO_ERROR_ARGUMENT, none hangs
 //   vanish: rank 0's output directory vanishes after frame 0 and is back before frame 3:
 //           every rank skips frames 1 and 2 and no rank waits; frame 3 is written
@@ -84,6 +89,11 @@ int owner(double x, int size, const std::string& mode) {
 
 const char* const kInjected = "a failure injected by the test";
 
+// This process finds no EGL driver from now on (as a node without one would).
+void hide_egl() {
+  setenv("__EGL_VENDOR_LIBRARY_FILENAMES", "/nonexistent/no_egl_vendor.json", 1);
+}
+
 // The density-volume reduction on rank 2 fails as a GL error there would: it takes part in the
 // reduction, saying it failed, then throws.
 class FailingVolume : public osao::Collectives {
@@ -128,10 +138,14 @@ class FailingRanks : public osao::Ranks {
 
 }  // namespace
 
-// Rank 2 fails at `stage`; checks on every rank what each policy makes of it. Returns 1 if wrong.
+// Rank `failing` (2, or 0 for `renderer`: its context) fails at `stage`; checks on every rank what
+// each policy makes of it. Returns 1 if wrong.
 int check_injected_failure(const std::string& stage, const std::string& deck, osao_particles& p,
                            const osao_box& box, int rank) {
-  const std::string expected = stage == "context" ? "no EGL display" : kInjected;
+  const bool context = stage == "context" || stage == "renderer";
+  const int failing = stage == "renderer" ? 0 : 2;
+  const std::string expected = context ? "no EGL display" : kInjected;
+  const std::string prefix = "rank " + std::to_string(failing) + ": ";
   int failed = 0;
   auto expect = [&](bool ok, const std::string& what, const char* message) {
     if (ok) return;
@@ -142,21 +156,19 @@ int check_injected_failure(const std::string& stage, const std::string& deck, os
   auto names = [&](const char* message) {
     std::string m = message;
     return m.find(expected) != std::string::npos &&
-           (rank != 0 || m.find("rank 2: ") != std::string::npos);
+           (rank != 0 || failing == 0 || m.find(prefix) != std::string::npos);
   };
   for (const char* policy : {"abort", "warn"}) {
     const std::string with_policy = deck + "on_error " + policy + " max_failures 2\n";
     osao_context* c = nullptr;
-    // No EGL driver on rank 2: its own environment, set here (osao reads none of it).
-    const char* const egl = "__EGL_VENDOR_LIBRARY_FILENAMES";
-    if (stage == "context" && rank == 2) setenv(egl, "/nonexistent/no_egl_vendor.json", 1);
+    // No EGL driver on the failing rank: its own environment, set here (osao reads none of it).
+    if (context && rank == failing) hide_egl();
     osao_status s =
-        stage == "context"
-            ? osao_initialize(nullptr, with_policy.c_str(), MPI_Comm_c2f(MPI_COMM_WORLD), &c)
-            : osao::initialize_with(std::make_unique<FailingRanks>(stage), nullptr,
-                                    with_policy.c_str(), &c);
+        context ? osao_initialize(nullptr, with_policy.c_str(), MPI_Comm_c2f(MPI_COMM_WORLD), &c)
+                : osao::initialize_with(std::make_unique<FailingRanks>(stage), nullptr,
+                                        with_policy.c_str(), &c);
     const bool abort = std::string(policy) == "abort";
-    if (stage == "context") {
+    if (context) {
       if (abort) {
         expect(s == OSAO_ERROR_GL && !c, "initialize did not fail with OSAO_ERROR_GL",
                osao_last_error(nullptr));
@@ -357,6 +369,8 @@ int main(int argc, char** argv) {
     MPI_Abort(MPI_COMM_WORLD, 2);
   }
   std::string out = argv[1], mode = argv[2];
+  const std::string renderers = argc > 3 ? std::string("renderers ") + argv[3] + "\n" : "";
+  if (mode == "noegl" && rank != 0) hide_egl();
   Scene all = make_scene();
   Scene mine;
   mine.box = all.box;
@@ -376,10 +390,9 @@ int main(int argc, char** argv) {
   p.position_stride = 24;
   p.type = mine.type.data(), p.type_stride = 4;
 
-  const std::string deck =
-      "every 1 size 320 240 view 70 20 zoom 1.6 box yes log none\n"
-      "ao fragment output " +
-      out + "/f.*.png\n" + (mode == "fsaa" ? "fsaa yes\n" : "");
+  const std::string deck = "every 1 size 320 240 view 70 20 zoom 1.6 box yes log none\n" +
+                           renderers + "ao fragment output " + out + "/f.*.png\n" +
+                           (mode == "fsaa" ? "fsaa yes\n" : "");
   osao_context* c = nullptr;
   int failed = 0;
   if (mode == "deferred") {
@@ -467,6 +480,11 @@ int main(int argc, char** argv) {
     }
   }
 
+  if (mode == "noegl") {  // the ranks without EGL cannot make the pipelines below
+    MPI_Allreduce(MPI_IN_PLACE, &failed, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+    MPI_Finalize();
+    return failed;
+  }
   // The reduced volume against the volume of all particles on one rank.
   osao::Settings settings;
   osao::apply_settings(std::vector<std::string>{"ao", "fragment"}, settings);

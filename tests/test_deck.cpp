@@ -176,6 +176,7 @@ TEST(Deck, EveryKeywordParses) {
       {"on_error", "abort"},
       {"max_failures", "3"},
       {"queue", "1"},
+      {"renderers", "per_node"},
       {"log", "none"},
       {"color_by", "scalar plasma -1 1"},
       {"views", "front 90 0 orbit 4"},

@@ -21,6 +21,8 @@ struct SettingsError : std::runtime_error {
 
 enum class VolumeGenerator { cpu, gpu };  // `volume_gen`
 enum class ErrorPolicy { warn, abort };   // `on_error`
+// `renderers`: which ranks of a node draw: one for the node, one per GPU, or every rank.
+enum class Renderers { per_node, per_gpu, every_rank };
 
 // One item of `views`: a named camera direction, or (orbit > 0) an orbit of that many views.
 struct ViewSpec {
@@ -74,7 +76,8 @@ struct Settings {
   ErrorPolicy on_error = ErrorPolicy::warn;
   int max_failures = 5;  // `max_failures N`: consecutive failed frames switch off
   int queue = -1;        // `queue K`: frames written behind (0: in execute); -1: Run picks 2 or 0
-  std::string log = "screen";     // `log screen|none|FILE`: where progress lines go
+  Renderers renderers = Renderers::per_node;  // `renderers`: the others hand their particles over
+  std::string log = "screen";                 // `log screen|none|FILE`: where progress lines go
   int pad = 9;                    // `pad N`: digits of the zero-padded step in file names
   std::vector<LabelSpec> labels;  // `label`, in the order written
   bool legend = false;            // `legend yes`: the color_by map, its name and range

@@ -137,11 +137,13 @@ void check_volume_size(const Settings& s, int max_edge) {
       " MB); write `volume auto` or at most " + std::to_string(fits) + " voxels per axis");
 }
 
-FramePipeline::FramePipeline(const Settings& settings, int device_index)
-    : settings_(settings), renderer_(device_index) {
+FramePipeline::FramePipeline(const Settings& settings, int device_index, bool renders)
+    : settings_(settings) {
   settings_.style.read_depth = settings_.depth_channel;
   settings_.style.read_ambient = settings_.ambient_channel;
-  check_volume_size(settings_, renderer_.max_volume_edge());
+  if (!renders) return;
+  renderer_.emplace(device_index);
+  check_volume_size(settings_, renderer_->max_volume_edge());
 }
 
 const FrameImage& FramePipeline::render(const ParticleView& particles, const Box* box,
@@ -225,7 +227,14 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
   Bounds global = bounds;
   guarded.agreed(
       collectives ? collectives->reduce_bounds(guarded.ok(), global, radius, counts_, box) : true);
+  // Every rank packed: the rendering rank takes its ranks' particles (a rank that cannot take
+  // them still joins the volume's reduction below, failed, so that no rendering rank waits).
+  if (collectives) guarded([&] { collectives->hand_over(spheres_, ellipsoids_, bonds_); });
   lap(times_.reduce);
+  if (!renderer_) {  // drawn by its rendering rank
+    guarded.agreed(true);
+    return;
+  }
 
   const double mean_radius = mean_of(radius);
   const VolumeGrid grid = volume_grid(box, global, mean_radius);
@@ -260,29 +269,30 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
   if (have_volume && cpu_volume) build_mip_pyramid(volume_);
   lap(times_.mips);
   if (have_volume && cpu_volume)
-    renderer_.exchange_volume(volume_);  // volume_ gets the last frame's buffers to fill anew
+    renderer_->exchange_volume(volume_);  // volume_ gets the last frame's buffers to fill anew
   else if (have_volume)
     gpu_volume(grid, collectives, guarded);
-  keep(box, global, mean_radius, have_volume, collectives != nullptr);
+  keep(box, global, mean_radius, have_volume, collectives && collectives->composites());
 }
 
 // The volume built by the GPU; under MPI each GPU holds its own rank's: sum them, then shade
-// with the global one.
+// with the global one (a sole rendering rank's is the global one already).
 void FramePipeline::gpu_volume(const VolumeGrid& grid, Collectives* collectives, Guard& guarded) {
+  if (collectives && !collectives->composites()) collectives = nullptr;
   guarded([&] {
     if (ellipsoids_.empty()) {
-      renderer_.build_volume(spheres_.data(), spheres_.size(), grid);
+      renderer_->build_volume(spheres_.data(), spheres_.size(), grid);
     } else {  // the ellipsoids' volume-equivalent spheres too
       std::vector<Sphere> all(spheres_);
       for (const Ellipsoid& e : ellipsoids_) all.push_back(e.sphere);
-      renderer_.build_volume(all.data(), all.size(), grid);
+      renderer_->build_volume(all.data(), all.size(), grid);
     }
-    if (collectives) volume_.grid = grid, volume_.density = renderer_.read_volume();
+    if (collectives) volume_.grid = grid, volume_.density = renderer_->read_volume();
   });
   if (collectives) {
     guarded.agreed(collectives->reduce_volume(guarded.ok(), volume_.density));
     build_mip_pyramid(volume_);
-    renderer_.set_volume(volume_);
+    renderer_->set_volume(volume_);
   }
   guarded.agreed(true);
 }
@@ -317,7 +327,7 @@ void FramePipeline::keep(const Box* box, const Bounds& global, double mean_radiu
   have_volume_ = have_volume;
   parallel_ = parallel;
   times_.gpu = StageTimes();  // nothing drawn yet
-  times_.gpu.volume = have_volume ? renderer_.times().volume : 0;
+  times_.gpu.volume = have_volume ? renderer_->times().volume : 0;
 }
 
 // What the camera frames. The box (as `dump image`, which keeps the camera it set up from the
@@ -453,13 +463,13 @@ const FrameImage* FramePipeline::draw_with(const ViewSettings& view, bool later)
   const Box* box = has_box_ ? &box_ : nullptr;
   const FrameImage* image = nullptr;
   if (later)
-    renderer_.render_later(spheres_.data(), spheres_.size(), global_, camera, style, box,
-                           ellipsoids, ellipsoids_.size(), &bonds_);
+    renderer_->render_later(spheres_.data(), spheres_.size(), global_, camera, style, box,
+                            ellipsoids, ellipsoids_.size(), &bonds_);
   else
-    image = &renderer_.render(spheres_.data(), spheres_.size(), global_, camera, style, box,
-                              ellipsoids, ellipsoids_.size(), &bonds_);
+    image = &renderer_->render(spheres_.data(), spheres_.size(), global_, camera, style, box,
+                               ellipsoids, ellipsoids_.size(), &bonds_);
   const double volume_ms = times_.gpu.volume;
-  times_.gpu = renderer_.times();
+  times_.gpu = renderer_->times();
   times_.gpu.volume = volume_ms;
   return image;
 }

@@ -3,6 +3,7 @@
 // in-situ adaptor, so both make the same picture from the same settings.
 #pragma once
 
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -41,6 +42,16 @@ class Collectives {
   virtual bool reduce_volume(bool ok, VolumeData& density) = 0;
   // The least `lo` and the greatest `hi` of every rank's, and the sums of `counts`, in place.
   virtual bool reduce_range(bool ok, double& lo, double& hi, std::vector<double>& counts) = 0;
+  // This rank's packed particles to the rank that draws them (`renderers`), which appends them
+  // to its own in rank order (the halves' atom indices shifted with their atoms); nothing moves
+  // where every rank draws. Collective over the ranks of one renderer, called once every rank
+  // has packed. A rendering rank that cannot take them all releases its ranks and throws; they
+  // throw OtherRankFailed.
+  virtual void hand_over(std::vector<Sphere>&, std::vector<Ellipsoid>&, BondSet&) {}
+  // Whether this rank draws (false: its particles went to its rendering rank), and whether its
+  // picture is composited with other ranks' (its depth then read back).
+  virtual bool renders() const { return true; }
+  virtual bool composites() const { return true; }
 };
 
 // Thrown on every rank when another rank failed in a frame.
@@ -50,7 +61,9 @@ struct OtherRankFailed : std::runtime_error {
 
 class FramePipeline {
  public:
-  explicit FramePipeline(const Settings& settings, int device_index = 0);
+  // `renders` false: a rank whose particles another rank draws (NodeRenderers); it packs and
+  // hands them over in prepare, and makes no GL context (draw, fetch: nothing to do).
+  explicit FramePipeline(const Settings& settings, int device_index = 0, bool renders = true);
 
   // Renders this frame's particles. `box`: the simulation box, if there is one (framing,
   // volume domain, periodic wrap, outline); else the particles' bounds frame the picture.
@@ -72,8 +85,15 @@ class FramePipeline {
   void draw_later(const ViewSettings& view);
   // The oldest picture of draw_later (valid until the next draw or fetch); fetch_ms() is the time
   // it waited for the GPU and copied the pixels.
-  const FrameImage& fetch() { return renderer_.fetch(); }
-  double fetch_ms() const { return renderer_.fetch_ms(); }
+  const FrameImage& fetch() { return renderer_->fetch(); }
+  double fetch_ms() const { return renderer_->fetch_ms(); }
+  bool renders() const { return renderer_.has_value(); }
+  // The renderer's picture left on the GPU: finished already (a software rasterizer's), and
+  // dropped; false and nothing on a rank that does not draw.
+  bool pending_ready() const { return renderer_ && renderer_->pending_ready(); }
+  void drop_pending() {
+    if (renderer_) renderer_->drop_pending();
+  }
 
   const FrameTimes& times() const { return times_; }
 
@@ -87,10 +107,10 @@ class FramePipeline {
   // World units per pixel of the last view's written picture (averaged down from the drawn
   // one's); 0 for a perspective view, whose scale changes with depth.
   double pixel_size() const { return pixel_size_; }
-  SphereRenderer& renderer() { return renderer_; }
+  SphereRenderer& renderer() { return *renderer_; }
   // The last frame's volume (the renderer holds it where its CPU cone pass reads it).
   const DensityVolume& volume() const {
-    const DensityVolume* held = renderer_.cpu_volume();
+    const DensityVolume* held = renderer_ ? renderer_->cpu_volume() : nullptr;
     return held ? *held : volume_;
   }
 
@@ -105,7 +125,7 @@ class FramePipeline {
   void scalar_range(const ParticleView& particles, Collectives* collectives, Guard& guarded);
   const FrameImage* draw_with(const ViewSettings& view, bool later);
   Settings settings_;
-  SphereRenderer renderer_;
+  std::optional<SphereRenderer> renderer_;  // absent on a rank that hands its particles over
   std::vector<Sphere> spheres_;
   std::vector<Ellipsoid> ellipsoids_;  // particles with a shape (pack_ellipsoids)
   BondSet bonds_;                      // half bonds (pack_bonds), with `bond` on

@@ -49,6 +49,15 @@ std::string Ranks::broadcast(std::string bytes) {
   return bytes;
 }
 
+void Ranks::choose_renderers(Renderers how) {
+  renderers_.reset();  // collective: every rank passes here
+  if (mpi_) renderers_ = std::make_unique<NodeRenderers>(*mpi_, comm_, how);
+}
+
+int Ranks::device_index() {
+  return renderers_ ? renderers_->device_index() : node_rank_and_size().first;
+}
+
 std::pair<int, int> Ranks::node_rank_and_size() {
   return mpi_ ? osao::node_rank_and_size(comm_) : std::pair{0, 1};
 }

@@ -14,6 +14,7 @@
 #include "osao/osao.h"
 #include "parallel.h"
 #include "pipeline.h"
+#include "renderers.h"
 
 namespace osao {
 
@@ -40,10 +41,20 @@ class Ranks {
   // settle's agreement: false, with the lowest failing rank's status and message, if one failed.
   virtual bool agree(const char* stage, bool ok, osao_status& status, std::string& why);
   // What the frame pipeline reduces through; null for one rank.
-  virtual Collectives* collectives() { return mpi_.get(); }
+  virtual Collectives* collectives() {
+    return renderers_ ? static_cast<Collectives*>(renderers_.get()) : mpi_.get();
+  }
+  // Which ranks draw (`renderers`); collective. Until then every rank draws.
+  void choose_renderers(Renderers how);
+  bool renders() const { return !renderers_ || renderers_->renders(); }
+  // The rendering ranks' compositing: null on the others and where one rank draws for all.
+  MpiCollectives* compositor() { return renderers_ ? renderers_->compositor() : mpi_.get(); }
+  // This rank's EGL device: its run's index on the node (a rank each: its index on the node).
+  int device_index();
 
   int rank() const { return rank_; }
   MpiCollectives* mpi() { return mpi_.get(); }
+  const NodeRenderers* renderers() const { return renderers_.get(); }
   bool broadcast(bool flag);                 // rank 0's flag, on every rank
   std::string broadcast(std::string bytes);  // rank 0's bytes, on every rank
   std::pair<int, int> node_rank_and_size();  // this rank among the ranks of its node
@@ -55,6 +66,7 @@ class Ranks {
   MPI_Comm comm_ = MPI_COMM_NULL;
   int rank_ = 0;
   std::unique_ptr<MpiCollectives> mpi_;  // more than one rank
+  std::unique_ptr<NodeRenderers> renderers_;
   double waited_ms_ = 0;
 };
 
