@@ -185,21 +185,29 @@ if(OSAO_BUILD_TESTS)
     "fix viz peptide osao 25 @OUT@/frames/pep.*.png size 320 240 zoom 3.5 diameter * 0.8" 25
     "frames/pep.000000025.png" frames/pep.000000025.png)
   osao_lammps_differs(peptide_bonds_drawn peptide_bonds peptide_no_bonds frames/pep.000000025.png)
+  # On 3 ranks with one rank drawing for the node (the default) and with every rank drawing its
+  # own: bonds to ghost atoms cross the hand-over as halves packed where their atoms are.
   if(TEST lammps_peptide_bonds_1 AND OSAO_LAMMPS_MPIEXEC)
-    add_test(NAME lammps_peptide_bonds_3
-      COMMAND ${CMAKE_COMMAND} -DLMP=$<TARGET_FILE:osao-lammps>
-        -DDECK=${OSAO_LAMMPS_EXAMPLES}/peptide/in.peptide -DOUT=${_out}/peptide_bonds_3
-        "-DFIX=fix viz peptide osao 25 @OUT@/frames/pep.*.png size 320 240 zoom 3.5 diameter * 0.8 bond atom 0.3"
-        -DRUN=25 "-DFRAMES=frames/pep.000000025.png" -DCHECK=$<TARGET_FILE:image_check>
-        "-DLAUNCH=${OSAO_LAMMPS_MPIEXEC}|--allow-run-as-root|--oversubscribe|-n|3"
-        -P ${_t}/run_stock.cmake)
-    set_tests_properties(lammps_peptide_bonds_3 PROPERTIES LABELS lammps TIMEOUT 300
-      FIXTURES_SETUP lammps_peptide_bonds_3)
-    add_test(NAME lammps_peptide_bonds_3_equals_1 COMMAND image_check same
-      ${_out}/peptide_bonds_1/frames/pep.000000025.png
-      ${_out}/peptide_bonds_3/frames/pep.000000025.png 0 0)
-    set_tests_properties(lammps_peptide_bonds_3_equals_1 PROPERTIES LABELS lammps
-      FIXTURES_REQUIRED "lammps_peptide_bonds_1;lammps_peptide_bonds_3")
+    foreach(renderers per_node every_rank)
+      set(name peptide_bonds_3)
+      if(renderers STREQUAL "every_rank")
+        set(name peptide_bonds_3_every_rank)
+      endif()
+      add_test(NAME lammps_${name}
+        COMMAND ${CMAKE_COMMAND} -DLMP=$<TARGET_FILE:osao-lammps>
+          -DDECK=${OSAO_LAMMPS_EXAMPLES}/peptide/in.peptide -DOUT=${_out}/${name}
+          "-DFIX=fix viz peptide osao 25 @OUT@/frames/pep.*.png size 320 240 zoom 3.5 diameter * 0.8 bond atom 0.3 renderers ${renderers}"
+          -DRUN=25 "-DFRAMES=frames/pep.000000025.png" -DCHECK=$<TARGET_FILE:image_check>
+          "-DLAUNCH=${OSAO_LAMMPS_MPIEXEC}|--allow-run-as-root|--oversubscribe|-n|3"
+          -P ${_t}/run_stock.cmake)
+      set_tests_properties(lammps_${name} PROPERTIES LABELS lammps TIMEOUT 300
+        FIXTURES_SETUP lammps_${name})
+      add_test(NAME lammps_${name}_equals_1 COMMAND image_check same
+        ${_out}/peptide_bonds_1/frames/pep.000000025.png
+        ${_out}/${name}/frames/pep.000000025.png 0 0)
+      set_tests_properties(lammps_${name}_equals_1 PROPERTIES LABELS lammps
+        FIXTURES_REQUIRED "lammps_peptide_bonds_1;lammps_${name}")
+    endforeach()
   endif()
 
   # Annotations: a label with the step, the time and a LAMMPS variable, the legend of
