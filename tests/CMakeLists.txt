@@ -173,9 +173,17 @@ if(OSAO_MPIEXEC)
       COMMAND ${OSAO_MPIEXEC} ${OSAO_MPI_FLAGS} -n ${ranks} $<TARGET_FILE:mpi_composite>)
     set_tests_properties(mpi_composite_${ranks} PROPERTIES LABELS mpi TIMEOUT 120)
   endforeach()
+  # The hand-over of `renderers per_node`: the records in rank order, a renderer without room.
+  add_executable(mpi_hand_over mpi_hand_over.cpp)
+  target_link_libraries(mpi_hand_over PRIVATE osao_adaptor osao_render MPI::MPI_C)
+  foreach(ranks 1 3)
+    add_test(NAME mpi_hand_over_${ranks}
+      COMMAND ${OSAO_MPIEXEC} ${OSAO_MPI_FLAGS} -n ${ranks} $<TARGET_FILE:mpi_hand_over>)
+    set_tests_properties(mpi_hand_over_${ranks} PROPERTIES LABELS mpi TIMEOUT 120)
+  endforeach()
   # What the ctest-only MPI tests run: `cmake --build build --target mpi_tests`, `ctest -L mpi`.
   add_custom_target(mpi_tests)
-  add_dependencies(mpi_tests mpi_render mpi_composite image_check)
+  add_dependencies(mpi_tests mpi_render mpi_composite mpi_hand_over image_check)
 else()
   message(WARNING "mpiexec not found (Debian package openmpi-bin): the MPI tests are not built")
 endif()

@@ -48,9 +48,7 @@ class Collectives {
   // has packed. A rendering rank that cannot take them all releases its ranks and throws; they
   // throw OtherRankFailed.
   virtual void hand_over(std::vector<Sphere>&, std::vector<Ellipsoid>&, BondSet&) {}
-  // Whether this rank draws (false: its particles went to its rendering rank), and whether its
-  // picture is composited with other ranks' (its depth then read back).
-  virtual bool renders() const { return true; }
+  // Whether a rank's picture is composited with other ranks' (its depth then read back).
   virtual bool composites() const { return true; }
 };
 

@@ -38,8 +38,9 @@ class NodeRenderers : public Collectives {
   }
   void hand_over(std::vector<Sphere>& spheres, std::vector<Ellipsoid>& ellipsoids,
                  BondSet& bonds) override;
-  bool renders() const override { return renders_; }
   bool composites() const override { return compositor_ != nullptr; }
+  // Whether this rank draws (false: its particles go to its run's first rank).
+  bool renders() const { return renders_; }
 
   // The rendering ranks' volume sum and compositing; null on the others and where one rank
   // renders for all.
