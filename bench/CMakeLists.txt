@@ -98,6 +98,10 @@ if(OSAO_BUILD_TESTS)
       ${CMAKE_CURRENT_SOURCE_DIR}/lammps_overhead.sh --every-step 0.2 2)
     osao_bench_run(lammps_interleaved ${CMAKE_COMMAND} -E env RANKS=1 BUILD=${PROJECT_BINARY_DIR}
       ${CMAKE_CURRENT_SOURCE_DIR}/lammps_overhead.sh --interleaved 0.2 2 2)
+    if(OSAO_MPIEXEC)
+      osao_bench_run(node_renderers ${CMAKE_COMMAND} -E env RANKS=2 REPEAT=1
+        BUILD=${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/node_renderers.sh 1)
+    endif()
   endif()
 endif()
 

@@ -15,18 +15,8 @@ cd "$work"
 trap 'kill $(jobs -p) 2>/dev/null || true' EXIT  # a LAMMPS left waiting for a client
 port() { /usr/bin/python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'; }
 deck() {
+  cat "$here/lj_fcc_108000.in"
   cat <<DECK
-units lj
-atom_style atomic
-lattice fcc 0.8442
-region box block 0 30 0 30 0 30
-create_box 1 box
-create_atoms 1 box
-mass 1 1.0
-velocity all create 1.44 87287 loop geom
-pair_style lj/cut 2.5
-pair_coeff 1 1 1.0 1.0 2.5
-neighbor 0.3 bin
 fix 1 all nve
 write_data liquid.data
 fix 2 all imd $1 trate 10

@@ -16,22 +16,10 @@ ranks=${RANKS:-4}
 repeat=${REPEAT:-3}
 variants=${VARIANTS:-every_rank per_node}
 work=$(mktemp -d /tmp/osao-node-renderers.XXXX)
-cat >"$work/in.fcc" <<'EOF'
-units           lj
-atom_style      atomic
-lattice         fcc 0.8442
-region          box block 0 30 0 30 0 30
-create_box      1 box
-create_atoms    1 box
-mass            1 1.0
-velocity        all create 1.44 87287 loop geom
-pair_style      lj/cut 2.5
-pair_coeff      1 1 1.0 1.0 2.5
-neighbor        0.3 bin
-neigh_modify    every 20 delay 0 check no
-fix             1 all nve
-thermo          1000
-EOF
+{
+  cat bench/lj_fcc_108000.in
+  printf 'neigh_modify every 20 delay 0 check no\nfix 1 all nve\nthermo 1000\n'
+} >"$work/in.fcc"
 # One case: N ranks, the fix line ("" for LAMMPS alone). Writes $work/CASE/{out,time.R}.
 run_case() {
   local name=$1 n=$2 fix=$3 dir=$work/$1
