@@ -398,7 +398,8 @@ struct MdRun {
 };
 
 MdRun run_md(const std::string& env, const fs::path& out, const std::string& deck = "") {
-  std::string log = output_path("faults_md.log");
+  // A log of its own per output directory: ctest runs the tests that call this side by side.
+  std::string log = output_path(out.filename().string() + "_md.log");
   std::string command = env + " " OSAO_MD_ARGON " --atoms 4000 --steps 20 --every 5 --output '" +
                         (out / "a.*.png").string() + "'" +
                         (deck.empty() ? "" : " --deck '" + deck + "'") + " > " + log +
