@@ -18,6 +18,7 @@ add_library(osao_adaptor OBJECT
   config/keywords_style.cpp
   config/keywords_view.cpp
   config/label_text.cpp
+  config/memory_budget.cpp
   config/settings.cpp
   frame/parallel.cpp
   frame/annotations.cpp

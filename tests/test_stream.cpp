@@ -273,6 +273,11 @@ TEST(Movie, FfmpegsOwnErrorIsReported) {
   EXPECT_NE(reported.all.find("output format"), std::string::npos) << reported.all;
   // Found at a frame or, if ffmpeg was still starting then, at osao_finalize.
   EXPECT_TRUE(s == OSAO_OK || s == OSAO_ERROR_IO);
+  // Its messages are kept at the log's name, which the error gives.
+  EXPECT_NE(reported.all.find("(ffmpeg's messages: " + (d / "m.nosuchformat.ffmpeg.log").string()),
+            std::string::npos)
+      << reported.all;
+  EXPECT_GT(fs::file_size(d / "m.nosuchformat.ffmpeg.log"), 0u);
   // The image files are all there.
   for (int step = 0; step < 3; ++step)
     EXPECT_TRUE(fs::exists(d / ("f.00000000" + std::to_string(step) + ".png")));
@@ -819,6 +824,8 @@ TEST(Movie, AMovieOfADeadRunIsRecoveredAndNamesAreNotShared) {
   const int status = in_a_child(movie_deck, 20, {}, /*crash=*/true);
   ASSERT_TRUE(WIFSIGNALED(status));
   std::this_thread::sleep_for(std::chrono::seconds(3));  // the orphaned ffmpeg finishes
+  // ffmpeg's messages went to a file without a name: the crash left no empty log (it did).
+  EXPECT_FALSE(fs::exists(d / "m.mp4.ffmpeg.log"));
   osao_context* c = nullptr;
   ASSERT_EQ(osao_initialize(nullptr, movie_deck.c_str(), OSAO_NO_MPI, &c), OSAO_OK)
       << osao_last_error(nullptr);
@@ -880,6 +887,39 @@ TEST(Stream, AWriterHoldsTheStepLeftOnTheGpuAndWithoutAStreamWritesNothing) {
   EXPECT_TRUE(writer.collect(0).empty());
 }
 
+// Whether a stream of `pattern` opens, taking up the manifest there, in a forked process allowed
+// 64 MB of data more than it uses (RLIMIT_DATA); its message on stderr when not.
+bool opens_within_64_mb_more(const fs::path& pattern) {
+  const pid_t child = fork();
+  if (child < 0) return false;
+  if (child == 0) {
+    // VmData (kB) of this process now, and 64 MB more at most from here.
+    std::ifstream status("/proc/self/status");
+    long long data_kb = 0;
+    for (std::string line; std::getline(status, line);)
+      if (line.compare(0, 7, "VmData:") == 0) data_kb = std::atoll(line.c_str() + 7);
+    const rlim_t limit = rlim_t(data_kb + 64 * 1024) * 1024;
+    const rlimit r{limit, limit};
+    setrlimit(RLIMIT_DATA, &r);
+    try {
+      osao::ImageStream stream(osao::StreamSettings{}, pattern.string());
+      _exit(0);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "%s\n", e.what());
+      _exit(1);
+    }
+  }
+  int status = 0;
+  return waitpid(child, &status, 0) == child && WIFEXITED(status) && WEXITSTATUS(status) == 0;
+}
+
+size_t line_count(const fs::path& file) {
+  std::ifstream in(file);
+  size_t lines = 0;
+  for (std::string line; std::getline(in, line);) ++lines;
+  return lines;
+}
+
 // An earlier run's manifest is read line by line, not whole (issue 33, item 6): a 200 MB one
 // is taken up by a process allowed 64 MB more than it uses (its frames' 20,000 lines are long,
 // so that the set of their steps is small: the limit is on the text).
@@ -894,29 +934,7 @@ TEST(Stream, ALargeEarlierManifestIsReadWithinBoundedMemory) {
     m << "{\"step\":20000,\"fi";  // cut short by a crash: taken out
   }
   ASSERT_GT(fs::file_size(d / "f.jsonl"), 200000000u);
-  const pid_t child = fork();
-  ASSERT_GE(child, 0);
-  if (child == 0) {
-    // VmData (kB) of this process now, and 64 MB more at most from here.
-    std::ifstream status("/proc/self/status");
-    long long data_kb = 0;
-    for (std::string line; std::getline(status, line);)
-      if (line.compare(0, 7, "VmData:") == 0) data_kb = std::atoll(line.c_str() + 7);
-    const rlim_t limit = rlim_t(data_kb + 64 * 1024) * 1024;
-    const rlimit r{limit, limit};
-    setrlimit(RLIMIT_DATA, &r);
-    try {
-      osao::ImageStream stream(osao::StreamSettings{}, (d / "f.*.png").string());
-      _exit(0);
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "%s\n", e.what());
-      _exit(1);
-    }
-  }
-  int status = 0;
-  ASSERT_EQ(waitpid(child, &status, 0), child);
-  ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 0);
+  EXPECT_TRUE(opens_within_64_mb_more(d / "f.*.png"));
   // The cut line is gone, the 20,000 frames' lines kept.
   std::ifstream in(d / "f.jsonl");
   size_t lines = 0;
@@ -924,4 +942,31 @@ TEST(Stream, ALargeEarlierManifestIsReadWithinBoundedMemory) {
   for (std::string line; std::getline(in, line); ++lines) last = line;
   EXPECT_EQ(lines, 20000u);
   EXPECT_EQ(last.compare(0, 14, "{\"step\":19999,"), 0);
+}
+
+// The set of steps and views an earlier manifest lists is 8 bytes a line (a std::set of pairs
+// took about 80: a 644 MB manifest of short lines, 1.7 GB at a restart): 3 million short lines
+// (240 MB as that set) are taken up within 64 MB more, and a step among them drawn again still
+// has its line replaced, a new one appended.
+TEST(Stream, TheStepsOfAManifestOfManyShortLinesAreHeldCompactly) {
+  fs::path d = osao::test::fresh_dir("stream_many_lines");
+  const int steps = 3000000;
+  {
+    std::ofstream m(d / "f.jsonl");
+    for (int step = 0; step < steps; ++step)
+      m << "{\"step\":" << step << ",\"file\":\"f." << step << ".png\"}\n";
+  }
+  EXPECT_TRUE(opens_within_64_mb_more(d / "f.*.png"));
+  osao::ImageStream stream(osao::StreamSettings{}, (d / "f.*.png").string());
+  osao::FrameImage image;
+  image.width = image.height = 512;
+  image.rgba.assign(size_t(512) * 512 * 4, 255);
+  osao::FrameFacts again;
+  again.step = 1234567;
+  stream.add(image, again, false);
+  EXPECT_EQ(line_count(d / "f.jsonl"), size_t(steps));
+  osao::FrameFacts fresh;
+  fresh.step = steps;
+  stream.add(image, fresh, false);
+  EXPECT_EQ(line_count(d / "f.jsonl"), size_t(steps) + 1);
 }

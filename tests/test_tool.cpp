@@ -210,6 +210,51 @@ TEST(Tool, ARefusedPipeOrBinaryDumpLeavesNoStreamBehind) {
   EXPECT_EQ(std::distance(fs::directory_iterator(d), fs::directory_iterator()), 1);  // cut.bin
 }
 
+// Under `ulimit -v 3000000` `size 4096 4096 samples 16` ended in std::bad_alloc mid-draw: the
+// library refused such decks at set-up, osao-render did not. Now both weigh the pictures with
+// one check (config/memory_budget.h), before anything is drawn or written.
+TEST(Tool, PicturesThatCannotFitAreRefusedBeforeRendering) {
+  fs::path d = test::fresh_dir("tool_memory");
+  write_dump(d / "a.dump", 1);
+  ToolRun r = run_tool("ulimit -v 3000000;", (d / "a.dump").string() +
+                                                 " size 4096 4096 samples 16 output '" +
+                                                 (d / "f.*.png").string() + "'");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("size 4096 4096 with samples 16 holds about"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("lower size or samples"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(d / "f.jsonl"));
+}
+
+// Out of descriptors (`ulimit -n`; prlimit sets it after the shell redirected the output) at
+// any point of the set-up: the run said "Too many open
+// files" and left its manifest, list and page (or its lock file) behind. Now it says to raise
+// the limit, and the stream takes back what it made; with enough descriptors it runs.
+TEST(Tool, OutOfDescriptorsAtSetUpLeavesNothingAndSaysToRaiseTheLimit) {
+  const bool movie = std::system("ffmpeg -version >/dev/null 2>&1") == 0;
+  fs::path d = test::fresh_dir("tool_nofile");
+  write_dump(d / "a.dump", 1);
+  bool ran = false;
+  for (int n = 5; n <= 16 && !ran; ++n) {
+    const fs::path out = d / ("out" + std::to_string(n));
+    ToolRun r =
+        run_tool("prlimit --nofile=" + std::to_string(n) + " --",
+                 (d / "a.dump").string() + " size 32 32 output '" + (out / "f.*.png").string() +
+                     "'" + (movie ? " movie " + (out / "m.mp4").string() + " fps 10" : ""));
+    ran = r.status == 0;
+    if (ran) {
+      EXPECT_TRUE(fs::exists(out / "f.000000000.png")) << n << ": " << r.output;
+      continue;
+    }
+    EXPECT_NE(r.output.find("(ulimit -n); raise that limit"), std::string::npos)
+        << n << ": " << r.output;
+    if (fs::exists(out))
+      for (const auto& left : fs::directory_iterator(out))
+        ADD_FAILURE() << n << ": " << left.path();
+  }
+  EXPECT_TRUE(ran) << "no run with up to 16 descriptors";
+}
+
 TEST(Tool, AFileSizeLimitSkipsFramesAndTheProcessLives) {
   // Under `ulimit -f` (RLIMIT_FSIZE, as batch systems set it) a frame past the limit once ended
   // the process with SIGXFSZ; now it is a write error, as a full disk is.

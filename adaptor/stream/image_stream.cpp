@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <climits>
 #include <cmath>
@@ -138,24 +139,58 @@ bool names_a_stream_file(const std::string& path, const std::string& pattern) {
 ImageStream::ImageStream(const StreamSettings& settings, const std::string& pattern)
     : settings_(settings) {
   if (settings.write_images) open_images(pattern);
-  if (!settings.movie.empty()) {
-    OutputDir(fs::path(settings.movie).parent_path());  // made and checked now
-    const std::string movie_name = fs::path(settings.movie).filename().string();
-    if (OutputDir::temporary_name(movie_name, 4194304, 4194304).size() > NAME_MAX)
-      throw std::runtime_error(
-          "`movie " + settings.movie + "`: its file name (" + std::to_string(movie_name.size()) +
-          " bytes) with its temporary name is longer than a directory takes (" +
-          std::to_string(NAME_MAX) + " bytes); shorten it");
-    if (settings.write_images && names_a_stream_file(settings.movie, pattern))
-      throw std::runtime_error("`movie " + settings.movie +
-                               "`: that is a name of the stream's own files (its frames, "
-                               "manifest, page, list or lock); give the movie another name");
-    movie_ = std::make_unique<Movie>(settings.movie, settings.movie_fps, settings.width,
-                                     settings.height);
+  if (settings.movie.empty()) return;
+  try {
+    open_movie(pattern);
+  } catch (...) {
+    take_back();
+    throw;
   }
 }
 
-ImageStream::~ImageStream() = default;
+void ImageStream::open_movie(const std::string& pattern) {
+  OutputDir(fs::path(settings_.movie).parent_path());  // made and checked now
+  const std::string movie_name = fs::path(settings_.movie).filename().string();
+  // ffmpeg's log's temporary is the longest name the movie takes.
+  if (OutputDir::temporary_name(movie_name + ".ffmpeg.log", 4194304, 4194304).size() > NAME_MAX)
+    throw std::runtime_error("`movie " + settings_.movie + "`: its file name (" +
+                             std::to_string(movie_name.size()) +
+                             " bytes) with its temporary name is longer than a directory takes (" +
+                             std::to_string(NAME_MAX) + " bytes); shorten it");
+  if (settings_.write_images && names_a_stream_file(settings_.movie, pattern))
+    throw std::runtime_error("`movie " + settings_.movie +
+                             "`: that is a name of the stream's own files (its frames, "
+                             "manifest, page, list or lock); give the movie another name");
+  movie_ = std::make_unique<Movie>(settings_.movie, settings_.movie_fps, settings_.width,
+                                   settings_.height);
+}
+
+ImageStream::~ImageStream() {
+  if (!kept_) take_back();
+}
+
+// Only what this stream made and nothing was written into: a manifest still empty, its own line
+// of the list, a list and page no other stream needs. Told by their sizes where it can be, as
+// they need no descriptor: out of them is one way a set-up fails.
+void ImageStream::take_back() {
+  if (!dir_) return;
+  if (made_.manifest && dir_->size_of(manifest_) == 0) dir_->remove(manifest_);
+  const bool list_is_ours = dir_->size_of(kStreams) == (long long)manifest_.size() + 1;
+  if (made_.list && list_is_ours) {
+    dir_->remove(kStreams);
+    if (made_.page) dir_->remove(kPage);
+  } else if (made_.listed) {
+    try {
+      dir_->rewrite_lines(kStreams, [&](std::string_view line, bool, std::string& out) {
+        if (line.substr(0, line.find('\n')) != manifest_) out.append(line);
+      });
+    } catch (const std::exception&) {
+      // best effort: the set-up's own error is what is said
+    }
+  }
+  made_ = Made();
+  claim_.reset();  // and the lock file
+}
 
 std::string ImageStream::movie_note() const {
   return movie_ && movie_->replaced()
@@ -190,20 +225,71 @@ void ImageStream::open_images(const std::string& pattern) {
   }
   dir_ = std::move(dir);
   pattern_ = pattern, manifest_ = manifest;
-  read_manifest();
-  refuse_foreign_files();
-  dir_->append_line(manifest_, "");  // creates it if need be
-  list_stream();
-  write_page();
+  made_ = Made();
+  kept_ = false;
+  try {
+    read_manifest();
+    refuse_foreign_files();
+    made_.manifest = !dir_->has(manifest_);
+    dir_->append_line(manifest_, "");  // creates it if need be
+    list_stream();
+    made_.page = !dir_->has(kPage);
+    write_page();
+  } catch (...) {
+    take_back();
+    throw;
+  }
+}
+
+uint64_t ListedFrames::key(long long step, const std::string& view) {
+  uint64_t h = fnv1a(view) ^ (static_cast<uint64_t>(step) * 0x9E3779B97F4A7C15ULL);
+  // A final mix (MurmurHash3's): steps in a row spread over all 64 bits.
+  h = (h ^ (h >> 33)) * 0xFF51AFD7ED558CCDULL;
+  h = (h ^ (h >> 33)) * 0xC4CEB9FE1A85EC53ULL;
+  return h ^ (h >> 33);
+}
+
+void ListedFrames::start(size_t lines) {
+  sorted_ = std::vector<uint64_t>();
+  recent_ = std::vector<uint64_t>();
+  sorted_.reserve(lines);  // exactly: a vector grown by doubling would hold up to 3 times that
+}
+
+void ListedFrames::read(uint64_t key) {
+  sorted_.push_back(key);
+}
+
+void ListedFrames::add(uint64_t key) {
+  // A run's frames come in order of steps, whose hashes are not: kept aside, merged in by the
+  // thousand, so that appending a frame never moves the whole set.
+  recent_.push_back(key);
+  if (recent_.size() >= 4096) merge();
+}
+
+void ListedFrames::sort() {
+  std::sort(sorted_.begin(), sorted_.end());
+}
+
+bool ListedFrames::has(uint64_t key) const {
+  return std::binary_search(sorted_.begin(), sorted_.end(), key) ||
+         std::find(recent_.begin(), recent_.end(), key) != recent_.end();
+}
+
+// The tail into the sorted set, from the back: no buffer besides the set's own room.
+void ListedFrames::merge() {
+  std::sort(recent_.begin(), recent_.end());
+  size_t i = sorted_.size(), j = recent_.size();
+  sorted_.resize(i + j);
+  for (size_t k = i + j; j > 0;)
+    sorted_[--k] = i > 0 && sorted_[i - 1] > recent_[j - 1] ? sorted_[--i] : recent_[--j];
+  recent_.clear();
 }
 
 // The frames of an earlier run of this stream, read line by line (a step it wrote is replaced
-// when rendered again).
+// when rendered again): counted first, so that the set takes exactly their room.
 void ImageStream::read_manifest() {
-  listed_.clear();
+  size_t lines = 0;
   bool first = true, cut = false;
-  long long step = 0;
-  std::string view, line;
   dir_->read_lines(manifest_, [&](std::string_view text, bool complete) {
     // Only osao's own manifest is taken up (its lines are frames'): a file of that name that is
     // someone else's is never cut or appended to.
@@ -212,10 +298,17 @@ void ImageStream::read_manifest() {
                                " exists and is not one osao wrote (its first line is not a "
                                "frame's); move it away, or choose another `output`");
     first = false;
-    if (!complete) return void(cut = true);
-    line.assign(text);
-    if (line_key(line, step, view)) listed_.insert({step, view});
+    lines += complete;
+    cut |= !complete;
   });
+  listed_.start(lines);
+  long long step = 0;
+  std::string view, line;
+  dir_->read_lines(manifest_, [&](std::string_view text, bool complete) {
+    line.assign(text);
+    if (complete && line_key(line, step, view)) listed_.read(ListedFrames::key(step, view));
+  });
+  listed_.sort();
   if (cut)  // the last line cut short by an earlier crash: rewritten without it
     dir_->rewrite_lines(manifest_, [](std::string_view text, bool complete, std::string& out) {
       if (complete) out.append(text);
@@ -245,7 +338,10 @@ void ImageStream::list_stream() {
   dir_->read_lines(kStreams, [&](std::string_view line, bool) {
     listed |= line.substr(0, line.find('\n')) == manifest_;
   });
-  if (!listed) dir_->append_line(kStreams, manifest_ + "\n");
+  if (listed) return;
+  made_.list = !dir_->has(kStreams);
+  dir_->append_line(kStreams, manifest_ + "\n");
+  made_.listed = true;
 }
 
 void ImageStream::write_page() {
@@ -305,6 +401,7 @@ Written ImageStream::add(const FrameImage& image, const FrameFacts& facts, bool 
     w.write_ms = ms_since(t0);
     write_line(facts.step, json_string(facts.view), manifest_line(facts, name, w.write_ms), name);
     frame_bytes_ = std::max(frame_bytes_, bytes.size());
+    kept_ = true;
     w.file = path;
   }
   if (movie_ && movie_frame && movie_->alive() && !movie_->add(image)) {
@@ -320,27 +417,30 @@ Written ImageStream::add(const FrameImage& image, const FrameFacts& facts, bool 
 // written again (streamed, atomically), so it never lists a frame twice.
 void ImageStream::write_line(long long step, const std::string& view, const std::string& line,
                              const std::string& file) {
-  if (!listed_.count({step, view})) {
+  const uint64_t key = ListedFrames::key(step, view);
+  bool listed = false;
+  if (listed_.has(key)) {
+    long long s = 0;
+    std::string v, old;
     try {
-      dir_->append_line(manifest_, line);
+      dir_->rewrite_lines(manifest_, [&](std::string_view text, bool complete, std::string& out) {
+        old.assign(text);
+        const bool same = complete && line_key(old, s, v) && s == step && v == view;
+        listed |= same;
+        out.append(same ? std::string_view(line) : text);
+      });
     } catch (const std::exception& e) {
-      dir_->remove(file);  // a frame the manifest does not list is not kept
-      throw OutputBlocked(e.what());
+      throw OutputBlocked(e.what());  // the file stays: the manifest lists it still
     }
-    listed_.insert({step, view});
-    return;
   }
-  long long s = 0;
-  std::string v, old;
+  if (listed) return;  // else a new frame, or one whose hash another shares: appended
   try {
-    dir_->rewrite_lines(manifest_, [&](std::string_view text, bool complete, std::string& out) {
-      old.assign(text);
-      const bool same = complete && line_key(old, s, v) && s == step && v == view;
-      out.append(same ? std::string_view(line) : text);
-    });
+    dir_->append_line(manifest_, line);
   } catch (const std::exception& e) {
-    throw OutputBlocked(e.what());  // the file stays: the manifest lists it still
+    dir_->remove(file);  // a frame the manifest does not list is not kept
+    throw OutputBlocked(e.what());
   }
+  listed_.add(key);
 }
 
 bool ImageStream::reads_depth() const {

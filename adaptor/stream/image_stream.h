@@ -4,9 +4,8 @@
 // (through adaptor/run.h) and osao-render both write through it.
 #pragma once
 
-#include <map>
+#include <cstdint>
 #include <memory>
-#include <set>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -67,6 +66,27 @@ struct OutputBlocked : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The steps and views a manifest lists, 8 bytes each (as a std::set of pairs, an earlier run's
+// manifest of 20 million short lines took 1.7 GB at a restart): a 64-bit hash of each, sorted,
+// the newest in a short unsorted tail merged in when it grows. A hash found says "perhaps
+// listed": the line is then looked for in the file itself (write_line), so that two frames that
+// share a hash cost a rewrite, never a lost line.
+class ListedFrames {
+ public:
+  static uint64_t key(long long step, const std::string& view);
+  // Reading a manifest: room for its `lines`, then read() each line's key, then sort().
+  void start(size_t lines);
+  void read(uint64_t key);
+  void sort();
+  // A frame listed since.
+  void add(uint64_t key);
+  bool has(uint64_t key) const;
+
+ private:
+  void merge();
+  std::vector<uint64_t> sorted_, recent_;
+};
+
 class ImageStream {
  public:
   // Frames go to `pattern` (see open_images; not with `output none`), and the movie, when the
@@ -92,6 +112,10 @@ class ImageStream {
   // Ends the movie: "" if it was finished well (or there is none), else why not.
   std::string finish();
 
+  // The set-up it is part of went well: what open_images made stays, frames or not. Until then
+  // (or a first frame), the stream takes back at its end the files it made (below).
+  void keep() { kept_ = true; }
+
   bool has_movie() const { return movie_ != nullptr; }
   // Said once at set-up when the movie replaces a file that was there ("" otherwise).
   std::string movie_note() const;
@@ -100,7 +124,9 @@ class ImageStream {
   bool reads_ambient() const;
 
  private:
+  void open_movie(const std::string& pattern);
   void write_page();
+  void take_back();
   void refuse_foreign_files() const;
   void read_manifest();
   void list_stream();
@@ -115,9 +141,16 @@ class ImageStream {
   std::unique_ptr<OutputDir::Claim> claim_;  // the manifest is this stream's alone
   std::unique_ptr<Movie> movie_;
   size_t frame_bytes_ = 0;  // the largest frame file written so far
+  // What open_images made, taken back when the set-up fails (out of descriptors, a movie
+  // refused), so that a run that never started leaves nothing: a manifest, a list of streams or
+  // a page that were not there, its line in a list that was.
+  struct Made {
+    bool manifest = false, list = false, listed = false, page = false;
+  } made_;
+  bool kept_ = false;
   // The steps and views the manifest lists (a step drawn again has its line replaced). The
-  // lines themselves stay in the file: an earlier run's manifest of any size costs this set.
-  std::set<std::pair<long long, std::string>> listed_;
+  // lines themselves stay in the file: an earlier run's manifest costs 8 bytes a line.
+  ListedFrames listed_;
 };
 
 // The output file name for `step`: `*` replaced by the step, zero-padded to `pad` digits (as LAMMPS

@@ -41,21 +41,8 @@ std::string find_on_path(const std::string& program) {
   return "";
 }
 
-// The last lines of ffmpeg's stderr.
-std::string tail(const std::string& file) {
-  // Never waited on, never through a link: the log may have been replaced (by a FIFO) mid-run.
-  const int fd = ::open(file.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
-  struct stat st {};
-  if (fd < 0) return "";
-  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-    ::close(fd);
-    return "";
-  }
-  std::string text(size_t(std::min<off_t>(st.st_size, 1 << 16)), '\0');
-  const off_t from = st.st_size - off_t(text.size());
-  const ssize_t n = ::pread(fd, text.data(), text.size(), from);
-  ::close(fd);
-  text.resize(n > 0 ? size_t(n) : 0);
+// The last lines of ffmpeg's messages, on one line.
+std::string tail(std::string text) {
   while (!text.empty() && (text.back() == '\n' || text.back() == '\r')) text.pop_back();
   if (text.size() > 600) text = "..." + text.substr(text.size() - 600);
   for (char& ch : text)
@@ -91,43 +78,44 @@ int stall_limit_ms(size_t frame_bytes) {
   return 5000 + int(std::min<size_t>(frame_bytes / 10000000, 600)) * 1000;
 }
 
-// The movie and ffmpeg's log, opened here as every output of osao is: a symbolic link is not
-// followed (ffmpeg would write through it), and the open never waits (a FIFO with no reader is
-// ENXIO); then it must be a regular file. ffmpeg gets the descriptor, not the name.
-// `fresh`: the file must be new (a movie's temporary: a second stream of this thread writing the
-// same movie finds it taken).
-int open_output(const std::string& path, const char* what, bool fresh = false) {
-  int fd =
-      ::open(path.c_str(),
-             O_WRONLY | O_CREAT | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC | (fresh ? O_EXCL : 0), 0644);
-  if (fd < 0) {
-    const int e = errno;
-    if (e == EEXIST)
-      throw std::runtime_error(std::string(what) + " " + path +
-                               " exists: another stream of this process writes the same movie; "
-                               "give each its own");
-    if (e == ELOOP)
-      throw std::runtime_error(std::string(what) + " " + path +
-                               " is a symbolic link, which osao does not follow; remove it");
-    throw std::runtime_error(
-        std::string("cannot open ") + what + " " + path + ": " +
-        (e == ENXIO ? "it is a FIFO (named pipe), not a regular file" : std::strerror(e)));
-  }
-  struct stat st {};
-  const bool regular = ::fstat(fd, &st) == 0 && S_ISREG(st.st_mode);
-  if (regular && st.st_nlink > 1) {  // a hard link: cutting it would cut the other file
-    ::close(fd);
+// What is at the movie's name or its log's, which a finished movie or a failed ffmpeg's messages
+// replace (renamed into place, never written through): a symbolic link, anything but a regular
+// file, and for the log a hard link are refused, as at every other output. True if a file is
+// there.
+bool check_replaceable(const std::string& path, const char* what, bool hard_links) {
+  struct stat there {};
+  if (::lstat(path.c_str(), &there) != 0) return false;
+  if (S_ISLNK(there.st_mode))
     throw std::runtime_error(std::string(what) + " " + path +
-                             " is a hard link to another file, which osao would overwrite; "
-                             "remove it or choose another name");
-  }
-  if (!regular || ::ftruncate(fd, 0) != 0) {
-    ::close(fd);
+                             " is a symbolic link, which osao does not follow; remove it");
+  if (!S_ISREG(there.st_mode))
     throw std::runtime_error(std::string(what) + " " + path +
                              " is not a regular file (a FIFO, a device or a directory); "
                              "remove it or choose another name");
-  }
-  return fd;
+  if (!hard_links && there.st_nlink > 1)
+    throw std::runtime_error(std::string(what) + " " + path +
+                             " is a hard link to another file, which osao would overwrite; "
+                             "remove it or choose another name");
+  return there.st_size > 0;
+}
+
+// A new file for ffmpeg beside the movie, with osao's temporary name `temp` (O_EXCL: a second
+// stream of this thread writing the same movie finds it taken), never through a link, read
+// and written.
+int open_fresh(const std::string& temp, const char* what) {
+  const int fd = ::open(temp.c_str(), O_RDWR | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+  if (fd >= 0) return fd;
+  if (errno == EEXIST)
+    throw std::runtime_error(std::string(what) + " " + temp +
+                             " exists: another stream of this process writes the same movie; "
+                             "give each its own");
+  throw std::runtime_error(std::string("cannot open ") + what + " " + temp + ": " +
+                           error_text(errno));
+}
+
+std::string temporary_beside(const std::string& file) {
+  const std::filesystem::path p(file);
+  return (p.parent_path() / OutputDir::temporary_name(p.filename().string())).string();
 }
 
 }  // namespace
@@ -163,29 +151,23 @@ Movie::Movie(const std::string& file, int fps, int width, int height)
   int fds[2];
   if (socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, fds) != 0)
     throw std::runtime_error(std::string("movie: cannot make a pipe for ffmpeg: ") +
-                             std::strerror(errno));
+                             error_text(errno));
   shutdown(fds[0], SHUT_RD);
   int movie = -1, log = -1;
   try {
     // ffmpeg writes a temporary beside the movie, renamed onto it only when ffmpeg has
     // finished a movie of at least one frame: a failed set-up, a run without frames, a
     // format ffmpeg refuses or a second run writing the same movie never cuts the one there.
-    struct stat there {};
-    if (::lstat(file.c_str(), &there) == 0) {
-      if (S_ISLNK(there.st_mode))
-        throw std::runtime_error("the movie " + file +
-                                 " is a symbolic link, which osao does not follow; remove it");
-      if (!S_ISREG(there.st_mode))
-        throw std::runtime_error("the movie " + file +
-                                 " is not a regular file (a FIFO, a device or a directory); "
-                                 "remove it or choose another name");
-      replaced_ = there.st_size > 0;
-    }
-    temp_ = (std::filesystem::path(file).parent_path() /
-             OutputDir::temporary_name(std::filesystem::path(file).filename().string()))
-                .string();
-    movie = open_output(temp_, "the movie's temporary", /*fresh=*/true);
-    log = open_output(log_, "movie: ffmpeg's log");
+    replaced_ = check_replaceable(file, "the movie", /*hard_links=*/true);
+    check_replaceable(log_, "movie: ffmpeg's log", /*hard_links=*/false);
+    temp_ = temporary_beside(file);
+    movie = open_fresh(temp_, "the movie's temporary");
+    // ffmpeg's messages go to a file without a name (made, then unlinked): written to the log's
+    // name only when ffmpeg fails (reap), so that a run killed with SIGKILL leaves no empty log
+    // behind, and a FIFO or link put at that name mid-run is never read or written.
+    const std::string log_temp = temporary_beside(log_);
+    log = open_fresh(log_temp, "movie: ffmpeg's log");
+    ::unlink(log_temp.c_str());
   } catch (...) {
     close(fds[0]), close(fds[1]);
     if (movie >= 0) close(movie), ::unlink(temp_.c_str());  // ours: made just now
@@ -199,18 +181,20 @@ Movie::Movie(const std::string& file, int fps, int width, int height)
   posix_spawn_file_actions_adddup2(&actions, movie, 3);
   int rc = posix_spawn(&pid_, ffmpeg.c_str(), &actions, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
-  close(fds[1]), close(log), close(movie);
+  close(fds[1]), close(movie);
+  log_fd_ = log;
   if (rc != 0) {
-    close(fds[0]);
+    close(fds[0]), close(log);
     ::unlink(temp_.c_str());
     pid_ = -1;
-    throw std::runtime_error("movie: cannot start " + ffmpeg + ": " + std::strerror(rc));
+    throw std::runtime_error("movie: cannot start " + ffmpeg + ": " + error_text(rc));
   }
   pipe_ = fds[0];
 }
 
 Movie::~Movie() {
   if (!reaped_) reap("at the end");
+  if (log_fd_ >= 0) ::close(log_fd_);
   if (!temp_.empty()) ::unlink(temp_.c_str());  // not finished: the movie there stays
 }
 
@@ -296,14 +280,26 @@ void Movie::reap(const char* when) {
     how = "was killed by signal " + std::to_string(WTERMSIG(status));
   else if (WIFEXITED(status) && WEXITSTATUS(status) != 0)
     how = "exited with status " + std::to_string(WEXITSTATUS(status));
-  if (how.empty()) {
-    std::error_code ec;
-    std::filesystem::remove(log_, ec);
-    return;
+  if (how.empty()) return;
+  // Its messages, the last 64 KiB, from the file without a name; kept at the log's name.
+  std::string said(1 << 16, '\0');
+  struct stat st {};
+  const off_t size = ::fstat(log_fd_, &st) == 0 ? st.st_size : 0;
+  const ssize_t n =
+      ::pread(log_fd_, said.data(), said.size(), std::max<off_t>(0, size - (1 << 16)));
+  said.resize(n > 0 ? size_t(n) : 0);
+  std::string kept;
+  try {
+    const std::filesystem::path log(log_);
+    OutputDir(log.parent_path(), OutputDir::existing)
+        .write_atomically(log.filename().string(), said.data(), said.size());
+    kept = " (ffmpeg's messages: " + log_ + ")";
+  } catch (const std::exception&) {
+    // the messages are in the error itself
   }
-  std::string said = tail(log_);
-  error_ = "movie " + file_ + ": ffmpeg " + how + " " + when + (said.empty() ? "" : ": " + said) +
-           " (ffmpeg's messages: " + log_ + ")";
+  said = tail(said);
+  error_ =
+      "movie " + file_ + ": ffmpeg " + how + " " + when + (said.empty() ? "" : ": " + said) + kept;
 }
 
 }  // namespace osao

@@ -38,6 +38,7 @@ class Movie {
   void reap(const char* when);
 
   std::string file_, log_;  // log_: ffmpeg's stderr, kept next to the movie when it fails
+  int log_fd_ = -1;         // ffmpeg's stderr, a file without a name until then
   int width_, height_;
   int pipe_ = -1;
   pid_t pid_ = -1;

@@ -56,10 +56,8 @@ const std::string& process_space() {
     struct stat ns {};
     const unsigned long long inode = ::stat("/proc/self/ns/pid", &ns) == 0 ? ns.st_ino : 0;
     const std::string all = std::string(host) + '\n' + boot + '\n' + std::to_string(inode);
-    unsigned long long h = 1469598103934665603ULL;
-    for (const char c : all) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ULL;
     char word[17];
-    std::snprintf(word, sizeof word, "%016llx", h);
+    std::snprintf(word, sizeof word, "%016llx", static_cast<unsigned long long>(fnv1a(all)));
     return std::string(word);
   }();
   return space;
@@ -82,10 +80,20 @@ pid_t temporary_pid(const std::string& name) {
 
 }  // namespace
 
+std::string error_text(int error) {
+  rlimit files{};
+  if ((error != EMFILE && error != ENFILE) || ::getrlimit(RLIMIT_NOFILE, &files) != 0)
+    return std::strerror(error);
+  if (error == ENFILE)
+    return std::string(std::strerror(error)) + ": the system's table of open files is full";
+  return std::string(std::strerror(error)) + ": this process may open " +
+         std::to_string(files.rlim_cur) + " (ulimit -n); raise that limit";
+}
+
 OutputDir::OutputDir(const fs::path& dir, Mode mode) : path_(dir.empty() ? fs::path(".") : dir) {
   if (mode == existing) {
     fd_ = open_directory(path_);
-    if (fd_ < 0) throw std::runtime_error(std::strerror(errno));
+    if (fd_ < 0) throw std::runtime_error(error_text(errno));
     return;
   }
   std::error_code ec;
@@ -96,12 +104,15 @@ OutputDir::OutputDir(const fs::path& dir, Mode mode) : path_(dir.empty() ? fs::p
   fd_ = open_directory(path_);
   if (fd_ < 0)
     throw std::runtime_error("cannot open the output directory '" + path_.string() +
-                             "': " + std::strerror(errno));
+                             "': " + error_text(errno));
   remove_stale_temporaries();
-  std::string why = refuses(1);
-  if (!why.empty())
-    throw std::runtime_error("the output directory '" + dir.string() + "' is not writable (" + why +
-                             "); choose another `output`");
+  const int error = probe_error(1);
+  if (error == EMFILE || error == ENFILE)  // another output would not help
+    throw std::runtime_error("cannot write in the output directory '" + dir.string() +
+                             "': " + error_text(error));
+  if (error)
+    throw std::runtime_error("the output directory '" + dir.string() + "' is not writable (" +
+                             error_text(error) + "); choose another `output`");
 }
 
 OutputDir::~OutputDir() {
@@ -135,7 +146,7 @@ void OutputDir::write_atomically(const std::string& name, const void* bytes, siz
   if (!error && ::renameat(fd_, temp.c_str(), fd_, name.c_str()) != 0) error = errno;
   if (error) {
     if (fd >= 0) ::unlinkat(fd_, temp.c_str(), 0);
-    throw std::runtime_error("cannot write '" + path_of(name) + "': " + std::strerror(error));
+    throw std::runtime_error("cannot write '" + path_of(name) + "': " + error_text(error));
   }
 }
 
@@ -172,12 +183,17 @@ void OutputDir::append_line(const std::string& name, const std::string& line) co
     throw std::runtime_error("cannot append to '" + path_of(name) +
                              "': it is a FIFO (named pipe), not a regular file; remove it");
   if (error)
-    throw std::runtime_error("cannot append to '" + path_of(name) + "': " + std::strerror(error));
+    throw std::runtime_error("cannot append to '" + path_of(name) + "': " + error_text(error));
 }
 
 std::string OutputDir::refuses(size_t bytes) {
+  const int error = probe_error(bytes);
+  return error ? error_text(error) : "";
+}
+
+int OutputDir::probe_error(size_t bytes) {
   const int fresh = open_directory(path_);
-  if (fresh < 0) return std::strerror(errno);
+  if (fresh < 0) return errno;
   ::close(fd_);
   fd_ = fresh;
   // Not the frames' own names: a probe must never be taken for a frame.
@@ -187,19 +203,24 @@ std::string OutputDir::refuses(size_t bytes) {
     ::unlinkat(fd_, probe.c_str(), 0);
     fd = ::openat(fd_, probe.c_str(), kCreate, 0600);
   }
-  if (fd < 0) return std::strerror(errno);
+  if (fd < 0) return errno;
   static const std::vector<char> zeros(1 << 16);
   int error = 0;
   for (size_t done = 0; done < bytes && !error; done += zeros.size())
     error = write_all(fd, zeros.data(), std::min(zeros.size(), bytes - done));
   if (::close(fd) != 0 && !error) error = errno;
   ::unlinkat(fd_, probe.c_str(), 0);
-  return error ? std::strerror(error) : "";
+  return error;
 }
 
 bool OutputDir::has(const std::string& name) const {
   struct stat st {};
   return ::fstatat(fd_, name.c_str(), &st, AT_SYMLINK_NOFOLLOW) == 0;
+}
+
+long long OutputDir::size_of(const std::string& name) const {
+  struct stat st {};
+  return ::fstatat(fd_, name.c_str(), &st, AT_SYMLINK_NOFOLLOW) == 0 ? st.st_size : -1;
 }
 
 std::string OutputDir::not_a_file(const std::string& name) const {
@@ -213,7 +234,7 @@ std::string OutputDir::not_a_file(const std::string& name) const {
 std::string OutputDir::unwritable(const std::string& name) const {
   const int fd =
       ::openat(fd_, name.c_str(), O_WRONLY | O_APPEND | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
-  if (fd < 0) return errno == ENOENT ? "" : std::strerror(errno);
+  if (fd < 0) return errno == ENOENT ? "" : error_text(errno);
   // At the file-size limit (RLIMIT_FSIZE) no line fits: 4 KiB is more than a line takes.
   struct stat st {};
   rlimit limit{};
@@ -232,7 +253,7 @@ std::string unreadable(int error, bool fifo) {
   return error == ELOOP    ? "it is a symbolic link, which osao does not follow"
          : fifo            ? "it is a FIFO (named pipe), not a regular file; remove it"
          : error == EINVAL ? "it is not a regular file (a device or a socket); remove it"
-                           : std::strerror(error);
+                           : error_text(error);
 }
 
 }  // namespace
@@ -312,7 +333,7 @@ void OutputDir::rewrite_lines(
   if (!error && ::renameat(fd_, temp.c_str(), fd_, name.c_str()) != 0) error = errno;
   if (error) {
     if (fd >= 0) ::unlinkat(fd_, temp.c_str(), 0);
-    throw std::runtime_error("cannot write '" + path_of(name) + "': " + std::strerror(error));
+    throw std::runtime_error("cannot write '" + path_of(name) + "': " + error_text(error));
   }
 }
 
@@ -325,13 +346,29 @@ void OutputDir::remove(const std::string& name) const {
 // descriptor: a file open for writing would keep the file system from a read-only remount.
 std::unique_ptr<OutputDir::Claim> OutputDir::claim(const std::string& name,
                                                    const std::string& owner) const {
+  // The claim's own descriptor of the directory, taken first: without it the lock file could
+  // not be removed (out of descriptors, it once stayed).
+  const int dir = ::fcntl(fd_, F_DUPFD_CLOEXEC, 0);
+  if (dir < 0)
+    throw std::runtime_error("cannot create the lock file '" + path_of(name) +
+                             "': " + error_text(errno));
+  try {
+    return claim_with(dir, name, owner);
+  } catch (...) {
+    ::close(dir);
+    throw;
+  }
+}
+
+std::unique_ptr<OutputDir::Claim> OutputDir::claim_with(int dir, const std::string& name,
+                                                        const std::string& owner) const {
   for (int attempt = 0; attempt < 16; ++attempt) {
     const int fd =
         ::openat(fd_, name.c_str(), O_RDONLY | O_CREAT | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC, 0644);
     if (fd < 0)
       throw std::runtime_error("cannot create the lock file '" + path_of(name) + "': " +
                                (errno == ELOOP ? "it is a symbolic link, which osao does not follow"
-                                               : std::strerror(errno)));
+                                               : error_text(errno)));
     struct stat kind {};
     if (::fstat(fd, &kind) != 0 || !S_ISREG(kind.st_mode)) {  // a FIFO there: never waited on
       ::close(fd);
@@ -351,7 +388,7 @@ std::unique_ptr<OutputDir::Claim> OutputDir::claim(const std::string& name,
       const ssize_t n = ::pread(fd, held, sizeof held, 0);
       ::close(fd);
       if (error != EWOULDBLOCK)
-        throw std::runtime_error("cannot lock '" + path_of(name) + "': " + std::strerror(error));
+        throw std::runtime_error("cannot lock '" + path_of(name) + "': " + error_text(error));
       throw Claimed(n > 0 ? std::string(held, size_t(n)) : "another live osao context");
     }
     // The last holder removes the file before it lets go: if it did so after our open, the lock
@@ -367,7 +404,7 @@ std::unique_ptr<OutputDir::Claim> OutputDir::claim(const std::string& name,
         write_all(text, owner.data(), owner.size());
         ::close(text);
       }
-      return std::make_unique<Claim>(::fcntl(fd_, F_DUPFD_CLOEXEC, 0), name, fd);
+      return std::make_unique<Claim>(dir, name, fd);
     }
     ::close(fd);
   }
@@ -412,7 +449,8 @@ void OutputDir::remove_stale_temporaries() const {
     for (char& c : lower) c = char(std::tolower(static_cast<unsigned char>(c)));
     const bool picture = lower == ".png" || lower == ".jpg" || lower == ".jpeg" ||
                          lower == ".tif" || lower == ".tiff" || lower == ".exr" ||
-                         lower == ".html" || lower == ".txt" || lower == ".jsonl" || ext.empty();
+                         lower == ".html" || lower == ".txt" || lower == ".jsonl" ||
+                         lower == ".log" || ext.empty();  // .log: ffmpeg's, before it is unlinked
     if (!picture) {
       const std::string movie = name.substr(1, name.find(".osao-tmp.") - 1) + ext;
       const std::string pid = std::to_string(temporary_pid(name));

@@ -6,6 +6,7 @@
 #include <signal.h>
 
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -40,6 +41,16 @@ class FileSizeSignalHeld {
   sigset_t xfsz_, old_;
 };
 
+// FNV-1a, 64 bits: a name's bytes to one word (temporary names, the manifest's listed frames).
+inline uint64_t fnv1a(std::string_view bytes, uint64_t h = 1469598103934665603ULL) {
+  for (const char c : bytes) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ULL;
+  return h;
+}
+
+// The system's text for `error`, and for a process out of descriptors (EMFILE) its limit and
+// what to do: the run cannot go on, and no other output would help.
+std::string error_text(int error);
+
 class OutputDir {
  public:
   // Creates `dir` (and its parents), opens it and checks that it takes a file; removes the
@@ -62,6 +73,8 @@ class OutputDir {
   // have vanished and come back), writes a probe file and removes it. "" if it does, else why.
   std::string refuses(size_t bytes);
   bool has(const std::string& name) const;
+  // The size of the file `name` (not followed if a link), -1 if there is none.
+  long long size_of(const std::string& name) const;
   // "" if `name` is a regular file or missing, else what it is ("a directory", ...).
   std::string not_a_file(const std::string& name) const;
   // Why the file `name` cannot be opened for appending (permissions, a read-only mount) or is at
@@ -103,6 +116,9 @@ class OutputDir {
 
  private:
   void remove_stale_temporaries() const;
+  int probe_error(size_t bytes);  // refuses() as an errno
+  std::unique_ptr<Claim> claim_with(int dir, const std::string& name,
+                                    const std::string& owner) const;
   std::filesystem::path path_;  // as given; "." for the current directory
   int fd_ = -1;
 };

@@ -10,6 +10,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "config/memory_budget.h"
 #include "config/settings.h"
 #include "frame/annotations.h"
 #include "frame/pipeline.h"
@@ -311,6 +312,9 @@ int main(int argc, char** argv) {
     words.insert(words.end(), tokens.begin(), tokens.end());
     osao::apply_settings(words, settings);
     check_streams(files, settings);
+    // Each picture is written before the next is drawn: one in flight.
+    const std::string too_much = osao::memory_problem(settings, 1, -1);
+    if (!too_much.empty()) throw osao::SettingsError(too_much);
     Replay replay(settings, top, topology_path);
     for (const auto& file : files) replay.file(file);
     replay.finish();
