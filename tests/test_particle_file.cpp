@@ -52,6 +52,22 @@ TempDir& temp() {
 }
 
 // Reading the whole file must throw a ParseError "<path>:<line>: ..." containing `what`.
+// `text` as a gzip stream (deflate with gzip's header: windowBits 15 + 16).
+std::string gzipped(const std::string& text) {
+  uLongf size = compressBound(uLong(text.size())) + 64;
+  std::string out(size_t(size), '\0');
+  z_stream z{};
+  EXPECT_EQ(deflateInit2(&z, 6, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY), Z_OK);
+  z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(text.data()));
+  z.avail_in = uInt(text.size());
+  z.next_out = reinterpret_cast<Bytef*>(out.data());
+  z.avail_out = uInt(out.size());
+  EXPECT_EQ(deflate(&z, Z_FINISH), Z_STREAM_END);
+  out.resize(z.total_out);
+  deflateEnd(&z);
+  return out;
+}
+
 void expect_parse_error(const std::string& name, const std::string& text, int line,
                         const std::string& what) {
   std::string path = temp().write(name, text);
@@ -443,9 +459,14 @@ TEST(LammpsDumpErrors, BoxBoundsMustBeFiniteAndOrdered) {
       "expected 2 numbers (xlo xhi) with hi >= lo, got '10 0'");
 }
 
+// A file of blank lines is not empty: 2 GB of gzip'ed newlines was said to be "the file is
+// empty". Now only a file with no bytes is.
 TEST(ParticleFileErrors, EmptyFile) {
-  expect_parse_error("empty.dump", "", 1, "no frames");
-  expect_parse_error("blank.xyz", "\n\n  \n", 3, "no frames");
+  expect_parse_error("empty.dump", "", 1, "no frames (the file is empty)");
+  expect_parse_error("blank.xyz", "\n\n  \n", 3, "no frames: only blank lines (3 read)");
+  const std::string newlines(size_t(4) << 20, '\n');
+  expect_parse_error("blank.dump.gz", gzipped(newlines), 262144,
+                     "no frames: only blank lines (262144 read), no particle data");
 }
 
 TEST(Xyz, SingleFrameElements) {
@@ -612,21 +633,6 @@ TEST(LammpsDataFile, ALineLongerThan1MiBIsRefusedBeforeItIsReadWhole) {
 // `dump custom/gz` and gzip'ed XYZ read as the plain files do, told by content, not by name; a
 // .gz cut short is an error that says so, not a shorter run.
 TEST(GzipFiles, ReadAsThePlainOnesWhateverTheirName) {
-  auto gzipped = [](const std::string& text) {
-    uLongf size = compressBound(uLong(text.size())) + 64;
-    std::string out(size_t(size), '\0');
-    // A gzip stream (deflate with gzip's header): windowBits 15 + 16.
-    z_stream z{};
-    EXPECT_EQ(deflateInit2(&z, 6, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY), Z_OK);
-    z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(text.data()));
-    z.avail_in = uInt(text.size());
-    z.next_out = reinterpret_cast<Bytef*>(out.data());
-    z.avail_out = uInt(out.size());
-    EXPECT_EQ(deflate(&z, Z_FINISH), Z_STREAM_END);
-    out.resize(z.total_out);
-    deflateEnd(&z);
-    return out;
-  };
   const std::string dump = dump_header(7, 2, "id type x y z") + "1 1 0 0 0\n2 2 1 2 3\n" +
                            dump_header(8, 2, "id type x y z") + "1 1 0 0 1\n2 2 1 2 4\n";
   for (const char* name : {"run.dump.gz", "run.dump"}) {  // the name does not matter

@@ -114,8 +114,10 @@ ParticleFormat detect_particle_format(std::string_view head, const std::string& 
                      "a PDB record, a LAMMPS binary dump, or an .xtc, .trr or .dcd file, got " +
                      quoted(s));
   }
-  throw ParseError(path + ":" + std::to_string(std::max<int64_t>(lines.number(), 1)) +
-                   ": no frames (the file is empty)");
+  // What was read is all there is to go by: a file of blank lines is not said to be empty.
+  if (head.empty()) throw ParseError(path + ":1: no frames (the file is empty)");
+  throw ParseError(path + ":" + std::to_string(lines.number()) + ": no frames: only blank lines (" +
+                   std::to_string(lines.number()) + " read), no particle data");
 }
 
 ParticleFormat detect_particle_format(const std::string& path) {
