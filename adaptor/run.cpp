@@ -241,7 +241,7 @@ osao_status Run::flush() {
 // the output alike.
 osao_status Run::take_written(int in_flight) {
   std::vector<std::string> errors;
-  bool blocked = false;
+  bool blocked = false, counted = false;
   if (writer_) {
     for (StepWritten& done : writer_->collect(in_flight)) {
       const std::string at = "step " + std::to_string(done.step) + ": ";
@@ -254,6 +254,7 @@ osao_status Run::take_written(int in_flight) {
       if (report_.step == done.step) report_.status = OSAO_ERROR_IO, report_.dropped = true;
       errors.push_back(at + done.error);
       blocked |= done.blocked;
+      counted |= done.counted;
     }
   }
   osao_status status = errors.empty() ? OSAO_OK : OSAO_ERROR_IO;
@@ -263,6 +264,8 @@ osao_status Run::take_written(int in_flight) {
   for (const auto& e : errors) packed += e + '\0';
   packed = ranks_->broadcast(packed);
   if (ranks_->broadcast(blocked)) output_blocked_ = true;
+  // Frames whose own names hold a directory only: said, not counted toward max_failures.
+  counted = ranks_->broadcast(counted);
   osao_status first = OSAO_OK;
   for (size_t at = 0, end; (end = packed.find('\0', at)) != std::string::npos; at = end + 1) {
     std::string message = packed.substr(at, end - at);
@@ -270,7 +273,7 @@ osao_status Run::take_written(int in_flight) {
       message +=
           "; the frame is dropped, and the next ones are skipped, without rendering, until the "
           "output directory takes a frame again";
-    const osao_status s = failed(Failure{status, message});
+    const osao_status s = failed(Failure{status, message, counted});
     if (first == OSAO_OK) first = s;
   }
   return first;

@@ -252,6 +252,37 @@ TEST(Faults, AManifestReplacedByADirectoryBlocksTheOutputAsAFullDiskDoes) {
   frame_report(run.context, 5);
 }
 
+// Directories planted at frame names (five in a row): each frame failed to be renamed into
+// place, was taken as a blocked output ("the next ones are skipped, without rendering", which
+// they were not: the probe passed), counted toward max_failures, and rendering switched off for
+// the rest of the run. Now each is its own frame's error, not counted, and the next frames go
+// on; with a queue too.
+TEST(Faults, DirectoriesPlantedAtFrameNamesFailTheirFramesOnlyAndRenderingStaysOn) {
+  for (const int queue : {0, 2}) {
+    const fs::path out = fresh_dir("faults_frame_dirs_" + std::to_string(queue));
+    Simulation run(out, "faults_frame_dirs_" + std::to_string(queue), queue);  // max_failures 2
+    ASSERT_TRUE(run.context);
+    for (int s = 1; s <= 5; ++s) fs::create_directory(out / frame(s));
+    for (int s = 0; s <= 8; ++s) run.step(s);
+    osao_flush(run.context);
+    for (int s = 1; s <= 5; ++s) {
+      const std::string said = "step " + std::to_string(s) + ": cannot write '" +
+                               (out / frame(s)).string() + "': a directory is in its place";
+      bool found = false;
+      for (const std::string& m : run.messages) found |= m.find(said) != std::string::npos;
+      EXPECT_TRUE(found) << queue << ": " << said;
+    }
+    for (const std::string& m : run.messages) {
+      EXPECT_EQ(m.find("rendering switched off"), std::string::npos) << queue << ": " << m;
+      EXPECT_EQ(m.find("without rendering"), std::string::npos) << queue << ": " << m;
+    }
+    EXPECT_EQ(manifest_files(out),
+              (std::vector<std::string>{frame(0), frame(6), frame(7), frame(8)}))
+        << queue;
+    for (int s = 1; s <= 5; ++s) EXPECT_TRUE(fs::is_directory(out / frame(s)));
+  }
+}
+
 // A manifest that cannot be written while its directory can (a chmod a-w mid-run; root, which
 // the tests are, ignores permissions: a read-only bind mount of the file): each frame rendered
 // and failed to be listed, counted toward max_failures, and rendering switched off for the rest
@@ -388,6 +419,36 @@ TEST(Faults, VanishedOutputDirectoryIsNotRecreatedAndFramesResumeWhenItIsBack) {
   EXPECT_EQ(manifest_files(out), std::vector<std::string>{frame(3)});
   EXPECT_EQ(listing(out), (std::vector<std::string>{".f.jsonl.lock", frame(3), "f.jsonl",
                                                     "streams.txt", "viewer.html"}));
+}
+
+// The output directory replaced by a symbolic link mid-run: reopened by its path when the
+// probe found it back, the link was followed and the frames went where it pointed. Now it is
+// refused as every other link, and frames resume when a directory is there again.
+TEST(Faults, AnOutputDirectoryReplacedByALinkIsNotFollowed) {
+  const fs::path base = fresh_dir("faults_dir_link");
+  const fs::path out = base / "frames", elsewhere = base / "elsewhere";
+  fs::create_directories(elsewhere);
+  Simulation run(out, "faults_dir_link");
+  ASSERT_TRUE(run.context);
+  run.step(0);
+  fs::remove_all(out);
+  fs::create_directory_symlink(elsewhere, out);
+  for (int s = 1; s <= 3; ++s) run.step(s);
+  EXPECT_NE(run.last().find("it is a symbolic link now, which osao does not follow"),
+            std::string::npos)
+      << run.last();
+  EXPECT_TRUE(fs::is_empty(elsewhere)) << listing(elsewhere).size();
+  fs::remove(out);
+  fs::create_directories(out);
+  run.step(4);
+  EXPECT_EQ(manifest_files(out), std::vector<std::string>{frame(4)});
+  // A link that is the output directory from the start is the user's choice: followed.
+  const fs::path chosen = base / "chosen";
+  fs::create_directory_symlink(elsewhere, chosen);
+  Simulation linked(chosen, "faults_dir_link_chosen");
+  ASSERT_TRUE(linked.context);
+  linked.step(0);
+  EXPECT_EQ(manifest_files(elsewhere), std::vector<std::string>{frame(0)});
 }
 
 #ifdef OSAO_MD_ARGON

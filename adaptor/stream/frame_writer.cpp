@@ -19,6 +19,9 @@ StepWritten write_step(ImageStream& stream, long long step, const std::vector<Pi
     } catch (const OutputBlocked& e) {
       done.error = e.what(), done.blocked = true;
       break;
+    } catch (const NameTaken& e) {
+      done.error = e.what(), done.counted = false;
+      break;
     } catch (const std::exception& e) {
       done.error = e.what();
       break;
@@ -72,6 +75,8 @@ void FrameWriter::add(const FrameImage& image, const FrameFacts& facts, bool mov
     now_.views.emplace_back(facts, stream_->add(image, facts, movie_frame));
   } catch (const OutputBlocked& e) {
     now_.error = e.what(), now_.blocked = true;
+  } catch (const NameTaken& e) {
+    now_.error = e.what(), now_.counted = false;
   } catch (const std::exception& e) {
     now_.error = e.what();
   }

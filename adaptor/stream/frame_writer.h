@@ -28,6 +28,7 @@ struct StepWritten {
   std::vector<std::pair<FrameFacts, Written>> views;  // written, in view order
   std::string error;     // why the next view was not written (and those after it), else ""
   bool blocked = false;  // the error is an OutputBlocked one
+  bool counted = true;   // false for a NameTaken one: not a failed rendering (max_failures)
 };
 
 // The steps drawn and not yet on disk. A step whose pictures the renderer still holds (`queue` >

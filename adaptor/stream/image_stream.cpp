@@ -395,6 +395,8 @@ Written ImageStream::add(const FrameImage& image, const FrameFacts& facts, bool 
     const std::vector<unsigned char>& bytes = encode_image(path, image, options);
     try {
       dir_->write_atomically(name, bytes.data(), bytes.size());
+    } catch (const NameTaken&) {
+      throw;  // this frame's name only: the directory takes the next
     } catch (const std::exception& e) {
       throw OutputBlocked(e.what());
     }

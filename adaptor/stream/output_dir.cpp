@@ -101,6 +101,8 @@ OutputDir::OutputDir(const fs::path& dir, Mode mode) : path_(dir.empty() ? fs::p
   if (ec)
     throw std::runtime_error("cannot create the output directory '" + dir.string() +
                              "': " + ec.message());
+  struct stat st {};
+  linked_ = ::lstat(path_.c_str(), &st) == 0 && S_ISLNK(st.st_mode);
   fd_ = open_directory(path_);
   if (fd_ < 0)
     throw std::runtime_error("cannot open the output directory '" + path_.string() +
@@ -144,10 +146,12 @@ void OutputDir::write_atomically(const std::string& name, const void* bytes, siz
   // Network file systems may report a full disk or quota only at close.
   if (fd >= 0 && ::close(fd) != 0 && !error) error = errno;
   if (!error && ::renameat(fd_, temp.c_str(), fd_, name.c_str()) != 0) error = errno;
-  if (error) {
-    if (fd >= 0) ::unlinkat(fd_, temp.c_str(), 0);
-    throw std::runtime_error("cannot write '" + path_of(name) + "': " + error_text(error));
-  }
+  if (error && fd >= 0) ::unlinkat(fd_, temp.c_str(), 0);
+  if (error == EISDIR)
+    throw NameTaken("cannot write '" + path_of(name) +
+                    "': a directory is in its place; this file is not written (remove the "
+                    "directory), the others go on");
+  if (error) throw std::runtime_error("cannot write '" + path_of(name) + "': " + error_text(error));
 }
 
 void OutputDir::append_line(const std::string& name, const std::string& line) const {
@@ -188,11 +192,31 @@ void OutputDir::append_line(const std::string& name, const std::string& line) co
 
 std::string OutputDir::refuses(size_t bytes) {
   const int error = probe_error(bytes);
+  if (error == ELOOP) return "it is a symbolic link now, which osao does not follow";
   return error ? error_text(error) : "";
 }
 
+// The directory by its path again (it may have vanished and come back): its last component
+// never through a symbolic link put there since (a directory replaced by a link mid-run was
+// followed, and the frames went where the link pointed).
+int OutputDir::reopen() const {
+  const fs::path leaf = path_.filename();
+  if (linked_ || leaf.empty() || leaf == "." || leaf == "..") return open_directory(path_);
+  const fs::path parent = path_.parent_path();
+  const int up = open_directory(parent.empty() ? fs::path(".") : parent);
+  if (up < 0) return -1;
+  const int fd = ::openat(up, leaf.c_str(), O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+  int error = errno;
+  struct stat st {};  // a link is ENOTDIR with O_DIRECTORY: said as the link it is
+  if (fd < 0 && ::fstatat(up, leaf.c_str(), &st, AT_SYMLINK_NOFOLLOW) == 0 && S_ISLNK(st.st_mode))
+    error = ELOOP;
+  ::close(up);
+  errno = error;
+  return fd;
+}
+
 int OutputDir::probe_error(size_t bytes) {
-  const int fresh = open_directory(path_);
+  const int fresh = reopen();
   if (fresh < 0) return errno;
   ::close(fd_);
   fd_ = fresh;

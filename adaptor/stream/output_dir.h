@@ -51,6 +51,13 @@ inline uint64_t fnv1a(std::string_view bytes, uint64_t h = 1469598103934665603UL
 // what to do: the run cannot go on, and no other output would help.
 std::string error_text(int error);
 
+// The name of one file to be written holds a directory: that file cannot be written, but the
+// output directory takes others (no full disk: no reason to block the output or to count it as
+// a failed rendering; directories planted at frame names once switched rendering off).
+struct NameTaken : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 class OutputDir {
  public:
   // Creates `dir` (and its parents), opens it and checks that it takes a file; removes the
@@ -119,8 +126,12 @@ class OutputDir {
   int probe_error(size_t bytes);  // refuses() as an errno
   std::unique_ptr<Claim> claim_with(int dir, const std::string& name,
                                     const std::string& owner) const;
+  int reopen() const;
   std::filesystem::path path_;  // as given; "." for the current directory
   int fd_ = -1;
+  // The directory was a symbolic link when it was opened (the user's: `output scratch/*.png`
+  // with scratch a link), so reopening it follows it; else a link put there later is refused.
+  bool linked_ = false;
 };
 
 class OutputDir::Claim {
