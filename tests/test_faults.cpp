@@ -342,7 +342,7 @@ TEST_F(FaultsOnSmallDisk, AQueuedFramesWriteErrorComesAtTheNextStepWithItsStep) 
   run->context = nullptr;
   ASSERT_EQ(run->messages.size(), 3u);
   EXPECT_NE(run->last().find("step 4: cannot write '" + (disk->dir / frame(4)).string() +
-                             "': Is a directory"),
+                             "': a directory is in its place"),
             std::string::npos)
       << run->last();
   EXPECT_EQ(manifest_files(disk->dir), (std::vector<std::string>{frame(0), frame(3)}));
