@@ -21,6 +21,7 @@
 
 #include "config/deck.h"
 #include "config/memory_budget.h"
+#include "file_kind.h"
 #include "threads.h"
 
 namespace osao {
@@ -218,6 +219,7 @@ void Run::open_log() {
   int error = fd < 0 ? errno : ::fstat(fd, &kind) != 0 ? errno : 0;
   // A file, or a terminal or /dev/null (character devices never block a write for long).
   if (!error && !S_ISREG(kind.st_mode) && !S_ISCHR(kind.st_mode)) error = EINVAL;
+  if (error == ENXIO && ::stat(log.c_str(), &kind) == 0) error = EINVAL;  // a socket, or a FIFO
   log_ = error ? nullptr : ::fdopen(fd, "a");
   if (!log_) {
     if (!error) error = errno;
@@ -225,9 +227,8 @@ void Run::open_log() {
     throw std::runtime_error(
         "cannot open the log file '" + log + "': " +
         (error == ELOOP    ? std::string("it is a symbolic link, which osao does not follow")
-         : error == ENXIO  ? std::string("it is a FIFO (named pipe), not a regular file")
-         : error == EINVAL ? std::string("it is a FIFO, a block device or a directory; give a "
-                                         "file, screen or none")
+         : error == EINVAL ? std::string("it is ") + file_kind(kind.st_mode) +
+                                 ", not a regular file; give a file, screen or none"
                            : std::string(std::strerror(error))));
   }
   own_log_ = true;

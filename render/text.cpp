@@ -1,5 +1,7 @@
 #include "text.h"
 
+#include "file_kind.h"
+
 #include <ft2build.h>
 #include FT_FREETYPE_H
 
@@ -52,12 +54,13 @@ TextRenderer::TextRenderer(const std::string& font_file) : face_(std::make_uniqu
   // FreeType opens the name with a blocking open: a FIFO there would hold set-up for ever.
   const int fd = ::open(font_file.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
   struct stat st {};
-  const int error = fd < 0 ? errno : ::fstat(fd, &st) != 0 ? errno : 0;
+  int error = fd < 0 ? errno : ::fstat(fd, &st) != 0 ? errno : 0;
   if (fd >= 0) ::close(fd);
+  if (error == ENXIO && ::stat(font_file.c_str(), &st) == 0) error = 0;  // a socket: said below
   if (!error && !S_ISREG(st.st_mode))
-    throw std::runtime_error("the font '" + font_file +
-                             "' is not a regular file (a FIFO, a device or a directory): give a "
-                             "TrueType or OpenType file with `font FILE`");
+    throw std::runtime_error("the font '" + font_file + "' is " + file_kind(st.st_mode) +
+                             ", not a regular file: give a TrueType or OpenType file with `font "
+                             "FILE`");
   if (error || FT_New_Face(face_->library, font_file.c_str(), 0, &face_->face))
     throw std::runtime_error("cannot read the font '" + font_file +
                              "' (a TrueType or OpenType file; Debian's fonts-dejavu-core has " +

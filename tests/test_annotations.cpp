@@ -6,11 +6,15 @@
 #include <ft2build.h>
 #include FT_FREETYPE_H
 
+#include <sys/socket.h>
 #include <sys/stat.h>
+#include <sys/un.h>
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "config/label_text.h"
@@ -46,21 +50,37 @@ TEST(LabelText, FieldsAndFormats) {
   EXPECT_EQ(label_values("{v_b} {v_a} {v_b:%g} {step}"), (std::set<std::string>{"a", "b"}));
 }
 
-// A FIFO as the font held set-up for ever (FreeType opens it blocking); a device or a
-// directory is refused with the same words.
+// A FIFO as the font held set-up for ever (FreeType opens it blocking); a device, a directory
+// or a socket (whose open fails: it was said as a font that cannot be read) is refused with
+// the same words, naming what it is.
 TEST(Text, AFontThatIsNoRegularFileIsRefusedWithoutWaiting) {
   const std::string fifo = ::testing::TempDir() + "osao_font_fifo";
+  const std::string socket = ::testing::TempDir() + "osao_font_socket";
   ::unlink(fifo.c_str());
+  ::unlink(socket.c_str());
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
-  for (const std::string& font : {fifo, std::string("/dev/zero"), std::string("/tmp")}) {
+  const int listener = ::socket(AF_UNIX, SOCK_STREAM, 0);
+  sockaddr_un address{};
+  address.sun_family = AF_UNIX;
+  std::snprintf(address.sun_path, sizeof address.sun_path, "%s", socket.c_str());
+  ASSERT_EQ(::bind(listener, reinterpret_cast<sockaddr*>(&address), sizeof address), 0);
+  const std::pair<std::string, const char*> cases[] = {{fifo, "is a FIFO (named pipe)"},
+                                                       {"/dev/zero", "is a character device"},
+                                                       {"/tmp", "is a directory"},
+                                                       {socket, "is a socket"}};
+  for (const auto& [font, kind] : cases) {
     try {
       TextRenderer text(font);
       ADD_FAILURE() << font << " was taken as a font";
     } catch (const std::exception& e) {
-      EXPECT_NE(std::string(e.what()).find("is not a regular file"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(std::string(kind) + ", not a regular file"),
+                std::string::npos)
+          << e.what();
     }
   }
+  ::close(listener);
   ::unlink(fifo.c_str());
+  ::unlink(socket.c_str());
 }
 
 // Each glyph of a string drawn by TextRenderer is FreeType's own bitmap of it, at its pen

@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/resource.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
+#include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <mutex>
@@ -218,7 +220,7 @@ TEST(Movie, NeverWritesThroughALinkOrWaitsOnAFifo) {
   ASSERT_EQ(mkfifo((d / "ok.mp4.ffmpeg.log").c_str(), 0644), 0);
   const std::pair<const char*, const char*> cases[] = {
       {"link.mp4", "is a symbolic link, which osao does not follow"},
-      {"fifo.mp4", "is not a regular file (a FIFO, a device or a directory)"},
+      {"fifo.mp4", "is a FIFO (named pipe), not a regular file"},
       {"ok.mp4", "ffmpeg's log"},
   };
   for (const auto& [name, why] : cases) {
@@ -629,7 +631,8 @@ TEST(Stream, FifosAreRefusedAndTheLogTakesNoneOfTheStreamsFiles) {
   const std::string base = "size 32 32 every 1\noutput " + (d / "a" / "f.*.png").string() + "\n";
   fs::create_directories(d / "a");
   ASSERT_EQ(mkfifo((d / "a" / ".f.jsonl.lock").c_str(), 0644), 0);
-  EXPECT_NE(init_error(base).find("is not a regular file"), std::string::npos) << init_error(base);
+  EXPECT_NE(init_error(base).find("is a FIFO (named pipe), not a regular file"), std::string::npos)
+      << init_error(base);
   fs::remove(d / "a" / ".f.jsonl.lock");
   ASSERT_EQ(mkfifo((d / "a" / "f.jsonl").c_str(), 0644), 0);
   EXPECT_NE(init_error(base).find("FIFO"), std::string::npos) << init_error(base);
@@ -656,6 +659,31 @@ TEST(Stream, FifosAreRefusedAndTheLogTakesNoneOfTheStreamsFiles) {
   EXPECT_EQ(osao_execute(c, 1, 0, &p, &ell.box), OSAO_OK);  // `on_error warn`: reported
   EXPECT_NE(std::string(osao_last_error(c)).find("FIFO"), std::string::npos) << osao_last_error(c);
   osao_finalize(c);
+}
+
+// A Unix socket planted at each file the stream opens: the open fails with ENXIO, which was
+// said as "No such device or address" (or, for the log, as a FIFO). Now each is refused at
+// set-up naming it a socket, and the socket is left as it was.
+TEST(Stream, SocketsAtTheStreamsFilesAreRefusedNamingThem) {
+  namespace fs = std::filesystem;
+  const fs::path d = osao::test::fresh_dir("stream_sockets");
+  const std::string deck = "size 32 32 every 1\noutput " + (d / "f.*.png").string() + "\nmovie " +
+                           (d / "m.mp4").string() + " fps 10\nlog " + (d / "osao.log").string() +
+                           "\n";
+  for (const char* name : {"f.jsonl", ".f.jsonl.lock", "streams.txt", "viewer.html", "osao.log",
+                           "m.mp4", "m.mp4.ffmpeg.log"}) {
+    const fs::path at = d / name;
+    const int listener = ::socket(AF_UNIX, SOCK_STREAM, 0);
+    sockaddr_un address{};
+    address.sun_family = AF_UNIX;
+    std::snprintf(address.sun_path, sizeof address.sun_path, "%s", at.c_str());
+    ASSERT_EQ(::bind(listener, reinterpret_cast<sockaddr*>(&address), sizeof address), 0) << name;
+    expect_refused(deck, "is a socket, not a regular file");
+    EXPECT_TRUE(fs::is_socket(at)) << name;
+    ::close(listener);
+    fs::remove(at);
+    for (const auto& left : fs::directory_iterator(d)) ADD_FAILURE() << name << ": " << left.path();
+  }
 }
 
 // Threads: contexts made at once in one directory by several threads (their page and probe

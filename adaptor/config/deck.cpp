@@ -1,5 +1,7 @@
 #include "deck.h"
 
+#include "file_kind.h"
+
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -12,16 +14,6 @@
 namespace osao {
 
 namespace {
-
-// What a file that is not a regular file is, for messages.
-const char* file_kind(mode_t mode) {
-  if (S_ISDIR(mode)) return "a directory";
-  if (S_ISFIFO(mode)) return "a FIFO (named pipe)";
-  if (S_ISCHR(mode)) return "a character device";
-  if (S_ISBLK(mode)) return "a block device";
-  if (S_ISSOCK(mode)) return "a socket";
-  return "not a regular file";
-}
 
 // Refuses what is not a regular file of at most kMaxDeckBytes.
 void check_deck_file(const std::string& path, const struct stat& st) {

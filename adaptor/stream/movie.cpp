@@ -1,5 +1,6 @@
 #include "movie.h"
 
+#include "file_kind.h"
 #include "output_dir.h"
 
 #include <fcntl.h>
@@ -89,9 +90,8 @@ bool check_replaceable(const std::string& path, const char* what, bool hard_link
     throw std::runtime_error(std::string(what) + " " + path +
                              " is a symbolic link, which osao does not follow; remove it");
   if (!S_ISREG(there.st_mode))
-    throw std::runtime_error(std::string(what) + " " + path +
-                             " is not a regular file (a FIFO, a device or a directory); "
-                             "remove it or choose another name");
+    throw std::runtime_error(std::string(what) + " " + path + " is " + file_kind(there.st_mode) +
+                             ", not a regular file; remove it or choose another name");
   if (!hard_links && there.st_nlink > 1)
     throw std::runtime_error(std::string(what) + " " + path +
                              " is a hard link to another file, which osao would overwrite; "

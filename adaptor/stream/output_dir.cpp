@@ -1,5 +1,7 @@
 #include "output_dir.h"
 
+#include "file_kind.h"
+
 #include <dirent.h>
 #include <fcntl.h>
 #include <signal.h>
@@ -180,14 +182,17 @@ void OutputDir::append_line(const std::string& name, const std::string& line) co
     if (again >= 0 && ::ftruncate(again, before.st_size) != 0) error = errno;
     if (again >= 0) ::close(again);
   }
-  if (error == ELOOP)
-    throw std::runtime_error("cannot append to '" + path_of(name) +
-                             "': it is a symbolic link, which osao does not follow; remove it");
-  if (error == ENXIO)
-    throw std::runtime_error("cannot append to '" + path_of(name) +
-                             "': it is a FIFO (named pipe), not a regular file; remove it");
   if (error)
-    throw std::runtime_error("cannot append to '" + path_of(name) + "': " + error_text(error));
+    throw std::runtime_error("cannot append to '" + path_of(name) + "': " + why_not(name, error));
+}
+
+std::string OutputDir::why_not(const std::string& name, int error) const {
+  if (error == ELOOP) return "it is a symbolic link, which osao does not follow; remove it";
+  struct stat st {};
+  if ((error == 0 || error == ENXIO || error == EINVAL) &&
+      ::fstatat(fd_, name.c_str(), &st, AT_SYMLINK_NOFOLLOW) == 0 && !S_ISREG(st.st_mode))
+    return std::string("it is ") + file_kind(st.st_mode) + ", not a regular file; remove it";
+  return error_text(error);
 }
 
 std::string OutputDir::refuses(size_t bytes) {
@@ -270,18 +275,6 @@ std::string OutputDir::unwritable(const std::string& name) const {
               : "";
 }
 
-namespace {
-
-// Why `name` cannot be read, for messages.
-std::string unreadable(int error, bool fifo) {
-  return error == ELOOP    ? "it is a symbolic link, which osao does not follow"
-         : fifo            ? "it is a FIFO (named pipe), not a regular file; remove it"
-         : error == EINVAL ? "it is not a regular file (a device or a socket); remove it"
-                           : error_text(error);
-}
-
-}  // namespace
-
 void OutputDir::read_lines(
     const std::string& name,
     const std::function<void(std::string_view line, bool complete)>& each) const {
@@ -290,7 +283,6 @@ void OutputDir::read_lines(
   int error = fd < 0 ? errno : 0;
   struct stat st {};
   if (!error && ::fstat(fd, &st) != 0) error = errno;
-  const bool fifo = !error && S_ISFIFO(st.st_mode);
   if (!error && !S_ISREG(st.st_mode)) error = S_ISDIR(st.st_mode) ? EISDIR : EINVAL;
   std::string line;  // a line the chunk ends inside, kept for the next
   std::vector<char> buf(size_t(1) << 16);
@@ -321,7 +313,7 @@ void OutputDir::read_lines(
   }
   if (fd >= 0) ::close(fd);
   if (error)
-    throw std::runtime_error("cannot read '" + path_of(name) + "': " + unreadable(error, fifo));
+    throw std::runtime_error("cannot read '" + path_of(name) + "': " + why_not(name, error));
 }
 
 std::string OutputDir::read(const std::string& name) const {
@@ -389,16 +381,14 @@ std::unique_ptr<OutputDir::Claim> OutputDir::claim_with(int dir, const std::stri
   for (int attempt = 0; attempt < 16; ++attempt) {
     const int fd =
         ::openat(fd_, name.c_str(), O_RDONLY | O_CREAT | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC, 0644);
-    if (fd < 0)
-      throw std::runtime_error("cannot create the lock file '" + path_of(name) + "': " +
-                               (errno == ELOOP ? "it is a symbolic link, which osao does not follow"
-                                               : error_text(errno)));
+    if (fd < 0)  // a socket there is ENXIO
+      throw std::runtime_error("cannot create the lock file '" + path_of(name) +
+                               "': " + why_not(name, errno));
     struct stat kind {};
     if (::fstat(fd, &kind) != 0 || !S_ISREG(kind.st_mode)) {  // a FIFO there: never waited on
       ::close(fd);
-      throw std::runtime_error("the lock file '" + path_of(name) +
-                               "' is not a regular file (a FIFO, a device or a directory); "
-                               "remove it");
+      throw std::runtime_error("cannot use the lock file '" + path_of(name) +
+                               "': " + why_not(name, 0));
     }
     if (kind.st_nlink > 1) {  // a hard link: the holder's text would overwrite the other file
       ::close(fd);

@@ -127,6 +127,10 @@ class OutputDir {
   std::unique_ptr<Claim> claim_with(int dir, const std::string& name,
                                     const std::string& owner) const;
   int reopen() const;
+  // Why `name` could not be opened or used as a regular file (`error`: the open's errno, 0 when
+  // what was opened is none): a link, or what it is (a socket's open fails with ENXIO as a
+  // FIFO's without a reader does: said as the socket it is), else the system's reason.
+  std::string why_not(const std::string& name, int error) const;
   std::filesystem::path path_;  // as given; "." for the current directory
   int fd_ = -1;
   // The directory was a symbolic link when it was opened (the user's: `output scratch/*.png`
