@@ -79,13 +79,11 @@ Run::~Run() {
 osao_status Run::initialize(const char* deck_file, const char* deck_text, bool have_place) {
   try {
     start(deck_file, deck_text, have_place);
-    if (stream_) stream_->keep();  // a context: the stream's files stay, frames or not
     return OSAO_OK;
   } catch (const Failure& f) {
     // Without a GL context the simulation may still run on, if the deck allows it.
     if (f.status == OSAO_ERROR_GL && settings_.on_error == ErrorPolicy::warn) {
       enabled_ = false;
-      if (stream_) stream_->keep();
       report(f.status, f.message + " -- the simulation goes on without images (on_error warn)");
       return OSAO_OK;
     }

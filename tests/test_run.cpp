@@ -275,8 +275,8 @@ TEST(Stream, AKilledRunsHalfFrameOfAnUpperCaseExtensionIsRemovedNotPutInPlace) {
   osao_finalize(c);
   std::vector<std::string> left;
   for (const auto& e : fs::directory_iterator(d)) left.push_back(e.path().filename().string());
-  std::sort(left.begin(), left.end());
-  EXPECT_EQ(left, (std::vector<std::string>{"f.jsonl", "streams.txt", "viewer.html"}));
+  // Nor does the stream, which drew nothing, leave its own files.
+  EXPECT_EQ(left, std::vector<std::string>{});
 }
 
 // A manifest or a viewer page of the stream's names that osao did not write is left as it is

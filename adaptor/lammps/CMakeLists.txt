@@ -398,9 +398,10 @@ if(OSAO_BUILD_TESTS)
       add_test(NAME lammps_${name}
         COMMAND ${CMAKE_COMMAND} -DLMP=$<TARGET_FILE:osao-lammps>
           -DDECK=${OSAO_LAMMPS_EXAMPLES}/${deck} -DOUT=${_out}/${name} "-DFIX=${fix}"
-          "-DEXPECT=${expect}" -P ${_t}/run_error.cmake)
+          "-DEXPECT=${expect}" ${_stream_left} -P ${_t}/run_error.cmake)
       set_tests_properties(lammps_${name} PROPERTIES LABELS lammps TIMEOUT 120)
     endfunction()
+    set(_stream_left "")    # -DSTREAM_LEFT=1: an earlier fix's stream stays (see run_error.cmake)
     foreach(case "c_nope|no compute 'nope'" "q|this atom style has no charge"
                  "c_pe[2]|compute pe has a per-atom vector, not columns. no column 2"
                  "speed|not a per-atom quantity; use x y z")
@@ -423,10 +424,13 @@ if(OSAO_BUILD_TESTS)
       "fix osao .viz.: keyword 'label': the format '%s' is not one printf conversion of a number")
     osao_lammps_error(label_variable "fix viz all osao 25 @OUT@/f.*.png label T_{v_nope}"
       "fix osao .viz.: a label shows {v_nope}, but there is no variable nope")
-    # The same pattern in a second fix: refused at its fix line, naming the first.
+    # The same pattern in a second fix: refused at its fix line, naming the first (whose stream
+    # stays: LAMMPS ends without finalizing it).
+    set(_stream_left -DSTREAM_LEFT=1)
     osao_lammps_error(same_pattern
       "fix a all osao 25 @OUT@/f.*.png|fix b all osao 50 @OUT@/f.*.png"
       "fix osao .b.: keyword 'output': the manifest [^ ]*/f.jsonl of the stream [^ ]*/f.[*].png is written by the stream [^ ]*/f.[*].png of process [0-9]+ .osao-lammps., which is still running")
+    set(_stream_left "")
     osao_lammps_error(deck_error
       "fix viz all osao 25 @OUT@/frames/melt.*.png size 320 240 zom 2"
       "fix osao .viz.: unknown keyword 'zom' at the fix line. did you mean 'zoom'")

@@ -129,7 +129,9 @@ std::string FixOSAO::prefix() const
   return "fix osao (" + std::string(id) + "): ";
 }
 
-// A clash found after osao_initialize: the context goes first (collective), then LAMMPS stops.
+// A clash found after osao_initialize, or a failure under `on_error abort`: the context goes
+// first (collective: its frames in flight are written, a stream that drew none takes back its
+// files, the lock goes), then LAMMPS stops, which ends the process without the fix's destructor.
 void FixOSAO::fail(const std::string &why)
 {
   osao_finalize(context);
@@ -456,7 +458,7 @@ void FixOSAO::render(const Held *held_atoms)
   const osao_status status =
       osao_execute_bonded(context, step, time, &p, bonds.count ? &bonds : nullptr, &box);
   if (status != OSAO_OK && status != OSAO_SKIPPED)    // only with `on_error abort`
-    error->all(FLERR, prefix() + "step " + std::to_string(step) + ": " + osao_last_error(context));
+    fail("step " + std::to_string(step) + ": " + osao_last_error(context));
   // An empty group draws the box alone: said once, as it may fill later (fix pour, deposit).
   // The frame's own count (summed over the ranks in osao's reductions), not group->count: that
   // would be one more pass and collective every frame.
@@ -553,7 +555,7 @@ void FixOSAO::post_run()
   // The frames written behind the run are in place, and said, before its summary.
   const osao_status flushed = osao_flush(context);
   if (flushed != OSAO_OK && flushed != OSAO_SKIPPED)    // only with `on_error abort`
-    error->all(FLERR, prefix() + osao_last_error(context));
+    fail(osao_last_error(context));
   osao_frame_report report{};
   if (comm->me != 0 || !own_log || osao_last_report(context, &report) != OSAO_OK) return;
   char line[256];

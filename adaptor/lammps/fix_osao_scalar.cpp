@@ -68,7 +68,9 @@ void FixOSAO::resolve_scalar(bool at_init)
 {
   if (scalar_name.empty()) return;
   const std::string &q = scalar_name;
-  const std::string what = prefix() + "color_by " + q + ": ";
+  // Refused with fail(): the context is finalized first, so that a stream that never drew takes
+  // back its files (LAMMPS ends without the fix's destructor).
+  const std::string what = "color_by " + q + ": ";
   char kind = 0;
   long long column = 0;
   bool bracket = false;
@@ -76,25 +78,23 @@ void FixOSAO::resolve_scalar(bool at_init)
     static const std::vector<std::string> attributes = {
         "x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz", "q", "mass", "radius", "id", "type"};
     if (std::find(attributes.begin(), attributes.end(), q) == attributes.end())
-      error->all(FLERR, what + "not a per-atom quantity; use x y z vx vy vz fx fy fz q mass "
-                               "radius id type, c_ID, c_ID[N], f_ID, f_ID[N] or v_NAME");
-    if (q == "q" && !atom->q_flag) error->all(FLERR, what + "this atom style has no charge");
-    if (q == "radius" && !atom->radius_flag)
-      error->all(FLERR, what + "this atom style has no per-atom radius");
+      fail(what + "not a per-atom quantity; use x y z vx vy vz fx fy fz q mass "
+                  "radius id type, c_ID, c_ID[N], f_ID, f_ID[N] or v_NAME");
+    if (q == "q" && !atom->q_flag) fail(what + "this atom style has no charge");
+    if (q == "radius" && !atom->radius_flag) fail(what + "this atom style has no per-atom radius");
     source = Source::atom;
     return;
   }
-  if (column < 0) error->all(FLERR, what + "no column " + q.substr(q.find('[')) + " (too large)");
+  if (column < 0) fail(what + "no column " + q.substr(q.find('[')) + " (too large)");
   scalar_column = int(column);
   if (kind == 'v') {
     source = Source::variable;
-    if (bracket) error->all(FLERR, what + "a variable takes no [N]");
+    if (bracket) fail(what + "a variable takes no [N]");
     if (!at_init) return;
     scalar_index = input->variable->find(scalar_id.c_str());
-    if (scalar_index < 0)
-      error->all(FLERR, what + "no variable '" + scalar_id + "' (define it before the run)");
+    if (scalar_index < 0) fail(what + "no variable '" + scalar_id + "' (define it before the run)");
     if (!input->variable->atomstyle(scalar_index))
-      error->all(FLERR, what + "variable '" + scalar_id + "' is not atom-style");
+      fail(what + "variable '" + scalar_id + "' is not atom-style");
     return;
   }
   source = kind == 'c' ? Source::compute : Source::fix;
@@ -102,7 +102,7 @@ void FixOSAO::resolve_scalar(bool at_init)
   const std::string noun = kind == 'c' ? "compute" : "fix";
   scalar_index = kind == 'c' ? modify->find_compute(scalar_id) : modify->find_fix(scalar_id);
   if (scalar_index < 0)
-    error->all(FLERR, what + "no " + noun + " '" + scalar_id + "' (define it before the run)");
+    fail(what + "no " + noun + " '" + scalar_id + "' (define it before the run)");
   int peratom = 0, columns = 0;
   if (kind == 'c') {
     const Compute *c = modify->compute[scalar_index];
@@ -111,19 +111,18 @@ void FixOSAO::resolve_scalar(bool at_init)
     const Fix *f = modify->fix[scalar_index];
     peratom = f->peratom_flag, columns = f->size_peratom_cols;
     if (peratom && nevery % f->peratom_freq != 0)
-      error->all(FLERR, what + "fix " + scalar_id + " has per-atom values every " +
-                            std::to_string(f->peratom_freq) +
-                            " steps; render at a multiple of that");
+      fail(what + "fix " + scalar_id + " has per-atom values every " +
+           std::to_string(f->peratom_freq) + " steps; render at a multiple of that");
   }
-  if (!peratom) error->all(FLERR, what + noun + " " + scalar_id + " has no per-atom values");
+  if (!peratom) fail(what + noun + " " + scalar_id + " has no per-atom values");
   if (scalar_column == 0 && columns > 0)
-    error->all(FLERR, what + noun + " " + scalar_id + " has " + std::to_string(columns) +
-                          " per-atom columns; pick one with [N]");
+    fail(what + noun + " " + scalar_id + " has " + std::to_string(columns) +
+         " per-atom columns; pick one with [N]");
   if (scalar_column > 0 && (columns == 0 || scalar_column > columns))
-    error->all(FLERR, what + noun + " " + scalar_id + " has " +
-                          (columns ? std::to_string(columns) + " per-atom columns"
-                                   : std::string("a per-atom vector, not columns")) +
-                          "; no column " + std::to_string(scalar_column));
+    fail(what + noun + " " + scalar_id + " has " +
+         (columns ? std::to_string(columns) + " per-atom columns"
+                  : std::string("a per-atom vector, not columns")) +
+         "; no column " + std::to_string(scalar_column));
 }
 
 // nullptr when there is none.

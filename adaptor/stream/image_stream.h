@@ -112,10 +112,6 @@ class ImageStream {
   // Ends the movie: "" if it was finished well (or there is none), else why not.
   std::string finish();
 
-  // The set-up it is part of went well: what open_images made stays, frames or not. Until then
-  // (or a first frame), the stream takes back at its end the files it made (below).
-  void keep() { kept_ = true; }
-
   bool has_movie() const { return movie_ != nullptr; }
   // Said once at set-up when the movie replaces a file that was there ("" otherwise).
   std::string movie_note() const;
@@ -141,13 +137,14 @@ class ImageStream {
   std::unique_ptr<OutputDir::Claim> claim_;  // the manifest is this stream's alone
   std::unique_ptr<Movie> movie_;
   size_t frame_bytes_ = 0;  // the largest frame file written so far
-  // What open_images made, taken back when the set-up fails (out of descriptors, a movie
-  // refused), so that a run that never started leaves nothing: a manifest, a list of streams or
-  // a page that were not there, its line in a list that was.
+  // What open_images made, taken back at the stream's end if it wrote no frame (a set-up that
+  // failed after it: out of descriptors, a movie refused, a LAMMPS error at init), so that a
+  // run that drew nothing leaves nothing: a manifest, a list of streams or a page that were not
+  // there, its line in a list that was.
   struct Made {
     bool manifest = false, list = false, listed = false, page = false;
   } made_;
-  bool kept_ = false;
+  bool kept_ = false;  // a frame was written: its files stay
   // The steps and views the manifest lists (a step drawn again has its line replaced). The
   // lines themselves stay in the file: an earlier run's manifest costs 8 bytes a line.
   ListedFrames listed_;

@@ -38,4 +38,12 @@ file(READ ${OUT}/log.lammps log)
 if(NOT log MATCHES "ERROR: ${EXPECT}")
   message(FATAL_ERROR "log.lammps lacks the ERROR:\n${log}")
 endif()
+# A stream that drew nothing leaves nothing (an error at the run's set-up, once after
+# osao_initialize, left its empty manifest, list, page and lock): STREAM_LEFT=1 where an earlier
+# fix's stream stays, as LAMMPS ends without its destructor.
+file(GLOB_RECURSE left LIST_DIRECTORIES false RELATIVE ${OUT}
+  ${OUT}/*.jsonl ${OUT}/*.lock ${OUT}/viewer.html ${OUT}/streams.txt)
+if(left AND NOT STREAM_LEFT)
+  message(FATAL_ERROR "the stream's files were left behind: ${left}")
+endif()
 message(STATUS "stopped as expected: ${out}")
