@@ -972,6 +972,24 @@ TEST(Stream, ALargeEarlierManifestIsReadWithinBoundedMemory) {
   EXPECT_EQ(last.compare(0, 14, "{\"step\":19999,"), 0);
 }
 
+// The listed frames' set: keys read from a manifest, then frames added past several merges of
+// its unsorted tail, are all found, and no other.
+TEST(Stream, ListedFramesFindEveryKeyAcrossMerges) {
+  osao::ListedFrames listed;
+  listed.start(1000);
+  for (long long step = 0; step < 1000; ++step) listed.read(osao::ListedFrames::key(step, ""));
+  listed.sort();
+  for (long long step = 20000; step > 1000; --step) listed.add(osao::ListedFrames::key(step, "a"));
+  for (long long step = 0; step < 1000; ++step) {
+    EXPECT_TRUE(listed.has(osao::ListedFrames::key(step, ""))) << step;
+    EXPECT_FALSE(listed.has(osao::ListedFrames::key(step, "a"))) << step;
+  }
+  for (long long step = 1001; step <= 20000; ++step) {
+    EXPECT_TRUE(listed.has(osao::ListedFrames::key(step, "a"))) << step;
+    EXPECT_FALSE(listed.has(osao::ListedFrames::key(step, ""))) << step;
+  }
+}
+
 // The set of steps and views an earlier manifest lists is 8 bytes a line (a std::set of pairs
 // took about 80: a 644 MB manifest of short lines, 1.7 GB at a restart): 3 million short lines
 // (240 MB as that set) are taken up within 64 MB more, and a step among them drawn again still

@@ -84,7 +84,7 @@ std::string memory_problem(const Settings& s, size_t views, int queue) {
            " while a picture is drawn" + have_text + "size or samples";
   return size + " with " + std::to_string(views) + " view" + (views > 1 ? "s" : "") +
          " and queue " + std::to_string(queue) + " holds about " + gib(need) + " of pictures (" +
-         std::to_string(frames) + " frames in flight)" + have_text +
+         std::to_string(frames) + (frames > 1 ? " frames" : " frame") + " in flight)" + have_text +
          "size, samples, views or queue";
 }
 

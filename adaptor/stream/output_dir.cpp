@@ -255,9 +255,8 @@ long long OutputDir::size_of(const std::string& name) const {
 std::string OutputDir::not_a_file(const std::string& name) const {
   struct stat st {};
   if (::fstatat(fd_, name.c_str(), &st, AT_SYMLINK_NOFOLLOW) != 0 || S_ISREG(st.st_mode)) return "";
-  return S_ISDIR(st.st_mode)   ? "a directory"
-         : S_ISLNK(st.st_mode) ? "a symbolic link, which osao does not follow"
-                               : "not a regular file";
+  return S_ISLNK(st.st_mode) ? "a symbolic link, which osao does not follow"
+                             : file_kind(st.st_mode);
 }
 
 std::string OutputDir::unwritable(const std::string& name) const {
