@@ -162,6 +162,13 @@ async function main() {
     const errors = await page.locator("#errors").textContent();
     check(/melt\.jsonl line 31: not JSON/.test(errors), "the broken line is reported on the page: " +
           JSON.stringify(errors.split("\n")[1] || errors));
+    // Many broken lines: all counted, the first 100 said (a list of every one once grew without
+    // bound, joined again at every poll).
+    fs.appendFileSync(path.join(site, "melt.jsonl"), '{"step": 7, "file": broken\n'.repeat(300));
+    await page.waitForFunction(() => /^301 manifest lines skipped/.test(document.querySelector("#errors").textContent));
+    const many = await page.locator("#errors").textContent();
+    check(many.split("\n").length === 101 && /the first 100 of the messages/.test(many),
+          "301 broken lines are counted and 100 of them said: " + JSON.stringify(many.split("\n")[0]));
     await shot("5-appended-and-broken-line");
 
     // Play from the first frame at 20 frames/s: it runs through to the newest and stops there.
