@@ -21,7 +21,9 @@ namespace osao {
 struct Failure {
   osao_status status;
   std::string message;
-  bool rendered = true;  // false: skipped before rendering (counts not toward max_failures)
+  // false: not a failure of rendering, so not counted toward max_failures (a frame skipped
+  // before rendering, one whose name holds a directory)
+  bool rendered = true;
 };
 
 // "Did every rank succeed": each stage ends in one settle() on every rank, so a rank that fails
