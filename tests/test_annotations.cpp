@@ -6,9 +6,7 @@
 #include <ft2build.h>
 #include FT_FREETYPE_H
 
-#include <sys/socket.h>
 #include <sys/stat.h>
-#include <sys/un.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -59,11 +57,8 @@ TEST(Text, AFontThatIsNoRegularFileIsRefusedWithoutWaiting) {
   ::unlink(fifo.c_str());
   ::unlink(socket.c_str());
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
-  const int listener = ::socket(AF_UNIX, SOCK_STREAM, 0);
-  sockaddr_un address{};
-  address.sun_family = AF_UNIX;
-  std::snprintf(address.sun_path, sizeof address.sun_path, "%s", socket.c_str());
-  ASSERT_EQ(::bind(listener, reinterpret_cast<sockaddr*>(&address), sizeof address), 0);
+  const test::PlantedSocket listener(socket);
+  ASSERT_TRUE(listener.bound);
   const std::pair<std::string, const char*> cases[] = {{fifo, "is a FIFO (named pipe)"},
                                                        {"/dev/zero", "is a character device"},
                                                        {"/tmp", "is a directory"},
@@ -78,7 +73,6 @@ TEST(Text, AFontThatIsNoRegularFileIsRefusedWithoutWaiting) {
           << e.what();
     }
   }
-  ::close(listener);
   ::unlink(fifo.c_str());
   ::unlink(socket.c_str());
 }

@@ -673,17 +673,20 @@ TEST(Stream, SocketsAtTheStreamsFilesAreRefusedNamingThem) {
   for (const char* name : {"f.jsonl", ".f.jsonl.lock", "streams.txt", "viewer.html", "osao.log",
                            "m.mp4", "m.mp4.ffmpeg.log"}) {
     const fs::path at = d / name;
-    const int listener = ::socket(AF_UNIX, SOCK_STREAM, 0);
-    sockaddr_un address{};
-    address.sun_family = AF_UNIX;
-    std::snprintf(address.sun_path, sizeof address.sun_path, "%s", at.c_str());
-    ASSERT_EQ(::bind(listener, reinterpret_cast<sockaddr*>(&address), sizeof address), 0) << name;
-    expect_refused(deck, "is a socket, not a regular file");
-    EXPECT_TRUE(fs::is_socket(at)) << name;
-    ::close(listener);
+    {
+      const osao::test::PlantedSocket socket(at);
+      ASSERT_TRUE(socket.bound) << name;
+      expect_refused(deck, "is a socket, not a regular file");
+      EXPECT_TRUE(fs::is_socket(at)) << name;
+    }
     fs::remove(at);
     for (const auto& left : fs::directory_iterator(d)) ADD_FAILURE() << name << ": " << left.path();
   }
+  // And the output directory itself a socket (once: "Not a directory").
+  const osao::test::PlantedSocket socket(d / "out");
+  ASSERT_TRUE(socket.bound);
+  expect_refused("size 32 32\noutput " + (d / "out" / "f.*.png").string() + "\n",
+                 "'" + (d / "out").string() + "': it is a socket, not a directory");
 }
 
 // Threads: contexts made at once in one directory by several threads (their page and probe

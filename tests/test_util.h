@@ -2,7 +2,11 @@
 #pragma once
 
 #include <OpenImageIO/imageio.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -15,6 +19,23 @@
 #include "stream/image_stream.h"
 
 namespace osao::test {
+
+// A Unix socket bound at `path`, as a hostile user plants one at a file osao opens; the
+// socket file stays until `close` and unlink.
+struct PlantedSocket {
+  explicit PlantedSocket(const std::filesystem::path& path)
+      : fd(::socket(AF_UNIX, SOCK_STREAM, 0)) {
+    sockaddr_un address{};
+    address.sun_family = AF_UNIX;
+    std::snprintf(address.sun_path, sizeof address.sun_path, "%s", path.c_str());
+    bound = ::bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) == 0;
+  }
+  ~PlantedSocket() { ::close(fd); }
+  PlantedSocket(const PlantedSocket&) = delete;
+  PlantedSocket& operator=(const PlantedSocket&) = delete;
+  int fd;
+  bool bound = false;
+};
 
 // GL context creation and shader compilation cost a fraction of a second: do them once.
 inline SphereRenderer& renderer() {

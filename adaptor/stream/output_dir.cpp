@@ -100,6 +100,11 @@ OutputDir::OutputDir(const fs::path& dir, Mode mode) : path_(dir.empty() ? fs::p
   }
   std::error_code ec;
   fs::create_directories(path_, ec);
+  struct stat there {};
+  if (ec && ::stat(path_.c_str(), &there) == 0 && !S_ISDIR(there.st_mode))
+    throw std::runtime_error("cannot create the output directory '" + dir.string() + "': it is " +
+                             file_kind(there.st_mode) +
+                             ", not a directory; remove it or choose another `output`");
   if (ec)
     throw std::runtime_error("cannot create the output directory '" + dir.string() +
                              "': " + ec.message());
