@@ -210,10 +210,26 @@ TEST(Tool, ARefusedPipeOrBinaryDumpLeavesNoStreamBehind) {
   EXPECT_EQ(std::distance(fs::directory_iterator(d), fs::directory_iterator()), 1);  // cut.bin
 }
 
+// The sanitizers' runtimes take address space and descriptors of their own (ASan reserves
+// terabytes of shadow memory; UBSan reads memory it checks through a pipe): under them the two
+// limits below are theirs to hit, and those tests are for the plain build.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kSanitized = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(undefined_behavior_sanitizer)
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
+#else
+constexpr bool kSanitized = false;
+#endif
+
 // Under `ulimit -v 3000000` `size 4096 4096 samples 16` ended in std::bad_alloc mid-draw: the
 // library refused such decks at set-up, osao-render did not. Now both weigh the pictures with
 // one check (config/memory_budget.h), before anything is drawn or written.
 TEST(Tool, PicturesThatCannotFitAreRefusedBeforeRendering) {
+  if (kSanitized) GTEST_SKIP() << "an address-space limit under AddressSanitizer";
   fs::path d = test::fresh_dir("tool_memory");
   write_dump(d / "a.dump", 1);
   ToolRun r = run_tool("ulimit -v 3000000;", (d / "a.dump").string() +
@@ -231,6 +247,7 @@ TEST(Tool, PicturesThatCannotFitAreRefusedBeforeRendering) {
 // files" and left its manifest, list and page (or its lock file) behind. Now it says to raise
 // the limit, and the stream takes back what it made; with enough descriptors it runs.
 TEST(Tool, OutOfDescriptorsAtSetUpLeavesNothingAndSaysToRaiseTheLimit) {
+  if (kSanitized) GTEST_SKIP() << "a descriptor limit under the sanitizers' runtimes";
   const bool movie = std::system("ffmpeg -version >/dev/null 2>&1") == 0;
   fs::path d = test::fresh_dir("tool_nofile");
   write_dump(d / "a.dump", 1);
