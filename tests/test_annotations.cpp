@@ -10,7 +10,9 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "config/label_text.h"
@@ -46,21 +48,33 @@ TEST(LabelText, FieldsAndFormats) {
   EXPECT_EQ(label_values("{v_b} {v_a} {v_b:%g} {step}"), (std::set<std::string>{"a", "b"}));
 }
 
-// A FIFO as the font held set-up for ever (FreeType opens it blocking); a device or a
-// directory is refused with the same words.
+// A FIFO as the font held set-up for ever (FreeType opens it blocking); a device, a directory
+// or a socket (whose open fails: it was said as a font that cannot be read) is refused with
+// the same words, naming what it is.
 TEST(Text, AFontThatIsNoRegularFileIsRefusedWithoutWaiting) {
   const std::string fifo = ::testing::TempDir() + "osao_font_fifo";
+  const std::string socket = ::testing::TempDir() + "osao_font_socket";
   ::unlink(fifo.c_str());
+  ::unlink(socket.c_str());
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
-  for (const std::string& font : {fifo, std::string("/dev/zero"), std::string("/tmp")}) {
+  const test::PlantedSocket listener(socket);
+  ASSERT_TRUE(listener.bound);
+  const std::pair<std::string, const char*> cases[] = {{fifo, "is a FIFO (named pipe)"},
+                                                       {"/dev/zero", "is a character device"},
+                                                       {"/tmp", "is a directory"},
+                                                       {socket, "is a socket"}};
+  for (const auto& [font, kind] : cases) {
     try {
       TextRenderer text(font);
       ADD_FAILURE() << font << " was taken as a font";
     } catch (const std::exception& e) {
-      EXPECT_NE(std::string(e.what()).find("is not a regular file"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(std::string(kind) + ", not a regular file"),
+                std::string::npos)
+          << e.what();
     }
   }
   ::unlink(fifo.c_str());
+  ::unlink(socket.c_str());
 }
 
 // Each glyph of a string drawn by TextRenderer is FreeType's own bitmap of it, at its pen

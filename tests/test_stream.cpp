@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/resource.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
+#include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <mutex>
@@ -218,7 +220,7 @@ TEST(Movie, NeverWritesThroughALinkOrWaitsOnAFifo) {
   ASSERT_EQ(mkfifo((d / "ok.mp4.ffmpeg.log").c_str(), 0644), 0);
   const std::pair<const char*, const char*> cases[] = {
       {"link.mp4", "is a symbolic link, which osao does not follow"},
-      {"fifo.mp4", "is not a regular file (a FIFO, a device or a directory)"},
+      {"fifo.mp4", "is a FIFO (named pipe), not a regular file"},
       {"ok.mp4", "ffmpeg's log"},
   };
   for (const auto& [name, why] : cases) {
@@ -273,6 +275,11 @@ TEST(Movie, FfmpegsOwnErrorIsReported) {
   EXPECT_NE(reported.all.find("output format"), std::string::npos) << reported.all;
   // Found at a frame or, if ffmpeg was still starting then, at osao_finalize.
   EXPECT_TRUE(s == OSAO_OK || s == OSAO_ERROR_IO);
+  // Its messages are kept at the log's name, which the error gives.
+  EXPECT_NE(reported.all.find("(ffmpeg's messages: " + (d / "m.nosuchformat.ffmpeg.log").string()),
+            std::string::npos)
+      << reported.all;
+  EXPECT_GT(fs::file_size(d / "m.nosuchformat.ffmpeg.log"), 0u);
   // The image files are all there.
   for (int step = 0; step < 3; ++step)
     EXPECT_TRUE(fs::exists(d / ("f.00000000" + std::to_string(step) + ".png")));
@@ -624,7 +631,8 @@ TEST(Stream, FifosAreRefusedAndTheLogTakesNoneOfTheStreamsFiles) {
   const std::string base = "size 32 32 every 1\noutput " + (d / "a" / "f.*.png").string() + "\n";
   fs::create_directories(d / "a");
   ASSERT_EQ(mkfifo((d / "a" / ".f.jsonl.lock").c_str(), 0644), 0);
-  EXPECT_NE(init_error(base).find("is not a regular file"), std::string::npos) << init_error(base);
+  EXPECT_NE(init_error(base).find("is a FIFO (named pipe), not a regular file"), std::string::npos)
+      << init_error(base);
   fs::remove(d / "a" / ".f.jsonl.lock");
   ASSERT_EQ(mkfifo((d / "a" / "f.jsonl").c_str(), 0644), 0);
   EXPECT_NE(init_error(base).find("FIFO"), std::string::npos) << init_error(base);
@@ -651,6 +659,34 @@ TEST(Stream, FifosAreRefusedAndTheLogTakesNoneOfTheStreamsFiles) {
   EXPECT_EQ(osao_execute(c, 1, 0, &p, &ell.box), OSAO_OK);  // `on_error warn`: reported
   EXPECT_NE(std::string(osao_last_error(c)).find("FIFO"), std::string::npos) << osao_last_error(c);
   osao_finalize(c);
+}
+
+// A Unix socket planted at each file the stream opens: the open fails with ENXIO, which was
+// said as "No such device or address" (or, for the log, as a FIFO). Now each is refused at
+// set-up naming it a socket, and the socket is left as it was.
+TEST(Stream, SocketsAtTheStreamsFilesAreRefusedNamingThem) {
+  namespace fs = std::filesystem;
+  const fs::path d = osao::test::fresh_dir("stream_sockets");
+  const std::string deck = "size 32 32 every 1\noutput " + (d / "f.*.png").string() + "\nmovie " +
+                           (d / "m.mp4").string() + " fps 10\nlog " + (d / "osao.log").string() +
+                           "\n";
+  for (const char* name : {"f.jsonl", ".f.jsonl.lock", "streams.txt", "viewer.html", "osao.log",
+                           "m.mp4", "m.mp4.ffmpeg.log"}) {
+    const fs::path at = d / name;
+    {
+      const osao::test::PlantedSocket socket(at);
+      ASSERT_TRUE(socket.bound) << name;
+      expect_refused(deck, "is a socket, not a regular file");
+      EXPECT_TRUE(fs::is_socket(at)) << name;
+    }
+    fs::remove(at);
+    for (const auto& left : fs::directory_iterator(d)) ADD_FAILURE() << name << ": " << left.path();
+  }
+  // And the output directory itself a socket (once: "Not a directory").
+  const osao::test::PlantedSocket socket(d / "out");
+  ASSERT_TRUE(socket.bound);
+  expect_refused("size 32 32\noutput " + (d / "out" / "f.*.png").string() + "\n",
+                 "'" + (d / "out").string() + "': it is a socket, not a directory");
 }
 
 // Threads: contexts made at once in one directory by several threads (their page and probe
@@ -819,6 +855,8 @@ TEST(Movie, AMovieOfADeadRunIsRecoveredAndNamesAreNotShared) {
   const int status = in_a_child(movie_deck, 20, {}, /*crash=*/true);
   ASSERT_TRUE(WIFSIGNALED(status));
   std::this_thread::sleep_for(std::chrono::seconds(3));  // the orphaned ffmpeg finishes
+  // ffmpeg's messages went to a file without a name: the crash left no empty log (it did).
+  EXPECT_FALSE(fs::exists(d / "m.mp4.ffmpeg.log"));
   osao_context* c = nullptr;
   ASSERT_EQ(osao_initialize(nullptr, movie_deck.c_str(), OSAO_NO_MPI, &c), OSAO_OK)
       << osao_last_error(nullptr);
@@ -880,6 +918,39 @@ TEST(Stream, AWriterHoldsTheStepLeftOnTheGpuAndWithoutAStreamWritesNothing) {
   EXPECT_TRUE(writer.collect(0).empty());
 }
 
+// Whether a stream of `pattern` opens, taking up the manifest there, in a forked process allowed
+// 64 MB of data more than it uses (RLIMIT_DATA); its message on stderr when not.
+bool opens_within_64_mb_more(const fs::path& pattern) {
+  const pid_t child = fork();
+  if (child < 0) return false;
+  if (child == 0) {
+    // VmData (kB) of this process now, and 64 MB more at most from here.
+    std::ifstream status("/proc/self/status");
+    long long data_kb = 0;
+    for (std::string line; std::getline(status, line);)
+      if (line.compare(0, 7, "VmData:") == 0) data_kb = std::atoll(line.c_str() + 7);
+    const rlim_t limit = rlim_t(data_kb + 64 * 1024) * 1024;
+    const rlimit r{limit, limit};
+    setrlimit(RLIMIT_DATA, &r);
+    try {
+      osao::ImageStream stream(osao::StreamSettings{}, pattern.string());
+      _exit(0);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "%s\n", e.what());
+      _exit(1);
+    }
+  }
+  int status = 0;
+  return waitpid(child, &status, 0) == child && WIFEXITED(status) && WEXITSTATUS(status) == 0;
+}
+
+size_t line_count(const fs::path& file) {
+  std::ifstream in(file);
+  size_t lines = 0;
+  for (std::string line; std::getline(in, line);) ++lines;
+  return lines;
+}
+
 // An earlier run's manifest is read line by line, not whole (issue 33, item 6): a 200 MB one
 // is taken up by a process allowed 64 MB more than it uses (its frames' 20,000 lines are long,
 // so that the set of their steps is small: the limit is on the text).
@@ -894,29 +965,7 @@ TEST(Stream, ALargeEarlierManifestIsReadWithinBoundedMemory) {
     m << "{\"step\":20000,\"fi";  // cut short by a crash: taken out
   }
   ASSERT_GT(fs::file_size(d / "f.jsonl"), 200000000u);
-  const pid_t child = fork();
-  ASSERT_GE(child, 0);
-  if (child == 0) {
-    // VmData (kB) of this process now, and 64 MB more at most from here.
-    std::ifstream status("/proc/self/status");
-    long long data_kb = 0;
-    for (std::string line; std::getline(status, line);)
-      if (line.compare(0, 7, "VmData:") == 0) data_kb = std::atoll(line.c_str() + 7);
-    const rlim_t limit = rlim_t(data_kb + 64 * 1024) * 1024;
-    const rlimit r{limit, limit};
-    setrlimit(RLIMIT_DATA, &r);
-    try {
-      osao::ImageStream stream(osao::StreamSettings{}, (d / "f.*.png").string());
-      _exit(0);
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "%s\n", e.what());
-      _exit(1);
-    }
-  }
-  int status = 0;
-  ASSERT_EQ(waitpid(child, &status, 0), child);
-  ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 0);
+  EXPECT_TRUE(opens_within_64_mb_more(d / "f.*.png"));
   // The cut line is gone, the 20,000 frames' lines kept.
   std::ifstream in(d / "f.jsonl");
   size_t lines = 0;
@@ -924,4 +973,49 @@ TEST(Stream, ALargeEarlierManifestIsReadWithinBoundedMemory) {
   for (std::string line; std::getline(in, line); ++lines) last = line;
   EXPECT_EQ(lines, 20000u);
   EXPECT_EQ(last.compare(0, 14, "{\"step\":19999,"), 0);
+}
+
+// The listed frames' set: keys read from a manifest, then frames added past several merges of
+// its unsorted tail, are all found, and no other.
+TEST(Stream, ListedFramesFindEveryKeyAcrossMerges) {
+  osao::ListedFrames listed;
+  listed.start(1000);
+  for (long long step = 0; step < 1000; ++step) listed.read(osao::ListedFrames::key(step, ""));
+  listed.sort();
+  for (long long step = 20000; step > 1000; --step) listed.add(osao::ListedFrames::key(step, "a"));
+  for (long long step = 0; step < 1000; ++step) {
+    EXPECT_TRUE(listed.has(osao::ListedFrames::key(step, ""))) << step;
+    EXPECT_FALSE(listed.has(osao::ListedFrames::key(step, "a"))) << step;
+  }
+  for (long long step = 1001; step <= 20000; ++step) {
+    EXPECT_TRUE(listed.has(osao::ListedFrames::key(step, "a"))) << step;
+    EXPECT_FALSE(listed.has(osao::ListedFrames::key(step, ""))) << step;
+  }
+}
+
+// The set of steps and views an earlier manifest lists is 8 bytes a line (a std::set of pairs
+// took about 80: a 644 MB manifest of short lines, 1.7 GB at a restart): 3 million short lines
+// (240 MB as that set) are taken up within 64 MB more, and a step among them drawn again still
+// has its line replaced, a new one appended.
+TEST(Stream, TheStepsOfAManifestOfManyShortLinesAreHeldCompactly) {
+  fs::path d = osao::test::fresh_dir("stream_many_lines");
+  const int steps = 3000000;
+  {
+    std::ofstream m(d / "f.jsonl");
+    for (int step = 0; step < steps; ++step)
+      m << "{\"step\":" << step << ",\"file\":\"f." << step << ".png\"}\n";
+  }
+  EXPECT_TRUE(opens_within_64_mb_more(d / "f.*.png"));
+  osao::ImageStream stream(osao::StreamSettings{}, (d / "f.*.png").string());
+  osao::FrameImage image;
+  image.width = image.height = 512;
+  image.rgba.assign(size_t(512) * 512 * 4, 255);
+  osao::FrameFacts again;
+  again.step = 1234567;
+  stream.add(image, again, false);
+  EXPECT_EQ(line_count(d / "f.jsonl"), size_t(steps));
+  osao::FrameFacts fresh;
+  fresh.step = steps;
+  stream.add(image, fresh, false);
+  EXPECT_EQ(line_count(d / "f.jsonl"), size_t(steps) + 1);
 }

@@ -1,5 +1,7 @@
 #include "output_dir.h"
 
+#include "file_kind.h"
+
 #include <dirent.h>
 #include <fcntl.h>
 #include <signal.h>
@@ -56,10 +58,8 @@ const std::string& process_space() {
     struct stat ns {};
     const unsigned long long inode = ::stat("/proc/self/ns/pid", &ns) == 0 ? ns.st_ino : 0;
     const std::string all = std::string(host) + '\n' + boot + '\n' + std::to_string(inode);
-    unsigned long long h = 1469598103934665603ULL;
-    for (const char c : all) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ULL;
     char word[17];
-    std::snprintf(word, sizeof word, "%016llx", h);
+    std::snprintf(word, sizeof word, "%016llx", static_cast<unsigned long long>(fnv1a(all)));
     return std::string(word);
   }();
   return space;
@@ -82,26 +82,46 @@ pid_t temporary_pid(const std::string& name) {
 
 }  // namespace
 
+std::string error_text(int error) {
+  rlimit files{};
+  if ((error != EMFILE && error != ENFILE) || ::getrlimit(RLIMIT_NOFILE, &files) != 0)
+    return std::strerror(error);
+  if (error == ENFILE)
+    return std::string(std::strerror(error)) + ": the system's table of open files is full";
+  return std::string(std::strerror(error)) + ": this process may open " +
+         std::to_string(files.rlim_cur) + " (ulimit -n); raise that limit";
+}
+
 OutputDir::OutputDir(const fs::path& dir, Mode mode) : path_(dir.empty() ? fs::path(".") : dir) {
   if (mode == existing) {
     fd_ = open_directory(path_);
-    if (fd_ < 0) throw std::runtime_error(std::strerror(errno));
+    if (fd_ < 0) throw std::runtime_error(error_text(errno));
     return;
   }
   std::error_code ec;
   fs::create_directories(path_, ec);
+  struct stat there {};
+  if (ec && ::stat(path_.c_str(), &there) == 0 && !S_ISDIR(there.st_mode))
+    throw std::runtime_error("cannot create the output directory '" + dir.string() + "': it is " +
+                             file_kind(there.st_mode) +
+                             ", not a directory; remove it or choose another `output`");
   if (ec)
     throw std::runtime_error("cannot create the output directory '" + dir.string() +
                              "': " + ec.message());
+  struct stat st {};
+  linked_ = ::lstat(path_.c_str(), &st) == 0 && S_ISLNK(st.st_mode);
   fd_ = open_directory(path_);
   if (fd_ < 0)
     throw std::runtime_error("cannot open the output directory '" + path_.string() +
-                             "': " + std::strerror(errno));
+                             "': " + error_text(errno));
   remove_stale_temporaries();
-  std::string why = refuses(1);
-  if (!why.empty())
-    throw std::runtime_error("the output directory '" + dir.string() + "' is not writable (" + why +
-                             "); choose another `output`");
+  const int error = probe_error(1);
+  if (error == EMFILE || error == ENFILE)  // another output would not help
+    throw std::runtime_error("cannot write in the output directory '" + dir.string() +
+                             "': " + error_text(error));
+  if (error)
+    throw std::runtime_error("the output directory '" + dir.string() + "' is not writable (" +
+                             error_text(error) + "); choose another `output`");
 }
 
 OutputDir::~OutputDir() {
@@ -133,10 +153,12 @@ void OutputDir::write_atomically(const std::string& name, const void* bytes, siz
   // Network file systems may report a full disk or quota only at close.
   if (fd >= 0 && ::close(fd) != 0 && !error) error = errno;
   if (!error && ::renameat(fd_, temp.c_str(), fd_, name.c_str()) != 0) error = errno;
-  if (error) {
-    if (fd >= 0) ::unlinkat(fd_, temp.c_str(), 0);
-    throw std::runtime_error("cannot write '" + path_of(name) + "': " + std::strerror(error));
-  }
+  if (error && fd >= 0) ::unlinkat(fd_, temp.c_str(), 0);
+  if (error == EISDIR)
+    throw NameTaken("cannot write '" + path_of(name) +
+                    "': a directory is in its place; this file is not written (remove the "
+                    "directory), the others go on");
+  if (error) throw std::runtime_error("cannot write '" + path_of(name) + "': " + error_text(error));
 }
 
 void OutputDir::append_line(const std::string& name, const std::string& line) const {
@@ -165,19 +187,47 @@ void OutputDir::append_line(const std::string& name, const std::string& line) co
     if (again >= 0 && ::ftruncate(again, before.st_size) != 0) error = errno;
     if (again >= 0) ::close(again);
   }
-  if (error == ELOOP)
-    throw std::runtime_error("cannot append to '" + path_of(name) +
-                             "': it is a symbolic link, which osao does not follow; remove it");
-  if (error == ENXIO)
-    throw std::runtime_error("cannot append to '" + path_of(name) +
-                             "': it is a FIFO (named pipe), not a regular file; remove it");
   if (error)
-    throw std::runtime_error("cannot append to '" + path_of(name) + "': " + std::strerror(error));
+    throw std::runtime_error("cannot append to '" + path_of(name) + "': " + why_not(name, error));
+}
+
+std::string OutputDir::why_not(const std::string& name, int error) const {
+  if (error == ELOOP) return "it is a symbolic link, which osao does not follow; remove it";
+  struct stat st {};
+  if ((error == 0 || error == ENXIO || error == EINVAL) &&
+      ::fstatat(fd_, name.c_str(), &st, AT_SYMLINK_NOFOLLOW) == 0 && !S_ISREG(st.st_mode))
+    return std::string("it is ") + file_kind(st.st_mode) + ", not a regular file; remove it";
+  return error_text(error);
 }
 
 std::string OutputDir::refuses(size_t bytes) {
-  const int fresh = open_directory(path_);
-  if (fresh < 0) return std::strerror(errno);
+  const int error = probe_error(bytes);
+  if (error == ELOOP) return "it is a symbolic link now, which osao does not follow";
+  return error ? error_text(error) : "";
+}
+
+// The directory by its path again (it may have vanished and come back): its last component
+// never through a symbolic link put there since (a directory replaced by a link mid-run was
+// followed, and the frames went where the link pointed).
+int OutputDir::reopen() const {
+  const fs::path leaf = path_.filename();
+  if (linked_ || leaf.empty() || leaf == "." || leaf == "..") return open_directory(path_);
+  const fs::path parent = path_.parent_path();
+  const int up = open_directory(parent.empty() ? fs::path(".") : parent);
+  if (up < 0) return -1;
+  const int fd = ::openat(up, leaf.c_str(), O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+  int error = errno;
+  struct stat st {};  // a link is ENOTDIR with O_DIRECTORY: said as the link it is
+  if (fd < 0 && ::fstatat(up, leaf.c_str(), &st, AT_SYMLINK_NOFOLLOW) == 0 && S_ISLNK(st.st_mode))
+    error = ELOOP;
+  ::close(up);
+  errno = error;
+  return fd;
+}
+
+int OutputDir::probe_error(size_t bytes) {
+  const int fresh = reopen();
+  if (fresh < 0) return errno;
   ::close(fd_);
   fd_ = fresh;
   // Not the frames' own names: a probe must never be taken for a frame.
@@ -187,14 +237,14 @@ std::string OutputDir::refuses(size_t bytes) {
     ::unlinkat(fd_, probe.c_str(), 0);
     fd = ::openat(fd_, probe.c_str(), kCreate, 0600);
   }
-  if (fd < 0) return std::strerror(errno);
+  if (fd < 0) return errno;
   static const std::vector<char> zeros(1 << 16);
   int error = 0;
   for (size_t done = 0; done < bytes && !error; done += zeros.size())
     error = write_all(fd, zeros.data(), std::min(zeros.size(), bytes - done));
   if (::close(fd) != 0 && !error) error = errno;
   ::unlinkat(fd_, probe.c_str(), 0);
-  return error ? std::strerror(error) : "";
+  return error;
 }
 
 bool OutputDir::has(const std::string& name) const {
@@ -202,18 +252,22 @@ bool OutputDir::has(const std::string& name) const {
   return ::fstatat(fd_, name.c_str(), &st, AT_SYMLINK_NOFOLLOW) == 0;
 }
 
+long long OutputDir::size_of(const std::string& name) const {
+  struct stat st {};
+  return ::fstatat(fd_, name.c_str(), &st, AT_SYMLINK_NOFOLLOW) == 0 ? st.st_size : -1;
+}
+
 std::string OutputDir::not_a_file(const std::string& name) const {
   struct stat st {};
   if (::fstatat(fd_, name.c_str(), &st, AT_SYMLINK_NOFOLLOW) != 0 || S_ISREG(st.st_mode)) return "";
-  return S_ISDIR(st.st_mode)   ? "a directory"
-         : S_ISLNK(st.st_mode) ? "a symbolic link, which osao does not follow"
-                               : "not a regular file";
+  return S_ISLNK(st.st_mode) ? "a symbolic link, which osao does not follow"
+                             : file_kind(st.st_mode);
 }
 
 std::string OutputDir::unwritable(const std::string& name) const {
   const int fd =
       ::openat(fd_, name.c_str(), O_WRONLY | O_APPEND | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
-  if (fd < 0) return errno == ENOENT ? "" : std::strerror(errno);
+  if (fd < 0) return errno == ENOENT ? "" : error_text(errno);
   // At the file-size limit (RLIMIT_FSIZE) no line fits: 4 KiB is more than a line takes.
   struct stat st {};
   rlimit limit{};
@@ -225,18 +279,6 @@ std::string OutputDir::unwritable(const std::string& name) const {
               : "";
 }
 
-namespace {
-
-// Why `name` cannot be read, for messages.
-std::string unreadable(int error, bool fifo) {
-  return error == ELOOP    ? "it is a symbolic link, which osao does not follow"
-         : fifo            ? "it is a FIFO (named pipe), not a regular file; remove it"
-         : error == EINVAL ? "it is not a regular file (a device or a socket); remove it"
-                           : std::strerror(error);
-}
-
-}  // namespace
-
 void OutputDir::read_lines(
     const std::string& name,
     const std::function<void(std::string_view line, bool complete)>& each) const {
@@ -245,7 +287,6 @@ void OutputDir::read_lines(
   int error = fd < 0 ? errno : 0;
   struct stat st {};
   if (!error && ::fstat(fd, &st) != 0) error = errno;
-  const bool fifo = !error && S_ISFIFO(st.st_mode);
   if (!error && !S_ISREG(st.st_mode)) error = S_ISDIR(st.st_mode) ? EISDIR : EINVAL;
   std::string line;  // a line the chunk ends inside, kept for the next
   std::vector<char> buf(size_t(1) << 16);
@@ -276,7 +317,7 @@ void OutputDir::read_lines(
   }
   if (fd >= 0) ::close(fd);
   if (error)
-    throw std::runtime_error("cannot read '" + path_of(name) + "': " + unreadable(error, fifo));
+    throw std::runtime_error("cannot read '" + path_of(name) + "': " + why_not(name, error));
 }
 
 std::string OutputDir::read(const std::string& name) const {
@@ -312,7 +353,7 @@ void OutputDir::rewrite_lines(
   if (!error && ::renameat(fd_, temp.c_str(), fd_, name.c_str()) != 0) error = errno;
   if (error) {
     if (fd >= 0) ::unlinkat(fd_, temp.c_str(), 0);
-    throw std::runtime_error("cannot write '" + path_of(name) + "': " + std::strerror(error));
+    throw std::runtime_error("cannot write '" + path_of(name) + "': " + error_text(error));
   }
 }
 
@@ -325,19 +366,33 @@ void OutputDir::remove(const std::string& name) const {
 // descriptor: a file open for writing would keep the file system from a read-only remount.
 std::unique_ptr<OutputDir::Claim> OutputDir::claim(const std::string& name,
                                                    const std::string& owner) const {
+  // The claim's own descriptor of the directory, taken first: without it the lock file could
+  // not be removed (out of descriptors, it once stayed).
+  const int dir = ::fcntl(fd_, F_DUPFD_CLOEXEC, 0);
+  if (dir < 0)
+    throw std::runtime_error("cannot create the lock file '" + path_of(name) +
+                             "': " + error_text(errno));
+  try {
+    return claim_with(dir, name, owner);
+  } catch (...) {
+    ::close(dir);
+    throw;
+  }
+}
+
+std::unique_ptr<OutputDir::Claim> OutputDir::claim_with(int dir, const std::string& name,
+                                                        const std::string& owner) const {
   for (int attempt = 0; attempt < 16; ++attempt) {
     const int fd =
         ::openat(fd_, name.c_str(), O_RDONLY | O_CREAT | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC, 0644);
-    if (fd < 0)
-      throw std::runtime_error("cannot create the lock file '" + path_of(name) + "': " +
-                               (errno == ELOOP ? "it is a symbolic link, which osao does not follow"
-                                               : std::strerror(errno)));
+    if (fd < 0)  // a socket there is ENXIO
+      throw std::runtime_error("cannot create the lock file '" + path_of(name) +
+                               "': " + why_not(name, errno));
     struct stat kind {};
     if (::fstat(fd, &kind) != 0 || !S_ISREG(kind.st_mode)) {  // a FIFO there: never waited on
       ::close(fd);
-      throw std::runtime_error("the lock file '" + path_of(name) +
-                               "' is not a regular file (a FIFO, a device or a directory); "
-                               "remove it");
+      throw std::runtime_error("cannot use the lock file '" + path_of(name) +
+                               "': " + why_not(name, 0));
     }
     if (kind.st_nlink > 1) {  // a hard link: the holder's text would overwrite the other file
       ::close(fd);
@@ -351,7 +406,7 @@ std::unique_ptr<OutputDir::Claim> OutputDir::claim(const std::string& name,
       const ssize_t n = ::pread(fd, held, sizeof held, 0);
       ::close(fd);
       if (error != EWOULDBLOCK)
-        throw std::runtime_error("cannot lock '" + path_of(name) + "': " + std::strerror(error));
+        throw std::runtime_error("cannot lock '" + path_of(name) + "': " + error_text(error));
       throw Claimed(n > 0 ? std::string(held, size_t(n)) : "another live osao context");
     }
     // The last holder removes the file before it lets go: if it did so after our open, the lock
@@ -367,7 +422,7 @@ std::unique_ptr<OutputDir::Claim> OutputDir::claim(const std::string& name,
         write_all(text, owner.data(), owner.size());
         ::close(text);
       }
-      return std::make_unique<Claim>(::fcntl(fd_, F_DUPFD_CLOEXEC, 0), name, fd);
+      return std::make_unique<Claim>(dir, name, fd);
     }
     ::close(fd);
   }
@@ -412,7 +467,8 @@ void OutputDir::remove_stale_temporaries() const {
     for (char& c : lower) c = char(std::tolower(static_cast<unsigned char>(c)));
     const bool picture = lower == ".png" || lower == ".jpg" || lower == ".jpeg" ||
                          lower == ".tif" || lower == ".tiff" || lower == ".exr" ||
-                         lower == ".html" || lower == ".txt" || lower == ".jsonl" || ext.empty();
+                         lower == ".html" || lower == ".txt" || lower == ".jsonl" ||
+                         lower == ".log" || ext.empty();  // .log: ffmpeg's, before it is unlinked
     if (!picture) {
       const std::string movie = name.substr(1, name.find(".osao-tmp.") - 1) + ext;
       const std::string pid = std::to_string(temporary_pid(name));
