@@ -1,95 +1,275 @@
 #!/usr/bin/env bash
-# The OSAO table (bench/table10) on a machine with an NVIDIA GPU and EGL, in a few minutes:
-# builds table10 and wait_bench (Release) into build-gpu/, finds the EGL device whose GL_RENDERER names an
-# NVIDIA GPU (and fails if there is none), runs the table and writes it, with the card, the
-# renderer, the date and the command, to $OUT/table10_gpu.md when OUT is set (the device
-# machine's tool collects $OUT), else to bench/table10_gpu.md; stage times go to a .log beside.
-# Then how long the simulation waits per frame for 2M particles (bench/wait_bench: issue 17's
-# target is at most 3 ms), with and without the deferred read-back, appended to the same file.
+# The GPU path checked in one prepared run (issue 35), at most 8 minutes on a 16-core GPU node
+# from a clean checkout:
+#   1. builds Release (everything the checks use) into build-gpu/;
+#   2. runs the GL tests (ctest -L gl, -L image, the MPI render tests on 2 ranks, one stock
+#      LAMMPS deck through osao-lammps) on the NVIDIA EGL device, every context on it
+#      (OSAO_EGL_DEVICE: another device is an error, not a fallback);
+#   3. renders a fixed set of scenes (stock LAMMPS decks through osao-lammps: melt, a triclinic
+#      melt, Gay-Berne ellipsoids, the peptide's bonds, each AO mode, volume_gen gpu and cpu,
+#      queue 0 and 2, opacity, fsaa) on the GPU and on Mesa's llvmpipe, and compares each pair
+#      (image_check same, tolerance below), the difference images beside;
+#   4. times table10 (2M and 11.8M among its scenes), wait_bench (the simulation's wait per
+#      frame) and render_bench (the AO's cost against `ao off`);
+#   5. writes all of it (card, driver, date, command, each check, the numbers) to one file,
+#      $OUT/gpu_run.md (the device machine's tool collects $OUT), else bench/gpu_run.md; the
+#      logs and difference images go to gpu_run/ beside it.
+# Without an NVIDIA device it stops, unless --allow-any: then the same flow runs on llvmpipe,
+# the pairs compare llvmpipe with its CPU passes (the default there) against llvmpipe with them
+# off (OSAO_CPU_PASSES=no: the GL passes a GPU takes), and the timings use smaller runs.
 #
 # Usage: bench/gpu.sh [--allow-any] [--tiny]
-#   --allow-any: run on whatever renderer EGL gives (llvmpipe included), to test the script
-#                on a machine without a GPU; the result then says so.
-#   --tiny:      table10 --tiny (seconds) instead of the full table.
-#   BUILD=DIR:   use table10 from an existing build in DIR instead of building.
-set -euo pipefail
+#   --allow-any: run on whatever EGL gives when no NVIDIA device is listed (llvmpipe), saying so
+#   --tiny:      CI's run (ctest gpu_script): no ctest inside, three scenes, the benchmarks at
+#                toy sizes; seconds
+#   BUILD=DIR:   use an existing build in DIR (with its tests) instead of building build-gpu/
+#   JOBS=N:      parallel build and ctest jobs (default: the core count)
+# Exit status: 0 when every check passed, 1 when one failed (the file says which), 2 on usage.
+set -uo pipefail
 cd "$(dirname "$0")/.."
-allow_any=no
-table_args=(--frames 20 --warmup 3)
+src=$(pwd)
+started=$(date +%s)
+allow_any=no tiny=no
 for a in "$@"; do
   case $a in
     --allow-any) allow_any=yes ;;
-    --tiny) table_args=(--tiny) ;;
+    --tiny) tiny=yes ;;
     *) echo "gpu.sh: unknown argument '$a' (--allow-any, --tiny)" >&2; exit 2 ;;
   esac
 done
+jobs=${JOBS:-$(nproc)}
 fail() { echo "gpu.sh: $*" >&2; exit 1; }
+say() { echo "gpu.sh: $*" >&2; }
 
+out_dir=${OUT:-bench}
+mkdir -p "$out_dir" || fail "cannot create $out_dir"
+result=$out_dir/gpu_run.md side=$out_dir/gpu_run
+rm -rf "$side" && mkdir -p "$side/logs" "$side/diff" || fail "cannot create $side"
+checks=$side/checks.txt numbers=$side/numbers.md
+: >"$checks" && : >"$numbers"
+unset OSAO_EGL_DEVICE OSAO_CPU_PASSES  # the script sets them per step
+
+# ---- 1. Build -------------------------------------------------------------------------------
 if [ -n "${BUILD:-}" ]; then
   build=$BUILD
 else
-  build="build-gpu"
-  for tool in cmake ninja c++; do
+  build=build-gpu
+  for tool in cmake ninja c++ ctest; do
     command -v $tool >/dev/null || fail "$tool not found; scripts/setup installs the build tools and libraries"
   done
-  echo "gpu.sh: building table10 (Release) in $build"
-  cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DOSAO_BUILD_TESTS=OFF >/dev/null ||
-    fail "configuring failed (missing libraries? scripts/setup lists the Debian packages)"
-  cmake --build "$build" --target table10 wait_bench --parallel "$(nproc)" >/dev/null ||
-    fail "the build failed"
+  say "building Release in $build ($jobs jobs; log $side/logs/build.log)"
+  t=$(date +%s)
+  {
+    cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release &&
+      cmake --build "$build" --parallel "$jobs"
+  } >"$side/logs/build.log" 2>&1 ||
+    { tail -30 "$side/logs/build.log" >&2; fail "the build failed (log: $side/logs/build.log); scripts/setup lists the Debian packages it needs"; }
+  echo "build: $(($(date +%s) - t)) s" >>"$side/logs/stages.txt"
 fi
-table10=$build/bench/table10 wait_bench=$build/bench/wait_bench
-[ -x "$table10" ] || fail "$table10 not found (build it, or leave BUILD unset)"
-[ -x "$wait_bench" ] || fail "$wait_bench not found (build it, or leave BUILD unset)"
-
-# EGL lists every vendor's devices (NVIDIA's and Mesa's software one): take the first NVIDIA.
-device="" renderer=""
-for ((d = 0; d < 16; ++d)); do
-  if ! line=$("$table10" --renderer --device $d 2>&1); then
-    [ $d -eq 0 ] && fail "no OpenGL context through EGL: $line"
-    break
-  fi
-  echo "gpu.sh: EGL device $d: $line"
-  if [[ $line == *NVIDIA* ]]; then device=$d renderer=$line; break; fi
-  [ -z "$renderer" ] && renderer=$line
-  # "(EGL device D of N)": stop after the last device; other platforms have one.
-  count=$(echo "$line" | sed -n 's/.*EGL device [0-9]* of \([0-9]*\)).*/\1/p')
-  if [ -z "$count" ] || [ $((d + 1)) -ge "$count" ]; then break; fi
+bin() { echo "$build/$1"; }
+table10=$(bin bench/table10) wait_bench=$(bin bench/wait_bench) render_bench=$(bin bench/render_bench)
+image_check=$(bin tests/image_check) lammps=$(bin adaptor/lammps/osao-lammps)
+for p in "$table10" "$wait_bench" "$render_bench" "$image_check"; do
+  [ -x "$p" ] || fail "$p not found: build all targets (leave BUILD unset, or give a full build in BUILD)"
 done
-if [ -z "$device" ]; then
+[ -x "$lammps" ] || lammps=""  # no LAMMPS here: the scenes are skipped, said below
+
+# ---- Which EGL device is which --------------------------------------------------------------
+# EGL lists every vendor's devices (NVIDIA's, Mesa's software one); OSAO_EGL_DEVICE=D takes
+# device D exactly (render/egl_context.cpp), so each probe and each later step is on D.
+nv="" sw="" nv_renderer="" sw_renderer="" first_renderer=""
+for ((d = 0; d < 16; ++d)); do
+  if ! line=$(OSAO_EGL_DEVICE=$d "$table10" --renderer 2>&1); then
+    case $line in
+      *"asks for EGL device"*) break ;;  # past the last device
+      *) say "EGL device $d cannot be used: $line"; continue ;;
+    esac
+  fi
+  say "EGL device $d: $line"
+  [ -z "$first_renderer" ] && first_renderer=$line
+  if [ -z "$nv" ] && [[ $line == *NVIDIA* ]]; then nv=$d nv_renderer=$line; fi
+  if [ -z "$sw" ] && [[ $line == *llvmpipe* ]]; then sw=$d sw_renderer=$line; fi
+done
+if [ -z "$first_renderer" ]; then
+  # No device platform (Mesa's surfaceless only): let osao pick.
+  first_renderer=$("$table10" --renderer 2>&1) ||
+    fail "no OpenGL context through EGL: $first_renderer"
+fi
+gpu=yes
+if [ -z "$nv" ]; then
   [ $allow_any = yes ] ||
-    fail "no EGL device renders on an NVIDIA GPU (GL_RENDERER: $renderer). Is the NVIDIA driver's EGL library installed (libnvidia-egl, /usr/share/glvnd/egl_vendor.d/10_nvidia.json)? --allow-any runs anyway."
-  device=0
-  echo "gpu.sh: --allow-any: running on '$renderer', not a GPU"
+    fail "no EGL device renders on an NVIDIA GPU (found: ${first_renderer}). Is the NVIDIA driver's EGL library installed (libnvidia-egl, /usr/share/glvnd/egl_vendor.d/10_nvidia.json)? --allow-any runs on llvmpipe instead."
+  gpu=no
+  say "--allow-any: no NVIDIA device; running on '${sw_renderer:-$first_renderer}', not a GPU"
+fi
+# env for the device under test (A) and the reference (B) of each pair
+if [ $gpu = yes ]; then
+  env_a=(env OSAO_EGL_DEVICE=$nv) renderer_a=$nv_renderer
+  if [ -n "$sw" ]; then
+    env_b=(env OSAO_EGL_DEVICE=$sw) renderer_b=$sw_renderer
+  else
+    env_b=() renderer_b=""
+  fi
+else
+  env_a=(env ${sw:+OSAO_EGL_DEVICE=$sw}) renderer_a=${sw_renderer:-$first_renderer}
+  env_b=(env ${sw:+OSAO_EGL_DEVICE=$sw} OSAO_CPU_PASSES=no) renderer_b="$renderer_a, CPU passes off (OSAO_CPU_PASSES=no)"
 fi
 
-out_dir=${OUT:-bench}
-mkdir -p "$out_dir"
-result=$out_dir/table10_gpu.md log=$out_dir/table10_gpu.log
-card=$(nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv,noheader 2>/dev/null | head -1 || true)
-cmd=("$table10" "${table_args[@]}" --device "$device")
+# One check: its name, then the command; PASS or FAIL (with its log) goes to the list.
+check() {
+  local name=$1 log
+  shift
+  log=$side/logs/$(echo "$name" | tr -c 'A-Za-z0-9_.-' _).log
+  local t=$(date +%s)
+  if "$@" >"$log" 2>&1; then
+    echo "PASS | $name | $(($(date +%s) - t)) s |" >>"$checks"
+    say "PASS $name"
+  else
+    local rc=$?
+    local why="exit $rc"
+    [ $rc = 124 ] && why="ran past its time limit"
+    echo "FAIL | $name | $(($(date +%s) - t)) s | $why; log: gpu_run/logs/$(basename "$log")" >>"$checks"
+    say "FAIL $name ($why): see $log"
+    tail -15 "$log" >&2
+  fi
+}
+skip() { echo "SKIP | $1 | | $2" >>"$checks"; say "skipped $1: $2"; }
+
+# ---- 2. The GL tests on the device under test ------------------------------------------------
+if [ $tiny = yes ]; then
+  skip "ctest -L gl, -L image, mpi, lammps" "--tiny (ctest runs these tests itself)"
+elif [ ! -f "$build/CTestTestfile.cmake" ]; then
+  skip "ctest" "$build has no tests (built with -DOSAO_BUILD_TESTS=OFF)"
+else
+  ct=(ctest --test-dir "$build" --output-on-failure --timeout 300 -j "$jobs")
+  check "ctest -L gl" timeout 300 "${env_a[@]}" "${ct[@]}" -L gl
+  check "ctest -L image" timeout 200 "${env_a[@]}" "${ct[@]}" -L image
+  # The 2-rank MPI renders (and the 1-rank ones they are compared with): both ranks on device A.
+  check "ctest -L mpi, 1 and 2 ranks" timeout 200 "${env_a[@]}" "${ct[@]}" -L mpi -R '_[12]_|_[12]$'
+  check "ctest lammps_melt_triclinic (osao-lammps, 1 and 2 ranks)" timeout 200 "${env_a[@]}" "${ct[@]}" -R '^lammps_melt_triclinic_[12]$'
+fi
+
+# ---- 3. Scenes on both devices, compared ----------------------------------------------------
+# name|deck (under /usr/share/lammps/examples)|osao keywords|extra deck lines before the fix
+examples=/usr/share/lammps/examples
+scenes=(
+  "melt_fragment|melt/in.melt|ao fragment|"
+  "melt_vertex|melt/in.melt|ao vertex|"
+  "melt_off|melt/in.melt|ao off|"
+  "melt_volume_gpu|melt/in.melt|ao fragment volume_gen gpu|"
+  "melt_volume_cpu|melt/in.melt|ao fragment volume_gen cpu|"
+  "melt_queue0|melt/in.melt|queue 0|"
+  "melt_queue2|melt/in.melt|queue 2|"
+  "melt_opacity|melt/in.melt|opacity 1 0.4|"
+  "melt_fsaa|melt/in.melt|fsaa yes|"
+  "melt_triclinic|melt/in.melt|box yes|change_box all triclinic|change_box all xy final 2 xz final -1.5 yz final 1 remap units box|"
+  "ellipsoids|ellipse/in.ellipse.gayberne|zoom 1.9 box no|"
+  "peptide_bonds|peptide/in.peptide|zoom 3.5 diameter * 0.8 bond atom 0.3|"
+)
+[ $tiny = yes ] && scenes=("${scenes[0]}" "${scenes[9]}" "${scenes[11]}")
+# The tolerance (docs/benchmarks.md): a channel may differ by TOL (float rounding between
+# drivers moves 8-bit colours by a unit or two, the AO's trilinear fetches by a little more), and
+# MAX_SHARE per mille of the pixels by more (silhouette pixels that one rasterizer covers and
+# the other does not).
+tol=${TOL:-4} max_permille=${MAX_PERMILLE:-5}
+w=320 h=240 max_pixels=$((w * h * max_permille / 1000))
+render_scene() {  # dir deck keywords extra env...
+  local dir=$1 deck=$2 keys=$3 extra=$4
+  shift 4
+  local fix="${extra}fix viz all osao 1 @OUT@/frame.*.png size $w $h $keys"
+  [[ $deck == peptide* ]] && fix="${extra}fix viz peptide osao 1 @OUT@/frame.*.png size $w $h $keys"
+  "$@" timeout 120 cmake -DLMP="$lammps" -DDECK="$examples/$deck" -DOUT="$dir" "-DFIX=$fix" \
+    -DRUN=0 -DFRAMES=frame.000000000.png -DCHECK="$image_check" -P "$src/tests/lammps/run_stock.cmake"
+}
+compare_scene() {  # name: the check against the tolerance, then every differing pixel drawn
+  local a=$side/scenes/$1/a/frame.000000000.png b=$side/scenes/$1/b/frame.000000000.png rc=0
+  "$image_check" same "$a" "$b" $tol $max_pixels || rc=$?
+  # Tolerance 0 writes B's .diff.png and .report.txt beside it whenever a pixel differs.
+  "$image_check" same "$a" "$b" 0 0 >/dev/null 2>&1 || true
+  [ -f "${b%.png}.diff.png" ] && cp "${b%.png}.diff.png" "$side/diff/$1.diff.png"
+  [ -f "${b%.png}.report.txt" ] && cp "${b%.png}.report.txt" "$side/diff/$1.report.txt"
+  return $rc
+}
+if [ -z "$lammps" ]; then
+  skip "scenes" "osao-lammps was not built (no LAMMPS: Debian's liblammps-dev)"
+elif [ ! -d "$examples" ]; then
+  skip "scenes" "$examples is missing (Debian package lammps-examples)"
+elif [ ${#env_b[@]} -eq 0 ]; then
+  skip "scenes" "no llvmpipe EGL device beside the GPU (Mesa's libegl-mesa0 installs it)"
+else
+  for s in "${scenes[@]}"; do
+    IFS='|' read -r name deck keys extra <<<"$s"
+    extra_lines=${s#*|*|*|}  # the deck lines, '|'-separated as run_stock.cmake takes them
+    check "render $name on A" render_scene "$side/scenes/$name/a" "$deck" "$keys" "$extra_lines" "${env_a[@]}"
+    check "render $name on B" render_scene "$side/scenes/$name/b" "$deck" "$keys" "$extra_lines" "${env_b[@]}"
+    if [ -f "$side/scenes/$name/a/frame.000000000.png" ] && [ -f "$side/scenes/$name/b/frame.000000000.png" ]; then
+      check "compare $name (A against B)" compare_scene "$name"
+      cp "$side/scenes/$name/a/frame.000000000.png" "$side/diff/$name.a.png"
+    fi
+  done
+  [ $tiny = yes ] || tar -C "$side" -czf "$side/scenes.tar.gz" scenes  # every frame and log
+  rm -rf "$side/scenes"
+fi
+
+# ---- 4. Timings on device A -----------------------------------------------------------------
+timing() {  # title limit command...
+  local title=$1 limit=$2
+  shift 2
+  {
+    echo
+    echo "### $title"
+    echo
+    echo "\`$*\`"
+    echo
+    echo '```'
+  } >>"$numbers"
+  check "$title" timeout "$limit" bash -c '"$@" >"$0.out"' "$side/logs/timing" "$@"
+  cat "$side/logs/timing.out" >>"$numbers" 2>/dev/null
+  echo '```' >>"$numbers"
+}
+if [ $tiny = yes ]; then
+  table_args=(--tiny) wait_args=(20000 --frames 2 --work 1) render_args=(2000 --frames 1)
+elif [ $gpu = yes ]; then
+  table_args=(--frames 20 --warmup 3) wait_args=(2000000 --frames 10 --work 20)
+  render_args=(2000000 --frames 10 --ao all --scene fcc)
+else  # llvmpipe on a CPU: the same runs, shortened, laser big (11.8M) left out
+  table_args=(--frames 2 --warmup 1 --only protein,nial,capsid,laser_cross,argon)
+  wait_args=(2000000 --frames 3 --work 20) render_args=(2000000 --frames 2 --ao all --scene fcc)
+fi
+timing "table10" 300 "${env_a[@]}" "$table10" "${table_args[@]}"
+timing "The simulation's wait per frame (wait_bench)" 120 "${env_a[@]}" "$wait_bench" "${wait_args[@]}" --out "$side/wait_frames"
+timing "The AO's cost against ao off (render_bench)" 120 "${env_a[@]}" "$render_bench" "${render_args[@]}" --out "$side/render_frames"
+rm -rf "$side/wait_frames" "$side/render_frames"
+
+# ---- 5. The file ----------------------------------------------------------------------------
+card=$(nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv,noheader 2>/dev/null | head -1)
+failed=$(grep -c '^FAIL' "$checks")
+passed=$(grep -c '^PASS' "$checks")
 {
-  echo "## table10 on $(hostname): ${card:-no nvidia-smi}"
+  echo "## bench/gpu.sh on $(hostname): ${card:-no nvidia-smi (no NVIDIA driver)}"
   echo
-  echo "- Date: $(date -u '+%Y-%m-%d %H:%M UTC'); CPU: $(nproc) cores, $(sed -n 's/^model name\s*: //p' /proc/cpuinfo | head -1)"
-  echo "- OpenGL: $renderer; load before: $(uptime | sed 's/.*load average: //')"
-  echo "- Command: \`bench/gpu.sh $*\` = \`${cmd[*]}\`"
+  echo "- Date: $(date -u '+%Y-%m-%d %H:%M UTC'); wall time $(($(date +%s) - started)) s; CPU: $(nproc) cores, $(sed -n 's/^model name\s*: //p' /proc/cpuinfo | head -1)"
+  echo "- Command: \`bench/gpu.sh $*\`; commit $(git rev-parse --short HEAD 2>/dev/null || echo unknown)$(git diff --quiet HEAD 2>/dev/null || echo ' (with changes)')"
+  not_gpu=""
+  [ $gpu = no ] && not_gpu="; NOT A GPU (--allow-any)"
+  echo "- Device A (tests, scenes, timings): ${renderer_a}${not_gpu}"
+  echo "- Device B (the scenes' reference): ${renderer_b:-none}"
+  echo "- Every osao context of a step ran on its device: OSAO_EGL_DEVICE names it, and a"
+  echo "  device that cannot be opened is an error, not a fallback."
+  echo "- Pictures: A against B within $tol per channel (8-bit) on all but $max_permille per mille"
+  echo "  of the pixels ($max_pixels of ${w}x${h}); difference images of the failures in gpu_run/diff/"
+  echo "- Load before: $(uptime | sed 's/.*load average: //')"
   echo
+  echo "### Checks: $passed passed, $failed failed"
+  echo
+  echo "| result | check | time | note |"
+  echo "|---|---|---|---|"
+  sed 's/^/| /' "$checks"
+  cat "$numbers"
 } >"$result"
-# The whole script must fit in the device time (under 10 minutes): the table gets 8.
-timeout 420 "${cmd[@]}" >>"$result" 2>"$log" || { cat "$log" >&2; fail "table10 failed or ran past 7 minutes (log: $log)"; }
-# The simulation's wait per frame for 2M particles. osao_execute takes EGL device 0 (the C API
-# picks the device by node rank): said when the NVIDIA GPU is another device.
-wait_args=(2000000 --frames 10 --work 20 --out "${TMPDIR:-/tmp}/osao-wait-bench")
-[ "${table_args[0]}" = --tiny ] && wait_args=(20000 --frames 2 --work 1 --out "${TMPDIR:-/tmp}/osao-wait-bench")
-{
-  echo
-  echo "### The simulation's wait per frame (\`${wait_bench} ${wait_args[*]}\`)"
-  [ "$device" = 0 ] || echo "(osao_execute and the pipeline ran on EGL device 0, not the NVIDIA device $device)"
-  echo
-  echo '```'
-} >>"$result"
-timeout 120 "$wait_bench" "${wait_args[@]}" >>"$result" 2>>"$log" || { cat "$log" >&2; fail "wait_bench failed or ran past 2 minutes (log: $log)"; }
-echo '```' >>"$result"
 cat "$result"
-echo "gpu.sh: results in $result, stage times in $log"
+say "results in $result, logs and difference images in $side ($(($(date +%s) - started)) s)"
+if [ "$failed" -gt 0 ]; then
+  say "$failed check(s) failed: the table in $result names each and its log"
+  exit 1
+fi

@@ -3,6 +3,8 @@
 #include <EGL/egl.h>
 #include <EGL/eglext.h>
 
+#include <cstdlib>
+#include <cstring>
 #include <map>
 #include <mutex>
 #include <stdexcept>
@@ -47,27 +49,90 @@ const char* const kInstallHint =
     "(libnvidia-egl), and check that EGL_PLATFORM, __EGL_VENDOR_LIBRARY_FILENAMES or "
     "LIBGL_ALWAYS_SOFTWARE do not point to something that is not installed.";
 
+// OSAO_EGL_DEVICE, when set: a list of EGL device indices ("1" or "0,2"); the caller's index
+// (a rank's node-local rank) picks one of them (modulo the list's length). Throws on anything
+// else, naming the variable.
+std::vector<int> requested_devices() {
+  const char* text = std::getenv("OSAO_EGL_DEVICE");
+  std::vector<int> list;
+  if (!text || !*text) return list;
+  const std::string value = text;
+  size_t i = 0;
+  while (true) {
+    size_t j = i;
+    while (j < value.size() && value[j] >= '0' && value[j] <= '9') ++j;
+    if (j == i || j - i > 4)
+      throw std::runtime_error("OSAO_EGL_DEVICE='" + value +
+                               "' is not a list of EGL device indices (like 1 or 0,2); unset it "
+                               "to let osao pick, or see docs/design.md (EGL devices)");
+    list.push_back(std::stoi(value.substr(i, j - i)));
+    if (j == value.size()) break;
+    if (value[j] != ',')
+      throw std::runtime_error("OSAO_EGL_DEVICE='" + value +
+                               "': separate the device indices with commas, like 0,2");
+    i = j + 1;
+  }
+  return list;
+}
+
+bool is_software_device(EGLDeviceEXT device) {
+  auto query_string = reinterpret_cast<PFNEGLQUERYDEVICESTRINGEXTPROC>(
+      eglGetProcAddress("eglQueryDeviceStringEXT"));
+  if (!query_string) return false;
+  const char* extensions = query_string(device, EGL_EXTENSIONS);
+  return extensions && std::strstr(extensions, "EGL_MESA_device_software") != nullptr;
+}
+
 // The device platform (EGL_EXT_platform_device) gives GPUs without a display server; Mesa's
-// surfaceless platform is the fallback when no device can be enumerated.
+// surfaceless platform is the fallback when no device can be enumerated. Without
+// OSAO_EGL_DEVICE, `device_index` counts the hardware devices only when there are any (a GPU
+// node lists Mesa's software device beside the GPUs: rank 1 of 2 on one GPU would otherwise
+// get llvmpipe). With it, the device named is taken exactly, or an error says why not.
 EGLDisplay open_display(int device_index, std::string& platform) {
+  const std::vector<int> requested = requested_devices();
   auto query_devices =
       reinterpret_cast<PFNEGLQUERYDEVICESEXTPROC>(eglGetProcAddress("eglQueryDevicesEXT"));
   auto get_platform_display = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(
       eglGetProcAddress("eglGetPlatformDisplayEXT"));
-  if (!get_platform_display) return EGL_NO_DISPLAY;
-  if (query_devices) {
-    EGLint count = 0;
-    if (query_devices(0, nullptr, &count) && count > 0) {
-      std::vector<EGLDeviceEXT> devices(count);
-      query_devices(count, devices.data(), &count);
-      int index = ((device_index % count) + count) % count;
-      EGLDisplay d = get_platform_display(EGL_PLATFORM_DEVICE_EXT, devices[index], nullptr);
-      if (d != EGL_NO_DISPLAY && eglInitialize(d, nullptr, nullptr)) {
-        platform = "EGL device " + std::to_string(index) + " of " + std::to_string(count);
-        return d;
-      }
+  EGLint count = 0;
+  std::vector<EGLDeviceEXT> devices;
+  if (get_platform_display && query_devices && query_devices(0, nullptr, &count) && count > 0) {
+    devices.resize(size_t(count));
+    query_devices(count, devices.data(), &count);
+    devices.resize(size_t(count));
+  }
+  const std::string of = " of " + std::to_string(devices.size());
+  if (!requested.empty()) {
+    const int n = int(requested.size());
+    const int index = requested[size_t(((device_index % n) + n) % n)];
+    if (index >= int(devices.size()))
+      throw std::runtime_error("OSAO_EGL_DEVICE asks for EGL device " + std::to_string(index) +
+                               " but EGL lists " + std::to_string(devices.size()) +
+                               " device(s) (0 to " + std::to_string(int(devices.size()) - 1) +
+                               "); unset it or pick one of those");
+    EGLDisplay d = get_platform_display(EGL_PLATFORM_DEVICE_EXT, devices[size_t(index)], nullptr);
+    if (d == EGL_NO_DISPLAY || !eglInitialize(d, nullptr, nullptr))
+      throw std::runtime_error("OSAO_EGL_DEVICE: EGL device " + std::to_string(index) + of +
+                               " cannot be initialised (" + egl_error_name(eglGetError()) +
+                               "); is its driver's EGL library installed? Unset "
+                               "OSAO_EGL_DEVICE or pick another device");
+    platform = "EGL device " + std::to_string(index) + of;
+    return d;
+  }
+  if (!devices.empty()) {
+    std::vector<int> hardware;
+    for (size_t k = 0; k < devices.size(); ++k)
+      if (!is_software_device(devices[k])) hardware.push_back(int(k));
+    const int n = hardware.empty() ? int(devices.size()) : int(hardware.size());
+    const int pick = ((device_index % n) + n) % n;
+    const int index = hardware.empty() ? pick : hardware[size_t(pick)];
+    EGLDisplay d = get_platform_display(EGL_PLATFORM_DEVICE_EXT, devices[size_t(index)], nullptr);
+    if (d != EGL_NO_DISPLAY && eglInitialize(d, nullptr, nullptr)) {
+      platform = "EGL device " + std::to_string(index) + of;
+      return d;
     }
   }
+  if (!get_platform_display) return EGL_NO_DISPLAY;
   EGLDisplay d = get_platform_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
   if (d != EGL_NO_DISPLAY && eglInitialize(d, nullptr, nullptr)) {
     platform = "EGL surfaceless";

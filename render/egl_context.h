@@ -10,9 +10,11 @@ namespace osao {
 
 class OSAO_EXPORT EglContext {
  public:
-  // Picks EGL device `device_index` (modulo the number of devices) on the device platform and
-  // falls back to Mesa's surfaceless platform. Throws std::runtime_error with a message that
-  // names what is missing (packages, drivers) when no GL 4.5 core context can be had.
+  // Picks EGL device `device_index` (modulo the number of hardware devices, or of all devices
+  // when none is hardware) on the device platform and falls back to Mesa's surfaceless
+  // platform. OSAO_EGL_DEVICE=I[,J...] names the devices instead (`device_index` picks one of
+  // the list): exactly those, an error if they cannot be opened. Throws std::runtime_error with a
+  // message that names what is missing (packages, drivers) when no GL 4.5 core context can be had.
   explicit EglContext(int device_index = 0);
   ~EglContext();
   EglContext(const EglContext&) = delete;

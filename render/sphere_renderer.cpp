@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <stdexcept>
@@ -36,11 +37,23 @@ void upload(GlBuffer& buffer, size_t& capacity, const void* data, size_t bytes) 
   if (bytes) glNamedBufferSubData(buffer.get(), 0, GLsizeiptr(bytes), data);
 }
 
+// OSAO_CPU_PASSES=no: a software rasterizer draws every frame with the GL passes, as a GPU does
+// (bench/gpu.sh compares those pictures with the CPU passes' when no GPU is at hand).
+bool cpu_passes_wanted(const EglContext& context) {
+  const char* v = std::getenv("OSAO_CPU_PASSES");
+  if (v && std::strcmp(v, "no") == 0) return false;
+  if (v && *v && std::strcmp(v, "yes") != 0)
+    throw std::runtime_error(std::string("OSAO_CPU_PASSES='") + v +
+                             "': give yes (the default: the CPU's passes on a software "
+                             "rasterizer) or no (the GL passes only)");
+  return context.is_software();
+}
+
 }  // namespace
 
 SphereRenderer::SphereRenderer(int device_index)
     : context_(std::make_unique<EglContext>(device_index)),
-      cpu_(context_->is_software()),
+      cpu_(cpu_passes_wanted(*context_)),
       overlap_(!context_->is_software()),
       read_back_(*context_),
       sphere_visibility_(Primitive::sphere),

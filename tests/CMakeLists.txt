@@ -42,7 +42,7 @@ osao_test(imd_tests unit test_imd.cpp test_lammps_data.cpp)
 target_link_libraries(imd_tests PRIVATE osao_plain_tools)
 osao_test(gl_tests gl test_render.cpp test_image_io.cpp test_tool.cpp test_ambient.cpp
   test_cones.cpp test_ellipsoid.cpp test_read_back_gl.cpp test_bonds.cpp
-  test_antialias.cpp test_annotations.cpp test_transparency.cpp)
+  test_antialias.cpp test_annotations.cpp test_transparency.cpp test_egl_device.cpp)
 target_compile_definitions(gl_tests PRIVATE OSAO_GOLDEN="${CMAKE_CURRENT_SOURCE_DIR}/golden")
 
 osao_test(adaptor_tests adaptor test_api.cpp test_bad_particles.cpp test_faults.cpp
