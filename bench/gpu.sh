@@ -43,6 +43,7 @@ say() { echo "gpu.sh: $*" >&2; }
 
 out_dir=${OUT:-bench}
 mkdir -p "$out_dir" || fail "cannot create $out_dir"
+out_dir=$(cd "$out_dir" && pwd)
 result=$out_dir/gpu_run.md side=$out_dir/gpu_run
 rm -rf "$side" && mkdir -p "$side/logs" "$side/diff" || fail "cannot create $side"
 checks=$side/checks.txt numbers=$side/numbers.md
@@ -66,6 +67,7 @@ else
     { tail -30 "$side/logs/build.log" >&2; fail "the build failed (log: $side/logs/build.log); scripts/setup lists the Debian packages it needs"; }
   echo "build: $(($(date +%s) - t)) s" >>"$side/logs/stages.txt"
 fi
+build=$(cd "$build" && pwd) || fail "no build directory $build"
 bin() { echo "$build/$1"; }
 table10=$(bin bench/table10) wait_bench=$(bin bench/wait_bench) render_bench=$(bin bench/render_bench)
 image_check=$(bin tests/image_check) lammps=$(bin adaptor/lammps/osao-lammps)
@@ -119,7 +121,7 @@ fi
 check() {
   local name=$1 log
   shift
-  log=$side/logs/$(echo "$name" | tr -c 'A-Za-z0-9_.-' _).log
+  log=$side/logs/$(printf '%s' "$name" | tr -c 'A-Za-z0-9_.-' _).log
   local t=$(date +%s)
   if "$@" >"$log" 2>&1; then
     echo "PASS | $name | $(($(date +%s) - t)) s |" >>"$checks"
@@ -151,13 +153,16 @@ fi
 
 # ---- 3. Scenes on both devices, compared ----------------------------------------------------
 # name|deck (under /usr/share/lammps/examples)|osao keywords|extra deck lines before the fix
+# (the AO is the default, vertex_cones, where the keywords do not say)
 examples=/usr/share/lammps/examples
 scenes=(
+  "melt_vertex_cones|melt/in.melt|ao vertex_cones|"
+  "melt_fragment_cones|melt/in.melt|ao fragment_cones|"
   "melt_fragment|melt/in.melt|ao fragment|"
   "melt_vertex|melt/in.melt|ao vertex|"
   "melt_off|melt/in.melt|ao off|"
-  "melt_volume_gpu|melt/in.melt|ao fragment volume_gen gpu|"
-  "melt_volume_cpu|melt/in.melt|ao fragment volume_gen cpu|"
+  "melt_volume_gpu|melt/in.melt|volume_gen gpu|"
+  "melt_volume_cpu|melt/in.melt|volume_gen cpu|"
   "melt_queue0|melt/in.melt|queue 0|"
   "melt_queue2|melt/in.melt|queue 2|"
   "melt_opacity|melt/in.melt|opacity 1 0.4|"
@@ -166,7 +171,7 @@ scenes=(
   "ellipsoids|ellipse/in.ellipse.gayberne|zoom 1.9 box no|"
   "peptide_bonds|peptide/in.peptide|zoom 3.5 diameter * 0.8 bond atom 0.3|"
 )
-[ $tiny = yes ] && scenes=("${scenes[0]}" "${scenes[9]}" "${scenes[11]}")
+[ $tiny = yes ] && scenes=("${scenes[0]}" "${scenes[11]}" "${scenes[13]}")
 # The tolerance (docs/benchmarks.md): a channel may differ by TOL (float rounding between
 # drivers moves 8-bit colours by a unit or two, the AO's trilinear fetches by a little more), and
 # MAX_SHARE per mille of the pixels by more (silhouette pixels that one rasterizer covers and
