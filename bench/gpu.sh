@@ -117,19 +117,27 @@ else
   env_b=(env ${sw:+OSAO_EGL_DEVICE=$sw} OSAO_CPU_PASSES=no) renderer_b="$renderer_a, CPU passes off (OSAO_CPU_PASSES=no)"
 fi
 
+# What osao's log says of a device: "GL_RENDERER, EGL device D of N" (the probe printed
+# "GL_RENDERER (EGL device D of N)").
+log_form() { echo "$1" | sed 's/ (\(EGL [^)]*\))$/, \1/'; }
+expect_a=$(log_form "$renderer_a")
+expect_b=$(log_form "${renderer_b%, CPU passes off*}")
+
 # One check: its name, then the command; PASS or FAIL (with its log) goes to the list.
 check() {
   local name=$1 log
   shift
   log=$side/logs/$(printf '%s' "$name" | tr -c 'A-Za-z0-9_.-' _).log
   local t=$(date +%s)
+  # A line "ON: ..." in the output (the renderer the step's osao log named) goes into the note.
   if "$@" >"$log" 2>&1; then
-    echo "PASS | $name | $(($(date +%s) - t)) s |" >>"$checks"
+    echo "PASS | $name | $(($(date +%s) - t)) s | $(sed -n 's/^ON: //p' "$log" | head -1)" >>"$checks"
     say "PASS $name"
   else
     local rc=$?
     local why="exit $rc"
     [ $rc = 124 ] && why="ran past its time limit"
+    why="$why; $(sed -n 's/^ON: //p' "$log" | head -1)"
     echo "FAIL | $name | $(($(date +%s) - t)) s | $why; log: gpu_run/logs/$(basename "$log")" >>"$checks"
     say "FAIL $name ($why): see $log"
     tail -15 "$log" >&2
@@ -144,11 +152,12 @@ elif [ ! -f "$build/CTestTestfile.cmake" ]; then
   skip "ctest" "$build has no tests (built with -DOSAO_BUILD_TESTS=OFF)"
 else
   ct=(ctest --test-dir "$build" --output-on-failure --timeout 300 -j "$jobs")
-  check "ctest -L gl" timeout 300 "${env_a[@]}" "${ct[@]}" -L gl
-  check "ctest -L image" timeout 200 "${env_a[@]}" "${ct[@]}" -L image
+  on_a() { echo "ON: every context on $expect_a (OSAO_EGL_DEVICE)"; "$@"; }
+  check "ctest -L gl" on_a timeout 300 "${env_a[@]}" "${ct[@]}" -L gl
+  check "ctest -L image" on_a timeout 200 "${env_a[@]}" "${ct[@]}" -L image
   # The 2-rank MPI renders (and the 1-rank ones they are compared with): both ranks on device A.
-  check "ctest -L mpi, 1 and 2 ranks" timeout 200 "${env_a[@]}" "${ct[@]}" -L mpi -R '_[12]_|_[12]$'
-  check "ctest lammps_melt_triclinic (osao-lammps, 1 and 2 ranks)" timeout 200 "${env_a[@]}" "${ct[@]}" -R '^lammps_melt_triclinic_[12]$'
+  check "ctest -L mpi, 1 and 2 ranks" on_a timeout 200 "${env_a[@]}" "${ct[@]}" -L mpi -R '_[12]_|_[12]$'
+  check "ctest lammps_melt_triclinic (osao-lammps, 1 and 2 ranks)" on_a timeout 200 "${env_a[@]}" "${ct[@]}" -R '^lammps_melt_triclinic_[12]$'
 fi
 
 # ---- 3. Scenes on both devices, compared ----------------------------------------------------
@@ -178,17 +187,39 @@ scenes=(
 # the other does not).
 tol=${TOL:-4} max_permille=${MAX_PERMILLE:-5}
 w=320 h=240 max_pixels=$((w * h * max_permille / 1000))
-render_scene() {  # dir deck keywords extra env...
-  local dir=$1 deck=$2 keys=$3 extra=$4
-  shift 4
+render_scene() {  # dir deck keywords extra expected-renderer env...
+  local dir=$1 deck=$2 keys=$3 extra=$4 expect=$5
+  shift 5
   local fix="${extra}fix viz all osao 1 @OUT@/frame.*.png size $w $h $keys"
   [[ $deck == peptide* ]] && fix="${extra}fix viz peptide osao 1 @OUT@/frame.*.png size $w $h $keys"
   "$@" timeout 120 cmake -DLMP="$lammps" -DDECK="$examples/$deck" -DOUT="$dir" "-DFIX=$fix" \
-    -DRUN=0 -DFRAMES=frame.000000000.png -DCHECK="$image_check" -P "$src/tests/lammps/run_stock.cmake"
+    -DRUN=0 -DFRAMES=frame.000000000.png -DCHECK="$image_check" -P "$src/tests/lammps/run_stock.cmake" ||
+    return 1
+  echo "ON: $expect (OSAO_EGL_DEVICE)"
+}
+# Once per device: osao's own log in a LAMMPS run names the renderer it drew on, which must be
+# the one OSAO_EGL_DEVICE named (the scenes' runs log through LAMMPS, which does not say).
+renderer_said() {  # dir expected-renderer env...
+  local dir=$1 expect=$2 on
+  shift 2
+  rm -rf "$dir" && mkdir -p "$dir" || return 1
+  printf '%s\n' "units lj" "atom_style atomic" "lattice fcc 0.8442" "region box block 0 4 0 4 0 4" \
+    "create_box 1 box" "create_atoms 1 box" "mass 1 1.0" "pair_style lj/cut 2.5" \
+    "pair_coeff 1 1 1.0 1.0 2.5" "fix viz all osao 1 $dir/f.*.png size 64 48 log $dir/osao.log" \
+    "run 0" >"$dir/in.lj"
+  (cd "$dir" && "$@" timeout 60 "$lammps" -in in.lj -log none -screen none) || return 1
+  # "osao: rendering every 1 steps to ... (GL_RENDERER, EGL device D of N)"
+  on=$(sed -n 's/.*rendering every [0-9]* steps to [^(]* (\(.*\))$/\1/p' "$dir/osao.log" | head -1)
+  echo "ON: ${on:-osao.log names no renderer}"
+  [[ $on == "$expect"* ]] || { echo "gpu.sh: osao drew on '$on', not on '$expect'" >&2; return 1; }
 }
 compare_scene() {  # name: the check against the tolerance, then every differing pixel drawn
   local a=$side/scenes/$1/a/frame.000000000.png b=$side/scenes/$1/b/frame.000000000.png rc=0
-  "$image_check" same "$a" "$b" $tol $max_pixels || rc=$?
+  local said
+  said=$("$image_check" same "$a" "$b" $tol $max_pixels) || rc=$?
+  echo "$said"
+  # "A vs B: N pixels differ by more than TOL (largest difference L)" into the table
+  echo "ON: ${said##*: }"
   # Tolerance 0 writes B's .diff.png and .report.txt beside it whenever a pixel differs.
   "$image_check" same "$a" "$b" 0 0 >/dev/null 2>&1 || true
   [ -f "${b%.png}.diff.png" ] && cp "${b%.png}.diff.png" "$side/diff/$1.diff.png"
@@ -202,11 +233,14 @@ elif [ ! -d "$examples" ]; then
 elif [ ${#env_b[@]} -eq 0 ]; then
   skip "scenes" "no llvmpipe EGL device beside the GPU (Mesa's libegl-mesa0 installs it)"
 else
+  check "osao-lammps on A names its renderer" renderer_said "$side/said_a" "$expect_a" "${env_a[@]}"
+  check "osao-lammps on B names its renderer" renderer_said "$side/said_b" "$expect_b" "${env_b[@]}"
+  rm -rf "$side/said_a" "$side/said_b"
   for s in "${scenes[@]}"; do
     IFS='|' read -r name deck keys extra <<<"$s"
     extra_lines=${s#*|*|*|}  # the deck lines, '|'-separated as run_stock.cmake takes them
-    check "render $name on A" render_scene "$side/scenes/$name/a" "$deck" "$keys" "$extra_lines" "${env_a[@]}"
-    check "render $name on B" render_scene "$side/scenes/$name/b" "$deck" "$keys" "$extra_lines" "${env_b[@]}"
+    check "render $name on A" render_scene "$side/scenes/$name/a" "$deck" "$keys" "$extra_lines" "$expect_a" "${env_a[@]}"
+    check "render $name on B" render_scene "$side/scenes/$name/b" "$deck" "$keys" "$extra_lines" "$expect_b" "${env_b[@]}"
     if [ -f "$side/scenes/$name/a/frame.000000000.png" ] && [ -f "$side/scenes/$name/b/frame.000000000.png" ]; then
       check "compare $name (A against B)" compare_scene "$name"
       cp "$side/scenes/$name/a/frame.000000000.png" "$side/diff/$name.a.png"

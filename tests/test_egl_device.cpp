@@ -14,12 +14,12 @@ namespace {
 
 using osao::EglContext;
 
-// Sets an environment variable for one scope.
+// Sets (or, with nullptr, unsets) an environment variable for one scope.
 class ScopedEnv {
  public:
   ScopedEnv(const char* name, const char* value) : name_(name) {
     if (const char* old = std::getenv(name)) had_ = true, old_ = old;
-    setenv(name, value, 1);
+    value ? setenv(name, value, 1) : unsetenv(name);
   }
   ~ScopedEnv() { had_ ? setenv(name_, old_.c_str(), 1) : unsetenv(name_); }
 
@@ -46,6 +46,7 @@ std::string error_of(const char* value, int index = 0) {
 }
 
 TEST(EglDevice, TheVariableNamesTheDeviceExactly) {
+  const ScopedEnv unset("OSAO_EGL_DEVICE", nullptr);  // bench/gpu.sh runs the tests with it set
   const int count = device_count(EglContext().platform());
   if (count == 0) GTEST_SKIP() << "no EGL device platform here (surfaceless)";
   for (int d = 0; d < count; ++d) {
@@ -67,6 +68,7 @@ TEST(EglDevice, TheVariableNamesTheDeviceExactly) {
 }
 
 TEST(EglDevice, AListIsPickedFromByTheCallersIndex) {
+  const ScopedEnv unset("OSAO_EGL_DEVICE", nullptr);
   const int count = device_count(EglContext().platform());
   if (count == 0) GTEST_SKIP() << "no EGL device platform here (surfaceless)";
   const std::string last = std::to_string(count - 1);
@@ -91,6 +93,7 @@ TEST(EglDevice, BadValuesAreErrorsThatSayWhatToDo) {
 }
 
 TEST(EglDevice, WithoutTheVariableASoftwareDeviceIsTakenOnlyWhenNothingElseIs) {
+  const ScopedEnv unset("OSAO_EGL_DEVICE", nullptr);
   // Every index lands on a device (modulo the count) and gives a context.
   for (int index : {0, 1, 2, 7}) EXPECT_FALSE(EglContext(index).renderer().empty());
 }
