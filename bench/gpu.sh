@@ -162,7 +162,8 @@ fi
 
 # ---- 3. Scenes on both devices, compared ----------------------------------------------------
 # name|deck (under /usr/share/lammps/examples)|osao keywords|extra deck lines before the fix
-# (the AO is the default, vertex_cones, where the keywords do not say)
+# (the AO is the default, vertex_cones, where the keywords do not say; the orthographic ones are
+# where llvmpipe's CPU passes cull and shade, so --allow-any's pair differs in its path there)
 examples=/usr/share/lammps/examples
 scenes=(
   "melt_vertex_cones|melt/in.melt|ao vertex_cones|"
@@ -176,11 +177,13 @@ scenes=(
   "melt_queue2|melt/in.melt|queue 2|"
   "melt_opacity|melt/in.melt|opacity 1 0.4|"
   "melt_fsaa|melt/in.melt|fsaa yes|"
+  "melt_ortho|melt/in.melt|projection ortho|"
+  "melt_ortho_off|melt/in.melt|projection ortho ao off|"
   "melt_triclinic|melt/in.melt|box yes|change_box all triclinic|change_box all xy final 2 xz final -1.5 yz final 1 remap units box|"
   "ellipsoids|ellipse/in.ellipse.gayberne|zoom 1.9 box no|"
   "peptide_bonds|peptide/in.peptide|zoom 3.5 diameter * 0.8 bond atom 0.3|"
 )
-[ $tiny = yes ] && scenes=("${scenes[0]}" "${scenes[11]}" "${scenes[13]}")
+[ $tiny = yes ] && scenes=("${scenes[11]}" "${scenes[13]}" "${scenes[15]}")
 # The tolerance (docs/benchmarks.md): a channel may differ by TOL (float rounding between
 # drivers moves 8-bit colours by a unit or two, the AO's trilinear fetches by a little more), and
 # MAX_SHARE per mille of the pixels by more (silhouette pixels that one rasterizer covers and
@@ -296,7 +299,7 @@ passed=$(grep -c '^PASS' "$checks")
   echo "- Every osao context of a step ran on its device: OSAO_EGL_DEVICE names it, and a"
   echo "  device that cannot be opened is an error, not a fallback."
   echo "- Pictures: A against B within $tol per channel (8-bit) on all but $max_permille per mille"
-  echo "  of the pixels ($max_pixels of ${w}x${h}); difference images of the failures in gpu_run/diff/"
+  echo "  of the pixels ($max_pixels of ${w}x${h}); every differing pixel drawn in gpu_run/diff/NAME.diff.png"
   echo "- Load before: $(uptime | sed 's/.*load average: //')"
   echo
   echo "### Checks: $passed passed, $failed failed"

@@ -105,6 +105,9 @@ EGLDisplay open_display(int device_index, std::string& platform) {
   if (!requested.empty()) {
     const int n = int(requested.size());
     const int index = requested[size_t(((device_index % n) + n) % n)];
+    if (devices.empty())
+      throw std::runtime_error("OSAO_EGL_DEVICE asks for EGL device " + std::to_string(index) +
+                               " but EGL lists no devices. " + std::string(kInstallHint));
     if (index >= int(devices.size()))
       throw std::runtime_error("OSAO_EGL_DEVICE asks for EGL device " + std::to_string(index) +
                                " but EGL lists " + std::to_string(devices.size()) +
