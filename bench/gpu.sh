@@ -278,7 +278,7 @@ else  # llvmpipe on a CPU: the same runs, shortened, laser big (11.8M) left out
   table_args=(--frames 2 --warmup 1 --only protein,nial,capsid,laser_cross,argon)
   wait_args=(2000000 --frames 3 --work 20) render_args=(2000000 --frames 2 --ao all --scene fcc)
 fi
-timing "table10" 300 "${env_a[@]}" "$table10" "${table_args[@]}"
+timing "table10" 240 "${env_a[@]}" "$table10" "${table_args[@]}"
 timing "The simulation's wait per frame (wait_bench)" 120 "${env_a[@]}" "$wait_bench" "${wait_args[@]}" --out "$side/wait_frames"
 timing "The AO's cost against ao off (render_bench)" 120 "${env_a[@]}" "$render_bench" "${render_args[@]}" --out "$side/render_frames"
 rm -rf "$side/wait_frames" "$side/render_frames"
