@@ -398,7 +398,10 @@ struct MdRun {
 };
 
 MdRun run_md(const std::string& env, const fs::path& out, const std::string& deck = "") {
-  std::string log = output_path("faults_md.log");
+  // One log per test: ctest -j runs them side by side (a shared one raced under -j2).
+  std::string log =
+      output_path(std::string("faults_md.") +
+                  ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".log");
   std::string command = env + " " OSAO_MD_ARGON " --atoms 4000 --steps 20 --every 5 --output '" +
                         (out / "a.*.png").string() + "'" +
                         (deck.empty() ? "" : " --deck '" + deck + "'") + " > " + log +
