@@ -261,25 +261,19 @@ TEST(Tool, AReplayedDumpGetsAManifestAndTheViewerPage) {
 TEST(Tool, MissingEglDriverIsAClearErrorNotACrash) {
   fs::path d = test::fresh_dir("tool_egl");
   write_dump(d / "a.dump", 1);
-  // glvnd finds no vendor library: no EGL display can be opened.
-  ToolRun r = run_tool("__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent/vendor.json",
-                       (d / "a.dump").string() + " output '" + (d / "x.*.png").string() + "'");
-  EXPECT_EQ(r.status, 1) << r.output;
-  EXPECT_NE(r.output.find("libegl-mesa0"), std::string::npos) << r.output;
-  EXPECT_FALSE(fs::exists(d / "x.000000000.png"));
-}
-
-// The same with a device named (OSAO_EGL_DEVICE, as bench/gpu.sh runs the tests): the message
-// still says what to install.
-TEST(Tool, MissingEglDriverWithADeviceNamedSaysWhatToInstall) {
-  fs::path d = test::fresh_dir("tool_egl_device");
-  write_dump(d / "a.dump", 1);
-  ToolRun r = run_tool("OSAO_EGL_DEVICE=0 __EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent/vendor.json",
-                       (d / "a.dump").string() + " output '" + (d / "x.*.png").string() + "'");
-  EXPECT_EQ(r.status, 1) << r.output;
-  EXPECT_NE(r.output.find("OSAO_EGL_DEVICE asks for EGL device 0"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("libegl-mesa0"), std::string::npos) << r.output;
-  EXPECT_FALSE(fs::exists(d / "x.000000000.png"));
+  // glvnd finds no vendor library: no EGL display can be opened. With a device named
+  // (OSAO_EGL_DEVICE, as bench/gpu.sh runs the tests) the message still says what to install.
+  const std::string no_vendor = "__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent/vendor.json";
+  for (const std::string& env : {no_vendor, "OSAO_EGL_DEVICE=0 " + no_vendor}) {
+    ToolRun r =
+        run_tool(env, (d / "a.dump").string() + " output '" + (d / "x.*.png").string() + "'");
+    EXPECT_EQ(r.status, 1) << env << "\n" << r.output;
+    EXPECT_NE(r.output.find("libegl-mesa0"), std::string::npos) << env << "\n" << r.output;
+    if (env != no_vendor)
+      EXPECT_NE(r.output.find("OSAO_EGL_DEVICE asks for EGL device 0"), std::string::npos)
+          << r.output;
+    EXPECT_FALSE(fs::exists(d / "x.000000000.png"));
+  }
 }
 
 // color_by COLUMN reads that column of the dump: by x, grey from 0.5 to 2.5, seen from above
