@@ -101,6 +101,9 @@ float particle_ambient(int i, int kind, vec3 center, float radius, vec3 hit, vec
     plus = sphere_ambient[2 * i], minus = sphere_ambient[2 * i + 1];
   }
   ambient = axis_ambient(world_n, unpackUnorm4x8(plus).xyz, unpackUnorm4x8(minus).xyz);
+#ifndef TRANSPARENT
+  // Not for see-through particles: the per-pixel near sample was a third of their pass on the
+  // CPU (bench/RESULTS.md, "Transparency"), for a contact shade that their blend all but hides.
   if (cone_near > 0.0) {
 #if defined(ELLIPSOIDS) || defined(BONDS)
     if (kind != kSphere) {
@@ -116,6 +119,7 @@ float particle_ambient(int i, int kind, vec3 center, float radius, vec3 hit, vec
       ambient *= near_visibility(center, radius, normalize(world_n));
     }
   }
+#endif
 #endif
   return ambient;
 }

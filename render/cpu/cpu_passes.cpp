@@ -104,7 +104,7 @@ void CpuPasses::add_transparent(const Sphere* spheres, size_t count, const AoPar
                                 TransparentSums& sums) const {
   TransparentInput in;
   in.spheres = spheres, in.count = count;
-  if (ao) in.sphere_ambient = ambient_.data(), in.volume = &volume_, in.ao = *ao;
+  if (ao) in.sphere_ambient = ambient_.data(), in.ao = *ao;
   in.opaque_depth = opaque_depth, in.near = near, in.far = far;
   transparent_on_cpu(in, camera, style, dump_image_lights(style), sums);
 }

@@ -200,7 +200,7 @@ void add_fragments(const TransparentInput& in, const Frame& f, const RenderStyle
     if (in.sphere_ambient)
       b.plus[i] = in.sphere_ambient[2 * k], b.minus[i] = in.sphere_ambient[2 * k + 1];
   }
-  lit_surface(f, style, L, in.sphere_ambient != nullptr, in.volume, in.ao, m, b);
+  lit_surface(f, style, L, in.sphere_ambient != nullptr, nullptr, in.ao, m, b);
   const float alpha = byte_of(s.rgba, 3);
   const uint32_t reveal = uint32_t(-std::log2(1.0f - alpha) * float(kRevealUnit) + 0.5f);
   const float scale = float(1 / (in.far - in.near));

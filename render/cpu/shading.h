@@ -39,14 +39,14 @@ void shade_on_cpu(const ShadingInput& in, const Camera& camera, const RenderStyl
 
 // The transparent pass (transparency.h) on the CPU, for software rasterizers: each
 // see-through sphere's pixels in front of the opaque picture, shaded as shade_on_cpu shades a
-// pixel (orthographic views, `ao off` or vertex_cones), added into `sums` (its planes sized to
-// the camera, rows bottom up) with the fixed point of shade.frag's TRANSPARENT program: the same
-// sums but for float rounding. Threads take bands of rows, so no sum is shared.
+// pixel but for the near sample (orthographic views, `ao off` or vertex_cones), added into `sums`
+// (its planes sized to the camera, rows bottom up) with the fixed point of shade.frag's TRANSPARENT
+// program: the same sums but for float rounding. Threads take bands of rows, so no sum is shared.
 struct TransparentInput {
   const Sphere* spheres = nullptr;
   size_t count = 0;
-  const uint32_t* sphere_ambient = nullptr;  // vertex_cones: two words per sphere; null: no AO
-  const DensityVolume* volume = nullptr;     // the near sample's (none where ao.cone_near is 0)
+  // vertex_cones: two words per sphere; null: no AO. No near sample: the six factors alone.
+  const uint32_t* sphere_ambient = nullptr;
   AoParams ao{};
   const float* opaque_depth = nullptr;  // FrameImage::depth of the opaque picture, rows top down
   double near = 0, far = 1;             // the depth range the weights run over
