@@ -359,6 +359,17 @@ class Hemisphere {
   int samples_;
 };
 
+// The share of the cosine-weighted sky above o (unit normal n) that no blocker of `grid` hides,
+// from `samples` rays of pixel p's stratified hemisphere.
+template <class Blockers>
+float open_sky(const Blockers& grid, const glm::dvec3& o, const glm::dvec3& n, uint32_t seed,
+               long p, int samples) {
+  Hemisphere sky(n, seed, p, samples);
+  int occluded = 0;
+  for (int i = 0; i < samples; ++i) occluded += grid.any_hit(o, sky.direction(i));
+  return float(1.0 - double(occluded) / samples);
+}
+
 // Every sphere that may be hit within max_distance from o on the side the normal n faces.
 void gather_candidates(const Grid& grid, const glm::dvec3& o, const glm::dvec3& n,
                        double max_distance, double reach, Candidates& cand) {
@@ -480,10 +491,7 @@ ReferenceAO reference_sky(const std::vector<Sphere>& spheres, const Camera& came
       glm::dvec3 o, n;
       if (!visible_point(bins, spheres, camera, p, depth, o, n)) continue;
       out.depth[p] = float(depth);
-      Hemisphere sky(n, seed, p, samples);
-      int occluded = 0;
-      for (int i = 0; i < samples; ++i) occluded += grid.any_hit(o, sky.direction(i));
-      out.ambient[p] = float(1.0 - double(occluded) / samples);
+      out.ambient[p] = open_sky(grid, o, n, seed, p, samples);
     }
   }
   out.seconds = seconds_since(begin);
@@ -714,10 +722,7 @@ ReferenceAO reference_sky_bonded(const std::vector<Sphere>& spheres, const BondS
     }
     if (!seen) continue;
     out.depth[p] = float(depth);
-    Hemisphere sky(n, seed, p, samples);
-    int occluded = 0;
-    for (int i = 0; i < samples; ++i) occluded += grid.any_hit(o, sky.direction(i));
-    out.ambient[p] = float(1.0 - double(occluded) / samples);
+    out.ambient[p] = open_sky(grid, o, n, seed, p, samples);
   }
   out.seconds = seconds_since(begin);
   return out;
