@@ -13,6 +13,10 @@ namespace {
 // The cone modes' attenuation at `strength 1`, relative to a random packing's 3 / (4 r): the
 // level that matched the ray-traced reference best over the AO suite (bench/RESULTS.md).
 constexpr double kConeStrength = 0.6;
+// Over a layer (a 2-D run), times this: the cones darkened five 2-D stock decks by 0.04-0.05
+// against the reference; at 0.6 the mean error is below ssao's on all five (bench/RESULTS.md,
+// "The 2-D calibration").
+constexpr double kFlatConeStrength = 0.6;
 
 }  // namespace
 
@@ -30,8 +34,8 @@ AoParams ao_params(const RenderStyle& style, const VolumeGrid& g) {
   p.cone_start = float(style.cone_start * edge);
   p.cone_spread = float(style.cone_spread * edge);
   p.cone_near = float(style.cone_near * edge);
-  p.cone_attenuation =
-      float(style.ao_strength * kConeStrength * 0.75 / std::max(style.mean_radius, 1e-6f));
+  p.cone_attenuation = float(style.ao_strength * kConeStrength * (g.flat ? kFlatConeStrength : 1) *
+                             0.75 / std::max(style.mean_radius, 1e-6f));
   p.sphere_to_density = float(4.0 / 3.0 * M_PI / g.voxel_volume());
   p.cone_tilt = float(style.cone_tilt * M_PI / 180);
   p.cone_tilt_weight = style.cone_tilt_weight;

@@ -33,7 +33,8 @@ struct VolumeGrid {
   std::array<double, 3> voxel{1, 1, 1};  // voxel edge per axis
   std::array<bool, 3> periodic{false, false, false};
   Splat splat = Splat::trilinear;
-  int levels = 1;  // mip levels: level l averages 2^l voxels per axis (fewer on short axes)
+  int levels = 1;     // mip levels: level l averages 2^l voxels per axis (fewer on short axes)
+  bool flat = false;  // over a layer (a 2-D run's thin axis): the cones' flat calibration
 
   std::array<int, 3> dims() const { return level_dims(0); }
   // Voxels per axis of level l: halved per level, never below 1 (as GL sizes mip levels).

@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "ao_params.h"
 #include "camera.h"
 #include "frame/pipeline.h"
 
@@ -167,6 +168,26 @@ TEST(Camera, TriclinicVolumeCoversTheBoundsAndIsNotWrapped) {
   }
   cell.periodic = {false, false, false};  // nothing to wrap: the bounds, as they are
   EXPECT_EQ(volume_domain(&cell, Bounds(), 0.5, true, 1).hi, cell.hi);
+}
+
+// A 2-D run's box (z a fraction of a diameter) is a layer: its volume is flat, and the cones
+// attenuate by the flat calibration there (ao_params.cpp kFlatConeStrength), elsewhere not.
+TEST(Camera, ALayersVolumeIsFlatAndItsConesAttenuateLess) {
+  Box layer, slab;
+  layer.hi = {20, 20, 0.1};
+  slab.hi = {20, 20, 10};
+  bool flat = false;
+  const Box d = volume_domain(&layer, Bounds(), 0.5, false, 1, &flat);
+  EXPECT_TRUE(flat);
+  EXPECT_DOUBLE_EQ(d.hi[2] - d.lo[2], 2.0);  // one diameter on each side of the plane
+  volume_domain(&slab, Bounds(), 0.5, false, 1, &flat);
+  EXPECT_FALSE(flat);
+  VolumeGrid g = make_volume_grid(slab, 0.5, {0, 0, 0}, Splat::trilinear, 4, 0.75);
+  RenderStyle style;
+  style.mean_radius = 0.5f;
+  const float bulk = ao_params(style, g).cone_attenuation;
+  g.flat = true;
+  EXPECT_FLOAT_EQ(ao_params(style, g).cone_attenuation, 0.6f * bulk);
 }
 
 }  // namespace

@@ -11,8 +11,9 @@
 namespace osao {
 
 Box volume_domain(const Box* box, const Bounds& bounds, double mean_radius, bool periodic,
-                  double voxel_diameters) {
+                  double voxel_diameters, bool* flat) {
   Box d;
+  if (flat) *flat = false;
   if (box && periodic && box->triclinic() &&
       (box->periodic[0] || box->periodic[1] || box->periodic[2]))
     throw std::invalid_argument(
@@ -33,6 +34,7 @@ Box volume_domain(const Box* box, const Bounds& bounds, double mean_radius, bool
         // packed into) voxels that reach above and below it and occlude its top.
         const double mid = 0.5 * (d.lo[a] + d.hi[a]);
         d.lo[a] = mid - diameter, d.hi[a] = mid + diameter;
+        if (flat) *flat = true;
       }
     }
   } else if (!bounds.empty()) {
@@ -329,9 +331,11 @@ VolumeGrid FramePipeline::volume_grid(const Box* box, const Bounds& bounds,
                                       double mean_radius) const {
   const Settings& s = settings_;
   const int levels = uses_cones(s.style.ao) ? s.style.cone_levels : 1;
-  const VolumeGrid whole =
-      make_volume_grid(volume_domain(box, bounds, mean_radius, s.ao_periodic, auto_voxel(s)),
+  bool flat = false;
+  VolumeGrid whole =
+      make_volume_grid(volume_domain(box, bounds, mean_radius, s.ao_periodic, auto_voxel(s), &flat),
                        mean_radius, s.volume_cells, s.splat, levels, auto_voxel(s));
+  whole.flat = flat;
   const VolumeGrid crop = crop_volume_grid(whole, bounds);
   return 2 * crop.size() < whole.size() ? crop : whole;
 }

@@ -171,9 +171,10 @@ std::string left_out_message(const PackCounts& counts, bool unknown_types);
 // thin axis (2-D runs) spans one diameter on each side of its middle; without a box, the
 // particles' `bounds`. With `periodic` (`ao_periodic yes`), the box itself, wrapped on its
 // periodic axes. A triclinic box is covered by its bounds (Box::lo, hi); it cannot be wrapped
-// (std::invalid_argument with `periodic`), since the bounds' faces are not the cell's.
+// (std::invalid_argument with `periodic`), since the bounds' faces are not the cell's. `flat`,
+// if given, is told whether an axis was thin (a layer: the cones' flat case, VolumeGrid::flat).
 Box volume_domain(const Box* box, const Bounds& bounds, double mean_radius, bool periodic,
-                  double voxel_diameters);
+                  double voxel_diameters, bool* flat = nullptr);
 
 // The most memory a requested `volume` may take a frame.
 constexpr double kMaxVolumeBytes = 2.0 * (1 << 30);
