@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <vector>
 
 #include <omp.h>
@@ -224,7 +225,17 @@ void transparent_on_cpu(const TransparentInput& in, const Camera& camera, const 
   const Frame f = frame_of(camera, style);
   const glm::mat4 view = camera.view_matrix();
   const size_t plane = sums.pixels();
-  // Each sphere's rows and columns (GL's), and its view-space depth, once.
+  // The farthest opaque depth of each tile of kTile x kTile pixels (GL's rows): a sphere whose
+  // nearest point lies beyond it over every tile it reaches shows nowhere, and is skipped whole.
+  constexpr int kTile = 16;
+  const int TW = (W + kTile - 1) / kTile, TH = (H + kTile - 1) / kTile;
+  std::vector<float> tile_far(size_t(TW) * TH, -std::numeric_limits<float>::infinity());
+  for (int gy = 0; gy < H; ++gy) {
+    const float* behind = in.opaque_depth + size_t(H - 1 - gy) * W;
+    float* row = tile_far.data() + size_t(gy / kTile) * TW;
+    for (int x = 0; x < W; ++x) row[x / kTile] = std::max(row[x / kTile], behind[x]);
+  }
+  // Each sphere's rows and columns (GL's), and its view-space depth, once; empty when hidden.
   struct Extent {
     int x0, x1, y0, y1;
     float x, y, z;  // the centre, view space
@@ -236,27 +247,42 @@ void transparent_on_cpu(const TransparentInput& in, const Camera& camera, const 
     const float reach = s.radius / f.pixel_size;
     const float cx = (v.x - f.pixel_offset[0]) / f.pixel_size - 0.5f;
     const float cy = (v.y - f.pixel_offset[1]) / f.pixel_size - 0.5f;
-    extents[k] = {int(std::max(0.0f, std::ceil(cx - reach))),
-                  int(std::min(float(W), std::floor(cx + reach) + 1)),
-                  int(std::max(0.0f, std::ceil(cy - reach))),
-                  int(std::min(float(H), std::floor(cy + reach) + 1)),
-                  v.x,
-                  v.y,
-                  v.z};
+    Extent& e = extents[k];
+    e = {int(std::max(0.0f, std::ceil(cx - reach))),
+         int(std::min(float(W), std::floor(cx + reach) + 1)),
+         int(std::max(0.0f, std::ceil(cy - reach))),
+         int(std::min(float(H), std::floor(cy + reach) + 1)),
+         v.x,
+         v.y,
+         v.z};
+    // Its nearest distance, a hair nearer (no fragment's rounding may come nearer than it).
+    const float nearest = -(v.z + s.radius) - 1e-4f * (std::abs(v.z) + s.radius);
+    bool shows = false;
+    for (int ty = e.y0 / kTile; !shows && ty <= (e.y1 - 1) / kTile && e.y0 < e.y1; ++ty)
+      for (int tx = e.x0 / kTile; tx <= (e.x1 - 1) / kTile && e.x0 < e.x1; ++tx)
+        if (nearest < tile_far[size_t(ty) * TW + tx]) {
+          shows = true;
+          break;
+        }
+    if (!shows) e.x1 = e.x0;
   }
   uint32_t* planes[TransparentSums::kPlanes];
   for (int p = 0; p < TransparentSums::kPlanes; ++p) planes[p] = sums.planes.data() + p * plane;
+  // Threads take interleaved bands of kBand rows (no sum is shared; a cluster of see-through
+  // spheres in one part of the picture still keeps every thread busy).
+  constexpr int kBand = 8;
 #pragma omp parallel num_threads(thread_budget())
   {
     Block b;
     Fragments g;
     const int t = omp_get_thread_num(), team = omp_get_num_threads();
-    const int band0 = H * t / team, band1 = H * (t + 1) / team;
     for (size_t k = 0; k < in.count; ++k) {
       const Extent& e = extents[k];
+      if (e.x0 >= e.x1) continue;
       const Sphere& s = in.spheres[k];
       const float r2 = s.radius * s.radius;
-      for (int gy = std::max(e.y0, band0); gy < std::min(e.y1, band1); ++gy) {
+      for (int gy = e.y0; gy < e.y1; ++gy) {
+        if ((gy / kBand) % team != t) continue;
         const float dy = pixel_y(f, gy) - e.y;
         const float* behind = in.opaque_depth + size_t(H - 1 - gy) * W;
         for (int x = e.x0; x < e.x1; ++x) {
