@@ -163,6 +163,7 @@ void Run::draw_view(size_t k, const FrameFacts& base, const std::string& at) {
   facts.pixel_size = pipeline_->pixel_size();
   if (!later) {
     if (image) hand_over(k, *image, facts);  // none where another rank draws
+    settle_transparency(at);
     return;
   }
   // What the simulation paid for the view so far; the fetch adds to it.
@@ -179,7 +180,9 @@ void Run::hand_over(size_t k, FrameImage& image, FrameFacts& facts) {
     mpi->composite(image, settings_.ambient_channel);
     facts.composite_ms = mpi->composite_ms;
   }
-  if (pipeline_->transparent()) add_transparent(k, image, facts);
+  // A failed transparent pass: the view is not written; every rank hears of it next
+  // (settle_transparency), the ranks that draw none too.
+  if (pipeline_->transparent() && !add_transparent(k, image, facts)) return;
   resolve_samples(image, sample_factor(settings_));  // after compositing: the same on any ranks
   annotations_->draw(image, facts.step, facts.time, pipeline_->appearance(), facts.pixel_size);
   facts.wait_ms += ranks_->take_waited_ms();
@@ -191,8 +194,9 @@ void Run::hand_over(size_t k, FrameImage& image, FrameFacts& facts) {
 
 // The transparent spheres of view k over its opaque picture (composited under MPI: every rank
 // tests its spheres against rank 0's depth, and their sums meet on rank 0), before the samples
-// are resolved (collective).
-void Run::add_transparent(size_t k, FrameImage& image, FrameFacts& facts) {
+// are resolved (collective over the compositing ranks). False, the failure kept for
+// settle_transparency, when a rank's pass failed.
+bool Run::add_transparent(size_t k, FrameImage& image, FrameFacts& facts) {
   MpiCollectives* mpi = ranks_->compositor();  // the ranks that composite
   if (mpi) mpi->broadcast_depth(image.depth);
   const Attempt summed = attempt(Blame::driver, 0, [&] {
@@ -201,13 +205,23 @@ void Run::add_transparent(size_t k, FrameImage& image, FrameFacts& facts) {
   // Agreed among the compositing ranks, as the compositing itself.
   osao_status status = summed.status;
   std::string why = summed.why;
-  if (mpi ? !mpi->agree(status == OSAO_OK, status, why) : status != OSAO_OK)
-    throw Failure{status == OSAO_OK ? OSAO_ERROR_MPI : status,
-                  "step " + std::to_string(facts.step) + ": " + why};
+  if (mpi ? !mpi->agree(status == OSAO_OK, status, why) : status != OSAO_OK) {
+    transparent_failure_ = {status == OSAO_OK ? OSAO_ERROR_MPI : status, why};
+    return false;
+  }
   if (mpi) mpi->sum_onto_root(transparent_sums_.planes);
   if (!mpi || mpi->rank == 0) blend_transparent(transparent_sums_, image);
   facts.draw_ms += pipeline_->transparent_ms();
   facts.parts.push_back({"transparent", pipeline_->transparent_ms()});
+  return true;
+}
+
+// After each view's hand-over, on every rank (those that draw nothing too, under `renderers
+// per_node`): whether the transparent pass failed on a rendering rank. Throws its Failure.
+void Run::settle_transparency(const std::string& at) {
+  if (!pipeline_->transparent()) return;
+  const Failure f = std::exchange(transparent_failure_, Failure{OSAO_OK, ""});
+  ranks_->settle("transparency", f.status, f.message, at);
 }
 
 // The frame that the last rendered step left on the GPU (`queue` K): each view fetched, waiting
@@ -233,6 +247,7 @@ osao_status Run::finish_drawn() {
       ranks_->settle("read back", fetched.status, fetched.why, at);
       if (!image) {  // another rank draws its particles
         ++handed;
+        settle_transparency(at);
         continue;
       }
       const double fetch_ms = pipeline_->fetch_ms();
@@ -240,6 +255,7 @@ osao_status Run::finish_drawn() {
       for (auto& [name, ms] : facts.parts)
         if (std::strcmp(name, "read_back") == 0) ms += fetch_ms;
       hand_over(handed++, *image, facts);
+      settle_transparency(at);
     }
   } catch (const Failure& f) {
     failure = f;

@@ -95,7 +95,8 @@ class Run {
   void resume_output(const std::string& at);
   void draw_view(size_t k, const FrameFacts& base, const std::string& at);
   void hand_over(size_t k, FrameImage& image, FrameFacts& facts);
-  void add_transparent(size_t k, FrameImage& image, FrameFacts& facts);
+  bool add_transparent(size_t k, FrameImage& image, FrameFacts& facts);
+  void settle_transparency(const std::string& at);
   osao_status finish_drawn();
   void drop_drawn();
   osao_status take_written(int in_flight);
@@ -114,6 +115,7 @@ class Run {
   std::unique_ptr<FramePipeline> pipeline_;
   std::unique_ptr<Annotations> annotations_;  // labels, legend, scale bar
   TransparentSums transparent_sums_;          // a view's, reused
+  Failure transparent_failure_{OSAO_OK, ""};  // add_transparent's, until settle_transparency
   std::unique_ptr<ImageStream> stream_;       // rank 0
   // Every rank: the step left on the GPU (`queue` > 0), and on rank 0 the frames on their way to
   // the stream. After stream_, so that it goes first.

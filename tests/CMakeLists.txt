@@ -122,7 +122,8 @@ if(OSAO_MPIEXEC)
     "2 slabs every_rank" "3 slabs every_rank" "4 slabs every_rank" "4 empty every_rank"
     "4 mixed every_rank" "3 slabs per_gpu" "3 fsaa every_rank" "2 deferred every_rank"
     "3 bad every_rank" "1 transparent" "3 transparent" "2 tmixed" "3 tmixed"
-    "3 transparent every_rank" "3 tmixed every_rank")
+    "3 transparent every_rank" "3 tmixed every_rank" "4 fail-transparency"
+    "4 fail-transparency every_rank")
   foreach(case ${cases})
     separate_arguments(parts UNIX_COMMAND "${case}")
     list(GET parts 0 ranks)

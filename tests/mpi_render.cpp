@@ -120,7 +120,8 @@ class FailingVolume : public osao::Collectives {
 };
 
 // The ranks of MPI_COMM_WORLD, with rank 2 (or the last, if fewer) failing at `stage` (volume,
-// draw, read back).
+// draw, read back, transparency: the see-through spheres' pass, which under `renderers
+// per_node` only rank 0 runs and every rank must hear of).
 class FailingRanks : public osao::Ranks {
  public:
   explicit FailingRanks(const std::string& stage) : Ranks(MPI_COMM_WORLD), stage_(stage) {}
@@ -394,10 +395,12 @@ int main(int argc, char** argv) {
   p.position_stride = 24;
   p.type = mine.type.data(), p.type_stride = 4;
 
-  const std::string deck =
-      "every 1 size 320 240 view 70 20 zoom 1.6 box yes log none\n" + renderers +
-      "ao fragment output " + out + "/f.*.png\n" + (mode == "fsaa" ? "fsaa yes\n" : "") +
-      (mode == "transparent" || mode == "tmixed" ? "opacity 1 0.4 opacity 4 0.25\n" : "");
+  const std::string deck = "every 1 size 320 240 view 70 20 zoom 1.6 box yes log none\n" +
+                           renderers + "ao fragment output " + out + "/f.*.png\n" +
+                           (mode == "fsaa" ? "fsaa yes\n" : "") +
+                           (mode == "transparent" || mode == "tmixed" || mode == "fail-transparency"
+                                ? "opacity 1 0.4 opacity 4 0.25\n"
+                                : "");
   osao_context* c = nullptr;
   int failed = 0;
   if (mode == "deferred") {

@@ -313,7 +313,8 @@ contains
   ! Renders `step` if the deck asks for it; OSAO_SKIPPED otherwise. Collective on rendered steps.
   ! bonds(2, n): 1-based particle indices of each bond (drawn as the deck's `bond` says), with
   ! optional bond_types(n); they are copied to osao_bonds' 0-based pairs for the call.
-  ! opacity(n): per particle, 0 (not drawn) to 1 (opaque), negative: the type's (`opacity`).
+  ! opacity(n): per particle, 0 (not drawn) to 1 (opaque), negative: the type's (`opacity`);
+  ! shorter than the particles: OSAO_ERROR_ARGUMENT, nothing drawn.
   function execute_particles_i8(context, step, time, particles, box, bonds, bond_types, opacity) &
       result(status)
     type(osao_context), intent(in) :: context
@@ -342,6 +343,11 @@ contains
     end if
     status = osao_set_opacity_c(context%ptr, c_null_ptr, 4_c_size_t)
     if (present(opacity)) then
+      ! Shorter than the particles: osao would read past its end.
+      if (size(opacity, kind=c_size_t) < particles%count) then
+        status = OSAO_ERROR_ARGUMENT
+        return
+      end if
       if (size(opacity) > 0) status = osao_set_opacity_c(context%ptr, c_loc(opacity), 4_c_size_t)
     end if
     status = osao_execute_bonded_c(context%ptr, step, time, particles, bonds_ptr, box_ptr)

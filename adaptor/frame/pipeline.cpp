@@ -306,7 +306,10 @@ void FramePipeline::gpu_volume(const VolumeGrid& grid, Collectives* collectives,
       renderer_->build_volume(spheres_.data(), spheres_.size(), grid);
     } else {  // the ellipsoids' volume-equivalent spheres too
       std::vector<Sphere> all(spheres_);
-      for (const Ellipsoid& e : ellipsoids_) all.push_back(e.sphere);
+      // Drawn opaque whatever their opacity, ellipsoids count whole, as splat_ellipsoids has it.
+      for (const Ellipsoid& e : ellipsoids_)
+        all.push_back(Sphere{e.sphere.x, e.sphere.y, e.sphere.z, e.sphere.radius,
+                             e.sphere.rgba | 0xff000000u});
       renderer_->build_volume(all.data(), all.size(), grid);
     }
     if (collectives) volume_.grid = grid, volume_.density = renderer_->read_volume();

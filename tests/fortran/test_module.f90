@@ -74,6 +74,8 @@ program test_module
     call fail('osao_execute with opacity: '//osao_last_error(ctx))
   if (osao_last_report(ctx, report) /= OSAO_OK) call fail('osao_last_report')
   if (report%particles /= 6) call fail('opacity 0 did not leave two particles out')
+  if (osao_execute(ctx, 3, 0d0, x, types=types, box=box, opacity=[0.5_c_float]) &
+      /= OSAO_ERROR_ARGUMENT) call fail('an opacity array shorter than the particles was taken')
   if (osao_flush(ctx) /= OSAO_OK) call fail('osao_flush')
   if (osao_finalize(ctx) /= OSAO_OK) call fail('osao_finalize')
   if (count /= 4) call fail('no summary line at osao_finalize')
