@@ -289,6 +289,8 @@ size_t SphereRenderer::upload_ellipsoids(const Ellipsoid* ellipsoids, size_t cou
     if (culled && !cpu_.ellipsoid_shown(k)) continue;
     const Ellipsoid& e = ellipsoids[k];
     ellipsoid_sphere_staging_[n] = e.sphere;
+    // Drawn and splatted whole whatever their opacity: so is their own splat in the cones.
+    ellipsoid_sphere_staging_[n].rgba |= 0xff000000u;
     float* shape = &ellipsoid_shape_staging_[8 * n++];
     std::memcpy(shape, e.shape, sizeof e.shape);
     shape[3] = 0;

@@ -42,11 +42,15 @@ float own_share(float c, float q, int n0, bool wrap) {
   return wrap && n0 == 1 ? 1.0 : wrap && n0 == 2 ? two : many;
 }
 
+// The opacity of the sphere whose occlusion is being found: a see-through one (`opacity`) was
+// splatted at that share of its mass. Set by the caller where it is not 1.
+float own_opacity = 1.0;
+
 // Where a sphere's own splat lies (level-0 texel coordinates of its centre) and how much it
 // holds.
 void own_splat(vec3 center, float radius, out vec3 own, out float mass) {
   own = (center * density_scale + density_offset) * vec3(textureSize(density, 0));
-  mass = radius * radius * radius * sphere_to_density;
+  mass = radius * radius * radius * sphere_to_density * own_opacity;
 }
 
 // Level 0 at texture coordinate tc without the sphere's own splat.

@@ -169,12 +169,18 @@ void main() {
   float bond_radius;
   uint packed_color;
   bond_of(i, atom, center, far_end, bond_radius, packed_color);
+#ifdef AO_FRAGMENT_CONES
+  own_opacity = unpackUnorm4x8(floatBitsToUint(bond_atoms[5 * atom + 4])).a;
+#endif
   float ambient = particle_ambient(atom, kBond, center, bond_atoms[5 * atom + 3], hit, n,
                                    vec3(0.0), mat3(1.0));
   vec4 color = unpackUnorm4x8(packed_color);
 #else
   vec3 center = vec3(spheres[5 * i], spheres[5 * i + 1], spheres[5 * i + 2]);
   vec4 color = unpackUnorm4x8(floatBitsToUint(spheres[5 * i + 4]));
+#ifdef AO_FRAGMENT_CONES
+  own_opacity = color.a;  // its splat's share, for the cones per pixel
+#endif
   float ambient = particle_ambient(i, kSphere, center, radius, hit, n, vec3(0.0), mat3(1.0));
 #endif
   uvec3 c = uvec3(shaded(color.rgb, n, ambient) * 255.0 + 0.5);

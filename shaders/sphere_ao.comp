@@ -12,6 +12,7 @@ void main() {
   if (i >= count) return;
   vec3 center = vec3(spheres[5 * i], spheres[5 * i + 1], spheres[5 * i + 2]);
   float radius = spheres[5 * i + 3];
+  own_opacity = unpackUnorm4x8(floatBitsToUint(spheres[5 * i + 4])).a;
   vec3 plus, minus;
   axis_ambient(center, radius, plus, minus);
   sphere_ambient[2 * i] = packUnorm4x8(vec4(plus, 0.0));

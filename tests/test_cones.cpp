@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include "cpu/cones.h"
 #include "frame/pipeline.h"
 #include "scenes.h"
 #include "test_util.h"
@@ -137,6 +138,39 @@ TEST(Cones, CpuPassMatchesTheShader) {
     EXPECT_LT(sum / n, 0.2 / 255);
     EXPECT_GT(spread / n, 0.05);
   }
+}
+
+// A see-through sphere (`opacity`) is splatted at its opacity's share of its mass, and the cones
+// take out that share of its own splat: its six factors are those it has when opaque (the others'
+// density is the same), where level-0 samples reach its own splat (cone_start 0.3).
+TEST(Cones, ASeeThroughSpheresOwnSplatIsTakenOutAtItsOpacity) {
+  const scenes::Scene scene = scenes::random_gas(6000);
+  const size_t k = 1234;
+  std::array<uint32_t, 2> factors[2];
+  for (int see_through = 0; see_through < 2; ++see_through) {
+    Settings s = ao_only(AoMode::vertex_cones);
+    s.style.cone_start = 0.3f;
+    std::vector<float> opacity(scene.count(), -1.0f);  // the type's: opaque
+    opacity[k] = see_through ? 0.5f : -1.0f;
+    ParticleView view = scene.view();
+    view.opacity = opacity.data();
+    FramePipeline p(s);
+    p.renderer().set_cpu_cones(true);
+    p.prepare(view, &scene.box);
+    RenderStyle style = s.style;
+    style.mean_radius = 0.5f;
+    const DensityVolume& volume = p.volume();
+    const Sphere sphere{float(scene.position[3 * k]), float(scene.position[3 * k + 1]),
+                        float(scene.position[3 * k + 2]), 0.5f,
+                        pack_rgba(1, 1, 1, see_through ? 0.5f : 1.0f)};
+    cone_ambient(volume, ao_params(style, volume.grid), &sphere, 1, factors[see_through].data());
+  }
+  for (int w = 0; w < 2; ++w)
+    for (int a = 0; a < 3; ++a) {
+      const int opaque = int(factors[0][w] >> (8 * a) & 0xff);
+      const int half = int(factors[1][w] >> (8 * a) & 0xff);
+      EXPECT_NEAR(half, opaque, 1) << "word " << w << " axis " << a;
+    }
 }
 
 // A lone sphere is not occluded by its own density, per sphere and per pixel.

@@ -197,7 +197,8 @@ void cone_block(const Sampler& S, const ConeParams& p, const Sphere* s, size_t n
       tc0[a][i] = center[a][i] * p.scale[a] + p.offset[a];
       own[a][i] = tc0[a][i] * L0.nf[a];
     }
-    mass[i] = rad[i] * rad[i] * rad[i] * p.sphere_to_density;
+    // A see-through sphere (`opacity`) was splatted at that share of its mass.
+    mass[i] = rad[i] * rad[i] * rad[i] * p.sphere_to_density * (float(s[i].rgba >> 24) / 255.0f);
   }
   for (int a = 0; a < 3; ++a) {
     for (int l = 0; l < p.levels; ++l) axis_taps(S, l, a, tc0[a], n, centre_taps[l][a]);
