@@ -3,6 +3,7 @@
 // reads the socket all the time and keeps the newest frame, so the simulation never waits for
 // a picture: frames that arrive while one is drawn replace each other (counted as dropped).
 #include <sys/socket.h>
+#include <time.h>
 #include <unistd.h>
 #include <condition_variable>
 
@@ -47,16 +48,24 @@ const char* const kUsage =
     "30\n";
 
 volatile std::sig_atomic_t g_stop = 0;
-volatile std::sig_atomic_t g_socket = -1;  // the connection, once there is one
+volatile std::sig_atomic_t g_socket = -1;     // the connection, once there is one
+volatile std::sig_atomic_t g_stopped_at = 0;  // the first signal's time, tenths of a second
 // The first Ctrl-C stops after the frame being drawn; a second one, for a draw that does not
 // end, leaves at once, still telling the simulation (a client that vanishes silently leaves
-// LAMMPS's fix imd spinning): write() and _exit() are safe in a signal handler.
+// LAMMPS's fix imd spinning): write(), clock_gettime() and _exit() are safe in a signal
+// handler. Signals within half a second of the first are the same Ctrl-C: `timeout`, srun and
+// mpirun pass one on to the child and to its whole process group, so it arrives twice.
 void on_signal(int) {
-  if (g_stop && g_socket >= 0) {
+  timespec now{};
+  clock_gettime(CLOCK_MONOTONIC, &now);
+  const std::sig_atomic_t tenths =
+      std::sig_atomic_t((now.tv_sec % 100000000) * 10 + now.tv_nsec / 100000000);
+  if (g_stop && g_socket >= 0 && tenths - g_stopped_at > 5) {
     const uint32_t disconnect[2] = {0, 0};  // IMD_DISCONNECT, length 0: zero in any byte order
     [[maybe_unused]] const ssize_t n = send(g_socket, disconnect, sizeof disconnect, MSG_NOSIGNAL);
     _exit(130);
   }
+  if (!g_stop) g_stopped_at = tenths;
   g_stop = 1;
 }
 
