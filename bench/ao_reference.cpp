@@ -186,6 +186,16 @@ struct Candidates {
 // Spheres listed in every cell of a uniform grid that their bounding boxes overlap, so that a ray
 // of unbounded length needs only the cells it passes (3-D DDA, Amanatides and Woo). Any hit
 // ends the walk, wherever along the ray it lies.
+// Whether the ray o + t d (unit d, t > 0) enters the sphere at (x, y, z) of radius r: one behind
+// the origin, or holding it (the sphere the ray leaves), is not in its way.
+inline bool ray_enters(const glm::dvec3& o, const glm::dvec3& d, double x, double y, double z,
+                       double r) {
+  const double ox = x - o.x, oy = y - o.y, oz = z - o.z;
+  const double b = ox * d.x + oy * d.y + oz * d.z;
+  const double c2 = ox * ox + oy * oy + oz * oz - r * r;
+  return b > 0 && c2 > 0 && b * b >= c2;
+}
+
 // Visits the cells of a uniform grid (corner lo, edge cell, dims cells per axis) that the ray
 // o + t d crosses, from o's cell on (3-D DDA); true as soon as `hit(k)` is for cell index k
 // (x fastest), false once the ray leaves the grid.
@@ -252,11 +262,7 @@ class CoverGrid {
     return cells_along(lo_, cell_, dims_, o, d, [&](size_t k) {
       for (uint32_t q = start_[k]; q < start_[k + 1]; ++q) {
         const Item& s = items_[q];
-        const double ox = s.x - o.x, oy = s.y - o.y, oz = s.z - o.z;
-        const double b = ox * d.x + oy * d.y + oz * d.z;
-        if (b <= 0) continue;  // behind the origin (the sphere the ray leaves among them)
-        const double c2 = ox * ox + oy * oy + oz * oz - double(s.r) * s.r;
-        if (c2 > 0 && b * b >= c2) return true;  // c2 <= 0: contains the origin, skipped
+        if (ray_enters(o, d, s.x, s.y, s.z, s.r)) return true;
       }
       return false;
     });
@@ -596,11 +602,7 @@ class BondedGrid {
     return cells_along(lo_, cell_, dims_, o, d, [&](size_t k) {
       for (uint32_t q = start_[k]; q < start_[k + 1]; ++q) {
         const Sphere& s = items_[q];
-        const double ox = s.x - o.x, oy = s.y - o.y, oz = s.z - o.z;
-        const double b = ox * d.x + oy * d.y + oz * d.z;
-        if (b <= 0) continue;
-        const double c2 = ox * ox + oy * oy + oz * oz - double(s.radius) * s.radius;
-        if (c2 > 0 && b * b >= c2) return true;
+        if (ray_enters(o, d, s.x, s.y, s.z, s.radius)) return true;
       }
       for (uint32_t q = cstart_[k]; q < cstart_[k + 1]; ++q) {
         double t0, t1;

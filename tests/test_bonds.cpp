@@ -24,11 +24,7 @@ struct Molecule {
   std::vector<int32_t> type;
   std::vector<int32_t> pairs;
   ParticleView view() const {
-    ParticleView p;
-    p.count = type.size();
-    p.x = xyz.data(), p.y = xyz.data() + 1, p.z = xyz.data() + 2;
-    p.position_stride = 24;
-    p.type = type.data();
+    ParticleView p = test::view_of(xyz, type);
     p.bonds.count = pairs.size() / 2;
     p.bonds.atoms = pairs.data();
     return p;

@@ -60,11 +60,7 @@ struct Scene {
     box.hi = {12, 12, 12};
   }
   ParticleView view() const {
-    ParticleView p;
-    p.count = type.size();
-    p.x = xyz.data(), p.y = xyz.data() + 1, p.z = xyz.data() + 2;
-    p.position_stride = 24;
-    p.type = type.data();
+    ParticleView p = test::view_of(xyz, type);
     if (!opacity.empty()) p.opacity = opacity.data();
     return p;
   }

@@ -15,6 +15,7 @@
 #include "frame.h"
 #include "image_compare.h"
 #include "osao/osao.h"
+#include "particles.h"
 #include "sphere_renderer.h"
 #include "stream/image_stream.h"
 
@@ -74,6 +75,16 @@ inline constexpr double kRoundingPixels = 1e-3;  // their share, at most
 inline std::string output_path(const std::string& name) {
   std::filesystem::create_directories(OSAO_TEST_OUTPUT);
   return std::string(OSAO_TEST_OUTPUT) + "/" + name;
+}
+
+// Borrowed x[i][3] positions of doubles and their types, as the renderer reads them.
+inline ParticleView view_of(const std::vector<double>& xyz, const std::vector<int32_t>& type) {
+  ParticleView p;
+  p.count = type.size();
+  p.x = xyz.data(), p.y = xyz.data() + 1, p.z = xyz.data() + 2;
+  p.position_stride = 24;
+  p.type = type.data();
+  return p;
 }
 
 // An empty directory of that name under the test output.

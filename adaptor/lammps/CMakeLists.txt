@@ -154,6 +154,30 @@ if(OSAO_BUILD_TESTS)
     endif()
   endfunction()
 
+  # NAME: the deck on 3 ranks, its FRAME byte for byte that of test BASE's 1-rank run (ARGN:
+  # run_stock.cmake's options, as for osao_lammps_stock).
+  function(osao_lammps_3_ranks name base deck fix run frame)
+    if(NOT TEST lammps_${base}_1 OR NOT OSAO_LAMMPS_MPIEXEC)
+      return()
+    endif()
+    set(extra "")
+    foreach(option IN LISTS ARGN)
+      list(APPEND extra "-D${option}")
+    endforeach()
+    add_test(NAME lammps_${name}
+      COMMAND ${CMAKE_COMMAND} -DLMP=$<TARGET_FILE:osao-lammps>
+        -DDECK=${OSAO_LAMMPS_EXAMPLES}/${deck} -DOUT=${_out}/${name} "-DFIX=${fix}" -DRUN=${run}
+        "-DFRAMES=${frame}" -DCHECK=$<TARGET_FILE:image_check>
+        "-DLAUNCH=${OSAO_LAMMPS_MPIEXEC}|--allow-run-as-root|--oversubscribe|-n|3" ${extra}
+        -P ${_t}/run_stock.cmake)
+    set_tests_properties(lammps_${name} PROPERTIES LABELS lammps TIMEOUT 300
+      FIXTURES_SETUP lammps_${name})
+    add_test(NAME lammps_${name}_equals_1 COMMAND image_check same
+      ${_out}/${base}_1/${frame} ${_out}/${name}/${frame} 0 0)
+    set_tests_properties(lammps_${name}_equals_1 PROPERTIES LABELS lammps
+      FIXTURES_REQUIRED "lammps_${base}_1;lammps_${name}")
+  endfunction()
+
   osao_lammps_stock(melt melt/in.melt
     "fix viz all osao 25 @OUT@/frames/melt.*.png size 320 240" 50
     "frames/melt.000000000.png|frames/melt.000000025.png|frames/melt.000000050.png"
@@ -187,28 +211,15 @@ if(OSAO_BUILD_TESTS)
   osao_lammps_differs(peptide_bonds_drawn peptide_bonds peptide_no_bonds frames/pep.000000025.png)
   # On 3 ranks with one rank drawing for the node (the default) and with every rank drawing its
   # own: bonds to ghost atoms cross the hand-over as halves packed where their atoms are.
-  if(TEST lammps_peptide_bonds_1 AND OSAO_LAMMPS_MPIEXEC)
-    foreach(renderers per_node every_rank)
-      set(name peptide_bonds_3)
-      if(renderers STREQUAL "every_rank")
-        set(name peptide_bonds_3_every_rank)
-      endif()
-      add_test(NAME lammps_${name}
-        COMMAND ${CMAKE_COMMAND} -DLMP=$<TARGET_FILE:osao-lammps>
-          -DDECK=${OSAO_LAMMPS_EXAMPLES}/peptide/in.peptide -DOUT=${_out}/${name}
-          "-DFIX=fix viz peptide osao 25 @OUT@/frames/pep.*.png size 320 240 zoom 3.5 diameter * 0.8 bond atom 0.3 renderers ${renderers}"
-          -DRUN=25 "-DFRAMES=frames/pep.000000025.png" -DCHECK=$<TARGET_FILE:image_check>
-          "-DLAUNCH=${OSAO_LAMMPS_MPIEXEC}|--allow-run-as-root|--oversubscribe|-n|3"
-          -P ${_t}/run_stock.cmake)
-      set_tests_properties(lammps_${name} PROPERTIES LABELS lammps TIMEOUT 300
-        FIXTURES_SETUP lammps_${name})
-      add_test(NAME lammps_${name}_equals_1 COMMAND image_check same
-        ${_out}/peptide_bonds_1/frames/pep.000000025.png
-        ${_out}/${name}/frames/pep.000000025.png 0 0)
-      set_tests_properties(lammps_${name}_equals_1 PROPERTIES LABELS lammps
-        FIXTURES_REQUIRED "lammps_peptide_bonds_1;lammps_${name}")
-    endforeach()
-  endif()
+  foreach(renderers per_node every_rank)
+    set(name peptide_bonds_3)
+    if(renderers STREQUAL "every_rank")
+      set(name peptide_bonds_3_every_rank)
+    endif()
+    osao_lammps_3_ranks(${name} peptide_bonds peptide/in.peptide
+      "fix viz peptide osao 25 @OUT@/frames/pep.*.png size 320 240 zoom 3.5 diameter * 0.8 bond atom 0.3 renderers ${renderers}"
+      25 frames/pep.000000025.png)
+  endforeach()
 
   # Bonds of a 2-D deck (atom style bond, FENE special bonds): micelle's data file drawn by a
   # `run 0` before the deck's runs (its `velocity ... create` differs per rank count; the runs
@@ -220,22 +231,8 @@ if(OSAO_BUILD_TESTS)
   set(_micelle_bonds "step 0: 1200 particles, 300 bonds, ")
   osao_lammps_stock(micelle_bonds micelle/in.micelle "${_micelle_fix}" 1000
     "frames/mic.000000000.png" frames/mic.000000000.png "LOG_ONCE=${_micelle_bonds}")
-  if(TEST lammps_micelle_bonds_1 AND OSAO_LAMMPS_MPIEXEC)
-    add_test(NAME lammps_micelle_bonds_3
-      COMMAND ${CMAKE_COMMAND} -DLMP=$<TARGET_FILE:osao-lammps>
-        -DDECK=${OSAO_LAMMPS_EXAMPLES}/micelle/in.micelle -DOUT=${_out}/micelle_bonds_3
-        "-DFIX=${_micelle_fix}" -DRUN=1000 "-DFRAMES=frames/mic.000000000.png"
-        -DCHECK=$<TARGET_FILE:image_check> "-DLOG_ONCE=${_micelle_bonds}"
-        "-DLAUNCH=${OSAO_LAMMPS_MPIEXEC}|--allow-run-as-root|--oversubscribe|-n|3"
-        -P ${_t}/run_stock.cmake)
-    set_tests_properties(lammps_micelle_bonds_3 PROPERTIES LABELS lammps TIMEOUT 300
-      FIXTURES_SETUP lammps_micelle_bonds_3)
-    add_test(NAME lammps_micelle_bonds_3_equals_1 COMMAND image_check same
-      ${_out}/micelle_bonds_1/frames/mic.000000000.png
-      ${_out}/micelle_bonds_3/frames/mic.000000000.png 0 0)
-    set_tests_properties(lammps_micelle_bonds_3_equals_1 PROPERTIES LABELS lammps
-      FIXTURES_REQUIRED "lammps_micelle_bonds_1;lammps_micelle_bonds_3")
-  endif()
+  osao_lammps_3_ranks(micelle_bonds_3 micelle_bonds micelle/in.micelle "${_micelle_fix}" 1000
+    frames/mic.000000000.png "LOG_ONCE=${_micelle_bonds}")
 
   # Transparency: the whole peptide deck with its water see-through by group (`opacity all
   # 0.12`, then the peptide opaque again: the last group wins) and the counter-ions by type;
