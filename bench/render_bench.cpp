@@ -10,6 +10,8 @@
 // color_by and a scale bar drawn into each frame, their time printed beside the frame's)
 // [--opacity A] (type 2 of each scene see-through at opacity A: the transparent pass and its
 // blend, printed as "transp", within the frame's total)
+// [--words "W"] (one more pipeline after the others: vertex_cones with the deck words W, as
+// "vc+words", e.g. --words "contact 2")
 // --least prints each stage's least time over the frames instead of the median: on a shared
 // machine the least disturbed frame is the nearest to a quiet run's.
 #include <algorithm>
@@ -38,6 +40,7 @@ int main(int argc, char** argv) {
   double zoom = 1.7, bond_diameter = 0, opacity = 1;
   int samples = 1;
   bool labels = false, bond_ao = false;
+  std::string words;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--frames" && i + 1 < argc)
@@ -58,6 +61,8 @@ int main(int argc, char** argv) {
       bond_diameter = std::atof(argv[++i]);
     else if (a == "--opacity" && i + 1 < argc)
       opacity = std::atof(argv[++i]);
+    else if (a == "--words" && i + 1 < argc)
+      words = argv[++i];
     else if (a == "--bond-ao")
       bond_ao = true;
     else if (a == "--labels")
@@ -74,6 +79,8 @@ int main(int argc, char** argv) {
   if (ao == "fragment_cones" || ao == "all") modes.push_back(osao::AoMode::fragment_cones);
   if (ao == "vertex_cones" || ao == "all") modes.push_back(osao::AoMode::vertex_cones);
   const char* mode_name[] = {"off", "fragment", "vertex", "fragment_cones", "vertex_cones"};
+  std::vector<std::string> names;
+  for (auto m : modes) names.push_back(mode_name[int(m)]);
 
   osao::Settings settings;
   settings.width = 1280, settings.height = 720;
@@ -99,6 +106,19 @@ int main(int argc, char** argv) {
     settings.style.ao = m;
     pipelines.push_back(new osao::FramePipeline(settings));
   }
+  if (!words.empty()) {
+    osao::Settings with = settings;
+    with.style.ao = osao::AoMode::vertex_cones;
+    std::vector<std::string> list;
+    for (size_t at = 0; at < words.size();) {
+      const size_t end = std::min(words.find(' ', at), words.size());
+      if (end > at) list.push_back(words.substr(at, end - at));
+      at = end + 1;
+    }
+    osao::apply_settings(list, with);
+    pipelines.push_back(new osao::FramePipeline(with));
+    names.push_back("vc+words");
+  }
   const auto& context = pipelines[0]->renderer().context();
   std::printf("renderer: %s (%s), 1280x720, %d samples, bonds %g, bond_ao %s, %s of %d frames\n",
               context.renderer().c_str(), context.platform().c_str(), samples, bond_diameter,
@@ -114,7 +134,7 @@ int main(int argc, char** argv) {
                                   : k == "polymer" ? osao::scenes::polymer_melt(n)
                                                    : osao::scenes::random_gas(n);
       osao::ParticleView view = scene.view();
-      for (size_t m = 0; m < modes.size(); ++m) {
+      for (size_t m = 0; m < pipelines.size(); ++m) {
         osao::FramePipeline& pipeline = *pipelines[m];
         std::vector<double> st[10];
         size_t drawn = 0;
@@ -135,9 +155,8 @@ int main(int argc, char** argv) {
           annotations.draw(image, f, 0.5 * f, pipeline.appearance(), pipeline.pixel_size());
           if (f > 0 && labels) label_ms.push_back(ms_since(tl));
           auto t1 = Clock::now();
-          osao::write_image(
-              out + "/" + kind + "_" + std::to_string(n) + "_" + mode_name[int(modes[m])] + ".png",
-              image);
+          osao::write_image(out + "/" + kind + "_" + std::to_string(n) + "_" + names[m] + ".png",
+                            image);
           double w = ms_since(t1), total = ms_since(t0);
           if (f == 0) continue;
           const auto& t = pipeline.times();
@@ -147,7 +166,7 @@ int main(int argc, char** argv) {
           for (int k = 0; k < 10; ++k) st[k].push_back(v[k]);
           drawn = t.gpu.drawn;
         }
-        std::printf("%-7s %9zu %-8s %8zu", kind, scene.count(), mode_name[int(modes[m])], drawn);
+        std::printf("%-7s %9zu %-8s %8zu", kind, scene.count(), names[m].c_str(), drawn);
         auto pick = [&](const std::vector<double>& v) {
           return least ? *std::min_element(v.begin(), v.end()) : median(v);
         };

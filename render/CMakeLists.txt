@@ -43,6 +43,7 @@ add_library(osao_render OBJECT
   threads.cpp
   volume_texture.cpp
   cpu/cones.cpp
+  cpu/contact.cpp
   cpu/cpu_passes.cpp
   cpu/occlusion.cpp
   cpu/shading.cpp
@@ -56,7 +57,7 @@ set_source_files_properties(particles.cpp splat.cpp cpu/cones.cpp PROPERTIES COM
                             -fno-trapping-math)
 # The CPU shading pass's and the culler's square roots too: GCC keeps a call to set errno beside
 # each unless told that nothing reads it (their arguments are never negative).
-set_source_files_properties(cpu/shading.cpp cpu/occlusion.cpp PROPERTIES COMPILE_OPTIONS
+set_source_files_properties(cpu/shading.cpp cpu/occlusion.cpp cpu/contact.cpp PROPERTIES COMPILE_OPTIONS
                             "-fno-trapping-math;-fno-math-errno")
 # The export header generated for libosao (adaptor/CMakeLists.txt), used by these headers.
 target_include_directories(osao_render PUBLIC

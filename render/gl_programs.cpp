@@ -88,11 +88,12 @@ VisibilityProgram::VisibilityProgram(Primitive primitive) {
   ray_ = RayLocations(program_);
 }
 
-ShadeProgram::ShadeProgram(AoMode ao, bool ellipsoids, bool bonds, bool transparent) {
+ShadeProgram::ShadeProgram(AoMode ao, bool ellipsoids, bool bonds, bool transparent, bool contact) {
   static const char* const kDefines[kAoModes] = {"AO_OFF", "AO_FRAGMENT", "AO_VERTEX",
                                                  "AO_FRAGMENT_CONES", "AO_VERTEX_CONES"};
   std::vector<std::string> defines = {kDefines[int(ao)]};
   if (ellipsoids) defines.push_back("ELLIPSOIDS");
+  if (contact) defines.push_back("CONTACT");
   std::vector<std::string> files = {"lighting.glsl", "ao_shared.h", "ambient.glsl", "impostor.glsl",
                                     "ellipsoid.glsl"};
   if (bonds) defines.push_back("BONDS"), files.push_back("bond.glsl");
@@ -114,6 +115,8 @@ ShadeProgram::ShadeProgram(AoMode ao, bool ellipsoids, bool bonds, bool transpar
               defines);
   picture_height_ = program_.uniform("picture_height");
   weight_depth_ = program_.uniform("weight_depth");
+  contact_strength_ = program_.uniform("contact_strength");
+  contact_share_ = program_.uniform("contact_share");
   if (transparent)
     glProgramUniform1i(program_.get(), program_.uniform("opaque_depth"), GLint(kOpaqueDepthUnit));
   ray_ = RayLocations(program_);
@@ -137,6 +140,11 @@ void ShadeProgram::set_view(const glm::mat4& view_to_world, const glm::mat4& vie
   glProgramUniformMatrix4fv(id, view_to_world_, 1, GL_FALSE, &view_to_world[0][0]);
   glProgramUniformMatrix4fv(id, view_to_texture_, 1, GL_FALSE, &view_to_texture[0][0]);
   glProgramUniform1i(id, shade_, shade);
+}
+
+void ShadeProgram::set_contact(float strength, float share) {
+  glProgramUniform1f(program_.get(), contact_strength_, strength);
+  glProgramUniform1f(program_.get(), contact_share_, share);
 }
 
 void ShadeProgram::set_weights(int height, double near, double far) {

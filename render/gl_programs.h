@@ -69,7 +69,9 @@ class VisibilityProgram {
 class ShadeProgram {
  public:
   ShadeProgram() = default;
-  ShadeProgram(AoMode ao, bool ellipsoids, bool bonds, bool transparent = false);
+  // `contact`: vertex_cones' contact term for the spheres (the CPU's lists, buffers 9 to 11).
+  ShadeProgram(AoMode ao, bool ellipsoids, bool bonds, bool transparent = false,
+               bool contact = false);
   bool built() const { return program_.get() != 0; }
   void set_ray(const RayUniforms& ray) { ray_.set(program_, ray); }
   void set_lights(const Lights& lights);
@@ -77,6 +79,9 @@ class ShadeProgram {
   void set_view(const glm::mat4& view_to_world, const glm::mat4& view_to_texture, int shade);
   // The transparent program's: the picture's height, and the depths its weights run over.
   void set_weights(int height, double near, double far);
+  // The contact term's exponent (RenderStyle::contact_strength) and the share of it the cones
+  // took.
+  void set_contact(float strength, float share);
   void use() const { program_.use(); }
 
  private:
@@ -84,7 +89,7 @@ class ShadeProgram {
   RayLocations ray_;
   LightLocations lights_;
   GLint ao_gain_ = -1, view_to_world_ = -1, view_to_texture_ = -1, shade_ = -1;
-  GLint picture_height_ = -1, weight_depth_ = -1;
+  GLint picture_height_ = -1, weight_depth_ = -1, contact_strength_ = -1, contact_share_ = -1;
 };
 
 // vertex_cones' per-sphere pass (sphere_ao.comp): six axis factors per sphere.

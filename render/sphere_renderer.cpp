@@ -71,6 +71,9 @@ SphereRenderer::SphereRenderer(int device_index)
       bond_atoms_(make_buffer()),
       bonds_(make_buffer()),
       bond_ambient_(make_buffer()),
+      contact_range_(make_buffer()),
+      contact_near_(make_buffer()),
+      contact_axes_(make_buffer()),
       transparent_spheres_(make_buffer()),
       transparent_ambient_(make_buffer()) {
   glNamedBufferData(ao_block_.get(), sizeof(AoParams), nullptr, GL_DYNAMIC_DRAW);
@@ -146,6 +149,16 @@ void SphereRenderer::draw(const Sphere* spheres, size_t count, const Bounds& bou
   if (!cpu.shade) make_targets();
 
   auto tc = Clock::now();
+  // vertex_cones' contact term, from the lists the CPU finds for the culled spheres among all
+  // (those of other ranks nearby too): where the CPU culls.
+  const bool contact = cpu.cull && ao == AoMode::vertex_cones && style.contact > 0 && count;
+  const Sphere* all = spheres;
+  size_t all_count = count;
+  if (contact && !neighbours_.empty()) {
+    occluders_.assign(spheres, spheres + count);
+    occluders_.insert(occluders_.end(), neighbours_.begin(), neighbours_.end());
+    all = occluders_.data(), all_count = occluders_.size();
+  }
   if (cpu.cull) cpu_.cull(spheres, count, ellipsoids, ellipsoid_count, bonds, camera);
   times_.cull = ms_since(tc);
   times_.drawn = count;
@@ -166,6 +179,10 @@ void SphereRenderer::draw(const Sphere* spheres, size_t count, const Bounds& bou
   if (ao == AoMode::vertex_cones && drawn_bonds)
     sphere_ambient(params, cpu.cones, bond_atom_staging_.data(), bond_atom_staging_.size(),
                    bond_atoms_.get(), bond_ambient_, bond_ambient_capacity_, true);
+  if (contact) {
+    cpu_.find_contacts(all, all_count, spheres, count, style.contact, style.max_radius);
+    if (!cpu.shade) upload_contacts();
+  }
   if (wait && !cpu.shade && ao == AoMode::vertex_cones &&
       (count || drawn_ellipsoids || drawn_bonds))
     glFinish();  // so that its time is its own, not the draw's
@@ -186,7 +203,7 @@ void SphereRenderer::draw(const Sphere* spheres, size_t count, const Bounds& bou
   clear_targets(style);
   const Drawn drawn{count, drawn_ellipsoids, drawn_bonds};
   visibility_pass(drawn, cpu.cull, rect, ray, camera, depth);
-  shading_pass(ao, drawn, rect, ray, camera, style);
+  shading_pass(ao, drawn, contact, rect, ray, camera, style);
   if (!outline.empty()) draw_outline(outline, camera, style, projection);
   check_gl("sphere draw");
   if (wait) glFinish();
@@ -459,11 +476,33 @@ WindowRect SphereRenderer::window_rect(const Bounds& bounds, const Camera& camer
 
 // The second: each covered pixel shaded once, over the depth the first left.
 ShadeProgram& SphereRenderer::shade_program(AoMode ao, bool ellipsoids, bool bonds,
-                                            bool transparent) {
+                                            bool transparent, bool contact) {
   ShadeProgram& program = transparent ? transparent_programs_[bonds][int(ao)]
-                                      : shade_programs_[ellipsoids][bonds][int(ao)];
-  if (!program.built()) program = ShadeProgram(ao, ellipsoids, bonds, transparent);
+                                      : shade_programs_[contact][ellipsoids][bonds][int(ao)];
+  if (!program.built()) program = ShadeProgram(ao, ellipsoids, bonds, transparent, contact);
   return program;
+}
+
+// The CPU's contact lists as shade.frag's CONTACT reads them: per sphere its range, two vec4
+// per neighbour, six axis terms.
+void SphereRenderer::upload_contacts() {
+  const ContactLists& c = cpu_.contacts();
+  const size_t spheres = c.first.size(), near = c.near.weight.size();
+  contact_range_staging_.resize(2 * spheres);
+  for (size_t k = 0; k < spheres; ++k)
+    contact_range_staging_[2 * k] = c.first[k], contact_range_staging_[2 * k + 1] = c.last[k];
+  contact_near_staging_.resize(8 * near);
+  for (size_t j = 0; j < near; ++j) {
+    float* v = contact_near_staging_.data() + 8 * j;
+    v[0] = c.near.u[0][j], v[1] = c.near.u[1][j], v[2] = c.near.u[2][j], v[3] = c.near.reach[j];
+    v[4] = c.near.inv_radius[j], v[5] = c.near.radius[j], v[6] = c.near.weight[j], v[7] = 0;
+  }
+  upload(contact_range_, contact_range_capacity_, contact_range_staging_.data(),
+         std::max<size_t>(1, contact_range_staging_.size()) * sizeof(uint32_t));
+  upload(contact_near_, contact_near_capacity_, contact_near_staging_.data(),
+         std::max<size_t>(1, contact_near_staging_.size()) * sizeof(float));
+  upload(contact_axes_, contact_axes_capacity_, c.axes.data(),
+         std::max<size_t>(1, c.axes.size()) * sizeof(float));
 }
 
 void SphereRenderer::make_transparency_targets() {
@@ -582,7 +621,7 @@ void SphereRenderer::transparent_gl(const Sphere* spheres, size_t count, const B
   check_gl("transparent spheres");
 }
 
-void SphereRenderer::shading_pass(AoMode ao, Drawn drawn, const WindowRect& rect,
+void SphereRenderer::shading_pass(AoMode ao, Drawn drawn, bool contact, const WindowRect& rect,
                                   const RayUniforms& ray, const Camera& camera,
                                   const RenderStyle& style) {
   glBindFramebuffer(GL_FRAMEBUFFER, framebuffer_.get());
@@ -599,8 +638,10 @@ void SphereRenderer::shading_pass(AoMode ao, Drawn drawn, const WindowRect& rect
       glEnable(GL_SCISSOR_TEST);
       glScissor(rect.x, rect.y, rect.width, rect.height);
     }
-    ShadeProgram& program = shade_program(ao, drawn.ellipsoids > 0, drawn.bonds > 0);
+    ShadeProgram& program =
+        shade_program(ao, drawn.ellipsoids > 0, drawn.bonds > 0, /*transparent=*/false, contact);
     program.set_ray(ray);
+    if (contact) program.set_contact(style.contact_strength, kContactShare);
     program.set_lights(dump_image_lights(style));
     const glm::mat4 view_to_world = glm::inverse(camera.view_matrix());
     const glm::mat4 view_to_texture =
@@ -617,6 +658,11 @@ void SphereRenderer::shading_pass(AoMode ao, Drawn drawn, const WindowRect& rect
       glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, sphere_ambient_.get());
       glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, ellipsoid_ambient_.get());
       glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, bond_ambient_.get());
+    }
+    if (contact) {
+      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 9, contact_range_.get());
+      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 10, contact_near_.get());
+      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 11, contact_axes_.get());
     }
     glDrawArrays(GL_TRIANGLES, 0, 3);
     if (scissor) glDisable(GL_SCISSOR_TEST);

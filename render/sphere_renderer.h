@@ -82,6 +82,10 @@ class OSAO_EXPORT SphereRenderer {
   // Drops every pending picture (a frame that failed on the way).
   void drop_pending();
 
+  // Spheres of other ranks near this one's, for the contact term (RenderStyle::contact): they
+  // occlude the spheres drawn but are not drawn. Copied; they stay until set again.
+  void set_neighbours(const std::vector<Sphere>& spheres) { neighbours_ = spheres; }
+
   // The density volume that shades the following frames: a CPU-built one, uploaded (with the
   // CPU cone pass: copied, and uploaded only for a frame that a GPU pass shades)...
   void set_volume(const DensityVolume& volume);
@@ -148,10 +152,12 @@ class OSAO_EXPORT SphereRenderer {
   };
   void visibility_pass(Drawn drawn, bool culled, const WindowRect& rect, const RayUniforms& ray,
                        const Camera& camera, DepthRange depth);
-  void shading_pass(AoMode ao, Drawn drawn, const WindowRect& rect, const RayUniforms& ray,
-                    const Camera& camera, const RenderStyle& style);
+  void shading_pass(AoMode ao, Drawn drawn, bool contact, const WindowRect& rect,
+                    const RayUniforms& ray, const Camera& camera, const RenderStyle& style);
   // The shading program of a frame, built when first asked for (`transparent`: spheres only).
-  ShadeProgram& shade_program(AoMode ao, bool ellipsoids, bool bonds, bool transparent = false);
+  ShadeProgram& shade_program(AoMode ao, bool ellipsoids, bool bonds, bool transparent = false,
+                              bool contact = false);
+  void upload_contacts();  // the CPU's contact lists, for the GL shading pass
   void make_transparency_targets();
   void transparent_gl(const Sphere* spheres, size_t count, const BondSet* bonds, bool cpu_cones,
                       DepthRange range, const Camera& camera, const RenderStyle& style,
@@ -167,8 +173,8 @@ class OSAO_EXPORT SphereRenderer {
   ReadBack read_back_;
   // The first pass: ids and depth.
   VisibilityProgram sphere_visibility_, ellipsoid_visibility_, bond_visibility_;
-  // The second, over the picture: [ellipsoids][bonds][AoMode], built when first used.
-  ShadeProgram shade_programs_[2][2][kAoModes];
+  // The second, over the picture: [contact][ellipsoids][bonds][AoMode], built when first used.
+  ShadeProgram shade_programs_[2][2][2][kAoModes];
   ShadeProgram transparent_programs_[2][kAoModes];  // [bonds][AoMode]
   SphereAoProgram sphere_ao_program_;
   BoxProgram box_program_;
@@ -192,6 +198,13 @@ class OSAO_EXPORT SphereRenderer {
   std::vector<Bond> bond_staging_;         // the halves drawn, their atoms' indices in it
   std::vector<int32_t> bond_atom_index_;   // per atom of the frame: its index there, or -1
   std::vector<float> window_depth_;        // a culled frame's depths, as uploaded
+  // The contact term: other ranks' spheres near this one's, this rank's with them (the
+  // occluders), and the CPU's lists as the GL pass reads them (shade.frag's CONTACT).
+  std::vector<Sphere> neighbours_, occluders_;
+  GlBuffer contact_range_, contact_near_, contact_axes_;
+  size_t contact_range_capacity_ = 0, contact_near_capacity_ = 0, contact_axes_capacity_ = 0;
+  std::vector<uint32_t> contact_range_staging_;
+  std::vector<float> contact_near_staging_;
   // Transparent spheres: theirs and their AO factors (capacities in bytes); the opaque depth
   // they are tested against, their sums (a layer per plane), a framebuffer without attachments.
   GlBuffer transparent_spheres_, transparent_ambient_;

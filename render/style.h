@@ -40,6 +40,7 @@ struct RenderStyle {
   float ao_offset = 0.5f;  // `offset`: paper modes' fetch distance in voxel edges
   // Cone modes (docs/deck.md); distances in voxel edges.
   float mean_radius = 0.5f;    // set per frame from the particles
+  float max_radius = 0;        // set per frame: every rank's largest radius (0: this frame's)
   int cone_levels = 4;         // `cone_levels`: mip levels each cone steps through
   float cone_start = 1.5f;     // `cone_start`: first sample's distance
   float cone_spread = 1.5f;    // `cone_spread`: level l is read from 2^l of this on
@@ -47,6 +48,10 @@ struct RenderStyle {
   int cone_count = 4;          // `cones`: tilted cones around the normal
   float cone_tilt = 45;        // `cone_tilt`: their angle from the normal, degrees
   float cone_tilt_weight = 1;  // `cone_weight`: each one's weight against the normal's
+  // vertex_cones' contact term (render/cpu/contact.h), in place of the near sample: the
+  // neighbours within `contact` x the two radii, 0: none; `contact_strength` its exponent.
+  float contact = 0;
+  float contact_strength = 1;
 };
 
 enum class Projection { orthographic, perspective };

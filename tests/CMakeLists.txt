@@ -123,7 +123,8 @@ if(OSAO_MPIEXEC)
     "4 mixed every_rank" "3 slabs per_gpu" "3 fsaa every_rank" "2 deferred every_rank"
     "3 bad every_rank" "1 transparent" "3 transparent" "2 tmixed" "3 tmixed"
     "3 transparent every_rank" "3 tmixed every_rank" "4 fail-transparency"
-    "4 fail-transparency every_rank")
+    "4 fail-transparency every_rank" "1 contact" "3 contact" "3 cmixed" "3 contact every_rank"
+    "2 cmixed every_rank" "3 cmixed every_rank")
   foreach(case ${cases})
     separate_arguments(parts UNIX_COMMAND "${case}")
     list(GET parts 0 ranks)
@@ -175,6 +176,14 @@ if(OSAO_MPIEXEC)
         ${OSAO_MPI_OUT}/${case}/f.000000000.png 1 5)
     set_tests_properties(mpi_image_${case} PROPERTIES LABELS mpi
       FIXTURES_REQUIRED "mpi_1_transparent;mpi_${case}")
+  endforeach()
+  # The contact term's neighbours on other ranks come in the halo exchange: any ranks, any split.
+  foreach(case 3_contact 3_cmixed 3_contact_every_rank 2_cmixed_every_rank 3_cmixed_every_rank)
+    add_test(NAME mpi_image_${case}
+      COMMAND image_check same ${OSAO_MPI_OUT}/1_contact/f.000000000.png
+        ${OSAO_MPI_OUT}/${case}/f.000000000.png 1 5)
+    set_tests_properties(mpi_image_${case} PROPERTIES LABELS mpi
+      FIXTURES_REQUIRED "mpi_1_contact;mpi_${case}")
   endforeach()
   # Every way of compositing equals a serial merge, pixel for pixel.
   add_executable(mpi_composite mpi_composite.cpp)

@@ -379,8 +379,9 @@ int main(int argc, char** argv) {
   Scene mine;
   mine.box = all.box;
   for (size_t i = 0; i < all.type.size(); ++i)
-    if ((mode == "mixed" || mode == "tmixed" ? int(i % size) : owner(all.xyz[3 * i], size, mode)) ==
-        rank) {
+    if ((mode == "mixed" || mode == "tmixed" || mode == "cmixed"
+             ? int(i % size)
+             : owner(all.xyz[3 * i], size, mode)) == rank) {
       for (int a = 0; a < 3; ++a) mine.xyz.push_back(all.xyz[3 * i + a]);
       mine.type.push_back(all.type[i]);
     }
@@ -395,8 +396,12 @@ int main(int argc, char** argv) {
   p.position_stride = 24;
   p.type = mine.type.data(), p.type_stride = 4;
 
-  const std::string deck = "every 1 size 320 240 view 70 20 zoom 1.6 box yes log none\n" +
-                           renderers + "ao fragment output " + out + "/f.*.png\n" +
+  // contact, cmixed: the default AO (vertex_cones with its contact term, whose neighbours cross
+  // the ranks' boundaries), drawn by the CPU (no box outline).
+  const bool contact = mode == "contact" || mode == "cmixed";
+  const std::string deck = std::string("every 1 size 320 240 view 70 20 zoom 1.6 log none\n") +
+                           (contact ? "box no ao vertex_cones\n" : "box yes ao fragment\n") +
+                           renderers + "output " + out + "/f.*.png\n" +
                            (mode == "fsaa" ? "fsaa yes\n" : "") +
                            (mode == "transparent" || mode == "tmixed" || mode == "fail-transparency"
                                 ? "opacity 1 0.4 opacity 4 0.25\n"

@@ -164,6 +164,8 @@ TEST(Deck, EveryKeywordParses) {
       {"cones", "6"},
       {"cone_tilt", "50"},
       {"cone_weight", "0.5"},
+      {"contact", "1.5"},
+      {"contact_strength", "0.8"},
       {"voxel", "1.5"},
       {"strength", "1.5"},
       {"offset", "0.4"},

@@ -42,6 +42,17 @@ void read_cone_near(Cursor& c, Settings& s) {
       "the distance of vertex_cones' per-pixel near sample in voxel edges (0: none)", 0, 10));
 }
 
+// `contact`
+void read_contact(Cursor& c, Settings& s) {
+  s.style.contact = float(c.number(
+      "the contact term's reach in sums of the two radii (0: none, the near sample)", 0, 4));
+}
+
+// `contact_strength`
+void read_contact_strength(Cursor& c, Settings& s) {
+  s.style.contact_strength = float(c.number("the contact term's strength", 0, 10));
+}
+
 // `cones`
 void read_cones(Cursor& c, Settings& s) {
   s.style.cone_count = c.integer("the tilted cones around the normal", 0, 16);
@@ -114,6 +125,8 @@ const KeywordTable& ao_keywords() {
       {"cone_spread", read_cone_spread},
       {"cone_near", read_cone_near},
       {"cones", read_cones},
+      {"contact", read_contact},
+      {"contact_strength", read_contact_strength},
       {"cone_tilt", read_cone_tilt},
       {"cone_weight", read_cone_weight},
       {"strength", read_strength},

@@ -134,6 +134,53 @@ bool MpiCollectives::reduce_range(bool ok, double& lo, double& hi, std::vector<d
   return true;
 }
 
+bool MpiCollectives::exchange_neighbours(bool ok, const std::vector<Sphere>& own, float reach,
+                                         float& max_radius, std::vector<Sphere>& near) {
+  near.clear();
+  // Whether every rank is well, and the largest radius, in one reduction.
+  float mine[2] = {ok ? 0.0f : 1.0f, max_radius};
+  MPI_Allreduce(MPI_IN_PLACE, mine, 2, MPI_FLOAT, MPI_MAX, comm_);
+  if (mine[0] > 0) return false;
+  max_radius = mine[1];
+  const float r = reach * max_radius;
+  // Each rank's box of sphere centres; a rank sends another the spheres within r of its box.
+  std::vector<float> boxes(6 * static_cast<size_t>(size));
+  float box[6] = {INFINITY, INFINITY, INFINITY, -INFINITY, -INFINITY, -INFINITY};
+  for (const Sphere& s : own) {
+    const float c[3] = {s.x, s.y, s.z};
+    for (int a = 0; a < 3; ++a)
+      box[a] = std::min(box[a], c[a]), box[3 + a] = std::max(box[3 + a], c[a]);
+  }
+  MPI_Allgather(box, 6, MPI_FLOAT, boxes.data(), 6, MPI_FLOAT, comm_);
+  std::vector<std::vector<Sphere>> out(static_cast<size_t>(size));
+  for (int k = 0; k < size; ++k) {
+    if (k == rank) continue;
+    const float* b = boxes.data() + 6 * size_t(k);
+    if (!(b[0] <= b[3])) continue;  // no spheres there
+    for (const Sphere& s : own)
+      if (s.x >= b[0] - r && s.x <= b[3] + r && s.y >= b[1] - r && s.y <= b[4] + r &&
+          s.z >= b[2] - r && s.z <= b[5] + r)
+        out[size_t(k)].push_back(s);
+  }
+  std::vector<int> send_counts(static_cast<size_t>(size)),
+      receive_counts(static_cast<size_t>(size));
+  std::vector<int> send_at(static_cast<size_t>(size)), receive_at(static_cast<size_t>(size));
+  std::vector<Sphere> sending;
+  for (int k = 0; k < size; ++k) {
+    send_at[size_t(k)] = int(sending.size() * sizeof(Sphere));
+    send_counts[size_t(k)] = int(out[size_t(k)].size() * sizeof(Sphere));
+    sending.insert(sending.end(), out[size_t(k)].begin(), out[size_t(k)].end());
+  }
+  MPI_Alltoall(send_counts.data(), 1, MPI_INT, receive_counts.data(), 1, MPI_INT, comm_);
+  size_t bytes = 0;
+  for (int k = 0; k < size; ++k)
+    receive_at[size_t(k)] = int(bytes), bytes += size_t(receive_counts[size_t(k)]);
+  near.resize(bytes / sizeof(Sphere));
+  MPI_Alltoallv(sending.data(), send_counts.data(), send_at.data(), MPI_BYTE, near.data(),
+                receive_counts.data(), receive_at.data(), MPI_BYTE, comm_);
+  return true;
+}
+
 bool MpiCollectives::agree(bool ok, osao_status& status, std::string& message) {
   int first = ok ? INT_MAX : rank;
   MPI_Allreduce(MPI_IN_PLACE, &first, 1, MPI_INT, MPI_MIN, comm_);

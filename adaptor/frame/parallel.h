@@ -30,6 +30,8 @@ class MpiCollectives : public Collectives {
                      const Box* box) override;
   bool reduce_volume(bool ok, VolumeData& density) override;
   bool reduce_range(bool ok, double& lo, double& hi, std::vector<double>& counts) override;
+  bool exchange_neighbours(bool ok, const std::vector<Sphere>& own, float reach, float& max_radius,
+                           std::vector<Sphere>& near) override;
 
   // Every rank says whether its part succeeded; if one did not, every rank gets the status and
   // message of the lowest failing rank and false. One allreduce when all is well.

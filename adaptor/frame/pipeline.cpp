@@ -294,6 +294,17 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
       halves.erase(opaque_halves, halves.end());
     }
   }
+  // The contact term's occluders from the other drawing ranks, and the radius that sets its
+  // grid's lattice on every rank alike (render/cpu/contact.h).
+  neighbours_.clear();
+  max_radius_ = 0;
+  if (have_volume && s.style.ao == AoMode::vertex_cones && s.style.contact > 0) {
+    for (const Sphere& p : spheres_) max_radius_ = std::max(max_radius_, p.radius);
+    if (collectives && collectives->composites())
+      guarded.agreed(collectives->exchange_neighbours(guarded.ok(), spheres_, 2 * s.style.contact,
+                                                      max_radius_, neighbours_));
+  }
+  renderer_->set_neighbours(neighbours_);
   keep(box, global, mean_radius, have_volume, collectives && collectives->composites());
 }
 
@@ -483,6 +494,7 @@ void FramePipeline::view_camera(const ViewSettings& view, Camera& camera,
   camera = make_camera(view, framing_, f * settings_.width, f * settings_.height, &framed_bounds_);
   style = settings_.style;
   style.mean_radius = float(mean_radius_);
+  style.max_radius = max_radius_;
   if (!have_volume_) style.ao = AoMode::off;
   if (parallel_ || transparent()) style.read_depth = true;  // compositing, transparency need it
 }

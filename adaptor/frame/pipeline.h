@@ -48,6 +48,17 @@ class Collectives {
   // has packed. A rendering rank that cannot take them all releases its ranks and throws; they
   // throw OtherRankFailed.
   virtual void hand_over(std::vector<Sphere>&, std::vector<Ellipsoid>&, BondSet&) {}
+  // For the contact term (render/cpu/contact.h), over the ranks that draw, after the volume's
+  // reduction: into `near`, the spheres of every other such rank that lie within the reach of
+  // this rank's (`reach` x the largest radius of any rank's spheres), and into max_radius that
+  // radius (this rank's, `own`'s largest, in; every rank's out). Nothing where one rank draws.
+  // False on every rank if one passed ok false.
+  virtual bool exchange_neighbours(bool ok, const std::vector<Sphere>& own, float reach,
+                                   float& max_radius, std::vector<Sphere>& near) {
+    (void)own, (void)reach, (void)max_radius;
+    near.clear();
+    return ok;
+  }
   // Whether a rank's picture is composited with other ranks' (its depth then read back).
   virtual bool composites() const { return true; }
 };
@@ -138,7 +149,11 @@ class FramePipeline {
   std::optional<SphereRenderer> renderer_;  // absent on a rank that hands its particles over
   std::vector<Sphere> spheres_;
   std::vector<Sphere> transparent_;  // the spheres less than opaque, out of spheres_
-  BondSet transparent_bonds_;        // the half bonds at them, out of bonds_
+  // The contact term's: other drawing ranks' spheres near this one's, and the largest radius of
+  // every rank's.
+  std::vector<Sphere> neighbours_;
+  float max_radius_ = 0;
+  BondSet transparent_bonds_;  // the half bonds at them, out of bonds_
   double transparent_ms_ = 0;
   std::vector<Ellipsoid> ellipsoids_;  // particles with a shape (pack_ellipsoids)
   BondSet bonds_;                      // half bonds (pack_bonds), with `bond` on

@@ -38,6 +38,12 @@ class NodeRenderers : public Collectives {
   }
   void hand_over(std::vector<Sphere>& spheres, std::vector<Ellipsoid>& ellipsoids,
                  BondSet& bonds) override;
+  bool exchange_neighbours(bool ok, const std::vector<Sphere>& own, float reach, float& max_radius,
+                           std::vector<Sphere>& near) override {
+    if (compositor_) return compositor_->exchange_neighbours(ok, own, reach, max_radius, near);
+    near.clear();
+    return ok;
+  }
   bool composites() const override { return compositor_ != nullptr; }
   // Whether this rank draws (false: its particles go to its run's first rank).
   bool renders() const { return renders_; }

@@ -81,6 +81,11 @@ const std::vector<uint32_t>& CpuPasses::sphere_ambient(const AoParams& ao, const
   return ambient_;
 }
 
+void CpuPasses::find_contacts(const Sphere* all, size_t count, const Sphere* visible,
+                              size_t visible_count, float range, float max_radius) {
+  osao::find_contacts(all, count, visible, visible_count, range, max_radius, contacts_);
+}
+
 void CpuPasses::shade(const Sphere* spheres, size_t count, const AoParams* ao, int x, int y,
                       int width, int height, const Camera& camera, const RenderStyle& style,
                       FrameImage& out) const {
@@ -94,6 +99,7 @@ void CpuPasses::shade(const Sphere* spheres, size_t count, const AoParams* ao, i
     in.sphere_ambient = ambient_.data();
     in.volume = &volume_;
     in.ao = *ao;
+    if (style.contact > 0) in.contacts = &contacts_, in.contact_strength = style.contact_strength;
   }
   shade_on_cpu(in, camera, style, dump_image_lights(style), out);
 }

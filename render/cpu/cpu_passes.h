@@ -11,6 +11,7 @@
 
 #include "ao_params.h"
 #include "camera.h"
+#include "cpu/contact.h"
 #include "cpu/occlusion.h"
 #include "density_volume.h"
 #include "frame.h"
@@ -63,6 +64,11 @@ class CpuPasses {
   // vertex_cones' six factors of each sphere (cone_ambient), valid until the next call.
   const std::vector<uint32_t>& sphere_ambient(const AoParams& ao, const Sphere* spheres,
                                               size_t count);
+  // vertex_cones' contact term: the neighbours of the culled spheres `visible` among all of the
+  // frame's spheres, for the next shade (style.contact > 0).
+  void find_contacts(const Sphere* all, size_t count, const Sphere* visible, size_t visible_count,
+                     float range, float max_radius);
+  const ContactLists& contacts() const { return contacts_; }
   // The culled spheres' pixels in the rectangle (GL window coordinates) shaded into `out`, as
   // the GPU's passes and their read-back would leave them; `ao` null: no ambient occlusion,
   // else vertex_cones from the last sphere_ambient.
@@ -86,6 +92,7 @@ class CpuPasses {
   size_t culled_spheres_ = 0;        // the spheres before the bounding spheres in that cull
   size_t culled_bonds_from_ = 0;     // where the half bonds' bounding spheres start in it
   std::vector<uint32_t> ambient_;
+  ContactLists contacts_;
 };
 
 }  // namespace osao

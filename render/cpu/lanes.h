@@ -42,6 +42,17 @@ inline float exp2_lanes(float x) {
   std::memcpy(&scale, &bits, sizeof scale);
   return e * scale;
 }
+// 1 / sqrt(x) for a normal positive x, to about 5e-6 relative, without a division or a square
+// root (each a slow lane operation): a first guess from the float's bits, two Newton steps.
+inline float inverse_sqrt(float x) {
+  int32_t bits;
+  std::memcpy(&bits, &x, sizeof bits);
+  bits = 0x5f3759df - (bits >> 1);
+  float y;
+  std::memcpy(&y, &bits, sizeof y);
+  y *= 1.5f - 0.5f * x * y * y;
+  return y * (1.5f - 0.5f * x * y * y);
+}
 inline float log2_lanes(float x) {
   int32_t bits;
   std::memcpy(&bits, &x, sizeof bits);

@@ -31,8 +31,9 @@ struct Frame {
 struct Block {
   float center[3][kBlock], radius[kBlock];
   uint32_t color[kBlock], plus[kBlock], minus[kBlock], hit[kBlock];
-  float n[3][kBlock];      // view-space unit normal at the hit
-  float world[3][kBlock];  // the same in the world, normalized
+  uint32_t sphere[kBlock];  // the index of the pixel's sphere
+  float n[3][kBlock];       // view-space unit normal at the hit
+  float world[3][kBlock];   // the same in the world, normalized
   float ambient[kBlock], near[kBlock];
   uint32_t rgba[kBlock];
   float px[kBlock], py[kBlock];  // the pixel centres, view space
@@ -119,14 +120,41 @@ OSAO_LANES void light(const Lights& L, ShadeMode mode, uint32_t background, int 
   }
 }
 
+// The contact term (cpu/contact.h) into the ambient factors: times each pixel's visibility,
+// over the share of it the cones saw already (kContactShare).
+OSAO_LANES void contact(const ContactLists& lists, float strength, int m, Block& b) {
+  for (int i = 0; i < m; ++i) {
+    if (!b.hit[i]) continue;
+    const float n[3] = {b.world[0][i], b.world[1][i], b.world[2][i]};
+    b.near[i] = contact_visibility(lists, b.sphere[i], b.radius[i], n);
+  }
+  for (int i = 0; i < m; ++i) {
+    const float* axes = lists.axes.data() + 6 * size_t(b.hit[i] ? b.sphere[i] : 0);
+    float seen = 0, sum = 0;
+    for (int a = 0; a < 3; ++a) {
+      const float n = b.world[a][i], w = n * n;
+      seen += w * (n >= 0 ? axes[a] : axes[a + 3]);
+      sum += w;
+    }
+    seen = std::max(seen / std::max(sum, 1e-30f), 1e-6f);
+    const float v = std::max(b.near[i], 1e-6f);
+    const float factor = exp2_lanes(strength * log2_lanes(v) - kContactShare * log2_lanes(seen));
+    b.ambient[i] = b.hit[i] ? std::min(b.ambient[i] * factor, 1.0f) : b.ambient[i];
+  }
+}
+
 // The surface, ambient factor and lit colour of a block whose spheres (and, with `factors`,
-// their six factors) are filled in; `volume`: vertex_cones' near sample, where ao.cone_near > 0.
+// their six factors) are filled in; `volume`: vertex_cones' near sample, where ao.cone_near > 0,
+// unless `contacts` gives the contact term in its place.
 void lit_surface(const Frame& f, const RenderStyle& style, const Lights& L, bool factors,
-                 const DensityVolume* volume, const AoParams& ao, int m, Block& b) {
+                 const DensityVolume* volume, const AoParams& ao, const ContactLists* contacts,
+                 float contact_strength, int m, Block& b) {
   surface(f, m, b);
   if (factors) {
     axis_ambient(m, b);
-    if (volume && ao.cone_near > 0) {
+    if (contacts) {
+      contact(*contacts, contact_strength, m, b);
+    } else if (volume && ao.cone_near > 0) {
       const SurfacePoints at{
           {b.center[0], b.center[1], b.center[2]}, b.radius, {b.world[0], b.world[1], b.world[2]}};
       near_visibility(*volume, ao, at, size_t(m), b.near);
@@ -147,7 +175,7 @@ void shade_block(const ShadingInput& in, const Frame& f, const RenderStyle& styl
     const uint32_t id = ids[i];
     const uint32_t k = id ? id - 1 : 0;
     const Sphere& s = in.spheres[k];
-    b.hit[i] = id != 0, any |= id != 0;
+    b.hit[i] = id != 0, any |= id != 0, b.sphere[i] = k;
     b.center[0][i] = s.x, b.center[1][i] = s.y, b.center[2][i] = s.z, b.radius[i] = s.radius;
     b.color[i] = s.rgba;
     if (in.sphere_ambient)
@@ -158,7 +186,8 @@ void shade_block(const ShadingInput& in, const Frame& f, const RenderStyle& styl
     return;
   }
   for (int i = 0; i < m; ++i) b.px[i] = pixel_x(f, x0 + i), b.py[i] = pixel_y(f, gy);
-  lit_surface(f, style, L, in.sphere_ambient != nullptr, in.volume, in.ao, m, b);
+  lit_surface(f, style, L, in.sphere_ambient != nullptr, in.volume, in.ao, in.contacts,
+              in.contact_strength, m, b);
 }
 
 // The view-space frame of shade_on_cpu and transparent_on_cpu.
@@ -201,7 +230,7 @@ void add_fragments(const TransparentInput& in, const Frame& f, const RenderStyle
     if (in.sphere_ambient)
       b.plus[i] = in.sphere_ambient[2 * k], b.minus[i] = in.sphere_ambient[2 * k + 1];
   }
-  lit_surface(f, style, L, in.sphere_ambient != nullptr, nullptr, in.ao, m, b);
+  lit_surface(f, style, L, in.sphere_ambient != nullptr, nullptr, in.ao, nullptr, 1, m, b);
   const float alpha = byte_of(s.rgba, 3);
   const uint32_t reveal = uint32_t(-std::log2(1.0f - alpha) * float(kRevealUnit) + 0.5f);
   const float scale = float(1 / (in.far - in.near));

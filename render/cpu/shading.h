@@ -11,6 +11,7 @@
 
 #include "camera.h"
 #include "cpu/cones.h"
+#include "cpu/contact.h"
 #include "density_volume.h"
 #include "frame.h"
 #include "lights.h"
@@ -30,6 +31,10 @@ struct ShadingInput {
   const uint32_t* sphere_ambient = nullptr;
   const DensityVolume* volume = nullptr;
   AoParams ao{};  // ao.cone_near 0: no near sample
+  // vertex_cones' contact term (cpu/contact.h): each sphere's neighbours, in place of the near
+  // sample; null: none.
+  const ContactLists* contacts = nullptr;
+  float contact_strength = 1;
 };
 
 // The picture, as the GPU's pass would have left it and SphereRenderer reads it back: colour,

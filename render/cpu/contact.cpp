@@ -1,0 +1,271 @@
+#include "cpu/contact.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <omp.h>
+
+#include "cpu/lanes.h"
+#include "threads.h"
+
+namespace osao {
+
+namespace {
+
+constexpr uint32_t kOff = std::numeric_limits<uint32_t>::max();
+// At most this many cells: a scene far wider than its spheres gets cells wider than the reach.
+constexpr size_t kMaxCells = size_t(1) << 22;
+// A neighbour's weight falls from 1 to 0 over this share of its range (the far end).
+constexpr float kFade = 0.25f;
+// Cells are the reach / kSpan wide, and a sphere's neighbours lie within kSpan cells of its own:
+// 5^3 cells of half the reach hold 0.58 of the candidates of 3^3 of the whole reach.
+constexpr int kSpan = 2;
+
+// A grid of cubic cells over the visible spheres' box widened by kSpan cells, on a lattice of
+// multiples of its edge, holding copies of those of all spheres that lie within kSpan cells of a
+// visible sphere's, cell by cell and in position order within each: scans read memory in order,
+// and any rank lists a sphere's neighbours in the same order.
+struct Grid {
+  float lo[3] = {0, 0, 0}, inv_cell = 1;
+  int n[3] = {1, 1, 1};
+  const uint32_t* start = nullptr;  // cell c's spheres: sphere[start[c] .. start[c + 1])
+  const Sphere* sphere = nullptr;
+  // The cell of a point, or kOff outside the grid.
+  uint32_t of(float x, float y, float z) const {
+    const float q[3] = {(x - lo[0]) * inv_cell, (y - lo[1]) * inv_cell, (z - lo[2]) * inv_cell};
+    int c[3];
+    for (int a = 0; a < 3; ++a) {
+      c[a] = floor_int(q[a]);
+      if (c[a] < 0 || c[a] >= n[a]) return kOff;
+    }
+    return uint32_t((size_t(c[2]) * n[1] + c[1]) * n[0] + c[0]);
+  }
+  // The cell's coordinates.
+  void split(uint32_t c, int& x, int& y, int& z) const {
+    x = int(c % uint32_t(n[0])), y = int(c / uint32_t(n[0]) % uint32_t(n[1]));
+    z = int(c / uint32_t(n[0]) / uint32_t(n[1]));
+  }
+};
+
+// A sphere's place in the position order: x, then y, then z, then the radius.
+bool before(const Sphere& p, const Sphere& q) {
+  if (p.x != q.x) return p.x < q.x;
+  if (p.y != q.y) return p.y < q.y;
+  if (p.z != q.z) return p.z < q.z;
+  return p.radius < q.radius;
+}
+
+Grid make_grid(const Sphere* all, size_t count, const Sphere* visible, size_t visible_count,
+               float range, float max_radius, ContactLists::Work& w) {
+  float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (size_t k = 0; k < visible_count; ++k) {
+    const float c[3] = {visible[k].x, visible[k].y, visible[k].z};
+    for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], c[a]), hi[a] = std::max(hi[a], c[a]);
+  }
+  float r_max = max_radius;
+  for (size_t i = 0; i < count; ++i) r_max = std::max(r_max, all[i].radius);
+  Grid g;
+  float cell = std::max(range * 2 * r_max / kSpan, 1e-6f);  // the farthest any pair reaches
+  size_t cells = 0;
+  for (;;) {
+    cells = 1;
+    for (int a = 0; a < 3; ++a) {
+      const float first = std::floor(lo[a] / cell) - kSpan;
+      const float last = std::floor(hi[a] / cell) + kSpan;
+      g.lo[a] = first * cell;
+      g.n[a] = int(last - first) + 1;
+      cells *= size_t(g.n[a]);
+    }
+    if (cells <= kMaxCells) break;
+    cell *= 2;
+  }
+  g.inv_cell = 1 / cell;
+  // Only the spheres of cells near a visible sphere's can be anyone's neighbour.
+  w.wanted.assign(cells, 0);
+  for (size_t k = 0; k < visible_count; ++k) {
+    int cx, cy, cz;
+    g.split(g.of(visible[k].x, visible[k].y, visible[k].z), cx, cy, cz);
+    for (int z = std::max(cz - kSpan, 0); z <= std::min(cz + kSpan, g.n[2] - 1); ++z)
+      for (int y = std::max(cy - kSpan, 0); y <= std::min(cy + kSpan, g.n[1] - 1); ++y) {
+        const size_t row = (size_t(z) * g.n[1] + y) * g.n[0];
+        std::fill(w.wanted.begin() + long(row) + std::max(cx - kSpan, 0),
+                  w.wanted.begin() + long(row) + std::min(cx + kSpan, g.n[0] - 1) + 1, 1);
+      }
+  }
+  // Binned by threads, each its own share of the spheres with counts of its own, then placed:
+  // thread 0's first in each cell (the order within a cell is set by the sort below).
+  const int threads = thread_budget();
+  w.cell_of.resize(count);
+  w.counts.assign(size_t(threads) * cells, 0);
+  w.cell_start.assign(cells + 1, 0);
+#pragma omp parallel num_threads(threads)
+  {
+    const int t = omp_get_thread_num(), team = omp_get_num_threads();
+    const size_t i0 = count * t / team, i1 = count * (t + 1) / team;
+    uint32_t* mine = w.counts.data() + size_t(t) * cells;
+    for (size_t i = i0; i < i1; ++i) {
+      uint32_t c = g.of(all[i].x, all[i].y, all[i].z);
+      if (c != kOff && (!w.wanted[c] || !(all[i].radius > 0))) c = kOff;
+      w.cell_of[i] = c;
+      if (c != kOff) ++mine[c];
+    }
+#pragma omp barrier
+#pragma omp single
+    {
+      uint32_t at = 0;
+      for (size_t c = 0; c < cells; ++c) {
+        w.cell_start[c] = at;
+        for (int k = 0; k < team; ++k) {
+          uint32_t& n = w.counts[size_t(k) * cells + c];
+          const uint32_t here = n;
+          n = at, at += here;  // the count becomes where the thread's spheres of cell c go
+        }
+      }
+      w.cell_start[cells] = at;
+      w.cell_spheres.resize(at);
+    }
+    for (size_t i = i0; i < i1; ++i)
+      if (w.cell_of[i] != kOff) w.cell_spheres[mine[w.cell_of[i]]++] = all[i];
+  }
+  const long n_cells = long(cells);
+#pragma omp parallel for schedule(dynamic, 4096) num_threads(thread_budget())
+  for (long c = 0; c < n_cells; ++c)
+    std::sort(w.cell_spheres.begin() + w.cell_start[c],
+              w.cell_spheres.begin() + w.cell_start[c + 1], before);
+  g.start = w.cell_start.data();
+  g.sphere = w.cell_spheres.data();
+  return g;
+}
+
+// Appends sphere s's neighbours to `out` (n of them so far), padded to kContactLanes. The cells
+// of one row (x) within reach are one run of the grid's spheres; each candidate is written and
+// counted only if it is a neighbour, without a branch (most are not, and a branch would be
+// mispredicted at most of them).
+void list_neighbours(const Grid& g, const Sphere& s, float range, ContactColumns& out, size_t& n) {
+  int cx, cy, cz;
+  g.split(g.of(s.x, s.y, s.z), cx, cy, cz);
+  const int x0 = std::max(cx - kSpan, 0), x1 = std::min(cx + kSpan, g.n[0] - 1);
+  for (int z = std::max(cz - kSpan, 0); z <= std::min(cz + kSpan, g.n[2] - 1); ++z)
+    for (int y = std::max(cy - kSpan, 0); y <= std::min(cy + kSpan, g.n[1] - 1); ++y) {
+      const size_t row = (size_t(z) * g.n[1] + y) * g.n[0];
+      const uint32_t first = g.start[row + x0], last = g.start[row + x1 + 1];
+      if (out.weight.size() < n + (last - first) + kContactLanes)
+        out.resize(2 * (n + (last - first) + kContactLanes));
+      float *ux = out.u[0].data(), *uy = out.u[1].data(), *uz = out.u[2].data();
+      float *reach = out.reach.data(), *inv_radius = out.inv_radius.data();
+      float *radius = out.radius.data(), *weight = out.weight.data();
+      for (uint32_t at = first; at < last; ++at) {
+        const Sphere& o = g.sphere[at];
+        const float u[3] = {o.x - s.x, o.y - s.y, o.z - s.z};
+        const float d2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+        const float cut = range * (s.radius + o.radius);
+        const float w = std::min((cut - std::sqrt(d2)) / (kFade * cut), 1.0f);
+        ux[n] = u[0], uy[n] = u[1], uz[n] = u[2], reach[n] = d2 + s.radius * s.radius;
+        inv_radius[n] = 1 / o.radius, radius[n] = o.radius, weight[n] = w;
+        n += size_t(w > 0 && !(d2 == 0 && o.radius == s.radius));  // near, and not itself
+      }
+    }
+  for (; n % kContactLanes; ++n) {
+    out.u[0][n] = out.u[1][n] = out.u[2][n] = 0;
+    out.reach[n] = out.inv_radius[n] = 1, out.radius[n] = out.weight[n] = 0;
+  }
+}
+
+void copy_into(const std::vector<float>& from, size_t n, std::vector<float>& to, size_t at) {
+  std::copy(from.begin(), from.begin() + long(n), to.begin() + long(at));
+}
+
+}  // namespace
+
+void ContactColumns::resize(size_t n) {
+  for (auto* v : {&u[0], &u[1], &u[2], &reach, &inv_radius, &radius, &weight}) v->resize(n);
+}
+
+void find_contacts(const Sphere* all, size_t count, const Sphere* visible, size_t visible_count,
+                   float range, float max_radius, ContactLists& out) {
+  out.first.assign(visible_count, 0);
+  out.last.assign(visible_count, 0);
+  out.axes.assign(6 * visible_count, 1.0f);
+  if (visible_count == 0) return;
+  ContactLists::Work& w = out.work;
+  const Grid g = make_grid(all, count, visible, visible_count, range, max_radius, w);
+  // The visible spheres taken cell by cell, so that neighbouring ones read the same rows of the
+  // grid while they are in cache (visible spheres of a random packing come in no such order).
+  w.by_cell.resize(visible_count);
+  for (size_t k = 0; k < visible_count; ++k)
+    w.by_cell[k] = uint64_t(g.of(visible[k].x, visible[k].y, visible[k].z)) << 32 | k;
+  std::sort(w.by_cell.begin(), w.by_cell.end());
+  // Each thread lists the neighbours of a share of them, then copies its lists to their place.
+  const int threads = thread_budget();
+  w.part.resize(size_t(threads));
+  w.offset.assign(size_t(threads) + 1, 0);
+#pragma omp parallel num_threads(threads)
+  {
+    const int t = omp_get_thread_num(), team = omp_get_num_threads();
+    const size_t i0 = visible_count * t / team, i1 = visible_count * (t + 1) / team;
+    ContactColumns& mine = w.part[size_t(t)];
+    size_t n = 0;
+    for (size_t i = i0; i < i1; ++i) {
+      const uint32_t k = uint32_t(w.by_cell[i]);
+      out.first[k] = uint32_t(n);
+      list_neighbours(g, visible[k], range, mine, n);
+      out.last[k] = uint32_t(n);
+    }
+    w.offset[size_t(t) + 1] = n;
+#pragma omp barrier
+#pragma omp single
+    {
+      for (int i = 0; i < team; ++i) w.offset[size_t(i) + 1] += w.offset[size_t(i)];
+      out.near.resize(w.offset[size_t(team)]);
+    }
+    const size_t at = w.offset[size_t(t)];
+    for (int a = 0; a < 3; ++a) copy_into(mine.u[a], n, out.near.u[a], at);
+    copy_into(mine.reach, n, out.near.reach, at);
+    copy_into(mine.inv_radius, n, out.near.inv_radius, at);
+    copy_into(mine.radius, n, out.near.radius, at);
+    copy_into(mine.weight, n, out.near.weight, at);
+    for (size_t i = i0; i < i1; ++i) {
+      const uint32_t k = uint32_t(w.by_cell[i]);
+      out.first[k] += uint32_t(at), out.last[k] += uint32_t(at);
+    }
+#pragma omp barrier
+    // The term at the six points where the axes leave each sphere.
+    for (size_t i = i0; i < i1; ++i) {
+      const uint32_t k = uint32_t(w.by_cell[i]);
+      for (int a = 0; a < 6; ++a) {
+        float normal[3] = {0, 0, 0};
+        normal[a % 3] = a < 3 ? 1.0f : -1.0f;
+        out.axes[6 * k + a] = contact_visibility(out, k, visible[k].radius, normal);
+      }
+    }
+  }
+}
+
+// The neighbours kContactLanes at a time, each lane's product kept apart and the lanes
+// multiplied in a fixed order at the end: vector lanes without reordering any product.
+OSAO_LANES float contact_visibility(const ContactLists& lists, uint32_t k, float r,
+                                    const float n[3]) {
+  float keep[kContactLanes];
+  for (float& v : keep) v = 1;
+  const ContactColumns& c = lists.near;
+  const float *ux = c.u[0].data(), *uy = c.u[1].data(), *uz = c.u[2].data();
+  const float *reach = c.reach.data(), *inv_radius = c.inv_radius.data();
+  const float *radius = c.radius.data(), *weight = c.weight.data();
+  for (uint32_t j = lists.first[k]; j < lists.last[k]; j += kContactLanes)
+    for (int l = 0; l < kContactLanes; ++l) {
+      const uint32_t i = j + uint32_t(l);
+      const float along = n[0] * ux[i] + n[1] * uy[i] + n[2] * uz[i];  // n.u
+      const float s = (along - r) * inv_radius[i];                     // n.v / R, v = u - r n
+      const float d2 = std::max(reach[i] - 2 * r * along, 1e-30f);     // |v|^2
+      const float cut = std::min(std::max(s + 1, 0.0f), 2.0f);
+      const float g = s >= 1 ? s : 0.25f * cut * cut;
+      const float q = radius[i] * inverse_sqrt(d2);  // R / |v|
+      keep[l] *= 1 - weight[i] * std::min(g * q * q * q, 1.0f);
+    }
+  float v = 1;
+  for (float x : keep) v *= x;
+  return v;
+}
+
+}  // namespace osao

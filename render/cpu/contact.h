@@ -1,0 +1,76 @@
+// The contact term of vertex_cones on the CPU: per pixel, the occlusion of the few spheres that
+// touch or nearly touch the pixel's sphere, in closed form. Where spheres touch, most of a
+// picture's shading varies inside each sphere (the dark ring where it meets its neighbours),
+// which neither the per-sphere cones nor a density sample one voxel out can follow; the
+// neighbours' own geometry can, at any voxel size.
+//
+// A sphere of radius R whose centre lies at v from a surface point with unit normal n blocks
+// the cosine-weighted share F = g(s) (R / |v|)^3 of the point's sky, s = n.v / R: g(s) = s while
+// the sphere is wholly above the horizon (s >= 1: the exact form factor cos(theta) sin^2(alpha)),
+// (s + 1)^2 / 4 while the horizon cuts it (-1 < s < 1; the exact form needs acos and atan, this
+// one meets it with the same value and slope at s = 1 and vanishes with zero slope at s = -1), 0
+// below. Several neighbours: the product of what each lets through.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "frame.h"
+
+namespace osao {
+
+// Neighbours go through the lanes this many at a time; each sphere's list is padded to it.
+constexpr int kContactLanes = 8;
+
+// How the term joins the cones: the cones read the neighbours too, blurred over a voxel, so a
+// pixel's ambient factor is multiplied by its visibility V over the share of it the cones saw
+// already, estimated as V at the six axis points, blended as the cones' six factors are, to this
+// power (0: the cones saw none of it, 1: all of it). 0.5 scored best on the AO suite, and alone
+// kept the mean error at most ssao's on every deck (bench/RESULTS.md, "The contact term").
+constexpr float kContactShare = 0.5f;
+
+// Neighbours as columns.
+struct ContactColumns {
+  std::vector<float> u[3];   // each neighbour's centre less the sphere's (world)
+  std::vector<float> reach;  // |u|^2 + r^2: a surface point's squared distance is this - 2 r n.u
+  std::vector<float> inv_radius, radius, weight;  // 1 / R, R, the fade (0: padding)
+  void resize(size_t n);
+};
+
+// For each of a frame's visible spheres, its neighbours: the spheres whose centres lie within
+// `range` x (r + R) of its centre (r its radius, R theirs), itself left out, each weighted from 1
+// down to 0 over the last quarter of that distance so that a neighbour moving out of range fades.
+// In a fixed order (cells of a lattice, by position in each), so that the same neighbours
+// multiply to the same bits on any rank, whatever order the arrays hold them in.
+struct ContactLists {
+  // Visible sphere k's neighbours are first[k] .. last[k] - 1 of `near`, a multiple of
+  // kContactLanes.
+  std::vector<uint32_t> first, last;
+  ContactColumns near;
+  // Per visible sphere: the term at the six points where the axes leave it, +x +y +z -x -y -z.
+  std::vector<float> axes;
+
+  // Working buffers, kept from frame to frame: fresh pages cost more than the work done in them.
+  struct Work {
+    std::vector<uint8_t> wanted;
+    std::vector<uint32_t> cell_start, cell_of, counts;
+    std::vector<Sphere> cell_spheres;
+    std::vector<uint64_t> by_cell;
+    std::vector<ContactColumns> part;
+    std::vector<size_t> offset;
+  } work;
+};
+
+// Finds the neighbours of visible[0..visible_count) among all[0..count) (which hold the visible
+// ones too, and the hidden spheres that may occlude them), and their six axis terms. The grid's
+// lattice follows the largest radius, all's or `max_radius` if larger: under MPI every rank's,
+// so that each lists a sphere's neighbours in the same order. OpenMP over the visible spheres.
+void find_contacts(const Sphere* all, size_t count, const Sphere* visible, size_t visible_count,
+                   float range, float max_radius, ContactLists& out);
+
+// The share of the sky that sphere k (of radius r) keeps at the surface point with world unit
+// normal n: the product over its neighbours of 1 - weight x F.
+float contact_visibility(const ContactLists& lists, uint32_t k, float r, const float n[3]);
+
+}  // namespace osao
