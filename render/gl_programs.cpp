@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "cpu/contact.h"
 #include "transparency.h"
 
 namespace osao {
@@ -88,15 +89,29 @@ VisibilityProgram::VisibilityProgram(Primitive primitive) {
   ray_ = RayLocations(program_);
 }
 
-ShadeProgram::ShadeProgram(AoMode ao, bool ellipsoids, bool bonds, bool transparent, bool contact) {
+void set_contact_grid(const Program& p, const ContactGrid& g, float range) {
+  const GLuint id = p.get();
+  glProgramUniform3f(id, p.uniform("contact_lo"), g.lo[0], g.lo[1], g.lo[2]);
+  glProgramUniform1f(id, p.uniform("contact_inv_cell"), g.inv_cell);
+  glProgramUniform3i(id, p.uniform("contact_counts"), g.n[0], g.n[1], g.n[2]);
+  glProgramUniform1i(id, p.uniform("contact_span"), kContactSpan);
+  glProgramUniform1f(id, p.uniform("contact_range"), range);
+  glProgramUniform1f(id, p.uniform("contact_fade"), kContactFade);
+}
+
+ShadeProgram::ShadeProgram(AoMode ao, bool ellipsoids, bool bonds, bool transparent,
+                           ContactSource contact) {
   static const char* const kDefines[kAoModes] = {"AO_OFF", "AO_FRAGMENT", "AO_VERTEX",
                                                  "AO_FRAGMENT_CONES", "AO_VERTEX_CONES"};
   std::vector<std::string> defines = {kDefines[int(ao)]};
   if (ellipsoids) defines.push_back("ELLIPSOIDS");
-  if (contact) defines.push_back("CONTACT");
   std::vector<std::string> files = {"lighting.glsl", "ao_shared.h", "ambient.glsl", "impostor.glsl",
                                     "ellipsoid.glsl"};
   if (bonds) defines.push_back("BONDS"), files.push_back("bond.glsl");
+  if (contact != ContactSource::none) {
+    defines.push_back(contact == ContactSource::lists ? "CONTACT_LISTS" : "CONTACT_GRID");
+    files.push_back("contact.glsl");
+  }
   files.push_back("shade.frag");
   if (transparent) {
     // transparency.h's fixed point, in the shader's words.
@@ -164,6 +179,21 @@ SphereAoProgram::SphereAoProgram()
 }
 
 void SphereAoProgram::dispatch(size_t count, size_t first, size_t groups) {
+  glProgramUniform1ui(program_.get(), count_, GLuint(count));
+  glProgramUniform1ui(program_.get(), first_, GLuint(first));
+  program_.use();
+  glDispatchCompute(GLuint(groups), 1, 1);
+}
+
+ContactAxesProgram::ContactAxesProgram()
+    : program_({{GL_COMPUTE_SHADER, {"contact.glsl", "contact_axes.comp"}}}, {"CONTACT_GRID"}) {
+  count_ = program_.uniform("count");
+  first_ = program_.uniform("first");
+}
+
+void ContactAxesProgram::dispatch(const ContactGrid& grid, float range, size_t count, size_t first,
+                                  size_t groups) {
+  set_contact_grid(program_, grid, range);
   glProgramUniform1ui(program_.get(), count_, GLuint(count));
   glProgramUniform1ui(program_.get(), first_, GLuint(first));
   program_.use();

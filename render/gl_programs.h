@@ -47,6 +47,13 @@ struct LightLocations {
 
 enum class Primitive { sphere, ellipsoid, bond };
 
+// Where vertex_cones' contact term finds a sphere's neighbours (shaders/contact.glsl): nowhere
+// (the near sample instead), the CPU's lists of the culled spheres, or the CPU's grid of all.
+enum class ContactSource { none, lists, grid };
+struct ContactGrid;
+// The grid's uniforms (contact.glsl's CONTACT_GRID) of program p; `range`: RenderStyle::contact.
+void set_contact_grid(const Program& p, const ContactGrid& grid, float range);
+
 // The first pass: a quad per sphere or ellipsoid, a box per half bond, the nearest one's id and
 // depth per pixel.
 class VisibilityProgram {
@@ -69,9 +76,9 @@ class VisibilityProgram {
 class ShadeProgram {
  public:
   ShadeProgram() = default;
-  // `contact`: vertex_cones' contact term for the spheres (the CPU's lists, buffers 9 to 11).
+  // `contact`: where vertex_cones' contact term finds the spheres' neighbours (buffers 9 to 13).
   ShadeProgram(AoMode ao, bool ellipsoids, bool bonds, bool transparent = false,
-               bool contact = false);
+               ContactSource contact = ContactSource::none);
   bool built() const { return program_.get() != 0; }
   void set_ray(const RayUniforms& ray) { ray_.set(program_, ray); }
   void set_lights(const Lights& lights);
@@ -82,6 +89,7 @@ class ShadeProgram {
   // The contact term's exponent (RenderStyle::contact_strength) and the share of it the cones
   // took.
   void set_contact(float strength, float share);
+  const Program& program() const { return program_; }
   void use() const { program_.use(); }
 
  private:
@@ -98,6 +106,20 @@ class SphereAoProgram {
   SphereAoProgram();  // built here: a GL context must be current
   // Spheres [first, first + groups x 64) of `count`, bound at binding 0, into binding 2.
   void dispatch(size_t count, size_t first, size_t groups);
+
+ private:
+  Program program_;
+  GLint count_ = -1, first_ = -1;
+};
+
+// The contact term at the six axis points of each sphere (contact_axes.comp) from the CPU's grid
+// of all spheres, for a frame the CPU did not cull.
+class ContactAxesProgram {
+ public:
+  ContactAxesProgram();  // built here: a GL context must be current
+  // Spheres [first, first + groups x 64) of `count`, bound at binding 0, into binding 11, from
+  // the grid at bindings 12 and 13.
+  void dispatch(const ContactGrid& grid, float range, size_t count, size_t first, size_t groups);
 
  private:
   Program program_;

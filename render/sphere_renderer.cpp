@@ -74,6 +74,8 @@ SphereRenderer::SphereRenderer(int device_index)
       contact_range_(make_buffer()),
       contact_near_(make_buffer()),
       contact_axes_(make_buffer()),
+      contact_cells_(make_buffer()),
+      contact_spheres_(make_buffer()),
       transparent_spheres_(make_buffer()),
       transparent_ambient_(make_buffer()) {
   glNamedBufferData(ao_block_.get(), sizeof(AoParams), nullptr, GL_DYNAMIC_DRAW);
@@ -149,12 +151,16 @@ void SphereRenderer::draw(const Sphere* spheres, size_t count, const Bounds& bou
   if (!cpu.shade) make_targets();
 
   auto tc = Clock::now();
-  // vertex_cones' contact term, from the lists the CPU finds for the culled spheres among all
-  // (those of other ranks nearby too): where the CPU culls.
-  const bool contact = cpu.cull && ao == AoMode::vertex_cones && style.contact > 0 && count;
+  // vertex_cones' contact term, from the spheres' neighbours among all of them (and those of
+  // other ranks nearby): listed by the CPU for the spheres it culled, else searched for by the
+  // GPU in the CPU's grid.
+  const ContactSource contact = ao != AoMode::vertex_cones || style.contact <= 0 || !count
+                                    ? ContactSource::none
+                                : cpu.cull ? ContactSource::lists
+                                           : ContactSource::grid;
   const Sphere* all = spheres;
   size_t all_count = count;
-  if (contact && !neighbours_.empty()) {
+  if (contact != ContactSource::none && !neighbours_.empty()) {
     occluders_.assign(spheres, spheres + count);
     occluders_.insert(occluders_.end(), neighbours_.begin(), neighbours_.end());
     all = occluders_.data(), all_count = occluders_.size();
@@ -179,9 +185,11 @@ void SphereRenderer::draw(const Sphere* spheres, size_t count, const Bounds& bou
   if (ao == AoMode::vertex_cones && drawn_bonds)
     sphere_ambient(params, cpu.cones, bond_atom_staging_.data(), bond_atom_staging_.size(),
                    bond_atoms_.get(), bond_ambient_, bond_ambient_capacity_, true);
-  if (contact) {
+  if (contact == ContactSource::lists) {
     cpu_.find_contacts(all, all_count, spheres, count, style.contact, style.max_radius);
     if (!cpu.shade) upload_contacts();
+  } else if (contact == ContactSource::grid) {
+    contact_grid(all, all_count, spheres, count, style);
   }
   if (wait && !cpu.shade && ao == AoMode::vertex_cones &&
       (count || drawn_ellipsoids || drawn_bonds))
@@ -476,11 +484,38 @@ WindowRect SphereRenderer::window_rect(const Bounds& bounds, const Camera& camer
 
 // The second: each covered pixel shaded once, over the depth the first left.
 ShadeProgram& SphereRenderer::shade_program(AoMode ao, bool ellipsoids, bool bonds,
-                                            bool transparent, bool contact) {
+                                            bool transparent, ContactSource contact) {
   ShadeProgram& program = transparent ? transparent_programs_[bonds][int(ao)]
-                                      : shade_programs_[contact][ellipsoids][bonds][int(ao)];
+                                      : shade_programs_[int(contact)][ellipsoids][bonds][int(ao)];
   if (!program.built()) program = ShadeProgram(ao, ellipsoids, bonds, transparent, contact);
   return program;
+}
+
+void SphereRenderer::contact_grid(const Sphere* all, size_t all_count, const Sphere* spheres,
+                                  size_t count, const RenderStyle& style) {
+  build_contact_grid(all, all_count, spheres, count, style.contact, style.max_radius,
+                     contact_work_);
+  const ContactGrid& g = contact_work_.grid;
+  upload(contact_cells_, contact_cells_capacity_, g.start.data(),
+         g.start.size() * sizeof(uint32_t));
+  contact_near_staging_.resize(4 * std::max<size_t>(1, g.spheres.size()));
+  for (size_t k = 0; k < g.spheres.size(); ++k) {
+    float* v = contact_near_staging_.data() + 4 * k;
+    v[0] = g.spheres[k].x, v[1] = g.spheres[k].y, v[2] = g.spheres[k].z, v[3] = g.spheres[k].radius;
+  }
+  upload(contact_spheres_, contact_spheres_capacity_, contact_near_staging_.data(),
+         contact_near_staging_.size() * sizeof(float));
+  reserve(contact_axes_, contact_axes_capacity_, 6 * count * sizeof(float), GL_STREAM_DRAW);
+  if (!contact_axes_program_) contact_axes_program_ = std::make_unique<ContactAxesProgram>();
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, sphere_buffer_.get());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 11, contact_axes_.get());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 12, contact_cells_.get());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 13, contact_spheres_.get());
+  for (size_t first = 0; first < count; first += kMaxGroups * 64) {
+    const size_t n = std::min(count - first, kMaxGroups * 64);
+    contact_axes_program_->dispatch(g, style.contact, count, first, (n + 63) / 64);
+  }
+  glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
 }
 
 // The CPU's contact lists as shade.frag's CONTACT reads them: per sphere its range, two vec4
@@ -621,9 +656,9 @@ void SphereRenderer::transparent_gl(const Sphere* spheres, size_t count, const B
   check_gl("transparent spheres");
 }
 
-void SphereRenderer::shading_pass(AoMode ao, Drawn drawn, bool contact, const WindowRect& rect,
-                                  const RayUniforms& ray, const Camera& camera,
-                                  const RenderStyle& style) {
+void SphereRenderer::shading_pass(AoMode ao, Drawn drawn, ContactSource contact,
+                                  const WindowRect& rect, const RayUniforms& ray,
+                                  const Camera& camera, const RenderStyle& style) {
   glBindFramebuffer(GL_FRAMEBUFFER, framebuffer_.get());
   if (drawn.spheres || drawn.ellipsoids || drawn.bonds) {
     // Only where the first pass left a particle (nearer than the far plane): the test comes
@@ -641,7 +676,9 @@ void SphereRenderer::shading_pass(AoMode ao, Drawn drawn, bool contact, const Wi
     ShadeProgram& program =
         shade_program(ao, drawn.ellipsoids > 0, drawn.bonds > 0, /*transparent=*/false, contact);
     program.set_ray(ray);
-    if (contact) program.set_contact(style.contact_strength, kContactShare);
+    if (contact != ContactSource::none) program.set_contact(style.contact_strength, kContactShare);
+    if (contact == ContactSource::grid)
+      set_contact_grid(program.program(), contact_work_.grid, style.contact);
     program.set_lights(dump_image_lights(style));
     const glm::mat4 view_to_world = glm::inverse(camera.view_matrix());
     const glm::mat4 view_to_texture =
@@ -659,10 +696,12 @@ void SphereRenderer::shading_pass(AoMode ao, Drawn drawn, bool contact, const Wi
       glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, ellipsoid_ambient_.get());
       glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, bond_ambient_.get());
     }
-    if (contact) {
+    if (contact != ContactSource::none) {
       glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 9, contact_range_.get());
       glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 10, contact_near_.get());
       glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 11, contact_axes_.get());
+      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 12, contact_cells_.get());
+      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 13, contact_spheres_.get());
     }
     glDrawArrays(GL_TRIANGLES, 0, 3);
     if (scissor) glDisable(GL_SCISSOR_TEST);

@@ -152,12 +152,16 @@ class OSAO_EXPORT SphereRenderer {
   };
   void visibility_pass(Drawn drawn, bool culled, const WindowRect& rect, const RayUniforms& ray,
                        const Camera& camera, DepthRange depth);
-  void shading_pass(AoMode ao, Drawn drawn, bool contact, const WindowRect& rect,
+  void shading_pass(AoMode ao, Drawn drawn, ContactSource contact, const WindowRect& rect,
                     const RayUniforms& ray, const Camera& camera, const RenderStyle& style);
   // The shading program of a frame, built when first asked for (`transparent`: spheres only).
   ShadeProgram& shade_program(AoMode ao, bool ellipsoids, bool bonds, bool transparent = false,
-                              bool contact = false);
+                              ContactSource contact = ContactSource::none);
   void upload_contacts();  // the CPU's contact lists, for the GL shading pass
+  // The CPU's grid of `all` spheres uploaded, and the six axis terms of the `count` drawn ones
+  // computed from it on the GPU, for the GL shading pass of a frame the CPU did not cull.
+  void contact_grid(const Sphere* all, size_t all_count, const Sphere* spheres, size_t count,
+                    const RenderStyle& style);
   void make_transparency_targets();
   void transparent_gl(const Sphere* spheres, size_t count, const BondSet* bonds, bool cpu_cones,
                       DepthRange range, const Camera& camera, const RenderStyle& style,
@@ -173,8 +177,9 @@ class OSAO_EXPORT SphereRenderer {
   ReadBack read_back_;
   // The first pass: ids and depth.
   VisibilityProgram sphere_visibility_, ellipsoid_visibility_, bond_visibility_;
-  // The second, over the picture: [contact][ellipsoids][bonds][AoMode], built when first used.
-  ShadeProgram shade_programs_[2][2][2][kAoModes];
+  // The second, over the picture: [ContactSource][ellipsoids][bonds][AoMode], built when first
+  // used.
+  ShadeProgram shade_programs_[3][2][2][kAoModes];
   ShadeProgram transparent_programs_[2][kAoModes];  // [bonds][AoMode]
   SphereAoProgram sphere_ao_program_;
   BoxProgram box_program_;
@@ -201,10 +206,13 @@ class OSAO_EXPORT SphereRenderer {
   // The contact term: other ranks' spheres near this one's, this rank's with them (the
   // occluders), and the CPU's lists as the GL pass reads them (shade.frag's CONTACT).
   std::vector<Sphere> neighbours_, occluders_;
-  GlBuffer contact_range_, contact_near_, contact_axes_;
+  GlBuffer contact_range_, contact_near_, contact_axes_, contact_cells_, contact_spheres_;
   size_t contact_range_capacity_ = 0, contact_near_capacity_ = 0, contact_axes_capacity_ = 0;
+  size_t contact_cells_capacity_ = 0, contact_spheres_capacity_ = 0;
   std::vector<uint32_t> contact_range_staging_;
   std::vector<float> contact_near_staging_;
+  ContactLists::Work contact_work_;  // the grid of a frame the CPU did not cull
+  std::unique_ptr<ContactAxesProgram> contact_axes_program_;  // built when first used
   // Transparent spheres: theirs and their AO factors (capacities in bytes); the opaque depth
   // they are tested against, their sums (a layer per plane), a framebuffer without attachments.
   GlBuffer transparent_spheres_, transparent_ambient_;

@@ -50,7 +50,7 @@ struct RenderStyle {
   float cone_tilt_weight = 1;  // `cone_weight`: each one's weight against the normal's
   // vertex_cones' contact term (render/cpu/contact.h), in place of the near sample: the
   // neighbours within `contact` x the two radii, 0: none; `contact_strength` its exponent.
-  float contact = 0;
+  float contact = 2;
   float contact_strength = 1;
 };
 

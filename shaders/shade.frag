@@ -22,38 +22,6 @@ layout(std430, binding = 5) readonly buffer EllipsoidAmbient { uint ellipsoid_am
 layout(std430, binding = 8) readonly buffer BondAmbient { uint bond_ambient[]; };
 #endif
 
-#ifdef CONTACT
-// vertex_cones' contact term (render/cpu/contact.h), from the lists the CPU found for the culled
-// spheres: per sphere the range of its neighbours, two vec4 per neighbour ((u, |u|^2 + r^2),
-// (1 / R, R, weight, 0)), and the term at its six axis points.
-layout(std430, binding = 9) readonly buffer ContactRange { uint contact_range[]; };
-layout(std430, binding = 10) readonly buffer ContactNear { vec4 contact_near[]; };
-layout(std430, binding = 11) readonly buffer ContactAxes { float contact_axes[]; };
-uniform float contact_strength;
-uniform float contact_share;  // shading.cpp's kContactShare
-
-// The factor the contact term puts on sphere i's ambient factor at world normal n (radius r):
-// its visibility over the share of it the cones took, as cpu/shading.cpp's contact.
-float contact_factor(int i, float r, vec3 n) {
-  float keep = 1.0;
-  for (uint j = contact_range[2 * i]; j < contact_range[2 * i + 1]; ++j) {
-    vec4 a = contact_near[2 * j], b = contact_near[2 * j + 1];
-    float along = dot(n, a.xyz);
-    float s = (along - r) * b.x;
-    float d2 = max(a.w - 2.0 * r * along, 1e-30);
-    float c = clamp(s + 1.0, 0.0, 2.0);
-    float g = s >= 1.0 ? s : 0.25 * c * c;
-    float q = b.y * inversesqrt(d2);
-    keep *= 1.0 - b.z * min(g * q * q * q, 1.0);
-  }
-  vec3 w = n * n;
-  vec3 plus = vec3(contact_axes[6 * i], contact_axes[6 * i + 1], contact_axes[6 * i + 2]);
-  vec3 minus = vec3(contact_axes[6 * i + 3], contact_axes[6 * i + 4], contact_axes[6 * i + 5]);
-  float seen = max(dot(w, mix(minus, plus, step(0.0, n))) / (w.x + w.y + w.z), 1e-6);
-  return exp2(contact_strength * log2(max(keep, 1e-6)) - contact_share * log2(seen));
-}
-#endif
-
 // The visibility pass's: index + 1, the top bit for ellipsoids, the next for half bonds; 0 none.
 uniform usampler2D ids;
 uniform mat4 view;
@@ -136,10 +104,10 @@ float particle_ambient(int i, int kind, vec3 center, float radius, vec3 hit, vec
 #ifndef TRANSPARENT
   // Not for see-through particles: the per-pixel near sample was a third of their pass on the
   // CPU (bench/RESULTS.md, "Transparency"), for a contact shade that their blend all but hides.
-#ifdef CONTACT
+#if defined(CONTACT_LISTS) || defined(CONTACT_GRID)
   // Spheres: the contact term in its place.
   if (kind == kSphere) {
-    ambient = min(ambient * contact_factor(i, radius, normalize(world_n)), 1.0);
+    ambient = min(ambient * contact_factor(i, center, radius, normalize(world_n)), 1.0);
   } else
 #endif
   if (cone_near > 0.0) {

@@ -34,7 +34,7 @@ function(osao_test name label)
 endfunction()
 
 osao_test(unit_tests unit test_particle_file.cpp test_md_files.cpp test_settings.cpp test_camera.cpp test_deck.cpp
-  test_volume.cpp test_pyramid.cpp test_occlusion.cpp test_image_compare.cpp)
+  test_volume.cpp test_pyramid.cpp test_occlusion.cpp test_image_compare.cpp test_contact.cpp)
 target_compile_definitions(unit_tests PRIVATE OSAO_HOSTILE_DECKS="${CMAKE_CURRENT_SOURCE_DIR}/decks/hostile"
   OSAO_MD_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/md/write_md_files.py"
   OSAO_MD_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/md")

@@ -399,13 +399,13 @@ int main(int argc, char** argv) {
   // contact, cmixed: the default AO (vertex_cones with its contact term, whose neighbours cross
   // the ranks' boundaries), drawn by the CPU (no box outline).
   const bool contact = mode == "contact" || mode == "cmixed";
-  const std::string deck = std::string("every 1 size 320 240 view 70 20 zoom 1.6 log none\n") +
-                           (contact ? "box no ao vertex_cones\n" : "box yes ao fragment\n") +
-                           renderers + "output " + out + "/f.*.png\n" +
-                           (mode == "fsaa" ? "fsaa yes\n" : "") +
-                           (mode == "transparent" || mode == "tmixed" || mode == "fail-transparency"
-                                ? "opacity 1 0.4 opacity 4 0.25\n"
-                                : "");
+  const std::string deck =
+      std::string("every 1 size 320 240 view 70 20 zoom 1.6 log none\n") +
+      (contact ? "box no ao vertex_cones contact 2\n" : "box yes ao fragment\n") + renderers +
+      "output " + out + "/f.*.png\n" + (mode == "fsaa" ? "fsaa yes\n" : "") +
+      (mode == "transparent" || mode == "tmixed" || mode == "fail-transparency"
+           ? "opacity 1 0.4 opacity 4 0.25\n"
+           : "");
   osao_context* c = nullptr;
   int failed = 0;
   if (mode == "deferred") {

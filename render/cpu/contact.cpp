@@ -16,37 +16,24 @@ namespace {
 constexpr uint32_t kOff = std::numeric_limits<uint32_t>::max();
 // At most this many cells: a scene far wider than its spheres gets cells wider than the reach.
 constexpr size_t kMaxCells = size_t(1) << 22;
-// A neighbour's weight falls from 1 to 0 over this share of its range (the far end).
-constexpr float kFade = 0.25f;
-// Cells are the reach / kSpan wide, and a sphere's neighbours lie within kSpan cells of its own:
-// 5^3 cells of half the reach hold 0.58 of the candidates of 3^3 of the whole reach.
-constexpr int kSpan = 2;
 
-// A grid of cubic cells over the visible spheres' box widened by kSpan cells, on a lattice of
-// multiples of its edge, holding copies of those of all spheres that lie within kSpan cells of a
-// visible sphere's, cell by cell and in position order within each: scans read memory in order,
-// and any rank lists a sphere's neighbours in the same order.
-struct Grid {
-  float lo[3] = {0, 0, 0}, inv_cell = 1;
-  int n[3] = {1, 1, 1};
-  const uint32_t* start = nullptr;  // cell c's spheres: sphere[start[c] .. start[c + 1])
-  const Sphere* sphere = nullptr;
-  // The cell of a point, or kOff outside the grid.
-  uint32_t of(float x, float y, float z) const {
-    const float q[3] = {(x - lo[0]) * inv_cell, (y - lo[1]) * inv_cell, (z - lo[2]) * inv_cell};
-    int c[3];
-    for (int a = 0; a < 3; ++a) {
-      c[a] = floor_int(q[a]);
-      if (c[a] < 0 || c[a] >= n[a]) return kOff;
-    }
-    return uint32_t((size_t(c[2]) * n[1] + c[1]) * n[0] + c[0]);
+// The cell of a point, or kOff outside the grid.
+uint32_t cell_of(const ContactGrid& g, float x, float y, float z) {
+  const float q[3] = {(x - g.lo[0]) * g.inv_cell, (y - g.lo[1]) * g.inv_cell,
+                      (z - g.lo[2]) * g.inv_cell};
+  int c[3];
+  for (int a = 0; a < 3; ++a) {
+    c[a] = floor_int(q[a]);
+    if (c[a] < 0 || c[a] >= g.n[a]) return kOff;
   }
-  // The cell's coordinates.
-  void split(uint32_t c, int& x, int& y, int& z) const {
-    x = int(c % uint32_t(n[0])), y = int(c / uint32_t(n[0]) % uint32_t(n[1]));
-    z = int(c / uint32_t(n[0]) / uint32_t(n[1]));
-  }
-};
+  return uint32_t((size_t(c[2]) * g.n[1] + c[1]) * g.n[0] + c[0]);
+}
+
+// A cell's coordinates.
+void split(const ContactGrid& g, uint32_t c, int& x, int& y, int& z) {
+  x = int(c % uint32_t(g.n[0])), y = int(c / uint32_t(g.n[0]) % uint32_t(g.n[1]));
+  z = int(c / uint32_t(g.n[0]) / uint32_t(g.n[1]));
+}
 
 // A sphere's place in the position order: x, then y, then z, then the radius.
 bool before(const Sphere& p, const Sphere& q) {
@@ -56,8 +43,11 @@ bool before(const Sphere& p, const Sphere& q) {
   return p.radius < q.radius;
 }
 
-Grid make_grid(const Sphere* all, size_t count, const Sphere* visible, size_t visible_count,
-               float range, float max_radius, ContactLists::Work& w) {
+}  // namespace
+
+void build_contact_grid(const Sphere* all, size_t count, const Sphere* visible,
+                        size_t visible_count, float range, float max_radius,
+                        ContactLists::Work& w) {
   float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
   for (size_t k = 0; k < visible_count; ++k) {
     const float c[3] = {visible[k].x, visible[k].y, visible[k].z};
@@ -65,14 +55,14 @@ Grid make_grid(const Sphere* all, size_t count, const Sphere* visible, size_t vi
   }
   float r_max = max_radius;
   for (size_t i = 0; i < count; ++i) r_max = std::max(r_max, all[i].radius);
-  Grid g;
-  float cell = std::max(range * 2 * r_max / kSpan, 1e-6f);  // the farthest any pair reaches
+  ContactGrid& g = w.grid;
+  float cell = std::max(range * 2 * r_max / kContactSpan, 1e-6f);  // the farthest any pair reaches
   size_t cells = 0;
   for (;;) {
     cells = 1;
     for (int a = 0; a < 3; ++a) {
-      const float first = std::floor(lo[a] / cell) - kSpan;
-      const float last = std::floor(hi[a] / cell) + kSpan;
+      const float first = std::floor(lo[a] / cell) - kContactSpan;
+      const float last = std::floor(hi[a] / cell) + kContactSpan;
       g.lo[a] = first * cell;
       g.n[a] = int(last - first) + 1;
       cells *= size_t(g.n[a]);
@@ -85,12 +75,13 @@ Grid make_grid(const Sphere* all, size_t count, const Sphere* visible, size_t vi
   w.wanted.assign(cells, 0);
   for (size_t k = 0; k < visible_count; ++k) {
     int cx, cy, cz;
-    g.split(g.of(visible[k].x, visible[k].y, visible[k].z), cx, cy, cz);
-    for (int z = std::max(cz - kSpan, 0); z <= std::min(cz + kSpan, g.n[2] - 1); ++z)
-      for (int y = std::max(cy - kSpan, 0); y <= std::min(cy + kSpan, g.n[1] - 1); ++y) {
+    split(g, cell_of(g, visible[k].x, visible[k].y, visible[k].z), cx, cy, cz);
+    const int s = kContactSpan;
+    for (int z = std::max(cz - s, 0); z <= std::min(cz + s, g.n[2] - 1); ++z)
+      for (int y = std::max(cy - s, 0); y <= std::min(cy + s, g.n[1] - 1); ++y) {
         const size_t row = (size_t(z) * g.n[1] + y) * g.n[0];
-        std::fill(w.wanted.begin() + long(row) + std::max(cx - kSpan, 0),
-                  w.wanted.begin() + long(row) + std::min(cx + kSpan, g.n[0] - 1) + 1, 1);
+        std::fill(w.wanted.begin() + long(row) + std::max(cx - s, 0),
+                  w.wanted.begin() + long(row) + std::min(cx + s, g.n[0] - 1) + 1, 1);
       }
   }
   // Binned by threads, each its own share of the spheres with counts of its own, then placed:
@@ -98,14 +89,14 @@ Grid make_grid(const Sphere* all, size_t count, const Sphere* visible, size_t vi
   const int threads = thread_budget();
   w.cell_of.resize(count);
   w.counts.assign(size_t(threads) * cells, 0);
-  w.cell_start.assign(cells + 1, 0);
+  g.start.assign(cells + 1, 0);
 #pragma omp parallel num_threads(threads)
   {
     const int t = omp_get_thread_num(), team = omp_get_num_threads();
     const size_t i0 = count * t / team, i1 = count * (t + 1) / team;
     uint32_t* mine = w.counts.data() + size_t(t) * cells;
     for (size_t i = i0; i < i1; ++i) {
-      uint32_t c = g.of(all[i].x, all[i].y, all[i].z);
+      uint32_t c = cell_of(g, all[i].x, all[i].y, all[i].z);
       if (c != kOff && (!w.wanted[c] || !(all[i].radius > 0))) c = kOff;
       w.cell_of[i] = c;
       if (c != kOff) ++mine[c];
@@ -115,39 +106,39 @@ Grid make_grid(const Sphere* all, size_t count, const Sphere* visible, size_t vi
     {
       uint32_t at = 0;
       for (size_t c = 0; c < cells; ++c) {
-        w.cell_start[c] = at;
+        g.start[c] = at;
         for (int k = 0; k < team; ++k) {
           uint32_t& n = w.counts[size_t(k) * cells + c];
           const uint32_t here = n;
           n = at, at += here;  // the count becomes where the thread's spheres of cell c go
         }
       }
-      w.cell_start[cells] = at;
-      w.cell_spheres.resize(at);
+      g.start[cells] = at;
+      g.spheres.resize(at);
     }
     for (size_t i = i0; i < i1; ++i)
-      if (w.cell_of[i] != kOff) w.cell_spheres[mine[w.cell_of[i]]++] = all[i];
+      if (w.cell_of[i] != kOff) g.spheres[mine[w.cell_of[i]]++] = all[i];
   }
   const long n_cells = long(cells);
 #pragma omp parallel for schedule(dynamic, 4096) num_threads(thread_budget())
   for (long c = 0; c < n_cells; ++c)
-    std::sort(w.cell_spheres.begin() + w.cell_start[c],
-              w.cell_spheres.begin() + w.cell_start[c + 1], before);
-  g.start = w.cell_start.data();
-  g.sphere = w.cell_spheres.data();
-  return g;
+    std::sort(g.spheres.begin() + g.start[c], g.spheres.begin() + g.start[c + 1], before);
 }
+
+namespace {
 
 // Appends sphere s's neighbours to `out` (n of them so far), padded to kContactLanes. The cells
 // of one row (x) within reach are one run of the grid's spheres; each candidate is written and
 // counted only if it is a neighbour, without a branch (most are not, and a branch would be
 // mispredicted at most of them).
-void list_neighbours(const Grid& g, const Sphere& s, float range, ContactColumns& out, size_t& n) {
+void list_neighbours(const ContactGrid& g, const Sphere& s, float range, ContactColumns& out,
+                     size_t& n) {
   int cx, cy, cz;
-  g.split(g.of(s.x, s.y, s.z), cx, cy, cz);
-  const int x0 = std::max(cx - kSpan, 0), x1 = std::min(cx + kSpan, g.n[0] - 1);
-  for (int z = std::max(cz - kSpan, 0); z <= std::min(cz + kSpan, g.n[2] - 1); ++z)
-    for (int y = std::max(cy - kSpan, 0); y <= std::min(cy + kSpan, g.n[1] - 1); ++y) {
+  split(g, cell_of(g, s.x, s.y, s.z), cx, cy, cz);
+  const int span = kContactSpan;
+  const int x0 = std::max(cx - span, 0), x1 = std::min(cx + span, g.n[0] - 1);
+  for (int z = std::max(cz - span, 0); z <= std::min(cz + span, g.n[2] - 1); ++z)
+    for (int y = std::max(cy - span, 0); y <= std::min(cy + span, g.n[1] - 1); ++y) {
       const size_t row = (size_t(z) * g.n[1] + y) * g.n[0];
       const uint32_t first = g.start[row + x0], last = g.start[row + x1 + 1];
       if (out.weight.size() < n + (last - first) + kContactLanes)
@@ -156,11 +147,11 @@ void list_neighbours(const Grid& g, const Sphere& s, float range, ContactColumns
       float *reach = out.reach.data(), *inv_radius = out.inv_radius.data();
       float *radius = out.radius.data(), *weight = out.weight.data();
       for (uint32_t at = first; at < last; ++at) {
-        const Sphere& o = g.sphere[at];
+        const Sphere& o = g.spheres[at];
         const float u[3] = {o.x - s.x, o.y - s.y, o.z - s.z};
         const float d2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
         const float cut = range * (s.radius + o.radius);
-        const float w = std::min((cut - std::sqrt(d2)) / (kFade * cut), 1.0f);
+        const float w = std::min((cut - std::sqrt(d2)) / (kContactFade * cut), 1.0f);
         ux[n] = u[0], uy[n] = u[1], uz[n] = u[2], reach[n] = d2 + s.radius * s.radius;
         inv_radius[n] = 1 / o.radius, radius[n] = o.radius, weight[n] = w;
         n += size_t(w > 0 && !(d2 == 0 && o.radius == s.radius));  // near, and not itself
@@ -189,12 +180,13 @@ void find_contacts(const Sphere* all, size_t count, const Sphere* visible, size_
   out.axes.assign(6 * visible_count, 1.0f);
   if (visible_count == 0) return;
   ContactLists::Work& w = out.work;
-  const Grid g = make_grid(all, count, visible, visible_count, range, max_radius, w);
+  build_contact_grid(all, count, visible, visible_count, range, max_radius, w);
+  const ContactGrid& g = w.grid;
   // The visible spheres taken cell by cell, so that neighbouring ones read the same rows of the
   // grid while they are in cache (visible spheres of a random packing come in no such order).
   w.by_cell.resize(visible_count);
   for (size_t k = 0; k < visible_count; ++k)
-    w.by_cell[k] = uint64_t(g.of(visible[k].x, visible[k].y, visible[k].z)) << 32 | k;
+    w.by_cell[k] = uint64_t(cell_of(g, visible[k].x, visible[k].y, visible[k].z)) << 32 | k;
   std::sort(w.by_cell.begin(), w.by_cell.end());
   // Each thread lists the neighbours of a share of them, then copies its lists to their place.
   const int threads = thread_budget();

@@ -30,6 +30,24 @@ constexpr int kContactLanes = 8;
 // kept the mean error at most ssao's on every deck (bench/RESULTS.md, "The contact term").
 constexpr float kContactShare = 0.5f;
 
+// A neighbour's weight falls from 1 to 0 over this share of its range (the far end).
+constexpr float kContactFade = 0.25f;
+// Cells are the reach / kContactSpan wide, and a sphere's neighbours lie within kContactSpan
+// cells of its own: 5^3 cells of half the reach hold 0.58 of the candidates of 3^3 of the whole.
+constexpr int kContactSpan = 2;
+
+// A grid of cubic cells on a lattice of multiples of its edge (set by the reach, so the same on
+// every rank), holding copies of the spheres near the ones whose neighbours are sought, cell by
+// cell and in position order within each: scans read memory in order, and any rank finds a
+// sphere's neighbours in the same order.
+struct ContactGrid {
+  float lo[3] = {0, 0, 0}, inv_cell = 1;
+  int n[3] = {1, 1, 1};
+  std::vector<uint32_t> start;  // cell c's spheres: spheres[start[c] .. start[c + 1])
+  std::vector<Sphere> spheres;
+  size_t cells() const { return size_t(n[0]) * n[1] * n[2]; }
+};
+
 // Neighbours as columns.
 struct ContactColumns {
   std::vector<float> u[3];   // each neighbour's centre less the sphere's (world)
@@ -53,9 +71,9 @@ struct ContactLists {
 
   // Working buffers, kept from frame to frame: fresh pages cost more than the work done in them.
   struct Work {
+    ContactGrid grid;
     std::vector<uint8_t> wanted;
-    std::vector<uint32_t> cell_start, cell_of, counts;
-    std::vector<Sphere> cell_spheres;
+    std::vector<uint32_t> cell_of, counts;
     std::vector<uint64_t> by_cell;
     std::vector<ContactColumns> part;
     std::vector<size_t> offset;
@@ -68,6 +86,12 @@ struct ContactLists {
 // so that each lists a sphere's neighbours in the same order. OpenMP over the visible spheres.
 void find_contacts(const Sphere* all, size_t count, const Sphere* visible, size_t visible_count,
                    float range, float max_radius, ContactLists& out);
+
+// The grid of the spheres of all[0..count) that lie within reach of one of near[0..near_count)
+// (all of them, for near = all), for `range` and `max_radius` as find_contacts has them. For
+// contact.glsl's CONTACT_GRID: a GPU searches it for every sphere it draws.
+void build_contact_grid(const Sphere* all, size_t count, const Sphere* near, size_t near_count,
+                        float range, float max_radius, ContactLists::Work& work);
 
 // The share of the sky that sphere k (of radius r) keeps at the surface point with world unit
 // normal n: the product over its neighbours of 1 - weight x F.
