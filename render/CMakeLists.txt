@@ -20,7 +20,8 @@ set(OSAO_SHADERS
   ${PROJECT_SOURCE_DIR}/shaders/downsample.comp
   ${PROJECT_SOURCE_DIR}/shaders/sphere_ao.comp
   ${PROJECT_SOURCE_DIR}/shaders/contact.glsl
-  ${PROJECT_SOURCE_DIR}/shaders/contact_axes.comp)
+  ${PROJECT_SOURCE_DIR}/shaders/contact_axes.comp
+  ${PROJECT_SOURCE_DIR}/shaders/contact_grid.comp)
 osao_embed_files(${CMAKE_CURRENT_BINARY_DIR}/shaders.cpp shader_source ${OSAO_SHADERS})
 
 # The renderer's objects go into libosao (installed) and straight into the tests and tools.

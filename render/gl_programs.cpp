@@ -1,5 +1,6 @@
 #include "gl_programs.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -183,6 +184,32 @@ void SphereAoProgram::dispatch(size_t count, size_t first, size_t groups) {
   glProgramUniform1ui(program_.get(), first_, GLuint(first));
   program_.use();
   glDispatchCompute(GLuint(groups), 1, 1);
+}
+
+ContactGridProgram::ContactGridProgram() : program_({{GL_COMPUTE_SHADER, {"contact_grid.comp"}}}) {
+  stage_ = program_.uniform("stage");
+  first_ = program_.uniform("first");
+}
+
+void ContactGridProgram::set(const ContactGrid& g, size_t count, size_t halo_count) {
+  const GLuint id = program_.get();
+  glProgramUniform3f(id, program_.uniform("contact_lo"), g.lo[0], g.lo[1], g.lo[2]);
+  glProgramUniform1f(id, program_.uniform("contact_inv_cell"), g.inv_cell);
+  glProgramUniform3i(id, program_.uniform("contact_counts"), g.n[0], g.n[1], g.n[2]);
+  glProgramUniform1ui(id, program_.uniform("count"), GLuint(count));
+  glProgramUniform1ui(id, program_.uniform("halo_count"), GLuint(halo_count));
+  glProgramUniform1ui(id, program_.uniform("cells"), GLuint(g.cells()));
+}
+
+void ContactGridProgram::dispatch(int stage, size_t items, size_t max_groups) {
+  glProgramUniform1i(program_.get(), stage_, stage);
+  program_.use();
+  for (size_t first = 0; first < items; first += max_groups * 64) {
+    const size_t n = std::min(items - first, max_groups * 64);
+    glProgramUniform1ui(program_.get(), first_, GLuint(first));
+    glDispatchCompute(GLuint((n + 63) / 64), 1, 1);
+  }
+  glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
 }
 
 ContactAxesProgram::ContactAxesProgram()

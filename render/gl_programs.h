@@ -112,8 +112,23 @@ class SphereAoProgram {
   GLint count_ = -1, first_ = -1;
 };
 
-// The contact term at the six axis points of each sphere (contact_axes.comp) from the CPU's grid
-// of all spheres, for a frame the CPU did not cull.
+// The contact term's grid built on the GPU from the spheres drawn (binding 0) and the other
+// ranks' near them (binding 16), in stages (contact_grid.comp): into bindings 12 (cell starts)
+// and 13 (spheres), through 14 (counts) and 15 (block sums).
+class ContactGridProgram {
+ public:
+  ContactGridProgram();  // built here: a GL context must be current
+  void set(const ContactGrid& grid, size_t count, size_t halo_count);
+  // Stage `stage` over `items` (spheres, blocks or cells), in rows of at most `max_groups`.
+  void dispatch(int stage, size_t items, size_t max_groups);
+
+ private:
+  Program program_;
+  GLint stage_ = -1, first_ = -1;
+};
+
+// The contact term at the six axis points of each sphere (contact_axes.comp) from the grid of
+// all spheres, for a frame the CPU did not cull.
 class ContactAxesProgram {
  public:
   ContactAxesProgram();  // built here: a GL context must be current

@@ -76,6 +76,9 @@ SphereRenderer::SphereRenderer(int device_index)
       contact_axes_(make_buffer()),
       contact_cells_(make_buffer()),
       contact_spheres_(make_buffer()),
+      contact_counts_(make_buffer()),
+      contact_blocks_(make_buffer()),
+      contact_halo_(make_buffer()),
       transparent_spheres_(make_buffer()),
       transparent_ambient_(make_buffer()) {
   glNamedBufferData(ao_block_.get(), sizeof(AoParams), nullptr, GL_DYNAMIC_DRAW);
@@ -160,7 +163,7 @@ void SphereRenderer::draw(const Sphere* spheres, size_t count, const Bounds& bou
                                            : ContactSource::grid;
   const Sphere* all = spheres;
   size_t all_count = count;
-  if (contact != ContactSource::none && !neighbours_.empty()) {
+  if (contact == ContactSource::lists && !neighbours_.empty()) {
     occluders_.assign(spheres, spheres + count);
     occluders_.insert(occluders_.end(), neighbours_.begin(), neighbours_.end());
     all = occluders_.data(), all_count = occluders_.size();
@@ -189,7 +192,7 @@ void SphereRenderer::draw(const Sphere* spheres, size_t count, const Bounds& bou
     cpu_.find_contacts(all, all_count, spheres, count, style.contact, style.max_radius);
     if (!cpu.shade) upload_contacts();
   } else if (contact == ContactSource::grid) {
-    contact_grid(all, all_count, spheres, count, style);
+    contact_grid(spheres, count, bounds, style);
   }
   if (wait && !cpu.shade && ao == AoMode::vertex_cones &&
       (count || drawn_ellipsoids || drawn_bonds))
@@ -491,26 +494,51 @@ ShadeProgram& SphereRenderer::shade_program(AoMode ao, bool ellipsoids, bool bon
   return program;
 }
 
-void SphereRenderer::contact_grid(const Sphere* all, size_t all_count, const Sphere* spheres,
-                                  size_t count, const RenderStyle& style) {
-  build_contact_grid(all, all_count, spheres, count, style.contact, style.max_radius,
-                     contact_work_);
-  const ContactGrid& g = contact_work_.grid;
-  upload(contact_cells_, contact_cells_capacity_, g.start.data(),
-         g.start.size() * sizeof(uint32_t));
-  contact_near_staging_.resize(4 * std::max<size_t>(1, g.spheres.size()));
-  for (size_t k = 0; k < g.spheres.size(); ++k) {
-    float* v = contact_near_staging_.data() + 4 * k;
-    v[0] = g.spheres[k].x, v[1] = g.spheres[k].y, v[2] = g.spheres[k].z, v[3] = g.spheres[k].radius;
-  }
-  upload(contact_spheres_, contact_spheres_capacity_, contact_near_staging_.data(),
-         contact_near_staging_.size() * sizeof(float));
+void SphereRenderer::contact_grid(const Sphere* spheres, size_t count, const Bounds& bounds,
+                                  const RenderStyle& style) {
+  float r_max = style.max_radius;  // every rank's, from the pipeline; else these spheres'
+  if (!(r_max > 0))
+    for (size_t i = 0; i < count; ++i) r_max = std::max(r_max, spheres[i].radius);
+  const float lo[3] = {float(bounds.lo[0]), float(bounds.lo[1]), float(bounds.lo[2])};
+  const float hi[3] = {float(bounds.hi[0]), float(bounds.hi[1]), float(bounds.hi[2])};
+  ContactGrid& g = contact_work_.grid;
+  set_contact_lattice(lo, hi, style.contact, r_max, g);
+  const size_t cells = g.cells(), halo = neighbours_.size(), all = count + halo;
+  const size_t blocks = (cells + 1023) / 1024;  // contact_grid.comp's kBlock
+  upload(contact_halo_, contact_halo_capacity_, neighbours_.data(),
+         std::max<size_t>(1, halo) * sizeof(Sphere));
+  reserve(contact_cells_, contact_cells_capacity_, (cells + 1) * sizeof(uint32_t), GL_STREAM_DRAW);
+  reserve(contact_counts_, contact_counts_capacity_, cells * sizeof(uint32_t), GL_STREAM_DRAW);
+  reserve(contact_blocks_, contact_blocks_capacity_, blocks * sizeof(uint32_t), GL_STREAM_DRAW);
+  reserve(contact_spheres_, contact_spheres_capacity_, std::max<size_t>(1, all) * 4 * sizeof(float),
+          GL_STREAM_DRAW);
   reserve(contact_axes_, contact_axes_capacity_, 6 * count * sizeof(float), GL_STREAM_DRAW);
+  if (!contact_grid_program_) contact_grid_program_ = std::make_unique<ContactGridProgram>();
   if (!contact_axes_program_) contact_axes_program_ = std::make_unique<ContactAxesProgram>();
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, sphere_buffer_.get());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 11, contact_axes_.get());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 12, contact_cells_.get());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 13, contact_spheres_.get());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 14, contact_counts_.get());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 15, contact_blocks_.get());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 16, contact_halo_.get());
+  ContactGridProgram& grid = *contact_grid_program_;
+  grid.set(g, count, halo);
+  const GLuint zero = 0;
+  auto clear_counts = [&] {
+    glClearNamedBufferSubData(contact_counts_.get(), GL_R32UI, 0,
+                              GLsizeiptr(cells * sizeof(uint32_t)), GL_RED_INTEGER, GL_UNSIGNED_INT,
+                              &zero);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+  };
+  clear_counts();
+  grid.dispatch(0, all, kMaxGroups);     // count
+  grid.dispatch(1, blocks, kMaxGroups);  // the blocks' totals
+  grid.dispatch(2, 1, kMaxGroups);       // their offsets
+  grid.dispatch(3, blocks, kMaxGroups);  // the cells' starts
+  clear_counts();
+  grid.dispatch(4, all, kMaxGroups);    // the spheres into their cells
+  grid.dispatch(5, cells, kMaxGroups);  // each cell's in position order
   for (size_t first = 0; first < count; first += kMaxGroups * 64) {
     const size_t n = std::min(count - first, kMaxGroups * 64);
     contact_axes_program_->dispatch(g, style.contact, count, first, (n + 63) / 64);

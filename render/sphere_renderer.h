@@ -158,9 +158,10 @@ class OSAO_EXPORT SphereRenderer {
   ShadeProgram& shade_program(AoMode ao, bool ellipsoids, bool bonds, bool transparent = false,
                               ContactSource contact = ContactSource::none);
   void upload_contacts();  // the CPU's contact lists, for the GL shading pass
-  // The CPU's grid of `all` spheres uploaded, and the six axis terms of the `count` drawn ones
-  // computed from it on the GPU, for the GL shading pass of a frame the CPU did not cull.
-  void contact_grid(const Sphere* all, size_t all_count, const Sphere* spheres, size_t count,
+  // The grid of the `count` drawn spheres (uploaded) and the other ranks' near them, built on
+  // the GPU over `bounds`, and the drawn ones' six axis terms from it, for the GL shading pass of
+  // a frame the CPU did not cull.
+  void contact_grid(const Sphere* spheres, size_t count, const Bounds& bounds,
                     const RenderStyle& style);
   void make_transparency_targets();
   void transparent_gl(const Sphere* spheres, size_t count, const BondSet* bonds, bool cpu_cones,
@@ -207,12 +208,15 @@ class OSAO_EXPORT SphereRenderer {
   // occluders), and the CPU's lists as the GL pass reads them (shade.frag's CONTACT).
   std::vector<Sphere> neighbours_, occluders_;
   GlBuffer contact_range_, contact_near_, contact_axes_, contact_cells_, contact_spheres_;
+  GlBuffer contact_counts_, contact_blocks_, contact_halo_;
   size_t contact_range_capacity_ = 0, contact_near_capacity_ = 0, contact_axes_capacity_ = 0;
   size_t contact_cells_capacity_ = 0, contact_spheres_capacity_ = 0;
+  size_t contact_counts_capacity_ = 0, contact_blocks_capacity_ = 0, contact_halo_capacity_ = 0;
   std::vector<uint32_t> contact_range_staging_;
   std::vector<float> contact_near_staging_;
   ContactLists::Work contact_work_;  // the grid of a frame the CPU did not cull
-  std::unique_ptr<ContactAxesProgram> contact_axes_program_;  // built when first used
+  std::unique_ptr<ContactGridProgram> contact_grid_program_;  // built when first used
+  std::unique_ptr<ContactAxesProgram> contact_axes_program_;
   // Transparent spheres: theirs and their AO factors (capacities in bytes); the opaque depth
   // they are tested against, their sums (a layer per plane), a framebuffer without attachments.
   GlBuffer transparent_spheres_, transparent_ambient_;

@@ -124,7 +124,7 @@ if(OSAO_MPIEXEC)
     "3 bad every_rank" "1 transparent" "3 transparent" "2 tmixed" "3 tmixed"
     "3 transparent every_rank" "3 tmixed every_rank" "4 fail-transparency"
     "4 fail-transparency every_rank" "1 contact" "3 contact" "3 cmixed" "3 contact every_rank"
-    "2 cmixed every_rank" "3 cmixed every_rank")
+    "2 cmixed every_rank" "3 cmixed every_rank" "1 gcontact" "3 gcontact every_rank")
   foreach(case ${cases})
     separate_arguments(parts UNIX_COMMAND "${case}")
     list(GET parts 0 ranks)
@@ -161,30 +161,27 @@ if(OSAO_MPIEXEC)
     set_tests_properties(mpi_image_4_${mode}_renderers PROPERTIES LABELS mpi
       FIXTURES_REQUIRED "mpi_4_${mode};mpi_4_${mode}_every_rank")
   endforeach()
+  # mpi_image_CASE: CASE's picture is the 1-rank run REFERENCE's (a channel may differ by 1 in at
+  # most 5 pixels: the reduced volume's float rounding).
+  function(osao_mpi_same_as reference)
+    foreach(case ${ARGN})
+      add_test(NAME mpi_image_${case}
+        COMMAND image_check same ${OSAO_MPI_OUT}/${reference}/f.000000000.png
+          ${OSAO_MPI_OUT}/${case}/f.000000000.png 1 5)
+      set_tests_properties(mpi_image_${case} PROPERTIES LABELS mpi
+        FIXTURES_REQUIRED "mpi_${reference};mpi_${case}")
+    endforeach()
+  endfunction()
   # Supersampled pictures are averaged after compositing: 3 ranks give 1 rank's.
-  foreach(name 3_fsaa 3_fsaa_every_rank)
-    add_test(NAME mpi_image_${name} COMMAND image_check same
-      ${OSAO_MPI_OUT}/1_fsaa/f.000000000.png ${OSAO_MPI_OUT}/${name}/f.000000000.png 1 5)
-    set_tests_properties(mpi_image_${name} PROPERTIES LABELS mpi
-      FIXTURES_REQUIRED "mpi_1_fsaa;mpi_${name}")
-  endforeach()
+  osao_mpi_same_as(1_fsaa 3_fsaa 3_fsaa_every_rank)
   # Transparent spheres are blended after compositing from integer sums: any ranks, any split,
   # one renderer for all or every rank its own.
-  foreach(case 3_transparent 2_tmixed 3_tmixed 3_transparent_every_rank 3_tmixed_every_rank)
-    add_test(NAME mpi_image_${case}
-      COMMAND image_check same ${OSAO_MPI_OUT}/1_transparent/f.000000000.png
-        ${OSAO_MPI_OUT}/${case}/f.000000000.png 1 5)
-    set_tests_properties(mpi_image_${case} PROPERTIES LABELS mpi
-      FIXTURES_REQUIRED "mpi_1_transparent;mpi_${case}")
-  endforeach()
+  osao_mpi_same_as(1_transparent 3_transparent 2_tmixed 3_tmixed 3_transparent_every_rank
+    3_tmixed_every_rank)
   # The contact term's neighbours on other ranks come in the halo exchange: any ranks, any split.
-  foreach(case 3_contact 3_cmixed 3_contact_every_rank 2_cmixed_every_rank 3_cmixed_every_rank)
-    add_test(NAME mpi_image_${case}
-      COMMAND image_check same ${OSAO_MPI_OUT}/1_contact/f.000000000.png
-        ${OSAO_MPI_OUT}/${case}/f.000000000.png 1 5)
-    set_tests_properties(mpi_image_${case} PROPERTIES LABELS mpi
-      FIXTURES_REQUIRED "mpi_1_contact;mpi_${case}")
-  endforeach()
+  osao_mpi_same_as(1_contact 3_contact 3_cmixed 3_contact_every_rank 2_cmixed_every_rank
+    3_cmixed_every_rank)
+  osao_mpi_same_as(1_gcontact 3_gcontact_every_rank)  # the GPU's grid, other ranks' spheres in it
   # Every way of compositing equals a serial merge, pixel for pixel.
   add_executable(mpi_composite mpi_composite.cpp)
   target_link_libraries(mpi_composite PRIVATE osao_adaptor osao_render MPI::MPI_C)

@@ -375,6 +375,9 @@ int main(int argc, char** argv) {
   std::string out = argv[1], mode = argv[2];
   const std::string renderers = argc > 3 ? std::string("renderers ") + argv[3] + "\n" : "";
   if (mode == "noegl" && rank != 0) hide_egl();
+  // gcontact: the GL passes without the CPU's (as a GPU draws), the contact term's grid built
+  // and searched on the GPU.
+  if (mode == "gcontact") setenv("OSAO_CPU_PASSES", "no", 1);
   Scene all = make_scene();
   Scene mine;
   mine.box = all.box;
@@ -396,9 +399,9 @@ int main(int argc, char** argv) {
   p.position_stride = 24;
   p.type = mine.type.data(), p.type_stride = 4;
 
-  // contact, cmixed: the default AO (vertex_cones with its contact term, whose neighbours cross
-  // the ranks' boundaries), drawn by the CPU (no box outline).
-  const bool contact = mode == "contact" || mode == "cmixed";
+  // contact, cmixed, gcontact: the default AO (vertex_cones with its contact term, whose
+  // neighbours cross the ranks' boundaries), drawn by the CPU (no box outline) but gcontact.
+  const bool contact = mode == "contact" || mode == "cmixed" || mode == "gcontact";
   const std::string deck =
       std::string("every 1 size 320 240 view 70 20 zoom 1.6 log none\n") +
       (contact ? "box no ao vertex_cones contact 2\n" : "box yes ao fragment\n") + renderers +

@@ -157,9 +157,9 @@ bool MpiCollectives::exchange_neighbours(bool ok, const std::vector<Sphere>& own
     if (k == rank) continue;
     const float* b = boxes.data() + 6 * size_t(k);
     if (!(b[0] <= b[3])) continue;  // no spheres there
-    for (const Sphere& s : own)
-      if (s.x >= b[0] - r && s.x <= b[3] + r && s.y >= b[1] - r && s.y <= b[4] + r &&
-          s.z >= b[2] - r && s.z <= b[5] + r)
+    for (const Sphere& s : own)     // only opaque spheres occlude in the contact term
+      if (s.rgba >> 24 == 255 && s.x >= b[0] - r && s.x <= b[3] + r && s.y >= b[1] - r &&
+          s.y <= b[4] + r && s.z >= b[2] - r && s.z <= b[5] + r)
         out[size_t(k)].push_back(s);
   }
   std::vector<int> send_counts(static_cast<size_t>(size)),

@@ -48,11 +48,11 @@ class Collectives {
   // has packed. A rendering rank that cannot take them all releases its ranks and throws; they
   // throw OtherRankFailed.
   virtual void hand_over(std::vector<Sphere>&, std::vector<Ellipsoid>&, BondSet&) {}
-  // For the contact term (render/cpu/contact.h), over the ranks that draw, after the volume's
-  // reduction: into `near`, the spheres of every other such rank that lie within the reach of
-  // this rank's (`reach` x the largest radius of any rank's spheres), and into max_radius that
-  // radius (this rank's, `own`'s largest, in; every rank's out). Nothing where one rank draws.
-  // False on every rank if one passed ok false.
+  // For the contact term (render/cpu/contact.h), over the ranks that draw, once they hold the
+  // frame's spheres: into `near`, the opaque spheres of every other such rank that lie within the
+  // reach of this rank's (`reach` x the largest radius of any rank's spheres), and into
+  // max_radius that radius (this rank's, `own`'s largest, in; every rank's out). Nothing where
+  // one rank draws. False on every rank if one passed ok false.
   virtual bool exchange_neighbours(bool ok, const std::vector<Sphere>& own, float reach,
                                    float& max_radius, std::vector<Sphere>& near) {
     (void)own, (void)reach, (void)max_radius;

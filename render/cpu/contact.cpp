@@ -14,8 +14,6 @@ namespace osao {
 namespace {
 
 constexpr uint32_t kOff = std::numeric_limits<uint32_t>::max();
-// At most this many cells: a scene far wider than its spheres gets cells wider than the reach.
-constexpr size_t kMaxCells = size_t(1) << 22;
 
 // The cell of a point, or kOff outside the grid.
 uint32_t cell_of(const ContactGrid& g, float x, float y, float z) {
@@ -45,6 +43,24 @@ bool before(const Sphere& p, const Sphere& q) {
 
 }  // namespace
 
+void set_contact_lattice(const float lo[3], const float hi[3], float range, float max_radius,
+                         ContactGrid& g) {
+  float cell = std::max(range * 2 * max_radius / kContactSpan, 1e-6f);  // the farthest reach
+  for (;;) {
+    size_t cells = 1;
+    for (int a = 0; a < 3; ++a) {
+      const float first = std::floor(lo[a] / cell) - kContactSpan;
+      const float last = std::floor(hi[a] / cell) + kContactSpan;
+      g.lo[a] = first * cell;
+      g.n[a] = int(last - first) + 1;
+      cells *= size_t(g.n[a]);
+    }
+    if (cells <= kContactMaxCells) break;
+    cell *= 2;
+  }
+  g.inv_cell = 1 / cell;
+}
+
 void build_contact_grid(const Sphere* all, size_t count, const Sphere* visible,
                         size_t visible_count, float range, float max_radius,
                         ContactLists::Work& w) {
@@ -56,21 +72,8 @@ void build_contact_grid(const Sphere* all, size_t count, const Sphere* visible,
   float r_max = max_radius;
   for (size_t i = 0; i < count; ++i) r_max = std::max(r_max, all[i].radius);
   ContactGrid& g = w.grid;
-  float cell = std::max(range * 2 * r_max / kContactSpan, 1e-6f);  // the farthest any pair reaches
-  size_t cells = 0;
-  for (;;) {
-    cells = 1;
-    for (int a = 0; a < 3; ++a) {
-      const float first = std::floor(lo[a] / cell) - kContactSpan;
-      const float last = std::floor(hi[a] / cell) + kContactSpan;
-      g.lo[a] = first * cell;
-      g.n[a] = int(last - first) + 1;
-      cells *= size_t(g.n[a]);
-    }
-    if (cells <= kMaxCells) break;
-    cell *= 2;
-  }
-  g.inv_cell = 1 / cell;
+  set_contact_lattice(lo, hi, range, r_max, g);
+  const size_t cells = g.cells();
   // Only the spheres of cells near a visible sphere's can be anyone's neighbour.
   w.wanted.assign(cells, 0);
   for (size_t k = 0; k < visible_count; ++k) {
@@ -234,30 +237,9 @@ void find_contacts(const Sphere* all, size_t count, const Sphere* visible, size_
   }
 }
 
-// The neighbours kContactLanes at a time, each lane's product kept apart and the lanes
-// multiplied in a fixed order at the end: vector lanes without reordering any product.
 OSAO_LANES float contact_visibility(const ContactLists& lists, uint32_t k, float r,
                                     const float n[3]) {
-  float keep[kContactLanes];
-  for (float& v : keep) v = 1;
-  const ContactColumns& c = lists.near;
-  const float *ux = c.u[0].data(), *uy = c.u[1].data(), *uz = c.u[2].data();
-  const float *reach = c.reach.data(), *inv_radius = c.inv_radius.data();
-  const float *radius = c.radius.data(), *weight = c.weight.data();
-  for (uint32_t j = lists.first[k]; j < lists.last[k]; j += kContactLanes)
-    for (int l = 0; l < kContactLanes; ++l) {
-      const uint32_t i = j + uint32_t(l);
-      const float along = n[0] * ux[i] + n[1] * uy[i] + n[2] * uz[i];  // n.u
-      const float s = (along - r) * inv_radius[i];                     // n.v / R, v = u - r n
-      const float d2 = std::max(reach[i] - 2 * r * along, 1e-30f);     // |v|^2
-      const float cut = std::min(std::max(s + 1, 0.0f), 2.0f);
-      const float g = s >= 1 ? s : 0.25f * cut * cut;
-      const float q = radius[i] * inverse_sqrt(d2);  // R / |v|
-      keep[l] *= 1 - weight[i] * std::min(g * q * q * q, 1.0f);
-    }
-  float v = 1;
-  for (float x : keep) v *= x;
-  return v;
+  return contact_visibility_inline(lists, k, r, n);
 }
 
 }  // namespace osao

@@ -12,10 +12,12 @@
 // below. Several neighbours: the product of what each lets through.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
 
+#include "cpu/lanes.h"
 #include "frame.h"
 
 namespace osao {
@@ -47,6 +49,15 @@ struct ContactGrid {
   std::vector<Sphere> spheres;
   size_t cells() const { return size_t(n[0]) * n[1] * n[2]; }
 };
+
+// At most this many cells: a scene far wider than its spheres gets cells wider than the reach.
+constexpr size_t kContactMaxCells = size_t(1) << 22;
+
+// The grid's lattice (its lo, edge and counts; no spheres) over centres from lo to hi for
+// `range` and the largest radius: cells of range x 2 max_radius / kContactSpan, kContactSpan
+// more on each side, on multiples of the edge (doubled until at most kContactMaxCells).
+void set_contact_lattice(const float lo[3], const float hi[3], float range, float max_radius,
+                         ContactGrid& grid);
 
 // Neighbours as columns.
 struct ContactColumns {
@@ -96,5 +107,32 @@ void build_contact_grid(const Sphere* all, size_t count, const Sphere* near, siz
 // The share of the sky that sphere k (of radius r) keeps at the surface point with world unit
 // normal n: the product over its neighbours of 1 - weight x F.
 float contact_visibility(const ContactLists& lists, uint32_t k, float r, const float n[3]);
+
+// The same, for inlining into a caller's vector lanes (cpu/shading.cpp): the neighbours
+// kContactLanes at a time, each lane's product kept apart and the lanes multiplied in a fixed
+// order at the end, so that no product is reordered.
+inline float contact_visibility_inline(const ContactLists& lists, uint32_t k, float r,
+                                       const float n[3]) {
+  float keep[kContactLanes];
+  for (float& v : keep) v = 1;
+  const ContactColumns& c = lists.near;
+  const float *ux = c.u[0].data(), *uy = c.u[1].data(), *uz = c.u[2].data();
+  const float *reach = c.reach.data(), *inv_radius = c.inv_radius.data();
+  const float *radius = c.radius.data(), *weight = c.weight.data();
+  for (uint32_t j = lists.first[k]; j < lists.last[k]; j += kContactLanes)
+    for (int l = 0; l < kContactLanes; ++l) {
+      const uint32_t i = j + uint32_t(l);
+      const float along = n[0] * ux[i] + n[1] * uy[i] + n[2] * uz[i];  // n.u
+      const float s = (along - r) * inv_radius[i];                     // n.v / R, v = u - r n
+      const float d2 = std::max(reach[i] - 2 * r * along, 1e-30f);     // |v|^2
+      const float cut = std::min(std::max(s + 1, 0.0f), 2.0f);
+      const float g = s >= 1 ? s : 0.25f * cut * cut;
+      const float q = radius[i] * inverse_sqrt(d2);  // R / |v|
+      keep[l] *= 1 - weight[i] * std::min(g * q * q * q, 1.0f);
+    }
+  float v = 1;
+  for (float x : keep) v *= x;
+  return v;
+}
 
 }  // namespace osao
