@@ -1,9 +1,9 @@
 // vertex_cones' contact term (render/cpu/contact.h, whose comments give the form factor): the
 // share of a surface point's sky that the spheres touching its sphere leave, in one of two
 // ways. CONTACT_LISTS: the neighbours the CPU listed for each culled sphere (software
-// rasterizers, whose CPU culls). CONTACT_GRID: the CPU's grid of all spheres, searched here (a
-// GPU draws without culling; the grid is built in one pass over the spheres, the search costs
-// the GPU little). Both multiply what each neighbour lets through in the CPU's order.
+// rasterizers, whose CPU culls). CONTACT_GRID: a grid of all spheres (contact_grid.comp builds
+// it as the CPU builds its own), searched here: a GPU draws without culling. Both multiply what
+// each neighbour lets through in the order of the CPU's lists.
 
 // What a neighbour at u from the centre of a sphere of radius r (|u|^2 + r^2: `reach`) of
 // radius R (1 / R: inv_radius) lets through at the surface point of world normal n.

@@ -99,8 +99,8 @@ void find_contacts(const Sphere* all, size_t count, const Sphere* visible, size_
                    float range, float max_radius, ContactLists& out);
 
 // The grid of the spheres of all[0..count) that lie within reach of one of near[0..near_count)
-// (all of them, for near = all), for `range` and `max_radius` as find_contacts has them. For
-// contact.glsl's CONTACT_GRID: a GPU searches it for every sphere it draws.
+// (all of them, for near = all), for `range` and `max_radius` as find_contacts has them
+// (contact_grid.comp builds the same on a GPU).
 void build_contact_grid(const Sphere* all, size_t count, const Sphere* near, size_t near_count,
                         float range, float max_radius, ContactLists::Work& work);
 
