@@ -92,7 +92,7 @@ VisibilityProgram::VisibilityProgram(Primitive primitive) {
 
 void set_contact_grid(const Program& p, const ContactGrid& g, float range) {
   const GLuint id = p.get();
-  glProgramUniform3f(id, p.uniform("contact_lo"), g.lo[0], g.lo[1], g.lo[2]);
+  glProgramUniform3i(id, p.uniform("contact_first"), g.first[0], g.first[1], g.first[2]);
   glProgramUniform1f(id, p.uniform("contact_inv_cell"), g.inv_cell);
   glProgramUniform3i(id, p.uniform("contact_counts"), g.n[0], g.n[1], g.n[2]);
   glProgramUniform1i(id, p.uniform("contact_span"), kContactSpan);
@@ -193,7 +193,7 @@ ContactGridProgram::ContactGridProgram() : program_({{GL_COMPUTE_SHADER, {"conta
 
 void ContactGridProgram::set(const ContactGrid& g, size_t count, size_t halo_count) {
   const GLuint id = program_.get();
-  glProgramUniform3f(id, program_.uniform("contact_lo"), g.lo[0], g.lo[1], g.lo[2]);
+  glProgramUniform3i(id, program_.uniform("contact_first"), g.first[0], g.first[1], g.first[2]);
   glProgramUniform1f(id, program_.uniform("contact_inv_cell"), g.inv_cell);
   glProgramUniform3i(id, program_.uniform("contact_counts"), g.n[0], g.n[1], g.n[2]);
   glProgramUniform1ui(id, program_.uniform("count"), GLuint(count));

@@ -48,7 +48,8 @@ struct LightLocations {
 enum class Primitive { sphere, ellipsoid, bond };
 
 // Where vertex_cones' contact term finds a sphere's neighbours (shaders/contact.glsl): nowhere
-// (the near sample instead), the CPU's lists of the culled spheres, or the CPU's grid of all.
+// (the near sample instead), the CPU's lists of the culled spheres, or the grid of all that the
+// GPU builds (contact_grid.comp).
 enum class ContactSource { none, lists, grid };
 struct ContactGrid;
 // The grid's uniforms (contact.glsl's CONTACT_GRID) of program p; `range`: RenderStyle::contact.

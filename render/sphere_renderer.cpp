@@ -156,11 +156,14 @@ void SphereRenderer::draw(const Sphere* spheres, size_t count, const Bounds& bou
   auto tc = Clock::now();
   // vertex_cones' contact term, from the spheres' neighbours among all of them (and those of
   // other ranks nearby): listed by the CPU for the spheres it culled, else searched for by the
-  // GPU in the CPU's grid.
+  // GPU in a grid it builds.
+  // A software rasterizer's frames the culler cannot take (perspective views) keep the near
+  // sample: searching the grid per pixel costs llvmpipe 2.6x the frame (bench/RESULTS.md).
   const ContactSource contact = ao != AoMode::vertex_cones || style.contact <= 0 || !count
                                     ? ContactSource::none
-                                : cpu.cull ? ContactSource::lists
-                                           : ContactSource::grid;
+                                : cpu.cull        ? ContactSource::lists
+                                : !cpu_.culling() ? ContactSource::grid
+                                                  : ContactSource::none;
   const Sphere* all = spheres;
   size_t all_count = count;
   if (contact == ContactSource::lists && !neighbours_.empty()) {
@@ -189,7 +192,7 @@ void SphereRenderer::draw(const Sphere* spheres, size_t count, const Bounds& bou
     sphere_ambient(params, cpu.cones, bond_atom_staging_.data(), bond_atom_staging_.size(),
                    bond_atoms_.get(), bond_ambient_, bond_ambient_capacity_, true);
   if (contact == ContactSource::lists) {
-    cpu_.find_contacts(all, all_count, spheres, count, style.contact, style.max_radius);
+    cpu_.find_contacts(all, all_count, spheres, count, style.contact, style.max_radius, bounds);
     if (!cpu.shade) upload_contacts();
   } else if (contact == ContactSource::grid) {
     contact_grid(spheres, count, bounds, style);
@@ -505,8 +508,11 @@ void SphereRenderer::contact_grid(const Sphere* spheres, size_t count, const Bou
   set_contact_lattice(lo, hi, style.contact, r_max, g);
   const size_t cells = g.cells(), halo = neighbours_.size(), all = count + halo;
   const size_t blocks = (cells + 1023) / 1024;  // contact_grid.comp's kBlock
-  upload(contact_halo_, contact_halo_capacity_, neighbours_.data(),
-         std::max<size_t>(1, halo) * sizeof(Sphere));
+  reserve(contact_halo_, contact_halo_capacity_, std::max<size_t>(1, halo) * sizeof(Sphere),
+          GL_STREAM_DRAW);
+  if (halo)
+    glNamedBufferSubData(contact_halo_.get(), 0, GLsizeiptr(halo * sizeof(Sphere)),
+                         neighbours_.data());
   reserve(contact_cells_, contact_cells_capacity_, (cells + 1) * sizeof(uint32_t), GL_STREAM_DRAW);
   reserve(contact_counts_, contact_counts_capacity_, cells * sizeof(uint32_t), GL_STREAM_DRAW);
   reserve(contact_blocks_, contact_blocks_capacity_, blocks * sizeof(uint32_t), GL_STREAM_DRAW);

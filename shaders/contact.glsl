@@ -2,8 +2,9 @@
 // share of a surface point's sky that the spheres touching its sphere leave, in one of two
 // ways. CONTACT_LISTS: the neighbours the CPU listed for each culled sphere (software
 // rasterizers, whose CPU culls). CONTACT_GRID: a grid of all spheres (contact_grid.comp builds
-// it as the CPU builds its own), searched here: a GPU draws without culling. Both multiply what
-// each neighbour lets through in the order of the CPU's lists.
+// it as the CPU builds its own), searched here: a GPU draws without culling. Both take the
+// neighbours in the order of the CPU's lists, one at a time (the CPU eight lanes at a time, and
+// its inverse square root to 5e-6): the paths agree to within one 8-bit step, not bit for bit.
 
 // What a neighbour at u from the centre of a sphere of radius r (|u|^2 + r^2: `reach`) of
 // radius R (1 / R: inv_radius) lets through at the surface point of world normal n.
@@ -35,19 +36,21 @@ float contact_visibility(int i, vec3 center, float r, vec3 n) {
 #endif
 
 #ifdef CONTACT_GRID
-// Cells on a lattice (contact_lo, 1 / edge, counts), each's spheres (x, y, z, R) in position
-// order; a sphere's neighbours lie within contact_span cells of its own.
+// Cells on a lattice (1 / edge; the lattice cell of cell 0, contact_first; counts), each's
+// spheres (x, y, z, R) in position order; a sphere's neighbours lie within contact_span cells
+// of its own.
 layout(std430, binding = 12) readonly buffer ContactCells { uint contact_cells[]; };
 layout(std430, binding = 13) readonly buffer ContactSpheres { vec4 contact_spheres[]; };
-uniform vec3 contact_lo;
+uniform ivec3 contact_first;
 uniform float contact_inv_cell;
 uniform ivec3 contact_counts;
 uniform int contact_span;
 uniform float contact_range;  // RenderStyle::contact
-uniform float contact_fade;   // contact.cpp's kFade
+uniform float contact_fade;   // contact.h's kContactFade
 
 float contact_visibility(int i, vec3 center, float r, vec3 n) {
-  ivec3 c = ivec3(floor((center - contact_lo) * contact_inv_cell));
+  ivec3 c = ivec3(floor(center * contact_inv_cell)) - contact_first;
+  if (any(lessThan(c, ivec3(0))) || any(greaterThanEqual(c, contact_counts))) return 1.0;
   ivec3 lo = max(c - contact_span, ivec3(0)), hi = min(c + contact_span, contact_counts - 1);
   float keep = 1.0;
   for (int z = lo.z; z <= hi.z; ++z)
@@ -80,6 +83,6 @@ float contact_factor(int i, vec3 center, float r, vec3 n) {
   vec3 plus = vec3(contact_axes[6 * i], contact_axes[6 * i + 1], contact_axes[6 * i + 2]);
   vec3 minus = vec3(contact_axes[6 * i + 3], contact_axes[6 * i + 4], contact_axes[6 * i + 5]);
   float seen = max(dot(w, mix(minus, plus, step(0.0, n))) / (w.x + w.y + w.z), 1e-6);
-  return exp2(contact_strength * log2(max(keep, 1e-6)) - contact_share * log2(seen));
+  return exp2(contact_strength * (log2(max(keep, 1e-6)) - contact_share * log2(seen)));
 }
 #endif

@@ -21,7 +21,7 @@ uniform uint count;       // the spheres drawn
 uniform uint halo_count;  // and the other ranks' near them
 uniform uint cells;
 uniform uint first;  // dispatches come in rows: the first item of this one
-uniform vec3 contact_lo;
+uniform ivec3 contact_first;
 uniform float contact_inv_cell;
 uniform ivec3 contact_counts;
 
@@ -36,7 +36,7 @@ vec4 sphere(uint i) {
 
 // The cell of a point, or `cells` outside the grid (or no radius).
 uint cell_of(vec4 s) {
-  ivec3 c = ivec3(floor((s.xyz - contact_lo) * contact_inv_cell));
+  ivec3 c = ivec3(floor(s.xyz * contact_inv_cell)) - contact_first;
   if (any(lessThan(c, ivec3(0))) || any(greaterThanEqual(c, contact_counts)) || !(s.w > 0.0))
     return cells;
   return uint((c.z * contact_counts.y + c.y) * contact_counts.x + c.x);

@@ -160,5 +160,21 @@ TEST(Contact, TheSameNeighboursGiveTheSameBitsInAnyOrder) {
   }
 }
 
+// Spheres so far apart that the cells' count would wrap a 64-bit product, or at infinity: the
+// grid takes coarser cells (or none) instead of writing out of bounds or looping for ever.
+TEST(Contact, AVastOrInfiniteSceneNeitherWrapsTheGridNorHangs) {
+  const Sphere wide[2] = {{0.5f, 0.5f, 0.5f, 0.5f, 0},
+                          {4194299.5f, 2097147.5f, 2097147.5f, 0.5f, 0}};
+  ContactLists lists;
+  find_contacts(wide, 2, wide, 2, 2, 0, lists);
+  ASSERT_EQ(lists.first.size(), 2u);
+  for (int k = 0; k < 2; ++k) EXPECT_EQ(lists.last[k], lists.first[k]);  // no neighbours
+  EXPECT_LE(lists.work.grid.cells(), kContactMaxCells);
+  const Sphere far[2] = {{0, 0, 0, 0.5f, 0}, {INFINITY, 0, 0, 0.5f, 0}};
+  find_contacts(far, 2, far, 2, 2, 0, lists);
+  const float up[3] = {0, 0, 1};
+  EXPECT_EQ(contact_visibility(lists, 0, 0.5f, up), 1.0f);
+}
+
 }  // namespace
 }  // namespace osao

@@ -165,19 +165,24 @@ bool MpiCollectives::exchange_neighbours(bool ok, const std::vector<Sphere>& own
   std::vector<int> send_counts(static_cast<size_t>(size)),
       receive_counts(static_cast<size_t>(size));
   std::vector<int> send_at(static_cast<size_t>(size)), receive_at(static_cast<size_t>(size));
+  // Counted in spheres (an MPI type of one), so that int counts reach 2^31 spheres, not bytes.
   std::vector<Sphere> sending;
   for (int k = 0; k < size; ++k) {
-    send_at[size_t(k)] = int(sending.size() * sizeof(Sphere));
-    send_counts[size_t(k)] = int(out[size_t(k)].size() * sizeof(Sphere));
+    send_at[size_t(k)] = int(sending.size());
+    send_counts[size_t(k)] = int(out[size_t(k)].size());
     sending.insert(sending.end(), out[size_t(k)].begin(), out[size_t(k)].end());
   }
   MPI_Alltoall(send_counts.data(), 1, MPI_INT, receive_counts.data(), 1, MPI_INT, comm_);
-  size_t bytes = 0;
+  size_t spheres = 0;
   for (int k = 0; k < size; ++k)
-    receive_at[size_t(k)] = int(bytes), bytes += size_t(receive_counts[size_t(k)]);
-  near.resize(bytes / sizeof(Sphere));
-  MPI_Alltoallv(sending.data(), send_counts.data(), send_at.data(), MPI_BYTE, near.data(),
-                receive_counts.data(), receive_at.data(), MPI_BYTE, comm_);
+    receive_at[size_t(k)] = int(spheres), spheres += size_t(receive_counts[size_t(k)]);
+  near.resize(spheres);
+  MPI_Datatype sphere;
+  MPI_Type_contiguous(int(sizeof(Sphere)), MPI_BYTE, &sphere);
+  MPI_Type_commit(&sphere);
+  MPI_Alltoallv(sending.data(), send_counts.data(), send_at.data(), sphere, near.data(),
+                receive_counts.data(), receive_at.data(), sphere, comm_);
+  MPI_Type_free(&sphere);
   return true;
 }
 

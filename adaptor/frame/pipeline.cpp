@@ -269,18 +269,19 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
     });
     lap(times_.pack);
   }
-  guarded.agreed(true);
   // The contact term's occluders from the other drawing ranks, and the radius that sets its
-  // grid's lattice on every rank alike (render/cpu/contact.h): before anything below can fail
-  // on one rank alone, so that every drawing rank comes to the exchange.
+  // grid's lattice on every rank alike (render/cpu/contact.h). The exchange is the ranks'
+  // agreement here: a rank that failed above comes to it too, and every rank hears.
   neighbours_.clear();
   max_radius_ = 0;
+  bool all_ok = true;
   if (have_volume && s.style.ao == AoMode::vertex_cones && s.style.contact > 0) {
     for (const Sphere& p : spheres_) max_radius_ = std::max(max_radius_, p.radius);
     if (collectives && collectives->composites())
-      guarded.agreed(collectives->exchange_neighbours(guarded.ok(), spheres_, 2 * s.style.contact,
-                                                      max_radius_, neighbours_));
+      all_ok = collectives->exchange_neighbours(guarded.ok(), spheres_, 2 * s.style.contact,
+                                                max_radius_, neighbours_);
   }
+  guarded.agreed(all_ok);
   renderer_->set_neighbours(neighbours_);
   if (have_volume && cpu_volume) build_mip_pyramid(volume_);
   lap(times_.mips);

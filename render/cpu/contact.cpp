@@ -17,11 +17,11 @@ constexpr uint32_t kOff = std::numeric_limits<uint32_t>::max();
 
 // The cell of a point, or kOff outside the grid.
 uint32_t cell_of(const ContactGrid& g, float x, float y, float z) {
-  const float q[3] = {(x - g.lo[0]) * g.inv_cell, (y - g.lo[1]) * g.inv_cell,
-                      (z - g.lo[2]) * g.inv_cell};
+  // The lattice cell less the grid's first: no rounding that depends on where the grid starts.
+  const float q[3] = {x * g.inv_cell, y * g.inv_cell, z * g.inv_cell};
   int c[3];
   for (int a = 0; a < 3; ++a) {
-    c[a] = floor_int(q[a]);
+    c[a] = floor_int(q[a]) - g.first[a];
     if (c[a] < 0 || c[a] >= g.n[a]) return kOff;
   }
   return uint32_t((size_t(c[2]) * g.n[1] + c[1]) * g.n[0] + c[0]);
@@ -45,29 +45,46 @@ bool before(const Sphere& p, const Sphere& q) {
 
 void set_contact_lattice(const float lo[3], const float hi[3], float range, float max_radius,
                          ContactGrid& g) {
+  bool finite = true;
+  for (int a = 0; a < 3; ++a)
+    finite &= std::isfinite(lo[a]) && std::isfinite(hi[a]) && lo[a] <= hi[a];
   float cell = std::max(range * 2 * max_radius / kContactSpan, 1e-6f);  // the farthest reach
+  if (!finite || !std::isfinite(cell)) {  // nothing to find (no sphere, or none finite)
+    g.inv_cell = 1, g.first[0] = g.first[1] = g.first[2] = 0, g.n[0] = g.n[1] = g.n[2] = 1;
+    g.lo[0] = g.lo[1] = g.lo[2] = 0;
+    return;
+  }
+  // In double: a scene far wider than its cells must not wrap the count.
   for (;;) {
-    size_t cells = 1;
+    double cells = 1;
+    double first[3], n[3];
     for (int a = 0; a < 3; ++a) {
-      const float first = std::floor(lo[a] / cell) - kContactSpan;
-      const float last = std::floor(hi[a] / cell) + kContactSpan;
-      g.lo[a] = first * cell;
-      g.n[a] = int(last - first) + 1;
-      cells *= size_t(g.n[a]);
+      // The lattice cells of the floats the cells are found from (cell_of's floor(x / edge)).
+      first[a] = std::floor(double(lo[a] * (1 / cell))) - kContactSpan;
+      n[a] = std::floor(double(hi[a] * (1 / cell))) + kContactSpan - first[a] + 1;
+      cells *= n[a];
     }
-    if (cells <= kContactMaxCells) break;
+    if (cells <= double(kContactMaxCells)) {
+      for (int a = 0; a < 3; ++a)
+        g.first[a] = int(first[a]), g.n[a] = int(n[a]), g.lo[a] = float(first[a] * cell);
+      break;
+    }
     cell *= 2;
   }
   g.inv_cell = 1 / cell;
 }
 
 void build_contact_grid(const Sphere* all, size_t count, const Sphere* visible,
-                        size_t visible_count, float range, float max_radius,
-                        ContactLists::Work& w) {
+                        size_t visible_count, float range, float max_radius, ContactLists::Work& w,
+                        const float* lattice_lo, const float* lattice_hi) {
   float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-  for (size_t k = 0; k < visible_count; ++k) {
-    const float c[3] = {visible[k].x, visible[k].y, visible[k].z};
-    for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], c[a]), hi[a] = std::max(hi[a], c[a]);
+  if (lattice_lo && lattice_hi) {
+    std::copy(lattice_lo, lattice_lo + 3, lo), std::copy(lattice_hi, lattice_hi + 3, hi);
+  } else {
+    for (size_t k = 0; k < visible_count; ++k) {
+      const float c[3] = {visible[k].x, visible[k].y, visible[k].z};
+      for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], c[a]), hi[a] = std::max(hi[a], c[a]);
+    }
   }
   float r_max = max_radius;
   for (size_t i = 0; i < count; ++i) r_max = std::max(r_max, all[i].radius);
@@ -177,13 +194,15 @@ void ContactColumns::resize(size_t n) {
 }
 
 void find_contacts(const Sphere* all, size_t count, const Sphere* visible, size_t visible_count,
-                   float range, float max_radius, ContactLists& out) {
+                   float range, float max_radius, ContactLists& out, const float* lattice_lo,
+                   const float* lattice_hi) {
   out.first.assign(visible_count, 0);
   out.last.assign(visible_count, 0);
   out.axes.assign(6 * visible_count, 1.0f);
   if (visible_count == 0) return;
   ContactLists::Work& w = out.work;
-  build_contact_grid(all, count, visible, visible_count, range, max_radius, w);
+  build_contact_grid(all, count, visible, visible_count, range, max_radius, w, lattice_lo,
+                     lattice_hi);
   const ContactGrid& g = w.grid;
   // The visible spheres taken cell by cell, so that neighbouring ones read the same rows of the
   // grid while they are in cache (visible spheres of a random packing come in no such order).

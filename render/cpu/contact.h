@@ -43,7 +43,8 @@ constexpr int kContactSpan = 2;
 // cell and in position order within each: scans read memory in order, and any rank finds a
 // sphere's neighbours in the same order.
 struct ContactGrid {
-  float lo[3] = {0, 0, 0}, inv_cell = 1;
+  float lo[3] = {0, 0, 0}, inv_cell = 1;  // lo: where cell 0 starts
+  int first[3] = {0, 0, 0};  // cell 0's lattice cell: a point's is floor(x x inv_cell) - first
   int n[3] = {1, 1, 1};
   std::vector<uint32_t> start;  // cell c's spheres: spheres[start[c] .. start[c + 1])
   std::vector<Sphere> spheres;
@@ -95,14 +96,19 @@ struct ContactLists {
 // ones too, and the hidden spheres that may occlude them), and their six axis terms. The grid's
 // lattice follows the largest radius, all's or `max_radius` if larger: under MPI every rank's,
 // so that each lists a sphere's neighbours in the same order. OpenMP over the visible spheres.
+// `lattice_lo`, `lattice_hi`: the box the grid's lattice covers (the frame's bounds: the same on
+// every rank, so that its cells, capped at kContactMaxCells, are too); null: the visible
+// spheres' centres.
 void find_contacts(const Sphere* all, size_t count, const Sphere* visible, size_t visible_count,
-                   float range, float max_radius, ContactLists& out);
+                   float range, float max_radius, ContactLists& out,
+                   const float* lattice_lo = nullptr, const float* lattice_hi = nullptr);
 
 // The grid of the spheres of all[0..count) that lie within reach of one of near[0..near_count)
 // (all of them, for near = all), for `range` and `max_radius` as find_contacts has them
 // (contact_grid.comp builds the same on a GPU).
 void build_contact_grid(const Sphere* all, size_t count, const Sphere* near, size_t near_count,
-                        float range, float max_radius, ContactLists::Work& work);
+                        float range, float max_radius, ContactLists::Work& work,
+                        const float* lattice_lo = nullptr, const float* lattice_hi = nullptr);
 
 // The share of the sky that sphere k (of radius r) keeps at the surface point with world unit
 // normal n: the product over its neighbours of 1 - weight x F.

@@ -138,7 +138,7 @@ OSAO_LANES void contact(const ContactLists& lists, float strength, int m, Block&
     }
     seen = std::max(seen / std::max(sum, 1e-30f), 1e-6f);
     const float v = std::max(b.near[i], 1e-6f);
-    const float factor = exp2_lanes(strength * log2_lanes(v) - kContactShare * log2_lanes(seen));
+    const float factor = exp2_lanes(strength * (log2_lanes(v) - kContactShare * log2_lanes(seen)));
     b.ambient[i] = b.hit[i] ? std::min(b.ambient[i] * factor, 1.0f) : b.ambient[i];
   }
 }
