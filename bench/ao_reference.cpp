@@ -227,6 +227,23 @@ bool cells_along(const double lo[3], double cell, const long dims[3], const glm:
   }
 }
 
+// The cell edge and counts of a grid over lo..hi for `items` of mean r^3 `mean_r3`: cells about
+// a diameter wide (the cube root of the mean r^3), fewer where that would mean more than four
+// cells per item (sparse scenes).
+double grid_cells(const double lo[3], const double hi[3], double mean_r3, size_t items,
+                  long dims[3]) {
+  double cell = 2 * std::cbrt(mean_r3);
+  for (;;) {
+    double cells = 1;
+    for (int a = 0; a < 3; ++a) {
+      dims[a] = long((hi[a] - lo[a]) / cell) + 1;
+      cells *= double(dims[a]);
+    }
+    if (cells <= 4.0 * double(items) + 4096) return cell;
+    cell *= 1.2;
+  }
+}
+
 class CoverGrid {
  public:
   void build(const std::vector<Sphere>& spheres) {
@@ -242,18 +259,7 @@ class CoverGrid {
       ++n;
     }
     if (n == 0) return;
-    // Cells about a diameter wide (the cube root of the mean r^3), fewer where that would mean
-    // more than four cells per sphere (sparse scenes).
-    cell_ = 2 * std::cbrt(volume_sum / double(n));
-    for (;;) {
-      double cells = 1;
-      for (int a = 0; a < 3; ++a) {
-        dims_[a] = long((hi[a] - lo_[a]) / cell_) + 1;
-        cells *= double(dims_[a]);
-      }
-      if (cells <= 4.0 * double(n) + 4096) break;
-      cell_ *= 1.2;
-    }
+    cell_ = grid_cells(lo_, hi, volume_sum / double(n), n, dims_);
     fill(spheres);
   }
 
@@ -582,16 +588,7 @@ class BondedGrid {
       grow(b0, b1);
     }
     if (n == 0) return;
-    cell_ = 2 * std::cbrt(volume_sum / double(n));
-    for (;;) {
-      double cells = 1;
-      for (int a = 0; a < 3; ++a) {
-        dims_[a] = long((hi[a] - lo_[a]) / cell_) + 1;
-        cells *= double(dims_[a]);
-      }
-      if (cells <= 4.0 * double(n + cyl.size()) + 4096) break;
-      cell_ *= 1.2;
-    }
+    cell_ = grid_cells(lo_, hi, volume_sum / double(n), n + cyl.size(), dims_);
     const size_t cells = size_t(dims_[0]) * size_t(dims_[1]) * size_t(dims_[2]);
     fill(spheres, cells, start_, items_);
     fill(cyl, cells, cstart_, cyl_);

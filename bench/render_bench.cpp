@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "config/deck.h"
 #include "frame/annotations.h"
 #include "frame/pipeline.h"
 #include "scenes.h"
@@ -109,13 +110,7 @@ int main(int argc, char** argv) {
   if (!words.empty()) {
     osao::Settings with = settings;
     with.style.ao = osao::AoMode::vertex_cones;
-    std::vector<std::string> list;
-    for (size_t at = 0; at < words.size();) {
-      const size_t end = std::min(words.find(' ', at), words.size());
-      if (end > at) list.push_back(words.substr(at, end - at));
-      at = end + 1;
-    }
-    osao::apply_settings(list, with);
+    osao::apply_settings(osao::tokenize_deck(words, "--words"), with);
     pipelines.push_back(new osao::FramePipeline(with));
     names.push_back("vc+words");
   }

@@ -192,10 +192,8 @@ ContactGridProgram::ContactGridProgram() : program_({{GL_COMPUTE_SHADER, {"conta
 }
 
 void ContactGridProgram::set(const ContactGrid& g, size_t count, size_t halo_count) {
+  set_contact_grid(program_, g, 0);  // the lattice (the search's range and fade: not read here)
   const GLuint id = program_.get();
-  glProgramUniform3i(id, program_.uniform("contact_first"), g.first[0], g.first[1], g.first[2]);
-  glProgramUniform1f(id, program_.uniform("contact_inv_cell"), g.inv_cell);
-  glProgramUniform3i(id, program_.uniform("contact_counts"), g.n[0], g.n[1], g.n[2]);
   glProgramUniform1ui(id, program_.uniform("count"), GLuint(count));
   glProgramUniform1ui(id, program_.uniform("halo_count"), GLuint(halo_count));
   glProgramUniform1ui(id, program_.uniform("cells"), GLuint(g.cells()));

@@ -164,13 +164,8 @@ void SphereRenderer::draw(const Sphere* spheres, size_t count, const Bounds& bou
                                 : cpu.cull        ? ContactSource::lists
                                 : !cpu_.culling() ? ContactSource::grid
                                                   : ContactSource::none;
-  const Sphere* all = spheres;
-  size_t all_count = count;
-  if (contact == ContactSource::lists && !neighbours_.empty()) {
-    occluders_.assign(spheres, spheres + count);
-    occluders_.insert(occluders_.end(), neighbours_.begin(), neighbours_.end());
-    all = occluders_.data(), all_count = occluders_.size();
-  }
+  const Sphere* all = spheres;  // before the cull points `spheres` at those it kept
+  const size_t all_count = count;
   if (cpu.cull) cpu_.cull(spheres, count, ellipsoids, ellipsoid_count, bonds, camera);
   times_.cull = ms_since(tc);
   times_.drawn = count;
@@ -192,7 +187,8 @@ void SphereRenderer::draw(const Sphere* spheres, size_t count, const Bounds& bou
     sphere_ambient(params, cpu.cones, bond_atom_staging_.data(), bond_atom_staging_.size(),
                    bond_atoms_.get(), bond_ambient_, bond_ambient_capacity_, true);
   if (contact == ContactSource::lists) {
-    cpu_.find_contacts(all, all_count, spheres, count, style.contact, style.max_radius, bounds);
+    cpu_.find_contacts(all, all_count, neighbours_, spheres, count, style.contact, style.max_radius,
+                       bounds);
     if (!cpu.shade) upload_contacts();
   } else if (contact == ContactSource::grid) {
     contact_grid(spheres, count, bounds, style);
@@ -504,7 +500,7 @@ void SphereRenderer::contact_grid(const Sphere* spheres, size_t count, const Bou
     for (size_t i = 0; i < count; ++i) r_max = std::max(r_max, spheres[i].radius);
   const float lo[3] = {float(bounds.lo[0]), float(bounds.lo[1]), float(bounds.lo[2])};
   const float hi[3] = {float(bounds.hi[0]), float(bounds.hi[1]), float(bounds.hi[2])};
-  ContactGrid& g = contact_work_.grid;
+  ContactGrid& g = contact_lattice_;
   set_contact_lattice(lo, hi, style.contact, r_max, g);
   const size_t cells = g.cells(), halo = neighbours_.size(), all = count + halo;
   const size_t blocks = (cells + 1023) / 1024;  // contact_grid.comp's kBlock
@@ -712,7 +708,7 @@ void SphereRenderer::shading_pass(AoMode ao, Drawn drawn, ContactSource contact,
     program.set_ray(ray);
     if (contact != ContactSource::none) program.set_contact(style.contact_strength, kContactShare);
     if (contact == ContactSource::grid)
-      set_contact_grid(program.program(), contact_work_.grid, style.contact);
+      set_contact_grid(program.program(), contact_lattice_, style.contact);
     program.set_lights(dump_image_lights(style));
     const glm::mat4 view_to_world = glm::inverse(camera.view_matrix());
     const glm::mat4 view_to_texture =

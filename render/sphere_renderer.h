@@ -204,9 +204,9 @@ class OSAO_EXPORT SphereRenderer {
   std::vector<Bond> bond_staging_;         // the halves drawn, their atoms' indices in it
   std::vector<int32_t> bond_atom_index_;   // per atom of the frame: its index there, or -1
   std::vector<float> window_depth_;        // a culled frame's depths, as uploaded
-  // The contact term: other ranks' spheres near this one's, this rank's with them (the
-  // occluders), and the CPU's lists as the GL pass reads them (shade.frag's CONTACT).
-  std::vector<Sphere> neighbours_, occluders_;
+  // The contact term: other ranks' spheres near this one's, and the CPU's lists as the GL pass
+  // reads them (contact.glsl).
+  std::vector<Sphere> neighbours_;
   GlBuffer contact_range_, contact_near_, contact_axes_, contact_cells_, contact_spheres_;
   GlBuffer contact_counts_, contact_blocks_, contact_halo_;
   size_t contact_range_capacity_ = 0, contact_near_capacity_ = 0, contact_axes_capacity_ = 0;
@@ -214,7 +214,7 @@ class OSAO_EXPORT SphereRenderer {
   size_t contact_counts_capacity_ = 0, contact_blocks_capacity_ = 0, contact_halo_capacity_ = 0;
   std::vector<uint32_t> contact_range_staging_;
   std::vector<float> contact_near_staging_;
-  ContactLists::Work contact_work_;  // the grid of a frame the CPU did not cull
+  ContactGrid contact_lattice_;  // the GPU grid's lattice, of a frame the CPU did not cull
   std::unique_ptr<ContactGridProgram> contact_grid_program_;  // built when first used
   std::unique_ptr<ContactAxesProgram> contact_axes_program_;
   // Transparent spheres: theirs and their AO factors (capacities in bytes); the opaque depth

@@ -269,17 +269,18 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
     });
     lap(times_.pack);
   }
-  // The contact term's occluders from the other drawing ranks, and the radius that sets its
-  // grid's lattice on every rank alike (render/cpu/contact.h). The exchange is the ranks'
-  // agreement here: a rank that failed above comes to it too, and every rank hears.
+  // Under MPI, the contact term's occluders from the other drawing ranks, and the radius that
+  // sets its grid's lattice on every rank alike (render/cpu/contact.h; one rank: 0, the renderer
+  // finds its own). The exchange is the ranks' agreement here: a rank that failed above comes to
+  // it too, and every rank hears.
   neighbours_.clear();
   max_radius_ = 0;
   bool all_ok = true;
-  if (have_volume && s.style.ao == AoMode::vertex_cones && s.style.contact > 0) {
+  if (have_volume && s.style.ao == AoMode::vertex_cones && s.style.contact > 0 && collectives &&
+      collectives->composites()) {
     for (const Sphere& p : spheres_) max_radius_ = std::max(max_radius_, p.radius);
-    if (collectives && collectives->composites())
-      all_ok = collectives->exchange_neighbours(guarded.ok(), spheres_, 2 * s.style.contact,
-                                                max_radius_, neighbours_);
+    all_ok = collectives->exchange_neighbours(guarded.ok(), spheres_, 2 * s.style.contact,
+                                              max_radius_, neighbours_);
   }
   guarded.agreed(all_ok);
   renderer_->set_neighbours(neighbours_);

@@ -76,7 +76,11 @@ void set_contact_lattice(const float lo[3], const float hi[3], float range, floa
 
 void build_contact_grid(const Sphere* all, size_t count, const Sphere* visible,
                         size_t visible_count, float range, float max_radius, ContactLists::Work& w,
-                        const float* lattice_lo, const float* lattice_hi) {
+                        const float* lattice_lo, const float* lattice_hi, const Sphere* more,
+                        size_t more_count) {
+  // all[0..count) then more[0..more_count), without copying them into one array.
+  auto sphere = [&](size_t i) -> const Sphere& { return i < count ? all[i] : more[i - count]; };
+  const size_t total = count + more_count;
   float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
   if (lattice_lo && lattice_hi) {
     std::copy(lattice_lo, lattice_lo + 3, lo), std::copy(lattice_hi, lattice_hi + 3, hi);
@@ -86,8 +90,9 @@ void build_contact_grid(const Sphere* all, size_t count, const Sphere* visible,
       for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], c[a]), hi[a] = std::max(hi[a], c[a]);
     }
   }
-  float r_max = max_radius;
-  for (size_t i = 0; i < count; ++i) r_max = std::max(r_max, all[i].radius);
+  float r_max = max_radius;  // every rank's (the pipeline's, under MPI); else all's
+  if (!(r_max > 0))
+    for (size_t i = 0; i < total; ++i) r_max = std::max(r_max, sphere(i).radius);
   ContactGrid& g = w.grid;
   set_contact_lattice(lo, hi, range, r_max, g);
   const size_t cells = g.cells();
@@ -107,17 +112,18 @@ void build_contact_grid(const Sphere* all, size_t count, const Sphere* visible,
   // Binned by threads, each its own share of the spheres with counts of its own, then placed:
   // thread 0's first in each cell (the order within a cell is set by the sort below).
   const int threads = thread_budget();
-  w.cell_of.resize(count);
+  w.cell_of.resize(total);
   w.counts.assign(size_t(threads) * cells, 0);
   g.start.assign(cells + 1, 0);
 #pragma omp parallel num_threads(threads)
   {
     const int t = omp_get_thread_num(), team = omp_get_num_threads();
-    const size_t i0 = count * t / team, i1 = count * (t + 1) / team;
+    const size_t i0 = total * t / team, i1 = total * (t + 1) / team;
     uint32_t* mine = w.counts.data() + size_t(t) * cells;
     for (size_t i = i0; i < i1; ++i) {
-      uint32_t c = cell_of(g, all[i].x, all[i].y, all[i].z);
-      if (c != kOff && (!w.wanted[c] || !(all[i].radius > 0))) c = kOff;
+      const Sphere& s = sphere(i);
+      uint32_t c = cell_of(g, s.x, s.y, s.z);
+      if (c != kOff && (!w.wanted[c] || !(s.radius > 0))) c = kOff;
       w.cell_of[i] = c;
       if (c != kOff) ++mine[c];
     }
@@ -137,7 +143,7 @@ void build_contact_grid(const Sphere* all, size_t count, const Sphere* visible,
       g.spheres.resize(at);
     }
     for (size_t i = i0; i < i1; ++i)
-      if (w.cell_of[i] != kOff) g.spheres[mine[w.cell_of[i]]++] = all[i];
+      if (w.cell_of[i] != kOff) g.spheres[mine[w.cell_of[i]]++] = sphere(i);
   }
   const long n_cells = long(cells);
 #pragma omp parallel for schedule(dynamic, 4096) num_threads(thread_budget())
@@ -183,6 +189,15 @@ void list_neighbours(const ContactGrid& g, const Sphere& s, float range, Contact
   }
 }
 
+// Sphere k's six axis terms (ContactLists::axes), in vector lanes.
+OSAO_LANES void axis_terms(ContactLists& lists, uint32_t k, float r) {
+  for (int a = 0; a < 6; ++a) {
+    float normal[3] = {0, 0, 0};
+    normal[a % 3] = a < 3 ? 1.0f : -1.0f;
+    lists.axes[6 * k + a] = contact_visibility(lists, k, r, normal);
+  }
+}
+
 void copy_into(const std::vector<float>& from, size_t n, std::vector<float>& to, size_t at) {
   std::copy(from.begin(), from.begin() + long(n), to.begin() + long(at));
 }
@@ -195,14 +210,14 @@ void ContactColumns::resize(size_t n) {
 
 void find_contacts(const Sphere* all, size_t count, const Sphere* visible, size_t visible_count,
                    float range, float max_radius, ContactLists& out, const float* lattice_lo,
-                   const float* lattice_hi) {
+                   const float* lattice_hi, const Sphere* more, size_t more_count) {
   out.first.assign(visible_count, 0);
   out.last.assign(visible_count, 0);
   out.axes.assign(6 * visible_count, 1.0f);
   if (visible_count == 0) return;
   ContactLists::Work& w = out.work;
   build_contact_grid(all, count, visible, visible_count, range, max_radius, w, lattice_lo,
-                     lattice_hi);
+                     lattice_hi, more, more_count);
   const ContactGrid& g = w.grid;
   // The visible spheres taken cell by cell, so that neighbouring ones read the same rows of the
   // grid while they are in cache (visible spheres of a random packing come in no such order).
@@ -247,18 +262,9 @@ void find_contacts(const Sphere* all, size_t count, const Sphere* visible, size_
     // The term at the six points where the axes leave each sphere.
     for (size_t i = i0; i < i1; ++i) {
       const uint32_t k = uint32_t(w.by_cell[i]);
-      for (int a = 0; a < 6; ++a) {
-        float normal[3] = {0, 0, 0};
-        normal[a % 3] = a < 3 ? 1.0f : -1.0f;
-        out.axes[6 * k + a] = contact_visibility(out, k, visible[k].radius, normal);
-      }
+      axis_terms(out, k, visible[k].radius);
     }
   }
-}
-
-OSAO_LANES float contact_visibility(const ContactLists& lists, uint32_t k, float r,
-                                    const float n[3]) {
-  return contact_visibility_inline(lists, k, r, n);
 }
 
 }  // namespace osao

@@ -94,31 +94,30 @@ struct ContactLists {
 
 // Finds the neighbours of visible[0..visible_count) among all[0..count) (which hold the visible
 // ones too, and the hidden spheres that may occlude them), and their six axis terms. The grid's
-// lattice follows the largest radius, all's or `max_radius` if larger: under MPI every rank's,
-// so that each lists a sphere's neighbours in the same order. OpenMP over the visible spheres.
+// lattice follows the largest radius: `max_radius` (under MPI every rank's, so that each lists a
+// sphere's neighbours in the same order), or all's where it is 0. OpenMP over the visible
+// spheres.
 // `lattice_lo`, `lattice_hi`: the box the grid's lattice covers (the frame's bounds: the same on
 // every rank, so that its cells, capped at kContactMaxCells, are too); null: the visible
-// spheres' centres.
+// spheres' centres. `more`: spheres that count as all's too (other ranks' near this one's).
 void find_contacts(const Sphere* all, size_t count, const Sphere* visible, size_t visible_count,
                    float range, float max_radius, ContactLists& out,
-                   const float* lattice_lo = nullptr, const float* lattice_hi = nullptr);
+                   const float* lattice_lo = nullptr, const float* lattice_hi = nullptr,
+                   const Sphere* more = nullptr, size_t more_count = 0);
 
 // The grid of the spheres of all[0..count) that lie within reach of one of near[0..near_count)
 // (all of them, for near = all), for `range` and `max_radius` as find_contacts has them
 // (contact_grid.comp builds the same on a GPU).
 void build_contact_grid(const Sphere* all, size_t count, const Sphere* near, size_t near_count,
                         float range, float max_radius, ContactLists::Work& work,
-                        const float* lattice_lo = nullptr, const float* lattice_hi = nullptr);
+                        const float* lattice_lo = nullptr, const float* lattice_hi = nullptr,
+                        const Sphere* more = nullptr, size_t more_count = 0);
 
 // The share of the sky that sphere k (of radius r) keeps at the surface point with world unit
-// normal n: the product over its neighbours of 1 - weight x F.
-float contact_visibility(const ContactLists& lists, uint32_t k, float r, const float n[3]);
-
-// The same, for inlining into a caller's vector lanes (cpu/shading.cpp): the neighbours
-// kContactLanes at a time, each lane's product kept apart and the lanes multiplied in a fixed
-// order at the end, so that no product is reordered.
-inline float contact_visibility_inline(const ContactLists& lists, uint32_t k, float r,
-                                       const float n[3]) {
+// normal n: the product over its neighbours of 1 - weight x F. Inline, for a caller's vector
+// lanes (cpu/shading.cpp): the neighbours kContactLanes at a time, each lane's product kept
+// apart and the lanes multiplied in a fixed order at the end, so that no product is reordered.
+inline float contact_visibility(const ContactLists& lists, uint32_t k, float r, const float n[3]) {
   float keep[kContactLanes];
   for (float& v : keep) v = 1;
   const ContactColumns& c = lists.near;

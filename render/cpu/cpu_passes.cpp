@@ -81,12 +81,13 @@ const std::vector<uint32_t>& CpuPasses::sphere_ambient(const AoParams& ao, const
   return ambient_;
 }
 
-void CpuPasses::find_contacts(const Sphere* all, size_t count, const Sphere* visible,
-                              size_t visible_count, float range, float max_radius,
-                              const Bounds& lattice) {
+void CpuPasses::find_contacts(const Sphere* all, size_t count, const std::vector<Sphere>& more,
+                              const Sphere* visible, size_t visible_count, float range,
+                              float max_radius, const Bounds& lattice) {
   const float lo[3] = {float(lattice.lo[0]), float(lattice.lo[1]), float(lattice.lo[2])};
   const float hi[3] = {float(lattice.hi[0]), float(lattice.hi[1]), float(lattice.hi[2])};
-  osao::find_contacts(all, count, visible, visible_count, range, max_radius, contacts_, lo, hi);
+  osao::find_contacts(all, count, visible, visible_count, range, max_radius, contacts_, lo, hi,
+                      more.data(), more.size());
 }
 
 void CpuPasses::shade(const Sphere* spheres, size_t count, const AoParams* ao, int x, int y,

@@ -66,8 +66,10 @@ class CpuPasses {
                                               size_t count);
   // vertex_cones' contact term: the neighbours of the culled spheres `visible` among all of the
   // frame's spheres, for the next shade (style.contact > 0).
-  void find_contacts(const Sphere* all, size_t count, const Sphere* visible, size_t visible_count,
-                     float range, float max_radius, const Bounds& lattice);
+  // `more`: other ranks' spheres near these.
+  void find_contacts(const Sphere* all, size_t count, const std::vector<Sphere>& more,
+                     const Sphere* visible, size_t visible_count, float range, float max_radius,
+                     const Bounds& lattice);
   const ContactLists& contacts() const { return contacts_; }
   // The culled spheres' pixels in the rectangle (GL window coordinates) shaded into `out`, as
   // the GPU's passes and their read-back would leave them; `ao` null: no ambient occlusion,

@@ -126,7 +126,7 @@ OSAO_LANES void contact(const ContactLists& lists, float strength, int m, Block&
   for (int i = 0; i < m; ++i) {
     if (!b.hit[i]) continue;
     const float n[3] = {b.world[0][i], b.world[1][i], b.world[2][i]};
-    b.near[i] = contact_visibility_inline(lists, b.sphere[i], b.radius[i], n);
+    b.near[i] = contact_visibility(lists, b.sphere[i], b.radius[i], n);
   }
   for (int i = 0; i < m; ++i) {
     const float* axes = lists.axes.data() + 6 * size_t(b.hit[i] ? b.sphere[i] : 0);
