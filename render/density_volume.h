@@ -52,15 +52,19 @@ struct VolumeGrid {
 
 // Voxel edge in particle diameters for the automatic resolution.
 constexpr double kAutoVoxelDiameters = 1.5;
-// The automatic resolution keeps the longest axis within these.
-constexpr int kAutoMinCells = 8, kAutoMaxCells = 128;
+// The automatic resolution keeps the longest axis within these (1024 with the pyramid's
+// rounding stays below 2048, the least GL_MAX_3D_TEXTURE_SIZE that OpenGL 4.5 allows) ...
+constexpr int kAutoMinCells = 8, kAutoMaxCells = 1024;
+// ... and level 0 within this many voxels (64 MB of floats; docs/deck.md says what a frame
+// holds): a box wider than that at the target edge gets longer voxels on every axis.
+constexpr double kAutoMaxVoxels = 16.0 * (1 << 20);
 
 // Most mip levels a grid gets (level 6 voxels are 64 level-0 voxels wide: ~100 diameters).
 constexpr int kMaxLevels = 7;
 
 // The grid over `domain`. `requested` voxels per axis, or {0, 0, 0} for the automatic choice: a
-// voxel edge of `voxel_diameters` mean particle diameters on every axis, at most 128 voxels per
-// axis (an axis that would need more gets longer voxels), and at least 8 on the longest axis.
+// voxel edge of `voxel_diameters` mean particle diameters on every axis, as long a one on every
+// axis as keeps level 0 within kAutoMaxVoxels, and at least 8 voxels on the longest axis.
 // Axes wrap where the domain is periodic. `levels` > 1 asks for a mip pyramid: as many levels
 // as the longest axis can halve, at most `levels`; the voxel counts are then rounded up so that
 // every level averages whole voxels (periodic axes get more, smaller voxels; the others empty

@@ -41,7 +41,7 @@ struct RenderStyle {
   // Cone modes (docs/deck.md); distances in voxel edges.
   float mean_radius = 0.5f;    // set per frame from the particles
   float max_radius = 0;        // set per frame: every rank's largest radius (0: this frame's)
-  int cone_levels = 4;         // `cone_levels`: mip levels each cone steps through
+  int cone_levels = 5;         // `cone_levels`: mip levels each cone steps through
   float cone_start = 1.5f;     // `cone_start`: first sample's distance
   float cone_spread = 1.5f;    // `cone_spread`: level l is read from 2^l of this on
   float cone_near = 1;         // `cone_near`: vertex_cones' per-pixel near sample

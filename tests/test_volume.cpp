@@ -361,6 +361,36 @@ TEST(Volume, AutomaticAndRequestedGrid) {
   EXPECT_EQ(r.size(), size_t(7 * 5 * 5));
 }
 
+// Large boxes: a long one keeps the target edge on every axis while it fits the voxel budget (a
+// cap of 128 per axis, as before, made the long axis's voxels 3.3 times as long), and one too
+// large for it gets voxels as long on every axis, level 0 within the budget (the droplet scene of
+// bench/ao_suite: 109 x 875 x 109 diameters).
+TEST(Volume, LargeBoxesKeepCubicVoxelsWithinTheBudget) {
+  const double target = 0.75;  // voxel_diameters 0.75 at radius 0.5
+  Box longbox;
+  longbox.hi = {30, 320, 30};
+  VolumeGrid g = make_volume_grid(longbox, 0.5, {0, 0, 0}, Splat::trilinear, 5, 0.75);
+  for (int a = 0; a < 3; ++a)
+    EXPECT_NEAR(g.voxel[a], target, 0.5 / (g.cells[a] - 0.5) * target + 1e-12) << a;
+  EXPECT_EQ(g.cells[1], 427);
+  Box droplets;
+  droplets.hi = {109.4, 875.2, 109.4};
+  droplets.periodic = {true, true, true};
+  g = make_volume_grid(droplets, 0.5, {0, 0, 0}, Splat::trilinear, 5, 0.75);
+  const double cells = double(g.cells[0]) * g.cells[1] * g.cells[2];
+  EXPECT_LE(cells, kAutoMaxVoxels * 1.01);  // rounding to whole voxels
+  EXPECT_GE(cells, kAutoMaxVoxels * 0.9);
+  for (int a = 0; a < 3; ++a) EXPECT_NEAR(g.voxel[a] / g.voxel[0], 1, 0.02) << a;
+  EXPECT_GT(g.voxel[0], target);
+  EXPECT_LT(g.voxel[0], 1.2 * target);
+  // Far longer than wide: the long axis stops at kAutoMaxCells, the others keep the target.
+  Box needle;
+  needle.hi = {10, 10, 1e4};
+  g = make_volume_grid(needle, 0.5, {0, 0, 0}, Splat::trilinear, 1, 0.75);
+  EXPECT_EQ(g.cells[2], kAutoMaxCells);
+  EXPECT_NEAR(g.voxel[0], 10.0 / 13, 1e-12);
+}
+
 // NaN / inf coordinates and zero / negative / NaN radii are neither packed nor splatted.
 TEST(Volume, NonFiniteAndEmptyParticlesAreSkipped) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
