@@ -200,6 +200,13 @@ Scene load_real(const std::string& data, const std::string& name) {
   s.name = name;
   osao::ParticleFileReader reader(dir + "/atoms.dump");
   if (!reader.next(s.frame)) throw std::runtime_error(dir + "/atoms.dump holds no frame");
+  if (kv["dimension"] == "2") {
+    // What fix osao hands osao for a 2-D run (adaptor/lammps/fix_osao.cpp): the atoms lie in
+    // z = 0 and the box's z extent, which the dump keeps (colloid's is 10 thick), means nothing.
+    auto& box = s.frame.box;
+    box.lo[2] = box.hi[2] = 0.5 * (box.lo[2] + box.hi[2]);
+    box.periodic[2] = false;
+  }
   s.camera = split_words(kv["camera"]);
   s.ssao = ssao_factor(dir, s.ssao_width, s.ssao_height);
   return s;
@@ -533,8 +540,8 @@ void print_header(const Options& o) {
 void print_row(const Row& r) {
   std::printf("| %s | %zu |", r.name.c_str(), r.particles);
   for (const Score& s : r.modes)
-    std::printf(" %s | %s |", cell(s.r, "%.3f").c_str(), cell(s.err, "%.3f").c_str());
-  std::printf(" %s | %s |", cell(r.ssao.r, "%.3f").c_str(), cell(r.ssao.err, "%.3f").c_str());
+    std::printf(" %s | %s |", cell(s.r, "%.4f").c_str(), cell(s.err, "%.4f").c_str());
+  std::printf(" %s | %s |", cell(r.ssao.r, "%.3f").c_str(), cell(r.ssao.err, "%.4f").c_str());
   for (const Score& s : r.modes) std::printf(" %s |", cell(s.ms, "%.0f").c_str());
   std::printf(" %s | %s | %s |\n", cell(r.ref_s, "%.1f").c_str(), cell(r.noise_r, "%.3f").c_str(),
               cell(r.noise_err, "%.3f").c_str());

@@ -15,9 +15,10 @@ namespace {
 // four cone levels, 0.54 since the fifth: "Five cone levels and a voxel budget").
 constexpr double kConeStrength = 0.54;
 // Over a layer (a 2-D run), times this: the cones darkened five 2-D stock decks by 0.04-0.05
-// against the reference; at 0.6 (four levels; 0.57 with five) the mean error is below ssao's on
-// all five (bench/RESULTS.md, "The 2-D calibration").
-constexpr double kFlatConeStrength = 0.57;
+// against the reference; at 0.6 the mean error is below ssao's on all five (bench/RESULTS.md,
+// "The 2-D calibration"; still so with five levels, colloid's layer included: "Five cone levels
+// and a voxel budget").
+constexpr double kFlatConeStrength = 0.6;
 
 }  // namespace
 

@@ -187,7 +187,7 @@ TEST(Camera, ALayersVolumeIsFlatAndItsConesAttenuateLess) {
   style.mean_radius = 0.5f;
   const float bulk = ao_params(style, g).cone_attenuation;
   g.flat = true;
-  EXPECT_FLOAT_EQ(ao_params(style, g).cone_attenuation, 0.57f * bulk);
+  EXPECT_FLOAT_EQ(ao_params(style, g).cone_attenuation, 0.6f * bulk);
 }
 
 }  // namespace
