@@ -121,20 +121,22 @@ inline float contact_visibility(const ContactLists& lists, uint32_t k, float r, 
   float keep[kContactLanes];
   for (float& v : keep) v = 1;
   const ContactColumns& c = lists.near;
-  const float *ux = c.u[0].data(), *uy = c.u[1].data(), *uz = c.u[2].data();
-  const float *reach = c.reach.data(), *inv_radius = c.inv_radius.data();
-  const float *radius = c.radius.data(), *weight = c.weight.data();
-  for (uint32_t j = lists.first[k]; j < lists.last[k]; j += kContactLanes)
+  for (size_t j = lists.first[k]; j < lists.last[k]; j += kContactLanes) {
+    // Columns from j on, indexed by the lane: j + l in uint32_t could wrap, and GCC then built
+    // each vector from eight loads.
+    const float *ux = c.u[0].data() + j, *uy = c.u[1].data() + j, *uz = c.u[2].data() + j;
+    const float *reach = c.reach.data() + j, *inv_radius = c.inv_radius.data() + j;
+    const float *radius = c.radius.data() + j, *weight = c.weight.data() + j;
     for (int l = 0; l < kContactLanes; ++l) {
-      const uint32_t i = j + uint32_t(l);
-      const float along = n[0] * ux[i] + n[1] * uy[i] + n[2] * uz[i];  // n.u
-      const float s = (along - r) * inv_radius[i];                     // n.v / R, v = u - r n
-      const float d2 = std::max(reach[i] - 2 * r * along, 1e-30f);     // |v|^2
+      const float along = n[0] * ux[l] + n[1] * uy[l] + n[2] * uz[l];  // n.u
+      const float s = (along - r) * inv_radius[l];                     // n.v / R, v = u - r n
+      const float d2 = std::max(reach[l] - 2 * r * along, 1e-30f);     // |v|^2
       const float cut = std::min(std::max(s + 1, 0.0f), 2.0f);
       const float g = s >= 1 ? s : 0.25f * cut * cut;
-      const float q = radius[i] * inverse_sqrt(d2);  // R / |v|
-      keep[l] *= 1 - weight[i] * std::min(g * q * q * q, 1.0f);
+      const float q = radius[l] * inverse_sqrt(d2);  // R / |v|
+      keep[l] *= 1 - weight[l] * std::min(g * q * q * q, 1.0f);
     }
+  }
   float v = 1;
   for (float x : keep) v *= x;
   return v;

@@ -84,7 +84,8 @@ OSAO_LANES void axis_ambient(int m, Block& b) {
     float occluded = 0, sum = 0;
     for (int a = 0; a < 3; ++a) {
       const float n = b.world[a][i], w = n * n;
-      const uint32_t word = n >= 0 ? b.plus[i] : b.minus[i];
+      const uint32_t plus = b.plus[i], minus = b.minus[i];  // both read: a select, no branch
+      const uint32_t word = n >= 0 ? plus : minus;
       occluded += w * (1 - byte_of(word, a));
       sum += w;
     }
@@ -128,18 +129,25 @@ OSAO_LANES void contact(const ContactLists& lists, float strength, int m, Block&
     const float n[3] = {b.world[0][i], b.world[1][i], b.world[2][i]};
     b.near[i] = contact_visibility(lists, b.sphere[i], b.radius[i], n);
   }
+  // The axis terms gathered first, on their own: with the gather in it GCC left the loop below
+  // (two logarithms and a power per pixel) scalar.
+  float axis[3][kBlock];
   for (int i = 0; i < m; ++i) {
     const float* axes = lists.axes.data() + 6 * size_t(b.hit[i] ? b.sphere[i] : 0);
+    for (int a = 0; a < 3; ++a) axis[a][i] = b.world[a][i] >= 0 ? axes[a] : axes[a + 3];
+  }
+  for (int i = 0; i < m; ++i) {
     float seen = 0, sum = 0;
     for (int a = 0; a < 3; ++a) {
       const float n = b.world[a][i], w = n * n;
-      seen += w * (n >= 0 ? axes[a] : axes[a + 3]);
+      seen += w * axis[a][i];
       sum += w;
     }
     seen = std::max(seen / std::max(sum, 1e-30f), 1e-6f);
     const float v = std::max(b.near[i], 1e-6f);
     const float factor = exp2_lanes(strength * (log2_lanes(v) - kContactShare * log2_lanes(seen)));
-    b.ambient[i] = b.hit[i] ? std::min(b.ambient[i] * factor, 1.0f) : b.ambient[i];
+    const float lit = std::min(b.ambient[i] * factor, 1.0f);
+    b.ambient[i] = b.hit[i] ? lit : b.ambient[i];
   }
 }
 
