@@ -552,15 +552,26 @@ void SphereRenderer::contact_grid(const Sphere* spheres, size_t count, const Bou
 // per neighbour, six axis terms.
 void SphereRenderer::upload_contacts() {
   const ContactLists& c = cpu_.contacts();
-  const size_t spheres = c.first.size(), near = c.near.weight.size();
-  contact_range_staging_.resize(2 * spheres);
+  const size_t spheres = c.first.size();
+  // The parts one after the other: each as far as its spheres' lists reach.
+  std::vector<size_t> used(c.parts.size(), 0), at(c.parts.size() + 1, 0);
   for (size_t k = 0; k < spheres; ++k)
-    contact_range_staging_[2 * k] = c.first[k], contact_range_staging_[2 * k + 1] = c.last[k];
-  contact_near_staging_.resize(8 * near);
-  for (size_t j = 0; j < near; ++j) {
-    float* v = contact_near_staging_.data() + 8 * j;
-    v[0] = c.near.u[0][j], v[1] = c.near.u[1][j], v[2] = c.near.u[2][j], v[3] = c.near.reach[j];
-    v[4] = c.near.inv_radius[j], v[5] = c.near.radius[j], v[6] = c.near.weight[j], v[7] = 0;
+    used[c.part[k]] = std::max<size_t>(used[c.part[k]], c.last[k]);
+  for (size_t p = 0; p < used.size(); ++p) at[p + 1] = at[p] + used[p];
+  contact_range_staging_.resize(2 * spheres);
+  for (size_t k = 0; k < spheres; ++k) {
+    const uint32_t base = uint32_t(at[c.part[k]]);
+    contact_range_staging_[2 * k] = base + c.first[k];
+    contact_range_staging_[2 * k + 1] = base + c.last[k];
+  }
+  contact_near_staging_.resize(8 * at.back());
+  for (size_t p = 0; p < used.size(); ++p) {
+    const ContactColumns& n = c.parts[p];
+    for (size_t j = 0; j < used[p]; ++j) {
+      float* v = contact_near_staging_.data() + 8 * (at[p] + j);
+      v[0] = n.u[0][j], v[1] = n.u[1][j], v[2] = n.u[2][j], v[3] = n.reach[j];
+      v[4] = n.inv_radius[j], v[5] = n.radius[j], v[6] = n.weight[j], v[7] = 0;
+    }
   }
   upload(contact_range_, contact_range_capacity_, contact_range_staging_.data(),
          std::max<size_t>(1, contact_range_staging_.size()) * sizeof(uint32_t));

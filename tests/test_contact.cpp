@@ -127,7 +127,8 @@ TEST(Contact, NeighboursAreEverySphereWithinReachAndNoOther) {
     }
     size_t listed = 0;
     ASSERT_EQ((lists.last[k] - lists.first[k]) % kContactLanes, 0u);
-    for (uint32_t j = lists.first[k]; j < lists.last[k]; ++j) listed += lists.near.weight[j] > 0;
+    for (uint32_t j = lists.first[k]; j < lists.last[k]; ++j)
+      listed += lists.columns(k).weight[j] > 0;
     EXPECT_GE(listed, inside) << "sphere " << k;
     EXPECT_LE(listed, near) << "sphere " << k;
     total += listed;

@@ -198,10 +198,6 @@ OSAO_LANES void axis_terms(ContactLists& lists, uint32_t k, float r) {
   }
 }
 
-void copy_into(const std::vector<float>& from, size_t n, std::vector<float>& to, size_t at) {
-  std::copy(from.begin(), from.begin() + long(n), to.begin() + long(at));
-}
-
 }  // namespace
 
 void ContactColumns::resize(size_t n) {
@@ -225,40 +221,23 @@ void find_contacts(const Sphere* all, size_t count, const Sphere* visible, size_
   for (size_t k = 0; k < visible_count; ++k)
     w.by_cell[k] = uint64_t(cell_of(g, visible[k].x, visible[k].y, visible[k].z)) << 32 | k;
   std::sort(w.by_cell.begin(), w.by_cell.end());
-  // Each thread lists the neighbours of a share of them, then copies its lists to their place.
+  // Each thread lists the neighbours of a share of them into a part of its own.
   const int threads = thread_budget();
-  w.part.resize(size_t(threads));
-  w.offset.assign(size_t(threads) + 1, 0);
+  out.part.assign(visible_count, 0);
+  if (out.parts.size() < size_t(threads)) out.parts.resize(size_t(threads));
 #pragma omp parallel num_threads(threads)
   {
     const int t = omp_get_thread_num(), team = omp_get_num_threads();
     const size_t i0 = visible_count * t / team, i1 = visible_count * (t + 1) / team;
-    ContactColumns& mine = w.part[size_t(t)];
+    ContactColumns& mine = out.parts[size_t(t)];
     size_t n = 0;
     for (size_t i = i0; i < i1; ++i) {
       const uint32_t k = uint32_t(w.by_cell[i]);
       out.first[k] = uint32_t(n);
       list_neighbours(g, visible[k], range, mine, n);
       out.last[k] = uint32_t(n);
+      out.part[k] = uint16_t(t);
     }
-    w.offset[size_t(t) + 1] = n;
-#pragma omp barrier
-#pragma omp single
-    {
-      for (int i = 0; i < team; ++i) w.offset[size_t(i) + 1] += w.offset[size_t(i)];
-      out.near.resize(w.offset[size_t(team)]);
-    }
-    const size_t at = w.offset[size_t(t)];
-    for (int a = 0; a < 3; ++a) copy_into(mine.u[a], n, out.near.u[a], at);
-    copy_into(mine.reach, n, out.near.reach, at);
-    copy_into(mine.inv_radius, n, out.near.inv_radius, at);
-    copy_into(mine.radius, n, out.near.radius, at);
-    copy_into(mine.weight, n, out.near.weight, at);
-    for (size_t i = i0; i < i1; ++i) {
-      const uint32_t k = uint32_t(w.by_cell[i]);
-      out.first[k] += uint32_t(at), out.last[k] += uint32_t(at);
-    }
-#pragma omp barrier
     // The term at the six points where the axes leave each sphere.
     for (size_t i = i0; i < i1; ++i) {
       const uint32_t k = uint32_t(w.by_cell[i]);

@@ -74,10 +74,13 @@ struct ContactColumns {
 // In a fixed order (cells of a lattice, by position in each), so that the same neighbours
 // multiply to the same bits on any rank, whatever order the arrays hold them in.
 struct ContactLists {
-  // Visible sphere k's neighbours are first[k] .. last[k] - 1 of `near`, a multiple of
-  // kContactLanes.
+  // Visible sphere k's neighbours are first[k] .. last[k] - 1 of parts[part[k]], a multiple of
+  // kContactLanes: one part per thread that listed them, as it wrote them (one array would cost
+  // a copy of all of them, 2 ms a frame at 500,000 fcc atoms).
   std::vector<uint32_t> first, last;
-  ContactColumns near;
+  std::vector<uint16_t> part;
+  std::vector<ContactColumns> parts;
+  const ContactColumns& columns(uint32_t k) const { return parts[part[k]]; }
   // Per visible sphere: the term at the six points where the axes leave it, +x +y +z -x -y -z.
   std::vector<float> axes;
 
@@ -87,8 +90,6 @@ struct ContactLists {
     std::vector<uint8_t> wanted;
     std::vector<uint32_t> cell_of, counts;
     std::vector<uint64_t> by_cell;
-    std::vector<ContactColumns> part;
-    std::vector<size_t> offset;
   } work;
 };
 
@@ -120,7 +121,7 @@ void build_contact_grid(const Sphere* all, size_t count, const Sphere* near, siz
 inline float contact_visibility(const ContactLists& lists, uint32_t k, float r, const float n[3]) {
   float keep[kContactLanes];
   for (float& v : keep) v = 1;
-  const ContactColumns& c = lists.near;
+  const ContactColumns& c = lists.columns(k);
   for (size_t j = lists.first[k]; j < lists.last[k]; j += kContactLanes) {
     // Columns from j on, indexed by the lane: j + l in uint32_t could wrap, and GCC then built
     // each vector from eight loads.
