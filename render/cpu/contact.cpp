@@ -153,6 +153,20 @@ void build_contact_grid(const Sphere* all, size_t count, const Sphere* visible,
 
 namespace {
 
+// What list_neighbours leaves for the lanes: for its entries n0 .. n - 1 (which hold the squared
+// distance in `reach`), the fade, |u|^2 + r^2 and 1 / R. A sqrt and a division per neighbour,
+// not per candidate.
+OSAO_LANES void finish_neighbours(ContactColumns& out, size_t n0, size_t n, float r, float range) {
+  float *reach = out.reach.data(), *inv_radius = out.inv_radius.data();
+  const float* radius = out.radius.data();
+  float* weight = out.weight.data();
+  for (size_t j = n0; j < n; ++j) {
+    const float d2 = reach[j], cut = range * (r + radius[j]);
+    weight[j] = std::max(std::min((cut - std::sqrt(d2)) / (kContactFade * cut), 1.0f), 0.0f);
+    reach[j] = d2 + r * r, inv_radius[j] = 1 / radius[j];
+  }
+}
+
 // Appends sphere s's neighbours to `out` (n of them so far), padded to kContactLanes. The cells
 // of one row (x) within reach are one run of the grid's spheres; each candidate is written and
 // counted only if it is a neighbour, without a branch (most are not, and a branch would be
@@ -163,6 +177,7 @@ void list_neighbours(const ContactGrid& g, const Sphere& s, float range, Contact
   split(g, cell_of(g, s.x, s.y, s.z), cx, cy, cz);
   const int span = kContactSpan;
   const int x0 = std::max(cx - span, 0), x1 = std::min(cx + span, g.n[0] - 1);
+  const size_t n0 = n;
   for (int z = std::max(cz - span, 0); z <= std::min(cz + span, g.n[2] - 1); ++z)
     for (int y = std::max(cy - span, 0); y <= std::min(cy + span, g.n[1] - 1); ++y) {
       const size_t row = (size_t(z) * g.n[1] + y) * g.n[0];
@@ -170,19 +185,17 @@ void list_neighbours(const ContactGrid& g, const Sphere& s, float range, Contact
       if (out.weight.size() < n + (last - first) + kContactLanes)
         out.resize(2 * (n + (last - first) + kContactLanes));
       float *ux = out.u[0].data(), *uy = out.u[1].data(), *uz = out.u[2].data();
-      float *reach = out.reach.data(), *inv_radius = out.inv_radius.data();
-      float *radius = out.radius.data(), *weight = out.weight.data();
+      float *d2s = out.reach.data(), *radius = out.radius.data();
       for (uint32_t at = first; at < last; ++at) {
         const Sphere& o = g.spheres[at];
         const float u[3] = {o.x - s.x, o.y - s.y, o.z - s.z};
         const float d2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
         const float cut = range * (s.radius + o.radius);
-        const float w = std::min((cut - std::sqrt(d2)) / (kContactFade * cut), 1.0f);
-        ux[n] = u[0], uy[n] = u[1], uz[n] = u[2], reach[n] = d2 + s.radius * s.radius;
-        inv_radius[n] = 1 / o.radius, radius[n] = o.radius, weight[n] = w;
-        n += size_t(w > 0 && !(d2 == 0 && o.radius == s.radius));  // near, and not itself
+        ux[n] = u[0], uy[n] = u[1], uz[n] = u[2], d2s[n] = d2, radius[n] = o.radius;
+        n += size_t(d2 < cut * cut && !(d2 == 0 && o.radius == s.radius));  // near, not itself
       }
     }
+  finish_neighbours(out, n0, n, s.radius, range);
   for (; n % kContactLanes; ++n) {
     out.u[0][n] = out.u[1][n] = out.u[2][n] = 0;
     out.reach[n] = out.inv_radius[n] = 1, out.radius[n] = out.weight[n] = 0;
