@@ -41,6 +41,23 @@ bool before(const Sphere& p, const Sphere& q) {
   return p.radius < q.radius;
 }
 
+// out = in widened by `span` along one axis: the cells of `in` are laid out [outer][n][inner],
+// and each of out's is set where one within span along the middle index is. The innermost loop
+// runs over whole rows (x), in vector lanes.
+void widen(const uint8_t* in, uint8_t* out, size_t inner, int n, size_t outer, int span) {
+  for (size_t o = 0; o < outer; ++o)
+    for (int i = 0; i < n; ++i) {
+      uint8_t* to = out + (o * size_t(n) + size_t(i)) * inner;
+      const int lo = std::max(i - span, 0), hi = std::min(i + span, n - 1);
+      std::copy(in + (o * size_t(n) + size_t(lo)) * inner,
+                in + (o * size_t(n) + size_t(lo)) * inner + inner, to);
+      for (int j = lo + 1; j <= hi; ++j) {
+        const uint8_t* from = in + (o * size_t(n) + size_t(j)) * inner;
+        for (size_t x = 0; x < inner; ++x) to[x] |= from[x];
+      }
+    }
+}
+
 }  // namespace
 
 void set_contact_lattice(const float lo[3], const float hi[3], float range, float max_radius,
@@ -96,54 +113,56 @@ void build_contact_grid(const Sphere* all, size_t count, const Sphere* visible,
   ContactGrid& g = w.grid;
   set_contact_lattice(lo, hi, range, r_max, g);
   const size_t cells = g.cells();
-  // Only the spheres of cells near a visible sphere's can be anyone's neighbour.
-  w.wanted.assign(cells, 0);
+  // Only the spheres of cells near a visible sphere's can be anyone's neighbour: the visible
+  // spheres' cells widened by kContactSpan along x, then along y and z in passes over whole rows
+  // of bytes (vector lanes), not 25 short runs written per visible sphere.
+  const int span = kContactSpan;
+  w.widening.assign(cells, 0);
   for (size_t k = 0; k < visible_count; ++k) {
+    const uint32_t c = cell_of(g, visible[k].x, visible[k].y, visible[k].z);
+    if (c == kOff) continue;
     int cx, cy, cz;
-    split(g, cell_of(g, visible[k].x, visible[k].y, visible[k].z), cx, cy, cz);
-    const int s = kContactSpan;
-    for (int z = std::max(cz - s, 0); z <= std::min(cz + s, g.n[2] - 1); ++z)
-      for (int y = std::max(cy - s, 0); y <= std::min(cy + s, g.n[1] - 1); ++y) {
-        const size_t row = (size_t(z) * g.n[1] + y) * g.n[0];
-        std::fill(w.wanted.begin() + long(row) + std::max(cx - s, 0),
-                  w.wanted.begin() + long(row) + std::min(cx + s, g.n[0] - 1) + 1, 1);
-      }
+    split(g, c, cx, cy, cz);
+    const size_t row = c - size_t(cx);
+    std::fill(w.widening.begin() + long(row) + std::max(cx - span, 0),
+              w.widening.begin() + long(row) + std::min(cx + span, g.n[0] - 1) + 1, 1);
   }
-  // Binned by threads, each its own share of the spheres with counts of its own, then placed:
-  // thread 0's first in each cell (the order within a cell is set by the sort below).
-  const int threads = thread_budget();
+  w.wanted.resize(cells);
+  widen(w.widening.data(), w.wanted.data(), size_t(g.n[0]), g.n[1], size_t(g.n[2]), span);
+  widen(w.wanted.data(), w.widening.data(), size_t(g.n[0]) * g.n[1], g.n[2], 1, span);
+  w.wanted.swap(w.widening);
+  // Counted into the cells, then placed, with atomic adds (few spheres are kept, and they seldom
+  // meet in one cell at once); the order within a cell is set by the sort below.
   w.cell_of.resize(total);
-  w.counts.assign(size_t(threads) * cells, 0);
-  g.start.assign(cells + 1, 0);
-#pragma omp parallel num_threads(threads)
-  {
-    const int t = omp_get_thread_num(), team = omp_get_num_threads();
-    const size_t i0 = total * t / team, i1 = total * (t + 1) / team;
-    uint32_t* mine = w.counts.data() + size_t(t) * cells;
-    for (size_t i = i0; i < i1; ++i) {
-      const Sphere& s = sphere(i);
-      uint32_t c = cell_of(g, s.x, s.y, s.z);
-      if (c != kOff && (!w.wanted[c] || !(s.radius > 0))) c = kOff;
-      w.cell_of[i] = c;
-      if (c != kOff) ++mine[c];
+  w.counts.assign(cells, 0);
+#pragma omp parallel for schedule(static) num_threads(thread_budget())
+  for (size_t i = 0; i < total; ++i) {
+    const Sphere& s = sphere(i);
+    uint32_t c = cell_of(g, s.x, s.y, s.z);
+    if (c != kOff && (!w.wanted[c] || !(s.radius > 0))) c = kOff;
+    w.cell_of[i] = c;
+    if (c != kOff) {
+#pragma omp atomic
+      ++w.counts[c];
     }
-#pragma omp barrier
-#pragma omp single
-    {
-      uint32_t at = 0;
-      for (size_t c = 0; c < cells; ++c) {
-        g.start[c] = at;
-        for (int k = 0; k < team; ++k) {
-          uint32_t& n = w.counts[size_t(k) * cells + c];
-          const uint32_t here = n;
-          n = at, at += here;  // the count becomes where the thread's spheres of cell c go
-        }
-      }
-      g.start[cells] = at;
-      g.spheres.resize(at);
-    }
-    for (size_t i = i0; i < i1; ++i)
-      if (w.cell_of[i] != kOff) g.spheres[mine[w.cell_of[i]]++] = sphere(i);
+  }
+  g.start.resize(cells + 1);
+  uint32_t at = 0;
+  for (size_t c = 0; c < cells; ++c) {
+    g.start[c] = at;
+    at += w.counts[c];
+    w.counts[c] = g.start[c];  // now where the cell's next sphere goes
+  }
+  g.start[cells] = at;
+  g.spheres.resize(at);
+#pragma omp parallel for schedule(static) num_threads(thread_budget())
+  for (size_t i = 0; i < total; ++i) {
+    const uint32_t c = w.cell_of[i];
+    if (c == kOff) continue;
+    uint32_t slot;
+#pragma omp atomic capture
+    slot = w.counts[c]++;
+    g.spheres[slot] = sphere(i);
   }
   const long n_cells = long(cells);
 #pragma omp parallel for schedule(dynamic, 4096) num_threads(thread_budget())

@@ -87,7 +87,7 @@ struct ContactLists {
   // Working buffers, kept from frame to frame: fresh pages cost more than the work done in them.
   struct Work {
     ContactGrid grid;
-    std::vector<uint8_t> wanted;
+    std::vector<uint8_t> wanted, widening;
     std::vector<uint32_t> cell_of, counts;
     std::vector<uint64_t> by_cell;
   } work;
