@@ -211,7 +211,9 @@ void list_neighbours(const ContactGrid& g, const Sphere& s, float range, Contact
         const float d2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
         const float cut = range * (s.radius + o.radius);
         ux[n] = u[0], uy[n] = u[1], uz[n] = u[2], d2s[n] = d2, radius[n] = o.radius;
-        n += size_t(d2 < cut * cut && !(d2 == 0 && o.radius == s.radius));  // near, not itself
+        // Near, and not itself: & and |, not && (a branch, mispredicted in random packings).
+        const int near = d2 < cut * cut, itself = (d2 == 0) & (o.radius == s.radius);
+        n += size_t(near & (itself ^ 1));
       }
     }
   finish_neighbours(out, n0, n, s.radius, range);
