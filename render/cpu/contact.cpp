@@ -251,10 +251,25 @@ void find_contacts(const Sphere* all, size_t count, const Sphere* visible, size_
   const ContactGrid& g = w.grid;
   // The visible spheres taken cell by cell, so that neighbouring ones read the same rows of the
   // grid while they are in cache (visible spheres of a random packing come in no such order).
+  // A stable radix sort on the cell, two passes of 12 bits (the cells are fewer than 2^22): a
+  // tenth of the time a sort of (cell, index) pairs took.
+  static_assert(kContactMaxCells < (size_t(1) << 24), "two passes of 12 bits");
+  w.key.resize(visible_count);
+  for (size_t k = 0; k < visible_count; ++k) {
+    const uint32_t c = cell_of(g, visible[k].x, visible[k].y, visible[k].z);
+    w.key[k] = c == kOff ? uint32_t(g.cells()) : c;
+  }
   w.by_cell.resize(visible_count);
-  for (size_t k = 0; k < visible_count; ++k)
-    w.by_cell[k] = uint64_t(cell_of(g, visible[k].x, visible[k].y, visible[k].z)) << 32 | k;
-  std::sort(w.by_cell.begin(), w.by_cell.end());
+  w.sorting.resize(visible_count);
+  for (size_t k = 0; k < visible_count; ++k) w.sorting[k] = uint32_t(k);
+  for (int shift = 0; shift < 24; shift += 12) {
+    uint32_t count[4097] = {};
+    for (uint32_t k : w.sorting) ++count[((w.key[k] >> shift) & 4095) + 1];
+    for (int b = 0; b < 4096; ++b) count[b + 1] += count[b];
+    for (uint32_t k : w.sorting) w.by_cell[count[(w.key[k] >> shift) & 4095]++] = k;
+    w.sorting.swap(w.by_cell);
+  }
+  w.by_cell.swap(w.sorting);
   // Each thread lists the neighbours of a share of them into a part of its own.
   const int threads = thread_budget();
   out.part.assign(visible_count, 0);
@@ -266,7 +281,7 @@ void find_contacts(const Sphere* all, size_t count, const Sphere* visible, size_
     ContactColumns& mine = out.parts[size_t(t)];
     size_t n = 0;
     for (size_t i = i0; i < i1; ++i) {
-      const uint32_t k = uint32_t(w.by_cell[i]);
+      const uint32_t k = w.by_cell[i];
       out.first[k] = uint32_t(n);
       list_neighbours(g, visible[k], range, mine, n);
       out.last[k] = uint32_t(n);
@@ -274,7 +289,7 @@ void find_contacts(const Sphere* all, size_t count, const Sphere* visible, size_
     }
     // The term at the six points where the axes leave each sphere.
     for (size_t i = i0; i < i1; ++i) {
-      const uint32_t k = uint32_t(w.by_cell[i]);
+      const uint32_t k = w.by_cell[i];
       axis_terms(out, k, visible[k].radius);
     }
   }

@@ -89,7 +89,7 @@ struct ContactLists {
     ContactGrid grid;
     std::vector<uint8_t> wanted, widening;
     std::vector<uint32_t> cell_of, counts;
-    std::vector<uint64_t> by_cell;
+    std::vector<uint32_t> key, by_cell, sorting;  // the visible spheres by cell
   } work;
 };
 
