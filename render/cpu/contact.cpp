@@ -131,21 +131,19 @@ void build_contact_grid(const Sphere* all, size_t count, const Sphere* visible,
   widen(w.widening.data(), w.wanted.data(), size_t(g.n[0]), g.n[1], size_t(g.n[2]), span);
   widen(w.wanted.data(), w.widening.data(), size_t(g.n[0]) * g.n[1], g.n[2], 1, span);
   w.wanted.swap(w.widening);
-  // Counted into the cells, then placed, with atomic adds (few spheres are kept, and they seldom
-  // meet in one cell at once); the order within a cell is set by the sort below.
+  // Each sphere's cell in parallel; then counted into the cells and placed in one pass each,
+  // on one thread: few spheres are kept, and atomic adds from two threads into cells a random
+  // packing mixes fought over cache lines (3.9 ms at 500,000 random spheres, 1.7 at fcc).
   w.cell_of.resize(total);
-  w.counts.assign(cells, 0);
 #pragma omp parallel for schedule(static) num_threads(thread_budget())
   for (size_t i = 0; i < total; ++i) {
     const Sphere& s = sphere(i);
-    uint32_t c = cell_of(g, s.x, s.y, s.z);
-    if (c != kOff && (!w.wanted[c] || !(s.radius > 0))) c = kOff;
-    w.cell_of[i] = c;
-    if (c != kOff) {
-#pragma omp atomic
-      ++w.counts[c];
-    }
+    const uint32_t c = cell_of(g, s.x, s.y, s.z);
+    w.cell_of[i] = c != kOff && w.wanted[c] && s.radius > 0 ? c : kOff;
   }
+  w.counts.assign(cells, 0);
+  for (const uint32_t c : w.cell_of)
+    if (c != kOff) ++w.counts[c];
   g.start.resize(cells + 1);
   uint32_t at = 0;
   for (size_t c = 0; c < cells; ++c) {
@@ -155,15 +153,8 @@ void build_contact_grid(const Sphere* all, size_t count, const Sphere* visible,
   }
   g.start[cells] = at;
   g.spheres.resize(at);
-#pragma omp parallel for schedule(static) num_threads(thread_budget())
-  for (size_t i = 0; i < total; ++i) {
-    const uint32_t c = w.cell_of[i];
-    if (c == kOff) continue;
-    uint32_t slot;
-#pragma omp atomic capture
-    slot = w.counts[c]++;
-    g.spheres[slot] = sphere(i);
-  }
+  for (size_t i = 0; i < total; ++i)
+    if (w.cell_of[i] != kOff) g.spheres[w.counts[w.cell_of[i]]++] = sphere(i);
   const long n_cells = long(cells);
 #pragma omp parallel for schedule(dynamic, 4096) num_threads(thread_budget())
   for (long c = 0; c < n_cells; ++c)
