@@ -10,13 +10,16 @@
 #   the deck, before the dumps), view, up (2-D decks: 0 1 0, dump image's 2-D default), center,
 #   zoom,
 #   columns (extra dump columns: diameter).
-#   SIZE="640 480" (environment) sets the picture size; LAMMPS_EXAMPLES the decks' root.
+#   SIZE="640 480" (environment) sets the picture size; LAMMPS_EXAMPLES the decks' root;
+#   SCENES=DIR the directory of the .scene files (default bench/ao_suite; bench/ao_heldout holds
+#   decks kept out of every calibration, to check that a change tuned on the suite carries over).
 # One core per deck (OMP_NUM_THREADS=1), SCENES in parallel up to JOBS (default 2).
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
+scene_dir=${SCENES:-$here/ao_suite}
 if [ $# -lt 1 ]; then
   names=""
-  for f in "$here"/ao_suite/*.scene; do names+=" $(basename "$f" .scene)"; done
+  for f in "$scene_dir"/*.scene; do names+=" $(basename "$f" .scene)"; done
   echo "usage: bench/ao_suite.sh OUTDIR [SCENE...] (scenes:$names)" >&2
   exit 2
 fi
@@ -29,17 +32,17 @@ lmp=$(command -v lmp || true)
 [ -n "$lmp" ] || { echo "ao_suite.sh: lmp not found (Debian package lammps)" >&2; exit 1; }
 [ -d "$examples" ] || { echo "ao_suite.sh: no decks in $examples (Debian package lammps-examples)" >&2; exit 1; }
 if [ $# -gt 0 ]; then scenes=("$@"); else
-  scenes=(); for f in "$here"/ao_suite/*.scene; do scenes+=("$(basename "$f" .scene)"); done
+  scenes=(); for f in "$scene_dir"/*.scene; do scenes+=("$(basename "$f" .scene)"); done
 fi
 for s in "${scenes[@]}"; do
-  [ -f "$here/ao_suite/$s.scene" ] || { echo "ao_suite.sh: no scene '$s' (bench/ao_suite/$s.scene)" >&2; exit 2; }
+  [ -f "$scene_dir/$s.scene" ] || { echo "ao_suite.sh: no scene '$s' ($scene_dir/$s.scene)" >&2; exit 2; }
 done
 
 # Runs one scene's deck and writes OUTDIR/NAME/{atoms.dump,ssao.png,plain.png,scene.txt,log.lammps}.
 run_scene() {  # name
   local name=$1 deck="" edits="" before="" view="60 30" up="0 0 1" center="s 0.5 0.5 0.5" zoom=1 columns=""
   # shellcheck disable=SC1090
-  source "$here/ao_suite/$name.scene"
+  source "$scene_dir/$name.scene"
   local dir="$out/$name" work
   work=$(mktemp -d "/tmp/osao-ao-suite-$name.XXXX")
   mkdir -p "$dir"
