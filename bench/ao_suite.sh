@@ -13,7 +13,7 @@
 #   SIZE="640 480" (environment) sets the picture size; LAMMPS_EXAMPLES the decks' root;
 #   SCENES=DIR the directory of the .scene files (default bench/ao_suite; bench/ao_heldout holds
 #   decks kept out of every calibration, to check that a change tuned on the suite carries over).
-# One core per deck (OMP_NUM_THREADS=1), SCENES in parallel up to JOBS (default 2).
+# One core per deck (OMP_NUM_THREADS=1), the scenes in parallel up to JOBS (default 2).
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 scene_dir=${SCENES:-$here/ao_suite}

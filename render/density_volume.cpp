@@ -34,13 +34,18 @@ VolumeGrid make_volume_grid(const Box& domain, double mean_radius, std::array<in
     // Too small a domain gets finer voxels, so the longest axis still has kAutoMinCells.
     if (longest / edge < kAutoMinCells) edge = longest / kAutoMinCells;
     // Too large a one gets coarser voxels, the same on every axis (a cap per axis made a long
-    // box's voxels long along it), so that level 0 holds about kAutoMaxVoxels at most. Axes
-    // shorter than a voxel count one whichever the edge, hence the few rounds.
-    for (int round = 0; round < 4; ++round) {
+    // box's voxels long along it), so that level 0 holds about kAutoMaxVoxels at most. An axis
+    // shorter than a voxel counts one whichever the edge, and one held at kAutoMaxCells counts
+    // that many: neither shrinks as the edge grows, hence the few rounds.
+    for (int round = 0; round < 8; ++round) {
       double voxels = 1;
       int scaled = 0;
-      for (int a = 0; a < 3; ++a)
-        if (extent[a] > edge) voxels *= extent[a] / edge, ++scaled;
+      for (int a = 0; a < 3; ++a) {
+        const double n = extent[a] / edge;
+        if (n <= 1) continue;
+        voxels *= std::min(n, double(kAutoMaxCells));
+        scaled += n < kAutoMaxCells;
+      }
       if (voxels <= kAutoMaxVoxels || scaled == 0) break;
       edge *= std::pow(voxels / kAutoMaxVoxels, 1.0 / scaled) * (1 + 1e-9);
     }
@@ -49,7 +54,8 @@ VolumeGrid make_volume_grid(const Box& domain, double mean_radius, std::array<in
     double len = extent[a] > 0 ? extent[a] : 0;
     g.periodic[a] = domain.periodic[a] && len > 0;
     g.border[a] = g.periodic[a] ? 0 : 1;
-    // Each axis at the target edge; kAutoMaxCells only stops a box far longer than it is wide.
+    // Each axis at the target edge, at most kAutoMaxCells: a box far longer than it is wide, or a
+    // 2-D one wider than ~770 diameters, gets longer voxels along the axes that reach it.
     g.cells[a] =
         automatic ? std::clamp(int(std::lround(len / edge)), 1, kAutoMaxCells) : requested[a];
     // A flat domain (a 2-D run, a single layer) still gets a voxel as thick as the others.

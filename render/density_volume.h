@@ -55,8 +55,9 @@ constexpr double kAutoVoxelDiameters = 1.5;
 // The automatic resolution keeps the longest axis within these (1024 with the pyramid's
 // rounding stays below 2048, the least GL_MAX_3D_TEXTURE_SIZE that OpenGL 4.5 allows) ...
 constexpr int kAutoMinCells = 8, kAutoMaxCells = 1024;
-// ... and level 0 within this many voxels (64 MB of floats; docs/deck.md says what a frame
-// holds): a box wider than that at the target edge gets longer voxels on every axis.
+// ... and level 0 within about this many voxels (64 MB of floats, before rounding to whole
+// voxels and the pyramid's; docs/deck.md says what a frame holds): a box wider than that at the
+// target edge gets longer voxels on every axis.
 constexpr double kAutoMaxVoxels = 16.0 * (1 << 20);
 
 // Most mip levels a grid gets (level 6 voxels are 64 level-0 voxels wide: ~100 diameters).

@@ -34,7 +34,7 @@ void reserve(GlBuffer& buffer, size_t& capacity, size_t bytes, GLenum usage) {
 // `bytes` of `data` into `buffer`, grown as reserve grows it.
 void upload(GlBuffer& buffer, size_t& capacity, const void* data, size_t bytes) {
   reserve(buffer, capacity, bytes, GL_STREAM_DRAW);
-  if (bytes) glNamedBufferSubData(buffer.get(), 0, GLsizeiptr(bytes), data);
+  if (bytes && data) glNamedBufferSubData(buffer.get(), 0, GLsizeiptr(bytes), data);
 }
 
 // OSAO_CPU_PASSES=no: a software rasterizer draws every frame with the GL passes, as a GPU does

@@ -69,6 +69,17 @@ void VolumeTexture::upload(const DensityVolume& volume) {
 constexpr float kFixedScale = 1 << 20;
 
 void VolumeTexture::build(const Sphere* spheres, size_t count, const VolumeGrid& grid, float g) {
+  // The sums are one shader storage block, which a GL may hold to as little as 16 MB (llvmpipe:
+  // 128 MB): the automatic grid of a box of millions of particles with `cone_levels 7` passes it.
+  GLint64 block = 0;
+  glGetInteger64v(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, &block);
+  const double sums = double(grid.size()) * sizeof(uint32_t);
+  if (block > 0 && sums > double(block))
+    throw std::runtime_error(
+        "`volume_gen gpu`: the density volume (" + std::to_string(grid.size()) + " voxels, " +
+        std::to_string(int(sums / (1 << 20))) + " MB of sums) is larger than this OpenGL's " +
+        "largest shader storage block (" + std::to_string(int(block >> 20)) +
+        " MB); write `volume_gen cpu`, a coarser `voxel`, or fewer `cone_levels`");
   later_ = nullptr;
   allocate(grid);
   size_t bytes = std::max<size_t>(count * sizeof(Sphere), sizeof(Sphere));

@@ -241,6 +241,25 @@ TEST_F(Ambient, GpuTrilinearVolumeWrapsLikeCpuVolume) {
   expect_gpu_volume_matches_cpu(true, Splat::trilinear);
 }
 
+// A volume whose sums would not fit this GL's largest shader storage block is refused with the
+// way out, before anything is allocated (the automatic grid of millions of particles with
+// `cone_levels 7` passes llvmpipe's 128 MB).
+TEST_F(Ambient, GpuVolumeLargerThanAStorageBlockIsRefused) {
+  ASSERT_GT(renderer().max_volume_edge(), 0);  // the renderer's context made current
+  GLint64 block = 0;
+  glGetInteger64v(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, &block);
+  ASSERT_GT(block, 0);
+  VolumeGrid grid;
+  grid.cells = {1024, 1024, int(block / (4 << 20)) + 1};  // one layer of 1024^2 more than fits
+  Sphere one{1, 1, 1, 0.5f, 0xffffffffu};
+  try {
+    renderer().build_volume(&one, 1, grid);
+    FAIL() << "no error for " << grid.size() << " voxels";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("volume_gen cpu"), std::string::npos) << e.what();
+  }
+}
+
 // A sphere alone in a big box is lit almost fully: only its own voxel(s) hold density, and the
 // fetches, half a voxel outside its surface, see at most a trilinear weight of that voxel.
 TEST_F(Ambient, IsolatedSphereIsNearlyUnoccluded) {

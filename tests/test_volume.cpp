@@ -302,7 +302,7 @@ TEST(Volume, FarAwayParticleClampsToItsSide) {
   EXPECT_EQ(hit[0], voxel(g, 10, 6, 6));
 }
 
-// The automatic grid: longest axis within [8, 128] voxels, a voxel edge of about
+// The automatic grid: longest axis within [8, kAutoMaxCells] voxels, a voxel edge of about
 // kAutoVoxelDiameters diameters for mid-size boxes, near-cubic voxels, one voxel across a flat
 // axis; explicit requests kept as given.
 TEST(Volume, AutomaticAndRequestedGrid) {
@@ -383,12 +383,21 @@ TEST(Volume, LargeBoxesKeepCubicVoxelsWithinTheBudget) {
   for (int a = 0; a < 3; ++a) EXPECT_NEAR(g.voxel[a] / g.voxel[0], 1, 0.02) << a;
   EXPECT_GT(g.voxel[0], target);
   EXPECT_LT(g.voxel[0], 1.2 * target);
-  // Far longer than wide: the long axis stops at kAutoMaxCells, the others keep the target.
-  Box needle;
-  needle.hi = {10, 10, 1e4};
-  g = make_volume_grid(needle, 0.5, {0, 0, 0}, Splat::trilinear, 1, 0.75);
-  EXPECT_EQ(g.cells[2], kAutoMaxCells);
-  EXPECT_NEAR(g.voxel[0], 10.0 / 13, 1e-12);
+  // Far longer than wide: the long axis stops at kAutoMaxCells, the others keep the target,
+  // also where the long axis alone would have counted past the budget (1e6 / 0.75 voxels).
+  for (double length : {1e4, 1e6}) {
+    Box needle;
+    needle.hi = {10, 10, length};
+    g = make_volume_grid(needle, 0.5, {0, 0, 0}, Splat::trilinear, 1, 0.75);
+    EXPECT_EQ(g.cells[2], kAutoMaxCells) << length;
+    EXPECT_NEAR(g.voxel[0], 10.0 / 13, 1e-12) << length;
+  }
+  // A 2-D channel (a flat axis) too long for kAutoMaxCells: across it, the target.
+  Box channel;
+  channel.hi = {20000, 500, 0};
+  g = make_volume_grid(channel, 0.5, {0, 0, 0}, Splat::trilinear, 1, 0.75);
+  EXPECT_EQ(g.cells[0], kAutoMaxCells);
+  EXPECT_NEAR(g.voxel[1], 500.0 / 667, 1e-9);
 }
 
 // NaN / inf coordinates and zero / negative / NaN radii are neither packed nor splatted.

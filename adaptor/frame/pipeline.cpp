@@ -113,7 +113,7 @@ std::string left_out_message(const PackCounts& n, bool unknown_types) {
 
 void check_volume_size(const Settings& s, int max_edge) {
   const auto& n = s.volume_cells;
-  if (n[0] <= 0) return;  // automatic: at most 128 per axis
+  if (n[0] <= 0) return;  // automatic: within kAutoMaxVoxels (render/density_volume.h)
   // Texture edges: the cells, the empty border, and (cone modes) the pyramid's rounding.
   const int round = uses_cones(s.style.ao) ? 1 << (s.style.cone_levels - 1) : 1;
   double voxels = 1;

@@ -234,6 +234,7 @@ void find_contacts(const Sphere* all, size_t count, const Sphere* visible, size_
                    const float* lattice_hi, const Sphere* more, size_t more_count) {
   out.first.assign(visible_count, 0);
   out.last.assign(visible_count, 0);
+  out.part.assign(visible_count, 0);
   out.axes.assign(6 * visible_count, 1.0f);
   if (visible_count == 0) return;
   ContactLists::Work& w = out.work;
@@ -263,7 +264,6 @@ void find_contacts(const Sphere* all, size_t count, const Sphere* visible, size_
   w.by_cell.swap(w.sorting);
   // Each thread lists the neighbours of a share of them into a part of its own.
   const int threads = thread_budget();
-  out.part.assign(visible_count, 0);
   if (out.parts.size() < size_t(threads)) out.parts.resize(size_t(threads));
 #pragma omp parallel num_threads(threads)
   {
