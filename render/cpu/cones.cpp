@@ -185,7 +185,8 @@ OSAO_LANES void transmit(float a, float* __restrict x, size_t n) {
 // The 18 cones of up to kBlock spheres, each sample of a cone for all of them at once. An axis
 // that a cone does not move along keeps the centre's coordinate on it (exactly: the shader adds
 // zero to it), so its taps and own-splat share are the centre's, found once per block.
-void cone_block(const Sampler& S, const ConeParams& p, const Sphere* s, size_t n, uint32_t* out) {
+OSAO_LANES void cone_block(const Sampler& S, const ConeParams& p, const Sphere* s, size_t n,
+                           uint32_t* out) {
   float center[3][kBlock], rad[kBlock], own[3][kBlock], mass[kBlock], tc0[3][kBlock];
   float tc[3][kBlock], rho[kBlock], share[kBlock], depth[kBlock], share0[3][kBlock];
   float plus[3][kBlock] = {}, minus[3][kBlock] = {};
