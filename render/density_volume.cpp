@@ -34,20 +34,23 @@ VolumeGrid make_volume_grid(const Box& domain, double mean_radius, std::array<in
     // Too small a domain gets finer voxels, so the longest axis still has kAutoMinCells.
     if (longest / edge < kAutoMinCells) edge = longest / kAutoMinCells;
     // Too large a one gets coarser voxels, the same on every axis (a cap per axis made a long
-    // box's voxels long along it), so that level 0 holds about kAutoMaxVoxels at most. An axis
-    // shorter than a voxel counts one whichever the edge, and one held at kAutoMaxCells counts
-    // that many: neither shrinks as the edge grows, hence the few rounds.
-    for (int round = 0; round < 8; ++round) {
-      double voxels = 1;
-      int scaled = 0;
-      for (int a = 0; a < 3; ++a) {
-        const double n = extent[a] / edge;
-        if (n <= 1) continue;
-        voxels *= std::min(n, double(kAutoMaxCells));
-        scaled += n < kAutoMaxCells;
+    // box's voxels long along it): the finest edge at which level 0 holds at most
+    // kAutoMaxVoxels, an axis shorter than a voxel counting one and one held at kAutoMaxCells
+    // that many (so the count falls with the edge, but not as a power of it: bisection).
+    auto voxels_at = [&](double e) {
+      double v = 1;
+      for (int a = 0; a < 3; ++a)
+        if (extent[a] > e) v *= std::min(extent[a] / e, double(kAutoMaxCells));
+      return v;
+    };
+    if (voxels_at(edge) > kAutoMaxVoxels) {
+      double fine = edge, coarse = 2 * edge;
+      while (voxels_at(coarse) > kAutoMaxVoxels) fine = coarse, coarse *= 2;
+      for (int i = 0; i < 60; ++i) {
+        const double mid = 0.5 * (fine + coarse);
+        (voxels_at(mid) > kAutoMaxVoxels ? fine : coarse) = mid;
       }
-      if (voxels <= kAutoMaxVoxels || scaled == 0) break;
-      edge *= std::pow(voxels / kAutoMaxVoxels, 1.0 / scaled) * (1 + 1e-9);
+      edge = coarse;
     }
   }
   for (int a = 0; a < 3; ++a) {

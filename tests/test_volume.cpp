@@ -392,6 +392,12 @@ TEST(Volume, LargeBoxesKeepCubicVoxelsWithinTheBudget) {
     EXPECT_EQ(g.cells[2], kAutoMaxCells) << length;
     EXPECT_NEAR(g.voxel[0], 10.0 / 13, 1e-12) << length;
   }
+  // A cube wider than kAutoMaxCells at the target on every axis: still within the budget.
+  Box cube;
+  cube.hi = {2e4, 2e4, 2e4};
+  g = make_volume_grid(cube, 0.5, {0, 0, 0}, Splat::trilinear, 1, 0.75);
+  EXPECT_LE(double(g.cells[0]) * g.cells[1] * g.cells[2], kAutoMaxVoxels * 1.01);
+  EXPECT_EQ(g.cells[0], g.cells[2]);
   // A 2-D channel (a flat axis) too long for kAutoMaxCells: across it, the target.
   Box channel;
   channel.hi = {20000, 500, 0};
