@@ -152,16 +152,6 @@ bool MpiCollectives::exchange_neighbours(bool ok, const std::vector<Sphere>& own
       box[a] = std::min(box[a], c[a]), box[3 + a] = std::max(box[3 + a], c[a]);
   }
   MPI_Allgather(box, 6, MPI_FLOAT, boxes.data(), 6, MPI_FLOAT, comm_);
-  std::vector<std::vector<Sphere>> out(static_cast<size_t>(size));
-  for (int k = 0; k < size; ++k) {
-    if (k == rank) continue;
-    const float* b = boxes.data() + 6 * size_t(k);
-    if (!(b[0] <= b[3])) continue;  // no spheres there
-    for (const Sphere& s : own)     // only opaque spheres occlude in the contact term
-      if (s.rgba >> 24 == 255 && s.x >= b[0] - r && s.x <= b[3] + r && s.y >= b[1] - r &&
-          s.y <= b[4] + r && s.z >= b[2] - r && s.z <= b[5] + r)
-        out[size_t(k)].push_back(s);
-  }
   std::vector<int> send_counts(static_cast<size_t>(size)),
       receive_counts(static_cast<size_t>(size));
   std::vector<int> send_at(static_cast<size_t>(size)), receive_at(static_cast<size_t>(size));
@@ -169,8 +159,13 @@ bool MpiCollectives::exchange_neighbours(bool ok, const std::vector<Sphere>& own
   std::vector<Sphere> sending;
   for (int k = 0; k < size; ++k) {
     send_at[size_t(k)] = int(sending.size());
-    send_counts[size_t(k)] = int(out[size_t(k)].size());
-    sending.insert(sending.end(), out[size_t(k)].begin(), out[size_t(k)].end());
+    const float* b = boxes.data() + 6 * size_t(k);
+    if (k != rank && b[0] <= b[3])  // a rank with spheres
+      for (const Sphere& s : own)   // only opaque spheres occlude in the contact term
+        if (s.rgba >> 24 == 255 && s.x >= b[0] - r && s.x <= b[3] + r && s.y >= b[1] - r &&
+            s.y <= b[4] + r && s.z >= b[2] - r && s.z <= b[5] + r)
+          sending.push_back(s);
+    send_counts[size_t(k)] = int(sending.size()) - send_at[size_t(k)];
   }
   MPI_Alltoall(send_counts.data(), 1, MPI_INT, receive_counts.data(), 1, MPI_INT, comm_);
   size_t spheres = 0;

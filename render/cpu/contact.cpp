@@ -91,6 +91,12 @@ void set_contact_lattice(const float lo[3], const float hi[3], float range, floa
   g.inv_cell = 1 / cell;
 }
 
+namespace {
+
+// The grid of the spheres of all[0..count) and more[0..more_count) that lie within reach of one
+// of visible[0..visible_count), for `range` and `max_radius` as find_contacts has them
+// (contact_grid.comp builds the same on a GPU); w.key: each visible sphere's cell (the grid's
+// cell count for one off it).
 void build_contact_grid(const Sphere* all, size_t count, const Sphere* visible,
                         size_t visible_count, float range, float max_radius, ContactLists::Work& w,
                         const float* lattice_lo, const float* lattice_hi, const Sphere* more,
@@ -118,8 +124,10 @@ void build_contact_grid(const Sphere* all, size_t count, const Sphere* visible,
   // of bytes (vector lanes), not 25 short runs written per visible sphere.
   const int span = kContactSpan;
   w.widening.assign(cells, 0);
+  w.key.resize(visible_count);
   for (size_t k = 0; k < visible_count; ++k) {
     const uint32_t c = cell_of(g, visible[k].x, visible[k].y, visible[k].z);
+    w.key[k] = c == kOff ? uint32_t(cells) : c;
     if (c == kOff) continue;
     int cx, cy, cz;
     split(g, c, cx, cy, cz);
@@ -161,7 +169,24 @@ void build_contact_grid(const Sphere* all, size_t count, const Sphere* visible,
     std::sort(g.spheres.begin() + g.start[c], g.spheres.begin() + g.start[c + 1], before);
 }
 
-namespace {
+// w.by_cell: the visible spheres in order of their cells (w.key), those of one cell in their
+// own order. A stable radix sort, two passes of 12 bits (the cells are fewer than 2^22): a tenth
+// of the time a sort of (cell, index) pairs took.
+void order_by_cell(ContactLists::Work& w) {
+  static_assert(kContactMaxCells < (size_t(1) << 24), "two passes of 12 bits");
+  const size_t n = w.key.size();
+  w.by_cell.resize(n);
+  w.sorting.resize(n);
+  for (size_t k = 0; k < n; ++k) w.sorting[k] = uint32_t(k);
+  for (int shift = 0; shift < 24; shift += 12) {
+    uint32_t count[4097] = {};
+    for (uint32_t k : w.sorting) ++count[((w.key[k] >> shift) & 4095) + 1];
+    for (int b = 0; b < 4096; ++b) count[b + 1] += count[b];
+    for (uint32_t k : w.sorting) w.by_cell[count[(w.key[k] >> shift) & 4095]++] = k;
+    w.sorting.swap(w.by_cell);
+  }
+  w.by_cell.swap(w.sorting);
+}
 
 // What list_neighbours leaves for the lanes: for its entries n0 .. n - 1 (which hold the squared
 // distance in `reach`), the fade, |u|^2 + r^2 and 1 / R. A sqrt and a division per neighbour,
@@ -243,25 +268,7 @@ void find_contacts(const Sphere* all, size_t count, const Sphere* visible, size_
   const ContactGrid& g = w.grid;
   // The visible spheres taken cell by cell, so that neighbouring ones read the same rows of the
   // grid while they are in cache (visible spheres of a random packing come in no such order).
-  // A stable radix sort on the cell, two passes of 12 bits (the cells are fewer than 2^22): a
-  // tenth of the time a sort of (cell, index) pairs took.
-  static_assert(kContactMaxCells < (size_t(1) << 24), "two passes of 12 bits");
-  w.key.resize(visible_count);
-  for (size_t k = 0; k < visible_count; ++k) {
-    const uint32_t c = cell_of(g, visible[k].x, visible[k].y, visible[k].z);
-    w.key[k] = c == kOff ? uint32_t(g.cells()) : c;
-  }
-  w.by_cell.resize(visible_count);
-  w.sorting.resize(visible_count);
-  for (size_t k = 0; k < visible_count; ++k) w.sorting[k] = uint32_t(k);
-  for (int shift = 0; shift < 24; shift += 12) {
-    uint32_t count[4097] = {};
-    for (uint32_t k : w.sorting) ++count[((w.key[k] >> shift) & 4095) + 1];
-    for (int b = 0; b < 4096; ++b) count[b + 1] += count[b];
-    for (uint32_t k : w.sorting) w.by_cell[count[(w.key[k] >> shift) & 4095]++] = k;
-    w.sorting.swap(w.by_cell);
-  }
-  w.by_cell.swap(w.sorting);
+  order_by_cell(w);
   // Each thread lists the neighbours of a share of them into a part of its own.
   const int threads = thread_budget();
   if (out.parts.size() < size_t(threads)) out.parts.resize(size_t(threads));

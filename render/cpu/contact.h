@@ -89,7 +89,7 @@ struct ContactLists {
     ContactGrid grid;
     std::vector<uint8_t> wanted, widening;
     std::vector<uint32_t> cell_of, counts;
-    std::vector<uint32_t> key, by_cell, sorting;  // the visible spheres by cell
+    std::vector<uint32_t> key, by_cell, sorting;  // the visible spheres' cells, and their order
   } work;
 };
 
@@ -105,14 +105,6 @@ void find_contacts(const Sphere* all, size_t count, const Sphere* visible, size_
                    float range, float max_radius, ContactLists& out,
                    const float* lattice_lo = nullptr, const float* lattice_hi = nullptr,
                    const Sphere* more = nullptr, size_t more_count = 0);
-
-// The grid of the spheres of all[0..count) that lie within reach of one of near[0..near_count)
-// (all of them, for near = all), for `range` and `max_radius` as find_contacts has them
-// (contact_grid.comp builds the same on a GPU).
-void build_contact_grid(const Sphere* all, size_t count, const Sphere* near, size_t near_count,
-                        float range, float max_radius, ContactLists::Work& work,
-                        const float* lattice_lo = nullptr, const float* lattice_hi = nullptr,
-                        const Sphere* more = nullptr, size_t more_count = 0);
 
 // The share of the sky that sphere k (of radius r) keeps at the surface point with world unit
 // normal n: the product over its neighbours of 1 - weight x F. Inline, for a caller's vector

@@ -133,7 +133,7 @@ OSAO_LANES void contact(const ContactLists& lists, float strength, int m, Block&
   // (two logarithms and a power per pixel) scalar.
   float axis[3][kBlock];
   for (int i = 0; i < m; ++i) {
-    const float* axes = lists.axes.data() + 6 * size_t(b.hit[i] ? b.sphere[i] : 0);
+    const float* axes = lists.axes.data() + 6 * size_t(b.sphere[i]);  // 0 where none is hit
     for (int a = 0; a < 3; ++a) axis[a][i] = b.world[a][i] >= 0 ? axes[a] : axes[a + 3];
   }
   for (int i = 0; i < m; ++i) {
