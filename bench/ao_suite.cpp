@@ -503,6 +503,16 @@ Row score_scene(const Scene& s, const Options& o) {
                    m.name.c_str(), sr / n, sa / n,
                    (sar / n - sa / n * sr / n) / (srr / n - sr / n * sr / n));
     }
+    if (const char* dir = std::getenv("AO_SUITE_DUMP")) {  // tuning aid: raw factors, W x H f32
+      std::string base = s.name;
+      std::replace(base.begin(), base.end(), ':', '_');
+      auto dump = [&](const std::string& name, const std::vector<float>& v) {
+        std::ofstream(std::string(dir) + "/" + base + "." + name + ".f32", std::ios::binary)
+            .write(reinterpret_cast<const char*>(v.data()), std::streamsize(v.size() * 4));
+      };
+      dump(m.name, a);
+      dump("ref", ref.ambient);
+    }
     row.modes.push_back(sc);
     pictures.push_back(grey(a, cam.width, cam.height));
   }

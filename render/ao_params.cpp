@@ -10,14 +10,19 @@ namespace osao {
 
 namespace {
 
-// The cone modes' attenuation at `strength 1`, relative to a random packing's 3 / (4 r): the
-// level that matched the ray-traced reference best over the AO suite (bench/RESULTS.md; 0.6 with
-// four cone levels, 0.54 since the fifth: "Five cone levels and a voxel budget").
-constexpr double kConeStrength = 0.54;
+// The cone modes' attenuation at `strength 1`, relative to a random packing's 3 / (4 r), and the
+// power their mean visibility is raised to (cone_power): together the pair that matched the
+// ray-traced reference best over the AO suite (bench/RESULTS.md, "The cones' tone curve"). A
+// strong attenuation makes each cone nearly open or shut, as each of the reference's rays is;
+// the power < 1 then lifts the level (a cone that one dense sample shuts counts as wholly
+// blocked). Alone, neither does: 0.54 with no power was the best level that kept the mean error
+// at most ssao's ("Five cone levels and a voxel budget").
+constexpr double kConeStrength = 1.62;
+constexpr float kConePower = 0.6f;
 // Over a layer (a 2-D run), times this: the cones darkened five 2-D stock decks by 0.04-0.05
 // against the reference; at 0.6 the mean error is below ssao's on all five (bench/RESULTS.md,
-// "The 2-D calibration"; still so with five levels, colloid's layer included: "Five cone levels
-// and a voxel budget").
+// "The 2-D calibration"; with the tone curve colloid and micelle barely change between 0.4 and
+// 1, the held-out obstacle scores better at 0.6).
 constexpr double kFlatConeStrength = 0.6;
 
 }  // namespace
@@ -39,6 +44,7 @@ AoParams ao_params(const RenderStyle& style, const VolumeGrid& g) {
   p.cone_attenuation = float(style.ao_strength * kConeStrength * (g.flat ? kFlatConeStrength : 1) *
                              0.75 / std::max(style.mean_radius, 1e-6f));
   p.sphere_to_density = float(4.0 / 3.0 * M_PI / g.voxel_volume());
+  p.cone_power = kConePower;
   p.cone_tilt = float(style.cone_tilt * M_PI / 180);
   p.cone_tilt_weight = style.cone_tilt_weight;
   p.cone_count = style.cone_count;

@@ -25,5 +25,6 @@ OSAO_AO_BLOCK {
   float cone_tilt_weight;   // each tilted cone's weight against the normal's
   int cone_count;           // tilted cones around the normal
   int splat_trilinear;      // 1: the volume was splatted trilinearly (own-splat removal)
-  int pad0_, pad1_, pad2_;  // to std140's 16-byte multiple
+  float cone_power;         // a factor is its cones' weighted mean visibility to this power
+  int pad1_, pad2_;         // to std140's 16-byte multiple
 };

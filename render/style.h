@@ -51,7 +51,7 @@ struct RenderStyle {
   // vertex_cones' contact term (render/cpu/contact.h), in place of the near sample: the
   // neighbours within `contact` x the two radii, 0: none; `contact_strength` its exponent.
   float contact = 2;
-  float contact_strength = 1;
+  float contact_strength = 0.75f;  // fitted with the cones' tone curve (ao_params.cpp)
 };
 
 enum class Projection { orthographic, perspective };

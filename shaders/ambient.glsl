@@ -99,7 +99,7 @@ float near_visibility(vec3 center, float radius, vec3 n) {
 
 
 // Ambient factor at a point of the sphere (centre, radius, world) with outward normal n: the
-// normal's cone and cone_count cones tilted about it, weighted.
+// normal's cone and cone_count cones tilted about it, their weighted mean to cone_power.
 float cone_ambient(vec3 center, float radius, vec3 n) {
   vec3 own;
   float mass;
@@ -115,7 +115,7 @@ float cone_ambient(vec3 center, float radius, vec3 n) {
     sum += cone_tilt_weight * cone_visibility(center + d * radius, d, c, own, mass);
     weight += cone_tilt_weight;
   }
-  return sum / weight;
+  return pow(sum / weight, cone_power);
 }
 
 uniform int axis_cone_count;  // 18: the count of axis_cones, as a uniform (see below)
@@ -155,7 +155,7 @@ void axis_ambient(vec3 center, float radius, out vec3 plus, out vec3 minus) {
     minus += w * vec3(lessThan(d, vec3(-0.1)));
   }
   float weight = 1.0 + 4.0 * cone_tilt_weight;
-  plus /= weight;
-  minus /= weight;
+  plus = pow(plus / weight, vec3(cone_power));
+  minus = pow(minus / weight, vec3(cone_power));
 }
 #endif

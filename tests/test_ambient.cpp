@@ -2,6 +2,7 @@
 // behaves as the density says: near 1 for a lone sphere, darker in dense surroundings and in pits,
 // in [0, 1] whatever the density, and periodic faces as dark as the bulk.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <cmath>
@@ -607,6 +608,32 @@ TEST(FramePipelineVolume, BuildsTheVolumeWithoutDrawing) {
   for (size_t v = 0; v < built.size(); ++v)
     ASSERT_NEAR(built[v], uploaded[v], 1e-4 * std::max(1.0f, uploaded[v])) << "voxel " << v;
   EXPECT_EQ(gpu.times().gpu.drawn, 0u);
+}
+
+// A requested `volume` is refused by its size alone: what `volume auto` makes for the droplets'
+// box (2,000,000 particles) passes on any thread count (the rule once counted a grid per thread
+// and refused it from 17 threads on), and one of 3.6 GB does not, naming what fits.
+TEST(FramePipelineVolume, ARequestedVolumeIsJudgedByItsSizeNotTheThreads) {
+  const int before = omp_get_max_threads();
+  Settings s;  // vertex_cones, five levels: each axis rounds up to 16 texels
+  s.volume_cells = {144, 1024, 144};
+  for (int threads : {1, 2, 32, 64}) {
+    omp_set_num_threads(threads);
+    EXPECT_NO_THROW(check_volume_size(s, 2048)) << threads << " threads";
+  }
+  s.volume_cells = {600, 600, 600};
+  for (int threads : {1, 64}) {
+    omp_set_num_threads(threads);
+    try {
+      check_volume_size(s, 2048);
+      ADD_FAILURE() << "608^3 voxels accepted on " << threads << " threads";
+    } catch (const std::invalid_argument& e) {
+      // 2 GB over four grids of floats: 512 per axis, less the pyramid's rounding on each side.
+      EXPECT_NE(std::string(e.what()).find("at most 480 voxels per axis"), std::string::npos)
+          << e.what();
+    }
+  }
+  omp_set_num_threads(before);
 }
 
 }  // namespace

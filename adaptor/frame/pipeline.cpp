@@ -1,7 +1,5 @@
 #include "pipeline.h"
 
-#include "threads.h"
-
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
@@ -122,15 +120,11 @@ void check_volume_size(const Settings& s, int max_edge) {
     const int e = (n[a] + 2 + round - 1) / round * round;
     edge = std::max(edge, e), voxels *= e;
   }
-  // The volume and its pyramid, the renderer's copy of both (the CPU cone pass) and the texture:
-  // about 3.4 grids. The budget of threads + 3 grids dates from per-thread splat grids (gone):
-  // it errs on the safe side, and changing it would change which volumes are refused.
-  const double bytes = voxels * sizeof(float) * (thread_budget() + 3);
+  const double bytes = voxels * sizeof(float) * kVolumeCopies;
   if (edge <= max_edge && bytes <= kMaxVolumeBytes) return;
   const int fits = std::max(
       8, std::min(max_edge - 2 * round,
-                  int(std::cbrt(kMaxVolumeBytes / (sizeof(float) * (thread_budget() + 3)))) -
-                      2 * round));
+                  int(std::cbrt(kMaxVolumeBytes / (sizeof(float) * kVolumeCopies))) - 2 * round));
   throw std::invalid_argument(
       "volume " + std::to_string(n[0]) + " " + std::to_string(n[1]) + " " + std::to_string(n[2]) +
       " needs a 3D texture " + std::to_string(edge) + " voxels wide (this GL driver allows " +

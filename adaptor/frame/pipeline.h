@@ -191,8 +191,12 @@ std::string left_out_message(const PackCounts& counts, bool unknown_types);
 Box volume_domain(const Box* box, const Bounds& bounds, double mean_radius, bool periodic,
                   double voxel_diameters, bool* flat = nullptr);
 
-// The most memory a requested `volume` may take a frame.
+// The most memory a requested `volume` may take a frame, counted as this many grids of its
+// level 0: the volume and its pyramid, the renderer's copy of both (the CPU cone pass) and the
+// texture, about 3.4. Not per thread: the splat has no per-thread grids (it had, and the count
+// was threads + 3, which refused on 17 threads or more what `volume auto` makes on its own).
 constexpr double kMaxVolumeBytes = 2.0 * (1 << 30);
+constexpr int kVolumeCopies = 4;
 
 // Throws std::invalid_argument when the requested `volume` (settings.volume_cells) needs a 3D
 // texture wider than `max_edge` or more than kMaxVolumeBytes, naming the largest that fits; the

@@ -13,7 +13,7 @@ namespace {
 // The cone parameters as the loops below read them: AoParams's, in plain arrays.
 struct ConeParams {
   int levels;
-  float start, spread, attenuation, sphere_to_density, tilt_weight;
+  float start, spread, attenuation, sphere_to_density, tilt_weight, power;
   float scale[3], offset[3];
 };
 
@@ -24,6 +24,7 @@ ConeParams cone_params(const AoParams& p) {
                p.cone_attenuation,
                p.sphere_to_density,
                p.cone_tilt_weight,
+               p.cone_power,
                {},
                {}};
   for (int a = 0; a < 3; ++a) c.scale[a] = p.density_scale[a], c.offset[a] = p.density_offset[a];
@@ -254,13 +255,19 @@ OSAO_LANES void cone_block(const Sampler& S, const ConeParams& p, const Sphere* 
       }
     }
   }
-  const float total = 1 + 4 * p.tilt_weight;
+  // The weighted means to the power, in the lanes (std::pow is a scalar call).
+  const float inv_total = 1 / (1 + 4 * p.tilt_weight);
+  for (int a = 0; a < 3; ++a)
+    for (size_t i = 0; i < n; ++i) {
+      plus[a][i] = exp2_lanes(p.power * log2_lanes(std::max(plus[a][i] * inv_total, 1e-30f)));
+      minus[a][i] = exp2_lanes(p.power * log2_lanes(std::max(minus[a][i] * inv_total, 1e-30f)));
+    }
   auto unorm8 = [](float v) { return uint32_t(std::lrint(std::clamp(v, 0.0f, 1.0f) * 255)); };
   for (size_t i = 0; i < n; ++i) {
     uint32_t pw = 0, mw = 0;
     for (int a = 0; a < 3; ++a) {
-      pw |= unorm8(plus[a][i] / total) << (8 * a);
-      mw |= unorm8(minus[a][i] / total) << (8 * a);
+      pw |= unorm8(plus[a][i]) << (8 * a);
+      mw |= unorm8(minus[a][i]) << (8 * a);
     }
     out[2 * i] = pw, out[2 * i + 1] = mw;
   }
