@@ -273,7 +273,8 @@ if [ $tiny = yes ]; then
   table_args=(--tiny) wait_args=(20000 --frames 2 --work 1) render_args=(2000 --frames 1)
 elif [ $gpu = yes ]; then
   table_args=(--frames 20 --warmup 3) wait_args=(2000000 --frames 10 --work 20)
-  render_args=(2000000 --frames 10 --ao all --scene fcc)
+  # 500,000 fcc and random: issue 32's AO-cost target (at most +10 % against `ao off` on a GPU).
+  render_args=(500000 2000000 --frames 5 --ao all --scene all)
 else  # llvmpipe on a CPU: the same runs, shortened, laser big (11.8M) left out
   table_args=(--frames 2 --warmup 1 --only protein,nial,capsid,laser_cross,argon)
   wait_args=(2000000 --frames 3 --work 20) render_args=(2000000 --frames 2 --ao all --scene fcc)
