@@ -139,19 +139,32 @@ void build_contact_grid(const Sphere* all, size_t count, const Sphere* visible,
   widen(w.widening.data(), w.wanted.data(), size_t(g.n[0]), g.n[1], size_t(g.n[2]), span);
   widen(w.wanted.data(), w.widening.data(), size_t(g.n[0]) * g.n[1], g.n[2], 1, span);
   w.wanted.swap(w.widening);
-  // Each sphere's cell in parallel; then counted into the cells and placed in one pass each,
-  // on one thread: few spheres are kept, and atomic adds from two threads into cells a random
-  // packing mixes fought over cache lines (3.9 ms at 500,000 random spheres, 1.7 at fcc).
-  w.cell_of.resize(total);
-#pragma omp parallel for schedule(static) num_threads(thread_budget())
-  for (size_t i = 0; i < total; ++i) {
-    const Sphere& s = sphere(i);
-    const uint32_t c = cell_of(g, s.x, s.y, s.z);
-    w.cell_of[i] = c != kOff && w.wanted[c] && s.radius > 0 ? c : kOff;
+  // Each sphere's cell in parallel, each thread writing the kept ones of its share in index
+  // order (without a branch: a random packing keeps a quarter, at random); then counted into
+  // the cells and placed, on one thread: atomic adds from two threads into cells a random
+  // packing mixes fought over cache lines (3.9 ms at 500,000 random spheres, 1.7 at fcc), and
+  // passes over every sphere's cell for the few kept cost 2-3 ms there.
+  const int threads = thread_budget();
+  w.kept.resize(std::max(w.kept.size(), size_t(threads)));
+  w.kept_count.assign(w.kept.size(), 0);
+#pragma omp parallel num_threads(threads)
+  {
+    const int t = omp_get_thread_num(), team = omp_get_num_threads();
+    const size_t i0 = total * size_t(t) / size_t(team), i1 = total * size_t(t + 1) / size_t(team);
+    std::vector<uint32_t>& mine = w.kept[size_t(t)];
+    if (mine.size() < 2 * (i1 - i0)) mine.resize(2 * (i1 - i0));
+    size_t n = 0;
+    for (size_t i = i0; i < i1; ++i) {
+      const Sphere& s = sphere(i);
+      const uint32_t c = cell_of(g, s.x, s.y, s.z);
+      mine[n] = c, mine[n + 1] = uint32_t(i);  // a rank holds fewer than 2^32 spheres
+      n += 2 * size_t((c != kOff) & (s.radius > 0) & (w.wanted[c != kOff ? c : 0] != 0));
+    }
+    w.kept_count[size_t(t)] = n;
   }
   w.counts.assign(cells, 0);
-  for (const uint32_t c : w.cell_of)
-    if (c != kOff) ++w.counts[c];
+  for (size_t t = 0; t < w.kept.size(); ++t)
+    for (size_t j = 0; j < w.kept_count[t]; j += 2) ++w.counts[w.kept[t][j]];
   g.start.resize(cells + 1);
   uint32_t at = 0;
   for (size_t c = 0; c < cells; ++c) {
@@ -161,8 +174,9 @@ void build_contact_grid(const Sphere* all, size_t count, const Sphere* visible,
   }
   g.start[cells] = at;
   g.spheres.resize(at);
-  for (size_t i = 0; i < total; ++i)
-    if (w.cell_of[i] != kOff) g.spheres[w.counts[w.cell_of[i]]++] = sphere(i);
+  for (size_t t = 0; t < w.kept.size(); ++t)  // the threads' shares in order: by index
+    for (size_t j = 0; j < w.kept_count[t]; j += 2)
+      g.spheres[w.counts[w.kept[t][j]]++] = sphere(w.kept[t][j + 1]);
   const long n_cells = long(cells);
 #pragma omp parallel for schedule(dynamic, 4096) num_threads(thread_budget())
   for (long c = 0; c < n_cells; ++c)

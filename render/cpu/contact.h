@@ -88,7 +88,10 @@ struct ContactLists {
   struct Work {
     ContactGrid grid;
     std::vector<uint8_t> wanted, widening;
-    std::vector<uint32_t> cell_of, counts;
+    // Per thread: the spheres the grid keeps, as (cell, index) pairs, and how many.
+    std::vector<std::vector<uint32_t>> kept;
+    std::vector<size_t> kept_count;
+    std::vector<uint32_t> counts;
     std::vector<uint32_t> key, by_cell, sorting;  // the visible spheres' cells, and their order
   } work;
 };
