@@ -624,6 +624,40 @@ TEST(LammpsDataFile, IsOneFrameWithItsBoxFoundByItsHeader) {
   EXPECT_THROW(ParticleFileReader(path, "c_pe"), ParseError);  // nothing to colour by
 }
 
+// A tilted cell's data file gives LAMMPS's boxlo, boxhi and tilt: it is framed as the dump of the
+// same cell is (LammpsDump.TriclinicScaledConversion's), by its bounding box with the tilt kept.
+TEST(LammpsDataFile, ATiltedCellIsItsBoundingBoxAsInADump) {
+  const std::string path = temp().write(
+      "tri.data",
+      "LAMMPS data file via write_data\n\n1 atoms\n1 atom types\n\n0 10 xlo xhi\n0 8 ylo yhi\n"
+      "0 6 zlo zhi\n2 -1 1.5 xy xz yz\n\nAtoms # atomic\n\n1 1 5 4 3 0 0 0\n");
+  ParticleFileReader r(path);
+  ParticleFrame f;
+  ASSERT_TRUE(r.next(f));
+  ASSERT_TRUE(f.has_box);
+  EXPECT_EQ(f.box.lo, (std::array<double, 3>{-1, 0, 0}));
+  EXPECT_EQ(f.box.hi, (std::array<double, 3>{12, 9.5, 6}));
+  EXPECT_EQ(f.box.tilt, (std::array<double, 3>{2, -1, 1.5}));
+  EXPECT_EQ(f.box.corner(0), (std::array<double, 3>{0, 0, 0}));
+  EXPECT_EQ(f.box.corner(7), (std::array<double, 3>{11, 9.5, 6}));
+}
+
+// LAMMPS skips a data file's first line unread, so a blank one is a title too (stock examples
+// such as smtbq/data.Alpha have one).
+TEST(LammpsDataFile, ABlankTitleLineIsATitle) {
+  for (const char* header : {"2 atoms\n1 atom types\n", "1 atom types\n2 atoms\n"}) {
+    const std::string path = temp().write(
+        "blank.data", std::string("\n\n") + header +
+                          "\n0 4 xlo xhi\n0 5 ylo yhi\n0 6 zlo zhi\n\nAtoms # atomic\n\n"
+                          "1 1 1 2 3\n2 1 2 2 3\n");
+    EXPECT_EQ(osao::detect_particle_format(path), ParticleFormat::lammps_data) << header;
+    ParticleFileReader r(path);
+    ParticleFrame f;
+    ASSERT_TRUE(r.next(f)) << header;
+    EXPECT_EQ(f.count(), 2u);
+  }
+}
+
 // A data file's line is bounded before it is held whole (it was read whole, then measured).
 TEST(LammpsDataFile, ALineLongerThan1MiBIsRefusedBeforeItIsReadWhole) {
   expect_parse_error("long.data", "title\n\n1 atoms\n" + std::string(size_t(3) << 20, 'x'), 4,

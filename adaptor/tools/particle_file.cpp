@@ -83,13 +83,21 @@ ParticleFormat detect_particle_format(std::string_view head, const std::string& 
   if (is_lammps_binary_dump(head)) return ParticleFormat::lammps_binary_dump;
   HeadLines lines(head);
   std::string_view line;
+  bool blank_title = false;  // a data file's title line may be empty: LAMMPS skips it unread
+  auto atom_count = [](const std::vector<std::string_view>& header) {  // "N atoms"
+    return header.size() == 2 && header[1] == "atoms" && is_integer_line(header[0]);
+  };
   while (lines.next(line)) {
     std::string_view s = line;
     if (lines.number() == 1 && starts_with(s, "\xEF\xBB\xBF")) s.remove_prefix(3);
     s = trim(s);
-    if (s.empty()) continue;
+    if (s.empty()) {
+      blank_title |= lines.number() == 1;
+      continue;
+    }
     std::vector<std::string_view> tok;
     split(s, tok);
+    if (blank_title && atom_count(tok)) return ParticleFormat::lammps_data;
     if (is_item(tok, {"TIMESTEP"}) || is_item(tok, {"UNITS"}) || is_item(tok, {"TIME"})) {
       return ParticleFormat::lammps_dump;
     }
@@ -102,8 +110,7 @@ ParticleFormat detect_particle_format(std::string_view head, const std::string& 
     while (lines.number() < title + 40 && lines.next(line)) {
       std::vector<std::string_view> header;
       split(trim(line), header);
-      if (header.size() == 2 && header[1] == "atoms" && is_integer_line(header[0]))
-        return ParticleFormat::lammps_data;
+      if (atom_count(header)) return ParticleFormat::lammps_data;
       if (lines.number() == title + 1 && header.size() == 1 && is_integer_line(header[0]))
         return ParticleFormat::gro;  // a title, then the atom count
     }
@@ -200,11 +207,13 @@ bool ParticleFileReader::next_data(ParticleFrame& frame) {
   frame.bonds = std::move(d.bonds);
   frame.bond_type = std::move(d.bond_type);
   frame.has_box = d.has_box;
-  for (int a = 0; a < 3 && d.has_box; ++a) {
-    frame.box.lo[a] = d.lo[a], frame.box.hi[a] = d.hi[a];
-    frame.box.periodic[a] = true;
+  if (d.has_box) {
+    // A data file gives the cell's own xlo xhi (LAMMPS's boxlo, boxhi) and its tilt; Box holds
+    // the bounding box of a tilted cell, as a dump's header does.
+    frame.box = Box::cell({d.lo[0], d.lo[1], d.lo[2]}, {d.hi[0], d.hi[1], d.hi[2]},
+                          {d.tilt[0], d.tilt[1], d.tilt[2]});
+    frame.box.periodic = {true, true, true};
   }
-  frame.box.tilt = {d.tilt[0], d.tilt[1], d.tilt[2]};
   return true;
 }
 
