@@ -27,7 +27,7 @@ Lights dump_image_lights(const RenderStyle& style) {
   for (int a = 0; a < 3; ++a) L.key_half[a] = half[a] / len;
   L.ambient = style.ambient;
   L.shiny = style.shiny;
-  L.ao_gain = style.ao_gain;
+  L.ao_gain = ao_gain_of(style);
   return L;
 }
 

@@ -16,6 +16,12 @@ inline bool uses_cones(AoMode m) {
 }
 enum class ShadeMode { lit, color, ao };  // `shade`: lit x AO, colour x AO, AO as grey
 
+struct RenderStyle;
+// The gain in effect: `ao_gain` where it is set, else 2 for the cone modes and 1 for the
+// paper's (whose factor, 1 - strength x density, is above 0.5 nearly everywhere: at 2 the
+// pictures came out as with `ao off`).
+float ao_gain_of(const RenderStyle& style);
+
 struct RenderStyle {
   std::array<float, 3> background{0, 0, 0};
   bool box_outline = false;                 // `box yes|no`
@@ -36,7 +42,8 @@ struct RenderStyle {
   // `ao_gain`: the light a pixel gets is scaled by min(1, gain x ambient factor), so that
   // faces open to the sky keep the light they would have without AO (dump image's level) and
   // only what is hidden darkens. The factor itself (`shade ao`, `ao_channel`) is unchanged.
-  float ao_gain = 2;
+  // 0: the mode's own (ao_gain_of).
+  float ao_gain = 0;
   float ao_offset = 0.5f;  // `offset`: paper modes' fetch distance in voxel edges
   // Cone modes (docs/deck.md); distances in voxel edges.
   float mean_radius = 0.5f;    // set per frame from the particles
@@ -82,5 +89,9 @@ struct ViewSettings {
 // zero or too short up vector, a camera at its own look-at point, an explicit camera's up along
 // its line of sight. The settings check it, so what passes set-up draws every frame.
 std::string camera_problem(const ViewSettings& view);
+
+inline float ao_gain_of(const RenderStyle& style) {
+  return style.ao_gain > 0 ? style.ao_gain : uses_cones(style.ao) ? 2.0f : 1.0f;
+}
 
 }  // namespace osao

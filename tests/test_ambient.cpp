@@ -455,6 +455,40 @@ TEST_F(Ambient, OpenFacesKeepTheirLightAndThePitDarkens) {
   EXPECT_LT(pit_mean, 0.8);
 }
 
+// The paper's modes at their default gain (1) darken the lit picture where the factor is below
+// 1; at the cone modes' 2 their factor, above 0.5 nearly everywhere, drew what `ao off` draws.
+TEST_F(Ambient, ThePaperModesShowTheirOcclusionAtTheirDefaultGain) {
+  Box box;
+  const Atoms dug = pit_slab(box);
+  std::vector<Sphere> s;
+  volume_of(dug, make_volume_grid(box, 0.5), &s);
+  renderer().build_volume(s.data(), s.size(), make_volume_grid(box, 0.5));
+  Camera cam = top_camera(kSlabWidth / 2, kSlabWidth / 2, kSlabWidth, 160, 160);
+  RenderStyle off = test::marker_style();
+  off.ao = AoMode::off;
+  const FrameImage without = renderer().render(s.data(), s.size(), bounds_of(s), cam, off);
+  for (AoMode mode : {AoMode::fragment, AoMode::vertex}) {
+    for (float gain : {0.0f, 2.0f}) {  // 0: the mode's own
+      RenderStyle lit = off;
+      lit.ao = mode, lit.ao_gain = gain;
+      const FrameImage with = renderer().render(s.data(), s.size(), bounds_of(s), cam, lit);
+      double sum_with = 0, sum_without = 0;
+      for (int row = 0; row < cam.height; ++row)
+        for (int x = 0; x < cam.width; ++x) {
+          if (test::is_background(with, x, row, lit)) continue;
+          const uint8_t *a = test::pixel(with, x, row), *b = test::pixel(without, x, row);
+          sum_with += a[0] + a[1] + a[2], sum_without += b[0] + b[1] + b[2];
+        }
+      const double ratio = sum_with / sum_without;
+      SCOPED_TRACE(testing::Message() << "mode " << int(mode) << " gain " << gain);
+      if (gain == 0)
+        EXPECT_LT(ratio, 0.9);
+      else
+        EXPECT_GT(ratio, 0.97);  // why 1 is their default
+    }
+  }
+}
+
 // Renders 1000 spheres at one point (density ~100 there) and a row of 20 others at several
 // strengths: the factor stays in [0, 1], is exactly 1 at strength 0, and is NaN exactly on the
 // background.
