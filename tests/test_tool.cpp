@@ -64,6 +64,20 @@ TEST(Tool, RendersEveryFrameOfADump) {
   EXPECT_NE(r.output.find("step 200: 27 particles"), std::string::npos) << r.output;
 }
 
+// `every N` picks the frames whose step is a multiple of N (it was read and ignored).
+TEST(Tool, EveryNDrawsTheStepsThatAreMultiplesOfN) {
+  fs::path d = test::fresh_dir("tool_every");
+  write_dump(d / "a.dump", 5);  // steps 0, 100, ..., 400
+  ToolRun r = run_tool("", (d / "a.dump").string() + " size 32 32 every 200 output '" +
+                               (d / "img.*.png").string() + "'");
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (int step : {0, 100, 200, 300, 400}) {
+    char name[32];
+    std::snprintf(name, sizeof name, "img.%09d.png", step);
+    EXPECT_EQ(fs::exists(d / name), step % 200 == 0) << name << "\n" << r.output;
+  }
+}
+
 TEST(Tool, ViewsAndAMovieFromADump) {
   fs::path d = test::fresh_dir("tool_views");
   write_dump(d / "a.dump", 3);

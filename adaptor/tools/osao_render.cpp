@@ -243,6 +243,7 @@ class Replay {
   }
 
   void step(const std::string& file, const osao::ParticleFrame& frame) {
+    if (frame.step % settings_.every != 0) return;  // `every N`: the steps that are multiples
     pipeline_.prepare(osao::particle_view(frame), frame.has_box ? &frame.box : nullptr);
     osao::FrameFacts facts;
     facts.step = frame.step;
@@ -318,6 +319,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "osao-render: type %zu is %s%s\n", t + 1, names[t].c_str(),
                    words.empty() ? "" : " (drawn in its element's colour and size)");
     words.insert(words.end(), tokens.begin(), tokens.end());
+    settings.every = 1;  // every frame of the files, unless `every N` picks the multiples of N
     osao::apply_settings(words, settings);
     check_streams(files, settings);
     // Each picture is written before the next is drawn: one in flight.
