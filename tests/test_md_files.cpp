@@ -353,9 +353,9 @@ namespace {
 
 // An xtc frame of `n` atoms at 0, 0.1, ... nm on x, coded at precision 1000: the header, then
 // the coordinates as a small file MDAnalysis writes them would hold them.
-std::string xtc_frame_header(uint32_t n, uint32_t step) {
+std::string xtc_frame_header(uint32_t n, uint32_t step, float time = 0) {
   Bytes b{true, ""};
-  b.u32(1995).u32(n).u32(step).f32(0);
+  b.u32(1995).u32(n).u32(step).f32(time);
   for (int k = 0; k < 9; ++k) b.f32(k % 4 == 0 ? 3.0f : 0.0f);
   return b.u32(n).s;
 }
@@ -364,11 +364,12 @@ std::string xtc_frame_header(uint32_t n, uint32_t step) {
 
 TEST(Xtc, MalformedFramesAreRefusedNotShortened) {
   // Up to 9 atoms an xtc holds plain floats.
-  Bytes few{true, xtc_frame_header(2, 7)};
+  Bytes few{true, xtc_frame_header(2, 7, 2.5f)};
   few.f32(0.1f).f32(0.2f).f32(0.3f).f32(1).f32(2).f32(3);
   const auto frames = read_all(write_file("few.xtc", few.s + few.s));
   ASSERT_EQ(frames.size(), 2u);
   EXPECT_EQ(frames[0].step, 7);
+  EXPECT_EQ(frames[0].time, 2.5);  // ps, for `label "{time}"`
   EXPECT_NEAR(frames[0].position[1], 2.0, 1e-6);  // 0.2 nm
   EXPECT_NEAR(frames[0].box.hi[0], 30, 1e-12);
   std::string e = error_of(write_file("cut.xtc", few.s + few.s.substr(0, 60)));

@@ -624,6 +624,34 @@ TEST(LammpsDataFile, IsOneFrameWithItsBoxFoundByItsHeader) {
   EXPECT_THROW(ParticleFileReader(path, "c_pe"), ParseError);  // nothing to colour by
 }
 
+// The time a file gives is the frame's: a text dump's ITEM: TIME (dump_modify time yes), LAMMPS
+// XYZ's "Timestep: N Time: T" (whose step it is, too); none (NaN) where it says nothing.
+TEST(ParticleFile, TheTimeAndStepTheFileGivesAreTheFrames) {
+  ParticleFrame f;
+  ParticleFileReader dump(temp().write(
+      "t.dump", "ITEM: TIME\n0.125\n" + dump_header(40, 1, "id type x y z") + "1 1 0 0 0\n" +
+                    dump_header(50, 1, "id type x y z") + "1 1 0 0 0\n"));
+  ASSERT_TRUE(dump.next(f));
+  EXPECT_EQ(f.step, 40);
+  EXPECT_EQ(f.time, 0.125);
+  ASSERT_TRUE(dump.next(f));
+  EXPECT_TRUE(std::isnan(f.time));  // this frame has no ITEM: TIME
+  expect_parse_error("badtime.dump", "ITEM: TIME\nsoon\n" + dump_header(1, 0, "id type x y z"), 2,
+                     "expected a time (a number) after 'ITEM: TIME'");
+  ParticleFileReader xyz(temp().write(
+      "t.xyz",
+      "1\n Atoms. Timestep: 500 Time: 2.5\nC 0 0 0\n1\n Atoms. Timestep: 600\nC 0 0 0\n"
+      "1\nplain comment\nC 0 0 0\n"));
+  ASSERT_TRUE(xyz.next(f));
+  EXPECT_EQ(f.step, 500);
+  EXPECT_EQ(f.time, 2.5);
+  ASSERT_TRUE(xyz.next(f));
+  EXPECT_EQ(f.step, 600);
+  EXPECT_TRUE(std::isnan(f.time));
+  ASSERT_TRUE(xyz.next(f));
+  EXPECT_EQ(f.step, 2);  // no step given: the frame's index
+}
+
 // A tilted cell's data file gives LAMMPS's boxlo, boxhi and tilt: it is framed as the dump of the
 // same cell is (LammpsDump.TriclinicScaledConversion's), by its bounding box with the tilt kept.
 TEST(LammpsDataFile, ATiltedCellIsItsBoundingBoxAsInADump) {
@@ -769,6 +797,7 @@ TEST(LammpsBinaryDump, NewHeaderTriclinicChunksAndColumns) {
   ParticleFrame f;
   ASSERT_TRUE(r.next(f));
   EXPECT_EQ(f.step, 100);
+  EXPECT_EQ(f.time, 1.5);  // the header's time, for `label "{time}"`
   ASSERT_EQ(f.count(), 3u);
   EXPECT_EQ(f.type, (std::vector<int32_t>{2, 1, 7}));
   // The cell: x from -1 - min(0, 1, -1, 0) = 0 to 11 - max(...) = 10; tilts xy 1, xz -1.

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 
 #include "text_scan.h"
 
@@ -59,6 +60,7 @@ struct LammpsBinaryDump::Header {
   std::string magic;  // empty for the old header
   int32_t revision = 0;
   int64_t step = 0, natoms = 0;
+  double time = std::numeric_limits<double>::quiet_NaN();  // from revision 2, where it is kept
   int32_t triclinic = 0;
   int32_t size_one = 0;
   std::string columns;  // from revision 2
@@ -142,7 +144,7 @@ bool LammpsBinaryDump::header(Header& h, ParticleFrame& frame) {
     const char has_time = value<char>("the time flag");
     if (has_time != 0 && has_time != 1)
       fail("expected the time flag 0 or 1, got " + std::to_string(int(has_time)));
-    if (has_time) value<double>("the time");
+    if (has_time) h.time = value<double>("the time");
     h.columns = text("the column names", kMaxColumnText);
   }
   h.nchunk = value<int32_t>("the chunk count");
@@ -288,6 +290,7 @@ bool LammpsBinaryDump::next(ParticleFrame& frame, int64_t frame_index) {
   Header h;
   if (!header(h, frame)) return false;
   frame.step = h.step;
+  frame.time = h.time;
   columns(h);
   chunks(h, frame);
   return true;

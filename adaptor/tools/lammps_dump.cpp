@@ -45,8 +45,11 @@ bool ParticleFileReader::dump_timestep(ParticleFrame& frame) {
   clear_frame(frame);
   split(line_, tok_);
   while (is_item(tok_, {"UNITS"}) || is_item(tok_, {"TIME"})) {
+    const bool time = is_item(tok_, {"TIME"});
     std::string item(trim(line_));
     need_line("expected a value after '" + item + "'");
+    if (time && (tok_.size() != 1 || !parse_double(tok_[0], frame.time)))
+      fail("expected a time (a number) after 'ITEM: TIME', got " + quoted(line_));
     need_line("expected 'ITEM: TIMESTEP'");
   }
   if (!is_item(tok_, {"TIMESTEP"}) || tok_.size() != 2) {

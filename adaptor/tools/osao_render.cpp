@@ -247,7 +247,7 @@ class Replay {
     pipeline_.prepare(osao::particle_view(frame), frame.has_box ? &frame.box : nullptr);
     osao::FrameFacts facts;
     facts.step = frame.step;
-    facts.time = std::nan("");  // a dump does not say
+    facts.time = frame.time;  // NaN where the file does not say
     facts.particles = pipeline_.counts().drawn;
     facts.counts = pipeline_.counts();
     const std::string left_out = osao::left_out_message(facts.counts, !unknown_types_said_);

@@ -8,6 +8,7 @@
 #include <array>
 #include <cstdint>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -35,7 +36,10 @@ struct ParseError : std::runtime_error {
 // One timestep of a particle file. Positions are unscaled, unwrapped as the file gives them
 // (scaled xs ys zs columns are converted with the frame's box, triclinic tilts included).
 struct ParticleFrame {
-  int64_t step = 0;                // TIMESTEP of a dump; frame index (0, 1, ...) for XYZ
+  int64_t step = 0;  // TIMESTEP of a dump; LAMMPS XYZ's "Timestep: N", else the frame index
+  // The simulation time where the file gives it (a dump's ITEM: TIME, a binary dump's, an .xtc
+  // or .trr frame's in ps, LAMMPS XYZ's "Time: T"), else NaN.
+  double time = std::numeric_limits<double>::quiet_NaN();
   std::vector<double> position;    // 3 per particle, x y z
   std::vector<int32_t> type;       // 1 per particle, LAMMPS atom type (>= 1)
   std::vector<double> radius;      // empty, or 1 per particle (from a radius or diameter column)

@@ -136,6 +136,7 @@ inline void bounds_of_positions(ParticleFrame& f) {
 
 inline void clear_frame(ParticleFrame& f) {
   f.step = 0;
+  f.time = std::numeric_limits<double>::quiet_NaN();
   f.position.clear();
   f.type.clear();
   f.radius.clear();

@@ -236,7 +236,7 @@ bool XdrSource::xtc_frame(ParticleFrame& frame) {
   if (word("the frame header") != kXtcMagic) fail("expected an xtc frame (magic number 1995)");
   const int64_t n = count("atom count");
   frame.step = int32_t(word("the step"));
-  need(4, "the time");
+  frame.time = load_f32(need(4, "the time"), true);  // ps
   box(frame, need(36, "the box"), false);
   if (count("second atom count") != n) fail("the frame's two atom counts differ");
   if (n <= 9) {
@@ -308,7 +308,8 @@ bool XdrSource::trr_frame(ParticleFrame& frame) {
     if (size[k] != 0 && size[k] != 3 * n * real)
       fail("positions, velocities or forces of another size than 3 per atom");
   frame.step = size[11];
-  need(size_t(2 * real), "the time and lambda");
+  const unsigned char* time = need(size_t(2 * real), "the time and lambda");
+  frame.time = real == 8 ? load_f64(time, true) : load_f32(time, true);  // ps
   if (box_size) box(frame, need(size_t(box_size), "the box"), real == 8);
   need(size_t(size[3] + size[4]), "the virial and pressure");
   if (x_size) trr_positions(frame, size_t(n), real);

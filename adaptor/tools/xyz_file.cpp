@@ -11,6 +11,7 @@
 #include <limits>
 #include <string_view>
 #include <system_error>
+#include <type_traits>
 
 #include "config/keywords.h"  // kMaxTypes; it brings std::quoted, hence scan::quoted below
 #include "text_scan.h"
@@ -84,6 +85,21 @@ Box lattice_bounds(const std::array<double, 9>& lattice) {
     b.hi[a] = hi;
   }
   return b;
+}
+
+// The number after `label` in a comment line ("Timestep: 500"), if one follows it.
+template <typename T>
+bool number_after(std::string_view line, std::string_view label, T& v) {
+  const size_t at = line.find(label);
+  if (at == std::string_view::npos) return false;
+  std::string_view rest = trim(line.substr(at + label.size()));
+  rest = rest.substr(0, std::min(rest.find_first_of(" \t"), rest.size()));
+  if constexpr (std::is_integral_v<T>) {
+    int64_t n;
+    return parse_int(rest, n) && (v = n, true);
+  } else {
+    return parse_double(rest, v);
+  }
 }
 
 }  // namespace
@@ -269,6 +285,10 @@ bool ParticleFileReader::next_xyz(ParticleFrame& frame) {
     fail("expected a comment line after the atom count at line " + std::to_string(count_line) +
          ", file ends at line " + std::to_string(line_number_));
   }
+  // LAMMPS's `dump xyz` writes " Atoms. Timestep: 500" (and " Time: 2.5" with dump_modify time
+  // yes): the frames then carry the run's steps, as its other dumps do.
+  number_after(line, "Timestep:", frame.step);
+  number_after(line, "Time:", frame.time);
   const XyzCell cell = xyz_comment(line);
   const XyzColumns columns = xyz_columns(cell.properties);
   const size_t reserve = std::min(n, kMaxReserve);
