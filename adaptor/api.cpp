@@ -206,6 +206,10 @@ osao_status osao_execute_bonded(osao_context* c, int64_t step, double time,
     osao::Box simulation_box;
     try {
       if (!particles) throw Failure{OSAO_ERROR_ARGUMENT, "osao_execute: particles is NULL"};
+      if (step < 0)  // it would name a file a.-000000001.png
+        throw Failure{OSAO_ERROR_ARGUMENT, "osao_execute: step " + std::to_string(step) +
+                                               " is negative: frames are numbered by the "
+                                               "simulation's step, 0 or more"};
       view = view_of(*particles);
       view.opacity = c->opacity, view.opacity_stride = c->opacity_stride;
       if (bonds) view.bonds = bonds_of(*bonds);

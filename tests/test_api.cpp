@@ -218,9 +218,14 @@ TEST(Api, BadArgumentsAreRefusedNotCrashed) {
   bad.hi[1] = -1;
   EXPECT_EQ(osao_execute(c, 2, 0, &p, &bad), OSAO_ERROR_ARGUMENT);
   EXPECT_NE(std::string(osao_last_error(c)).find("axis 1"), std::string::npos);
+  EXPECT_EQ(osao_execute(c, -1, 0, &p, &atoms.box), OSAO_ERROR_ARGUMENT);
+  EXPECT_NE(std::string(osao_last_error(c)).find("step -1 is negative"), std::string::npos)
+      << osao_last_error(c);
   EXPECT_EQ(osao_execute(nullptr, 0, 0, &p, &atoms.box), OSAO_ERROR_ARGUMENT);
   EXPECT_EQ(osao_finalize(c), OSAO_OK);
   EXPECT_EQ(osao_finalize(nullptr), OSAO_OK);
+  for (const auto& e : fs::directory_iterator(d))  // nothing drawn for any of them
+    EXPECT_EQ(e.path().string().find("-0"), std::string::npos) << e.path();
 }
 
 // A bad enum value is refused without undefined behaviour (UBSan, in scripts/check, flags a
