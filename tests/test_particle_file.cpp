@@ -716,7 +716,8 @@ TEST(GzipFiles, ReadAsThePlainOnesWhateverTheirName) {
     read_all(path);
     ADD_FAILURE() << "a cut .gz read without an error";
   } catch (const ParseError& e) {
-    EXPECT_NE(std::string(e.what()).find("gzip"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("not a whole gzip file"), std::string::npos) << e.what();
+    EXPECT_EQ(std::string(e.what()).find("<fd:"), std::string::npos) << e.what();  // zlib's name
   }
 }
 

@@ -50,8 +50,14 @@ GzipBuf::int_type GzipBuf::underflow() {
     int code = Z_OK;
     const char* what = gzerror(file_, &code);
     // A .gz cut short reads as its end with Z_BUF_ERROR: as much an error as a corrupt one.
-    if (n < 0 || code == Z_BUF_ERROR)
-      error_ = std::string("not a whole gzip file (") + (what ? what : "zlib error") + ")";
+    if (n < 0 || code == Z_BUF_ERROR) {
+      // zlib names the file by its descriptor ("<fd:3>: unexpected end of file"): the message
+      // names it already.
+      std::string why = what ? what : "zlib error";
+      if (why.rfind("<fd:", 0) == 0 && why.find(">: ") != std::string::npos)
+        why.erase(0, why.find(">: ") + 3);
+      error_ = "not a whole gzip file (" + why + ")";
+    }
     return traits_type::eof();
   }
   setg(buffer_.data(), buffer_.data(), buffer_.data() + n);
