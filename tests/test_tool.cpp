@@ -197,6 +197,15 @@ TEST(Tool, StandardInputIsReadFromAPipe) {
   r = run_tool(cd + "echo junk |", "- - size 32 32", "");
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find("'-' (standard input) is given twice"), std::string::npos) << r.output;
+  // A named pipe (mkfifo; the shell's <(...) is one) is read once, as standard input is: it was
+  // refused as "not a readable file".
+  r = run_tool(cd + "mkfifo fifo && { gzip -c a.dump > fifo & } &&", "fifo size 48 48");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(d / "fifo.000000100.png")) << r.output;
+  r = run_tool(cd, "/dev/zero size 32 32");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("a named pipe, or '-' for standard input"), std::string::npos)
+      << r.output;
 }
 
 // A file refused at its first frame, from a pipe or a binary dump cut short, leaves no manifest,

@@ -50,6 +50,13 @@ const char* const kUsage =
     "                          plasma, coolwarm or grey from MIN to MAX\n"
     "    compression N         PNG deflate level, 0 (fastest) to 12 (smallest) (default 1)\n";
 
+// A file that can be read once only: standard input ("-") or a named pipe (`mkfifo`, the shell's
+// `<(...)`), which is told by its first bytes as it is read, never opened twice.
+bool read_once(const std::string& path) {
+  std::error_code ec;
+  return path == "-" || std::filesystem::is_fifo(path, ec);
+}
+
 // The input files (the leading arguments that name files) and the keywords after them; an exit
 // status when the arguments are all there is to it (help, usage), else -1.
 int read_arguments(int argc, char** argv, std::vector<std::string>& files,
@@ -69,7 +76,7 @@ int read_arguments(int argc, char** argv, std::vector<std::string>& files,
       continue;
     }
     std::error_code ec;  // a name too long for the system is no file, not an exception
-    const bool is_file = a == "-" || std::filesystem::is_regular_file(a, ec);  // "-": stdin
+    const bool is_file = read_once(a) || std::filesystem::is_regular_file(a, ec);
     if (tokens.empty() && !osao::is_setting_keyword(a) && is_file)
       files.push_back(a);
     else
@@ -77,7 +84,10 @@ int read_arguments(int argc, char** argv, std::vector<std::string>& files,
   }
   if (!files.empty()) return -1;
   if (!tokens.empty() && !osao::is_setting_keyword(tokens[0])) {
-    std::fprintf(stderr, "osao-render: '%s' is not a readable file\n", tokens[0].c_str());
+    std::fprintf(stderr,
+                 "osao-render: '%s' is not a readable file (a regular file, a named pipe, or '-' "
+                 "for standard input)\n",
+                 tokens[0].c_str());
     return 2;
   }
   std::fputs(kUsage, stderr);
@@ -141,8 +151,9 @@ std::vector<std::string> element_words(const std::vector<std::string>& names) {
 std::vector<std::string> named_types(const std::vector<std::string>& files,
                                      const osao::ParticleFrame* topology) {
   if (topology) return topology->type_names;
-  // Standard input is read once, by the replay: its elements are not looked at ahead.
-  if (files.empty() || files[0] == "-") return {};
+  // Standard input and pipes are read once, by the replay: their elements are not looked at
+  // ahead.
+  if (files.empty() || read_once(files[0])) return {};
   const osao::ParticleFormat f = osao::detect_particle_format(files[0]);
   if (f != osao::ParticleFormat::gro && f != osao::ParticleFormat::pdb) return {};
   return read_topology(files[0]).type_names;
