@@ -287,11 +287,14 @@ class Replay {
       const osao::Written w = stream_->add(image, facts, k == movie_view_);
       if (!w.warning.empty()) std::fprintf(stderr, "osao-render: %s\n", w.warning.c_str());
       if (!settings_.write_images) continue;
-      std::printf(
-          "step %lld: %zu particles, ms pack %.1f volume %.1f cull %.1f draw %.1f read %.1f "
-          "write %.1f -> %s\n",
-          (long long)frame.step, frame.count(), t.pack + t.mips, t.gpu.volume, t.gpu.cull,
-          t.gpu.upload + t.gpu.ambient + t.gpu.draw, t.gpu.read_back, w.write_ms, w.file.c_str());
+      // As a live run's line (run.cpp) and the manifest have them: the particles drawn (those
+      // skipped are said above), the volume as all of prepare, on a frame's first view.
+      char bonds[32] = "";
+      if (facts.counts.halves)
+        std::snprintf(bonds, sizeof bonds, "%zu bonds, ", facts.counts.halves / 2);
+      std::printf("step %lld: %zu particles, %sms volume %.1f draw %.1f write %.1f -> %s\n",
+                  (long long)frame.step, facts.particles, bonds, facts.volume_ms, facts.draw_ms,
+                  w.write_ms, w.file.c_str());
       std::fflush(stdout);
     }
   }
