@@ -78,6 +78,42 @@ TEST(Tool, EveryNDrawsTheStepsThatAreMultiplesOfN) {
   }
 }
 
+// A dump whose particles all lie in one plane (a 2-D run's: z = 0 in a box of any thickness) is
+// drawn as fix osao draws a 2-D run, from above and framed by the box, unless `view` says
+// otherwise; it was drawn as a small tilted sheet.
+TEST(Tool, APlanarDumpIsDrawnAsA2DRunFromAbove) {
+  fs::path d = test::fresh_dir("tool_planar");
+  {
+    std::ofstream f(d / "flat.dump");
+    f << "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n20\n";
+    f << "ITEM: BOX BOUNDS pp pp pp\n0 10\n0 4\n-5 5\nITEM: ATOMS id type x y z\n";
+    for (int i = 0; i < 20; ++i)
+      f << i + 1 << " 1 " << 0.5 + i % 10 << " " << 1 + 2 * (i / 10) << " 0\n";
+  }
+  const std::string in = (d / "flat.dump").string() + " size 80 60 ao off output '";
+  auto png = [](const fs::path& p) {
+    std::ifstream f(p, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  };
+  ToolRun r = run_tool("", in + (d / "auto.*.png").string() + "'");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("every particle lies in one plane (z = 0): drawn as a 2-D run"),
+            std::string::npos)
+      << r.output;
+  ASSERT_EQ(run_tool("", in + (d / "top.*.png").string() + "' view 0 0 up 0 1 0 zoom box").status,
+            0);
+  ASSERT_EQ(run_tool("", in + (d / "side.*.png").string() + "' view 60 30").status, 0);
+  const std::string automatic = png(d / "auto.000000000.png");
+  ASSERT_FALSE(automatic.empty());
+  EXPECT_EQ(automatic, png(d / "top.000000000.png"));
+  EXPECT_NE(automatic, png(d / "side.000000000.png"));  // the user's view wins
+  write_dump(d / "a.dump", 1);                          // not planar: no such note
+  r = run_tool("",
+               (d / "a.dump").string() + " size 32 32 output '" + (d / "a.*.png").string() + "'");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(r.output.find("one plane"), std::string::npos) << r.output;
+}
+
 TEST(Tool, ViewsAndAMovieFromADump) {
   fs::path d = test::fresh_dir("tool_views");
   write_dump(d / "a.dump", 3);

@@ -159,13 +159,34 @@ std::vector<std::string> named_types(const std::vector<std::string>& files,
   return read_topology(files[0]).type_names;
 }
 
+// A 2-D run's frame: every particle in one plane z = c (LAMMPS keeps a 2-D run's atoms at
+// z = 0, whatever thickness its dumped box has).
+bool planar(const osao::ParticleFrame& f) {
+  if (f.count() < 2) return false;
+  for (size_t i = 1; i < f.count(); ++i)
+    if (f.position[3 * i + 2] != f.position[2]) return false;
+  return true;
+}
+
+// Whether the first file's first frame is planar: it is then drawn as fix osao draws a 2-D run
+// (from above, z collapsed to the plane). A pipe is not read ahead (it can be read once).
+bool first_frame_planar(const std::vector<std::string>& files, double& z) {
+  if (files.empty() || read_once(files[0])) return false;
+  osao::ParticleFileReader reader(files[0]);
+  osao::ParticleFrame frame;
+  if (!reader.next(frame) || !planar(frame)) return false;
+  z = frame.position[2];
+  return true;
+}
+
 // Renders every frame of every file through one image stream (a manifest and a viewer page
 // next to the frames, as a live run leaves them), one progress line per picture.
 class Replay {
  public:
   Replay(const osao::Settings& settings, const osao::ParticleFrame* topology,
-         const std::string& topology_path)
-      : settings_(settings),
+         const std::string& topology_path, bool layers)
+      : layers_(layers),
+        settings_(settings),
         pipeline_(settings),
         cameras_(osao::frame_views(settings)),
         topology_(topology),
@@ -255,7 +276,14 @@ class Replay {
 
   void step(const std::string& file, const osao::ParticleFrame& frame) {
     if (frame.step % settings_.every != 0) return;  // `every N`: the steps that are multiples
-    pipeline_.prepare(osao::particle_view(frame), frame.has_box ? &frame.box : nullptr);
+    osao::Box box = frame.box;
+    if (layers_ && frame.has_box && planar(frame)) {
+      // As fix osao hands a 2-D run over: the box's z, which means nothing, collapsed to the
+      // plane and not periodic, so that the density volume is a layer (the cones' flat case).
+      box.lo[2] = box.hi[2] = frame.position[2];
+      box.periodic[2] = false;
+    }
+    pipeline_.prepare(osao::particle_view(frame), frame.has_box ? &box : nullptr);
     osao::FrameFacts facts;
     facts.step = frame.step;
     facts.time = frame.time;  // NaN where the file does not say
@@ -299,6 +327,7 @@ class Replay {
     }
   }
 
+  const bool layers_;  // the first frame was planar: planar frames are drawn as 2-D runs
   const osao::Settings& settings_;
   osao::FramePipeline pipeline_;
   osao::Annotations annotations_{settings_};
@@ -332,6 +361,17 @@ int main(int argc, char** argv) {
     for (size_t t = 0; t < names.size(); ++t)
       std::fprintf(stderr, "osao-render: type %zu is %s%s\n", t + 1, names[t].c_str(),
                    words.empty() ? "" : " (drawn in its element's colour and size)");
+    double plane = 0;
+    const bool layers = first_frame_planar(files, plane);
+    if (layers) {
+      // fix osao's defaults for a 2-D run (fix_deck.cpp), before the user's words.
+      for (const char* w : {"view", "0", "0", "up", "0", "1", "0", "zoom", "box"})
+        words.push_back(w);
+      std::fprintf(stderr,
+                   "osao-render: %s: every particle lies in one plane (z = %g): drawn as a 2-D "
+                   "run, from above (view 0 0 up 0 1 0 zoom box; `view` and `up` change it)\n",
+                   files[0].c_str(), plane);
+    }
     words.insert(words.end(), tokens.begin(), tokens.end());
     settings.every = 1;  // every frame of the files, unless `every N` picks the multiples of N
     osao::apply_settings(words, settings);
@@ -339,7 +379,7 @@ int main(int argc, char** argv) {
     // Each picture is written before the next is drawn: one in flight.
     const std::string too_much = osao::memory_problem(settings, 1, -1);
     if (!too_much.empty()) throw osao::SettingsError(too_much);
-    Replay replay(settings, top, topology_path);
+    Replay replay(settings, top, topology_path, layers);
     for (const auto& file : files) replay.file(file);
     replay.finish();
   } catch (const osao::SettingsError& e) {
