@@ -114,6 +114,26 @@ TEST(Tool, APlanarDumpIsDrawnAsA2DRunFromAbove) {
   EXPECT_EQ(r.output.find("one plane"), std::string::npos) << r.output;
 }
 
+// XYZ names that are all elements (ASE's extxyz: Cu, O) draw their types in the elements' colours
+// and sizes, as .gro and .pdb do; labels (C1, C2) stay plain types.
+TEST(Tool, XyzElementsAreDrawnAsElements) {
+  fs::path d = test::fresh_dir("tool_xyz_elements");
+  std::ofstream(d / "cu.xyz")
+      << "3\nLattice=\"6 0 0 0 6 0 0 0 6\"\nCu 0 0 0\nCu 1.8 0 1\nO 0 1.8 2\n";
+  std::ofstream(d / "lab.xyz") << "2\nplain\nC1 0 0 0\nC2 1 1 1\n";
+  ToolRun r = run_tool(
+      "", (d / "cu.xyz").string() + " size 32 32 output '" + (d / "cu.*.png").string() + "'");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("type 1 is Cu (drawn in its element's colour and size)"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("type 2 is O (drawn"), std::string::npos) << r.output;
+  r = run_tool(
+      "", (d / "lab.xyz").string() + " size 32 32 output '" + (d / "lab.*.png").string() + "'");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(r.output.find("type 1 is"), std::string::npos) << r.output;
+}
+
 TEST(Tool, ViewsAndAMovieFromADump) {
   fs::path d = test::fresh_dir("tool_views");
   write_dump(d / "a.dump", 3);

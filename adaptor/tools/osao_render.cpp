@@ -155,6 +155,14 @@ std::vector<std::string> named_types(const std::vector<std::string>& files,
   // ahead.
   if (files.empty() || read_once(files[0])) return {};
   const osao::ParticleFormat f = osao::detect_particle_format(files[0]);
+  if (f == osao::ParticleFormat::xyz) {
+    // XYZ's names are elements (Cu, O) or labels (C1 ... CN): only a first frame of elements
+    // alone names its types (said, and drawn in the elements' colours and sizes).
+    osao::ParticleFileReader reader(files[0]);
+    osao::ParticleFrame frame;
+    if (!reader.next(frame) || element_words(frame.type_names).empty()) return {};
+    return frame.type_names;
+  }
   if (f != osao::ParticleFormat::gro && f != osao::ParticleFormat::pdb) return {};
   return read_topology(files[0]).type_names;
 }

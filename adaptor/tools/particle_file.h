@@ -50,7 +50,8 @@ struct ParticleFrame {
   std::vector<int32_t> bond_type;  // 1 per bond
   Box box;                         // the dump's box; for XYZ the particle bounds, not periodic
   bool has_box = false;            // true for dumps (and extended XYZ with a Lattice)
-  // Where the file names elements (.gro, .pdb): type k is type_names[k - 1].
+  // Where the file names its types (.gro, .pdb elements; XYZ's names so far, elements or
+  // labels): type k is type_names[k - 1].
   std::vector<std::string> type_names;
 
   size_t count() const { return type.size(); }

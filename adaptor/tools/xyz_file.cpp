@@ -314,6 +314,8 @@ bool ParticleFileReader::next_xyz(ParticleFrame& frame) {
     xyz_atom(columns, tok, last_element, frame);
   }
 
+  frame.type_names = xyz_elements_;  // the names so far, in the order of their types
+
   if (cell.has_lattice) {
     const auto& l = cell.lattice;  // a b c, each x y z
     // A lattice in LAMMPS's restricted form (a along x, b in the xy plane) is a triclinic cell
