@@ -134,6 +134,34 @@ TEST(Tool, XyzElementsAreDrawnAsElements) {
   EXPECT_EQ(r.output.find("type 1 is"), std::string::npos) << r.output;
 }
 
+// Ctrl-C: the frame being drawn is finished, the stream closed as at the end (no hidden temporary
+// file, no lock; the manifest lists the frames written), exit 130. It was killed mid-write.
+TEST(Tool, AnInterruptFinishesTheFrameAndClosesTheStream) {
+  fs::path d = test::fresh_dir("tool_interrupt");
+  write_dump(d / "long.dump", 3000);  // far more frames than are drawn before the signal
+  const std::string cd = "cd '" + d.string() + "' && ";
+  ToolRun r = run_tool(cd + "{ ", std::string("long.dump size 64 64 output 'f.*.png' & p=$!; ") +
+                                      "until [ -e f.000000000.png ]; do sleep 0.05; done; " +
+                                      "kill -INT $p; wait $p; echo \"rc=$?\"; }");
+  EXPECT_NE(r.output.find("rc=130"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("stopped by signal 2; the frames written are whole"), std::string::npos)
+      << r.output;
+  size_t pictures = 0;
+  for (const auto& e : fs::directory_iterator(d)) {
+    const std::string name = e.path().filename().string();
+    EXPECT_EQ(name.find("osao-tmp"), std::string::npos) << name;
+    EXPECT_EQ(name.find(".lock"), std::string::npos) << name;
+    pictures += e.path().extension() == ".png";
+  }
+  EXPECT_GE(pictures, 1u);
+  EXPECT_LT(pictures, 3000u);
+  std::ifstream manifest(d / "f.jsonl");
+  size_t lines = 0;
+  for (std::string line; std::getline(manifest, line);)
+    lines += line.find("\"step\"") != std::string::npos;
+  EXPECT_EQ(lines, pictures);
+}
+
 TEST(Tool, ViewsAndAMovieFromADump) {
   fs::path d = test::fresh_dir("tool_views");
   write_dump(d / "a.dump", 3);

@@ -1,7 +1,11 @@
 // osao-render: renders particle files (LAMMPS text dumps, XYZ, GROMACS, PDB, DCD) offline, one
 // image per frame, with the same keywords as an input deck.
+#include <signal.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -21,6 +25,27 @@
 #include "supersample.h"
 
 namespace {
+
+// Ctrl-C (or a TERM): the frame being drawn is finished and written, then the stream is closed
+// as at the end (manifest, no lock, no half-written file left); a second one stops at once.
+volatile std::sig_atomic_t interrupted = 0;
+
+extern "C" void on_interrupt(int signal) {
+  interrupted = signal;
+  const char message[] =
+      "\nosao-render: interrupted: finishing the frame being drawn, then stopping (again to "
+      "stop at once)\n";
+  [[maybe_unused]] const ssize_t n = write(STDERR_FILENO, message, sizeof message - 1);
+}
+
+void catch_interrupts() {
+  struct sigaction a {};
+  a.sa_handler = on_interrupt;
+  a.sa_flags = SA_RESETHAND;  // the second one takes the default action
+  sigemptyset(&a.sa_mask);
+  sigaction(SIGINT, &a, nullptr);
+  sigaction(SIGTERM, &a, nullptr);
+}
 
 const char* const kUsage =
     "usage: osao-render FILE... [--topology FILE] [keyword value...]\n"
@@ -228,7 +253,7 @@ class Replay {
       stream_->open_images(pattern);
     pattern_ = pattern;
     do step(file, frame);
-    while (reader.next(frame) && (typed || type_by_topology(file, frame)) &&
+    while (!interrupted && reader.next(frame) && (typed || type_by_topology(file, frame)) &&
            bonds_by_topology(file, frame, typed));
   }
 
@@ -388,8 +413,15 @@ int main(int argc, char** argv) {
     const std::string too_much = osao::memory_problem(settings, 1, -1);
     if (!too_much.empty()) throw osao::SettingsError(too_much);
     Replay replay(settings, top, topology_path, layers);
-    for (const auto& file : files) replay.file(file);
+    catch_interrupts();
+    for (const auto& file : files)
+      if (!interrupted) replay.file(file);
     replay.finish();
+    if (interrupted) {
+      std::fprintf(stderr, "osao-render: stopped by signal %d; the frames written are whole\n",
+                   int(interrupted));
+      return 128 + int(interrupted);
+    }
   } catch (const osao::SettingsError& e) {
     std::fprintf(stderr, "osao-render: %s\n", e.what());
     return 2;
