@@ -95,6 +95,11 @@ void apply_settings(const std::vector<Token>& tokens, Settings& s) {
                    "by a "
                    "per-atom value, type colours are the default, and adiam sets the diameters",
                "");
+      if (keyword == "deck")  // a deck's own `deck` lines and fix osao's are read before this
+        c.fail(
+            "keyword 'deck' reads a deck file where it comes first: on the fix line or a deck's "
+            "own line, or (osao-render) before the other keywords: deck FILE",
+            "");
       c.fail("unknown keyword '" + keyword + "'", nearest_word(keyword, setting_keywords()));
     }
     h->second(c, s);

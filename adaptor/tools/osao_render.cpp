@@ -14,6 +14,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "config/deck.h"
 #include "config/memory_budget.h"
 #include "config/settings.h"
 #include "frame/annotations.h"
@@ -57,6 +58,8 @@ const char* const kUsage =
     "                        or LAMMPS data file of the same atoms; a data file's bonds for\n"
     "                        those and for dumps (matched by their id column; `bond atom D`)\n"
     "  Keywords (as in an osao deck; see docs/deck.md):\n"
+    "    deck FILE             first: a deck file's keywords (those after it override them)\n"
+    "    every N               only the steps that are multiples of N (default: every frame)\n"
     "    output PATTERN        image files, '*' becomes the step (default: FILE.*.png)\n"
     "    size W H              image size in pixels (default 512 512)\n"
     "    view THETA PHI        camera direction in degrees, as dump image (default 60 30)\n"
@@ -405,9 +408,18 @@ int main(int argc, char** argv) {
                    "run, from above (view 0 0 up 0 1 0 zoom box; `view` and `up` change it)\n",
                    files[0].c_str(), plane);
     }
-    words.insert(words.end(), tokens.begin(), tokens.end());
+    // Ours (elements, a 2-D run's view), then `deck FILE`'s lines, then the command line's: each
+    // may override what comes before it.
+    std::vector<osao::Token> settings_tokens;
+    for (auto& w : words) settings_tokens.push_back({w, ""});
+    if (!tokens.empty() && tokens[0] == "deck") {
+      if (tokens.size() < 2) throw osao::SettingsError("keyword 'deck' needs a file: deck FILE");
+      for (auto& t : osao::read_deck(tokens[1])) settings_tokens.push_back(std::move(t));
+      tokens.erase(tokens.begin(), tokens.begin() + 2);
+    }
+    for (auto& w : tokens) settings_tokens.push_back({w, ""});
     settings.every = 1;  // every frame of the files, unless `every N` picks the multiples of N
-    osao::apply_settings(words, settings);
+    osao::apply_settings(settings_tokens, settings);
     check_streams(files, settings);
     // Each picture is written before the next is drawn: one in flight.
     const std::string too_much = osao::memory_problem(settings, 1, -1);
@@ -422,6 +434,9 @@ int main(int argc, char** argv) {
                    int(interrupted));
       return 128 + int(interrupted);
     }
+  } catch (const osao::DeckError& e) {
+    std::fprintf(stderr, "osao-render: %s\n", e.what());
+    return 2;
   } catch (const osao::SettingsError& e) {
     std::fprintf(stderr, "osao-render: %s\n", e.what());
     return 2;
