@@ -69,6 +69,22 @@ TEST(LammpsData, FullStyleInIdOrderWithTheBox) {
   EXPECT_TRUE(d.radius.empty());
 }
 
+// An Atoms line that names no style takes the one given (the run's atom_style: osao-render's
+// --atom-style); without one the error says how to give it; a named style wins.
+TEST(LammpsData, AnAtomsLineWithoutAStyleTakesTheOneGiven) {
+  std::string bare = kFull;
+  bare.replace(bare.find("Atoms # full"), 12, "Atoms");
+  EXPECT_NE(error_of(bare).find("or give osao-render --atom-style full"), std::string::npos)
+      << error_of(bare);
+  std::istringstream in(bare);
+  const LammpsData d = read_lammps_data(in, "bare.data", "full");
+  EXPECT_EQ(d.atom_style, "full");
+  EXPECT_EQ(d.type, (std::vector<int32_t>{1, 2, 2}));
+  EXPECT_EQ(d.x[0], 4);
+  std::istringstream named(kFull);
+  EXPECT_EQ(read_lammps_data(named, "named.data", "charge").atom_style, "full");
+}
+
 TEST(LammpsData, BondsAreIndexPairsOfTheAtomsInIdOrder) {
   std::string text = kFull;
   text.replace(text.find("3 atoms\n"), 8, "3 atoms\n2 bonds\n");

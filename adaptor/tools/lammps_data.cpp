@@ -84,7 +84,7 @@ const Style& style_of(const Reader& r, const std::string& comment, size_t column
   if (columns == 5 || columns == 8) return kStyles[0];
   r.fail(
       "the Atoms section names no atom style: write it as 'Atoms # full' (or the style of the "
-      "run's atom_style)");
+      "run's atom_style), or give osao-render --atom-style full");
 }
 
 // A header line: the atom count, the atom types, the box and its tilt.
@@ -182,7 +182,8 @@ LammpsData sorted_by_id(const LammpsData& d, const std::string& name) {
 
 }  // namespace
 
-LammpsData read_lammps_data(std::istream& in, const std::string& name) {
+LammpsData read_lammps_data(std::istream& in, const std::string& name,
+                            const std::string& atom_style) {
   Reader r{in, name};
   LammpsData d;
   std::string line;
@@ -202,7 +203,7 @@ LammpsData read_lammps_data(std::istream& in, const std::string& name) {
       if (in_atoms) {
         if (d.id.size()) r.fail("a second Atoms section");
         const size_t hash = line.find('#');
-        style_comment = hash == std::string::npos ? "" : line.substr(hash + 1);
+        style_comment = hash == std::string::npos ? atom_style : line.substr(hash + 1);
       }
       continue;
     }

@@ -49,7 +49,7 @@ void catch_interrupts() {
 }
 
 const char* const kUsage =
-    "usage: osao-render FILE... [--topology FILE] [keyword value...]\n"
+    "usage: osao-render FILE... [--topology FILE] [--atom-style STYLE] [keyword value...]\n"
     "  Renders every frame of LAMMPS dumps (dump atom / dump custom, text or binary), XYZ files\n"
     "  (extended XYZ too), LAMMPS data files (write_data, with their bonds), GROMACS .gro, .xtc\n"
     "  and .trr, PDB and DCD files, each found by its content, gzip'ed or not. FILE '-' is\n"
@@ -57,6 +57,9 @@ const char* const kUsage =
     "  --topology FILE       types (elements) for .xtc, .trr and .dcd frames, from a .gro, .pdb\n"
     "                        or LAMMPS data file of the same atoms; a data file's bonds for\n"
     "                        those and for dumps (matched by their id column; `bond atom D`)\n"
+    "  --atom-style STYLE    a LAMMPS data file's atom style where its Atoms line names none\n"
+    "                        (the run's atom_style: atomic, charge, bond, angle, molecular,\n"
+    "                        full, sphere)\n"
     "  Keywords (as in an osao deck; see docs/deck.md):\n"
     "    deck FILE             first: a deck file's keywords (those after it override them)\n"
     "    every N               only the steps that are multiples of N (default: every frame)\n"
@@ -85,6 +88,10 @@ bool read_once(const std::string& path) {
   return path == "-" || std::filesystem::is_fifo(path, ec);
 }
 
+// --atom-style STYLE: a LAMMPS data file's atom style where its Atoms line names none (LAMMPS
+// takes it from the run's atom_style). Every reader of this program's files reads it.
+std::string atom_style;
+
 // The input files (the leading arguments that name files) and the keywords after them; an exit
 // status when the arguments are all there is to it (help, usage), else -1.
 int read_arguments(int argc, char** argv, std::vector<std::string>& files,
@@ -101,6 +108,17 @@ int read_arguments(int argc, char** argv, std::vector<std::string>& files,
         return 2;
       }
       topology = argv[++i];
+      continue;
+    }
+    if (a == "--atom-style") {
+      if (i + 1 == argc) {
+        std::fputs(
+            "osao-render: --atom-style needs a style (atomic, charge, bond, angle, "
+            "molecular, full or sphere)\n",
+            stderr);
+        return 2;
+      }
+      atom_style = argv[++i];
       continue;
     }
     std::error_code ec;  // a name too long for the system is no file, not an exception
@@ -153,7 +171,7 @@ void check_streams(const std::vector<std::string>& files, const osao::Settings& 
 // The types of a trajectory's atoms (.xtc, .trr, .dcd have none): the first frame of a .gro,
 // .pdb or LAMMPS data file of the same atoms.
 osao::ParticleFrame read_topology(const std::string& path) {
-  osao::ParticleFileReader reader(path);
+  osao::ParticleFileReader reader(path, "", atom_style);
   osao::ParticleFrame frame;
   reader.next(frame);
   if (!osao::has_types(reader.format()))
@@ -208,7 +226,7 @@ bool planar(const osao::ParticleFrame& f) {
 // (from above, z collapsed to the plane). A pipe is not read ahead (it can be read once).
 bool first_frame_planar(const std::vector<std::string>& files, double& z) {
   if (files.empty() || read_once(files[0])) return false;
-  osao::ParticleFileReader reader(files[0]);
+  osao::ParticleFileReader reader(files[0], "", atom_style);
   osao::ParticleFrame frame;
   if (!reader.next(frame) || !planar(frame)) return false;
   z = frame.position[2];
@@ -237,7 +255,7 @@ class Replay {
   void file(const std::string& file) {
     // The first frame is read before the stream opens: a file that is refused leaves no
     // manifest, page or lock behind.
-    osao::ParticleFileReader reader(file, settings_.color_by);
+    osao::ParticleFileReader reader(file, settings_.color_by, atom_style);
     osao::ParticleFrame frame;
     if (!reader.next(frame)) return;
     const bool typed = osao::has_types(reader.format());

@@ -135,8 +135,11 @@ ParticleFormat detect_particle_format(const std::string& path) {
   return detect_particle_format(head, path);
 }
 
-ParticleFileReader::ParticleFileReader(const std::string& path, const std::string& scalar_column)
-    : path_(path == "-" ? "standard input" : path), scalar_column_(scalar_column) {
+ParticleFileReader::ParticleFileReader(const std::string& path, const std::string& scalar_column,
+                                       const std::string& atom_style)
+    : path_(path == "-" ? "standard input" : path),
+      scalar_column_(scalar_column),
+      atom_style_(atom_style) {
   // The file is opened once and told by its first bytes: standard input cannot be read twice.
   if (!(path == "-" ? in_.open_stdin() : in_.open(path)))
     throw ParseError(path_ + ": cannot open file: " + std::strerror(errno));
@@ -195,7 +198,7 @@ bool ParticleFileReader::next_data(ParticleFrame& frame) {
   if (frame_index_ > 0) return false;
   LammpsData d;
   try {
-    d = read_lammps_data(in_, path_);
+    d = read_lammps_data(in_, path_, atom_style_);
   } catch (const DataFileError& e) {
     throw ParseError(e.what());
   }

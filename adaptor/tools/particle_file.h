@@ -91,7 +91,10 @@ class ParticleFileReader {
   // Opens the file (ParseError if it cannot be opened; "-" is standard input) and detects its
   // format. `scalar_column`: a dump column or an extended XYZ property to read into
   // ParticleFrame::scalar (`color_by NAME`); a file without it, and data files, raise ParseError.
-  explicit ParticleFileReader(const std::string& path, const std::string& scalar_column = "");
+  // `atom_style`: a LAMMPS data file's, where its Atoms line names none (osao-render's
+  // --atom-style; LAMMPS takes it from the run's atom_style).
+  explicit ParticleFileReader(const std::string& path, const std::string& scalar_column = "",
+                              const std::string& atom_style = "");
   ~ParticleFileReader();
   // Reads the next frame into `frame`. Returns false at a clean end of file; throws ParseError
   // on malformed or truncated input.
@@ -129,6 +132,7 @@ class ParticleFileReader {
 
   std::string path_;
   std::string scalar_column_;
+  std::string atom_style_;
   GzipInput in_;  // gzip'ed or plain
   ParticleFormat format_;
   std::unique_ptr<LammpsBinaryDump> binary_;  // its reader, for a binary dump
