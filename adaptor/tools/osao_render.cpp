@@ -222,11 +222,17 @@ bool planar(const osao::ParticleFrame& f) {
   return true;
 }
 
-// Whether the first file's first frame is planar: it is then drawn as fix osao draws a 2-D run
-// (from above, z collapsed to the plane). A pipe is not read ahead (it can be read once).
+// Whether the first file is LAMMPS's (a dump, text or binary, a data file, or XYZ, which `dump
+// xyz` writes) and its first frame planar: it is then drawn as fix osao draws a 2-D run (from
+// above, z collapsed to the plane). GROMACS, PDB and DCD files come from 3-D codes (a molecule's
+// atoms may share a z by chance). A pipe is not read ahead (it can be read once).
 bool first_frame_planar(const std::vector<std::string>& files, double& z) {
   if (files.empty() || read_once(files[0])) return false;
   osao::ParticleFileReader reader(files[0], "", atom_style);
+  using F = osao::ParticleFormat;
+  const F f = reader.format();
+  if (f != F::lammps_dump && f != F::lammps_binary_dump && f != F::lammps_data && f != F::xyz)
+    return false;
   osao::ParticleFrame frame;
   if (!reader.next(frame) || !planar(frame)) return false;
   z = frame.position[2];
