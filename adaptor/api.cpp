@@ -198,8 +198,9 @@ osao_status osao_execute_bonded(osao_context* c, int64_t step, double time,
                                 const osao_particles* particles, const osao_bonds* bonds,
                                 const osao_box* box) {
   if (!c) return OSAO_ERROR_ARGUMENT;
-  // The schedule first: a step that is not rendered costs this comparison and nothing else.
-  if (!c->run.due(step)) return OSAO_SKIPPED;
+  // The schedule first: a step that is not rendered costs this comparison and nothing else
+  // (a negative one goes on, to be refused whatever `every` says).
+  if (!c->run.due(step) && step >= 0) return OSAO_SKIPPED;
   try {
     Failure argument{OSAO_OK, ""};
     osao::ParticleView view;

@@ -19,7 +19,8 @@ namespace osao {
 
 osao_status Run::execute(long long step, double time, const ParticleView& particles, const Box* box,
                          const Failure& argument) {
-  if (!due(step)) return OSAO_SKIPPED;
+  // A negative step is refused (render's argument check) whatever `every` says.
+  if (!due(step) && !(step < 0 && enabled_)) return OSAO_SKIPPED;
   const auto t0 = Clock::now();
   line_started_ = t0;
   ranks_->take_waited_ms();

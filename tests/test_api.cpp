@@ -225,7 +225,13 @@ TEST(Api, BadArgumentsAreRefusedNotCrashed) {
   EXPECT_EQ(osao_finalize(c), OSAO_OK);
   EXPECT_EQ(osao_finalize(nullptr), OSAO_OK);
   for (const auto& e : fs::directory_iterator(d))  // nothing drawn for any of them
-    EXPECT_EQ(e.path().string().find("-0"), std::string::npos) << e.path();
+    EXPECT_EQ(e.path().filename().string().find("-0"), std::string::npos) << e.path();
+  // Whatever `every` says: -1 is no multiple of 100, and is refused all the same.
+  c = start(deck_for(d, "every 100 on_error abort\n"));
+  ASSERT_TRUE(c);
+  EXPECT_EQ(osao_execute(c, -1, 0, &p, &atoms.box), OSAO_ERROR_ARGUMENT);
+  EXPECT_EQ(osao_execute(c, 1, 0, &p, &atoms.box), OSAO_SKIPPED);
+  EXPECT_EQ(osao_finalize(c), OSAO_OK);
 }
 
 // A bad enum value is refused without undefined behaviour (UBSan, in scripts/check, flags a

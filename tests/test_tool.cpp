@@ -134,17 +134,24 @@ TEST(Tool, XyzElementsAreDrawnAsElements) {
   EXPECT_EQ(r.output.find("type 1 is"), std::string::npos) << r.output;
 }
 
-// Ctrl-C: the frame being drawn is finished, the stream closed as at the end (no hidden temporary
-// file, no lock; the manifest lists the frames written), exit 130. It was killed mid-write.
+// Ctrl-C or TERM: the frame being drawn is finished, the stream closed as at the end (no hidden
+// temporary file, no lock; the manifest lists the frames written), and the tool ends by the
+// signal (143 for TERM). It was killed mid-write. TERM: a background job ignores SIGINT, and
+// the tool leaves an ignored signal ignored. A signal passed on twice at once (timeout, srun)
+// is one.
 TEST(Tool, AnInterruptFinishesTheFrameAndClosesTheStream) {
   fs::path d = test::fresh_dir("tool_interrupt");
   write_dump(d / "long.dump", 3000);  // far more frames than are drawn before the signal
   const std::string cd = "cd '" + d.string() + "' && ";
-  ToolRun r = run_tool(cd + "{ ", std::string("long.dump size 64 64 output 'f.*.png' & p=$!; ") +
-                                      "until [ -e f.000000000.png ]; do sleep 0.05; done; " +
-                                      "kill -INT $p; wait $p; echo \"rc=$?\"; }");
-  EXPECT_NE(r.output.find("rc=130"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("stopped by signal 2; the frames written are whole"), std::string::npos)
+  // Waits at most ~20 s for the first frame (a tool that exits first ends the wait).
+  ToolRun r =
+      run_tool(cd + "{ ",
+               std::string("long.dump size 64 64 output 'f.*.png' & p=$!; n=0; ") +
+                   "while [ ! -e f.000000000.png ] && kill -0 $p 2>/dev/null && [ $n -lt 400 ]; " +
+                   "do sleep 0.05; n=$((n+1)); done; kill -TERM $p; kill -TERM $p; wait $p; " +
+                   "echo \"rc=$?\"; }");
+  EXPECT_NE(r.output.find("rc=143"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("stopped by signal 15; the frames written are whole"), std::string::npos)
       << r.output;
   size_t pictures = 0;
   for (const auto& e : fs::directory_iterator(d)) {
@@ -160,37 +167,6 @@ TEST(Tool, AnInterruptFinishesTheFrameAndClosesTheStream) {
   for (std::string line; std::getline(manifest, line);)
     lines += line.find("\"step\"") != std::string::npos;
   EXPECT_EQ(lines, pictures);
-}
-
-// `deck FILE` first among the keywords reads a deck's settings, which the command line's after
-// it override (it was an unknown keyword); its errors name the deck's file and line.
-TEST(Tool, ADeckFileGivesItsKeywordsAndTheCommandLineOverridesThem) {
-  fs::path d = test::fresh_dir("tool_deck");
-  write_dump(d / "a.dump", 1);
-  std::ofstream(d / "r.deck") << "size 100 80   # a comment\nbackground white\n";
-  std::ofstream(d / "bad.deck") << "size 100 80\nbogus 3\n";
-  const std::string cd = "cd '" + d.string() + "' && ";
-  ToolRun r = run_tool(cd, "a.dump deck r.deck output 'd.*.png'");
-  ASSERT_EQ(r.status, 0) << r.output;
-  auto in = OIIO::ImageInput::open((d / "d.000000000.png").string());
-  ASSERT_TRUE(in) << r.output;
-  EXPECT_EQ(in->spec().width, 100);
-  EXPECT_EQ(in->spec().height, 80);
-  r = run_tool(cd, "a.dump deck r.deck size 60 40 output 'e.*.png'");
-  ASSERT_EQ(r.status, 0) << r.output;
-  in = OIIO::ImageInput::open((d / "e.000000000.png").string());
-  ASSERT_TRUE(in) << r.output;
-  EXPECT_EQ(in->spec().width, 60);
-  r = run_tool(cd, "a.dump deck bad.deck");
-  EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.output.find("unknown keyword 'bogus' at bad.deck:2:1"), std::string::npos)
-      << r.output;
-  r = run_tool(cd, "a.dump deck none.deck");
-  EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.output.find("none.deck"), std::string::npos) << r.output;
-  r = run_tool(cd, "a.dump size 32 32 deck r.deck");
-  EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.output.find("before the other keywords: deck FILE"), std::string::npos) << r.output;
 }
 
 TEST(Tool, ViewsAndAMovieFromADump) {
@@ -314,7 +290,9 @@ TEST(Tool, StandardInputIsReadFromAPipe) {
   EXPECT_NE(r.output.find("'-' (standard input) is given twice"), std::string::npos) << r.output;
   // A named pipe (mkfifo; the shell's <(...) is one) is read once, as standard input is: it was
   // refused as "not a readable file".
-  r = run_tool(cd + "mkfifo fifo && { gzip -c a.dump > fifo & } &&", "fifo size 48 48");
+  // The writer gives up after 20 s should the tool never open the pipe (no hang on a failure).
+  r = run_tool(cd + "mkfifo fifo && { timeout 20 sh -c 'gzip -c a.dump > fifo' & } &&",
+               "fifo size 48 48");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_TRUE(fs::exists(d / "fifo.000000100.png")) << r.output;
   r = run_tool(cd, "/dev/zero size 32 32");

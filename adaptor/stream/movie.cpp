@@ -179,7 +179,15 @@ Movie::Movie(const std::string& file, int fps, int width, int height)
   posix_spawn_file_actions_adddup2(&actions, log, 1);  // not the caller's stdout: a pipe of
   posix_spawn_file_actions_adddup2(&actions, log, 2);  // its own would wait on ffmpeg too
   posix_spawn_file_actions_adddup2(&actions, movie, 3);
-  int rc = posix_spawn(&pid_, ffmpeg.c_str(), &actions, nullptr, argv.data(), environ);
+  // ffmpeg in a process group of its own: a Ctrl-C at the terminal is the host's to handle
+  // (osao-render finishes its frame and then the movie); ffmpeg, sent it too, would end the
+  // movie early and fail the next frame's write. It still ends when its input closes.
+  posix_spawnattr_t attributes;
+  posix_spawnattr_init(&attributes);
+  posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETPGROUP);
+  posix_spawnattr_setpgroup(&attributes, 0);
+  int rc = posix_spawn(&pid_, ffmpeg.c_str(), &actions, &attributes, argv.data(), environ);
+  posix_spawnattr_destroy(&attributes);
   posix_spawn_file_actions_destroy(&actions);
   close(fds[1]), close(movie);
   log_fd_ = log;

@@ -1,9 +1,12 @@
 // osao-render: renders particle files (LAMMPS text dumps, XYZ, GROMACS, PDB, DCD) offline, one
 // image per frame, with the same keywords as an input deck.
 #include <signal.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
+#include <cerrno>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -28,24 +31,44 @@
 namespace {
 
 // Ctrl-C (or a TERM): the frame being drawn is finished and written, then the stream is closed
-// as at the end (manifest, no lock, no half-written file left); a second one stops at once.
-volatile std::sig_atomic_t interrupted = 0;
+// as at the end (manifest, no lock, no half-written file left) and the process ends by the
+// signal. A second one stops at once. Signals within half a second of the first are the same
+// one: `timeout`, srun and mpirun pass it to the child and to its process group (as osao-imd).
+// Lock-free atomics, write(), clock_gettime() and _exit() are safe in a handler, which any
+// thread may run.
+std::atomic<int> interrupted{0};
+std::atomic<long> interrupted_at{0};  // tenths of a second
+static_assert(std::atomic<int>::is_always_lock_free && std::atomic<long>::is_always_lock_free);
 
 extern "C" void on_interrupt(int signal) {
-  interrupted = signal;
-  const char message[] =
-      "\nosao-render: interrupted: finishing the frame being drawn, then stopping (again to "
-      "stop at once)\n";
-  [[maybe_unused]] const ssize_t n = write(STDERR_FILENO, message, sizeof message - 1);
+  const int saved_errno = errno;
+  timespec now{};
+  clock_gettime(CLOCK_MONOTONIC, &now);
+  const long tenths = long(now.tv_sec % 100000000) * 10 + now.tv_nsec / 100000000;
+  if (interrupted.load() == 0) {
+    interrupted_at.store(tenths);
+    interrupted.store(signal);
+    const char message[] =
+        "\nosao-render: interrupted: finishing the frame being drawn, then stopping (again to "
+        "stop at once)\n";
+    [[maybe_unused]] const ssize_t n = write(STDERR_FILENO, message, sizeof message - 1);
+  } else if (tenths - interrupted_at.load() > 5) {
+    _exit(128 + signal);
+  }
+  errno = saved_errno;
 }
 
 void catch_interrupts() {
-  struct sigaction a {};
-  a.sa_handler = on_interrupt;
-  a.sa_flags = SA_RESETHAND;  // the second one takes the default action
-  sigemptyset(&a.sa_mask);
-  sigaction(SIGINT, &a, nullptr);
-  sigaction(SIGTERM, &a, nullptr);
+  for (int s : {SIGINT, SIGTERM}) {
+    struct sigaction old {};
+    sigaction(s, nullptr, &old);
+    if (old.sa_handler == SIG_IGN) continue;  // a background job's: it stays ignored
+    struct sigaction a {};
+    a.sa_handler = on_interrupt;
+    a.sa_flags = SA_RESTART;  // a read from a pipe goes on, not an error (EINTR)
+    sigemptyset(&a.sa_mask);
+    sigaction(s, &a, nullptr);
+  }
 }
 
 const char* const kUsage =
@@ -119,6 +142,15 @@ int read_arguments(int argc, char** argv, std::vector<std::string>& files,
         return 2;
       }
       atom_style = argv[++i];
+      const std::vector<std::string> styles = {"atomic",    "charge", "bond",  "angle",
+                                               "molecular", "full",   "sphere"};
+      if (std::find(styles.begin(), styles.end(), atom_style) == styles.end()) {
+        std::fprintf(stderr,
+                     "osao-render: --atom-style '%s': osao reads atomic, charge, bond, angle, "
+                     "molecular, full and sphere\n",
+                     atom_style.c_str());
+        return 2;
+      }
       continue;
     }
     std::error_code ec;  // a name too long for the system is no file, not an exception
@@ -280,7 +312,7 @@ class Replay {
       stream_->open_images(pattern);
     pattern_ = pattern;
     do step(file, frame);
-    while (!interrupted && reader.next(frame) && (typed || type_by_topology(file, frame)) &&
+    while (!interrupted.load() && reader.next(frame) && (typed || type_by_topology(file, frame)) &&
            bonds_by_topology(file, frame, typed));
   }
 
@@ -412,6 +444,7 @@ int main(int argc, char** argv) {
   const int done = read_arguments(argc, argv, files, tokens, topology_path);
   if (done >= 0) return done;
   osao::Settings settings;
+  int stopped_by = 0;  // the signal that stopped the replay
   try {
     osao::ParticleFrame topology;
     if (!topology_path.empty()) topology = read_topology(topology_path);
@@ -451,13 +484,9 @@ int main(int argc, char** argv) {
     Replay replay(settings, top, topology_path, layers);
     catch_interrupts();
     for (const auto& file : files)
-      if (!interrupted) replay.file(file);
+      if (!interrupted.load()) replay.file(file);
     replay.finish();
-    if (interrupted) {
-      std::fprintf(stderr, "osao-render: stopped by signal %d; the frames written are whole\n",
-                   int(interrupted));
-      return 128 + int(interrupted);
-    }
+    stopped_by = interrupted.load();  // said below, once the stream has let go of its lock
   } catch (const osao::DeckError& e) {
     std::fprintf(stderr, "osao-render: %s\n", e.what());
     return 2;
@@ -470,6 +499,15 @@ int main(int argc, char** argv) {
   } catch (...) {
     std::fprintf(stderr, "osao-render: internal error (an unknown exception); please report it\n");
     return 1;
+  }
+  if (stopped_by) {
+    std::fprintf(stderr, "osao-render: stopped by signal %d; the frames written are whole\n",
+                 stopped_by);
+    // Ended by the signal itself, as a shell expects of a child it interrupted (a loop over
+    // files stops at the first Ctrl-C); $? is 128 + the signal either way.
+    std::signal(stopped_by, SIG_DFL);
+    std::raise(stopped_by);
+    return 128 + stopped_by;
   }
   return 0;
 }

@@ -121,11 +121,12 @@ typedef struct osao_context osao_context;
 OSAO_API osao_status osao_initialize(const char* deck_file, const char* deck_text, int fortran_comm,
                                      osao_context** context);
 
-/* Renders `step` (0 or more; a negative one is OSAO_ERROR_ARGUMENT) if the deck asks for it
- * (`every`), else returns OSAO_SKIPPED at once. Collective on rendered steps. `box` may be NULL (the particles' bounds frame the picture).
- * A frame that cannot be written (full disk, read-only or vanished directory) is reported and
- * skipped; later frames are skipped without rendering, each reported, until the output
- * directory takes a frame again. */
+/* Renders `step` if the deck asks for it (`every`), else returns OSAO_SKIPPED at once. Steps
+ * are 0 or more: a negative one is a bad argument whatever `every` says. Collective on rendered
+ * steps. `box` may be NULL (the particles' bounds frame the picture). A frame that cannot be
+ * written (full disk, read-only or vanished directory) is reported and skipped; later frames
+ * are skipped without rendering, each reported, until the output directory takes a frame
+ * again. */
 OSAO_API osao_status osao_execute(osao_context* context, int64_t step, double time,
                                   const osao_particles* particles, const osao_box* box);
 
