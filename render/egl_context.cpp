@@ -2,6 +2,9 @@
 
 #include <EGL/egl.h>
 #include <EGL/eglext.h>
+#include <fcntl.h>
+#include <sys/resource.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <cstring>
@@ -180,13 +183,31 @@ std::string offered_instead(EGLDisplay display, EGLConfig config) {
   return offered;
 }
 
+// Why no display opened where the process is out of file descriptors (a driver opens several
+// and says only EGL_BAD_PARAMETER), else "": fewer than a handful can still be opened.
+std::string descriptor_shortage() {
+  constexpr int kFew = 8;
+  int fds[kFew], n = 0;
+  while (n < kFew && (fds[n] = ::open("/dev/null", O_RDONLY | O_CLOEXEC)) >= 0) ++n;
+  for (int k = 0; k < n; ++k) ::close(fds[k]);
+  rlimit files{};
+  if (n == kFew || ::getrlimit(RLIMIT_NOFILE, &files) != 0) return "";
+  return "no EGL display could be opened with " + std::to_string(n) +
+         " file descriptors left: this process may open " + std::to_string(files.rlim_cur) +
+         " (ulimit -n); raise that limit";
+}
+
 }  // namespace
 
 EglContext::EglContext(int device_index) {
   EGLDisplay display = open_display(device_index, platform_);
-  if (display == EGL_NO_DISPLAY)
+  if (display == EGL_NO_DISPLAY) {
+    const EGLint error = eglGetError();
+    const std::string shortage = descriptor_shortage();
+    if (!shortage.empty()) throw std::runtime_error(shortage);
     throw std::runtime_error(std::string("no EGL display could be opened (") +
-                             egl_error_name(eglGetError()) + "). " + kInstallHint);
+                             egl_error_name(error) + "). " + kInstallHint);
+  }
   display_ = display;
   retain(display);
   if (!eglBindAPI(EGL_OPENGL_API)) {

@@ -161,6 +161,12 @@ int read_arguments(int argc, char** argv, std::vector<std::string>& files,
       tokens.push_back(a);
   }
   if (!files.empty()) return -1;
+  if (!tokens.empty() && tokens[0] == "deck") {
+    std::fputs(
+        "osao-render: give the files first: osao-render FILE... deck FILE [keyword value...]\n",
+        stderr);
+    return 2;
+  }
   if (!tokens.empty() && !osao::is_setting_keyword(tokens[0])) {
     std::fprintf(stderr,
                  "osao-render: '%s' is not a readable file (a regular file, a named pipe, or '-' "
@@ -226,23 +232,13 @@ std::vector<std::string> element_words(const std::vector<std::string>& names) {
   return words;
 }
 
-std::vector<std::string> named_types(const std::vector<std::string>& files,
-                                     const osao::ParticleFrame* topology) {
-  if (topology) return topology->type_names;
-  // Standard input and pipes are read once, by the replay: their elements are not looked at
-  // ahead.
-  if (files.empty() || read_once(files[0])) return {};
-  const osao::ParticleFormat f = osao::detect_particle_format(files[0]);
-  if (f == osao::ParticleFormat::xyz) {
-    // XYZ's names are elements (Cu, O) or labels (C1 ... CN): only a first frame of elements
-    // alone names its types (said, and drawn in the elements' colours and sizes).
-    osao::ParticleFileReader reader(files[0]);
-    osao::ParticleFrame frame;
-    if (!reader.next(frame) || element_words(frame.type_names).empty()) return {};
-    return frame.type_names;
-  }
-  if (f != osao::ParticleFormat::gro && f != osao::ParticleFormat::pdb) return {};
-  return read_topology(files[0]).type_names;
+// The names of the types of a first frame, where they are to be said and drawn as elements: a
+// .gro's or .pdb's elements, XYZ's names where all are elements (not labels: C1 ... CN).
+std::vector<std::string> named_types(osao::ParticleFormat format, const osao::ParticleFrame& f) {
+  using F = osao::ParticleFormat;
+  if (format == F::xyz)
+    return element_words(f.type_names).empty() ? std::vector<std::string>{} : f.type_names;
+  return format == F::gro || format == F::pdb ? f.type_names : std::vector<std::string>{};
 }
 
 // A 2-D run's frame: every particle in one plane z = c (LAMMPS keeps a 2-D run's atoms at
@@ -254,21 +250,16 @@ bool planar(const osao::ParticleFrame& f) {
   return true;
 }
 
-// Whether the first file is LAMMPS's (a dump, text or binary, a data file, or XYZ, which `dump
-// xyz` writes) and its first frame planar: it is then drawn as fix osao draws a 2-D run (from
-// above, z collapsed to the plane). GROMACS, PDB and DCD files come from 3-D codes (a molecule's
-// atoms may share a z by chance). A pipe is not read ahead (it can be read once).
-bool first_frame_planar(const std::vector<std::string>& files, double& z) {
-  if (files.empty() || read_once(files[0])) return false;
-  osao::ParticleFileReader reader(files[0], "", atom_style);
+// Whether a first frame is drawn as fix osao draws a 2-D run (from above, z collapsed to the
+// plane): LAMMPS's files (a dump, text or binary, a data file, or XYZ, which `dump xyz` writes),
+// planar, in a box a 2-D run can have (no xz or yz tilt). GROMACS, PDB and DCD files come from
+// 3-D codes (a molecule's atoms may share a z by chance).
+bool drawn_as_2d(osao::ParticleFormat format, const osao::ParticleFrame& f) {
   using F = osao::ParticleFormat;
-  const F f = reader.format();
-  if (f != F::lammps_dump && f != F::lammps_binary_dump && f != F::lammps_data && f != F::xyz)
-    return false;
-  osao::ParticleFrame frame;
-  if (!reader.next(frame) || !planar(frame)) return false;
-  z = frame.position[2];
-  return true;
+  const bool lammps = format == F::lammps_dump || format == F::lammps_binary_dump ||
+                      format == F::lammps_data || format == F::xyz;
+  return lammps && planar(f) && std::isfinite(f.position[2]) && f.box.tilt[1] == 0 &&
+         f.box.tilt[2] == 0;
 }
 
 // Renders every frame of every file through one image stream (a manifest and a viewer page
@@ -290,12 +281,20 @@ class Replay {
       if (cameras_[k].name == settings.movie_view) movie_view_ = k;
   }
 
-  void file(const std::string& file) {
+  // `opened`, `first`: the file's reader and first frame where main read it already.
+  void file(const std::string& file, std::unique_ptr<osao::ParticleFileReader> opened = nullptr,
+            osao::ParticleFrame* first = nullptr) {
     // The first frame is read before the stream opens: a file that is refused leaves no
     // manifest, page or lock behind.
-    osao::ParticleFileReader reader(file, settings_.color_by, atom_style);
+    std::unique_ptr<osao::ParticleFileReader> owned =
+        opened ? std::move(opened)
+               : std::make_unique<osao::ParticleFileReader>(file, settings_.color_by, atom_style);
+    osao::ParticleFileReader& reader = *owned;
     osao::ParticleFrame frame;
-    if (!reader.next(frame)) return;
+    if (first)
+      frame = std::move(*first);
+    else if (!reader.next(frame))
+      return;
     const bool typed = osao::has_types(reader.format());
     if (!typed && !topology_)
       std::fprintf(stderr,
@@ -369,6 +368,13 @@ class Replay {
   void step(const std::string& file, const osao::ParticleFrame& frame) {
     if (frame.step % settings_.every != 0) return;  // `every N`: the steps that are multiples
     osao::Box box = frame.box;
+    if (layers_ && !planar(frame) && !left_plane_said_) {
+      std::fprintf(stderr,
+                   "osao-render: %s step %lld: the particles leave their plane: drawn in 3-D from "
+                   "here on (the view stays)\n",
+                   file == "-" ? "standard input" : file.c_str(), (long long)frame.step);
+      left_plane_said_ = true;
+    }
     if (layers_ && frame.has_box && planar(frame)) {
       // As fix osao hands a 2-D run over: the box's z, which means nothing, collapsed to the
       // plane and not periodic, so that the density volume is a layer (the cones' flat case).
@@ -433,6 +439,7 @@ class Replay {
   std::unique_ptr<osao::ImageStream> stream_;
   std::string pattern_;
   bool unknown_types_said_ = false;
+  bool left_plane_said_ = false;
 };
 
 }  // namespace
@@ -449,42 +456,71 @@ int main(int argc, char** argv) {
     osao::ParticleFrame topology;
     if (!topology_path.empty()) topology = read_topology(topology_path);
     const auto* top = topology_path.empty() ? nullptr : &topology;
-    const std::vector<std::string> names = named_types(files, top);
+    // The user's settings: `deck FILE`'s lines, then the command line's (which override them),
+    // after ours (elements, a 2-D run's view).
+    std::vector<osao::Token> user;
+    if (!tokens.empty() && tokens[0] == "deck") {
+      if (tokens.size() < 2) throw osao::SettingsError("keyword 'deck' needs a file: deck FILE");
+      for (auto& t : osao::read_deck(tokens[1])) {
+        if (t.text == "deck" && (user.empty() || user.back().text == "\n"))
+          throw osao::DeckError("keyword 'deck' at " + t.where +
+                                ": a deck file cannot read another; put its settings in this one");
+        user.push_back(std::move(t));
+      }
+      tokens.erase(tokens.begin(), tokens.begin() + 2);
+    }
+    for (auto& w : tokens) user.push_back({w, ""});
+    auto settings_after = [&](const std::vector<std::string>& ours) {
+      std::vector<osao::Token> all;
+      for (auto& w : ours) all.push_back({w, ""});
+      all.insert(all.end(), user.begin(), user.end());
+      osao::Settings s;
+      s.every = 1;  // every frame of the files, unless `every N` picks the multiples of N
+      osao::apply_settings(all, s);
+      return s;
+    };
+    settings = settings_after({});  // `color_by`, for the first file's reader
+    // The first file's first frame, read once here (a pipe is not read ahead): its types' names
+    // and whether it is a 2-D run's; the replay draws it.
+    std::unique_ptr<osao::ParticleFileReader> first;
+    osao::ParticleFrame first_frame;
+    bool have_first = false;
+    if (!files.empty() && !read_once(files[0])) {
+      first = std::make_unique<osao::ParticleFileReader>(files[0], settings.color_by, atom_style);
+      have_first = first->next(first_frame);
+    }
+    const std::vector<std::string> names = top          ? top->type_names
+                                           : have_first ? named_types(first->format(), first_frame)
+                                                        : std::vector<std::string>{};
     std::vector<std::string> words = element_words(names);
     for (size_t t = 0; t < names.size(); ++t)
       std::fprintf(stderr, "osao-render: type %zu is %s%s\n", t + 1, names[t].c_str(),
                    words.empty() ? "" : " (drawn in its element's colour and size)");
-    double plane = 0;
-    const bool layers = first_frame_planar(files, plane);
+    bool layers = have_first && drawn_as_2d(first->format(), first_frame);
     if (layers) {
-      // fix osao's defaults for a 2-D run (fix_deck.cpp), before the user's words.
+      // fix osao's defaults for a 2-D run (fix_deck.cpp), before the user's words; a view or
+      // camera of the user's turns the rule off.
+      std::vector<std::string> with = words;
       for (const char* w : {"view", "0", "0", "up", "0", "1", "0", "zoom", "box"})
-        words.push_back(w);
-      std::fprintf(stderr,
-                   "osao-render: %s: every particle lies in one plane (z = %g): drawn as a 2-D "
-                   "run, from above (view 0 0 up 0 1 0 zoom box; `view` and `up` change it)\n",
-                   files[0].c_str(), plane);
+        with.push_back(w);
+      settings = settings_after(with);
+      layers = settings.view.theta == 0 && settings.view.phi == 0 && !settings.view.explicit_camera;
+      if (layers)
+        std::fprintf(stderr,
+                     "osao-render: %s: every particle lies in one plane (z = %g): drawn as a 2-D "
+                     "run, from above (view 0 0 up 0 1 0 zoom box; `view` draws it in 3-D)\n",
+                     files[0].c_str(), first_frame.position[2]);
     }
-    // Ours (elements, a 2-D run's view), then `deck FILE`'s lines, then the command line's: each
-    // may override what comes before it.
-    std::vector<osao::Token> settings_tokens;
-    for (auto& w : words) settings_tokens.push_back({w, ""});
-    if (!tokens.empty() && tokens[0] == "deck") {
-      if (tokens.size() < 2) throw osao::SettingsError("keyword 'deck' needs a file: deck FILE");
-      for (auto& t : osao::read_deck(tokens[1])) settings_tokens.push_back(std::move(t));
-      tokens.erase(tokens.begin(), tokens.begin() + 2);
-    }
-    for (auto& w : tokens) settings_tokens.push_back({w, ""});
-    settings.every = 1;  // every frame of the files, unless `every N` picks the multiples of N
-    osao::apply_settings(settings_tokens, settings);
+    if (!layers) settings = settings_after(words);
     check_streams(files, settings);
     // Each picture is written before the next is drawn: one in flight.
     const std::string too_much = osao::memory_problem(settings, 1, -1);
     if (!too_much.empty()) throw osao::SettingsError(too_much);
     Replay replay(settings, top, topology_path, layers);
     catch_interrupts();
-    for (const auto& file : files)
-      if (!interrupted.load()) replay.file(file);
+    for (size_t k = 0; k < files.size() && !interrupted.load(); ++k)
+      replay.file(files[k], k == 0 ? std::move(first) : nullptr,
+                  k == 0 && have_first ? &first_frame : nullptr);
     replay.finish();
     stopped_by = interrupted.load();  // said below, once the stream has let go of its lock
   } catch (const osao::DeckError& e) {
