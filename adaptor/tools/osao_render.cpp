@@ -318,6 +318,11 @@ class Replay {
   void finish() {
     const std::string why = stream_ ? stream_->finish() : "";
     if (!why.empty()) throw std::runtime_error(why);
+    if (!drawn_ && frames_ > 0 && settings_.every > 1 && !interrupted.load())
+      std::fprintf(stderr,
+                   "osao-render: no frame drawn: none of the %lld frames read has a step that is "
+                   "a multiple of %lld (every)\n",
+                   (long long)frames_, (long long)settings_.every);
   }
 
  private:
@@ -366,7 +371,9 @@ class Replay {
   }
 
   void step(const std::string& file, const osao::ParticleFrame& frame) {
+    ++frames_;
     if (frame.step % settings_.every != 0) return;  // `every N`: the steps that are multiples
+    ++drawn_;
     osao::Box box = frame.box;
     if (layers_ && !planar(frame) && !left_plane_said_) {
       std::fprintf(stderr,
@@ -440,6 +447,7 @@ class Replay {
   std::string pattern_;
   bool unknown_types_said_ = false;
   bool left_plane_said_ = false;
+  int64_t frames_ = 0, drawn_ = 0;  // read, and drawn (`every`)
 };
 
 }  // namespace
