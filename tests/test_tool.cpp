@@ -169,6 +169,45 @@ TEST(Tool, AnInterruptFinishesTheFrameAndClosesTheStream) {
   EXPECT_EQ(lines, pictures);
 }
 
+// `deck FILE` first among the keywords reads a deck's settings, which the command line's after
+// it override (it was an unknown keyword); its errors name the deck's file and line.
+TEST(Tool, ADeckFileGivesItsKeywordsAndTheCommandLineOverridesThem) {
+  fs::path d = test::fresh_dir("tool_deck");
+  write_dump(d / "a.dump", 1);
+  std::ofstream(d / "r.deck") << "size 100 80   # a comment\nbackground white\n";
+  std::ofstream(d / "bad.deck") << "size 100 80\nbogus 3\n";
+  const std::string cd = "cd '" + d.string() + "' && ";
+  ToolRun r = run_tool(cd, "a.dump deck r.deck output 'd.*.png'");
+  ASSERT_EQ(r.status, 0) << r.output;
+  auto in = OIIO::ImageInput::open((d / "d.000000000.png").string());
+  ASSERT_TRUE(in) << r.output;
+  EXPECT_EQ(in->spec().width, 100);
+  EXPECT_EQ(in->spec().height, 80);
+  r = run_tool(cd, "a.dump deck r.deck size 60 40 output 'e.*.png'");
+  ASSERT_EQ(r.status, 0) << r.output;
+  in = OIIO::ImageInput::open((d / "e.000000000.png").string());
+  ASSERT_TRUE(in) << r.output;
+  EXPECT_EQ(in->spec().width, 60);
+  r = run_tool(cd, "a.dump deck bad.deck");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("unknown keyword 'bogus' at bad.deck:2:1"), std::string::npos)
+      << r.output;
+  r = run_tool(cd, "a.dump deck none.deck");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("none.deck"), std::string::npos) << r.output;
+  r = run_tool(cd, "a.dump size 32 32 deck r.deck");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("before the other keywords: deck FILE"), std::string::npos) << r.output;
+  std::ofstream(d / "nested.deck") << "size 40 40\ndeck r.deck\n";
+  r = run_tool(cd, "a.dump deck nested.deck");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("nested.deck:2:1: a deck file cannot read another"), std::string::npos)
+      << r.output;
+  r = run_tool(cd, "deck r.deck a.dump");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("give the files first"), std::string::npos) << r.output;
+}
+
 TEST(Tool, ViewsAndAMovieFromADump) {
   fs::path d = test::fresh_dir("tool_views");
   write_dump(d / "a.dump", 3);
