@@ -369,7 +369,7 @@ TEST(Xtc, MalformedFramesAreRefusedNotShortened) {
   const auto frames = read_all(write_file("few.xtc", few.s + few.s));
   ASSERT_EQ(frames.size(), 2u);
   EXPECT_EQ(frames[0].step, 7);
-  EXPECT_EQ(frames[0].time, 2.5);  // ps, for `label "{time}"`
+  EXPECT_EQ(frames[0].time, 2.5);                 // ps, for `label "{time}"`
   EXPECT_NEAR(frames[0].position[1], 2.0, 1e-6);  // 0.2 nm
   EXPECT_NEAR(frames[0].box.hi[0], 30, 1e-12);
   std::string e = error_of(write_file("cut.xtc", few.s + few.s.substr(0, 60)));
