@@ -188,24 +188,17 @@ TEST(Tool, ADeckFileGivesItsKeywordsAndTheCommandLineOverridesThem) {
   in = OIIO::ImageInput::open((d / "e.000000000.png").string());
   ASSERT_TRUE(in) << r.output;
   EXPECT_EQ(in->spec().width, 60);
-  r = run_tool(cd, "a.dump deck bad.deck");
-  EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.output.find("unknown keyword 'bogus' at bad.deck:2:1"), std::string::npos)
-      << r.output;
-  r = run_tool(cd, "a.dump deck none.deck");
-  EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.output.find("none.deck"), std::string::npos) << r.output;
-  r = run_tool(cd, "a.dump size 32 32 deck r.deck");
-  EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.output.find("before the other keywords: deck FILE"), std::string::npos) << r.output;
+  auto refused = [&](const std::string& args, const std::string& why) {
+    const ToolRun r = run_tool(cd, args);
+    EXPECT_EQ(r.status, 2) << args;
+    EXPECT_NE(r.output.find(why), std::string::npos) << args << "\n" << r.output;
+  };
+  refused("a.dump deck bad.deck", "unknown keyword 'bogus' at bad.deck:2:1");
+  refused("a.dump deck none.deck", "none.deck");
+  refused("a.dump size 32 32 deck r.deck", "before the other keywords: deck FILE");
   std::ofstream(d / "nested.deck") << "size 40 40\ndeck r.deck\n";
-  r = run_tool(cd, "a.dump deck nested.deck");
-  EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.output.find("nested.deck:2:1: a deck file cannot read another"), std::string::npos)
-      << r.output;
-  r = run_tool(cd, "deck r.deck a.dump");
-  EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.output.find("give the files first"), std::string::npos) << r.output;
+  refused("a.dump deck nested.deck", "nested.deck:2:1: a deck file cannot read another");
+  refused("deck r.deck a.dump", "give the files first");
 }
 
 TEST(Tool, ViewsAndAMovieFromADump) {

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <numeric>
 #include <sstream>
 
@@ -78,8 +79,7 @@ const Style& style_of(const Reader& r, const std::string& comment, size_t column
   if (!w.empty()) {
     for (const Style& s : kStyles)
       if (w[0] == s.name) return s;
-    r.fail("atom style '" + w[0] +
-           "': osao reads atomic, charge, bond, angle, molecular, full and sphere");
+    r.fail("atom style '" + w[0] + "': osao reads " + data_atom_styles());
   }
   if (columns == 5 || columns == 8) return kStyles[0];
   r.fail(
@@ -181,6 +181,15 @@ LammpsData sorted_by_id(const LammpsData& d, const std::string& name) {
 }
 
 }  // namespace
+
+bool is_data_atom_style(const std::string& style) {
+  return std::any_of(std::begin(kStyles), std::end(kStyles),
+                     [&](const Style& s) { return style == s.name; });
+}
+
+const char* data_atom_styles() {
+  return "atomic, charge, bond, angle, molecular, full and sphere";
+}
 
 LammpsData read_lammps_data(std::istream& in, const std::string& name,
                             const std::string& atom_style) {

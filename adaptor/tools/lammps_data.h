@@ -39,6 +39,11 @@ struct LammpsData {
 // file osao can draw: no Atoms section, an atom style it does not read, a short or unreadable
 // line, an ID twice, a type outside 1..atom types, a count that does not match the header's, a
 // bond to an atom the file does not have.
+// Whether osao reads a data file of `style`, and the styles it reads, as a message says them:
+// "atomic, charge, bond, angle, molecular, full and sphere".
+bool is_data_atom_style(const std::string& style);
+const char* data_atom_styles();
+
 // `atom_style`: the style where the Atoms line names none (the run's atom_style); "": only a
 // `dump atom`-like 5 or 8 columns are read as atomic without it.
 LammpsData read_lammps_data(std::istream& in, const std::string& name,

@@ -27,6 +27,7 @@
 #include "particle_file.h"
 #include "stream/image_stream.h"
 #include "supersample.h"
+#include "tools/lammps_data.h"
 
 namespace {
 
@@ -135,20 +136,14 @@ int read_arguments(int argc, char** argv, std::vector<std::string>& files,
     }
     if (a == "--atom-style") {
       if (i + 1 == argc) {
-        std::fputs(
-            "osao-render: --atom-style needs a style (atomic, charge, bond, angle, "
-            "molecular, full or sphere)\n",
-            stderr);
+        std::fprintf(stderr, "osao-render: --atom-style needs a style (%s)\n",
+                     osao::data_atom_styles());
         return 2;
       }
       atom_style = argv[++i];
-      const std::vector<std::string> styles = {"atomic",    "charge", "bond",  "angle",
-                                               "molecular", "full",   "sphere"};
-      if (std::find(styles.begin(), styles.end(), atom_style) == styles.end()) {
-        std::fprintf(stderr,
-                     "osao-render: --atom-style '%s': osao reads atomic, charge, bond, angle, "
-                     "molecular, full and sphere\n",
-                     atom_style.c_str());
+      if (!osao::is_data_atom_style(atom_style)) {
+        std::fprintf(stderr, "osao-render: --atom-style '%s': osao reads %s\n", atom_style.c_str(),
+                     osao::data_atom_styles());
         return 2;
       }
       continue;
@@ -375,14 +370,15 @@ class Replay {
     if (frame.step % settings_.every != 0) return;  // `every N`: the steps that are multiples
     ++drawn_;
     osao::Box box = frame.box;
-    if (layers_ && !planar(frame) && !left_plane_said_) {
+    const bool flat = layers_ && planar(frame);  // one pass over the z's a frame
+    if (layers_ && !flat && !left_plane_said_) {
       std::fprintf(stderr,
                    "osao-render: %s step %lld: the particles leave their plane: drawn in 3-D from "
                    "here on (the view stays)\n",
                    file == "-" ? "standard input" : file.c_str(), (long long)frame.step);
       left_plane_said_ = true;
     }
-    if (layers_ && frame.has_box && planar(frame)) {
+    if (flat && frame.has_box) {
       // As fix osao hands a 2-D run over: the box's z, which means nothing, collapsed to the
       // plane and not periodic, so that the density volume is a layer (the cones' flat case).
       box.lo[2] = box.hi[2] = frame.position[2];
