@@ -18,10 +18,17 @@
 # the pairs compare llvmpipe with its CPU passes (the default there) against llvmpipe with them
 # off (OSAO_CPU_PASSES=no: the GL passes a GPU takes), and the timings use smaller runs.
 #
-# Usage: bench/gpu.sh [--allow-any] [--tiny]
+# Usage: bench/gpu.sh [--allow-any] [--tiny] [--bundle FILE | --references DIR]
 #   --allow-any: run on whatever EGL gives when no NVIDIA device is listed (llvmpipe), saying so
 #   --tiny:      CI's run (ctest gpu_script): no ctest inside, three scenes, the benchmarks at
 #                toy sizes; seconds
+#   --bundle FILE: use what bench/gpu_bundle.sh packed (a build, the libraries and files it
+#                needs, llvmpipe's pictures of the scenes) on a machine that has none of osao's
+#                dependencies: unpacked at /tmp/osao-gpu, its libraries used where the
+#                machine's own are missing or too old, its files linked where the machine has
+#                nothing at their paths; the scenes are compared with its pictures when the
+#                machine has no llvmpipe (docs/benchmarks.md, "The GPU run")
+#   --references DIR: draw only the scenes on llvmpipe into DIR (gpu_bundle.sh calls this)
 #   BUILD=DIR:   use an existing build in DIR (with its tests) instead of building build-gpu/
 #   JOBS=N:      parallel build and ctest jobs (default: the core count)
 # Exit status: 0 when every check passed, 1 when one failed (the file says which), 2 on usage.
@@ -29,14 +36,21 @@ set -uo pipefail
 cd "$(dirname "$0")/.."
 src=$(pwd)
 started=$(date +%s)
-allow_any=no tiny=no
-for a in "$@"; do
-  case $a in
+allow_any=no tiny=no bundle="" references=""
+args=("$@")
+while [ $# -gt 0 ]; do
+  case $1 in
     --allow-any) allow_any=yes ;;
     --tiny) tiny=yes ;;
-    *) echo "gpu.sh: unknown argument '$a' (--allow-any, --tiny)" >&2; exit 2 ;;
+    --bundle | --references)
+      [ $# -ge 2 ] || { echo "gpu.sh: $1 needs a file or folder" >&2; exit 2; }
+      [ "$1" = --bundle ] && bundle=$2 || references=$2
+      shift ;;
+    *) echo "gpu.sh: unknown argument '$1' (--allow-any, --tiny, --bundle FILE, --references DIR)" >&2; exit 2 ;;
   esac
+  shift
 done
+set -- "${args[@]}"
 jobs=${JOBS:-$(nproc)}
 fail() { echo "gpu.sh: $*" >&2; exit 1; }
 say() { echo "gpu.sh: $*" >&2; }
@@ -49,6 +63,84 @@ rm -rf "$side" && mkdir -p "$side/logs" "$side/diff" || fail "cannot create $sid
 checks=$side/checks.txt numbers=$side/numbers.md
 : >"$checks" && : >"$numbers"
 unset OSAO_EGL_DEVICE OSAO_CPU_PASSES  # the script sets them per step
+examples=/usr/share/lammps/examples
+commit="$(git rev-parse --short HEAD 2>/dev/null || echo unknown)$(git diff --quiet HEAD 2>/dev/null || echo ' (with changes)')"
+
+# ---- 0. The bundle (bench/gpu_bundle.sh) -----------------------------------------------------
+reference_dir="" bundle_note=""
+if [ -n "$bundle" ]; then
+  broot=${BUNDLE_ROOT:-/tmp/osao-gpu}
+  [ -f "$bundle" ] || fail "no bundle $bundle (bench/gpu_bundle.sh writes one)"
+  if [ -e "$broot" ] && [ ! -f "$broot/.osao-gpu-bundle" ]; then
+    fail "$broot exists and is not a bundle's; remove it or set BUNDLE_ROOT"
+  fi
+  say "unpacking $bundle at $broot"
+  rm -rf "$broot/lib" "$broot/root" "$broot/references" "$broot/lib-active"
+  mkdir -p "$broot" && tar -xzf "$bundle" -C "$broot" || fail "cannot unpack $bundle at $broot"
+  build=$(sed -n 's/^build: //p' "$broot/BUNDLE.txt")
+  bundle_source=$(sed -n 's/^source: //p' "$broot/BUNDLE.txt")
+  # The build's sources are this checkout (the same files, sent beside the bundle).
+  [ "$bundle_source" = "$broot/src" ] && ln -sfn "$src" "$broot/src"
+  [ -d "$build" ] || fail "the bundle's build $build is not there (packed with BUILD= on another machine?)"
+  BUILD=$build
+  commit="$(sed -n 's/^commit: //p' "$broot/BUNDLE.txt") (bundle packed $(sed -n 's/^date: //p' "$broot/BUNDLE.txt"))"
+  # Its files at the paths the build and tests name, only where this machine has nothing.
+  placed=() kept=()
+  for p in $(sed -n 's/^places: //p' "$broot/BUNDLE.txt"); do
+    [ -e "$broot/root$p" ] || continue
+    if [ -e "$p" ]; then
+      kept+=("$p")
+    else
+      mkdir -p "$(dirname "$p")" && ln -s "$broot/root$p" "$p" && placed+=("$p") ||
+        fail "cannot link $p to the bundle's copy"
+    fi
+  done
+  # CTest's commands name the packing machine's CMake (/usr/bin/cmake): this machine's own.
+  if [ ! -e /usr/bin/cmake ] && command -v cmake >/dev/null; then
+    ln -s "$(command -v cmake)" /usr/bin/cmake && placed+=("/usr/bin/cmake (this machine's cmake)")
+  fi
+  say "linked at their paths: ${placed[*]:-none}; this machine's own kept: ${kept[*]:-none}"
+  # Its libraries: those the machine lacks, then those whose machine's copy is too old for a
+  # program (ldd: "version ... not found"), until every program resolves.
+  active=$broot/lib-active
+  mkdir -p "$active"
+  export LD_LIBRARY_PATH=$active${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}
+  for d in /usr/local/nvidia/lib64 /usr/local/nvidia/lib; do
+    [ -d "$d" ] && LD_LIBRARY_PATH=$LD_LIBRARY_PATH:$d
+  done
+  known=$(ldconfig -p 2>/dev/null | awk '{print $1}' | sort -u)
+  for l in "$broot"/lib/*; do
+    grep -qxF "$(basename "$l")" <<<"$known" || ln -sf "$l" "$active/"
+  done
+  for round in 1 2 3 4 5; do
+    missing=$(xargs -a "$broot/elves" -d '\n' -n 20 ldd 2>&1 |
+      sed -n 's/^\s*\([^ ]*\) => not found$/\1/p; s/^.*: \(\/[^:]*\): version .* not found.*/\1/p' | sort -u)
+    [ -z "$missing" ] && break
+    linked=0
+    for m in $missing; do
+      n=$(basename "$m")
+      if [ -f "$broot/lib/$n" ] && [ ! -e "$active/$n" ]; then ln -sf "$broot/lib/$n" "$active/" && linked=1; fi
+    done
+    [ $linked = 1 ] || break
+  done
+  if [ -n "$missing" ]; then
+    xargs -a "$broot/elves" -d '\n' -n 20 ldd 2>&1 | grep 'not found' | sort -u | head -20 >&2
+    fail "the bundle's programs do not load here (above: what is missing); glibc older than $(sed -n 's/^packed on: [^,]*, \([^ ]*\) glibc.*/\1/p' "$broot/BUNDLE.txt") cannot be helped by the bundle"
+  fi
+  say "libraries from the bundle: $(ls "$active" | wc -l) (the machine's own for the rest)"
+  # NVIDIA's EGL vendor file where the driver is mounted rather than installed (glvnd looks in
+  # /usr/share/glvnd and /etc/glvnd only).
+  if [ -z "${__EGL_VENDOR_LIBRARY_FILENAMES:-}" ] &&
+    ! ls /usr/share/glvnd/egl_vendor.d/*nvidia* /etc/glvnd/egl_vendor.d/*nvidia* >/dev/null 2>&1; then
+    vendors=$(ls /usr/local/nvidia/share/glvnd/egl_vendor.d/*.json 2>/dev/null | tr '\n' ':')
+    if [ -n "$vendors" ]; then
+      export __EGL_VENDOR_LIBRARY_FILENAMES=${vendors%:}
+      say "EGL vendor files: $__EGL_VENDOR_LIBRARY_FILENAMES"
+    fi
+  fi
+  reference_dir=$broot/references
+  bundle_note="bundle $(basename "$bundle") ($(ls "$active" | wc -l) of its libraries used; linked: ${placed[*]:-none})"
+fi
 
 # ---- 1. Build -------------------------------------------------------------------------------
 if [ -n "${BUILD:-}" ]; then
@@ -98,7 +190,10 @@ if [ -z "$first_renderer" ]; then
     fail "no OpenGL context through EGL: $first_renderer"
 fi
 gpu=yes
-if [ -z "$nv" ]; then
+if [ -n "$references" ]; then
+  [ -n "$sw" ] || fail "--references draws on llvmpipe, and EGL lists no llvmpipe device here (${first_renderer})"
+  gpu=no
+elif [ -z "$nv" ]; then
   [ $allow_any = yes ] ||
     fail "no EGL device renders on an NVIDIA GPU (found: ${first_renderer}). Is the NVIDIA driver's EGL library installed (libnvidia-egl, /usr/share/glvnd/egl_vendor.d/10_nvidia.json)? --allow-any runs on llvmpipe instead."
   gpu=no
@@ -112,6 +207,8 @@ if [ $gpu = yes ]; then
   else
     env_b=() renderer_b=""
   fi
+elif [ -n "$references" ]; then
+  env_b=(env OSAO_EGL_DEVICE=$sw) renderer_b=$sw_renderer
 else
   env_a=(env ${sw:+OSAO_EGL_DEVICE=$sw}) renderer_a=${sw_renderer:-$first_renderer}
   env_b=(env ${sw:+OSAO_EGL_DEVICE=$sw} OSAO_CPU_PASSES=no) renderer_b="$renderer_a, CPU passes off (OSAO_CPU_PASSES=no)"
@@ -122,6 +219,13 @@ fi
 log_form() { echo "$1" | sed 's/ (\(EGL [^)]*\))$/, \1/'; }
 expect_a=$(log_form "$renderer_a")
 expect_b=$(log_form "${renderer_b%, CPU passes off*}")
+# With a bundle, B is the bundle's pictures wherever this machine has no llvmpipe of its own
+# (a GPU machine without Mesa) and also under --allow-any, so that the pictures carried are
+# checked where they were drawn.
+if [ -n "$reference_dir" ] && { [ ${#env_b[@]} -eq 0 ] || [ $gpu = no ]; }; then
+  renderer_b="$(cat "$reference_dir/renderer.txt") on the machine that packed the bundle, the same binaries (its references/)"
+  env_b=(reference)
+fi
 
 # One check: its name, then the command; PASS or FAIL (with its log) goes to the list.
 check() {
@@ -146,7 +250,9 @@ check() {
 skip() { echo "SKIP | $1 | | $2" >>"$checks"; say "skipped $1: $2"; }
 
 # ---- 2. The GL tests on the device under test ------------------------------------------------
-if [ $tiny = yes ]; then
+if [ -n "$references" ]; then
+  :  # the scenes alone
+elif [ $tiny = yes ]; then
   skip "ctest -L gl, -L image, mpi, lammps" "--tiny (ctest runs these tests itself)"
 elif [ ! -f "$build/CTestTestfile.cmake" ]; then
   skip "ctest" "$build has no tests (built with -DOSAO_BUILD_TESTS=OFF)"
@@ -229,6 +335,14 @@ compare_scene() {  # name: the check against the tolerance, then every differing
   [ -f "${b%.png}.report.txt" ] && cp "${b%.png}.report.txt" "$side/diff/$1.report.txt"
   return $rc
 }
+take_reference() {  # name: the bundle's picture of the scene as B's frame
+  mkdir -p "$side/scenes/$1/b" && cp "$reference_dir/$1.png" "$side/scenes/$1/b/frame.000000000.png" &&
+    echo "ON: the bundle's references/$1.png"
+}
+if [ -n "$references" ]; then
+  mkdir -p "$references" || fail "cannot create $references"
+  echo "$expect_b" >"$references/renderer.txt"
+fi
 if [ -z "$lammps" ]; then
   skip "scenes" "osao-lammps was not built (no LAMMPS: Debian's liblammps-dev)"
 elif [ ! -d "$examples" ]; then
@@ -236,14 +350,23 @@ elif [ ! -d "$examples" ]; then
 elif [ ${#env_b[@]} -eq 0 ]; then
   skip "scenes" "no llvmpipe EGL device beside the GPU (Mesa's libegl-mesa0 installs it)"
 else
-  check "osao-lammps on A names its renderer" renderer_said "$side/said_a" "$expect_a" "${env_a[@]}"
-  check "osao-lammps on B names its renderer" renderer_said "$side/said_b" "$expect_b" "${env_b[@]}"
+  [ -n "$references" ] || check "osao-lammps on A names its renderer" renderer_said "$side/said_a" "$expect_a" "${env_a[@]}"
+  [ "${env_b[0]}" = reference ] || check "osao-lammps on B names its renderer" renderer_said "$side/said_b" "$expect_b" "${env_b[@]}"
   rm -rf "$side/said_a" "$side/said_b"
   for s in "${scenes[@]}"; do
     IFS='|' read -r name deck keys extra <<<"$s"
     extra_lines=${s#*|*|*|}  # the deck lines, '|'-separated as run_stock.cmake takes them
+    if [ -n "$references" ]; then  # the bundle's pictures: B alone, into the folder given
+      check "render $name on B" render_scene "$side/scenes/$name/b" "$deck" "$keys" "$extra_lines" "$expect_b" "${env_b[@]}" &&
+        cp "$side/scenes/$name/b/frame.000000000.png" "$references/$name.png"
+      continue
+    fi
     check "render $name on A" render_scene "$side/scenes/$name/a" "$deck" "$keys" "$extra_lines" "$expect_a" "${env_a[@]}"
-    check "render $name on B" render_scene "$side/scenes/$name/b" "$deck" "$keys" "$extra_lines" "$expect_b" "${env_b[@]}"
+    if [ "${env_b[0]}" = reference ]; then
+      check "$name on B: the bundle's picture" take_reference "$name"
+    else
+      check "render $name on B" render_scene "$side/scenes/$name/b" "$deck" "$keys" "$extra_lines" "$expect_b" "${env_b[@]}"
+    fi
     if [ -f "$side/scenes/$name/a/frame.000000000.png" ] && [ -f "$side/scenes/$name/b/frame.000000000.png" ]; then
       check "compare $name (A against B)" compare_scene "$name"
       cp "$side/scenes/$name/a/frame.000000000.png" "$side/diff/$name.a.png"
@@ -251,6 +374,12 @@ else
   done
   [ $tiny = yes ] || tar -C "$side" -czf "$side/scenes.tar.gz" scenes  # every frame and log
   rm -rf "$side/scenes"
+fi
+
+if [ -n "$references" ]; then
+  grep '^FAIL' "$checks" >&2 && fail "a reference could not be drawn (logs: $side/logs)"
+  say "the scenes drawn on $expect_b into $references"
+  exit 0
 fi
 
 # ---- 4. Timings on device A -----------------------------------------------------------------
@@ -289,10 +418,11 @@ card=$(nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv,nohe
 failed=$(grep -c '^FAIL' "$checks")
 passed=$(grep -c '^PASS' "$checks")
 {
-  echo "## bench/gpu.sh on $(hostname): ${card:-no nvidia-smi (no NVIDIA driver)}"
+  echo "## bench/gpu.sh on $(cat /proc/sys/kernel/hostname): ${card:-no nvidia-smi (no NVIDIA driver)}"
   echo
   echo "- Date: $(date -u '+%Y-%m-%d %H:%M UTC'); wall time $(($(date +%s) - started)) s; CPU: $(nproc) cores, $(sed -n 's/^model name\s*: //p' /proc/cpuinfo | head -1)"
-  echo "- Command: \`bench/gpu.sh $*\`; commit $(git rev-parse --short HEAD 2>/dev/null || echo unknown)$(git diff --quiet HEAD 2>/dev/null || echo ' (with changes)')"
+  echo "- Command: \`bench/gpu.sh $*\`; commit $commit"
+  [ -n "$bundle_note" ] && echo "- Built elsewhere: $bundle_note"
   not_gpu=""
   [ $gpu = no ] && not_gpu="; NOT A GPU (--allow-any)"
   echo "- Device A (tests, scenes, timings): ${renderer_a}${not_gpu}"
@@ -301,7 +431,7 @@ passed=$(grep -c '^PASS' "$checks")
   echo "  device that cannot be opened is an error, not a fallback."
   echo "- Pictures: A against B within $tol per channel (8-bit) on all but $max_permille per mille"
   echo "  of the pixels ($max_pixels of ${w}x${h}); every differing pixel drawn in gpu_run/diff/NAME.diff.png"
-  echo "- Load before: $(uptime | sed 's/.*load average: //')"
+  echo "- Load before: $(cut -d' ' -f1-3 /proc/loadavg)"
   echo
   echo "### Checks: $passed passed, $failed failed"
   echo

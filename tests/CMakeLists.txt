@@ -2,24 +2,26 @@ find_package(GTest REQUIRED)
 
 # The one picture comparison (a tolerance, and a diff image and report on failure) that every
 # image test uses, the gtest executables and image_check alike.
+# PNG through libpng, not OpenImageIO: without OpenImageIO's ~260 libraries these tests and
+# tools travel to a GPU machine in bench/gpu.sh's bundle.
+find_package(PNG REQUIRED)
 add_library(osao_image_compare STATIC image_compare.cpp)
-target_link_libraries(osao_image_compare PUBLIC OpenImageIO::OpenImageIO)
+target_link_libraries(osao_image_compare PUBLIC PNG::PNG)
 target_include_directories(osao_image_compare PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 # Compares and checks frames written by the MPI and LAMMPS tests.
 add_executable(image_check image_check.cpp)
-target_link_libraries(image_check PRIVATE osao_image_compare OpenImageIO::OpenImageIO)
+target_link_libraries(image_check PRIVATE osao_image_compare)
 # Compares a LAMMPS ellipsoid run's picture with its dump (adaptor/lammps/CMakeLists.txt).
 add_executable(ellipsoid_check ellipsoid_check.cpp)
-target_link_libraries(ellipsoid_check PRIVATE OpenImageIO::OpenImageIO)
+target_link_libraries(ellipsoid_check PRIVATE osao_image_compare)
 include(GoogleTest)
 
 # One executable per label, so `ctest -L gl` runs the GL tests in one process (one context).
 function(osao_test name label)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE osao_tools osao_adaptor osao_render GTest::gtest
-    GTest::gtest_main
-    OpenImageIO::OpenImageIO)  # the tests read pictures back (test_util.h)
+    GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/bench ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     OSAO_RENDER_TOOL="$<TARGET_FILE:osao-render>"
@@ -47,6 +49,11 @@ target_compile_definitions(gl_tests PRIVATE OSAO_GOLDEN="${CMAKE_CURRENT_SOURCE_
 
 osao_test(adaptor_tests adaptor test_api.cpp test_bad_particles.cpp test_faults.cpp
   test_stream.cpp test_run.cpp test_read_back.cpp)
+target_link_libraries(adaptor_tests PRIVATE OpenImageIO::OpenImageIO)  # EXR read back (float)
+# EXR, TIFF and JPEG read back through OpenImageIO: its own label, so that `ctest -L gl` runs
+# without it (bench/gpu.sh's bundle does not carry it).
+osao_test(oiio_tests oiio test_formats.cpp)
+target_link_libraries(oiio_tests PRIVATE OpenImageIO::OpenImageIO)
 if(TARGET md_argon)
   # The faults tests run the MD example as a simulation a user runs.
   target_compile_definitions(adaptor_tests PRIVATE OSAO_MD_ARGON="$<TARGET_FILE:md_argon>")

@@ -2,7 +2,6 @@
 // simulation holds them, a context, what osao reported, and what a frame's files hold.
 #pragma once
 
-#include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
 #include <cstdint>

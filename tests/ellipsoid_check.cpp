@@ -5,7 +5,7 @@
 // DUMP: `dump custom` of id type x y z and compute property/atom shapex shapey shapez quatw
 // quati quatj quatk. The picture's scale and offset are fitted to the particles' extent, so the
 // check does not depend on the framing; particles must not touch (a dilute step).
-#include <OpenImageIO/imageio.h>
+#include "image_compare.h"
 
 #include <algorithm>
 #include <cmath>
@@ -95,15 +95,14 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: ellipsoid_check IMAGE DUMP\n");
     return 2;
   }
-  auto in = OIIO::ImageInput::open(argv[1]);
+  osao::test::Picture picture = osao::test::read_rgb(argv[1]);
   std::vector<Atom> atoms;
-  if (!in || !read_dump(argv[2], atoms)) {
-    std::fprintf(stderr, "ellipsoid_check: cannot read %s or %s\n", argv[1], argv[2]);
+  if (picture.width == 0 || !read_dump(argv[2], atoms)) {
+    std::fprintf(stderr, "ellipsoid_check: cannot read %s (a PNG file) or %s\n", argv[1], argv[2]);
     return 1;
   }
-  const int w = in->spec().width, h = in->spec().height;
-  std::vector<unsigned char> px(size_t(w) * h * 3);
-  in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, px.data());
+  const int w = picture.width, h = picture.height;
+  const std::vector<unsigned char>& px = picture.data;
   std::vector<Blob> blobs = blobs_of(px, w, h);
   if (blobs.size() != atoms.size()) {
     std::fprintf(stderr, "%zu blobs in %s for %zu atoms: is every atom in view, none touching?\n",

@@ -2,27 +2,26 @@
 //   image_check nonblank FILE...   each image has at least 0.5 % of its pixels lit
 //                                         and is not one colour
 //   image_check same A B TOL MAX   at most MAX pixels differ by more than TOL (0..255)
-#include <OpenImageIO/imageio.h>
-
 #include "image_compare.h"
 
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace {
 
 bool read(const char* path, std::vector<unsigned char>& px, int& w, int& h) {
-  auto in = OIIO::ImageInput::open(path);
-  if (!in) {
-    std::fprintf(stderr, "image_check: cannot read %s\n", path);
+  osao::test::Picture p = osao::test::read_rgb(path);
+  if (p.width == 0) {
+    std::fprintf(stderr, "image_check: cannot read %s (a PNG file)\n", path);
     return false;
   }
-  w = in->spec().width, h = in->spec().height;
-  px.assign(size_t(w) * h * 3, 0);
-  return in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, px.data());
+  w = p.width, h = p.height;
+  px = std::move(p.data);
+  return true;
 }
 
 }  // namespace

@@ -1,23 +1,15 @@
 #include "image_compare.h"
 
-#include <OpenImageIO/imagebuf.h>
-#include <OpenImageIO/imagebufalgo.h>
-#include <OpenImageIO/imageio.h>
+#include <png.h>
 
 #include <algorithm>
-#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
+#include <utility>
 
 namespace osao::test {
 namespace {
-
-OIIO::ImageBuf buffer_of(const Picture& p) {
-  OIIO::ImageBuf b(OIIO::ImageSpec(p.width, p.height, p.channels, OIIO::TypeDesc::UINT8));
-  b.set_pixels(b.roi(), OIIO::TypeDesc::UINT8, p.data.data());
-  return b;
-}
 
 std::string size_of(const Picture& p) {
   return std::to_string(p.width) + "x" + std::to_string(p.height) + "x" +
@@ -46,10 +38,7 @@ bool write_diff(const Picture& e, const Picture& a, int rgb, Tolerance tol, int 
       o[0] = o[1] = o[2] = uint8_t(grey / rgb / 4);
     }
   }
-  auto png = OIIO::ImageOutput::create(file);
-  if (!png || !png->open(file, OIIO::ImageSpec(e.width, e.height, 3, OIIO::TypeDesc::UINT8)))
-    return false;
-  return png->write_image(OIIO::TypeDesc::UINT8, out.data()) && png->close();
+  return write_png(file, Picture{e.width, e.height, 3, std::move(out)});
 }
 
 ImageComparison compare_named(const Picture& e, const Picture& a, Tolerance tol,
@@ -65,22 +54,25 @@ ImageComparison compare_named(const Picture& e, const Picture& a, Tolerance tol,
                           e.height == a.height && e.channels >= 3 && a.channels >= 3;
   if (comparable) {
     const int rgb = 3;  // alpha, where there is one, is not part of what a test shows
-    // Channel values read as k/255: a threshold half a unit above `channel` counts exactly the
-    // differences over it, free of float rounding.
-    const float fail = (float(tol.channel) + 0.5f) / 255.f;
-    OIIO::ROI roi(0, e.width, 0, e.height, 0, 1, 0, rgb);
-    const OIIO::ImageBufAlgo::CompareResults c =
-        OIIO::ImageBufAlgo::compare(buffer_of(e), buffer_of(a), fail, fail, roi);
-    r.over = c.nfail;
-    r.largest = int(std::lround(c.maxerror * 255));
-    if (r.largest > 0) r.worst_x = c.maxx, r.worst_y = c.maxy;
-    // (c.error is not read: OpenImageIO 2.4 sets it whenever a pixel fails, and the sizes and
-    // channels were checked above.)
+    double sum = 0;
+    for (int y = 0; y < e.height; ++y)
+      for (int x = 0; x < e.width; ++x) {
+        const size_t p = size_t(y) * e.width + x;
+        int d = 0;
+        for (int c = 0; c < rgb; ++c) {
+          const int dc =
+              std::abs(int(e.data[p * e.channels + c]) - int(a.data[p * a.channels + c]));
+          sum += dc;
+          d = std::max(d, dc);
+        }
+        if (d > tol.channel) ++r.over;
+        if (d > r.largest) r.largest = d, r.worst_x = x, r.worst_y = y;
+      }
     r.passed = r.over <= tol.pixels;
     report << "over it:   " << r.over << " of " << size_t(e.width) * e.height << " pixels\n"
            << "largest:   " << r.largest;
     if (r.largest > 0) report << " at x " << r.worst_x << ", y " << r.worst_y << " (from top left)";
-    report << "\nmean:      " << c.meanerror * 255 << " per channel\n";
+    report << "\nmean:      " << sum / (double(e.width) * e.height * rgb) << " per channel\n";
     if (r.passed) {
       r.message = actual_name + " matches " + expected_name;
       return r;
@@ -98,14 +90,42 @@ ImageComparison compare_named(const Picture& e, const Picture& a, Tolerance tol,
 
 }  // namespace
 
+// libpng's simplified interface: a grey or palette file comes back as RGB, one with alpha as
+// RGBA, 16-bit channels as 8-bit. (Not OpenImageIO: its libraries, ~400 MB with everything
+// Debian builds it with, would have to travel with the tests to a GPU machine; bench/gpu.sh.)
 Picture read_picture(const std::filesystem::path& file) {
-  auto in = OIIO::ImageInput::open(file.string());
-  if (!in) return {};
-  const OIIO::ImageSpec& s = in->spec();
-  Picture p{s.width, s.height, s.nchannels, {}};
-  p.data.resize(size_t(s.width) * s.height * s.nchannels);
-  if (!in->read_image(0, 0, 0, s.nchannels, OIIO::TypeDesc::UINT8, p.data.data())) return {};
+  png_image im{};
+  im.version = PNG_IMAGE_VERSION;
+  if (!png_image_begin_read_from_file(&im, file.c_str())) return {};
+  const bool alpha = im.format & PNG_FORMAT_FLAG_ALPHA;
+  im.format = alpha ? PNG_FORMAT_RGBA : PNG_FORMAT_RGB;
+  Picture p{int(im.width), int(im.height), alpha ? 4 : 3, {}};
+  p.data.resize(PNG_IMAGE_SIZE(im));
+  if (!png_image_finish_read(&im, nullptr, p.data.data(), 0, nullptr)) {
+    png_image_free(&im);
+    return {};
+  }
   return p;
+}
+
+Picture read_rgb(const std::filesystem::path& file) {
+  Picture p = read_picture(file);
+  if (p.channels == 4) {
+    for (size_t i = 0; i < size_t(p.width) * p.height; ++i)
+      for (int c = 0; c < 3; ++c) p.data[3 * i + c] = p.data[4 * i + c];
+    p.data.resize(size_t(p.width) * p.height * 3);
+    p.channels = 3;
+  }
+  return p;
+}
+
+bool write_png(const std::filesystem::path& file, const Picture& p) {
+  if (p.channels != 3 && p.channels != 4) return false;
+  png_image im{};
+  im.version = PNG_IMAGE_VERSION;
+  im.width = png_uint_32(p.width), im.height = png_uint_32(p.height);
+  im.format = p.channels == 4 ? PNG_FORMAT_RGBA : PNG_FORMAT_RGB;
+  return png_image_write_to_file(&im, file.c_str(), 0, p.data.data(), 0, nullptr) != 0;
 }
 
 ImageComparison compare_pictures(const Picture& expected, const Picture& actual, Tolerance tol,

@@ -32,8 +32,14 @@ struct ImageComparison {
   std::string message;             // one paragraph for a test's output; names the files written
 };
 
-// Reads a picture file (any format OpenImageIO reads) as 8-bit; empty (width 0) if it cannot.
+// Reads a PNG file as 8-bit RGB or RGBA; empty (width 0) if it cannot.
 Picture read_picture(const std::filesystem::path& file);
+
+// The same as RGB alone (alpha dropped).
+Picture read_rgb(const std::filesystem::path& file);
+
+// Writes an RGB or RGBA picture as a PNG file; false if it cannot.
+bool write_png(const std::filesystem::path& file, const Picture& p);
 
 // Compares `actual` with `expected`. On failure writes `stem`.diff.png and `stem`.report.txt.
 ImageComparison compare_pictures(const Picture& expected, const Picture& actual, Tolerance tol,

@@ -1,6 +1,5 @@
 // For the same atoms, view, zoom, centre, up and size, the spheres land on the same pixels as in
 // a picture from LAMMPS `dump image` (Debian's lmp, run here): the silhouettes are compared.
-#include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 #include <array>
 
@@ -28,12 +27,9 @@ struct Case {
 };
 
 std::vector<uint8_t> read_rgb(const std::string& path, int& w, int& h) {
-  auto in = OIIO::ImageInput::open(path);
-  if (!in) return {};
-  w = in->spec().width, h = in->spec().height;
-  std::vector<uint8_t> px(size_t(w) * h * 3);
-  in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, px.data());
-  return px;
+  test::Picture p = test::read_rgb(path);
+  w = p.width, h = p.height;
+  return p.data;
 }
 
 // Pure blue, the background of these pictures, cannot be a lit red or green atom (the highlight

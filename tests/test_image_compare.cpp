@@ -2,8 +2,6 @@
 // pixel is off, and pass when the difference is within what the test allows.
 #include <gtest/gtest.h>
 
-#include <OpenImageIO/imageio.h>
-
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -30,10 +28,7 @@ Picture gradient() {
 }
 
 void write(const Picture& p, const fs::path& file) {
-  auto out = OIIO::ImageOutput::create(file.string());
-  ASSERT_TRUE(out && out->open(file.string(), OIIO::ImageSpec(p.width, p.height, p.channels,
-                                                              OIIO::TypeDesc::UINT8)));
-  ASSERT_TRUE(out->write_image(OIIO::TypeDesc::UINT8, p.data.data()) && out->close());
+  ASSERT_TRUE(test::write_png(file, p)) << file;
 }
 
 std::string text_of(const fs::path& file) {

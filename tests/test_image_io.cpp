@@ -1,5 +1,4 @@
 // Image files: formats, channels, and atomic writes that leave no partial or temporary file.
-#include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -14,43 +13,27 @@ namespace {
 
 namespace fs = std::filesystem;
 
-FrameImage gradient(int w, int h) {
-  FrameImage im;
-  im.width = w, im.height = h;
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      for (uint8_t v : {uint8_t(x), uint8_t(y), uint8_t(x + y), uint8_t(255)}) im.rgba.push_back(v);
-      im.depth.push_back(float(x) * 0.5f);
-      im.ambient.push_back(float(y) / h);
-    }
-  return im;
-}
-
 int entries(const fs::path& d) {
   return int(std::distance(fs::directory_iterator(d), fs::directory_iterator()));
 }
 
 TEST(ImageIo, PngRoundTripsExactly) {
   fs::path d = test::fresh_dir("io_png");
-  FrameImage im = gradient(37, 21);
+  FrameImage im = test::gradient(37, 21);
   write_image((d / "a.png").string(), im);
-  auto in = OIIO::ImageInput::open((d / "a.png").string());
-  ASSERT_TRUE(in);
-  const auto& spec = in->spec();
-  ASSERT_EQ(spec.width, 37);
-  ASSERT_EQ(spec.height, 21);
-  std::vector<uint8_t> px(size_t(37) * 21 * spec.nchannels);
-  ASSERT_TRUE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT8, px.data()));
+  const test::Picture p = test::read_picture(d / "a.png");
+  ASSERT_EQ(p.width, 37);
+  ASSERT_EQ(p.height, 21);
   for (size_t i = 0; i < size_t(37) * 21; ++i)
-    for (int c = 0; c < 3; ++c) ASSERT_EQ(px[i * spec.nchannels + c], im.rgba[i * 4 + c]);
+    for (int c = 0; c < 3; ++c) ASSERT_EQ(p.data[i * p.channels + c], im.rgba[i * 4 + c]);
   EXPECT_EQ(entries(d), 1);  // no temporary file left behind
 }
 
 // osao's PNG encoder (png_encode.cpp) at every deflate level it writes: the same pixels,
-// read back by OpenImageIO (libpng), and smaller files at higher levels.
+// read back by libpng, and smaller files at higher levels.
 TEST(ImageIo, PngIsLosslessAtEveryLevelAndFilter) {
   fs::path d = test::fresh_dir("io_png_levels");
-  FrameImage im = gradient(301, 77);  // odd sizes: rows that are not a multiple of anything
+  FrameImage im = test::gradient(301, 77);  // odd sizes: rows that are not a multiple of anything
   for (size_t i = 0; i < im.rgba.size(); i += 4 * 7) im.rgba[i] = uint8_t(i * 31);  // some noise
   size_t stored = 0, smallest = 0;
   for (int level : {0, 1, 6, 12}) {
@@ -80,7 +63,7 @@ TEST(ImageIo, PngIsLosslessAtEveryLevelAndFilter) {
 // frames hold: a black background, flat discs, rows equal to the one above, runs longer than a
 // match (86 pixels), noise, alpha that must be dropped before comparing; and a 1x1 frame, and one
 // too wide for matches against the row above (a row beyond deflate's 32 KiB window). Decoded by
-// libpng (OpenImageIO), every pixel must come back; it must beat storing by far on the frame,
+// libpng, every pixel must come back; it must beat storing by far on the frame,
 // and stay within 1.5x of libdeflate's level 1.
 TEST(ImageIo, PngRunLengthIsLossless) {
   fs::path d = test::fresh_dir("io_png_runs");
@@ -122,49 +105,9 @@ TEST(ImageIo, PngRunLengthIsLossless) {
   }
 }
 
-TEST(ImageIo, ExrCarriesDepthAndAmbientChannels) {
-  fs::path d = test::fresh_dir("io_exr");
-  FrameImage im = gradient(16, 8);
-  ImageWriteOptions o;
-  o.depth_channel = o.ambient_channel = true;
-  write_image((d / "a.exr").string(), im, o);
-  auto in = OIIO::ImageInput::open((d / "a.exr").string());
-  ASSERT_TRUE(in);
-  const auto& spec = in->spec();
-  std::vector<std::string> names(spec.channelnames.begin(), spec.channelnames.end());
-  // OpenEXR stores channels sorted by name.
-  std::sort(names.begin(), names.end());
-  EXPECT_EQ(names, (std::vector<std::string>{"A", "AO", "B", "G", "R", "Z"}));
-  std::vector<float> px(size_t(16) * 8 * spec.nchannels);
-  ASSERT_TRUE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, px.data()));
-  int z = spec.channelindex("Z"), ao = spec.channelindex("AO");
-  ASSERT_GE(z, 0);
-  ASSERT_GE(ao, 0);
-  EXPECT_FLOAT_EQ(px[size_t(3 * 16 + 5) * spec.nchannels + z], 2.5f);
-  EXPECT_FLOAT_EQ(px[size_t(3 * 16 + 5) * spec.nchannels + ao], 3.0f / 8);
-}
-
-TEST(ImageIo, JpegAndTiffAreWritten) {
-  fs::path d = test::fresh_dir("io_other");
-  FrameImage im = gradient(20, 10);
-  write_image((d / "a.jpg").string(), im);
-  // The size returned is the file's (frames are encoded in memory, then written).
-  const size_t bytes = write_image((d / "a.tif").string(), im);
-  EXPECT_EQ(bytes, fs::file_size(d / "a.tif"));
-  EXPECT_GT(fs::file_size(d / "a.jpg"), 100u);
-  // TIFF seeks back while it writes: the file read back holds the very pixels.
-  auto in = OIIO::ImageInput::open((d / "a.tif").string());
-  ASSERT_TRUE(in);
-  ASSERT_EQ(in->spec().nchannels, 3);
-  std::vector<uint8_t> px(20 * 10 * 3);
-  ASSERT_TRUE(in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, px.data()));
-  for (size_t i = 0; i < 200; ++i)
-    for (int c = 0; c < 3; ++c) ASSERT_EQ(px[3 * i + c], im.rgba[4 * i + c]) << i;
-}
-
 TEST(ImageIo, FailuresSayWhyAndLeaveNothing) {
   fs::path d = test::fresh_dir("io_fail");
-  FrameImage im = gradient(8, 8);
+  FrameImage im = test::gradient(8, 8);
   try {
     write_image((d / "missing_dir" / "a.png").string(), im);
     FAIL() << "no error for a missing directory";

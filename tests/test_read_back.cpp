@@ -29,7 +29,12 @@ using osao::test::manifest_files;
 
 // Every channel of an image file as floats (the EXR's colour, Z and AO); empty if unreadable.
 std::vector<float> channels(const fs::path& file) {
-  return osao::test::image_channels<float>(file, OIIO::TypeDesc::FLOAT);
+  auto in = OIIO::ImageInput::open(file.string());
+  if (!in) return {};
+  const OIIO::ImageSpec& spec = in->spec();
+  std::vector<float> v(size_t(spec.width) * spec.height * spec.nchannels);
+  in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, v.data());
+  return v;
 }
 
 // NaN (the AO channel's background) equals NaN here: the pictures are compared bit for bit.

@@ -1,6 +1,5 @@
 // osao-render as a user runs it: files in, images out, and clear messages when something is
 // wrong, never a crash.
-#include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -56,10 +55,10 @@ TEST(Tool, RendersEveryFrameOfADump) {
                                (d / "out" / "img.*.png").string() + "'");
   ASSERT_EQ(r.status, 0) << r.output;
   for (const char* name : {"img.000000000.png", "img.000000100.png", "img.000000200.png"}) {
-    auto in = OIIO::ImageInput::open((d / "out" / name).string());
-    ASSERT_TRUE(in) << name << "\n" << r.output;
-    EXPECT_EQ(in->spec().width, 96);
-    EXPECT_EQ(in->spec().height, 64);
+    const test::Picture p = test::read_picture(d / "out" / name);
+    ASSERT_GT(p.width, 0) << name << "\n" << r.output;
+    EXPECT_EQ(p.width, 96);
+    EXPECT_EQ(p.height, 64);
   }
   EXPECT_NE(r.output.find("step 200: 27 particles"), std::string::npos) << r.output;
 }
@@ -179,15 +178,15 @@ TEST(Tool, ADeckFileGivesItsKeywordsAndTheCommandLineOverridesThem) {
   const std::string cd = "cd '" + d.string() + "' && ";
   ToolRun r = run_tool(cd, "a.dump deck r.deck output 'd.*.png'");
   ASSERT_EQ(r.status, 0) << r.output;
-  auto in = OIIO::ImageInput::open((d / "d.000000000.png").string());
-  ASSERT_TRUE(in) << r.output;
-  EXPECT_EQ(in->spec().width, 100);
-  EXPECT_EQ(in->spec().height, 80);
+  test::Picture p = test::read_picture(d / "d.000000000.png");
+  ASSERT_GT(p.width, 0) << r.output;
+  EXPECT_EQ(p.width, 100);
+  EXPECT_EQ(p.height, 80);
   r = run_tool(cd, "a.dump deck r.deck size 60 40 output 'e.*.png'");
   ASSERT_EQ(r.status, 0) << r.output;
-  in = OIIO::ImageInput::open((d / "e.000000000.png").string());
-  ASSERT_TRUE(in) << r.output;
-  EXPECT_EQ(in->spec().width, 60);
+  p = test::read_picture(d / "e.000000000.png");
+  ASSERT_GT(p.width, 0) << r.output;
+  EXPECT_EQ(p.width, 60);
   auto refused = [&](const std::string& args, const std::string& why) {
     const ToolRun r = run_tool(cd, args);
     EXPECT_EQ(r.status, 2) << args;
@@ -245,19 +244,6 @@ TEST(Tool, BadParticlesAreSkippedAndSaidPerFrame) {
   size_t first = r.output.find(unknown);
   EXPECT_NE(first, std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("type outside", first + unknown.size()), std::string::npos) << r.output;
-}
-
-TEST(Tool, ExrCarriesTheAmbientAndDepthChannels) {
-  fs::path d = test::fresh_dir("tool_exr");
-  write_dump(d / "a.dump", 1);
-  ToolRun r =
-      run_tool("", (d / "a.dump").string() + " size 64 64 ao_channel yes depth yes output '" +
-                       (d / "f.*.exr").string() + "'");
-  ASSERT_EQ(r.status, 0) << r.output;
-  auto in = OIIO::ImageInput::open((d / "f.000000000.exr").string());
-  ASSERT_TRUE(in);
-  EXPECT_GE(in->spec().channelindex("AO"), 0);
-  EXPECT_GE(in->spec().channelindex("Z"), 0);
 }
 
 TEST(Tool, MalformedFileNamesFileAndLine) {

@@ -1,7 +1,6 @@
 // Shared pieces of the tests: one renderer per process, and small image helpers.
 #pragma once
 
-#include <OpenImageIO/imageio.h>
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <unistd.h>
@@ -107,15 +106,18 @@ inline osao_particles particles_of(const std::vector<double>& xyz,
   return p;
 }
 
-// Every channel of an image file as `type` (T's), empty if it cannot be read.
-template <class T>
-std::vector<T> image_channels(const std::filesystem::path& file, OIIO::TypeDesc type) {
-  auto in = OIIO::ImageInput::open(file.string());
-  if (!in) return {};
-  const auto& spec = in->spec();
-  std::vector<T> v(size_t(spec.width) * spec.height * spec.nchannels);
-  in->read_image(0, 0, 0, spec.nchannels, type, v.data());
-  return v;
+// A frame whose every pixel differs from its neighbours: colour (x, y, x + y), depth x / 2,
+// ambient y / h; for the image writers' round trips.
+inline FrameImage gradient(int w, int h) {
+  FrameImage im;
+  im.width = w, im.height = h;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      for (uint8_t v : {uint8_t(x), uint8_t(y), uint8_t(x + y), uint8_t(255)}) im.rgba.push_back(v);
+      im.depth.push_back(float(x) * 0.5f);
+      im.ambient.push_back(float(y) / h);
+    }
+  return im;
 }
 
 // A rendered frame as a picture for compare_pictures (its colour; alpha is not compared).
@@ -137,9 +139,9 @@ inline ImageComparison compare_frames(const FrameImage& expected, const FrameIma
   return r;
 }
 
-// The 8-bit pixels of an image file (empty if it cannot be read).
+// The 8-bit pixels of a PNG file, RGB or RGBA as the file has them (empty if it cannot be read).
 inline std::vector<uint8_t> pixels(const std::filesystem::path& file) {
-  return image_channels<uint8_t>(file, OIIO::TypeDesc::UINT8);
+  return read_picture(file).data;
 }
 
 }  // namespace osao::test

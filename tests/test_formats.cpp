@@ -1,0 +1,85 @@
+// The formats other than PNG, which osao writes through OpenImageIO (a module loaded when a
+// frame needs it, stream/image_oiio.cpp) and these tests read back through it. Apart from the
+// other tests so that those run without OpenImageIO's libraries (~400 MB with what Debian builds
+// it with), as on a GPU machine that bench/gpu.sh's bundle reaches.
+#include <OpenImageIO/imageio.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+#include "stream/image_io.h"
+#include "test_util.h"
+
+namespace osao {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(Formats, ExrCarriesDepthAndAmbientChannels) {
+  fs::path d = test::fresh_dir("io_exr");
+  FrameImage im = test::gradient(16, 8);
+  ImageWriteOptions o;
+  o.depth_channel = o.ambient_channel = true;
+  write_image((d / "a.exr").string(), im, o);
+  auto in = OIIO::ImageInput::open((d / "a.exr").string());
+  ASSERT_TRUE(in);
+  const auto& spec = in->spec();
+  std::vector<std::string> names(spec.channelnames.begin(), spec.channelnames.end());
+  // OpenEXR stores channels sorted by name.
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(names, (std::vector<std::string>{"A", "AO", "B", "G", "R", "Z"}));
+  std::vector<float> px(size_t(16) * 8 * spec.nchannels);
+  ASSERT_TRUE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, px.data()));
+  int z = spec.channelindex("Z"), ao = spec.channelindex("AO");
+  ASSERT_GE(z, 0);
+  ASSERT_GE(ao, 0);
+  EXPECT_FLOAT_EQ(px[size_t(3 * 16 + 5) * spec.nchannels + z], 2.5f);
+  EXPECT_FLOAT_EQ(px[size_t(3 * 16 + 5) * spec.nchannels + ao], 3.0f / 8);
+}
+
+TEST(Formats, JpegAndTiffAreWritten) {
+  fs::path d = test::fresh_dir("io_other");
+  FrameImage im = test::gradient(20, 10);
+  write_image((d / "a.jpg").string(), im);
+  // The size returned is the file's (frames are encoded in memory, then written).
+  const size_t bytes = write_image((d / "a.tif").string(), im);
+  EXPECT_EQ(bytes, fs::file_size(d / "a.tif"));
+  EXPECT_GT(fs::file_size(d / "a.jpg"), 100u);
+  // TIFF seeks back while it writes: the file read back holds the very pixels.
+  auto in = OIIO::ImageInput::open((d / "a.tif").string());
+  ASSERT_TRUE(in);
+  ASSERT_EQ(in->spec().nchannels, 3);
+  std::vector<uint8_t> px(20 * 10 * 3);
+  ASSERT_TRUE(in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, px.data()));
+  for (size_t i = 0; i < 200; ++i)
+    for (int c = 0; c < 3; ++c) ASSERT_EQ(px[3 * i + c], im.rgba[4 * i + c]) << i;
+}
+
+// osao-render writing an EXR: the ambient and depth channels come out as named channels.
+TEST(Formats, TheToolWritesExrWithTheAmbientAndDepthChannels) {
+  fs::path d = test::fresh_dir("formats_tool_exr");
+  std::ofstream(d / "a.dump")
+      << "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS pp pp "
+         "pp\n0 3\n0 3\n0 3\nITEM: ATOMS id type x y z\n1 1 1 1 1\n2 2 2 2 "
+         "2\n";
+  const std::string command = "cd '" + d.string() +
+                              "' && " OSAO_RENDER_TOOL
+                              " a.dump size 64 64 ao_channel yes depth yes output 'f.*.exr' "
+                              ">tool.log 2>&1 </dev/null";
+  if (std::system(command.c_str()) != 0) {
+    std::ifstream log(d / "tool.log");
+    FAIL() << std::string(std::istreambuf_iterator<char>(log), {});
+  }
+  auto in = OIIO::ImageInput::open((d / "f.000000000.exr").string());
+  ASSERT_TRUE(in);
+  EXPECT_GE(in->spec().channelindex("AO"), 0);
+  EXPECT_GE(in->spec().channelindex("Z"), 0);
+}
+
+}  // namespace
+}  // namespace osao
