@@ -81,6 +81,11 @@ if(OSAO_BUILD_TESTS)
   # gpu.sh's flow on whatever renderer this machine has, with this build.
   osao_bench_run(gpu_script ${CMAKE_COMMAND} -E env BUILD=${PROJECT_BINARY_DIR} OUT=${bench_out}/gpu
     ${CMAKE_CURRENT_SOURCE_DIR}/gpu.sh --allow-any --tiny)
+  # The bundle a GPU machine without osao's dependencies gets (gpu_bundle.sh, of this build),
+  # then gpu.sh's flow from it, its pictures compared with those the bundle carries.
+  osao_bench_run(gpu_bundle ${CMAKE_COMMAND} -E env BUILD=${PROJECT_BINARY_DIR}
+    BUNDLE_ROOT=${bench_out}/gpu_bundle_root OUT=${bench_out}/gpu_bundle
+    ${CMAKE_CURRENT_SOURCE_DIR}/gpu_bundle_check.sh ${bench_out}/gpu-bundle.tar.gz)
   if(OSAO_MPIEXEC)
     osao_bench_run(composite ${OSAO_MPIEXEC} --allow-run-as-root --oversubscribe -n 2
       $<TARGET_FILE:composite_bench> 1)

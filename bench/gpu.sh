@@ -138,6 +138,13 @@ if [ -n "$bundle" ]; then
       say "EGL vendor files: $__EGL_VENDOR_LIBRARY_FILENAMES"
     fi
   fi
+  # OpenMPI refuses to start, even on one node and as a singleton (a program run without
+  # mpiexec, as lmp is), when its remote launcher (ssh, rsh) is not on PATH, though it never
+  # calls it here: an image without ssh gets a program that exists.
+  if [ -z "${OMPI_MCA_plm_rsh_agent:-}" ] && ! command -v ssh >/dev/null && ! command -v rsh >/dev/null; then
+    export OMPI_MCA_plm_rsh_agent=false
+    say "no ssh or rsh: OMPI_MCA_plm_rsh_agent=false (OpenMPI launches on this node only)"
+  fi
   reference_dir=$broot/references
   bundle_note="bundle $(basename "$bundle") ($(ls "$active" | wc -l) of its libraries used; linked: ${placed[*]:-none})"
 fi
@@ -208,6 +215,7 @@ if [ $gpu = yes ]; then
     env_b=() renderer_b=""
   fi
 elif [ -n "$references" ]; then
+  env_a=() renderer_a=""
   env_b=(env OSAO_EGL_DEVICE=$sw) renderer_b=$sw_renderer
 else
   env_a=(env ${sw:+OSAO_EGL_DEVICE=$sw}) renderer_a=${sw_renderer:-$first_renderer}
@@ -441,6 +449,11 @@ passed=$(grep -c '^PASS' "$checks")
   cat "$numbers"
 } >"$result"
 cat "$result"
+# The device tool brings back at most 8 files from $OUT: the logs, pictures and differences go
+# back as one archive there.
+if [ -n "${OUT:-}" ]; then
+  tar -C "$out_dir" -czf "$out_dir/gpu_run.tar.gz" gpu_run && rm -rf "$side" && side=$out_dir/gpu_run.tar.gz
+fi
 say "results in $result, logs and difference images in $side ($(($(date +%s) - started)) s)"
 if [ "$failed" -gt 0 ]; then
   say "$failed check(s) failed: the table in $result names each and its log"

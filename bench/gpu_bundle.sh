@@ -104,7 +104,9 @@ rm -rf "$root/root/usr/lib/x86_64-linux-gnu/openmpi/lib/"{pkgconfig,*.mod,mpi.ja
 : >"$root/elves"
 while IFS= read -r f; do
   elf "$f" || continue
-  if ldd "$f" 2>/dev/null | grep -q 'libOpenImageIO'; then
+  # Left out: what links OpenImageIO, and what does not load here either (a test's installed
+  # copy whose libraries are elsewhere).
+  if ldd "$f" 2>/dev/null | grep -q 'libOpenImageIO\|not found'; then
     echo "${f#$build/}" >>"$root/left_out"
   else
     echo "$f" >>"$root/elves"
@@ -140,7 +142,7 @@ rm -rf "$root/references-run"
   echo "source: $source_dir"
   echo "references: $(cat "$root/references/renderer.txt")"
   echo "places: ${places[*]}"
-  echo "left out (they link OpenImageIO): $(tr '\n' ' ' <"$root/left_out")"
+  echo "left out (they link OpenImageIO or do not load here): $(sort -u "$root/left_out" | tr '\n' ' ')"
 } >"$root/BUNDLE.txt"
 rm -f "$root/left_out"
 
@@ -151,7 +153,7 @@ if [ -z "${BUILD:-}" ]; then
   excludes=(--exclude=CMakeFiles --exclude='*.o' --exclude='*.a' --exclude=test-output
     --exclude=Testing --exclude=.ninja_deps --exclude=.ninja_log --exclude=build.ninja
     --exclude=build/tests/output --exclude=build/bench/tiny)
-  while IFS= read -r f; do excludes+=(--exclude="${f}"); done < <(sed -n 's/^left out (they link OpenImageIO): //p' "$root/BUNDLE.txt" | tr ' ' '\n' | sed '/^$/d; s|^|build/|')
+  while IFS= read -r f; do excludes+=(--exclude="${f}"); done < <(sed -n 's/^left out ([^)]*): //p' "$root/BUNDLE.txt" | tr ' ' '\n' | sed '/^$/d; s|^|build/|')
 fi
 tar -C "$root" "${excludes[@]}" -czf "$out" "${members[@]}" || fail "cannot write $out"
 size=$(du -m "$out" | cut -f1)

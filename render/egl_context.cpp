@@ -200,7 +200,16 @@ std::string descriptor_shortage() {
 }  // namespace
 
 EglContext::EglContext(int device_index) {
-  EGLDisplay display = open_display(device_index, platform_);
+  EGLDisplay display = EGL_NO_DISPLAY;
+  try {
+    display = open_display(device_index, platform_);
+  } catch (const std::runtime_error&) {
+    // Out of descriptors, a driver fails as if absent: no devices listed (OSAO_EGL_DEVICE set),
+    // a device that will not initialise.
+    const std::string shortage = descriptor_shortage();
+    if (!shortage.empty()) throw std::runtime_error(shortage);
+    throw;
+  }
   if (display == EGL_NO_DISPLAY) {
     const EGLint error = eglGetError();
     const std::string shortage = descriptor_shortage();

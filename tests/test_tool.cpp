@@ -385,25 +385,29 @@ TEST(Tool, OutOfDescriptorsAtSetUpLeavesNothingAndSaysToRaiseTheLimit) {
   const bool movie = std::system("ffmpeg -version >/dev/null 2>&1") == 0;
   fs::path d = test::fresh_dir("tool_nofile");
   write_dump(d / "a.dump", 1);
-  bool ran = false;
-  for (int n = 5; n <= 16 && !ran; ++n) {
-    const fs::path out = d / ("out" + std::to_string(n));
-    ToolRun r =
-        run_tool("prlimit --nofile=" + std::to_string(n) + " --",
-                 (d / "a.dump").string() + " size 32 32 output '" + (out / "f.*.png").string() +
-                     "'" + (movie ? " movie " + (out / "m.mp4").string() + " fps 10" : ""));
-    ran = r.status == 0;
-    if (ran) {
-      EXPECT_TRUE(fs::exists(out / "f.000000000.png")) << n << ": " << r.output;
-      continue;
+  // With a device named (OSAO_EGL_DEVICE) the driver's shortage showed as "EGL lists no
+  // devices" (found by bench/gpu.sh, which names one for every test).
+  for (const std::string device : {"", "OSAO_EGL_DEVICE=0 "}) {
+    bool ran = false;
+    for (int n = 5; n <= 16 && !ran; ++n) {
+      const fs::path out = d / ("out" + std::to_string(n) + (device.empty() ? "" : "d"));
+      ToolRun r =
+          run_tool(device + "prlimit --nofile=" + std::to_string(n) + " --",
+                   (d / "a.dump").string() + " size 32 32 output '" + (out / "f.*.png").string() +
+                       "'" + (movie ? " movie " + (out / "m.mp4").string() + " fps 10" : ""));
+      ran = r.status == 0;
+      if (ran) {
+        EXPECT_TRUE(fs::exists(out / "f.000000000.png")) << device << n << ": " << r.output;
+        continue;
+      }
+      EXPECT_NE(r.output.find("(ulimit -n); raise that limit"), std::string::npos)
+          << device << n << ": " << r.output;
+      if (fs::exists(out))
+        for (const auto& left : fs::directory_iterator(out))
+          ADD_FAILURE() << device << n << ": " << left.path();
     }
-    EXPECT_NE(r.output.find("(ulimit -n); raise that limit"), std::string::npos)
-        << n << ": " << r.output;
-    if (fs::exists(out))
-      for (const auto& left : fs::directory_iterator(out))
-        ADD_FAILURE() << n << ": " << left.path();
+    EXPECT_TRUE(ran) << device << "no run with up to 16 descriptors";
   }
-  EXPECT_TRUE(ran) << "no run with up to 16 descriptors";
 }
 
 TEST(Tool, AFileSizeLimitSkipsFramesAndTheProcessLives) {
