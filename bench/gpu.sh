@@ -31,6 +31,8 @@
 #   --references DIR: draw only the scenes on llvmpipe into DIR (gpu_bundle.sh calls this)
 #   BUILD=DIR:   use an existing build in DIR (with its tests) instead of building build-gpu/
 #   JOBS=N:      parallel build and ctest jobs (default: the core count)
+#   BUDGET_S=S:  the whole run within S seconds: a step that would start later is skipped (said
+#                in the file), one that runs past it is stopped; the file is written either way
 # Exit status: 0 when every check passed, 1 when one failed (the file says which), 2 on usage.
 set -uo pipefail
 cd "$(dirname "$0")/.."
@@ -52,6 +54,7 @@ while [ $# -gt 0 ]; do
 done
 set -- "${args[@]}"
 jobs=${JOBS:-$(nproc)}
+budget=${BUDGET_S:-0}
 fail() { echo "gpu.sh: $*" >&2; exit 1; }
 say() { echo "gpu.sh: $*" >&2; }
 
@@ -235,12 +238,22 @@ if [ -n "$reference_dir" ] && { [ ${#env_b[@]} -eq 0 ] || [ $gpu = no ]; }; then
   env_b=(reference)
 fi
 
+# A step's time limit: N seconds, or what is left of BUDGET_S if less.
+limit() {
+  local left=$((budget - ($(date +%s) - started)))
+  if [ "$budget" -gt 0 ] && [ $left -lt "$1" ]; then echo $((left > 0 ? left : 1)); else echo "$1"; fi
+}
 # One check: its name, then the command; PASS or FAIL (with its log) goes to the list.
 check() {
   local name=$1 log
   shift
   log=$side/logs/$(printf '%s' "$name" | tr -c 'A-Za-z0-9_.-' _).log
   local t=$(date +%s)
+  # BUDGET_S: no step starts once the run's budget is spent (limit caps each step's timeout).
+  if [ "$budget" -gt 0 ] && [ "$(limit 15)" -lt 15 ]; then
+    skip "$name" "the run's time budget (BUDGET_S=$budget) was spent"
+    return 0
+  fi
   # A line "ON: ..." in the output (the renderer the step's osao log named) goes into the note.
   if "$@" >"$log" 2>&1; then
     echo "PASS | $name | $(($(date +%s) - t)) s | $(sed -n 's/^ON: //p' "$log" | head -1)" >>"$checks"
@@ -267,11 +280,11 @@ elif [ ! -f "$build/CTestTestfile.cmake" ]; then
 else
   ct=(ctest --test-dir "$build" --output-on-failure --timeout 300 -j "$jobs")
   on_a() { echo "ON: every context on $expect_a (OSAO_EGL_DEVICE)"; "$@"; }
-  check "ctest -L gl" on_a timeout 300 "${env_a[@]}" "${ct[@]}" -L gl
-  check "ctest -L image" on_a timeout 200 "${env_a[@]}" "${ct[@]}" -L image
+  check "ctest -L gl" on_a timeout "$(limit 300)" "${env_a[@]}" "${ct[@]}" -L gl
+  check "ctest -L image" on_a timeout "$(limit 200)" "${env_a[@]}" "${ct[@]}" -L image
   # The 2-rank MPI renders (and the 1-rank ones they are compared with): both ranks on device A.
-  check "ctest -L mpi, 1 and 2 ranks" on_a timeout 200 "${env_a[@]}" "${ct[@]}" -L mpi -R '_[12]_|_[12]$'
-  check "ctest lammps_melt_triclinic (osao-lammps, 1 and 2 ranks)" on_a timeout 200 "${env_a[@]}" "${ct[@]}" -R '^lammps_melt_triclinic_[12]$'
+  check "ctest -L mpi, 1 and 2 ranks" on_a timeout "$(limit 200)" "${env_a[@]}" "${ct[@]}" -L mpi -R '_[12]_|_[12]$'
+  check "ctest lammps_melt_triclinic (osao-lammps, 1 and 2 ranks)" on_a timeout "$(limit 200)" "${env_a[@]}" "${ct[@]}" -R '^lammps_melt_triclinic_[12]$'
 fi
 
 # ---- 3. Scenes on both devices, compared ----------------------------------------------------
@@ -309,7 +322,7 @@ render_scene() {  # dir deck keywords extra expected-renderer env...
   shift 5
   local fix="${extra}fix viz all osao 1 @OUT@/frame.*.png size $w $h $keys"
   [[ $deck == peptide* ]] && fix="${extra}fix viz peptide osao 1 @OUT@/frame.*.png size $w $h $keys"
-  "$@" timeout 120 cmake -DLMP="$lammps" -DDECK="$examples/$deck" -DOUT="$dir" "-DFIX=$fix" \
+  "$@" timeout "$(limit 120)" cmake -DLMP="$lammps" -DDECK="$examples/$deck" -DOUT="$dir" "-DFIX=$fix" \
     -DRUN=0 -DFRAMES=frame.000000000.png -DCHECK="$image_check" -P "$src/tests/lammps/run_stock.cmake" ||
     return 1
   echo "ON: $expect (OSAO_EGL_DEVICE)"
@@ -324,7 +337,7 @@ renderer_said() {  # dir expected-renderer env...
     "create_box 1 box" "create_atoms 1 box" "mass 1 1.0" "pair_style lj/cut 2.5" \
     "pair_coeff 1 1 1.0 1.0 2.5" "fix viz all osao 1 $dir/f.*.png size 64 48 log $dir/osao.log" \
     "run 0" >"$dir/in.lj"
-  (cd "$dir" && "$@" timeout 60 "$lammps" -in in.lj -log none -screen none) || return 1
+  (cd "$dir" && "$@" timeout "$(limit 60)" "$lammps" -in in.lj -log none -screen none) || return 1
   # "osao: rendering every 1 steps to ... (GL_RENDERER, EGL device D of N)"
   on=$(sed -n 's/.*rendering every [0-9]* steps to [^(]* (\(.*\))$/\1/p' "$dir/osao.log" | head -1)
   echo "ON: ${on:-osao.log names no renderer}"
@@ -402,7 +415,7 @@ timing() {  # title limit command...
     echo
     echo '```'
   } >>"$numbers"
-  check "$title" timeout "$limit" bash -c '"$@" >"$0.out"' "$side/logs/timing" "$@"
+  check "$title" timeout "$(limit "$limit")" bash -c '"$@" >"$0.out"' "$side/logs/timing" "$@"
   cat "$side/logs/timing.out" >>"$numbers" 2>/dev/null
   echo '```' >>"$numbers"
 }
@@ -418,7 +431,7 @@ else  # llvmpipe on a CPU: the same runs, shortened, laser big (11.8M) left out
 fi
 timing "table10" 240 "${env_a[@]}" "$table10" "${table_args[@]}"
 timing "The simulation's wait per frame (wait_bench)" 120 "${env_a[@]}" "$wait_bench" "${wait_args[@]}" --out "$side/wait_frames"
-timing "The AO's cost against ao off (render_bench)" 120 "${env_a[@]}" "$render_bench" "${render_args[@]}" --out "$side/render_frames"
+timing "The AO's cost against ao off (render_bench)" 180 "${env_a[@]}" "$render_bench" "${render_args[@]}" --out "$side/render_frames"
 rm -rf "$side/wait_frames" "$side/render_frames"
 
 # ---- 5. The file ----------------------------------------------------------------------------
