@@ -54,20 +54,90 @@ while [ $# -gt 0 ]; do
 done
 set -- "${args[@]}"
 jobs=${JOBS:-$(nproc)}
+# With a bundle (a GPU machine's one call) the run is bounded unless told otherwise.
 budget=${BUDGET_S:-0}
-fail() { echo "gpu.sh: $*" >&2; exit 1; }
-say() { echo "gpu.sh: $*" >&2; }
+[ -n "$bundle" ] && [ -z "${BUDGET_S:-}" ] && budget=480
+side=""
+say() {
+  echo "gpu.sh: $*" >&2
+  [ -n "$side" ] && [ -d "$side" ] && echo "$*" >>"$side/said.txt"
+  return 0
+}
+# A stop before the end still writes the file (what was checked, what gpu.sh said, why it
+# stopped): on a GPU machine's one call that file is all that comes back.
+fail() {
+  echo "gpu.sh: $*" >&2
+  if [ -n "$side" ] && [ -d "$side" ]; then
+    stopped=$*
+    write_result
+  fi
+  exit 1
+}
 
 out_dir=${OUT:-bench}
 mkdir -p "$out_dir" || fail "cannot create $out_dir"
 out_dir=$(cd "$out_dir" && pwd)
-result=$out_dir/gpu_run.md side=$out_dir/gpu_run
-rm -rf "$side" && mkdir -p "$side/logs" "$side/diff" || fail "cannot create $side"
+result=$out_dir/gpu_run.md
+rm -rf "$out_dir/gpu_run" && mkdir -p "$out_dir/gpu_run/logs" "$out_dir/gpu_run/diff" ||
+  fail "cannot create $out_dir/gpu_run"
+side=$out_dir/gpu_run
+touch "$side/.started"
 checks=$side/checks.txt numbers=$side/numbers.md
 : >"$checks" && : >"$numbers"
+stopped="" renderer_a="" renderer_b="" gpu=no bundle_note=""
+# The tolerance (docs/benchmarks.md): a channel may differ by TOL (float rounding between
+# drivers moves 8-bit colours by a unit or two, the AO's trilinear fetches by a little more), and
+# MAX_SHARE per mille of the pixels by more (silhouette pixels that one rasterizer covers and
+# the other does not).
+tol=${TOL:-4} max_permille=${MAX_PERMILLE:-5}
+w=320 h=240 max_pixels=$((320 * 240 * ${MAX_PERMILLE:-5} / 1000))
+card=$(timeout 20 nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv,noheader 2>/dev/null | head -1)
+# ---- 5. The file (written at the end, or where the run stops) --------------------------------
+write_result() {
+  local failed passed
+  failed=$(grep -c '^FAIL' "$checks")
+  passed=$(grep -c '^PASS' "$checks")
+  {
+    echo "## bench/gpu.sh on $(cat /proc/sys/kernel/hostname): ${card:-no nvidia-smi (no NVIDIA driver)}"
+    echo
+    echo "- Date: $(date -u '+%Y-%m-%d %H:%M UTC'); wall time $(($(date +%s) - started)) s; CPU: $(nproc) cores, $(sed -n 's/^model name\s*: //p' /proc/cpuinfo | head -1)"
+    echo "- Command: \`bench/gpu.sh ${args[*]}\`; commit $commit"
+    [ -n "$bundle_note" ] && echo "- Built elsewhere: $bundle_note"
+    [ -n "$stopped" ] && echo "- **STOPPED before the end:** $stopped"
+    local not_gpu=""
+    [ $gpu = no ] && not_gpu="; NOT A GPU (--allow-any)"
+    echo "- Device A (tests, scenes, timings): ${renderer_a:-none found}${not_gpu}"
+    echo "- Device B (the scenes' reference): ${renderer_b:-none}"
+    echo "- Every osao context of a step ran on its device: OSAO_EGL_DEVICE names it, and a"
+    echo "  device that cannot be opened is an error, not a fallback."
+    echo "- Pictures: A against B within $tol per channel (8-bit) on all but $max_permille per mille"
+    echo "  of the pixels ($max_pixels of ${w}x${h}); every differing pixel drawn in gpu_run/diff/NAME.diff.png"
+    echo "- Load at the end: $(cut -d' ' -f1-3 /proc/loadavg)"
+    echo
+    echo "### Checks: $passed passed, $failed failed"
+    echo
+    echo "| result | check | time | note |"
+    echo "|---|---|---|---|"
+    sed 's/^/| /' "$checks"
+    cat "$numbers"
+    echo
+    echo "### What gpu.sh said"
+    echo
+    echo '```'
+    cat "$side/said.txt" 2>/dev/null
+    echo '```'
+  } >"$result"
+  # The device tool brings back at most 8 files from $OUT: the logs, pictures and differences
+  # go back as one archive there.
+  if [ -n "${OUT:-}" ]; then
+    tar -C "$out_dir" -czf "$out_dir/gpu_run.tar.gz" gpu_run
+  fi
+}
 unset OSAO_EGL_DEVICE OSAO_CPU_PASSES  # the script sets them per step
 examples=/usr/share/lammps/examples
 commit="$(git rev-parse --short HEAD 2>/dev/null || echo unknown)$(git diff --quiet HEAD 2>/dev/null || echo ' (with changes)')"
+
+skip() { echo "SKIP | $1 | | $2" >>"$checks"; say "skipped $1: $2"; }
 
 # ---- 0. The bundle (bench/gpu_bundle.sh) -----------------------------------------------------
 reference_dir="" bundle_note=""
@@ -85,6 +155,17 @@ if [ -n "$bundle" ]; then
   # The build's sources are this checkout (the same files, sent beside the bundle).
   [ "$bundle_source" = "$broot/src" ] && ln -sfn "$src" "$broot/src"
   [ -d "$build" ] || fail "the bundle's build $build is not there (packed with BUILD= on another machine?)"
+  # The build's sources are these files: the sum over them as gpu_bundle.sh took it.
+  if ! command -v sha256sum >/dev/null; then
+    skip "the bundle was built from this checkout's files" "no sha256sum here"
+  elif [ -f "$broot/sources.sha256" ]; then
+    if (cd "$src" && sha256sum --quiet -c "$broot/sources.sha256" >"$side/logs/sources.log" 2>&1); then
+      echo "PASS | the bundle was built from this checkout's files | | $(wc -l <"$broot/sources.sha256") files, sha256" >>"$checks"
+    else
+      echo "FAIL | the bundle was built from this checkout's files | | $(grep -c FAILED "$side/logs/sources.log") differ (log: gpu_run/logs/sources.log): the results are the bundle's build, not this checkout's" >>"$checks"
+      say "the checkout differs from the bundle's sources (gpu_run/logs/sources.log)"
+    fi
+  fi
   BUILD=$build
   commit="$(sed -n 's/^commit: //p' "$broot/BUNDLE.txt") (bundle packed $(sed -n 's/^date: //p' "$broot/BUNDLE.txt"))"
   # Its files at the paths the build and tests name, only where this machine has nothing.
@@ -111,10 +192,18 @@ if [ -n "$bundle" ]; then
   for d in /usr/local/nvidia/lib64 /usr/local/nvidia/lib; do
     [ -d "$d" ] && LD_LIBRARY_PATH=$LD_LIBRARY_PATH:$d
   done
-  known=$(ldconfig -p 2>/dev/null | awk '{print $1}' | sort -u)
+  ldconfig=$(command -v ldconfig || ls /sbin/ldconfig /usr/sbin/ldconfig 2>/dev/null | head -1)
+  [ -n "$ldconfig" ] || say "warning: no ldconfig: every library of the bundle is used, the machine's own for none"
+  known=$([ -n "$ldconfig" ] && "$ldconfig" -p 2>/dev/null | awk '{print $1}' | sort -u)
   for l in "$broot"/lib/*; do
     grep -qxF "$(basename "$l")" <<<"$known" || ln -sf "$l" "$active/"
   done
+  # glvnd's loader and dispatcher belong together: all the bundle's where one is missing.
+  if [ -n "$(ls "$active"/libEGL.so.1 "$active"/libGLdispatch.so.0 "$active"/libOpenGL.so.0 2>/dev/null)" ]; then
+    for l in libEGL.so.1 libGLdispatch.so.0 libOpenGL.so.0; do
+      [ -f "$broot/lib/$l" ] && ln -sf "$broot/lib/$l" "$active/"
+    done
+  fi
   for round in 1 2 3 4 5; do
     missing=$(xargs -a "$broot/elves" -d '\n' -n 20 ldd 2>&1 |
       sed -n 's/^\s*\([^ ]*\) => not found$/\1/p; s/^.*: \(\/[^:]*\): version .* not found.*/\1/p' | sort -u)
@@ -136,6 +225,11 @@ if [ -n "$bundle" ]; then
   if [ -z "${__EGL_VENDOR_LIBRARY_FILENAMES:-}" ] &&
     ! ls /usr/share/glvnd/egl_vendor.d/*nvidia* /etc/glvnd/egl_vendor.d/*nvidia* >/dev/null 2>&1; then
     vendors=$(ls /usr/local/nvidia/share/glvnd/egl_vendor.d/*.json 2>/dev/null | tr '\n' ':')
+    if [ -z "$vendors" ] && ls /usr/local/nvidia/lib64/libEGL_nvidia.so.0 /usr/lib/x86_64-linux-gnu/libEGL_nvidia.so.0 >/dev/null 2>&1; then
+      # The driver's EGL library without its vendor file: glvnd's own format, written here.
+      printf '{ "file_format_version" : "1.0.0", "ICD" : { "library_path" : "libEGL_nvidia.so.0" } }\n' >"$broot/10_nvidia.json"
+      vendors=$broot/10_nvidia.json:
+    fi
     if [ -n "$vendors" ]; then
       export __EGL_VENDOR_LIBRARY_FILENAMES=${vendors%:}
       say "EGL vendor files: $__EGL_VENDOR_LIBRARY_FILENAMES"
@@ -148,6 +242,14 @@ if [ -n "$bundle" ]; then
     export OMPI_MCA_plm_rsh_agent=false
     say "no ssh or rsh: OMPI_MCA_plm_rsh_agent=false (OpenMPI launches on this node only)"
   fi
+  # One node, two or three ranks: shared memory only. The bundle's plugins for networks (UCX,
+  # libfabric, verbs) would meet the machine's own versions of those libraries, and the
+  # single-copy path (CMA) and PMIx's shared-memory store fail in some sandboxes.
+  for v in OMPI_MCA_pml=ob1 OMPI_MCA_btl=self,vader OMPI_MCA_mtl=^ofi,psm,psm2 OMPI_MCA_osc=^ucx \
+    OMPI_MCA_btl_vader_single_copy_mechanism=none PMIX_MCA_gds=hash; do
+    name=${v%%=*}
+    [ -n "${!name:-}" ] || export "$v"
+  done
   reference_dir=$broot/references
   bundle_note="bundle $(basename "$bundle") ($(ls "$active" | wc -l) of its libraries used; linked: ${placed[*]:-none})"
 fi
@@ -183,7 +285,7 @@ done
 # device D exactly (render/egl_context.cpp), so each probe and each later step is on D.
 nv="" sw="" nv_renderer="" sw_renderer="" first_renderer=""
 for ((d = 0; d < 16; ++d)); do
-  if ! line=$(OSAO_EGL_DEVICE=$d "$table10" --renderer 2>&1); then
+  if ! line=$(OSAO_EGL_DEVICE=$d timeout 60 "$table10" --renderer 2>&1); then
     case $line in
       *"asks for EGL device"*) break ;;  # past the last device
       *) say "EGL device $d cannot be used: $line"; continue ;;
@@ -196,7 +298,7 @@ for ((d = 0; d < 16; ++d)); do
 done
 if [ -z "$first_renderer" ]; then
   # No device platform (Mesa's surfaceless only): let osao pick.
-  first_renderer=$("$table10" --renderer 2>&1) ||
+  first_renderer=$(timeout 60 "$table10" --renderer 2>&1) ||
     fail "no OpenGL context through EGL: $first_renderer"
 fi
 gpu=yes
@@ -268,24 +370,6 @@ check() {
     tail -15 "$log" >&2
   fi
 }
-skip() { echo "SKIP | $1 | | $2" >>"$checks"; say "skipped $1: $2"; }
-
-# ---- 2. The GL tests on the device under test ------------------------------------------------
-if [ -n "$references" ]; then
-  :  # the scenes alone
-elif [ $tiny = yes ]; then
-  skip "ctest -L gl, -L image, mpi, lammps" "--tiny (ctest runs these tests itself)"
-elif [ ! -f "$build/CTestTestfile.cmake" ]; then
-  skip "ctest" "$build has no tests (built with -DOSAO_BUILD_TESTS=OFF)"
-else
-  ct=(ctest --test-dir "$build" --output-on-failure --timeout 300 -j "$jobs")
-  on_a() { echo "ON: every context on $expect_a (OSAO_EGL_DEVICE)"; "$@"; }
-  check "ctest -L gl" on_a timeout "$(limit 300)" "${env_a[@]}" "${ct[@]}" -L gl
-  check "ctest -L image" on_a timeout "$(limit 200)" "${env_a[@]}" "${ct[@]}" -L image
-  # The 2-rank MPI renders (and the 1-rank ones they are compared with): both ranks on device A.
-  check "ctest -L mpi, 1 and 2 ranks" on_a timeout "$(limit 200)" "${env_a[@]}" "${ct[@]}" -L mpi -R '_[12]_|_[12]$'
-  check "ctest lammps_melt_triclinic (osao-lammps, 1 and 2 ranks)" on_a timeout "$(limit 200)" "${env_a[@]}" "${ct[@]}" -R '^lammps_melt_triclinic_[12]$'
-fi
 
 # ---- 3. Scenes on both devices, compared ----------------------------------------------------
 # name|deck (under /usr/share/lammps/examples)|osao keywords|extra deck lines before the fix
@@ -311,12 +395,6 @@ scenes=(
   "peptide_bonds|peptide/in.peptide|zoom 3.5 diameter * 0.8 bond atom 0.3|"
 )
 [ $tiny = yes ] && scenes=("${scenes[11]}" "${scenes[13]}" "${scenes[15]}")
-# The tolerance (docs/benchmarks.md): a channel may differ by TOL (float rounding between
-# drivers moves 8-bit colours by a unit or two, the AO's trilinear fetches by a little more), and
-# MAX_SHARE per mille of the pixels by more (silhouette pixels that one rasterizer covers and
-# the other does not).
-tol=${TOL:-4} max_permille=${MAX_PERMILLE:-5}
-w=320 h=240 max_pixels=$((w * h * max_permille / 1000))
 render_scene() {  # dir deck keywords extra expected-renderer env...
   local dir=$1 deck=$2 keys=$3 extra=$4 expect=$5
   shift 5
@@ -415,6 +493,7 @@ timing() {  # title limit command...
     echo
     echo '```'
   } >>"$numbers"
+  rm -f "$side/logs/timing.out"
   check "$title" timeout "$(limit "$limit")" bash -c '"$@" >"$0.out"' "$side/logs/timing" "$@"
   cat "$side/logs/timing.out" >>"$numbers" 2>/dev/null
   echo '```' >>"$numbers"
@@ -434,39 +513,36 @@ timing "The simulation's wait per frame (wait_bench)" 120 "${env_a[@]}" "$wait_b
 timing "The AO's cost against ao off (render_bench)" 180 "${env_a[@]}" "$render_bench" "${render_args[@]}" --out "$side/render_frames"
 rm -rf "$side/wait_frames" "$side/render_frames"
 
-# ---- 5. The file ----------------------------------------------------------------------------
-card=$(nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv,noheader 2>/dev/null | head -1)
-failed=$(grep -c '^FAIL' "$checks")
-passed=$(grep -c '^PASS' "$checks")
-{
-  echo "## bench/gpu.sh on $(cat /proc/sys/kernel/hostname): ${card:-no nvidia-smi (no NVIDIA driver)}"
-  echo
-  echo "- Date: $(date -u '+%Y-%m-%d %H:%M UTC'); wall time $(($(date +%s) - started)) s; CPU: $(nproc) cores, $(sed -n 's/^model name\s*: //p' /proc/cpuinfo | head -1)"
-  echo "- Command: \`bench/gpu.sh $*\`; commit $commit"
-  [ -n "$bundle_note" ] && echo "- Built elsewhere: $bundle_note"
-  not_gpu=""
-  [ $gpu = no ] && not_gpu="; NOT A GPU (--allow-any)"
-  echo "- Device A (tests, scenes, timings): ${renderer_a}${not_gpu}"
-  echo "- Device B (the scenes' reference): ${renderer_b:-none}"
-  echo "- Every osao context of a step ran on its device: OSAO_EGL_DEVICE names it, and a"
-  echo "  device that cannot be opened is an error, not a fallback."
-  echo "- Pictures: A against B within $tol per channel (8-bit) on all but $max_permille per mille"
-  echo "  of the pixels ($max_pixels of ${w}x${h}); every differing pixel drawn in gpu_run/diff/NAME.diff.png"
-  echo "- Load before: $(cut -d' ' -f1-3 /proc/loadavg)"
-  echo
-  echo "### Checks: $passed passed, $failed failed"
-  echo
-  echo "| result | check | time | note |"
-  echo "|---|---|---|---|"
-  sed 's/^/| /' "$checks"
-  cat "$numbers"
-} >"$result"
-cat "$result"
-# The device tool brings back at most 8 files from $OUT: the logs, pictures and differences go
-# back as one archive there.
-if [ -n "${OUT:-}" ]; then
-  tar -C "$out_dir" -czf "$out_dir/gpu_run.tar.gz" gpu_run && rm -rf "$side" && side=$out_dir/gpu_run.tar.gz
+# ---- 2. The GL tests on the device under test (after the scenes and timings: a stuck test ----
+# must not cost the checks only a GPU run gives)
+if [ -n "$references" ]; then
+  :  # the scenes alone
+elif [ $tiny = yes ]; then
+  skip "ctest -L gl, -L image, mpi, lammps" "--tiny (ctest runs these tests itself)"
+elif [ ! -f "$build/CTestTestfile.cmake" ]; then
+  skip "ctest" "$build has no tests (built with -DOSAO_BUILD_TESTS=OFF)"
+else
+  # A test that hangs must not take the run's budget with it: 60 s each on a GPU.
+  per_test=120
+  [ $gpu = yes ] && per_test=60
+  ct=(ctest --test-dir "$build" --output-on-failure --timeout $per_test -j "$jobs")
+  on_a() { echo "ON: every context on $expect_a (OSAO_EGL_DEVICE)"; "$@"; }
+  check "ctest -L gl" on_a timeout "$(limit 150)" "${env_a[@]}" "${ct[@]}" -L gl
+  check "ctest -L image" on_a timeout "$(limit 100)" "${env_a[@]}" "${ct[@]}" -L image
+  # The 2-rank MPI renders (and the 1-rank ones they are compared with): both ranks on device A.
+  check "ctest -L mpi, 1 and 2 ranks" on_a timeout "$(limit 100)" "${env_a[@]}" "${ct[@]}" -L mpi -R '_[12]_|_[12]$'
+  check "ctest lammps_melt_triclinic (osao-lammps, 1 and 2 ranks)" on_a timeout "$(limit 100)" "${env_a[@]}" "${ct[@]}" -R '^lammps_melt_triclinic_'
 fi
+# The pictures of a failed picture test (NAME.diff.png, NAME.report.txt, the frames) come back.
+find "$build/tests/output" "$build/adaptor/lammps/test-output" "$build/tests" -maxdepth 3 \
+  -newer "$side/.started" \( -name '*.diff.png' -o -name '*.report.txt' \) 2>/dev/null | head -40 | while IFS= read -r f; do
+  mkdir -p "$side/test-failures" && cp "$f" "$side/test-failures/$(echo "${f#$build/}" | tr / _)"
+done
+
+write_result
+cat "$result"
+failed=$(grep -c '^FAIL' "$checks")
+[ -n "${OUT:-}" ] && rm -rf "$side" && side=$out_dir/gpu_run.tar.gz
 say "results in $result, logs and difference images in $side ($(($(date +%s) - started)) s)"
 if [ "$failed" -gt 0 ]; then
   say "$failed check(s) failed: the table in $result names each and its log"

@@ -40,7 +40,7 @@ copy_with_libs() {  # file [destination in the root]
 for t in bash sh cat cp mkdir rm ln ls sed grep awk tr cut date nproc sort uniq head tail wc \
   basename dirname tee touch timeout env xargs tar gzip gunzip zcat find sleep stat du readlink \
   mktemp uname id true false chmod mv printf expr test diff cmp mkfifo prlimit kill ps setsid \
-  nohup seq yes dd truncate realpath hostname; do
+  nohup seq yes dd truncate realpath hostname sha256sum; do
   p=$(type -P $t) || continue
   copy_with_libs "$(readlink -f "$p")" "/usr/bin/$t"
 done

@@ -49,7 +49,7 @@ done
 if [ -e "$root" ] && [ ! -f "$root/.osao-gpu-bundle" ]; then
   fail "$root exists and was not made by this script; remove it or set BUNDLE_ROOT"
 fi
-rm -rf "$root/lib" "$root/root" "$root/references" "$root/BUNDLE.txt"
+rm -rf "$root/lib" "$root/root" "$root/references" "$root/BUNDLE.txt" "$root/sources.sha256"
 mkdir -p "$root/lib" "$root/root" "$root/references" || fail "cannot create $root"
 touch "$root/.osao-gpu-bundle"
 
@@ -72,7 +72,9 @@ else
 fi
 
 # ---- The programs and the libraries they load -----------------------------------------------
-elf() { file -L "$1" 2>/dev/null | grep -q ELF; }
+# (Tested on the whole output: under pipefail, `| grep -q` fails when the writer is cut off by
+# grep's early exit, at random.)
+elf() { [[ $(file -L "$1" 2>/dev/null) == *ELF* ]]; }
 # glibc's own: every machine has them, and a copy would not match its ld.so.
 glibc='^(ld-linux-x86-64\.so\.2|libc\.so\.6|libm\.so\.6|libdl\.so\.2|libpthread\.so\.0|librt\.so\.1|libresolv\.so\.2|libutil\.so\.1|libmvec\.so\.1|libanl\.so\.1)$'
 # Files placed on the GPU machine at their own paths (where it has nothing there).
@@ -106,7 +108,8 @@ while IFS= read -r f; do
   elf "$f" || continue
   # Left out: what links OpenImageIO, and what does not load here either (a test's installed
   # copy whose libraries are elsewhere).
-  if ldd "$f" 2>/dev/null | grep -q 'libOpenImageIO\|not found'; then
+  deps=$(ldd "$f" 2>/dev/null)
+  if [[ $deps == *libOpenImageIO* || $deps == *"not found"* ]]; then
     echo "${f#$build/}" >>"$root/left_out"
   else
     echo "$f" >>"$root/elves"
@@ -145,8 +148,11 @@ rm -rf "$root/references-run"
   echo "left out (they link OpenImageIO or do not load here): $(sort -u "$root/left_out" | tr '\n' ' ')"
 } >"$root/BUNDLE.txt"
 rm -f "$root/left_out"
+# The sources' sums, which gpu.sh checks against the checkout that travels beside the bundle.
+(cd "$src" && git ls-files -z --cached --others --exclude-standard | grep -zv '^gpu-bundle\|\.md$' |
+  xargs -0 sha256sum) >"$root/sources.sha256" || fail "cannot sum the sources"
 
-members=(BUNDLE.txt .osao-gpu-bundle elves lib root references)
+members=(BUNDLE.txt .osao-gpu-bundle elves sources.sha256 lib root references)
 excludes=()
 if [ -z "${BUILD:-}" ]; then
   members+=(build)
@@ -158,4 +164,6 @@ fi
 tar -C "$root" "${excludes[@]}" -czf "$out" "${members[@]}" || fail "cannot write $out"
 size=$(du -m "$out" | cut -f1)
 say "wrote $out (${size} MB; $(ls "$root/lib" | wc -l) libraries, $(wc -l <"$root/elves") programs and plugins)"
-[ "$size" -lt 60 ] || say "warning: $out is ${size} MB; what travels to the GPU machine is limited to 64 MiB with the checkout"
+checkout=$(cd "$src" && git ls-files -z | xargs -0 du -cm 2>/dev/null | tail -1 | cut -f1)
+[ $((size + checkout)) -lt 62 ] ||
+  say "warning: $out (${size} MB) and the checkout (${checkout} MB) are more than the 64 MiB that travel to a GPU machine"

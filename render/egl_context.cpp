@@ -219,20 +219,21 @@ EglContext::EglContext(int device_index) {
   }
   display_ = display;
   retain(display);
-  if (!eglBindAPI(EGL_OPENGL_API)) {
+  // A later step of a driver out of descriptors fails too, with its own words: the shortage is
+  // looked for before the display is let go (which frees the driver's descriptors).
+  auto refuse = [&](const std::string& why) {
+    const std::string shortage = descriptor_shortage();
     release(display);
-    throw std::runtime_error("the EGL driver offers no desktop OpenGL. " +
-                             std::string(kInstallHint));
-  }
+    throw std::runtime_error(shortage.empty() ? why : shortage);
+  };
+  if (!eglBindAPI(EGL_OPENGL_API))
+    refuse("the EGL driver offers no desktop OpenGL. " + std::string(kInstallHint));
   const EGLint config_attribs[] = {EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_RENDERABLE_TYPE,
                                    EGL_OPENGL_BIT, EGL_NONE};
   EGLConfig config = nullptr;
   EGLint n = 0;
-  if (!eglChooseConfig(display, config_attribs, &config, 1, &n) || n < 1) {
-    release(display);
-    throw std::runtime_error("the EGL driver has no OpenGL configuration. " +
-                             std::string(kInstallHint));
-  }
+  if (!eglChooseConfig(display, config_attribs, &config, 1, &n) || n < 1)
+    refuse("the EGL driver has no OpenGL configuration. " + std::string(kInstallHint));
   const EGLint context_attribs[] = {EGL_CONTEXT_MAJOR_VERSION,
                                     4,
                                     EGL_CONTEXT_MINOR_VERSION,
@@ -244,12 +245,9 @@ EglContext::EglContext(int device_index) {
   if (context == EGL_NO_CONTEXT) {
     std::string e = egl_error_name(eglGetError());
     std::string offered = offered_instead(display, config);
-    release(display);
-    throw std::runtime_error("no OpenGL 4.5 core context (" + e + "): the driver offers " +
-                             offered +
-                             ". osao needs OpenGL 4.5: Mesa 20 or newer (llvmpipe or a GPU "
-                             "driver) or an NVIDIA driver; check that MESA_GL_VERSION_OVERRIDE "
-                             "does not ask for an older version");
+    refuse("no OpenGL 4.5 core context (" + e + "): the driver offers " + offered +
+           ". osao needs OpenGL 4.5: Mesa 20 or newer (llvmpipe or a GPU driver) or an NVIDIA "
+           "driver; check that MESA_GL_VERSION_OVERRIDE does not ask for an older version");
   }
   context_ = context;
   make_current();

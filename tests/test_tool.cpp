@@ -386,10 +386,13 @@ TEST(Tool, OutOfDescriptorsAtSetUpLeavesNothingAndSaysToRaiseTheLimit) {
   fs::path d = test::fresh_dir("tool_nofile");
   write_dump(d / "a.dump", 1);
   // With a device named (OSAO_EGL_DEVICE) the driver's shortage showed as "EGL lists no
-  // devices" (found by bench/gpu.sh, which names one for every test).
-  for (const std::string device : {"", "OSAO_EGL_DEVICE=0 "}) {
+  // devices" (found by bench/gpu.sh, which names one for every test). A device named by the
+  // environment stays named; NVIDIA's driver opens more descriptors than Mesa's.
+  const char* named = std::getenv("OSAO_EGL_DEVICE");
+  for (const std::string device :
+       {std::string(), "OSAO_EGL_DEVICE=" + std::string(named ? named : "0") + " "}) {
     bool ran = false;
-    for (int n = 5; n <= 16 && !ran; ++n) {
+    for (int n = 5; n <= 64 && !ran; ++n) {
       const fs::path out = d / ("out" + std::to_string(n) + (device.empty() ? "" : "d"));
       ToolRun r =
           run_tool(device + "prlimit --nofile=" + std::to_string(n) + " --",
@@ -406,7 +409,7 @@ TEST(Tool, OutOfDescriptorsAtSetUpLeavesNothingAndSaysToRaiseTheLimit) {
         for (const auto& left : fs::directory_iterator(out))
           ADD_FAILURE() << device << n << ": " << left.path();
     }
-    EXPECT_TRUE(ran) << device << "no run with up to 16 descriptors";
+    EXPECT_TRUE(ran) << device << "no run with up to 64 descriptors";
   }
 }
 
