@@ -120,6 +120,38 @@ TEST(LammpsData, AtomicWithoutAStyleCommentAndSphereRadii) {
   EXPECT_EQ(s.x[0], 0.5);
 }
 
+// read_data wraps an atom outside the cell into it along the periodic axes (Domain::remap), a
+// tilted cell's along its lattice vectors; image flags do not unwrap it. The other axes are left
+// as given; an atom far off comes back without a loop over its periods.
+TEST(LammpsData, AtomsOutsideTheCellAreWrappedIntoItAsReadDataDoes) {
+  LammpsData d = parse(
+      "t\n\n6 atoms\n1 atom types\n0 10 xlo xhi\n0 8 ylo yhi\n0 6 zlo zhi\n\nAtoms # atomic\n\n"
+      "1 1 -0.5 1 1\n2 1 10 8.25 -0.75 1 0 0\n3 1 25 -16 7\n4 1 1e20 2 3\n5 1 1 2 3 0 0 0\n"
+      "6 1 9.75 0 5.75\n");
+  osao::wrap_into_cell(d, {true, true, false});
+  const std::vector<double> want = {9.5, 1, 1, 0, 0.25, -0.75, 5,    0, 7,
+                                    0,   2, 3, 1, 2,    3,     9.75, 0, 5.75};
+  ASSERT_EQ(d.x.size(), want.size());
+  for (size_t k = 0; k < want.size(); ++k) EXPECT_EQ(d.x[k], want[k]) << "coordinate " << k;
+  // A tilted cell: a = (10, 0, 0), b = (2, 8, 0), c = (-1, 1.5, 6). Each atom is (1, 1, 1)
+  // moved by lattice vectors; z is periodic here too.
+  LammpsData t = parse(
+      "t\n\n4 atoms\n1 atom types\n0 10 xlo xhi\n0 8 ylo yhi\n0 6 zlo zhi\n2 -1 1.5 xy xz yz\n"
+      "\nAtoms # atomic\n\n1 1 -1 -7 1\n2 1 0 2.5 7\n3 1 11 1 1\n4 1 1 1 1\n");
+  osao::wrap_into_cell(t, {true, true, true});
+  for (size_t i = 0; i < 4; ++i)
+    for (int a = 0; a < 3; ++a) EXPECT_NEAR(t.x[3 * i + a], 1, 1e-12) << "atom " << i + 1;
+  EXPECT_EQ(t.x[9], 1);  // inside: as given
+  // Along y only: b moves x as well; x and z stay as given, even outside the cell.
+  LammpsData y = parse(
+      "t\n\n1 atoms\n1 atom types\n0 10 xlo xhi\n0 8 ylo yhi\n0 6 zlo zhi\n2 0 0 xy xz yz\n"
+      "\nAtoms # atomic\n\n1 1 13 9 -1\n");
+  osao::wrap_into_cell(y, {false, true, false});
+  EXPECT_NEAR(y.x[0], 11, 1e-12);
+  EXPECT_NEAR(y.x[1], 1, 1e-12);
+  EXPECT_NEAR(y.x[2], -1, 1e-12);
+}
+
 TEST(LammpsData, WhatCannotBeDrawnIsRefusedWithTheLine) {
   auto has = [](const std::string& e, const char* part) {
     return e.find(part) != std::string::npos;

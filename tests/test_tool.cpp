@@ -558,6 +558,51 @@ void write_chain(const fs::path& d) {
   }
 }
 
+// A data file may list atoms outside the cell; LAMMPS's read_data wraps them into it along the
+// periodic axes (image flags or not), and its dump of that step has them there. They were drawn
+// where the file gave them, outside the box's outline. Orthogonal and tilted cells: the picture
+// of the data file is that of the dump of the wrapped atoms.
+TEST(Tool, ADataFilesAtomsOutsideTheCellAreDrawnWhereLammpsPutsThem) {
+  fs::path d = test::fresh_dir("tool_data_wrap");
+  struct Cell {
+    const char* name;
+    double xy, xz, yz;
+  };
+  const double inside[5][3] = {{1, 1, 1}, {9, 2, 3}, {5, 7, 0.5}, {2.5, 4, 5.5}, {7, 6, 3}};
+  const int moved[5][3] = {{-1, 0, 0}, {1, 1, 0}, {0, 0, -1}, {1, -1, 2}, {0, 0, 0}};
+  for (const Cell& c : {Cell{"ortho", 0, 0, 0}, Cell{"tri", 2, -1, 1.5}}) {
+    const std::string name = c.name;
+    std::ofstream data(d / (name + ".data")), dump(d / (name + ".dump"));
+    data << "LAMMPS data file\n\n5 atoms\n2 atom types\n\n0 10 xlo xhi\n0 8 ylo yhi\n"
+            "0 6 zlo zhi\n";
+    if (c.xy || c.xz || c.yz) data << c.xy << " " << c.xz << " " << c.yz << " xy xz yz\n";
+    data << "\nAtoms # atomic\n\n";
+    dump << "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n5\n";
+    if (c.xy || c.xz || c.yz)
+      dump << "ITEM: BOX BOUNDS xy xz yz pp pp pp\n-1 12 2\n0 9.5 -1\n0 6 1.5\n";
+    else
+      dump << "ITEM: BOX BOUNDS pp pp pp\n0 10\n0 8\n0 6\n";
+    dump << "ITEM: ATOMS id type x y z\n";
+    for (int i = 0; i < 5; ++i) {
+      const double* p = inside[i];
+      const int* n = moved[i];  // by a, b and c: (10, 0, 0), (xy, 8, 0), (xz, yz, 6)
+      data << i + 1 << " " << 1 + i % 2 << " " << p[0] + 10 * n[0] + c.xy * n[1] + c.xz * n[2]
+           << " " << p[1] + 8 * n[1] + c.yz * n[2] << " " << p[2] + 6 * n[2]
+           << (i % 2 ? " 0 0 0\n" : "\n");
+      dump << i + 1 << " " << 1 + i % 2 << " " << p[0] << " " << p[1] << " " << p[2] << "\n";
+    }
+    data.close(), dump.close();
+    for (const char* kind : {".data", ".dump"}) {
+      ToolRun r = run_tool("", (d / (name + kind)).string() + " size 96 80 output '" +
+                                   (d / (name + kind + ".*.png")).string() + "'");
+      ASSERT_EQ(r.status, 0) << r.output;
+    }
+    const auto from_data = test::pixels(d / (name + ".data.000000000.png"));
+    ASSERT_FALSE(from_data.empty());
+    EXPECT_EQ(from_data, test::pixels(d / (name + ".dump.000000000.png"))) << name;
+  }
+}
+
 TEST(Tool, ADumpTakesTheBondsOfADataFileByItsAtomsIds) {
   fs::path d = test::fresh_dir("tool_bonds");
   write_chain(d);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <climits>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -180,7 +181,50 @@ LammpsData sorted_by_id(const LammpsData& d, const std::string& name) {
   return sorted;
 }
 
+// `v` into [lo, lo + period) as Domain::remap moves it: a period at a time (an atom beyond more
+// than one is first brought within one, exactly, by fmod: no loop over a far-off atom's periods).
+double into_period(double v, double lo, double period) {
+  const double hi = lo + period;
+  if (v >= lo && v < hi) return v;
+  if (v < lo - period || v >= hi + period) {
+    double r = std::fmod(v - lo, period);
+    if (r < 0) r += period;
+    v = lo + r;
+  }
+  while (v < lo) v += period;
+  while (v >= hi) v -= period;
+  return std::max(v, lo);
+}
+
 }  // namespace
+
+void wrap_into_cell(LammpsData& d, const std::array<bool, 3>& periodic) {
+  if (!d.has_box) return;
+  const double lx = d.hi[0] - d.lo[0], ly = d.hi[1] - d.lo[1], lz = d.hi[2] - d.lo[2];
+  const double xy = d.tilt[0], xz = d.tilt[1], yz = d.tilt[2];
+  const bool tilted = xy != 0 || xz != 0 || yz != 0;
+  for (size_t i = 0; i + 2 < d.x.size(); i += 3) {
+    double* p = &d.x[i];
+    if (!tilted) {
+      const double period[3] = {lx, ly, lz};
+      for (int a = 0; a < 3; ++a)
+        if (periodic[a]) p[a] = into_period(p[a], d.lo[a], period[a]);
+      continue;
+    }
+    // Domain::x2lamda and lamda2x: the position in the cell's vectors a = (lx, 0, 0),
+    // b = (xy, ly, 0), c = (xz, yz, lz) from its origin, each periodic one into [0, 1).
+    const double dx = p[0] - d.lo[0], dy = p[1] - d.lo[1], dz = p[2] - d.lo[2];
+    double s[3] = {dx / lx - xy * dy / (lx * ly) + (yz * xy - ly * xz) * dz / (lx * ly * lz),
+                   dy / ly - yz * dz / (ly * lz), dz / lz};
+    bool moved = false;
+    for (int a = 0; a < 3; ++a)
+      if (periodic[a] && !(s[a] >= 0 && s[a] < 1)) s[a] = into_period(s[a], 0, 1), moved = true;
+    if (!moved) continue;  // inside: as given, not rounded through the fractions
+    p[0] = d.lo[0] + lx * s[0] + xy * s[1] + xz * s[2];
+    p[1] = d.lo[1] + ly * s[1] + yz * s[2];
+    p[2] = d.lo[2] + lz * s[2];
+  }
+}
 
 bool is_data_atom_style(const std::string& style) {
   return std::any_of(std::begin(kStyles), std::end(kStyles),

@@ -50,4 +50,11 @@ LammpsData read_lammps_data(std::istream& in, const std::string& name,
                             const std::string& atom_style = "");
 LammpsData read_lammps_data_file(const std::string& path);
 
+// Moves each atom into the cell along the `periodic` axes, as LAMMPS's read_data does
+// (Domain::remap): an atom a side of the cell is put a period back inside, [lo, hi); a tilted
+// cell's atoms through their fractional coordinates, so along its lattice vectors. Image flags
+// do not unwrap it: LAMMPS stores the wrapped position, which its dumps then write. The other
+// axes, and a file without a box, are left as given.
+void wrap_into_cell(LammpsData& d, const std::array<bool, 3>& periodic);
+
 }  // namespace osao

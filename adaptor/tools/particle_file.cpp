@@ -193,15 +193,18 @@ void ParticleFileReader::fail(const std::string& what) const {
 }
 
 // A data file is one frame, step 0, its box periodic (a data file does not say; LAMMPS's
-// default `boundary p p p`).
+// default `boundary p p p`), its atoms wrapped into the cell as read_data stores them (a file
+// may list them outside it), so that it is drawn as LAMMPS's dump of that step is.
 bool ParticleFileReader::next_data(ParticleFrame& frame) {
   if (frame_index_ > 0) return false;
   LammpsData d;
+  const std::array<bool, 3> periodic{true, true, true};
   try {
     d = read_lammps_data(in_, path_, atom_style_);
   } catch (const DataFileError& e) {
     throw ParseError(e.what());
   }
+  wrap_into_cell(d, periodic);
   frame = ParticleFrame();
   frame.position = std::move(d.x);
   frame.type = std::move(d.type);
@@ -215,7 +218,7 @@ bool ParticleFileReader::next_data(ParticleFrame& frame) {
     // the bounding box of a tilted cell, as a dump's header does.
     frame.box = Box::cell({d.lo[0], d.lo[1], d.lo[2]}, {d.hi[0], d.hi[1], d.hi[2]},
                           {d.tilt[0], d.tilt[1], d.tilt[2]});
-    frame.box.periodic = {true, true, true};
+    frame.box.periodic = periodic;
   }
   return true;
 }
