@@ -319,6 +319,43 @@ TEST(Tool, StandardInputIsReadFromAPipe) {
       << r.output;
 }
 
+// The shell's process substitution `<(...)` hands the tool a descriptor's name (bash's
+// /dev/fd/63): without `output` its frames are stdin.*.png, as standard input's; they were
+// 63.*.png. So are any descriptor's (/dev/fd/N of a file) and /dev/stdin; two of them without
+// `output` are refused as two files of one name are.
+TEST(Tool, AProcessSubstitutionsFramesAreNamedAsStandardInputs) {
+  if (std::system("command -v bash > /dev/null 2>&1") != 0) GTEST_SKIP() << "no bash";
+  fs::path d = test::fresh_dir("tool_process_substitution");
+  write_dump(d / "a.dump", 2);
+  const std::string cd = "cd '" + d.string() + "' && ";
+  ASSERT_EQ(run_tool(cd, "a.dump size 48 48").status, 0);
+  const auto read = [](const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  // bash -c 'TOOL <(...) ARGS': the tool is $0, the keywords "$@".
+  ToolRun r = run_tool(cd + "bash -c '\"$0\" <(gzip -c a.dump) \"$@\"'", "size 48 48");
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const char* step : {"000000000", "000000100"}) {
+    const fs::path piped = d / ("stdin." + std::string(step) + ".png");
+    ASSERT_TRUE(fs::exists(piped)) << r.output;
+    EXPECT_EQ(read(piped), read(d / ("a." + std::string(step) + ".png"))) << step;
+  }
+  EXPECT_TRUE(fs::exists(d / "stdin.jsonl"));
+  for (const auto& e : fs::directory_iterator(d)) {
+    const std::string name = e.path().filename().string();
+    EXPECT_FALSE(name[0] >= '0' && name[0] <= '9') << name << " written\n" << r.output;
+  }
+  fs::remove(d / "stdin.000000000.png");
+  r = run_tool(cd, "/dev/fd/7 size 48 48", "7< a.dump");  // a file by its descriptor
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(d / "stdin.000000000.png")) << r.output;
+  EXPECT_FALSE(fs::exists(d / "7.000000000.png")) << r.output;
+  r = run_tool(cd + "bash -c '\"$0\" <(cat a.dump) <(cat a.dump) \"$@\"'", "size 48 48");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("would both write stdin.*.png"), std::string::npos) << r.output;
+}
+
 // A file refused at its first frame, from a pipe or a binary dump cut short, leaves no manifest,
 // page or frame behind.
 TEST(Tool, ARefusedPipeOrBinaryDumpLeavesNoStreamBehind) {

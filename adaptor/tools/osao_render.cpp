@@ -77,7 +77,9 @@ const char* const kUsage =
     "  Renders every frame of LAMMPS dumps (dump atom / dump custom, text or binary), XYZ files\n"
     "  (extended XYZ too), LAMMPS data files (write_data, with their bonds), GROMACS .gro, .xtc\n"
     "  and .trr, PDB and DCD files, each found by its content, gzip'ed or not. FILE '-' is\n"
-    "  standard input (its frames: stdin.*.png). GROMACS lengths are read in Angstrom (nm x 10).\n"
+    "  standard input (its frames: stdin.*.png). A named pipe is read once too, its frames named\n"
+    "  after it; the shell's <(...), a descriptor's name (/dev/fd/N), gives stdin.*.png as '-'.\n"
+    "  GROMACS lengths are read in Angstrom (nm x 10).\n"
     "  --topology FILE       types (elements) for .xtc, .trr and .dcd frames, from a .gro, .pdb\n"
     "                        or LAMMPS data file of the same atoms; a data file's bonds for\n"
     "                        those and for dumps (matched by their id column; `bond atom D`)\n"
@@ -87,7 +89,8 @@ const char* const kUsage =
     "  Keywords (as in an osao deck; see docs/deck.md):\n"
     "    deck FILE             first: a deck file's keywords (those after it override them)\n"
     "    every N               only the steps that are multiples of N (default: every frame)\n"
-    "    output PATTERN        image files, '*' becomes the step (default: FILE.*.png)\n"
+    "    output PATTERN        image files, '*' becomes the step (default: FILE.*.png, FILE's\n"
+    "                          name without its extension; stdin.*.png for '-' and <(...))\n"
     "    size W H              image size in pixels (default 512 512)\n"
     "    view THETA PHI        camera direction in degrees, as dump image (default 60 30)\n"
     "    zoom Z | up X Y Z | center s CX CY CZ | projection ortho|persp [FOV]\n"
@@ -173,11 +176,27 @@ int read_arguments(int argc, char** argv, std::vector<std::string>& files,
   return 2;
 }
 
+// A name that is a descriptor's, not the file's: the shell's process substitution `<(...)`
+// (bash's /dev/fd/63, zsh's /proc/self/fd/12), /dev/fd/N or /proc/PID/fd/N of any descriptor,
+// /dev/stdin. Its number says nothing of what is read.
+bool descriptor_path(const std::string& file) {
+  const std::filesystem::path p = std::filesystem::path(file).lexically_normal();
+  if (p == "/dev/stdin") return true;
+  const std::string number = p.filename().string();
+  if (number.empty() ||
+      !std::all_of(number.begin(), number.end(), [](char c) { return c >= '0' && c <= '9'; }))
+    return false;
+  const std::filesystem::path dir = p.parent_path();
+  return dir == "/dev/fd" || (dir.filename() == "fd" && dir.parent_path().parent_path() == "/proc");
+}
+
 // The name of a file's frames without `output`: the file's own without its extension; standard
-// input's are stdin.*.png ("-" would make names that read as options); a '*' in the name would
-// be a second step.
+// input's are stdin.*.png ("-" would make names that read as options), and so are those of a
+// descriptor's name (`<(...)`: /dev/fd/63 made 63.*.png); a '*' in the name would be a second
+// step.
 std::string stream_stem(const std::string& file) {
-  std::string stem = file == "-" ? "stdin" : std::filesystem::path(file).stem().string();
+  std::string stem =
+      file == "-" || descriptor_path(file) ? "stdin" : std::filesystem::path(file).stem().string();
   std::replace(stem.begin(), stem.end(), '*', '_');
   return stem;
 }
