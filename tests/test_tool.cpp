@@ -133,6 +133,43 @@ TEST(Tool, XyzElementsAreDrawnAsElements) {
   EXPECT_EQ(r.output.find("type 1 is"), std::string::npos) << r.output;
 }
 
+// An XYZ name that is an element is drawn as its element wherever it first appears: in a later
+// frame, in a later file (a name keeps its type file to file), from a pipe; a label among them
+// stays a plain type. Only a first frame of all elements was, and a later name was a plain type.
+// The pictures are those of the same atoms by number with `element Cu O Fe` (not in a plane: a
+// pipe's first frame is not read ahead for the 2-D rule).
+TEST(Tool, XyzNamesAreElementsWhereverTheyFirstAppear) {
+  fs::path d = test::fresh_dir("tool_xyz_later_elements");
+  const std::string cell = " Lattice=\"6 0 0 0 6 0 0 0 6\"\n";
+  std::ofstream(d / "a.xyz") << "2\nTimestep: 0" << cell << "Cu 1 1 1\nCu 3 1 2\n"
+                             << "2\nTimestep: 1" << cell << "Cu 1 1 1\nO 3 1.5 2\n";
+  std::ofstream(d / "b.xyz") << "4\nTimestep: 2" << cell
+                             << "Fe 1 1 1\nO 3 1 2\nX1 1 3 3\nCu 3 3 4\n";
+  std::ofstream(d / "a1.xyz") << "2\nTimestep: 0" << cell << "1 1 1 1\n1 3 1 2\n"
+                              << "2\nTimestep: 1" << cell << "1 1 1 1\n2 3 1.5 2\n";
+  std::ofstream(d / "b1.xyz") << "4\nTimestep: 2" << cell << "3 1 1 1\n2 3 1 2\n4 1 3 3\n1 3 3 4\n";
+  const std::string look = " size 64 64 view 0 0 ao off output '";
+  ToolRun r = run_tool("", (d / "a.xyz").string() + " " + (d / "b.xyz").string() + look +
+                               (d / "n.*.png").string() + "'");
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const char* said : {"type 1 is Cu (drawn", "type 2 is O (drawn", "type 3 is Fe (drawn"})
+    EXPECT_NE(r.output.find(said), std::string::npos) << said << "\n" << r.output;
+  EXPECT_EQ(r.output.find("is X1"), std::string::npos) << r.output;
+  ToolRun numbered = run_tool("", (d / "a1.xyz").string() + " " + (d / "b1.xyz").string() + look +
+                                      (d / "t.*.png").string() + "' element Cu O Fe");
+  ASSERT_EQ(numbered.status, 0) << numbered.output;
+  ToolRun piped = run_tool("cat '" + (d / "a.xyz").string() + "' |",
+                           "-" + look + (d / "p.*.png").string() + "'", "");
+  ASSERT_EQ(piped.status, 0) << piped.output;
+  for (const char* step : {"000000000", "000000001", "000000002"}) {
+    const auto want = test::pixels(d / ("t." + std::string(step) + ".png"));
+    ASSERT_FALSE(want.empty()) << step;
+    EXPECT_EQ(test::pixels(d / ("n." + std::string(step) + ".png")), want) << step;
+    if (std::string(step) != "000000002")
+      EXPECT_EQ(test::pixels(d / ("p." + std::string(step) + ".png")), want) << "piped " << step;
+  }
+}
+
 // Ctrl-C or TERM: the frame being drawn is finished, the stream closed as at the end (no hidden
 // temporary file, no lock; the manifest lists the frames written), and the tool ends by the
 // signal (143 for TERM). It was killed mid-write. TERM: a background job ignores SIGINT, and

@@ -181,6 +181,16 @@ struct FramePipeline::Guard {
   }
 };
 
+void FramePipeline::set_type_look_where_unset(int type, const Rgb& color, float radius) {
+  if (type < 0) return;
+  Appearance& a = settings_.appearance;
+  const size_t t = size_t(type);
+  if (a.type_color.size() <= t) a.type_color.resize(t + 1, Rgb{-1, -1, -1});
+  if (a.type_radius.size() <= t) a.type_radius.resize(t + 1, 0.f);
+  if (a.type_color[t][0] < 0) a.type_color[t] = color;
+  if (!(a.type_radius[t] > 0)) a.type_radius[t] = radius;
+}
+
 void FramePipeline::prepare(const ParticleView& particles, const Box* box,
                             Collectives* collectives) {
   const Settings& s = settings_;

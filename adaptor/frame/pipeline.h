@@ -124,6 +124,10 @@ class FramePipeline {
   const std::string& scalar_range_found() const { return range_found_; }
   // The colours as the frames use them (color_by auto: with the range found).
   const Appearance& appearance() const { return settings_.appearance; }
+  // Type `type`'s colour and radius for the frames from now on, each where the settings give
+  // none (a `color` or `radius` of theirs stays): osao-render's XYZ names that are elements,
+  // which a frame may name first at any point of the files.
+  void set_type_look_where_unset(int type, const Rgb& color, float radius);
   // World units per pixel of the last view's written picture (averaged down from the drawn
   // one's); 0 for a perspective view, whose scale changes with depth.
   double pixel_size() const { return pixel_size_; }

@@ -247,11 +247,10 @@ std::vector<std::string> element_words(const std::vector<std::string>& names) {
 }
 
 // The names of the types of a first frame, where they are to be said and drawn as elements: a
-// .gro's or .pdb's elements, XYZ's names where all are elements (not labels: C1 ... CN).
+// .gro's or .pdb's elements. XYZ's names are not: any frame of any file may name a new one, so
+// the replay draws each as it comes (Replay::name_types).
 std::vector<std::string> named_types(osao::ParticleFormat format, const osao::ParticleFrame& f) {
   using F = osao::ParticleFormat;
-  if (format == F::xyz)
-    return element_words(f.type_names).empty() ? std::vector<std::string>{} : f.type_names;
   return format == F::gro || format == F::pdb ? f.type_names : std::vector<std::string>{};
 }
 
@@ -304,6 +303,8 @@ class Replay {
         opened ? std::move(opened)
                : std::make_unique<osao::ParticleFileReader>(file, settings_.color_by, atom_style);
     osao::ParticleFileReader& reader = *owned;
+    // XYZ names keep their types file to file.
+    if (!first && reader.format() == osao::ParticleFormat::xyz) reader.continue_names(xyz_names_);
     osao::ParticleFrame frame;
     if (first)
       frame = std::move(*first);
@@ -324,9 +325,11 @@ class Replay {
     else if (settings_.write_images && pattern != pattern_)
       stream_->open_images(pattern);
     pattern_ = pattern;
-    do step(file, frame);
-    while (!interrupted.load() && reader.next(frame) && (typed || type_by_topology(file, frame)) &&
-           bonds_by_topology(file, frame, typed));
+    do {
+      name_types(reader.format(), frame);
+      step(file, frame);
+    } while (!interrupted.load() && reader.next(frame) &&
+             (typed || type_by_topology(file, frame)) && bonds_by_topology(file, frame, typed));
   }
 
   void finish() {
@@ -350,6 +353,23 @@ class Replay {
     frame.radius = topology_->radius;
     frame.type_names = topology_->type_names;
     return true;
+  }
+
+  // XYZ's names that are new in this frame (ASE's Cu, O; the reader numbers them in the order
+  // first seen, file after file): each that is an element is drawn in its colour and size from
+  // here on, where no `color` or `radius` says otherwise, and said; the others (labels: C1 ...
+  // CN) stay plain types. It was all of the first frame's names or none, and never a later one.
+  void name_types(osao::ParticleFormat format, const osao::ParticleFrame& frame) {
+    if (format != osao::ParticleFormat::xyz || frame.type_names.size() <= xyz_names_.size()) return;
+    for (size_t k = xyz_names_.size(); k < frame.type_names.size(); ++k) {
+      const std::string& name = frame.type_names[k];
+      const auto e = osao::element_style(name);
+      if (!e) continue;
+      pipeline_.set_type_look_where_unset(int(k + 1), e->color, float(0.5 * e->diameter));
+      std::fprintf(stderr, "osao-render: type %zu is %s (drawn in its element's colour and size)\n",
+                   k + 1, name.c_str());
+    }
+    xyz_names_ = frame.type_names;
   }
 
   // The topology's bonds (a LAMMPS data file's) on a frame that has none of its own: a
@@ -457,6 +477,7 @@ class Replay {
   const osao::ParticleFrame* topology_;
   const std::string topology_path_;
   std::unordered_map<int64_t, int32_t> index_of_id_;  // bonds_by_topology's, reused
+  std::vector<std::string> xyz_names_;                // XYZ's names so far, in type order
   bool no_ids_said_ = false;
   std::unique_ptr<osao::ImageStream> stream_;
   std::string pattern_;

@@ -101,6 +101,10 @@ class ParticleFileReader {
   bool next(ParticleFrame& frame);
   ParticleFormat format() const { return format_; }
   size_t element_names() const { return xyz_elements_.size(); }  // XYZ names with a type
+  // XYZ: the names another reader gave types (the files before this one, in the order of their
+  // types), so that a name keeps its type from file to file; new names follow them. Before the
+  // first frame.
+  void continue_names(const std::vector<std::string>& names);
 
  private:
   bool next_dump(ParticleFrame& frame);

@@ -233,6 +233,16 @@ int64_t ParticleFileReader::xyz_type(std::string_view name, int& last_element) {
   return e + 1;
 }
 
+void ParticleFileReader::continue_names(const std::vector<std::string>& names) {
+  xyz_elements_.clear();
+  xyz_element_index_.clear();
+  for (const std::string& name : names) {
+    if (xyz_elements_.size() == size_t(kMaxTypes)) break;
+    if (xyz_element_index_.emplace(name, int(xyz_elements_.size())).second)
+      xyz_elements_.push_back(name);
+  }
+}
+
 // One atom line's values, as the columns say.
 void ParticleFileReader::xyz_atom(const XyzColumns& c, const std::vector<std::string_view>& tok,
                                   int& last_element, ParticleFrame& frame) {
