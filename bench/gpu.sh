@@ -284,6 +284,9 @@ done
 # EGL lists every vendor's devices (NVIDIA's, Mesa's software one); OSAO_EGL_DEVICE=D takes
 # device D exactly (render/egl_context.cpp), so each probe and each later step is on D.
 nv="" sw="" nv_renderer="" sw_renderer="" first_renderer=""
+# What the renderers' names hold; GPU_NAME=llvmpipe SOFTWARE_NAME=none take the GPU's branch on
+# llvmpipe, as a GPU machine without Mesa would (a check of the script, not of a GPU).
+gpu_name=${GPU_NAME:-NVIDIA} software_name=${SOFTWARE_NAME:-llvmpipe}
 for ((d = 0; d < 16; ++d)); do
   if ! line=$(OSAO_EGL_DEVICE=$d timeout 60 "$table10" --renderer 2>&1); then
     case $line in
@@ -293,8 +296,8 @@ for ((d = 0; d < 16; ++d)); do
   fi
   say "EGL device $d: $line"
   [ -z "$first_renderer" ] && first_renderer=$line
-  if [ -z "$nv" ] && [[ $line == *NVIDIA* ]]; then nv=$d nv_renderer=$line; fi
-  if [ -z "$sw" ] && [[ $line == *llvmpipe* ]]; then sw=$d sw_renderer=$line; fi
+  if [ -z "$nv" ] && [[ $line == *"$gpu_name"* ]]; then nv=$d nv_renderer=$line; fi
+  if [ -z "$sw" ] && [[ $line == *"$software_name"* ]]; then sw=$d sw_renderer=$line; fi
 done
 if [ -z "$first_renderer" ]; then
   # No device platform (Mesa's surfaceless only): let osao pick.

@@ -9,6 +9,8 @@
 # them, and gpu.sh runs there in a chroot (a mount namespace of its own; needs root).
 #
 # Usage: bench/gpu_bare_check.sh BUNDLE [gpu.sh arguments]   (default arguments: --allow-any)
+#   GPU_NAME, SOFTWARE_NAME, BUDGET_S, TOL, MAX_PERMILLE, JOBS: passed to gpu.sh (GPU_NAME=llvmpipe
+#   SOFTWARE_NAME=none: the GPU's branch, as on a GPU machine without Mesa)
 #   BARE=DIR: where the root is assembled (default /tmp/osao-bare; emptied first)
 # The result is gpu.sh's: BARE/repo/bench/gpu_run.md and gpu_run/.
 set -uo pipefail
@@ -78,6 +80,11 @@ cp "$bundle" "$bare/repo/" || fail "cannot copy $bundle"
 name=$(basename "$bundle")
 echo "gpu_bare_check.sh: root in $bare ($(du -sm "$bare" | cut -f1) MB); running bench/gpu.sh --bundle $name $*" >&2
 
+# gpu.sh's settings pass into the root; nothing else of this environment does.
+pass=()
+for v in GPU_NAME SOFTWARE_NAME BUDGET_S TOL MAX_PERMILLE JOBS; do
+  [ -n "${!v:-}" ] && pass+=("$v=${!v}")
+done
 unshare -m bash -c '
   set -e
   mount --make-rprivate /
@@ -85,6 +92,8 @@ unshare -m bash -c '
   mount -t proc proc "$0/proc"
   mount --rbind /sys "$0/sys"
   mkdir -p "$0/dev/shm" && mount -t tmpfs tmpfs "$0/dev/shm"
+  n=$1
+  shift
   exec chroot "$0" /usr/bin/env -i PATH=/opt/cmake/bin:/usr/bin:/bin:/usr/sbin HOME=/root \
-    /bin/bash -c "cd /repo && bench/gpu.sh --bundle \"\$@\"" bash "${@:1}"
-' "$bare" "$name" "$@"
+    "${@:1:n}" /bin/bash -c "cd /repo && bench/gpu.sh --bundle \"\$@\"" bash "${@:n+1}"
+' "$bare" ${#pass[@]} "${pass[@]}" "$name" "$@"
