@@ -91,6 +91,23 @@ def _quote_free(value):
     return repr(value).replace('"', "'")
 
 
+def _step(step):
+    """The step as osao takes it (a file name and a manifest line): a whole number, 0 or more,
+    within int64 (numpy integers and whole floats are that number)."""
+    try:
+        value = int(step)
+    except (TypeError, ValueError, OverflowError):
+        value = None
+    if value is None or value != step:
+        raise ArgumentError(f"step must be a whole number, not {step!r}")
+    if value < 0:
+        raise ArgumentError(f"step {value} is negative: frames are numbered by the simulation's "
+                            "step, 0 or more")
+    if value >= 2**63:
+        raise ArgumentError(f"step {value} does not fit a 64-bit step number")
+    return value
+
+
 _open = weakref.WeakSet()
 
 
@@ -165,7 +182,7 @@ class Context:
             except (TypeError, ValueError):
                 raise ArgumentError("box must be an osao.Box or (lo, hi), each 3 numbers") from None
             box = Box(lo, hi)
-        return self._c.execute(int(step), float(time), particles, box)
+        return self._c.execute(_step(step), float(time), particles, box)
 
     def flush(self):
         """Waits until every frame handed over is written. Collective."""

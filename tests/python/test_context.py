@@ -262,6 +262,23 @@ def test_bad_box_step_and_closed_context(tmp_path):
         c.flush()
 
 
+def test_a_step_osao_cannot_take_is_an_argument_error(tmp_path):
+    # docs/python.md: a negative step is an osao.ArgumentError (it was a FrameWarning, and
+    # execute said True); a fractional step would have named the file by its floor; one past
+    # int64 was pybind11's TypeError.
+    with small(tmp_path) as c:
+        for step, message in ((-1, "step -1 is negative"), (3.5, "step must be a whole number"),
+                              (float("nan"), "step must be a whole number"),
+                              (2**70, "step 1180591620717411303424 does not fit")):
+            with warnings.catch_warnings():
+                warnings.simplefilter("error", osao.FrameWarning)
+                with pytest.raises(osao.ArgumentError, match=message):
+                    c.execute(step, 0.0, lattice())
+        assert c.execute(np.int64(2), 0.0, lattice())
+        assert c.execute(3.0, 0.0, lattice())  # a whole float is that step
+    assert [l["step"] for l in stream(tmp_path, "f.jsonl")] == [2, 3]
+
+
 def test_nan_positions_warn_and_the_frame_is_still_drawn(tmp_path):
     pos = lattice()
     pos[5] = np.nan
