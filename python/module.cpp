@@ -414,14 +414,20 @@ class Context {
     osao_finalize(std::exchange(ctx_, nullptr));
   }
 
+  // True if the step was rendered: not a step the deck skips, nor a frame dropped under `on_error
+  // warn` (then osao_execute returns OSAO_OK and the report says so).
   bool execute(long long step, double time, const Particles& p, const osao_box* box) {
     osao_status s = OSAO_OK;
+    bool dropped = false;
     locked("execute", [&](osao_context* c) {
       s = osao_set_opacity(c, p.opacity(), p.opacity_stride());
       if (s == OSAO_OK) s = osao_execute(c, step, time, &p.c(), box);
+      osao_frame_report r{};
+      if (s == OSAO_OK && osao_last_report(c, &r) == OSAO_OK)
+        dropped = r.step == step && r.dropped != 0;
     });
     deliver(s);
-    return s == OSAO_OK;
+    return s == OSAO_OK && !dropped;
   }
 
   void flush() {

@@ -279,6 +279,17 @@ def test_a_step_osao_cannot_take_is_an_argument_error(tmp_path):
     assert [l["step"] for l in stream(tmp_path, "f.jsonl")] == [2, 3]
 
 
+def test_execute_is_false_when_the_frame_is_dropped(tmp_path):
+    # "returns True when the step was rendered": a frame dropped under `on_error warn` (here
+    # `color_by scalar` without a scalar) was not, though the call goes on (it said True).
+    with small(tmp_path, color_by=("scalar", "viridis", 0, 1)) as c:
+        with pytest.warns(osao.FrameWarning, match="scalar is NULL"):
+            assert c.execute(0, 0.0, lattice()) is False
+        assert c.last_report()["dropped"]
+        assert c.execute(1, 0.0, lattice(), scalar=np.linspace(0, 1, N)) is True
+    assert [l["step"] for l in stream(tmp_path, "f.jsonl")] == [1]
+
+
 def test_nan_positions_warn_and_the_frame_is_still_drawn(tmp_path):
     pos = lattice()
     pos[5] = np.nan
