@@ -169,14 +169,18 @@ if [ -n "$bundle" ]; then
   BUILD=$build
   commit="$(sed -n 's/^commit: //p' "$broot/BUNDLE.txt") (bundle packed $(sed -n 's/^date: //p' "$broot/BUNDLE.txt"))"
   # Its files at the paths the build and tests name, only where this machine has nothing.
-  placed=() kept=()
+  placed=() kept=() unplaced=()
   for p in $(sed -n 's/^places: //p' "$broot/BUNDLE.txt"); do
     [ -e "$broot/root$p" ] || continue
     if [ -e "$p" ]; then
       kept+=("$p")
     else
-      mkdir -p "$(dirname "$p")" && ln -s "$broot/root$p" "$p" && placed+=("$p") ||
-        fail "cannot link $p to the bundle's copy"
+      # Not fatal (a read-only /usr): the steps that need the file fail, and say so.
+      if mkdir -p "$(dirname "$p")" 2>/dev/null && ln -s "$broot/root$p" "$p" 2>/dev/null; then
+        placed+=("$p")
+      else
+        unplaced+=("$p")
+      fi
     fi
   done
   # CTest's commands name the packing machine's CMake (/usr/bin/cmake): this machine's own.
@@ -184,6 +188,7 @@ if [ -n "$bundle" ]; then
     ln -s "$(command -v cmake)" /usr/bin/cmake && placed+=("/usr/bin/cmake (this machine's cmake)")
   fi
   say "linked at their paths: ${placed[*]:-none}; this machine's own kept: ${kept[*]:-none}"
+  [ ${#unplaced[@]} -eq 0 ] || say "warning: could not link (read-only?): ${unplaced[*]}"
   # Its libraries: those the machine lacks, then those whose machine's copy is too old for a
   # program (ldd: "version ... not found"), until every program resolves.
   active=$broot/lib-active
