@@ -13,7 +13,10 @@
 #      frame) and render_bench (the AO's cost against `ao off`);
 #   5. writes all of it (card, driver, date, command, each check, the numbers) to one file,
 #      $OUT/gpu_run.md (the device machine's tool collects $OUT), else bench/gpu_run.md; the
-#      logs and difference images go to gpu_run/ beside it.
+#      logs and difference images go to gpu_run/ beside it (gpu_run.tar.gz under $OUT).
+# They run in the order 1, 3, 4, 2 (a stuck test must not cost the checks only a GPU gives),
+# and the file is written wherever the run stops. On a GPU machine without osao's dependencies
+# (the ones lent here), --bundle takes the place of step 1 (bench/gpu_bundle.sh).
 # Without an NVIDIA device it stops, unless --allow-any: then the same flow runs on llvmpipe,
 # the pairs compare llvmpipe with its CPU passes (the default there) against llvmpipe with them
 # off (OSAO_CPU_PASSES=no: the GL passes a GPU takes), and the timings use smaller runs.
