@@ -184,6 +184,11 @@ module osao
     module procedure execute_particles_i8, execute_particles_i4, execute_xyz_i8, execute_xyz_i4
   end interface osao_execute
 
+  ! A call the wrappers refused without handing it to osao (an argument osao cannot check): its
+  ! message, for osao_last_error(context), until the context's next osao_execute.
+  character(len=:), allocatable, save :: refused_message
+  type(c_ptr), save :: refused_context = c_null_ptr
+
   public :: osao_initialize, osao_execute, osao_finalize, osao_last_error
   public :: osao_particles_xyz, osao_make_box, osao_status_name
   public :: osao_set_log_callback, osao_c_string, osao_flush
@@ -313,8 +318,10 @@ contains
   ! Renders `step` if the deck asks for it; OSAO_SKIPPED otherwise. Collective on rendered steps.
   ! bonds(2, n): 1-based particle indices of each bond (drawn as the deck's `bond` says), with
   ! optional bond_types(n); they are copied to osao_bonds' 0-based pairs for the call.
-  ! opacity(n): per particle, 0 (not drawn) to 1 (opaque), negative: the type's (`opacity`);
-  ! shorter than the particles: OSAO_ERROR_ARGUMENT, nothing drawn.
+  ! opacity(n): per particle, 0 (not drawn) to 1 (opaque), negative: the type's (`opacity`).
+  ! An opacity shorter than the particles, or bonds not shaped (2, n) (a transposed bonds(n, 2)):
+  ! OSAO_ERROR_ARGUMENT whatever `on_error` says, nothing drawn, osao_last_error(context) says
+  ! why (the error callback is not called: osao never sees the call).
   function execute_particles_i8(context, step, time, particles, box, bonds, bond_types, opacity) &
       result(status)
     type(osao_context), intent(in) :: context
@@ -332,7 +339,15 @@ contains
     box_ptr = c_null_ptr
     if (present(box)) box_ptr = c_loc(box)
     bonds_ptr = c_null_ptr
+    if (c_associated(refused_context, context%ptr)) refused_context = c_null_ptr
     if (present(bonds)) then
+      if (size(bonds, 1) /= 2 .and. size(bonds) > 0) then
+        ! Read as pairs, bonds(n, 2) would join other particles than it names.
+        status = refuse(context, step, 'bonds is bonds('//decimal(size(bonds, 1, c_int64_t))// &
+                        ', '//decimal(size(bonds, 2, c_int64_t))//'): it must be bonds(2, '// &
+                        'nbonds), the two 1-based particle indices of each bond in a column')
+        return
+      end if
       pairs = bonds - 1_c_int32_t
       b%count = size(bonds, 2, kind=c_size_t)
       if (b%count > 0) b%atoms = c_loc(pairs)
@@ -345,13 +360,35 @@ contains
     if (present(opacity)) then
       ! Shorter than the particles: osao would read past its end.
       if (size(opacity, kind=c_size_t) < particles%count) then
-        status = OSAO_ERROR_ARGUMENT
+        status = refuse(context, step, 'opacity has '//decimal(size(opacity, kind=c_int64_t))// &
+                        ' values for '//decimal(int(particles%count, c_int64_t))// &
+                        ' particles: give one per particle (or leave opacity out)')
         return
       end if
       if (size(opacity) > 0) status = osao_set_opacity_c(context%ptr, c_loc(opacity), 4_c_size_t)
     end if
     status = osao_execute_bonded_c(context%ptr, step, time, particles, bonds_ptr, box_ptr)
   end function execute_particles_i8
+
+  ! Keeps `what` as the context's last error (osao_last_error) and returns OSAO_ERROR_ARGUMENT.
+  function refuse(context, step, what) result(status)
+    type(osao_context), intent(in) :: context
+    integer(c_int64_t), intent(in) :: step
+    character(len=*), intent(in) :: what
+    integer(c_int) :: status
+    refused_message = 'step '//decimal(step)//': osao_execute: '//what
+    refused_context = context%ptr
+    status = OSAO_ERROR_ARGUMENT
+  end function refuse
+
+  ! An integer in decimal, without blanks.
+  function decimal(n) result(s)
+    integer(c_int64_t), intent(in) :: n
+    character(len=:), allocatable :: s
+    character(len=24) :: buffer
+    write (buffer, '(i0)') n
+    s = trim(buffer)
+  end function decimal
 
   ! The same with a default-integer step.
   function execute_particles_i4(context, step, time, particles, box, bonds, bond_types, opacity) &
@@ -413,6 +450,7 @@ contains
   function osao_finalize(context) result(status)
     type(osao_context), intent(inout) :: context
     integer(c_int) :: status
+    if (c_associated(refused_context, context%ptr)) refused_context = c_null_ptr
     status = osao_finalize_c(context%ptr)
     context%ptr = c_null_ptr
   end function osao_finalize
@@ -422,6 +460,10 @@ contains
     type(osao_context), intent(in), optional :: context
     character(len=:), allocatable :: message
     if (present(context)) then
+      if (c_associated(refused_context) .and. c_associated(refused_context, context%ptr)) then
+        message = refused_message
+        return
+      end if
       message = osao_c_string(osao_last_error_c(context%ptr))
     else
       message = osao_c_string(osao_last_error_c(c_null_ptr))

@@ -76,9 +76,22 @@ program test_module
   if (report%particles /= 6) call fail('opacity 0 did not leave two particles out')
   if (osao_execute(ctx, 3, 0d0, x, types=types, box=box, opacity=[0.5_c_float]) &
       /= OSAO_ERROR_ARGUMENT) call fail('an opacity array shorter than the particles was taken')
+  if (index(osao_last_error(ctx), 'opacity has 1 value') == 0) &
+    call fail('the short opacity array is not what osao_last_error says: '//osao_last_error(ctx))
+  ! bonds(nbonds, 2), the transpose of bonds(2, nbonds): refused, not read as other pairs.
+  if (osao_execute(ctx, 4, 0d0, x, types=types, box=box, &
+                   bonds=reshape([1, 2, 3, 4, 5, 6], [3, 2])) /= OSAO_ERROR_ARGUMENT) &
+    call fail('bonds(3, 2) were read as pairs of particle indices')
+  if (index(osao_last_error(ctx), 'bonds(2, nbonds)') == 0) &
+    call fail('the bonds'' shape is not what osao_last_error says: '//osao_last_error(ctx))
+  ! The next call that osao itself reads leaves the wrapper's message behind.
+  if (osao_execute(ctx, 5, 0d0, x, types=types, box=box) /= OSAO_OK) &
+    call fail('osao_execute after a refusal: '//osao_last_error(ctx))
+  if (index(osao_last_error(ctx), 'bonds(2, nbonds)') /= 0) &
+    call fail('a refusal''s message outlived the next call')
   if (osao_flush(ctx) /= OSAO_OK) call fail('osao_flush')
   if (osao_finalize(ctx) /= OSAO_OK) call fail('osao_finalize')
-  if (count /= 4) call fail('no summary line at osao_finalize')
+  if (count /= 5) call fail('no summary line at osao_finalize')  ! steps 0, 1, 2, 5 and it
   if (failed /= 0) stop 1
   print '(a)', 'all checks passed'
 
