@@ -137,6 +137,15 @@ module osao
       integer(c_int) :: status
     end function osao_set_opacity_c
 
+    ! osao_set_value(context, name, value)
+    function osao_set_value_c(context, name, value) bind(c, name='osao_set_value') result(status)
+      import :: c_ptr, c_int, c_double
+      type(c_ptr), value :: context                 ! from osao_initialize
+      type(c_ptr), value :: name                    ! NUL-terminated NAME of {v_NAME}
+      real(c_double), value :: value                ! its value for the frames that follow
+      integer(c_int) :: status
+    end function osao_set_value_c
+
     ! osao_flush(context)
     function osao_flush_c(context) bind(c, name='osao_flush') result(status)
       import :: c_ptr, c_int
@@ -177,7 +186,7 @@ module osao
   end interface
   public :: osao_initialize_c, osao_execute_c, osao_execute_bonded_c, osao_finalize_c
   public :: osao_last_error_c
-  public :: osao_set_log_callback_c, osao_flush_c
+  public :: osao_set_log_callback_c, osao_flush_c, osao_set_opacity_c, osao_set_value_c
 
   ! osao_execute with an osao_particles or an x(3,n) array, and a default or 64-bit step.
   interface osao_execute
@@ -191,7 +200,7 @@ module osao
 
   public :: osao_initialize, osao_execute, osao_finalize, osao_last_error
   public :: osao_particles_xyz, osao_make_box, osao_status_name
-  public :: osao_set_log_callback, osao_c_string, osao_flush
+  public :: osao_set_log_callback, osao_c_string, osao_flush, osao_set_value
 
 contains
 
@@ -487,6 +496,18 @@ contains
       s(i:i) = chars(i)
     end do
   end function osao_c_string
+
+  ! The value of {v_NAME} in the deck's labels for the frames that follow (name without v_).
+  function osao_set_value(context, name, value) result(status)
+    type(osao_context), intent(in) :: context
+    character(len=*), intent(in) :: name           ! NAME of {v_NAME}
+    real(c_double), intent(in) :: value
+    integer(c_int) :: status
+    character(kind=c_char), allocatable, target :: name_c(:)
+    allocate (name_c(len(name) + 1))
+    name_c = c_string(name)
+    status = osao_set_value_c(context%ptr, c_loc(name_c), value)
+  end function osao_set_value
 
   ! Calls `callback` with each progress line on rank 0 (also with `log none`); absent: none.
   function osao_set_log_callback(context, callback, user_data) result(status)

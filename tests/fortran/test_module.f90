@@ -49,6 +49,7 @@ program test_module
     stop 1
   end if
   if (osao_set_log_callback(ctx, on_line) /= OSAO_OK) call fail('osao_set_log_callback')
+  if (osao_set_value(ctx, 'temp', 1.5d0) /= OSAO_OK) call fail('osao_set_value')
   if (osao_setting_output(ctx) /= dir//'/ft.*.png') &
     call fail('output is '//osao_setting_output(ctx))
   if (osao_setting_log(ctx) /= 'none') call fail('log is not none')
@@ -91,6 +92,8 @@ program test_module
     call fail('a refusal''s message outlived the next call')
   if (osao_flush(ctx) /= OSAO_OK) call fail('osao_flush')
   if (osao_finalize(ctx) /= OSAO_OK) call fail('osao_finalize')
+  if (osao_set_value(ctx, 'temp', 1d0) /= OSAO_ERROR_ARGUMENT) &
+    call fail('osao_set_value on a finalized context')
   if (count /= 5) call fail('no summary line at osao_finalize')  ! steps 0, 1, 2, 5 and it
   if (failed /= 0) stop 1
   print '(a)', 'all checks passed'
