@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace fs = std::filesystem;
@@ -128,6 +129,27 @@ TEST_F(CppWrapper, ASecondFinalizeThrowsAndFreesNothing) {
               std::string::npos)
         << e.what();
   }
+  EXPECT_FALSE(ctx);
+}
+
+// finalize from another thread than the one that made the context is refused (osao_finalize
+// frees nothing there) and leaves the Context owning it, so that its own thread can finalize it.
+TEST_F(CppWrapper, FinalizeFromAnotherThreadKeepsTheContext) {
+  auto ctx = osao::sim::Context::from_text(deck());
+  std::string what;
+  osao_status status = OSAO_OK;
+  std::thread([&] {
+    try {
+      ctx.finalize();
+    } catch (const osao::sim::Error& e) {
+      status = e.status();
+      what = e.what();
+    }
+  }).join();
+  EXPECT_EQ(status, OSAO_ERROR_ARGUMENT);
+  EXPECT_NE(what.find("thread"), std::string::npos) << what;
+  ASSERT_TRUE(ctx) << "the context was let go, never to be freed";
+  EXPECT_NO_THROW(ctx.finalize());
   EXPECT_FALSE(ctx);
 }
 

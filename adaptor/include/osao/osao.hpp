@@ -20,6 +20,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <type_traits>
 #include <utility>
 
@@ -307,6 +308,7 @@ class Context {
   // Takes the other's context; the other becomes empty.
   Context(Context&& other) noexcept
       : ctx_(std::exchange(other.ctx_, nullptr)),
+        home_(other.home_),
         handler_(std::move(other.handler_)),
         log_(std::move(other.log_)) {}
   // Finalizes this context (ignoring errors), then takes the other's.
@@ -314,6 +316,7 @@ class Context {
     if (this != &other) {
       reset();
       ctx_ = std::exchange(other.ctx_, nullptr);
+      home_ = other.home_;
       handler_ = std::move(other.handler_);
       log_ = std::move(other.log_);
     }
@@ -347,9 +350,16 @@ class Context {
   }
 
   // Prints the summary and frees the context now, throwing if that fails; empty afterwards.
-  // A second finalize throws Error(OSAO_ERROR_ARGUMENT) and frees nothing.
+  // A second finalize throws Error(OSAO_ERROR_ARGUMENT) and frees nothing; so does one from
+  // another thread than the one that made the context (from_file, from_text), which leaves it
+  // held, to be finalized from that thread.
   void finalize() {
     osao_context* owned = live("finalize");
+    if (home_ != std::thread::id() && home_ != std::this_thread::get_id())
+      throw Error(OSAO_ERROR_ARGUMENT,
+                  "osao::sim::Context::finalize from another thread than the one that made the "
+                  "context, where its OpenGL context is current: call it from that thread (the "
+                  "context is kept)");
     ctx_ = nullptr;
     osao_status s = osao_finalize(owned);
     handler_.reset();
@@ -425,6 +435,7 @@ class Context {
  private:
   // Runs osao_initialize; throws Error with its message on failure.
   Context(const char* file, const char* text, int fortran_comm) {
+    home_ = std::this_thread::get_id();
     osao_status s = osao_initialize(file, text, fortran_comm, &ctx_);
     if (s != OSAO_OK) {
       ctx_ = nullptr;
@@ -460,6 +471,7 @@ class Context {
   }
 
   osao_context* ctx_ = nullptr;            // owned; nullptr when empty
+  std::thread::id home_;                   // the thread that made it; none when adopted
   std::unique_ptr<ErrorHandler> handler_;  // the on_error handler the C side points to
   std::unique_ptr<LogHandler> log_;        // the on_log handler the C side points to
 };
