@@ -127,7 +127,8 @@ module osao
       integer(c_int) :: status
     end function osao_execute_bonded_c
 
-    ! osao_set_opacity(context, opacity, stride)
+    ! osao_set_opacity(context, opacity, stride), for callers of osao_execute_c and
+    ! osao_execute_bonded_c: the osao_execute wrappers set it on each call (their `opacity`)
     function osao_set_opacity_c(context, opacity, stride) &
         bind(c, name='osao_set_opacity') result(status)
       import :: c_ptr, c_int, c_size_t
