@@ -329,7 +329,8 @@ contains
   ! bonds(2, n): 1-based particle indices of each bond (drawn as the deck's `bond` says), with
   ! optional bond_types(n); they are copied to osao_bonds' 0-based pairs for the call.
   ! opacity(n): per particle, 0 (not drawn) to 1 (opaque), negative: the type's (`opacity`).
-  ! An opacity shorter than the particles, or bonds not shaped (2, n) (a transposed bonds(n, 2)):
+  ! An opacity shorter than the particles, bond_types shorter than the bonds, or bonds not
+  ! shaped (2, n) (a transposed bonds(n, 2)):
   ! OSAO_ERROR_ARGUMENT whatever `on_error` says, nothing drawn, osao_last_error(context) says
   ! why (the error callback is not called: osao never sees the call).
   function execute_particles_i8(context, step, time, particles, box, bonds, bond_types, opacity) &
@@ -343,7 +344,7 @@ contains
     integer(c_int32_t), intent(in), target, optional :: bond_types(:)
     real(c_float), intent(in), target, contiguous, optional :: opacity(:)
     integer(c_int) :: status
-    integer(c_int32_t), allocatable, target :: pairs(:, :)
+    integer(c_int32_t), allocatable, target :: pairs(:, :), btypes(:)
     type(osao_bonds), target :: b
     type(c_ptr) :: box_ptr, bonds_ptr
     box_ptr = c_null_ptr
@@ -362,7 +363,16 @@ contains
       b%count = size(bonds, 2, kind=c_size_t)
       if (b%count > 0) b%atoms = c_loc(pairs)
       if (present(bond_types)) then
-        if (size(bond_types) > 0) b%type = c_loc(bond_types)
+        ! Shorter than the bonds: osao would read past its end.
+        if (size(bond_types) < size(bonds, 2)) then
+          status = refuse(context, step, 'bond_types has '// &
+                          decimal(size(bond_types, kind=c_int64_t))//' values for '// &
+                          decimal(size(bonds, 2, c_int64_t))// &
+                          ' bonds: give one per bond (or leave bond_types out)')
+          return
+        end if
+        btypes = bond_types                        ! contiguous, also from a strided section
+        if (size(btypes) > 0) b%type = c_loc(btypes)
       end if
       bonds_ptr = c_loc(b)
     end if

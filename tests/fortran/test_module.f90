@@ -85,6 +85,12 @@ program test_module
     call fail('bonds(3, 2) were read as pairs of particle indices')
   if (index(osao_last_error(ctx), 'bonds(2, nbonds)') == 0) &
     call fail('the bonds'' shape is not what osao_last_error says: '//osao_last_error(ctx))
+  ! Fewer bond types than bonds: refused, not read past the array's end.
+  if (osao_execute(ctx, 4, 0d0, x, types=types, box=box, bonds=reshape([1, 2, 3, 4], [2, 2]), &
+                   bond_types=[1_c_int32_t]) /= OSAO_ERROR_ARGUMENT) &
+    call fail('1 bond type for 2 bonds was taken')
+  if (index(osao_last_error(ctx), 'bond_types has 1 value') == 0) &
+    call fail('the short bond_types is not what osao_last_error says: '//osao_last_error(ctx))
   ! The next call that osao itself reads leaves the wrapper's message behind.
   if (osao_execute(ctx, 5, 0d0, x, types=types, box=box) /= OSAO_OK) &
     call fail('osao_execute after a refusal: '//osao_last_error(ctx))
