@@ -28,37 +28,11 @@ namespace osao {
 
 namespace fs = std::filesystem;
 
-namespace {
-
-// Rank 0: the deck's tokens, with the tokens of each `deck FILE` line in its place.
-std::vector<Token> read_tokens(const char* deck_file, const char* deck_text) {
-  std::vector<Token> given =
-      deck_file ? read_deck(deck_file) : tokenize_deck(deck_text, "deck text");
-  std::vector<Token> tokens;
-  for (size_t i = 0; i < given.size(); ++i) {
-    const bool starts_setting = i == 0 || given[i - 1].text == "\n";
-    if (!starts_setting || given[i].text != "deck") {
-      tokens.push_back(given[i]);
-      continue;
-    }
-    if (deck_file || i + 1 >= given.size() || given[i + 1].text == "\n" ||
-        (i + 2 < given.size() && given[i + 2].text != "\n"))
-      throw DeckError("keyword 'deck' at " + given[i].where +
-                      (deck_file ? ": a deck file cannot read another; put its settings in this one"
-                                 : ": give one file name after it: deck FILE"));
-    for (Token& t : read_deck(given[++i].text)) tokens.push_back(std::move(t));
-    tokens.push_back({"\n", given[i].where});
-  }
-  return tokens;
-}
-
-}  // namespace
-
 std::vector<Token> deck_tokens_for_all(Ranks& ranks, const char* deck_file, const char* deck_text) {
   std::string packed, why;
   if (ranks.rank() == 0) {
     try {
-      packed = pack_tokens(read_tokens(deck_file, deck_text));
+      packed = pack_tokens(read_deck_settings(deck_file, deck_text));
     } catch (const std::exception& e) {
       why = e.what();
     }

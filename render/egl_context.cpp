@@ -201,31 +201,24 @@ std::string descriptor_shortage() {
 
 EglContext::EglContext(int device_index) {
   EGLDisplay display = EGL_NO_DISPLAY;
-  try {
-    display = open_display(device_index, platform_);
-  } catch (const std::runtime_error&) {
-    // Out of descriptors, a driver fails as if absent: no devices listed (OSAO_EGL_DEVICE set),
-    // a device that will not initialise.
-    const std::string shortage = descriptor_shortage();
-    if (!shortage.empty()) throw std::runtime_error(shortage);
-    throw;
-  }
-  if (display == EGL_NO_DISPLAY) {
-    const EGLint error = eglGetError();
-    const std::string shortage = descriptor_shortage();
-    if (!shortage.empty()) throw std::runtime_error(shortage);
-    throw std::runtime_error(std::string("no EGL display could be opened (") +
-                             egl_error_name(error) + "). " + kInstallHint);
-  }
-  display_ = display;
-  retain(display);
-  // A later step of a driver out of descriptors fails too, with its own words: the shortage is
-  // looked for before the display is let go (which frees the driver's descriptors).
+  // Out of descriptors, a driver fails as if absent (no devices listed, a device that will not
+  // initialise) or, later, in its own words: the shortage is looked for first, before a display
+  // is let go (which frees the driver's descriptors).
   auto refuse = [&](const std::string& why) {
     const std::string shortage = descriptor_shortage();
-    release(display);
+    if (display != EGL_NO_DISPLAY) release(display);
     throw std::runtime_error(shortage.empty() ? why : shortage);
   };
+  try {
+    display = open_display(device_index, platform_);
+  } catch (const std::runtime_error& e) {
+    refuse(e.what());
+  }
+  if (display == EGL_NO_DISPLAY)
+    refuse(std::string("no EGL display could be opened (") + egl_error_name(eglGetError()) + "). " +
+           kInstallHint);
+  display_ = display;
+  retain(display);
   if (!eglBindAPI(EGL_OPENGL_API))
     refuse("the EGL driver offers no desktop OpenGL. " + std::string(kInstallHint));
   const EGLint config_attribs[] = {EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_RENDERABLE_TYPE,

@@ -16,12 +16,6 @@ inline bool uses_cones(AoMode m) {
 }
 enum class ShadeMode { lit, color, ao };  // `shade`: lit x AO, colour x AO, AO as grey
 
-struct RenderStyle;
-// The gain in effect: `ao_gain` where it is set, else 2 for the cone modes and 1 for the
-// paper's (whose factor, 1 - strength x density, is above 0.5 nearly everywhere: at 2 the
-// pictures came out as with `ao off`).
-float ao_gain_of(const RenderStyle& style);
-
 struct RenderStyle {
   std::array<float, 3> background{0, 0, 0};
   bool box_outline = false;                 // `box yes|no`
@@ -90,6 +84,9 @@ struct ViewSettings {
 // its line of sight. The settings check it, so what passes set-up draws every frame.
 std::string camera_problem(const ViewSettings& view);
 
+// The gain in effect: `ao_gain` where it is set, else 2 for the cone modes and 1 for the
+// paper's (whose factor, 1 - strength x density, is above 0.5 nearly everywhere: at 2 the
+// pictures came out as with `ao off`).
 inline float ao_gain_of(const RenderStyle& style) {
   return style.ao_gain > 0 ? style.ao_gain : uses_cones(style.ao) ? 2.0f : 1.0f;
 }

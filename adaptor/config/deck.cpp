@@ -235,6 +235,27 @@ std::vector<Token> read_deck(const std::string& path) {
   return tokenize_deck(read_deck_text(path), path);
 }
 
+std::vector<Token> read_deck_settings(const char* deck_file, const char* deck_text) {
+  std::vector<Token> given =
+      deck_file ? read_deck(deck_file) : tokenize_deck(deck_text, "deck text");
+  std::vector<Token> tokens;
+  for (size_t i = 0; i < given.size(); ++i) {
+    const bool starts_setting = i == 0 || given[i - 1].text == "\n";
+    if (!starts_setting || given[i].text != "deck") {
+      tokens.push_back(given[i]);
+      continue;
+    }
+    if (deck_file || i + 1 >= given.size() || given[i + 1].text == "\n" ||
+        (i + 2 < given.size() && given[i + 2].text != "\n"))
+      throw DeckError("keyword 'deck' at " + given[i].where +
+                      (deck_file ? ": a deck file cannot read another; put its settings in this one"
+                                 : ": give one file name after it: deck FILE"));
+    for (Token& t : read_deck(given[++i].text)) tokens.push_back(std::move(t));
+    tokens.push_back({"\n", given[i].where});
+  }
+  return tokens;
+}
+
 std::string pack_tokens(const std::vector<Token>& tokens) {
   std::string packed;
   for (const Token& t : tokens)

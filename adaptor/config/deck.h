@@ -37,6 +37,10 @@ std::string read_deck_text(const std::string& path);
 // Reads a deck file (read_deck_text) and tokenizes it.
 std::vector<Token> read_deck(const std::string& path);
 
+// A deck's settings, from its file or (deck_file null) its text: the tokens of each `deck FILE`
+// line of the text in its place; a deck file's own `deck` line is refused (DeckError).
+std::vector<Token> read_deck_settings(const char* deck_file, const char* deck_text);
+
 // Tokens as bytes that travel between MPI ranks, and back: each text and place preceded by its
 // length, so that no byte of a deck or a path can break the packing (unpack_tokens throws
 // DeckError on bytes that pack_tokens did not write).

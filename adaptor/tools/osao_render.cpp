@@ -505,12 +505,7 @@ int main(int argc, char** argv) {
     std::vector<osao::Token> user;
     if (!tokens.empty() && tokens[0] == "deck") {
       if (tokens.size() < 2) throw osao::SettingsError("keyword 'deck' needs a file: deck FILE");
-      for (auto& t : osao::read_deck(tokens[1])) {
-        if (t.text == "deck" && (user.empty() || user.back().text == "\n"))
-          throw osao::DeckError("keyword 'deck' at " + t.where +
-                                ": a deck file cannot read another; put its settings in this one");
-        user.push_back(std::move(t));
-      }
+      user = osao::read_deck_settings(tokens[1].c_str(), nullptr);
       tokens.erase(tokens.begin(), tokens.begin() + 2);
     }
     for (auto& w : tokens) user.push_back({w, ""});
