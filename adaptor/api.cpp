@@ -1,9 +1,11 @@
 // The C API (include/osao/osao.h and osao_query.h): checks the arguments, turns the caller's arrays
 // into the library's views, catches every exception and maps it to a status. The run is in run.cpp.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <thread>
 #include <type_traits>
@@ -142,6 +144,39 @@ osao_status initialize_failed() {
   return OSAO_ERROR_INTERNAL;
 }
 
+// The contexts on MPI, in the order they were made: the same on every rank, as initialize and
+// finalize are collective. MPI_Finalize deletes MPI_COMM_SELF's attributes first, while MPI still
+// works (MPI 3.1, 8.7.1); the delete callback of one attribute there ends each open run, so that
+// a caller who finalizes MPI first loses no frame: LAMMPS's error->all does (Debian's LAMMPS in
+// Error::all, later ones in main after the throw), and so does a C++ Context destroyed after it.
+std::mutex mpi_runs_lock;
+std::vector<osao_context*> mpi_runs;
+
+int end_runs_at_mpi_finalize(MPI_Comm, int, void*, void*) {
+  std::vector<osao_context*> open;
+  {
+    const std::lock_guard<std::mutex> lock(mpi_runs_lock);
+    open.swap(mpi_runs);
+  }
+  for (osao_context* c : open) c->run.end_at_mpi_finalize(std::this_thread::get_id() == c->thread);
+  return MPI_SUCCESS;
+}
+
+void watch_mpi_finalize(osao_context* c) {
+  const std::lock_guard<std::mutex> lock(mpi_runs_lock);
+  static int keyval = MPI_KEYVAL_INVALID;  // one attribute for every context of the process
+  if (keyval == MPI_KEYVAL_INVALID &&
+      MPI_Comm_create_keyval(MPI_COMM_NULL_COPY_FN, end_runs_at_mpi_finalize, &keyval, nullptr) ==
+          MPI_SUCCESS)
+    MPI_Comm_set_attr(MPI_COMM_SELF, keyval, nullptr);
+  mpi_runs.push_back(c);
+}
+
+void unwatch_mpi_finalize(osao_context* c) {
+  const std::lock_guard<std::mutex> lock(mpi_runs_lock);
+  mpi_runs.erase(std::remove(mpi_runs.begin(), mpi_runs.end(), c), mpi_runs.end());
+}
+
 // The ranks of `fortran_comm` (OSAO_NO_MPI: one process, no MPI call).
 std::unique_ptr<osao::Ranks> ranks_of(int fortran_comm) {
   if (fortran_comm == OSAO_NO_MPI) return std::make_unique<osao::Ranks>();
@@ -168,6 +203,7 @@ osao_status initialize_with(std::unique_ptr<Ranks> ranks, const char* deck_file,
     const osao_status status = c->run.initialize(deck_file, deck_text, context != nullptr);
     initialize_error = c->run.last_error();
     if (status != OSAO_OK) return status;
+    if (c->run.on_mpi()) watch_mpi_finalize(c.get());
     *context = c.release();
     return OSAO_OK;
   } catch (...) {
@@ -244,6 +280,7 @@ osao_status osao_finalize(osao_context* c) {
                       "thread (the context is not freed)");
     return OSAO_ERROR_ARGUMENT;
   }
+  unwatch_mpi_finalize(c);
   osao_status status = OSAO_ERROR_INTERNAL;
   try {
     status = c->run.finish();

@@ -15,12 +15,23 @@
 
 namespace osao {
 
+namespace {
+// Marks a run busy while one of its calls is on the stack (end_at_mpi_finalize's re-entry).
+struct Busy {
+  explicit Busy(bool& flag) : flag_(flag), was_(std::exchange(flag, true)) {}
+  ~Busy() { flag_ = was_; }
+  bool& flag_;
+  const bool was_;
+};
+}  // namespace
+
 // ---- frames -------------------------------------------------------------------------------
 
 osao_status Run::execute(long long step, double time, const ParticleView& particles, const Box* box,
                          const Failure& argument) {
   // A negative step is refused (render's argument check) whatever `every` says.
   if (!due(step) && !(step < 0 && enabled_)) return OSAO_SKIPPED;
+  const Busy busy(busy_);
   const auto t0 = Clock::now();
   line_started_ = t0;
   ranks_->take_waited_ms();
@@ -163,8 +174,7 @@ void Run::draw_view(size_t k, const FrameFacts& base, const std::string& at) {
   facts.parts = times.parts(base.volume_ms > 0);
   facts.pixel_size = pipeline_->pixel_size();
   if (!later) {
-    if (image) hand_over(k, *image, facts);  // none where another rank draws
-    settle_transparency(at);
+    hand_over(k, image, facts, at);
     return;
   }
   // What the simulation paid for the view so far; the fetch adds to it.
@@ -175,22 +185,29 @@ void Run::draw_view(size_t k, const FrameFacts& base, const std::string& at) {
 }
 
 // A view's picture to rank 0's writer: composited under MPI (collective), with what the
-// simulation paid for it up to here. The next view's line starts here.
-void Run::hand_over(size_t k, FrameImage& image, FrameFacts& facts) {
-  if (MpiCollectives* mpi = ranks_->compositor()) {
-    mpi->composite(image, settings_.ambient_channel);
-    facts.composite_ms = mpi->composite_ms;
-  }
-  // A failed transparent pass: the view is not written; every rank hears of it next
-  // (settle_transparency), the ranks that draw none too.
-  if (pipeline_->transparent() && !add_transparent(k, image, facts)) return;
-  resolve_samples(image, sample_factor(settings_));  // after compositing: the same on any ranks
-  annotations_->draw(image, facts.step, facts.time, pipeline_->appearance(), facts.pixel_size);
-  facts.wait_ms += ranks_->take_waited_ms();
-  // With a queue the write follows behind the simulation.
-  facts.frame_ms = std::max(0.0, facts.frame_ms) + ms_since(line_started_);
-  line_started_ = Clock::now();
-  writer_->add(image, facts, k == movie_view_);  // written on rank 0
+// simulation paid for it up to here. The next view's line starts here. On every rank: `image`
+// null where another rank draws. What fails after the compositing fails on rank 0 alone (its
+// copy of the picture, its labels): settled, so that every rank drops the frame and counts it.
+void Run::hand_over(size_t k, FrameImage* image, FrameFacts& facts, const std::string& at) {
+  const Attempt handed = attempt(Blame::driver, 0, [&] {
+    if (!image) return;
+    if (MpiCollectives* mpi = ranks_->compositor()) {
+      mpi->composite(*image, settings_.ambient_channel);
+      facts.composite_ms = mpi->composite_ms;
+    }
+    // A failed transparent pass: the view is not written; every rank hears of it next
+    // (settle_transparency), the ranks that draw none too.
+    if (pipeline_->transparent() && !add_transparent(k, *image, facts)) return;
+    resolve_samples(*image, sample_factor(settings_));  // after compositing: alike on any ranks
+    annotations_->draw(*image, facts.step, facts.time, pipeline_->appearance(), facts.pixel_size);
+    facts.wait_ms += ranks_->take_waited_ms();
+    // With a queue the write follows behind the simulation.
+    facts.frame_ms = std::max(0.0, facts.frame_ms) + ms_since(line_started_);
+    line_started_ = Clock::now();
+    writer_->add(*image, facts, k == movie_view_);  // written on rank 0
+  });
+  ranks_->settle("hand over", handed.status, handed.why, at);
+  settle_transparency(at);
 }
 
 // The transparent spheres of view k over its opaque picture (composited under MPI: every rank
@@ -246,17 +263,13 @@ osao_status Run::finish_drawn() {
         if (pipeline_->renders()) image = const_cast<FrameImage*>(&pipeline_->fetch());
       });
       ranks_->settle("read back", fetched.status, fetched.why, at);
-      if (!image) {  // another rank draws its particles
-        ++handed;
-        settle_transparency(at);
-        continue;
+      if (image) {  // else another rank draws its particles
+        const double fetch_ms = pipeline_->fetch_ms();
+        facts.draw_ms += fetch_ms;
+        for (auto& [name, ms] : facts.parts)
+          if (std::strcmp(name, "read_back") == 0) ms += fetch_ms;
       }
-      const double fetch_ms = pipeline_->fetch_ms();
-      facts.draw_ms += fetch_ms;
-      for (auto& [name, ms] : facts.parts)
-        if (std::strcmp(name, "read_back") == 0) ms += fetch_ms;
-      hand_over(handed++, *image, facts);
-      settle_transparency(at);
+      hand_over(handed++, image, facts, at);
     }
   } catch (const Failure& f) {
     failure = f;
@@ -277,6 +290,8 @@ void Run::drop_drawn() {
 }
 
 osao_status Run::flush() {
+  if (ended_) return OSAO_OK;  // written when the run ended
+  const Busy busy(busy_);
   const osao_status drawn = finish_drawn();
   const osao_status written = take_written(0);
   return drawn != OSAO_OK ? drawn : written;
@@ -288,14 +303,14 @@ osao_status Run::flush() {
 // the output alike.
 osao_status Run::take_written(int in_flight) {
   std::vector<std::string> errors;
-  bool blocked = false, counted = false;
+  bool blocked = false, counted = false, wrote = false;
   if (writer_) {
     for (StepWritten& done : writer_->collect(in_flight)) {
       const std::string at = "step " + std::to_string(done.step) + ": ";
       for (const auto& [facts, written] : done.views) progress(facts, written, at);
       if (done.error.empty()) {
         ++frames_;
-        consecutive_failures_ = 0;
+        wrote = true;
         continue;
       }
       if (report_.step == done.step) report_.status = OSAO_ERROR_IO, report_.dropped = true;
@@ -304,9 +319,14 @@ osao_status Run::take_written(int in_flight) {
       counted |= done.counted;
     }
   }
+  // Rank 0 alone saw the frames written: every rank ends its run of failures with it, so that all
+  // count the same failures in a row and switch rendering off at the same frame (max_failures).
+  if (ranks_->broadcast(wrote)) consecutive_failures_ = 0;
   osao_status status = errors.empty() ? OSAO_OK : OSAO_ERROR_IO;
   std::string why = errors.empty() ? "" : errors.front();
   if (ranks_->agree("write", errors.empty(), status, why)) return OSAO_OK;
+  // The rendered step's report too (a frame written within its step, `queue 0`, that failed).
+  if (ranks_->broadcast(report_.dropped)) report_.status = OSAO_ERROR_IO, report_.dropped = true;
   std::string packed;
   for (const auto& e : errors) packed += e + '\0';
   packed = ranks_->broadcast(packed);
@@ -347,8 +367,10 @@ void Run::progress(const FrameFacts& facts, const Written& written, const std::s
 }
 
 osao_status Run::finish() {
+  if (ended_) return ended_status_;
   // Every frame in flight is written before the summary counts them.
   osao_status status = flush();
+  ended_ = true;
   writer_.reset();
   const std::string movie = stream_ ? stream_->finish() : "";
   if (!movie.empty()) {
@@ -365,7 +387,36 @@ osao_status Run::finish() {
                   wall > 0 ? 100 * seconds_inside_ / wall : 0.0, wall);
     log_line(line);
   }
-  return status;
+  return ended_status_ = status;
+}
+
+void Run::end_at_mpi_finalize(bool gl_thread) {
+  if (ended_) return;
+  // The caller may be taking itself down (LAMMPS's error->all has closed the log file its
+  // callbacks write to): from here the messages go to stderr, the progress lines to stdout.
+  error_sink_ = nullptr;
+  if (line_sink_ && !log_) log_ = stdout;
+  line_sink_ = nullptr;
+  const bool now = gl_thread && !busy_;
+  if (now) {
+    try {
+      finish();
+    } catch (...) {  // MPI_Finalize's callback must return; the summary said what it could
+      ended_ = true, ended_status_ = OSAO_ERROR_INTERNAL;
+    }
+  } else if (writer_ && writer_->holds()) {
+    // Its pictures need the GL context and the other ranks' (compositing): neither is at hand.
+    const long long step = writer_->take_held().step;
+    report(OSAO_ERROR_MPI, "step " + std::to_string(step) +
+                               ": MPI_Finalize came before osao_finalize, from another thread "
+                               "or inside osao: the frame left on the GPU is dropped");
+  }
+  ranks_->end_mpi();
+  enabled_ = false;
+  say(OSAO_OK, now ? "MPI_Finalize came before osao_finalize: the run ended there, its frames "
+                     "written; osao_finalize frees the context"
+                   : "MPI_Finalize came before osao_finalize: no later step is rendered; "
+                     "osao_finalize writes the frames in flight and frees the context");
 }
 
 // ---- messages -----------------------------------------------------------------------------

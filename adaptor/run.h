@@ -58,8 +58,14 @@ class Run {
   // under the policy. Collective.
   osao_status flush();
   // Writes the frames in flight, ends the movie and writes the summary; OSAO_ERROR_IO if the
-  // movie failed.
+  // movie failed. Once: a run that ended already returns its status again.
   osao_status finish();
+  // MPI_Finalize has begun (api.cpp) while the run is open: it finishes now, collectively, while
+  // MPI still works, where `gl_thread` (its GL context is current here) and it is not inside one
+  // of its own calls; else the frame left on the GPU is dropped and the rest waits for finish().
+  // Either way its MPI objects are freed and no later step is rendered.
+  void end_at_mpi_finalize(bool gl_thread);
+  bool on_mpi() const { return ranks_->on_mpi(); }
 
   void on_error(ErrorSink sink, void* user) { error_sink_ = sink, error_user_ = user; }
   void on_line(LineSink sink, void* user) { line_sink_ = sink, line_user_ = user; }
@@ -94,7 +100,7 @@ class Run {
   bool render_frame(long long step, double time, const ParticleView& particles, const Box* box);
   void resume_output(const std::string& at);
   void draw_view(size_t k, const FrameFacts& base, const std::string& at);
-  void hand_over(size_t k, FrameImage& image, FrameFacts& facts);
+  void hand_over(size_t k, FrameImage* image, FrameFacts& facts, const std::string& at);
   bool add_transparent(size_t k, FrameImage& image, FrameFacts& facts);
   void settle_transparency(const std::string& at);
   osao_status finish_drawn();
@@ -124,7 +130,10 @@ class Run {
   bool own_log_ = false;
   bool log_failed_ = false;  // said once
 
-  bool enabled_ = true;          // false once rendering has switched itself off
+  bool enabled_ = true;  // false once rendering has switched itself off
+  bool busy_ = false;    // inside execute or flush
+  bool ended_ = false;   // finish() has run
+  osao_status ended_status_ = OSAO_OK;
   bool output_blocked_ = false;  // every rank: frames skipped unrendered until the probe passes
   bool unknown_types_said_ = false;
   int consecutive_failures_ = 0;

@@ -86,6 +86,9 @@ if(OSAO_BUILD_TESTS)
   osao_bench_run(gpu_bundle ${CMAKE_COMMAND} -E env BUILD=${PROJECT_BINARY_DIR}
     BUNDLE_ROOT=${bench_out}/gpu_bundle_root OUT=${bench_out}/gpu_bundle
     ${CMAKE_CURRENT_SOURCE_DIR}/gpu_bundle_check.sh ${bench_out}/gpu-bundle.tar.gz)
+  # It packs and unpacks ~30 MB and runs gpu.sh's scenes: 60-100 s on an idle 2-core machine,
+  # past 120 on a loaded one (seen: CI beside two builds).
+  set_tests_properties(bench_gpu_bundle PROPERTIES TIMEOUT 480)
   if(OSAO_MPIEXEC)
     osao_bench_run(composite ${OSAO_MPIEXEC} --allow-run-as-root --oversubscribe -n 2
       $<TARGET_FILE:composite_bench> 1)

@@ -386,6 +386,9 @@ check() {
 # name|deck (under /usr/share/lammps/examples)|osao keywords|extra deck lines before the fix
 # (the AO is the default, vertex_cones, where the keywords do not say; the orthographic ones are
 # where llvmpipe's CPU passes cull and shade, so --allow-any's pair differs in its path there)
+# The ellipsoids' box is shrunk to 35x35 before the run: at the deck's own size they light ~2 %
+# of the picture, so the allowance below (5 per mille) could pass a broken ellipsoid shader;
+# squeezed they fill ~21 %.
 examples=/usr/share/lammps/examples
 scenes=(
   "melt_vertex_cones|melt/in.melt|ao vertex_cones|"
@@ -402,7 +405,7 @@ scenes=(
   "melt_ortho|melt/in.melt|projection ortho|"
   "melt_ortho_off|melt/in.melt|projection ortho ao off|"
   "melt_triclinic|melt/in.melt|box yes|change_box all triclinic|change_box all xy final 2 xz final -1.5 yz final 1 remap units box|"
-  "ellipsoids|ellipse/in.ellipse.gayberne|zoom 1.9 box no|"
+  "ellipsoids|ellipse/in.ellipse.gayberne|zoom 1.9 box no|change_box all x final 0 35 y final 0 35 remap units box|"
   "peptide_bonds|peptide/in.peptide|zoom 3.5 diameter * 0.8 bond atom 0.3|"
 )
 [ $tiny = yes ] && scenes=("${scenes[11]}" "${scenes[13]}" "${scenes[15]}")

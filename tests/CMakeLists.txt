@@ -131,7 +131,7 @@ if(OSAO_MPIEXEC)
     "3 bad every_rank" "1 transparent" "3 transparent" "2 tmixed" "3 tmixed"
     "3 transparent every_rank" "3 tmixed every_rank" "4 fail-transparency"
     "4 fail-transparency every_rank" "1 contact" "3 contact" "3 cmixed" "3 contact every_rank"
-    "2 cmixed every_rank" "3 cmixed every_rank" "1 gcontact" "3 gcontact every_rank")
+    "2 cmixed every_rank" "3 cmixed every_rank" "1 gcontact" "3 gcontact every_rank" "1 finalized" "3 finalized" "3 finalized every_rank" "3 fail-intermittent" "4 fail-hand_over")
   foreach(case ${cases})
     separate_arguments(parts UNIX_COMMAND "${case}")
     list(GET parts 0 ranks)
@@ -189,6 +189,8 @@ if(OSAO_MPIEXEC)
   osao_mpi_same_as(1_contact 3_contact 3_cmixed 3_contact_every_rank 2_cmixed_every_rank
     3_cmixed_every_rank)
   osao_mpi_same_as(1_gcontact 3_gcontact_every_rank)  # the GPU's grid, other ranks' spheres in it
+  # The frame left on the GPU when MPI_Finalize came first: composited there, as at osao_finalize.
+  osao_mpi_same_as(1_finalized 3_finalized 3_finalized_every_rank)
   # Every way of compositing equals a serial merge, pixel for pixel.
   add_executable(mpi_composite mpi_composite.cpp)
   target_link_libraries(mpi_composite PRIVATE osao_adaptor osao_render MPI::MPI_C)

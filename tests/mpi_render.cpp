@@ -124,9 +124,11 @@ class FailingVolume : public osao::Collectives {
 // per_node` only rank 0 runs and every rank must hear of).
 class FailingRanks : public osao::Ranks {
  public:
-  explicit FailingRanks(const std::string& stage) : Ranks(MPI_COMM_WORLD), stage_(stage) {}
+  // `every`: only every `every`-th time the stage is agreed on fails (the first among them).
+  explicit FailingRanks(const std::string& stage, int every = 1)
+      : Ranks(MPI_COMM_WORLD), stage_(stage), every_(every) {}
   bool agree(const char* stage, bool ok, osao_status& status, std::string& why) override {
-    if (rank() == std::min(2, mpi()->size - 1) && stage_ == stage)
+    if (rank() == std::min(2, mpi()->size - 1) && stage_ == stage && seen_++ % every_ == 0)
       ok = false, status = OSAO_ERROR_GL,
       why = std::string(kInjected) + " at the " + stage_ + " stage";
     return Ranks::agree(stage, ok, status, why);
@@ -137,10 +139,45 @@ class FailingRanks : public osao::Ranks {
 
  private:
   std::string stage_;
+  int every_, seen_ = 0;
   FailingVolume volume_{*mpi()};
 };
 
 }  // namespace
+
+// The stage a `fail-STAGE` mode names: `fail-hand_over` is the stage "hand over".
+std::string stage_of(const std::string& mode) {
+  std::string stage = mode.substr(5);
+  std::replace(stage.begin(), stage.end(), '_', ' ');
+  return stage;
+}
+
+// Every other frame fails (steps 0, 2, 4 ...) under `max_failures 2`: never two in a row, so
+// rendering stays on, on every rank alike. Rank 0 alone writes the frames between: the ranks
+// must reset their count of failures in a row together, or some switch off while rank 0 waits
+// for them in the next frame's collectives. Returns 1 if wrong.
+int check_intermittent_failure(const std::string& out, const std::string& deck, osao_particles& p,
+                               const osao_box& box, int rank) {
+  osao_context* c = nullptr;
+  const std::string with_policy = deck + "on_error warn max_failures 2 queue 0\n";
+  if (osao::initialize_with(std::make_unique<FailingRanks>("draw", 2), nullptr, with_policy.c_str(),
+                            &c) != OSAO_OK) {
+    std::fprintf(stderr, "rank %d: %s\n", rank, osao_last_error(nullptr));
+    return 1;
+  }
+  int failed = 0;
+  for (int step = 0; step < 6; ++step)
+    if (osao_execute(c, step, 0.0, &p, &box) != OSAO_OK) {
+      std::fprintf(stderr, "rank %d, step %d: not rendered: %s\n", rank, step, osao_last_error(c));
+      failed = 1;
+    }
+  osao_finalize(c);
+  if (rank == 0 && !std::filesystem::exists(out + "/f.000000005.png")) {
+    std::fprintf(stderr, "frame 5 was not written\n");
+    failed = 1;
+  }
+  return failed;
+}
 
 // Rank `failing` (2, or 0 for `renderer`: its context) fails at `stage`; checks on every rank what
 // each policy makes of it. Returns 1 if wrong.
@@ -377,7 +414,8 @@ int main(int argc, char** argv) {
   if (mode == "noegl" && rank != 0) hide_egl();
   // gcontact: the GL passes without the CPU's (as a GPU draws), the contact term's grid built
   // and searched on the GPU.
-  if (mode == "gcontact") setenv("OSAO_CPU_PASSES", "no", 1);
+  // finalized: the GL passes too, so that the frame stays on the GPU (queue 2) until MPI_Finalize.
+  if (mode == "gcontact" || mode == "finalized") setenv("OSAO_CPU_PASSES", "no", 1);
   Scene all = make_scene();
   Scene mine;
   mine.box = all.box;
@@ -423,11 +461,36 @@ int main(int argc, char** argv) {
   if (mode.rfind("fail-", 0) == 0 || mode == "vanish") {
     // `queue 0`: the write of frame 1 fails inside its own step.
     failed = mode == "vanish" ? check_vanished_output(out, deck + "queue 0\n", p, all.box, rank)
-                              : check_injected_failure(mode.substr(5), deck, p, all.box, rank);
+             : mode == "fail-intermittent"
+                 ? check_intermittent_failure(out, deck, p, all.box, rank)
+                 : check_injected_failure(stage_of(mode), deck, p, all.box, rank);
     MPI_Allreduce(MPI_IN_PLACE, &failed, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
     if (rank == 0 && !failed)
       std::printf("%d ranks (%s): every rank saw the failure and went on\n", size, mode.c_str());
     MPI_Finalize();
+    return failed;
+  }
+  if (mode == "finalized") {
+    // MPI_Finalize before osao_finalize (a C++ Context destroyed after it, LAMMPS's error->all):
+    // the frame left on the GPU is composited and written at MPI_Finalize, while MPI still
+    // works, and osao_finalize after it makes no MPI call (MPI would abort the process).
+    if (osao_initialize(nullptr, (deck + "queue 2\n").c_str(), MPI_Comm_c2f(MPI_COMM_WORLD), &c) !=
+            OSAO_OK ||
+        osao_execute(c, 0, 0.0, &p, &all.box) != OSAO_OK) {
+      std::fprintf(stderr, "rank %d: %s\n", rank, osao_last_error(c));
+      failed = 1;
+    }
+    MPI_Finalize();
+    if (osao_finalize(c) != OSAO_OK) {
+      std::fprintf(stderr, "rank %d: osao_finalize after MPI_Finalize failed\n", rank);
+      failed = 1;
+    }
+    if (rank == 0 && !std::ifstream(out + "/f.000000000.png")) {
+      std::fprintf(stderr, "the frame left on the GPU at MPI_Finalize was not written\n");
+      failed = 1;
+    }
+    if (rank == 0 && !failed)
+      std::printf("%d ranks (finalized): the frame written at MPI_Finalize\n", size);
     return failed;
   }
   if (mode == "nulldeck") {

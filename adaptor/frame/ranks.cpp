@@ -12,12 +12,30 @@ std::string unallocatable(size_t count) {
          " particles (osao_particles.count); is the count right?";
 }
 
-Ranks::Ranks(MPI_Comm comm) : comm_(comm) {
+Ranks::Ranks(MPI_Comm comm) {
   if (comm == MPI_COMM_NULL) return;
+  on_mpi_ = true;
   int size = 1;
   if (MPI_Comm_rank(comm, &rank_) != MPI_SUCCESS || MPI_Comm_size(comm, &size) != MPI_SUCCESS)
     throw Failure{OSAO_ERROR_MPI, "the communicator passed to osao_initialize is not valid"};
-  if (size > 1) mpi_ = std::make_unique<MpiCollectives>(comm);
+  if (size == 1) return;
+  if (MPI_Comm_dup(comm, &comm_) != MPI_SUCCESS)
+    throw Failure{OSAO_ERROR_MPI,
+                  "MPI_Comm_dup of the communicator passed to osao_initialize "
+                  "failed"};
+  mpi_ = std::make_unique<MpiCollectives>(comm_);
+}
+
+Ranks::~Ranks() {
+  int finalized = 0;
+  MPI_Finalized(&finalized);
+  if (!finalized) end_mpi();  // after MPI_Finalize no MPI call may be made, nor is needed
+}
+
+void Ranks::end_mpi() {
+  renderers_.reset();
+  mpi_.reset();
+  if (comm_ != MPI_COMM_NULL) MPI_Comm_free(&comm_);
 }
 
 bool Ranks::agree(const char*, bool ok, osao_status& status, std::string& why) {

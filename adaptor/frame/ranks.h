@@ -34,7 +34,13 @@ class Ranks {
  public:
   // `comm`: MPI_COMM_NULL without MPI. Throws Failure for a communicator that is not valid.
   explicit Ranks(MPI_Comm comm = MPI_COMM_NULL);
-  virtual ~Ranks() = default;
+  virtual ~Ranks();
+  Ranks(const Ranks&) = delete;
+  Ranks& operator=(const Ranks&) = delete;
+  // Frees every MPI object of the run while MPI still works (MPI_Finalize's start); from here on
+  // this rank is alone and no MPI call is made. Collective.
+  void end_mpi();
+  bool on_mpi() const { return on_mpi_; }  // made with a communicator (one rank's too)
 
   // Returns if every rank's `status` for `stage` is OSAO_OK; else throws, on every rank, the
   // Failure of the lowest failing rank (its status, and `at` before its message).
@@ -65,7 +71,10 @@ class Ranks {
   double take_waited_ms() { return std::exchange(waited_ms_, 0.0); }
 
  private:
+  // The caller's communicator duplicated (more than one rank): osao's collectives never match
+  // the simulation's own, even where a bug made one rank's calls differ from the others'.
   MPI_Comm comm_ = MPI_COMM_NULL;
+  bool on_mpi_ = false;
   int rank_ = 0;
   std::unique_ptr<MpiCollectives> mpi_;  // more than one rank
   std::unique_ptr<NodeRenderers> renderers_;

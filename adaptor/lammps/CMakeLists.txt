@@ -400,6 +400,34 @@ if(OSAO_BUILD_TESTS)
     "compute pe all pe/atom|fix viz all osao 25 @OUT@/frames/pe.*.png size 320 240 color_by c_pe coolwarm auto"
     50 "frames/pe.000000000.png|frames/pe.000000050.png" frames/pe.000000050.png
     "LOG_ONCE=fix osao .viz.: step 25: color_by c_pe auto: range -?[0-9.]+ .. -?[0-9.]+ .1st to 99th percentile. all values -?[0-9.]+ .. -?[0-9.]+., kept for the run")
+  # A rank without atoms (all of them in one corner of the box, any split of 2 ranks leaves one
+  # rank none): pe/atom under `newton on` and count() communicate inside, so the empty rank must
+  # invoke them too, or the run waits forever at the first frame.
+  set(_corner "region keep block INF 8.3 INF 8.3 INF 8.3 units box side out|delete_atoms region keep")
+  osao_lammps_stock(melt_empty_rank_pe melt/in.melt
+    "${_corner}|compute pe all pe/atom|fix viz all osao 25 @OUT@/frames/pe.*.png size 160 120 color_by c_pe coolwarm auto"
+    25 "frames/pe.000000000.png|frames/pe.000000025.png" frames/pe.000000025.png)
+  osao_lammps_stock(melt_empty_rank_v melt/in.melt
+    "${_corner}|variable q atom x+0*count(all)|fix viz all osao 25 @OUT@/frames/q.*.png size 160 120 color_by v_q viridis auto"
+    25 "frames/q.000000000.png|frames/q.000000025.png" frames/q.000000025.png)
+  # A LAMMPS ERROR mid-run (fix halt's `error hard`): the frames before it and the movie are
+  # in place, on 1 and 2 ranks; the GL passes (as a GPU draws), so that the last frame is on the
+  # GPU when LAMMPS ends MPI.
+  find_program(_ffmpeg ffmpeg)
+  if(_ffmpeg)
+    foreach(n 1 2)
+      set(launch "")
+      if(n GREATER 1)
+        set(launch "-DLAUNCH=${_launch2}")
+      endif()
+      add_test(NAME lammps_midrun_error_${n}
+        COMMAND ${CMAKE_COMMAND} -DLMP=$<TARGET_FILE:osao-lammps>
+          -DDECK=${OSAO_LAMMPS_EXAMPLES}/melt/in.melt -DOUT=${_out}/midrun_error_${n} ${launch}
+          -P ${_t}/run_midrun_error.cmake)
+      set_tests_properties(lammps_midrun_error_${n} PROPERTIES LABELS lammps TIMEOUT 120
+        ENVIRONMENT OSAO_CPU_PASSES=no)
+    endforeach()
+  endif()
   # One atom far off the others' values: the range is the others' (1st to 99th percentile), not
   # 0 .. 1000, so the picture is not all the map's darkest colour.
   osao_lammps_stock(melt_auto_outlier melt/in.melt

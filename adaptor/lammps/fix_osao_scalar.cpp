@@ -125,14 +125,17 @@ void FixOSAO::resolve_scalar(bool at_init)
          "; no column " + std::to_string(scalar_column));
 }
 
-// nullptr when there is none.
+// nullptr when there is none. A rank without atoms still invokes the compute or variable:
+// pe/atom under `newton on`, stress/atom and atom-style variables with sum() or count()
+// communicate inside, so a rank that skipped them would leave the others waiting forever.
 const double *FixOSAO::scalar_values(size_t &stride)
 {
   const int nlocal = atom->nlocal;
   stride = sizeof(double);
-  if (source == Source::none || nlocal == 0) return nullptr;
+  if (source == Source::none) return nullptr;
   const std::string &q = scalar_name;
   if (source == Source::atom) {
+    if (nlocal == 0) return nullptr;
     // Positions, velocities and forces: one component of the xyz rows, zero-copy.
     const size_t vec3 = 3 * sizeof(double);
     if (q == "x" || q == "y" || q == "z") return stride = vec3, &atom->x[0][q[0] - 'x'];
@@ -153,7 +156,7 @@ const double *FixOSAO::scalar_values(size_t &stride)
     scalar_copy.resize(size_t(nlocal));
     input->variable->compute_atom(scalar_index, igroup, scalar_copy.data(), 1, 0);
     modify->addstep_compute(next_render_step());
-    return scalar_copy.data();
+    return nlocal ? scalar_copy.data() : nullptr;
   }
   double *vector = nullptr, **array = nullptr;
   int columns = 0;
@@ -170,6 +173,7 @@ const double *FixOSAO::scalar_values(size_t &stride)
     const Fix *f = modify->fix[scalar_index];
     vector = f->vector_atom, array = f->array_atom, columns = f->size_peratom_cols;
   }
+  if (nlocal == 0) return nullptr;
   if (scalar_column == 0) return vector;
   // LAMMPS allocates per-atom arrays as one block, rows after each other.
   stride = size_t(columns) * sizeof(double);

@@ -13,6 +13,7 @@ deck's keywords (docs/deck.md), as keyword arguments or deck text. Bridges: osao
 """
 
 import atexit
+import itertools
 import os
 import weakref
 
@@ -108,13 +109,17 @@ def _step(step):
     return value
 
 
-_open = weakref.WeakSet()
+# The open contexts by the order they were made: closed in that order at exit, the same on every
+# rank (a set's order follows addresses, which differ between processes, and two contexts on one
+# communicator closed in different orders would match each other's collectives).
+_open = weakref.WeakValueDictionary()
+_made = itertools.count()
 
 
 def _close_all():
     # Frames in flight are written and the manifest closed even when a script ends without
     # close() (or by an exception).
-    for ctx in list(_open):
+    for _, ctx in sorted(_open.items(), key=lambda item: item[0]):
         try:
             ctx.close()
         except Error:  # made in another thread: its GL context cannot be closed from here
@@ -127,7 +132,8 @@ def _track(ctx):
     if not _open and not getattr(_track, "registered", False):
         atexit.register(_close_all)
         _track.registered = True
-    _open.add(ctx)
+    ctx._made = next(_made)
+    _open[ctx._made] = ctx
 
 
 class Context:
@@ -191,7 +197,7 @@ class Context:
     def close(self):
         """Writes the frames in flight, closes the stream (and the movie). Collective; a second
         close does nothing."""
-        _open.discard(self)
+        _open.pop(getattr(self, "_made", None), None)
         self._c.close()
 
     @property

@@ -428,6 +428,26 @@ def test_frames_in_flight_are_written_at_exit(tmp_path):
     assert [l["step"] for l in stream(tmp_path, "f.jsonl")] == [0, 1, 2]
 
 
+def test_contexts_left_open_are_closed_at_exit_in_the_order_they_were_made(monkeypatch):
+    # Two contexts on one communicator, closed in different orders on two ranks, would match
+    # each other's collectives: the order must be the ranks' common one, that of making.
+    closed = []
+
+    class Made:
+        def __init__(self, n):
+            self.n = n
+
+        def close(self):
+            closed.append(self.n)
+
+    monkeypatch.setattr(osao, "_open", type(osao._open)())
+    made = [Made(n) for n in range(64)]
+    for m in made:
+        osao._track(m)
+    osao._close_all()
+    assert closed == list(range(64))
+
+
 def test_color_by_auto_takes_the_bulk_of_the_values_not_an_outlier(tmp_path):
     pos = lattice()
     speed = np.random.default_rng(3).random(N)  # 0 .. 1

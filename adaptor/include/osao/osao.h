@@ -161,7 +161,10 @@ OSAO_API osao_status osao_set_value(osao_context* context, const char* name, dou
 OSAO_API osao_status osao_flush(osao_context* context);
 
 /* Writes the frames in flight, prints the summary, closes the stream (and ends the movie) and
- * frees everything. Collective.
+ * frees everything. Collective. Call it before MPI_Finalize; where MPI_Finalize comes first
+ * (a C++ object destroyed after it, LAMMPS's error->all), the run ends inside MPI_Finalize,
+ * collectively, its frames written (its messages then on stderr, not the callbacks), and this
+ * call only frees the context.
  * NULL is allowed. OSAO_ERROR_IO if ffmpeg failed to finish the movie (the log says why).
  * The context is freed even on failure: like free(), passing it again to any call (execute,
  * a second finalize) is undefined; set the pointer to NULL, which finalize ignores. */
