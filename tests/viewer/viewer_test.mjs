@@ -2,7 +2,8 @@
 // written by the library (viewer_stream, the C API) and served by the documented one-line
 // command; the page shows the newest frame, the slider and the arrow keys move through the
 // frames, frames appended while the page is open appear, a broken manifest line is reported
-// while the other frames play, and the views of an orbit switch by button and by dragging.
+// while the other frames play, the views of an orbit switch by button and by dragging, and a
+// step rendered again reloads its frame only, the page staying on its step and view, playing on.
 // Screenshots go to OUT. Usage:
 //   node viewer_test.mjs --modules NODE_MODULES_PARENT --stream VIEWER_STREAM --out OUT
 //                        [--python python3] [--chromium /usr/bin/chromium]
@@ -30,6 +31,16 @@ function writeStream(first, last, dir = site, views = ["views", "orbit", "6"]) {
   execFileSync(args.stream, [dir, String(first), String(last), ...views], { stdio: "inherit" });
 }
 
+// The same while the test goes on reading the server's log (execFileSync would hold its lines
+// back until the program is done, and they would seem to come after what it wrote).
+function writeStreamLive(first, last, dir = site, views = ["views", "orbit", "6"]) {
+  return new Promise((resolve, reject) => {
+    const p = spawn(args.stream, [dir, String(first), String(last), ...views], { stdio: "inherit" });
+    p.on("error", reject);
+    p.on("exit", (code) => (code === 0 ? resolve() : reject(new Error("viewer_stream exited with " + code))));
+  });
+}
+
 // GET with the path sent exactly as written (no normalisation by the client).
 function rawGet(port, rawPath) {
   return new Promise((resolve, reject) => {
@@ -41,6 +52,21 @@ function rawGet(port, rawPath) {
     req.on("error", reject);
     req.end();
   });
+}
+
+// The server's request log, one line a request: "GET /melt.jsonl HTTP/1.1" 200 -.
+let requests = "";
+const requested = (file) => requests.split("\n").filter((l) => l.includes(`"GET /${file} `));
+
+// Resolves once the page has read the manifest FILE twice more and taken in what it read: the
+// first new request may have been answered before whatever the test just wrote, the second was
+// sent after it, and the third once the page had taken in the second.
+async function pollsAfter(file, timeout = 15000) {
+  const start = requested(file).length, t0 = Date.now();
+  while (requested(file).length < start + 3) {
+    if (Date.now() - t0 > timeout) throw new Error("the page stopped reading " + file);
+    await new Promise((r) => setTimeout(r, 50));
+  }
 }
 
 // The documented command: python3 -m http.server --bind 127.0.0.1 --directory DIR (port 0
@@ -56,7 +82,7 @@ function serve() {
       const m = /port (\d+)/.exec(seen);
       if (m) { clearTimeout(timer); resolve({ server, port: Number(m[1]) }); }
     });
-    server.stderr.on("data", () => {});  // request log
+    server.stderr.on("data", (d) => (requests += d));  // request log
     server.on("exit", (code) => reject(new Error("http.server exited with " + code + ": " + seen)));
   });
 }
@@ -95,6 +121,8 @@ async function main() {
     await page.goto(`http://127.0.0.1:${port}/viewer.html?poll=200`);
     const body = page.locator("body");
     const frame = page.locator("#frame");
+    // The frame's file (its address without the ?v= of its manifest line).
+    const shownFile = async () => (await frame.getAttribute("src")).split("?")[0];
     const shot = (name) => page.screenshot({ path: path.join(out, name + ".png") });
     const loaded = () => page.waitForFunction(() => {
       const img = document.getElementById("frame");
@@ -106,7 +134,7 @@ async function main() {
     await page.waitForSelector("body[data-frames='5']");
     await loaded();
     check(await body.getAttribute("data-step") === "4", "the newest frame (step 4) shows first");
-    check((await frame.getAttribute("src")) === "melt.orbit00.000000004.png", "the first view's file");
+    check((await shownFile()) === "melt.orbit00.000000004.png", "the first view's file");
     check((await frame.evaluate((img) => img.naturalWidth)) === 320, "the frame image decoded (320 px wide)");
     check((await page.locator("#times").textContent()).includes("volume"), "stage timings are shown");
     check((await page.locator("#views button").count()) === 6, "one button per view of the orbit");
@@ -132,7 +160,7 @@ async function main() {
     await page.locator("#views button", { hasText: "orbit02" }).click();
     await page.waitForSelector("body[data-view='orbit02']");
     await loaded();
-    check((await frame.getAttribute("src")) === "melt.orbit02.000000002.png", "the view button shows that view's file");
+    check((await shownFile()) === "melt.orbit02.000000002.png", "the view button shows that view's file");
     const orbit02 = await frame.screenshot();
     await shot("3-view-orbit02");
     const boxOf = await frame.boundingBox();
@@ -181,22 +209,61 @@ async function main() {
     await page.locator("#play").click();
     await shot("6-played-to-end");
 
+    // A step rendered again rewrites the manifest (a restart that repeats steps, `run 0` twice):
+    // the page stays on its step and view, and loads again only the frame that was replaced (a
+    // rewrite once put the page on the newest frame and loaded every frame afresh).
+    await page.locator("#slider").fill("3");
+    await page.waitForSelector("body[data-step='3']");
+    const step3 = await frame.getAttribute("src");
+    await page.locator("#slider").fill("1");
+    await page.waitForSelector("body[data-step='1']");
+    await loaded();
+    const step1 = await frame.getAttribute("src");
+    await page.locator("#follow").uncheck();
+    await writeStreamLive(3, 3);
+    await pollsAfter("melt.jsonl");
+    check(await body.getAttribute("data-step") === "1" && await body.getAttribute("data-view") === "orbit04",
+          "a rewritten manifest leaves the page on its step and view (1, orbit04): " +
+          await body.getAttribute("data-step") + ", " + await body.getAttribute("data-view"));
+    check(await frame.getAttribute("src") === step1, "the frame shown, not rendered again, is not loaded again");
+    await page.locator("#slider").fill("3");
+    await page.waitForSelector("body[data-step='3']");
+    await loaded();
+    check(await frame.getAttribute("src") !== step3, "the step rendered again is loaded afresh");
+    // Playing through a rewrite: it goes on from where it was (2 s a frame, so that the rewrite
+    // comes long before the newest frame).
+    await page.keyboard.press("Home");
+    await page.waitForSelector("body[data-step='0']");
+    await page.locator("#rate").fill("0.5");
+    await page.locator("#play").click();
+    await writeStreamLive(5, 5);
+    await pollsAfter("melt.jsonl");
+    const playedTo = Number(await body.getAttribute("data-step"));
+    check(playedTo < 6, "a rewrite while playing does not jump to the newest frame (at step " + playedTo + ")");
+    let goesOn = true;
+    try {
+      await page.waitForSelector(`body[data-step='${playedTo + 1}']`, { timeout: 10000 });
+    } catch (e) { goesOn = false; }
+    check(goesOn && (await page.locator("#play").textContent()) === "pause", "and playing goes on to the next step");
+    await page.locator("#play").click();
+    await page.locator("#follow").check();
+
     // The other stream of the directory, chosen on the page: its frames, no view buttons.
     check(await page.locator("#streams").isVisible(), "a stream choice with two streams");
     await page.locator("#stream").selectOption("pe.jsonl");
     await page.waitForSelector("body[data-stream='pe.jsonl'][data-frames='4']");
     await loaded();
-    check((await frame.getAttribute("src")) === "pe.000000003.png", "the chosen stream's newest frame");
+    check((await shownFile()) === "pe.000000003.png", "the chosen stream's newest frame");
     check((await page.locator("#views button").count()) === 0, "the pe stream has no view buttons");
     check(new URL(page.url()).searchParams.get("stream") === "pe.jsonl", "the address names the stream");
-    const before = await frame.screenshot();
+    const before = await frame.screenshot(), beforeSrc = await frame.getAttribute("src");
     await shot("7-second-stream");
     // Step 3 rendered again (another picture): its line is replaced, not added, and the page
     // shows the new file.
     writeStream(3, 3, site, [...pe, "background", "white"]);
     check(fs.readFileSync(path.join(site, "pe.jsonl"), "utf8").trim().split("\n").length === 4,
           "the step rendered again replaced its manifest line");
-    await page.waitForFunction(() => document.getElementById("frame").getAttribute("src").includes("?v="));
+    await page.waitForFunction((src) => document.getElementById("frame").getAttribute("src") !== src, beforeSrc);
     await loaded();
     check(await body.getAttribute("data-frames") === "4", "still four steps on the page");
     check(!(await frame.screenshot()).equals(before), "the replaced frame shows its new picture");
@@ -210,7 +277,7 @@ async function main() {
     await page.goto(`http://127.0.0.1:${port}/plain/viewer.html?poll=200`);
     await page.waitForSelector("body[data-frames='3']");
     await loaded();
-    check(await body.getAttribute("data-step") === "2" && (await frame.getAttribute("src")) === "melt.000000002.png",
+    check(await body.getAttribute("data-step") === "2" && (await shownFile()) === "melt.000000002.png",
           "a stream without views shows its newest frame");
     check((await page.locator("#views button").count()) === 0, "and no view buttons");
     await shot("9-plain-stream");
