@@ -3,7 +3,8 @@
 // command; the page shows the newest frame, the slider and the arrow keys move through the
 // frames, frames appended while the page is open appear, a broken manifest line is reported
 // while the other frames play, the views of an orbit switch by button and by dragging, and a
-// step rendered again reloads its frame only, the page staying on its step and view, playing on.
+// step rendered again reloads its frame only, the page staying on its step and view, playing on;
+// a 100,000-frame manifest shows, costs a 304 while unchanged and is split only where it grew.
 // Screenshots go to OUT. Usage:
 //   node viewer_test.mjs --modules NODE_MODULES_PARENT --stream VIEWER_STREAM --out OUT
 //                        [--python python3] [--chromium /usr/bin/chromium]
@@ -124,7 +125,7 @@ async function main() {
     // The frame's file (its address without the ?v= of its manifest line).
     const shownFile = async () => (await frame.getAttribute("src")).split("?")[0];
     const shot = (name) => page.screenshot({ path: path.join(out, name + ".png") });
-    const loaded = () => page.waitForFunction(() => {
+    const loaded = (on = page) => on.waitForFunction(() => {
       const img = document.getElementById("frame");
       return img.complete && img.naturalWidth > 0 && img.getAttribute("src").split("?")[0] ===
         encodeURIComponent(document.getElementById("info").textContent.split(/\s+/).pop());
@@ -282,6 +283,57 @@ async function main() {
     check((await page.locator("#views button").count()) === 0, "and no view buttons");
     await shot("9-plain-stream");
     check(pageErrors.length === 0, "no script errors on the page " + JSON.stringify(pageErrors));
+
+    // A long run's manifest: 100,000 frames (`views orbit 12` over 8,334 steps; 40 MB). The page
+    // shows the newest frame and the first within a generous bound; while the manifest stays as
+    // it is, each read is answered 304 (no body); lines appended are taken in without splitting
+    // the whole manifest again (it once downloaded and split all of it every second).
+    const big = path.join(site, "big"), bigManifest = path.join(big, "big.jsonl");
+    fs.mkdirSync(big);
+    fs.copyFileSync(path.join(site, "viewer.html"), path.join(big, "viewer.html"));
+    fs.writeFileSync(path.join(big, "streams.txt"), "big.jsonl\n");
+    ["first", "middle", "newest"].forEach((name, k) =>
+      fs.copyFileSync(path.join(site, "plain", `melt.00000000${k}.png`), path.join(big, name + ".png")));
+    const template = JSON.parse(fs.readFileSync(path.join(site, "plain", "melt.jsonl"), "utf8").split("\n")[0]);
+    const bigLine = (k, file) => JSON.stringify({ ...template, step: k, time: 0.005 * k, file }) + "\n";
+    const count = 100000;
+    fs.writeFileSync(bigManifest, Array.from({ length: count }, (_, k) =>
+      bigLine(k, k === 0 ? "first.png" : k === count - 1 ? "newest.png" : "middle.png")).join(""));
+    // Written a minute ago (the page trusts a Last-Modified only once it is 2 s old).
+    const minuteAgo = new Date(Date.now() - 60000);
+    fs.utimesSync(bigManifest, minuteAgo, minuteAgo);
+    const bigPage = await browser.newPage();
+    bigPage.on("pageerror", (e) => pageErrors.push(e.message));
+    // Every string the page splits, by length (the manifest is read line by line with split).
+    await bigPage.addInitScript(() => {
+      const split = String.prototype.split;
+      window.splitLengths = [];
+      String.prototype.split = function (...a) { window.splitLengths.push(this.length); return split.apply(this, a); };
+    });
+    const t0 = Date.now();
+    await bigPage.goto(`http://127.0.0.1:${port}/big/viewer.html?poll=200`);
+    await bigPage.waitForSelector(`body[data-frames='${count}'][data-step='${count - 1}']`, { timeout: 60000 });
+    await loaded(bigPage);
+    const tNewest = (Date.now() - t0) / 1000;
+    check(tNewest < 30, `the newest of ${count} frames shows (after ${tNewest.toFixed(1)} s)`);
+    const t1 = Date.now();
+    await bigPage.keyboard.press("Home");
+    await bigPage.waitForSelector("body[data-step='0']");
+    await loaded(bigPage);
+    const tFirst = (Date.now() - t1) / 1000;
+    check(tFirst < 5 && (await bigPage.locator("#frame").getAttribute("src")).startsWith("first.png"),
+          `the first frame shows (after ${tFirst.toFixed(1)} s more)`);
+    await pollsAfter("big/big.jsonl");
+    const unchanged = requested("big/big.jsonl").slice(-3);
+    check(unchanged.every((l) => / 304 /.test(l)), "an unchanged manifest is answered 304, no body: " +
+          JSON.stringify(unchanged.map((l) => l.slice(l.indexOf('"')))));
+    await bigPage.evaluate(() => (window.splitLengths = []));
+    fs.appendFileSync(bigManifest, [0, 1, 2].map((k) => bigLine(count + k, "newest.png")).join(""));
+    await bigPage.waitForSelector(`body[data-frames='${count + 3}']`);
+    const longest = Math.max(...await bigPage.evaluate(() => window.splitLengths));
+    check(longest < 10000, `3 appended lines are taken in, the longest string split ${longest} characters`);
+    check(await bigPage.getAttribute("body", "data-step") === "0", "the page stays on the first frame");
+    check(pageErrors.length === 0, "no script errors on the big stream's page " + JSON.stringify(pageErrors));
   } finally {
     await browser.close();
     server.kill();
