@@ -32,8 +32,10 @@ struct Placement {
   bool periodic[3] = {false, false, false};
   double margin = 0;
   double max_radius;
+  const std::vector<Slice>* slices = nullptr;  // Appearance::slices
 
-  explicit Placement(const Box* b) : max_radius(largest_radius(b)) {
+  Placement(const Box* b, const std::vector<Slice>& s)
+      : max_radius(largest_radius(b)), slices(s.empty() ? nullptr : &s) {
     if (!b || b->empty()) return;
     box = true;
     for (int a = 0; a < 3; ++a) {
@@ -53,6 +55,14 @@ struct Placement {
       return true;
     }
     return false;
+  }
+
+  // Whether every slice keeps a particle at its placed centre.
+  bool sliced_in(double x, double y, double z) const {
+    if (slices)
+      for (const Slice& s : *slices)
+        if (!s.keeps(x, y, z)) return false;
+    return true;
   }
 };
 
@@ -146,6 +156,7 @@ inline bool sphere_of(const ParticleView& p, size_t i, const std::vector<uint32_
     ++n.outside;
     return false;
   }
+  if (!place.sliced_in(x, y, z)) return false;  // as if masked
   // A ghost (i >= count, pack_bonds) has no scalar: its colour is its own rank's to draw.
   const uint32_t rgba = with_opacity(
       p, i,
@@ -299,6 +310,7 @@ bool ellipsoid_of(const ParticleView& p, size_t i, const Looks& looks, const Pla
     ++counts.outside;
     return false;
   }
+  if (!place.sliced_in(c[0], c[1], c[2])) return false;
   const int32_t type = p.type ? *reinterpret_cast<const int32_t*>(
                                     reinterpret_cast<const char*>(p.type) + i * p.type_stride)
                               : 1;
@@ -488,7 +500,7 @@ Bounds pack_spheres(const ParticleView& p, const Appearance& a, std::vector<Sphe
   const ScalarColors* by_scalar = looks.by_scalar;
   SplatScratch own;
   SplatScratch& s = scratch ? *scratch : own;
-  const Placement place(box);
+  const Placement place(box, a.slices);
   PackCounts n;
   PackCounts& c = counts ? *counts : n;
   c = PackCounts{};
@@ -509,7 +521,7 @@ Bounds pack_ellipsoids(const ParticleView& p, const Appearance& a,
   if (!p.shape) return Bounds();
   Looks looks;
   make_looks(p, a, looks);
-  const Placement place(box);
+  const Placement place(box, a.slices);
   PackCounts n;
   PackCounts& c = counts ? *counts : n;
   return p.real == Real::f64 ? pack_ellipsoids_of<double>(p, looks, ellipsoids, volume, g, place, c)
@@ -525,7 +537,7 @@ Bounds pack_bonds(const ParticleView& p, const Appearance& a, BondSet& out, cons
   PackCounts& c = counts ? *counts : n;
   Looks looks;
   make_looks(p, a, looks);
-  const Placement place(box);
+  const Placement place(box, a.slices);
   const Box* periodic = box && !box->empty() ? box : nullptr;
   return p.real == Real::f64
              ? pack_bonds_of<double>(p, bonds, looks, a.bonds, place, periodic, out, c)

@@ -2,6 +2,7 @@
 // strides and element types; and the one pass that packs them into the GPU's sphere buffer.
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -73,6 +74,20 @@ struct BondLooks {
   std::vector<float> type_diameter;  // `bdiam T D`; <= 0: `diameter`
 };
 
+// `slice`: a plane through `point` with unit `normal`. Width 0 keeps the particles whose centre
+// lies on the side the normal points to (LAMMPS's `region plane`), a width the ones within half
+// of it of the plane. What a slice removes is neither drawn nor counted in the AO, as `opacity 0`.
+struct Slice {
+  double point[3] = {0, 0, 0};
+  double normal[3] = {0, 0, 1};
+  double width = 0;
+  bool keeps(double x, double y, double z) const {
+    const double d =
+        (x - point[0]) * normal[0] + (y - point[1]) * normal[1] + (z - point[2]) * normal[2];
+    return width > 0 ? std::abs(d) <= 0.5 * width : d >= 0;
+  }
+};
+
 // How types look: colour and radius per type (index 0 unused), with defaults beyond the tables.
 struct Appearance {
   std::vector<Rgb> type_color;     // empty entries fall back to default_type_color
@@ -88,6 +103,7 @@ struct Appearance {
   // (FramePipeline::scalar_range); until then every particle takes the map's middle.
   bool scalar_auto = false;
   BondLooks bonds;
+  std::vector<Slice> slices;  // all of them keep a particle that is drawn
 };
 
 // What pack_spheres left out or drew differently, by reason (docs/reliability.md).

@@ -1,7 +1,8 @@
 // Transparency (`opacity TYPE A`, render/transparency.h): the blend of the sums, and pictures:
 // opacity 1 is today's picture, opacity 0 the picture without the type, the same picture in any
 // particle order, nothing of a transparent sphere behind an opaque one, per-particle opacity as
-// the type's. The same on 1, 2 and 3 ranks: mpi_image_*_transparent, *_tmixed.
+// the type's. The same on 1, 2 and 3 ranks: mpi_image_*_transparent, *_tmixed. Slices (`slice`),
+// which leave out what they cut as opacity 0 does: the picture without it.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -15,6 +16,7 @@
 #include "config/settings.h"
 #include "frame/pipeline.h"
 #include "osao/osao_query.h"
+#include "particles.h"
 #include "test_util.h"
 #include "transparency.h"
 
@@ -66,10 +68,15 @@ struct Scene {
   }
   // Only the particles of `keep`'s types.
   Scene only(int32_t keep) const {
+    return where([&](size_t i) { return type[i] == keep; });
+  }
+  // Only the particles i for which kept(i).
+  template <typename Kept>
+  Scene where(Kept kept) const {
     Scene s = *this;
     s.xyz.clear(), s.type.clear();
     for (size_t i = 0; i < type.size(); ++i)
-      if (type[i] == keep) {
+      if (kept(i)) {
         for (int a = 0; a < 3; ++a) s.xyz.push_back(xyz[3 * i + a]);
         s.type.push_back(type[i]);
       }
@@ -231,6 +238,98 @@ TEST(Transparency, DeckErrorsSayWhatIsWrong) {
   } catch (const SettingsError& e) {
     EXPECT_NE(std::string(e.what()).find("1..1000"), std::string::npos) << e.what();
   }
+}
+
+// ---- slices -------------------------------------------------------------------------------
+
+TEST(Slice, WhatASliceCutsIsThePictureWithoutIt) {
+  const Scene scene;
+  // The half x >= 6 (the normal points to the side kept), a slab of width 3 across y = 6 along
+  // (0, 1, 1), and both.
+  const double r = 1 / std::sqrt(2.0);
+  auto half = [&](size_t i) { return scene.xyz[3 * i] >= 6; };
+  auto slab = [&](size_t i) {
+    return std::abs((scene.xyz[3 * i + 1] - 6) * r + (scene.xyz[3 * i + 2] - 6) * r) <= 1.5;
+  };
+  const std::string cut_half = " slice 6 0 0 2 0 0", cut_slab = " slice 0 6 6 0 1 1 width 3";
+  for (const char* ao : {"ao vertex_cones", "ao fragment", "ao off"}) {
+    const FrameImage all = picture(scene, ao);
+    const FrameImage halved = picture(scene, ao + cut_half);
+    EXPECT_EQ(differing(picture(scene.where(half), ao), halved), 0u) << ao;
+    EXPECT_GT(differing(all, halved), 300u) << ao;  // it does cut (the far half, mostly hidden)
+    EXPECT_EQ(differing(picture(scene.where(slab), ao), picture(scene, ao + cut_slab)), 0u) << ao;
+    EXPECT_EQ(differing(picture(scene.where([&](size_t i) { return half(i) && slab(i); }), ao),
+                        picture(scene, ao + cut_half + cut_slab)),
+              0u)
+        << ao;
+  }
+  // The GL passes (as a GPU draws) and the GPU's volume: the same.
+  const FrameImage gl = picture(scene, "ao vertex_cones volume_gen gpu" + cut_half, nullptr, true);
+  EXPECT_EQ(
+      differing(picture(scene.where(half), "ao vertex_cones volume_gen gpu", nullptr, true), gl),
+      0u);
+  // `slice none` takes the slices back.
+  EXPECT_EQ(differing(picture(scene, "ao vertex_cones"),
+                      picture(scene, "ao vertex_cones" + cut_half + " slice none")),
+            0u);
+}
+
+TEST(Slice, EllipsoidsAndBondsAreCutByTheirAtoms) {
+  Appearance a;
+  a.bonds.draw = true;
+  Slice keep_right;
+  keep_right.normal[0] = 1, keep_right.normal[2] = 0;  // keeps x >= 0
+  a.slices = {keep_right};
+  // Two atoms each side of x = 0, bonded across it and on the right; each an ellipsoid.
+  const std::vector<double> xyz = {-2, 0, 0, 1, 0, 0, 2, 0, 0, -1, 0, 0};
+  const std::vector<int32_t> type = {1, 1, 1, 1}, pairs = {0, 1, 1, 2, 3, 0};
+  ParticleView p = test::view_of(xyz, type);
+  p.bonds.count = 3, p.bonds.atoms = pairs.data();
+  std::vector<Sphere> spheres;
+  pack_spheres(p, a, spheres);
+  ASSERT_EQ(spheres.size(), 2u);
+  EXPECT_GT(spheres[0].x, 0);
+  EXPECT_GT(spheres[1].x, 0);
+  BondSet bonds;
+  pack_bonds(p, a, bonds, nullptr);
+  EXPECT_EQ(bonds.halves.size(), 2u);  // the bond 1-2 alone, both of whose atoms are kept
+  const std::vector<double> shape(12, 0.5), quat = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
+  p.shape = shape.data(), p.shape_stride = 3 * sizeof(double);
+  p.orientation = quat.data(), p.orientation_stride = 4 * sizeof(double);
+  std::vector<Ellipsoid> ellipsoids;
+  PackCounts counts;
+  pack_ellipsoids(p, a, ellipsoids, nullptr, 1, nullptr, &counts);
+  ASSERT_EQ(ellipsoids.size(), 2u);
+  EXPECT_GT(ellipsoids[0].sphere.x, 0);
+  EXPECT_GT(ellipsoids[1].sphere.x, 0);
+  EXPECT_EQ(counts.skipped(), 0u);  // cut away is not left out for a fault
+}
+
+TEST(Slice, TheDeckSaysWhatIsWrong) {
+  Settings s;
+  apply_settings(std::vector<std::string>{"slice", "1", "2", "3", "0", "0", "-4", "slice", "0", "0",
+                                          "0", "1", "1", "0", "width", "2"},
+                 s);
+  ASSERT_EQ(s.appearance.slices.size(), 2u);
+  EXPECT_DOUBLE_EQ(s.appearance.slices[0].normal[2], -1);  // made a unit vector
+  EXPECT_DOUBLE_EQ(s.appearance.slices[0].point[1], 2);
+  EXPECT_DOUBLE_EQ(s.appearance.slices[1].width, 2);
+  EXPECT_NEAR(s.appearance.slices[1].normal[0], 1 / std::sqrt(2.0), 1e-15);
+  apply_settings(std::vector<std::string>{"slice", "none"}, s);
+  EXPECT_TRUE(s.appearance.slices.empty());
+  auto refused = [](std::vector<std::string> words, const std::string& expected) {
+    Settings t;
+    try {
+      apply_settings(words, t);
+      ADD_FAILURE() << "accepted: " << expected;
+    } catch (const SettingsError& e) {
+      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+    }
+  };
+  refused({"slice", "0", "0", "0", "0", "0", "0"}, "the normal 0 0 0 has no direction");
+  refused({"slice", "0", "0", "0", "0", "0", "1", "width", "0"}, "width 0 keeps nothing");
+  refused({"slice", "0", "0", "0", "0", "1"}, "needs the plane's normal");
+  refused({"slice", "0", "0", "z", "0", "0", "1"}, "must be a number, got 'z'");
 }
 
 }  // namespace

@@ -1,5 +1,5 @@
 // The style keywords (config/keywords.h): how particles and the box look: colours by type or by
-// a value, sizes, box and axes, the highlight and the shading mode.
+// a value, sizes, what is sliced away, box and axes, the highlight and the shading mode.
 #include "keywords.h"
 
 #include <cctype>
@@ -53,6 +53,39 @@ void read_opacity(Cursor& c, Settings& s) {
   auto range = table_types(c, s);
   set_types(s.appearance.type_opacity, range,
             float(c.number("the opacity (0 not drawn, 1 opaque)", 0, 1)), -1.f);
+}
+
+// `slice PX PY PZ NX NY NZ [width W]` (several: each must keep a particle), `slice none`.
+void read_slice(Cursor& c, Settings& s) {
+  std::vector<Slice>& slices = s.appearance.slices;
+  if (c.has_value() && c.peek() == "none") {
+    c.word("none");
+    slices.clear();
+    return;
+  }
+  constexpr double kFar = 1e30;  // the float range pack_spheres draws in
+  Slice cut;
+  for (double& v : cut.point) v = c.number("a point of the plane (simulation units)", -kFar, kFar);
+  double norm = 0;
+  for (double& v : cut.normal) {
+    v = c.number("the plane's normal", -kFar, kFar);
+    norm += v * v;
+  }
+  norm = std::sqrt(norm);
+  if (!(norm > 0 && norm < kFar))
+    c.fail(
+        "keyword 'slice': the normal 0 0 0 has no direction; give the direction that points "
+        "to the side kept, such as 0 0 1");
+  for (double& v : cut.normal) v /= norm;
+  if (c.has_value() && c.peek() == "width") {
+    c.word("width");
+    cut.width = c.number("the slab's width (simulation units, > 0)", 0, kFar);
+    if (cut.width == 0)
+      c.fail(
+          "keyword 'slice': width 0 keeps nothing; leave width out to keep the half the "
+          "normal points to");
+  }
+  slices.push_back(cut);
 }
 
 // `box`
@@ -114,6 +147,7 @@ const KeywordTable& style_keywords() {
       {"radius", read_radius},
       {"diameter", read_diameter},
       {"opacity", read_opacity},
+      {"slice", read_slice},
       {"box", read_box},
       {"boxcolor", [](Cursor& c, Settings& s) { s.style.box_color = c.color(); }},
       {"axes", read_axes},

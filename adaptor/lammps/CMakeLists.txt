@@ -266,6 +266,13 @@ if(OSAO_BUILD_TESTS)
     "change_box all triclinic|change_box all xy final 2 xz final -1.5 yz final 1 remap units box|fix viz all osao 25 @OUT@/frames/tri.*.png size 320 240 box yes"
     50 "frames/tri.000000000.png|frames/tri.000000050.png" frames/tri.000000050.png)
 
+  # A slice through the box: the corner toward the camera cut away, the cut face lit as a free
+  # surface; the same picture on 2 ranks (each cuts its own atoms, the volume is summed after).
+  osao_lammps_stock(melt_slice melt/in.melt
+    "fix viz all osao 25 @OUT@/frames/melt.*.png size 320 240 slice 8.4 8.4 8.4 -1 -1 -0.5" 25
+    "frames/melt.000000000.png|frames/melt.000000025.png" frames/melt.000000025.png)
+  osao_lammps_differs(melt_slice_cuts melt melt_slice frames/melt.000000025.png)
+
   # Colour by a per-atom compute, refreshed on the rendered steps (pe/atom tallies only on
   # steps it was told of in advance).
   osao_lammps_stock(melt_pe melt/in.melt
