@@ -9,6 +9,7 @@
 #include <string>
 #include <thread>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "huge_pages.h"
@@ -149,13 +150,17 @@ osao_status initialize_failed() {
 // works (MPI 3.1, 8.7.1); the delete callback of one attribute there ends each open run, so that
 // a caller who finalizes MPI first loses no frame: LAMMPS's error->all does (Debian's LAMMPS in
 // Error::all, later ones in main after the throw), and so does a C++ Context destroyed after it.
+// The attribute is there only while a context is open: a plugin's libosao may be unloaded
+// before MPI_Finalize (LAMMPS dlcloses its plugins), and MPI must not call into it then.
 std::mutex mpi_runs_lock;
 std::vector<osao_context*> mpi_runs;
+int mpi_runs_key = MPI_KEYVAL_INVALID;
 
-int end_runs_at_mpi_finalize(MPI_Comm, int, void*, void*) {
+int end_runs_at_mpi_finalize(MPI_Comm, int key, void*, void*) {
   std::vector<osao_context*> open;
   {
     const std::lock_guard<std::mutex> lock(mpi_runs_lock);
+    if (key != mpi_runs_key) return MPI_SUCCESS;  // taken back by unwatch_mpi_finalize
     open.swap(mpi_runs);
   }
   for (osao_context* c : open) c->run.end_at_mpi_finalize(std::this_thread::get_id() == c->thread);
@@ -164,17 +169,25 @@ int end_runs_at_mpi_finalize(MPI_Comm, int, void*, void*) {
 
 void watch_mpi_finalize(osao_context* c) {
   const std::lock_guard<std::mutex> lock(mpi_runs_lock);
-  static int keyval = MPI_KEYVAL_INVALID;  // one attribute for every context of the process
-  if (keyval == MPI_KEYVAL_INVALID &&
-      MPI_Comm_create_keyval(MPI_COMM_NULL_COPY_FN, end_runs_at_mpi_finalize, &keyval, nullptr) ==
-          MPI_SUCCESS)
-    MPI_Comm_set_attr(MPI_COMM_SELF, keyval, nullptr);
+  // One attribute for every context of the process, set with the first.
+  if (mpi_runs.empty() && mpi_runs_key == MPI_KEYVAL_INVALID &&
+      MPI_Comm_create_keyval(MPI_COMM_NULL_COPY_FN, end_runs_at_mpi_finalize, &mpi_runs_key,
+                             nullptr) == MPI_SUCCESS &&
+      MPI_Comm_set_attr(MPI_COMM_SELF, mpi_runs_key, nullptr) != MPI_SUCCESS)
+    MPI_Comm_free_keyval(&mpi_runs_key);
   mpi_runs.push_back(c);
 }
 
 void unwatch_mpi_finalize(osao_context* c) {
-  const std::lock_guard<std::mutex> lock(mpi_runs_lock);
+  std::unique_lock<std::mutex> lock(mpi_runs_lock);
   mpi_runs.erase(std::remove(mpi_runs.begin(), mpi_runs.end(), c), mpi_runs.end());
+  int finalized = 1;
+  MPI_Finalized(&finalized);
+  if (!mpi_runs.empty() || mpi_runs_key == MPI_KEYVAL_INVALID || finalized) return;
+  int key = std::exchange(mpi_runs_key, MPI_KEYVAL_INVALID);
+  lock.unlock();  // deleting the attribute calls end_runs_at_mpi_finalize, which takes the lock
+  MPI_Comm_delete_attr(MPI_COMM_SELF, key);
+  MPI_Comm_free_keyval(&key);
 }
 
 // The ranks of `fortran_comm` (OSAO_NO_MPI: one process, no MPI call).

@@ -473,7 +473,12 @@ int main(int argc, char** argv) {
   if (mode == "finalized") {
     // MPI_Finalize before osao_finalize (a C++ Context destroyed after it, LAMMPS's error->all):
     // the frame left on the GPU is composited and written at MPI_Finalize, while MPI still
-    // works, and osao_finalize after it makes no MPI call (MPI would abort the process).
+    // works, and osao_finalize after it makes no MPI call (MPI would abort the process). A
+    // context made and finalized before takes its watch back with it.
+    osao_context* before = nullptr;
+    if (osao_initialize(nullptr, deck.c_str(), MPI_Comm_c2f(MPI_COMM_WORLD), &before) != OSAO_OK ||
+        osao_finalize(before) != OSAO_OK)
+      failed = 1;
     if (osao_initialize(nullptr, (deck + "queue 2\n").c_str(), MPI_Comm_c2f(MPI_COMM_WORLD), &c) !=
             OSAO_OK ||
         osao_execute(c, 0, 0.0, &p, &all.box) != OSAO_OK) {
