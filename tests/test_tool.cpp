@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -251,6 +252,38 @@ TEST(Tool, ViewsAndAMovieFromADump) {
           << view << " " << step << "\n"
           << r.output;
   if (ffmpeg) EXPECT_GT(fs::file_size(d / "m.mp4"), 0u);
+}
+
+// A dump whose last frame is cut short, as a crashed or still running LAMMPS job leaves it:
+// the error stops the replay, and the movie of the frames drawn before it is finished and kept
+// (it was deleted with the stream: every frame rendered, no movie).
+TEST(Tool, ADumpCutShortKeepsTheMovieOfTheFramesBeforeTheError) {
+  if (std::system("ffmpeg -version >/dev/null 2>&1") != 0)
+    GTEST_SKIP() << "ffmpeg (Debian package ffmpeg) is not installed";
+  fs::path d = test::fresh_dir("tool_cut_movie");
+  write_dump(d / "a.dump", 3);
+  fs::resize_file(d / "a.dump", fs::file_size(d / "a.dump") - 100);  // the third frame's end
+  ToolRun r = run_tool("cd '" + d.string() + "' &&", "a.dump size 64 64 movie m.mp4 fps 24");
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("a.dump:"), std::string::npos) << r.output;  // the error, as before
+  EXPECT_NE(r.output.find("the movie m.mp4 holds the 2 frames drawn before the error"),
+            std::string::npos)
+      << r.output;
+  ASSERT_TRUE(fs::exists(d / "m.mp4")) << r.output;
+  // ffprobe counts the frames by decoding them.
+  const std::string probe =
+      "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+      "stream=nb_read_frames -of csv=p=0 " +
+      (d / "m.mp4").string();
+  std::string frames;
+  if (FILE* p = popen(probe.c_str(), "r")) {
+    char buf[64];
+    while (std::fgets(buf, sizeof buf, p)) frames += buf;
+    pclose(p);
+  }
+  EXPECT_EQ(frames, "2\n");
+  for (const auto& e : fs::directory_iterator(d))
+    EXPECT_EQ(e.path().filename().string().find("osao-tmp"), std::string::npos) << e.path();
 }
 
 TEST(Tool, BadParticlesAreSkippedAndSaidPerFrame) {

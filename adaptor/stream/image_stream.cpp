@@ -500,6 +500,10 @@ std::string ImageStream::finish() {
   return movie_->error();
 }
 
+long long ImageStream::movie_frames() const {
+  return movie_ ? movie_->frames_in_place() : 0;
+}
+
 std::string output_name(const std::string& pattern, long long step, const std::string& view,
                         int pad) {
   // The magnitude without negating (which overflows for the most negative step).

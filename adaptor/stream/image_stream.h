@@ -111,6 +111,8 @@ class ImageStream {
   std::string probe();
   // Ends the movie: "" if it was finished well (or there is none), else why not.
   std::string finish();
+  // The frames of the movie that finish() put in place; 0 without one.
+  long long movie_frames() const;
 
   bool has_movie() const { return movie_ != nullptr; }
   // Said once at set-up when the movie replaces a file that was there ("" otherwise).

@@ -32,6 +32,8 @@ class Movie {
   bool replaced() const { return replaced_; }
   const std::string& error() const { return error_; }
   pid_t pid() const { return pid_; }
+  // The frames the movie holds once finish() has put it in place; 0 until then.
+  long long frames_in_place() const { return temp_.empty() ? frames_ : 0; }
 
  private:
   // Closes the pipe, waits for ffmpeg and records in error_ how it failed, if it did.

@@ -332,6 +332,23 @@ class Replay {
              (typed || type_by_topology(file, frame)) && bonds_by_topology(file, frame, typed));
   }
 
+  // After an error that stops the replay (most often a dump whose last frame is cut short, as
+  // a crashed or still running job leaves it): the movie of the frames drawn before it is
+  // finished and put in place, not dropped with the stream. What to say of it; "" without one.
+  std::string keep_movie() {
+    if (!stream_ || !stream_->has_movie()) return "";
+    try {
+      const std::string why = stream_->finish();
+      if (!why.empty()) return why;
+    } catch (const std::exception& e) {
+      return e.what();
+    }
+    const long long n = stream_->movie_frames();
+    if (n == 0) return "";  // none drawn, or the movie had stopped already (said then)
+    return "the movie " + settings_.movie + " holds the " + std::to_string(n) +
+           (n == 1 ? " frame" : " frames") + " drawn before the error";
+  }
+
   void finish() {
     const std::string why = stream_ ? stream_->finish() : "";
     if (!why.empty()) throw std::runtime_error(why);
@@ -495,7 +512,13 @@ int main(int argc, char** argv) {
   const int done = read_arguments(argc, argv, files, tokens, topology_path);
   if (done >= 0) return done;
   osao::Settings settings;
-  int stopped_by = 0;  // the signal that stopped the replay
+  int stopped_by = 0;      // the signal that stopped the replay
+  std::string movie_kept;  // what an error left of the movie, said after the error
+  const auto stop = [&](const char* why, int status) {
+    std::fprintf(stderr, "osao-render: %s\n", why);
+    if (!movie_kept.empty()) std::fprintf(stderr, "osao-render: %s\n", movie_kept.c_str());
+    return status;
+  };
   try {
     osao::ParticleFrame topology;
     if (!topology_path.empty()) topology = read_topology(topology_path);
@@ -557,23 +580,24 @@ int main(int argc, char** argv) {
     if (!too_much.empty()) throw osao::SettingsError(too_much);
     Replay replay(settings, top, topology_path, layers);
     catch_interrupts();
-    for (size_t k = 0; k < files.size() && !interrupted.load(); ++k)
-      replay.file(files[k], k == 0 ? std::move(first) : nullptr,
-                  k == 0 && have_first ? &first_frame : nullptr);
+    try {
+      for (size_t k = 0; k < files.size() && !interrupted.load(); ++k)
+        replay.file(files[k], k == 0 ? std::move(first) : nullptr,
+                    k == 0 && have_first ? &first_frame : nullptr);
+    } catch (...) {
+      movie_kept = replay.keep_movie();
+      throw;
+    }
     replay.finish();
     stopped_by = interrupted.load();  // said below, once the stream has let go of its lock
   } catch (const osao::DeckError& e) {
-    std::fprintf(stderr, "osao-render: %s\n", e.what());
-    return 2;
+    return stop(e.what(), 2);
   } catch (const osao::SettingsError& e) {
-    std::fprintf(stderr, "osao-render: %s\n", e.what());
-    return 2;
+    return stop(e.what(), 2);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "osao-render: %s\n", e.what());
-    return 1;
+    return stop(e.what(), 1);
   } catch (...) {
-    std::fprintf(stderr, "osao-render: internal error (an unknown exception); please report it\n");
-    return 1;
+    return stop("internal error (an unknown exception); please report it", 1);
   }
   if (stopped_by) {
     std::fprintf(stderr, "osao-render: stopped by signal %d; the frames written are whole\n",
