@@ -279,6 +279,30 @@ TEST(Stream, AKilledRunsHalfFrameOfAnUpperCaseExtensionIsRemovedNotPutInPlace) {
   EXPECT_EQ(left, std::vector<std::string>{});
 }
 
+// A killed run's half-written frame of an extension outside the sweep's list of picture
+// formats (`f.*.bmp`, `.gif`, `.webp`) was taken for a movie's temporary and renamed into the
+// frame's own name, a broken frame that looked whole. Only a movie's temporary, tagged so in
+// its name, is recovered (a movie of the frames' extension too); every other is removed.
+class StaleFrame : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(StaleFrame, OfAnyExtensionIsRemovedNotPutInPlace) {
+  const std::string ext = GetParam();
+  const fs::path d = osao::test::fresh_dir("run_stale" + ext);
+  const std::string frame = "f.000000005" + ext, movie = "m" + ext;
+  std::ofstream(d / osao::OutputDir::temporary_name(frame, 4194305, 4194305)) << "half a frame";
+  std::ofstream(d / osao::OutputDir::movie_temporary_name(movie, 4194305, 4194306)) << "a movie";
+  osao_context* c = start("size 32 32 log none\noutput " + (d / ("f.*" + ext)).string() + "\n");
+  ASSERT_TRUE(c);
+  osao_finalize(c);
+  std::vector<std::string> left;
+  for (const auto& e : fs::directory_iterator(d)) left.push_back(e.path().filename().string());
+  // The stream drew nothing: it leaves none of its own files.
+  EXPECT_EQ(left, std::vector<std::string>{movie});
+  EXPECT_EQ(text_of(d / movie), "a movie");
+}
+
+INSTANTIATE_TEST_SUITE_P(Stream, StaleFrame, ::testing::Values(".bmp", ".gif", ".webp"));
+
 // A manifest or a viewer page of the stream's names that osao did not write is left as it is
 // and the stream refused (once its last line was cut as "a crash's", and the page replaced).
 TEST(Stream, AManifestOrPageThatIsNotOsaosIsNeverChanged) {

@@ -113,9 +113,13 @@ int open_fresh(const std::string& temp, const char* what) {
                            error_text(errno));
 }
 
-std::string temporary_beside(const std::string& file) {
+// `movie`: the movie's own temporary, which a later run's sweep recovers (OutputDir).
+std::string temporary_beside(const std::string& file, bool movie) {
   const std::filesystem::path p(file);
-  return (p.parent_path() / OutputDir::temporary_name(p.filename().string())).string();
+  const std::string name = p.filename().string();
+  return (p.parent_path() /
+          (movie ? OutputDir::movie_temporary_name(name) : OutputDir::temporary_name(name)))
+      .string();
 }
 
 }  // namespace
@@ -160,12 +164,12 @@ Movie::Movie(const std::string& file, int fps, int width, int height)
     // format ffmpeg refuses or a second run writing the same movie never cuts the one there.
     replaced_ = check_replaceable(file, "the movie", /*hard_links=*/true);
     check_replaceable(log_, "movie: ffmpeg's log", /*hard_links=*/false);
-    temp_ = temporary_beside(file);
+    temp_ = temporary_beside(file, /*movie=*/true);
     movie = open_fresh(temp_, "the movie's temporary");
     // ffmpeg's messages go to a file without a name (made, then unlinked): written to the log's
     // name only when ffmpeg fails (reap), so that a run killed with SIGKILL leaves no empty log
     // behind, and a FIFO or link put at that name mid-run is never read or written.
-    const std::string log_temp = temporary_beside(log_);
+    const std::string log_temp = temporary_beside(log_, /*movie=*/false);
     log = open_fresh(log_temp, "movie: ffmpeg's log");
     ::unlink(log_temp.c_str());
   } catch (...) {

@@ -11,7 +11,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <cctype>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -44,6 +43,8 @@ int open_directory(const fs::path& dir) {
 }
 
 constexpr const char* kTemporaryMark = ".osao-tmp.";
+// After a movie temporary's thread id; '-', which no extension starts with.
+constexpr const char* kMovieTag = "-movie";
 
 // This host, boot and PID namespace, as a temporary name carries them: a process id means
 // something only there (another node on a shared file system, another container, has its own).
@@ -136,6 +137,16 @@ std::string OutputDir::temporary_name(const std::string& name, long pid, long ti
   const fs::path p(name);
   return "." + p.stem().string() + kTemporaryMark + process_space() + "." + std::to_string(pid) +
          "." + std::to_string(tid) + p.extension().string();
+}
+
+std::string OutputDir::movie_temporary_name(const std::string& name) {
+  return movie_temporary_name(name, getpid(), long(gettid()));
+}
+
+std::string OutputDir::movie_temporary_name(const std::string& name, long pid, long tid) {
+  const fs::path p(name);
+  return "." + p.stem().string() + kTemporaryMark + process_space() + "." + std::to_string(pid) +
+         "." + std::to_string(tid) + kMovieTag + p.extension().string();
 }
 
 std::string OutputDir::path_of(const std::string& name) const {
@@ -455,22 +466,16 @@ void OutputDir::remove_stale_temporaries() const {
       stale.push_back(e->d_name);
   }
   ::closedir(dir);
+  const size_t tag = std::strlen(kMovieTag);
   for (const auto& name : stale) {
-    // A frame or page half written is of no use. A movie is: ffmpeg finishes it when the
-    // process that fed it dies, so it is put in its name's place (if free), else kept beside.
-    // The extension is what follows the thread id (none for the write probe); read without
-    // regard to case, as the frames' is (`f.*.PNG`: a half-written frame is not a movie).
+    // A frame, page, list or probe half written is of no use. A movie is: ffmpeg finishes it
+    // when the process that fed it dies, so it is put in its name's place (if free), else kept
+    // beside. Only a movie's temporary has the tag after its thread id.
     size_t tid = name.find('.', name.find(kTemporaryMark) + std::strlen(kTemporaryMark) + 17);
     while (++tid < name.size() && name[tid] >= '0' && name[tid] <= '9') continue;
-    const std::string ext = name.substr(std::min(tid, name.size()));
-    std::string lower = ext;
-    for (char& c : lower) c = char(std::tolower(static_cast<unsigned char>(c)));
-    const bool picture = lower == ".png" || lower == ".jpg" || lower == ".jpeg" ||
-                         lower == ".tif" || lower == ".tiff" || lower == ".exr" ||
-                         lower == ".html" || lower == ".txt" || lower == ".jsonl" ||
-                         lower == ".log" || ext.empty();  // .log: ffmpeg's, before it is unlinked
-    if (!picture) {
-      const std::string movie = name.substr(1, name.find(".osao-tmp.") - 1) + ext;
+    if (name.compare(std::min(tid, name.size()), tag, kMovieTag) == 0) {
+      const std::string ext = name.substr(tid + tag);
+      const std::string movie = name.substr(1, name.find(kTemporaryMark) - 1) + ext;
       const std::string pid = std::to_string(temporary_pid(name));
       struct stat st {};
       const bool free = ::fstatat(fd_, movie.c_str(), &st, AT_SYMLINK_NOFOLLOW) != 0;

@@ -116,6 +116,11 @@ class OutputDir {
   // that contexts in several threads never share one.
   static std::string temporary_name(const std::string& name);
   static std::string temporary_name(const std::string& name, long pid, long tid);
+  // A movie's temporary, tagged after the thread id (".run.osao-tmp.SPACE.PID.TID-movie.mp4"):
+  // the one temporary the sweep keeps, since ffmpeg finishes a movie when the process feeding
+  // it dies. An extension cannot say it (`f.*.gif` frames, `movie run.gif`).
+  static std::string movie_temporary_name(const std::string& name);
+  static std::string movie_temporary_name(const std::string& name, long pid, long tid);
 
   // `name` in this directory, for messages ("frames/melt.000000100.png").
   std::string path_of(const std::string& name) const;
