@@ -135,7 +135,7 @@ bool Run::render_frame(long long step, double time, const ParticleView& particle
   const bool finish_now = settings_.queue > 0 && ranks_->broadcast(pipeline_->pending_ready());
   if (settings_.queue == 0) writer_->end_step(step);
   if (stream_ && settings_.write_images && settings_.queue > 0)
-    report_.file = output_name(pattern_, step, views_.back().name);
+    report_.file = output_name(pattern_, step, views_.back().name, settings_.pad);
   return finish_now;
 }
 

@@ -154,6 +154,27 @@ TEST(Run, SettingsLogLinesAndTheFrameReportTellAHostWhatItNeeds) {
   osao_finalize(c);
 }
 
+// With a queue the report names a frame while it is still on its way: that name ignored `pad`
+// (f.000000100.png while f.000100.png was written), though the written file's name is right.
+TEST(Run, TheReportOfAFrameOnItsWayNamesItAsPadded) {
+  const fs::path d = osao::test::fresh_dir("run_report_pad");
+  osao_context* c = start("every 100 size 32 32 log none queue 2 pad 6\noutput " +
+                          (d / "f.*.png").string() + "\n");
+  ASSERT_TRUE(c);
+  Lattice atoms;
+  osao_particles p = atoms.view();
+  ASSERT_EQ(osao_execute(c, 100, 0.0, &p, &atoms.box), OSAO_OK);
+  osao_frame_report r{};
+  ASSERT_EQ(osao_last_report(c, &r), OSAO_OK);
+  const std::string named = r.file;
+  EXPECT_EQ(named, (d / "f.000100.png").string());
+  ASSERT_EQ(osao_flush(c), OSAO_OK);
+  EXPECT_TRUE(fs::exists(named)) << named;
+  ASSERT_EQ(osao_last_report(c, &r), OSAO_OK);
+  EXPECT_EQ(std::string(r.file), named);
+  osao_finalize(c);
+}
+
 // Issue 15: a NaN time wrote "time":nan, which no JSON parser reads.
 TEST(Stream, ManifestLinesAreJsonForNonFiniteTimesAndOddBytes) {
   const fs::path d = osao::test::fresh_dir("run_json");
