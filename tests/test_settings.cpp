@@ -258,6 +258,20 @@ TEST(Settings, FileNamesHoldNoControlCharactersAndTheMovieIsNoOption) {
   EXPECT_EQ(parse({"movie", "./-x.mp4", "fps", "24"}).movie, "./-x.mp4");
 }
 
+// A pattern that is not UTF-8 wrote a manifest whose "file" entries held U+FFFD in its place:
+// names of no file. Refused at set-up, as is such a movie; UTF-8 names stay as they are.
+TEST(Settings, OutputAndMovieNamesAreUtf8) {
+  EXPECT_EQ(error_of({"output", "d/\xe9.*.png"}),
+            "keyword 'output': the file name is not UTF-8 (byte 0xE9 after 'd/'), and the "
+            "manifest and the viewer page name files in UTF-8; give a UTF-8 name");
+  EXPECT_NE(error_of({"movie", "\xff.mp4", "fps", "24"}).find("(byte 0xFF at its start)"),
+            std::string::npos);
+  EXPECT_NE(error_of({"output", "f\xc3.*.png"}).find("not UTF-8"), std::string::npos);  // cut
+  EXPECT_NE(error_of({"output", "\xc0\xaf.*.png"}).find("not UTF-8"), std::string::npos);
+  EXPECT_EQ(parse({"output", "d/\xc3\xa9t\xc3\xa9.*.png"}).output, "d/\xc3\xa9t\xc3\xa9.*.png");
+  EXPECT_EQ(parse({"movie", "\xe6\x98\xa0.mp4", "fps", "24"}).movie, "\xe6\x98\xa0.mp4");
+}
+
 }  // namespace
 }  // namespace osao
 

@@ -2,16 +2,33 @@
 // format, the movie, the EXR channels, the PNG compression and the log.
 #include "keywords.h"
 
+#include "stream/image_stream.h"
+
 #include <algorithm>
+#include <cstdio>
 #include <string>
 
 namespace osao {
 
 namespace {
 
+// The frames' names go into the manifest, whose JSON holds UTF-8 only (other bytes become
+// U+FFFD there, which names no file), and the viewer page fetches them by those names; the
+// movie's is said in the log and messages. Refused here rather than mangled there.
+void refuse_non_utf8(Cursor& c, const std::string& keyword, const std::string& name) {
+  const size_t at = first_non_utf8(name);
+  if (at == std::string::npos) return;
+  char byte[8];
+  std::snprintf(byte, sizeof byte, "0x%02X", static_cast<unsigned char>(name[at]));
+  const std::string where = at == 0 ? "at its start" : "after '" + name.substr(0, at) + "'";
+  c.fail("keyword '" + keyword + "': the file name is not UTF-8 (byte " + byte + " " + where +
+         "), and the manifest and the viewer page name files in UTF-8; give a UTF-8 name");
+}
+
 // `output`
 void read_output(Cursor& c, Settings& s) {
   std::string p = c.file_name("a file pattern like frames/img.*.png, or none");
+  refuse_non_utf8(c, "output", p);
   s.write_images = p != "none";
   s.output_where = c.where();
   if (!s.write_images) {
@@ -32,6 +49,7 @@ void read_output(Cursor& c, Settings& s) {
 void read_movie(Cursor& c, Settings& s) {
   // movie FILE fps N [view NAME]
   s.movie = c.file_name("a movie file like run.mp4");
+  refuse_non_utf8(c, "movie", s.movie);
   if (s.movie[0] == '-')
     c.fail("keyword 'movie': the file name '" + s.movie +
            "' starts with '-', which ffmpeg would take as an option; write ./" + s.movie);

@@ -97,6 +97,12 @@ std::string json_string(const std::string& s) {
   return out;
 }
 
+size_t first_non_utf8(const std::string& s) {
+  for (size_t i = 0, n; i < s.size(); i += n)
+    if ((n = utf8_length(s, i)) == 0) return i;
+  return std::string::npos;
+}
+
 std::string manifest_name(const std::string& pattern) {
   const std::string name = fs::path(pattern).filename().string();
   const size_t star = std::min(name.find('*'), name.size());

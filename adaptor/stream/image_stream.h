@@ -173,5 +173,7 @@ size_t write_image(const std::string& path, const FrameImage& image,
 // `s` as the inside of a JSON string: quotes, backslashes and control bytes escaped, and bytes
 // that are not UTF-8 replaced by U+FFFD, so that every line the manifest gets is valid JSON.
 std::string json_string(const std::string& s);
+// Where the first byte of `s` that is not UTF-8 is, or std::string::npos if it is all UTF-8.
+size_t first_non_utf8(const std::string& s);
 
 }  // namespace osao
