@@ -38,10 +38,10 @@ ToolRun run_tool(const std::string& env, const std::string& args,
   return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, text.str()};
 }
 
-void write_dump(const fs::path& path, int frames) {
+void write_dump(const fs::path& path, int frames, int first_step = 0) {
   std::ofstream f(path);
   for (int s = 0; s < frames; ++s) {
-    f << "ITEM: TIMESTEP\n" << s * 100 << "\nITEM: NUMBER OF ATOMS\n27\n";
+    f << "ITEM: TIMESTEP\n" << first_step + s * 100 << "\nITEM: NUMBER OF ATOMS\n27\n";
     f << "ITEM: BOX BOUNDS pp pp ff\n0 3\n0 3\n0 3\nITEM: ATOMS id type x y z\n";
     for (int i = 0; i < 27; ++i)
       f << i + 1 << " " << 1 + i % 2 << " " << 0.5 + i % 3 << " " << 0.5 + (i / 3) % 3 << " "
@@ -284,6 +284,20 @@ TEST(Tool, ADumpCutShortKeepsTheMovieOfTheFramesBeforeTheError) {
   EXPECT_EQ(frames, "2\n");
   for (const auto& e : fs::directory_iterator(d))
     EXPECT_EQ(e.path().filename().string().find("osao-tmp"), std::string::npos) << e.path();
+}
+
+// Each input file is a stream of its own: one of whose steps none is drawn (`every`) left its
+// stream behind when the next file's opened, an empty manifest and its line in streams.txt.
+TEST(Tool, AFileWithNoFrameDrawnLeavesNoStreamWhenTheNextOpens) {
+  fs::path d = test::fresh_dir("tool_none_drawn");
+  write_dump(d / "a.dump", 2, 100);   // steps 100 and 200
+  write_dump(d / "b.dump", 1, 1000);  // step 1000
+  ToolRun r = run_tool("cd '" + d.string() + "' &&", "a.dump b.dump size 32 32 every 1000");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(d / "b.000001000.png")) << r.output;
+  EXPECT_FALSE(fs::exists(d / "a.jsonl"));
+  std::ifstream list(d / "streams.txt");
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(list), {}), "b.jsonl\n");
 }
 
 TEST(Tool, BadParticlesAreSkippedAndSaidPerFrame) {

@@ -219,9 +219,12 @@ void ImageStream::open_images(const std::string& pattern) {
                              std::to_string(longest.size()) + " bytes) with its temporary name ('" +
                              temp + "') is longer than a directory takes (" +
                              std::to_string(NAME_MAX) + " bytes); shorten the pattern");
+  // osao-render: the last file's stream, taken back if it wrote no frame (no step of its file
+  // was drawn), as the stream's end does.
+  if (!kept_) take_back();
   auto dir = std::make_unique<OutputDir>(fs::path(pattern).parent_path());
   const std::string manifest = manifest_name(pattern);
-  claim_.reset();  // osao-render: the last file's stream
+  claim_.reset();
   try {
     claim_ = dir->claim("." + manifest + ".lock", owner(pattern));
   } catch (const OutputDir::Claimed& e) {
