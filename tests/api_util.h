@@ -59,6 +59,17 @@ inline osao_context* start(const std::string& deck) {
   return c;
 }
 
+// The working directory is `dir` while this lives, as a host's `cd` makes it (LAMMPS `shell
+// cd`, Python os.chdir); the one before it again at its end, also when a test fails.
+struct WorkingDirectory {
+  fs::path before = fs::current_path();
+  explicit WorkingDirectory(const fs::path& dir) { fs::current_path(dir); }
+  ~WorkingDirectory() { fs::current_path(before); }
+  void change(const fs::path& dir) { fs::current_path(dir); }
+  WorkingDirectory(const WorkingDirectory&) = delete;
+  WorkingDirectory& operator=(const WorkingDirectory&) = delete;
+};
+
 // The manifest of the one stream in `dir` (its only NAME.jsonl); a test failure if there are
 // several.
 inline std::filesystem::path manifest_of(const std::filesystem::path& dir) {

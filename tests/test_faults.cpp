@@ -451,6 +451,31 @@ TEST(Faults, AnOutputDirectoryReplacedByALinkIsNotFollowed) {
   EXPECT_EQ(manifest_files(elsewhere), std::vector<std::string>{frame(0)});
 }
 
+// A host that changes its working directory mid-run (LAMMPS `shell cd`, Python os.chdir): the
+// probe of a blocked output reopened a relative output directory from the new one, and found
+// none there (frames never resumed) or another of its name (frames went on there). It is
+// reopened where it was at set-up.
+TEST(Faults, ABlockedRelativeOutputIsProbedWhereItWasWhenTheHostChangesDirectory) {
+  const fs::path base = fresh_dir("faults_chdir");
+  fs::create_directories(base / "elsewhere" / "frames");
+  WorkingDirectory cwd(base);
+  Simulation run("frames", "faults_chdir");
+  ASSERT_TRUE(run.context);
+  cwd.change(base / "elsewhere");
+  run.step(0);
+  fs::remove(base / "frames" / "f.jsonl");
+  fs::create_directory(base / "frames" / "f.jsonl");
+  run.step(1);  // rendered, and then it cannot be listed: the output is blocked
+  run.step(2);  // skipped unrendered
+  EXPECT_NE(run.last().find("step 2: frame skipped, not rendered"), std::string::npos)
+      << run.last();
+  fs::remove(base / "frames" / "f.jsonl");
+  run.step(3);
+  EXPECT_EQ(run.messages.size(), 2u) << run.last();
+  EXPECT_EQ(manifest_files(base / "frames"), std::vector<std::string>{frame(3)});
+  EXPECT_TRUE(fs::is_empty(base / "elsewhere" / "frames"));
+}
+
 #ifdef OSAO_MD_ARGON
 // The MD example run with `env`, its output (stdout and stderr) and exit status.
 struct MdRun {

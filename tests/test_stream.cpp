@@ -874,6 +874,40 @@ TEST(Movie, AMovieOfADeadRunIsRecoveredAndNamesAreNotShared) {
   expect_refused(lock_log, "a name of the stream's own files");
 }
 
+// A host that changes its working directory between osao_initialize and osao_finalize (LAMMPS
+// `shell cd`, Python os.chdir): the movie was renamed into place by its relative name from the
+// new one, which failed, and stayed hidden as a temporary in the old. Relative names are where
+// they were at set-up.
+TEST(Movie, RelativeNamesStayWhereTheyWereWhenTheHostChangesDirectory) {
+  if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg (Debian package ffmpeg) is not installed";
+  const fs::path d = osao::test::fresh_dir("movie_chdir");
+  fs::create_directories(d / "elsewhere");
+  osao_context* c = nullptr;
+  {
+    osao::test::WorkingDirectory cwd(d);
+    ASSERT_EQ(osao_initialize(nullptr,
+                              "size 32 32 log none every 1\noutput frames/f.*.png\n"
+                              "movie m.mp4 fps 10\n",
+                              OSAO_NO_MPI, &c),
+              OSAO_OK)
+        << osao_last_error(nullptr);
+    cwd.change(d / "elsewhere");
+    Ell ell;
+    osao_particles p = ell.view();
+    for (int step = 0; step < 2; ++step)
+      EXPECT_EQ(osao_execute(c, step, 0, &p, &ell.box), OSAO_OK) << osao_last_error(c);
+    EXPECT_EQ(osao_finalize(c), OSAO_OK) << osao_last_error(nullptr);
+  }
+  EXPECT_EQ(output_of("ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+                      "stream=nb_read_frames -of csv=p=0 " +
+                      (d / "m.mp4").string()),
+            "2\n");
+  EXPECT_TRUE(fs::exists(d / "frames" / "f.000000001.png"));
+  EXPECT_TRUE(fs::is_empty(d / "elsewhere"));
+  for (const auto& f : fs::recursive_directory_iterator(d))
+    EXPECT_EQ(f.path().filename().string().find("osao-tmp"), std::string::npos) << f.path();
+}
+
 // A movie name too long for its temporary is refused at set-up with what to do (it once said
 // only "File name too long" about a file the user never named).
 TEST(Movie, ANameTooLongForItsTemporaryIsRefusedWithWhatToDo) {

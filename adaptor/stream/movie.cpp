@@ -113,6 +113,13 @@ int open_fresh(const std::string& temp, const char* what) {
                            error_text(errno));
 }
 
+// `file` from the root, as the working directory is now; as given where that cannot be told.
+std::string absolute(const std::string& file) {
+  std::error_code ec;
+  const std::filesystem::path p = std::filesystem::absolute(file, ec);
+  return ec ? file : p.string();
+}
+
 // `movie`: the movie's own temporary, which a later run's sweep recovers (OutputDir).
 std::string temporary_beside(const std::string& file, bool movie) {
   const std::filesystem::path p(file);
@@ -125,7 +132,11 @@ std::string temporary_beside(const std::string& file, bool movie) {
 }  // namespace
 
 Movie::Movie(const std::string& file, int fps, int width, int height)
-    : file_(file), log_(file + ".ffmpeg.log"), width_(width), height_(height) {
+    : file_(file),
+      log_(file + ".ffmpeg.log"),
+      place_(absolute(file)),
+      width_(width),
+      height_(height) {
   const std::string ffmpeg = find_on_path("ffmpeg");
   if (ffmpeg.empty())
     throw std::runtime_error("`movie " + file +
@@ -164,7 +175,7 @@ Movie::Movie(const std::string& file, int fps, int width, int height)
     // format ffmpeg refuses or a second run writing the same movie never cuts the one there.
     replaced_ = check_replaceable(file, "the movie", /*hard_links=*/true);
     check_replaceable(log_, "movie: ffmpeg's log", /*hard_links=*/false);
-    temp_ = temporary_beside(file, /*movie=*/true);
+    temp_ = temporary_beside(place_, /*movie=*/true);
     movie = open_fresh(temp_, "the movie's temporary");
     // ffmpeg's messages go to a file without a name (made, then unlinked): written to the log's
     // name only when ffmpeg fails (reap), so that a run killed with SIGKILL leaves no empty log
@@ -256,7 +267,7 @@ bool Movie::add(const FrameImage& image) {
 bool Movie::finish() {
   if (!reaped_) reap("at the end");
   if (!error_.empty() || frames_ == 0 || temp_.empty()) return error_.empty();
-  if (::rename(temp_.c_str(), file_.c_str()) != 0)
+  if (::rename(temp_.c_str(), place_.c_str()) != 0)
     error_ = "movie " + file_ + ": cannot put it in place: " + std::strerror(errno);
   else
     temp_.clear();
@@ -302,9 +313,10 @@ void Movie::reap(const char* when) {
   said.resize(n > 0 ? size_t(n) : 0);
   std::string kept;
   try {
-    const std::filesystem::path log(log_);
-    OutputDir(log.parent_path(), OutputDir::existing)
-        .write_atomically(log.filename().string(), said.data(), said.size());
+    // Beside the movie, where it was at set-up.
+    OutputDir(std::filesystem::path(place_).parent_path(), OutputDir::existing)
+        .write_atomically(std::filesystem::path(log_).filename().string(), said.data(),
+                          said.size());
     kept = " (ffmpeg's messages: " + log_ + ")";
   } catch (const std::exception&) {
     // the messages are in the error itself

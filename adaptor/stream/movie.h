@@ -40,7 +40,10 @@ class Movie {
   void reap(const char* when);
 
   std::string file_, log_;  // log_: ffmpeg's stderr, kept next to the movie when it fails
-  int log_fd_ = -1;         // ffmpeg's stderr, a file without a name until then
+  // file_ from the root, as the working directory was at set-up: the movie is put in place at
+  // the end, after the host may have changed it (LAMMPS `shell cd`, Python os.chdir).
+  std::string place_;
+  int log_fd_ = -1;  // ffmpeg's stderr, a file without a name until then
   int width_, height_;
   int pipe_ = -1;
   pid_t pid_ = -1;
@@ -48,7 +51,7 @@ class Movie {
   std::string error_;
   std::vector<uint8_t> rgb_;
   bool replaced_ = false;
-  std::string temp_;      // what ffmpeg writes, renamed onto file_ by finish; "" once in place
+  std::string temp_;      // what ffmpeg writes, renamed onto place_ by finish; "" once in place
   long long frames_ = 0;  // frames handed to ffmpeg
 };
 

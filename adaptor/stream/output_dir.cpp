@@ -94,6 +94,9 @@ std::string error_text(int error) {
 }
 
 OutputDir::OutputDir(const fs::path& dir, Mode mode) : path_(dir.empty() ? fs::path(".") : dir) {
+  std::error_code cwd;  // a working directory that is gone: the path as given
+  place_ = fs::absolute(path_, cwd);
+  if (cwd) place_ = path_;
   if (mode == existing) {
     fd_ = open_directory(path_);
     if (fd_ < 0) throw std::runtime_error(error_text(errno));
@@ -221,9 +224,9 @@ std::string OutputDir::refuses(size_t bytes) {
 // never through a symbolic link put there since (a directory replaced by a link mid-run was
 // followed, and the frames went where the link pointed).
 int OutputDir::reopen() const {
-  const fs::path leaf = path_.filename();
-  if (linked_ || leaf.empty() || leaf == "." || leaf == "..") return open_directory(path_);
-  const fs::path parent = path_.parent_path();
+  const fs::path leaf = place_.filename();
+  if (linked_ || leaf.empty() || leaf == "." || leaf == "..") return open_directory(place_);
+  const fs::path parent = place_.parent_path();
   const int up = open_directory(parent.empty() ? fs::path(".") : parent);
   if (up < 0) return -1;
   const int fd = ::openat(up, leaf.c_str(), O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);

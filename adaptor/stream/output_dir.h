@@ -137,6 +137,9 @@ class OutputDir {
   // FIFO's without a reader does: said as the socket it is), else the system's reason.
   std::string why_not(const std::string& name, int error) const;
   std::filesystem::path path_;  // as given; "." for the current directory
+  // path_ from the root, as the working directory was when it was opened: reopened from there
+  // after the host may have changed it (LAMMPS `shell cd`, Python os.chdir).
+  std::filesystem::path place_;
   int fd_ = -1;
   // The directory was a symbolic link when it was opened (the user's: `output scratch/*.png`
   // with scratch a link), so reopening it follows it; else a link put there later is refused.
