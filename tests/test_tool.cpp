@@ -300,6 +300,19 @@ TEST(Tool, AFileWithNoFrameDrawnLeavesNoStreamWhenTheNextOpens) {
   EXPECT_EQ(std::string(std::istreambuf_iterator<char>(list), {}), "b.jsonl\n");
 }
 
+TEST(Tool, AFileWhoseNameIsNotUtf8NeedsAnOutputPattern) {
+  // Its frames would be named after it, and the manifest names frames in UTF-8 only.
+  fs::path d = test::fresh_dir("tool_latin1_name");
+  write_dump(d / "caf\xe9.dump", 1, 0);
+  ToolRun r = run_tool("cd '" + d.string() + "' &&", "'caf\xe9.dump' size 32 32");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("its name is not UTF-8"), std::string::npos) << r.output;
+  EXPECT_EQ(std::distance(fs::directory_iterator(d), fs::directory_iterator()), 1);
+  r = run_tool("cd '" + d.string() + "' &&", "'caf\xe9.dump' size 32 32 output 'cafe.*.png'");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(d / "cafe.000000000.png")) << r.output;
+}
+
 TEST(Tool, BadParticlesAreSkippedAndSaidPerFrame) {
   fs::path d = test::fresh_dir("tool_bad_particles");
   {

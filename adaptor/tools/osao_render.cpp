@@ -209,7 +209,13 @@ void check_streams(const std::vector<std::string>& files, const osao::Settings& 
   if (std::count(files.begin(), files.end(), "-") > 1)
     throw osao::SettingsError("'-' (standard input) is given twice; it can be read once");
   if (!osao::output_pattern(settings).empty() || !settings.write_images) return;
-  for (size_t i = 0; i < files.size(); ++i)
+  for (size_t i = 0; i < files.size(); ++i) {
+    // The frames are named after the file, and the manifest names them in UTF-8 (`output`).
+    if (osao::first_non_utf8(stream_stem(files[i])) != std::string::npos)
+      throw osao::SettingsError("'" + files[i] +
+                                "': its frames would be named after it, and its name is not "
+                                "UTF-8, which the manifest and the viewer page need; give "
+                                "`output PATTERN` with a UTF-8 name");
     for (size_t j = 0; j < i; ++j) {
       const auto a = stream_stem(files[j]), b = stream_stem(files[i]);
       if (a == b && std::filesystem::path(files[j]) != std::filesystem::path(files[i]))
@@ -218,6 +224,7 @@ void check_streams(const std::vector<std::string>& files, const osao::Settings& 
                                   "(one stream for all the files, in their order) or render them " +
                                   "one at a time");
     }
+  }
 }
 
 // The types of a trajectory's atoms (.xtc, .trr, .dcd have none): the first frame of a .gro,
