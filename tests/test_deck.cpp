@@ -146,6 +146,7 @@ TEST(Deck, EveryKeywordParses) {
       {"radius", "1 0.6"},
       {"diameter", "2 1.2"},
       {"opacity", "2 0.5"},
+      {"slice", "5 5 5 0 0 1 width 2"},
       {"adiam", "* 1.0"},
       {"box", "yes 0.01"},
       {"axes", "yes 0.8 0.02"},
