@@ -115,6 +115,7 @@ void Run::start(const char* deck_file, const char* deck_text, bool have_place) {
   ranks_->settle("memory", too_much.empty() ? OSAO_OK : OSAO_ERROR_ARGUMENT, too_much);
   open_outputs();
   if (stream_ && !stream_->movie_note().empty()) say(OSAO_OK, stream_->movie_note());
+  if (stream_ && !stream_->earlier_note().empty()) say(OSAO_OK, stream_->earlier_note());
   make_pipeline();
   if (ranks_->rank() != 0) return;
   const auto& ctx = pipeline_->renderer().context();

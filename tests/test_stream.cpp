@@ -772,6 +772,33 @@ TEST(Movie, AMovieThatWasThereIsReplacedAndSaid) {
   EXPECT_NE(out.find("m.mp4 was there and is replaced by this run's"), std::string::npos) << out;
 }
 
+// A run whose manifest lists an earlier run's frames says so once, with their steps, and names
+// those of files its own pattern does not (`f.*.png` then `f.*.jpg`: one manifest, f.jsonl).
+TEST(Stream, AnEarlierRunsFramesInTheManifestAreSaid) {
+  fs::path d = osao::test::fresh_dir("stream_earlier");
+  const std::string deck = deck_in(d, "");
+  EXPECT_EQ(run(deck, 3), OSAO_OK);
+  auto said_at_set_up = [](const std::string& deck) {
+    testing::internal::CaptureStderr();
+    testing::internal::CaptureStdout();
+    EXPECT_EQ(run(deck, 1), OSAO_OK);
+    return testing::internal::GetCapturedStdout() + testing::internal::GetCapturedStderr();
+  };
+  std::string out = said_at_set_up(deck);
+  EXPECT_NE(out.find("f.jsonl lists 3 frames of an earlier run (steps 0 to 2): a step drawn "
+                     "again replaces its frame, the others stay listed"),
+            std::string::npos)
+      << out;
+  EXPECT_EQ(out.find("does not name"), std::string::npos) << out;
+  std::string jpg = deck;
+  jpg.replace(jpg.find("f.*.png"), 7, "f.*.jpg");
+  out = said_at_set_up(jpg);
+  EXPECT_NE(out.find("3 of them are files this run's pattern f.*.jpg does not name (such as "
+                     "f.000000000.png)"),
+            std::string::npos)
+      << out;
+}
+
 // The log too is written with SIGXFSZ held: past RLIMIT_FSIZE its lines are lost, said once,
 // and the process lives (a log near the limit once ended it with SIGXFSZ); and it may not be
 // the movie.

@@ -57,6 +57,19 @@ bool line_key(const std::string& line, long long& step, std::string& view) {
   return true;
 }
 
+// The file of one of our own manifest lines ("" if it names none), its JSON escapes undone (the
+// names hold no control characters: only \" and \\ are escaped).
+std::string line_file(const std::string& line) {
+  size_t at = line.find(",\"file\":\"");
+  std::string file;
+  if (at == std::string::npos) return file;
+  for (at += 9; at < line.size() && line[at] != '"'; ++at) {
+    if (line[at] == '\\' && at + 1 < line.size()) ++at;
+    file += line[at];
+  }
+  return file;
+}
+
 // The length of the UTF-8 sequence at s[i], or 0 if none starts there.
 size_t utf8_length(const std::string& s, size_t i) {
   const auto byte = [&](size_t k) { return static_cast<unsigned char>(s[k]); };
@@ -297,6 +310,7 @@ void ListedFrames::merge() {
 // The frames of an earlier run of this stream, read line by line (a step it wrote is replaced
 // when rendered again): counted first, so that the set takes exactly their room.
 void ImageStream::read_manifest() {
+  earlier_note_.clear();
   size_t lines = 0;
   bool first = true, cut = false;
   dir_->read_lines(manifest_, [&](std::string_view text, bool complete) {
@@ -311,13 +325,33 @@ void ImageStream::read_manifest() {
     cut |= !complete;
   });
   listed_.start(lines);
-  long long step = 0;
-  std::string view, line;
+  long long step = 0, lowest = LLONG_MAX, highest = LLONG_MIN;
+  size_t frames = 0, others = 0;
+  std::string view, line, other;
+  // This pattern's files start and end as its name around the `*` (a view goes after the start).
+  const std::string name = fs::path(pattern_).filename();
+  const std::string start = name.substr(0, name.find('*')), end = name.substr(name.find('*') + 1);
   dir_->read_lines(manifest_, [&](std::string_view text, bool complete) {
     line.assign(text);
-    if (complete && line_key(line, step, view)) listed_.read(ListedFrames::key(step, view));
+    if (!complete || !line_key(line, step, view)) return;
+    listed_.read(ListedFrames::key(step, view));
+    ++frames, lowest = std::min(lowest, step), highest = std::max(highest, step);
+    const std::string file = line_file(line);
+    if (file.compare(0, start.size(), start) != 0 || file.size() < start.size() + end.size() ||
+        file.compare(file.size() - end.size(), end.size(), end) != 0)
+      other = other.empty() ? file : other, ++others;
   });
   listed_.sort();
+  if (frames > 0)
+    earlier_note_ = "the manifest " + dir_->path_of(manifest_) + " lists " +
+                    std::to_string(frames) + " frames of an earlier run (steps " +
+                    std::to_string(lowest) + " to " + std::to_string(highest) +
+                    "): a step drawn again replaces its frame, the others stay listed";
+  if (others > 0)
+    earlier_note_ += "; " + std::to_string(others) + " of them are files this run's pattern " +
+                     name + " does not name (such as " + other +
+                     "), which the viewer shows beside this run's: give this run another "
+                     "pattern, or move them away, to keep the runs apart";
   if (cut)  // the last line cut short by an earlier crash: rewritten without it
     dir_->rewrite_lines(manifest_, [](std::string_view text, bool complete, std::string& out) {
       if (complete) out.append(text);

@@ -117,6 +117,9 @@ class ImageStream {
   bool has_movie() const { return movie_ != nullptr; }
   // Said once at set-up when the movie replaces a file that was there ("" otherwise).
   std::string movie_note() const;
+  // Said once at set-up when the manifest lists an earlier run's frames: how many, which steps,
+  // and those of files this pattern does not name (another format or separator) ("" if none).
+  const std::string& earlier_note() const { return earlier_note_; }
   // What of a picture add() reads besides the colour (EXR channels).
   bool reads_depth() const;
   bool reads_ambient() const;
@@ -150,6 +153,7 @@ class ImageStream {
   // The steps and views the manifest lists (a step drawn again has its line replaced). The
   // lines themselves stay in the file: an earlier run's manifest costs 8 bytes a line.
   ListedFrames listed_;
+  std::string earlier_note_;  // read_manifest's
 };
 
 // The output file name for `step`: `*` replaced by the step, zero-padded to `pad` digits (as LAMMPS

@@ -327,10 +327,13 @@ class Replay {
     bonds_by_topology(file, frame, typed);
     std::string pattern = osao::output_pattern(settings_);
     if (pattern.empty()) pattern = stream_stem(file) + ".*.png";
+    const bool opens = !stream_ || (settings_.write_images && pattern != pattern_);
     if (!stream_)
       stream_ = std::make_unique<osao::ImageStream>(osao::stream_settings(settings_), pattern);
-    else if (settings_.write_images && pattern != pattern_)
+    else if (opens)
       stream_->open_images(pattern);
+    if (opens && !stream_->earlier_note().empty())
+      std::fprintf(stderr, "osao-render: %s\n", stream_->earlier_note().c_str());
     pattern_ = pattern;
     do {
       name_types(reader.format(), frame);
