@@ -26,6 +26,9 @@ set(_rpath "$ORIGIN/${_to_lib}")
 
 pybind11_add_module(osao_python MODULE NO_EXTRAS module.cpp)
 target_link_libraries(osao_python PRIVATE osao::osao)
+# palette.h (element_symbols, which libosao exports) and the export header it includes.
+target_include_directories(osao_python PRIVATE ${PROJECT_SOURCE_DIR}/render
+  ${PROJECT_BINARY_DIR}/include)
 set_target_properties(osao_python PROPERTIES OUTPUT_NAME _osao
   LIBRARY_OUTPUT_DIRECTORY ${_package}
   INSTALL_RPATH "${_rpath}")

@@ -18,6 +18,10 @@
 #include <utility>
 #include <vector>
 
+// The element table `element` reads (libosao exports it): the bridges leave out atoms whose
+// symbol it lacks instead of failing the whole deck on one of them.
+#include "palette.h"
+
 namespace py = pybind11;
 
 namespace {
@@ -651,6 +655,10 @@ PYBIND11_MODULE(_osao, m) {
       .def("type_radius", &Context::type_radius)
       .def("highest_type", &Context::highest_type)
       .def("last_report", &Context::last_report);
+
+  m.def(
+      "element_symbols", [] { return osao::element_symbols(); },
+      "The element symbols the deck's `element` knows (C, Fe, ...), in the table's order.");
 
   m.attr("NO_MPI") = OSAO_NO_MPI;
 }

@@ -30,11 +30,13 @@ from ._osao import (
     Particles,
     NO_MPI,
     _Context,
+    element_symbols,
 )
 
 __all__ = [
     "Context", "Particles", "Box", "Error", "DeckError", "ArgumentError", "GLError",
     "OutputError", "MPIError", "InternalError", "FrameWarning", "deck_text",
+    "element_symbols",
 ]
 
 

@@ -1,29 +1,56 @@
 """What the bridges share: atom types from element symbols, a box from three cell vectors."""
 
+import warnings
+
 import numpy as np
 
-from . import Box
+from . import Box, FrameWarning, element_symbols
+
+# Hydrogen's isotopes: OpenMM's element.deuterium and a PDB's element column say D, MDAnalysis
+# guesses D from names such as DW; osao's table has neither D nor T, and they look like H.
+_ISOTOPES = {"D": "H", "T": "H"}
 
 
 def types_by_element(symbols):
     """Atom types 1..K for the distinct element symbols (in order of first appearance), the
-    symbol of each type (osao's `element` gives dump image's colours and sizes), and the mask of
-    particles that have an element (virtual sites and dummies have none and are not drawn)."""
+    symbol of each type (osao's `element` gives dump image's colours and sizes), the mask of the
+    particles drawn (None: all) and the symbols left out, each with its count (for
+    left_out_warning). Virtual sites and dummies have no element (a blank symbol) and are not
+    drawn; nor are symbols osao's element table lacks (TIP4P's MW, which MDAnalysis guesses as
+    DUMMY; ASE's ghost atoms X), which `element` would refuse, and the whole picture with them.
+    D and T are drawn as H."""
+    known = set(element_symbols())
     names = []
     index = {}
-    types = np.zeros(len(symbols), dtype=np.int32)
+    types = np.ones(len(symbols), dtype=np.int32)
     mask = np.ones(len(symbols), dtype=bool)
+    left_out = {}
     for i, s in enumerate(symbols):
         if not s:
             mask[i] = False
-            types[i] = 1
             continue
         s = str(s).strip().capitalize()
+        s = _ISOTOPES.get(s, s)
         if s not in index:
+            if s not in known:
+                mask[i] = False
+                left_out[s] = left_out.get(s, 0) + 1
+                continue
             names.append(s)
             index[s] = len(names)
         types[i] = index[s]
-    return types, names, (None if mask.all() else mask)
+    return types, names, (None if mask.all() else mask), left_out
+
+
+def left_out_warning(who, left_out):
+    """One FrameWarning naming the symbols of the particles types_by_element left out, if any:
+    the run goes on without them (a dummy or a ghost atom is no atom to draw), but not
+    silently."""
+    if not left_out:
+        return
+    counts = "; ".join(f"{n} particle{'s' if n > 1 else ''} {s!r}" for s, n in left_out.items())
+    warnings.warn(f"{who}: not drawn: {counts} (no element in osao's table)", FrameWarning,
+                  stacklevel=3)
 
 
 def cell_box(vectors, periodic=(True, True, True), origin=(0.0, 0.0, 0.0)):

@@ -13,7 +13,7 @@ orthorhombic lattice is); otherwise the picture is framed by the atoms.
 """
 
 from . import Context
-from ._bridge import cell_box, types_by_element, with_elements
+from ._bridge import cell_box, left_out_warning, types_by_element, with_elements
 
 
 class Observer:
@@ -26,7 +26,8 @@ class Observer:
         self.dyn = dyn
         self.calls = 0
         self._symbols = None
-        types, names, _ = types_by_element(atoms.get_chemical_symbols())
+        types, names, self._mask, left_out = types_by_element(atoms.get_chemical_symbols())
+        left_out_warning("osao.ase", left_out)
         self._types, self._numbers = types, atoms.numbers.copy()
         settings = with_elements(settings, names)
         settings.setdefault("schedule", "caller")  # the dynamics' interval is the schedule
@@ -46,7 +47,8 @@ class Observer:
             step, time = self.calls, 0.0
         self.calls += 1
         box = cell_box(atoms.cell.array, [bool(p) for p in atoms.pbc])
-        return self.context.execute(step, time, atoms.positions, types=self._types, box=box)
+        return self.context.execute(step, time, atoms.positions, types=self._types,
+                                    mask=self._mask, box=box)
 
     def close(self):
         self.context.close()

@@ -14,7 +14,7 @@ carry step 0 on every frame); the time is the frame's, in ps.
 import numpy as np
 
 from . import Context
-from ._bridge import cell_box, types_by_element, with_elements
+from ._bridge import cell_box, left_out_warning, types_by_element, with_elements
 
 
 def elements_of(atoms):
@@ -49,7 +49,8 @@ def render(universe, select=None, start=None, stop=None, step=None, deck=None, c
         order = {t: k + 1 for k, t in enumerate(dict.fromkeys(labels))}
         types, mask = np.array([order[t] for t in labels], dtype=np.int32), None
     else:
-        types, names, mask = types_by_element(symbols)
+        types, names, mask, left_out = types_by_element(symbols)
+        left_out_warning("osao.mdanalysis", left_out)
         settings = with_elements(settings, names)
     settings.setdefault("schedule", "caller")  # every frame of the slice
     frames = 0

@@ -8,13 +8,14 @@
 Types follow the topology's elements (first seen, first type), drawn as `element` gives them
 (CPK colours, covalent radii); positions are converted from nm to Angstrom, the unit of those
 radii, in the array OpenMM's State hands over anyway (no second copy). Particles without an
-element (virtual sites, dummies) are not drawn. The periodic box is OpenMM's reduced cell, which
-is LAMMPS's orientation, used where the system is periodic (its forces say so); otherwise the
-picture is framed by the particles.
+element (virtual sites, dummies) are not drawn, nor are those whose element osao's table lacks
+(a FrameWarning names them); deuterium is drawn as hydrogen. The periodic box is OpenMM's
+reduced cell, which is LAMMPS's orientation, used where the system is periodic (its forces say
+so); otherwise the picture is framed by the particles.
 """
 
 from . import Context
-from ._bridge import cell_box, types_by_element, with_elements
+from ._bridge import cell_box, left_out_warning, types_by_element, with_elements
 
 
 class Reporter:
@@ -48,7 +49,8 @@ class Reporter:
 
     def _start(self, topology):
         symbols = [a.element.symbol if a.element is not None else "" for a in topology.atoms()]
-        self._types, names, self._mask = types_by_element(symbols)
+        self._types, names, self._mask, left_out = types_by_element(symbols)
+        left_out_warning("osao.openmm", left_out)
         settings = with_elements(self._settings, names)
         settings.setdefault("schedule", "caller")  # describeNextReport is the schedule
         self.context = Context(self._deck, self._comm, **settings)

@@ -128,3 +128,91 @@ def test_mdanalysis_without_elements_or_names_draws_types(tmp_path):
     u = mda.Universe(str(tmp_path / "two.data"), atom_style="id type x y z")
     assert osao.mdanalysis.render(u, output=str(tmp_path / "d.*.png"), size=(64, 64)) == 1
     assert stream(tmp_path, "d.jsonl")[0]["particles"] == 50
+
+
+def test_mdanalysis_leaves_out_tip4p_virtual_sites(tmp_path):
+    mda = pytest.importorskip("MDAnalysis")
+    import osao
+    import osao.mdanalysis
+
+    # A GROMACS TIP4P box: OW, HW1, HW2 and the massless site MW, whose element MDAnalysis
+    # guesses as DUMMY. osao has no such element: the sites are left out, with one warning
+    # (`element Dummy` would refuse the whole deck).
+    n = 27
+    lines = ["TIP4P", f"{4 * n:5d}"]
+    offsets = {"OW": (0, 0, 0), "HW1": (0.096, 0, 0), "HW2": (-0.024, 0.093, 0),
+               "MW": (0.01, 0.01, 0)}
+    for i in range(n):
+        centre = np.array([i % 3, i // 3 % 3, i // 9]) * 0.4 + 0.2  # nm
+        for name, d in offsets.items():
+            x, y, z = centre + d
+            serial = len(lines) - 1
+            lines.append(f"{i + 1:5d}SOL  {name:>5}{serial:5d}{x:8.3f}{y:8.3f}{z:8.3f}")
+    lines.append("   1.20000   1.20000   1.20000")
+    (tmp_path / "tip4p.gro").write_text("\n".join(lines) + "\n")
+    u = mda.Universe(str(tmp_path / "tip4p.gro"))
+    with pytest.warns(osao.FrameWarning, match=r"27 particles 'Dummy'") as caught:
+        frames = osao.mdanalysis.render(u, output=str(tmp_path / "t.*.png"), size=(64, 64))
+    assert frames == 1
+    assert len([w for w in caught if issubclass(w.category, osao.FrameWarning)]) == 1
+    assert stream(tmp_path, "t.jsonl")[0]["particles"] == 3 * n  # the sites are not drawn
+
+
+def test_unknown_and_isotope_symbols():
+    from osao._bridge import types_by_element
+
+    # D and T are drawn as H (one type with it); what the table lacks is masked and counted.
+    types, names, mask, left_out = types_by_element(["O", "D", "H", "T", "X", "", "Dummy", "x"])
+    assert names == ["O", "H"]
+    assert list(types[:4]) == [1, 2, 2, 2]
+    assert list(mask) == [True] * 4 + [False] * 4
+    assert left_out == {"X": 2, "Dummy": 1}
+
+
+def test_openmm_reporter_draws_deuterium_and_leaves_out_what_osao_lacks(tmp_path):
+    openmm = pytest.importorskip("openmm")
+    from openmm import app, unit
+
+    import osao
+    import osao.openmm
+
+    # Heavy water's D (OpenMM's element.deuterium) is drawn as H; gadolinium, which osao's table
+    # has not, is left out with a warning. Both raised a DeckError inside simulation.step.
+    system = openmm.System()
+    topology = app.Topology()
+    residue = topology.addResidue("D2O", topology.addChain())
+    elements = [app.element.oxygen, app.element.deuterium, app.element.deuterium,
+                app.element.gadolinium]
+    for e in elements:
+        system.addParticle(e.mass)
+        topology.addAtom(e.symbol, e, residue)
+    simulation = app.Simulation(topology, system, openmm.VerletIntegrator(0.001),
+                                openmm.Platform.getPlatformByName("Reference"))
+    simulation.context.setPositions(
+        np.array([[0, 0, 0], [0.096, 0, 0], [-0.024, 0.093, 0], [0.5, 0.5, 0.5]]) * unit.nanometer)
+    reporter = osao.openmm.Reporter(2, output=str(tmp_path / "d.*.png"), size=(64, 64))
+    simulation.reporters.append(reporter)
+    with pytest.warns(osao.FrameWarning, match=r"1 particle 'Gd'"):
+        simulation.step(4)
+    assert list(reporter._types[:3]) == [1, 2, 2]  # O, and D as H
+    assert reporter.context.type_radius(2) == pytest.approx(0.155)  # H's, from `element`
+    reporter.close()
+    lines = stream(tmp_path, "d.jsonl")
+    assert [l["step"] for l in lines] == [2, 4]
+    assert all(l["particles"] == 3 for l in lines)
+
+
+def test_ase_leaves_out_ghost_atoms(tmp_path):
+    pytest.importorskip("ase")
+    from ase import Atoms
+
+    import osao
+    import osao.ase
+
+    # ASE's ghost atoms (symbol X, number 0) are no atoms to draw.
+    atoms = Atoms("CuXCu", positions=[[0, 0, 0], [1.3, 0, 0], [2.6, 0, 0]])
+    with pytest.warns(osao.FrameWarning, match=r"1 particle 'X'"):
+        viz = osao.ase.Observer(atoms, output=str(tmp_path / "x.*.png"), size=(64, 64))
+    with viz:
+        viz()
+    assert stream(tmp_path, "x.jsonl")[0]["particles"] == 2
