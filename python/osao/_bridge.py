@@ -11,17 +11,19 @@ from . import Box, FrameWarning, element_symbols
 _ISOTOPES = {"D": "H", "T": "H"}
 
 
-def types_by_element(symbols):
+def types_by_element(symbols, names=(), fixed=False):
     """Atom types 1..K for the distinct element symbols (in order of first appearance), the
     symbol of each type (osao's `element` gives dump image's colours and sizes), the mask of the
     particles drawn (None: all) and the symbols left out, each with its count (for
     left_out_warning). Virtual sites and dummies have no element (a blank symbol) and are not
     drawn; nor are symbols osao's element table lacks (TIP4P's MW, which MDAnalysis guesses as
     DUMMY; ASE's ghost atoms X), which `element` would refuse, and the whole picture with them.
-    D and T are drawn as H."""
+    D and T are drawn as H. `names`: the symbols of types 1, 2, ... already given (a Context
+    made before), new symbols coming after them; `fixed`: the Context's `element` line holds
+    `names` and no more, so that a symbol outside them is left out too."""
     known = set(element_symbols())
-    names = []
-    index = {}
+    names = list(names)
+    index = {s: k + 1 for k, s in enumerate(names)}
     types = np.ones(len(symbols), dtype=np.int32)
     mask = np.ones(len(symbols), dtype=bool)
     left_out = {}
@@ -32,7 +34,7 @@ def types_by_element(symbols):
         s = str(s).strip().capitalize()
         s = _ISOTOPES.get(s, s)
         if s not in index:
-            if s not in known:
+            if fixed or s not in known:
                 mask[i] = False
                 left_out[s] = left_out.get(s, 0) + 1
                 continue

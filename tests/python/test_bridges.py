@@ -167,6 +167,10 @@ def test_unknown_and_isotope_symbols():
     assert list(types[:4]) == [1, 2, 2, 2]
     assert list(mask) == [True] * 4 + [False] * 4
     assert left_out == {"X": 2, "Dummy": 1}
+    # Types already fixed keep their numbers; with `fixed` a symbol outside them is left out.
+    types, names, mask, left_out = types_by_element(["Au", "Cu", "Ag"], ["Cu", "Au"], fixed=True)
+    assert list(types[:2]) == [2, 1] and names == ["Cu", "Au"]
+    assert list(mask) == [True, True, False] and left_out == {"Ag": 1}
 
 
 def test_openmm_reporter_draws_deuterium_and_leaves_out_what_osao_lacks(tmp_path):
@@ -191,15 +195,16 @@ def test_openmm_reporter_draws_deuterium_and_leaves_out_what_osao_lacks(tmp_path
     simulation.context.setPositions(
         np.array([[0, 0, 0], [0.096, 0, 0], [-0.024, 0.093, 0], [0.5, 0.5, 0.5]]) * unit.nanometer)
     reporter = osao.openmm.Reporter(2, output=str(tmp_path / "d.*.png"), size=(64, 64))
+    h = osao.element_symbols().index("H") + 1
+    assert reporter.context.type_radius(h) == pytest.approx(0.155)  # H's, from `element`
     simulation.reporters.append(reporter)
     with pytest.warns(osao.FrameWarning, match=r"1 particle 'Gd'"):
         simulation.step(4)
-    assert list(reporter._types[:3]) == [1, 2, 2]  # O, and D as H
-    assert reporter.context.type_radius(2) == pytest.approx(0.155)  # H's, from `element`
     reporter.close()
     lines = stream(tmp_path, "d.jsonl")
     assert [l["step"] for l in lines] == [2, 4]
     assert all(l["particles"] == 3 for l in lines)
+    assert list(reporter._types[:3]) == [osao.element_symbols().index("O") + 1, h, h]
 
 
 def test_ase_leaves_out_ghost_atoms(tmp_path):
@@ -216,3 +221,16 @@ def test_ase_leaves_out_ghost_atoms(tmp_path):
     with viz:
         viz()
     assert stream(tmp_path, "x.jsonl")[0]["particles"] == 2
+
+
+def test_openmm_reporter_refuses_bad_settings_at_once(tmp_path):
+    pytest.importorskip("openmm")
+    import osao
+    import osao.openmm
+
+    # At Reporter(...), not inside simulation.step() at the first report.
+    with pytest.raises(osao.DeckError, match="outptu"):
+        osao.openmm.Reporter(10, outptu=str(tmp_path / "a.*.png"))
+    (tmp_path / "file").write_text("")  # a file where the output's directory should be
+    with pytest.raises(osao.OutputError):
+        osao.openmm.Reporter(10, output=str(tmp_path / "file" / "a.*.png"))
