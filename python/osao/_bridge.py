@@ -50,9 +50,13 @@ def left_out_warning(who, left_out):
     silently."""
     if not left_out:
         return
-    counts = "; ".join(f"{n} particle{'s' if n > 1 else ''} {s!r}" for s, n in left_out.items())
-    warnings.warn(f"{who}: not drawn: {counts} (no element in osao's table)", FrameWarning,
-                  stacklevel=3)
+    known = set(element_symbols())
+    parts = []
+    for s, n in left_out.items():
+        why = ("not among the elements the Context was made with" if s in known
+               else "no element in osao's table")
+        parts.append(f"{n} particle{'s' if n > 1 else ''} {s!r} ({why})")
+    warnings.warn(f"{who}: not drawn: {'; '.join(parts)}", FrameWarning, stacklevel=3)
 
 
 def cell_box(vectors, periodic=(True, True, True), origin=(0.0, 0.0, 0.0)):

@@ -12,6 +12,8 @@ orientation (a along x, b in the xy plane; every cell ASE builds with bulk() and
 orthorhombic lattice is); otherwise the picture is framed by the atoms.
 """
 
+import warnings
+
 from . import Context
 from ._bridge import cell_box, left_out_warning, types_by_element, with_elements
 
@@ -25,21 +27,41 @@ class Observer:
         self.atoms = atoms
         self.dyn = dyn
         self.calls = 0
-        self._symbols = None
         types, names, self._mask, left_out = types_by_element(atoms.get_chemical_symbols())
         left_out_warning("osao.ase", left_out)
         self._types, self._numbers = types, atoms.numbers.copy()
+        # A later change of the elements keeps each symbol's type; the `element` line of ours
+        # is fixed with the Context, so a symbol new then is left out (the caller's `element`
+        # or element=None: it gets the next type).
+        self._names, self._fixed = names, "element" not in settings
+        self._left_out = set(left_out)  # symbols already named in a warning
+        self._changed = False
         settings = with_elements(settings, names)
         settings.setdefault("schedule", "caller")  # the dynamics' interval is the schedule
         self.context = Context(deck, comm, **settings)
+
+    def _retype(self):
+        """The atoms' elements changed (swap Monte Carlo, atoms added or removed): types again,
+        each symbol keeping the type and look it had. A visualization must not end the run, so
+        this warns (once) instead of raising."""
+        atoms = self.atoms
+        self._types, self._names, self._mask, left_out = types_by_element(
+            atoms.get_chemical_symbols(), self._names, self._fixed)
+        self._numbers = atoms.numbers.copy()
+        if not self._changed:
+            self._changed = True
+            warnings.warn("osao.ase: the atoms' elements changed during the run; each element "
+                          "keeps its type", RuntimeWarning, stacklevel=3)
+        left_out_warning("osao.ase", {s: n for s, n in left_out.items()
+                                      if s not in self._left_out})
+        self._left_out.update(left_out)
 
     def __call__(self):
         from ase import units
 
         atoms = self.atoms
         if len(atoms) != len(self._numbers) or (atoms.numbers != self._numbers).any():
-            raise ValueError("osao.ase: the atoms' elements changed during the run; make a new "
-                             "Observer for the new system")
+            self._retype()
         if self.dyn is not None:  # an optimizer (BFGS, FIRE) has steps but no time
             get_time = getattr(self.dyn, "get_time", None)
             step, time = self.dyn.nsteps, get_time() / units.fs if get_time else 0.0

@@ -234,3 +234,46 @@ def test_openmm_reporter_refuses_bad_settings_at_once(tmp_path):
     (tmp_path / "file").write_text("")  # a file where the output's directory should be
     with pytest.raises(osao.OutputError):
         osao.openmm.Reporter(10, output=str(tmp_path / "file" / "a.*.png"))
+
+def test_ase_observer_follows_swapped_elements(tmp_path):
+    pytest.importorskip("ase")
+    from ase import units
+    from ase.build import bulk
+    from ase.calculators.emt import EMT
+    from ase.md.verlet import VelocityVerlet
+
+    import osao
+    import osao.ase
+
+    # Swap Monte Carlo: the same composition, the elements moving between sites. It raised
+    # ValueError inside dyn.run; now each element keeps its type, with one warning.
+    atoms = bulk("Cu", "fcc", a=3.6, cubic=True).repeat((2, 2, 2))
+    atoms.numbers[::2] = 79  # gold
+    atoms.calc = EMT()
+    dyn = VelocityVerlet(atoms, timestep=2 * units.fs)
+    rng = np.random.default_rng(7)
+
+    def swap():
+        cu, au = np.flatnonzero(atoms.numbers == 29), np.flatnonzero(atoms.numbers == 79)
+        i, j = rng.choice(cu), rng.choice(au)
+        numbers = atoms.numbers.copy()
+        numbers[[i, j]] = numbers[[j, i]]
+        atoms.numbers = numbers
+
+    dyn.attach(swap, interval=1)
+    with pytest.warns(RuntimeWarning, match="elements changed") as caught:
+        with osao.ase.attach(dyn, interval=2, output=str(tmp_path / "s.*.png"),
+                             size=(64, 64)) as viz:
+            dyn.run(6)
+            first = viz._names
+            assert list(viz._types) == [first.index(s) + 1 for s in atoms.get_chemical_symbols()]
+            # Atoms removed, and an element the `element` line has not: the types follow the new
+            # count, and the silver atom is left out (step 6 again: its frame is replaced).
+            del atoms[[0, 1]]
+            atoms.numbers[0] = 47
+            with pytest.warns(osao.FrameWarning, match=r"1 particle 'Ag' \(not among"):
+                viz()
+    assert len([w for w in caught if issubclass(w.category, RuntimeWarning)]) == 1
+    lines = stream(tmp_path, "s.jsonl")
+    assert [l["step"] for l in lines] == [0, 2, 4, 6]
+    assert [l["particles"] for l in lines] == [32, 32, 32, 29]
