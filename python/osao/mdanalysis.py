@@ -17,11 +17,23 @@ from . import Context
 from ._bridge import cell_box, left_out_warning, types_by_element, with_elements
 
 
+def _element_guesser():
+    """MDAnalysis's guess of an element from an atom name. It moved to MDAnalysis.guesser in
+    2.8, which deprecates MDAnalysis.topology.guessers (gone in 3.0); older releases have only
+    the latter."""
+    try:
+        from MDAnalysis.guesser.default_guesser import DefaultGuesser
+    except ImportError:
+        from MDAnalysis.topology.guessers import guess_atom_element
+
+        return guess_atom_element
+    return DefaultGuesser(None).guess_atom_element
+
+
 def elements_of(atoms):
     """The element symbol of each atom: the topology's, guessed from the names where it has none
     (or a blank one), or None where there are neither (a LAMMPS data file: types only)."""
-    from MDAnalysis.topology.guessers import guess_atom_element
-
+    guess_atom_element = _element_guesser()
     try:
         names = list(atoms.names)
     except AttributeError:  # MDAnalysis's NoDataError is one
