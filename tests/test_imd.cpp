@@ -270,6 +270,28 @@ TEST(Imd, DisconnectFromAnotherThreadEndsAWaitingReadCleanly) {
   if (read) EXPECT_FALSE(c.next(f));
 }
 
+// A version 2 stream may end with the ENERGIES of a step after its last coordinates: that is
+// the end of the stream, not one cut inside a frame.
+TEST(Imd, Version2EndingWithEnergiesEndsBetweenFrames) {
+  Peer peer([&](int fd) {
+    handshake(fd, 2);
+    if (received(fd) != int32_t(Type::go)) return;
+    header(fd, Type::fcoords, 1);
+    floats(fd, {1, 2, 3});
+    header(fd, Type::energies, 1);
+    put(fd, std::vector<char>(40).data(), 40);
+  });
+  Client c("127.0.0.1", peer.port(), 5);
+  Frame f;
+  ASSERT_TRUE(c.next(f));
+  EXPECT_EQ(f.coords, (std::vector<float>{1, 2, 3}));
+  try {
+    EXPECT_FALSE(c.next(f));
+  } catch (const ImdError& e) {
+    ADD_FAILURE() << "a normal end taken for a broken stream: " << e.what();
+  }
+}
+
 TEST(Imd, AnotherAtomCountThanTheTopologysIsRefusedBeforeItIsRead) {
   std::string e = error_of([](int fd) {
     header(fd, Type::fcoords, 1000000);  // claims a million atoms, sends nothing

@@ -339,7 +339,9 @@ bool Client::next(Frame& frame) {
         throw ImdError(std::string("the IMD server sent ") + name_of(type) +
                        ", which its session did not announce");
     }
-    started = true;
+    // Version 2's ENERGIES are no part of a frame (a server sends them beside the coordinates,
+    // GROMACS before them): a stream that ends after one ends between frames.
+    started |= s.version == 3 || type != Type::energies;
     if (!read_packet(type, length, frame)) return false;
     if (type == last) return true;
   }
