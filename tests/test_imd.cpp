@@ -270,6 +270,45 @@ TEST(Imd, DisconnectFromAnotherThreadEndsAWaitingReadCleanly) {
   if (read) EXPECT_FALSE(c.next(f));
 }
 
+// An ENERGIES record of `step` and nine energies, in the server's byte order (`swap`: the other).
+void energies(int fd, int32_t step, bool swap = false) {
+  header(fd, Type::energies, 1);
+  const uint32_t tstep = swap ? swapped(uint32_t(step)) : uint32_t(step);
+  put(fd, &tstep, 4);
+  floats(fd, std::vector<float>(9, 1.0f), swap);
+}
+
+// GROMACS and NAMD send no step in version 2's coordinates, but one in the ENERGIES record sent
+// before them: the frame's step, in either byte order. A frame without one has none.
+TEST(Imd, Version2StepsComeFromTheEnergiesBeforeTheCoordinates) {
+  for (bool swap : {false, true}) {
+    Peer peer([&](int fd) {
+      handshake(fd, 2, swap);
+      if (received(fd) != int32_t(Type::go)) return;
+      energies(fd, 1000, swap);
+      header(fd, Type::fcoords, 1);
+      floats(fd, {1, 2, 3}, swap);
+      header(fd, Type::fcoords, 1);  // a frame without energies
+      floats(fd, {4, 5, 6}, swap);
+      energies(fd, 70000, swap);
+      header(fd, Type::fcoords, 1);
+      floats(fd, {7, 8, 9}, swap);
+    });
+    Client c("127.0.0.1", peer.port(), 5);
+    Frame f;
+    ASSERT_TRUE(c.next(f));
+    EXPECT_TRUE(f.has_step);
+    EXPECT_EQ(f.step, 1000) << "swapped: " << swap;
+    EXPECT_FALSE(f.has_time);
+    ASSERT_TRUE(c.next(f));
+    EXPECT_FALSE(f.has_step);
+    ASSERT_TRUE(c.next(f));
+    EXPECT_TRUE(f.has_step);
+    EXPECT_EQ(f.step, 70000) << "swapped: " << swap;
+    EXPECT_EQ(f.coords, (std::vector<float>{7, 8, 9}));
+  }
+}
+
 // A version 2 stream may end with the ENERGIES of a step after its last coordinates: that is
 // the end of the stream, not one cut inside a frame.
 TEST(Imd, Version2EndingWithEnergiesEndsBetweenFrames) {

@@ -266,10 +266,17 @@ void Client::skip(size_t bytes, const char* what) {
 // server lets the client go; a frame begun is dropped).
 bool Client::read_packet(Type type, int32_t length, Frame& frame) {
   switch (type) {
-    case Type::energies:  // a step number and nine energies; not drawn
+    case Type::energies: {  // the step, then nine energies, which nothing draws
       if (length != 1) throw ImdError("an IMD ENERGIES packet must hold one record");
-      skip(40, "an ENERGIES packet");
+      uint32_t tstep;
+      read_exact(&tstep, 4, "an ENERGIES packet");
+      skip(36, "an ENERGIES packet");
+      if (!frame.has_time) {  // version 3's TIME has the step, 64 bits wide
+        frame.step = int32_t(swap_ ? swap32(tstep) : tstep);
+        frame.has_step = true;
+      }
       break;
+    }
     case Type::time: {
       if (session_.version != 3 || length != 1)
         throw ImdError("an IMD TIME packet belongs to version 3 and holds one record");
@@ -280,7 +287,7 @@ bool Client::read_packet(Type type, int32_t length, Frame& frame) {
       std::memcpy(&frame.dt, raw, 8);
       std::memcpy(&frame.time, raw + 8, 8);
       std::memcpy(&frame.step, raw + 16, 8);
-      frame.has_time = true;
+      frame.has_time = frame.has_step = true;
       break;
     }
     case Type::box: {
@@ -314,7 +321,7 @@ bool Client::read_packet(Type type, int32_t length, Frame& frame) {
 }
 
 bool Client::next(Frame& frame) {
-  frame.has_time = frame.has_box = false;
+  frame.has_time = frame.has_step = frame.has_box = false;
   frame.coords.clear();
   const Session& s = session_;
   // Version 3's packets of a frame come in this order; the frame ends with the last announced.

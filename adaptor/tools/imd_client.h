@@ -54,6 +54,9 @@ struct Session {
 struct Frame {
   bool has_time = false;
   double dt = 0, time = 0;
+  // The step: version 3's TIME, else the ENERGIES record that came before the coordinates
+  // (GROMACS and NAMD send one with the step in it; LAMMPS's version 2 sends none).
+  bool has_step = false;
   int64_t step = 0;
   bool has_box = false;
   std::array<float, 9> box{};  // the cell's three edge vectors, a then b then c
