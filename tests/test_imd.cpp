@@ -2,6 +2,7 @@
 // order, and what a broken or hostile server sends.
 #include <arpa/inet.h>
 #include <netinet/in.h>
+#include <netinet/tcp.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -433,6 +434,59 @@ TEST(Imd, NoServerIsAnErrorAfterTheWaitNotAHang) {
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_GE(s, 0.4);  // it tried for the time it was given...
   EXPECT_LT(s, 5.0);  // ...and no longer
+}
+
+// --wait 0 still lets a connection under way complete: here the server's backlog is full, so
+// the first SYN is dropped and the connection is made by the one sent again a second later,
+// as one to another host needs a round trip before it is made.
+TEST(Imd, WaitZeroStillCompletesAConnectionThatTakesARoundTrip) {
+  const int listener = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof a;
+  ASSERT_EQ(bind(listener, reinterpret_cast<sockaddr*>(&a), len), 0);
+  ASSERT_EQ(listen(listener, 0), 0);  // room for one connection not yet accepted
+  ASSERT_EQ(getsockname(listener, reinterpret_cast<sockaddr*>(&a), &len), 0);
+  const int filler = socket(AF_INET, SOCK_STREAM, 0);  // takes that room
+  ASSERT_EQ(connect(filler, reinterpret_cast<sockaddr*>(&a), len), 0);
+  std::thread server([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    close(accept(listener, nullptr, nullptr));  // the filler: room again
+    const int fd = accept(listener, nullptr, nullptr);
+    if (fd < 0) return;
+    handshake(fd, 2);
+    received(fd);  // GO
+    received(fd);  // the end
+    close(fd);
+  });
+  try {
+    Client c("127.0.0.1", ntohs(a.sin_port), 0);
+    EXPECT_EQ(c.session().version, 2);
+  } catch (const ImdError& e) {
+    ADD_FAILURE() << e.what();
+    shutdown(listener, SHUT_RDWR);
+  }
+  server.join();
+  close(filler);
+  close(listener);
+}
+
+// A read waits for the simulation as long as it takes, but a node that went down silently is
+// found out by TCP's keepalive probes.
+TEST(Imd, TheConnectionIsKeptAliveAndADeadPeerFoundOut) {
+  Peer peer([&](int fd) {
+    handshake(fd, 2);
+    received(fd);
+  });
+  Client c("127.0.0.1", peer.port(), 5);
+  int on = 0, idle = 0;
+  socklen_t n = sizeof on;
+  ASSERT_EQ(getsockopt(c.socket(), SOL_SOCKET, SO_KEEPALIVE, &on, &n), 0);
+  EXPECT_EQ(on, 1);
+  n = sizeof idle;
+  ASSERT_EQ(getsockopt(c.socket(), IPPROTO_TCP, TCP_KEEPIDLE, &idle, &n), 0);
+  EXPECT_EQ(idle, 60);
 }
 
 TEST(Imd, AddressesAreHostColonPort) {

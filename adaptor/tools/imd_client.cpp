@@ -3,6 +3,8 @@
 #include <arpa/inet.h>
 #include <fcntl.h>
 #include <netdb.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
 #include <poll.h>
 #include <sys/socket.h>
 #include <sys/time.h>
@@ -60,6 +62,13 @@ int connect_before(const addrinfo* a, Clock::time_point deadline) {
     return -1;
   }
   fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) & ~O_NONBLOCK);  // the reads below wait
+  // A read waits as long as the simulation takes, but not for a node that went down without a
+  // word (no FIN, no reset): probed after a minute of silence, given up after six more.
+  const int on = 1, idle = 60, interval = 10, probes = 6;
+  setsockopt(fd, SOL_SOCKET, SO_KEEPALIVE, &on, sizeof on);
+  setsockopt(fd, IPPROTO_TCP, TCP_KEEPIDLE, &idle, sizeof idle);
+  setsockopt(fd, IPPROTO_TCP, TCP_KEEPINTVL, &interval, sizeof interval);
+  setsockopt(fd, IPPROTO_TCP, TCP_KEEPCNT, &probes, sizeof probes);
   return fd;
 }
 
@@ -102,10 +111,13 @@ Client::Client(const std::string& host, int port, double wait_s) {
   if (const int r = getaddrinfo(host.c_str(), service.c_str(), &hints, &found))
     throw ImdError("cannot resolve '" + host + "': " + gai_strerror(r));
   std::string why;
+  // A connection under way gets at least 2 s, whatever the wait: one to another host needs a
+  // round trip (a dropped SYN is sent again after 1 s), which --wait 0 would never see.
+  const auto least = Clock::now() + std::chrono::seconds(2);
   // A simulation that has not reached its IMD set-up yet refuses: try again until the deadline.
   while (fd_ < 0) {
     for (const addrinfo* a = found; a && fd_ < 0; a = a->ai_next) {
-      fd_ = connect_before(a, deadline);
+      fd_ = connect_before(a, std::max(deadline, least));
       if (fd_ < 0) why = std::strerror(errno);
     }
     if (fd_ >= 0 || Clock::now() >= deadline) break;
