@@ -40,8 +40,11 @@ osao_test(unit_tests unit test_particle_file.cpp test_md_files.cpp test_settings
 target_compile_definitions(unit_tests PRIVATE OSAO_HOSTILE_DECKS="${CMAKE_CURRENT_SOURCE_DIR}/decks/hostile"
   OSAO_MD_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/md/write_md_files.py"
   OSAO_MD_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/md")
-osao_test(imd_tests unit test_imd.cpp test_lammps_data.cpp)
+osao_test(imd_tests unit test_imd.cpp test_imd_tool.cpp test_lammps_data.cpp)
 target_link_libraries(imd_tests PRIVATE osao_plain_tools)
+# test_imd_tool.cpp runs osao-imd against a scripted server.
+target_compile_definitions(imd_tests PRIVATE OSAO_IMD_TOOL="$<TARGET_FILE:osao-imd>")
+add_dependencies(imd_tests osao-imd)
 osao_test(gl_tests gl test_render.cpp test_image_io.cpp test_tool.cpp test_ambient.cpp
   test_cones.cpp test_ellipsoid.cpp test_read_back_gl.cpp test_bonds.cpp
   test_antialias.cpp test_annotations.cpp test_transparency.cpp test_egl_device.cpp)

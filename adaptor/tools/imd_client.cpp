@@ -236,9 +236,10 @@ void Client::check_atoms(int32_t count, const char* what) const {
   if (count < 0 || count > kMaxAtoms)
     throw ImdError(std::string("the IMD server sent ") + what + " of " + std::to_string(count) +
                    " atoms, which no frame holds (a corrupt stream?)");
-  if (expected_atoms_ >= 0 && count != expected_atoms_)
+  const int32_t expected = expected_atoms_;
+  if (expected >= 0 && count != expected)
     throw ImdError(std::string("the IMD server sent ") + what + " of " + std::to_string(count) +
-                   " atoms, the topology has " + std::to_string(expected_atoms_) +
+                   " atoms, the topology has " + std::to_string(expected) +
                    ": give a topology of the atoms IMD sends (fix imd's group)");
 }
 

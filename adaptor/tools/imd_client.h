@@ -91,7 +91,8 @@ class Client {
   // server that does not close. Any thread.
   void disconnect();
   void stop_reading();
-  // Coordinates of any other atom count are refused before they are read (a topology's count).
+  // Coordinates of any other atom count are refused before they are read (a topology's count,
+  // known once it is read while the frames come). Any thread.
   void expect_atoms(int32_t count);
 
   // "HOST:PORT" into its parts; ImdError for anything else.
@@ -108,9 +109,9 @@ class Client {
   void skip(size_t bytes, const char* what);
 
   int fd_ = -1;
-  bool swap_ = false;              // the server's byte order is not ours
-  std::atomic<bool> left_{false};  // disconnect() was called
-  int32_t expected_atoms_ = -1;    // expect_atoms; -1: any
+  bool swap_ = false;                        // the server's byte order is not ours
+  std::atomic<bool> left_{false};            // disconnect() was called
+  std::atomic<int32_t> expected_atoms_{-1};  // expect_atoms (from another thread); -1: any
   Session session_;
 };
 

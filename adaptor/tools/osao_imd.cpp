@@ -204,7 +204,16 @@ class Drawing {
 
   // Draws one frame; false when the run should stop (an error the policy does not skip).
   bool draw(const osao::imd::Frame& f, const osao::imd::Session& session, size_t index) {
-    const size_t n = f.coords.size() / 3;  // the topology's count (Client::expect_atoms)
+    const size_t n = f.coords.size() / 3;
+    // Client::expect_atoms refuses the frames of another count from when the topology is read;
+    // those that came while it was read are refused here.
+    if (topology_ && n != topology_->type.size()) {
+      std::fprintf(stderr,
+                   "osao-imd: the IMD server sent coordinates of %zu atoms, the topology has %zu: "
+                   "give a topology of the atoms IMD sends (fix imd's group)\n",
+                   n, topology_->type.size());
+      return false;
+    }
     osao_particles p = {};
     p.count = n;
     p.real = OSAO_FLOAT32;
@@ -317,25 +326,30 @@ int run(const Options& o) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   const osao::imd::Session& session = client.session();
-  // Read once the simulation listens: a run that writes its topology (write_data) before it
-  // opens its IMD port can be started together with osao-imd.
-  osao::LammpsData topology;
-  if (!o.topology.empty()) {
-    std::vector<std::string> elements;
-    topology = osao::read_topology_file(o.topology, &elements);
-    for (size_t t = 0; t < elements.size(); ++t)  // `element O H ...` draws them as elements
-      std::printf("osao-imd: type %zu is %s\n", t + 1, elements[t].c_str());
-    client.expect_atoms(int32_t(std::min<size_t>(topology.id.size(), osao::imd::kMaxAtoms)));
-  }
   std::printf("osao-imd: connected to %s (IMD version %d)\n", o.address.c_str(), session.version);
   std::fflush(stdout);
 
+  // From the go on, the simulation sends: the socket is read from now, and every way out goes
+  // through leave(), which reads it to its end. A socket left unread fills and holds the
+  // simulation up in its write; one closed on unread data resets, which in LAMMPS's unguarded
+  // writes is SIGPIPE.
   Latest latest;
   std::thread reader(read_frames, std::ref(client), std::ref(latest), o.all);
-  Drawing drawing(o, o.topology.empty() ? nullptr : &topology, context.ctx);
+  osao::LammpsData topology;
   size_t drawn = 0;
   bool ok = false;
   try {
+    // Read once the simulation listens: a run that writes its topology (write_data) before it
+    // opens its IMD port can be started together with osao-imd.
+    if (!o.topology.empty()) {
+      std::vector<std::string> elements;
+      topology = osao::read_topology_file(o.topology, &elements);
+      for (size_t t = 0; t < elements.size(); ++t)  // `element O H ...` draws them as elements
+        std::printf("osao-imd: type %zu is %s\n", t + 1, elements[t].c_str());
+      std::fflush(stdout);
+      client.expect_atoms(int32_t(std::min<size_t>(topology.id.size(), osao::imd::kMaxAtoms)));
+    }
+    Drawing drawing(o, o.topology.empty() ? nullptr : &topology, context.ctx);
     ok = draw_frames(o, latest, drawing, session, drawn);
   } catch (...) {
     leave(client, latest, reader);  // never a joinable thread left to terminate the process
