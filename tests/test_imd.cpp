@@ -245,6 +245,32 @@ TEST(Imd, Version2EndingWithEnergiesEndsBetweenFrames) {
   }
 }
 
+// Told to stop between frames while a frame is half sent, the client reads it to its end (the
+// server is writing it: a reset would meet that write), then stops, the server still there.
+TEST(Imd, StoppingBetweenFramesReadsTheFrameOnItsWayToItsEnd) {
+  std::atomic<bool> half{false}, release{false};
+  Peer peer([&](int fd) {
+    handshake(fd, 2);
+    if (received(fd) != int32_t(Type::go)) return;
+    header(fd, Type::fcoords, 2);
+    floats(fd, {1, 2, 3});
+    half = true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    floats(fd, {4, 5, 6});
+    while (!release) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  });
+  Client c("127.0.0.1", peer.port(), 5);
+  while (!half) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  c.stop_between_frames();
+  Frame f;
+  EXPECT_TRUE(c.next(f));
+  EXPECT_EQ(f.coords, (std::vector<float>{1, 2, 3, 4, 5, 6}));
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_FALSE(c.next(f));  // nothing more has come: no wait for the server's next step
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.0);
+  release = true;
+}
+
 TEST(Imd, AnotherAtomCountThanTheTopologysIsRefusedBeforeItIsRead) {
   std::string e = error_of([](int fd) {
     header(fd, Type::fcoords, 1000000);  // claims a million atoms, sends nothing

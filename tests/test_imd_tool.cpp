@@ -244,3 +244,107 @@ TEST(ImdTool, FramesOfAnotherAtomCountThanTheTopologysAreRefused) {
   seen.release = true;
   EXPECT_FALSE(seen.reset);
 }
+
+// The server of the stop tests: two frames, then DISCONNECT awaited and the connection held
+// for `linger` (a simulation whose next step is that far away).
+std::function<void(int)> two_frames_then(Seen& seen, std::chrono::milliseconds linger) {
+  return [&seen, linger](int fd) {
+    handshake(fd, 2);
+    if (received(fd) != int32_t(Type::go)) return;
+    frame(fd, cube());
+    frame(fd, cube(0.5f));
+    await_leaving(fd, seen, linger);
+  };
+}
+
+// What a stopped osao-imd must leave: the movie in place, the frames listed, the closing line,
+// and nothing hidden (no lock, no temporary movie or frame).
+void expect_finished(const fs::path& dir, const std::string& log) {
+  EXPECT_TRUE(fs::exists(dir / "m.mp4")) << log;
+  EXPECT_GE(listed_steps(dir / "f.jsonl").size(), 1u) << log;
+  EXPECT_NE(log.find("frames drawn"), std::string::npos) << log;
+  EXPECT_EQ(hidden_files(dir), std::vector<std::string>{}) << log;
+}
+
+const std::vector<std::string> kMovie = {"movie", "m.mp4", "fps", "5"};
+
+// Ctrl-C, and Ctrl-C again a second later while osao-imd waits for a simulation whose next
+// step is far away: it stops waiting, and the stream and the movie are finished all the same.
+TEST(ImdTool, ASecondInterruptWhileLeavingStillFinishesTheStream) {
+  const fs::path dir = test_dir();
+  Seen seen;
+  Peer peer(two_frames_then(seen, std::chrono::seconds(25)));
+  Tool tool(dir, args_of(peer.port(), kMovie));
+  ASSERT_TRUE(wait_until([&] { return listed_steps(dir / "f.jsonl").size() >= 1; }, 30))
+      << tool.log();
+  tool.signal(SIGINT);
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  tool.signal(SIGINT);
+  const auto t0 = Clock::now();
+  EXPECT_EQ(tool.wait(20), 0) << tool.log();
+  EXPECT_LT(seconds_since(t0), 10) << "it waited for the simulation's next step";
+  const std::string log = tool.log();
+  expect_finished(dir, log);
+  EXPECT_NE(log.find("waiting for the simulation's next step to leave cleanly (at most 30 s"),
+            std::string::npos)
+      << log;
+  EXPECT_TRUE(seen.disconnect);
+  seen.release = true;
+  EXPECT_FALSE(seen.reset);
+}
+
+// The terminal or the ssh connection gone: SIGHUP is a Ctrl-C.
+TEST(ImdTool, AHangupLeavesTheSimulationAndFinishesTheStream) {
+  const fs::path dir = test_dir();
+  Seen seen;
+  Peer peer(two_frames_then(seen, std::chrono::milliseconds(0)));
+  Tool tool(dir, args_of(peer.port(), kMovie));
+  ASSERT_TRUE(wait_until([&] { return listed_steps(dir / "f.jsonl").size() >= 1; }, 30))
+      << tool.log();
+  tool.signal(SIGHUP);
+  EXPECT_EQ(tool.wait(20), 0) << tool.log();
+  expect_finished(dir, tool.log());
+  EXPECT_TRUE(seen.disconnect);
+  EXPECT_FALSE(seen.reset);
+}
+
+// Ctrl-C before the simulation is reached: while it does not listen yet (--wait), and while a
+// server that accepted sends no handshake. osao-imd stops at once and takes its files back.
+TEST(ImdTool, AnInterruptBeforeTheSimulationIsReachedTakesTheStreamBack) {
+  for (bool listening : {false, true}) {
+    const fs::path dir = test_dir();
+    Seen seen;
+    std::unique_ptr<Peer> silent;
+    int port = 0;
+    if (listening) {
+      silent = std::make_unique<Peer>(
+          [&](int fd) { await_leaving(fd, seen, std::chrono::seconds(25)); });
+      port = silent->port();
+    } else {  // a port nothing listens on: one that was free a moment ago
+      const int probe = socket(AF_INET, SOCK_STREAM, 0);
+      sockaddr_in a{};
+      a.sin_family = AF_INET;
+      a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+      socklen_t len = sizeof a;
+      ASSERT_EQ(bind(probe, reinterpret_cast<sockaddr*>(&a), len), 0);
+      ASSERT_EQ(getsockname(probe, reinterpret_cast<sockaddr*>(&a), &len), 0);
+      close(probe);
+      port = ntohs(a.sin_port);
+    }
+    std::vector<std::string> args = kMovie;
+    args.insert(args.begin(), {"--wait", "60"});
+    Tool tool(dir, args_of(port, args));
+    // Its set-up done (the output's lock taken), then a little longer: it is connecting.
+    ASSERT_TRUE(wait_until([&] { return fs::exists(dir / ".f.jsonl.lock"); }, 30)) << tool.log();
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    tool.signal(SIGINT);
+    const auto t0 = Clock::now();
+    EXPECT_EQ(tool.wait(20), 128 + SIGINT) << tool.log();
+    EXPECT_LT(seconds_since(t0), 5) << tool.log();
+    EXPECT_NE(tool.log().find("stopped"), std::string::npos) << tool.log();
+    EXPECT_EQ(hidden_files(dir), std::vector<std::string>{}) << "listening: " << listening;
+    EXPECT_FALSE(fs::exists(dir / "f.jsonl"));
+    EXPECT_FALSE(fs::exists(dir / "m.mp4"));
+    seen.release = true;
+  }
+}

@@ -41,8 +41,23 @@ int poll_ms(long long ms) {
   return int(std::clamp<long long>(ms, 0, INT_MAX));
 }
 
-// One non-blocking connect to `a`, waited for until `deadline`: the socket, or -1 with errno.
-int connect_before(const addrinfo* a, Clock::time_point deadline) {
+// Waits until `fd` is ready for `events`: 1, or 0 when `deadline` passes first, or -1 when
+// `stop` is set first (looked at every 100 ms: a signal's flag).
+int ready_before(int fd, short events, Clock::time_point deadline, const std::atomic<bool>* stop) {
+  pollfd p{fd, events, 0};
+  for (;;) {
+    if (stop && *stop) return -1;
+    const auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
+    const int r = poll(&p, 1, poll_ms(std::min<long long>(left, 100)));
+    if (r == 1) return 1;
+    if ((r < 0 && errno != EINTR) || left <= 0) return 0;
+  }
+}
+
+// One non-blocking connect to `a`, waited for until `deadline`: the socket, or -1 with errno
+// (EINTR when `stop` was set).
+int connect_before(const addrinfo* a, Clock::time_point deadline, const std::atomic<bool>* stop) {
   const int fd = socket(a->ai_family, a->ai_socktype | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
   if (fd < 0) return -1;
   if (connect(fd, a->ai_addr, a->ai_addrlen) != 0 && errno != EINPROGRESS) {
@@ -51,14 +66,12 @@ int connect_before(const addrinfo* a, Clock::time_point deadline) {
     errno = e;
     return -1;
   }
-  pollfd p{fd, POLLOUT, 0};
-  const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
+  const int ready = ready_before(fd, POLLOUT, deadline, stop);
   int error = 0;
   socklen_t len = sizeof error;
-  if (poll(&p, 1, poll_ms(left.count())) != 1 ||
-      getsockopt(fd, SOL_SOCKET, SO_ERROR, &error, &len) != 0 || error != 0) {
+  if (ready != 1 || getsockopt(fd, SOL_SOCKET, SO_ERROR, &error, &len) != 0 || error != 0) {
     close(fd);
-    errno = error ? error : ETIMEDOUT;
+    errno = ready < 0 ? EINTR : error ? error : ETIMEDOUT;
     return -1;
   }
   fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) & ~O_NONBLOCK);  // the reads below wait
@@ -70,17 +83,6 @@ int connect_before(const addrinfo* a, Clock::time_point deadline) {
   setsockopt(fd, IPPROTO_TCP, TCP_KEEPINTVL, &interval, sizeof interval);
   setsockopt(fd, IPPROTO_TCP, TCP_KEEPCNT, &probes, sizeof probes);
   return fd;
-}
-
-// Waits until `fd` has something to read or `deadline` passes.
-bool readable_before(int fd, Clock::time_point deadline) {
-  pollfd p{fd, POLLIN, 0};
-  for (;;) {
-    const auto left =
-        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
-    const int r = poll(&p, 1, poll_ms(left));
-    if (r >= 0 || errno != EINTR) return r == 1;
-  }
 }
 
 }  // namespace
@@ -100,7 +102,7 @@ void Client::parse_address(const std::string& address, std::string& host, int& p
   port = int(p);
 }
 
-Client::Client(const std::string& host, int port, double wait_s) {
+Client::Client(const std::string& host, int port, double wait_s, const std::atomic<bool>* stop) {
   const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                            std::chrono::duration<double>(std::max(wait_s, 0.0)));
   addrinfo hints{};
@@ -115,15 +117,17 @@ Client::Client(const std::string& host, int port, double wait_s) {
   // round trip (a dropped SYN is sent again after 1 s), which --wait 0 would never see.
   const auto least = Clock::now() + std::chrono::seconds(2);
   // A simulation that has not reached its IMD set-up yet refuses: try again until the deadline.
-  while (fd_ < 0) {
-    for (const addrinfo* a = found; a && fd_ < 0; a = a->ai_next) {
-      fd_ = connect_before(a, std::max(deadline, least));
+  while (fd_ < 0 && !(stop && *stop)) {
+    for (const addrinfo* a = found; a && fd_ < 0 && !(stop && *stop); a = a->ai_next) {
+      fd_ = connect_before(a, std::max(deadline, least), stop);
       if (fd_ < 0) why = std::strerror(errno);
     }
     if (fd_ >= 0 || Clock::now() >= deadline) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
   freeaddrinfo(found);
+  if (fd_ < 0 && stop && *stop)
+    throw Stopped("stopped before the IMD server at " + host + ":" + service + " was reached");
   if (fd_ < 0)
     throw ImdError("no IMD server at " + host + ":" + service + " (" + why +
                    "): start the simulation with IMD on that port first, or give it time with "
@@ -136,7 +140,11 @@ Client::Client(const std::string& host, int port, double wait_s) {
     const auto left = std::chrono::duration_cast<std::chrono::microseconds>(until - Clock::now());
     timeval limit{time_t(left.count() / 1000000), suseconds_t(left.count() % 1000000)};
     setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &limit, sizeof limit);
-    if (!readable_before(fd_, until))
+    const int ready = ready_before(fd_, POLLIN, until, stop);
+    if (ready < 0)
+      throw Stopped("stopped while waiting for the handshake of the IMD server at " + host + ":" +
+                    service);
+    if (ready == 0)
       throw ImdError("the server at " + host + ":" + service +
                      " accepted the connection but sent no IMD handshake");
     uint32_t header[2];
@@ -333,9 +341,20 @@ bool Client::read_packet(Type type, int32_t length, Frame& frame) {
   return true;
 }
 
+bool Client::frame_comes() {
+  pollfd p{fd_, POLLIN, 0};
+  for (;;) {
+    const bool last_look = between_;
+    const int r = poll(&p, 1, last_look ? 0 : 100);
+    if (r > 0 || (r < 0 && errno != EINTR)) return true;  // data, the end or an error: read it
+    if (r == 0 && last_look) return false;
+  }
+}
+
 bool Client::next(Frame& frame) {
   frame.has_time = frame.has_step = frame.has_box = false;
   frame.coords.clear();
+  if (!frame_comes()) return false;
   const Session& s = session_;
   // Version 3's packets of a frame come in this order; the frame ends with the last announced.
   const Type order[] = {Type::time,    Type::energies,   Type::box,
@@ -386,6 +405,10 @@ void Client::disconnect() {
 
 void Client::stop_reading() {
   if (fd_ >= 0) shutdown(fd_, SHUT_RD);
+}
+
+void Client::stop_between_frames() {
+  between_ = true;
 }
 
 }  // namespace osao::imd

@@ -40,6 +40,10 @@ enum class Type : int32_t {
 struct ImdError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
+// The stop flag was set while the client connected or waited for the handshake.
+struct Stopped : ImdError {
+  using ImdError::ImdError;
+};
 
 // What a version 3 server sends with each frame (its session description); version 2 sends
 // coordinates, and energies where the server has them.
@@ -71,8 +75,8 @@ class Client {
  public:
   // Connects to HOST:PORT, waiting up to `wait_s` for a server that does not listen yet, does
   // the handshake and says go. ImdError when no server answers in time or the handshake is not
-  // IMD.
-  Client(const std::string& host, int port, double wait_s);
+  // IMD; Stopped as soon as `stop` (a signal handler's flag, if given) is set meanwhile.
+  Client(const std::string& host, int port, double wait_s, const std::atomic<bool>* stop = nullptr);
   ~Client();
   Client(const Client&) = delete;
   Client& operator=(const Client&) = delete;
@@ -91,6 +95,9 @@ class Client {
   // server that does not close. Any thread.
   void disconnect();
   void stop_reading();
+  // next() returns false at the next frame of which nothing has come yet; one begun is read to
+  // its end, so that a server that is writing it never meets a reset. Any thread.
+  void stop_between_frames();
   // Coordinates of any other atom count are refused before they are read (a topology's count,
   // known once it is read while the frames come). Any thread.
   void expect_atoms(int32_t count);
@@ -101,6 +108,7 @@ class Client {
  private:
   void read_exact(void* data, size_t bytes, const char* what);  // ImdError at EOF or error
   bool read_header(Type& type, int32_t& length);                // false at EOF before it
+  bool frame_comes();  // waits for a frame's first byte; false after stop_between_frames
   void send_header(Type type, int32_t length);
   bool read_packet(Type type, int32_t length, Frame& frame);
   void check_atoms(int32_t count, const char* what) const;
@@ -111,6 +119,7 @@ class Client {
   int fd_ = -1;
   bool swap_ = false;                        // the server's byte order is not ours
   std::atomic<bool> left_{false};            // disconnect() was called
+  std::atomic<bool> between_{false};         // stop_between_frames() was called
   std::atomic<int32_t> expected_atoms_{-1};  // expect_atoms (from another thread); -1: any
   Session session_;
 };

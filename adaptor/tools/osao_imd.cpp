@@ -7,11 +7,14 @@
 #include <unistd.h>
 #include <condition_variable>
 
+#include <atomic>
 #include <cerrno>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -48,26 +51,61 @@ const char* const kUsage =
     "  Keywords: as in an osao deck (docs/deck.md), e.g. output imd.*.png size 800 600 view 60 "
     "30\n";
 
-volatile std::sig_atomic_t g_stop = 0;
-volatile std::sig_atomic_t g_socket = -1;     // the connection, once there is one
-volatile std::sig_atomic_t g_stopped_at = 0;  // the first signal's time, tenths of a second
-// The first Ctrl-C stops after the frame being drawn; a second one, for a draw that does not
-// end, leaves at once, still telling the simulation (a client that vanishes silently leaves
-// LAMMPS's fix imd spinning): write(), clock_gettime() and _exit() are safe in a signal
-// handler. Signals within half a second of the first are the same Ctrl-C: `timeout`, srun and
-// mpirun pass one on to the child and to its whole process group, so it arrives twice.
-void on_signal(int) {
+// Signals (SIGINT, SIGTERM, SIGHUP), caught from the start: the first stops after the frame
+// being drawn, or the connecting, and leaves the simulation cleanly (DISCONNECT, then the
+// stream read until the server closes at its next step, at most 30 s), the stream finished. A
+// second stops that wait: the frame on its way is still read to its end, and the stream is
+// finished. A third, for a draw or a finish that does not end, exits at once, still telling the
+// simulation (a client that vanishes silently leaves LAMMPS's fix imd spinning). Signals within
+// half a second of the one before are the same Ctrl-C: `timeout`, srun and mpirun pass one on
+// to the child and to its whole process group, so it arrives twice. Only lock-free atomics,
+// clock_gettime(), send() and _exit() here: they are safe in a signal handler.
+std::atomic<bool> g_stop{false};
+std::atomic<int> g_signal{0};    // the first signal
+std::atomic<int> g_again{0};     // signals after the first, each more than half a second apart
+std::atomic<long> g_last_at{0};  // the last one counted, in tenths of a second
+std::atomic<int> g_socket{-1};   // the connection, until leave() has said DISCONNECT
+static_assert(std::atomic<bool>::is_always_lock_free && std::atomic<int>::is_always_lock_free &&
+              std::atomic<long>::is_always_lock_free);
+
+extern "C" void on_signal(int signal) {
+  const int saved_errno = errno;
   timespec now{};
   clock_gettime(CLOCK_MONOTONIC, &now);
-  const std::sig_atomic_t tenths =
-      std::sig_atomic_t((now.tv_sec % 100000000) * 10 + now.tv_nsec / 100000000);
-  if (g_stop && g_socket >= 0 && tenths - g_stopped_at > 5) {
-    const uint32_t disconnect[2] = {0, 0};  // IMD_DISCONNECT, length 0: zero in any byte order
-    [[maybe_unused]] const ssize_t n = send(g_socket, disconnect, sizeof disconnect, MSG_NOSIGNAL);
-    _exit(130);
+  const long tenths = long(now.tv_sec % 100000000) * 10 + now.tv_nsec / 100000000;
+  if (!g_stop) {
+    g_signal = signal;
+    g_last_at = tenths;
+    g_stop = true;
+  } else if (tenths - g_last_at > 5) {
+    g_last_at = tenths;
+    if (++g_again >= 2) {
+      if (const int fd = g_socket; fd >= 0) {
+        const uint32_t disconnect[2] = {0, 0};  // IMD_DISCONNECT, length 0: zero in any byte order
+        [[maybe_unused]] const ssize_t n = send(fd, disconnect, sizeof disconnect, MSG_NOSIGNAL);
+      }
+      _exit(128 + signal);
+    }
   }
-  if (!g_stop) g_stopped_at = tenths;
-  g_stop = 1;
+  errno = saved_errno;
+}
+
+void catch_signals() {
+  for (int s : {SIGINT, SIGTERM, SIGHUP}) {
+    struct sigaction old {};
+    sigaction(s, nullptr, &old);
+    // nohup's SIGHUP stays ignored. SIGINT is caught even where it was ignored (a shell's
+    // background job): `kill -INT` is how a script stops osao-imd.
+    if (s == SIGHUP && old.sa_handler == SIG_IGN) continue;
+    struct sigaction a {};
+    a.sa_handler = on_signal;
+    a.sa_flags = SA_RESTART;
+    sigemptyset(&a.sa_mask);
+    sigaction(s, &a, nullptr);
+  }
+  // The terminal or ssh connection gone (SIGHUP): a line printed to it must not end osao-imd
+  // before the stream is finished.
+  std::signal(SIGPIPE, SIG_IGN);
 }
 
 struct Options {
@@ -295,18 +333,44 @@ bool draw_frames(const Options& o, Latest& latest, Drawing& drawing,
 }
 
 // Leaves the simulation: DISCONNECT, then the stream read to its end (the server closes when it
-// has read DISCONNECT, at its next step), at most kLeaveSeconds.
+// has read DISCONNECT, at its next step), at most kLeaveSeconds; after a second signal, only
+// until the frame on its way has come.
 void leave(osao::imd::Client& client, Latest& latest, std::thread& reader) {
-  constexpr int kLeaveSeconds = 30;
+  constexpr double kLeaveSeconds = 30;
   std::unique_lock<std::mutex> hold(latest.lock);
   latest.stopping = true;
   latest.changed.notify_all();
   hold.unlock();
   client.disconnect();  // the simulation goes on without us
+  g_socket = -1;        // told: the handler's DISCONNECT is for a client that has not said it
+  const auto t0 = std::chrono::steady_clock::now();
+  bool told = false, cut = false;
   hold.lock();
-  if (!latest.changed.wait_for(hold, std::chrono::seconds(kLeaveSeconds),
-                               [&] { return latest.ended; }))
-    client.stop_reading();
+  while (!latest.ended) {
+    const double waited =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (waited >= kLeaveSeconds) {
+      client.stop_reading();
+      break;
+    }
+    if (g_stop && !told) {
+      std::printf(
+          "osao-imd: waiting for the simulation's next step to leave cleanly (at most 30 s; "
+          "again to stop waiting)\n");
+      std::fflush(stdout);
+      told = true;
+    }
+    // A second signal: no wait for the next step, but for a second after DISCONNECT, which a
+    // server may cross with the frame of a step it began before DISCONNECT came; a frame that
+    // has begun to come is read to its end (Client::stop_between_frames).
+    if (g_again >= 1 && !cut && waited >= 1) {
+      std::printf("osao-imd: leaving without waiting for the simulation's next step\n");
+      std::fflush(stdout);
+      client.stop_between_frames();
+      cut = true;
+    }
+    latest.changed.wait_for(hold, std::chrono::milliseconds(100));
+  }
   hold.unlock();
   reader.join();
 }
@@ -321,10 +385,16 @@ int run(const Options& o) {
     std::fprintf(stderr, "osao-imd: %s\n", osao_last_error(nullptr));
     return 2;
   }
-  osao::imd::Client client(host, port, o.wait_s);
+  std::unique_ptr<osao::imd::Client> connected;
+  try {
+    connected = std::make_unique<osao::imd::Client>(host, port, o.wait_s, &g_stop);
+  } catch (const osao::imd::Stopped& e) {
+    context.finalize();  // the stream's files taken back: it has no frame
+    std::fprintf(stderr, "osao-imd: %s\n", e.what());
+    return 128 + g_signal;
+  }
+  osao::imd::Client& client = *connected;
   g_socket = client.socket();
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
   const osao::imd::Session& session = client.session();
   std::printf("osao-imd: connected to %s (IMD version %d)\n", o.address.c_str(), session.version);
   std::fflush(stdout);
@@ -370,6 +440,7 @@ int run(const Options& o) {
 
 int main(int argc, char** argv) {
   osao_restart_with_huge_pages(argv);  // osao/osao_process.h says why
+  catch_signals();  // before the output's lock and the movie are made: a stop finishes them
   Options o;
   const int done = read_options(argc, argv, o);
   if (done >= 0) return done;
