@@ -348,3 +348,36 @@ TEST(ImdTool, AnInterruptBeforeTheSimulationIsReachedTakesTheStreamBack) {
     seen.release = true;
   }
 }
+
+// Version 2 numbers no frame. With ENERGIES before the coordinates (GROMACS, NAMD) a frame's
+// step is theirs; without (LAMMPS) frame k is k x --rate, counted on from the highest step the
+// stream lists already, so that a second session into the same output keeps the first's frames.
+TEST(ImdTool, Version2StepsAreTheEnergiesOrFollowTheStreamsLastStep) {
+  const fs::path dir = test_dir();
+  auto session = [&](std::vector<int32_t> energies) {
+    Peer peer([&](int fd) {
+      handshake(fd, 2);
+      if (received(fd) != int32_t(Type::go)) return;
+      for (int k = 0; k < 2; ++k) {
+        if (!energies.empty()) osao::imd::test::energies(fd, energies[k]);
+        frame(fd, cube(0.25f * float(k)));
+      }
+    });
+    Tool tool(dir, args_of(peer.port(), {"--rate", "10", "--all"}));
+    EXPECT_EQ(tool.wait(60), 0) << tool.log();
+    return tool.log();
+  };
+  session({});
+  EXPECT_EQ(listed_steps(dir / "f.jsonl"), (std::vector<long long>{10, 20}));
+  const std::string second = session({});
+  EXPECT_EQ(listed_steps(dir / "f.jsonl"), (std::vector<long long>{10, 20, 30, 40}));
+  EXPECT_NE(second.find("lists steps up to 20 already"), std::string::npos) << second;
+  session({5000, 5100});
+  EXPECT_EQ(listed_steps(dir / "f.jsonl"), (std::vector<long long>{10, 20, 30, 40, 5000, 5100}));
+  // A step that goes back (not this frame's: a server that sends ENERGIES after the coordinates)
+  // is not taken: the frame is numbered on.
+  session({6000, 5990});
+  EXPECT_EQ(listed_steps(dir / "f.jsonl").back(), 6010);
+  for (const char* file : {"f.000000030.png", "f.000005100.png"})
+    EXPECT_TRUE(fs::exists(dir / file));
+}

@@ -35,10 +35,6 @@ std::string owner(const std::string& pattern) {
          program_invocation_short_name + ")";
 }
 
-bool separator(char c) {
-  return c == '.' || c == '_' || c == '-';
-}
-
 // The step and (escaped) view of one of our own manifest lines; false if it holds no step.
 bool line_key(const std::string& line, long long& step, std::string& view) {
   const size_t at = line.find("{\"step\":");
@@ -114,19 +110,6 @@ size_t first_non_utf8(const std::string& s) {
   for (size_t i = 0, n; i < s.size(); i += n)
     if ((n = utf8_length(s, i)) == 0) return i;
   return std::string::npos;
-}
-
-std::string manifest_name(const std::string& pattern) {
-  const std::string name = fs::path(pattern).filename().string();
-  const size_t star = std::min(name.find('*'), name.size());
-  std::string stem = name.substr(0, star);
-  while (!stem.empty() && separator(stem.back())) stem.pop_back();
-  if (stem.empty() && star < name.size()) {  // "*.png", "*_run.png"
-    stem = name.substr(star + 1);
-    stem.erase(std::min(stem.rfind('.'), stem.size()));
-    while (!stem.empty() && separator(stem.front())) stem.erase(0, 1);
-  }
-  return (stem.empty() ? "frames" : stem) + ".jsonl";
 }
 
 size_t write_image(const std::string& path, const FrameImage& image,

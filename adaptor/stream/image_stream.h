@@ -13,6 +13,7 @@
 
 #include "frame.h"
 #include "image_io.h"
+#include "manifest_name.h"
 #include "output_dir.h"
 #include "particles.h"
 
@@ -163,12 +164,9 @@ class ImageStream {
 std::string output_name(const std::string& pattern, long long step, const std::string& view = "",
                         int pad = 9);
 
-// The manifest of the stream of `pattern`, in its directory: the file name up to the `*`
-// without the separator before it ("melt.*.png" -> "melt.jsonl"; "*.png" -> "frames.jsonl").
 // True if `path` is one of the stream's own files: a frame of `pattern` (any step or view), its
-// manifest, lock, viewer page or list of streams.
+// manifest (manifest_name), lock, viewer page or list of streams.
 bool names_a_stream_file(const std::string& path, const std::string& pattern);
-std::string manifest_name(const std::string& pattern);
 
 // One picture to a file, atomically, outside any stream (tests, benchmarks); returns its size.
 size_t write_image(const std::string& path, const FrameImage& image,

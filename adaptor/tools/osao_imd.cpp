@@ -14,6 +14,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <filesystem>
+#include <fstream>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -23,6 +25,8 @@
 
 #include "osao/osao.h"
 #include "osao/osao_process.h"
+#include "osao/osao_query.h"
+#include "stream/manifest_name.h"
 #include "tools/gro_pdb.h"
 #include "tools/imd_client.h"
 #include "tools/lammps_data.h"
@@ -42,8 +46,9 @@ const char* const kUsage =
     "    --wait S          seconds to wait for the simulation to listen and hand-shake\n"
     "                      (default 60; a connection under way gets at least 2, the\n"
     "                      handshake at least 10)\n"
-    "    --rate N          the steps between frames (fix imd trate N): IMD version 2 sends no\n"
-    "                      step, so frame k is step k N (default 1); a label only, not sent\n"
+    "    --rate N          the steps between frames (fix imd trate N): where IMD sends no step\n"
+    "                      (LAMMPS's version 2), frame k is step k N after the highest step the\n"
+    "                      output lists (default 1); a label only, not sent\n"
     "    --frames K        stop after K frames\n"
     "    --all             draw every frame sent: the simulation then waits for osao where it\n"
     "                      draws slower than the simulation sends (default: the newest frame)\n"
@@ -235,13 +240,67 @@ void read_frames(osao::imd::Client& client, Latest& latest, bool all) {
   latest.changed.notify_all();
 }
 
+// The highest step the manifest of the output `pattern` lists; false if it lists none.
+bool highest_listed_step(const std::string& pattern, int64_t& highest) {
+  if (pattern == "none") return false;
+  const std::filesystem::path manifest =
+      std::filesystem::path(pattern).parent_path() / osao::manifest_name(pattern);
+  std::ifstream in(manifest);
+  bool any = false;
+  for (std::string line; std::getline(in, line);) {
+    if (line.compare(0, 8, "{\"step\":") != 0) continue;
+    char* end = nullptr;
+    errno = 0;
+    const long long step = std::strtoll(line.c_str() + 8, &end, 10);
+    if (end == line.c_str() + 8 || errno == ERANGE) continue;
+    highest = any ? std::max<int64_t>(highest, step) : step;
+    any = true;
+  }
+  return any;
+}
+
+// The step of each frame: the server's where it sends one (version 3's TIME; GROMACS's and
+// NAMD's ENERGIES before the coordinates, taken where it is past the last frame's: a server
+// that sends them after the coordinates gives the step before), else counted by --rate over
+// the frames received from the last known step. The first of those counts on from the highest
+// step the stream's manifest lists: a second session into the same output must not replace the
+// first one's frames, as k x --rate from 0 would.
+class Steps {
+ public:
+  Steps(long rate, osao_context* ctx) : rate_(rate), ctx_(ctx) {}
+
+  int64_t of(const osao::imd::Frame& f, size_t index) {
+    int64_t step;
+    if (f.has_time || (f.has_step && (!any_ || f.step > last_step_))) {
+      step = f.step;
+    } else {
+      if (!any_ && highest_listed_step(osao_setting_output(ctx_), last_step_))
+        std::printf(
+            "osao-imd: the stream lists steps up to %lld already: the frames, which IMD "
+            "version 2 does not number, are numbered on from there\n",
+            (long long)last_step_);
+      step = last_step_ + (int64_t(index) - last_index_) * rate_;
+    }
+    any_ = true;
+    last_step_ = step, last_index_ = int64_t(index);
+    return step;
+  }
+
+ private:
+  const long rate_;
+  osao_context* const ctx_;
+  bool any_ = false;  // a frame had its step
+  int64_t last_step_ = 0, last_index_ = -1;
+};
+
 class Drawing {
  public:
   Drawing(const Options& o, const osao::LammpsData* topology, osao_context* ctx)
-      : options_(o), topology_(topology), ctx_(ctx) {}
+      : options_(o), topology_(topology), ctx_(ctx), steps_(o.rate, ctx) {}
 
-  // Draws one frame; false when the run should stop (an error the policy does not skip).
-  bool draw(const osao::imd::Frame& f, const osao::imd::Session& session, size_t index) {
+  // Draws one frame, the `index`th received; false when the run should stop (an error the
+  // policy does not skip).
+  bool draw(const osao::imd::Frame& f, size_t index) {
     const size_t n = f.coords.size() / 3;
     // Client::expect_atoms refuses the frames of another count from when the topology is read;
     // those that came while it was read are refused here.
@@ -264,8 +323,7 @@ class Drawing {
     }
     osao_box box = {};
     const bool has_box = set_box(f, box);
-    const int64_t step =
-        session.version == 3 && f.has_time ? f.step : int64_t(index + 1) * options_.rate;
+    const int64_t step = steps_.of(f, index);
     const osao_status s =
         osao_execute(ctx_, step, f.has_time ? f.time : 0.0, &p, has_box ? &box : nullptr);
     if (s == OSAO_OK || s == OSAO_SKIPPED) return true;
@@ -296,6 +354,7 @@ class Drawing {
   const Options& options_;
   const osao::LammpsData* topology_;
   osao_context* ctx_;
+  Steps steps_;
 };
 
 // The context, finalized on every way out.
@@ -308,8 +367,7 @@ struct Context {
 };
 
 // The frames, drawn as they come until the stream ends, K are drawn, Ctrl-C or a frame fails.
-bool draw_frames(const Options& o, Latest& latest, Drawing& drawing,
-                 const osao::imd::Session& session, size_t& drawn) {
+bool draw_frames(const Options& o, Latest& latest, Drawing& drawing, size_t& drawn) {
   osao::imd::Frame frame;
   bool ok = true;
   while (ok && !g_stop && (o.frames < 0 || long(drawn) < o.frames)) {
@@ -326,7 +384,7 @@ bool draw_frames(const Options& o, Latest& latest, Drawing& drawing,
     const size_t index = latest.received - 1;
     hold.unlock();
     latest.changed.notify_all();  // --all: the reader may take the next
-    ok = drawing.draw(frame, session, index);
+    ok = drawing.draw(frame, index);
     drawn += ok;
   }
   return ok;
@@ -420,7 +478,7 @@ int run(const Options& o) {
       client.expect_atoms(int32_t(std::min<size_t>(topology.id.size(), osao::imd::kMaxAtoms)));
     }
     Drawing drawing(o, o.topology.empty() ? nullptr : &topology, context.ctx);
-    ok = draw_frames(o, latest, drawing, session, drawn);
+    ok = draw_frames(o, latest, drawing, drawn);
   } catch (...) {
     leave(client, latest, reader);  // never a joinable thread left to terminate the process
     throw;
