@@ -381,3 +381,52 @@ TEST(ImdTool, Version2StepsAreTheEnergiesOrFollowTheStreamsLastStep) {
   for (const char* file : {"f.000000030.png", "f.000005100.png"})
     EXPECT_TRUE(fs::exists(dir / file));
 }
+
+// The picture osao-imd draws in `dir` of one IMD version 3 frame at step 100: a cubic cell of
+// edge `edge` around `xyz`, with `more` options (a topology).
+std::vector<char> version3_picture(const fs::path& dir, const std::vector<float>& xyz, float edge,
+                                   std::vector<std::string> more) {
+  Peer peer([&](int fd) {
+    handshake(fd, 3);
+    header(fd, Type::sessioninfo, 7);
+    const unsigned char info[7] = {1, 0, 1, 1, 1, 0, 0};  // time box coords
+    put(fd, info, 7);
+    if (received(fd) != int32_t(Type::go)) return;
+    header(fd, Type::time, 1);
+    const double dt = 0.005, t = 0.5;
+    const int64_t step = 100;
+    put(fd, &dt, 8), put(fd, &t, 8), put(fd, &step, 8);
+    header(fd, Type::box, 1);
+    floats(fd, {edge, 0, 0, 0, edge, 0, 0, 0, edge});
+    frame(fd, xyz);
+  });
+  more.insert(more.end(), {"view", "60", "30"});
+  Tool tool(dir, args_of(peer.port(), more));
+  EXPECT_EQ(tool.wait(60), 0) << tool.log();
+  std::ifstream in(dir / "f.000000100.png", std::ios::binary);
+  return std::vector<char>(std::istreambuf_iterator<char>(in), {});
+}
+
+// Version 3 sends the cell's edges, not where it lies. Without a topology it is centred on the
+// atoms (a LAMMPS box from -L/2 to L/2 was drawn from 0 to L); with one, on the topology's box,
+// also where the cell has grown since.
+TEST(ImdTool, Version3sCellLiesAroundTheAtomsOrWhereTheTopologysBoxIs) {
+  std::vector<float> xyz;
+  for (int k = 0; k < 8; ++k)
+    for (int a = 0; a < 3; ++a) xyz.push_back(k >> a & 1 ? 4.5f : -4.5f);
+  xyz.insert(xyz.end(), {1, -2, 0.5f});
+  const fs::path dir = test_dir();
+  for (const char* sub : {"bare", "topology", "grown", "grown_topology"})
+    fs::create_directories(dir / sub);
+  write_data(dir / "topology" / "t.data", xyz, 5);
+  write_data(dir / "grown" / "t.data", xyz, 5);
+  write_data(dir / "grown_topology" / "t.data", xyz, 6);
+  const std::vector<char> bare = version3_picture(dir / "bare", xyz, 10, {});
+  ASSERT_FALSE(bare.empty());
+  EXPECT_TRUE(bare == version3_picture(dir / "topology", xyz, 10, {"--topology", "t.data"}))
+      << "the cell around the atoms is not where the topology's box is";
+  const std::vector<char> grown =
+      version3_picture(dir / "grown", xyz, 12, {"--topology", "t.data"});
+  EXPECT_TRUE(grown == version3_picture(dir / "grown_topology", xyz, 12, {"--topology", "t.data"}))
+      << "a cell grown from the topology's box is not about its centre";
+}

@@ -7,15 +7,18 @@
 #include <unistd.h>
 #include <condition_variable>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -332,13 +335,24 @@ class Drawing {
   }
 
  private:
-  // The box: IMD version 3's cell (its origin from the topology, else 0), else the topology's.
+  // The box: IMD version 3's cell, else the topology's. Version 3 sends the cell's edges, not
+  // where it lies: it keeps the topology's centre (a barostat scales a box about its centre),
+  // else it is centred on the atoms' bounds (LAMMPS's boxes often span -L/2..L/2: placed at
+  // 0..L, half the atoms would lie outside).
   bool set_box(const osao::imd::Frame& f, osao_box& box) const {
     for (int a = 0; a < 3; ++a) box.periodic[a] = options_.periodic[a];
     if (f.has_box) {
       const auto& e = f.box;  // edge vectors a, b, c as LAMMPS's h: a along x, b in the xy plane
-      for (int a = 0; a < 3; ++a)
-        box.lo[a] = topology_ && topology_->has_box ? topology_->lo[a] : 0;
+      double centre[3];
+      if (topology_ && topology_->has_box) {
+        const auto &lo = topology_->lo, &hi = topology_->hi, &tilt = topology_->tilt;
+        centre[0] = lo[0] + (hi[0] - lo[0] + tilt[0] + tilt[1]) / 2;
+        centre[1] = lo[1] + (hi[1] - lo[1] + tilt[2]) / 2;
+        centre[2] = lo[2] + (hi[2] - lo[2]) / 2;
+      } else {
+        atoms_centre(f.coords, centre);
+      }
+      for (int a = 0; a < 3; ++a) box.lo[a] = centre[a] - (e[a] + e[3 + a] + e[6 + a]) / 2;
       box.hi[0] = box.lo[0] + e[0], box.hi[1] = box.lo[1] + e[4], box.hi[2] = box.lo[2] + e[8];
       box.tilt[0] = e[3], box.tilt[1] = e[6], box.tilt[2] = e[7];
       return e[0] > 0 && e[4] > 0 && e[8] > 0;
@@ -349,6 +363,16 @@ class Drawing {
       box.tilt[a] = topology_->tilt[a];
     }
     return true;
+  }
+
+  // The centre of the bounds of the atoms' finite coordinates; the origin if none is.
+  static void atoms_centre(const std::vector<float>& xyz, double centre[3]) {
+    for (int a = 0; a < 3; ++a) {
+      float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+      for (size_t i = a; i < xyz.size(); i += 3)
+        if (std::isfinite(xyz[i])) lo = std::min(lo, xyz[i]), hi = std::max(hi, xyz[i]);
+      centre[a] = lo <= hi ? (double(lo) + double(hi)) / 2 : 0;
+    }
   }
 
   const Options& options_;
