@@ -70,6 +70,10 @@ target_include_directories(osao
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/render>
     $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>)
 set_target_properties(osao PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+# Never unmapped once loaded: MPI holds a callback into it while a context is open (api.cpp,
+# MPI_Finalize's watch), and LAMMPS may unload its plugins (and so libosao) before MPI_Finalize
+# after an ERROR, where the fix's context was never finalized.
+target_link_options(osao PRIVATE -Wl,-z,nodelete)
 install(TARGETS osao EXPORT osaoTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})

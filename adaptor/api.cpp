@@ -157,13 +157,14 @@ std::vector<osao_context*> mpi_runs;
 int mpi_runs_key = MPI_KEYVAL_INVALID;
 
 int end_runs_at_mpi_finalize(MPI_Comm, int key, void*, void*) {
-  std::vector<osao_context*> open;
-  {
-    const std::lock_guard<std::mutex> lock(mpi_runs_lock);
-    if (key != mpi_runs_key) return MPI_SUCCESS;  // taken back by unwatch_mpi_finalize
-    open.swap(mpi_runs);
-  }
-  for (osao_context* c : open) c->run.end_at_mpi_finalize(std::this_thread::get_id() == c->thread);
+  // Held throughout: an osao_finalize in another thread waits in unwatch_mpi_finalize rather
+  // than free a context ended here (nothing in the loop takes the lock).
+  const std::lock_guard<std::mutex> lock(mpi_runs_lock);
+  if (key != mpi_runs_key) return MPI_SUCCESS;  // taken back by unwatch_mpi_finalize
+  mpi_runs_key = MPI_KEYVAL_INVALID;            // MPI deletes it now
+  for (osao_context* c : mpi_runs)
+    c->run.end_at_mpi_finalize(std::this_thread::get_id() == c->thread);
+  mpi_runs.clear();
   return MPI_SUCCESS;
 }
 

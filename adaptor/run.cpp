@@ -284,6 +284,7 @@ osao_status Run::finish_drawn() {
 }
 
 void Run::drop_drawn() {
+  if (writer_) writer_->drop_step();
   if (!writer_ || !writer_->holds()) return;
   writer_->drop_held();
   pipeline_->drop_pending();

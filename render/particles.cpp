@@ -33,6 +33,8 @@ struct Placement {
   double margin = 0;
   double max_radius;
   const std::vector<Slice>* slices = nullptr;  // Appearance::slices
+  // The cell: its origin, edge lengths and tilt (a = (lx 0 0), b = (xy ly 0), c = (xz yz lz)).
+  double origin[3] = {0, 0, 0}, cell[3] = {0, 0, 0}, tilt[3] = {0, 0, 0};
 
   Placement(const Box* b, const std::vector<Slice>& s)
       : max_radius(largest_radius(b)), slices(s.empty() ? nullptr : &s) {
@@ -42,7 +44,15 @@ struct Placement {
       lo[a] = b->lo[a], hi[a] = b->hi[a], edge[a] = b->hi[a] - b->lo[a];
       periodic[a] = b->periodic[a] && edge[a] > 0;
       margin = std::max(margin, edge[a]);
+      tilt[a] = b->tilt[a];
     }
+    // The box holds the cell's bounds: its origin and edges lie inside them by the tilts.
+    const double xy = tilt[0], xz = tilt[1], yz = tilt[2];
+    const double x_low = std::min({0.0, xy, xz, xy + xz}), y_low = std::min(0.0, yz);
+    origin[0] = lo[0] - x_low, origin[1] = lo[1] - y_low, origin[2] = lo[2];
+    cell[0] = edge[0] - (std::max({0.0, xy, xz, xy + xz}) - x_low);
+    cell[1] = edge[1] - (std::max(0.0, yz) - y_low);
+    cell[2] = edge[2];
   }
 
   // False if v lies too far beyond a fixed side; wraps it when too far beyond a periodic one.
@@ -57,11 +67,25 @@ struct Placement {
     return false;
   }
 
-  // Whether every slice keeps a particle at its placed centre.
+  // Whether every slice keeps a particle at its centre, taken into the cell on periodic axes:
+  // an atom and each of its periodic images (a ghost another rank holds for a bond) alike.
   bool sliced_in(double x, double y, double z) const {
-    if (slices)
-      for (const Slice& s : *slices)
-        if (!s.keeps(x, y, z)) return false;
+    if (!slices) return true;
+    if (box) {
+      double d[3] = {x - origin[0], y - origin[1], z - origin[2]};
+      if (periodic[2] && cell[2] > 0) {
+        const double k = std::floor(d[2] / cell[2]);
+        d[2] -= k * cell[2], d[1] -= k * tilt[2], d[0] -= k * tilt[1];
+      }
+      if (periodic[1] && cell[1] > 0) {
+        const double k = std::floor(d[1] / cell[1]);
+        d[1] -= k * cell[1], d[0] -= k * tilt[0];
+      }
+      if (periodic[0] && cell[0] > 0) d[0] -= std::floor(d[0] / cell[0]) * cell[0];
+      x = origin[0] + d[0], y = origin[1] + d[1], z = origin[2] + d[2];
+    }
+    for (const Slice& s : *slices)
+      if (!s.keeps(x, y, z)) return false;
     return true;
   }
 };

@@ -305,6 +305,41 @@ TEST(Slice, EllipsoidsAndBondsAreCutByTheirAtoms) {
   EXPECT_EQ(counts.skipped(), 0u);  // cut away is not left out for a fault
 }
 
+// A periodic image is cut as its atom is: a ghost past the face (another rank's copy of a bond's
+// partner, as LAMMPS maps it) is tested where its atom lies in the cell, so that a bond is drawn
+// alike on 1 and on N ranks.
+TEST(Slice, AnAtomsPeriodicImageIsCutAsTheAtomIs) {
+  Appearance a;
+  a.bonds.draw = true;
+  Slice keep_right;
+  keep_right.point[0] = 5, keep_right.normal[0] = 1, keep_right.normal[2] = 0;  // keeps x >= 5
+  a.slices = {keep_right};
+  Box box;
+  box.hi = {10, 10, 10};
+  box.periodic = {true, true, true};
+  // Own atom A at x 9.5, bonded to B at 0.5 (cut), whose image at 10.5 is the ghost this rank
+  // holds; and the other way round: own C at 0.5 (cut) with D's image at -0.5 (D at 9.5, kept).
+  const std::vector<double> xyz = {9.5, 2, 2, 0.5, 6, 6, 10.5, 2, 2, -0.5, 6, 6};
+  const std::vector<int32_t> type = {1, 1, 1, 1}, pairs = {0, 2, 1, 3};
+  ParticleView p = test::view_of(xyz, type);
+  p.count = 2;
+  p.bonds.count = 2, p.bonds.ghost_count = 2, p.bonds.atoms = pairs.data();
+  BondSet bonds;
+  pack_bonds(p, a, bonds, &box);
+  EXPECT_EQ(bonds.halves.size(), 0u);  // neither bond: one of its atoms is cut
+  // Triclinic: the image one cell along b = (3, 10, 0) wraps back through the tilt (taken
+  // straight down in y it would lie at x 7.5, kept).
+  box.tilt = {3, 0, 0};
+  box.hi[0] = 13;  // the cell's bounds grow by the tilt
+  const std::vector<double> tilted = {9.5, 2, 2, 4.5 + 3, 2 + 10, 2};
+  const std::vector<int32_t> two = {1, 1}, pair = {0, 1};
+  ParticleView q = test::view_of(tilted, two);
+  q.count = 1;
+  q.bonds.count = 1, q.bonds.ghost_count = 1, q.bonds.atoms = pair.data();
+  pack_bonds(q, a, bonds, &box);
+  EXPECT_EQ(bonds.halves.size(), 0u);  // the ghost is B at 4.5 2 2, one cell up: cut
+}
+
 TEST(Slice, TheDeckSaysWhatIsWrong) {
   Settings s;
   apply_settings(std::vector<std::string>{"slice", "1", "2", "3", "0", "0", "-4", "slice", "0", "0",

@@ -69,6 +69,12 @@ class FrameWriter {
   const Held& held() const { return held_; }
   Held take_held() { return std::exchange(held_, Held()); }
   void drop_held() { held_ = Held(); }
+  // The step being rendered failed: its views so far are not ended with the next step's (with
+  // no queue those already written stay on disk and listed, unreported).
+  void drop_step() {
+    pictures_.clear();
+    now_ = StepWritten();
+  }
 
  private:
   void work();

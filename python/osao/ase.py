@@ -33,7 +33,7 @@ class Observer:
         # A later change of the elements keeps each symbol's type; the `element` line of ours
         # is fixed with the Context, so a symbol new then is left out (the caller's `element`
         # or element=None: it gets the next type).
-        self._names, self._fixed = names, "element" not in settings
+        self._names, self._fixed = names, "element" not in settings and bool(names)
         self._left_out = set(left_out)  # symbols already named in a warning
         self._changed = False
         settings = with_elements(settings, names)
