@@ -19,19 +19,34 @@
 
 namespace osao::imd::test {
 
+// A TCP socket bound to a free port of 127.0.0.1 (`port` set), listening for `backlog`
+// connections not yet accepted, or not listening with a negative one.
+inline int local_socket(int& port, int backlog) {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof a;
+  if (fd < 0 || bind(fd, reinterpret_cast<sockaddr*>(&a), len) != 0 ||
+      (backlog >= 0 && listen(fd, backlog) != 0) ||
+      getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) != 0)
+    throw std::runtime_error("test peer: no local port");
+  port = ntohs(a.sin_port);
+  return fd;
+}
+
+// A port nothing listens on: one that was free a moment ago.
+inline int unused_port() {
+  int port = 0;
+  close(local_socket(port, -1));
+  return port;
+}
+
 // A server that accepts one client on 127.0.0.1 and runs `script` on its socket.
 class Peer {
  public:
   explicit Peer(std::function<void(int)> script) {
-    listen_ = socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    socklen_t len = sizeof a;
-    if (bind(listen_, reinterpret_cast<sockaddr*>(&a), len) != 0 || listen(listen_, 1) != 0 ||
-        getsockname(listen_, reinterpret_cast<sockaddr*>(&a), &len) != 0)
-      throw std::runtime_error("test peer: no local port");
-    port_ = ntohs(a.sin_port);
+    listen_ = local_socket(port_, 1);
     thread_ = std::thread([this, script] {
       const int fd = accept(listen_, nullptr, nullptr);
       if (fd < 0) return;

@@ -354,18 +354,10 @@ TEST(Imd, HostilePacketsAreErrorsNotCrashes) {
 }
 
 TEST(Imd, NoServerIsAnErrorAfterTheWaitNotAHang) {
-  // A port nothing listens on: one that was free a moment ago.
-  const int probe = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  socklen_t len = sizeof a;
-  ASSERT_EQ(bind(probe, reinterpret_cast<sockaddr*>(&a), len), 0);
-  ASSERT_EQ(getsockname(probe, reinterpret_cast<sockaddr*>(&a), &len), 0);
-  close(probe);
+  const int port = unused_port();
   const auto t0 = std::chrono::steady_clock::now();
   try {
-    Client c("127.0.0.1", ntohs(a.sin_port), 0.5);
+    Client c("127.0.0.1", port, 0.5);
     ADD_FAILURE() << "connected to nothing";
   } catch (const ImdError& e) {
     EXPECT_NE(std::string(e.what()).find("no IMD server"), std::string::npos) << e.what();

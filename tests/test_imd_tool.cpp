@@ -320,16 +320,8 @@ TEST(ImdTool, AnInterruptBeforeTheSimulationIsReachedTakesTheStreamBack) {
       silent = std::make_unique<Peer>(
           [&](int fd) { await_leaving(fd, seen, std::chrono::seconds(25)); });
       port = silent->port();
-    } else {  // a port nothing listens on: one that was free a moment ago
-      const int probe = socket(AF_INET, SOCK_STREAM, 0);
-      sockaddr_in a{};
-      a.sin_family = AF_INET;
-      a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-      socklen_t len = sizeof a;
-      ASSERT_EQ(bind(probe, reinterpret_cast<sockaddr*>(&a), len), 0);
-      ASSERT_EQ(getsockname(probe, reinterpret_cast<sockaddr*>(&a), &len), 0);
-      close(probe);
-      port = ntohs(a.sin_port);
+    } else {
+      port = unused_port();
     }
     std::vector<std::string> args = kMovie;
     args.insert(args.begin(), {"--wait", "60"});
