@@ -38,7 +38,14 @@ class Observer:
         self._changed = False
         settings = with_elements(settings, names)
         settings.setdefault("schedule", "caller")  # the dynamics' interval is the schedule
-        self.context = Context(deck, comm, **settings)
+        # Under MPI (GPAW, ASAP) every rank holds all the atoms: without `comm` the first rank
+        # of ASE's world draws them alone (the others would be refused: the stream is its);
+        # with `comm` every rank takes part and the first passes the atoms (each rank passing
+        # them would draw each atom once per rank).
+        self._rank = comm.Get_rank() if comm is not None else _world_rank()
+        self.context = None
+        if comm is not None or self._rank == 0:
+            self.context = Context(deck, comm, **settings)
 
     def _retype(self):
         """The atoms' elements changed (swap Monte Carlo, atoms added or removed): types again,
@@ -69,11 +76,15 @@ class Observer:
             step, time = self.calls, 0.0
         self.calls += 1
         box = cell_box(atoms.cell.array, [bool(p) for p in atoms.pbc])
-        return self.context.execute(step, time, atoms.positions, types=self._types,
-                                    mask=self._mask, box=box)
+        if self.context is None:  # another rank draws
+            return True
+        n = len(atoms) if self._rank == 0 else 0
+        return self.context.execute(step, time, atoms.positions[:n], types=self._types[:n],
+                                    mask=None if self._mask is None else self._mask[:n], box=box)
 
     def close(self):
-        self.context.close()
+        if self.context is not None:
+            self.context.close()
 
     def __enter__(self):
         return self
@@ -81,6 +92,12 @@ class Observer:
     def __exit__(self, *exc):
         self.close()
         return False
+
+
+def _world_rank():
+    # ASE's own world: mpi4py's, GPAW's or ASAP's where one of them is running, else one rank.
+    from ase.parallel import world
+    return world.rank
 
 
 def attach(dyn, interval=1, deck=None, comm=None, **settings):

@@ -277,3 +277,42 @@ def test_ase_observer_follows_swapped_elements(tmp_path):
     lines = stream(tmp_path, "s.jsonl")
     assert [l["step"] for l in lines] == [0, 2, 4, 6]
     assert [l["particles"] for l in lines] == [32, 32, 32, 29]
+
+
+ASE_RANKS = """
+import sys
+from mpi4py import MPI  # first: ASE's world is then mpi4py's, as under GPAW
+from ase import units
+from ase.build import bulk
+from ase.calculators.emt import EMT
+from ase.md.verlet import VelocityVerlet
+import osao.ase
+
+atoms = bulk("Cu", "fcc", a=3.6, cubic=True).repeat((2, 2, 2))  # the same on every rank
+atoms.calc = EMT()
+dyn = VelocityVerlet(atoms, timestep=2 * units.fs)
+comm = MPI.COMM_WORLD if sys.argv[2] == "comm" else None
+with osao.ase.attach(dyn, interval=1, output=sys.argv[1] + "/cu.*.png", size=(64, 48),
+                     comm=comm):
+    dyn.run(2)
+"""
+
+
+def test_ase_under_mpi_draws_the_atoms_once(tmp_path):
+    # Every rank holds all the atoms: without comm the first rank draws them alone (the others
+    # were refused, the stream being claimed), with comm each atom is drawn once, not per rank.
+    pytest.importorskip("ase")
+    pytest.importorskip("mpi4py")
+    import os
+    from conftest import PYTHON, run
+    mpiexec = os.environ.get("OSAO_MPIEXEC")
+    if not mpiexec:
+        pytest.skip("OSAO_MPIEXEC is not set (run through ctest)")
+    for how in ("alone", "comm"):
+        out = tmp_path / how
+        out.mkdir()
+        run([mpiexec, "--allow-run-as-root", "--oversubscribe", "-n", "2", PYTHON, "-c",
+             ASE_RANKS, str(out), how], cwd=tmp_path)
+        lines = stream(out, "cu.jsonl")
+        assert [l["step"] for l in lines] == [0, 1, 2], how
+        assert all(l["particles"] == 32 for l in lines), how
