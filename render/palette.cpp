@@ -81,6 +81,8 @@ struct Element {
   double diameter;  // ~ covalent radius (Cordero et al. 2008), Angstrom
 };
 
+// In the order of atomic number, H to Am without a gap: element_symbols()[Z - 1] is element Z
+// (the Python bridges number types so).
 const Element kElements[] = {
     {"H", 0xffffff, 0.31},  {"He", 0xd9ffff, 0.28}, {"Li", 0xcc80ff, 1.28}, {"Be", 0xc2ff00, 0.96},
     {"B", 0xffb5b5, 0.84},  {"C", 0x909090, 0.76},  {"N", 0x3050f8, 0.71},  {"O", 0xff0d0d, 0.66},
@@ -96,10 +98,16 @@ const Element kElements[] = {
     {"Rh", 0x0a7d8c, 1.42}, {"Pd", 0x006985, 1.39}, {"Ag", 0xc0c0c0, 1.45}, {"Cd", 0xffd98f, 1.44},
     {"In", 0xa67573, 1.42}, {"Sn", 0x668080, 1.39}, {"Sb", 0x9e63b5, 1.39}, {"Te", 0xd47a00, 1.38},
     {"I", 0x940094, 1.39},  {"Xe", 0x429eb0, 1.40}, {"Cs", 0x57178f, 2.44}, {"Ba", 0x00c900, 2.15},
-    {"La", 0x70d4ff, 2.07}, {"Hf", 0x4dc2ff, 1.75}, {"Ta", 0x4da6ff, 1.70}, {"W", 0x2194d6, 1.62},
-    {"Re", 0x267dab, 1.51}, {"Os", 0x266696, 1.44}, {"Ir", 0x175487, 1.41}, {"Pt", 0xd0d0e0, 1.36},
-    {"Au", 0xffd123, 1.36}, {"Hg", 0xb8b8d0, 1.32}, {"Tl", 0xa6544d, 1.45}, {"Pb", 0x575961, 1.46},
-    {"Bi", 0x9e4fb5, 1.48}, {"U", 0x008fff, 1.96},
+    {"La", 0x70d4ff, 2.07}, {"Ce", 0xffffc7, 2.04}, {"Pr", 0xd9ffc7, 2.03}, {"Nd", 0xc7ffc7, 2.01},
+    {"Pm", 0xa3ffc7, 1.99}, {"Sm", 0x8fffc7, 1.98}, {"Eu", 0x61ffc7, 1.98}, {"Gd", 0x45ffc7, 1.96},
+    {"Tb", 0x30ffc7, 1.94}, {"Dy", 0x1fffc7, 1.92}, {"Ho", 0x00ff9c, 1.92}, {"Er", 0x00e675, 1.89},
+    {"Tm", 0x00d452, 1.90}, {"Yb", 0x00bf38, 1.87}, {"Lu", 0x00ab24, 1.87}, {"Hf", 0x4dc2ff, 1.75},
+    {"Ta", 0x4da6ff, 1.70}, {"W", 0x2194d6, 1.62},  {"Re", 0x267dab, 1.51}, {"Os", 0x266696, 1.44},
+    {"Ir", 0x175487, 1.41}, {"Pt", 0xd0d0e0, 1.36}, {"Au", 0xffd123, 1.36}, {"Hg", 0xb8b8d0, 1.32},
+    {"Tl", 0xa6544d, 1.45}, {"Pb", 0x575961, 1.46}, {"Bi", 0x9e4fb5, 1.48}, {"Po", 0xab5c00, 1.40},
+    {"At", 0x754f45, 1.50}, {"Rn", 0x428296, 1.50}, {"Fr", 0x420066, 2.60}, {"Ra", 0x007d00, 2.21},
+    {"Ac", 0x70abfa, 2.15}, {"Th", 0x00baff, 2.06}, {"Pa", 0x00a1ff, 2.00}, {"U", 0x008fff, 1.96},
+    {"Np", 0x0080ff, 1.90}, {"Pu", 0x006bff, 1.87}, {"Am", 0x545cf2, 1.80},
 };
 
 }  // namespace

@@ -7,6 +7,7 @@
 
 #include "config/keywords.h"
 #include "config/settings.h"
+#include "palette.h"
 
 namespace osao {
 namespace {
@@ -289,6 +290,19 @@ TEST(Settings, DumpImageKeywordsReadAsOsaos) {
   EXPECT_EQ(e.highest_type_at, "keyword 'element'");
   EXPECT_EQ(error_of({"element", "Cx"}),
             "keyword 'element': unknown element 'Cx' (symbols like C, Fe, Cu); did you mean 'C'?");
+  // The lanthanides and actinides too (gadolinium oxides, thorium, plutonium fuels).
+  Settings f = parse({"element", "Gd", "Pu", "O"});
+  EXPECT_NEAR(f.appearance.type_color[1][0], 0x45 / 255.0, 1e-6);
+  EXPECT_NEAR(f.appearance.type_radius[1], 0.98f, 1e-6);  // Gd: diameter 1.96
+  EXPECT_NEAR(f.appearance.type_radius[2], 0.935f, 1e-6);
+  // The table runs by atomic number without a gap (the Python bridges' types are its places).
+  const std::vector<std::string>& symbols = element_symbols();
+  ASSERT_EQ(symbols.size(), 95u);
+  EXPECT_EQ(symbols[0], "H");
+  EXPECT_EQ(symbols[63], "Gd");
+  EXPECT_EQ(symbols[71], "Hf");
+  EXPECT_EQ(symbols[91], "U");
+  EXPECT_EQ(symbols[94], "Am");
   // adiam D alone sizes every type, as dump image's adiam.
   Settings a = parse({"adiam", "3", "size", "8", "8"});
   EXPECT_FLOAT_EQ(a.appearance.type_radius[1], 1.5f);

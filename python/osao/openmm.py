@@ -6,8 +6,8 @@
     simulation.reporters[-1].close()
 
 Atoms are drawn as `element` gives their elements (CPK colours, covalent radii); an atom's type
-is its element's place in osao's table (osao.element_symbols(): H 1, He 2, ..., C 6), as the
-Context is made before the topology is seen. Positions are converted from nm to Angstrom, the
+is its element's place in osao's table (osao.element_symbols(), H to Am in order: the atomic
+number, H 1, C 6), as the Context is made before the topology is seen. Positions are converted from nm to Angstrom, the
 unit of those radii, in the array OpenMM's State hands over anyway (no second copy). Particles
 without an element (virtual sites, dummies) are not drawn, nor are those whose element osao's
 table lacks (a FrameWarning names them); deuterium is drawn as hydrogen. The periodic box is

@@ -180,13 +180,13 @@ def test_openmm_reporter_draws_deuterium_and_leaves_out_what_osao_lacks(tmp_path
     import osao
     import osao.openmm
 
-    # Heavy water's D (OpenMM's element.deuterium) is drawn as H; gadolinium, which osao's table
+    # Heavy water's D (OpenMM's element.deuterium) is drawn as H; curium, which osao's table
     # has not, is left out with a warning. Both raised a DeckError inside simulation.step.
     system = openmm.System()
     topology = app.Topology()
     residue = topology.addResidue("D2O", topology.addChain())
     elements = [app.element.oxygen, app.element.deuterium, app.element.deuterium,
-                app.element.gadolinium]
+                app.element.curium]
     for e in elements:
         system.addParticle(e.mass)
         topology.addAtom(e.symbol, e, residue)
@@ -198,13 +198,13 @@ def test_openmm_reporter_draws_deuterium_and_leaves_out_what_osao_lacks(tmp_path
     h = osao.element_symbols().index("H") + 1
     assert reporter.context.type_radius(h) == pytest.approx(0.155)  # H's, from `element`
     simulation.reporters.append(reporter)
-    with pytest.warns(osao.FrameWarning, match=r"1 particle 'Gd'"):
+    with pytest.warns(osao.FrameWarning, match=r"1 particle 'Cm'"):
         simulation.step(4)
     reporter.close()
     lines = stream(tmp_path, "d.jsonl")
     assert [l["step"] for l in lines] == [2, 4]
     assert all(l["particles"] == 3 for l in lines)
-    assert list(reporter._types[:3]) == [osao.element_symbols().index("O") + 1, h, h]
+    assert list(reporter._types[:3]) == [8, 1, 1]  # the atomic numbers
 
 
 def test_ase_leaves_out_ghost_atoms(tmp_path):
