@@ -322,7 +322,8 @@ osao_status Run::take_written(int in_flight) {
   }
   // Rank 0 alone saw the frames written: every rank ends its run of failures with it, so that all
   // count the same failures in a row and switch rendering off at the same frame (max_failures).
-  if (ranks_->broadcast(wrote)) consecutive_failures_ = 0;
+  // The count is the same on every rank, so all ask only while a run is open.
+  if (consecutive_failures_ > 0 && ranks_->broadcast(wrote)) consecutive_failures_ = 0;
   osao_status status = errors.empty() ? OSAO_OK : OSAO_ERROR_IO;
   std::string why = errors.empty() ? "" : errors.front();
   if (ranks_->agree("write", errors.empty(), status, why)) return OSAO_OK;

@@ -37,12 +37,7 @@ std::string owner(const std::string& pattern) {
 
 // The step and (escaped) view of one of our own manifest lines; false if it holds no step.
 bool line_key(const std::string& line, long long& step, std::string& view) {
-  const size_t at = line.find("{\"step\":");
-  if (at != 0) return false;
-  char* end = nullptr;
-  errno = 0;
-  step = std::strtoll(line.c_str() + 8, &end, 10);
-  if (end == line.c_str() + 8 || errno == ERANGE) return false;
+  if (!manifest_line_step(line, step)) return false;
   view.clear();
   size_t v = line.find(",\"view\":\"");
   if (v == std::string::npos) return true;

@@ -3,6 +3,8 @@
 #pragma once
 
 #include <algorithm>
+#include <cerrno>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 
@@ -22,6 +24,15 @@ inline std::string manifest_name(const std::string& pattern) {
     while (!stem.empty() && separator(stem.front())) stem.erase(0, 1);
   }
   return (stem.empty() ? "frames" : stem) + ".jsonl";
+}
+
+// The step of one of osao's own manifest lines ({"step":N,...}); false if it holds none.
+inline bool manifest_line_step(const std::string& line, long long& step) {
+  if (line.compare(0, 8, "{\"step\":") != 0) return false;
+  char* end = nullptr;
+  errno = 0;
+  step = std::strtoll(line.c_str() + 8, &end, 10);
+  return end != line.c_str() + 8 && errno != ERANGE;
 }
 
 }  // namespace osao

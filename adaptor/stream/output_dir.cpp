@@ -136,10 +136,11 @@ std::string OutputDir::temporary_name(const std::string& name) {
   return temporary_name(name, getpid(), long(gettid()));
 }
 
-std::string OutputDir::temporary_name(const std::string& name, long pid, long tid) {
+std::string OutputDir::temporary_name(const std::string& name, long pid, long tid,
+                                      const char* tag) {
   const fs::path p(name);
   return "." + p.stem().string() + kTemporaryMark + process_space() + "." + std::to_string(pid) +
-         "." + std::to_string(tid) + p.extension().string();
+         "." + std::to_string(tid) + tag + p.extension().string();
 }
 
 std::string OutputDir::movie_temporary_name(const std::string& name) {
@@ -147,9 +148,7 @@ std::string OutputDir::movie_temporary_name(const std::string& name) {
 }
 
 std::string OutputDir::movie_temporary_name(const std::string& name, long pid, long tid) {
-  const fs::path p(name);
-  return "." + p.stem().string() + kTemporaryMark + process_space() + "." + std::to_string(pid) +
-         "." + std::to_string(tid) + kMovieTag + p.extension().string();
+  return temporary_name(name, pid, tid, kMovieTag);
 }
 
 std::string OutputDir::path_of(const std::string& name) const {

@@ -115,7 +115,8 @@ class OutputDir {
   // sweep of a later run removes only osao's own, of processes it can tell are gone; per thread, so
   // that contexts in several threads never share one.
   static std::string temporary_name(const std::string& name);
-  static std::string temporary_name(const std::string& name, long pid, long tid);
+  static std::string temporary_name(const std::string& name, long pid, long tid,
+                                    const char* tag = "");
   // A movie's temporary, tagged after the thread id (".run.osao-tmp.SPACE.PID.TID-movie.mp4"):
   // the one temporary the sweep keeps, since ffmpeg finishes a movie when the process feeding
   // it dies. An extension cannot say it (`f.*.gif` frames, `movie run.gif`).

@@ -250,12 +250,9 @@ bool highest_listed_step(const std::string& pattern, int64_t& highest) {
       std::filesystem::path(pattern).parent_path() / osao::manifest_name(pattern);
   std::ifstream in(manifest);
   bool any = false;
+  long long step = 0;
   for (std::string line; std::getline(in, line);) {
-    if (line.compare(0, 8, "{\"step\":") != 0) continue;
-    char* end = nullptr;
-    errno = 0;
-    const long long step = std::strtoll(line.c_str() + 8, &end, 10);
-    if (end == line.c_str() + 8 || errno == ERANGE) continue;
+    if (!osao::manifest_line_step(line, step)) continue;
     highest = any ? std::max<int64_t>(highest, step) : step;
     any = true;
   }

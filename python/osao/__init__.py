@@ -121,7 +121,7 @@ _made = itertools.count()
 def _close_all():
     # Frames in flight are written and the manifest closed even when a script ends without
     # close() (or by an exception).
-    for _, ctx in sorted(_open.items(), key=lambda item: item[0]):
+    for ctx in list(_open.values()):  # a dict's order: the order made
         try:
             ctx.close()
         except Error:  # made in another thread: its GL context cannot be closed from here

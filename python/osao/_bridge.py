@@ -21,7 +21,7 @@ def types_by_element(symbols, names=(), fixed=False):
     D and T are drawn as H. `names`: the symbols of types 1, 2, ... already given (a Context
     made before), new symbols coming after them; `fixed`: the Context's `element` line holds
     `names` and no more, so that a symbol outside them is left out too."""
-    known = set(element_symbols())
+    known = _known()
     names = list(names)
     index = {s: k + 1 for k, s in enumerate(names)}
     types = np.ones(len(symbols), dtype=np.int32)
@@ -44,13 +44,23 @@ def types_by_element(symbols, names=(), fixed=False):
     return types, names, (None if mask.all() else mask), left_out
 
 
+def _known():
+    # osao's element table, asked of the library once.
+    if _known.symbols is None:
+        _known.symbols = frozenset(element_symbols())
+    return _known.symbols
+
+
+_known.symbols = None
+
+
 def left_out_warning(who, left_out):
     """One FrameWarning naming the symbols of the particles types_by_element left out, if any:
     the run goes on without them (a dummy or a ghost atom is no atom to draw), but not
     silently."""
     if not left_out:
         return
-    known = set(element_symbols())
+    known = _known()
     parts = []
     for s, n in left_out.items():
         why = ("not among the elements the Context was made with" if s in known

@@ -66,6 +66,8 @@ class Observer:
     def __call__(self):
         from ase import units
 
+        if self.context is None:  # another rank draws
+            return True
         atoms = self.atoms
         if len(atoms) != len(self._numbers) or (atoms.numbers != self._numbers).any():
             self._retype()
@@ -76,8 +78,6 @@ class Observer:
             step, time = self.calls, 0.0
         self.calls += 1
         box = cell_box(atoms.cell.array, [bool(p) for p in atoms.pbc])
-        if self.context is None:  # another rank draws
-            return True
         n = len(atoms) if self._rank == 0 else 0
         return self.context.execute(step, time, atoms.positions[:n], types=self._types[:n],
                                     mask=None if self._mask is None else self._mask[:n], box=box)
