@@ -124,11 +124,15 @@ class FailingVolume : public osao::Collectives {
 // per_node` only rank 0 runs and every rank must hear of).
 class FailingRanks : public osao::Ranks {
  public:
-  // `every`: only every `every`-th time the stage is agreed on fails (the first among them).
-  explicit FailingRanks(const std::string& stage, int every = 1)
-      : Ranks(MPI_COMM_WORLD), stage_(stage), every_(every) {}
+  // `every`: only every `every`-th time the stage is agreed on fails, from the `first`-th on
+  // (counted from 0).
+  explicit FailingRanks(const std::string& stage, int every = 1, int first = 0)
+      : Ranks(MPI_COMM_WORLD), stage_(stage), every_(every), first_(first) {}
   bool agree(const char* stage, bool ok, osao_status& status, std::string& why) override {
-    if (rank() == std::min(2, mpi()->size - 1) && stage_ == stage && seen_++ % every_ == 0)
+    int size = 1;
+    MPI_Comm_size(MPI_COMM_WORLD, &size);
+    if (rank() == std::min(2, size - 1) && stage_ == stage && seen_++ >= first_ &&
+        (seen_ - 1 - first_) % every_ == 0)
       ok = false, status = OSAO_ERROR_GL,
       why = std::string(kInjected) + " at the " + stage_ + " stage";
     return Ranks::agree(stage, ok, status, why);
@@ -139,7 +143,7 @@ class FailingRanks : public osao::Ranks {
 
  private:
   std::string stage_;
-  int every_, seen_ = 0;
+  int every_, first_, seen_ = 0;
   FailingVolume volume_{*mpi()};
 };
 
@@ -176,6 +180,61 @@ int check_intermittent_failure(const std::string& out, const std::string& deck, 
     std::fprintf(stderr, "frame 5 was not written\n");
     failed = 1;
   }
+  return failed;
+}
+
+// Two views a step under `queue 0`; step 0's second view fails to draw, after its first was
+// written. The first stays on disk, but it must not be ended with step 1's views: step 1's log
+// lists its own two views and nothing of step 0. Returns 1 if wrong.
+int check_failure_between_views(const std::string& out, const std::string& deck, osao_particles& p,
+                                const osao_box& box, int rank) {
+  if (rank == 0) std::filesystem::remove_all(out);  // no frame of an earlier run
+  MPI_Barrier(MPI_COMM_WORLD);
+  osao_context* c = nullptr;
+  const std::string two_views = deck + "views a 70 20 b 20 70 on_error warn queue 0\n";
+  if (osao::initialize_with(std::make_unique<FailingRanks>("draw", 1 << 30, 1), nullptr,
+                            two_views.c_str(), &c) != OSAO_OK) {
+    std::fprintf(stderr, "rank %d: %s\n", rank, osao_last_error(nullptr));
+    return 1;
+  }
+  std::vector<std::string> lines;
+  osao_set_log_callback(
+      c,
+      [](const char* line, void* to) {
+        static_cast<std::vector<std::string>*>(to)->push_back(line);
+      },
+      &lines);
+  int failed = 0;
+  if (osao_execute(c, 0, 0.0, &p, &box) != OSAO_OK ||
+      std::string(osao_last_error(c)).find(kInjected) == std::string::npos) {
+    std::fprintf(stderr, "rank %d, step 0: not the injected failure: %s\n", rank,
+                 osao_last_error(c));
+    failed = 1;
+  }
+  lines.clear();
+  if (osao_execute(c, 1, 0.0, &p, &box) != OSAO_OK) {
+    std::fprintf(stderr, "rank %d, step 1: %s\n", rank, osao_last_error(c));
+    failed = 1;
+  }
+  osao_finalize(c);
+  if (rank != 0) return failed;
+  int own = 0;
+  for (const std::string& line : lines) {
+    if (line.find("step 0: ") != std::string::npos) {
+      std::fprintf(stderr, "step 1 ended a view of step 0: %s\n", line.c_str());
+      failed = 1;
+    }
+    own += line.rfind("step 1: ", 0) == 0 && line.find("particles") != std::string::npos;
+  }
+  if (own != 2) {
+    std::fprintf(stderr, "step 1 logged %d views, not 2\n", own);
+    failed = 1;
+  }
+  for (const char* file : {"f.a.000000000.png", "f.a.000000001.png", "f.b.000000001.png"})
+    if (!std::filesystem::exists(out + "/" + file)) {
+      std::fprintf(stderr, "%s was not written\n", file);
+      failed = 1;
+    }
   return failed;
 }
 
@@ -461,8 +520,9 @@ int main(int argc, char** argv) {
   if (mode.rfind("fail-", 0) == 0 || mode == "vanish") {
     // `queue 0`: the write of frame 1 fails inside its own step.
     failed = mode == "vanish" ? check_vanished_output(out, deck + "queue 0\n", p, all.box, rank)
-             : mode == "fail-intermittent"
-                 ? check_intermittent_failure(out, deck, p, all.box, rank)
+             : mode == "fail-intermittent" ? check_intermittent_failure(out, deck, p, all.box, rank)
+             : mode == "fail-second_view"
+                 ? check_failure_between_views(out, deck, p, all.box, rank)
                  : check_injected_failure(stage_of(mode), deck, p, all.box, rank);
     MPI_Allreduce(MPI_IN_PLACE, &failed, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
     if (rank == 0 && !failed)
