@@ -274,6 +274,18 @@ osao_status osao_execute_bonded(osao_context* c, int64_t step, double time,
   }
 }
 
+osao_status osao_execute_refused(osao_context* c, int64_t step, const char* why) {
+  if (!c) return OSAO_ERROR_ARGUMENT;
+  if (!c->run.due(step) && step >= 0) return OSAO_SKIPPED;
+  try {
+    const Failure refused{OSAO_ERROR_ARGUMENT,
+                          why && *why ? why : "osao_execute: an argument refused by the binding"};
+    return c->run.execute(step, 0.0, osao::ParticleView(), nullptr, refused);
+  } catch (...) {
+    return OSAO_ERROR_INTERNAL;
+  }
+}
+
 osao_status osao_flush(osao_context* c) {
   if (!c) return OSAO_OK;
   try {

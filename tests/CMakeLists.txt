@@ -134,7 +134,7 @@ if(OSAO_MPIEXEC)
     "3 bad every_rank" "1 transparent" "3 transparent" "2 tmixed" "3 tmixed"
     "3 transparent every_rank" "3 tmixed every_rank" "4 fail-transparency"
     "4 fail-transparency every_rank" "1 contact" "3 contact" "3 cmixed" "3 contact every_rank"
-    "2 cmixed every_rank" "3 cmixed every_rank" "1 gcontact" "3 gcontact every_rank" "1 finalized" "3 finalized" "3 finalized every_rank" "3 fail-intermittent" "4 fail-hand_over" "2 fail-second_view")
+    "2 cmixed every_rank" "3 cmixed every_rank" "1 gcontact" "3 gcontact every_rank" "1 finalized" "3 finalized" "3 finalized every_rank" "3 fail-intermittent" "4 fail-hand_over" "2 fail-second_view" "3 refused")
   foreach(case ${cases})
     separate_arguments(parts UNIX_COMMAND "${case}")
     list(GET parts 0 ranks)

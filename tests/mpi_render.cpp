@@ -22,6 +22,8 @@
 //   noegl: slabs, every rank but 0 without EGL drivers: under `renderers per_node` they make no
 //           GL context, so the picture is that of slabs
 //   nulldeck: rank 1 passes a NULL deck: every rank gets OSAO_ERROR_ARGUMENT, none hangs
+//   refused: the last rank's binding refuses its call (osao_execute_refused): every rank drops
+//           the frame with its message (warn: OSAO_OK; abort: OSAO_ERROR_ARGUMENT), none hangs
 //   vanish: rank 0's output directory vanishes after frame 0 and is back before frame 3:
 //           every rank skips frames 1 and 2 and no rank waits; frame 3 is written
 //   fsaa: slabs, supersampled (`fsaa yes`): averaged after compositing, the same on any ranks
@@ -52,6 +54,7 @@
 #include "frame/parallel.h"
 #include "frame/pipeline.h"
 #include "osao/osao.h"
+#include "osao/osao_query.h"
 #include "particles.h"
 #include "run.h"
 
@@ -556,6 +559,43 @@ int main(int argc, char** argv) {
     }
     if (rank == 0 && !failed)
       std::printf("%d ranks (finalized): the frame written at MPI_Finalize\n", size);
+    return failed;
+  }
+  if (mode == "refused") {
+    // The last rank's binding refuses its caller's arguments (osao_execute_refused, as the
+    // Fortran module does for an array of the wrong shape) while the others call osao_execute:
+    // every rank drops the frame with the last rank's message and goes on (on_error warn),
+    // none waits; under abort every rank returns OSAO_ERROR_ARGUMENT.
+    for (const char* policy : {"warn", "abort"}) {
+      const std::string with_policy = deck + "on_error " + policy + "\n";
+      if (osao_initialize(nullptr, with_policy.c_str(), MPI_Comm_c2f(MPI_COMM_WORLD), &c) !=
+          OSAO_OK) {
+        std::fprintf(stderr, "rank %d: %s\n", rank, osao_last_error(nullptr));
+        failed = 1;
+        break;
+      }
+      const osao_status expected = std::string(policy) == "warn" ? OSAO_OK : OSAO_ERROR_ARGUMENT;
+      const osao_status s = rank == size - 1
+                                ? osao_execute_refused(c, 0, "osao_execute: opacity has 1 value")
+                                : osao_execute(c, 0, 0.0, &p, &all.box);
+      if (s != expected ||
+          std::string(osao_last_error(c)).find("opacity has 1 value") == std::string::npos) {
+        std::fprintf(stderr, "rank %d (%s): status %d, message: %s\n", rank, policy, int(s),
+                     osao_last_error(c));
+        failed = 1;
+      }
+      osao_frame_report r{};
+      if (osao_last_report(c, &r) != OSAO_OK || !r.dropped) {
+        std::fprintf(stderr, "rank %d (%s): the refused frame is not dropped\n", rank, policy);
+        failed = 1;
+      }
+      osao_finalize(c);
+    }
+    MPI_Allreduce(MPI_IN_PLACE, &failed, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+    if (rank == 0 && !failed)
+      std::printf("%d ranks (refused): the last rank's refusal dropped the frame everywhere\n",
+                  size);
+    MPI_Finalize();
     return failed;
   }
   if (mode == "nulldeck") {

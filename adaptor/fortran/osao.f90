@@ -127,6 +127,17 @@ module osao
       integer(c_int) :: status
     end function osao_execute_bonded_c
 
+    ! osao_execute_refused(context, step, why): the wrappers' refusal of an argument, under
+    ! on_error and agreed on every rank
+    function osao_execute_refused_c(context, step, why) &
+        bind(c, name='osao_execute_refused') result(status)
+      import :: c_ptr, c_int, c_int64_t, c_char
+      type(c_ptr), value :: context                 ! from osao_initialize
+      integer(c_int64_t), value :: step             ! the time step number
+      character(kind=c_char), intent(in) :: why(*)  ! NUL-terminated
+      integer(c_int) :: status
+    end function osao_execute_refused_c
+
     ! osao_set_opacity(context, opacity, stride), for callers of osao_execute_c and
     ! osao_execute_bonded_c: the osao_execute wrappers set it on each call (their `opacity`)
     function osao_set_opacity_c(context, opacity, stride) &
@@ -193,11 +204,6 @@ module osao
   interface osao_execute
     module procedure execute_particles_i8, execute_particles_i4, execute_xyz_i8, execute_xyz_i4
   end interface osao_execute
-
-  ! A call the wrappers refused without handing it to osao (an argument osao cannot check): its
-  ! message, for osao_last_error(context), until the context's next osao_execute.
-  character(len=:), allocatable, save :: refused_message
-  type(c_ptr), save :: refused_context = c_null_ptr
 
   public :: osao_initialize, osao_execute, osao_finalize, osao_last_error
   public :: osao_particles_xyz, osao_make_box, osao_status_name
@@ -330,9 +336,9 @@ contains
   ! optional bond_types(n); they are copied to osao_bonds' 0-based pairs for the call.
   ! opacity(n): per particle, 0 (not drawn) to 1 (opaque), negative: the type's (`opacity`).
   ! An opacity shorter than the particles, bond_types shorter than the bonds, or bonds not
-  ! shaped (2, n) (a transposed bonds(n, 2)):
-  ! OSAO_ERROR_ARGUMENT whatever `on_error` says, nothing drawn, osao_last_error(context) says
-  ! why (the error callback is not called: osao never sees the call).
+  ! shaped (2, n) (a transposed bonds(n, 2)) are bad arguments, as osao's own: the frame is
+  ! dropped under `on_error` (warn: OSAO_OK, osao_last_error(context) and the error callback say
+  ! why; abort: OSAO_ERROR_ARGUMENT), on every rank alike.
   function execute_particles_i8(context, step, time, particles, box, bonds, bond_types, opacity) &
       result(status)
     type(osao_context), intent(in) :: context
@@ -350,7 +356,6 @@ contains
     box_ptr = c_null_ptr
     if (present(box)) box_ptr = c_loc(box)
     bonds_ptr = c_null_ptr
-    if (c_associated(refused_context, context%ptr)) refused_context = c_null_ptr
     if (present(bonds)) then
       if (size(bonds, 1) /= 2 .and. size(bonds) > 0) then
         ! Read as pairs, bonds(n, 2) would join other particles than it names.
@@ -390,15 +395,14 @@ contains
     status = osao_execute_bonded_c(context%ptr, step, time, particles, bonds_ptr, box_ptr)
   end function execute_particles_i8
 
-  ! Keeps `what` as the context's last error (osao_last_error) and returns OSAO_ERROR_ARGUMENT.
+  ! The call refused for `what`, as osao refuses a bad argument: under `on_error`, through the
+  ! error callback, agreed on every rank (osao_execute_refused).
   function refuse(context, step, what) result(status)
     type(osao_context), intent(in) :: context
     integer(c_int64_t), intent(in) :: step
     character(len=*), intent(in) :: what
     integer(c_int) :: status
-    refused_message = 'step '//decimal(step)//': osao_execute: '//what
-    refused_context = context%ptr
-    status = OSAO_ERROR_ARGUMENT
+    status = osao_execute_refused_c(context%ptr, step, 'osao_execute: '//what//c_null_char)
   end function refuse
 
   ! An integer in decimal, without blanks.
@@ -470,7 +474,6 @@ contains
   function osao_finalize(context) result(status)
     type(osao_context), intent(inout) :: context
     integer(c_int) :: status
-    if (c_associated(refused_context, context%ptr)) refused_context = c_null_ptr
     status = osao_finalize_c(context%ptr)
     context%ptr = c_null_ptr
   end function osao_finalize
@@ -480,10 +483,6 @@ contains
     type(osao_context), intent(in), optional :: context
     character(len=:), allocatable :: message
     if (present(context)) then
-      if (c_associated(refused_context) .and. c_associated(refused_context, context%ptr)) then
-        message = refused_message
-        return
-      end if
       message = osao_c_string(osao_last_error_c(context%ptr))
     else
       message = osao_c_string(osao_last_error_c(c_null_ptr))

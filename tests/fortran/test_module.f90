@@ -75,19 +75,24 @@ program test_module
     call fail('osao_execute with opacity: '//osao_last_error(ctx))
   if (osao_last_report(ctx, report) /= OSAO_OK) call fail('osao_last_report')
   if (report%particles /= 6) call fail('opacity 0 did not leave two particles out')
-  if (osao_execute(ctx, 3, 0d0, x, types=types, box=box, opacity=[0.5_c_float]) &
-      /= OSAO_ERROR_ARGUMENT) call fail('an opacity array shorter than the particles was taken')
+  ! Arrays of the wrong shape are bad arguments as osao's own: under the deck's `on_error warn`
+  ! the frame is dropped, said, and the run goes on (OSAO_OK).
+  if (osao_execute(ctx, 3, 0d0, x, types=types, box=box, opacity=[0.5_c_float]) /= OSAO_OK) &
+    call fail('a refusal under on_error warn did not return OSAO_OK')
+  if (osao_last_report(ctx, report) /= OSAO_OK) call fail('osao_last_report')
+  if (report%step /= 3 .or. report%dropped == 0) &
+    call fail('an opacity array shorter than the particles was taken')
   if (index(osao_last_error(ctx), 'opacity has 1 value') == 0) &
     call fail('the short opacity array is not what osao_last_error says: '//osao_last_error(ctx))
   ! bonds(nbonds, 2), the transpose of bonds(2, nbonds): refused, not read as other pairs.
   if (osao_execute(ctx, 4, 0d0, x, types=types, box=box, &
-                   bonds=reshape([1, 2, 3, 4, 5, 6], [3, 2])) /= OSAO_ERROR_ARGUMENT) &
+                   bonds=reshape([1, 2, 3, 4, 5, 6], [3, 2])) /= OSAO_OK) &
     call fail('bonds(3, 2) were read as pairs of particle indices')
   if (index(osao_last_error(ctx), 'bonds(2, nbonds)') == 0) &
     call fail('the bonds'' shape is not what osao_last_error says: '//osao_last_error(ctx))
   ! Fewer bond types than bonds: refused, not read past the array's end.
   if (osao_execute(ctx, 4, 0d0, x, types=types, box=box, bonds=reshape([1, 2, 3, 4], [2, 2]), &
-                   bond_types=[1_c_int32_t]) /= OSAO_ERROR_ARGUMENT) &
+                   bond_types=[1_c_int32_t]) /= OSAO_OK) &
     call fail('1 bond type for 2 bonds was taken')
   if (index(osao_last_error(ctx), 'bond_types has 1 value') == 0) &
     call fail('the short bond_types is not what osao_last_error says: '//osao_last_error(ctx))

@@ -135,6 +135,14 @@ OSAO_API osao_status osao_execute_bonded(osao_context* context, int64_t step, do
                                          const osao_particles* particles, const osao_bonds* bonds,
                                          const osao_box* box);
 
+/* For a binding (the Fortran module): the osao_execute its caller made, refused by the binding
+ * itself for an argument osao never sees (an array of the wrong shape), taken as osao_execute
+ * takes a bad argument: on a step the deck renders, the frame is dropped under `on_error` (warn:
+ * said through the error callback, OSAO_OK; abort: OSAO_ERROR_ARGUMENT), and every rank agrees,
+ * so a refusal on one rank leaves none waiting. `why` is the message (after "step N: ").
+ * Collective on rendered steps, as osao_execute. */
+OSAO_API osao_status osao_execute_refused(osao_context* context, int64_t step, const char* why);
+
 /* Per-particle opacity for the osao_execute calls that follow: a float per particle of their
  * osao_particles, at byte k * stride (stride >= 4), from 0 (not drawn) to 1 (opaque); a negative
  * value gives the particle its type's (deck `opacity TYPE A`). Particles less than opaque are
