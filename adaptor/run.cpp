@@ -200,6 +200,7 @@ void Run::hand_over(size_t k, FrameImage* image, FrameFacts& facts, const std::s
     if (pipeline_->transparent() && !add_transparent(k, *image, facts)) return;
     resolve_samples(*image, sample_factor(settings_));  // after compositing: alike on any ranks
     annotations_->draw(*image, facts.step, facts.time, pipeline_->appearance(), facts.pixel_size);
+    for (const std::string& n : annotations_->take_notes()) say(OSAO_OK, at + n);
     facts.wait_ms += ranks_->take_waited_ms();
     // With a queue the write follows behind the simulation.
     facts.frame_ms = std::max(0.0, facts.frame_ms) + ms_since(line_started_);

@@ -78,4 +78,11 @@ struct FrameImage {
   std::vector<float> ambient;  // the ambient-occlusion factor per pixel, when asked for
 };
 
+// The pixels [x0, x1) x [y0, y1) of a picture (rows from the top); empty when x1 <= x0.
+struct Rect {
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  size_t area() const { return x1 > x0 && y1 > y0 ? size_t(x1 - x0) * (y1 - y0) : 0; }
+  bool meets(const Rect& o) const { return x0 < o.x1 && o.x0 < x1 && y0 < o.y1 && o.y0 < y1; }
+};
+
 }  // namespace osao

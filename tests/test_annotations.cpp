@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "config/label_text.h"
+#include "frame/annotations.h"
 #include "osao/osao_query.h"
 #include "palette.h"
 #include "test_util.h"
@@ -183,6 +184,76 @@ TEST(Annotations, ALabelFollowsTheHostsValue) {
       }
   EXPECT_GT(corner, 20u);
   EXPECT_EQ(elsewhere, 0u);
+}
+
+// The separate bands of rows holding ink (white on black) in columns [x0, x1), rows [y0, y1):
+// two texts drawn over each other make one band, two apart two.
+int ink_bands(const FrameImage& im, int x0, int x1, int y0, int y1) {
+  int bands = 0;
+  bool in_band = false;
+  for (int y = y0; y < y1; ++y) {
+    bool ink = false;
+    for (int x = x0; x < x1 && !ink; ++x) ink = im.rgba[4 * (size_t(y) * im.width + x)] > 40;
+    bands += ink && !in_band;
+    in_band = ink;
+  }
+  return bands;
+}
+
+FrameImage black(int width, int height) {
+  FrameImage im;
+  im.width = width, im.height = height;
+  im.rgba.assign(4 * size_t(width) * height, 0);
+  for (size_t i = 3; i < im.rgba.size(); i += 4) im.rgba[i] = 255;
+  return im;
+}
+
+// Nothing is drawn over anything else: the legend's name stands apart from its top value, a
+// label at the top left moves below a wide one at the top, and one at the bottom left above
+// the scale bar. What cannot be drawn (a scale bar longer than the picture, a label past its
+// edge) is said once.
+TEST(Annotations, NoTextIsDrawnOverAnother) {
+  Settings s;
+  s.color_by = "c_pe";
+  s.legend = true;
+  s.scalebar = 2, s.scalebar_unit = "nm";
+  LabelSpec wide, corner, bottom;
+  wide.text = "a centred title at the top that is long", wide.corner = "top";
+  corner.text = "step {step} at the top left", corner.corner = "top_left";
+  bottom.text = "a caption", bottom.corner = "bottom_left";
+  s.labels = {wide, corner, bottom};
+  Appearance look;
+  look.color_by_scalar = true, look.scalar_min = -6.5, look.scalar_max = -1.15;
+  Annotations a(s);
+  FrameImage im = black(480, 360);
+  a.draw(im, 100, 0, look, /*pixel_size=*/0.1);
+  EXPECT_TRUE(a.take_notes().empty());
+  // The legend (margin 7, bar 9 wide): its bar's top is at (360 - 144) / 2; left of the bar and
+  // its ticks, between the top labels and that row, the name and the top value's upper half.
+  const int bar_top = (360 - 144) / 2, bar_left = 480 - 7 - 9;
+  EXPECT_GE(ink_bands(im, 400, bar_left - 4, 50, bar_top + 1), 2);  // the underscore may part
+  // The top left: the wide label's line, then the corner label's.
+  EXPECT_EQ(ink_bands(im, 0, 240, 0, 100), 2);
+  // The bottom left: the caption, the bar's length, the bar.
+  EXPECT_EQ(ink_bands(im, 0, 60, 200, 360), 3);
+  write_image(test::output_path("annotations_apart.png"), im);
+
+  s.scalebar = 1000;  // 10,000 pixels
+  s.labels = {LabelSpec{"far too large", "top_left", 0, 0, 400}};
+  Annotations cut(s);
+  for (int frame = 0; frame < 2; ++frame) {
+    FrameImage again = black(480, 360);
+    cut.draw(again, frame, 0, look, 0.1);
+    const std::vector<std::string> notes = cut.take_notes();
+    if (frame == 1) {
+      EXPECT_TRUE(notes.empty()) << "said again";
+      continue;
+    }
+    ASSERT_EQ(notes.size(), 2u);
+    EXPECT_NE(notes[0].find("would be 1e+04 pixels long"), std::string::npos) << notes[0];
+    EXPECT_NE(notes[0].find("a length from 0.1 to 46.6 nm"), std::string::npos) << notes[0];
+    EXPECT_NE(notes[1].find("does not fit the 480 x 360 picture"), std::string::npos) << notes[1];
+  }
 }
 
 TEST(Annotations, AMissingFontIsRefusedAtInitialize) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <utility>
 
 #include "palette.h"
 
@@ -29,6 +30,19 @@ void fill(FrameImage& image, int x0, int y0, int x1, int y1, const Color& c) {
     }
 }
 
+// `rect` three quarters of the way to `background`: text over particles stays readable.
+void veil(FrameImage& image, const Rect& rect, const std::array<float, 3>& background) {
+  const int x0 = std::max(rect.x0, 0), y0 = std::max(rect.y0, 0);
+  const int x1 = std::min(rect.x1, image.width), y1 = std::min(rect.y1, image.height);
+  for (int y = y0; y < y1; ++y)
+    for (int x = x0; x < x1; ++x) {
+      uint8_t* p = &image.rgba[4 * (size_t(y) * image.width + x)];
+      for (int k = 0; k < 3; ++k)
+        p[k] = uint8_t(
+            std::lround(0.25f * p[k] + 0.75f * 255 * std::clamp(background[k], 0.0f, 1.0f)));
+    }
+}
+
 std::string short_number(double v) {
   char text[32];
   std::snprintf(text, sizeof text, "%.3g", v);
@@ -48,8 +62,16 @@ void Annotations::draw(FrameImage& image, long long step, double time, const App
   if (!text_) return;
   const int margin = std::max(4, image.height / 50);
   const int standard = std::max(8, image.height / 25);
-  // Labels at one corner stack away from it, in the order written.
-  std::map<std::string, int> stacked;
+  // What is drawn so far: a label at an edge or corner moves away from its edge past whatever it
+  // would cover (the legend, the scale bar, the labels before it), so that none is drawn over
+  // another; the first label at a corner stays nearest it.
+  std::vector<Rect> taken;
+  if (settings_.legend && appearance.color_by_scalar)
+    taken.push_back(draw_legend(image, appearance, standard));
+  if (settings_.scalebar > 0) {
+    const Rect bar = draw_scalebar(image, pixel_size, standard);
+    if (bar.x1 > bar.x0) taken.push_back(bar);
+  }
   for (const LabelSpec& label : settings_.labels) {
     const std::string text = format_label(label.text, step, time, values_);
     const int pixels = label.size > 0 ? label.size : standard;
@@ -62,60 +84,118 @@ void Annotations::draw(FrameImage& image, long long step, double time, const App
       const bool bottom = at.compare(0, 6, "bottom") == 0;
       const bool middle = at == "top" || at == "bottom";
       x = middle ? (image.width - e.width) / 2 : right ? image.width - margin - e.width : margin;
-      int& offset = stacked[at];
-      y = bottom ? image.height - margin - h - offset : margin + offset;
-      offset += h + margin / 2;
+      y = bottom ? image.height - margin - h : margin;
+      for (size_t moved = 0; moved <= taken.size(); ++moved) {
+        const Rect here{x, y, x + e.width, y + h};
+        const auto hit =
+            std::find_if(taken.begin(), taken.end(), [&](const Rect& r) { return r.meets(here); });
+        if (hit == taken.end()) break;
+        y = bottom ? hit->y0 - margin / 2 - h : hit->y1 + margin / 2;
+      }
     }
+    const Rect drawn{x, y, x + e.width, y + h};
+    if (drawn.x0 < 0 || drawn.y0 < 0 || drawn.x1 > image.width || drawn.y1 > image.height)
+      note("label", "the label \"" + text + "\" (" + std::to_string(e.width) + " x " +
+                        std::to_string(h) + " pixels) does not fit the " +
+                        std::to_string(image.width) + " x " + std::to_string(image.height) +
+                        " picture where it is placed, and is cut: give it a smaller fontsize, "
+                        "a shorter text or another place");
     text_->draw(image, text, pixels, x, y,
                 label.color[0] < 0 ? contrast(settings_.style) : label.color);
+    taken.push_back(drawn);
   }
-  if (settings_.legend && appearance.color_by_scalar) draw_legend(image, appearance, standard);
-  if (settings_.scalebar > 0 && pixel_size > 0) draw_scalebar(image, pixel_size, standard);
+}
+
+std::vector<std::string> Annotations::take_notes() {
+  return std::exchange(notes_, {});
+}
+
+void Annotations::note(const std::string& kind, const std::string& message) {
+  if (noted_.insert(kind).second) notes_.push_back(message);
 }
 
 // At the right, centred: the map as a bar from its low end (bottom) to its high end, the values
-// at both ends and the middle, the name above.
-void Annotations::draw_legend(FrameImage& image, const Appearance& appearance, int pixels) {
+// at both ends and the middle, the name above them, on a veil of the background so that it
+// stays readable over the particles. Returns the space it takes.
+Rect Annotations::draw_legend(FrameImage& image, const Appearance& appearance, int pixels) {
   const Color ink = contrast(settings_.style);
   const int margin = std::max(4, image.height / 50), small = std::max(8, pixels * 4 / 5);
   const int bar_w = std::max(4, pixels * 2 / 3), bar_h = image.height * 2 / 5;
   const int x1 = image.width - margin, x0 = x1 - bar_w;
   const int y0 = (image.height - bar_h) / 2;
+  const double lo = appearance.scalar_min, hi = appearance.scalar_max;
+  const double ticks[3] = {hi, 0.5 * (lo + hi), lo};
+  std::string values[3];
+  TextRenderer::Extent extents[3];
+  int widest = 0;
+  for (int t = 0; t < 3; ++t) {
+    values[t] = short_number(ticks[t]);
+    extents[t] = text_->measure(values[t], small);
+    widest = std::max(widest, extents[t].width);
+  }
+  const std::string& name = settings_.color_by;
+  const TextRenderer::Extent title = text_->measure(name, small);
+  // The name's line ends half a margin above the top value's (centred on the bar's top).
+  const int half_value = (extents[0].ascent + extents[0].descent) / 2;
+  const int title_top = y0 - half_value - margin / 2 - title.ascent - title.descent;
+  const int title_x = std::max(0, x1 - title.width);
+  const int pad = std::max(2, margin / 2);
+  // The veil: behind the name's line, and behind the bar with its values.
+  const Rect name_box{title_x - pad, title_top - pad,
+                      std::min(image.width, title_x + title.width + pad),
+                      title_top + title.ascent + title.descent};
+  const Rect bar_box{x0 - margin / 2 - 2 - widest - pad, y0 - half_value - pad / 2,
+                     std::min(image.width, x1 + pad), y0 + bar_h + half_value + pad};
+  veil(image, name_box, settings_.style.background);
+  veil(image, bar_box, settings_.style.background);
   for (int k = 0; k < bar_h; ++k) {
     const Rgb c =
         colormap_color(appearance.colormap, 1.0f - float(k) / float(std::max(bar_h - 1, 1)));
     fill(image, x0, y0 + k, x1, y0 + k + 1, {c[0], c[1], c[2]});
   }
-  const double lo = appearance.scalar_min, hi = appearance.scalar_max;
-  const double ticks[3] = {hi, 0.5 * (lo + hi), lo};
   for (int t = 0; t < 3; ++t) {
-    const std::string v = short_number(ticks[t]);
-    const TextRenderer::Extent e = text_->measure(v, small);
     const int y = y0 + t * (bar_h - 1) / 2;
     fill(image, x0 - margin / 2, y, x0, y + 1, ink);  // the tick
-    text_->draw(image, v, small, x0 - margin / 2 - 2 - e.width, y - (e.ascent + e.descent) / 2,
-                ink);
+    text_->draw(image, values[t], small, x0 - margin / 2 - 2 - extents[t].width,
+                y - (extents[t].ascent + extents[t].descent) / 2, ink);
   }
-  const std::string& name = settings_.color_by;
-  const TextRenderer::Extent e = text_->measure(name, small);
-  text_->draw(image, name, small, std::max(0, x1 - e.width), y0 - margin / 2 - e.ascent - e.descent,
-              ink);
+  text_->draw(image, name, small, title_x, title_top, ink);
+  return {std::min(name_box.x0, bar_box.x0), name_box.y0, bar_box.x1, bar_box.y1};
 }
 
-// At the bottom left: a bar `scalebar` world units long, its length and unit above it.
-void Annotations::draw_scalebar(FrameImage& image, double pixel_size, int pixels) {
+// At the bottom left: a bar `scalebar` world units long, its length and unit above it. Returns
+// the space it takes (empty where it is left out: a perspective view, or a bar that would not
+// fit the picture; said once).
+Rect Annotations::draw_scalebar(FrameImage& image, double pixel_size, int pixels) {
+  const std::string text = short_number(settings_.scalebar) + " " + settings_.scalebar_unit;
+  if (pixel_size <= 0) {
+    note("scalebar", "the scale bar (" + text +
+                         ") is left out: a perspective view has no one scale (an orthographic "
+                         "projection draws it)");
+    return {};
+  }
   const Color ink = contrast(settings_.style);
   const int margin = std::max(4, image.height / 50);
-  const int length = int(std::lround(settings_.scalebar / pixel_size));
-  if (length < 1 || length > image.width - 2 * margin) return;  // the run's log says so
+  const double wanted = settings_.scalebar / pixel_size;  // pixels (a double: it may be huge)
+  if (!(wanted >= 0.5 && wanted <= image.width - 2 * margin)) {
+    note("scalebar", "the scale bar (" + text + ") would be " + short_number(wanted) +
+                         " pixels long in this " + std::to_string(image.width) +
+                         " pixels wide picture, and is left out: give it a length from " +
+                         short_number(pixel_size) + " to " +
+                         short_number((image.width - 2 * margin) * pixel_size) + " " +
+                         settings_.scalebar_unit);
+    return {};
+  }
+  const int length = int(std::lround(wanted));
   const int thick = std::max(2, pixels / 6);
   const int y1 = image.height - margin, y0 = y1 - thick;
   fill(image, margin, y0, margin + length, y1, ink);
-  const std::string text = short_number(settings_.scalebar) + " " + settings_.scalebar_unit;
   const TextRenderer::Extent e = text_->measure(text, pixels);
   // Centred over the bar, but not off the picture's left edge (a bar shorter than its text).
-  text_->draw(image, text, pixels, std::max(margin, margin + (length - e.width) / 2),
-              y0 - margin / 2 - e.ascent - e.descent, ink);
+  const int text_x = std::max(margin, margin + (length - e.width) / 2);
+  const int text_top = y0 - margin / 2 - e.ascent - e.descent;
+  text_->draw(image, text, pixels, text_x, text_top, ink);
+  return {margin, text_top, std::max(margin + length, text_x + e.width), y1};
 }
 
 }  // namespace osao

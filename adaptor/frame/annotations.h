@@ -6,7 +6,9 @@
 
 #include <map>
 #include <memory>
+#include <set>
 #include <string>
+#include <vector>
 
 #include "config/label_text.h"
 #include "config/settings.h"
@@ -26,14 +28,20 @@ class Annotations {
   // auto). `pixel_size`: world units per pixel of `image` (0: a perspective view, no scale bar).
   void draw(FrameImage& image, long long step, double time, const Appearance& appearance,
             double pixel_size);
+  // What the pictures left out or cut since the last call (a scale bar that does not fit, a
+  // label past the picture's edge): each kind said once a run.
+  std::vector<std::string> take_notes();
 
  private:
-  void draw_legend(FrameImage& image, const Appearance& appearance, int pixels);
-  void draw_scalebar(FrameImage& image, double pixel_size, int pixels);
+  Rect draw_legend(FrameImage& image, const Appearance& appearance, int pixels);
+  Rect draw_scalebar(FrameImage& image, double pixel_size, int pixels);
+  void note(const std::string& kind, const std::string& message);
 
   const Settings& settings_;
   std::unique_ptr<TextRenderer> text_;
   std::map<std::string, double> values_;
+  std::vector<std::string> notes_;
+  std::set<std::string> noted_;
 };
 
 }  // namespace osao

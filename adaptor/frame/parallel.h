@@ -14,12 +14,6 @@
 
 namespace osao {
 
-// The pixels [x0, x1) x [y0, y1) of a picture; empty when x1 <= x0.
-struct Rect {
-  int x0, y0, x1, y1;
-  size_t area() const { return x1 > x0 && y1 > y0 ? size_t(x1 - x0) * (y1 - y0) : 0; }
-};
-
 class MpiCollectives : public Collectives {
  public:
   explicit MpiCollectives(MPI_Comm comm);

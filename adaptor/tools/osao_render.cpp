@@ -476,6 +476,8 @@ class Replay {
       osao::resolve_samples(image, osao::sample_factor(settings_));
       annotations_.draw(image, frame.step, facts.time, pipeline_.appearance(),
                         pipeline_.pixel_size());
+      for (const std::string& note : annotations_.take_notes())
+        std::fprintf(stderr, "osao-render: step %lld: %s\n", (long long)frame.step, note.c_str());
       facts.view = cameras_[k].name;
       facts.draw_ms = t.gpu.total();
       facts.parts = t.parts(facts.volume_ms > 0);
