@@ -90,12 +90,16 @@ struct Placement {
   }
 };
 
-// Colour from the scalar: a 256-entry table over [min, max].
+// Colour from the scalar: a 256-entry table over [min, max], in halves so that no difference
+// overflows (a range of -1e308 .. 1e308); all one value (scale 0) takes the map's middle. A value
+// that is NaN or infinite is no value: grey, never a colour of the map, which it would fake.
 struct ScalarColors {
   std::vector<uint32_t> table;
-  double min = 0, scale = 0;
+  double min = 0, scale = 0;  // 256 / (max - min), as 128 / (max / 2 - min / 2)
+  uint32_t none = 0;
   uint32_t of(double v) const {
-    const double t = (v - min) * scale;  // NaN for a NaN scalar: the low end
+    if (!std::isfinite(v)) return none;
+    const double t = scale > 0 ? (0.5 * v - 0.5 * min) * scale : 128;
     return table[t > 0 ? int(std::min(t, 255.0)) : 0];
   }
 };
@@ -119,6 +123,7 @@ Bounds merge_ranges(std::vector<Sphere>& out, size_t count, int team,
   for (const auto& n : left_out) {
     counts.nonfinite += n.nonfinite, counts.radius += n.radius, counts.outside += n.outside;
     counts.unknown_type += n.unknown_type, counts.transparent += n.transparent;
+    counts.no_value += n.no_value;
   }
   return all;
 }
@@ -182,12 +187,13 @@ inline bool sphere_of(const ParticleView& p, size_t i, const std::vector<uint32_
   }
   if (!place.sliced_in(x, y, z)) return false;  // as if masked
   // A ghost (i >= count, pack_bonds) has no scalar: its colour is its own rank's to draw.
-  const uint32_t rgba = with_opacity(
-      p, i,
-      by_scalar && i < p.count ? by_scalar->of(load<T>(p.scalar, p.scalar_stride, i)) : color[slot],
-      color[slot]);
+  const bool by_value = by_scalar && i < p.count;
+  const double value = by_value ? load<T>(p.scalar, p.scalar_stride, i) : 0.0;
+  const uint32_t rgba =
+      with_opacity(p, i, by_value ? by_scalar->of(value) : color[slot], color[slot]);
   if (rgba >> 24 == 0) return false;  // fully transparent: not drawn, as if masked
   n.unknown_type += slot == 0 && p.type;
+  n.no_value += by_value && !std::isfinite(value);
   s = Sphere{float(x), float(y), float(z), float(r), rgba};
   c[0] = x, c[1] = y, c[2] = z, c[3] = r;
   return true;
@@ -299,7 +305,10 @@ void make_looks(const ParticleView& p, const Appearance& a, Looks& looks) {
       scalar_colors.table.push_back(pack_rgba(c[0], c[1], c[2]));
     }
     scalar_colors.min = a.scalar_min;
-    scalar_colors.scale = std::min(256 / (a.scalar_max - a.scalar_min), 1e300);
+    scalar_colors.scale = a.scalar_max > a.scalar_min
+                              ? std::min(128 / (0.5 * a.scalar_max - 0.5 * a.scalar_min), 1e300)
+                              : 0;
+    scalar_colors.none = pack_rgba(0.5f, 0.5f, 0.5f);
     looks.by_scalar = &scalar_colors;
   }
 }
@@ -340,13 +349,12 @@ bool ellipsoid_of(const ParticleView& p, size_t i, const Looks& looks, const Pla
                               : 1;
   const int32_t slot = type >= 1 && type < int32_t(looks.color.size()) ? type : 0;
   // Drawn opaque whatever their opacity (the transparent pass draws spheres), but not at all at 0.
-  const uint32_t rgba =
-      with_opacity(p, i,
-                   looks.by_scalar ? looks.by_scalar->of(load<T>(p.scalar, p.scalar_stride, i))
-                                   : looks.color[slot],
-                   looks.color[slot]);
+  const double value = looks.by_scalar ? load<T>(p.scalar, p.scalar_stride, i) : 0.0;
+  const uint32_t rgba = with_opacity(
+      p, i, looks.by_scalar ? looks.by_scalar->of(value) : looks.color[slot], looks.color[slot]);
   if (rgba >> 24 == 0) return false;
   counts.unknown_type += slot == 0 && p.type;
+  counts.no_value += looks.by_scalar && !std::isfinite(value);
   e.sphere =
       Sphere{float(c[0]), float(c[1]), float(c[2]), float(std::cbrt(a[0] * a[1] * a[2])), rgba};
   for (int k = 0; k < 3; ++k) e.shape[k] = float(a[k]);

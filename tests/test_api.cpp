@@ -2,6 +2,8 @@
 // stream and its manifest, and the failure policy.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -12,6 +14,7 @@
 
 #include "api_util.h"
 #include "osao/osao.h"
+#include "palette.h"
 #include "test_util.h"
 
 namespace {
@@ -140,6 +143,71 @@ TEST(Api, MaskAndScalarColouring) {
   for (size_t i = 0; i < masked.size(); i += 4) lit += masked[i] || masked[i + 1] || masked[i + 2];
   EXPECT_EQ(lit, 0);  // every particle masked out: background only
   EXPECT_FALSE(fs::exists(d / "f.000000000.png"));
+}
+
+// color_by values the map cannot place: NaN and infinite ones are drawn grey (the map's low end
+// would fake a value) and said once; all one value, however large, takes the map's middle (it
+// took the low end above 2^53, where min - 1 == min); sentinels far larger than the rest
+// (+-1.7e308) neither overflow the auto range (all took the low end) nor stretch it.
+TEST(Api, ColorByValuesThatAreNoNumberAllOneOrFarApart) {
+  Lattice atoms;
+  std::vector<double> scalar(atoms.type.size());
+  // The median colour of the lit pixels (flat shading, no AO: each sphere its colour).
+  auto median_lit = [](const std::vector<uint8_t>& px) {
+    std::array<std::vector<uint8_t>, 3> lit;
+    const size_t channels = px.size() / (96 * 64);
+    for (size_t i = 0; channels >= 3 && i + channels <= px.size(); i += channels)
+      if (px[i] || px[i + 1] || px[i + 2])
+        for (int k = 0; k < 3; ++k) lit[k].push_back(px[i + k]);
+    std::array<double, 3> median{};
+    for (int k = 0; k < 3 && !lit[k].empty(); ++k) {
+      std::nth_element(lit[k].begin(), lit[k].begin() + lit[k].size() / 2, lit[k].end());
+      median[k] = lit[k][lit[k].size() / 2];
+    }
+    return median;
+  };
+  auto frames = [&](const std::string& name, std::vector<std::string>* lines, Reported* said) {
+    fs::path d = osao::test::fresh_dir(name);
+    osao_context* c =
+        start(deck_for(d, "every 1 box no ao off shade color color_by scalar viridis auto\n"));
+    if (!c) return std::array<double, 3>{};
+    if (lines)
+      osao_set_log_callback(
+          c,
+          [](const char* line, void* to) {
+            static_cast<std::vector<std::string>*>(to)->push_back(line);
+          },
+          lines);
+    if (said) osao_set_error_callback(c, on_error, said);
+    osao_particles p = atoms.view();
+    p.scalar = scalar.data(), p.scalar_stride = 8;
+    for (int step = 0; step < 2; ++step)
+      EXPECT_EQ(osao_execute(c, step, 0, &p, &atoms.box), OSAO_OK);
+    osao_finalize(c);
+    return median_lit(pixels(d / "f.000000001.png"));
+  };
+  const osao::Rgb middle = osao::colormap_color(osao::Colormap::viridis, 128 / 255.0f);
+  for (double value : {double(NAN), double(INFINITY), 1e20}) {
+    std::fill(scalar.begin(), scalar.end(), value);
+    Reported said;
+    const auto got = frames("api_color_by_one", nullptr, &said);
+    for (int k = 0; k < 3; ++k)
+      EXPECT_NEAR(got[k], std::isfinite(value) ? middle[k] * 255 : 127.5, 3) << value << " " << k;
+    EXPECT_EQ(said.calls, std::isfinite(value) ? 0 : 1) << said.all;
+    if (!std::isfinite(value))
+      EXPECT_NE(said.last.find("216 particles have a color_by value that is NaN or infinite and "
+                               "are drawn grey"),
+                std::string::npos)
+          << said.last;
+  }
+  for (size_t i = 0; i < scalar.size(); ++i) scalar[i] = double(i % 10);
+  scalar[0] = 1.7e308, scalar[1] = -1.7e308;
+  std::vector<std::string> lines;
+  frames("api_color_by_sentinels", &lines, nullptr);
+  std::string range;
+  for (const std::string& l : lines)
+    if (l.find("auto: range") != std::string::npos) range = l;
+  EXPECT_NE(range.find("range 0 .. 9"), std::string::npos) << range;
 }
 
 TEST(Api, DeckErrorsAreReportedAtInitialize) {

@@ -115,8 +115,8 @@ void Annotations::note(const std::string& kind, const std::string& message) {
 }
 
 // At the right, centred: the map as a bar from its low end (bottom) to its high end, the values
-// at both ends and the middle, the name above them, on a veil of the background so that it
-// stays readable over the particles. Returns the space it takes.
+// at both ends and the middle (one value: only the middle), the name above them, on a veil of the
+// background so that it stays readable over the particles. Returns the space it takes.
 Rect Annotations::draw_legend(FrameImage& image, const Appearance& appearance, int pixels) {
   const Color ink = contrast(settings_.style);
   const int margin = std::max(4, image.height / 50), small = std::max(8, pixels * 4 / 5);
@@ -124,7 +124,9 @@ Rect Annotations::draw_legend(FrameImage& image, const Appearance& appearance, i
   const int x1 = image.width - margin, x0 = x1 - bar_w;
   const int y0 = (image.height - bar_h) / 2;
   const double lo = appearance.scalar_min, hi = appearance.scalar_max;
-  const double ticks[3] = {hi, 0.5 * (lo + hi), lo};
+  const double ticks[3] = {hi, 0.5 * lo + 0.5 * hi, lo};
+  // All one value so far (color_by auto before the values part): the map's middle, that value.
+  const bool one = !(hi > lo);
   std::string values[3];
   TextRenderer::Extent extents[3];
   int widest = 0;
@@ -153,7 +155,7 @@ Rect Annotations::draw_legend(FrameImage& image, const Appearance& appearance, i
         colormap_color(appearance.colormap, 1.0f - float(k) / float(std::max(bar_h - 1, 1)));
     fill(image, x0, y0 + k, x1, y0 + k + 1, {c[0], c[1], c[2]});
   }
-  for (int t = 0; t < 3; ++t) {
+  for (int t = one ? 1 : 0; t < (one ? 2 : 3); ++t) {
     const int y = y0 + t * (bar_h - 1) / 2;
     fill(image, x0 - margin / 2, y, x0, y + 1, ink);  // the tick
     text_->draw(image, values[t], small, x0 - margin / 2 - 2 - extents[t].width,

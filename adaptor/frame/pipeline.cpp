@@ -90,7 +90,7 @@ void radius_sample(const ParticleView& p, const Appearance& a, double max_radius
   }
 }
 
-std::string left_out_message(const PackCounts& n, bool unknown_types) {
+std::string left_out_message(const PackCounts& n, bool unknown_types, bool no_values) {
   std::string m;
   auto add = [&](size_t count, const char* why) {
     if (count) m += (m.empty() ? "" : ", ") + std::to_string(count) + " " + why;
@@ -106,6 +106,10 @@ std::string left_out_message(const PackCounts& n, bool unknown_types) {
     m += (m.empty() ? "" : "; ") + std::to_string(n.unknown_type) +
          " particles have a type outside 1..1000 and are drawn grey with the default radius "
          "(said once per run)";
+  if (n.no_value && no_values)
+    m += (m.empty() ? "" : "; ") + std::to_string(n.no_value) +
+         " particles have a color_by value that is NaN or infinite and are drawn grey (said once "
+         "per run)";
   return m;
 }
 
@@ -431,20 +435,24 @@ void FramePipeline::scalar_range(const ParticleView& p, Collectives* collectives
   });
   if (collectives) guarded.agreed(collectives->reduce_range(guarded.ok(), lo, hi, counts));
   Appearance& a = settings_.appearance;
-  // Two distinct values, relative to their size only (SI forces are 1e-10, energies 1e-20).
+  // Two distinct values, relative to their size only (SI forces are 1e-10, energies 1e-20); in
+  // halves, which do not overflow where the values span more than the double range.
   const double scale = std::max({std::fabs(lo), std::fabs(hi), DBL_MIN});
-  if (!(std::isfinite(lo) && std::isfinite(hi) && hi - lo > 1e-9 * scale &&
-        std::isfinite(hi - lo))) {
-    // Nothing yet, or all one value: the map's middle for all.
-    a.scalar_min = std::isfinite(lo) ? lo - 1 : -1, a.scalar_max = std::isfinite(hi) ? hi + 1 : 1;
+  if (!(std::isfinite(lo) && std::isfinite(hi) && 0.5 * hi - 0.5 * lo > 0.5e-9 * scale)) {
+    // Nothing yet, or all one value: the map's middle for all (min = max), the legend that value.
+    a.scalar_min = a.scalar_max = std::isfinite(lo) ? lo : 0;
     return;
   }
   // Each round bins the window between the bins that held the percentiles (values outside it
   // counted at its ends).
   double p_lo = lo, p_hi = hi, width = 0;
-  for (int round = 0; round < 4; ++round) {
+  // Four rounds, and more while the percentiles stay in one or two bins: outliers of a far
+  // larger magnitude (a sentinel 1e300 among values of 1) leave the bulk within one bin round
+  // after round, until the bins are as fine as the bulk (each round 2^12 finer: 180 span the
+  // double range; values all alike end it sooner, when the window has no width left).
+  for (int round = 0; round < 180; ++round) {
     counts.assign(kBins + 2, 0);  // the bins, then the values below and above the window
-    width = (p_hi - p_lo) / kBins;
+    width = (0.5 * p_hi - 0.5 * p_lo) / kBins * 2;
     if (!(width > 0)) break;
     guarded([&] {
       for (size_t i = 0; p.scalar && i < p.count; ++i) {
@@ -455,7 +463,7 @@ void FramePipeline::scalar_range(const ParticleView& p, Collectives* collectives
         else if (v > p_hi)
           counts[kBins + 1] += 1;
         else
-          counts[std::min(kBins - 1, int((v - p_lo) / width))] += 1;
+          counts[int(std::min(kBins - 1.0, (0.5 * v - 0.5 * p_lo) / (0.5 * width)))] += 1;
       }
     });
     double unused_lo = lo, unused_hi = hi;
@@ -472,6 +480,7 @@ void FramePipeline::scalar_range(const ParticleView& p, Collectives* collectives
       above += counts[last];
     const double next_lo = p_lo + first * width, next_hi = p_lo + (last + 1) * width;
     p_lo = next_lo, p_hi = next_hi;
+    if (round >= 3 && last - first > 1) break;
   }
   // Both percentiles in one or two of the finest bins: nearly all values alike (a lattice with
   // one atom displaced). Their whole range, which the next frames fill, not a sliver of it.

@@ -182,7 +182,7 @@ class FramePipeline {
 
 // The warning for a frame's left-out particles ("" if none); with `unknown_types`, also the one
 // for types beyond the colour table (which callers give once per run).
-std::string left_out_message(const PackCounts& counts, bool unknown_types);
+std::string left_out_message(const PackCounts& counts, bool unknown_types, bool no_values);
 
 // The region the density volume covers. By default what is drawn: the box grown by one automatic
 // voxel edge (`voxel_diameters` mean diameters) on every side (particles a little outside it are

@@ -456,8 +456,10 @@ class Replay {
     facts.time = frame.time;  // NaN where the file does not say
     facts.particles = pipeline_.counts().drawn;
     facts.counts = pipeline_.counts();
-    const std::string left_out = osao::left_out_message(facts.counts, !unknown_types_said_);
+    const std::string left_out =
+        osao::left_out_message(facts.counts, !unknown_types_said_, !no_values_said_);
     unknown_types_said_ |= facts.counts.unknown_type > 0;
+    no_values_said_ |= facts.counts.no_value > 0;
     if (!left_out.empty())
       std::fprintf(stderr, "osao-render: %s step %lld: %s\n",
                    file == "-" ? "standard input" : file.c_str(), (long long)frame.step,
@@ -511,6 +513,7 @@ class Replay {
   std::unique_ptr<osao::ImageStream> stream_;
   std::string pattern_;
   bool unknown_types_said_ = false;
+  bool no_values_said_ = false;
   bool left_plane_said_ = false;
   int64_t frames_ = 0, drawn_ = 0;  // read, and drawn (`every`)
 };
