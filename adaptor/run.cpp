@@ -102,6 +102,7 @@ osao_status Run::failed(const Failure& f) {
 bool Run::render_frame(long long step, double time, const ParticleView& particles, const Box* box) {
   const std::string at = "step " + std::to_string(step) + ": ";
   if (output_blocked_) resume_output(at);
+  if (annotations_) annotations_->hold_values(step);
   FrameFacts facts;
   facts.step = step, facts.time = time;
   const Attempt prepared = attempt(Blame::particles, particles.count, [&] {

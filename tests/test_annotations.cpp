@@ -256,6 +256,19 @@ TEST(Annotations, NoTextIsDrawnOverAnother) {
   }
 }
 
+// A frame left with the renderer (`queue 2`) is annotated when it is fetched, at the next step,
+// after the host set that step's values: it shows its own step's, as with `queue 0`.
+TEST(Annotations, AQueuedFrameShowsItsOwnStepsValues) {
+  const test::ScopedEnv gl_passes("OSAO_CPU_PASSES", "no");  // the CPU's are handed over at once
+  const std::string label = "label \"E = {v_e:%.2f}\" ";
+  const Annotated now = annotated_frames("annotations_queue0", label + "queue 0");
+  const Annotated later = annotated_frames("annotations_queue2", label + "queue 2");
+  ASSERT_FALSE(now.first.empty());
+  EXPECT_TRUE(now.first == later.first) << "step 0 shows another step's value";
+  EXPECT_TRUE(now.second == later.second) << "step 1 shows another step's value";
+  EXPECT_FALSE(now.first == now.second);
+}
+
 TEST(Annotations, AMissingFontIsRefusedAtInitialize) {
   osao_context* c = nullptr;
   const std::string deck = "label hello font /nonexistent/font.ttf\noutput " +

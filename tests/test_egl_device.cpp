@@ -9,25 +9,13 @@
 
 #include "egl_context.h"
 #include "sphere_renderer.h"
+#include "test_util.h"
 
 namespace {
 
 using osao::EglContext;
 
-// Sets (or, with nullptr, unsets) an environment variable for one scope.
-class ScopedEnv {
- public:
-  ScopedEnv(const char* name, const char* value) : name_(name) {
-    if (const char* old = std::getenv(name)) had_ = true, old_ = old;
-    value ? setenv(name, value, 1) : unsetenv(name);
-  }
-  ~ScopedEnv() { had_ ? setenv(name_, old_.c_str(), 1) : unsetenv(name_); }
-
- private:
-  const char* name_;
-  bool had_ = false;
-  std::string old_;
-};
+using osao::test::ScopedEnv;
 
 // "EGL device I of N": N, or 0 on the surfaceless platform.
 int device_count(const std::string& platform) {

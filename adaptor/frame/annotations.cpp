@@ -72,8 +72,12 @@ void Annotations::draw(FrameImage& image, long long step, double time, const App
     const Rect bar = draw_scalebar(image, pixel_size, standard);
     if (bar.x1 > bar.x0) taken.push_back(bar);
   }
+  // The values held for this step (the steps before it are done with), else those set last.
+  held_.erase(held_.begin(), held_.lower_bound(step));
+  const auto held = held_.find(step);
+  const std::map<std::string, double>& values = held != held_.end() ? held->second : values_;
   for (const LabelSpec& label : settings_.labels) {
-    const std::string text = format_label(label.text, step, time, values_);
+    const std::string text = format_label(label.text, step, time, values);
     const int pixels = label.size > 0 ? label.size : standard;
     const TextRenderer::Extent e = text_->measure(text, pixels);
     const int h = e.ascent + e.descent;
@@ -104,6 +108,10 @@ void Annotations::draw(FrameImage& image, long long step, double time, const App
                 label.color[0] < 0 ? contrast(settings_.style) : label.color);
     taken.push_back(drawn);
   }
+}
+
+void Annotations::hold_values(long long step) {
+  if (!values_.empty()) held_[step] = values_;
 }
 
 std::vector<std::string> Annotations::take_notes() {

@@ -24,6 +24,9 @@ class Annotations {
   bool empty() const { return !text_; }
   // The value of {v_NAME} in the following frames' labels.
   void set_value(const std::string& name, double value) { values_[name] = value; }
+  // The values as they are now are step `step`'s: its pictures, drawn later (`queue`: fetched
+  // at the next rendered step, after the host has set that step's), show them.
+  void hold_values(long long step);
   // Draws into `image`. `appearance`: the colour map's range as the frame used it (color_by
   // auto). `pixel_size`: world units per pixel of `image` (0: a perspective view, no scale bar).
   void draw(FrameImage& image, long long step, double time, const Appearance& appearance,
@@ -40,6 +43,7 @@ class Annotations {
   const Settings& settings_;
   std::unique_ptr<TextRenderer> text_;
   std::map<std::string, double> values_;
+  std::map<long long, std::map<std::string, double>> held_;  // steps drawn, not yet annotated
   std::vector<std::string> notes_;
   std::set<std::string> noted_;
 };

@@ -375,6 +375,18 @@ if(OSAO_BUILD_TESTS)
     "fix viz all osao 10 @OUT@/frames/m.*.png size 160 120|run 10" 0 "frames/m.000000010.png"
     frames/m.000000010.png)
   osao_lammps_differs(run0_changed_differs run0_unchanged run0_changed frames/m.000000010.png)
+  # A dynamic group is drawn as it is at each frame (LAMMPS refused the fix on one: the way
+  # osao's refusal of `dump_modify thresh` tells to take).
+  osao_lammps_stock(dynamic_group melt/in.melt
+    "region half block 0 8 INF INF INF INF|group hot dynamic all region half every 5|fix viz hot osao 25 @OUT@/frames/h.*.png size 160 120"
+    50 "frames/h.000000000.png|frames/h.000000025.png|frames/h.000000050.png"
+    frames/h.000000050.png)
+  # A label's variable reads pe at a frame no thermo output asks for, from a step that is not a
+  # multiple of N: the fix tells the computes in advance (LAMMPS stopped with "Energy was not
+  # tallied on needed timestep").
+  osao_lammps_stock(label_pe melt/in.melt
+    "run 37|variable p equal pe|fix viz all osao 25 @OUT@/frames/p.*.png size 160 120 label pe_{v_p:%.3f}|thermo 1000"
+    30 "frames/p.000000050.png" frames/p.000000050.png)
   # -partition 2x1: each partition its own stream, named with its number, in one directory.
   if(OSAO_LAMMPS_MPIEXEC AND EXISTS ${OSAO_LAMMPS_EXAMPLES}/melt/in.melt)
     add_test(NAME lammps_partitions

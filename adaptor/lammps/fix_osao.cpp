@@ -65,6 +65,9 @@ FixOSAO::FixOSAO(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
   if (nevery <= 0)
     error->all(FLERR, prefix() + "N must be a positive integer, not " + arg[3] + usage);
   pattern = arg[4];
+  // The group's atoms are read from atom->mask at each frame: a dynamic group (the way to draw
+  // what `dump_modify thresh` or a region selects) is drawn as it is then.
+  dynamic_group_allow = 1;
 
   // The deck text: see fix_deck.h. Errors are collected first: error->all must not run inside
   // a try block (it may throw LAMMPS's own exception).
@@ -263,16 +266,32 @@ void FixOSAO::check_label_values()
   }
 }
 
-// Their values at this step, for the frame's labels (as fix print evaluates its variables).
-void FixOSAO::set_label_values()
+// Their values at this step, for the frame's labels (as fix print evaluates its variables); the
+// computes they use are told of the next frame's step.
+std::vector<double> FixOSAO::label_values_now()
 {
-  if (label_values.empty()) return;
+  std::vector<double> values;
+  if (label_values.empty()) return values;
   modify->clearstep_compute();
   for (const std::string &name : label_values) {
     const int ivar = input->variable->find(name.c_str());
-    if (ivar >= 0) osao_set_value(context, name.c_str(), input->variable->compute_equal(ivar));
+    values.push_back(ivar >= 0 ? input->variable->compute_equal(ivar) : 0.0);
   }
-  modify->addstep_compute(update->ntimestep + nevery);
+  modify->addstep_compute(next_render_step());
+  return values;
+}
+
+void FixOSAO::set_label_values(const std::vector<double> &values)
+{
+  for (size_t k = 0; k < values.size() && k < label_values.size(); ++k)
+    osao_set_value(context, label_values[k].c_str(), values[k]);
+}
+
+// Computes such as pe/atom, and pe in an equal-style variable, only tally on steps they were
+// told of in advance: those `color_by` or a label reads.
+bool FixOSAO::computes_needed() const
+{
+  return source == Source::compute || source == Source::variable || !label_values.empty();
 }
 
 // The density volume is a grid over the box's bounds: it cannot wrap a tilted cell.
@@ -302,9 +321,7 @@ void FixOSAO::setup(int)
     render();
     setup_rendered = step;
   }
-  // Computes such as pe/atom only tally on steps they were told of in advance.
-  if (source == Source::compute || source == Source::variable)
-    modify->addstep_compute(next_render_step());
+  if (computes_needed()) modify->addstep_compute(next_render_step());
 }
 
 bigint FixOSAO::next_render_step() const
@@ -330,8 +347,7 @@ void FixOSAO::min_setup(int)
 {
   held.step = -1;
   if (update->ntimestep % nevery == 0 && update->ntimestep != end_rendered) render();
-  if (source == Source::compute || source == Source::variable)
-    modify->addstep_compute(next_render_step());
+  if (computes_needed()) modify->addstep_compute(next_render_step());
 }
 
 void FixOSAO::min_post_force(int)
@@ -362,6 +378,8 @@ void FixOSAO::hold()
   held.mask.assign(p.mask, p.mask ? p.mask + n : p.mask);
   const float *opacity = opacity_values();
   held.opacity.assign(opacity, opacity ? opacity + n : opacity);
+  held.box = current_box();
+  held.values = label_values_now();
   held.step = update->ntimestep;
 }
 
@@ -443,13 +461,10 @@ osao_particles FixOSAO::particles(const Held *h)
   return p;
 }
 
-void FixOSAO::render(const Held *held_atoms)
+// A triclinic cell as LAMMPS holds it: boxlo, boxhi and the tilt; x is in box coordinates
+// outside neighbour-list builds.
+osao_box FixOSAO::current_box() const
 {
-  if (!context) return;
-  const bigint step = held_atoms ? held_atoms->step : update->ntimestep;
-  const osao_particles p = particles(held_atoms);
-  // A triclinic cell as LAMMPS holds it: boxlo, boxhi and the tilt; x is in box coordinates
-  // outside neighbour-list builds.
   osao_box box{};
   for (int a = 0; a < 3; ++a) {
     box.lo[a] = domain->boxlo[a];
@@ -465,6 +480,15 @@ void FixOSAO::render(const Held *held_atoms)
     box.lo[2] = box.hi[2] = 0.5 * (domain->boxlo[2] + domain->boxhi[2]);
     box.periodic[2] = 0;
   }
+  return box;
+}
+
+void FixOSAO::render(const Held *held_atoms)
+{
+  if (!context) return;
+  const bigint step = held_atoms ? held_atoms->step : update->ntimestep;
+  const osao_particles p = particles(held_atoms);
+  const osao_box box = held_atoms ? held_atoms->box : current_box();
   const double time = update->atime + double(step - update->atimestep) * update->dt;
 
   // Bonds from LAMMPS's topology, for the frames drawn from its arrays (a minimization's held
@@ -479,7 +503,7 @@ void FixOSAO::render(const Held *held_atoms)
     bonds.type = bond_types.data();
     bonds.type_stride = sizeof(int);
   }
-  if (!held_atoms) set_label_values();
+  set_label_values(held_atoms ? held_atoms->values : label_values_now());
   if (!group_opacity.empty())
     osao_set_opacity(context, held_atoms ? held_atoms->opacity.data() : opacity_values(),
                      sizeof(float));

@@ -28,12 +28,11 @@ FixStyle(osao,FixOSAO);
 
 #include "fix.h"
 
+#include <osao/osao.h>
+
 #include <cstdint>
 #include <string>
 #include <vector>
-
-struct osao_context;
-struct osao_particles;
 
 namespace LAMMPS_NS {
 
@@ -62,6 +61,8 @@ private:
     std::vector<int> type;
     std::vector<std::uint8_t> mask;
     std::vector<float> opacity;
+    osao_box box{};                // the cell then (fix box/relax changes it between iterations)
+    std::vector<double> values;    // the labels' variables then, in label_values' order
   };
   void render(const Held *held = nullptr);
   osao_particles particles(const Held *held);
@@ -80,7 +81,10 @@ private:
   void say_what_is_drawn() const;
   bool draws_bonds() const;
   void check_label_values();
-  void set_label_values();
+  std::vector<double> label_values_now();
+  void set_label_values(const std::vector<double> &values);
+  osao_box current_box() const;
+  bool computes_needed() const;
   void bond_list();
   int bond_type(int i, int j) const;
   bigint next_render_step() const;
