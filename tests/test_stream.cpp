@@ -871,7 +871,9 @@ TEST(Movie, TheFileThereIsKeptUnlessAMovieIsFinished) {
 }
 
 // The movie's temporary after the process that fed it died: ffmpeg finished it, and the next
-// run puts it in the movie's place instead of sweeping it (once the whole movie was lost). A
+// run keeps it instead of sweeping it (once the whole movie was lost), beside the movie's name
+// when that run writes the same movie (it was put in the movie's place, and the new run's movie
+// replaced it: a batch job resumed after SIGTERM lost the killed run's whole movie). A
 // second stream of this process writing the same movie, a movie named as one of the stream's
 // files, and a log named as its lock are refused at set-up.
 TEST(Movie, AMovieOfADeadRunIsRecoveredAndNamesAreNotShared) {
@@ -889,8 +891,13 @@ TEST(Movie, AMovieOfADeadRunIsRecoveredAndNamesAreNotShared) {
       << osao_last_error(nullptr);
   // The same movie from a second stream of this thread.
   expect_refused(movie_deck, "writes the same movie");
-  osao_finalize(c);  // no frames: the recovered movie stays
-  EXPECT_GT(fs::file_size(d / "m.mp4"), 0u);
+  osao_finalize(c);
+  size_t recovered = 0;
+  for (const auto& f : fs::directory_iterator(d))
+    if (f.path().filename().string().rfind("m.recovered-", 0) == 0 &&
+        f.path().extension() == ".mp4")
+      recovered = fs::file_size(f.path());
+  EXPECT_GT(recovered, 0u) << "the dead run's movie was not kept beside m.mp4";
   for (const auto& f : fs::directory_iterator(d))
     EXPECT_EQ(f.path().filename().string().find("osao-tmp"), std::string::npos) << f.path();
   const std::string frame_movie = "size 32 32 log none\noutput " + (d / "a_*.gif").string() +

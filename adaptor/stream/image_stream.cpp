@@ -146,7 +146,9 @@ ImageStream::ImageStream(const StreamSettings& settings, const std::string& patt
 }
 
 void ImageStream::open_movie(const std::string& pattern) {
-  OutputDir(fs::path(settings_.movie).parent_path());  // made and checked now
+  // Made and checked now.
+  OutputDir(fs::path(settings_.movie).parent_path(), OutputDir::prepare,
+            fs::path(settings_.movie).filename().string());
   const std::string movie_name = fs::path(settings_.movie).filename().string();
   // ffmpeg's log's temporary is the longest name the movie takes.
   if (OutputDir::temporary_name(movie_name + ".ffmpeg.log", 4194304, 4194304).size() > NAME_MAX)
@@ -213,7 +215,8 @@ void ImageStream::open_images(const std::string& pattern) {
   // osao-render: the last file's stream, taken back if it wrote no frame (no step of its file
   // was drawn), as the stream's end does.
   if (!kept_) take_back();
-  auto dir = std::make_unique<OutputDir>(fs::path(pattern).parent_path());
+  auto dir = std::make_unique<OutputDir>(fs::path(pattern).parent_path(), OutputDir::prepare,
+                                         fs::path(settings_.movie).filename().string());
   const std::string manifest = manifest_name(pattern);
   claim_.reset();
   try {

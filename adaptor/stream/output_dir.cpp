@@ -93,7 +93,8 @@ std::string error_text(int error) {
          std::to_string(files.rlim_cur) + " (ulimit -n); raise that limit";
 }
 
-OutputDir::OutputDir(const fs::path& dir, Mode mode) : path_(dir.empty() ? fs::path(".") : dir) {
+OutputDir::OutputDir(const fs::path& dir, Mode mode, const std::string& movie)
+    : path_(dir.empty() ? fs::path(".") : dir) {
   std::error_code cwd;  // a working directory that is gone: the path as given
   place_ = fs::absolute(path_, cwd);
   if (cwd) place_ = path_;
@@ -118,7 +119,7 @@ OutputDir::OutputDir(const fs::path& dir, Mode mode) : path_(dir.empty() ? fs::p
   if (fd_ < 0)
     throw std::runtime_error("cannot open the output directory '" + path_.string() +
                              "': " + error_text(errno));
-  remove_stale_temporaries();
+  remove_stale_temporaries(movie);
   const int error = probe_error(1);
   if (error == EMFILE || error == ENFILE)  // another output would not help
     throw std::runtime_error("cannot write in the output directory '" + dir.string() +
@@ -453,7 +454,7 @@ OutputDir::Claim::~Claim() {
   if (dir_ >= 0) ::close(dir_);
 }
 
-void OutputDir::remove_stale_temporaries() const {
+void OutputDir::remove_stale_temporaries(const std::string& own_movie) const {
   const int fd = ::fcntl(fd_, F_DUPFD_CLOEXEC, 0);  // not inherited by ffmpeg
   DIR* dir = fd >= 0 ? ::fdopendir(fd) : nullptr;
   if (!dir) {
@@ -471,8 +472,9 @@ void OutputDir::remove_stale_temporaries() const {
   const size_t tag = std::strlen(kMovieTag);
   for (const auto& name : stale) {
     // A frame, page, list or probe half written is of no use. A movie is: ffmpeg finishes it
-    // when the process that fed it dies, so it is put in its name's place (if free), else kept
-    // beside. Only a movie's temporary has the tag after its thread id.
+    // when the process that fed it dies, so it is put in its name's place (if free, and not the
+    // movie this run writes), else kept beside. Only a movie's temporary has the tag after its
+    // thread id.
     size_t tid = name.find('.', name.find(kTemporaryMark) + std::strlen(kTemporaryMark) + 17);
     while (++tid < name.size() && name[tid] >= '0' && name[tid] <= '9') continue;
     if (name.compare(std::min(tid, name.size()), tag, kMovieTag) == 0) {
@@ -480,7 +482,8 @@ void OutputDir::remove_stale_temporaries() const {
       const std::string movie = name.substr(1, name.find(kTemporaryMark) - 1) + ext;
       const std::string pid = std::to_string(temporary_pid(name));
       struct stat st {};
-      const bool free = ::fstatat(fd_, movie.c_str(), &st, AT_SYMLINK_NOFOLLOW) != 0;
+      const bool free =
+          movie != own_movie && ::fstatat(fd_, movie.c_str(), &st, AT_SYMLINK_NOFOLLOW) != 0;
       const std::string kept =
           free ? movie : fs::path(movie).stem().string() + ".recovered-" + pid + ext;
       if (::renameat(fd_, name.c_str(), fd_, kept.c_str()) == 0) continue;

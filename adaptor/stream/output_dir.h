@@ -63,8 +63,11 @@ class OutputDir {
   // Creates `dir` (and its parents), opens it and checks that it takes a file; removes the
   // temporaries that a killed osao process left there. std::runtime_error says why not.
   // `existing`: only opens a directory that is there (the message is the OS error alone).
+  // `movie`: the file name of a movie this run writes here, where a dead run's movie of that
+  // name is not put (this run's would replace it: the whole movie of a killed run was lost).
   enum Mode { prepare, existing };
-  explicit OutputDir(const std::filesystem::path& dir, Mode mode = prepare);
+  explicit OutputDir(const std::filesystem::path& dir, Mode mode = prepare,
+                     const std::string& movie = "");
   ~OutputDir();
   OutputDir(const OutputDir&) = delete;
   OutputDir& operator=(const OutputDir&) = delete;
@@ -128,7 +131,7 @@ class OutputDir {
   const std::filesystem::path& path() const { return path_; }
 
  private:
-  void remove_stale_temporaries() const;
+  void remove_stale_temporaries(const std::string& movie) const;
   int probe_error(size_t bytes);  // refuses() as an errno
   std::unique_ptr<Claim> claim_with(int dir, const std::string& name,
                                     const std::string& owner) const;
