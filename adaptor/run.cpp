@@ -407,6 +407,9 @@ void Run::end_at_mpi_finalize(bool gl_thread) {
   if (now) {
     try {
       finish();
+      // The stream too: its lock, and its files if it holds no frame (a LAMMPS deck that ends
+      // in `quit`, or an ERROR, exits without osao_finalize).
+      stream_.reset();
     } catch (...) {  // MPI_Finalize's callback must return; the summary said what it could
       ended_ = true, ended_status_ = OSAO_ERROR_INTERNAL;
     }
@@ -419,8 +422,8 @@ void Run::end_at_mpi_finalize(bool gl_thread) {
   }
   ranks_->end_mpi();
   enabled_ = false;
-  say(OSAO_OK, now ? "MPI_Finalize came before osao_finalize: the run ended there, its frames "
-                     "written; osao_finalize frees the context"
+  say(OSAO_OK, now ? "MPI_Finalize came before osao_finalize: the stream was closed there, its "
+                     "frames written"
                    : "MPI_Finalize came before osao_finalize: no later step is rendered; "
                      "osao_finalize writes the frames in flight and frees the context");
 }

@@ -542,6 +542,12 @@ int main(int argc, char** argv) {
     if (osao_initialize(nullptr, deck.c_str(), MPI_Comm_c2f(MPI_COMM_WORLD), &before) != OSAO_OK ||
         osao_finalize(before) != OSAO_OK)
       failed = 1;
+    // A stream that holds no frame at MPI_Finalize is taken back there (LAMMPS's `quit` or an
+    // ERROR exit without osao_finalize: its empty manifest, list, page and lock stayed).
+    osao_context* empty = nullptr;
+    const std::string other = deck.substr(0, deck.find("output")) + "output " + out + "/g.*.png\n";
+    if (osao_initialize(nullptr, other.c_str(), MPI_Comm_c2f(MPI_COMM_WORLD), &empty) != OSAO_OK)
+      failed = 1;
     if (osao_initialize(nullptr, (deck + "queue 2\n").c_str(), MPI_Comm_c2f(MPI_COMM_WORLD), &c) !=
             OSAO_OK ||
         osao_execute(c, 0, 0.0, &p, &all.box) != OSAO_OK) {
@@ -549,6 +555,12 @@ int main(int argc, char** argv) {
       failed = 1;
     }
     MPI_Finalize();
+    for (const char* left : {"/.f.jsonl.lock", "/g.jsonl", "/.g.jsonl.lock"})
+      if (rank == 0 && std::filesystem::exists(out + left)) {
+        std::fprintf(stderr, "%s is left after MPI_Finalize\n", left + 1);
+        failed = 1;
+      }
+    osao_finalize(empty);
     if (osao_finalize(c) != OSAO_OK) {
       std::fprintf(stderr, "rank %d: osao_finalize after MPI_Finalize failed\n", rank);
       failed = 1;
