@@ -32,6 +32,7 @@ osao_status Run::execute(long long step, double time, const ParticleView& partic
   // A negative step is refused (render's argument check) whatever `every` says.
   if (!due(step) && !(step < 0 && enabled_)) return OSAO_SKIPPED;
   const Busy busy(busy_);
+  say_setup_notes();
   const auto t0 = Clock::now();
   line_started_ = t0;
   ranks_->take_waited_ms();
@@ -374,6 +375,7 @@ void Run::progress(const FrameFacts& facts, const Written& written, const std::s
 
 osao_status Run::finish() {
   if (ended_) return ended_status_;
+  say_setup_notes();
   // Every frame in flight is written before the summary counts them.
   osao_status status = flush();
   ended_ = true;
@@ -430,6 +432,10 @@ void Run::end_at_mpi_finalize(bool gl_thread) {
 
 // ---- messages -----------------------------------------------------------------------------
 
+void Run::say_setup_notes() {
+  for (const std::string& note : std::exchange(setup_notes_, {})) say(OSAO_OK, note);
+}
+
 void Run::report(osao_status status, const std::string& message) {
   last_error_ = message;
   say(status, message);
@@ -437,9 +443,10 @@ void Run::report(osao_status status, const std::string& message) {
 
 // The callback with `status`, and one line in the log on rank 0; warnings about a frame that
 // was written all the same come with OSAO_OK and leave last_error alone.
+// With `log none` a host's callback alone has them (fix osao prints them with its name).
 void Run::say(osao_status status, const std::string& message) {
   if (error_sink_) error_sink_(status, message.c_str(), error_user_);
-  if (ranks_->rank() != 0) return;
+  if (ranks_->rank() != 0 || (error_sink_ && !log_)) return;
   FILE* out = log_ ? log_ : stderr;
   FileSizeSignalHeld held;  // a log past RLIMIT_FSIZE is a failed write, not the process's end
   std::fprintf(out, "osao: %s\n", message.c_str());

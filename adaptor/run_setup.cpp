@@ -114,8 +114,10 @@ void Run::start(const char* deck_file, const char* deck_text, bool have_place) {
   const std::string too_much = ranks_->renders() ? memory_problem(s, views_.size(), s.queue) : "";
   ranks_->settle("memory", too_much.empty() ? OSAO_OK : OSAO_ERROR_ARGUMENT, too_much);
   open_outputs();
-  if (stream_ && !stream_->movie_note().empty()) say(OSAO_OK, stream_->movie_note());
-  if (stream_ && !stream_->earlier_note().empty()) say(OSAO_OK, stream_->earlier_note());
+  // Said at the first step (or the end), when the host's callbacks are set (fix osao: with the
+  // fix's name, in log.lammps), not during set-up, where they could only go to stderr.
+  if (stream_ && !stream_->movie_note().empty()) setup_notes_.push_back(stream_->movie_note());
+  if (stream_ && !stream_->earlier_note().empty()) setup_notes_.push_back(stream_->earlier_note());
   make_pipeline();
   if (ranks_->rank() != 0) return;
   const auto& ctx = pipeline_->renderer().context();
