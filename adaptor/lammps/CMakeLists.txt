@@ -488,7 +488,7 @@ if(OSAO_BUILD_TESTS)
           "-DEXPECT=${expect}" ${_stream_left} -P ${_t}/run_error.cmake)
       set_tests_properties(lammps_${name} PROPERTIES LABELS lammps TIMEOUT 120)
     endfunction()
-    set(_stream_left "")    # -DSTREAM_LEFT=1: an earlier fix's stream stays (see run_error.cmake)
+    set(_stream_left "")    # -DSTREAM_LEFT=1 would allow a stream to stay (run_error.cmake)
     foreach(case "c_nope|no compute 'nope'" "q|this atom style has no charge"
                  "c_pe[2]|compute pe has a per-atom vector, not columns. no column 2"
                  "speed|not a per-atom quantity; use x y z")
@@ -511,13 +511,16 @@ if(OSAO_BUILD_TESTS)
       "fix osao .viz.: keyword 'label': the format '%s' is not one printf conversion of a number")
     osao_lammps_error(label_variable "fix viz all osao 25 @OUT@/f.*.png label T_{v_nope}"
       "fix osao .viz.: a label shows {v_nope}, but there is no variable nope")
-    # The same pattern in a second fix: refused at its fix line, naming the first (whose stream
-    # stays: LAMMPS ends without finalizing it).
-    set(_stream_left -DSTREAM_LEFT=1)
+    # The same pattern in a second fix: refused at its fix line, naming the first (whose empty
+    # stream is taken back at MPI_Finalize, which LAMMPS's ERROR calls without finalizing it).
     osao_lammps_error(same_pattern
       "fix a all osao 25 @OUT@/f.*.png|fix b all osao 50 @OUT@/f.*.png"
       "fix osao .b.: keyword 'output': the manifest [^ ]*/f.jsonl of the stream [^ ]*/f.[*].png is written by the stream [^ ]*/f.[*].png of process [0-9]+ .osao-lammps., which is still running")
-    set(_stream_left "")
+    # color_by a fix that makes its values at the end of a step but is defined after this fix:
+    # read half made (ave/atom's sums before its division), so refused at the run's set-up.
+    osao_lammps_error(color_by_fix_after
+      "fix viz all osao 10 @OUT@/f.*.png color_by f_avg coolwarm auto|fix avg all ave/atom 1 10 10 vx"
+      "fix osao .viz.: color_by f_avg: fix avg makes its per-atom values at the end of each step, after this fix")
     osao_lammps_error(deck_error
       "fix viz all osao 25 @OUT@/frames/melt.*.png size 320 240 zom 2"
       "fix osao .viz.: unknown keyword 'zom' at the fix line. did you mean 'zoom'")

@@ -113,6 +113,14 @@ void FixOSAO::resolve_scalar(bool at_init)
     if (peratom && nevery % f->peratom_freq != 0)
       fail(what + "fix " + scalar_id + " has per-atom values every " +
            std::to_string(f->peratom_freq) + " steps; render at a multiple of that");
+    // Fixes end their steps in the order they were defined: one that makes its values then
+    // (ave/atom divides its sums) but comes after this fix would be read half made.
+    if (peratom && (modify->fmask[scalar_index] & FixConst::END_OF_STEP) &&
+        scalar_index > modify->find_fix(id))
+      fail(what + "fix " + scalar_id +
+           " makes its per-atom values at the end of each step, after this fix, which is "
+           "defined before it: the frames would show them half made; define fix " +
+           scalar_id + " before this fix");
   }
   if (!peratom) fail(what + noun + " " + scalar_id + " has no per-atom values");
   if (scalar_column == 0 && columns > 0)

@@ -39,8 +39,8 @@ if(NOT log MATCHES "ERROR: ${EXPECT}")
   message(FATAL_ERROR "log.lammps lacks the ERROR:\n${log}")
 endif()
 # A stream that drew nothing leaves nothing (an error at the run's set-up, once after
-# osao_initialize, left its empty manifest, list, page and lock): STREAM_LEFT=1 where an earlier
-# fix's stream stays, as LAMMPS ends without its destructor.
+# osao_initialize, left its empty manifest, list, page and lock; LAMMPS's ERROR ends without the
+# fixes' destructors, and MPI_Finalize closes every open stream). STREAM_LEFT=1: allowed to stay.
 file(GLOB_RECURSE left LIST_DIRECTORIES false RELATIVE ${OUT}
   ${OUT}/*.jsonl ${OUT}/*.lock ${OUT}/viewer.html ${OUT}/streams.txt)
 if(left AND NOT STREAM_LEFT)
