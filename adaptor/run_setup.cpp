@@ -125,10 +125,15 @@ void Run::start(const char* deck_file, const char* deck_text, bool have_place) {
   if (views_.size() > 1) to += " (" + std::to_string(views_.size()) + " views)";
   if (!s.movie.empty()) to += std::string(s.write_images ? " and " : "") + "the movie " + s.movie;
   const NodeRenderers* drawn_by = ranks_->renderers();
+  const int drawing = drawn_by ? drawn_by->rendering_ranks() : 0;
   const std::string ranks =
-      drawn_by ? "; " + std::to_string(drawn_by->rendering_ranks()) + " of the ranks draw" : "";
-  log_line("rendering every " + std::to_string(s.every) + " steps to " + to + " (" +
-           ctx.renderer() + ", " + ctx.platform() + ranks + ")");
+      drawn_by ? "; " + std::to_string(drawing) + " of the ranks draw" + (drawing == 1 ? "s" : "")
+               : "";
+  const std::string when = s.caller_schedule ? "the steps the caller hands over"
+                           : s.every == 1    ? "every step"
+                                             : "every " + std::to_string(s.every) + " steps";
+  log_line("rendering " + when + " to " + to + " (" + ctx.renderer() + ", " + ctx.platform() +
+           ranks + ")");
   for (const std::string& note : s.notes) log_line(note);
   const std::string hint = pipeline_->renderer().speed_hint();
   if (!hint.empty()) log_line("hint: " + hint);

@@ -430,8 +430,8 @@ renderer_said() {  # dir expected-renderer env...
     "pair_coeff 1 1 1.0 1.0 2.5" "fix viz all osao 1 $dir/f.*.png size 64 48 log $dir/osao.log" \
     "run 0" >"$dir/in.lj"
   (cd "$dir" && "$@" timeout "$(limit 60)" "$lammps" -in in.lj -log none -screen none) || return 1
-  # "osao: rendering every 1 steps to ... (GL_RENDERER, EGL device D of N)"
-  on=$(sed -n 's/.*rendering every [0-9]* steps to [^(]* (\(.*\))$/\1/p' "$dir/osao.log" | head -1)
+  # "osao: rendering the steps the caller hands over to ... (GL_RENDERER, EGL device D of N)"
+  on=$(sed -n 's/.*rendering [^(]* to [^(]* (\(.*\))$/\1/p' "$dir/osao.log" | head -1)
   echo "ON: ${on:-osao.log names no renderer}"
   [[ $on == "$expect"* ]] || { echo "gpu.sh: osao drew on '$on', not on '$expect'" >&2; return 1; }
 }
