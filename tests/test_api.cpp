@@ -236,6 +236,10 @@ TEST(Api, UnwritableOutputIsAnErrorAtInitialize) {
   EXPECT_NE(std::string(osao_last_error(nullptr)).find("cannot create the output directory"),
             std::string::npos)
       << osao_last_error(nullptr);
+  // A file is named as one (it was "not a regular file").
+  EXPECT_NE(std::string(osao_last_error(nullptr)).find("it is a regular file, not a directory"),
+            std::string::npos)
+      << osao_last_error(nullptr);
 }
 
 TEST(Api, FailedFramesAreSkippedUnderWarnAndReturnedUnderAbort) {
