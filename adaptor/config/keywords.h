@@ -6,6 +6,7 @@
 #include <cctype>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <functional>
 #include <map>
@@ -158,11 +159,11 @@ class Cursor {
   const std::string& where() const { return tokens_[last_].where; }
 
  private:
+  // A limit as a person writes it: 0.5, 1000, 1e-09, 1e+30 (not thirty digits).
   static std::string trim(double v) {
-    std::string s = std::to_string(v);
-    s.erase(s.find_last_not_of('0') + 1);
-    if (!s.empty() && s.back() == '.') s.pop_back();
-    return s;
+    char text[32];
+    std::snprintf(text, sizeof text, "%.6g", v);
+    return text;
   }
   const std::vector<Token>& tokens_;
   size_t i_ = 0, last_ = 0, keyword_at_ = 0;
