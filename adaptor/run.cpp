@@ -216,22 +216,33 @@ void Run::hand_over(size_t k, FrameImage* image, FrameFacts& facts, const std::s
 }
 
 // The transparent spheres of view k over its opaque picture (composited under MPI: every rank
-// tests its spheres against rank 0's depth, and their sums meet on rank 0), before the samples
-// are resolved (collective over the compositing ranks). False, the failure kept for
-// settle_transparency, when a rank's pass failed.
+// tests its spheres against rank 0's depth, their depths are combined on every rank, and their
+// sums meet on rank 0), before the samples are resolved (collective over the compositing
+// ranks). False, the failure kept for settle_transparency, when a rank's pass failed.
 bool Run::add_transparent(size_t k, FrameImage& image, FrameFacts& facts) {
   MpiCollectives* mpi = ranks_->compositor();  // the ranks that composite
   if (mpi) mpi->broadcast_depth(image.depth);
-  const Attempt summed = attempt(Blame::driver, 0, [&] {
-    pipeline_->transparent_sums(views_[k].view, image.depth, transparent_sums_);
-  });
-  // Agreed among the compositing ranks, as the compositing itself.
-  osao_status status = summed.status;
-  std::string why = summed.why;
-  if (mpi ? !mpi->agree(status == OSAO_OK, status, why) : status != OSAO_OK) {
-    transparent_failure_ = {status == OSAO_OK ? OSAO_ERROR_MPI : status, why};
+  // Each pass agreed among the compositing ranks (as the compositing itself) before the
+  // collective that follows it.
+  const auto pass = [&](const auto& work) {
+    const Attempt done = attempt(Blame::driver, 0, work);
+    osao_status status = done.status;
+    std::string why = done.why;
+    if (mpi ? !mpi->agree(status == OSAO_OK, status, why) : status != OSAO_OK) {
+      transparent_failure_ = {status == OSAO_OK ? OSAO_ERROR_MPI : status, why};
+      return false;
+    }
+    return true;
+  };
+  const ViewSettings& view = views_[k].view;
+  if (!pass([&] { pipeline_->transparent_depths(view, image.depth, transparent_depths_); }))
     return false;
-  }
+  // Every fragment is weighed by its pixel's depths over all ranks: the same weights on any.
+  if (mpi) mpi->combine_depths(transparent_depths_.planes);
+  if (!pass([&] {
+        pipeline_->transparent_sums(view, image.depth, transparent_depths_, transparent_sums_);
+      }))
+    return false;
   if (mpi) mpi->sum_onto_root(transparent_sums_.planes);
   if (!mpi || mpi->rank == 0) blend_transparent(transparent_sums_, image);
   facts.draw_ms += pipeline_->transparent_ms();

@@ -121,6 +121,7 @@ class Run {
   size_t movie_view_ = 0;         // which of views_ the movie shows
   std::unique_ptr<FramePipeline> pipeline_;
   std::unique_ptr<Annotations> annotations_;  // labels, legend, scale bar
+  TransparentDepths transparent_depths_;      // a view's, reused
   TransparentSums transparent_sums_;          // a view's, reused
   Failure transparent_failure_{OSAO_OK, ""};  // add_transparent's, until settle_transparency
   std::unique_ptr<ImageStream> stream_;       // rank 0

@@ -100,8 +100,9 @@ void set_contact_grid(const Program& p, const ContactGrid& g, float range) {
   glProgramUniform1f(id, p.uniform("contact_fade"), kContactFade);
 }
 
-ShadeProgram::ShadeProgram(AoMode ao, bool ellipsoids, bool bonds, bool transparent,
+ShadeProgram::ShadeProgram(AoMode ao, bool ellipsoids, bool bonds, ShadePass pass,
                            ContactSource contact) {
+  const bool transparent = pass != ShadePass::opaque;
   static const char* const kDefines[kAoModes] = {"AO_OFF", "AO_FRAGMENT", "AO_VERTEX",
                                                  "AO_FRAGMENT_CONES", "AO_VERTEX_CONES"};
   std::vector<std::string> defines = {kDefines[int(ao)]};
@@ -120,8 +121,8 @@ ShadeProgram::ShadeProgram(AoMode ao, bool ellipsoids, bool bonds, bool transpar
       return std::string(name) + " " + std::to_string(v);
     };
     defines.insert(defines.end(), {"TRANSPARENT", constant("kWeightUnit", kWeightUnit),
-                                   constant("kWeightFalloff", kWeightFalloff),
                                    constant("kRevealUnit", kRevealUnit)});
+    if (pass == ShadePass::depths) defines.push_back("DEPTHS");
   }
   program_ =
       Program({{GL_VERTEX_SHADER, !transparent ? std::vector<std::string>{"fullscreen.vert"}
@@ -130,11 +131,12 @@ ShadeProgram::ShadeProgram(AoMode ao, bool ellipsoids, bool bonds, bool transpar
                {GL_FRAGMENT_SHADER, files}},
               defines);
   picture_height_ = program_.uniform("picture_height");
-  weight_depth_ = program_.uniform("weight_depth");
   contact_strength_ = program_.uniform("contact_strength");
   contact_share_ = program_.uniform("contact_share");
   if (transparent)
     glProgramUniform1i(program_.get(), program_.uniform("opaque_depth"), GLint(kOpaqueDepthUnit));
+  if (pass == ShadePass::sums)
+    glProgramUniform1i(program_.get(), program_.uniform("depths"), GLint(kTransparentDepthsUnit));
   ray_ = RayLocations(program_);
   lights_ = LightLocations(program_);
   ao_gain_ = program_.uniform("ao_gain");
@@ -163,9 +165,8 @@ void ShadeProgram::set_contact(float strength, float share) {
   glProgramUniform1f(program_.get(), contact_share_, share);
 }
 
-void ShadeProgram::set_weights(int height, double near, double far) {
+void ShadeProgram::set_picture_height(int height) {
   glProgramUniform1i(program_.get(), picture_height_, height);
-  glProgramUniform2f(program_.get(), weight_depth_, float(near), float(1 / (far - near)));
 }
 
 SphereAoProgram::SphereAoProgram()

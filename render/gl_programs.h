@@ -18,6 +18,7 @@ namespace osao {
 
 // Texture units and the AO block's binding, as the programs are told at construction.
 constexpr GLuint kDensityUnit = 0, kIdsUnit = 1, kOpaqueDepthUnit = 2, kAoBlockBinding = 0;
+constexpr GLuint kTransparentDepthsUnit = 3;
 
 // The pixel's ray (impostor.glsl) and the quads' projection (sphere.vert, ellipsoid.vert).
 struct RayUniforms {
@@ -70,23 +71,25 @@ class VisibilityProgram {
 };
 
 // The second: one triangle over the picture, each pixel's particle shaded once (shade.frag),
-// for one AO mode, with or without the code of ellipsoids and of bonds. `transparent`: instead,
-// sphere.vert's quads of the transparent spheres (`bonds`: bond.vert's of their half bonds),
-// each fragment shaded into the sums of transparency.h (image unit 0) over the opaque picture's
-// depth (texture unit kOpaqueDepthUnit).
+// for one AO mode, with or without the code of ellipsoids and of bonds. A transparent pass:
+// instead, sphere.vert's quads of the transparent spheres (`bonds`: bond.vert's of their half
+// bonds) over the opaque picture's depth (texture unit kOpaqueDepthUnit), each fragment into
+// transparency.h's depths (image unit 0; `depths`), or shaded into its sums (image unit 0) with
+// weights from the depths (texture unit kTransparentDepthsUnit; `sums`).
+enum class ShadePass { opaque, depths, sums };
 class ShadeProgram {
  public:
   ShadeProgram() = default;
   // `contact`: where vertex_cones' contact term finds the spheres' neighbours (buffers 9 to 13).
-  ShadeProgram(AoMode ao, bool ellipsoids, bool bonds, bool transparent = false,
+  ShadeProgram(AoMode ao, bool ellipsoids, bool bonds, ShadePass pass = ShadePass::opaque,
                ContactSource contact = ContactSource::none);
   bool built() const { return program_.get() != 0; }
   void set_ray(const RayUniforms& ray) { ray_.set(program_, ray); }
   void set_lights(const Lights& lights);
   // `shade`: RenderStyle::shade; view_to_texture: view space to the volume's texture coordinate
   void set_view(const glm::mat4& view_to_world, const glm::mat4& view_to_texture, int shade);
-  // The transparent program's: the picture's height, and the depths its weights run over.
-  void set_weights(int height, double near, double far);
+  // The transparent programs': the picture's height (the opaque depth's rows run top down).
+  void set_picture_height(int height);
   // The contact term's exponent (RenderStyle::contact_strength) and the share of it the cones
   // took.
   void set_contact(float strength, float share);
@@ -98,7 +101,7 @@ class ShadeProgram {
   RayLocations ray_;
   LightLocations lights_;
   GLint ao_gain_ = -1, view_to_world_ = -1, view_to_texture_ = -1, shade_ = -1;
-  GLint picture_height_ = -1, weight_depth_ = -1, contact_strength_ = -1, contact_share_ = -1;
+  GLint picture_height_ = -1, contact_strength_ = -1, contact_share_ = -1;
 };
 
 // vertex_cones' per-sphere pass (sphere_ao.comp): six axis factors per sphere.

@@ -485,11 +485,13 @@ WindowRect SphereRenderer::window_rect(const Bounds& bounds, const Camera& camer
 }
 
 // The second: each covered pixel shaded once, over the depth the first left.
-ShadeProgram& SphereRenderer::shade_program(AoMode ao, bool ellipsoids, bool bonds,
-                                            bool transparent, ContactSource contact) {
-  ShadeProgram& program = transparent ? transparent_programs_[bonds][int(ao)]
-                                      : shade_programs_[int(contact)][ellipsoids][bonds][int(ao)];
-  if (!program.built()) program = ShadeProgram(ao, ellipsoids, bonds, transparent, contact);
+ShadeProgram& SphereRenderer::shade_program(AoMode ao, bool ellipsoids, bool bonds, ShadePass pass,
+                                            ContactSource contact) {
+  ShadeProgram& program = pass == ShadePass::depths ? depths_programs_[bonds]
+                          : pass == ShadePass::sums
+                              ? transparent_programs_[bonds][int(ao)]
+                              : shade_programs_[int(contact)][ellipsoids][bonds][int(ao)];
+  if (!program.built()) program = ShadeProgram(ao, ellipsoids, bonds, pass, contact);
   return program;
 }
 
@@ -584,11 +586,16 @@ void SphereRenderer::upload_contacts() {
 void SphereRenderer::make_transparency_targets() {
   if (transparency_width_ == width_ && transparency_height_ == height_) return;
   opaque_depth_ = make_texture(GL_TEXTURE_2D);
+  depths_ = make_texture(GL_TEXTURE_2D_ARRAY);
   sums_ = make_texture(GL_TEXTURE_2D_ARRAY);
   transparent_framebuffer_ = make_framebuffer();
   glTextureStorage2D(opaque_depth_.get(), 1, GL_R32F, width_, height_);
   glTextureParameteri(opaque_depth_.get(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
   glTextureParameteri(opaque_depth_.get(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  glTextureStorage3D(depths_.get(), 1, GL_R32UI, width_, height_, TransparentDepths::kPlanes);
+  // Sampled by the sums pass: an integer texture is complete only with nearest filters.
+  glTextureParameteri(depths_.get(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+  glTextureParameteri(depths_.get(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
   glTextureStorage3D(sums_.get(), 1, GL_R32UI, width_, height_, TransparentSums::kPlanes);
   // The fragments write only the sums (image stores): the framebuffer is a size, no targets.
   glNamedFramebufferParameteri(transparent_framebuffer_.get(), GL_FRAMEBUFFER_DEFAULT_WIDTH,
@@ -602,39 +609,66 @@ void SphereRenderer::make_transparency_targets() {
 // On a software rasterizer the CPU adds the spheres where it would shade them (CpuPasses::plan):
 // llvmpipe runs the program's five image atomics a lane at a time (bench/RESULTS.md,
 // "Transparency"); GL draws the half bonds, and the spheres elsewhere.
-void SphereRenderer::transparent_sums(const Sphere* spheres, size_t count, const BondSet* bonds,
-                                      const Bounds& bounds, const Camera& camera,
-                                      const RenderStyle& style, const std::vector<float>& depth,
-                                      TransparentSums& sums) {
+SphereRenderer::TransparentSplit SphereRenderer::transparent_split(
+    size_t count, const BondSet* bonds, const Bounds& bounds, const Camera& camera,
+    const RenderStyle& style, const std::vector<float>& depth) {
   context_->make_current();
   resize(camera.width, camera.height);
   if (depth.size() != size_t(width_) * height_)
-    throw std::logic_error("transparent_sums: the opaque depth is not the picture's size");
-  const DepthRange range = depth_range(bounds, camera, {});
-  const AoMode ao = volume_.has() ? style.ao : AoMode::off;
-  const AoParams params = ao != AoMode::off ? ao_params(style, volume_.grid()) : AoParams{};
-  const CpuPasses::Plan cpu = cpu_.plan(ao, style, camera, 0, false);
-  const size_t halves = bonds && !bonds->empty() ? bonds->halves.size() : 0;
-  const size_t gl_spheres = cpu.shade ? 0 : count;
+    throw std::logic_error("transparent pass: the opaque depth is not the picture's size");
+  TransparentSplit t;
+  t.range = depth_range(bounds, camera, {});
+  t.ao = volume_.has() ? style.ao : AoMode::off;
+  t.params = t.ao != AoMode::off ? ao_params(style, volume_.grid()) : AoParams{};
+  t.cpu = cpu_.plan(t.ao, style, camera, 0, false);
+  t.halves = bonds && !bonds->empty() ? bonds->halves.size() : 0;
+  t.gl_spheres = t.cpu.shade ? 0 : count;
+  return t;
+}
+
+// The first pass: GL's part, then the CPU's taken into the same planes.
+void SphereRenderer::transparent_depths(const Sphere* spheres, size_t count, const BondSet* bonds,
+                                        const Bounds& bounds, const Camera& camera,
+                                        const RenderStyle& style, const std::vector<float>& depth,
+                                        TransparentDepths& depths) {
+  const TransparentSplit t = transparent_split(count, bonds, bounds, camera, style, depth);
+  depths.clear(width_, height_);
+  if (t.gl_spheres || t.halves)
+    transparent_gl(spheres, t.gl_spheres, bonds, t.cpu.cones, t.range, camera, style, depth,
+                   nullptr, depths.planes);
+  if (t.cpu.shade && count)
+    cpu_.take_transparent_depths(spheres, count, depth.data(), camera, depths);
+}
+
+void SphereRenderer::transparent_sums(const Sphere* spheres, size_t count, const BondSet* bonds,
+                                      const Bounds& bounds, const Camera& camera,
+                                      const RenderStyle& style, const std::vector<float>& depth,
+                                      const TransparentDepths& depths, TransparentSums& sums) {
+  const TransparentSplit t = transparent_split(count, bonds, bounds, camera, style, depth);
+  if (depths.width != width_ || depths.height != height_ ||
+      depths.planes.size() != TransparentDepths::kPlanes * depths.pixels())
+    throw std::logic_error("transparent_sums: the depths are not the picture's size");
   sums.width = width_, sums.height = height_;
   sums.planes.assign(TransparentSums::kPlanes * sums.pixels(), 0);
-  if (gl_spheres || halves)
-    transparent_gl(spheres, gl_spheres, bonds, cpu.cones, range, camera, style, depth, sums);
-  if (cpu.shade && count) {
-    if (ao == AoMode::vertex_cones) cpu_.sphere_ambient(params, spheres, count);
-    cpu_.add_transparent(spheres, count, ao == AoMode::vertex_cones ? &params : nullptr,
-                         depth.data(), range.near, range.far, camera, style, sums);
+  if (t.gl_spheres || t.halves)
+    transparent_gl(spheres, t.gl_spheres, bonds, t.cpu.cones, t.range, camera, style, depth,
+                   &depths, sums.planes);
+  if (t.cpu.shade && count) {
+    if (t.ao == AoMode::vertex_cones) cpu_.sphere_ambient(t.params, spheres, count);
+    cpu_.add_transparent(spheres, count, t.ao == AoMode::vertex_cones ? &t.params : nullptr,
+                         depth.data(), depths, camera, style, sums);
   }
 }
 
-// transparent_sums' GL part: `count` spheres and the half bonds into `sums` (zero).
 void SphereRenderer::transparent_gl(const Sphere* spheres, size_t count, const BondSet* bonds,
                                     bool cpu_cones, DepthRange range, const Camera& camera,
                                     const RenderStyle& style, const std::vector<float>& depth,
-                                    TransparentSums& sums) {
+                                    const TransparentDepths* depths, std::vector<uint32_t>& out) {
   make_transparency_targets();
+  const ShadePass pass = depths ? ShadePass::sums : ShadePass::depths;
   const glm::mat4 projection = camera.projection_matrix(range.near, range.far);
-  const AoMode ao = volume_.has() ? style.ao : AoMode::off;
+  // The depths need no shading: no AO.
+  const AoMode ao = volume_.has() && depths ? style.ao : AoMode::off;
   const AoParams params = ao != AoMode::off ? ao_params(style, volume_.grid()) : AoParams{};
   upload(transparent_spheres_, transparent_capacity_, spheres, count * sizeof(Sphere));
   // The half bonds into the opaque frame's bond buffers (its draw has them already).
@@ -650,14 +684,28 @@ void SphereRenderer::transparent_gl(const Sphere* spheres, size_t count, const B
   glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
   glTextureSubImage2D(opaque_depth_.get(), 0, 0, 0, width_, height_, GL_RED, GL_FLOAT,
                       depth.data());
-  const GLuint zero = 0;
-  glClearTexImage(sums_.get(), 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+  const size_t plane = size_t(width_) * height_;
+  GlTexture& target = depths ? sums_ : depths_;
+  const int planes = depths ? TransparentSums::kPlanes : TransparentDepths::kPlanes;
+  if (depths) {  // the combined depths, to weigh the fragments by
+    glTextureSubImage3D(depths_.get(), 0, 0, 0, 0, width_, height_, TransparentDepths::kPlanes,
+                        GL_RED_INTEGER, GL_UNSIGNED_INT, depths->planes.data());
+    const GLuint zero = 0;
+    glClearTexImage(sums_.get(), 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+  } else {  // no fragment yet: front +infinity, back and optical depth 0
+    const GLuint no_front = TransparentDepths::kNoFront, zero = 0;
+    glClearTexSubImage(depths_.get(), 0, 0, 0, 0, width_, height_, 1, GL_RED_INTEGER,
+                       GL_UNSIGNED_INT, &no_front);
+    glClearTexSubImage(depths_.get(), 0, 0, 0, 1, width_, height_, 2, GL_RED_INTEGER,
+                       GL_UNSIGNED_INT, &zero);
+  }
   glBindFramebuffer(GL_FRAMEBUFFER, transparent_framebuffer_.get());
   glViewport(0, 0, width_, height_);
   glDisable(GL_DEPTH_TEST);
   glDisable(GL_BLEND);
   glBindTextureUnit(kOpaqueDepthUnit, opaque_depth_.get());
-  glBindImageTexture(0, sums_.get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
+  if (depths) glBindTextureUnit(kTransparentDepthsUnit, depths_.get());
+  glBindImageTexture(0, target.get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, transparent_spheres_.get());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, bond_atoms_.get());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, bonds_.get());
@@ -673,11 +721,11 @@ void SphereRenderer::transparent_gl(const Sphere* spheres, size_t count, const B
   for (const bool of_bonds : {false, true}) {
     const size_t n = of_bonds ? halves : count;
     if (!n) continue;
-    ShadeProgram& program = shade_program(ao, false, of_bonds, /*transparent=*/true);
+    ShadeProgram& program = shade_program(ao, false, of_bonds, pass);
     program.set_ray(ray);
     program.set_lights(dump_image_lights(style));
     program.set_view(view_to_world, view_to_texture, int(style.shade));
-    program.set_weights(height_, range.near, range.far);
+    program.set_picture_height(height_);
     program.use();
     // Perspective bonds are boxes: their faces towards the eye only, so that each covered
     // pixel adds a half once (as visibility_pass draws them).
@@ -689,11 +737,11 @@ void SphereRenderer::transparent_gl(const Sphere* spheres, size_t count, const B
   glMemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT);
   glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
   glPixelStorei(GL_PACK_ALIGNMENT, 4);
-  const size_t plane = sums.pixels();
-  for (int k = 0; k < TransparentSums::kPlanes; ++k)  // a plane at a time: GLsizei counts bytes
-    glGetTextureSubImage(sums_.get(), 0, 0, 0, k, width_, height_, 1, GL_RED_INTEGER,
+  out.resize(planes * plane);
+  for (int k = 0; k < planes; ++k)  // a plane at a time: GLsizei counts bytes
+    glGetTextureSubImage(target.get(), 0, 0, 0, k, width_, height_, 1, GL_RED_INTEGER,
                          GL_UNSIGNED_INT, GLsizei(plane * sizeof(uint32_t)),
-                         sums.planes.data() + k * plane);
+                         out.data() + k * plane);
   check_gl("transparent spheres");
 }
 
@@ -715,7 +763,7 @@ void SphereRenderer::shading_pass(AoMode ao, Drawn drawn, ContactSource contact,
       glScissor(rect.x, rect.y, rect.width, rect.height);
     }
     ShadeProgram& program =
-        shade_program(ao, drawn.ellipsoids > 0, drawn.bonds > 0, /*transparent=*/false, contact);
+        shade_program(ao, drawn.ellipsoids > 0, drawn.bonds > 0, ShadePass::opaque, contact);
     program.set_ray(ray);
     if (contact != ContactSource::none) program.set_contact(style.contact_strength, kContactShare);
     if (contact == ContactSource::grid)

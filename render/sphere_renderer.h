@@ -54,12 +54,17 @@ class OSAO_EXPORT SphereRenderer {
 
   // The transparent spheres and half bonds (transparency.h) over a finished opaque picture of
   // this camera, whose view distances are `depth` (FrameImage::depth: rows top down, the
-  // camera's size): their fixed-point sums into `sums`. `bounds` are those the opaque picture
-  // was drawn with (its depth range sets the weights), the volume and the AO those it was
-  // shaded with.
+  // camera's size), in its two passes: their depths into `depths`, then, with the depths of
+  // every rank's (combined: MPI_MIN, MPI_MAX, MPI_SUM by plane), their fixed-point sums into
+  // `sums`. `bounds` are those the opaque picture was drawn with, the volume and the AO those it
+  // was shaded with.
+  void transparent_depths(const Sphere* spheres, size_t count, const BondSet* bonds,
+                          const Bounds& bounds, const Camera& camera, const RenderStyle& style,
+                          const std::vector<float>& depth, TransparentDepths& depths);
   void transparent_sums(const Sphere* spheres, size_t count, const BondSet* bonds,
                         const Bounds& bounds, const Camera& camera, const RenderStyle& style,
-                        const std::vector<float>& depth, TransparentSums& sums);
+                        const std::vector<float>& depth, const TransparentDepths& depths,
+                        TransparentSums& sums);
 
   // Draws as render does, but leaves the picture on the GPU: the pixels are copied into pixel
   // pack buffers behind a fence, and the call returns without waiting for the GPU to finish
@@ -154,8 +159,10 @@ class OSAO_EXPORT SphereRenderer {
                        const Camera& camera, DepthRange depth);
   void shading_pass(AoMode ao, Drawn drawn, ContactSource contact, const WindowRect& rect,
                     const RayUniforms& ray, const Camera& camera, const RenderStyle& style);
-  // The shading program of a frame, built when first asked for (`transparent`: spheres only).
-  ShadeProgram& shade_program(AoMode ao, bool ellipsoids, bool bonds, bool transparent = false,
+  // The shading program of a frame, built when first asked for (a transparent pass: spheres or
+  // half bonds, no ellipsoids).
+  ShadeProgram& shade_program(AoMode ao, bool ellipsoids, bool bonds,
+                              ShadePass pass = ShadePass::opaque,
                               ContactSource contact = ContactSource::none);
   void upload_contacts();  // the CPU's contact lists, for the GL shading pass
   // The grid of the `count` drawn spheres (uploaded) and the other ranks' near them, built on
@@ -164,9 +171,23 @@ class OSAO_EXPORT SphereRenderer {
   void contact_grid(const Sphere* spheres, size_t count, const Bounds& bounds,
                     const RenderStyle& style);
   void make_transparency_targets();
+  // Which of the transparent pass the CPU takes (transparent_depths and _sums split alike).
+  struct TransparentSplit {
+    DepthRange range;
+    AoMode ao;
+    AoParams params;
+    CpuPasses::Plan cpu;
+    size_t gl_spheres, halves;
+  };
+  TransparentSplit transparent_split(size_t count, const BondSet* bonds, const Bounds& bounds,
+                                     const Camera& camera, const RenderStyle& style,
+                                     const std::vector<float>& depth);
+  // A transparent pass's GL part: `count` spheres and the half bonds, into the depths' planes
+  // (`depths` null) or, with the depths, into the sums' (`out`: the planes, overwritten).
   void transparent_gl(const Sphere* spheres, size_t count, const BondSet* bonds, bool cpu_cones,
                       DepthRange range, const Camera& camera, const RenderStyle& style,
-                      const std::vector<float>& depth, TransparentSums& sums);
+                      const std::vector<float>& depth, const TransparentDepths* depths,
+                      std::vector<uint32_t>& out);
   void draw_outline(const std::vector<Segment>& outline, const Camera& camera,
                     const RenderStyle& style, const glm::mat4& projection);
 
@@ -181,7 +202,8 @@ class OSAO_EXPORT SphereRenderer {
   // The second, over the picture: [ContactSource][ellipsoids][bonds][AoMode], built when first
   // used.
   ShadeProgram shade_programs_[3][2][2][kAoModes];
-  ShadeProgram transparent_programs_[2][kAoModes];  // [bonds][AoMode]
+  ShadeProgram transparent_programs_[2][kAoModes];  // [bonds][AoMode]: the sums
+  ShadeProgram depths_programs_[2];                 // [bonds]: the depths, no AO
   SphereAoProgram sphere_ao_program_;
   BoxProgram box_program_;
   GlBuffer ao_block_;  // AoParams, as the programs read them
@@ -218,10 +240,11 @@ class OSAO_EXPORT SphereRenderer {
   std::unique_ptr<ContactGridProgram> contact_grid_program_;  // built when first used
   std::unique_ptr<ContactAxesProgram> contact_axes_program_;
   // Transparent spheres: theirs and their AO factors (capacities in bytes); the opaque depth
-  // they are tested against, their sums (a layer per plane), a framebuffer without attachments.
+  // they are tested against, their depths and sums (a layer per plane), a framebuffer without
+  // attachments.
   GlBuffer transparent_spheres_, transparent_ambient_;
   size_t transparent_capacity_ = 0, transparent_ambient_capacity_ = 0;
-  GlTexture opaque_depth_, sums_;
+  GlTexture opaque_depth_, depths_, sums_;
   GlFramebuffer transparent_framebuffer_;
   int transparency_width_ = 0, transparency_height_ = 0;
   GlFramebuffer framebuffer_;             // colour, ambient factor, depth: the picture

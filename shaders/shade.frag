@@ -143,7 +143,8 @@ vec3 shaded(vec3 base, vec3 n, float ambient) {
 // The transparent spheres (render/transparency.h), or with BONDS their half bonds: drawn as
 // sphere.vert's quads (bond.vert's) over the finished opaque picture, each fragment in front of
 // it shaded here and added, in fixed point, into the pixel's sums: integer additions give the
-// same sums in any order, on any ranks.
+// same sums in any order, on any ranks. With DEPTHS, the first pass: each fragment's distance and
+// optical depth into the pixel's depths (integer min, max and sum), which set the weights.
 #ifdef BONDS
 flat in vec3 a_view, b_view;
 #else
@@ -153,8 +154,22 @@ flat in float radius;
 flat in uint id;
 uniform sampler2D opaque_depth;  // FrameImage::depth: view distance, rows top down
 uniform int picture_height;
-uniform vec2 weight_depth;  // the frame's near distance and 1 / (far - near)
+#ifdef DEPTHS
+layout(r32ui, binding = 0) uniform coherent uimage2DArray depths;
+#else
+// The first pass's depths, combined over the ranks: front, back (float bits), optical depth.
+uniform usampler2DArray depths;
 layout(r32ui, binding = 0) uniform coherent uimage2DArray sums;
+#endif
+
+// transparency.h's ordered_bits: a float as a uint that orders as the floats do.
+uint ordered_bits(float v) {
+  uint b = floatBitsToUint(v);
+  return (b & 0x80000000u) != 0u ? ~b : b | 0x80000000u;
+}
+float from_ordered_bits(uint u) {
+  return uintBitsToFloat((u & 0x80000000u) != 0u ? u & 0x7fffffffu : ~u);
+}
 
 void main() {
   vec3 origin, dir, hit, n;
@@ -168,6 +183,23 @@ void main() {
   float distance = -hit.z;
   if (!(distance < texelFetch(opaque_depth, ivec2(p.x, picture_height - 1 - p.y), 0).r)) discard;
   int i = int((id & 0x3fffffffu) - 1u);
+#ifdef DEPTHS
+#ifdef BONDS
+  int atom;
+  vec3 center, far_end;
+  float bond_radius;
+  uint packed_color;
+  bond_of(i, atom, center, far_end, bond_radius, packed_color);
+  float alpha = unpackUnorm4x8(packed_color).a;
+#else
+  float alpha = unpackUnorm4x8(floatBitsToUint(spheres[5 * i + 4])).a;
+#endif
+  // The nearest and farthest as uint min and max of bits that order as the floats do.
+  uint bits = ordered_bits(distance);
+  imageAtomicMin(depths, ivec3(p, 0), bits);
+  imageAtomicMax(depths, ivec3(p, 1), bits);
+  imageAtomicAdd(depths, ivec3(p, 2), uint(-log2(1.0 - alpha) * kRevealUnit + 0.5));
+#else
 #ifdef BONDS
   // A half bond's occlusion is its atom's (as the opaque pass shades it).
   int atom;
@@ -190,15 +222,22 @@ void main() {
   float ambient = particle_ambient(i, kSphere, center, radius, hit, n, vec3(0.0), mat3(1.0));
 #endif
   uvec3 c = uvec3(shaded(color.rgb, n, ambient) * 255.0 + 0.5);
-  // The weight: nearer fragments count more in the pixel's mean colour (weighted blended OIT).
-  float d = clamp((distance - weight_depth.x) * weight_depth.y, 0.0, 1.0);
-  uint q = uint(color.a * exp2(-kWeightFalloff * d) * kWeightUnit + 0.5);
+  // The product of the (1 - alpha) as a sum of their logarithms (alpha <= 254/255 here).
+  uint own = uint(-log2(1.0 - color.a) * kRevealUnit + 0.5);
+  // The weight (transparency.h's fragment_weight): the light left at this distance by the
+  // pixel's other see-through fragments spread evenly between its front and back.
+  float front = from_ordered_bits(texelFetch(depths, ivec3(p, 0), 0).r);
+  float back = from_ordered_bits(texelFetch(depths, ivec3(p, 1), 0).r);
+  uint total = texelFetch(depths, ivec3(p, 2), 0).r;
+  float x = back > front ? clamp((distance - front) / (back - front), 0.0, 1.0) : 0.0;
+  float others = float(total > own ? total - own : 0u) * (1.0 / kRevealUnit);
+  uint q = uint(color.a * exp2(-others * x) * kWeightUnit + 0.5);
   imageAtomicAdd(sums, ivec3(p, 0), q * c.r);
   imageAtomicAdd(sums, ivec3(p, 1), q * c.g);
   imageAtomicAdd(sums, ivec3(p, 2), q * c.b);
   imageAtomicAdd(sums, ivec3(p, 3), q);
-  // The product of the (1 - alpha) as a sum of their logarithms (alpha <= 254/255 here).
-  imageAtomicAdd(sums, ivec3(p, 4), uint(-log2(1.0 - color.a) * kRevealUnit + 0.5));
+  imageAtomicAdd(sums, ivec3(p, 4), own);
+#endif
 }
 #else
 void main() {

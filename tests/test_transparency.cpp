@@ -177,6 +177,51 @@ TEST(Transparency, TheCpuPassIsTheGlPass) {
   }
 }
 
+// A stack of see-through spheres along the view axis, a diameter apart: the front one type 1
+// (red), the eight behind it type 2 (blue), all at one alpha. The centre pixel must be the
+// sorted blend's ("over", front to back) within a few levels, on the CPU's pass and on GL's:
+// the weights once ran over the frame's whole depth, and ten layers at 0.99 came out a near-even
+// mean of red and blue instead of red.
+void expect_sorted_blend(double alpha, bool gl_only) {
+  Scene stack;
+  stack.xyz.clear(), stack.type.clear();
+  for (int k = 0; k < 9; ++k) {
+    for (const double v : {6.0, 6.0, 10.0 - k}) stack.xyz.push_back(v);
+    stack.type.push_back(k == 0 ? 1 : 2);
+  }
+  const std::string base = "view 0 0 ao off background white color 2 blue radius * 0.5 ";
+  // Each layer's lit colour at the centre pixel, from its opaque picture (the lighting of an
+  // orthographic view depends on the normal alone), and the background.
+  const FrameImage red = picture(stack.only(1), base, nullptr, gl_only);
+  const FrameImage blue = picture(stack.only(2), base, nullptr, gl_only);
+  const std::string deck = base + "opacity * " + std::to_string(alpha);
+  const FrameImage blended = picture(stack, deck, nullptr, gl_only);
+  // The centre pixel: the middle of the pixels the front sphere covers.
+  double sx = 0, sy = 0, n = 0;
+  for (int y = 0; y < red.height; ++y)
+    for (int x = 0; x < red.width; ++x) {
+      const uint8_t* c = &red.rgba[4 * (size_t(y) * red.width + x)];
+      if (c[0] != 255 || c[1] != 255 || c[2] != 255) sx += x, sy += y, n += 1;
+    }
+  ASSERT_GT(n, 20);
+  const size_t at = 4 * (size_t(std::lround(sy / n)) * red.width + size_t(std::lround(sx / n)));
+  for (int k = 0; k < 3; ++k) {
+    double expected = 0, left = 1;  // the light that reaches past the layers in front
+    for (int layer = 0; layer < 9; ++layer) {
+      expected += left * alpha * (layer == 0 ? red : blue).rgba[at + k];
+      left *= 1 - alpha;
+    }
+    expected += left * 255;  // the white background
+    EXPECT_NEAR(blended.rgba[at + k], expected, 3)
+        << "alpha " << alpha << (gl_only ? " GL" : " CPU where it shades") << " channel " << k;
+  }
+}
+
+TEST(Transparency, AStackOfLayersIsTheSortedBlend) {
+  for (const double alpha : {0.99, 0.5, 0.2})
+    for (const bool gl_only : {false, true}) expect_sorted_blend(alpha, gl_only);
+}
+
 TEST(Transparency, PerParticleOpacityIsTheTypes) {
   Scene scene;
   const FrameImage by_type = picture(scene, "opacity 2 0.5");

@@ -517,6 +517,16 @@ void MpiCollectives::broadcast_depth(std::vector<float>& depth) {
               comm_);
 }
 
+void MpiCollectives::combine_depths(std::vector<uint32_t>& planes) {
+  const size_t plane = planes.size() / 3;
+  const MPI_Op ops[3] = {MPI_MIN, MPI_MAX, MPI_SUM};
+  for (int k = 0; k < 3; ++k)
+    for (size_t at = 0; at < plane; at += size_t(1) << 30) {  // MPI counts are int
+      const int n = int(std::min(plane - at, size_t(1) << 30));
+      MPI_Allreduce(MPI_IN_PLACE, planes.data() + k * plane + at, n, MPI_UINT32_T, ops[k], comm_);
+    }
+}
+
 void MpiCollectives::sum_onto_root(std::vector<uint32_t>& sums) {
   for (size_t at = 0; at < sums.size(); at += size_t(1) << 30) {
     const int n = int(std::min(sums.size() - at, size_t(1) << 30));

@@ -515,15 +515,32 @@ void FramePipeline::view_camera(const ViewSettings& view, Camera& camera,
   if (parallel_ || transparent()) style.read_depth = true;  // compositing, transparency need it
 }
 
+void FramePipeline::transparent_depths(const ViewSettings& view, const std::vector<float>& depth,
+                                       TransparentDepths& depths) {
+  const auto t = Clock::now();
+  Camera camera;
+  RenderStyle style;
+  view_camera(view, camera, style);
+  renderer_->transparent_depths(transparent_.data(), transparent_.size(), &transparent_bonds_,
+                                global_, camera, style, depth, depths);
+  transparent_ms_ = ms_since(t);  // the view's first pass: its time starts here
+}
+
 void FramePipeline::transparent_sums(const ViewSettings& view, const std::vector<float>& depth,
-                                     TransparentSums& sums) {
+                                     const TransparentDepths& depths, TransparentSums& sums) {
   const auto t = Clock::now();
   Camera camera;
   RenderStyle style;
   view_camera(view, camera, style);
   renderer_->transparent_sums(transparent_.data(), transparent_.size(), &transparent_bonds_,
-                              global_, camera, style, depth, sums);
-  transparent_ms_ = ms_since(t);
+                              global_, camera, style, depth, depths, sums);
+  transparent_ms_ += ms_since(t);
+}
+
+void FramePipeline::transparent_sums(const ViewSettings& view, const std::vector<float>& depth,
+                                     TransparentSums& sums) {
+  transparent_depths(view, depth, depths_);
+  transparent_sums(view, depth, depths_, sums);
 }
 
 // The picture (null: left on the GPU, `later`).

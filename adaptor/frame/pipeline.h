@@ -111,8 +111,14 @@ class FramePipeline {
   // out of draw's picture, which has the depth they are tested against.
   bool transparent() const { return counts_.transparent > 0; }
   // This rank's transparent spheres seen from `view` in front of `depth`, the view distances of
-  // the finished opaque picture (rank 0's composited one under MPI), as sums. Milliseconds of
-  // the last call in transparent_ms().
+  // the finished opaque picture (rank 0's composited one under MPI), in transparency.h's two
+  // passes: their depths, then with the depths of every rank's (combined by the caller), their
+  // sums. Milliseconds of the last view's two in transparent_ms().
+  void transparent_depths(const ViewSettings& view, const std::vector<float>& depth,
+                          TransparentDepths& depths);
+  void transparent_sums(const ViewSettings& view, const std::vector<float>& depth,
+                        const TransparentDepths& depths, TransparentSums& sums);
+  // Both, for one process (no other rank's depths to combine).
   void transparent_sums(const ViewSettings& view, const std::vector<float>& depth,
                         TransparentSums& sums);
   double transparent_ms() const { return transparent_ms_; }
@@ -159,6 +165,7 @@ class FramePipeline {
   float max_radius_ = 0;
   BondSet transparent_bonds_;  // the half bonds at them, out of bonds_
   double transparent_ms_ = 0;
+  TransparentDepths depths_;           // the one-process transparent_sums', reused
   std::vector<Ellipsoid> ellipsoids_;  // particles with a shape (pack_ellipsoids)
   BondSet bonds_;                      // half bonds (pack_bonds), with `bond` on
   DensityVolume volume_;

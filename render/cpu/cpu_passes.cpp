@@ -108,14 +108,23 @@ void CpuPasses::shade(const Sphere* spheres, size_t count, const AoParams* ao, i
   shade_on_cpu(in, camera, style, dump_image_lights(style), out);
 }
 
+void CpuPasses::take_transparent_depths(const Sphere* spheres, size_t count,
+                                        const float* opaque_depth, const Camera& camera,
+                                        TransparentDepths& depths) const {
+  TransparentInput in;
+  in.spheres = spheres, in.count = count;
+  in.opaque_depth = opaque_depth;
+  transparent_depths_on_cpu(in, camera, depths);
+}
+
 void CpuPasses::add_transparent(const Sphere* spheres, size_t count, const AoParams* ao,
-                                const float* opaque_depth, double near, double far,
+                                const float* opaque_depth, const TransparentDepths& depths,
                                 const Camera& camera, const RenderStyle& style,
                                 TransparentSums& sums) const {
   TransparentInput in;
   in.spheres = spheres, in.count = count;
   if (ao) in.sphere_ambient = ambient_.data(), in.ao = *ao;
-  in.opaque_depth = opaque_depth, in.near = near, in.far = far;
+  in.opaque_depth = opaque_depth, in.depths = depths.planes.data();
   transparent_on_cpu(in, camera, style, dump_image_lights(style), sums);
 }
 

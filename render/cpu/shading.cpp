@@ -225,10 +225,11 @@ struct Fragments {
   size_t at[kBlock];  // the pixel, in the sums' planes
 };
 
-// The gathered fragments of sphere k shaded and added into the sums' planes.
+// The gathered fragments of sphere k shaded and added into the sums' planes, weighed by the
+// pixels' depths.
 void add_fragments(const TransparentInput& in, const Frame& f, const RenderStyle& style,
-                   const Lights& L, size_t k, Fragments& g, uint32_t* const planes[], Block& b) {
-  if (g.n == 0) return;
+                   const Lights& L, size_t k, const Fragments& g, uint32_t* const planes[],
+                   size_t plane, Block& b) {
   const Sphere& s = in.spheres[k];
   const int m = g.n;
   for (int i = 0; i < m; ++i) {
@@ -240,28 +241,39 @@ void add_fragments(const TransparentInput& in, const Frame& f, const RenderStyle
   }
   lit_surface(f, style, L, in.sphere_ambient != nullptr, nullptr, in.ao, nullptr, 1, m, b);
   const float alpha = byte_of(s.rgba, 3);
-  const uint32_t reveal = uint32_t(-std::log2(1.0f - alpha) * float(kRevealUnit) + 0.5f);
-  const float scale = float(1 / (in.far - in.near));
+  const uint32_t own = optical_depth(alpha);
+  const uint32_t* front = in.depths;
   for (int i = 0; i < m; ++i) {
-    const float d = std::min(std::max((g.distance[i] - float(in.near)) * scale, 0.0f), 1.0f);
-    const uint32_t q =
-        uint32_t(alpha * std::exp2(-float(kWeightFalloff) * d) * float(kWeightUnit) + 0.5f);
     const size_t at = g.at[i];
+    const uint32_t q = fragment_weight(alpha, own, g.distance[i], from_ordered_bits(front[at]),
+                                       from_ordered_bits(front[plane + at]), front[2 * plane + at]);
     for (int c = 0; c < 3; ++c) planes[c][at] += q * ((b.rgba[i] >> (8 * c)) & 0xff);
     planes[3][at] += q;
-    planes[4][at] += reveal;
+    planes[4][at] += own;
   }
-  g.n = 0;
 }
 
-}  // namespace
+// The gathered fragments of sphere k taken into the depths' planes, as the DEPTHS program does.
+void take_depths(const TransparentInput& in, size_t k, const Fragments& g, uint32_t* planes,
+                 size_t plane) {
+  const uint32_t own = optical_depth(byte_of(in.spheres[k].rgba, 3));
+  for (int i = 0; i < g.n; ++i) {
+    const size_t at = g.at[i];
+    const uint32_t bits = ordered_bits(g.distance[i]);
+    planes[at] = std::min(planes[at], bits);
+    planes[plane + at] = std::max(planes[plane + at], bits);
+    planes[2 * plane + at] += own;
+  }
+}
 
-void transparent_on_cpu(const TransparentInput& in, const Camera& camera, const RenderStyle& style,
-                        const Lights& lights, TransparentSums& sums) {
+// Each sphere's fragments in front of the opaque picture, gathered a block at a time and handed
+// to flush(k, fragments, block) on the thread whose band of rows they are in (no pixel is
+// shared): the same fragments for both passes.
+template <typename Flush>
+void each_fragment(const TransparentInput& in, const Camera& camera, const Frame& f,
+                   const Flush& flush) {
   const int W = camera.width, H = camera.height;
-  const Frame f = frame_of(camera, style);
   const glm::mat4 view = camera.view_matrix();
-  const size_t plane = sums.pixels();
   // The farthest opaque depth of each tile of kTile x kTile pixels (GL's rows): a sphere whose
   // nearest point lies beyond it over every tile it reaches shows nowhere, and is skipped whole.
   constexpr int kTile = 16;
@@ -303,8 +315,6 @@ void transparent_on_cpu(const TransparentInput& in, const Camera& camera, const 
         }
     if (!shows) e.x1 = e.x0;
   }
-  uint32_t* planes[TransparentSums::kPlanes];
-  for (int p = 0; p < TransparentSums::kPlanes; ++p) planes[p] = sums.planes.data() + p * plane;
   // Threads take interleaved bands of kBand rows (no sum is shared; a cluster of see-through
   // spheres in one part of the picture still keeps every thread busy).
   constexpr int kBand = 8;
@@ -328,12 +338,34 @@ void transparent_on_cpu(const TransparentInput& in, const Camera& camera, const 
           if (!(h >= 0 && distance < behind[x])) continue;
           b.px[g.n] = pixel_x(f, x), b.py[g.n] = pixel_y(f, gy);
           g.distance[g.n] = distance, g.at[g.n] = size_t(gy) * W + x;
-          if (++g.n == kBlock) add_fragments(in, f, style, lights, k, g, planes, b);
+          if (++g.n == kBlock) flush(k, g, b), g.n = 0;
         }
       }
-      add_fragments(in, f, style, lights, k, g, planes, b);
+      if (g.n) flush(k, g, b), g.n = 0;
     }
   }
+}
+
+}  // namespace
+
+void transparent_depths_on_cpu(const TransparentInput& in, const Camera& camera,
+                               TransparentDepths& depths) {
+  const Frame f = frame_of(camera, RenderStyle{});
+  const size_t plane = depths.pixels();
+  each_fragment(in, camera, f, [&](size_t k, const Fragments& g, Block&) {
+    take_depths(in, k, g, depths.planes.data(), plane);
+  });
+}
+
+void transparent_on_cpu(const TransparentInput& in, const Camera& camera, const RenderStyle& style,
+                        const Lights& lights, TransparentSums& sums) {
+  const Frame f = frame_of(camera, style);
+  const size_t plane = sums.pixels();
+  uint32_t* planes[TransparentSums::kPlanes];
+  for (int p = 0; p < TransparentSums::kPlanes; ++p) planes[p] = sums.planes.data() + p * plane;
+  each_fragment(in, camera, f, [&](size_t k, Fragments& g, Block& b) {
+    add_fragments(in, f, style, lights, k, g, planes, plane, b);
+  });
 }
 
 void shade_on_cpu(const ShadingInput& in, const Camera& camera, const RenderStyle& style,

@@ -54,8 +54,13 @@ struct TransparentInput {
   const uint32_t* sphere_ambient = nullptr;
   AoParams ao{};
   const float* opaque_depth = nullptr;  // FrameImage::depth of the opaque picture, rows top down
-  double near = 0, far = 1;             // the depth range the weights run over
+  // The sums pass's: the planes of the depths pass (TransparentDepths), combined over the ranks.
+  const uint32_t* depths = nullptr;
 };
+// The first pass of the same fragments: each taken into `depths` (its planes sized to the camera:
+// nearest, farthest, optical depth), as the DEPTHS program takes them.
+void transparent_depths_on_cpu(const TransparentInput& in, const Camera& camera,
+                               TransparentDepths& depths);
 void transparent_on_cpu(const TransparentInput& in, const Camera& camera, const RenderStyle& style,
                         const Lights& lights, TransparentSums& sums);
 
