@@ -216,8 +216,8 @@ void Run::hand_over(size_t k, FrameImage* image, FrameFacts& facts, const std::s
 }
 
 // The transparent spheres of view k over its opaque picture (composited under MPI: every rank
-// tests its spheres against rank 0's depth, their depths are combined on every rank, and their
-// sums meet on rank 0), before the samples are resolved (collective over the compositing
+// tests its spheres against rank 0's depth, their span and layers are combined on every rank,
+// and their sums meet on rank 0), before the samples are resolved (collective over the compositing
 // ranks). False, the failure kept for settle_transparency, when a rank's pass failed.
 bool Run::add_transparent(size_t k, FrameImage& image, FrameFacts& facts) {
   MpiCollectives* mpi = ranks_->compositor();  // the ranks that composite
@@ -235,10 +235,13 @@ bool Run::add_transparent(size_t k, FrameImage& image, FrameFacts& facts) {
     return true;
   };
   const ViewSettings& view = views_[k].view;
-  if (!pass([&] { pipeline_->transparent_depths(view, image.depth, transparent_depths_); }))
-    return false;
   // Every fragment is weighed by its pixel's depths over all ranks: the same weights on any.
-  if (mpi) mpi->combine_depths(transparent_depths_.planes);
+  for (const DepthsPass depths : {DepthsPass::span, DepthsPass::layers}) {
+    if (!pass(
+            [&] { pipeline_->transparent_depths(depths, view, image.depth, transparent_depths_); }))
+      return false;
+    if (mpi) mpi->combine_depths(depths, transparent_depths_.planes);
+  }
   if (!pass([&] {
         pipeline_->transparent_sums(view, image.depth, transparent_depths_, transparent_sums_);
       }))

@@ -121,8 +121,10 @@ ShadeProgram::ShadeProgram(AoMode ao, bool ellipsoids, bool bonds, ShadePass pas
       return std::string(name) + " " + std::to_string(v);
     };
     defines.insert(defines.end(), {"TRANSPARENT", constant("kWeightUnit", kWeightUnit),
-                                   constant("kRevealUnit", kRevealUnit)});
-    if (pass == ShadePass::depths) defines.push_back("DEPTHS");
+                                   constant("kRevealUnit", kRevealUnit),
+                                   "kLayerBins " + std::to_string(kLayerBins)});
+    if (pass == ShadePass::span) defines.push_back("SPAN");
+    if (pass == ShadePass::layers) defines.push_back("LAYERS");
   }
   program_ =
       Program({{GL_VERTEX_SHADER, !transparent ? std::vector<std::string>{"fullscreen.vert"}

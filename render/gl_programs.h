@@ -74,9 +74,9 @@ class VisibilityProgram {
 // for one AO mode, with or without the code of ellipsoids and of bonds. A transparent pass:
 // instead, sphere.vert's quads of the transparent spheres (`bonds`: bond.vert's of their half
 // bonds) over the opaque picture's depth (texture unit kOpaqueDepthUnit), each fragment into
-// transparency.h's depths (image unit 0; `depths`), or shaded into its sums (image unit 0) with
-// weights from the depths (texture unit kTransparentDepthsUnit; `sums`).
-enum class ShadePass { opaque, depths, sums };
+// transparency.h's depths (image unit 0; `span`, `layers`), or shaded into its sums (image unit
+// 0) with weights from the depths (texture unit kTransparentDepthsUnit; `sums`).
+enum class ShadePass { opaque, span, layers, sums };
 class ShadeProgram {
  public:
   ShadeProgram() = default;

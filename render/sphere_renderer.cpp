@@ -487,7 +487,8 @@ WindowRect SphereRenderer::window_rect(const Bounds& bounds, const Camera& camer
 // The second: each covered pixel shaded once, over the depth the first left.
 ShadeProgram& SphereRenderer::shade_program(AoMode ao, bool ellipsoids, bool bonds, ShadePass pass,
                                             ContactSource contact) {
-  ShadeProgram& program = pass == ShadePass::depths ? depths_programs_[bonds]
+  ShadeProgram& program = pass == ShadePass::span     ? depths_programs_[0][bonds]
+                          : pass == ShadePass::layers ? depths_programs_[1][bonds]
                           : pass == ShadePass::sums
                               ? transparent_programs_[bonds][int(ao)]
                               : shade_programs_[int(contact)][ellipsoids][bonds][int(ao)];
@@ -626,18 +627,31 @@ SphereRenderer::TransparentSplit SphereRenderer::transparent_split(
   return t;
 }
 
-// The first pass: GL's part, then the CPU's taken into the same planes.
-void SphereRenderer::transparent_depths(const Sphere* spheres, size_t count, const BondSet* bonds,
-                                        const Bounds& bounds, const Camera& camera,
-                                        const RenderStyle& style, const std::vector<float>& depth,
+// The first two passes: GL's part, then the CPU's taken into the same planes.
+void SphereRenderer::transparent_depths(DepthsPass pass, const Sphere* spheres, size_t count,
+                                        const BondSet* bonds, const Bounds& bounds,
+                                        const Camera& camera, const RenderStyle& style,
+                                        const std::vector<float>& depth,
                                         TransparentDepths& depths) {
   const TransparentSplit t = transparent_split(count, bonds, bounds, camera, style, depth);
-  depths.clear(width_, height_);
+  if (pass == DepthsPass::span) {
+    depths.clear(width_, height_);
+  } else {
+    check_depths(depths);
+    std::fill(depths.planes.begin() + 2 * depths.pixels(), depths.planes.end(), 0);
+  }
   if (t.gl_spheres || t.halves)
     transparent_gl(spheres, t.gl_spheres, bonds, t.cpu.cones, t.range, camera, style, depth,
-                   nullptr, depths.planes);
+                   pass == DepthsPass::span ? ShadePass::span : ShadePass::layers, depths,
+                   depths.planes);
   if (t.cpu.shade && count)
-    cpu_.take_transparent_depths(spheres, count, depth.data(), camera, depths);
+    cpu_.take_transparent_depths(pass, spheres, count, depth.data(), camera, depths);
+}
+
+void SphereRenderer::check_depths(const TransparentDepths& depths) const {
+  if (depths.width != width_ || depths.height != height_ ||
+      depths.planes.size() != TransparentDepths::kPlanes * depths.pixels())
+    throw std::logic_error("transparent pass: the depths are not the picture's size");
 }
 
 void SphereRenderer::transparent_sums(const Sphere* spheres, size_t count, const BondSet* bonds,
@@ -645,14 +659,12 @@ void SphereRenderer::transparent_sums(const Sphere* spheres, size_t count, const
                                       const RenderStyle& style, const std::vector<float>& depth,
                                       const TransparentDepths& depths, TransparentSums& sums) {
   const TransparentSplit t = transparent_split(count, bonds, bounds, camera, style, depth);
-  if (depths.width != width_ || depths.height != height_ ||
-      depths.planes.size() != TransparentDepths::kPlanes * depths.pixels())
-    throw std::logic_error("transparent_sums: the depths are not the picture's size");
+  check_depths(depths);
   sums.width = width_, sums.height = height_;
   sums.planes.assign(TransparentSums::kPlanes * sums.pixels(), 0);
   if (t.gl_spheres || t.halves)
     transparent_gl(spheres, t.gl_spheres, bonds, t.cpu.cones, t.range, camera, style, depth,
-                   &depths, sums.planes);
+                   ShadePass::sums, depths, sums.planes);
   if (t.cpu.shade && count) {
     if (t.ao == AoMode::vertex_cones) cpu_.sphere_ambient(t.params, spheres, count);
     cpu_.add_transparent(spheres, count, t.ao == AoMode::vertex_cones ? &t.params : nullptr,
@@ -663,12 +675,13 @@ void SphereRenderer::transparent_sums(const Sphere* spheres, size_t count, const
 void SphereRenderer::transparent_gl(const Sphere* spheres, size_t count, const BondSet* bonds,
                                     bool cpu_cones, DepthRange range, const Camera& camera,
                                     const RenderStyle& style, const std::vector<float>& depth,
-                                    const TransparentDepths* depths, std::vector<uint32_t>& out) {
+                                    ShadePass pass, const TransparentDepths& depths,
+                                    std::vector<uint32_t>& out) {
   make_transparency_targets();
-  const ShadePass pass = depths ? ShadePass::sums : ShadePass::depths;
+  const bool sums = pass == ShadePass::sums;
   const glm::mat4 projection = camera.projection_matrix(range.near, range.far);
   // The depths need no shading: no AO.
-  const AoMode ao = volume_.has() && depths ? style.ao : AoMode::off;
+  const AoMode ao = volume_.has() && sums ? style.ao : AoMode::off;
   const AoParams params = ao != AoMode::off ? ao_params(style, volume_.grid()) : AoParams{};
   upload(transparent_spheres_, transparent_capacity_, spheres, count * sizeof(Sphere));
   // The half bonds into the opaque frame's bond buffers (its draw has them already).
@@ -685,26 +698,22 @@ void SphereRenderer::transparent_gl(const Sphere* spheres, size_t count, const B
   glTextureSubImage2D(opaque_depth_.get(), 0, 0, 0, width_, height_, GL_RED, GL_FLOAT,
                       depth.data());
   const size_t plane = size_t(width_) * height_;
-  GlTexture& target = depths ? sums_ : depths_;
-  const int planes = depths ? TransparentSums::kPlanes : TransparentDepths::kPlanes;
-  if (depths) {  // the combined depths, to weigh the fragments by
-    glTextureSubImage3D(depths_.get(), 0, 0, 0, 0, width_, height_, TransparentDepths::kPlanes,
-                        GL_RED_INTEGER, GL_UNSIGNED_INT, depths->planes.data());
+  // The depths as the pass starts from (the span's: none yet; the layers': the combined span,
+  // no bins yet), or as the sums' weights read them.
+  glTextureSubImage3D(depths_.get(), 0, 0, 0, 0, width_, height_, TransparentDepths::kPlanes,
+                      GL_RED_INTEGER, GL_UNSIGNED_INT, depths.planes.data());
+  GlTexture& target = sums ? sums_ : depths_;
+  const int planes = sums ? TransparentSums::kPlanes : TransparentDepths::kPlanes;
+  if (sums) {
     const GLuint zero = 0;
     glClearTexImage(sums_.get(), 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
-  } else {  // no fragment yet: front +infinity, back and optical depth 0
-    const GLuint no_front = TransparentDepths::kNoFront, zero = 0;
-    glClearTexSubImage(depths_.get(), 0, 0, 0, 0, width_, height_, 1, GL_RED_INTEGER,
-                       GL_UNSIGNED_INT, &no_front);
-    glClearTexSubImage(depths_.get(), 0, 0, 0, 1, width_, height_, 2, GL_RED_INTEGER,
-                       GL_UNSIGNED_INT, &zero);
   }
   glBindFramebuffer(GL_FRAMEBUFFER, transparent_framebuffer_.get());
   glViewport(0, 0, width_, height_);
   glDisable(GL_DEPTH_TEST);
   glDisable(GL_BLEND);
   glBindTextureUnit(kOpaqueDepthUnit, opaque_depth_.get());
-  if (depths) glBindTextureUnit(kTransparentDepthsUnit, depths_.get());
+  if (sums) glBindTextureUnit(kTransparentDepthsUnit, depths_.get());
   glBindImageTexture(0, target.get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, transparent_spheres_.get());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, bond_atoms_.get());

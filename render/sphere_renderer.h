@@ -54,13 +54,14 @@ class OSAO_EXPORT SphereRenderer {
 
   // The transparent spheres and half bonds (transparency.h) over a finished opaque picture of
   // this camera, whose view distances are `depth` (FrameImage::depth: rows top down, the
-  // camera's size), in its two passes: their depths into `depths`, then, with the depths of
-  // every rank's (combined: MPI_MIN, MPI_MAX, MPI_SUM by plane), their fixed-point sums into
-  // `sums`. `bounds` are those the opaque picture was drawn with, the volume and the AO those it
-  // was shaded with.
-  void transparent_depths(const Sphere* spheres, size_t count, const BondSet* bonds,
-                          const Bounds& bounds, const Camera& camera, const RenderStyle& style,
-                          const std::vector<float>& depth, TransparentDepths& depths);
+  // camera's size), in its three passes: their span into `depths` (cleared first), then with
+  // the span of every rank's (combined: MPI_MIN, MPI_MAX) their layers into it, then with the
+  // layers of every rank's (MPI_SUM) their fixed-point sums into `sums`. `bounds` are those the
+  // opaque picture was drawn with, the volume and the AO those it was shaded with.
+  void transparent_depths(DepthsPass pass, const Sphere* spheres, size_t count,
+                          const BondSet* bonds, const Bounds& bounds, const Camera& camera,
+                          const RenderStyle& style, const std::vector<float>& depth,
+                          TransparentDepths& depths);
   void transparent_sums(const Sphere* spheres, size_t count, const BondSet* bonds,
                         const Bounds& bounds, const Camera& camera, const RenderStyle& style,
                         const std::vector<float>& depth, const TransparentDepths& depths,
@@ -182,12 +183,13 @@ class OSAO_EXPORT SphereRenderer {
   TransparentSplit transparent_split(size_t count, const BondSet* bonds, const Bounds& bounds,
                                      const Camera& camera, const RenderStyle& style,
                                      const std::vector<float>& depth);
-  // A transparent pass's GL part: `count` spheres and the half bonds, into the depths' planes
-  // (`depths` null) or, with the depths, into the sums' (`out`: the planes, overwritten).
+  void check_depths(const TransparentDepths& depths) const;  // the picture's size, or throws
+  // A transparent pass's GL part: `count` spheres and the half bonds, from `depths` into the
+  // depths' planes (span, layers: `out` is depths.planes) or the sums' (`out`, overwritten).
   void transparent_gl(const Sphere* spheres, size_t count, const BondSet* bonds, bool cpu_cones,
                       DepthRange range, const Camera& camera, const RenderStyle& style,
-                      const std::vector<float>& depth, const TransparentDepths* depths,
-                      std::vector<uint32_t>& out);
+                      const std::vector<float>& depth, ShadePass pass,
+                      const TransparentDepths& depths, std::vector<uint32_t>& out);
   void draw_outline(const std::vector<Segment>& outline, const Camera& camera,
                     const RenderStyle& style, const glm::mat4& projection);
 
@@ -203,7 +205,7 @@ class OSAO_EXPORT SphereRenderer {
   // used.
   ShadeProgram shade_programs_[3][2][2][kAoModes];
   ShadeProgram transparent_programs_[2][kAoModes];  // [bonds][AoMode]: the sums
-  ShadeProgram depths_programs_[2];                 // [bonds]: the depths, no AO
+  ShadeProgram depths_programs_[2][2];              // [span, layers][bonds]: no AO
   SphereAoProgram sphere_ao_program_;
   BoxProgram box_program_;
   GlBuffer ao_block_;  // AoParams, as the programs read them

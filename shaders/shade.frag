@@ -143,8 +143,9 @@ vec3 shaded(vec3 base, vec3 n, float ambient) {
 // The transparent spheres (render/transparency.h), or with BONDS their half bonds: drawn as
 // sphere.vert's quads (bond.vert's) over the finished opaque picture, each fragment in front of
 // it shaded here and added, in fixed point, into the pixel's sums: integer additions give the
-// same sums in any order, on any ranks. With DEPTHS, the first pass: each fragment's distance and
-// optical depth into the pixel's depths (integer min, max and sum), which set the weights.
+// same sums in any order, on any ranks. With SPAN or LAYERS, the first two passes: each
+// fragment's distance into the pixel's span (integer min and max), then its optical depth into
+// the bin of the span it lies in (integer sums), which set the weights.
 #ifdef BONDS
 flat in vec3 a_view, b_view;
 #else
@@ -154,10 +155,11 @@ flat in float radius;
 flat in uint id;
 uniform sampler2D opaque_depth;  // FrameImage::depth: view distance, rows top down
 uniform int picture_height;
-#ifdef DEPTHS
+#if defined(SPAN) || defined(LAYERS)
+#define DEPTHS
 layout(r32ui, binding = 0) uniform coherent uimage2DArray depths;
 #else
-// The first pass's depths, combined over the ranks: front, back (float bits), optical depth.
+// The first two passes' planes, combined over the ranks: front, back (ordered_bits), the bins.
 uniform usampler2DArray depths;
 layout(r32ui, binding = 0) uniform coherent uimage2DArray sums;
 #endif
@@ -170,6 +172,12 @@ uint ordered_bits(float v) {
 float from_ordered_bits(uint u) {
   return uintBitsToFloat((u & 0x80000000u) != 0u ? u & 0x7fffffffu : ~u);
 }
+// transparency.h's span_bins and bin_at.
+float span_bins(float distance, float front, float back) {
+  return back > front ? clamp((distance - front) / (back - front), 0.0, 1.0) * float(kLayerBins)
+                      : 0.0;
+}
+int bin_at(float bins) { return min(int(bins), kLayerBins - 1); }
 
 void main() {
   vec3 origin, dir, hit, n;
@@ -194,11 +202,17 @@ void main() {
 #else
   float alpha = unpackUnorm4x8(floatBitsToUint(spheres[5 * i + 4])).a;
 #endif
+#ifdef SPAN
   // The nearest and farthest as uint min and max of bits that order as the floats do.
   uint bits = ordered_bits(distance);
   imageAtomicMin(depths, ivec3(p, 0), bits);
   imageAtomicMax(depths, ivec3(p, 1), bits);
-  imageAtomicAdd(depths, ivec3(p, 2), uint(-log2(1.0 - alpha) * kRevealUnit + 0.5));
+#else
+  float front = from_ordered_bits(imageLoad(depths, ivec3(p, 0)).r);
+  float back = from_ordered_bits(imageLoad(depths, ivec3(p, 1)).r);
+  int bin = bin_at(span_bins(distance, front, back));
+  imageAtomicAdd(depths, ivec3(p, 2 + bin), uint(-log2(1.0 - alpha) * kRevealUnit + 0.5));
+#endif
 #else
 #ifdef BONDS
   // A half bond's occlusion is its atom's (as the opaque pass shades it).
@@ -224,14 +238,17 @@ void main() {
   uvec3 c = uvec3(shaded(color.rgb, n, ambient) * 255.0 + 0.5);
   // The product of the (1 - alpha) as a sum of their logarithms (alpha <= 254/255 here).
   uint own = uint(-log2(1.0 - color.a) * kRevealUnit + 0.5);
-  // The weight (transparency.h's fragment_weight): the light left at this distance by the
-  // pixel's other see-through fragments spread evenly between its front and back.
+  // The weight (transparency.h's fragment_weight): the light the pixel's other see-through
+  // fragments leave in front of this one, by the bins of its span.
   float front = from_ordered_bits(texelFetch(depths, ivec3(p, 0), 0).r);
   float back = from_ordered_bits(texelFetch(depths, ivec3(p, 1), 0).r);
-  uint total = texelFetch(depths, ivec3(p, 2), 0).r;
-  float x = back > front ? clamp((distance - front) / (back - front), 0.0, 1.0) : 0.0;
-  float others = float(total > own ? total - own : 0u) * (1.0 / kRevealUnit);
-  uint q = uint(color.a * exp2(-others * x) * kWeightUnit + 0.5);
+  float bins = span_bins(distance, front, back);
+  int b = bin_at(bins);
+  uint before = 0u;
+  for (int j = 0; j < b; ++j) before += texelFetch(depths, ivec3(p, 2 + j), 0).r;
+  uint mine = texelFetch(depths, ivec3(p, 2 + b), 0).r, others = mine > own ? mine - own : 0u;
+  float depth = (float(before) + float(others) * (bins - float(b))) * (1.0 / kRevealUnit);
+  uint q = uint(color.a * exp2(-depth) * kWeightUnit + 0.5);
   imageAtomicAdd(sums, ivec3(p, 0), q * c.r);
   imageAtomicAdd(sums, ivec3(p, 1), q * c.g);
   imageAtomicAdd(sums, ivec3(p, 2), q * c.b);

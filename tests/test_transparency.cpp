@@ -178,11 +178,11 @@ TEST(Transparency, TheCpuPassIsTheGlPass) {
 }
 
 // A stack of see-through spheres along the view axis, a diameter apart: the front one type 1
-// (red), the eight behind it type 2 (blue), all at one alpha. The centre pixel must be the
-// sorted blend's ("over", front to back) within a few levels, on the CPU's pass and on GL's:
-// the weights once ran over the frame's whole depth, and ten layers at 0.99 came out a near-even
-// mean of red and blue instead of red.
-void expect_sorted_blend(double alpha, bool gl_only) {
+// (red, alpha `front`), the eight behind it type 2 (blue, alpha `behind`). The centre pixel must
+// be the sorted blend's ("over", front to back) within a few levels, on the CPU's pass and on
+// GL's: the weights once ran over the frame's whole depth, and ten layers at 0.99 came out a
+// near-even mean of red and blue instead of red.
+void expect_sorted_blend(double front, double behind, bool gl_only) {
   Scene stack;
   stack.xyz.clear(), stack.type.clear();
   for (int k = 0; k < 9; ++k) {
@@ -194,7 +194,8 @@ void expect_sorted_blend(double alpha, bool gl_only) {
   // orthographic view depends on the normal alone), and the background.
   const FrameImage red = picture(stack.only(1), base, nullptr, gl_only);
   const FrameImage blue = picture(stack.only(2), base, nullptr, gl_only);
-  const std::string deck = base + "opacity * " + std::to_string(alpha);
+  const std::string deck =
+      base + "opacity 1 " + std::to_string(front) + " opacity 2 " + std::to_string(behind);
   const FrameImage blended = picture(stack, deck, nullptr, gl_only);
   // The centre pixel: the middle of the pixels the front sphere covers.
   double sx = 0, sy = 0, n = 0;
@@ -208,18 +209,29 @@ void expect_sorted_blend(double alpha, bool gl_only) {
   for (int k = 0; k < 3; ++k) {
     double expected = 0, left = 1;  // the light that reaches past the layers in front
     for (int layer = 0; layer < 9; ++layer) {
+      const double alpha = layer == 0 ? front : behind;
       expected += left * alpha * (layer == 0 ? red : blue).rgba[at + k];
       left *= 1 - alpha;
     }
     expected += left * 255;  // the white background
     EXPECT_NEAR(blended.rgba[at + k], expected, 3)
-        << "alpha " << alpha << (gl_only ? " GL" : " CPU where it shades") << " channel " << k;
+        << "alphas " << front << ", " << behind << (gl_only ? " GL" : " CPU where it shades")
+        << " channel " << k;
   }
 }
 
 TEST(Transparency, AStackOfLayersIsTheSortedBlend) {
   for (const double alpha : {0.99, 0.5, 0.2})
-    for (const bool gl_only : {false, true}) expect_sorted_blend(alpha, gl_only);
+    for (const bool gl_only : {false, true}) expect_sorted_blend(alpha, alpha, gl_only);
+}
+
+// A faint layer in front of strong ones (a see-through solvent over a see-through solute): the
+// layers behind must not count as if they lay in front of the second.
+TEST(Transparency, AFaintLayerInFrontOfStrongOnesIsTheSortedBlend) {
+  for (const bool gl_only : {false, true}) {
+    expect_sorted_blend(0.2, 0.9, gl_only);
+    expect_sorted_blend(0.9, 0.2, gl_only);
+  }
 }
 
 TEST(Transparency, PerParticleOpacityIsTheTypes) {

@@ -517,14 +517,21 @@ void MpiCollectives::broadcast_depth(std::vector<float>& depth) {
               comm_);
 }
 
-void MpiCollectives::combine_depths(std::vector<uint32_t>& planes) {
-  const size_t plane = planes.size() / 3;
-  const MPI_Op ops[3] = {MPI_MIN, MPI_MAX, MPI_SUM};
-  for (int k = 0; k < 3; ++k)
-    for (size_t at = 0; at < plane; at += size_t(1) << 30) {  // MPI counts are int
-      const int n = int(std::min(plane - at, size_t(1) << 30));
-      MPI_Allreduce(MPI_IN_PLACE, planes.data() + k * plane + at, n, MPI_UINT32_T, ops[k], comm_);
+void MpiCollectives::combine_depths(DepthsPass pass, std::vector<uint32_t>& planes) {
+  const size_t plane = planes.size() / TransparentDepths::kPlanes;
+  // The span's planes 0 and 1, or the bins' (2 on, one run of them).
+  const auto reduce = [&](size_t first, size_t count, MPI_Op op) {
+    for (size_t at = 0; at < count; at += size_t(1) << 30) {  // MPI counts are int
+      const int n = int(std::min(count - at, size_t(1) << 30));
+      MPI_Allreduce(MPI_IN_PLACE, planes.data() + first + at, n, MPI_UINT32_T, op, comm_);
     }
+  };
+  if (pass == DepthsPass::span) {
+    reduce(0, plane, MPI_MIN);
+    reduce(plane, plane, MPI_MAX);
+  } else {
+    reduce(2 * plane, planes.size() - 2 * plane, MPI_SUM);
+  }
 }
 
 void MpiCollectives::sum_onto_root(std::vector<uint32_t>& sums) {

@@ -46,9 +46,10 @@ class MpiCollectives : public Collectives {
   // Transparency (transparency.h), after composite: rank 0's depth to every rank (resized), so
   // that each tests its transparent spheres against the whole opaque picture...
   void broadcast_depth(std::vector<float>& depth);
-  // ...every rank's depths of them (TransparentDepths' three planes) combined on every rank:
-  // the least front, the greatest back, the sum of the optical depths...
-  void combine_depths(std::vector<uint32_t>& planes);
+  // ...every rank's depths of them (TransparentDepths' planes) combined on every rank after
+  // each of the first two passes: the least front and the greatest back, then the sums of the
+  // bins...
+  void combine_depths(DepthsPass pass, std::vector<uint32_t>& planes);
   // ...and every rank's sums added onto rank 0's (integer sums: the same on any ranks).
   void sum_onto_root(std::vector<uint32_t>& sums);
 

@@ -515,15 +515,16 @@ void FramePipeline::view_camera(const ViewSettings& view, Camera& camera,
   if (parallel_ || transparent()) style.read_depth = true;  // compositing, transparency need it
 }
 
-void FramePipeline::transparent_depths(const ViewSettings& view, const std::vector<float>& depth,
-                                       TransparentDepths& depths) {
+void FramePipeline::transparent_depths(DepthsPass pass, const ViewSettings& view,
+                                       const std::vector<float>& depth, TransparentDepths& depths) {
   const auto t = Clock::now();
   Camera camera;
   RenderStyle style;
   view_camera(view, camera, style);
-  renderer_->transparent_depths(transparent_.data(), transparent_.size(), &transparent_bonds_,
+  renderer_->transparent_depths(pass, transparent_.data(), transparent_.size(), &transparent_bonds_,
                                 global_, camera, style, depth, depths);
-  transparent_ms_ = ms_since(t);  // the view's first pass: its time starts here
+  // The view's first pass starts its time.
+  transparent_ms_ = (pass == DepthsPass::span ? 0 : transparent_ms_) + ms_since(t);
 }
 
 void FramePipeline::transparent_sums(const ViewSettings& view, const std::vector<float>& depth,
@@ -539,7 +540,8 @@ void FramePipeline::transparent_sums(const ViewSettings& view, const std::vector
 
 void FramePipeline::transparent_sums(const ViewSettings& view, const std::vector<float>& depth,
                                      TransparentSums& sums) {
-  transparent_depths(view, depth, depths_);
+  transparent_depths(DepthsPass::span, view, depth, depths_);
+  transparent_depths(DepthsPass::layers, view, depth, depths_);
   transparent_sums(view, depth, depths_, sums);
 }
 

@@ -111,14 +111,14 @@ class FramePipeline {
   // out of draw's picture, which has the depth they are tested against.
   bool transparent() const { return counts_.transparent > 0; }
   // This rank's transparent spheres seen from `view` in front of `depth`, the view distances of
-  // the finished opaque picture (rank 0's composited one under MPI), in transparency.h's two
-  // passes: their depths, then with the depths of every rank's (combined by the caller), their
-  // sums. Milliseconds of the last view's two in transparent_ms().
-  void transparent_depths(const ViewSettings& view, const std::vector<float>& depth,
-                          TransparentDepths& depths);
+  // the finished opaque picture (rank 0's composited one under MPI), in transparency.h's three
+  // passes: their span, their layers, their sums, each with the depths of every rank's before it
+  // (combined by the caller). Milliseconds of the last view's three in transparent_ms().
+  void transparent_depths(DepthsPass pass, const ViewSettings& view,
+                          const std::vector<float>& depth, TransparentDepths& depths);
   void transparent_sums(const ViewSettings& view, const std::vector<float>& depth,
                         const TransparentDepths& depths, TransparentSums& sums);
-  // Both, for one process (no other rank's depths to combine).
+  // All three, for one process (no other rank's depths to combine).
   void transparent_sums(const ViewSettings& view, const std::vector<float>& depth,
                         TransparentSums& sums);
   double transparent_ms() const { return transparent_ms_; }

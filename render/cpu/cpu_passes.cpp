@@ -108,13 +108,13 @@ void CpuPasses::shade(const Sphere* spheres, size_t count, const AoParams* ao, i
   shade_on_cpu(in, camera, style, dump_image_lights(style), out);
 }
 
-void CpuPasses::take_transparent_depths(const Sphere* spheres, size_t count,
+void CpuPasses::take_transparent_depths(DepthsPass pass, const Sphere* spheres, size_t count,
                                         const float* opaque_depth, const Camera& camera,
                                         TransparentDepths& depths) const {
   TransparentInput in;
   in.spheres = spheres, in.count = count;
   in.opaque_depth = opaque_depth;
-  transparent_depths_on_cpu(in, camera, depths);
+  transparent_depths_on_cpu(in, camera, pass, depths);
 }
 
 void CpuPasses::add_transparent(const Sphere* spheres, size_t count, const AoParams* ao,

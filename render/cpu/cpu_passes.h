@@ -76,12 +76,14 @@ class CpuPasses {
   // else vertex_cones from the last sphere_ambient.
   void shade(const Sphere* spheres, size_t count, const AoParams* ao, int x, int y, int width,
              int height, const Camera& camera, const RenderStyle& style, FrameImage& out) const;
-  // The transparent spheres' depths (transparency.h) taken into `depths` (min, max, sum: over
-  // what GL took already), and with the combined depths their sums added into `sums`, for the
-  // frames whose spheres plan() has the CPU shade (its `shade` with no others and no outline);
-  // `ao` as for shade, the factors those of the last sphere_ambient (of these spheres).
-  void take_transparent_depths(const Sphere* spheres, size_t count, const float* opaque_depth,
-                               const Camera& camera, TransparentDepths& depths) const;
+  // The transparent spheres' span or layers (transparency.h) taken into `depths` (min and max,
+  // or sums: over what GL took already), and with the combined depths their sums added into
+  // `sums`, for the frames whose spheres plan() has the CPU shade (its `shade` with no others
+  // and no outline); `ao` as for shade, the factors those of the last sphere_ambient (of these
+  // spheres).
+  void take_transparent_depths(DepthsPass pass, const Sphere* spheres, size_t count,
+                               const float* opaque_depth, const Camera& camera,
+                               TransparentDepths& depths) const;
   void add_transparent(const Sphere* spheres, size_t count, const AoParams* ao,
                        const float* opaque_depth, const TransparentDepths& depths,
                        const Camera& camera, const RenderStyle& style, TransparentSums& sums) const;

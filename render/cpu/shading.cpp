@@ -242,27 +242,34 @@ void add_fragments(const TransparentInput& in, const Frame& f, const RenderStyle
   lit_surface(f, style, L, in.sphere_ambient != nullptr, nullptr, in.ao, nullptr, 1, m, b);
   const float alpha = byte_of(s.rgba, 3);
   const uint32_t own = optical_depth(alpha);
-  const uint32_t* front = in.depths;
+  const uint32_t* d = in.depths;
   for (int i = 0; i < m; ++i) {
     const size_t at = g.at[i];
-    const uint32_t q = fragment_weight(alpha, own, g.distance[i], from_ordered_bits(front[at]),
-                                       from_ordered_bits(front[plane + at]), front[2 * plane + at]);
+    const float bins =
+        span_bins(g.distance[i], from_ordered_bits(d[at]), from_ordered_bits(d[plane + at]));
+    const uint32_t q = fragment_weight(alpha, own, bins, d + 2 * plane + at, plane);
     for (int c = 0; c < 3; ++c) planes[c][at] += q * ((b.rgba[i] >> (8 * c)) & 0xff);
     planes[3][at] += q;
     planes[4][at] += own;
   }
 }
 
-// The gathered fragments of sphere k taken into the depths' planes, as the DEPTHS program does.
-void take_depths(const TransparentInput& in, size_t k, const Fragments& g, uint32_t* planes,
-                 size_t plane) {
+// The gathered fragments of sphere k taken into the depths' planes, as the SPAN and LAYERS
+// programs do.
+void take_depths(const TransparentInput& in, DepthsPass pass, size_t k, const Fragments& g,
+                 uint32_t* planes, size_t plane) {
   const uint32_t own = optical_depth(byte_of(in.spheres[k].rgba, 3));
   for (int i = 0; i < g.n; ++i) {
     const size_t at = g.at[i];
-    const uint32_t bits = ordered_bits(g.distance[i]);
-    planes[at] = std::min(planes[at], bits);
-    planes[plane + at] = std::max(planes[plane + at], bits);
-    planes[2 * plane + at] += own;
+    if (pass == DepthsPass::span) {
+      const uint32_t bits = ordered_bits(g.distance[i]);
+      planes[at] = std::min(planes[at], bits);
+      planes[plane + at] = std::max(planes[plane + at], bits);
+    } else {
+      const int b = bin_at(span_bins(g.distance[i], from_ordered_bits(planes[at]),
+                                     from_ordered_bits(planes[plane + at])));
+      planes[(2 + b) * plane + at] += own;
+    }
   }
 }
 
@@ -348,12 +355,12 @@ void each_fragment(const TransparentInput& in, const Camera& camera, const Frame
 
 }  // namespace
 
-void transparent_depths_on_cpu(const TransparentInput& in, const Camera& camera,
+void transparent_depths_on_cpu(const TransparentInput& in, const Camera& camera, DepthsPass pass,
                                TransparentDepths& depths) {
   const Frame f = frame_of(camera, RenderStyle{});
   const size_t plane = depths.pixels();
   each_fragment(in, camera, f, [&](size_t k, const Fragments& g, Block&) {
-    take_depths(in, k, g, depths.planes.data(), plane);
+    take_depths(in, pass, k, g, depths.planes.data(), plane);
   });
 }
 

@@ -54,12 +54,13 @@ struct TransparentInput {
   const uint32_t* sphere_ambient = nullptr;
   AoParams ao{};
   const float* opaque_depth = nullptr;  // FrameImage::depth of the opaque picture, rows top down
-  // The sums pass's: the planes of the depths pass (TransparentDepths), combined over the ranks.
+  // The sums pass's: the depths' planes (TransparentDepths), combined over the ranks.
   const uint32_t* depths = nullptr;
 };
-// The first pass of the same fragments: each taken into `depths` (its planes sized to the camera:
-// nearest, farthest, optical depth), as the DEPTHS program takes them.
-void transparent_depths_on_cpu(const TransparentInput& in, const Camera& camera,
+// The first two passes of the same fragments: each taken into `depths` (its planes sized to the
+// camera), into the span or into the bins of the span there, as the SPAN and LAYERS programs
+// take them.
+void transparent_depths_on_cpu(const TransparentInput& in, const Camera& camera, DepthsPass pass,
                                TransparentDepths& depths);
 void transparent_on_cpu(const TransparentInput& in, const Camera& camera, const RenderStyle& style,
                         const Lights& lights, TransparentSums& sums);
