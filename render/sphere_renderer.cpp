@@ -634,12 +634,12 @@ void SphereRenderer::transparent_depths(DepthsPass pass, const Sphere* spheres, 
                                         const std::vector<float>& depth,
                                         TransparentDepths& depths) {
   const TransparentSplit t = transparent_split(count, bonds, bounds, camera, style, depth);
-  if (pass == DepthsPass::span) {
+  // The layers add into the bins that the span's clear left zero (and the span's combination
+  // over the ranks leaves alone): no second fill of eight planes.
+  if (pass == DepthsPass::span)
     depths.clear(width_, height_);
-  } else {
+  else
     check_depths(depths);
-    std::fill(depths.planes.begin() + 2 * depths.pixels(), depths.planes.end(), 0);
-  }
   if (t.gl_spheres || t.halves)
     transparent_gl(spheres, t.gl_spheres, bonds, t.cpu.cones, t.range, camera, style, depth,
                    pass == DepthsPass::span ? ShadePass::span : ShadePass::layers, depths,

@@ -55,7 +55,8 @@ class OSAO_EXPORT SphereRenderer {
   // The transparent spheres and half bonds (transparency.h) over a finished opaque picture of
   // this camera, whose view distances are `depth` (FrameImage::depth: rows top down, the
   // camera's size), in its three passes: their span into `depths` (cleared first), then with
-  // the span of every rank's (combined: MPI_MIN, MPI_MAX) their layers into it, then with the
+  // the span of every rank's (combined: MPI_MIN, MPI_MAX) their layers into its bins (as the
+  // span left them: zero), then with the
   // layers of every rank's (MPI_SUM) their fixed-point sums into `sums`. `bounds` are those the
   // opaque picture was drawn with, the volume and the AO those it was shaded with.
   void transparent_depths(DepthsPass pass, const Sphere* spheres, size_t count,
