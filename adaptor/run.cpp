@@ -32,7 +32,6 @@ osao_status Run::execute(long long step, double time, const ParticleView& partic
   // A negative step is refused (render's argument check) whatever `every` says.
   if (!due(step) && !(step < 0 && enabled_)) return OSAO_SKIPPED;
   const Busy busy(busy_);
-  say_setup_notes();
   const auto t0 = Clock::now();
   line_started_ = t0;
   ranks_->take_waited_ms();
@@ -389,7 +388,6 @@ void Run::progress(const FrameFacts& facts, const Written& written, const std::s
 
 osao_status Run::finish() {
   if (ended_) return ended_status_;
-  say_setup_notes();
   // Every frame in flight is written before the summary counts them.
   osao_status status = flush();
   ended_ = true;
@@ -445,10 +443,6 @@ void Run::end_at_mpi_finalize(bool gl_thread) {
 }
 
 // ---- messages -----------------------------------------------------------------------------
-
-void Run::say_setup_notes() {
-  for (const std::string& note : std::exchange(setup_notes_, {})) say(OSAO_OK, note);
-}
 
 void Run::report(osao_status status, const std::string& message) {
   last_error_ = message;

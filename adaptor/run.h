@@ -109,7 +109,6 @@ class Run {
   void progress(const FrameFacts& facts, const Written& written, const std::string& at);
   void report(osao_status status, const std::string& message);
   void say(osao_status status, const std::string& message);
-  void say_setup_notes();
   void log_line(const std::string& line);
 
   std::unique_ptr<Ranks> ranks_;
@@ -137,7 +136,6 @@ class Run {
   bool ended_ = false;   // finish() has run
   osao_status ended_status_ = OSAO_OK;
   bool output_blocked_ = false;  // every rank: frames skipped unrendered until the probe passes
-  std::vector<std::string> setup_notes_;  // the stream's notes, said at the first step
   bool unknown_types_said_ = false;
   bool no_values_said_ = false;  // color_by values NaN or infinite, said once
   int consecutive_failures_ = 0;

@@ -114,10 +114,12 @@ void Run::start(const char* deck_file, const char* deck_text, bool have_place) {
   const std::string too_much = ranks_->renders() ? memory_problem(s, views_.size(), s.queue) : "";
   ranks_->settle("memory", too_much.empty() ? OSAO_OK : OSAO_ERROR_ARGUMENT, too_much);
   open_outputs();
-  // Said at the first step (or the end), when the host's callbacks are set (fix osao: with the
-  // fix's name, in log.lammps), not during set-up, where they could only go to stderr.
-  if (stream_ && !stream_->movie_note().empty()) setup_notes_.push_back(stream_->movie_note());
-  if (stream_ && !stream_->earlier_note().empty()) setup_notes_.push_back(stream_->earlier_note());
+  // The stream's notes are the set-up's: in the log and in notes() (fix osao prints those with
+  // its name into log.lammps; said through the error callback they were warnings, or stderr).
+  std::vector<std::string> stream_notes;
+  for (const std::string note :
+       {stream_ ? stream_->movie_note() : "", stream_ ? stream_->earlier_note() : ""})
+    if (!note.empty()) stream_notes.push_back(note), notes_ += note + "\n";
   make_pipeline();
   if (ranks_->rank() != 0) return;
   const auto& ctx = pipeline_->renderer().context();
@@ -135,6 +137,7 @@ void Run::start(const char* deck_file, const char* deck_text, bool have_place) {
   log_line("rendering " + when + " to " + to + " (" + ctx.renderer() + ", " + ctx.platform() +
            ranks + ")");
   for (const std::string& note : s.notes) log_line(note);
+  for (const std::string& note : stream_notes) log_line(note);
   const std::string hint = pipeline_->renderer().speed_hint();
   if (!hint.empty()) log_line("hint: " + hint);
 }

@@ -29,7 +29,8 @@ OSAO_API int osao_setting_bonds(const osao_context* context);
 /* The names of the values the deck's labels show ({v_NAME}), separated by spaces, without v_
  * ("" if none): a host sets each with osao_set_value before each frame. */
 OSAO_API const char* osao_setting_label_values(const osao_context* context);
-/* How `dump image` keywords were read, a line each, each ending in a newline ("" if none). */
+/* How `dump image` keywords were read, and the stream's notes (an earlier run's frames in its
+ * manifest, a movie replaced), a line each, each ending in a newline ("" if none). */
 OSAO_API const char* osao_setting_notes(const osao_context* context);
 /* The radius the deck gives atom type `type` (`radius`, `diameter`, `adiam`, `element`); 0 if it
  * gives that type none. */
