@@ -334,6 +334,10 @@ if(OSAO_BUILD_TESTS)
     "fix viz all osao 50 @OUT@/frames/body.*.png size 320 320 adiam 1.5" 50
     "frames/body.000000000.png|frames/body.000000050.png"
     "fix osao .viz.: atom_style body: bodies are drawn as spheres of the sizes the settings give their types")
+  # `bond` in an atom style without bonds draws none: said (it was silent).
+  osao_lammps_warning(bond_without_topology melt/in.melt
+    "fix viz all osao 25 @OUT@/frames/b.*.png size 160 120 bond atom 0.3" 25
+    "frames/b.000000025.png" "fix osao .viz.: .bond. draws bonds, but atom style atomic has none")
   # (Debian's lmp loses atoms of the stock line deck within 50 steps, and the tri deck's SRD
   # stops at step 2, with or without osao: run 0 and run 1.)
   osao_lammps_warning(line_drawn_as_spheres ASPHERE/line/in.line

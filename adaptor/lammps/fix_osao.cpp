@@ -245,6 +245,14 @@ void FixOSAO::init()
   check_box();
   resolve_scalar(true);
   check_label_values();
+  if (context && osao_setting_bonds(context) && atom->molecular != Atom::MOLECULAR &&
+      !no_bonds_said && comm->me == 0) {
+    error->warning(FLERR,
+                   prefix() + "`bond` draws bonds, but atom style " + atom->atom_style +
+                       " has none (a molecular style such as bond or full has them): no bonds "
+                       "are drawn (said once)");
+    no_bonds_said = true;
+  }
 }
 
 // The labels' {v_NAME}: equal-style variables, which exist by the time a run starts (they may

@@ -405,7 +405,17 @@ class Replay {
   // trajectory holds the topology's atoms in its order (.xtc, .trr, .dcd); a dump is matched by
   // its atoms' IDs (its id column), so it may hold them in any order, or a group of them.
   bool bonds_by_topology(const std::string& file, osao::ParticleFrame& frame, bool typed) {
-    if (!topology_ || topology_->bonds.empty() || !frame.bonds.empty()) return true;
+    if (!frame.bonds.empty()) return true;
+    if (!topology_ || topology_->bonds.empty()) {
+      if (settings_.appearance.bonds.draw && !no_bonds_said_)
+        std::fprintf(stderr,
+                     "osao-render: %s has no bonds and no --topology gives them: `bond` draws "
+                     "none (a LAMMPS data file holds them: render it, or give it as --topology "
+                     "for a dump of the same atoms)\n",
+                     file == "-" ? "standard input" : file.c_str());
+      no_bonds_said_ = true;
+      return true;
+    }
     if (!typed) {
       frame.bonds = topology_->bonds, frame.bond_type = topology_->bond_type;
       return true;
@@ -516,6 +526,7 @@ class Replay {
   std::string pattern_;
   bool unknown_types_said_ = false;
   bool no_values_said_ = false;
+  bool no_bonds_said_ = false;  // `bond` asked for, and the files give none
   bool left_plane_said_ = false;
   int64_t frames_ = 0, drawn_ = 0;  // read, and drawn (`every`)
 };
