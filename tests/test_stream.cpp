@@ -763,10 +763,13 @@ TEST(Movie, AMovieThatWasThereIsReplacedAndSaid) {
   Reported first;
   EXPECT_EQ(run(deck, 2, &first), OSAO_OK);
   EXPECT_EQ(first.all.find("was there"), std::string::npos) << first.all;
-  // The second run's warning comes at osao_initialize, before a callback can be set: stderr.
+  // The second run's note comes at osao_initialize, a note of the set-up: in the log (here the
+  // screen; with `log none` in osao_setting_notes, which fix osao prints).
+  std::string screen = deck;
+  screen.replace(screen.find("log none"), 8, "log screen");
   testing::internal::CaptureStderr();
   testing::internal::CaptureStdout();
-  EXPECT_EQ(run(deck, 1), OSAO_OK);
+  EXPECT_EQ(run(screen, 1), OSAO_OK);
   const std::string out =
       testing::internal::GetCapturedStdout() + testing::internal::GetCapturedStderr();
   EXPECT_NE(out.find("m.mp4 was there and is replaced by this run's"), std::string::npos) << out;
@@ -776,7 +779,8 @@ TEST(Movie, AMovieThatWasThereIsReplacedAndSaid) {
 // those of files its own pattern does not (`f.*.png` then `f.*.jpg`: one manifest, f.jsonl).
 TEST(Stream, AnEarlierRunsFramesInTheManifestAreSaid) {
   fs::path d = osao::test::fresh_dir("stream_earlier");
-  const std::string deck = deck_in(d, "");
+  std::string deck = deck_in(d, "");
+  deck.replace(deck.find("log none"), 8, "log screen");  // a note of the set-up, in the log
   EXPECT_EQ(run(deck, 3), OSAO_OK);
   auto said_at_set_up = [](const std::string& deck) {
     testing::internal::CaptureStderr();
