@@ -85,6 +85,10 @@ TEST(Deck, ErrorsSayWhereAndWhat) {
   EXPECT_EQ(deck_error("zoom abc\n"),
             "keyword 'zoom': the zoom factor must be a number, got "
             "'abc' at run.deck:1:6");
+  // A value too many reads as a keyword: said as one, not as "did you mean" a far keyword.
+  EXPECT_EQ(deck_error("size 640 480 480\n"),
+            "unknown keyword '480': a number where a keyword is due (one value too many for the "
+            "keyword before it, or a keyword missing before it) at run.deck:1:14");
   EXPECT_EQ(deck_error("size 640\nzoom 2\n"),
             "keyword 'size' needs the height in pixels after it at run.deck:1:6");
   EXPECT_EQ(deck_error("size 100000 100000\n"),

@@ -100,6 +100,13 @@ void apply_settings(const std::vector<Token>& tokens, Settings& s) {
             "keyword 'deck' reads a deck file where it comes first: on the fix line or a deck's "
             "own line, or (osao-render) before the other keywords: deck FILE",
             "");
+      char* end = nullptr;
+      std::strtod(keyword.c_str(), &end);
+      if (!keyword.empty() && *end == '\0')  // `size 640 480 480`: no keyword is near 480
+        c.fail("unknown keyword '" + keyword +
+                   "': a number where a keyword is due (one value too many for the keyword "
+                   "before it, or a keyword missing before it)",
+               "");
       c.fail("unknown keyword '" + keyword + "'", nearest_word(keyword, setting_keywords()));
     }
     h->second(c, s);

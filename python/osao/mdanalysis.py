@@ -13,7 +13,7 @@ carry step 0 on every frame); the time is the frame's, in ps.
 
 import numpy as np
 
-from . import Context
+from . import ArgumentError, Context
 from ._bridge import cell_box, left_out_warning, types_by_element, with_elements
 
 
@@ -53,7 +53,7 @@ def render(universe, select=None, start=None, stop=None, step=None, deck=None, c
     an MDAnalysis selection string); returns the number of frames rendered."""
     atoms = universe.atoms if select is None else universe.select_atoms(select)
     if len(atoms) == 0:
-        raise ValueError(f"osao.mdanalysis.render: the selection {select!r} has no atoms")
+        raise ArgumentError(f"osao.mdanalysis.render: the selection {select!r} has no atoms")
     whole = select is None
     symbols = elements_of(atoms)
     if symbols is None or not all(symbols):  # a type per atom type, in osao's colours

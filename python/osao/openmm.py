@@ -15,7 +15,7 @@ OpenMM's reduced cell, which is LAMMPS's orientation, used where the system is p
 forces say so); otherwise the picture is framed by the particles.
 """
 
-from . import Context, element_symbols
+from . import ArgumentError, Context, element_symbols
 from ._bridge import cell_box, left_out_warning, types_by_element, with_elements
 
 
@@ -25,7 +25,7 @@ class Reporter:
 
     def __init__(self, interval, deck=None, comm=None, **settings):
         if int(interval) < 1:
-            raise ValueError(f"osao.openmm.Reporter: interval must be >= 1, not {interval}")
+            raise ArgumentError(f"osao.openmm.Reporter: interval must be >= 1, not {interval}")
         self.interval = int(interval)
         # The Context is made here, so that a bad setting or an output that cannot be written
         # is an error at Reporter(...), not inside simulation.step() `interval` steps on. The
