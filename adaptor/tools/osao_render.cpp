@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -364,6 +365,12 @@ class Replay {
   void finish() {
     const std::string why = stream_ ? stream_->finish() : "";
     if (!why.empty()) throw std::runtime_error(why);
+    // The summary, as a live run's (run.cpp): what was drawn of what was read, and the time.
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+    std::printf("%lld frames drawn of %lld read; %.2f s\n", (long long)drawn_, (long long)frames_,
+                seconds);
+    std::fflush(stdout);
     if (!drawn_ && frames_ > 0 && settings_.every > 1 && !interrupted.load())
       std::fprintf(stderr,
                    "osao-render: no frame drawn: none of the %lld frames read has a step that is "
@@ -529,6 +536,7 @@ class Replay {
   bool no_bonds_said_ = false;  // `bond` asked for, and the files give none
   bool left_plane_said_ = false;
   int64_t frames_ = 0, drawn_ = 0;  // read, and drawn (`every`)
+  const std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
 };
 
 }  // namespace
