@@ -374,6 +374,13 @@ TEST(Tool, ARefusedFileLeavesNoStreamBehind) {
   EXPECT_FALSE(fs::exists(d / "f.jsonl")) << r.output;
   EXPECT_FALSE(fs::exists(d / "viewer.html"));
   EXPECT_FALSE(fs::exists(d / "streams.txt"));
+  // A stream that draws no frame (no step a multiple of `every`) takes back the directory it
+  // made for them too (it stayed, empty).
+  write_dump(d / "a.dump", 2, /*first_step=*/1);  // steps 1 and 101
+  ToolRun none = run_tool(
+      "", (d / "a.dump").string() + " every 7 output '" + (d / "made" / "f.*.png").string() + "'");
+  EXPECT_EQ(none.status, 0) << none.output;
+  EXPECT_FALSE(fs::exists(d / "made")) << none.output;
 }
 
 // '-' reads standard input: a pipe, which cannot be opened again or rewound, so the format and

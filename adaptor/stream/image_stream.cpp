@@ -188,7 +188,8 @@ void ImageStream::take_back() {
     }
   }
   made_ = Made();
-  claim_.reset();  // and the lock file
+  claim_.reset();                    // and the lock file
+  dir_->remove_if_made_and_empty();  // a directory the run made for frames it never wrote
 }
 
 std::string ImageStream::movie_note() const {

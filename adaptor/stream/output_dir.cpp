@@ -104,7 +104,7 @@ OutputDir::OutputDir(const fs::path& dir, Mode mode, const std::string& movie)
     return;
   }
   std::error_code ec;
-  fs::create_directories(path_, ec);
+  made_ = fs::create_directories(path_, ec);
   struct stat there {};
   if (ec && ::stat(path_.c_str(), &there) == 0 && !S_ISDIR(there.st_mode))
     throw std::runtime_error("cannot create the output directory '" + dir.string() + "': it is " +
@@ -452,6 +452,10 @@ OutputDir::Claim::~Claim() {
     ::unlinkat(dir_, name_.c_str(), 0);
   ::close(fd_);
   if (dir_ >= 0) ::close(dir_);
+}
+
+void OutputDir::remove_if_made_and_empty() const {
+  if (made_) ::rmdir(place_.c_str());  // fails, leaving it, if anything is in it
 }
 
 void OutputDir::remove_stale_temporaries(const std::string& own_movie) const {

@@ -129,6 +129,8 @@ class OutputDir {
   // `name` in this directory, for messages ("frames/melt.000000100.png").
   std::string path_of(const std::string& name) const;
   const std::filesystem::path& path() const { return path_; }
+  // The directory removed if this run created it and it is empty (a stream taken back).
+  void remove_if_made_and_empty() const;
 
  private:
   void remove_stale_temporaries(const std::string& movie) const;
@@ -144,6 +146,7 @@ class OutputDir {
   // path_ from the root, as the working directory was when it was opened: reopened from there
   // after the host may have changed it (LAMMPS `shell cd`, Python os.chdir).
   std::filesystem::path place_;
+  bool made_ = false;  // created by this run (its last component)
   int fd_ = -1;
   // The directory was a symbolic link when it was opened (the user's: `output scratch/*.png`
   // with scratch a link), so reopening it follows it; else a link put there later is refused.
