@@ -89,6 +89,10 @@ TEST(Deck, ErrorsSayWhereAndWhat) {
   EXPECT_EQ(deck_error("size 640 480 480\n"),
             "unknown keyword '480': a number where a keyword is due (one value too many for the "
             "keyword before it, or a keyword missing before it) at run.deck:1:14");
+  // A label's position left of the picture: outside [0, 1] (it was "takes top_left, ...").
+  EXPECT_EQ(deck_error("label x at -0.1 0.5\n"),
+            "keyword 'label': the label's left edge, a fraction of the width -0.1 is outside "
+            "[0, 1] at run.deck:1:12");
   EXPECT_EQ(deck_error("size 640\nzoom 2\n"),
             "keyword 'size' needs the height in pixels after it at run.deck:1:6");
   EXPECT_EQ(deck_error("size 100000 100000\n"),

@@ -23,8 +23,9 @@ void read_label(Cursor& c, Settings& s) {
       label.size = int(c.integer("the text's height in pixels", 4, 1000));
     } else if (part == "fontcolor") {
       label.color = c.color();
-    } else if (c.has_value() &&
-               (std::isdigit(static_cast<unsigned char>(c.peek()[0])) || c.peek()[0] == '.')) {
+    } else if (c.has_value() && (std::isdigit(static_cast<unsigned char>(c.peek()[0])) ||
+                                 c.peek()[0] == '.' || c.peek()[0] == '-' || c.peek()[0] == '+')) {
+      // A position, also a negative one: refused as outside [0, 1], not as an unknown corner.
       label.corner.clear();
       label.x = c.number("the label's left edge, a fraction of the width", 0, 1);
       label.y = c.number("the label's top edge, a fraction of the height", 0, 1);
