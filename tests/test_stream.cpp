@@ -273,6 +273,8 @@ TEST(Movie, FfmpegsOwnErrorIsReported) {
   EXPECT_EQ(reported.calls, 1) << reported.all;
   EXPECT_NE(reported.all.find("ffmpeg exited with status"), std::string::npos) << reported.all;
   EXPECT_NE(reported.all.find("output format"), std::string::npos) << reported.all;
+  // The file ffmpeg names is the movie, not the descriptor osao handed it.
+  EXPECT_EQ(reported.all.find("/proc/self/fd"), std::string::npos) << reported.all;
   // Found at a frame or, if ffmpeg was still starting then, at osao_finalize.
   EXPECT_TRUE(s == OSAO_OK || s == OSAO_ERROR_IO);
   // Its messages are kept at the log's name, which the error gives.

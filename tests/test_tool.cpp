@@ -574,6 +574,11 @@ TEST(Tool, BadKeywordIsRefusedBeforeRendering) {
   ToolRun r = run_tool("", (d / "a.dump").string() + " zom 2");
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find("did you mean 'zoom'"), std::string::npos) << r.output;
+  // A file that is not there is said so.
+  ToolRun missing = run_tool("", (d / "nosuch.dump").string());
+  EXPECT_EQ(missing.status, 2);
+  EXPECT_NE(missing.output.find("nosuch.dump' does not exist"), std::string::npos)
+      << missing.output;
 }
 
 // Issue 15: an argument too long for a file name threw std::filesystem_error out of main.

@@ -322,6 +322,9 @@ void Movie::reap(const char* when) {
     // the messages are in the error itself
   }
   said = tail(said);
+  // ffmpeg names its output as it was given it, the descriptor of the movie's temporary.
+  for (size_t at; (at = said.find("file:/proc/self/fd/3")) != std::string::npos;)
+    said.replace(at, 20, file_);
   error_ =
       "movie " + file_ + ": ffmpeg " + how + " " + when + (said.empty() ? "" : ": " + said) + kept;
 }

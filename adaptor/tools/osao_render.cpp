@@ -1,6 +1,7 @@
 // osao-render: renders particle files (LAMMPS text dumps, XYZ, GROMACS, PDB, DCD) offline, one
 // image per frame, with the same keywords as an input deck.
 #include <signal.h>
+#include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -169,9 +170,14 @@ int read_arguments(int argc, char** argv, std::vector<std::string>& files,
     return 2;
   }
   if (!tokens.empty() && !osao::is_setting_keyword(tokens[0])) {
+    struct stat st {};  // a name too long to look up is said as not readable
+    const bool there =
+        ::lstat(tokens[0].c_str(), &st) == 0 || (errno != ENOENT && errno != ENOTDIR);
     std::fprintf(stderr,
-                 "osao-render: '%s' is not a readable file (a regular file, a named pipe, or '-' "
-                 "for standard input)\n",
+                 there ? "osao-render: '%s' is not a readable file (a regular file, a named pipe, "
+                         "or '-' for standard input)\n"
+                       : "osao-render: '%s' does not exist (give a particle file, a named pipe, "
+                         "or '-' for standard input)\n",
                  tokens[0].c_str());
     return 2;
   }
