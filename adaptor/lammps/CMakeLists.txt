@@ -334,6 +334,12 @@ if(OSAO_BUILD_TESTS)
     "fix viz all osao 50 @OUT@/frames/body.*.png size 320 320 adiam 1.5" 50
     "frames/body.000000000.png|frames/body.000000050.png"
     "fix osao .viz.: atom_style body: bodies are drawn as spheres of the sizes the settings give their types")
+  # `opacity GROUP` whose group is deleted between runs: said, and its atoms drawn by type (the
+  # group's bit passed silently to the next group made).
+  osao_lammps_stock(opacity_group_deleted melt/in.melt
+    "region left block INF 2.5 INF INF INF INF|group water region left|fix viz all osao 25 @OUT@/frames/o.*.png size 160 120 opacity water 0.0|run 0|group water delete"
+    25 "frames/o.000000025.png" frames/o.000000025.png
+    "LOG_ONCE=WARNING: fix osao .viz.: opacity: the group 'water' is gone")
   # `bond` in an atom style without bonds draws none: said (it was silent).
   osao_lammps_warning(bond_without_topology melt/in.melt
     "fix viz all osao 25 @OUT@/frames/b.*.png size 160 120 bond atom 0.3" 25

@@ -89,6 +89,7 @@ FixOSAO::FixOSAO(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
                             "': define it with a group command before this fix, or give an atom "
                             "type (opacity TYPE A)");
     group_opacity.push_back({group->bitmask[g], a});
+    opacity_groups.push_back(name);
   }
 
   osao_status status = osao_initialize(nullptr, text.c_str(), MPI_Comm_c2f(world), &context);
@@ -242,6 +243,22 @@ int FixOSAO::setmask()
 
 void FixOSAO::init()
 {
+  for (size_t k = 0; k < opacity_groups.size();) {
+    const int g = group->find(opacity_groups[k]);
+    if (g >= 0) {
+      group_opacity[k++].first = group->bitmask[g];
+      continue;
+    }
+    // Said, not refused: a deck's later stage must not end the run for a picture's setting.
+    if (comm->me == 0)
+      error->warning(FLERR, prefix() + "opacity: the group '" + opacity_groups[k] +
+                                "' is gone (group ... delete): its atoms are drawn by their "
+                                "types' opacity from here on");
+    group_opacity.erase(group_opacity.begin() + long(k));
+    opacity_groups.erase(opacity_groups.begin() + long(k));
+    // None left: osao must not read the last frame's per-atom opacities again.
+    if (group_opacity.empty() && context) osao_set_opacity(context, nullptr, sizeof(float));
+  }
   check_box();
   resolve_scalar(true);
   check_label_values();

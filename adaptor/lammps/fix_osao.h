@@ -106,9 +106,11 @@ private:
   std::vector<double> type_size;     // per type: the radius the deck gives, 0 if none
   bool sizes_cover_types = false;    // every type has one: osao's table, no per-atom copy
   std::vector<double> radius_copy;    // per-atom radii: the deck's per type, else LAMMPS's
-  // `opacity GROUP A` on the fix line: each group's bit and opacity, in the line's order, and
-  // the per-atom opacities they give (-1: the type's), reused.
+  // `opacity GROUP A` on the fix line: each group's bit and opacity, in the line's order (the
+  // bits looked up again at each run: a group deleted and another made may take its bit), their
+  // names, and the per-atom opacities they give (-1: the type's), reused.
   std::vector<std::pair<int, float>> group_opacity;
+  std::vector<std::string> opacity_groups;
   std::vector<float> opacity_copy;
   bool empty_group_said = false;
   bool no_bonds_said = false;                 // `bond` asked for in an atom style without bonds
