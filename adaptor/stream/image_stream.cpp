@@ -146,10 +146,8 @@ ImageStream::ImageStream(const StreamSettings& settings, const std::string& patt
 }
 
 void ImageStream::open_movie(const std::string& pattern) {
-  // Made and checked now.
-  OutputDir(fs::path(settings_.movie).parent_path(), OutputDir::prepare,
-            fs::path(settings_.movie).filename().string());
   const std::string movie_name = fs::path(settings_.movie).filename().string();
+  OutputDir(fs::path(settings_.movie).parent_path(), OutputDir::prepare, movie_name);  // checked
   // ffmpeg's log's temporary is the longest name the movie takes.
   if (OutputDir::temporary_name(movie_name + ".ffmpeg.log", 4194304, 4194304).size() > NAME_MAX)
     throw std::runtime_error("`movie " + settings_.movie + "`: its file name (" +
