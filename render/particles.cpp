@@ -95,7 +95,7 @@ struct Placement {
 // that is NaN or infinite is no value: grey, never a colour of the map, which it would fake.
 struct ScalarColors {
   std::vector<uint32_t> table;
-  double min = 0, scale = 0;  // 256 / (max - min), as 128 / (max / 2 - min / 2)
+  double min = 0, scale = 0;  // 512 / (max - min), as 256 / (max / 2 - min / 2), for v / 2
   uint32_t none = 0;
   uint32_t of(double v) const {
     if (!std::isfinite(v)) return none;
@@ -306,7 +306,7 @@ void make_looks(const ParticleView& p, const Appearance& a, Looks& looks) {
     }
     scalar_colors.min = a.scalar_min;
     scalar_colors.scale = a.scalar_max > a.scalar_min
-                              ? std::min(128 / (0.5 * a.scalar_max - 0.5 * a.scalar_min), 1e300)
+                              ? std::min(256 / (0.5 * a.scalar_max - 0.5 * a.scalar_min), 1e300)
                               : 0;
     scalar_colors.none = pack_rgba(0.5f, 0.5f, 0.5f);
     looks.by_scalar = &scalar_colors;

@@ -73,6 +73,15 @@ set_tests_properties(abi PROPERTIES LABELS adaptor)
 add_test(NAME layers COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-layers)
 set_tests_properties(layers PROPERTIES LABELS unit)
 
+# The README's pictures are drawn again from the stock decks as the README says (into the build).
+if(TARGET osao-lammps AND EXISTS /usr/share/lammps/examples/peptide)
+  add_test(NAME readme_images COMMAND ${CMAKE_COMMAND} -E env BUILD=${PROJECT_BINARY_DIR}
+    IMAGES=${CMAKE_CURRENT_BINARY_DIR}/test-output/readme_images/images
+    WORK=${CMAKE_CURRENT_BINARY_DIR}/test-output/readme_images/work
+    ${PROJECT_SOURCE_DIR}/scripts/readme-images)
+  set_tests_properties(readme_images PROPERTIES LABELS lammps TIMEOUT 300)
+endif()
+
 # The header-only C++ wrapper, linked as a simulation links it: libosao only.
 add_executable(cpp_wrapper_tests test_cpp_wrapper.cpp)
 target_link_libraries(cpp_wrapper_tests PRIVATE osao::osao GTest::gtest GTest::gtest_main)

@@ -145,6 +145,43 @@ TEST(Api, MaskAndScalarColouring) {
   EXPECT_FALSE(fs::exists(d / "f.000000000.png"));
 }
 
+// The median colour of a 96x64 picture's lit pixels (flat shading, no AO: each sphere its
+// colour).
+std::array<double, 3> median_lit(const std::vector<uint8_t>& px) {
+  std::array<std::vector<uint8_t>, 3> lit;
+  const size_t channels = px.size() / (96 * 64);
+  for (size_t i = 0; channels >= 3 && i + channels <= px.size(); i += channels)
+    if (px[i] || px[i + 1] || px[i + 2])
+      for (int k = 0; k < 3; ++k) lit[k].push_back(px[i + k]);
+  std::array<double, 3> median{};
+  for (int k = 0; k < 3 && !lit[k].empty(); ++k) {
+    std::nth_element(lit[k].begin(), lit[k].begin() + lit[k].size() / 2, lit[k].end());
+    median[k] = lit[k][lit[k].size() / 2];
+  }
+  return median;
+}
+
+// color_by MIN MAX puts MIN at the map's low end, MAX at its high end and the middle between:
+// the whole map is used (a halved scale drew MAX in the middle, half the map never shown).
+TEST(Api, ColorByPutsTheRangeOnTheWholeMap) {
+  Lattice atoms;
+  std::vector<double> scalar(atoms.type.size());
+  for (double t : {0.0, 0.25, 0.5, 0.75, 1.0}) {
+    fs::path d = osao::test::fresh_dir("api_color_by_range");
+    osao_context* c =
+        start(deck_for(d, "every 1 box no ao off shade color color_by scalar viridis -2 6\n"));
+    ASSERT_TRUE(c);
+    std::fill(scalar.begin(), scalar.end(), -2 + 8 * t);
+    osao_particles p = atoms.view();
+    p.scalar = scalar.data(), p.scalar_stride = 8;
+    ASSERT_EQ(osao_execute(c, 0, 0, &p, &atoms.box), OSAO_OK);
+    osao_finalize(c);
+    const auto got = median_lit(pixels(d / "f.000000000.png"));
+    const osao::Rgb want = osao::colormap_color(osao::Colormap::viridis, t);
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(got[k], want[k] * 255, 4) << t << " " << k;
+  }
+}
+
 // color_by values the map cannot place: NaN and infinite ones are drawn grey (the map's low end
 // would fake a value) and said once; all one value, however large, takes the map's middle (it
 // took the low end above 2^53, where min - 1 == min); sentinels far larger than the rest
@@ -152,20 +189,6 @@ TEST(Api, MaskAndScalarColouring) {
 TEST(Api, ColorByValuesThatAreNoNumberAllOneOrFarApart) {
   Lattice atoms;
   std::vector<double> scalar(atoms.type.size());
-  // The median colour of the lit pixels (flat shading, no AO: each sphere its colour).
-  auto median_lit = [](const std::vector<uint8_t>& px) {
-    std::array<std::vector<uint8_t>, 3> lit;
-    const size_t channels = px.size() / (96 * 64);
-    for (size_t i = 0; channels >= 3 && i + channels <= px.size(); i += channels)
-      if (px[i] || px[i + 1] || px[i + 2])
-        for (int k = 0; k < 3; ++k) lit[k].push_back(px[i + k]);
-    std::array<double, 3> median{};
-    for (int k = 0; k < 3 && !lit[k].empty(); ++k) {
-      std::nth_element(lit[k].begin(), lit[k].begin() + lit[k].size() / 2, lit[k].end());
-      median[k] = lit[k][lit[k].size() / 2];
-    }
-    return median;
-  };
   auto frames = [&](const std::string& name, std::vector<std::string>* lines, Reported* said) {
     fs::path d = osao::test::fresh_dir(name);
     osao_context* c =
