@@ -120,10 +120,7 @@ bool Run::render_frame(long long step, double time, const ParticleView& particle
     log_line(at + pipeline_->scalar_range_found());
   facts.particles = facts.counts.drawn;
   report_.particles = facts.particles;
-  const std::string left_out =
-      left_out_message(facts.counts, !unknown_types_said_, !no_values_said_);
-  unknown_types_said_ |= facts.counts.unknown_type > 0;
-  no_values_said_ |= facts.counts.no_value > 0;
+  const std::string left_out = left_out_.message(facts.counts);
   if (!left_out.empty()) say(OSAO_OK, at + left_out);
   // The volume does not depend on the camera: it is paid once, in the first view's line.
   facts.volume_ms = pipeline_->times().volume();

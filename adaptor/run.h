@@ -136,8 +136,7 @@ class Run {
   bool ended_ = false;   // finish() has run
   osao_status ended_status_ = OSAO_OK;
   bool output_blocked_ = false;  // every rank: frames skipped unrendered until the probe passes
-  bool unknown_types_said_ = false;
-  bool no_values_said_ = false;  // color_by values NaN or infinite, said once
+  osao::LeftOut left_out_;       // each frame's left-out particles, some said once
   int consecutive_failures_ = 0;
   long long frames_ = 0, failures_ = 0;
   double seconds_inside_ = 0;

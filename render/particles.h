@@ -117,6 +117,7 @@ struct PackCounts {
   size_t bad_bonds = 0;     // bonds naming a particle outside the arrays: skipped
   size_t transparent = 0;   // drawn spheres less than opaque (of `drawn`): a transparent pass
   size_t halves = 0;        // half bonds drawn (two for each bond whose atoms are both drawn)
+  size_t given = 0;         // particles handed over, drawn or not (the caller's count)
   size_t skipped() const { return nonfinite + radius + outside; }
 };
 

@@ -145,6 +145,29 @@ TEST(Api, MaskAndScalarColouring) {
   EXPECT_FALSE(fs::exists(d / "f.000000000.png"));
 }
 
+// A frame whose particles are all removed (here by the mask) is the background alone, and the
+// run says so once: a black movie with "0 particles" in each line was the only sign.
+TEST(Api, AFrameWithNoParticleDrawnIsSaidOnce) {
+  fs::path d = osao::test::fresh_dir("api_none_drawn");
+  osao_context* c = start(deck_for(d, "every 1\n"));
+  ASSERT_TRUE(c);
+  Reported said;
+  osao_set_error_callback(c, on_error, &said);
+  Lattice atoms;
+  std::vector<uint8_t> none(atoms.type.size(), 0);
+  osao_particles p = atoms.view();
+  p.mask = none.data(), p.mask_stride = 1;
+  for (int step = 0; step < 3; ++step) EXPECT_EQ(osao_execute(c, step, 0, &p, &atoms.box), OSAO_OK);
+  osao_particles empty = atoms.view();
+  empty.count = 0;  // nothing handed over (a deck before its atoms are made): nothing to say
+  EXPECT_EQ(osao_execute(c, 3, 0, &empty, &atoms.box), OSAO_OK);
+  osao_finalize(c);
+  EXPECT_EQ(said.calls, 1) << said.all;
+  EXPECT_NE(said.last.find("step 0: none of the 216 particles is drawn"), std::string::npos)
+      << said.last;
+  EXPECT_TRUE(fs::exists(d / "f.000000002.png"));
+}
+
 // The median colour of a 96x64 picture's lit pixels (flat shading, no AO: each sphere its
 // colour).
 std::array<double, 3> median_lit(const std::vector<uint8_t>& px) {

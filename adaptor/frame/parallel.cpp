@@ -85,7 +85,7 @@ bool MpiCollectives::reduce_bounds(bool ok, Bounds& b, double radius[2], PackCou
   MPI_Allreduce(MPI_IN_PLACE, m, 7 + 2 * kBox, MPI_DOUBLE, MPI_MAX, comm_);
   // One SUM reduction: the radius sample and the particles left out (doubles are exact for
   // counts below 2^53).
-  double sums[11] = {radius[0],
+  double sums[12] = {radius[0],
                      radius[1],
                      double(counts.nonfinite),
                      double(counts.radius),
@@ -95,14 +95,15 @@ bool MpiCollectives::reduce_bounds(bool ok, Bounds& b, double radius[2], PackCou
                      double(counts.bad_bonds),
                      double(counts.transparent),
                      double(counts.halves),
-                     double(counts.no_value)};
-  MPI_Allreduce(MPI_IN_PLACE, sums, 11, MPI_DOUBLE, MPI_SUM, comm_);
+                     double(counts.no_value),
+                     double(counts.given)};
+  MPI_Allreduce(MPI_IN_PLACE, sums, 12, MPI_DOUBLE, MPI_SUM, comm_);
   radius[0] = sums[0], radius[1] = sums[1];
   counts.nonfinite = size_t(sums[2]), counts.radius = size_t(sums[3]);
   counts.outside = size_t(sums[4]), counts.unknown_type = size_t(sums[5]);
   counts.drawn = size_t(sums[6]), counts.bad_bonds = size_t(sums[7]);
   counts.transparent = size_t(sums[8]), counts.halves = size_t(sums[9]);
-  counts.no_value = size_t(sums[10]);
+  counts.no_value = size_t(sums[10]), counts.given = size_t(sums[11]);
   for (int a = 0; a < 3; ++a) b.lo[a] = -m[1 + a], b.hi[a] = m[4 + a];
   for (int k = 0; k < kBox; ++k)
     if (m[7 + k] != -m[7 + kBox + k])

@@ -90,7 +90,7 @@ void radius_sample(const ParticleView& p, const Appearance& a, double max_radius
   }
 }
 
-std::string left_out_message(const PackCounts& n, bool unknown_types, bool no_values) {
+std::string LeftOut::message(const PackCounts& n) {
   std::string m;
   auto add = [&](size_t count, const char* why) {
     if (count) m += (m.empty() ? "" : ", ") + std::to_string(count) + " " + why;
@@ -102,14 +102,21 @@ std::string left_out_message(const PackCounts& n, bool unknown_types, bool no_va
   if (n.bad_bonds)
     m += (m.empty() ? "skipped " : "; skipped ") + std::to_string(n.bad_bonds) +
          " bonds that name a particle outside the arrays (indices run from 0 to count - 1)";
-  if (n.unknown_type && unknown_types)
+  if (n.unknown_type && !unknown_types_said_)
     m += (m.empty() ? "" : "; ") + std::to_string(n.unknown_type) +
          " particles have a type outside 1..1000 and are drawn grey with the default radius "
          "(said once per run)";
-  if (n.no_value && no_values)
+  if (n.no_value && !no_values_said_)
     m += (m.empty() ? "" : "; ") + std::to_string(n.no_value) +
          " particles have a color_by value that is NaN or infinite and are drawn grey (said once "
          "per run)";
+  if (n.given && !n.drawn && !n.skipped() && !none_drawn_said_)
+    m += (m.empty() ? "none of the " : "; none of the ") + std::to_string(n.given) +
+         " particles is drawn: the mask (fix osao's group), a `slice` or `opacity 0` removes "
+         "every one, and the picture is the background alone (said once per run)";
+  unknown_types_said_ |= n.unknown_type > 0;
+  no_values_said_ |= n.no_value > 0;
+  none_drawn_said_ |= n.given && !n.drawn;
   return m;
 }
 
@@ -233,6 +240,7 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
     else
       bonds_.atoms.clear(), bonds_.halves.clear();
   });
+  counts_.given = particles.count;
   lap(times_.pack);
   Bounds global = bounds;
   guarded.agreed(

@@ -187,9 +187,16 @@ class FramePipeline {
   std::string range_found_;  // said once, by the frame that found it
 };
 
-// The warning for a frame's left-out particles ("" if none); with `unknown_types`, also the one
-// for types beyond the colour table (which callers give once per run).
-std::string left_out_message(const PackCounts& counts, bool unknown_types, bool no_values);
+// The warning for a frame's left-out particles ("" if none), each frame of a run (or of
+// osao-render's files) in turn: what a run says once (types beyond the colour table, color_by
+// values that are no number, a frame where none of the particles is drawn) only the first time.
+class LeftOut {
+ public:
+  std::string message(const PackCounts& counts);
+
+ private:
+  bool unknown_types_said_ = false, no_values_said_ = false, none_drawn_said_ = false;
+};
 
 // The region the density volume covers. By default what is drawn: the box grown by one automatic
 // voxel edge (`voxel_diameters` mean diameters) on every side (particles a little outside it are

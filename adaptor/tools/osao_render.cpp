@@ -481,10 +481,7 @@ class Replay {
     facts.time = frame.time;  // NaN where the file does not say
     facts.particles = pipeline_.counts().drawn;
     facts.counts = pipeline_.counts();
-    const std::string left_out =
-        osao::left_out_message(facts.counts, !unknown_types_said_, !no_values_said_);
-    unknown_types_said_ |= facts.counts.unknown_type > 0;
-    no_values_said_ |= facts.counts.no_value > 0;
+    const std::string left_out = left_out_.message(facts.counts);
     if (!left_out.empty())
       std::fprintf(stderr, "osao-render: %s step %lld: %s\n",
                    file == "-" ? "standard input" : file.c_str(), (long long)frame.step,
@@ -537,8 +534,7 @@ class Replay {
   bool no_ids_said_ = false;
   std::unique_ptr<osao::ImageStream> stream_;
   std::string pattern_;
-  bool unknown_types_said_ = false;
-  bool no_values_said_ = false;
+  osao::LeftOut left_out_;      // each frame's left-out particles, some said once
   bool no_bonds_said_ = false;  // `bond` asked for, and the files give none
   bool left_plane_said_ = false;
   int64_t frames_ = 0, drawn_ = 0;  // read, and drawn (`every`)
