@@ -204,9 +204,22 @@ class Particles {
   void take_positions(const py::object& positions) {
     if (py::isinstance<py::tuple>(positions)) {  // a list of 3 arrays is 3 particles
       py::sequence s = positions;
-      if (s.size() == 3 && py::isinstance<py::array>(s[0]) && py::isinstance<py::array>(s[1]) &&
-          py::isinstance<py::array>(s[2]))
+      if (s.size() == 3) {
+        if (py::isinstance<py::array>(s[0]) && py::isinstance<py::array>(s[1]) &&
+            py::isinstance<py::array>(s[2]))
+          return take_columns(s);
+        // A tuple of three sequences (lists) is x, y and z too, as a tuple of arrays is: read
+        // as rows it was three particles whose coordinates were the columns' first values.
+        // Three sequences of three numbers each read either way, so they are refused.
+        const py::array whole = py::array::ensure(positions);
+        if (whole && whole.ndim() == 2 && whole.shape(1) == 3)
+          argument_error(
+              "positions: a tuple of three sequences of 3 numbers each could be three "
+              "particles (rows) or x, y and z of three particles (columns); pass an N x 3 numpy "
+              "array for rows (np.array(positions)), or x, y and z as a tuple of three numpy "
+              "arrays for columns");
         return take_columns(s);
+      }
     }
     py::array a = as_array(positions, "positions");
     if (a.ndim() != 2 || a.shape(1) != 3) {

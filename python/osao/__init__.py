@@ -163,6 +163,11 @@ class Context:
         if deck_file and settings:
             # osao reads the file (its checks: a regular file, at most 1 MiB), then the settings
             deck, deck_file = f"deck {_word(deck_file)}", None
+        if on_log is not None and not callable(on_log):
+            # Checked before the stream is opened: called at each frame, it would fail them all
+            # with a TypeError that does not say it is on_log's.
+            raise ArgumentError(f"on_log must be a callable taking one line (str), not "
+                                f"{type(on_log).__name__}")
         text = None if deck_file else deck_text(deck, **settings)
         fortran_comm = NO_MPI if comm is None else comm.py2f()
         self._c = _Context(None if deck_file is None else os.fsencode(deck_file),

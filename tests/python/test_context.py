@@ -170,6 +170,33 @@ def test_opacity_per_particle(tmp_path):
     assert osao.Particles(pos, opacity=np.zeros(500)).copies == ("opacity",)
 
 
+def test_a_tuple_of_three_lists_is_x_y_and_z(tmp_path):
+    # docs/python.md: "only a tuple is three columns". A tuple of three lists was read as
+    # rows: four particles of x, y and z lists were a (3, 4) array and an error whose hint said
+    # to pass them as a tuple; three particles were drawn transposed, without a word.
+    pos = lattice(4)
+    x, y, z = (pos[:, k].tolist() for k in range(3))
+    p = osao.Particles((x, y, z))
+    assert len(p) == 4 and p.dtype == "float64"
+    pos3 = lattice(3)
+    with pytest.raises(osao.ArgumentError, match=r"could be three particles \(rows\) or x, y "
+                       r"and z of three particles \(columns\)"):
+        osao.Particles(tuple(pos3[:, k].tolist() for k in range(3)))
+    box = osao.Box((0, 0, 0), (20, 20, 20))
+    for name, positions in (("array", pos), ("lists", (x, y, z))):
+        with osao.Context(every=1, output=str(tmp_path / f"{name}.*.png"), size=(160, 120)) as c:
+            c.execute(0, 0.0, positions, box=box)
+    same_picture(tmp_path / "array.000000000.png", tmp_path / "lists.000000000.png")
+
+
+def test_an_on_log_that_cannot_be_called_is_refused_at_once(tmp_path):
+    # It was taken, and each frame then raised TypeError: 'int' object is not callable.
+    with pytest.raises(osao.ArgumentError, match="on_log must be a callable"):
+        small(tmp_path, on_log=5)
+    with small(tmp_path) as c:  # its stream was not left open by the refused one
+        assert c.execute(0, 0.0, lattice())
+
+
 # ---- bad input ----------------------------------------------------------------------------
 
 
