@@ -4,7 +4,7 @@ import warnings
 
 import numpy as np
 
-from . import Box, FrameWarning, element_symbols
+from . import ArgumentError, Box, FrameWarning, element_symbols
 
 # Hydrogen's isotopes: OpenMM's element.deuterium and a PDB's element column say D, MDAnalysis
 # guesses D from names such as DW; osao's table has neither D nor T, and they look like H.
@@ -91,3 +91,16 @@ def with_elements(settings, names):
     if not names or "element" in settings:
         return settings
     return dict(element=names, **settings)
+
+
+def caller_schedule(who, settings, instead):
+    """The settings with `schedule caller` (the bridge's own interval picks the steps drawn). A
+    keyword argument `every` would then be read and ignored, drawing every step handed over
+    (every MD step with an interval of 1): refused, saying what to write instead, unless the
+    caller asks for `schedule` themself."""
+    if "schedule" not in settings and settings.get("every") is not None:
+        raise ArgumentError(
+            f"{who}: every={settings['every']!r} would be ignored, as {instead} picks the steps "
+            "drawn (the bridge sets `schedule caller`); drop every=, or pass schedule=\"every\" "
+            "as well to draw only the multiples of every among them")
+    return dict(settings, schedule=settings.get("schedule", "caller"))

@@ -15,7 +15,8 @@ orthorhombic lattice is); otherwise the picture is framed by the atoms.
 import warnings
 
 from . import Context
-from ._bridge import cell_box, left_out_warning, types_by_element, with_elements
+from ._bridge import (caller_schedule, cell_box, left_out_warning, types_by_element,
+                      with_elements)
 
 
 class Observer:
@@ -37,7 +38,8 @@ class Observer:
         self._left_out = set(left_out)  # symbols already named in a warning
         self._changed = False
         settings = with_elements(settings, names)
-        settings.setdefault("schedule", "caller")  # the dynamics' interval is the schedule
+        # the dynamics' interval is the schedule
+        settings = caller_schedule("osao.ase", settings, "attach(dyn, interval=N)")
         # Under MPI (GPAW, ASAP) every rank holds all the atoms: without `comm` the first rank
         # of ASE's world draws them alone (the others would be refused: the stream is its);
         # with `comm` every rank takes part and the first passes the atoms (each rank passing

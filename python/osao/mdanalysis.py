@@ -14,7 +14,8 @@ carry step 0 on every frame); the time is the frame's, in ps.
 import numpy as np
 
 from . import ArgumentError, Context
-from ._bridge import cell_box, left_out_warning, types_by_element, with_elements
+from ._bridge import (caller_schedule, cell_box, left_out_warning, types_by_element,
+                      with_elements)
 
 
 def _element_guesser():
@@ -57,14 +58,19 @@ def render(universe, select=None, start=None, stop=None, step=None, deck=None, c
     whole = select is None
     symbols = elements_of(atoms)
     if symbols is None or not all(symbols):  # a type per atom type, in osao's colours
-        labels = [str(t) for t in atoms.types]
+        try:
+            labels = [str(t) for t in atoms.types]
+        except AttributeError:  # MDAnalysis's NoDataError: no types either, one type for all
+            labels = [""] * len(atoms)
         order = {t: k + 1 for k, t in enumerate(dict.fromkeys(labels))}
         types, mask = np.array([order[t] for t in labels], dtype=np.int32), None
     else:
         types, names, mask, left_out = types_by_element(symbols)
         left_out_warning("osao.mdanalysis", left_out)
         settings = with_elements(settings, names)
-    settings.setdefault("schedule", "caller")  # every frame of the slice
+    # every frame of the slice
+    settings = caller_schedule("osao.mdanalysis.render", settings,
+                               "the trajectory's slice (start=, stop=, step=N)")
     frames = 0
     with Context(deck, comm, **settings) as ctx:
         for ts in universe.trajectory[start:stop:step]:

@@ -10,13 +10,16 @@ is its element's place in osao's table (osao.element_symbols(), H to Am in order
 number, H 1, C 6), as the Context is made before the topology is seen. Positions are converted from nm to Angstrom, the
 unit of those radii, in the array OpenMM's State hands over anyway (no second copy). Particles
 without an element (virtual sites, dummies) are not drawn, nor are those whose element osao's
-table lacks (a FrameWarning names them); deuterium is drawn as hydrogen. The periodic box is
+table lacks (a FrameWarning names them); deuterium is drawn as hydrogen. A system where no
+particle has an element (a coarse-grained model) is drawn by atom name instead: a type per name
+after the `element` line's, in osao's colours, virtual sites left out. The periodic box is
 OpenMM's reduced cell, which is LAMMPS's orientation, used where the system is periodic (its
 forces say so); otherwise the picture is framed by the particles.
 """
 
 from . import ArgumentError, Context, element_symbols
-from ._bridge import cell_box, left_out_warning, types_by_element, with_elements
+from ._bridge import (caller_schedule, cell_box, left_out_warning, types_by_element,
+                      with_elements)
 
 
 class Reporter:
@@ -37,7 +40,8 @@ class Reporter:
         else:
             self._names, self._fixed = element_symbols(), True
             settings = with_elements(settings, self._names)
-        settings.setdefault("schedule", "caller")  # describeNextReport is the schedule
+        # describeNextReport is the schedule
+        settings = caller_schedule("osao.openmm.Reporter", settings, "Reporter(interval, ...)")
         self.context = Context(deck, comm, **settings)
         self._types = None
 
@@ -49,7 +53,7 @@ class Reporter:
         from openmm import unit
 
         if self._types is None:
-            self._type_atoms(simulation.topology)
+            self._type_atoms(simulation.topology, simulation.system)
         positions = state.getPositions(asNumpy=True).value_in_unit(unit.angstrom)
         box = None
         if simulation.system.usesPeriodicBoundaryConditions():  # the system's forces decide
@@ -59,8 +63,16 @@ class Reporter:
         self.context.execute(simulation.currentStep, time, positions, types=self._types,
                              mask=self._mask, box=box)
 
-    def _type_atoms(self, topology):
-        symbols = [a.element.symbol if a.element is not None else "" for a in topology.atoms()]
+    def _type_atoms(self, topology, system):
+        atoms = list(topology.atoms())
+        symbols = [a.element.symbol if a.element is not None else "" for a in atoms]
+        if atoms and not any(symbols):
+            # No atom has an element: a coarse-grained model (beads, a Lennard-Jones fluid),
+            # whose particles left out as virtual sites would leave every picture empty
+            # without a word. A type per atom name (first seen, first type) after the
+            # `element` line's types, in osao's colours; the virtual sites are left out.
+            self._types, self._mask = _types_by_name(atoms, system, len(self._names))
+            return
         self._types, _, self._mask, left_out = types_by_element(symbols, self._names,
                                                                 self._fixed)
         left_out_warning("osao.openmm", left_out)
@@ -73,3 +85,20 @@ class Reporter:
             self.close()
         except Exception:
             pass
+
+
+def _types_by_name(atoms, system, after):
+    """Types after+1, after+2, ... by atom name for particles without an element, and the mask
+    leaving out the virtual sites and massless particles (None: all drawn)."""
+    import numpy as np
+    from openmm import unit
+
+    order = {}
+    types = np.empty(len(atoms), dtype=np.int32)
+    mask = np.ones(len(atoms), dtype=bool)
+    for i, a in enumerate(atoms):
+        types[i] = after + order.setdefault(a.name, len(order) + 1)
+        if i < system.getNumParticles() and (
+                system.isVirtualSite(i) or system.getParticleMass(i).value_in_unit(unit.dalton) == 0):
+            mask[i] = False
+    return types, (None if mask.all() else mask)

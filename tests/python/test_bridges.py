@@ -316,3 +316,104 @@ def test_ase_under_mpi_draws_the_atoms_once(tmp_path):
         lines = stream(out, "cu.jsonl")
         assert [l["step"] for l in lines] == [0, 1, 2], how
         assert all(l["particles"] == 32 for l in lines), how
+
+
+def test_every_in_a_bridge_is_refused_with_what_to_write(tmp_path):
+    # The bridges set `schedule caller` (their interval picks the steps): every= was read and
+    # ignored, and every step handed over was drawn (attach(dyn, every=10): every MD step).
+    pytest.importorskip("ase")
+    mda = pytest.importorskip("MDAnalysis")
+    from ase import units
+    from ase.build import bulk
+    from ase.calculators.emt import EMT
+    from ase.md.verlet import VelocityVerlet
+    from MDAnalysis.coordinates.memory import MemoryReader
+
+    import osao
+    import osao.ase
+    import osao.mdanalysis
+
+    atoms = bulk("Cu", "fcc", a=3.6, cubic=True)
+    atoms.calc = EMT()
+    dyn = VelocityVerlet(atoms, timestep=2 * units.fs)
+    with pytest.raises(osao.ArgumentError, match=r"osao.ase: every=10 would be ignored, as "
+                       r"attach\(dyn, interval=N\) picks the steps drawn"):
+        osao.ase.attach(dyn, every=10, output=str(tmp_path / "a.*.png"))
+    # with schedule="every": the multiples of every among the steps handed over
+    with osao.ase.attach(dyn, interval=1, every=2, schedule="every", size=(32, 32),
+                         output=str(tmp_path / "b.*.png")):
+        dyn.run(4)
+    assert [l["step"] for l in stream(tmp_path, "b.jsonl")] == [0, 2, 4]
+
+    u = mda.Universe.empty(8, trajectory=False)
+    u.add_TopologyAttr("name", ["CA"] * 8)
+    u.load_new(np.random.default_rng(1).random((4, 8, 3)).astype(np.float32) * 10,
+               format=MemoryReader)
+    with pytest.raises(osao.ArgumentError, match=r"osao.mdanalysis.render: every=2 would be "
+                       r"ignored, as the trajectory's slice \(start=, stop=, step=N\)"):
+        osao.mdanalysis.render(u, every=2, output=str(tmp_path / "c.*.png"))
+    assert osao.mdanalysis.render(u, step=2, output=str(tmp_path / "d.*.png"), size=(32, 32)) == 2
+    assert [l["step"] for l in stream(tmp_path, "d.jsonl")] == [0, 2]
+    openmm = pytest.importorskip("openmm")
+    import osao.openmm
+
+    with pytest.raises(osao.ArgumentError, match=r"every=100 would be ignored, as "
+                       r"Reporter\(interval, ...\) picks"):
+        osao.openmm.Reporter(1, every=100, output=str(tmp_path / "e.*.png"))
+
+
+def test_openmm_system_without_elements_is_drawn_by_atom_name(tmp_path):
+    # A coarse-grained model: no particle has an element. Each was left out as a virtual site
+    # would be, and every picture was empty, without a word.
+    openmm = pytest.importorskip("openmm")
+    from openmm import app, unit
+
+    import osao
+    import osao.openmm
+
+    n = 27
+    system = openmm.System()
+    lj = openmm.NonbondedForce()
+    topology = app.Topology()
+    chain = topology.addChain()
+    for i in range(n):
+        system.addParticle(72.0)
+        lj.addParticle(0.0, 0.47, 0.5)
+        topology.addAtom("B" if i % 2 else "A", None, topology.addResidue("CG", chain))
+    # a massless virtual site at the middle of beads 0 and 1: still left out
+    system.addParticle(0.0)
+    lj.addParticle(0.0, 0.1, 0.0)
+    system.setVirtualSite(n, openmm.TwoParticleAverageSite(0, 1, 0.5, 0.5))
+    topology.addAtom("V", None, topology.addResidue("CG", chain))
+    system.addForce(lj)
+    grid = (np.indices((3, 3, 3)).reshape(3, -1).T + 0.5) * 0.6
+    sim = app.Simulation(topology, system, openmm.VerletIntegrator(0.002),
+                         openmm.Platform.getPlatformByName("Reference"))
+    sim.context.setPositions(np.vstack([grid, (grid[:1] + grid[1:2]) / 2]) * unit.nanometer)
+    reporter = osao.openmm.Reporter(5, output=str(tmp_path / "cg.*.png"), size=(120, 120),
+                                    diameter={96: 4.7, 97: 4.7})
+    sim.reporters.append(reporter)
+    sim.step(5)
+    reporter.close()
+    assert len(osao.element_symbols()) == 95  # the types after the table: 96 (A), 97 (B)
+    assert list(reporter._types[:3]) == [96, 97, 96]
+    lines = stream(tmp_path, "cg.jsonl")
+    assert lines[0]["particles"] == n and lines[0]["unknown_type"] == 0
+    assert lit_fraction(tmp_path / "cg.000000005.png") > 0.1
+
+
+def test_mdanalysis_universe_without_names_elements_or_types_is_one_type(tmp_path):
+    # Universe.empty(n) with coordinates only (or a format that carries none of them): it was
+    # MDAnalysis's NoDataError ("does not contain type information") out of osao's render.
+    mda = pytest.importorskip("MDAnalysis")
+    from MDAnalysis.coordinates.memory import MemoryReader
+
+    import osao.mdanalysis
+
+    u = mda.Universe.empty(20, trajectory=False)
+    u.load_new(np.random.default_rng(1).random((2, 20, 3)).astype(np.float32) * 10,
+               format=MemoryReader)
+    assert osao.mdanalysis.render(u, output=str(tmp_path / "u.*.png"), size=(64, 64)) == 2
+    lines = stream(tmp_path, "u.jsonl")
+    assert all(l["particles"] == 20 and l["unknown_type"] == 0 for l in lines)
+    assert lit_fraction(tmp_path / lines[0]["file"]) > 0.01
