@@ -114,6 +114,18 @@ TEST(Deck, ErrorsSayWhereAndWhat) {
   EXPECT_EQ(deck_error("output frames/img.*\n"),
             "keyword 'output': no image format for 'frames/img.*' at run.deck:1:8; end it in "
             ".png, .jpg, .tif or .exr, or add `format png`");
+  // `format` takes what `output` takes (it took png, jpg, tif and exr only, while `output
+  // f.*.gif` was written).
+  EXPECT_EQ(deck_error("output f.*.png\nformat pgn\n"),
+            "keyword 'format': no image format 'pgn' at run.deck:2:8; write png, jpg, tif, exr or "
+            "another extension OpenImageIO writes; did you mean 'png'?");
+  EXPECT_EQ(deck_error("format p/g\n"),
+            "keyword 'format' takes a file extension like png, jpg, tif or exr, got 'p/g' at "
+            "run.deck:1:8");
+  for (const char* ext : {"gif", "jpeg", ".bmp"}) {
+    Settings s = parse_deck(std::string("output f.*.png format ") + ext + "\n");
+    EXPECT_EQ(output_pattern(s), std::string("f.*.") + (ext[0] == '.' ? ext + 1 : ext));
+  }
   unsetenv("OSAO_NOT_SET_ANYWHERE");
   EXPECT_EQ(deck_error("output ${OSAO_NOT_SET_ANYWHERE}/a.*.png\n"),
             "run.deck:1:8: environment variable OSAO_NOT_SET_ANYWHERE is not set; export it or "

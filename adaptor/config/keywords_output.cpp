@@ -5,6 +5,7 @@
 #include "stream/image_stream.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <string>
 
@@ -62,9 +63,15 @@ void read_movie(Cursor& c, Settings& s) {
   }
 }
 
-// `format`
+// `format`: an extension, any that `output` takes (whether one is written is checked with it).
 void read_format(Cursor& c, Settings& s) {
-  s.format = c.choice({"png", "jpg", "tif", "exr"});
+  std::string f = c.word("an image format like png, jpg, tif or exr");
+  if (f[0] == '.') f.erase(0, 1);
+  if (f.empty() || f.size() > 16 ||
+      std::any_of(f.begin(), f.end(), [](unsigned char ch) { return !std::isalnum(ch); }))
+    c.fail("keyword 'format' takes a file extension like png, jpg, tif or exr, got '" + f + "'");
+  s.format = f;
+  s.format_where = c.where();
 }
 
 // `compression`

@@ -155,6 +155,14 @@ void apply_settings(const std::vector<Token>& tokens, Settings& s) {
   std::string pattern = output_pattern(s);
   const std::string problem = pattern.empty() ? "" : image_format_problem(output_name(pattern, 0));
   const std::string at = s.output_where.empty() ? "" : " at " + s.output_where;
+  if (problem == "no image format" && !s.format.empty()) {
+    const std::string hint = nearest_word(
+        s.format, {"png", "jpg", "jpeg", "tif", "tiff", "exr", "gif", "bmp", "webp", "tga", "ppm"});
+    throw SettingsError("keyword 'format': no image format '" + s.format + "'" +
+                        (s.format_where.empty() ? "" : " at " + s.format_where) +
+                        "; write png, jpg, tif, exr or another extension OpenImageIO writes" +
+                        (hint.empty() ? "" : "; did you mean '" + hint + "'?"));
+  }
   if (problem == "no image format")
     throw SettingsError("keyword 'output': no image format for '" + pattern + "'" + at +
                         "; end it in .png, .jpg, .tif or .exr, or add `format png`");

@@ -72,7 +72,8 @@ struct Settings {
   long long every = 100;         // `every N`: render steps that are multiples of N
   bool caller_schedule = false;  // `schedule caller`: every step osao_execute is given renders
   std::string color_by;          // `color_by NAME MAP MIN MAX`: the value's name; "" when off
-  std::string format;            // `format png|jpg|tif|exr`: replaces the output's extension
+  std::string format;            // `format EXT`: replaces the output's extension
+  std::string format_where;      // where `format` was written
   int compression = 1;           // `compression N`: PNG deflate level, 0 (stored) to 12 (smallest)
   ErrorPolicy on_error = ErrorPolicy::warn;
   int max_failures = 5;  // `max_failures N`: consecutive failed frames switch off
