@@ -579,6 +579,12 @@ TEST(Tool, BadKeywordIsRefusedBeforeRendering) {
   EXPECT_EQ(missing.status, 2);
   EXPECT_NE(missing.output.find("nosuch.dump' does not exist"), std::string::npos)
       << missing.output;
+  // A mistyped option is one (it was said as a file that does not exist).
+  ToolRun option = run_tool("", "--topolgy a.gro " + (d / "a.dump").string());
+  EXPECT_EQ(option.status, 2);
+  EXPECT_NE(option.output.find("unknown option --topolgy; did you mean --topology?"),
+            std::string::npos)
+      << option.output;
 }
 
 // Issue 15: an argument too long for a file name threw std::filesystem_error out of main.
@@ -653,6 +659,7 @@ TEST(Tool, ColorByADumpColumn) {
   EXPECT_LT(sum[0] / n[0], 60);
   EXPECT_GT(sum[1] / n[1], sum[0] / n[0] + 50);
   EXPECT_GT(sum[2] / n[2], sum[1] / n[1] + 50);
+  EXPECT_GT(sum[2] / n[2], 170);  // near the map's white end (a halved scale reached its middle)
 
   // `auto`: the range from the first frame, said once; the same picture as its numbers given.
   ToolRun automatic =

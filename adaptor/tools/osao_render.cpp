@@ -157,6 +157,12 @@ int read_arguments(int argc, char** argv, std::vector<std::string>& files,
     }
     std::error_code ec;  // a name too long for the system is no file, not an exception
     const bool is_file = read_once(a) || std::filesystem::is_regular_file(a, ec);
+    if (a.rfind("--", 0) == 0 && !is_file) {
+      const std::string hint = osao::nearest_word(a, {"--help", "--topology", "--atom-style"});
+      std::fprintf(stderr, "osao-render: unknown option %s%s (see osao-render --help)\n", a.c_str(),
+                   hint.empty() ? "" : ("; did you mean " + hint + "?").c_str());
+      return 2;
+    }
     if (tokens.empty() && !osao::is_setting_keyword(a) && is_file)
       files.push_back(a);
     else
