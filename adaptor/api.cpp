@@ -123,6 +123,12 @@ osao::Box box_of(const osao_box& b) {
                                              std::to_string(b.hi[a]) + " or tilt " +
                                              std::to_string(b.tilt[a]) + " at or beyond 1e30"};
   }
+  // A box that is a point (a caller's box not yet set) would frame the picture on nothing: a few
+  // spheres filling it. One flat axis is a 2-D run's (fix osao hands its z so).
+  if (b.lo[0] == b.hi[0] && b.lo[1] == b.hi[1] && b.lo[2] == b.hi[2])
+    throw Failure{OSAO_ERROR_ARGUMENT,
+                  "osao_box: lo == hi on every axis, a box of no size; pass the simulation's "
+                  "box, or none (NULL) to frame the particles by their own bounds"};
   // Inside: the cell's bounds and its tilt (the box itself when orthogonal).
   osao::Box box = osao::Box::cell({b.lo[0], b.lo[1], b.lo[2]}, {b.hi[0], b.hi[1], b.hi[2]},
                                   {b.tilt[0], b.tilt[1], b.tilt[2]});

@@ -336,6 +336,11 @@ TEST(Api, BadArgumentsAreRefusedNotCrashed) {
   bad.hi[1] = -1;
   EXPECT_EQ(osao_execute(c, 2, 0, &p, &bad), OSAO_ERROR_ARGUMENT);
   EXPECT_NE(std::string(osao_last_error(c)).find("axis 1"), std::string::npos);
+  bad = atoms.box;  // a point: the picture framed on nothing
+  for (int a = 0; a < 3; ++a) bad.lo[a] = bad.hi[a] = 0;
+  EXPECT_EQ(osao_execute(c, 2, 0, &p, &bad), OSAO_ERROR_ARGUMENT);
+  EXPECT_NE(std::string(osao_last_error(c)).find("lo == hi on every axis"), std::string::npos)
+      << osao_last_error(c);
   EXPECT_EQ(osao_execute(c, -1, 0, &p, &atoms.box), OSAO_ERROR_ARGUMENT);
   EXPECT_NE(std::string(osao_last_error(c)).find("step -1 is negative"), std::string::npos)
       << osao_last_error(c);

@@ -281,6 +281,8 @@ def test_bad_box_step_and_closed_context(tmp_path):
         osao.Box((0, 0, 0), (1, 1, 1), tilt=(np.nan, 0, 0))
     with pytest.warns(osao.FrameWarning, match="at or beyond 1e30"):  # once a crash
         c.execute(0, 0.0, lattice(), box=((-1e120, 0, 0), (1e120, 10, 10)))
+    with pytest.warns(osao.FrameWarning, match="lo == hi on every axis"):
+        c.execute(0, 0.0, lattice(), box=((0, 0, 0), (0, 0, 0)))
     c.close()
     c.close()  # a second close does nothing
     with pytest.raises(osao.ArgumentError, match="execute: this context is closed"):

@@ -80,7 +80,8 @@ typedef struct osao_particles {
  * and hi are domain->boxlo, boxhi and tilt is {xy, xz, yz}, so the cell's edges from lo are
  * (hi[0]-lo[0], 0, 0), (xy, hi[1]-lo[1], 0), (xz, yz, hi[2]-lo[2]). Zero-initialize the struct
  * (osao_box box = {0}; or = {{...}, {...}, {...}}) so that callers written before tilt existed
- * stay orthogonal. */
+ * stay orthogonal. hi >= lo on each axis; lo == hi on one axis is a 2-D run's plane, on every
+ * axis a box of no size, refused (pass NULL for no box). */
 typedef struct osao_box {
   double lo[3];
   double hi[3];
