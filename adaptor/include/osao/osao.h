@@ -145,9 +145,10 @@ OSAO_API osao_status osao_execute_bonded(osao_context* context, int64_t step, do
 OSAO_API osao_status osao_execute_refused(osao_context* context, int64_t step, const char* why);
 
 /* Per-particle opacity for the osao_execute calls that follow: a float per particle of their
- * osao_particles, at byte k * stride (stride >= 4), from 0 (not drawn) to 1 (opaque); a negative
- * value gives the particle its type's (deck `opacity TYPE A`). Particles less than opaque are
- * drawn see-through, in any order and on any ranks alike (docs/deck.md `opacity`). Borrowed:
+ * osao_particles, at byte k * stride (stride >= 4), from 0 (not drawn) to 1 (opaque, as is
+ * anything above); a negative or NaN value gives the particle its type's (deck `opacity TYPE
+ * A`). Particles less than opaque are drawn see-through, in any order and on any ranks alike
+ * (docs/deck.md `opacity`). Borrowed:
  * read inside each osao_execute, so the array must cover that call's count (and its bonds'
  * ghost_count, as the mask does) until it is set again; NULL: by type. OSAO_ERROR_ARGUMENT for a
  * NULL context or a stride below 4. */
