@@ -307,6 +307,19 @@ TEST(Gro, ElementsAsTypesNmAsAngstromAndTheTriclinicBox) {
   EXPECT_FALSE(frames[1].box.triclinic());
 }
 
+// Blank lines after the last box line (an editor's, `cat a.gro b.gro` of files that end so)
+// are no frame: two or more of them were read as a title and a blank atom count.
+TEST(Gro, BlankLinesAtTheEndAreNoFrame) {
+  const std::string one =
+      "t\n    1\n    1SOL     OW    1   0.126   1.624   1.679\n   1.0   1.0   1.0\n";
+  for (const char* tail : {"\n", "\n\n", "\n  \n\n\n", "\r\n\r\n"}) {
+    const auto frames = read_all(write_file("tail.gro", one + tail));
+    EXPECT_EQ(frames.size(), 1u) << std::strlen(tail) << " bytes after the frame";
+  }
+  // A blank title before a frame is still a title.
+  EXPECT_EQ(read_all(write_file("blank_title.gro", one + "\n" + one.substr(2))).size(), 2u);
+}
+
 TEST(Gro, MalformedLinesAreNamed) {
   const std::string head = "t\n    2\n    1SOL     OW    1   0.126   1.624   1.679\n";
   std::string e = error_of(write_file("short.gro", head));

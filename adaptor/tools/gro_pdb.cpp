@@ -79,7 +79,11 @@ class GroReader : public ConfReader {
     const bool blank_title = trim(line_).empty();
     frame = ConfFrame();
     frame.step = frame_index_++;
-    if (!lines_.next(line_)) {
+    bool more = lines_.next(line_);
+    // Blank lines at the end (an editor's, a concatenation's): a blank title followed by more
+    // blank lines is read on to the count, or to the end of the file.
+    while (more && blank_title && trim(line_).empty()) more = lines_.next(line_);
+    if (!more) {
       if (blank_title) return false;  // blank lines at the end
       lines_.fail("expected the atom count after the title, file ends");
     }
