@@ -503,3 +503,39 @@ TEST(Topology, OsaoRenderDrawsATrajectoryByItsTopologysElements) {
   EXPECT_NE(file_text(dir / "untyped.log").find("names no atom types: all are type 1"),
             std::string::npos);
 }
+
+// A name that is no element (TIP4P's virtual site MW, M; a PDB's element column "cl" was one
+// too) leaves the other types drawn as their elements, as `element O H` would draw them, and
+// said so. One such name left every type plain, the water grey and green.
+TEST(Topology, ANameThatIsNoElementLeavesTheOthersDrawnAsElements) {
+  const fs::path dir = scratch() / "tip4p";
+  fs::create_directories(dir);
+  const std::string gro =
+      write_file("tip4p.gro",
+                 "t\n    4\n    1SOL     OW    1   0.100   0.100   0.100\n"
+                 "    1SOL    HW1    2   0.196   0.100   0.100\n"
+                 "    1SOL    HW2    3   0.076   0.193   0.100\n"
+                 "    1SOL     MW    4   0.110   0.115   0.100\n   1.0   1.0   1.0\n");
+  auto render = [&](const std::string& file, const std::string& name, const std::string& args) {
+    const std::string command = "cd " + dir.string() + " && " OSAO_RENDER_TOOL " " + file + " " +
+                                args + " color 3 '#0000ff' diameter 3 0.4 size 64 48 zoom 4 " +
+                                "output " + name + ".*.png 2> " + name + ".log";
+    EXPECT_EQ(std::system(command.c_str()), 0) << command;
+    return file_text(dir / (name + ".000000000.png"));
+  };
+  const std::string named = render(gro, "named", "");
+  const std::string log = file_text(dir / "named.log");
+  EXPECT_NE(log.find("type 1 is O (drawn in its element's colour and size)"), std::string::npos)
+      << log;
+  EXPECT_NE(log.find("type 3 is M\n"), std::string::npos) << log;
+  EXPECT_FALSE(named.empty());
+  EXPECT_TRUE(named == render(gro, "element", "element O H C")) << "the pictures differ";
+  const std::string pdb = write_file(
+      "cl.pdb",
+      "HETATM    1 CL    CL A   1       1.000   1.000   1.000  1.00  0.00          cl\n"
+      "HETATM    2 NA    NA A   2       4.000   1.000   1.000  1.00  0.00          Na\n");
+  render(pdb, "pdb", "");
+  EXPECT_NE(file_text(dir / "pdb.log").find("type 1 is Cl (drawn in its element's colour"),
+            std::string::npos)
+      << file_text(dir / "pdb.log");
+}

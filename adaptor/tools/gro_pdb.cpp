@@ -195,7 +195,8 @@ class PdbReader : public ConfReader {
                     quoted(field));
       frame.x.push_back(x);
     }
-    std::string element(columns(s, 76, 2));
+    std::string element(columns(s, 76, 2));  // "C", "CL"; some programs write "Cl" or "cl"
+    if (!element.empty()) element[0] = char(std::toupper(static_cast<unsigned char>(element[0])));
     if (element.size() == 2)
       element[1] = char(std::tolower(static_cast<unsigned char>(element[1])));
     if (element.empty() || !std::isalpha(static_cast<unsigned char>(element[0])))

@@ -268,6 +268,23 @@ std::vector<std::string> element_words(const std::vector<std::string>& names) {
   return words;
 }
 
+// Where not every name is an element (a TIP4P water's virtual site MW, a dummy atom), each
+// that is one is drawn in its element's colour and size where no `color` or `radius` of the
+// user's says otherwise, as XYZ's names are (Replay::name_types). One such name left every
+// type plain.
+void elements_where_unset(const std::vector<std::string>& names, osao::Settings& s) {
+  osao::Appearance& a = s.appearance;
+  for (size_t k = 0; k < names.size(); ++k) {
+    const auto e = osao::element_style(names[k]);
+    if (!e) continue;
+    const size_t t = k + 1;
+    if (a.type_color.size() <= t) a.type_color.resize(t + 1, osao::Rgb{-1, -1, -1});
+    if (a.type_radius.size() <= t) a.type_radius.resize(t + 1, 0.f);
+    if (a.type_color[t][0] < 0) a.type_color[t] = e->color;
+    if (!(a.type_radius[t] > 0)) a.type_radius[t] = float(0.5 * e->diameter);
+  }
+}
+
 // The names of the types of a first frame, where they are to be said and drawn as elements: a
 // .gro's or .pdb's elements. XYZ's names are not: any frame of any file may name a new one, so
 // the replay draws each as it comes (Replay::name_types).
@@ -600,8 +617,9 @@ int main(int argc, char** argv) {
                                                         : std::vector<std::string>{};
     std::vector<std::string> words = element_words(names);
     for (size_t t = 0; t < names.size(); ++t)
-      std::fprintf(stderr, "osao-render: type %zu is %s%s\n", t + 1, names[t].c_str(),
-                   words.empty() ? "" : " (drawn in its element's colour and size)");
+      std::fprintf(
+          stderr, "osao-render: type %zu is %s%s\n", t + 1, names[t].c_str(),
+          osao::element_style(names[t]) ? " (drawn in its element's colour and size)" : "");
     bool layers = have_first && drawn_as_2d(first->format(), first_frame);
     if (layers) {
       // fix osao's defaults for a 2-D run (fix_deck.cpp), before the user's words; a view or
@@ -618,6 +636,7 @@ int main(int argc, char** argv) {
                      files[0].c_str(), first_frame.position[2]);
     }
     if (!layers) settings = settings_after(words);
+    if (words.empty()) elements_where_unset(names, settings);
     check_streams(files, settings);
     // Each picture is written before the next is drawn: one in flight.
     const std::string too_much = osao::memory_problem(settings, 1, -1);
