@@ -686,6 +686,27 @@ TEST(LammpsDataFile, ABlankTitleLineIsATitle) {
   }
 }
 
+// A comment after the atom count ("3 atoms # water"), which read_data takes, is a data file's
+// header too: it was refused as no format osao knows, the title line quoted.
+TEST(LammpsDataFile, ACommentAfterTheAtomCountIsStillItsHeader) {
+  for (const char* title : {"# hand-written\n", "\n"}) {
+    const std::string path =
+        temp().write("comment.data", std::string(title) +
+                                         "2 atoms # count\n1 atom types # one\n\n0 4 xlo xhi # x\n"
+                                         "0 5 ylo yhi\n0 6 zlo zhi\n\nAtoms # atomic\n\n"
+                                         "1 1 1 2 3\n2 1 2 2 3\n");
+    EXPECT_EQ(osao::detect_particle_format(path), ParticleFormat::lammps_data) << title;
+    ParticleFileReader r(path);
+    ParticleFrame f;
+    ASSERT_TRUE(r.next(f)) << title;
+    EXPECT_EQ(f.count(), 2u);
+    EXPECT_EQ(f.box.hi[0], 4);
+  }
+  // "2 atoms of water" is no header line.
+  EXPECT_THROW(osao::detect_particle_format(temp().write("prose.txt", "t\n2 atoms of water\n")),
+               ParseError);
+}
+
 // A data file's line is bounded before it is held whole (it was read whole, then measured).
 TEST(LammpsDataFile, ALineLongerThan1MiBIsRefusedBeforeItIsReadWhole) {
   expect_parse_error("long.data", "title\n\n1 atoms\n" + std::string(size_t(3) << 20, 'x'), 4,

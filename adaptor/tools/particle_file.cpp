@@ -84,8 +84,10 @@ ParticleFormat detect_particle_format(std::string_view head, const std::string& 
   HeadLines lines(head);
   std::string_view line;
   bool blank_title = false;  // a data file's title line may be empty: LAMMPS skips it unread
-  auto atom_count = [](const std::vector<std::string_view>& header) {  // "N atoms"
-    return header.size() == 2 && header[1] == "atoms" && is_integer_line(header[0]);
+  // "N atoms", also with a comment after it ("3000 atoms # water"), as read_data takes it.
+  auto atom_count = [](const std::vector<std::string_view>& header) {
+    return header.size() >= 2 && header[1] == "atoms" && is_integer_line(header[0]) &&
+           (header.size() == 2 || header[2][0] == '#');
   };
   while (lines.next(line)) {
     std::string_view s = line;
