@@ -261,6 +261,13 @@ bool cell_vectors(const double abc[3], const double angles[3], std::array<double
   return true;
 }
 
+bool is_pdb_record(std::string_view word) {
+  for (const char* r : {"HEADER", "TITLE", "COMPND", "REMARK", "CRYST1", "MODEL", "ATOM", "HETATM",
+                        "AUTHOR", "EXPDTA", "SOURCE", "KEYWDS"})
+    if (word == r) return true;
+  return false;
+}
+
 namespace {
 
 // .gro: a title, then the atom count alone on its line; PDB: a record name first.
@@ -273,8 +280,7 @@ TopologyKind topology_kind(const std::string& path) {
   if (!lines.next(first)) return TopologyKind::data;
   std::vector<std::string_view> tok;
   split(first, tok);
-  for (const char* r : {"CRYST1", "ATOM", "HETATM", "MODEL", "HEADER", "TITLE", "REMARK"})
-    if (!tok.empty() && tok[0] == r) return TopologyKind::pdb;
+  if (!tok.empty() && is_pdb_record(tok[0])) return TopologyKind::pdb;
   return lines.next(second) && is_integer_line(second) ? TopologyKind::gro : TopologyKind::data;
 }
 

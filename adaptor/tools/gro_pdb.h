@@ -53,6 +53,10 @@ bool cell_vectors(const double abc[3], const double angles[3], std::array<double
 // same name ("NA" in residue NA is "Na").
 std::string element_of_atom(std::string_view atom_name, std::string_view residue_name);
 
+// Whether `word` is a record a PDB file begins with, as programs write them (HEADER, REMARK,
+// CRYST1, Open Babel's COMPND, ...): how a PDB file is told by its first line.
+bool is_pdb_record(std::string_view word);
+
 // osao-imd's --topology: a LAMMPS data file, a .gro or a PDB file (told by content), the first
 // frame of the latter two as a data file's atoms (IDs 1, 2, ... in the file's order, the order
 // GROMACS sends its IMD group in). DataFileError where it is none of them or malformed.

@@ -13,6 +13,7 @@
 #include <system_error>
 
 #include "text_scan.h"
+#include "tools/gro_pdb.h"
 #include "tools/gzip_input.h"
 #include "tools/lammps_binary_dump.h"
 #include "tools/lammps_data.h"
@@ -62,14 +63,6 @@ class HeadLines {
   std::string_view rest_;
   int64_t number_ = 0;
 };
-
-// A PDB file's first record, as programs write them.
-bool is_pdb_record(std::string_view word) {
-  for (const char* r : {"HEADER", "TITLE", "COMPND", "REMARK", "CRYST1", "MODEL", "ATOM", "HETATM",
-                        "AUTHOR", "EXPDTA", "SOURCE", "KEYWDS"})
-    if (word == r) return true;
-  return false;
-}
 
 }  // namespace
 
