@@ -421,6 +421,28 @@ TEST(Trr, HostileSizesAreRefused) {
   EXPECT_NE(e.find("of another size than 3 per atom"), std::string::npos) << e;
 }
 
+// Reals in doubles (GROMACS's double build) in a frame without a box: the first of positions,
+// velocities and forces that is there says which, as GROMACS reads them. A frame of velocities
+// alone was taken as floats and refused ("of another size than 3 per atom").
+TEST(Trr, DoublesAreToldByTheVelocitiesWhereAFrameHasNoBoxOrPositions) {
+  auto frame = [](uint32_t step, bool positions) {
+    const uint32_t n = 2, size = 3 * n * 8;
+    Bytes b{true, ""};
+    b.u32(1993).u32(13).u32(12).text("GMX_trn_file");
+    for (uint32_t v : {0u, 0u, 0u, 0u, 0u, 0u, 0u, positions ? size : 0u, size, 0u, n, step, 0u})
+      b.u32(v);
+    b.f64(0.5 * step).f64(0);
+    for (int k = 0; k < (positions ? 12 : 6); ++k) b.f64(0.25 * k);  // x (where there), v
+    return b.s;
+  };
+  const auto frames =
+      read_all(write_file("doubles.trr", frame(0, true) + frame(10, false) + frame(20, true)));
+  ASSERT_EQ(frames.size(), 2u);  // the frame of velocities alone is no picture
+  EXPECT_EQ(frames[1].step, 20);
+  EXPECT_EQ(frames[1].time, 10);
+  EXPECT_NEAR(frames[1].position[5], 12.5, 1e-12);  // 1.25 nm
+}
+
 // osao-imd's --topology: a .gro or PDB file's first frame as a data file's atoms.
 TEST(Topology, GroAndPdbAsTheAtomsOfADataFile) {
   const std::string gro =

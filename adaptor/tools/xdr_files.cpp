@@ -300,7 +300,10 @@ bool XdrSource::trr_frame(ParticleFrame& frame) {
   const int64_t n = size[10], box_size = size[2], x_size = size[7];
   if (size[0] || size[1] || size[5] || size[6])
     fail("input-record, energy, topology or symmetry sections (no program writes them now)");
-  const int real = box_size ? int(box_size / 9) : x_size && n ? int(x_size / (3 * n)) : 4;
+  // As GROMACS tells them (trrio.cpp): by the box, else the first of x, v, f that is there (a
+  // frame of velocities alone was taken as floats, and refused where they were doubles).
+  const int64_t per_atoms = x_size ? x_size : size[8] ? size[8] : size[9];
+  const int real = box_size ? int(box_size / 9) : per_atoms && n ? int(per_atoms / (3 * n)) : 4;
   if (real != 4 && real != 8) fail("reals that are neither floats nor doubles");
   for (int k : {2, 3, 4})
     if (size[k] != 0 && size[k] != 9 * real) fail("a box, virial or pressure of another size");
