@@ -124,6 +124,37 @@ TEST(ParticleFormat, Detects) {
   EXPECT_EQ(r.format(), ParticleFormat::xyz);
 }
 
+// A file compressed otherwise than with gzip (LAMMPS's dump custom/zstd, bzip2, xz), an image,
+// an HDF5 or NetCDF trajectory, a .tpr: said what it is and what to do, by its first bytes.
+// Each was "expected 'ITEM: TIMESTEP' (LAMMPS dump), ..., got" its bytes as a line of text.
+TEST(ParticleFormat, OtherFilesAreSaidWhatTheyAreAndWhatToDo) {
+  using namespace std::string_literals;
+  const std::pair<std::string, std::string> files[] = {
+      {"BZh91AY&SY\x01\x02"s,
+       "compressed with bzip2 (osao reads gzip'ed files itself, not these): "
+       "decompress it first, `bzip2 -dc '"},
+      {"\xFD"
+       "7zXZ\0\0\x04"s,
+       "compressed with xz"},
+      {"\x28\xB5\x2F\xFD\x64\x30"s, "compressed with zstd (dump custom/zstd)"},
+      {"\x89PNG\r\n\x1A\n\0\0\0\rIHDR"s, "an image, not particle data"},
+      {"\x89HDF\r\n\x1A\n\0\0"s, "an HDF5 file (H5MD, LAMMPS's dump h5md)"},
+      {"CDF\x02\0\0\0\x01"s, "a NetCDF file"},
+      {"\0\0\0\x0e\0\0\0\x0dVERSION 2022.5\0\0\0"s, "a GROMACS run input (.tpr)"},
+  };
+  for (const auto& [bytes, said] : files) {
+    const std::string path = temp().write("other.bin", bytes);
+    try {
+      osao::detect_particle_format(path);
+      ADD_FAILURE() << said << ": taken";
+    } catch (const ParseError& e) {
+      const std::string what = e.what();
+      EXPECT_EQ(what.rfind(path + ": ", 0), 0u) << what;
+      EXPECT_NE(what.find(said), std::string::npos) << what;
+    }
+  }
+}
+
 TEST(LammpsDump, DumpAtomScaled) {
   std::string text =
       dump_header(100, 3, "id type xs ys zs", "ITEM: BOX BOUNDS pp pp pp\n0 10\n-5 5\n2 4\n") +

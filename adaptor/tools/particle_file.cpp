@@ -64,6 +64,41 @@ class HeadLines {
   int64_t number_ = 0;
 };
 
+// What a file that is no particle file is, by its first bytes, and what to do with it; "" for
+// any other. A compressed file other than gzip (`dump custom/zstd`, bzip2, xz) was quoted as a
+// line of text that is no known format.
+std::string other_file_kind(std::string_view head, const std::string& path) {
+  const bool named = path != "standard input";
+  const std::string file = named ? "'" + path + "'" : "FILE";
+  auto compressed = [&](const char* how, const char* command) {
+    return std::string("a file compressed with ") + how +
+           " (osao reads gzip'ed files itself, not these): decompress it first, `" + command + " " +
+           file + " | osao-render -" + (named ? " output 'NAME.*.png'" : "") + " ...`";
+  };
+  auto starts = [&](std::string_view magic) { return starts_with(head, magic); };
+  using namespace std::string_view_literals;
+  if (head.size() >= 4 && starts("BZh"sv) && head[3] >= '1' && head[3] <= '9')
+    return compressed("bzip2", "bzip2 -dc");
+  if (starts("\xFD"
+             "7zXZ\0"sv))
+    return compressed("xz", "xz -dc");
+  if (starts("\x28\xB5\x2F\xFD"sv)) return compressed("zstd (dump custom/zstd)", "zstd -dc");
+  if (starts("\x04\x22\x4D\x18"sv)) return compressed("lz4", "lz4 -dc");
+  if (starts("PK\x03\x04"sv)) return "a zip archive: unpack the particle files from it first";
+  if (starts("\x89PNG"sv) || starts("\xFF\xD8\xFF"sv) || starts("GIF8"sv) || starts("P6\n"sv))
+    return "an image, not particle data (is this a picture osao or dump image wrote?)";
+  if (starts("\x89HDF\r\n\x1A\n"sv))
+    return "an HDF5 file (H5MD, LAMMPS's dump h5md): osao does not read it; write a dump or an "
+           ".xtc, or convert it (MDAnalysis, OVITO)";
+  if (starts("CDF\x01"sv) || starts("CDF\x02"sv))
+    return "a NetCDF file (AMBER's .nc, LAMMPS's dump netcdf): osao does not read it; write a "
+           "dump or a .dcd, or convert it (MDAnalysis, cpptraj)";
+  if (head.size() >= 16 && head.substr(8, 8) == "VERSION "sv)
+    return "a GROMACS run input (.tpr): osao reads no .tpr; make a .gro of it (gmx editconf -f "
+           "topol.tpr -o conf.gro) and give that as --topology, or render the .gro";
+  return "";
+}
+
 }  // namespace
 
 ParticleFormat detect_particle_format(std::string_view head, const std::string& path) {
@@ -74,6 +109,8 @@ ParticleFormat detect_particle_format(std::string_view head, const std::string& 
                            std::min<size_t>(head.size(), 96), binary))
     return binary;
   if (is_lammps_binary_dump(head)) return ParticleFormat::lammps_binary_dump;
+  if (const std::string other = other_file_kind(head, path); !other.empty())
+    throw ParseError(path + ": " + other);
   HeadLines lines(head);
   std::string_view line;
   bool blank_title = false;  // a data file's title line may be empty: LAMMPS skips it unread
