@@ -196,6 +196,26 @@ TEST(LammpsDump, CustomXYZPreferredOverScaledAndIgnoresOthers) {
   EXPECT_EQ(frames[0].type, (std::vector<int32_t>{2, 1}));
 }
 
+// `dump custom ... id element x y z` with dump_modify element (as for OVITO): without a type
+// column the names are the types, 1, 2, ... in the order first seen, frame after frame, as
+// XYZ's are, and named (type_names). Every atom was type 1.
+TEST(LammpsDump, AnElementColumnWithoutTypesGivesTheTypes) {
+  const std::string text =
+      dump_header(0, 3, "id element x y z") + "1 Cu 0 0 0\n2 O 1 1 1\n3 Cu 2 2 2\n" +
+      dump_header(10, 3, "id element x y z") + "1 Fe 0 0 0\n2 Cu 1 1 1\n3 O 2 2 2\n";
+  const auto frames = read_all(temp().write("e.dump", text));
+  ASSERT_EQ(frames.size(), 2u);
+  EXPECT_EQ(frames[0].type, (std::vector<int32_t>{1, 2, 1}));
+  EXPECT_EQ(frames[0].type_names, (std::vector<std::string>{"Cu", "O"}));
+  EXPECT_EQ(frames[1].type, (std::vector<int32_t>{3, 1, 2}));
+  EXPECT_EQ(frames[1].type_names, (std::vector<std::string>{"Cu", "O", "Fe"}));
+  // With a type column the types are its own, as before.
+  const auto typed = read_all(temp().write(
+      "te.dump", dump_header(0, 2, "id type element x y z") + "1 2 Cu 0 0 0\n2 1 O 1 1 1\n"));
+  EXPECT_EQ(typed[0].type, (std::vector<int32_t>{2, 1}));
+  EXPECT_TRUE(typed[0].type_names.empty());
+}
+
 TEST(LammpsDump, CustomUnwrappedWithRadiusNoType) {
   std::string text = dump_header(1, 2, "xs ys zs radius zu id yu xu") +
                      "0 0 0 0.5 3 1 2 1\n"

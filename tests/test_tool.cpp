@@ -134,6 +134,37 @@ TEST(Tool, XyzElementsAreDrawnAsElements) {
   EXPECT_EQ(r.output.find("type 1 is"), std::string::npos) << r.output;
 }
 
+// A text dump's element column without a type column (`dump custom ... id element x y z`,
+// dump_modify element Cu O) is drawn as the same dump by type with `element Cu O`, each
+// element said. It was drawn all type 1.
+TEST(Tool, ADumpsElementColumnIsDrawnAsItsElements) {
+  fs::path d = test::fresh_dir("tool_dump_elements");
+  for (const char* column : {"element", "type"}) {
+    std::ofstream f(d / (std::string(column) + ".dump"));
+    f << "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n4\nITEM: BOX BOUNDS pp pp pp\n0 6\n0 6\n"
+      << "0 6\nITEM: ATOMS id " << column << " x y z\n";
+    const char* names[] = {"Cu", "O", "Cu", "O"};
+    for (int i = 0; i < 4; ++i)
+      f << i + 1 << " "
+        << (column[0] == 'e' ? names[i]
+            : i % 2          ? "2"
+                             : "1")
+        << " " << 1 + i << " " << 1 + (i % 2) * 2 << " " << 1 + i / 2 << "\n";
+  }
+  const std::string look = " size 64 64 ao off output '";
+  ToolRun r = run_tool("", (d / "element.dump").string() + look + (d / "e.*.png").string() + "'");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("type 1 is Cu (drawn in its element's colour and size)"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("type 2 is O (drawn"), std::string::npos) << r.output;
+  r = run_tool("", (d / "type.dump").string() + look + (d / "t.*.png").string() + "' element Cu O");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto want = test::pixels(d / "t.000000000.png");
+  ASSERT_FALSE(want.empty());
+  EXPECT_TRUE(test::pixels(d / "e.000000000.png") == want);
+}
+
 // An XYZ name that is an element is drawn as its element wherever it first appears: in a later
 // frame, in a later file (a name keeps its type file to file), from a pipe; a label among them
 // stays a plain type. Only a first frame of all elements was, and a later name was a plain type.

@@ -50,7 +50,10 @@ std::string assign_dump_columns(std::vector<std::string> names, const std::strin
   d.scaled = family >= 2;
   int k;
   if ((k = find_column(names, "id")) >= 0) d.role[k] = Column::id;
-  if ((k = find_column(names, "type")) >= 0) d.role[k] = Column::type;
+  if ((k = find_column(names, "type")) >= 0)
+    d.role[k] = Column::type;
+  else if ((k = find_column(names, "element")) >= 0)  // dump_modify element's names, no type
+    d.role[k] = Column::element;
   d.has_radius = true;
   if ((k = find_column(names, "radius")) >= 0)
     d.role[k] = Column::radius;

@@ -23,8 +23,9 @@ struct DumpColumns {
   int64_t atoms_line = 0;  // the line of ITEM: ATOMS (text dumps)
 };
 
-// The roles of `names` (positions x y z, else xu yu zu, xs ys zs, xsu ysu zsu; id, type, radius
-// or diameter; the `color_by` column) into `d`. Returns "" or what is missing, for a message.
+// The roles of `names` (positions x y z, else xu yu zu, xs ys zs, xsu ysu zsu; id, type (else
+// element: dump_modify element's names, types in the order first seen); radius or diameter; the
+// `color_by` column) into `d`. Returns "" or what is missing, for a message.
 std::string assign_dump_columns(std::vector<std::string> names, const std::string& scalar_column,
                                 DumpColumns& d);
 

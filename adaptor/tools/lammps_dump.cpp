@@ -170,6 +170,7 @@ void ParticleFileReader::dump_atoms(ParticleFrame& frame, size_t n, DumpColumns&
   if (scalar_at >= 0) frame.scalar.reserve(reserve);
   size_t ncols = names.size();
   std::string expected_cols = std::to_string(ncols) + " columns (" + join(names) + ")";
+  int last_element = -1;  // an element column's names are types as XYZ's are (xyz_type)
 
   for (size_t i = 0; i < n; ++i) {
     if (!read_line(line_)) {
@@ -194,7 +195,7 @@ void ParticleFileReader::dump_atoms(ParticleFrame& frame, size_t n, DumpColumns&
     double p[3] = {0, 0, 0};
     int64_t type = 1, id = -1;
     double r = 0;
-    dump_atom(d, p, type, r, id);
+    dump_atom(d, p, type, r, id, last_element);
     if (id >= 0) frame.id.push_back(id);
     if (scalar_at >= 0) {
       double v;
@@ -208,11 +209,12 @@ void ParticleFileReader::dump_atoms(ParticleFrame& frame, size_t n, DumpColumns&
     frame.type.push_back(int32_t(type));
     if (d.has_radius) frame.radius.push_back(r);
   }
+  if (last_element >= 0) frame.type_names = xyz_elements_;  // the names so far, in type order
 }
 
 // The values of one atom line (tok_) that make the atom: position, type, radius.
 void ParticleFileReader::dump_atom(const DumpColumns& d, double p[3], int64_t& type, double& r,
-                                   int64_t& id) {
+                                   int64_t& id, int& last_element) {
   for (size_t c = 0; c < d.role.size(); ++c) {
     switch (d.role[c]) {
       case Column::ignore:
@@ -225,6 +227,9 @@ void ParticleFileReader::dump_atom(const DumpColumns& d, double p[3], int64_t& t
         if (!parse_int(tok_[c], type) || type < 1 || type > kMaxCount) {
           fail("expected an atom type (an integer >= 1), got " + quoted(tok_[c]));
         }
+        break;
+      case Column::element:
+        type = xyz_type(tok_[c], last_element);
         break;
       case Column::px:
       case Column::py:

@@ -314,6 +314,12 @@ bool drawn_as_2d(osao::ParticleFormat format, const osao::ParticleFrame& f) {
          f.box.tilt[2] == 0;
 }
 
+// Files whose types may be names, numbered in the order first seen, file after file: XYZ's, and
+// a text dump's element column (dump_modify element) where it has no type column.
+bool named_by_text(osao::ParticleFormat format) {
+  return format == osao::ParticleFormat::xyz || format == osao::ParticleFormat::lammps_dump;
+}
+
 // Renders every frame of every file through one image stream (a manifest and a viewer page
 // next to the frames, as a live run leaves them), one progress line per picture.
 class Replay {
@@ -343,7 +349,7 @@ class Replay {
                : std::make_unique<osao::ParticleFileReader>(file, settings_.color_by, atom_style);
     osao::ParticleFileReader& reader = *owned;
     // XYZ names keep their types file to file.
-    if (!first && reader.format() == osao::ParticleFormat::xyz) reader.continue_names(xyz_names_);
+    if (!first && named_by_text(reader.format())) reader.continue_names(xyz_names_);
     osao::ParticleFrame frame;
     if (first)
       frame = std::move(*first);
@@ -425,7 +431,7 @@ class Replay {
   // here on, where no `color` or `radius` says otherwise, and said; the others (labels: C1 ...
   // CN) stay plain types. It was all of the first frame's names or none, and never a later one.
   void name_types(osao::ParticleFormat format, const osao::ParticleFrame& frame) {
-    if (format != osao::ParticleFormat::xyz || frame.type_names.size() <= xyz_names_.size()) return;
+    if (!named_by_text(format) || frame.type_names.size() <= xyz_names_.size()) return;
     for (size_t k = xyz_names_.size(); k < frame.type_names.size(); ++k) {
       const std::string& name = frame.type_names[k];
       const auto e = osao::element_style(name);

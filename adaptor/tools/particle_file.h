@@ -114,7 +114,8 @@ class ParticleFileReader {
   DumpCell dump_box(ParticleFrame& frame);
   DumpColumns dump_columns();
   void dump_atoms(ParticleFrame& frame, size_t n, DumpColumns& columns, const DumpCell& cell);
-  void dump_atom(const DumpColumns& columns, double p[3], int64_t& type, double& r, int64_t& id);
+  void dump_atom(const DumpColumns& columns, double p[3], int64_t& type, double& r, int64_t& id,
+                 int& last_element);
   void need_line(const std::string& expected);  // the next line that is not blank, into tok_
   bool next_xyz(ParticleFrame& frame);
   bool next_data(ParticleFrame& frame);

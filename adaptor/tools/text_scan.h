@@ -115,7 +115,7 @@ inline std::string join(const std::vector<std::string>& v, size_t max_chars = 60
   return s;
 }
 
-enum class Column { ignore, id, type, px, py, pz, radius, diameter };
+enum class Column { ignore, id, type, px, py, pz, radius, diameter, element };
 
 #ifndef OSAO_SCAN_WORDS_ONLY
 inline void bounds_of_positions(ParticleFrame& f) {
