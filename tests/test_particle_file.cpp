@@ -216,6 +216,27 @@ TEST(LammpsDump, AnElementColumnWithoutTypesGivesTheTypes) {
   EXPECT_TRUE(typed[0].type_names.empty());
 }
 
+// A dump or XYZ file cut inside an atom line (a run killed mid-write, a dump read while LAMMPS
+// writes it) says that the file ends there: it said only "expected 5 columns ..., got 3", as
+// of a malformed line. A short line with its line break is malformed, and said so alone.
+TEST(LammpsDump, ALastLineCutShortIsSaidToBeCut) {
+  const std::string whole = dump_header(0, 2, "id type x y z") + "1 1 0 0 0\n2 1 1 1 1\n";
+  const std::string cut = whole + dump_header(100, 2, "id type x y z") + "1 1 0 0 0\n2 1 1.";
+  expect_parse_error("cut.dump", cut, 22,
+                     "expected 5 columns (id type x y z), got 3; the file "
+                     "ends inside this line, without its line break: cut "
+                     "short");
+  expect_parse_error("cut.xyz", "2\nc\nC 0 0 0\nC 1 1 1\n2\nc\nC 0 0 0\nC 1", 8,
+                     "got 2; the file ends inside this line");
+  const std::string path = temp().write("short.dump", cut + "\n");
+  try {
+    read_all(path);
+    ADD_FAILURE() << "short.dump read";
+  } catch (const ParseError& e) {
+    EXPECT_EQ(std::string(e.what()).find("cut short"), std::string::npos) << e.what();
+  }
+}
+
 TEST(LammpsDump, CustomUnwrappedWithRadiusNoType) {
   std::string text = dump_header(1, 2, "xs ys zs radius zu id yu xu") +
                      "0 0 0 0.5 3 1 2 1\n"

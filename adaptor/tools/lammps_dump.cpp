@@ -190,7 +190,7 @@ void ParticleFileReader::dump_atoms(ParticleFrame& frame, size_t n, DumpColumns&
              std::to_string(atoms_line) + " (NUMBER OF ATOMS), got " + quoted(line_) + " after " +
              std::to_string(i));
       }
-      fail("expected " + expected_cols + ", got " + std::to_string(tok_.size()));
+      fail("expected " + expected_cols + ", got " + std::to_string(tok_.size()) + cut_note());
     }
     double p[3] = {0, 0, 0};
     int64_t type = 1, id = -1;

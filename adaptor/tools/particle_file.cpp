@@ -212,6 +212,7 @@ bool ParticleFileReader::read_line(std::string& line) {
     if (n == 0 && in_.eof() && line.empty()) return false;
     // The newline was taken (and counted) unless the file ended first.
     line.append(line_buffer_.data(), size_t(n) - (in_.eof() ? 0 : 1));
+    line_cut_ = in_.eof();
     break;
   }
   ++line_number_;
@@ -222,6 +223,12 @@ bool ParticleFileReader::read_line(std::string& line) {
 
 void ParticleFileReader::fail(const std::string& what) const {
   throw ParseError(path_ + ":" + std::to_string(line_number_) + ": " + what);
+}
+
+std::string ParticleFileReader::cut_note() const {
+  return line_cut_ ? "; the file ends inside this line, without its line break: cut short (a run "
+                     "killed or still writing?)"
+                   : "";
 }
 
 // A data file is one frame, step 0, its box periodic (a data file does not say; LAMMPS's

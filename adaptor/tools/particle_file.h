@@ -134,6 +134,7 @@ class ParticleFileReader {
   int64_t xyz_type(std::string_view name, int& last_element);
   bool read_line(std::string& line);                      // false at end of file; counts lines
   [[noreturn]] void fail(const std::string& what) const;  // "path:line: what"
+  std::string cut_note() const;  // for a line that ends the file without a line break
 
   std::string path_;
   std::string scalar_column_;
@@ -143,6 +144,7 @@ class ParticleFileReader {
   std::unique_ptr<LammpsBinaryDump> binary_;  // its reader, for a binary dump
   std::unique_ptr<FrameSource> source_;       // .gro, .pdb, .xtc, .trr, .dcd (md_files.h)
   int64_t line_number_ = 0;
+  bool line_cut_ = false;  // the last line read ends the file without a line break
   int64_t frame_index_ = 0;
   std::vector<std::string> xyz_elements_;  // XYZ names, in order of first appearance
   std::unordered_map<std::string, int> xyz_element_index_;  // name -> index in xyz_elements_

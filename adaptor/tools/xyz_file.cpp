@@ -319,7 +319,7 @@ bool ParticleFileReader::next_xyz(ParticleFrame& frame) {
       }
       fail("expected " + std::string(columns.declared ? "" : "at least ") +
            std::to_string(columns.width) + " columns (" + columns.layout + "), got " +
-           std::to_string(tok.size()));
+           std::to_string(tok.size()) + cut_note());
     }
     xyz_atom(columns, tok, last_element, frame);
   }
