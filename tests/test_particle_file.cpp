@@ -620,6 +620,28 @@ TEST(Xyz, TriclinicLatticeKeepsItsTilt) {
   EXPECT_EQ(frames[0].box.hi, (std::array<double, 3>{8, 16, 5}));
 }
 
+// Origin="x y z" (OVITO writes it beside Lattice) is the cell's corner: a LAMMPS box from -5 to
+// 5 was drawn from 0 to 10, half its atoms outside it (and wrapped where periodic).
+TEST(Xyz, AnOriginIsTheCellsCorner) {
+  auto frames = read_all(temp().write(
+      "origin.xyz",
+      "2\nLattice=\"10 0 0 0 10 0 0 0 10\" Origin=\"-5 -5 -5\" Properties=species:S:1:pos:R:3 "
+      "pbc=\"T T T\"\nAr -4 -4 -4\nAr 4 4 4\n"));
+  ASSERT_EQ(frames.size(), 1u);
+  EXPECT_EQ(frames[0].box.lo, (std::array<double, 3>{-5, -5, -5}));
+  EXPECT_EQ(frames[0].box.hi, (std::array<double, 3>{5, 5, 5}));
+  frames = read_all(temp().write(
+      "tri_origin.xyz", "1\nLattice=\"10 0 0 2 8 0 -1 1.5 6\" Origin=\"1 2 3\"\nSi 1 1 1\n"));
+  EXPECT_EQ(frames[0].box.corner(0), (std::array<double, 3>{1, 2, 3}));
+  EXPECT_EQ(frames[0].box.corner(7), (std::array<double, 3>{12, 11.5, 9}));
+  frames = read_all(temp().write("gen_origin.xyz",
+                                 "1\nLattice=\"8 6 0 0 10 0 0 0 5\" Origin=\"1 2 3\"\nSi 1 1 1\n"));
+  EXPECT_EQ(frames[0].box.lo, (std::array<double, 3>{1, 2, 3}));
+  EXPECT_EQ(frames[0].box.hi, (std::array<double, 3>{9, 18, 8}));
+  expect_parse_error("bad_origin.xyz", "1\nLattice=\"1 0 0 0 1 0 0 0 1\" Origin=\"0 0\"\nH 0 0 0\n",
+                     2, "expected 3 numbers in Origin");
+}
+
 TEST(XyzErrors, BadCount) {
   expect_parse_error("x.xyz", "1\nc\nH 0 0 0\nabc\n", 4, "expected an atom count");
   expect_parse_error("x2.xyz", "1\nc\nH 0 0 0\nabc\n", 4, "got 'abc'");

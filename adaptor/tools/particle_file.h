@@ -123,6 +123,7 @@ class ParticleFileReader {
   struct XyzCell {
     bool has_lattice = false, has_pbc = false;
     std::array<double, 9> lattice{};
+    std::array<double, 3> origin{0, 0, 0};  // Origin="x y z" (OVITO's): the cell's corner
     std::array<bool, 3> pbc{false, false, false};
     std::string properties;  // extended XYZ's Properties= value, "" if none
   };

@@ -128,6 +128,13 @@ ParticleFileReader::XyzCell ParticleFileReader::xyz_comment(const std::string& l
         }
       }
       cell.has_pbc = true;
+    } else if (iequals(key, "origin")) {
+      split(value, tok);
+      if (tok.size() != 3) fail("expected 3 numbers in Origin=\"...\", got " + scan::quoted(value));
+      for (int k = 0; k < 3; ++k) {
+        if (!parse_double(tok[k], cell.origin[k]) || !std::isfinite(cell.origin[k]))
+          fail("expected 3 numbers in Origin=\"...\", got " + scan::quoted(tok[k]));
+      }
     } else if (iequals(key, "properties")) {
       cell.properties = value;
     }
@@ -330,9 +337,15 @@ bool ParticleFileReader::next_xyz(ParticleFrame& frame) {
     const auto& l = cell.lattice;  // a b c, each x y z
     // A lattice in LAMMPS's restricted form (a along x, b in the xy plane) is a triclinic cell
     // with tilts; any other is drawn as its bounding box.
+    // The cell's corner is the origin, or Origin="x y z" (OVITO writes it: a LAMMPS box from
+    // -L/2 to L/2 was drawn from 0 to L, its atoms outside it).
     const bool restricted = l[1] == 0 && l[2] == 0 && l[5] == 0 && l[0] > 0 && l[4] > 0 && l[8] > 0;
-    frame.box = restricted ? Box::cell({0, 0, 0}, {l[0], l[4], l[8]}, {l[3], l[6], l[7]})
-                           : lattice_bounds(cell.lattice);
+    const auto& o = cell.origin;
+    frame.box = restricted
+                    ? Box::cell(o, {o[0] + l[0], o[1] + l[4], o[2] + l[8]}, {l[3], l[6], l[7]})
+                    : lattice_bounds(cell.lattice);
+    if (!restricted)
+      for (int a = 0; a < 3; ++a) frame.box.lo[a] += o[a], frame.box.hi[a] += o[a];
     if (cell.has_pbc) frame.box.periodic = cell.pbc;
     frame.has_box = true;
   } else {
