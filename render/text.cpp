@@ -33,6 +33,17 @@ uint32_t next_code_point(const std::string& s, size_t& i) {
   return code;
 }
 
+void append_utf8(std::string& out, uint32_t code) {
+  if (code < 0x80) {
+    out += char(code);
+    return;
+  }
+  const int extra = code < 0x800 ? 1 : code < 0x10000 ? 2 : 3;
+  const uint32_t lead = (0xff00u >> (extra + 1)) & 0xffu;  // 110xxxxx, 1110xxxx, 11110xxx
+  out += char(lead | (code >> (6 * extra)));
+  for (int k = extra - 1; k >= 0; --k) out += char(0x80 | ((code >> (6 * k)) & 0x3f));
+}
+
 }  // namespace
 
 const char* default_font_file() {
@@ -80,6 +91,10 @@ const TextRenderer::Glyph& TextRenderer::glyph(uint32_t code, int pixels) {
   if (!fresh) return it->second;
   set_size(pixels);
   FT_Face f = face_->face;
+  // FreeType loads glyph 0 (.notdef, a box) for a code point the font lacks, without an error.
+  if (FT_Get_Char_Index(f, code) == 0 && code >= 0x20 &&
+      std::find(missing_.begin(), missing_.end(), code) == missing_.end())
+    missing_.push_back(code);
   if (FT_Load_Char(f, code, FT_LOAD_RENDER) && FT_Load_Char(f, 0xfffd, FT_LOAD_RENDER))
     return it->second;  // neither it nor the replacement: an empty advance
   const FT_GlyphSlot g = f->glyph;
@@ -91,6 +106,13 @@ const TextRenderer::Glyph& TextRenderer::glyph(uint32_t code, int pixels) {
   for (int r = 0; r < out.rows; ++r)
     std::copy_n(g->bitmap.buffer + r * g->bitmap.pitch, out.width,
                 out.coverage.begin() + size_t(r) * out.width);
+  return out;
+}
+
+std::string TextRenderer::take_missing() {
+  std::string out;
+  for (uint32_t code : missing_) append_utf8(out, code);
+  missing_.clear();
   return out;
 }
 

@@ -37,6 +37,9 @@ class OSAO_EXPORT TextRenderer {
   // `rgb`, each pixel blended by the glyph's coverage; what falls outside the picture is cut.
   void draw(FrameImage& image, const std::string& text, int pixels, int x, int top,
             const std::array<float, 3>& rgb);
+  // The characters measured or drawn since the last call that the font has no glyph for (drawn
+  // as its box, .notdef), as UTF-8 in the order first met.
+  std::string take_missing();
 
  private:
   struct Glyph {
@@ -50,6 +53,7 @@ class OSAO_EXPORT TextRenderer {
   std::unique_ptr<Face> face_;
   std::map<std::pair<int, uint32_t>, Glyph> glyphs_;  // (pixels, code point)
   int size_ = 0;                                      // the face's current pixel size
+  std::vector<uint32_t> missing_;                     // code points without a glyph, untaken
 };
 
 }  // namespace osao

@@ -256,6 +256,26 @@ TEST(Annotations, NoTextIsDrawnOverAnother) {
   }
 }
 
+// Characters the font has no glyph for are drawn as its box, and said once with what to do.
+TEST(Annotations, CharactersTheFontLacksAreSaidOnce) {
+  Settings s;
+  s.labels = {LabelSpec{"\xe4\xb8\xad A \xe4\xb8\xad \xc3\xa9", "top_left", 0, 0, 0}};
+  Annotations a(s);
+  for (int frame = 0; frame < 2; ++frame) {
+    FrameImage im = black(200, 100);
+    a.draw(im, frame, 0, Appearance(), 0.1);
+    const std::vector<std::string> notes = a.take_notes();
+    if (frame == 1) {
+      EXPECT_TRUE(notes.empty()) << "said again";
+      continue;
+    }
+    ASSERT_EQ(notes.size(), 1u);
+    // The CJK character once; A and the accented e are in DejaVu Sans.
+    EXPECT_NE(notes[0].find("has no glyph for '\xe4\xb8\xad' and draws a box"), std::string::npos)
+        << notes[0];
+  }
+}
+
 // A frame left with the renderer (`queue 2`) is annotated when it is fetched, at the next step,
 // after the host set that step's values: it shows its own step's, as with `queue 0`.
 TEST(Annotations, AQueuedFrameShowsItsOwnStepsValues) {

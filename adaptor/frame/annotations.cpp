@@ -108,6 +108,14 @@ void Annotations::draw(FrameImage& image, long long step, double time, const App
                 label.color[0] < 0 ? contrast(settings_.style) : label.color);
     taken.push_back(drawn);
   }
+  const std::string missing = text_->take_missing();
+  if (!missing.empty())
+    note("glyphs",
+         "the font " +
+             (settings_.font.empty() ? std::string(default_font_file()) : settings_.font) +
+             " has no glyph for '" + missing +
+             "' and draws a box for each: give a font that has them with `font FILE` "
+             "(Debian's fonts-noto-core, fonts-noto-cjk)");
 }
 
 void Annotations::hold_values(long long step) {
