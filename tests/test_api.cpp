@@ -254,6 +254,16 @@ TEST(Api, ColorByValuesThatAreNoNumberAllOneOrFarApart) {
   for (const std::string& l : lines)
     if (l.find("auto: range") != std::string::npos) range = l;
   EXPECT_NE(range.find("range 0 .. 9"), std::string::npos) << range;
+  // Values alike but for their rounding (1 and the next double), and one far off: alike, so the
+  // whole range (the bins split 1 from 1 + 2^-52, a range of 1 .. 1 and the atoms at random).
+  for (size_t i = 0; i < scalar.size(); ++i) scalar[i] = i % 2 ? std::nextafter(1.0, 2.0) : 1.0;
+  scalar[7] = 2;
+  lines.clear();
+  frames("api_color_by_alike", &lines, nullptr);
+  range.clear();
+  for (const std::string& l : lines)
+    if (l.find("auto: range") != std::string::npos) range = l;
+  EXPECT_NE(range.find("range 1 .. 2 "), std::string::npos) << range;
 }
 
 TEST(Api, DeckErrorsAreReportedAtInitialize) {

@@ -454,6 +454,7 @@ void FramePipeline::scalar_range(const ParticleView& p, Collectives* collectives
   // Each round bins the window between the bins that held the percentiles (values outside it
   // counted at its ends).
   double p_lo = lo, p_hi = hi, width = 0;
+  bool alike = false;
   // Four rounds, and more while the percentiles stay in one or two bins: outliers of a far
   // larger magnitude (a sentinel 1e300 among values of 1) leave the bulk within one bin round
   // after round, until the bins are as fine as the bulk (each round 2^12 finer: 180 span the
@@ -462,6 +463,12 @@ void FramePipeline::scalar_range(const ParticleView& p, Collectives* collectives
     counts.assign(kBins + 2, 0);  // the bins, then the values below and above the window
     width = (0.5 * p_hi - 0.5 * p_lo) / kBins * 2;
     if (!(width > 0)) break;
+    // A window no wider than the values' rounding (as for two distinct values above): the bulk
+    // is one value, 1 and 1 + 1e-16 alike (a lattice's c_pe), which finer bins would only split.
+    if (0.5 * p_hi - 0.5 * p_lo <= 0.5e-9 * std::max(std::fabs(p_lo), std::fabs(p_hi))) {
+      alike = true;
+      break;
+    }
     guarded([&] {
       for (size_t i = 0; p.scalar && i < p.count; ++i) {
         const double v = value(i);
@@ -492,7 +499,7 @@ void FramePipeline::scalar_range(const ParticleView& p, Collectives* collectives
   }
   // Both percentiles in one or two of the finest bins: nearly all values alike (a lattice with
   // one atom displaced). Their whole range, which the next frames fill, not a sliver of it.
-  if (!(p_hi - p_lo > 2 * width)) p_lo = lo, p_hi = hi;
+  if (alike || !(p_hi - p_lo > 2 * width)) p_lo = lo, p_hi = hi;
   a.scalar_min = p_lo, a.scalar_max = p_hi;
   range_set_ = true;
   char numbers[160];
