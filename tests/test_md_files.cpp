@@ -335,6 +335,21 @@ TEST(Gro, MalformedLinesAreNamed) {
   EXPECT_NE(e.find("count.gro:2: expected an atom count"), std::string::npos) << e;
 }
 
+// Without an element column, a hetero atom's name from column 13 is a two-letter element (the
+// PDB's rule); from column 14 it is one letter, as are standard residues' names and hydrogens'.
+TEST(Pdb, AHeteroAtomsNameFromColumn13IsATwoLetterElement) {
+  const std::string tail = "       1.000   2.000   3.000  1.00  0.00\n";
+  const std::string pdb = "HETATM    1 FE   HEM A   1" + tail +  // iron
+                          "HETATM    2  CA  LIG A   1" + tail +  // a carbon
+                          "HETATM    3 HG21 LIG A   1" + tail +  // a hydrogen
+                          "HETATM    4 CL1  LIG A   1" + tail +  // chlorine
+                          "ATOM      5 CD1  LEU A   2" + tail;   // a carbon, written from 13
+  const auto frames = read_all(write_file("het.pdb", pdb));
+  ASSERT_EQ(frames.size(), 1u);
+  EXPECT_EQ(frames[0].type_names, (std::vector<std::string>{"Fe", "C", "H", "Cl"}));
+  EXPECT_EQ(frames[0].type, (std::vector<int32_t>{1, 2, 3, 4, 2}));
+}
+
 TEST(Pdb, ModelsAreFramesWithTheCrystalCell) {
   const std::string atom1 =
       "ATOM      1  OW  SOL X   1       1.000   2.000   3.000  1.00  0.00           O\n";
@@ -350,7 +365,9 @@ TEST(Pdb, ModelsAreFramesWithTheCrystalCell) {
   ASSERT_EQ(frames.size(), 2u);
   EXPECT_EQ(frames[0].step, 5);
   EXPECT_EQ(frames[1].step, 6);
-  EXPECT_EQ(frames[0].type_names, (std::vector<std::string>{"O", "F"}));  // "FE" named no element
+  // Heme's iron by the PDB's rule: a hetero atom's name from column 13 is a two-letter element
+  // (it was read as F, fluorine).
+  EXPECT_EQ(frames[0].type_names, (std::vector<std::string>{"O", "Fe"}));
   EXPECT_EQ(frames[1].type, (std::vector<int32_t>{2, 1}));
   EXPECT_EQ(frames[0].position[2], 3);
   EXPECT_EQ(frames[0].position[3], -1.5);

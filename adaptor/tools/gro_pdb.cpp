@@ -200,8 +200,26 @@ class PdbReader : public ConfReader {
     if (element.size() == 2)
       element[1] = char(std::tolower(static_cast<unsigned char>(element[1])));
     if (element.empty() || !std::isalpha(static_cast<unsigned char>(element[0])))
-      element = element_of_atom(columns(s, 12, 4), columns(s, 17, 3));
+      element = hetero_element(s);
+    if (element.empty()) element = element_of_atom(columns(s, 12, 4), columns(s, 17, 3));
     frame.type.push_back(types_.type(element));
+  }
+
+  // A hetero atom's two-letter element by the PDB's rule, or "": the atom name (columns 13-16)
+  // holds the element right-justified in 13-14, so a HETATM name that begins in column 13 with
+  // two letters, no letter after them, is a two-letter element (heme's "FE  ", "ZN  ", "CL  "),
+  // where " CA " is a carbon. One beginning with H is a hydrogen's unless the two letters are
+  // all of it (HG1, HD11). Only HETATM: in standard residues (ATOM) the elements are one letter,
+  // and some programs write those names from column 13 too.
+  static std::string hetero_element(std::string_view s) {
+    const auto letter = [&](size_t k) {
+      return k < s.size() && std::isalpha(static_cast<unsigned char>(s[k]));
+    };
+    if (s.substr(0, 6) != "HETATM" || !letter(12) || !letter(13) || letter(14) || letter(15))
+      return "";
+    const char first = char(std::toupper(static_cast<unsigned char>(s[12])));
+    if (first == 'H' && trim(s.substr(14, 2)).size() > 0) return "";
+    return {first, char(std::tolower(static_cast<unsigned char>(s[13])))};
   }
 
   // a b c (Angstrom) alpha beta gamma (degrees); 1 1 1 is the PDB's "no cell".
