@@ -324,8 +324,9 @@ void ImageStream::read_manifest() {
   listed_.sort();
   if (frames > 0)
     earlier_note_ = "the manifest " + dir_->path_of(manifest_) + " lists " +
-                    std::to_string(frames) + " frames of an earlier run (steps " +
-                    std::to_string(lowest) + " to " + std::to_string(highest) +
+                    (frames == 1 ? "1 frame of an earlier run (step " + std::to_string(lowest)
+                                 : std::to_string(frames) + " frames of an earlier run (steps " +
+                                       std::to_string(lowest) + " to " + std::to_string(highest)) +
                     "): a step drawn again replaces its frame, the others stay listed";
   if (others > 0)
     earlier_note_ += "; " + std::to_string(others) + " of them are files this run's pattern " +
