@@ -73,12 +73,20 @@ set_tests_properties(abi PROPERTIES LABELS adaptor)
 add_test(NAME layers COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-layers)
 set_tests_properties(layers PROPERTIES LABELS unit)
 
-# The README's pictures are drawn again from the stock decks as the README says (into the build).
+# The README's pictures are drawn again from the stock decks as the README says (into the build),
+# and must be the ones committed: a change that alters them (a colour map's scale once did, with
+# every other test passing) fails here until they are drawn again, looked at and committed.
 if(TARGET osao-lammps AND EXISTS /usr/share/lammps/examples/peptide)
-  add_test(NAME readme_images COMMAND ${CMAKE_COMMAND} -E env BUILD=${PROJECT_BINARY_DIR}
-    IMAGES=${CMAKE_CURRENT_BINARY_DIR}/test-output/readme_images/images
-    WORK=${CMAKE_CURRENT_BINARY_DIR}/test-output/readme_images/work
-    ${PROJECT_SOURCE_DIR}/scripts/readme-images)
+  set(_readme ${CMAKE_CURRENT_BINARY_DIR}/test-output/readme_images)
+  add_test(NAME readme_images COMMAND sh -c "\
+    BUILD=${PROJECT_BINARY_DIR} IMAGES=${_readme}/images WORK=${_readme}/work \
+      ${PROJECT_SOURCE_DIR}/scripts/readme-images || exit 1; \
+    for f in pour_ao peptide_bonds peptide_transparent; do \
+      $<TARGET_FILE:image_check> same ${PROJECT_SOURCE_DIR}/docs/images/$f.png \
+        ${_readme}/images/$f.png 16 200 || { echo \"docs/images/$f.png is not \
+what this build draws: run scripts/readme-images, look at the pictures, commit them\"; \
+        exit 1; }; \
+    done")
   set_tests_properties(readme_images PROPERTIES LABELS lammps TIMEOUT 300)
 endif()
 
