@@ -77,6 +77,47 @@ osao::ParticleView view_of(const osao_particles& p) {
   return v;
 }
 
+// A count that no array holds (a negative int converted to size_t: 2^64 - 1): some given
+// array's last element would lie past the end of the address space. Refused before anything
+// reads the arrays (osao samples them across the whole count). Bonds' ghosts add to the count
+// of the arrays that cover them (osao.h: positions, types, radii, mask, opacity).
+void check_reach(const osao::ParticleView& v) {
+  const size_t count = v.count + v.bonds.ghost_count;
+  if (count == 0 || count < v.count) {
+    if (count < v.count)
+      throw Failure{OSAO_ERROR_ARGUMENT, "osao_particles.count (" + std::to_string(v.count) +
+                                             ") and osao_bonds.ghost_count overflow size_t; is "
+                                             "the count right?"};
+    return;
+  }
+  // No 64-bit system maps user memory at or beyond 2^57 (x86-64: 2^47, 2^56 with 5 levels).
+  const uint64_t end = sizeof(void*) >= 8 ? uint64_t(1) << 57 : uint64_t(UINTPTR_MAX) + 1;
+  const size_t element = v.real == osao::Real::f32 ? 4 : 8;
+  const auto check = [&](const char* name, const void* base, size_t stride, size_t bytes,
+                         size_t n) {
+    if (!base || stride == 0 || n == 0) return;
+    const uint64_t at = reinterpret_cast<uintptr_t>(base);
+    const uint64_t room = at < end ? end - at : 0;
+    if (bytes <= room && uint64_t(n - 1) <= (room - bytes) / stride) return;
+    throw Failure{OSAO_ERROR_ARGUMENT, "osao_particles.count (" + std::to_string(v.count) +
+                                           ") is more particles than memory holds: its " + name +
+                                           " array, " + std::to_string(stride) +
+                                           " bytes apart, would reach past the end of the "
+                                           "address space (a negative count converted to "
+                                           "size_t?); is the count right?"};
+  };
+  check("x", v.x, v.position_stride, element, count);
+  check("y", v.y, v.position_stride, element, count);
+  check("z", v.z, v.position_stride, element, count);
+  check("type", v.type, v.type_stride, sizeof(int32_t), count);
+  check("radius", v.radius, v.radius_stride, element, count);
+  check("scalar", v.scalar, v.scalar_stride, element, v.count);
+  check("mask", v.mask, v.mask_stride, 1, count);
+  check("shape", v.shape, v.shape_stride, 3 * element, v.count);
+  check("orientation", v.orientation, v.orientation_stride, 4 * element, v.count);
+  check("opacity", v.opacity, v.opacity_stride, sizeof(float), count);
+}
+
 // The bonds, checked as view_of checks the particles (their indices are checked per frame).
 osao::BondView bonds_of(const osao_bonds& b) {
   if (b.count > 0 && !b.atoms)
@@ -270,6 +311,7 @@ osao_status osao_execute_bonded(osao_context* c, int64_t step, double time,
       view = view_of(*particles);
       view.opacity = c->opacity, view.opacity_stride = c->opacity_stride;
       if (bonds) view.bonds = bonds_of(*bonds);
+      check_reach(view);
       if (box) simulation_box = box_of(*box);
     } catch (const Failure& f) {
       argument = f;

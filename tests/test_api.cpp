@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -382,15 +383,49 @@ TEST(Api, BadEnumValuesAndUnallocatableCountsAreArgumentErrors) {
   EXPECT_EQ(osao_execute(c, 0, 0, &p, &atoms.box), OSAO_ERROR_ARGUMENT);
   EXPECT_EQ(std::string(osao_last_error(c)),
             "step 0: osao_particles.real must be OSAO_FLOAT64 or OSAO_FLOAT32");
-  // Positions for 216 particles, a count of 2^62 (types and radii NULL: nothing is read before
-  // the staging buffer is allocated).
+  // Positions for 216 particles, a count of 2^52 (types and radii NULL: nothing is read before
+  // the staging buffer is allocated). Within the address space at 24 bytes a particle: a count
+  // past it is refused before (ACountNoArrayHoldsIsRefusedBeforeTheArraysAreRead).
   p = atoms.view();
   p.type = nullptr;
-  p.count = size_t(1) << 62;
+  p.count = size_t(1) << 52;
   EXPECT_EQ(osao_execute(c, 1, 0, &p, &atoms.box), OSAO_ERROR_ARGUMENT);
   EXPECT_EQ(std::string(osao_last_error(c)),
-            "step 1: cannot allocate memory for 4611686018427387904 particles "
+            "step 1: cannot allocate memory for 4503599627370496 particles "
             "(osao_particles.count); is the count right?");
+  p = atoms.view();
+  EXPECT_EQ(osao_execute(c, 2, 0, &p, &atoms.box), OSAO_OK) << osao_last_error(c);
+  EXPECT_EQ(osao_finalize(c), OSAO_OK);
+}
+
+// A negative count converted to size_t (int n = -1; p.count = n) with every array given: refused
+// before anything reads the arrays. It read them across the whole count (the radius sample) and
+// ended the process (SIGSEGV).
+TEST(Api, ACountNoArrayHoldsIsRefusedBeforeTheArraysAreRead) {
+  fs::path d = osao::test::fresh_dir("api_count_wrapped");
+  osao_context* c = start(deck_for(d, "every 1 on_error abort\n"));
+  ASSERT_TRUE(c);
+  Lattice atoms;
+  for (size_t count : {SIZE_MAX, SIZE_MAX / 2, size_t(UINT32_MAX) << 32}) {
+    osao_particles p = atoms.view();
+    p.count = count;
+    EXPECT_EQ(osao_execute(c, 0, 0, &p, &atoms.box), OSAO_ERROR_ARGUMENT) << count;
+    EXPECT_EQ(std::string(osao_last_error(c)),
+              "step 0: osao_particles.count (" + std::to_string(count) +
+                  ") is more particles than memory holds: its x array, 24 bytes apart, would "
+                  "reach past the end of the address space (a negative count converted to "
+                  "size_t?); is the count right?");
+  }
+  // The ghosts of bonds count too: the positions must hold them.
+  osao_particles p = atoms.view();
+  const int32_t pair[2] = {0, 1};
+  osao_bonds bonds{};
+  bonds.count = 1, bonds.atoms = pair, bonds.stride = 8;
+  bonds.ghost_count = INT32_MAX;
+  p.count = SIZE_MAX - 10;
+  EXPECT_EQ(osao_execute_bonded(c, 1, 0, &p, &bonds, &atoms.box), OSAO_ERROR_ARGUMENT);
+  EXPECT_NE(std::string(osao_last_error(c)).find("overflow size_t"), std::string::npos)
+      << osao_last_error(c);
   p = atoms.view();
   EXPECT_EQ(osao_execute(c, 2, 0, &p, &atoms.box), OSAO_OK) << osao_last_error(c);
   EXPECT_EQ(osao_finalize(c), OSAO_OK);

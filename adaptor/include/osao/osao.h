@@ -51,7 +51,8 @@ typedef enum osao_status {
 typedef enum osao_real { OSAO_FLOAT64 = 0, OSAO_FLOAT32 = 1 } osao_real;
 
 /* This rank's particles, described in place (no copy). Strides are in bytes. AoS like LAMMPS
- * x[i][3]: x = &x[0][0], y = x + 1, z = x + 2, position_stride = 24. Optional arrays are NULL. */
+ * x[i][3]: x = &x[0][0], y = x + 1, z = x + 2, position_stride = 24. Optional arrays are NULL.
+ * A count no array holds (a negative count converted to size_t) is OSAO_ERROR_ARGUMENT. */
 typedef struct osao_particles {
   size_t count;
   osao_real real;
