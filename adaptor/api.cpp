@@ -1,6 +1,9 @@
 // The C API (include/osao/osao.h and osao_query.h): checks the arguments, turns the caller's arrays
 // into the library's views, catches every exception and maps it to a status. The run is in run.cpp.
+#include <unistd.h>
+
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -24,6 +27,8 @@ struct osao_context {
   std::thread::id thread = std::this_thread::get_id();  // where its GL context is current
   const float* opacity = nullptr;                       // osao_set_opacity's
   size_t opacity_stride = sizeof(float);
+  pid_t process = getpid();   // its threads and GL context are this process's, not a fork's
+  std::atomic<int> calls{0};  // execute, flush, finalize in progress (a callback's re-entry)
 };
 
 namespace {
@@ -32,6 +37,41 @@ namespace {
 thread_local std::string initialize_error;
 
 using osao::Failure;
+
+// A call that must not run now, with why: in a child of fork() (the context's worker threads
+// and GL context are the parent's: its queue would wait for a writer that is not there), or
+// while another call on the context is in progress (from its error or log callback, which would
+// draw into the frame being drawn or free the context under it). Refused, nothing done, said in
+// the last error; the fork's also through the callback (the re-entry's came from there).
+const char* refusal(osao_context* c) {
+  if (getpid() != c->process)
+    return ": called in a child process of the one that initialized the context (fork): its "
+           "OpenGL context and threads stay in the parent; call osao in the parent (the child "
+           "leaves the context alone: osao_finalize there frees nothing)";
+  if (c->calls.load() > 0)
+    return ": called while another osao call on this context is in progress (from its error or "
+           "log callback, or another thread): the callbacks must not call osao_execute, "
+           "osao_flush or osao_finalize; refused, nothing done";
+  return nullptr;
+}
+
+osao_status refuse(osao_context* c, const char* call, const char* why) {
+  const std::string message = std::string(call) + why;
+  if (getpid() != c->process)
+    c->run.report_now(OSAO_ERROR_ARGUMENT, message);
+  else
+    c->run.refuse_quietly(message);
+  return OSAO_ERROR_ARGUMENT;
+}
+
+// Marks a call on the context in progress while it lives.
+struct InProgress {
+  explicit InProgress(osao_context* c) : c_(c) { ++c_->calls; }
+  ~InProgress() { --c_->calls; }
+  InProgress(const InProgress&) = delete;
+  InProgress& operator=(const InProgress&) = delete;
+  osao_context* c_;
+};
 
 osao::ParticleView view_of(const osao_particles& p) {
   osao::ParticleView v;
@@ -298,6 +338,8 @@ osao_status osao_execute_bonded(osao_context* c, int64_t step, double time,
   // The schedule first: a step that is not rendered costs this comparison and nothing else
   // (a negative one goes on, to be refused whatever `every` says).
   if (!c->run.due(step) && step >= 0) return OSAO_SKIPPED;
+  if (const char* why = refusal(c)) return refuse(c, "osao_execute", why);
+  const InProgress in_progress(c);
   try {
     Failure argument{OSAO_OK, ""};
     osao::ParticleView view;
@@ -325,6 +367,8 @@ osao_status osao_execute_bonded(osao_context* c, int64_t step, double time,
 osao_status osao_execute_refused(osao_context* c, int64_t step, const char* why) {
   if (!c) return OSAO_ERROR_ARGUMENT;
   if (!c->run.due(step) && step >= 0) return OSAO_SKIPPED;
+  if (const char* why = refusal(c)) return refuse(c, "osao_execute", why);
+  const InProgress in_progress(c);
   try {
     const Failure refused{OSAO_ERROR_ARGUMENT,
                           why && *why ? why : "osao_execute: an argument refused by the binding"};
@@ -336,6 +380,8 @@ osao_status osao_execute_refused(osao_context* c, int64_t step, const char* why)
 
 osao_status osao_flush(osao_context* c) {
   if (!c) return OSAO_OK;
+  if (const char* why = refusal(c)) return refuse(c, "osao_flush", why);
+  const InProgress in_progress(c);
   try {
     return c->run.flush();
   } catch (...) {
@@ -354,6 +400,8 @@ osao_status osao_finalize(osao_context* c) {
                       "thread (the context is not freed)");
     return OSAO_ERROR_ARGUMENT;
   }
+  if (const char* why = refusal(c)) return refuse(c, "osao_finalize", why);
+  ++c->calls;  // for good: the callbacks of its last lines may not call in (it is freed here)
   unwatch_mpi_finalize(c);
   osao_status status = OSAO_ERROR_INTERNAL;
   try {

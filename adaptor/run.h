@@ -72,6 +72,9 @@ class Run {
   // An error of a call the C API refuses before it reaches the run: the last error, the
   // callback and the log, as the run's own.
   void report_now(osao_status status, const std::string& message) { report(status, message); }
+  // The same for a call refused while another is in progress (from a callback): the last error
+  // alone, not the callback again, which could call back in without end.
+  void refuse_quietly(const std::string& message) { last_error_ = message; }
   const std::string& last_error() const { return last_error_; }
   const FrameReport& report() const { return report_; }
   const std::string& last_frame() const { return last_frame_; }  // rank 0

@@ -1,9 +1,13 @@
 // The C API as a simulation uses it: schedule, zero-copy particle descriptions, the image
 // stream and its manifest, and the failure policy.
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -11,10 +15,12 @@
 #include <fstream>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "api_util.h"
 #include "osao/osao.h"
+#include "osao/osao_query.h"
 #include "palette.h"
 #include "test_util.h"
 
@@ -429,6 +435,104 @@ TEST(Api, ACountNoArrayHoldsIsRefusedBeforeTheArraysAreRead) {
   p = atoms.view();
   EXPECT_EQ(osao_execute(c, 2, 0, &p, &atoms.box), OSAO_OK) << osao_last_error(c);
   EXPECT_EQ(osao_finalize(c), OSAO_OK);
+}
+
+// A host's callback that calls back into osao on the same context: a finalize there freed the
+// context under the frame being drawn (SIGSEGV), an execute there drew its own particles into
+// the frame on its way (step 0's pictures, both views, were those of the inner step). Refused
+// now, the context and the frame left as they are, the last error saying why.
+struct Reentry {
+  osao_context* c = nullptr;
+  osao_particles other{};
+  osao_box box{};
+  osao_status inner_execute = OSAO_OK, inner_flush = OSAO_OK, inner_finalize = OSAO_OK;
+  std::string inner_error;
+  int calls = 0;
+};
+
+void call_back_in(osao_status, const char*, void* user) {
+  auto* r = static_cast<Reentry*>(user);
+  if (r->calls++ > 0) return;
+  r->inner_execute = osao_execute(r->c, 100, 0, &r->other, &r->box);
+  r->inner_error = osao_last_error(r->c);
+  r->inner_flush = osao_flush(r->c);
+  r->inner_finalize = osao_finalize(r->c);
+}
+
+TEST(Api, ACallbackThatCallsBackIntoTheContextIsRefusedNotFollowed) {
+  fs::path d = osao::test::fresh_dir("api_reentry");
+  osao_context* c = start(deck_for(d, "every 1 views a 0 0 b 90 0\n"));
+  ASSERT_TRUE(c);
+  Lattice atoms, three;
+  three.xyz.resize(9, 3.0), three.type.resize(3, 1);
+  Reentry r;
+  r.c = c, r.other = three.view(), r.box = atoms.box;
+  ASSERT_EQ(osao_set_error_callback(c, call_back_in, &r), OSAO_OK);
+  atoms.xyz[0] = std::nan("");  // a warning in the middle of the frame: the callback runs there
+  osao_particles p = atoms.view();
+  EXPECT_EQ(osao_execute(c, 0, 0, &p, &atoms.box), OSAO_OK) << osao_last_error(c);
+  EXPECT_EQ(r.inner_execute, OSAO_ERROR_ARGUMENT);
+  EXPECT_EQ(r.inner_flush, OSAO_ERROR_ARGUMENT);
+  EXPECT_EQ(r.inner_finalize, OSAO_ERROR_ARGUMENT);
+  EXPECT_EQ(r.inner_error,
+            "osao_execute: called while another osao call on this context is in progress (from "
+            "its error or log callback, or another thread): the callbacks must not call "
+            "osao_execute, osao_flush or osao_finalize; refused, nothing done");
+  EXPECT_EQ(r.calls, 1);  // the refusal is not said through the callback again
+  osao_frame_report report{};
+  ASSERT_EQ(osao_last_report(c, &report), OSAO_OK);
+  EXPECT_EQ(report.step, 0);
+  EXPECT_EQ(report.particles, 215u);
+  // The context lives on: the next step is drawn, outside the callback a flush works.
+  EXPECT_EQ(osao_execute(c, 1, 0, &p, &atoms.box), OSAO_OK) << osao_last_error(c);
+  EXPECT_EQ(osao_flush(c), OSAO_OK);
+  EXPECT_EQ(osao_finalize(c), OSAO_OK);
+  const std::vector<std::string> files = manifest_files(d);
+  EXPECT_EQ(files.size(), 4u);
+  for (const std::string& f : files) EXPECT_EQ(f.find("100"), std::string::npos) << f;
+  // The pictures of step 0 are those of the lattice (as step 1's, the same particles), not of
+  // the three particles the callback passed.
+  EXPECT_EQ(pixels(d / "f.a.000000000.png"), pixels(d / "f.a.000000001.png"));
+  EXPECT_EQ(pixels(d / "f.b.000000000.png"), pixels(d / "f.b.000000001.png"));
+}
+
+// After fork(), the child holds a copy of the context without its threads (the writer, the
+// GL driver's): its execute, flush and finalize waited for a writer that is not there, for
+// ever. Refused in the child, nothing touched; the parent goes on.
+TEST(Api, AForkedChildIsRefusedAndTheParentGoesOn) {
+  fs::path d = osao::test::fresh_dir("api_fork");
+  osao_context* c = start(deck_for(d, "every 1 queue 2\n"));
+  ASSERT_TRUE(c);
+  Lattice atoms;
+  osao_particles p = atoms.view();
+  ASSERT_EQ(osao_execute(c, 0, 0, &p, &atoms.box), OSAO_OK) << osao_last_error(c);
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    int code = 0;
+    if (osao_execute(c, 1, 0, &p, &atoms.box) != OSAO_ERROR_ARGUMENT) code |= 1;
+    if (std::string(osao_last_error(c)).find("child process") == std::string::npos) code |= 2;
+    if (osao_flush(c) != OSAO_ERROR_ARGUMENT) code |= 4;
+    if (osao_finalize(c) != OSAO_ERROR_ARGUMENT) code |= 8;
+    _exit(code);
+  }
+  int status = 0;
+  pid_t done = 0;
+  for (int k = 0; k < 600 && done == 0; ++k) {  // at most a minute
+    done = waitpid(child, &status, WNOHANG);
+    if (done == 0) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  if (done == 0) {
+    kill(child, SIGKILL);
+    waitpid(child, &status, 0);
+    ADD_FAILURE() << "the child hung in osao";
+  } else {
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 0);
+  }
+  EXPECT_EQ(osao_execute(c, 2, 0, &p, &atoms.box), OSAO_OK) << osao_last_error(c);
+  EXPECT_EQ(osao_finalize(c), OSAO_OK);
+  EXPECT_EQ(manifest_files(d), (std::vector<std::string>{"f.000000000.png", "f.000000002.png"}));
 }
 
 // What passes initialize draws every frame: a camera that cannot be made is a deck error.

@@ -17,7 +17,10 @@
  * Every call returns a status. Pointers in osao_particles are read during osao_execute only and
  * never kept. A context is used from the thread that initialized it (its OpenGL context stays
  * current there; osao_finalize from another thread returns OSAO_ERROR_ARGUMENT and frees
- * nothing); contexts in different threads are independent. With the deck's default `on_error
+ * nothing); contexts in different threads are independent. The error and log callbacks must
+ * not call osao_execute, osao_flush or osao_finalize on their own context, and a child of fork()
+ * must not use the parent's context (its threads and GL context stay in the parent): such calls
+ * are refused with OSAO_ERROR_ARGUMENT, nothing done. With the deck's default `on_error
  * warn`, a frame that fails is reported, skipped and execute returns OSAO_OK: the simulation
  * goes on. */
 #ifndef OSAO_H
@@ -177,8 +180,10 @@ OSAO_API osao_status osao_flush(osao_context* context);
  * collectively, its frames written (its messages then on stderr, not the callbacks), and this
  * call only frees the context.
  * NULL is allowed. OSAO_ERROR_IO if ffmpeg failed to finish the movie (the log says why).
- * The context is freed even on failure: like free(), passing it again to any call (execute,
- * a second finalize) is undefined; set the pointer to NULL, which finalize ignores. */
+ * OSAO_ERROR_ARGUMENT only where the call is refused and frees nothing (from another thread,
+ * from a callback, in a forked child). Otherwise the context is freed even on failure: like
+ * free(), passing it again to any call (execute, a second finalize) is undefined; set the
+ * pointer to NULL, which finalize ignores. */
 OSAO_API osao_status osao_finalize(osao_context* context);
 
 /* The last error's message ("" if none); context NULL: the last failed osao_initialize of this
