@@ -222,7 +222,8 @@ contains
     c(len(s) + 1) = c_null_char
   end function c_string
 
-  ! Reads a deck file (deck_file) or deck text (deck_text; lines split by new_line('a')).
+  ! Reads a deck file (deck_file, its trailing blanks not part of the name) or deck text
+  ! (deck_text; lines split by new_line('a')).
   ! comm: the MPI communicator (INTEGER handle), default OSAO_NO_MPI. Collective.
   function osao_initialize(context, deck_file, deck_text, comm) result(status)
     type(osao_context), intent(out) :: context     ! the new session
@@ -237,8 +238,10 @@ contains
     text_p = c_null_ptr
     fcomm = OSAO_NO_MPI
     if (present(deck_file)) then
-      allocate (file_c(len(deck_file) + 1))
-      file_c = c_string(deck_file)
+      ! Trailing blanks are a fixed-length variable's padding (character(len=256) :: deck),
+      ! not the file's name.
+      allocate (file_c(len_trim(deck_file) + 1))
+      file_c = c_string(trim(deck_file))
       file_p = c_loc(file_c)
     end if
     if (present(deck_text)) then
@@ -336,9 +339,10 @@ contains
   ! optional bond_types(n); they are copied to osao_bonds' 0-based pairs for the call.
   ! opacity(n): per particle, 0 (not drawn) to 1 (opaque), negative: the type's (`opacity`).
   ! An opacity shorter than the particles, bond_types shorter than the bonds, or bonds not
-  ! shaped (2, n) (a transposed bonds(n, 2)) are bad arguments, as osao's own: the frame is
-  ! dropped under `on_error` (warn: OSAO_OK, osao_last_error(context) and the error callback say
-  ! why; abort: OSAO_ERROR_ARGUMENT), on every rank alike.
+  ! shaped (2, n) (a transposed bonds(n, 2)), and, given as x(3, n), an x of another shape,
+  ! types shorter than x or either a reversed section, are bad arguments, as osao's own: the
+  ! frame is dropped under `on_error` (warn: OSAO_OK, osao_last_error(context) and the error
+  ! callback say why; abort: OSAO_ERROR_ARGUMENT), on every rank alike.
   function execute_particles_i8(context, step, time, particles, box, bonds, bond_types, opacity) &
       result(status)
     type(osao_context), intent(in) :: context
@@ -442,9 +446,46 @@ contains
     integer(c_int32_t), intent(in), target, optional :: bond_types(:)
     real(c_float), intent(in), target, contiguous, optional :: opacity(:)
     integer(c_int) :: status
+    character(len=:), allocatable :: why
+    why = xyz_refusal(x, types)
+    if (len(why) > 0) then
+      status = refuse(context, step, why)
+      return
+    end if
     status = execute_particles_i8(context, step, time, osao_particles_xyz(x, types), box, bonds, &
                                   bond_types, opacity)
   end function execute_xyz_i8
+
+  ! Why x(3, n) and types(n) cannot be described ('' if they can): osao_particles_xyz leaves x
+  ! null for them, which osao could only call NULL positions.
+  function xyz_refusal(x, types) result(why)
+    real(c_double), intent(in), target :: x(:, :)
+    integer(c_int32_t), intent(in), target, optional :: types(:)
+    character(len=:), allocatable :: why
+    integer :: n
+    n = size(x, 2)
+    why = ''
+    if (n == 0) return
+    if (size(x, 1) /= 3) then
+      why = 'x is x('//decimal(size(x, 1, c_int64_t))//', '//decimal(size(x, 2, c_int64_t))// &
+            '): it must be x(3, n), the three coordinates of each particle in a column'
+    else if (present(types)) then
+      if (size(types) < n) why = 'types has '//decimal(size(types, kind=c_int64_t))// &
+                                 ' values for '//decimal(int(n, c_int64_t))// &
+                                 ' particles: give one per particle (or leave types out)'
+    end if
+    if (len(why) > 0) return
+    if (n > 1) then
+      if (transfer(c_loc(x(1, 2)), 0_c_intptr_t) < transfer(c_loc(x(1, 1)), 0_c_intptr_t)) &
+        why = 'x is a reversed section (x(:, n:1:-1)): osao reads the particles in increasing '// &
+              'order; pass x(:, 1:n), or a copy'
+      if (present(types)) then
+        if (transfer(c_loc(types(2)), 0_c_intptr_t) < transfer(c_loc(types(1)), 0_c_intptr_t)) &
+          why = 'types is a reversed section (types(n:1:-1)): osao reads the particles in '// &
+                'increasing order; pass types(1:n), or a copy'
+      end if
+    end if
+  end function xyz_refusal
 
   ! The same with a default-integer step.
   function execute_xyz_i4(context, step, time, x, types, box, bonds, bond_types, opacity) result(status)
@@ -458,8 +499,8 @@ contains
     integer(c_int32_t), intent(in), target, optional :: bond_types(:)
     real(c_float), intent(in), target, contiguous, optional :: opacity(:)
     integer(c_int) :: status
-    status = execute_particles_i8(context, int(step, c_int64_t), time, &
-                                  osao_particles_xyz(x, types), box, bonds, bond_types, opacity)
+    status = execute_xyz_i8(context, int(step, c_int64_t), time, x, types, box, bonds, &
+                            bond_types, opacity)
   end function execute_xyz_i4
 
   ! Waits until every frame handed over is written (the deck's `queue`); their errors as
@@ -510,12 +551,12 @@ contains
   ! The value of {v_NAME} in the deck's labels for the frames that follow (name without v_).
   function osao_set_value(context, name, value) result(status)
     type(osao_context), intent(in) :: context
-    character(len=*), intent(in) :: name           ! NAME of {v_NAME}
+    character(len=*), intent(in) :: name           ! NAME of {v_NAME}; trailing blanks dropped
     real(c_double), intent(in) :: value
     integer(c_int) :: status
     character(kind=c_char), allocatable, target :: name_c(:)
-    allocate (name_c(len(name) + 1))
-    name_c = c_string(name)
+    allocate (name_c(len_trim(name) + 1))
+    name_c = c_string(trim(name))                  ! a fixed-length variable's padding dropped
     status = osao_set_value_c(context%ptr, c_loc(name_c), value)
   end function osao_set_value
 

@@ -30,6 +30,10 @@ program test_module
   character(len=4096) :: arg
   character(len=:), allocatable :: dir
   integer :: i, k, failed, arglen
+  character(len=4200) :: padded                 ! a file name in a fixed-length variable
+  character(len=16) :: name                     ! a label value's name, likewise
+  character(len=512) :: line
+  logical :: found
 
   failed = 0
   call get_command_argument(1, arg, arglen)
@@ -101,11 +105,57 @@ program test_module
     call fail('osao_execute after a refusal: '//osao_last_error(ctx))
   if (index(osao_last_error(ctx), 'bonds(2, nbonds)') /= 0) &
     call fail('a refusal''s message outlived the next call')
+  ! x(3, n) that osao_particles_xyz cannot describe: said as such (they were said as NULL
+  ! positions, 'x, y and z must not be NULL when count > 0').
+  if (osao_execute(ctx, 6, 0d0, x(1:2, :), types=types, box=box) /= OSAO_OK) &
+    call fail('x(2, 8) was not refused under on_error warn')
+  if (index(osao_last_error(ctx), 'x is x(2, 8): it must be x(3, n)') == 0) &
+    call fail('x(2, 8) is not what osao_last_error says: '//osao_last_error(ctx))
+  if (osao_execute(ctx, 7, 0d0, x, types=types(1:4), box=box) /= OSAO_OK) &
+    call fail('4 types for 8 particles were not refused under on_error warn')
+  if (index(osao_last_error(ctx), 'types has 4 values for 8 particles') == 0) &
+    call fail('the short types are not what osao_last_error says: '//osao_last_error(ctx))
+  if (osao_execute(ctx, 8, 0d0, x(:, 8:1:-1), types=types, box=box) /= OSAO_OK) &
+    call fail('a reversed x was not refused under on_error warn')
+  if (index(osao_last_error(ctx), 'x is a reversed section') == 0) &
+    call fail('the reversed x is not what osao_last_error says: '//osao_last_error(ctx))
   if (osao_flush(ctx) /= OSAO_OK) call fail('osao_flush')
   if (osao_finalize(ctx) /= OSAO_OK) call fail('osao_finalize')
   if (osao_set_value(ctx, 'temp', 1d0) /= OSAO_ERROR_ARGUMENT) &
     call fail('osao_set_value on a finalized context')
   if (count /= 5) call fail('no summary line at osao_finalize')  ! steps 0, 1, 2, 5 and it
+  ! Names in fixed-length variables, padded with blanks as Fortran pads them: the deck file
+  ! (it was "cannot read the deck 'DIR/fd.deck     '") and the label value's name (it was kept
+  ! as 'temp     ', and the label showed '?').
+  open (newunit=k, file=dir//'/fd.deck', status='replace', action='write')
+  write (k, '(a)') 'every 1 size 32 32 queue 0 log '//dir//'/fd.log'
+  write (k, '(a)') 'output '//dir//'/fd.*.png'
+  write (k, '(a)') 'label "{v_temp}" fontsize 30'
+  close (k)
+  padded = dir//'/fd.deck'
+  if (osao_initialize(ctx, deck_file=padded) /= OSAO_OK) then
+    line = osao_last_error()
+    call fail('osao_initialize from a blank-padded file name: '//line(1:100))
+    if (osao_initialize(ctx, deck_file=trim(padded)) /= OSAO_OK) &
+      call fail('osao_initialize: '//osao_last_error())
+  end if
+  if (c_associated(ctx%ptr)) then
+    name = 'temp'
+    if (osao_set_value(ctx, name, 2.5d0) /= OSAO_OK) call fail('osao_set_value, padded name')
+    if (osao_execute(ctx, 0, 0d0, x, types=types, box=box) /= OSAO_OK) &
+      call fail('osao_execute: '//osao_last_error(ctx))
+    if (osao_finalize(ctx) /= OSAO_OK) call fail('osao_finalize')
+    ! The label does not fit 32 x 32 pixels: the log quotes it, with the value set.
+    open (newunit=k, file=dir//'/fd.log', status='old', action='read')
+    found = .false.
+    do
+      read (k, '(a)', iostat=i) line
+      if (i /= 0) exit
+      if (index(line, 'the label "2.5"') > 0) found = .true.
+    end do
+    close (k)
+    if (.not. found) call fail('the label does not show the value set under a padded name')
+  end if
   if (failed /= 0) stop 1
   print '(a)', 'all checks passed'
 
