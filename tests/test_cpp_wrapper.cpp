@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <stdlib.h>
 
+#include <cmath>
 #include <filesystem>
 #include <string>
 #include <thread>
@@ -149,6 +150,32 @@ TEST_F(CppWrapper, FinalizeFromAnotherThreadKeepsTheContext) {
   EXPECT_EQ(status, OSAO_ERROR_ARGUMENT);
   EXPECT_NE(what.find("thread"), std::string::npos) << what;
   ASSERT_TRUE(ctx) << "the context was let go, never to be freed";
+  EXPECT_NO_THROW(ctx.finalize());
+  EXPECT_FALSE(ctx);
+}
+
+// finalize() from the context's own error handler: osao refuses it (the frame in progress needs
+// the context), and the Context keeps it; it let it go, never to be freed, and stayed empty.
+TEST_F(CppWrapper, FinalizeFromItsOwnErrorHandlerKeepsTheContext) {
+  auto ctx = osao::sim::Context::from_text(deck() + "queue 0\n");
+  Lattice atoms;
+  osao_status status = OSAO_OK;
+  std::string what;
+  ctx.on_error([&](osao_status, const char*) {
+    try {
+      ctx.finalize();
+    } catch (const osao::sim::Error& e) {
+      status = e.status();
+      what = e.what();
+    }
+  });
+  atoms.xyz[0] = std::nan("");  // a warning inside the frame: the handler runs there
+  EXPECT_TRUE(ctx.execute(0, 0.0, osao::sim::Particles::aos(atoms.xyz.data(), atoms.count())));
+  EXPECT_EQ(status, OSAO_ERROR_ARGUMENT);
+  EXPECT_NE(what.find("in progress"), std::string::npos) << what;
+  ASSERT_TRUE(ctx) << "the context was let go, never to be freed";
+  EXPECT_TRUE(fs::exists(frame(0)));
+  ctx.on_error(nullptr);
   EXPECT_NO_THROW(ctx.finalize());
   EXPECT_FALSE(ctx);
 }

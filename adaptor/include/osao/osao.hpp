@@ -351,8 +351,9 @@ class Context {
 
   // Prints the summary and frees the context now, throwing if that fails; empty afterwards.
   // A second finalize throws Error(OSAO_ERROR_ARGUMENT) and frees nothing; so does one from
-  // another thread than the one that made the context (from_file, from_text), which leaves it
-  // held, to be finalized from that thread.
+  // another thread than the one that made the context (from_file, from_text), from inside an
+  // on_error or on_log handler, or in a child of fork(), each of which leaves it held, to be
+  // finalized later, where osao takes it.
   void finalize() {
     osao_context* owned = live("finalize");
     if (home_ != std::thread::id() && home_ != std::this_thread::get_id())
@@ -362,6 +363,10 @@ class Context {
                   "context is kept)");
     ctx_ = nullptr;
     osao_status s = osao_finalize(owned);
+    if (s == OSAO_ERROR_ARGUMENT) {  // refused, nothing freed (osao.h): still ours
+      ctx_ = owned;
+      throw Error(s, message());
+    }
     handler_.reset();
     log_.reset();
     if (s != OSAO_OK && s != OSAO_SKIPPED)
