@@ -96,6 +96,12 @@ if(OSAO_BUILD_TESTS)
   if(OSAO_LMP)
     osao_bench_run(dump_image ${CMAKE_COMMAND} -E env BUILD=${PROJECT_BINARY_DIR}
       WORK=${bench_out}/dump_image ${CMAKE_CURRENT_SOURCE_DIR}/dump_image_compare.sh --tiny)
+    # The picture audit against this build itself (every picture the same), a few scenes of each
+    # kind: its inputs from Debian's LAMMPS, osao-render's and fix osao's scenes, 1 and 2 ranks.
+    osao_bench_run(picture_audit ${CMAKE_COMMAND} -E env BUILD=${PROJECT_BINARY_DIR}
+      WORK=${bench_out}/picture_audit ${CMAKE_CURRENT_SOURCE_DIR}/picture_audit.sh none
+      "^(default|cb_viridis_auto|pep_dump_cb|melt_cb|mpi_melt_cb)$")
+    set_tests_properties(bench_picture_audit PROPERTIES TIMEOUT 300)
     # A real deck end to end: bench/ao_suite.sh runs the indent deck (420 atoms), the scorer
     # reads its dump and dump image pair.
     osao_bench_run(ao_suite ${CMAKE_CURRENT_SOURCE_DIR}/ao_suite/tiny.sh

@@ -95,6 +95,15 @@ EOF
   touch "$in/done"
 fi
 
+# A scene that this build fails is an error of the audit; the base build may refuse what it did not
+# know yet (a keyword, an element), which is said and compared as a missing picture.
+failures=0 side=this
+failed() {
+  echo "$side: $1"
+  [ "$side" = this ] && failures=$((failures + 1))
+  return 0
+}
+
 # osao-render's scenes: NAME|FILE (under inputs)|keywords, into OUT/NAME/.
 render_scenes() {  # build out
   local name file args
@@ -104,7 +113,7 @@ render_scenes() {  # build out
     local output="output '$2/$name/f.*.png'"
     [[ "$args" == *"output "* ]] && output="" && args=${args//output f./output $2\/$name\/f.}
     (cd "$in" && set -f && eval "\"\$1/adaptor/osao-render\" \"$file\" $args $output") >"$2/$name/log" 2>&1 ||
-      echo "$name: osao-render failed (rc $?; $2/$name/log)"
+      failed "$name: osao-render failed (rc $?; $2/$name/log)"
   done <"$root/bench/picture_audit_scenes.txt"
 }
 
@@ -119,7 +128,7 @@ lammps_scene() {  # build out name example deck steps ranks extra
   local cmd=("$1/adaptor/lammps/osao-lammps" -in in.audit -log log.lammps)
   [ "$7" -gt 1 ] && cmd=(mpirun --allow-run-as-root --oversubscribe -n "$7" "${cmd[@]}")
   (cd "$dir" && timeout 300 "${cmd[@]}" </dev/null >stdout 2>&1) ||
-    echo "$name: LAMMPS failed (rc $?; $dir/log.lammps)"
+    failed "$name: LAMMPS failed (rc $?; $dir/log.lammps)"
 }
 lammps_scenes() {  # build out
   lammps_scene "$1" "$2" melt_cb melt in.melt 50 1 "compute pe all pe/atom
@@ -147,7 +156,7 @@ fix viz all osao 50 f.*.png color_by c_pe viridis auto legend yes"
 }
 
 for side in base this; do
-  b=$build
+  b=$build  # `side` is failed()'s too
   [ $side = base ] && b=$base_build
   rm -rf "${work:?}/$side" && mkdir -p "$work/$side"
   render_scenes "$b" "$work/$side"
@@ -174,6 +183,8 @@ while IFS= read -r picture; do
     oiiotool "$picture" "$other" --absdiff --mulc 8 -o "$work/diff/${rel//\//__}.png" 2>/dev/null || true
   fi
 done < <(find "$work/base" -type f \( -name '*.png' -o -name '*.jpg' -o -name '*.tif' -o -name '*.exr' \) | sort)
-echo "$pictures pictures, $differing differ (report $report, difference images in $work/diff)" |
+echo "$pictures pictures, $differing differ, $failures scenes failed in this build (report $report, difference images in $work/diff)" |
   tee -a "$report"
-[ "$pictures" -gt 0 ]
+# Against itself every picture must be the same (the pictures are deterministic); against a base,
+# differences are the audit's findings, to be looked at.
+[ "$pictures" -gt 0 ] && [ "$failures" -eq 0 ] && { [ "$base" != none ] || [ "$differing" -eq 0 ]; }
