@@ -450,7 +450,7 @@ void Run::report(osao_status status, const std::string& message) {
 // was written all the same come with OSAO_OK and leave last_error alone.
 // With `log none` a host's callback alone has them (fix osao prints them with its name).
 void Run::say(osao_status status, const std::string& message) {
-  if (error_sink_) error_sink_(status, message.c_str(), error_user_);
+  to_error_sink(status, message.c_str());
   if (ranks_->rank() != 0 || (error_sink_ && !log_)) return;
   FILE* out = log_ ? log_ : stderr;
   FileSizeSignalHeld held;  // a log past RLIMIT_FSIZE is a failed write, not the process's end
@@ -459,7 +459,7 @@ void Run::say(osao_status status, const std::string& message) {
 }
 
 void Run::log_line(const std::string& line) {
-  if (line_sink_) line_sink_(line.c_str(), line_user_);
+  to_line_sink(line.c_str());
   if (!log_) return;
   errno = 0;
   FileSizeSignalHeld held;
@@ -470,8 +470,36 @@ void Run::log_line(const std::string& line) {
   const std::string why = "cannot write the log '" + settings_.log +
                           "': " + std::strerror(errno ? errno : EIO) +
                           "; the progress lines are lost, the frames go on";
-  if (error_sink_) error_sink_(OSAO_OK, why.c_str(), error_user_);
+  to_error_sink(OSAO_OK, why.c_str());
   std::fprintf(stderr, "osao: %s\n", why.c_str());
+}
+
+// A host's callback that throws (a C++ exception through a C callback) would unwind osao's frame
+// and be taken for a bug of osao's: it is caught, said on stderr, and not called again (its
+// messages go to the log or stderr, as without it).
+void Run::to_error_sink(osao_status status, const char* message) {
+  if (!error_sink_) return;
+  try {
+    error_sink_(status, message, error_user_);
+  } catch (...) {
+    error_sink_ = nullptr;
+    std::fprintf(stderr,
+                 "osao: the error callback threw an exception, which osao cannot pass "
+                 "on (callbacks must return); it is called no more\n");
+  }
+}
+
+void Run::to_line_sink(const char* line) {
+  if (!line_sink_) return;
+  try {
+    line_sink_(line, line_user_);
+  } catch (...) {
+    line_sink_ = nullptr;
+    if (!log_) log_ = stdout;  // the lines go on where they go without a callback
+    std::fprintf(stderr,
+                 "osao: the log callback threw an exception, which osao cannot pass on "
+                 "(callbacks must return); it is called no more\n");
+  }
 }
 
 }  // namespace osao

@@ -113,6 +113,8 @@ class Run {
   void report(osao_status status, const std::string& message);
   void say(osao_status status, const std::string& message);
   void log_line(const std::string& line);
+  void to_error_sink(osao_status status, const char* message);
+  void to_line_sink(const char* line);
 
   std::unique_ptr<Ranks> ranks_;
   Settings settings_;

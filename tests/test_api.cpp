@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -457,6 +458,32 @@ void call_back_in(osao_status, const char*, void* user) {
   r->inner_error = osao_last_error(r->c);
   r->inner_flush = osao_flush(r->c);
   r->inner_finalize = osao_finalize(r->c);
+}
+
+// A callback that throws (C++ through the C API) is caught where osao calls it, said, and called
+// no more: the exception unwound the frame and the call returned OSAO_ERROR_INTERNAL, "a bug".
+TEST(Api, ACallbackThatThrowsIsCalledNoMoreAndTheFrameIsDrawn) {
+  fs::path d = osao::test::fresh_dir("api_throwing_callback");
+  osao_context* c = start(deck_for(d, "every 1\n"));
+  ASSERT_TRUE(c);
+  static int calls = 0;
+  calls = 0;
+  ASSERT_EQ(osao_set_error_callback(
+                c,
+                [](osao_status, const char*, void*) {
+                  ++calls;
+                  throw std::runtime_error("the host's own");
+                },
+                nullptr),
+            OSAO_OK);
+  Lattice atoms;
+  atoms.xyz[0] = std::nan("");  // a warning each frame
+  osao_particles p = atoms.view();
+  for (int step = 0; step < 2; ++step)
+    EXPECT_EQ(osao_execute(c, step, 0, &p, &atoms.box), OSAO_OK) << osao_last_error(c);
+  EXPECT_EQ(osao_finalize(c), OSAO_OK);
+  EXPECT_EQ(calls, 1);
+  EXPECT_EQ(manifest_files(d).size(), 2u);
 }
 
 TEST(Api, ACallbackThatCallsBackIntoTheContextIsRefusedNotFollowed) {

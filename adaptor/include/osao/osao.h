@@ -193,7 +193,9 @@ OSAO_API const char* osao_last_error(const osao_context* context);
 /* Called with every error and warning as it happens (also those that `on_error warn` skips).
  * A warning about a frame that was written all the same (particles left out) has OSAO_OK.
  * Rank 0 also prints each to the deck's `log` (screen: stderr); with `log none` the callback
- * alone has them. */
+ * alone has them. Both callbacks run inside osao's calls: they must return (a C++ exception out
+ * of one is caught, said on stderr, and that callback is called no more) and must not call
+ * osao_execute, osao_flush or osao_finalize on the context (refused). */
 typedef void (*osao_error_callback)(osao_status status, const char* message, void* user_data);
 OSAO_API osao_status osao_set_error_callback(osao_context* context, osao_error_callback callback,
                                              void* user_data);
