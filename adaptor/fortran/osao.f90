@@ -5,8 +5,8 @@
 !   use osao
 !   type(osao_context) :: ctx
 !   if (osao_initialize(ctx, deck_file='render.deck', comm=MPI_COMM_WORLD) /= OSAO_OK) &
-!   (comm is an INTEGER handle: with `use mpi_f08` pass MPI_COMM_WORLD%MPI_VAL)
 !     print *, osao_last_error()
+!   (comm is an INTEGER handle: with `use mpi_f08` pass MPI_COMM_WORLD%MPI_VAL)
 !   each step: status = osao_execute(ctx, step, time, x, types=itype, box=box)
 !   (with bonds: ..., bonds=pairs) where pairs(2, nbonds) holds 1-based particle indices
 !   at the end: status = osao_finalize(ctx)
