@@ -26,6 +26,9 @@
 //           the frame with its message (warn: OSAO_OK; abort: OSAO_ERROR_ARGUMENT), none hangs
 //   vanish: rank 0's output directory vanishes after frame 0 and is back before frame 3:
 //           every rank skips frames 1 and 2 and no rank waits; frame 3 is written
+//   sizes: slabs with three sizes of sphere (radius per type): the mean radius, which sets the
+//          volume's grid, is the same on any ranks (each rank's first 1024 particles, the sample
+//          it was, gave 1 rank type 1's radius alone and 3 ranks a mean of all three)
 //   fsaa: slabs, supersampled (`fsaa yes`): averaged after compositing, the same on any ranks
 //   transparent, tmixed: slabs and mixed, with two types see-through (`opacity`): every rank's
 //           transparent spheres tested against the composited depth, their sums added on rank 0
@@ -94,6 +97,8 @@ int owner(double x, int size, const std::string& mode) {
 }
 
 const char* const kInjected = "a failure injected by the test";
+// The sizes of mode `sizes`, in the deck and in the volume check's settings.
+const char* const kSizes = "radius 1 0.3 radius 2 0.7 radius 3 0.45\n";
 
 // This process finds no EGL driver from now on (as a node without one would).
 void hide_egl() {
@@ -105,7 +110,7 @@ void hide_egl() {
 class FailingVolume : public osao::Collectives {
  public:
   explicit FailingVolume(osao::MpiCollectives& mpi) : mpi_(mpi) {}
-  bool reduce_bounds(bool ok, osao::Bounds& b, double r[2], osao::PackCounts& n,
+  bool reduce_bounds(bool ok, osao::Bounds& b, osao::RadiusSum& r, osao::PackCounts& n,
                      const osao::Box* box) override {
     return mpi_.reduce_bounds(ok, b, r, n, box);
   }
@@ -508,7 +513,8 @@ int main(int argc, char** argv) {
       "output " + out + "/f.*.png\n" + (mode == "fsaa" ? "fsaa yes\n" : "") +
       (mode == "transparent" || mode == "tmixed" || mode == "fail-transparency"
            ? "opacity 1 0.4 opacity 4 0.25\n"
-           : "");
+           : "") +
+      (mode == "sizes" ? kSizes : "");
   osao_context* c = nullptr;
   int failed = 0;
   if (mode == "deferred") {
@@ -683,7 +689,10 @@ int main(int argc, char** argv) {
   }
   // The reduced volume against the volume of all particles on one rank.
   osao::Settings settings;
-  osao::apply_settings(std::vector<std::string>{"ao", "fragment"}, settings);
+  std::vector<std::string> words{"ao", "fragment"};
+  if (mode == "sizes")
+    words.insert(words.end(), {"radius", "1", "0.3", "radius", "2", "0.7", "radius", "3", "0.45"});
+  osao::apply_settings(words, settings);
   osao::FramePipeline pipeline(settings);
   osao::MpiCollectives collectives(MPI_COMM_WORLD);
   osao::Box box;

@@ -71,7 +71,7 @@ MpiCollectives::~MpiCollectives() {
   if (node_ != MPI_COMM_NULL) MPI_Comm_free(&node_);
 }
 
-bool MpiCollectives::reduce_bounds(bool ok, Bounds& b, double radius[2], PackCounts& counts,
+bool MpiCollectives::reduce_bounds(bool ok, Bounds& b, RadiusSum& radius, PackCounts& counts,
                                    const Box* box) {
   // One MAX reduction: the failure flag, -lo (for the minimum) and hi of the bounds, and the box
   // (its bounds and tilt) with and without its sign, whose maximum and minimum must agree.
@@ -83,27 +83,29 @@ bool MpiCollectives::reduce_bounds(bool ok, Bounds& b, double radius[2], PackCou
     given[1 + a] = box->lo[a], given[4 + a] = box->hi[a], given[7 + a] = box->tilt[a];
   for (int k = 0; k < kBox; ++k) m[7 + k] = given[k], m[7 + kBox + k] = -given[k];
   MPI_Allreduce(MPI_IN_PLACE, m, 7 + 2 * kBox, MPI_DOUBLE, MPI_MAX, comm_);
-  // One SUM reduction: the radius sample and the particles left out (doubles are exact for
-  // counts below 2^53).
-  double sums[12] = {radius[0],
-                     radius[1],
-                     double(counts.nonfinite),
-                     double(counts.radius),
-                     double(counts.outside),
-                     double(counts.unknown_type),
-                     double(counts.drawn),
-                     double(counts.bad_bonds),
-                     double(counts.transparent),
-                     double(counts.halves),
-                     double(counts.no_value),
-                     double(counts.given)};
-  MPI_Allreduce(MPI_IN_PLACE, sums, 12, MPI_DOUBLE, MPI_SUM, comm_);
-  radius[0] = sums[0], radius[1] = sums[1];
-  counts.nonfinite = size_t(sums[2]), counts.radius = size_t(sums[3]);
-  counts.outside = size_t(sums[4]), counts.unknown_type = size_t(sums[5]);
-  counts.drawn = size_t(sums[6]), counts.bad_bonds = size_t(sums[7]);
-  counts.transparent = size_t(sums[8]), counts.halves = size_t(sums[9]);
-  counts.no_value = size_t(sums[10]), counts.given = size_t(sums[11]);
+  // One SUM reduction, of integers (exact, so that every split gives the same sums): the radii's
+  // buckets and count, and the particles left out.
+  constexpr int kCounts = 11, kRadii = RadiusSum::kBuckets;
+  int64_t sums[kCounts + kRadii] = {radius.count,
+                                    int64_t(counts.nonfinite),
+                                    int64_t(counts.radius),
+                                    int64_t(counts.outside),
+                                    int64_t(counts.unknown_type),
+                                    int64_t(counts.drawn),
+                                    int64_t(counts.bad_bonds),
+                                    int64_t(counts.transparent),
+                                    int64_t(counts.halves),
+                                    int64_t(counts.no_value),
+                                    int64_t(counts.given)};
+  std::copy(radius.mantissas.begin(), radius.mantissas.end(), sums + kCounts);
+  MPI_Allreduce(MPI_IN_PLACE, sums, kCounts + kRadii, MPI_INT64_T, MPI_SUM, comm_);
+  radius.count = sums[0];
+  std::copy(sums + kCounts, sums + kCounts + kRadii, radius.mantissas.begin());
+  counts.nonfinite = size_t(sums[1]), counts.radius = size_t(sums[2]);
+  counts.outside = size_t(sums[3]), counts.unknown_type = size_t(sums[4]);
+  counts.drawn = size_t(sums[5]), counts.bad_bonds = size_t(sums[6]);
+  counts.transparent = size_t(sums[7]), counts.halves = size_t(sums[8]);
+  counts.no_value = size_t(sums[9]), counts.given = size_t(sums[10]);
   for (int a = 0; a < 3; ++a) b.lo[a] = -m[1 + a], b.hi[a] = m[4 + a];
   for (int k = 0; k < kBox; ++k)
     if (m[7 + k] != -m[7 + kBox + k])

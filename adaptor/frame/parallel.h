@@ -20,7 +20,7 @@ class MpiCollectives : public Collectives {
   ~MpiCollectives() override;
   MpiCollectives(const MpiCollectives&) = delete;
   MpiCollectives& operator=(const MpiCollectives&) = delete;
-  bool reduce_bounds(bool ok, Bounds& bounds, double radius[2], PackCounts& counts,
+  bool reduce_bounds(bool ok, Bounds& bounds, RadiusSum& radius, PackCounts& counts,
                      const Box* box) override;
   bool reduce_volume(bool ok, VolumeData& density) override;
   bool reduce_range(bool ok, double& lo, double& hi, std::vector<double>& counts) override;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
+#include <cstdint>
 
 #include "clock.h"
 
@@ -64,16 +65,36 @@ bool ellipsoid_radius(const ParticleView& p, size_t i, double& r) {
 
 }  // namespace
 
-void radius_sample(const ParticleView& p, const Appearance& a, double max_radius, double out[2]) {
+void RadiusSum::add(double radius, int64_t times) {
+  int e = 0;
+  const float m = std::frexp(float(radius), &e);
+  if (!(m > 0) || times <= 0) return;  // no radius, or one below the floats (a denormal double)
+  e = std::clamp(e, kLowest, kHighest);
+  mantissas[size_t(e - kLowest)] += int64_t(std::ldexp(m, 24)) * times;
+  count += times;
+}
+
+double RadiusSum::mean(double otherwise) const {
+  if (count <= 0) return otherwise;
+  double sum = 0;
+  for (int k = 0; k < kBuckets; ++k)
+    if (mantissas[size_t(k)]) sum += std::ldexp(double(mantissas[size_t(k)]), k + kLowest - 24);
+  return sum / double(count);
+}
+
+void radius_sum(const ParticleView& p, const Appearance& a, double max_radius, RadiusSum& out) {
   auto type_radius = [&](int32_t t) {
     return t >= 0 && size_t(t) < a.type_radius.size() && a.type_radius[t] > 0 ? a.type_radius[t]
                                                                               : a.default_radius;
   };
-  out[0] = out[1] = 0;
-  if (p.count == 0) return;
-  const size_t samples = std::min<size_t>(p.count, 1024), step = p.count / samples;
-  for (size_t k = 0; k < samples; ++k) {
-    size_t i = k * step;
+  if (!p.shape && !p.radius && !p.type) {  // one size for all: nothing to read per particle
+    // (at most 2^38 of them, so that the buckets cannot overflow: a count past it cannot be
+    // allocated, which pack_spheres says, and the mean of one size is that size anyway)
+    const double r = type_radius(1);
+    if (r > 0 && r <= max_radius) out.add(r, int64_t(std::min<size_t>(p.count, size_t(1) << 38)));
+    return;
+  }
+  for (size_t i = 0; i < p.count; ++i) {
     double r;
     if (p.shape && ellipsoid_radius(p, i, r)) {
       // an ellipsoid: r is that of the sphere of equal volume
@@ -86,7 +107,7 @@ void radius_sample(const ParticleView& p, const Appearance& a, double max_radius
                                    reinterpret_cast<const char*>(p.type) + i * p.type_stride)
                              : 1);
     }
-    if (r > 0 && r <= max_radius) out[0] += r, out[1] += 1;
+    if (r > 0 && r <= max_radius) out.add(r);
   }
 }
 
@@ -221,10 +242,10 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
   // First pass: this rank's spheres and bounds (and, with AO on the CPU and a box, the volume in
   // the same pass: the domain follows from the box, known before the bounds).
   const bool splat_now = cpu_volume && box && !collectives;
-  double radius[2] = {0, 0};
+  RadiusSum radius;
   Bounds bounds;
   guarded([&] {
-    radius_sample(particles, s.appearance, largest_radius(box), radius);
+    radius_sum(particles, s.appearance, largest_radius(box), radius);
     if (splat_now) {
       whole_.grid = volume_grid(box, Bounds(), mean_of(radius));
       bounds =
@@ -352,8 +373,8 @@ void FramePipeline::gpu_volume(const VolumeGrid& grid, Collectives* collectives,
   guarded.agreed(true);
 }
 
-double FramePipeline::mean_of(const double radius[2]) const {
-  return radius[1] > 0 ? radius[0] / radius[1] : settings_.appearance.default_radius;
+double FramePipeline::mean_of(const RadiusSum& radius) const {
+  return radius.mean(settings_.appearance.default_radius);
 }
 
 // The grid of this frame's volume: over volume_domain, a pyramid for the cone modes, cropped to

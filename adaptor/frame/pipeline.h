@@ -3,6 +3,8 @@
 // in-situ adaptor, so both make the same picture from the same settings.
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -26,6 +28,22 @@ struct FrameTimes {
   std::vector<std::pair<const char*, double>> parts(bool with_volume) const;
 };
 
+// The radii of the particles, summed exactly: each radius as a float, its 24-bit mantissa added
+// into the bucket of its exponent (integers), so that the sum, and the mean that sets the
+// automatic volume resolution, are the same for any split of the particles over ranks and any
+// order. A sum of doubles was not: on 1 rank and on 4 it differed in its last bits, and the
+// grid with it (the voxel count is rounded from it), when the radii were not all alike.
+struct RadiusSum {
+  static constexpr int kLowest = -148, kHighest = 128;  // frexpf's exponents of positive floats
+  static constexpr int kBuckets = kHighest - kLowest + 1;
+  std::array<int64_t, kBuckets> mantissas{};
+  int64_t count = 0;
+  void add(double radius, int64_t times = 1);
+  // The mean radius (the sum rounded once, from the buckets in their order), or `otherwise`
+  // where none was added.
+  double mean(double otherwise) const;
+};
+
 // What the ranks of a parallel run agree on within a frame (implemented with MPI by the
 // adaptor; absent for one process). Each call also tells whether this rank's part so far
 // succeeded, and returns whether every rank's did, so that no rank is left waiting in a
@@ -33,10 +51,10 @@ struct FrameTimes {
 class Collectives {
  public:
   virtual ~Collectives() = default;
-  // The union of the bounds, and sums of `radius` {sum of radii, count} and of the particles
-  // left out (`counts`). Every rank must pass the same `box` (or none): std::invalid_argument on
+  // The union of the bounds, and sums of `radius` (exact: integers) and of the particles left
+  // out (`counts`). Every rank must pass the same `box` (or none): std::invalid_argument on
   // every rank if they differ.
-  virtual bool reduce_bounds(bool ok, Bounds& bounds, double radius[2], PackCounts& counts,
+  virtual bool reduce_bounds(bool ok, Bounds& bounds, RadiusSum& radius, PackCounts& counts,
                              const Box* box) = 0;
   // The sum of every rank's density volume, in place.
   virtual bool reduce_volume(bool ok, VolumeData& density) = 0;
@@ -146,7 +164,7 @@ class FramePipeline {
 
  private:
   struct Guard;
-  double mean_of(const double radius[2]) const;  // {sum, count} of radii, or the default
+  double mean_of(const RadiusSum& radius) const;  // their mean, or the default radius
   VolumeGrid volume_grid(const Box* box, const Bounds& bounds, double mean_radius) const;
   void gpu_volume(const VolumeGrid& grid, Collectives* collectives, Guard& guarded);
   void keep(const Box* box, const Bounds& global, double mean_radius, bool have_volume,
@@ -222,10 +240,13 @@ constexpr int kVolumeCopies = 4;
 // there), so such a deck fails at set-up instead of in every frame.
 void check_volume_size(const Settings& settings, int max_edge);
 
-// Radii of an even sample of the particles, {sum, count}: their mean sets the automatic volume
-// resolution (summed over ranks in parallel runs, so that all pick the same grid). Radii that
+// The radii of the particles, added into `out`: their mean sets the automatic volume resolution
+// (summed over ranks in parallel runs, so that all pick the same grid). Every particle counts,
+// not a sample: a sample of each rank's first particles was another sample on every split (on
+// 1 rank a third of the particles, every third one; on 4 ranks all of them), so the grid, and
+// the picture, of particles of several sizes changed with the number of ranks. Radii that
 // pack_spheres leaves out (not positive, or above `max_radius`) are not counted.
-void radius_sample(const ParticleView& particles, const Appearance& appearance, double max_radius,
-                   double out[2]);
+void radius_sum(const ParticleView& particles, const Appearance& appearance, double max_radius,
+                RadiusSum& out);
 
 }  // namespace osao

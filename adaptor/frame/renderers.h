@@ -25,7 +25,7 @@ class NodeRenderers : public Collectives {
   NodeRenderers(const NodeRenderers&) = delete;
   NodeRenderers& operator=(const NodeRenderers&) = delete;
 
-  bool reduce_bounds(bool ok, Bounds& bounds, double radius[2], PackCounts& counts,
+  bool reduce_bounds(bool ok, Bounds& bounds, RadiusSum& radius, PackCounts& counts,
                      const Box* box) override {
     return all_.reduce_bounds(ok, bounds, radius, counts, box);
   }
