@@ -1,6 +1,7 @@
 // The image stream seen from several cameras per step (`views`), the movie piped to ffmpeg
 // (`movie`) and what happens when ffmpeg is missing, fails or dies mid-run.
 #include <gtest/gtest.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/resource.h>
 #include <sys/socket.h>
@@ -206,6 +207,40 @@ TEST(Movie, EveryFrameGoesIntoTheMovie) {
   for (size_t i = 0; i < image.size(); ++i) sum += std::abs(int(decoded[i]) - int(image[i]));
   EXPECT_LT(sum / image.size(), 4.0);
   EXPECT_LT(differing(decoded, image, 60), image.size() / 3 / 10);
+}
+
+// The same frames make the same movie, byte for byte, whatever CPUs the process may use (under
+// mpirun a 1-rank run is bound to one core and a 4-rank run on 2 cores to none: ffmpeg took as
+// many encoder threads as it found CPUs, and x264's bytes follow its threads) and in every run
+// (Matroska and WebM wrote random ids).
+TEST(Movie, TheSameFramesMakeTheSameMovieOnAnyCpusAndInEveryRun) {
+  if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg (Debian package ffmpeg) is not installed";
+  cpu_set_t all;
+  ASSERT_EQ(sched_getaffinity(0, sizeof all, &all), 0);
+  if (CPU_COUNT(&all) < 2) GTEST_SKIP() << "needs two CPUs to run ffmpeg on one and on all";
+  fs::path d = osao::test::fresh_dir("movie_same_bytes");
+  auto movie_of = [&](const std::string& name, bool one_cpu) {
+    cpu_set_t one;
+    CPU_ZERO(&one);
+    for (int cpu = 0; cpu < CPU_SETSIZE; ++cpu)
+      if (CPU_ISSET(cpu, &all)) {
+        CPU_SET(cpu, &one);
+        break;
+      }
+    if (one_cpu) EXPECT_EQ(sched_setaffinity(0, sizeof one, &one), 0);  // ffmpeg inherits it
+    const fs::path dir = d / (name + (one_cpu ? ".one" : ".all"));
+    EXPECT_EQ(run(deck_in(dir, "movie " + (dir / name).string() + " fps 10"), 6), OSAO_OK);
+    EXPECT_EQ(sched_setaffinity(0, sizeof all, &all), 0);
+    std::ifstream in(dir / name, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  for (const char* name : {"run.mp4", "run.mkv"}) {
+    const std::string one = movie_of(name, true), every = movie_of(name, false),
+                      again = movie_of(name, false);
+    ASSERT_FALSE(one.empty()) << name;
+    EXPECT_TRUE(one == every) << name << ": one CPU and all CPUs gave other bytes";
+    EXPECT_TRUE(every == again) << name << ": two runs gave other bytes";
+  }
 }
 
 // The movie and ffmpeg's log are opened by osao, as its other outputs: a link is refused (ffmpeg

@@ -152,6 +152,11 @@ Movie::Movie(const std::string& file, int fps, int width, int height)
     for (const char* a : {"-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-pix_fmt", "yuv420p"})
       args.push_back(a);
   }
+  // The same bytes from the same frames, wherever the run goes: a fixed number of encoder
+  // threads (ffmpeg's default is one per CPU it may use, and x264's frames depend on it: under
+  // mpirun a 1-rank run is bound to one core, a 4-rank run on 2 cores to none, so the same
+  // pictures gave another movie), and no random ids (Matroska's, WebM's) or version tags.
+  for (const char* a : {"-threads", "4", "-fflags", "+bitexact"}) args.push_back(a);
   // The movie as the descriptor checked below (fd 3 in ffmpeg): ffmpeg reopens it through
   // /proc, a file it can seek in, as MP4 needs; no name of the user's is opened by ffmpeg.
   for (const std::string& a :
