@@ -4,6 +4,8 @@
 #include <cfloat>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
+#include <vector>
 
 #include "clock.h"
 
@@ -66,11 +68,16 @@ bool ellipsoid_radius(const ParticleView& p, size_t i, double& r) {
 }  // namespace
 
 void RadiusSum::add(double radius, int64_t times) {
-  int e = 0;
-  const float m = std::frexp(float(radius), &e);
-  if (!(m > 0) || times <= 0) return;  // no radius, or one below the floats (a denormal double)
-  e = std::clamp(e, kLowest, kHighest);
-  mantissas[size_t(e - kLowest)] += int64_t(std::ldexp(m, 24)) * times;
+  // The float's bits: its biased exponent and its 24-bit mantissa (the implicit 1 with the 23
+  // stored), a few instructions where frexp and ldexp were two library calls a particle.
+  const float f = float(radius);
+  uint32_t bits;
+  std::memcpy(&bits, &f, sizeof bits);
+  const int biased = int(bits >> 23 & 0xff);
+  // Not positive, zero or below the normal floats (a denormal double), infinite or NaN: none.
+  if ((bits >> 31) || biased == 0 || biased == 255 || times <= 0) return;
+  const int e = biased - 126;  // frexpf's: f = m 2^e, m in [0.5, 1)
+  mantissas[size_t(e - kLowest)] += int64_t((bits & 0x7fffff) | 0x800000) * times;
   count += times;
 }
 
@@ -87,11 +94,31 @@ void radius_sum(const ParticleView& p, const Appearance& a, double max_radius, R
     return t >= 0 && size_t(t) < a.type_radius.size() && a.type_radius[t] > 0 ? a.type_radius[t]
                                                                               : a.default_radius;
   };
-  if (!p.shape && !p.radius && !p.type) {  // one size for all: nothing to read per particle
+  // One size for all (no per-particle radii or shapes, and every type the default's size, as
+  // without `diameter`): nothing to read per particle.
+  const bool one_size = std::all_of(a.type_radius.begin(), a.type_radius.end(),
+                                    [&](float r) { return !(r > 0) || r == a.default_radius; });
+  if (!p.shape && !p.radius && (!p.type || one_size)) {
     // (at most 2^38 of them, so that the buckets cannot overflow: a count past it cannot be
     // allocated, which pack_spheres says, and the mean of one size is that size anyway)
     const double r = type_radius(1);
     if (r > 0 && r <= max_radius) out.add(r, int64_t(std::min<size_t>(p.count, size_t(1) << 38)));
+    return;
+  }
+  if (!p.shape && !p.radius) {
+    // By type: the particles of each type counted (an increment a particle: at 2M particles
+    // 11 ms a frame went into the radii one by one), then each type's radius added that often.
+    const size_t n = a.type_radius.size();
+    std::vector<int64_t> per_type(n + 1, 0);  // the last: types beyond the table
+    const char* types = reinterpret_cast<const char*>(p.type);
+    for (size_t i = 0; i < p.count; ++i) {
+      const int32_t t = *reinterpret_cast<const int32_t*>(types + i * p.type_stride);
+      ++per_type[t >= 0 && size_t(t) < n ? size_t(t) : n];
+    }
+    for (size_t t = 0; t <= n; ++t) {
+      const double r = t < n ? type_radius(int32_t(t)) : a.default_radius;
+      if (per_type[t] && r > 0 && r <= max_radius) out.add(r, per_type[t]);
+    }
     return;
   }
   for (size_t i = 0; i < p.count; ++i) {
