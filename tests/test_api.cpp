@@ -27,6 +27,18 @@
 
 namespace {
 
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kAddressSanitizer = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kAddressSanitizer = true;
+#else
+constexpr bool kAddressSanitizer = false;
+#endif
+#else
+constexpr bool kAddressSanitizer = false;
+#endif
+
 namespace fs = std::filesystem;
 using osao::test::compare_images;
 using osao::test::Lattice;
@@ -392,14 +404,19 @@ TEST(Api, BadEnumValuesAndUnallocatableCountsAreArgumentErrors) {
             "step 0: osao_particles.real must be OSAO_FLOAT64 or OSAO_FLOAT32");
   // Positions for 216 particles, a count of 2^52 (types and radii NULL: nothing is read before
   // the staging buffer is allocated). Within the address space at 24 bytes a particle: a count
-  // past it is refused before (ACountNoArrayHoldsIsRefusedBeforeTheArraysAreRead).
-  p = atoms.view();
-  p.type = nullptr;
-  p.count = size_t(1) << 52;
-  EXPECT_EQ(osao_execute(c, 1, 0, &p, &atoms.box), OSAO_ERROR_ARGUMENT);
-  EXPECT_EQ(std::string(osao_last_error(c)),
-            "step 1: cannot allocate memory for 4503599627370496 particles "
-            "(osao_particles.count); is the count right?");
+  // past it is refused before (ACountNoArrayHoldsIsRefusedBeforeTheArraysAreRead). Not under
+  // AddressSanitizer (scripts/check), whose allocator ends the process on a request it cannot
+  // meet where the system's fails it with std::bad_alloc, and every count within the address
+  // space is one a vector of spheres may ask for.
+  if (!kAddressSanitizer) {
+    p = atoms.view();
+    p.type = nullptr;
+    p.count = size_t(1) << 52;
+    EXPECT_EQ(osao_execute(c, 1, 0, &p, &atoms.box), OSAO_ERROR_ARGUMENT);
+    EXPECT_EQ(std::string(osao_last_error(c)),
+              "step 1: cannot allocate memory for 4503599627370496 particles "
+              "(osao_particles.count); is the count right?");
+  }
   p = atoms.view();
   EXPECT_EQ(osao_execute(c, 2, 0, &p, &atoms.box), OSAO_OK) << osao_last_error(c);
   EXPECT_EQ(osao_finalize(c), OSAO_OK);
