@@ -38,26 +38,24 @@ thread_local std::string initialize_error;
 
 using osao::Failure;
 
-// A call that must not run now, with why: in a child of fork() (the context's worker threads
-// and GL context are the parent's: its queue would wait for a writer that is not there), or
-// while another call on the context is in progress (from its error or log callback, which would
-// draw into the frame being drawn or free the context under it). Refused, nothing done, said in
-// the last error; the fork's also through the callback (the re-entry's came from there).
-const char* refusal(osao_context* c) {
-  if (getpid() != c->process)
-    return ": called in a child process of the one that initialized the context (fork): its "
-           "OpenGL context and threads stay in the parent; call osao in the parent (the child "
-           "leaves the context alone: osao_finalize there frees nothing)";
-  if (c->calls.load() > 0)
-    return ": called while another osao call on this context is in progress (from its error or "
-           "log callback, or another thread): the callbacks must not call osao_execute, "
-           "osao_flush or osao_finalize; refused, nothing done";
-  return nullptr;
-}
-
-osao_status refuse(osao_context* c, const char* call, const char* why) {
-  const std::string message = std::string(call) + why;
-  if (getpid() != c->process)
+// OSAO_ERROR_ARGUMENT for a call (`call`, its name) that must not run now, else OSAO_OK: in a
+// child of fork() (the context's worker threads and GL context are the parent's: its queue would
+// wait for a writer that is not there), or while another call on the context is in progress
+// (from its error or log callback, which would draw into the frame being drawn or free the
+// context under it). Refused, nothing done, said in the last error; the fork's also through the
+// callback (the re-entry's came from there).
+osao_status refused(osao_context* c, const char* call) {
+  const bool forked = getpid() != c->process;
+  if (!forked && c->calls.load() == 0) return OSAO_OK;
+  const std::string message =
+      std::string(call) +
+      (forked ? ": called in a child process of the one that initialized the context (fork): its "
+                "OpenGL context and threads stay in the parent; call osao in the parent (the "
+                "child leaves the context alone: osao_finalize there frees nothing)"
+              : ": called while another osao call on this context is in progress (from its error "
+                "or log callback, or another thread): the callbacks must not call osao_execute, "
+                "osao_flush or osao_finalize; refused, nothing done");
+  if (forked)
     c->run.report_now(OSAO_ERROR_ARGUMENT, message);
   else
     c->run.refuse_quietly(message);
@@ -338,7 +336,7 @@ osao_status osao_execute_bonded(osao_context* c, int64_t step, double time,
   // The schedule first: a step that is not rendered costs this comparison and nothing else
   // (a negative one goes on, to be refused whatever `every` says).
   if (!c->run.due(step) && step >= 0) return OSAO_SKIPPED;
-  if (const char* why = refusal(c)) return refuse(c, "osao_execute", why);
+  if (const osao_status refusal = refused(c, "osao_execute")) return refusal;
   const InProgress in_progress(c);
   try {
     Failure argument{OSAO_OK, ""};
@@ -367,7 +365,7 @@ osao_status osao_execute_bonded(osao_context* c, int64_t step, double time,
 osao_status osao_execute_refused(osao_context* c, int64_t step, const char* why) {
   if (!c) return OSAO_ERROR_ARGUMENT;
   if (!c->run.due(step) && step >= 0) return OSAO_SKIPPED;
-  if (const char* why = refusal(c)) return refuse(c, "osao_execute", why);
+  if (const osao_status refusal = refused(c, "osao_execute")) return refusal;
   const InProgress in_progress(c);
   try {
     const Failure refused{OSAO_ERROR_ARGUMENT,
@@ -380,7 +378,7 @@ osao_status osao_execute_refused(osao_context* c, int64_t step, const char* why)
 
 osao_status osao_flush(osao_context* c) {
   if (!c) return OSAO_OK;
-  if (const char* why = refusal(c)) return refuse(c, "osao_flush", why);
+  if (const osao_status refusal = refused(c, "osao_flush")) return refusal;
   const InProgress in_progress(c);
   try {
     return c->run.flush();
@@ -400,7 +398,7 @@ osao_status osao_finalize(osao_context* c) {
                       "thread (the context is not freed)");
     return OSAO_ERROR_ARGUMENT;
   }
-  if (const char* why = refusal(c)) return refuse(c, "osao_finalize", why);
+  if (const osao_status refusal = refused(c, "osao_finalize")) return refusal;
   ++c->calls;  // for good: the callbacks of its last lines may not call in (it is freed here)
   unwatch_mpi_finalize(c);
   osao_status status = OSAO_ERROR_INTERNAL;

@@ -477,28 +477,34 @@ void Run::log_line(const std::string& line) {
 // A host's callback that throws (a C++ exception through a C callback) would unwind osao's frame
 // and be taken for a bug of osao's: it is caught, said on stderr, and not called again (its
 // messages go to the log or stderr, as without it).
-void Run::to_error_sink(osao_status status, const char* message) {
-  if (!error_sink_) return;
+namespace {
+
+// Whether the host's callback `which` returned (false: it threw, said on stderr).
+template <typename Call>
+bool returned(const char* which, const Call& call) {
   try {
-    error_sink_(status, message, error_user_);
+    call();
+    return true;
   } catch (...) {
-    error_sink_ = nullptr;
     std::fprintf(stderr,
-                 "osao: the error callback threw an exception, which osao cannot pass "
-                 "on (callbacks must return); it is called no more\n");
+                 "osao: the %s callback threw an exception, which osao cannot pass on (callbacks "
+                 "must return); it is called no more\n",
+                 which);
+    return false;
   }
 }
 
+}  // namespace
+
+void Run::to_error_sink(osao_status status, const char* message) {
+  if (error_sink_ && !returned("error", [&] { error_sink_(status, message, error_user_); }))
+    error_sink_ = nullptr;
+}
+
 void Run::to_line_sink(const char* line) {
-  if (!line_sink_) return;
-  try {
-    line_sink_(line, line_user_);
-  } catch (...) {
+  if (line_sink_ && !returned("log", [&] { line_sink_(line, line_user_); })) {
     line_sink_ = nullptr;
     if (!log_) log_ = stdout;  // the lines go on where they go without a callback
-    std::fprintf(stderr,
-                 "osao: the log callback threw an exception, which osao cannot pass on "
-                 "(callbacks must return); it is called no more\n");
   }
 }
 

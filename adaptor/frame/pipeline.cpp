@@ -241,8 +241,11 @@ struct FramePipeline::Guard {
 };
 
 void FramePipeline::set_type_look_where_unset(int type, const Rgb& color, float radius) {
+  osao::set_type_look_where_unset(settings_.appearance, type, color, radius);
+}
+
+void set_type_look_where_unset(Appearance& a, int type, const Rgb& color, float radius) {
   if (type < 0) return;
-  Appearance& a = settings_.appearance;
   const size_t t = size_t(type);
   if (a.type_color.size() <= t) a.type_color.resize(t + 1, Rgb{-1, -1, -1});
   if (a.type_radius.size() <= t) a.type_radius.resize(t + 1, 0.f);

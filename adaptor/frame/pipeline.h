@@ -205,6 +205,10 @@ class FramePipeline {
   std::string range_found_;  // said once, by the frame that found it
 };
 
+// Type `type`'s colour and radius where neither a keyword nor a default of the tool set them
+// (an element's look for a name that is one).
+void set_type_look_where_unset(Appearance& appearance, int type, const Rgb& color, float radius);
+
 // The warning for a frame's left-out particles ("" if none), each frame of a run (or of
 // osao-render's files) in turn: what a run says once (types beyond the colour table, color_by
 // values that are no number, a frame where none of the particles is drawn) only the first time.

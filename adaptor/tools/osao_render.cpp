@@ -273,16 +273,9 @@ std::vector<std::string> element_words(const std::vector<std::string>& names) {
 // user's says otherwise, as XYZ's names are (Replay::name_types). One such name left every
 // type plain.
 void elements_where_unset(const std::vector<std::string>& names, osao::Settings& s) {
-  osao::Appearance& a = s.appearance;
-  for (size_t k = 0; k < names.size(); ++k) {
-    const auto e = osao::element_style(names[k]);
-    if (!e) continue;
-    const size_t t = k + 1;
-    if (a.type_color.size() <= t) a.type_color.resize(t + 1, osao::Rgb{-1, -1, -1});
-    if (a.type_radius.size() <= t) a.type_radius.resize(t + 1, 0.f);
-    if (a.type_color[t][0] < 0) a.type_color[t] = e->color;
-    if (!(a.type_radius[t] > 0)) a.type_radius[t] = float(0.5 * e->diameter);
-  }
+  for (size_t k = 0; k < names.size(); ++k)
+    if (const auto e = osao::element_style(names[k]))
+      osao::set_type_look_where_unset(s.appearance, int(k + 1), e->color, float(0.5 * e->diameter));
 }
 
 // The names of the types of a first frame, where they are to be said and drawn as elements: a
