@@ -300,7 +300,7 @@ if(OSAO_BUILD_TESTS)
   osao_lammps_stock(ellipse ellipse/in.ellipse.gayberne
     "fix viz all osao 100 @OUT@/frames/ell.*.png size 2048 2048 zoom 1.9 shade color ao off box no|compute shapes all property/atom ${_shapes}|dump shapes all custom 100 @OUT@/ell.dump id type x y z c_shapes[1] c_shapes[2] c_shapes[3] c_shapes[4] c_shapes[5] c_shapes[6] c_shapes[7]"
     100 "frames/ell.000000000.png|frames/ell.000000100.png|frames/ell.000000200.png"
-    frames/ell.000000200.png "LOG_NOT=has no atoms|: 0 particles")
+    frames/ell.000000200.png "LOG_NOT=no atoms at step|: 0 particles|none of the")
   if(TEST lammps_ellipse_1)
     foreach(n 1 2)
       if(TEST lammps_ellipse_${n})
@@ -467,11 +467,12 @@ if(OSAO_BUILD_TESTS)
     "compute pe all pe/atom|fix viz all osao 25 @OUT@/frames/pe.*.png size 320 240 color_by c_pe coolwarm 0 1 amap min max cf 0.0 2 min blue max red"
     25 "frames/pe.000000025.png" frames/pe.000000025.png
     "LOG_ONCE=color_by c_pe auto: range")
-  # An empty group: a warning, once (the picture has the box only).
+  # An empty group: osao's warning, once (the picture has the box only), not a second of the fix.
   osao_lammps_stock(melt_empty_group melt/in.melt
     "region far block 100 101 100 101 100 101|group nobody region far|fix viz nobody osao 25 @OUT@/frames/melt.*.png size 160 120 box yes"
     50 "frames/melt.000000050.png" frames/melt.000000050.png
-    "LOG_ONCE=WARNING: fix osao .viz.: group nobody has no atoms at step 0")
+    "LOG_ONCE=WARNING: fix osao .viz.: step 0: none of the 4000 particles is drawn: the mask"
+    "LOG_NOT=has no atoms")
 
   # Steps rendered again (reset_timestep 0, then the same steps): replaced, not listed twice.
   osao_lammps_stock(melt_again melt/in.melt

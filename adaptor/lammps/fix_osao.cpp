@@ -536,17 +536,15 @@ void FixOSAO::render(const Held *held_atoms)
       osao_execute_bonded(context, step, time, &p, bonds.count ? &bonds : nullptr, &box);
   if (status != OSAO_OK && status != OSAO_SKIPPED)    // only with `on_error abort`
     fail("step " + std::to_string(step) + ": " + osao_last_error(context));
-  // An empty group draws the box alone: said once, as it may fill later (fix pour, deposit).
-  // The frame's own count (summed over the ranks in osao's reductions), not group->count: that
-  // would be one more pass and collective every frame.
-  osao_frame_report report{};
-  if (!empty_group_said && status == OSAO_OK && osao_last_report(context, &report) == OSAO_OK &&
-      report.step == step && !report.dropped && report.particles == 0) {
-    empty_group_said = true;
+  // No atoms yet draws the box alone: said once, as they may come later (fix pour, deposit).
+  // Atoms that are there and all left out (an empty group, a slice, opacity 0) osao says itself
+  // ("none of the N particles is drawn"); this said them too, as an empty group even where a
+  // slice had left them out.
+  if (!no_atoms_said && status == OSAO_OK && atom->natoms == 0) {
+    no_atoms_said = true;
     if (comm->me == 0)
-      error->warning(FLERR, prefix() + "group " + std::string(group->names[igroup]) +
-                                " has no atoms at step " + std::to_string(step) +
-                                ": the picture shows no atoms until it has some (said once)");
+      error->warning(FLERR, prefix() + "no atoms at step " + std::to_string(step) +
+                                ": the picture shows none until there are some (said once)");
   }
 }
 

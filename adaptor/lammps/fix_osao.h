@@ -112,7 +112,7 @@ private:
   std::vector<std::pair<int, float>> group_opacity;
   std::vector<std::string> opacity_groups;
   std::vector<float> opacity_copy;
-  bool empty_group_said = false;
+  bool no_atoms_said = false;
   bool no_bonds_said = false;                 // `bond` asked for in an atom style without bonds
   std::vector<int> bond_pairs, bond_types;    // this frame's bonds (bond_list), reused
   std::vector<std::string> label_values;      // the labels' {v_NAME} variables
