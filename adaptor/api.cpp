@@ -33,8 +33,11 @@ struct osao_context {
 
 namespace {
 
-// The message of a failed osao_initialize, per thread (there is no context to hold it).
+// osao_last_error(NULL), per thread (there is no context to hold it): why osao_initialize
+// failed, or why a call was given no context. `initialize_failure`: the last failed
+// osao_initialize's message, kept for the calls given the NULL context it left.
 thread_local std::string initialize_error;
+thread_local std::string initialize_failure;
 
 using osao::Failure;
 
@@ -217,17 +220,30 @@ osao::Box box_of(const osao_box& b) {
 
 // In a catch block: the failed osao_initialize's status, its message kept for osao_last_error.
 osao_status initialize_failed() {
+  osao_status status = OSAO_ERROR_INTERNAL;
   try {
     throw;
   } catch (const Failure& f) {
     initialize_error = f.message;
-    return f.status;
+    status = f.status;
   } catch (const std::exception& e) {
     initialize_error = std::string("internal error: ") + e.what();
   } catch (...) {
     initialize_error = "internal error: an unknown exception";
   }
-  return OSAO_ERROR_INTERNAL;
+  initialize_failure = initialize_error;
+  return status;
+}
+
+// OSAO_ERROR_ARGUMENT for `call` given a NULL context, said in osao_last_error(NULL): most
+// often the context of an osao_initialize that failed, whose reason it repeats.
+osao_status no_context(const char* call) {
+  initialize_error = std::string(call) + ": the context is NULL: " +
+                     (initialize_failure.empty()
+                          ? "call osao_initialize first and pass the context it gives"
+                          : "osao_initialize failed (" + initialize_failure +
+                                "), and its context is NULL; mend that and initialize again");
+  return OSAO_ERROR_ARGUMENT;
 }
 
 // The contexts on MPI, in the order they were made: the same on every rank, as initialize and
@@ -301,6 +317,7 @@ osao_status initialize_with(std::unique_ptr<Ranks> ranks, const char* deck_file,
     auto c = std::make_unique<osao_context>(std::move(ranks));
     const osao_status status = c->run.initialize(deck_file, deck_text, context != nullptr);
     initialize_error = c->run.last_error();
+    initialize_failure = status == OSAO_OK ? "" : initialize_error;
     if (status != OSAO_OK) return status;
     if (c->run.on_mpi()) watch_mpi_finalize(c.get());
     *context = c.release();
@@ -332,7 +349,7 @@ osao_status osao_execute(osao_context* c, int64_t step, double time,
 osao_status osao_execute_bonded(osao_context* c, int64_t step, double time,
                                 const osao_particles* particles, const osao_bonds* bonds,
                                 const osao_box* box) {
-  if (!c) return OSAO_ERROR_ARGUMENT;
+  if (!c) return no_context("osao_execute");
   // The schedule first: a step that is not rendered costs this comparison and nothing else
   // (a negative one goes on, to be refused whatever `every` says).
   if (!c->run.due(step) && step >= 0) return OSAO_SKIPPED;
@@ -363,7 +380,7 @@ osao_status osao_execute_bonded(osao_context* c, int64_t step, double time,
 }
 
 osao_status osao_execute_refused(osao_context* c, int64_t step, const char* why) {
-  if (!c) return OSAO_ERROR_ARGUMENT;
+  if (!c) return no_context("osao_execute");
   if (!c->run.due(step) && step >= 0) return OSAO_SKIPPED;
   if (const osao_status refusal = refused(c, "osao_execute")) return refusal;
   const InProgress in_progress(c);
@@ -420,13 +437,13 @@ const char* osao_last_error(const osao_context* c) {
 
 osao_status osao_set_error_callback(osao_context* c, osao_error_callback callback,
                                     void* user_data) {
-  if (!c) return OSAO_ERROR_ARGUMENT;
+  if (!c) return no_context("osao_set_error_callback");
   c->run.on_error(callback, user_data);
   return OSAO_OK;
 }
 
 osao_status osao_set_log_callback(osao_context* c, osao_log_callback callback, void* user_data) {
-  if (!c) return OSAO_ERROR_ARGUMENT;
+  if (!c) return no_context("osao_set_log_callback");
   c->run.on_line(callback, user_data);
   return OSAO_OK;
 }
@@ -448,7 +465,8 @@ int64_t osao_setting_every(const osao_context* c) {
 }
 
 osao_status osao_setting_view(const osao_context* c, double* theta, double* phi) {
-  if (!c || !theta || !phi) return OSAO_ERROR_ARGUMENT;
+  if (!c) return no_context("osao_setting_view");
+  if (!theta || !phi) return OSAO_ERROR_ARGUMENT;
   *theta = c->run.settings().view.theta;
   *phi = c->run.settings().view.phi;
   return OSAO_OK;
@@ -463,13 +481,31 @@ const char* osao_setting_label_values(const osao_context* c) {
 }
 
 osao_status osao_set_value(osao_context* c, const char* name, double value) {
-  if (!c || !name) return OSAO_ERROR_ARGUMENT;
-  c->run.set_value(name, value);
+  if (!c) return no_context("osao_set_value");
+  if (!name) {
+    c->run.report_now(OSAO_ERROR_ARGUMENT, "osao_set_value: the name is NULL");
+    return OSAO_ERROR_ARGUMENT;
+  }
+  // A label's {v_temp} is set as "temp": "v_temp" would be kept, unused, and the label say "?".
+  const std::string given = name;
+  if (given.compare(0, 2, "v_") == 0 && !c->run.uses_value(given) &&
+      c->run.uses_value(given.substr(2))) {
+    c->run.report_now(OSAO_ERROR_ARGUMENT, "osao_set_value: '" + given +
+                                               "': give the name without v_, '" + given.substr(2) +
+                                               "', for the label's {" + given + "}");
+    return OSAO_ERROR_ARGUMENT;
+  }
+  c->run.set_value(given, value);
   return OSAO_OK;
 }
 
 osao_status osao_set_opacity(osao_context* c, const float* opacity, size_t stride) {
-  if (!c || stride < sizeof(float)) return OSAO_ERROR_ARGUMENT;
+  if (!c) return no_context("osao_set_opacity");
+  if (stride < sizeof(float)) {
+    c->run.report_now(OSAO_ERROR_ARGUMENT, "osao_set_opacity: stride " + std::to_string(stride) +
+                                               " is below a float's 4 bytes");
+    return OSAO_ERROR_ARGUMENT;
+  }
   c->opacity = opacity, c->opacity_stride = stride;
   return OSAO_OK;
 }
@@ -494,7 +530,8 @@ int osao_setting_highest_type(const osao_context* c, const char** where) {
 }
 
 osao_status osao_last_report(const osao_context* c, osao_frame_report* report) {
-  if (!c || !report) return OSAO_ERROR_ARGUMENT;
+  if (!c) return no_context("osao_last_report");
+  if (!report) return OSAO_ERROR_ARGUMENT;
   const osao::FrameReport& r = c->run.report();
   *report = osao_frame_report{};
   report->step = r.step;

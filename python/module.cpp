@@ -433,11 +433,15 @@ class Context {
 
   // True if the step was rendered: not a step the deck skips, nor a frame dropped under `on_error
   // warn` (then osao_execute returns OSAO_OK and the report says so).
-  bool execute(long long step, double time, const Particles& p, const osao_box* box) {
+  // `values`: the labels' {v_NAME} values from this frame on.
+  bool execute(long long step, double time, const Particles& p, const osao_box* box,
+               const std::vector<std::pair<std::string, double>>& values) {
     osao_status s = OSAO_OK;
     bool dropped = false;
     locked("execute", [&](osao_context* c) {
-      s = osao_set_opacity(c, p.opacity(), p.opacity_stride());
+      for (const auto& [name, value] : values)
+        if (s == OSAO_OK) s = osao_set_value(c, name.c_str(), value);
+      if (s == OSAO_OK) s = osao_set_opacity(c, p.opacity(), p.opacity_stride());
       if (s == OSAO_OK) s = osao_execute(c, step, time, &p.c(), box);
       osao_frame_report r{};
       if (s == OSAO_OK && osao_last_report(c, &r) == OSAO_OK)
@@ -647,12 +651,13 @@ PYBIND11_MODULE(_osao, m) {
            py::arg("fortran_comm"))
       .def(
           "execute",
-          [](Context& c, long long step, double time, const Particles& p, const py::object& box) {
-            if (box.is_none()) return c.execute(step, time, p, nullptr);
+          [](Context& c, long long step, double time, const Particles& p, const py::object& box,
+             const std::vector<std::pair<std::string, double>>& values) {
+            if (box.is_none()) return c.execute(step, time, p, nullptr, values);
             const osao_box b = box.cast<osao_box>();
-            return c.execute(step, time, p, &b);
+            return c.execute(step, time, p, &b, values);
           },
-          py::arg("step"), py::arg("time"), py::arg("particles"), py::arg("box"))
+          py::arg("step"), py::arg("time"), py::arg("particles"), py::arg("box"), py::arg("values"))
       .def("flush", &Context::flush)
       .def("close", &Context::close)
       .def_property_readonly("closed", &Context::closed)

@@ -276,6 +276,47 @@ TEST(Annotations, CharactersTheFontLacksAreSaidOnce) {
   }
 }
 
+// A label's value the host never set is drawn '?' and said once, naming how each host sets it;
+// a value set under the label's spelling with its v_ ("v_e" for {v_e}) is refused, saying the
+// name to give.
+TEST(Annotations, ALabelValueNeverSetIsSaidOnceAndAVPrefixIsRefused) {
+  Settings s;
+  s.labels = {LabelSpec{"E = {v_e} T = {v_temp:%.1f}", "top_left", 0, 0, 0}};
+  Annotations a(s);
+  a.set_value("e", 1.0);
+  for (int frame = 0; frame < 2; ++frame) {
+    FrameImage im = black(200, 100);
+    a.draw(im, frame, 0, Appearance(), 0.1);
+    const std::vector<std::string> notes = a.take_notes();
+    if (frame == 1) {
+      EXPECT_TRUE(notes.empty()) << "said again";
+      continue;
+    }
+    ASSERT_EQ(notes.size(), 1u);
+    EXPECT_NE(notes[0].find("the label's {v_temp} has no value and is drawn '?'"),
+              std::string::npos)
+        << notes[0];
+    EXPECT_NE(notes[0].find("osao_set_value(context, \"temp\", value)"), std::string::npos)
+        << notes[0];
+  }
+
+  const auto dir = test::fresh_dir("annotations_v_prefix");
+  const std::string deck = "size 64 64 log none label \"E = {v_e}\" on_error abort\noutput " +
+                           (dir / "f").string() + ".*.png\n";
+  osao_context* c = nullptr;
+  ASSERT_EQ(osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c), OSAO_OK)
+      << osao_last_error(nullptr);
+  EXPECT_EQ(osao_set_value(c, "v_e", 1.0), OSAO_ERROR_ARGUMENT);
+  EXPECT_NE(std::string(osao_last_error(c)).find("give the name without v_, 'e'"),
+            std::string::npos)
+      << osao_last_error(c);
+  EXPECT_EQ(osao_set_value(c, "e", 1.0), OSAO_OK);
+  EXPECT_EQ(osao_set_value(c, "v_unused", 1.0), OSAO_OK);  // no label's: kept, unused
+  EXPECT_EQ(osao_set_value(c, nullptr, 1.0), OSAO_ERROR_ARGUMENT);
+  EXPECT_NE(std::string(osao_last_error(c)).find("the name is NULL"), std::string::npos);
+  EXPECT_EQ(osao_finalize(c), OSAO_OK);
+}
+
 // A frame left with the renderer (`queue 2`) is annotated when it is fetched, at the next step,
 // after the host set that step's values: it shows its own step's, as with `queue 0`.
 TEST(Annotations, AQueuedFrameShowsItsOwnStepsValues) {

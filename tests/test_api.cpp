@@ -375,8 +375,22 @@ TEST(Api, BadArgumentsAreRefusedNotCrashed) {
   EXPECT_NE(std::string(osao_last_error(c)).find("step -1 is negative"), std::string::npos)
       << osao_last_error(c);
   EXPECT_EQ(osao_execute(nullptr, 0, 0, &p, &atoms.box), OSAO_ERROR_ARGUMENT);
+  EXPECT_NE(std::string(osao_last_error(nullptr))
+                .find("osao_execute: the context is NULL: call osao_initialize first"),
+            std::string::npos)
+      << osao_last_error(nullptr);
   EXPECT_EQ(osao_finalize(c), OSAO_OK);
   EXPECT_EQ(osao_finalize(nullptr), OSAO_OK);
+  // The NULL context a failed osao_initialize left: its reason said again at each call.
+  osao_context* failed = nullptr;
+  EXPECT_EQ(osao_initialize(nullptr, "every 0\n", OSAO_NO_MPI, &failed), OSAO_ERROR_DECK);
+  const std::string reason = osao_last_error(nullptr);
+  EXPECT_EQ(osao_execute(failed, 0, 0, &p, &atoms.box), OSAO_ERROR_ARGUMENT);
+  EXPECT_NE(std::string(osao_last_error(nullptr)).find("osao_initialize failed (" + reason + ")"),
+            std::string::npos)
+      << osao_last_error(nullptr);
+  EXPECT_EQ(osao_set_value(failed, "e", 1), OSAO_ERROR_ARGUMENT);
+  EXPECT_EQ(std::string(osao_last_error(nullptr)).find("osao_set_value: the context is NULL"), 0u);
   for (const auto& e : fs::directory_iterator(d))  // nothing drawn for any of them
     EXPECT_EQ(e.path().filename().string().find("-0"), std::string::npos) << e.path();
   // Whatever `every` says: -1 is no multiple of 100, and is refused all the same.

@@ -78,6 +78,15 @@ void Annotations::draw(FrameImage& image, long long step, double time, const App
   const std::map<std::string, double>& values = held != held_.end() ? held->second : values_;
   for (const LabelSpec& label : settings_.labels) {
     const std::string text = format_label(label.text, step, time, values);
+    for (const std::string& name : label_values(label.text))
+      if (!values.count(name))
+        note("value " + name,
+             "the label's {v_" + name +
+                 "} has no value and is drawn '?': fix osao takes it "
+                 "from the equal-style variable " +
+                 name + ", the C API from osao_set_value(context, \"" + name +
+                 "\", value) before each frame, Python from execute(..., values={'" + name +
+                 "': value}); osao-render and osao-imd have no such values");
     const int pixels = label.size > 0 ? label.size : standard;
     const TextRenderer::Extent e = text_->measure(text, pixels);
     const int h = e.ascent + e.descent;

@@ -94,6 +94,27 @@ def _quote_free(value):
     return repr(value).replace('"', "'")
 
 
+def _values(values):
+    """The labels' values as (name, number) pairs: a mapping of names (as in {v_NAME}, without
+    v_) to real numbers (numpy scalars, 0-d arrays)."""
+    if values is None:
+        return []
+    if not hasattr(values, "items"):
+        raise ArgumentError(f"values must be a mapping of names to numbers ({{'temp': 300.0}}), "
+                            f"not {type(values).__name__}")
+    pairs = []
+    for name, value in values.items():
+        if not isinstance(name, str) or not name or "\0" in name or "}" in name or ":" in name:
+            raise ArgumentError(f"values: the name {name!r} is no label value's name (NAME of a "
+                                "label's {v_NAME}: a non-empty str without '}', ':' or NUL)")
+        try:
+            number = float(value)
+        except (TypeError, ValueError):
+            raise ArgumentError(f"values[{name!r}] must be a real number, not {value!r}") from None
+        pairs.append((name, number))
+    return pairs
+
+
 def _step(step):
     """The step as osao takes it (a file name and a manifest line): a whole number, 0 or more,
     within int64 (numpy integers and whole floats are that number)."""
@@ -178,11 +199,13 @@ class Context:
         _track(self)
 
     def execute(self, step, time, positions, types=None, radii=None, scalar=None, box=None,
-                mask=None, opacity=None):
+                mask=None, opacity=None, values=None):
         """Renders `step` if the deck asks for it; True if a frame was done, False if skipped.
         positions: N x 3, or (x, y, z); or an osao.Particles. box: osao.Box, (lo, hi) or None
         (the particles' bounds frame the picture). opacity: per particle, 0 (not drawn) to 1
-        (opaque), negative: the type's (the deck's `opacity TYPE A`)."""
+        (opaque), negative: the type's (the deck's `opacity TYPE A`). values: {NAME: number},
+        what the labels' {v_NAME} show from this frame on (`label "T = {v_temp:%.0f} K"`:
+        values={"temp": 300.0})."""
         if isinstance(positions, Particles):
             if any(a is not None for a in (types, radii, scalar, mask, opacity)):
                 raise ArgumentError("pass types, radii, scalar, mask and opacity to osao.Particles")
@@ -195,7 +218,7 @@ class Context:
             except (TypeError, ValueError):
                 raise ArgumentError("box must be an osao.Box or (lo, hi), each 3 numbers") from None
             box = Box(lo, hi)
-        return self._c.execute(_step(step), float(time), particles, box)
+        return self._c.execute(_step(step), float(time), particles, box, _values(values))
 
     def flush(self):
         """Waits until every frame handed over is written. Collective."""

@@ -104,3 +104,24 @@ def caller_schedule(who, settings, instead):
             "drawn (the bridge sets `schedule caller`); drop every=, or pass schedule=\"every\" "
             "as well to draw only the multiples of every among them")
     return dict(settings, schedule=settings.get("schedule", "caller"))
+
+
+def label_values(who, values, *args):
+    """What `values(*args)` gives for the labels' {v_NAME}, or None without it. A callable that
+    raises must not end the run it watches: a FrameWarning names the error and the labels show
+    what they showed (the values set last, or '?')."""
+    if values is None:
+        return None
+    try:
+        return values(*args)
+    except Exception as e:  # the host's code: said, and the run goes on
+        warnings.warn(f"{who}: values(...) raised {type(e).__name__}: {e}; the labels keep "
+                      "the values set before", FrameWarning, stacklevel=3)
+        return None
+
+
+def check_values(who, values):
+    """Refuses a `values` that is no callable at once, not at the first frame drawn."""
+    if values is not None and not callable(values):
+        raise ArgumentError(f"{who}: values must be a callable returning {{NAME: number}} for "
+                            f"the labels' {{v_NAME}}, not {type(values).__name__}")

@@ -15,17 +15,20 @@ orthorhombic lattice is); otherwise the picture is framed by the atoms.
 import warnings
 
 from . import Context
-from ._bridge import (caller_schedule, cell_box, left_out_warning, types_by_element,
-                      with_elements)
+from ._bridge import (caller_schedule, cell_box, check_values, label_values, left_out_warning,
+                      types_by_element, with_elements)
 
 
 class Observer:
     """Draws `atoms` each time it is called (as dyn.attach calls it); step and time from `dyn`
-    when given (dyn.nsteps, dyn.get_time() in fs), else counted calls. The other arguments are
+    when given (dyn.nsteps, dyn.get_time() in fs), else counted calls. values(atoms): the labels'
+    {v_NAME} at each frame drawn ({"temp": atoms.get_temperature()}). The other arguments are
     osao.Context's."""
 
-    def __init__(self, atoms, dyn=None, deck=None, comm=None, **settings):
+    def __init__(self, atoms, dyn=None, deck=None, comm=None, *, values=None, **settings):
+        check_values("osao.ase", values)
         self.atoms = atoms
+        self.values = values
         self.dyn = dyn
         self.calls = 0
         types, names, self._mask, left_out = types_by_element(atoms.get_chemical_symbols())
@@ -82,7 +85,8 @@ class Observer:
         box = cell_box(atoms.cell.array, [bool(p) for p in atoms.pbc])
         n = len(atoms) if self._rank == 0 else 0
         return self.context.execute(step, time, atoms.positions[:n], types=self._types[:n],
-                                    mask=None if self._mask is None else self._mask[:n], box=box)
+                                    mask=None if self._mask is None else self._mask[:n], box=box,
+                                    values=label_values("osao.ase", self.values, atoms))
 
     def close(self):
         if self.context is not None:
@@ -102,9 +106,9 @@ def _world_rank():
     return world.rank
 
 
-def attach(dyn, interval=1, deck=None, comm=None, **settings):
+def attach(dyn, interval=1, deck=None, comm=None, *, values=None, **settings):
     """An Observer of dyn.atoms, attached to `dyn` every `interval` steps; returns it (close it,
     or use it in a with block, at the end of the run)."""
-    observer = Observer(dyn.atoms, dyn, deck, comm, **settings)
+    observer = Observer(dyn.atoms, dyn, deck, comm, values=values, **settings)
     dyn.attach(observer, interval=interval)
     return observer

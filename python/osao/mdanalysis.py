@@ -14,8 +14,8 @@ carry step 0 on every frame); the time is the frame's, in ps.
 import numpy as np
 
 from . import ArgumentError, Context
-from ._bridge import (caller_schedule, cell_box, left_out_warning, types_by_element,
-                      with_elements)
+from ._bridge import (caller_schedule, cell_box, check_values, label_values, left_out_warning,
+                      types_by_element, with_elements)
 
 
 def _element_guesser():
@@ -48,10 +48,12 @@ def elements_of(atoms):
     return [s if s else guess_atom_element(n) for s, n in zip(symbols, names or symbols)]
 
 
-def render(universe, select=None, start=None, stop=None, step=None, deck=None, comm=None,
-           **settings):
+def render(universe, select=None, start=None, stop=None, step=None, deck=None, comm=None, *,
+           values=None, **settings):
     """Draws each frame of universe.trajectory[start:stop:step] (of the atoms `select` picks,
-    an MDAnalysis selection string); returns the number of frames rendered."""
+    an MDAnalysis selection string); returns the number of frames rendered. values(ts): the
+    labels' {v_NAME} for the frame ts ({"t_ns": ts.time / 1000})."""
+    check_values("osao.mdanalysis.render", values)
     atoms = universe.atoms if select is None else universe.select_atoms(select)
     if len(atoms) == 0:
         raise ArgumentError(f"osao.mdanalysis.render: the selection {select!r} has no atoms")
@@ -76,6 +78,7 @@ def render(universe, select=None, start=None, stop=None, step=None, deck=None, c
         for ts in universe.trajectory[start:stop:step]:
             positions = ts.positions if whole else atoms.positions
             box = None if ts.dimensions is None else cell_box(ts.triclinic_dimensions)
-            if ctx.execute(ts.frame, float(ts.time), positions, types=types, mask=mask, box=box):
+            if ctx.execute(ts.frame, float(ts.time), positions, types=types, mask=mask, box=box,
+                           values=label_values("osao.mdanalysis", values, ts)):
                 frames += 1
     return frames

@@ -18,15 +18,19 @@ forces say so); otherwise the picture is framed by the particles.
 """
 
 from . import ArgumentError, Context, element_symbols
-from ._bridge import (caller_schedule, cell_box, left_out_warning, types_by_element,
-                      with_elements)
+from ._bridge import (caller_schedule, cell_box, check_values, label_values, left_out_warning,
+                      types_by_element, with_elements)
 
 
 class Reporter:
     """An OpenMM reporter (simulation.reporters.append(...)); the other arguments are
-    osao.Context's. Step and time are OpenMM's (time in ps in the manifest)."""
+    osao.Context's. Step and time are OpenMM's (time in ps in the manifest). values(simulation,
+    state): the labels' {v_NAME} at each frame drawn; the state then holds the energies
+    ({"pe": state.getPotentialEnergy().value_in_unit(unit.kilojoule_per_mole)})."""
 
-    def __init__(self, interval, deck=None, comm=None, **settings):
+    def __init__(self, interval, deck=None, comm=None, *, values=None, **settings):
+        check_values("osao.openmm.Reporter", values)
+        self.values = values
         if int(interval) < 1:
             raise ArgumentError(f"osao.openmm.Reporter: interval must be >= 1, not {interval}")
         self.interval = int(interval)
@@ -47,7 +51,8 @@ class Reporter:
 
     def describeNextReport(self, simulation):
         steps = self.interval - simulation.currentStep % self.interval
-        return (steps, True, False, False, False)  # positions only
+        # positions, and the energies where the labels' values may need them
+        return (steps, True, False, False, self.values is not None)
 
     def report(self, simulation, state):
         from openmm import unit
@@ -61,7 +66,8 @@ class Reporter:
             box = cell_box(vectors)
         time = state.getTime().value_in_unit(unit.picosecond)
         self.context.execute(simulation.currentStep, time, positions, types=self._types,
-                             mask=self._mask, box=box)
+                             mask=self._mask, box=box,
+                             values=label_values("osao.openmm", self.values, simulation, state))
 
     def _type_atoms(self, topology, system):
         atoms = list(topology.atoms())

@@ -417,3 +417,87 @@ def test_mdanalysis_universe_without_names_elements_or_types_is_one_type(tmp_pat
     lines = stream(tmp_path, "u.jsonl")
     assert all(l["particles"] == 20 and l["unknown_type"] == 0 for l in lines)
     assert lit_fraction(tmp_path / lines[0]["file"]) > 0.01
+
+
+def test_bridges_hand_their_values_to_the_labels(tmp_path):
+    pytest.importorskip("ase")
+    from PIL import Image
+    from ase.build import bulk
+    from ase.calculators.emt import EMT
+    from ase.md.verlet import VelocityVerlet
+
+    import osao
+    import osao.ase
+
+    atoms = bulk("Cu", "fcc", a=3.6, cubic=True).repeat((2, 2, 2))
+    atoms.calc = EMT()
+    seen = []
+
+    def temperature(a):
+        seen.append(a)
+        return {"n": float(len(seen))}  # another value each frame
+
+    dyn = VelocityVerlet(atoms, timestep=1.0)
+    with osao.ase.attach(dyn, interval=1, values=temperature, label="frame {v_n:%.0f}",
+                         ao="off", output=str(tmp_path / "cu.*.png"), size=(160, 120)):
+        dyn.run(1)
+    assert len(seen) == 2 and seen[0] is atoms
+    first, second = (np.asarray(Image.open(tmp_path / f"cu.00000000{k}.png").convert("RGB"))
+                     for k in range(2))
+    assert (first[:20, :80] != second[:20, :80]).any()  # the label's number
+    # A callable that raises warns, and the run goes on; one that is no callable is refused.
+    dyn = VelocityVerlet(atoms, timestep=1.0)  # the first observer stays attached to the first
+    with osao.ase.attach(dyn, interval=1, values=lambda a: 1 / 0, label="{v_n}",
+                         output=str(tmp_path / "bad.*.png"), size=(32, 32)):
+        with pytest.warns(osao.FrameWarning, match="values.*raised ZeroDivisionError"):
+            dyn.run(1)
+    assert len(stream(tmp_path, "bad.jsonl")) == 2
+    with pytest.raises(osao.ArgumentError, match="values must be a callable"):
+        osao.ase.attach(dyn, values={"n": 1}, output=str(tmp_path / "x.*.png"))
+
+
+def test_openmm_values_get_a_state_with_its_energies(tmp_path):
+    openmm = pytest.importorskip("openmm")
+    from openmm import app, unit
+
+    import osao.openmm
+
+    system = openmm.System()
+    topology = app.Topology()
+    chain = topology.addChain()
+    lj = openmm.NonbondedForce()
+    for _ in range(8):
+        system.addParticle(39.9)
+        lj.addParticle(0.0, 0.3405, 0.996)
+        topology.addAtom("Ar", app.Element.getBySymbol("Ar"), topology.addResidue("AR", chain))
+    system.addForce(lj)
+    simulation = app.Simulation(topology, system, openmm.VerletIntegrator(0.002),
+                                openmm.Platform.getPlatformByName("Reference"))
+    simulation.context.setPositions(np.indices((2, 2, 2)).reshape(3, -1).T * 0.5 * unit.nanometer)
+    energies = []
+
+    def values(sim, state):
+        assert sim is simulation
+        pe = state.getPotentialEnergy().value_in_unit(unit.kilojoule_per_mole)
+        energies.append(pe)
+        return {"pe": pe}
+
+    reporter = osao.openmm.Reporter(5, values=values, label="PE {v_pe:%.2f} kJ/mol",
+                                    output=str(tmp_path / "ar.*.png"), size=(64, 64))
+    simulation.reporters.append(reporter)
+    simulation.step(10)
+    reporter.close()
+    assert len(energies) == 2 and all(np.isfinite(energies))
+
+
+def test_mdanalysis_values_get_each_frame(tmp_path):
+    mda = pytest.importorskip("MDAnalysis")
+    import osao.mdanalysis
+
+    u = mda.Universe.empty(10, trajectory=True)
+    u.atoms.positions = np.random.default_rng(1).random((10, 3)) * 10
+    times = []
+    assert osao.mdanalysis.render(u, values=lambda ts: times.append(ts.time) or {"t": ts.time},
+                                  label="t = {v_t}", output=str(tmp_path / "m.*.png"),
+                                  size=(32, 32)) == 1
+    assert times == [0.0]

@@ -163,7 +163,8 @@ def test_opacity_per_particle(tmp_path):
         c.execute(0, 0.0, p)
         assert c.last_report()["particles"] == 400
         # float64 is converted; without opacity every particle is drawn again.
-        c.execute(1, 0.0, pos, opacity=np.zeros(500))
+        with pytest.warns(osao.FrameWarning, match="none of the 500 particles is drawn"):
+            c.execute(1, 0.0, pos, opacity=np.zeros(500))
         assert c.last_report()["particles"] == 0
         c.execute(2, 0.0, pos)
         assert c.last_report()["particles"] == 500
@@ -492,3 +493,39 @@ def test_color_by_auto_takes_the_bulk_of_the_values_not_an_outlier(tmp_path):
     assert 0 <= lo < 0.03 and 0.97 < hi < 1.01, found
     assert "all values" in found[0] and "1000" in found[0]
 
+
+
+def test_values_set_what_the_labels_show(tmp_path):
+    from PIL import Image
+
+    pos = lattice()
+    box = ((0, 0, 0), (20, 20, 20))
+    with small(tmp_path, label="T = {v_temp:%.0f} K", ao="off") as viz:
+        viz.execute(0, 0.0, pos, box=box, values={"temp": 300})
+        viz.execute(1, 0.0, pos, box=box, values={"temp": np.float32(900)})
+        viz.execute(2, 0.0, pos, box=box)  # the values set last: 900 again
+        with pytest.raises(osao.ArgumentError, match="give the name without v_, 'temp'"):
+            viz.execute(3, 0.0, pos, box=box, values={"v_temp": 1})
+        for bad, message in (([("temp", 1)], "values must be a mapping"),
+                             ({"temp": "hot"}, r"values\['temp'\] must be a real number"),
+                             ({3: 1.0}, "the name 3 is no label value's name")):
+            with pytest.raises(osao.ArgumentError, match=message):
+                viz.execute(4, 0.0, pos, box=box, values=bad)
+    frames = [np.asarray(Image.open(tmp_path / f"f.00000000{k}.png").convert("RGB")).astype(int)
+              for k in range(3)]
+    corner = (slice(0, 20), slice(0, 80))  # the label at the top left
+    assert (frames[0][corner] != frames[1][corner]).any()
+    assert (frames[1] == frames[2]).all()
+    rest = np.ones(frames[0].shape[:2], dtype=bool)
+    rest[corner] = False
+    assert (frames[0][rest] == frames[1][rest]).all()  # the particles are the same
+
+
+def test_a_label_value_never_given_warns_once(tmp_path):
+    pos = lattice()
+    with small(tmp_path, label="T = {v_temp}") as viz:
+        with pytest.warns(osao.FrameWarning, match=r"\{v_temp\} has no value and is drawn '\?'"):
+            viz.execute(0, 0.0, pos)
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            viz.execute(1, 0.0, pos)  # said once

@@ -14,7 +14,9 @@
  *   }
  *   osao_finalize(ctx);
  *
- * Every call returns a status. Pointers in osao_particles are read during osao_execute only and
+ * Every call returns a status. osao_execute and the osao_set_ calls given a NULL context (that
+ * of a failed osao_initialize) return OSAO_ERROR_ARGUMENT, and osao_last_error(NULL) says so
+ * with the failure's reason; osao_flush and osao_finalize of NULL do nothing. Pointers in osao_particles are read during osao_execute only and
  * never kept. A context is used from the thread that initialized it (its OpenGL context stays
  * current there; osao_finalize from another thread returns OSAO_ERROR_ARGUMENT and frees
  * nothing); contexts in different threads are independent. The error and log callbacks must
@@ -158,8 +160,9 @@ OSAO_API osao_status osao_execute_refused(osao_context* context, int64_t step, c
  * NULL context or a stride below 4. */
 OSAO_API osao_status osao_set_opacity(osao_context* context, const float* opacity, size_t stride);
 
-/* The value of {v_NAME} in the deck's labels for the frames that follow (NAME without v_; a
- * name no label uses is kept and unused). OSAO_ERROR_ARGUMENT for a NULL context or name. */
+/* The value of {v_NAME} in the deck's labels for the frames that follow (NAME without v_: "v_x"
+ * for a label's {v_x} is refused, saying so; a name no label uses is kept and unused; a label's
+ * value never set is drawn '?', said once). OSAO_ERROR_ARGUMENT for a NULL context or name. */
 OSAO_API osao_status osao_set_value(osao_context* context, const char* name, double value);
 
 /* With the deck's `queue K` (default 2), a rendered frame is left on the GPU until the next
