@@ -272,6 +272,7 @@ class Particles {
 
   // The object as a numpy array: itself where it is one, else numpy's reading of it (a copy).
   py::array as_array(const py::handle& obj, const char* what) {
+    refuse_masked(obj, what);
     if (py::isinstance<py::array>(obj)) return py::reinterpret_borrow<py::array>(obj);
     py::array a = py::array::ensure(obj);
     if (!a || a.dtype().kind() == 'O')
@@ -280,6 +281,27 @@ class Particles {
                      py::str(py::type::of(obj).attr("__name__")).cast<std::string>());
     copies_.push_back(what);
     return a;
+  }
+
+  // A numpy masked array with elements masked: its data would be read as it is, the masked
+  // elements drawn (or coloured) as any other. Refused, saying what to pass; one with nothing
+  // masked is its data.
+  static void refuse_masked(const py::handle& obj, const char* what) {
+    // Looked up once, kept for the process (a step not rendered must stay cheap).
+    static PyObject* masked_type = [] {
+      try {
+        return py::object(py::module_::import("numpy.ma").attr("MaskedArray")).release().ptr();
+      } catch (py::error_already_set&) {
+        return static_cast<PyObject*>(nullptr);
+      }
+    }();
+    if (!masked_type || !PyObject_IsInstance(obj.ptr(), masked_type)) return;
+    const size_t masked = py::module_::import("numpy.ma").attr("count_masked")(obj).cast<size_t>();
+    if (masked == 0) return;
+    argument_error(std::string(what) + " is a numpy masked array with " + std::to_string(masked) +
+                   " elements masked, which osao would read and draw as any other: pass its "
+                   "data (a.filled(...) or a.data) and leave the particles out with mask= (True "
+                   "where drawn: ~np.ma.getmaskarray(a), for positions .any(axis=1) of it)");
   }
 
   // A per-particle 1-D array of `count` elements.

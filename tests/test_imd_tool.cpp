@@ -262,7 +262,7 @@ std::function<void(int)> two_frames_then(Seen& seen, std::chrono::milliseconds l
 void expect_finished(const fs::path& dir, const std::string& log) {
   EXPECT_TRUE(fs::exists(dir / "m.mp4")) << log;
   EXPECT_GE(listed_steps(dir / "f.jsonl").size(), 1u) << log;
-  EXPECT_NE(log.find("frames drawn"), std::string::npos) << log;
+  EXPECT_NE(log.find(" drawn, "), std::string::npos) << log;
   EXPECT_EQ(hidden_files(dir), std::vector<std::string>{}) << log;
 }
 

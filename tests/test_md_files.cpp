@@ -307,6 +307,27 @@ TEST(Gro, ElementsAsTypesNmAsAngstromAndTheTriclinicBox) {
   EXPECT_FALSE(frames[1].box.triclinic());
 }
 
+// GROMACS's titles give each frame's time (ps) and step ("t= 10.00000 step= 5000"); a step
+// that does not rise (a converter's step= 0 on every frame) takes the one after the last, so
+// that no frame replaces an earlier one's picture. Both were ignored: steps 0, 1, 2, no time.
+TEST(Gro, TheTitlesTimeAndStepAreTheFrames) {
+  const std::string atom =
+      "    1\n    1SOL     OW    1   0.126   1.624   1.679\n   1.0   1.0   1.0\n";
+  const auto frames = read_all(write_file(
+      "steps.gro", "Protein in water t=   0.00000 step= 0\n" + atom +
+                       "Protein in water t=  10.00000 step= 5000\n" + atom +
+                       "Protein in water t=  20.00000 step= 0\n" + atom + "at=5 no step\n" + atom));
+  ASSERT_EQ(frames.size(), 4u);
+  EXPECT_EQ(frames[0].step, 0);
+  EXPECT_EQ(frames[0].time, 0.0);
+  EXPECT_EQ(frames[1].step, 5000);
+  EXPECT_EQ(frames[1].time, 10.0);
+  EXPECT_EQ(frames[2].step, 5001);  // step= 0 again
+  EXPECT_EQ(frames[2].time, 20.0);
+  EXPECT_EQ(frames[3].step, 5002);          // none given
+  EXPECT_TRUE(std::isnan(frames[3].time));  // "at=5" is no t=
+}
+
 // Blank lines after the last box line (an editor's, `cat a.gro b.gro` of files that end so)
 // are no frame: two or more of them were read as a title and a blank atom count.
 TEST(Gro, BlankLinesAtTheEndAreNoFrame) {

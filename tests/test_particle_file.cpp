@@ -642,6 +642,33 @@ TEST(Xyz, AnOriginIsTheCellsCorner) {
                      2, "expected 3 numbers in Origin");
 }
 
+// i-PI's xyz: the cell as a b c alpha beta gamma in its own unit (the bohr by default, with the
+// positions in Angstrom), and the step. Drawn in the positions' unit, triclinic where the angles
+// say so; the cell was ignored (the picture framed by the atoms) and the step was the index.
+TEST(Xyz, IPiCellAndStepAreRead) {
+  auto frames = read_all(temp().write(
+      "ipi.xyz",
+      "2\n# CELL(abcABC):   10.00000    20.00000    30.00000    90.00000    90.00000    "
+      "90.00000  Step:         400  Bead:       0 positions{angstrom}  cell{atomic_unit}\n"
+      "       O  1.0e+00  2.0e+00  3.0e+00\n       H  1.5e+00  2.0e+00  3.0e+00\n"
+      "1\n# CELL(abcABC): 10 10 10 90 90 60 Step: 800 Bead: 0 x_centroid{angstrom} "
+      "cell{angstrom}\nO 1 1 1\n"));
+  ASSERT_EQ(frames.size(), 2u);
+  EXPECT_EQ(frames[0].step, 400);
+  ASSERT_TRUE(frames[0].has_box);
+  EXPECT_FALSE(frames[0].box.triclinic());
+  EXPECT_NEAR(frames[0].box.hi[0], 5.29177210903, 1e-9);
+  EXPECT_NEAR(frames[0].box.hi[2], 15.8753163271, 1e-9);
+  EXPECT_EQ(frames[0].box.periodic, (std::array<bool, 3>{true, true, true}));
+  EXPECT_EQ(frames[1].step, 800);
+  EXPECT_NEAR(frames[1].box.tilt[0], 5, 1e-9);  // xy = b cos(gamma)
+  EXPECT_NEAR(frames[1].box.corner(7)[1], 10 * std::sqrt(0.75), 1e-9);
+  expect_parse_error("ipi_unit.xyz", "1\n# CELL(abcABC): 1 1 1 90 90 90 cell{furlong}\nH 0 0 0\n",
+                     2, "unknown i-PI length unit 'furlong'");
+  expect_parse_error("ipi_short.xyz", "1\n# CELL(abcABC): 1 1 1 90\nH 0 0 0\n", 2,
+                     "expected 6 numbers after CELL(abcABC):");
+}
+
 TEST(XyzErrors, BadCount) {
   expect_parse_error("x.xyz", "1\nc\nH 0 0 0\nabc\n", 4, "expected an atom count");
   expect_parse_error("x2.xyz", "1\nc\nH 0 0 0\nabc\n", 4, "got 'abc'");

@@ -78,7 +78,7 @@ class GroReader : public ConfReader {
     if (!lines_.next(line_)) return false;
     const bool blank_title = trim(line_).empty();
     frame = ConfFrame();
-    frame.step = frame_index_++;
+    frame.step = title(line_, frame);
     bool more = lines_.next(line_);
     // Blank lines at the end (an editor's, a concatenation's): a blank title followed by more
     // blank lines is read on to the count, or to the end of the file.
@@ -100,6 +100,26 @@ class GroReader : public ConfReader {
   }
 
  private:
+  // GROMACS's titles end in "t= 100.00000 step= 50000" (trjconv, gmx writes them): the frame's
+  // time in ps, and its step. Returns the step: the title's where it is above the last frame's,
+  // else the one after it (the first frame 0), so that no frame takes an earlier one's place (a
+  // step drawn again replaces its picture) where a converter wrote step= 0 on every frame.
+  int64_t title(std::string_view s, ConfFrame& frame) {
+    const auto after = [&](std::string_view key) -> std::string_view {
+      for (size_t at = s.find(key); at != s.npos; at = s.find(key, at + 1))
+        if (at == 0 || s[at - 1] == ' ' || s[at - 1] == '\t') {
+          std::string_view rest = trim(s.substr(at + key.size()));
+          return rest.substr(0, std::min(rest.find_first_of(" \t"), rest.size()));
+        }
+      return {};
+    };
+    double t;
+    if (parse_double(after("t="), t) && std::isfinite(t)) frame.time = t;
+    int64_t step;
+    if (!parse_int(after("step="), step) || step <= last_step_) step = last_step_ + 1;
+    return last_step_ = step;
+  }
+
   // resnr(5) resname(5) atom name(5) atom nr(5), then x y z in fields as wide as the distance
   // between their decimal points (%8.3f as GROMACS writes them), nm.
   void atom(ConfFrame& frame, size_t n) {
@@ -148,7 +168,7 @@ class GroReader : public ConfReader {
   TextLines lines_;
   std::string line_;
   ElementTypes types_;
-  int64_t frame_index_ = 0;
+  int64_t last_step_ = -1;
 };
 
 class PdbReader : public ConfReader {

@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <istream>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -24,8 +25,10 @@ struct ConfFileError : std::runtime_error {
 };
 
 struct ConfFrame {
-  int64_t step = 0;           // frame index (.gro), MODEL number (PDB)
-  std::vector<double> x;      // x y z per atom, Angstrom
+  int64_t step = 0;  // the title's step= (.gro, as trjconv writes it), else the frame index;
+                     // MODEL number (PDB)
+  double time = std::numeric_limits<double>::quiet_NaN();  // the title's t= (.gro), ps
+  std::vector<double> x;                                   // x y z per atom, Angstrom
   std::vector<int32_t> type;  // 1 per atom: its element's index in type_names, plus 1
   std::vector<std::string> type_names;
   bool has_box = false;

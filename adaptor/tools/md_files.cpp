@@ -75,6 +75,7 @@ class ConfSource : public FrameSource {
     }
     clear_frame(frame);
     frame.step = conf_.step;
+    frame.time = conf_.time;
     frame.position = std::move(conf_.x);
     frame.type = std::move(conf_.type);
     frame.type_names = std::move(conf_.type_names);

@@ -506,8 +506,8 @@ int run(const Options& o) {
   }
   leave(client, latest, reader);
   const osao_status finished = context.finalize();
-  std::printf("osao-imd: %zu frames drawn, %zu received, %zu dropped while drawing\n", drawn,
-              latest.received, latest.dropped);
+  std::printf("osao-imd: %zu frame%s drawn, %zu received, %zu dropped while drawing\n", drawn,
+              drawn == 1 ? "" : "s", latest.received, latest.dropped);
   if (!latest.error.empty() && !g_stop) {
     std::fprintf(stderr, "osao-imd: %s\n", latest.error.c_str());
     return 1;

@@ -396,8 +396,8 @@ class Replay {
     // The summary, as a live run's (run.cpp): what was drawn of what was read, and the time.
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
-    std::printf("%lld frames drawn of %lld read; %.2f s\n", (long long)drawn_, (long long)frames_,
-                seconds);
+    std::printf("%lld frame%s drawn of %lld read; %.2f s\n", (long long)drawn_,
+                drawn_ == 1 ? "" : "s", (long long)frames_, seconds);
     std::fflush(stdout);
     if (!drawn_ && frames_ > 0 && settings_.every > 1 && !interrupted.load())
       std::fprintf(stderr,

@@ -129,6 +129,7 @@ class ParticleFileReader {
   };
   struct XyzColumns;
   XyzCell xyz_comment(const std::string& line);
+  void ipi_comment(std::string_view line, XyzCell& cell, int64_t& step);
   XyzColumns xyz_columns(const std::string& properties);
   void xyz_atom(const XyzColumns& c, const std::vector<std::string_view>& tok, int& last_element,
                 ParticleFrame& frame);

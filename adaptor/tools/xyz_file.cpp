@@ -102,7 +102,67 @@ bool number_after(std::string_view line, std::string_view label, T& v) {
   }
 }
 
+// Angstrom per unit of an i-PI length unit ("atomic_unit" is the bohr), 0 for one unknown.
+double ipi_length_unit(std::string_view unit) {
+  if (unit.empty() || iequals(unit, "angstrom")) return 1;
+  if (iequals(unit, "atomic_unit") || iequals(unit, "bohr")) return 0.529177210903;
+  if (iequals(unit, "nanometer")) return 10;
+  if (iequals(unit, "picometer")) return 0.01;
+  return 0;
+}
+
+// The unit in braces after `name` ("cell{atomic_unit}"), or after the first other name
+// ("positions{angstrom}", "x_centroid{angstrom}") when `name` is empty.
+std::string_view ipi_unit(std::string_view line, std::string_view name) {
+  for (size_t open = line.find('{'); open != std::string_view::npos;
+       open = line.find('{', open + 1)) {
+    const size_t start = line.find_last_of(" \t", open) + 1;  // npos + 1 is 0
+    const std::string_view before = line.substr(start, open - start);
+    if (name.empty() ? before == "cell" : before != name) continue;
+    const size_t close = line.find('}', open);
+    if (close == std::string_view::npos) return {};
+    return line.substr(open + 1, close - open - 1);
+  }
+  return {};
+}
+
 }  // namespace
+
+// i-PI's xyz comment line: "# CELL(abcABC): a b c alpha beta gamma Step: N Bead: K
+// positions{angstrom} cell{atomic_unit}", the cell in its own unit. Sets the lattice (in the
+// positions' unit, a along x and b in the xy plane, every side periodic) and the step.
+void ParticleFileReader::ipi_comment(std::string_view line, XyzCell& cell, int64_t& step) {
+  const size_t at = line.find("CELL(abcABC):");
+  if (at == std::string_view::npos) return;
+  number_after(line, "Step:", step);
+  std::vector<std::string_view> tok;
+  split(line.substr(at + 13), tok);
+  double v[6];
+  for (int k = 0; k < 6; ++k)
+    if (size_t(k) >= tok.size() || !parse_double(tok[k], v[k]) || !std::isfinite(v[k]))
+      fail("expected 6 numbers after CELL(abcABC): (i-PI's a b c alpha beta gamma), got " +
+           scan::quoted(line.substr(at + 13)));
+  const std::string_view cell_unit = ipi_unit(line, "cell"), atom_unit = ipi_unit(line, "");
+  const double cell_scale = ipi_length_unit(cell_unit), atom_scale = ipi_length_unit(atom_unit);
+  if (cell_scale == 0 || atom_scale == 0)
+    fail("unknown i-PI length unit '" + std::string(cell_scale == 0 ? cell_unit : atom_unit) +
+         "' (known: atomic_unit, angstrom, nanometer, picometer)");
+  if (v[0] <= 0 || v[1] <= 0 || v[2] <= 0) return;  // no cell: framed by the atoms
+  const double scale = cell_scale / atom_scale, pi = std::acos(-1.0);
+  const double a = v[0] * scale, b = v[1] * scale, c = v[2] * scale;
+  const double ca = std::cos(v[3] * pi / 180), cb = std::cos(v[4] * pi / 180);
+  const double cg = std::cos(v[5] * pi / 180), sg = std::sin(v[5] * pi / 180);
+  const double cy = c * (ca - cb * cg) / sg, cz2 = c * c - c * cb * c * cb - cy * cy;
+  if (!(sg > 0) || !(cz2 > 0))
+    fail("CELL(abcABC): the angles " + std::to_string(v[3]) + " " + std::to_string(v[4]) + " " +
+         std::to_string(v[5]) + " make no cell");
+  cell.lattice = {a, 0, 0, b * cg, b * sg, 0, c * cb, cy, std::sqrt(cz2)};
+  // The restricted form wants exact zeros and a cos(90 degrees) of 6e-17 is a tilt: rounded.
+  for (double& x : cell.lattice)
+    if (std::abs(x) < 1e-12 * std::max({a, b, c})) x = 0;
+  cell.has_lattice = cell.has_pbc = true;
+  cell.pbc = {true, true, true};
+}
 
 // Extended XYZ's comment line: Lattice="ax ay az bx by bz cx cy cz" pbc="T T T".
 ParticleFileReader::XyzCell ParticleFileReader::xyz_comment(const std::string& line) {
@@ -306,7 +366,8 @@ bool ParticleFileReader::next_xyz(ParticleFrame& frame) {
   // yes): the frames then carry the run's steps, as its other dumps do.
   number_after(line, "Timestep:", frame.step);
   number_after(line, "Time:", frame.time);
-  const XyzCell cell = xyz_comment(line);
+  XyzCell cell = xyz_comment(line);
+  if (!cell.has_lattice) ipi_comment(line, cell, frame.step);
   const XyzColumns columns = xyz_columns(cell.properties);
   const size_t reserve = std::min(n, kMaxReserve);
   frame.position.reserve(3 * reserve);

@@ -63,7 +63,7 @@ case $mode in
     drawn=$(ls imd/*.png | wc -l)
     lines=$(wc -l < imd/f.jsonl)
     [ "$drawn" -ge 1 ] && [ "$lines" -eq "$drawn" ] || fail "$drawn pictures, $lines manifest lines"
-    grep "frames drawn" imd.log
+    grep " drawn, " imd.log
     ;;
   ctrl-c)
     deck 20000 "" "nowait on" > in.deck
@@ -81,7 +81,7 @@ case $mode in
     wait $lammps || fail "LAMMPS"
     grep -q "Total wall time" lammps.log || fail "the run did not go on to its end"
     grep -q "IMD client detached" lammps.log || fail "LAMMPS was not told the client left"
-    echo "the run went on after osao-imd left: $(grep 'frames drawn' imd.log)"
+    echo "the run went on after osao-imd left: $(grep ' drawn, ' imd.log)"
     ;;
   *) echo "usage: imd.sh match|live|ctrl-c OSAO_IMD OSAO_LAMMPS LMP WORKDIR" >&2; exit 2 ;;
 esac

@@ -210,6 +210,8 @@ def test_an_on_log_that_cannot_be_called_is_refused_at_once(tmp_path):
     ((np.zeros(10), np.zeros(10), np.zeros(9)), r"10, 10 and 9 elements"),
     ((np.zeros((10, 1)), np.zeros(10), np.zeros(10)), r"each must be 1-D"),
     (object(), r"numpy array"),
+    (np.ma.masked_greater(np.arange(30.0).reshape(10, 3), 25),
+     r"positions is a numpy masked array with 4 elements masked"),
 ])
 def test_bad_positions(positions, message):
     with pytest.raises(osao.ArgumentError, match=message) as e:
@@ -225,10 +227,17 @@ def test_bad_positions(positions, message):
     (dict(scalar=np.ones(11)), r"scalar must be a 1-D array of 10"),
     (dict(mask=np.ones(10, np.float32)), r"mask must hold booleans"),
     (dict(opacity=np.ones(9)), r"opacity must be a 1-D array of 10"),
+    (dict(scalar=np.ma.masked_less(np.arange(10.0), 3)),
+     r"scalar is a numpy masked array with 3 elements masked.*mask="),
 ])
 def test_bad_per_particle_arrays(kw, message):
     with pytest.raises(osao.ArgumentError, match=message):
         osao.Particles(np.zeros((10, 3)), **kw)
+
+
+def test_a_masked_array_with_nothing_masked_is_its_data():
+    pos = np.ma.masked_array(np.zeros((10, 3)))
+    assert len(osao.Particles(pos)) == 10
 
 
 def test_bad_settings_say_which_argument(tmp_path):
