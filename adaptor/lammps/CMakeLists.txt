@@ -370,6 +370,16 @@ if(OSAO_BUILD_TESTS)
     "fix viz all osao 50 @OUT@/frames/min.*.png size 200 200|dump d all image 50 @OUT@/dimg.*.ppm type type"
     100 "frames/min.000000100.png|frames/min.000000150.png|frames/min.000000200.png"
     frames/min.000000150.png "SAME_STEPS=frames/min.*.png|dimg.*.ppm")
+  # minimize with bonds: the held iterations (step 5, drawn from a copy) have their bonds, as
+  # the set-up and final states do (they had none: the copy held no ghosts).
+  osao_lammps_stock(peptide_min_bonds peptide/in.peptide
+    "fix viz peptide osao 5 @OUT@/frames/pm.*.png size 320 240 zoom 3.5 diameter * 0.8 bond atom 0.3|unfix 2|minimize 0 0 10 100"
+    0 "frames/pm.000000005.png|frames/pm.000000010.png" frames/pm.000000005.png)
+  osao_lammps_stock(peptide_min_no_bonds peptide/in.peptide
+    "fix viz peptide osao 5 @OUT@/frames/pm.*.png size 320 240 zoom 3.5 diameter * 0.8|unfix 2|minimize 0 0 10 100"
+    0 "frames/pm.000000005.png|frames/pm.000000010.png" frames/pm.000000005.png)
+  osao_lammps_differs(peptide_min_bonds_drawn peptide_min_bonds peptide_min_no_bonds
+    frames/pm.000000005.png)
   # run 0 at a step that is not a multiple of N draws the state (dump image would not); run 0
   # again replaces that frame and its manifest line (steps 0, 25, 37: three lines).
   osao_lammps_stock(run0 melt/in.melt

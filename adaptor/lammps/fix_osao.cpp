@@ -382,27 +382,36 @@ void FixOSAO::min_post_force(int)
   if (step % nevery == 0) hold();
 }
 
-// This step's atoms, copied (osao reads the arrays only inside osao_execute).
+// This step's atoms, copied (osao reads the arrays only inside osao_execute), and with bonds
+// their bonds and the ghosts those reach (positions, types, radii, mask, opacity).
 void FixOSAO::hold()
 {
   const osao_particles p = particles(nullptr);
-  const size_t n = p.count;
-  auto copy = [n](const void *from, size_t stride, std::vector<double> &to, int columns) {
-    to.resize(n * size_t(columns));
+  const bool bonded = draws_bonds();
+  const size_t n = p.count, nall = n + (bonded ? size_t(atom->nghost) : 0);
+  auto copy = [](const void *from, size_t stride, size_t count, std::vector<double> &to,
+                 int columns) {
+    to.resize(count * size_t(columns));
     if (!from) return to.clear();
-    for (size_t i = 0; i < n; ++i)
+    for (size_t i = 0; i < count; ++i)
       std::memcpy(&to[i * columns], static_cast<const char *>(from) + i * stride,
                   sizeof(double) * size_t(columns));
   };
-  copy(p.x, p.position_stride, held.x, 3);
-  copy(p.radius, p.radius_stride, held.radius, 1);
-  copy(p.scalar, p.scalar_stride, held.scalar, 1);
-  copy(p.shape, p.shape_stride, held.shape, 3);
-  copy(p.orientation, p.orientation_stride, held.orientation, 4);
-  held.type.assign(atom->type, atom->type + n);
-  held.mask.assign(p.mask, p.mask ? p.mask + n : p.mask);
+  copy(p.x, p.position_stride, nall, held.x, 3);
+  copy(p.radius, p.radius_stride, nall, held.radius, 1);
+  copy(p.scalar, p.scalar_stride, n, held.scalar, 1);
+  copy(p.shape, p.shape_stride, n, held.shape, 3);
+  copy(p.orientation, p.orientation_stride, n, held.orientation, 4);
+  held.count = n;
+  held.type.assign(atom->type, atom->type + nall);
+  held.mask.assign(p.mask, p.mask ? p.mask + nall : p.mask);
   const float *opacity = opacity_values();
-  held.opacity.assign(opacity, opacity ? opacity + n : opacity);
+  held.opacity.assign(opacity, opacity ? opacity + nall : opacity);
+  held.bond_pairs.clear(), held.bond_types.clear();
+  if (bonded) {
+    bond_list();
+    held.bond_pairs = bond_pairs, held.bond_types = bond_types;
+  }
   held.box = current_box();
   held.values = label_values_now();
   held.step = update->ntimestep;
@@ -454,7 +463,7 @@ osao_particles FixOSAO::particles(const Held *h)
   p.mask_stride = 1;
   static_assert(sizeof(int) == sizeof(int32_t), "LAMMPS atom types are int32");
   if (h) {
-    p.count = h->type.size();
+    p.count = h->count;
     const double *x = p.count ? h->x.data() : nullptr;
     p.x = x, p.y = x ? x + 1 : nullptr, p.z = x ? x + 2 : nullptr;
     p.type = reinterpret_cast<const int32_t *>(h->type.data());
@@ -516,16 +525,18 @@ void FixOSAO::render(const Held *held_atoms)
   const osao_box box = held_atoms ? held_atoms->box : current_box();
   const double time = update->atime + double(step - update->atimestep) * update->dt;
 
-  // Bonds from LAMMPS's topology, for the frames drawn from its arrays (a minimization's held
-  // copy has the owned atoms only).
+  // Bonds from LAMMPS's topology, or those a minimization's held copy took with its ghosts.
   osao_bonds bonds{};
-  if (!held_atoms && draws_bonds()) {
-    bond_list();
-    bonds.count = bond_types.size();
-    bonds.ghost_count = size_t(atom->nghost);
-    bonds.atoms = bond_pairs.data();
+  if (held_atoms || draws_bonds()) {
+    if (!held_atoms) bond_list();
+    const std::vector<int> &pairs = held_atoms ? held_atoms->bond_pairs : bond_pairs;
+    const std::vector<int> &types = held_atoms ? held_atoms->bond_types : bond_types;
+    bonds.count = types.size();
+    bonds.ghost_count =
+        held_atoms ? held_atoms->type.size() - held_atoms->count : size_t(atom->nghost);
+    bonds.atoms = pairs.data();
     bonds.stride = 2 * sizeof(int);
-    bonds.type = bond_types.data();
+    bonds.type = types.data();
     bonds.type_stride = sizeof(int);
   }
   set_label_values(held_atoms ? held_atoms->values : label_values_now());

@@ -57,8 +57,10 @@ private:
   // A frame's atoms: LAMMPS's arrays in place, or a copy held during minimization.
   struct Held {
     bigint step = -1;
+    size_t count =
+        0;    // owned atoms; with bonds the ghosts follow in x, radius, type, mask, opacity
     std::vector<double> x, radius, scalar, shape, orientation;
-    std::vector<int> type;
+    std::vector<int> type, bond_pairs, bond_types;
     std::vector<std::uint8_t> mask;
     std::vector<float> opacity;
     osao_box box{};                // the cell then (fix box/relax changes it between iterations)
