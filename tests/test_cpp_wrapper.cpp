@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <thread>
 #include <vector>
@@ -152,6 +153,26 @@ TEST_F(CppWrapper, FinalizeFromAnotherThreadKeepsTheContext) {
   ASSERT_TRUE(ctx) << "the context was let go, never to be freed";
   EXPECT_NO_THROW(ctx.finalize());
   EXPECT_FALSE(ctx);
+}
+
+// A Context destroyed in another thread cannot finalize its context (osao refuses: its GL
+// context is current in the thread that made it), which lives on, unowned; its handlers are
+// freed and taken back from it, so that a later callback (here a refused call through the raw
+// handle) does not call freed ones: it did (a use after free that AddressSanitizer reports).
+TEST_F(CppWrapper, ADestroyedContextsHandlersAreNotCalledAfterwards) {
+  auto ctx = osao::sim::Context::from_text(deck());
+  const auto said = std::make_shared<std::vector<std::string>>();
+  ctx.on_error([said](osao_status, const char* message) { said->push_back(message); });
+  ctx.on_log([said](const char* line) { said->push_back(line); });
+  osao_context* raw = ctx.get();
+  std::thread([c = std::move(ctx)]() mutable { c = osao::sim::Context(nullptr); }).join();
+  ASSERT_EQ(said->size(), 1u);  // the refusal, said through the handler while it lived
+  EXPECT_NE(said->at(0).find("another thread"), std::string::npos) << said->at(0);
+  EXPECT_EQ(said.use_count(), 1) << "the handlers were not freed";
+  // A refused frame (`on_error warn`: OSAO_OK), said on stderr, not through the freed handler.
+  EXPECT_EQ(osao_execute(raw, 0, 0, nullptr, nullptr), OSAO_OK);
+  EXPECT_EQ(said->size(), 1u);
+  EXPECT_EQ(osao_finalize(raw), OSAO_OK);  // its own thread can still free it
 }
 
 // finalize() from the context's own error handler: osao refuses it (the frame in progress needs

@@ -454,9 +454,21 @@ class Context {
                                            " on an empty (moved-from or finalized) context");
     return ctx_;
   }
-  // Finalizes if owned, ignoring the status.
+  // Finalizes if owned, ignoring the status. Where osao refuses (another thread than the one
+  // that made it, inside one of its handlers, a child of fork()) the context lives on, unowned:
+  // its callbacks are taken back, so that nothing calls the handlers freed here. Inside a
+  // handler, which is running now, the handlers are left to it (leaked by design).
   void reset() noexcept {
-    if (ctx_) osao_finalize(std::exchange(ctx_, nullptr));
+    osao_context* owned = std::exchange(ctx_, nullptr);
+    if (owned && osao_finalize(owned) == OSAO_ERROR_ARGUMENT) {
+      osao_set_error_callback(owned, nullptr, nullptr);
+      osao_set_log_callback(owned, nullptr, nullptr);
+      if (home_ == std::thread::id() || home_ == std::this_thread::get_id()) {
+        handler_.release();
+        log_.release();
+        return;
+      }
+    }
     handler_.reset();
     log_.reset();
   }
