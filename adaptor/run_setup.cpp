@@ -166,59 +166,8 @@ void Run::open_outputs() {
 // /dev/null too), never through a link, never waited on (a FIFO), never one of the stream's
 // own files.
 void Run::open_log() {
-  const std::string& log = settings_.log;
-  if (log == "none" || log == "screen") return;
-  if (log == "/dev/stdout" || log == "/dev/stderr") {
-    log_ = log == "/dev/stdout" ? stdout : stderr;  // links, but the user's own choice
-    return;
-  }
-  // The stream's own files: by path, and by inode where both exist (a hard link, a bind mount).
-  std::vector<fs::path> own;
-  if (!pattern_.empty()) {
-    const fs::path dir = fs::path(pattern_).parent_path();
-    for (const char* name : {"streams.txt", "viewer.html"}) own.push_back(dir / name);
-    own.push_back(dir / manifest_name(pattern_));
-  }
-  if (!settings_.movie.empty())
-    own.push_back(settings_.movie), own.push_back(settings_.movie + ".ffmpeg.log");
-  std::error_code ec;
-  const fs::path mine = fs::weakly_canonical(log, ec);
-  struct stat log_st {};
-  const bool log_exists = ::stat(log.c_str(), &log_st) == 0;
-  for (const fs::path& file : own) {
-    struct stat st {};
-    std::error_code ec2;
-    const bool same_path = !ec && mine == fs::weakly_canonical(file, ec2) && !ec2;
-    const bool same_file = log_exists && ::stat(file.c_str(), &st) == 0 &&
-                           st.st_dev == log_st.st_dev && st.st_ino == log_st.st_ino;
-    if (same_path || same_file)
-      throw std::runtime_error("the log '" + log + "' is the stream's own " +
-                               file.filename().string() + "; give the log another name");
-  }
-  if (!pattern_.empty() && names_a_stream_file(log, pattern_))  // a frame, the lock
-    throw std::runtime_error("the log '" + log +
-                             "' is a name of the stream's own files (its frames or lock); give "
-                             "the log another name");
-  // O_NONBLOCK: a FIFO without a reader is refused at once, not waited on.
-  const int fd = ::open(log.c_str(),
-                        O_WRONLY | O_APPEND | O_CREAT | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC, 0644);
-  struct stat kind {};
-  int error = fd < 0 ? errno : ::fstat(fd, &kind) != 0 ? errno : 0;
-  // A file, or a terminal or /dev/null (character devices never block a write for long).
-  if (!error && !S_ISREG(kind.st_mode) && !S_ISCHR(kind.st_mode)) error = EINVAL;
-  if (error == ENXIO && ::stat(log.c_str(), &kind) == 0) error = EINVAL;  // a socket, or a FIFO
-  log_ = error ? nullptr : ::fdopen(fd, "a");
-  if (!log_) {
-    if (!error) error = errno;
-    if (fd >= 0) ::close(fd);
-    throw std::runtime_error(
-        "cannot open the log file '" + log + "': " +
-        (error == ELOOP    ? std::string("it is a symbolic link, which osao does not follow")
-         : error == EINVAL ? std::string("it is ") + file_kind(kind.st_mode) +
-                                 ", not a regular file; give a file, screen or none"
-                           : std::string(std::strerror(error))));
-  }
-  own_log_ = true;
+  log_ = open_log_file(settings_.log, pattern_, settings_.movie);
+  own_log_ = log_ && log_ != stdout && log_ != stderr;
 }
 
 void Run::make_pipeline() {

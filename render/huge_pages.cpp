@@ -79,6 +79,14 @@ void free_on_huge_pages(void* p, size_t bytes) noexcept {
 void restart_with_huge_pages(char** argv) {
   if (std::getenv("GLIBC_TUNABLES")) return;  // the user's own choice stands
   setenv("GLIBC_TUNABLES", "glibc.malloc.hugetlb=1", 1);
+  // By the program's own path, so that the process keeps its name (ps, pgrep, top, killall
+  // know it; through /proc/self/exe it is "exe"); through that link where the file is gone.
+  char path[4096];
+  const ssize_t n = readlink("/proc/self/exe", path, sizeof path - 1);
+  if (n > 0) {
+    path[n] = '\0';
+    execv(path, argv);
+  }
   execv("/proc/self/exe", argv);  // returns only if it failed: go on without
 }
 

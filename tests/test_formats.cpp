@@ -60,6 +60,21 @@ TEST(Formats, JpegAndTiffAreWritten) {
     for (int c = 0; c < 3; ++c) ASSERT_EQ(px[3 * i + c], im.rgba[4 * i + c]) << i;
 }
 
+// A format whose writer exists but fails on every frame (OpenImageIO 2.4's HEIF and ICO
+// writers cannot encode in memory) is refused at set-up with that reason: it was set up, and
+// every frame then failed with "cannot encode ...: unknown error".
+TEST(Formats, AFormatThatCannotBeWrittenIsRefusedAtSetUpWithWhy) {
+  for (const char* ext : {".heic", ".ico"}) {
+    const std::string problem = image_format_problem(std::string("x.000000000") + ext);
+    EXPECT_FALSE(problem.empty()) << ext;
+    EXPECT_TRUE(problem == "no image format" ||
+                problem.find("cannot encode in memory") != std::string::npos)
+        << ext << ": " << problem;
+  }
+  for (const char* ext : {".jpg", ".tif", ".exr", ".png"})
+    EXPECT_EQ(image_format_problem(std::string("x.000000000") + ext), "") << ext;
+}
+
 // osao-render writing an EXR: the ambient and depth channels come out as named channels.
 TEST(Formats, TheToolWritesExrWithTheAmbientAndDepthChannels) {
   fs::path d = test::fresh_dir("formats_tool_exr");

@@ -458,6 +458,58 @@ TEST(Tool, StandardInputIsReadFromAPipe) {
 // /dev/fd/63): without `output` its frames are stdin.*.png, as standard input's; they were
 // 63.*.png. So are any descriptor's (/dev/fd/N of a file) and /dev/stdin; two of them without
 // `output` are refused as two files of one name are.
+// A frame that has come down a pipe is drawn then, while the writer goes on (it was drawn when
+// 256 KiB more had come or the writer closed the pipe: zlib's read waits for its whole request);
+// a Ctrl-C or kill (SIGINT is ignored in a background job: TERM here) while the pipe is waited
+// on stops at once (it waited for the writer too). The process
+// keeps its name through the restart that turns on huge pages (it was "exe": pkill osao-render
+// missed it).
+TEST(Tool, AFrameFromAPipeIsDrawnWhenItComesAndACtrlCEndsTheWait) {
+  fs::path d = test::fresh_dir("tool_pipe_wait");
+  write_dump(d / "one.dump", 1);
+  const std::string cd = "cd '" + d.string() + "' && ";
+  // The writer holds the pipe open for 30 s; each wait below gives up after 20 s at most.
+  ToolRun r = run_tool(
+      cd + "mkfifo in && { { cat one.dump; exec sleep 30; } > in & w=$!; " + "",
+      std::string("in size 48 48 output 'p.*.png' & p=$!; n=0; ") +
+          "while [ ! -e p.000000000.png ] && [ $n -lt 400 ]; do sleep 0.05; n=$((n+1)); done; " +
+          "[ -e p.000000000.png ] && echo drawn; echo \"name=$(cat /proc/$p/comm)\"; " +
+          "kill -TERM $p; n=0; while kill -0 $p 2>/dev/null && [ $n -lt 400 ]; do sleep 0.05; " +
+          "n=$((n+1)); done; echo \"waited=$n\"; wait $p; echo \"rc=$?\"; kill $w; }");
+  EXPECT_NE(r.output.find("drawn"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("name=osao-render"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("rc=143"), std::string::npos) << r.output;
+  const size_t at = r.output.find("waited=");
+  ASSERT_NE(at, std::string::npos) << r.output;
+  EXPECT_LT(std::atoi(r.output.c_str() + at + 7), 40) << "a Ctrl-C took over 2 s\n" << r.output;
+  EXPECT_EQ(r.output.find("error"), std::string::npos) << r.output;  // a part frame is no error
+}
+
+// `log` says where the progress lines and the summary go, as in a live run: osao-render
+// printed them on stdout whatever it said (`log none` too; a log file was never made).
+TEST(Tool, TheLogSaysWhereTheProgressLinesGo) {
+  fs::path d = test::fresh_dir("tool_log");
+  write_dump(d / "a.dump", 2);
+  const std::string cd = "cd '" + d.string() + "' && ";
+  ToolRun r = run_tool(cd, "a.dump size 32 32 log none");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(r.output.find("step 100:"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("drawn of"), std::string::npos) << r.output;
+  r = run_tool(cd, "a.dump size 32 32 log run.log");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(r.output.find("step 100:"), std::string::npos) << r.output;
+  std::ifstream in(d / "run.log");
+  const std::string log((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(log.find("step 100: 27 particles"), std::string::npos) << log;
+  EXPECT_NE(log.find("2 frames drawn of 2 read"), std::string::npos) << log;
+  r = run_tool(cd, "a.dump size 32 32 log /dev/full");  // the frames go on without it
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("cannot write the log /dev/full"), std::string::npos) << r.output;
+  r = run_tool(cd, "a.dump size 32 32 log a.jsonl");
+  EXPECT_NE(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("is the stream's own a.jsonl"), std::string::npos) << r.output;
+}
+
 TEST(Tool, AProcessSubstitutionsFramesAreNamedAsStandardInputs) {
   if (std::system("command -v bash > /dev/null 2>&1") != 0) GTEST_SKIP() << "no bash";
   fs::path d = test::fresh_dir("tool_process_substitution");

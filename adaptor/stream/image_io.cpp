@@ -71,7 +71,19 @@ std::string image_format_problem(const std::string& path) {
   if (!oiio().can_write)
     return "osao's image module for formats other than PNG (OpenImageIO) could not be loaded (" +
            oiio().why + "); reinstall osao, or write .png";
-  return oiio().can_write(path.c_str()) ? "" : "no image format";
+  if (!oiio().can_write(path.c_str())) return "no image format";
+  // A writer that exists may still fail on every frame (one that cannot encode in memory): a
+  // small picture encoded now says so at set-up, with the reason.
+  FrameImage test;
+  test.width = test.height = 8;
+  test.rgba.assign(4 * 8 * 8, 128);
+  std::vector<unsigned char> bytes;
+  try {
+    oiio().encode(path, test, ImageWriteOptions(), bytes);
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
 }
 
 const std::vector<unsigned char>& encode_image(const std::string& path, const FrameImage& image,

@@ -81,6 +81,10 @@ extern "C" OSAO_OIIO_API void osao_oiio_encode(const std::string& path,
     std::string e = out->geterror();
     return "cannot encode '" + path + "': " + (e.empty() ? std::string("unknown error") : e);
   };
+  if (!out->supports("ioproxy"))  // heic, avif, ico in OpenImageIO 2.4
+    throw std::runtime_error("OpenImageIO's " + std::string(out->format_name()) +
+                             " writer cannot encode in memory, as osao writes every picture (so "
+                             "that a full disk is seen); use .png, .jpg, .tif or .exr");
   if (!out->set_ioproxy(&memory) || !out->open(path, spec)) throw std::runtime_error(oiio_error());
   if (!out->write_image(is_float ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8, pixels)) {
     std::string e = oiio_error();

@@ -1,6 +1,8 @@
 #include "image_stream.h"
 
+#include <fcntl.h>
 #include <fnmatch.h>
+#include <sys/stat.h>
 
 #include <unistd.h>
 
@@ -15,6 +17,7 @@
 #include <sstream>
 
 #include "clock.h"
+#include "file_kind.h"
 #include "movie.h"
 
 namespace osao {
@@ -329,8 +332,9 @@ void ImageStream::read_manifest() {
                                        std::to_string(lowest) + " to " + std::to_string(highest)) +
                     "): a step drawn again replaces its frame, the others stay listed";
   if (others > 0)
-    earlier_note_ += "; " + std::to_string(others) + " of them are files this run's pattern " +
-                     name + " does not name (such as " + other +
+    earlier_note_ += "; " + std::to_string(others) +
+                     (others == 1 ? " of them is a file" : " of them are files") +
+                     " this run's pattern " + name + " does not name (such as " + other +
                      "), which the viewer shows beside this run's: give this run another "
                      "pattern, or move them away, to keep the runs apart";
   if (cut)  // the last line cut short by an earlier crash: rewritten without it
@@ -539,6 +543,59 @@ std::string output_name(const std::string& pattern, long long step, const std::s
   auto star = name.find('*');
   if (star != std::string::npos) name.replace(star, 1, view.empty() ? digits : view + "." + digits);
   return name;
+}
+
+FILE* open_log_file(const std::string& log, const std::string& pattern, const std::string& movie) {
+  namespace fs = std::filesystem;
+  if (log == "none") return nullptr;
+  if (log == "screen" || log == "/dev/stdout") return stdout;  // links, but the user's choice
+  if (log == "/dev/stderr") return stderr;
+  // The stream's own files: by path, and by inode where both exist (a hard link, a bind mount).
+  std::vector<fs::path> own;
+  if (!pattern.empty()) {
+    const fs::path dir = fs::path(pattern).parent_path();
+    for (const char* name : {"streams.txt", "viewer.html"}) own.push_back(dir / name);
+    own.push_back(dir / manifest_name(pattern));
+  }
+  if (!movie.empty()) own.push_back(movie), own.push_back(movie + ".ffmpeg.log");
+  std::error_code ec;
+  const fs::path mine = fs::weakly_canonical(log, ec);
+  struct stat log_st {};
+  const bool log_exists = ::stat(log.c_str(), &log_st) == 0;
+  for (const fs::path& file : own) {
+    struct stat st {};
+    std::error_code ec2;
+    const bool same_path = !ec && mine == fs::weakly_canonical(file, ec2) && !ec2;
+    const bool same_file = log_exists && ::stat(file.c_str(), &st) == 0 &&
+                           st.st_dev == log_st.st_dev && st.st_ino == log_st.st_ino;
+    if (same_path || same_file)
+      throw std::runtime_error("the log '" + log + "' is the stream's own " +
+                               file.filename().string() + "; give the log another name");
+  }
+  if (!pattern.empty() && names_a_stream_file(log, pattern))  // a frame, the lock
+    throw std::runtime_error("the log '" + log +
+                             "' is a name of the stream's own files (its frames or lock); give "
+                             "the log another name");
+  // O_NONBLOCK: a FIFO without a reader is refused at once, not waited on.
+  const int fd = ::open(log.c_str(),
+                        O_WRONLY | O_APPEND | O_CREAT | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC, 0644);
+  struct stat kind {};
+  int error = fd < 0 ? errno : ::fstat(fd, &kind) != 0 ? errno : 0;
+  // A file, or a terminal or /dev/null (character devices never block a write for long).
+  if (!error && !S_ISREG(kind.st_mode) && !S_ISCHR(kind.st_mode)) error = EINVAL;
+  if (error == ENXIO && ::stat(log.c_str(), &kind) == 0) error = EINVAL;  // a socket, or a FIFO
+  FILE* f = error ? nullptr : ::fdopen(fd, "a");
+  if (!f) {
+    if (!error) error = errno;
+    if (fd >= 0) ::close(fd);
+    throw std::runtime_error(
+        "cannot open the log file '" + log + "': " +
+        (error == ELOOP    ? std::string("it is a symbolic link, which osao does not follow")
+         : error == EINVAL ? std::string("it is ") + file_kind(kind.st_mode) +
+                                 ", not a regular file; give a file, screen or none"
+                           : std::string(std::strerror(error))));
+  }
+  return f;
 }
 
 }  // namespace osao

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <cstdio>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -167,6 +168,12 @@ std::string output_name(const std::string& pattern, long long step, const std::s
 // True if `path` is one of the stream's own files: a frame of `pattern` (any step or view), its
 // manifest (manifest_name), lock, viewer page or list of streams.
 bool names_a_stream_file(const std::string& path, const std::string& pattern);
+
+// The deck's `log`: null for none, stdout for screen (and /dev/stdout), stderr for /dev/stderr,
+// else the file opened for appending (the caller closes it): a regular file, a terminal or
+// /dev/null, never a symbolic link, a FIFO or one of the stream's own files (`pattern`'s,
+// `movie`'s), each refused with std::runtime_error saying why.
+FILE* open_log_file(const std::string& log, const std::string& pattern, const std::string& movie);
 
 // One picture to a file, atomically, outside any stream (tests, benchmarks); returns its size.
 size_t write_image(const std::string& path, const FrameImage& image,

@@ -1,15 +1,33 @@
 #include "tools/gzip_input.h"
 
 #include <fcntl.h>
+#include <poll.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
-#include <climits>
+#include <cstdint>
+#include <cstring>
 
 namespace osao {
 
+namespace {
+
+constexpr size_t kBuffer = size_t(1) << 18;  // 256 KiB handed over, or read compressed, at a time
+constexpr size_t kHeadBytes = 8192, kHeadLeast = 96;  // every format is told within them
+
+bool gzip_magic(const unsigned char* p) {
+  return p[0] == 0x1f && p[1] == 0x8b;
+}
+
+}  // namespace
+
+const std::atomic<int>* GzipBuf::stop_ = nullptr;
+
 GzipBuf::~GzipBuf() {
-  if (file_) gzclose_r(file_);
+  if (z_open_) inflateEnd(&z_);
+  if (fd_ >= 0) close(fd_);
 }
 
 bool GzipBuf::open(const std::string& path) {
@@ -23,45 +41,134 @@ bool GzipBuf::open_stdin() {
   return fd >= 0 && open_descriptor(fd);
 }
 
-std::string_view GzipBuf::head() {
-  if (gptr() == egptr()) underflow();
-  return std::string_view(gptr(), size_t(egptr() - gptr()));
-}
-
 bool GzipBuf::open_descriptor(int fd) {
-  file_ = gzdopen(fd, "rb");
-  if (!file_) {
+  struct stat st {};
+  if (fstat(fd, &st) != 0) {
     const int e = errno;
     close(fd);
-    errno = e ? e : ENOMEM;
+    errno = e;
     return false;
   }
-  constexpr unsigned kBuffer = 1u << 18;  // zlib's own buffers: 256 KiB of input at a time
-  gzbuffer(file_, kBuffer);
-  buffer_.resize(kBuffer);
+  fd_ = fd;
+  waits_ = !S_ISREG(st.st_mode);
   return true;
+}
+
+std::string_view GzipBuf::head(size_t lines) {
+  if (fd_ < 0) return {};
+  if (buffer_.empty()) buffer_.resize(kBuffer);
+  if (gptr() != nullptr && gptr() != buffer_.data())  // read from already: what is left of it
+    return std::string_view(gptr(), size_t(egptr() - gptr()));
+  char* b = buffer_.data();
+  size_t have = egptr() ? size_t(egptr() - b) : 0;
+  while (!head_whole_ && have < kHeadBytes &&
+         (have < kHeadLeast || size_t(std::count(b, b + have, '\n')) < lines)) {
+    const size_t n = produce(b + have, buffer_.size() - have);
+    if (n == 0) head_whole_ = true;
+    have += n;
+  }
+  if (have >= kHeadBytes) head_whole_ = true;
+  setg(b, b, b + have);
+  return std::string_view(b, have);
 }
 
 GzipBuf::int_type GzipBuf::underflow() {
   if (gptr() < egptr()) return traits_type::to_int_type(*gptr());
-  if (!file_) return traits_type::eof();
-  const int n = gzread(file_, buffer_.data(), unsigned(buffer_.size()));
-  if (n <= 0) {
-    int code = Z_OK;
-    const char* what = gzerror(file_, &code);
-    // A .gz cut short reads as its end with Z_BUF_ERROR: as much an error as a corrupt one.
-    if (n < 0 || code == Z_BUF_ERROR) {
-      // zlib names the file by its descriptor ("<fd:3>: unexpected end of file"): the message
-      // names it already.
-      std::string why = what ? what : "zlib error";
-      if (why.rfind("<fd:", 0) == 0 && why.find(">: ") != std::string::npos)
-        why.erase(0, why.find(">: ") + 3);
-      error_ = "not a whole gzip file (" + why + ")";
-    }
-    return traits_type::eof();
-  }
+  if (fd_ < 0) return traits_type::eof();
+  if (buffer_.empty()) buffer_.resize(kBuffer);
+  const size_t n = produce(buffer_.data(), buffer_.size());
+  if (n == 0) return traits_type::eof();
   setg(buffer_.data(), buffer_.data(), buffer_.data() + n);
   return traits_type::to_int_type(*gptr());
+}
+
+// What has arrived, up to `room` bytes: from a pipe as soon as any has, where zlib's gzread
+// waited until the whole request was met or the writer closed the pipe. Waiting on a pipe is
+// polled, so that the stop flag (a Ctrl-C) ends it, as the input's end.
+size_t GzipBuf::read_some(char* to, size_t room) {
+  for (;;) {
+    const bool stop = stop_ && stop_->load() != 0;
+    if (stop) return 0;
+    if (waits_) {
+      pollfd p{fd_, POLLIN, 0};
+      const int r = poll(&p, 1, 200);
+      if (r == 0 || (r < 0 && errno == EINTR)) continue;
+    }
+    const ssize_t n = ::read(fd_, to, room);
+    if (n >= 0) return size_t(n);
+    if (errno == EINTR || errno == EAGAIN) continue;
+    error_ = std::string("read failed: ") + std::strerror(errno);
+    return 0;
+  }
+}
+
+// More compressed bytes after those not yet inflated; false at the end (or a stop).
+bool GzipBuf::fill_raw() {
+  if (raw_end_) return false;
+  if (raw_.empty()) raw_.resize(kBuffer);
+  const size_t left = z_.avail_in;
+  if (left > 0 && z_.next_in != reinterpret_cast<Bytef*>(raw_.data()))
+    std::memmove(raw_.data(), z_.next_in, left);
+  const size_t n = left < raw_.size() ? read_some(raw_.data() + left, raw_.size() - left) : 0;
+  z_.next_in = reinterpret_cast<Bytef*>(raw_.data());
+  z_.avail_in = uInt(left + n);
+  if (n == 0) raw_end_ = true;
+  return n > 0;
+}
+
+size_t GzipBuf::produce(char* to, size_t room) {
+  if (!error_.empty()) return 0;
+  if (!decided_) {  // told by the first two bytes
+    while (z_.avail_in < 2 && fill_raw()) {
+    }
+    decided_ = true;
+    gzip_ = z_.avail_in >= 2 && gzip_magic(z_.next_in);
+    if (gzip_) {
+      if (inflateInit2(&z_, 15 + 16) != Z_OK) {  // 16: a gzip header and trailer
+        error_ = "cannot inflate (zlib: out of memory)";
+        return 0;
+      }
+      z_open_ = true;
+    }
+  }
+  if (!gzip_) {  // as it is: what was read to tell it first
+    if (z_.avail_in > 0) {
+      const size_t n = std::min(room, size_t(z_.avail_in));
+      std::memcpy(to, z_.next_in, n);
+      z_.next_in += n, z_.avail_in -= uInt(n);
+      return n;
+    }
+    return raw_end_ ? 0 : read_some(to, room);
+  }
+  for (;;) {
+    if (stream_end_) {
+      // Another gzip member (gzip -c a b > ab, a file appended to) or the end; what follows
+      // that is no gzip is left unread, as gzread leaves it.
+      while (z_.avail_in < 2 && fill_raw()) {
+      }
+      if (z_.avail_in < 2 || !gzip_magic(z_.next_in)) return 0;
+      inflateReset(&z_);
+      stream_end_ = false;
+    }
+    if (z_.avail_in == 0 && !fill_raw()) {
+      // A .gz cut short: as much an error as a corrupt one (unless a stop ended the wait).
+      const bool stopped = stop_ && stop_->load() != 0;
+      if (error_.empty() && !stopped) error_ = "not a whole gzip file (unexpected end of file)";
+      return 0;
+    }
+    z_.next_out = reinterpret_cast<Bytef*>(to);
+    z_.avail_out = uInt(std::min(room, size_t(UINT32_MAX)));
+    const uInt asked = z_.avail_out;
+    const int r = inflate(&z_, Z_NO_FLUSH);
+    const size_t made = asked - z_.avail_out;
+    if (r == Z_STREAM_END) {
+      stream_end_ = true;
+    } else if (r != Z_OK && r != Z_BUF_ERROR) {
+      error_ = std::string("not a whole gzip file (") + (z_.msg ? z_.msg : "corrupt data") + ")";
+      return made;
+    }
+    if (made > 0) return made;
+  }
 }
 
 }  // namespace osao

@@ -1,10 +1,13 @@
-// A file read through zlib, gzip'ed or not: zlib reads a file without gzip's header as it is,
-// so a reader told apart by content (`dump custom/gz`'s .gz, or a plain dump of any name) needs
-// nothing else. What inflating found wrong (a corrupt or cut .gz) is error() at the end.
+// A file read gzip'ed or not, told apart by its first bytes (gzip's magic number), so that a
+// reader told apart by content (`dump custom/gz`'s .gz, or a plain dump of any name) needs
+// nothing else. Reads hand over what has arrived: a frame that came down a pipe is read at once,
+// not when 256 KiB more have come or the writer closed it (zlib's gzread waits for the whole
+// request). What inflating found wrong (a corrupt or cut .gz) is error() at the end.
 #pragma once
 
 #include <zlib.h>
 
+#include <atomic>
 #include <istream>
 #include <streambuf>
 #include <string>
@@ -21,19 +24,35 @@ class GzipBuf : public std::streambuf {
   GzipBuf& operator=(const GzipBuf&) = delete;
   bool open(const std::string& path);  // false with errno set
   bool open_stdin();                   // standard input, a pipe perhaps
-  // The first bytes (up to 256 KiB), read but not taken: what a format is told by, without
-  // reading the file twice (standard input cannot be).
-  std::string_view head();
-  const std::string& error() const { return error_; }  // empty unless inflating failed
+  // The first bytes, read but not taken: at least `lines` lines and 96 bytes, or 8 KiB, or all
+  // there is. What a format is told by, without reading the file twice (standard input cannot
+  // be); from a pipe, no more than that is waited for.
+  std::string_view head(size_t lines);
+  bool head_is_whole() const { return head_whole_; }   // a longer head() would give no more
+  const std::string& error() const { return error_; }  // empty unless reading or inflating failed
+  // While a pipe is waited for, a non-zero `*flag` (a signal handler's) ends the input there, as
+  // its end; for the process.
+  static void stop_waiting_when(const std::atomic<int>* flag) { stop_ = flag; }
 
  protected:
   int_type underflow() override;
 
  private:
   bool open_descriptor(int fd);
-  gzFile file_ = nullptr;
-  std::vector<char> buffer_;
+  size_t produce(char* to, size_t room);  // at least one byte, 0 at the end
+  size_t read_some(char* to, size_t room);
+  bool fill_raw();
+
+  int fd_ = -1;
+  bool waits_ = false;  // a pipe, FIFO or terminal: polled, so that a signal can end the wait
+  bool decided_ = false, gzip_ = false, stream_end_ = false, raw_end_ = false;
+  bool head_whole_ = false;
+  z_stream z_{};
+  bool z_open_ = false;
+  std::vector<char> raw_;     // gzip's input: compressed bytes
+  std::vector<char> buffer_;  // what is handed over
   std::string error_;
+  static const std::atomic<int>* stop_;
 };
 
 // An istream over a GzipBuf.
@@ -42,7 +61,8 @@ class GzipInput : public std::istream {
   GzipInput() : std::istream(&buf_) {}
   bool open(const std::string& path) { return buf_.open(path); }
   bool open_stdin() { return buf_.open_stdin(); }
-  std::string_view head() { return buf_.head(); }
+  std::string_view head(size_t lines) { return buf_.head(lines); }
+  bool head_is_whole() const { return buf_.head_is_whole(); }
   const std::string& error() const { return buf_.error(); }
 
  private:

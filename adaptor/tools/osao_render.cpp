@@ -11,7 +11,9 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <cstdarg>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <memory>
 #include <stdexcept>
@@ -29,6 +31,7 @@
 #include "particle_file.h"
 #include "stream/image_stream.h"
 #include "supersample.h"
+#include "tools/gzip_input.h"
 #include "tools/lammps_data.h"
 
 namespace {
@@ -62,6 +65,7 @@ extern "C" void on_interrupt(int signal) {
 }
 
 void catch_interrupts() {
+  osao::GzipBuf::stop_waiting_when(&interrupted);  // a pipe waited on ends at the signal
   for (int s : {SIGINT, SIGTERM}) {
     struct sigaction old {};
     sigaction(s, nullptr, &old);
@@ -359,9 +363,14 @@ class Replay {
     std::string pattern = osao::output_pattern(settings_);
     if (pattern.empty()) pattern = stream_stem(file) + ".*.png";
     const bool opens = !stream_ || (settings_.write_images && pattern != pattern_);
-    if (!stream_)
+    if (!stream_) {
+      // `log`: the progress lines and the summary on stdout (screen), in a file, or none; a
+      // file that cannot be the log is refused before the stream opens.
+      FILE* log = osao::open_log_file(settings_.log, pattern, settings_.movie);
+      log_.reset(log != stdout && log != stderr ? log : nullptr);
+      log_to_ = log;
       stream_ = std::make_unique<osao::ImageStream>(osao::stream_settings(settings_), pattern);
-    else if (opens)
+    } else if (opens)
       stream_->open_images(pattern);
     if (opens && !stream_->earlier_note().empty())
       std::fprintf(stderr, "osao-render: %s\n", stream_->earlier_note().c_str());
@@ -396,9 +405,8 @@ class Replay {
     // The summary, as a live run's (run.cpp): what was drawn of what was read, and the time.
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
-    std::printf("%lld frame%s drawn of %lld read; %.2f s\n", (long long)drawn_,
-                drawn_ == 1 ? "" : "s", (long long)frames_, seconds);
-    std::fflush(stdout);
+    say("%lld frame%s drawn of %lld read; %.2f s\n", (long long)drawn_, drawn_ == 1 ? "" : "s",
+        (long long)frames_, seconds);
     if (!drawn_ && frames_ > 0 && settings_.every > 1 && !interrupted.load())
       std::fprintf(stderr,
                    "osao-render: no frame drawn: none of the %lld frames read has a step that is "
@@ -509,7 +517,7 @@ class Replay {
                    file == "-" ? "standard input" : file.c_str(), (long long)frame.step,
                    left_out.c_str());
     if (!pipeline_.scalar_range_found().empty())
-      std::printf("step %lld: %s\n", (long long)frame.step, pipeline_.scalar_range_found().c_str());
+      say("step %lld: %s\n", (long long)frame.step, pipeline_.scalar_range_found().c_str());
     const auto& t = pipeline_.times();
     facts.volume_ms = t.volume();
     for (size_t k = 0; k < cameras_.size(); ++k, facts.volume_ms = 0) {
@@ -535,13 +543,34 @@ class Replay {
       char bonds[32] = "";
       if (facts.counts.halves)
         std::snprintf(bonds, sizeof bonds, "%zu bonds, ", facts.counts.halves / 2);
-      std::printf("step %lld: %zu particles, %sms volume %.1f draw %.1f write %.1f -> %s\n",
-                  (long long)frame.step, facts.particles, bonds, facts.volume_ms, facts.draw_ms,
-                  w.write_ms, w.file.c_str());
-      std::fflush(stdout);
+      say("step %lld: %zu particles, %sms volume %.1f draw %.1f write %.1f -> %s\n",
+          (long long)frame.step, facts.particles, bonds, facts.volume_ms, facts.draw_ms, w.write_ms,
+          w.file.c_str());
     }
   }
 
+  // A progress line (or the summary) in the log. One that cannot be written is said once on
+  // stderr, and the frames go on without it.
+  [[gnu::format(printf, 2, 3)]] void say(const char* format, ...) {
+    if (!log_to_) return;
+    va_list args;
+    va_start(args, format);
+    const bool written = std::vfprintf(log_to_, format, args) >= 0 && std::fflush(log_to_) == 0;
+    va_end(args);
+    if (!written && !log_failed_) {
+      log_failed_ = true;
+      std::fprintf(stderr,
+                   "osao-render: cannot write the log %s: %s; the frames go on without it\n",
+                   settings_.log.c_str(), std::strerror(errno));
+    }
+  }
+
+  struct CloseFile {
+    void operator()(FILE* f) const { std::fclose(f); }
+  };
+  std::unique_ptr<FILE, CloseFile> log_;  // a log file of our own
+  FILE* log_to_ = stdout;                 // where the lines go; null for `log none`
+  bool log_failed_ = false;
   const bool layers_;  // the first frame was planar: planar frames are drawn as 2-D runs
   const osao::Settings& settings_;
   osao::FramePipeline pipeline_;
@@ -646,6 +675,13 @@ int main(int argc, char** argv) {
       for (size_t k = 0; k < files.size() && !interrupted.load(); ++k)
         replay.file(files[k], k == 0 ? std::move(first) : nullptr,
                     k == 0 && have_first ? &first_frame : nullptr);
+    } catch (const osao::ParseError&) {
+      // The signal ended the wait for a pipe in the middle of a frame: that part of a frame is
+      // no error, and no frame.
+      if (!interrupted.load()) {
+        movie_kept = replay.keep_movie();
+        throw;
+      }
     } catch (...) {
       movie_kept = replay.keep_movie();
       throw;

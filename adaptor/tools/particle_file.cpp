@@ -159,12 +159,30 @@ ParticleFormat detect_particle_format(std::string_view head, const std::string& 
                    std::to_string(lines.number()) + " read), no particle data");
 }
 
+namespace {
+
+// The format of what `in` begins with: told by its first two lines where they tell it (a pipe's
+// first frame is drawn when it has come, not when 8 KiB have), else by up to 64 (a data file's
+// header).
+ParticleFormat detect_in(GzipInput& in, const std::string& path) {
+  for (size_t lines : {2, 64}) {
+    const std::string_view head = in.head(lines);
+    if (head.empty() && !in.error().empty()) throw ParseError(path + ": " + in.error());
+    try {
+      return detect_particle_format(head, path);
+    } catch (const ParseError&) {
+      if (lines == 64 || in.head_is_whole()) throw;
+    }
+  }
+  return ParticleFormat::xyz;  // not reached
+}
+
+}  // namespace
+
 ParticleFormat detect_particle_format(const std::string& path) {
   GzipInput in;
   if (!in.open(path)) throw ParseError(path + ": cannot open file: " + std::strerror(errno));
-  const std::string_view head = in.head();
-  if (head.empty() && !in.error().empty()) throw ParseError(path + ": " + in.error());
-  return detect_particle_format(head, path);
+  return detect_in(in, path);
 }
 
 ParticleFileReader::ParticleFileReader(const std::string& path, const std::string& scalar_column,
@@ -175,9 +193,7 @@ ParticleFileReader::ParticleFileReader(const std::string& path, const std::strin
   // The file is opened once and told by its first bytes: standard input cannot be read twice.
   if (!(path == "-" ? in_.open_stdin() : in_.open(path)))
     throw ParseError(path_ + ": cannot open file: " + std::strerror(errno));
-  const std::string_view head = in_.head();
-  if (head.empty() && !in_.error().empty()) throw ParseError(path_ + ": " + in_.error());
-  format_ = detect_particle_format(head, path_);
+  format_ = detect_in(in_, path_);
   source_ = md_source(format_, in_, path_);  // null for LAMMPS's formats and XYZ
   if ((format_ == ParticleFormat::lammps_data || source_) && !scalar_column_.empty())
     throw ParseError(path_ + ": `color_by " + scalar_column_ +
