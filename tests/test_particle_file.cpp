@@ -852,6 +852,14 @@ TEST(GzipFiles, ReadAsThePlainOnesWhateverTheirName) {
   }
   ParticleFileReader xyz(temp().write("a.xyz.gz", gzipped("1\ncomment\nC 1 2 3\n")));
   EXPECT_EQ(xyz.format(), ParticleFormat::xyz);
+  // Two gzip members (`cat a.gz b.gz`, a dump appended to) read as one file, as gzip -dc reads
+  // them; what follows the last member that is no gzip is left unread, as zlib's gzread did.
+  const std::string second = dump_header(9, 2, "id type x y z") + "1 1 0 0 2\n2 2 1 2 5\n";
+  const auto frames =
+      read_all(temp().write("two.dump.gz", gzipped(dump) + gzipped(second) + std::string(8, '\0')));
+  ASSERT_EQ(frames.size(), 3u);
+  EXPECT_EQ(frames[2].step, 9);
+  expect_pos(frames[2], 1, 1, 2, 5);
   const std::string whole = gzipped(dump);
   const std::string path = temp().write("cut.dump.gz", whole.substr(0, whole.size() / 2));
   try {
