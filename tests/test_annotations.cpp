@@ -256,24 +256,31 @@ TEST(Annotations, NoTextIsDrawnOverAnother) {
   }
 }
 
+// What two frames drawn by `a` say: the first's notes (the second must say nothing again).
+std::vector<std::string> first_of_two_frames_notes(Annotations& a) {
+  std::vector<std::string> first;
+  for (int frame = 0; frame < 2; ++frame) {
+    FrameImage im = black(200, 100);
+    a.draw(im, frame, 0, Appearance(), 0.1);
+    std::vector<std::string> notes = a.take_notes();
+    if (frame == 0)
+      first = std::move(notes);
+    else
+      EXPECT_TRUE(notes.empty()) << "said again: " << notes[0];
+  }
+  return first;
+}
+
 // Characters the font has no glyph for are drawn as its box, and said once with what to do.
 TEST(Annotations, CharactersTheFontLacksAreSaidOnce) {
   Settings s;
   s.labels = {LabelSpec{"\xe4\xb8\xad A \xe4\xb8\xad \xc3\xa9", "top_left", 0, 0, 0}};
   Annotations a(s);
-  for (int frame = 0; frame < 2; ++frame) {
-    FrameImage im = black(200, 100);
-    a.draw(im, frame, 0, Appearance(), 0.1);
-    const std::vector<std::string> notes = a.take_notes();
-    if (frame == 1) {
-      EXPECT_TRUE(notes.empty()) << "said again";
-      continue;
-    }
-    ASSERT_EQ(notes.size(), 1u);
-    // The CJK character once; A and the accented e are in DejaVu Sans.
-    EXPECT_NE(notes[0].find("has no glyph for '\xe4\xb8\xad' and draws a box"), std::string::npos)
-        << notes[0];
-  }
+  const std::vector<std::string> notes = first_of_two_frames_notes(a);
+  ASSERT_EQ(notes.size(), 1u);
+  // The CJK character once; A and the accented e are in DejaVu Sans.
+  EXPECT_NE(notes[0].find("has no glyph for '\xe4\xb8\xad' and draws a box"), std::string::npos)
+      << notes[0];
 }
 
 // A label's value the host never set is drawn '?' and said once, naming how each host sets it;
@@ -284,21 +291,12 @@ TEST(Annotations, ALabelValueNeverSetIsSaidOnceAndAVPrefixIsRefused) {
   s.labels = {LabelSpec{"E = {v_e} T = {v_temp:%.1f}", "top_left", 0, 0, 0}};
   Annotations a(s);
   a.set_value("e", 1.0);
-  for (int frame = 0; frame < 2; ++frame) {
-    FrameImage im = black(200, 100);
-    a.draw(im, frame, 0, Appearance(), 0.1);
-    const std::vector<std::string> notes = a.take_notes();
-    if (frame == 1) {
-      EXPECT_TRUE(notes.empty()) << "said again";
-      continue;
-    }
-    ASSERT_EQ(notes.size(), 1u);
-    EXPECT_NE(notes[0].find("the label's {v_temp} has no value and is drawn '?'"),
-              std::string::npos)
-        << notes[0];
-    EXPECT_NE(notes[0].find("osao_set_value(context, \"temp\", value)"), std::string::npos)
-        << notes[0];
-  }
+  const std::vector<std::string> notes = first_of_two_frames_notes(a);
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_NE(notes[0].find("the label's {v_temp} has no value and is drawn '?'"), std::string::npos)
+      << notes[0];
+  EXPECT_NE(notes[0].find("osao_set_value(context, \"temp\", value)"), std::string::npos)
+      << notes[0];
 
   const auto dir = test::fresh_dir("annotations_v_prefix");
   const std::string deck = "size 64 64 log none label \"E = {v_e}\" on_error abort\noutput " +
