@@ -90,7 +90,7 @@ class Run {
   const std::string& label_values() const { return label_values_; }
   // Whether a label says {v_NAME}.
   bool uses_value(const std::string& name) const {
-    return (" " + label_values_ + " ").find(" " + name + " ") != std::string::npos;
+    return !name.empty() && (" " + label_values_ + " ").find(" " + name + " ") != std::string::npos;
   }
   void set_value(const std::string& name, double value) {
     if (annotations_) annotations_->set_value(name, value);

@@ -64,6 +64,10 @@ TEST(Formats, JpegAndTiffAreWritten) {
 // writers cannot encode in memory) is refused at set-up with that reason: it was set up, and
 // every frame then failed with "cannot encode ...: unknown error".
 TEST(Formats, AFormatThatCannotBeWrittenIsRefusedAtSetUpWithWhy) {
+  // JPEG 2000 at 40 x 30 writes a broken file, and said nothing; at 64 x 48 it works.
+  EXPECT_NE(image_format_problem("x.000000000.j2k", 40, 30), "");
+  EXPECT_NE(image_format_problem("x.000000000.jp2", 40, 30), "");
+  EXPECT_EQ(image_format_problem("x.000000000.jp2", 64, 48), "");
   for (const char* ext : {".heic", ".ico"}) {
     const std::string problem = image_format_problem(std::string("x.000000000") + ext);
     EXPECT_FALSE(problem.empty()) << ext;

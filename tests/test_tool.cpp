@@ -465,24 +465,62 @@ TEST(Tool, StandardInputIsReadFromAPipe) {
 // keeps its name through the restart that turns on huge pages (it was "exe": pkill osao-render
 // missed it).
 TEST(Tool, AFrameFromAPipeIsDrawnWhenItComesAndACtrlCEndsTheWait) {
-  fs::path d = test::fresh_dir("tool_pipe_wait");
-  write_dump(d / "one.dump", 1);
+  // Each input is sent whole, the writer then holding the pipe open for 30 s; each wait below
+  // gives up after 20 s at most. `drawn`: the first picture; `cut`: one that must not be drawn.
+  struct Case {
+    const char* name;
+    std::string text;
+    const char *drawn, *cut;
+  };
+  const std::string atom =
+      "ATOM      1  C   MOL A   1       1.000   1.000   1.000  1.00  0.00           C\n";
+  const std::vector<Case> cases = {
+      {"dump", "", "p.000000000.png", nullptr},  // write_dump's
+      // 22 bytes: it waited for 96 bytes, or the writer's end.
+      {"tiny_xyz", "1\nTimestep: 0\nC 1 1 1\n", "p.000000000.png", nullptr},
+      // A model and a part of the next, which the signal cuts: a PDB model ends at the file's
+      // end, so the part was drawn as a frame.
+      {"cut_pdb", "MODEL        1\n" + atom + atom + "ENDMDL\nMODEL        2\n" + atom,
+       "p.000000001.png", "p.000000002.png"},
+  };
+  for (const Case& c : cases) {
+    fs::path d = test::fresh_dir(std::string("tool_pipe_wait_") + c.name);
+    if (c.text.empty())
+      write_dump(d / "input", 1);
+    else
+      std::ofstream(d / "input") << c.text;
+    const std::string cd = "cd '" + d.string() + "' && ";
+    const std::string drawn = c.drawn;
+    ToolRun r = run_tool(
+        cd + "mkfifo in && { { cat input; exec sleep 30; } > in & w=$!; ",
+        "in size 48 48 output 'p.*.png' & p=$!; n=0; while [ ! -e " + drawn +
+            " ] && [ $n -lt 400 ]; do sleep 0.05; n=$((n+1)); done; [ -e " + drawn +
+            " ] && echo drawn; echo \"name=$(cat /proc/$p/comm)\"; kill -TERM $p; n=0; " +
+            "while kill -0 $p 2>/dev/null && [ $n -lt 400 ]; do sleep 0.05; n=$((n+1)); done; " +
+            "echo \"waited=$n\"; wait $p; echo \"rc=$?\"; kill $w; }");
+    EXPECT_NE(r.output.find("drawn"), std::string::npos) << c.name << "\n" << r.output;
+    EXPECT_NE(r.output.find("name=osao-render"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("rc=143"), std::string::npos) << c.name << "\n" << r.output;
+    const size_t at = r.output.find("waited=");
+    ASSERT_NE(at, std::string::npos) << r.output;
+    EXPECT_LT(std::atoi(r.output.c_str() + at + 7), 40) << "a signal took over 2 s\n" << r.output;
+    EXPECT_EQ(r.output.find("error"), std::string::npos) << r.output;  // a part frame is no error
+    if (c.cut) EXPECT_FALSE(fs::exists(d / c.cut)) << c.name << ": a frame cut short was drawn";
+  }
+}
+
+// A data file whose header comes down a pipe in parts is read as one (its title, a PDB record
+// word, with what had come of its header, read as a PDB: "no frames").
+TEST(Tool, ADataFileWhoseHeaderComesInPartsIsADataFile) {
+  fs::path d = test::fresh_dir("tool_pipe_data");
+  std::ofstream(d / "d.data")
+      << "REMARK  water box; atom_style atomic\n\n2 atoms\n1 atom types\n\n0 4 xlo xhi\n"
+         "0 4 ylo yhi\n0 4 zlo zhi\n\nAtoms # atomic\n\n1 1 1 1 1\n2 1 2 2 2\n";
   const std::string cd = "cd '" + d.string() + "' && ";
-  // The writer holds the pipe open for 30 s; each wait below gives up after 20 s at most.
-  ToolRun r = run_tool(
-      cd + "mkfifo in && { { cat one.dump; exec sleep 30; } > in & w=$!; " + "",
-      std::string("in size 48 48 output 'p.*.png' & p=$!; n=0; ") +
-          "while [ ! -e p.000000000.png ] && [ $n -lt 400 ]; do sleep 0.05; n=$((n+1)); done; " +
-          "[ -e p.000000000.png ] && echo drawn; echo \"name=$(cat /proc/$p/comm)\"; " +
-          "kill -TERM $p; n=0; while kill -0 $p 2>/dev/null && [ $n -lt 400 ]; do sleep 0.05; " +
-          "n=$((n+1)); done; echo \"waited=$n\"; wait $p; echo \"rc=$?\"; kill $w; }");
-  EXPECT_NE(r.output.find("drawn"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("name=osao-render"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("rc=143"), std::string::npos) << r.output;
-  const size_t at = r.output.find("waited=");
-  ASSERT_NE(at, std::string::npos) << r.output;
-  EXPECT_LT(std::atoi(r.output.c_str() + at + 7), 40) << "a Ctrl-C took over 2 s\n" << r.output;
-  EXPECT_EQ(r.output.find("error"), std::string::npos) << r.output;  // a part frame is no error
+  ToolRun r = run_tool(cd + "{ head -c 40 d.data; sleep 1; tail -c +41 d.data; } |",
+                       "- size 32 32 output 'd.*.png'", "");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(d / "d.000000000.png")) << r.output;
 }
 
 // `log` says where the progress lines and the summary go, as in a live run: osao-render
@@ -508,6 +546,12 @@ TEST(Tool, TheLogSaysWhereTheProgressLinesGo) {
   r = run_tool(cd, "a.dump size 32 32 log a.jsonl");
   EXPECT_NE(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("is the stream's own a.jsonl"), std::string::npos) << r.output;
+  // Nor an input, which it would append to (the dump got the progress lines).
+  const auto size = fs::file_size(d / "a.dump");
+  r = run_tool(cd, "a.dump size 32 32 log ./a.dump");
+  EXPECT_NE(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("is the input file 'a.dump'"), std::string::npos) << r.output;
+  EXPECT_EQ(fs::file_size(d / "a.dump"), size);
 }
 
 TEST(Tool, AProcessSubstitutionsFramesAreNamedAsStandardInputs) {

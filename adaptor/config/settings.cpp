@@ -153,7 +153,8 @@ void apply_settings(const std::vector<Token>& tokens, Settings& s) {
   if (s.legend && !s.appearance.color_by_scalar)
     throw SettingsError("`legend yes` shows the colour map of color_by; add color_by NAME MAP ...");
   std::string pattern = output_pattern(s);
-  const std::string problem = pattern.empty() ? "" : image_format_problem(output_name(pattern, 0));
+  const std::string problem =
+      pattern.empty() ? "" : image_format_problem(output_name(pattern, 0), s.width, s.height);
   const std::string at = s.output_where.empty() ? "" : " at " + s.output_where;
   if (problem == "no image format" && !s.format.empty()) {
     const std::string hint = nearest_word(

@@ -23,7 +23,7 @@ std::string extension_of(const std::string& path) {
 // beside the library that holds this code (LIBDIR/osao/), beside a program's LIBDIR when osao is
 // linked into it, or, for code in the build tree, where the build put it.
 struct OiioModule {
-  OsaoOiioCanWrite can_write = nullptr;
+  OsaoOiioWriteProblem write_problem = nullptr;
   OsaoOiioEncode encode = nullptr;
   std::string why;  // what failed, when the functions are null
 };
@@ -57,33 +57,23 @@ const OiioModule& oiio() {
       if (m.why.empty()) m.why = std::string(OSAO_OIIO_NAME) + " not found beside libosao";
       return;
     }
-    m.can_write = reinterpret_cast<OsaoOiioCanWrite>(dlsym(handle, "osao_oiio_can_write"));
+    m.write_problem =
+        reinterpret_cast<OsaoOiioWriteProblem>(dlsym(handle, "osao_oiio_write_problem"));
     m.encode = reinterpret_cast<OsaoOiioEncode>(dlsym(handle, "osao_oiio_encode"));
-    if (!m.can_write || !m.encode) m.why = "its functions are missing", m.can_write = nullptr;
+    if (!m.write_problem || !m.encode)
+      m.why = "its functions are missing", m.write_problem = nullptr;
   });
   return m;
 }
 
 }  // namespace
 
-std::string image_format_problem(const std::string& path) {
+std::string image_format_problem(const std::string& path, int width, int height) {
   if (extension_of(path) == ".png") return "";
-  if (!oiio().can_write)
+  if (!oiio().write_problem)
     return "osao's image module for formats other than PNG (OpenImageIO) could not be loaded (" +
            oiio().why + "); reinstall osao, or write .png";
-  if (!oiio().can_write(path.c_str())) return "no image format";
-  // A writer that exists may still fail on every frame (one that cannot encode in memory): a
-  // small picture encoded now says so at set-up, with the reason.
-  FrameImage test;
-  test.width = test.height = 8;
-  test.rgba.assign(4 * 8 * 8, 128);
-  std::vector<unsigned char> bytes;
-  try {
-    oiio().encode(path, test, ImageWriteOptions(), bytes);
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
+  return oiio().write_problem(path, width, height);
 }
 
 const std::vector<unsigned char>& encode_image(const std::string& path, const FrameImage& image,

@@ -28,8 +28,9 @@ OSAO_EXPORT const std::vector<unsigned char>& encode_image(const std::string& pa
                                                            const ImageWriteOptions& options = {});
 
 // "" if osao can write files with this name's extension (PNG always; the others if OpenImageIO's
-// module loads and has the format), "no image format" if it has none, else why the module
-// could not be loaded.
-OSAO_EXPORT std::string image_format_problem(const std::string& path);
+// module loads and a picture of width x height encodes and reads back), "no image format" if it
+// has none, else why the format or the module cannot be used.
+OSAO_EXPORT std::string image_format_problem(const std::string& path, int width = 8,
+                                             int height = 8);
 
 }  // namespace osao

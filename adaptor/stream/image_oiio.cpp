@@ -6,6 +6,10 @@
 
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
+#include <unistd.h>
+
+#include <cctype>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
@@ -20,8 +24,62 @@ std::string extension_of(const std::string& path) {
 
 }  // namespace
 
-extern "C" OSAO_OIIO_API bool osao_oiio_can_write(const char* path) {
-  return bool(OIIO::ImageOutput::create(path));
+extern "C" OSAO_OIIO_API void osao_oiio_encode(const std::string& path,
+                                               const osao::FrameImage& image,
+                                               const osao::ImageWriteOptions& options,
+                                               std::vector<unsigned char>& encoded);
+
+extern "C" OSAO_OIIO_API std::string osao_oiio_write_problem(const std::string& path, int width,
+                                                             int height) {
+  if (!OIIO::ImageOutput::create(path)) return "no image format";
+  // A writer may exist and still fail on every frame, or write what cannot be read (OpenImageIO
+  // 2.4's JPEG 2000 writer leaves an empty or broken file and says nothing): a small picture is
+  // encoded and read back now, at set-up, at the frames' size (OpenImageIO 2.4's JPEG 2000
+  // writer fails at 40 x 30, not at 64 x 48).
+  osao::FrameImage test;
+  test.width = width, test.height = height;
+  test.rgba.assign(4 * size_t(width) * size_t(height), 128);
+  std::vector<unsigned char> bytes;
+  try {
+    osao_oiio_encode(path, test, osao::ImageWriteOptions(), bytes);
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  const std::string broken = "OpenImageIO's writer for " + extension_of(path) + " wrote a " +
+                             std::to_string(width) + " x " + std::to_string(height) +
+                             " picture it cannot read back (";
+  const std::string instead = "); use .png, .jpg, .tif or .exr";
+  if (bytes.empty()) return broken + "an empty file" + instead;
+  // Nothing to read it back with where OpenImageIO reads no such format.
+  const std::string format = OIIO::ImageOutput::create(path)->format_name();
+  const std::string readers =
+      "," + std::string(OIIO::get_string_attribute("input_format_list")) + ",";
+  if (readers.find("," + format + ",") == std::string::npos) return "";
+  // Read back from a file of it in the temporary directory, as a viewer reads a frame (OpenImageIO
+  // 2.4's JPEG 2000 reader took the broken bytes from memory).
+  const char* tmp = std::getenv("TMPDIR");
+  const std::string ext = extension_of(path);
+  std::string file = std::string(tmp && *tmp ? tmp : "/tmp") + "/osao-probe-XXXXXX" + ext;
+  const int fd = mkstemps(file.data(), int(ext.size()));
+  if (fd < 0) return "";  // cannot tell: the frames will say
+  const bool written = write(fd, bytes.data(), bytes.size()) == ssize_t(bytes.size());
+  close(fd);
+  if (!written) return unlink(file.c_str()), "";
+  auto in = OIIO::ImageInput::open(file);  // told by its name and content, as a viewer tells it
+  std::vector<unsigned char> pixels(size_t(width) * size_t(height) * 4);
+  const bool read =
+      in && in->spec().width == width && in->spec().height == height && in->spec().nchannels <= 4 &&
+      in->read_image(0, 0, 0, in->spec().nchannels, OIIO::TypeDesc::UINT8, pixels.data());
+  std::string e = in ? in->geterror() : OIIO::geterror();
+  while (!e.empty() && std::isspace(static_cast<unsigned char>(e.back()))) e.pop_back();
+  if (in) in->close();
+  unlink(file.c_str());
+  if (read) return "";
+  return broken +
+         (e.empty() ? "no picture of " + std::to_string(width) + " x " + std::to_string(height) +
+                          " pixels"
+                    : e) +
+         instead;
 }
 
 extern "C" OSAO_OIIO_API void osao_oiio_encode(const std::string& path,
@@ -92,4 +150,6 @@ extern "C" OSAO_OIIO_API void osao_oiio_encode(const std::string& path,
     throw std::runtime_error(e);
   }
   if (!out->close()) throw std::runtime_error(oiio_error());
+  if (encoded.empty())  // a writer that says nothing of its failure
+    throw std::runtime_error("cannot encode '" + path + "': OpenImageIO's writer wrote nothing");
 }

@@ -10,8 +10,10 @@
 
 #define OSAO_OIIO_API __attribute__((visibility("default")))
 
-// True if OpenImageIO can write files with this name's extension.
-using OsaoOiioCanWrite = bool (*)(const char* path);
+// Why OpenImageIO cannot write files with this name's extension: "no image format" without a
+// writer, the reason where a picture of the frames' size does not encode or read back whole; ""
+// if it can.
+using OsaoOiioWriteProblem = std::string (*)(const std::string& path, int width, int height);
 // `image` encoded as `path`'s format into `encoded` (cleared by the caller); throws
 // std::runtime_error naming the file.
 using OsaoOiioEncode = void (*)(const std::string& path, const osao::FrameImage& image,

@@ -545,7 +545,8 @@ std::string output_name(const std::string& pattern, long long step, const std::s
   return name;
 }
 
-FILE* open_log_file(const std::string& log, const std::string& pattern, const std::string& movie) {
+FILE* open_log_file(const std::string& log, const std::string& pattern, const std::string& movie,
+                    const std::vector<std::string>& inputs) {
   namespace fs = std::filesystem;
   if (log == "none") return nullptr;
   if (log == "screen" || log == "/dev/stdout") return stdout;  // links, but the user's choice
@@ -562,15 +563,20 @@ FILE* open_log_file(const std::string& log, const std::string& pattern, const st
   const fs::path mine = fs::weakly_canonical(log, ec);
   struct stat log_st {};
   const bool log_exists = ::stat(log.c_str(), &log_st) == 0;
-  for (const fs::path& file : own) {
+  own.insert(own.begin(), inputs.begin(), inputs.end());  // inputs first: `k` says which
+  for (size_t k = 0; k < own.size(); ++k) {
+    const fs::path& file = own[k];
     struct stat st {};
     std::error_code ec2;
     const bool same_path = !ec && mine == fs::weakly_canonical(file, ec2) && !ec2;
     const bool same_file = log_exists && ::stat(file.c_str(), &st) == 0 &&
                            st.st_dev == log_st.st_dev && st.st_ino == log_st.st_ino;
     if (same_path || same_file)
-      throw std::runtime_error("the log '" + log + "' is the stream's own " +
-                               file.filename().string() + "; give the log another name");
+      throw std::runtime_error("the log '" + log + "' is " +
+                               (k < inputs.size()
+                                    ? "the input file '" + inputs[k] + "', which it would append to"
+                                    : "the stream's own " + file.filename().string()) +
+                               "; give the log another name");
   }
   if (!pattern.empty() && names_a_stream_file(log, pattern))  // a frame, the lock
     throw std::runtime_error("the log '" + log +

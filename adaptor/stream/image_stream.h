@@ -171,9 +171,11 @@ bool names_a_stream_file(const std::string& path, const std::string& pattern);
 
 // The deck's `log`: null for none, stdout for screen (and /dev/stdout), stderr for /dev/stderr,
 // else the file opened for appending (the caller closes it): a regular file, a terminal or
-// /dev/null, never a symbolic link, a FIFO or one of the stream's own files (`pattern`'s,
-// `movie`'s), each refused with std::runtime_error saying why.
-FILE* open_log_file(const std::string& log, const std::string& pattern, const std::string& movie);
+// /dev/null, never a symbolic link, a FIFO, one of the stream's own files (`pattern`'s,
+// `movie`'s) or one of `inputs` (osao-render's particle files, topology and deck), each refused
+// with std::runtime_error saying why.
+FILE* open_log_file(const std::string& log, const std::string& pattern, const std::string& movie,
+                    const std::vector<std::string>& inputs = {});
 
 // One picture to a file, atomically, outside any stream (tests, benchmarks); returns its size.
 size_t write_image(const std::string& path, const FrameImage& image,

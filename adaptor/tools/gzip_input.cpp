@@ -15,7 +15,7 @@ namespace osao {
 namespace {
 
 constexpr size_t kBuffer = size_t(1) << 18;  // 256 KiB handed over, or read compressed, at a time
-constexpr size_t kHeadBytes = 8192, kHeadLeast = 96;  // every format is told within them
+constexpr size_t kHeadBytes = size_t(1) << 16;  // every format is told within them
 
 bool gzip_magic(const unsigned char* p) {
   return p[0] == 0x1f && p[1] == 0x8b;
@@ -54,20 +54,18 @@ bool GzipBuf::open_descriptor(int fd) {
   return true;
 }
 
-std::string_view GzipBuf::head(size_t lines) {
+std::string_view GzipBuf::head_more() {
   if (fd_ < 0) return {};
   if (buffer_.empty()) buffer_.resize(kBuffer);
   if (gptr() != nullptr && gptr() != buffer_.data())  // read from already: what is left of it
     return std::string_view(gptr(), size_t(egptr() - gptr()));
   char* b = buffer_.data();
   size_t have = egptr() ? size_t(egptr() - b) : 0;
-  while (!head_whole_ && have < kHeadBytes &&
-         (have < kHeadLeast || size_t(std::count(b, b + have, '\n')) < lines)) {
+  if (!head_whole_) {
     const size_t n = produce(b + have, buffer_.size() - have);
-    if (n == 0) head_whole_ = true;
     have += n;
+    head_whole_ = n == 0 || have >= kHeadBytes;
   }
-  if (have >= kHeadBytes) head_whole_ = true;
   setg(b, b, b + have);
   return std::string_view(b, have);
 }
@@ -84,12 +82,12 @@ GzipBuf::int_type GzipBuf::underflow() {
 
 // What has arrived, up to `room` bytes: from a pipe as soon as any has, where zlib's gzread
 // waited until the whole request was met or the writer closed the pipe. Waiting on a pipe is
-// polled, so that the stop flag (a Ctrl-C) ends it, as the input's end.
+// polled, so that the stop flag (a Ctrl-C) ends it (stopped_). A regular file is read on: its
+// reads do not wait, and the frame being read is finished.
 size_t GzipBuf::read_some(char* to, size_t room) {
   for (;;) {
-    const bool stop = stop_ && stop_->load() != 0;
-    if (stop) return 0;
     if (waits_) {
+      if (stop_ && stop_->load() != 0) return stopped_ = true, 0;
       pollfd p{fd_, POLLIN, 0};
       const int r = poll(&p, 1, 200);
       if (r == 0 || (r < 0 && errno == EINTR)) continue;
@@ -152,8 +150,7 @@ size_t GzipBuf::produce(char* to, size_t room) {
     }
     if (z_.avail_in == 0 && !fill_raw()) {
       // A .gz cut short: as much an error as a corrupt one (unless a stop ended the wait).
-      const bool stopped = stop_ && stop_->load() != 0;
-      if (error_.empty() && !stopped) error_ = "not a whole gzip file (unexpected end of file)";
+      if (error_.empty() && !stopped_) error_ = "not a whole gzip file (unexpected end of file)";
       return 0;
     }
     z_.next_out = reinterpret_cast<Bytef*>(to);

@@ -24,14 +24,16 @@ class GzipBuf : public std::streambuf {
   GzipBuf& operator=(const GzipBuf&) = delete;
   bool open(const std::string& path);  // false with errno set
   bool open_stdin();                   // standard input, a pipe perhaps
-  // The first bytes, read but not taken: at least `lines` lines and 96 bytes, or 8 KiB, or all
-  // there is. What a format is told by, without reading the file twice (standard input cannot
-  // be); from a pipe, no more than that is waited for.
-  std::string_view head(size_t lines);
-  bool head_is_whole() const { return head_whole_; }   // a longer head() would give no more
+  // The first bytes, read but not taken, with what has come since the last call (waiting for
+  // some where none has), up to 64 KiB: what a format is told by, without reading the file
+  // twice (standard input cannot be), and from a pipe without waiting for more than it needs.
+  std::string_view head_more();
+  bool head_is_whole() const { return head_whole_; }  // the end, or 64 KiB: no more to come
+  // The stop flag ended the wait for a pipe: what was read last is a frame cut short.
+  bool stopped() const { return stopped_; }
   const std::string& error() const { return error_; }  // empty unless reading or inflating failed
-  // While a pipe is waited for, a non-zero `*flag` (a signal handler's) ends the input there, as
-  // its end; for the process.
+  // While a pipe is waited for, a non-zero `*flag` (a signal handler's) ends the input there
+  // (stopped()); for the process.
   static void stop_waiting_when(const std::atomic<int>* flag) { stop_ = flag; }
 
  protected:
@@ -46,7 +48,7 @@ class GzipBuf : public std::streambuf {
   int fd_ = -1;
   bool waits_ = false;  // a pipe, FIFO or terminal: polled, so that a signal can end the wait
   bool decided_ = false, gzip_ = false, stream_end_ = false, raw_end_ = false;
-  bool head_whole_ = false;
+  bool head_whole_ = false, stopped_ = false;
   z_stream z_{};
   bool z_open_ = false;
   std::vector<char> raw_;     // gzip's input: compressed bytes
@@ -61,8 +63,9 @@ class GzipInput : public std::istream {
   GzipInput() : std::istream(&buf_) {}
   bool open(const std::string& path) { return buf_.open(path); }
   bool open_stdin() { return buf_.open_stdin(); }
-  std::string_view head(size_t lines) { return buf_.head(lines); }
+  std::string_view head_more() { return buf_.head_more(); }
   bool head_is_whole() const { return buf_.head_is_whole(); }
+  bool stopped() const { return buf_.stopped(); }
   const std::string& error() const { return buf_.error(); }
 
  private:

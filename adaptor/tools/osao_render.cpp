@@ -322,13 +322,14 @@ bool named_by_text(osao::ParticleFormat format) {
 class Replay {
  public:
   Replay(const osao::Settings& settings, const osao::ParticleFrame* topology,
-         const std::string& topology_path, bool layers)
+         const std::string& topology_path, bool layers, std::vector<std::string> inputs)
       : layers_(layers),
         settings_(settings),
         pipeline_(settings),
         cameras_(osao::frame_views(settings)),
         topology_(topology),
-        topology_path_(topology_path) {
+        topology_path_(topology_path),
+        inputs_(std::move(inputs)) {
     const auto& context = pipeline_.renderer().context();
     std::fprintf(stderr, "osao-render: OpenGL renderer %s (%s)\n", context.renderer().c_str(),
                  context.platform().c_str());
@@ -366,7 +367,7 @@ class Replay {
     if (!stream_) {
       // `log`: the progress lines and the summary on stdout (screen), in a file, or none; a
       // file that cannot be the log is refused before the stream opens.
-      FILE* log = osao::open_log_file(settings_.log, pattern, settings_.movie);
+      FILE* log = osao::open_log_file(settings_.log, pattern, settings_.movie, inputs_);
       log_.reset(log != stdout && log != stderr ? log : nullptr);
       log_to_ = log;
       stream_ = std::make_unique<osao::ImageStream>(osao::stream_settings(settings_), pattern);
@@ -580,6 +581,7 @@ class Replay {
   size_t movie_view_ = 0;
   const osao::ParticleFrame* topology_;
   const std::string topology_path_;
+  const std::vector<std::string> inputs_;             // the files read: never the log
   std::unordered_map<int64_t, int32_t> index_of_id_;  // bonds_by_topology's, reused
   std::vector<std::string> xyz_names_;                // XYZ's names so far, in type order
   bool no_ids_said_ = false;
@@ -615,8 +617,14 @@ int main(int argc, char** argv) {
     // The user's settings: `deck FILE`'s lines, then the command line's (which override them),
     // after ours (elements, a 2-D run's view).
     std::vector<osao::Token> user;
+    // What is read, which the log must not be (it would append to them).
+    std::vector<std::string> inputs;
+    for (const std::string& f : files)
+      if (f != "-") inputs.push_back(f);
+    if (!topology_path.empty()) inputs.push_back(topology_path);
     if (!tokens.empty() && tokens[0] == "deck") {
       if (tokens.size() < 2) throw osao::SettingsError("keyword 'deck' needs a file: deck FILE");
+      inputs.push_back(tokens[1]);
       user = osao::read_deck_settings(tokens[1].c_str(), nullptr);
       tokens.erase(tokens.begin(), tokens.begin() + 2);
     }
@@ -669,7 +677,7 @@ int main(int argc, char** argv) {
     // Each picture is written before the next is drawn: one in flight.
     const std::string too_much = osao::memory_problem(settings, 1, -1);
     if (!too_much.empty()) throw osao::SettingsError(too_much);
-    Replay replay(settings, top, topology_path, layers);
+    Replay replay(settings, top, topology_path, layers, inputs);
     catch_interrupts();
     try {
       for (size_t k = 0; k < files.size() && !interrupted.load(); ++k)

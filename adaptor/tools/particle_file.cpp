@@ -101,7 +101,15 @@ std::string other_file_kind(std::string_view head, const std::string& path) {
 
 }  // namespace
 
-ParticleFormat detect_particle_format(std::string_view head, const std::string& path) {
+namespace {
+
+// The format of a head of the file. `whole`: the head is all there is to go by (the file, or
+// as much of its beginning as is read for this); else a head that cannot tell the format yet
+// (a binary header, a line, a data file's header still coming down a pipe) throws Undecided,
+// and the caller reads more.
+struct Undecided {};
+
+ParticleFormat detect_in_head(std::string_view head, const std::string& path, bool whole) {
   // xtc, trr and dcd by their magic numbers first (md_files.h): an old LAMMPS binary dump has
   // none, and its header's plausibility test would take some of them.
   ParticleFormat binary;
@@ -109,9 +117,12 @@ ParticleFormat detect_particle_format(std::string_view head, const std::string& 
                            std::min<size_t>(head.size(), 96), binary))
     return binary;
   if (is_lammps_binary_dump(head)) return ParticleFormat::lammps_binary_dump;
+  // A binary header still coming (text has no NUL byte); its magic number needs more.
+  if (!whole && head.size() < 96 && head.find('\0') != std::string_view::npos) throw Undecided{};
   if (const std::string other = other_file_kind(head, path); !other.empty())
     throw ParseError(path + ": " + other);
-  HeadLines lines(head);
+  // Whole lines only, while more may come: a line cut short could read as another.
+  HeadLines lines(whole ? head : head.substr(0, head.rfind('\n') + 1));
   std::string_view line;
   bool blank_title = false;  // a data file's title line may be empty: LAMMPS skips it unread
   // "N atoms", also with a comment after it ("3000 atoms # water"), as read_data takes it.
@@ -139,13 +150,15 @@ ParticleFormat detect_particle_format(std::string_view head, const std::string& 
     // A LAMMPS data file: a title line, then its header ("N atoms" among the first lines).
     const int64_t title = lines.number();
     const std::string_view first_word = tok[0];
-    while (lines.number() < title + 40 && lines.next(line)) {
+    bool more = true;
+    while (lines.number() < title + 40 && (more = lines.next(line))) {
       std::vector<std::string_view> header;
       split(trim(line), header);
       if (atom_count(header)) return ParticleFormat::lammps_data;
       if (lines.number() == title + 1 && header.size() == 1 && is_integer_line(header[0]))
         return ParticleFormat::gro;  // a title, then the atom count
     }
+    if (!more && !whole) throw Undecided{};  // a data file's header may be on its way
     if (is_pdb_record(first_word)) return ParticleFormat::pdb;
     throw ParseError(path + ":" + std::to_string(title) +
                      ": expected 'ITEM: TIMESTEP' (LAMMPS dump), an atom count (XYZ), a LAMMPS "
@@ -153,31 +166,32 @@ ParticleFormat detect_particle_format(std::string_view head, const std::string& 
                      "a PDB record, a LAMMPS binary dump, or an .xtc, .trr or .dcd file, got " +
                      quoted(s));
   }
+  if (!whole) throw Undecided{};
   // What was read is all there is to go by: a file of blank lines is not said to be empty.
   if (head.empty()) throw ParseError(path + ":1: no frames (the file is empty)");
   throw ParseError(path + ":" + std::to_string(lines.number()) + ": no frames: only blank lines (" +
                    std::to_string(lines.number()) + " read), no particle data");
 }
 
-namespace {
-
-// The format of what `in` begins with: told by its first two lines where they tell it (a pipe's
-// first frame is drawn when it has come, not when 8 KiB have), else by up to 64 (a data file's
-// header).
+// The format of what `in` begins with, told as soon as what has come tells it: from a pipe the
+// first frame is drawn when it has come (a frame of 22 bytes, a binary one without a line
+// break), not when kilobytes more have.
 ParticleFormat detect_in(GzipInput& in, const std::string& path) {
-  for (size_t lines : {2, 64}) {
-    const std::string_view head = in.head(lines);
+  for (;;) {
+    const std::string_view head = in.head_more();
     if (head.empty() && !in.error().empty()) throw ParseError(path + ": " + in.error());
     try {
-      return detect_particle_format(head, path);
-    } catch (const ParseError&) {
-      if (lines == 64 || in.head_is_whole()) throw;
+      return detect_in_head(head, path, in.head_is_whole());
+    } catch (const Undecided&) {
     }
   }
-  return ParticleFormat::xyz;  // not reached
 }
 
 }  // namespace
+
+ParticleFormat detect_particle_format(std::string_view head, const std::string& path) {
+  return detect_in_head(head, path, true);
+}
 
 ParticleFormat detect_particle_format(const std::string& path) {
   GzipInput in;
@@ -297,6 +311,9 @@ bool ParticleFileReader::next(ParticleFrame& frame) {
                        ? binary_->next(frame, frame_index_)
                    : format_ == ParticleFormat::xyz ? next_xyz(frame)
                                                     : next_data(frame);
+  // The stop flag ended a pipe's input: what was read is a frame cut short (a PDB model ends at
+  // the file's end), not drawn.
+  if (in_.stopped()) return false;
   if (!got && frame_index_ == 0 && source_) throw ParseError(path_ + ": no frames in the file");
   if (!got && frame_index_ == 0) fail("no frames in the file");
   if (got) ++frame_index_;

@@ -107,16 +107,18 @@ def caller_schedule(who, settings, instead):
 
 
 def label_values(who, values, *args):
-    """What `values(*args)` gives for the labels' {v_NAME}, or None without it. A callable that
-    raises must not end the run it watches: a FrameWarning names the error and the labels show
-    what they showed (the values set last, or '?')."""
+    """What `values(*args)` gives for the labels' {v_NAME}, checked ({NAME: float}), or None
+    without it. A callable that raises, or returns what is no such mapping (an OpenMM Quantity
+    without value_in_unit), must not end the run it watches: a FrameWarning names the error and
+    the labels show what they showed (the values set last, or '?')."""
     if values is None:
         return None
+    from . import _values  # the Context's own check of a mapping
     try:
-        return values(*args)
+        return dict(_values(values(*args)))
     except Exception as e:  # the host's code: said, and the run goes on
-        warnings.warn(f"{who}: values(...) raised {type(e).__name__}: {e}; the labels keep "
-                      "the values set before", FrameWarning, stacklevel=3)
+        warnings.warn(f"{who}: values(...): {type(e).__name__}: {e}; the labels keep the values "
+                      "set before", FrameWarning, stacklevel=3)
         return None
 
 
@@ -125,3 +127,17 @@ def check_values(who, values):
     if values is not None and not callable(values):
         raise ArgumentError(f"{who}: values must be a callable returning {{NAME: number}} for "
                             f"the labels' {{v_NAME}}, not {type(values).__name__}")
+
+
+def execute(who, context, *args, values=None, **kwargs):
+    """context.execute(*args, values=values, **kwargs), where a value osao refuses (a name
+    written with v_, for a label's {v_NAME}) gives a FrameWarning and the frame is drawn
+    without the values: a bridge must not end the run it watches over a label."""
+    try:
+        return context.execute(*args, values=values, **kwargs)
+    except ArgumentError as e:
+        if not values or "osao_set_value" not in str(e):
+            raise
+        warnings.warn(f"{who}: values(...): {e}; the labels keep the values set before",
+                      FrameWarning, stacklevel=3)
+        return context.execute(*args, **kwargs)

@@ -15,8 +15,8 @@ orthorhombic lattice is); otherwise the picture is framed by the atoms.
 import warnings
 
 from . import Context
-from ._bridge import (caller_schedule, cell_box, check_values, label_values, left_out_warning,
-                      types_by_element, with_elements)
+from ._bridge import (caller_schedule, cell_box, check_values, execute, label_values,
+                      left_out_warning, types_by_element, with_elements)
 
 
 class Observer:
@@ -84,9 +84,9 @@ class Observer:
         self.calls += 1
         box = cell_box(atoms.cell.array, [bool(p) for p in atoms.pbc])
         n = len(atoms) if self._rank == 0 else 0
-        return self.context.execute(step, time, atoms.positions[:n], types=self._types[:n],
-                                    mask=None if self._mask is None else self._mask[:n], box=box,
-                                    values=label_values("osao.ase", self.values, atoms))
+        return execute("osao.ase", self.context, step, time, atoms.positions[:n],
+                       types=self._types[:n], mask=None if self._mask is None else self._mask[:n],
+                       box=box, values=label_values("osao.ase", self.values, atoms))
 
     def close(self):
         if self.context is not None:

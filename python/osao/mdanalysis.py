@@ -14,8 +14,8 @@ carry step 0 on every frame); the time is the frame's, in ps.
 import numpy as np
 
 from . import ArgumentError, Context
-from ._bridge import (caller_schedule, cell_box, check_values, label_values, left_out_warning,
-                      types_by_element, with_elements)
+from ._bridge import (caller_schedule, cell_box, check_values, execute, label_values,
+                      left_out_warning, types_by_element, with_elements)
 
 
 def _element_guesser():
@@ -78,7 +78,7 @@ def render(universe, select=None, start=None, stop=None, step=None, deck=None, c
         for ts in universe.trajectory[start:stop:step]:
             positions = ts.positions if whole else atoms.positions
             box = None if ts.dimensions is None else cell_box(ts.triclinic_dimensions)
-            if ctx.execute(ts.frame, float(ts.time), positions, types=types, mask=mask, box=box,
-                           values=label_values("osao.mdanalysis", values, ts)):
+            if execute("osao.mdanalysis", ctx, ts.frame, float(ts.time), positions, types=types,
+                       mask=mask, box=box, values=label_values("osao.mdanalysis", values, ts)):
                 frames += 1
     return frames

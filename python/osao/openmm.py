@@ -18,8 +18,8 @@ forces say so); otherwise the picture is framed by the particles.
 """
 
 from . import ArgumentError, Context, element_symbols
-from ._bridge import (caller_schedule, cell_box, check_values, label_values, left_out_warning,
-                      types_by_element, with_elements)
+from ._bridge import (caller_schedule, cell_box, check_values, execute, label_values,
+                      left_out_warning, types_by_element, with_elements)
 
 
 class Reporter:
@@ -65,9 +65,9 @@ class Reporter:
             vectors = state.getPeriodicBoxVectors(asNumpy=True).value_in_unit(unit.angstrom)
             box = cell_box(vectors)
         time = state.getTime().value_in_unit(unit.picosecond)
-        self.context.execute(simulation.currentStep, time, positions, types=self._types,
-                             mask=self._mask, box=box,
-                             values=label_values("osao.openmm", self.values, simulation, state))
+        execute("osao.openmm", self.context, simulation.currentStep, time, positions,
+                types=self._types, mask=self._mask, box=box,
+                values=label_values("osao.openmm", self.values, simulation, state))
 
     def _type_atoms(self, topology, system):
         atoms = list(topology.atoms())

@@ -449,9 +449,19 @@ def test_bridges_hand_their_values_to_the_labels(tmp_path):
     dyn = VelocityVerlet(atoms, timestep=1.0)  # the first observer stays attached to the first
     with osao.ase.attach(dyn, interval=1, values=lambda a: 1 / 0, label="{v_n}",
                          output=str(tmp_path / "bad.*.png"), size=(32, 32)):
-        with pytest.warns(osao.FrameWarning, match="values.*raised ZeroDivisionError"):
+        with pytest.warns(osao.FrameWarning, match=r"values\(\.\.\.\): ZeroDivisionError"):
             dyn.run(1)
     assert len(stream(tmp_path, "bad.jsonl")) == 2
+    # So does one that returns what osao refuses: a number that is none, a name written with
+    # v_ (the label's {v_n} is set as "n"): each frame is drawn, the labels keep their values.
+    for bad, message in (({"n": "hot"}, r"values\['n'\] must be a real number"),
+                         ({"v_n": 1.0}, "give the name without v_, 'n'")):
+        dyn = VelocityVerlet(atoms, timestep=1.0)
+        with osao.ase.attach(dyn, interval=1, values=lambda a, bad=bad: bad, label="{v_n}",
+                             output=str(tmp_path / "refused.*.png"), size=(32, 32)):
+            with pytest.warns(osao.FrameWarning, match=message):
+                dyn.run(1)
+        assert stream(tmp_path, "refused.jsonl")[-1]["step"] == 1
     with pytest.raises(osao.ArgumentError, match="values must be a callable"):
         osao.ase.attach(dyn, values={"n": 1}, output=str(tmp_path / "x.*.png"))
 
