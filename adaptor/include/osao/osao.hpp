@@ -461,13 +461,15 @@ class Context {
   void reset() noexcept {
     osao_context* owned = std::exchange(ctx_, nullptr);
     if (owned && osao_finalize(owned) == OSAO_ERROR_ARGUMENT) {
-      osao_set_error_callback(owned, nullptr, nullptr);
-      osao_set_log_callback(owned, nullptr, nullptr);
       if (home_ == std::thread::id() || home_ == std::this_thread::get_id()) {
+        // Refused from a handler (or a fork's child): not touched again, the handlers left.
         handler_.release();
         log_.release();
         return;
       }
+      // From another thread osao refuses before anything else: the context is there.
+      osao_set_error_callback(owned, nullptr, nullptr);
+      osao_set_log_callback(owned, nullptr, nullptr);
     }
     handler_.reset();
     log_.reset();
