@@ -16,15 +16,15 @@
  *
  * Every call returns a status. osao_execute and the osao_set_ calls given a NULL context (that
  * of a failed osao_initialize) return OSAO_ERROR_ARGUMENT, and osao_last_error(NULL) says so
- * with the failure's reason; osao_flush and osao_finalize of NULL do nothing. Pointers in osao_particles are read during osao_execute only and
- * never kept. A context is used from the thread that initialized it (its OpenGL context stays
- * current there; osao_finalize from another thread returns OSAO_ERROR_ARGUMENT and frees
- * nothing); contexts in different threads are independent. The error and log callbacks must
- * not call osao_execute, osao_flush or osao_finalize on their own context, and a child of fork()
- * must not use the parent's context (its threads and GL context stay in the parent): such calls
- * are refused with OSAO_ERROR_ARGUMENT, nothing done. With the deck's default `on_error
- * warn`, a frame that fails is reported, skipped and execute returns OSAO_OK: the simulation
- * goes on. */
+ * with the failure's reason; osao_flush and osao_finalize of NULL do nothing. Pointers in
+ * osao_particles are read during osao_execute only and never kept. A context is used from the
+ * thread that initialized it (its OpenGL context stays current there; osao_finalize from another
+ * thread returns OSAO_ERROR_ARGUMENT and frees nothing); contexts in different threads are
+ * independent. The error and log callbacks must not call osao_execute, osao_flush or osao_finalize
+ * on their own context, and a child of fork() must not use the parent's context (its threads and GL
+ * context stay in the parent): such calls are refused with OSAO_ERROR_ARGUMENT, nothing done. With
+ * the deck's default `on_error warn`, a frame that fails is reported, skipped and execute returns
+ * OSAO_OK: the simulation goes on. */
 #ifndef OSAO_H
 #define OSAO_H
 
