@@ -114,7 +114,8 @@ const char* const kUsage =
     "    movie FILE fps N [view NAME]   also encode the frames with ffmpeg (output none: only)\n"
     "    color_by COLUMN MAP MIN MAX     colour by a dump column (c_pe, vx, ...): viridis,\n"
     "                          plasma, coolwarm or grey from MIN to MAX\n"
-    "    compression N         PNG deflate level, 0 (fastest) to 12 (smallest) (default 1)\n";
+    "    compression N         PNG deflate level, 0 (fastest) to 12 (smallest) (default 1)\n"
+    "    log screen|none|FILE  where each frame's line and the summary go (default screen)\n";
 
 // A file that can be read once only: standard input ("-") or a named pipe (`mkfifo`, the shell's
 // `<(...)`), which is told by its first bytes as it is read, never opened twice.
