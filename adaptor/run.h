@@ -8,6 +8,7 @@
 
 #include <cstdio>
 #include <memory>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -89,9 +90,7 @@ class Run {
   // The labels' {v_NAME} names, space-separated, and their values for the next frames.
   const std::string& label_values() const { return label_values_; }
   // Whether a label says {v_NAME}.
-  bool uses_value(const std::string& name) const {
-    return !name.empty() && (" " + label_values_ + " ").find(" " + name + " ") != std::string::npos;
-  }
+  bool uses_value(const std::string& name) const { return label_names_.count(name) > 0; }
   void set_value(const std::string& name, double value) {
     if (annotations_) annotations_->set_value(name, value);
   }
@@ -122,11 +121,12 @@ class Run {
 
   std::unique_ptr<Ranks> ranks_;
   Settings settings_;
-  std::string pattern_, output_;  // the pattern with `format`; output_: "none" without one
-  std::string notes_;             // Settings::notes, a line each
-  std::string label_values_;      // the labels' {v_NAME} names
-  std::vector<NamedView> views_;  // the cameras of each frame
-  size_t movie_view_ = 0;         // which of views_ the movie shows
+  std::string pattern_, output_;       // the pattern with `format`; output_: "none" without one
+  std::string notes_;                  // Settings::notes, a line each
+  std::set<std::string> label_names_;  // the labels' {v_NAME} names
+  std::string label_values_;           // the same, space-separated (osao_setting_label_values)
+  std::vector<NamedView> views_;       // the cameras of each frame
+  size_t movie_view_ = 0;              // which of views_ the movie shows
   std::unique_ptr<FramePipeline> pipeline_;
   std::unique_ptr<Annotations> annotations_;  // labels, legend, scale bar
   TransparentDepths transparent_depths_;      // a view's, reused

@@ -2,26 +2,20 @@
 // budget, the outputs and the log, the frame pipeline. The frames are in run.cpp.
 #include "run.h"
 
-#include <fcntl.h>
 #include <sched.h>
 #include <sys/resource.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
-#include <cerrno>
 #include <climits>
 #include <cstdlib>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <new>
-#include <set>
 #include <stdexcept>
 #include <thread>
 
 #include "config/deck.h"
 #include "config/memory_budget.h"
-#include "file_kind.h"
 #include "threads.h"
 
 namespace osao {
@@ -190,10 +184,9 @@ void Run::make_pipeline() {
     pipeline_ = std::make_unique<FramePipeline>(settings_, device, renders);
     if (renders) annotations_ = std::make_unique<Annotations>(settings_);  // opens the font
   });
-  std::set<std::string> names;
   for (const LabelSpec& label : settings_.labels)
-    for (const std::string& n : osao::label_values(label.text)) names.insert(n);
-  for (const std::string& n : names) label_values_ += (label_values_.empty() ? "" : " ") + n;
+    for (const std::string& n : osao::label_values(label.text)) label_names_.insert(n);
+  for (const std::string& n : label_names_) label_values_ += (label_values_.empty() ? "" : " ") + n;
   ranks_->settle("context", made.status, made.why);
 }
 

@@ -52,6 +52,7 @@ std::string short_number(double v) {
 }  // namespace
 
 Annotations::Annotations(const Settings& settings) : settings_(settings) {
+  for (const LabelSpec& label : settings.labels) label_names_.push_back(label_values(label.text));
   if (settings.labels.empty() && !settings.legend && settings.scalebar <= 0) return;
   text_ =
       std::make_unique<TextRenderer>(settings.font.empty() ? default_font_file() : settings.font);
@@ -76,9 +77,10 @@ void Annotations::draw(FrameImage& image, long long step, double time, const App
   held_.erase(held_.begin(), held_.lower_bound(step));
   const auto held = held_.find(step);
   const std::map<std::string, double>& values = held != held_.end() ? held->second : values_;
-  for (const LabelSpec& label : settings_.labels) {
+  for (size_t k = 0; k < settings_.labels.size(); ++k) {
+    const LabelSpec& label = settings_.labels[k];
     const std::string text = format_label(label.text, step, time, values);
-    for (const std::string& name : label_values(label.text))
+    for (const std::string& name : label_names_[k])
       if (!values.count(name))
         note("value " + name,
              "the label's {v_" + name +

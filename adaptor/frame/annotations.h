@@ -41,6 +41,7 @@ class Annotations {
   void note(const std::string& kind, const std::string& message);
 
   const Settings& settings_;
+  std::vector<std::set<std::string>> label_names_;  // each label's {v_NAME} names
   std::unique_ptr<TextRenderer> text_;
   std::map<std::string, double> values_;
   std::map<long long, std::map<std::string, double>> held_;  // steps drawn, not yet annotated

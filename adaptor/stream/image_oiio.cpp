@@ -31,7 +31,8 @@ extern "C" OSAO_OIIO_API void osao_oiio_encode(const std::string& path,
 
 extern "C" OSAO_OIIO_API std::string osao_oiio_write_problem(const std::string& path, int width,
                                                              int height) {
-  if (!OIIO::ImageOutput::create(path)) return "no image format";
+  const auto writer = OIIO::ImageOutput::create(path);
+  if (!writer) return "no image format";
   // A writer may exist and still fail on every frame, or write what cannot be read (OpenImageIO
   // 2.4's JPEG 2000 writer leaves an empty or broken file and says nothing): a small picture is
   // encoded and read back now, at set-up, at the frames' size (OpenImageIO 2.4's JPEG 2000
@@ -51,7 +52,7 @@ extern "C" OSAO_OIIO_API std::string osao_oiio_write_problem(const std::string& 
   const std::string instead = "); use .png, .jpg, .tif or .exr";
   if (bytes.empty()) return broken + "an empty file" + instead;
   // Nothing to read it back with where OpenImageIO reads no such format.
-  const std::string format = OIIO::ImageOutput::create(path)->format_name();
+  const std::string format = writer->format_name();
   const std::string readers =
       "," + std::string(OIIO::get_string_attribute("input_format_list")) + ",";
   if (readers.find("," + format + ",") == std::string::npos) return "";
