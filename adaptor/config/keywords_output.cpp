@@ -89,7 +89,8 @@ const KeywordTable& output_keywords() {
       {"format", read_format},
       {"compression", read_compression},
       {"ao_channel", [](Cursor& c, Settings& s) { s.ambient_channel = c.yes_no(); }},
-      {"log", [](Cursor& c, Settings& s) { s.log = c.file_name("screen, none or a file name"); }},
+      {"log",
+       [](Cursor& c, Settings& s) { s.log = c.file_name("screen, host, none or a file name"); }},
   };
   return h;
 }

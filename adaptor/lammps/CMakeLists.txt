@@ -494,6 +494,11 @@ if(OSAO_BUILD_TESTS)
     "fix a all osao 25 @OUT@/frames/melt.*.png size 160 120|fix b all osao 50 @OUT@/frames/side.*.png size 160 120 view 90 0"
     50 "frames/melt.000000025.png|frames/side.000000050.png"
     frames/side.000000050.png MANIFEST=frames/melt.jsonl=3)
+  # `log none` on the fix line: frames, and no line of the fix's (it had been the fix's own
+  # default, meaning "through LAMMPS's log"; that is `log host` now).
+  osao_lammps_stock(melt_log_none melt/in.melt
+    "fix viz all osao 25 @OUT@/frames/melt.*.png size 160 120 log none" 50
+    "frames/melt.000000025.png|frames/melt.000000050.png" frames/melt.000000050.png QUIET=1)
 
   if(EXISTS ${OSAO_LAMMPS_EXAMPLES}/melt/in.melt)
     # melt (or the deck after `expect`) with a bad fix line: LAMMPS must stop there with an

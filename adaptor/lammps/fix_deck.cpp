@@ -153,7 +153,7 @@ FixDeck fix_deck(long long every, const std::string &pattern, bool two_d,
   FixDeck deck;
   // dump image's defaults, so that a picture beside its differs only where osao draws better:
   // its colours by type (cycling through six) and the box.
-  std::string defaults = "log none schedule caller color * red/green/blue/yellow/aqua/cyan box yes";
+  std::string defaults = "log host schedule caller color * red/green/blue/yellow/aqua/cyan box yes";
   // 2-D: from above as dump image, but the box fills the picture (dump image leaves it half).
   if (two_d) defaults += " view 0 0 up 0 1 0 zoom box";
   std::string line;

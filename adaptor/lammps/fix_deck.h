@@ -1,6 +1,6 @@
 /* The fix osao line as osao deck text. No LAMMPS here, so that tests/fuzz can drive it.
  *
- *   every N, output PATTERN, the fix's own defaults (log none; dump image's colours by type and
+ *   every N, output PATTERN, the fix's own defaults (log host; dump image's colours by type and
  *   its box; for 2-D runs view 0 0 up 0 1 0 as dump image, and zoom box), `deck FILE` if given
  *   (osao reads the file in its place),
  *   then the other fix-line arguments, each one deck word

@@ -1,6 +1,6 @@
 /* fix osao: see fix_osao.h. The deck text the fix hands to osao_initialize is
  *
- *   every N, output PATTERN, the fix's own defaults (log none, schedule caller; for 2-D runs
+ *   every N, output PATTERN, the fix's own defaults (log host, schedule caller; for 2-D runs
  *   view 0 0 up 0 1 0 as dump image, and zoom box), `deck FILE` if given (osao reads the file in
  *   its place),
  *   then the other fix-line arguments, joined by spaces (quoted where needed)
@@ -99,7 +99,7 @@ FixOSAO::FixOSAO(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
   }
   // What the fix itself needs of the settings, after the deck file and the fix line.
   pattern = osao_setting_output(context);
-  own_log = std::string(osao_setting_log(context)) == "none";
+  own_log = std::string(osao_setting_log(context)) == "host";
   scalar_name = osao_setting_color_by(context);
   check_settings();
   resolve_scalar(false);
@@ -190,7 +190,7 @@ void FixOSAO::read_type_sizes()
   int covered = 0;
   for (double r : type_size) covered += r > 0;
   sizes_cover_types = covered == atom->ntypes;
-  if (comm->me == 0 && !named.empty() && atom->radius_flag)
+  if (comm->me == 0 && own_log && !named.empty() && atom->radius_flag)
     utils::logmesg(lmp, prefix() + "the sizes the settings give atom type" +
                             (covered > 1 ? "s " : " ") + named +
                             " replace the per-atom radius of this atom style" +

@@ -548,7 +548,7 @@ std::string output_name(const std::string& pattern, long long step, const std::s
 FILE* open_log_file(const std::string& log, const std::string& pattern, const std::string& movie,
                     const std::vector<std::string>& inputs) {
   namespace fs = std::filesystem;
-  if (log == "none") return nullptr;
+  if (log == "none" || log == "host") return nullptr;          // host: its log callback alone
   if (log == "screen" || log == "/dev/stdout") return stdout;  // links, but the user's choice
   if (log == "/dev/stderr") return stderr;
   // The stream's own files: by path, and by inode where both exist (a hard link, a bind mount).

@@ -242,7 +242,7 @@ class Context:
 
     @property
     def log(self):
-        """`log`: "screen", "none" or a file name."""
+        """`log`: "screen", "host", "none" or a file name."""
         return self._c.log()
 
     @property

@@ -10,6 +10,8 @@ cmake_minimum_required(VERSION 3.20)
 #   SAME_STEPS optional: two globs in OUT ('|'): the steps in their file names must be the same
 #              (osao's frames against dump image's, written by the same run)
 #   DATA       optional: files the deck reads ('|'-list, e.g. its read_data file), copied to OUT
+#   QUIET      optional: the fix says nothing (`log none`): no line of log.lammps or of the
+#              screen names osao, warnings aside
 # The fix line goes before the first `run`; everything else of the deck is kept as it is.
 # Lists are separated by '|' (a ';' would split the add_test argument).
 foreach(v LMP DECK OUT FIX RUN FRAMES CHECK)
@@ -42,7 +44,17 @@ if(NOT DEFINED LOG)
   set(LOG log.lammps)
 endif()
 file(READ ${OUT}/${LOG} log)
-if(NOT log MATCHES "fix osao \\([^)]*\\): step [0-9]+: [0-9]+ particles, ")
+if(DEFINED QUIET)
+  foreach(said IN ITEMS log out err)
+    string(REPLACE ";" "," text "${${said}}")    # ';' would split the list of matches
+    string(REGEX MATCHALL "[^\n]*(fix osao \\(|osao: )[^\n]*" lines "${text}")
+    foreach(line IN LISTS lines)
+      if(NOT line MATCHES "^WARNING")
+        message(FATAL_ERROR "the fix said '${line}' (${said}) under `log none`:\n${${said}}")
+      endif()
+    endforeach()
+  endforeach()
+elseif(NOT log MATCHES "fix osao \\([^)]*\\): step [0-9]+: [0-9]+ particles, ")
   message(FATAL_ERROR "log.lammps has no `fix osao (ID): step` lines:\n${log}")
 endif()
 set(paths "")
