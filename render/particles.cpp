@@ -177,7 +177,9 @@ inline bool sphere_of(const ParticleView& p, size_t i, const std::vector<uint32_
     ++n.nonfinite;
     return false;
   }
-  if (!(r > 0 && r <= place.max_radius)) {  // NaN fails too
+  // A type's radius is the deck's, checked there; only a per-particle radius can be a unit or
+  // column mistake (a type's larger than a shrink-wrapped box around a molecule is no mistake).
+  if (!(r > 0 && (r <= place.max_radius || !p.radius))) {  // NaN fails too
     ++n.radius;
     return false;
   }
@@ -260,7 +262,8 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
 }  // namespace
 
 double largest_radius(const Box* box) {
-  // A sphere larger than the whole box is a unit or column mistake; 1e30 keeps floats finite.
+  // A particle's own radius larger than the whole box is a unit or column mistake; 1e30 keeps
+  // floats finite.
   constexpr double kFloatRange = 1e30;
   if (!box || box->empty()) return kFloatRange;
   auto e = box->extent();

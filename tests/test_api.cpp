@@ -157,11 +157,14 @@ TEST(Api, MaskAndScalarColouring) {
   p.mask = none.data(), p.mask_stride = 1;
   ASSERT_EQ(osao_execute(c, 2, 0, &p, &atoms.box), OSAO_OK);
   osao_finalize(c);
-  auto coloured = pixels(d / "f.000000001.png"), masked = pixels(d / "f.000000002.png");
+  auto coloured = pixels(d / "f.000000001.png");
+  const osao::test::Picture masked = osao::test::read_picture(d / "f.000000002.png");
   ASSERT_FALSE(coloured.empty());
-  int lit = 0;
-  for (size_t i = 0; i < masked.size(); i += 4) lit += masked[i] || masked[i + 1] || masked[i + 2];
-  EXPECT_EQ(lit, 0);  // every particle masked out: background only
+  ASSERT_FALSE(masked.data.empty());
+  size_t lit = 0;  // the colour channels: the default background is black
+  for (size_t i = 0; i < masked.data.size(); ++i)
+    lit += masked.data[i] != 0 && int(i % size_t(masked.channels)) < 3;
+  EXPECT_EQ(lit, 0u);  // every particle masked out: background only
   EXPECT_FALSE(fs::exists(d / "f.000000000.png"));
 }
 

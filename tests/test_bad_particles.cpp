@@ -176,8 +176,53 @@ TEST(BadParticles, NoParticlesGiveAnEmptyFrameNotAnError) {
   for (const char* f : {"f.000000000.png", "f.000000001.png", "f.000000002.png"}) {
     auto px = pixels(d / f);
     ASSERT_FALSE(px.empty()) << f;
-    for (size_t i = 0; i < px.size(); i += 4) ASSERT_EQ(px[i] + px[i + 1] + px[i + 2], 0) << f;
+    for (size_t i = 0; i < px.size(); ++i) ASSERT_EQ(px[i], 0) << f << " byte " << i;
   }
+}
+
+}  // namespace
+
+namespace {
+
+// A molecule in vacuum in a box shrink-wrapped around its centres (LAMMPS's `boundary s s s`):
+// the box is smaller than the atoms. Their types' radii (the deck's) are drawn, and framed; a
+// per-particle radius larger than the box is still a unit or column mistake, skipped.
+TEST(BadParticles, ATypesRadiusLargerThanAShrinkWrappedBoxIsDrawn) {
+  fs::path d = osao::test::fresh_dir("bad_shrink_wrapped");
+  Said said;
+  osao_context* c = nullptr;
+  const std::string deck =
+      "size 96 64 log none every 1 radius * 1.55\noutput " + (d / "f.*.png").string() + "\n";
+  ASSERT_EQ(osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c), OSAO_OK)
+      << osao_last_error(nullptr);
+  osao_set_error_callback(c, collect, &said);
+  std::vector<double> xyz = {0, 0, 0, 1.1, 0, 0};  // N2: 1.1 apart, each of radius 1.55
+  std::vector<int32_t> type = {1, 1};
+  osao_box box{{0, 0, 0}, {1.1, 1e-4, 1e-4}, {0, 0, 0}};
+  osao_particles p = osao::test::particles_of(xyz, type);
+  EXPECT_EQ(osao_execute(c, 0, 0, &p, &box), OSAO_OK);
+  std::vector<double> radius = {1.55, 1.55};
+  p.radius = radius.data(), p.radius_stride = 8;
+  EXPECT_EQ(osao_execute(c, 1, 0, &p, &box), OSAO_OK);
+  osao_finalize(c);
+  ASSERT_EQ(said.messages.size(), 1u);
+  EXPECT_NE(said.messages[0].find("step 1: skipped 2 particles: 2 with a radius"),
+            std::string::npos)
+      << said.messages[0];
+  auto lines = manifest_lines(d);
+  ASSERT_EQ(lines.size(), 2u);
+  EXPECT_NE(lines[0].find("\"particles\":2,"), std::string::npos) << lines[0];
+  // Drawn whole, framed with its atoms (the box alone framed a close-up of one atom's side).
+  auto px = pixels(d / "f.000000000.png");
+  ASSERT_EQ(px.size(), 96u * 64 * 3);
+  size_t lit = 0, lit_at_edge = 0;
+  for (size_t i = 0; i < px.size(); i += 3) {
+    const bool on = px[i] + px[i + 1] + px[i + 2] > 0;
+    const size_t x = i / 3 % 96, y = i / 3 / 96;
+    lit += on, lit_at_edge += on && (x == 0 || y == 0 || x == 95 || y == 63);
+  }
+  EXPECT_GT(lit, 200u) << "the molecule is not drawn";
+  EXPECT_EQ(lit_at_edge, 0u) << "the molecule is cut by the picture's edge";
 }
 
 }  // namespace
