@@ -217,45 +217,52 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
   // The team may be smaller than asked for (OMP_DYNAMIC, a call from inside a parallel region):
   // ranges follow the team that runs.
   int team = 1;
+  RegionFailure failure;  // bins that cannot grow
 #pragma omp parallel num_threads(nthreads)
   {
     const int t = omp_get_thread_num();
 #pragma omp single
-    {
+    failure.run([&] {
       team = omp_get_num_threads();
       if (kSplat)
         plan_layers(
             *splat, p.count, team, [&](size_t i) { return placed_z<T>(p, placement, i); }, scratch);
-    }
-    // A private copy: stores into the grid cannot alias it, so its fields stay in registers.
-    const Splatter splatter = kSplat ? *splat : Splatter();
-    const Placement place = placement;
-    const size_t begin = p.count * t / team, end = p.count * (t + 1) / team;
+    });
     std::optional<ThreadSplat> splatting;
-    if (kSplat) splatting.emplace(splatter, scratch, volume->density.data(), t, team);
-    size_t w = begin, splatted = begin;
-    Bounds b;
-    PackCounts n;
-    for (size_t i = begin; i < end; ++i) {
-      if (p.mask && !p.mask[i * p.mask_stride]) continue;
-      if (p.shape && has_shape<T>(p, i)) continue;
-      double c[4];
-      if (!sphere_of<T>(p, i, color, radius, by_scalar, place, out[w], c, n)) continue;
-      n.transparent += out[w].rgba >> 24 != 255;
-      ++w;
-      b.add(c[0], c[1], c[2], c[3]);
-      // Splatted in blocks, from the spheres as drawn, while they are in the cache.
-      if (kSplat && w - splatted == kBlock)
-        splatting->add(splatter, out.data() + splatted, kBlock), splatted = w;
-    }
-    // data() + w, not &out[w]: without particles there is no element to take the address of.
-    if (kSplat) splatting->add(splatter, out.data() + splatted, w - splatted);
-    bounds[t] = b;
-    left_out[t] = n;
-    kept[t + 1] = w - begin;
+    failure.run([&] {
+      // A private copy: stores into the grid cannot alias it, so its fields stay in registers.
+      const Splatter splatter = kSplat ? *splat : Splatter();
+      const Placement place = placement;
+      const size_t begin = p.count * t / team, end = p.count * (t + 1) / team;
+      if (kSplat) splatting.emplace(splatter, scratch, volume->density.data(), t, team);
+      size_t w = begin, splatted = begin;
+      Bounds b;
+      PackCounts n;
+      for (size_t i = begin; i < end; ++i) {
+        if (p.mask && !p.mask[i * p.mask_stride]) continue;
+        if (p.shape && has_shape<T>(p, i)) continue;
+        double c[4];
+        if (!sphere_of<T>(p, i, color, radius, by_scalar, place, out[w], c, n)) continue;
+        n.transparent += out[w].rgba >> 24 != 255;
+        ++w;
+        b.add(c[0], c[1], c[2], c[3]);
+        // Splatted in blocks, from the spheres as drawn, while they are in the cache.
+        if (kSplat && w - splatted == kBlock)
+          splatting->add(splatter, out.data() + splatted, kBlock), splatted = w;
+      }
+      // data() + w, not &out[w]: without particles there is no element to take the address of.
+      if (kSplat) splatting->add(splatter, out.data() + splatted, w - splatted);
+      bounds[t] = b;
+      left_out[t] = n;
+      kept[t + 1] = w - begin;
+    });
 #pragma omp barrier
-    if (kSplat) splatting->finish(splatter);
+    failure.run([&] {
+      const Splatter splatter = kSplat ? *splat : Splatter();
+      if (kSplat) splatting->finish(splatter);
+    });
   }
+  failure.rethrow();
   return merge_ranges(out, p.count, team, kept, bounds, left_out, counts);
 }
 
@@ -481,9 +488,7 @@ Bounds pack_bonds_of(const ParticleView& p, const BondView& bonds, const Looks& 
   std::vector<std::vector<Bond>> halves(static_cast<size_t>(nthreads));
   std::vector<Bounds> bounds(static_cast<size_t>(nthreads));
   std::vector<size_t> bad(size_t(nthreads), 0);
-  // An exception may not leave a parallel region (std::terminate): each thread's is kept and
-  // the first thrown again after it (a bond count whose halves cannot be allocated).
-  std::vector<std::exception_ptr> failed(static_cast<size_t>(nthreads));
+  RegionFailure failure;  // a bond count whose halves cannot be allocated
 #pragma omp parallel num_threads(nthreads)
   {
     const int t = omp_get_thread_num(), team = omp_get_num_threads();
@@ -498,18 +503,15 @@ Bounds pack_bonds_of(const ParticleView& p, const BondView& bonds, const Looks& 
       if (i < p.count) out.atoms[i] = s;
     }
 #pragma omp barrier
-    std::vector<Bond>& mine = halves[size_t(t)];
-    const size_t begin = bonds.count * t / team, end = bonds.count * (t + 1) / team;
-    try {
+    failure.run([&] {
+      std::vector<Bond>& mine = halves[size_t(t)];
+      const size_t begin = bonds.count * t / team, end = bonds.count * (t + 1) / team;
       mine.reserve(2 * (end - begin));
       for (size_t k = begin; k < end; ++k)
         halves_of<T>(bonds, k, p.count, ends, style, box, mine, bounds[size_t(t)], bad[size_t(t)]);
-    } catch (...) {
-      failed[size_t(t)] = std::current_exception();
-    }
+    });
   }
-  for (const std::exception_ptr& e : failed)
-    if (e) std::rethrow_exception(e);
+  failure.rethrow();
   Bounds all;
   size_t n = 0;
   for (const auto& h : halves) n += h.size();

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "splat_kernel.h"
 #include "threads.h"
@@ -34,22 +35,31 @@ void splat_spheres(const std::vector<Sphere>& spheres, DensityVolume& volume, fl
   std::optional<Splatter> splat;
   splat_bins(&volume, g, nthreads, scratch, splat);
   int team = 1;
+  RegionFailure failure;  // bins that cannot grow
 #pragma omp parallel num_threads(nthreads)
   {
     const int t = omp_get_thread_num();
 #pragma omp single
-    {
+    failure.run([&] {
       team = omp_get_num_threads();
       plan_layers(
           *splat, count, team, [&](size_t i) { return double(spheres[i].z); }, scratch);
-    }
-    const Splatter splatter = *splat;
-    ThreadSplat splatting(splatter, scratch, volume.density.data(), t, team);
-    const size_t begin = count * t / team, end = count * (t + 1) / team;
-    splatting.add(splatter, spheres.data() + begin, end - begin);
+    });
+    // Each part its own copy of the splatter: stores into the grid cannot alias it.
+    std::optional<ThreadSplat> splatting;
+    failure.run([&] {
+      const Splatter splatter = *splat;
+      splatting.emplace(splatter, scratch, volume.density.data(), t, team);
+      const size_t begin = count * t / team, end = count * (t + 1) / team;
+      splatting->add(splatter, spheres.data() + begin, end - begin);
+    });
 #pragma omp barrier
-    splatting.finish(splatter);
+    failure.run([&] {
+      const Splatter splatter = *splat;
+      splatting->finish(splatter);
+    });
   }
+  failure.rethrow();
 }
 
 void splat_ellipsoids(const std::vector<Ellipsoid>& ellipsoids, DensityVolume& volume, float g) {

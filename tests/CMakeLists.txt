@@ -63,6 +63,14 @@ if(TARGET md_argon)
   add_dependencies(adaptor_tests md_argon)  # built with the test executable, as osao-render is
 endif()
 # The C ABI (status values, struct layouts, signatures) pinned, compiled as C against libosao.
+# Frames drawn short of memory return, failed or drawn: none ends the process. Not under
+# AddressSanitizer, whose allocator ends the process on a request it cannot meet.
+if(NOT OSAO_SANITIZE)
+  add_executable(out_of_memory out_of_memory.cpp)
+  target_link_libraries(out_of_memory PRIVATE osao)
+  add_test(NAME out_of_memory COMMAND out_of_memory ${CMAKE_CURRENT_BINARY_DIR}/out_of_memory_frames)
+  set_tests_properties(out_of_memory PROPERTIES LABELS adaptor TIMEOUT 300)
+endif()
 add_executable(abi_test abi_test.c)
 target_link_libraries(abi_test PRIVATE osao::osao)
 set_target_properties(abi_test PROPERTIES C_STANDARD 11 C_STANDARD_REQUIRED ON)

@@ -432,7 +432,8 @@ TEST(Api, BadEnumValuesAndUnallocatableCountsAreArgumentErrors) {
     EXPECT_EQ(osao_execute(c, 1, 0, &p, &atoms.box), OSAO_ERROR_ARGUMENT);
     EXPECT_EQ(std::string(osao_last_error(c)),
               "step 1: cannot allocate memory for 4503599627370496 particles "
-              "(osao_particles.count); is the count right?");
+              "(osao_particles.count); is the count right? If it is, this process is short of "
+              "memory: the frame is dropped");
   }
   p = atoms.view();
   EXPECT_EQ(osao_execute(c, 2, 0, &p, &atoms.box), OSAO_OK) << osao_last_error(c);

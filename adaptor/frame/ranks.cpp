@@ -9,7 +9,13 @@ namespace osao {
 
 std::string unallocatable(size_t count) {
   return "cannot allocate memory for " + std::to_string(count) +
-         " particles (osao_particles.count); is the count right?";
+         " particles (osao_particles.count); is the count right? If it is, this process is short "
+         "of memory: the frame is dropped";
+}
+
+std::string out_of_memory() {
+  return "out of memory while drawing (std::bad_alloc): the frame is dropped and the run goes "
+         "on; fewer particles on this rank, a smaller `size`, fewer `views` or `ao off` need less";
 }
 
 Ranks::Ranks(MPI_Comm comm) {

@@ -83,6 +83,7 @@ class Ranks {
 
 // The message of a particle count that cannot be allocated (the caller's mistake).
 std::string unallocatable(size_t count);
+std::string out_of_memory();  // a std::bad_alloc of drawing: what to do
 
 // Who a stage's exception blames, which decides the status it maps to at the C boundary.
 enum class Blame {
@@ -118,9 +119,9 @@ Attempt attempt(Blame blame, size_t count, Work&& work) {
   } catch (const std::length_error& e) {  // a count that cannot be allocated: the caller's
     a.status = particles ? OSAO_ERROR_ARGUMENT : OSAO_ERROR_GL;
     a.why = particles ? unallocatable(count) : e.what();
-  } catch (const std::bad_alloc& e) {
+  } catch (const std::bad_alloc&) {
     a.status = particles ? OSAO_ERROR_ARGUMENT : OSAO_ERROR_GL;
-    a.why = particles ? unallocatable(count) : e.what();
+    a.why = particles ? unallocatable(count) : out_of_memory();
   } catch (const std::exception& e) {
     a.status = OSAO_ERROR_GL, a.why = e.what();
   }

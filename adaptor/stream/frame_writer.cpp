@@ -1,6 +1,7 @@
 #include "frame_writer.h"
 
 #include <exception>
+#include <iterator>
 #include <utility>
 
 #include "huge_pages.h"
@@ -21,6 +22,9 @@ StepWritten write_step(ImageStream& stream, long long step, const std::vector<Pi
       break;
     } catch (const NameTaken& e) {
       done.error = e.what(), done.counted = false;
+      break;
+    } catch (const std::bad_alloc&) {
+      done.error = "out of memory while writing the picture (std::bad_alloc)";
       break;
     } catch (const std::exception& e) {
       done.error = e.what();
@@ -77,6 +81,8 @@ void FrameWriter::add(const FrameImage& image, const FrameFacts& facts, bool mov
     now_.error = e.what(), now_.blocked = true;
   } catch (const NameTaken& e) {
     now_.error = e.what(), now_.counted = false;
+  } catch (const std::bad_alloc&) {
+    now_.error = "out of memory while writing the picture (std::bad_alloc)";
   } catch (const std::exception& e) {
     now_.error = e.what();
   }
@@ -92,6 +98,7 @@ void FrameWriter::end_step(long long step) {
   }
   std::unique_lock<std::mutex> lock(mutex_);
   changed_.wait(lock, [&] { return in_flight_ < queue_; });
+  done_.reserve(done_.size() + size_t(in_flight_) + 1);  // the worker's push_back cannot fail
   todo_.emplace_back(step, std::move(pictures_));
   pictures_.clear();
   ++in_flight_;
@@ -101,8 +108,10 @@ void FrameWriter::end_step(long long step) {
 std::vector<StepWritten> FrameWriter::collect(int in_flight) {
   std::unique_lock<std::mutex> lock(mutex_);
   changed_.wait(lock, [&] { return in_flight_ <= in_flight; });
-  std::vector<StepWritten> done;
-  done.swap(done_);
+  // Moved out, not swapped: done_ keeps the room end_step made for the steps still in flight.
+  std::vector<StepWritten> done(std::make_move_iterator(done_.begin()),
+                                std::make_move_iterator(done_.end()));
+  done_.clear();
   return done;
 }
 
@@ -115,15 +124,27 @@ void FrameWriter::work() {
     auto [step, pictures] = std::move(todo_.front());
     todo_.pop_front();
     lock.unlock();
-    StepWritten done = write_step(*stream_, step, pictures);
+    // An exception may not leave this thread (std::terminate: the simulation's end). Out of
+    // memory while a failure is noted, the step is said failed in a message too short to allocate.
+    StepWritten done;
+    try {
+      done = write_step(*stream_, step, pictures);
+    } catch (...) {
+      done = StepWritten(), done.step = step, done.error = "out of memory";
+    }
     lock.lock();
     // The copies' buffers, before the next step may be handed over: kept for the next copies,
-    // at most as many as the queue holds at once (what is in flight at its fullest).
+    // at most as many as the queue holds at once (what is in flight at its fullest); one that
+    // cannot be kept is freed.
     const size_t keep = size_t(queue_) * pictures.size();
-    for (Picture& p : pictures)
-      if (spare_.size() < keep) spare_.push_back(std::move(p.image));
+    for (Picture& p : pictures) {
+      try {
+        if (spare_.size() < keep) spare_.push_back(std::move(p.image));
+      } catch (const std::bad_alloc&) {
+      }
+    }
     pictures.clear();
-    done_.push_back(std::move(done));
+    done_.push_back(std::move(done));  // room made by end_step
     --in_flight_;
     changed_.notify_all();
   }

@@ -15,6 +15,8 @@ deck's keywords (docs/deck.md), as keyword arguments or deck text. Bridges: osao
 import atexit
 import itertools
 import os
+import threading
+import warnings
 import weakref
 
 from ._osao import (
@@ -56,10 +58,15 @@ def _word(value):
     text = str(value)
     for bad, why in (('"', "a double quote (deck values cannot hold one)"),
                      ("\n", "a line break"), ("\0", "a NUL byte"),
+                     ("\r", "a carriage return (the deck splits words at it)"),
                      ("${", "'${', which the deck would replace from the environment (build the "
                             "value in Python instead)")):
         if bad in text:
             raise DeckError(f"the setting value {text!r} holds {why}")
+    control = next((c for c in text if (ord(c) < 32 and c != "\t") or c == "\x7f"), None)
+    if control is not None:
+        raise DeckError(f"the setting value {text!r} holds a control character (byte "
+                        f"{ord(control)}), which a deck cannot hold")
     if text == "" or any(c in text for c in ' \t#&'):
         return f'"{text}"'
     return text
@@ -141,12 +148,55 @@ _made = itertools.count()
 
 def _close_all():
     # Frames in flight are written and the manifest closed even when a script ends without
-    # close() (or by an exception).
+    # close() (or by an exception). Every one: an on_log that raises at one's summary (its file
+    # closed by then) leaves the others to close, and is raised after them.
+    failed = []
     for ctx in list(_open.values()):  # a dict's order: the order made
         try:
             ctx.close()
         except Error:  # made in another thread: its GL context cannot be closed from here
             pass
+        except BaseException as e:  # noqa: B036 (KeyboardInterrupt too: the others still close)
+            failed.append(e)
+    _close_orphans()
+    if failed:
+        raise failed[0]
+
+
+# Contexts freed by the garbage collector in another thread than the one that made them (Python
+# collects cycles in whichever thread allocates): their GL context is current in their own
+# thread, which closes them at its next osao call, or at exit. They were left open: the lock, the
+# movie's temporary and the frames in flight left behind, the pattern refused for the process's
+# life.
+_orphans = []  # (thread ident, _Context)
+_orphans_lock = threading.Lock()
+
+
+def _close_orphans():
+    if not _orphans:
+        return
+    me = threading.get_ident()
+    with _orphans_lock:
+        mine = [c for t, c in _orphans if t == me]
+        _orphans[:] = [(t, c) for t, c in _orphans if t != me]
+    for c in mine:
+        try:
+            c.close()
+        except Exception as e:
+            warnings.warn(f"osao: closing a Context the garbage collector freed in another "
+                          f"thread: {e}", RuntimeWarning, stacklevel=2)
+
+
+def _logger(ref):
+    # What the C++ context holds for on_log: not the handler, which may refer back to the
+    # Context (on_log=self.method of the object that holds it), a cycle through the C++ object
+    # that the garbage collector cannot see, so the Context was never closed while the process
+    # lived. The handler stays on the Python side, where the collector sees the cycle.
+    def log(line):
+        ctx = ref()
+        if ctx is not None:
+            ctx._on_log(line)
+    return log
 
 
 def _track(ctx):
@@ -190,12 +240,18 @@ class Context:
             raise ArgumentError(f"on_log must be a callable taking one line (str), not "
                                 f"{type(on_log).__name__}")
         text = None if deck_file else deck_text(deck, **settings)
+        if comm is not None and not hasattr(comm, "py2f"):
+            raise ArgumentError(f"comm must be an mpi4py communicator (MPI.COMM_WORLD) or None, "
+                                f"not {type(comm).__name__}")
         fortran_comm = NO_MPI if comm is None else comm.py2f()
+        _close_orphans()
+        self._thread = threading.get_ident()
         self._c = _Context(None if deck_file is None else os.fsencode(deck_file),
                            None if text is None else text.encode("utf-8", "surrogateescape"),
                            fortran_comm)
         if on_log is not None:
-            self._c.set_log(on_log)
+            self._on_log = on_log
+            self._c.set_log(_logger(weakref.ref(self)))
         _track(self)
 
     def execute(self, step, time, positions, types=None, radii=None, scalar=None, box=None,
@@ -218,15 +274,24 @@ class Context:
             except (TypeError, ValueError):
                 raise ArgumentError("box must be an osao.Box or (lo, hi), each 3 numbers") from None
             box = Box(lo, hi)
-        return self._c.execute(_step(step), float(time), particles, box, _values(values))
+        try:
+            time = float(time)
+        except (TypeError, ValueError):
+            raise ArgumentError(f"time must be a number (the simulation's time, as the labels' "
+                                f"{{time}} shows it), not {time!r}: a unit-bearing time needs its "
+                                f"value, e.g. t.value_in_unit(unit.picosecond)") from None
+        _close_orphans()
+        return self._c.execute(_step(step), time, particles, box, _values(values))
 
     def flush(self):
         """Waits until every frame handed over is written. Collective."""
+        _close_orphans()
         self._c.flush()
 
     def close(self):
         """Writes the frames in flight, closes the stream (and the movie). Collective; a second
         close does nothing."""
+        _close_orphans()
         _open.pop(getattr(self, "_made", None), None)
         self._c.close()
 
@@ -298,8 +363,13 @@ class Context:
 
     def __del__(self):
         c = getattr(self, "_c", None)
-        if c is not None and not c.closed:
-            try:
-                c.close()
-            except Exception:
-                pass
+        if c is None or c.closed:
+            return
+        if threading.get_ident() != getattr(self, "_thread", threading.get_ident()):
+            with _orphans_lock:  # closed by its own thread (_close_orphans)
+                _orphans.append((self._thread, c))
+            return
+        try:
+            c.close()
+        except Exception:
+            pass

@@ -147,8 +147,9 @@ void build_contact_grid(const Sphere* all, size_t count, const Sphere* visible,
   const int threads = thread_budget();
   w.kept.resize(std::max(w.kept.size(), size_t(threads)));
   w.kept_count.assign(w.kept.size(), 0);
+  RegionFailure failure;
 #pragma omp parallel num_threads(threads)
-  {
+  failure.run([&] {
     const int t = omp_get_thread_num(), team = omp_get_num_threads();
     const size_t i0 = total * size_t(t) / size_t(team), i1 = total * size_t(t + 1) / size_t(team);
     std::vector<uint32_t>& mine = w.kept[size_t(t)];
@@ -161,7 +162,8 @@ void build_contact_grid(const Sphere* all, size_t count, const Sphere* visible,
       n += 2 * size_t((c != kOff) & (s.radius > 0) & (w.wanted[c != kOff ? c : 0] != 0));
     }
     w.kept_count[size_t(t)] = n;
-  }
+  });
+  failure.rethrow();
   w.counts.assign(cells, 0);
   for (size_t t = 0; t < w.kept.size(); ++t)
     for (size_t j = 0; j < w.kept_count[t]; j += 2) ++w.counts[w.kept[t][j]];
@@ -286,8 +288,9 @@ void find_contacts(const Sphere* all, size_t count, const Sphere* visible, size_
   // Each thread lists the neighbours of a share of them into a part of its own.
   const int threads = thread_budget();
   if (out.parts.size() < size_t(threads)) out.parts.resize(size_t(threads));
+  RegionFailure failure;  // a part's columns that cannot grow
 #pragma omp parallel num_threads(threads)
-  {
+  failure.run([&] {
     const int t = omp_get_thread_num(), team = omp_get_num_threads();
     const size_t i0 = visible_count * t / team, i1 = visible_count * (t + 1) / team;
     ContactColumns& mine = out.parts[size_t(t)];
@@ -304,7 +307,8 @@ void find_contacts(const Sphere* all, size_t count, const Sphere* visible, size_
       const uint32_t k = w.by_cell[i];
       axis_terms(out, k, visible[k].radius);
     }
-  }
+  });
+  failure.rethrow();
 }
 
 }  // namespace osao

@@ -538,3 +538,113 @@ def test_a_label_value_never_given_warns_once(tmp_path):
         with warnings.catch_warnings():
             warnings.simplefilter("error")
             viz.execute(1, 0.0, pos)  # said once
+
+
+# ---- a host's ways of letting go (session 23's review) -------------------------------------
+
+FORKED = """
+import multiprocessing as mp, sys
+import numpy as np, osao
+out = sys.argv[1]
+pos = np.random.default_rng(1).random((200, 3)) * 10
+with osao.Context(every=1, output=out + "/parent.*.png", size=(80, 60)) as c:
+    c.execute(0, 0.0, pos)  # the parent's OpenMP team: its pool does not survive fork()
+
+def child(i):
+    with osao.Context(every=1, output=f"{out}/child{i}.*.png", size=(80, 60)) as k:
+        return k.execute(0, 0.0, pos)
+
+with mp.get_context("fork").Pool(2) as pool:
+    print(pool.map_async(child, [1, 2]).get(60))
+"""
+
+
+def test_a_forked_child_draws_its_own_frames(tmp_path):
+    # Python's multiprocessing forks by default on Linux; a child's Context waited for ever in
+    # GNU OpenMP (its thread pool is the parent's). It draws on one thread now.
+    done = run([PYTHON, "-c", FORKED, str(tmp_path)], cwd=tmp_path, timeout=120)
+    assert "[True, True]" in done.stdout
+    for name in ("child1", "child2"):
+        assert lit_fraction(tmp_path / f"{name}.000000000.png") > 0.05
+
+
+AT_EXIT_LOG_RAISES = """
+import sys
+import numpy as np, osao
+out = sys.argv[1]
+with open(out + "/progress.txt", "w") as f:
+    a = osao.Context(every=1, output=out + "/a.*.png", size=(64, 48), queue=2, log="none",
+                     on_log=lambda line: f.write(line + "\\n"))
+    b = osao.Context(every=1, output=out + "/b.*.png", size=(64, 48), queue=2, log="none")
+    for step in range(2):
+        a.execute(step, 0.0, np.zeros((10, 3)))
+        b.execute(step, 0.0, np.zeros((10, 3)))
+"""  # at exit a's on_log writes to a closed file
+
+
+def test_an_on_log_that_raises_at_exit_leaves_the_other_contexts_closed(tmp_path):
+    done = subprocess.run([PYTHON, "-c", AT_EXIT_LOG_RAISES, str(tmp_path)], cwd=tmp_path,
+                          capture_output=True, text=True, timeout=120)
+    assert "I/O operation on closed file" in done.stderr
+    assert [l["step"] for l in stream(tmp_path, "b.jsonl")] == [0, 1]
+    assert not any(n.startswith(".") for n in os.listdir(tmp_path)), os.listdir(tmp_path)
+
+
+def test_an_on_log_of_its_owner_does_not_keep_the_context_open(tmp_path):
+    # on_log=self.method: a cycle through the C++ context, which the collector could not see:
+    # the stream stayed open (its lock, a movie never finished) while the process lived.
+    import gc
+
+    class Owner:
+        def __init__(self):
+            self.lines = []
+            self.viz = small(tmp_path, on_log=self.said, movie=(str(tmp_path / "f.mp4"), "fps", 10))
+
+        def said(self, line):
+            self.lines.append(line)
+
+    o = Owner()
+    for step in range(3):
+        o.viz.execute(step, 0.0, lattice(200))
+    del o
+    gc.collect()
+    assert (tmp_path / "f.mp4").exists()
+    assert not (tmp_path / ".f.jsonl.lock").exists()
+
+
+def test_a_context_the_collector_frees_in_another_thread_is_closed_by_its_own(tmp_path):
+    # Python collects cycles in whichever thread allocates; there osao cannot close a context
+    # whose GL context is current in its own thread. Its thread closes it at its next call.
+    import gc
+    import threading
+
+    class Run:
+        def __init__(self):
+            self.viz = small(tmp_path, movie=(str(tmp_path / "f.mp4"), "fps", 10))
+            self.viz.run = self
+
+    gc.disable()
+    try:
+        r = Run()
+        for step in range(3):
+            r.viz.execute(step, 0.0, lattice(200))
+        del r
+        t = threading.Thread(target=gc.collect)
+        t.start()
+        t.join()
+    finally:
+        gc.enable()
+    with small(tmp_path) as again:  # the same pattern: refused while the first held it
+        again.execute(3, 0.0, lattice(200))
+    assert (tmp_path / "f.mp4").exists()
+    assert [l["step"] for l in stream(tmp_path, "f.jsonl")] == [0, 1, 2, 3]
+
+
+def test_a_carriage_return_or_other_control_character_in_a_value_is_refused(tmp_path):
+    for value in ("Run42\rat\rbottom", "a\x1bb", "a\x7f"):
+        with pytest.raises(osao.DeckError, match="carriage return|control character"):
+            small(tmp_path, label=value)
+    with pytest.raises(osao.ArgumentError, match="comm must be an mpi4py communicator"):
+        small(tmp_path, comm=1)
+    with small(tmp_path) as c, pytest.raises(osao.ArgumentError, match="time must be a number"):
+        c.execute(0, "1 ps", lattice(10))
