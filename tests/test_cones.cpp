@@ -200,7 +200,7 @@ TEST(Cones, LoneSphereIsUnoccluded) {
 }
 
 // The default does not wrap the volume: the faces of a periodic block are lit as those of the
-// same atoms in a closed box; `ao_periodic yes` makes them bulk, darker.
+// same atoms in a closed box; `ao_periodic yes` makes them bulk, darker, but not black.
 TEST(Cones, PeriodicFacesAreNotDarkerThanClosedOnes) {
   scenes::Scene scene = scenes::fcc_block(20000);
   ASSERT_TRUE(scene.box.periodic[0] && scene.box.periodic[1] && scene.box.periodic[2]);
@@ -221,6 +221,9 @@ TEST(Cones, PeriodicFacesAreNotDarkerThanClosedOnes) {
   EXPECT_GE(periodic, open - 1e-3);
   // The wrapped block's faces see bulk across them: measured ~0.2 darker.
   EXPECT_LT(wrapped, periodic - 0.1);
+  // Not black: through the wrapped volume, an infinite crystal, every cone beyond the first
+  // level met matter at every step and the factor was 0 (ao_params.cpp); measured 0.17.
+  EXPECT_GT(wrapped, 0.1);
 }
 
 // `ao_periodic yes` with the paper's single fetch per fragment (and six per sphere) draws what
