@@ -183,7 +183,14 @@ while IFS= read -r picture; do
     oiiotool "$picture" "$other" --absdiff --mulc 8 -o "$work/diff/${rel//\//__}.png" 2>/dev/null || true
   fi
 done < <(find "$work/base" -type f \( -name '*.png' -o -name '*.jpg' -o -name '*.tif' -o -name '*.exr' \) | sort)
-echo "$pictures pictures, $differing differ, $failures scenes failed in this build (report $report, difference images in $work/diff)" |
+# A picture that is all background (or one colour) in both builds differs nowhere: listed, as
+# `ao_periodic yes` drew every sphere black for weeks while every audit said 0 differ.
+blank=0
+while IFS= read -r picture; do
+  "$build/tests/image_check" nonblank "$picture" >/dev/null 2>&1 ||
+    { echo "${picture#"$work/this/"}: blank in this build" >>"$report" && blank=$((blank + 1)); }
+done < <(find "$work/this" -type f -name '*.png' | sort)
+echo "$pictures pictures, $differing differ, $blank blank, $failures scenes failed in this build (report $report, difference images in $work/diff)" |
   tee -a "$report"
 # Against itself every picture must be the same (the pictures are deterministic); against a base,
 # differences are the audit's findings, to be looked at.

@@ -56,6 +56,7 @@ struct Placement {
   }
 
   // False if v lies too far beyond a fixed side; wraps it when too far beyond a periodic one.
+  // The z of a triclinic cell too (its third vector's z is the box's), not its x and y.
   bool place(double& v, int a) const {
     if (v >= lo[a] - margin && v <= hi[a] + margin) return true;
     if (periodic[a]) {
@@ -65,6 +66,31 @@ struct Placement {
       return true;
     }
     return false;
+  }
+
+  // The point, as place() per axis; in a triclinic cell a point too far beyond a periodic side
+  // is taken back by whole cell vectors (c, then b, then a: each of the later ones has no part
+  // along the earlier's axis), as LAMMPS wraps it: by the bounding box's edges it landed where
+  // no image of it lies (unwrapped ASE or OpenMM positions in a tilted water box).
+  bool place(double& x, double& y, double& z) const {
+    if (tilt[0] == 0 && tilt[1] == 0 && tilt[2] == 0)
+      return place(x, 0) && place(y, 1) && place(z, 2);
+    auto far = [&](double v, int a) { return v < lo[a] - margin || v > hi[a] + margin; };
+    if (far(z, 2)) {
+      if (!periodic[2] || !(cell[2] > 0)) return false;
+      const double k = std::floor((z - origin[2]) / cell[2]);
+      z -= k * cell[2], y -= k * tilt[2], x -= k * tilt[1];
+    }
+    if (far(y, 1)) {
+      if (!periodic[1] || !(cell[1] > 0)) return false;
+      const double k = std::floor((y - origin[1]) / cell[1]);
+      y -= k * cell[1], x -= k * tilt[0];
+    }
+    if (far(x, 0)) {
+      if (!periodic[0] || !(cell[0] > 0)) return false;
+      x -= std::floor((x - origin[0]) / cell[0]) * cell[0];
+    }
+    return true;
   }
 
   // Whether every slice keeps a particle at its centre, taken into the cell on periodic axes:
@@ -183,7 +209,7 @@ inline bool sphere_of(const ParticleView& p, size_t i, const std::vector<uint32_
     ++n.radius;
     return false;
   }
-  if (place.box && !(place.place(x, 0) && place.place(y, 1) && place.place(z, 2))) {
+  if (place.box && !place.place(x, y, z)) {
     ++n.outside;
     return false;
   }
@@ -349,7 +375,7 @@ bool ellipsoid_of(const ParticleView& p, size_t i, const Looks& looks, const Pla
       ++counts.radius;
       return false;
     }
-  if (place.box && !(place.place(c[0], 0) && place.place(c[1], 1) && place.place(c[2], 2))) {
+  if (place.box && !place.place(c[0], c[1], c[2])) {
     ++counts.outside;
     return false;
   }

@@ -226,3 +226,41 @@ TEST(BadParticles, ATypesRadiusLargerThanAShrinkWrappedBoxIsDrawn) {
 }
 
 }  // namespace
+
+namespace {
+
+// Unwrapped positions in a triclinic periodic cell (ASE's, OpenMM's): a cluster moved by whole
+// cell vectors is its own periodic image, drawn where the cluster is. Wrapped by the bounding
+// box's edges axis by axis it was drawn where no image of it lies.
+TEST(BadParticles, ParticlesWholeCellsAwayInATriclinicBoxAreDrawnAtTheirImage) {
+  fs::path d = osao::test::fresh_dir("bad_triclinic_wrap");
+  osao_context* c = nullptr;
+  const std::string deck =
+      "size 120 90 log none every 1 view 0 0 box yes\noutput " + (d / "f.*.png").string() + "\n";
+  ASSERT_EQ(osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c), OSAO_OK)
+      << osao_last_error(nullptr);
+  // a = (10, 0, 0), b = (5, 10, 0), c = (2, 3, 10)
+  const osao_box box{{0, 0, 0}, {10, 10, 10}, {1, 1, 1}, {5, 2, 3}};
+  std::vector<double> cluster;  // in 64ths: the moved positions and their images exact
+  for (int i = 0; i < 30; ++i)
+    for (double v : {3.0 + i / 16.0, 3.0 + ((7 * i) % 30) / 16.0, 4.0 + ((11 * i) % 30) / 16.0})
+      cluster.push_back(v);
+  std::vector<int32_t> type(30, 1);
+  // Each further than a longest edge beyond the box (within it, drawn where it is: a molecule
+  // across a face stays whole): 5b, -7c, 4c - 3a.
+  const double shifts[][3] = {{0, 0, 0}, {25, 50, 0}, {-14, -21, -70}, {8 - 30, 12, 40}};
+  long long step = 0;
+  for (const auto& t : shifts) {
+    std::vector<double> moved = cluster;
+    for (size_t i = 0; i < moved.size(); ++i) moved[i] += t[i % 3];
+    osao_particles p = osao::test::particles_of(moved, type);
+    ASSERT_EQ(osao_execute(c, step++, 0, &p, &box), OSAO_OK);
+  }
+  osao_finalize(c);
+  const auto first = pixels(d / "f.000000000.png");
+  ASSERT_FALSE(first.empty());
+  for (const char* f : {"f.000000001.png", "f.000000002.png", "f.000000003.png"})
+    EXPECT_TRUE(pixels(d / f) == first) << f << " is not the cluster's picture";
+}
+
+}  // namespace
