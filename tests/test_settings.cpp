@@ -64,6 +64,20 @@ TEST(Settings, KeywordsSetTheirValues) {
   EXPECT_EQ(s.output, "f/img.*.png");
 }
 
+// dump image's 140 colour names (its decks' `acolor 1 wheat`), with CSS's values.
+TEST(Settings, TheColourNamesOfDumpImage) {
+  for (const char* name :
+       {"aliceblue", "wheat", "yellowgreen", "darkslategray", "lightgoldenrodyellow"})
+    EXPECT_TRUE(parse_color(name)) << name;
+  EXPECT_GE(color_names().size(), 140u);
+  const Rgb wheat = *parse_color("Wheat");
+  EXPECT_FLOAT_EQ(wheat[0] * 255, 245);
+  EXPECT_FLOAT_EQ(wheat[1] * 255, 222);
+  EXPECT_FLOAT_EQ(wheat[2] * 255, 179);
+  EXPECT_FLOAT_EQ((*parse_color("green"))[1] * 255, 128);  // CSS's, as dump image's
+  EXPECT_FALSE(parse_color("wheet"));
+}
+
 TEST(Settings, FramingKeywords) {
   EXPECT_EQ(parse({}).view.framing, Framing::zoom);
   for (const char* fit : {"fit", "auto"}) {
