@@ -205,6 +205,10 @@ if(OSAO_BUILD_TESTS)
   osao_lammps_stock(peptide_bonds peptide/in.peptide
     "fix viz peptide osao 25 @OUT@/frames/pep.*.png size 320 240 zoom 3.5 diameter * 0.8 bond atom 0.3"
     25 "frames/pep.000000000.png|frames/pep.000000025.png" frames/pep.000000025.png)
+  # Coloured by molecule (dump custom's `mol`): the peptide and each water its own colour.
+  osao_lammps_stock(peptide_mol peptide/in.peptide
+    "fix viz all osao 25 @OUT@/frames/pep.*.png size 320 240 zoom 2 color_by mol viridis auto"
+    25 "frames/pep.000000025.png" frames/pep.000000025.png)
   osao_lammps_stock(peptide_no_bonds peptide/in.peptide
     "fix viz peptide osao 25 @OUT@/frames/pep.*.png size 320 240 zoom 3.5 diameter * 0.8" 25
     "frames/pep.000000025.png" frames/pep.000000025.png)
@@ -516,6 +520,7 @@ if(OSAO_BUILD_TESTS)
     endfunction()
     set(_stream_left "")    # -DSTREAM_LEFT=1 would allow a stream to stay (run_error.cmake)
     foreach(case "c_nope|no compute 'nope'" "q|this atom style has no charge"
+                 "mol|this atom style has no molecule IDs"
                  "c_pe[2]|compute pe has a per-atom vector, not columns. no column 2"
                  "speed|not a per-atom quantity; use x y z")
       string(REPLACE "|" ";" parts "${case}")

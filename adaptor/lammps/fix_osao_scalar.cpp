@@ -75,12 +75,15 @@ void FixOSAO::resolve_scalar(bool at_init)
   long long column = 0;
   bool bracket = false;
   if (!parse_reference(q, kind, scalar_id, column, bracket)) {
-    static const std::vector<std::string> attributes = {
-        "x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz", "q", "mass", "radius", "id", "type"};
+    static const std::vector<std::string> attributes = {"x",    "y",      "z",  "vx",   "vy",
+                                                        "vz",   "fx",     "fy", "fz",   "q",
+                                                        "mass", "radius", "id", "type", "mol"};
     if (std::find(attributes.begin(), attributes.end(), q) == attributes.end())
       fail(what + "not a per-atom quantity; use x y z vx vy vz fx fy fz q mass "
-                  "radius id type, c_ID, c_ID[N], f_ID, f_ID[N] or v_NAME");
+                  "radius id type mol, c_ID, c_ID[N], f_ID, f_ID[N] or v_NAME");
     if (q == "q" && !atom->q_flag) fail(what + "this atom style has no charge");
+    if (q == "mol" && !atom->molecule_flag)
+      fail(what + "this atom style has no molecule IDs (bond, angle, molecular, full have them)");
     if (q == "radius" && !atom->radius_flag) fail(what + "this atom style has no per-atom radius");
     source = Source::atom;
     return;
@@ -154,9 +157,10 @@ const double *FixOSAO::scalar_values(size_t &stride)
     if (q == "mass" && atom->rmass_flag) return atom->rmass;
     scalar_copy.resize(size_t(nlocal));
     for (int i = 0; i < nlocal; ++i)
-      scalar_copy[i] = q == "mass" ? atom->mass[atom->type[i]]
-                       : q == "id" ? double(atom->tag[i])
-                                   : double(atom->type[i]);
+      scalar_copy[i] = q == "mass"  ? atom->mass[atom->type[i]]
+                       : q == "id"  ? double(atom->tag[i])
+                       : q == "mol" ? double(atom->molecule[i])
+                                    : double(atom->type[i]);
     return scalar_copy.data();
   }
   if (source == Source::variable) {
