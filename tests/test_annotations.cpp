@@ -32,6 +32,9 @@ TEST(LabelText, FieldsAndFormats) {
   EXPECT_EQ(format_label("{step:%08d}", 42, 0, values), "00000042");
   EXPECT_EQ(format_label("T {v_temp:%.3g}, P {v_press}", 0, 0, values), "T 1.23, P ?");
   EXPECT_EQ(format_label("{time}", 0, std::nan(""), values), "?");  // osao-render: no time
+  // %d of a value beyond a long long: the number, not -9223372036854775808.
+  EXPECT_EQ(format_label("x={v_x:%d}", 0, 0, {{"x", 1e300}}), "x=1e+300");
+  EXPECT_EQ(format_label("x={v_x:%d}", 0, 0, {{"x", -2.6}}), "x=-3");
   EXPECT_EQ(label_problem("t = {time:%.2f} {step} {v_x:%e}"), "");
   EXPECT_NE(label_problem("{time:%s}").find("not one printf conversion"), std::string::npos);
   EXPECT_NE(label_problem("{time:%.2f%n}").find("not one printf conversion"), std::string::npos);

@@ -61,7 +61,10 @@ std::string format_number(const Field& f, double v, bool integer) {
       std::snprintf(out, sizeof out, "%g", v);
       return std::string(out);
     }();
-  if (fmt.back() == 'd' || fmt.back() == 'i') {
+  if ((fmt.back() == 'd' || fmt.back() == 'i') && !(std::abs(v) < 9.2e18)) {
+    // Beyond a long long (1e300 with %d printed -9223372036854775808): the number as %g.
+    std::snprintf(out, sizeof out, "%g", v);
+  } else if (fmt.back() == 'd' || fmt.back() == 'i') {
     // As a long long (steps pass 2^31): the conversion gets its length modifier.
     const std::string wide = fmt.substr(0, fmt.size() - 1) + "ll" + fmt.back();
     std::snprintf(out, sizeof out, wide.c_str(), static_cast<long long>(std::llround(v)));
