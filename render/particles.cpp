@@ -160,7 +160,17 @@ template <typename T>
 inline bool has_shape(const ParticleView& p, size_t i) {
   const char* at = static_cast<const char*>(p.shape) + i * p.shape_stride;
   const T* s = reinterpret_cast<const T*>(at);
-  return !(s[0] == 0 && s[1] == 0 && s[2] == 0);
+  return !(s[0] == 0 && s[1] == 0 && s[2] == 0) && !(s[0] == s[1] && s[1] == s[2]);
+}
+
+// The radius of a particle whose three semi-axes are one (the Gay-Berne decks' LJ spheres,
+// shape 1 1 1): a sphere, drawn as one (see-through at its opacity, in the contact term), not
+// as an ellipsoid, which is opaque; 0 where it has no such shape.
+template <typename T>
+inline double round_shape(const ParticleView& p, size_t i) {
+  if (!p.shape) return 0;
+  const T* s = reinterpret_cast<const T*>(static_cast<const char*>(p.shape) + i * p.shape_stride);
+  return s[0] != 0 && s[0] == s[1] && s[1] == s[2] ? double(s[0]) : 0;
 }
 
 // Particle i's colour `rgb` with its opacity: its own (ParticleView::opacity) where given and not
@@ -196,7 +206,9 @@ inline bool sphere_of(const ParticleView& p, size_t i, const std::vector<uint32_
                                                             i * p.type_stride)
                         : 1;
   int32_t slot = type >= 1 && type < ntypes ? type : 0;
-  double r = p.radius ? load<T>(p.radius, p.radius_stride, i) : radius[slot];
+  const double round = round_shape<T>(p, i);
+  const bool own = p.radius || round != 0;  // a particle's own size, not its type's
+  double r = round != 0 ? round : p.radius ? load<T>(p.radius, p.radius_stride, i) : radius[slot];
   // Finite and within float range (the GPU and the splat work in float).
   constexpr double kMax = 1e30;
   if (!(std::abs(x) < kMax && std::abs(y) < kMax && std::abs(z) < kMax)) {
@@ -205,7 +217,7 @@ inline bool sphere_of(const ParticleView& p, size_t i, const std::vector<uint32_
   }
   // A type's radius is the deck's, checked there; only a per-particle radius can be a unit or
   // column mistake (a type's larger than a shrink-wrapped box around a molecule is no mistake).
-  if (!(r > 0 && (r <= place.max_radius || !p.radius))) {  // NaN fails too
+  if (!(r > 0 && (r <= place.max_radius || !own))) {  // NaN fails too
     ++n.radius;
     return false;
   }

@@ -271,12 +271,14 @@ TEST(Ellipsoid, IsAmbientOccludedAsASphereIs) {
 }
 
 TEST(Ellipsoid, PackSplitsEllipsoidsFromSpheres) {
-  // Three particles: a sphere (shape 0 0 0), an ellipsoid, and one with a zero quaternion.
-  std::vector<double> xyz = {0, 0, 0, 1, 2, 3, 4, 4, 4};
-  std::vector<double> shape = {0, 0, 0, 2, 1, 0.5, 1, 1, 1};
-  std::vector<double> quat = {0, 0, 0, 0, 0, 0, 2, 0, 0, 0, 0, 0};  // (0, 0, 2, 0): 180 deg y
+  // Four particles: a sphere (shape 0 0 0), an ellipsoid, one with a zero quaternion, and one
+  // of three equal semi-axes (the Gay-Berne decks' LJ spheres): a sphere of that radius.
+  std::vector<double> xyz = {0, 0, 0, 1, 2, 3, 4, 4, 4, 6, 6, 6};
+  std::vector<double> shape = {0, 0, 0, 2, 1, 0.5, 1, 1, 0.5, 0.7, 0.7, 0.7};
+  std::vector<double> quat = {0, 0, 0, 0, 0, 0, 2, 0,
+                              0, 0, 0, 0, 1, 0, 0, 0};  // (0, 0, 2, 0): 180 deg y
   ParticleView p;
-  p.count = 3;
+  p.count = 4;
   p.x = &xyz[0], p.y = &xyz[1], p.z = &xyz[2];
   p.position_stride = 24;
   p.shape = shape.data(), p.shape_stride = 24;
@@ -287,8 +289,9 @@ TEST(Ellipsoid, PackSplitsEllipsoidsFromSpheres) {
   PackCounts counts;
   pack_spheres(p, a, spheres, nullptr, 1, nullptr, nullptr, &counts);
   Bounds b = pack_ellipsoids(p, a, ellipsoids, nullptr, 1, nullptr, &counts);
-  ASSERT_EQ(spheres.size(), 1u);
+  ASSERT_EQ(spheres.size(), 2u);
   EXPECT_EQ(spheres[0].radius, 0.5f);  // by type
+  EXPECT_EQ(spheres[1].radius, 0.7f);  // its semi-axis
   ASSERT_EQ(ellipsoids.size(), 1u);
   const Ellipsoid& e = ellipsoids[0];
   EXPECT_EQ(e.sphere.x, 1);
@@ -297,16 +300,16 @@ TEST(Ellipsoid, PackSplitsEllipsoidsFromSpheres) {
   EXPECT_EQ(e.quat[0], 0);
   EXPECT_EQ(e.quat[2], 1);          // normalized
   EXPECT_EQ(counts.nonfinite, 1u);  // the zero quaternion
-  EXPECT_EQ(counts.drawn, 2u);      // the sphere and the ellipsoid, each counted once
+  EXPECT_EQ(counts.drawn, 3u);      // the spheres and the ellipsoid, each counted once
   EXPECT_DOUBLE_EQ(b.lo[0], -1);    // x 1 minus the largest semi-axis
-  // The volume holds the ellipsoid's volume, 4/3 pi a b c.
+  // The volume holds the spheres' and the ellipsoid's volumes, 4/3 pi (r^3 ... + a b c).
   DensityVolume v;
   v.grid = make_volume_grid(Box{{-5, -5, -5}, {10, 10, 10}}, 0.5, {0, 0, 0}, Splat::voxel, 1, 1.5);
   pack_spheres(p, a, spheres, &v, 1);
   pack_ellipsoids(p, a, ellipsoids, &v, 1);
   double mass = 0;
   for (float d : v.density) mass += d;
-  EXPECT_NEAR(mass * v.grid.voxel_volume(), 4.0 / 3 * M_PI * (0.125 + 1), 1e-3);
+  EXPECT_NEAR(mass * v.grid.voxel_volume(), 4.0 / 3 * M_PI * (0.125 + 0.343 + 1), 1e-3);
 }
 
 TEST(Ellipsoid, ThroughTheCApi) {

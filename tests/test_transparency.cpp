@@ -350,7 +350,8 @@ TEST(Slice, EllipsoidsAndBondsAreCutByTheirAtoms) {
   BondSet bonds;
   pack_bonds(p, a, bonds, nullptr);
   EXPECT_EQ(bonds.halves.size(), 2u);  // the bond 1-2 alone, both of whose atoms are kept
-  const std::vector<double> shape(12, 0.5), quat = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
+  const std::vector<double> shape = {0.5, 0.5, 0.4, 0.5, 0.5, 0.4, 0.5, 0.5, 0.4, 0.5, 0.5, 0.4},
+                            quat = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
   p.shape = shape.data(), p.shape_stride = 3 * sizeof(double);
   p.orientation = quat.data(), p.orientation_stride = 4 * sizeof(double);
   std::vector<Ellipsoid> ellipsoids;
