@@ -35,15 +35,19 @@ std::string triple(const std::array<double, 3>& a) {
   return buf;
 }
 
-// `zoom fit` and `zoom box`: the image height at which the corners of `framing` (a triclinic
-// cell's own corners) and of `drawn` all lie inside the picture about cam.center, with a margin.
-double fitted_height(const Camera& cam, const Box& framing, const Bounds* drawn) {
+// `zoom fit` and `zoom box`: the image height (in the plane through cam.center) at which the
+// corners of `framing` (a triclinic cell's own corners) and of `drawn` all lie inside the
+// picture, with a margin. Perspective (k: the camera's distance over that height, 0.5 /
+// tan(fov / 2)): a corner nearer the eye by b projects larger, and lies inside where the height
+// is at least its orthographic need plus b / k (its near corner ran off the picture).
+double fitted_height(const Camera& cam, const Box& framing, const Bounds* drawn, double k) {
   constexpr double kMargin = 1.04;  // 2 % of the picture free on each side
-  double right = 0, up = 0;
+  double need = 0;
   auto reach = [&](const glm::dvec3& p) {
     const glm::dvec3 d = p - cam.center;
-    right = std::max(right, std::abs(glm::dot(d, cam.right)));
-    up = std::max(up, std::abs(glm::dot(d, cam.up)));
+    const double flat = 2 * std::max(std::abs(glm::dot(d, cam.up)),
+                                     std::abs(glm::dot(d, cam.right)) * cam.height / cam.width);
+    need = std::max(need, flat + (k > 0 ? glm::dot(d, cam.back) / k : 0.0));
   };
   for (int k = 0; k < 8; ++k) {
     reach(vec(framing.corner(k)));
@@ -51,7 +55,7 @@ double fitted_height(const Camera& cam, const Box& framing, const Bounds* drawn)
       reach({(k & 1 ? drawn->hi : drawn->lo)[0], (k & 2 ? drawn->hi : drawn->lo)[1],
              (k & 4 ? drawn->hi : drawn->lo)[2]});
   }
-  const double height = kMargin * 2 * std::max(up, right * cam.height / cam.width);
+  const double height = kMargin * need;
   return height > 0 ? height : 2;  // one point: any scale frames it
 }
 
@@ -139,7 +143,9 @@ Camera make_camera(const ViewSettings& view, const Box& framing, int width, int 
     if (!(longest > 0)) longest = 1;  // a single particle: any scale frames it
     image_height = 2 * longest / view.zoom;
   } else {
-    image_height = fitted_height(cam, framing, drawn);
+    const bool persp = cam.projection == Projection::perspective;
+    image_height =
+        fitted_height(cam, framing, drawn, persp ? 0.5 / std::tan(0.5 * view.fov * kDeg) : 0);
   }
   cam.pixel_size = image_height / height;
   if (cam.projection == Projection::perspective) {

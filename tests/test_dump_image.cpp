@@ -376,6 +376,35 @@ TEST(Framing, ZoomFitKeepsTheFirstParticlesFramingGrowsItOrFollows) {
   EXPECT_LT(grown.count, fitted.count / 2);
 }
 
+// Perspective: `zoom box` and `zoom fit` fit the corners as projected, the near ones larger;
+// fitted orthographically in the centre plane, the near corner of a cube seen from below ran
+// off the picture.
+TEST(Framing, PerspectiveFitsTheNearCornersToo) {
+  Box box;
+  box.hi = {20, 20, 20};
+  std::vector<double> at;
+  for (int k = 0; k < 20; ++k)
+    for (int j = 0; j < 20; ++j)
+      for (int i = 0; i < 20; ++i)
+        for (double v : {0.5 + i, 0.5 + j, 0.5 + k}) at.push_back(v);
+  ParticleView view;
+  view.count = at.size() / 3;
+  view.x = &at[0], view.y = &at[1], view.z = &at[2];
+  view.position_stride = 24;
+  for (Framing framing : {Framing::box, Framing::fit}) {
+    ViewSettings v;
+    v.theta = 60, v.phi = -30, v.framing = framing;
+    v.projection = Projection::perspective, v.fov = 40;
+    FramePipeline p(compared(200, 150, v));
+    const Coverage c = coverage(p.render(view, &box));
+    SCOPED_TRACE(framing == Framing::box ? "zoom box" : "zoom fit");
+    EXPECT_GT(c.count, 200 * 150 / 4);
+    EXPECT_GE(std::min(c.x0, c.y0), 1);
+    EXPECT_LE(c.x1, 198);
+    EXPECT_LE(c.y1, 148);
+  }
+}
+
 TEST(DumpImage, AxesAsLammpsDrawsThem) {
   const std::string dir = test::fresh_dir("dump_image_axes");
   // No atoms: the box's outline and axes alone, triclinic so that the axes follow its edges.
