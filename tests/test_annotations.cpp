@@ -259,6 +259,22 @@ TEST(Annotations, NoTextIsDrawnOverAnother) {
   }
 }
 
+// A label over particles of its own colour stays readable: it is outlined in the contrasting
+// colour (white text over white atoms was lost).
+TEST(Annotations, ALabelOverItsOwnColourIsOutlined) {
+  Settings s;
+  s.labels = {LabelSpec{"readable", "top_left", 0, 0, 24}};
+  Annotations a(s);
+  FrameImage im = black(200, 100);
+  for (size_t i = 0; i < im.rgba.size(); ++i) im.rgba[i] = 255;  // white atoms everywhere
+  a.draw(im, 0, 0, Appearance(), 0.1);
+  size_t dark = 0;
+  for (int y = 0; y < 40; ++y)
+    for (int x = 0; x < 120; ++x) dark += im.rgba[4 * (size_t(y) * 200 + x)] < 64;
+  EXPECT_GT(dark, 150u) << "the white label is not outlined over white";
+  write_image(test::output_path("annotations_outlined.png"), im);
+}
+
 // What two frames drawn by `a` say: the first's notes (the second must say nothing again).
 std::vector<std::string> first_of_two_frames_notes(Annotations& a) {
   std::vector<std::string> first;

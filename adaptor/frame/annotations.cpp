@@ -13,11 +13,13 @@ namespace {
 
 using Color = std::array<float, 3>;
 
-// White on a dark background, black on a light one.
-Color contrast(const RenderStyle& style) {
-  const auto& b = style.background;
+// White on a dark colour, black on a light one.
+Color contrast(const Color& b) {
   const float luma = 0.2126f * b[0] + 0.7152f * b[1] + 0.0722f * b[2];
   return luma < 0.5f ? Color{1, 1, 1} : Color{0, 0, 0};
+}
+Color contrast(const RenderStyle& style) {
+  return contrast(Color{style.background[0], style.background[1], style.background[2]});
 }
 
 void fill(FrameImage& image, int x0, int y0, int x1, int y1, const Color& c) {
@@ -115,8 +117,16 @@ void Annotations::draw(FrameImage& image, long long step, double time, const App
                         std::to_string(image.width) + " x " + std::to_string(image.height) +
                         " picture where it is placed, and is cut: give it a smaller fontsize, "
                         "a shorter text or another place");
-    text_->draw(image, text, pixels, x, y,
-                label.color[0] < 0 ? contrast(settings_.style) : label.color);
+    // Over the particles a label has no veil: an outline of the colour that contrasts with its
+    // own, a fourteenth of its height, keeps it readable over atoms of its colour (white text
+    // over white or silver atoms could not be read).
+    const Color ink = label.color[0] < 0 ? contrast(settings_.style) : label.color;
+    const int w = std::max(1, pixels / 14);
+    for (int dy = -w; dy <= w; ++dy)
+      for (int dx = -w; dx <= w; ++dx)
+        if ((dx || dy) && dx * dx + dy * dy <= w * w + 1)
+          text_->draw(image, text, pixels, x + dx, y + dy, contrast(ink));
+    text_->draw(image, text, pixels, x, y, ink);
     taken.push_back(drawn);
   }
   const std::string missing = text_->take_missing();
