@@ -405,6 +405,38 @@ TEST(Framing, PerspectiveFitsTheNearCornersToo) {
   }
 }
 
+// `axes yes` stands off the box's corner by a tenth of its longest edge: `zoom box` and `zoom
+// fit` take it into the picture (it ran off the edge).
+TEST(Framing, ZoomBoxAndFitFrameTheAxesToo) {
+  Box box;
+  box.hi = {20, 10, 10};
+  box.periodic = {true, true, true};  // no room added at the sides
+  std::vector<double> at = {10, 5, 5, 2, 2, 2, 18, 8, 8};
+  ParticleView view;
+  view.count = 3;
+  view.x = &at[0], view.y = &at[1], view.z = &at[2];
+  view.position_stride = 24;
+  for (Framing framing : {Framing::box, Framing::fit}) {
+    ViewSettings v;
+    v.framing = framing, v.theta = 70, v.phi = -40;
+    Settings s = compared(200, 150, v);
+    s.style.axes = true;
+    FramePipeline p(s);
+    const FrameImage im = p.render(view, &box);
+    SCOPED_TRACE(framing == Framing::box ? "zoom box" : "zoom fit");
+    int red = 0, red_at_edge = 0;  // the x axis, dump image's red
+    for (int y = 0; y < im.height; ++y)
+      for (int x = 0; x < im.width; ++x) {
+        const uint8_t* px = &im.rgba[4 * (size_t(y) * im.width + x)];
+        const bool is_red = px[0] > 120 && px[1] < 60 && px[2] < 60;
+        red += is_red;
+        red_at_edge += is_red && (x == 0 || y == 0 || x == im.width - 1 || y == im.height - 1);
+      }
+    EXPECT_GT(red, 20);
+    EXPECT_EQ(red_at_edge, 0);
+  }
+}
+
 TEST(DumpImage, AxesAsLammpsDrawsThem) {
   const std::string dir = test::fresh_dir("dump_image_axes");
   // No atoms: the box's outline and axes alone, triclinic so that the axes follow its edges.

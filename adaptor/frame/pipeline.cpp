@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "clock.h"
+#include "outline.h"
 
 namespace osao {
 
@@ -453,9 +454,19 @@ void FramePipeline::keep(const Box* box, const Bounds& global, double mean_radiu
 void FramePipeline::frame(const Box* box, const Bounds& global) {
   const ViewSettings& v = settings_.view;
   const bool anew = !framed_ || v.follow || v.center_follows;
+  // `axes yes` stands off the box's first corner: `zoom box` and `zoom fit` frame it too (it ran
+  // off the picture's edge); `zoom Z` frames as dump image, which cuts it the same way.
+  Bounds axes;
+  if (box && settings_.style.axes) {
+    RenderStyle only = settings_.style;
+    only.box_outline = false;
+    for (const Segment& s : outline_segments(*box, only))
+      axes.add(s.from.x, s.from.y, s.from.z, s.radius), axes.add(s.to.x, s.to.y, s.to.z, s.radius);
+  }
   if (box && v.framing != Framing::fit) {
     if (!anew) return;
     framing_ = *box, framed_ = true, framed_bounds_ = global;
+    framed_bounds_.add(axes);
     const auto extent = box->extent();
     const double longest = std::max({extent[0], extent[1], extent[2]});
     for (int a = 0; a < 3 && !global.empty(); ++a)
@@ -470,14 +481,16 @@ void FramePipeline::frame(const Box* box, const Bounds& global) {
     return;
   }
   if (global.empty()) return;  // nothing to frame yet
+  Bounds wanted = global;
+  wanted.add(axes);
   if (anew) {
     framing_ = Box(), framed_ = true, framed_bounds_ = Bounds();
-    framing_.lo = global.lo, framing_.hi = global.hi;
+    framing_.lo = wanted.lo, framing_.hi = wanted.hi;
     return;
   }
   for (int a = 0; a < 3; ++a)
-    framing_.lo[a] = std::min(framing_.lo[a], global.lo[a]),
-    framing_.hi[a] = std::max(framing_.hi[a], global.hi[a]);
+    framing_.lo[a] = std::min(framing_.lo[a], wanted.lo[a]),
+    framing_.hi[a] = std::max(framing_.hi[a], wanted.hi[a]);
 }
 
 // `color_by NAME MAP auto`: the 1st to 99th percentile of the drawn particles' finite values
