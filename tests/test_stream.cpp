@@ -562,6 +562,9 @@ TEST(Stream, TheSamePatternAsALiveStreamIsRefusedNamingThatStream) {
                        std::to_string(getpid())),
               std::string::npos)
         << why;
+    // This process's own stream: not "still running", as another process would be.
+    EXPECT_NE(why.find("this process: another stream of it, still open"), std::string::npos)
+        << why;
   }
   render_steps(first, {0});
   ASSERT_EQ(osao_finalize(first), OSAO_OK);

@@ -546,7 +546,7 @@ if(OSAO_BUILD_TESTS)
     # stream is taken back at MPI_Finalize, which LAMMPS's ERROR calls without finalizing it).
     osao_lammps_error(same_pattern
       "fix a all osao 25 @OUT@/f.*.png|fix b all osao 50 @OUT@/f.*.png"
-      "fix osao .b.: keyword 'output': the manifest [^ ]*/f.jsonl of the stream [^ ]*/f.[*].png is written by the stream [^ ]*/f.[*].png of process [0-9]+ .osao-lammps., which is still running")
+      "fix osao .b.: keyword 'output': the manifest [^ ]*/f.jsonl of the stream [^ ]*/f.[*].png is written by the stream [^ ]*/f.[*].png of process [0-9]+ .osao-lammps., this process: another stream of it, still open, writes that pattern")
     # color_by a fix that makes its values at the end of a step but is defined after this fix:
     # read half made (ave/atom's sums before its division), so refused at the run's set-up.
     osao_lammps_error(color_by_fix_after

@@ -224,9 +224,17 @@ void ImageStream::open_images(const std::string& pattern) {
   try {
     claim_ = dir->claim("." + manifest + ".lock", owner(pattern));
   } catch (const OutputDir::Claimed& e) {
-    throw std::runtime_error("keyword 'output': the manifest " + dir->path_of(manifest) +
-                             " of the stream " + pattern + " is written by " + e.what() +
-                             ", which is still running; give each stream its own pattern");
+    // This very process (another fix line, a Context still open): "still running" named the
+    // user's own process as if it were another.
+    const std::string holder = e.what();
+    const bool here =
+        holder.find(" of process " + std::to_string(getpid()) + " (") != std::string::npos;
+    throw std::runtime_error(
+        "keyword 'output': the manifest " + dir->path_of(manifest) + " of the stream " + pattern +
+        " is written by " + holder +
+        (here ? ", this process: another stream of it, still open, writes that pattern; give "
+                "each stream its own pattern, or close the other first"
+              : ", which is still running; give each stream its own pattern"));
   }
   dir_ = std::move(dir);
   pattern_ = pattern, manifest_ = manifest;
