@@ -87,6 +87,9 @@ def deck_text(deck=None, **settings):
     is the words of one line; True and False are yes and no; None leaves the keyword out."""
     lines = [deck] if deck else []
     for keyword, value in settings.items():
+        if not keyword.isidentifier():  # **{"size 8 8\nzoom": 2} was blamed on another argument
+            raise DeckError(f"{keyword!r} is no deck keyword (a keyword argument's name is one "
+                            f"word, as `zoom` or `color_by`)")
         if value is None:
             continue
         items = value.items() if isinstance(value, dict) else [((), value)]
@@ -233,7 +236,13 @@ class Context:
                             "and a value: 'every 10')")
         if deck_file and settings:
             # osao reads the file (its checks: a regular file, at most 1 MiB), then the settings
-            deck, deck_file = f"deck {_word(deck_file)}", None
+            try:
+                deck, deck_file = f"deck {_word(deck_file)}", None
+            except DeckError:
+                raise DeckError(f"the deck file path {deck_file!r} cannot be written on a deck's "
+                                f"`deck` line (it holds a double quote, a line break or '${{'), "
+                                f"which keyword arguments beside it need: rename the file, or "
+                                f"pass its text as deck") from None
         if on_log is not None and not callable(on_log):
             # Checked before the stream is opened: called at each frame, it would fail them all
             # with a TypeError that does not say it is on_log's.

@@ -648,3 +648,12 @@ def test_a_carriage_return_or_other_control_character_in_a_value_is_refused(tmp_
         small(tmp_path, comm=1)
     with small(tmp_path) as c, pytest.raises(osao.ArgumentError, match="time must be a number"):
         c.execute(0, "1 ps", lattice(10))
+
+
+def test_a_keyword_name_or_deck_path_that_cannot_be_written_says_so(tmp_path):
+    with pytest.raises(osao.DeckError, match="is no deck keyword"):
+        small(tmp_path, **{"size 8 8\nzoom": 2})
+    deck = tmp_path / 'a"b.deck'
+    deck.write_text("size 32 32\n")
+    with pytest.raises(osao.DeckError, match="the deck file path .* cannot be written"):
+        osao.Context(str(deck), output=str(tmp_path / "f.*.png"))
