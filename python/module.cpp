@@ -507,6 +507,16 @@ class Context {
   bool closed() const { return ctx_ == nullptr; }
   void set_log(py::object handler) { log_handler_ = std::move(handler); }
 
+  // The garbage collector sees the handler (tp_traverse) and may drop it to break a cycle
+  // (tp_clear, after the finalizers: a Context closed by its __del__ still says its last
+  // lines). on_log=self.method of the object holding the Context is such a cycle: hidden in
+  // the C++ object, it kept the stream open for the process's life.
+  int traverse(visitproc visit, void* arg) const {
+    Py_VISIT(log_handler_.ptr());
+    return 0;
+  }
+  void clear() { log_handler_ = py::none(); }
+
   py::str last_frame() {
     std::string file;
     locked("last_frame", [&](osao_context* c) { file = osao_last_frame(c); });
@@ -668,7 +678,28 @@ PYBIND11_MODULE(_osao, m) {
                              "where osao reads each array (x, y, z, types, ...)")
       .def("__len__", &Particles::count);
 
-  py::class_<Context>(m, "_Context")
+  // A Context not (or no longer) constructed has no handler to show: cast refuses it.
+  auto context_of = [](PyObject* self) -> Context* {
+    try {
+      return &py::cast<Context&>(py::handle(self));
+    } catch (const std::exception&) {
+      return nullptr;
+    }
+  };
+  static Context* (*const of)(PyObject*) = context_of;
+  py::class_<Context>(m, "_Context", py::custom_type_setup([](PyHeapTypeObject* heap_type) {
+                        PyTypeObject* type = &heap_type->ht_type;
+                        type->tp_flags |= Py_TPFLAGS_HAVE_GC;
+                        type->tp_traverse = [](PyObject* self, visitproc visit, void* arg) {
+                          Py_VISIT(Py_TYPE(self));  // a heap type's instances hold their type
+                          Context* c = of(self);
+                          return c ? c->traverse(visit, arg) : 0;
+                        };
+                        type->tp_clear = [](PyObject* self) {
+                          if (Context* c = of(self)) c->clear();
+                          return 0;
+                        };
+                      }))
       .def(py::init<py::object, py::object, int>(), py::arg("deck_file"), py::arg("deck_text"),
            py::arg("fortran_comm"))
       .def(

@@ -170,36 +170,30 @@ def _close_all():
 # collects cycles in whichever thread allocates): their GL context is current in their own
 # thread, which closes them at its next osao call, or at exit. They were left open: the lock, the
 # movie's temporary and the frames in flight left behind, the pattern refused for the process's
-# life.
-_orphans = []  # (thread ident, _Context)
-_orphans_lock = threading.Lock()
+# life. No lock: __del__ may run inside a collection that this very code's allocations start
+# (a lock held here deadlocked it); list.append and list.pop are atomic. Keyed by the Thread
+# object, not its ident, which a later thread may be given again.
+_orphans = []  # (threading.Thread, _Context)
 
 
 def _close_orphans():
     if not _orphans:
         return
-    me = threading.get_ident()
-    with _orphans_lock:
-        mine = [c for t, c in _orphans if t == me]
-        _orphans[:] = [(t, c) for t, c in _orphans if t != me]
-    for c in mine:
+    me = threading.current_thread()
+    mine, others = [], []
+    while True:
+        try:
+            thread, c = _orphans.pop()
+        except IndexError:
+            break
+        (mine if thread is me else others).append((thread, c))
+    _orphans.extend(o for o in others if o[0].is_alive())  # a thread that ended: never closed
+    for _, c in mine:
         try:
             c.close()
         except Exception as e:
             warnings.warn(f"osao: closing a Context the garbage collector freed in another "
                           f"thread: {e}", RuntimeWarning, stacklevel=2)
-
-
-def _logger(ref):
-    # What the C++ context holds for on_log: not the handler, which may refer back to the
-    # Context (on_log=self.method of the object that holds it), a cycle through the C++ object
-    # that the garbage collector cannot see, so the Context was never closed while the process
-    # lived. The handler stays on the Python side, where the collector sees the cycle.
-    def log(line):
-        ctx = ref()
-        if ctx is not None:
-            ctx._on_log(line)
-    return log
 
 
 def _track(ctx):
@@ -254,13 +248,12 @@ class Context:
                                 f"not {type(comm).__name__}")
         fortran_comm = NO_MPI if comm is None else comm.py2f()
         _close_orphans()
-        self._thread = threading.get_ident()
+        self._thread = threading.current_thread()
         self._c = _Context(None if deck_file is None else os.fsencode(deck_file),
                            None if text is None else text.encode("utf-8", "surrogateescape"),
                            fortran_comm)
         if on_log is not None:
-            self._on_log = on_log
-            self._c.set_log(_logger(weakref.ref(self)))
+            self._c.set_log(on_log)  # seen by the garbage collector (module.cpp)
         _track(self)
 
     def execute(self, step, time, positions, types=None, radii=None, scalar=None, box=None,
@@ -374,10 +367,11 @@ class Context:
         c = getattr(self, "_c", None)
         if c is None or c.closed:
             return
-        if threading.get_ident() != getattr(self, "_thread", threading.get_ident()):
-            with _orphans_lock:  # closed by its own thread (_close_orphans)
-                _orphans.append((self._thread, c))
-            return
+        owner = getattr(self, "_thread", None)
+        if owner is not None and owner is not threading.current_thread():
+            if owner.is_alive():  # closed by its own thread (_close_orphans)
+                _orphans.append((owner, c))
+            return  # else its thread has ended: the C++ side says it cannot be closed
         try:
             c.close()
         except Exception:

@@ -595,13 +595,15 @@ def test_an_on_log_of_its_owner_does_not_keep_the_context_open(tmp_path):
     # the stream stayed open (its lock, a movie never finished) while the process lived.
     import gc
 
+    seen = []
+
     class Owner:
         def __init__(self):
-            self.lines = []
-            self.viz = small(tmp_path, on_log=self.said, movie=(str(tmp_path / "f.mp4"), "fps", 10))
+            self.viz = small(tmp_path, on_log=self.said, queue=2,
+                             movie=(str(tmp_path / "f.mp4"), "fps", 10))
 
         def said(self, line):
-            self.lines.append(line)
+            seen.append(line)
 
     o = Owner()
     for step in range(3):
@@ -610,6 +612,8 @@ def test_an_on_log_of_its_owner_does_not_keep_the_context_open(tmp_path):
     gc.collect()
     assert (tmp_path / "f.mp4").exists()
     assert not (tmp_path / ".f.jsonl.lock").exists()
+    # The lines said as it closes (the frames in flight, the summary) still reach the handler.
+    assert any("3 frames written" in line for line in seen), seen
 
 
 def test_a_context_the_collector_frees_in_another_thread_is_closed_by_its_own(tmp_path):
