@@ -68,28 +68,36 @@ struct Placement {
     return false;
   }
 
-  // The point, as place() per axis; in a triclinic cell a point too far beyond a periodic side
-  // is taken back by whole cell vectors (c, then b, then a: each of the later ones has no part
-  // along the earlier's axis), as LAMMPS wraps it: by the bounding box's edges it landed where
-  // no image of it lies (unwrapped ASE or OpenMM positions in a tilted water box).
+  // The point, as place() per axis; in a triclinic cell by its fractional coordinates along c,
+  // b and a (each later vector has no part along the earlier's axis): one too far beyond a
+  // periodic side is taken back by whole cell vectors into the cell, as LAMMPS wraps it (by the
+  // bounding box's edges axis by axis it landed where no image of it lies: unwrapped ASE or
+  // OpenMM positions in a tilted water box).
   bool place(double& x, double& y, double& z) const {
     if (tilt[0] == 0 && tilt[1] == 0 && tilt[2] == 0)
       return place(x, 0) && place(y, 1) && place(z, 2);
-    auto far = [&](double v, int a) { return v < lo[a] - margin || v > hi[a] + margin; };
-    if (far(z, 2)) {
-      if (!periodic[2] || !(cell[2] > 0)) return false;
-      const double k = std::floor((z - origin[2]) / cell[2]);
-      z -= k * cell[2], y -= k * tilt[2], x -= k * tilt[1];
-    }
-    if (far(y, 1)) {
-      if (!periodic[1] || !(cell[1] > 0)) return false;
-      const double k = std::floor((y - origin[1]) / cell[1]);
-      y -= k * cell[1], x -= k * tilt[0];
-    }
-    if (far(x, 0)) {
-      if (!periodic[0] || !(cell[0] > 0)) return false;
-      x -= std::floor((x - origin[0]) / cell[0]) * cell[0];
-    }
+    // Beyond a side along axis a by more than `margin`: f, the fraction along the cell's edge.
+    auto far = [&](double f, int a) {
+      return f * cell[a] < -margin || f * cell[a] > cell[a] + margin;
+    };
+    auto take_back = [&](double f, int a) {
+      if (!periodic[a] || !(cell[a] > 0)) return false;
+      const double k = std::floor(f);
+      if (a == 2) z -= k * cell[2], y -= k * tilt[2], x -= k * tilt[1];
+      if (a == 1) y -= k * cell[1], x -= k * tilt[0];
+      if (a == 0) x -= k * cell[0];
+      return true;
+    };
+    if (!(cell[0] > 0 && cell[1] > 0 && cell[2] > 0))
+      return place(x, 0) && place(y, 1) && place(z, 2);
+    const double fz = (z - origin[2]) / cell[2];
+    if (far(fz, 2) && !take_back(fz, 2)) return false;
+    const double gz = (z - origin[2]) / cell[2];
+    const double fy = (y - origin[1] - gz * tilt[2]) / cell[1];
+    if (far(fy, 1) && !take_back(fy, 1)) return false;
+    const double gy = (y - origin[1] - gz * tilt[2]) / cell[1];
+    const double fx = (x - origin[0] - gy * tilt[0] - gz * tilt[1]) / cell[0];
+    if (far(fx, 0) && !take_back(fx, 0)) return false;
     return true;
   }
 

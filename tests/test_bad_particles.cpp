@@ -241,14 +241,18 @@ TEST(BadParticles, ParticlesWholeCellsAwayInATriclinicBoxAreDrawnAtTheirImage) {
       << osao_last_error(nullptr);
   // a = (10, 0, 0), b = (5, 10, 0), c = (2, 3, 10)
   const osao_box box{{0, 0, 0}, {10, 10, 10}, {1, 1, 1}, {5, 2, 3}};
-  std::vector<double> cluster;  // in 64ths: the moved positions and their images exact
+  // In 16ths: the moved positions and their images exact. Near the cell's sheared side (its x
+  // range at y = 9, z = 8 is 6.1 .. 16.1): wrapped by the bounding box's x alone, +3a landed
+  // outside the cell.
+  std::vector<double> cluster;
   for (int i = 0; i < 30; ++i)
-    for (double v : {3.0 + i / 16.0, 3.0 + ((7 * i) % 30) / 16.0, 4.0 + ((11 * i) % 30) / 16.0})
+    for (double v : {12.0 + i / 16.0, 8.0 + ((7 * i) % 30) / 16.0, 7.0 + ((11 * i) % 30) / 16.0})
       cluster.push_back(v);
   std::vector<int32_t> type(30, 1);
   // Each further than a longest edge beyond the box (within it, drawn where it is: a molecule
-  // across a face stays whole): 5b, -7c, 4c - 3a.
-  const double shifts[][3] = {{0, 0, 0}, {25, 50, 0}, {-14, -21, -70}, {8 - 30, 12, 40}};
+  // across a face stays whole): 5b, -7c, 4c - 3a, 3a, -3a.
+  const double shifts[][3] = {{0, 0, 0},        {25, 50, 0}, {-14, -21, -70},
+                              {8 - 30, 12, 40}, {30, 0, 0},  {-30, 0, 0}};
   long long step = 0;
   for (const auto& t : shifts) {
     std::vector<double> moved = cluster;
@@ -259,7 +263,8 @@ TEST(BadParticles, ParticlesWholeCellsAwayInATriclinicBoxAreDrawnAtTheirImage) {
   osao_finalize(c);
   const auto first = pixels(d / "f.000000000.png");
   ASSERT_FALSE(first.empty());
-  for (const char* f : {"f.000000001.png", "f.000000002.png", "f.000000003.png"})
+  for (const char* f : {"f.000000001.png", "f.000000002.png", "f.000000003.png", "f.000000004.png",
+                        "f.000000005.png"})
     EXPECT_TRUE(pixels(d / f) == first) << f << " is not the cluster's picture";
 }
 
