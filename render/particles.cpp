@@ -516,7 +516,10 @@ void halves_of(const BondView& bonds, size_t k, size_t own, const std::vector<Bo
                        // A half is as see-through as its atom.
                        style.by_type ? (type_rgba & 0xffffffu) | (ends[atom].rgba & 0xff000000u)
                                      : ends[atom].rgba});
+    // Both ends, each grown by the bond's radius: a round cap reaches that far past its atom's
+    // centre, cut by the picture's window where the atom was thinner than the bond.
     bounds.add(far[0], far[1], far[2], r);
+    bounds.add(c[0], c[1], c[2], r);
   }
 }
 

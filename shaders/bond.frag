@@ -8,7 +8,7 @@ layout(location = 0) out uint frag_id;
 void main() {
   vec3 origin, dir, hit, n;
   pixel_ray(origin, dir);
-  if (!cylinder_hit(origin, dir, a_view, b_view, radius, false, hit, n)) discard;
+  if (!cylinder_hit(origin, dir, a_view, b_view, radius, false, true, hit, n)) discard;
   gl_FragDepth = depth_of(hit);
   frag_id = id;
 }

@@ -54,14 +54,15 @@ bool ellipsoid_hit(vec3 origin, vec3 dir, vec3 center_view, mat3 to_unit, bool c
   return h >= 0.0;
 }
 
-// The same for a half bond: a cylinder of `radius` from `a` to `b` (view space) with round
-// caps, as `dump image` draws bonds: where a half ends in free space (a bond across a periodic
-// face) a flat cap showed as a disc of one flat colour, often the highlight's white. The side
-// first (within the segment it is the capsule's first hit), else the sphere at the end on the
-// ray's side of it; where two halves meet, each cap lies inside the other's cylinder.
-// clamp_rim: the shading pass takes the nearest point of the surface for a ray that rounding
-// moved just off it.
-bool cylinder_hit(vec3 origin, vec3 dir, vec3 a, vec3 b, float radius, bool clamp_rim,
+// The same for a half bond: a cylinder of `radius` from `a` to `b` (view space). round: with
+// round caps, as `dump image` draws bonds: where a half ends in free space (a bond across a
+// periodic face) a flat cap showed as a disc of one flat colour, often the highlight's white.
+// The side first (within the segment it is the capsule's first hit), else the sphere at the
+// end on the ray's side of it; where two halves meet each cap lies inside the other's
+// cylinder, hidden where it is opaque. See-through halves keep flat caps: each round cap showed
+// through the other half as a bead at the joint. clamp_rim: the shading pass takes the nearest
+// point of the surface for a ray that rounding moved just off it.
+bool cylinder_hit(vec3 origin, vec3 dir, vec3 a, vec3 b, float radius, bool clamp_rim, bool round,
                   out vec3 hit, out vec3 n) {
   vec3 axis = b - a, oa = origin - a;
   float len2 = dot(axis, axis), ad = dot(axis, dir), ao = dot(axis, oa);
@@ -80,5 +81,13 @@ bool cylinder_hit(vec3 origin, vec3 dir, vec3 a, vec3 b, float radius, bool clam
     n = (oa + t * dir - axis * (y / len2)) / radius;
     return true;
   }
-  return sphere_hit(origin, dir, y < 0.0 ? a : b, radius, clamp_rim, hit, n);
+  if (round) return sphere_hit(origin, dir, y < 0.0 ? a : b, radius, clamp_rim, hit, n);
+  // The flat cap the ray meets first: at a when the side hit lies before it, else at b.
+  float end = y < 0.0 ? 0.0 : len2;
+  if (abs(ad) < 1e-20) return false;
+  t = (end - ao) / ad;
+  hit = origin + t * dir;
+  vec3 q = hit - (end == 0.0 ? a : b);
+  n = axis * (inversesqrt(len2) * (end == 0.0 ? -1.0 : 1.0));
+  return clamp_rim || dot(q, q) <= radius * radius;
 }

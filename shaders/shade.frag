@@ -183,7 +183,7 @@ void main() {
   vec3 origin, dir, hit, n;
   pixel_ray(origin, dir);
 #ifdef BONDS
-  if (!cylinder_hit(origin, dir, a_view, b_view, radius, false, hit, n)) discard;
+  if (!cylinder_hit(origin, dir, a_view, b_view, radius, false, false, hit, n)) discard;
 #else
   if (!sphere_hit(origin, dir, center_view, radius, false, hit, n)) discard;
 #endif
@@ -276,7 +276,7 @@ void main() {
     bond_of(i, ambient_index, center, b, bond_radius, color);
     radius = bond_atoms[5 * ambient_index + 3];
     cylinder_hit(origin, dir, (view * vec4(center, 1.0)).xyz, (view * vec4(b, 1.0)).xyz,
-                 bond_radius, true, hit, n);
+                 bond_radius, true, true, hit, n);
   } else
 #endif
 #ifdef ELLIPSOIDS
