@@ -223,9 +223,10 @@ inline bool sphere_of(const ParticleView& p, size_t i, const std::vector<uint32_
     ++n.nonfinite;
     return false;
   }
-  // A type's radius is the deck's, checked there; only a per-particle radius can be a unit or
-  // column mistake (a type's larger than a shrink-wrapped box around a molecule is no mistake).
-  if (!(r > 0 && (r <= place.max_radius || !own))) {  // NaN fails too
+  // A particle's own radius larger than the box is a unit or column mistake. A type's, the
+  // deck's, may be larger than a box shrink-wrapped about a molecule's centres; ten times the
+  // box is still a mistake (element sizes in Angstrom under `units si`: one sphere hid the rest).
+  if (!(r > 0 && r <= (own ? 1 : kTypeRadiusOverBox) * place.max_radius)) {  // NaN fails too
     ++n.radius;
     return false;
   }
@@ -314,13 +315,13 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
 
 }  // namespace
 
-double largest_radius(const Box* box) {
+double largest_radius(const Box* box, bool of_type) {
   // A particle's own radius larger than the whole box is a unit or column mistake; 1e30 keeps
   // floats finite.
   constexpr double kFloatRange = 1e30;
   if (!box || box->empty()) return kFloatRange;
   auto e = box->extent();
-  return std::min(std::max({e[0], e[1], e[2]}), kFloatRange);
+  return std::min((of_type ? kTypeRadiusOverBox : 1) * std::max({e[0], e[1], e[2]}), kFloatRange);
 }
 
 namespace {

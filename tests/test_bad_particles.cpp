@@ -269,3 +269,29 @@ TEST(BadParticles, ParticlesWholeCellsAwayInATriclinicBoxAreDrawnAtTheirImage) {
 }
 
 }  // namespace
+
+namespace {
+
+// A type's radius ten times the box's longest edge is still a mistake (element sizes in
+// Angstrom under LAMMPS's `units si`): skipped and said, as a particle's own larger than the
+// box; it hid the other atoms behind one sphere, or zoomed them to nothing.
+TEST(BadParticles, ATypesRadiusTenTimesTheBoxIsSkipped) {
+  fs::path d = osao::test::fresh_dir("bad_type_radius");
+  Said said;
+  osao_context* c = nullptr;
+  const std::string deck =
+      "size 96 64 log none every 1 radius 3 1000\noutput " + (d / "f.*.png").string() + "\n";
+  ASSERT_EQ(osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c), OSAO_OK)
+      << osao_last_error(nullptr);
+  osao_set_error_callback(c, collect, &said);
+  Crystal crystal;
+  crystal.type[7] = 3;
+  osao_particles p = osao::test::particles_of(crystal.xyz, crystal.type);
+  EXPECT_EQ(osao_execute(c, 0, 0, &p, &crystal.box), OSAO_OK);
+  osao_finalize(c);
+  ASSERT_EQ(said.messages.size(), 1u);
+  EXPECT_NE(said.messages[0].find("skipped 1 particles: 1 with a radius"), std::string::npos)
+      << said.messages[0];
+}
+
+}  // namespace

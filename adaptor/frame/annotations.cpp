@@ -170,7 +170,8 @@ Rect Annotations::draw_legend(FrameImage& image, const Appearance& appearance, i
   for (int t = 0; t < 3; ++t) {
     // A tick a millionth of the range from 0 is 0 (an auto range from 2.2e-08 to 0.25 read
     // "2.22e-08" beside "0.124").
-    values[t] = short_number(std::abs(ticks[t]) < 1e-6 * (hi - lo) ? 0.0 : ticks[t]);
+    const double range = hi / 2 - lo / 2;  // halves: a range of -1e308 .. 1e308 stays finite
+    values[t] = short_number(std::abs(ticks[t]) < 2e-6 * range ? 0.0 : ticks[t]);
     extents[t] = text_->measure(values[t], small);
     widest = std::max(widest, extents[t].width);
   }

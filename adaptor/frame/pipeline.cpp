@@ -103,7 +103,8 @@ void radius_sum(const ParticleView& p, const Appearance& a, double max_radius, R
     // (at most 2^38 of them, so that the buckets cannot overflow: a count past it cannot be
     // allocated, which pack_spheres says, and the mean of one size is that size anyway)
     const double r = type_radius(1);
-    if (r > 0) out.add(r, int64_t(std::min<size_t>(p.count, size_t(1) << 38)));
+    if (r > 0 && r <= kTypeRadiusOverBox * max_radius)
+      out.add(r, int64_t(std::min<size_t>(p.count, size_t(1) << 38)));
     return;
   }
   if (!p.shape && !p.radius) {
@@ -118,12 +119,12 @@ void radius_sum(const ParticleView& p, const Appearance& a, double max_radius, R
     }
     for (size_t t = 0; t <= n; ++t) {
       const double r = t < n ? type_radius(int32_t(t)) : a.default_radius;
-      if (per_type[t] && r > 0) out.add(r, per_type[t]);
+      if (per_type[t] && r > 0 && r <= kTypeRadiusOverBox * max_radius) out.add(r, per_type[t]);
     }
     return;
   }
   for (size_t i = 0; i < p.count; ++i) {
-    double r, limit = max_radius;  // a type's radius, the deck's, has none (pack_spheres)
+    double r, limit = max_radius;  // a type's, the deck's, ten times it (pack_spheres)
     if (p.shape && ellipsoid_radius(p, i, r)) {
       // an ellipsoid: r is that of the sphere of equal volume
     } else if (p.radius) {
@@ -134,7 +135,7 @@ void radius_sum(const ParticleView& p, const Appearance& a, double max_radius, R
       r = type_radius(p.type ? *reinterpret_cast<const int32_t*>(
                                    reinterpret_cast<const char*>(p.type) + i * p.type_stride)
                              : 1);
-      limit = INFINITY;
+      limit = kTypeRadiusOverBox * max_radius;
     }
     if (r > 0 && r <= limit) out.add(r);
   }
@@ -449,8 +450,8 @@ void FramePipeline::keep(const Box* box, const Bounds& global, double mean_radiu
 // across a non-periodic side (a shrink-wrapped surface's adatom, a crack's edge) is given room:
 // each such side is framed a twentieth of the box's longest edge further out.
 // A box shrink-wrapped about a few atoms' centres (a molecule in vacuum) is smaller than the
-// atoms: spheres that reach beyond a non-periodic side by more than a tenth of the box's longest
-// edge are framed with it, or the picture would be a close-up of part of one atom.
+// atoms: what spheres reach beyond a non-periodic side past a tenth of the box's longest edge
+// is framed with it, or the picture would be a close-up of part of one atom.
 void FramePipeline::frame(const Box* box, const Bounds& global) {
   const ViewSettings& v = settings_.view;
   const bool anew = !framed_ || v.follow || v.center_follows;
@@ -469,11 +470,11 @@ void FramePipeline::frame(const Box* box, const Bounds& global) {
     framed_bounds_.add(axes);
     const auto extent = box->extent();
     const double longest = std::max({extent[0], extent[1], extent[2]});
-    for (int a = 0; a < 3 && !global.empty(); ++a)
-      if (!box->periodic[a] &&
-          (global.lo[a] < box->lo[a] - 0.1 * longest || global.hi[a] > box->hi[a] + 0.1 * longest))
-        framing_.lo[a] = std::min(box->lo[a], global.lo[a]),
-        framing_.hi[a] = std::max(box->hi[a], global.hi[a]);
+    // Grown by what reaches past that tenth, not switched on beyond it: a molecule 1 % longer
+    // zoomed out 17 % at once where each frame is framed anew (`center d`, `follow`).
+    for (int a = 0; a < 3 && !global.empty() && !box->periodic[a]; ++a)
+      framing_.lo[a] = std::min(box->lo[a], global.lo[a] + 0.1 * longest),
+      framing_.hi[a] = std::max(box->hi[a], global.hi[a] - 0.1 * longest);
     if (v.framing != Framing::box) return;
     const double room = 0.05 * longest;
     for (int a = 0; a < 3; ++a)

@@ -10,7 +10,7 @@
  *            deck FILE reads more keywords from a deck file (fix-line keywords win)
  *
  *   color_by Q MAP MIN MAX  colours atoms by the per-atom quantity Q: x y z vx vy vz fx fy fz
- *            q mass radius id type, c_ID or c_ID[N] (a per-atom compute), f_ID or f_ID[N]
+ *            q mass radius id type mol, c_ID or c_ID[N] (a per-atom compute), f_ID or f_ID[N]
  *            (a per-atom fix), v_NAME (an atom-style variable)
  *
  * Only atoms in the group are drawn. atom_style ellipsoid: atoms with a shape are drawn as

@@ -115,7 +115,8 @@ const char* const kUsage =
     "    color_by COLUMN MAP MIN MAX     colour by a dump column (c_pe, vx, ...): viridis,\n"
     "                          plasma, coolwarm or grey from MIN to MAX\n"
     "    compression N         PNG deflate level, 0 (fastest) to 12 (smallest) (default 1)\n"
-    "    log screen|none|FILE  where each frame's line and the summary go (default screen)\n";
+    "    log screen|none|FILE  where each frame's line and the summary go (default screen; host:\n"
+    "                          none, osao-render has no host to take them)\n";
 
 // A file that can be read once only: standard input ("-") or a named pipe (`mkfifo`, the shell's
 // `<(...)`), which is told by its first bytes as it is read, never opened twice.

@@ -13,7 +13,7 @@ extern "C" {
 
 /* `output`: the file pattern with `format` applied; "none" for `output none`. */
 OSAO_API const char* osao_setting_output(const osao_context* context);
-/* `log`: "screen", "none" or a file name. */
+/* `log`: "screen", "host", "none" or a file name. */
 OSAO_API const char* osao_setting_log(const osao_context* context);
 /* `color_by`: the quantity's name; "" if off. */
 OSAO_API const char* osao_setting_color_by(const osao_context* context);
