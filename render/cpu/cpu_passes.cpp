@@ -54,13 +54,13 @@ void CpuPasses::cull(const Sphere*& spheres, size_t& count, const Ellipsoid* ell
     inner_radius_.push_back(std::min({e.shape[0], e.shape[1], e.shape[2]}));
   }
   for (size_t k = 0; k < bond_count; ++k) {
-    // About the half's middle: the sphere through its caps' rims, and the one inside it.
+    // About the half's middle: the sphere through its round caps' tips, and the one inside it.
     const Bond& h = bonds->halves[k];
     const Sphere& a = bonds->atoms[h.atom];
     const float d[3] = {h.end[0] - a.x, h.end[1] - a.y, h.end[2] - a.z};
     const float half = 0.5f * std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-    together_.push_back(Sphere{a.x + 0.5f * d[0], a.y + 0.5f * d[1], a.z + 0.5f * d[2],
-                               std::sqrt(half * half + h.radius * h.radius), 0});
+    together_.push_back(
+        Sphere{a.x + 0.5f * d[0], a.y + 0.5f * d[1], a.z + 0.5f * d[2], half + h.radius, 0});
     inner_radius_.push_back(std::min(half, h.radius));
   }
   culler_.cull(together_.data(), together_.size(), camera, visible_, count, inner_radius_.data());
