@@ -563,8 +563,7 @@ TEST(Stream, TheSamePatternAsALiveStreamIsRefusedNamingThatStream) {
               std::string::npos)
         << why;
     // This process's own stream: not "still running", as another process would be.
-    EXPECT_NE(why.find("this process: another stream of it, still open"), std::string::npos)
-        << why;
+    EXPECT_NE(why.find("this process: another stream of it, still open"), std::string::npos) << why;
   }
   render_steps(first, {0});
   ASSERT_EQ(osao_finalize(first), OSAO_OK);
