@@ -644,6 +644,16 @@ class Context {
   py::object log_handler_ = py::none();
 };
 
+// The Context of a _Context object for the garbage collector; nullptr for one not (or no
+// longer) constructed, which has no handler to show (cast refuses it).
+Context* context_of(PyObject* self) {
+  try {
+    return &py::cast<Context&>(py::handle(self));
+  } catch (const std::exception&) {
+    return nullptr;
+  }
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_osao, m) {
@@ -678,25 +688,16 @@ PYBIND11_MODULE(_osao, m) {
                              "where osao reads each array (x, y, z, types, ...)")
       .def("__len__", &Particles::count);
 
-  // A Context not (or no longer) constructed has no handler to show: cast refuses it.
-  auto context_of = [](PyObject* self) -> Context* {
-    try {
-      return &py::cast<Context&>(py::handle(self));
-    } catch (const std::exception&) {
-      return nullptr;
-    }
-  };
-  static Context* (*const of)(PyObject*) = context_of;
   py::class_<Context>(m, "_Context", py::custom_type_setup([](PyHeapTypeObject* heap_type) {
                         PyTypeObject* type = &heap_type->ht_type;
                         type->tp_flags |= Py_TPFLAGS_HAVE_GC;
                         type->tp_traverse = [](PyObject* self, visitproc visit, void* arg) {
                           Py_VISIT(Py_TYPE(self));  // a heap type's instances hold their type
-                          Context* c = of(self);
+                          Context* c = context_of(self);
                           return c ? c->traverse(visit, arg) : 0;
                         };
                         type->tp_clear = [](PyObject* self) {
-                          if (Context* c = of(self)) c->clear();
+                          if (Context* c = context_of(self)) c->clear();
                           return 0;
                         };
                       }))

@@ -81,7 +81,7 @@ struct Placement {
       return f * cell[a] < -margin || f * cell[a] > cell[a] + margin;
     };
     auto take_back = [&](double f, int a) {
-      if (!periodic[a] || !(cell[a] > 0)) return false;
+      if (!periodic[a]) return false;  // cells checked positive above
       const double k = std::floor(f);
       if (a == 2) z -= k * cell[2], y -= k * tilt[2], x -= k * tilt[1];
       if (a == 1) y -= k * cell[1], x -= k * tilt[0];
@@ -315,13 +315,13 @@ Bounds pack(const ParticleView& p, const std::vector<uint32_t>& color,
 
 }  // namespace
 
-double largest_radius(const Box* box, bool of_type) {
+double largest_radius(const Box* box) {
   // A particle's own radius larger than the whole box is a unit or column mistake; 1e30 keeps
   // floats finite.
   constexpr double kFloatRange = 1e30;
   if (!box || box->empty()) return kFloatRange;
   auto e = box->extent();
-  return std::min((of_type ? kTypeRadiusOverBox : 1) * std::max({e[0], e[1], e[2]}), kFloatRange);
+  return std::min(std::max({e[0], e[1], e[2]}), kFloatRange);
 }
 
 namespace {

@@ -121,11 +121,10 @@ struct PackCounts {
   size_t skipped() const { return nonfinite + radius + outside; }
 };
 
-// The largest radius drawn in `box`: a particle's own (its radius or shape) up to the box's
-// longest edge, a type's (the deck's) up to kTypeRadiusOverBox times it; without a box the
-// float range.
+// The largest radius of a particle's own (its radius or shape) drawn in `box`: the box's longest
+// edge; without a box the float range. A type's (the deck's) may be kTypeRadiusOverBox times it.
 constexpr double kTypeRadiusOverBox = 10;
-OSAO_EXPORT double largest_radius(const Box* box, bool of_type = false);
+OSAO_EXPORT double largest_radius(const Box* box);
 
 // Packs the particles into `spheres` (resized to fit) and returns their bounds. Particles with a
 // non-finite coordinate or a radius that is not positive and finite are left out. With `box`,

@@ -52,10 +52,11 @@ void collect(osao_status status, const char* message, void* user) {
   s->statuses.push_back(status);
 }
 
-osao_context* start(const fs::path& dir, Said& said) {
+// A context drawing into `dir`, its messages into `said`; `words`: more deck settings.
+osao_context* start(const fs::path& dir, Said& said, const std::string& words = "") {
   osao_context* c = nullptr;
-  std::string deck =
-      "size 96 64 log none every 1 view 60 30\noutput " + (dir / "f.*.png").string() + "\n";
+  std::string deck = "size 96 64 log none every 1 view 60 30 " + words + "\noutput " +
+                     (dir / "f.*.png").string() + "\n";
   EXPECT_EQ(osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c), OSAO_OK)
       << osao_last_error(nullptr);
   if (c) osao_set_error_callback(c, collect, &said);
@@ -180,22 +181,14 @@ TEST(BadParticles, NoParticlesGiveAnEmptyFrameNotAnError) {
   }
 }
 
-}  // namespace
-
-namespace {
-
 // A molecule in vacuum in a box shrink-wrapped around its centres (LAMMPS's `boundary s s s`):
 // the box is smaller than the atoms. Their types' radii (the deck's) are drawn, and framed; a
 // per-particle radius larger than the box is still a unit or column mistake, skipped.
 TEST(BadParticles, ATypesRadiusLargerThanAShrinkWrappedBoxIsDrawn) {
   fs::path d = osao::test::fresh_dir("bad_shrink_wrapped");
   Said said;
-  osao_context* c = nullptr;
-  const std::string deck =
-      "size 96 64 log none every 1 radius * 1.55\noutput " + (d / "f.*.png").string() + "\n";
-  ASSERT_EQ(osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c), OSAO_OK)
-      << osao_last_error(nullptr);
-  osao_set_error_callback(c, collect, &said);
+  osao_context* c = start(d, said, "radius * 1.55");
+  ASSERT_TRUE(c);
   std::vector<double> xyz = {0, 0, 0, 1.1, 0, 0};  // N2: 1.1 apart, each of radius 1.55
   std::vector<int32_t> type = {1, 1};
   osao_box box{{0, 0, 0}, {1.1, 1e-4, 1e-4}, {0, 0, 0}};
@@ -225,20 +218,14 @@ TEST(BadParticles, ATypesRadiusLargerThanAShrinkWrappedBoxIsDrawn) {
   EXPECT_EQ(lit_at_edge, 0u) << "the molecule is cut by the picture's edge";
 }
 
-}  // namespace
-
-namespace {
-
 // Unwrapped positions in a triclinic periodic cell (ASE's, OpenMM's): a cluster moved by whole
 // cell vectors is its own periodic image, drawn where the cluster is. Wrapped by the bounding
 // box's edges axis by axis it was drawn where no image of it lies.
 TEST(BadParticles, ParticlesWholeCellsAwayInATriclinicBoxAreDrawnAtTheirImage) {
   fs::path d = osao::test::fresh_dir("bad_triclinic_wrap");
-  osao_context* c = nullptr;
-  const std::string deck =
-      "size 120 90 log none every 1 view 0 0 box yes\noutput " + (d / "f.*.png").string() + "\n";
-  ASSERT_EQ(osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c), OSAO_OK)
-      << osao_last_error(nullptr);
+  Said said;
+  osao_context* c = start(d, said, "size 120 90 view 0 0 box yes");
+  ASSERT_TRUE(c);
   // a = (10, 0, 0), b = (5, 10, 0), c = (2, 3, 10)
   const osao_box box{{0, 0, 0}, {10, 10, 10}, {1, 1, 1}, {5, 2, 3}};
   // In 16ths: the moved positions and their images exact. Near the cell's sheared side (its x
@@ -268,22 +255,14 @@ TEST(BadParticles, ParticlesWholeCellsAwayInATriclinicBoxAreDrawnAtTheirImage) {
     EXPECT_TRUE(pixels(d / f) == first) << f << " is not the cluster's picture";
 }
 
-}  // namespace
-
-namespace {
-
 // A type's radius ten times the box's longest edge is still a mistake (element sizes in
 // Angstrom under LAMMPS's `units si`): skipped and said, as a particle's own larger than the
 // box; it hid the other atoms behind one sphere, or zoomed them to nothing.
 TEST(BadParticles, ATypesRadiusTenTimesTheBoxIsSkipped) {
   fs::path d = osao::test::fresh_dir("bad_type_radius");
   Said said;
-  osao_context* c = nullptr;
-  const std::string deck =
-      "size 96 64 log none every 1 radius 3 1000\noutput " + (d / "f.*.png").string() + "\n";
-  ASSERT_EQ(osao_initialize(nullptr, deck.c_str(), OSAO_NO_MPI, &c), OSAO_OK)
-      << osao_last_error(nullptr);
-  osao_set_error_callback(c, collect, &said);
+  osao_context* c = start(d, said, "radius 3 1000");
+  ASSERT_TRUE(c);
   Crystal crystal;
   crystal.type[7] = 3;
   osao_particles p = osao::test::particles_of(crystal.xyz, crystal.type);

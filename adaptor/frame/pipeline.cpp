@@ -457,17 +457,19 @@ void FramePipeline::frame(const Box* box, const Bounds& global) {
   const bool anew = !framed_ || v.follow || v.center_follows;
   // `axes yes` stands off the box's first corner: `zoom box` and `zoom fit` frame it too (it ran
   // off the picture's edge); `zoom Z` frames as dump image, which cuts it the same way.
-  Bounds axes;
-  if (box && settings_.style.axes) {
+  auto axes = [&] {
+    Bounds b;
+    if (!box || !settings_.style.axes) return b;
     RenderStyle only = settings_.style;
     only.box_outline = false;
     for (const Segment& s : outline_segments(*box, only))
-      axes.add(s.from.x, s.from.y, s.from.z, s.radius), axes.add(s.to.x, s.to.y, s.to.z, s.radius);
-  }
+      b.add(s.from.x, s.from.y, s.from.z, s.radius), b.add(s.to.x, s.to.y, s.to.z, s.radius);
+    return b;
+  };
   if (box && v.framing != Framing::fit) {
     if (!anew) return;
     framing_ = *box, framed_ = true, framed_bounds_ = global;
-    framed_bounds_.add(axes);
+    framed_bounds_.add(axes());
     const auto extent = box->extent();
     const double longest = std::max({extent[0], extent[1], extent[2]});
     // Grown by what reaches past that tenth, not switched on beyond it: a molecule 1 % longer
@@ -483,7 +485,7 @@ void FramePipeline::frame(const Box* box, const Bounds& global) {
   }
   if (global.empty()) return;  // nothing to frame yet
   Bounds wanted = global;
-  wanted.add(axes);
+  wanted.add(axes());
   if (anew) {
     framing_ = Box(), framed_ = true, framed_bounds_ = Bounds();
     framing_.lo = wanted.lo, framing_.hi = wanted.hi;
