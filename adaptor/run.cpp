@@ -122,6 +122,11 @@ bool Run::render_frame(long long step, double time, const ParticleView& particle
   report_.particles = facts.particles;
   const std::string left_out = left_out_.message(facts.counts);
   if (!left_out.empty()) say(OSAO_OK, at + left_out);
+  if (box && !large_tilt_said_) {
+    const std::string tilt = osao::large_tilt(*box);
+    large_tilt_said_ = !tilt.empty();
+    if (large_tilt_said_) say(OSAO_OK, at + tilt);
+  }
   // The volume does not depend on the camera: it is paid once, in the first view's line.
   facts.volume_ms = pipeline_->times().volume();
   writer_->hold(step);

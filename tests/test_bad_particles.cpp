@@ -273,4 +273,36 @@ TEST(BadParticles, ATypesRadiusTenTimesTheBoxIsSkipped) {
       << said.messages[0];
 }
 
+// A cell sheared by more than a few edges (a long `flip no` shear) is framed whole, its particles
+// small: said once, with what to do; three edges are not said. A tilt past 10^4 edges (a host's
+// garbage: at 1e20 not a pixel was lit, without a word) cannot be drawn: the frame is refused.
+TEST(BadParticles, ATiltOfManyEdgesIsSaidOnceAndOneOfThousandsRefused) {
+  for (double xy : {3.0, 40.0, -7e4, 1e20}) {
+    fs::path d = osao::test::fresh_dir("bad_tilt");
+    Said said;
+    osao_context* c = start(d, said);
+    ASSERT_TRUE(c);
+    Crystal crystal;
+    crystal.box.tilt[0] = xy;
+    osao_particles p = crystal.view();
+    const osao_status want = std::fabs(xy) > 1e4 ? OSAO_ERROR_ARGUMENT : OSAO_OK;
+    for (int step = 0; step < 2; ++step)
+      EXPECT_EQ(osao_execute(c, step, 0, &p, &crystal.box), OSAO_OK) << xy;  // on_error warn
+    osao_finalize(c);
+    if (xy < 30 && xy > 0) {
+      EXPECT_TRUE(said.messages.empty()) << said.messages[0];
+      continue;
+    }
+    const std::string expect = want ? "osao_box: tilt xy " +
+                                          std::string(xy < 0 ? "-70000" : "1e+20") +
+                                          " is more than 10000 times its cell's edge (6)"
+                                    : "step 0: the cell's tilt is more than 5 edges (xy 40 "
+                                      "against an edge of 6): the picture frames";
+    ASSERT_EQ(said.messages.size(), want ? 2u : 1u) << xy << said.messages[0];
+    EXPECT_NE(said.messages[0].find(expect), std::string::npos) << said.messages[0];
+    EXPECT_EQ(said.statuses[0], want);
+    EXPECT_EQ(fs::exists(d / "f.000000001.png"), !want);
+  }
+}
+
 }  // namespace

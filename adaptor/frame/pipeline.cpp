@@ -4,6 +4,7 @@
 #include <cfloat>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <vector>
 
@@ -169,6 +170,28 @@ std::string LeftOut::message(const PackCounts& n) {
   no_values_said_ |= n.no_value > 0;
   none_drawn_said_ |= n.given && !n.drawn;
   return m;
+}
+
+std::string large_tilt(const Box& box) {
+  auto fixed = [](double v) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.6g", v);
+    return std::string(text);
+  };
+  const std::array<double, 3> o = box.corner(0);
+  const double lx = box.corner(1)[0] - o[0], ly = box.corner(2)[1] - o[1];
+  const double edge[3] = {lx, lx, ly};  // xy and xz shear along a, yz along b
+  const char* name[3] = {"xy", "xz", "yz"};
+  std::string large;
+  for (int a = 0; a < 3; ++a)
+    if (std::fabs(box.tilt[a]) > kLargeTilt * edge[a])
+      large += std::string(large.empty() ? "" : ", ") + name[a] + " " + fixed(box.tilt[a]) +
+               " against an edge of " + fixed(edge[a]);
+  if (large.empty()) return large;
+  return "the cell's tilt is more than " + fixed(kLargeTilt) + " edges (" + large +
+         "): the picture frames the whole sheared cell, so the particles wrapped into it are "
+         "drawn small. LAMMPS flips a cell whose tilt passes half an edge; a tilt reduced by whole "
+         "edges is the same lattice (said once per run)";
 }
 
 void check_volume_size(const Settings& s, int max_edge) {

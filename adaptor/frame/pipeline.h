@@ -220,6 +220,12 @@ class LeftOut {
   bool unknown_types_said_ = false, no_values_said_ = false, none_drawn_said_ = false;
 };
 
+// The warning for a cell whose tilt is more than kLargeTilt of its edges ("" if not): the picture
+// frames the whole sheared cell, in which the particles (wrapped into it) are a thin streak or a
+// speck; at 1e20 not one pixel was lit, without a word.
+constexpr double kLargeTilt = 5;
+std::string large_tilt(const Box& box);
+
 // The region the density volume covers. By default what is drawn: the box grown by one automatic
 // voxel edge (`voxel_diameters` mean diameters) on every side (particles a little outside it are
 // drawn where they are), never wrapped, so a periodic box's faces are lit like any surface; a
