@@ -369,6 +369,12 @@ if(OSAO_BUILD_TESTS)
     100 "frames/colloid.000000000.png" frames/colloid.000000000.png
     "LOG_ONCE=fix osao .viz.: the sizes the settings give atom types 1 2 replace the per-atom radius")
   osao_lammps_differs(colloid_adiam_differs colloid colloid_adiam frames/colloid.000000000.png)
+  # With osao's lines in a file of their own, the fix's notes still reach LAMMPS's log (they
+  # went nowhere).
+  osao_lammps_stock(colloid_adiam_log_file colloid/in.colloid
+    "fix viz all osao 100 @OUT@/frames/colloid.*.png size 400 400 zoom 2 adiam 1 5 adiam 2 1 log @OUT@/osao.log"
+    100 "frames/colloid.000000000.png" frames/colloid.000000000.png STEP_LOG=osao.log
+    "LOG_ONCE=fix osao .viz.: the sizes the settings give atom types 1 2 replace the per-atom radius")
   # minimize: a frame every N iterations and the final state, the very steps dump image writes.
   osao_lammps_stock(min min/in.min
     "fix viz all osao 50 @OUT@/frames/min.*.png size 200 200|dump d all image 50 @OUT@/dimg.*.ppm type type"

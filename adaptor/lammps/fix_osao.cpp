@@ -100,6 +100,7 @@ FixOSAO::FixOSAO(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
   // What the fix itself needs of the settings, after the deck file and the fix line.
   pattern = osao_setting_output(context);
   own_log = std::string(osao_setting_log(context)) == "host";
+  quiet = std::string(osao_setting_log(context)) == "none";
   scalar_name = osao_setting_color_by(context);
   check_settings();
   resolve_scalar(false);
@@ -118,7 +119,9 @@ FixOSAO::FixOSAO(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
     modify->add_compute(shape_compute + " all property/atom shapex shapey shapez quatw quati " +
                         "quatj quatk");
   }
-  if (comm->me != 0 || !own_log) return;
+  // The fix's own notes go to LAMMPS's screen and log.lammps whatever osao's `log` (they were
+  // lost with `log FILE` or `screen`); osao's own go where its log goes, here with `log host`.
+  if (comm->me != 0 || quiet) return;
   utils::logmesg(lmp, prefix() + "rendering group " + std::string(group->names[igroup]) +
                           " every " + std::to_string(nevery) + " steps to " + pattern + "\n");
   if (!partition().empty())
@@ -126,6 +129,7 @@ FixOSAO::FixOSAO(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
                             std::to_string(universe->nworlds) +
                             " (-partition): its own stream, named with " + partition() + "\n");
   for (const std::string &note : line.notes) utils::logmesg(lmp, prefix() + note + "\n");
+  if (!own_log) return;
   std::istringstream notes(osao_setting_notes(context));
   for (std::string note; std::getline(notes, note);) utils::logmesg(lmp, prefix() + note + "\n");
 }
@@ -190,7 +194,7 @@ void FixOSAO::read_type_sizes()
   int covered = 0;
   for (double r : type_size) covered += r > 0;
   sizes_cover_types = covered == atom->ntypes;
-  if (comm->me == 0 && own_log && !named.empty() && atom->radius_flag)
+  if (comm->me == 0 && !quiet && !named.empty() && atom->radius_flag)
     utils::logmesg(lmp, prefix() + "the sizes the settings give atom type" +
                             (covered > 1 ? "s " : " ") + named +
                             " replace the per-atom radius of this atom style" +

@@ -102,6 +102,7 @@ private:
   std::vector<double> semi_axes;               // per owned atom: 3 semi-axes (0: no shape)
   std::string pattern;                         // the output pattern (the last `output`)
   bool own_log = true;                         // the fix prints osao's progress lines to LAMMPS
+  bool quiet = false;                          // `log none`: the fix says no notes either
   bigint end_rendered = -1;          // the step last drawn at a run's end: the next set-up skips it
   bigint setup_rendered = -1;        // the step this set-up drew: end_of_step skips it (rerun)
   Held held;                         // minimization: the last evaluation of a step to draw

@@ -7,6 +7,7 @@ cmake_minimum_required(VERSION 3.20)
 #   CHECK    image_check              LAUNCH optional: mpiexec and its arguments ('|'-list)
 #   LOG_ONCE   optional: a regex that log.lammps must match exactly once
 #   LOG_NOT    optional: a regex that log.lammps must not match
+#   STEP_LOG   optional: the fix's `log FILE`, which must hold the step lines log.lammps lacks
 #   SAME_STEPS optional: two globs in OUT ('|'): the steps in their file names must be the same
 #              (osao's frames against dump image's, written by the same run)
 #   DATA       optional: files the deck reads ('|'-list, e.g. its read_data file), copied to OUT
@@ -54,6 +55,12 @@ if(DEFINED QUIET)
       endif()
     endforeach()
   endforeach()
+elseif(DEFINED STEP_LOG)
+  # STEP_LOG (optional): the fix's `log FILE`, which holds the step lines instead
+  file(READ ${OUT}/${STEP_LOG} steps)
+  if(NOT steps MATCHES "osao: step [0-9]+: [0-9]+ particles, " OR log MATCHES "\\): step [0-9]+: ")
+    message(FATAL_ERROR "the step lines are not in ${STEP_LOG} alone:\n${steps}\n${log}")
+  endif()
 elseif(NOT log MATCHES "fix osao \\([^)]*\\): step [0-9]+: [0-9]+ particles, ")
   message(FATAL_ERROR "log.lammps has no `fix osao (ID): step` lines:\n${log}")
 endif()
