@@ -37,11 +37,8 @@ AoParams ao_params(const RenderStyle& style, const VolumeGrid& g) {
   }
   p.ao_strength = style.ao_strength;
   p.ao_offset = float(style.ao_offset * edge);
+  // At most the grid's: a volume that wraps has one (FramePipeline::volume_grid).
   p.cone_levels = std::clamp(style.cone_levels, 1, g.levels);
-  // A volume that wraps (`ao_periodic yes` on a periodic box) is an infinite medium: a cone
-  // through it meets matter at every step, and from the second level on every factor was 0, a
-  // black picture. It steps through the first level alone: the bulk look of the nearest shells.
-  if (g.periodic[0] || g.periodic[1] || g.periodic[2]) p.cone_levels = 1;
   p.cone_start = float(style.cone_start * edge);
   p.cone_spread = float(style.cone_spread * edge);
   p.cone_near = float(style.cone_near * edge);

@@ -107,6 +107,9 @@ TEST(Deck, ErrorsSayWhereAndWhat) {
             "run.deck:1:17; did you mean 'viridis'?");
   EXPECT_EQ(deck_error("color_by scalar viridis 1 1\n"),
             "keyword 'color_by': the range must have max > min at run.deck:1:27");
+  // A backwards type range set no type, in silence (LAMMPS refuses it).
+  EXPECT_EQ(deck_error("color 4*2 red\n"),
+            "keyword 'color': atom type range '4*2' runs backwards; write 2*4 at run.deck:1:7");
   EXPECT_EQ(deck_error("every 0\n"),
             "keyword 'every': the interval in steps 0 is outside 1..1000000000000 at "
             "run.deck:1:7");

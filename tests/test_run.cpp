@@ -47,6 +47,27 @@ TEST(Deck, LineDirectivesNamePositionsLikeC) {
   EXPECT_THROW(osao::tokenize_deck("#line 3 no quotes\n", "d"), osao::DeckError);
 }
 
+// A deck file cannot read another, whether it was named first or by a `deck` line of the text
+// (the fix line, osao_initialize's deck text): read from the text, it was said as a `deck` line
+// in the wrong place, "on the fix line or a deck's own line", which is where it stood.
+TEST(Deck, ADeckFileReadingAnotherIsSaidSoFromAnyDoor) {
+  const fs::path d = osao::test::fresh_dir("run_nested_deck");
+  std::ofstream(d / "outer.deck") << "size 64 48\ndeck inner.deck\n";
+  const std::string outer = (d / "outer.deck").string();
+  for (const bool by_text : {false, true}) {
+    const std::string text = "deck " + outer + "\nzoom 2\n";
+    try {
+      osao::read_deck_settings(by_text ? nullptr : outer.c_str(), by_text ? text.c_str() : nullptr);
+      ADD_FAILURE() << by_text;
+    } catch (const osao::DeckError& e) {
+      EXPECT_EQ(std::string(e.what()), "keyword 'deck' at " + outer +
+                                           ":2:1: a deck file cannot read another; put its "
+                                           "settings in this one")
+          << by_text;
+    }
+  }
+}
+
 TEST(Deck, PackedTokensCarryEveryByteAndRefuseDamage) {
   std::vector<osao::Token> tokens = {{"a\x1e\x1f:b", "dir/\x1e.deck:1:1"}, {"\n", ""}, {"", "x"}};
   const std::vector<osao::Token> back = osao::unpack_tokens(osao::pack_tokens(tokens));

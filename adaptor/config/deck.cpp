@@ -236,21 +236,27 @@ std::vector<Token> read_deck(const std::string& path) {
 }
 
 std::vector<Token> read_deck_settings(const char* deck_file, const char* deck_text) {
-  std::vector<Token> given =
-      deck_file ? read_deck(deck_file) : tokenize_deck(deck_text, "deck text");
-  std::vector<Token> tokens;
+  // A deck file's own `deck` line, whether the file was named first or by a line of the text.
+  auto no_deck_line = [](const std::vector<Token>& file) {
+    for (size_t i = 0; i < file.size(); ++i)
+      if (file[i].text == "deck" && (i == 0 || file[i - 1].text == "\n"))
+        throw DeckError("keyword 'deck' at " + file[i].where +
+                        ": a deck file cannot read another; put its settings in this one");
+    return file;
+  };
+  if (deck_file) return no_deck_line(read_deck(deck_file));
+  std::vector<Token> given = tokenize_deck(deck_text, "deck text"), tokens;
   for (size_t i = 0; i < given.size(); ++i) {
     const bool starts_setting = i == 0 || given[i - 1].text == "\n";
     if (!starts_setting || given[i].text != "deck") {
       tokens.push_back(given[i]);
       continue;
     }
-    if (deck_file || i + 1 >= given.size() || given[i + 1].text == "\n" ||
+    if (i + 1 >= given.size() || given[i + 1].text == "\n" ||
         (i + 2 < given.size() && given[i + 2].text != "\n"))
       throw DeckError("keyword 'deck' at " + given[i].where +
-                      (deck_file ? ": a deck file cannot read another; put its settings in this one"
-                                 : ": give one file name after it: deck FILE"));
-    for (Token& t : read_deck(given[++i].text)) tokens.push_back(std::move(t));
+                      ": give one file name after it: deck FILE");
+    for (Token& t : no_deck_line(read_deck(given[++i].text))) tokens.push_back(std::move(t));
     tokens.push_back({"\n", given[i].where});
   }
   return tokens;

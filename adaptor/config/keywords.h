@@ -153,7 +153,12 @@ class Cursor {
       int t = parse(w, 1);
       return {t, t};
     }
-    return {parse(w.substr(0, star), 1), parse(w.substr(star + 1), max_types)};
+    const int lo = parse(w.substr(0, star), 1), hi = parse(w.substr(star + 1), max_types);
+    // As LAMMPS: `4*2` is refused (it set no type, in silence).
+    if (lo > hi)
+      fail("keyword '" + keyword_ + "': " + what + " range '" + w + "' runs backwards; write " +
+           std::to_string(hi) + "*" + std::to_string(lo));
+    return {lo, hi};
   }
   const std::string& keyword() const { return keyword_; }
   const std::string& where() const { return tokens_[last_].where; }

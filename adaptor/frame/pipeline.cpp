@@ -440,11 +440,16 @@ double FramePipeline::mean_of(const RadiusSum& radius) const {
 VolumeGrid FramePipeline::volume_grid(const Box* box, const Bounds& bounds,
                                       double mean_radius) const {
   const Settings& s = settings_;
-  const int levels = uses_cones(s.style.ao) ? s.style.cone_levels : 1;
   bool flat = false;
+  const Box domain = volume_domain(box, bounds, mean_radius, s.ao_periodic, auto_voxel(s), &flat);
+  // A volume that wraps (`ao_periodic yes` on a periodic box) is an infinite medium: a cone
+  // through it meets matter at every step, and from the second level on every factor was 0, a
+  // black picture. It has no pyramid, so the cones step through its first level alone (ao_params
+  // clamps them to the grid's levels): the bulk look of the nearest shells.
+  const bool wraps = domain.periodic[0] || domain.periodic[1] || domain.periodic[2];
+  const int levels = uses_cones(s.style.ao) && !wraps ? s.style.cone_levels : 1;
   VolumeGrid whole =
-      make_volume_grid(volume_domain(box, bounds, mean_radius, s.ao_periodic, auto_voxel(s), &flat),
-                       mean_radius, s.volume_cells, s.splat, levels, auto_voxel(s));
+      make_volume_grid(domain, mean_radius, s.volume_cells, s.splat, levels, auto_voxel(s));
   whole.flat = flat;
   const VolumeGrid crop = crop_volume_grid(whole, bounds);
   return 2 * crop.size() < whole.size() ? crop : whole;
