@@ -78,6 +78,33 @@ TEST(Settings, TheColourNamesOfDumpImage) {
   EXPECT_FALSE(parse_color("wheet"));
 }
 
+// The maps' colours at seven places, read from matplotlib 3.6.3's 256-entry tables (entry i at
+// t = i / 255). Eleven control points at the wrong places had drawn viridis's middle as its 0.4.
+TEST(Settings, MapsFollowThePublishedTables) {
+  struct Entry {
+    Colormap map;
+    int i, r, g, b;
+  };
+  const Entry entries[] = {
+      {Colormap::viridis, 0, 68, 1, 84},        {Colormap::viridis, 51, 65, 68, 135},
+      {Colormap::viridis, 102, 42, 120, 142},   {Colormap::viridis, 128, 33, 145, 140},
+      {Colormap::viridis, 153, 34, 168, 132},   {Colormap::viridis, 204, 122, 209, 81},
+      {Colormap::viridis, 255, 253, 231, 37},   {Colormap::plasma, 0, 13, 8, 135},
+      {Colormap::plasma, 51, 106, 0, 168},      {Colormap::plasma, 102, 177, 42, 144},
+      {Colormap::plasma, 128, 204, 71, 120},    {Colormap::plasma, 153, 225, 100, 98},
+      {Colormap::plasma, 204, 252, 166, 54},    {Colormap::plasma, 255, 240, 249, 33},
+      {Colormap::coolwarm, 0, 59, 76, 192},     {Colormap::coolwarm, 51, 123, 159, 249},
+      {Colormap::coolwarm, 102, 192, 212, 245}, {Colormap::coolwarm, 128, 221, 220, 220},
+      {Colormap::coolwarm, 153, 242, 203, 183}, {Colormap::coolwarm, 204, 238, 132, 104},
+      {Colormap::coolwarm, 255, 180, 4, 38},    {Colormap::grey, 128, 128, 128, 128}};
+  for (const Entry& e : entries) {
+    const Rgb c = colormap_color(e.map, e.i / 255.0f);
+    const int want[3] = {e.r, e.g, e.b};
+    for (int k = 0; k < 3; ++k)
+      EXPECT_NEAR(c[k] * 255, want[k], 2.0) << int(e.map) << " at " << e.i << ", channel " << k;
+  }
+}
+
 TEST(Settings, FramingKeywords) {
   EXPECT_EQ(parse({}).view.framing, Framing::zoom);
   for (const char* fit : {"fit", "auto"}) {
