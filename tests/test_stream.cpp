@@ -544,6 +544,22 @@ TEST(Stream, TwoStreamsInOneDirectoryHaveAManifestEachAndAreListedForThePage) {
   EXPECT_FALSE(fs::exists(d / ".melt.jsonl.lock"));  // a finished stream leaves no lock file
 }
 
+// Two streams of one directory that draw nothing (two fix lines of a run LAMMPS stops first)
+// leave nothing, in either order of their ends: the last left an empty list and the page.
+TEST(Stream, TwoStreamsThatDrawNothingLeaveNothing) {
+  for (const bool first_ends_first : {true, false}) {
+    fs::path d = osao::test::fresh_dir("stream_two_none");
+    const std::string common = "size 48 32 log none every 1\n";
+    osao_context* a = osao::test::start(common + "output " + (d / "a.*.png").string() + "\n");
+    osao_context* b = osao::test::start(common + "output " + (d / "b.*.png").string() + "\n");
+    ASSERT_TRUE(a && b);
+    EXPECT_TRUE(fs::exists(d / "streams.txt") && fs::exists(d / "viewer.html"));
+    ASSERT_EQ(osao_finalize(first_ends_first ? a : b), OSAO_OK);
+    ASSERT_EQ(osao_finalize(first_ends_first ? b : a), OSAO_OK);
+    EXPECT_TRUE(fs::is_empty(d)) << first_ends_first << ": " << fs::directory_iterator(d)->path();
+  }
+}
+
 TEST(Stream, TheSamePatternAsALiveStreamIsRefusedNamingThatStream) {
   fs::path d = osao::test::fresh_dir("stream_same");
   const std::string deck = "size 48 32 log none every 1\noutput " + (d / "f.*.png").string() + "\n";

@@ -184,6 +184,10 @@ void ImageStream::take_back() {
       dir_->rewrite_lines(kStreams, [&](std::string_view line, bool, std::string& out) {
         if (line.substr(0, line.find('\n')) != manifest_) out.append(line);
       });
+      // The last of several streams that drew nothing (two fix lines of a run that LAMMPS
+      // stopped first): no stream is listed, none needs the list or the page, which are osao's
+      // (a page or list of another's refuses the set-up).
+      if (dir_->size_of(kStreams) == 0) dir_->remove(kStreams), dir_->remove(kPage);
     } catch (const std::exception&) {
       // best effort: the set-up's own error is what is said
     }
