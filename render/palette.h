@@ -40,5 +40,8 @@ OSAO_EXPORT std::optional<Colormap> parse_colormap(const std::string& name);
 OSAO_EXPORT const std::vector<std::string>& colormap_names();
 // The colour at t in [0, 1] (clamped), interpolated between the map's control points.
 OSAO_EXPORT Rgb colormap_color(Colormap map, float t);
+// The colour of a particle whose value is NaN or infinite: one the map never takes (grey for
+// viridis and plasma, yellow for coolwarm, red for grey, as ParaView's presets).
+OSAO_EXPORT Rgb colormap_no_value(Colormap map);
 
 }  // namespace osao

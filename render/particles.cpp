@@ -126,7 +126,8 @@ struct Placement {
 
 // Colour from the scalar: a 256-entry table over [min, max], in halves so that no difference
 // overflows (a range of -1e308 .. 1e308); all one value (scale 0) takes the map's middle. A value
-// that is NaN or infinite is no value: grey, never a colour of the map, which it would fake.
+// that is NaN or infinite is no value: colormap_no_value, never a colour of the map, which it
+// would fake.
 struct ScalarColors {
   std::vector<uint32_t> table;
   double min = 0, scale = 0;  // 512 / (max - min), as 256 / (max / 2 - min / 2), for v / 2
@@ -365,7 +366,8 @@ void make_looks(const ParticleView& p, const Appearance& a, Looks& looks) {
     scalar_colors.scale = a.scalar_max > a.scalar_min
                               ? std::min(256 / (0.5 * a.scalar_max - 0.5 * a.scalar_min), 1e300)
                               : 0;
-    scalar_colors.none = pack_rgba(0.5f, 0.5f, 0.5f);
+    const Rgb none = colormap_no_value(a.colormap);
+    scalar_colors.none = pack_rgba(none[0], none[1], none[2]);
     looks.by_scalar = &scalar_colors;
   }
 }

@@ -112,7 +112,7 @@ struct PackCounts {
   size_t radius = 0;        // radius <= 0, non-finite, or larger than the box: skipped
   size_t outside = 0;       // beyond a non-periodic box axis by more than a box edge: skipped
   size_t unknown_type = 0;  // type outside the colour table: drawn grey, default radius
-  size_t no_value = 0;      // `color_by` value NaN or infinite: drawn grey
+  size_t no_value = 0;      // `color_by` value NaN or infinite: colormap_no_value
   size_t drawn = 0;         // what was drawn: past the mask, and not skipped
   size_t bad_bonds = 0;     // bonds naming a particle outside the arrays: skipped
   size_t transparent = 0;   // drawn spheres less than opaque (of `drawn`): a transparent pass

@@ -105,6 +105,25 @@ TEST(Settings, MapsFollowThePublishedTables) {
   }
 }
 
+// A particle without a value is drawn in a colour no value takes: mid grey was the grey map's
+// middle.
+TEST(Settings, NoValueIsAColourOfNoValue) {
+  for (Colormap map : {Colormap::viridis, Colormap::plasma, Colormap::coolwarm, Colormap::grey}) {
+    const Rgb none = colormap_no_value(map);
+    double nearest = 1e9;
+    for (int i = 0; i <= 1000; ++i) {
+      const Rgb c = colormap_color(map, i / 1000.0f);
+      double d = 0;
+      for (int k = 0; k < 3; ++k) d = std::max(d, std::fabs(double(c[k]) - none[k]));
+      nearest = std::min(nearest, d);
+    }
+    EXPECT_GT(nearest * 255, 60) << int(map);
+  }
+  // The grey map in both spellings (the colour names have both; `gray` was refused).
+  for (const char* name : {"grey", "gray"})
+    EXPECT_EQ(parse({"color_by", "scalar", name, "0", "1"}).appearance.colormap, Colormap::grey);
+}
+
 TEST(Settings, FramingKeywords) {
   EXPECT_EQ(parse({}).view.framing, Framing::zoom);
   for (const char* fit : {"fit", "auto"}) {

@@ -112,7 +112,11 @@ void read_color_by(Cursor& c, Settings& s) {
   // The C API takes any name (the values are osao_particles.scalar); fix osao reads
   // it as a LAMMPS per-atom quantity (vx, c_ID, v_name...).
   s.color_by = c.word("the name of the per-particle value, e.g. scalar");
-  std::string map = c.choice(colormap_names());
+  std::string map = "grey";
+  if (c.has_value() && c.peek() == "gray")  // both spellings, as the colour names
+    c.word("gray");
+  else
+    map = c.choice(colormap_names());
   s.appearance.color_by_scalar = true;
   s.appearance.colormap = *parse_colormap(map);
   s.appearance.scalar_auto = c.has_value() && c.peek() == "auto";

@@ -160,8 +160,8 @@ std::string LeftOut::message(const PackCounts& n) {
          "(said once per run)";
   if (n.no_value && !no_values_said_)
     m += (m.empty() ? "" : "; ") + std::to_string(n.no_value) +
-         " particles have a color_by value that is NaN or infinite and are drawn grey (said once "
-         "per run)";
+         " particles have a color_by value that is NaN or infinite and are drawn in a colour the "
+         "map never takes (grey; with coolwarm yellow, with grey red; said once per run)";
   if (n.given && !n.drawn && !n.skipped() && !none_drawn_said_)
     m += (m.empty() ? "none of the " : "; none of the ") + std::to_string(n.given) +
          " particles is drawn: the mask (fix osao's group), a `slice` or `opacity 0` removes "
