@@ -64,7 +64,7 @@ GlVertexArray make_vertex_array();
 void check_gl(const char* where);
 
 // One stage of a program: its type and the shaders/ files whose texts are joined, in order
-// (e.g. {"common.glsl", "sphere.frag"}).
+// (e.g. {"impostor.glsl", "sphere.frag"}).
 struct ShaderStage {
   GLenum type;
   std::vector<std::string> files;

@@ -46,7 +46,6 @@ LightLocations::LightLocations(const Program& p)
       back_dir(p.uniform("back_dir")),
       key_half(p.uniform("key_half")),
       strength(p.uniform("light_strength")),
-      ambient(p.uniform("ambient")),
       shiny(p.uniform("shiny")) {}
 
 void LightLocations::set(const Program& p, const Lights& L) const {
@@ -56,7 +55,6 @@ void LightLocations::set(const Program& p, const Lights& L) const {
   glProgramUniform3fv(id, back_dir, 1, L.back);
   glProgramUniform3fv(id, key_half, 1, L.key_half);
   glProgramUniform3fv(id, strength, 1, L.strength);
-  glProgramUniform1f(id, ambient, L.ambient);
   glProgramUniform1f(id, shiny, L.shiny);
 }
 

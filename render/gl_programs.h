@@ -39,8 +39,7 @@ struct RayLocations {
   void set(const Program& p, const RayUniforms& ray) const;
 };
 struct LightLocations {
-  GLint key_dir = -1, fill_dir = -1, back_dir = -1, key_half = -1, strength = -1, ambient = -1,
-        shiny = -1;
+  GLint key_dir = -1, fill_dir = -1, back_dir = -1, key_half = -1, strength = -1, shiny = -1;
   explicit LightLocations(const Program& p);
   LightLocations() = default;
   void set(const Program& p, const Lights& lights) const;

@@ -25,7 +25,6 @@ Lights dump_image_lights(const RenderStyle& style) {
   const float half[3] = {L.key[0], L.key[1], L.key[2] + 1};
   const float len = std::sqrt(half[0] * half[0] + half[1] * half[1] + half[2] * half[2]);
   for (int a = 0; a < 3; ++a) L.key_half[a] = half[a] / len;
-  L.ambient = style.ambient;
   L.shiny = style.shiny;
   L.ao_gain = ao_gain_of(style);
   return L;

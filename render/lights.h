@@ -10,7 +10,7 @@ struct Lights {
   float key[3], fill[3], back[3];  // unit vectors towards the lights
   float key_half[3];               // normalize(key + towards the camera)
   float strength[3] = {0.9f, 0.45f, 0.9f};
-  float ambient = 0, shiny = 1;
+  float shiny = 1;
   float ao_gain = 1;  // RenderStyle::ao_gain
 };
 Lights dump_image_lights(const RenderStyle& style);

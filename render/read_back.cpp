@@ -110,7 +110,7 @@ const FrameImage& ReadBack::fetch() {
 
 const FrameImage& ReadBack::take(PendingRead& r) {
   const auto t = Clock::now();
-  if (r.on_cpu) {  // shaded already (shade_cpu): the slot keeps the last picture's buffers
+  if (r.on_cpu) {  // shaded already (shade_on_cpu): the slot keeps the last picture's buffers
     std::swap(image_, r.picture);
     fetch_ms_ = ms_since(t);
     return image_;

@@ -24,7 +24,6 @@ struct RenderStyle {
   bool axes = false;                        // `axes yes LENGTH DIAM`: x, y, z at the origin
   double axes_length = 0.8;                 // fraction of each cell edge
   double axes_diameter = 0.02;              // fraction of the shortest box edge
-  float ambient = 0;                        // light that reaches every point
   float shiny = 1;  // `shiny`: the key light's highlight, 0..1 (dump image's; 1 is its default)
   bool read_depth = false;           // fill FrameImage::depth
   bool read_ambient = false;         // fill FrameImage::ambient

@@ -5,7 +5,6 @@ uniform vec3 fill_dir;
 uniform vec3 back_dir;
 uniform vec3 key_half;  // normalize(key_dir + view direction)
 uniform vec3 light_strength;  // key, fill, back
-uniform float ambient;
 uniform float shiny;  // `shiny` S: dump image's highlight, exponent 16 S and intensity S
 
 vec3 local_lighting(vec3 base, vec3 n) {
@@ -16,7 +15,7 @@ vec3 local_lighting(vec3 base, vec3 n) {
   // One pow, not one per case: llvmpipe evaluates every side of a choice.
   float highlight = shiny > 0.0 ? pow(facing, 16.0 * shiny) * shiny : 0.0;
   float specular = highlight * light_strength.x;
-  vec3 diffuse = base * (ambient + light_strength.x * key + light_strength.y * fill +
-                         light_strength.z * back);
+  vec3 diffuse =
+      base * (light_strength.x * key + light_strength.y * fill + light_strength.z * back);
   return diffuse + vec3(specular);
 }

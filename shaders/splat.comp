@@ -1,6 +1,6 @@
 // The density volume on the GPU: each sphere adds its volume to the voxel of its centre, or
 // shares it among the 8 voxels around it (trilinear), in fixed point: core GL has no float
-// atomics, so sums are integer atomics. Mirrors Splatter in render/particles.cpp.
+// atomics, so sums are integer atomics. Mirrors Splatter in render/splat_kernel.h.
 layout(local_size_x = 256) in;
 layout(std430, binding = 0) readonly buffer Spheres { float spheres[]; };
 layout(std430, binding = 1) buffer Sums { uint sums[]; };

@@ -284,9 +284,9 @@ TEST(Render, CpuShadingMatchesTheShader) {
                    [](Settings& s) { s.style.shade = ShadeMode::color; }},
                   {"random gas, shade ao, no near sample", scenes::random_gas(20000),
                    [](Settings& s) { s.style.shade = ShadeMode::ao, s.style.cone_near = 0; }},
-                  {"fcc, ao_periodic, shiny 0.3, ambient 0.2, background", scenes::fcc_block(20000),
+                  {"fcc, ao_periodic, shiny 0.3, background", scenes::fcc_block(20000),
                    [](Settings& s) {
-                     s.ao_periodic = true, s.style.shiny = 0.3f, s.style.ambient = 0.2f;
+                     s.ao_periodic = true, s.style.shiny = 0.3f;
                      s.style.background = {0.2f, 0.3f, 0.9f};
                    }},
                   {"fcc, ao off, shiny 0", scenes::fcc_block(20000),

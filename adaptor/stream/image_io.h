@@ -19,7 +19,7 @@ struct ImageWriteOptions {
 };
 
 // `image` encoded in the format of `path`'s extension (png, jpg, tif, exr, ...), in memory: the
-// caller writes the bytes (adaptor/output_dir.h, atomically). Integer formats get 8-bit RGBA
+// caller writes the bytes (adaptor/stream/output_dir.h, atomically). Integer formats get 8-bit RGBA
 // (RGB for JPEG), EXR gets half-free 32-bit float channels. std::runtime_error names the file
 // if there is no such format or the encoder fails. The bytes stay valid until the next call on
 // this thread.

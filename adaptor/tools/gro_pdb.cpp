@@ -89,7 +89,8 @@ class GroReader : public ConfReader {
     }
     int64_t count = -1;
     if (!parse_int(trim(line_), count) || count < 0 || count > kMaxCount)
-      lines_.fail("expected an atom count (0 to 2147483647), got " + quoted(line_));
+      lines_.fail("expected an atom count (0 to " + std::to_string(kMaxCount) + "), got " +
+                  quoted(line_));
     const size_t n = size_t(count);
     frame.x.reserve(3 * std::min(n, kMaxReserve));
     frame.type.reserve(std::min(n, kMaxReserve));
@@ -205,7 +206,8 @@ class PdbReader : public ConfReader {
  private:
   // x y z in columns 31-54 (Angstrom), the element in 77-78 (else from the atom name, 13-16).
   void atom(ConfFrame& frame, std::string_view s) {
-    if (frame.count() >= size_t(kMaxCount)) lines_.fail("more than 2147483647 atoms in a model");
+    if (frame.count() >= size_t(kMaxCount))
+      lines_.fail("more than " + std::to_string(kMaxCount) + " atoms in a model");
     for (int a = 0; a < 3; ++a) {
       double x;
       const std::string_view field = columns(s, 30 + 8 * a, 8);

@@ -133,7 +133,8 @@ bool LammpsBinaryDump::header(Header& h, ParticleFrame& frame) {
   }
   h.natoms = value<int64_t>("the atom count");
   if (h.natoms < 0 || h.natoms > kMaxCount)
-    fail("expected an atom count between 0 and 2147483647, got " + std::to_string(h.natoms));
+    fail("expected an atom count between 0 and " + std::to_string(kMaxCount) + ", got " +
+         std::to_string(h.natoms));
   box(h, frame);
   h.size_one = value<int32_t>("the values per atom");
   if (h.size_one < 1 || h.size_one > kMaxValuesPerAtom)

@@ -77,7 +77,8 @@ int64_t ParticleFileReader::dump_count() {
     fail("expected an atom count, got " + quoted(line_));
   }
   if (count < 0 || count > kMaxCount) {
-    fail("expected an atom count between 0 and 2147483647, got " + quoted(line_));
+    fail("expected an atom count between 0 and " + std::to_string(kMaxCount) + ", got " +
+         quoted(line_));
   }
 
   return count;

@@ -1,5 +1,5 @@
 // Readers of the molecular-dynamics formats osao-render draws besides LAMMPS's: GROMACS .gro and
-// .xtc/.trr (gro_pdb_files.cpp, xdr_files.cpp), PDB, and CHARMM/NAMD DCD (dcd_file.cpp). All are
+// .xtc/.trr (gro_pdb.cpp, xdr_files.cpp), PDB, and CHARMM/NAMD DCD (dcd_file.cpp). All are
 // written here from the formats' descriptions (docs/other-codes.md says why not libgromacs).
 // Lengths are Angstrom whatever the file's unit (GROMACS writes nm), as PDB, DCD and IMD have
 // them, so that a trajectory and its topology agree and `diameter` means one thing.

@@ -353,7 +353,8 @@ bool ParticleFileReader::next_xyz(ParticleFrame& frame) {
     fail(what + ", got " + scan::quoted(line));
   }
   if (count < 0 || count > kMaxCount) {
-    fail("expected an atom count between 0 and 2147483647, got " + scan::quoted(line));
+    fail("expected an atom count between 0 and " + std::to_string(kMaxCount) + ", got " +
+         scan::quoted(line));
   }
   const int64_t count_line = line_number_;
   const size_t n = size_t(count);

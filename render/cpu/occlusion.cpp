@@ -224,7 +224,7 @@ void OcclusionCuller::traverse(const Sphere* spheres, const Camera& camera, int 
   auto lo_edge = [&](int c) { return c == 0 ? -kInf : float(c * kColumn) - reach; };
   auto hi_edge = [&](int c, int n) { return c == n - 1 ? kInf : float((c + 1) * kColumn) + reach; };
   const size_t per_slice = size_t(g.columns_x) * g.columns_y + 1;
-  size_t opened = 0, looked = 0;
+  size_t opened = 0;
   // A cell's spheres front to back, by their nearest point, so that fewer are drawn in vain;
   // spheres under 2 pixels (tiles of 4) cost less to draw in vain than to sort (measured both
   // ways: bench/RESULTS.md, "Numbers that were in comments").
@@ -232,7 +232,6 @@ void OcclusionCuller::traverse(const Sphere* spheres, const Camera& camera, int 
   std::vector<std::array<float, 4>> mapped;            // the cell's spheres, ViewMap::map'ed
   auto open = [&](size_t c) {
     ++opened;
-    looked += start_[c + 1] - start_[c];
     const uint32_t first = start_[c], n = start_[c + 1] - first;
     near_first.resize(n);
     mapped.resize(n);
@@ -293,8 +292,6 @@ void OcclusionCuller::traverse(const Sphere* spheres, const Camera& camera, int 
   mark_shown(std::max(b.row_lo, c.y0), std::min(b.row_hi, c.y1), size_t(W));
 #pragma omp atomic
   cells_opened_ += opened;
-#pragma omp atomic
-  spheres_looked_at_ += looked;
 }
 
 // The spheres that hold a pixel of rows row_lo..row_hi - 1 (within the covered columns) are
@@ -350,7 +347,7 @@ void OcclusionCuller::cull(const Sphere* spheres, size_t count, const Camera& ca
   // if it holds a pixel of any band. A band of fewer than 4 tile rows would mostly repeat the
   // cells of its neighbours.
   const int bands = std::clamp(thread_budget(), 1, std::max(1, H / (4 * kTileMax)));
-  cells_opened_ = spheres_looked_at_ = 0;
+  cells_opened_ = 0;
 #pragma omp parallel num_threads(bands)
   {
     // Bands follow the team that runs, which may be smaller than asked for.

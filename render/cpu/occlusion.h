@@ -52,11 +52,10 @@ class OcclusionCuller {
     return (shown_[i / 64].load(std::memory_order_relaxed) >> (i % 64)) & 1;
   }
 
-  // Of the last cull: the cells that held spheres, those whose spheres were looked at (summed
-  // over the threads' bands), and those spheres.
+  // Of the last cull: the cells that held spheres, and those whose spheres were looked at
+  // (summed over the threads' bands): how well the cells cull (tests/test_occlusion.cpp).
   size_t cells_filled() const { return cells_filled_; }
   size_t cells_opened() const { return cells_opened_; }
-  size_t spheres_looked_at() const { return spheres_looked_at_; }
 
   // The view-space grid spheres are binned into (public for the helpers in occlusion.cpp).
   struct Grid {
@@ -105,7 +104,7 @@ class OcclusionCuller {
   size_t shown_words_ = 0;
   HugePageVector<uint32_t> kept_index_;  // per kept sphere: its index in `visible`
   size_t cells_filled_ = 0;
-  size_t cells_opened_ = 0, spheres_looked_at_ = 0;
+  size_t cells_opened_ = 0;
 };
 
 }  // namespace osao

@@ -106,8 +106,7 @@ OSAO_LANES void light(const Lights& L, ShadeMode mode, uint32_t background, int 
     // loop keeps to selects, which the lanes need.
     const float highlight = exp2_lanes(exponent * log2_lanes(facing)) * L.shiny;
     const float specular = highlight * L.strength[0];
-    const float diffuse =
-        L.ambient + L.strength[0] * key + L.strength[1] * fill + L.strength[2] * back;
+    const float diffuse = L.strength[0] * key + L.strength[1] * fill + L.strength[2] * back;
     const float ambient = b.ambient[i], light = std::min(L.ao_gain * ambient, 1.0f);
     uint32_t rgba = 0xff000000u;
     for (int c = 0; c < 3; ++c) {
@@ -207,7 +206,8 @@ Frame frame_of(const Camera& camera, const RenderStyle& style) {
     for (int c = 0; c < 4; ++c) f.view[r][c] = view[c][r];
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) f.to_world[r][c] = to_world[c][r];
-  // As SphereRenderer's pixel_to_view uniforms: window position x + 0.5 at pixel x's centre.
+  // As the GL programs' ray uniforms (ray_uniforms, render/gl_programs.cpp): window position x +
+  // 0.5 at pixel x's centre.
   f.pixel_offset[0] = -float((W / 2 + 0.5) * camera.pixel_size);
   f.pixel_offset[1] = -float((H / 2 + 0.5) * camera.pixel_size);
   f.pixel_size = float(camera.pixel_size);

@@ -165,10 +165,11 @@ OSAO_API osao_status osao_set_opacity(osao_context* context, const float* opacit
  * value never set is drawn '?', said once). OSAO_ERROR_ARGUMENT for a NULL context or name. */
 OSAO_API osao_status osao_set_value(osao_context* context, const char* name, double value);
 
-/* With the deck's `queue K` (default 2), a rendered frame is left on the GPU until the next
- * rendered step (or osao_flush / osao_finalize), then encoded and written by a worker thread
- * while the simulation goes on: at most K frames are in flight (the one on the GPU included),
- * and a rendered step waits for the oldest when K are. A frame's read-back or write error
+/* With the deck's `queue K` (default 2 where each rank of the node has two cores or more, else
+ * 0), a rendered frame is left on the GPU until the next rendered step (or osao_flush /
+ * osao_finalize), then encoded and written by a worker thread while the simulation goes on: at
+ * most K frames are in flight (the one on the GPU included), and a rendered step waits for the
+ * oldest when K are. A frame's read-back or write error
  * reaches the caller at a later rendered step (at the latest K steps on) or at osao_flush /
  * osao_finalize, with the frame's step in the message; under `on_error abort` its status is
  * what that call returns. Fetches the frame left on the GPU, then waits until every frame
