@@ -8,9 +8,16 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <pthread.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <csignal>
 #include <cstdint>
+#include <exception>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -405,6 +412,127 @@ osao_box make_box(const std::vector<double>& lo, const std::vector<double>& hi,
   return b;
 }
 
+// ---- exit while other threads are inside osao ---------------------------------------------
+
+// At exit Python lets its daemon threads run on until they next take the GIL, and then ends
+// them with pthread_exit (3.11 to 3.13; 3.14 blocks them for ever). A thread inside an osao
+// call holds no GIL: it went on drawing while the interpreter and then the static destructors
+// (Mesa's among them) were torn down, and took the GIL back in gil_scoped_release's destructor,
+// where pthread_exit's unwinding met a noexcept frame: std::terminate, SIGABRT ("terminate
+// called without an active exception"). Now the exit handler (osao/__init__.py: _at_exit)
+// tells osao when it begins (_exit_begins) and waits for the other threads' calls to end
+// (exit_waits). A thread whose call ends then, or that makes one, closes its own contexts
+// (only it can: their GL contexts are current there) and leaves the call with SystemExit, which
+// ends the thread (threading says nothing of it). Once the handler has let finalization begin,
+// a call that ends (one that outlasted the wait) cannot take the GIL back: its thread stays
+// there, touching nothing, for the process's last moments.
+class Context;
+
+struct Exit {
+  enum Phase { running, closing, closed };
+  std::mutex mutex;  // phase, by and busy
+  std::condition_variable changed;
+  Phase phase = running;
+  std::thread::id by;  // the thread that runs the exit handler
+  int busy = 0;        // threads inside an osao call without the GIL (or leaving at exit)
+  std::mutex contexts_mutex;
+  std::vector<Context*> contexts;  // every Context alive
+};
+
+// Never destroyed: the static destructors at exit must not pull it from under a thread that
+// is still in a call.
+Exit& exit_state() {
+  static Exit* e = new Exit;
+  return *e;
+}
+
+void close_contexts_of_this_thread();  // after Context
+
+[[noreturn]] void raise_exit() {
+  PyErr_SetString(PyExc_SystemExit,
+                  "the interpreter is exiting: osao closed this thread's contexts and ends it");
+  throw py::error_already_set();
+}
+
+// Whether this thread is to leave at its osao call (the exit handler runs in another);
+// `e.mutex` held.
+bool must_leave(const Exit& e) {
+  return e.phase != Exit::running && std::this_thread::get_id() != e.by;
+}
+
+// Leaves the osao call at exit, without the GIL (`state`: this thread's), counted in `busy`.
+// While the exit handler waits: this thread's contexts closed, the GIL taken back, SystemExit.
+// Later: stays here for good.
+[[noreturn]] void leave_at_exit(PyThreadState* state) {
+  Exit& e = exit_state();
+  bool closing;
+  {
+    std::lock_guard<std::mutex> lock(e.mutex);
+    closing = e.phase == Exit::closing;
+  }
+  if (closing) close_contexts_of_this_thread();
+  {
+    std::unique_lock<std::mutex> lock(e.mutex);
+    closing = e.phase == Exit::closing;  // not past the handler's limit meanwhile
+    if (closing) {
+      lock.unlock();
+      PyEval_RestoreThread(state);  // the handler waits for `busy`: no finalization yet
+      lock.lock();
+    }
+    --e.busy;
+  }
+  e.changed.notify_all();
+  if (closing) raise_exit();
+  sigset_t all;  // signals go to the threads that run (Python takes them in the main thread)
+  sigfillset(&all);
+  pthread_sigmask(SIG_BLOCK, &all, nullptr);
+  for (;;) pause();
+}
+
+// Runs f() without the GIL, as one osao call; called with the GIL. The GIL is taken back by
+// PyEval_RestoreThread outside any destructor, and, at exit, only while the exit handler waits
+// for `busy` to reach 0 (before finalization), so that Python never ends the thread there.
+template <class F>
+void without_gil(F&& f) {
+  Exit& e = exit_state();
+  {
+    std::unique_lock<std::mutex> lock(e.mutex);
+    if (must_leave(e)) {
+      if (e.phase == Exit::closed) {
+        // With the GIL, which finalization needs: closed at once, without letting go of it.
+        lock.unlock();
+        close_contexts_of_this_thread();
+        raise_exit();
+      }
+      ++e.busy;
+      lock.unlock();
+      leave_at_exit(PyEval_SaveThread());
+    }
+    ++e.busy;
+  }
+  PyThreadState* state = PyEval_SaveThread();
+  std::exception_ptr failed;
+  try {
+    f();
+  } catch (...) {
+    failed = std::current_exception();
+  }
+  {
+    std::unique_lock<std::mutex> lock(e.mutex);
+    if (must_leave(e)) {
+      lock.unlock();
+      leave_at_exit(state);
+    }
+  }
+  PyEval_RestoreThread(state);
+  {
+    std::lock_guard<std::mutex> lock(e.mutex);
+    --e.busy;
+  }
+  e.changed.notify_all();
+  if (failed) std::rethrow_exception(failed);
+}
+
 // One osao_context. Calls run without the GIL (a frame takes milliseconds; Ctrl-C is raised
 // when it returns, so a frame is never cut off). What osao reports meanwhile is kept and handed
 // to Python afterwards: warnings become FrameWarning, log lines go to the log handler.
@@ -416,12 +544,12 @@ class Context {
     const std::string deck = deck_text.is_none() ? "" : deck_text.cast<std::string>();
     refuse_nul(file, "the deck file's path");
     refuse_nul(deck, "the deck text");
-    osao_status s;
-    {
-      py::gil_scoped_release nogil;
+    osao_status s = OSAO_OK;
+    without_gil([&] {
       s = osao_initialize(deck_file.is_none() ? nullptr : file.c_str(),
                           deck_text.is_none() ? nullptr : deck.c_str(), fortran_comm, &ctx_);
-    }
+      if (s != OSAO_OK) ctx_ = nullptr;
+    });
     if (s != OSAO_OK) {
       ctx_ = nullptr;
       raise(s, osao_last_error(nullptr));
@@ -483,15 +611,15 @@ class Context {
   void close() {
     osao_status s = OSAO_OK;
     bool was_open = false;
-    if (ctx_ && std::this_thread::get_id() != owner_)
+    if (!ctx_) return;  // also at exit, when osao closed it in its thread
+    if (std::this_thread::get_id() != owner_)
       argument_error(
           "osao.Context.close: called from another thread than the one that made "
           "this Context, whose OpenGL context is current there");
-    {
-      py::gil_scoped_release nogil;
+    without_gil([&] {
       std::lock_guard<std::mutex> one_call(call_);
       if (ctx_) was_open = true, s = osao_finalize(std::exchange(ctx_, nullptr));
-    }
+    });
     if (!was_open) return;
     if (s != OSAO_OK && s != OSAO_SKIPPED) {
       // The context is gone: its message came through the callback.
@@ -505,6 +633,13 @@ class Context {
   }
 
   bool closed() const { return ctx_ == nullptr; }
+  std::thread::id owner() const { return owner_; }
+  // At exit, in its own thread without the GIL (close_contexts_of_this_thread): the frames in
+  // flight written, the stream and movie closed; what it says goes to osao's own log only.
+  void close_at_exit() {
+    std::lock_guard<std::mutex> one_call(call_);
+    if (ctx_) osao_finalize(std::exchange(ctx_, nullptr));
+  }
   void set_log(py::object handler) { log_handler_ = std::move(handler); }
 
   // The garbage collector sees the handler (tp_traverse) and may drop it to break a cycle
@@ -589,11 +724,10 @@ class Context {
                      ": called from another thread than the one that made this Context, whose "
                      "OpenGL context is current there; make the Context in the thread that draws");
     bool open = false;
-    {
-      py::gil_scoped_release nogil;
+    without_gil([&] {
       std::lock_guard<std::mutex> one_call(call_);
       if (ctx_) open = true, f(ctx_);
-    }
+    });
     if (!open) argument_error(std::string("osao.Context.") + what + ": this context is closed");
   }
 
@@ -642,16 +776,91 @@ class Context {
   std::vector<std::pair<osao_status, std::string>> pending_;
   std::vector<std::string> lines_;
   py::object log_handler_ = py::none();
+
+  // In exit_state().contexts while it lives (also when the constructor fails after it).
+  struct Listed {
+    explicit Listed(Context* c) : c_(c) {
+      Exit& e = exit_state();
+      std::lock_guard<std::mutex> lock(e.contexts_mutex);
+      e.contexts.push_back(c_);
+    }
+    ~Listed() {
+      Exit& e = exit_state();
+      std::lock_guard<std::mutex> lock(e.contexts_mutex);
+      e.contexts.erase(std::find(e.contexts.begin(), e.contexts.end(), c_));
+    }
+    Listed(const Listed&) = delete;
+    Listed& operator=(const Listed&) = delete;
+    Context* c_;
+  };
+  Listed listed_{this};
 };
 
-// The Context of a _Context object for the garbage collector; nullptr for one not (or no
-// longer) constructed, which has no handler to show (cast refuses it).
-Context* context_of(PyObject* self) {
-  try {
-    return &py::cast<Context&>(py::handle(self));
-  } catch (const std::exception&) {
-    return nullptr;
+void close_contexts_of_this_thread() {
+  Exit& e = exit_state();
+  std::lock_guard<std::mutex> lock(e.contexts_mutex);
+  for (Context* c : e.contexts)
+    if (c->owner() == std::this_thread::get_id()) c->close_at_exit();
+}
+
+// Whether a Context made in another thread than this one is open; with the GIL and no thread
+// inside an osao call (busy 0), when no thread writes their ctx_.
+bool open_elsewhere() {
+  Exit& e = exit_state();
+  std::lock_guard<std::mutex> lock(e.contexts_mutex);
+  for (const Context* c : e.contexts)
+    if (!c->closed() && c->owner() != std::this_thread::get_id()) return true;
+  return false;
+}
+
+// The exit handler's end: waits, without the GIL, until no other thread is inside an osao call
+// and, for at most `grace` seconds, until the contexts of other threads are closed (a thread
+// between two calls comes to its next one and closes them there), all within `limit` seconds.
+// Then a call that still ends stays where it is; one made later closes its thread's contexts
+// holding the GIL. False if the limit was reached.
+bool exit_waits(double limit, double grace) {
+  Exit& e = exit_state();
+  using clock = std::chrono::steady_clock;
+  const auto start = clock::now();
+  const auto seconds = [](double s) {
+    return std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(s));
+  };
+  for (;;) {
+    {
+      std::lock_guard<std::mutex> lock(e.mutex);
+      const auto waited = clock::now() - start;
+      const bool quiet = e.busy == 0 && (waited >= seconds(grace) || !open_elsewhere());
+      if (quiet || waited >= seconds(limit)) {
+        e.phase = Exit::closed;
+        if (!quiet)
+          PySys_WriteStderr(
+              "osao: at exit, %d thread(s) still inside an osao call after %.0f s; the "
+              "process ends without waiting for them\n",
+              e.busy, limit);
+        return quiet;
+      }
+    }
+    PyThreadState* state = PyEval_SaveThread();
+    {
+      std::unique_lock<std::mutex> lock(e.mutex);
+      e.changed.wait_for(lock, std::chrono::milliseconds(10));
+    }
+    PyEval_RestoreThread(state);
   }
+}
+
+// The Context of a _Context object for the garbage collector; nullptr for one not (or no
+// longer) constructed, which has no handler to show. Read from the instance as it is, not
+// through py::cast: for an object whose constructor has not returned (another thread inside
+// osao_initialize, which runs without the GIL) the cast allocates an uninitialised Context in
+// its place and returns it, whose handler the collector then visited: a crash of any collection
+// made meanwhile, such as the interpreter's last one at exit with a daemon thread there.
+Context* context_of(PyObject* self) {
+  auto* inst = reinterpret_cast<py::detail::instance*>(self);
+  // One C++ type and a unique_ptr holder: pybind11's simple layout (false while the object's
+  // memory is still zero, before pybind11 has laid it out).
+  if (!inst->simple_layout || !inst->simple_holder_constructed) return nullptr;
+  return static_cast<Context*>(inst->simple_value_holder[0]);
 }
 
 }  // namespace
@@ -731,6 +940,19 @@ PYBIND11_MODULE(_osao, m) {
   m.def(
       "element_symbols", [] { return osao::element_symbols(); },
       "The element symbols the deck's `element` knows (C, Fe, ...), in the table's order.");
+
+  m.def(
+      "_exit_begins",
+      [] {
+        Exit& e = exit_state();
+        std::lock_guard<std::mutex> lock(e.mutex);
+        e.phase = Exit::closing;
+        e.by = std::this_thread::get_id();
+      },
+      "At exit (osao._at_exit): another thread's osao call from now on closes that thread's "
+      "contexts and raises SystemExit there.");
+  m.def("_exit_waits", &exit_waits, py::arg("limit"), py::arg("grace"),
+        "At exit, after _exit_begins: waits for the other threads' osao calls to end.");
 
   m.attr("NO_MPI") = OSAO_NO_MPI;
 }

@@ -32,6 +32,8 @@ from ._osao import (
     Particles,
     NO_MPI,
     _Context,
+    _exit_begins,
+    _exit_waits,
     element_symbols,
 )
 
@@ -166,6 +168,24 @@ def _close_all():
         raise failed[0]
 
 
+# At exit, how long the other threads' osao calls are waited for (a frame takes milliseconds,
+# closing a movie seconds), and how long a thread between two calls has to come to its next.
+_EXIT_LIMIT = 30.0
+_EXIT_GRACE = 0.25
+
+
+def _at_exit():
+    # Threads still running (daemon threads) close their own contexts at their osao call in
+    # progress or at their next one, which raises SystemExit there (module.cpp, "exit while
+    # other threads are inside osao"): Python ended them where they took the GIL back, which
+    # aborted the process.
+    _exit_begins()
+    try:
+        _close_all()
+    finally:
+        _exit_waits(_EXIT_LIMIT, _EXIT_GRACE)
+
+
 # Contexts freed by the garbage collector in another thread than the one that made them (Python
 # collects cycles in whichever thread allocates): their GL context is current in their own
 # thread, which closes them at its next osao call, or at exit. They were left open: the lock, the
@@ -196,12 +216,16 @@ def _close_orphans():
                           f"thread: {e}", RuntimeWarning, stacklevel=2)
 
 
-def _track(ctx):
-    # Registered at the first Context, after mpi4py (if any) registered MPI_Finalize: exit
+def _register_exit():
+    # Registered as the first Context is made (before osao_initialize: a thread inside that
+    # one at exit is waited for too), after mpi4py (if any) registered MPI_Finalize: exit
     # handlers run last-registered first, so the collective closes come before MPI ends.
-    if not _open and not getattr(_track, "registered", False):
-        atexit.register(_close_all)
-        _track.registered = True
+    if not getattr(_register_exit, "registered", False):
+        atexit.register(_at_exit)
+        _register_exit.registered = True
+
+
+def _track(ctx):
     ctx._made = next(_made)
     _open[ctx._made] = ctx
 
@@ -248,6 +272,7 @@ class Context:
                                 f"not {type(comm).__name__}")
         fortran_comm = NO_MPI if comm is None else comm.py2f()
         _close_orphans()
+        _register_exit()
         self._thread = threading.current_thread()
         self._c = _Context(None if deck_file is None else os.fsencode(deck_file),
                            None if text is None else text.encode("utf-8", "surrogateescape"),

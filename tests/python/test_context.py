@@ -644,6 +644,83 @@ def test_a_context_the_collector_frees_in_another_thread_is_closed_by_its_own(tm
     assert [l["step"] for l in stream(tmp_path, "f.jsonl")] == [0, 1, 2, 3]
 
 
+MAKING = """
+import gc, sys, threading, time, numpy as np, osao
+made, stop = [0], threading.Event()
+def make():
+    while not stop.is_set():  # osao_initialize runs without the GIL: the main thread collects
+        with osao.Context(every=1, output=sys.argv[1] + "/f.*.png", size=(32, 32), log="none") as c:
+            c.execute(made[0], 0.0, np.zeros((4, 3)))
+        made[0] += 1
+t = threading.Thread(target=make)
+t.start()
+end = time.time() + 2
+while time.time() < end:
+    gc.collect()
+stop.set()
+t.join()
+print("made", made[0])
+"""
+
+
+def test_a_collection_while_another_thread_makes_a_context_does_not_crash(tmp_path):
+    # The collector visits the _Context whose constructor has not returned; looking its Context
+    # up through py::cast gave an uninitialised one (pybind11 allocates a value it lacks), whose
+    # garbage handler was visited: SIGSEGV, within the first few contexts.
+    p = run([PYTHON, "-c", MAKING, str(tmp_path)], cwd=tmp_path, timeout=120)
+    assert int(p.stdout.split()[-1]) >= 2, p.stdout
+
+
+# A daemon thread drawing while the main thread ends: at an osao call's end Python ended it as it
+# took the GIL back (pthread_exit's unwinding through gil_scoped_release's noexcept destructor:
+# "terminate called without an active exception", SIGABRT), and the interpreter's last
+# collection crashed on the Context it was making (SIGSEGV: the test above makes that one
+# certain). Now the thread closes its stream at its call and leaves it with SystemExit.
+DAEMON = """
+import sys, threading, numpy as np, osao
+out, where = sys.argv[1], sys.argv[2]
+drawn = threading.Event()
+def draw():
+    pos = np.random.default_rng(1).random((3000, 3)) * 20
+    step = 0
+    if where == "execute":  # one stream, frame after frame, and its movie
+        with osao.Context(every=1, output=out + "/f.*.png", size=(160, 120),
+                          movie=(out + "/f.mp4", "fps", 10)) as c:
+            while True:
+                c.execute(step, 0.0, pos)
+                step += 1
+                drawn.set()
+    while True:  # "initialize": a stream made, drawn once and closed, again and again
+        with osao.Context(every=1, output=out + "/f.*.png", size=(160, 120)) as c:
+            c.execute(step, 0.0, pos)
+        step += 1
+        drawn.set()
+threading.Thread(target=draw, daemon=True).start()
+drawn.wait(60)
+sys.exit(3)
+"""
+
+
+def test_exit_with_a_daemon_thread_inside_osao_is_clean(tmp_path):
+    from PIL import Image
+
+    for k in range(3):  # without the fix each run failed more often than not
+        for where in ("execute", "initialize"):
+            d = tmp_path / f"{where}{k}"
+            d.mkdir()
+            p = subprocess.run([PYTHON, "-c", DAEMON, str(d), where], capture_output=True,
+                               text=True, timeout=120)
+            assert p.returncode == 3, f"{where}: exit {p.returncode}\n{p.stderr[-3000:]}"
+            assert "terminate called" not in p.stderr and "Fatal Python" not in p.stderr
+            assert stream(d, "f.jsonl")  # every line whole, every file it names there
+            for png in d.glob("f.*.png"):
+                Image.open(png).load()  # whole
+            # The thread closed its stream: no lock, no temporary (the movie's neither)
+            assert not [n for n in os.listdir(d) if n.startswith(".")], os.listdir(d)
+            if where == "execute":
+                assert (d / "f.mp4").stat().st_size > 0
+
+
 def test_a_carriage_return_or_other_control_character_in_a_value_is_refused(tmp_path):
     for value in ("Run42\rat\rbottom", "a\x1bb", "a\x7f"):
         with pytest.raises(osao.DeckError, match="carriage return|control character"):
