@@ -259,6 +259,58 @@ TEST(Annotations, NoTextIsDrawnOverAnother) {
   }
 }
 
+// The legend's ticks and the scale bar's length are written in full, alike, with the digits
+// that tell them apart (%.3g wrote 1000 as "1e+03", and 1234.5 .. 1237.5 as "1.24e+03" twice).
+TEST(Annotations, NumbersAreWrittenInFullAndTellTheTicksApart) {
+  using Texts = std::vector<std::string>;
+  EXPECT_EQ(number_texts({1000}, 0), Texts{"1000"});
+  EXPECT_EQ(number_texts({12.5}, 0), Texts{"12.5"});
+  EXPECT_EQ(number_texts({0.1}, 0), Texts{"0.1"});
+  EXPECT_EQ(number_texts({250000}, 0), Texts{"250000"});
+  EXPECT_EQ(number_texts({1.0 / 3}, 0), Texts{"0.333333"});  // 6 significant digits at most
+  EXPECT_EQ(number_texts({1e-30}, 0), Texts{"1e-30"});       // an exponent beyond 1e-4 .. 1e6
+  EXPECT_EQ(number_texts({2e7}, 0), Texts{"2e+07"});
+  EXPECT_EQ(number_texts({2000, 1000, 0}, 2000), (Texts{"2000", "1000", "0"}));
+  EXPECT_EQ(number_texts({1237.5, 1236, 1234.5}, 3), (Texts{"1237.5", "1236.0", "1234.5"}));
+  // The middle as precise as the ends (it read "-3.8" between "-1.13" and "-6.47").
+  EXPECT_EQ(number_texts({-1.13, -3.8, -6.47}, 5.34), (Texts{"-1.13", "-3.80", "-6.47"}));
+  EXPECT_EQ(number_texts({1, 0.5, 0}, 1), (Texts{"1.0", "0.5", "0.0"}));
+  EXPECT_EQ(number_texts({3e7, 2e7, 1e7}, 2e7), (Texts{"3e+07", "2e+07", "1e+07"}));
+  EXPECT_EQ(number_texts({2e-3, 1e-3 - 1e-4, -2e-4}, 2.2e-3),
+            (Texts{"0.0020", "0.0009", "-0.0002"}));
+  // Ticks a hundred-millionth apart still differ.
+  const Texts close = number_texts({1.00000002, 1.00000001, 1}, 2e-8);
+  EXPECT_TRUE(close[0] != close[1] && close[1] != close[2]) << close[0] << " " << close[1];
+}
+
+// A label at the bottom that grows into the scale bar moves above it, and stays there when its
+// text is short again: it does not jump up and down frame to frame as its digits come and go.
+TEST(Annotations, ALabelWhoseTextGrowsAndShrinksMovesOnce) {
+  Settings s;
+  s.scalebar = 15, s.scalebar_unit = "sigma";
+  s.labels = {LabelSpec{"time {time} tau", "bottom", 0, 0, 0}};
+  const int width = 480, height = 360, margin = 7, pixels = 14;
+  TextRenderer text(default_font_file());
+  const int short_w = text.measure("time 1 tau", pixels).width;
+  const int long_w = text.measure("time 1234.57 tau", pixels).width;
+  const int h = text.measure("t", pixels).ascent + text.measure("t", pixels).descent;
+  // The bar ends between the long text's left edge and the short one's.
+  const int bar = width / 2 - (short_w + long_w) / 4 - margin;
+  Annotations a(s);
+  std::vector<bool> at_bottom;
+  for (double time : {1.0, 1234.567, 1.0}) {
+    FrameImage im = black(width, height);
+    a.draw(im, 0, time, Appearance(), 15.0 / bar);
+    EXPECT_TRUE(a.take_notes().empty());
+    // Ink in the bottom line's rows, in the middle columns (right of the bar).
+    at_bottom.push_back(
+        ink_bands(im, width / 2 - 20, width / 2 + 20, height - margin - h, height - margin) > 0);
+  }
+  EXPECT_TRUE(at_bottom[0]) << "the short text should stand at the bottom";
+  EXPECT_FALSE(at_bottom[1]) << "the long text should move above the scale bar";
+  EXPECT_FALSE(at_bottom[2]) << "the short text again jumped back down";
+}
+
 // A label over particles of its own colour stays readable: it is outlined in the contrasting
 // colour (white text over white atoms was lost).
 TEST(Annotations, ALabelOverItsOwnColourIsOutlined) {

@@ -45,6 +45,7 @@ void veil(FrameImage& image, const Rect& rect, const std::array<float, 3>& backg
     }
 }
 
+// For the notes: how many pixels, what lengths fit.
 std::string short_number(double v) {
   char text[32];
   std::snprintf(text, sizeof text, "%.3g", v);
@@ -52,6 +53,30 @@ std::string short_number(double v) {
 }
 
 }  // namespace
+
+std::vector<std::string> number_texts(const std::vector<double>& values, double range) {
+  double largest = 0;
+  for (double v : values) largest = std::max(largest, std::abs(v));
+  const bool fixed = largest == 0 || (largest >= 1e-4 && largest < 1e6);
+  std::vector<std::string> texts(values.size());
+  for (int digits = 0; digits <= 17; ++digits) {
+    bool close = true;
+    for (size_t k = 0; k < values.size(); ++k) {
+      char text[64];
+      std::snprintf(text, sizeof text, fixed ? "%.*f" : "%.*e", digits, values[k]);
+      const double shown = std::strtod(text, nullptr);
+      // "-0.0" of a tick that rounds to nothing is 0.
+      texts[k] = shown == 0 && text[0] == '-' ? text + 1 : text;
+      close = close &&
+              std::abs(shown - values[k]) <= std::max(1e-3 * range, 5e-6 * std::abs(values[k]));
+    }
+    bool apart = true;
+    for (size_t k = 1; k < texts.size(); ++k)
+      apart = apart && std::find(texts.begin(), texts.begin() + k, texts[k]) == texts.begin() + k;
+    if (close && (apart || !(range > 0))) break;
+  }
+  return texts;
+}
 
 Annotations::Annotations(const Settings& settings) : settings_(settings) {
   for (const LabelSpec& label : settings.labels) label_names_.push_back(label_values(label.text));
@@ -95,20 +120,31 @@ void Annotations::draw(FrameImage& image, long long step, double time, const App
     const TextRenderer::Extent e = text_->measure(text, pixels);
     const int h = e.ascent + e.descent;
     int x = int(std::lround(label.x * image.width)), y = int(std::lround(label.y * image.height));
+    Rect kept{x, y, x + e.width, y + h};  // the space it keeps from the labels after it
     const std::string& at = label.corner;
     if (!at.empty()) {
       const bool right = at.find("right") != std::string::npos;
       const bool bottom = at.compare(0, 6, "bottom") == 0;
       const bool middle = at == "top" || at == "bottom";
-      x = middle ? (image.width - e.width) / 2 : right ? image.width - margin - e.width : margin;
+      // Placed as its widest text so far in pictures of this size: a text that grows moves it
+      // past what it would cover, one that shrinks back does not move it back ("time {time}"
+      // at the bottom jumped over the scale bar and back, frame to frame, as its digits came
+      // and went).
+      int& widest = widest_[{k, image.width, image.height}];
+      widest = std::max(widest, e.width);
+      auto left_edge = [&](int width) {
+        return middle ? (image.width - width) / 2 : right ? image.width - margin - width : margin;
+      };
+      x = left_edge(e.width);
       y = bottom ? image.height - margin - h : margin;
       for (size_t moved = 0; moved <= taken.size(); ++moved) {
-        const Rect here{x, y, x + e.width, y + h};
+        const Rect here{left_edge(widest), y, left_edge(widest) + widest, y + h};
         const auto hit =
             std::find_if(taken.begin(), taken.end(), [&](const Rect& r) { return r.meets(here); });
         if (hit == taken.end()) break;
         y = bottom ? hit->y0 - margin / 2 - h : hit->y1 + margin / 2;
       }
+      kept = {left_edge(widest), y, left_edge(widest) + widest, y + h};
     }
     const Rect drawn{x, y, x + e.width, y + h};
     if (drawn.x0 < 0 || drawn.y0 < 0 || drawn.x1 > image.width || drawn.y1 > image.height)
@@ -127,7 +163,7 @@ void Annotations::draw(FrameImage& image, long long step, double time, const App
         if ((dx || dy) && dx * dx + dy * dy <= w * w + 1)
           text_->draw(image, text, pixels, x + dx, y + dy, contrast(ink));
     text_->draw(image, text, pixels, x, y, ink);
-    taken.push_back(drawn);
+    taken.push_back(kept);
   }
   const std::string missing = text_->take_missing();
   if (!missing.empty())
@@ -164,14 +200,17 @@ Rect Annotations::draw_legend(FrameImage& image, const Appearance& appearance, i
   const double ticks[3] = {hi, 0.5 * lo + 0.5 * hi, lo};
   // All one value so far (color_by auto before the values part): the map's middle, that value.
   const bool one = !(hi > lo);
-  std::string values[3];
+  // A tick a millionth of the range from 0 is 0 (an auto range from 2.2e-08 to 0.25 read
+  // "2.22e-08" beside "0.124").
+  const double half = hi / 2 - lo / 2;  // halves: a range of -1e308 .. 1e308 stays finite
+  std::vector<double> shown;
+  for (double t : ticks) shown.push_back(std::abs(t) < 2e-6 * half ? 0.0 : t);
+  const std::vector<std::string> values =
+      one ? std::vector<std::string>(3, number_texts({shown[1]}, 0)[0])
+          : number_texts(shown, 2 * half);
   TextRenderer::Extent extents[3];
   int widest = 0;
   for (int t = 0; t < 3; ++t) {
-    // A tick a millionth of the range from 0 is 0 (an auto range from 2.2e-08 to 0.25 read
-    // "2.22e-08" beside "0.124").
-    const double range = hi / 2 - lo / 2;  // halves: a range of -1e308 .. 1e308 stays finite
-    values[t] = short_number(std::abs(ticks[t]) < 2e-6 * range ? 0.0 : ticks[t]);
     extents[t] = text_->measure(values[t], small);
     widest = std::max(widest, extents[t].width);
   }
@@ -209,7 +248,7 @@ Rect Annotations::draw_legend(FrameImage& image, const Appearance& appearance, i
 // the space it takes (empty where it is left out: a perspective view, or a bar that would not
 // fit the picture; said once).
 Rect Annotations::draw_scalebar(FrameImage& image, double pixel_size, int pixels) {
-  const std::string text = short_number(settings_.scalebar) + " " + settings_.scalebar_unit;
+  const std::string text = number_texts({settings_.scalebar}, 0)[0] + " " + settings_.scalebar_unit;
   if (pixel_size <= 0) {
     note("scalebar", "the scale bar (" + text +
                          ") is left out: a perspective view has no one scale (an orthographic "

@@ -8,6 +8,7 @@
 #include <memory>
 #include <set>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "config/label_text.h"
@@ -16,6 +17,12 @@
 #include "text.h"
 
 namespace osao {
+
+// `values` as the legend and the scale bar write them: alike (one number of decimals, or all
+// with an exponent outside 1e-4 .. 1e6), each within a thousandth of `range` (the legend's span;
+// 0 for a single number) or to 6 significant digits, with the fewest digits that tell them
+// apart: 1000 is "1000", the ticks of 1234.5 .. 1237.5 "1237.5", "1236.0", "1234.5".
+std::vector<std::string> number_texts(const std::vector<double>& values, double range);
 
 class Annotations {
  public:
@@ -47,6 +54,8 @@ class Annotations {
   std::map<long long, std::map<std::string, double>> held_;  // steps drawn, not yet annotated
   std::vector<std::string> notes_;
   std::set<std::string> noted_;
+  // Each corner label's widest text so far, by (label, picture width, height): its placement.
+  std::map<std::tuple<size_t, int, int>, int> widest_;
 };
 
 }  // namespace osao
