@@ -327,6 +327,51 @@ TEST(Annotations, ALabelOverItsOwnColourIsOutlined) {
   write_image(test::output_path("annotations_outlined.png"), im);
 }
 
+// The scale bar and its length over particles of its own colour stay readable: both are outlined
+// in the contrasting colour, as the labels are (white on white atoms was lost).
+TEST(Annotations, TheScaleBarOverItsOwnColourIsOutlined) {
+  Settings s;
+  s.scalebar = 2, s.scalebar_unit = "sigma";
+  Annotations a(s);
+  FrameImage im = black(700, 500);
+  std::fill(im.rgba.begin(), im.rgba.end(), 255);  // white atoms everywhere
+  a.draw(im, 0, 0, Appearance(), 0.01);            // a bar of 200 pixels
+  EXPECT_TRUE(a.take_notes().empty());
+  // The bottom left (margin 10, text 20 pixels high): the bar in rows 487 to 489, its text
+  // above it from row 459.
+  size_t text_dark = 0, bar_dark = 0;
+  for (int y = 440; y < 500; ++y)
+    for (int x = 0; x < 250; ++x) (y < 485 ? text_dark : bar_dark) += test::pixel(im, x, y)[0] < 64;
+  EXPECT_GT(text_dark, 100u) << "the scale bar's text is not outlined over white";
+  EXPECT_GT(bar_dark, 300u) << "the scale bar is not outlined over white";
+  write_image(test::output_path("annotations_scalebar_outlined.png"), im);
+}
+
+// Overlays are sized by the picture's shorter side: in a 300 x 1200 picture a label's text is
+// 12 pixels high (a 25th of 300), not 48, and the legend keeps to the right edge.
+TEST(Annotations, ATallPicturesOverlaysFollowItsWidth) {
+  Settings s;
+  s.color_by = "c_pe";
+  s.legend = true;
+  s.labels = {LabelSpec{"Tg", "top_left", 0, 0, 0}};
+  Appearance look;
+  look.color_by_scalar = true, look.scalar_min = -6.5, look.scalar_max = -1.15;
+  Annotations a(s);
+  FrameImage im = black(300, 1200);
+  a.draw(im, 0, 0, look, 0.1);
+  int rows = 0;
+  for (int y = 0; y < 100; ++y) rows += ink_bands(im, 0, 100, y, y + 1);
+  EXPECT_GE(rows, 8);
+  EXPECT_LE(rows, 16) << "the label's text is not 12 pixels high";
+  // The legend (its values, the bar, its name) in the rightmost quarter.
+  int leftmost = 300;
+  for (int y = 200; y < 1000; ++y)
+    for (int x = 0; x < 300; ++x)
+      if (test::pixel(im, x, y)[0] > 40) leftmost = std::min(leftmost, x);
+  EXPECT_GT(leftmost, 225) << "the legend reaches " << 300 - leftmost << " pixels in";
+  write_image(test::output_path("annotations_tall.png"), im);
+}
+
 // What two frames drawn by `a` say: the first's notes (the second must say nothing again).
 std::vector<std::string> first_of_two_frames_notes(Annotations& a) {
   std::vector<std::string> first;

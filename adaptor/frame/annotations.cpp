@@ -45,6 +45,31 @@ void veil(FrameImage& image, const Rect& rect, const std::array<float, 3>& backg
     }
 }
 
+// Over the particles a text has no veil: an outline of the colour that contrasts with its own,
+// a fourteenth of its height, keeps it readable over atoms of its colour (white text over white
+// or silver atoms could not be read).
+int outline_width(int pixels) {
+  return std::max(1, pixels / 14);
+}
+void draw_outlined(TextRenderer& renderer, FrameImage& image, const std::string& text, int pixels,
+                   int x, int y, const Color& ink) {
+  const int w = outline_width(pixels);
+  for (int dy = -w; dy <= w; ++dy)
+    for (int dx = -w; dx <= w; ++dx)
+      if ((dx || dy) && dx * dx + dy * dy <= w * w + 1)
+        renderer.draw(image, text, pixels, x + dx, y + dy, contrast(ink));
+  renderer.draw(image, text, pixels, x, y, ink);
+}
+
+// Margins and fonts follow the picture's shorter side: by its height alone a 300 x 1200
+// picture had 48-pixel text, the legend over 60 % of its width.
+int short_side(const FrameImage& image) {
+  return std::min(image.width, image.height);
+}
+int margin_of(const FrameImage& image) {
+  return std::max(4, short_side(image) / 50);
+}
+
 // For the notes: how many pixels, what lengths fit.
 std::string short_number(double v) {
   char text[32];
@@ -88,8 +113,8 @@ Annotations::Annotations(const Settings& settings) : settings_(settings) {
 void Annotations::draw(FrameImage& image, long long step, double time, const Appearance& appearance,
                        double pixel_size) {
   if (!text_) return;
-  const int margin = std::max(4, image.height / 50);
-  const int standard = std::max(8, image.height / 25);
+  const int margin = margin_of(image);
+  const int standard = std::max(8, short_side(image) / 25);
   // What is drawn so far: a label at an edge or corner moves away from its edge past whatever it
   // would cover (the legend, the scale bar, the labels before it), so that none is drawn over
   // another; the first label at a corner stays nearest it.
@@ -153,16 +178,8 @@ void Annotations::draw(FrameImage& image, long long step, double time, const App
                         std::to_string(image.width) + " x " + std::to_string(image.height) +
                         " picture where it is placed, and is cut: give it a smaller fontsize, "
                         "a shorter text or another place");
-    // Over the particles a label has no veil: an outline of the colour that contrasts with its
-    // own, a fourteenth of its height, keeps it readable over atoms of its colour (white text
-    // over white or silver atoms could not be read).
     const Color ink = label.color[0] < 0 ? contrast(settings_.style) : label.color;
-    const int w = std::max(1, pixels / 14);
-    for (int dy = -w; dy <= w; ++dy)
-      for (int dx = -w; dx <= w; ++dx)
-        if ((dx || dy) && dx * dx + dy * dy <= w * w + 1)
-          text_->draw(image, text, pixels, x + dx, y + dy, contrast(ink));
-    text_->draw(image, text, pixels, x, y, ink);
+    draw_outlined(*text_, image, text, pixels, x, y, ink);
     taken.push_back(kept);
   }
   const std::string missing = text_->take_missing();
@@ -192,7 +209,7 @@ void Annotations::note(const std::string& kind, const std::string& message) {
 // background so that it stays readable over the particles. Returns the space it takes.
 Rect Annotations::draw_legend(FrameImage& image, const Appearance& appearance, int pixels) {
   const Color ink = contrast(settings_.style);
-  const int margin = std::max(4, image.height / 50), small = std::max(8, pixels * 4 / 5);
+  const int margin = margin_of(image), small = std::max(8, pixels * 4 / 5);
   const int bar_w = std::max(4, pixels * 2 / 3), bar_h = image.height * 2 / 5;
   const int x1 = image.width - margin, x0 = x1 - bar_w;
   const int y0 = (image.height - bar_h) / 2;
@@ -256,7 +273,7 @@ Rect Annotations::draw_scalebar(FrameImage& image, double pixel_size, int pixels
     return {};
   }
   const Color ink = contrast(settings_.style);
-  const int margin = std::max(4, image.height / 50);
+  const int margin = margin_of(image);
   const double wanted = settings_.scalebar / pixel_size;  // pixels (a double: it may be huge)
   if (!(wanted >= 0.5 && wanted <= image.width - 2 * margin)) {
     note("scalebar", "the scale bar (" + text + ") would be " + short_number(wanted) +
@@ -270,13 +287,16 @@ Rect Annotations::draw_scalebar(FrameImage& image, double pixel_size, int pixels
   const int length = int(std::lround(wanted));
   const int thick = std::max(2, pixels / 6);
   const int y1 = image.height - margin, y0 = y1 - thick;
+  // Outlined as the labels are (over atoms of its colour the bar and its text were lost).
+  const int w = outline_width(pixels);
+  fill(image, margin - w, y0 - w, margin + length + w, y1 + w, contrast(ink));
   fill(image, margin, y0, margin + length, y1, ink);
   const TextRenderer::Extent e = text_->measure(text, pixels);
   // Centred over the bar, but not off the picture's left edge (a bar shorter than its text).
   const int text_x = std::max(margin, margin + (length - e.width) / 2);
   const int text_top = y0 - margin / 2 - e.ascent - e.descent;
-  text_->draw(image, text, pixels, text_x, text_top, ink);
-  return {margin, text_top, std::max(margin + length, text_x + e.width), y1};
+  draw_outlined(*text_, image, text, pixels, text_x, text_top, ink);
+  return {margin - w, text_top - w, std::max(margin + length, text_x + e.width) + w, y1 + w};
 }
 
 }  // namespace osao
