@@ -11,11 +11,14 @@
 
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "config/deck.h"
 #include "config/label_text.h"
+#include "config/settings.h"
 #include "frame/annotations.h"
 #include "osao/osao_query.h"
 #include "palette.h"
@@ -370,6 +373,66 @@ TEST(Annotations, ATallPicturesOverlaysFollowItsWidth) {
       if (test::pixel(im, x, y)[0] > 40) leftmost = std::min(leftmost, x);
   EXPECT_GT(leftmost, 225) << "the legend reaches " << 300 - leftmost << " pixels in";
   write_image(test::output_path("annotations_tall.png"), im);
+}
+
+// The settings a deck's text gives, or its error's message.
+Settings deck_settings(const std::string& text, std::string* error = nullptr) {
+  Settings s;
+  try {
+    apply_settings(tokenize_deck(text, "test.deck"), s);
+  } catch (const std::exception& e) {
+    if (error) *error = e.what();
+  }
+  return s;
+}
+
+// The leftmost column holding ink (white on black) in rows [y0, y1); the width if none.
+int leftmost_ink(const FrameImage& im, int y0, int y1) {
+  int leftmost = im.width;
+  for (int y = y0; y < y1; ++y)
+    for (int x = 0; x < im.width; ++x)
+      if (test::pixel(im, x, y)[0] > 40) leftmost = std::min(leftmost, x);
+  return leftmost;
+}
+
+// `legend yes title "TEXT"` names the legend TEXT instead of the color_by name; `title ""`
+// leaves the name out; a title missing or misspelt is refused saying what to write.
+TEST(Annotations, TheLegendTakesATitle) {
+  std::string error;
+  const std::string map = "color_by scalar viridis 0 1 ";  // what a legend shows
+  Settings s = deck_settings(map + "legend yes title \"E_pot (eV)\" size 100 80\n", &error);
+  EXPECT_EQ(error, "");
+  EXPECT_TRUE(s.legend);
+  EXPECT_EQ(s.legend_title.value_or("(none)"), "E_pot (eV)");
+  EXPECT_EQ(s.width, 100);  // the next keyword is not taken as the title's
+  EXPECT_TRUE(deck_settings(map + "legend yes\n").legend);
+  EXPECT_FALSE(deck_settings(map + "legend yes\n").legend_title.has_value());
+  EXPECT_FALSE(deck_settings("legend no\n").legend);
+  deck_settings("legend yes title\n", &error);
+  EXPECT_NE(error.find("keyword 'legend' needs the title, in quotes"), std::string::npos) << error;
+  deck_settings("legend yes titel E\n", &error);
+  EXPECT_NE(error.find("did you mean 'title'"), std::string::npos) << error;
+  deck_settings("legend yes title \"a\tb\"\n", &error);
+  EXPECT_NE(error.find("the title holds a control character (byte 9)"), std::string::npos) << error;
+
+  // Drawn: the name's line above the bar (480 x 360: the bar's top at row 108) reaches further
+  // left for a long title than for "c_pe", and holds nothing for "".
+  s = Settings();
+  s.color_by = "c_pe";
+  s.legend = true;
+  Appearance look;
+  look.color_by_scalar = true, look.scalar_min = 0, look.scalar_max = 1;
+  auto name_left = [&](const std::optional<std::string>& title) {
+    s.legend_title = title;
+    Annotations a(s);
+    FrameImage im = black(480, 360);
+    a.draw(im, 0, 0, look, 0.1);
+    return leftmost_ink(im, 60, 98);
+  };
+  const int plain = name_left(std::nullopt), titled = name_left("potential energy (eV)");
+  EXPECT_LT(plain, 470);
+  EXPECT_LT(titled, plain - 60) << "the title is not drawn";
+  EXPECT_EQ(name_left(""), 480) << "title \"\" drew a name";
 }
 
 // What two frames drawn by `a` say: the first's notes (the second must say nothing again).

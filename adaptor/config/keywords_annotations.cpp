@@ -37,6 +37,21 @@ void read_label(Cursor& c, Settings& s) {
   s.labels.push_back(label);
 }
 
+// `legend yes|no [title "TEXT"]`: TEXT the name above the bar (default the color_by name; ""
+// none).
+void read_legend(Cursor& c, Settings& s) {
+  s.legend = c.yes_no();
+  while (c.has_value() && !is_setting_keyword(c.peek())) {
+    c.choice({"title"});
+    const std::string title = c.word("the title, in quotes: legend yes title \"E (eV)\"");
+    for (unsigned char ch : title)
+      if (ch < 32 || ch == 127)
+        c.fail("keyword 'legend': the title holds a control character (byte " + std::to_string(ch) +
+               "); write it without one");
+    s.legend_title = title;
+  }
+}
+
 // `scalebar LENGTH UNIT`
 void read_scalebar(Cursor& c, Settings& s) {
   s.scalebar = c.number("the bar's length in the simulation's distance units", 1e-30, 1e30);
@@ -48,7 +63,7 @@ void read_scalebar(Cursor& c, Settings& s) {
 const KeywordTable& annotation_keywords() {
   static const KeywordTable h = {
       {"label", read_label},
-      {"legend", [](Cursor& c, Settings& s) { s.legend = c.yes_no(); }},
+      {"legend", read_legend},
       {"scalebar", read_scalebar},
       {"font", [](Cursor& c, Settings& s) { s.font = c.file_name("a TrueType font file"); }},
   };

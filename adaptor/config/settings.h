@@ -4,6 +4,7 @@
 
 #include <array>
 #include <map>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -84,6 +85,12 @@ struct Settings {
   std::vector<LabelSpec> labels;  // `label`, in the order written
   bool legend = false;            // `legend yes`: the color_by map, its name and range
   double scalebar = 0;            // `scalebar LENGTH UNIT`: a bar LENGTH long (world units)
+  std::string log = "screen";                 // `log screen|none|FILE`: where progress lines go
+  int pad = 9;                              // `pad N`: digits of the zero-padded step in file names
+  std::vector<LabelSpec> labels;            // `label`, in the order written
+  bool legend = false;                      // `legend yes`: the color_by map, its name and range
+  std::optional<std::string> legend_title;  // `legend yes title "TEXT"`: the name; "": none
+  double scalebar = 0;  // `scalebar LENGTH UNIT`: a bar LENGTH long (world units)
   std::string scalebar_unit;
   std::string font;  // `font FILE`: the labels' TrueType font; "" for DejaVu Sans
   // `dump image` keywords read as osao's (ssao, element, ...): one line each, logged at the start.

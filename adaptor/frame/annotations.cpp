@@ -231,7 +231,8 @@ Rect Annotations::draw_legend(FrameImage& image, const Appearance& appearance, i
     extents[t] = text_->measure(values[t], small);
     widest = std::max(widest, extents[t].width);
   }
-  const std::string& name = settings_.color_by;
+  // `legend yes title "TEXT"`'s, else the color_by name (c_pe, vx, scalar); "" draws none.
+  const std::string name = settings_.legend_title.value_or(settings_.color_by);
   const TextRenderer::Extent title = text_->measure(name, small);
   // The name's line ends half a margin above the top value's (centred on the bar's top).
   const int half_value = (extents[0].ascent + extents[0].descent) / 2;
@@ -244,7 +245,7 @@ Rect Annotations::draw_legend(FrameImage& image, const Appearance& appearance, i
                       title_top + title.ascent + title.descent};
   const Rect bar_box{x0 - margin / 2 - 2 - widest - pad, y0 - half_value - pad / 2,
                      std::min(image.width, x1 + pad), y0 + bar_h + half_value + pad};
-  veil(image, name_box, settings_.style.background);
+  if (!name.empty()) veil(image, name_box, settings_.style.background);
   veil(image, bar_box, settings_.style.background);
   for (int k = 0; k < bar_h; ++k) {
     const Rgb c =
@@ -257,6 +258,7 @@ Rect Annotations::draw_legend(FrameImage& image, const Appearance& appearance, i
     text_->draw(image, values[t], small, x0 - margin / 2 - 2 - extents[t].width,
                 y - (extents[t].ascent + extents[t].descent) / 2, ink);
   }
+  if (name.empty()) return bar_box;
   text_->draw(image, name, small, title_x, title_top, ink);
   return {std::min(name_box.x0, bar_box.x0), name_box.y0, bar_box.x1, bar_box.y1};
 }

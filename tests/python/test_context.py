@@ -140,6 +140,12 @@ def test_deck_text_file_and_keyword_arguments(tmp_path):
                       box=True, size=[64, 48]) as c:
         assert c.every == 4
     assert osao.deck_text(size=(1, 2), box=False).splitlines()[-1] == "box no"
+    # A word with a space, quoted: the legend's title (docs/deck.md).
+    legend = ("yes", "title", "E (eV)")
+    assert osao.deck_text(legend=legend).splitlines()[-1] == 'legend yes title "E (eV)"'
+    with osao.Context(output=str(tmp_path / "l.*.png"), size=(64, 48),
+                      color_by=("scalar", "viridis", 0, 1), legend=legend):
+        pass
 
 
 def test_triclinic_box_and_mask(tmp_path):
