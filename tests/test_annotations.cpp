@@ -435,6 +435,31 @@ TEST(Annotations, TheLegendTakesATitle) {
   EXPECT_EQ(name_left(""), 480) << "title \"\" drew a name";
 }
 
+// In a large picture the legend's ticks are as thick as its values' strokes (they were 1-pixel
+// hairlines at 4000 x 3000), and the bar has an outline of the text's colour (grey's black end
+// was lost on a black background).
+TEST(Annotations, TheLegendsTicksScaleAndItsBarIsOutlined) {
+  Settings s;
+  s.color_by = "c_pe";
+  s.legend = true;
+  Appearance look;
+  look.color_by_scalar = true, look.scalar_min = 0, look.scalar_max = 1;
+  look.colormap = Colormap::grey;
+  Annotations a(s);
+  FrameImage im = black(1600, 1200);
+  a.draw(im, 0, 0, look, 0.1);
+  // 1600 x 1200: text 38 pixels high, margin 24; the bar 32 wide at x 1544, rows 360 to 839.
+  const int x0 = 1544, y0 = 360, bar_h = 480;
+  ASSERT_LT(colormap_color(Colormap::grey, 0)[0], 0.05f);
+  int tick_rows = 0;
+  for (int y = y0 - 10; y < y0 + 10; ++y) tick_rows += test::pixel(im, x0 - 6, y)[0] > 200;
+  EXPECT_GE(tick_rows, 3) << "the top tick is a hairline";
+  EXPECT_GT(test::pixel(im, x0 + 16, y0 + bar_h)[0], 200) << "no outline below the black end";
+  EXPECT_GT(test::pixel(im, x0 - 1, y0 + bar_h / 4)[0], 200) << "no outline left of the bar";
+  EXPECT_GT(test::pixel(im, x0 + 32, y0 + bar_h / 4)[0], 200) << "no outline right of the bar";
+  write_image(test::output_path("annotations_legend_large.png"), im);
+}
+
 // What two frames drawn by `a` say: the first's notes (the second must say nothing again).
 std::vector<std::string> first_of_two_frames_notes(Annotations& a) {
   std::vector<std::string> first;

@@ -243,10 +243,15 @@ Rect Annotations::draw_legend(FrameImage& image, const Appearance& appearance, i
   const Rect name_box{title_x - pad, title_top - pad,
                       std::min(image.width, title_x + title.width + pad),
                       title_top + title.ascent + title.descent};
-  const Rect bar_box{x0 - margin / 2 - 2 - widest - pad, y0 - half_value - pad / 2,
-                     std::min(image.width, x1 + pad), y0 + bar_h + half_value + pad};
+  // Ticks and the bar's outline as thick as the values' strokes: 1 pixel was a hairline at 4000
+  // x 3000. The outline, in the text's colour, parts the bar's dark or light end from a
+  // background of its colour.
+  const int line = std::max(1, small / 12), left = x0 - line;
+  const Rect bar_box{left - margin / 2 - 2 - widest - pad, y0 - half_value - pad / 2,
+                     std::min(image.width, x1 + line + pad), y0 + bar_h + half_value + pad};
   if (!name.empty()) veil(image, name_box, settings_.style.background);
   veil(image, bar_box, settings_.style.background);
+  fill(image, left, y0 - line, x1 + line, y0 + bar_h + line, ink);
   for (int k = 0; k < bar_h; ++k) {
     const Rgb c =
         colormap_color(appearance.colormap, 1.0f - float(k) / float(std::max(bar_h - 1, 1)));
@@ -254,8 +259,8 @@ Rect Annotations::draw_legend(FrameImage& image, const Appearance& appearance, i
   }
   for (int t = one ? 1 : 0; t < (one ? 2 : 3); ++t) {
     const int y = y0 + t * (bar_h - 1) / 2;
-    fill(image, x0 - margin / 2, y, x0, y + 1, ink);  // the tick
-    text_->draw(image, values[t], small, x0 - margin / 2 - 2 - extents[t].width,
+    fill(image, left - margin / 2, y - line / 2, left, y - line / 2 + line, ink);  // the tick
+    text_->draw(image, values[t], small, left - margin / 2 - 2 - extents[t].width,
                 y - (extents[t].ascent + extents[t].descent) / 2, ink);
   }
   if (name.empty()) return bar_box;
