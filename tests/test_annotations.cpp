@@ -55,6 +55,20 @@ TEST(LabelText, FieldsAndFormats) {
   EXPECT_EQ(label_values("{v_b} {v_a} {v_b:%g} {step}"), (std::set<std::string>{"a", "b"}));
 }
 
+// `{{` and `}}` are literal braces, as in Python's format strings; a single one is refused
+// saying so ("{{step}}" was "unknown field {{step}", "{111} facets" impossible).
+TEST(LabelText, DoubledBracesAreLiteral) {
+  const std::map<std::string, double> values = {{"a", 2}};
+  EXPECT_EQ(label_problem("{{step}}"), "");
+  EXPECT_EQ(format_label("{{step}}", 5, 0, values), "{step}");
+  EXPECT_EQ(format_label("{{111}} facets", 5, 0, values), "{111} facets");
+  EXPECT_EQ(format_label("{{{step}}} {v_a:%.1f}}}", 5, 0, values), "{5} 2.0}");
+  EXPECT_EQ(label_values("{{v_b}} {v_a}"), (std::set<std::string>{"a"}));
+  EXPECT_NE(label_problem("{111} facets").find("{{ and }} for literal braces"), std::string::npos);
+  EXPECT_NE(label_problem("{{step}").find("write }} for a literal '}'"), std::string::npos);
+  EXPECT_NE(label_problem("a { b").find("write {{ for a literal '{'"), std::string::npos);
+}
+
 // A FIFO as the font held set-up for ever (FreeType opens it blocking); a device, a directory
 // or a socket (whose open fails: it was said as a font that cannot be read) is refused with
 // the same words, naming what it is.

@@ -16,10 +16,16 @@ struct Field {
   std::string error;  // why it is not a field, or ""
 };
 
+// `{{` or `}}` at text[i]: a literal brace, as in Python's format strings ("{{111}} facets").
+bool escaped_brace(const std::string& text, size_t i) {
+  return (text[i] == '{' || text[i] == '}') && i + 1 < text.size() && text[i + 1] == text[i];
+}
+
 Field field_at(const std::string& text, size_t open) {
   Field f;
   const size_t close = text.find('}', open);
-  if (close == std::string::npos) return f.error = "a '{' without its '}'", f;
+  if (close == std::string::npos)
+    return f.error = "a '{' without its '}' (write {{ for a literal '{')", f;
   const std::string inner = text.substr(open + 1, close - open - 1);
   const size_t colon = inner.find(':');
   f.name = inner.substr(0, colon);
@@ -27,7 +33,9 @@ Field field_at(const std::string& text, size_t open) {
   f.end = close + 1;
   const bool value = f.name.size() > 2 && f.name.compare(0, 2, "v_") == 0;
   if (f.name != "step" && f.name != "time" && !value)
-    return f.error = "unknown field {" + f.name + "} (write {step}, {time} or {v_NAME})", f;
+    return f.error = "unknown field {" + f.name +
+                     "} (write {step}, {time} or {v_NAME}; {{ and }} for literal braces)",
+           f;
   if (f.format.empty()) return f;
   // One conversion: % [flags] [width] [.precision] and one of d i f F e E g G, nothing else.
   // Width and precision at most 99: the text is cut at 127 bytes anyway, and printf pads or
@@ -81,7 +89,11 @@ std::string label_problem(const std::string& text) {
     if (static_cast<unsigned char>(text[i]) < 32)
       return "the text holds a control character (byte " +
              std::to_string(static_cast<unsigned char>(text[i])) + ")";
-    if (text[i] == '}') return "a '}' without its '{'";
+    if (escaped_brace(text, i)) {
+      ++i;
+      continue;
+    }
+    if (text[i] == '}') return "a '}' without its '{' (write }} for a literal '}')";
     if (text[i] != '{') continue;
     const Field f = field_at(text, i);
     if (!f.error.empty()) return f.error;
@@ -92,9 +104,15 @@ std::string label_problem(const std::string& text) {
 
 std::set<std::string> label_values(const std::string& text) {
   std::set<std::string> names;
-  for (size_t i = text.find('{'); i != std::string::npos; i = text.find('{', i + 1)) {
+  for (size_t i = 0; i < text.size(); ++i) {
+    if (escaped_brace(text, i)) {
+      ++i;
+      continue;
+    }
+    if (text[i] != '{') continue;
     const Field f = field_at(text, i);
     if (f.error.empty() && f.name.compare(0, 2, "v_") == 0) names.insert(f.name.substr(2));
+    if (f.error.empty()) i = f.end - 1;
   }
   return names;
 }
@@ -103,6 +121,11 @@ std::string format_label(const std::string& text, long long step, double time,
                          const std::map<std::string, double>& values) {
   std::string out;
   for (size_t i = 0; i < text.size();) {
+    if (escaped_brace(text, i)) {
+      out += text[i];
+      i += 2;
+      continue;
+    }
     if (text[i] != '{') {
       out += text[i++];
       continue;

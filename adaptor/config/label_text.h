@@ -1,5 +1,5 @@
 // The text of a `label`: {step}, {time} and {v_NAME} in it, each with an optional printf FORMAT
-// ({time:%.2f}), replaced per frame (frame/annotations.h draws it).
+// ({time:%.2f}), replaced per frame; {{ and }} are literal braces (frame/annotations.h draws it).
 #pragma once
 
 #include <map>
