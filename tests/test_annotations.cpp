@@ -449,6 +449,30 @@ TEST(Annotations, TheLegendTakesATitle) {
   EXPECT_EQ(name_left(""), 480) << "title \"\" drew a name";
 }
 
+// A label with no text and a scale bar with no unit are refused at set-up, saying what to give
+// (both were accepted, drawing nothing and a bare "5").
+TEST(Annotations, AnEmptyLabelOrUnitIsRefused) {
+  std::string error;
+  deck_settings("label \"\"\n", &error);
+  EXPECT_NE(error.find("keyword 'label': the text \"\" is empty and would draw nothing"),
+            std::string::npos)
+      << error;
+  deck_settings("label \"   \" at top\n", &error);
+  EXPECT_NE(error.find("is empty and would draw nothing"), std::string::npos) << error;
+  deck_settings("scalebar 5 \"\"\n", &error);
+  EXPECT_NE(error.find("keyword 'scalebar': the unit \"\" is empty; give the unit's name"),
+            std::string::npos)
+      << error;
+  deck_settings("scalebar 5 \"n\tm\"\n", &error);
+  EXPECT_NE(error.find("the unit holds a control character (byte 9)"), std::string::npos) << error;
+  error.clear();
+  const Settings s = deck_settings("scalebar 5 nm label \" a \"\n", &error);
+  EXPECT_EQ(error, "");
+  EXPECT_EQ(s.scalebar_unit, "nm");
+  ASSERT_EQ(s.labels.size(), 1u);
+  EXPECT_EQ(s.labels[0].text, " a ");
+}
+
 // In a large picture the legend's ticks are as thick as its values' strokes (they were 1-pixel
 // hairlines at 4000 x 3000), and the bar has an outline of the text's colour (grey's black end
 // was lost on a black background).

@@ -15,6 +15,10 @@ namespace {
 void read_label(Cursor& c, Settings& s) {
   LabelSpec label;
   label.text = c.word("the text, in quotes: label \"step {step}\"");
+  // An empty or blank text draws nothing: a mistake (a variable not substituted), not a label.
+  if (label.text.find_first_not_of(' ') == std::string::npos)
+    c.fail("keyword 'label': the text \"" + label.text +
+           "\" is empty and would draw nothing; give it one, in quotes: label \"step {step}\"");
   if (std::string why = label_problem(label.text); !why.empty())
     c.fail("keyword 'label': " + why + " in \"" + label.text + "\"");
   while (c.has_value() && !is_setting_keyword(c.peek())) {
@@ -56,6 +60,14 @@ void read_legend(Cursor& c, Settings& s) {
 void read_scalebar(Cursor& c, Settings& s) {
   s.scalebar = c.number("the bar's length in the simulation's distance units", 1e-30, 1e30);
   s.scalebar_unit = c.word("the unit's name to write beside it (nm, A, sigma)");
+  // A length without its unit tells the reader nothing: refused, not drawn as a bare number.
+  if (s.scalebar_unit.find_first_not_of(' ') == std::string::npos)
+    c.fail("keyword 'scalebar': the unit \"" + s.scalebar_unit +
+           "\" is empty; give the unit's name to write beside the length (nm, A, sigma)");
+  for (unsigned char ch : s.scalebar_unit)
+    if (ch < 32 || ch == 127)
+      c.fail("keyword 'scalebar': the unit holds a control character (byte " + std::to_string(ch) +
+             "); write it without one");
 }
 
 }  // namespace
