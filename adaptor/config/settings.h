@@ -81,11 +81,6 @@ struct Settings {
   int queue = -1;        // `queue K`: frames written behind (0: in execute); -1: Run picks 2 or 0
   Renderers renderers = Renderers::per_node;  // `renderers`: the others hand their particles over
   std::string log = "screen";                 // `log screen|host|none|FILE`: where lines go
-  int pad = 9;                    // `pad N`: digits of the zero-padded step in file names
-  std::vector<LabelSpec> labels;  // `label`, in the order written
-  bool legend = false;            // `legend yes`: the color_by map, its name and range
-  double scalebar = 0;            // `scalebar LENGTH UNIT`: a bar LENGTH long (world units)
-  std::string log = "screen";                 // `log screen|none|FILE`: where progress lines go
   int pad = 9;                              // `pad N`: digits of the zero-padded step in file names
   std::vector<LabelSpec> labels;            // `label`, in the order written
   bool legend = false;                      // `legend yes`: the color_by map, its name and range
