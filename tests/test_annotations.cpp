@@ -39,6 +39,15 @@ TEST(LabelText, FieldsAndFormats) {
   EXPECT_EQ(format_label("x={v_x:%d}", 0, 0, {{"x", 1e300}}), "x=1e+300");
   EXPECT_EQ(format_label("x={v_x:%d}", 0, 0, {{"x", -2.6}}), "x=-3");
   EXPECT_EQ(label_problem("t = {time:%.2f} {step} {v_x:%e}"), "");
+  // UTF-8 is drawn; what is not (LAMMPS's input lines lose each non-ASCII character's first
+  // byte) is refused, saying where and what to do, not drawn as boxes.
+  EXPECT_EQ(label_problem("\xc3\x85ngstr\xc3\xb6m, \xce\xb1 \xe2\x86\x92 \xe2\x89\x88"), "");
+  EXPECT_NE(label_problem("5 \x85ngstr\xb6m")
+                .find("the text is not UTF-8 (byte 0x85 after '5 '): LAMMPS alters the non-ASCII "
+                      "characters of its input lines before fix osao reads them; put the text in "
+                      "a deck file"),
+            std::string::npos)
+      << label_problem("5 \x85ngstr\xb6m");
   EXPECT_NE(label_problem("{time:%s}").find("not one printf conversion"), std::string::npos);
   EXPECT_NE(label_problem("{time:%.2f%n}").find("not one printf conversion"), std::string::npos);
   EXPECT_NE(label_problem("{time:.2f}").find("must start with %"), std::string::npos);

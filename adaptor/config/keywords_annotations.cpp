@@ -48,10 +48,8 @@ void read_legend(Cursor& c, Settings& s) {
   while (c.has_value() && !is_setting_keyword(c.peek())) {
     c.choice({"title"});
     const std::string title = c.word("the title, in quotes: legend yes title \"E (eV)\"");
-    for (unsigned char ch : title)
-      if (ch < 32 || ch == 127)
-        c.fail("keyword 'legend': the title holds a control character (byte " + std::to_string(ch) +
-               "); write it without one");
+    if (std::string why = drawn_text_problem(title); !why.empty())
+      c.fail("keyword 'legend': the title " + why);
     s.legend_title = title;
   }
 }
@@ -64,10 +62,8 @@ void read_scalebar(Cursor& c, Settings& s) {
   if (s.scalebar_unit.find_first_not_of(' ') == std::string::npos)
     c.fail("keyword 'scalebar': the unit \"" + s.scalebar_unit +
            "\" is empty; give the unit's name to write beside the length (nm, A, sigma)");
-  for (unsigned char ch : s.scalebar_unit)
-    if (ch < 32 || ch == 127)
-      c.fail("keyword 'scalebar': the unit holds a control character (byte " + std::to_string(ch) +
-             "); write it without one");
+  if (std::string why = drawn_text_problem(s.scalebar_unit); !why.empty())
+    c.fail("keyword 'scalebar': the unit " + why);
 }
 
 }  // namespace

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "stream/image_stream.h"
+
 namespace osao {
 
 namespace {
@@ -84,11 +86,25 @@ std::string format_number(const Field& f, double v, bool integer) {
 
 }  // namespace
 
+std::string drawn_text_problem(const std::string& text) {
+  for (unsigned char c : text)
+    if (c < 32 || c == 127)
+      return "holds a control character (byte " + std::to_string(c) + "); write it without one";
+  const size_t at = first_non_utf8(text);
+  if (at == std::string::npos) return "";
+  char byte[8];
+  std::snprintf(byte, sizeof byte, "0x%02X", static_cast<unsigned char>(text[at]));
+  // LAMMPS (Debian's 2021 version) drops the first byte of each character it cannot replace
+  // with ASCII, on every input line: fix osao is given what is left, and drew boxes.
+  return std::string("is not UTF-8 (byte ") + byte + " " +
+         (at == 0 ? "at its start" : "after '" + text.substr(0, at) + "'") +
+         "): LAMMPS alters the non-ASCII characters of its input lines before fix osao reads "
+         "them; put the text in a deck file, read with `deck FILE`, or write it in UTF-8";
+}
+
 std::string label_problem(const std::string& text) {
+  if (std::string why = drawn_text_problem(text); !why.empty()) return "the text " + why;
   for (size_t i = 0; i < text.size(); ++i) {
-    if (static_cast<unsigned char>(text[i]) < 32)
-      return "the text holds a control character (byte " +
-             std::to_string(static_cast<unsigned char>(text[i])) + ")";
     if (escaped_brace(text, i)) {
       ++i;
       continue;

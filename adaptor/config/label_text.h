@@ -8,8 +8,13 @@
 
 namespace osao {
 
-// Why a label's text cannot be formatted ("" if it can): an unknown or unclosed {NAME}, or a
-// FORMAT that is not one printf conversion of a number (%.2f, %8.3e, %g, %d).
+// Why a text cannot be drawn as it is ("" if it can): a control character, or bytes that are
+// not UTF-8 (which the font has no glyph for: a row of boxes).
+std::string drawn_text_problem(const std::string& text);
+
+// Why a label's text cannot be formatted ("" if it can): drawn_text_problem, an unknown or
+// unclosed {NAME}, or a FORMAT that is not one printf conversion of a number (%.2f, %8.3e, %g,
+// %d).
 std::string label_problem(const std::string& text);
 
 // The names of the values {v_NAME} in a label's text (without v_), for the host to set.

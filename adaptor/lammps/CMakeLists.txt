@@ -548,6 +548,10 @@ if(OSAO_BUILD_TESTS)
       "fix osao .viz.: keyword 'label': the format '%s' is not one printf conversion of a number")
     osao_lammps_error(label_variable "fix viz all osao 25 @OUT@/f.*.png label T_{v_nope}"
       "fix osao .viz.: a label shows {v_nope}, but there is no variable nope")
+    # Non-ASCII on the fix line: LAMMPS (2021) drops each character's first byte before the fix
+    # reads it; said so at the fix line, not drawn as boxes.
+    osao_lammps_error(label_not_utf8 "fix viz all osao 25 @OUT@/f.*.png label 5_Å"
+      "fix osao .viz.: keyword 'label': the text is not UTF-8 .byte 0x85 after '5_'.: LAMMPS alters")
     # The same pattern in a second fix: refused at its fix line, naming the first (whose empty
     # stream is taken back at MPI_Finalize, which LAMMPS's ERROR calls without finalizing it).
     osao_lammps_error(same_pattern
