@@ -2,6 +2,9 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
 
 #include "stream/image_io.h"
 #include "stream/image_stream.h"
@@ -102,6 +105,35 @@ TEST(ImageIo, PngRunLengthIsLossless) {
       EXPECT_LT(runs.size(), size_t(w) * h * 3 / 3) << "hardly compressed";
       EXPECT_LT(runs.size(), deflate.size() * 3 / 2);
     }
+  }
+}
+
+// osao's PNGs say that their pixels are sRGB: an sRGB chunk, and for readers that know only the
+// older chunks gAMA and cHRM with the values the PNG specification gives for sRGB, all before
+// the pixels. They had none (IHDR, tEXt, IDAT, IEND), and a colour-managed viewer had to guess.
+TEST(ImageIo, PngSaysItsPixelsAreSrgb) {
+  const FrameImage im = test::gradient(8, 4);
+  for (bool run_length : {true, false}) {
+    std::vector<unsigned char> png;
+    encode_png_rgb(im.rgba.data(), im.width, im.height, {1, run_length}, png);
+    std::vector<std::string> types;
+    std::map<std::string, std::vector<unsigned char>> data;
+    for (size_t at = 8; at + 12 <= png.size();) {
+      const size_t n = size_t(png[at]) << 24 | size_t(png[at + 1]) << 16 |
+                       size_t(png[at + 2]) << 8 | png[at + 3];
+      const std::string type(png.begin() + at + 4, png.begin() + at + 8);
+      types.push_back(type);
+      data[type].assign(png.begin() + at + 8, png.begin() + at + 8 + n);
+      at += 12 + n;
+    }
+    EXPECT_EQ(types,
+              (std::vector<std::string>{"IHDR", "sRGB", "gAMA", "cHRM", "tEXt", "IDAT", "IEND"}));
+    EXPECT_EQ(data["sRGB"], std::vector<unsigned char>{0});                   // perceptual
+    EXPECT_EQ(data["gAMA"], (std::vector<unsigned char>{0, 0, 0xb1, 0x8f}));  // 45455
+    std::vector<unsigned char> chrm;
+    for (uint32_t v : {31270, 32900, 64000, 33000, 30000, 60000, 15000, 6000})
+      for (int b = 3; b >= 0; --b) chrm.push_back(uint8_t(v >> (8 * b)));
+    EXPECT_EQ(data["cHRM"], chrm);
   }
 }
 

@@ -309,6 +309,18 @@ void encode_png_rgb(const uint8_t* rgba, int width, int height, const PngOptions
   const unsigned char rest[5] = {8, 2, 0, 0, 0};  // 8 bits, RGB, deflate, adaptive, no interlace
   std::memcpy(ihdr + 8, rest, 5);
   put_chunk(png, "IHDR", ihdr, 13);
+  // The pixels are sRGB: said by sRGB (perceptual intent), and for readers that know only the
+  // older chunks by the gAMA and cHRM the PNG specification gives for sRGB (1/2.2; BT.709's
+  // primaries, D65 white, each times 100000). Without them a colour-managed viewer has to guess.
+  static const unsigned char intent = 0;
+  put_chunk(png, "sRGB", &intent, 1);
+  static const unsigned char gamma[4] = {0, 0, 0xb1, 0x8f};  // 45455
+  put_chunk(png, "gAMA", gamma, 4);
+  static const uint32_t xy[8] = {31270, 32900, 64000, 33000, 30000, 60000, 15000, 6000};
+  unsigned char chrm[32];
+  for (int k = 0; k < 8; ++k)
+    for (int b = 0; b < 4; ++b) chrm[4 * k + b] = uint8_t(xy[k] >> (24 - 8 * b));
+  put_chunk(png, "cHRM", chrm, 32);
   static const char software[] = "Software\0osao";
   put_chunk(png, "tEXt", software, sizeof(software) - 1);
   // IDAT written in place: length, type, the zlib stream, then its CRC.
