@@ -3,9 +3,11 @@
 // other tests so that those run without OpenImageIO's libraries (~400 MB with what Debian builds
 // it with), as on a GPU machine that bench/gpu.sh's bundle reaches.
 #include <OpenImageIO/imageio.h>
+#include <OpenImageIO/strutil.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -40,6 +42,50 @@ TEST(Formats, ExrCarriesDepthAndAmbientChannels) {
   ASSERT_GE(ao, 0);
   EXPECT_FLOAT_EQ(px[size_t(3 * 16 + 5) * spec.nchannels + z], 2.5f);
   EXPECT_FLOAT_EQ(px[size_t(3 * 16 + 5) * spec.nchannels + ao], 3.0f / 8);
+}
+
+// The float formats hold linear light, as their readers take them (OpenImageIO says "Linear"):
+// the frame's sRGB bytes decoded (IEC 61966-2-1), alpha as it was (v / 255). They held the bytes
+// / 255, sRGB values labelled linear, which every EXR viewer and compositor showed washed out
+// (128 read as 0.502, not 0.216). The 8-bit formats keep the bytes, sRGB.
+TEST(Formats, FloatFormatsHoldLinearLight) {
+  fs::path d = test::fresh_dir("io_linear");
+  FrameImage im = test::gradient(256, 2);  // red x, green y, blue x + y
+  for (int x = 0; x < 256; ++x) im.rgba[4 * (256 + x) + 3] = uint8_t(x);  // alpha: no colour
+  auto linear = [](int v) {
+    const double c = v / 255.0;
+    return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+  };
+  EXPECT_NEAR(linear(128), 0.2158605, 1e-6);  // sRGB's table
+  for (const char* name : {"a.exr", "a.hdr"}) {
+    write_image((d / name).string(), im);
+    auto in = OIIO::ImageInput::open((d / name).string());
+    ASSERT_TRUE(in) << name;
+    const auto& spec = in->spec();
+    EXPECT_TRUE(OIIO::Strutil::iequals(spec.get_string_attribute("oiio:ColorSpace"), "linear"))
+        << name << ": " << spec.get_string_attribute("oiio:ColorSpace");
+    const int nc = spec.nchannels, a = spec.channelindex("A");
+    std::vector<float> px(size_t(256) * 2 * nc);
+    ASSERT_TRUE(in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, px.data())) << name;
+    for (int x = 0; x < 256; ++x) {
+      const float* p = &px[size_t(256 + x) * nc];  // the second row: green 1
+      const double want[3] = {linear(x), linear(1), linear((x + 1) % 256)};
+      // Radiance HDR keeps 8 bits of mantissa per pixel, its channels sharing one exponent.
+      const double within =
+          std::string(name) == "a.hdr" ? std::max({want[0], want[1], want[2]}) / 128 : 1e-6;
+      for (int c = 0; c < 3; ++c)
+        EXPECT_NEAR(p[c], want[c], within) << name << " " << x << " " << c;
+      if (a >= 0) EXPECT_FLOAT_EQ(p[a], x / 255.0f) << name << " " << x;
+    }
+    EXPECT_EQ(a >= 0, std::string(name) == "a.exr");
+  }
+  for (const char* name : {"a.tif", "a.jpg"}) {  // their bytes (Formats.JpegAndTiffAreWritten)
+    write_image((d / name).string(), im);
+    auto in = OIIO::ImageInput::open((d / name).string());
+    ASSERT_TRUE(in) << name;
+    const std::string space = in->spec().get_string_attribute("oiio:ColorSpace");
+    EXPECT_TRUE(space.empty() || space == "sRGB") << name << ": " << space;
+  }
 }
 
 TEST(Formats, JpegAndTiffAreWritten) {

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <cctype>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -91,18 +92,20 @@ extern "C" OSAO_OIIO_API void osao_oiio_encode(const std::string& path,
   if (!out)
     throw std::runtime_error("cannot write '" + path + "': no image format for the extension '" +
                              extension_of(path) + "' (use .png, .jpg, .tif or .exr)");
-  const std::string ext = extension_of(path);
-  const bool is_float = ext == ".exr";
+  // Float formats (OpenEXR, Radiance HDR) hold linear light: their readers, viewers and
+  // compositors take them so. The frame's bytes are sRGB, as the 8-bit formats keep them.
+  const std::string format = out->format_name();
+  const bool is_exr = format == "openexr", is_float = is_exr || format == "hdr";
   // Frames are opaque (the background is drawn): integer formats get RGB, a quarter less to
   // compress; EXR keeps RGBA with its float channels.
-  const bool has_alpha = is_float;
+  const bool has_alpha = is_exr;
   const int w = image.width, h = image.height;
   const size_t n = size_t(w) * h;
 
   std::vector<std::string> names = {"R", "G", "B"};
   if (has_alpha) names.push_back("A");
-  bool with_depth = is_float && options.depth_channel && image.depth.size() == n;
-  bool with_ambient = is_float && options.ambient_channel && image.ambient.size() == n;
+  bool with_depth = is_exr && options.depth_channel && image.depth.size() == n;
+  bool with_ambient = is_exr && options.ambient_channel && image.ambient.size() == n;
   if (with_depth) names.push_back("Z");
   if (with_ambient) names.push_back("AO");
   const int nc = int(names.size());
@@ -113,16 +116,26 @@ extern "C" OSAO_OIIO_API void osao_oiio_encode(const std::string& path,
   if (with_depth) spec.z_channel = has_alpha ? 4 : 3;
   spec.attribute("compression", is_float ? "zip" : "");
   spec.attribute("Software", "osao");
+  // The 8-bit formats are left unlabelled, which readers take as sRGB (JPEG's say so): an sRGB
+  // label makes OpenImageIO 2.4's TIFF writer add an Exif directory, which in memory it breaks.
+  if (is_float) spec.attribute("oiio:ColorSpace", "Linear");
 
   std::vector<uint8_t> bytes;
   std::vector<float> floats;
   const void* pixels = nullptr;
   if (is_float) {
+    // sRGB's decoding (IEC 61966-2-1), per byte value; alpha is no colour and stays v / 255.
+    float linear[256];
+    for (int v = 0; v < 256; ++v) {
+      const double c = v / 255.0;
+      linear[v] = float(c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4));
+    }
     floats.resize(n * nc);
     for (size_t i = 0; i < n; ++i) {
       float* p = &floats[i * nc];
-      for (int c = 0; c < 4; ++c) p[c] = image.rgba[i * 4 + c] / 255.0f;
-      int c = 4;
+      for (int c = 0; c < 3; ++c) p[c] = linear[image.rgba[i * 4 + c]];
+      int c = 3;
+      if (has_alpha) p[c++] = image.rgba[i * 4 + 3] / 255.0f;
       if (with_depth) p[c++] = image.depth[i];
       if (with_ambient) p[c++] = image.ambient[i];
     }
