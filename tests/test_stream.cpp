@@ -19,6 +19,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -27,6 +28,7 @@
 #include "api_util.h"
 #include "osao/osao.h"
 #include "stream/frame_writer.h"
+#include "stream/movie.h"
 #include "test_util.h"
 
 namespace {
@@ -207,6 +209,52 @@ TEST(Movie, EveryFrameGoesIntoTheMovie) {
   for (size_t i = 0; i < image.size(); ++i) sum += std::abs(int(decoded[i]) - int(image[i]));
   EXPECT_LT(sum / image.size(), 4.0);
   EXPECT_LT(differing(decoded, image, 60), image.size() / 3 / 10);
+}
+
+// An H.264 movie is made with BT.709's matrix in limited range and tagged so (players take
+// untagged HD as BT.709): flat patches of saturated and mixed colours, decoded as BT.709, come
+// back within the codec's rounding. ffmpeg's default had been BT.601's matrix, untagged: green
+// came back 215, not 255.
+TEST(Movie, ColoursComeBackWhenDecodedAsTheBt709TheyAreTaggedWith) {
+  if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg (Debian package ffmpeg) is not installed";
+  fs::path d = osao::test::fresh_dir("movie_colours");
+  const uint8_t colours[8][3] = {{255, 0, 0},   {0, 255, 0},   {0, 0, 255},    {255, 255, 0},
+                                 {0, 255, 255}, {255, 0, 255}, {200, 120, 40}, {40, 90, 200}};
+  const int w = 255, h = 63;  // odd: padded to even before the matrix
+  osao::FrameImage frame;
+  frame.width = w, frame.height = h;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int c = 0; c < 4; ++c) frame.rgba.push_back(c < 3 ? colours[x / 32][c] : 255);
+  for (const char* name : {"m.mp4", "m.mkv"}) {
+    const fs::path file = d / name;
+    {
+      osao::Movie movie(file.string(), 10, w, h);
+      for (int k = 0; k < 3; ++k) ASSERT_TRUE(movie.add(frame)) << movie.error();
+      ASSERT_TRUE(movie.finish()) << movie.error();
+    }
+    EXPECT_EQ(output_of("ffprobe -v error -select_streams v:0 -show_entries "
+                        "stream=pix_fmt,color_space,color_transfer,color_primaries,color_range "
+                        "-of csv=p=0 " +
+                        file.string()),
+              "yuv420p,tv,bt709,bt709,bt709\n")
+        << name;
+    // The first frame, decoded with BT.709's matrix whatever the tags say.
+    const fs::path raw = d / (std::string(name) + ".rgb");
+    output_of("ffmpeg -v error -y -i " + file.string() +
+              " -vf scale=in_color_matrix=bt709:in_range=tv,format=rgb24 -frames:v 1 -f rawvideo " +
+              raw.string());
+    std::ifstream in(raw, std::ios::binary);
+    const std::string rgb((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const int padded = w + 1;
+    ASSERT_EQ(rgb.size(), size_t(padded) * (h + 1) * 3) << name;
+    for (int patch = 0; patch < 8; ++patch) {
+      const size_t at = 3 * (size_t(h / 2) * padded + 32 * patch + 16);
+      for (int c = 0; c < 3; ++c)
+        EXPECT_NEAR(uint8_t(rgb[at + c]), colours[patch][c], 3)
+            << name << " patch " << patch << " channel " << c;
+    }
+  }
 }
 
 // The same frames make the same movie, byte for byte, whatever CPUs the process may use (under

@@ -148,8 +148,13 @@ Movie::Movie(const std::string& file, int fps, int width, int height)
                                    "-f",   "rawvideo", "-pix_fmt",     "rgb24",     "-s",    size,
                                    "-r",   rate,       "-i",           "pipe:0"};
   if (h264_container(file)) {
-    // Players expect 4:2:0 H.264, which needs even sizes: pad odd ones by a pixel.
-    for (const char* a : {"-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-pix_fmt", "yuv420p"})
+    // Players expect 4:2:0 H.264, which needs even sizes: pad odd ones by a pixel. The frames'
+    // sRGB made Y'CbCr with BT.709's matrix in limited range, and the stream tagged so: players
+    // take untagged HD as BT.709, and ffmpeg's default matrix is BT.601's (up to 40/255 off).
+    for (const char* a :
+         {"-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2,scale=out_color_matrix=bt709:out_range=tv",
+          "-pix_fmt", "yuv420p", "-colorspace", "bt709", "-color_primaries", "bt709", "-color_trc",
+          "bt709", "-color_range", "tv"})
       args.push_back(a);
   }
   // The same bytes from the same frames, wherever the run goes: a fixed number of encoder
