@@ -186,7 +186,6 @@ osao::BondView bonds_of(const osao_bonds& b) {
 
 // Boxes at or beyond this are refused, as particles there are left out (render/particles.cpp).
 constexpr double kHugeBox = 1e30;
-constexpr double kMaxTilt = 1e4;
 
 osao::Box box_of(const osao_box& b) {
   for (int a = 0; a < 3; ++a) {
@@ -207,9 +206,9 @@ osao::Box box_of(const osao_box& b) {
                                              std::to_string(b.hi[a]) + " or tilt " +
                                              std::to_string(b.tilt[a]) + " at or beyond 1e30"};
   }
-  // A tilt of more than kMaxTilt edges cannot be drawn: the sheared cell's bounds leave its
-  // edges to rounding (the wrapping divides by them), and the particles, spread over it, to a
-  // float's. A host's garbage, refused; one of a few edges is drawn and said (large_tilt).
+  // A tilt of more than kMaxTilt edges cannot be drawn (osao::tilt_refused), told here by the
+  // cell's own edges, which its bounds lose to rounding; one of a few edges is drawn and said
+  // (large_tilt).
   const double edge[3] = {b.hi[0] - b.lo[0], b.hi[0] - b.lo[0], b.hi[1] - b.lo[1]};
   const char* tilt_name[3] = {"xy", "xz", "yz"};
   auto number = [](double v) {
@@ -218,10 +217,10 @@ osao::Box box_of(const osao_box& b) {
     return std::string(text);
   };
   for (int a = 0; a < 3; ++a)
-    if (b.tilt[a] != 0 && !(std::fabs(b.tilt[a]) <= kMaxTilt * edge[a]))
+    if (b.tilt[a] != 0 && !(std::fabs(b.tilt[a]) <= osao::kMaxTilt * edge[a]))
       throw Failure{OSAO_ERROR_ARGUMENT,
                     std::string("osao_box: tilt ") + tilt_name[a] + " " + number(b.tilt[a]) +
-                        " is more than " + number(kMaxTilt) + " times its cell's edge (" +
+                        " is more than " + number(osao::kMaxTilt) + " times its cell's edge (" +
                         number(edge[a]) +
                         "); pass the tilt reduced by whole edges (the same lattice, as LAMMPS "
                         "flips it)"};

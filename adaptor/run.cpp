@@ -120,7 +120,7 @@ bool Run::render_frame(long long step, double time, const ParticleView& particle
     log_line(at + pipeline_->scalar_range_found());
   facts.particles = facts.counts.drawn;
   report_.particles = facts.particles;
-  const std::string left_out = left_out_.message(facts.counts);
+  const std::string left_out = left_out_.message(facts.counts, settings_.appearance.colormap);
   if (!left_out.empty()) say(OSAO_OK, at + left_out);
   if (box && !large_tilt_said_) {
     const std::string tilt = osao::large_tilt(*box);

@@ -441,9 +441,20 @@ struct Exit {
 
 // Never destroyed: the static destructors at exit must not pull it from under a thread that
 // is still in a call.
-Exit& exit_state() {
+Exit*& exit_slot() {
   static Exit* e = new Exit;
-  return *e;
+  return e;
+}
+Exit& exit_state() {
+  return *exit_slot();
+}
+
+// A forked child has the forking thread alone: the parent's other threads' calls (`busy`: a
+// child's exit waited 30 s for a thread it does not have), a mutex one of them held, and their
+// contexts (refused in the child) are not its. It starts afresh; the parent's state is left
+// as it is, its mutexes perhaps held by threads that are not here.
+void exit_state_after_fork() {
+  exit_slot() = new Exit;
 }
 
 void close_contexts_of_this_thread();  // after Context
@@ -787,7 +798,9 @@ class Context {
     ~Listed() {
       Exit& e = exit_state();
       std::lock_guard<std::mutex> lock(e.contexts_mutex);
-      e.contexts.erase(std::find(e.contexts.begin(), e.contexts.end(), c_));
+      // Not there in a forked child for the parent's contexts (exit_state_after_fork).
+      const auto at = std::find(e.contexts.begin(), e.contexts.end(), c_);
+      if (at != e.contexts.end()) e.contexts.erase(at);
     }
     Listed(const Listed&) = delete;
     Listed& operator=(const Listed&) = delete;
@@ -955,4 +968,5 @@ PYBIND11_MODULE(_osao, m) {
         "At exit, after _exit_begins: waits for the other threads' osao calls to end.");
 
   m.attr("NO_MPI") = OSAO_NO_MPI;
+  pthread_atfork(nullptr, nullptr, exit_state_after_fork);
 }

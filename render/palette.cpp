@@ -376,15 +376,15 @@ const std::vector<std::string>& colormap_names() {
   return names;
 }
 
-Rgb colormap_no_value(Colormap map) {
+NoValueColor colormap_no_value(Colormap map) {
   // Mid grey was the same for every map: the grey map's middle, a real value's colour there.
   switch (map) {
     case Colormap::coolwarm:
-      return {1, 1, 0};
+      return {"yellow", {1, 1, 0}};
     case Colormap::grey:
-      return {1, 0, 0};
+      return {"red", {1, 0, 0}};
     default:
-      return {0.5f, 0.5f, 0.5f};
+      return {"grey", {0.5f, 0.5f, 0.5f}};
   }
 }
 

@@ -42,6 +42,10 @@ OSAO_EXPORT const std::vector<std::string>& colormap_names();
 OSAO_EXPORT Rgb colormap_color(Colormap map, float t);
 // The colour of a particle whose value is NaN or infinite: one the map never takes (grey for
 // viridis and plasma, yellow for coolwarm, red for grey, as ParaView's presets).
-OSAO_EXPORT Rgb colormap_no_value(Colormap map);
+struct NoValueColor {
+  const char* name;
+  Rgb rgb;
+};
+OSAO_EXPORT NoValueColor colormap_no_value(Colormap map);
 
 }  // namespace osao

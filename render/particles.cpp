@@ -366,7 +366,7 @@ void make_looks(const ParticleView& p, const Appearance& a, Looks& looks) {
     scalar_colors.scale = a.scalar_max > a.scalar_min
                               ? std::min(256 / (0.5 * a.scalar_max - 0.5 * a.scalar_min), 1e300)
                               : 0;
-    const Rgb none = colormap_no_value(a.colormap);
+    const Rgb none = colormap_no_value(a.colormap).rgb;
     scalar_colors.none = pack_rgba(none[0], none[1], none[2]);
     looks.by_scalar = &scalar_colors;
   }

@@ -302,6 +302,10 @@ TEST(Annotations, NumbersAreWrittenInFullAndTellTheTicksApart) {
   EXPECT_EQ(number_texts({-1.13, -3.8, -6.47}, 5.34), (Texts{"-1.13", "-3.80", "-6.47"}));
   EXPECT_EQ(number_texts({1, 0.5, 0}, 1), (Texts{"1.0", "0.5", "0.0"}));
   EXPECT_EQ(number_texts({3e7, 2e7, 1e7}, 2e7), (Texts{"3e+07", "2e+07", "1e+07"}));
+  // Zero beside exponents is 0 (it read "0e+00", "0.0e+00").
+  EXPECT_EQ(number_texts({1e6, 5e5, 0}, 1e6), (Texts{"1e+06", "5e+05", "0"}));
+  EXPECT_EQ(number_texts({1e-9, 0, -1e-9}, 2e-9), (Texts{"1e-09", "0", "-1e-09"}));
+  EXPECT_EQ(number_texts({9e-5, 4.5e-5, 0}, 9e-5), (Texts{"9.0e-05", "4.5e-05", "0"}));
   EXPECT_EQ(number_texts({2e-3, 1e-3 - 1e-4, -2e-4}, 2.2e-3),
             (Texts{"0.0020", "0.0009", "-0.0002"}));
   // Ticks a hundred-millionth apart still differ.
@@ -456,6 +460,16 @@ TEST(Annotations, TheLegendTakesATitle) {
   EXPECT_LT(plain, 470);
   EXPECT_LT(titled, plain - 60) << "the title is not drawn";
   EXPECT_EQ(name_left(""), 480) << "title \"\" drew a name";
+  // A title wider than the picture is cut, and said once, as a label is (it was cut in silence).
+  s.legend_title = "potential energy per atom, averaged over the last hundred steps of the run";
+  Annotations wide(s);
+  FrameImage small = black(200, 150);
+  for (int frame = 0; frame < 2; ++frame) wide.draw(small, frame, 0, look, 0.1);
+  const std::vector<std::string> notes = wide.take_notes();
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_NE(notes[0].find("the legend's title \"potential energy per atom, averaged over"),
+            std::string::npos)
+      << notes[0];
 }
 
 // A label with no text and a scale bar with no unit are refused at set-up, saying what to give

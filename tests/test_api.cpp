@@ -265,7 +265,7 @@ TEST(Api, ColorByValuesThatAreNoNumberAllOneOrFarApart) {
     EXPECT_EQ(said.calls, std::isfinite(value) ? 0 : 1) << said.all;
     if (!std::isfinite(value))
       EXPECT_NE(said.last.find("216 particles have a color_by value that is NaN or infinite and "
-                               "are drawn in a colour the map never takes (grey;"),
+                               "are drawn grey, a colour the map never takes"),
                 std::string::npos)
           << said.last;
   }

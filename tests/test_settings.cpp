@@ -109,7 +109,7 @@ TEST(Settings, MapsFollowThePublishedTables) {
 // middle.
 TEST(Settings, NoValueIsAColourOfNoValue) {
   for (Colormap map : {Colormap::viridis, Colormap::plasma, Colormap::coolwarm, Colormap::grey}) {
-    const Rgb none = colormap_no_value(map);
+    const Rgb none = colormap_no_value(map).rgb;
     double nearest = 1e9;
     for (int i = 0; i <= 1000; ++i) {
       const Rgb c = colormap_color(map, i / 1000.0f);

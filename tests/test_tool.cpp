@@ -49,6 +49,41 @@ void write_dump(const fs::path& path, int frames, int first_step = 0) {
   }
 }
 
+// A dump's cell tilted by many edges is drawn and said once, by thousands refused frame by frame,
+// as a live run's (osao-render said nothing: a speck, or at 1e20 a black picture).
+TEST(Tool, ADumpsCellTiltedByManyEdgesIsSaidOnceOrRefused) {
+  fs::path d = test::fresh_dir("tool_tilt");
+  for (const char* xy : {"40", "1e20"}) {
+    const double t = std::atof(xy);
+    std::ofstream f(d / "t.dump");
+    for (int s = 0; s < 2; ++s) {
+      f << "ITEM: TIMESTEP\n" << s << "\nITEM: NUMBER OF ATOMS\n2\n";
+      f << "ITEM: BOX BOUNDS xy xz yz pp pp pp\n0 " << 4 + t << " " << xy << "\n0 4 0\n0 4 0\n";
+      f << "ITEM: ATOMS id type x y z\n1 1 1 1 1\n2 1 2 2 2\n";
+    }
+    f.close();
+    ToolRun r = run_tool(
+        "", (d / "t.dump").string() + " size 64 48 output '" + (d / "o.*.png").string() + "'");
+    EXPECT_EQ(r.status, 0) << r.output;
+    auto count = [&](const std::string& what) {
+      size_t n = 0;
+      for (size_t at = r.output.find(what); at != std::string::npos;
+           at = r.output.find(what, at + 1))
+        ++n;
+      return n;
+    };
+    if (t < 100) {
+      EXPECT_EQ(count("the cell's tilt is more than 5 edges (xy 40 against an edge of 4)"), 1u)
+          << r.output;
+    } else {
+      EXPECT_EQ(count("the cell's tilt is more than 10000 edges (xy 1e+20"), 2u) << r.output;
+      EXPECT_EQ(count("the frame is not drawn"), 2u) << r.output;
+    }
+    fs::remove_all(d / "o.jsonl"), fs::remove(d / "t.dump");
+    for (const auto& e : fs::directory_iterator(d)) fs::remove_all(e.path());
+  }
+}
+
 TEST(Tool, RendersEveryFrameOfADump) {
   fs::path d = test::fresh_dir("tool_frames");
   write_dump(d / "a.dump", 3);

@@ -90,8 +90,8 @@ std::vector<std::string> number_texts(const std::vector<double>& values, double 
       char text[64];
       std::snprintf(text, sizeof text, fixed ? "%.*f" : "%.*e", digits, values[k]);
       const double shown = std::strtod(text, nullptr);
-      // "-0.0" of a tick that rounds to nothing is 0.
-      texts[k] = shown == 0 && text[0] == '-' ? text + 1 : text;
+      // "-0.0" of a tick that rounds to nothing is 0.0; beside exponents 0 is "0", not "0e+00".
+      texts[k] = shown == 0 && !fixed ? "0" : shown == 0 && text[0] == '-' ? text + 1 : text;
       close = close &&
               std::abs(shown - values[k]) <= std::max(1e-3 * range, 5e-6 * std::abs(values[k]));
     }
@@ -238,6 +238,11 @@ Rect Annotations::draw_legend(FrameImage& image, const Appearance& appearance, i
   const int half_value = (extents[0].ascent + extents[0].descent) / 2;
   const int title_top = y0 - half_value - margin / 2 - title.ascent - title.descent;
   const int title_x = std::max(0, x1 - title.width);
+  if (title_x + title.width > image.width)
+    note("legend title", "the legend's title \"" + name + "\" (" + std::to_string(title.width) +
+                             " pixels wide) does not fit the " + std::to_string(image.width) +
+                             " pixels of the picture, and is cut: give a shorter title (legend "
+                             "yes title \"TEXT\") or a wider picture");
   const int pad = std::max(2, margin / 2);
   // The veil: behind the name's line, and behind the bar with its values.
   const Rect name_box{title_x - pad, title_top - pad,

@@ -142,7 +142,7 @@ void radius_sum(const ParticleView& p, const Appearance& a, double max_radius, R
   }
 }
 
-std::string LeftOut::message(const PackCounts& n) {
+std::string LeftOut::message(const PackCounts& n, Colormap map) {
   std::string m;
   auto add = [&](size_t count, const char* why) {
     if (count) m += (m.empty() ? "" : ", ") + std::to_string(count) + " " + why;
@@ -160,8 +160,8 @@ std::string LeftOut::message(const PackCounts& n) {
          "(said once per run)";
   if (n.no_value && !no_values_said_)
     m += (m.empty() ? "" : "; ") + std::to_string(n.no_value) +
-         " particles have a color_by value that is NaN or infinite and are drawn in a colour the "
-         "map never takes (grey; with coolwarm yellow, with grey red; said once per run)";
+         " particles have a color_by value that is NaN or infinite and are drawn " +
+         colormap_no_value(map).name + ", a colour the map never takes (said once per run)";
   if (n.given && !n.drawn && !n.skipped() && !none_drawn_said_)
     m += (m.empty() ? "none of the " : "; none of the ") + std::to_string(n.given) +
          " particles is drawn: the mask (fix osao's group), a `slice` or `opacity 0` removes "
@@ -172,26 +172,45 @@ std::string LeftOut::message(const PackCounts& n) {
   return m;
 }
 
-std::string large_tilt(const Box& box) {
-  auto fixed = [](double v) {
-    char text[32];
-    std::snprintf(text, sizeof text, "%.6g", v);
-    return std::string(text);
-  };
+namespace {
+
+std::string g6(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6g", v);
+  return text;
+}
+
+// The tilts past `edges` of their cell's edges, as "xy 40 against an edge of 6, ..." ("" none).
+std::string tilts_past(const Box& box, double edges) {
   const std::array<double, 3> o = box.corner(0);
   const double lx = box.corner(1)[0] - o[0], ly = box.corner(2)[1] - o[1];
   const double edge[3] = {lx, lx, ly};  // xy and xz shear along a, yz along b
   const char* name[3] = {"xy", "xz", "yz"};
-  std::string large;
+  std::string past;
   for (int a = 0; a < 3; ++a)
-    if (std::fabs(box.tilt[a]) > kLargeTilt * edge[a])
-      large += std::string(large.empty() ? "" : ", ") + name[a] + " " + fixed(box.tilt[a]) +
-               " against an edge of " + fixed(edge[a]);
+    if (box.tilt[a] != 0 && !(std::fabs(box.tilt[a]) <= edges * edge[a]))
+      past += std::string(past.empty() ? "" : ", ") + name[a] + " " + g6(box.tilt[a]) +
+              " against an edge of " + g6(edge[a]);
+  return past;
+}
+
+}  // namespace
+
+std::string large_tilt(const Box& box) {
+  const std::string large = tilts_past(box, kLargeTilt);
   if (large.empty()) return large;
-  return "the cell's tilt is more than " + fixed(kLargeTilt) + " edges (" + large +
+  return "the cell's tilt is more than " + g6(kLargeTilt) + " edges (" + large +
          "): the picture frames the whole sheared cell, so the particles wrapped into it are "
          "drawn small. LAMMPS flips a cell whose tilt passes half an edge; a tilt reduced by whole "
          "edges is the same lattice (said once per run)";
+}
+
+std::string tilt_refused(const Box& box) {
+  const std::string past = tilts_past(box, kMaxTilt);
+  if (past.empty()) return past;
+  return "the cell's tilt is more than " + g6(kMaxTilt) + " edges (" + past +
+         "), which cannot be drawn; pass the tilt reduced by whole edges (the same lattice, as "
+         "LAMMPS flips it)";
 }
 
 void check_volume_size(const Settings& s, int max_edge) {

@@ -214,7 +214,8 @@ void set_type_look_where_unset(Appearance& appearance, int type, const Rgb& colo
 // values that are no number, a frame where none of the particles is drawn) only the first time.
 class LeftOut {
  public:
-  std::string message(const PackCounts& counts);
+  // `map`: the color_by map, whose no-value colour is named.
+  std::string message(const PackCounts& counts, Colormap map);
 
  private:
   bool unknown_types_said_ = false, no_values_said_ = false, none_drawn_said_ = false;
@@ -225,6 +226,12 @@ class LeftOut {
 // speck; at 1e20 not one pixel was lit, without a word.
 constexpr double kLargeTilt = 5;
 std::string large_tilt(const Box& box);
+// Why a cell tilted by more than kMaxTilt of its edges cannot be drawn ("" if it can): the
+// sheared cell's bounds leave its edges to rounding (the wrapping divides by them), and the
+// particles spread over it to a float's. A host's garbage (osao_box refuses it on the cell's own
+// edges, box_of) or a file's.
+constexpr double kMaxTilt = 1e4;
+std::string tilt_refused(const Box& box);
 
 // The region the density volume covers. By default what is drawn: the box grown by one automatic
 // voxel edge (`voxel_diameters` mean diameters) on every side (particles a little outside it are

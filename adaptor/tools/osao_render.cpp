@@ -508,13 +508,27 @@ class Replay {
       box.lo[2] = box.hi[2] = frame.position[2];
       box.periodic[2] = false;
     }
+    const char* from = file == "-" ? "standard input" : file.c_str();
+    // A cell's tilt, as a live run's (api.cpp's box_of, run.cpp): refused past thousands of
+    // edges, said once past a few.
+    if (frame.has_box && !osao::tilt_refused(box).empty()) {
+      std::fprintf(stderr, "osao-render: %s step %lld: %s; the frame is not drawn\n", from,
+                   (long long)frame.step, osao::tilt_refused(box).c_str());
+      --drawn_;
+      return;
+    }
+    if (frame.has_box && !large_tilt_said_ && !osao::large_tilt(box).empty()) {
+      std::fprintf(stderr, "osao-render: %s step %lld: %s\n", from, (long long)frame.step,
+                   osao::large_tilt(box).c_str());
+      large_tilt_said_ = true;
+    }
     pipeline_.prepare(osao::particle_view(frame), frame.has_box ? &box : nullptr);
     osao::FrameFacts facts;
     facts.step = frame.step;
     facts.time = frame.time;  // NaN where the file does not say
     facts.particles = pipeline_.counts().drawn;
     facts.counts = pipeline_.counts();
-    const std::string left_out = left_out_.message(facts.counts);
+    const std::string left_out = left_out_.message(facts.counts, settings_.appearance.colormap);
     if (!left_out.empty())
       std::fprintf(stderr, "osao-render: %s step %lld: %s\n",
                    file == "-" ? "standard input" : file.c_str(), (long long)frame.step,
@@ -589,7 +603,8 @@ class Replay {
   bool no_ids_said_ = false;
   std::unique_ptr<osao::ImageStream> stream_;
   std::string pattern_;
-  osao::LeftOut left_out_;      // each frame's left-out particles, some said once
+  osao::LeftOut left_out_;  // each frame's left-out particles, some said once
+  bool large_tilt_said_ = false;
   bool no_bonds_said_ = false;  // `bond` asked for, and the files give none
   bool left_plane_said_ = false;
   int64_t frames_ = 0, drawn_ = 0;  // read, and drawn (`every`)

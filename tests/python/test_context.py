@@ -727,6 +727,47 @@ def test_exit_with_a_daemon_thread_inside_osao_is_clean(tmp_path):
                 assert (d / "f.mp4").stat().st_size > 0
 
 
+FORK_CHILD = """
+import os, sys, threading, time, numpy as np, osao
+out = sys.argv[1]
+drawn = threading.Event()
+def draw():
+    pos = np.random.default_rng(1).random((3000, 3)) * 20
+    with osao.Context(every=1, output=out + "/f.*.png", size=(160, 120), log="none") as c:
+        for step in range(1000000):
+            c.execute(step, 0.0, pos)
+            drawn.set()
+threading.Thread(target=draw, daemon=True).start()
+drawn.wait(60)
+children = []
+for k in range(4):  # forked while the thread is (most often) inside a frame
+    sys.stdout.flush()
+    pid = os.fork()
+    if pid == 0:
+        sys.exit(0)  # the exit handler runs in the child
+    children.append(pid)
+    time.sleep(0.01)
+for pid in children:
+    t = time.monotonic()
+    _, status = os.waitpid(pid, 0)
+    print(os.waitstatus_to_exitcode(status), round(time.monotonic() - t, 2))
+sys.exit(3)
+"""
+
+
+# A child forked while another thread draws, which then exits: it waited 30 s for the parent's
+# thread's call (the exit's count of calls in progress was the parent's), and said that thread
+# was still inside osao.
+def test_a_forked_child_of_a_drawing_process_exits_at_once(tmp_path):
+    p = subprocess.run([PYTHON, "-c", FORK_CHILD, str(tmp_path)], capture_output=True, text=True,
+                       timeout=200)
+    assert p.returncode == 3, p.stderr[-3000:]
+    assert "still inside an osao call" not in p.stderr, p.stderr[-3000:]
+    for line in p.stdout.split("\n")[:4]:
+        code, seconds = line.split()
+        assert code == "0" and float(seconds) < 10, p.stdout
+
+
 def test_a_carriage_return_or_other_control_character_in_a_value_is_refused(tmp_path):
     for value in ("Run42\rat\rbottom", "a\x1bb", "a\x7f"):
         with pytest.raises(osao.DeckError, match="carriage return|control character"):
