@@ -120,13 +120,8 @@ bool Run::render_frame(long long step, double time, const ParticleView& particle
     log_line(at + pipeline_->scalar_range_found());
   facts.particles = facts.counts.drawn;
   report_.particles = facts.particles;
-  const std::string left_out = left_out_.message(facts.counts, settings_.appearance.colormap);
+  const std::string left_out = left_out_.message(facts.counts, settings_.appearance.colormap, box);
   if (!left_out.empty()) say(OSAO_OK, at + left_out);
-  if (box && !large_tilt_said_) {
-    const std::string tilt = osao::large_tilt(*box);
-    large_tilt_said_ = !tilt.empty();
-    if (large_tilt_said_) say(OSAO_OK, at + tilt);
-  }
   // The volume does not depend on the camera: it is paid once, in the first view's line.
   facts.volume_ms = pipeline_->times().volume();
   writer_->hold(step);

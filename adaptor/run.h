@@ -144,9 +144,8 @@ class Run {
   bool busy_ = false;    // inside execute or flush
   bool ended_ = false;   // finish() has run
   osao_status ended_status_ = OSAO_OK;
-  bool output_blocked_ = false;   // every rank: frames skipped unrendered until the probe passes
-  osao::LeftOut left_out_;        // each frame's left-out particles, some said once
-  bool large_tilt_said_ = false;  // said once (osao::large_tilt)
+  bool output_blocked_ = false;  // every rank: frames skipped unrendered until the probe passes
+  osao::LeftOut left_out_;       // each frame's left-out particles, some said once
   int consecutive_failures_ = 0;
   long long frames_ = 0, failures_ = 0;
   double seconds_inside_ = 0;

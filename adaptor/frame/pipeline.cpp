@@ -142,7 +142,7 @@ void radius_sum(const ParticleView& p, const Appearance& a, double max_radius, R
   }
 }
 
-std::string LeftOut::message(const PackCounts& n, Colormap map) {
+std::string LeftOut::message(const PackCounts& n, Colormap map, const Box* box) {
   std::string m;
   auto add = [&](size_t count, const char* why) {
     if (count) m += (m.empty() ? "" : ", ") + std::to_string(count) + " " + why;
@@ -166,6 +166,11 @@ std::string LeftOut::message(const PackCounts& n, Colormap map) {
     m += (m.empty() ? "none of the " : "; none of the ") + std::to_string(n.given) +
          " particles is drawn: the mask (fix osao's group), a `slice` or `opacity 0` removes "
          "every one, and the picture is the background alone (said once per run)";
+  if (box && !large_tilt_said_) {
+    const std::string tilt = large_tilt(*box);
+    large_tilt_said_ = !tilt.empty();
+    if (large_tilt_said_) m += (m.empty() ? "" : "; ") + tilt;
+  }
   unknown_types_said_ |= n.unknown_type > 0;
   no_values_said_ |= n.no_value > 0;
   none_drawn_said_ |= n.given && !n.drawn;

@@ -209,18 +209,6 @@ class FramePipeline {
 // (an element's look for a name that is one).
 void set_type_look_where_unset(Appearance& appearance, int type, const Rgb& color, float radius);
 
-// The warning for a frame's left-out particles ("" if none), each frame of a run (or of
-// osao-render's files) in turn: what a run says once (types beyond the colour table, color_by
-// values that are no number, a frame where none of the particles is drawn) only the first time.
-class LeftOut {
- public:
-  // `map`: the color_by map, whose no-value colour is named.
-  std::string message(const PackCounts& counts, Colormap map);
-
- private:
-  bool unknown_types_said_ = false, no_values_said_ = false, none_drawn_said_ = false;
-};
-
 // The warning for a cell whose tilt is more than kLargeTilt of its edges ("" if not): the picture
 // frames the whole sheared cell, in which the particles (wrapped into it) are a thin streak or a
 // speck; at 1e20 not one pixel was lit, without a word.
@@ -232,6 +220,20 @@ std::string large_tilt(const Box& box);
 // edges, box_of) or a file's.
 constexpr double kMaxTilt = 1e4;
 std::string tilt_refused(const Box& box);
+
+// The warning for a frame's left-out particles and its cell ("" if none), each frame of a run
+// (or of osao-render's files) in turn: what a run says once (types beyond the colour table,
+// color_by values that are no number, a frame where none of the particles is drawn, a cell
+// tilted by many edges) only the first time.
+class LeftOut {
+ public:
+  // `map`: the color_by map, whose no-value colour is named; `box`: the frame's, or null.
+  std::string message(const PackCounts& counts, Colormap map, const Box* box);
+
+ private:
+  bool unknown_types_said_ = false, no_values_said_ = false, none_drawn_said_ = false;
+  bool large_tilt_said_ = false;
+};
 
 // The region the density volume covers. By default what is drawn: the box grown by one automatic
 // voxel edge (`voxel_diameters` mean diameters) on every side (particles a little outside it are

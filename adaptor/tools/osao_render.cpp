@@ -509,18 +509,13 @@ class Replay {
       box.periodic[2] = false;
     }
     const char* from = file == "-" ? "standard input" : file.c_str();
-    // A cell's tilt, as a live run's (api.cpp's box_of, run.cpp): refused past thousands of
-    // edges, said once past a few.
-    if (frame.has_box && !osao::tilt_refused(box).empty()) {
+    // A cell tilted past thousands of edges, as a live run's (api.cpp's box_of): refused; past
+    // a few it is said once with the left-out particles.
+    if (const std::string why = frame.has_box ? osao::tilt_refused(box) : ""; !why.empty()) {
       std::fprintf(stderr, "osao-render: %s step %lld: %s; the frame is not drawn\n", from,
-                   (long long)frame.step, osao::tilt_refused(box).c_str());
+                   (long long)frame.step, why.c_str());
       --drawn_;
       return;
-    }
-    if (frame.has_box && !large_tilt_said_ && !osao::large_tilt(box).empty()) {
-      std::fprintf(stderr, "osao-render: %s step %lld: %s\n", from, (long long)frame.step,
-                   osao::large_tilt(box).c_str());
-      large_tilt_said_ = true;
     }
     pipeline_.prepare(osao::particle_view(frame), frame.has_box ? &box : nullptr);
     osao::FrameFacts facts;
@@ -528,10 +523,10 @@ class Replay {
     facts.time = frame.time;  // NaN where the file does not say
     facts.particles = pipeline_.counts().drawn;
     facts.counts = pipeline_.counts();
-    const std::string left_out = left_out_.message(facts.counts, settings_.appearance.colormap);
+    const std::string left_out = left_out_.message(facts.counts, settings_.appearance.colormap,
+                                                   frame.has_box ? &box : nullptr);
     if (!left_out.empty())
-      std::fprintf(stderr, "osao-render: %s step %lld: %s\n",
-                   file == "-" ? "standard input" : file.c_str(), (long long)frame.step,
+      std::fprintf(stderr, "osao-render: %s step %lld: %s\n", from, (long long)frame.step,
                    left_out.c_str());
     if (!pipeline_.scalar_range_found().empty())
       say("step %lld: %s\n", (long long)frame.step, pipeline_.scalar_range_found().c_str());
@@ -603,8 +598,7 @@ class Replay {
   bool no_ids_said_ = false;
   std::unique_ptr<osao::ImageStream> stream_;
   std::string pattern_;
-  osao::LeftOut left_out_;  // each frame's left-out particles, some said once
-  bool large_tilt_said_ = false;
+  osao::LeftOut left_out_;      // each frame's left-out particles, some said once
   bool no_bonds_said_ = false;  // `bond` asked for, and the files give none
   bool left_plane_said_ = false;
   int64_t frames_ = 0, drawn_ = 0;  // read, and drawn (`every`)
