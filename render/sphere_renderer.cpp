@@ -79,6 +79,7 @@ SphereRenderer::SphereRenderer(int device_index)
       contact_counts_(make_buffer()),
       contact_blocks_(make_buffer()),
       contact_halo_(make_buffer()),
+      contact_opacity_(make_buffer()),
       transparent_spheres_(make_buffer()),
       transparent_ambient_(make_buffer()) {
   glNamedBufferData(ao_block_.get(), sizeof(AoParams), nullptr, GL_DYNAMIC_DRAW);
@@ -191,7 +192,8 @@ void SphereRenderer::draw(const Sphere* spheres, size_t count, const Bounds& bou
                        bounds);
     if (!cpu.shade) upload_contacts();
   } else if (contact == ContactSource::grid) {
-    contact_grid(spheres, count, bounds, style);
+    contact_grid(sphere_buffer_.get(), spheres, count, bounds, style);
+    contact_axes(sphere_buffer_.get(), count, style);
   }
   if (wait && !cpu.shade && ao == AoMode::vertex_cones &&
       (count || drawn_ellipsoids || drawn_bonds))
@@ -490,17 +492,19 @@ ShadeProgram& SphereRenderer::shade_program(AoMode ao, bool ellipsoids, bool bon
   ShadeProgram& program = pass == ShadePass::span     ? depths_programs_[0][bonds]
                           : pass == ShadePass::layers ? depths_programs_[1][bonds]
                           : pass == ShadePass::sums
-                              ? transparent_programs_[bonds][int(ao)]
+                              ? transparent_programs_[int(contact)][bonds][int(ao)]
                               : shade_programs_[int(contact)][ellipsoids][bonds][int(ao)];
   if (!program.built()) program = ShadeProgram(ao, ellipsoids, bonds, pass, contact);
   return program;
 }
 
-void SphereRenderer::contact_grid(const Sphere* spheres, size_t count, const Bounds& bounds,
-                                  const RenderStyle& style) {
+void SphereRenderer::contact_grid(GLuint drawn, const Sphere* spheres, size_t count,
+                                  const Bounds& bounds, const RenderStyle& style) {
   float r_max = style.max_radius;  // every rank's, from the pipeline; else these spheres'
-  if (!(r_max > 0))
+  if (!(r_max > 0)) {
     for (size_t i = 0; i < count; ++i) r_max = std::max(r_max, spheres[i].radius);
+    for (const Sphere& s : neighbours_) r_max = std::max(r_max, s.radius);
+  }
   const float lo[3] = {float(bounds.lo[0]), float(bounds.lo[1]), float(bounds.lo[2])};
   const float hi[3] = {float(bounds.hi[0]), float(bounds.hi[1]), float(bounds.hi[2])};
   ContactGrid& g = contact_lattice_;
@@ -517,16 +521,16 @@ void SphereRenderer::contact_grid(const Sphere* spheres, size_t count, const Bou
   reserve(contact_blocks_, contact_blocks_capacity_, blocks * sizeof(uint32_t), GL_STREAM_DRAW);
   reserve(contact_spheres_, contact_spheres_capacity_, std::max<size_t>(1, all) * 4 * sizeof(float),
           GL_STREAM_DRAW);
-  reserve(contact_axes_, contact_axes_capacity_, 6 * count * sizeof(float), GL_STREAM_DRAW);
+  reserve(contact_opacity_, contact_opacity_capacity_, std::max<size_t>(1, all) * sizeof(float),
+          GL_STREAM_DRAW);
   if (!contact_grid_program_) contact_grid_program_ = std::make_unique<ContactGridProgram>();
-  if (!contact_axes_program_) contact_axes_program_ = std::make_unique<ContactAxesProgram>();
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, sphere_buffer_.get());
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 11, contact_axes_.get());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, drawn);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 12, contact_cells_.get());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 13, contact_spheres_.get());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 14, contact_counts_.get());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 15, contact_blocks_.get());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 16, contact_halo_.get());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 17, contact_opacity_.get());
   ContactGridProgram& grid = *contact_grid_program_;
   grid.set(g, count, halo);
   const GLuint zero = 0;
@@ -544,9 +548,21 @@ void SphereRenderer::contact_grid(const Sphere* spheres, size_t count, const Bou
   clear_counts();
   grid.dispatch(4, all, kMaxGroups);    // the spheres into their cells
   grid.dispatch(5, cells, kMaxGroups);  // each cell's in position order
+}
+
+void SphereRenderer::contact_axes(GLuint shaded, size_t count, const RenderStyle& style) {
+  reserve(contact_axes_, contact_axes_capacity_, std::max<size_t>(1, 6 * count) * sizeof(float),
+          GL_STREAM_DRAW);
+  if (!contact_axes_program_) contact_axes_program_ = std::make_unique<ContactAxesProgram>();
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, shaded);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 11, contact_axes_.get());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 12, contact_cells_.get());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 13, contact_spheres_.get());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 17, contact_opacity_.get());
+  glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
   for (size_t first = 0; first < count; first += kMaxGroups * 64) {
     const size_t n = std::min(count - first, kMaxGroups * 64);
-    contact_axes_program_->dispatch(g, style.contact, count, first, (n + 63) / 64);
+    contact_axes_program_->dispatch(contact_lattice_, style.contact, count, first, (n + 63) / 64);
   }
   glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
 }
@@ -654,7 +670,8 @@ void SphereRenderer::check_depths(const TransparentDepths& depths) const {
     throw std::logic_error("transparent pass: the depths are not the picture's size");
 }
 
-void SphereRenderer::transparent_sums(const Sphere* spheres, size_t count, const BondSet* bonds,
+void SphereRenderer::transparent_sums(const Sphere* spheres, size_t count, const Sphere* opaque,
+                                      size_t opaque_count, const BondSet* bonds,
                                       const Bounds& bounds, const Camera& camera,
                                       const RenderStyle& style, const std::vector<float>& depth,
                                       const TransparentDepths& depths, TransparentSums& sums) {
@@ -662,13 +679,28 @@ void SphereRenderer::transparent_sums(const Sphere* spheres, size_t count, const
   check_depths(depths);
   sums.width = width_, sums.height = height_;
   sums.planes.assign(TransparentSums::kPlanes * sums.pixels(), 0);
+  // The see-through spheres are shaded as the opaque ones: vertex_cones' contact term where the
+  // draw took it (from the same occluders: the opaque spheres, the other ranks' and the
+  // see-through ones), else the near sample. Listed by the CPU, or searched for in the GPU's
+  // grid, whose opaque spheres are the draw's, in its buffer (a GPU draws them all, unculled).
+  const ContactSource contact = t.ao != AoMode::vertex_cones || style.contact <= 0 || !count
+                                    ? ContactSource::none
+                                : t.cpu.cull      ? ContactSource::lists
+                                : !cpu_.culling() ? ContactSource::grid
+                                                  : ContactSource::none;
+  if (contact == ContactSource::lists)
+    cpu_.find_contacts(opaque, opaque_count, neighbours_, spheres, count, style.contact,
+                       style.max_radius, bounds);
+  else if (contact == ContactSource::grid)
+    contact_grid(sphere_buffer_.get(), opaque, opaque_count, bounds, style);
   if (t.gl_spheres || t.halves)
     transparent_gl(spheres, t.gl_spheres, bonds, t.cpu.cones, t.range, camera, style, depth,
-                   ShadePass::sums, depths, sums.planes);
+                   ShadePass::sums, depths, sums.planes, contact);
   if (t.cpu.shade && count) {
     if (t.ao == AoMode::vertex_cones) cpu_.sphere_ambient(t.params, spheres, count);
     cpu_.add_transparent(spheres, count, t.ao == AoMode::vertex_cones ? &t.params : nullptr,
-                         depth.data(), depths, camera, style, sums);
+                         depth.data(), depths, camera, style, contact == ContactSource::lists,
+                         sums);
   }
 }
 
@@ -676,7 +708,7 @@ void SphereRenderer::transparent_gl(const Sphere* spheres, size_t count, const B
                                     bool cpu_cones, DepthRange range, const Camera& camera,
                                     const RenderStyle& style, const std::vector<float>& depth,
                                     ShadePass pass, const TransparentDepths& depths,
-                                    std::vector<uint32_t>& out) {
+                                    std::vector<uint32_t>& out, ContactSource contact) {
   make_transparency_targets();
   const bool sums = pass == ShadePass::sums;
   const glm::mat4 projection = camera.projection_matrix(range.near, range.far);
@@ -693,6 +725,11 @@ void SphereRenderer::transparent_gl(const Sphere* spheres, size_t count, const B
   if (ao == AoMode::vertex_cones && halves)
     sphere_ambient(params, cpu_cones, bond_atom_staging_.data(), bond_atom_staging_.size(),
                    bond_atoms_.get(), bond_ambient_, bond_ambient_capacity_, true);
+  if (!count) contact = ContactSource::none;
+  if (contact == ContactSource::lists)
+    upload_contacts();
+  else if (contact == ContactSource::grid)  // the grid: transparent_sums built it
+    contact_axes(transparent_spheres_.get(), count, style);
   glBindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
   glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
   glTextureSubImage2D(opaque_depth_.get(), 0, 0, 0, width_, height_, GL_RED, GL_FLOAT,
@@ -730,11 +767,13 @@ void SphereRenderer::transparent_gl(const Sphere* spheres, size_t count, const B
   for (const bool of_bonds : {false, true}) {
     const size_t n = of_bonds ? halves : count;
     if (!n) continue;
-    ShadeProgram& program = shade_program(ao, false, of_bonds, pass);
+    const ContactSource source = of_bonds ? ContactSource::none : contact;  // spheres only
+    ShadeProgram& program = shade_program(ao, false, of_bonds, pass, source);
     program.set_ray(ray);
     program.set_lights(dump_image_lights(style));
     program.set_view(view_to_world, view_to_texture, int(style.shade));
     program.set_picture_height(height_);
+    set_contact(program, source, style);
     program.use();
     // Perspective bonds are boxes: their faces towards the eye only, so that each covered
     // pixel adds a half once (as visibility_pass draws them).
@@ -752,6 +791,20 @@ void SphereRenderer::transparent_gl(const Sphere* spheres, size_t count, const B
                          GL_UNSIGNED_INT, GLsizei(plane * sizeof(uint32_t)),
                          out.data() + k * plane);
   check_gl("transparent spheres");
+}
+
+void SphereRenderer::set_contact(ShadeProgram& program, ContactSource contact,
+                                 const RenderStyle& style) {
+  if (contact == ContactSource::none) return;
+  program.set_contact(style.contact_strength, kContactShare);
+  if (contact == ContactSource::grid)
+    set_contact_grid(program.program(), contact_lattice_, style.contact);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 9, contact_range_.get());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 10, contact_near_.get());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 11, contact_axes_.get());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 12, contact_cells_.get());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 13, contact_spheres_.get());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 17, contact_opacity_.get());
 }
 
 void SphereRenderer::shading_pass(AoMode ao, Drawn drawn, ContactSource contact,
@@ -774,9 +827,7 @@ void SphereRenderer::shading_pass(AoMode ao, Drawn drawn, ContactSource contact,
     ShadeProgram& program =
         shade_program(ao, drawn.ellipsoids > 0, drawn.bonds > 0, ShadePass::opaque, contact);
     program.set_ray(ray);
-    if (contact != ContactSource::none) program.set_contact(style.contact_strength, kContactShare);
-    if (contact == ContactSource::grid)
-      set_contact_grid(program.program(), contact_lattice_, style.contact);
+    set_contact(program, contact, style);
     program.set_lights(dump_image_lights(style));
     const glm::mat4 view_to_world = glm::inverse(camera.view_matrix());
     const glm::mat4 view_to_texture =
@@ -793,13 +844,6 @@ void SphereRenderer::shading_pass(AoMode ao, Drawn drawn, ContactSource contact,
       glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, sphere_ambient_.get());
       glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, ellipsoid_ambient_.get());
       glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, bond_ambient_.get());
-    }
-    if (contact != ContactSource::none) {
-      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 9, contact_range_.get());
-      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 10, contact_near_.get());
-      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 11, contact_axes_.get());
-      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 12, contact_cells_.get());
-      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 13, contact_spheres_.get());
     }
     glDrawArrays(GL_TRIANGLES, 0, 3);
     if (scissor) glDisable(GL_SCISSOR_TEST);

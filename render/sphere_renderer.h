@@ -63,8 +63,11 @@ class OSAO_EXPORT SphereRenderer {
                           const BondSet* bonds, const Bounds& bounds, const Camera& camera,
                           const RenderStyle& style, const std::vector<float>& depth,
                           TransparentDepths& depths);
-  void transparent_sums(const Sphere* spheres, size_t count, const BondSet* bonds,
-                        const Bounds& bounds, const Camera& camera, const RenderStyle& style,
+  // The sums' contact term (vertex_cones) takes the see-through spheres' neighbours among the
+  // frame's `opaque` ones (all of them, as drawn) and the other occluders (set_neighbours).
+  void transparent_sums(const Sphere* spheres, size_t count, const Sphere* opaque,
+                        size_t opaque_count, const BondSet* bonds, const Bounds& bounds,
+                        const Camera& camera, const RenderStyle& style,
                         const std::vector<float>& depth, const TransparentDepths& depths,
                         TransparentSums& sums);
 
@@ -89,8 +92,9 @@ class OSAO_EXPORT SphereRenderer {
   // Drops every pending picture (a frame that failed on the way).
   void drop_pending();
 
-  // Spheres of other ranks near this one's, for the contact term (RenderStyle::contact): they
-  // occlude the spheres drawn but are not drawn. Copied; they stay until set again.
+  // The contact term's occluders (RenderStyle::contact) besides the opaque spheres drawn: other
+  // ranks' spheres near this one's, and this rank's see-through ones (the frame's own, which
+  // transparent_sums draws). Each occludes by its opacity. Copied; they stay until set again.
   void set_neighbours(const std::vector<Sphere>& spheres) { neighbours_ = spheres; }
 
   // The density volume that shades the following frames: a CPU-built one, uploaded (with the
@@ -167,11 +171,15 @@ class OSAO_EXPORT SphereRenderer {
                               ShadePass pass = ShadePass::opaque,
                               ContactSource contact = ContactSource::none);
   void upload_contacts();  // the CPU's contact lists, for the GL shading pass
-  // The grid of the `count` drawn spheres (uploaded) and the other ranks' near them, built on
-  // the GPU over `bounds`, and the drawn ones' six axis terms from it, for the GL shading pass of
-  // a frame the CPU did not cull.
-  void contact_grid(const Sphere* spheres, size_t count, const Bounds& bounds,
+  // For the GL shading of a frame the CPU did not cull: the grid of the `count` opaque spheres
+  // drawn (`spheres`, uploaded into buffer `drawn`) and the other occluders (set_neighbours),
+  // built on the GPU over `bounds`; then from it the six axis terms of the `count` spheres in
+  // buffer `shaded` (the opaque ones, or the see-through ones).
+  void contact_grid(GLuint drawn, const Sphere* spheres, size_t count, const Bounds& bounds,
                     const RenderStyle& style);
+  void contact_axes(GLuint shaded, size_t count, const RenderStyle& style);
+  // The contact term's uniforms and buffers (the lists' or the grid's) for program's next draw.
+  void set_contact(ShadeProgram& program, ContactSource contact, const RenderStyle& style);
   void make_transparency_targets();
   // Which of the transparent pass the CPU takes (transparent_depths and _sums split alike).
   struct TransparentSplit {
@@ -187,10 +195,12 @@ class OSAO_EXPORT SphereRenderer {
   void check_depths(const TransparentDepths& depths) const;  // the picture's size, or throws
   // A transparent pass's GL part: `count` spheres and the half bonds, from `depths` into the
   // depths' planes (span, layers: `out` is depths.planes) or the sums' (`out`, overwritten).
+  // `contact`: the sums' contact term, from the CPU's lists (uploaded) or the GPU's grid.
   void transparent_gl(const Sphere* spheres, size_t count, const BondSet* bonds, bool cpu_cones,
                       DepthRange range, const Camera& camera, const RenderStyle& style,
                       const std::vector<float>& depth, ShadePass pass,
-                      const TransparentDepths& depths, std::vector<uint32_t>& out);
+                      const TransparentDepths& depths, std::vector<uint32_t>& out,
+                      ContactSource contact = ContactSource::none);
   void draw_outline(const std::vector<Segment>& outline, const Camera& camera,
                     const RenderStyle& style, const glm::mat4& projection);
 
@@ -205,8 +215,8 @@ class OSAO_EXPORT SphereRenderer {
   // The second, over the picture: [ContactSource][ellipsoids][bonds][AoMode], built when first
   // used.
   ShadeProgram shade_programs_[3][2][2][kAoModes];
-  ShadeProgram transparent_programs_[2][kAoModes];  // [bonds][AoMode]: the sums
-  ShadeProgram depths_programs_[2][2];              // [span, layers][bonds]: no AO
+  ShadeProgram transparent_programs_[3][2][kAoModes];  // [ContactSource][bonds][AoMode]: the sums
+  ShadeProgram depths_programs_[2][2];                 // [span, layers][bonds]: no AO
   SphereAoProgram sphere_ao_program_;
   BoxProgram box_program_;
   GlBuffer ao_block_;  // AoParams, as the programs read them
@@ -233,10 +243,11 @@ class OSAO_EXPORT SphereRenderer {
   // reads them (contact.glsl).
   std::vector<Sphere> neighbours_;
   GlBuffer contact_range_, contact_near_, contact_axes_, contact_cells_, contact_spheres_;
-  GlBuffer contact_counts_, contact_blocks_, contact_halo_;
+  GlBuffer contact_counts_, contact_blocks_, contact_halo_, contact_opacity_;
   size_t contact_range_capacity_ = 0, contact_near_capacity_ = 0, contact_axes_capacity_ = 0;
   size_t contact_cells_capacity_ = 0, contact_spheres_capacity_ = 0;
   size_t contact_counts_capacity_ = 0, contact_blocks_capacity_ = 0, contact_halo_capacity_ = 0;
+  size_t contact_opacity_capacity_ = 0;
   std::vector<uint32_t> contact_range_staging_;
   std::vector<float> contact_near_staging_;
   ContactGrid contact_lattice_;  // the GPU grid's lattice, of a frame the CPU did not cull

@@ -37,10 +37,11 @@ float contact_visibility(int i, vec3 center, float r, vec3 n) {
 
 #ifdef CONTACT_GRID
 // Cells on a lattice (1 / edge; the lattice cell of cell 0, contact_first; counts), each's
-// spheres (x, y, z, R) in position order; a sphere's neighbours lie within contact_span cells
-// of its own.
+// spheres (x, y, z, R) in position order, and their opacities; a sphere's neighbours lie within
+// contact_span cells of its own.
 layout(std430, binding = 12) readonly buffer ContactCells { uint contact_cells[]; };
 layout(std430, binding = 13) readonly buffer ContactSpheres { vec4 contact_spheres[]; };
+layout(std430, binding = 17) readonly buffer ContactOpacity { float contact_opacity[]; };
 uniform ivec3 contact_first;
 uniform float contact_inv_cell;
 uniform ivec3 contact_counts;
@@ -62,7 +63,7 @@ float contact_visibility(int i, vec3 center, float r, vec3 n) {
         float d2 = dot(u, u), cut = contact_range * (r + o.w);
         float w = min((cut - sqrt(d2)) / (contact_fade * cut), 1.0);
         if (w > 0.0 && !(d2 == 0.0 && o.w == r))  // near, and not itself
-          keep *= contact_kept(u, d2 + r * r, 1.0 / o.w, o.w, w, r, n);
+          keep *= contact_kept(u, d2 + r * r, 1.0 / o.w, o.w, w * contact_opacity[at], r, n);
       }
     }
   return keep;

@@ -101,11 +101,9 @@ float particle_ambient(int i, int kind, vec3 center, float radius, vec3 hit, vec
     plus = sphere_ambient[2 * i], minus = sphere_ambient[2 * i + 1];
   }
   ambient = axis_ambient(world_n, unpackUnorm4x8(plus).xyz, unpackUnorm4x8(minus).xyz);
-#ifndef TRANSPARENT
-  // Not for see-through particles: the per-pixel near sample was a third of their pass on the
-  // CPU (bench/RESULTS.md, "Transparency"), for a contact shade that their blend all but hides.
+  // See-through particles too: at opacity 0.99 their blend shows all of it.
 #if defined(CONTACT_LISTS) || defined(CONTACT_GRID)
-  // Spheres: the contact term in its place.
+  // Spheres: the contact term in place of the near sample.
   if (kind == kSphere) {
     ambient = min(ambient * contact_factor(i, center, radius, normalize(world_n)), 1.0);
   } else
@@ -125,7 +123,6 @@ float particle_ambient(int i, int kind, vec3 center, float radius, vec3 hit, vec
       ambient *= near_visibility(center, radius, normalize(world_n));
     }
   }
-#endif
 #endif
   return ambient;
 }

@@ -177,6 +177,82 @@ TEST(Transparency, TheCpuPassIsTheGlPass) {
   }
 }
 
+// The mean of the see-through picture's levels less the opaque one's, and of their absolute
+// differences, over the pixels that either covers (not the background).
+struct Lighter {
+  double mean = 0, mean_abs = 0;
+};
+Lighter lighter(const FrameImage& opaque, const FrameImage& see_through) {
+  Lighter d;
+  size_t n = 0;
+  for (size_t i = 0; i + 3 < opaque.rgba.size(); i += 4) {
+    if (!(opaque.rgba[i] | opaque.rgba[i + 1] | opaque.rgba[i + 2])) continue;  // black: none
+    for (int k = 0; k < 3; ++k) {
+      const int v = int(see_through.rgba[i + k]) - int(opaque.rgba[i + k]);
+      d.mean += v, d.mean_abs += std::abs(v), ++n;
+    }
+  }
+  if (n) d.mean /= double(n), d.mean_abs /= double(n);
+  return d;
+}
+
+// Opacity 0.99 is all but the opaque picture, with vertex_cones' contact term (from the CPU's
+// lists, or the GL grid of a frame the CPU does not cull) or its near sample (contact 0, and
+// perspective frames on a software rasterizer): see-through spheres once took neither, and a
+// touching crystal at 0.99 came out lighter by 1.8 levels on the mean, 2.4 on the mean absolute
+// difference (a flat look: no dark rings where spheres meet); the opaque spheres beside
+// see-through ones did not take them as occluders either (the mixed case, half at 0.99).
+TEST(Transparency, OpacityNearOneIsAllButTheOpaquePicture) {
+  Scene crystal;  // fcc, nearest neighbours 1.2 apart: radius 0.6 spheres touch
+  crystal.xyz.clear(), crystal.type.clear();
+  static const double basis[4][3] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
+  const double a = 1.2 * std::sqrt(2.0);
+  for (int i = 0; i < 5; ++i)
+    for (int j = 0; j < 5; ++j)
+      for (int k = 0; k < 5; ++k)
+        for (const auto& b : basis) {
+          for (int c = 0; c < 3; ++c)
+            crystal.xyz.push_back(a * ((c == 0 ? i : c == 1 ? j : k) + b[c]));
+          crystal.type.push_back(1 + int(crystal.type.size() % 2));
+        }
+  crystal.box.hi = {5 * a, 5 * a, 5 * a};
+  struct Mode {
+    const char* words;
+    bool culling;
+  };
+  for (const Mode m :
+       {Mode{"", true}, Mode{"", false}, Mode{"contact 0", true}, Mode{"projection persp", true}}) {
+    test::renderer();  // the shared context first: culling is a renderer's switch
+    auto drawn = [&](const std::string& opacity) {
+      Settings s;
+      std::vector<std::string> w;
+      std::string word;
+      for (std::istringstream in("size 240 200 zoom 1.6 ao vertex_cones " + std::string(m.words) +
+                                 " " + opacity);
+           in >> word;)
+        w.push_back(word);
+      apply_settings(w, s);
+      FramePipeline pipeline(s);
+      pipeline.renderer().set_culling(m.culling);
+      FrameImage im = pipeline.render(crystal.view(), &crystal.box);
+      if (pipeline.transparent()) {
+        TransparentSums sums;
+        pipeline.transparent_sums(s.view, im.depth, sums);
+        blend_transparent(sums, im);
+      }
+      return im;
+    };
+    const FrameImage opaque = drawn("");
+    for (const char* opacity : {"opacity * 0.99", "opacity 2 0.99"}) {
+      const Lighter d = lighter(opaque, drawn(opacity));
+      SCOPED_TRACE(testing::Message()
+                   << "'" << m.words << "' culling " << m.culling << " " << opacity);
+      EXPECT_LT(std::abs(d.mean), 0.5);
+      EXPECT_LT(d.mean_abs, 1.2);
+    }
+  }
+}
+
 // A stack of see-through spheres along the view axis, a diameter apart: the front one type 1
 // (red, alpha `front`), the eight behind it type 2 (blue, alpha `behind`). The centre pixel must
 // be the sorted blend's ("over", front to back) within a few levels, on the CPU's pass and on

@@ -166,9 +166,9 @@ bool MpiCollectives::exchange_neighbours(bool ok, const std::vector<Sphere>& own
     send_at[size_t(k)] = int(sending.size());
     const float* b = boxes.data() + 6 * size_t(k);
     if (k != rank && b[0] <= b[3])  // a rank with spheres
-      for (const Sphere& s : own)   // only opaque spheres occlude in the contact term
-        if (s.rgba >> 24 == 255 && s.x >= b[0] - r && s.x <= b[3] + r && s.y >= b[1] - r &&
-            s.y <= b[4] + r && s.z >= b[2] - r && s.z <= b[5] + r)
+      for (const Sphere& s : own)   // see-through ones too: they occlude by their opacity
+        if (s.x >= b[0] - r && s.x <= b[3] + r && s.y >= b[1] - r && s.y <= b[4] + r &&
+            s.z >= b[2] - r && s.z <= b[5] + r)
           sending.push_back(s);
     send_counts[size_t(k)] = int(sending.size()) - send_at[size_t(k)];
   }

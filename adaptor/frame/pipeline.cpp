@@ -393,14 +393,14 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
   neighbours_.clear();
   max_radius_ = 0;
   bool all_ok = true;
-  if (have_volume && s.style.ao == AoMode::vertex_cones && s.style.contact > 0 && collectives &&
-      collectives->composites()) {
+  const bool contact = have_volume && s.style.ao == AoMode::vertex_cones && s.style.contact > 0;
+  if (contact) {  // the see-through spheres too: they occlude by their opacity
     for (const Sphere& p : spheres_) max_radius_ = std::max(max_radius_, p.radius);
-    all_ok = collectives->exchange_neighbours(guarded.ok(), spheres_, 2 * s.style.contact,
-                                              max_radius_, neighbours_);
+    if (collectives && collectives->composites())
+      all_ok = collectives->exchange_neighbours(guarded.ok(), spheres_, 2 * s.style.contact,
+                                                max_radius_, neighbours_);
   }
   guarded.agreed(all_ok);
-  renderer_->set_neighbours(neighbours_);
   if (have_volume && cpu_volume) build_mip_pyramid(volume_);
   lap(times_.mips);
   if (have_volume && cpu_volume)
@@ -425,6 +425,10 @@ void FramePipeline::prepare(const ParticleView& particles, const Box* box,
       halves.erase(opaque_halves, halves.end());
     }
   }
+  // Besides the opaque spheres it draws, the contact term's occluders are the other ranks' and
+  // this rank's see-through ones: every drawn sphere occludes, by its opacity, in both passes.
+  if (contact) neighbours_.insert(neighbours_.end(), transparent_.begin(), transparent_.end());
+  renderer_->set_neighbours(neighbours_);
   keep(box, global, mean_radius, have_volume, collectives && collectives->composites());
 }
 
@@ -677,8 +681,9 @@ void FramePipeline::transparent_sums(const ViewSettings& view, const std::vector
   Camera camera;
   RenderStyle style;
   view_camera(view, camera, style);
-  renderer_->transparent_sums(transparent_.data(), transparent_.size(), &transparent_bonds_,
-                              global_, camera, style, depth, depths, sums);
+  renderer_->transparent_sums(transparent_.data(), transparent_.size(), spheres_.data(),
+                              spheres_.size(), &transparent_bonds_, global_, camera, style, depth,
+                              depths, sums);
   transparent_ms_ += ms_since(t);
 }
 

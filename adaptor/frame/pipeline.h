@@ -67,7 +67,7 @@ class Collectives {
   // throw OtherRankFailed.
   virtual void hand_over(std::vector<Sphere>&, std::vector<Ellipsoid>&, BondSet&) {}
   // For the contact term (render/cpu/contact.h), over the ranks that draw, once they hold the
-  // frame's spheres: into `near`, the opaque spheres of every other such rank that lie within the
+  // frame's spheres: into `near`, the spheres (of any opacity) of every other such rank within the
   // reach of this rank's (`reach` x the largest radius of any rank's spheres), and into
   // max_radius that radius (this rank's, `own`'s largest, in; every rank's out). Nothing where
   // one rank draws. False on every rank if one passed ok false.
@@ -177,7 +177,8 @@ class FramePipeline {
   std::optional<SphereRenderer> renderer_;  // absent on a rank that hands its particles over
   std::vector<Sphere> spheres_;
   std::vector<Sphere> transparent_;  // the spheres less than opaque, out of spheres_
-  // The contact term's: other drawing ranks' spheres near this one's, and the largest radius of
+  // The contact term's: other drawing ranks' spheres near this one's, then this rank's
+  // see-through ones (the occluders besides the opaque spheres drawn), and the largest radius of
   // every rank's.
   std::vector<Sphere> neighbours_;
   float max_radius_ = 0;

@@ -38,7 +38,8 @@ bool before(const Sphere& p, const Sphere& q) {
   if (p.x != q.x) return p.x < q.x;
   if (p.y != q.y) return p.y < q.y;
   if (p.z != q.z) return p.z < q.z;
-  return p.radius < q.radius;
+  if (p.radius != q.radius) return p.radius < q.radius;
+  return p.rgba >> 24 < q.rgba >> 24;  // its opacity weighs it
 }
 
 // out = in widened by `span` along one axis: the cells of `in` are laid out [outer][n][inner],
@@ -177,8 +178,12 @@ void build_contact_grid(const Sphere* all, size_t count, const Sphere* visible,
   g.start[cells] = at;
   g.spheres.resize(at);
   for (size_t t = 0; t < w.kept.size(); ++t)  // the threads' shares in order: by index
-    for (size_t j = 0; j < w.kept_count[t]; j += 2)
-      g.spheres[w.counts[w.kept[t][j]]++] = sphere(w.kept[t][j + 1]);
+    for (size_t j = 0; j < w.kept_count[t]; j += 2) {
+      const uint32_t i = w.kept[t][j + 1];
+      Sphere& s = g.spheres[w.counts[w.kept[t][j]]++];
+      s = sphere(i);
+      if (i < count) s.rgba |= 0xff000000u;  // drawn opaque, whatever its alpha says
+    }
   const long n_cells = long(cells);
 #pragma omp parallel for schedule(dynamic, 4096) num_threads(thread_budget())
   for (long c = 0; c < n_cells; ++c)
@@ -205,15 +210,17 @@ void order_by_cell(ContactLists::Work& w) {
 }
 
 // What list_neighbours leaves for the lanes: for its entries n0 .. n - 1 (which hold the squared
-// distance in `reach`), the fade, |u|^2 + r^2 and 1 / R. A sqrt and a division per neighbour,
-// not per candidate.
+// distance in `reach` and the opacity's byte in `weight`), the fade times the opacity, |u|^2 +
+// r^2 and 1 / R. A sqrt and two divisions per neighbour, not per candidate (an opaque one's 255 /
+// 255 is 1 exactly).
 OSAO_LANES void finish_neighbours(ContactColumns& out, size_t n0, size_t n, float r, float range) {
   float *reach = out.reach.data(), *inv_radius = out.inv_radius.data();
   const float* radius = out.radius.data();
   float* weight = out.weight.data();
   for (size_t j = n0; j < n; ++j) {
     const float d2 = reach[j], cut = range * (r + radius[j]);
-    weight[j] = std::max(std::min((cut - std::sqrt(d2)) / (kContactFade * cut), 1.0f), 0.0f);
+    const float fade = std::max(std::min((cut - std::sqrt(d2)) / (kContactFade * cut), 1.0f), 0.0f);
+    weight[j] = fade * (weight[j] / 255);
     reach[j] = d2 + r * r, inv_radius[j] = 1 / radius[j];
   }
 }
@@ -236,13 +243,14 @@ void list_neighbours(const ContactGrid& g, const Sphere& s, float range, Contact
       if (out.weight.size() < n + (last - first) + kContactLanes)
         out.resize(2 * (n + (last - first) + kContactLanes));
       float *ux = out.u[0].data(), *uy = out.u[1].data(), *uz = out.u[2].data();
-      float *d2s = out.reach.data(), *radius = out.radius.data();
+      float *d2s = out.reach.data(), *radius = out.radius.data(), *opacity = out.weight.data();
       for (uint32_t at = first; at < last; ++at) {
         const Sphere& o = g.spheres[at];
         const float u[3] = {o.x - s.x, o.y - s.y, o.z - s.z};
         const float d2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
         const float cut = range * (s.radius + o.radius);
         ux[n] = u[0], uy[n] = u[1], uz[n] = u[2], d2s[n] = d2, radius[n] = o.radius;
+        opacity[n] = float(o.rgba >> 24);
         // Near, and not itself: & and |, not && (a branch, mispredicted in random packings).
         const int near = d2 < cut * cut, itself = (d2 == 0) & (o.radius == s.radius);
         n += size_t(near & (itself ^ 1));

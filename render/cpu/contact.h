@@ -70,7 +70,8 @@ struct ContactColumns {
 
 // For each of a frame's visible spheres, its neighbours: the spheres whose centres lie within
 // `range` x (r + R) of its centre (r its radius, R theirs), itself left out, each weighted from 1
-// down to 0 over the last quarter of that distance so that a neighbour moving out of range fades.
+// down to 0 over the last quarter of that distance so that a neighbour moving out of range fades
+// (and by its opacity: find_contacts).
 // In a fixed order (cells of a lattice, by position in each), so that the same neighbours
 // multiply to the same bits on any rank, whatever order the arrays hold them in.
 struct ContactLists {
@@ -96,14 +97,16 @@ struct ContactLists {
   } work;
 };
 
-// Finds the neighbours of visible[0..visible_count) among all[0..count) (which hold the visible
-// ones too, and the hidden spheres that may occlude them), and their six axis terms. The grid's
-// lattice follows the largest radius: `max_radius` (under MPI every rank's, so that each lists a
-// sphere's neighbours in the same order), or all's where it is 0. OpenMP over the visible
-// spheres.
+// Finds the neighbours of visible[0..visible_count) among all[0..count) and more[0..more_count)
+// (which hold the visible ones too, and the hidden spheres that may occlude them), and their six
+// axis terms. all's spheres occlude whole (drawn opaque), more's by their opacity, the alpha
+// byte (other ranks' spheres, see-through ones): a neighbour's weight is its fade times that.
+// The grid's lattice follows the largest radius: `max_radius` (under MPI every rank's, so that
+// each lists a sphere's neighbours in the same order), or all's and more's where it is 0. OpenMP
+// over the visible spheres.
 // `lattice_lo`, `lattice_hi`: the box the grid's lattice covers (the frame's bounds: the same on
 // every rank, so that its cells, capped at kContactMaxCells, are too); null: the visible
-// spheres' centres. `more`: spheres that count as all's too (other ranks' near this one's).
+// spheres' centres.
 void find_contacts(const Sphere* all, size_t count, const Sphere* visible, size_t visible_count,
                    float range, float max_radius, ContactLists& out,
                    const float* lattice_lo = nullptr, const float* lattice_hi = nullptr,

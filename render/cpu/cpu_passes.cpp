@@ -119,11 +119,12 @@ void CpuPasses::take_transparent_depths(DepthsPass pass, const Sphere* spheres, 
 
 void CpuPasses::add_transparent(const Sphere* spheres, size_t count, const AoParams* ao,
                                 const float* opaque_depth, const TransparentDepths& depths,
-                                const Camera& camera, const RenderStyle& style,
+                                const Camera& camera, const RenderStyle& style, bool contacts,
                                 TransparentSums& sums) const {
   TransparentInput in;
   in.spheres = spheres, in.count = count;
-  if (ao) in.sphere_ambient = ambient_.data(), in.ao = *ao;
+  if (ao) in.sphere_ambient = ambient_.data(), in.volume = &volume_, in.ao = *ao;
+  if (ao && contacts) in.contacts = &contacts_, in.contact_strength = style.contact_strength;
   in.opaque_depth = opaque_depth, in.depths = depths.planes.data();
   transparent_on_cpu(in, camera, style, dump_image_lights(style), sums);
 }

@@ -64,9 +64,9 @@ class CpuPasses {
   // vertex_cones' six factors of each sphere (cone_ambient), valid until the next call.
   const std::vector<uint32_t>& sphere_ambient(const AoParams& ao, const Sphere* spheres,
                                               size_t count);
-  // vertex_cones' contact term: the neighbours of the culled spheres `visible` among all of the
-  // frame's spheres, for the next shade (style.contact > 0).
-  // `more`: other ranks' spheres near these.
+  // vertex_cones' contact term: the neighbours of the spheres `visible` (the culled ones, or the
+  // see-through ones) among all of the frame's spheres, for the next shade or add_transparent
+  // (style.contact > 0). `more`: the occluders besides `all` (SphereRenderer::set_neighbours).
   void find_contacts(const Sphere* all, size_t count, const std::vector<Sphere>& more,
                      const Sphere* visible, size_t visible_count, float range, float max_radius,
                      const Bounds& lattice);
@@ -84,9 +84,11 @@ class CpuPasses {
   void take_transparent_depths(DepthsPass pass, const Sphere* spheres, size_t count,
                                const float* opaque_depth, const Camera& camera,
                                TransparentDepths& depths) const;
+  // `contacts`: with the contact term, from the last find_contacts (of these spheres).
   void add_transparent(const Sphere* spheres, size_t count, const AoParams* ao,
                        const float* opaque_depth, const TransparentDepths& depths,
-                       const Camera& camera, const RenderStyle& style, TransparentSums& sums) const;
+                       const Camera& camera, const RenderStyle& style, bool contacts,
+                       TransparentSums& sums) const;
 
  private:
   bool culling_, cones_, shading_;

@@ -233,13 +233,14 @@ void add_fragments(const TransparentInput& in, const Frame& f, const RenderStyle
   const Sphere& s = in.spheres[k];
   const int m = g.n;
   for (int i = 0; i < m; ++i) {
-    b.hit[i] = 1;
+    b.hit[i] = 1, b.sphere[i] = uint32_t(k);
     b.center[0][i] = s.x, b.center[1][i] = s.y, b.center[2][i] = s.z, b.radius[i] = s.radius;
     b.color[i] = s.rgba;
     if (in.sphere_ambient)
       b.plus[i] = in.sphere_ambient[2 * k], b.minus[i] = in.sphere_ambient[2 * k + 1];
   }
-  lit_surface(f, style, L, in.sphere_ambient != nullptr, nullptr, in.ao, nullptr, 1, m, b);
+  lit_surface(f, style, L, in.sphere_ambient != nullptr, in.volume, in.ao, in.contacts,
+              in.contact_strength, m, b);
   const float alpha = byte_of(s.rgba, 3);
   const uint32_t own = optical_depth(alpha);
   const uint32_t* d = in.depths;

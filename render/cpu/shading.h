@@ -50,9 +50,13 @@ void shade_on_cpu(const ShadingInput& in, const Camera& camera, const RenderStyl
 struct TransparentInput {
   const Sphere* spheres = nullptr;
   size_t count = 0;
-  // vertex_cones: two words per sphere; null: no AO. No near sample: the six factors alone.
+  // vertex_cones: two words per sphere; null: no AO. As ShadingInput's: the contact term where
+  // `contacts` (of these spheres) are given, else the near sample from `volume`.
   const uint32_t* sphere_ambient = nullptr;
+  const DensityVolume* volume = nullptr;
   AoParams ao{};
+  const ContactLists* contacts = nullptr;
+  float contact_strength = 1;
   const float* opaque_depth = nullptr;  // FrameImage::depth of the opaque picture, rows top down
   // The sums pass's: the depths' planes (TransparentDepths), combined over the ranks.
   const uint32_t* depths = nullptr;
