@@ -183,6 +183,7 @@ void Run::make_pipeline() {
     // A rank that hands its particles over makes no GL context and draws no labels.
     pipeline_ = std::make_unique<FramePipeline>(settings_, device, renders);
     if (renders) annotations_ = std::make_unique<Annotations>(settings_);  // opens the font
+    pipeline_->leave_room_for(annotations_.get());  // on every rank that draws: framed alike
   });
   for (const LabelSpec& label : settings_.labels)
     for (const std::string& n : osao::label_values(label.text)) label_names_.insert(n);

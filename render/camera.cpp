@@ -35,18 +35,20 @@ std::string triple(const std::array<double, 3>& a) {
   return buf;
 }
 
-// `zoom fit` and `zoom box`: the image height (in the plane through cam.center) at which the
-// corners of `framing` (a triclinic cell's own corners) and of `drawn` all lie inside the
-// picture, with a margin. Perspective (k: the camera's distance over that height, 0.5 /
-// tan(fov / 2)): a corner nearer the eye by b projects larger, and lies inside where the height
-// is at least its orthographic need plus b / k (its near corner ran off the picture).
-double fitted_height(const Camera& cam, const Box& framing, const Bounds* drawn, double k) {
+// `zoom fit` and `zoom box`: the height (in the plane through cam.center) of a rectangle of
+// width x height pixels centred there in which the corners of `framing` (a triclinic cell's own
+// corners) and of `drawn` all lie, with a margin. Perspective (k: the camera's distance over
+// that height, 0.5 / tan(fov / 2)): a corner nearer the eye by b projects larger, and lies
+// inside where the height is at least its orthographic need plus b / k (its near corner ran off
+// the picture).
+double fitted_height(const Camera& cam, double width, double height, const Box& framing,
+                     const Bounds* drawn, double k) {
   constexpr double kMargin = 1.04;  // 2 % of the picture free on each side
   double need = 0;
   auto reach = [&](const glm::dvec3& p) {
     const glm::dvec3 d = p - cam.center;
     const double flat = 2 * std::max(std::abs(glm::dot(d, cam.up)),
-                                     std::abs(glm::dot(d, cam.right)) * cam.height / cam.width);
+                                     std::abs(glm::dot(d, cam.right)) * height / width);
     need = std::max(need, flat + (k > 0 ? glm::dot(d, cam.back) / k : 0.0));
   };
   for (int k = 0; k < 8; ++k) {
@@ -55,8 +57,8 @@ double fitted_height(const Camera& cam, const Box& framing, const Bounds* drawn,
       reach({(k & 1 ? drawn->hi : drawn->lo)[0], (k & 2 ? drawn->hi : drawn->lo)[1],
              (k & 4 ? drawn->hi : drawn->lo)[2]});
   }
-  const double height = kMargin * need;
-  return height > 0 ? height : 2;  // one point: any scale frames it
+  const double fitted = kMargin * need;
+  return fitted > 0 ? fitted : 2;  // one point: any scale frames it
 }
 
 }  // namespace
@@ -92,7 +94,7 @@ std::string camera_problem(const ViewSettings& view) {
 }
 
 Camera make_camera(const ViewSettings& view, const Box& framing, int width, int height,
-                   const Bounds* drawn) {
+                   const Bounds* drawn, const Inset& overlays) {
   Camera cam;
   cam.width = width;
   cam.height = height;
@@ -143,9 +145,18 @@ Camera make_camera(const ViewSettings& view, const Box& framing, int width, int 
     if (!(longest > 0)) longest = 1;  // a single particle: any scale frames it
     image_height = 2 * longest / view.zoom;
   } else {
+    // Fitted into the picture less the overlays' bands, then moved to the middle of what is
+    // left (no overlays: the whole picture, a factor of exactly 1 and no move). In perspective
+    // the near corners' term is scaled as the rest is: a little more room than they need.
+    const double free_w = width * (1 - overlays.left - overlays.right);
+    const double free_h = height * (1 - overlays.top - overlays.bottom);
     const bool persp = cam.projection == Projection::perspective;
-    image_height =
-        fitted_height(cam, framing, drawn, persp ? 0.5 / std::tan(0.5 * view.fov * kDeg) : 0);
+    image_height = fitted_height(cam, free_w, free_h, framing, drawn,
+                                 persp ? 0.5 / std::tan(0.5 * view.fov * kDeg) : 0) *
+                   (height / free_h);
+    const double pixel = image_height / height;
+    cam.center -= cam.right * (0.5 * (overlays.left - overlays.right) * width * pixel) +
+                  cam.up * (0.5 * (overlays.bottom - overlays.top) * height * pixel);
   }
   cam.pixel_size = image_height / height;
   if (cam.projection == Projection::perspective) {

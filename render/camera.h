@@ -35,13 +35,22 @@ struct OSAO_EXPORT Camera {
   glm::mat4 projection_matrix(double near, double far) const;
 };
 
+// Bands along the picture's edges that `zoom fit` and `zoom box` leave free of what they frame
+// (the overlays': the legend at the right, corner labels and the scale bar at the top and the
+// bottom), as fractions of the picture's width (left, right) and height (top, bottom).
+struct Inset {
+  double left = 0, right = 0, top = 0, bottom = 0;
+};
+
 // The camera for `view` and an image of width x height. `framing` is the box whose fractions
 // `center` refers to and that sets the scale: with `zoom Z` its longest edge (image height =
 // 2 max(Lx, Ly, Lz) / Z, as in `dump image`; a triclinic cell's bounding box), with `zoom fit`
 // or `zoom box` its corners (a triclinic cell's own) fill the picture, and so do the corners of
 // `drawn` (the particles' bounds, radii included: atoms of a shrink-wrapped box stick out of it).
 // The caller picks `framing`: the simulation box, or the particle bounds (`zoom fit`, no box).
+// `fit` and `box` fit those corners into the picture less `overlays`, centred in what is left;
+// `zoom Z` and an explicit camera ignore it (the user set their scale).
 OSAO_EXPORT Camera make_camera(const ViewSettings& view, const Box& framing, int width, int height,
-                               const Bounds* drawn = nullptr);
+                               const Bounds* drawn = nullptr, const Inset& overlays = {});
 
 }  // namespace osao

@@ -160,7 +160,7 @@ if(OSAO_MPIEXEC)
     "3 transparent every_rank" "3 tmixed every_rank" "4 fail-transparency"
     "4 fail-transparency every_rank" "1 contact" "3 contact" "3 cmixed" "3 contact every_rank"
     "2 cmixed every_rank" "3 cmixed every_rank" "1 gcontact" "3 gcontact every_rank" "1 finalized" "3 finalized" "3 finalized every_rank" "3 fail-intermittent" "4 fail-hand_over" "2 fail-second_view" "3 refused" "1 sizes"
-    "3 sizes" "4 sizes every_rank")
+    "3 sizes" "4 sizes every_rank" "1 overlays" "3 overlays" "3 overlays every_rank")
   foreach(case ${cases})
     separate_arguments(parts UNIX_COMMAND "${case}")
     list(GET parts 0 ranks)
@@ -221,6 +221,8 @@ if(OSAO_MPIEXEC)
   # Spheres of several sizes: the mean radius (the volume's grid) is summed exactly over every
   # particle, the same on any ranks.
   osao_mpi_same_as(1_sizes 3_sizes 4_sizes_every_rank)
+  # The overlays' room that `zoom box` leaves is found alike on every rank that draws.
+  osao_mpi_same_as(1_overlays 3_overlays 3_overlays_every_rank)
   # The frame left on the GPU when MPI_Finalize came first: composited there, as at osao_finalize.
   osao_mpi_same_as(1_finalized 3_finalized 3_finalized_every_rank)
   # Every way of compositing equals a serial merge, pixel for pixel.

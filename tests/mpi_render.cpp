@@ -30,6 +30,8 @@
 //          volume's grid, is the same on any ranks (each rank's first 1024 particles, the sample
 //          it was, gave 1 rank type 1's radius alone and 3 ranks a mean of all three)
 //   fsaa: slabs, supersampled (`fsaa yes`): averaged after compositing, the same on any ranks
+//   overlays: slabs with `zoom box`, labels and a scale bar: every rank that draws leaves them
+//           the same room, so the framing is the same on any ranks
 //   transparent, tmixed: slabs and mixed, with two types see-through (`opacity`): every rank's
 //           transparent spheres tested against the composited depth, their sums added on rank 0
 //           (the same picture on any ranks)
@@ -514,7 +516,10 @@ int main(int argc, char** argv) {
       (mode == "transparent" || mode == "tmixed" || mode == "fail-transparency"
            ? "opacity 1 0.4 opacity 4 0.25\n"
            : "") +
-      (mode == "sizes" ? kSizes : "");
+      (mode == "sizes" ? kSizes : "") +
+      (mode == "overlays"
+           ? "zoom box label \"slabs {step}\" at top label osao at bottom_right scalebar 2 sigma\n"
+           : "");
   osao_context* c = nullptr;
   int failed = 0;
   if (mode == "deferred") {

@@ -20,6 +20,7 @@
 #include "config/label_text.h"
 #include "config/settings.h"
 #include "frame/annotations.h"
+#include "frame/pipeline.h"
 #include "osao/osao_query.h"
 #include "palette.h"
 #include "test_util.h"
@@ -591,6 +592,81 @@ TEST(Annotations, AQueuedFrameShowsItsOwnStepsValues) {
   EXPECT_TRUE(now.first == later.first) << "step 0 shows another step's value";
   EXPECT_TRUE(now.second == later.second) << "step 1 shows another step's value";
   EXPECT_FALSE(now.first == now.second);
+}
+
+// A box filled with particles, seen from above: `zoom box` and `zoom fit` frame it beside the
+// legend, the corner labels and the scale bar, which then cover no particle (they were drawn
+// over them). `zoom Z` keeps the user's scale, and with no overlay on the picture is as it was.
+TEST(Annotations, ZoomBoxAndFitFrameTheParticlesBesideTheOverlays) {
+  Box box;
+  box.hi = {30, 20, 4};
+  box.periodic = {true, true, true};  // no room for what crosses a side
+  std::vector<double> xyz, vx;
+  for (double x = 0.5; x < 30; x += 1)
+    for (double y = 0.5; y < 20; y += 1)
+      for (double z = 0.5; z < 4; z += 1) xyz.insert(xyz.end(), {x, y, z}), vx.push_back(x / 30);
+  ParticleView view;
+  view.count = vx.size();
+  view.x = &xyz[0], view.y = &xyz[1], view.z = &xyz[2];
+  view.position_stride = 24;
+  view.scalar = vx.data(), view.scalar_stride = 8;
+  Settings s;
+  s.width = 480, s.height = 300;
+  s.view.theta = 0, s.view.phi = 0, s.view.up = {0, 1, 0};
+  s.style.ao = AoMode::off;
+  s.color_by = "vx";
+  s.appearance.color_by_scalar = true, s.appearance.scalar_min = 0, s.appearance.scalar_max = 1;
+  s.appearance.colormap = Colormap::viridis;
+  s.legend = true, s.legend_title = "vx (A/fs)";
+  s.scalebar = 5, s.scalebar_unit = "A";
+  s.labels = {LabelSpec{"step {step}", "top_left", 0, 0, 0},
+              LabelSpec{"a slab seen from above", "top", 0, 0, 0},
+              LabelSpec{"osao", "bottom_right", 0, 0, 0}};
+  // The picture drawn with room for the overlays left (or not), and what the overlays change.
+  struct Drawn {
+    FrameImage particles, annotated;
+  };
+  auto draw = [&](const Settings& settings, bool room) {
+    Annotations overlays(settings);
+    FramePipeline pipeline(settings);
+    if (room) pipeline.leave_room_for(&overlays);
+    Drawn d;
+    d.particles = pipeline.render(view, &box);
+    d.annotated = d.particles;
+    overlays.draw(d.annotated, 0, 0, pipeline.appearance(), pipeline.pixel_size());
+    return d;
+  };
+  auto lit = [](const FrameImage& im, size_t i) {
+    return im.rgba[i] || im.rgba[i + 1] || im.rgba[i + 2];
+  };
+  for (Framing framing : {Framing::box, Framing::fit}) {
+    Settings framed = s;
+    framed.view.framing = framing;
+    const Drawn d = draw(framed, true);
+    SCOPED_TRACE(framing == Framing::box ? "zoom box" : "zoom fit");
+    size_t particles = 0, covered = 0, changed = 0;
+    for (size_t i = 0; i < d.particles.rgba.size(); i += 4) {
+      const bool differs =
+          !std::equal(&d.particles.rgba[i], &d.particles.rgba[i] + 3, &d.annotated.rgba[i]);
+      particles += lit(d.particles, i), changed += differs;
+      covered += differs && lit(d.particles, i);
+    }
+    EXPECT_EQ(covered, 0u) << "of " << particles << " particle pixels";
+    EXPECT_GT(changed, 2000u) << "no overlays drawn";
+    EXPECT_GT(particles, size_t(0.4 * 480 * 300)) << "the particles do not fill what is left";
+    write_image(test::output_path(framing == Framing::box ? "annotations_room_box.png"
+                                                          : "annotations_room_fit.png"),
+                d.annotated);
+  }
+  // Where the user gives the scale (`zoom 1.5`), or nothing is drawn over the picture, leaving
+  // room changes no pixel.
+  Settings zoomed = s;
+  zoomed.view.zoom = 1.5;
+  Settings bare = s;
+  bare.view.framing = Framing::box;
+  bare.legend = false, bare.scalebar = 0, bare.labels.clear();
+  for (const Settings& same : {zoomed, bare})
+    EXPECT_EQ(draw(same, true).particles.rgba, draw(same, false).particles.rgba);
 }
 
 TEST(Annotations, AMissingFontIsRefusedAtInitialize) {

@@ -154,6 +154,65 @@ TEST(Camera, ZoomFitPutsEveryCornerInsideWithAMargin) {
   }
 }
 
+// `zoom fit` and `zoom box` fit the corners into the picture less the overlays' bands (legend,
+// labels, scale bar), centred in what is left, in orthographic and perspective views; `zoom Z`
+// and an explicit camera keep the scale and centre the user gave. (The corners filled the whole
+// picture, the legend and the labels drawn over the particles.)
+TEST(Camera, ZoomFitAndBoxLeaveTheOverlaysBandsFree) {
+  Box box = Box::cell({0, 0, 0}, {30, 20, 10}, {0, 0, 0});
+  const Inset bands{0.05, 0.2, 0.1, 0.15};
+  const int w = 640, h = 400;
+  for (Projection projection : {Projection::orthographic, Projection::perspective}) {
+    for (Framing f : {Framing::fit, Framing::box}) {
+      ViewSettings v;
+      v.framing = f, v.projection = projection;
+      v.theta = 70, v.phi = -30;
+      // The corners' pixels (columns from the left, rows from the top): x0, x1, y0, y1.
+      auto corners = [&](const Inset& inset) {
+        const Camera c = make_camera(v, box, w, h, nullptr, inset);
+        glm::dvec4 span(w, 0, h, 0);
+        for (int k = 0; k < 8; ++k) {
+          const auto p = box.corner(k);
+          const glm::dvec3 at = c.to_view(glm::dvec3(p[0], p[1], p[2]));
+          const double near = projection == Projection::perspective ? c.distance / -at.z : 1;
+          const double x = w / 2 + at.x * near / c.pixel_size;
+          const double y = h / 2 - at.y * near / c.pixel_size;
+          span = {std::min(span[0], x), std::max(span[1], x), std::min(span[2], y),
+                  std::max(span[3], y)};
+        }
+        return span;
+      };
+      const glm::dvec4 all = corners({}), c = corners(bands);
+      SCOPED_TRACE(projection == Projection::perspective ? "persp" : "ortho");
+      EXPECT_GE(c[0], bands.left * w);
+      EXPECT_LE(c[1], (1 - bands.right) * w);
+      EXPECT_GE(c[2], bands.top * h);
+      EXPECT_LE(c[3], (1 - bands.bottom) * h);
+      // What is left is filled as the whole picture is without bands, along the limiting
+      // direction (perspective's near corners take a little more room than they need).
+      const double free_w = (1 - bands.left - bands.right) * w;
+      const double free_h = (1 - bands.top - bands.bottom) * h;
+      const double fill = std::max((c[1] - c[0]) / free_w, (c[3] - c[2]) / free_h);
+      const double fill_all = std::max((all[1] - all[0]) / w, (all[3] - all[2]) / h);
+      EXPECT_GT(fill, (projection == Projection::perspective ? 0.9 : 0.999) * fill_all);
+      if (projection == Projection::perspective) continue;
+      // Centred in it.
+      EXPECT_NEAR(c[0] - bands.left * w, (1 - bands.right) * w - c[1], 1e-6 * w);
+      EXPECT_NEAR(c[2] - bands.top * h, (1 - bands.bottom) * h - c[3], 1e-6 * h);
+    }
+  }
+  ViewSettings zoom;
+  zoom.zoom = 1.7;
+  ViewSettings explicit_camera;
+  explicit_camera.explicit_camera = true, explicit_camera.ortho_width = 40;
+  explicit_camera.up = {0, 1, 0};
+  for (const ViewSettings& v : {zoom, explicit_camera}) {
+    const Camera set = make_camera(v, box, w, h), kept = make_camera(v, box, w, h, nullptr, bands);
+    EXPECT_EQ(kept.pixel_size, set.pixel_size);
+    EXPECT_EQ(kept.center, set.center);
+  }
+}
+
 TEST(Camera, TriclinicVolumeCoversTheBoundsAndIsNotWrapped) {
   Box cell = Box::cell({0, 0, 0}, {10, 8, 6}, {2, -1, 1.5});
   cell.periodic = {true, true, false};

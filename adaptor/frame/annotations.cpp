@@ -63,11 +63,23 @@ void draw_outlined(TextRenderer& renderer, FrameImage& image, const std::string&
 
 // Margins and fonts follow the picture's shorter side: by its height alone a 300 x 1200
 // picture had 48-pixel text, the legend over 60 % of its width.
-int short_side(const FrameImage& image) {
-  return std::min(image.width, image.height);
+int margin_of(int width, int height) {
+  return std::max(4, std::min(width, height) / 50);
 }
-int margin_of(const FrameImage& image) {
-  return std::max(4, short_side(image) / 50);
+
+// The text's height: a 25th of the shorter side.
+int standard_size(int width, int height) {
+  return std::max(8, std::min(width, height) / 25);
+}
+
+int scalebar_thickness(int pixels) {
+  return std::max(2, pixels / 6);
+}
+// The rows the scale bar takes above the bottom edge of the picture: its margin, the bar, half a
+// margin, its text, and the outline about them.
+int scalebar_rows(int margin, int pixels, const TextRenderer::Extent& text) {
+  return margin + scalebar_thickness(pixels) + margin / 2 + text.ascent + text.descent +
+         outline_width(pixels);
 }
 
 // For the notes: how many pixels, what lengths fit.
@@ -113,14 +125,14 @@ Annotations::Annotations(const Settings& settings) : settings_(settings) {
 void Annotations::draw(FrameImage& image, long long step, double time, const Appearance& appearance,
                        double pixel_size) {
   if (!text_) return;
-  const int margin = margin_of(image);
-  const int standard = std::max(8, short_side(image) / 25);
+  const int margin = margin_of(image.width, image.height);
+  const int standard = standard_size(image.width, image.height);
   // What is drawn so far: a label at an edge or corner moves away from its edge past whatever it
   // would cover (the legend, the scale bar, the labels before it), so that none is drawn over
   // another; the first label at a corner stays nearest it.
   std::vector<Rect> taken;
   if (settings_.legend && appearance.color_by_scalar)
-    taken.push_back(draw_legend(image, appearance, standard));
+    taken.push_back(draw_legend(&image, image.width, image.height, appearance, standard));
   if (settings_.scalebar > 0) {
     const Rect bar = draw_scalebar(image, pixel_size, standard);
     if (bar.x1 > bar.x0) taken.push_back(bar);
@@ -192,12 +204,59 @@ void Annotations::draw(FrameImage& image, long long step, double time, const App
              "(Debian's fonts-noto-core, fonts-noto-cjk)");
 }
 
+Inset Annotations::room(int width, int height, const Appearance& appearance, bool orthographic) {
+  Inset room;
+  if (!text_ || width <= 0 || height <= 0) return room;
+  const int margin = margin_of(width, height), standard = standard_size(width, height);
+  Rect legend;
+  if (settings_.legend && appearance.color_by_scalar)
+    legend = draw_legend(nullptr, width, height, appearance, standard);
+  const int right = legend.area() > 0 ? width - legend.x0 : 0;
+  // Each corner's and edge's labels stack away from it, half a margin apart; the scale bar is
+  // the first of the bottom left's. The bands are the tallest stacks at the top and the bottom.
+  std::map<std::string, int> stacks;
+  if (settings_.scalebar > 0 && orthographic) {
+    stacks["bottom_left"] =
+        scalebar_rows(margin, standard, text_->measure(scalebar_text(), standard));
+  }
+  int top = 0, bottom = 0;
+  for (const LabelSpec& label : settings_.labels) {
+    if (label.corner.empty()) continue;
+    const TextRenderer::Extent e =
+        text_->measure(label.text, label.size > 0 ? label.size : standard);
+    int& stack = stacks[label.corner];
+    stack = (stack ? stack + margin / 2 : margin) + e.ascent + e.descent;
+  }
+  for (const auto& [corner, rows] : stacks) {
+    int& band = corner.compare(0, 6, "bottom") == 0 ? bottom : top;
+    band = std::max(band, rows);
+  }
+  // Half a margin between a band and the particles. Past half the picture (a huge fontsize, a
+  // title as wide as the picture) the overlays are drawn over the particles rather than leave
+  // them a sliver.
+  auto fraction = [&](int pixels, int side) {
+    return pixels > 0 ? double(pixels + margin / 2) / side : 0.0;
+  };
+  room.right = std::min(0.5, fraction(right, width));
+  room.top = fraction(top, height), room.bottom = fraction(bottom, height);
+  if (room.top + room.bottom > 0.5) {
+    const double scale = 0.5 / (room.top + room.bottom);
+    room.top *= scale, room.bottom *= scale;
+  }
+  return room;
+}
+
 void Annotations::hold_values(long long step) {
   if (!values_.empty()) held_[step] = values_;
 }
 
 std::vector<std::string> Annotations::take_notes() {
   return std::exchange(notes_, {});
+}
+
+// "LENGTH UNIT", the scale bar's text.
+std::string Annotations::scalebar_text() const {
+  return number_texts({settings_.scalebar}, 0)[0] + " " + settings_.scalebar_unit;
 }
 
 void Annotations::note(const std::string& kind, const std::string& message) {
@@ -207,12 +266,13 @@ void Annotations::note(const std::string& kind, const std::string& message) {
 // At the right, centred: the map as a bar from its low end (bottom) to its high end, the values
 // at both ends and the middle (one value: only the middle), the name above them, on a veil of the
 // background so that it stays readable over the particles. Returns the space it takes.
-Rect Annotations::draw_legend(FrameImage& image, const Appearance& appearance, int pixels) {
+Rect Annotations::draw_legend(FrameImage* image, int width, int height,
+                              const Appearance& appearance, int pixels) {
   const Color ink = contrast(settings_.style);
-  const int margin = margin_of(image), small = std::max(8, pixels * 4 / 5);
-  const int bar_w = std::max(4, pixels * 2 / 3), bar_h = image.height * 2 / 5;
-  const int x1 = image.width - margin, x0 = x1 - bar_w;
-  const int y0 = (image.height - bar_h) / 2;
+  const int margin = margin_of(width, height), small = std::max(8, pixels * 4 / 5);
+  const int bar_w = std::max(4, pixels * 2 / 3), bar_h = height * 2 / 5;
+  const int x1 = width - margin, x0 = x1 - bar_w;
+  const int y0 = (height - bar_h) / 2;
   const double lo = appearance.scalar_min, hi = appearance.scalar_max;
   const double ticks[3] = {hi, 0.5 * lo + 0.5 * hi, lo};
   // All one value so far (color_by auto before the values part): the map's middle, that value.
@@ -238,46 +298,48 @@ Rect Annotations::draw_legend(FrameImage& image, const Appearance& appearance, i
   const int half_value = (extents[0].ascent + extents[0].descent) / 2;
   const int title_top = y0 - half_value - margin / 2 - title.ascent - title.descent;
   const int title_x = std::max(0, x1 - title.width);
-  if (title_x + title.width > image.width)
-    note("legend title", "the legend's title \"" + name + "\" (" + std::to_string(title.width) +
-                             " pixels wide) does not fit the " + std::to_string(image.width) +
-                             " pixels of the picture, and is cut: give a shorter title (legend "
-                             "yes title \"TEXT\") or a wider picture");
   const int pad = std::max(2, margin / 2);
   // The veil: behind the name's line, and behind the bar with its values.
-  const Rect name_box{title_x - pad, title_top - pad,
-                      std::min(image.width, title_x + title.width + pad),
+  const Rect name_box{title_x - pad, title_top - pad, std::min(width, title_x + title.width + pad),
                       title_top + title.ascent + title.descent};
   // Ticks and the bar's outline as thick as the values' strokes: 1 pixel was a hairline at 4000
   // x 3000. The outline, in the text's colour, parts the bar's dark or light end from a
   // background of its colour.
   const int line = std::max(1, small / 12), left = x0 - line;
   const Rect bar_box{left - margin / 2 - 2 - widest - pad, y0 - half_value - pad / 2,
-                     std::min(image.width, x1 + line + pad), y0 + bar_h + half_value + pad};
-  if (!name.empty()) veil(image, name_box, settings_.style.background);
-  veil(image, bar_box, settings_.style.background);
-  fill(image, left, y0 - line, x1 + line, y0 + bar_h + line, ink);
+                     std::min(width, x1 + line + pad), y0 + bar_h + half_value + pad};
+  const Rect taken =
+      name.empty() ? bar_box
+                   : Rect{std::min(name_box.x0, bar_box.x0), name_box.y0, bar_box.x1, bar_box.y1};
+  if (!image) return taken;
+  if (title_x + title.width > width)
+    note("legend title", "the legend's title \"" + name + "\" (" + std::to_string(title.width) +
+                             " pixels wide) does not fit the " + std::to_string(width) +
+                             " pixels of the picture, and is cut: give a shorter title (legend "
+                             "yes title \"TEXT\") or a wider picture");
+  if (!name.empty()) veil(*image, name_box, settings_.style.background);
+  veil(*image, bar_box, settings_.style.background);
+  fill(*image, left, y0 - line, x1 + line, y0 + bar_h + line, ink);
   for (int k = 0; k < bar_h; ++k) {
     const Rgb c =
         colormap_color(appearance.colormap, 1.0f - float(k) / float(std::max(bar_h - 1, 1)));
-    fill(image, x0, y0 + k, x1, y0 + k + 1, {c[0], c[1], c[2]});
+    fill(*image, x0, y0 + k, x1, y0 + k + 1, {c[0], c[1], c[2]});
   }
   for (int t = one ? 1 : 0; t < (one ? 2 : 3); ++t) {
     const int y = y0 + t * (bar_h - 1) / 2;
-    fill(image, left - margin / 2, y - line / 2, left, y - line / 2 + line, ink);  // the tick
-    text_->draw(image, values[t], small, left - margin / 2 - 2 - extents[t].width,
+    fill(*image, left - margin / 2, y - line / 2, left, y - line / 2 + line, ink);  // the tick
+    text_->draw(*image, values[t], small, left - margin / 2 - 2 - extents[t].width,
                 y - (extents[t].ascent + extents[t].descent) / 2, ink);
   }
-  if (name.empty()) return bar_box;
-  text_->draw(image, name, small, title_x, title_top, ink);
-  return {std::min(name_box.x0, bar_box.x0), name_box.y0, bar_box.x1, bar_box.y1};
+  if (!name.empty()) text_->draw(*image, name, small, title_x, title_top, ink);
+  return taken;
 }
 
 // At the bottom left: a bar `scalebar` world units long, its length and unit above it. Returns
 // the space it takes (empty where it is left out: a perspective view, or a bar that would not
 // fit the picture; said once).
 Rect Annotations::draw_scalebar(FrameImage& image, double pixel_size, int pixels) {
-  const std::string text = number_texts({settings_.scalebar}, 0)[0] + " " + settings_.scalebar_unit;
+  const std::string text = scalebar_text();
   if (pixel_size <= 0) {
     note("scalebar", "the scale bar (" + text +
                          ") is left out: a perspective view has no one scale (an orthographic "
@@ -285,7 +347,7 @@ Rect Annotations::draw_scalebar(FrameImage& image, double pixel_size, int pixels
     return {};
   }
   const Color ink = contrast(settings_.style);
-  const int margin = margin_of(image);
+  const int margin = margin_of(image.width, image.height);
   const double wanted = settings_.scalebar / pixel_size;  // pixels (a double: it may be huge)
   if (!(wanted >= 0.5 && wanted <= image.width - 2 * margin)) {
     note("scalebar", "the scale bar (" + text + ") would be " + short_number(wanted) +
@@ -297,8 +359,7 @@ Rect Annotations::draw_scalebar(FrameImage& image, double pixel_size, int pixels
     return {};
   }
   const int length = int(std::lround(wanted));
-  const int thick = std::max(2, pixels / 6);
-  const int y1 = image.height - margin, y0 = y1 - thick;
+  const int y1 = image.height - margin, y0 = y1 - scalebar_thickness(pixels);
   // Outlined as the labels are (over atoms of its colour the bar and its text were lost).
   const int w = outline_width(pixels);
   fill(image, margin - w, y0 - w, margin + length + w, y1 + w, contrast(ink));

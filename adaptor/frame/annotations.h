@@ -11,6 +11,7 @@
 #include <tuple>
 #include <vector>
 
+#include "camera.h"
 #include "config/label_text.h"
 #include "config/settings.h"
 #include "frame.h"
@@ -38,13 +39,21 @@ class Annotations {
   // auto). `pixel_size`: world units per pixel of `image` (0: a perspective view, no scale bar).
   void draw(FrameImage& image, long long step, double time, const Appearance& appearance,
             double pixel_size);
+  // The bands of a width x height picture that the legend, the labels at its corners and edges
+  // and the scale bar take (a label `at X Y` is where the user put it, and takes none), as
+  // fractions: `zoom fit` and `zoom box` frame the particles in the rest. `orthographic`: the
+  // scale bar is drawn. At most half of each side is given up; nothing on: no bands.
+  Inset room(int width, int height, const Appearance& appearance, bool orthographic);
   // What the pictures left out or cut since the last call (a scale bar that does not fit, a
   // label past the picture's edge): each kind said once a run.
   std::vector<std::string> take_notes();
 
  private:
-  Rect draw_legend(FrameImage& image, const Appearance& appearance, int pixels);
+  // The legend's space in a width x height picture, drawn into `image` unless it is null.
+  Rect draw_legend(FrameImage* image, int width, int height, const Appearance& appearance,
+                   int pixels);
   Rect draw_scalebar(FrameImage& image, double pixel_size, int pixels);
+  std::string scalebar_text() const;
   void note(const std::string& kind, const std::string& message);
 
   const Settings& settings_;

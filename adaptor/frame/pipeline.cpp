@@ -8,6 +8,7 @@
 #include <cstring>
 #include <vector>
 
+#include "annotations.h"
 #include "clock.h"
 #include "outline.h"
 
@@ -511,6 +512,11 @@ void FramePipeline::keep(const Box* box, const Bounds& global, double mean_radiu
 void FramePipeline::frame(const Box* box, const Bounds& global) {
   const ViewSettings& v = settings_.view;
   const bool anew = !framed_ || v.follow || v.center_follows;
+  // The overlays' bands, from what every rank agrees on (the settings, the colour map's range),
+  // so that all ranks frame alike; kept with the framing, which they would otherwise move.
+  if (anew && overlays_)
+    room_ = overlays_->room(settings_.width, settings_.height, settings_.appearance,
+                            v.projection == Projection::orthographic);
   // `axes yes` stands off the box's first corner: `zoom box` and `zoom fit` frame it too (it ran
   // off the picture's edge); `zoom Z` frames as dump image, which cuts it the same way.
   auto axes = [&] {
@@ -655,7 +661,8 @@ void FramePipeline::view_camera(const ViewSettings& view, Camera& camera,
                                 RenderStyle& style) const {
   // Supersampled: drawn at the factor times the size (resolve_samples averages it down).
   const int f = sample_factor(settings_);
-  camera = make_camera(view, framing_, f * settings_.width, f * settings_.height, &framed_bounds_);
+  camera = make_camera(view, framing_, f * settings_.width, f * settings_.height, &framed_bounds_,
+                       room_);
   style = settings_.style;
   style.mean_radius = float(mean_radius_);
   style.max_radius = max_radius_;

@@ -17,6 +17,8 @@
 
 namespace osao {
 
+class Annotations;
+
 struct FrameTimes {
   double pack = 0;    // the pack passes over the particles, with the CPU volume splat
   double reduce = 0;  // the collectives: bounds and volume summed over ranks (waits included)
@@ -115,6 +117,10 @@ class FramePipeline {
   const FrameImage& fetch() { return renderer_->fetch(); }
   double fetch_ms() const { return renderer_->fetch_ms(); }
   bool renders() const { return renderer_.has_value(); }
+  // `zoom fit` and `zoom box` leave the bands that `overlays` take (legend, corner labels, scale
+  // bar) free of particles, from the next framing on; null: the whole picture is theirs. Every
+  // rank that draws must be given alike, so that all frame the same.
+  void leave_room_for(Annotations* overlays) { overlays_ = overlays; }
   // The renderer's picture left on the GPU: finished already (a software rasterizer's), and
   // dropped; false and nothing on a rank that does not draw.
   bool pending_ready() const { return renderer_ && renderer_->pending_ready(); }
@@ -196,6 +202,8 @@ class FramePipeline {
   Box framing_;           // what the camera frames: the box, or the global bounds
   bool framed_ = false;   // framing_ is set (and kept, unless it follows)
   Bounds framed_bounds_;  // the particles of that frame, which `zoom box` fits too
+  Annotations* overlays_ = nullptr;
+  Inset room_;  // the overlays' bands as that frame found them, kept with the framing
   bool has_box_ = false;
   Box box_;
   bool have_volume_ = false, parallel_ = false;

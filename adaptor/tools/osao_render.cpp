@@ -332,6 +332,7 @@ class Replay {
         topology_(topology),
         topology_path_(topology_path),
         inputs_(std::move(inputs)) {
+    pipeline_.leave_room_for(&annotations_);
     const auto& context = pipeline_.renderer().context();
     std::fprintf(stderr, "osao-render: OpenGL renderer %s (%s)\n", context.renderer().c_str(),
                  context.platform().c_str());
