@@ -669,6 +669,40 @@ TEST(Annotations, ZoomBoxAndFitFrameTheParticlesBesideTheOverlays) {
     EXPECT_EQ(draw(same, true).particles.rgba, draw(same, false).particles.rgba);
 }
 
+// A label at the top right that would cover the legend moves below it, to the picture's lower
+// half: that is said once (it was moved there without a word), and `zoom box` and `fit` keep no
+// band at the top for it.
+TEST(Annotations, ALabelMovedPastTheLegendIsSaidOnce) {
+  Settings s;
+  s.color_by = "c_pe";
+  s.legend = true;
+  s.labels = {LabelSpec{"Tg", "top_right", 0, 0, 80}};
+  Appearance look;
+  look.color_by_scalar = true, look.scalar_min = -6.5, look.scalar_max = -1.15;
+  Annotations a(s);
+  const Inset room = a.room(400, 400, look, true);
+  EXPECT_GT(room.right, 0.1);
+  EXPECT_EQ(room.top, 0);
+  Settings small = s;  // one that stays in its corner has its band
+  small.labels[0].size = 0;
+  EXPECT_GT(Annotations(small).room(400, 400, look, true).top, 0.03);
+  for (int frame = 0; frame < 2; ++frame) {
+    FrameImage im = black(400, 400);
+    a.draw(im, frame, 0, look, 0.1);
+    const std::vector<std::string> notes = a.take_notes();
+    if (frame == 1) {
+      EXPECT_TRUE(notes.empty()) << "said again";
+      continue;
+    }
+    ASSERT_EQ(notes.size(), 1u);
+    EXPECT_NE(notes[0].find("the label \"Tg\" at top_right would cover the legend and is drawn "
+                            "below it"),
+              std::string::npos)
+        << notes[0];
+    EXPECT_GT(ink_bands(im, 300, 390, 200, 400), 0) << "not below the legend";
+  }
+}
+
 TEST(Annotations, AMissingFontIsRefusedAtInitialize) {
   osao_context* c = nullptr;
   const std::string deck = "label hello font /nonexistent/font.ttf\noutput " +

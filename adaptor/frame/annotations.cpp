@@ -131,8 +131,8 @@ void Annotations::draw(FrameImage& image, long long step, double time, const App
   // would cover (the legend, the scale bar, the labels before it), so that none is drawn over
   // another; the first label at a corner stays nearest it.
   std::vector<Rect> taken;
-  if (settings_.legend && appearance.color_by_scalar)
-    taken.push_back(draw_legend(&image, image.width, image.height, appearance, standard));
+  const bool legend = settings_.legend && appearance.color_by_scalar;  // taken[0]
+  if (legend) taken.push_back(draw_legend(&image, image.width, image.height, appearance, standard));
   if (settings_.scalebar > 0) {
     const Rect bar = draw_scalebar(image, pixel_size, standard);
     if (bar.x1 > bar.x0) taken.push_back(bar);
@@ -158,6 +158,7 @@ void Annotations::draw(FrameImage& image, long long step, double time, const App
     const int h = e.ascent + e.descent;
     int x = int(std::lround(label.x * image.width)), y = int(std::lround(label.y * image.height));
     Rect kept{x, y, x + e.width, y + h};  // the space it keeps from the labels after it
+    bool past_legend = false;
     const std::string& at = label.corner;
     if (!at.empty()) {
       const bool right = at.find("right") != std::string::npos;
@@ -179,12 +180,24 @@ void Annotations::draw(FrameImage& image, long long step, double time, const App
         const auto hit =
             std::find_if(taken.begin(), taken.end(), [&](const Rect& r) { return r.meets(here); });
         if (hit == taken.end()) break;
+        past_legend = past_legend || (legend && hit == taken.begin());
         y = bottom ? hit->y0 - margin / 2 - h : hit->y1 + margin / 2;
       }
       kept = {left_edge(widest), y, left_edge(widest) + widest, y + h};
     }
     const Rect drawn{x, y, x + e.width, y + h};
-    if (drawn.x0 < 0 || drawn.y0 < 0 || drawn.x1 > image.width || drawn.y1 > image.height)
+    // Past the legend, which stands in the middle of the right edge, a label leaves its corner
+    // for the other half of the picture, among the other corner's labels: said, as it is not
+    // where it was asked for (one that is cut is said so instead).
+    const bool fits =
+        drawn.x0 >= 0 && drawn.y0 >= 0 && drawn.x1 <= image.width && drawn.y1 <= image.height;
+    if (fits && past_legend)
+      note("label past legend " + std::to_string(k),
+           "the label \"" + text + "\" at " + at + " would cover the legend and is drawn " +
+               (at.compare(0, 6, "bottom") == 0 ? "above" : "below") +
+               " it, in the other half of the picture: give it a smaller fontsize, a shorter "
+               "text or another place");
+    if (!fits)
       note("label", "the label \"" + text + "\" (" + std::to_string(e.width) + " x " +
                         std::to_string(h) + " pixels) does not fit the " +
                         std::to_string(image.width) + " x " + std::to_string(image.height) +
@@ -225,7 +238,14 @@ Inset Annotations::room(int width, int height, const Appearance& appearance, boo
     const TextRenderer::Extent e =
         text_->measure(label.text, label.size > 0 ? label.size : standard);
     int& stack = stacks[label.corner];
-    stack = (stack ? stack + margin / 2 : margin) + e.ascent + e.descent;
+    const int reach = (stack ? stack + margin / 2 : margin) + e.ascent + e.descent;
+    // One at a right corner that reaches the legend is drawn past it, in the other half of the
+    // picture (and said): a band at its edge would not keep it off the particles.
+    const bool at_bottom = label.corner.compare(0, 6, "bottom") == 0;
+    if (label.corner.find("right") != std::string::npos && legend.area() > 0 &&
+        (at_bottom ? height - reach < legend.y1 : reach > legend.y0))
+      continue;
+    stack = reach;
   }
   for (const auto& [corner, rows] : stacks) {
     int& band = corner.compare(0, 6, "bottom") == 0 ? bottom : top;
