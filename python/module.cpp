@@ -17,6 +17,7 @@
 #include <condition_variable>
 #include <csignal>
 #include <cstdint>
+#include <cstring>
 #include <exception>
 #include <mutex>
 #include <optional>
@@ -115,6 +116,17 @@ void refuse_nul(const std::string& s, const char* what) {
   if (at != std::string::npos)
     raise(OSAO_ERROR_DECK,
           std::string(what) + " holds a NUL byte (at byte " + std::to_string(at) + "); remove it");
+}
+
+// osao's messages name the C API's fields; from Python they name execute's arguments.
+std::string python_words(std::string message) {
+  static const std::pair<const char*, const char*> words[] = {
+      {"osao_particles.scalar is NULL", "execute(...) was given no scalar= (a value per particle)"},
+  };
+  for (const auto& [c, python] : words)
+    for (size_t at = message.find(c); at != std::string::npos; at = message.find(c, at))
+      message.replace(at, std::strlen(c), python), at += std::strlen(python);
+  return message;
 }
 
 [[noreturn]] void argument_error(const std::string& message) {
@@ -395,6 +407,82 @@ class Particles {
   std::vector<std::string> copies_;  // the arrays that were converted
 };
 
+// Bonds between one frame's particles (osao_bonds): an M x 2 array of 0-based particle indices
+// and, optionally, a bond type each (1-based; 0: not drawn). Read in place where they are int32
+// pairs of two adjacent elements; anything else converted once.
+class Bonds {
+ public:
+  Bonds(const py::object& atoms, const py::object& types) {
+    py::module_ np = py::module_::import("numpy");
+    py::array a = py::array::ensure(atoms);
+    if (!a || a.dtype().kind() == 'O')
+      argument_error(
+          "bonds must be an M x 2 array of particle indices (numpy, or a sequence numpy "
+          "reads), not " +
+          py::str(py::type::of(atoms).attr("__name__")).cast<std::string>());
+    if (a.ndim() == 1 && a.shape(0) == 0)  // [] or np.array([]): no bonds
+      a = py::array(np.attr("empty")(py::make_tuple(0, 2), "int32"));
+    if (a.ndim() != 2 || a.shape(1) != 2)
+      argument_error("bonds must be an M x 2 array (a pair of particle indices a row); got " +
+                     describe(a));
+    a = as_int32(a, "bonds");
+    if (a.shape(0) > 0 && a.strides(1) != static_cast<py::ssize_t>(sizeof(int32_t)))
+      a = py::array(np.attr("ascontiguousarray")(a)), copied_ = true;
+    c_.count = static_cast<size_t>(a.shape(0));
+    c_.atoms = static_cast<const int32_t*>(a.data());
+    c_.stride = stride_of(a, 0, 2 * sizeof(int32_t));
+    keep_.push_back(a);
+    if (!types.is_none()) {
+      py::array t = py::array::ensure(types);
+      if (!t || t.ndim() != 1 || static_cast<size_t>(t.shape(0)) != c_.count)
+        argument_error(
+            "bond_types must be a 1-D array of " + std::to_string(c_.count) +
+            " elements (one per bond); got " +
+            (t ? describe(t) : py::str(py::type::of(types).attr("__name__")).cast<std::string>()));
+      t = as_int32(t, "bond_types");
+      c_.type = static_cast<const int32_t*>(t.data());
+      c_.type_stride = stride_of(t, 0, sizeof(int32_t));
+      keep_.push_back(t);
+    }
+  }
+
+  // Refuses an index that is no particle of `count` (C would leave the bond out per frame).
+  void check(size_t count) const {
+    const char* base = reinterpret_cast<const char*>(c_.atoms);
+    for (size_t k = 0; k < c_.count; ++k) {
+      const auto* pair = reinterpret_cast<const int32_t*>(base + k * c_.stride);
+      for (int e = 0; e < 2; ++e)
+        if (pair[e] < 0 || static_cast<size_t>(pair[e]) >= count)
+          argument_error("bonds[" + std::to_string(k) + "] = (" + std::to_string(pair[0]) + ", " +
+                         std::to_string(pair[1]) + "): " + std::to_string(pair[e]) +
+                         " is no particle index (0 to " + std::to_string(count) + " - 1)");
+    }
+  }
+
+  const osao_bonds& c() const { return c_; }
+  size_t count() const { return c_.count; }
+  bool copied() const { return copied_; }
+
+ private:
+  py::array as_int32(py::array a, const char* what) {
+    const char kind = a.dtype().kind();
+    if (kind != 'i' && kind != 'u')
+      argument_error(std::string(what) + " must hold integers; got an array " + describe(a));
+    if (!(kind == 'i' && a.itemsize() == 4) || !readable(a, {0})) {
+      py::module_ np = py::module_::import("numpy");
+      if (a.size() > 0 && !(np.attr("all")(a.attr("__ge__")(INT32_MIN)).cast<bool>() &&
+                            np.attr("all")(a.attr("__le__")(INT32_MAX)).cast<bool>()))
+        argument_error(std::string(what) + ": values beyond a 32-bit index");
+      a = py::array(np.attr("ascontiguousarray")(a, "int32")), copied_ = true;
+    }
+    return a;
+  }
+
+  osao_bonds c_{};
+  bool copied_ = false;
+  std::vector<py::array> keep_;
+};
+
 // ---- the context -------------------------------------------------------------------------
 
 osao_box make_box(const std::vector<double>& lo, const std::vector<double>& hi,
@@ -560,6 +648,7 @@ class Context {
       s = osao_initialize(deck_file.is_none() ? nullptr : file.c_str(),
                           deck_text.is_none() ? nullptr : deck.c_str(), fortran_comm, &ctx_);
       if (s != OSAO_OK) ctx_ = nullptr;
+      draws_bonds_ = s == OSAO_OK && osao_setting_bonds(ctx_);  // asked once, here
     });
     if (s != OSAO_OK) {
       ctx_ = nullptr;
@@ -595,15 +684,18 @@ class Context {
   // True if the step was rendered: not a step the deck skips, nor a frame dropped under `on_error
   // warn` (then osao_execute returns OSAO_OK and the report says so).
   // `values`: the labels' {v_NAME} values from this frame on.
-  bool execute(long long step, double time, const Particles& p, const osao_box* box,
-               const std::vector<std::pair<std::string, double>>& values) {
+  // `bonds`: between p's particles, or null.
+  bool execute(long long step, double time, const Particles& p, const Bonds* bonds,
+               const osao_box* box, const std::vector<std::pair<std::string, double>>& values) {
     osao_status s = OSAO_OK;
     bool dropped = false;
+    if (bonds) bonds->check(p.count());
     locked("execute", [&](osao_context* c) {
       for (const auto& [name, value] : values)
         if (s == OSAO_OK) s = osao_set_value(c, name.c_str(), value);
       if (s == OSAO_OK) s = osao_set_opacity(c, p.opacity(), p.opacity_stride());
-      if (s == OSAO_OK) s = osao_execute(c, step, time, &p.c(), box);
+      if (s == OSAO_OK)
+        s = osao_execute_bonded(c, step, time, &p.c(), bonds ? &bonds->c() : nullptr, box);
       osao_frame_report r{};
       if (s == OSAO_OK && osao_last_report(c, &r) == OSAO_OK)
         dropped = r.step == step && r.dropped != 0;
@@ -629,7 +721,13 @@ class Context {
           "this Context, whose OpenGL context is current there");
     without_gil([&] {
       std::lock_guard<std::mutex> one_call(call_);
-      if (ctx_) was_open = true, s = osao_finalize(std::exchange(ctx_, nullptr));
+      if (!ctx_) return;
+      was_open = true;
+      // The frames in flight written first, so that last_frame stays readable after close.
+      const osao_status flushed = osao_flush(ctx_);
+      last_frame_ = osao_last_frame(ctx_);
+      s = osao_finalize(std::exchange(ctx_, nullptr));
+      if (s == OSAO_OK && flushed != OSAO_OK && flushed != OSAO_SKIPPED) s = flushed;
     });
     if (!was_open) return;
     if (s != OSAO_OK && s != OSAO_SKIPPED) {
@@ -649,7 +747,10 @@ class Context {
   // flight written, the stream and movie closed; what it says goes to osao's own log only.
   void close_at_exit() {
     std::lock_guard<std::mutex> one_call(call_);
-    if (ctx_) osao_finalize(std::exchange(ctx_, nullptr));
+    if (!ctx_) return;
+    osao_flush(ctx_);
+    last_frame_ = osao_last_frame(ctx_);
+    osao_finalize(std::exchange(ctx_, nullptr));
   }
   void set_log(py::object handler) { log_handler_ = std::move(handler); }
 
@@ -663,10 +764,21 @@ class Context {
   }
   void clear() { log_handler_ = py::none(); }
 
+  // After close: the last frame the stream wrote.
   py::str last_frame() {
+    if (!ctx_) return text(last_frame_);
     std::string file;
     locked("last_frame", [&](osao_context* c) { file = osao_last_frame(c); });
     return text(file);
+  }
+  bool draws_bonds() const { return draws_bonds_; }
+  // A line of the bridges' own (the type-element map) for the log handler, as osao's lines.
+  void say(const std::string& line) {
+    {
+      std::lock_guard<std::mutex> lock(said_);
+      lines_.push_back(line);
+    }
+    deliver(OSAO_OK);
   }
 
   // The settings as the whole deck left them (osao_query.h), typed.
@@ -762,9 +874,10 @@ class Context {
         handler_failed = std::move(e);
       }
     }
-    if (s != OSAO_OK && s != OSAO_SKIPPED) raise(s, ctx_ ? osao_last_error(ctx_) : "osao failed");
+    if (s != OSAO_OK && s != OSAO_SKIPPED)
+      raise(s, python_words(ctx_ ? osao_last_error(ctx_) : "osao failed"));
     for (auto& [status, message] : said)
-      if (PyErr_WarnEx(exceptions.frame_warning, printable(message).c_str(), 2) < 0)
+      if (PyErr_WarnEx(exceptions.frame_warning, printable(python_words(message)).c_str(), 2) < 0)
         throw py::error_already_set();  // warnings turned into errors
     if (handler_failed) throw std::move(*handler_failed);
   }
@@ -781,6 +894,8 @@ class Context {
   }
 
   osao_context* ctx_ = nullptr;
+  std::string last_frame_;                              // osao_last_frame as the context was closed
+  bool draws_bonds_ = false;                            // osao_setting_bonds, asked as it opened
   std::thread::id owner_ = std::this_thread::get_id();  // where the GL context is current
   std::mutex call_;  // one osao call at a time per context, whichever Python thread makes it
   std::mutex said_;  // the callbacks may come from osao's writer thread
@@ -910,6 +1025,12 @@ PYBIND11_MODULE(_osao, m) {
                              "where osao reads each array (x, y, z, types, ...)")
       .def("__len__", &Particles::count);
 
+  py::class_<Bonds>(m, "Bonds", "One frame's bonds, described in place (see osao.Bonds)")
+      .def(py::init<py::object, py::object>(), py::arg("bonds"), py::arg("types") = py::none())
+      .def_property_readonly("copied", &Bonds::copied,
+                             "whether the arrays were converted to a copy")
+      .def("__len__", &Bonds::count);
+
   py::class_<Context>(m, "_Context", py::custom_type_setup([](PyHeapTypeObject* heap_type) {
                         PyTypeObject* type = &heap_type->ht_type;
                         type->tp_flags |= Py_TPFLAGS_HAVE_GC;
@@ -928,12 +1049,16 @@ PYBIND11_MODULE(_osao, m) {
       .def(
           "execute",
           [](Context& c, long long step, double time, const Particles& p, const py::object& box,
-             const std::vector<std::pair<std::string, double>>& values) {
-            if (box.is_none()) return c.execute(step, time, p, nullptr, values);
-            const osao_box b = box.cast<osao_box>();
-            return c.execute(step, time, p, &b, values);
+             const std::vector<std::pair<std::string, double>>& values, const py::object& bonds) {
+            const Bonds* b = bonds.is_none() ? nullptr : &bonds.cast<const Bonds&>();
+            if (box.is_none()) return c.execute(step, time, p, b, nullptr, values);
+            const osao_box x = box.cast<osao_box>();
+            return c.execute(step, time, p, b, &x, values);
           },
-          py::arg("step"), py::arg("time"), py::arg("particles"), py::arg("box"), py::arg("values"))
+          py::arg("step"), py::arg("time"), py::arg("particles"), py::arg("box"), py::arg("values"),
+          py::arg("bonds") = py::none())
+      .def("draws_bonds", &Context::draws_bonds)
+      .def("say", &Context::say)
       .def("flush", &Context::flush)
       .def("close", &Context::close)
       .def_property_readonly("closed", &Context::closed)

@@ -14,13 +14,16 @@ deck's keywords (docs/deck.md), as keyword arguments or deck text. Bridges: osao
 
 import atexit
 import itertools
+import numbers
 import os
+import sys
 import threading
 import warnings
 import weakref
 
 from ._osao import (
     ArgumentError,
+    Bonds,
     Box as _Box,
     DeckError,
     Error,
@@ -38,7 +41,7 @@ from ._osao import (
 )
 
 __all__ = [
-    "Context", "Particles", "Box", "Error", "DeckError", "ArgumentError", "GLError",
+    "Context", "Particles", "Bonds", "Box", "Error", "DeckError", "ArgumentError", "GLError",
     "OutputError", "MPIError", "InternalError", "FrameWarning", "deck_text",
     "element_symbols",
 ]
@@ -230,6 +233,45 @@ def _track(ctx):
     _open[ctx._made] = ctx
 
 
+def _hint_open_stream(error, output):
+    """A Context refused because a Context of this process still writes the stream (a notebook
+    cell run again, its variable rebound but the old Context still open): the message says how
+    to mend it."""
+    if output is None:
+        return
+    for ctx in list(_open.values()):
+        try:
+            if ctx.closed or not _same_stream(ctx.output, output):
+                continue
+        except Error:  # another thread's
+            continue
+        hint = (" (from Python: close() the osao.Context still open, or make each in a "
+                "`with osao.Context(...) as viz:` block, which closes it at the block's end)")
+        error.args = (str(error) + hint,) + error.args[1:]
+        return
+
+
+def _interval(who, interval, name="interval"):
+    """A bridge's interval in steps: a whole number, 1 or more (numpy integers too). Every
+    bridge refuses the same values with the same words (2.5 was taken as 2 by one, 0 passed to
+    ASE by another)."""
+    if isinstance(interval, bool) or not isinstance(interval, numbers.Integral) or interval < 1:
+        raise ArgumentError(f"{who}: {name} must be a whole number of steps, 1 or more, not "
+                            f"{interval!r}")
+    return int(interval)
+
+
+def _same_stream(a, b):
+    # Two output patterns that name one stream: the same directory and name before the '*'.
+    def key(pattern):
+        d, f = os.path.split(os.path.abspath(os.fspath(pattern)))
+        return os.path.realpath(d), f.split("*")[0]
+    try:
+        return key(a) == key(b)
+    except (TypeError, ValueError, OSError):
+        return False
+
+
 class Context:
     """One image stream (osao_initialize ... osao_finalize).
 
@@ -274,21 +316,30 @@ class Context:
         _close_orphans()
         _register_exit()
         self._thread = threading.current_thread()
-        self._c = _Context(None if deck_file is None else os.fsencode(deck_file),
-                           None if text is None else text.encode("utf-8", "surrogateescape"),
-                           fortran_comm)
+        try:
+            self._c = _Context(None if deck_file is None else os.fsencode(deck_file),
+                               None if text is None else text.encode("utf-8", "surrogateescape"),
+                               fortran_comm)
+        except Error as e:
+            _hint_open_stream(e, settings.get("output"))
+            raise
         if on_log is not None:
             self._c.set_log(on_log)  # seen by the garbage collector (module.cpp)
+        self._notes = []  # the bridges' own lines (the type-element map)
+        self._draws_bonds = self._c.draws_bonds()
+        self._no_bonds_said = False
+        self._rank0 = comm is None or comm.Get_rank() == 0
         _track(self)
 
     def execute(self, step, time, positions, types=None, radii=None, scalar=None, box=None,
-                mask=None, opacity=None, values=None):
+                mask=None, opacity=None, values=None, bonds=None, bond_types=None):
         """Renders `step` if the deck asks for it; True if a frame was done, False if skipped.
         positions: N x 3, or (x, y, z); or an osao.Particles. box: osao.Box, (lo, hi) or None
         (the particles' bounds frame the picture). opacity: per particle, 0 (not drawn) to 1
         (opaque), negative: the type's (the deck's `opacity TYPE A`). values: {NAME: number},
         what the labels' {v_NAME} show from this frame on (`label "T = {v_temp:%.0f} K"`:
-        values={"temp": 300.0})."""
+        values={"temp": 300.0}). bonds: M x 2 particle indices (0-based), drawn as the deck's
+        `bond` says; bond_types: a type per bond (1-based, `bcolor`), or an osao.Bonds."""
         if isinstance(positions, Particles):
             if any(a is not None for a in (types, radii, scalar, mask, opacity)):
                 raise ArgumentError("pass types, radii, scalar, mask and opacity to osao.Particles")
@@ -307,8 +358,19 @@ class Context:
             raise ArgumentError(f"time must be a number (the simulation's time, as the labels' "
                                 f"{{time}} shows it), not {time!r}: a unit-bearing time needs its "
                                 f"value, e.g. t.value_in_unit(unit.picosecond)") from None
+        if bonds is not None and not isinstance(bonds, Bonds):
+            bonds = Bonds(bonds, bond_types)
+        elif bond_types is not None:
+            raise ArgumentError("bond_types without bonds: pass bonds=, an M x 2 array of "
+                                "particle indices, as well" if bonds is None else
+                                "bond_types beside an osao.Bonds: pass them to osao.Bonds")
+        elif bonds is None and self._draws_bonds and not self._no_bonds_said:
+            self._no_bonds_said = True
+            warnings.warn("the deck's `bond` draws bonds, but execute(...) was given no bonds= "
+                          "(an M x 2 array of particle indices): none are drawn (said once)",
+                          FrameWarning, stacklevel=2)
         _close_orphans()
-        return self._c.execute(_step(step), time, particles, box, _values(values))
+        return self._c.execute(_step(step), time, particles, box, _values(values), bonds)
 
     def flush(self):
         """Waits until every frame handed over is written. Collective."""
@@ -359,8 +421,25 @@ class Context:
 
     @property
     def notes(self):
-        """How `dump image` keywords were read, one string a line."""
-        return self._c.notes().splitlines()
+        """How `dump image` keywords were read, one string a line; then what the bridges noted
+        (which type is which element)."""
+        return self._c.notes().splitlines() + self._notes
+
+    def _say(self, line):
+        """A line of a bridge's own, said once: in `notes`, to on_log, and on the screen where
+        the deck's `log` is the screen (rank 0 only, as osao's lines)."""
+        self._notes.append(line)
+        if not self._rank0:
+            return
+        if self.log == "screen":
+            print(line, flush=True)  # where osao prints its own lines
+        self._c.say(line)
+
+    @property
+    def draws_bonds(self):
+        """True where the deck's `bond` draws bonds (execute's bonds= then has something to
+        draw)."""
+        return self._draws_bonds
 
     def type_radius(self, atom_type):
         """The radius the settings give atom type `atom_type`; 0 if none."""
@@ -373,7 +452,8 @@ class Context:
 
     @property
     def last_frame(self):
-        """The file the last frame written went to ("" if none; rank 0 only)."""
+        """The file the last frame written went to ("" if none; rank 0 only); after close(),
+        the stream's last frame."""
         return self._c.last_frame()
 
     def last_report(self):

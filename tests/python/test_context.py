@@ -328,7 +328,7 @@ def test_execute_is_false_when_the_frame_is_dropped(tmp_path):
     # "returns True when the step was rendered": a frame dropped under `on_error warn` (here
     # `color_by scalar` without a scalar) was not, though the call goes on (it said True).
     with small(tmp_path, color_by=("scalar", "viridis", 0, 1)) as c:
-        with pytest.warns(osao.FrameWarning, match="scalar is NULL"):
+        with pytest.warns(osao.FrameWarning, match=r"execute\(\.\.\.\) was given no scalar="):
             assert c.execute(0, 0.0, lattice()) is False
         assert c.last_report()["dropped"]
         assert c.execute(1, 0.0, lattice(), scalar=np.linspace(0, 1, N)) is True
@@ -785,3 +785,76 @@ def test_a_keyword_name_or_deck_path_that_cannot_be_written_says_so(tmp_path):
     deck.write_text("size 32 32\n")
     with pytest.raises(osao.DeckError, match="the deck file path .* cannot be written"):
         osao.Context(str(deck), output=str(tmp_path / "f.*.png"))
+
+
+# ---- bonds, and what a closed Context still tells ----------------------------------------
+
+
+def bond_row(tmp_path, name, bonds=None, **settings):
+    """Three atoms in a row, 3 apart (a gap of 2.4 between neighbours), across the picture
+    (y is across at view 0 0) with `bond atom 0.3`; the picture as an array."""
+    from PIL import Image
+
+    pos = np.array([[0.0, 0, 0], [0, 3, 0], [0, 6, 0]])
+    with osao.Context(output=str(tmp_path / f"{name}.*.png"), size=(240, 80), ao="off",
+                      view=(0, 0), zoom="fit", diameter=0.6, bond=("atom", 0.3), schedule="caller",
+                      log="none", **settings) as c:
+        assert c.draws_bonds
+        assert c.execute(0, 0.0, pos, bonds=bonds) is True
+    return np.asarray(Image.open(tmp_path / f"{name}.000000000.png").convert("RGB")).astype(int)
+
+
+def test_bonds_from_python_are_drawn(tmp_path):
+    # `bond atom 0.3` with execute() drew no bonds and said nothing: execute had no way to hand
+    # them over (osao_execute_bonded). Now bonds= draws them, between the atoms given only.
+    with pytest.warns(osao.FrameWarning, match=r"given no bonds= .*none are drawn \(said once\)"):
+        none = bond_row(tmp_path, "none")
+    one = bond_row(tmp_path, "one", bonds=np.array([[0, 1]]))
+    lit = lambda a: a.sum(axis=2) > 0  # noqa: E731
+    gained = lit(one) & ~lit(none)
+    columns = np.flatnonzero(gained.any(axis=0))
+    assert len(columns) > 10  # the bond, between the first two atoms: the left half only
+    assert columns.max() < 120 and not (lit(none)[:, columns].any(axis=0)).all()
+    assert (one[:, 120:] == none[:, 120:]).all()
+    # a list, int64, bond types, an osao.Bonds built once: the same picture
+    same = bond_row(tmp_path, "same", bonds=osao.Bonds([[0, 1], [1, 2]], [1, 0]))
+    assert (same == one).all()
+
+
+def test_bonds_osao_cannot_take_are_refused(tmp_path):
+    with small(tmp_path, bond=("atom", 0.3)) as c:
+        with pytest.raises(osao.ArgumentError, match=r"bonds\[1\] = \(1, 3000\): 3000 is no "
+                           r"particle index"):
+            c.execute(0, 0.0, lattice(), bonds=[[0, 1], [1, N]])
+        with pytest.raises(osao.ArgumentError, match="bonds must be an M x 2 array"):
+            c.execute(0, 0.0, lattice(), bonds=np.zeros((4, 3), np.int32))
+        with pytest.raises(osao.ArgumentError, match="bond_types must be a 1-D array of 2"):
+            c.execute(0, 0.0, lattice(), bonds=[[0, 1], [1, 2]], bond_types=[1])
+        with pytest.raises(osao.ArgumentError, match="bond_types without bonds"):
+            c.execute(0, 0.0, lattice(), bond_types=[1])
+        with pytest.raises(osao.ArgumentError, match="bonds must hold integers"):
+            c.execute(0, 0.0, lattice(), bonds=np.zeros((2, 2)))
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", osao.FrameWarning)  # bonds given: no note
+            assert c.execute(1, 0.0, lattice(), bonds=np.empty((0, 2), np.int32))
+    assert not small(tmp_path, output=str(tmp_path / "g.*.png")).draws_bonds
+
+
+def test_last_frame_is_readable_after_close(tmp_path):
+    # It raised "this context is closed"; with a queue the last frames are written at close.
+    c = small(tmp_path, queue=2)
+    for step in range(3):
+        c.execute(step, 0.0, lattice())
+    c.close()
+    assert c.last_frame == str(tmp_path / "f.000000002.png")
+    assert os.path.exists(c.last_frame)
+
+
+def test_a_stream_still_open_in_this_process_says_to_close_it(tmp_path):
+    # A notebook cell run again: `viz = osao.Context(output=same)` while the first is open.
+    first = small(tmp_path)
+    with pytest.raises(osao.OutputError, match=r"from Python: close\(\) the osao.Context still "
+                       r"open, or make each in a `with osao.Context"):
+        small(tmp_path)
+    first.close()
+    small(tmp_path).close()  # closed: the stream is free again
