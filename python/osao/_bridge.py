@@ -23,7 +23,9 @@ def types_by_element(symbols, names=(), fixed=False):
     `names` and no more, so that a symbol outside them is left out too."""
     known = _known()
     names = list(names)
-    index = {s: k + 1 for k, s in enumerate(names)}
+    index = {}
+    for k, s in enumerate(names):
+        index.setdefault(_symbol(s), k + 1)  # a symbol listed twice: its first type
     types = np.ones(len(symbols), dtype=np.int32)
     mask = np.ones(len(symbols), dtype=bool)
     left_out = {}
@@ -31,8 +33,7 @@ def types_by_element(symbols, names=(), fixed=False):
         if not s:
             mask[i] = False
             continue
-        s = str(s).strip().capitalize()
-        s = _ISOTOPES.get(s, s)
+        s = _symbol(s)
         if s not in index:
             if fixed or s not in known:
                 mask[i] = False
@@ -42,6 +43,90 @@ def types_by_element(symbols, names=(), fixed=False):
             index[s] = len(names)
         types[i] = index[s]
     return types, names, (None if mask.all() else mask), left_out
+
+
+def _symbol(s):
+    # An element symbol as osao's table writes it (Cl, not CL or cl); D and T are H.
+    s = str(s).strip().capitalize()
+    return _ISOTOPES.get(s, s)
+
+
+def given_elements(settings):
+    """The caller's own `element=` list (a list or tuple of symbols, or one string of them), or
+    None where the bridge makes the line (not given, or element=None: no elements)."""
+    e = settings.get("element")
+    if e is None:
+        return None
+    if hasattr(e, "tolist"):
+        e = e.tolist()
+    if isinstance(e, str):
+        e = e.split()
+    elif not isinstance(e, (list, tuple)):
+        e = [e]
+    return [str(s) for s in e]
+
+
+def types_by_given_elements(who, symbols, given):
+    """types_by_element where the caller listed the elements (element=[...]): type k is the
+    k-th element listed, as `element` draws it. An element the atoms hold but the list lacks
+    would be drawn as another one (or in osao's colours by type), silently: refused, naming
+    it."""
+    types, names, mask, left_out = types_by_element(symbols, given)
+    missing = names[len(given):]
+    if missing:
+        counts = {m: 0 for m in missing}
+        for sym in symbols:
+            if sym and _symbol(sym) in counts:
+                counts[_symbol(sym)] += 1
+        held = ", ".join(f"{m} ({n} atom{'s' if n > 1 else ''})" for m, n in counts.items())
+        raise ArgumentError(
+            f"{who}: element={given!r} does not list {held}, which the atoms hold: type k is "
+            f"the k-th element listed, so add them (element={given + missing!r}), or pass "
+            f"element=None to draw types in osao's colours")
+    return types, names, mask, left_out
+
+
+# The deck's keywords that take a value per atom type (TYPE first), where a bridge's caller may
+# write an element symbol for the type: color={"C": "dimgray"}.
+PER_TYPE = ("color", "acolor", "diameter", "adiam", "radius", "opacity")
+
+
+def by_symbol(who, settings, index, what="element"):
+    """The settings with each per-type dict's keys that are symbols (color={"C": "dimgray"})
+    replaced by their types (`index`: symbol to type; type numbers and ranges such as "2*4" stay
+    as they are). A symbol none of the bridge's types is: refused, saying which types there
+    are."""
+    out = dict(settings)
+    if what == "element":
+        by = {}
+        for n, t in index.items():
+            by.setdefault(_symbol(n), t)  # a symbol listed twice: its first type
+        index = by
+    for keyword in PER_TYPE:
+        value = settings.get(keyword)
+        if not isinstance(value, dict):
+            continue
+        mapped = {}
+        for key, v in value.items():
+            if isinstance(key, str) and key.strip() and not any(c in key for c in "*0123456789"):
+                s = _symbol(key) if what == "element" else key.strip()
+                if s not in index:
+                    have = (", ".join(f"{n} is type {t}" for n, t in index.items())
+                            if len(index) <= 12 else "osao's element table, the atomic number's "
+                            "type") or "none"
+                    raise ArgumentError(
+                        f"{who}: {keyword}={{{key!r}: ...}}: no {what} {key!r} among the "
+                        f"types drawn ({have}); key by one of them, or by type number")
+                key = index[s]
+            mapped[key] = v
+        out[keyword] = mapped
+    return out
+
+
+def type_map(who, pairs):
+    """The line that says which type is which element: `osao.ase: type 1 is C, type 2 is H`
+    (as osao-render says `type 1 is N`)."""
+    return f"{who}: " + ", ".join(f"type {t} is {n}" for t, n in pairs)
 
 
 def _known():
@@ -88,7 +173,10 @@ def with_elements(settings, names):
     """The settings with `element` for the types' symbols first, so that the caller's own
     `color`, `diameter` or `radius` (later lines) win; the caller's `element` replaces it, and
     element=None leaves it out (default colours by type)."""
-    if not names or "element" in settings:
+    if "element" in settings:  # the caller's, first too (written after diameter=, it won)
+        return dict(element=settings["element"],
+                    **{k: v for k, v in settings.items() if k != "element"})
+    if not names:
         return settings
     return dict(element=names, **settings)
 

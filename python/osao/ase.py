@@ -5,8 +5,10 @@
     dyn.run(1000)
     viz.close()
 
-Types follow the chemical symbols (first seen, first type) and are drawn as `element` gives
-them: dump image's CPK colours, covalent radii in Angstrom. The positions are read in place
+Types follow the chemical symbols (first seen, first type; with element=[...] the k-th listed
+is type k) and are drawn as `element` gives them: dump image's CPK colours, covalent radii in
+Angstrom. The per-type settings take symbols (color={"C": "dimgray"}), and which type is which
+element is said once (and kept in the Context's notes). The positions are read in place
 (atoms.positions, float64 N x 3). The cell is the box where ASE's cell is in LAMMPS's
 orientation (a along x, b in the xy plane; every cell ASE builds with bulk() and a cubic or
 orthorhombic lattice is); otherwise the picture is framed by the atoms.
@@ -14,25 +16,38 @@ orthorhombic lattice is); otherwise the picture is framed by the atoms.
 
 import warnings
 
-from . import Context
-from ._bridge import (caller_schedule, cell_box, check_values, execute, label_values,
-                      left_out_warning, types_by_element, with_elements)
+from . import Context, _interval
+from ._bridge import (by_symbol, caller_schedule, cell_box, check_values, execute, given_elements,
+                      label_values, left_out_warning, type_map, types_by_element,
+                      types_by_given_elements, with_elements)
 
 
 class Observer:
     """Draws `atoms` each time it is called (as dyn.attach calls it); step and time from `dyn`
     when given (dyn.nsteps, dyn.get_time() in fs), else counted calls. values(atoms): the labels'
-    {v_NAME} at each frame drawn ({"temp": atoms.get_temperature()}). The other arguments are
-    osao.Context's."""
+    {v_NAME} at each frame drawn ({"temp": atoms.get_temperature()}). bonds: an M x 2 array of
+    atom indices, or bonds(atoms) returning one each frame, drawn where the deck's `bond` asks
+    for bonds. The other arguments are osao.Context's."""
 
-    def __init__(self, atoms, dyn=None, deck=None, comm=None, *, values=None, **settings):
+    def __init__(self, atoms, dyn=None, deck=None, comm=None, *, values=None, bonds=None,
+                 **settings):
         check_values("osao.ase", values)
         self.atoms = atoms
         self.values = values
         self.dyn = dyn
         self.calls = 0
-        types, names, self._mask, left_out = types_by_element(atoms.get_chemical_symbols())
+        # bonds: an M x 2 array of atom indices, or a callable(atoms) giving one each frame
+        self.bonds = bonds
+        given = given_elements(settings)
+        if given is None:
+            types, names, self._mask, left_out = types_by_element(atoms.get_chemical_symbols())
+        else:  # type k is the k-th element listed
+            types, names, self._mask, left_out = types_by_given_elements(
+                "osao.ase", atoms.get_chemical_symbols(), given)
         left_out_warning("osao.ase", left_out)
+        by_element = "element" not in settings or given is not None  # None: types by number
+        if by_element:
+            settings = by_symbol("osao.ase", settings, {n: k + 1 for k, n in enumerate(names)})
         self._types, self._numbers = types, atoms.numbers.copy()
         # A later change of the elements keeps each symbol's type; the `element` line of ours
         # is fixed with the Context, so a symbol new then is left out (the caller's `element`
@@ -51,6 +66,8 @@ class Observer:
         self.context = None
         if comm is not None or self._rank == 0:
             self.context = Context(deck, comm, **settings)
+            if names and by_element:
+                self.context._say(type_map("osao.ase", enumerate(names, 1)))
 
     def _retype(self):
         """The atoms' elements changed (swap Monte Carlo, atoms added or removed): types again,
@@ -84,9 +101,12 @@ class Observer:
         self.calls += 1
         box = cell_box(atoms.cell.array, [bool(p) for p in atoms.pbc])
         n = len(atoms) if self._rank == 0 else 0
+        bonds = self.bonds(atoms) if callable(self.bonds) else self.bonds
+        if bonds is not None and n == 0:
+            bonds = ()
         return execute("osao.ase", self.context, step, time, atoms.positions[:n],
                        types=self._types[:n], mask=None if self._mask is None else self._mask[:n],
-                       box=box, values=label_values("osao.ase", self.values, atoms))
+                       box=box, values=label_values("osao.ase", self.values, atoms), bonds=bonds)
 
     def close(self):
         if self.context is not None:
@@ -109,6 +129,7 @@ def _world_rank():
 def attach(dyn, interval=1, deck=None, comm=None, *, values=None, **settings):
     """An Observer of dyn.atoms, attached to `dyn` every `interval` steps; returns it (close it,
     or use it in a with block, at the end of the run)."""
+    interval = _interval("osao.ase.attach", interval)
     observer = Observer(dyn.atoms, dyn, deck, comm, values=values, **settings)
     dyn.attach(observer, interval=interval)
     return observer

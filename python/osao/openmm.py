@@ -17,33 +17,61 @@ OpenMM's reduced cell, which is LAMMPS's orientation, used where the system is p
 forces say so); otherwise the picture is framed by the particles.
 """
 
-from . import ArgumentError, Context, element_symbols
-from ._bridge import (caller_schedule, cell_box, check_values, execute, label_values,
-                      left_out_warning, types_by_element, with_elements)
+import os
+
+from . import ArgumentError, Context, _interval, element_symbols
+from ._bridge import (by_symbol, caller_schedule, cell_box, check_values, execute, given_elements,
+                      label_values, left_out_warning, type_map, types_by_element,
+                      types_by_given_elements, with_elements)
 
 
 class Reporter:
     """An OpenMM reporter (simulation.reporters.append(...)); the other arguments are
-    osao.Context's. Step and time are OpenMM's (time in ps in the manifest). values(simulation,
-    state): the labels' {v_NAME} at each frame drawn; the state then holds the energies
-    ({"pe": state.getPotentialEnergy().value_in_unit(unit.kilojoule_per_mole)})."""
+    osao.Context's. Reporter(file, reportInterval), as OpenMM's own reporters, is taken too
+    (file as output=). Step and time are OpenMM's (time in ps in the manifest).
+    values(simulation, state): the labels' {v_NAME} at each frame drawn; the state then holds
+    the energies ({"pe": state.getPotentialEnergy().value_in_unit(unit.kilojoule_per_mole)})."""
 
-    def __init__(self, interval, deck=None, comm=None, *, values=None, **settings):
-        check_values("osao.openmm.Reporter", values)
+    def __init__(self, interval=None, deck=None, comm=None, *, values=None, reportInterval=None,
+                 **settings):
+        who = "osao.openmm.Reporter"
+        check_values(who, values)
         self.values = values
-        if int(interval) < 1:
-            raise ArgumentError(f"osao.openmm.Reporter: interval must be >= 1, not {interval}")
-        self.interval = int(interval)
+        if isinstance(interval, (str, os.PathLike)):
+            # Reporter(file, reportInterval), as OpenMM's DCDReporter and StateDataReporter
+            file = os.fspath(interval)
+            if reportInterval is None:
+                reportInterval, deck = deck, None
+            if "output" in settings or isinstance(reportInterval, (str, os.PathLike)):
+                raise ArgumentError(
+                    f"{who}: the first argument is the interval in steps (Reporter(100, "
+                    f"output={file!r}, ...)), not {file!r}")
+            settings["output"], interval = file, reportInterval
+        elif reportInterval is not None:  # OpenMM's own reporters' name for it
+            if interval is not None:
+                raise ArgumentError(f"{who}: give the interval once (interval or reportInterval)")
+            interval = reportInterval
+        if interval is None:
+            raise ArgumentError(f"{who}: the interval in steps is missing (Reporter(100, ...))")
+        self.interval = _interval(who, interval)
         # The Context is made here, so that a bad setting or an output that cannot be written
         # is an error at Reporter(...), not inside simulation.step() `interval` steps on. The
         # topology comes only with the first report, so our `element` line cannot follow its
         # elements: it holds osao's whole table, and an atom's type is its element's place
-        # there. The caller's own `element` (or element=None) keeps first seen, first type.
-        if "element" in settings:
+        # there. With the caller's own `element`, type k is the k-th element listed (an element
+        # of the topology not listed is refused at the first report); element=None: first
+        # seen, first type.
+        self._given = given_elements(settings)
+        if self._given is not None:
+            self._names, self._fixed = self._given, False
+            settings = with_elements(settings, self._names)
+        elif "element" in settings:
             self._names, self._fixed = (), False
         else:
             self._names, self._fixed = element_symbols(), True
             settings = with_elements(settings, self._names)
+        if self._names:
+            settings = by_symbol(who, settings, {n: k + 1 for k, n in enumerate(self._names)})
         # describeNextReport is the schedule
         settings = caller_schedule("osao.openmm.Reporter", settings, "Reporter(interval, ...)")
         self.context = Context(deck, comm, **settings)
@@ -79,9 +107,17 @@ class Reporter:
             # `element` line's types, in osao's colours; the virtual sites are left out.
             self._types, self._mask = _types_by_name(atoms, system, len(self._names))
             return
-        self._types, _, self._mask, left_out = types_by_element(symbols, self._names,
-                                                                self._fixed)
+        if self._given is not None:  # type k is the k-th element listed
+            self._types, names, self._mask, left_out = types_by_given_elements(
+                "osao.openmm.Reporter", symbols, self._given)
+        else:
+            self._types, names, self._mask, left_out = types_by_element(symbols, self._names,
+                                                                        self._fixed)
         left_out_warning("osao.openmm", left_out)
+        if self._names:  # which type is which: those drawn, in type order
+            drawn = self._types if self._mask is None else self._types[self._mask]
+            self.context._say(type_map("osao.openmm", [(int(t), names[t - 1])
+                                                       for t in sorted(set(drawn.tolist()))]))
 
     def close(self):
         self.context.close()

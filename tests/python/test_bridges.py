@@ -511,3 +511,269 @@ def test_mdanalysis_values_get_each_frame(tmp_path):
                                   label="t = {v_t}", output=str(tmp_path / "m.*.png"),
                                   size=(32, 32)) == 1
     assert times == [0.0]
+
+
+# ---- element= order, symbols as per-type keys, the type-element map, bonds -----------------
+
+PROTEIN_PDB = """\
+ATOM      1  N   GLY A   1       0.000   0.000   0.000  1.00  0.00           N
+ATOM      2  H   GLY A   1       1.000   0.000   0.000  1.00  0.00           H
+ATOM      3  CA  GLY A   1       0.000   1.500   0.000  1.00  0.00           C
+ATOM      4  C   GLY A   1       1.500   1.500   0.000  1.00  0.00           C
+ATOM      5  O   GLY A   1       1.500   3.000   0.000  1.00  0.00           O
+ATOM      6  SG  CYS A   2       3.000   3.000   0.000  1.00  0.00           S
+CONECT    1    2
+CONECT    1    3
+CONECT    3    4
+CONECT    4    5
+END
+"""
+
+
+def spy_on_execute(monkeypatch):
+    """The Context and types of each execute a bridge makes."""
+    import osao
+
+    seen = []
+    real = osao.Context.execute
+
+    def execute(self, *args, **kw):
+        seen.append((self, None if kw.get("types") is None else list(kw["types"]), kw))
+        return real(self, *args, **kw)
+
+    monkeypatch.setattr(osao.Context, "execute", execute)
+    return seen
+
+
+def test_ase_element_list_is_the_type_order(tmp_path):
+    # element=["H", "C", "O"] on ethanol (C first): types were first seen, first type, and the
+    # list was applied to them in its own order: the carbons drawn as small white H, silently.
+    pytest.importorskip("ase")
+    from ase.build import molecule
+
+    import osao
+    import osao.ase
+
+    atoms = molecule("CH3CH2OH")
+    lines = []
+    with osao.ase.Observer(atoms, element=["H", "C", "O"], output=str(tmp_path / "e.*.png"),
+                           size=(64, 64), on_log=lines.append) as viz:
+        viz()
+        symbols = atoms.get_chemical_symbols()
+        assert list(viz._types) == [["H", "C", "O"].index(s) + 1 for s in symbols]
+        radius = {s: viz.context.type_radius(k) for k, s in enumerate(["H", "C", "O"], 1)}
+        assert radius["H"] < radius["O"] < radius["C"]  # H 0.31, O 0.66, C 0.76 (covalent)
+        # which type is which, said once: on_log, and the notes
+        said = "osao.ase: type 1 is H, type 2 is C, type 3 is O"
+        assert lines.count(said) == 1 and viz.context.notes[-1] == said
+    # An element the atoms hold but the list lacks: refused, named (it was drawn as another)
+    with pytest.raises(osao.ArgumentError, match=r"element=\['C', 'H'\] does not list O \(1 atom"
+                       r"\), which the atoms hold: type k is the k-th element listed"):
+        osao.ase.Observer(atoms, element=["C", "H"], output=str(tmp_path / "m.*.png"))
+    # With osao's own line: first seen, first type, also said
+    with osao.ase.Observer(atoms, output=str(tmp_path / "a.*.png"), size=(32, 32),
+                           on_log=lines.append) as viz:
+        first = list(dict.fromkeys(symbols))
+        assert "osao.ase: " + ", ".join(f"type {k} is {s}" for k, s in enumerate(first, 1)) \
+            in lines
+
+
+def test_bridges_take_element_symbols_as_per_type_keys(tmp_path, monkeypatch):
+    # color={"C": "dimgray"} was refused ("atom type 'C' must be 1..1000"): the user cannot
+    # know which type carbon is.
+    pytest.importorskip("ase")
+    mda = pytest.importorskip("MDAnalysis")
+    from ase.build import molecule
+
+    import osao
+    import osao.ase
+    import osao.mdanalysis
+
+    atoms = molecule("CH3CH2OH")
+    with osao.ase.Observer(atoms, diameter={"O": 4.0, "c": 3.0}, color={"C": "dimgray"},
+                           opacity={"H": 0.5}, output=str(tmp_path / "a.*.png"),
+                           size=(32, 32)) as viz:
+        t = {s: viz._names.index(s) + 1 for s in ("C", "O", "H")}
+        assert viz.context.type_radius(t["O"]) == 2.0 and viz.context.type_radius(t["C"]) == 1.5
+        viz()
+    with pytest.raises(osao.ArgumentError, match=r"color=\{'N': \.\.\.\}: no element 'N' among "
+                       r"the types drawn \(C is type 1, O is type 2, H is type 3\)"):
+        osao.ase.Observer(atoms, color={"N": "blue"}, output=str(tmp_path / "b.*.png"))
+    (tmp_path / "p.pdb").write_text(PROTEIN_PDB)
+    u = mda.Universe(str(tmp_path / "p.pdb"))
+    radii = []
+
+    def spy(self, *args, **kw):  # the render's own Context, asked at its frame
+        radii.append(self.type_radius(4))
+        return real(self, *args, **kw)
+
+    real = osao.Context.execute
+    monkeypatch.setattr(osao.Context, "execute", spy)
+    osao.mdanalysis.render(u, diameter={"S": 5.0}, element=["C", "N", "O", "S", "H"],
+                           output=str(tmp_path / "m.*.png"), size=(32, 32))
+    assert radii == [2.5]  # S is the 4th listed
+
+
+def test_mdanalysis_element_list_is_the_type_order(tmp_path, monkeypatch):
+    # A protein's first atoms are N, H, C, O, S: element=["C", "N", "O", "S", "H"] drew H as N
+    # and O as S.
+    mda = pytest.importorskip("MDAnalysis")
+    import osao
+    import osao.mdanalysis
+
+    (tmp_path / "p.pdb").write_text(PROTEIN_PDB)
+    u = mda.Universe(str(tmp_path / "p.pdb"))
+    seen = spy_on_execute(monkeypatch)
+    order = ["C", "N", "O", "S", "H"]
+    osao.mdanalysis.render(u, element=order, output=str(tmp_path / "m.*.png"), size=(32, 32))
+    assert seen[0][1] == [order.index(e) + 1 for e in ["N", "H", "C", "C", "O", "S"]]
+    with pytest.raises(osao.ArgumentError, match=r"does not list H \(1 atom\), S \(1 atom\)"):
+        osao.mdanalysis.render(u, element=["C", "N", "O"], output=str(tmp_path / "x.*.png"))
+    # without element=: first seen, first type, and said
+    lines = []
+    osao.mdanalysis.render(u, output=str(tmp_path / "a.*.png"), size=(32, 32),
+                           on_log=lines.append)
+    assert "osao.mdanalysis: type 1 is N, type 2 is H, type 3 is C, type 4 is O, type 5 is S" \
+        in lines
+
+
+def test_openmm_element_list_is_the_type_order(tmp_path):
+    openmm = pytest.importorskip("openmm")
+    from openmm import app, unit
+
+    import osao
+    import osao.openmm
+
+    system = openmm.System()
+    topology = app.Topology()
+    residue = topology.addResidue("HOH", topology.addChain())
+    for e in (app.element.oxygen, app.element.hydrogen, app.element.hydrogen):
+        system.addParticle(e.mass)
+        topology.addAtom(e.symbol, e, residue)
+
+    def simulation():
+        s = app.Simulation(topology, system, openmm.VerletIntegrator(0.001),
+                           openmm.Platform.getPlatformByName("Reference"))
+        s.context.setPositions(np.array([[0, 0, 0], [0.096, 0, 0], [-0.024, 0.093, 0]])
+                               * unit.nanometer)
+        return s
+
+    lines = []
+    sim = simulation()
+    reporter = osao.openmm.Reporter(1, element=["H", "O"], diameter={"O": 3.0},
+                                    output=str(tmp_path / "w.*.png"), size=(32, 32),
+                                    on_log=lines.append)
+    assert reporter.context.type_radius(2) == 1.5
+    sim.reporters.append(reporter)
+    sim.step(1)
+    reporter.close()
+    assert list(reporter._types) == [2, 1, 1]
+    assert "osao.openmm: type 1 is H, type 2 is O" in lines
+    # osao's table: the atomic numbers, said; symbols as keys are the same numbers
+    reporter = osao.openmm.Reporter(1, color={"O": "red"}, diameter={"H": 1.0},
+                                    output=str(tmp_path / "t.*.png"), size=(32, 32),
+                                    on_log=lines.append)
+    assert reporter.context.type_radius(1) == 0.5
+    sim = simulation()
+    sim.reporters.append(reporter)
+    sim.step(1)
+    reporter.close()
+    assert "osao.openmm: type 1 is H, type 8 is O" in lines
+    reporter = osao.openmm.Reporter(1, element=["O"], output=str(tmp_path / "x.*.png"))
+    sim = simulation()
+    sim.reporters.append(reporter)
+    with pytest.raises(osao.ArgumentError, match=r"element=\['O'\] does not list H \(2 atoms\)"):
+        sim.step(1)
+    reporter.close()
+
+
+def test_mdanalysis_draws_the_topologys_bonds(tmp_path):
+    # A PDB's CONECT records are Universe.bonds: drawn with `bond`, between the atoms drawn.
+    mda = pytest.importorskip("MDAnalysis")
+    from PIL import Image
+
+    import osao
+    import osao.mdanalysis
+
+    (tmp_path / "p.pdb").write_text(PROTEIN_PDB)
+    u = mda.Universe(str(tmp_path / "p.pdb"))
+    look = dict(size=(120, 120), ao="off", view=(0, 0), diameter=0.4, zoom="fit")
+    pictures = {}
+    for name, kw in (("plain", {}), ("bonds", dict(bond=("atom", 0.3)))):
+        osao.mdanalysis.render(u, output=str(tmp_path / f"{name}.*.png"), **look, **kw)
+        pictures[name] = np.asarray(Image.open(tmp_path / f"{name}.000000000.png").convert("RGB"))
+    lit = {k: (a.sum(axis=2) > 0).sum() for k, a in pictures.items()}
+    assert lit["bonds"] > lit["plain"] * 1.2  # the four bonds' sticks between the spheres
+    # a selection: the bonds between its atoms only, as its indices
+    from osao.mdanalysis import _bonds
+
+    assert _bonds(u, u.select_atoms("index 2:5"), False).tolist() == [[0, 1], [1, 2]]
+    # a Universe without bonds: said once
+    (tmp_path / "n.pdb").write_text("\n".join(l for l in PROTEIN_PDB.splitlines()
+                                              if not l.startswith("CONECT")) + "\n")
+    with pytest.warns(osao.FrameWarning, match="the Universe has none between the atoms drawn"):
+        osao.mdanalysis.render(mda.Universe(str(tmp_path / "n.pdb")), bond=("atom", 0.3),
+                               output=str(tmp_path / "n.*.png"), size=(32, 32))
+
+
+def test_ase_bonds_are_drawn_from_an_array_or_a_function(tmp_path):
+    pytest.importorskip("ase")
+    from ase import Atoms
+
+    import osao.ase
+
+    atoms = Atoms("CCC", positions=[[0, 0, 0], [3, 0, 0], [6, 0, 0]])
+    calls = []
+
+    def bonds(a):
+        calls.append(a)
+        return [[0, 1]]
+
+    with osao.ase.Observer(atoms, bonds=bonds, bond=("atom", 0.3),
+                           output=str(tmp_path / "b.*.png"), size=(32, 32)) as viz:
+        viz()
+    assert calls == [atoms]
+
+
+def test_intervals_are_refused_alike_in_every_bridge(tmp_path):
+    # Reporter(2.5) drew every 2nd step, attach(interval=0) reached ASE, Reporter(0) was refused:
+    # now one rule and one message. Reporter(file, interval), as OpenMM's reporters, is taken.
+    pytest.importorskip("ase")
+    mda = pytest.importorskip("MDAnalysis")
+    from ase import Atoms
+    from ase.md.verlet import VelocityVerlet
+
+    import osao
+    import osao.ase
+    import osao.mdanalysis
+
+    atoms = Atoms("Cu", positions=[[0, 0, 0]])
+    from ase.calculators.emt import EMT
+
+    atoms.calc = EMT()
+    dyn = VelocityVerlet(atoms, timestep=1.0)
+    for bad in (0, -3, 2.5, "10", True):
+        with pytest.raises(osao.ArgumentError, match=r"osao.ase.attach: interval must be a whole "
+                           r"number of steps, 1 or more, not "):
+            osao.ase.attach(dyn, interval=bad, output=str(tmp_path / "a.*.png"))
+    u = mda.Universe.empty(2, trajectory=True)
+    with pytest.raises(osao.ArgumentError, match=r"render: step must be a whole number of steps"):
+        osao.mdanalysis.render(u, step=0, output=str(tmp_path / "m.*.png"))
+    openmm = pytest.importorskip("openmm")
+    import osao.openmm
+
+    for bad in (0, -5, 2.5):
+        with pytest.raises(osao.ArgumentError, match=r"osao.openmm.Reporter: interval must be a "
+                           r"whole number of steps, 1 or more, not "):
+            osao.openmm.Reporter(bad, output=str(tmp_path / "o.*.png"))
+    r = osao.openmm.Reporter(str(tmp_path / "f.*.png"), 10)
+    assert r.interval == 10 and r.context.output == str(tmp_path / "f.*.png")
+    r.close()
+    r = osao.openmm.Reporter(reportInterval=5, output=str(tmp_path / "k.*.png"))
+    assert r.interval == 5
+    r.close()
+    r = osao.openmm.Reporter(str(tmp_path / "g.*.png"), reportInterval=7)
+    assert r.interval == 7 and r.context.output == str(tmp_path / "g.*.png")
+    r.close()
+    with pytest.raises(osao.ArgumentError, match=r"the first argument is the interval in steps"):
+        osao.openmm.Reporter(str(tmp_path / "h.*.png"), output=str(tmp_path / "i.*.png"))
