@@ -14,7 +14,9 @@ table lacks (a FrameWarning names them); deuterium is drawn as hydrogen. A syste
 particle has an element (a coarse-grained model) is drawn by atom name instead: a type per name
 after the `element` line's, in osao's colours, virtual sites left out. The periodic box is
 OpenMM's reduced cell, which is LAMMPS's orientation, used where the system is periodic (its
-forces say so); otherwise the picture is framed by the particles.
+forces say so); otherwise the picture is framed by the particles. The topology's bonds
+(topology.bonds(): a PDB's CONECT records and its standard residues' bonds, a force field's) are
+drawn where the deck's `bond` asks for bonds; a topology without any is said once.
 """
 
 import os
@@ -76,6 +78,7 @@ class Reporter:
         settings = caller_schedule("osao.openmm.Reporter", settings, "Reporter(interval, ...)")
         self.context = Context(deck, comm, **settings)
         self._types = None
+        self._bonds = None
 
     def describeNextReport(self, simulation):
         steps = self.interval - simulation.currentStep % self.interval
@@ -95,9 +98,12 @@ class Reporter:
         time = state.getTime().value_in_unit(unit.picosecond)
         execute("osao.openmm", self.context, simulation.currentStep, time, positions,
                 types=self._types, mask=self._mask, box=box,
-                values=label_values("osao.openmm", self.values, simulation, state))
+                values=label_values("osao.openmm", self.values, simulation, state),
+                bonds=self._bonds)
 
     def _type_atoms(self, topology, system):
+        if self.context.draws_bonds:
+            self._bonds = _topology_bonds(topology)
         atoms = list(topology.atoms())
         symbols = [a.element.symbol if a.element is not None else "" for a in atoms]
         if atoms and not any(symbols):
@@ -127,6 +133,25 @@ class Reporter:
             self.close()
         except Exception:
             pass
+
+
+def _topology_bonds(topology):
+    """The topology's bonds as particle indices (M x 2 int32); none: said once, and an empty
+    array (so that execute says nothing more)."""
+    import warnings
+
+    import numpy as np
+
+    from . import FrameWarning
+
+    pairs = np.array([[b[0].index, b[1].index] for b in topology.bonds()],
+                     dtype=np.int32).reshape(-1, 2)
+    if not len(pairs):
+        warnings.warn("osao.openmm: the deck's `bond` draws bonds, but the topology has none "
+                      "(a PDB without CONECT records of non-standard residues: "
+                      "topology.createStandardBonds() adds the standard ones): none are drawn "
+                      "(said once)", FrameWarning, stacklevel=4)
+    return pairs
 
 
 def _types_by_name(atoms, system, after):

@@ -687,6 +687,52 @@ def test_openmm_element_list_is_the_type_order(tmp_path):
     reporter.close()
 
 
+def test_openmm_draws_the_topologys_bonds(tmp_path):
+    # topology.bonds() drawn with `bond`: a water's two O-H sticks; a topology without: said.
+    openmm = pytest.importorskip("openmm")
+    from openmm import app, unit
+    from PIL import Image
+
+    import osao
+    import osao.openmm
+
+    def water(bonded):
+        system, topology = openmm.System(), app.Topology()
+        residue = topology.addResidue("HOH", topology.addChain())
+        atoms = []
+        for e in (app.element.oxygen, app.element.hydrogen, app.element.hydrogen):
+            system.addParticle(e.mass)
+            atoms.append(topology.addAtom(e.symbol, e, residue))
+        if bonded:
+            topology.addBond(atoms[0], atoms[1]), topology.addBond(atoms[0], atoms[2])
+        s = app.Simulation(topology, system, openmm.VerletIntegrator(0.001),
+                           openmm.Platform.getPlatformByName("Reference"))
+        s.context.setPositions(np.array([[0, 0, 0], [0.3, 0, 0], [-0.1, 0.28, 0]])
+                               * unit.nanometer)
+        return s
+
+    lit = {}
+    for name, kw in (("plain", {}), ("bonds", dict(bond=("atom", 0.3)))):
+        sim = water(True)
+        reporter = osao.openmm.Reporter(1, output=str(tmp_path / f"{name}.*.png"), size=(120, 120),
+                                        ao="off", view=(0, 0), zoom="fit", **kw)
+        sim.reporters.append(reporter)
+        sim.step(1)
+        reporter.close()
+        if name == "bonds":
+            assert reporter._bonds.tolist() == [[0, 1], [0, 2]]
+        image = np.asarray(Image.open(tmp_path / f"{name}.000000001.png").convert("RGB"))
+        lit[name] = (image.sum(axis=2) > 0).sum()
+    assert lit["bonds"] > lit["plain"] * 1.2  # the sticks between the spheres
+    sim = water(False)
+    reporter = osao.openmm.Reporter(1, output=str(tmp_path / "n.*.png"), size=(32, 32),
+                                    bond=("atom", 0.3))
+    sim.reporters.append(reporter)
+    with pytest.warns(osao.FrameWarning, match="but the topology has none"):
+        sim.step(1)
+    reporter.close()
+
+
 def test_mdanalysis_draws_the_topologys_bonds(tmp_path):
     # A PDB's CONECT records are Universe.bonds: drawn with `bond`, between the atoms drawn.
     mda = pytest.importorskip("MDAnalysis")
