@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <optional>
 #include <string>
 #include <utility>
@@ -284,6 +285,45 @@ TEST(Annotations, NoTextIsDrawnOverAnother) {
     EXPECT_NE(notes[0].find("a length from 0.1 to 46.6 nm"), std::string::npos) << notes[0];
     EXPECT_NE(notes[1].find("does not fit the 480 x 360 picture"), std::string::npos) << notes[1];
   }
+  // A picture narrower than its margins: no length fits (it said "give it a length from 21.9 to
+  // -153 A", a range backwards).
+  s.scalebar = 1, s.scalebar_unit = "A";
+  s.labels.clear();
+  s.legend = false;
+  Annotations tiny(s);
+  FrameImage one = black(1, 1);
+  tiny.draw(one, 0, 0, look, 21.9);
+  const std::vector<std::string> notes = tiny.take_notes();
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_NE(notes[0].find("this 1 x 1 picture is too small for a scale bar"), std::string::npos)
+      << notes[0];
+  EXPECT_EQ(notes[0].find("give it a length"), std::string::npos) << notes[0];
+}
+
+// A label's {time} where the frame has none (a file that gives no time: osao-render's PDB, .gro
+// without t=, plain XYZ) is drawn '?' and said once; it was said nothing.
+TEST(Annotations, ATimeTheFrameLacksIsSaidOnce) {
+  Settings s;
+  s.labels = {LabelSpec{"t = {time:%.2f} ps", "top_left", 0, 0, 0}};
+  Annotations a(s);
+  std::vector<std::string> first;
+  for (int frame = 0; frame < 2; ++frame) {
+    FrameImage im = black(200, 100);
+    a.draw(im, frame, std::numeric_limits<double>::quiet_NaN(), Appearance(), 0.1);
+    std::vector<std::string> notes = a.take_notes();
+    if (frame == 0)
+      first = notes;
+    else
+      EXPECT_TRUE(notes.empty()) << "said again";
+  }
+  ASSERT_EQ(first.size(), 1u);
+  EXPECT_NE(first[0].find("the label's {time} is drawn '?': the frame has no time"),
+            std::string::npos)
+      << first[0];
+  Annotations timed(s);
+  FrameImage im = black(200, 100);
+  timed.draw(im, 0, 2.5, Appearance(), 0.1);
+  EXPECT_TRUE(timed.take_notes().empty());
 }
 
 // The legend's ticks and the scale bar's length are written in full, alike, with the digits

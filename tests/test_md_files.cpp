@@ -223,6 +223,25 @@ TEST(Dcd, FlavoursReadAlike) {
   }
 }
 
+// A frame's time is its step times the header's time step, in AKMA units as CHARMM, NAMD and
+// OpenMM write it: ps, as MDAnalysis reads it (0.004 ps for OpenMM's 2 fs frames of step 2);
+// LAMMPS's dump dcd writes the run's own. It was NaN: {time} drawn '?'.
+TEST(Dcd, TheTimeIsTheStepTimesTheHeadersTimeStep) {
+  constexpr double kPsPerAkma = 0.0488882129;
+  for (DcdFlavour v : {DcdFlavour{false, true, true, false}, DcdFlavour{true, false, false}}) {
+    const auto frames = read_all(write_file("time.dcd", dcd(v, 2)));
+    ASSERT_EQ(frames.size(), 2u);
+    const double delta = v.charmm ? double(0.002f) : 0.002;
+    EXPECT_NEAR(frames[0].time, 100 * delta * kPsPerAkma, 1e-12);
+    EXPECT_NEAR(frames[1].time, 110 * delta * kPsPerAkma, 1e-12);
+  }
+  std::string lammps = dcd(DcdFlavour{}, 1);
+  lammps.replace(lammps.find("osao test"), 9, "LAMMPS 29");
+  const auto frames = read_all(write_file("lammps.dcd", lammps));
+  ASSERT_EQ(frames.size(), 1u);
+  EXPECT_NEAR(frames[0].time, 100 * double(0.002f), 1e-12);
+}
+
 // With fixed atoms, frames after the first hold the free ones alone.
 TEST(Dcd, FixedAtomsStayWhereTheFirstFramePutThem) {
   for (bool big_endian : {false, true}) {
@@ -307,6 +326,46 @@ TEST(Gro, ElementsAsTypesNmAsAngstromAndTheTriclinicBox) {
   EXPECT_FALSE(frames[1].box.triclinic());
 }
 
+// Ions by the names force fields give them, where the residue is the ion's (or holds ions or
+// the metal): CHARMM's SOD, POT, CLA, CAL were read as S, P, C, C, and heme's FE as F in a .gro
+// and in a PDB's ATOM records. The same letters in a protein are its atoms: CA is carbon alpha,
+// SER's HG a hydrogen, ARG's NE a nitrogen, heme's NA a nitrogen.
+TEST(Gro, IonsAndMetalsByTheirForceFieldNamesNotProteinAtoms) {
+  using osao::element_of_atom;
+  const std::pair<const char*, const char*> ions[] = {
+      {"SOD", "SOD"}, {"POT", "POT"}, {"CLA", "CLA"}, {"CAL", "CAL"}, {"MG", "MG"}, {"ZN", "ZN2"},
+      {"FE", "HEM"},  {"FE", "HEME"}, {"NA", "NA"},   {"CL", "CL"},   {"K", "K"},   {"Na+", "Na+"},
+      {"Cl-", "Cl-"}, {"CA", "ION"},  {"CA", "CAL"},  {"MG", "CLA"}};
+  const char* elements[] = {"Na", "K",  "Cl", "Ca", "Mg", "Zn", "Fe", "Fe",
+                            "Na", "Cl", "K",  "Na", "Cl", "Ca", "Ca", "Mg"};
+  for (size_t k = 0; k < std::size(ions); ++k)
+    EXPECT_EQ(element_of_atom(ions[k].first, ions[k].second), elements[k])
+        << ions[k].first << " in " << ions[k].second;
+  const std::pair<const char*, const char*> atoms[] = {
+      {"CA", "ALA"}, {"HG", "SER"}, {"HG", "CYS"},  {"NE", "ARG"}, {"ND1", "HIS"},
+      {"CD", "GLU"}, {"NA", "HEM"}, {"CL1", "LIG"}, {"C1'", "DA"}, {"OP1", "DA"}};
+  const char* protein[] = {"C", "H", "H", "N", "N", "C", "N", "C", "C", "O"};
+  for (size_t k = 0; k < std::size(atoms); ++k)
+    EXPECT_EQ(element_of_atom(atoms[k].first, atoms[k].second), protein[k])
+        << atoms[k].first << " in " << atoms[k].second;
+
+  const auto gro =
+      read_all(write_file("ions.gro",
+                          "ions\n    5\n    1SOD    SOD    1   0.100   0.100   0.100\n"
+                          "    2CLA    CLA    2   0.500   0.100   0.100\n"
+                          "    3HEM     FE    3   0.100   0.900   0.100\n"
+                          "    4CAL    CAL    4   0.900   0.900   0.100\n"
+                          "    5ALA     CA    5   0.100   0.100   0.500\n   1.0   1.0   1.0\n"));
+  ASSERT_EQ(gro.size(), 1u);
+  EXPECT_EQ(gro[0].type_names, (std::vector<std::string>{"Na", "Cl", "Fe", "Ca", "C"}));
+  const std::string tail = "       1.000   1.000   1.000  1.00  0.00\n";
+  const auto pdb = read_all(write_file("ions.pdb", "ATOM      1 POT  POT I   1" + tail +
+                                                       "ATOM      2 FE   HEMEA   2" + tail +
+                                                       "ATOM      3  CA  ALA A   3" + tail));
+  ASSERT_EQ(pdb.size(), 1u);
+  EXPECT_EQ(pdb[0].type_names, (std::vector<std::string>{"K", "Fe", "C"}));
+}
+
 // GROMACS's titles give each frame's time (ps) and step ("t= 10.00000 step= 5000"); a step
 // that does not rise (a converter's step= 0 on every frame) takes the one after the last, so
 // that no frame replaces an earlier one's picture. Both were ignored: steps 0, 1, 2, no time.
@@ -369,6 +428,50 @@ TEST(Pdb, AHeteroAtomsNameFromColumn13IsATwoLetterElement) {
   ASSERT_EQ(frames.size(), 1u);
   EXPECT_EQ(frames[0].type_names, (std::vector<std::string>{"Fe", "C", "H", "Cl"}));
   EXPECT_EQ(frames[0].type, (std::vector<int32_t>{1, 2, 3, 4, 2}));
+}
+
+// CONECT records are the bonds (they were ignored: "has no bonds"), each once however often it
+// is written, by the serials as written (hexadecimal past 99999 too); of an atom's alternate
+// locations the first is drawn (both were, one inside the other), said once, as are CONECT
+// serials that name no atom or more than one. Records after a model's ENDMDL are its.
+TEST(Pdb, ConectRecordsAreBondsAndTheFirstAlternateLocationIsKept) {
+  const std::string tail = "       1.000   2.000   3.000  1.00  0.00           C\n";
+  const std::string atoms = "HETATM    1  C1  LIG A   1" + tail + "HETATM    2  C2  LIG A   1" +
+                            tail + "HETATM    3  O1  LIG A   1" + tail +
+                            "ATOM      4  CA AALA B   3" + tail + "ATOM      5  CA BALA B   3" +
+                            tail + "ATOM  A0000  CB  ALA B   3" + tail;
+  const std::string conect =
+      "CONECT    1    2\nCONECT    2    1    3    3\nCONECT    3    2\n"
+      "CONECT    4A0000\nCONECT    5A0000\nCONECT    1   99\n";
+  const auto frames = read_all(write_file("conect.pdb", atoms + conect + "END\n"));
+  ASSERT_EQ(frames.size(), 1u);
+  const ParticleFrame& f = frames[0];
+  ASSERT_EQ(f.count(), 5u);  // CA B left out
+  EXPECT_EQ(f.position[9], 1);
+  EXPECT_EQ(f.bonds, (std::vector<int32_t>{0, 1, 1, 2, 3, 4}));
+  EXPECT_EQ(f.bond_type, (std::vector<int32_t>{1, 1, 1}));
+  ASSERT_EQ(f.notes.size(), 2u);
+  EXPECT_NE(f.notes[0].find("1 atom record is an alternate location"), std::string::npos)
+      << f.notes[0];
+  EXPECT_NE(f.notes[1].find("1 CONECT bond names an atom serial that no ATOM or HETATM"),
+            std::string::npos)
+      << f.notes[1];
+
+  // Two models, CONECT after the first's ENDMDL: both have the bonds; serials written twice
+  // (*****) name no atom.
+  const std::string model = "MODEL        1\n" + atoms + "ENDMDL\n";
+  const auto two = read_all(write_file("conect2.pdb", model + conect + model + "END\n"));
+  ASSERT_EQ(two.size(), 2u);
+  EXPECT_EQ(two[0].bonds, f.bonds);
+  EXPECT_EQ(two[1].bonds, f.bonds);
+  EXPECT_EQ(two[1].notes.size(), 0u);  // said once
+  const auto stars = read_all(write_file("stars.pdb", "ATOM  *****  C1  LIG A   1" + tail +
+                                                          "ATOM  *****  C2  LIG A   1" + tail +
+                                                          "CONECT*****    1\nEND\n"));
+  ASSERT_EQ(stars.size(), 1u);
+  EXPECT_TRUE(stars[0].bonds.empty());
+  ASSERT_EQ(stars[0].notes.size(), 1u);
+  EXPECT_NE(stars[0].notes[0].find("more than one atom record"), std::string::npos);
 }
 
 TEST(Pdb, ModelsAreFramesWithTheCrystalCell) {

@@ -771,6 +771,15 @@ TEST(ParticleFile, TheTimeAndStepTheFileGivesAreTheFrames) {
   EXPECT_TRUE(std::isnan(f.time));
   ASSERT_TRUE(xyz.next(f));
   EXPECT_EQ(f.step, 2);  // no step given: the frame's index
+  // Extended XYZ's Time= key (ASE writes it so; only "Time: T" was read, the label said '?').
+  ParticleFileReader ext(
+      temp().write("t.extxyz",
+                   "1\nLattice=\"5 0 0 0 5 0 0 0 5\" Properties=species:S:1:pos:R:3 Time=0.5\n"
+                   "C 0 0 0\n1\nframe time = 1.5e3\nC 0 0 0\n"));
+  ASSERT_TRUE(ext.next(f));
+  EXPECT_EQ(f.time, 0.5);
+  ASSERT_TRUE(ext.next(f));
+  EXPECT_EQ(f.time, 1500);
 }
 
 // A tilted cell's data file gives LAMMPS's boxlo, boxhi and tilt: it is framed as the dump of the

@@ -350,6 +350,15 @@ TEST(Settings, DumpImageKeywordsReadAsOsaos) {
   EXPECT_EQ(e.highest_type_at, "keyword 'element'");
   EXPECT_EQ(error_of({"element", "Cx"}),
             "keyword 'element': unknown element 'Cx' (symbols like C, Fe, Cu); did you mean 'C'?");
+  // Symbols in any case, as the one element they name ("element c o h" was refused with "did
+  // you mean 'H'?", CL with 'C'); a two-letter one read so is said.
+  Settings lower = parse({"element", "c", "CL", "h", "size", "64", "64"});
+  Settings table = parse({"element", "C", "Cl", "H", "size", "64", "64"});
+  EXPECT_EQ(lower.appearance.type_color, table.appearance.type_color);
+  EXPECT_EQ(lower.appearance.type_radius, table.appearance.type_radius);
+  ASSERT_FALSE(lower.notes.empty());
+  EXPECT_NE(lower.notes.back().find("element: read CL as Cl"), std::string::npos)
+      << lower.notes.back();
   // The lanthanides and actinides too (gadolinium oxides, thorium, plutonium fuels).
   Settings f = parse({"element", "Gd", "Pu", "O"});
   EXPECT_NEAR(f.appearance.type_color[1][0], 0x45 / 255.0, 1e-6);

@@ -943,5 +943,46 @@ TEST(Tool, ADumpTakesTheBondsOfADataFileByItsAtomsIds) {
   EXPECT_NE(bare, data);  // without ids, no bonds
 }
 
+// A PDB file's CONECT records are drawn as bonds, its first alternate locations alone (each
+// said once); a file without them says it has no bonds, and a label's {time} with no time in
+// the file says so once. osao-render said "has no bonds" of a file with CONECT records, drew
+// both conformers and drew {time} as '?' without a word.
+TEST(Tool, APdbFilesConectRecordsAreItsBonds) {
+  fs::path d = test::fresh_dir("tool_conect");
+  const std::string tail = "       1.000   2.000   3.000  1.00  0.00           C\n";
+  const auto at = [&](int serial, const char* name, double x) {
+    char line[96];
+    std::snprintf(line, sizeof line,
+                  "HETATM%5d %-4s LIG A   1    %8.3f%8.3f%8.3f  1.00  0.00           C\n", serial,
+                  name, x, 0.0, 0.0);
+    return std::string(line);
+  };
+  {
+    std::ofstream f(d / "lig.pdb");
+    f << "MODEL        1\n"
+      << at(1, " C1 ", 0) << at(2, " C2 ", 1.5) << at(3, " C3 ", 3)
+      << "ATOM      4  CA AALA B   3       6.000   0.000   0.000  0.50  0.00           C\n"
+      << "ATOM      5  CA BALA B   3       6.200   0.300   0.000  0.50  0.00           C\n"
+      << "ENDMDL\nCONECT    1    2\nCONECT    2    1    3\nCONECT    3    2\nEND\n";
+    std::ofstream g(d / "plain.pdb");
+    g << at(1, " C1 ", 0) << at(2, " C2 ", 1.5) << "END\n";
+  }
+  const std::string look = " size 120 60 ao off bond atom 0.3 label 't={time}'";
+  ToolRun r = run_tool(
+      "", (d / "lig.pdb").string() + look + " output '" + (d / "lig.*.png").string() + "'");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("4 particles, 2 bonds"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("1 atom record is an alternate location"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("has no bonds"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("the label's {time} is drawn '?': the frame has no time"),
+            std::string::npos)
+      << r.output;
+  ToolRun none = run_tool(
+      "", (d / "plain.pdb").string() + look + " output '" + (d / "plain.*.png").string() + "'");
+  ASSERT_EQ(none.status, 0) << none.output;
+  EXPECT_NE(none.output.find("plain.pdb has no bonds (no CONECT records)"), std::string::npos)
+      << none.output;
+}
+
 }  // namespace
 }  // namespace osao

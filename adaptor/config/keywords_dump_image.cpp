@@ -3,6 +3,8 @@
 // with what to write instead.
 #include "keywords.h"
 
+#include <algorithm>
+#include <cctype>
 #include <map>
 #include <string>
 
@@ -51,9 +53,25 @@ void read_ssao(Cursor& c, Settings& s) {
 void read_element(Cursor& c, Settings& s) {
   // dump_modify element E1 E2 ...: type N is drawn in the colour and size of element EN.
   int type = 0;
+  std::string recased;  // the symbols read in another case than the table's, for a note
   while (c.has_value() && !is_setting_keyword(c.peek())) {
     std::string name = c.word("an element symbol");
     auto e = element_style(name);
+    if (!e) {
+      // In any case (c, CL, cl as C, Cl): the symbols differ in more than case, so the one that
+      // matches is the only one. A two-letter one is said (CA, a carbon alpha's name, is Ca).
+      for (const std::string& symbol : element_symbols())
+        if (symbol.size() == name.size() &&
+            std::equal(symbol.begin(), symbol.end(), name.begin(), [](char a, char b) {
+              return std::tolower(static_cast<unsigned char>(a)) ==
+                     std::tolower(static_cast<unsigned char>(b));
+            })) {
+          if (name.size() > 1) recased += (recased.empty() ? "" : ", ") + name + " as " + symbol;
+          name = symbol;
+          e = element_style(name);
+          break;
+        }
+    }
     if (!e)
       c.fail("keyword 'element': unknown element '" + name + "' (symbols like C, Fe, Cu)",
              nearest_word(name, element_symbols()));
@@ -62,6 +80,10 @@ void read_element(Cursor& c, Settings& s) {
     set_types(s.appearance.type_radius, {type, type}, float(0.5 * e->diameter), 0.f);
   }
   if (type == 0) c.fail("keyword 'element' needs an element symbol per atom type: element C H O");
+  if (!recased.empty())
+    s.notes.push_back("element: read " + recased +
+                      " (element symbols are read in any case: a carbon alpha's CA is calcium, a "
+                      "carbon is C)");
   if (type > s.highest_type)
     s.highest_type = type,
     s.highest_type_at = "keyword 'element'" + (c.where().empty() ? "" : " at " + c.where());

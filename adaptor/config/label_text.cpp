@@ -133,6 +133,20 @@ std::set<std::string> label_values(const std::string& text) {
   return names;
 }
 
+bool label_has_time(const std::string& text) {
+  for (size_t i = 0; i < text.size(); ++i) {
+    if (escaped_brace(text, i)) {
+      ++i;
+      continue;
+    }
+    if (text[i] != '{') continue;
+    const Field f = field_at(text, i);
+    if (f.error.empty() && f.name == "time") return true;
+    if (f.error.empty()) i = f.end - 1;
+  }
+  return false;
+}
+
 std::string format_label(const std::string& text, long long step, double time,
                          const std::map<std::string, double>& values) {
   std::string out;

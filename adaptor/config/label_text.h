@@ -20,6 +20,9 @@ std::string label_problem(const std::string& text);
 // The names of the values {v_NAME} in a label's text (without v_), for the host to set.
 std::set<std::string> label_values(const std::string& text);
 
+// Whether a label's text has a {time} field.
+bool label_has_time(const std::string& text);
+
 // The label's text with its fields replaced: the step and time of the frame, and the values a
 // host set (a name without one: "?").
 std::string format_label(const std::string& text, long long step, double time,

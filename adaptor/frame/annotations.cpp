@@ -144,6 +144,11 @@ void Annotations::draw(FrameImage& image, long long step, double time, const App
   for (size_t k = 0; k < settings_.labels.size(); ++k) {
     const LabelSpec& label = settings_.labels[k];
     const std::string text = format_label(label.text, step, time, values);
+    if (!std::isfinite(time) && label_has_time(label.text))
+      note("time",
+           "the label's {time} is drawn '?': the frame has no time (osao-render takes it from a "
+           "dump written with dump_modify time yes, .xtc, .trr and DCD frames, a .gro title's t=, "
+           "XYZ's Time: or Time=; this file gives none)");
     for (const std::string& name : label_names_[k])
       if (!values.count(name))
         note("value " + name,
@@ -369,6 +374,13 @@ Rect Annotations::draw_scalebar(FrameImage& image, double pixel_size, int pixels
   const Color ink = contrast(settings_.style);
   const int margin = margin_of(image.width, image.height);
   const double wanted = settings_.scalebar / pixel_size;  // pixels (a double: it may be huge)
+  if (image.width - 2 * margin < 1) {                     // no length fits
+    note("scalebar", "the scale bar (" + text + ") is left out: this " +
+                         std::to_string(image.width) + " x " + std::to_string(image.height) +
+                         " picture is too small for a scale bar (it needs " +
+                         std::to_string(2 * margin + 1) + " pixels of width or more)");
+    return {};
+  }
   if (!(wanted >= 0.5 && wanted <= image.width - 2 * margin)) {
     note("scalebar", "the scale bar (" + text + ") would be " + short_number(wanted) +
                          " pixels long in this " + std::to_string(image.width) +

@@ -26,6 +26,7 @@ class DcdSource : public FrameSource {
     clear_frame(frame);
     ++frame_index_;
     frame.step = first_step_ + (frame_index_ - 1) * interval_;
+    if (time_per_step_ > 0) frame.time = double(frame.step) * time_per_step_;
     if (has_cell_) cell(frame, record(48, "the unit cell"));
     // With fixed atoms, frames after the first hold the free atoms alone; the fixed stay where
     // the first frame put them.
@@ -86,7 +87,16 @@ class DcdSource : public FrameSource {
     interval_ = control[2] > 0 ? control[2] : 1;
     has_cell_ = charmm && control[10] != 0;
     has_4d_ = charmm && control[11] != 0;
-    record(-1, "the title");
+    // The time step: a float (CHARMM's flavour) or a double (X-PLOR's) in AKMA units, as CHARMM,
+    // NAMD and OpenMM write it (the frame's time is its step times it, in ps, as MDAnalysis
+    // reads it); LAMMPS's `dump dcd` writes its own time step, in the run's units.
+    const double delta = charmm ? double(load_f32(bytes_.data() + 40, big_endian_))
+                                : load_f64(bytes_.data() + 40, big_endian_);
+    const unsigned char* title = record(-1, "the title");
+    const std::string_view words(reinterpret_cast<const char*>(title), bytes_.size() - 4);
+    const bool lammps = words.find("LAMMPS") != std::string_view::npos;
+    constexpr double kPsPerAkma = 0.0488882129;
+    if (std::isfinite(delta) && delta > 0) time_per_step_ = lammps ? delta : delta * kPsPerAkma;
     const int32_t n = int32_t(load_u32(record(4, "the atom count"), big_endian_));
     if (n < 0) fail("a negative atom count: " + std::to_string(n));
     atoms_ = size_t(n);
@@ -127,6 +137,7 @@ class DcdSource : public FrameSource {
   BinaryInput in_;
   bool big_endian_ = false, has_cell_ = false, has_4d_ = false;
   int64_t first_step_ = 0, interval_ = 1, frame_index_ = 0;
+  double time_per_step_ = 0;  // ps (a LAMMPS run's unit); 0 where the header gives none
   size_t atoms_ = 0;
   std::vector<size_t> free_;   // with fixed atoms: the others' indices
   std::vector<double> first_;  // with fixed atoms: the first frame's positions

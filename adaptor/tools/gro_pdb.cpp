@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <unordered_set>
 
 #include "text_scan.h"
 
@@ -40,6 +41,12 @@ class TextLines {
  public:
   TextLines(std::istream& in, const std::string& path) : in_(in), path_(path) {}
   bool next(std::string& line) {
+    if (unread_) {
+      unread_ = false;
+      line.swap(held_);
+      ++number_;
+      return true;
+    }
     line.clear();
     std::streambuf* buf = in_.rdbuf();
     int c = buf->sbumpc();
@@ -56,11 +63,19 @@ class TextLines {
     throw ConfFileError(path_ + ":" + std::to_string(line) + ": " + what);
   }
   [[noreturn]] void fail(const std::string& what) const { fail(number_, what); }
+  // `line`, the last one read, is read again by the next call of next().
+  void unread(std::string& line) {
+    held_.swap(line);
+    unread_ = true;
+    --number_;
+  }
 
  private:
   std::istream& in_;
   std::string path_;
   int64_t number_ = 0;
+  std::string held_;
+  bool unread_ = false;
 };
 
 // Columns [begin, begin + width) of a line, trimmed ("" past its end).
@@ -180,18 +195,36 @@ class PdbReader : public ConfReader {
   bool next(ConfFrame& frame) override {
     frame = ConfFrame();
     frame.step = frame_index_;
-    bool any = false;
+    serial_.clear();
+    conformers_.clear();
+    bonded_.clear();
+    left_out_ = 0;
+    bool any = false, conect = false;
     while (lines_.next(line_)) {
       const std::string_view s = line_, record = columns(s, 0, 6);
       if (record == "ATOM" || record == "HETATM") {
         atom(frame, s);
         any = true;
+      } else if (record == "CONECT" && any) {
+        bonds(frame, s);
+        conect = true;
       } else if (record == "CRYST1") {
         cryst1(s);
       } else if (record == "MODEL") {
         int64_t model;
         if (parse_int(columns(s, 6, 20), model)) frame.step = model;
-      } else if ((record == "ENDMDL" || record == "END") && any) {
+      } else if (record == "ENDMDL" && any) {
+        // CONECT records after the model's end (as MDAnalysis writes them) are its.
+        while (lines_.next(line_)) {
+          if (columns(line_, 0, 6) != "CONECT") {
+            lines_.unread(line_);
+            break;
+          }
+          bonds(frame, line_);
+          conect = true;
+        }
+        break;
+      } else if (record == "END" && any) {
         break;
       }
     }
@@ -200,12 +233,40 @@ class PdbReader : public ConfReader {
     frame.has_box = has_cell_;
     frame.cell = cell_;
     frame.type_names = types_.names();
+    // A model without CONECT records of its own has the bonds of the last one that had them,
+    // where its atoms are as many (programs that write models write the records once).
+    if (conect && bonds_.empty() && frame_index_ > 1 && !late_said_)
+      frame.notes.push_back("the CONECT records come after model " + std::to_string(frame.step) +
+                            ": the models before it are drawn without bonds (the file is read "
+                            "once, front to back) (said once)");
+    if (conect) {
+      late_said_ = true;
+      bonds_ = frame.bonds;
+      atoms_with_bonds_ = frame.count();
+    } else if (!bonds_.empty() && frame.count() == atoms_with_bonds_) {
+      frame.bonds = bonds_;
+    }
+    notes(frame);
     return true;
   }
 
  private:
   // x y z in columns 31-54 (Angstrom), the element in 77-78 (else from the atom name, 13-16).
+  // Of an atom's alternate locations (column 17: A, B, ...) the first is kept, as viewers draw
+  // them; both were drawn, one inside the other.
   void atom(ConfFrame& frame, std::string_view s) {
+    const std::string serial(columns(s, 6, 5));
+    if (s.size() > 16 && s[16] != ' ') {
+      // The atom: its name (13-16), residue, chain, number and insertion code (18-27).
+      std::string key(columns(s, 12, 4));
+      key += '|';
+      key += columns(s, 17, 10);
+      if (!conformers_.insert(std::move(key)).second) {
+        ++left_out_;
+        serial_[serial] = kLeftOut;
+        return;
+      }
+    }
     if (frame.count() >= size_t(kMaxCount))
       lines_.fail("more than " + std::to_string(kMaxCount) + " atoms in a model");
     for (int a = 0; a < 3; ++a) {
@@ -217,6 +278,11 @@ class PdbReader : public ConfReader {
                     quoted(field));
       frame.x.push_back(x);
     }
+    // The serial as written (decimal; hexadecimal or hybrid-36 past 99999, as VMD, OpenMM and
+    // others write them): CONECT records name atoms the same way. One that comes twice (`*****`,
+    // numbers that wrap round at 100000) names no atom.
+    const auto [at, added] = serial_.emplace(serial, int32_t(frame.count()));
+    if (!added) at->second = kTwice;
     std::string element(columns(s, 76, 2));  // "C", "CL"; some programs write "Cl" or "cl"
     if (!element.empty()) element[0] = char(std::toupper(static_cast<unsigned char>(element[0])));
     if (element.size() == 2)
@@ -225,6 +291,55 @@ class PdbReader : public ConfReader {
       element = hetero_element(s);
     if (element.empty()) element = element_of_atom(columns(s, 12, 4), columns(s, 17, 3));
     frame.type.push_back(types_.type(element));
+  }
+
+  // CONECT: an atom's serial (columns 7-11), then up to four atoms bonded to it (12-16, 17-21,
+  // 22-26, 27-31; the hydrogen-bond and salt-bridge columns after them are no bonds). Each bond
+  // once, however often it is written (from both ends, a double bond twice).
+  void bonds(ConfFrame& frame, std::string_view s) {
+    const int32_t a = atom_of(columns(s, 6, 5));
+    for (size_t k = 0; k < 4; ++k) {
+      const std::string_view field = columns(s, 11 + 5 * k, 5);
+      if (field.empty()) continue;
+      const int32_t b = atom_of(field);
+      if (a == kLeftOut || b == kLeftOut) continue;  // a bond of a conformer left out
+      if (a < 0 || b < 0) {
+        ++(a == kTwice || b == kTwice ? ambiguous_ : no_atom_);
+        continue;
+      }
+      if (a == b) continue;
+      const uint64_t key = uint64_t(std::min(a, b)) << 32 | uint32_t(std::max(a, b));
+      if (!bonded_.insert(key).second) continue;
+      frame.bonds.push_back(std::min(a, b));
+      frame.bonds.push_back(std::max(a, b));
+    }
+  }
+
+  int32_t atom_of(std::string_view serial) const {
+    const auto at = serial_.find(std::string(serial));
+    return at == serial_.end() ? kNone : at->second;
+  }
+
+  // What was left out, each said once.
+  void notes(ConfFrame& frame) {
+    const auto say = [&](int64_t n, bool& said, const std::string& what) {
+      if (n == 0 || said) return;
+      frame.notes.push_back(std::to_string(n) + " " + what + " (said once)");
+      said = true;
+    };
+    say(left_out_, left_out_said_,
+        std::string(left_out_ == 1 ? "atom record is an alternate location"
+                                   : "atom records are alternate locations") +
+            " (column 17) of an atom given before: each atom is drawn at its first location, "
+            "the others are left out");
+    say(no_atom_, no_atom_said_,
+        std::string(no_atom_ == 1 ? "CONECT bond names" : "CONECT bonds name") +
+            " an atom serial that no ATOM or HETATM record of the model has: left out");
+    say(ambiguous_, ambiguous_said_,
+        std::string(ambiguous_ == 1 ? "CONECT bond names" : "CONECT bonds name") +
+            " an atom serial that more than one atom record of the model has (serials past "
+            "99999 written as ***** or wrapped round): left out");
+    no_atom_ = ambiguous_ = 0;
   }
 
   // A hetero atom's two-letter element by the PDB's rule, or "": the atom name (columns 13-16)
@@ -257,12 +372,21 @@ class PdbReader : public ConfReader {
       lines_.fail("CRYST1 makes no cell: " + quoted(s));
   }
 
+  static constexpr int32_t kNone = -1, kTwice = -2, kLeftOut = -3;  // atom_of's no atom
+
   TextLines lines_;
   std::string line_;
   ElementTypes types_;
   std::array<double, 9> cell_{};
   bool has_cell_ = false;
   int64_t frame_index_ = 0;
+  std::unordered_map<std::string, int32_t> serial_;  // the model's serials: the atom, or kTwice
+  std::unordered_set<std::string> conformers_;       // the model's atoms with an alternate location
+  std::unordered_set<uint64_t> bonded_;              // the model's CONECT bonds so far
+  std::vector<int32_t> bonds_;                       // the last CONECT bonds, for later models
+  size_t atoms_with_bonds_ = 0;                      // the atoms of the model they are of
+  int64_t left_out_ = 0, no_atom_ = 0, ambiguous_ = 0;
+  bool left_out_said_ = false, no_atom_said_ = false, ambiguous_said_ = false, late_said_ = false;
 };
 
 }  // namespace
@@ -275,11 +399,62 @@ std::unique_ptr<ConfReader> pdb_reader(std::istream& in, const std::string& path
   return std::make_unique<PdbReader>(in, path);
 }
 
-std::string element_of_atom(std::string_view atom_name, std::string_view residue_name) {
+namespace {
+
+// Names force fields give ions (CHARMM's SOD, POT, CLA, CAL; AMBER's and GROMACS's NA, K, CL, CA,
+// MG, ZN, ...), by their letters in capitals (AMBER's "Na+", "Cl-", CHARMM's residue ZN2 read
+// as NA, CL, ZN), and the ion's element.
+struct IonName {
+  const char* name;
+  const char* element;
+};
+constexpr IonName kIonNames[] = {
+    {"SOD", "Na"}, {"NA", "Na"},  {"POT", "K"}, {"K", "K"},    {"CLA", "Cl"}, {"CL", "Cl"},
+    {"CAL", "Ca"}, {"CA", "Ca"},  {"MG", "Mg"}, {"ZN", "Zn"},  {"FE", "Fe"},  {"LIT", "Li"},
+    {"LI", "Li"},  {"CES", "Cs"}, {"CS", "Cs"}, {"RUB", "Rb"}, {"RB", "Rb"},  {"BAR", "Ba"},
+    {"BA", "Ba"},  {"CD", "Cd"},  {"MN", "Mn"}, {"CU", "Cu"},  {"NI", "Ni"},  {"CO", "Co"},
+    {"SR", "Sr"},  {"BR", "Br"},  {"IOD", "I"}, {"I", "I"},    {"F", "F"},    {"HG", "Hg"},
+    {"AG", "Ag"},  {"AL", "Al"}};
+
+// Residues that hold an ion under another name than the ion's own ("ION", as some builders name
+// every ion's residue), and cofactors whose metal atom is named by its element: heme's FE,
+// chlorophyll's MG (their other atoms, heme's NA, NB, ... nitrogens, are not ions).
+struct MetalResidue {
+  const char* residue;
+  const char* atom;  // the one atom name that is the metal; "" for any ion name
+};
+constexpr MetalResidue kMetalResidues[] = {
+    {"ION", ""},   {"IONS", ""},  {"HEM", "FE"}, {"HEME", "FE"}, {"HEC", "FE"}, {"HEA", "FE"},
+    {"HEB", "FE"}, {"HEO", "FE"}, {"CLA", "MG"}, {"CHL", "MG"},  {"BCL", "MG"}};
+
+std::string capital_letters(std::string_view s) {
   std::string letters;
-  for (char c : atom_name)
-    if (std::isalpha(static_cast<unsigned char>(c))) letters += c;
+  for (char c : s)
+    if (std::isalpha(static_cast<unsigned char>(c)))
+      letters += char(std::toupper(static_cast<unsigned char>(c)));
+  return letters;
+}
+
+const char* ion_element(std::string_view letters) {
+  for (const IonName& ion : kIonNames)
+    if (letters == ion.name) return ion.element;
+  return nullptr;
+}
+
+}  // namespace
+
+std::string element_of_atom(std::string_view atom_name, std::string_view residue_name) {
+  const std::string letters = capital_letters(atom_name), residue = capital_letters(residue_name);
   if (letters.empty()) return std::string(trim(atom_name));
+  // An ion: its name is its residue's (SOD in SOD, Na+ in Na+), or both are names of one ion
+  // (CA in CAL), or its residue holds ions or the metal (FE in HEM). A protein's CA (carbon
+  // alpha), SER's HG (a hydrogen), heme's NA (a nitrogen) are none of these.
+  if (const char* ion = ion_element(letters)) {
+    const char* of_residue = ion_element(residue);
+    if (residue == letters || (of_residue && std::strcmp(of_residue, ion) == 0)) return ion;
+    for (const MetalResidue& r : kMetalResidues)
+      if (residue == r.residue && (!*r.atom || letters == r.atom)) return ion;
+  }
   const auto upper = [](char c) { return char(std::toupper(static_cast<unsigned char>(c))); };
   if (letters.size() == 2 && iequals(trim(atom_name), trim(residue_name)))
     return {upper(letters[0]), char(std::tolower(static_cast<unsigned char>(letters[1])))};

@@ -33,6 +33,10 @@ struct ConfFrame {
   std::vector<std::string> type_names;
   bool has_box = false;
   std::array<double, 9> cell{};  // vectors a, b, c (a along x, b in the xy plane), Angstrom
+  std::vector<int32_t> bonds;    // index pairs (PDB's CONECT records), else empty
+  // What the reader left out, each said once, with the frame where it first happened
+  // (a PDB's alternate locations, CONECT records naming no atom).
+  std::vector<std::string> notes;
 
   size_t count() const { return type.size(); }
 };

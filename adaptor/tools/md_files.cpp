@@ -79,6 +79,9 @@ class ConfSource : public FrameSource {
     frame.position = std::move(conf_.x);
     frame.type = std::move(conf_.type);
     frame.type_names = std::move(conf_.type_names);
+    frame.bonds = std::move(conf_.bonds);
+    frame.bond_type.assign(frame.bonds.size() / 2, 1);
+    frame.notes = std::move(conf_.notes);
     frame.has_box = conf_.has_box && box_from_vectors(conf_.cell.data(), frame.box);
     if (!frame.has_box) bounds_of_positions(frame);
     return true;

@@ -258,6 +258,9 @@ osao::ParticleFrame read_topology(const std::string& path) {
     throw osao::ParseError(path +
                            ": a trajectory, not a topology (use a .gro, .pdb or LAMMPS "
                            "data file of the same atoms)");
+  for (const std::string& note : frame.notes)
+    std::fprintf(stderr, "osao-render: %s: %s\n", path.c_str(), note.c_str());
+  frame.notes.clear();
   return frame;
 }
 
@@ -363,7 +366,7 @@ class Replay {
                    "them from a .gro, .pdb or LAMMPS data file)\n",
                    file.c_str());
     if (!typed) type_by_topology(file, frame);
-    bonds_by_topology(file, frame, typed);
+    bonds_by_topology(file, frame, typed, reader.format());
     std::string pattern = osao::output_pattern(settings_);
     if (pattern.empty()) pattern = stream_stem(file) + ".*.png";
     const bool opens = !stream_ || (settings_.write_images && pattern != pattern_);
@@ -383,7 +386,8 @@ class Replay {
       name_types(reader.format(), frame);
       step(file, frame);
     } while (!interrupted.load() && reader.next(frame) &&
-             (typed || type_by_topology(file, frame)) && bonds_by_topology(file, frame, typed));
+             (typed || type_by_topology(file, frame)) &&
+             bonds_by_topology(file, frame, typed, reader.format()));
   }
 
   // After an error that stops the replay (most often a dump whose last frame is cut short, as
@@ -451,15 +455,17 @@ class Replay {
   // The topology's bonds (a LAMMPS data file's) on a frame that has none of its own: a
   // trajectory holds the topology's atoms in its order (.xtc, .trr, .dcd); a dump is matched by
   // its atoms' IDs (its id column), so it may hold them in any order, or a group of them.
-  bool bonds_by_topology(const std::string& file, osao::ParticleFrame& frame, bool typed) {
+  bool bonds_by_topology(const std::string& file, osao::ParticleFrame& frame, bool typed,
+                         osao::ParticleFormat format) {
     if (!frame.bonds.empty()) return true;
     if (!topology_ || topology_->bonds.empty()) {
       if (settings_.appearance.bonds.draw && !no_bonds_said_)
         std::fprintf(stderr,
-                     "osao-render: %s has no bonds and no --topology gives them: `bond` draws "
-                     "none (a LAMMPS data file holds them: render it, or give it as --topology "
-                     "for a dump of the same atoms)\n",
-                     file == "-" ? "standard input" : file.c_str());
+                     "osao-render: %s has no bonds%s and no --topology gives them: `bond` draws "
+                     "none (a LAMMPS data file and a PDB file's CONECT records hold them: render "
+                     "it, or give it as --topology for a trajectory or dump of the same atoms)\n",
+                     file == "-" ? "standard input" : file.c_str(),
+                     format == osao::ParticleFormat::pdb ? " (no CONECT records)" : "");
       no_bonds_said_ = true;
       return true;
     }
@@ -480,9 +486,14 @@ class Replay {
     index_of_id_.reserve(frame.count());
     for (size_t i = 0; i < frame.count(); ++i) index_of_id_[frame.id[i]] = int32_t(i);
     const std::vector<int32_t>& pairs = topology_->bonds;
+    // A .gro's or PDB's atoms have no IDs: theirs are 1, 2, ... in the file's order (as LAMMPS
+    // numbers atoms read from one).
+    const auto id_of = [&](int32_t i) {
+      return topology_->id.size() == topology_->count() ? topology_->id[size_t(i)] : int64_t(i) + 1;
+    };
     for (size_t k = 0; k + 1 < pairs.size(); k += 2) {
-      auto a = index_of_id_.find(topology_->id[size_t(pairs[k])]);
-      auto b = index_of_id_.find(topology_->id[size_t(pairs[k + 1])]);
+      auto a = index_of_id_.find(id_of(pairs[k]));
+      auto b = index_of_id_.find(id_of(pairs[k + 1]));
       if (a == index_of_id_.end() || b == index_of_id_.end()) continue;  // not in this dump
       frame.bonds.push_back(a->second), frame.bonds.push_back(b->second);
       frame.bond_type.push_back(topology_->bond_type[k / 2]);
@@ -491,6 +502,10 @@ class Replay {
   }
 
   void step(const std::string& file, const osao::ParticleFrame& frame) {
+    for (const std::string& note : frame.notes)  // the reader's, each once
+      std::fprintf(stderr, "osao-render: %s step %lld: %s\n",
+                   file == "-" ? "standard input" : file.c_str(), (long long)frame.step,
+                   note.c_str());
     ++frames_;
     if (frame.step % settings_.every != 0) return;  // `every N`: the steps that are multiples
     ++drawn_;

@@ -38,7 +38,8 @@ struct ParseError : std::runtime_error {
 struct ParticleFrame {
   int64_t step = 0;  // TIMESTEP of a dump; LAMMPS XYZ's "Timestep: N", else the frame index
   // The simulation time where the file gives it (a dump's ITEM: TIME, a binary dump's, an .xtc
-  // or .trr frame's in ps, LAMMPS XYZ's "Time: T"), else NaN.
+  // or .trr frame's in ps, a DCD frame's (its step times the header's time step: ps, or a LAMMPS
+  // run's unit), LAMMPS XYZ's "Time: T", extended XYZ's Time=T), else NaN.
   double time = std::numeric_limits<double>::quiet_NaN();
   std::vector<double> position;    // 3 per particle, x y z
   std::vector<int32_t> type;       // 1 per particle, LAMMPS atom type (>= 1)
@@ -53,6 +54,9 @@ struct ParticleFrame {
   // Where the file names its types (.gro, .pdb elements; XYZ's names so far, elements or
   // labels): type k is type_names[k - 1].
   std::vector<std::string> type_names;
+  // What the reader left out of this frame or the file, each said once (with the first frame it
+  // concerns): a PDB's alternate locations, CONECT records that name no atom.
+  std::vector<std::string> notes;
 
   size_t count() const { return type.size(); }
 };
@@ -126,6 +130,7 @@ class ParticleFileReader {
     std::array<double, 3> origin{0, 0, 0};  // Origin="x y z" (OVITO's): the cell's corner
     std::array<bool, 3> pbc{false, false, false};
     std::string properties;  // extended XYZ's Properties= value, "" if none
+    double time = std::numeric_limits<double>::quiet_NaN();  // extended XYZ's Time=, else NaN
   };
   struct XyzColumns;
   XyzCell xyz_comment(const std::string& line);

@@ -147,6 +147,7 @@ inline void clear_frame(ParticleFrame& f) {
   f.id.clear();
   f.bonds.clear();
   f.bond_type.clear();
+  f.notes.clear();
 }
 #endif
 

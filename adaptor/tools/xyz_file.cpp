@@ -197,6 +197,9 @@ ParticleFileReader::XyzCell ParticleFileReader::xyz_comment(const std::string& l
       }
     } else if (iequals(key, "properties")) {
       cell.properties = value;
+    } else if (iequals(key, "time")) {  // ASE's and others' Time=0.5
+      double t;
+      if (parse_double(trim(value), t) && std::isfinite(t)) cell.time = t;
     }
   });
 
@@ -368,6 +371,7 @@ bool ParticleFileReader::next_xyz(ParticleFrame& frame) {
   number_after(line, "Timestep:", frame.step);
   number_after(line, "Time:", frame.time);
   XyzCell cell = xyz_comment(line);
+  if (std::isfinite(cell.time)) frame.time = cell.time;
   if (!cell.has_lattice) ipi_comment(line, cell, frame.step);
   const XyzColumns columns = xyz_columns(cell.properties);
   const size_t reserve = std::min(n, kMaxReserve);
