@@ -562,6 +562,25 @@ if(OSAO_BUILD_TESTS)
     osao_lammps_error(color_by_fix_after
       "fix viz all osao 10 @OUT@/f.*.png color_by f_avg coolwarm auto|fix avg all ave/atom 1 10 10 vx"
       "fix osao .viz.: color_by f_avg: fix avg makes its per-atom values at the end of each step, after this fix")
+    # `log FILE` naming LAMMPS's log file: refused at the fix line; a dump's file (defined
+    # before the fix or after it): at the run's set-up, when the dump has opened it, and no
+    # line of osao's goes into the dump (they went between its snapshots).
+    osao_lammps_error(log_is_lammps_log "fix viz all osao 25 @OUT@/f.*.png log @OUT@/log.lammps"
+      "fix osao .viz.: keyword 'log': the log '[^']*/log.lammps' is LAMMPS's log file")
+    foreach(order before after)
+      if(order STREQUAL before)
+        set(fix "dump d all atom 25 @OUT@/melt.dump|fix viz all osao 25 @OUT@/f.*.png size 64 48 log @OUT@/melt.dump")
+      else()
+        set(fix "fix viz all osao 25 @OUT@/f.*.png size 64 48 log melt.dump|dump d all atom 25 melt.dump")
+      endif()
+      add_test(NAME lammps_log_is_a_dump_${order}
+        COMMAND ${CMAKE_COMMAND} -DLMP=$<TARGET_FILE:osao-lammps>
+          -DDECK=${OSAO_LAMMPS_EXAMPLES}/melt/in.melt -DOUT=${_out}/log_is_a_dump_${order}
+          "-DFIX=${fix}"
+          "-DEXPECT=fix osao .viz.: keyword 'log': the log '[^']*melt.dump' is a file LAMMPS has open"
+          -P ${_t}/run_log_clash.cmake)
+      set_tests_properties(lammps_log_is_a_dump_${order} PROPERTIES LABELS lammps TIMEOUT 120)
+    endforeach()
     osao_lammps_error(deck_error
       "fix viz all osao 25 @OUT@/frames/melt.*.png size 320 240 zom 2"
       "fix osao .viz.: unknown keyword 'zom' at the fix line. did you mean 'zoom'")

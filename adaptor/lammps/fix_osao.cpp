@@ -27,7 +27,11 @@
 #include <osao/osao.h>
 #include <osao/osao_query.h>
 
+#include <dirent.h>
+#include <fcntl.h>
 #include <mpi.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <climits>
@@ -82,6 +86,11 @@ FixOSAO::FixOSAO(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
     why = e.what();
   }
   if (!why.empty()) error->all(FLERR, prefix() + why + usage);
+  // The fix line's `log FILE`, before osao opens it (the last one is the one that counts).
+  std::string fix_log;
+  for (size_t k = 0; k + 1 < line.rest.size(); ++k)
+    if (line.rest[k] == "log") fix_log = line.rest[k + 1];
+  check_log(fix_log, false);
   for (const auto &[name, a] : line.group_opacity) {
     const int g = group->find(name);
     if (g < 0)
@@ -103,6 +112,7 @@ FixOSAO::FixOSAO(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
   quiet = std::string(osao_setting_log(context)) == "none";
   scalar_name = osao_setting_color_by(context);
   check_settings();
+  check_log(osao_setting_log(context), true);
   resolve_scalar(false);
   check_box();
   read_type_sizes();
@@ -177,6 +187,77 @@ void FixOSAO::check_settings()
          ", but this run has " + std::to_string(atom->ntypes) +
          (atom->ntypes == 1 ? " atom type" : " atom types") + "; use 1.." +
          std::to_string(atom->ntypes) + " or * for all");
+}
+
+// `log FILE` naming a file LAMMPS writes (log.lammps, -screen's file, a dump's) or reads (the
+// input): osao's lines went into it, between a dump's snapshots, so that the dump no longer read
+// back. The fix line's `log` before osao opens it; the settings' (a deck file's too) after, and
+// at each run's set-up (a dump opens its file when a run sets up). Collective.
+void FixOSAO::check_log(const std::string &log, bool opened)
+{
+  int fd = -1;
+  std::string why = comm->me == 0 ? log_clash(log, opened, fd) : "";
+  int n = int(why.size());
+  MPI_Bcast(&n, 1, MPI_INT, 0, world);
+  why.resize(size_t(n));
+  MPI_Bcast(why.data(), n, MPI_CHAR, 0, world);
+  if (why.empty()) return;
+  if (!opened || !context) error->all(FLERR, prefix() + why);
+  // osao's log file is taken away first (onto /dev/null): what it says as it closes (its
+  // summary) must not go into LAMMPS's file either.
+  if (fd >= 0) {
+    const int null = ::open("/dev/null", O_WRONLY | O_CLOEXEC);
+    if (null >= 0) ::dup2(null, fd), ::close(null);
+  }
+  fail(why);
+}
+
+// Rank 0's: why the log cannot be `log` ("" if it can). `opened`: osao holds it open; `fd` is
+// then set to osao's descriptor of it (the one opened for appending that is not LAMMPS's log).
+std::string FixOSAO::log_clash(const std::string &log, bool opened, int &fd) const
+{
+  if (log.empty() || log == "none" || log == "host" || log == "screen") return "";
+  struct stat st {};
+  if (::stat(log.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) return "";    // not there yet
+  const auto same = [&](const struct stat &o) {
+    return o.st_dev == st.st_dev && o.st_ino == st.st_ino;
+  };
+  const auto is_log = [&](FILE *f) {
+    struct stat o {};
+    return f && ::fstat(fileno(f), &o) == 0 && same(o);
+  };
+  // Every descriptor of the process on that file (a dump's, fix print's, the input script's,
+  // LAMMPS's log, osao's own).
+  int open = 0;
+  if (DIR *fds = ::opendir("/proc/self/fd")) {
+    while (const dirent *e = ::readdir(fds)) {
+      struct stat o {};
+      const std::string link = std::string("/proc/self/fd/") + e->d_name;
+      if (e->d_name[0] == '.' || ::stat(link.c_str(), &o) != 0 || !same(o)) continue;
+      ++open;
+      const int k = std::atoi(e->d_name);
+      const int flags = ::fcntl(k, F_GETFL);
+      const auto lammps_s = [&](FILE *f) { return f && fileno(f) == k; };
+      if (opened && fd < 0 && flags >= 0 && (flags & O_APPEND) && !lammps_s(lmp->logfile) &&
+          !lammps_s(universe->ulogfile) && !lammps_s(lmp->screen) && !lammps_s(universe->uscreen))
+        fd = k;
+    }
+    ::closedir(fds);
+  }
+  const std::string refused = "keyword 'log': the log '" + log + "' is ";
+  const std::string instead =
+      "; osao's lines would be written into it: give the log another name (or `log host`: "
+      "osao's lines in LAMMPS's own log)";
+  if (is_log(lmp->logfile) || is_log(universe->ulogfile))
+    return refused + "LAMMPS's log file" + instead;
+  if (is_log(lmp->screen) || is_log(universe->uscreen))
+    return refused + "LAMMPS's screen output" + instead;
+  if (open > (opened ? 1 : 0))
+    return refused +
+           "a file LAMMPS has open (a dump's file, another fix's output, the input script)" +
+           instead;
+  fd = -1;
+  return "";
 }
 
 // `radius`/`diameter`/`adiam`/`element` sizes per type. In a sphere style they replace the
@@ -346,6 +427,7 @@ void FixOSAO::setup(int)
   // `run 0` sets nsteps to 0 and the first and last step to this one; rerun, whose set-ups this
   // also is, leaves nsteps as the last command did (or unset) and spans its snapshots.
   const bool run0 = update->nsteps == 0 && update->firststep == update->laststep;
+  if (context) check_log(osao_setting_log(context), true);
   if (run0 || (step != end_rendered && step % nevery == 0)) {
     render();
     setup_rendered = step;

@@ -70,6 +70,9 @@ private:
   osao_particles particles(const Held *held);
   void hold();
   void check_settings();
+  // `log FILE` never a file LAMMPS writes or reads; `opened`: osao has opened it (collective)
+  void check_log(const std::string &log, bool opened);
+  std::string log_clash(const std::string &log, bool opened, int &fd) const;
   void read_type_sizes();
   const double *radius_values(size_t &stride);
   const float *opacity_values();
