@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <memory>
 #include <mutex>
@@ -311,6 +312,37 @@ void unwatch_mpi_finalize(osao_context* c) {
   MPI_Comm_free_keyval(&key);
 }
 
+// Every context not yet finalized. A C host that returns from main or calls exit() without
+// osao_finalize left its finished movie hidden as a temporary and the stream's lock behind; at
+// the process's exit each one without MPI is ended as osao_finalize would (frames in flight
+// written, movie and manifest finished, lock taken back), from the thread that owns its GL
+// context. The handler is registered after the first context has been made, so that it runs
+// before Mesa's own exit handlers (registered as that context was made) stop its threads. No
+// signal handler is installed: a host's signals are its own.
+std::mutex open_runs_lock;
+std::vector<osao_context*> open_runs;
+
+void end_runs_at_exit() {
+  const std::lock_guard<std::mutex> lock(open_runs_lock);
+  for (osao_context* c : open_runs)
+    if (c->process == getpid() && c->thread == std::this_thread::get_id() && c->calls.load() == 0 &&
+        !c->run.on_mpi())
+      c->run.end_at_exit();
+  open_runs.clear();
+}
+
+void watch_exit(osao_context* c) {
+  static std::once_flag registered;
+  std::call_once(registered, [] { std::atexit(end_runs_at_exit); });
+  const std::lock_guard<std::mutex> lock(open_runs_lock);
+  open_runs.push_back(c);
+}
+
+void unwatch_exit(osao_context* c) {
+  const std::lock_guard<std::mutex> lock(open_runs_lock);
+  open_runs.erase(std::remove(open_runs.begin(), open_runs.end(), c), open_runs.end());
+}
+
 // The ranks of `fortran_comm` (OSAO_NO_MPI: one process, no MPI call).
 std::unique_ptr<osao::Ranks> ranks_of(int fortran_comm) {
   if (fortran_comm == OSAO_NO_MPI) return std::make_unique<osao::Ranks>();
@@ -339,6 +371,7 @@ osao_status initialize_with(std::unique_ptr<Ranks> ranks, const char* deck_file,
     initialize_failure = status == OSAO_OK ? "" : initialize_error;
     if (status != OSAO_OK) return status;
     if (c->run.on_mpi()) watch_mpi_finalize(c.get());
+    watch_exit(c.get());
     *context = c.release();
     return OSAO_OK;
   } catch (...) {
@@ -437,6 +470,7 @@ osao_status osao_finalize(osao_context* c) {
   if (const osao_status refusal = refused(c, "osao_finalize")) return refusal;
   ++c->calls;  // for good: the callbacks of its last lines may not call in (it is freed here)
   unwatch_mpi_finalize(c);
+  unwatch_exit(c);
   osao_status status = OSAO_ERROR_INTERNAL;
   try {
     status = c->run.finish();

@@ -2,6 +2,8 @@
 // run_setup.cpp.
 #include "run.h"
 
+#include <stdio_ext.h>
+
 #include "supersample.h"
 
 #include <algorithm>
@@ -365,7 +367,11 @@ osao_status Run::take_written(int in_flight) {
 
 // Rank 0: a view that was written, in the log (and the movie's warning, if it stopped).
 void Run::progress(const FrameFacts& facts, const Written& written, const std::string& at) {
-  if (!written.warning.empty()) report(OSAO_ERROR_IO, at + written.warning);
+  if (!written.warning.empty()) {
+    report(OSAO_ERROR_IO, at + written.warning);
+    movie_lost_ = "the movie " + settings_.movie + " stopped at step " +
+                  std::to_string(facts.step) + " (said there)";
+  }
   if (!written.file.empty()) last_frame_ = written.file;
   if (!written.file.empty() && facts.step == report_.step) report_.file = written.file;
   if (!log_ && !line_sink_) return;
@@ -393,6 +399,7 @@ osao_status Run::finish() {
   if (!movie.empty()) {
     status = OSAO_ERROR_IO;
     report(status, movie);
+    movie_lost_ = "the movie " + settings_.movie + " failed at the end (said above)";
   }
   if (ranks_->rank() == 0) {
     const double wall = seconds_since(started_);
@@ -402,7 +409,7 @@ osao_status Run::finish() {
                   "osao_initialize",
                   frames_, failures_, seconds_inside_,
                   wall > 0 ? 100 * seconds_inside_ / wall : 0.0, wall);
-    log_line(line);
+    log_line(line + (movie_lost_.empty() ? "" : "; " + movie_lost_));
   }
   return ended_status_ = status;
 }
@@ -439,6 +446,22 @@ void Run::end_at_mpi_finalize(bool gl_thread) {
                      "osao_finalize writes the frames in flight and frees the context");
 }
 
+void Run::end_at_exit() {
+  if (ended_ || busy_) return;
+  error_sink_ = nullptr;
+  if (line_sink_ && !log_) log_ = stdout;
+  line_sink_ = nullptr;
+  try {
+    finish();
+    stream_.reset();  // its lock, and its files if it holds no frame
+  } catch (...) {     // an exit handler must return; the summary said what it could
+    ended_ = true, ended_status_ = OSAO_ERROR_INTERNAL;
+  }
+  say(OSAO_OK,
+      "the process exited without osao_finalize: the stream was closed at its exit, "
+      "its frames written (call osao_finalize to see its status)");
+}
+
 // ---- messages -----------------------------------------------------------------------------
 
 void Run::report(osao_status status, const std::string& message) {
@@ -453,25 +476,40 @@ void Run::say(osao_status status, const std::string& message) {
   to_error_sink(status, message.c_str());
   if (ranks_->rank() != 0 || (error_sink_ && !log_)) return;
   FILE* out = log_ ? log_ : stderr;
-  FileSizeSignalHeld held;  // a log past RLIMIT_FSIZE is a failed write, not the process's end
+  // A log past RLIMIT_FSIZE, or a pipe whose reader has gone, is a failed write, not the
+  // process's end.
+  WriteSignalsHeld held;
+  errno = 0;
   std::fprintf(out, "osao: %s\n", message.c_str());
-  std::fflush(out);
+  if (std::fflush(out) != 0 && out == log_) log_write_failed(errno);
 }
 
 void Run::log_line(const std::string& line) {
   to_line_sink(line.c_str());
   if (!log_) return;
   errno = 0;
-  FileSizeSignalHeld held;
+  WriteSignalsHeld held;
   std::fprintf(log_, "osao: %s\n", line.c_str());
-  if (std::fflush(log_) == 0 || log_failed_) return;
-  // The frames go on without their log; said once, with the system's reason.
+  if (std::fflush(log_) != 0) log_write_failed(errno);
+}
+
+// The frames go on without their log; said once, with the system's reason. A pipe whose reader
+// has gone (`./md | head`) takes nothing more: that log is given up (its buffered bytes
+// dropped, or the exit's flush would raise SIGPIPE), the messages go to stderr.
+void Run::log_write_failed(int error) {
+  if (!error) error = EIO;
+  const bool gone = error == EPIPE && !own_log_;
+  if (gone) __fpurge(log_), log_ = nullptr;
+  if (log_failed_) return;
   log_failed_ = true;
-  const std::string why = "cannot write the log '" + settings_.log +
-                          "': " + std::strerror(errno ? errno : EIO) +
-                          "; the progress lines are lost, the frames go on";
+  const std::string why =
+      "cannot write the log '" + settings_.log + "': " + std::strerror(error) +
+      (gone ? " (its reader has gone); no more progress lines are written, the frames go on"
+            : "; the progress lines are lost, the frames go on");
   to_error_sink(OSAO_OK, why.c_str());
+  WriteSignalsHeld held;
   std::fprintf(stderr, "osao: %s\n", why.c_str());
+  std::fflush(stderr);
 }
 
 // A host's callback that throws (a C++ exception through a C callback) would unwind osao's frame

@@ -66,6 +66,10 @@ class Run {
   // of its own calls; else the frame left on the GPU is dropped and the rest waits for finish().
   // Either way its MPI objects are freed and no later step is rendered.
   void end_at_mpi_finalize(bool gl_thread);
+  // The process exits without osao_finalize (a C host returning from main, exit()): called from
+  // the thread of its GL context, outside any osao call, without MPI. Ends the run as finish()
+  // and closes the stream; the host's callbacks are not called (what they use may be gone).
+  void end_at_exit();
   bool on_mpi() const { return ranks_->on_mpi(); }
 
   void on_error(ErrorSink sink, void* user) { error_sink_ = sink, error_user_ = user; }
@@ -116,6 +120,7 @@ class Run {
   void report(osao_status status, const std::string& message);
   void say(osao_status status, const std::string& message);
   void log_line(const std::string& line);
+  void log_write_failed(int error);
   void to_error_sink(osao_status status, const char* message);
   void to_line_sink(const char* line);
 
@@ -139,6 +144,7 @@ class Run {
   FILE* log_ = nullptr;  // progress lines; null for `log none`
   bool own_log_ = false;
   bool log_failed_ = false;  // said once
+  std::string movie_lost_;   // how the movie stopped, for the summary; "" while it goes on
 
   bool enabled_ = true;  // false once rendering has switched itself off
   bool busy_ = false;    // inside execute or flush

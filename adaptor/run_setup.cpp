@@ -189,6 +189,9 @@ void Run::make_pipeline() {
     for (const std::string& n : osao::label_values(label.text)) label_names_.insert(n);
   for (const std::string& n : label_names_) label_values_ += (label_values_.empty() ? "" : " ") + n;
   ranks_->settle("context", made.status, made.why);
+  // After the GL context, whose rasterizer threads count against the same limits.
+  const std::string fewer = ready_thread_pool();
+  if (!fewer.empty()) say(OSAO_OK, fewer);
 }
 
 }  // namespace osao

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <exception>
 #include <mutex>
+#include <string>
 
 #include "osao_export.h"
 
@@ -14,6 +15,12 @@ namespace osao {
 OSAO_EXPORT void set_thread_budget(int threads);
 // The threads to ask for: the budget, or omp_get_max_threads(), whichever is smaller.
 OSAO_EXPORT int thread_budget();
+// GNU OpenMP ends the process (exit 1, "Thread creation failed") when it cannot start a thread
+// of a team: a task limit (a cgroup's pids.max, ulimit -u) or stacks past an address-space limit.
+// Called at set-up: starts the threads the budget asks for (with the stack GNU OpenMP gives its
+// own), holds every later team to the number that started, and makes OpenMP's pool of that size
+// now (it keeps its threads, so later teams start none). "" or the line saying why fewer.
+OSAO_EXPORT std::string ready_thread_pool();
 
 // An exception may not leave an OpenMP region: the process would end (std::terminate), and with
 // it the simulation. A region's parts that may throw (std::bad_alloc as a buffer grows) run

@@ -53,6 +53,13 @@ target_compile_definitions(gl_tests PRIVATE OSAO_GOLDEN="${CMAKE_CURRENT_SOURCE_
 osao_test(adaptor_tests adaptor test_api.cpp test_bad_particles.cpp test_faults.cpp
   test_stream.cpp test_run.cpp test_read_back.cpp)
 target_link_libraries(adaptor_tests PRIVATE OpenImageIO::OpenImageIO)  # EXR read back (float)
+# A C host as a simulation is one (a limit on threads, a closed pipe, an exit without
+# osao_finalize: test_faults.cpp runs it as a process of its own).
+add_executable(plain_host plain_host.c)
+target_link_libraries(plain_host PRIVATE osao::osao)
+set_target_properties(plain_host PROPERTIES C_STANDARD 11 C_STANDARD_REQUIRED ON)
+target_compile_definitions(adaptor_tests PRIVATE OSAO_PLAIN_HOST="$<TARGET_FILE:plain_host>")
+add_dependencies(adaptor_tests plain_host)
 # EXR, TIFF and JPEG read back through OpenImageIO: its own label, so that `ctest -L gl` runs
 # without it (bench/gpu.sh's bundle does not carry it).
 osao_test(oiio_tests oiio test_formats.cpp)

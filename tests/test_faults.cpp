@@ -203,6 +203,70 @@ TEST_F(FaultsOnSmallDisk, ManifestLineCutByAFullDiskIsTakenBackWithItsFrame) {
   EXPECT_EQ(text_of(manifest).substr(0, before.size()), before);
 }
 
+// Found by a hostile review: a step rendered again on a full disk replaced its old frame's file,
+// and then the manifest's rewrite failed: "the frame is dropped", yet the file was the new
+// picture and the manifest described the old one. The old file now stays until the manifest's
+// line for the new one is in.
+TEST_F(FaultsOnSmallDisk, AStepRenderedAgainOnAFullDiskKeepsItsOldFrameAndLine) {
+  // A manifest of three pages, and room for a frame (and a page) but not for its rewrite.
+  const fs::path manifest = disk->dir / "f.jsonl";
+  std::ofstream(manifest, std::ios::app) << "{\"pad\":\"" << std::string(3 * 4096, 'x') << "\"}\n";
+  const std::string lines = text_of(manifest), picture = text_of(disk->dir / frame(0));
+  const size_t frame_pages = (picture.size() + 4095) / 4096;
+  fill(disk->dir / "filler", (frame_pages + 1) * 4096);
+  for (size_t k = 0; k < run->atoms.xyz.size(); k += 3) run->atoms.xyz[k] += 0.3;  // moved
+  run->step(0);
+  EXPECT_NE(
+      run->last().find("step 0: cannot write '" + manifest.string() + "': No space left on device"),
+      std::string::npos)
+      << run->last();
+  EXPECT_TRUE(text_of(disk->dir / frame(0)) == picture);  // the old frame, as the manifest says
+  EXPECT_EQ(text_of(manifest), lines);
+  EXPECT_EQ(listing(disk->dir), (std::vector<std::string>{".f.jsonl.lock", frame(0), "f.jsonl",
+                                                          "filler", "streams.txt", "viewer.html"}));
+  fs::remove(disk->dir / "filler");  // space returns: the step rendered again replaces both
+  run->step(0);
+  EXPECT_FALSE(text_of(disk->dir / frame(0)) == picture);
+  EXPECT_EQ(manifest_files(disk->dir), std::vector<std::string>{frame(0)});
+}
+
+// Found by a hostile review: a movie on a full disk ended with "ffmpeg exited with status 1"
+// and the name of a log of ffmpeg's messages that was empty (written on the same full disk),
+// never saying the disk was full, and the run's summary said nothing of it. ffmpeg's messages
+// are held in memory now, the cause is said with what to do, and the summary names the movie.
+TEST(Faults, AMovieOnAFullDiskSaysSoAndTheSummaryNamesIt) {
+  SmallDisk disk("faults_movie_full_disk", 512 * 1024);
+  if (!disk.refused.empty()) GTEST_SKIP() << "cannot mount a tmpfs (" << disk.refused << ")";
+  const fs::path frames = fresh_dir("faults_movie_full_disk_frames");
+  const fs::path movie = disk.dir / "m.mp4", log = output_path("faults_movie_full_disk.log");
+  fs::remove(log);
+  osao_context* c =
+      start("size 160 120 every 1 log " + log.string() + "\noutput " +
+            (frames / "f.*.png").string() + "\nmovie " + movie.string() + " fps 10\n");
+  ASSERT_TRUE(c);
+  Reported said;
+  osao_set_error_callback(c, on_error, &said);
+  fill(disk.dir / "filler");
+  Lattice atoms;
+  const osao_particles p = atoms.view();
+  for (int s = 0; s < 60; ++s) osao_execute(c, s, 0.0, &p, &atoms.box);
+  osao_finalize(c);
+  const std::string& all = said.all;
+  EXPECT_NE(all.find("movie " + movie.string() + ": ffmpeg "), std::string::npos) << all;
+  EXPECT_NE(all.find("(No space left on device: 0 KiB free in " + disk.dir.string() +
+                     "; make room there or put the movie on another disk)"),
+            std::string::npos)
+      << all;
+  EXPECT_FALSE(fs::exists(disk.dir / "m.mp4.ffmpeg.log"));  // not an empty log named
+  EXPECT_EQ(all.find("ffmpeg's messages: "), std::string::npos) << all;
+  const std::string summary = text_of(log);
+  EXPECT_NE(summary.find("60 frames written, 0 failed; "), std::string::npos) << summary;
+  EXPECT_TRUE(
+      summary.find("; the movie " + movie.string() + " stopped at step ") != std::string::npos ||
+      summary.find("; the movie " + movie.string() + " failed at the end") != std::string::npos)
+      << summary;
+}
+
 TEST_F(FaultsOnSmallDisk, ReadOnlyOutputSkipsFramesUntilWritableAgain) {
   disk->remount(MS_RDONLY);  // root ignores permissions: only a read-only mount stops it
   run->step(1);
@@ -476,13 +540,20 @@ TEST(Faults, ABlockedRelativeOutputIsProbedWhereItWasWhenTheHostChangesDirectory
   EXPECT_TRUE(fs::is_empty(base / "elsewhere" / "frames"));
 }
 
-#ifdef OSAO_MD_ARGON
-// The MD example run with `env`, its output (stdout and stderr) and exit status.
+// A process the test ran (the MD example, a C host): its exit status and its output.
 struct MdRun {
   int status;
   std::string output;
 };
 
+size_t count(const std::string& text, const std::string& what) {
+  size_t n = 0;
+  for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+#ifdef OSAO_MD_ARGON
+// The MD example run with `env`.
 MdRun run_md(const std::string& env, const fs::path& out, const std::string& deck = "") {
   // A log of its own per output directory: ctest runs the tests that call this side by side.
   std::string log = output_path(out.filename().string() + "_md.log");
@@ -492,12 +563,6 @@ MdRun run_md(const std::string& env, const fs::path& out, const std::string& dec
                         " 2>&1 </dev/null";
   int rc = std::system(command.c_str());
   return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, text_of(log)};
-}
-
-size_t count(const std::string& text, const std::string& what) {
-  size_t n = 0;
-  for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
-  return n;
 }
 
 size_t images(const fs::path& dir) {
@@ -539,6 +604,91 @@ TEST(Faults, EglPlatformOfTheEnvironmentDoesNotMatter) {
   MdRun r = run_md("EGL_PLATFORM=wayland", d);
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_EQ(images(d), 5u) << r.output;  // steps 0, 5, 10, 15, 20
+}
+#endif
+
+#ifdef OSAO_PLAIN_HOST
+// tests/plain_host.c run by bash as `command` (PLAIN_HOST in it is its path), with a deck of
+// `deck` writing into `out`; its exit status and what it said on stdout and stderr (the
+// command may redirect them itself).
+MdRun run_host(const std::string& command, const fs::path& out, const std::string& deck) {
+  const fs::path deck_file = out / "host.deck", log = output_path(out.filename().string() + ".log");
+  std::ofstream(deck_file) << "size 64 48 every 1\noutput " << (out / "f.*.png").string() << "\n"
+                           << deck << "\n";
+  std::string line = command;
+  for (size_t at; (at = line.find("PLAIN_HOST")) != std::string::npos;)
+    line.replace(at, 10, std::string(OSAO_PLAIN_HOST " '") + deck_file.string() + "'");
+  const std::string script = output_path(out.filename().string() + ".sh");
+  std::ofstream(script) << line << "\n";
+  const int rc =
+      std::system(("bash '" + script + "' > '" + log.string() + "' 2>&1 </dev/null").c_str());
+  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, text_of(log)};
+}
+
+// Found by a hostile review: under a limit on tasks (a cgroup's pids.max, as Slurm and
+// Kubernetes set) or stacks too large for the address space, GNU OpenMP could not start a thread
+// at the first frame and ended the host (exit 1, "Thread creation failed"), which osao could not
+// catch. The threads are started at set-up now, osao's teams held to those that started.
+TEST(Faults, AThreadThatCannotBeStartedDoesNotEndTheHost) {
+  // 1 GB stacks (ulimit -s; OMP_STACKSIZE) under a 3 GB address space: the process and one more
+  // thread's stack fit, not four.
+  for (const char* limit : {"ulimit -s 1000000", "export OMP_STACKSIZE=1G"}) {
+    const fs::path out = fresh_dir("faults_thread_limit");
+    const MdRun r = run_host(std::string("export OMP_NUM_THREADS=4 LP_NUM_THREADS=1; ") + limit +
+                                 " && ulimit -v 3000000 && exec PLAIN_HOST 3",
+                             out, "log screen");
+    EXPECT_EQ(r.status, 0) << limit << "\n" << r.output;
+    EXPECT_EQ(count(r.output, "finalize 0"), 1u) << limit << "\n" << r.output;
+    EXPECT_EQ(count(r.output, "osao draws on "), 1u) << limit << "\n" << r.output;
+    EXPECT_NE(r.output.find(", not 4: the system refused to start another"), std::string::npos)
+        << r.output;
+    EXPECT_NE(r.output.find("MiB: ulimit -s, OMP_STACKSIZE"), std::string::npos) << r.output;
+    EXPECT_EQ(manifest_files(out), (std::vector<std::string>{frame(0), frame(1), frame(2)}))
+        << r.output;
+  }
+  // Without a limit nothing is said.
+  const fs::path out = fresh_dir("faults_thread_limit");
+  const MdRun r = run_host("OMP_NUM_THREADS=4 exec PLAIN_HOST 1", out, "log screen");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(count(r.output, "osao draws on "), 0u) << r.output;
+}
+
+// Found by a hostile review: `./md | head` ended the host by SIGPIPE (exit 141) at the first
+// progress line after head had gone. The log is given up, said once on stderr; the frames go on.
+TEST(Faults, AClosedPipeOnTheScreenLogDoesNotEndTheHost) {
+  const fs::path out = fresh_dir("faults_closed_pipe");
+  const std::string err = output_path("faults_closed_pipe.err");
+  const MdRun r = run_host(
+      "PLAIN_HOST 20 20 2>'" + err + "' | head -c 10 >/dev/null; echo \"status ${PIPESTATUS[0]}\"",
+      out, "log screen");
+  const std::string said = text_of(err);
+  EXPECT_NE(r.output.find("status 0"), std::string::npos) << r.output << said;
+  // Once on stderr, once to the host's callback.
+  EXPECT_EQ(count(said,
+                  "osao: cannot write the log 'screen': Broken pipe (its reader has gone); "
+                  "no more progress lines are written"),
+            1u)
+      << said;
+  EXPECT_EQ(count(said, "osao status 0: cannot write the log"), 1u) << said;
+  EXPECT_NE(said.find("cannot write the log 'screen': Broken pipe"), std::string::npos) << said;
+  EXPECT_NE(said.find("finalize 0"), std::string::npos) << said;
+  EXPECT_EQ(manifest_files(out).size(), 20u) << said;
+}
+
+// Found by a hostile review: a C host that returned from main (or called exit()) without
+// osao_finalize left its finished movie hidden as `.NAME.osao-tmp.*-movie.mp4` and the stream's
+// lock. At the process's exit the stream is closed as osao_finalize would.
+TEST(Faults, AHostThatExitsWithoutFinalizeLeavesItsMovieAndNoLock) {
+  const fs::path out = fresh_dir("faults_exit_without_finalize");
+  const fs::path movie = out / "run.mp4";
+  const MdRun r = run_host("exec PLAIN_HOST 5 0 exit", out, "movie " + movie.string() + " fps 10");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(count(r.output, "the process exited without osao_finalize"), 1u) << r.output;
+  EXPECT_EQ(count(r.output, "5 frames written, 0 failed"), 1u) << r.output;
+  EXPECT_EQ(manifest_files(out).size(), 5u);
+  EXPECT_GT(fs::exists(movie) ? fs::file_size(movie) : 0, 1000u) << r.output;
+  for (const std::string& name : listing(out))
+    EXPECT_TRUE(name.find("osao-tmp") == std::string::npos && name != ".f.jsonl.lock") << name;
 }
 #endif
 

@@ -272,6 +272,34 @@ TEST(Tool, AnInterruptFinishesTheFrameAndClosesTheStream) {
   EXPECT_EQ(lines, pictures);
 }
 
+// Found by a hostile review: `osao-render ... | head -1` was killed by SIGPIPE at the next
+// progress line (exit 141), its movie left hidden as a temporary and the stream's lock behind.
+// A reader that has gone is said once on stderr; the frames, the movie and the manifest go on.
+TEST(Tool, AReaderOfTheProgressLinesThatHasGoneIsNotTheEnd) {
+  fs::path d = test::fresh_dir("tool_closed_pipe");
+  write_dump(d / "a.dump", 40);
+  const fs::path script = d / "run.sh";
+  std::ofstream(script) << "cd '" << d.string() << "' && " OSAO_RENDER_TOOL
+                        << " a.dump size 64 64 output 'f.*.png' movie m.mp4 fps 10 2>err.txt"
+                        << " | head -c 10 >/dev/null; echo \"rc=${PIPESTATUS[0]}\" >rc.txt\n";
+  ASSERT_EQ(std::system(("bash '" + script.string() + "'").c_str()), 0);
+  std::stringstream rc, err;
+  rc << std::ifstream(d / "rc.txt").rdbuf();
+  err << std::ifstream(d / "err.txt").rdbuf();
+  EXPECT_EQ(rc.str(), "rc=0\n") << err.str();
+  EXPECT_NE(err.str().find("cannot write the log screen: Broken pipe"), std::string::npos)
+      << err.str();
+  EXPECT_GT(fs::exists(d / "m.mp4") ? fs::file_size(d / "m.mp4") : 0, 1000u) << err.str();
+  size_t pictures = 0;
+  for (const auto& e : fs::directory_iterator(d)) {
+    const std::string name = e.path().filename().string();
+    EXPECT_EQ(name.find("osao-tmp"), std::string::npos) << name;
+    EXPECT_EQ(name.find(".lock"), std::string::npos) << name;
+    pictures += e.path().extension() == ".png";
+  }
+  EXPECT_EQ(pictures, 40u) << err.str();
+}
+
 // `deck FILE` first among the keywords reads a deck's settings, which the command line's after
 // it override (it was an unknown keyword); its errors name the deck's file and line.
 TEST(Tool, ADeckFileGivesItsKeywordsAndTheCommandLineOverridesThem) {

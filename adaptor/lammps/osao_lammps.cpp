@@ -12,8 +12,11 @@
 #include "input.h"
 #include "lammps.h"
 #include "osao/osao_process.h"
+#include "timer.h"
 
 #include <mpi.h>
+#include <signal.h>
+#include <unistd.h>
 
 #include <cstdio>
 
@@ -28,14 +31,54 @@
 using namespace LAMMPS_NS;
 
 namespace {
+// SIGTERM (a batch system's walltime, `kill`): killed by it, a run leaves fix osao's movie
+// hidden as a temporary and its stream's lock. Caught in a run of one process, the run stops at
+// its next step as at a `timer timeout` (LAMMPS's own check, every step), the script goes on and
+// ends, and fix osao finishes its frames and movie as at any end. A second SIGTERM ends the
+// process at once. Several ranks are left to the default: each would stop at its own step.
+Timer *volatile timer_to_stop = nullptr;
+volatile sig_atomic_t terminated = 0;
+
+extern "C" void on_terminate(int signal)
+{
+  if (terminated || !timer_to_stop) {
+    ::signal(signal, SIG_DFL);
+    raise(signal);
+    return;
+  }
+  terminated = 1;
+  timer_to_stop->force_timeout();
+  const char message[] = "\nosao-lammps: SIGTERM: the run stops at its next step (as at a timer "
+                         "timeout), fix osao finishes its frames and movie; again to stop at "
+                         "once\n";
+  [[maybe_unused]] const ssize_t n = write(STDERR_FILENO, message, sizeof message - 1);
+}
+
+void stop_runs_at_sigterm(LAMMPS *lammps, MPI_Comm comm)
+{
+  int size = 0;
+  MPI_Comm_size(comm, &size);
+  struct sigaction old {};
+  sigaction(SIGTERM, nullptr, &old);
+  if (size != 1 || old.sa_handler == SIG_IGN) return;
+  timer_to_stop = lammps->timer;
+  struct sigaction a {};
+  a.sa_handler = on_terminate;
+  a.sa_flags = SA_RESTART;
+  sigemptyset(&a.sa_mask);
+  sigaction(SIGTERM, &a, nullptr);
+}
+
 void run(int argc, char **argv, MPI_Comm comm)
 {
   auto *lammps = new LAMMPS(argc, argv, comm);
   osao_lammps::add_style(lammps);
+  stop_runs_at_sigterm(lammps, comm);
   if (osao_lammps::creates_seen() == 0 && lammps->comm->me == 0)
     std::fprintf(stderr, "osao-lammps: WARNING: this liblammps builds its style maps without "
                          "osao-lammps: after a `clear`, fix osao is unknown\n");
   lammps->input->file();
+  timer_to_stop = nullptr;    // from here a SIGTERM ends the process
   delete lammps;
 }
 }    // namespace

@@ -434,15 +434,25 @@ Written ImageStream::add(const FrameImage& image, const FrameFacts& facts, bool 
     options.compression = settings_.compression;
     options.ambient_channel = settings_.ambient_channel;
     const std::vector<unsigned char>& bytes = encode_image(path, image, options);
+    const std::string view = json_string(facts.view);
+    // A step written before keeps its file until the manifest's line for the new one is in
+    // (a full disk may refuse the manifest's rewrite): the files and the manifest agree.
+    const bool again = listed_.has(ListedFrames::key(facts.step, view));
+    const auto list = [&] {
+      w.write_ms = ms_since(t0);
+      write_line(facts.step, view, manifest_line(facts, name, w.write_ms), name);
+    };
     try {
-      dir_->write_atomically(name, bytes.data(), bytes.size());
+      dir_->write_atomically(name, bytes.data(), bytes.size(),
+                             again ? list : std::function<void()>());
     } catch (const NameTaken&) {
       throw;  // this frame's name only: the directory takes the next
+    } catch (const OutputBlocked&) {
+      throw;  // the manifest's, said by write_line
     } catch (const std::exception& e) {
       throw OutputBlocked(e.what());
     }
-    w.write_ms = ms_since(t0);
-    write_line(facts.step, json_string(facts.view), manifest_line(facts, name, w.write_ms), name);
+    if (!again) list();
     frame_bytes_ = std::max(frame_bytes_, bytes.size());
     kept_ = true;
     w.file = path;

@@ -7,8 +7,11 @@
 #include <poll.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/mman.h>
+#include <sys/resource.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
+#include <sys/statvfs.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -187,12 +190,16 @@ Movie::Movie(const std::string& file, int fps, int width, int height)
     check_replaceable(log_, "movie: ffmpeg's log", /*hard_links=*/false);
     temp_ = temporary_beside(place_, /*movie=*/true);
     movie = open_fresh(temp_, "the movie's temporary");
-    // ffmpeg's messages go to a file without a name (made, then unlinked): written to the log's
-    // name only when ffmpeg fails (reap), so that a run killed with SIGKILL leaves no empty log
-    // behind, and a FIFO or link put at that name mid-run is never read or written.
-    const std::string log_temp = temporary_beside(log_, /*movie=*/false);
-    log = open_fresh(log_temp, "movie: ffmpeg's log");
-    ::unlink(log_temp.c_str());
+    // ffmpeg's messages (a few lines: -loglevel error) go to a file in memory: written to the
+    // log's name only when ffmpeg fails (reap), so that a run killed with SIGKILL leaves no
+    // empty log behind, a FIFO or link put at that name mid-run is never read or written, and
+    // a full disk, which is often why ffmpeg failed, does not take them too.
+    log = memfd_create("osao-ffmpeg-log", MFD_CLOEXEC);
+    if (log < 0) {  // a kernel without memfd: a file without a name beside the movie
+      const std::string log_temp = temporary_beside(log_, /*movie=*/false);
+      log = open_fresh(log_temp, "movie: ffmpeg's log");
+      ::unlink(log_temp.c_str());
+    }
   } catch (...) {
     close(fds[0]), close(fds[1]);
     if (movie >= 0) close(movie), ::unlink(temp_.c_str());  // ours: made just now
@@ -314,7 +321,8 @@ void Movie::reap(const char* when) {
   else if (WIFEXITED(status) && WEXITSTATUS(status) != 0)
     how = "exited with status " + std::to_string(WEXITSTATUS(status));
   if (how.empty()) return;
-  // Its messages, the last 64 KiB, from the file without a name; kept at the log's name.
+  const std::string cause = why_it_failed(status);
+  // Its messages, the last 64 KiB, from the file in memory; kept at the log's name.
   std::string said(1 << 16, '\0');
   struct stat st {};
   const off_t size = ::fstat(log_fd_, &st) == 0 ? st.st_size : 0;
@@ -323,11 +331,13 @@ void Movie::reap(const char* when) {
   said.resize(n > 0 ? size_t(n) : 0);
   std::string kept;
   try {
-    // Beside the movie, where it was at set-up.
-    OutputDir(std::filesystem::path(place_).parent_path(), OutputDir::existing)
-        .write_atomically(std::filesystem::path(log_).filename().string(), said.data(),
-                          said.size());
-    kept = " (ffmpeg's messages: " + log_ + ")";
+    // Beside the movie, where it was at set-up; none when ffmpeg said nothing.
+    if (!said.empty()) {
+      OutputDir(std::filesystem::path(place_).parent_path(), OutputDir::existing)
+          .write_atomically(std::filesystem::path(log_).filename().string(), said.data(),
+                            said.size());
+      kept = " (ffmpeg's messages: " + log_ + ")";
+    }
   } catch (const std::exception&) {
     // the messages are in the error itself
   }
@@ -335,8 +345,30 @@ void Movie::reap(const char* when) {
   // ffmpeg names its output as it was given it, the descriptor of the movie's temporary.
   for (size_t at; (at = said.find("file:/proc/self/fd/3")) != std::string::npos;)
     said.replace(at, 20, file_);
-  error_ =
-      "movie " + file_ + ": ffmpeg " + how + " " + when + (said.empty() ? "" : ": " + said) + kept;
+  error_ = "movie " + file_ + ": ffmpeg " + how + " " + when + cause +
+           (said.empty() ? "" : ": " + said) + kept;
+}
+
+// What ended ffmpeg, where the system can tell: the file-size limit (SIGXFSZ, RLIMIT_FSIZE) or
+// a full disk under the movie; "" otherwise. With what to do.
+std::string Movie::why_it_failed(int status) const {
+  const std::string dir = std::filesystem::path(place_).parent_path().string();
+  if (WIFSIGNALED(status) && WTERMSIG(status) == SIGXFSZ) {
+    rlimit r{};
+    getrlimit(RLIMIT_FSIZE, &r);
+    const std::string limit = r.rlim_cur == RLIM_INFINITY
+                                  ? std::string("")
+                                  : " of " + std::to_string(r.rlim_cur / 1024) + " KiB";
+    return " (SIGXFSZ: the movie reached the file size limit" + limit +
+           ", ulimit -f; raise it or write a shorter movie)";
+  }
+  struct statvfs v {};
+  if (::statvfs(dir.c_str(), &v) != 0) return "";
+  const unsigned long long free = (unsigned long long)v.f_bavail * v.f_frsize;
+  // Less than a frame's pixels left: that is why its writes failed.
+  if (free >= std::max<unsigned long long>(rgb_.size(), 1 << 16)) return "";
+  return " (No space left on device: " + std::to_string(free / 1024) + " KiB free in " + dir +
+         "; make room there or put the movie on another disk)";
 }
 
 }  // namespace osao

@@ -38,12 +38,14 @@ class Movie {
  private:
   // Closes the pipe, waits for ffmpeg and records in error_ how it failed, if it did.
   void reap(const char* when);
+  // Why ffmpeg ended so, where the system tells (a file-size limit, a full disk), or "".
+  std::string why_it_failed(int status) const;
 
   std::string file_, log_;  // log_: ffmpeg's stderr, kept next to the movie when it fails
   // file_ from the root, as the working directory was at set-up: the movie is put in place at
   // the end, after the host may have changed it (LAMMPS `shell cd`, Python os.chdir).
   std::string place_;
-  int log_fd_ = -1;  // ffmpeg's stderr, a file without a name until then
+  int log_fd_ = -1;  // ffmpeg's stderr, a file in memory until then
   int width_, height_;
   int pipe_ = -1;
   pid_t pid_ = -1;

@@ -28,7 +28,7 @@ constexpr int kCreate = O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC;
 
 // Writes all of `size` bytes; 0 or the errno of the failure (a short write: a full disk).
 int write_all(int fd, const void* bytes, size_t size) {
-  FileSizeSignalHeld held;
+  WriteSignalsHeld held;
   for (size_t done = 0; done < size;) {
     ssize_t n = ::write(fd, static_cast<const char*>(bytes) + done, size - done);
     if (n < 0 && errno == EINTR) continue;
@@ -156,7 +156,8 @@ std::string OutputDir::path_of(const std::string& name) const {
   return path_ == "." ? name : (path_ / name).string();
 }
 
-void OutputDir::write_atomically(const std::string& name, const void* bytes, size_t size) const {
+void OutputDir::write_atomically(const std::string& name, const void* bytes, size_t size,
+                                 const std::function<void()>& before_rename) const {
   const std::string temp = temporary_name(name);
   int fd = ::openat(fd_, temp.c_str(), kCreate, 0644);
   if (fd < 0 && errno == EEXIST) {  // left by an earlier process with this pid
@@ -166,6 +167,14 @@ void OutputDir::write_atomically(const std::string& name, const void* bytes, siz
   int error = fd < 0 ? errno : write_all(fd, bytes, size);
   // Network file systems may report a full disk or quota only at close.
   if (fd >= 0 && ::close(fd) != 0 && !error) error = errno;
+  if (!error && before_rename) {
+    try {
+      before_rename();
+    } catch (...) {
+      ::unlinkat(fd_, temp.c_str(), 0);
+      throw;
+    }
+  }
   if (!error && ::renameat(fd_, temp.c_str(), fd_, name.c_str()) != 0) error = errno;
   if (error && fd >= 0) ::unlinkat(fd_, temp.c_str(), 0);
   if (error == EISDIR)
@@ -184,7 +193,7 @@ void OutputDir::append_line(const std::string& name, const std::string& line) co
   if (!error && ::fstat(fd, &before) != 0) error = errno;
   if (!error && !S_ISREG(before.st_mode)) error = EINVAL;
   if (!error) {
-    FileSizeSignalHeld held;
+    WriteSignalsHeld held;
     ssize_t n = ::write(fd, line.data(), line.size());
     if (n >= 0 && n < ssize_t(line.size())) {  // a short write: the rest says why (EFBIG, ENOSPC)
       const ssize_t more = ::write(fd, line.data() + n, line.size() - size_t(n));

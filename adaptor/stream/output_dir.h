@@ -16,29 +16,37 @@
 
 namespace osao {
 
-// Past the file-size limit (RLIMIT_FSIZE, which batch systems set) the kernel sends the writing
-// thread SIGXFSZ, whose default ends the process, the simulation with it. Held blocked around
-// osao's own writes (frames, manifest, log), write() fails with EFBIG instead (the frame is
-// skipped as on a full disk), and the signals those writes raised are taken back before the
-// mask is restored.
-class FileSizeSignalHeld {
+// Signals that osao's own writes (frames, manifest, log) may raise in the writing thread, whose
+// default ends the process, the simulation with it: past the file-size limit (RLIMIT_FSIZE,
+// which batch systems set) the kernel sends SIGXFSZ; a progress line to a pipe whose reader has
+// gone (`./md | head`) raises SIGPIPE. Held blocked around those writes, write() fails with
+// EFBIG or EPIPE instead (the frame is skipped as on a full disk, the log stopped), and the
+// signals those writes raised are taken back before the mask is restored (a SIGPIPE already
+// pending before is the host's and is left to it).
+class WriteSignalsHeld {
  public:
-  FileSizeSignalHeld() {
-    sigemptyset(&xfsz_);
-    sigaddset(&xfsz_, SIGXFSZ);
-    pthread_sigmask(SIG_BLOCK, &xfsz_, &old_);
+  WriteSignalsHeld() {
+    sigemptyset(&held_);
+    sigaddset(&held_, SIGXFSZ);
+    sigaddset(&held_, SIGPIPE);
+    pthread_sigmask(SIG_BLOCK, &held_, &old_);
+    sigset_t pending;
+    sigpending(&pending);
+    sigemptyset(&ours_);
+    sigaddset(&ours_, SIGXFSZ);
+    if (!sigismember(&pending, SIGPIPE)) sigaddset(&ours_, SIGPIPE);
   }
-  ~FileSizeSignalHeld() {
+  ~WriteSignalsHeld() {
     const timespec now{0, 0};
-    while (sigtimedwait(&xfsz_, nullptr, &now) == SIGXFSZ) {
+    while (sigtimedwait(&ours_, nullptr, &now) > 0) {
     }
     pthread_sigmask(SIG_SETMASK, &old_, nullptr);
   }
-  FileSizeSignalHeld(const FileSizeSignalHeld&) = delete;
-  FileSizeSignalHeld& operator=(const FileSizeSignalHeld&) = delete;
+  WriteSignalsHeld(const WriteSignalsHeld&) = delete;
+  WriteSignalsHeld& operator=(const WriteSignalsHeld&) = delete;
 
  private:
-  sigset_t xfsz_, old_;
+  sigset_t held_, ours_, old_;
 };
 
 // FNV-1a, 64 bits: a name's bytes to one word (temporary names, the manifest's listed frames).
@@ -74,8 +82,11 @@ class OutputDir {
 
   // Writes `size` bytes as the file `name` (no '/'): under a temporary name, every write
   // checked, then renamed into place, so a reader never sees half a file. On failure nothing
-  // is left and std::runtime_error names the file and the OS error.
-  void write_atomically(const std::string& name, const void* bytes, size_t size) const;
+  // is left and std::runtime_error names the file and the OS error. `before_rename`, if given,
+  // runs once the bytes are written whole, before they replace `name`: if it throws, `name`
+  // stays as it was and the exception goes on.
+  void write_atomically(const std::string& name, const void* bytes, size_t size,
+                        const std::function<void()>& before_rename = {}) const;
   // Appends `line` to `name` (created if missing) with one write; a short write is cut back, so
   // no half line stays. Refuses a symbolic link. std::runtime_error names the file.
   void append_line(const std::string& name, const std::string& line) const;

@@ -1,6 +1,7 @@
 // osao-render: renders particle files (LAMMPS text dumps, XYZ, GROMACS, PDB, DCD) offline, one
 // image per frame, with the same keywords as an input deck.
 #include <signal.h>
+#include <stdio_ext.h>
 #include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
@@ -31,6 +32,7 @@
 #include "particle_file.h"
 #include "stream/image_stream.h"
 #include "supersample.h"
+#include "threads.h"
 #include "tools/gzip_input.h"
 #include "tools/lammps_data.h"
 
@@ -66,7 +68,8 @@ extern "C" void on_interrupt(int signal) {
 
 void catch_interrupts() {
   osao::GzipBuf::stop_waiting_when(&interrupted);  // a pipe waited on ends at the signal
-  for (int s : {SIGINT, SIGTERM}) {
+  // A closed terminal or ssh connection (SIGHUP) too; under nohup it stays ignored.
+  for (int s : {SIGINT, SIGTERM, SIGHUP}) {
     struct sigaction old {};
     sigaction(s, nullptr, &old);
     if (old.sa_handler == SIG_IGN) continue;  // a background job's: it stays ignored
@@ -585,11 +588,16 @@ class Replay {
     va_start(args, format);
     const bool written = std::vfprintf(log_to_, format, args) >= 0 && std::fflush(log_to_) == 0;
     va_end(args);
-    if (!written && !log_failed_) {
+    if (written) return;
+    const int error = errno;
+    // A pipe whose reader has gone takes nothing more: its buffered bytes are dropped (the
+    // exit's flush would fail again) and no line is written to it.
+    if (error == EPIPE && !log_) __fpurge(log_to_), log_to_ = nullptr;
+    if (!log_failed_) {
       log_failed_ = true;
       std::fprintf(stderr,
                    "osao-render: cannot write the log %s: %s; the frames go on without it\n",
-                   settings_.log.c_str(), std::strerror(errno));
+                   settings_.log.c_str(), std::strerror(error));
     }
   }
 
@@ -625,6 +633,9 @@ class Replay {
 
 int main(int argc, char** argv) {
   osao_restart_with_huge_pages(argv);  // osao/osao_process.h says why
+  // A reader of the progress lines that has gone (`osao-render ... | head`) is EPIPE, not the
+  // end: the frames, the movie and the manifest go on without the log.
+  std::signal(SIGPIPE, SIG_IGN);
   std::vector<std::string> files, tokens;
   std::string topology_path;
   const int done = read_arguments(argc, argv, files, tokens, topology_path);
@@ -705,6 +716,8 @@ int main(int argc, char** argv) {
     const std::string too_much = osao::memory_problem(settings, 1, -1);
     if (!too_much.empty()) throw osao::SettingsError(too_much);
     Replay replay(settings, top, topology_path, layers, inputs);
+    const std::string fewer = osao::ready_thread_pool();  // as a live run: threads.h says why
+    if (!fewer.empty()) std::fprintf(stderr, "osao-render: %s\n", fewer.c_str());
     catch_interrupts();
     try {
       for (size_t k = 0; k < files.size() && !interrupted.load(); ++k)

@@ -196,7 +196,7 @@ OSAO_API const char* osao_last_error(const osao_context* context);
 
 /* Called with every error and warning as it happens (also those that `on_error warn` skips).
  * A warning about a frame that was written all the same (particles left out) has OSAO_OK.
- * Rank 0 also prints each to the deck's `log` (screen: stderr); with `log none` the callback
+ * Rank 0 also prints each to the deck's `log` (screen: stdout); with `log none` the callback
  * alone has them. Both callbacks run inside osao's calls: they must return (a C++ exception out
  * of one is caught, said on stderr, and that callback is called no more) and must not call
  * osao_execute, osao_flush or osao_finalize on the context (refused). */
