@@ -675,6 +675,25 @@ TEST(Faults, AClosedPipeOnTheScreenLogDoesNotEndTheHost) {
   EXPECT_EQ(manifest_files(out).size(), 20u) << said;
 }
 
+// Found by a hostile review: a movie past the file-size limit (ulimit -f, which batch systems
+// set) ended with "ffmpeg was killed by signal 25" and a log's name, not the limit.
+TEST(Faults, AMovieAtTheFileSizeLimitSaysSo) {
+  const fs::path out = fresh_dir("faults_movie_size_limit");
+  // 100 KiB: each frame (JPEG), the manifest and the page fit; the movie of 120 frames does not.
+  const MdRun r = run_host("ulimit -f 100 && exec PLAIN_HOST 120", out,
+                           "size 320 240 output " + (out / "f.*.jpg").string() + " movie " +
+                               (out / "m.mp4").string() + " fps 10");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("ffmpeg was killed by signal 25"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("(SIGXFSZ: the movie reached the file size limit of 100 KiB, ulimit -f; "
+                          "raise it or write a shorter movie)"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("120 frames written, 0 failed; "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("; the movie " + (out / "m.mp4").string()), std::string::npos)
+      << r.output;
+}
+
 // Found by a hostile review: a C host that returned from main (or called exit()) without
 // osao_finalize left its finished movie hidden as `.NAME.osao-tmp.*-movie.mp4` and the stream's
 // lock. At the process's exit the stream is closed as osao_finalize would.

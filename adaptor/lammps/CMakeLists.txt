@@ -476,6 +476,11 @@ if(OSAO_BUILD_TESTS)
       set_tests_properties(lammps_midrun_error_${n} PROPERTIES LABELS lammps TIMEOUT 120
         ENVIRONMENT OSAO_CPU_PASSES=no)
     endforeach()
+    # SIGTERM mid-run (a walltime): the movie in place and no lock (run_sigterm.cmake).
+    add_test(NAME lammps_sigterm
+      COMMAND ${CMAKE_COMMAND} -DLMP=$<TARGET_FILE:osao-lammps>
+        -DDECK=${OSAO_LAMMPS_EXAMPLES}/melt/in.melt -DOUT=${_out}/sigterm -P ${_t}/run_sigterm.cmake)
+    set_tests_properties(lammps_sigterm PROPERTIES LABELS lammps TIMEOUT 120)
   endif()
   # One atom far off the others' values: the range is the others' (1st to 99th percentile), not
   # 0 .. 1000, so the picture is not all the map's darkest colour.
