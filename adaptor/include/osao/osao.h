@@ -183,6 +183,9 @@ OSAO_API osao_status osao_flush(osao_context* context);
  * (a C++ object destroyed after it, LAMMPS's error->all), the run ends inside MPI_Finalize,
  * collectively, its frames written (its messages then on stderr, not the callbacks), and this
  * call only frees the context.
+ * A process that exits (return from main, exit()) without it has each context without MPI of
+ * the exiting thread closed at its exit the same way (its messages in the log or on stderr, not
+ * the callbacks); the status is then lost: call it.
  * NULL is allowed. OSAO_ERROR_IO if ffmpeg failed to finish the movie (the log says why).
  * OSAO_ERROR_ARGUMENT only where the call is refused and frees nothing (from another thread,
  * from a callback, in a forked child). Otherwise the context is freed even on failure: like
