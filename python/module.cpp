@@ -466,7 +466,8 @@ class Bonds {
  private:
   py::array as_int32(py::array a, const char* what) {
     const char kind = a.dtype().kind();
-    if (kind != 'i' && kind != 'u')
+    // An empty array of any kind is no bonds (numpy's empty arrays are float64 unless told).
+    if (kind != 'i' && kind != 'u' && a.size() > 0)
       argument_error(std::string(what) + " must hold integers; got an array " + describe(a));
     if (!(kind == 'i' && a.itemsize() == 4) || !readable(a, {0})) {
       py::module_ np = py::module_::import("numpy");

@@ -167,7 +167,9 @@ if(OSAO_MPIEXEC)
     "3 transparent every_rank" "3 tmixed every_rank" "4 fail-transparency"
     "4 fail-transparency every_rank" "1 contact" "3 contact" "3 cmixed" "3 contact every_rank"
     "2 cmixed every_rank" "3 cmixed every_rank" "1 gcontact" "3 gcontact every_rank" "1 finalized" "3 finalized" "3 finalized every_rank" "3 fail-intermittent" "4 fail-hand_over" "2 fail-second_view" "3 refused" "1 sizes"
-    "3 sizes" "4 sizes every_rank" "1 overlays" "3 overlays" "3 overlays every_rank")
+    "3 sizes" "4 sizes every_rank" "1 overlays" "3 overlays" "3 overlays every_rank"
+    "1 tcontact" "3 tcontact" "3 tcmixed" "3 tcontact every_rank" "1 tgcontact"
+    "3 tgcontact every_rank")
   foreach(case ${cases})
     separate_arguments(parts UNIX_COMMAND "${case}")
     list(GET parts 0 ranks)
@@ -225,6 +227,10 @@ if(OSAO_MPIEXEC)
   osao_mpi_same_as(1_contact 3_contact 3_cmixed 3_contact_every_rank 2_cmixed_every_rank
     3_cmixed_every_rank)
   osao_mpi_same_as(1_gcontact 3_gcontact_every_rank)  # the GPU's grid, other ranks' spheres in it
+  # See-through spheres in the contact term, as occluders and shaded: other ranks' come in the
+  # halo exchange with their opacity.
+  osao_mpi_same_as(1_tcontact 3_tcontact 3_tcmixed 3_tcontact_every_rank)
+  osao_mpi_same_as(1_tgcontact 3_tgcontact_every_rank)
   # Spheres of several sizes: the mean radius (the volume's grid) is summed exactly over every
   # particle, the same on any ranks.
   osao_mpi_same_as(1_sizes 3_sizes 4_sizes_every_rank)

@@ -481,15 +481,16 @@ int main(int argc, char** argv) {
   std::string out = argv[1], mode = argv[2];
   const std::string renderers = argc > 3 ? std::string("renderers ") + argv[3] + "\n" : "";
   if (mode == "noegl" && rank != 0) hide_egl();
-  // gcontact: the GL passes without the CPU's (as a GPU draws), the contact term's grid built
-  // and searched on the GPU.
+  // gcontact, tgcontact: the GL passes without the CPU's (as a GPU draws), the contact term's
+  // grid built and searched on the GPU.
   // finalized: the GL passes too, so that the frame stays on the GPU (queue 2) until MPI_Finalize.
-  if (mode == "gcontact" || mode == "finalized") setenv("OSAO_CPU_PASSES", "no", 1);
+  if (mode == "gcontact" || mode == "tgcontact" || mode == "finalized")
+    setenv("OSAO_CPU_PASSES", "no", 1);
   Scene all = make_scene();
   Scene mine;
   mine.box = all.box;
   for (size_t i = 0; i < all.type.size(); ++i)
-    if ((mode == "mixed" || mode == "tmixed" || mode == "cmixed"
+    if ((mode == "mixed" || mode == "tmixed" || mode == "cmixed" || mode == "tcmixed"
              ? int(i % size)
              : owner(all.xyz[3 * i], size, mode)) == rank) {
       for (int a = 0; a < 3; ++a) mine.xyz.push_back(all.xyz[3 * i + a]);
@@ -508,12 +509,17 @@ int main(int argc, char** argv) {
 
   // contact, cmixed, gcontact: the default AO (vertex_cones with its contact term, whose
   // neighbours cross the ranks' boundaries), drawn by the CPU (no box outline) but gcontact.
-  const bool contact = mode == "contact" || mode == "cmixed" || mode == "gcontact";
+  // tcontact, tcmixed, tgcontact: the same with see-through types, which take the term and
+  // occlude in it by their opacity (other ranks' too).
+  const bool see_through_contact = mode == "tcontact" || mode == "tcmixed" || mode == "tgcontact";
+  const bool contact =
+      mode == "contact" || mode == "cmixed" || mode == "gcontact" || see_through_contact;
   const std::string deck =
       std::string("every 1 size 320 240 view 70 20 zoom 1.6 log none\n") +
       (contact ? "box no ao vertex_cones contact 2\n" : "box yes ao fragment\n") + renderers +
       "output " + out + "/f.*.png\n" + (mode == "fsaa" ? "fsaa yes\n" : "") +
-      (mode == "transparent" || mode == "tmixed" || mode == "fail-transparency"
+      (mode == "transparent" || mode == "tmixed" || mode == "fail-transparency" ||
+               see_through_contact
            ? "opacity 1 0.4 opacity 4 0.25\n"
            : "") +
       (mode == "sizes" ? kSizes : "") +

@@ -679,25 +679,39 @@ TEST(Annotations, ZoomBoxAndFitFrameTheParticlesBesideTheOverlays) {
   auto lit = [](const FrameImage& im, size_t i) {
     return im.rgba[i] || im.rgba[i + 1] || im.rgba[i + 2];
   };
-  for (Framing framing : {Framing::box, Framing::fit}) {
-    Settings framed = s;
-    framed.view.framing = framing;
-    const Drawn d = draw(framed, true);
-    SCOPED_TRACE(framing == Framing::box ? "zoom box" : "zoom fit");
-    size_t particles = 0, covered = 0, changed = 0;
-    for (size_t i = 0; i < d.particles.rgba.size(); i += 4) {
-      const bool differs =
-          !std::equal(&d.particles.rgba[i], &d.particles.rgba[i] + 3, &d.annotated.rgba[i]);
-      particles += lit(d.particles, i), changed += differs;
-      covered += differs && lit(d.particles, i);
+  // Also labels that draw() moves past another corner's item of their edge: a wide `top` one
+  // below `top_left`'s, a wide `bottom` one above the scale bar (the bands were each corner's
+  // tallest stack, and these were drawn over the particles).
+  Settings crossing = s;
+  crossing.legend = false;
+  crossing.labels = {LabelSpec{"short", "top_left", 0, 0, 0},
+                     LabelSpec{"A TITLE THAT IS VERY WIDE INDEED, WIDER STILL", "top", 0, 0, 20},
+                     LabelSpec{"A BOTTOM LABEL, RATHER WIDE, AND WIDER", "bottom", 0, 0, 20}};
+  for (const Settings* labelled : {&s, &crossing})
+    for (Framing framing : {Framing::box, Framing::fit}) {
+      Settings framed = *labelled;
+      framed.view.framing = framing;
+      const Drawn d = draw(framed, true);
+      SCOPED_TRACE(std::string(framing == Framing::box ? "zoom box" : "zoom fit") +
+                   (labelled == &crossing ? ", labels across corners" : ""));
+      size_t particles = 0, covered = 0, changed = 0;
+      for (size_t i = 0; i < d.particles.rgba.size(); i += 4) {
+        const bool differs =
+            !std::equal(&d.particles.rgba[i], &d.particles.rgba[i] + 3, &d.annotated.rgba[i]);
+        particles += lit(d.particles, i), changed += differs;
+        covered += differs && lit(d.particles, i);
+      }
+      EXPECT_EQ(covered, 0u) << "of " << particles << " particle pixels";
+      EXPECT_GT(changed, 2000u) << "no overlays drawn";
+      // Each band stacks every item of its edge (annotations.cpp, room()): more room than the
+      // labels that do not meet need, so a quarter of the picture, not 0.4 as when each corner's
+      // stack was its own.
+      EXPECT_GT(particles, size_t(0.25 * 480 * 300)) << "the particles do not fill what is left";
+      write_image(test::output_path(std::string("annotations_room_") +
+                                    (framing == Framing::box ? "box" : "fit") +
+                                    (labelled == &crossing ? "_crossing" : "") + ".png"),
+                  d.annotated);
     }
-    EXPECT_EQ(covered, 0u) << "of " << particles << " particle pixels";
-    EXPECT_GT(changed, 2000u) << "no overlays drawn";
-    EXPECT_GT(particles, size_t(0.4 * 480 * 300)) << "the particles do not fill what is left";
-    write_image(test::output_path(framing == Framing::box ? "annotations_room_box.png"
-                                                          : "annotations_room_fit.png"),
-                d.annotated);
-  }
   // Where the user gives the scale (`zoom 1.5`), or nothing is drawn over the picture, leaving
   // room changes no pixel.
   Settings zoomed = s;

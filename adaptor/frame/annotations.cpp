@@ -231,13 +231,18 @@ Inset Annotations::room(int width, int height, const Appearance& appearance, boo
     legend = draw_legend(nullptr, width, height, appearance, standard);
   const int right = legend.area() > 0 ? width - legend.x0 : 0;
   // Each corner's and edge's labels stack away from it, half a margin apart; the scale bar is
-  // the first of the bottom left's. The bands are the tallest stacks at the top and the bottom.
-  std::map<std::string, int> stacks;
+  // the first of the bottom left's. draw() moves a label past whatever it meets, of any corner
+  // of its edge (a wide `top` label goes below `top_left`'s, a `bottom` one above the scale
+  // bar), and the widths it meets by are not all known here (the bar's follows the camera):
+  // each band is every item of its edge stacked, which may leave more room than needed, never
+  // less.
+  std::map<std::string, int> stacks;  // per corner: whether a right one reaches the legend
+  int edge[2] = {0, 0};               // the top's and the bottom's items, stacked
+  auto stack_on = [&](int& rows, int h) { rows = (rows ? rows + margin / 2 : margin) + h; };
   if (settings_.scalebar > 0 && orthographic) {
-    stacks["bottom_left"] =
+    stacks["bottom_left"] = edge[1] =
         scalebar_rows(margin, standard, text_->measure(scalebar_text(), standard));
   }
-  int top = 0, bottom = 0;
   for (const LabelSpec& label : settings_.labels) {
     if (label.corner.empty()) continue;
     const TextRenderer::Extent e =
@@ -251,11 +256,9 @@ Inset Annotations::room(int width, int height, const Appearance& appearance, boo
         (at_bottom ? height - reach < legend.y1 : reach > legend.y0))
       continue;
     stack = reach;
+    stack_on(edge[at_bottom], e.ascent + e.descent);
   }
-  for (const auto& [corner, rows] : stacks) {
-    int& band = corner.compare(0, 6, "bottom") == 0 ? bottom : top;
-    band = std::max(band, rows);
-  }
+  const int top = edge[0], bottom = edge[1];
   // Half a margin between a band and the particles. Past half the picture (a huge fontsize, a
   // title as wide as the picture) the overlays are drawn over the particles rather than leave
   // them a sliver.

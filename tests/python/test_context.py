@@ -837,6 +837,9 @@ def test_bonds_osao_cannot_take_are_refused(tmp_path):
         with warnings.catch_warnings():
             warnings.simplefilter("error", osao.FrameWarning)  # bonds given: no note
             assert c.execute(1, 0.0, lattice(), bonds=np.empty((0, 2), np.int32))
+            # numpy's empty arrays are float64: no bonds all the same (a bridge's function of
+            # the atoms may return one on a frame without bonds)
+            assert c.execute(2, 0.0, lattice(), bonds=np.empty((0, 2)))
     assert not small(tmp_path, output=str(tmp_path / "g.*.png")).draws_bonds
 
 
