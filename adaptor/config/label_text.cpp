@@ -84,6 +84,21 @@ std::string format_number(const Field& f, double v, bool integer) {
   return out;
 }
 
+// The names of the well-formed fields of a label's text ({step}, {time:%.2f}, {v_temp}, ...).
+std::set<std::string> field_names(const std::string& text) {
+  std::set<std::string> names;
+  for (size_t i = 0; i < text.size(); ++i) {
+    if (escaped_brace(text, i)) {
+      ++i;
+      continue;
+    }
+    if (text[i] != '{') continue;
+    const Field f = field_at(text, i);
+    if (f.error.empty()) names.insert(f.name), i = f.end - 1;
+  }
+  return names;
+}
+
 }  // namespace
 
 std::string drawn_text_problem(const std::string& text) {
@@ -119,32 +134,14 @@ std::string label_problem(const std::string& text) {
 }
 
 std::set<std::string> label_values(const std::string& text) {
-  std::set<std::string> names;
-  for (size_t i = 0; i < text.size(); ++i) {
-    if (escaped_brace(text, i)) {
-      ++i;
-      continue;
-    }
-    if (text[i] != '{') continue;
-    const Field f = field_at(text, i);
-    if (f.error.empty() && f.name.compare(0, 2, "v_") == 0) names.insert(f.name.substr(2));
-    if (f.error.empty()) i = f.end - 1;
-  }
-  return names;
+  std::set<std::string> values;
+  for (const std::string& name : field_names(text))
+    if (name.compare(0, 2, "v_") == 0) values.insert(name.substr(2));
+  return values;
 }
 
 bool label_has_time(const std::string& text) {
-  for (size_t i = 0; i < text.size(); ++i) {
-    if (escaped_brace(text, i)) {
-      ++i;
-      continue;
-    }
-    if (text[i] != '{') continue;
-    const Field f = field_at(text, i);
-    if (f.error.empty() && f.name == "time") return true;
-    if (f.error.empty()) i = f.end - 1;
-  }
-  return false;
+  return field_names(text).count("time") > 0;
 }
 
 std::string format_label(const std::string& text, long long step, double time,
