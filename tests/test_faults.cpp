@@ -630,6 +630,7 @@ MdRun run_host(const std::string& command, const fs::path& out, const std::strin
 // at the first frame and ended the host (exit 1, "Thread creation failed"), which osao could not
 // catch. The threads are started at set-up now, osao's teams held to those that started.
 TEST(Faults, AThreadThatCannotBeStartedDoesNotEndTheHost) {
+  if (kAddressSanitizer) GTEST_SKIP() << "an address-space limit under AddressSanitizer";
   // 1 GB stacks (ulimit -s; OMP_STACKSIZE) under a 3 GB address space: the process and one more
   // thread's stack fit, not four.
   for (const char* limit : {"ulimit -s 1000000", "export OMP_STACKSIZE=1G"}) {

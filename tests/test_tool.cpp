@@ -675,20 +675,7 @@ TEST(Tool, ARefusedPipeOrBinaryDumpLeavesNoStreamBehind) {
   EXPECT_EQ(std::distance(fs::directory_iterator(d), fs::directory_iterator()), 1);  // cut.bin
 }
 
-// The sanitizers' runtimes take address space and descriptors of their own (ASan reserves
-// terabytes of shadow memory; UBSan reads memory it checks through a pipe): under them the two
-// limits below are theirs to hit, and those tests are for the plain build.
-#if defined(__SANITIZE_ADDRESS__)
-constexpr bool kSanitized = true;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(undefined_behavior_sanitizer)
-constexpr bool kSanitized = true;
-#else
-constexpr bool kSanitized = false;
-#endif
-#else
-constexpr bool kSanitized = false;
-#endif
+using test::kSanitized;
 
 // Under `ulimit -v 3000000` `size 4096 4096 samples 16` ended in std::bad_alloc mid-draw: the
 // library refused such decks at set-up, osao-render did not. Now both weigh the pictures with

@@ -21,6 +21,24 @@
 
 namespace osao::test {
 
+// The sanitizers' runtimes take address space and descriptors of their own (ASan reserves
+// terabytes of shadow memory; UBSan reads memory it checks through a pipe): under them limits
+// such as `ulimit -v` and `ulimit -n` are theirs to hit, and tests of those are for the plain
+// build.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kAddressSanitizer = true, kSanitized = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kAddressSanitizer = true, kSanitized = true;
+#elif __has_feature(undefined_behavior_sanitizer)
+constexpr bool kAddressSanitizer = false, kSanitized = true;
+#else
+constexpr bool kAddressSanitizer = false, kSanitized = false;
+#endif
+#else
+constexpr bool kAddressSanitizer = false, kSanitized = false;
+#endif
+
 // A Unix socket bound at `path`, as a hostile user plants one at a file osao opens; the
 // socket file stays until `close` and unlink.
 struct PlantedSocket {
